@@ -1,0 +1,136 @@
+//! Every calibrated number of the reference rocket, in one place, with its target.
+//!
+//! The paper calibrated the drag law's form factor to the firing tables' maximum range; public data
+//! leave the motor's effective specific impulse and the spin (groove lead, fin cant) unknown too
+//! (`rocket-data.md`). Only these are tuned. Everything else the paper reports about the ideal flight
+//! (flight time, apex, impact speed at 13.7 km) is a prediction that the tests compare against.
+//!
+//! `tolplan calibrate` re-runs the search below and prints the values to paste here; a test checks
+//! that the values here still meet their targets.
+
+use crate::error::ValidationError;
+use crate::flight::{AimError, Environment, FlightOptions, Scenario, max_range, qe_for_range};
+use crate::rocket::{Rocket, RocketDesign, reference_design};
+use crate::solve1d::{Solve1dError, root};
+
+/// The calibrated parameters of the reference design.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Calibration {
+    /// Form factor i of the drag law (Cx0 = i·cx43). Target: [`MAX_RANGE_TARGET_M`].
+    pub drag_form_factor: f64,
+    /// Effective specific impulse, m/s. Target: [`MAX_SPEED_TARGET_M_S`] on the 13.7 km trajectory.
+    pub specific_impulse_m_s: f64,
+    /// Groove lead, m per turn. Placeholder from `rocket-data.md` §3 (10 rev/s at a 45 m/s exit);
+    /// to be calibrated against the paper's Case 6 with the fin cant (issue 3).
+    pub groove_lead_m: f64,
+    /// Fin cant, degrees. Placeholder (`rocket-data.md` §2.1); to be calibrated with the groove lead.
+    pub fin_cant_deg: f64,
+}
+
+/// The values in force, from `tolplan calibrate` (see the README for the run).
+pub const REFERENCE: Calibration =
+    Calibration { drag_form_factor: 1.43, specific_impulse_m_s: 1970.0, groove_lead_m: 4.5, fin_cant_deg: 1.0 };
+
+/// Maximum range of the ideal rocket, m (firing tables, `rocket-data.md` §6.1).
+pub const MAX_RANGE_TARGET_M: f64 = 20_400.0;
+/// Range of the paper's reference trajectory, m (paper §5).
+pub const REFERENCE_RANGE_M: f64 = 13_700.0;
+/// Maximum speed on the 13.7 km trajectory, m/s (paper §5).
+pub const MAX_SPEED_TARGET_M_S: f64 = 702.0;
+
+/// The scenario of the calibration: the default one (45° N, firing north, sea level, no wind,
+/// rotating Earth). The paper names no site; north keeps the Earth's rotation out of the range.
+pub fn calibration_scenario() -> Scenario {
+    Scenario::default()
+}
+
+/// What the flight core gives with a calibration.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CalibrationCheck {
+    pub max_range_m: f64,
+    pub max_range_qe_deg: f64,
+    pub reference_qe_deg: f64,
+    pub reference_max_speed_m_s: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CalibrationError {
+    #[error(transparent)]
+    Invalid(#[from] ValidationError),
+    #[error(transparent)]
+    Aim(#[from] AimError),
+    #[error("the calibration search did not converge")]
+    NoConvergence,
+}
+
+fn design_with(c: &Calibration) -> RocketDesign {
+    let mut d = reference_design();
+    d.aerodynamics.drag_form_factor = c.drag_form_factor;
+    d.motor.specific_impulse_m_s = c.specific_impulse_m_s;
+    d.launcher.groove_lead_m = c.groove_lead_m;
+    d.aerodynamics.fin_cant_deg = c.fin_cant_deg;
+    d
+}
+
+/// Flies the reference rocket with calibration `c` and reports the calibrated quantities.
+pub fn check(c: &Calibration, opts: &FlightOptions) -> Result<CalibrationCheck, CalibrationError> {
+    let rocket = Rocket::new(design_with(c))?;
+    let env = Environment::new(&calibration_scenario())?;
+    let (qe_max, range_max) = max_range(&rocket, &env, opts)?;
+    let qe_ref = qe_for_range(&rocket, &env, REFERENCE_RANGE_M, opts)?;
+    let flight = crate::flight::fly(&rocket, &crate::rocket::Imperfections::none(), &env, qe_ref, opts).map_err(AimError::from)?;
+    Ok(CalibrationCheck {
+        max_range_m: range_max,
+        max_range_qe_deg: qe_max.to_degrees(),
+        reference_qe_deg: qe_ref.to_degrees(),
+        reference_max_speed_m_s: flight.max_speed_m_s,
+    })
+}
+
+fn solved<T>(r: Result<T, Solve1dError<CalibrationError>>) -> Result<T, CalibrationError> {
+    r.map_err(|e| match e {
+        Solve1dError::Function(e) => e,
+        Solve1dError::NoSolution => CalibrationError::NoConvergence,
+    })
+}
+
+/// Solves for the drag form factor and the specific impulse together (they interact: both change the
+/// maximum range and the burnout speed), by alternating one-dimensional root searches until neither
+/// moves by more than 1e-6 relative. The spin parameters are kept as given.
+pub fn calibrate_flight_core(start: &Calibration, opts: &FlightOptions) -> Result<(Calibration, CalibrationCheck), CalibrationError> {
+    let mut c = *start;
+    for _ in 0..8 {
+        let before = c;
+        let isp = c.specific_impulse_m_s;
+        c.drag_form_factor =
+            solved(root(|i| Ok(check_range(&Calibration { drag_form_factor: i, ..c }, opts)? - MAX_RANGE_TARGET_M), 1.0, 2.0, 1e-7))?;
+        let i = c.drag_form_factor;
+        c.specific_impulse_m_s = solved(root(
+            |isp| Ok(check_speed(&Calibration { specific_impulse_m_s: isp, drag_form_factor: i, ..c }, opts)? - MAX_SPEED_TARGET_M_S),
+            0.8 * isp,
+            1.2 * isp,
+            1e-4,
+        ))?;
+        let moved = ((c.drag_form_factor - before.drag_form_factor) / before.drag_form_factor).abs()
+            + ((c.specific_impulse_m_s - before.specific_impulse_m_s) / before.specific_impulse_m_s).abs();
+        if moved < 1e-6 {
+            break;
+        }
+    }
+    let result = check(&c, opts)?;
+    Ok((c, result))
+}
+
+fn check_range(c: &Calibration, opts: &FlightOptions) -> Result<f64, CalibrationError> {
+    let rocket = Rocket::new(design_with(c))?;
+    let env = Environment::new(&calibration_scenario())?;
+    Ok(max_range(&rocket, &env, opts)?.1)
+}
+
+fn check_speed(c: &Calibration, opts: &FlightOptions) -> Result<f64, CalibrationError> {
+    let rocket = Rocket::new(design_with(c))?;
+    let env = Environment::new(&calibration_scenario())?;
+    let qe = qe_for_range(&rocket, &env, REFERENCE_RANGE_M, opts)?;
+    let flight = crate::flight::fly(&rocket, &crate::rocket::Imperfections::none(), &env, qe, opts).map_err(AimError::from)?;
+    Ok(flight.max_speed_m_s)
+}

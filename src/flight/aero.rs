@@ -1,0 +1,117 @@
+//! Aerodynamic coefficients against Mach on one grid, for a single lookup per right-hand side.
+//!
+//! The design may give its drag law and its other coefficients on different Mach grids. Linear
+//! interpolation of each column on the union of the grids is the same piecewise-linear function, so
+//! merging them loses nothing and turns eight table searches into one.
+
+use crate::rocket::Aerodynamics;
+
+/// Coefficients at one Mach number (reference area πd²/4, length d).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct AeroCoefficients {
+    /// Zero-yaw drag Cx0 = i · cx_law, with the form factor applied.
+    pub cx0: f64,
+    pub cn_alpha_per_rad: f64,
+    pub cm_alpha_per_rad: f64,
+    pub cmq: f64,
+    pub cm_alpha_dot: f64,
+    pub clp: f64,
+    /// Fin-cant roll moment C_l0 = C_lδ · cant.
+    pub cl0: f64,
+    pub cn_delta_warhead_per_rad: f64,
+}
+
+const COLUMNS: usize = 8;
+
+/// The merged table.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AeroTable {
+    mach: Vec<f64>,
+    rows: Vec<[f64; COLUMNS]>,
+}
+
+/// Linear interpolation in a sorted table, constant outside its range.
+pub fn interpolate(xs: &[f64], ys: &[f64], x: f64) -> f64 {
+    let n = xs.len();
+    if x <= xs[0] {
+        return ys[0];
+    }
+    if x >= xs[n - 1] {
+        return ys[n - 1];
+    }
+    let i = xs.partition_point(|&v| v <= x) - 1;
+    let w = (x - xs[i]) / (xs[i + 1] - xs[i]);
+    ys[i] + w * (ys[i + 1] - ys[i])
+}
+
+impl AeroTable {
+    /// Merges a validated design's tables.
+    pub fn new(a: &Aerodynamics) -> Self {
+        let mut mach: Vec<f64> = a.mach.iter().chain(&a.drag_law.mach).copied().collect();
+        mach.sort_by(f64::total_cmp);
+        mach.dedup();
+        let cant_rad = a.fin_cant_deg.to_radians();
+        let rows = mach
+            .iter()
+            .map(|&m| {
+                let at = |col: &[f64]| interpolate(&a.mach, col, m);
+                [
+                    a.drag_form_factor * interpolate(&a.drag_law.mach, &a.drag_law.cx, m),
+                    at(&a.cn_alpha_per_rad),
+                    at(&a.cm_alpha_per_rad),
+                    at(&a.cmq),
+                    at(&a.cm_alpha_dot),
+                    at(&a.clp),
+                    at(&a.cl_delta_per_rad) * cant_rad,
+                    at(&a.cn_delta_warhead_per_rad),
+                ]
+            })
+            .collect();
+        Self { mach, rows }
+    }
+
+    /// All coefficients at Mach `mach`.
+    pub fn at(&self, mach: f64) -> AeroCoefficients {
+        let n = self.mach.len();
+        let row = if mach <= self.mach[0] {
+            self.rows[0]
+        } else if mach >= self.mach[n - 1] {
+            self.rows[n - 1]
+        } else {
+            let i = self.mach.partition_point(|&v| v <= mach) - 1;
+            let w = (mach - self.mach[i]) / (self.mach[i + 1] - self.mach[i]);
+            let (lo, hi) = (&self.rows[i], &self.rows[i + 1]);
+            std::array::from_fn(|k| lo[k] + w * (hi[k] - lo[k]))
+        };
+        AeroCoefficients {
+            cx0: row[0],
+            cn_alpha_per_rad: row[1],
+            cm_alpha_per_rad: row[2],
+            cmq: row[3],
+            cm_alpha_dot: row[4],
+            clp: row[5],
+            cl0: row[6],
+            cn_delta_warhead_per_rad: row[7],
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rocket::reference_design;
+
+    #[test]
+    fn merged_table_equals_separate_interpolation() {
+        let a = reference_design().aerodynamics;
+        let table = AeroTable::new(&a);
+        for k in 0..400 {
+            let m = k as f64 * 0.01;
+            let c = table.at(m);
+            let cx = a.drag_form_factor * interpolate(&a.drag_law.mach, &a.drag_law.cx, m);
+            assert!((c.cx0 - cx).abs() < 1e-14, "cx0 at M {m}");
+            assert!((c.cm_alpha_per_rad - interpolate(&a.mach, &a.cm_alpha_per_rad, m)).abs() < 1e-12);
+            assert!((c.clp - interpolate(&a.mach, &a.clp, m)).abs() < 1e-13);
+        }
+    }
+}

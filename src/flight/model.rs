@@ -1,0 +1,226 @@
+//! The G6DOF flight model (paper §4): the right-hand side of the equations of motion of an
+//! imperfect rocket, and of its launch-tube phase. It returns derivatives and knows nothing of
+//! integration.
+//!
+//! State (eq. (12)): `[φ_E, λ, h, u_K, v_K, w_K, H_x, H_y, H_z, φ_G, θ_G, ψ_G]`: position (see
+//! [`EarthModel`](super::earth::EarthModel)), kinematic velocity of the centre of gravity against the
+//! Earth in G-CS (m/s), angular momentum about the centre of gravity in G-CS (kg·m²/s), and the Euler
+//! angles of G-CS against O-CS (rad). The angular velocity is Ω = I⁻¹H; carrying H rather than Ω is
+//! what lets the inertia tensor be a full, time-varying matrix.
+//!
+//! Variable mass. The propellant burns at a constant rate (§4.2) and the rocket's momentum and
+//! angular momentum include the unburnt grain. The exhaust carries away angular momentum, which gives
+//! the jet-damping moment `−|ṁ| [r_e × (Ω × r_e) + k_e² p x_G]` with r_e from the centre of gravity to
+//! the nozzle and k_e² = r_exit²/2 for the roll of the gas in the exit plane (`rocket-data.md` §1:
+//! ≈40 % of the aerodynamic pitch damping during the burn). Left out, and small here: the motion of
+//! the centre of gravity inside the body during the burn (≈0.1 m/s along the axis) and the Coriolis
+//! force of the gas flowing down the chamber.
+
+use nalgebra::{SVector, Vector3};
+
+use super::atmosphere::isa;
+use super::frames::{euler_rates, l_go};
+use super::scenario::Environment;
+use crate::rocket::{ImperfectRocket, Rocket};
+
+/// Number of state components of the free flight, eq. (12).
+pub const STATE_LEN: usize = 12;
+pub type FlightState = SVector<f64, STATE_LEN>;
+/// Tube phase: `[distance travelled along the tube (m), speed along it (m/s)]`.
+pub type TubeState = SVector<f64, 2>;
+
+/// Quantities computed on the way to the derivatives, kept for output.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Outputs {
+    pub mach: f64,
+    /// Speed against the air, m/s.
+    pub airspeed_m_s: f64,
+    pub alpha_rad: f64,
+    pub beta_rad: f64,
+    pub thrust_n: f64,
+    pub mass_kg: f64,
+    /// Ω_G = I⁻¹H, rad/s (p, q, r).
+    pub omega_g_rad_s: Vector3<f64>,
+    /// Kinematic velocity in O-CS (north, east, down), m/s.
+    pub velocity_ned_m_s: Vector3<f64>,
+}
+
+/// The G6DOF right-hand side for one imperfect rocket in one environment.
+#[derive(Debug, Clone, Copy)]
+pub struct G6dof<'a> {
+    pub rocket: &'a Rocket,
+    pub body: ImperfectRocket,
+    pub env: &'a Environment,
+    /// Quadrant elevation of the launcher, rad (the tube phase runs along it).
+    pub qe_rad: f64,
+    s_ref_m2: f64,
+    d_ref_m: f64,
+    exit_gyration_m2: f64,
+}
+
+impl<'a> G6dof<'a> {
+    pub fn new(rocket: &'a Rocket, body: ImperfectRocket, env: &'a Environment, qe_rad: f64) -> Self {
+        Self {
+            rocket,
+            body,
+            env,
+            qe_rad,
+            s_ref_m2: rocket.reference_area_m2(),
+            d_ref_m: rocket.design.reference_diameter_m,
+            exit_gyration_m2: rocket.design.motor.nozzle_exit_radius_m.powi(2) / 2.0,
+        }
+    }
+
+    /// Derivatives of the free-flight state at time `t_s` after ignition.
+    #[inline]
+    pub fn derivatives(&self, t_s: f64, x: &FlightState) -> FlightState {
+        self.evaluate(t_s, x).0
+    }
+
+    /// Derivatives and the intermediate quantities, eq. (7)–(24).
+    pub fn evaluate(&self, t_s: f64, x: &FlightState) -> (FlightState, Outputs) {
+        let body = &self.body;
+        let earth = &self.env.earth;
+        let ms = body.mass_state(t_s);
+        let pos = Vector3::new(x[0], x[1], x[2]);
+        let v_k = Vector3::new(x[3], x[4], x[5]);
+        let h_g = Vector3::new(x[6], x[7], x[8]);
+        let (phi, theta, psi) = (x[9], x[10], x[11]);
+
+        let l = l_go(phi, theta, psi);
+        let omega_g = ms.inertia_inv * h_g;
+        let v_ned = l.transpose() * v_k;
+        let pos_rate = earth.position_rates(&pos, &v_ned); // eq. (11)
+        let omega_o_g = l * earth.frame_rate_ned(&pos, &pos_rate); // eq. (15)
+        let omega_rel = omega_g - omega_o_g;
+        let s_dot = euler_rates(phi, theta, &omega_rel); // eq. (9)–(10)
+
+        // Air-relative velocity and incidence (§4.1): σ = atan(√(v²+w²)/u), split into α and β
+        // along the airflow plane.
+        let wind_g = l * self.env.wind_ned_m_s;
+        let v_air = v_k - wind_g;
+        let speed = v_air.norm();
+        let transverse = v_air.y.hypot(v_air.z);
+        let sigma = transverse.atan2(v_air.x);
+        let (alpha, beta) = if transverse > 0.0 { (sigma * v_air.z / transverse, sigma * v_air.y / transverse) } else { (0.0, 0.0) };
+
+        let air = isa(pos.z);
+        let mach = speed / air.speed_of_sound_m_s;
+        let c = self.rocket.aero.at(mach);
+        let qs = 0.5 * air.density_kg_m3 * speed * speed * self.s_ref_m2;
+
+        // Eq. (24): the induced drag sees the warhead's incidence, σ_Hn, the angle between the air
+        // velocity and the turned warhead axis (σ itself for an aligned warhead).
+        let sigma_hn = if body.warhead_chamber_delta_rad == 0.0 || speed == 0.0 {
+            sigma
+        } else {
+            v_air.cross(&body.warhead_axis).norm().atan2(v_air.dot(&body.warhead_axis))
+        };
+        // Eq. (18)/(20) with the paper's C_xσ² = C_zα; forces oppose the incidence.
+        let cn = c.cn_alpha_per_rad;
+        let f_aero = Vector3::new(-(c.cx0 + cn * sigma_hn * sigma_hn), -cn * beta, -cn * alpha) * qs;
+        // Eq. (22): the warhead's extra normal force N_H = q S C_Nδ δ_HC in its disturbance plane.
+        let f_warhead = body.warhead_force_direction * (qs * c.cn_delta_warhead_per_rad * body.warhead_chamber_delta_rad);
+
+        let thrust_n = self.rocket.thrust.thrust_n(t_s);
+        let f_thrust = body.thrust_axis * thrust_n; // eq. (1)
+
+        // Eq. (7), with Ω_G inertial: the Coriolis term a_c = Ω_E × V_K completes 2 Ω_E × V_K.
+        let gravity_g = l.column(2) * earth.gravity_m_s2(pos.z);
+        let omega_e_g = l * earth.earth_rate_ned(&pos);
+        let v_dot = (f_aero + f_warhead + f_thrust) / ms.mass_kg + gravity_g - omega_g.cross(&v_k) - omega_e_g.cross(&v_k);
+
+        // Eq. (19)/(21) about RP, with rates relative to O-CS made non-dimensional by d/(2V).
+        let k = if speed > 0.0 { self.d_ref_m / (2.0 * speed) } else { 0.0 };
+        let (alpha_dot, beta_dot) =
+            if c.cm_alpha_dot != 0.0 { incidence_rates(&v_air, &(v_dot + omega_rel.cross(&wind_g))) } else { (0.0, 0.0) };
+        let qsd = qs * self.d_ref_m;
+        let m_rp = Vector3::new(
+            c.cl0 + c.clp * omega_rel.x * k,
+            c.cm_alpha_per_rad * alpha + c.cm_alpha_dot * alpha_dot * k + c.cmq * omega_rel.y * k,
+            // Yaw: C_nβ = −C_mα, C_nr = C_mq; β̇ ≈ −r, so C_nβ̇ = −C_mα̇ damps like C_nr.
+            -c.cm_alpha_per_rad * beta - c.cm_alpha_dot * beta_dot * k + c.cmq * omega_rel.z * k,
+        ) * qsd;
+        // Moved to the actual centre of gravity (§4.3), and eq. (23) as a cross product.
+        let m_aero = m_rp + (body.moment_reference_m - ms.cg_m).cross(&f_aero) + (body.warhead_force_point_m - ms.cg_m).cross(&f_warhead);
+        let r_nozzle = body.nozzle_point_m - ms.cg_m;
+        let m_thrust = r_nozzle.cross(&f_thrust);
+        let burn_rate = -ms.mass_rate_kg_s;
+        let m_jet = -(r_nozzle.cross(&omega_g.cross(&r_nozzle)) + Vector3::x() * (self.exit_gyration_m2 * omega_g.x)) * burn_rate;
+        let h_dot = m_aero + m_thrust + m_jet - omega_g.cross(&h_g); // eq. (8)
+
+        let dx = FlightState::from_column_slice(&[
+            pos_rate.x, pos_rate.y, pos_rate.z, v_dot.x, v_dot.y, v_dot.z, h_dot.x, h_dot.y, h_dot.z, s_dot.x, s_dot.y, s_dot.z,
+        ]);
+        let out = Outputs {
+            mach,
+            airspeed_m_s: speed,
+            alpha_rad: alpha,
+            beta_rad: beta,
+            thrust_n,
+            mass_kg: ms.mass_kg,
+            omega_g_rad_s: omega_g,
+            velocity_ned_m_s: v_ned,
+        };
+        (dx, out)
+    }
+
+    /// The launch-tube phase: the rocket moves along the tube only, pushed by the axial thrust
+    /// component against drag and the weight's component along the tube; it rests on its stop until
+    /// the thrust lifts it. The tube takes the transverse forces and imposes the groove's spin.
+    pub fn tube_derivatives(&self, t_s: f64, y: &TubeState) -> TubeState {
+        let (travel, speed) = (y[0], y[1]);
+        let mass = self.body.mass_state(t_s).mass_kg;
+        let sin_qe = self.qe_rad.sin();
+        let air = isa(self.env.site_altitude_m + travel * sin_qe);
+        let c = self.rocket.aero.at(speed / air.speed_of_sound_m_s);
+        let drag = 0.5 * air.density_kg_m3 * speed * speed * self.s_ref_m2 * c.cx0;
+        let axial_thrust = self.rocket.thrust.thrust_n(t_s) * self.body.thrust_axis.x;
+        let mut accel = (axial_thrust - drag) / mass - self.env.earth.gravity_m_s2(self.env.site_altitude_m) * sin_qe;
+        if speed <= 0.0 && accel < 0.0 {
+            accel = 0.0;
+        }
+        TubeState::new(speed, accel)
+    }
+}
+
+/// α̇ and β̇ from the air velocity and its rate in G-CS, through eq. (13)–(14): σ̇ and the airflow
+/// roll rate φ̇, with α = σ cos φ and β = σ sin φ. At zero incidence the limits α̇ = ẇ/u, β̇ = v̇/u.
+pub fn incidence_rates(v: &Vector3<f64>, v_dot: &Vector3<f64>) -> (f64, f64) {
+    let (u, vv, w) = (v.x, v.y, v.z);
+    let (ud, vd, wd) = (v_dot.x, v_dot.y, v_dot.z);
+    let t2 = vv * vv + w * w;
+    let speed2 = u * u + t2;
+    if t2 <= 1e-18 * speed2 {
+        return (wd / u, vd / u);
+    }
+    let t = t2.sqrt();
+    let sigma = t.atan2(u);
+    let sigma_dot = ((u * vd - ud * vv) * vv + (u * wd - ud * w) * w) / (speed2 * t); // eq. (13)
+    let phi_dot = (vd * w - wd * vv) / t2; // eq. (14)
+    let (cos_phi, sin_phi) = (w / t, vv / t);
+    (sigma_dot * cos_phi - sigma * phi_dot * sin_phi, sigma_dot * sin_phi + sigma * phi_dot * cos_phi)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn incidence_rates_match_finite_differences() {
+        // α = σ w/√(v²+w²), β = σ v/√(v²+w²) along a straight line in velocity space.
+        let v0 = Vector3::new(300.0, 4.0, -7.0);
+        let vd = Vector3::new(-20.0, 30.0, 12.0);
+        let angles = |v: Vector3<f64>| {
+            let t = v.y.hypot(v.z);
+            let s = t.atan2(v.x);
+            (s * v.z / t, s * v.y / t)
+        };
+        let h = 1e-6;
+        let (ap, bp) = angles(v0 + vd * h);
+        let (am, bm) = angles(v0 - vd * h);
+        let (ad, bd) = incidence_rates(&v0, &vd);
+        assert!((ad - (ap - am) / (2.0 * h)).abs() < 1e-7, "{ad}");
+        assert!((bd - (bp - bm) / (2.0 * h)).abs() < 1e-7, "{bd}");
+    }
+}

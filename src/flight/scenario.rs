@@ -1,0 +1,153 @@
+//! The firing scenario as data: launch site, azimuth, aim, wind, Earth model.
+
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+
+use super::earth::EarthModel;
+use crate::error::{ValidationError, invalid};
+
+/// How the launcher is laid: at a target range (the elevation is solved for the ideal rocket) or at
+/// a given quadrant elevation.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum Aim {
+    RangeM(f64),
+    QeDeg(f64),
+}
+
+/// A horizontal wind, constant with height (paper §4.1: no vertical wind).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Wind {
+    pub speed_m_s: f64,
+    /// Direction the wind blows from, degrees clockwise from north (meteorological).
+    pub from_deg: f64,
+}
+
+fn default_latitude() -> f64 {
+    45.0
+}
+
+fn default_aim() -> Aim {
+    Aim::RangeM(13_700.0)
+}
+
+/// A scenario. Every field has a default: 45° N, firing north from sea level at 13.7 km, no wind,
+/// on the rotating Earth.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    #[serde(default = "default_latitude")]
+    pub latitude_deg: f64,
+    #[serde(default)]
+    pub longitude_deg: f64,
+    /// Firing azimuth, degrees clockwise from north.
+    #[serde(default)]
+    pub azimuth_deg: f64,
+    /// Altitude of the launch site and of the ground at the target, m.
+    #[serde(default)]
+    pub site_altitude_m: f64,
+    #[serde(default = "default_aim")]
+    pub aim: Aim,
+    #[serde(default)]
+    pub wind: Wind,
+    #[serde(default)]
+    pub earth: EarthModel,
+}
+
+impl Default for Scenario {
+    fn default() -> Self {
+        Self {
+            latitude_deg: default_latitude(),
+            longitude_deg: 0.0,
+            azimuth_deg: 0.0,
+            site_altitude_m: 0.0,
+            aim: default_aim(),
+            wind: Wind::default(),
+            earth: EarthModel::default(),
+        }
+    }
+}
+
+/// Largest quadrant elevation accepted, degrees (the Euler angles are singular at 90°).
+pub const MAX_QE_DEG: f64 = 85.0;
+
+impl Scenario {
+    pub fn validate(&self) -> Result<(), ValidationError> {
+        let finite_in = |field: &str, v: f64, lo: f64, hi: f64| {
+            if v.is_finite() && (lo..=hi).contains(&v) {
+                Ok(())
+            } else {
+                invalid(field, format!("must be a finite number in [{lo}, {hi}] (got {v})"))
+            }
+        };
+        finite_in("latitude_deg", self.latitude_deg, -89.0, 89.0)?;
+        finite_in("longitude_deg", self.longitude_deg, -180.0, 180.0)?;
+        finite_in("azimuth_deg", self.azimuth_deg, -360.0, 360.0)?;
+        finite_in("site_altitude_m", self.site_altitude_m, -500.0, 5000.0)?;
+        finite_in("wind.speed_m_s", self.wind.speed_m_s, 0.0, 60.0)?;
+        finite_in("wind.from_deg", self.wind.from_deg, -360.0, 360.0)?;
+        match self.aim {
+            Aim::RangeM(r) if !(r.is_finite() && r > 0.0) => invalid("aim.range_m", format!("must be a finite number > 0 (got {r})")),
+            Aim::QeDeg(q) if !(q.is_finite() && q > 0.0 && q <= MAX_QE_DEG) => {
+                invalid("aim.qe_deg", format!("must be a finite number in (0, {MAX_QE_DEG}] (got {q})"))
+            }
+            _ => Ok(()),
+        }
+    }
+}
+
+/// A validated scenario turned into what the flight model reads.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Environment {
+    pub earth: EarthModel,
+    /// Launch position (see [`EarthModel`] for its components).
+    pub launch_position: Vector3<f64>,
+    pub azimuth_rad: f64,
+    pub site_altitude_m: f64,
+    /// Wind velocity (the direction it blows towards) in O-CS, m/s.
+    pub wind_ned_m_s: Vector3<f64>,
+}
+
+impl Environment {
+    pub fn new(s: &Scenario) -> Result<Self, ValidationError> {
+        s.validate()?;
+        let (sin_from, cos_from) = s.wind.from_deg.to_radians().sin_cos();
+        Ok(Self {
+            earth: s.earth,
+            launch_position: s.earth.site(s.latitude_deg, s.longitude_deg, s.site_altitude_m),
+            azimuth_rad: s.azimuth_deg.to_radians(),
+            site_altitude_m: s.site_altitude_m,
+            wind_ned_m_s: Vector3::new(-s.wind.speed_m_s * cos_from, -s.wind.speed_m_s * sin_from, 0.0),
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn scenario_json_round_trips_with_defaults() {
+        let s: Scenario = serde_json::from_str(r#"{"aim": {"qe_deg": 20.0}, "earth": "flat_non_rotating"}"#).unwrap();
+        assert_eq!(s.aim, Aim::QeDeg(20.0));
+        assert_eq!(s.latitude_deg, 45.0);
+        let back: Scenario = serde_json::from_str(&serde_json::to_string(&s).unwrap()).unwrap();
+        assert_eq!(back, s);
+    }
+
+    #[test]
+    fn rejects_unknown_fields_and_bad_values() {
+        assert!(serde_json::from_str::<Scenario>(r#"{"latitude": 3}"#).is_err());
+        let s = Scenario { aim: Aim::QeDeg(95.0), ..Default::default() };
+        assert_eq!(s.validate().unwrap_err().field, "aim.qe_deg");
+        let s = Scenario { wind: Wind { speed_m_s: f64::NAN, from_deg: 0.0 }, ..Default::default() };
+        assert_eq!(s.validate().unwrap_err().field, "wind.speed_m_s");
+    }
+
+    #[test]
+    fn a_west_wind_blows_east() {
+        let env = Environment::new(&Scenario { wind: Wind { speed_m_s: 5.0, from_deg: 270.0 }, ..Default::default() }).unwrap();
+        assert!((env.wind_ned_m_s - Vector3::new(0.0, 5.0, 0.0)).norm() < 1e-12);
+    }
+}

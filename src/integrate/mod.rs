@@ -1,0 +1,55 @@
+//! Generic ODE integrators: Dormand–Prince 5(4) with dense output and event location, and a
+//! fixed-step classical RK4 for convergence checks.
+//!
+//! This module knows nothing of rockets: a system is any `Fn(t, &y) -> dy/dt` on a fixed-size state.
+//! It is hand-written rather than taken from a crate because the crates checked (`ode_solvers` 0.6,
+//! `diffsol`, `russell_ode`) either lack event root-finding on the dense output, which the ground
+//! impact needs to better than 1 cm, or are aimed at stiff problems and bring a second nalgebra type
+//! family (see `../shared/docs/stack.md`). The flight right-hand side runs millions of times per Monte
+//! Carlo batch, so the stepper works on stack-allocated `SVector`s with no heap traffic per step.
+
+mod dopri5;
+mod rk4;
+
+pub use dopri5::{AdaptiveSettings, Dopri5};
+pub use rk4::rk4;
+
+use nalgebra::SVector;
+use thiserror::Error;
+
+/// A state vector of `N` components.
+pub type State<const N: usize> = SVector<f64, N>;
+
+/// Why an integration stopped early; a numerical outcome the caller decides about, not a panic.
+#[derive(Debug, Clone, Copy, PartialEq, Error)]
+pub enum IntegrationError {
+    /// The step size fell below `h_min_s` while the error test still failed.
+    #[error("step size fell below the minimum at t = {t_s:.6} s (the problem is too stiff or discontinuous)")]
+    StepTooSmall { t_s: f64 },
+    /// More than `max_steps` steps were needed.
+    #[error("more than {max_steps} steps were needed (stopped at t = {t_s:.3} s)")]
+    TooManySteps { t_s: f64, max_steps: usize },
+    /// The right-hand side produced NaN or infinity.
+    #[error("the state became non-finite at t = {t_s:.6} s")]
+    NonFinite { t_s: f64 },
+}
+
+/// How a segment of integration ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Stop {
+    /// The end time was reached.
+    EndTime,
+    /// The event function crossed zero from above; the state is at the located crossing.
+    Event,
+}
+
+/// The end of an integration segment, with its work counters.
+#[derive(Debug, Clone, Copy)]
+pub struct Segment<const N: usize> {
+    pub t_s: f64,
+    pub y: State<N>,
+    pub stop: Stop,
+    pub steps_accepted: usize,
+    pub steps_rejected: usize,
+    pub rhs_evaluations: usize,
+}

@@ -1,0 +1,13 @@
+//! tolplan: from manufacturing quality to rocket impact dispersion to the cheapest tolerance mix.
+//!
+//! The method is Trzun, Vrdoljak & Cajner, *The Effect of Manufacturing Quality on Rocket
+//! Precision*: manufacturing errors change an imperfect rocket's mass properties and geometry
+//! ([`rocket`]); the G6DOF model flies it ([`flight`], integrated by [`integrate`]); a Monte Carlo
+//! over many rockets gives the dispersion.
+
+pub mod calibration;
+pub mod error;
+pub mod flight;
+pub mod integrate;
+pub mod rocket;
+pub mod solve1d;

@@ -1,0 +1,139 @@
+//! The built-in reference design: the paper's 122 mm rocket (9M22U class, paper §5).
+//!
+//! Published values ([B] in `rocket-data.md`): length 2.87 m, launch mass 66.6 kg, propellant 20.5 kg,
+//! warhead 18.4 kg (taken to include the fuze) of which 6.4 kg explosive, Ix0 = 0.1499 kg·m²,
+//! Iy0 = Iz0 = 41.58 kg·m², burn time 1.88 s. The layout of the parts, their dimensions and the
+//! aerodynamic coefficients are estimates ([E], `rocket-data.md` §2 and §4); the part masses were
+//! chosen so the assembled ideal rocket has the published mass properties (a test checks all of them
+//! within 1 %). The calibrated values come from `crate::calibration`.
+
+use super::design::{Aerodynamics, DragLaw, Launcher, Motor, Part, PartRole, RocketDesign, ThrustProfile};
+use super::solid::Solid;
+use crate::calibration::REFERENCE;
+
+/// The 1943 drag law cx43(M), `rocket-data.md` §5.2 (standard table; the paper's 1958 law was not found).
+/// M = 0 repeats the subsonic plateau.
+fn drag_law_1943() -> DragLaw {
+    let table = [
+        (0.0, 0.157),
+        (0.4, 0.157),
+        (0.6, 0.158),
+        (0.7, 0.158),
+        (0.8, 0.160),
+        (0.9, 0.190),
+        (1.0, 0.325),
+        (1.1, 0.378),
+        (1.2, 0.385),
+        (1.3, 0.381),
+        (1.4, 0.371),
+        (1.5, 0.361),
+        (1.6, 0.351),
+        (1.7, 0.342),
+        (1.8, 0.332),
+        (1.9, 0.324),
+        (2.0, 0.316),
+        (2.1, 0.309),
+        (2.2, 0.303),
+        (2.3, 0.297),
+        (2.4, 0.292),
+        (2.5, 0.287),
+        (2.6, 0.283),
+        (2.7, 0.279),
+        (2.8, 0.277),
+        (2.9, 0.273),
+        (3.0, 0.270),
+        (3.2, 0.265),
+        (3.6, 0.260),
+    ];
+    DragLaw { name: "1943 law (cx43)".into(), mach: table.iter().map(|r| r.0).collect(), cx: table.iter().map(|r| r.1).collect() }
+}
+
+/// Estimated coefficients, `rocket-data.md` §4 ([E]: slender body + four fins), joined smoothly
+/// between the subsonic (M ≤ 0.8) and supersonic (M ≈ 2) columns given there.
+fn aerodynamics() -> Aerodynamics {
+    let mach = vec![0.0, 0.8, 1.0, 1.2, 1.5, 2.0, 3.0];
+    Aerodynamics {
+        drag_law: drag_law_1943(),
+        drag_form_factor: REFERENCE.drag_form_factor,
+        cn_alpha_per_rad: vec![6.0, 6.0, 6.6, 7.2, 7.6, 8.0, 8.0],
+        cm_alpha_per_rad: vec![-30.0, -30.0, -36.0, -42.0, -46.0, -50.0, -50.0],
+        // rocket-data gives the sum Cmq + Cmα̇; it is carried in Cmq.
+        cmq: vec![-1100.0, -1100.0, -1200.0, -1300.0, -1400.0, -1500.0, -1500.0],
+        cm_alpha_dot: vec![0.0; 7],
+        clp: vec![-9.0, -9.0, -10.0, -11.0, -12.0, -13.0, -13.0],
+        cl_delta_per_rad: vec![5.0, 5.0, 5.8, 6.5, 7.2, 8.0, 8.0],
+        // Slender-body nose: C_Nα ≈ 2 per rad, acting at 2/3 of the 0.25 m nose.
+        cn_delta_warhead_per_rad: vec![2.0; 7],
+        mach,
+        moment_reference_station_m: 1.34,
+        warhead_force_station_m: 0.17,
+        fin_cant_deg: REFERENCE.fin_cant_deg,
+    }
+}
+
+fn part(name: &str, role: PartRole, station_m: f64, solid: Solid, mass_kg: f64) -> Part {
+    Part { name: name.into(), role, station_m, solid, mass_kg: Some(mass_kg), density_kg_m3: None }
+}
+
+/// The reference design as a document (the same JSON a user can post).
+pub fn reference_design() -> RocketDesign {
+    use PartRole::*;
+    let r = 0.061; // body radius, m
+    let parts = vec![
+        part(
+            "nose_and_fuze",
+            Warhead,
+            0.0,
+            Solid::Cone { length_m: 0.25, front_radius_m: 0.008, aft_radius_m: r, front_inner_radius_m: 0.0, aft_inner_radius_m: 0.045 },
+            3.0,
+        ),
+        part("warhead_case", Warhead, 0.25, Solid::Cylinder { length_m: 0.45, outer_radius_m: r, inner_radius_m: 0.042 }, 9.0),
+        part("explosive", Explosive, 0.25, Solid::Cylinder { length_m: 0.43, outer_radius_m: 0.042, inner_radius_m: 0.0 }, 6.4),
+        part(
+            "forward_closure_and_igniter",
+            Body,
+            0.70,
+            Solid::Cylinder { length_m: 0.06, outer_radius_m: 0.0575, inner_radius_m: 0.0 },
+            2.9,
+        ),
+        part("motor_case", Body, 0.70, Solid::Shell { length_m: 1.90, front_radius_m: r, aft_radius_m: r, wall_thickness_m: 0.0035 }, 19.4),
+        part(
+            "nozzle",
+            Body,
+            2.60,
+            Solid::Cone {
+                length_m: 0.20,
+                front_radius_m: 0.058,
+                aft_radius_m: 0.045,
+                front_inner_radius_m: 0.02,
+                aft_inner_radius_m: 0.04,
+            },
+            3.4,
+        ),
+        part("tail_housing", Body, 2.60, Solid::Shell { length_m: 0.27, front_radius_m: r, aft_radius_m: r, wall_thickness_m: 0.002 }, 1.7),
+        part("fins", Body, 2.72, Solid::Fins { count: 4, span_m: 0.08, chord_m: 0.15, thickness_m: 0.003, root_radius_m: r }, 0.3),
+        part("propellant_grain", Propellant, 0.78, Solid::Cylinder { length_m: 1.70, outer_radius_m: 0.050, inner_radius_m: 0.010 }, 20.5),
+    ];
+    RocketDesign {
+        name: "122 mm reference rocket (Trzun, Vrdoljak & Cajner)".into(),
+        length_m: 2.87,
+        reference_diameter_m: 0.122,
+        warhead_joint_station_m: 0.70,
+        // The grain is taken to seat on its aft support and tilt about its aft end.
+        propellant_pivot_station_m: 2.48,
+        parts,
+        motor: Motor {
+            burn_time_s: 1.88,
+            specific_impulse_m_s: REFERENCE.specific_impulse_m_s,
+            nozzle_station_m: 2.78,
+            nozzle_exit_radius_m: 0.04,
+            // Neutral grain: 0.05 s rise, 0.10 s tail-off (rocket-data.md §1, [E]).
+            thrust_profile: ThrustProfile {
+                time_fraction: vec![0.0, 0.05 / 1.88, 1.78 / 1.88, 1.0],
+                relative_thrust: vec![0.0, 1.0, 1.0, 0.0],
+            },
+        },
+        aerodynamics: aerodynamics(),
+        launcher: Launcher { tube_travel_m: 3.0, groove_lead_m: REFERENCE.groove_lead_m },
+    }
+}
