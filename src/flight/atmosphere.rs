@@ -27,10 +27,10 @@ pub fn isa(altitude_m: f64) -> Air {
         let t = T0_K - 0.0065 * h;
         (t, P0_PA * (t / T0_K).powf(G0_M_S2 / (0.0065 * R_AIR_J_KG_K)))
     } else if h <= 20_000.0 {
-        (T11_K, P11_PA * (-G0_M_S2 * (h - 11_000.0) / (R_AIR_J_KG_K * T11_K)).exp())
+        (T11_K, p11_pa() * (-G0_M_S2 * (h - 11_000.0) / (R_AIR_J_KG_K * T11_K)).exp())
     } else {
         let t = T11_K + 0.001 * (h - 20_000.0);
-        (t, P20_PA * (t / T11_K).powf(-G0_M_S2 / (0.001 * R_AIR_J_KG_K)))
+        (t, p20_pa() * (t / T11_K).powf(-G0_M_S2 / (0.001 * R_AIR_J_KG_K)))
     };
     Air {
         temperature_k,
@@ -41,9 +41,14 @@ pub fn isa(altitude_m: f64) -> Air {
 }
 
 /// Pressure at the 11 km tropopause, from the troposphere's law (22 632 Pa).
-const P11_PA: f64 = 22_632.040_095_007_81;
-/// Pressure at 20 km geopotential (5474.9 Pa).
-const P20_PA: f64 = 5_474.877_660_127_75;
+fn p11_pa() -> f64 {
+    P0_PA * (T11_K / T0_K).powf(G0_M_S2 / (0.0065 * R_AIR_J_KG_K))
+}
+
+/// Pressure at 20 km geopotential, from the isothermal layer's law (5474.9 Pa).
+fn p20_pa() -> f64 {
+    p11_pa() * (-G0_M_S2 * 9_000.0 / (R_AIR_J_KG_K * T11_K)).exp()
+}
 
 #[cfg(test)]
 mod tests {
@@ -54,12 +59,12 @@ mod tests {
     }
 
     #[test]
-    fn layer_constants_are_continuous() {
-        let below = T0_K - 0.0065 * 11_000.0;
-        let p11 = P0_PA * (below / T0_K).powf(G0_M_S2 / (0.0065 * R_AIR_J_KG_K));
-        assert!((p11 - P11_PA).abs() < 1e-6);
-        let p20 = P11_PA * (-G0_M_S2 * 9_000.0 / (R_AIR_J_KG_K * T11_K)).exp();
-        assert!((p20 - P20_PA).abs() < 1e-6);
+    fn is_continuous_at_layer_boundaries() {
+        for h in [11_000.0, 20_000.0] {
+            let (below, above) = (isa(geometric(h - 1e-6)), isa(geometric(h + 1e-6)));
+            assert!((below.pressure_pa - above.pressure_pa).abs() < 1e-3, "p at {h}");
+            assert!((below.temperature_k - above.temperature_k).abs() < 1e-6, "T at {h}");
+        }
     }
 
     #[test]

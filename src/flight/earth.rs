@@ -25,7 +25,48 @@ pub enum EarthModel {
     FlatNonRotating,
 }
 
+/// What the flight model needs of the Earth at one position and velocity, computed with one
+/// `sin_cos` of the latitude.
+#[derive(Debug, Clone, Copy)]
+pub struct EarthKinematics {
+    /// d/dt of the position components, eq. (11).
+    pub position_rates: Vector3<f64>,
+    /// Ω_E in O-CS.
+    pub earth_rate_ned: Vector3<f64>,
+    /// Angular velocity of O-CS against inertial space, in O-CS (eq. (15) before the
+    /// transformation to G-CS): Ω_E plus the transport rate of moving over the sphere.
+    pub frame_rate_ned: Vector3<f64>,
+    /// Gravitational acceleration, m/s², down in O-CS.
+    pub gravity_m_s2: f64,
+}
+
 impl EarthModel {
+    /// Position rates, Earth and frame rotation and gravity at `pos` moving at `v_ned`.
+    #[inline]
+    pub fn kinematics(&self, pos: &Vector3<f64>, v_ned: &Vector3<f64>) -> EarthKinematics {
+        match self {
+            EarthModel::RotatingSphere => {
+                let (s, c) = pos.x.sin_cos();
+                let r = EARTH_RADIUS_M + pos.z;
+                let position_rates = Vector3::new(v_ned.x / r, v_ned.y / (r * c), -v_ned.z);
+                let lambda_total = position_rates.y + EARTH_RATE_RAD_S;
+                let k = EARTH_RADIUS_M / r;
+                EarthKinematics {
+                    position_rates,
+                    earth_rate_ned: Vector3::new(EARTH_RATE_RAD_S * c, 0.0, -EARTH_RATE_RAD_S * s),
+                    frame_rate_ned: Vector3::new(lambda_total * c, -position_rates.x, -lambda_total * s),
+                    gravity_m_s2: G0_M_S2 * k * k,
+                }
+            }
+            EarthModel::FlatNonRotating => EarthKinematics {
+                position_rates: Vector3::new(v_ned.x, v_ned.y, -v_ned.z),
+                earth_rate_ned: Vector3::zeros(),
+                frame_rate_ned: Vector3::zeros(),
+                gravity_m_s2: G0_M_S2,
+            },
+        }
+    }
+
     /// d/dt of the position components from the velocity in O-CS (NED), eq. (11).
     #[inline]
     pub fn position_rates(&self, pos: &Vector3<f64>, v_ned: &Vector3<f64>) -> Vector3<f64> {
@@ -45,20 +86,6 @@ impl EarthModel {
             EarthModel::RotatingSphere => {
                 let (s, c) = pos.x.sin_cos();
                 Vector3::new(EARTH_RATE_RAD_S * c, 0.0, -EARTH_RATE_RAD_S * s)
-            }
-            EarthModel::FlatNonRotating => Vector3::zeros(),
-        }
-    }
-
-    /// Angular velocity of O-CS against inertial space, in O-CS: Ω_E plus the transport rate of
-    /// moving over the sphere (eq. (15) before the transformation to G-CS).
-    #[inline]
-    pub fn frame_rate_ned(&self, pos: &Vector3<f64>, pos_rates: &Vector3<f64>) -> Vector3<f64> {
-        match self {
-            EarthModel::RotatingSphere => {
-                let (s, c) = pos.x.sin_cos();
-                let lambda_total = pos_rates.y + EARTH_RATE_RAD_S;
-                Vector3::new(lambda_total * c, -pos_rates.x, -lambda_total * s)
             }
             EarthModel::FlatNonRotating => Vector3::zeros(),
         }
@@ -141,9 +168,11 @@ mod tests {
         // Firing north, a point to the east is drift > 0; the same holds on the flat Earth.
         let e = EarthModel::RotatingSphere;
         let launch = e.site(45.0, 15.0, 0.0);
-        let p = e.displaced(&launch, &Vector3::new(10_000.0, 100.0, 0.0));
+        // 10 km north, then 100 m east along that parallel (the east distance uses its latitude).
+        let lat2 = launch.x + 10_000.0 / EARTH_RADIUS_M;
+        let p = Vector3::new(lat2, launch.y + 100.0 / (EARTH_RADIUS_M * lat2.cos()), 0.0);
         let (range, drift) = e.range_drift_m(&launch, 0.0, &p);
-        assert!((range - 10_000.0).abs() < 1.0 && (drift - 100.0).abs() < 0.1, "{range} {drift}");
+        assert!((range - 10_000.0).abs() < 0.01 && (drift - 100.0).abs() < 1e-3, "{range} {drift}");
         let f = EarthModel::FlatNonRotating;
         let (r, d) = f.range_drift_m(&Vector3::zeros(), 90f64.to_radians(), &Vector3::new(-50.0, 1000.0, 0.0));
         assert!((r - 1000.0).abs() < 1e-9 && (d - 50.0).abs() < 1e-9);

@@ -11,7 +11,7 @@ use thiserror::Error;
 
 use super::model::{FlightState, G6dof, Outputs, STATE_LEN, TubeState};
 use super::scenario::Environment;
-use crate::integrate::{AdaptiveSettings, Dopri5, IntegrationError, Stop};
+use crate::integrate::{Adaptive, AdaptiveSettings, Dop853, Dopri5, IntegrationError, Stop};
 use crate::rocket::{Imperfections, Rocket};
 
 /// Integration accuracy of a flight.
@@ -29,7 +29,7 @@ pub struct FlightOptions {
 
 impl Default for FlightOptions {
     fn default() -> Self {
-        Self { rtol: 1e-7, atol: 1e-6, max_time_s: 600.0, record_history: false }
+        Self { rtol: 1e-6, atol: 1e-5, max_time_s: 600.0, record_history: false }
     }
 }
 
@@ -126,7 +126,7 @@ pub fn fly(
     // 1. The tube: travel along it until the rocket is free.
     let travel_m = rocket.design.launcher.tube_travel_m;
     let burn_s = rocket.thrust.burn_time_s;
-    let tube = Dopri5::new(settings, scale_tube()).integrate(
+    let tube = Adaptive::<Dopri5, 2>::new(settings, scale_tube()).integrate(
         |t, y: &TubeState| model.tube_derivatives(t, y),
         0.0,
         TubeState::zeros(),
@@ -158,7 +158,7 @@ pub fn fly(
 
     let mut scale = FlightState::repeat(1.0);
     scale.fixed_rows_mut::<3>(0).copy_from(&earth.position_to_metres().map(|m| 1.0 / m));
-    let solver = Dopri5::<STATE_LEN>::new(settings, scale);
+    let solver = Adaptive::<Dop853, STATE_LEN>::new(settings, scale);
     let ground_m = env.site_altitude_m;
     let mut apex_m = f64::NEG_INFINITY;
     let mut max_speed_m_s: f64 = 0.0;
@@ -173,9 +173,12 @@ pub fn fly(
         }
     };
 
-    // 3. Powered flight to burnout, then the coast to the ground.
+    // 3. Powered flight, in segments between the thrust curve's kinks up to burnout, then the coast
+    //    to the ground.
     let mut t = tube_exit.time_s;
-    for t_end in [burn_s, opts.max_time_s] {
+    let ends: Vec<f64> =
+        rocket.thrust.breakpoints_s().iter().copied().filter(|&b| b > t && b < burn_s).chain([burn_s, opts.max_time_s]).collect();
+    for t_end in ends {
         if t >= t_end {
             continue;
         }

@@ -7,32 +7,60 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-/// `L_GO = L_x(φ) L_y(θ) L_z(ψ)`, O-CS → G-CS, written out to avoid two matrix products.
+/// Sines and cosines of the Euler angles, computed once per right-hand side: `sin_cos` is the
+/// costliest call in the flight model (a third of its time before this was shared).
+#[derive(Debug, Clone, Copy)]
+pub struct EulerTrig {
+    sf: f64,
+    cf: f64,
+    st: f64,
+    ct: f64,
+    sp: f64,
+    cp: f64,
+}
+
+impl EulerTrig {
+    pub fn new(phi_rad: f64, theta_rad: f64, psi_rad: f64) -> Self {
+        let (sf, cf) = phi_rad.sin_cos();
+        let (st, ct) = theta_rad.sin_cos();
+        let (sp, cp) = psi_rad.sin_cos();
+        Self { sf, cf, st, ct, sp, cp }
+    }
+
+    /// `L_GO = L_x(φ) L_y(θ) L_z(ψ)`, O-CS → G-CS, written out to avoid two matrix products.
+    pub fn l_go(&self) -> Matrix3<f64> {
+        let Self { sf, cf, st, ct, sp, cp } = *self;
+        Matrix3::new(
+            ct * cp,
+            ct * sp,
+            -st,
+            sf * st * cp - cf * sp,
+            sf * st * sp + cf * cp,
+            sf * ct,
+            cf * st * cp + sf * sp,
+            cf * st * sp - sf * cp,
+            cf * ct,
+        )
+    }
+
+    /// Euler-angle rates, `ṡ = R⁻¹ (Ω_G − Ω_O)` (eq. (9)–(10)); see [`euler_rates`].
+    pub fn euler_rates(&self, omega_rel_g: &Vector3<f64>) -> Vector3<f64> {
+        let Self { sf, cf, st, ct, .. } = *self;
+        let (p, q, r) = (omega_rel_g.x, omega_rel_g.y, omega_rel_g.z);
+        let qr = q * sf + r * cf;
+        Vector3::new(p + qr * st / ct, q * cf - r * sf, qr / ct)
+    }
+}
+
+/// `L_GO = L_x(φ) L_y(θ) L_z(ψ)`, O-CS → G-CS.
 pub fn l_go(phi_rad: f64, theta_rad: f64, psi_rad: f64) -> Matrix3<f64> {
-    let (sf, cf) = phi_rad.sin_cos();
-    let (st, ct) = theta_rad.sin_cos();
-    let (sp, cp) = psi_rad.sin_cos();
-    Matrix3::new(
-        ct * cp,
-        ct * sp,
-        -st,
-        sf * st * cp - cf * sp,
-        sf * st * sp + cf * cp,
-        sf * ct,
-        cf * st * cp + sf * sp,
-        cf * st * sp - sf * cp,
-        cf * ct,
-    )
+    EulerTrig::new(phi_rad, theta_rad, psi_rad).l_go()
 }
 
 /// Euler-angle rates from the body rate relative to O-CS, `ṡ = R⁻¹ (Ω_G − Ω_O)` (eq. (9)), with R of
 /// eq. (10) inverted in closed form. Singular at θ = ±90°, which a rocket fired at 0–55° never reaches.
 pub fn euler_rates(phi_rad: f64, theta_rad: f64, omega_rel_g: &Vector3<f64>) -> Vector3<f64> {
-    let (sf, cf) = phi_rad.sin_cos();
-    let (st, ct) = theta_rad.sin_cos();
-    let (p, q, r) = (omega_rel_g.x, omega_rel_g.y, omega_rel_g.z);
-    let qr = q * sf + r * cf;
-    Vector3::new(p + qr * st / ct, q * cf - r * sf, qr / ct)
+    EulerTrig::new(phi_rad, theta_rad, 0.0).euler_rates(omega_rel_g)
 }
 
 /// R of eq. (10): body rates from Euler-angle rates.

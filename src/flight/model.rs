@@ -19,7 +19,7 @@
 use nalgebra::{SVector, Vector3};
 
 use super::atmosphere::isa;
-use super::frames::{euler_rates, l_go};
+use super::frames::EulerTrig;
 use super::scenario::Environment;
 use crate::rocket::{ImperfectRocket, Rocket};
 
@@ -87,21 +87,23 @@ impl<'a> G6dof<'a> {
         let h_g = Vector3::new(x[6], x[7], x[8]);
         let (phi, theta, psi) = (x[9], x[10], x[11]);
 
-        let l = l_go(phi, theta, psi);
+        let trig = EulerTrig::new(phi, theta, psi);
+        let l = trig.l_go();
         let omega_g = ms.inertia_inv * h_g;
         let v_ned = l.transpose() * v_k;
-        let pos_rate = earth.position_rates(&pos, &v_ned); // eq. (11)
-        let omega_o_g = l * earth.frame_rate_ned(&pos, &pos_rate); // eq. (15)
+        let ek = earth.kinematics(&pos, &v_ned);
+        let pos_rate = ek.position_rates; // eq. (11)
+        let omega_o_g = l * ek.frame_rate_ned; // eq. (15)
         let omega_rel = omega_g - omega_o_g;
-        let s_dot = euler_rates(phi, theta, &omega_rel); // eq. (9)–(10)
+        let s_dot = trig.euler_rates(&omega_rel); // eq. (9)–(10)
 
         // Air-relative velocity and incidence (§4.1): σ = atan(√(v²+w²)/u), split into α and β
         // along the airflow plane.
         let wind_g = l * self.env.wind_ned_m_s;
         let v_air = v_k - wind_g;
         let speed = v_air.norm();
-        let transverse = v_air.y.hypot(v_air.z);
-        let sigma = transverse.atan2(v_air.x);
+        let transverse = (v_air.y * v_air.y + v_air.z * v_air.z).sqrt();
+        let sigma = incidence_angle(transverse, v_air.x);
         let (alpha, beta) = if transverse > 0.0 { (sigma * v_air.z / transverse, sigma * v_air.y / transverse) } else { (0.0, 0.0) };
 
         let air = isa(pos.z);
@@ -126,8 +128,8 @@ impl<'a> G6dof<'a> {
         let f_thrust = body.thrust_axis * thrust_n; // eq. (1)
 
         // Eq. (7), with Ω_G inertial: the Coriolis term a_c = Ω_E × V_K completes 2 Ω_E × V_K.
-        let gravity_g = l.column(2) * earth.gravity_m_s2(pos.z);
-        let omega_e_g = l * earth.earth_rate_ned(&pos);
+        let gravity_g = l.column(2) * ek.gravity_m_s2;
+        let omega_e_g = l * ek.earth_rate_ned;
         let v_dot = (f_aero + f_warhead + f_thrust) / ms.mass_kg + gravity_g - omega_g.cross(&v_k) - omega_e_g.cross(&v_k);
 
         // Eq. (19)/(21) about RP, with rates relative to O-CS made non-dimensional by d/(2V).
@@ -184,6 +186,20 @@ impl<'a> G6dof<'a> {
     }
 }
 
+/// The total angle of attack `atan2(transverse, axial)`. Near zero incidence (|t/u| < 0.05, the
+/// whole flight after launch) a 7-term odd series replaces libm's `atan2`, which was a tenth of the
+/// right-hand side's time; its truncation error there is below (0.05)^15/15 ≈ 2e-21 rad.
+#[inline]
+pub fn incidence_angle(transverse: f64, axial: f64) -> f64 {
+    if axial > 0.0 && transverse < 0.05 * axial {
+        let x = transverse / axial;
+        let x2 = x * x;
+        x * (1.0 - x2 * (1.0 / 3.0 - x2 * (1.0 / 5.0 - x2 * (1.0 / 7.0 - x2 * (1.0 / 9.0 - x2 * (1.0 / 11.0 - x2 / 13.0))))))
+    } else {
+        transverse.atan2(axial)
+    }
+}
+
 /// α̇ and β̇ from the air velocity and its rate in G-CS, through eq. (13)–(14): σ̇ and the airflow
 /// roll rate φ̇, with α = σ cos φ and β = σ sin φ. At zero incidence the limits α̇ = ẇ/u, β̇ = v̇/u.
 pub fn incidence_rates(v: &Vector3<f64>, v_dot: &Vector3<f64>) -> (f64, f64) {
@@ -205,6 +221,15 @@ pub fn incidence_rates(v: &Vector3<f64>, v_dot: &Vector3<f64>) -> (f64, f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn incidence_angle_series_matches_atan2() {
+        for k in 0..=1000 {
+            let t = 0.0501 * k as f64 / 1000.0;
+            assert!((incidence_angle(t, 1.0) - t.atan2(1.0)).abs() < 1e-16, "{t}");
+        }
+        assert_eq!(incidence_angle(3.0, -1.0), 3f64.atan2(-1.0));
+    }
 
     #[test]
     fn incidence_rates_match_finite_differences() {

@@ -32,6 +32,12 @@ impl ThrustCurve {
         if !(0.0..self.burn_time_s).contains(&t_s) { 0.0 } else { interpolate(&self.time_s, &self.thrust_n, t_s) }
     }
 
+    /// The times where the thrust curve has a kink, s (its table's points), for the flight to end
+    /// its integration segments there.
+    pub fn breakpoints_s(&self) -> &[f64] {
+        &self.time_s
+    }
+
     /// ∫ F dt over the burn, N·s.
     pub fn total_impulse_n_s(&self) -> f64 {
         self.time_s.windows(2).zip(self.thrust_n.windows(2)).map(|(t, f)| (t[1] - t[0]) * (f[0] + f[1]) / 2.0).sum()

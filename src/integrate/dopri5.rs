@@ -1,10 +1,11 @@
 //! Dormand–Prince 5(4) (Dormand & Prince 1980; Hairer, Nørsett & Wanner, *Solving ODEs I*, §II.4–5),
-//! with the fourth-order continuous extension of Hairer's DOPRI5 for dense output.
+//! with the fourth-order continuous extension of Hairer's DOPRI5.
 //!
 //! The Butcher tableau is written as exact rationals. Local extrapolation: the fifth-order solution
 //! is propagated and the embedded fourth-order one gives the error estimate.
 
-use super::{IntegrationError, Segment, State, Stop};
+use super::State;
+use super::adaptive::{Dense, EmbeddedPair, Step};
 
 const C2: f64 = 1.0 / 5.0;
 const C3: f64 = 3.0 / 10.0;
@@ -46,191 +47,57 @@ const D5: f64 = 701980252875.0 / 199316789632.0;
 const D6: f64 = -1453857185.0 / 822651844.0;
 const D7: f64 = 69997945.0 / 29380423.0;
 
-/// Settings of the adaptive solver. The error test per component `i` is
-/// `|err_i| ≤ atol·atol_scale_i + rtol·max(|y_i|, |y_new_i|)`, combined as an RMS norm.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct AdaptiveSettings {
-    /// Relative tolerance (dimensionless), > 0.
-    pub rtol: f64,
-    /// Absolute tolerance in the units of the scaled state (the system supplies the scale), > 0.
-    pub atol: f64,
-    /// Largest step, s.
-    pub h_max_s: f64,
-    /// Smallest step before giving up, s.
-    pub h_min_s: f64,
-    /// Most accepted plus rejected steps in one call.
-    pub max_steps: usize,
-}
-
-impl Default for AdaptiveSettings {
-    fn default() -> Self {
-        Self { rtol: 1e-8, atol: 1e-8, h_max_s: 1.0, h_min_s: 1e-12, max_steps: 1_000_000 }
-    }
-}
-
-/// The interpolant of one accepted step, `y(t0 + θh)` for θ ∈ [0, 1].
-struct DenseStep<const N: usize> {
-    t0: f64,
-    h: f64,
-    r: [State<N>; 5],
-}
-
-impl<const N: usize> DenseStep<N> {
-    fn at(&self, t: f64) -> State<N> {
-        let th = (t - self.t0) / self.h;
-        let th1 = 1.0 - th;
-        self.r[0] + (self.r[1] + (self.r[2] + (self.r[3] + self.r[4] * th1) * th) * th1) * th
-    }
-}
-
-/// The adaptive Dormand–Prince 5(4) solver for a state of `N` components.
+/// The Dormand–Prince 5(4) pair.
 #[derive(Debug, Clone, Copy)]
-pub struct Dopri5<const N: usize> {
-    settings: AdaptiveSettings,
-    atol: State<N>,
-}
+pub struct Dopri5;
 
-impl<const N: usize> Dopri5<N> {
-    /// `atol_scale` converts the scalar absolute tolerance to each component's units, so that a
-    /// latitude in radians and an altitude in metres can share one tolerance in metres.
-    pub fn new(settings: AdaptiveSettings, atol_scale: State<N>) -> Self {
-        Self { settings, atol: atol_scale * settings.atol }
+impl<const N: usize> EmbeddedPair<N> for Dopri5 {
+    const ERROR_EXPONENT: f64 = -0.2;
+    const EVALUATIONS: usize = 6;
+    const DENSE_EVALUATIONS: usize = 0;
+    /// k1, k3, k4, k5, k6, k7 (k2 has zero weight in b and in the interpolant).
+    type Stages = [State<N>; 6];
+    type Interpolant = Dense<N, 4>;
+
+    #[inline]
+    fn step(
+        f: &impl Fn(f64, &State<N>) -> State<N>,
+        t: f64,
+        y: &State<N>,
+        k1: &State<N>,
+        h: f64,
+        scale: &impl Fn(&State<N>, &State<N>) -> State<N>,
+    ) -> Step<N, Self::Stages> {
+        let k1 = *k1;
+        let k2 = f(t + C2 * h, &(y + k1 * (A21 * h)));
+        let k3 = f(t + C3 * h, &(y + (k1 * A31 + k2 * A32) * h));
+        let k4 = f(t + C4 * h, &(y + (k1 * A41 + k2 * A42 + k3 * A43) * h));
+        let k5 = f(t + C5 * h, &(y + (k1 * A51 + k2 * A52 + k3 * A53 + k4 * A54) * h));
+        let k6 = f(t + h, &(y + (k1 * A61 + k2 * A62 + k3 * A63 + k4 * A64 + k5 * A65) * h));
+        let y_new = y + (k1 * B1 + k3 * B3 + k4 * B4 + k5 * B5 + k6 * B6) * h;
+        let k7 = f(t + h, &y_new);
+        let err = (k1 * E1 + k3 * E3 + k4 * E4 + k5 * E5 + k6 * E6 + k7 * E7) * h;
+        let error = (err.component_div(&scale(y, &y_new)).norm_squared() / N as f64).sqrt();
+        Step { y_new, f_new: k7, error, stages: [k1, k3, k4, k5, k6, k7] }
     }
 
-    pub fn settings(&self) -> &AdaptiveSettings {
-        &self.settings
-    }
-
-    fn error_norm(&self, err: &State<N>, y0: &State<N>, y1: &State<N>) -> f64 {
-        let mut sum = 0.0;
-        for i in 0..N {
-            let sc = self.atol[i] + self.settings.rtol * y0[i].abs().max(y1[i].abs());
-            let e = err[i] / sc;
-            sum += e * e;
-        }
-        (sum / N as f64).sqrt()
-    }
-
-    /// Starting step of Hairer's `hinit`: a step whose explicit-Euler error would be near tolerance.
-    fn initial_step(&self, f: &impl Fn(f64, &State<N>) -> State<N>, t0: f64, y0: &State<N>, f0: &State<N>, span: f64) -> f64 {
-        let zero = State::<N>::zeros();
-        let d0 = self.error_norm(y0, &zero, &zero).max(0.0);
-        let d1 = self.error_norm(f0, y0, y0);
-        let h0 = if d0 < 1e-5 || d1 < 1e-5 { 1e-6 } else { 0.01 * d0 / d1 };
-        let h0 = h0.min(span);
-        let f1 = f(t0 + h0, &(y0 + f0 * h0));
-        let d2 = self.error_norm(&(f1 - f0), y0, y0) / h0;
-        let h1 = if d1.max(d2) <= 1e-15 { (h0 * 1e-3).max(1e-6) } else { (0.01 / d1.max(d2)).powf(0.2) };
-        (100.0 * h0).min(h1).min(span).min(self.settings.h_max_s)
-    }
-
-    /// Integrates `dy/dt = f(t, y)` from `t0_s` until `t_end_s`, or until `event(t, y)` falls from a
-    /// positive value to zero or below, whichever comes first. The crossing is located on the dense
-    /// output to 1e-10 s. `observer` sees the initial point and every accepted step's end point
-    /// (including the final, located one).
-    pub fn integrate(
-        &self,
-        f: impl Fn(f64, &State<N>) -> State<N>,
-        t0_s: f64,
-        y0: State<N>,
-        t_end_s: f64,
-        event: impl Fn(f64, &State<N>) -> f64,
-        mut observer: impl FnMut(f64, &State<N>),
-    ) -> Result<Segment<N>, IntegrationError> {
-        let s = &self.settings;
-        let mut t = t0_s;
-        let mut y = y0;
-        let mut k1 = f(t, &y);
-        let mut evaluations = 1usize;
-        let mut g_old = event(t, &y);
-        observer(t, &y);
-        let mut seg = Segment { t_s: t, y, stop: Stop::EndTime, steps_accepted: 0, steps_rejected: 0, rhs_evaluations: 0 };
-        if t_end_s <= t0_s {
-            seg.rhs_evaluations = evaluations;
-            return Ok(seg);
-        }
-        let mut h = self.initial_step(&f, t, &y, &k1, t_end_s - t0_s);
-        evaluations += 1;
-        let mut last_rejected = false;
-        loop {
-            if seg.steps_accepted + seg.steps_rejected >= s.max_steps {
-                return Err(IntegrationError::TooManySteps { t_s: t, max_steps: s.max_steps });
-            }
-            let last = t + h >= t_end_s;
-            if last {
-                h = t_end_s - t;
-            }
-            let k2 = f(t + C2 * h, &(y + k1 * (A21 * h)));
-            let k3 = f(t + C3 * h, &(y + (k1 * A31 + k2 * A32) * h));
-            let k4 = f(t + C4 * h, &(y + (k1 * A41 + k2 * A42 + k3 * A43) * h));
-            let k5 = f(t + C5 * h, &(y + (k1 * A51 + k2 * A52 + k3 * A53 + k4 * A54) * h));
-            let k6 = f(t + h, &(y + (k1 * A61 + k2 * A62 + k3 * A63 + k4 * A64 + k5 * A65) * h));
-            let y_new = y + (k1 * B1 + k3 * B3 + k4 * B4 + k5 * B5 + k6 * B6) * h;
-            let t_new = if last { t_end_s } else { t + h };
-            let k7 = f(t_new, &y_new);
-            evaluations += 6;
-            let err_vec = (k1 * E1 + k3 * E3 + k4 * E4 + k5 * E5 + k6 * E6 + k7 * E7) * h;
-            let err = self.error_norm(&err_vec, &y, &y_new);
-            if !err.is_finite() || !y_new.iter().all(|v| v.is_finite()) {
-                if h <= s.h_min_s {
-                    return Err(IntegrationError::NonFinite { t_s: t });
-                }
-                h *= 0.25;
-                seg.steps_rejected += 1;
-                last_rejected = true;
-                continue;
-            }
-            // Step-size factor from the fifth-root rule with safety 0.9, kept within [0.2, 10]
-            // (no growth straight after a rejection).
-            let grow = if last_rejected { 1.0 } else { 10.0 };
-            let factor = (0.9 * err.powf(-0.2)).clamp(0.2, grow);
-            if err > 1.0 {
-                if h <= s.h_min_s {
-                    return Err(IntegrationError::StepTooSmall { t_s: t });
-                }
-                h = (h * factor).max(s.h_min_s);
-                seg.steps_rejected += 1;
-                last_rejected = true;
-                continue;
-            }
-            seg.steps_accepted += 1;
-            last_rejected = false;
-            let g_new = event(t_new, &y_new);
-            if g_old > 0.0 && g_new <= 0.0 {
-                let ydiff = y_new - y;
-                let bspl = k1 * h - ydiff;
-                let dense = DenseStep {
-                    t0: t,
-                    h,
-                    r: [y, ydiff, bspl, ydiff - k7 * h - bspl, (k1 * D1 + k3 * D3 + k4 * D4 + k5 * D5 + k6 * D6 + k7 * D7) * h],
-                };
-                let t_event = crate::solve1d::root(|tt| Ok::<_, ()>(event(tt, &dense.at(tt))), t, t_new, 1e-10).unwrap_or(t_new);
-                let y_event = if t_event == t_new { y_new } else { dense.at(t_event) };
-                observer(t_event, &y_event);
-                seg.t_s = t_event;
-                seg.y = y_event;
-                seg.stop = Stop::Event;
-                seg.rhs_evaluations = evaluations;
-                return Ok(seg);
-            }
-            observer(t_new, &y_new);
-            t = t_new;
-            y = y_new;
-            k1 = k7;
-            g_old = g_new;
-            if last {
-                seg.t_s = t;
-                seg.y = y;
-                seg.rhs_evaluations = evaluations;
-                return Ok(seg);
-            }
-            h = (h * factor).min(s.h_max_s);
-        }
+    fn interpolant(
+        _f: &impl Fn(f64, &State<N>) -> State<N>,
+        t: f64,
+        h: f64,
+        y: &State<N>,
+        step: &Step<N, Self::Stages>,
+    ) -> Self::Interpolant {
+        let [k1, k3, k4, k5, k6, k7] = step.stages;
+        let ydiff = step.y_new - y;
+        let bspl = k1 * h - ydiff;
+        Dense { t0: t, h, y0: *y, f: [ydiff, bspl, ydiff - k7 * h - bspl, (k1 * D1 + k3 * D3 + k4 * D4 + k5 * D5 + k6 * D6 + k7 * D7) * h] }
     }
 }
 
 #[cfg(test)]
 mod tests {
+    use super::super::{Adaptive, AdaptiveSettings, Stop};
     use super::*;
     use nalgebra::vector;
 
@@ -238,8 +105,8 @@ mod tests {
         vector![y[1], -y[0]]
     }
 
-    fn solver(rtol: f64) -> Dopri5<2> {
-        Dopri5::new(AdaptiveSettings { rtol, atol: rtol, ..Default::default() }, vector![1.0, 1.0])
+    fn solver(rtol: f64) -> Adaptive<Dopri5, 2> {
+        Adaptive::new(AdaptiveSettings { rtol, atol: rtol, ..Default::default() }, vector![1.0, 1.0])
     }
 
     #[test]
@@ -254,7 +121,7 @@ mod tests {
 
     #[test]
     fn global_error_shrinks_with_tolerance() {
-        let t1 = 10.0;
+        let t1: f64 = 10.0;
         let err = |tol| {
             let seg = solver(tol).integrate(oscillator, 0.0, vector![1.0, 0.0], t1, |_, _| 1.0, |_, _| {}).unwrap();
             (seg.y[0] - t1.cos()).abs()
@@ -263,10 +130,24 @@ mod tests {
     }
 
     #[test]
+    fn dense_output_is_fourth_order_accurate_inside_a_step() {
+        // One large step of the oscillator: the interpolant at mid-step against cos t.
+        let scale = |_: &State<2>, _: &State<2>| vector![1.0, 1.0];
+        let y0 = vector![1.0, 0.0];
+        for h in [0.2, 0.1] {
+            let step = <Dopri5 as EmbeddedPair<2>>::step(&oscillator, 0.0, &y0, &oscillator(0.0, &y0), h, &scale);
+            let dense = <Dopri5 as EmbeddedPair<2>>::interpolant(&oscillator, 0.0, h, &y0, &step);
+            use super::super::adaptive::Interpolate;
+            let err = (dense.at(h / 2.0)[0] - (h / 2.0).cos()).abs();
+            assert!(err < 1e-3 * h.powi(5), "h = {h}: {err}");
+        }
+    }
+
+    #[test]
     fn locates_event_on_dense_output() {
         // Free fall from 100 m at g = 9.81: ground at t = sqrt(2·100/9.81) exactly.
         let fall = |_t: f64, y: &State<2>| vector![y[1], -9.81];
-        let s = Dopri5::new(AdaptiveSettings { h_max_s: 10.0, ..Default::default() }, vector![1.0, 1.0]);
+        let s = Adaptive::<Dopri5, 2>::new(AdaptiveSettings { h_max_s: 10.0, ..Default::default() }, vector![1.0, 1.0]);
         let seg = s.integrate(fall, 0.0, vector![100.0, 0.0], 100.0, |_, y| y[0], |_, _| {}).unwrap();
         assert_eq!(seg.stop, Stop::Event);
         let t_exact = (200.0f64 / 9.81).sqrt();
@@ -277,7 +158,7 @@ mod tests {
     #[test]
     fn reports_non_finite_state() {
         // y' = y² blows up at t = 1 from y(0) = 1.
-        let s = Dopri5::new(AdaptiveSettings { h_min_s: 1e-9, ..Default::default() }, vector![1.0]);
+        let s = Adaptive::<Dopri5, 1>::new(AdaptiveSettings { h_min_s: 1e-9, ..Default::default() }, vector![1.0]);
         let r = s.integrate(|_t, y: &State<1>| vector![y[0] * y[0]], 0.0, vector![1.0], 2.0, |_, _| 1.0, |_, _| {});
         assert!(r.is_err(), "{r:?}");
     }

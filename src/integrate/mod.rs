@@ -1,5 +1,5 @@
-//! Generic ODE integrators: Dormand–Prince 5(4) with dense output and event location, and a
-//! fixed-step classical RK4 for convergence checks.
+//! Generic ODE integrators: the adaptive embedded pairs Dormand–Prince 5(4) and DOP853, with dense
+//! output and event location, and a fixed-step classical RK4 for convergence checks.
 //!
 //! This module knows nothing of rockets: a system is any `Fn(t, &y) -> dy/dt` on a fixed-size state.
 //! It is hand-written rather than taken from a crate because the crates checked (`ode_solvers` 0.6,
@@ -8,10 +8,14 @@
 //! family (see `../shared/docs/stack.md`). The flight right-hand side runs millions of times per Monte
 //! Carlo batch, so the stepper works on stack-allocated `SVector`s with no heap traffic per step.
 
+mod adaptive;
+mod dop853;
 mod dopri5;
 mod rk4;
 
-pub use dopri5::{AdaptiveSettings, Dopri5};
+pub use adaptive::{Adaptive, AdaptiveSettings, Dense, EmbeddedPair, Interpolate};
+pub use dop853::Dop853;
+pub use dopri5::Dopri5;
 pub use rk4::rk4;
 
 use nalgebra::SVector;

@@ -29,7 +29,7 @@ mod tests {
 
     #[test]
     fn converges_at_fourth_order() {
-        let t1 = 10.0;
+        let t1: f64 = 10.0;
         let exact = t1.cos();
         let err = |n| (rk4(oscillator, 0.0, vector![1.0, 0.0], t1, n)[0] - exact).abs();
         // Halving the step divides the error by 2^4 = 16 in the asymptotic range; allow 14..18

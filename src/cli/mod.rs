@@ -1,0 +1,65 @@
+//! The command line: argument parsing (clap) and the commands. `main.rs` only calls [`run`].
+
+mod trajectory;
+
+use std::path::{Path, PathBuf};
+
+use clap::{Parser, Subcommand};
+use serde::de::DeserializeOwned;
+use thiserror::Error;
+
+/// An error a command reports to the user: one line, then a non-zero exit.
+#[derive(Debug, Error)]
+pub enum CliError {
+    #[error("{0}")]
+    Invalid(#[from] tolplan::error::ValidationError),
+    #[error("cannot read {path}: {source}")]
+    Read { path: PathBuf, source: std::io::Error },
+    #[error("cannot write {path}: {message}")]
+    Write { path: PathBuf, message: String },
+    #[error("{path}: not a valid document: {source}")]
+    Parse { path: PathBuf, source: serde_json::Error },
+    #[error("{0}")]
+    Failed(String),
+}
+
+#[derive(Debug, Parser)]
+#[command(
+    name = "tolplan",
+    version,
+    about = "Tolerance allocation for rocket manufacturing: quality mix -> impact dispersion -> cheapest mix"
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Fly the ideal rocket and report its trajectory (flight time, apex, speeds, impact).
+    Trajectory(trajectory::Args),
+    /// Print the built-in reference rocket design as JSON (a starting point for your own design).
+    Design,
+    /// Re-run the calibration of the flight core (drag form factor, specific impulse) and compare
+    /// it with the values in force.
+    Calibrate,
+}
+
+/// Runs a parsed command line.
+pub fn run(cli: Cli) -> Result<(), CliError> {
+    match cli.command {
+        Command::Trajectory(args) => trajectory::run(&args),
+        Command::Design => {
+            let json = serde_json::to_string_pretty(&tolplan::rocket::reference_design()).map_err(|e| CliError::Failed(e.to_string()))?;
+            println!("{json}");
+            Ok(())
+        }
+        Command::Calibrate => trajectory::calibrate(),
+    }
+}
+
+/// Reads and parses a JSON document; unknown fields and wrong types are named by serde's message.
+pub fn read_json<T: DeserializeOwned>(path: &Path) -> Result<T, CliError> {
+    let text = std::fs::read_to_string(path).map_err(|source| CliError::Read { path: path.to_owned(), source })?;
+    serde_json::from_str(&text).map_err(|source| CliError::Parse { path: path.to_owned(), source })
+}

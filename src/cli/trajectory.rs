@@ -1,0 +1,211 @@
+//! `tolplan trajectory` and `tolplan calibrate`.
+
+use std::path::PathBuf;
+
+use serde::Serialize;
+use tolplan::calibration::{self, REFERENCE};
+use tolplan::error::ValidationError;
+use tolplan::flight::{self, Aim, EarthModel, Environment, FlightOptions, Scenario, Wind};
+use tolplan::rocket::{Imperfections, Rocket, RocketDesign};
+
+use super::{CliError, read_json};
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Target range, m: the elevation is solved so that the ideal rocket lands there
+    /// [default: 13700, or the scenario file's aim].
+    #[arg(long, conflicts_with = "qe_deg")]
+    range_m: Option<f64>,
+    /// Quadrant elevation of the launcher, degrees, instead of a target range.
+    #[arg(long)]
+    qe_deg: Option<f64>,
+    /// Also search the elevation for the maximum range.
+    #[arg(long)]
+    max_range: bool,
+    /// Print one JSON object instead of the table.
+    #[arg(long)]
+    json: bool,
+    /// Write the time history (each integration step) to this CSV file.
+    #[arg(long, value_name = "FILE")]
+    csv: Option<PathBuf>,
+    /// A rocket design (JSON, see `tolplan design`) instead of the reference rocket.
+    #[arg(long, value_name = "FILE")]
+    design: Option<PathBuf>,
+    /// A scenario (JSON: latitude_deg, longitude_deg, azimuth_deg, site_altitude_m, aim, wind, earth).
+    #[arg(long, value_name = "FILE")]
+    scenario: Option<PathBuf>,
+    /// Fly over a flat, non-rotating Earth with constant gravity.
+    #[arg(long)]
+    flat_earth: bool,
+    /// Wind speed, m/s (constant with height).
+    #[arg(long)]
+    wind_speed_m_s: Option<f64>,
+    /// Direction the wind blows from, degrees clockwise from north.
+    #[arg(long, default_value_t = 0.0)]
+    wind_from_deg: f64,
+    /// Relative tolerance of the integrator.
+    #[arg(long, default_value_t = FlightOptions::default().rtol)]
+    rtol: f64,
+    /// Absolute tolerance of the integrator (SI units, positions in metres).
+    #[arg(long, default_value_t = FlightOptions::default().atol)]
+    atol: f64,
+}
+
+/// The JSON answer of `tolplan trajectory --json`.
+#[derive(Debug, Serialize)]
+struct Report {
+    qe_deg: f64,
+    target_range_m: Option<f64>,
+    flight_time_s: f64,
+    apex_m: f64,
+    max_speed_m_s: f64,
+    impact_speed_m_s: f64,
+    range_m: f64,
+    drift_m: f64,
+    tube_exit_time_s: f64,
+    tube_exit_speed_m_s: f64,
+    tube_exit_spin_rev_s: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    max_range_m: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    max_range_qe_deg: Option<f64>,
+    integration_steps: usize,
+}
+
+fn check_tolerance(flag: &str, v: f64) -> Result<(), ValidationError> {
+    if v.is_finite() && v > 0.0 && v < 1.0 {
+        Ok(())
+    } else {
+        Err(ValidationError::new(flag, format!("must be a number in (0, 1) (got {v})")))
+    }
+}
+
+fn scenario_from(args: &Args) -> Result<Scenario, CliError> {
+    let mut s: Scenario = match &args.scenario {
+        Some(path) => read_json(path)?,
+        None => Scenario::default(),
+    };
+    if let Some(r) = args.range_m {
+        s.aim = Aim::RangeM(r);
+    }
+    if let Some(q) = args.qe_deg {
+        s.aim = Aim::QeDeg(q);
+    }
+    if args.flat_earth {
+        s.earth = EarthModel::FlatNonRotating;
+    }
+    if let Some(speed_m_s) = args.wind_speed_m_s {
+        s.wind = Wind { speed_m_s, from_deg: args.wind_from_deg };
+    }
+    // Name CLI flags rather than JSON fields where the value came from a flag.
+    s.validate().map_err(|e| match (e.field.as_str(), args.range_m, args.qe_deg) {
+        ("aim.range_m", Some(_), _) => ValidationError::new("--range-m", e.rule),
+        ("aim.qe_deg", _, Some(_)) => ValidationError::new("--qe-deg", e.rule),
+        ("wind.speed_m_s", _, _) if args.wind_speed_m_s.is_some() => ValidationError::new("--wind-speed-m-s", e.rule),
+        ("wind.from_deg", _, _) if args.wind_speed_m_s.is_some() => ValidationError::new("--wind-from-deg", e.rule),
+        _ => e,
+    })?;
+    Ok(s)
+}
+
+pub fn run(args: &Args) -> Result<(), CliError> {
+    check_tolerance("--rtol", args.rtol)?;
+    check_tolerance("--atol", args.atol)?;
+    let design: RocketDesign = match &args.design {
+        Some(path) => read_json(path)?,
+        None => tolplan::rocket::reference_design(),
+    };
+    let rocket = Rocket::new(design)?;
+    let scenario = scenario_from(args)?;
+    let env = Environment::new(&scenario)?;
+    let opts = FlightOptions { rtol: args.rtol, atol: args.atol, record_history: args.csv.is_some(), ..Default::default() };
+    let fail = |e: &dyn std::fmt::Display| CliError::Failed(e.to_string());
+
+    let (qe_rad, target_range_m) = match scenario.aim {
+        Aim::QeDeg(q) => (q.to_radians(), None),
+        Aim::RangeM(r) => (flight::qe_for_range(&rocket, &env, r, &opts).map_err(|e| fail(&e))?, Some(r)),
+    };
+    let f = flight::fly(&rocket, &Imperfections::none(), &env, qe_rad, &opts).map_err(|e| fail(&e))?;
+    let max = if args.max_range {
+        Some(flight::max_range(&rocket, &env, &FlightOptions { record_history: false, ..opts }).map_err(|e| fail(&e))?)
+    } else {
+        None
+    };
+
+    if let Some(path) = &args.csv {
+        let write_err = |e: &dyn std::fmt::Display| CliError::Write { path: path.clone(), message: e.to_string() };
+        let mut w = csv::Writer::from_path(path).map_err(|e| write_err(&e))?;
+        for p in &f.history {
+            w.serialize(p).map_err(|e| write_err(&e))?;
+        }
+        w.flush().map_err(|e| write_err(&e))?;
+    }
+
+    let report = Report {
+        qe_deg: qe_rad.to_degrees(),
+        target_range_m,
+        flight_time_s: f.impact.time_s,
+        apex_m: f.apex_m,
+        max_speed_m_s: f.max_speed_m_s,
+        impact_speed_m_s: f.impact.speed_m_s,
+        range_m: f.impact.range_m,
+        drift_m: f.impact.drift_m,
+        tube_exit_time_s: f.tube_exit.time_s,
+        tube_exit_speed_m_s: f.tube_exit.speed_m_s,
+        tube_exit_spin_rev_s: f.tube_exit.spin_rad_s / std::f64::consts::TAU,
+        max_range_m: max.map(|m| m.1),
+        max_range_qe_deg: max.map(|m| m.0.to_degrees()),
+        integration_steps: f.work.steps_accepted,
+    };
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&report).map_err(|e| fail(&e))?);
+    } else {
+        print_table(&rocket, &report);
+    }
+    Ok(())
+}
+
+fn print_table(rocket: &Rocket, r: &Report) {
+    println!("{}", rocket.design.name);
+    println!("  quadrant elevation   {:>10.4} deg", r.qe_deg);
+    println!(
+        "  tube exit            {:>10.3} s  {:.1} m/s  {:.1} rev/s",
+        r.tube_exit_time_s, r.tube_exit_speed_m_s, r.tube_exit_spin_rev_s
+    );
+    println!("  flight time          {:>10.2} s      (paper: 34 s at 13.7 km)", r.flight_time_s);
+    println!("  apex                 {:>10.1} m      (paper: 1367 m)", r.apex_m);
+    println!("  maximum speed        {:>10.1} m/s    (paper: 702 m/s)", r.max_speed_m_s);
+    println!("  impact speed         {:>10.1} m/s    (paper: 307 m/s)", r.impact_speed_m_s);
+    println!("  range                {:>10.2} m", r.range_m);
+    println!("  drift                {:>10.2} m      (positive: right of the line of fire)", r.drift_m);
+    if let (Some(m), Some(q)) = (r.max_range_m, r.max_range_qe_deg) {
+        println!("  maximum range        {:>10.1} m      at {q:.2} deg (firing tables: 20 400 m)", m);
+    }
+}
+
+pub fn calibrate() -> Result<(), CliError> {
+    let opts = FlightOptions { rtol: 1e-8, atol: 1e-7, ..Default::default() };
+    let fail = |e: &dyn std::fmt::Display| CliError::Failed(e.to_string());
+    let current = calibration::check(&REFERENCE, &opts).map_err(|e| fail(&e))?;
+    let (found, check) = calibration::calibrate_flight_core(&REFERENCE, &opts).map_err(|e| fail(&e))?;
+    println!(
+        "targets: maximum range {} m; maximum speed {} m/s at {} m",
+        calibration::MAX_RANGE_TARGET_M,
+        calibration::MAX_SPEED_TARGET_M_S,
+        calibration::REFERENCE_RANGE_M
+    );
+    println!(
+        "in force:   drag_form_factor {:.6}  specific_impulse_m_s {:.3}  ->  max range {:.1} m at {:.3} deg, max speed {:.2} m/s",
+        REFERENCE.drag_form_factor,
+        REFERENCE.specific_impulse_m_s,
+        current.max_range_m,
+        current.max_range_qe_deg,
+        current.reference_max_speed_m_s
+    );
+    println!(
+        "calibrated: drag_form_factor {:.6}  specific_impulse_m_s {:.3}  ->  max range {:.1} m at {:.3} deg, max speed {:.2} m/s",
+        found.drag_form_factor, found.specific_impulse_m_s, check.max_range_m, check.max_range_qe_deg, check.reference_max_speed_m_s
+    );
+    println!("(paste the calibrated values into src/calibration.rs, REFERENCE)");
+    Ok(())
+}

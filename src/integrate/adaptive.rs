@@ -1,0 +1,224 @@
+//! The adaptive step loop shared by the embedded Runge–Kutta pairs: error test, step-size control,
+//! event location on the dense output, and the observer.
+
+use super::{IntegrationError, Segment, State, Stop};
+
+/// Settings of an adaptive solver. The error test per component `i` uses the scale
+/// `atol·atol_scale_i + rtol·max(|y_i|, |y_new_i|)`, combined as an RMS norm.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AdaptiveSettings {
+    /// Relative tolerance (dimensionless), > 0.
+    pub rtol: f64,
+    /// Absolute tolerance in the units of the scaled state (the system supplies the scale), > 0.
+    pub atol: f64,
+    /// Largest step, s.
+    pub h_max_s: f64,
+    /// Smallest step before giving up, s.
+    pub h_min_s: f64,
+    /// Most accepted plus rejected steps in one call.
+    pub max_steps: usize,
+}
+
+impl Default for AdaptiveSettings {
+    fn default() -> Self {
+        Self { rtol: 1e-8, atol: 1e-8, h_max_s: 1.0, h_min_s: 1e-12, max_steps: 1_000_000 }
+    }
+}
+
+/// A polynomial interpolant over one step, in the alternating form both DOPRI5 and DOP853 use:
+/// `y(t0 + θh) = y0 + θ(F0 + (1−θ)(F1 + θ(F2 + (1−θ)(F3 + …))))`.
+#[derive(Debug, Clone, Copy)]
+pub struct Dense<const N: usize, const M: usize> {
+    pub t0: f64,
+    pub h: f64,
+    pub y0: State<N>,
+    pub f: [State<N>; M],
+}
+
+/// Something that gives the state at a time within a step.
+pub trait Interpolate<const N: usize> {
+    fn at(&self, t: f64) -> State<N>;
+}
+
+impl<const N: usize, const M: usize> Interpolate<N> for Dense<N, M> {
+    fn at(&self, t: f64) -> State<N> {
+        let th = (t - self.t0) / self.h;
+        let mut acc = self.f[M - 1];
+        for j in (0..M - 1).rev() {
+            let w = if (j + 1) % 2 == 1 { 1.0 - th } else { th };
+            acc = self.f[j] + acc * w;
+        }
+        self.y0 + acc * th
+    }
+}
+
+/// One step of an embedded pair.
+pub struct Step<const N: usize, S> {
+    pub y_new: State<N>,
+    /// f(t + h, y_new), the first stage of the next step.
+    pub f_new: State<N>,
+    /// Error estimate in the norm of the error test (≤ 1 accepts).
+    pub error: f64,
+    pub stages: S,
+}
+
+/// An embedded Runge–Kutta pair with a continuous extension.
+pub trait EmbeddedPair<const N: usize> {
+    /// Exponent of the step-size rule, −1/(q+1) with q the order of the error estimate.
+    const ERROR_EXPONENT: f64;
+    /// Right-hand-side evaluations per step (first-same-as-last: the first stage is reused).
+    const EVALUATIONS: usize;
+    /// Extra right-hand-side evaluations the interpolant needs.
+    const DENSE_EVALUATIONS: usize;
+    type Stages;
+    type Interpolant: Interpolate<N>;
+
+    /// A step of size `h` from `(t, y)` with `k1 = f(t, y)`; `scale(y, y_new)` gives the error-test
+    /// scale of each component.
+    fn step(
+        f: &impl Fn(f64, &State<N>) -> State<N>,
+        t: f64,
+        y: &State<N>,
+        k1: &State<N>,
+        h: f64,
+        scale: &impl Fn(&State<N>, &State<N>) -> State<N>,
+    ) -> Step<N, Self::Stages>;
+
+    /// The interpolant of an accepted step (may evaluate `f` for extra stages).
+    fn interpolant(
+        f: &impl Fn(f64, &State<N>) -> State<N>,
+        t: f64,
+        h: f64,
+        y: &State<N>,
+        step: &Step<N, Self::Stages>,
+    ) -> Self::Interpolant;
+}
+
+/// An adaptive solver for a state of `N` components with the pair `P`.
+#[derive(Debug, Clone, Copy)]
+pub struct Adaptive<P, const N: usize> {
+    settings: AdaptiveSettings,
+    atol: State<N>,
+    _pair: std::marker::PhantomData<P>,
+}
+
+impl<P: EmbeddedPair<N>, const N: usize> Adaptive<P, N> {
+    /// `atol_scale` converts the scalar absolute tolerance to each component's units, so that a
+    /// latitude in radians and an altitude in metres can share one tolerance in metres.
+    pub fn new(settings: AdaptiveSettings, atol_scale: State<N>) -> Self {
+        Self { settings, atol: atol_scale * settings.atol, _pair: std::marker::PhantomData }
+    }
+
+    pub fn settings(&self) -> &AdaptiveSettings {
+        &self.settings
+    }
+
+    fn scale(&self, y0: &State<N>, y1: &State<N>) -> State<N> {
+        State::<N>::from_fn(|i, _| self.atol[i] + self.settings.rtol * y0[i].abs().max(y1[i].abs()))
+    }
+
+    fn rms(v: &State<N>, sc: &State<N>) -> f64 {
+        (v.component_div(sc).norm_squared() / N as f64).sqrt()
+    }
+
+    /// Starting step of Hairer's `hinit`: a step whose explicit-Euler error would be near tolerance.
+    fn initial_step(&self, f: &impl Fn(f64, &State<N>) -> State<N>, t0: f64, y0: &State<N>, f0: &State<N>, span: f64) -> f64 {
+        let sc = self.scale(y0, y0);
+        let d0 = Self::rms(y0, &sc);
+        let d1 = Self::rms(f0, &sc);
+        let h0 = if d0 < 1e-5 || d1 < 1e-5 { 1e-6 } else { 0.01 * d0 / d1 };
+        let h0 = h0.min(span);
+        let f1 = f(t0 + h0, &(y0 + f0 * h0));
+        let d2 = Self::rms(&(f1 - f0), &sc) / h0;
+        let h1 = if d1.max(d2) <= 1e-15 { (h0 * 1e-3).max(1e-6) } else { (0.01 / d1.max(d2)).powf(-P::ERROR_EXPONENT) };
+        (100.0 * h0).min(h1).min(span).min(self.settings.h_max_s)
+    }
+
+    /// Integrates `dy/dt = f(t, y)` from `t0_s` until `t_end_s`, or until `event(t, y)` falls from a
+    /// positive value to zero or below, whichever comes first. The crossing is located on the dense
+    /// output to 1e-10 s. `observer` sees the initial point and every accepted step's end point
+    /// (including the final, located one).
+    pub fn integrate(
+        &self,
+        f: impl Fn(f64, &State<N>) -> State<N>,
+        t0_s: f64,
+        y0: State<N>,
+        t_end_s: f64,
+        event: impl Fn(f64, &State<N>) -> f64,
+        mut observer: impl FnMut(f64, &State<N>),
+    ) -> Result<Segment<N>, IntegrationError> {
+        let s = &self.settings;
+        let mut t = t0_s;
+        let mut y = y0;
+        let mut k1 = f(t, &y);
+        let mut g_old = event(t, &y);
+        observer(t, &y);
+        let mut seg = Segment { t_s: t, y, stop: Stop::EndTime, steps_accepted: 0, steps_rejected: 0, rhs_evaluations: 1 };
+        if t_end_s <= t0_s {
+            return Ok(seg);
+        }
+        let mut h = self.initial_step(&f, t, &y, &k1, t_end_s - t0_s);
+        seg.rhs_evaluations += 1;
+        let scale = |a: &State<N>, b: &State<N>| self.scale(a, b);
+        let mut last_rejected = false;
+        loop {
+            if seg.steps_accepted + seg.steps_rejected >= s.max_steps {
+                return Err(IntegrationError::TooManySteps { t_s: t, max_steps: s.max_steps });
+            }
+            let last = t + h >= t_end_s;
+            if last {
+                h = t_end_s - t;
+            }
+            let step = P::step(&f, t, &y, &k1, h, &scale);
+            seg.rhs_evaluations += P::EVALUATIONS;
+            let t_new = if last { t_end_s } else { t + h };
+            if !step.error.is_finite() || !step.y_new.iter().all(|v| v.is_finite()) {
+                if h <= s.h_min_s {
+                    return Err(IntegrationError::NonFinite { t_s: t });
+                }
+                h *= 0.25;
+                seg.steps_rejected += 1;
+                last_rejected = true;
+                continue;
+            }
+            // Step-size factor with safety 0.9, kept within [0.2, 10] (no growth straight after a
+            // rejection).
+            let grow = if last_rejected { 1.0 } else { 10.0 };
+            let factor = (0.9 * step.error.powf(P::ERROR_EXPONENT)).clamp(0.2, grow);
+            if step.error > 1.0 {
+                if h <= s.h_min_s {
+                    return Err(IntegrationError::StepTooSmall { t_s: t });
+                }
+                h = (h * factor).max(s.h_min_s);
+                seg.steps_rejected += 1;
+                last_rejected = true;
+                continue;
+            }
+            seg.steps_accepted += 1;
+            last_rejected = false;
+            let g_new = event(t_new, &step.y_new);
+            if g_old > 0.0 && g_new <= 0.0 {
+                let dense = P::interpolant(&f, t, h, &y, &step);
+                seg.rhs_evaluations += P::DENSE_EVALUATIONS;
+                let t_event = crate::solve1d::root(|tt| Ok::<_, ()>(event(tt, &dense.at(tt))), t, t_new, 1e-10).unwrap_or(t_new);
+                let y_event = if t_event == t_new { step.y_new } else { dense.at(t_event) };
+                observer(t_event, &y_event);
+                seg.t_s = t_event;
+                seg.y = y_event;
+                seg.stop = Stop::Event;
+                return Ok(seg);
+            }
+            observer(t_new, &step.y_new);
+            t = t_new;
+            y = step.y_new;
+            k1 = step.f_new;
+            g_old = g_new;
+            if last {
+                seg.t_s = t;
+                seg.y = y;
+                return Ok(seg);
+            }
+            h = (h * factor).min(s.h_max_s);
+        }
+    }
+}
