@@ -14,10 +14,10 @@ use super::{CliError, read_json};
 pub struct Args {
     /// Target range, m: the elevation is solved so that the ideal rocket lands there
     /// [default: 13700, or the scenario file's aim].
-    #[arg(long, conflicts_with = "qe_deg")]
+    #[arg(long, conflicts_with = "qe_deg", allow_negative_numbers = true)]
     range_m: Option<f64>,
     /// Quadrant elevation of the launcher, degrees, instead of a target range.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     qe_deg: Option<f64>,
     /// Also search the elevation for the maximum range.
     #[arg(long)]
@@ -38,16 +38,16 @@ pub struct Args {
     #[arg(long)]
     flat_earth: bool,
     /// Wind speed, m/s (constant with height).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     wind_speed_m_s: Option<f64>,
     /// Direction the wind blows from, degrees clockwise from north.
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     wind_from_deg: f64,
     /// Relative tolerance of the integrator.
-    #[arg(long, default_value_t = FlightOptions::default().rtol)]
+    #[arg(long, default_value_t = FlightOptions::default().rtol, allow_negative_numbers = true)]
     rtol: f64,
     /// Absolute tolerance of the integrator (SI units, positions in metres).
-    #[arg(long, default_value_t = FlightOptions::default().atol)]
+    #[arg(long, default_value_t = FlightOptions::default().atol, allow_negative_numbers = true)]
     atol: f64,
 }
 

@@ -11,12 +11,23 @@ use thiserror::Error;
 
 use super::model::{FlightState, G6dof, Outputs, STATE_LEN, TubeState};
 use super::scenario::Environment;
-use crate::integrate::{Adaptive, AdaptiveSettings, Dop853, Dopri5, IntegrationError, Stop};
+use crate::integrate::{Adaptive, AdaptiveSettings, Dop853, Dopri5, EmbeddedPair, IntegrationError, Stop};
 use crate::rocket::{Imperfections, Rocket};
+
+/// The adaptive method of the free flight.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum Method {
+    /// Dormand–Prince 5(4).
+    Dopri5,
+    /// DOP853: fewer evaluations at the default tolerance (see the README's benchmark).
+    #[default]
+    Dop853,
+}
 
 /// Integration accuracy of a flight.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FlightOptions {
+    pub method: Method,
     /// Relative tolerance of the adaptive solver.
     pub rtol: f64,
     /// Absolute tolerance, in SI units of each state component (positions in metres).
@@ -29,7 +40,7 @@ pub struct FlightOptions {
 
 impl Default for FlightOptions {
     fn default() -> Self {
-        Self { rtol: 1e-6, atol: 1e-5, max_time_s: 600.0, record_history: false }
+        Self { method: Method::Dop853, rtol: 1e-6, atol: 1e-5, max_time_s: 600.0, record_history: false }
     }
 }
 
@@ -153,12 +164,28 @@ pub fn fly(
     let l = super::frames::l_go(roll0, qe_rad, psi);
     let omega0 = l * earth.earth_rate_ned(&pos0) + Vector3::new(tube_exit.spin_rad_s, 0.0, 0.0);
     let h0 = model.body.mass_state(tube_exit.time_s).inertia_kg_m2 * omega0;
-    let mut y =
+    let y =
         FlightState::from_column_slice(&[pos0.x, pos0.y, pos0.z, tube_exit.speed_m_s, 0.0, 0.0, h0.x, h0.y, h0.z, roll0, qe_rad, psi]);
 
     let mut scale = FlightState::repeat(1.0);
     scale.fixed_rows_mut::<3>(0).copy_from(&earth.position_to_metres().map(|m| 1.0 / m));
-    let solver = Adaptive::<Dop853, STATE_LEN>::new(settings, scale);
+    match opts.method {
+        Method::Dopri5 => free_flight(&model, Adaptive::<Dopri5, STATE_LEN>::new(settings, scale), tube_exit, y, opts, work),
+        Method::Dop853 => free_flight(&model, Adaptive::<Dop853, STATE_LEN>::new(settings, scale), tube_exit, y, opts, work),
+    }
+}
+
+/// From the tube exit to the ground.
+fn free_flight<P: EmbeddedPair<STATE_LEN>>(
+    model: &G6dof,
+    solver: Adaptive<P, STATE_LEN>,
+    tube_exit: TubeExit,
+    mut y: FlightState,
+    opts: &FlightOptions,
+    mut work: SolverWork,
+) -> Result<Flight, FlightError> {
+    let (rocket, env, earth, qe_rad, psi) = (model.rocket, model.env, model.env.earth, model.qe_rad, model.env.azimuth_rad);
+    let burn_s = rocket.thrust.burn_time_s;
     let ground_m = env.site_altitude_m;
     let mut apex_m = f64::NEG_INFINITY;
     let mut max_speed_m_s: f64 = 0.0;
@@ -169,7 +196,7 @@ pub fn fly(
         max_speed_m_s = max_speed_m_s.max(speed);
         if opts.record_history {
             let (_, out) = model.evaluate(t, x);
-            history.push(point(&model, t, x, &out));
+            history.push(point(model, t, x, &out));
         }
     };
 

@@ -13,5 +13,5 @@ pub mod scenario;
 
 pub use aim::{AimError, ideal_flight_at_range, max_range, qe_for_range};
 pub use earth::EarthModel;
-pub use fly::{Flight, FlightError, FlightOptions, Impact, TrajectoryPoint, fly};
+pub use fly::{Flight, FlightError, FlightOptions, Impact, Method, TrajectoryPoint, fly};
 pub use scenario::{Aim, Environment, Scenario, Wind};

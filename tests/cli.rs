@@ -1,0 +1,75 @@
+//! The `tolplan` binary: the trajectory command's JSON and CSV, and clear errors for bad input.
+
+use std::process::Command;
+
+fn tolplan(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_tolplan")).args(args).output().expect("the binary runs")
+}
+
+#[test]
+fn trajectory_json_has_the_documented_fields() {
+    let out = tolplan(&["trajectory", "--range-m", "13700", "--max-range", "--json"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for key in ["qe_deg", "flight_time_s", "apex_m", "max_speed_m_s", "impact_speed_m_s", "range_m", "drift_m", "max_range_m"] {
+        assert!(v[key].is_f64(), "missing {key} in {v}");
+    }
+    assert!((v["range_m"].as_f64().unwrap() - 13_700.0).abs() < 0.01);
+    assert!((v["max_range_m"].as_f64().unwrap() / 20_400.0 - 1.0).abs() < 0.01);
+}
+
+#[test]
+fn trajectory_at_a_given_elevation_writes_the_time_history() {
+    let dir = std::env::temp_dir().join(format!("tolplan-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("history.csv");
+    let out = tolplan(&["trajectory", "--qe-deg", "20", "--json", "--csv", csv.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!((v["qe_deg"].as_f64().unwrap() - 20.0).abs() < 1e-12);
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let header = text.lines().next().unwrap();
+    for col in ["time_s", "range_m", "drift_m", "altitude_m", "u_m_s", "v_m_s", "w_m_s", "alpha_deg", "beta_deg", "p_rad_s", "q_rad_s", "r_rad_s", "mass_kg", "thrust_n", "mach"] {
+        assert!(header.split(',').any(|c| c == col), "missing column {col}: {header}");
+    }
+    assert!(text.lines().count() > 100);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+fn assert_refused(args: &[&str], expected: &str) {
+    let out = tolplan(args);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "{args:?} was accepted");
+    assert!(!stderr.contains("panicked"), "{args:?} panicked: {stderr}");
+    assert!(stderr.contains(expected), "{args:?}: expected {expected:?} in {stderr}");
+}
+
+#[test]
+fn bad_arguments_get_a_clear_message_and_a_non_zero_exit() {
+    assert_refused(&["trajectory", "--range-m", "-5"], "--range-m: must be a finite number > 0");
+    assert_refused(&["trajectory", "--qe-deg", "95"], "--qe-deg: must be a finite number in (0, 85]");
+    assert_refused(&["trajectory", "--qe-deg", "nan"], "--qe-deg");
+    assert_refused(&["trajectory", "--range-m", "abc"], "invalid value 'abc'");
+    assert_refused(&["trajectory", "--range-m", "13700", "--qe-deg", "20"], "cannot be used with");
+    assert_refused(&["trajectory", "--range-m", "30000"], "beyond the maximum range");
+    assert_refused(&["trajectory", "--rtol", "0"], "--rtol: must be a number in (0, 1)");
+    assert_refused(&["trajectory", "--design", "/nonexistent/design.json"], "cannot read /nonexistent/design.json");
+    assert_refused(&["trajectory", "--csv", "/nonexistent/dir/out.csv"], "cannot write /nonexistent/dir/out.csv");
+    assert_refused(&["trajectory", "--wind-speed-m-s", "-3"], "--wind-speed-m-s");
+    assert_refused(&["frobnicate"], "unrecognized subcommand");
+}
+
+#[test]
+fn a_bad_design_file_is_refused_with_the_field() {
+    let dir = std::env::temp_dir().join(format!("tolplan-cli-design-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = tolplan(&["design"]);
+    let mut v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    v["aerodynamics"]["mach"][1] = serde_json::json!(5.0);
+    let path = dir.join("design.json");
+    std::fs::write(&path, v.to_string()).unwrap();
+    assert_refused(&["trajectory", "--design", path.to_str().unwrap()], "aerodynamics.mach[2]: must be strictly greater");
+    std::fs::write(&path, "{\"name\": 3}").unwrap();
+    assert_refused(&["trajectory", "--design", path.to_str().unwrap()], "not a valid document");
+    std::fs::remove_dir_all(&dir).ok();
+}
