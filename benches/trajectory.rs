@@ -1,10 +1,10 @@
 //! One full 13.7 km trajectory of the reference rocket, in release mode: the cost that every
 //! Monte Carlo sample pays. Run with `cargo bench --bench trajectory`.
 
-use criterion::{criterion_group, criterion_main, Criterion};
+use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use tolplan::flight::model::{FlightState, G6dof};
-use tolplan::flight::{fly, qe_for_range, Environment, FlightOptions, Method, Scenario};
+use tolplan::flight::{Environment, FlightOptions, Method, Scenario, fly, qe_for_range};
 use tolplan::rocket::{Imperfections, Misalignment, Rocket};
 
 fn imperfect() -> Imperfections {

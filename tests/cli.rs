@@ -29,7 +29,23 @@ fn trajectory_at_a_given_elevation_writes_the_time_history() {
     assert!((v["qe_deg"].as_f64().unwrap() - 20.0).abs() < 1e-12);
     let text = std::fs::read_to_string(&csv).unwrap();
     let header = text.lines().next().unwrap();
-    for col in ["time_s", "range_m", "drift_m", "altitude_m", "u_m_s", "v_m_s", "w_m_s", "alpha_deg", "beta_deg", "p_rad_s", "q_rad_s", "r_rad_s", "mass_kg", "thrust_n", "mach"] {
+    for col in [
+        "time_s",
+        "range_m",
+        "drift_m",
+        "altitude_m",
+        "u_m_s",
+        "v_m_s",
+        "w_m_s",
+        "alpha_deg",
+        "beta_deg",
+        "p_rad_s",
+        "q_rad_s",
+        "r_rad_s",
+        "mass_kg",
+        "thrust_n",
+        "mach",
+    ] {
         assert!(header.split(',').any(|c| c == col), "missing column {col}: {header}");
     }
     assert!(text.lines().count() > 100);

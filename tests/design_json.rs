@@ -1,6 +1,6 @@
 //! The rocket design as a JSON document: round trip, and the validation of bad designs.
 
-use tolplan::rocket::{reference_design, Rocket, RocketDesign, Solid};
+use tolplan::rocket::{Rocket, RocketDesign, Solid, reference_design};
 
 #[test]
 fn reference_design_round_trips_through_json() {

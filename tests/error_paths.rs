@@ -1,6 +1,6 @@
 //! Each manufacturing error, alone, makes an imperfect rocket and moves its impact (paper §2).
 
-use tolplan::flight::{fly, qe_for_range, Environment, FlightOptions, Impact, Scenario};
+use tolplan::flight::{Environment, FlightOptions, Impact, Scenario, fly, qe_for_range};
 use tolplan::rocket::{Imperfections, Misalignment, Rocket};
 
 struct Setup {

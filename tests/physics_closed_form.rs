@@ -7,9 +7,9 @@
 use nalgebra::Vector3;
 use tolplan::flight::frames::l_go;
 use tolplan::flight::model::{FlightState, G6dof};
-use tolplan::flight::{fly, EarthModel, Environment, FlightOptions, Scenario};
-use tolplan::integrate::{rk4, Adaptive, AdaptiveSettings, Dop853, Stop};
-use tolplan::rocket::{reference_design, Imperfections, Misalignment, Rocket};
+use tolplan::flight::{EarthModel, Environment, FlightOptions, Scenario, fly};
+use tolplan::integrate::{Adaptive, AdaptiveSettings, Dop853, Stop, rk4};
+use tolplan::rocket::{Imperfections, Misalignment, Rocket, reference_design};
 
 /// The reference rocket with every aerodynamic coefficient zero: no forces but gravity and, during
 /// the burn, thrust.
@@ -17,7 +17,9 @@ fn vacuum_rocket() -> Rocket {
     let mut d = reference_design();
     let a = &mut d.aerodynamics;
     a.drag_law.cx.iter_mut().for_each(|c| *c = 0.0);
-    for col in [&mut a.cn_alpha_per_rad, &mut a.cm_alpha_per_rad, &mut a.cmq, &mut a.clp, &mut a.cl_delta_per_rad, &mut a.cn_delta_warhead_per_rad] {
+    for col in
+        [&mut a.cn_alpha_per_rad, &mut a.cm_alpha_per_rad, &mut a.cmq, &mut a.clp, &mut a.cl_delta_per_rad, &mut a.cn_delta_warhead_per_rad]
+    {
         col.iter_mut().for_each(|c| *c = 0.0);
     }
     Rocket::new(d).unwrap()
@@ -29,7 +31,15 @@ fn vacuum_rocket() -> Rocket {
 fn smooth_rocket() -> Rocket {
     let mut d = reference_design();
     let a = &mut d.aerodynamics;
-    for col in [&mut a.drag_law.cx, &mut a.cn_alpha_per_rad, &mut a.cm_alpha_per_rad, &mut a.cmq, &mut a.clp, &mut a.cl_delta_per_rad, &mut a.cn_delta_warhead_per_rad] {
+    for col in [
+        &mut a.drag_law.cx,
+        &mut a.cn_alpha_per_rad,
+        &mut a.cm_alpha_per_rad,
+        &mut a.cmq,
+        &mut a.clp,
+        &mut a.cl_delta_per_rad,
+        &mut a.cn_delta_warhead_per_rad,
+    ] {
         let first = col[0];
         col.iter_mut().for_each(|c| *c = first);
     }
@@ -91,7 +101,11 @@ fn torque_free_body_keeps_angular_momentum_and_kinetic_energy() {
     // Earth) and so is ½ Ωᵀ I Ω, also for a tensor with products of inertia.
     let rocket = vacuum_rocket();
     let env = flat_env();
-    let imp = Imperfections { warhead_chamber: Misalignment::from_deg(3.0, 40.0), propellant: Misalignment::from_deg(2.0, 200.0), ..Default::default() };
+    let imp = Imperfections {
+        warhead_chamber: Misalignment::from_deg(3.0, 40.0),
+        propellant: Misalignment::from_deg(2.0, 200.0),
+        ..Default::default()
+    };
     let body = rocket.assemble(&imp);
     let ms = body.mass_state(AFTER_BURNOUT_S);
     assert!(ms.inertia_kg_m2[(0, 1)].abs() > 1e-4 && ms.inertia_kg_m2[(0, 2)].abs() > 1e-4, "the test needs products of inertia");
@@ -132,7 +146,11 @@ fn rk4_converges_at_fourth_order_on_the_flight_model() {
     // (ωh ≤ 0.3 here, from n = 200 steps per second); 14–18 allows for the higher-order terms.
     let rocket = smooth_rocket();
     let env = Environment::new(&Scenario::default()).unwrap();
-    let imp = Imperfections { nozzle: Misalignment::from_deg(0.05, 30.0), warhead_chamber: Misalignment::from_deg(0.1, 120.0), ..Default::default() };
+    let imp = Imperfections {
+        nozzle: Misalignment::from_deg(0.05, 30.0),
+        warhead_chamber: Misalignment::from_deg(0.1, 120.0),
+        ..Default::default()
+    };
     let model = G6dof::new(&rocket, rocket.assemble(&imp), &env, 0.0);
     let ms = model.body.mass_state(5.0);
     let lat = 45f64.to_radians();

@@ -2,7 +2,7 @@
 //! trajectory at 13 700 m and the maximum range.
 
 use tolplan::calibration::{self, REFERENCE};
-use tolplan::flight::{ideal_flight_at_range, max_range, Environment, FlightOptions, Scenario};
+use tolplan::flight::{Environment, FlightOptions, Scenario, ideal_flight_at_range, max_range};
 use tolplan::rocket::Rocket;
 
 fn within(value: f64, paper: f64, rel: f64) -> bool {

@@ -11,6 +11,7 @@ use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
 use super::atmosphere::G0_M_S2;
+use super::trig::SinCosNear;
 
 /// Mean Earth radius, m.
 pub const EARTH_RADIUS_M: f64 = 6_371_000.0;
@@ -41,12 +42,13 @@ pub struct EarthKinematics {
 }
 
 impl EarthModel {
-    /// Position rates, Earth and frame rotation and gravity at `pos` moving at `v_ned`.
+    /// Position rates, Earth and frame rotation and gravity at `pos` moving at `v_ned`;
+    /// `latitude` gives the sine and cosine of the latitude `pos.x` (unused on the flat Earth).
     #[inline]
-    pub fn kinematics(&self, pos: &Vector3<f64>, v_ned: &Vector3<f64>) -> EarthKinematics {
+    pub fn kinematics(&self, pos: &Vector3<f64>, v_ned: &Vector3<f64>, latitude: &SinCosNear) -> EarthKinematics {
         match self {
             EarthModel::RotatingSphere => {
-                let (s, c) = pos.x.sin_cos();
+                let (s, c) = latitude.sin_cos(pos.x);
                 let r = EARTH_RADIUS_M + pos.z;
                 let position_rates = Vector3::new(v_ned.x / r, v_ned.y / (r * c), -v_ned.z);
                 let lambda_total = position_rates.y + EARTH_RATE_RAD_S;

@@ -164,8 +164,7 @@ pub fn fly(
     let l = super::frames::l_go(roll0, qe_rad, psi);
     let omega0 = l * earth.earth_rate_ned(&pos0) + Vector3::new(tube_exit.spin_rad_s, 0.0, 0.0);
     let h0 = model.body.mass_state(tube_exit.time_s).inertia_kg_m2 * omega0;
-    let y =
-        FlightState::from_column_slice(&[pos0.x, pos0.y, pos0.z, tube_exit.speed_m_s, 0.0, 0.0, h0.x, h0.y, h0.z, roll0, qe_rad, psi]);
+    let y = FlightState::from_column_slice(&[pos0.x, pos0.y, pos0.z, tube_exit.speed_m_s, 0.0, 0.0, h0.x, h0.y, h0.z, roll0, qe_rad, psi]);
 
     let mut scale = FlightState::repeat(1.0);
     scale.fixed_rows_mut::<3>(0).copy_from(&earth.position_to_metres().map(|m| 1.0 / m));

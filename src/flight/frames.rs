@@ -21,9 +21,14 @@ pub struct EulerTrig {
 
 impl EulerTrig {
     pub fn new(phi_rad: f64, theta_rad: f64, psi_rad: f64) -> Self {
+        Self::with_yaw(phi_rad, theta_rad, psi_rad.sin_cos())
+    }
+
+    /// With the sine and cosine of ψ given (the flight computes them near the firing azimuth).
+    #[inline]
+    pub fn with_yaw(phi_rad: f64, theta_rad: f64, (sp, cp): (f64, f64)) -> Self {
         let (sf, cf) = phi_rad.sin_cos();
         let (st, ct) = theta_rad.sin_cos();
-        let (sp, cp) = psi_rad.sin_cos();
         Self { sf, cf, st, ct, sp, cp }
     }
 

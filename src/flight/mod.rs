@@ -10,6 +10,7 @@ pub mod frames;
 pub mod model;
 pub mod motor;
 pub mod scenario;
+pub mod trig;
 
 pub use aim::{AimError, ideal_flight_at_range, max_range, qe_for_range};
 pub use earth::EarthModel;

@@ -21,6 +21,7 @@ use nalgebra::{SVector, Vector3};
 use super::atmosphere::isa;
 use super::frames::EulerTrig;
 use super::scenario::Environment;
+use super::trig::SinCosNear;
 use crate::rocket::{ImperfectRocket, Rocket};
 
 /// Number of state components of the free flight, eq. (12).
@@ -56,6 +57,8 @@ pub struct G6dof<'a> {
     s_ref_m2: f64,
     d_ref_m: f64,
     exit_gyration_m2: f64,
+    latitude: SinCosNear,
+    yaw: SinCosNear,
 }
 
 impl<'a> G6dof<'a> {
@@ -68,6 +71,8 @@ impl<'a> G6dof<'a> {
             s_ref_m2: rocket.reference_area_m2(),
             d_ref_m: rocket.design.reference_diameter_m,
             exit_gyration_m2: rocket.design.motor.nozzle_exit_radius_m.powi(2) / 2.0,
+            latitude: SinCosNear::new(env.launch_position.x),
+            yaw: SinCosNear::new(env.azimuth_rad),
         }
     }
 
@@ -87,11 +92,11 @@ impl<'a> G6dof<'a> {
         let h_g = Vector3::new(x[6], x[7], x[8]);
         let (phi, theta, psi) = (x[9], x[10], x[11]);
 
-        let trig = EulerTrig::new(phi, theta, psi);
+        let trig = EulerTrig::with_yaw(phi, theta, self.yaw.sin_cos(psi));
         let l = trig.l_go();
         let omega_g = ms.inertia_inv * h_g;
         let v_ned = l.transpose() * v_k;
-        let ek = earth.kinematics(&pos, &v_ned);
+        let ek = earth.kinematics(&pos, &v_ned, &self.latitude);
         let pos_rate = ek.position_rates; // eq. (11)
         let omega_o_g = l * ek.frame_rate_ned; // eq. (15)
         let omega_rel = omega_g - omega_o_g;
@@ -116,7 +121,7 @@ impl<'a> G6dof<'a> {
         let sigma_hn = if body.warhead_chamber_delta_rad == 0.0 || speed == 0.0 {
             sigma
         } else {
-            v_air.cross(&body.warhead_axis).norm().atan2(v_air.dot(&body.warhead_axis))
+            incidence_angle(v_air.cross(&body.warhead_axis).norm(), v_air.dot(&body.warhead_axis))
         };
         // Eq. (18)/(20) with the paper's C_xσ² = C_zα; forces oppose the incidence.
         let cn = c.cn_alpha_per_rad;
