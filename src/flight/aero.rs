@@ -28,6 +28,32 @@ const COLUMNS: usize = 8;
 pub struct AeroTable {
     mach: Vec<f64>,
     rows: Vec<[f64; COLUMNS]>,
+    /// 1/spacing when `mach` is a uniform grid, so that a lookup is an index computation rather than
+    /// a binary search (whose mispredicted branches made the lookup an eighth of the right-hand side).
+    uniform_inv_step: Option<f64>,
+}
+
+/// Most rows a uniform resampling may have.
+const MAX_UNIFORM_ROWS: usize = 4096;
+
+/// A uniform grid through every point of `knots` (sorted, distinct), if one of at most
+/// [`MAX_UNIFORM_ROWS`] points exists with the smallest gap as its spacing.
+fn uniform_grid(knots: &[f64]) -> Option<Vec<f64>> {
+    let step = knots.windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min);
+    let span = knots[knots.len() - 1] - knots[0];
+    let cells = (span / step).round();
+    if !(cells.is_finite() && cells >= 1.0 && cells < MAX_UNIFORM_ROWS as f64) {
+        return None;
+    }
+    let on_grid = |x: f64| {
+        let u = (x - knots[0]) / step;
+        (u - u.round()).abs() < 1e-9
+    };
+    if !knots.iter().all(|&x| on_grid(x)) {
+        return None;
+    }
+    let step = span / cells;
+    Some((0..=cells as usize).map(|i| knots[0] + i as f64 * step).collect())
 }
 
 /// Linear interpolation in a sorted table, constant outside its range.
@@ -50,6 +76,12 @@ impl AeroTable {
         let mut mach: Vec<f64> = a.mach.iter().chain(&a.drag_law.mach).copied().collect();
         mach.sort_by(f64::total_cmp);
         mach.dedup();
+        // Resampling a piecewise-linear column on a finer grid through all its knots is exact.
+        let uniform = uniform_grid(&mach);
+        let uniform_inv_step = uniform.as_ref().map(|g| 1.0 / (g[1] - g[0]));
+        if let Some(grid) = uniform {
+            mach = grid;
+        }
         let cant_rad = a.fin_cant_deg.to_radians();
         let rows = mach
             .iter()
@@ -67,7 +99,7 @@ impl AeroTable {
                 ]
             })
             .collect();
-        Self { mach, rows }
+        Self { mach, rows, uniform_inv_step }
     }
 
     /// All coefficients at Mach `mach`.
@@ -78,7 +110,10 @@ impl AeroTable {
         } else if mach >= self.mach[n - 1] {
             self.rows[n - 1]
         } else {
-            let i = self.mach.partition_point(|&v| v <= mach) - 1;
+            let i = match self.uniform_inv_step {
+                Some(inv) => (((mach - self.mach[0]) * inv) as usize).min(n - 2),
+                None => self.mach.partition_point(|&v| v <= mach) - 1,
+            };
             let w = (mach - self.mach[i]) / (self.mach[i + 1] - self.mach[i]);
             let (lo, hi) = (&self.rows[i], &self.rows[i + 1]);
             std::array::from_fn(|k| lo[k] + w * (hi[k] - lo[k]))
@@ -105,6 +140,15 @@ mod tests {
     fn merged_table_equals_separate_interpolation() {
         let a = reference_design().aerodynamics;
         let table = AeroTable::new(&a);
+        assert!(table.uniform_inv_step.is_some(), "the reference grid is uniform in steps of 0.1");
+        let mut irregular = a.clone();
+        irregular.mach[1] = 0.83;
+        check_against_columns(&irregular);
+        check_against_columns(&a);
+    }
+
+    fn check_against_columns(a: &crate::rocket::Aerodynamics) {
+        let table = AeroTable::new(a);
         for k in 0..400 {
             let m = k as f64 * 0.01;
             let c = table.at(m);
@@ -113,5 +157,11 @@ mod tests {
             assert!((c.cm_alpha_per_rad - interpolate(&a.mach, &a.cm_alpha_per_rad, m)).abs() < 1e-12);
             assert!((c.clp - interpolate(&a.mach, &a.clp, m)).abs() < 1e-13);
         }
+    }
+
+    #[test]
+    fn uniform_grid_only_when_every_knot_is_on_it() {
+        assert_eq!(uniform_grid(&[0.0, 0.4, 0.6]).unwrap().len(), 4);
+        assert!(uniform_grid(&[0.0, 0.4, 0.65]).is_none());
     }
 }

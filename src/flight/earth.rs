@@ -49,10 +49,10 @@ impl EarthModel {
         match self {
             EarthModel::RotatingSphere => {
                 let (s, c) = latitude.sin_cos(pos.x);
-                let r = EARTH_RADIUS_M + pos.z;
-                let position_rates = Vector3::new(v_ned.x / r, v_ned.y / (r * c), -v_ned.z);
+                let inv_r = 1.0 / (EARTH_RADIUS_M + pos.z);
+                let position_rates = Vector3::new(v_ned.x * inv_r, v_ned.y * inv_r / c, -v_ned.z);
                 let lambda_total = position_rates.y + EARTH_RATE_RAD_S;
-                let k = EARTH_RADIUS_M / r;
+                let k = EARTH_RADIUS_M * inv_r;
                 EarthKinematics {
                     position_rates,
                     earth_rate_ned: Vector3::new(EARTH_RATE_RAD_S * c, 0.0, -EARTH_RATE_RAD_S * s),

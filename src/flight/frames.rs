@@ -7,8 +7,8 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-/// Sines and cosines of the Euler angles, computed once per right-hand side: `sin_cos` is the
-/// costliest call in the flight model (a third of its time before this was shared).
+/// Sines and cosines of the Euler angles, computed once per right-hand side and shared by L_GO and
+/// the Euler-rate equation.
 #[derive(Debug, Clone, Copy)]
 pub struct EulerTrig {
     sf: f64,

@@ -18,7 +18,7 @@
 
 use nalgebra::{SVector, Vector3};
 
-use super::atmosphere::isa;
+use super::atmosphere::{AirTable, isa};
 use super::frames::EulerTrig;
 use super::scenario::Environment;
 use super::trig::SinCosNear;
@@ -59,7 +59,11 @@ pub struct G6dof<'a> {
     exit_gyration_m2: f64,
     latitude: SinCosNear,
     yaw: SinCosNear,
+    air: &'static AirTable,
 }
+
+/// The tabulated standard atmosphere, built once per process.
+static AIR: std::sync::LazyLock<AirTable> = std::sync::LazyLock::new(AirTable::new);
 
 impl<'a> G6dof<'a> {
     pub fn new(rocket: &'a Rocket, body: ImperfectRocket, env: &'a Environment, qe_rad: f64) -> Self {
@@ -73,6 +77,7 @@ impl<'a> G6dof<'a> {
             exit_gyration_m2: rocket.design.motor.nozzle_exit_radius_m.powi(2) / 2.0,
             latitude: SinCosNear::new(env.launch_position.x),
             yaw: SinCosNear::new(env.azimuth_rad),
+            air: &AIR,
         }
     }
 
@@ -109,9 +114,10 @@ impl<'a> G6dof<'a> {
         let speed = v_air.norm();
         let transverse = (v_air.y * v_air.y + v_air.z * v_air.z).sqrt();
         let sigma = incidence_angle(transverse, v_air.x);
-        let (alpha, beta) = if transverse > 0.0 { (sigma * v_air.z / transverse, sigma * v_air.y / transverse) } else { (0.0, 0.0) };
+        let per_transverse = if transverse > 0.0 { sigma / transverse } else { 0.0 };
+        let (alpha, beta) = (per_transverse * v_air.z, per_transverse * v_air.y);
 
-        let air = isa(pos.z);
+        let air = self.air.at(pos.z);
         let mach = speed / air.speed_of_sound_m_s;
         let c = self.rocket.aero.at(mach);
         let qs = 0.5 * air.density_kg_m3 * speed * speed * self.s_ref_m2;
@@ -191,15 +197,18 @@ impl<'a> G6dof<'a> {
     }
 }
 
-/// The total angle of attack `atan2(transverse, axial)`. Near zero incidence (|t/u| < 0.05, the
-/// whole flight after launch) a 7-term odd series replaces libm's `atan2`, which was a tenth of the
-/// right-hand side's time; its truncation error there is below (0.05)^15/15 ≈ 2e-21 rad.
+/// The total angle of attack `atan2(transverse, axial)`. Near zero incidence (|t/u| < 0.01, the
+/// whole flight after the first tenths of a second) a five-term odd series replaces libm's `atan2`,
+/// which was a tenth of the right-hand side's time; its truncation error there is below
+/// 0.01¹¹/11 ≈ 1e-23 rad. The series is evaluated in Estrin's form to keep its dependency chain short.
 #[inline]
 pub fn incidence_angle(transverse: f64, axial: f64) -> f64 {
-    if axial > 0.0 && transverse < 0.05 * axial {
+    if axial > 0.0 && transverse < 0.01 * axial {
+        const K: [f64; 5] = [1.0, -1.0 / 3.0, 1.0 / 5.0, -1.0 / 7.0, 1.0 / 9.0];
         let x = transverse / axial;
         let x2 = x * x;
-        x * (1.0 - x2 * (1.0 / 3.0 - x2 * (1.0 / 5.0 - x2 * (1.0 / 7.0 - x2 * (1.0 / 9.0 - x2 * (1.0 / 11.0 - x2 / 13.0))))))
+        let x4 = x2 * x2;
+        x * ((K[0] + K[1] * x2) + x4 * ((K[2] + K[3] * x2) + x4 * K[4]))
     } else {
         transverse.atan2(axial)
     }
@@ -230,7 +239,7 @@ mod tests {
     #[test]
     fn incidence_angle_series_matches_atan2() {
         for k in 0..=1000 {
-            let t = 0.0501 * k as f64 / 1000.0;
+            let t = 0.0101 * k as f64 / 1000.0;
             assert!((incidence_angle(t, 1.0) - t.atan2(1.0)).abs() < 1e-16, "{t}");
         }
         assert_eq!(incidence_angle(3.0, -1.0), 3f64.atan2(-1.0));

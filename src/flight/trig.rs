@@ -30,10 +30,15 @@ impl SinCosNear {
             return x.sin_cos();
         }
         let d2 = d * d;
-        // sin d and cos d to the d⁷ and d⁸ terms.
-        let sd = d * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0)));
-        let cd = 1.0 - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0 * (1.0 - d2 / 56.0)));
-        (self.s0 * cd + self.c0 * sd, self.c0 * cd - self.s0 * sd)
+        let d4 = d2 * d2;
+        // sin d to the d⁷ term and cos d to the d⁸ term, with the coefficients as products (a
+        // division would cost more than the series), in Estrin's form; cos d is carried as
+        // cos d − 1 so that the 1 does not round the small terms away.
+        const S: [f64; 4] = [1.0, -1.0 / 6.0, 1.0 / 120.0, -1.0 / 5040.0];
+        const C: [f64; 4] = [-1.0 / 2.0, 1.0 / 24.0, -1.0 / 720.0, 1.0 / 40320.0];
+        let sd = d * ((S[0] + S[1] * d2) + d4 * (S[2] + S[3] * d2));
+        let cd_minus_1 = d2 * ((C[0] + C[1] * d2) + d4 * (C[2] + C[3] * d2));
+        (self.s0 + (self.s0 * cd_minus_1 + self.c0 * sd), self.c0 + (self.c0 * cd_minus_1 - self.s0 * sd))
     }
 }
 
@@ -49,7 +54,7 @@ mod tests {
                 let x = x0 + 0.03 * k as f64 / 100.0;
                 let (s, c) = near.sin_cos(x);
                 let (se, ce) = x.sin_cos();
-                assert!((s - se).abs() < 4e-16 && (c - ce).abs() < 4e-16, "x0 {x0}, x {x}: {s} {se}");
+                assert!((s - se).abs() < 2.3e-16 && (c - ce).abs() < 2.3e-16, "x0 {x0}, x {x}: {s} {se}");
             }
         }
     }
