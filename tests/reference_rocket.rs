@@ -66,3 +66,16 @@ fn calibrated_values_still_meet_their_targets() {
     assert!(within(check.max_range_m, calibration::MAX_RANGE_TARGET_M, 0.001), "{check:?}");
     assert!(within(check.reference_max_speed_m_s, calibration::MAX_SPEED_TARGET_M_S, 0.001), "{check:?}");
 }
+
+#[test]
+fn launch_tube_releases_the_rocket_at_the_groove_spin() {
+    // rocket-data.md §6.2's point-mass estimate: about 45 m/s at the end of a 3 m tube. The spin at
+    // the exit is the groove's, 2π v / lead.
+    let rocket = Rocket::reference();
+    let env = Environment::new(&Scenario::default()).unwrap();
+    let f = ideal_flight_at_range(&rocket, &env, 13_700.0, &FlightOptions::default()).unwrap();
+    let exit = f.tube_exit;
+    assert!((40.0..50.0).contains(&exit.speed_m_s), "exit speed {}", exit.speed_m_s);
+    let groove = std::f64::consts::TAU * exit.speed_m_s / rocket.design.launcher.groove_lead_m;
+    assert!((exit.spin_rad_s - groove).abs() < 1e-12);
+}
