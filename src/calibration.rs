@@ -9,7 +9,7 @@
 //! that the values here still meet their targets.
 
 use crate::error::ValidationError;
-use crate::flight::{AimError, Environment, FlightOptions, Scenario, max_range, qe_for_range};
+use crate::flight::{AimError, Environment, FlightOptions, Scenario, ideal_flight_at_range, max_range};
 use crate::rocket::{Rocket, RocketDesign, reference_design};
 use crate::solve1d::{Solve1dError, root};
 
@@ -72,18 +72,32 @@ fn design_with(c: &Calibration) -> RocketDesign {
     d
 }
 
+fn setup(c: &Calibration) -> Result<(Rocket, Environment), CalibrationError> {
+    Ok((Rocket::new(design_with(c))?, Environment::new(&calibration_scenario())?))
+}
+
+/// The maximum range with calibration `c`: (elevation, range).
+fn max_range_of(c: &Calibration, opts: &FlightOptions) -> Result<(f64, f64), CalibrationError> {
+    let (rocket, env) = setup(c)?;
+    Ok(max_range(&rocket, &env, opts)?)
+}
+
+/// The maximum speed on the reference trajectory with calibration `c`: (elevation, speed).
+fn reference_speed_of(c: &Calibration, opts: &FlightOptions) -> Result<(f64, f64), CalibrationError> {
+    let (rocket, env) = setup(c)?;
+    let flight = ideal_flight_at_range(&rocket, &env, REFERENCE_RANGE_M, opts)?;
+    Ok((flight.qe_rad, flight.max_speed_m_s))
+}
+
 /// Flies the reference rocket with calibration `c` and reports the calibrated quantities.
 pub fn check(c: &Calibration, opts: &FlightOptions) -> Result<CalibrationCheck, CalibrationError> {
-    let rocket = Rocket::new(design_with(c))?;
-    let env = Environment::new(&calibration_scenario())?;
-    let (qe_max, range_max) = max_range(&rocket, &env, opts)?;
-    let qe_ref = qe_for_range(&rocket, &env, REFERENCE_RANGE_M, opts)?;
-    let flight = crate::flight::fly(&rocket, &crate::rocket::Imperfections::none(), &env, qe_ref, opts).map_err(AimError::from)?;
+    let (qe_max, range_max) = max_range_of(c, opts)?;
+    let (qe_ref, speed) = reference_speed_of(c, opts)?;
     Ok(CalibrationCheck {
         max_range_m: range_max,
         max_range_qe_deg: qe_max.to_degrees(),
         reference_qe_deg: qe_ref.to_degrees(),
-        reference_max_speed_m_s: flight.max_speed_m_s,
+        reference_max_speed_m_s: speed,
     })
 }
 
@@ -96,41 +110,24 @@ fn solved<T>(r: Result<T, Solve1dError<CalibrationError>>) -> Result<T, Calibrat
 
 /// Solves for the drag form factor and the specific impulse together (they interact: both change the
 /// maximum range and the burnout speed), by alternating one-dimensional root searches until neither
-/// moves by more than 1e-6 relative. The spin parameters are kept as given.
+/// moves by more than 1e-6 relative (at most 8 rounds). The spin parameters are kept as given.
 pub fn calibrate_flight_core(start: &Calibration, opts: &FlightOptions) -> Result<(Calibration, CalibrationCheck), CalibrationError> {
     let mut c = *start;
     for _ in 0..8 {
         let before = c;
-        let isp = c.specific_impulse_m_s;
         c.drag_form_factor =
-            solved(root(|i| Ok(check_range(&Calibration { drag_form_factor: i, ..c }, opts)? - MAX_RANGE_TARGET_M), 1.0, 2.0, 1e-7))?;
-        let i = c.drag_form_factor;
+            solved(root(|i| Ok(max_range_of(&Calibration { drag_form_factor: i, ..c }, opts)?.1 - MAX_RANGE_TARGET_M), 1.0, 2.0, 1e-7))?;
         c.specific_impulse_m_s = solved(root(
-            |isp| Ok(check_speed(&Calibration { specific_impulse_m_s: isp, drag_form_factor: i, ..c }, opts)? - MAX_SPEED_TARGET_M_S),
-            0.8 * isp,
-            1.2 * isp,
+            |isp| Ok(reference_speed_of(&Calibration { specific_impulse_m_s: isp, ..c }, opts)?.1 - MAX_SPEED_TARGET_M_S),
+            0.8 * before.specific_impulse_m_s,
+            1.2 * before.specific_impulse_m_s,
             1e-4,
         ))?;
         let moved = ((c.drag_form_factor - before.drag_form_factor) / before.drag_form_factor).abs()
             + ((c.specific_impulse_m_s - before.specific_impulse_m_s) / before.specific_impulse_m_s).abs();
         if moved < 1e-6 {
-            break;
+            return Ok((c, check(&c, opts)?));
         }
     }
-    let result = check(&c, opts)?;
-    Ok((c, result))
-}
-
-fn check_range(c: &Calibration, opts: &FlightOptions) -> Result<f64, CalibrationError> {
-    let rocket = Rocket::new(design_with(c))?;
-    let env = Environment::new(&calibration_scenario())?;
-    Ok(max_range(&rocket, &env, opts)?.1)
-}
-
-fn check_speed(c: &Calibration, opts: &FlightOptions) -> Result<f64, CalibrationError> {
-    let rocket = Rocket::new(design_with(c))?;
-    let env = Environment::new(&calibration_scenario())?;
-    let qe = qe_for_range(&rocket, &env, REFERENCE_RANGE_M, opts)?;
-    let flight = crate::flight::fly(&rocket, &crate::rocket::Imperfections::none(), &env, qe, opts).map_err(AimError::from)?;
-    Ok(flight.max_speed_m_s)
+    Err(CalibrationError::NoConvergence)
 }

@@ -1,5 +1,6 @@
 //! The command line: argument parsing (clap) and the commands. `main.rs` only calls [`run`].
 
+mod calibrate;
 mod trajectory;
 
 use std::path::{Path, PathBuf};
@@ -54,7 +55,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             println!("{json}");
             Ok(())
         }
-        Command::Calibrate => trajectory::calibrate(),
+        Command::Calibrate => calibrate::run(),
     }
 }
 

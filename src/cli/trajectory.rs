@@ -1,9 +1,8 @@
-//! `tolplan trajectory` and `tolplan calibrate`.
+//! `tolplan trajectory`: fly the ideal rocket and report its trajectory.
 
 use std::path::PathBuf;
 
 use serde::Serialize;
-use tolplan::calibration::{self, REFERENCE};
 use tolplan::error::ValidationError;
 use tolplan::flight::{self, Aim, EarthModel, Environment, FlightOptions, Scenario, Wind};
 use tolplan::rocket::{Imperfections, Rocket, RocketDesign};
@@ -181,31 +180,4 @@ fn print_table(rocket: &Rocket, r: &Report) {
     if let (Some(m), Some(q)) = (r.max_range_m, r.max_range_qe_deg) {
         println!("  maximum range        {:>10.1} m      at {q:.2} deg (firing tables: 20 400 m)", m);
     }
-}
-
-pub fn calibrate() -> Result<(), CliError> {
-    let opts = FlightOptions { rtol: 1e-8, atol: 1e-7, ..Default::default() };
-    let fail = |e: &dyn std::fmt::Display| CliError::Failed(e.to_string());
-    let current = calibration::check(&REFERENCE, &opts).map_err(|e| fail(&e))?;
-    let (found, check) = calibration::calibrate_flight_core(&REFERENCE, &opts).map_err(|e| fail(&e))?;
-    println!(
-        "targets: maximum range {} m; maximum speed {} m/s at {} m",
-        calibration::MAX_RANGE_TARGET_M,
-        calibration::MAX_SPEED_TARGET_M_S,
-        calibration::REFERENCE_RANGE_M
-    );
-    println!(
-        "in force:   drag_form_factor {:.6}  specific_impulse_m_s {:.3}  ->  max range {:.1} m at {:.3} deg, max speed {:.2} m/s",
-        REFERENCE.drag_form_factor,
-        REFERENCE.specific_impulse_m_s,
-        current.max_range_m,
-        current.max_range_qe_deg,
-        current.reference_max_speed_m_s
-    );
-    println!(
-        "calibrated: drag_form_factor {:.6}  specific_impulse_m_s {:.3}  ->  max range {:.1} m at {:.3} deg, max speed {:.2} m/s",
-        found.drag_form_factor, found.specific_impulse_m_s, check.max_range_m, check.max_range_qe_deg, check.reference_max_speed_m_s
-    );
-    println!("(paste the calibrated values into src/calibration.rs, REFERENCE)");
-    Ok(())
 }

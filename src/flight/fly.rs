@@ -11,7 +11,7 @@ use thiserror::Error;
 
 use super::model::{FlightState, G6dof, Outputs, STATE_LEN, TubeState};
 use super::scenario::Environment;
-use crate::integrate::{Adaptive, AdaptiveSettings, Dop853, Dopri5, EmbeddedPair, IntegrationError, Stop};
+use crate::integrate::{Adaptive, AdaptiveSettings, Dop853, Dopri5, EmbeddedPair, IntegrationError, Segment, Stop};
 use crate::rocket::{Imperfections, Rocket};
 
 /// The adaptive method of the free flight.
@@ -118,10 +118,6 @@ pub struct Flight {
     pub history: Vec<TrajectoryPoint>,
 }
 
-fn scale_tube() -> SVector<f64, 2> {
-    SVector::from([1.0, 1.0])
-}
-
 /// Flies `rocket` with `imperfections` from the launcher at quadrant elevation `qe_rad`.
 pub fn fly(
     rocket: &Rocket,
@@ -137,19 +133,26 @@ pub fn fly(
     // 1. The tube: travel along it until the rocket is free.
     let travel_m = rocket.design.launcher.tube_travel_m;
     let burn_s = rocket.thrust.burn_time_s;
-    let tube = Adaptive::<Dopri5, 2>::new(settings, scale_tube()).integrate(
+    let lead_m = rocket.design.launcher.groove_lead_m;
+    let mut history = Vec::new();
+    let tube = Adaptive::<Dopri5, 2>::new(settings, SVector::from([1.0, 1.0])).integrate(
         |t, y: &TubeState| model.tube_derivatives(t, y),
         0.0,
         TubeState::zeros(),
         burn_s,
         |_, y| travel_m - y[0],
-        |_, _| {},
+        |t, y| {
+            if opts.record_history {
+                history.push(tube_point(&model, t, y));
+            }
+        },
     )?;
-    add_work(&mut work, tube.steps_accepted, tube.steps_rejected, tube.rhs_evaluations);
+    work.add(&tube);
     if tube.stop != Stop::Event {
         return Err(FlightError::StuckInTube);
     }
-    let lead_m = rocket.design.launcher.groove_lead_m;
+    // The exit row is the first row of the free flight.
+    history.pop();
     let tube_exit = TubeExit { time_s: tube.t_s, speed_m_s: tube.y[1], spin_rad_s: std::f64::consts::TAU * tube.y[1] / lead_m };
 
     // 2. Free flight from the tube exit: velocity along the chamber axis, the groove's spin on top of
@@ -169,8 +172,8 @@ pub fn fly(
     let mut scale = FlightState::repeat(1.0);
     scale.fixed_rows_mut::<3>(0).copy_from(&earth.position_to_metres().map(|m| 1.0 / m));
     match opts.method {
-        Method::Dopri5 => free_flight(&model, Adaptive::<Dopri5, STATE_LEN>::new(settings, scale), tube_exit, y, opts, work),
-        Method::Dop853 => free_flight(&model, Adaptive::<Dop853, STATE_LEN>::new(settings, scale), tube_exit, y, opts, work),
+        Method::Dopri5 => free_flight(&model, Adaptive::<Dopri5, STATE_LEN>::new(settings, scale), tube_exit, y, opts, work, history),
+        Method::Dop853 => free_flight(&model, Adaptive::<Dop853, STATE_LEN>::new(settings, scale), tube_exit, y, opts, work, history),
     }
 }
 
@@ -182,13 +185,13 @@ fn free_flight<P: EmbeddedPair<STATE_LEN>>(
     mut y: FlightState,
     opts: &FlightOptions,
     mut work: SolverWork,
+    mut history: Vec<TrajectoryPoint>,
 ) -> Result<Flight, FlightError> {
     let (rocket, env, earth, qe_rad, psi) = (model.rocket, model.env, model.env.earth, model.qe_rad, model.env.azimuth_rad);
     let burn_s = rocket.thrust.burn_time_s;
     let ground_m = env.site_altitude_m;
     let mut apex_m = f64::NEG_INFINITY;
     let mut max_speed_m_s: f64 = 0.0;
-    let mut history = Vec::new();
     let mut observe = |t: f64, x: &FlightState| {
         apex_m = apex_m.max(x[2] - ground_m);
         let speed = Vector3::new(x[3], x[4], x[5]).norm();
@@ -209,7 +212,7 @@ fn free_flight<P: EmbeddedPair<STATE_LEN>>(
             continue;
         }
         let seg = solver.integrate(|t, x| model.derivatives(t, x), t, y, t_end, |_, x| x[2] - ground_m, &mut observe)?;
-        add_work(&mut work, seg.steps_accepted, seg.steps_rejected, seg.rhs_evaluations);
+        work.add(&seg);
         t = seg.t_s;
         y = seg.y;
         if seg.stop == Stop::Event {
@@ -222,10 +225,37 @@ fn free_flight<P: EmbeddedPair<STATE_LEN>>(
     Err(FlightError::NoImpact(opts.max_time_s))
 }
 
-fn add_work(w: &mut SolverWork, accepted: usize, rejected: usize, evaluations: usize) {
-    w.steps_accepted += accepted;
-    w.steps_rejected += rejected;
-    w.rhs_evaluations += evaluations;
+impl SolverWork {
+    fn add<const N: usize>(&mut self, seg: &Segment<N>) {
+        self.steps_accepted += seg.steps_accepted;
+        self.steps_rejected += seg.steps_rejected;
+        self.rhs_evaluations += seg.rhs_evaluations;
+    }
+}
+
+/// A row of the time history inside the tube: moving along the tube axis, spun by the groove.
+fn tube_point(model: &G6dof, t: f64, y: &TubeState) -> TrajectoryPoint {
+    let (travel_m, speed_m_s) = (y[0], y[1]);
+    let (sin_qe, cos_qe) = model.qe_rad.sin_cos();
+    let air = super::atmosphere::isa(model.env.site_altitude_m + travel_m * sin_qe);
+    TrajectoryPoint {
+        time_s: t,
+        range_m: travel_m * cos_qe,
+        drift_m: 0.0,
+        altitude_m: travel_m * sin_qe,
+        u_m_s: speed_m_s,
+        v_m_s: 0.0,
+        w_m_s: 0.0,
+        speed_m_s,
+        alpha_deg: 0.0,
+        beta_deg: 0.0,
+        p_rad_s: std::f64::consts::TAU * speed_m_s / model.rocket.design.launcher.groove_lead_m,
+        q_rad_s: 0.0,
+        r_rad_s: 0.0,
+        mass_kg: model.body.mass_state(t).mass_kg,
+        thrust_n: model.rocket.thrust.thrust_n(t),
+        mach: speed_m_s / air.speed_of_sound_m_s,
+    }
 }
 
 fn point(model: &G6dof, t: f64, x: &FlightState, out: &Outputs) -> TrajectoryPoint {

@@ -1,0 +1,33 @@
+//! `tolplan calibrate`: re-run the flight core's calibration and compare it with the values in force.
+
+use tolplan::calibration::{self, REFERENCE};
+use tolplan::flight::FlightOptions;
+
+use super::CliError;
+
+pub fn run() -> Result<(), CliError> {
+    let opts = FlightOptions { rtol: 1e-8, atol: 1e-7, ..Default::default() };
+    let fail = |e: &dyn std::fmt::Display| CliError::Failed(e.to_string());
+    let current = calibration::check(&REFERENCE, &opts).map_err(|e| fail(&e))?;
+    let (found, check) = calibration::calibrate_flight_core(&REFERENCE, &opts).map_err(|e| fail(&e))?;
+    println!(
+        "targets: maximum range {} m; maximum speed {} m/s at {} m",
+        calibration::MAX_RANGE_TARGET_M,
+        calibration::MAX_SPEED_TARGET_M_S,
+        calibration::REFERENCE_RANGE_M
+    );
+    println!(
+        "in force:   drag_form_factor {:.6}  specific_impulse_m_s {:.3}  ->  max range {:.1} m at {:.3} deg, max speed {:.2} m/s",
+        REFERENCE.drag_form_factor,
+        REFERENCE.specific_impulse_m_s,
+        current.max_range_m,
+        current.max_range_qe_deg,
+        current.reference_max_speed_m_s
+    );
+    println!(
+        "calibrated: drag_form_factor {:.6}  specific_impulse_m_s {:.3}  ->  max range {:.1} m at {:.3} deg, max speed {:.2} m/s",
+        found.drag_form_factor, found.specific_impulse_m_s, check.max_range_m, check.max_range_qe_deg, check.reference_max_speed_m_s
+    );
+    println!("(paste the calibrated values into src/calibration.rs, REFERENCE)");
+    Ok(())
+}
