@@ -3,7 +3,7 @@
 
 use std::cell::RefCell;
 
-use argmin::core::{CostFunction, Error, Executor, State, TerminationReason, TerminationStatus};
+use argmin::core::{CostFunction, Error, Executor, IterState, Solver, State, TerminationReason, TerminationStatus};
 use argmin::solver::brent::{BrentOpt, BrentRoot};
 
 /// Why a 1-D solve found nothing.
@@ -35,38 +35,35 @@ impl<F: Fn(f64) -> Result<f64, E>, E> CostFunction for Wrapped<'_, F, E> {
     }
 }
 
-fn converged<S: State>(state: &S) -> bool {
-    matches!(state.get_termination_status(), TerminationStatus::Terminated(TerminationReason::SolverConverged))
+type Brent = IterState<f64, (), (), (), (), f64>;
+
+/// Runs a Brent solver on `f` (negated when maximising) and returns its converged final state, or
+/// the first error `f` returned.
+fn run<E, F: Fn(f64) -> Result<f64, E>>(
+    f: F,
+    negate: bool,
+    solver: impl for<'a> Solver<Wrapped<'a, F, E>, Brent>,
+) -> Result<Brent, Solve1dError<E>> {
+    let error = RefCell::new(None);
+    let result = Executor::new(Wrapped { f, error: &error, negate }, solver).configure(|s| s.max_iters(200)).run();
+    if let Some(e) = error.borrow_mut().take() {
+        return Err(Solve1dError::Function(e));
+    }
+    let state = result.map_err(|_| Solve1dError::NoSolution)?.state().clone();
+    match state.get_termination_status() {
+        TerminationStatus::Terminated(TerminationReason::SolverConverged) => Ok(state),
+        _ => Err(Solve1dError::NoSolution),
+    }
 }
 
 /// The root of `f` in `[lo, hi]`, where f(lo) and f(hi) differ in sign, to `tol` in x.
 pub fn root<E>(f: impl Fn(f64) -> Result<f64, E>, lo: f64, hi: f64, tol: f64) -> Result<f64, Solve1dError<E>> {
-    let error = RefCell::new(None);
-    let run = Executor::new(Wrapped { f, error: &error, negate: false }, BrentRoot::new(lo, hi, tol)).configure(|s| s.max_iters(200)).run();
-    if let Some(e) = error.borrow_mut().take() {
-        return Err(Solve1dError::Function(e));
-    }
-    let result = run.map_err(|_| Solve1dError::NoSolution)?;
-    let state = result.state();
-    if !converged(state) {
-        return Err(Solve1dError::NoSolution);
-    }
-    state.param.ok_or(Solve1dError::NoSolution)
+    run(f, false, BrentRoot::new(lo, hi, tol))?.param.ok_or(Solve1dError::NoSolution)
 }
 
 /// The maximum of a unimodal `f` on `[lo, hi]`: `(x, f(x))`, x to about `tol`.
 pub fn maximize<E>(f: impl Fn(f64) -> Result<f64, E>, lo: f64, hi: f64, tol: f64) -> Result<(f64, f64), Solve1dError<E>> {
-    let error = RefCell::new(None);
-    let solver = BrentOpt::new(lo, hi).set_tolerance(1e-10, tol);
-    let run = Executor::new(Wrapped { f, error: &error, negate: true }, solver).configure(|s| s.max_iters(200)).run();
-    if let Some(e) = error.borrow_mut().take() {
-        return Err(Solve1dError::Function(e));
-    }
-    let result = run.map_err(|_| Solve1dError::NoSolution)?;
-    let state = result.state();
-    if !converged(state) {
-        return Err(Solve1dError::NoSolution);
-    }
+    let state = run(f, true, BrentOpt::new(lo, hi).set_tolerance(1e-10, tol))?;
     Ok((state.best_param.ok_or(Solve1dError::NoSolution)?, -state.best_cost))
 }
 
