@@ -3,6 +3,7 @@
 use std::path::PathBuf;
 
 use serde::Serialize;
+use tolplan::calibration;
 use tolplan::error::ValidationError;
 use tolplan::flight::{self, Aim, EarthModel, Environment, FlightOptions, Scenario, Wind};
 use tolplan::rocket::{Imperfections, Rocket, RocketDesign};
@@ -165,16 +166,19 @@ pub fn run(args: &Args) -> Result<(), CliError> {
 }
 
 fn print_table(rocket: &Rocket, r: &Report) {
+    // The paper's figures belong to its 13.7 km trajectory only.
+    let at_paper_range = r.target_range_m == Some(calibration::REFERENCE_RANGE_M);
+    let paper = |text: &str| if at_paper_range { format!("(paper: {text})") } else { String::new() };
     println!("{}", rocket.design.name);
     println!("  quadrant elevation   {:>10.4} deg", r.qe_deg);
     println!(
         "  tube exit            {:>10.3} s  {:.1} m/s  {:.1} rev/s",
         r.tube_exit_time_s, r.tube_exit_speed_m_s, r.tube_exit_spin_rev_s
     );
-    println!("  flight time          {:>10.2} s      (paper: 34 s at 13.7 km)", r.flight_time_s);
-    println!("  apex                 {:>10.1} m      (paper: 1367 m)", r.apex_m);
-    println!("  maximum speed        {:>10.1} m/s    (paper: 702 m/s)", r.max_speed_m_s);
-    println!("  impact speed         {:>10.1} m/s    (paper: 307 m/s)", r.impact_speed_m_s);
+    println!("{}", format!("  flight time          {:>10.2} s      {}", r.flight_time_s, paper("34 s")).trim_end());
+    println!("{}", format!("  apex                 {:>10.1} m      {}", r.apex_m, paper("1367 m")).trim_end());
+    println!("{}", format!("  maximum speed        {:>10.1} m/s    {}", r.max_speed_m_s, paper("702 m/s")).trim_end());
+    println!("{}", format!("  impact speed         {:>10.1} m/s    {}", r.impact_speed_m_s, paper("307 m/s")).trim_end());
     println!("  range                {:>10.2} m", r.range_m);
     println!("  drift                {:>10.2} m      (positive: right of the line of fire)", r.drift_m);
     if let (Some(m), Some(q)) = (r.max_range_m, r.max_range_qe_deg) {

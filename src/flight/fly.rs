@@ -252,7 +252,7 @@ fn tube_point(model: &G6dof, t: f64, y: &TubeState) -> TrajectoryPoint {
         p_rad_s: std::f64::consts::TAU * speed_m_s / model.rocket.design.launcher.groove_lead_m,
         q_rad_s: 0.0,
         r_rad_s: 0.0,
-        mass_kg: model.body.mass_state(t).mass_kg,
+        mass_kg: model.body.mass_kg(t),
         thrust_n: model.rocket.thrust.thrust_n(t),
         mach: speed_m_s / air.speed_of_sound_m_s,
     }

@@ -183,7 +183,7 @@ impl<'a> G6dof<'a> {
     /// the thrust lifts it. The tube takes the transverse forces and imposes the groove's spin.
     pub fn tube_derivatives(&self, t_s: f64, y: &TubeState) -> TubeState {
         let (travel, speed) = (y[0], y[1]);
-        let mass = self.body.mass_state(t_s).mass_kg;
+        let mass = self.body.mass_kg(t_s);
         let sin_qe = self.qe_rad.sin();
         let air = isa(self.env.site_altitude_m + travel * sin_qe);
         let c = self.rocket.aero.at(speed / air.speed_of_sound_m_s);

@@ -106,6 +106,11 @@ impl ImperfectRocket {
         (1.0 - t_s / self.burn_time_s).clamp(0.0, 1.0)
     }
 
+    /// Mass at time `t_s`, kg.
+    pub fn mass_kg(&self, t_s: f64) -> f64 {
+        self.platform.mass_kg + self.propellant_fraction(t_s) * self.propellant.mass_kg
+    }
+
     /// Mass, centre of gravity and tensor about it at time `t_s` (paper eq. (16)–(17)).
     ///
     /// Eq. (17) is applied about the fixed nose tip and then moved to CR once:
