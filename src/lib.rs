@@ -6,8 +6,10 @@
 //! over many rockets gives the dispersion.
 
 pub mod calibration;
+pub mod dispersion;
 pub mod error;
 pub mod flight;
 pub mod integrate;
+pub mod quality;
 pub mod rocket;
 pub mod solve1d;

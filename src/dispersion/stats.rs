@@ -1,0 +1,169 @@
+//! Dispersion statistics of the impact points (paper §5): location and spread, the 95 % prediction
+//! interval of a single impact, the paper's dispersion area and the probability-calibrated ellipse,
+//! the range–drift correlation with its test, skewness, kurtosis and the Shapiro–Wilk test, and
+//! confidence intervals for the standard deviations and the area.
+
+use serde::Serialize;
+use statrs::distribution::{ChiSquared, ContinuousCDF, Normal, StudentsT};
+
+/// Largest sample for which the Shapiro–Wilk test (Royston's approximation) is computed.
+pub const SHAPIRO_WILK_MAX_N: usize = 5000;
+
+/// Statistics of one coordinate of the impact points.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct AxisStats {
+    pub mean_m: f64,
+    /// Sample standard deviation (n − 1), m.
+    pub sd_m: f64,
+    /// 95 % confidence interval of the standard deviation (χ² interval), m.
+    pub sd_ci95_m: [f64; 2],
+    /// 95 % prediction interval of a single impact, x̄ ± t(0.975, n−1)·s·√(1 + 1/n), m.
+    pub pi95_m: [f64; 2],
+    /// Adjusted Fisher–Pearson skewness G1.
+    pub skewness: f64,
+    /// Adjusted excess kurtosis G2.
+    pub excess_kurtosis: f64,
+    /// Shapiro–Wilk W and p (None above [`SHAPIRO_WILK_MAX_N`] samples).
+    pub shapiro_w: Option<f64>,
+    pub shapiro_p: Option<f64>,
+}
+
+/// The dispersion of a set of impacts.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Dispersion {
+    pub n: usize,
+    pub range: AxisStats,
+    pub drift: AxisStats,
+    /// Pearson correlation of range and drift.
+    pub correlation: f64,
+    /// Two-sided p of the test of zero correlation (t with n − 2 degrees of freedom).
+    pub correlation_p: f64,
+    /// The paper's dispersion area: the ellipse whose semi-axes are the half-widths of the two
+    /// prediction intervals, π/4 · (PI width range) · (PI width drift), m².
+    pub area_m2: f64,
+    /// 95 % confidence interval of `area_m2` (delta method on ln(s_r s_d), see [`dispersion`]).
+    pub area_ci95_m2: [f64; 2],
+    /// The probability-calibrated 95 % ellipse: π · χ²₂(0.95) · √det Σ, m².
+    pub ellipse95_area_m2: f64,
+}
+
+/// Why statistics cannot be computed.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum StatsError {
+    #[error("at least 4 impacts are needed (got {0})")]
+    TooFew(usize),
+    #[error("range and drift have different lengths ({0} and {1})")]
+    Mismatch(usize, usize),
+    #[error("an impact is not finite")]
+    NonFinite,
+}
+
+/// The 0.975 quantile of Student's t with `dof` degrees of freedom. statrs is accurate to 1e-13 up
+/// to 10⁴ degrees of freedom and wrong beyond (stack.md); there the normal quantile with the
+/// Cornish–Fisher expansion in 1/ν (Abramowitz & Stegun 26.7.5, three terms, error below 1e-12) is used.
+pub fn t_975(dof: f64) -> f64 {
+    if dof <= 1e4 {
+        return StudentsT::new(0.0, 1.0, dof).map(|t| t.inverse_cdf(0.975)).unwrap_or(f64::NAN);
+    }
+    let z = Normal::standard().inverse_cdf(0.975);
+    let (z3, z5, z7) = (z.powi(3), z.powi(5), z.powi(7));
+    z + (z3 + z) / (4.0 * dof)
+        + (5.0 * z5 + 16.0 * z3 + 3.0 * z) / (96.0 * dof * dof)
+        + (3.0 * z7 + 19.0 * z5 + 17.0 * z3 - 15.0 * z) / (384.0 * dof.powi(3))
+}
+
+/// The prediction-interval factor t(0.975, n−1)·√(1 + 1/n): 1.9633 at n = 1000.
+pub fn prediction_factor(n: usize) -> f64 {
+    t_975((n - 1) as f64) * (1.0 + 1.0 / n as f64).sqrt()
+}
+
+fn mean(x: &[f64]) -> f64 {
+    x.iter().sum::<f64>() / x.len() as f64
+}
+
+fn axis(x: &[f64]) -> AxisStats {
+    let n = x.len() as f64;
+    let m = mean(x);
+    let (m2, m3, m4) = x.iter().fold((0.0, 0.0, 0.0), |(a, b, c), v| {
+        let d = v - m;
+        (a + d * d, b + d * d * d, c + d * d * d * d)
+    });
+    let var = m2 / (n - 1.0);
+    let sd = var.sqrt();
+    let (pm2, pm3, pm4) = (m2 / n, m3 / n, m4 / n);
+    let g1 = pm3 / pm2.powf(1.5);
+    let g2 = pm4 / (pm2 * pm2) - 3.0;
+    let chi2 = ChiSquared::new(n - 1.0).ok();
+    let sd_ci95_m =
+        chi2.map_or([f64::NAN; 2], |c| [((n - 1.0) * var / c.inverse_cdf(0.975)).sqrt(), ((n - 1.0) * var / c.inverse_cdf(0.025)).sqrt()]);
+    let half = prediction_factor(x.len()) * sd;
+    let sw = if x.len() <= SHAPIRO_WILK_MAX_N { normality::shapiro_wilk(x.iter().copied()).ok() } else { None };
+    AxisStats {
+        mean_m: m,
+        sd_m: sd,
+        sd_ci95_m,
+        pi95_m: [m - half, m + half],
+        skewness: g1 * (n * (n - 1.0)).sqrt() / (n - 2.0),
+        excess_kurtosis: ((n + 1.0) * g2 + 6.0) * (n - 1.0) / ((n - 2.0) * (n - 3.0)),
+        shapiro_w: sw.as_ref().map(|c| c.statistic),
+        shapiro_p: sw.as_ref().map(|c| c.p_value),
+    }
+}
+
+/// Statistics of impacts given as ranges and drifts (m).
+///
+/// The area's confidence interval: the paper's area is proportional to s_r·s_d. For a bivariate
+/// normal sample, var(ln s) ≈ 1/(2(n−1)) for each standard deviation and corr(s_r², s_d²) = ρ², so
+/// var(ln(s_r s_d)) ≈ (1 + ρ²)/(2(n−1)); the interval is area·exp(∓1.96·√that).
+pub fn dispersion(range_m: &[f64], drift_m: &[f64]) -> Result<Dispersion, StatsError> {
+    let n = range_m.len();
+    if n != drift_m.len() {
+        return Err(StatsError::Mismatch(n, drift_m.len()));
+    }
+    if n < 4 {
+        return Err(StatsError::TooFew(n));
+    }
+    if !range_m.iter().chain(drift_m).all(|v| v.is_finite()) {
+        return Err(StatsError::NonFinite);
+    }
+    let (r, d) = (axis(range_m), axis(drift_m));
+    let (mr, md) = (r.mean_m, d.mean_m);
+    let cov = range_m.iter().zip(drift_m).map(|(a, b)| (a - mr) * (b - md)).sum::<f64>() / (n - 1) as f64;
+    let rho = (cov / (r.sd_m * d.sd_m)).clamp(-1.0, 1.0);
+    let t = rho * ((n - 2) as f64 / (1.0 - rho * rho).max(f64::MIN_POSITIVE)).sqrt();
+    let correlation_p = StudentsT::new(0.0, 1.0, (n - 2) as f64).map_or(f64::NAN, |dist| 2.0 * (1.0 - dist.cdf(t.abs())));
+    let area_m2 = std::f64::consts::FRAC_PI_4 * (r.pi95_m[1] - r.pi95_m[0]) * (d.pi95_m[1] - d.pi95_m[0]);
+    let spread = 1.959_963_984_540_054 * ((1.0 + rho * rho) / (2.0 * (n - 1) as f64)).sqrt();
+    let chi2_2_95 = -2.0 * 0.05f64.ln(); // χ²₂ quantile in closed form: 5.9915
+    let det = (r.sd_m * d.sd_m).powi(2) - cov * cov;
+    Ok(Dispersion {
+        n,
+        range: r,
+        drift: d,
+        correlation: rho,
+        correlation_p,
+        area_m2,
+        area_ci95_m2: [area_m2 * (-spread).exp(), area_m2 * spread.exp()],
+        ellipse95_area_m2: std::f64::consts::PI * chi2_2_95 * det.max(0.0).sqrt(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paper_case_1_area_from_its_intervals() {
+        // Table 4, Case 1: PI widths 486.7 m and 282.4 m; π/4 · 486.7 · 282.4 = 107 948 m².
+        let area = std::f64::consts::FRAC_PI_4 * (13_944.7 - 13_458.0) * (140.8 + 141.6);
+        assert!((area - 107_948.3).abs() < 10.0);
+        // The factor at n = 1000.
+        assert!((prediction_factor(1000) - 1.9633).abs() < 1e-4);
+    }
+
+    #[test]
+    fn refuses_too_few_or_bad_samples() {
+        assert_eq!(dispersion(&[1.0, 2.0], &[1.0, 2.0]).unwrap_err(), StatsError::TooFew(2));
+        assert_eq!(dispersion(&[1.0, 2.0, 3.0, f64::NAN], &[1.0, 2.0, 3.0, 4.0]).unwrap_err(), StatsError::NonFinite);
+    }
+}
