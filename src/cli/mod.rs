@@ -1,6 +1,7 @@
 //! The command line: argument parsing (clap) and the commands. `main.rs` only calls [`run`].
 
 mod calibrate;
+mod evaluate;
 mod trajectory;
 
 use std::path::{Path, PathBuf};
@@ -39,6 +40,8 @@ pub struct Cli {
 enum Command {
     /// Fly the ideal rocket and report its trajectory (flight time, apex, speeds, impact).
     Trajectory(trajectory::Args),
+    /// Monte Carlo dispersion of one quality mix.
+    Evaluate(evaluate::Args),
     /// Print the built-in reference rocket design as JSON (a starting point for your own design).
     Design,
     /// Re-run the calibration of the flight core (drag form factor, specific impulse) and compare
@@ -50,6 +53,7 @@ enum Command {
 pub fn run(cli: Cli) -> Result<(), CliError> {
     match cli.command {
         Command::Trajectory(args) => trajectory::run(&args),
+        Command::Evaluate(args) => evaluate::run(&args),
         Command::Design => {
             let json = serde_json::to_string_pretty(&tolplan::rocket::reference_design()).map_err(|e| CliError::Failed(e.to_string()))?;
             println!("{json}");

@@ -1,0 +1,85 @@
+//! `tolplan evaluate`: the dispersion of one quality mix.
+
+use std::path::PathBuf;
+use std::sync::atomic::AtomicBool;
+
+use indicatif::{ProgressBar, ProgressStyle};
+use tolplan::dispersion::{self, EvaluationRequest, MAX_SAMPLES, MIN_SAMPLES};
+use tolplan::flight::{Aim, FlightOptions, Scenario};
+use tolplan::quality::{MeanShifts, QualityMix};
+use tolplan::rocket::{Rocket, RocketDesign};
+
+use super::{CliError, read_json};
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Quality per step: level (LQ, SQ, HQ), a Cp > 0, or none, e.g.
+    /// warhead=SQ,warhead_chamber=HQ,propellant=1.4,nozzle=LQ
+    #[arg(long)]
+    mix: String,
+    /// Number of rockets.
+    #[arg(long, default_value_t = 1000, allow_negative_numbers = true, help = format!("Number of rockets ({MIN_SAMPLES} to {MAX_SAMPLES})"))]
+    samples: i64,
+    /// Seed of the random errors (the same seed gives the same rockets at any thread count).
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Target range, m, for which the launcher is laid (ideal rocket).
+    #[arg(long, default_value_t = 13_700.0, allow_negative_numbers = true)]
+    range_m: f64,
+    /// A rocket design (JSON) instead of the reference rocket.
+    #[arg(long, value_name = "FILE")]
+    design: Option<PathBuf>,
+    /// Print one JSON object (with every impact) instead of the summary.
+    #[arg(long)]
+    json: bool,
+}
+
+pub fn run(args: &Args) -> Result<(), CliError> {
+    let mix: QualityMix = args.mix.parse()?;
+    let samples = u64::try_from(args.samples).map_err(|_| {
+        tolplan::error::ValidationError::new("--samples", format!("must be between {MIN_SAMPLES} and {MAX_SAMPLES} (got {})", args.samples))
+    })?;
+    let design: RocketDesign = match &args.design {
+        Some(path) => read_json(path)?,
+        None => tolplan::rocket::reference_design(),
+    };
+    let rocket = Rocket::new(design)?;
+    let req = EvaluationRequest {
+        scenario: Scenario { aim: Aim::RangeM(args.range_m), ..Default::default() },
+        mix,
+        mean_shifts: MeanShifts::default(),
+        samples,
+        seed: args.seed,
+    };
+    req.validate().map_err(|e| match e.field.as_str() {
+        "samples" => tolplan::error::ValidationError::new("--samples", e.rule),
+        "aim.range_m" => tolplan::error::ValidationError::new("--range-m", e.rule),
+        _ => e,
+    })?;
+    // A bar on the terminal for long runs; hidden when stderr is not a terminal.
+    let bar = ProgressBar::new(samples);
+    bar.set_style(ProgressStyle::with_template("{bar:40} {pos}/{len} rockets, {eta} left").map_err(|e| CliError::Failed(e.to_string()))?);
+    let cancel = AtomicBool::new(false);
+    let result = dispersion::evaluate(&rocket, &req, &FlightOptions::default(), &|done| bar.set_position(done), &cancel);
+    bar.finish_and_clear();
+    let e = result.map_err(|e| CliError::Failed(e.to_string()))?;
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&e).map_err(|e| CliError::Failed(e.to_string()))?);
+        return Ok(());
+    }
+    let d = &e.dispersion;
+    println!("mix {}  ({} rockets, seed {}, QE {:.4} deg)", e.mix, e.samples, e.seed, e.qe_deg);
+    println!("                 mean        sd [95 % CI]                 95 % PI of one impact");
+    for (name, a) in [("range", &d.range), ("drift", &d.drift)] {
+        println!(
+            "  {name} m  {:>11.1}  {:>7.1} [{:.1}, {:.1}]   [{:.1}, {:.1}]",
+            a.mean_m, a.sd_m, a.sd_ci95_m[0], a.sd_ci95_m[1], a.pi95_m[0], a.pi95_m[1]
+        );
+    }
+    println!("  dispersion area (paper)      {:>10.0} m²  [95 % CI {:.0}, {:.0}]", d.area_m2, d.area_ci95_m2[0], d.area_ci95_m2[1]);
+    println!("  calibrated 95 % ellipse      {:>10.0} m²", d.ellipse95_area_m2);
+    println!("  range-drift correlation      {:>10.3}     (p = {:.3})", d.correlation, d.correlation_p);
+    let sw = |a: &tolplan::dispersion::AxisStats| a.shapiro_p.map_or("n/a".to_string(), |p| format!("{p:.3}"));
+    println!("  Shapiro-Wilk p  range {}  drift {}", sw(&d.range), sw(&d.drift));
+    Ok(())
+}

@@ -1,0 +1,93 @@
+//! The Monte Carlo engine: identical at any thread count, batches equal their slice of the whole
+//! run, cancellation, and bad input refused with the field named.
+
+use std::process::Command;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+
+use tolplan::dispersion::{EvaluationRequest, McError, MonteCarlo, evaluate, run};
+use tolplan::flight::{Environment, FlightOptions, Scenario, qe_for_range};
+use tolplan::quality::{MeanShifts, Quality, QualityMix};
+use tolplan::rocket::Rocket;
+
+fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
+    rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap().install(f)
+}
+
+#[test]
+fn a_run_is_the_same_at_any_thread_count_and_batches_are_its_slices() {
+    let rocket = Rocket::reference();
+    let env = Environment::new(&Scenario::default()).unwrap();
+    let opts = FlightOptions::default();
+    let qe_rad = qe_for_range(&rocket, &env, 13_700.0, &opts).unwrap();
+    let mix = QualityMix::uniform(Quality::Low);
+    let mc = MonteCarlo { rocket: &rocket, env: &env, qe_rad, sigmas_rad: mix.sigmas_rad(), shifts_rad: [0.0; 4], seed: 42, options: opts };
+    let cancel = AtomicBool::new(false);
+    let whole_1 = in_pool(1, || run(&mc, 0..24, &|_| {}, &cancel)).unwrap();
+    let whole_2 = in_pool(2, || run(&mc, 0..24, &|_| {}, &cancel)).unwrap();
+    assert_eq!(whole_1, whole_2);
+    let batch = in_pool(2, || run(&mc, 10..17, &|_| {}, &cancel)).unwrap();
+    assert_eq!(batch[..], whole_1[10..17]);
+    // Different seeds give different rockets.
+    let other = run(&MonteCarlo { seed: 43, ..mc }, 0..4, &|_| {}, &cancel).unwrap();
+    assert_ne!(other[0].range_m, whole_1[0].range_m);
+}
+
+#[test]
+fn progress_counts_every_sample_and_cancel_stops_the_run() {
+    let rocket = Rocket::reference();
+    let req = EvaluationRequest {
+        scenario: Scenario::default(),
+        mix: QualityMix::uniform(Quality::Standard),
+        mean_shifts: MeanShifts::default(),
+        samples: 12,
+        seed: 3,
+    };
+    let seen = AtomicU64::new(0);
+    let e = evaluate(
+        &rocket,
+        &req,
+        &FlightOptions::default(),
+        &|d| {
+            seen.fetch_max(d, Ordering::Relaxed);
+        },
+        &AtomicBool::new(false),
+    )
+    .unwrap();
+    assert_eq!(seen.load(Ordering::Relaxed), 12);
+    assert_eq!(e.impacts.len(), 12);
+    let cancelled = evaluate(&rocket, &req, &FlightOptions::default(), &|_| {}, &AtomicBool::new(true));
+    assert!(matches!(cancelled, Err(tolplan::dispersion::EvaluationError::MonteCarlo(McError::Cancelled))));
+}
+
+fn tolplan(args: &[&str], threads: &str) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_tolplan")).args(args).env("RAYON_NUM_THREADS", threads).output().unwrap()
+}
+
+#[test]
+fn evaluate_prints_the_same_bytes_on_one_and_two_threads() {
+    let args = ["evaluate", "--mix", "warhead=SQ,warhead_chamber=HQ,propellant=1.4,nozzle=LQ", "--samples", "40", "--seed", "9", "--json"];
+    let (one, two) = (tolplan(&args, "1"), tolplan(&args, "2"));
+    assert!(one.status.success(), "{}", String::from_utf8_lossy(&one.stderr));
+    assert_eq!(one.stdout, two.stdout);
+    let v: serde_json::Value = serde_json::from_slice(&one.stdout).unwrap();
+    assert_eq!(v["impacts"].as_array().unwrap().len(), 40);
+    assert!(v["dispersion"]["area_m2"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn bad_evaluate_input_names_the_field() {
+    for (mix, samples, expected) in [
+        ("warhead=SQ,warhead_chamber=HQ,propellant=0,nozzle=LQ", "10", "propellant: Cp must be a finite number > 0"),
+        ("warhead=SQ,warhead_chamber=HQ,propellant=NaN,nozzle=LQ", "10", "propellant: Cp must be a finite number > 0"),
+        ("warhead=SQ,warhead_chamber=HQ,propellant=-2,nozzle=LQ", "10", "propellant: Cp must be a finite number > 0"),
+        ("warhead=SQ,fins=HQ,propellant=1,nozzle=LQ", "10", "unknown step \"fins\""),
+        ("warhead=SQ,warhead_chamber=HQ,propellant=1,nozzle=LQ", "0", "--samples: must be between 4 and 100000"),
+        ("warhead=SQ,warhead_chamber=HQ,propellant=1,nozzle=LQ", "100001", "--samples: must be between 4 and 100000"),
+        ("warhead=SQ,warhead_chamber=HQ,propellant=1,nozzle=LQ", "-3", "--samples: must be between 4 and 100000"),
+    ] {
+        let out = tolplan(&["evaluate", "--mix", mix, "--samples", samples], "1");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success() && !stderr.contains("panicked"), "{mix} {samples}: {stderr}");
+        assert!(stderr.contains(expected), "{mix} {samples}: expected {expected:?} in {stderr}");
+    }
+}
