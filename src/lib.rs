@@ -10,6 +10,7 @@ pub mod dispersion;
 pub mod error;
 pub mod flight;
 pub mod integrate;
+pub mod paper;
 pub mod quality;
 pub mod rocket;
 pub mod solve1d;

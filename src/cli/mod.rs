@@ -2,6 +2,7 @@
 
 mod calibrate;
 mod evaluate;
+mod paper;
 mod trajectory;
 
 use std::path::{Path, PathBuf};
@@ -42,6 +43,8 @@ enum Command {
     Trajectory(trajectory::Args),
     /// Monte Carlo dispersion of one quality mix.
     Evaluate(evaluate::Args),
+    /// The paper's nine cases and DOE with our model, beside the published figures.
+    Paper(paper::Args),
     /// Print the built-in reference rocket design as JSON (a starting point for your own design).
     Design,
     /// Re-run the calibration of the flight core (drag form factor, specific impulse) and compare
@@ -54,6 +57,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
     match cli.command {
         Command::Trajectory(args) => trajectory::run(&args),
         Command::Evaluate(args) => evaluate::run(&args),
+        Command::Paper(args) => paper::run(&args),
         Command::Design => {
             let json = serde_json::to_string_pretty(&tolplan::rocket::reference_design()).map_err(|e| CliError::Failed(e.to_string()))?;
             println!("{json}");
