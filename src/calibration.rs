@@ -29,7 +29,7 @@ pub struct Calibration {
 
 /// The values in force, from `tolplan calibrate` (see the README for the run).
 pub const REFERENCE: Calibration =
-    Calibration { drag_form_factor: 1.444089, specific_impulse_m_s: 1982.836, groove_lead_m: 4.5, fin_cant_deg: 1.0 };
+    Calibration { drag_form_factor: 1.444137, specific_impulse_m_s: 1982.866, groove_lead_m: 16.56, fin_cant_deg: 1.0 };
 
 /// Maximum range of the ideal rocket, m (firing tables, `rocket-data.md` §6.1).
 pub const MAX_RANGE_TARGET_M: f64 = 20_400.0;
@@ -61,6 +61,8 @@ pub enum CalibrationError {
     Aim(#[from] AimError),
     #[error("the calibration search did not converge")]
     NoConvergence,
+    #[error("the Case 6 run failed: {0}")]
+    Spin(String),
 }
 
 fn design_with(c: &Calibration) -> RocketDesign {
@@ -130,4 +132,57 @@ pub fn calibrate_flight_core(start: &Calibration, opts: &FlightOptions) -> Resul
         }
     }
     Err(CalibrationError::NoConvergence)
+}
+
+/// Case 6 of the paper (nozzle error alone, low quality): σ_range and σ_drift, m, from Table 4's
+/// prediction-interval half-widths divided by t(0.975, 999)·√(1 + 1/1000) = 1.9633.
+pub const CASE6_SIGMA_RANGE_M: f64 = 116.5;
+pub const CASE6_SIGMA_DRIFT_M: f64 = 66.2;
+/// Rockets and seed of the Case 6 run used to calibrate the spin.
+pub const SPIN_CALIBRATION_SAMPLES: u64 = 1000;
+pub const SPIN_CALIBRATION_SEED: u64 = 1;
+
+/// What Case 6 gives with a calibration.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpinCheck {
+    pub sigma_range_m: f64,
+    pub sigma_drift_m: f64,
+}
+
+impl SpinCheck {
+    /// The misfit: squared logarithmic errors of both standard deviations, summed.
+    pub fn misfit(&self) -> f64 {
+        (self.sigma_range_m / CASE6_SIGMA_RANGE_M).ln().powi(2) + (self.sigma_drift_m / CASE6_SIGMA_DRIFT_M).ln().powi(2)
+    }
+}
+
+/// Flies Case 6 (the nozzle error alone at low quality) with calibration `c`.
+pub fn check_spin(c: &Calibration, opts: &FlightOptions) -> Result<SpinCheck, CalibrationError> {
+    use crate::dispersion::{EvaluationRequest, evaluate};
+    use crate::quality::{MeanShifts, Quality, QualityMix};
+    let rocket = Rocket::new(design_with(c))?;
+    let req = EvaluationRequest {
+        scenario: calibration_scenario(),
+        mix: QualityMix { nozzle: Quality::Low, ..QualityMix::uniform(Quality::Perfect) },
+        mean_shifts: MeanShifts::default(),
+        samples: SPIN_CALIBRATION_SAMPLES,
+        seed: SPIN_CALIBRATION_SEED,
+    };
+    let e = evaluate(&rocket, &req, opts, &|_| {}, &std::sync::atomic::AtomicBool::new(false))
+        .map_err(|e| CalibrationError::Spin(e.to_string()))?;
+    Ok(SpinCheck { sigma_range_m: e.dispersion.range.sd_m, sigma_drift_m: e.dispersion.drift.sd_m })
+}
+
+/// Calibrates the groove lead against Case 6: the lead in [6, 40] m that minimises
+/// [`SpinCheck::misfit`] (Brent). The fin cant is not identifiable from Case 6 (the thrust
+/// misalignment acts in the first tenths of a second after the tube, when the groove's spin still
+/// dominates: from 0.1° to 3° of cant Case 6's σ moves by 2 %), so it is kept as given.
+pub fn calibrate_groove_lead(start: &Calibration, opts: &FlightOptions) -> Result<(Calibration, SpinCheck), CalibrationError> {
+    let misfit = |lead: f64| check_spin(&Calibration { groove_lead_m: lead, ..*start }, opts).map(|s| -s.misfit());
+    let (lead, _) = crate::solve1d::maximize(misfit, 6.0, 40.0, 0.01).map_err(|e| match e {
+        Solve1dError::Function(e) => e,
+        Solve1dError::NoSolution => CalibrationError::NoConvergence,
+    })?;
+    let c = Calibration { groove_lead_m: lead, ..*start };
+    Ok((c, check_spin(&c, opts)?))
 }

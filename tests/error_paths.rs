@@ -25,20 +25,25 @@ fn impact(s: &Setup, imp: &Imperfections) -> Impact {
 #[test]
 fn each_error_alone_makes_an_imperfect_rocket() {
     // Ideal: Iy = Iz, no products of inertia, centre of gravity on the axis. Each geometric error
-    // breaks that; the nozzle error moves no mass but turns the thrust off the axis.
+    // breaks the symmetry of the tensor; the warhead errors also move the centre of gravity off the
+    // axis, while the grain tilts about its own centre (paper §4.2: the platform's and the rocket's
+    // centres leave the axis, the propellant's does not). The nozzle error moves no mass but turns
+    // the thrust off the axis. With all errors together the centre of gravity is off the axis.
     let r = Rocket::reference();
     let m = Misalignment::from_deg(0.3, 60.0);
     let cases = [
-        ("warhead", Imperfections { warhead: m, ..Default::default() }),
-        ("warhead_chamber", Imperfections { warhead_chamber: m, ..Default::default() }),
-        ("propellant", Imperfections { propellant: m, ..Default::default() }),
+        ("warhead", Imperfections { warhead: m, ..Default::default() }, true),
+        ("warhead_chamber", Imperfections { warhead_chamber: m, ..Default::default() }, true),
+        ("propellant", Imperfections { propellant: m, ..Default::default() }, false),
+        ("all", Imperfections { warhead: m, warhead_chamber: m, propellant: m, nozzle: m }, true),
     ];
-    for (name, imp) in cases {
+    for (name, imp, moves_cg) in cases {
         let s = r.assemble(&imp).mass_state(0.0);
         let i = &s.inertia_kg_m2;
         assert!((i[(1, 1)] - i[(2, 2)]).abs() > 1e-7, "{name}: Iy = Iz");
         assert!(i[(0, 1)].abs() > 1e-6 && i[(0, 2)].abs() > 1e-6, "{name}: products of inertia {i}");
-        assert!(s.cg_m.y.hypot(s.cg_m.z) > 1e-6, "{name}: centre of gravity on the axis");
+        let off_axis = s.cg_m.y.hypot(s.cg_m.z);
+        assert_eq!(off_axis > 1e-6, moves_cg, "{name}: centre of gravity {off_axis} m off the axis");
     }
     let nozzle = r.assemble(&Imperfections { nozzle: m, ..Default::default() });
     assert!(nozzle.thrust_axis.y.hypot(nozzle.thrust_axis.z) > 1e-3);

@@ -49,7 +49,12 @@ enum Command {
     Design,
     /// Re-run the calibration of the flight core (drag form factor, specific impulse) and compare
     /// it with the values in force.
-    Calibrate,
+    Calibrate {
+        /// Calibrate the groove lead against the paper's Case 6 instead (1000-rocket runs, about a
+        /// minute).
+        #[arg(long)]
+        spin: bool,
+    },
 }
 
 /// Runs a parsed command line.
@@ -63,7 +68,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             println!("{json}");
             Ok(())
         }
-        Command::Calibrate => calibrate::run(),
+        Command::Calibrate { spin } => calibrate::run(spin),
     }
 }
 

@@ -119,8 +119,9 @@ pub fn reference_design() -> RocketDesign {
         length_m: 2.87,
         reference_diameter_m: 0.122,
         warhead_joint_station_m: 0.70,
-        // The grain is taken to seat on its aft support and tilt about its aft end.
-        propellant_pivot_station_m: 2.48,
+        // The grain tilts about its own centre of gravity: paper §4.2 puts the platform's and the
+        // whole rocket's centres of gravity off the axis, not the propellant's (CP).
+        propellant_pivot_station_m: 0.78 + 1.70 / 2.0,
         parts,
         motor: Motor {
             burn_time_s: 1.88,
