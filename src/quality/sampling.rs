@@ -68,6 +68,24 @@ mod tests {
     }
 
     #[test]
+    fn a_normal_delta_at_a_uniform_angle_is_not_normal_in_projection() {
+        // The paper's error model (δ normal, φ uniform) gives an error vector δ·(cos φ, sin φ) whose
+        // components have excess kurtosis E[z⁴]E[cos⁴φ]/(E[z²]E[cos²φ])² − 3 = 3·(3/8)/(1/4) − 3 = 1.5.
+        // An impact dominated by one error inherits it, which is why our cases are not Gaussian.
+        let n = 200_000;
+        let x: Vec<f64> = (0..n)
+            .map(|i| {
+                let d = draws(11, i);
+                d.z[3] * (std::f64::consts::TAU * d.u[3]).cos()
+            })
+            .collect();
+        let m2 = x.iter().map(|v| v * v).sum::<f64>() / n as f64;
+        let m4 = x.iter().map(|v| v.powi(4)).sum::<f64>() / n as f64;
+        // Standard error of the excess kurtosis here is about 0.03; allow 0.1.
+        assert!((m4 / (m2 * m2) - 3.0 - 1.5).abs() < 0.1, "{}", m4 / (m2 * m2) - 3.0);
+    }
+
+    #[test]
     fn common_random_numbers_scale_with_sigma() {
         let d = draws(3, 5);
         let a = imperfections(&[0.1, 0.2, 0.3, 0.4], &[0.0; 4], &d);
