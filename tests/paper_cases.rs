@@ -44,7 +44,12 @@ fn paper_writes_the_summary_impacts_and_scatters() {
         let csv = std::fs::read_to_string(dir.join(format!("case_{}.csv", k + 1))).unwrap();
         assert_eq!(csv.lines().count(), 13, "a header and 12 impacts");
         let svg = std::fs::read_to_string(dir.join(format!("case_{}.svg", k + 1))).unwrap();
-        assert!(svg.starts_with("<svg") && svg.matches("<circle").count() == 12 && svg.matches("<ellipse").count() == 2);
+        assert!(
+            svg.starts_with("<svg")
+                && svg.matches("<circle").count() == 12
+                && svg.matches("<ellipse").count() == 1
+                && svg.matches("<polygon").count() == 1
+        );
     }
     assert_eq!(v["doe"]["range"].as_array().unwrap().len(), 8);
     std::fs::remove_dir_all(&dir).ok();

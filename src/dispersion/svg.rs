@@ -35,16 +35,14 @@ pub fn scatter(title: &str, points: &[(f64, f64)], d: &Dispersion) -> String {
     let (lo, hi) = (MARGIN, SIZE - MARGIN);
     let _ = writeln!(s, r##"<rect x="{lo}" y="{lo}" width="{}" height="{}" fill="none" stroke="#999"/>"##, hi - lo, hi - lo);
     let _ = writeln!(s, r#"<text x="{}" y="{}" text-anchor="middle">drift, m (mean {md:.1})</text>"#, SIZE / 2.0, SIZE - 16.0);
-    let _ = writeln!(
-        s,
-        r#"<text x="16" y="{}" text-anchor="middle" transform="rotate(-90 16 {})">range, m (mean {mr:.1})</text>"#,
-        SIZE / 2.0,
-        SIZE / 2.0
-    );
+    // Rotations as translate-then-rotate: the three-argument rotate(a x y) is not read by every
+    // SVG renderer.
+    let _ =
+        writeln!(s, r#"<text transform="translate(16 {}) rotate(-90)" text-anchor="middle">range, m (mean {mr:.1})</text>"#, SIZE / 2.0);
     for k in [-1.0, 1.0] {
         let off = k * half_span / 1.08 * 0.8;
-        let _ = writeln!(s, r#"<text x="{:.1}" y="{}" text-anchor="middle">{:+.0}</text>"#, x(md + off), hi + 14.0, off);
-        let _ = writeln!(s, r#"<text x="{}" y="{:.1}" text-anchor="end">{:+.0}</text>"#, lo - 4.0, y(mr + off) + 4.0, off);
+        let _ = writeln!(s, r#"<text x="{:.1}" y="{}" text-anchor="middle">{:+.0} m</text>"#, x(md + off), hi + 14.0, off);
+        let _ = writeln!(s, r#"<text x="{}" y="{:.1}" text-anchor="end">{:+.0} m</text>"#, lo - 4.0, y(mr + off) + 4.0, off);
     }
     for &(r, dd) in points {
         let _ = writeln!(s, r##"<circle cx="{:.2}" cy="{:.2}" r="1.6" fill="#3465a4" fill-opacity="0.55"/>"##, x(dd), y(r));
@@ -62,22 +60,26 @@ pub fn scatter(title: &str, points: &[(f64, f64)], d: &Dispersion) -> String {
     let root = (((a - c) / 2.0).powi(2) + b * b).sqrt();
     let (l1, l2) = (tr + root, (tr - root).max(0.0));
     let angle = 0.5 * (2.0 * b).atan2(a - c);
+    // Drawn as a polygon of 96 points rather than a rotated <ellipse>: renderers disagree on
+    // transformed ellipses, and the points are plain coordinates.
+    let (u, v) = ((chi2 * l1).sqrt(), (chi2 * l2).sqrt());
+    let (sa, ca) = angle.sin_cos();
+    let outline: Vec<String> = (0..96)
+        .map(|k| {
+            let t = std::f64::consts::TAU * k as f64 / 96.0;
+            let (dd, dr) = (u * t.cos() * ca - v * t.sin() * sa, u * t.cos() * sa + v * t.sin() * ca);
+            format!("{:.2},{:.2}", x(md + dd), y(mr + dr))
+        })
+        .collect();
     let _ = writeln!(
         s,
-        r##"<ellipse cx="{:.2}" cy="{:.2}" rx="{:.2}" ry="{:.2}" transform="rotate({:.3} {:.2} {:.2})" fill="none" stroke="#2e7d32" stroke-width="1.5" stroke-dasharray="5 3"/>"##,
-        x(md),
-        y(mr),
-        (chi2 * l1).sqrt() * scale,
-        (chi2 * l2).sqrt() * scale,
-        -angle.to_degrees(),
-        x(md),
-        y(mr)
+        r##"<polygon points="{}" fill="none" stroke="#2e7d32" stroke-width="1.5" stroke-dasharray="5 3"/>"##,
+        outline.join(" ")
     );
-    let _ = writeln!(s, r##"<text x="{}" y="40" fill="#cc0000">paper's area {:.0} m²</text>"##, lo + 6.0, d.area_m2);
+    let _ = writeln!(s, r##"<text x="{lo}" y="46" fill="#cc0000">paper's ellipse {:.0} m²</text>"##, d.area_m2);
     let _ = writeln!(
         s,
-        r##"<text x="{}" y="40" text-anchor="end" fill="#2e7d32">95 % ellipse {:.0} m²</text>"##,
-        hi - 6.0,
+        r##"<text x="{hi}" y="46" text-anchor="end" fill="#2e7d32">calibrated 95 % ellipse {:.0} m²</text>"##,
         d.ellipse95_area_m2
     );
     s.push_str("</svg>\n");
