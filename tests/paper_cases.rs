@@ -63,3 +63,35 @@ fn bad_sample_counts_are_refused() {
         assert!(!out.status.success() && stderr.contains("--samples: must be between 4 and 100000"), "{n}: {stderr}");
     }
 }
+
+#[test]
+fn the_papers_conclusions_hold() {
+    // Paper §5–6 with 400 rockets per case: better quality shrinks the area; with a low-quality
+    // nozzle, raising every other step to high quality buys little (Cases 4–6 keep over 80 % of Case
+    // 1's area; the paper: 93, 89, 87 %); without the nozzle error the area falls several-fold
+    // (Cases 7–9 below 20 %; the paper: 14, 7, 3 %); the nozzle is the largest effect in the DOE for
+    // range and drift; range and drift are uncorrelated (|r| < 0.1). The area ratios within ±20 %
+    // of the paper's are in the README's table (1000 rockets; Cases 7–9 miss by 1–2 points).
+    use tolplan::flight::FlightOptions;
+    use tolplan::paper::{doe, largest_factor, run_cases};
+    use tolplan::rocket::Rocket;
+    let rocket = Rocket::reference();
+    let opts = FlightOptions::default();
+    let cases = run_cases(&rocket, 400, 1, &opts, &|_, _| {}).unwrap();
+    let area = |k: usize| cases[k - 1].dispersion.area_m2;
+    assert!(area(1) > area(2) && area(2) > area(3), "quality shrinks the area");
+    for k in [4, 5, 6] {
+        assert!(area(k) / area(1) > 0.8, "case {k}: {}", area(k) / area(1));
+    }
+    for k in [7, 8, 9] {
+        assert!(area(k) / area(1) < 0.2, "case {k}: {}", area(k) / area(1));
+    }
+    for c in &cases {
+        assert!(c.dispersion.correlation.abs() < 0.1, "case {}: r = {}", c.paper.case, c.dispersion.correlation);
+    }
+    let d = doe(&rocket, &opts).unwrap();
+    for effects in [&d.range, &d.drift] {
+        let top = largest_factor(effects).unwrap();
+        assert!(top.factor.contains("_N"), "largest effect {}", top.factor);
+    }
+}
