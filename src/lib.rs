@@ -6,6 +6,7 @@
 //! over many rockets gives the dispersion.
 
 pub mod calibration;
+pub mod cost;
 pub mod dispersion;
 pub mod error;
 pub mod flight;
@@ -13,4 +14,6 @@ pub mod integrate;
 pub mod paper;
 pub mod quality;
 pub mod rocket;
+pub mod service;
 pub mod solve1d;
+pub mod store;

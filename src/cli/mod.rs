@@ -3,6 +3,7 @@
 mod calibrate;
 mod evaluate;
 mod paper;
+mod serve;
 mod trajectory;
 
 use std::path::{Path, PathBuf};
@@ -39,6 +40,8 @@ pub struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Run the planning service: the HTTP API under /api and the page at /.
+    Serve(serve::Args),
     /// Fly the ideal rocket and report its trajectory (flight time, apex, speeds, impact).
     Trajectory(trajectory::Args),
     /// Monte Carlo dispersion of one quality mix.
@@ -60,6 +63,7 @@ enum Command {
 /// Runs a parsed command line.
 pub fn run(cli: Cli) -> Result<(), CliError> {
     match cli.command {
+        Command::Serve(args) => serve::run(&args),
         Command::Trajectory(args) => trajectory::run(&args),
         Command::Evaluate(args) => evaluate::run(&args),
         Command::Paper(args) => paper::run(&args),

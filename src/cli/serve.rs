@@ -1,0 +1,57 @@
+//! `tolplan serve`: the planning service.
+
+use std::net::SocketAddr;
+use std::path::PathBuf;
+
+use tolplan::service::{ServeConfig, serve};
+
+use super::CliError;
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Address to listen on (port 0 picks a free port). A non-loopback address needs a token.
+    #[arg(long, default_value = "127.0.0.1:8080")]
+    bind: SocketAddr,
+    /// The SQLite database file; created, with its directory, when missing.
+    #[arg(long, default_value = "./data/tolplan.db")]
+    db: PathBuf,
+    /// Job workers (each runs its batches on the shared rayon pool).
+    #[arg(long, default_value_t = 1)]
+    workers: usize,
+    /// Require `Authorization: Bearer <token>` on every /api route but health.
+    #[arg(long, env = "TOLPLAN_API_TOKEN", hide_env_values = true)]
+    api_token: Option<String>,
+    /// Allow cross-origin requests from this origin (repeatable); none by default.
+    #[arg(long = "cors-origin", value_name = "ORIGIN")]
+    cors_origins: Vec<String>,
+    /// Directory of the planning page.
+    #[arg(long, default_value = "static")]
+    static_dir: PathBuf,
+    /// Most jobs waiting or running before new ones get 429.
+    #[arg(long, default_value_t = 100)]
+    max_queue: usize,
+}
+
+pub fn run(args: &Args) -> Result<(), CliError> {
+    tracing_subscriber::fmt()
+        .with_env_filter(tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "info,sqlx=warn".into()))
+        .with_writer(std::io::stderr)
+        .init();
+    let token = args.api_token.clone().filter(|t| !t.is_empty());
+    let config = ServeConfig {
+        bind: args.bind,
+        db: args.db.clone(),
+        workers: args.workers,
+        token,
+        cors_origins: args.cors_origins.clone(),
+        static_dir: args.static_dir.clone(),
+        max_queue: args.max_queue,
+    };
+    let runtime = tokio::runtime::Runtime::new().map_err(|e| CliError::Failed(format!("cannot start the runtime: {e}")))?;
+    runtime
+        .block_on(serve(config, |addr| {
+            // The first line on stdout, for scripts and tests that bind port 0.
+            println!("listening on http://{addr}");
+        }))
+        .map_err(|e| CliError::Failed(e.to_string()))
+}

@@ -1,0 +1,177 @@
+//! The planning service: the axum router under `/api`, the static page at `/`, the job workers, and
+//! the server's life cycle. Handlers only validate, read and write the store; the flights run in the
+//! workers.
+
+pub mod error;
+pub mod evaluation_request;
+mod json;
+mod routes;
+pub mod worker;
+
+use std::net::SocketAddr;
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::Duration;
+
+use axum::Router;
+use axum::extract::{Request, State};
+use axum::http::{HeaderValue, Method, StatusCode, header};
+use axum::middleware::{self, Next};
+use axum::response::Response;
+use axum::routing::{get, post};
+use subtle::ConstantTimeEq;
+use tokio::sync::Notify;
+use tokio_util::sync::CancellationToken;
+use tower_http::cors::{AllowOrigin, CorsLayer};
+use tower_http::limit::RequestBodyLimitLayer;
+use tower_http::services::ServeDir;
+use tower_http::timeout::TimeoutLayer;
+use tower_http::trace::TraceLayer;
+
+use crate::store::Store;
+use error::ApiError;
+
+/// Largest request body, bytes.
+pub const BODY_LIMIT_BYTES: usize = 1 << 20;
+/// Longest a request may take, s (the flights run in the workers, not in requests).
+pub const REQUEST_TIMEOUT_S: u64 = 30;
+
+/// What the handlers share.
+#[derive(Clone)]
+pub struct AppState {
+    pub store: Store,
+    pub wake: Arc<Notify>,
+    /// Most jobs waiting or running before new work is refused with 429.
+    pub max_queue: usize,
+    pub token: Option<Arc<String>>,
+}
+
+async fn require_token(State(s): State<AppState>, req: Request, next: Next) -> Result<Response, ApiError> {
+    if let Some(token) = &s.token {
+        let given = req.headers().get(header::AUTHORIZATION).and_then(|v| v.to_str().ok()).and_then(|v| v.strip_prefix("Bearer "));
+        let ok = given.is_some_and(|g| g.as_bytes().ct_eq(token.as_bytes()).into());
+        if !ok {
+            return Err(ApiError::Unauthorized);
+        }
+    }
+    Ok(next.run(req).await)
+}
+
+/// The application: `/api` (every route but health behind the token, when one is set) and the
+/// static page. `cors_origins` empty means no CORS headers.
+pub fn app(state: AppState, static_dir: PathBuf, cors_origins: &[String]) -> Router {
+    let protected = Router::new()
+        .route("/rockets", get(routes::list_rockets).post(routes::create_rocket))
+        .route("/rockets/reference", get(routes::reference_rocket))
+        .route("/rockets/{id}", get(routes::get_rocket))
+        .route("/cost-tables", get(routes::list_cost_tables).post(routes::create_cost_table))
+        .route("/cost-tables/{id}", get(routes::get_cost_table).put(routes::update_cost_table))
+        .route("/cost-tables/{id}/versions", get(routes::cost_table_versions))
+        .route("/evaluations", post(routes::create_evaluation))
+        .route("/evaluations/{id}", get(routes::get_evaluation))
+        .route("/jobs", get(routes::list_jobs))
+        .route("/jobs/{id}", get(routes::get_job))
+        .route("/jobs/{id}/cancel", post(routes::cancel_job))
+        .route_layer(middleware::from_fn_with_state(state.clone(), require_token));
+    let api = Router::new().route("/health", get(routes::health)).merge(protected).fallback(routes::not_found);
+    let mut router = Router::new()
+        .nest("/api", api)
+        .fallback_service(ServeDir::new(static_dir))
+        .layer(RequestBodyLimitLayer::new(BODY_LIMIT_BYTES))
+        .layer(TimeoutLayer::with_status_code(StatusCode::REQUEST_TIMEOUT, Duration::from_secs(REQUEST_TIMEOUT_S)))
+        .layer(TraceLayer::new_for_http())
+        .with_state(state);
+    if !cors_origins.is_empty() {
+        let origins: Vec<HeaderValue> = cors_origins.iter().filter_map(|o| o.parse().ok()).collect();
+        router = router.layer(
+            CorsLayer::new()
+                .allow_origin(AllowOrigin::list(origins))
+                .allow_methods([Method::GET, Method::POST, Method::PUT])
+                .allow_headers([header::CONTENT_TYPE, header::AUTHORIZATION]),
+        );
+    }
+    router
+}
+
+/// How to run the service.
+#[derive(Debug, Clone)]
+pub struct ServeConfig {
+    pub bind: SocketAddr,
+    pub db: PathBuf,
+    pub workers: usize,
+    pub token: Option<String>,
+    pub cors_origins: Vec<String>,
+    pub static_dir: PathBuf,
+    pub max_queue: usize,
+}
+
+/// Why the service would not start.
+#[derive(Debug, thiserror::Error)]
+pub enum ServeError {
+    #[error(
+        "refusing to bind {0} without an API token: anyone on the network could use the service; set --api-token (or TOLPLAN_API_TOKEN), or bind to 127.0.0.1"
+    )]
+    OpenBind(SocketAddr),
+    #[error("cannot open the database {path}: {source}")]
+    Database { path: PathBuf, source: sqlx::Error },
+    #[error("cannot listen on {addr}: {source}")]
+    Listen { addr: SocketAddr, source: std::io::Error },
+    #[error("server error: {0}")]
+    Server(std::io::Error),
+}
+
+/// Runs the service until SIGTERM or Ctrl-C: then it stops accepting, lets the running batches
+/// commit or releases their jobs, and returns. `on_listening` gets the bound address (port 0 picks one).
+pub async fn serve(config: ServeConfig, on_listening: impl FnOnce(SocketAddr)) -> Result<(), ServeError> {
+    if !config.bind.ip().is_loopback() && config.token.is_none() {
+        return Err(ServeError::OpenBind(config.bind));
+    }
+    let store = Store::open(&config.db).await.map_err(|source| ServeError::Database { path: config.db.clone(), source })?;
+    let wake = Arc::new(Notify::new());
+    let shutdown = CancellationToken::new();
+    let workers: Vec<_> = (0..config.workers.max(1))
+        .map(|k| {
+            tokio::spawn(worker::worker(
+                store.clone(),
+                format!("{}-{}-{k}", std::process::id(), crate::store::now_s()),
+                wake.clone(),
+                shutdown.clone(),
+            ))
+        })
+        .collect();
+    let state = AppState { store, wake, max_queue: config.max_queue, token: config.token.map(Arc::new) };
+    let router = app(state, config.static_dir.clone(), &config.cors_origins);
+    let listener = tokio::net::TcpListener::bind(config.bind).await.map_err(|source| ServeError::Listen { addr: config.bind, source })?;
+    let addr = listener.local_addr().map_err(ServeError::Server)?;
+    on_listening(addr);
+    let stop = shutdown.clone();
+    axum::serve(listener, router)
+        .with_graceful_shutdown(async move {
+            shutdown_signal().await;
+            stop.cancel();
+        })
+        .await
+        .map_err(ServeError::Server)?;
+    for w in workers {
+        let _ = w.await;
+    }
+    Ok(())
+}
+
+async fn shutdown_signal() {
+    let ctrl_c = async {
+        let _ = tokio::signal::ctrl_c().await;
+    };
+    #[cfg(unix)]
+    let term = async {
+        if let Ok(mut s) = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
+            s.recv().await;
+        }
+    };
+    #[cfg(not(unix))]
+    let term = std::future::pending::<()>();
+    tokio::select! {
+        _ = ctrl_c => {}
+        _ = term => {}
+    }
+}

@@ -1,0 +1,119 @@
+//! Job workers: claim a job, fly it in batches on rayon (never on the async runtime's threads),
+//! commit each batch with its progress, and store the statistics at the end. A job resumes from its
+//! committed batches after a crash; the final result is the same as an uninterrupted run because
+//! each sample depends only on (seed, sample index).
+
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
+use std::time::Duration;
+
+use tokio::sync::Notify;
+use tokio_util::sync::CancellationToken;
+
+use super::evaluation_request::StoredRequest;
+use crate::dispersion::{MonteCarlo, dispersion, lay, run};
+use crate::flight::{Environment, FlightOptions, fly};
+use crate::rocket::{Imperfections, Rocket};
+use crate::store::evaluations::ImpactRow;
+use crate::store::jobs::JobRow;
+use crate::store::{Store, now_s};
+
+/// Samples committed together.
+pub const BATCH_SAMPLES: u64 = 50;
+/// How long a claim lasts without a committed batch, s.
+pub const LEASE_S: f64 = 30.0;
+
+/// Runs one worker until `shutdown`; `wake` is notified when a job is queued.
+pub async fn worker(store: Store, name: String, wake: Arc<Notify>, shutdown: CancellationToken) {
+    loop {
+        if shutdown.is_cancelled() {
+            return;
+        }
+        match store.claim_job(&name, now_s(), now_s() + LEASE_S).await {
+            Ok(Some(job)) => {
+                if let Err(e) = process(&store, &name, &job, &shutdown).await {
+                    tracing::warn!(job = job.id, error = %e, "job failed");
+                    let _ = store.fail_job(job.id, &e).await;
+                }
+            }
+            Ok(None) => {
+                tokio::select! {
+                    _ = wake.notified() => {}
+                    _ = tokio::time::sleep(Duration::from_millis(500)) => {}
+                    _ = shutdown.cancelled() => return,
+                }
+            }
+            Err(e) => {
+                tracing::error!(error = %e, "cannot claim a job");
+                tokio::time::sleep(Duration::from_secs(1)).await;
+            }
+        }
+    }
+}
+
+/// Flies the job's remaining batches; `Err` is a failure to record in the job.
+async fn process(store: &Store, owner: &str, job: &JobRow, shutdown: &CancellationToken) -> Result<(), String> {
+    let evaluation = store.evaluation(job.evaluation_id).await.map_err(|e| e.to_string())?.ok_or("the evaluation is gone")?;
+    let request: StoredRequest = serde_json::from_str(&evaluation.request_json).map_err(|e| e.to_string())?;
+    let rocket = Arc::new(Rocket::new(request.design.clone()).map_err(|e| e.to_string())?);
+    let env = Environment::new(&request.scenario).map_err(|e| e.to_string())?;
+    let opts = FlightOptions::default();
+    let setup = {
+        let (rocket, request) = (rocket.clone(), request.clone());
+        tokio::task::spawn_blocking(move || {
+            let qe = lay(&rocket, &env, request.scenario.aim, &opts).map_err(|e| e.to_string())?;
+            let ideal = fly(&rocket, &Imperfections::none(), &env, qe, &opts).map_err(|e| e.to_string())?.impact;
+            Ok::<_, String>((qe, ideal))
+        })
+        .await
+        .map_err(|e| e.to_string())??
+    };
+    let (qe_rad, ideal) = setup;
+    let total = request.samples;
+    let mut done = job.samples_done as u64;
+    while done < total {
+        if shutdown.is_cancelled() {
+            store.release_job(job.id, owner).await.map_err(|e| e.to_string())?;
+            return Ok(());
+        }
+        let end = (done + BATCH_SAMPLES).min(total);
+        let (rocket, request) = (rocket.clone(), request.clone());
+        let batch = tokio::task::spawn_blocking(move || {
+            let env = Environment::new(&request.scenario).map_err(|e| e.to_string())?;
+            let mix = request.mix;
+            let mc = MonteCarlo {
+                rocket: &rocket,
+                env: &env,
+                qe_rad,
+                sigmas_rad: mix.sigmas_rad(),
+                shifts_rad: request.mean_shifts.radians(),
+                seed: request.seed,
+                options: opts,
+            };
+            run(&mc, done..end, &|_| {}, &AtomicBool::new(false)).map_err(|e| e.to_string())
+        })
+        .await
+        .map_err(|e| e.to_string())??;
+        let rows: Vec<ImpactRow> =
+            batch.iter().map(|s| ImpactRow { sample: s.sample as i64, range_m: s.range_m, drift_m: s.drift_m, time_s: s.time_s }).collect();
+        if !store.commit_batch(job.id, owner, evaluation.id, &rows, now_s() + LEASE_S).await.map_err(|e| e.to_string())? {
+            // Cancelled, or the lease was lost to another worker: stop without touching the job.
+            return Ok(());
+        }
+        done = end;
+    }
+    let impacts = store.impacts(evaluation.id).await.map_err(|e| e.to_string())?;
+    let range: Vec<f64> = impacts.iter().map(|i| i.range_m).collect();
+    let drift: Vec<f64> = impacts.iter().map(|i| i.drift_m).collect();
+    let stats = dispersion(&range, &drift).map_err(|e| e.to_string())?;
+    let result = serde_json::json!({
+        "mix": request.mix,
+        "samples": request.samples,
+        "seed": request.seed,
+        "qe_deg": qe_rad.to_degrees(),
+        "ideal": ideal,
+        "dispersion": stats,
+    });
+    store.finish_evaluation(job.id, owner, evaluation.id, &result.to_string()).await.map_err(|e| e.to_string())?;
+    Ok(())
+}
