@@ -30,6 +30,9 @@ pub struct Args {
     /// Most jobs waiting or running before new ones get 429.
     #[arg(long, default_value_t = 100)]
     max_queue: usize,
+    /// How long a job stays claimed without progress before another worker may take it over, s.
+    #[arg(long, default_value_t = tolplan::service::worker::DEFAULT_LEASE_S)]
+    lease_s: f64,
 }
 
 pub fn run(args: &Args) -> Result<(), CliError> {
@@ -46,6 +49,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         cors_origins: args.cors_origins.clone(),
         static_dir: args.static_dir.clone(),
         max_queue: args.max_queue,
+        lease_s: args.lease_s,
     };
     let runtime = tokio::runtime::Runtime::new().map_err(|e| CliError::Failed(format!("cannot start the runtime: {e}")))?;
     runtime

@@ -103,6 +103,8 @@ pub struct ServeConfig {
     pub cors_origins: Vec<String>,
     pub static_dir: PathBuf,
     pub max_queue: usize,
+    /// Job lease, s (see [`worker::DEFAULT_LEASE_S`]).
+    pub lease_s: f64,
 }
 
 /// Why the service would not start.
@@ -134,6 +136,7 @@ pub async fn serve(config: ServeConfig, on_listening: impl FnOnce(SocketAddr)) -
             tokio::spawn(worker::worker(
                 store.clone(),
                 format!("{}-{}-{k}", std::process::id(), crate::store::now_s()),
+                config.lease_s,
                 wake.clone(),
                 shutdown.clone(),
             ))

@@ -20,18 +20,20 @@ use crate::store::{Store, now_s};
 
 /// Samples committed together.
 pub const BATCH_SAMPLES: u64 = 50;
-/// How long a claim lasts without a committed batch, s.
-pub const LEASE_S: f64 = 30.0;
+/// How long a claim lasts without a committed batch, s, by default. A batch takes well under a
+/// second, so a live worker renews its lease long before it runs out; a killed one loses the job
+/// to the next worker this long after its last commit.
+pub const DEFAULT_LEASE_S: f64 = 30.0;
 
 /// Runs one worker until `shutdown`; `wake` is notified when a job is queued.
-pub async fn worker(store: Store, name: String, wake: Arc<Notify>, shutdown: CancellationToken) {
+pub async fn worker(store: Store, name: String, lease_s: f64, wake: Arc<Notify>, shutdown: CancellationToken) {
     loop {
         if shutdown.is_cancelled() {
             return;
         }
-        match store.claim_job(&name, now_s(), now_s() + LEASE_S).await {
+        match store.claim_job(&name, now_s(), now_s() + lease_s).await {
             Ok(Some(job)) => {
-                if let Err(e) = process(&store, &name, &job, &shutdown).await {
+                if let Err(e) = process(&store, &name, lease_s, &job, &shutdown).await {
                     tracing::warn!(job = job.id, error = %e, "job failed");
                     let _ = store.fail_job(job.id, &e).await;
                 }
@@ -52,7 +54,7 @@ pub async fn worker(store: Store, name: String, wake: Arc<Notify>, shutdown: Can
 }
 
 /// Flies the job's remaining batches; `Err` is a failure to record in the job.
-async fn process(store: &Store, owner: &str, job: &JobRow, shutdown: &CancellationToken) -> Result<(), String> {
+async fn process(store: &Store, owner: &str, lease_s: f64, job: &JobRow, shutdown: &CancellationToken) -> Result<(), String> {
     let evaluation = store.evaluation(job.evaluation_id).await.map_err(|e| e.to_string())?.ok_or("the evaluation is gone")?;
     let request: StoredRequest = serde_json::from_str(&evaluation.request_json).map_err(|e| e.to_string())?;
     let rocket = Arc::new(Rocket::new(request.design.clone()).map_err(|e| e.to_string())?);
@@ -96,7 +98,7 @@ async fn process(store: &Store, owner: &str, job: &JobRow, shutdown: &Cancellati
         .map_err(|e| e.to_string())??;
         let rows: Vec<ImpactRow> =
             batch.iter().map(|s| ImpactRow { sample: s.sample as i64, range_m: s.range_m, drift_m: s.drift_m, time_s: s.time_s }).collect();
-        if !store.commit_batch(job.id, owner, evaluation.id, &rows, now_s() + LEASE_S).await.map_err(|e| e.to_string())? {
+        if !store.commit_batch(job.id, owner, evaluation.id, &rows, now_s() + lease_s).await.map_err(|e| e.to_string())? {
             // Cancelled, or the lease was lost to another worker: stop without touching the job.
             return Ok(());
         }

@@ -41,18 +41,19 @@ impl Store {
 
     /// A new version of table `id`, or `None` when there is no such table.
     pub async fn add_cost_table_version(&self, id: i64, table_json: &str) -> Result<Option<CostTableRow>, sqlx::Error> {
-        let inserted = sqlx::query(
+        let mut tx = self.pool.begin().await?;
+        if sqlx::query("SELECT 1 FROM cost_tables WHERE id = $1").bind(id).fetch_optional(&mut *tx).await?.is_none() {
+            return Ok(None);
+        }
+        sqlx::query(
             "INSERT INTO cost_table_versions (cost_table_id, version, table_json)
-             SELECT $1, COALESCE(MAX(version), 0) + 1, $2 FROM cost_table_versions WHERE cost_table_id = $1
-             AND EXISTS (SELECT 1 FROM cost_tables WHERE id = $1)",
+             SELECT $1, COALESCE(MAX(version), 0) + 1, $2 FROM cost_table_versions WHERE cost_table_id = $1",
         )
         .bind(id)
         .bind(table_json)
-        .execute(&self.pool)
+        .execute(&mut *tx)
         .await?;
-        if inserted.rows_affected() == 0 {
-            return Ok(None);
-        }
+        tx.commit().await?;
         self.cost_table(id).await
     }
 

@@ -1,0 +1,329 @@
+//! The service over HTTP: a real server bound to port 0 on a fresh SQLite file, driven with reqwest.
+
+use std::path::PathBuf;
+use std::time::Duration;
+
+use reqwest::{Client, StatusCode};
+use serde_json::{Value, json};
+use tolplan::service::{ServeConfig, ServeError, serve};
+
+fn temp_db(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("tolplan-service-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir.join("test.db")
+}
+
+fn config(name: &str, token: Option<&str>) -> ServeConfig {
+    ServeConfig {
+        bind: "127.0.0.1:0".parse().unwrap(),
+        db: temp_db(name),
+        workers: 1,
+        token: token.map(str::to_string),
+        cors_origins: vec![],
+        static_dir: PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("static"),
+        max_queue: 100,
+        lease_s: 30.0,
+    }
+}
+
+/// Starts a server in this process; returns its base URL.
+async fn start(config: ServeConfig) -> String {
+    let (tx, rx) = tokio::sync::oneshot::channel();
+    tokio::spawn(async move {
+        serve(config, move |addr| {
+            let _ = tx.send(addr);
+        })
+        .await
+        .unwrap();
+    });
+    format!("http://{}", rx.await.unwrap())
+}
+
+const MIX: &str = r#"{"warhead": "SQ", "warhead_chamber": "HQ", "propellant": 1.4, "nozzle": "LQ"}"#;
+
+fn error_field(v: &Value) -> Option<&str> {
+    v["error"]["field"].as_str()
+}
+
+async fn wait_done(c: &Client, base: &str, job: i64) -> Value {
+    for _ in 0..600 {
+        let j: Value = c.get(format!("{base}/api/jobs/{job}")).send().await.unwrap().json().await.unwrap();
+        if j["state"] != "queued" && j["state"] != "running" {
+            return j;
+        }
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    }
+    panic!("job {job} did not finish");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn health_rockets_and_cost_tables() {
+    let base = start(config("crud", None)).await;
+    let c = Client::new();
+    let h: Value = c.get(format!("{base}/api/health")).send().await.unwrap().json().await.unwrap();
+    assert_eq!(h["database"], true);
+    assert_eq!(h["queue_depth"], 0);
+
+    let r: Value = c.get(format!("{base}/api/rockets/reference")).send().await.unwrap().json().await.unwrap();
+    assert!((r["mass_properties"]["mass_kg"].as_f64().unwrap() - 66.6).abs() < 1e-9);
+    let design = r["design"].clone();
+    let res = c.post(format!("{base}/api/rockets")).json(&json!({ "design": design })).send().await.unwrap();
+    assert_eq!(res.status(), StatusCode::CREATED);
+    let created: Value = res.json().await.unwrap();
+    let id = created["id"].as_i64().unwrap();
+    let again: Value = c.get(format!("{base}/api/rockets/{id}")).send().await.unwrap().json().await.unwrap();
+    assert_eq!(again["design"], design);
+    let list: Value = c.get(format!("{base}/api/rockets")).send().await.unwrap().json().await.unwrap();
+    assert_eq!(list["rockets"].as_array().unwrap().len(), 1);
+
+    // A design with impossible dimensions or unsorted tables is refused with the reason.
+    let mut bad = design.clone();
+    bad["parts"][1]["solid"]["length_m"] = json!(-0.45);
+    let res = c.post(format!("{base}/api/rockets")).json(&json!({ "design": bad })).send().await.unwrap();
+    assert_eq!(res.status(), StatusCode::UNPROCESSABLE_ENTITY);
+    assert_eq!(error_field(&res.json().await.unwrap()), Some("design.parts[1].solid"));
+    let mut unsorted = design.clone();
+    unsorted["aerodynamics"]["mach"][2] = json!(0.5);
+    let res = c.post(format!("{base}/api/rockets")).json(&json!({ "design": unsorted })).send().await.unwrap();
+    assert_eq!(res.status(), StatusCode::UNPROCESSABLE_ENTITY);
+    assert_eq!(error_field(&res.json().await.unwrap()), Some("design.aerodynamics.mach[2]"));
+    let res = c.get(format!("{base}/api/rockets/999")).send().await.unwrap();
+    assert_eq!(res.status(), StatusCode::NOT_FOUND);
+
+    let table = json!({ "currency": "EUR", "steps": [
+        { "step": "warhead", "levels": [{ "level": "LQ", "cp": 0.8335, "cost": 10.0 }, { "level": "HQ", "cp": 1.835, "cost": 30.0 }] },
+        { "step": "warhead_chamber", "levels": [{ "level": "SQ", "cp": 1.165, "cost": 5.0 }] },
+        { "step": "propellant", "levels": [{ "level": "SQ", "cp": 1.165, "cost": 5.0 }] },
+        { "step": "nozzle", "levels": [{ "level": "LQ", "cp": 0.8335, "cost": 40.0 }, { "level": "SQ", "cp": 1.165, "cost": 95.0 }] }
+    ]});
+    let res = c.post(format!("{base}/api/cost-tables")).json(&json!({ "name": "plant A", "table": table })).send().await.unwrap();
+    assert_eq!(res.status(), StatusCode::CREATED);
+    let t: Value = res.json().await.unwrap();
+    let tid = t["id"].as_i64().unwrap();
+    assert_eq!(t["version"], 1);
+    let mut dearer = table.clone();
+    dearer["steps"][3]["levels"][1]["cost"] = json!(120.0);
+    let u: Value =
+        c.put(format!("{base}/api/cost-tables/{tid}")).json(&json!({ "table": dearer })).send().await.unwrap().json().await.unwrap();
+    assert_eq!(u["version"], 2);
+    let latest: Value = c.get(format!("{base}/api/cost-tables/{tid}")).send().await.unwrap().json().await.unwrap();
+    assert_eq!(latest["table"]["steps"][3]["levels"][1]["cost"], 120.0);
+    let versions: Value = c.get(format!("{base}/api/cost-tables/{tid}/versions")).send().await.unwrap().json().await.unwrap();
+    let versions = versions["versions"].as_array().unwrap();
+    assert_eq!(versions.len(), 2);
+    assert_eq!(versions[0]["table"]["steps"][3]["levels"][1]["cost"], 95.0, "the old version is kept");
+    let all: Value = c.get(format!("{base}/api/cost-tables")).send().await.unwrap().json().await.unwrap();
+    assert_eq!(all["cost_tables"][0]["version"], 2);
+
+    let mut negative = table.clone();
+    negative["steps"][0]["levels"][0]["cost"] = json!(-1.0);
+    let res = c.post(format!("{base}/api/cost-tables")).json(&json!({ "name": "x", "table": negative })).send().await.unwrap();
+    assert_eq!(res.status(), StatusCode::UNPROCESSABLE_ENTITY);
+    assert_eq!(error_field(&res.json().await.unwrap()), Some("table.steps[0].levels[0].cost"));
+    let res = c.put(format!("{base}/api/cost-tables/77")).json(&json!({ "table": table })).send().await.unwrap();
+    assert_eq!(res.status(), StatusCode::NOT_FOUND);
+    let res = c.get(format!("{base}/api/cost-tables/77/versions")).send().await.unwrap();
+    assert_eq!(res.status(), StatusCode::NOT_FOUND);
+
+    // The page is served at /, unknown API routes answer the JSON error shape.
+    let page = c.get(format!("{base}/")).send().await.unwrap().text().await.unwrap();
+    assert!(page.contains("tolplan"));
+    let res = c.get(format!("{base}/api/nowhere")).send().await.unwrap();
+    assert_eq!(res.status(), StatusCode::NOT_FOUND);
+    assert_eq!(res.json::<Value>().await.unwrap()["error"]["code"], "not_found");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn an_evaluation_runs_as_a_job_and_a_repeat_is_served_from_the_store() {
+    let base = start(config("eval", None)).await;
+    let c = Client::new();
+    let body: Value = serde_json::from_str(&format!(r#"{{"mix": {MIX}, "samples": 60, "seed": 9}}"#)).unwrap();
+    let res = c.post(format!("{base}/api/evaluations")).json(&body).send().await.unwrap();
+    assert_eq!(res.status(), StatusCode::ACCEPTED);
+    let posted: Value = res.json().await.unwrap();
+    let (eval, job) = (posted["evaluation_id"].as_i64().unwrap(), posted["job"]["id"].as_i64().unwrap());
+    let j = wait_done(&c, &base, job).await;
+    assert_eq!(j["state"], "done");
+    assert_eq!(j["samples_done"], 60);
+    let e: Value = c.get(format!("{base}/api/evaluations/{eval}")).send().await.unwrap().json().await.unwrap();
+    assert_eq!(e["state"], "done");
+    assert_eq!(e["impacts"].as_array().unwrap().len(), 60);
+    let area = e["result"]["dispersion"]["area_m2"].as_f64().unwrap();
+
+    // The same numbers as the library's evaluate with the same inputs.
+    let rocket = tolplan::rocket::Rocket::reference();
+    let req = tolplan::dispersion::EvaluationRequest {
+        scenario: Default::default(),
+        mix: serde_json::from_str(MIX).unwrap(),
+        mean_shifts: Default::default(),
+        samples: 60,
+        seed: 9,
+    };
+    let direct = tokio::task::spawn_blocking(move || {
+        tolplan::dispersion::evaluate(&rocket, &req, &Default::default(), &|_| {}, &std::sync::atomic::AtomicBool::new(false)).unwrap()
+    })
+    .await
+    .unwrap();
+    assert_eq!(area, direct.dispersion.area_m2);
+
+    // A repeat is answered at once, from the store.
+    let res = c.post(format!("{base}/api/evaluations")).json(&body).send().await.unwrap();
+    assert_eq!(res.status(), StatusCode::OK);
+    let cached: Value = res.json().await.unwrap();
+    assert_eq!(cached["id"], eval);
+    assert_eq!(cached["result"]["dispersion"]["area_m2"].as_f64().unwrap(), area);
+
+    // Impacts as CSV.
+    let csv = c.get(format!("{base}/api/evaluations/{eval}")).header("accept", "text/csv").send().await.unwrap();
+    assert!(csv.headers()["content-type"].to_str().unwrap().starts_with("text/csv"));
+    let text = csv.text().await.unwrap();
+    assert_eq!(text.lines().count(), 61);
+    assert!(text.starts_with("sample,range_m,drift_m,time_s"));
+
+    let listed: Value = c.get(format!("{base}/api/jobs")).send().await.unwrap().json().await.unwrap();
+    assert_eq!(listed["jobs"].as_array().unwrap().len(), 1);
+    let res = c.post(format!("{base}/api/jobs/{job}/cancel")).send().await.unwrap();
+    assert_eq!(res.status(), StatusCode::CONFLICT, "a finished job cannot be cancelled");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_running_job_can_be_cancelled() {
+    let base = start(config("cancel", None)).await;
+    let c = Client::new();
+    let body: Value = serde_json::from_str(&format!(r#"{{"mix": {MIX}, "samples": 20000, "seed": 3}}"#)).unwrap();
+    let posted: Value = c.post(format!("{base}/api/evaluations")).json(&body).send().await.unwrap().json().await.unwrap();
+    let job = posted["job"]["id"].as_i64().unwrap();
+    let res = c.post(format!("{base}/api/jobs/{job}/cancel")).send().await.unwrap();
+    assert_eq!(res.status(), StatusCode::OK);
+    let j: Value = res.json().await.unwrap();
+    assert_eq!(j["state"], "cancelled");
+    tokio::time::sleep(Duration::from_millis(500)).await;
+    let later: Value = c.get(format!("{base}/api/jobs/{job}")).send().await.unwrap().json().await.unwrap();
+    assert_eq!(later["state"], "cancelled", "the worker does not resurrect it");
+    assert!(later["samples_done"].as_i64().unwrap() < 20000);
+    let res = c.get(format!("{base}/api/jobs/4242")).send().await.unwrap();
+    assert_eq!(res.status(), StatusCode::NOT_FOUND);
+    let res = c.post(format!("{base}/api/jobs/4242/cancel")).send().await.unwrap();
+    assert_eq!(res.status(), StatusCode::NOT_FOUND);
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn bad_input_gets_a_4xx_with_the_field_and_the_rule() {
+    let base = start(config("bad", None)).await;
+    let c = Client::new();
+    let post = |body: String| {
+        let c = c.clone();
+        let url = format!("{base}/api/evaluations");
+        async move {
+            let res = c.post(url).header("content-type", "application/json").body(body).send().await.unwrap();
+            let status = res.status();
+            (status, res.json::<Value>().await.unwrap())
+        }
+    };
+    let cases = [
+        ("{not json", StatusCode::BAD_REQUEST, None),
+        (r#"{"mix": 3}"#, StatusCode::BAD_REQUEST, Some("mix")),
+        (
+            r#"{"mix": {"warhead": "SQ", "warhead_chamber": "HQ", "propellant": 1.4, "nozzle": "LQ"}, "colour": 1}"#,
+            StatusCode::BAD_REQUEST,
+            None,
+        ),
+        (
+            r#"{"mix": {"warhead": "SQ", "warhead_chamber": "HQ", "propellant": 1.4, "fins": "LQ"}}"#,
+            StatusCode::BAD_REQUEST,
+            Some("mix.fins"),
+        ),
+        (
+            r#"{"mix": {"warhead": "SQ", "warhead_chamber": "HQ", "propellant": 0, "nozzle": "LQ"}}"#,
+            StatusCode::BAD_REQUEST,
+            Some("mix.propellant"),
+        ),
+        (
+            r#"{"mix": {"warhead": "SQ", "warhead_chamber": "HQ", "propellant": -1.5, "nozzle": "LQ"}}"#,
+            StatusCode::BAD_REQUEST,
+            Some("mix.propellant"),
+        ),
+        (
+            r#"{"mix": {"warhead": "SQ", "warhead_chamber": "HQ", "propellant": "NaN", "nozzle": "LQ"}}"#,
+            StatusCode::BAD_REQUEST,
+            Some("mix.propellant"),
+        ),
+        (
+            r#"{"mix": {"warhead": "SQ", "warhead_chamber": "HQ", "propellant": 1.4, "nozzle": "LQ"}, "samples": 0}"#,
+            StatusCode::UNPROCESSABLE_ENTITY,
+            Some("samples"),
+        ),
+        (
+            r#"{"mix": {"warhead": "SQ", "warhead_chamber": "HQ", "propellant": 1.4, "nozzle": "LQ"}, "samples": 100001}"#,
+            StatusCode::UNPROCESSABLE_ENTITY,
+            Some("samples"),
+        ),
+        (
+            r#"{"mix": {"warhead": "SQ", "warhead_chamber": "HQ", "propellant": 1.4, "nozzle": "LQ"}, "samples": "many"}"#,
+            StatusCode::BAD_REQUEST,
+            Some("samples"),
+        ),
+        (
+            r#"{"mix": {"warhead": "SQ", "warhead_chamber": "HQ", "propellant": 1.4, "nozzle": "LQ"}, "rocket_id": 12}"#,
+            StatusCode::UNPROCESSABLE_ENTITY,
+            Some("rocket_id"),
+        ),
+        (
+            r#"{"mix": {"warhead": "SQ", "warhead_chamber": "HQ", "propellant": 1.4, "nozzle": "LQ"}, "scenario": {"aim": {"range_m": -5}}}"#,
+            StatusCode::UNPROCESSABLE_ENTITY,
+            Some("aim.range_m"),
+        ),
+    ];
+    for (body, status, field) in cases {
+        let (got, v) = post(body.to_string()).await;
+        assert_eq!(got, status, "{body}: {v}");
+        assert_eq!(v["error"]["status"], status.as_u16(), "{body}");
+        assert!(!v["error"]["message"].as_str().unwrap().is_empty());
+        if let Some(f) = field {
+            assert_eq!(error_field(&v), Some(f), "{body}: {v}");
+        }
+    }
+    // Not JSON at all, and a body over the limit.
+    let res = c.post(format!("{base}/api/evaluations")).body("mix=LQ").send().await.unwrap();
+    assert_eq!(res.status(), StatusCode::BAD_REQUEST);
+    let huge = format!(r#"{{"mix": {MIX}, "pad": "{}"}}"#, "x".repeat(2 << 20));
+    let res = c.post(format!("{base}/api/evaluations")).header("content-type", "application/json").body(huge).send().await.unwrap();
+    assert_eq!(res.status(), StatusCode::PAYLOAD_TOO_LARGE);
+    // Nothing was queued by any of it.
+    let h: Value = c.get(format!("{base}/api/health")).send().await.unwrap().json().await.unwrap();
+    assert_eq!(h["queue_depth"], 0);
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_token_guards_every_route_but_health() {
+    let base = start(config("token", Some("s3cret-token"))).await;
+    let c = Client::new();
+    assert_eq!(c.get(format!("{base}/api/health")).send().await.unwrap().status(), StatusCode::OK);
+    for (auth, expected) in [
+        (None, StatusCode::UNAUTHORIZED),
+        (Some("Bearer wrong"), StatusCode::UNAUTHORIZED),
+        (Some("s3cret-token"), StatusCode::UNAUTHORIZED),
+        (Some("Bearer s3cret-token"), StatusCode::OK),
+    ] {
+        let mut req = c.get(format!("{base}/api/rockets/reference"));
+        if let Some(a) = auth {
+            req = req.header("authorization", a);
+        }
+        let res = req.send().await.unwrap();
+        assert_eq!(res.status(), expected, "{auth:?}");
+        if expected == StatusCode::UNAUTHORIZED {
+            assert_eq!(res.json::<Value>().await.unwrap()["error"]["code"], "unauthorized");
+        }
+    }
+    let res = c.post(format!("{base}/api/evaluations")).json(&json!({})).send().await.unwrap();
+    assert_eq!(res.status(), StatusCode::UNAUTHORIZED, "the token is checked before the body");
+}
+
+#[tokio::test]
+async fn an_open_address_without_a_token_is_refused() {
+    let mut c = config("open", None);
+    c.bind = "0.0.0.0:0".parse().unwrap();
+    let err = serve(c, |_| {}).await.unwrap_err();
+    assert!(matches!(err, ServeError::OpenBind(_)));
+    assert!(err.to_string().contains("--api-token"), "{err}");
+}

@@ -1,0 +1,87 @@
+//! Durability: a server killed with SIGKILL in the middle of a job, restarted on the same database,
+//! finishes the job with results identical to an uninterrupted run.
+
+use std::io::{BufRead, BufReader};
+use std::path::Path;
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use serde_json::{Value, json};
+
+/// Starts `tolplan serve` on port 0; returns the child and its base URL (from its first line).
+fn spawn_server(db: &Path) -> (Child, String) {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_tolplan"))
+        .args(["serve", "--bind", "127.0.0.1:0", "--db", db.to_str().unwrap(), "--lease-s", "2"])
+        .env("RUST_LOG", "warn")
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let mut line = String::new();
+    BufReader::new(child.stdout.take().unwrap()).read_line(&mut line).unwrap();
+    let base = line.trim().strip_prefix("listening on ").expect("the first line names the address").to_string();
+    (child, base)
+}
+
+fn get(base: &str, path: &str) -> Value {
+    // A blocking client keeps this test free of an async runtime.
+    let rt = tokio::runtime::Builder::new_current_thread().enable_all().build().unwrap();
+    rt.block_on(async { reqwest::get(format!("{base}{path}")).await.unwrap().json().await.unwrap() })
+}
+
+fn post(base: &str, path: &str, body: &Value) -> Value {
+    let rt = tokio::runtime::Builder::new_current_thread().enable_all().build().unwrap();
+    rt.block_on(async { reqwest::Client::new().post(format!("{base}{path}")).json(body).send().await.unwrap().json().await.unwrap() })
+}
+
+fn wait_for(base: &str, job: i64, until: impl Fn(&Value) -> bool, timeout: Duration) -> Value {
+    let start = Instant::now();
+    loop {
+        let j = get(base, &format!("/api/jobs/{job}"));
+        if until(&j) {
+            return j;
+        }
+        assert!(start.elapsed() < timeout, "timed out waiting on job {job}: {j}");
+        std::thread::sleep(Duration::from_millis(25));
+    }
+}
+
+#[test]
+fn a_killed_job_resumes_and_ends_as_an_uninterrupted_run() {
+    let dir = std::env::temp_dir().join(format!("tolplan-crash-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let body =
+        json!({ "mix": { "warhead": "LQ", "warhead_chamber": "SQ", "propellant": "HQ", "nozzle": "LQ" }, "samples": 1200, "seed": 77 });
+
+    // Interrupted: kill the server once some batches have committed, but not all.
+    let db = dir.join("killed.db");
+    let (mut server, base) = spawn_server(&db);
+    let posted = post(&base, "/api/evaluations", &body);
+    let (eval, job) = (posted["evaluation_id"].as_i64().unwrap(), posted["job"]["id"].as_i64().unwrap());
+    let mid = wait_for(&base, job, |j| j["samples_done"].as_i64().unwrap() >= 200, Duration::from_secs(60));
+    server.kill().unwrap(); // SIGKILL
+    server.wait().unwrap();
+    let done_at_kill = mid["samples_done"].as_i64().unwrap();
+    assert!(done_at_kill < 1200, "the job finished before the kill; make it longer");
+
+    // Restart on the same database: the lease runs out and the job resumes from its batches.
+    let (mut server, base) = spawn_server(&db);
+    let finished = wait_for(&base, job, |j| j["state"] == "done", Duration::from_secs(120));
+    assert!(finished["attempts"].as_i64().unwrap() >= 2, "{finished}");
+    let resumed = get(&base, &format!("/api/evaluations/{eval}"));
+    server.kill().unwrap();
+    server.wait().unwrap();
+
+    // Uninterrupted, on a fresh database.
+    let (mut server, base) = spawn_server(&dir.join("clean.db"));
+    let posted = post(&base, "/api/evaluations", &body);
+    wait_for(&base, posted["job"]["id"].as_i64().unwrap(), |j| j["state"] == "done", Duration::from_secs(120));
+    let clean = get(&base, &format!("/api/evaluations/{}", posted["evaluation_id"]));
+    server.kill().unwrap();
+    server.wait().unwrap();
+
+    assert_eq!(resumed["impacts"], clean["impacts"]);
+    assert_eq!(resumed["result"], clean["result"]);
+    assert_eq!(resumed["impacts"].as_array().unwrap().len(), 1200);
+    std::fs::remove_dir_all(&dir).ok();
+}
