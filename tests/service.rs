@@ -286,9 +286,20 @@ async fn bad_input_gets_a_4xx_with_the_field_and_the_rule() {
     // Not JSON at all, and a body over the limit.
     let res = c.post(format!("{base}/api/evaluations")).body("mix=LQ").send().await.unwrap();
     assert_eq!(res.status(), StatusCode::BAD_REQUEST);
-    let huge = format!(r#"{{"mix": {MIX}, "pad": "{}"}}"#, "x".repeat(2 << 20));
-    let res = c.post(format!("{base}/api/evaluations")).header("content-type", "application/json").body(huge).send().await.unwrap();
-    assert_eq!(res.status(), StatusCode::PAYLOAD_TOO_LARGE);
+    // A body over the limit is refused from its Content-Length, before it is read: send only the
+    // headers and read the answer (a real oversized upload races the server's early answer).
+    {
+        use tokio::io::{AsyncReadExt, AsyncWriteExt};
+        let mut sock = tokio::net::TcpStream::connect(base.trim_start_matches("http://")).await.unwrap();
+        let head =
+            format!("POST /api/evaluations HTTP/1.1\r\nhost: x\r\ncontent-type: application/json\r\ncontent-length: {}\r\n\r\n{{", 2 << 20);
+        sock.write_all(head.as_bytes()).await.unwrap();
+        let mut answer = vec![0u8; 2048];
+        let n = sock.read(&mut answer).await.unwrap();
+        let text = String::from_utf8_lossy(&answer[..n]);
+        assert!(text.starts_with("HTTP/1.1 413"), "{text}");
+        assert!(text.contains(r#""code":"payload_too_large""#), "{text}");
+    }
     // Nothing was queued by any of it.
     let h: Value = c.get(format!("{base}/api/health")).send().await.unwrap().json().await.unwrap();
     assert_eq!(h["queue_depth"], 0);

@@ -77,7 +77,10 @@ pub fn app(state: AppState, static_dir: PathBuf, cors_origins: &[String]) -> Rou
     let mut router = Router::new()
         .nest("/api", api)
         .fallback_service(ServeDir::new(static_dir))
-        .layer(RequestBodyLimitLayer::new(BODY_LIMIT_BYTES))
+        // JSON bodies over the limit get the API's error shape from the extractor (axum's limit);
+        // tower-http's layer is the backstop for everything else.
+        .layer(axum::extract::DefaultBodyLimit::max(BODY_LIMIT_BYTES))
+        .layer(RequestBodyLimitLayer::new(4 * BODY_LIMIT_BYTES))
         .layer(TimeoutLayer::with_status_code(StatusCode::REQUEST_TIMEOUT, Duration::from_secs(REQUEST_TIMEOUT_S)))
         .layer(TraceLayer::new_for_http())
         .with_state(state);
