@@ -338,3 +338,40 @@ async fn an_open_address_without_a_token_is_refused() {
     assert!(matches!(err, ServeError::OpenBind(_)));
     assert!(err.to_string().contains("--api-token"), "{err}");
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn progress_streams_as_server_sent_events_until_the_job_ends() {
+    let base = start(config("sse", None)).await;
+    let c = Client::new();
+    let body: Value = serde_json::from_str(&format!(r#"{{"mix": {MIX}, "samples": 200, "seed": 21}}"#)).unwrap();
+    let posted: Value = c.post(format!("{base}/api/evaluations")).json(&body).send().await.unwrap().json().await.unwrap();
+    let job = posted["job"]["id"].as_i64().unwrap();
+    let res = c.get(format!("{base}/api/jobs/{job}/events")).send().await.unwrap();
+    assert!(res.headers()["content-type"].to_str().unwrap().starts_with("text/event-stream"));
+    // The stream ends after the finished job's event.
+    let text = tokio::time::timeout(Duration::from_secs(60), res.text()).await.unwrap().unwrap();
+    let events: Vec<Value> = text.lines().filter_map(|l| l.strip_prefix("data: ")).map(|d| serde_json::from_str(d).unwrap()).collect();
+    assert!(!events.is_empty(), "{text}");
+    assert_eq!(events.last().unwrap()["state"], "done");
+    let done: Vec<i64> = events.iter().map(|e| e["samples_done"].as_i64().unwrap()).collect();
+    assert!(done.windows(2).all(|w| w[0] <= w[1]), "progress never goes back: {done:?}");
+    let res = c.get(format!("{base}/api/jobs/999/events")).send().await.unwrap();
+    assert_eq!(res.status(), StatusCode::NOT_FOUND);
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_full_queue_answers_429_with_retry_after() {
+    let mut cfg = config("full", None);
+    cfg.max_queue = 1;
+    let base = start(cfg).await;
+    let c = Client::new();
+    let body = |seed: u64| serde_json::from_str::<Value>(&format!(r#"{{"mix": {MIX}, "samples": 20000, "seed": {seed}}}"#)).unwrap();
+    let first = c.post(format!("{base}/api/evaluations")).json(&body(1)).send().await.unwrap();
+    assert_eq!(first.status(), StatusCode::ACCEPTED);
+    let second = c.post(format!("{base}/api/evaluations")).json(&body(2)).send().await.unwrap();
+    assert_eq!(second.status(), StatusCode::TOO_MANY_REQUESTS);
+    assert_eq!(second.headers()["retry-after"], "5");
+    assert_eq!(second.json::<Value>().await.unwrap()["error"]["code"], "queue_full");
+    let job = first.json::<Value>().await.unwrap()["job"]["id"].as_i64().unwrap();
+    c.post(format!("{base}/api/jobs/{job}/cancel")).send().await.unwrap();
+}

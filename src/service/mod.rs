@@ -72,6 +72,7 @@ pub fn app(state: AppState, static_dir: PathBuf, cors_origins: &[String]) -> Rou
         .route("/jobs", get(routes::list_jobs))
         .route("/jobs/{id}", get(routes::get_job))
         .route("/jobs/{id}/cancel", post(routes::cancel_job))
+        .route("/jobs/{id}/events", get(routes::job_events))
         .route_layer(middleware::from_fn_with_state(state.clone(), require_token));
     let api = Router::new().route("/health", get(routes::health)).merge(protected).fallback(routes::not_found);
     let mut router = Router::new()
@@ -82,6 +83,7 @@ pub fn app(state: AppState, static_dir: PathBuf, cors_origins: &[String]) -> Rou
         .layer(axum::extract::DefaultBodyLimit::max(BODY_LIMIT_BYTES))
         .layer(RequestBodyLimitLayer::new(4 * BODY_LIMIT_BYTES))
         .layer(TimeoutLayer::with_status_code(StatusCode::REQUEST_TIMEOUT, Duration::from_secs(REQUEST_TIMEOUT_S)))
+        .layer(tower_http::compression::CompressionLayer::new())
         .layer(TraceLayer::new_for_http())
         .with_state(state);
     if !cors_origins.is_empty() {

@@ -3,6 +3,7 @@
 use axum::Json;
 use axum::extract::{Path, State};
 use axum::http::{HeaderMap, StatusCode, header};
+use axum::response::sse::{Event, KeepAlive, Sse};
 use axum::response::{IntoResponse, Response};
 use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
@@ -245,6 +246,42 @@ pub async fn cancel_job(State(s): State<AppState>, Path(id): Path<i64>) -> ApiRe
     }
     let after = s.store.cancel_job(id).await?.ok_or_else(|| ApiError::NotFound(format!("no job {id}")))?;
     Ok(Json(job_view(after)))
+}
+
+/// What a progress stream has sent so far.
+struct Watch {
+    store: crate::store::Store,
+    id: i64,
+    last: Option<(String, i64)>,
+    finished: bool,
+}
+
+/// Live progress of a job as server-sent events: a `progress` event (the job as JSON) whenever its
+/// state or samples done change, checked every 250 ms, ending after the event of a finished, failed
+/// or cancelled job.
+pub async fn job_events(
+    State(s): State<AppState>,
+    Path(id): Path<i64>,
+) -> ApiResult<Sse<impl futures_util::Stream<Item = Result<Event, std::convert::Infallible>>>> {
+    s.store.job(id).await?.ok_or_else(|| ApiError::NotFound(format!("no job {id}")))?;
+    let watch = Watch { store: s.store.clone(), id, last: None, finished: false };
+    let stream = futures_util::stream::unfold(watch, |mut w| async move {
+        if w.finished {
+            return None;
+        }
+        loop {
+            let job = w.store.job(w.id).await.ok().flatten()?;
+            let key = (job.state.clone(), job.samples_done);
+            if w.last.as_ref() != Some(&key) {
+                w.finished = !matches!(job.state.as_str(), "queued" | "running");
+                w.last = Some(key);
+                let event = Event::default().event("progress").json_data(job_view(job)).unwrap_or_default();
+                return Some((Ok(event), w));
+            }
+            tokio::time::sleep(std::time::Duration::from_millis(250)).await;
+        }
+    });
+    Ok(Sse::new(stream).keep_alive(KeepAlive::default()))
 }
 
 pub async fn not_found() -> ApiError {
