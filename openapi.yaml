@@ -3,6 +3,547 @@ info:
   title: tolplan
   version: 0.1.0
   description: >
-    Tolerance-allocation service for rocket manufacturing. The HTTP API arrives with the planning
-    service (issue 4); until then the flight core is reached through the `tolplan` command line.
-paths: {}
+    Tolerance-allocation service for rocket manufacturing. A quality mix (a Cp per manufacturing step)
+    is evaluated by a Monte Carlo of imperfect rockets flown by the G6DOF model; the work runs as
+    durable jobs and the results are stored in SQLite. With an API token configured, every route but
+    /api/health needs `Authorization: Bearer <token>`. Every error has the body `Error`.
+servers:
+  - url: http://127.0.0.1:8080
+security:
+  - bearer: []
+paths:
+  /api/health:
+    get:
+      summary: Liveness, database and queue depth
+      security: []
+      responses:
+        "200":
+          description: The service answers.
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/Health" }
+  /api/rockets:
+    get:
+      summary: Stored rocket designs
+      responses:
+        "200":
+          description: Every stored design (id, name, time).
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/RocketList" }
+        "401": { $ref: "#/components/responses/Unauthorized" }
+    post:
+      summary: Validate and store a rocket design
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              type: object
+              required: [design]
+              additionalProperties: false
+              properties:
+                design: { $ref: "#/components/schemas/RocketDesign" }
+      responses:
+        "201":
+          description: Stored (or found stored before), with its mass properties.
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/Rocket" }
+        "400": { $ref: "#/components/responses/BadRequest" }
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "413": { $ref: "#/components/responses/PayloadTooLarge" }
+        "422": { $ref: "#/components/responses/Invalid" }
+  /api/rockets/reference:
+    get:
+      summary: The built-in 122 mm reference rocket
+      responses:
+        "200":
+          description: The reference design (id null) and its mass properties.
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/Rocket" }
+        "401": { $ref: "#/components/responses/Unauthorized" }
+  /api/rockets/{id}:
+    parameters:
+      - $ref: "#/components/parameters/Id"
+    get:
+      summary: A stored rocket design
+      responses:
+        "200":
+          description: The design and its mass properties.
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/Rocket" }
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "404": { $ref: "#/components/responses/NotFound" }
+  /api/cost-tables:
+    get:
+      summary: Every cost table at its latest version
+      responses:
+        "200":
+          description: The tables.
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [cost_tables]
+                properties:
+                  cost_tables:
+                    type: array
+                    items: { $ref: "#/components/schemas/CostTableVersion" }
+        "401": { $ref: "#/components/responses/Unauthorized" }
+    post:
+      summary: Create a cost table (version 1)
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              type: object
+              required: [name, table]
+              additionalProperties: false
+              properties:
+                name: { type: string, minLength: 1 }
+                table: { $ref: "#/components/schemas/CostTable" }
+      responses:
+        "201":
+          description: Created.
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/CostTableVersion" }
+        "400": { $ref: "#/components/responses/BadRequest" }
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "413": { $ref: "#/components/responses/PayloadTooLarge" }
+        "422": { $ref: "#/components/responses/Invalid" }
+  /api/cost-tables/{id}:
+    parameters:
+      - $ref: "#/components/parameters/Id"
+    get:
+      summary: A cost table at its latest version
+      responses:
+        "200":
+          description: The latest version.
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/CostTableVersion" }
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "404": { $ref: "#/components/responses/NotFound" }
+    put:
+      summary: Update a cost table; the update is a new version and the old ones are kept
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              type: object
+              required: [table]
+              additionalProperties: false
+              properties:
+                table: { $ref: "#/components/schemas/CostTable" }
+      responses:
+        "200":
+          description: The new version.
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/CostTableVersion" }
+        "400": { $ref: "#/components/responses/BadRequest" }
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "404": { $ref: "#/components/responses/NotFound" }
+        "413": { $ref: "#/components/responses/PayloadTooLarge" }
+        "422": { $ref: "#/components/responses/Invalid" }
+  /api/cost-tables/{id}/versions:
+    parameters:
+      - $ref: "#/components/parameters/Id"
+    get:
+      summary: Every version of a cost table, oldest first
+      responses:
+        "200":
+          description: The versions.
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [versions]
+                properties:
+                  versions:
+                    type: array
+                    items: { $ref: "#/components/schemas/CostTableVersion" }
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "404": { $ref: "#/components/responses/NotFound" }
+  /api/evaluations:
+    post:
+      summary: Evaluate a quality mix
+      description: >
+        Answers 202 with a job, or 200 at once with the stored evaluation when the same request
+        (the same canonical inputs and model version) was computed before.
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: { $ref: "#/components/schemas/EvaluationRequest" }
+      responses:
+        "200":
+          description: Computed before; the stored evaluation.
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/Evaluation" }
+        "202":
+          description: Queued (or already running) as a job.
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/Accepted" }
+        "400": { $ref: "#/components/responses/BadRequest" }
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "413": { $ref: "#/components/responses/PayloadTooLarge" }
+        "422": { $ref: "#/components/responses/Invalid" }
+        "429":
+          description: The job queue is full; retry after the given seconds.
+          headers:
+            Retry-After:
+              description: Seconds to wait.
+              schema: { type: integer }
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/Error" }
+  /api/evaluations/{id}:
+    parameters:
+      - $ref: "#/components/parameters/Id"
+    get:
+      summary: An evaluation, its statistics and its impacts
+      responses:
+        "200":
+          description: "The evaluation as JSON, or its impacts as CSV with the header Accept: text/csv."
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/Evaluation" }
+            text/csv:
+              schema: { type: string, description: "sample,range_m,drift_m,time_s, one row per impact" }
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "404": { $ref: "#/components/responses/NotFound" }
+  /api/jobs:
+    get:
+      summary: The newest 100 jobs
+      responses:
+        "200":
+          description: The jobs, newest first.
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [jobs]
+                properties:
+                  jobs:
+                    type: array
+                    items: { $ref: "#/components/schemas/Job" }
+        "401": { $ref: "#/components/responses/Unauthorized" }
+  /api/jobs/{id}:
+    parameters:
+      - $ref: "#/components/parameters/Id"
+    get:
+      summary: A job's state, progress and time left
+      responses:
+        "200":
+          description: The job.
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/Job" }
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "404": { $ref: "#/components/responses/NotFound" }
+  /api/jobs/{id}/cancel:
+    parameters:
+      - $ref: "#/components/parameters/Id"
+    post:
+      summary: Cancel a queued or running job
+      responses:
+        "200":
+          description: Cancelled.
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/Job" }
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "404": { $ref: "#/components/responses/NotFound" }
+        "409":
+          description: The job has already ended.
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/Error" }
+  /api/jobs/{id}/events:
+    parameters:
+      - $ref: "#/components/parameters/Id"
+    get:
+      summary: Live progress as server-sent events
+      description: One `progress` event, whose data is a `Job`, each time the job's state or samples done change; the stream ends after a finished job's event.
+      responses:
+        "200":
+          description: The event stream.
+          content:
+            text/event-stream:
+              schema: { type: string }
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "404": { $ref: "#/components/responses/NotFound" }
+components:
+  securitySchemes:
+    bearer:
+      type: http
+      scheme: bearer
+  parameters:
+    Id:
+      name: id
+      in: path
+      required: true
+      schema: { type: integer, format: int64 }
+  responses:
+    BadRequest:
+      description: The body is not JSON of the right shape; `field` is the JSON path.
+      content:
+        application/json:
+          schema: { $ref: "#/components/schemas/Error" }
+    Invalid:
+      description: The input is well-formed but breaks a rule; `field` names it.
+      content:
+        application/json:
+          schema: { $ref: "#/components/schemas/Error" }
+    Unauthorized:
+      description: A token is required (Authorization Bearer) and was missing or wrong.
+      content:
+        application/json:
+          schema: { $ref: "#/components/schemas/Error" }
+    NotFound:
+      description: No such resource.
+      content:
+        application/json:
+          schema: { $ref: "#/components/schemas/Error" }
+    PayloadTooLarge:
+      description: The body is over 1 MiB.
+      content:
+        application/json:
+          schema: { $ref: "#/components/schemas/Error" }
+  schemas:
+    Error:
+      type: object
+      required: [error]
+      additionalProperties: false
+      properties:
+        error:
+          type: object
+          required: [status, code, message]
+          additionalProperties: false
+          properties:
+            status: { type: integer }
+            code:
+              type: string
+              enum: [bad_request, invalid, unauthorized, not_found, conflict, payload_too_large, queue_full, internal]
+            message: { type: string }
+            field: { type: string, description: "The field (JSON path) that broke a rule." }
+    Health:
+      type: object
+      required: [status, database, queue_depth]
+      properties:
+        status: { type: string, enum: [ok, degraded] }
+        database: { type: boolean }
+        queue_depth: { type: [integer, "null"] }
+    RocketDesign:
+      type: object
+      description: A rocket design document; see `tolplan design` for the reference one. Validated by the server.
+      required: [name, length_m, reference_diameter_m, parts, motor, aerodynamics, launcher]
+    MassProperties:
+      type: object
+      required: [mass_kg, cg_from_nose_m, ix_kg_m2, iy_kg_m2, iz_kg_m2]
+      properties:
+        mass_kg: { type: number }
+        cg_from_nose_m: { type: number }
+        ix_kg_m2: { type: number }
+        iy_kg_m2: { type: number }
+        iz_kg_m2: { type: number }
+    Rocket:
+      type: object
+      required: [id, name, design, mass_properties]
+      properties:
+        id: { type: [integer, "null"] }
+        name: { type: string }
+        created_at: { type: string }
+        design: { $ref: "#/components/schemas/RocketDesign" }
+        mass_properties: { $ref: "#/components/schemas/MassProperties" }
+    RocketList:
+      type: object
+      required: [rockets]
+      properties:
+        rockets:
+          type: array
+          items:
+            type: object
+            required: [id, name, created_at]
+            properties:
+              id: { type: integer }
+              name: { type: string }
+              created_at: { type: string }
+    CostTable:
+      type: object
+      required: [currency, steps]
+      additionalProperties: false
+      properties:
+        currency: { type: string }
+        steps:
+          type: array
+          items:
+            type: object
+            required: [step, levels]
+            additionalProperties: false
+            properties:
+              step: { $ref: "#/components/schemas/Step" }
+              levels:
+                type: array
+                items:
+                  type: object
+                  required: [level, cp, cost]
+                  additionalProperties: false
+                  properties:
+                    level: { type: string }
+                    cp: { type: number, exclusiveMinimum: 0 }
+                    cost: { type: number, minimum: 0 }
+    CostTableVersion:
+      type: object
+      required: [id, name, version, created_at, table]
+      properties:
+        id: { type: integer }
+        name: { type: string }
+        version: { type: integer, minimum: 1 }
+        created_at: { type: string }
+        table: { $ref: "#/components/schemas/CostTable" }
+    Step:
+      type: string
+      enum: [warhead, warhead_chamber, propellant, nozzle]
+    Quality:
+      description: "A level (LQ, SQ, HQ, with Cp 0.8335, 1.165, 1.835), none (no error), or any Cp > 0."
+      oneOf:
+        - { type: string, enum: [LQ, SQ, HQ, none, lq, sq, hq, low, standard, high, perfect] }
+        - { type: number, exclusiveMinimum: 0 }
+    QualityMix:
+      type: object
+      required: [warhead, warhead_chamber, propellant, nozzle]
+      additionalProperties: false
+      properties:
+        warhead: { $ref: "#/components/schemas/Quality" }
+        warhead_chamber: { $ref: "#/components/schemas/Quality" }
+        propellant: { $ref: "#/components/schemas/Quality" }
+        nozzle: { $ref: "#/components/schemas/Quality" }
+    Scenario:
+      type: object
+      additionalProperties: false
+      properties:
+        latitude_deg: { type: number, minimum: -89, maximum: 89, default: 45 }
+        longitude_deg: { type: number, default: 0 }
+        azimuth_deg: { type: number, default: 0 }
+        site_altitude_m: { type: number, default: 0 }
+        aim:
+          oneOf:
+            - { type: object, required: [range_m], additionalProperties: false, properties: { range_m: { type: number, exclusiveMinimum: 0 } } }
+            - { type: object, required: [qe_deg], additionalProperties: false, properties: { qe_deg: { type: number, exclusiveMinimum: 0, maximum: 85 } } }
+        wind:
+          type: object
+          additionalProperties: false
+          properties:
+            speed_m_s: { type: number, minimum: 0, maximum: 60 }
+            from_deg: { type: number }
+        earth: { type: string, enum: [rotating_sphere, flat_non_rotating] }
+    EvaluationRequest:
+      type: object
+      required: [mix]
+      additionalProperties: false
+      properties:
+        rocket_id: { type: [integer, "null"], description: "A stored rocket; the reference rocket when absent." }
+        scenario: { $ref: "#/components/schemas/Scenario" }
+        mix: { $ref: "#/components/schemas/QualityMix" }
+        mean_shifts:
+          type: object
+          additionalProperties: false
+          properties:
+            warhead_deg: { type: number }
+            warhead_chamber_deg: { type: number }
+            propellant_deg: { type: number }
+            nozzle_deg: { type: number }
+        samples: { type: integer, minimum: 4, maximum: 100000, default: 1000 }
+        seed: { type: integer, minimum: 0, default: 1 }
+    Job:
+      type: object
+      required: [id, evaluation_id, state, samples_total, samples_done, attempts, created_at, progress]
+      properties:
+        id: { type: integer }
+        evaluation_id: { type: integer }
+        state: { type: string, enum: [queued, running, done, failed, cancelled] }
+        samples_total: { type: integer }
+        samples_done: { type: integer }
+        attempts: { type: integer }
+        error: { type: [string, "null"] }
+        created_at: { type: string }
+        started_at: { type: [string, "null"] }
+        finished_at: { type: [string, "null"] }
+        progress: { type: number, minimum: 0, maximum: 1 }
+        seconds_left: { type: [number, "null"] }
+    Accepted:
+      type: object
+      required: [evaluation_id, job]
+      properties:
+        evaluation_id: { type: integer }
+        job: { $ref: "#/components/schemas/Job" }
+    AxisStats:
+      type: object
+      required: [mean_m, sd_m, sd_ci95_m, pi95_m, skewness, excess_kurtosis]
+      properties:
+        mean_m: { type: number }
+        sd_m: { type: number }
+        sd_ci95_m: { type: array, items: { type: number }, minItems: 2, maxItems: 2 }
+        pi95_m: { type: array, items: { type: number }, minItems: 2, maxItems: 2 }
+        skewness: { type: number }
+        excess_kurtosis: { type: number }
+        shapiro_w: { type: [number, "null"] }
+        shapiro_p: { type: [number, "null"] }
+    Dispersion:
+      type: object
+      required: [n, range, drift, correlation, correlation_p, area_m2, area_ci95_m2, ellipse95_area_m2]
+      properties:
+        n: { type: integer }
+        range: { $ref: "#/components/schemas/AxisStats" }
+        drift: { $ref: "#/components/schemas/AxisStats" }
+        correlation: { type: number }
+        correlation_p: { type: number }
+        area_m2: { type: number, description: "The paper's area: pi/4 times the two prediction-interval widths." }
+        area_ci95_m2: { type: array, items: { type: number }, minItems: 2, maxItems: 2 }
+        ellipse95_area_m2: { type: number, description: "The probability-calibrated 95 % ellipse." }
+    Impact:
+      type: object
+      required: [sample, range_m, drift_m, time_s]
+      properties:
+        sample: { type: integer }
+        range_m: { type: number }
+        drift_m: { type: number }
+        time_s: { type: number }
+    Evaluation:
+      type: object
+      required: [id, state, created_at, request, job, result, impacts]
+      properties:
+        id: { type: integer }
+        state: { type: string, enum: [queued, running, done, failed, cancelled, unknown] }
+        created_at: { type: string }
+        request: { type: object }
+        job:
+          oneOf:
+            - { $ref: "#/components/schemas/Job" }
+            - { type: "null" }
+        result:
+          oneOf:
+            - type: object
+              required: [mix, samples, seed, qe_deg, ideal, dispersion]
+              properties:
+                mix: { $ref: "#/components/schemas/QualityMix" }
+                samples: { type: integer }
+                seed: { type: integer }
+                qe_deg: { type: number }
+                ideal: { type: object, required: [time_s, range_m, drift_m, speed_m_s] }
+                dispersion: { $ref: "#/components/schemas/Dispersion" }
+            - { type: "null" }
+        impacts:
+          oneOf:
+            - { type: array, items: { $ref: "#/components/schemas/Impact" } }
+            - { type: "null" }

@@ -1,0 +1,204 @@
+//! `openapi.yaml` against the server: it parses as OpenAPI 3.x, its paths and methods are exactly
+//! the router's, and the responses a real server gives validate against its schemas.
+
+use std::collections::BTreeSet;
+use std::path::PathBuf;
+use std::time::Duration;
+
+use reqwest::{Client, Method, StatusCode};
+use serde_json::{Value, json};
+use tolplan::service::{ServeConfig, serve};
+
+fn spec() -> Value {
+    let text = std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("openapi.yaml")).unwrap();
+    yaml_serde::from_str(&text).unwrap()
+}
+
+/// (method, path) of every `.route(...)` in the router's source, under /api.
+fn router_routes() -> BTreeSet<(String, String)> {
+    let src = std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("src/service/mod.rs")).unwrap();
+    let mut routes = BTreeSet::new();
+    for chunk in src.split(".route(\"").skip(1) {
+        let (path, rest) = chunk.split_once('"').unwrap();
+        let call = rest.split(")\n").next().unwrap();
+        for method in ["get", "post", "put", "delete", "patch"] {
+            if call.contains(&format!("{method}(routes::")) {
+                routes.insert((method.to_string(), format!("/api{path}")));
+            }
+        }
+    }
+    routes
+}
+
+fn spec_routes(spec: &Value) -> BTreeSet<(String, String)> {
+    let mut routes = BTreeSet::new();
+    for (path, item) in spec["paths"].as_object().unwrap() {
+        for method in ["get", "post", "put", "delete", "patch"] {
+            if item.get(method).is_some() {
+                routes.insert((method.to_string(), path.clone()));
+            }
+        }
+    }
+    routes
+}
+
+#[test]
+fn the_document_is_openapi_3_and_matches_the_router() {
+    let spec = spec();
+    assert!(spec["openapi"].as_str().unwrap().starts_with("3."), "openapi {}", spec["openapi"]);
+    assert!(spec["info"]["title"].is_string() && spec["info"]["version"].is_string());
+    let (router, documented) = (router_routes(), spec_routes(&spec));
+    assert!(router.len() >= 13, "{router:?}");
+    assert_eq!(router, documented, "router routes vs documented paths");
+    // Every response has a description (strict parsers require it).
+    for (path, item) in spec["paths"].as_object().unwrap() {
+        for (method, op) in item.as_object().unwrap().iter().filter(|(k, _)| *k != "parameters") {
+            for (status, response) in op["responses"].as_object().unwrap() {
+                let described = response.get("description").is_some() || response.get("$ref").is_some();
+                assert!(described, "{method} {path} {status} has no description");
+            }
+        }
+    }
+}
+
+/// The template of `path` among the documented ones (`{id}` matches a number).
+fn template<'a>(spec: &'a Value, path: &str) -> &'a str {
+    spec["paths"]
+        .as_object()
+        .unwrap()
+        .keys()
+        .find(|t| {
+            let (a, b): (Vec<&str>, Vec<&str>) = (t.split('/').collect(), path.split('/').collect());
+            a.len() == b.len() && a.iter().zip(&b).all(|(x, y)| x == y || (*x == "{id}" && y.parse::<i64>().is_ok()))
+        })
+        .unwrap_or_else(|| panic!("{path} is not documented"))
+}
+
+/// The JSON schema of a response, with the document's components beside it so `$ref`s resolve.
+fn response_schema(spec: &Value, path: &str, method: &str, status: u16) -> Value {
+    let op = &spec["paths"][template(spec, path)][method];
+    let mut response = op["responses"][status.to_string()].clone();
+    assert!(!response.is_null(), "{method} {path}: status {status} is not documented");
+    if let Some(r) = response.get("$ref").and_then(Value::as_str) {
+        let name = r.rsplit('/').next().unwrap();
+        response = spec["components"]["responses"][name].clone();
+    }
+    let mut schema = response["content"]["application/json"]["schema"].clone();
+    assert!(!schema.is_null(), "{method} {path} {status}: no JSON schema");
+    schema.as_object_mut().unwrap().insert("components".into(), spec["components"].clone());
+    schema
+}
+
+struct Checker {
+    spec: Value,
+    client: Client,
+    base: String,
+    checked: usize,
+}
+
+impl Checker {
+    async fn call(&mut self, method: Method, path: &str, body: Option<Value>, expect: StatusCode) -> Value {
+        let mut req = self.client.request(method.clone(), format!("{}{path}", self.base));
+        if let Some(b) = body {
+            req = req.json(&b);
+        }
+        let res = req.send().await.unwrap();
+        assert_eq!(res.status(), expect, "{method} {path}");
+        let v: Value = res.json().await.unwrap();
+        let schema = response_schema(&self.spec, path, &method.as_str().to_lowercase(), expect.as_u16());
+        let validator = jsonschema::options().with_draft(jsonschema::Draft::Draft202012).build(&schema).unwrap();
+        if let Err(e) = validator.validate(&v) {
+            panic!("{method} {path} {expect}: {e}\n{v}");
+        }
+        self.checked += 1;
+        v
+    }
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn responses_validate_against_the_schemas() {
+    let dir = std::env::temp_dir().join(format!("tolplan-openapi-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let config = ServeConfig {
+        bind: "127.0.0.1:0".parse().unwrap(),
+        db: dir.join("t.db"),
+        workers: 1,
+        token: None,
+        cors_origins: vec![],
+        static_dir: PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("static"),
+        max_queue: 100,
+        lease_s: 30.0,
+    };
+    let (tx, rx) = tokio::sync::oneshot::channel();
+    tokio::spawn(serve(config, move |a| {
+        let _ = tx.send(a);
+    }));
+    let base = format!("http://{}", rx.await.unwrap());
+    let mut c = Checker { spec: spec(), client: Client::new(), base, checked: 0 };
+    use Method as M;
+    use StatusCode as S;
+
+    c.call(M::GET, "/api/health", None, S::OK).await;
+    let reference = c.call(M::GET, "/api/rockets/reference", None, S::OK).await;
+    let rocket = c.call(M::POST, "/api/rockets", Some(json!({ "design": reference["design"] })), S::CREATED).await;
+    c.call(M::GET, &format!("/api/rockets/{}", rocket["id"]), None, S::OK).await;
+    c.call(M::GET, "/api/rockets", None, S::OK).await;
+    c.call(M::GET, "/api/rockets/404", None, S::NOT_FOUND).await;
+    c.call(M::POST, "/api/rockets", Some(json!({ "design": { "name": 3 } })), S::BAD_REQUEST).await;
+
+    let table = json!({ "currency": "EUR", "steps": [
+        { "step": "warhead", "levels": [{ "level": "LQ", "cp": 0.8335, "cost": 10.0 }] },
+        { "step": "warhead_chamber", "levels": [{ "level": "SQ", "cp": 1.165, "cost": 5.0 }] },
+        { "step": "propellant", "levels": [{ "level": "SQ", "cp": 1.165, "cost": 5.0 }] },
+        { "step": "nozzle", "levels": [{ "level": "LQ", "cp": 0.8335, "cost": 40.0 }] }
+    ]});
+    let t = c.call(M::POST, "/api/cost-tables", Some(json!({ "name": "plant", "table": table })), S::CREATED).await;
+    let id = t["id"].as_i64().unwrap();
+    c.call(M::PUT, &format!("/api/cost-tables/{id}"), Some(json!({ "table": table })), S::OK).await;
+    c.call(M::GET, &format!("/api/cost-tables/{id}"), None, S::OK).await;
+    c.call(M::GET, &format!("/api/cost-tables/{id}/versions"), None, S::OK).await;
+    c.call(M::GET, "/api/cost-tables", None, S::OK).await;
+    c.call(M::PUT, "/api/cost-tables/999", Some(json!({ "table": table })), S::NOT_FOUND).await;
+    let mut bad = table.clone();
+    bad["steps"][0]["levels"][0]["cp"] = json!(-1.0);
+    c.call(M::POST, "/api/cost-tables", Some(json!({ "name": "x", "table": bad })), S::UNPROCESSABLE_ENTITY).await;
+
+    let body = json!({ "mix": { "warhead": "SQ", "warhead_chamber": "HQ", "propellant": 1.4, "nozzle": "LQ" }, "samples": 40, "seed": 5 });
+    let accepted = c.call(M::POST, "/api/evaluations", Some(body.clone()), S::ACCEPTED).await;
+    let (eval, job) = (accepted["evaluation_id"].as_i64().unwrap(), accepted["job"]["id"].as_i64().unwrap());
+    c.call(M::GET, &format!("/api/evaluations/{eval}"), None, S::OK).await;
+    for _ in 0..400 {
+        let j = c.call(M::GET, &format!("/api/jobs/{job}"), None, S::OK).await;
+        if j["state"] == "done" {
+            break;
+        }
+        tokio::time::sleep(Duration::from_millis(25)).await;
+    }
+    c.call(M::GET, &format!("/api/evaluations/{eval}"), None, S::OK).await;
+    c.call(M::POST, "/api/evaluations", Some(body), S::OK).await;
+    c.call(M::GET, "/api/jobs", None, S::OK).await;
+    c.call(M::POST, &format!("/api/jobs/{job}/cancel"), None, S::CONFLICT).await;
+    c.call(M::POST, "/api/jobs/77/cancel", None, S::NOT_FOUND).await;
+    c.call(M::GET, "/api/jobs/77", None, S::NOT_FOUND).await;
+    c.call(M::GET, "/api/evaluations/77", None, S::NOT_FOUND).await;
+    c.call(
+        M::POST,
+        "/api/evaluations",
+        Some(json!({ "mix": { "warhead": "SQ", "warhead_chamber": "HQ", "propellant": 1.4, "nozzle": "LQ" }, "samples": 0 })),
+        S::UNPROCESSABLE_ENTITY,
+    )
+    .await;
+    let big =
+        json!({ "mix": { "warhead": "SQ", "warhead_chamber": "HQ", "propellant": 1.4, "nozzle": "LQ" }, "samples": 50000, "seed": 8 });
+    let running = c.call(M::POST, "/api/evaluations", Some(big), S::ACCEPTED).await;
+    c.call(M::POST, &format!("/api/jobs/{}/cancel", running["job"]["id"]), None, S::OK).await;
+    assert!(c.checked >= 28, "{} responses checked", c.checked);
+
+    // The schemas do bite: a job with a wrong type and an error without its code are refused.
+    let job_schema = response_schema(&c.spec, "/api/jobs/1", "get", 200);
+    let v = jsonschema::options().with_draft(jsonschema::Draft::Draft202012).build(&job_schema).unwrap();
+    assert!(!v.is_valid(&json!({ "id": "one" })));
+    let err_schema = response_schema(&c.spec, "/api/jobs/1", "get", 404);
+    let v = jsonschema::options().with_draft(jsonschema::Draft::Draft202012).build(&err_schema).unwrap();
+    assert!(!v.is_valid(&json!({ "error": { "status": 404, "message": "x" } })));
+}
