@@ -36,10 +36,37 @@ pub const BODY_LIMIT_BYTES: usize = 1 << 20;
 /// Longest a request may take, s (the flights run in the workers, not in requests).
 pub const REQUEST_TIMEOUT_S: u64 = 30;
 
+/// The serialised answers of finished evaluations, which never change: reading one is then a map
+/// lookup instead of a thousand-row query and a 100 kB serialisation. Bounded; when full it is
+/// cleared (the store stays the truth, so an eviction only costs one rebuild).
+#[derive(Debug, Default)]
+pub struct AnswerCache {
+    entries: std::sync::RwLock<std::collections::HashMap<i64, axum::body::Bytes>>,
+}
+
+/// Most finished evaluations kept in [`AnswerCache`] (about 100 kB each at 1000 samples).
+const ANSWER_CACHE_ENTRIES: usize = 256;
+
+impl AnswerCache {
+    pub fn get(&self, id: i64) -> Option<axum::body::Bytes> {
+        self.entries.read().ok()?.get(&id).cloned()
+    }
+
+    pub fn put(&self, id: i64, body: axum::body::Bytes) {
+        if let Ok(mut map) = self.entries.write() {
+            if map.len() >= ANSWER_CACHE_ENTRIES {
+                map.clear();
+            }
+            map.insert(id, body);
+        }
+    }
+}
+
 /// What the handlers share.
 #[derive(Clone)]
 pub struct AppState {
     pub store: Store,
+    pub done_evaluations: Arc<AnswerCache>,
     pub wake: Arc<Notify>,
     /// Most jobs waiting or running before new work is refused with 429.
     pub max_queue: usize,
@@ -147,7 +174,7 @@ pub async fn serve(config: ServeConfig, on_listening: impl FnOnce(SocketAddr)) -
             ))
         })
         .collect();
-    let state = AppState { store, wake, max_queue: config.max_queue, token: config.token.map(Arc::new) };
+    let state = AppState { store, done_evaluations: Arc::default(), wake, max_queue: config.max_queue, token: config.token.map(Arc::new) };
     let router = app(state, config.static_dir.clone(), &config.cors_origins);
     let listener = tokio::net::TcpListener::bind(config.bind).await.map_err(|source| ServeError::Listen { addr: config.bind, source })?;
     let addr = listener.local_addr().map_err(ServeError::Server)?;

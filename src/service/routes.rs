@@ -227,7 +227,16 @@ pub async fn get_evaluation(State(s): State<AppState>, Path(id): Path<i64>, head
         }
         return Ok(([(header::CONTENT_TYPE, "text/csv; charset=utf-8")], csv).into_response());
     }
-    Ok(Json(evaluation_json(&s, id).await?).into_response())
+    if let Some(body) = s.done_evaluations.get(id) {
+        return Ok(([(header::CONTENT_TYPE, "application/json")], body).into_response());
+    }
+    let v = evaluation_json(&s, id).await?;
+    let body = axum::body::Bytes::from(serde_json::to_vec(&v).map_err(|e| ApiError::Internal(e.to_string()))?);
+    // A finished evaluation never changes again: keep its answer.
+    if v["state"] == "done" {
+        s.done_evaluations.put(id, body.clone());
+    }
+    Ok(([(header::CONTENT_TYPE, "application/json")], body).into_response())
 }
 
 pub async fn list_jobs(State(s): State<AppState>) -> ApiResult<Json<Value>> {
