@@ -85,3 +85,34 @@ fn a_killed_job_resumes_and_ends_as_an_uninterrupted_run() {
     assert_eq!(resumed["impacts"].as_array().unwrap().len(), 1200);
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn sigterm_stops_cleanly_and_gives_the_running_job_back() {
+    let dir = std::env::temp_dir().join(format!("tolplan-term-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let db = dir.join("term.db");
+    let (mut server, base) = spawn_server(&db);
+    let body = json!({ "mix": { "warhead": "LQ", "warhead_chamber": "LQ", "propellant": "LQ", "nozzle": "LQ" }, "samples": 20000, "seed": 5 });
+    let job = post(&base, "/api/evaluations", &body)["job"]["id"].as_i64().unwrap();
+    wait_for(&base, job, |j| j["samples_done"].as_i64().unwrap() >= 100, Duration::from_secs(60));
+    let status = Command::new("kill").args(["-TERM", &server.id().to_string()]).status().unwrap();
+    assert!(status.success());
+    let start = Instant::now();
+    let exit = loop {
+        if let Some(s) = server.try_wait().unwrap() {
+            break s;
+        }
+        assert!(start.elapsed() < Duration::from_secs(15), "the server did not stop on SIGTERM");
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    assert!(exit.success(), "exit status {exit}");
+    // On the next start the job is queued again (released, not left to its lease) with its batches.
+    let (mut server, base) = spawn_server(&db);
+    let j = get(&base, &format!("/api/jobs/{job}"));
+    assert!(j["samples_done"].as_i64().unwrap() >= 100, "{j}");
+    assert_ne!(j["state"], "failed");
+    post(&base, &format!("/api/jobs/{job}/cancel"), &json!({}));
+    server.kill().unwrap();
+    server.wait().unwrap();
+    std::fs::remove_dir_all(&dir).ok();
+}
