@@ -92,7 +92,8 @@ fn sigterm_stops_cleanly_and_gives_the_running_job_back() {
     let _ = std::fs::remove_dir_all(&dir);
     let db = dir.join("term.db");
     let (mut server, base) = spawn_server(&db);
-    let body = json!({ "mix": { "warhead": "LQ", "warhead_chamber": "LQ", "propellant": "LQ", "nozzle": "LQ" }, "samples": 20000, "seed": 5 });
+    let body =
+        json!({ "mix": { "warhead": "LQ", "warhead_chamber": "LQ", "propellant": "LQ", "nozzle": "LQ" }, "samples": 20000, "seed": 5 });
     let job = post(&base, "/api/evaluations", &body)["job"]["id"].as_i64().unwrap();
     wait_for(&base, job, |j| j["samples_done"].as_i64().unwrap() >= 100, Duration::from_secs(60));
     let status = Command::new("kill").args(["-TERM", &server.id().to_string()]).status().unwrap();

@@ -151,7 +151,7 @@ impl<'de> Deserialize<'de> for Quality {
             Name(String),
         }
         match Raw::deserialize(d)? {
-            Raw::Number(cp) => Quality::Cp(cp).validate("cp").map_err(serde::de::Error::custom),
+            Raw::Number(cp) => Quality::Cp(cp).validate("cp").map_err(|e| serde::de::Error::custom(e.rule)),
             Raw::Name(name) => name.parse().map_err(serde::de::Error::custom),
         }
     }
