@@ -221,6 +221,55 @@ paths:
               schema: { type: string, description: "sample,range_m,drift_m,time_s, one row per impact" }
         "401": { $ref: "#/components/responses/Unauthorized" }
         "404": { $ref: "#/components/responses/NotFound" }
+  /api/surfaces:
+    post:
+      summary: Compute a dispersion surface
+      description: >
+        Four evaluations with one error active at low quality fit each step's contribution to the
+        range and drift variances; ten mixed plans check it. All fourteen run as evaluation jobs
+        (and share the evaluations' cache); the fit and its check are stored once they are done.
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: { $ref: "#/components/schemas/SurfaceRequest" }
+      responses:
+        "200":
+          description: Computed before; the stored surface.
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/Surface" }
+        "202":
+          description: Its evaluations are queued or running.
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/Surface" }
+        "400": { $ref: "#/components/responses/BadRequest" }
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "413": { $ref: "#/components/responses/PayloadTooLarge" }
+        "422": { $ref: "#/components/responses/Invalid" }
+        "429":
+          description: The job queue is full; retry after the given seconds.
+          headers:
+            Retry-After:
+              description: Seconds to wait.
+              schema: { type: integer }
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/Error" }
+  /api/surfaces/{id}:
+    parameters:
+      - $ref: "#/components/parameters/Id"
+    get:
+      summary: A dispersion surface, with its check against mixed plans when done
+      responses:
+        "200":
+          description: The surface (state computing or done).
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/Surface" }
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "404": { $ref: "#/components/responses/NotFound" }
   /api/jobs:
     get:
       summary: The newest 100 jobs
@@ -465,6 +514,60 @@ components:
             nozzle_deg: { type: number }
         samples: { type: integer, minimum: 4, maximum: 100000, default: 1000 }
         seed: { type: integer, minimum: 0, default: 1 }
+    SurfaceRequest:
+      type: object
+      additionalProperties: false
+      properties:
+        rocket_id: { type: [integer, "null"] }
+        scenario: { $ref: "#/components/schemas/Scenario" }
+        samples: { type: integer, minimum: 4, maximum: 100000, default: 1000 }
+        seed: { type: integer, minimum: 0, default: 1 }
+    Surface:
+      type: object
+      required: [id, state, created_at, request, runs_done, runs_total, result]
+      properties:
+        id: { type: integer }
+        state: { type: string, enum: [computing, done] }
+        created_at: { type: string }
+        request: { type: object }
+        runs_done: { type: integer }
+        runs_total: { type: integer }
+        result:
+          oneOf:
+            - { type: "null" }
+            - type: object
+              required: [surface, checks, max_abs_residual, additive_within_tolerance, tolerance, evaluations]
+              properties:
+                surface:
+                  type: object
+                  required: [range_m2_per_deg2, drift_m2_per_deg2, baseline_range_var_m2, baseline_drift_var_m2, n]
+                  properties:
+                    range_m2_per_deg2: { type: array, items: { type: number }, minItems: 4, maxItems: 4, description: "Per step: warhead, warhead_chamber, propellant, nozzle." }
+                    drift_m2_per_deg2: { type: array, items: { type: number }, minItems: 4, maxItems: 4 }
+                    baseline_range_var_m2: { type: number }
+                    baseline_drift_var_m2: { type: number }
+                    n: { type: integer }
+                checks:
+                  type: array
+                  items:
+                    type: object
+                    required: [mix, direct_area_m2, predicted_area_m2, residual]
+                    properties:
+                      mix: { $ref: "#/components/schemas/QualityMix" }
+                      direct_area_m2: { type: number }
+                      predicted_area_m2: { type: number }
+                      residual: { type: number }
+                max_abs_residual: { type: number }
+                additive_within_tolerance: { type: boolean }
+                tolerance: { type: number }
+                evaluations:
+                  type: array
+                  items:
+                    type: object
+                    required: [role, evaluation_id]
+                    properties:
+                      role: { type: string }
+                      evaluation_id: { type: integer }
     Job:
       type: object
       required: [id, evaluation_id, state, samples_total, samples_done, attempts, created_at, progress]

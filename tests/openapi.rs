@@ -22,7 +22,7 @@ fn router_routes() -> BTreeSet<(String, String)> {
         let (path, rest) = chunk.split_once('"').unwrap();
         let call = rest.split(")\n").next().unwrap();
         for method in ["get", "post", "put", "delete", "patch"] {
-            if call.contains(&format!("{method}(routes::")) {
+            if call.contains(&format!("{method}(routes::")) || call.contains(&format!("{method}(surfaces::")) {
                 routes.insert((method.to_string(), format!("/api{path}")));
             }
         }
@@ -192,7 +192,19 @@ async fn responses_validate_against_the_schemas() {
         json!({ "mix": { "warhead": "SQ", "warhead_chamber": "HQ", "propellant": 1.4, "nozzle": "LQ" }, "samples": 50000, "seed": 8 });
     let running = c.call(M::POST, "/api/evaluations", Some(big), S::ACCEPTED).await;
     c.call(M::POST, &format!("/api/jobs/{}/cancel", running["job"]["id"]), None, S::OK).await;
-    assert!(c.checked >= 28, "{} responses checked", c.checked);
+    let surface = c.call(M::POST, "/api/surfaces", Some(json!({ "samples": 12, "seed": 4 })), S::ACCEPTED).await;
+    let sid = surface["id"].as_i64().unwrap();
+    for _ in 0..1200 {
+        let v = c.call(M::GET, &format!("/api/surfaces/{sid}"), None, S::OK).await;
+        if v["state"] == "done" {
+            break;
+        }
+        tokio::time::sleep(Duration::from_millis(25)).await;
+    }
+    c.call(M::POST, "/api/surfaces", Some(json!({ "samples": 12, "seed": 4 })), S::OK).await;
+    c.call(M::GET, "/api/surfaces/99", None, S::NOT_FOUND).await;
+    c.call(M::POST, "/api/surfaces", Some(json!({ "samples": 0 })), S::UNPROCESSABLE_ENTITY).await;
+    assert!(c.checked >= 31, "{} responses checked", c.checked);
 
     // The schemas do bite: a job with a wrong type and an error without its code are refused.
     let job_schema = response_schema(&c.spec, "/api/jobs/1", "get", 200);

@@ -375,3 +375,41 @@ async fn a_full_queue_answers_429_with_retry_after() {
     let job = first.json::<Value>().await.unwrap()["job"]["id"].as_i64().unwrap();
     c.post(format!("{base}/api/jobs/{job}/cancel")).send().await.unwrap();
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_dispersion_surface_is_fitted_from_its_jobs_and_checked() {
+    let base = start(config("surface", None)).await;
+    let c = Client::new();
+    let res = c.post(format!("{base}/api/surfaces")).json(&json!({ "samples": 100, "seed": 2 })).send().await.unwrap();
+    assert_eq!(res.status(), StatusCode::ACCEPTED);
+    let id = res.json::<Value>().await.unwrap()["id"].as_i64().unwrap();
+    let mut v = Value::Null;
+    for _ in 0..2400 {
+        v = c.get(format!("{base}/api/surfaces/{id}")).send().await.unwrap().json().await.unwrap();
+        if v["state"] == "done" {
+            break;
+        }
+        tokio::time::sleep(Duration::from_millis(25)).await;
+    }
+    assert_eq!(v["state"], "done", "{v}");
+    let result = &v["result"];
+    let range: Vec<f64> = result["surface"]["range_m2_per_deg2"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+    // Per squared degree of σ the nozzle is by far the most sensitive step.
+    assert!(range.iter().all(|a| *a > 0.0) && range[3] > 10.0 * range[0].max(range[1]).max(range[2]), "{range:?}");
+    let checks = result["checks"].as_array().unwrap();
+    assert_eq!(checks.len(), 10);
+    // With common random numbers the additive model predicts the mixed plans' areas closely even at
+    // 100 rockets a run; 25 % is a loose bound for that sample size.
+    for ch in checks {
+        assert!(ch["residual"].as_f64().unwrap().abs() < 0.25, "{ch}");
+    }
+    // Asked again, it is answered from the store; its evaluations were ordinary, cached ones.
+    let again = c.post(format!("{base}/api/surfaces")).json(&json!({ "samples": 100, "seed": 2 })).send().await.unwrap();
+    assert_eq!(again.status(), StatusCode::OK);
+    let nozzle_run =
+        result["evaluations"].as_array().unwrap().iter().find(|e| e["role"] == "single:nozzle").unwrap()["evaluation_id"].clone();
+    let e: Value = c.get(format!("{base}/api/evaluations/{nozzle_run}")).send().await.unwrap().json().await.unwrap();
+    assert_eq!(e["state"], "done");
+    let res = c.get(format!("{base}/api/surfaces/999")).send().await.unwrap();
+    assert_eq!(res.status(), StatusCode::NOT_FOUND);
+}

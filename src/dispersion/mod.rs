@@ -5,6 +5,7 @@ pub mod doe;
 pub mod evaluate;
 pub mod runner;
 pub mod stats;
+pub mod surface;
 pub mod svg;
 
 pub use evaluate::{Evaluation, EvaluationError, EvaluationRequest, MAX_SAMPLES, MIN_SAMPLES, evaluate, lay};

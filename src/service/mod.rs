@@ -6,6 +6,7 @@ pub mod error;
 pub mod evaluation_request;
 mod json;
 mod routes;
+pub mod surfaces;
 pub mod worker;
 
 use std::net::SocketAddr;
@@ -96,6 +97,8 @@ pub fn app(state: AppState, static_dir: PathBuf, cors_origins: &[String]) -> Rou
         .route("/cost-tables/{id}/versions", get(routes::cost_table_versions))
         .route("/evaluations", post(routes::create_evaluation))
         .route("/evaluations/{id}", get(routes::get_evaluation))
+        .route("/surfaces", post(surfaces::create_surface))
+        .route("/surfaces/{id}", get(surfaces::get_surface))
         .route("/jobs", get(routes::list_jobs))
         .route("/jobs/{id}", get(routes::get_job))
         .route("/jobs/{id}/cancel", post(routes::cancel_job))

@@ -65,7 +65,7 @@ pub async fn create_rocket(State(s): State<AppState>, ApiJson(body): ApiJson<Roc
     Ok((StatusCode::CREATED, Json(rocket_json(id, &row.created_at, &rocket.design)?)))
 }
 
-fn parse_design(json: &str) -> ApiResult<RocketDesign> {
+pub fn parse_design(json: &str) -> ApiResult<RocketDesign> {
     serde_json::from_str(json).map_err(|e| ApiError::Internal(format!("stored design: {e}")))
 }
 
@@ -149,7 +149,7 @@ pub struct JobView {
     seconds_left: Option<f64>,
 }
 
-fn job_view(job: JobRow) -> JobView {
+pub fn job_view(job: JobRow) -> JobView {
     let progress = if job.samples_total > 0 { job.samples_done as f64 / job.samples_total as f64 } else { 0.0 };
     // The rate so far since the job started; none until a batch has committed.
     let seconds_left = match (job.started_at_s, job.state.as_str()) {
@@ -162,7 +162,17 @@ fn job_view(job: JobRow) -> JobView {
     JobView { job, progress, seconds_left }
 }
 
-pub async fn create_evaluation(State(s): State<AppState>, ApiJson(body): ApiJson<EvaluationBody>) -> ApiResult<Response> {
+/// Where a submitted evaluation stands.
+pub enum Submitted {
+    /// Computed before: its id.
+    Done(i64),
+    /// Queued or running as this job.
+    Pending { evaluation_id: i64, job: JobRow },
+}
+
+/// Submits an evaluation: finds it stored (by the key of its canonical inputs), requeues it when its
+/// last job failed or was cancelled, or stores it with a new job.
+pub async fn submit(s: &AppState, body: &EvaluationBody) -> ApiResult<Submitted> {
     let design = match body.rocket_id {
         None => reference_design(),
         Some(id) => parse_design(
@@ -173,20 +183,21 @@ pub async fn create_evaluation(State(s): State<AppState>, ApiJson(body): ApiJson
                 .design_json,
         )?,
     };
-    let request = StoredRequest::new(&body, design)?;
+    let request = StoredRequest::new(body, design)?;
     let key = request.key();
     if let Some(existing) = s.store.evaluation_by_key(&key).await? {
-        let job = s.store.job_of_evaluation(existing.id).await?;
         if existing.result_json.is_some() {
-            return Ok((StatusCode::OK, Json(evaluation_json(&s, existing.id).await?)).into_response());
+            return Ok(Submitted::Done(existing.id));
         }
-        if let Some(j) = job.filter(|j| j.state == "queued" || j.state == "running") {
-            return Ok((StatusCode::ACCEPTED, Json(json!({ "evaluation_id": existing.id, "job": job_view(j) }))).into_response());
-        }
-        let job_id = s.store.requeue_evaluation(existing.id, existing.samples).await?;
-        s.wake.notify_waiters();
-        let job = s.store.job(job_id).await?.ok_or_else(|| ApiError::Internal("job vanished".into()))?;
-        return Ok((StatusCode::ACCEPTED, Json(json!({ "evaluation_id": existing.id, "job": job_view(job) }))).into_response());
+        let job = match s.store.job_of_evaluation(existing.id).await?.filter(|j| j.state == "queued" || j.state == "running") {
+            Some(j) => j,
+            None => {
+                let job_id = s.store.requeue_evaluation(existing.id, existing.samples).await?;
+                s.wake.notify_waiters();
+                s.store.job(job_id).await?.ok_or_else(|| ApiError::Internal("job vanished".into()))?
+            }
+        };
+        return Ok(Submitted::Pending { evaluation_id: existing.id, job });
     }
     if s.store.queue_depth().await? >= s.max_queue as i64 {
         return Err(ApiError::QueueFull { retry_after_s: 5 });
@@ -195,7 +206,16 @@ pub async fn create_evaluation(State(s): State<AppState>, ApiJson(body): ApiJson
     let (evaluation_id, job_id) = s.store.create_evaluation(&key, &text, request.samples as i64).await?;
     s.wake.notify_waiters();
     let job = s.store.job(job_id).await?.ok_or_else(|| ApiError::Internal("job vanished".into()))?;
-    Ok((StatusCode::ACCEPTED, Json(json!({ "evaluation_id": evaluation_id, "job": job_view(job) }))).into_response())
+    Ok(Submitted::Pending { evaluation_id, job })
+}
+
+pub async fn create_evaluation(State(s): State<AppState>, ApiJson(body): ApiJson<EvaluationBody>) -> ApiResult<Response> {
+    Ok(match submit(&s, &body).await? {
+        Submitted::Done(id) => (StatusCode::OK, Json(evaluation_json(&s, id).await?)).into_response(),
+        Submitted::Pending { evaluation_id, job } => {
+            (StatusCode::ACCEPTED, Json(json!({ "evaluation_id": evaluation_id, "job": job_view(job) }))).into_response()
+        }
+    })
 }
 
 async fn evaluation_json(s: &AppState, id: i64) -> ApiResult<Value> {

@@ -8,6 +8,7 @@ pub mod cost_tables;
 pub mod evaluations;
 pub mod jobs;
 pub mod rockets;
+pub mod surfaces;
 
 use std::path::Path;
 use std::str::FromStr;

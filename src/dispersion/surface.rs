@@ -1,0 +1,118 @@
+//! The dispersion surface (design.md): each error's contribution to the range and drift variances,
+//! from Monte Carlo runs with one error active at a time (common random numbers), and its check
+//! against direct runs of mixed plans.
+//!
+//! For small errors the impact deviation is close to linear in each error vector, and with
+//! independent errors and uniform φ the variances add: Var(σ) ≈ v0 + Σ_i a_i σ_i². The paper's area
+//! then follows as π k² √(Var_range · Var_drift) with k = t(0.975, n−1)·√(1 + 1/n).
+
+use serde::Serialize;
+
+use super::stats::prediction_factor;
+use crate::quality::{QualityMix, STEPS};
+
+/// One Monte Carlo run's variances.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct RunVariance {
+    pub mix: QualityMix,
+    pub n: usize,
+    pub range_var_m2: f64,
+    pub drift_var_m2: f64,
+    pub area_m2: f64,
+}
+
+/// The fitted surface: variance per squared degree of σ, per step in `quality::STEPS` order.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Surface {
+    pub range_m2_per_deg2: [f64; 4],
+    pub drift_m2_per_deg2: [f64; 4],
+    /// The variances with every error perfect (zero for a scenario with no other dispersions).
+    pub baseline_range_var_m2: f64,
+    pub baseline_drift_var_m2: f64,
+    /// Samples per run, for the prediction-interval factor.
+    pub n: usize,
+}
+
+/// A mixed plan: the direct run's area against the surface's prediction.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SurfaceCheck {
+    pub mix: QualityMix,
+    pub direct_area_m2: f64,
+    pub predicted_area_m2: f64,
+    /// predicted / direct − 1.
+    pub residual: f64,
+}
+
+impl Surface {
+    /// Fits the coefficients from one run per step in which only that step's error is active
+    /// (`singles[k]` for `STEPS[k]`), less the baseline.
+    pub fn fit(singles: &[RunVariance; 4], baseline: (f64, f64)) -> Self {
+        let coefficient = |k: usize, var: f64, base: f64| {
+            let s = singles[k].mix.get(STEPS[k]).sigma_deg(STEPS[k]);
+            if s > 0.0 { (var - base).max(0.0) / (s * s) } else { 0.0 }
+        };
+        Surface {
+            range_m2_per_deg2: std::array::from_fn(|k| coefficient(k, singles[k].range_var_m2, baseline.0)),
+            drift_m2_per_deg2: std::array::from_fn(|k| coefficient(k, singles[k].drift_var_m2, baseline.1)),
+            baseline_range_var_m2: baseline.0,
+            baseline_drift_var_m2: baseline.1,
+            n: singles[0].n,
+        }
+    }
+
+    /// Predicted (Var_range, Var_drift, paper's area) for a mix.
+    pub fn predict(&self, mix: &QualityMix) -> (f64, f64, f64) {
+        let (mut vr, mut vd) = (self.baseline_range_var_m2, self.baseline_drift_var_m2);
+        for (k, step) in STEPS.iter().enumerate() {
+            let s = mix.get(*step).sigma_deg(*step);
+            vr += self.range_m2_per_deg2[k] * s * s;
+            vd += self.drift_m2_per_deg2[k] * s * s;
+        }
+        let k = prediction_factor(self.n);
+        (vr, vd, std::f64::consts::PI * k * k * (vr * vd).sqrt())
+    }
+
+    /// The surface against direct runs of mixed plans.
+    pub fn check(&self, runs: &[RunVariance]) -> Vec<SurfaceCheck> {
+        runs.iter()
+            .map(|r| {
+                let (_, _, predicted) = self.predict(&r.mix);
+                SurfaceCheck { mix: r.mix, direct_area_m2: r.area_m2, predicted_area_m2: predicted, residual: predicted / r.area_m2 - 1.0 }
+            })
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::quality::Quality;
+
+    #[test]
+    fn an_additive_response_is_reproduced_exactly() {
+        // Synthetic variances that add exactly: Var = Σ a_k σ_k².
+        let (a, b) = ([10.0, 200.0, 50.0, 9000.0], [5.0, 80.0, 20.0, 3000.0]);
+        let run = |mix: QualityMix| {
+            let (vr, vd): (f64, f64) = STEPS.iter().enumerate().fold((0.0, 0.0), |(r, d), (k, s)| {
+                let sg = mix.get(*s).sigma_deg(*s);
+                (r + a[k] * sg * sg, d + b[k] * sg * sg)
+            });
+            let k = prediction_factor(1000);
+            RunVariance { mix, n: 1000, range_var_m2: vr, drift_var_m2: vd, area_m2: std::f64::consts::PI * k * k * (vr * vd).sqrt() }
+        };
+        let singles = std::array::from_fn(|k| {
+            let mut m = QualityMix::uniform(Quality::Perfect);
+            m.set(STEPS[k], Quality::Low);
+            run(m)
+        });
+        let surface = Surface::fit(&singles, (0.0, 0.0));
+        for (k, (fa, fb)) in surface.range_m2_per_deg2.iter().zip(&surface.drift_m2_per_deg2).enumerate() {
+            assert!((fa - a[k]).abs() < 1e-9 * a[k] && (fb - b[k]).abs() < 1e-9 * b[k]);
+        }
+        let checks = surface.check(&[
+            run(QualityMix::uniform(Quality::Standard)),
+            run(QualityMix { nozzle: Quality::Cp(1.4), ..QualityMix::uniform(Quality::High) }),
+        ]);
+        assert!(checks.iter().all(|c| c.residual.abs() < 1e-12));
+    }
+}

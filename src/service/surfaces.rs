@@ -1,0 +1,195 @@
+//! `/api/surfaces`: a dispersion surface is fitted from four single-error evaluations and checked
+//! against ten mixed plans; all fourteen run as ordinary evaluation jobs (and share their cache),
+//! and the fit with its check is stored once they are done.
+
+use axum::Json;
+use axum::extract::{Path, State};
+use axum::http::StatusCode;
+use serde::{Deserialize, Serialize};
+use serde_json::{Value, json};
+use sha2::{Digest, Sha256};
+
+use super::AppState;
+use super::error::ApiError;
+use super::evaluation_request::{EvaluationBody, MODEL_VERSION};
+use super::json::ApiJson;
+use super::routes::{Submitted, parse_design, submit};
+use crate::dispersion::surface::{RunVariance, Surface};
+use crate::flight::Scenario;
+use crate::quality::{MeanShifts, Quality, QualityMix, STEPS};
+use crate::rocket::reference_design;
+
+/// Largest residual of the area, relative, for the additive surface to be accepted (design.md).
+pub const ADDITIVE_TOLERANCE: f64 = 0.05;
+
+fn default_samples() -> u64 {
+    1000
+}
+
+fn default_seed() -> u64 {
+    1
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SurfaceBody {
+    #[serde(default)]
+    pub rocket_id: Option<i64>,
+    #[serde(default)]
+    pub scenario: Scenario,
+    #[serde(default = "default_samples")]
+    pub samples: u64,
+    #[serde(default = "default_seed")]
+    pub seed: u64,
+}
+
+/// The fourteen runs: `single:<step>` (that step at low quality, the others perfect) and
+/// `check:NN`, ten mixed plans (the paper's Cases 1–5 and 7–9, and two with custom Cp).
+pub fn runs() -> Vec<(String, QualityMix)> {
+    let mut out: Vec<(String, QualityMix)> = STEPS
+        .iter()
+        .map(|s| {
+            let mut m = QualityMix::uniform(Quality::Perfect);
+            m.set(*s, Quality::Low);
+            (format!("single:{}", s.name()), m)
+        })
+        .collect();
+    let mut checks: Vec<QualityMix> = crate::paper::paper_cases().iter().filter(|c| c.case != 6).map(|c| c.mix).collect();
+    checks.push(QualityMix {
+        warhead: Quality::Cp(1.0),
+        warhead_chamber: Quality::Cp(1.4),
+        propellant: Quality::Cp(0.9),
+        nozzle: Quality::Cp(1.6),
+    });
+    checks.push(QualityMix {
+        warhead: Quality::Cp(1.5),
+        warhead_chamber: Quality::Cp(0.9),
+        propellant: Quality::Cp(1.2),
+        nozzle: Quality::Cp(1.0),
+    });
+    out.extend(checks.into_iter().enumerate().map(|(k, m)| (format!("check:{:02}", k + 1), m)));
+    out
+}
+
+fn key(body: &SurfaceBody, design: &crate::rocket::RocketDesign) -> String {
+    let canonical = json!({ "kind": "surface-1", "model_version": MODEL_VERSION, "design": design, "scenario": body.scenario, "samples": body.samples, "seed": body.seed });
+    Sha256::digest(canonical.to_string().as_bytes()).iter().map(|b| format!("{b:02x}")).collect()
+}
+
+pub async fn create_surface(State(s): State<AppState>, ApiJson(body): ApiJson<SurfaceBody>) -> Result<(StatusCode, Json<Value>), ApiError> {
+    let design = match body.rocket_id {
+        None => reference_design(),
+        Some(id) => parse_design(
+            &s.store
+                .rocket(id)
+                .await?
+                .ok_or_else(|| crate::error::ValidationError::new("rocket_id", format!("no rocket {id}")))?
+                .design_json,
+        )?,
+    };
+    let k = key(&body, &design);
+    if let Some(existing) = s.store.surface_by_key(&k).await? {
+        let v = surface_json(&s, existing.id).await?;
+        let status = if v["state"] == "done" { StatusCode::OK } else { StatusCode::ACCEPTED };
+        return Ok((status, Json(v)));
+    }
+    let mut linked = Vec::new();
+    for (role, mix) in runs() {
+        let eval = EvaluationBody {
+            rocket_id: body.rocket_id,
+            scenario: body.scenario.clone(),
+            mix,
+            mean_shifts: MeanShifts::default(),
+            samples: body.samples,
+            seed: body.seed,
+        };
+        let id = match submit(&s, &eval).await? {
+            Submitted::Done(id) => id,
+            Submitted::Pending { evaluation_id, .. } => evaluation_id,
+        };
+        linked.push((role, id));
+    }
+    let request = serde_json::to_string(&body).map_err(|e| ApiError::Internal(e.to_string()))?;
+    let id = s.store.create_surface(&k, &request, &linked).await?;
+    let v = surface_json(&s, id).await?;
+    let status = if v["state"] == "done" { StatusCode::OK } else { StatusCode::ACCEPTED };
+    Ok((status, Json(v)))
+}
+
+pub async fn get_surface(State(s): State<AppState>, Path(id): Path<i64>) -> Result<Json<Value>, ApiError> {
+    Ok(Json(surface_json(&s, id).await?))
+}
+
+fn variance(mix: QualityMix, result: &Value) -> Option<RunVariance> {
+    let d = &result["dispersion"];
+    Some(RunVariance {
+        mix,
+        n: d["n"].as_u64()? as usize,
+        range_var_m2: d["range"]["sd_m"].as_f64()?.powi(2),
+        drift_var_m2: d["drift"]["sd_m"].as_f64()?.powi(2),
+        area_m2: d["area_m2"].as_f64()?,
+    })
+}
+
+/// The surface as the API shows it; fits and stores it the first time all its runs are done.
+async fn surface_json(s: &AppState, id: i64) -> Result<Value, ApiError> {
+    let row = s.store.surface(id).await?.ok_or_else(|| ApiError::NotFound(format!("no surface {id}")))?;
+    let request: Value = serde_json::from_str(&row.request_json).map_err(|e| ApiError::Internal(e.to_string()))?;
+    if let Some(result) = &row.result_json {
+        let result: Value = serde_json::from_str(result).map_err(|e| ApiError::Internal(e.to_string()))?;
+        let n = result["evaluations"].as_array().map_or(0, Vec::len);
+        return Ok(
+            json!({ "id": id, "state": "done", "created_at": row.created_at, "request": request, "runs_done": n, "runs_total": n, "result": result }),
+        );
+    }
+    let linked = s.store.surface_runs(id).await?;
+    let mixes = runs();
+    let mut done = Vec::new();
+    for (role, evaluation) in &linked {
+        let e =
+            s.store.evaluation(*evaluation).await?.ok_or_else(|| ApiError::Internal(format!("surface run {role} lost its evaluation")))?;
+        if let Some(r) = e.result_json {
+            let r: Value = serde_json::from_str(&r).map_err(|e| ApiError::Internal(e.to_string()))?;
+            let mix = mixes
+                .iter()
+                .find(|(name, _)| name == role)
+                .map(|m| m.1)
+                .ok_or_else(|| ApiError::Internal(format!("unknown run {role}")))?;
+            done.push((
+                role.clone(),
+                *evaluation,
+                variance(mix, &r).ok_or_else(|| ApiError::Internal("result without dispersion".into()))?,
+            ));
+        }
+    }
+    if done.len() < linked.len() {
+        return Ok(
+            json!({ "id": id, "state": "computing", "created_at": row.created_at, "request": request, "runs_done": done.len(), "runs_total": linked.len(), "result": null }),
+        );
+    }
+    let single = |step: &str| done.iter().find(|(r, _, _)| r == &format!("single:{step}")).map(|d| d.2);
+    let singles: [RunVariance; 4] = [single("warhead"), single("warhead_chamber"), single("propellant"), single("nozzle")]
+        .map(|v| v.ok_or_else(|| ApiError::Internal("a single-error run is missing".into())))
+        .into_iter()
+        .collect::<Result<Vec<_>, _>>()?
+        .try_into()
+        .map_err(|_| ApiError::Internal("four single-error runs".into()))?;
+    // The reference scenario has no dispersion besides the manufacturing errors: the baseline is zero.
+    let surface = Surface::fit(&singles, (0.0, 0.0));
+    let checks_in: Vec<RunVariance> = done.iter().filter(|(r, _, _)| r.starts_with("check:")).map(|d| d.2).collect();
+    let checks = surface.check(&checks_in);
+    let worst = checks.iter().map(|c| c.residual.abs()).fold(0.0, f64::max);
+    let result = json!({
+        "surface": surface,
+        "checks": checks,
+        "max_abs_residual": worst,
+        "additive_within_tolerance": worst <= ADDITIVE_TOLERANCE,
+        "tolerance": ADDITIVE_TOLERANCE,
+        "evaluations": done.iter().map(|(r, e, _)| json!({ "role": r, "evaluation_id": e })).collect::<Vec<_>>(),
+    });
+    s.store.set_surface_result(id, &result.to_string()).await?;
+    let n = done.len();
+    Ok(
+        json!({ "id": id, "state": "done", "created_at": row.created_at, "request": request, "runs_done": n, "runs_total": n, "result": result }),
+    )
+}
