@@ -13,12 +13,17 @@ use crate::rocket::RocketDesign;
 /// changes results, so that stored answers are not served for a different model.
 pub const MODEL_VERSION: &str = "tolplan-model-1";
 
-fn default_samples() -> u64 {
+pub(crate) fn default_samples() -> u64 {
     1000
 }
 
-fn default_seed() -> u64 {
+pub(crate) fn default_seed() -> u64 {
     1
+}
+
+/// SHA-256 of `text`, in hex: the key of stored requests and designs.
+pub fn sha256_hex(text: &str) -> String {
+    Sha256::digest(text.as_bytes()).iter().map(|b| format!("{b:02x}")).collect()
 }
 
 /// What a client posts.
@@ -90,7 +95,6 @@ impl StoredRequest {
             "samples": self.samples,
             "seed": self.seed,
         });
-        let digest = Sha256::digest(canonical.to_string().as_bytes());
-        digest.iter().map(|b| format!("{b:02x}")).collect()
+        sha256_hex(&canonical.to_string())
     }
 }

@@ -7,11 +7,10 @@ use axum::response::sse::{Event, KeepAlive, Sse};
 use axum::response::{IntoResponse, Response};
 use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
-use sha2::{Digest, Sha256};
 
 use super::AppState;
 use super::error::ApiError;
-use super::evaluation_request::{EvaluationBody, StoredRequest};
+use super::evaluation_request::{EvaluationBody, StoredRequest, sha256_hex};
 use super::json::ApiJson;
 use crate::cost::CostTable;
 use crate::rocket::{Rocket, RocketDesign, reference_design};
@@ -48,10 +47,6 @@ pub struct RocketBody {
     design: RocketDesign,
 }
 
-fn hash(text: &str) -> String {
-    Sha256::digest(text.as_bytes()).iter().map(|b| format!("{b:02x}")).collect()
-}
-
 fn rocket_json(id: i64, created_at: &str, design: &RocketDesign) -> ApiResult<Value> {
     let rocket = Rocket::new(design.clone())?;
     Ok(json!({ "id": id, "name": design.name, "created_at": created_at, "design": design, "mass_properties": mass_summary(&rocket) }))
@@ -60,7 +55,7 @@ fn rocket_json(id: i64, created_at: &str, design: &RocketDesign) -> ApiResult<Va
 pub async fn create_rocket(State(s): State<AppState>, ApiJson(body): ApiJson<RocketBody>) -> ApiResult<(StatusCode, Json<Value>)> {
     let rocket = Rocket::new(body.design.clone()).map_err(|e| crate::error::ValidationError::new(format!("design.{}", e.field), e.rule))?;
     let text = serde_json::to_string(&rocket.design).map_err(|e| ApiError::Internal(e.to_string()))?;
-    let id = s.store.insert_rocket(&rocket.design.name, &text, &hash(&text)).await?;
+    let id = s.store.insert_rocket(&rocket.design.name, &text, &sha256_hex(&text)).await?;
     let row = s.store.rocket(id).await?.ok_or_else(|| ApiError::Internal("stored rocket not found".into()))?;
     Ok((StatusCode::CREATED, Json(rocket_json(id, &row.created_at, &rocket.design)?)))
 }
@@ -162,6 +157,18 @@ pub fn job_view(job: JobRow) -> JobView {
     JobView { job, progress, seconds_left }
 }
 
+/// The design of a stored rocket, or the reference design when `rocket_id` is absent.
+pub async fn design_of(s: &AppState, rocket_id: Option<i64>) -> ApiResult<RocketDesign> {
+    match rocket_id {
+        None => Ok(reference_design()),
+        Some(id) => {
+            let row =
+                s.store.rocket(id).await?.ok_or_else(|| crate::error::ValidationError::new("rocket_id", format!("no rocket {id}")))?;
+            parse_design(&row.design_json)
+        }
+    }
+}
+
 /// Where a submitted evaluation stands.
 pub enum Submitted {
     /// Computed before: its id.
@@ -173,17 +180,7 @@ pub enum Submitted {
 /// Submits an evaluation: finds it stored (by the key of its canonical inputs), requeues it when its
 /// last job failed or was cancelled, or stores it with a new job.
 pub async fn submit(s: &AppState, body: &EvaluationBody) -> ApiResult<Submitted> {
-    let design = match body.rocket_id {
-        None => reference_design(),
-        Some(id) => parse_design(
-            &s.store
-                .rocket(id)
-                .await?
-                .ok_or_else(|| crate::error::ValidationError::new("rocket_id", format!("no rocket {id}")))?
-                .design_json,
-        )?,
-    };
-    let request = StoredRequest::new(body, design)?;
+    let request = StoredRequest::new(body, design_of(s, body.rocket_id).await?)?;
     let key = request.key();
     if let Some(existing) = s.store.evaluation_by_key(&key).await? {
         if existing.result_json.is_some() {

@@ -7,28 +7,18 @@ use axum::extract::{Path, State};
 use axum::http::StatusCode;
 use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
-use sha2::{Digest, Sha256};
 
 use super::AppState;
 use super::error::ApiError;
-use super::evaluation_request::{EvaluationBody, MODEL_VERSION};
+use super::evaluation_request::{EvaluationBody, MODEL_VERSION, default_samples, default_seed, sha256_hex};
 use super::json::ApiJson;
-use super::routes::{Submitted, parse_design, submit};
+use super::routes::{Submitted, design_of, submit};
 use crate::dispersion::surface::{RunVariance, Surface};
 use crate::flight::Scenario;
 use crate::quality::{MeanShifts, Quality, QualityMix, STEPS};
-use crate::rocket::reference_design;
 
 /// Largest residual of the area, relative, for the additive surface to be accepted (design.md).
 pub const ADDITIVE_TOLERANCE: f64 = 0.05;
-
-fn default_samples() -> u64 {
-    1000
-}
-
-fn default_seed() -> u64 {
-    1
-}
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -73,20 +63,11 @@ pub fn runs() -> Vec<(String, QualityMix)> {
 
 fn key(body: &SurfaceBody, design: &crate::rocket::RocketDesign) -> String {
     let canonical = json!({ "kind": "surface-1", "model_version": MODEL_VERSION, "design": design, "scenario": body.scenario, "samples": body.samples, "seed": body.seed });
-    Sha256::digest(canonical.to_string().as_bytes()).iter().map(|b| format!("{b:02x}")).collect()
+    sha256_hex(&canonical.to_string())
 }
 
 pub async fn create_surface(State(s): State<AppState>, ApiJson(body): ApiJson<SurfaceBody>) -> Result<(StatusCode, Json<Value>), ApiError> {
-    let design = match body.rocket_id {
-        None => reference_design(),
-        Some(id) => parse_design(
-            &s.store
-                .rocket(id)
-                .await?
-                .ok_or_else(|| crate::error::ValidationError::new("rocket_id", format!("no rocket {id}")))?
-                .design_json,
-        )?,
-    };
+    let design = design_of(&s, body.rocket_id).await?;
     let k = key(&body, &design);
     if let Some(existing) = s.store.surface_by_key(&k).await? {
         let v = surface_json(&s, existing.id).await?;
