@@ -413,3 +413,32 @@ async fn a_dispersion_surface_is_fitted_from_its_jobs_and_checked() {
     let res = c.get(format!("{base}/api/surfaces/999")).send().await.unwrap();
     assert_eq!(res.status(), StatusCode::NOT_FOUND);
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn cors_is_off_unless_origins_are_configured() {
+    let c = Client::new();
+    let preflight = |base: String| {
+        let c = c.clone();
+        async move {
+            c.request(reqwest::Method::OPTIONS, format!("{base}/api/rockets/reference"))
+                .header("origin", "http://planner.example")
+                .header("access-control-request-method", "GET")
+                .send()
+                .await
+                .unwrap()
+        }
+    };
+    let closed = start(config("cors-off", None)).await;
+    let res = preflight(closed.clone()).await;
+    assert!(res.headers().get("access-control-allow-origin").is_none());
+    let res = c.get(format!("{closed}/api/health")).header("origin", "http://planner.example").send().await.unwrap();
+    assert!(res.headers().get("access-control-allow-origin").is_none());
+
+    let mut cfg = config("cors-on", None);
+    cfg.cors_origins = vec!["http://planner.example".into()];
+    let open = start(cfg).await;
+    let res = preflight(open.clone()).await;
+    assert_eq!(res.headers()["access-control-allow-origin"], "http://planner.example");
+    let res = c.get(format!("{open}/api/health")).header("origin", "http://elsewhere.example").send().await.unwrap();
+    assert!(res.headers().get("access-control-allow-origin").is_none(), "only the configured origin");
+}
