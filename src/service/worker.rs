@@ -81,7 +81,6 @@ async fn process(store: &Store, owner: &str, lease_s: f64, job: &JobRow, shutdow
         let end = (done + BATCH_SAMPLES).min(total);
         let (rocket, request) = (rocket.clone(), request.clone());
         let batch = tokio::task::spawn_blocking(move || {
-            let env = Environment::new(&request.scenario).map_err(|e| e.to_string())?;
             let mix = request.mix;
             let mc = MonteCarlo {
                 rocket: &rocket,
