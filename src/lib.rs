@@ -5,6 +5,7 @@
 //! ([`rocket`]); the G6DOF model flies it ([`flight`], integrated by [`integrate`]); a Monte Carlo
 //! over many rockets gives the dispersion.
 
+pub mod allocation;
 pub mod calibration;
 pub mod cost;
 pub mod dispersion;

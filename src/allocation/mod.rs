@@ -1,0 +1,12 @@
+//! Tolerance allocation: the cheapest quality mix that meets a target dispersion area, with proof
+//! (design.md, "Allocation").
+
+pub mod conic;
+pub mod curve;
+pub mod exhaustive;
+pub mod plan;
+pub mod problem;
+pub mod search;
+pub mod synthetic;
+
+pub use problem::{Choice, Level, Mix, Problem, Term};

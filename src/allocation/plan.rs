@@ -1,0 +1,183 @@
+//! A solved allocation, with everything a plan says besides the mix: the runner-up, what one level
+//! up is worth per step, the continuous optimum, the answer for a target no mix meets, and the
+//! trade-off curve.
+
+use serde::Serialize;
+
+use super::conic::{Relaxation, StepCost, StepSpec, relax};
+use super::curve::CostCurve;
+use super::exhaustive::{TradeoffPoint, tradeoff};
+use super::problem::{Mix, Problem};
+use super::search::{Certificate, Found, Options, branch_and_bound};
+
+/// One level up on one step, from the chosen mix.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Marginal {
+    pub step: usize,
+    /// The next level by Cp, or `None` at the top.
+    pub to_level: Option<usize>,
+    pub extra_cost: Option<f64>,
+    pub area_saved_m2: Option<f64>,
+    /// extra_cost / area_saved_m2 (currency per m²); `None` at the top or when nothing is saved.
+    pub cost_per_m2: Option<f64>,
+}
+
+/// The continuous optimum: Cp free within each step's range, cost on the fitted curve.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Continuous {
+    pub curves: Vec<CostCurve>,
+    /// `None` when the relaxation is infeasible or the solver failed (then `status` says which).
+    pub cp: Option<Vec<f64>>,
+    /// A lower bound on the cost of every mix that meets the target.
+    pub cost: Option<f64>,
+    pub area_m2: Option<f64>,
+    pub status: String,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Plan {
+    pub feasible: bool,
+    /// The cheapest mix that meets the target; for a target no mix meets, the cheapest mix of the
+    /// smallest area (and `feasible` is false).
+    pub best: Option<Found>,
+    pub runner_up: Option<Found>,
+    /// runner-up cost − best cost.
+    pub margin: Option<f64>,
+    pub certificate: Certificate,
+    pub marginals: Vec<Marginal>,
+    pub continuous: Continuous,
+    /// Smallest area any mix reaches.
+    pub smallest_area_m2: f64,
+    pub tradeoff: Option<Vec<TradeoffPoint>>,
+}
+
+/// The continuous geometric programme with a fitted cost–tolerance curve per step.
+pub fn continuous(problem: &Problem) -> Continuous {
+    let curves: Vec<CostCurve> = problem.steps.iter().map(|s| CostCurve::fit(&s.levels)).collect();
+    let specs: Vec<StepSpec> = problem
+        .steps
+        .iter()
+        .zip(&curves)
+        .map(|(s, c)| {
+            let lo = s.levels.iter().map(|l| l.cp).fold(f64::INFINITY, f64::min);
+            let hi = s.levels.iter().map(|l| l.cp).fold(0.0, f64::max);
+            if hi > lo { StepSpec::Free { cp_lo: lo, cp_hi: hi, cost: StepCost::Curve(*c) } } else { StepSpec::Fixed { cp: lo, cost: c.cost(lo) } }
+        })
+        .collect();
+    match relax(problem, &specs) {
+        Relaxation::Bound { cost, cp } => {
+            let area = problem.area_at(&cp);
+            Continuous { curves, cp: Some(cp), cost: Some(cost), area_m2: Some(area), status: "solved".into() }
+        }
+        Relaxation::Infeasible => Continuous { curves, cp: None, cost: None, area_m2: None, status: "infeasible".into() },
+        Relaxation::Failed(s) => Continuous { curves, cp: None, cost: None, area_m2: None, status: format!("solver stopped: {s:?}") },
+    }
+}
+
+/// The mix of every step at its highest Cp (the cheapest such level on a tie): the smallest area.
+fn best_quality(problem: &Problem) -> Mix {
+    problem
+        .steps
+        .iter()
+        .map(|s| {
+            (0..s.levels.len())
+                .max_by(|&a, &b| s.levels[a].cp.total_cmp(&s.levels[b].cp).then(s.levels[b].cost.total_cmp(&s.levels[a].cost)))
+                .unwrap_or(0)
+        })
+        .collect()
+}
+
+fn marginals(problem: &Problem, mix: &[usize]) -> Vec<Marginal> {
+    let area = problem.area(mix);
+    let cost = problem.cost(mix);
+    (0..mix.len())
+        .map(|i| {
+            let levels = &problem.steps[i].levels;
+            let here = levels[mix[i]].cp;
+            let up = (0..levels.len()).filter(|&l| levels[l].cp > here).min_by(|&a, &b| {
+                levels[a].cp.total_cmp(&levels[b].cp).then(levels[a].cost.total_cmp(&levels[b].cost))
+            });
+            let Some(up) = up else {
+                return Marginal { step: i, to_level: None, extra_cost: None, area_saved_m2: None, cost_per_m2: None };
+            };
+            let mut m = mix.to_vec();
+            m[i] = up;
+            let (extra, saved) = (problem.cost(&m) - cost, area - problem.area(&m));
+            Marginal {
+                step: i,
+                to_level: Some(up),
+                extra_cost: Some(extra),
+                area_saved_m2: Some(saved),
+                cost_per_m2: (saved > 0.0).then(|| extra / saved),
+            }
+        })
+        .collect()
+}
+
+/// Solves a problem and writes its plan.
+pub fn solve(problem: &Problem, options: Options) -> Plan {
+    let smallest = problem.area(&best_quality(problem));
+    let mut outcome = branch_and_bound(problem, options);
+    let feasible = outcome.best.is_some();
+    if !feasible {
+        // The cheapest mix of the smallest area: the same search with the target at that area.
+        let floor = problem.with_target(problem.required_factor * smallest * (1.0 + 1e-12));
+        let fallback = branch_and_bound(&floor, options);
+        outcome.best = fallback.best;
+        outcome.runner_up = None;
+    }
+    let marginals = outcome.best.as_ref().map(|b| marginals(problem, &b.mix)).unwrap_or_default();
+    let margin = match (&outcome.best, &outcome.runner_up) {
+        (Some(b), Some(r)) => Some(r.cost - b.cost),
+        _ => None,
+    };
+    Plan {
+        feasible,
+        best: outcome.best,
+        runner_up: outcome.runner_up,
+        margin,
+        certificate: outcome.certificate,
+        marginals,
+        continuous: continuous(problem),
+        smallest_area_m2: smallest,
+        tradeoff: tradeoff(problem),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::allocation::synthetic::random_problem;
+
+    #[test]
+    fn an_unreachable_target_gets_the_smallest_area_and_its_cost() {
+        let mut p = random_problem(11, 4, 3);
+        let smallest = p.area(&best_quality(&p));
+        p.target_area_m2 = 0.5 * smallest;
+        let plan = solve(&p, Options::default());
+        assert!(!plan.feasible);
+        let b = plan.best.unwrap();
+        assert!((b.area_m2 - smallest).abs() <= 1e-9 * smallest);
+        // No mix of that area is cheaper.
+        crate::allocation::exhaustive::for_each_mix(&p, |m| {
+            if p.area(m) <= smallest * (1.0 + 1e-12) {
+                assert!(p.cost(m) >= b.cost - 1e-9);
+            }
+        });
+        assert_eq!(plan.continuous.status, "infeasible");
+    }
+
+    #[test]
+    fn marginals_price_one_level_up() {
+        let p = random_problem(12, 4, 3);
+        let plan = solve(&p, Options::default());
+        let b = plan.best.unwrap();
+        for m in &plan.marginals {
+            if let (Some(up), Some(extra)) = (m.to_level, m.extra_cost) {
+                let l = &p.steps[m.step].levels;
+                assert!(l[up].cp > l[b.mix[m.step]].cp);
+                assert!((extra - (l[up].cost - l[b.mix[m.step]].cost)).abs() < 1e-9);
+            }
+        }
+    }
+}
