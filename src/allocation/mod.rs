@@ -4,6 +4,7 @@
 pub mod conic;
 pub mod curve;
 pub mod exhaustive;
+pub mod goal;
 pub mod plan;
 pub mod problem;
 pub mod search;

@@ -2,6 +2,7 @@
 
 mod calibrate;
 mod evaluate;
+mod optimize;
 mod paper;
 mod serve;
 mod trajectory;
@@ -46,6 +47,8 @@ enum Command {
     Trajectory(trajectory::Args),
     /// Monte Carlo dispersion of one quality mix.
     Evaluate(evaluate::Args),
+    /// The cheapest quality mix that meets a target dispersion area, proved optimal.
+    Optimize(optimize::Args),
     /// The paper's nine cases and DOE with our model, beside the published figures.
     Paper(paper::Args),
     /// Print the built-in reference rocket design as JSON (a starting point for your own design).
@@ -67,6 +70,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Trajectory(args) => trajectory::run(&args),
         Command::Evaluate(args) => evaluate::run(&args),
         Command::Paper(args) => paper::run(&args),
+        Command::Optimize(args) => optimize::run(&args),
         Command::Design => {
             let json = serde_json::to_string_pretty(&tolplan::rocket::reference_design()).map_err(|e| CliError::Failed(e.to_string()))?;
             println!("{json}");

@@ -110,6 +110,21 @@ fn axis(x: &[f64]) -> AxisStats {
     }
 }
 
+/// The standard normal's 0.975 quantile.
+pub const Z_975: f64 = 1.959_963_984_540_054;
+
+/// The χ²₂ distribution's 0.95 quantile, in closed form −2 ln 0.05 = 5.9915: the calibrated
+/// ellipse's area is π·χ²₂(0.95)·√det Σ.
+pub fn chi2_2_95() -> f64 {
+    -2.0 * 0.05f64.ln()
+}
+
+/// Standard deviation of ln(s_r·s_d), hence of the log of either area, for n bivariate normal
+/// samples of correlation ρ: √((1 + ρ²)/(2(n−1))) (see [`dispersion`]).
+pub fn log_area_sd(n: usize, rho: f64) -> f64 {
+    ((1.0 + rho * rho) / (2.0 * (n.max(2) - 1) as f64)).sqrt()
+}
+
 /// Statistics of impacts given as ranges and drifts (m).
 ///
 /// The area's confidence interval: the paper's area is proportional to s_r·s_d. For a bivariate
@@ -133,8 +148,7 @@ pub fn dispersion(range_m: &[f64], drift_m: &[f64]) -> Result<Dispersion, StatsE
     let t = rho * ((n - 2) as f64 / (1.0 - rho * rho).max(f64::MIN_POSITIVE)).sqrt();
     let correlation_p = StudentsT::new(0.0, 1.0, (n - 2) as f64).map_or(f64::NAN, |dist| 2.0 * (1.0 - dist.cdf(t.abs())));
     let area_m2 = std::f64::consts::FRAC_PI_4 * (r.pi95_m[1] - r.pi95_m[0]) * (d.pi95_m[1] - d.pi95_m[0]);
-    let spread = 1.959_963_984_540_054 * ((1.0 + rho * rho) / (2.0 * (n - 1) as f64)).sqrt();
-    let chi2_2_95 = -2.0 * 0.05f64.ln(); // χ²₂ quantile in closed form: 5.9915
+    let spread = Z_975 * log_area_sd(n, rho);
     let det = (r.sd_m * d.sd_m).powi(2) - cov * cov;
     Ok(Dispersion {
         n,
@@ -144,7 +158,7 @@ pub fn dispersion(range_m: &[f64], drift_m: &[f64]) -> Result<Dispersion, StatsE
         correlation_p,
         area_m2,
         area_ci95_m2: [area_m2 * (-spread).exp(), area_m2 * spread.exp()],
-        ellipse95_area_m2: std::f64::consts::PI * chi2_2_95 * det.max(0.0).sqrt(),
+        ellipse95_area_m2: std::f64::consts::PI * chi2_2_95() * det.max(0.0).sqrt(),
     })
 }
 

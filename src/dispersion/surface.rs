@@ -6,10 +6,15 @@
 //! independent errors and uniform φ the variances add: Var(σ) ≈ v0 + Σ_i a_i σ_i². The paper's area
 //! then follows as π k² √(Var_range · Var_drift) with k = t(0.975, n−1)·√(1 + 1/n).
 
+use std::sync::atomic::AtomicBool;
+
 use serde::Serialize;
 
+use super::evaluate::{Evaluation, EvaluationError, EvaluationRequest, evaluate};
 use super::stats::prediction_factor;
-use crate::quality::{QualityMix, STEPS};
+use crate::flight::{FlightOptions, Scenario};
+use crate::quality::{MeanShifts, Quality, QualityMix, STEPS};
+use crate::rocket::Rocket;
 
 /// One Monte Carlo run's variances.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -83,10 +88,80 @@ impl Surface {
     }
 }
 
+/// The fourteen runs: `single:<step>` (that step at low quality, the others perfect) and
+/// `check:NN`, ten mixed plans (the paper's Cases 1–5 and 7–9, and two with custom Cp).
+pub fn runs() -> Vec<(String, QualityMix)> {
+    let mut out: Vec<(String, QualityMix)> = STEPS
+        .iter()
+        .map(|s| {
+            let mut m = QualityMix::uniform(Quality::Perfect);
+            m.set(*s, Quality::Low);
+            (format!("single:{}", s.name()), m)
+        })
+        .collect();
+    let mut checks: Vec<QualityMix> = crate::paper::paper_cases().iter().filter(|c| c.case != 6).map(|c| c.mix).collect();
+    checks.push(QualityMix {
+        warhead: Quality::Cp(1.0),
+        warhead_chamber: Quality::Cp(1.4),
+        propellant: Quality::Cp(0.9),
+        nozzle: Quality::Cp(1.6),
+    });
+    checks.push(QualityMix {
+        warhead: Quality::Cp(1.5),
+        warhead_chamber: Quality::Cp(0.9),
+        propellant: Quality::Cp(1.2),
+        nozzle: Quality::Cp(1.0),
+    });
+    out.extend(checks.into_iter().enumerate().map(|(k, m)| (format!("check:{:02}", k + 1), m)));
+    out
+}
+
+impl RunVariance {
+    pub fn of(e: &Evaluation) -> Self {
+        let d = &e.dispersion;
+        RunVariance { mix: e.mix, n: d.n, range_var_m2: d.range.sd_m.powi(2), drift_var_m2: d.drift.sd_m.powi(2), area_m2: d.area_m2 }
+    }
+}
+
+/// A fitted surface and its check against the ten mixed plans of [`runs`].
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CheckedSurface {
+    pub surface: Surface,
+    pub checks: Vec<SurfaceCheck>,
+    pub max_abs_residual: f64,
+}
+
+/// Flies the runs of [`runs`] (the four single-error ones, and the ten checks when `check`) for
+/// `rocket` in `scenario`, `samples` rockets each with one seed (common random numbers), and fits
+/// the surface. `progress(runs done, runs total)`.
+pub fn build(
+    rocket: &Rocket,
+    scenario: &Scenario,
+    samples: u64,
+    seed: u64,
+    check: bool,
+    opts: &FlightOptions,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<CheckedSurface, EvaluationError> {
+    let plan: Vec<(String, QualityMix)> = runs().into_iter().filter(|(role, _)| check || role.starts_with("single:")).collect();
+    let cancel = AtomicBool::new(false);
+    let mut out = Vec::with_capacity(plan.len());
+    for (k, (_, mix)) in plan.iter().enumerate() {
+        let req = EvaluationRequest { scenario: scenario.clone(), mix: *mix, mean_shifts: MeanShifts::default(), samples, seed };
+        out.push(RunVariance::of(&evaluate(rocket, &req, opts, &|_| {}, &cancel)?));
+        progress(k + 1, plan.len());
+    }
+    let singles: [RunVariance; 4] = std::array::from_fn(|k| out[k]);
+    // The scenario has no dispersion besides the manufacturing errors: the baseline is zero.
+    let surface = Surface::fit(&singles, (0.0, 0.0));
+    let checks = surface.check(&out[4..]);
+    let max_abs_residual = checks.iter().map(|c| c.residual.abs()).fold(0.0, f64::max);
+    Ok(CheckedSurface { surface, checks, max_abs_residual })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::quality::Quality;
 
     #[test]
     fn an_additive_response_is_reproduced_exactly() {

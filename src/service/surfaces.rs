@@ -13,9 +13,9 @@ use super::error::ApiError;
 use super::evaluation_request::{EvaluationBody, MODEL_VERSION, default_samples, default_seed, sha256_hex};
 use super::json::ApiJson;
 use super::routes::{Submitted, design_of, submit};
-use crate::dispersion::surface::{RunVariance, Surface};
+use crate::dispersion::surface::{RunVariance, Surface, runs};
 use crate::flight::Scenario;
-use crate::quality::{MeanShifts, Quality, QualityMix, STEPS};
+use crate::quality::{MeanShifts, QualityMix};
 
 /// Largest residual of the area, relative, for the additive surface to be accepted (design.md).
 pub const ADDITIVE_TOLERANCE: f64 = 0.05;
@@ -31,34 +31,6 @@ pub struct SurfaceBody {
     pub samples: u64,
     #[serde(default = "default_seed")]
     pub seed: u64,
-}
-
-/// The fourteen runs: `single:<step>` (that step at low quality, the others perfect) and
-/// `check:NN`, ten mixed plans (the paper's Cases 1–5 and 7–9, and two with custom Cp).
-pub fn runs() -> Vec<(String, QualityMix)> {
-    let mut out: Vec<(String, QualityMix)> = STEPS
-        .iter()
-        .map(|s| {
-            let mut m = QualityMix::uniform(Quality::Perfect);
-            m.set(*s, Quality::Low);
-            (format!("single:{}", s.name()), m)
-        })
-        .collect();
-    let mut checks: Vec<QualityMix> = crate::paper::paper_cases().iter().filter(|c| c.case != 6).map(|c| c.mix).collect();
-    checks.push(QualityMix {
-        warhead: Quality::Cp(1.0),
-        warhead_chamber: Quality::Cp(1.4),
-        propellant: Quality::Cp(0.9),
-        nozzle: Quality::Cp(1.6),
-    });
-    checks.push(QualityMix {
-        warhead: Quality::Cp(1.5),
-        warhead_chamber: Quality::Cp(0.9),
-        propellant: Quality::Cp(1.2),
-        nozzle: Quality::Cp(1.0),
-    });
-    out.extend(checks.into_iter().enumerate().map(|(k, m)| (format!("check:{:02}", k + 1), m)));
-    out
 }
 
 fn key(body: &SurfaceBody, design: &crate::rocket::RocketDesign) -> String {

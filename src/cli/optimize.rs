@@ -1,0 +1,161 @@
+//! `tolplan optimize`: the cheapest tolerance mix for a target area, from the command line.
+//!
+//! The dispersion surface is fitted from four single-error Monte Carlo runs of the reference (or a
+//! given) rocket; the goal is then solved exactly, and the chosen mix is flown once more to confirm.
+
+use std::path::PathBuf;
+use std::sync::atomic::AtomicBool;
+
+use serde_json::json;
+use tolplan::allocation::goal::{AreaKind, GoalSpec, Solution, solve_goal};
+use tolplan::cost::CostTable;
+use tolplan::dispersion::surface::build;
+use tolplan::dispersion::{self, EvaluationRequest, MAX_SAMPLES, MIN_SAMPLES};
+use tolplan::error::ValidationError;
+use tolplan::flight::{Aim, FlightOptions, Scenario};
+use tolplan::quality::MeanShifts;
+use tolplan::rocket::{Rocket, RocketDesign};
+
+use super::{CliError, read_json};
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The cost table (JSON): {"currency": "EUR", "steps": [{"step": "nozzle", "levels":
+    /// [{"level": "LQ", "cp": 0.8335, "cost": 40.0}, ...]}, ...]}.
+    #[arg(long, value_name = "FILE")]
+    cost_table: PathBuf,
+    /// The dispersion area the mix must meet, m².
+    #[arg(long, allow_negative_numbers = true)]
+    target_area_m2: f64,
+    /// Which area the target is on: the paper's, or the calibrated 95 % ellipse.
+    #[arg(long, value_enum, default_value = "paper")]
+    area_kind: Kind,
+    /// Require the upper end of the area's one-sided interval at this confidence (0.5 to < 1) to
+    /// meet the target, not only the prediction.
+    #[arg(long, allow_negative_numbers = true)]
+    confidence: Option<f64>,
+    /// Rockets per Monte Carlo run of the surface and of the confirmation.
+    #[arg(long, default_value_t = 1000)]
+    samples: u64,
+    /// Seed of the random errors.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Target range, m, for which the launcher is laid.
+    #[arg(long, default_value_t = 13_700.0, allow_negative_numbers = true)]
+    range_m: f64,
+    /// A rocket design (JSON) instead of the reference rocket.
+    #[arg(long, value_name = "FILE")]
+    design: Option<PathBuf>,
+    /// Skip the confirming Monte Carlo run of the chosen mix.
+    #[arg(long)]
+    no_confirm: bool,
+    /// Print one JSON object instead of the summary.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+enum Kind {
+    Paper,
+    Ellipse95,
+}
+
+fn flag(e: ValidationError) -> ValidationError {
+    match e.field.as_str() {
+        "target_area_m2" => ValidationError::new("--target-area-m2", e.rule),
+        "confidence" => ValidationError::new("--confidence", e.rule),
+        "samples" => ValidationError::new("--samples", e.rule),
+        "aim.range_m" => ValidationError::new("--range-m", e.rule),
+        _ => e,
+    }
+}
+
+pub fn run(args: &Args) -> Result<(), CliError> {
+    let table: CostTable = read_json(&args.cost_table)?;
+    table.validate().map_err(|e| CliError::Failed(format!("{}: {e}", args.cost_table.display())))?;
+    let goal = GoalSpec {
+        target_area_m2: args.target_area_m2,
+        area_kind: match args.area_kind {
+            Kind::Paper => AreaKind::Paper,
+            Kind::Ellipse95 => AreaKind::Ellipse95,
+        },
+        confidence: args.confidence,
+    };
+    goal.validate().map_err(flag)?;
+    if !(MIN_SAMPLES..=MAX_SAMPLES).contains(&args.samples) {
+        return Err(ValidationError::new("--samples", format!("must be between {MIN_SAMPLES} and {MAX_SAMPLES} (got {})", args.samples)).into());
+    }
+    let design: RocketDesign = match &args.design {
+        Some(path) => read_json(path)?,
+        None => tolplan::rocket::reference_design(),
+    };
+    let rocket = Rocket::new(design)?;
+    let scenario = Scenario { aim: Aim::RangeM(args.range_m), ..Default::default() };
+    scenario.validate().map_err(flag)?;
+    let opts = FlightOptions::default();
+    let fitted = build(&rocket, &scenario, args.samples, args.seed, false, &opts, &|done, total| {
+        if !args.json {
+            eprintln!("surface: run {done} of {total} done");
+        }
+    })
+    .map_err(|e| CliError::Failed(e.to_string()))?;
+    let solution = solve_goal(&fitted.surface, &table, &goal)?;
+    let confirmation = if args.no_confirm {
+        None
+    } else {
+        let req = EvaluationRequest { scenario, mix: solution.quality_mix(), mean_shifts: MeanShifts::default(), samples: args.samples, seed: args.seed };
+        let e = dispersion::evaluate(&rocket, &req, &opts, &|_| {}, &AtomicBool::new(false)).map_err(|e| CliError::Failed(e.to_string()))?;
+        let area = match goal.area_kind {
+            AreaKind::Paper => e.dispersion.area_m2,
+            AreaKind::Ellipse95 => e.dispersion.ellipse95_area_m2,
+        };
+        Some((area, area <= goal.target_area_m2))
+    };
+    if args.json {
+        let mut v = serde_json::to_value(&solution).map_err(|e| CliError::Failed(e.to_string()))?;
+        v["confirmation"] = match confirmation {
+            Some((area, ok)) => json!({ "state": "done", "area_m2": area, "confirmed": ok, "samples": args.samples, "seed": args.seed }),
+            None => json!({ "state": "skipped" }),
+        };
+        v["surface"] = serde_json::to_value(&fitted.surface).map_err(|e| CliError::Failed(e.to_string()))?;
+        println!("{}", serde_json::to_string_pretty(&v).map_err(|e| CliError::Failed(e.to_string()))?);
+        return Ok(());
+    }
+    print_summary(&solution, confirmation);
+    Ok(())
+}
+
+fn print_summary(s: &Solution, confirmation: Option<(f64, bool)>) {
+    let mix = |m: &std::collections::BTreeMap<String, String>| m.iter().map(|(k, v)| format!("{k}={v}")).collect::<Vec<_>>().join(",");
+    if s.feasible {
+        println!("cheapest mix meeting {:.0} m² ({:?} area): {}", s.target_area_m2, s.area_kind, mix(&s.mix));
+    } else {
+        println!("no mix meets {:.0} m²: the smallest area is {:.0} m², cheapest with {}", s.target_area_m2, s.smallest_area_m2, mix(&s.mix));
+    }
+    println!("  cost {:.2} {}   predicted area {:.0} m² [95 % CI {:.0}, {:.0}]", s.cost, s.currency, s.area_m2, s.area_ci95_m2[0], s.area_ci95_m2[1]);
+    println!(
+        "  proof: {}, lower bound {:.2}, gap {:.1e}, {} nodes, {} relaxations",
+        if s.proved_optimal { "optimal" } else { "not proved" },
+        s.lower_bound,
+        s.gap,
+        s.certificate.nodes_explored,
+        s.certificate.relaxations_solved
+    );
+    if let Some(r) = &s.runner_up {
+        println!("  runner-up {} at {:.2} (+{:.2}), area {:.0} m²", mix(&r.named.mix), r.named.cost, r.margin, r.named.area_m2);
+    }
+    for m in &s.marginals {
+        match (&m.to_level, m.cost_per_m2) {
+            (Some(to), Some(c)) => println!("  {:<16} {} -> {}: {:.4} {} per m² saved", m.step, m.from_level, to, c, s.currency),
+            (Some(to), None) => println!("  {:<16} {} -> {}: saves no area", m.step, m.from_level, to),
+            (None, _) => println!("  {:<16} {} is the top level", m.step, m.from_level),
+        }
+    }
+    if let (Some(c), Some(a)) = (s.continuous.cost, s.continuous.area_m2) {
+        println!("  continuous optimum (fitted cost curves): cost {c:.2}, area {a:.0} m²");
+    }
+    match confirmation {
+        Some((area, ok)) => println!("  confirming Monte Carlo: {area:.0} m², {}", if ok { "meets the target" } else { "MISSES the target" }),
+        None => println!("  confirming Monte Carlo: skipped"),
+    }
+}
