@@ -128,6 +128,7 @@ async fn responses_validate_against_the_schemas() {
         static_dir: PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("static"),
         max_queue: 100,
         lease_s: 30.0,
+        nightly_at: None,
     };
     let (tx, rx) = tokio::sync::oneshot::channel();
     tokio::spawn(serve(config, move |a| {

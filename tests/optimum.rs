@@ -36,7 +36,10 @@ fn the_surface_predicts_ten_mixed_plans_within_five_percent() {
 
 fn table(nozzle: [f64; 3], others: [f64; 3]) -> CostTable {
     let levels = |c: [f64; 3]| {
-        format!(r#"[{{"level": "LQ", "cp": 0.8335, "cost": {}}}, {{"level": "SQ", "cp": 1.165, "cost": {}}}, {{"level": "HQ", "cp": 1.835, "cost": {}}}]"#, c[0], c[1], c[2])
+        format!(
+            r#"[{{"level": "LQ", "cp": 0.8335, "cost": {}}}, {{"level": "SQ", "cp": 1.165, "cost": {}}}, {{"level": "HQ", "cp": 1.835, "cost": {}}}]"#,
+            c[0], c[1], c[2]
+        )
     };
     let steps: Vec<String> = ["warhead", "warhead_chamber", "propellant"]
         .iter()
@@ -60,7 +63,8 @@ fn a_dear_nozzle_is_still_raised_first() {
     assert!(sol.area_m2 <= target);
     // Raising every other step to HQ with the nozzle at LQ does not meet the target: buying the
     // cheap steps cannot stand in for the nozzle.
-    let all_but_nozzle = sol.tradeoff.as_ref().unwrap().iter().find(|p| p.mix["nozzle"] == "LQ" && p.mix.values().filter(|l| *l == "HQ").count() == 3);
+    let all_but_nozzle =
+        sol.tradeoff.as_ref().unwrap().iter().find(|p| p.mix["nozzle"] == "LQ" && p.mix.values().filter(|l| *l == "HQ").count() == 3);
     assert!(all_but_nozzle.is_none_or(|p| p.area_m2 > target));
     // With the confidence bound required the mix costs at least as much.
     let sure = solve_goal(&surface().surface, &t, &GoalSpec { confidence: Some(0.95), ..goal }).unwrap();

@@ -23,6 +23,7 @@ fn config(name: &str, token: Option<&str>) -> ServeConfig {
         static_dir: PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("static"),
         max_queue: 100,
         lease_s: 30.0,
+        nightly_at: None,
     }
 }
 

@@ -35,7 +35,10 @@ pub enum StepSpec {
 pub enum Relaxation {
     /// A lower bound on the cost of every point in the box that meets the target, and the
     /// optimiser's Cp per step.
-    Bound { cost: f64, cp: Vec<f64> },
+    Bound {
+        cost: f64,
+        cp: Vec<f64>,
+    },
     Infeasible,
     /// The solver stopped short (iteration limit, numerical trouble): no bound from it.
     Failed(SolverStatus),
@@ -220,7 +223,10 @@ mod tests {
         let a = 100.0;
         let level = |cp: f64| Level { name: String::new(), cp, cost: cp };
         let problem = Problem {
-            steps: vec![Choice { name: "a".into(), levels: vec![level(0.5), level(3.0)] }, Choice { name: "b".into(), levels: vec![level(0.5), level(3.0)] }],
+            steps: vec![
+                Choice { name: "a".into(), levels: vec![level(0.5), level(3.0)] },
+                Choice { name: "b".into(), levels: vec![level(0.5), level(3.0)] },
+            ],
             range_terms: vec![Term::inverse_square(0, a), Term::inverse_square(1, a)],
             drift_terms: vec![Term::inverse_square(0, a), Term::inverse_square(1, a)],
             area_factor: 3.0,
@@ -236,7 +242,11 @@ mod tests {
         assert!(cp.iter().all(|c| (c - cp_star).abs() < 1e-4), "{cp:?}");
         // The hull of the two levels is the same line in y only at the ends; it lies above the
         // curve in between (cost linear in Cp is convex in y), so its bound is higher.
-        let hull = StepSpec::Free { cp_lo: 0.5, cp_hi: 3.0, cost: StepCost::Hull(super::super::curve::lower_hull(&problem.steps[0].levels.iter().collect::<Vec<_>>())) };
+        let hull = StepSpec::Free {
+            cp_lo: 0.5,
+            cp_hi: 3.0,
+            cost: StepCost::Hull(super::super::curve::lower_hull(&problem.steps[0].levels.iter().collect::<Vec<_>>())),
+        };
         let Relaxation::Bound { cost: hull_cost, .. } = relax(&problem, &[hull.clone(), hull]) else { panic!() };
         assert!(hull_cost > cost);
         // A target below the best area is infeasible.

@@ -140,7 +140,11 @@ mod tests {
     #[test]
     fn a_curve_through_the_points_is_recovered() {
         // Points exactly on 5 + 20·Cp²: the tightest fit passes through all three.
-        let l = levels(&[(0.8335, 5.0 + 20.0 * 0.8335f64.powi(2)), (1.165, 5.0 + 20.0 * 1.165f64.powi(2)), (1.835, 5.0 + 20.0 * 1.835f64.powi(2))]);
+        let l = levels(&[
+            (0.8335, 5.0 + 20.0 * 0.8335f64.powi(2)),
+            (1.165, 5.0 + 20.0 * 1.165f64.powi(2)),
+            (1.835, 5.0 + 20.0 * 1.835f64.powi(2)),
+        ]);
         let c = CostCurve::fit(&l);
         for p in &l {
             assert!((c.cost(p.cp) - p.cost).abs() < 1e-6 * p.cost, "{c:?}");

@@ -69,7 +69,11 @@ pub fn problem(surface: &Surface, table: &CostTable, goal: &GoalSpec) -> Result<
     let steps = STEPS
         .iter()
         .map(|step| {
-            let entry = table.steps.iter().find(|s| s.step == *step).ok_or_else(|| ValidationError::new("steps", format!("{} is missing", step.name())))?;
+            let entry = table
+                .steps
+                .iter()
+                .find(|s| s.step == *step)
+                .ok_or_else(|| ValidationError::new("steps", format!("{} is missing", step.name())))?;
             Ok(Choice {
                 name: step.name().to_string(),
                 levels: entry.levels.iter().map(|l| Level { name: l.level.clone(), cp: l.cp, cost: l.cost }).collect(),
@@ -82,7 +86,14 @@ pub fn problem(surface: &Surface, table: &CostTable, goal: &GoalSpec) -> Result<
     range_terms.push(Term::constant(surface.baseline_range_var_m2));
     drift_terms.push(Term::constant(surface.baseline_drift_var_m2));
     let required_factor = goal.confidence.map_or(1.0, |c| upper_factor(c, surface.n));
-    Ok(Problem { steps, range_terms, drift_terms, area_factor: area_factor(goal.area_kind, surface.n), required_factor, target_area_m2: goal.target_area_m2 })
+    Ok(Problem {
+        steps,
+        range_terms,
+        drift_terms,
+        area_factor: area_factor(goal.area_kind, surface.n),
+        required_factor,
+        target_area_m2: goal.target_area_m2,
+    })
 }
 
 /// One-sided upper confidence bound of an area over its estimate, exp(z_c·sd(ln area)).
@@ -173,14 +184,19 @@ pub struct Solution {
 impl Solution {
     /// The chosen mix as the Monte Carlo takes it (each level by its Cp).
     pub fn quality_mix(&self) -> QualityMix {
-        let mut m = QualityMix::uniform(Quality::Perfect);
-        for step in STEPS {
-            if let Some(cp) = self.mix_cp.get(step.name()) {
-                m.set(step, Quality::Cp(*cp));
-            }
-        }
-        m
+        mix_of_cps(&self.mix_cp)
     }
+}
+
+/// A mix given as step name → Cp (steps not named are perfect).
+pub fn mix_of_cps(cps: &BTreeMap<String, f64>) -> QualityMix {
+    let mut m = QualityMix::uniform(Quality::Perfect);
+    for step in STEPS {
+        if let Some(cp) = cps.get(step.name()) {
+            m.set(step, Quality::Cp(*cp));
+        }
+    }
+    m
 }
 
 fn named(p: &Problem, mix: &Mix) -> NamedMix {
@@ -207,6 +223,13 @@ fn predicted(surface: &Surface, table: &CostTable, cp: &[f64]) -> Result<Predict
         ellipse95_area_m2: ellipse,
         ellipse95_area_ci95_m2: [ellipse / spread, ellipse * spread],
     })
+}
+
+/// The trade-off curve of a cost table on a surface: every non-dominated mix, by increasing cost
+/// (`None` past [`super::exhaustive::TRADEOFF_MAX_MIXES`] mixes).
+pub fn tradeoff(surface: &Surface, table: &CostTable, kind: AreaKind) -> Result<Option<Vec<NamedMix>>, ValidationError> {
+    let p = problem(surface, table, &GoalSpec { target_area_m2: 1.0, area_kind: kind, confidence: None })?;
+    Ok(super::exhaustive::tradeoff(&p).map(|t| t.iter().map(|pt| named(&p, &pt.mix)).collect()))
 }
 
 /// Solves a goal on a surface with a cost table.

@@ -61,7 +61,11 @@ pub fn continuous(problem: &Problem) -> Continuous {
         .map(|(s, c)| {
             let lo = s.levels.iter().map(|l| l.cp).fold(f64::INFINITY, f64::min);
             let hi = s.levels.iter().map(|l| l.cp).fold(0.0, f64::max);
-            if hi > lo { StepSpec::Free { cp_lo: lo, cp_hi: hi, cost: StepCost::Curve(*c) } } else { StepSpec::Fixed { cp: lo, cost: c.cost(lo) } }
+            if hi > lo {
+                StepSpec::Free { cp_lo: lo, cp_hi: hi, cost: StepCost::Curve(*c) }
+            } else {
+                StepSpec::Fixed { cp: lo, cost: c.cost(lo) }
+            }
         })
         .collect();
     match relax(problem, &specs) {
@@ -94,9 +98,9 @@ fn marginals(problem: &Problem, mix: &[usize]) -> Vec<Marginal> {
         .map(|i| {
             let levels = &problem.steps[i].levels;
             let here = levels[mix[i]].cp;
-            let up = (0..levels.len()).filter(|&l| levels[l].cp > here).min_by(|&a, &b| {
-                levels[a].cp.total_cmp(&levels[b].cp).then(levels[a].cost.total_cmp(&levels[b].cost))
-            });
+            let up = (0..levels.len())
+                .filter(|&l| levels[l].cp > here)
+                .min_by(|&a, &b| levels[a].cp.total_cmp(&levels[b].cp).then(levels[a].cost.total_cmp(&levels[b].cost)));
             let Some(up) = up else {
                 return Marginal { step: i, to_level: None, extra_cost: None, area_saved_m2: None, cost_per_m2: None };
             };

@@ -142,7 +142,9 @@ impl Search<'_> {
         let levels = |i: usize, (lo, hi): (usize, usize)| self.sorted[i][lo..=hi].iter().map(move |&l| &p.steps[i].levels[l]);
         // The box's cheapest mix: if it meets the target it is the box's best.
         let cheapest = self.mix_at(&intervals, |i, (lo, hi)| {
-            (lo..=hi).min_by(|&a, &b| p.steps[i].levels[self.sorted[i][a]].cost.total_cmp(&p.steps[i].levels[self.sorted[i][b]].cost)).unwrap_or(lo)
+            (lo..=hi)
+                .min_by(|&a, &b| p.steps[i].levels[self.sorted[i][a]].cost.total_cmp(&p.steps[i].levels[self.sorted[i][b]].cost))
+                .unwrap_or(lo)
         });
         let cheapest_cost = p.cost(&cheapest);
         if cheapest_cost >= self.threshold() {
@@ -151,7 +153,8 @@ impl Search<'_> {
         if p.meets(p.area(&cheapest)) {
             self.offer(cheapest.clone());
             // The rest of the box, as disjoint boxes without that mix.
-            let pos: Vec<usize> = cheapest.iter().enumerate().map(|(i, l)| self.sorted[i].iter().position(|x| x == l).unwrap_or(0)).collect();
+            let pos: Vec<usize> =
+                cheapest.iter().enumerate().map(|(i, l)| self.sorted[i].iter().position(|x| x == l).unwrap_or(0)).collect();
             for d in 0..intervals.len() {
                 let (lo, hi) = intervals[d];
                 for part in [(lo, pos[d].wrapping_sub(1)), (pos[d] + 1, hi)] {

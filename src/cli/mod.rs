@@ -4,6 +4,7 @@ mod calibrate;
 mod evaluate;
 mod optimize;
 mod paper;
+mod reoptimize;
 mod serve;
 mod trajectory;
 
@@ -49,6 +50,8 @@ enum Command {
     Evaluate(evaluate::Args),
     /// The cheapest quality mix that meets a target dispersion area, proved optimal.
     Optimize(optimize::Args),
+    /// Re-solve every stored goal whose inputs changed since its last solution (for cron).
+    Reoptimize(reoptimize::Args),
     /// The paper's nine cases and DOE with our model, beside the published figures.
     Paper(paper::Args),
     /// Print the built-in reference rocket design as JSON (a starting point for your own design).
@@ -71,6 +74,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Evaluate(args) => evaluate::run(&args),
         Command::Paper(args) => paper::run(&args),
         Command::Optimize(args) => optimize::run(&args),
+        Command::Reoptimize(args) => reoptimize::run(&args),
         Command::Design => {
             let json = serde_json::to_string_pretty(&tolplan::rocket::reference_design()).map_err(|e| CliError::Failed(e.to_string()))?;
             println!("{json}");

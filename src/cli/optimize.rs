@@ -83,7 +83,9 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     };
     goal.validate().map_err(flag)?;
     if !(MIN_SAMPLES..=MAX_SAMPLES).contains(&args.samples) {
-        return Err(ValidationError::new("--samples", format!("must be between {MIN_SAMPLES} and {MAX_SAMPLES} (got {})", args.samples)).into());
+        return Err(
+            ValidationError::new("--samples", format!("must be between {MIN_SAMPLES} and {MAX_SAMPLES} (got {})", args.samples)).into()
+        );
     }
     let design: RocketDesign = match &args.design {
         Some(path) => read_json(path)?,
@@ -103,8 +105,15 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let confirmation = if args.no_confirm {
         None
     } else {
-        let req = EvaluationRequest { scenario, mix: solution.quality_mix(), mean_shifts: MeanShifts::default(), samples: args.samples, seed: args.seed };
-        let e = dispersion::evaluate(&rocket, &req, &opts, &|_| {}, &AtomicBool::new(false)).map_err(|e| CliError::Failed(e.to_string()))?;
+        let req = EvaluationRequest {
+            scenario,
+            mix: solution.quality_mix(),
+            mean_shifts: MeanShifts::default(),
+            samples: args.samples,
+            seed: args.seed,
+        };
+        let e =
+            dispersion::evaluate(&rocket, &req, &opts, &|_| {}, &AtomicBool::new(false)).map_err(|e| CliError::Failed(e.to_string()))?;
         let area = match goal.area_kind {
             AreaKind::Paper => e.dispersion.area_m2,
             AreaKind::Ellipse95 => e.dispersion.ellipse95_area_m2,
@@ -130,9 +139,17 @@ fn print_summary(s: &Solution, confirmation: Option<(f64, bool)>) {
     if s.feasible {
         println!("cheapest mix meeting {:.0} m² ({:?} area): {}", s.target_area_m2, s.area_kind, mix(&s.mix));
     } else {
-        println!("no mix meets {:.0} m²: the smallest area is {:.0} m², cheapest with {}", s.target_area_m2, s.smallest_area_m2, mix(&s.mix));
+        println!(
+            "no mix meets {:.0} m²: the smallest area is {:.0} m², cheapest with {}",
+            s.target_area_m2,
+            s.smallest_area_m2,
+            mix(&s.mix)
+        );
     }
-    println!("  cost {:.2} {}   predicted area {:.0} m² [95 % CI {:.0}, {:.0}]", s.cost, s.currency, s.area_m2, s.area_ci95_m2[0], s.area_ci95_m2[1]);
+    println!(
+        "  cost {:.2} {}   predicted area {:.0} m² [95 % CI {:.0}, {:.0}]",
+        s.cost, s.currency, s.area_m2, s.area_ci95_m2[0], s.area_ci95_m2[1]
+    );
     println!(
         "  proof: {}, lower bound {:.2}, gap {:.1e}, {} nodes, {} relaxations",
         if s.proved_optimal { "optimal" } else { "not proved" },
@@ -155,7 +172,9 @@ fn print_summary(s: &Solution, confirmation: Option<(f64, bool)>) {
         println!("  continuous optimum (fitted cost curves): cost {c:.2}, area {a:.0} m²");
     }
     match confirmation {
-        Some((area, ok)) => println!("  confirming Monte Carlo: {area:.0} m², {}", if ok { "meets the target" } else { "MISSES the target" }),
+        Some((area, ok)) => {
+            println!("  confirming Monte Carlo: {area:.0} m², {}", if ok { "meets the target" } else { "MISSES the target" })
+        }
         None => println!("  confirming Monte Carlo: skipped"),
     }
 }

@@ -33,6 +33,9 @@ pub struct Args {
     /// How long a job stays claimed without progress before another worker may take it over, s.
     #[arg(long, default_value_t = tolplan::service::worker::DEFAULT_LEASE_S)]
     lease_s: f64,
+    /// Re-solve every goal whose inputs changed, daily at this UTC time (HH:MM).
+    #[arg(long, value_name = "HH:MM")]
+    nightly_at: Option<String>,
 }
 
 pub fn run(args: &Args) -> Result<(), CliError> {
@@ -41,6 +44,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         .with_writer(std::io::stderr)
         .init();
     let token = args.api_token.clone().filter(|t| !t.is_empty());
+    let nightly_at = args.nightly_at.as_deref().map(str::parse).transpose()?;
     let config = ServeConfig {
         bind: args.bind,
         db: args.db.clone(),
@@ -50,6 +54,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         static_dir: args.static_dir.clone(),
         max_queue: args.max_queue,
         lease_s: args.lease_s,
+        nightly_at,
     };
     let runtime = tokio::runtime::Runtime::new().map_err(|e| CliError::Failed(format!("cannot start the runtime: {e}")))?;
     runtime

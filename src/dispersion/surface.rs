@@ -27,7 +27,7 @@ pub struct RunVariance {
 }
 
 /// The fitted surface: variance per squared degree of σ, per step in `quality::STEPS` order.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
 pub struct Surface {
     pub range_m2_per_deg2: [f64; 4],
     pub drift_m2_per_deg2: [f64; 4],

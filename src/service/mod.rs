@@ -5,6 +5,8 @@
 pub mod error;
 pub mod evaluation_request;
 mod json;
+pub mod nightly;
+pub mod optimisations;
 mod routes;
 pub mod surfaces;
 pub mod worker;
@@ -95,10 +97,14 @@ pub fn app(state: AppState, static_dir: PathBuf, cors_origins: &[String]) -> Rou
         .route("/cost-tables", get(routes::list_cost_tables).post(routes::create_cost_table))
         .route("/cost-tables/{id}", get(routes::get_cost_table).put(routes::update_cost_table))
         .route("/cost-tables/{id}/versions", get(routes::cost_table_versions))
+        .route("/cost-tables/{id}/tradeoff", get(optimisations::cost_table_tradeoff))
         .route("/evaluations", post(routes::create_evaluation))
         .route("/evaluations/{id}", get(routes::get_evaluation))
         .route("/surfaces", post(surfaces::create_surface))
         .route("/surfaces/{id}", get(surfaces::get_surface))
+        .route("/optimisations", get(optimisations::list_goals).post(optimisations::create_goal))
+        .route("/optimisations/{id}", get(optimisations::get_goal))
+        .route("/optimisations/{id}/history", get(optimisations::goal_history))
         .route("/jobs", get(routes::list_jobs))
         .route("/jobs/{id}", get(routes::get_job))
         .route("/jobs/{id}/cancel", post(routes::cancel_job))
@@ -140,6 +146,8 @@ pub struct ServeConfig {
     pub max_queue: usize,
     /// Job lease, s (see [`worker::DEFAULT_LEASE_S`]).
     pub lease_s: f64,
+    /// When to re-solve changed goals every day (UTC); none for no nightly run.
+    pub nightly_at: Option<nightly::DayTime>,
 }
 
 /// Why the service would not start.
@@ -178,6 +186,8 @@ pub async fn serve(config: ServeConfig, on_listening: impl FnOnce(SocketAddr)) -
         })
         .collect();
     let state = AppState { store, done_evaluations: Arc::default(), wake, max_queue: config.max_queue, token: config.token.map(Arc::new) };
+    let nightly =
+        config.nightly_at.map(|at| tokio::spawn(nightly::run(state.clone(), at, Arc::new(nightly::SystemClock), shutdown.clone())));
     let router = app(state, config.static_dir.clone(), &config.cors_origins);
     let listener = tokio::net::TcpListener::bind(config.bind).await.map_err(|source| ServeError::Listen { addr: config.bind, source })?;
     let addr = listener.local_addr().map_err(ServeError::Server)?;
@@ -190,7 +200,7 @@ pub async fn serve(config: ServeConfig, on_listening: impl FnOnce(SocketAddr)) -
         })
         .await
         .map_err(ServeError::Server)?;
-    for w in workers {
+    for w in workers.into_iter().chain(nightly) {
         let _ = w.await;
     }
     Ok(())

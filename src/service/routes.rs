@@ -114,7 +114,11 @@ pub async fn update_cost_table(
 ) -> ApiResult<Json<Value>> {
     let text = check_table(&body.table)?;
     let row = s.store.add_cost_table_version(id, &text).await?.ok_or_else(|| ApiError::NotFound(format!("no cost table {id}")))?;
-    Ok(Json(cost_table_json(&row)?))
+    // Every goal on the table is solved again with the new version.
+    let resolved = super::optimisations::resolve_goals_of_table(&s, id).await?;
+    let mut v = cost_table_json(&row)?;
+    v["resolved_goals"] = serde_json::to_value(resolved).map_err(|e| ApiError::Internal(e.to_string()))?;
+    Ok(Json(v))
 }
 
 pub async fn get_cost_table(State(s): State<AppState>, Path(id): Path<i64>) -> ApiResult<Json<Value>> {

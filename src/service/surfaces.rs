@@ -38,13 +38,12 @@ fn key(body: &SurfaceBody, design: &crate::rocket::RocketDesign) -> String {
     sha256_hex(&canonical.to_string())
 }
 
-pub async fn create_surface(State(s): State<AppState>, ApiJson(body): ApiJson<SurfaceBody>) -> Result<(StatusCode, Json<Value>), ApiError> {
-    let design = design_of(&s, body.rocket_id).await?;
-    let k = key(&body, &design);
+/// Finds the surface for `body`, or stores it with its fourteen runs submitted as evaluations.
+pub async fn ensure_surface(s: &AppState, body: &SurfaceBody) -> Result<i64, ApiError> {
+    let design = design_of(s, body.rocket_id).await?;
+    let k = key(body, &design);
     if let Some(existing) = s.store.surface_by_key(&k).await? {
-        let v = surface_json(&s, existing.id).await?;
-        let status = if v["state"] == "done" { StatusCode::OK } else { StatusCode::ACCEPTED };
-        return Ok((status, Json(v)));
+        return Ok(existing.id);
     }
     let mut linked = Vec::new();
     for (role, mix) in runs() {
@@ -56,17 +55,30 @@ pub async fn create_surface(State(s): State<AppState>, ApiJson(body): ApiJson<Su
             samples: body.samples,
             seed: body.seed,
         };
-        let id = match submit(&s, &eval).await? {
+        let id = match submit(s, &eval).await? {
             Submitted::Done(id) => id,
             Submitted::Pending { evaluation_id, .. } => evaluation_id,
         };
         linked.push((role, id));
     }
-    let request = serde_json::to_string(&body).map_err(|e| ApiError::Internal(e.to_string()))?;
-    let id = s.store.create_surface(&k, &request, &linked).await?;
+    let request = serde_json::to_string(body).map_err(|e| ApiError::Internal(e.to_string()))?;
+    Ok(s.store.create_surface(&k, &request, &linked).await?)
+}
+
+pub async fn create_surface(State(s): State<AppState>, ApiJson(body): ApiJson<SurfaceBody>) -> Result<(StatusCode, Json<Value>), ApiError> {
+    let id = ensure_surface(&s, &body).await?;
     let v = surface_json(&s, id).await?;
     let status = if v["state"] == "done" { StatusCode::OK } else { StatusCode::ACCEPTED };
     Ok((status, Json(v)))
+}
+
+/// The fitted surface, once all its runs are done.
+pub async fn fitted(s: &AppState, id: i64) -> Result<Option<Surface>, ApiError> {
+    let v = surface_json(s, id).await?;
+    if v["state"] != "done" {
+        return Ok(None);
+    }
+    serde_json::from_value(v["result"]["surface"].clone()).map(Some).map_err(|e| ApiError::Internal(format!("stored surface {id}: {e}")))
 }
 
 pub async fn get_surface(State(s): State<AppState>, Path(id): Path<i64>) -> Result<Json<Value>, ApiError> {
@@ -85,7 +97,7 @@ fn variance(mix: QualityMix, result: &Value) -> Option<RunVariance> {
 }
 
 /// The surface as the API shows it; fits and stores it the first time all its runs are done.
-async fn surface_json(s: &AppState, id: i64) -> Result<Value, ApiError> {
+pub(crate) async fn surface_json(s: &AppState, id: i64) -> Result<Value, ApiError> {
     let row = s.store.surface(id).await?.ok_or_else(|| ApiError::NotFound(format!("no surface {id}")))?;
     let request: Value = serde_json::from_str(&row.request_json).map_err(|e| ApiError::Internal(e.to_string()))?;
     if let Some(result) = &row.result_json {

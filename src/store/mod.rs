@@ -6,6 +6,7 @@
 
 pub mod cost_tables;
 pub mod evaluations;
+pub mod goals;
 pub mod jobs;
 pub mod rockets;
 pub mod surfaces;

@@ -1,0 +1,157 @@
+//! Goals over HTTP: solved once their surface is fitted, solved again when their cost table gets a
+//! new version (both versions in the history), and by the nightly run under a controlled clock.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::Duration;
+
+use reqwest::{Client, StatusCode};
+use serde_json::{Value, json};
+use tokio_util::sync::CancellationToken;
+use tolplan::service::nightly::{DayTime, ManualClock, run as nightly};
+use tolplan::service::{AppState, ServeConfig, serve};
+use tolplan::store::Store;
+
+fn temp_db(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("tolplan-reopt-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir.join("test.db")
+}
+
+async fn start(db: PathBuf) -> String {
+    let config = ServeConfig {
+        bind: "127.0.0.1:0".parse().unwrap(),
+        db,
+        workers: 1,
+        token: None,
+        cors_origins: vec![],
+        static_dir: PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("static"),
+        max_queue: 100,
+        lease_s: 30.0,
+        nightly_at: None,
+    };
+    let (tx, rx) = tokio::sync::oneshot::channel();
+    tokio::spawn(async move {
+        serve(config, move |addr| {
+            let _ = tx.send(addr);
+        })
+        .await
+        .unwrap();
+    });
+    format!("http://{}", rx.await.unwrap())
+}
+
+fn table(nozzle_sq: f64) -> Value {
+    let levels = |c: [f64; 3]| json!([{"level": "LQ", "cp": 0.8335, "cost": c[0]}, {"level": "SQ", "cp": 1.165, "cost": c[1]}, {"level": "HQ", "cp": 1.835, "cost": c[2]}]);
+    json!({"currency": "EUR", "steps": [
+        {"step": "warhead", "levels": levels([12.0, 18.0, 30.0])},
+        {"step": "warhead_chamber", "levels": levels([8.0, 14.0, 26.0])},
+        {"step": "propellant", "levels": levels([20.0, 32.0, 55.0])},
+        {"step": "nozzle", "levels": levels([40.0, nozzle_sq, 260.0])},
+    ]})
+}
+
+/// Reads the goal until it is solved (the surface's fourteen small runs take a few seconds).
+async fn solved(c: &Client, base: &str, id: i64) -> Value {
+    for _ in 0..1200 {
+        let g: Value = c.get(format!("{base}/api/optimisations/{id}")).send().await.unwrap().json().await.unwrap();
+        if g["state"] == "solved" {
+            return g;
+        }
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    }
+    panic!("goal {id} was not solved");
+}
+
+async fn history(c: &Client, base: &str, id: i64) -> Vec<Value> {
+    let h: Value = c.get(format!("{base}/api/optimisations/{id}/history")).send().await.unwrap().json().await.unwrap();
+    h["versions"].as_array().unwrap().clone()
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn goals_are_solved_again_when_their_cost_table_changes_and_nightly() {
+    let db = temp_db("flow");
+    let base = start(db.clone()).await;
+    let c = Client::new();
+    let post = |url: String, body: Value| c.post(url).json(&body).send();
+    let t: Value =
+        post(format!("{base}/api/cost-tables"), json!({"name": "plant A", "table": table(95.0)})).await.unwrap().json().await.unwrap();
+    let other: Value =
+        post(format!("{base}/api/cost-tables"), json!({"name": "plant B", "table": table(95.0)})).await.unwrap().json().await.unwrap();
+    let (tid, oid) = (t["id"].as_i64().unwrap(), other["id"].as_i64().unwrap());
+
+    // Bad goals are refused with the field.
+    let bad = post(format!("{base}/api/optimisations"), json!({"cost_table_id": tid, "target_area_m2": -1.0})).await.unwrap();
+    assert_eq!(bad.status(), StatusCode::UNPROCESSABLE_ENTITY);
+    assert_eq!(bad.json::<Value>().await.unwrap()["error"]["field"], "target_area_m2");
+    let bad = post(format!("{base}/api/optimisations"), json!({"cost_table_id": 999, "target_area_m2": 6e4})).await.unwrap();
+    assert_eq!(bad.json::<Value>().await.unwrap()["error"]["field"], "cost_table_id");
+
+    let goal = json!({"cost_table_id": tid, "target_area_m2": 60000.0, "samples": 12, "name": "A at 60k"});
+    let r = post(format!("{base}/api/optimisations"), goal).await.unwrap();
+    assert_eq!(r.status(), StatusCode::ACCEPTED, "the surface is not fitted yet");
+    let id = r.json::<Value>().await.unwrap()["id"].as_i64().unwrap();
+    let g = solved(&c, &base, id).await;
+    let v1 = &g["solution"];
+    assert_eq!(v1["version"], 1);
+    assert_eq!(v1["reason"], "created");
+    assert_eq!(v1["result"]["proved_optimal"], true);
+    assert!(v1["confirmation"]["evaluation_id"].is_i64());
+    // A goal on the same surface is answered at once.
+    let r =
+        post(format!("{base}/api/optimisations"), json!({"cost_table_id": oid, "target_area_m2": 60000.0, "samples": 12})).await.unwrap();
+    assert_eq!(r.status(), StatusCode::CREATED);
+    let other_goal = r.json::<Value>().await.unwrap()["id"].as_i64().unwrap();
+
+    // A new version of the table: its goal is solved again, the other table's goal is not.
+    let r = c.put(format!("{base}/api/cost-tables/{tid}")).json(&json!({"table": table(45.0)})).send().await.unwrap();
+    assert_eq!(r.status(), StatusCode::OK);
+    let put: Value = r.json().await.unwrap();
+    assert_eq!(put["version"], 2);
+    assert_eq!(put["resolved_goals"][0]["goal_id"], id);
+    let h = history(&c, &base, id).await;
+    assert_eq!(h.len(), 2);
+    assert_eq!((h[0]["cost_table_version"].as_i64(), h[1]["cost_table_version"].as_i64()), (Some(1), Some(2)));
+    assert_eq!(h[1]["reason"], "cost_table_changed");
+    let ch = &h[1]["changes"];
+    assert_eq!(ch["previous_version"], 1);
+    let (before, after) = (h[0]["result"]["cost"].as_f64().unwrap(), h[1]["result"]["cost"].as_f64().unwrap());
+    assert!((ch["cost_change"].as_f64().unwrap() - (after - before)).abs() < 1e-9);
+    assert!(after <= before, "a cheaper nozzle level cannot make the optimum dearer");
+    assert_eq!(history(&c, &base, other_goal).await.len(), 1);
+
+    // The nightly run, on a second connection to the same database with a clock set by hand.
+    let store = Store::open(&db).await.unwrap();
+    let state = AppState { store: store.clone(), done_evaluations: Arc::default(), wake: Arc::default(), max_queue: 100, token: None };
+    let day = 20_800 * 86_400; // a midnight, UTC
+    let clock = Arc::new(ManualClock::new(day + 3600 + 59 * 60)); // 01:59
+    let stop = CancellationToken::new();
+    let task = tokio::spawn(nightly(state, DayTime { hour: 2, minute: 0 }, clock.clone(), stop.clone()));
+    // The table changes behind the service's back (no re-solve).
+    store.add_cost_table_version(tid, &table(50.0).to_string()).await.unwrap();
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    assert_eq!(history(&c, &base, id).await.len(), 2, "nothing runs before 02:00");
+    clock.set(day + 2 * 3600);
+    let mut h = Vec::new();
+    for _ in 0..200 {
+        h = history(&c, &base, id).await;
+        if h.len() == 3 {
+            break;
+        }
+        tokio::time::sleep(Duration::from_millis(25)).await;
+    }
+    assert_eq!(h.len(), 3, "the nightly run re-solved the changed goal");
+    assert_eq!(h[2]["reason"], "nightly");
+    assert_eq!(h[2]["cost_table_version"], 3);
+    // The goal whose inputs did not change is left alone.
+    assert_eq!(history(&c, &base, other_goal).await.len(), 1);
+    stop.cancel();
+    task.await.unwrap();
+
+    // The trade-off curve of the table on the goal's surface.
+    let sid = g["surface"]["id"].as_i64().unwrap();
+    let tr: Value = c.get(format!("{base}/api/cost-tables/{tid}/tradeoff?surface_id={sid}")).send().await.unwrap().json().await.unwrap();
+    let pts = tr["points"].as_array().unwrap();
+    assert!(pts.len() >= 2);
+    assert!(pts.windows(2).all(|w| w[0]["cost"].as_f64() <= w[1]["cost"].as_f64() && w[0]["area_m2"].as_f64() > w[1]["area_m2"].as_f64()));
+}
