@@ -54,7 +54,8 @@ proptest! {
     #[test]
     fn branch_and_bound_agrees_with_enumeration(p in problem()) {
         let out = branch_and_bound(&p, Options::default());
-        let (best, second) = exhaustive::best_two(&p);
+        let top = exhaustive::best_two(&p);
+        let (best, second) = (top.first(), top.get(1));
         prop_assert!(out.certificate.proved_optimal);
         match (&out.best, &best) {
             (None, None) => {}
@@ -94,9 +95,9 @@ fn eight_steps_of_five_levels_match_enumeration() {
     for seed in 0..3 {
         let p = fixed_size(seed, 8, 5);
         let out = branch_and_bound(&p, Options::default());
-        let (best, _) = exhaustive::best_two(&p);
-        let (f, (mix, _)) = (out.best.unwrap(), best.unwrap());
-        assert_eq!(f.mix, mix, "seed {seed}");
+        let top = exhaustive::best_two(&p);
+        let (f, (mix, _)) = (out.best.unwrap(), &top[0]);
+        assert_eq!(&f.mix, mix, "seed {seed}");
         assert!(out.certificate.proved_optimal);
     }
 }

@@ -5,8 +5,9 @@ use serde::Serialize;
 
 use super::problem::{Mix, Problem, better};
 
-/// The two best feasible mixes (cheapest first), by full enumeration.
-pub fn best_two(problem: &Problem) -> (Option<(Mix, f64)>, Option<(Mix, f64)>) {
+/// The two best feasible mixes with their costs (cheapest first; fewer when fewer meet the target),
+/// by full enumeration.
+pub fn best_two(problem: &Problem) -> Vec<(Mix, f64)> {
     let mut top: Vec<(Mix, f64, f64)> = Vec::with_capacity(3);
     for_each_mix(problem, |mix| {
         let area = problem.area(mix);
@@ -20,8 +21,7 @@ pub fn best_two(problem: &Problem) -> (Option<(Mix, f64)>, Option<(Mix, f64)>) {
             top.truncate(2);
         }
     });
-    let mut it = top.into_iter().map(|(m, c, _)| (m, c));
-    (it.next(), it.next())
+    top.into_iter().map(|(m, c, _)| (m, c)).collect()
 }
 
 /// Calls `f` on every mix, in lexicographic order of the level indices.

@@ -304,7 +304,8 @@ mod tests {
         for seed in 0..30 {
             let p = random_problem(seed, 4, 4);
             let out = branch_and_bound(&p, Options::default());
-            let (best, second) = exhaustive::best_two(&p);
+            let top = exhaustive::best_two(&p);
+            let (best, second) = (top.first(), top.get(1));
             assert_eq!(out.best.as_ref().map(|f| &f.mix), best.as_ref().map(|b| &b.0), "seed {seed}");
             assert_eq!(out.runner_up.as_ref().map(|f| &f.mix), second.as_ref().map(|b| &b.0), "seed {seed}");
             assert!(out.certificate.proved_optimal);
