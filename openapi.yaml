@@ -141,12 +141,21 @@ paths:
               additionalProperties: false
               properties:
                 table: { $ref: "#/components/schemas/CostTable" }
+      description: Every optimisation goal on the table is solved again with the new version (see its history).
       responses:
         "200":
-          description: The new version.
+          description: The new version, and the goals solved again.
           content:
             application/json:
-              schema: { $ref: "#/components/schemas/CostTableVersion" }
+              schema:
+                allOf:
+                  - { $ref: "#/components/schemas/CostTableVersion" }
+                  - type: object
+                    required: [resolved_goals]
+                    properties:
+                      resolved_goals:
+                        type: array
+                        items: { $ref: "#/components/schemas/Resolved" }
         "400": { $ref: "#/components/responses/BadRequest" }
         "401": { $ref: "#/components/responses/Unauthorized" }
         "404": { $ref: "#/components/responses/NotFound" }
@@ -171,6 +180,48 @@ paths:
                     items: { $ref: "#/components/schemas/CostTableVersion" }
         "401": { $ref: "#/components/responses/Unauthorized" }
         "404": { $ref: "#/components/responses/NotFound" }
+  /api/cost-tables/{id}/tradeoff:
+    parameters:
+      - $ref: "#/components/parameters/Id"
+      - name: surface_id
+        in: query
+        required: true
+        description: A fitted dispersion surface.
+        schema: { type: integer, format: int64 }
+      - name: area_kind
+        in: query
+        required: false
+        schema: { $ref: "#/components/schemas/AreaKind" }
+    get:
+      summary: The trade-off curve of a cost table on a surface
+      description: Every non-dominated mix (none is as cheap and smaller), by increasing cost and decreasing area.
+      responses:
+        "200":
+          description: The curve (`points` is null past 2^20 mixes).
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [cost_table_id, cost_table_version, surface_id, area_kind, currency, points]
+                properties:
+                  cost_table_id: { type: integer }
+                  cost_table_version: { type: integer }
+                  surface_id: { type: integer }
+                  area_kind: { $ref: "#/components/schemas/AreaKind" }
+                  currency: { type: string }
+                  points:
+                    oneOf:
+                      - { type: "null" }
+                      - { type: array, items: { $ref: "#/components/schemas/NamedMix" } }
+        "400": { $ref: "#/components/responses/BadRequest" }
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "404": { $ref: "#/components/responses/NotFound" }
+        "409":
+          description: The surface is still being computed.
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/Error" }
+        "422": { $ref: "#/components/responses/Invalid" }
   /api/evaluations:
     post:
       summary: Evaluate a quality mix
@@ -268,6 +319,111 @@ paths:
           content:
             application/json:
               schema: { $ref: "#/components/schemas/Surface" }
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "404": { $ref: "#/components/responses/NotFound" }
+  /api/optimisations:
+    get:
+      summary: Every optimisation goal with its latest solution in brief
+      responses:
+        "200":
+          description: The goals.
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [optimisations]
+                properties:
+                  optimisations:
+                    type: array
+                    items:
+                      type: object
+                      required: [id, name, cost_table_id, surface_id, created_at, latest]
+                      properties:
+                        id: { type: integer }
+                        name: { type: string }
+                        cost_table_id: { type: integer }
+                        surface_id: { type: integer }
+                        created_at: { type: string }
+                        latest:
+                          oneOf:
+                            - { type: "null" }
+                            - type: object
+                              required: [version, reason, created_at, cost, mix, feasible, area_m2]
+                              properties:
+                                version: { type: integer }
+                                reason: { $ref: "#/components/schemas/SolveReason" }
+                                created_at: { type: string }
+                                cost: { type: number }
+                                mix: { $ref: "#/components/schemas/LevelMix" }
+                                feasible: { type: boolean }
+                                area_m2: { type: number }
+        "401": { $ref: "#/components/responses/Unauthorized" }
+    post:
+      summary: Post a goal; its cheapest mix, proved
+      description: >
+        Stores the goal and fits (or finds) its dispersion surface. With the surface cached the goal is
+        solved at once (201); otherwise the surface's runs are jobs (202) and the goal is solved on the
+        first read after they finish. Each solution submits a confirming Monte Carlo run of its mix.
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: { $ref: "#/components/schemas/GoalRequest" }
+      responses:
+        "201":
+          description: Solved.
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/Goal" }
+        "202":
+          description: Stored; waiting for its surface.
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/Goal" }
+        "400": { $ref: "#/components/responses/BadRequest" }
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "413": { $ref: "#/components/responses/PayloadTooLarge" }
+        "422": { $ref: "#/components/responses/Invalid" }
+        "429":
+          description: The job queue is full; retry after the given seconds.
+          headers:
+            Retry-After:
+              description: Seconds to wait.
+              schema: { type: integer }
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/Error" }
+  /api/optimisations/{id}:
+    parameters:
+      - $ref: "#/components/parameters/Id"
+    get:
+      summary: A goal with its latest solution
+      responses:
+        "200":
+          description: The goal (state solved or waiting_for_surface).
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/Goal" }
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "404": { $ref: "#/components/responses/NotFound" }
+  /api/optimisations/{id}/history:
+    parameters:
+      - $ref: "#/components/parameters/Id"
+    get:
+      summary: Every version of a goal's solution, oldest first, each with what changed
+      responses:
+        "200":
+          description: The versions.
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [id, versions]
+                properties:
+                  id: { type: integer }
+                  versions:
+                    type: array
+                    items: { $ref: "#/components/schemas/SolutionVersion" }
         "401": { $ref: "#/components/responses/Unauthorized" }
         "404": { $ref: "#/components/responses/NotFound" }
   /api/jobs:
@@ -568,6 +724,195 @@ components:
                     properties:
                       role: { type: string }
                       evaluation_id: { type: integer }
+    AreaKind:
+      type: string
+      enum: [paper, ellipse95]
+      description: "paper: the ellipse on the half-widths of the two 95 % prediction intervals; ellipse95: the probability-calibrated 95 % ellipse."
+    SolveReason:
+      type: string
+      enum: [created, cost_table_changed, nightly, reoptimize]
+    LevelMix:
+      type: object
+      description: Step name to level name.
+      additionalProperties: { type: string }
+    NamedMix:
+      type: object
+      required: [mix, cp, cost, area_m2]
+      properties:
+        mix: { $ref: "#/components/schemas/LevelMix" }
+        cp: { type: object, additionalProperties: { type: number } }
+        cost: { type: number }
+        area_m2: { type: number }
+    Resolved:
+      type: object
+      required: [goal_id, version, outcome]
+      properties:
+        goal_id: { type: integer }
+        version: { type: [integer, "null"] }
+        outcome: { type: string, enum: [solved, waiting_for_surface] }
+    GoalRequest:
+      type: object
+      required: [cost_table_id, target_area_m2]
+      additionalProperties: false
+      properties:
+        name: { type: [string, "null"] }
+        cost_table_id: { type: integer }
+        target_area_m2: { type: number, exclusiveMinimum: 0 }
+        area_kind: { $ref: "#/components/schemas/AreaKind" }
+        confidence:
+          type: [number, "null"]
+          minimum: 0.5
+          exclusiveMaximum: 1
+          description: When given, the upper end of the area's one-sided interval at this confidence must meet the target.
+        rocket_id: { type: [integer, "null"] }
+        scenario: { $ref: "#/components/schemas/Scenario" }
+        samples: { type: integer, minimum: 4, maximum: 100000, default: 1000 }
+        seed: { type: integer, minimum: 0, default: 1 }
+    Goal:
+      type: object
+      required: [id, name, created_at, state, request, cost_table_id, surface, versions, solution]
+      properties:
+        id: { type: integer }
+        name: { type: string }
+        created_at: { type: string }
+        state: { type: string, enum: [solved, waiting_for_surface] }
+        request: { type: object }
+        cost_table_id: { type: integer }
+        surface:
+          type: object
+          required: [id, state, runs_done, runs_total]
+          properties:
+            id: { type: integer }
+            state: { type: string, enum: [computing, done] }
+            runs_done: { type: integer }
+            runs_total: { type: integer }
+        versions: { type: integer }
+        solution:
+          oneOf:
+            - { type: "null" }
+            - { $ref: "#/components/schemas/SolutionVersion" }
+    SolutionVersion:
+      type: object
+      required: [version, reason, created_at, cost_table_version, changes, result, confirmation]
+      properties:
+        version: { type: integer, minimum: 1 }
+        reason: { $ref: "#/components/schemas/SolveReason" }
+        created_at: { type: string }
+        cost_table_version: { type: integer }
+        changes:
+          type: object
+          required: [previous_version]
+          description: Against the version before (only previous_version, null, for the first).
+          properties:
+            previous_version: { type: [integer, "null"] }
+            cost_table_version_before: { type: integer }
+            cost_table_version_after: { type: integer }
+            cost_before: { type: [number, "null"] }
+            cost_after: { type: number }
+            cost_change: { type: [number, "null"] }
+            feasible_before: { type: [boolean, "null"] }
+            feasible_after: { type: boolean }
+            mix_changes:
+              type: array
+              items:
+                type: object
+                required: [step, from, to]
+                properties:
+                  step: { type: string }
+                  from: { type: string }
+                  to: { type: string }
+        result: { $ref: "#/components/schemas/Solution" }
+        confirmation:
+          type: object
+          required: [state, evaluation_id, area_m2, confirmed]
+          description: The confirming Monte Carlo run of the chosen mix (same samples and seed as the surface).
+          properties:
+            state: { type: string, enum: [done, queued, running, failed, cancelled, not_submitted, unknown] }
+            evaluation_id: { type: [integer, "null"] }
+            area_m2: { type: [number, "null"] }
+            confirmed: { type: [boolean, "null"], description: "Whether the run's area (of the goal's kind) meets the target." }
+            job: { $ref: "#/components/schemas/Job" }
+    Solution:
+      type: object
+      required: [feasible, mix, mix_cp, cost, currency, area_kind, area_m2, area_ci95_m2, target_area_m2, confidence,
+                 constrained_area_m2, predicted, lower_bound, gap, proved_optimal, certificate, runner_up, marginals,
+                 continuous, smallest_area_m2, tradeoff]
+      properties:
+        feasible: { type: boolean, description: "Whether any mix meets the target; when not, mix is the cheapest of the smallest area." }
+        mix: { $ref: "#/components/schemas/LevelMix" }
+        mix_cp: { type: object, additionalProperties: { type: number } }
+        cost: { type: number }
+        currency: { type: string }
+        area_kind: { $ref: "#/components/schemas/AreaKind" }
+        area_m2: { type: number, description: "Predicted by the surface, of area_kind." }
+        area_ci95_m2: { type: array, items: { type: number }, minItems: 2, maxItems: 2 }
+        target_area_m2: { type: number }
+        confidence: { type: [number, "null"] }
+        constrained_area_m2: { type: number, description: "The area held to the target: the prediction or its upper confidence bound." }
+        predicted:
+          type: object
+          required: [range_sd_m, drift_sd_m, paper_area_m2, paper_area_ci95_m2, ellipse95_area_m2, ellipse95_area_ci95_m2]
+          properties:
+            range_sd_m: { type: number }
+            drift_sd_m: { type: number }
+            paper_area_m2: { type: number }
+            paper_area_ci95_m2: { type: array, items: { type: number }, minItems: 2, maxItems: 2 }
+            ellipse95_area_m2: { type: number }
+            ellipse95_area_ci95_m2: { type: array, items: { type: number }, minItems: 2, maxItems: 2 }
+        lower_bound: { type: number }
+        gap: { type: number }
+        proved_optimal: { type: boolean }
+        certificate:
+          type: object
+          required: [method, lower_bound, gap, proved_optimal, root_bound, nodes_explored, relaxations_solved]
+          properties:
+            method: { type: string }
+            lower_bound: { type: number }
+            gap: { type: number }
+            proved_optimal: { type: boolean }
+            root_bound: { type: [number, "null"] }
+            nodes_explored: { type: integer }
+            relaxations_solved: { type: integer }
+        runner_up:
+          oneOf:
+            - { type: "null" }
+            - allOf:
+                - { $ref: "#/components/schemas/NamedMix" }
+                - { type: object, required: [margin], properties: { margin: { type: number } } }
+        marginals:
+          type: array
+          items:
+            type: object
+            required: [step, from_level, to_level, extra_cost, area_saved_m2, cost_per_m2]
+            properties:
+              step: { type: string }
+              from_level: { type: string }
+              to_level: { type: [string, "null"] }
+              extra_cost: { type: [number, "null"] }
+              area_saved_m2: { type: [number, "null"] }
+              cost_per_m2: { type: [number, "null"], description: "Currency per m² saved by one level up." }
+        continuous:
+          type: object
+          required: [status, cp, cost, area_m2, curves]
+          properties:
+            status: { type: string }
+            cp: { type: [object, "null"], additionalProperties: { type: number } }
+            cost: { type: [number, "null"] }
+            area_m2: { type: [number, "null"] }
+            curves:
+              type: object
+              additionalProperties:
+                type: object
+                required: [alpha, beta, k]
+                properties:
+                  alpha: { type: number }
+                  beta: { type: number }
+                  k: { type: number }
+        smallest_area_m2: { type: number }
+        tradeoff:
+          oneOf:
+            - { type: "null" }
+            - { type: array, items: { $ref: "#/components/schemas/NamedMix" } }
     Job:
       type: object
       required: [id, evaluation_id, state, samples_total, samples_done, attempts, created_at, progress]

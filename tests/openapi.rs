@@ -22,7 +22,7 @@ fn router_routes() -> BTreeSet<(String, String)> {
         let (path, rest) = chunk.split_once('"').unwrap();
         let call = rest.split(")\n").next().unwrap();
         for method in ["get", "post", "put", "delete", "patch"] {
-            if call.contains(&format!("{method}(routes::")) || call.contains(&format!("{method}(surfaces::")) {
+            if ["routes", "surfaces", "optimisations"].iter().any(|m| call.contains(&format!("{method}({m}::"))) {
                 routes.insert((method.to_string(), format!("/api{path}")));
             }
         }
@@ -63,6 +63,7 @@ fn the_document_is_openapi_3_and_matches_the_router() {
 
 /// The template of `path` among the documented ones (`{id}` matches a number).
 fn template<'a>(spec: &'a Value, path: &str) -> &'a str {
+    let path = path.split('?').next().unwrap_or(path);
     spec["paths"]
         .as_object()
         .unwrap()
@@ -205,7 +206,23 @@ async fn responses_validate_against_the_schemas() {
     c.call(M::POST, "/api/surfaces", Some(json!({ "samples": 12, "seed": 4 })), S::OK).await;
     c.call(M::GET, "/api/surfaces/99", None, S::NOT_FOUND).await;
     c.call(M::POST, "/api/surfaces", Some(json!({ "samples": 0 })), S::UNPROCESSABLE_ENTITY).await;
-    assert!(c.checked >= 31, "{} responses checked", c.checked);
+
+    // Goals: one on the surface above (answered at once), then its history and the trade-off.
+    let goal = json!({ "cost_table_id": id, "target_area_m2": 1.0e5, "samples": 12, "seed": 4 });
+    let g = c.call(M::POST, "/api/optimisations", Some(goal), S::CREATED).await;
+    let gid = g["id"].as_i64().unwrap();
+    c.call(M::GET, &format!("/api/optimisations/{gid}"), None, S::OK).await;
+    c.call(M::PUT, &format!("/api/cost-tables/{id}"), Some(json!({ "table": table })), S::OK).await;
+    let h = c.call(M::GET, &format!("/api/optimisations/{gid}/history"), None, S::OK).await;
+    assert_eq!(h["versions"].as_array().unwrap().len(), 2);
+    c.call(M::GET, "/api/optimisations", None, S::OK).await;
+    c.call(M::GET, "/api/optimisations/99", None, S::NOT_FOUND).await;
+    c.call(M::POST, "/api/optimisations", Some(json!({ "cost_table_id": id, "target_area_m2": 0 })), S::UNPROCESSABLE_ENTITY).await;
+    c.call(M::POST, "/api/optimisations", Some(json!({ "cost_table_id": id })), S::BAD_REQUEST).await;
+    c.call(M::GET, &format!("/api/cost-tables/{id}/tradeoff?surface_id={sid}"), None, S::OK).await;
+    c.call(M::GET, &format!("/api/cost-tables/{id}/tradeoff?surface_id=99"), None, S::UNPROCESSABLE_ENTITY).await;
+    c.call(M::GET, &format!("/api/cost-tables/{id}/tradeoff?surface=1"), None, S::BAD_REQUEST).await;
+    assert!(c.checked >= 42, "{} responses checked", c.checked);
 
     // The schemas do bite: a job with a wrong type and an error without its code are refused.
     let job_schema = response_schema(&c.spec, "/api/jobs/1", "get", 200);

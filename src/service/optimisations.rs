@@ -161,8 +161,9 @@ pub struct TradeoffQuery {
 pub async fn cost_table_tradeoff(
     State(s): State<AppState>,
     Path(id): Path<i64>,
-    Query(q): Query<TradeoffQuery>,
+    query: Result<Query<TradeoffQuery>, axum::extract::rejection::QueryRejection>,
 ) -> Result<Json<Value>, ApiError> {
+    let Query(q) = query.map_err(|e| ApiError::BadRequest { field: None, message: format!("query: {}", e.body_text()) })?;
     let row = s.store.cost_table(id).await?.ok_or_else(|| ApiError::NotFound(format!("no cost table {id}")))?;
     let table: CostTable = parse(&row.table_json, "cost table")?;
     let surface = match s.store.surface(q.surface_id).await? {
