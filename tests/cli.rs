@@ -89,3 +89,44 @@ fn a_bad_design_file_is_refused_with_the_field() {
     assert_refused(&["trajectory", "--design", path.to_str().unwrap()], "not a valid document");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+const COST_TABLE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/cost-table.json");
+
+#[test]
+fn optimize_json_has_the_documented_fields() {
+    let out = tolplan(&["optimize", "--cost-table", COST_TABLE, "--target-area-m2", "60000", "--samples", "40", "--json"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for step in ["warhead", "warhead_chamber", "propellant", "nozzle"] {
+        assert!(["LQ", "SQ", "HQ"].contains(&v["mix"][step].as_str().unwrap()), "{}", v["mix"]);
+    }
+    for key in ["cost", "area_m2", "lower_bound", "gap"] {
+        assert!(v[key].is_f64(), "{key}");
+    }
+    assert_eq!(v["proved_optimal"], true);
+    assert!(v["area_m2"].as_f64().unwrap() <= 60000.0);
+    assert!(v["lower_bound"].as_f64().unwrap() <= v["cost"].as_f64().unwrap());
+    assert_eq!(v["confirmation"]["state"], "done");
+    assert!(v["confirmation"]["area_m2"].is_f64());
+}
+
+#[test]
+fn optimize_refuses_bad_goals_and_tables() {
+    let dir = std::env::temp_dir().join(format!("tolplan-cli-cost-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    assert_refused(&["optimize", "--cost-table", COST_TABLE, "--target-area-m2", "-1"], "--target-area-m2: must be a finite number > 0");
+    assert_refused(&["optimize", "--cost-table", COST_TABLE, "--target-area-m2", "6e4", "--confidence", "1.5"], "--confidence");
+    assert_refused(&["optimize", "--cost-table", COST_TABLE, "--target-area-m2", "6e4", "--samples", "2"], "--samples");
+    assert_refused(&["optimize", "--cost-table", "/nonexistent.json", "--target-area-m2", "6e4"], "cannot read /nonexistent.json");
+    let mut v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(COST_TABLE).unwrap()).unwrap();
+    v["steps"][3]["levels"][1]["cost"] = serde_json::json!(-5.0);
+    let path = dir.join("bad.json");
+    std::fs::write(&path, v.to_string()).unwrap();
+    assert_refused(&["optimize", "--cost-table", path.to_str().unwrap(), "--target-area-m2", "6e4"], "steps[3].levels[1].cost: must be a finite number >= 0");
+    v["steps"][3]["levels"][1]["cost"] = serde_json::json!(95.0);
+    v["steps"].as_array_mut().unwrap().remove(0);
+    std::fs::write(&path, v.to_string()).unwrap();
+    assert_refused(&["optimize", "--cost-table", path.to_str().unwrap(), "--target-area-m2", "6e4"], "the step warhead is missing");
+    assert_refused(&["reoptimize", "--db", "/nonexistent/tolplan.db"], "no database at /nonexistent/tolplan.db");
+    std::fs::remove_dir_all(&dir).ok();
+}
