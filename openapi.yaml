@@ -692,7 +692,7 @@ components:
           oneOf:
             - { type: "null" }
             - type: object
-              required: [surface, checks, max_abs_residual, additive_within_tolerance, tolerance, evaluations]
+              required: [surface, checks, max_abs_residual, additive_max_abs_residual, pairs_fitted, additive_within_tolerance, tolerance, evaluations]
               properties:
                 surface:
                   type: object
@@ -703,6 +703,16 @@ components:
                     baseline_range_var_m2: { type: number }
                     baseline_drift_var_m2: { type: number }
                     n: { type: integer }
+                    pairs:
+                      type: array
+                      description: "Interaction terms c·σ_i·σ_j, fitted from the mixed runs only when the additive model misses by more than the tolerance."
+                      items:
+                        type: object
+                        required: [steps, range_m2_per_deg2, drift_m2_per_deg2]
+                        properties:
+                          steps: { type: array, items: { type: integer }, minItems: 2, maxItems: 2 }
+                          range_m2_per_deg2: { type: number }
+                          drift_m2_per_deg2: { type: number }
                 checks:
                   type: array
                   items:
@@ -713,7 +723,9 @@ components:
                       direct_area_m2: { type: number }
                       predicted_area_m2: { type: number }
                       residual: { type: number }
-                max_abs_residual: { type: number }
+                max_abs_residual: { type: number, description: "Of the surface as stored (in-sample when pairs were fitted)." }
+                additive_max_abs_residual: { type: number }
+                pairs_fitted: { type: boolean }
                 additive_within_tolerance: { type: boolean }
                 tolerance: { type: number }
                 evaluations:

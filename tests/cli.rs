@@ -122,7 +122,10 @@ fn optimize_refuses_bad_goals_and_tables() {
     v["steps"][3]["levels"][1]["cost"] = serde_json::json!(-5.0);
     let path = dir.join("bad.json");
     std::fs::write(&path, v.to_string()).unwrap();
-    assert_refused(&["optimize", "--cost-table", path.to_str().unwrap(), "--target-area-m2", "6e4"], "steps[3].levels[1].cost: must be a finite number >= 0");
+    assert_refused(
+        &["optimize", "--cost-table", path.to_str().unwrap(), "--target-area-m2", "6e4"],
+        "steps[3].levels[1].cost: must be a finite number >= 0",
+    );
     v["steps"][3]["levels"][1]["cost"] = serde_json::json!(95.0);
     v["steps"].as_array_mut().unwrap().remove(0);
     std::fs::write(&path, v.to_string()).unwrap();

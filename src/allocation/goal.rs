@@ -83,6 +83,13 @@ pub fn problem(surface: &Surface, table: &CostTable, goal: &GoalSpec) -> Result<
     let s2 = |k: usize| Quality::Cp(1.0).sigma_deg(STEPS[k]).powi(2);
     let mut range_terms: Vec<Term> = (0..STEPS.len()).map(|k| Term::inverse_square(k, surface.range_m2_per_deg2[k] * s2(k))).collect();
     let mut drift_terms: Vec<Term> = (0..STEPS.len()).map(|k| Term::inverse_square(k, surface.drift_m2_per_deg2[k] * s2(k))).collect();
+    for pair in &surface.pairs {
+        let [i, j] = pair.steps;
+        let sij = (s2(i) * s2(j)).sqrt();
+        let powers = vec![(i, 1.0), (j, 1.0)];
+        range_terms.push(Term { coef_m2: pair.range_m2_per_deg2 * sij, powers: powers.clone() });
+        drift_terms.push(Term { coef_m2: pair.drift_m2_per_deg2 * sij, powers });
+    }
     range_terms.push(Term::constant(surface.baseline_range_var_m2));
     drift_terms.push(Term::constant(surface.baseline_drift_var_m2));
     let required_factor = goal.confidence.map_or(1.0, |c| upper_factor(c, surface.n));

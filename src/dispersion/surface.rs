@@ -5,6 +5,11 @@
 //! For small errors the impact deviation is close to linear in each error vector, and with
 //! independent errors and uniform φ the variances add: Var(σ) ≈ v0 + Σ_i a_i σ_i². The paper's area
 //! then follows as π k² √(Var_range · Var_drift) with k = t(0.975, n−1)·√(1 + 1/n).
+//!
+//! Where that additive model misses a mixed run by more than [`ADDITIVE_TOLERANCE`] of area, the
+//! missing terms are fitted from the mixed runs: a c_ij·σ_i·σ_j term per pair of steps in each
+//! variance, with c_ij ≥ 0 so that the variances stay posynomials in Cp (which the allocation's
+//! geometric programme needs).
 
 use std::sync::atomic::AtomicBool;
 
@@ -26,6 +31,18 @@ pub struct RunVariance {
     pub area_m2: f64,
 }
 
+/// Largest relative residual of the area for the additive surface to be accepted (design.md).
+pub const ADDITIVE_TOLERANCE: f64 = 0.05;
+
+/// An interaction of two steps: coef·σ_i·σ_j in each variance, m² per deg².
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
+pub struct PairTerm {
+    /// Indices into `quality::STEPS`.
+    pub steps: [usize; 2],
+    pub range_m2_per_deg2: f64,
+    pub drift_m2_per_deg2: f64,
+}
+
 /// The fitted surface: variance per squared degree of σ, per step in `quality::STEPS` order.
 #[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
 pub struct Surface {
@@ -36,6 +53,9 @@ pub struct Surface {
     pub baseline_drift_var_m2: f64,
     /// Samples per run, for the prediction-interval factor.
     pub n: usize,
+    /// Interaction terms, fitted only when the additive model misses (empty otherwise).
+    #[serde(default)]
+    pub pairs: Vec<PairTerm>,
 }
 
 /// A mixed plan: the direct run's area against the surface's prediction.
@@ -62,6 +82,34 @@ impl Surface {
             baseline_range_var_m2: baseline.0,
             baseline_drift_var_m2: baseline.1,
             n: singles[0].n,
+            pairs: Vec::new(),
+        }
+    }
+
+    /// The surface with a pair term for every two steps, fitted to the mixed `runs` by nonnegative
+    /// least squares on what the current surface leaves of each variance.
+    pub fn with_pairs(&self, runs: &[RunVariance]) -> Surface {
+        let base = Surface { pairs: Vec::new(), ..self.clone() };
+        let pairs: Vec<[usize; 2]> = (0..4).flat_map(|i| (i + 1..4).map(move |j| [i, j])).collect();
+        let sigma = |m: &QualityMix, k: usize| m.get(STEPS[k]).sigma_deg(STEPS[k]);
+        let design: Vec<Vec<f64>> =
+            runs.iter().map(|r| pairs.iter().map(|&[i, j]| sigma(&r.mix, i) * sigma(&r.mix, j)).collect()).collect();
+        let (range_left, drift_left): (Vec<f64>, Vec<f64>) = runs
+            .iter()
+            .map(|r| {
+                let (vr, vd, _) = base.predict(&r.mix);
+                (r.range_var_m2 - vr, r.drift_var_m2 - vd)
+            })
+            .unzip();
+        let (cr, cd) = (nonnegative_least_squares(&design, &range_left), nonnegative_least_squares(&design, &drift_left));
+        Surface {
+            pairs: pairs
+                .iter()
+                .enumerate()
+                .map(|(k, &steps)| PairTerm { steps, range_m2_per_deg2: cr[k], drift_m2_per_deg2: cd[k] })
+                .filter(|p| p.range_m2_per_deg2 > 0.0 || p.drift_m2_per_deg2 > 0.0)
+                .collect(),
+            ..base
         }
     }
 
@@ -72,6 +120,11 @@ impl Surface {
             let s = mix.get(*step).sigma_deg(*step);
             vr += self.range_m2_per_deg2[k] * s * s;
             vd += self.drift_m2_per_deg2[k] * s * s;
+        }
+        for p in &self.pairs {
+            let ss = mix.get(STEPS[p.steps[0]]).sigma_deg(STEPS[p.steps[0]]) * mix.get(STEPS[p.steps[1]]).sigma_deg(STEPS[p.steps[1]]);
+            vr += p.range_m2_per_deg2 * ss;
+            vd += p.drift_m2_per_deg2 * ss;
         }
         let k = prediction_factor(self.n);
         (vr, vd, std::f64::consts::PI * k * k * (vr * vd).sqrt())
@@ -116,6 +169,53 @@ pub fn runs() -> Vec<(String, QualityMix)> {
     out
 }
 
+/// min ‖A x − b‖² over x ≥ 0, as a quadratic programme for clarabel (columns scaled to unit norm
+/// for conditioning). A column of zeros gets 0; a failed solve gives all zeros (the additive model).
+fn nonnegative_least_squares(a: &[Vec<f64>], b: &[f64]) -> Vec<f64> {
+    use clarabel::algebra::CscMatrix;
+    use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
+    let n = a.first().map_or(0, Vec::len);
+    let norm: Vec<f64> = (0..n).map(|j| a.iter().map(|r| r[j] * r[j]).sum::<f64>().sqrt()).collect();
+    let col = |r: &[f64], j: usize| if norm[j] > 0.0 { r[j] / norm[j] } else { 0.0 };
+    let (mut pi, mut pj, mut pv) = (vec![], vec![], vec![]);
+    for i in 0..n {
+        for j in i..n {
+            pi.push(i);
+            pj.push(j);
+            pv.push(a.iter().map(|r| col(r, i) * col(r, j)).sum::<f64>());
+        }
+    }
+    let p = CscMatrix::new_from_triplets(n, n, pi, pj, pv);
+    let q: Vec<f64> = (0..n).map(|j| -a.iter().zip(b).map(|(r, bi)| col(r, j) * bi).sum::<f64>()).collect();
+    let con = CscMatrix::new_from_triplets(n, n, (0..n).collect(), (0..n).collect(), vec![-1.0; n]);
+    let settings = DefaultSettings { verbose: false, ..DefaultSettings::default() };
+    let Ok(mut solver) = DefaultSolver::new(&p, &q, &con, &vec![0.0; n], &[SupportedConeT::NonnegativeConeT(n)], settings) else {
+        return vec![0.0; n];
+    };
+    solver.solve();
+    if !matches!(solver.solution.status, SolverStatus::Solved | SolverStatus::AlmostSolved) {
+        return vec![0.0; n];
+    }
+    solver.solution.x.iter().zip(&norm).map(|(x, nj)| if *nj > 0.0 { x.max(0.0) / nj } else { 0.0 }).collect()
+}
+
+/// Fits the additive surface and checks it; where it misses by more than [`ADDITIVE_TOLERANCE`],
+/// fits the pair terms from the same mixed runs and checks again (that second check is in-sample).
+pub fn fit_checked(singles: &[RunVariance; 4], baseline: (f64, f64), mixed: &[RunVariance]) -> CheckedSurface {
+    let additive = Surface::fit(singles, baseline);
+    let worst = |s: &Surface| s.check(mixed).iter().map(|c| c.residual.abs()).fold(0.0, f64::max);
+    let additive_max_abs_residual = worst(&additive);
+    let surface = if additive_max_abs_residual > ADDITIVE_TOLERANCE { additive.with_pairs(mixed) } else { additive };
+    let checks = surface.check(mixed);
+    CheckedSurface {
+        max_abs_residual: worst(&surface),
+        additive_max_abs_residual,
+        pairs_fitted: !surface.pairs.is_empty(),
+        surface,
+        checks,
+    }
+}
+
 impl RunVariance {
     pub fn of(e: &Evaluation) -> Self {
         let d = &e.dispersion;
@@ -129,6 +229,10 @@ pub struct CheckedSurface {
     pub surface: Surface,
     pub checks: Vec<SurfaceCheck>,
     pub max_abs_residual: f64,
+    /// The additive model's own worst residual (before any pair terms).
+    pub additive_max_abs_residual: f64,
+    /// Whether pair terms were fitted (the additive model missed by more than the tolerance).
+    pub pairs_fitted: bool,
 }
 
 /// Flies the runs of [`runs`] (the four single-error ones, and the ten checks when `check`) for
@@ -153,10 +257,7 @@ pub fn build(
     }
     let singles: [RunVariance; 4] = std::array::from_fn(|k| out[k]);
     // The scenario has no dispersion besides the manufacturing errors: the baseline is zero.
-    let surface = Surface::fit(&singles, (0.0, 0.0));
-    let checks = surface.check(&out[4..]);
-    let max_abs_residual = checks.iter().map(|c| c.residual.abs()).fold(0.0, f64::max);
-    Ok(CheckedSurface { surface, checks, max_abs_residual })
+    Ok(fit_checked(&singles, (0.0, 0.0), &out[4..]))
 }
 
 #[cfg(test)]
@@ -189,5 +290,35 @@ mod tests {
             run(QualityMix { nozzle: Quality::Cp(1.4), ..QualityMix::uniform(Quality::High) }),
         ]);
         assert!(checks.iter().all(|c| c.residual.abs() < 1e-12));
+    }
+
+    #[test]
+    fn a_missing_interaction_is_fitted_from_the_mixed_runs() {
+        // Variances with a strong nozzle × propellant term the single-error runs cannot see.
+        let (a, b, c) = ([10.0, 200.0, 50.0, 9000.0], [5.0, 80.0, 20.0, 3000.0], (4000.0, 1500.0));
+        let run = |mix: QualityMix| {
+            let sg = |k: usize| mix.get(STEPS[k]).sigma_deg(STEPS[k]);
+            let vr = (0..4).map(|k| a[k] * sg(k) * sg(k)).sum::<f64>() + c.0 * sg(2) * sg(3);
+            let vd = (0..4).map(|k| b[k] * sg(k) * sg(k)).sum::<f64>() + c.1 * sg(2) * sg(3);
+            let k = prediction_factor(1000);
+            RunVariance { mix, n: 1000, range_var_m2: vr, drift_var_m2: vd, area_m2: std::f64::consts::PI * k * k * (vr * vd).sqrt() }
+        };
+        let singles = std::array::from_fn(|k| {
+            let mut m = QualityMix::uniform(Quality::Perfect);
+            m.set(STEPS[k], Quality::Low);
+            run(m)
+        });
+        let mixed: Vec<RunVariance> = runs().into_iter().filter(|(r, _)| r.starts_with("check:")).map(|(_, m)| run(m)).collect();
+        let fitted = fit_checked(&singles, (0.0, 0.0), &mixed);
+        assert!(fitted.additive_max_abs_residual > ADDITIVE_TOLERANCE, "{}", fitted.additive_max_abs_residual);
+        assert!(fitted.pairs_fitted);
+        // Not to rounding: the pair columns of the check plans are nearly collinear (five of them
+        // hold the three other steps at one level), and the interior-point solve stops at 1e-8.
+        assert!(fitted.max_abs_residual < 1e-3, "{}", fitted.max_abs_residual);
+        let p = fitted.surface.pairs.iter().find(|p| p.steps == [2, 3]).unwrap();
+        assert!((p.range_m2_per_deg2 - c.0).abs() < 1e-2 * c.0 && (p.drift_m2_per_deg2 - c.1).abs() < 1e-2 * c.1, "{p:?}");
+        // An additive response gets no pair terms.
+        let plain = fit_checked(&singles, (0.0, 0.0), &[run(QualityMix::uniform(Quality::Perfect))][..0]);
+        assert!(!plain.pairs_fitted);
     }
 }

@@ -13,12 +13,9 @@ use super::error::ApiError;
 use super::evaluation_request::{EvaluationBody, MODEL_VERSION, default_samples, default_seed, sha256_hex};
 use super::json::ApiJson;
 use super::routes::{Submitted, design_of, submit};
-use crate::dispersion::surface::{RunVariance, Surface, runs};
+use crate::dispersion::surface::{ADDITIVE_TOLERANCE, RunVariance, Surface, fit_checked, runs};
 use crate::flight::Scenario;
 use crate::quality::{MeanShifts, QualityMix};
-
-/// Largest residual of the area, relative, for the additive surface to be accepted (design.md).
-pub const ADDITIVE_TOLERANCE: f64 = 0.05;
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -140,15 +137,15 @@ pub(crate) async fn surface_json(s: &AppState, id: i64) -> Result<Value, ApiErro
         .try_into()
         .map_err(|_| ApiError::Internal("four single-error runs".into()))?;
     // The reference scenario has no dispersion besides the manufacturing errors: the baseline is zero.
-    let surface = Surface::fit(&singles, (0.0, 0.0));
     let checks_in: Vec<RunVariance> = done.iter().filter(|(r, _, _)| r.starts_with("check:")).map(|d| d.2).collect();
-    let checks = surface.check(&checks_in);
-    let worst = checks.iter().map(|c| c.residual.abs()).fold(0.0, f64::max);
+    let fitted = fit_checked(&singles, (0.0, 0.0), &checks_in);
     let result = json!({
-        "surface": surface,
-        "checks": checks,
-        "max_abs_residual": worst,
-        "additive_within_tolerance": worst <= ADDITIVE_TOLERANCE,
+        "surface": fitted.surface,
+        "checks": fitted.checks,
+        "max_abs_residual": fitted.max_abs_residual,
+        "additive_max_abs_residual": fitted.additive_max_abs_residual,
+        "pairs_fitted": fitted.pairs_fitted,
+        "additive_within_tolerance": fitted.additive_max_abs_residual <= ADDITIVE_TOLERANCE,
         "tolerance": ADDITIVE_TOLERANCE,
         "evaluations": done.iter().map(|(r, e, _)| json!({ "role": r, "evaluation_id": e })).collect::<Vec<_>>(),
     });
