@@ -135,9 +135,16 @@ pub fn run(args: &Args) -> Result<(), CliError> {
 }
 
 fn print_summary(s: &Solution, confirmation: Option<(f64, bool)>) {
-    let mix = |m: &std::collections::BTreeMap<String, String>| m.iter().map(|(k, v)| format!("{k}={v}")).collect::<Vec<_>>().join(",");
+    // In the paper's order of the steps.
+    let mix = |m: &std::collections::BTreeMap<String, String>| {
+        tolplan::quality::STEPS.iter().filter_map(|st| m.get(st.name()).map(|l| format!("{}={l}", st.name()))).collect::<Vec<_>>().join(",")
+    };
+    let kind = match s.area_kind {
+        AreaKind::Paper => "the paper's area",
+        AreaKind::Ellipse95 => "the calibrated 95 % ellipse",
+    };
     if s.feasible {
-        println!("cheapest mix meeting {:.0} m² ({:?} area): {}", s.target_area_m2, s.area_kind, mix(&s.mix));
+        println!("cheapest mix meeting {:.0} m² ({kind}): {}", s.target_area_m2, mix(&s.mix));
     } else {
         println!(
             "no mix meets {:.0} m²: the smallest area is {:.0} m², cheapest with {}",
