@@ -90,7 +90,7 @@ fn a_bad_design_file_is_refused_with_the_field() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
-const COST_TABLE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/cost-table.json");
+const COST_TABLE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/static/examples/cost-table.json");
 
 #[test]
 fn optimize_json_has_the_documented_fields() {
