@@ -61,6 +61,9 @@ fn a_dear_nozzle_is_still_raised_first() {
     assert!(sol.feasible && sol.proved_optimal);
     assert_ne!(sol.mix["nozzle"], "LQ", "{:?}", sol.mix);
     assert!(sol.area_m2 <= target);
+    // The cheapest mix that meets a target is on the trade-off curve, with the same area.
+    let on_curve = sol.tradeoff.as_ref().unwrap().iter().find(|p| p.mix == sol.mix).expect("the chosen mix is non-dominated");
+    assert!((on_curve.area_m2 - sol.area_m2).abs() <= 1e-9 * sol.area_m2 && on_curve.cost == sol.cost);
     // Raising every other step to HQ with the nozzle at LQ does not meet the target: buying the
     // cheap steps cannot stand in for the nozzle.
     let all_but_nozzle =

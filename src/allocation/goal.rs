@@ -215,21 +215,19 @@ fn named(p: &Problem, mix: &Mix) -> NamedMix {
     }
 }
 
-fn predicted(surface: &Surface, table: &CostTable, cp: &[f64]) -> Result<Predicted, ValidationError> {
-    let goal = GoalSpec { target_area_m2: 1.0, area_kind: AreaKind::Paper, confidence: None };
-    let p = problem(surface, table, &goal)?;
-    let (vr, vd) = p.variances_at(cp);
+fn predicted(surface: &Surface, mix: &QualityMix) -> Predicted {
+    let (vr, vd, _) = surface.predict(mix);
     let spread = (Z_975 * log_area_sd(surface.n, 0.0)).exp();
     let paper = area_factor(AreaKind::Paper, surface.n) * (vr * vd).sqrt();
     let ellipse = area_factor(AreaKind::Ellipse95, surface.n) * (vr * vd).sqrt();
-    Ok(Predicted {
+    Predicted {
         range_sd_m: vr.sqrt(),
         drift_sd_m: vd.sqrt(),
         paper_area_m2: paper,
         paper_area_ci95_m2: [paper / spread, paper * spread],
         ellipse95_area_m2: ellipse,
         ellipse95_area_ci95_m2: [ellipse / spread, ellipse * spread],
-    })
+    }
 }
 
 /// The trade-off curve of a cost table on a surface: every non-dominated mix, by increasing cost
@@ -245,7 +243,7 @@ pub fn solve_goal(surface: &Surface, table: &CostTable, goal: &GoalSpec) -> Resu
     let plan: Plan = solve(&p, Options::default());
     let best = plan.best.as_ref().ok_or_else(|| ValidationError::new("steps", "no mix to choose from"))?;
     let chosen = named(&p, &best.mix);
-    let pred = predicted(surface, table, &p.cps(&best.mix))?;
+    let pred = predicted(surface, &mix_of_cps(&chosen.cp));
     let (area, ci) = match goal.area_kind {
         AreaKind::Paper => (pred.paper_area_m2, pred.paper_area_ci95_m2),
         AreaKind::Ellipse95 => (pred.ellipse95_area_m2, pred.ellipse95_area_ci95_m2),

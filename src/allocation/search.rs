@@ -157,13 +157,13 @@ impl Search<'_> {
                 cheapest.iter().enumerate().map(|(i, l)| self.sorted[i].iter().position(|x| x == l).unwrap_or(0)).collect();
             for d in 0..intervals.len() {
                 let (lo, hi) = intervals[d];
-                for part in [(lo, pos[d].wrapping_sub(1)), (pos[d] + 1, hi)] {
-                    if part.0 <= part.1 && part.1 <= hi {
-                        let mut sub = intervals.clone();
-                        sub[..d].iter_mut().zip(&pos[..d]).for_each(|(iv, &q)| *iv = (q, q));
-                        sub[d] = part;
-                        self.visit(sub);
-                    }
+                // Below and above the mix's level on step d; the steps before d at the mix's levels.
+                let parts = [(pos[d] > lo).then(|| (lo, pos[d] - 1)), (pos[d] < hi).then(|| (pos[d] + 1, hi))];
+                for part in parts.into_iter().flatten() {
+                    let mut sub = intervals.clone();
+                    sub[..d].iter_mut().zip(&pos[..d]).for_each(|(iv, &q)| *iv = (q, q));
+                    sub[d] = part;
+                    self.visit(sub);
                 }
             }
             return;
