@@ -141,9 +141,9 @@ async fn plan_and_optimise_through_the_page() {
     assert_eq!(c.find_all(Locator::Css("#scatter circle.impact")).await.unwrap().len(), 60, "one point per rocket");
     assert_eq!(c.find_all(Locator::Css("#scatter ellipse.paper-ellipse")).await.unwrap().len(), 1);
     assert_eq!(c.find_all(Locator::Css("#scatter ellipse.calibrated-ellipse")).await.unwrap().len(), 1);
-    // A second plan overlays the first.
+    // A second plan overlays the first, submitted from the keyboard (Enter in a field).
     c.find(Locator::Css("#q-nozzle option[value='HQ']")).await.unwrap().click().await.unwrap();
-    c.find(Locator::Id("evaluate")).await.unwrap().click().await.unwrap();
+    c.find(Locator::Id("seed")).await.unwrap().send_keys(&char::from(fantoccini::key::Key::Enter).to_string()).await.unwrap();
     c.wait().at_most(Duration::from_secs(120)).for_element(Locator::Css("tr[data-testid='plan-row']:nth-child(2)")).await.unwrap();
     assert_eq!(c.find_all(Locator::Css("#scatter circle.impact")).await.unwrap().len(), 120);
     screenshot(&c, "plan.png").await;
