@@ -30,6 +30,9 @@ pub struct SurfaceBody {
     pub seed: u64,
 }
 
+/// The cache key: the rocket (as its full design), the scenario, samples, seed and model version.
+/// The error models (Table 2's limits, δ normal and φ uniform, no mean shift) are fixed by the code,
+/// so `MODEL_VERSION` covers them: a change to them is a new model version.
 fn key(body: &SurfaceBody, design: &crate::rocket::RocketDesign) -> String {
     let canonical = json!({ "kind": "surface-1", "model_version": MODEL_VERSION, "design": design, "scenario": body.scenario, "samples": body.samples, "seed": body.seed });
     sha256_hex(&canonical.to_string())
