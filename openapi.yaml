@@ -780,6 +780,10 @@ components:
         scenario: { $ref: "#/components/schemas/Scenario" }
         samples: { type: integer, minimum: 4, maximum: 100000, default: 1000 }
         seed: { type: integer, minimum: 0, default: 1 }
+        confirm_seed:
+          type: [integer, "null"]
+          minimum: 0
+          description: Seed of the confirming run; by default the surface's (the same random numbers). Another seed gives an independent check.
     Goal:
       type: object
       required: [id, name, created_at, state, request, cost_table_id, surface, versions, solution]
@@ -837,7 +841,7 @@ components:
         confirmation:
           type: object
           required: [state, evaluation_id, area_m2, confirmed]
-          description: The confirming Monte Carlo run of the chosen mix (same samples and seed as the surface).
+          description: The confirming Monte Carlo run of the chosen mix (the surface's samples; its seed, or confirm_seed).
           properties:
             state: { type: string, enum: [done, queued, running, failed, cancelled, not_submitted, unknown] }
             evaluation_id: { type: [integer, "null"] }

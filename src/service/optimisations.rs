@@ -50,6 +50,10 @@ pub struct GoalBody {
     pub samples: u64,
     #[serde(default = "default_seed")]
     pub seed: u64,
+    /// Seed of the confirming run; by default the surface's (the same dice, which checks the
+    /// surface's model). Another seed is an independent run, which checks the sampling error too.
+    #[serde(default)]
+    pub confirm_seed: Option<u64>,
 }
 
 impl GoalBody {
