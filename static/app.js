@@ -464,6 +464,7 @@ async function solve(ev) {
     name: `${fmt(num("target-area"))} m² on ${$("table-name").value}`,
   };
   if ($("use-confidence").checked) body.confidence = num("confidence");
+  if ($("confirm-seed").value.trim() !== "") body.confirm_seed = num("confirm-seed");
   const button = $("solve");
   button.disabled = true;
   try {
