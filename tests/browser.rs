@@ -12,7 +12,6 @@ use std::time::{Duration, Instant};
 
 use fantoccini::{Client, ClientBuilder, Locator};
 use serde_json::{Value, json};
-use tolplan::service::{ServeConfig, serve};
 
 const CHROMIUM: &str = "/usr/bin/chromium";
 const CHROMEDRIVER: &str = "/usr/bin/chromedriver";
@@ -29,25 +28,10 @@ fn free_port() -> u16 {
     std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port()
 }
 
+mod common;
+
 async fn start_server(name: &str, token: Option<&str>) -> String {
-    let dir = std::env::temp_dir().join(format!("tolplan-browser-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    let config = ServeConfig {
-        bind: "127.0.0.1:0".parse().unwrap(),
-        db: dir.join("t.db"),
-        workers: 1,
-        token: token.map(str::to_string),
-        cors_origins: vec![],
-        static_dir: PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("static"),
-        max_queue: 100,
-        lease_s: 30.0,
-        nightly_at: None,
-    };
-    let (tx, rx) = tokio::sync::oneshot::channel();
-    tokio::spawn(serve(config, move |a| {
-        let _ = tx.send(a);
-    }));
-    format!("http://{}", rx.await.unwrap())
+    common::start(common::config("browser", name, token)).await
 }
 
 async fn browser(name: &str) -> Option<(Driver, Client)> {

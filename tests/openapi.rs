@@ -7,7 +7,8 @@ use std::time::Duration;
 
 use reqwest::{Client, Method, StatusCode};
 use serde_json::{Value, json};
-use tolplan::service::{ServeConfig, serve};
+
+mod common;
 
 fn spec() -> Value {
     let text = std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("openapi.yaml")).unwrap();
@@ -118,24 +119,7 @@ impl Checker {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn responses_validate_against_the_schemas() {
-    let dir = std::env::temp_dir().join(format!("tolplan-openapi-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    let config = ServeConfig {
-        bind: "127.0.0.1:0".parse().unwrap(),
-        db: dir.join("t.db"),
-        workers: 1,
-        token: None,
-        cors_origins: vec![],
-        static_dir: PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("static"),
-        max_queue: 100,
-        lease_s: 30.0,
-        nightly_at: None,
-    };
-    let (tx, rx) = tokio::sync::oneshot::channel();
-    tokio::spawn(serve(config, move |a| {
-        let _ = tx.send(a);
-    }));
-    let base = format!("http://{}", rx.await.unwrap());
+    let base = common::start(common::config("openapi", "schemas", None)).await;
     let mut c = Checker { spec: spec(), client: Client::new(), base, checked: 0 };
     use Method as M;
     use StatusCode as S;

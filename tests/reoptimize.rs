@@ -1,45 +1,17 @@
 //! Goals over HTTP: solved once their surface is fitted, solved again when their cost table gets a
 //! new version (both versions in the history), and by the nightly run under a controlled clock.
 
-use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Duration;
 
 use reqwest::{Client, StatusCode};
 use serde_json::{Value, json};
 use tokio_util::sync::CancellationToken;
+use tolplan::service::AppState;
 use tolplan::service::nightly::{DayTime, ManualClock, run as nightly};
-use tolplan::service::{AppState, ServeConfig, serve};
 use tolplan::store::Store;
 
-fn temp_db(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("tolplan-reopt-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir.join("test.db")
-}
-
-async fn start(db: PathBuf) -> String {
-    let config = ServeConfig {
-        bind: "127.0.0.1:0".parse().unwrap(),
-        db,
-        workers: 1,
-        token: None,
-        cors_origins: vec![],
-        static_dir: PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("static"),
-        max_queue: 100,
-        lease_s: 30.0,
-        nightly_at: None,
-    };
-    let (tx, rx) = tokio::sync::oneshot::channel();
-    tokio::spawn(async move {
-        serve(config, move |addr| {
-            let _ = tx.send(addr);
-        })
-        .await
-        .unwrap();
-    });
-    format!("http://{}", rx.await.unwrap())
-}
+mod common;
 
 fn table(nozzle_sq: f64) -> Value {
     let levels = |c: [f64; 3]| json!([{"level": "LQ", "cp": 0.8335, "cost": c[0]}, {"level": "SQ", "cp": 1.165, "cost": c[1]}, {"level": "HQ", "cp": 1.835, "cost": c[2]}]);
@@ -70,8 +42,9 @@ async fn history(c: &Client, base: &str, id: i64) -> Vec<Value> {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn goals_are_solved_again_when_their_cost_table_changes_and_nightly() {
-    let db = temp_db("flow");
-    let base = start(db.clone()).await;
+    let config = common::config("reopt", "flow", None);
+    let db = config.db.clone();
+    let base = common::start(config).await;
     let c = Client::new();
     let post = |url: String, body: Value| c.post(url).json(&body).send();
     let t: Value =

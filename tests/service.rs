@@ -1,44 +1,18 @@
 //! The service over HTTP: a real server bound to port 0 on a fresh SQLite file, driven with reqwest.
 
-use std::path::PathBuf;
 use std::time::Duration;
 
 use reqwest::{Client, StatusCode};
 use serde_json::{Value, json};
 use tolplan::service::{ServeConfig, ServeError, serve};
 
-fn temp_db(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("tolplan-service-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir.join("test.db")
-}
+mod common;
 
 fn config(name: &str, token: Option<&str>) -> ServeConfig {
-    ServeConfig {
-        bind: "127.0.0.1:0".parse().unwrap(),
-        db: temp_db(name),
-        workers: 1,
-        token: token.map(str::to_string),
-        cors_origins: vec![],
-        static_dir: PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("static"),
-        max_queue: 100,
-        lease_s: 30.0,
-        nightly_at: None,
-    }
+    common::config("service", name, token)
 }
 
-/// Starts a server in this process; returns its base URL.
-async fn start(config: ServeConfig) -> String {
-    let (tx, rx) = tokio::sync::oneshot::channel();
-    tokio::spawn(async move {
-        serve(config, move |addr| {
-            let _ = tx.send(addr);
-        })
-        .await
-        .unwrap();
-    });
-    format!("http://{}", rx.await.unwrap())
-}
+use common::start;
 
 const MIX: &str = r#"{"warhead": "SQ", "warhead_chamber": "HQ", "propellant": 1.4, "nozzle": "LQ"}"#;
 

@@ -264,30 +264,38 @@ pub fn build(
 mod tests {
     use super::*;
 
+    const A: [f64; 4] = [10.0, 200.0, 50.0, 9000.0];
+    const B: [f64; 4] = [5.0, 80.0, 20.0, 3000.0];
+
+    /// The run a mix would give if Var_range = Σ A_k σ_k² + c_r σ_P σ_N and Var_drift likewise with
+    /// B and c_d, at 1000 samples.
+    fn synthetic(mix: QualityMix, (c_r, c_d): (f64, f64)) -> RunVariance {
+        let sg = |k: usize| mix.get(STEPS[k]).sigma_deg(STEPS[k]);
+        let vr = (0..4).map(|k| A[k] * sg(k) * sg(k)).sum::<f64>() + c_r * sg(2) * sg(3);
+        let vd = (0..4).map(|k| B[k] * sg(k) * sg(k)).sum::<f64>() + c_d * sg(2) * sg(3);
+        let k = prediction_factor(1000);
+        RunVariance { mix, n: 1000, range_var_m2: vr, drift_var_m2: vd, area_m2: std::f64::consts::PI * k * k * (vr * vd).sqrt() }
+    }
+
+    /// The four single-error runs (each step at low quality, the others perfect).
+    fn singles(pair: (f64, f64)) -> [RunVariance; 4] {
+        std::array::from_fn(|k| {
+            let mut m = QualityMix::uniform(Quality::Perfect);
+            m.set(STEPS[k], Quality::Low);
+            synthetic(m, pair)
+        })
+    }
+
     #[test]
     fn an_additive_response_is_reproduced_exactly() {
         // Synthetic variances that add exactly: Var = Σ a_k σ_k².
-        let (a, b) = ([10.0, 200.0, 50.0, 9000.0], [5.0, 80.0, 20.0, 3000.0]);
-        let run = |mix: QualityMix| {
-            let (vr, vd): (f64, f64) = STEPS.iter().enumerate().fold((0.0, 0.0), |(r, d), (k, s)| {
-                let sg = mix.get(*s).sigma_deg(*s);
-                (r + a[k] * sg * sg, d + b[k] * sg * sg)
-            });
-            let k = prediction_factor(1000);
-            RunVariance { mix, n: 1000, range_var_m2: vr, drift_var_m2: vd, area_m2: std::f64::consts::PI * k * k * (vr * vd).sqrt() }
-        };
-        let singles = std::array::from_fn(|k| {
-            let mut m = QualityMix::uniform(Quality::Perfect);
-            m.set(STEPS[k], Quality::Low);
-            run(m)
-        });
-        let surface = Surface::fit(&singles, (0.0, 0.0));
+        let surface = Surface::fit(&singles((0.0, 0.0)), (0.0, 0.0));
         for (k, (fa, fb)) in surface.range_m2_per_deg2.iter().zip(&surface.drift_m2_per_deg2).enumerate() {
-            assert!((fa - a[k]).abs() < 1e-9 * a[k] && (fb - b[k]).abs() < 1e-9 * b[k]);
+            assert!((fa - A[k]).abs() < 1e-9 * A[k] && (fb - B[k]).abs() < 1e-9 * B[k]);
         }
         let checks = surface.check(&[
-            run(QualityMix::uniform(Quality::Standard)),
-            run(QualityMix { nozzle: Quality::Cp(1.4), ..QualityMix::uniform(Quality::High) }),
+            synthetic(QualityMix::uniform(Quality::Standard), (0.0, 0.0)),
+            synthetic(QualityMix { nozzle: Quality::Cp(1.4), ..QualityMix::uniform(Quality::High) }, (0.0, 0.0)),
         ]);
         assert!(checks.iter().all(|c| c.residual.abs() < 1e-12));
     }
@@ -295,20 +303,9 @@ mod tests {
     #[test]
     fn a_missing_interaction_is_fitted_from_the_mixed_runs() {
         // Variances with a strong nozzle × propellant term the single-error runs cannot see.
-        let (a, b, c) = ([10.0, 200.0, 50.0, 9000.0], [5.0, 80.0, 20.0, 3000.0], (4000.0, 1500.0));
-        let run = |mix: QualityMix| {
-            let sg = |k: usize| mix.get(STEPS[k]).sigma_deg(STEPS[k]);
-            let vr = (0..4).map(|k| a[k] * sg(k) * sg(k)).sum::<f64>() + c.0 * sg(2) * sg(3);
-            let vd = (0..4).map(|k| b[k] * sg(k) * sg(k)).sum::<f64>() + c.1 * sg(2) * sg(3);
-            let k = prediction_factor(1000);
-            RunVariance { mix, n: 1000, range_var_m2: vr, drift_var_m2: vd, area_m2: std::f64::consts::PI * k * k * (vr * vd).sqrt() }
-        };
-        let singles = std::array::from_fn(|k| {
-            let mut m = QualityMix::uniform(Quality::Perfect);
-            m.set(STEPS[k], Quality::Low);
-            run(m)
-        });
-        let mixed: Vec<RunVariance> = runs().into_iter().filter(|(r, _)| r.starts_with("check:")).map(|(_, m)| run(m)).collect();
+        let c = (4000.0, 1500.0);
+        let singles = singles(c);
+        let mixed: Vec<RunVariance> = runs().into_iter().filter(|(r, _)| r.starts_with("check:")).map(|(_, m)| synthetic(m, c)).collect();
         let fitted = fit_checked(&singles, (0.0, 0.0), &mixed);
         assert!(fitted.additive_max_abs_residual > ADDITIVE_TOLERANCE, "{}", fitted.additive_max_abs_residual);
         assert!(fitted.pairs_fitted);
@@ -317,8 +314,8 @@ mod tests {
         assert!(fitted.max_abs_residual < 1e-3, "{}", fitted.max_abs_residual);
         let p = fitted.surface.pairs.iter().find(|p| p.steps == [2, 3]).unwrap();
         assert!((p.range_m2_per_deg2 - c.0).abs() < 1e-2 * c.0 && (p.drift_m2_per_deg2 - c.1).abs() < 1e-2 * c.1, "{p:?}");
-        // An additive response gets no pair terms.
-        let plain = fit_checked(&singles, (0.0, 0.0), &[run(QualityMix::uniform(Quality::Perfect))][..0]);
+        // With no mixed run to miss, no pair terms are fitted.
+        let plain = fit_checked(&singles, (0.0, 0.0), &[]);
         assert!(!plain.pairs_fitted);
     }
 }

@@ -196,10 +196,7 @@ async fn goal_json(s: &AppState, id: i64) -> Result<Value, ApiError> {
         Some(row) => solution_json(s, &body, row).await?,
         None => Value::Null,
     };
-    let versions = match &latest {
-        Some(row) => row.version,
-        None => 0,
-    };
+    let versions = latest.as_ref().map_or(0, |row| row.version);
     Ok(json!({
         "id": goal.id,
         "name": goal.name,
