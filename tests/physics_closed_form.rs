@@ -83,7 +83,7 @@ fn drag_free_thrust_free_flight_is_the_vacuum_parabola() {
             },
         )
         .unwrap();
-    assert_eq!(seg.stop, Stop::Event);
+    assert_eq!(seg.stop, Stop::Event(0));
     let vz = v0 * theta.sin();
     let t_flight = (vz + (vz * vz + 2.0 * g * h0).sqrt()) / g;
     let range = v0 * theta.cos() * t_flight;

@@ -31,6 +31,8 @@ pub struct AeroTable {
     /// 1/spacing when `mach` is a uniform grid, so that a lookup is an index computation rather than
     /// a binary search (whose mispredicted branches made the lookup an eighth of the right-hand side).
     uniform_inv_step: Option<f64>,
+    /// The design's own table points, where the interpolated coefficients have kinks.
+    kinks_mach: Vec<f64>,
 }
 
 /// Most rows a uniform resampling may have.
@@ -76,6 +78,7 @@ impl AeroTable {
         let mut mach: Vec<f64> = a.mach.iter().chain(&a.drag_law.mach).copied().collect();
         mach.sort_by(f64::total_cmp);
         mach.dedup();
+        let kinks_mach = mach.clone();
         // Resampling a piecewise-linear column on a finer grid through all its knots is exact.
         let uniform = uniform_grid(&mach);
         let uniform_inv_step = uniform.as_ref().map(|g| 1.0 / (g[1] - g[0]));
@@ -99,7 +102,13 @@ impl AeroTable {
                 ]
             })
             .collect();
-        Self { mach, rows, uniform_inv_step }
+        Self { mach, rows, uniform_inv_step, kinks_mach }
+    }
+
+    /// The Mach numbers where some coefficient's slope may change (every point of the design's
+    /// tables, sorted): the flight ends integration segments where it crosses them.
+    pub fn kinks_mach(&self) -> &[f64] {
+        &self.kinks_mach
     }
 
     /// All coefficients at Mach `mach`.

@@ -10,8 +10,9 @@ use serde::Serialize;
 use thiserror::Error;
 
 use super::model::{FlightState, G6dof, Outputs, STATE_LEN, TubeState};
+use super::nonrolling;
 use super::scenario::Environment;
-use crate::integrate::{Adaptive, AdaptiveSettings, Dop853, Dopri5, EmbeddedPair, IntegrationError, Segment, Stop};
+use crate::integrate::{Adaptive, AdaptiveSettings, Dop853, Dopri5, EmbeddedPair, IntegrationError, Segment, Start, Stop};
 use crate::rocket::{Imperfections, Rocket};
 
 /// The adaptive method of the free flight.
@@ -40,7 +41,7 @@ pub struct FlightOptions {
 
 impl Default for FlightOptions {
     fn default() -> Self {
-        Self { method: Method::Dop853, rtol: 1e-6, atol: 1e-5, max_time_s: 600.0, record_history: false }
+        Self { method: Method::Dop853, rtol: 1e-5, atol: 1e-4, max_time_s: 600.0, record_history: false }
     }
 }
 
@@ -130,27 +131,42 @@ pub fn fly(
     let settings = AdaptiveSettings { rtol: opts.rtol, atol: opts.atol, h_max_s: 1.0, ..Default::default() };
     let mut work = SolverWork::default();
 
-    // 1. The tube: travel along it until the rocket is free.
+    // 1. The tube: the rocket rests on its stop until the rising thrust lifts it, then travels
+    //    along the tube until it is free. Both the lift-off (the acceleration's clamp) and the thrust
+    //    curve's kinks end integration segments, as in the free flight.
     let travel_m = rocket.design.launcher.tube_travel_m;
     let burn_s = rocket.thrust.burn_time_s;
     let lead_m = rocket.design.launcher.groove_lead_m;
     let mut history = Vec::new();
-    let tube = Adaptive::<Dopri5, 2>::new(settings, SVector::from([1.0, 1.0])).integrate(
-        |t, y: &TubeState| model.tube_derivatives(t, y),
-        0.0,
-        TubeState::zeros(),
-        burn_s,
-        |_, y| travel_m - y[0],
-        |t, y| {
-            if opts.record_history {
-                history.push(tube_point(&model, t, y));
-            }
-        },
-    )?;
-    work.add(&tube);
-    if tube.stop != Stop::Event {
-        return Err(FlightError::StuckInTube);
+    let t_lift = lift_off_s(&model).ok_or(FlightError::StuckInTube)?;
+    let tube_solver = Adaptive::<Dopri5, 2>::new(settings, SVector::from([1.0, 1.0]));
+    let mut tube = None;
+    let (mut t, mut y) = (t_lift, TubeState::zeros());
+    for t_end in segment_ends(rocket, t_lift, burn_s) {
+        let seg = tube_solver.integrate(
+            |t, y: &TubeState| model.tube_derivatives(t, y),
+            t,
+            y,
+            t_end,
+            |_, y| travel_m - y[0],
+            |t, y| {
+                if opts.record_history {
+                    history.push(tube_point(&model, t, y));
+                }
+            },
+        )?;
+        work.add(&seg);
+        (t, y) = (seg.t_s, seg.y);
+        if seg.stop == Stop::Event(0) {
+            tube = Some(seg);
+            break;
+        }
+        // The next segment's first row repeats this one's last.
+        if opts.record_history {
+            history.pop();
+        }
     }
+    let tube = tube.ok_or(FlightError::StuckInTube)?;
     // The exit row is the first row of the free flight.
     history.pop();
     let tube_exit = TubeExit { time_s: tube.t_s, speed_m_s: tube.y[1], spin_rad_s: std::f64::consts::TAU * tube.y[1] / lead_m };
@@ -177,52 +193,139 @@ pub fn fly(
     }
 }
 
-/// From the tube exit to the ground.
+/// From the tube exit to the ground, in the non-rolling coordinates of [`nonrolling`].
+///
+/// Integration segments end where the right-hand side is not smooth, so that no step straddles a
+/// kink: at the thrust curve's points and burnout (known times), and where the Mach number crosses
+/// a point of the aerodynamic tables (events). The apex is an event too, so that its height is
+/// that of the located maximum rather than of the nearest step.
 fn free_flight<P: EmbeddedPair<STATE_LEN>>(
     model: &G6dof,
     solver: Adaptive<P, STATE_LEN>,
     tube_exit: TubeExit,
-    mut y: FlightState,
+    y_body: FlightState,
     opts: &FlightOptions,
     mut work: SolverWork,
     mut history: Vec<TrajectoryPoint>,
 ) -> Result<Flight, FlightError> {
     let (rocket, env, earth, qe_rad, psi) = (model.rocket, model.env, model.env.earth, model.qe_rad, model.env.azimuth_rad);
-    let burn_s = rocket.thrust.burn_time_s;
     let ground_m = env.site_altitude_m;
     let mut apex_m = f64::NEG_INFINITY;
     let mut max_speed_m_s: f64 = 0.0;
-    let mut observe = |t: f64, x: &FlightState| {
-        apex_m = apex_m.max(x[2] - ground_m);
-        let speed = Vector3::new(x[3], x[4], x[5]).norm();
-        max_speed_m_s = max_speed_m_s.max(speed);
+    let mut last_observed_s = f64::NAN;
+    let mut observe = |t: f64, n: &FlightState| {
+        // A resumed segment starts where the last one ended: that point is seen once.
+        if t == last_observed_s {
+            return;
+        }
+        last_observed_s = t;
+        apex_m = apex_m.max(n[2] - ground_m);
+        max_speed_m_s = max_speed_m_s.max(Vector3::new(n[3], n[4], n[5]).norm());
         if opts.record_history {
-            let (_, out) = model.evaluate(t, x);
-            history.push(point(model, t, x, &out));
+            let x = nonrolling::to_body(n);
+            let (_, out) = model.evaluate(t, &x);
+            history.push(point(model, t, &x, &out));
         }
     };
 
-    // 3. Powered flight, in segments between the thrust curve's kinks up to burnout, then the coast
-    //    to the ground.
-    let mut t = tube_exit.time_s;
-    let ends: Vec<f64> =
-        rocket.thrust.breakpoints_s().iter().copied().filter(|&b| b > t && b < burn_s).chain([burn_s, opts.max_time_s]).collect();
-    for t_end in ends {
-        if t >= t_end {
-            continue;
-        }
-        let seg = solver.integrate(|t, x| model.derivatives(t, x), t, y, t_end, |_, x| x[2] - ground_m, &mut observe)?;
-        work.add(&seg);
-        t = seg.t_s;
-        y = seg.y;
-        if seg.stop == Stop::Event {
-            let pos = Vector3::new(y[0], y[1], y[2]);
-            let (range_m, drift_m) = earth.range_drift_m(&env.launch_position, psi, &pos);
-            let impact = Impact { time_s: t, range_m, drift_m, speed_m_s: Vector3::new(y[3], y[4], y[5]).norm() };
-            return Ok(Flight { qe_rad, impact, tube_exit, apex_m, max_speed_m_s, work, history });
+    let mut cell = MachCell::containing(rocket.aero.kinks_mach(), model.mach(&y_body));
+    let mut climbing = true;
+    let events = |cell: &MachCell, climbing: bool, n: &FlightState| {
+        let mach = model.mach(&nonrolling::to_body(n));
+        [n[2] - ground_m, if climbing { nonrolling::climb_rate_m_s(n) } else { 1.0 }, mach - cell.below, cell.above - mach]
+    };
+    let (mut t, mut y, mut h) = (tube_exit.time_s, nonrolling::from_body(&y_body), None);
+    for t_end in segment_ends(rocket, t, rocket.thrust.burn_time_s).chain([opts.max_time_s]) {
+        while t < t_end {
+            let seg = solver.solve(
+                |t, n| nonrolling::derivatives(model, t, n),
+                Start { t_s: t, y, h_s: h },
+                t_end,
+                |_, n| events(&cell, climbing, n),
+                &mut observe,
+            )?;
+            work.add(&seg);
+            (t, y, h) = (seg.t_s, seg.y, Some(seg.h_next_s));
+            match seg.stop {
+                Stop::EndTime => {}
+                Stop::Event(GROUND) => {
+                    let pos = Vector3::new(y[0], y[1], y[2]);
+                    let (range_m, drift_m) = earth.range_drift_m(&env.launch_position, psi, &pos);
+                    let impact = Impact { time_s: t, range_m, drift_m, speed_m_s: Vector3::new(y[3], y[4], y[5]).norm() };
+                    return Ok(Flight { qe_rad, impact, tube_exit, apex_m, max_speed_m_s, work, history });
+                }
+                Stop::Event(APEX) => climbing = false,
+                Stop::Event(MACH_DOWN) => cell.step_down(),
+                Stop::Event(index) => {
+                    debug_assert_eq!(index, MACH_UP);
+                    cell.step_up()
+                }
+            }
         }
     }
     Err(FlightError::NoImpact(opts.max_time_s))
+}
+
+/// Indices of the free flight's events.
+const GROUND: usize = 0;
+const APEX: usize = 1;
+const MACH_DOWN: usize = 2;
+const MACH_UP: usize = 3;
+
+/// The interval between two neighbouring kinks of the aerodynamic tables that the Mach number is
+/// in; unbounded beyond the first and the last.
+#[derive(Debug, Clone, Copy)]
+struct MachCell<'a> {
+    kinks: &'a [f64],
+    /// Number of kinks at or below the Mach number.
+    index: usize,
+    below: f64,
+    above: f64,
+}
+
+impl<'a> MachCell<'a> {
+    fn containing(kinks: &'a [f64], mach: f64) -> Self {
+        Self::at(kinks, kinks.partition_point(|&k| k <= mach))
+    }
+
+    fn at(kinks: &'a [f64], index: usize) -> Self {
+        let below = if index == 0 { f64::NEG_INFINITY } else { kinks[index - 1] };
+        let above = kinks.get(index).copied().unwrap_or(f64::INFINITY);
+        Self { kinks, index, below, above }
+    }
+
+    fn step_down(&mut self) {
+        *self = Self::at(self.kinks, self.index.saturating_sub(1));
+    }
+
+    fn step_up(&mut self) {
+        *self = Self::at(self.kinks, (self.index + 1).min(self.kinks.len()));
+    }
+}
+
+/// Ends of the integration segments from `t_s` up to the end of the burn: the thrust curve's kinks,
+/// then burnout.
+fn segment_ends(rocket: &Rocket, t_s: f64, burn_s: f64) -> impl Iterator<Item = f64> + '_ {
+    rocket.thrust.breakpoints_s().iter().copied().filter(move |&b| b > t_s && b < burn_s).chain([burn_s])
+}
+
+/// When the rocket, at rest on its stop, starts to move: the first time its acceleration along
+/// the tube turns positive (the thrust curve rises from zero), located to 1e-12 s. `None` if the
+/// thrust never lifts it.
+fn lift_off_s(model: &G6dof) -> Option<f64> {
+    let accel = |t: f64| model.tube_acceleration_m_s2(t, &TubeState::zeros());
+    if accel(0.0) > 0.0 {
+        return Some(0.0);
+    }
+    // The thrust rises along its first segments; the lift-off is in the first one whose end moves it.
+    let mut lo = 0.0;
+    for hi in model.rocket.thrust.breakpoints_s().iter().copied().filter(|&b| b > 0.0) {
+        if accel(hi) > 0.0 {
+            return crate::solve1d::root(|t| Ok::<_, ()>(accel(t)), lo, hi, 1e-12).ok();
+        }
+        lo = hi;
+    }
+    None
 }
 
 impl SolverWork {

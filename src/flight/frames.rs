@@ -26,8 +26,13 @@ impl EulerTrig {
 
     /// With the sine and cosine of ψ given (the flight computes them near the firing azimuth).
     #[inline]
-    pub fn with_yaw(phi_rad: f64, theta_rad: f64, (sp, cp): (f64, f64)) -> Self {
-        let (sf, cf) = phi_rad.sin_cos();
+    pub fn with_yaw(phi_rad: f64, theta_rad: f64, yaw_sin_cos: (f64, f64)) -> Self {
+        Self::with_roll_yaw(phi_rad.sin_cos(), theta_rad, yaw_sin_cos)
+    }
+
+    /// With the sines and cosines of φ and ψ given.
+    #[inline]
+    pub fn with_roll_yaw((sf, cf): (f64, f64), theta_rad: f64, (sp, cp): (f64, f64)) -> Self {
         let (st, ct) = theta_rad.sin_cos();
         Self { sf, cf, st, ct, sp, cp }
     }

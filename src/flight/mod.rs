@@ -9,6 +9,7 @@ pub mod fly;
 pub mod frames;
 pub mod model;
 pub mod motor;
+pub mod nonrolling;
 pub mod scenario;
 pub mod trig;
 

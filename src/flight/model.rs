@@ -89,6 +89,13 @@ impl<'a> G6dof<'a> {
 
     /// Derivatives and the intermediate quantities, eq. (7)–(24).
     pub fn evaluate(&self, t_s: f64, x: &FlightState) -> (FlightState, Outputs) {
+        self.evaluate_with_roll(t_s, x, x[9].sin_cos())
+    }
+
+    /// [`G6dof::evaluate`] with the sine and cosine of the roll angle φ_G = x[9] given (the
+    /// non-rolling integration has them already).
+    #[inline]
+    pub fn evaluate_with_roll(&self, t_s: f64, x: &FlightState, roll_sin_cos: (f64, f64)) -> (FlightState, Outputs) {
         let body = &self.body;
         let earth = &self.env.earth;
         let ms = body.mass_state(t_s);
@@ -97,7 +104,8 @@ impl<'a> G6dof<'a> {
         let h_g = Vector3::new(x[6], x[7], x[8]);
         let (phi, theta, psi) = (x[9], x[10], x[11]);
 
-        let trig = EulerTrig::with_yaw(phi, theta, self.yaw.sin_cos(psi));
+        let trig = EulerTrig::with_roll_yaw(roll_sin_cos, theta, self.yaw.sin_cos(psi));
+        debug_assert!((roll_sin_cos.0 - phi.sin()).abs() < 1e-12, "roll sine of another angle");
         let l = trig.l_go();
         let omega_g = ms.inertia_inv * h_g;
         let v_ned = l.transpose() * v_k;
@@ -118,7 +126,7 @@ impl<'a> G6dof<'a> {
         let (alpha, beta) = (per_transverse * v_air.z, per_transverse * v_air.y);
 
         let air = self.air.at(pos.z);
-        let mach = speed / air.speed_of_sound_m_s;
+        let mach = speed / air.speed_of_sound_m_s; // as in `mach`
         let c = self.rocket.aero.at(mach);
         let qs = 0.5 * air.density_kg_m3 * speed * speed * self.s_ref_m2;
 
@@ -178,10 +186,30 @@ impl<'a> G6dof<'a> {
         (dx, out)
     }
 
+    /// The Mach number of the state, exactly as [`G6dof::evaluate`] computes it, for the flight to
+    /// find where it crosses the points of the aerodynamic tables.
+    pub fn mach(&self, x: &FlightState) -> f64 {
+        let v_k = Vector3::new(x[3], x[4], x[5]);
+        let v_air = if self.env.wind_ned_m_s == Vector3::zeros() {
+            v_k
+        } else {
+            v_k - EulerTrig::with_yaw(x[9], x[10], self.yaw.sin_cos(x[11])).l_go() * self.env.wind_ned_m_s
+        };
+        v_air.norm() / self.air.at(x[2]).speed_of_sound_m_s
+    }
+
     /// The launch-tube phase: the rocket moves along the tube only, pushed by the axial thrust
     /// component against drag and the weight's component along the tube; it rests on its stop until
     /// the thrust lifts it. The tube takes the transverse forces and imposes the groove's spin.
     pub fn tube_derivatives(&self, t_s: f64, y: &TubeState) -> TubeState {
+        let speed = y[1];
+        let accel = self.tube_acceleration_m_s2(t_s, y);
+        TubeState::new(speed, if speed <= 0.0 && accel < 0.0 { 0.0 } else { accel })
+    }
+
+    /// The acceleration along the tube before the stop's reaction: negative at rest means that the
+    /// stop holds the rocket.
+    pub fn tube_acceleration_m_s2(&self, t_s: f64, y: &TubeState) -> f64 {
         let (travel, speed) = (y[0], y[1]);
         let mass = self.body.mass_kg(t_s);
         let sin_qe = self.qe_rad.sin();
@@ -189,11 +217,7 @@ impl<'a> G6dof<'a> {
         let c = self.rocket.aero.at(speed / air.speed_of_sound_m_s);
         let drag = 0.5 * air.density_kg_m3 * speed * speed * self.s_ref_m2 * c.cx0;
         let axial_thrust = self.rocket.thrust.thrust_n(t_s) * self.body.thrust_axis.x;
-        let mut accel = (axial_thrust - drag) / mass - self.env.earth.gravity_m_s2(self.env.site_altitude_m) * sin_qe;
-        if speed <= 0.0 && accel < 0.0 {
-            accel = 0.0;
-        }
-        TubeState::new(speed, accel)
+        (axial_thrust - drag) / mass - self.env.earth.gravity_m_s2(self.env.site_altitude_m) * sin_qe
     }
 }
 

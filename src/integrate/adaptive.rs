@@ -135,9 +135,8 @@ impl<P: EmbeddedPair<N>, const N: usize> Adaptive<P, N> {
     }
 
     /// Integrates `dy/dt = f(t, y)` from `t0_s` until `t_end_s`, or until `event(t, y)` falls from a
-    /// positive value to zero or below, whichever comes first. The crossing is located on the dense
-    /// output to 1e-10 s. `observer` sees the initial point and every accepted step's end point
-    /// (including the final, located one).
+    /// positive value to zero or below, whichever comes first: [`Adaptive::solve`] with one event
+    /// and Hairer's starting step.
     pub fn integrate(
         &self,
         f: impl Fn(f64, &State<N>) -> State<N>,
@@ -145,26 +144,54 @@ impl<P: EmbeddedPair<N>, const N: usize> Adaptive<P, N> {
         y0: State<N>,
         t_end_s: f64,
         event: impl Fn(f64, &State<N>) -> f64,
+        observer: impl FnMut(f64, &State<N>),
+    ) -> Result<Segment<N>, IntegrationError> {
+        self.solve(f, Start { t_s: t0_s, y: y0, h_s: None }, t_end_s, |t, y| [event(t, y)], observer)
+    }
+
+    /// Integrates `dy/dt = f(t, y)` from `start` until `t_end_s`, or until one of the `E` event
+    /// functions falls from a positive value to zero or below, whichever comes first; the segment
+    /// says which event ([`Stop::Event`]).
+    ///
+    /// The crossing is located on the step's dense output to 1e-10 s, and then the solver steps
+    /// from the start of that step exactly to the crossing, so that no stage of the final step
+    /// samples `f` beyond it. An event may thus mark where `f` is not smooth (a kink of a table):
+    /// the caller resumes from the segment's end, and no step straddles the kink. `observer` sees
+    /// the initial point and every accepted step's end point (including the final one).
+    pub fn solve<const E: usize>(
+        &self,
+        f: impl Fn(f64, &State<N>) -> State<N>,
+        start: Start<N>,
+        t_end_s: f64,
+        events: impl Fn(f64, &State<N>) -> [f64; E],
         mut observer: impl FnMut(f64, &State<N>),
     ) -> Result<Segment<N>, IntegrationError> {
         let s = &self.settings;
-        let mut t = t0_s;
-        let mut y = y0;
+        let mut t = start.t_s;
+        let mut y = start.y;
         let mut k1 = f(t, &y);
-        let mut g_old = event(t, &y);
+        let mut g_old = events(t, &y);
         observer(t, &y);
-        let mut seg = Segment { t_s: t, y, stop: Stop::EndTime, steps_accepted: 0, steps_rejected: 0, rhs_evaluations: 1 };
-        if t_end_s <= t0_s {
+        let mut seg = Segment { t_s: t, y, stop: Stop::EndTime, steps_accepted: 0, steps_rejected: 0, rhs_evaluations: 1, h_next_s: 0.0 };
+        if t_end_s <= t {
+            seg.h_next_s = start.h_s.unwrap_or(s.h_max_s);
             return Ok(seg);
         }
-        let mut h = self.initial_step(&f, t, &y, &k1, t_end_s - t0_s);
-        seg.rhs_evaluations += 1;
+        let mut h = match start.h_s {
+            Some(h) => h.min(s.h_max_s),
+            None => {
+                seg.rhs_evaluations += 1;
+                self.initial_step(&f, t, &y, &k1, t_end_s - t)
+            }
+        };
         let scale = |a: &State<N>, b: &State<N>| self.scale(a, b);
         let mut last_rejected = false;
         loop {
             if seg.steps_accepted + seg.steps_rejected >= s.max_steps {
                 return Err(IntegrationError::TooManySteps { t_s: t, max_steps: s.max_steps });
             }
+            // The step the controller wants, kept for the next segment when this one is cut short.
+            seg.h_next_s = h;
             let last = t + h >= t_end_s;
             if last {
                 h = t_end_s - t;
@@ -196,16 +223,32 @@ impl<P: EmbeddedPair<N>, const N: usize> Adaptive<P, N> {
             }
             seg.steps_accepted += 1;
             last_rejected = false;
-            let g_new = event(t_new, &step.y_new);
-            if g_old > 0.0 && g_new <= 0.0 {
+            let g_new = events(t_new, &step.y_new);
+            if (0..E).any(|i| g_old[i] > 0.0 && g_new[i] <= 0.0) {
                 let dense = P::interpolant(&f, t, h, &y, &step);
                 seg.rhs_evaluations += P::DENSE_EVALUATIONS;
-                let t_event = crate::solve1d::root(|tt| Ok::<_, ()>(event(tt, &dense.at(tt))), t, t_new, 1e-10).unwrap_or(t_new);
-                let y_event = if t_event == t_new { step.y_new } else { dense.at(t_event) };
+                let (index, t_event) = (0..E)
+                    .filter(|&i| g_old[i] > 0.0 && g_new[i] <= 0.0)
+                    .map(|i| {
+                        let g = |tt: f64| Ok::<_, ()>(events(tt, &dense.at(tt))[i]);
+                        (i, crate::solve1d::root(g, t, t_new, 1e-10).unwrap_or(t_new))
+                    })
+                    .min_by(|a, b| a.1.total_cmp(&b.1))
+                    .expect("an event crossed");
+                let y_event = if t_event >= t_new {
+                    step.y_new
+                } else {
+                    // A fresh, shorter step to the crossing; it is a part of an accepted step, so
+                    // its error is smaller, and the interpolant stands in only if it is not.
+                    let to_event = P::step(&f, t, &y, &k1, t_event - t, &scale);
+                    seg.rhs_evaluations += P::EVALUATIONS;
+                    if to_event.error <= 1.0 && to_event.y_new.iter().all(|v| v.is_finite()) { to_event.y_new } else { dense.at(t_event) }
+                };
                 observer(t_event, &y_event);
                 seg.t_s = t_event;
                 seg.y = y_event;
-                seg.stop = Stop::Event;
+                seg.stop = Stop::Event(index);
+                seg.h_next_s = (h * factor).min(s.h_max_s);
                 return Ok(seg);
             }
             observer(t_new, &step.y_new);
@@ -213,12 +256,23 @@ impl<P: EmbeddedPair<N>, const N: usize> Adaptive<P, N> {
             y = step.y_new;
             k1 = step.f_new;
             g_old = g_new;
+            h = (h * factor).min(s.h_max_s);
             if last {
                 seg.t_s = t;
                 seg.y = y;
+                seg.h_next_s = seg.h_next_s.max(h);
                 return Ok(seg);
             }
-            h = (h * factor).min(s.h_max_s);
         }
     }
+}
+
+/// Where an integration starts: the time, the state, and the first step size, if it is known
+/// (a resumed integration continues with the step its last segment proposed); otherwise the solver
+/// picks one.
+#[derive(Debug, Clone, Copy)]
+pub struct Start<const N: usize> {
+    pub t_s: f64,
+    pub y: State<N>,
+    pub h_s: Option<f64>,
 }

@@ -334,7 +334,7 @@ mod tests {
         assert!((seg.y[0] - 1.0).abs() < 1e-8 && seg.y[1].abs() < 1e-8);
         // First zero of cos t at π/2, found on the dense output.
         let seg = s.integrate(oscillator, 0.0, vector![1.0, 0.0], 10.0, |_, y| y[0], |_, _| {}).unwrap();
-        assert_eq!(seg.stop, Stop::Event);
+        assert_eq!(seg.stop, Stop::Event(0));
         assert!((seg.t_s - std::f64::consts::FRAC_PI_2).abs() < 1e-9);
     }
 }

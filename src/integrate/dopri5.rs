@@ -149,7 +149,7 @@ mod tests {
         let fall = |_t: f64, y: &State<2>| vector![y[1], -9.81];
         let s = Adaptive::<Dopri5, 2>::new(AdaptiveSettings { h_max_s: 10.0, ..Default::default() }, vector![1.0, 1.0]);
         let seg = s.integrate(fall, 0.0, vector![100.0, 0.0], 100.0, |_, y| y[0], |_, _| {}).unwrap();
-        assert_eq!(seg.stop, Stop::Event);
+        assert_eq!(seg.stop, Stop::Event(0));
         let t_exact = (200.0f64 / 9.81).sqrt();
         assert!((seg.t_s - t_exact).abs() < 1e-9, "{} vs {}", seg.t_s, t_exact);
         assert!(seg.y[0].abs() < 1e-8);

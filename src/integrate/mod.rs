@@ -13,7 +13,7 @@ mod dop853;
 mod dopri5;
 mod rk4;
 
-pub use adaptive::{Adaptive, AdaptiveSettings, Dense, EmbeddedPair, Interpolate};
+pub use adaptive::{Adaptive, AdaptiveSettings, Dense, EmbeddedPair, Interpolate, Start};
 pub use dop853::Dop853;
 pub use dopri5::Dopri5;
 pub use rk4::rk4;
@@ -43,8 +43,9 @@ pub enum IntegrationError {
 pub enum Stop {
     /// The end time was reached.
     EndTime,
-    /// The event function crossed zero from above; the state is at the located crossing.
-    Event,
+    /// The event function of this index crossed zero from above; the state is at the located
+    /// crossing.
+    Event(usize),
 }
 
 /// The end of an integration segment, with its work counters.
@@ -56,4 +57,6 @@ pub struct Segment<const N: usize> {
     pub steps_accepted: usize,
     pub steps_rejected: usize,
     pub rhs_evaluations: usize,
+    /// The step size the controller proposes for a continuation from `t_s`, s.
+    pub h_next_s: f64,
 }

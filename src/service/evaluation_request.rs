@@ -11,7 +11,7 @@ use crate::rocket::RocketDesign;
 
 /// The model version in every cache key: bump it when a change to the physics or the statistics
 /// changes results, so that stored answers are not served for a different model.
-pub const MODEL_VERSION: &str = "tolplan-model-1";
+pub const MODEL_VERSION: &str = "tolplan-model-2";
 
 pub(crate) fn default_samples() -> u64 {
     1000
