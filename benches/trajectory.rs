@@ -4,6 +4,7 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use tolplan::flight::model::{FlightState, G6dof};
+use tolplan::flight::nonrolling;
 use tolplan::flight::{Environment, FlightOptions, Method, Scenario, fly, qe_for_range};
 use tolplan::rocket::{Imperfections, Misalignment, Rocket};
 
@@ -37,6 +38,9 @@ fn trajectory(c: &mut Criterion) {
     let h = model.body.mass_state(5.0).inertia_kg_m2 * nalgebra::Vector3::new(80.0, 0.1, -0.05);
     let x = FlightState::from_column_slice(&[0.786, 0.0, 900.0, 600.0, 0.5, -0.3, h.x, h.y, h.z, 12.0, 0.3, 0.01]);
     c.bench_function("g6dof_rhs", |b| b.iter(|| model.derivatives(black_box(5.0), black_box(&x))));
+    // The same in the solver's non-rolling coordinates (the rotation in and out included).
+    let n = nonrolling::from_body(&x);
+    c.bench_function("g6dof_rhs_nonrolling", |b| b.iter(|| nonrolling::derivatives(&model, black_box(5.0), black_box(&n))));
 }
 
 criterion_group! {

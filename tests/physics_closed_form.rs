@@ -9,6 +9,7 @@ use tolplan::flight::frames::l_go;
 use tolplan::flight::model::{FlightState, G6dof};
 use tolplan::flight::{EarthModel, Environment, FlightOptions, Scenario, fly};
 use tolplan::integrate::{Adaptive, AdaptiveSettings, Dop853, Stop, rk4};
+use tolplan::quality::{self, Quality, QualityMix};
 use tolplan::rocket::{Imperfections, Misalignment, Rocket, reference_design};
 
 /// The reference rocket with every aerodynamic coefficient zero: no forces but gravity and, during
@@ -176,6 +177,15 @@ fn rk4_converges_at_fourth_order_on_the_flight_model() {
     }
 }
 
+fn imperfect() -> Imperfections {
+    Imperfections {
+        warhead: Misalignment::from_deg(0.2, 10.0),
+        warhead_chamber: Misalignment::from_deg(0.13, 100.0),
+        propellant: Misalignment::from_deg(0.13, 220.0),
+        nozzle: Misalignment::from_deg(0.046, 300.0),
+    }
+}
+
 #[test]
 fn halving_the_tolerance_moves_the_impact_less_than_5_cm() {
     let rocket = Rocket::reference();
@@ -183,13 +193,7 @@ fn halving_the_tolerance_moves_the_impact_less_than_5_cm() {
     let qe = 18.45f64.to_radians();
     let base = FlightOptions::default();
     let half = FlightOptions { rtol: base.rtol / 2.0, atol: base.atol / 2.0, ..base };
-    let imperfect = Imperfections {
-        warhead: Misalignment::from_deg(0.2, 10.0),
-        warhead_chamber: Misalignment::from_deg(0.13, 100.0),
-        propellant: Misalignment::from_deg(0.13, 220.0),
-        nozzle: Misalignment::from_deg(0.046, 300.0),
-    };
-    for imp in [Imperfections::none(), imperfect] {
+    for imp in [Imperfections::none(), imperfect()] {
         let a = fly(&rocket, &imp, &env, qe, &base).unwrap().impact;
         let b = fly(&rocket, &imp, &env, qe, &half).unwrap().impact;
         let moved = (a.range_m - b.range_m).hypot(a.drift_m - b.drift_m);
@@ -198,8 +202,30 @@ fn halving_the_tolerance_moves_the_impact_less_than_5_cm() {
 }
 
 #[test]
+fn the_default_tolerance_puts_the_impact_within_a_centimetre_of_a_converged_run() {
+    // The criterion the default tolerance was chosen by (README, Speed): against a run at
+    // rtol 1e-12, whose own error is far below a millimetre, the impact point of the ideal rocket
+    // and of 40 Monte Carlo rockets of the worst quality (Low on every step) is within 1 cm
+    // (5.3 mm at worst when written).
+    let rocket = Rocket::reference();
+    let env = Environment::new(&Scenario::default()).unwrap();
+    let qe = 18.45f64.to_radians();
+    let tight = FlightOptions { rtol: 1e-12, atol: 1e-11, ..FlightOptions::default() };
+    let sigmas = QualityMix::uniform(Quality::Low).sigmas_rad();
+    let low = (0..40).map(|i| quality::imperfections(&sigmas, &[0.0; 4], &quality::draws(7, i)));
+    for imp in [Imperfections::none()].into_iter().chain(low) {
+        let a = fly(&rocket, &imp, &env, qe, &FlightOptions::default()).unwrap();
+        let b = fly(&rocket, &imp, &env, qe, &tight).unwrap();
+        let error = (a.impact.range_m - b.impact.range_m).hypot(a.impact.drift_m - b.impact.drift_m);
+        assert!(error < 0.01, "impact error {error} m");
+        assert!((a.apex_m - b.apex_m).abs() < 0.01, "apex {} vs {}", a.apex_m, b.apex_m);
+        assert!((a.impact.time_s - b.impact.time_s).abs() < 1e-4, "flight time {} vs {}", a.impact.time_s, b.impact.time_s);
+    }
+}
+
+#[test]
 fn impact_lies_on_the_ground_to_better_than_a_centimetre() {
-    // The event is located on the DOP853 interpolant, whose error is the local tolerance; the
+    // The event is located on the DOP853 interpolant and then reached by a step of its own; the
     // reported impact's altitude must be the ground's, and its position must agree with a run at a
     // tolerance 1000 times tighter to 1 cm once the trajectory itself is that accurate.
     let rocket = Rocket::reference();

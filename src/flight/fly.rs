@@ -383,3 +383,64 @@ fn point(model: &G6dof, t: f64, x: &FlightState, out: &Outputs) -> TrajectoryPoi
         mach: out.mach,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::flight::Scenario;
+    use crate::rocket::Misalignment;
+
+    #[test]
+    fn mach_cells_step_between_neighbouring_kinks() {
+        let kinks = [0.4, 0.8, 1.0];
+        let mut cell = MachCell::containing(&kinks, 0.9);
+        assert_eq!((cell.below, cell.above), (0.8, 1.0));
+        cell.step_up();
+        assert_eq!((cell.below, cell.above), (1.0, f64::INFINITY));
+        cell.step_up();
+        assert_eq!((cell.below, cell.above), (1.0, f64::INFINITY));
+        let mut cell = MachCell::containing(&kinks, 0.1);
+        assert_eq!((cell.below, cell.above), (f64::NEG_INFINITY, 0.4));
+        cell.step_down();
+        assert_eq!(cell.above, 0.4);
+        // On a kink, the cell above it.
+        assert_eq!(MachCell::containing(&kinks, 0.8).below, 0.8);
+    }
+
+    #[test]
+    fn the_rocket_leaves_its_stop_when_the_thrust_lifts_it() {
+        let rocket = Rocket::reference();
+        let env = Environment::new(&Scenario::default()).unwrap();
+        let model = G6dof::new(&rocket, rocket.assemble(&Imperfections::none()), &env, 0.3);
+        let t = lift_off_s(&model).unwrap();
+        assert!(t > 0.0 && t < rocket.thrust.breakpoints_s()[1], "{t}");
+        // There the thrust balances the weight's component along the tube.
+        let balance = rocket.thrust.thrust_n(t) - model.body.mass_kg(t) * env.earth.gravity_m_s2(0.0) * 0.3f64.sin();
+        assert!(balance.abs() < 1e-6, "{balance} N");
+    }
+
+    #[test]
+    fn no_step_straddles_a_kink_of_the_mach_tables() {
+        let rocket = Rocket::reference();
+        let env = Environment::new(&Scenario::default()).unwrap();
+        let imperfect = Imperfections { nozzle: Misalignment::from_deg(0.046, 300.0), ..Imperfections::none() };
+        let opts = FlightOptions { record_history: true, ..FlightOptions::default() };
+        let f = fly(&rocket, &imperfect, &env, 18.45f64.to_radians(), &opts).unwrap();
+        let kinks = rocket.aero.kinks_mach();
+        let mut crossed = 0;
+        for w in f.history.windows(2) {
+            let (lo, hi) = (w[0].mach.min(w[1].mach), w[0].mach.max(w[1].mach));
+            // The crossing is located on the interpolant of the step that first went past it, which
+            // is only as accurate as the tolerance: a step may end a sliver short of the kink or
+            // past it (at most 1.2e-5 in Mach here when written, well under a millisecond of
+            // flight, whose straddle costs nothing measurable).
+            let inside = kinks.iter().filter(|&&k| k > lo + 1e-4 && k < hi - 1e-4).count();
+            assert_eq!(inside, 0, "a step from t = {} s (M {lo}) to {} s (M {hi}) crosses a kink", w[0].time_s, w[1].time_s);
+            crossed += kinks.iter().filter(|&&k| (w[1].mach - k).abs() < 1e-4).count();
+        }
+        // The flight passes M 0.4 … 2.0 up and 2.0 … 0.9 down: some thirty kinks, each a step end.
+        assert!(crossed > 20, "{crossed} kinks met");
+        // The rows are strictly in time order: no point is recorded twice.
+        assert!(f.history.windows(2).all(|w| w[1].time_s > w[0].time_s));
+    }
+}

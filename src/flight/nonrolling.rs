@@ -118,4 +118,45 @@ mod tests {
             assert!((numeric[i] - closed[i]).abs() < 1e-6 * scale, "component {i}: {} vs {}", numeric[i], closed[i]);
         }
     }
+
+    #[test]
+    fn climb_rate_is_the_models_altitude_rate() {
+        let rocket = Rocket::reference();
+        let env = Environment::new(&Scenario::default()).unwrap();
+        let model = G6dof::new(&rocket, rocket.assemble(&Imperfections::none()), &env, 0.3);
+        let x = state();
+        let altitude_rate = model.derivatives(1.0, &x)[2];
+        assert!((climb_rate_m_s(&from_body(&x)) - altitude_rate).abs() < 1e-12 * altitude_rate.abs(), "{altitude_rate}");
+    }
+
+    #[test]
+    fn integrating_in_either_frame_gives_the_same_flight() {
+        // Three seconds of an imperfect rocket's powered and coasting flight from the same state,
+        // integrated in G-CS and in the solver's coordinates at tolerances far below the gap
+        // asserted, then compared in G-CS.
+        use crate::integrate::{Adaptive, AdaptiveSettings, Dop853};
+        let rocket = Rocket::reference();
+        let env = Environment::new(&Scenario::default()).unwrap();
+        let imperfect = Imperfections {
+            warhead: Misalignment::from_deg(0.2, 10.0),
+            nozzle: Misalignment::from_deg(0.3, 40.0),
+            ..Imperfections::none()
+        };
+        let model = G6dof::new(&rocket, rocket.assemble(&imperfect), &env, 0.3);
+        let mut scale = FlightState::repeat(1.0);
+        scale.fixed_rows_mut::<3>(0).copy_from(&env.earth.position_to_metres().map(|m| 1.0 / m));
+        let solver = Adaptive::<Dop853, 12>::new(AdaptiveSettings { rtol: 1e-12, atol: 1e-11, ..Default::default() }, scale);
+        let (t0, t1) = (1.9, 4.9);
+        let x0 = FlightState::from_column_slice(&[0.786, 0.3, 200.0, 600.0, 0.5, -0.3, 12.0, 0.4, -0.7, 41.3, 0.3, 0.01]);
+        let body = solver.integrate(|t, x| model.derivatives(t, x), t0, x0, t1, |_, _| 1.0, |_, _| {}).unwrap();
+        let turned = solver.integrate(|t, n| derivatives(&model, t, n), t0, from_body(&x0), t1, |_, _| 1.0, |_, _| {}).unwrap();
+        let back = to_body(&turned.y);
+        for i in 0..12 {
+            let tol = 1e-8 * body.y[i].abs().max(1.0);
+            assert!((back[i] - body.y[i]).abs() < tol, "component {i}: {} vs {}", back[i], body.y[i]);
+        }
+        // The point of the change: fewer steps for the same flight (586 against 1017 when written;
+        // this large nozzle error drives a strong spin-rate oscillation in either frame).
+        assert!(4 * turned.steps_accepted < 3 * body.steps_accepted, "{} vs {}", turned.steps_accepted, body.steps_accepted);
+    }
 }

@@ -276,3 +276,67 @@ pub struct Start<const N: usize> {
     pub y: State<N>,
     pub h_s: Option<f64>,
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::{Dop853, Dopri5};
+    use super::*;
+    use nalgebra::vector;
+
+    /// y' = 1 below y = 1 and 3 above: a jump in f, so a kink in y, at t = 1.
+    fn jump(_t: f64, y: &State<1>) -> State<1> {
+        vector![if y[0] < 1.0 { 1.0 } else { 3.0 }]
+    }
+
+    fn settings() -> AdaptiveSettings {
+        AdaptiveSettings { rtol: 1e-8, atol: 1e-8, h_max_s: 0.7, ..Default::default() }
+    }
+
+    #[test]
+    fn an_event_is_reached_by_a_step_that_stays_before_it() {
+        // The accepted step from below 1 to beyond it samples f = 3 in some stages, so its
+        // interpolant is only as good as the tolerance near t = 1 (the crossing is located to
+        // about 1e-8); the step to the located crossing samples f = 1 only and lands on the line
+        // y = t to rounding.
+        let s = Adaptive::<Dop853, 1>::new(settings(), vector![1.0]);
+        let start = Start { t_s: 0.0, y: vector![0.0], h_s: Some(0.7) };
+        let seg = s.solve(jump, start, 5.0, |_, y| [1.0 - y[0]], |_, _| {}).unwrap();
+        assert_eq!(seg.stop, Stop::Event(0));
+        assert!((seg.t_s - 1.0).abs() < 1e-7, "t {}", seg.t_s);
+        assert!((seg.y[0] - seg.t_s).abs() < 1e-13, "y {} at t {}", seg.y[0], seg.t_s);
+        // Resumed, y reaches 1 at t = 1 and then climbs at 3: y(2) = 4, to the tolerance.
+        let on = s.solve(jump, Start { t_s: seg.t_s, y: seg.y, h_s: Some(seg.h_next_s) }, 2.0, |_, _| [1.0], |_, _| {}).unwrap();
+        assert!((on.y[0] - 4.0).abs() < 1e-6, "{}", on.y[0]);
+    }
+
+    #[test]
+    fn the_earliest_of_several_events_ends_the_segment() {
+        // The oscillator y = cos t: y[0] falls through 0.5 at π/3 and through 0 at π/2.
+        let osc = |_t: f64, y: &State<2>| vector![y[1], -y[0]];
+        let s = Adaptive::<Dopri5, 2>::new(AdaptiveSettings { rtol: 1e-10, atol: 1e-10, ..Default::default() }, vector![1.0, 1.0]);
+        let start = Start { t_s: 0.0, y: vector![1.0, 0.0], h_s: None };
+        let seg = s.solve(osc, start, 10.0, |_, y| [y[0], y[0] - 0.5], |_, _| {}).unwrap();
+        assert_eq!(seg.stop, Stop::Event(1));
+        assert!((seg.t_s - std::f64::consts::FRAC_PI_3).abs() < 1e-9);
+        assert!((seg.y[0] - 0.5).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_resumed_segment_keeps_the_step_size() {
+        // Cutting an integration in two at an end time and resuming with the proposed step costs
+        // no more than the uncut run plus the restart's one evaluation and its final short step.
+        let osc = |_t: f64, y: &State<2>| vector![y[1], -y[0]];
+        let s = Adaptive::<Dop853, 2>::new(AdaptiveSettings { rtol: 1e-9, atol: 1e-9, ..Default::default() }, vector![1.0, 1.0]);
+        let whole = s.integrate(osc, 0.0, vector![1.0, 0.0], 20.0, |_, _| 1.0, |_, _| {}).unwrap();
+        let a = s.integrate(osc, 0.0, vector![1.0, 0.0], 10.0, |_, _| 1.0, |_, _| {}).unwrap();
+        let b = s.solve(osc, Start { t_s: a.t_s, y: a.y, h_s: Some(a.h_next_s) }, 20.0, |_, _| [1.0], |_, _| {}).unwrap();
+        assert!(
+            a.steps_accepted + b.steps_accepted <= whole.steps_accepted + 2,
+            "{} + {} vs {}",
+            a.steps_accepted,
+            b.steps_accepted,
+            whole.steps_accepted
+        );
+        assert!((b.y[0] - 20f64.cos()).abs() < 1e-7);
+    }
+}
