@@ -29,7 +29,7 @@ pub struct Calibration {
 
 /// The values in force, from `tolplan calibrate` (see the README for the run).
 pub const REFERENCE: Calibration =
-    Calibration { drag_form_factor: 1.444137, specific_impulse_m_s: 1982.866, groove_lead_m: 16.56, fin_cant_deg: 1.0 };
+    Calibration { drag_form_factor: 1.444077, specific_impulse_m_s: 1982.828, groove_lead_m: 16.56, fin_cant_deg: 1.0 };
 
 /// Maximum range of the ideal rocket, m (firing tables, `rocket-data.md` §6.1).
 pub const MAX_RANGE_TARGET_M: f64 = 20_400.0;
