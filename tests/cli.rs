@@ -48,7 +48,10 @@ fn trajectory_at_a_given_elevation_writes_the_time_history() {
     ] {
         assert!(header.split(',').any(|c| c == col), "missing column {col}: {header}");
     }
-    assert!(text.lines().count() > 100);
+    // A row every 0.01 s (and at each step) over a flight of about 35 s.
+    let times: Vec<f64> = text.lines().skip(1).map(|l| l.split(',').next().unwrap().parse().unwrap()).collect();
+    assert!(times.len() > 3400, "{} rows", times.len());
+    assert!(times.windows(2).all(|w| w[1] > w[0] && w[1] - w[0] <= 0.01 + 1e-12), "rows out of order or further apart than 0.01 s");
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -72,6 +75,7 @@ fn bad_arguments_get_a_clear_message_and_a_non_zero_exit() {
     assert_refused(&["trajectory", "--design", "/nonexistent/design.json"], "cannot read /nonexistent/design.json");
     assert_refused(&["trajectory", "--csv", "/nonexistent/dir/out.csv"], "cannot write /nonexistent/dir/out.csv");
     assert_refused(&["trajectory", "--wind-speed-m-s", "-3"], "--wind-speed-m-s");
+    assert_refused(&["trajectory", "--csv-interval-s", "-1"], "--csv-interval-s: must be a finite number >= 0 (got -1)");
     assert_refused(&["frobnicate"], "unrecognized subcommand");
 }
 

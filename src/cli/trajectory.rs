@@ -25,9 +25,13 @@ pub struct Args {
     /// Print one JSON object instead of the table.
     #[arg(long)]
     json: bool,
-    /// Write the time history (each integration step) to this CSV file.
+    /// Write the time history to this CSV file: a row at each integration step and every
+    /// `--csv-interval-s` between them.
     #[arg(long, value_name = "FILE")]
     csv: Option<PathBuf>,
+    /// Spacing of the CSV's time grid, s (0: the integration steps alone).
+    #[arg(long, default_value_t = 0.01, allow_negative_numbers = true)]
+    csv_interval_s: f64,
     /// A rocket design (JSON, see `tolplan design`) instead of the reference rocket.
     #[arg(long, value_name = "FILE")]
     design: Option<PathBuf>,
@@ -111,6 +115,9 @@ fn scenario_from(args: &Args) -> Result<Scenario, CliError> {
 pub fn run(args: &Args) -> Result<(), CliError> {
     check_tolerance("--rtol", args.rtol)?;
     check_tolerance("--atol", args.atol)?;
+    if !(args.csv_interval_s.is_finite() && args.csv_interval_s >= 0.0) {
+        return Err(ValidationError::new("--csv-interval-s", format!("must be a finite number >= 0 (got {})", args.csv_interval_s)).into());
+    }
     let design: RocketDesign = match &args.design {
         Some(path) => read_json(path)?,
         None => tolplan::rocket::reference_design(),
@@ -118,19 +125,16 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let rocket = Rocket::new(design)?;
     let scenario = scenario_from(args)?;
     let env = Environment::new(&scenario)?;
-    let opts = FlightOptions { rtol: args.rtol, atol: args.atol, record_history: args.csv.is_some(), ..Default::default() };
+    let opts = FlightOptions { rtol: args.rtol, atol: args.atol, ..Default::default() };
+    let recorded = FlightOptions { record_history: args.csv.is_some(), history_interval_s: Some(args.csv_interval_s), ..opts };
     let fail = |e: &dyn std::fmt::Display| CliError::Failed(e.to_string());
 
     let (qe_rad, target_range_m) = match scenario.aim {
         Aim::QeDeg(q) => (q.to_radians(), None),
         Aim::RangeM(r) => (flight::qe_for_range(&rocket, &env, r, &opts).map_err(|e| fail(&e))?, Some(r)),
     };
-    let f = flight::fly(&rocket, &Imperfections::none(), &env, qe_rad, &opts).map_err(|e| fail(&e))?;
-    let max = if args.max_range {
-        Some(flight::max_range(&rocket, &env, &FlightOptions { record_history: false, ..opts }).map_err(|e| fail(&e))?)
-    } else {
-        None
-    };
+    let f = flight::fly(&rocket, &Imperfections::none(), &env, qe_rad, &recorded).map_err(|e| fail(&e))?;
+    let max = if args.max_range { Some(flight::max_range(&rocket, &env, &opts).map_err(|e| fail(&e))?) } else { None };
 
     if let Some(path) = &args.csv {
         let write_err = |e: &dyn std::fmt::Display| CliError::Write { path: path.clone(), message: e.to_string() };

@@ -12,7 +12,7 @@ use thiserror::Error;
 use super::model::{FlightState, G6dof, Outputs, STATE_LEN, TubeState};
 use super::nonrolling;
 use super::scenario::Environment;
-use crate::integrate::{Adaptive, AdaptiveSettings, Dop853, Dopri5, EmbeddedPair, IntegrationError, Segment, Start, Stop};
+use crate::integrate::{Adaptive, AdaptiveSettings, Dop853, Dopri5, EmbeddedPair, IntegrationError, Observer, Segment, Start, Stop};
 use crate::rocket::{Imperfections, Rocket};
 
 /// The adaptive method of the free flight.
@@ -35,13 +35,17 @@ pub struct FlightOptions {
     pub atol: f64,
     /// Longest flight before giving up, s.
     pub max_time_s: f64,
-    /// Keep the time history (each accepted step).
+    /// Keep the time history: a row at each accepted step, and with `history_interval_s` also on
+    /// that time grid, from the dense output (the steps are long once the spin is out of the
+    /// solver's coordinates: about 0.25 s in the coast).
     pub record_history: bool,
+    /// Spacing of the history's time grid, s; `None` for the step ends alone.
+    pub history_interval_s: Option<f64>,
 }
 
 impl Default for FlightOptions {
     fn default() -> Self {
-        Self { method: Method::Dop853, rtol: 1e-5, atol: 1e-4, max_time_s: 600.0, record_history: false }
+        Self { method: Method::Dop853, rtol: 1e-5, atol: 1e-4, max_time_s: 600.0, record_history: false, history_interval_s: Some(0.01) }
     }
 }
 
@@ -140,30 +144,17 @@ pub fn fly(
     let mut history = Vec::new();
     let t_lift = lift_off_s(&model).ok_or(FlightError::StuckInTube)?;
     let tube_solver = Adaptive::<Dopri5, 2>::new(settings, SVector::from([1.0, 1.0]));
+    let mut recorder = Recorder::new(opts, &mut history, |t, y: &TubeState| tube_point(&model, t, y), |_: f64, _: &TubeState| {});
     let mut tube = None;
-    let (mut t, mut y) = (t_lift, TubeState::zeros());
+    let (mut t, mut y, mut h) = (t_lift, TubeState::zeros(), None);
     for t_end in segment_ends(rocket, t_lift, burn_s) {
-        let seg = tube_solver.integrate(
-            |t, y: &TubeState| model.tube_derivatives(t, y),
-            t,
-            y,
-            t_end,
-            |_, y| travel_m - y[0],
-            |t, y| {
-                if opts.record_history {
-                    history.push(tube_point(&model, t, y));
-                }
-            },
-        )?;
+        let start = Start { t_s: t, y, h_s: h };
+        let seg = tube_solver.solve(|t, y| model.tube_derivatives(t, y), start, t_end, |_, y| [travel_m - y[0]], &mut recorder)?;
         work.add(&seg);
-        (t, y) = (seg.t_s, seg.y);
+        (t, y, h) = (seg.t_s, seg.y, Some(seg.h_next_s));
         if seg.stop == Stop::Event(0) {
             tube = Some(seg);
             break;
-        }
-        // The next segment's first row repeats this one's last.
-        if opts.record_history {
-            history.pop();
         }
     }
     let tube = tube.ok_or(FlightError::StuckInTube)?;
@@ -212,21 +203,16 @@ fn free_flight<P: EmbeddedPair<STATE_LEN>>(
     let ground_m = env.site_altitude_m;
     let mut apex_m = f64::NEG_INFINITY;
     let mut max_speed_m_s: f64 = 0.0;
-    let mut last_observed_s = f64::NAN;
-    let mut observe = |t: f64, n: &FlightState| {
-        // A resumed segment starts where the last one ended: that point is seen once.
-        if t == last_observed_s {
-            return;
-        }
-        last_observed_s = t;
+    let row = |t: f64, n: &FlightState| {
+        let x = nonrolling::to_body(n);
+        let (_, out) = model.evaluate(t, &x);
+        point(model, t, &x, &out)
+    };
+    let peaks = |_: f64, n: &FlightState| {
         apex_m = apex_m.max(n[2] - ground_m);
         max_speed_m_s = max_speed_m_s.max(Vector3::new(n[3], n[4], n[5]).norm());
-        if opts.record_history {
-            let x = nonrolling::to_body(n);
-            let (_, out) = model.evaluate(t, &x);
-            history.push(point(model, t, &x, &out));
-        }
     };
+    let mut recorder = Recorder::new(opts, &mut history, row, peaks);
 
     let mut cell = MachCell::containing(rocket.aero.kinks_mach(), model.mach(&y_body));
     let mut climbing = true;
@@ -242,7 +228,7 @@ fn free_flight<P: EmbeddedPair<STATE_LEN>>(
                 Start { t_s: t, y, h_s: h },
                 t_end,
                 |_, n| events(&cell, climbing, n),
-                &mut observe,
+                &mut recorder,
             )?;
             work.add(&seg);
             (t, y, h) = (seg.t_s, seg.y, Some(seg.h_next_s));
@@ -264,6 +250,45 @@ fn free_flight<P: EmbeddedPair<STATE_LEN>>(
         }
     }
     Err(FlightError::NoImpact(opts.max_time_s))
+}
+
+/// The observer of one phase of a flight: `on_step` sees every step end (the flight's apex and top
+/// speed, the same whether or not a history is kept), and the history, when it is kept, gets a row
+/// per step end and per grid time, in strictly increasing time (a resumed segment's first point is
+/// the last one's end, and is not repeated).
+struct Recorder<'a, R, S> {
+    rows: Option<&'a mut Vec<TrajectoryPoint>>,
+    interval_s: Option<f64>,
+    row: R,
+    on_step: S,
+}
+
+impl<'a, R, S> Recorder<'a, R, S> {
+    fn new(opts: &FlightOptions, rows: &'a mut Vec<TrajectoryPoint>, row: R, on_step: S) -> Self {
+        let rows = opts.record_history.then_some(rows);
+        Self { rows, interval_s: opts.history_interval_s.filter(|dt| *dt > 0.0), row, on_step }
+    }
+}
+
+impl<const N: usize, R: FnMut(f64, &SVector<f64, N>) -> TrajectoryPoint, S: FnMut(f64, &SVector<f64, N>)> Observer<N>
+    for Recorder<'_, R, S>
+{
+    fn step_end(&mut self, t: f64, y: &SVector<f64, N>) {
+        (self.on_step)(t, y);
+        self.sample(t, y);
+    }
+
+    fn sample_interval_s(&self) -> Option<f64> {
+        self.rows.as_ref().and(self.interval_s)
+    }
+
+    fn sample(&mut self, t: f64, y: &SVector<f64, N>) {
+        if let Some(rows) = self.rows.as_deref_mut()
+            && rows.last().is_none_or(|r| t > r.time_s)
+        {
+            rows.push((self.row)(t, y));
+        }
+    }
 }
 
 /// Indices of the free flight's events.
@@ -424,7 +449,7 @@ mod tests {
         let rocket = Rocket::reference();
         let env = Environment::new(&Scenario::default()).unwrap();
         let imperfect = Imperfections { nozzle: Misalignment::from_deg(0.046, 300.0), ..Imperfections::none() };
-        let opts = FlightOptions { record_history: true, ..FlightOptions::default() };
+        let opts = FlightOptions { record_history: true, history_interval_s: None, ..FlightOptions::default() };
         let f = fly(&rocket, &imperfect, &env, 18.45f64.to_radians(), &opts).unwrap();
         let kinks = rocket.aero.kinks_mach();
         let mut crossed = 0;
@@ -442,5 +467,41 @@ mod tests {
         assert!(crossed > 20, "{crossed} kinks met");
         // The rows are strictly in time order: no point is recorded twice.
         assert!(f.history.windows(2).all(|w| w[1].time_s > w[0].time_s));
+    }
+
+    #[test]
+    fn the_history_has_every_grid_time_and_does_not_change_the_flight() {
+        let rocket = Rocket::reference();
+        let env = Environment::new(&Scenario::default()).unwrap();
+        let imperfect = Imperfections { warhead: Misalignment::from_deg(0.2, 10.0), ..Imperfections::none() };
+        let qe = 18.45f64.to_radians();
+        let plain = fly(&rocket, &imperfect, &env, qe, &FlightOptions::default()).unwrap();
+        let steps_only = FlightOptions { record_history: true, history_interval_s: None, ..FlightOptions::default() };
+        let recorded_opts = FlightOptions { history_interval_s: Some(0.05), ..steps_only };
+        let recorded = fly(&rocket, &imperfect, &env, qe, &recorded_opts).unwrap();
+        assert_eq!((plain.impact, plain.apex_m, plain.max_speed_m_s), (recorded.impact, recorded.apex_m, recorded.max_speed_m_s));
+        let h = &recorded.history;
+        assert!(h.windows(2).all(|w| w[1].time_s > w[0].time_s));
+        let on_grid = h.iter().filter(|p| ((p.time_s / 0.05).round() * 0.05 - p.time_s).abs() < 1e-9).count();
+        let expected = (plain.impact.time_s / 0.05).floor() as usize; // 0.05, 0.10, … before the impact
+        assert_eq!(on_grid, expected);
+        // The grid rows come from the dense output: at the same times, they agree with a run at a
+        // far tighter tolerance.
+        let tight = FlightOptions { rtol: 1e-10, atol: 1e-9, ..recorded_opts };
+        let fine = fly(&rocket, &imperfect, &env, qe, &tight).unwrap().history;
+        let grid = |h: &[TrajectoryPoint]| -> Vec<TrajectoryPoint> {
+            h.iter().filter(|p| ((p.time_s / 0.05).round() * 0.05 - p.time_s).abs() < 1e-9).copied().collect()
+        };
+        let (a, b) = (grid(h), grid(&fine));
+        assert_eq!(a.len(), b.len());
+        let worst_alt = a.iter().zip(&b).map(|(p, q)| (p.altitude_m - q.altitude_m).abs()).fold(0.0, f64::max);
+        let worst_alpha = a.iter().zip(&b).map(|(p, q)| (p.alpha_deg - q.alpha_deg).abs()).fold(0.0, f64::max);
+        let largest_alpha = b.iter().map(|q| q.alpha_deg.abs()).fold(0.0, f64::max);
+        // Measured when written: 0.4 mm and 6e-5° (of α up to 0.94°).
+        assert!(worst_alt < 0.01, "altitude {worst_alt} m");
+        assert!(worst_alpha < 1e-3 * largest_alpha, "α {worst_alpha}° of {largest_alpha}°");
+        // With step ends alone, one row per accepted step (and the first).
+        let coarse = fly(&rocket, &imperfect, &env, qe, &steps_only).unwrap();
+        assert!(coarse.history.len() < h.len() / 2, "{} vs {}", coarse.history.len(), h.len());
     }
 }

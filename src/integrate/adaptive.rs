@@ -144,9 +144,9 @@ impl<P: EmbeddedPair<N>, const N: usize> Adaptive<P, N> {
         y0: State<N>,
         t_end_s: f64,
         event: impl Fn(f64, &State<N>) -> f64,
-        observer: impl FnMut(f64, &State<N>),
+        mut observer: impl FnMut(f64, &State<N>),
     ) -> Result<Segment<N>, IntegrationError> {
-        self.solve(f, Start { t_s: t0_s, y: y0, h_s: None }, t_end_s, |t, y| [event(t, y)], observer)
+        self.solve(f, Start { t_s: t0_s, y: y0, h_s: None }, t_end_s, |t, y| [event(t, y)], &mut observer)
     }
 
     /// Integrates `dy/dt = f(t, y)` from `start` until `t_end_s`, or until one of the `E` event
@@ -157,21 +157,23 @@ impl<P: EmbeddedPair<N>, const N: usize> Adaptive<P, N> {
     /// from the start of that step exactly to the crossing, so that no stage of the final step
     /// samples `f` beyond it. An event may thus mark where `f` is not smooth (a kink of a table):
     /// the caller resumes from the segment's end, and no step straddles the kink. `observer` sees
-    /// the initial point and every accepted step's end point (including the final one).
+    /// the initial point and every accepted step's end point (including the final one), and, if it
+    /// asks for them, samples on a uniform time grid from the dense output.
     pub fn solve<const E: usize>(
         &self,
         f: impl Fn(f64, &State<N>) -> State<N>,
         start: Start<N>,
         t_end_s: f64,
         events: impl Fn(f64, &State<N>) -> [f64; E],
-        mut observer: impl FnMut(f64, &State<N>),
+        observer: &mut impl Observer<N>,
     ) -> Result<Segment<N>, IntegrationError> {
         let s = &self.settings;
+        let sample_interval_s = observer.sample_interval_s();
         let mut t = start.t_s;
         let mut y = start.y;
         let mut k1 = f(t, &y);
         let mut g_old = events(t, &y);
-        observer(t, &y);
+        observer.step_end(t, &y);
         let mut seg = Segment { t_s: t, y, stop: Stop::EndTime, steps_accepted: 0, steps_rejected: 0, rhs_evaluations: 1, h_next_s: 0.0 };
         if t_end_s <= t {
             seg.h_next_s = start.h_s.unwrap_or(s.h_max_s);
@@ -244,14 +246,22 @@ impl<P: EmbeddedPair<N>, const N: usize> Adaptive<P, N> {
                     seg.rhs_evaluations += P::EVALUATIONS;
                     if to_event.error <= 1.0 && to_event.y_new.iter().all(|v| v.is_finite()) { to_event.y_new } else { dense.at(t_event) }
                 };
-                observer(t_event, &y_event);
+                if let Some(dt) = sample_interval_s {
+                    sample_grid(observer, &dense, dt, t, t_event);
+                }
+                observer.step_end(t_event, &y_event);
                 seg.t_s = t_event;
                 seg.y = y_event;
                 seg.stop = Stop::Event(index);
                 seg.h_next_s = (h * factor).min(s.h_max_s);
                 return Ok(seg);
             }
-            observer(t_new, &step.y_new);
+            if let Some(dt) = sample_interval_s {
+                let dense = P::interpolant(&f, t, h, &y, &step);
+                seg.rhs_evaluations += P::DENSE_EVALUATIONS;
+                sample_grid(observer, &dense, dt, t, t_new);
+            }
+            observer.step_end(t_new, &step.y_new);
             t = t_new;
             y = step.y_new;
             k1 = step.f_new;
@@ -264,6 +274,37 @@ impl<P: EmbeddedPair<N>, const N: usize> Adaptive<P, N> {
                 return Ok(seg);
             }
         }
+    }
+}
+
+/// Calls `observer.sample` at every multiple of `dt_s` strictly inside (t0, t1).
+fn sample_grid<const N: usize>(observer: &mut impl Observer<N>, dense: &impl Interpolate<N>, dt_s: f64, t0: f64, t1: f64) {
+    let mut k = (t0 / dt_s).floor() + 1.0;
+    while k * dt_s < t1 {
+        let t = k * dt_s;
+        if t > t0 {
+            observer.sample(t, &dense.at(t));
+        }
+        k += 1.0;
+    }
+}
+
+/// What an integration reports as it goes. A closure `FnMut(t, &y)` is an observer of step ends.
+pub trait Observer<const N: usize> {
+    /// The initial point, each accepted step's end point, and the final (located) point.
+    fn step_end(&mut self, t: f64, y: &State<N>);
+    /// A grid spacing, s, if the observer also wants samples between step ends.
+    fn sample_interval_s(&self) -> Option<f64> {
+        None
+    }
+    /// The state at a multiple of [`Observer::sample_interval_s`] inside a step, from its dense
+    /// output (which costs DOP853 three more evaluations per step).
+    fn sample(&mut self, _t: f64, _y: &State<N>) {}
+}
+
+impl<const N: usize, F: FnMut(f64, &State<N>)> Observer<N> for F {
+    fn step_end(&mut self, t: f64, y: &State<N>) {
+        self(t, y)
     }
 }
 
@@ -283,6 +324,9 @@ mod tests {
     use super::*;
     use nalgebra::vector;
 
+    /// An observer that looks at nothing.
+    fn ignore<const N: usize>(_: f64, _: &State<N>) {}
+
     /// y' = 1 below y = 1 and 3 above: a jump in f, so a kink in y, at t = 1.
     fn jump(_t: f64, y: &State<1>) -> State<1> {
         vector![if y[0] < 1.0 { 1.0 } else { 3.0 }]
@@ -300,12 +344,12 @@ mod tests {
         // y = t to rounding.
         let s = Adaptive::<Dop853, 1>::new(settings(), vector![1.0]);
         let start = Start { t_s: 0.0, y: vector![0.0], h_s: Some(0.7) };
-        let seg = s.solve(jump, start, 5.0, |_, y| [1.0 - y[0]], |_, _| {}).unwrap();
+        let seg = s.solve(jump, start, 5.0, |_, y| [1.0 - y[0]], &mut ignore).unwrap();
         assert_eq!(seg.stop, Stop::Event(0));
         assert!((seg.t_s - 1.0).abs() < 1e-7, "t {}", seg.t_s);
         assert!((seg.y[0] - seg.t_s).abs() < 1e-13, "y {} at t {}", seg.y[0], seg.t_s);
         // Resumed, y reaches 1 at t = 1 and then climbs at 3: y(2) = 4, to the tolerance.
-        let on = s.solve(jump, Start { t_s: seg.t_s, y: seg.y, h_s: Some(seg.h_next_s) }, 2.0, |_, _| [1.0], |_, _| {}).unwrap();
+        let on = s.solve(jump, Start { t_s: seg.t_s, y: seg.y, h_s: Some(seg.h_next_s) }, 2.0, |_, _| [1.0], &mut ignore).unwrap();
         assert!((on.y[0] - 4.0).abs() < 1e-6, "{}", on.y[0]);
     }
 
@@ -315,7 +359,7 @@ mod tests {
         let osc = |_t: f64, y: &State<2>| vector![y[1], -y[0]];
         let s = Adaptive::<Dopri5, 2>::new(AdaptiveSettings { rtol: 1e-10, atol: 1e-10, ..Default::default() }, vector![1.0, 1.0]);
         let start = Start { t_s: 0.0, y: vector![1.0, 0.0], h_s: None };
-        let seg = s.solve(osc, start, 10.0, |_, y| [y[0], y[0] - 0.5], |_, _| {}).unwrap();
+        let seg = s.solve(osc, start, 10.0, |_, y| [y[0], y[0] - 0.5], &mut ignore).unwrap();
         assert_eq!(seg.stop, Stop::Event(1));
         assert!((seg.t_s - std::f64::consts::FRAC_PI_3).abs() < 1e-9);
         assert!((seg.y[0] - 0.5).abs() < 1e-9);
@@ -329,7 +373,7 @@ mod tests {
         let s = Adaptive::<Dop853, 2>::new(AdaptiveSettings { rtol: 1e-9, atol: 1e-9, ..Default::default() }, vector![1.0, 1.0]);
         let whole = s.integrate(osc, 0.0, vector![1.0, 0.0], 20.0, |_, _| 1.0, |_, _| {}).unwrap();
         let a = s.integrate(osc, 0.0, vector![1.0, 0.0], 10.0, |_, _| 1.0, |_, _| {}).unwrap();
-        let b = s.solve(osc, Start { t_s: a.t_s, y: a.y, h_s: Some(a.h_next_s) }, 20.0, |_, _| [1.0], |_, _| {}).unwrap();
+        let b = s.solve(osc, Start { t_s: a.t_s, y: a.y, h_s: Some(a.h_next_s) }, 20.0, |_, _| [1.0], &mut ignore).unwrap();
         assert!(
             a.steps_accepted + b.steps_accepted <= whole.steps_accepted + 2,
             "{} + {} vs {}",

@@ -13,7 +13,7 @@ mod dop853;
 mod dopri5;
 mod rk4;
 
-pub use adaptive::{Adaptive, AdaptiveSettings, Dense, EmbeddedPair, Interpolate, Start};
+pub use adaptive::{Adaptive, AdaptiveSettings, Dense, EmbeddedPair, Interpolate, Observer, Start};
 pub use dop853::Dop853;
 pub use dopri5::Dopri5;
 pub use rk4::rk4;
