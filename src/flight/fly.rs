@@ -2,8 +2,10 @@
 //! loop; the model only gives derivatives.
 //!
 //! The flight is integrated in segments that end where the right-hand side is not smooth, so that
-//! the adaptive solver never steps across a kink: the tube exit (an event), the end of the burn
-//! (thrust and mass flow stop), and the ground (an event located on the dense output).
+//! the adaptive solver never steps across a kink: the lift-off from the stop, the thrust curve's
+//! points and the end of the burn (known times), the tube exit and every Mach point of the
+//! aerodynamic tables (events), and the ground (an event). The free flight is carried in the
+//! non-rolling coordinates of [`super::nonrolling`]; what the flight reports is in G-CS.
 
 use nalgebra::{SVector, Vector3};
 use serde::Serialize;
@@ -241,6 +243,9 @@ fn free_flight<P: EmbeddedPair<STATE_LEN>>(
                     return Ok(Flight { qe_rad, impact, tube_exit, apex_m, max_speed_m_s, work, history });
                 }
                 Stop::Event(APEX) => climbing = false,
+                // The cell moves by one kink per event. (A Mach number that turns back within the
+                // located crossing's error, ~1e-5, of a kink would leave the cell one off and its
+                // later kinks unmarked: a loss of accuracy, not of correctness.)
                 Stop::Event(MACH_DOWN) => cell.step_down(),
                 Stop::Event(index) => {
                     debug_assert_eq!(index, MACH_UP);
@@ -482,17 +487,15 @@ mod tests {
         assert_eq!((plain.impact, plain.apex_m, plain.max_speed_m_s), (recorded.impact, recorded.apex_m, recorded.max_speed_m_s));
         let h = &recorded.history;
         assert!(h.windows(2).all(|w| w[1].time_s > w[0].time_s));
-        let on_grid = h.iter().filter(|p| ((p.time_s / 0.05).round() * 0.05 - p.time_s).abs() < 1e-9).count();
-        let expected = (plain.impact.time_s / 0.05).floor() as usize; // 0.05, 0.10, … before the impact
-        assert_eq!(on_grid, expected);
-        // The grid rows come from the dense output: at the same times, they agree with a run at a
-        // far tighter tolerance.
-        let tight = FlightOptions { rtol: 1e-10, atol: 1e-9, ..recorded_opts };
-        let fine = fly(&rocket, &imperfect, &env, qe, &tight).unwrap().history;
         let grid = |h: &[TrajectoryPoint]| -> Vec<TrajectoryPoint> {
             h.iter().filter(|p| ((p.time_s / 0.05).round() * 0.05 - p.time_s).abs() < 1e-9).copied().collect()
         };
-        let (a, b) = (grid(h), grid(&fine));
+        let a = grid(h);
+        assert_eq!(a.len(), (plain.impact.time_s / 0.05).floor() as usize); // 0.05, 0.10, … before the impact
+        // The grid rows come from the dense output: at the same times, they agree with a run at a
+        // far tighter tolerance.
+        let tight = FlightOptions { rtol: 1e-10, atol: 1e-9, ..recorded_opts };
+        let b = grid(&fly(&rocket, &imperfect, &env, qe, &tight).unwrap().history);
         assert_eq!(a.len(), b.len());
         let worst_alt = a.iter().zip(&b).map(|(p, q)| (p.altitude_m - q.altitude_m).abs()).fold(0.0, f64::max);
         let worst_alpha = a.iter().zip(&b).map(|(p, q)| (p.alpha_deg - q.alpha_deg).abs()).fold(0.0, f64::max);

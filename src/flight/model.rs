@@ -126,7 +126,7 @@ impl<'a> G6dof<'a> {
         let (alpha, beta) = (per_transverse * v_air.z, per_transverse * v_air.y);
 
         let air = self.air.at(pos.z);
-        let mach = speed / air.speed_of_sound_m_s; // as in `mach`
+        let mach = speed / air.speed_of_sound_m_s; // the same number as `G6dof::mach`
         let c = self.rocket.aero.at(mach);
         let qs = 0.5 * air.density_kg_m3 * speed * speed * self.s_ref_m2;
 

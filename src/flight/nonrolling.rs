@@ -6,7 +6,7 @@
 //! spin rate even when the rocket's motion in space is slow. An adaptive solver must follow that
 //! rotation, at three to four steps per revolution. Undoing the roll angle φ_G, the coordinates the
 //! solver carries are those of the frame turned by ψ_G and θ_G only (the "non-rolling" or
-//! "fixed-plane" frame of exterior ballistics, McCoy, *Modern Exterior Ballistics*, §9), in which
+//! "fixed-plane" frame of exterior ballistics, as in McCoy, *Modern Exterior Ballistics*), in which
 //! an ideal rocket's state changes only as fast as its flight does; an imperfect rocket's
 //! body-fixed asymmetries still drive a spin-rate oscillation, but only of their own, small size.
 //!

@@ -226,35 +226,41 @@ impl<P: EmbeddedPair<N>, const N: usize> Adaptive<P, N> {
             seg.steps_accepted += 1;
             last_rejected = false;
             let g_new = events(t_new, &step.y_new);
-            if (0..E).any(|i| g_old[i] > 0.0 && g_new[i] <= 0.0) {
+            let crossed = |i: &usize| g_old[*i] > 0.0 && g_new[*i] <= 0.0;
+            if (0..E).any(|i| crossed(&i)) {
                 let dense = P::interpolant(&f, t, h, &y, &step);
                 seg.rhs_evaluations += P::DENSE_EVALUATIONS;
-                let (index, t_event) = (0..E)
-                    .filter(|&i| g_old[i] > 0.0 && g_new[i] <= 0.0)
+                let earliest = (0..E)
+                    .filter(crossed)
                     .map(|i| {
                         let g = |tt: f64| Ok::<_, ()>(events(tt, &dense.at(tt))[i]);
                         (i, crate::solve1d::root(g, t, t_new, 1e-10).unwrap_or(t_new))
                     })
-                    .min_by(|a, b| a.1.total_cmp(&b.1))
-                    .expect("an event crossed");
-                let y_event = if t_event >= t_new {
-                    step.y_new
-                } else {
-                    // A fresh, shorter step to the crossing; it is a part of an accepted step, so
-                    // its error is smaller, and the interpolant stands in only if it is not.
-                    let to_event = P::step(&f, t, &y, &k1, t_event - t, &scale);
-                    seg.rhs_evaluations += P::EVALUATIONS;
-                    if to_event.error <= 1.0 && to_event.y_new.iter().all(|v| v.is_finite()) { to_event.y_new } else { dense.at(t_event) }
-                };
-                if let Some(dt) = sample_interval_s {
-                    sample_grid(observer, &dense, dt, t, t_event);
+                    .min_by(|a, b| a.1.total_cmp(&b.1));
+                if let Some((index, t_event)) = earliest {
+                    let y_event = if t_event >= t_new {
+                        step.y_new
+                    } else {
+                        // A fresh, shorter step to the crossing; it is a part of an accepted step,
+                        // so its error is smaller, and the interpolant stands in only if it is not.
+                        let to_event = P::step(&f, t, &y, &k1, t_event - t, &scale);
+                        seg.rhs_evaluations += P::EVALUATIONS;
+                        if to_event.error <= 1.0 && to_event.y_new.iter().all(|v| v.is_finite()) {
+                            to_event.y_new
+                        } else {
+                            dense.at(t_event)
+                        }
+                    };
+                    if let Some(dt) = sample_interval_s {
+                        sample_grid(observer, &dense, dt, t, t_event);
+                    }
+                    observer.step_end(t_event, &y_event);
+                    seg.t_s = t_event;
+                    seg.y = y_event;
+                    seg.stop = Stop::Event(index);
+                    seg.h_next_s = (h * factor).min(s.h_max_s);
+                    return Ok(seg);
                 }
-                observer.step_end(t_event, &y_event);
-                seg.t_s = t_event;
-                seg.y = y_event;
-                seg.stop = Stop::Event(index);
-                seg.h_next_s = (h * factor).min(s.h_max_s);
-                return Ok(seg);
             }
             if let Some(dt) = sample_interval_s {
                 let dense = P::interpolant(&f, t, h, &y, &step);

@@ -1,5 +1,7 @@
 //! Generic ODE integrators: the adaptive embedded pairs Dormand–Prince 5(4) and DOP853, with dense
-//! output and event location, and a fixed-step classical RK4 for convergence checks.
+//! output, events (located on it, then reached by a step of their own, so that an event can mark a
+//! kink of the right-hand side), resumable segments and output on a time grid; and a fixed-step
+//! classical RK4 for convergence checks.
 //!
 //! This module knows nothing of rockets: a system is any `Fn(t, &y) -> dy/dt` on a fixed-size state.
 //! It is hand-written rather than taken from a crate because the crates checked (`ode_solvers` 0.6,
