@@ -22,7 +22,7 @@ use crate::rocket::{Imperfections, Rocket};
 pub enum Method {
     /// Dormand–Prince 5(4).
     Dopri5,
-    /// DOP853: fewer evaluations at the default tolerance (see the README's benchmark).
+    /// DOP853, the default: for the same impact error about as fast as DOPRI5 (README, Speed).
     #[default]
     Dop853,
 }

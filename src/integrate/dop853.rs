@@ -3,9 +3,9 @@
 //!
 //! The coefficients are those of Hairer's `dop853.f`, as tabulated in SciPy's
 //! `scipy/integrate/_ivp/dop853_coefficients.py`; a test checks that every row of the tableau sums
-//! to its node and that the weights sum to one. For the smooth, spin-driven oscillation of a
-//! rocket's body-frame state at tolerances near 1e-7 it needs fewer right-hand-side evaluations than
-//! DOPRI5, which is why the flight uses it (see the README's benchmark).
+//! to its node and that the weights sum to one. The flight uses it by default: on the rocket's
+//! body-frame state it needed far fewer right-hand-side evaluations than DOPRI5, and in the
+//! non-rolling coordinates the two cost about the same for the same impact error (README, Speed).
 
 use super::State;
 use super::adaptive::{Dense, EmbeddedPair, Step};
