@@ -417,3 +417,40 @@ async fn cors_is_off_unless_origins_are_configured() {
     let res = c.get(format!("{open}/api/health")).header("origin", "http://elsewhere.example").send().await.unwrap();
     assert!(res.headers().get("access-control-allow-origin").is_none(), "only the configured origin");
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn concurrent_writes_wait_for_each_other_instead_of_failing() {
+    // Cost-table updates (a read, then a write, in one transaction) racing each other and a running
+    // job's progress commits. With deferred transactions SQLite refused some at once with "database
+    // is locked" (a 500); every one must now succeed.
+    let base = start(config("concurrent", None)).await;
+    let c = Client::new();
+    let table = json!({ "currency": "EUR", "steps": [
+        { "step": "warhead", "levels": [{ "level": "LQ", "cp": 0.8335, "cost": 10.0 }] },
+        { "step": "warhead_chamber", "levels": [{ "level": "SQ", "cp": 1.165, "cost": 5.0 }] },
+        { "step": "propellant", "levels": [{ "level": "SQ", "cp": 1.165, "cost": 5.0 }] },
+        { "step": "nozzle", "levels": [{ "level": "LQ", "cp": 0.8335, "cost": 40.0 }] }
+    ]});
+    let created: Value = c
+        .post(format!("{base}/api/cost-tables"))
+        .json(&json!({ "name": "plant", "table": table }))
+        .send()
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap();
+    let id = created["id"].as_i64().unwrap();
+    let body: Value = serde_json::from_str(&format!(r#"{{"mix": {MIX}, "samples": 2000, "seed": 9}}"#)).unwrap();
+    let res = c.post(format!("{base}/api/evaluations")).json(&body).send().await.unwrap();
+    assert_eq!(res.status(), StatusCode::ACCEPTED);
+    let puts = (0..40).map(|_| {
+        let (c, url, table) = (c.clone(), format!("{base}/api/cost-tables/{id}"), table.clone());
+        tokio::spawn(async move { c.put(url).json(&json!({ "table": table })).send().await.unwrap().status() })
+    });
+    for put in puts.collect::<Vec<_>>() {
+        assert_eq!(put.await.unwrap(), StatusCode::OK);
+    }
+    let versions: Value = c.get(format!("{base}/api/cost-tables/{id}/versions")).send().await.unwrap().json().await.unwrap();
+    assert_eq!(versions["versions"].as_array().unwrap().len(), 41, "each update is one version, none lost");
+}

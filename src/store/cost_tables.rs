@@ -27,7 +27,7 @@ fn row(r: sqlx::sqlite::SqliteRow) -> CostTableRow {
 impl Store {
     /// A new table with its first version.
     pub async fn create_cost_table(&self, name: &str, table_json: &str) -> Result<CostTableRow, sqlx::Error> {
-        let mut tx = self.pool.begin().await?;
+        let mut tx = self.begin_write().await?;
         let id: i64 =
             sqlx::query("INSERT INTO cost_tables (name) VALUES ($1) RETURNING id").bind(name).fetch_one(&mut *tx).await?.get("id");
         sqlx::query("INSERT INTO cost_table_versions (cost_table_id, version, table_json) VALUES ($1, 1, $2)")
@@ -41,7 +41,7 @@ impl Store {
 
     /// A new version of table `id`, or `None` when there is no such table.
     pub async fn add_cost_table_version(&self, id: i64, table_json: &str) -> Result<Option<CostTableRow>, sqlx::Error> {
-        let mut tx = self.pool.begin().await?;
+        let mut tx = self.begin_write().await?;
         if sqlx::query("SELECT 1 FROM cost_tables WHERE id = $1").bind(id).fetch_optional(&mut *tx).await?.is_none() {
             return Ok(None);
         }

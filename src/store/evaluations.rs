@@ -55,7 +55,7 @@ impl Store {
 
     /// A new evaluation and its queued job, in one transaction: `(evaluation id, job id)`.
     pub async fn create_evaluation(&self, key: &str, request_json: &str, samples: i64) -> Result<(i64, i64), sqlx::Error> {
-        let mut tx = self.pool.begin().await?;
+        let mut tx = self.begin_write().await?;
         let evaluation: i64 = sqlx::query("INSERT INTO evaluations (request_key, request_json, samples) VALUES ($1, $2, $3) RETURNING id")
             .bind(key)
             .bind(request_json)
@@ -83,7 +83,7 @@ impl Store {
         impacts: &[ImpactRow],
         lease_until_s: f64,
     ) -> Result<bool, sqlx::Error> {
-        let mut tx = self.pool.begin().await?;
+        let mut tx = self.begin_write().await?;
         let held = sqlx::query(
             "UPDATE jobs SET samples_done = samples_done + $1, lease_expires_at = $2
              WHERE id = $3 AND state = 'running' AND lease_owner = $4",
@@ -126,7 +126,7 @@ impl Store {
 
     /// Stores the result and marks the job done, if it still holds its lease.
     pub async fn finish_evaluation(&self, job: i64, owner: &str, evaluation: i64, result_json: &str) -> Result<bool, sqlx::Error> {
-        let mut tx = self.pool.begin().await?;
+        let mut tx = self.begin_write().await?;
         let held = sqlx::query(
             "UPDATE jobs SET state = 'done', lease_owner = NULL, lease_expires_at = NULL,
              finished_at = strftime('%Y-%m-%dT%H:%M:%fZ', 'now') WHERE id = $1 AND state = 'running' AND lease_owner = $2",

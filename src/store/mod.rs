@@ -16,6 +16,7 @@ use std::str::FromStr;
 use std::time::Duration;
 
 use sqlx::sqlite::{SqliteConnectOptions, SqliteJournalMode, SqlitePool, SqlitePoolOptions, SqliteSynchronous};
+use sqlx::{Sqlite, Transaction};
 
 /// The database.
 #[derive(Debug, Clone)]
@@ -39,6 +40,16 @@ impl Store {
         let pool = SqlitePoolOptions::new().max_connections(8).connect_with(options).await?;
         sqlx::migrate!("./migrations").run(&pool).await?;
         Ok(Self { pool })
+    }
+
+    /// Begins a write transaction with `BEGIN IMMEDIATE`, which takes the write lock at once and
+    /// waits for it up to the busy timeout. A plain (deferred) `BEGIN` that reads first and writes
+    /// later cannot wait when another connection writes in between: SQLite fails it at once with
+    /// SQLITE_BUSY ("database is locked") to avoid a deadlock, which the service would answer with a
+    /// 500. Seen in `tests/openapi.rs` (5 runs in 40); the service test
+    /// `concurrent_writes_wait_for_each_other_instead_of_failing` failed 10 runs in 10 without this.
+    pub(crate) async fn begin_write(&self) -> Result<Transaction<'static, Sqlite>, sqlx::Error> {
+        self.pool.begin_with("BEGIN IMMEDIATE").await
     }
 
     /// Whether the database answers.

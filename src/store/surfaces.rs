@@ -35,7 +35,7 @@ impl Store {
 
     /// A new surface with its runs `(role, evaluation id)`, in one transaction.
     pub async fn create_surface(&self, key: &str, request_json: &str, runs: &[(String, i64)]) -> Result<i64, sqlx::Error> {
-        let mut tx = self.pool.begin().await?;
+        let mut tx = self.begin_write().await?;
         let id: i64 = sqlx::query("INSERT INTO surfaces (request_key, request_json) VALUES ($1, $2) RETURNING id")
             .bind(key)
             .bind(request_json)

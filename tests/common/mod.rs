@@ -31,6 +31,8 @@ pub fn config(suite: &str, name: &str, token: Option<&str>) -> ServeConfig {
 
 /// Starts a server in this process; returns its base URL.
 pub async fn start(config: ServeConfig) -> String {
+    // The server's log (an internal error's detail, say) is shown with a failing test's output.
+    let _ = tracing_subscriber::fmt().with_test_writer().try_init();
     let (tx, rx) = tokio::sync::oneshot::channel();
     tokio::spawn(async move {
         serve(config, move |addr| {
