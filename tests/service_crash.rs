@@ -51,7 +51,7 @@ fn a_killed_job_resumes_and_ends_as_an_uninterrupted_run() {
     let dir = std::env::temp_dir().join(format!("tolplan-crash-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let body =
-        json!({ "mix": { "warhead": "LQ", "warhead_chamber": "SQ", "propellant": "HQ", "nozzle": "LQ" }, "samples": 1200, "seed": 77 });
+        json!({ "mix": { "warhead": "LQ", "warhead_chamber": "SQ", "propellant": "HQ", "nozzle": "LQ" }, "samples": 4000, "seed": 77 });
 
     // Interrupted: kill the server once some batches have committed, but not all.
     let db = dir.join("killed.db");
@@ -62,7 +62,8 @@ fn a_killed_job_resumes_and_ends_as_an_uninterrupted_run() {
     server.kill().unwrap(); // SIGKILL
     server.wait().unwrap();
     let done_at_kill = mid["samples_done"].as_i64().unwrap();
-    assert!(done_at_kill < 1200, "the job finished before the kill; make it longer");
+    // 4000 rockets take about 2.6 s on two threads, so the kill lands mid-job even on a busy machine.
+    assert!(done_at_kill < 4000, "the job finished before the kill; make it longer");
 
     // Restart on the same database: the lease runs out and the job resumes from its batches.
     let (mut server, base) = spawn_server(&db);
@@ -82,7 +83,7 @@ fn a_killed_job_resumes_and_ends_as_an_uninterrupted_run() {
 
     assert_eq!(resumed["impacts"], clean["impacts"]);
     assert_eq!(resumed["result"], clean["result"]);
-    assert_eq!(resumed["impacts"].as_array().unwrap().len(), 1200);
+    assert_eq!(resumed["impacts"].as_array().unwrap().len(), 4000);
     std::fs::remove_dir_all(&dir).ok();
 }
 
