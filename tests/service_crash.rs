@@ -62,7 +62,8 @@ fn a_killed_job_resumes_and_ends_as_an_uninterrupted_run() {
     server.kill().unwrap(); // SIGKILL
     server.wait().unwrap();
     let done_at_kill = mid["samples_done"].as_i64().unwrap();
-    // 4000 rockets take about 2.6 s on two threads, so the kill lands mid-job even on a busy machine.
+    // 4000 rockets are about 2.6 s of work at the benchmarked 1 525 rockets/s on two threads, so the
+    // kill lands mid-job even on a busy machine.
     assert!(done_at_kill < 4000, "the job finished before the kill; make it longer");
 
     // Restart on the same database: the lease runs out and the job resumes from its batches.

@@ -39,7 +39,7 @@ pub struct FlightOptions {
     pub max_time_s: f64,
     /// Keep the time history: a row at each accepted step, and with `history_interval_s` also on
     /// that time grid, from the dense output (the steps are long once the spin is out of the
-    /// solver's coordinates: about 0.25 s in the coast).
+    /// solver's coordinates: a median of 0.21 s in the coast).
     pub record_history: bool,
     /// Spacing of the history's time grid, s; `None` for the step ends alone.
     pub history_interval_s: Option<f64>,
