@@ -13,6 +13,7 @@ pub mod error;
 pub mod flight;
 pub mod integrate;
 pub mod paper;
+pub mod planning;
 pub mod quality;
 pub mod rocket;
 pub mod service;

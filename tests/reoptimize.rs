@@ -7,8 +7,8 @@ use std::time::Duration;
 use reqwest::{Client, StatusCode};
 use serde_json::{Value, json};
 use tokio_util::sync::CancellationToken;
-use tolplan::service::AppState;
-use tolplan::service::nightly::{DayTime, ManualClock, run as nightly};
+use tolplan::planning::Planner;
+use tolplan::planning::nightly::{DayTime, ManualClock, run as nightly};
 use tolplan::store::Store;
 
 mod common;
@@ -95,13 +95,20 @@ async fn goals_are_solved_again_when_their_cost_table_changes_and_nightly() {
 
     // The nightly run, on a second connection to the same database with a clock set by hand.
     let store = Store::open(&db).await.unwrap();
-    let state = AppState { store: store.clone(), done_evaluations: Arc::default(), wake: Arc::default(), max_queue: 100, token: None };
+    let planner = Planner::new(store.clone(), 100);
     let day = 20_800 * 86_400; // a midnight, UTC
     let clock = Arc::new(ManualClock::new(day + 3600 + 59 * 60)); // 01:59
     let stop = CancellationToken::new();
-    let task = tokio::spawn(nightly(state, DayTime { hour: 2, minute: 0 }, clock.clone(), stop.clone()));
-    // The table changes behind the service's back (no re-solve).
-    store.add_cost_table_version(tid, &table(50.0).to_string()).await.unwrap();
+    let task = tokio::spawn(nightly(planner, DayTime { hour: 2, minute: 0 }, clock.clone(), stop.clone()));
+    // The table changes behind the service's back: a version written straight into the database,
+    // without the duty to re-solve that the store writes with it (as a database from before the
+    // duties were kept would hold). Only the nightly pass can find it.
+    sqlx::query("INSERT INTO cost_table_versions (cost_table_id, version, table_json) VALUES ($1, 3, $2)")
+        .bind(tid)
+        .bind(table(50.0).to_string())
+        .execute(&store.pool)
+        .await
+        .unwrap();
     tokio::time::sleep(Duration::from_millis(300)).await;
     assert_eq!(history(&c, &base, id).await.len(), 2, "nothing runs before 02:00");
     clock.set(day + 2 * 3600);
@@ -127,4 +134,26 @@ async fn goals_are_solved_again_when_their_cost_table_changes_and_nightly() {
     let pts = tr["points"].as_array().unwrap();
     assert!(pts.len() >= 2);
     assert!(pts.windows(2).all(|w| w[0]["cost"].as_f64() <= w[1]["cost"].as_f64() && w[0]["area_m2"].as_f64() > w[1]["area_m2"].as_f64()));
+}
+
+/// A goal's `confirm_seed` gives its confirming run its own dice. Measured before: the field was
+/// accepted and stored, but the confirming run used the surface's seed all the same.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_confirming_run_uses_the_goals_confirm_seed() {
+    let base = common::start(common::config("reopt", "confirm-seed", None)).await;
+    let c = Client::new();
+    let t: Value = c.post(format!("{base}/api/cost-tables")).json(&json!({"name": "plant", "table": table(95.0)})).send().await.unwrap().json().await.unwrap();
+    let mut seeds = Vec::new();
+    for confirm_seed in [None, Some(77)] {
+        let mut goal = json!({"cost_table_id": t["id"], "target_area_m2": 60000.0, "samples": 12, "seed": 5});
+        if let Some(s) = confirm_seed {
+            goal["confirm_seed"] = json!(s);
+        }
+        let id = c.post(format!("{base}/api/optimisations")).json(&goal).send().await.unwrap().json::<Value>().await.unwrap()["id"].as_i64().unwrap();
+        let g = solved(&c, &base, id).await;
+        let e = g["solution"]["confirmation"]["evaluation_id"].as_i64().unwrap();
+        let eval: Value = c.get(format!("{base}/api/evaluations/{e}")).send().await.unwrap().json().await.unwrap();
+        seeds.push(eval["request"]["seed"].as_u64().unwrap());
+    }
+    assert_eq!(seeds, vec![5, 77], "the surface's seed by default, the goal's confirm_seed when given");
 }

@@ -246,7 +246,7 @@ async fn bad_input_gets_a_4xx_with_the_field_and_the_rule() {
         (
             r#"{"mix": {"warhead": "SQ", "warhead_chamber": "HQ", "propellant": 1.4, "nozzle": "LQ"}, "scenario": {"aim": {"range_m": -5}}}"#,
             StatusCode::UNPROCESSABLE_ENTITY,
-            Some("aim.range_m"),
+            Some("scenario.aim.range_m"),
         ),
     ];
     for (body, status, field) in cases {

@@ -1,13 +1,12 @@
 //! `tolplan reoptimize`: re-solve every stored goal whose inputs changed since its last solution
-//! (for cron; `serve --nightly-at` does the same inside the service). Confirming runs are queued as
-//! jobs in the same database, for the service's workers.
+//! (for cron; `serve --nightly-at` does the same inside the service), and carry out any duty a
+//! crash left. Confirming runs are queued as jobs in the same database, for the service's workers.
 
 use std::path::PathBuf;
-use std::sync::Arc;
 
-use tolplan::service::AppState;
-use tolplan::service::optimisations::{Reason, reoptimize_changed};
+use tolplan::planning::{Outcome, Planner};
 use tolplan::store::Store;
+use tolplan::store::goals::Reason;
 
 use super::CliError;
 
@@ -28,8 +27,11 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let runtime = tokio::runtime::Runtime::new().map_err(|e| CliError::Failed(format!("cannot start the runtime: {e}")))?;
     let resolved = runtime.block_on(async {
         let store = Store::open(&args.db).await.map_err(|e| CliError::Failed(format!("cannot open {}: {e}", args.db.display())))?;
-        let state = AppState { store, done_evaluations: Arc::default(), wake: Arc::default(), max_queue: usize::MAX, token: None };
-        reoptimize_changed(&state, Reason::Reoptimize).await.map_err(|e| CliError::Failed(format!("{e:?}")))
+        // The service's queue limit is its own: confirming runs from here are queued regardless.
+        let planner = Planner::new(store, usize::MAX);
+        let mut resolved = planner.discharge_duties().await.map_err(|e| CliError::Failed(e.to_string()))?;
+        resolved.extend(planner.reoptimize_changed(Reason::Reoptimize).await.map_err(|e| CliError::Failed(e.to_string()))?);
+        Ok::<_, CliError>(resolved)
     })?;
     if args.json {
         println!("{}", serde_json::json!({ "resolved": resolved }));
@@ -37,9 +39,10 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         println!("no goal has changed inputs");
     } else {
         for r in &resolved {
-            match r.version {
-                Some(v) => println!("goal {}: solved, version {v}", r.goal_id),
-                None => println!("goal {}: its surface is still being computed", r.goal_id),
+            match (r.outcome, r.version) {
+                (Outcome::Solved, Some(v)) => println!("goal {}: solved, version {v}", r.goal_id),
+                (Outcome::WaitingForSurface, _) => println!("goal {}: its surface is still being computed", r.goal_id),
+                (_, _) => println!("goal {}: its cost table kept changing; the service's duty pass will solve it", r.goal_id),
             }
         }
     }

@@ -7,6 +7,7 @@ use axum::response::{IntoResponse, Response};
 use serde::Serialize;
 
 use crate::error::ValidationError;
+use crate::planning::PlanningError;
 
 #[derive(Debug)]
 pub enum ApiError {
@@ -48,14 +49,28 @@ impl From<ValidationError> for ApiError {
     }
 }
 
-impl From<sqlx::Error> for ApiError {
-    fn from(e: sqlx::Error) -> Self {
-        ApiError::Internal(format!("database: {e}"))
+impl From<PlanningError> for ApiError {
+    fn from(e: PlanningError) -> Self {
+        match e {
+            PlanningError::Invalid(v) => ApiError::Invalid(v),
+            PlanningError::NotFound(what) => ApiError::NotFound(what),
+            PlanningError::Conflict(why) => ApiError::Conflict(why),
+            PlanningError::QueueFull => ApiError::QueueFull { retry_after_s: QUEUE_RETRY_AFTER_S },
+            PlanningError::Internal(detail) => ApiError::Internal(detail),
+        }
     }
 }
 
+/// Seconds a client is told to wait before retrying a refused submission (a batch of 50 rockets
+/// takes well under a second, so a slot is likely free by then).
+pub const QUEUE_RETRY_AFTER_S: u64 = 5;
+
 impl IntoResponse for ApiError {
     fn into_response(self) -> Response {
+        let retry_after = match &self {
+            ApiError::QueueFull { retry_after_s } => Some(HeaderValue::from(*retry_after_s)),
+            _ => None,
+        };
         let (status, code, message, field) = match self {
             ApiError::BadRequest { field, message } => (StatusCode::BAD_REQUEST, "bad_request", message, field),
             ApiError::Invalid(e) => (StatusCode::UNPROCESSABLE_ENTITY, "invalid", format!("{}: {}", e.field, e.rule), Some(e.field)),
@@ -73,10 +88,13 @@ impl IntoResponse for ApiError {
                 (StatusCode::INTERNAL_SERVER_ERROR, "internal", "internal error".into(), None)
             }
         };
-        let retry = if status == StatusCode::TOO_MANY_REQUESTS { Some(HeaderValue::from_static("5")) } else { None };
         let mut response = (status, Json(Body { error: Detail { status: status.as_u16(), code, message, field } })).into_response();
-        if let Some(v) = retry {
+        if let Some(v) = retry_after {
             response.headers_mut().insert(header::RETRY_AFTER, v);
+        }
+        if status == StatusCode::UNAUTHORIZED {
+            // RFC 6750 §3: a 401 names the scheme the client must use.
+            response.headers_mut().insert(header::WWW_AUTHENTICATE, HeaderValue::from_static("Bearer realm=\"tolplan\""));
         }
         response
     }

@@ -1,15 +1,12 @@
-//! The planning service: the axum router under `/api`, the static page at `/`, the job workers, and
-//! the server's life cycle. Handlers only validate, read and write the store; the flights run in the
-//! workers.
+//! The planning service: the axum router under `/api`, the static page at `/`, and the server's
+//! life cycle (its job workers, duty pass and nightly pass). The handlers parse, call the
+//! [`Planner`](crate::planning::Planner) and render; the flights run in the workers.
 
+pub mod answer_cache;
+mod auth;
 pub mod error;
-pub mod evaluation_request;
+mod handlers;
 mod json;
-pub mod nightly;
-pub mod optimisations;
-mod routes;
-pub mod surfaces;
-pub mod worker;
 
 use std::net::SocketAddr;
 use std::path::PathBuf;
@@ -17,13 +14,9 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use axum::Router;
-use axum::extract::{Request, State};
 use axum::http::{HeaderValue, Method, StatusCode, header};
-use axum::middleware::{self, Next};
-use axum::response::Response;
+use axum::middleware;
 use axum::routing::{get, post};
-use subtle::ConstantTimeEq;
-use tokio::sync::Notify;
 use tokio_util::sync::CancellationToken;
 use tower_http::cors::{AllowOrigin, CorsLayer};
 use tower_http::limit::RequestBodyLimitLayer;
@@ -31,86 +24,48 @@ use tower_http::services::ServeDir;
 use tower_http::timeout::TimeoutLayer;
 use tower_http::trace::TraceLayer;
 
+use crate::planning::{Planner, duties, nightly, worker};
 use crate::store::Store;
-use error::ApiError;
+use answer_cache::AnswerCache;
+use handlers::{cost_tables, evaluations, health, jobs, optimisations, rockets, surfaces};
 
 /// Largest request body, bytes.
 pub const BODY_LIMIT_BYTES: usize = 1 << 20;
 /// Longest a request may take, s (the flights run in the workers, not in requests).
 pub const REQUEST_TIMEOUT_S: u64 = 30;
 
-/// The serialised answers of finished evaluations, which never change: reading one is then a map
-/// lookup instead of a thousand-row query and a 100 kB serialisation. Bounded; when full it is
-/// cleared (the store stays the truth, so an eviction only costs one rebuild).
-#[derive(Debug, Default)]
-pub struct AnswerCache {
-    entries: std::sync::RwLock<std::collections::HashMap<i64, axum::body::Bytes>>,
-}
-
-/// Most finished evaluations kept in [`AnswerCache`] (about 100 kB each at 1000 samples).
-const ANSWER_CACHE_ENTRIES: usize = 256;
-
-impl AnswerCache {
-    pub fn get(&self, id: i64) -> Option<axum::body::Bytes> {
-        self.entries.read().ok()?.get(&id).cloned()
-    }
-
-    pub fn put(&self, id: i64, body: axum::body::Bytes) {
-        if let Ok(mut map) = self.entries.write() {
-            if map.len() >= ANSWER_CACHE_ENTRIES {
-                map.clear();
-            }
-            map.insert(id, body);
-        }
-    }
-}
-
 /// What the handlers share.
 #[derive(Clone)]
 pub struct AppState {
-    pub store: Store,
-    pub done_evaluations: Arc<AnswerCache>,
-    pub wake: Arc<Notify>,
-    /// Most jobs waiting or running before new work is refused with 429.
-    pub max_queue: usize,
+    pub planner: Planner,
+    pub answers: Arc<AnswerCache>,
     pub token: Option<Arc<String>>,
-}
-
-async fn require_token(State(s): State<AppState>, req: Request, next: Next) -> Result<Response, ApiError> {
-    if let Some(token) = &s.token {
-        let given = req.headers().get(header::AUTHORIZATION).and_then(|v| v.to_str().ok()).and_then(|v| v.strip_prefix("Bearer "));
-        let ok = given.is_some_and(|g| g.as_bytes().ct_eq(token.as_bytes()).into());
-        if !ok {
-            return Err(ApiError::Unauthorized);
-        }
-    }
-    Ok(next.run(req).await)
 }
 
 /// The application: `/api` (every route but health behind the token, when one is set) and the
 /// static page. `cors_origins` empty means no CORS headers.
 pub fn app(state: AppState, static_dir: PathBuf, cors_origins: &[String]) -> Router {
     let protected = Router::new()
-        .route("/rockets", get(routes::list_rockets).post(routes::create_rocket))
-        .route("/rockets/reference", get(routes::reference_rocket))
-        .route("/rockets/{id}", get(routes::get_rocket))
-        .route("/cost-tables", get(routes::list_cost_tables).post(routes::create_cost_table))
-        .route("/cost-tables/{id}", get(routes::get_cost_table).put(routes::update_cost_table))
-        .route("/cost-tables/{id}/versions", get(routes::cost_table_versions))
-        .route("/cost-tables/{id}/tradeoff", get(optimisations::cost_table_tradeoff))
-        .route("/evaluations", post(routes::create_evaluation))
-        .route("/evaluations/{id}", get(routes::get_evaluation))
+        .route("/rockets", get(rockets::list_rockets).post(rockets::create_rocket))
+        .route("/rockets/reference", get(rockets::reference_rocket))
+        .route("/rockets/{id}", get(rockets::get_rocket))
+        .route("/cost-tables", get(cost_tables::list_cost_tables).post(cost_tables::create_cost_table))
+        .route("/cost-tables/{id}", get(cost_tables::get_cost_table).put(cost_tables::update_cost_table))
+        .route("/cost-tables/{id}/versions", get(cost_tables::cost_table_versions))
+        .route("/cost-tables/{id}/tradeoff", get(cost_tables::cost_table_tradeoff))
+        .route("/evaluations", post(evaluations::create_evaluation))
+        .route("/evaluations/{id}", get(evaluations::get_evaluation))
         .route("/surfaces", post(surfaces::create_surface))
         .route("/surfaces/{id}", get(surfaces::get_surface))
         .route("/optimisations", get(optimisations::list_goals).post(optimisations::create_goal))
         .route("/optimisations/{id}", get(optimisations::get_goal))
         .route("/optimisations/{id}/history", get(optimisations::goal_history))
-        .route("/jobs", get(routes::list_jobs))
-        .route("/jobs/{id}", get(routes::get_job))
-        .route("/jobs/{id}/cancel", post(routes::cancel_job))
-        .route("/jobs/{id}/events", get(routes::job_events))
-        .route_layer(middleware::from_fn_with_state(state.clone(), require_token));
-    let api = Router::new().route("/health", get(routes::health)).merge(protected).fallback(routes::not_found);
+        .route("/jobs", get(jobs::list_jobs))
+        .route("/jobs/{id}", get(jobs::get_job))
+        .route("/jobs/{id}/cancel", post(jobs::cancel_job))
+        .route("/jobs/{id}/events", get(jobs::job_events))
+        .route_layer(middleware::from_fn_with_state(state.clone(), auth::require_token));
+    let api = Router::new().route("/health", get(health::health)).merge(protected).fallback(handlers::not_found);
     let mut router = Router::new()
         .nest("/api", api)
         .fallback_service(ServeDir::new(static_dir))
@@ -172,22 +127,20 @@ pub async fn serve(config: ServeConfig, on_listening: impl FnOnce(SocketAddr)) -
         return Err(ServeError::OpenBind(config.bind));
     }
     let store = Store::open(&config.db).await.map_err(|source| ServeError::Database { path: config.db.clone(), source })?;
-    let wake = Arc::new(Notify::new());
+    let planner = Planner::new(store, config.max_queue);
     let shutdown = CancellationToken::new();
     let workers: Vec<_> = (0..config.workers.max(1))
         .map(|k| {
-            tokio::spawn(worker::worker(
-                store.clone(),
-                format!("{}-{}-{k}", std::process::id(), crate::store::now_s()),
-                config.lease_s,
-                wake.clone(),
-                shutdown.clone(),
-            ))
+            let name = format!("{}-{}-{k}", std::process::id(), crate::store::now_s());
+            tokio::spawn(worker::worker(planner.clone(), name, config.lease_s, shutdown.clone()))
         })
         .collect();
-    let state = AppState { store, done_evaluations: Arc::default(), wake, max_queue: config.max_queue, token: config.token.map(Arc::new) };
-    let nightly =
-        config.nightly_at.map(|at| tokio::spawn(nightly::run(state.clone(), at, Arc::new(nightly::SystemClock), shutdown.clone())));
+    // Whatever a crash left undone is carried out first, then every duty as it comes.
+    let duty_pass = tokio::spawn(duties::run(planner.clone(), shutdown.clone()));
+    let nightly = config
+        .nightly_at
+        .map(|at| tokio::spawn(nightly::run(planner.clone(), at, Arc::new(nightly::SystemClock), shutdown.clone())));
+    let state = AppState { planner, answers: Arc::default(), token: config.token.map(Arc::new) };
     let router = app(state, config.static_dir.clone(), &config.cors_origins);
     let listener = tokio::net::TcpListener::bind(config.bind).await.map_err(|source| ServeError::Listen { addr: config.bind, source })?;
     let addr = listener.local_addr().map_err(ServeError::Server)?;
@@ -200,7 +153,7 @@ pub async fn serve(config: ServeConfig, on_listening: impl FnOnce(SocketAddr)) -
         })
         .await
         .map_err(ServeError::Server)?;
-    for w in workers.into_iter().chain(nightly) {
+    for w in workers.into_iter().chain([duty_pass]).chain(nightly) {
         let _ = w.await;
     }
     Ok(())

@@ -29,32 +29,52 @@ impl Store {
     pub async fn create_cost_table(&self, name: &str, table_json: &str) -> Result<CostTableRow, sqlx::Error> {
         let mut tx = self.begin_write().await?;
         let id: i64 =
-            sqlx::query("INSERT INTO cost_tables (name) VALUES ($1) RETURNING id").bind(name).fetch_one(&mut *tx).await?.get("id");
-        sqlx::query("INSERT INTO cost_table_versions (cost_table_id, version, table_json) VALUES ($1, 1, $2)")
-            .bind(id)
-            .bind(table_json)
-            .execute(&mut *tx)
-            .await?;
+            sqlx::query("INSERT INTO cost_tables (name) VALUES ($1) RETURNING id").bind(name).fetch_one(&mut *tx).await?.try_get("id")?;
+        let created_at: String =
+            sqlx::query("INSERT INTO cost_table_versions (cost_table_id, version, table_json) VALUES ($1, 1, $2) RETURNING created_at")
+                .bind(id)
+                .bind(table_json)
+                .fetch_one(&mut *tx)
+                .await?
+                .try_get("created_at")?;
         tx.commit().await?;
-        self.cost_table(id).await?.ok_or(sqlx::Error::RowNotFound)
+        Ok(CostTableRow { id, name: name.to_string(), version: 1, table_json: table_json.to_string(), created_at })
     }
 
-    /// A new version of table `id`, or `None` when there is no such table.
+    /// A new version of table `id`, as it was written (not "the latest", which a concurrent update
+    /// may already have passed), or `None` when there is no such table. In the same transaction every
+    /// goal on the table gets the duty to be solved again (see `goal_duties`): the version and the
+    /// duty commit together, so a crash after the commit is repaired by the next start.
     pub async fn add_cost_table_version(&self, id: i64, table_json: &str) -> Result<Option<CostTableRow>, sqlx::Error> {
         let mut tx = self.begin_write().await?;
-        if sqlx::query("SELECT 1 FROM cost_tables WHERE id = $1").bind(id).fetch_optional(&mut *tx).await?.is_none() {
+        let Some(name) = sqlx::query("SELECT name FROM cost_tables WHERE id = $1").bind(id).fetch_optional(&mut *tx).await? else {
             return Ok(None);
-        }
-        sqlx::query(
+        };
+        let name: String = name.try_get("name")?;
+        let written = sqlx::query(
             "INSERT INTO cost_table_versions (cost_table_id, version, table_json)
-             SELECT $1, COALESCE(MAX(version), 0) + 1, $2 FROM cost_table_versions WHERE cost_table_id = $1",
+             SELECT $1, COALESCE(MAX(version), 0) + 1, $2 FROM cost_table_versions WHERE cost_table_id = $1
+             RETURNING version, table_json, created_at",
         )
         .bind(id)
         .bind(table_json)
+        .fetch_one(&mut *tx)
+        .await?;
+        sqlx::query(
+            "INSERT INTO goal_duties (goal_id, reason) SELECT id, 'cost_table_changed' FROM goals WHERE cost_table_id = $1
+             ON CONFLICT (goal_id) DO UPDATE SET seq = goal_duties.seq + 1",
+        )
+        .bind(id)
         .execute(&mut *tx)
         .await?;
         tx.commit().await?;
-        self.cost_table(id).await
+        Ok(Some(CostTableRow {
+            id,
+            name,
+            version: written.try_get("version")?,
+            table_json: written.try_get("table_json")?,
+            created_at: written.try_get("created_at")?,
+        }))
     }
 
     /// The latest version of table `id`.

@@ -1,10 +1,16 @@
 //! Evaluations: a request keyed by the hash of its canonical inputs, its impacts as batches commit,
 //! and its result when done.
+//!
+//! A submission is insert-or-get: the evaluation row is inserted with `ON CONFLICT DO NOTHING` and
+//! read back when it was there already, inside one write transaction that also checks the queue
+//! limit and inserts the job. Whoever wins a race of identical submissions, every one of them gets
+//! the same row, and none sees a unique-constraint error.
 
 use serde::Serialize;
-use sqlx::Row;
+use sqlx::{Row, SqliteConnection};
 
 use super::Store;
+use super::jobs::{JobRow, insert_job, job_of_evaluation_on, queue_depth};
 
 #[derive(Debug, Clone, Serialize)]
 pub struct EvaluationRow {
@@ -25,52 +31,153 @@ pub struct ImpactRow {
     pub time_s: f64,
 }
 
-fn row(r: sqlx::sqlite::SqliteRow) -> EvaluationRow {
-    EvaluationRow {
-        id: r.get("id"),
-        request_key: r.get("request_key"),
-        request_json: r.get("request_json"),
-        samples: r.get("samples"),
-        result_json: r.get("result_json"),
-        created_at: r.get("created_at"),
+/// An evaluation to submit: its key, its canonical request and its size.
+#[derive(Debug, Clone, Copy)]
+pub struct NewEvaluation<'a> {
+    pub key: &'a str,
+    pub request_json: &'a str,
+    pub samples: i64,
+}
+
+/// Where a submitted evaluation stands.
+#[derive(Debug, Clone)]
+pub enum Submitted {
+    /// Computed before.
+    Done { evaluation_id: i64 },
+    /// Queued or running as this job (a new one when the evaluation was new, or its last job had
+    /// failed or been cancelled).
+    Pending { evaluation_id: i64, job: JobRow },
+}
+
+impl Submitted {
+    pub fn evaluation_id(&self) -> i64 {
+        match self {
+            Submitted::Done { evaluation_id } | Submitted::Pending { evaluation_id, .. } => *evaluation_id,
+        }
+    }
+}
+
+/// The queue's free slots, read once per transaction and spent as jobs are inserted in it.
+pub(crate) struct QueueBudget {
+    free: i64,
+}
+
+impl QueueBudget {
+    pub(crate) async fn load(conn: &mut SqliteConnection, max_queue: i64) -> Result<Self, sqlx::Error> {
+        Ok(Self { free: max_queue - queue_depth(conn).await? })
+    }
+
+    fn take(&mut self) -> bool {
+        self.free -= 1;
+        self.free >= 0
+    }
+}
+
+fn row(r: sqlx::sqlite::SqliteRow) -> Result<EvaluationRow, sqlx::Error> {
+    Ok(EvaluationRow {
+        id: r.try_get("id")?,
+        request_key: r.try_get("request_key")?,
+        request_json: r.try_get("request_json")?,
+        samples: r.try_get("samples")?,
+        result_json: r.try_get("result_json")?,
+        created_at: r.try_get("created_at")?,
+    })
+}
+
+/// Insert-or-get of one evaluation on `conn` (inside a write transaction); `None` when it needs a
+/// job and the budget has no slot left (the caller rolls back).
+pub(crate) async fn submit_on(
+    conn: &mut SqliteConnection,
+    new: NewEvaluation<'_>,
+    budget: &mut QueueBudget,
+) -> Result<Option<Submitted>, sqlx::Error> {
+    let inserted: Option<i64> = sqlx::query(
+        "INSERT INTO evaluations (request_key, request_json, samples) VALUES ($1, $2, $3)
+         ON CONFLICT (request_key) DO NOTHING RETURNING id",
+    )
+    .bind(new.key)
+    .bind(new.request_json)
+    .bind(new.samples)
+    .fetch_optional(&mut *conn)
+    .await?
+    .map(|r| r.try_get("id"))
+    .transpose()?;
+    let evaluation_id = match inserted {
+        Some(id) => id,
+        None => {
+            let existing = sqlx::query("SELECT id, result_json IS NOT NULL AS done FROM evaluations WHERE request_key = $1")
+                .bind(new.key)
+                .fetch_one(&mut *conn)
+                .await?;
+            let id: i64 = existing.try_get("id")?;
+            if existing.try_get::<bool, _>("done")? {
+                return Ok(Some(Submitted::Done { evaluation_id: id }));
+            }
+            if let Some(job) = job_of_evaluation_on(conn, id).await?.filter(|j| j.state.is_active()) {
+                return Ok(Some(Submitted::Pending { evaluation_id: id, job }));
+            }
+            // Its last job failed or was cancelled: a new one, which needs a slot like any other.
+            id
+        }
+    };
+    if !budget.take() {
+        return Ok(None);
+    }
+    let job = insert_job(conn, evaluation_id, new.samples).await?;
+    Ok(Some(Submitted::Pending { evaluation_id, job }))
+}
+
+/// [`submit_on`] inside a savepoint of the caller's transaction: the evaluation's id, or `None`,
+/// with nothing of it written, when it needs a job the queue has no room for. For a submission
+/// that may be refused without failing the rest of the transaction (a solution's confirmation).
+pub(crate) async fn submit_if_room(
+    conn: &mut SqliteConnection,
+    new: NewEvaluation<'_>,
+    budget: &mut QueueBudget,
+) -> Result<Option<i64>, sqlx::Error> {
+    use sqlx::Acquire;
+    let mut savepoint = conn.begin().await?;
+    match submit_on(&mut savepoint, new, budget).await? {
+        Some(s) => {
+            savepoint.commit().await?;
+            Ok(Some(s.evaluation_id()))
+        }
+        None => {
+            savepoint.rollback().await?;
+            Ok(None)
+        }
     }
 }
 
 impl Store {
     pub async fn evaluation(&self, id: i64) -> Result<Option<EvaluationRow>, sqlx::Error> {
-        Ok(sqlx::query("SELECT id, request_key, request_json, samples, result_json, created_at FROM evaluations WHERE id = $1")
+        sqlx::query("SELECT id, request_key, request_json, samples, result_json, created_at FROM evaluations WHERE id = $1")
             .bind(id)
             .fetch_optional(&self.pool)
             .await?
-            .map(row))
+            .map(row)
+            .transpose()
     }
 
     pub async fn evaluation_by_key(&self, key: &str) -> Result<Option<EvaluationRow>, sqlx::Error> {
-        Ok(sqlx::query("SELECT id, request_key, request_json, samples, result_json, created_at FROM evaluations WHERE request_key = $1")
+        sqlx::query("SELECT id, request_key, request_json, samples, result_json, created_at FROM evaluations WHERE request_key = $1")
             .bind(key)
             .fetch_optional(&self.pool)
             .await?
-            .map(row))
+            .map(row)
+            .transpose()
     }
 
-    /// A new evaluation and its queued job, in one transaction: `(evaluation id, job id)`.
-    pub async fn create_evaluation(&self, key: &str, request_json: &str, samples: i64) -> Result<(i64, i64), sqlx::Error> {
+    /// Submits an evaluation (insert-or-get, see the module doc); `None` when it needs a job and
+    /// the queue already holds `max_queue` (nothing is written then).
+    pub async fn submit_evaluation(&self, new: NewEvaluation<'_>, max_queue: i64) -> Result<Option<Submitted>, sqlx::Error> {
         let mut tx = self.begin_write().await?;
-        let evaluation: i64 = sqlx::query("INSERT INTO evaluations (request_key, request_json, samples) VALUES ($1, $2, $3) RETURNING id")
-            .bind(key)
-            .bind(request_json)
-            .bind(samples)
-            .fetch_one(&mut *tx)
-            .await?
-            .get("id");
-        let job: i64 = sqlx::query("INSERT INTO jobs (evaluation_id, state, samples_total) VALUES ($1, 'queued', $2) RETURNING id")
-            .bind(evaluation)
-            .bind(samples)
-            .fetch_one(&mut *tx)
-            .await?
-            .get("id");
+        let mut budget = QueueBudget::load(&mut tx, max_queue).await?;
+        let Some(submitted) = submit_on(&mut tx, new, &mut budget).await? else {
+            return Ok(None); // dropped: rolled back
+        };
         tx.commit().await?;
-        Ok((evaluation, job))
+        Ok(Some(submitted))
     }
 
     /// Commits a batch of impacts and the job's progress together, if the job still holds its lease
@@ -115,16 +222,32 @@ impl Store {
 
     /// Every stored impact of an evaluation, in sample order.
     pub async fn impacts(&self, evaluation: i64) -> Result<Vec<ImpactRow>, sqlx::Error> {
-        Ok(sqlx::query("SELECT sample, range_m, drift_m, time_s FROM impacts WHERE evaluation_id = $1 ORDER BY sample")
-            .bind(evaluation)
-            .fetch_all(&self.pool)
-            .await?
-            .into_iter()
-            .map(|r| ImpactRow { sample: r.get("sample"), range_m: r.get("range_m"), drift_m: r.get("drift_m"), time_s: r.get("time_s") })
-            .collect())
+        self.impacts_after(evaluation, -1, i64::MAX).await
     }
 
-    /// Stores the result and marks the job done, if it still holds its lease.
+    /// At most `limit` impacts of an evaluation with a sample index above `after`, in sample order:
+    /// a page of a keyset scan, so that a large result can be streamed without holding a
+    /// connection (or the whole result) for the length of the response.
+    pub async fn impacts_after(&self, evaluation: i64, after: i64, limit: i64) -> Result<Vec<ImpactRow>, sqlx::Error> {
+        sqlx::query(
+            "SELECT sample, range_m, drift_m, time_s FROM impacts WHERE evaluation_id = $1 AND sample > $2 ORDER BY sample LIMIT $3",
+        )
+        .bind(evaluation)
+        .bind(after)
+        .bind(limit)
+        .fetch_all(&self.pool)
+        .await?
+        .into_iter()
+        .map(|r| {
+            Ok(ImpactRow { sample: r.try_get("sample")?, range_m: r.try_get("range_m")?, drift_m: r.try_get("drift_m")?, time_s: r.try_get("time_s")? })
+        })
+        .collect()
+    }
+
+    /// Stores the result and marks the job done, if it still holds its lease; in the same
+    /// transaction, every goal whose surface this evaluation is a run of, and that has no solution
+    /// yet, gets the duty to be solved (see `goal_duties`), so that the last run of a surface is
+    /// followed by its goals' first solutions even across a crash.
     pub async fn finish_evaluation(&self, job: i64, owner: &str, evaluation: i64, result_json: &str) -> Result<bool, sqlx::Error> {
         let mut tx = self.begin_write().await?;
         let held = sqlx::query(
@@ -138,11 +261,16 @@ impl Store {
         .rows_affected()
             == 1;
         if held {
-            sqlx::query("UPDATE evaluations SET result_json = $1 WHERE id = $2")
-                .bind(result_json)
-                .bind(evaluation)
-                .execute(&mut *tx)
-                .await?;
+            sqlx::query("UPDATE evaluations SET result_json = $1 WHERE id = $2").bind(result_json).bind(evaluation).execute(&mut *tx).await?;
+            sqlx::query(
+                "INSERT INTO goal_duties (goal_id, reason)
+                 SELECT g.id, 'created' FROM goals g JOIN surface_runs r ON r.surface_id = g.surface_id
+                 WHERE r.evaluation_id = $1 AND NOT EXISTS (SELECT 1 FROM solutions s WHERE s.goal_id = g.id)
+                 ON CONFLICT (goal_id) DO UPDATE SET seq = goal_duties.seq + 1",
+            )
+            .bind(evaluation)
+            .execute(&mut *tx)
+            .await?;
         }
         tx.commit().await?;
         Ok(held)

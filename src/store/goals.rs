@@ -1,8 +1,56 @@
-//! Optimisation goals and the versions of their solutions.
+//! Optimisation goals, the versions of their solutions, and the duties to solve them again.
+//!
+//! A solution version is added only by [`Store::commit_solution`], which checks in its own write
+//! transaction that the inputs it was solved on are still the latest and that no version was
+//! solved on them already. So one change of inputs gives one version however many solvers race
+//! (a PUT, a reader, the nightly pass, another process), and a solver that read an older table
+//! version can never write after one that read a newer.
 
-use sqlx::Row;
+use std::fmt;
+use std::str::FromStr;
+
+use serde::Serialize;
+use sqlx::{Row, SqliteConnection};
 
 use super::Store;
+use super::evaluations::{NewEvaluation, QueueBudget, submit_if_room, submit_on};
+
+/// Why a goal was solved (again). The strings are the `solutions.reason` column's.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Reason {
+    Created,
+    CostTableChanged,
+    Nightly,
+    Reoptimize,
+}
+
+impl Reason {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Reason::Created => "created",
+            Reason::CostTableChanged => "cost_table_changed",
+            Reason::Nightly => "nightly",
+            Reason::Reoptimize => "reoptimize",
+        }
+    }
+}
+
+impl fmt::Display for Reason {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl FromStr for Reason {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        [Reason::Created, Reason::CostTableChanged, Reason::Nightly, Reason::Reoptimize]
+            .into_iter()
+            .find(|r| r.as_str() == s)
+            .ok_or_else(|| format!("unknown solve reason {s:?}"))
+    }
+}
 
 #[derive(Debug, Clone)]
 pub struct GoalRow {
@@ -18,7 +66,7 @@ pub struct GoalRow {
 pub struct SolutionRow {
     pub goal_id: i64,
     pub version: i64,
-    pub reason: String,
+    pub reason: Reason,
     pub cost_table_version: i64,
     pub solution_json: String,
     pub changes_json: String,
@@ -26,114 +74,235 @@ pub struct SolutionRow {
     pub created_at: String,
 }
 
-/// A solution to add.
+/// A pending duty to solve a goal; `seq` counts the changes it stands for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Duty {
+    pub goal_id: i64,
+    pub reason: Reason,
+    pub seq: i64,
+}
+
+/// A solution to add, with the inputs it was solved on.
 pub struct NewSolution<'a> {
-    pub reason: &'a str,
+    pub reason: Reason,
     pub cost_table_version: i64,
     pub solution_json: &'a str,
     pub changes_json: &'a str,
-    pub confirm_evaluation_id: Option<i64>,
 }
 
-fn goal(r: sqlx::sqlite::SqliteRow) -> GoalRow {
-    GoalRow {
-        id: r.get("id"),
-        name: r.get("name"),
-        cost_table_id: r.get("cost_table_id"),
-        surface_id: r.get("surface_id"),
-        request_json: r.get("request_json"),
-        created_at: r.get("created_at"),
-    }
+/// What [`Store::commit_solution`] did.
+#[derive(Debug, Clone)]
+pub enum Committed {
+    /// A new version.
+    Added(SolutionRow),
+    /// A version on these inputs (or newer ones) exists already: nothing was added.
+    Unchanged,
+    /// The cost table has a newer version than the one solved: nothing was added; solve again.
+    Stale,
 }
 
-fn solution(r: sqlx::sqlite::SqliteRow) -> SolutionRow {
-    SolutionRow {
-        goal_id: r.get("goal_id"),
-        version: r.get("version"),
-        reason: r.get("reason"),
-        cost_table_version: r.get("cost_table_version"),
-        solution_json: r.get("solution_json"),
-        changes_json: r.get("changes_json"),
-        confirm_evaluation_id: r.get("confirm_evaluation_id"),
-        created_at: r.get("created_at"),
-    }
+fn parse<T: FromStr<Err = String>>(text: String) -> Result<T, sqlx::Error> {
+    text.parse().map_err(|e: String| sqlx::Error::Decode(e.into()))
+}
+
+fn goal(r: sqlx::sqlite::SqliteRow) -> Result<GoalRow, sqlx::Error> {
+    Ok(GoalRow {
+        id: r.try_get("id")?,
+        name: r.try_get("name")?,
+        cost_table_id: r.try_get("cost_table_id")?,
+        surface_id: r.try_get("surface_id")?,
+        request_json: r.try_get("request_json")?,
+        created_at: r.try_get("created_at")?,
+    })
+}
+
+fn solution(r: sqlx::sqlite::SqliteRow) -> Result<SolutionRow, sqlx::Error> {
+    Ok(SolutionRow {
+        goal_id: r.try_get("goal_id")?,
+        version: r.try_get("version")?,
+        reason: parse(r.try_get("reason")?)?,
+        cost_table_version: r.try_get("cost_table_version")?,
+        solution_json: r.try_get("solution_json")?,
+        changes_json: r.try_get("changes_json")?,
+        confirm_evaluation_id: r.try_get("confirm_evaluation_id")?,
+        created_at: r.try_get("created_at")?,
+    })
+}
+
+fn duty(r: sqlx::sqlite::SqliteRow) -> Result<Duty, sqlx::Error> {
+    Ok(Duty { goal_id: r.try_get("goal_id")?, reason: parse(r.try_get("reason")?)?, seq: r.try_get("seq")? })
 }
 
 const GOAL_COLUMNS: &str = "id, name, cost_table_id, surface_id, request_json, created_at";
 const SOLUTION_COLUMNS: &str =
     "goal_id, version, reason, cost_table_version, solution_json, changes_json, confirm_evaluation_id, created_at";
 
+/// Records the duty to solve `goal_id` on `conn`, or bumps the pending one (which keeps its first
+/// reason: the change that made the goal stale first).
+async fn add_duty_on(conn: &mut SqliteConnection, goal_id: i64, reason: Reason) -> Result<(), sqlx::Error> {
+    sqlx::query("INSERT INTO goal_duties (goal_id, reason) VALUES ($1, $2) ON CONFLICT (goal_id) DO UPDATE SET seq = goal_duties.seq + 1")
+        .bind(goal_id)
+        .bind(reason.as_str())
+        .execute(conn)
+        .await?;
+    Ok(())
+}
+
+/// Deletes the duty of `goal_id` if it still stands for the changes counted by `seq`.
+async fn discharge_on(conn: &mut SqliteConnection, goal_id: i64, seq: i64) -> Result<(), sqlx::Error> {
+    sqlx::query("DELETE FROM goal_duties WHERE goal_id = $1 AND seq = $2").bind(goal_id).bind(seq).execute(conn).await?;
+    Ok(())
+}
+
 impl Store {
+    /// A new goal and its duty to be solved, in one transaction.
     pub async fn create_goal(&self, name: &str, cost_table_id: i64, surface_id: i64, request_json: &str) -> Result<GoalRow, sqlx::Error> {
-        let id: i64 = sqlx::query("INSERT INTO goals (name, cost_table_id, surface_id, request_json) VALUES ($1, $2, $3, $4) RETURNING id")
-            .bind(name)
-            .bind(cost_table_id)
-            .bind(surface_id)
-            .bind(request_json)
-            .fetch_one(&self.pool)
-            .await?
-            .get("id");
-        self.goal(id).await?.ok_or(sqlx::Error::RowNotFound)
+        let mut tx = self.begin_write().await?;
+        let sql = sqlx::AssertSqlSafe(format!(
+            "INSERT INTO goals (name, cost_table_id, surface_id, request_json) VALUES ($1, $2, $3, $4) RETURNING {GOAL_COLUMNS}"
+        ));
+        let row = goal(sqlx::query(sql).bind(name).bind(cost_table_id).bind(surface_id).bind(request_json).fetch_one(&mut *tx).await?)?;
+        add_duty_on(&mut tx, row.id, Reason::Created).await?;
+        tx.commit().await?;
+        Ok(row)
     }
 
     pub async fn goal(&self, id: i64) -> Result<Option<GoalRow>, sqlx::Error> {
         let sql = sqlx::AssertSqlSafe(format!("SELECT {GOAL_COLUMNS} FROM goals WHERE id = $1"));
-        Ok(sqlx::query(sql).bind(id).fetch_optional(&self.pool).await?.map(goal))
+        sqlx::query(sql).bind(id).fetch_optional(&self.pool).await?.map(goal).transpose()
     }
 
     pub async fn goals(&self) -> Result<Vec<GoalRow>, sqlx::Error> {
         let sql = sqlx::AssertSqlSafe(format!("SELECT {GOAL_COLUMNS} FROM goals ORDER BY id"));
-        Ok(sqlx::query(sql).fetch_all(&self.pool).await?.into_iter().map(goal).collect())
+        sqlx::query(sql).fetch_all(&self.pool).await?.into_iter().map(goal).collect()
     }
 
     pub async fn goals_of_cost_table(&self, cost_table_id: i64) -> Result<Vec<GoalRow>, sqlx::Error> {
         let sql = sqlx::AssertSqlSafe(format!("SELECT {GOAL_COLUMNS} FROM goals WHERE cost_table_id = $1 ORDER BY id"));
-        Ok(sqlx::query(sql).bind(cost_table_id).fetch_all(&self.pool).await?.into_iter().map(goal).collect())
+        sqlx::query(sql).bind(cost_table_id).fetch_all(&self.pool).await?.into_iter().map(goal).collect()
     }
 
-    /// Adds the next version of a goal's solution (the number is taken in the same statement, so
-    /// two solvers cannot write the same version).
-    pub async fn add_solution(&self, goal_id: i64, s: &NewSolution<'_>) -> Result<SolutionRow, sqlx::Error> {
-        let version: i64 = sqlx::query(
-            "INSERT INTO solutions (goal_id, version, reason, cost_table_version, solution_json, changes_json, confirm_evaluation_id)
-             SELECT $1, COALESCE(MAX(version), 0) + 1, $2, $3, $4, $5, $6 FROM solutions WHERE goal_id = $1
-             RETURNING version",
+    /// Records the duty to solve `goal_id` (or bumps the pending one).
+    pub async fn add_duty(&self, goal_id: i64, reason: Reason) -> Result<(), sqlx::Error> {
+        let mut tx = self.begin_write().await?;
+        add_duty_on(&mut tx, goal_id, reason).await?;
+        tx.commit().await
+    }
+
+    /// The pending duty of a goal.
+    pub async fn duty(&self, goal_id: i64) -> Result<Option<Duty>, sqlx::Error> {
+        sqlx::query("SELECT goal_id, reason, seq FROM goal_duties WHERE goal_id = $1").bind(goal_id).fetch_optional(&self.pool).await?.map(duty).transpose()
+    }
+
+    /// Every pending duty, oldest goal first.
+    pub async fn duties(&self) -> Result<Vec<Duty>, sqlx::Error> {
+        sqlx::query("SELECT goal_id, reason, seq FROM goal_duties ORDER BY goal_id").fetch_all(&self.pool).await?.into_iter().map(duty).collect()
+    }
+
+    /// Deletes a duty that needs no solve (its goal is current, or waits for its surface), if no
+    /// change came after it was read.
+    pub async fn discharge_duty(&self, d: Duty) -> Result<(), sqlx::Error> {
+        let mut tx = self.begin_write().await?;
+        discharge_on(&mut tx, d.goal_id, d.seq).await?;
+        tx.commit().await
+    }
+
+    /// Adds the next version of a goal's solution, if its inputs are still current and new, with its
+    /// confirming evaluation submitted in the same transaction (none when the queue is full: it is
+    /// submitted again when the solution is read), and discharges `duty`. See the module doc.
+    pub async fn commit_solution(
+        &self,
+        goal_id: i64,
+        new: &NewSolution<'_>,
+        confirm: NewEvaluation<'_>,
+        duty: Option<Duty>,
+        max_queue: i64,
+    ) -> Result<Committed, sqlx::Error> {
+        let mut tx = self.begin_write().await?;
+        let current: Option<i64> = sqlx::query(
+            "SELECT MAX(v.version) AS v FROM cost_table_versions v JOIN goals g ON g.cost_table_id = v.cost_table_id WHERE g.id = $1",
         )
         .bind(goal_id)
-        .bind(s.reason)
-        .bind(s.cost_table_version)
-        .bind(s.solution_json)
-        .bind(s.changes_json)
-        .bind(s.confirm_evaluation_id)
-        .fetch_one(&self.pool)
+        .fetch_one(&mut *tx)
         .await?
-        .get("version");
-        let sql = sqlx::AssertSqlSafe(format!("SELECT {SOLUTION_COLUMNS} FROM solutions WHERE goal_id = $1 AND version = $2"));
-        Ok(solution(sqlx::query(sql).bind(goal_id).bind(version).fetch_one(&self.pool).await?))
+        .try_get("v")?;
+        if current != Some(new.cost_table_version) {
+            return Ok(Committed::Stale);
+        }
+        let solved_on: Option<i64> = sqlx::query("SELECT MAX(cost_table_version) AS v FROM solutions WHERE goal_id = $1")
+            .bind(goal_id)
+            .fetch_one(&mut *tx)
+            .await?
+            .try_get("v")?;
+        if solved_on.is_some_and(|v| v >= new.cost_table_version) {
+            if let Some(d) = duty {
+                discharge_on(&mut tx, d.goal_id, d.seq).await?;
+            }
+            tx.commit().await?;
+            return Ok(Committed::Unchanged);
+        }
+        let mut budget = QueueBudget::load(&mut tx, max_queue).await?;
+        let confirm_id = submit_if_room(&mut tx, confirm, &mut budget).await?;
+        let sql = sqlx::AssertSqlSafe(format!(
+            "INSERT INTO solutions (goal_id, version, reason, cost_table_version, solution_json, changes_json, confirm_evaluation_id)
+             SELECT $1, COALESCE(MAX(version), 0) + 1, $2, $3, $4, $5, $6 FROM solutions WHERE goal_id = $1
+             RETURNING {SOLUTION_COLUMNS}"
+        ));
+        let added = solution(
+            sqlx::query(sql)
+                .bind(goal_id)
+                .bind(new.reason.as_str())
+                .bind(new.cost_table_version)
+                .bind(new.solution_json)
+                .bind(new.changes_json)
+                .bind(confirm_id)
+                .fetch_one(&mut *tx)
+                .await?,
+        )?;
+        if let Some(d) = duty {
+            discharge_on(&mut tx, d.goal_id, d.seq).await?;
+        }
+        tx.commit().await?;
+        Ok(Committed::Added(added))
     }
 
     pub async fn latest_solution(&self, goal_id: i64) -> Result<Option<SolutionRow>, sqlx::Error> {
         let sql = sqlx::AssertSqlSafe(format!("SELECT {SOLUTION_COLUMNS} FROM solutions WHERE goal_id = $1 ORDER BY version DESC LIMIT 1"));
-        Ok(sqlx::query(sql).bind(goal_id).fetch_optional(&self.pool).await?.map(solution))
+        sqlx::query(sql).bind(goal_id).fetch_optional(&self.pool).await?.map(solution).transpose()
     }
 
     /// Every version, oldest first.
     pub async fn solutions(&self, goal_id: i64) -> Result<Vec<SolutionRow>, sqlx::Error> {
         let sql = sqlx::AssertSqlSafe(format!("SELECT {SOLUTION_COLUMNS} FROM solutions WHERE goal_id = $1 ORDER BY version"));
-        Ok(sqlx::query(sql).bind(goal_id).fetch_all(&self.pool).await?.into_iter().map(solution).collect())
+        sqlx::query(sql).bind(goal_id).fetch_all(&self.pool).await?.into_iter().map(solution).collect()
     }
 
-    /// Sets the confirming evaluation of a solution that had none (its submission was refused).
-    pub async fn set_confirmation(&self, goal_id: i64, version: i64, evaluation_id: i64) -> Result<(), sqlx::Error> {
-        sqlx::query(
-            "UPDATE solutions SET confirm_evaluation_id = $3 WHERE goal_id = $1 AND version = $2 AND confirm_evaluation_id IS NULL",
-        )
-        .bind(goal_id)
-        .bind(version)
-        .bind(evaluation_id)
-        .execute(&self.pool)
-        .await?;
-        Ok(())
+    /// Submits the confirming evaluation of a solution that has none (its first submission found
+    /// the queue full) and links it, in one transaction; the linked id (an earlier reader's, if one
+    /// won), or `None` while the queue is still full.
+    pub async fn confirm_solution(&self, goal_id: i64, version: i64, confirm: NewEvaluation<'_>, max_queue: i64) -> Result<Option<i64>, sqlx::Error> {
+        let mut tx = self.begin_write().await?;
+        let linked: Option<i64> = sqlx::query("SELECT confirm_evaluation_id FROM solutions WHERE goal_id = $1 AND version = $2")
+            .bind(goal_id)
+            .bind(version)
+            .fetch_optional(&mut *tx)
+            .await?
+            .and_then(|r| r.try_get("confirm_evaluation_id").ok().flatten());
+        if linked.is_some() {
+            return Ok(linked);
+        }
+        let mut budget = QueueBudget::load(&mut tx, max_queue).await?;
+        let Some(submitted) = submit_on(&mut tx, confirm, &mut budget).await? else {
+            return Ok(None);
+        };
+        sqlx::query("UPDATE solutions SET confirm_evaluation_id = $3 WHERE goal_id = $1 AND version = $2")
+            .bind(goal_id)
+            .bind(version)
+            .bind(submitted.evaluation_id())
+            .execute(&mut *tx)
+            .await?;
+        tx.commit().await?;
+        Ok(Some(submitted.evaluation_id()))
     }
 }
 
@@ -141,22 +310,69 @@ impl Store {
 mod tests {
     use super::*;
 
-    #[tokio::test]
-    async fn versions_count_up_per_goal() {
-        let dir = std::env::temp_dir().join(format!("tolplan-goals-{}", std::process::id()));
+    async fn store(name: &str) -> Store {
+        let dir = std::env::temp_dir().join(format!("tolplan-goals-{}-{name}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
-        let store = Store::open(&dir.join("t.db")).await.unwrap();
+        Store::open(&dir.join("t.db")).await.unwrap()
+    }
+
+    fn confirm(key: &str) -> NewEvaluation<'_> {
+        NewEvaluation { key, request_json: "{}", samples: 10 }
+    }
+
+    fn new(reason: Reason, cost_table_version: i64) -> NewSolution<'static> {
+        NewSolution { reason, cost_table_version, solution_json: "{}", changes_json: "{}" }
+    }
+
+    #[tokio::test]
+    async fn one_version_per_change_of_inputs_and_never_an_older_one() {
+        let store = store("versions").await;
         let table = store.create_cost_table("t", "{}").await.unwrap();
-        let surface = store.create_surface("k", "{}", &[]).await.unwrap();
+        let surface = store.ensure_surface("k", "{}", &[], 10).await.unwrap().unwrap();
         let g = store.create_goal("g", table.id, surface, "{}").await.unwrap();
-        let new =
-            |reason| NewSolution { reason, cost_table_version: 1, solution_json: "{}", changes_json: "{}", confirm_evaluation_id: None };
-        assert_eq!(store.add_solution(g.id, &new("created")).await.unwrap().version, 1);
-        assert_eq!(store.add_solution(g.id, &new("nightly")).await.unwrap().version, 2);
-        assert_eq!(store.latest_solution(g.id).await.unwrap().unwrap().reason, "nightly");
+        let d = store.duty(g.id).await.unwrap().unwrap();
+        assert_eq!(d.reason, Reason::Created);
+        let Committed::Added(v1) = store.commit_solution(g.id, &new(Reason::Created, 1), confirm("a"), Some(d), 10).await.unwrap() else {
+            panic!("the first solve adds a version")
+        };
+        assert_eq!((v1.version, v1.reason), (1, Reason::Created));
+        assert!(v1.confirm_evaluation_id.is_some());
+        assert_eq!(store.duty(g.id).await.unwrap(), None, "the duty is discharged with the version");
+        // The same inputs again (a second reader, a re-solve of an unchanged goal): nothing.
+        assert!(matches!(store.commit_solution(g.id, &new(Reason::Nightly, 1), confirm("a"), None, 10).await.unwrap(), Committed::Unchanged));
+        // A new table version: the duty is recorded with it; a solver on the old version is stale.
+        let v2 = store.add_cost_table_version(table.id, "{\"v\":2}").await.unwrap().unwrap();
+        assert_eq!(v2.version, 2);
+        let d = store.duty(g.id).await.unwrap().unwrap();
+        assert_eq!(d.reason, Reason::CostTableChanged);
+        assert!(matches!(store.commit_solution(g.id, &new(Reason::CostTableChanged, 1), confirm("a"), Some(d), 10).await.unwrap(), Committed::Stale));
+        // A change after the duty was read bumps it: discharging the old reading leaves it.
+        store.add_duty(g.id, Reason::Nightly).await.unwrap();
+        store.discharge_duty(d).await.unwrap();
+        let bumped = store.duty(g.id).await.unwrap().unwrap();
+        assert_eq!(bumped.seq, d.seq + 1);
+        let Committed::Added(v) = store.commit_solution(g.id, &new(Reason::CostTableChanged, 2), confirm("b"), Some(bumped), 10).await.unwrap() else {
+            panic!("the new version is solved")
+        };
+        assert_eq!((v.version, v.cost_table_version), (2, 2));
         assert_eq!(store.solutions(g.id).await.unwrap().len(), 2);
-        assert_eq!(store.goals_of_cost_table(table.id).await.unwrap().len(), 1);
-        // The reason is checked by the schema.
-        assert!(store.add_solution(g.id, &new("whim")).await.is_err());
+        assert_eq!(store.duties().await.unwrap(), vec![]);
+    }
+
+    #[tokio::test]
+    async fn a_full_queue_leaves_the_confirmation_to_a_later_read() {
+        let store = store("confirm").await;
+        let table = store.create_cost_table("t", "{}").await.unwrap();
+        let surface = store.ensure_surface("k", "{}", &[], 10).await.unwrap().unwrap();
+        let g = store.create_goal("g", table.id, surface, "{}").await.unwrap();
+        let Committed::Added(v1) = store.commit_solution(g.id, &new(Reason::Created, 1), confirm("a"), None, 0).await.unwrap() else {
+            panic!("a solution is stored even when its confirmation cannot be queued")
+        };
+        assert_eq!(v1.confirm_evaluation_id, None);
+        assert_eq!(store.confirm_solution(g.id, 1, confirm("a"), 0).await.unwrap(), None);
+        let id = store.confirm_solution(g.id, 1, confirm("a"), 10).await.unwrap();
+        assert!(id.is_some());
+        assert_eq!(store.confirm_solution(g.id, 1, confirm("a"), 10).await.unwrap(), id, "linked once");
+        assert_eq!(store.queue_depth().await.unwrap(), 1);
     }
 }

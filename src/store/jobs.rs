@@ -1,17 +1,68 @@
 //! The durable job queue: a job is a row (queued → running → done / failed / cancelled) with its
 //! progress, attempts and a lease. Workers claim atomically; a lease that expires (a killed process)
 //! makes the job claimable again, and it resumes from the batches already committed.
+//!
+//! Jobs are created only inside a submission's transaction ([`insert_job`]), after the queue limit
+//! was checked in that same transaction ([`queue_depth`]), so the limit holds under any number of
+//! concurrent submissions.
+
+use std::fmt;
+use std::str::FromStr;
 
 use serde::Serialize;
-use sqlx::Row;
+use sqlx::{Row, SqliteConnection};
 
 use super::Store;
+
+/// Where a job stands. The strings are the `jobs.state` column's (and the API's).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum JobState {
+    Queued,
+    Running,
+    Done,
+    Failed,
+    Cancelled,
+}
+
+impl JobState {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            JobState::Queued => "queued",
+            JobState::Running => "running",
+            JobState::Done => "done",
+            JobState::Failed => "failed",
+            JobState::Cancelled => "cancelled",
+        }
+    }
+
+    /// Queued or running: the job still counts against the queue limit.
+    pub fn is_active(self) -> bool {
+        matches!(self, JobState::Queued | JobState::Running)
+    }
+}
+
+impl fmt::Display for JobState {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl FromStr for JobState {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        [JobState::Queued, JobState::Running, JobState::Done, JobState::Failed, JobState::Cancelled]
+            .into_iter()
+            .find(|j| j.as_str() == s)
+            .ok_or_else(|| format!("unknown job state {s:?}"))
+    }
+}
 
 #[derive(Debug, Clone, Serialize)]
 pub struct JobRow {
     pub id: i64,
     pub evaluation_id: i64,
-    pub state: String,
+    pub state: JobState,
     pub samples_total: i64,
     pub samples_done: i64,
     pub attempts: i64,
@@ -24,38 +75,56 @@ pub struct JobRow {
     pub started_at_s: Option<f64>,
 }
 
-fn row(r: sqlx::sqlite::SqliteRow) -> JobRow {
-    JobRow {
-        id: r.get("id"),
-        evaluation_id: r.get("evaluation_id"),
-        state: r.get("state"),
-        samples_total: r.get("samples_total"),
-        samples_done: r.get("samples_done"),
-        attempts: r.get("attempts"),
-        error: r.get("error"),
-        created_at: r.get("created_at"),
-        started_at: r.get("started_at"),
-        finished_at: r.get("finished_at"),
-        started_at_s: r.get("started_at_s"),
-    }
+const COLUMNS: &str = "id, evaluation_id, state, samples_total, samples_done, attempts, error, created_at, started_at, finished_at, started_at_s";
+
+fn row(r: sqlx::sqlite::SqliteRow) -> Result<JobRow, sqlx::Error> {
+    let state: String = r.try_get("state")?;
+    Ok(JobRow {
+        id: r.try_get("id")?,
+        evaluation_id: r.try_get("evaluation_id")?,
+        state: state.parse().map_err(|e: String| sqlx::Error::Decode(e.into()))?,
+        samples_total: r.try_get("samples_total")?,
+        samples_done: r.try_get("samples_done")?,
+        attempts: r.try_get("attempts")?,
+        error: r.try_get("error")?,
+        created_at: r.try_get("created_at")?,
+        started_at: r.try_get("started_at")?,
+        finished_at: r.try_get("finished_at")?,
+        started_at_s: r.try_get("started_at_s")?,
+    })
+}
+
+/// Jobs waiting or running, read on `conn` (inside a submission's transaction).
+pub(crate) async fn queue_depth(conn: &mut SqliteConnection) -> Result<i64, sqlx::Error> {
+    sqlx::query("SELECT COUNT(*) AS n FROM jobs WHERE state IN ('queued', 'running')").fetch_one(conn).await?.try_get("n")
+}
+
+/// A queued job for `evaluation` that starts from the impacts already stored (none for a new one).
+pub(crate) async fn insert_job(conn: &mut SqliteConnection, evaluation: i64, samples: i64) -> Result<JobRow, sqlx::Error> {
+    let sql = sqlx::AssertSqlSafe(format!(
+        "INSERT INTO jobs (evaluation_id, state, samples_total, samples_done)
+         VALUES ($1, 'queued', $2, (SELECT COUNT(*) FROM impacts WHERE evaluation_id = $1)) RETURNING {COLUMNS}"
+    ));
+    row(sqlx::query(sql).bind(evaluation).bind(samples).fetch_one(conn).await?)
+}
+
+/// The newest job of an evaluation, read on `conn`.
+pub(crate) async fn job_of_evaluation_on(conn: &mut SqliteConnection, evaluation: i64) -> Result<Option<JobRow>, sqlx::Error> {
+    let sql = sqlx::AssertSqlSafe(format!("SELECT {COLUMNS} FROM jobs WHERE evaluation_id = $1 ORDER BY id DESC LIMIT 1"));
+    sqlx::query(sql).bind(evaluation).fetch_optional(conn).await?.map(row).transpose()
 }
 
 impl Store {
     /// Claims the oldest claimable job for `owner` until `lease_until_s`: a queued one, or a running
     /// one whose lease expired before `now_s`. One statement, so two workers never claim the same job.
     pub async fn claim_job(&self, owner: &str, now_s: f64, lease_until_s: f64) -> Result<Option<JobRow>, sqlx::Error> {
-        Ok(sqlx::query(
+        let sql = sqlx::AssertSqlSafe(format!(
             "UPDATE jobs SET state = 'running', attempts = attempts + 1, lease_owner = $1, lease_expires_at = $2,
              started_at = COALESCE(started_at, strftime('%Y-%m-%dT%H:%M:%fZ', 'now')), started_at_s = COALESCE(started_at_s, $3)
              WHERE id = (SELECT id FROM jobs WHERE state = 'queued' OR (state = 'running' AND lease_expires_at < $3) ORDER BY id LIMIT 1)
-             RETURNING id, evaluation_id, state, samples_total, samples_done, attempts, error, created_at, started_at, finished_at, started_at_s",
-        )
-        .bind(owner)
-        .bind(lease_until_s)
-        .bind(now_s)
-        .fetch_optional(&self.pool)
-        .await?
-        .map(row))
+             RETURNING {COLUMNS}"
+        ));
+        sqlx::query(sql).bind(owner).bind(lease_until_s).bind(now_s).fetch_optional(&self.pool).await?.map(row).transpose()
     }
 
     /// Gives a job back to the queue (a worker shutting down), keeping its committed batches.
@@ -80,65 +149,52 @@ impl Store {
         Ok(())
     }
 
-    /// Cancels a queued or running job; returns the job as it is afterwards, `None` if unknown.
-    pub async fn cancel_job(&self, id: i64) -> Result<Option<JobRow>, sqlx::Error> {
-        sqlx::query(
+    /// Cancels a queued or running job: the job as it is afterwards and whether this call cancelled
+    /// it; `None` if unknown.
+    pub async fn cancel_job(&self, id: i64) -> Result<Option<(JobRow, bool)>, sqlx::Error> {
+        let sql = sqlx::AssertSqlSafe(format!(
             "UPDATE jobs SET state = 'cancelled', lease_owner = NULL, lease_expires_at = NULL,
-             finished_at = strftime('%Y-%m-%dT%H:%M:%fZ', 'now') WHERE id = $1 AND state IN ('queued', 'running')",
-        )
-        .bind(id)
-        .execute(&self.pool)
-        .await?;
-        self.job(id).await
+             finished_at = strftime('%Y-%m-%dT%H:%M:%fZ', 'now') WHERE id = $1 AND state IN ('queued', 'running') RETURNING {COLUMNS}"
+        ));
+        if let Some(cancelled) = sqlx::query(sql).bind(id).fetch_optional(&self.pool).await?.map(row).transpose()? {
+            return Ok(Some((cancelled, true)));
+        }
+        Ok(self.job(id).await?.map(|j| (j, false)))
     }
 
     pub async fn job(&self, id: i64) -> Result<Option<JobRow>, sqlx::Error> {
-        Ok(sqlx::query(
-            "SELECT id, evaluation_id, state, samples_total, samples_done, attempts, error, created_at, started_at, finished_at, started_at_s FROM jobs WHERE id = $1",
-        )
-        .bind(id)
-        .fetch_optional(&self.pool)
-        .await?
-        .map(row))
+        let sql = sqlx::AssertSqlSafe(format!("SELECT {COLUMNS} FROM jobs WHERE id = $1"));
+        sqlx::query(sql).bind(id).fetch_optional(&self.pool).await?.map(row).transpose()
     }
 
     /// The newest job of an evaluation.
     pub async fn job_of_evaluation(&self, evaluation: i64) -> Result<Option<JobRow>, sqlx::Error> {
-        Ok(sqlx::query(
-            "SELECT id, evaluation_id, state, samples_total, samples_done, attempts, error, created_at, started_at, finished_at, started_at_s
-             FROM jobs WHERE evaluation_id = $1 ORDER BY id DESC LIMIT 1",
-        )
-        .bind(evaluation)
-        .fetch_optional(&self.pool)
-        .await?
-        .map(row))
+        let mut conn = self.pool.acquire().await?;
+        job_of_evaluation_on(&mut conn, evaluation).await
     }
 
     pub async fn jobs(&self, limit: i64) -> Result<Vec<JobRow>, sqlx::Error> {
-        Ok(sqlx::query(
-            "SELECT id, evaluation_id, state, samples_total, samples_done, attempts, error, created_at, started_at, finished_at, started_at_s
-             FROM jobs ORDER BY id DESC LIMIT $1",
-        )
-        .bind(limit)
-        .fetch_all(&self.pool)
-        .await?
-        .into_iter()
-        .map(row)
-        .collect())
+        let sql = sqlx::AssertSqlSafe(format!("SELECT {COLUMNS} FROM jobs ORDER BY id DESC LIMIT $1"));
+        sqlx::query(sql).bind(limit).fetch_all(&self.pool).await?.into_iter().map(row).collect()
     }
 
     /// Jobs waiting or running.
     pub async fn queue_depth(&self) -> Result<i64, sqlx::Error> {
-        Ok(sqlx::query("SELECT COUNT(*) AS n FROM jobs WHERE state IN ('queued', 'running')").fetch_one(&self.pool).await?.get("n"))
+        let mut conn = self.pool.acquire().await?;
+        queue_depth(&mut conn).await
     }
+}
 
-    /// A new job for an evaluation whose last job failed or was cancelled.
-    pub async fn requeue_evaluation(&self, evaluation: i64, samples: i64) -> Result<i64, sqlx::Error> {
-        Ok(sqlx::query("INSERT INTO jobs (evaluation_id, state, samples_total, samples_done) VALUES ($1, 'queued', $2, (SELECT COUNT(*) FROM impacts WHERE evaluation_id = $1)) RETURNING id")
-            .bind(evaluation)
-            .bind(samples)
-            .fetch_one(&self.pool)
-            .await?
-            .get("id"))
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn states_round_trip_through_their_column_strings() {
+        for s in [JobState::Queued, JobState::Running, JobState::Done, JobState::Failed, JobState::Cancelled] {
+            assert_eq!(s.as_str().parse::<JobState>(), Ok(s));
+            assert_eq!(serde_json::to_value(s).unwrap(), s.as_str());
+        }
+        assert!("paused".parse::<JobState>().is_err());
     }
 }

@@ -3,6 +3,7 @@
 use sqlx::Row;
 
 use super::Store;
+use super::evaluations::{NewEvaluation, QueueBudget, Submitted, submit_on};
 
 #[derive(Debug, Clone)]
 pub struct SurfaceRow {
@@ -12,61 +13,106 @@ pub struct SurfaceRow {
     pub created_at: String,
 }
 
-fn row(r: sqlx::sqlite::SqliteRow) -> SurfaceRow {
-    SurfaceRow { id: r.get("id"), request_json: r.get("request_json"), result_json: r.get("result_json"), created_at: r.get("created_at") }
+/// One run of a surface with its evaluation's result, when there is one.
+#[derive(Debug, Clone)]
+pub struct SurfaceRunRow {
+    pub role: String,
+    pub evaluation_id: i64,
+    pub result_json: Option<String>,
+}
+
+fn row(r: sqlx::sqlite::SqliteRow) -> Result<SurfaceRow, sqlx::Error> {
+    Ok(SurfaceRow {
+        id: r.try_get("id")?,
+        request_json: r.try_get("request_json")?,
+        result_json: r.try_get("result_json")?,
+        created_at: r.try_get("created_at")?,
+    })
 }
 
 impl Store {
     pub async fn surface_by_key(&self, key: &str) -> Result<Option<SurfaceRow>, sqlx::Error> {
-        Ok(sqlx::query("SELECT id, request_json, result_json, created_at FROM surfaces WHERE request_key = $1")
+        sqlx::query("SELECT id, request_json, result_json, created_at FROM surfaces WHERE request_key = $1")
             .bind(key)
             .fetch_optional(&self.pool)
             .await?
-            .map(row))
+            .map(row)
+            .transpose()
     }
 
     pub async fn surface(&self, id: i64) -> Result<Option<SurfaceRow>, sqlx::Error> {
-        Ok(sqlx::query("SELECT id, request_json, result_json, created_at FROM surfaces WHERE id = $1")
+        sqlx::query("SELECT id, request_json, result_json, created_at FROM surfaces WHERE id = $1")
             .bind(id)
             .fetch_optional(&self.pool)
             .await?
-            .map(row))
+            .map(row)
+            .transpose()
     }
 
-    /// A new surface with its runs `(role, evaluation id)`, in one transaction.
-    pub async fn create_surface(&self, key: &str, request_json: &str, runs: &[(String, i64)]) -> Result<i64, sqlx::Error> {
+    /// Insert-or-get of a surface with its runs `(role, evaluation)`, in one transaction: the surface
+    /// row is inserted with `ON CONFLICT DO NOTHING` (an existing one is returned as it is), each
+    /// run's evaluation is submitted (insert-or-get), and the queue limit is checked for all the jobs
+    /// this needs together. `None` when they do not fit in the queue (nothing is written then).
+    pub async fn ensure_surface(
+        &self,
+        key: &str,
+        request_json: &str,
+        runs: &[(String, NewEvaluation<'_>)],
+        max_queue: i64,
+    ) -> Result<Option<i64>, sqlx::Error> {
         let mut tx = self.begin_write().await?;
-        let id: i64 = sqlx::query("INSERT INTO surfaces (request_key, request_json) VALUES ($1, $2) RETURNING id")
-            .bind(key)
-            .bind(request_json)
-            .fetch_one(&mut *tx)
-            .await?
-            .get("id");
-        for (role, evaluation) in runs {
+        let inserted: Option<i64> = sqlx::query(
+            "INSERT INTO surfaces (request_key, request_json) VALUES ($1, $2) ON CONFLICT (request_key) DO NOTHING RETURNING id",
+        )
+        .bind(key)
+        .bind(request_json)
+        .fetch_optional(&mut *tx)
+        .await?
+        .map(|r| r.try_get("id"))
+        .transpose()?;
+        let Some(id) = inserted else {
+            let id: i64 = sqlx::query("SELECT id FROM surfaces WHERE request_key = $1").bind(key).fetch_one(&mut *tx).await?.try_get("id")?;
+            tx.commit().await?;
+            return Ok(Some(id));
+        };
+        let mut budget = QueueBudget::load(&mut tx, max_queue).await?;
+        for (role, new) in runs {
+            let Some(submitted) = submit_on(&mut tx, *new, &mut budget).await? else {
+                return Ok(None); // dropped: rolled back
+            };
             sqlx::query("INSERT INTO surface_runs (surface_id, role, evaluation_id) VALUES ($1, $2, $3)")
                 .bind(id)
                 .bind(role)
-                .bind(evaluation)
+                .bind(Submitted::evaluation_id(&submitted))
                 .execute(&mut *tx)
                 .await?;
         }
         tx.commit().await?;
-        Ok(id)
+        Ok(Some(id))
     }
 
-    /// The runs of a surface, `(role, evaluation id)`, by role.
-    pub async fn surface_runs(&self, id: i64) -> Result<Vec<(String, i64)>, sqlx::Error> {
-        Ok(sqlx::query("SELECT role, evaluation_id FROM surface_runs WHERE surface_id = $1 ORDER BY role")
-            .bind(id)
-            .fetch_all(&self.pool)
-            .await?
-            .into_iter()
-            .map(|r| (r.get("role"), r.get("evaluation_id")))
-            .collect())
+    /// The runs of a surface with their results, by role, in one query.
+    pub async fn surface_runs(&self, id: i64) -> Result<Vec<SurfaceRunRow>, sqlx::Error> {
+        sqlx::query(
+            "SELECT r.role, r.evaluation_id, e.result_json FROM surface_runs r JOIN evaluations e ON e.id = r.evaluation_id
+             WHERE r.surface_id = $1 ORDER BY r.role",
+        )
+        .bind(id)
+        .fetch_all(&self.pool)
+        .await?
+        .into_iter()
+        .map(|r| Ok(SurfaceRunRow { role: r.try_get("role")?, evaluation_id: r.try_get("evaluation_id")?, result_json: r.try_get("result_json")? }))
+        .collect()
     }
 
+    /// Stores a surface's fit, once: a fit is a pure function of the runs, so when two readers fit
+    /// the same surface at once the first write stands and the second changes nothing.
     pub async fn set_surface_result(&self, id: i64, result_json: &str) -> Result<(), sqlx::Error> {
-        sqlx::query("UPDATE surfaces SET result_json = $1 WHERE id = $2").bind(result_json).bind(id).execute(&self.pool).await?;
+        sqlx::query("UPDATE surfaces SET result_json = $1 WHERE id = $2 AND result_json IS NULL")
+            .bind(result_json)
+            .bind(id)
+            .execute(&self.pool)
+            .await?;
         Ok(())
     }
 }

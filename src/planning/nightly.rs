@@ -10,9 +10,9 @@ use std::time::Duration;
 
 use tokio_util::sync::CancellationToken;
 
-use super::AppState;
-use super::optimisations::{Reason, reoptimize_changed};
+use super::Planner;
 use crate::error::ValidationError;
+use crate::store::goals::Reason;
 
 /// A time of day, UTC.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -99,14 +99,14 @@ impl Clock for ManualClock {
 }
 
 /// Runs the nightly re-optimisation at `at` every day until `shutdown`.
-pub async fn run(state: AppState, at: DayTime, clock: Arc<dyn Clock>, shutdown: CancellationToken) {
+pub async fn run(planner: Planner, at: DayTime, clock: Arc<dyn Clock>, shutdown: CancellationToken) {
     loop {
         let next = next_after(clock.now_unix_s(), at);
         tokio::select! {
             _ = shutdown.cancelled() => return,
             _ = clock.sleep_until(next) => {}
         }
-        match reoptimize_changed(&state, Reason::Nightly).await {
+        match planner.reoptimize_changed(Reason::Nightly).await {
             Ok(done) => tracing::info!(goals = done.len(), "nightly re-optimisation done"),
             Err(e) => tracing::warn!(error = ?e, "nightly re-optimisation failed"),
         }

@@ -1,0 +1,37 @@
+//! The planner's one error type: what the caller did wrong (a field and its rule, a missing
+//! resource, a state that forbids it, a full queue) or what went wrong on our side.
+
+use crate::error::ValidationError;
+
+#[derive(Debug, thiserror::Error)]
+pub enum PlanningError {
+    /// The input is well-formed but breaks a rule.
+    #[error(transparent)]
+    Invalid(#[from] ValidationError),
+    /// No such resource (its description).
+    #[error("{0}")]
+    NotFound(String),
+    /// The resource is not in a state that allows it.
+    #[error("{0}")]
+    Conflict(String),
+    /// The job queue has no room for the jobs this needs.
+    #[error("the job queue is full; retry later")]
+    QueueFull,
+    /// Something on our side (the database, a stored document that does not decode).
+    #[error("{0}")]
+    Internal(String),
+}
+
+impl From<sqlx::Error> for PlanningError {
+    fn from(e: sqlx::Error) -> Self {
+        PlanningError::Internal(format!("database: {e}"))
+    }
+}
+
+impl From<tokio::task::JoinError> for PlanningError {
+    fn from(e: tokio::task::JoinError) -> Self {
+        PlanningError::Internal(format!("a computation failed: {e}"))
+    }
+}
+
+pub type PlanningResult<T> = Result<T, PlanningError>;

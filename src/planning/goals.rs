@@ -1,0 +1,288 @@
+//! Goals: a cost table, a target area and the rocket and scenario of a surface. Solved once the
+//! surface is fitted, and again whenever their inputs change, each change giving exactly one
+//! solution version (the store's `commit_solution` holds that under races); each solve submits a
+//! confirming Monte Carlo run of the chosen mix, an ordinary evaluation.
+//!
+//! The duty to solve a goal is a row written with the change that makes it stale, so no change is
+//! lost to a crash: [`Planner::resolve`] discharges it, and [`Planner::discharge_duties`] (run at
+//! start and whenever duties are added) carries out whatever is left. Reading a goal never solves it.
+
+use serde::Serialize;
+
+use super::Planner;
+use super::error::{PlanningError, PlanningResult};
+use super::records::{Changes, CostTableRecord, GoalRecord, SolutionRecord, SurfaceState, encode};
+use super::requests::{GoalBody, StoredRequest};
+use crate::allocation::goal::{AreaKind, NamedMix, Solution, mix_of_cps, solve_goal, tradeoff};
+use crate::error::ValidationError;
+use crate::store::evaluations::NewEvaluation;
+use crate::store::goals::{Committed, NewSolution, Reason};
+use crate::store::jobs::JobRow;
+
+/// What solving a goal (again) came to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Outcome {
+    /// Its latest version is solved on its current inputs (by this call or another).
+    Solved,
+    /// Its surface is still being computed: it is solved when the surface's last run finishes.
+    WaitingForSurface,
+    /// Its cost table kept changing while it was solved: the duty pass solves it on the last version.
+    Pending,
+}
+
+/// A goal's outcome and its latest version.
+#[derive(Debug, Clone, Serialize)]
+pub struct Resolved {
+    pub goal_id: i64,
+    pub version: Option<i64>,
+    pub outcome: Outcome,
+}
+
+/// Where a solution's confirming Monte Carlo run stands.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ConfirmationState {
+    /// The queue was full when it was solved, and is still: submitted on a later read.
+    NotSubmitted,
+    Queued,
+    Running,
+    Done,
+    Failed,
+    Cancelled,
+}
+
+#[derive(Debug, Clone)]
+pub struct Confirmation {
+    pub state: ConfirmationState,
+    pub evaluation_id: Option<i64>,
+    /// The run's area of the goal's kind, once done.
+    pub area_m2: Option<f64>,
+    /// Whether that area meets the target.
+    pub confirmed: Option<bool>,
+    pub job: Option<JobRow>,
+}
+
+/// One version of a solution with its confirmation.
+#[derive(Debug, Clone)]
+pub struct SolutionStatus {
+    pub record: SolutionRecord,
+    pub confirmation: Confirmation,
+}
+
+/// A goal, where its surface stands, and its latest solution.
+#[derive(Debug, Clone)]
+pub struct GoalStatus {
+    pub goal: GoalRecord,
+    pub surface_done: bool,
+    pub surface_runs_done: usize,
+    pub surface_runs_total: usize,
+    pub latest: Option<SolutionStatus>,
+}
+
+/// The trade-off curve of a cost table on a surface.
+#[derive(Debug, Clone)]
+pub struct Tradeoff {
+    pub cost_table: CostTableRecord,
+    pub surface_id: i64,
+    pub area_kind: AreaKind,
+    /// Every non-dominated mix by increasing cost; `None` past the enumeration limit.
+    pub points: Option<Vec<NamedMix>>,
+}
+
+/// Attempts to solve a goal while its cost table keeps changing, before leaving it to the duty pass.
+const RESOLVE_ATTEMPTS: usize = 8;
+
+impl Planner {
+    /// Stores a goal (with its surface, submitted if new) and solves it at once when its surface is
+    /// fitted.
+    pub async fn create_goal(&self, body: &GoalBody) -> PlanningResult<GoalStatus> {
+        body.validate()?;
+        let name = body.name()?;
+        if self.store.cost_table(body.cost_table_id).await?.is_none() {
+            return Err(ValidationError::new("cost_table_id", format!("no cost table {}", body.cost_table_id)).into());
+        }
+        let surface_id = self.ensure_surface(&body.surface()).await?;
+        let goal = self.store.create_goal(name, body.cost_table_id, surface_id, &encode(body)?).await?;
+        self.resolve(goal.id).await?;
+        self.goal(goal.id).await
+    }
+
+    async fn goal_record(&self, id: i64) -> PlanningResult<GoalRecord> {
+        let row = self.store.goal(id).await?.ok_or_else(|| PlanningError::NotFound(format!("no optimisation {id}")))?;
+        GoalRecord::decode(row)
+    }
+
+    /// The goal with its latest solution (read only: see the module doc).
+    pub async fn goal(&self, id: i64) -> PlanningResult<GoalStatus> {
+        let goal = self.goal_record(id).await?;
+        let (surface_done, surface_runs_done, surface_runs_total) = match self.surface(goal.surface_id).await?.state {
+            SurfaceState::Done(r) => (true, r.evaluations.len(), r.evaluations.len()),
+            SurfaceState::Computing { runs_done, runs_total } => (false, runs_done, runs_total),
+        };
+        let latest = match self.store.latest_solution(id).await? {
+            Some(row) => Some(self.solution_status(&goal, SolutionRecord::decode(row)?).await?),
+            None => None,
+        };
+        Ok(GoalStatus { goal, surface_done, surface_runs_done, surface_runs_total, latest })
+    }
+
+    /// Every goal with its latest solution.
+    pub async fn goals(&self) -> PlanningResult<Vec<(GoalRecord, Option<SolutionRecord>)>> {
+        let mut out = Vec::new();
+        for row in self.store.goals().await? {
+            let goal = GoalRecord::decode(row)?;
+            let latest = self.store.latest_solution(goal.id).await?.map(SolutionRecord::decode).transpose()?;
+            out.push((goal, latest));
+        }
+        Ok(out)
+    }
+
+    /// Every version of a goal's solution, oldest first.
+    pub async fn history(&self, id: i64) -> PlanningResult<Vec<SolutionStatus>> {
+        let goal = self.goal_record(id).await?;
+        let mut out = Vec::new();
+        for row in self.store.solutions(id).await? {
+            out.push(self.solution_status(&goal, SolutionRecord::decode(row)?).await?);
+        }
+        Ok(out)
+    }
+
+    /// The trade-off curve of a cost table (its latest version) on a fitted surface.
+    pub async fn tradeoff(&self, cost_table_id: i64, surface_id: i64, area_kind: AreaKind) -> PlanningResult<Tradeoff> {
+        let cost_table = self.cost_table(cost_table_id).await?;
+        if self.store.surface(surface_id).await?.is_none() {
+            return Err(ValidationError::new("surface_id", format!("no surface {surface_id}")).into());
+        }
+        let surface =
+            self.fitted(surface_id).await?.ok_or_else(|| PlanningError::Conflict(format!("surface {surface_id} is still being computed")))?;
+        let table = cost_table.table.clone();
+        let points = tokio::task::spawn_blocking(move || tradeoff(&surface, &table, area_kind)).await??;
+        Ok(Tradeoff { cost_table, surface_id, area_kind, points })
+    }
+
+    /// The canonical confirming evaluation of a mix for a goal.
+    async fn confirmation_request(&self, goal: &GoalBody, solution: &Solution) -> PlanningResult<StoredRequest> {
+        Ok(StoredRequest::new(&goal.confirmation(mix_of_cps(&solution.mix_cp)), self.design_of(goal.rocket_id).await?)?)
+    }
+
+    /// A solution with its confirmation; submits the confirming run again when the queue was full.
+    async fn solution_status(&self, goal: &GoalRecord, record: SolutionRecord) -> PlanningResult<SolutionStatus> {
+        let mut evaluation_id = record.confirm_evaluation_id;
+        if evaluation_id.is_none() {
+            let request = self.confirmation_request(&goal.request, &record.result).await?;
+            let (key, text) = (request.key(), encode(&request)?);
+            let new = NewEvaluation { key: &key, request_json: &text, samples: request.samples as i64 };
+            evaluation_id = self.store.confirm_solution(goal.id, record.version, new, self.max_queue()).await?;
+            if evaluation_id.is_some() {
+                self.jobs_queued.notify_waiters();
+            }
+        }
+        let confirmation = match evaluation_id {
+            None => Confirmation { state: ConfirmationState::NotSubmitted, evaluation_id: None, area_m2: None, confirmed: None, job: None },
+            Some(e) => {
+                let eval = self.evaluation(e).await?;
+                match &eval.result {
+                    Some(result) => {
+                        let area = goal.request.area_kind.of(&result.dispersion);
+                        Confirmation {
+                            state: ConfirmationState::Done,
+                            evaluation_id: Some(e),
+                            area_m2: Some(area),
+                            confirmed: Some(area <= goal.request.target_area_m2),
+                            job: None,
+                        }
+                    }
+                    None => {
+                        use crate::store::jobs::JobState;
+                        let state = match eval.job.as_ref().map(|j| j.state) {
+                            Some(JobState::Running) => ConfirmationState::Running,
+                            Some(JobState::Failed) => ConfirmationState::Failed,
+                            Some(JobState::Cancelled) => ConfirmationState::Cancelled,
+                            // A job marked done always has its result stored with it.
+                            Some(JobState::Queued | JobState::Done) | None => ConfirmationState::Queued,
+                        };
+                        Confirmation { state, evaluation_id: Some(e), area_m2: None, confirmed: None, job: eval.job }
+                    }
+                }
+            }
+        };
+        Ok(SolutionStatus { record, confirmation })
+    }
+
+    /// Solves a goal on its surface with the latest version of its cost table, if its latest
+    /// solution is older, and stores the next version; discharges its duty either way.
+    pub async fn resolve(&self, goal_id: i64) -> PlanningResult<Resolved> {
+        for _ in 0..RESOLVE_ATTEMPTS {
+            let duty = self.store.duty(goal_id).await?;
+            let goal = self.goal_record(goal_id).await?;
+            let Some(surface) = self.fitted(goal.surface_id).await? else {
+                // Its surface's last run records the duty again when it finishes.
+                if let Some(d) = duty {
+                    self.store.discharge_duty(d).await?;
+                }
+                return Ok(Resolved { goal_id, version: None, outcome: Outcome::WaitingForSurface });
+            };
+            let table = self.cost_table(goal.cost_table_id).await?;
+            let latest = self.store.latest_solution(goal_id).await?.map(SolutionRecord::decode).transpose()?;
+            if let Some(l) = latest.as_ref().filter(|l| l.cost_table_version >= table.version) {
+                if let Some(d) = duty {
+                    self.store.discharge_duty(d).await?;
+                }
+                return Ok(Resolved { goal_id, version: Some(l.version), outcome: Outcome::Solved });
+            }
+            let reason = match (&latest, duty) {
+                (None, _) => Reason::Created,
+                (Some(_), Some(d)) => d.reason,
+                (Some(_), None) => Reason::CostTableChanged,
+            };
+            let (spec, cost_table) = (goal.request.spec(), table.table.clone());
+            // Milliseconds for a rocket's tables, but CPU work: off the async threads.
+            let solution = tokio::task::spawn_blocking(move || solve_goal(&surface, &cost_table, &spec)).await??;
+            let changes = Changes::between(latest.as_ref(), &solution, table.version);
+            let confirm = self.confirmation_request(&goal.request, &solution).await?;
+            let (confirm_key, confirm_text) = (confirm.key(), encode(&confirm)?);
+            let (solution_json, changes_json) = (encode(&solution)?, encode(&changes)?);
+            let new = NewSolution { reason, cost_table_version: table.version, solution_json: &solution_json, changes_json: &changes_json };
+            let confirm = NewEvaluation { key: &confirm_key, request_json: &confirm_text, samples: confirm.samples as i64 };
+            match self.store.commit_solution(goal_id, &new, confirm, duty, self.max_queue()).await? {
+                Committed::Added(row) => {
+                    self.jobs_queued.notify_waiters();
+                    return Ok(Resolved { goal_id, version: Some(row.version), outcome: Outcome::Solved });
+                }
+                // Solved on these inputs by another solver, or the table changed since: look again.
+                Committed::Unchanged | Committed::Stale => continue,
+            }
+        }
+        Ok(Resolved { goal_id, version: None, outcome: Outcome::Pending })
+    }
+
+    /// Carries out every pending duty (at start, and whenever duties were added): a goal that fails
+    /// is logged and left for the next pass, the others go on.
+    pub async fn discharge_duties(&self) -> PlanningResult<Vec<Resolved>> {
+        let mut out = Vec::new();
+        for d in self.store.duties().await? {
+            match self.resolve(d.goal_id).await {
+                Ok(r) => out.push(r),
+                Err(e) => tracing::warn!(goal = d.goal_id, error = %e, "cannot solve the goal; left for the next pass"),
+            }
+        }
+        Ok(out)
+    }
+
+    /// Solves again every goal whose inputs changed since its last solution (the nightly pass and
+    /// `tolplan reoptimize`): a duty with `reason` is recorded for each first, so that a crash half
+    /// way leaves the rest to the next pass.
+    pub async fn reoptimize_changed(&self, reason: Reason) -> PlanningResult<Vec<Resolved>> {
+        let mut out = Vec::new();
+        for (goal, latest) in self.goals().await? {
+            let table = self.cost_table(goal.cost_table_id).await?;
+            if latest.is_some_and(|l| l.cost_table_version >= table.version) {
+                continue;
+            }
+            self.store.add_duty(goal.id, reason).await?;
+            out.push(self.resolve(goal.id).await?);
+        }
+        Ok(out)
+    }
+}

@@ -1,0 +1,64 @@
+//! The planning workflow, between the HTTP API (and the CLI) and the store: submit evaluations,
+//! ensure and fit dispersion surfaces, solve goals and store each change's solution exactly once,
+//! solve them again when their inputs change (durably, through the goal duties of the store), the
+//! nightly pass, and the job workers that fly the Monte Carlo batches.
+//!
+//! It knows nothing of HTTP: it takes typed requests and returns typed records
+//! ([`records`]) or a [`PlanningError`]. The numerical core knows nothing of it.
+
+pub mod duties;
+mod error;
+mod evaluations;
+mod goals;
+mod jobs;
+pub mod nightly;
+pub mod records;
+pub mod requests;
+mod surfaces;
+pub mod worker;
+
+use std::sync::Arc;
+
+use tokio::sync::Notify;
+
+use crate::store::Store;
+
+pub use error::{PlanningError, PlanningResult};
+pub use goals::{Confirmation, ConfirmationState, GoalStatus, Outcome, Resolved, SolutionStatus, Tradeoff};
+pub use surfaces::{SURFACE_BASELINE_M2, check_plans};
+
+/// The planner: the store and the signals it sends to the workers and the duty pass. Cheap to clone.
+#[derive(Debug, Clone)]
+pub struct Planner {
+    store: Store,
+    /// Notified when jobs were queued.
+    jobs_queued: Arc<Notify>,
+    /// Notified when goals got a duty to be solved (a surface's last run finished, say).
+    duties_added: Arc<Notify>,
+    /// Most jobs waiting or running before new work is refused.
+    max_queue: usize,
+}
+
+impl Planner {
+    pub fn new(store: Store, max_queue: usize) -> Self {
+        Self { store, jobs_queued: Arc::default(), duties_added: Arc::default(), max_queue }
+    }
+
+    pub fn store(&self) -> &Store {
+        &self.store
+    }
+
+    fn max_queue(&self) -> i64 {
+        i64::try_from(self.max_queue).unwrap_or(i64::MAX)
+    }
+
+    /// The signal the workers wait on.
+    pub fn jobs_queued(&self) -> Arc<Notify> {
+        self.jobs_queued.clone()
+    }
+
+    /// The signal the duty pass waits on.
+    pub fn duties_added(&self) -> Arc<Notify> {
+        self.duties_added.clone()
+    }
+}

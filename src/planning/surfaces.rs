@@ -1,0 +1,98 @@
+//! Dispersion surfaces: the Monte Carlo runs a surface is fitted from (ordinary evaluations, shared
+//! with the cache), submitted together with the surface in one transaction, and the fit, stored
+//! once every run is done.
+
+use super::Planner;
+use super::error::{PlanningError, PlanningResult};
+use super::records::{RunLink, SurfaceRecord, SurfaceResult, SurfaceState, decode, encode};
+use super::requests::{StoredRequest, SurfaceBody};
+use crate::dispersion::EvaluationResult;
+use crate::dispersion::surface::{ADDITIVE_TOLERANCE, RunRole, RunVariance, Surface, fit_from_runs, plan};
+use crate::quality::QualityMix;
+use crate::store::evaluations::NewEvaluation;
+
+/// The variances with every manufacturing error perfect: zero, since the scenarios have no other
+/// dispersion yet (no aiming error or wind spread).
+pub const SURFACE_BASELINE_M2: (f64, f64) = (0.0, 0.0);
+
+/// The mixed plans every surface is checked against (the paper's cases and two custom mixes).
+pub fn check_plans() -> Vec<QualityMix> {
+    crate::paper::surface_check_plans()
+}
+
+impl Planner {
+    /// Finds the surface for `body`, or stores it with its runs submitted as evaluations, in one
+    /// transaction (insert-or-get: identical concurrent requests get the one surface).
+    pub async fn ensure_surface(&self, body: &SurfaceBody) -> PlanningResult<i64> {
+        body.validate()?;
+        let design = self.design_of(body.rocket_id).await?;
+        let key = body.key(&design);
+        if let Some(existing) = self.store.surface_by_key(&key).await? {
+            return Ok(existing.id);
+        }
+        let runs = plan(&check_plans())
+            .into_iter()
+            .map(|(role, mix)| Ok((role, StoredRequest::new(&body.run(mix), design.clone())?)))
+            .collect::<PlanningResult<Vec<_>>>()?;
+        // The runs share the design and the scenario: one ideal flight checks them all.
+        if let Some((_, first)) = runs.first() {
+            self.check_flies(first).await?;
+        }
+        let encoded = runs.iter().map(|(role, r)| Ok((role.to_string(), r.key(), encode(r)?, r.samples as i64))).collect::<PlanningResult<Vec<_>>>()?;
+        let new: Vec<(String, NewEvaluation)> = encoded
+            .iter()
+            .map(|(role, key, text, samples)| (role.clone(), NewEvaluation { key, request_json: text, samples: *samples }))
+            .collect();
+        let id = self.store.ensure_surface(&key, &encode(body)?, &new, self.max_queue()).await?.ok_or(PlanningError::QueueFull)?;
+        self.jobs_queued.notify_waiters();
+        Ok(id)
+    }
+
+    /// The surface; fitted and stored the first time it is read with every run done.
+    pub async fn surface(&self, id: i64) -> PlanningResult<SurfaceRecord> {
+        let row = self.store.surface(id).await?.ok_or_else(|| PlanningError::NotFound(format!("no surface {id}")))?;
+        let request = SurfaceRecord::decode_request(&row)?;
+        let state = match SurfaceRecord::decode_result(&row)? {
+            Some(result) => SurfaceState::Done(Box::new(result)),
+            None => self.fit(id).await?,
+        };
+        Ok(SurfaceRecord { id, created_at: row.created_at, request, state })
+    }
+
+    /// The fitted surface, once its runs are done.
+    pub async fn fitted(&self, id: i64) -> PlanningResult<Option<Surface>> {
+        Ok(match self.surface(id).await?.state {
+            SurfaceState::Done(result) => Some(result.fit.surface),
+            SurfaceState::Computing { .. } => None,
+        })
+    }
+
+    /// Fits the surface if every run is done, and stores the fit (once, see the store).
+    async fn fit(&self, id: i64) -> PlanningResult<SurfaceState> {
+        let rows = self.store.surface_runs(id).await?;
+        let runs_total = rows.len();
+        let mut done = Vec::with_capacity(runs_total);
+        for r in &rows {
+            let role: RunRole = r.role.parse().map_err(|e| PlanningError::Internal(format!("surface {id}: {e}")))?;
+            if let Some(text) = &r.result_json {
+                let result: EvaluationResult = decode(text, "evaluation result")?;
+                done.push((role, r.evaluation_id, RunVariance::of(&result)));
+            }
+        }
+        if done.len() < runs_total {
+            return Ok(SurfaceState::Computing { runs_done: done.len(), runs_total });
+        }
+        let variances: Vec<(RunRole, RunVariance)> = done.iter().map(|(role, _, v)| (role.clone(), *v)).collect();
+        let fit = tokio::task::spawn_blocking(move || fit_from_runs(&variances, SURFACE_BASELINE_M2))
+            .await?
+            .map_err(|e| PlanningError::Internal(format!("surface {id}: {e}")))?;
+        let result = SurfaceResult {
+            additive_within_tolerance: fit.additive_max_abs_residual <= ADDITIVE_TOLERANCE,
+            tolerance: ADDITIVE_TOLERANCE,
+            fit,
+            evaluations: done.into_iter().map(|(role, evaluation_id, _)| RunLink { role, evaluation_id }).collect(),
+        };
+        self.store.set_surface_result(id, &encode(&result)?).await?;
+        Ok(SurfaceState::Done(Box::new(result)))
+    }
+}

@@ -1,0 +1,169 @@
+//! `/api/evaluations`: submit a mix (a job, or the stored answer) and read the answer as JSON or
+//! CSV.
+//!
+//! The impacts of a large result are streamed: the store is read [`IMPACTS_PAGE`] rows at a time
+//! (a keyset scan, each page its own short query, so a slow reader holds no connection), and each
+//! page is written out before the next is read. Many readers of one 100 000-rocket result then hold
+//! a page each, not a copy of it. Small finished answers are kept whole in the answer cache.
+
+use axum::Json;
+use axum::body::{Body, Bytes};
+use axum::extract::{Path, State};
+use axum::http::{HeaderMap, StatusCode, header};
+use axum::response::{IntoResponse, Response};
+use serde_json::{Value, json};
+
+use super::ApiResult;
+use super::jobs::job_view;
+use crate::planning::Planner;
+use crate::planning::records::EvaluationRecord;
+use crate::planning::requests::EvaluationBody;
+use crate::service::AppState;
+use crate::service::answer_cache::MAX_ENTRY_BYTES;
+use crate::service::error::ApiError;
+use crate::service::json::ApiJson;
+use crate::store::evaluations::{ImpactRow, Submitted};
+
+/// Impacts read from the store and written out at a time.
+pub const IMPACTS_PAGE: i64 = 2000;
+
+pub async fn create_evaluation(State(s): State<AppState>, ApiJson(body): ApiJson<EvaluationBody>) -> ApiResult<Response> {
+    Ok(match s.planner.submit_evaluation(&body).await? {
+        Submitted::Done { evaluation_id } => json_answer(&s, evaluation_id).await?,
+        Submitted::Pending { evaluation_id, job } => {
+            (StatusCode::ACCEPTED, Json(json!({ "evaluation_id": evaluation_id, "job": job_view(job) }))).into_response()
+        }
+    })
+}
+
+/// The answer without its impacts, and whether it is finished.
+fn head(e: EvaluationRecord) -> (Value, bool) {
+    let r = &e.request;
+    let state = match (&e.result, &e.job) {
+        (Some(_), _) => "done".to_string(),
+        (None, Some(j)) => j.state.to_string(),
+        (None, None) => "unknown".to_string(),
+    };
+    let done = e.result.is_some();
+    (
+        json!({
+            "id": e.id,
+            "state": state,
+            "created_at": e.created_at,
+            "request": { "mix": r.mix, "scenario": r.scenario, "samples": r.samples, "seed": r.seed, "rocket_id": r.rocket_id, "model_version": r.model_version },
+            "job": e.job.map(job_view),
+            "result": e.result,
+        }),
+        done,
+    )
+}
+
+fn encode(v: &impl serde::Serialize) -> ApiResult<Vec<u8>> {
+    serde_json::to_vec(v).map_err(|e| ApiError::Internal(e.to_string()))
+}
+
+fn json_impact(out: &mut Vec<u8>, i: &ImpactRow, first: bool) {
+    if !first {
+        out.push(b',');
+    }
+    // An ImpactRow of numbers always serialises.
+    let _ = serde_json::to_writer(&mut *out, i);
+}
+
+fn csv_impact(out: &mut Vec<u8>, i: &ImpactRow, _first: bool) {
+    use std::io::Write;
+    let _ = writeln!(out, "{},{},{},{}", i.sample, i.range_m, i.drift_m, i.time_s);
+}
+
+/// The answer's bytes as a stream: `prefix`, every impact written by `row`, then `suffix`, read
+/// from the store page by page.
+fn impacts_body(
+    planner: Planner,
+    id: i64,
+    prefix: Vec<u8>,
+    suffix: &'static [u8],
+    row: fn(&mut Vec<u8>, &ImpactRow, bool),
+) -> impl futures_util::Stream<Item = Result<Bytes, std::io::Error>> {
+    struct Page {
+        planner: Planner,
+        after: Option<i64>,
+        prefix: Option<Vec<u8>>,
+        ended: bool,
+    }
+    let start = Page { planner, after: None, prefix: Some(prefix), ended: false };
+    futures_util::stream::unfold(start, move |mut p| async move {
+        if p.ended {
+            return None;
+        }
+        let mut out = p.prefix.take().unwrap_or_default();
+        let first = p.after.is_none();
+        let rows = match p.planner.impacts_after(id, p.after.unwrap_or(-1), IMPACTS_PAGE).await {
+            Ok(rows) => rows,
+            Err(e) => {
+                // The status line is sent already: all that is left is to break the body off.
+                tracing::error!(evaluation = id, error = %e, "cannot read impacts");
+                return Some((Err(std::io::Error::other(e.to_string())), Page { ended: true, ..p }));
+            }
+        };
+        for (k, i) in rows.iter().enumerate() {
+            row(&mut out, i, first && k == 0);
+        }
+        p.after = Some(rows.last().map_or(i64::MAX, |i| i.sample));
+        if (rows.len() as i64) < IMPACTS_PAGE {
+            out.extend_from_slice(suffix);
+            p.ended = true;
+        }
+        Some((Ok(Bytes::from(out)), p))
+    })
+}
+
+/// Collects a body stream (for a small answer).
+async fn collect(stream: impl futures_util::Stream<Item = Result<Bytes, std::io::Error>>) -> ApiResult<Bytes> {
+    use futures_util::StreamExt;
+    let mut out = Vec::new();
+    let mut stream = std::pin::pin!(stream);
+    while let Some(chunk) = stream.next().await {
+        out.extend_from_slice(&chunk.map_err(|e| ApiError::Internal(e.to_string()))?);
+    }
+    Ok(Bytes::from(out))
+}
+
+fn json_response(body: Body) -> Response {
+    ([(header::CONTENT_TYPE, "application/json")], body).into_response()
+}
+
+/// The JSON answer: whole (and cached) when finished and small, streamed when large.
+async fn json_answer(s: &AppState, id: i64) -> ApiResult<Response> {
+    if let Some(body) = s.answers.get(id) {
+        return Ok(json_response(Body::from(body)));
+    }
+    let e = s.planner.evaluation(id).await?;
+    let samples = e.request.samples;
+    let (mut head, done) = head(e);
+    if !done {
+        head["impacts"] = Value::Null;
+        return Ok(json_response(Body::from(encode(&head)?)));
+    }
+    let mut prefix = encode(&head)?;
+    // `{..."result":{...}}` → `{..."result":{...},"impacts":[`
+    prefix.pop();
+    prefix.extend_from_slice(br#","impacts":["#);
+    let body = impacts_body(s.planner.clone(), id, prefix, b"]}", json_impact);
+    // About 90 bytes an impact: answers that fit the cache are built whole and kept.
+    if samples.saturating_mul(100) <= MAX_ENTRY_BYTES as u64 {
+        let bytes = collect(body).await?;
+        s.answers.put(id, bytes.clone());
+        return Ok(json_response(Body::from(bytes)));
+    }
+    Ok(json_response(Body::from_stream(body)))
+}
+
+pub async fn get_evaluation(State(s): State<AppState>, Path(id): Path<i64>, headers: HeaderMap) -> ApiResult<Response> {
+    let wants_csv = headers.get(header::ACCEPT).and_then(|v| v.to_str().ok()).is_some_and(|a| a.contains("text/csv"));
+    if !wants_csv {
+        return json_answer(&s, id).await;
+    }
+    s.planner.evaluation(id).await?;
+    let body = impacts_body(s.planner.clone(), id, b"sample,range_m,drift_m,time_s\n".to_vec(), b"", csv_impact);
+    Ok(([(header::CONTENT_TYPE, "text/csv; charset=utf-8")], Body::from_stream(body)).into_response())
+}

@@ -1,0 +1,88 @@
+//! `/api/jobs`: the Monte Carlo jobs, their progress (also as server-sent events) and cancelling.
+
+use std::time::Duration;
+
+use axum::Json;
+use axum::extract::{Path, State};
+use axum::response::sse::{Event, KeepAlive, Sse};
+use serde::Serialize;
+use serde_json::{Value, json};
+
+use super::ApiResult;
+use crate::planning::Planner;
+use crate::service::AppState;
+use crate::store::jobs::{JobRow, JobState};
+
+/// How often a progress stream looks at its job.
+const EVENTS_POLL: Duration = Duration::from_millis(250);
+
+/// A job as the API shows it, with an estimate of the time left.
+#[derive(Serialize)]
+pub struct JobView {
+    #[serde(flatten)]
+    job: JobRow,
+    progress: f64,
+    seconds_left: Option<f64>,
+}
+
+pub fn job_view(job: JobRow) -> JobView {
+    let progress = if job.samples_total > 0 { job.samples_done as f64 / job.samples_total as f64 } else { 0.0 };
+    // The rate so far since the job started; none until a batch has committed.
+    let seconds_left = match (job.started_at_s, job.state) {
+        (Some(start), JobState::Running) if job.samples_done > 0 => {
+            Some((crate::store::now_s() - start).max(0.0) / job.samples_done as f64 * (job.samples_total - job.samples_done) as f64)
+        }
+        (_, JobState::Done) => Some(0.0),
+        _ => None,
+    };
+    JobView { job, progress, seconds_left }
+}
+
+pub async fn list_jobs(State(s): State<AppState>) -> ApiResult<Json<Value>> {
+    let jobs: Vec<JobView> = s.planner.jobs().await?.into_iter().map(job_view).collect();
+    Ok(Json(json!({ "jobs": jobs })))
+}
+
+pub async fn get_job(State(s): State<AppState>, Path(id): Path<i64>) -> ApiResult<Json<JobView>> {
+    Ok(Json(job_view(s.planner.job(id).await?)))
+}
+
+pub async fn cancel_job(State(s): State<AppState>, Path(id): Path<i64>) -> ApiResult<Json<JobView>> {
+    Ok(Json(job_view(s.planner.cancel_job(id).await?)))
+}
+
+/// What a progress stream has sent so far.
+struct Watch {
+    planner: Planner,
+    id: i64,
+    last: Option<(JobState, i64)>,
+    finished: bool,
+}
+
+/// Live progress of a job as server-sent events: a `progress` event (the job as JSON) whenever its
+/// state or samples done change, checked every [`EVENTS_POLL`], ending after the event of a
+/// finished, failed or cancelled job.
+pub async fn job_events(
+    State(s): State<AppState>,
+    Path(id): Path<i64>,
+) -> ApiResult<Sse<impl futures_util::Stream<Item = Result<Event, std::convert::Infallible>>>> {
+    s.planner.job(id).await?;
+    let watch = Watch { planner: s.planner.clone(), id, last: None, finished: false };
+    let stream = futures_util::stream::unfold(watch, |mut w| async move {
+        if w.finished {
+            return None;
+        }
+        loop {
+            let job = w.planner.job(w.id).await.ok()?;
+            let key = (job.state, job.samples_done);
+            if w.last != Some(key) {
+                w.finished = !job.state.is_active();
+                w.last = Some(key);
+                let event = Event::default().event("progress").json_data(job_view(job)).unwrap_or_default();
+                return Some((Ok(event), w));
+            }
+            tokio::time::sleep(EVENTS_POLL).await;
+        }
+    });
+    Ok(Sse::new(stream).keep_alive(KeepAlive::default()))
+}

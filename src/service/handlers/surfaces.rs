@@ -1,0 +1,32 @@
+//! `/api/surfaces`: a dispersion surface is fitted from its single-error runs and checked against
+//! mixed plans; the runs are ordinary evaluation jobs (and share their cache).
+
+use axum::Json;
+use axum::extract::{Path, State};
+use axum::http::StatusCode;
+use serde_json::{Value, json};
+
+use super::ApiResult;
+use crate::planning::records::{SurfaceRecord, SurfaceState};
+use crate::planning::requests::SurfaceBody;
+use crate::service::AppState;
+use crate::service::json::ApiJson;
+
+pub fn render(s: &SurfaceRecord) -> Value {
+    let (state, done, total, result) = match &s.state {
+        SurfaceState::Done(r) => ("done", r.evaluations.len(), r.evaluations.len(), json!(r)),
+        SurfaceState::Computing { runs_done, runs_total } => ("computing", *runs_done, *runs_total, Value::Null),
+    };
+    json!({ "id": s.id, "state": state, "created_at": s.created_at, "request": s.request, "runs_done": done, "runs_total": total, "result": result })
+}
+
+pub async fn create_surface(State(s): State<AppState>, ApiJson(body): ApiJson<SurfaceBody>) -> ApiResult<(StatusCode, Json<Value>)> {
+    let id = s.planner.ensure_surface(&body).await?;
+    let surface = s.planner.surface(id).await?;
+    let status = if matches!(surface.state, SurfaceState::Done(_)) { StatusCode::OK } else { StatusCode::ACCEPTED };
+    Ok((status, Json(render(&surface))))
+}
+
+pub async fn get_surface(State(s): State<AppState>, Path(id): Path<i64>) -> ApiResult<Json<Value>> {
+    Ok(Json(render(&s.planner.surface(id).await?)))
+}
