@@ -11,7 +11,7 @@
 use crate::error::ValidationError;
 use crate::flight::{AimError, Environment, FlightOptions, Scenario, ideal_flight_at_range, max_range};
 use crate::rocket::{Rocket, RocketDesign, reference_design};
-use crate::solve1d::{Solve1dError, root};
+use crate::math::solve1d::{Solve1dError, root};
 
 /// The calibrated parameters of the reference design.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -179,7 +179,7 @@ pub fn check_spin(c: &Calibration, opts: &FlightOptions) -> Result<SpinCheck, Ca
 /// dominates: from 0.1° to 3° of cant Case 6's σ moves by 2 %), so it is kept as given.
 pub fn calibrate_groove_lead(start: &Calibration, opts: &FlightOptions) -> Result<(Calibration, SpinCheck), CalibrationError> {
     let misfit = |lead: f64| check_spin(&Calibration { groove_lead_m: lead, ..*start }, opts).map(|s| -s.misfit());
-    let (lead, _) = crate::solve1d::maximize(misfit, 6.0, 40.0, 0.01).map_err(|e| match e {
+    let (lead, _) = crate::math::solve1d::maximize(misfit, 6.0, 40.0, 0.01).map_err(|e| match e {
         Solve1dError::Function(e) => e,
         Solve1dError::NoSolution => CalibrationError::NoConvergence,
     })?;

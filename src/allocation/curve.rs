@@ -41,7 +41,7 @@ impl CostCurve {
             .map(|g| (g, tightest_for(levels, 10f64.powf(log_k(g)))))
             .fold((0, tightest_for(levels, 1.0)), |a, b| if b.1.1 > a.1.1 { b } else { a });
         let (lo, hi) = (log_k(g_best.saturating_sub(1)), log_k((g_best + 1).min(K_GRID - 1)));
-        let refined = crate::solve1d::maximize(|lk| Ok::<_, ()>(tightest_for(levels, 10f64.powf(lk)).1), lo, hi, 1e-9);
+        let refined = crate::math::solve1d::maximize(|lk| Ok::<_, ()>(tightest_for(levels, 10f64.powf(lk)).1), lo, hi, 1e-9);
         if let Ok((lk, _)) = refined {
             let r = tightest_for(levels, 10f64.powf(lk));
             if r.1 > best.1 {

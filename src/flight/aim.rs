@@ -6,7 +6,7 @@ use thiserror::Error;
 use super::fly::{Flight, FlightError, FlightOptions, fly};
 use super::scenario::Environment;
 use crate::rocket::{Imperfections, Rocket};
-use crate::solve1d::{Solve1dError, maximize, root};
+use crate::math::solve1d::{Solve1dError, maximize, root};
 
 /// Elevation bracket searched for the maximum range, degrees.
 const MAX_RANGE_BRACKET_DEG: (f64, f64) = (25.0, 70.0);

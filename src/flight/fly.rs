@@ -351,7 +351,7 @@ fn lift_off_s(model: &G6dof) -> Option<f64> {
     let mut lo = 0.0;
     for hi in model.rocket.thrust.breakpoints_s().iter().copied().filter(|&b| b > 0.0) {
         if accel(hi) > 0.0 {
-            return crate::solve1d::root(|t| Ok::<_, ()>(accel(t)), lo, hi, 1e-12).ok();
+            return crate::math::solve1d::root(|t| Ok::<_, ()>(accel(t)), lo, hi, 1e-12).ok();
         }
         lo = hi;
     }

@@ -1,14 +1,13 @@
-//! Flight: the atmosphere, aerodynamics, motor, frames and Earth; the G6DOF right-hand side
-//! (`model`); the driver that integrates a flight (`fly`); and aiming (`aim`).
+//! Flight: the atmosphere, frames and Earth; the G6DOF right-hand side (`model`); the driver that
+//! integrates a flight (`fly`); and aiming (`aim`). The rocket's aerodynamic table and thrust curve
+//! belong to [`crate::rocket`]: the flight imports the rocket, never the reverse.
 
-pub mod aero;
 pub mod aim;
 pub mod atmosphere;
 pub mod earth;
 pub mod fly;
 pub mod frames;
 pub mod model;
-pub mod motor;
 pub mod nonrolling;
 pub mod scenario;
 pub mod trig;

@@ -234,7 +234,7 @@ impl<P: EmbeddedPair<N>, const N: usize> Adaptive<P, N> {
                     .filter(crossed)
                     .map(|i| {
                         let g = |tt: f64| Ok::<_, ()>(events(tt, &dense.at(tt))[i]);
-                        (i, crate::solve1d::root(g, t, t_new, 1e-10).unwrap_or(t_new))
+                        (i, crate::math::solve1d::root(g, t, t_new, 1e-10).unwrap_or(t_new))
                     })
                     .min_by(|a, b| a.1.total_cmp(&b.1));
                 if let Some((index, t_event)) = earliest {

@@ -1,23 +1,25 @@
 //! The rocket: its design as data, parametric solids and mass properties, the four manufacturing
 //! errors, and the imperfect rocket they make (paper §2, §4.2).
 
+mod aero_table;
 mod assembly;
 mod design;
 mod imperfection;
 mod inertia;
 mod reference;
 mod solid;
+mod thrust_curve;
 
+pub use aero_table::{AeroCoefficients, AeroTable};
 pub use assembly::{ImperfectRocket, MassState};
 pub use design::{Aerodynamics, DragLaw, Launcher, Motor, Part, PartRole, RocketDesign, ThrustProfile};
 pub use imperfection::{Imperfections, Misalignment};
 pub use inertia::{MassProperties, parallel_axis_kg_m2};
 pub use reference::reference_design;
 pub use solid::Solid;
+pub use thrust_curve::ThrustCurve;
 
 use crate::error::ValidationError;
-use crate::flight::aero::AeroTable;
-use crate::flight::motor::ThrustCurve;
 
 /// The parts of a design summed by what moves them.
 #[derive(Debug, Clone, Copy)]

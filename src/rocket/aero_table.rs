@@ -1,10 +1,12 @@
 //! Aerodynamic coefficients against Mach on one grid, for a single lookup per right-hand side.
+//! Derived from the design once (it is part of [`super::Rocket`]); the flight only reads it.
 //!
 //! The design may give its drag law and its other coefficients on different Mach grids. Linear
 //! interpolation of each column on the union of the grids is the same piecewise-linear function, so
 //! merging them loses nothing and turns eight table searches into one.
 
-use crate::rocket::Aerodynamics;
+use super::design::Aerodynamics;
+use crate::math::interpolate;
 
 /// Coefficients at one Mach number (reference area πd²/4, length d).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -56,20 +58,6 @@ fn uniform_grid(knots: &[f64]) -> Option<Vec<f64>> {
     }
     let step = span / cells;
     Some((0..=cells as usize).map(|i| knots[0] + i as f64 * step).collect())
-}
-
-/// Linear interpolation in a sorted table, constant outside its range.
-pub fn interpolate(xs: &[f64], ys: &[f64], x: f64) -> f64 {
-    let n = xs.len();
-    if x <= xs[0] {
-        return ys[0];
-    }
-    if x >= xs[n - 1] {
-        return ys[n - 1];
-    }
-    let i = xs.partition_point(|&v| v <= x) - 1;
-    let w = (x - xs[i]) / (xs[i + 1] - xs[i]);
-    ys[i] + w * (ys[i + 1] - ys[i])
 }
 
 impl AeroTable {
@@ -156,7 +144,7 @@ mod tests {
         check_against_columns(&a);
     }
 
-    fn check_against_columns(a: &crate::rocket::Aerodynamics) {
+    fn check_against_columns(a: &Aerodynamics) {
         let table = AeroTable::new(a);
         for k in 0..400 {
             let m = k as f64 * 0.01;

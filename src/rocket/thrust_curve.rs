@@ -3,8 +3,8 @@
 //! The propellant mass falls linearly over the burn (paper §4.2), while the thrust follows the
 //! profile; total impulse, not instantaneous I_sp, is what the shape preserves.
 
-use super::aero::interpolate;
-use crate::rocket::Motor;
+use super::design::Motor;
+use crate::math::interpolate;
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct ThrustCurve {
