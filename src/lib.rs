@@ -6,7 +6,6 @@
 //! over many rockets gives the dispersion.
 
 pub mod allocation;
-pub mod calibration;
 pub mod cost;
 pub mod dispersion;
 pub mod error;

@@ -1,7 +1,8 @@
 //! The reference 122 mm rocket against the paper (§5): its mass properties, and the ideal
 //! trajectory at 13 700 m and the maximum range.
 
-use tolplan::calibration::{self, REFERENCE};
+use tolplan::paper::calibration;
+use tolplan::rocket::calibration::{self as values, REFERENCE};
 use tolplan::flight::{Environment, FlightOptions, Scenario, ideal_flight_at_range, max_range};
 use tolplan::rocket::Rocket;
 
@@ -61,10 +62,10 @@ fn maximum_range_is_20_4_km() {
 #[test]
 fn calibrated_values_still_meet_their_targets() {
     // Tighter than the paper bounds: a change to the model that moves these by more than 0.1 %
-    // needs `tolplan calibrate` to be run again and `calibration::REFERENCE` updated.
+    // needs `tolplan calibrate` to be run again and `rocket::calibration::REFERENCE` updated.
     let check = calibration::check(&REFERENCE, &FlightOptions::default()).unwrap();
-    assert!(within(check.max_range_m, calibration::MAX_RANGE_TARGET_M, 0.001), "{check:?}");
-    assert!(within(check.reference_max_speed_m_s, calibration::MAX_SPEED_TARGET_M_S, 0.001), "{check:?}");
+    assert!(within(check.max_range_m, values::MAX_RANGE_TARGET_M, 0.001), "{check:?}");
+    assert!(within(check.reference_max_speed_m_s, values::MAX_SPEED_TARGET_M_S, 0.001), "{check:?}");
 }
 
 #[test]

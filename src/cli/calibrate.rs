@@ -1,6 +1,7 @@
 //! `tolplan calibrate`: re-run the flight core's calibration and compare it with the values in force.
 
-use tolplan::calibration::{self, REFERENCE};
+use tolplan::paper::calibration;
+use tolplan::rocket::calibration::{self as values, REFERENCE};
 use tolplan::flight::FlightOptions;
 
 use super::CliError;
@@ -15,9 +16,9 @@ pub fn run(spin: bool) -> Result<(), CliError> {
     let (found, check) = calibration::calibrate_flight_core(&REFERENCE, &opts).map_err(|e| fail(&e))?;
     println!(
         "targets: maximum range {} m; maximum speed {} m/s at {} m",
-        calibration::MAX_RANGE_TARGET_M,
-        calibration::MAX_SPEED_TARGET_M_S,
-        calibration::REFERENCE_RANGE_M
+        values::MAX_RANGE_TARGET_M,
+        values::MAX_SPEED_TARGET_M_S,
+        values::REFERENCE_RANGE_M
     );
     println!(
         "in force:   drag_form_factor {:.6}  specific_impulse_m_s {:.3}  ->  max range {:.1} m at {:.3} deg, max speed {:.2} m/s",
@@ -31,7 +32,7 @@ pub fn run(spin: bool) -> Result<(), CliError> {
         "calibrated: drag_form_factor {:.6}  specific_impulse_m_s {:.3}  ->  max range {:.1} m at {:.3} deg, max speed {:.2} m/s",
         found.drag_form_factor, found.specific_impulse_m_s, check.max_range_m, check.max_range_qe_deg, check.reference_max_speed_m_s
     );
-    println!("(paste the calibrated values into src/calibration.rs, REFERENCE)");
+    println!("(paste the calibrated values into src/rocket/calibration.rs, REFERENCE)");
     Ok(())
 }
 
@@ -42,8 +43,8 @@ fn run_spin() -> Result<(), CliError> {
     let (found, check) = calibration::calibrate_groove_lead(&REFERENCE, &opts).map_err(|e| fail(&e))?;
     println!(
         "target: Case 6 (nozzle LQ alone), sigma range {} m, sigma drift {} m ({} rockets, seed {})",
-        calibration::CASE6_SIGMA_RANGE_M,
-        calibration::CASE6_SIGMA_DRIFT_M,
+        values::CASE6_SIGMA_RANGE_M,
+        values::CASE6_SIGMA_DRIFT_M,
         calibration::SPIN_CALIBRATION_SAMPLES,
         calibration::SPIN_CALIBRATION_SEED
     );
@@ -55,6 +56,6 @@ fn run_spin() -> Result<(), CliError> {
         "calibrated: groove_lead_m {:.3}  fin_cant_deg {}  ->  sigma range {:.1} m, sigma drift {:.1} m",
         found.groove_lead_m, found.fin_cant_deg, check.sigma_range_m, check.sigma_drift_m
     );
-    println!("(paste the calibrated lead into src/calibration.rs, REFERENCE, then re-run `tolplan calibrate`)");
+    println!("(paste the calibrated lead into src/rocket/calibration.rs, REFERENCE, then re-run `tolplan calibrate`)");
     Ok(())
 }

@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use serde::Serialize;
-use tolplan::calibration;
+use tolplan::rocket::calibration;
 use tolplan::error::ValidationError;
 use tolplan::flight::{self, Aim, EarthModel, Environment, FlightOptions, Scenario, Wind};
 use tolplan::rocket::{Imperfections, Rocket, RocketDesign};

@@ -1,6 +1,10 @@
 //! A two-level factorial experiment over the errors' δ and φ, with a main-effects regression as in
 //! the paper's Tables 5–6: coefficient estimates, standard errors, 95 % confidence intervals and
 //! variance inflation factors.
+//!
+//! It stays in `dispersion` although only the paper's DOE (`paper::doe`) runs it today: it
+//! knows nothing of rockets or of the paper (a design matrix and a response in, effects out), which
+//! is generic statistics like [`super::stats`].
 
 use nalgebra::DMatrix;
 use serde::Serialize;

@@ -49,7 +49,7 @@ pub struct Motor {
     /// Burn time t_a, s.
     pub burn_time_s: f64,
     /// Effective specific impulse, m/s (total impulse = this × propellant mass). Calibrated for the
-    /// reference rocket, see `calibration.rs`.
+    /// reference rocket, see [`super::calibration`].
     pub specific_impulse_m_s: f64,
     /// Station of the nozzle centre, the thrust's point of application, m aft of the nose.
     pub nozzle_station_m: f64,

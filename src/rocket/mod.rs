@@ -3,6 +3,7 @@
 
 mod aero_table;
 mod assembly;
+pub mod calibration;
 mod design;
 mod imperfection;
 mod inertia;
@@ -15,7 +16,7 @@ pub use assembly::{ImperfectRocket, MassState};
 pub use design::{Aerodynamics, DragLaw, Launcher, Motor, Part, PartRole, RocketDesign, ThrustProfile};
 pub use imperfection::{Imperfections, Misalignment};
 pub use inertia::{MassProperties, parallel_axis_kg_m2};
-pub use reference::reference_design;
+pub use reference::{reference_design, reference_design_with};
 pub use solid::Solid;
 pub use thrust_curve::ThrustCurve;
 
@@ -73,7 +74,7 @@ impl Rocket {
         Ok(Self { design, groups, aero, thrust })
     }
 
-    /// The paper's 122 mm reference rocket, with the calibrated values of `calibration.rs`.
+    /// The paper's 122 mm reference rocket, with the calibrated values of [`calibration::REFERENCE`].
     pub fn reference() -> Self {
         Self::new(reference_design()).expect("the built-in reference design is valid")
     }

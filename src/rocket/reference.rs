@@ -5,11 +5,11 @@
 //! Iy0 = Iz0 = 41.58 kg·m², burn time 1.88 s. The layout of the parts, their dimensions and the
 //! aerodynamic coefficients are estimates ([E], `rocket-data.md` §2 and §4); the part masses were
 //! chosen so the assembled ideal rocket has the published mass properties (a test checks all of them
-//! within 1 %). The calibrated values come from `crate::calibration`.
+//! within 1 %). The calibrated values come from [`super::calibration`].
 
 use super::design::{Aerodynamics, DragLaw, Launcher, Motor, Part, PartRole, RocketDesign, ThrustProfile};
 use super::solid::Solid;
-use crate::calibration::REFERENCE;
+use super::calibration::{Calibration, REFERENCE};
 
 /// The 1943 drag law cx43(M), `rocket-data.md` §5.2 (standard table; the paper's 1958 law was not found).
 /// M = 0 repeats the subsonic plateau.
@@ -50,11 +50,11 @@ fn drag_law_1943() -> DragLaw {
 
 /// Estimated coefficients, `rocket-data.md` §4 ([E]: slender body + four fins), joined smoothly
 /// between the subsonic (M ≤ 0.8) and supersonic (M ≈ 2) columns given there.
-fn aerodynamics() -> Aerodynamics {
+fn aerodynamics(c: &Calibration) -> Aerodynamics {
     let mach = vec![0.0, 0.8, 1.0, 1.2, 1.5, 2.0, 3.0];
     Aerodynamics {
         drag_law: drag_law_1943(),
-        drag_form_factor: REFERENCE.drag_form_factor,
+        drag_form_factor: c.drag_form_factor,
         cn_alpha_per_rad: vec![6.0, 6.0, 6.6, 7.2, 7.6, 8.0, 8.0],
         cm_alpha_per_rad: vec![-30.0, -30.0, -36.0, -42.0, -46.0, -50.0, -50.0],
         // rocket-data gives the sum Cmq + Cmα̇; it is carried in Cmq.
@@ -67,7 +67,7 @@ fn aerodynamics() -> Aerodynamics {
         mach,
         moment_reference_station_m: 1.34,
         warhead_force_station_m: 0.17,
-        fin_cant_deg: REFERENCE.fin_cant_deg,
+        fin_cant_deg: c.fin_cant_deg,
     }
 }
 
@@ -75,8 +75,14 @@ fn part(name: &str, role: PartRole, station_m: f64, solid: Solid, mass_kg: f64) 
     Part { name: name.into(), role, station_m, solid, mass_kg: Some(mass_kg), density_kg_m3: None }
 }
 
-/// The reference design as a document (the same JSON a user can post).
+/// The reference design as a document (the same JSON a user can post), with the calibration in
+/// force.
 pub fn reference_design() -> RocketDesign {
+    reference_design_with(&REFERENCE)
+}
+
+/// The reference design with other calibrated values (what the calibration searches fly).
+pub fn reference_design_with(c: &Calibration) -> RocketDesign {
     use PartRole::*;
     let r = 0.061; // body radius, m
     let parts = vec![
@@ -125,7 +131,7 @@ pub fn reference_design() -> RocketDesign {
         parts,
         motor: Motor {
             burn_time_s: 1.88,
-            specific_impulse_m_s: REFERENCE.specific_impulse_m_s,
+            specific_impulse_m_s: c.specific_impulse_m_s,
             nozzle_station_m: 2.78,
             nozzle_exit_radius_m: 0.04,
             // Neutral grain: 0.05 s rise, 0.10 s tail-off (rocket-data.md §1, [E]).
@@ -134,7 +140,7 @@ pub fn reference_design() -> RocketDesign {
                 relative_thrust: vec![0.0, 1.0, 1.0, 0.0],
             },
         },
-        aerodynamics: aerodynamics(),
-        launcher: Launcher { tube_travel_m: 3.0, groove_lead_m: REFERENCE.groove_lead_m },
+        aerodynamics: aerodynamics(c),
+        launcher: Launcher { tube_travel_m: 3.0, groove_lead_m: c.groove_lead_m },
     }
 }

@@ -1,42 +1,22 @@
-//! Every calibrated number of the reference rocket, in one place, with its target.
+//! The calibration searches: the drag form factor and specific impulse against the firing tables'
+//! maximum range and the paper's maximum speed, and the groove lead against the paper's Case 6.
 //!
-//! The paper calibrated the drag law's form factor to the firing tables' maximum range; public data
-//! leave the motor's effective specific impulse and the spin (groove lead, fin cant) unknown too
-//! (`rocket-data.md`). Only these are tuned. Everything else the paper reports about the ideal flight
-//! (flight time, apex, impact speed at 13.7 km) is a prediction that the tests compare against.
-//!
-//! `tolplan calibrate` re-runs the search below and prints the values to paste here; a test checks
-//! that the values here still meet their targets.
+//! The values they find are pasted into [`crate::rocket::calibration`] (where the numbers in force
+//! and their targets live, with the rocket they build); the searches fly the rocket and run Monte
+//! Carlo cases, so they belong here, above the flight and the dispersion. `tolplan calibrate` runs
+//! them; a test checks that the values in force still meet their targets.
 
+use std::sync::atomic::AtomicBool;
+
+use crate::dispersion::{EvaluationError, EvaluationRequest, evaluate};
 use crate::error::ValidationError;
 use crate::flight::{AimError, Environment, FlightOptions, Scenario, ideal_flight_at_range, max_range};
-use crate::rocket::{Rocket, RocketDesign, reference_design};
-use crate::math::solve1d::{Solve1dError, root};
-
-/// The calibrated parameters of the reference design.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Calibration {
-    /// Form factor i of the drag law (Cx0 = i·cx43). Target: [`MAX_RANGE_TARGET_M`].
-    pub drag_form_factor: f64,
-    /// Effective specific impulse, m/s. Target: [`MAX_SPEED_TARGET_M_S`] on the 13.7 km trajectory.
-    pub specific_impulse_m_s: f64,
-    /// Groove lead, m per turn. Placeholder from `rocket-data.md` §3 (10 rev/s at a 45 m/s exit);
-    /// to be calibrated against the paper's Case 6 with the fin cant (issue 3).
-    pub groove_lead_m: f64,
-    /// Fin cant, degrees. Placeholder (`rocket-data.md` §2.1); to be calibrated with the groove lead.
-    pub fin_cant_deg: f64,
-}
-
-/// The values in force, from `tolplan calibrate` (see the README for the run).
-pub const REFERENCE: Calibration =
-    Calibration { drag_form_factor: 1.444077, specific_impulse_m_s: 1982.828, groove_lead_m: 16.56, fin_cant_deg: 1.0 };
-
-/// Maximum range of the ideal rocket, m (firing tables, `rocket-data.md` §6.1).
-pub const MAX_RANGE_TARGET_M: f64 = 20_400.0;
-/// Range of the paper's reference trajectory, m (paper §5).
-pub const REFERENCE_RANGE_M: f64 = 13_700.0;
-/// Maximum speed on the 13.7 km trajectory, m/s (paper §5).
-pub const MAX_SPEED_TARGET_M_S: f64 = 702.0;
+use crate::math::solve1d::{Solve1dError, maximize, root};
+use crate::quality::{MeanShifts, Quality, QualityMix};
+use crate::rocket::calibration::{
+    CASE6_SIGMA_DRIFT_M, CASE6_SIGMA_RANGE_M, Calibration, MAX_RANGE_TARGET_M, MAX_SPEED_TARGET_M_S, REFERENCE_RANGE_M,
+};
+use crate::rocket::{Rocket, reference_design_with};
 
 /// The scenario of the calibration: the default one (45° N, firing north, sea level, no wind,
 /// rotating Earth). The paper names no site; north keeps the Earth's rotation out of the range.
@@ -62,20 +42,11 @@ pub enum CalibrationError {
     #[error("the calibration search did not converge")]
     NoConvergence,
     #[error("the Case 6 run failed: {0}")]
-    Spin(String),
-}
-
-fn design_with(c: &Calibration) -> RocketDesign {
-    let mut d = reference_design();
-    d.aerodynamics.drag_form_factor = c.drag_form_factor;
-    d.motor.specific_impulse_m_s = c.specific_impulse_m_s;
-    d.launcher.groove_lead_m = c.groove_lead_m;
-    d.aerodynamics.fin_cant_deg = c.fin_cant_deg;
-    d
+    Spin(EvaluationError),
 }
 
 fn setup(c: &Calibration) -> Result<(Rocket, Environment), CalibrationError> {
-    Ok((Rocket::new(design_with(c))?, Environment::new(&calibration_scenario())?))
+    Ok((Rocket::new(reference_design_with(c))?, Environment::new(&calibration_scenario())?))
 }
 
 /// The maximum range with calibration `c`: (elevation, range).
@@ -134,10 +105,6 @@ pub fn calibrate_flight_core(start: &Calibration, opts: &FlightOptions) -> Resul
     Err(CalibrationError::NoConvergence)
 }
 
-/// Case 6 of the paper (nozzle error alone, low quality): σ_range and σ_drift, m, from Table 4's
-/// prediction-interval half-widths divided by t(0.975, 999)·√(1 + 1/1000) = 1.9633.
-pub const CASE6_SIGMA_RANGE_M: f64 = 116.5;
-pub const CASE6_SIGMA_DRIFT_M: f64 = 66.2;
 /// Rockets and seed of the Case 6 run used to calibrate the spin.
 pub const SPIN_CALIBRATION_SAMPLES: u64 = 1000;
 pub const SPIN_CALIBRATION_SEED: u64 = 1;
@@ -158,9 +125,7 @@ impl SpinCheck {
 
 /// Flies Case 6 (the nozzle error alone at low quality) with calibration `c`.
 pub fn check_spin(c: &Calibration, opts: &FlightOptions) -> Result<SpinCheck, CalibrationError> {
-    use crate::dispersion::{EvaluationRequest, evaluate};
-    use crate::quality::{MeanShifts, Quality, QualityMix};
-    let rocket = Rocket::new(design_with(c))?;
+    let rocket = Rocket::new(reference_design_with(c))?;
     let req = EvaluationRequest {
         scenario: calibration_scenario(),
         mix: QualityMix { nozzle: Quality::Low, ..QualityMix::uniform(Quality::Perfect) },
@@ -168,8 +133,7 @@ pub fn check_spin(c: &Calibration, opts: &FlightOptions) -> Result<SpinCheck, Ca
         samples: SPIN_CALIBRATION_SAMPLES,
         seed: SPIN_CALIBRATION_SEED,
     };
-    let e = evaluate(&rocket, &req, opts, &|_| {}, &std::sync::atomic::AtomicBool::new(false))
-        .map_err(|e| CalibrationError::Spin(e.to_string()))?;
+    let e = evaluate(&rocket, &req, opts, &|_| {}, &AtomicBool::new(false)).map_err(CalibrationError::Spin)?;
     Ok(SpinCheck { sigma_range_m: e.dispersion.range.sd_m, sigma_drift_m: e.dispersion.drift.sd_m })
 }
 
@@ -179,10 +143,7 @@ pub fn check_spin(c: &Calibration, opts: &FlightOptions) -> Result<SpinCheck, Ca
 /// dominates: from 0.1° to 3° of cant Case 6's σ moves by 2 %), so it is kept as given.
 pub fn calibrate_groove_lead(start: &Calibration, opts: &FlightOptions) -> Result<(Calibration, SpinCheck), CalibrationError> {
     let misfit = |lead: f64| check_spin(&Calibration { groove_lead_m: lead, ..*start }, opts).map(|s| -s.misfit());
-    let (lead, _) = crate::math::solve1d::maximize(misfit, 6.0, 40.0, 0.01).map_err(|e| match e {
-        Solve1dError::Function(e) => e,
-        Solve1dError::NoSolution => CalibrationError::NoConvergence,
-    })?;
+    let (lead, _) = solved(maximize(misfit, 6.0, 40.0, 0.01))?;
     let c = Calibration { groove_lead_m: lead, ..*start };
     Ok((c, check_spin(&c, opts)?))
 }
