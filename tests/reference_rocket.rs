@@ -1,10 +1,10 @@
 //! The reference 122 mm rocket against the paper (§5): its mass properties, and the ideal
 //! trajectory at 13 700 m and the maximum range.
 
-use tolplan::paper::calibration;
-use tolplan::rocket::calibration::{self as values, REFERENCE};
 use tolplan::flight::{Environment, FlightOptions, Scenario, ideal_flight_at_range, max_range};
+use tolplan::paper::calibration;
 use tolplan::rocket::Rocket;
+use tolplan::rocket::calibration::{self as values, REFERENCE};
 
 fn within(value: f64, paper: f64, rel: f64) -> bool {
     (value / paper - 1.0).abs() <= rel

@@ -1,8 +1,8 @@
 //! `tolplan calibrate`: re-run the flight core's calibration and compare it with the values in force.
 
+use tolplan::flight::FlightOptions;
 use tolplan::paper::calibration;
 use tolplan::rocket::calibration::{self as values, REFERENCE};
-use tolplan::flight::FlightOptions;
 
 use super::CliError;
 

@@ -5,6 +5,7 @@ use std::sync::atomic::AtomicBool;
 
 use indicatif::{ProgressBar, ProgressStyle};
 use tolplan::dispersion::{self, EvaluationRequest, MAX_SAMPLES, MIN_SAMPLES};
+use tolplan::error::ValidationError;
 use tolplan::flight::{Aim, FlightOptions, Scenario};
 use tolplan::quality::{MeanShifts, QualityMix};
 use tolplan::rocket::{Rocket, RocketDesign};
@@ -34,10 +35,19 @@ pub struct Args {
     json: bool,
 }
 
+/// The request's field as the flag that set it.
+fn flag(e: ValidationError) -> ValidationError {
+    match e.field.as_str() {
+        "samples" => ValidationError::new("--samples", e.rule),
+        "aim.range_m" => ValidationError::new("--range-m", e.rule),
+        _ => e,
+    }
+}
+
 pub fn run(args: &Args) -> Result<(), CliError> {
     let mix: QualityMix = args.mix.parse()?;
     let samples = u64::try_from(args.samples).map_err(|_| {
-        tolplan::error::ValidationError::new("--samples", format!("must be between {MIN_SAMPLES} and {MAX_SAMPLES} (got {})", args.samples))
+        ValidationError::new("--samples", format!("must be between {MIN_SAMPLES} and {MAX_SAMPLES} (got {})", args.samples))
     })?;
     let design: RocketDesign = match &args.design {
         Some(path) => read_json(path)?,
@@ -51,18 +61,15 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         samples,
         seed: args.seed,
     };
-    req.validate().map_err(|e| match e.field.as_str() {
-        "samples" => tolplan::error::ValidationError::new("--samples", e.rule),
-        "aim.range_m" => tolplan::error::ValidationError::new("--range-m", e.rule),
-        _ => e,
-    })?;
+    req.validate().map_err(flag)?;
     // A bar on the terminal for long runs; hidden when stderr is not a terminal.
     let bar = ProgressBar::new(samples);
     bar.set_style(ProgressStyle::with_template("{bar:40} {pos}/{len} rockets, {eta} left").map_err(|e| CliError::Failed(e.to_string()))?);
     let cancel = AtomicBool::new(false);
     let result = dispersion::evaluate(&rocket, &req, &FlightOptions::default(), &|done| bar.set_position(done), &cancel);
     bar.finish_and_clear();
-    let e = result.map_err(|e| CliError::Failed(e.to_string()))?;
+    // A target out of the rocket's reach is the caller's mistake: name the flag.
+    let e = result.map_err(|e| e.as_validation().map_or_else(|| CliError::Failed(e.to_string()), |v| CliError::Invalid(flag(v))))?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&e).map_err(|e| CliError::Failed(e.to_string()))?);
         return Ok(());

@@ -3,9 +3,9 @@
 use std::path::PathBuf;
 
 use serde::Serialize;
-use tolplan::rocket::calibration;
 use tolplan::error::ValidationError;
 use tolplan::flight::{self, Aim, EarthModel, Environment, FlightOptions, Scenario, Wind};
+use tolplan::rocket::calibration;
 use tolplan::rocket::{Imperfections, Rocket, RocketDesign};
 
 use super::{CliError, read_json};

@@ -1,13 +1,20 @@
 //! Dispersion: the Monte Carlo runner over imperfect rockets and the statistics of their impacts
-//! (paper §3, §5).
+//! (paper §3, §5). [`pipeline::Prepared`] is the one way to run an evaluation; [`evaluate`] runs
+//! it whole.
 
 pub mod doe;
-pub mod evaluate;
+mod error;
+mod evaluate;
+pub mod pipeline;
+mod request;
 pub mod runner;
 pub mod stats;
 pub mod surface;
 pub mod svg;
 
-pub use evaluate::{Evaluation, EvaluationError, EvaluationRequest, MAX_SAMPLES, MIN_SAMPLES, evaluate, lay};
+pub use error::EvaluationError;
+pub use evaluate::{Evaluation, evaluate};
+pub use pipeline::{EvaluationResult, Prepared, lay};
+pub use request::{EvaluationRequest, MAX_SAMPLES, MIN_SAMPLES};
 pub use runner::{ImpactSample, McError, MonteCarlo, run};
 pub use stats::{AxisStats, Dispersion, StatsError, dispersion};

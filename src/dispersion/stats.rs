@@ -3,14 +3,14 @@
 //! the range–drift correlation with its test, skewness, kurtosis and the Shapiro–Wilk test, and
 //! confidence intervals for the standard deviations and the area.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use statrs::distribution::{ChiSquared, ContinuousCDF, Normal, StudentsT};
 
 /// Largest sample for which the Shapiro–Wilk test (Royston's approximation) is computed.
 pub const SHAPIRO_WILK_MAX_N: usize = 5000;
 
 /// Statistics of one coordinate of the impact points.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct AxisStats {
     pub mean_m: f64,
     /// Sample standard deviation (n − 1), m.
@@ -29,7 +29,7 @@ pub struct AxisStats {
 }
 
 /// The dispersion of a set of impacts.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Dispersion {
     pub n: usize,
     pub range: AxisStats,

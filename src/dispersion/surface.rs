@@ -15,8 +15,8 @@ use std::sync::atomic::AtomicBool;
 
 use serde::Serialize;
 
-use super::evaluate::{Evaluation, EvaluationError, EvaluationRequest, evaluate};
 use super::stats::prediction_factor;
+use super::{EvaluationError, EvaluationRequest, EvaluationResult, evaluate};
 use crate::flight::{FlightOptions, Scenario};
 use crate::quality::{MeanShifts, Quality, QualityMix, STEPS};
 use crate::rocket::Rocket;
@@ -217,7 +217,7 @@ pub fn fit_checked(singles: &[RunVariance; 4], baseline: (f64, f64), mixed: &[Ru
 }
 
 impl RunVariance {
-    pub fn of(e: &Evaluation) -> Self {
+    pub fn of(e: &EvaluationResult) -> Self {
         let d = &e.dispersion;
         RunVariance { mix: e.mix, n: d.n, range_var_m2: d.range.sd_m.powi(2), drift_var_m2: d.drift.sd_m.powi(2), area_m2: d.area_m2 }
     }
@@ -252,7 +252,7 @@ pub fn build(
     let mut out = Vec::with_capacity(plan.len());
     for (k, (_, mix)) in plan.iter().enumerate() {
         let req = EvaluationRequest { scenario: scenario.clone(), mix: *mix, mean_shifts: MeanShifts::default(), samples, seed };
-        out.push(RunVariance::of(&evaluate(rocket, &req, opts, &|_| {}, &cancel)?));
+        out.push(RunVariance::of(&evaluate(rocket, &req, opts, &|_| {}, &cancel)?.result));
         progress(k + 1, plan.len());
     }
     let singles: [RunVariance; 4] = std::array::from_fn(|k| out[k]);

@@ -5,13 +5,13 @@ use thiserror::Error;
 
 use super::fly::{Flight, FlightError, FlightOptions, fly};
 use super::scenario::Environment;
-use crate::rocket::{Imperfections, Rocket};
 use crate::math::solve1d::{Solve1dError, maximize, root};
+use crate::rocket::{Imperfections, Rocket};
 
 /// Elevation bracket searched for the maximum range, degrees.
 const MAX_RANGE_BRACKET_DEG: (f64, f64) = (25.0, 70.0);
 /// Lowest elevation considered when aiming, degrees.
-const MIN_QE_DEG: f64 = 0.5;
+pub const MIN_QE_DEG: f64 = 0.5;
 
 #[derive(Debug, Clone, Copy, PartialEq, Error)]
 pub enum AimError {

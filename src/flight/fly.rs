@@ -8,7 +8,7 @@
 //! non-rolling coordinates of [`super::nonrolling`]; what the flight reports is in G-CS.
 
 use nalgebra::{SVector, Vector3};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use super::model::{FlightState, G6dof, Outputs, STATE_LEN, TubeState};
@@ -62,7 +62,7 @@ pub enum FlightError {
 }
 
 /// The ground impact.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Impact {
     /// Time from ignition, s.
     pub time_s: f64,

@@ -1,12 +1,15 @@
 //! The paper's DOE (Tables 5–6): a full two-level factorial over the errors' δ and φ, each run one
 //! flight of the 13.7 km trajectory, and its main-effects regression.
 
+use std::sync::Arc;
+
 use serde::Serialize;
 
 use crate::dispersion::doe::{Effect, full_factorial, main_effects};
-use crate::dispersion::EvaluationError;
-use crate::flight::{Environment, FlightOptions, Scenario, fly, qe_for_range};
-use crate::quality::{Quality, STEPS};
+use crate::dispersion::{EvaluationError, EvaluationRequest, Prepared};
+use crate::flight::{Aim, FlightOptions, Scenario};
+use crate::quality::{MeanShifts, Quality, QualityMix, STEPS};
+use crate::rocket::calibration::REFERENCE_RANGE_M;
 use crate::rocket::{Imperfections, Misalignment, Rocket};
 
 /// The DOE factors of Tables 5–6 (the paper has no φ_H factor).
@@ -23,13 +26,24 @@ pub struct Doe {
 
 pub const DOE_LEVELS: &str = "full 2^7 factorial, 128 flights of the 13.7 km trajectory: each delta at 1x (low) or 2x (high) its low-quality sigma, each phi at 0 deg (low) or 90 deg (high), phi_H = 0";
 
-/// Runs the DOE.
+/// Runs in the full factorial of seven two-level factors.
+const DOE_RUNS: u64 = 1 << DOE_FACTORS.len();
+
+/// Runs the DOE: every run is one flight, at the elevation laid for the ideal rocket at 13.7 km.
 pub fn doe(rocket: &Rocket, opts: &FlightOptions) -> Result<Doe, EvaluationError> {
     use rayon::prelude::*;
-    let env = Environment::new(&Scenario::default())?;
-    let qe = qe_for_range(rocket, &env, 13_700.0, opts)?;
+    // The pipeline lays the launcher; the request's mix and seed are unused, since the DOE gives
+    // each flight its errors itself.
+    let request = EvaluationRequest {
+        scenario: Scenario { aim: Aim::RangeM(REFERENCE_RANGE_M), ..Scenario::default() },
+        mix: QualityMix::uniform(Quality::Low),
+        mean_shifts: MeanShifts::default(),
+        samples: DOE_RUNS,
+        seed: 0,
+    };
+    let prepared = Prepared::new(Arc::new(rocket.clone()), request, *opts)?;
     let sigma = |k: usize| Quality::Low.sigma_deg(STEPS[k]);
-    let design = full_factorial(7);
+    let design = full_factorial(DOE_FACTORS.len());
     let flights: Vec<(f64, f64)> = design
         .par_iter()
         .map(|l| {
@@ -41,10 +55,9 @@ pub fn doe(rocket: &Rocket, opts: &FlightOptions) -> Result<Doe, EvaluationError
                 propellant: Misalignment::from_deg(delta(2, l[2]), phi(l[5])),
                 nozzle: Misalignment::from_deg(delta(3, l[3]), phi(l[6])),
             };
-            fly(rocket, &imp, &env, qe, opts).map(|f| (f.impact.range_m, f.impact.drift_m))
+            prepared.fly(&imp).map(|impact| (impact.range_m, impact.drift_m))
         })
-        .collect::<Result<_, _>>()
-        .map_err(crate::flight::AimError::from)?;
+        .collect::<Result<_, _>>()?;
     let range: Vec<f64> = flights.iter().map(|f| f.0).collect();
     let drift: Vec<f64> = flights.iter().map(|f| f.1).collect();
     let fit = |y: &[f64]| main_effects(&DOE_FACTORS, &design, y).unwrap_or_default();
@@ -55,4 +68,3 @@ pub fn doe(rocket: &Rocket, opts: &FlightOptions) -> Result<Doe, EvaluationError
 pub fn largest_factor(effects: &[Effect]) -> Option<&Effect> {
     effects.iter().skip(1).max_by(|a, b| a.coefficient.abs().total_cmp(&b.coefficient.abs()))
 }
-

@@ -7,9 +7,9 @@
 //! chosen so the assembled ideal rocket has the published mass properties (a test checks all of them
 //! within 1 %). The calibrated values come from [`super::calibration`].
 
+use super::calibration::{Calibration, REFERENCE};
 use super::design::{Aerodynamics, DragLaw, Launcher, Motor, Part, PartRole, RocketDesign, ThrustProfile};
 use super::solid::Solid;
-use super::calibration::{Calibration, REFERENCE};
 
 /// The 1943 drag law cx43(M), `rocket-data.md` §5.2 (standard table; the paper's 1958 law was not found).
 /// M = 0 repeats the subsonic plateau.

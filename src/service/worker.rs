@@ -11,9 +11,9 @@ use tokio::sync::Notify;
 use tokio_util::sync::CancellationToken;
 
 use super::evaluation_request::StoredRequest;
-use crate::dispersion::{MonteCarlo, dispersion, lay, run};
-use crate::flight::{Environment, FlightOptions, fly};
-use crate::rocket::{Imperfections, Rocket};
+use crate::dispersion::Prepared;
+use crate::flight::FlightOptions;
+use crate::rocket::Rocket;
 use crate::store::evaluations::ImpactRow;
 use crate::store::jobs::JobRow;
 use crate::store::{Store, now_s};
@@ -58,19 +58,11 @@ async fn process(store: &Store, owner: &str, lease_s: f64, job: &JobRow, shutdow
     let evaluation = store.evaluation(job.evaluation_id).await.map_err(|e| e.to_string())?.ok_or("the evaluation is gone")?;
     let request: StoredRequest = serde_json::from_str(&evaluation.request_json).map_err(|e| e.to_string())?;
     let rocket = Arc::new(Rocket::new(request.design.clone()).map_err(|e| e.to_string())?);
-    let env = Environment::new(&request.scenario).map_err(|e| e.to_string())?;
     let opts = FlightOptions::default();
-    let setup = {
-        let (rocket, request) = (rocket.clone(), request.clone());
-        tokio::task::spawn_blocking(move || {
-            let qe = lay(&rocket, &env, request.scenario.aim, &opts).map_err(|e| e.to_string())?;
-            let ideal = fly(&rocket, &Imperfections::none(), &env, qe, &opts).map_err(|e| e.to_string())?.impact;
-            Ok::<_, String>((qe, ideal))
-        })
+    let engine = request.engine_request();
+    let prepared = tokio::task::spawn_blocking(move || Prepared::new(rocket, engine, opts).map_err(|e| e.to_string()))
         .await
-        .map_err(|e| e.to_string())??
-    };
-    let (qe_rad, ideal) = setup;
+        .map_err(|e| e.to_string())??;
     let total = request.samples;
     let mut done = job.samples_done as u64;
     while done < total {
@@ -79,22 +71,11 @@ async fn process(store: &Store, owner: &str, lease_s: f64, job: &JobRow, shutdow
             return Ok(());
         }
         let end = (done + BATCH_SAMPLES).min(total);
-        let (rocket, request) = (rocket.clone(), request.clone());
-        let batch = tokio::task::spawn_blocking(move || {
-            let mix = request.mix;
-            let mc = MonteCarlo {
-                rocket: &rocket,
-                env: &env,
-                qe_rad,
-                sigmas_rad: mix.sigmas_rad(),
-                shifts_rad: request.mean_shifts.radians(),
-                seed: request.seed,
-                options: opts,
-            };
-            run(&mc, done..end, &|_| {}, &AtomicBool::new(false)).map_err(|e| e.to_string())
-        })
-        .await
-        .map_err(|e| e.to_string())??;
+        let prepared = prepared.clone();
+        let batch =
+            tokio::task::spawn_blocking(move || prepared.run(done..end, &|_| {}, &AtomicBool::new(false)).map_err(|e| e.to_string()))
+                .await
+                .map_err(|e| e.to_string())??;
         let rows: Vec<ImpactRow> =
             batch.iter().map(|s| ImpactRow { sample: s.sample as i64, range_m: s.range_m, drift_m: s.drift_m, time_s: s.time_s }).collect();
         if !store.commit_batch(job.id, owner, evaluation.id, &rows, now_s() + lease_s).await.map_err(|e| e.to_string())? {
@@ -106,15 +87,8 @@ async fn process(store: &Store, owner: &str, lease_s: f64, job: &JobRow, shutdow
     let impacts = store.impacts(evaluation.id).await.map_err(|e| e.to_string())?;
     let range: Vec<f64> = impacts.iter().map(|i| i.range_m).collect();
     let drift: Vec<f64> = impacts.iter().map(|i| i.drift_m).collect();
-    let stats = dispersion(&range, &drift).map_err(|e| e.to_string())?;
-    let result = serde_json::json!({
-        "mix": request.mix,
-        "samples": request.samples,
-        "seed": request.seed,
-        "qe_deg": qe_rad.to_degrees(),
-        "ideal": ideal,
-        "dispersion": stats,
-    });
-    store.finish_evaluation(job.id, owner, evaluation.id, &result.to_string()).await.map_err(|e| e.to_string())?;
+    let result = prepared.result(&range, &drift).map_err(|e| e.to_string())?;
+    let result = serde_json::to_string(&result).map_err(|e| e.to_string())?;
+    store.finish_evaluation(job.id, owner, evaluation.id, &result).await.map_err(|e| e.to_string())?;
     Ok(())
 }

@@ -1,0 +1,92 @@
+//! Why an evaluation failed, and which of those failures are the caller's.
+
+use super::runner::McError;
+use super::stats::StatsError;
+use crate::error::ValidationError;
+use crate::flight::aim::MIN_QE_DEG;
+use crate::flight::{AimError, FlightError};
+
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum EvaluationError {
+    /// The request broke a rule of its own ([`super::EvaluationRequest::validate`]).
+    #[error(transparent)]
+    Invalid(#[from] ValidationError),
+    /// Laying the launcher for a target range failed (the range is out of reach, or a flight of the
+    /// elevation search failed).
+    #[error(transparent)]
+    Aim(#[from] AimError),
+    /// A single flight at the laid elevation failed: the ideal rocket's at the elevation the request
+    /// gives, or one flown with [`super::Prepared::fly`]. (With a target range, the ideal rocket's
+    /// failures belong to the aiming: [`EvaluationError::Aim`].)
+    #[error("the flight at the laid elevation failed: {0}")]
+    Flight(FlightError),
+    /// A sample's flight failed, or the run was cancelled.
+    #[error(transparent)]
+    MonteCarlo(#[from] McError),
+    #[error(transparent)]
+    Stats(#[from] StatsError),
+    /// The impacts given for the statistics are not the run's whole set.
+    #[error("{got} impacts given for a run of {expected} samples")]
+    SampleCount { expected: u64, got: usize },
+}
+
+impl EvaluationError {
+    /// What is the caller's fault, as the field and the rule it broke: an invalid request, a target
+    /// range out of the rocket's reach in the scenario (`aim.range_m`), or an elevation at which the
+    /// ideal rocket cannot fly (`aim.qe_deg`). `None` for a failure of the model or of the run.
+    pub fn as_validation(&self) -> Option<ValidationError> {
+        match self {
+            EvaluationError::Invalid(e) => Some(e.clone()),
+            EvaluationError::Aim(AimError::BeyondMaxRange { target_m, max_range_m }) => Some(ValidationError::new(
+                "aim.range_m",
+                format!("must be at most the rocket's maximum range in this scenario, {max_range_m:.0} m (got {target_m:.0} m)"),
+            )),
+            EvaluationError::Aim(AimError::BelowMinRange { target_m, min_range_m }) => Some(ValidationError::new(
+                "aim.range_m",
+                format!(
+                    "must be at least the rocket's range at the lowest elevation ({MIN_QE_DEG}°) in this scenario, {min_range_m:.0} m (got {target_m:.0} m)"
+                ),
+            )),
+            EvaluationError::Flight(e) => {
+                Some(ValidationError::new("aim.qe_deg", format!("the ideal rocket cannot fly at this elevation: {e}")))
+            }
+            EvaluationError::Aim(_) | EvaluationError::MonteCarlo(_) | EvaluationError::Stats(_) | EvaluationError::SampleCount { .. } => {
+                None
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_callers_faults_name_their_field() {
+        let beyond = EvaluationError::Aim(AimError::BeyondMaxRange { target_m: 30_000.0, max_range_m: 20_400.4 });
+        let v = beyond.as_validation().unwrap();
+        assert_eq!(v.field, "aim.range_m");
+        assert!(v.rule.contains("20400 m") && v.rule.contains("30000 m"), "{}", v.rule);
+        let below = EvaluationError::Aim(AimError::BelowMinRange { target_m: 10.0, min_range_m: 1200.0 });
+        let v = below.as_validation().unwrap();
+        assert_eq!(v.field, "aim.range_m");
+        assert!(v.rule.contains("1200 m") && v.rule.contains("10 m"), "{}", v.rule);
+        assert_eq!(EvaluationError::Flight(FlightError::StuckInTube).as_validation().unwrap().field, "aim.qe_deg");
+        let invalid = EvaluationError::Invalid(ValidationError::new("samples", "too many"));
+        assert_eq!(invalid.as_validation(), Some(ValidationError::new("samples", "too many")));
+    }
+
+    #[test]
+    fn failures_of_the_model_or_the_run_are_not_the_callers() {
+        for e in [
+            EvaluationError::Aim(AimError::NoConvergence),
+            EvaluationError::Aim(AimError::Flight(FlightError::StuckInTube)),
+            EvaluationError::MonteCarlo(McError::Cancelled),
+            EvaluationError::MonteCarlo(McError::Flight { sample: 3, error: FlightError::NoImpact(300.0) }),
+            EvaluationError::Stats(StatsError::NonFinite),
+            EvaluationError::SampleCount { expected: 10, got: 9 },
+        ] {
+            assert_eq!(e.as_validation(), None, "{e}");
+        }
+    }
+}
