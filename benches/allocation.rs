@@ -23,7 +23,7 @@ fn benches(c: &mut Criterion) {
 
     // The reference rocket's surface, fitted once (200 rockets per run, outside the timing).
     let rocket = Rocket::reference();
-    let surface = build(&rocket, &Scenario::default(), 200, 1, false, &FlightOptions::default(), &|_, _| {}).unwrap().surface;
+    let surface = build(&rocket, &Scenario::default(), 200, 1, &[], &FlightOptions::default(), &|_, _| {}).unwrap().surface;
     let table: CostTable = serde_json::from_str(include_str!("../static/examples/cost-table.json")).unwrap();
     let goal = GoalSpec { target_area_m2: 60_000.0, area_kind: AreaKind::Paper, confidence: None };
     g.bench_function("4x3 reference goal, cached surface", |b| b.iter(|| solve_goal(&surface, &table, &goal).unwrap()));

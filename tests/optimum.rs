@@ -8,7 +8,7 @@ use tolplan::allocation::goal::{AreaKind, GoalSpec, solve_goal};
 use tolplan::cost::CostTable;
 use tolplan::dispersion::surface::{CheckedSurface, build};
 use tolplan::flight::{FlightOptions, Scenario};
-use tolplan::paper::paper_cases;
+use tolplan::paper::{paper_cases, surface_check_plans};
 use tolplan::rocket::Rocket;
 
 /// The surface at 1000 rockets per run, seed 1, with its ten checks: 14 000 flights, shared by the
@@ -17,7 +17,7 @@ fn surface() -> &'static CheckedSurface {
     static S: OnceLock<CheckedSurface> = OnceLock::new();
     S.get_or_init(|| {
         let rocket = Rocket::reference();
-        build(&rocket, &Scenario::default(), 1000, 1, true, &FlightOptions::default(), &|_, _| {}).unwrap()
+        build(&rocket, &Scenario::default(), 1000, 1, &surface_check_plans(), &FlightOptions::default(), &|_, _| {}).unwrap()
     })
 }
 

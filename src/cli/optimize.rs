@@ -95,7 +95,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let scenario = Scenario { aim: Aim::RangeM(args.range_m), ..Default::default() };
     scenario.validate().map_err(flag)?;
     let opts = FlightOptions::default();
-    let fitted = build(&rocket, &scenario, args.samples, args.seed, false, &opts, &|done, total| {
+    let fitted = build(&rocket, &scenario, args.samples, args.seed, &[], &opts, &|done, total| {
         if !args.json {
             eprintln!("surface: run {done} of {total} done");
         }

@@ -61,6 +61,26 @@ pub fn paper_cases() -> [PaperCase; 9] {
     ]
 }
 
+/// The mixed plans that check a dispersion surface, in this order: the paper's Cases 1–5 and 7–9
+/// (Case 6 has the nozzle error alone, which a single-error run already covers), then two plans
+/// with custom Cp, so that the check is not only on the three levels.
+pub fn surface_check_plans() -> Vec<QualityMix> {
+    let mut checks: Vec<QualityMix> = paper_cases().iter().filter(|c| c.case != 6).map(|c| c.mix).collect();
+    checks.push(QualityMix {
+        warhead: Quality::Cp(1.0),
+        warhead_chamber: Quality::Cp(1.4),
+        propellant: Quality::Cp(0.9),
+        nozzle: Quality::Cp(1.6),
+    });
+    checks.push(QualityMix {
+        warhead: Quality::Cp(1.5),
+        warhead_chamber: Quality::Cp(0.9),
+        propellant: Quality::Cp(1.2),
+        nozzle: Quality::Cp(1.0),
+    });
+    checks
+}
+
 /// One case as flown.
 #[derive(Debug, Clone, Serialize)]
 pub struct CaseResult {
@@ -88,4 +108,35 @@ pub fn run_cases(
             Ok(CaseResult { paper, dispersion: e.dispersion, impacts: e.impacts })
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dispersion::surface::{RunRole, plan};
+
+    #[test]
+    fn the_surface_is_checked_against_the_same_ten_plans_as_before() {
+        let text: Vec<String> = plan(&surface_check_plans()).iter().map(|(role, mix)| format!("{role} {mix}")).collect();
+        assert_eq!(
+            text,
+            [
+                "single:warhead warhead=LQ,warhead_chamber=none,propellant=none,nozzle=none",
+                "single:warhead_chamber warhead=none,warhead_chamber=LQ,propellant=none,nozzle=none",
+                "single:propellant warhead=none,warhead_chamber=none,propellant=LQ,nozzle=none",
+                "single:nozzle warhead=none,warhead_chamber=none,propellant=none,nozzle=LQ",
+                "check:01 warhead=LQ,warhead_chamber=LQ,propellant=LQ,nozzle=LQ",
+                "check:02 warhead=SQ,warhead_chamber=SQ,propellant=SQ,nozzle=SQ",
+                "check:03 warhead=HQ,warhead_chamber=HQ,propellant=HQ,nozzle=HQ",
+                "check:04 warhead=SQ,warhead_chamber=SQ,propellant=SQ,nozzle=LQ",
+                "check:05 warhead=HQ,warhead_chamber=HQ,propellant=HQ,nozzle=LQ",
+                "check:06 warhead=LQ,warhead_chamber=LQ,propellant=LQ,nozzle=none",
+                "check:07 warhead=SQ,warhead_chamber=SQ,propellant=SQ,nozzle=none",
+                "check:08 warhead=HQ,warhead_chamber=HQ,propellant=HQ,nozzle=none",
+                "check:09 warhead=1,warhead_chamber=1.4,propellant=0.9,nozzle=1.6",
+                "check:10 warhead=1.5,warhead_chamber=0.9,propellant=1.2,nozzle=1",
+            ]
+        );
+        assert_eq!(plan(&surface_check_plans())[13].0, RunRole::Check(10));
+    }
 }

@@ -13,8 +13,9 @@ use super::error::ApiError;
 use super::evaluation_request::{EvaluationBody, MODEL_VERSION, default_samples, default_seed, sha256_hex};
 use super::json::ApiJson;
 use super::routes::{Submitted, design_of, submit};
-use crate::dispersion::surface::{ADDITIVE_TOLERANCE, RunVariance, Surface, fit_checked, runs};
+use crate::dispersion::surface::{ADDITIVE_TOLERANCE, RunVariance, Surface, fit_checked, plan};
 use crate::flight::Scenario;
+use crate::paper::surface_check_plans;
 use crate::quality::{MeanShifts, QualityMix};
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -46,7 +47,7 @@ pub async fn ensure_surface(s: &AppState, body: &SurfaceBody) -> Result<i64, Api
         return Ok(existing.id);
     }
     let mut linked = Vec::new();
-    for (role, mix) in runs() {
+    for (role, mix) in plan(&surface_check_plans()) {
         let eval = EvaluationBody {
             rocket_id: body.rocket_id,
             scenario: body.scenario.clone(),
@@ -59,7 +60,7 @@ pub async fn ensure_surface(s: &AppState, body: &SurfaceBody) -> Result<i64, Api
             Submitted::Done(id) => id,
             Submitted::Pending { evaluation_id, .. } => evaluation_id,
         };
-        linked.push((role, id));
+        linked.push((role.to_string(), id));
     }
     let request = serde_json::to_string(body).map_err(|e| ApiError::Internal(e.to_string()))?;
     Ok(s.store.create_surface(&k, &request, &linked).await?)
@@ -108,7 +109,7 @@ pub(crate) async fn surface_json(s: &AppState, id: i64) -> Result<Value, ApiErro
         );
     }
     let linked = s.store.surface_runs(id).await?;
-    let mixes = runs();
+    let mixes = plan(&surface_check_plans());
     let mut done = Vec::new();
     for (role, evaluation) in &linked {
         let e =
@@ -117,7 +118,7 @@ pub(crate) async fn surface_json(s: &AppState, id: i64) -> Result<Value, ApiErro
             let r: Value = serde_json::from_str(&r).map_err(|e| ApiError::Internal(e.to_string()))?;
             let mix = mixes
                 .iter()
-                .find(|(name, _)| name == role)
+                .find(|(name, _)| name.to_string() == *role)
                 .map(|m| m.1)
                 .ok_or_else(|| ApiError::Internal(format!("unknown run {role}")))?;
             done.push((

@@ -10,6 +10,14 @@
 //! missing terms are fitted from the mixed runs: a c_ij·σ_i·σ_j term per pair of steps in each
 //! variance, with c_ij ≥ 0 so that the variances stay posynomials in Cp (which the allocation's
 //! geometric programme needs).
+//!
+//! Which mixed plans check a surface is the caller's choice ([`plan`] takes them; the paper's ten
+//! are `paper::surface_check_plans`), so this module knows nothing of the paper.
+
+mod nnls;
+mod role;
+
+pub use role::{RunRole, plan, single_error_mix};
 
 use std::sync::atomic::AtomicBool;
 
@@ -18,8 +26,9 @@ use serde::Serialize;
 use super::stats::prediction_factor;
 use super::{EvaluationError, EvaluationRequest, EvaluationResult, evaluate};
 use crate::flight::{FlightOptions, Scenario};
-use crate::quality::{MeanShifts, Quality, QualityMix, STEPS};
+use crate::quality::{MeanShifts, QualityMix, STEPS, Step};
 use crate::rocket::Rocket;
+use nnls::nonnegative_least_squares;
 
 /// One Monte Carlo run's variances.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -141,64 +150,6 @@ impl Surface {
     }
 }
 
-/// The fourteen runs: `single:<step>` (that step at low quality, the others perfect) and
-/// `check:NN`, ten mixed plans (the paper's Cases 1–5 and 7–9, and two with custom Cp).
-pub fn runs() -> Vec<(String, QualityMix)> {
-    let mut out: Vec<(String, QualityMix)> = STEPS
-        .iter()
-        .map(|s| {
-            let mut m = QualityMix::uniform(Quality::Perfect);
-            m.set(*s, Quality::Low);
-            (format!("single:{}", s.name()), m)
-        })
-        .collect();
-    let mut checks: Vec<QualityMix> = crate::paper::paper_cases().iter().filter(|c| c.case != 6).map(|c| c.mix).collect();
-    checks.push(QualityMix {
-        warhead: Quality::Cp(1.0),
-        warhead_chamber: Quality::Cp(1.4),
-        propellant: Quality::Cp(0.9),
-        nozzle: Quality::Cp(1.6),
-    });
-    checks.push(QualityMix {
-        warhead: Quality::Cp(1.5),
-        warhead_chamber: Quality::Cp(0.9),
-        propellant: Quality::Cp(1.2),
-        nozzle: Quality::Cp(1.0),
-    });
-    out.extend(checks.into_iter().enumerate().map(|(k, m)| (format!("check:{:02}", k + 1), m)));
-    out
-}
-
-/// min ‖A x − b‖² over x ≥ 0, as a quadratic programme for clarabel (columns scaled to unit norm
-/// for conditioning). A column of zeros gets 0; a failed solve gives all zeros (the additive model).
-fn nonnegative_least_squares(a: &[Vec<f64>], b: &[f64]) -> Vec<f64> {
-    use clarabel::algebra::CscMatrix;
-    use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
-    let n = a.first().map_or(0, Vec::len);
-    let norm: Vec<f64> = (0..n).map(|j| a.iter().map(|r| r[j] * r[j]).sum::<f64>().sqrt()).collect();
-    let col = |r: &[f64], j: usize| if norm[j] > 0.0 { r[j] / norm[j] } else { 0.0 };
-    let (mut pi, mut pj, mut pv) = (vec![], vec![], vec![]);
-    for i in 0..n {
-        for j in i..n {
-            pi.push(i);
-            pj.push(j);
-            pv.push(a.iter().map(|r| col(r, i) * col(r, j)).sum::<f64>());
-        }
-    }
-    let p = CscMatrix::new_from_triplets(n, n, pi, pj, pv);
-    let q: Vec<f64> = (0..n).map(|j| -a.iter().zip(b).map(|(r, bi)| col(r, j) * bi).sum::<f64>()).collect();
-    let con = CscMatrix::new_from_triplets(n, n, (0..n).collect(), (0..n).collect(), vec![-1.0; n]);
-    let settings = DefaultSettings { verbose: false, ..DefaultSettings::default() };
-    let Ok(mut solver) = DefaultSolver::new(&p, &q, &con, &vec![0.0; n], &[SupportedConeT::NonnegativeConeT(n)], settings) else {
-        return vec![0.0; n];
-    };
-    solver.solve();
-    if !matches!(solver.solution.status, SolverStatus::Solved | SolverStatus::AlmostSolved) {
-        return vec![0.0; n];
-    }
-    solver.solution.x.iter().zip(&norm).map(|(x, nj)| if *nj > 0.0 { x.max(0.0) / nj } else { 0.0 }).collect()
-}
-
 /// Fits the additive surface and checks it; where it misses by more than [`ADDITIVE_TOLERANCE`],
 /// fits the pair terms from the same mixed runs and checks again (that second check is in-sample).
 pub fn fit_checked(singles: &[RunVariance; 4], baseline: (f64, f64), mixed: &[RunVariance]) -> CheckedSurface {
@@ -216,14 +167,43 @@ pub fn fit_checked(singles: &[RunVariance; 4], baseline: (f64, f64), mixed: &[Ru
     }
 }
 
+/// Why runs cannot be fitted.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum SurfaceError {
+    #[error("the single-error run {} is missing", RunRole::Single(*.0))]
+    MissingSingle(Step),
+    #[error("the run {0} is given twice")]
+    Duplicate(RunRole),
+}
+
+/// Fits and checks the surface from its runs, given in any order: one single-error run per step
+/// (the baseline is zero: the scenario has no dispersion besides the manufacturing errors) and any
+/// number of checks, taken in the order of their numbers.
+pub fn fit_from_runs(runs: &[(RunRole, RunVariance)]) -> Result<CheckedSurface, SurfaceError> {
+    for (k, (role, _)) in runs.iter().enumerate() {
+        if runs[..k].iter().any(|(r, _)| r == role) {
+            return Err(SurfaceError::Duplicate(*role));
+        }
+    }
+    let single =
+        |step: Step| runs.iter().find(|(role, _)| *role == RunRole::Single(step)).map(|(_, v)| *v).ok_or(SurfaceError::MissingSingle(step));
+    let singles = [single(STEPS[0])?, single(STEPS[1])?, single(STEPS[2])?, single(STEPS[3])?];
+    let mut checks: Vec<(usize, RunVariance)> =
+        runs.iter().filter_map(|(role, v)| if let RunRole::Check(n) = role { Some((*n, *v)) } else { None }).collect();
+    checks.sort_by_key(|(n, _)| *n);
+    let mixed: Vec<RunVariance> = checks.into_iter().map(|(_, v)| v).collect();
+    Ok(fit_checked(&singles, (0.0, 0.0), &mixed))
+}
+
 impl RunVariance {
+    /// The variances of an evaluation's summary.
     pub fn of(e: &EvaluationResult) -> Self {
         let d = &e.dispersion;
         RunVariance { mix: e.mix, n: d.n, range_var_m2: d.range.sd_m.powi(2), drift_var_m2: d.drift.sd_m.powi(2), area_m2: d.area_m2 }
     }
 }
 
-/// A fitted surface and its check against the ten mixed plans of [`runs`].
+/// A fitted surface and its check against the mixed plans it was given.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct CheckedSurface {
     pub surface: Surface,
@@ -235,19 +215,19 @@ pub struct CheckedSurface {
     pub pairs_fitted: bool,
 }
 
-/// Flies the runs of [`runs`] (the four single-error ones, and the ten checks when `check`) for
-/// `rocket` in `scenario`, `samples` rockets each with one seed (common random numbers), and fits
-/// the surface. `progress(runs done, runs total)`.
+/// Flies the runs of [`plan`]`(checks)` (the four single-error ones, then the checks; none to fit
+/// without checking) for `rocket` in `scenario`, `samples` rockets each with one seed (common
+/// random numbers), and fits the surface. `progress(runs done, runs total)`.
 pub fn build(
     rocket: &Rocket,
     scenario: &Scenario,
     samples: u64,
     seed: u64,
-    check: bool,
+    checks: &[QualityMix],
     opts: &FlightOptions,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<CheckedSurface, EvaluationError> {
-    let plan: Vec<(String, QualityMix)> = runs().into_iter().filter(|(role, _)| check || role.starts_with("single:")).collect();
+    let plan = plan(checks);
     let cancel = AtomicBool::new(false);
     let mut out = Vec::with_capacity(plan.len());
     for (k, (_, mix)) in plan.iter().enumerate() {
@@ -255,6 +235,7 @@ pub fn build(
         out.push(RunVariance::of(&evaluate(rocket, &req, opts, &|_| {}, &cancel)?.result));
         progress(k + 1, plan.len());
     }
+    // The plan starts with the four single-error runs in STEPS order.
     let singles: [RunVariance; 4] = std::array::from_fn(|k| out[k]);
     // The scenario has no dispersion besides the manufacturing errors: the baseline is zero.
     Ok(fit_checked(&singles, (0.0, 0.0), &out[4..]))
@@ -263,6 +244,28 @@ pub fn build(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::quality::Quality;
+
+    /// The paper's ten check plans (Cases 1–5 and 7–9, then two with custom Cp), as
+    /// `paper::surface_check_plans` gives them; written out because dispersion does not import
+    /// the paper.
+    fn check_plans() -> Vec<QualityMix> {
+        use Quality::*;
+        let mix = |others, nozzle| QualityMix { nozzle, ..QualityMix::uniform(others) };
+        let cp = |w, wc, p, n| QualityMix { warhead: Cp(w), warhead_chamber: Cp(wc), propellant: Cp(p), nozzle: Cp(n) };
+        vec![
+            mix(Low, Low),
+            mix(Standard, Standard),
+            mix(High, High),
+            mix(Standard, Low),
+            mix(High, Low),
+            mix(Low, Perfect),
+            mix(Standard, Perfect),
+            mix(High, Perfect),
+            cp(1.0, 1.4, 0.9, 1.6),
+            cp(1.5, 0.9, 1.2, 1.0),
+        ]
+    }
 
     const A: [f64; 4] = [10.0, 200.0, 50.0, 9000.0];
     const B: [f64; 4] = [5.0, 80.0, 20.0, 3000.0];
@@ -305,7 +308,7 @@ mod tests {
         // Variances with a strong nozzle × propellant term the single-error runs cannot see.
         let c = (4000.0, 1500.0);
         let singles = singles(c);
-        let mixed: Vec<RunVariance> = runs().into_iter().filter(|(r, _)| r.starts_with("check:")).map(|(_, m)| synthetic(m, c)).collect();
+        let mixed: Vec<RunVariance> = check_plans().into_iter().map(|m| synthetic(m, c)).collect();
         let fitted = fit_checked(&singles, (0.0, 0.0), &mixed);
         assert!(fitted.additive_max_abs_residual > ADDITIVE_TOLERANCE, "{}", fitted.additive_max_abs_residual);
         assert!(fitted.pairs_fitted);
@@ -317,5 +320,42 @@ mod tests {
         // With no mixed run to miss, no pair terms are fitted.
         let plain = fit_checked(&singles, (0.0, 0.0), &[]);
         assert!(!plain.pairs_fitted);
+    }
+
+    /// The runs of the plan as (role, synthetic variances), with a pair term.
+    fn planned_runs() -> Vec<(RunRole, RunVariance)> {
+        plan(&check_plans()).into_iter().map(|(role, m)| (role, synthetic(m, (4000.0, 1500.0)))).collect()
+    }
+
+    #[test]
+    fn runs_in_any_order_give_the_same_fit() {
+        let runs = planned_runs();
+        let singles: [RunVariance; 4] = std::array::from_fn(|k| runs[k].1);
+        let mixed: Vec<RunVariance> = runs[4..].iter().map(|r| r.1).collect();
+        let expected = fit_checked(&singles, (0.0, 0.0), &mixed);
+        assert_eq!(fit_from_runs(&runs).unwrap(), expected);
+        // As a store lists them: by role name, so the checks first and the singles alphabetically.
+        let mut by_name = runs.clone();
+        by_name.sort_by_key(|(role, _)| role.to_string());
+        assert_eq!(fit_from_runs(&by_name).unwrap(), expected);
+        let mut reversed = runs;
+        reversed.reverse();
+        assert_eq!(fit_from_runs(&reversed).unwrap(), expected);
+    }
+
+    #[test]
+    fn a_missing_or_repeated_run_is_an_error() {
+        let mut runs = planned_runs();
+        runs.retain(|(role, _)| *role != RunRole::Single(Step::Propellant));
+        assert_eq!(fit_from_runs(&runs).unwrap_err(), SurfaceError::MissingSingle(Step::Propellant));
+        assert_eq!(fit_from_runs(&[]).unwrap_err(), SurfaceError::MissingSingle(Step::Warhead));
+        assert!(SurfaceError::MissingSingle(Step::Propellant).to_string().contains("single:propellant"));
+        let mut twice = planned_runs();
+        twice.push(twice[5]);
+        assert_eq!(fit_from_runs(&twice).unwrap_err(), SurfaceError::Duplicate(RunRole::Check(2)));
+        // The singles alone fit without a check.
+        let singles: Vec<(RunRole, RunVariance)> = planned_runs().into_iter().take(4).collect();
+        let fitted = fit_from_runs(&singles).unwrap();
+        assert!(fitted.checks.is_empty() && !fitted.pairs_fitted);
     }
 }
