@@ -400,7 +400,7 @@ paths:
       summary: A goal with its latest solution
       responses:
         "200":
-          description: The goal (state solved or waiting_for_surface).
+          description: The goal (state solved, solving, or waiting_for_surface). Reading a goal never solves it.
           content:
             application/json:
               schema: { $ref: "#/components/schemas/Goal" }
@@ -761,7 +761,10 @@ components:
       properties:
         goal_id: { type: integer }
         version: { type: [integer, "null"] }
-        outcome: { type: string, enum: [solved, waiting_for_surface] }
+        outcome:
+          type: string
+          enum: [solved, waiting_for_surface, pending]
+          description: "solved: its latest version is on the table's latest version; waiting_for_surface: solved when its surface's last run finishes; pending: the table kept changing while it was solved, the server's duty pass solves it on the last version."
     GoalRequest:
       type: object
       required: [cost_table_id, target_area_m2]
@@ -791,7 +794,10 @@ components:
         id: { type: integer }
         name: { type: string }
         created_at: { type: string }
-        state: { type: string, enum: [solved, waiting_for_surface] }
+        state:
+          type: string
+          enum: [solved, solving, waiting_for_surface]
+          description: "solving: the surface is done and the first solution is being written (by the server's duty pass, within moments)."
         request: { type: object }
         cost_table_id: { type: integer }
         surface:
@@ -843,7 +849,7 @@ components:
           required: [state, evaluation_id, area_m2, confirmed]
           description: The confirming Monte Carlo run of the chosen mix (the surface's samples; its seed, or confirm_seed).
           properties:
-            state: { type: string, enum: [done, queued, running, failed, cancelled, not_submitted, unknown] }
+            state: { type: string, enum: [done, queued, running, failed, cancelled, not_submitted] }
             evaluation_id: { type: [integer, "null"] }
             area_m2: { type: [number, "null"] }
             confirmed: { type: [boolean, "null"], description: "Whether the run's area (of the goal's kind) meets the target." }

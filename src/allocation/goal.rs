@@ -26,6 +26,17 @@ pub enum AreaKind {
     Ellipse95,
 }
 
+impl AreaKind {
+    /// This kind of area of a Monte Carlo run's dispersion, m²: the one place an area is chosen
+    /// by its kind.
+    pub fn of(self, d: &crate::dispersion::Dispersion) -> f64 {
+        match self {
+            AreaKind::Paper => d.area_m2,
+            AreaKind::Ellipse95 => d.ellipse95_area_m2,
+        }
+    }
+}
+
 /// What to solve.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -25,7 +25,7 @@ use crate::store::Store;
 
 pub use error::{PlanningError, PlanningResult};
 pub use goals::{Confirmation, ConfirmationState, GoalStatus, Outcome, Resolved, SolutionStatus, Tradeoff};
-pub use surfaces::{SURFACE_BASELINE_M2, check_plans};
+pub use surfaces::check_plans;
 
 /// The planner: the store and the signals it sends to the workers and the duty pass. Cheap to clone.
 #[derive(Debug, Clone)]

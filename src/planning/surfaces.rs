@@ -11,10 +11,6 @@ use crate::dispersion::surface::{ADDITIVE_TOLERANCE, RunRole, RunVariance, Surfa
 use crate::quality::QualityMix;
 use crate::store::evaluations::NewEvaluation;
 
-/// The variances with every manufacturing error perfect: zero, since the scenarios have no other
-/// dispersion yet (no aiming error or wind spread).
-pub const SURFACE_BASELINE_M2: (f64, f64) = (0.0, 0.0);
-
 /// The mixed plans every surface is checked against (the paper's cases and two custom mixes).
 pub fn check_plans() -> Vec<QualityMix> {
     crate::paper::surface_check_plans()
@@ -82,8 +78,8 @@ impl Planner {
         if done.len() < runs_total {
             return Ok(SurfaceState::Computing { runs_done: done.len(), runs_total });
         }
-        let variances: Vec<(RunRole, RunVariance)> = done.iter().map(|(role, _, v)| (role.clone(), *v)).collect();
-        let fit = tokio::task::spawn_blocking(move || fit_from_runs(&variances, SURFACE_BASELINE_M2))
+        let variances: Vec<(RunRole, RunVariance)> = done.iter().map(|(role, _, v)| (*role, *v)).collect();
+        let fit = tokio::task::spawn_blocking(move || fit_from_runs(&variances))
             .await?
             .map_err(|e| PlanningError::Internal(format!("surface {id}: {e}")))?;
         let result = SurfaceResult {

@@ -1,23 +1,26 @@
 //! The rocket: its design as data, parametric solids and mass properties, the four manufacturing
 //! errors, and the imperfect rocket they make (paper §2, §4.2).
 
+mod aero_table;
 mod assembly;
+pub mod calibration;
 mod design;
 mod imperfection;
 mod inertia;
 mod reference;
 mod solid;
+mod thrust_curve;
 
+pub use aero_table::{AeroCoefficients, AeroTable};
 pub use assembly::{ImperfectRocket, MassState};
 pub use design::{Aerodynamics, DragLaw, Launcher, Motor, Part, PartRole, RocketDesign, ThrustProfile};
 pub use imperfection::{Imperfections, Misalignment};
 pub use inertia::{MassProperties, parallel_axis_kg_m2};
-pub use reference::reference_design;
+pub use reference::{reference_design, reference_design_with};
 pub use solid::Solid;
+pub use thrust_curve::ThrustCurve;
 
 use crate::error::ValidationError;
-use crate::flight::aero::AeroTable;
-use crate::flight::motor::ThrustCurve;
 
 /// The parts of a design summed by what moves them.
 #[derive(Debug, Clone, Copy)]
@@ -71,7 +74,7 @@ impl Rocket {
         Ok(Self { design, groups, aero, thrust })
     }
 
-    /// The paper's 122 mm reference rocket, with the calibrated values of `calibration.rs`.
+    /// The paper's 122 mm reference rocket, with the calibrated values of [`calibration::REFERENCE`].
     pub fn reference() -> Self {
         Self::new(reference_design()).expect("the built-in reference design is valid")
     }

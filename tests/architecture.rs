@@ -1,0 +1,170 @@
+//! The import graph, read from the source: the layers import one way (core ← store ← planning ←
+//! service, and the command line on top), no two modules import each other round a cycle, and no
+//! core module imports a service, store or planning module.
+//!
+//! Read with a pattern over `crate::a::b`, `super::b` and (in the binary) `tolplan::a::b` paths, so
+//! a path in a comment counts too: comments name modules only where they depend on them.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::{Path, PathBuf};
+
+/// The layers outside the numerical core.
+const OUTER: [&str; 3] = ["store", "planning", "service"];
+
+fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.is_dir() {
+            rust_files(&path, out);
+        } else if path.extension().is_some_and(|e| e == "rs") {
+            out.push(path);
+        }
+    }
+}
+
+/// The module path of a file under `src/` (`src/flight/fly.rs` → [flight, fly]; the binary's files
+/// are under `cli`).
+fn module_of(src: &Path, file: &Path) -> Vec<String> {
+    let rel = file.strip_prefix(src).unwrap();
+    let mut parts: Vec<String> = rel.iter().map(|p| p.to_string_lossy().trim_end_matches(".rs").to_string()).collect();
+    if parts.last().is_some_and(|p| p == "mod") {
+        parts.pop();
+    }
+    match parts.first().map(String::as_str) {
+        Some("main") => vec!["cli".into()],
+        Some("lib") => vec![],
+        _ => parts,
+    }
+}
+
+/// Every module path `file` names: `crate::x::y`, `tolplan::x::y`, `super::y` (resolved against its
+/// own module).
+fn references(module: &[String], text: &str) -> BTreeSet<Vec<String>> {
+    let mut out = BTreeSet::new();
+    let ident = |s: &str| s.chars().take_while(|c| c.is_ascii_alphanumeric() || *c == '_').collect::<String>();
+    for (prefix, base) in [("crate::", vec![]), ("tolplan::", vec![]), ("super::", module[..module.len().saturating_sub(1)].to_vec())] {
+        for piece in text.split(prefix).skip(1) {
+            let mut path = base.clone();
+            let mut rest = piece;
+            for _ in 0..2 {
+                let name = ident(rest);
+                if name.is_empty() || name.chars().next().is_some_and(|c| c.is_ascii_uppercase()) {
+                    break;
+                }
+                path.push(name.clone());
+                match rest[name.len()..].strip_prefix("::") {
+                    Some(r) => rest = r,
+                    None => break,
+                }
+            }
+            if !path.is_empty() {
+                out.insert(path);
+            }
+        }
+    }
+    out
+}
+
+/// The edges between the nodes of one level: `depth` 1 for top-level modules, 2 for their children
+/// (edges between siblings only: a child always sees its parent).
+fn graph(depth: usize) -> BTreeMap<String, BTreeSet<String>> {
+    let src = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut files = Vec::new();
+    rust_files(&src, &mut files);
+    let mut edges: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
+    for file in files {
+        let module = module_of(&src, &file);
+        if module.len() < depth {
+            continue;
+        }
+        let from = module[..depth].join("::");
+        let text = std::fs::read_to_string(&file).unwrap();
+        for r in references(&module, &text) {
+            if r.len() < depth || r[..depth - 1] != module[..depth - 1] {
+                continue;
+            }
+            let to = r[..depth].join("::");
+            if to != from {
+                edges.entry(from.clone()).or_default().insert(to);
+            }
+        }
+    }
+    edges
+}
+
+/// A cycle in `edges`, if there is one (depth-first search).
+fn cycle(edges: &BTreeMap<String, BTreeSet<String>>) -> Option<Vec<String>> {
+    fn visit(
+        n: &str,
+        edges: &BTreeMap<String, BTreeSet<String>>,
+        path: &mut Vec<String>,
+        done: &mut BTreeSet<String>,
+    ) -> Option<Vec<String>> {
+        if let Some(at) = path.iter().position(|p| p == n) {
+            let mut c = path[at..].to_vec();
+            c.push(n.to_string());
+            return Some(c);
+        }
+        if done.contains(n) {
+            return None;
+        }
+        path.push(n.to_string());
+        for m in edges.get(n).into_iter().flatten() {
+            if let Some(c) = visit(m, edges, path, done) {
+                return Some(c);
+            }
+        }
+        path.pop();
+        done.insert(n.to_string());
+        None
+    }
+    let mut done = BTreeSet::new();
+    edges.keys().find_map(|n| visit(n, edges, &mut Vec::new(), &mut done))
+}
+
+#[test]
+fn top_level_modules_import_one_way() {
+    let edges = graph(1);
+    assert!(edges.contains_key("service") && edges.contains_key("planning"), "{edges:?}");
+    assert_eq!(cycle(&edges), None, "{edges:#?}");
+    for (from, tos) in &edges {
+        if OUTER.contains(&from.as_str()) || from == "cli" {
+            continue;
+        }
+        for to in tos {
+            assert!(!OUTER.contains(&to.as_str()) && to != "cli", "the core module {from} imports {to}");
+        }
+    }
+    // The layers among themselves: the store sees only the core, the planner not the service.
+    assert!(!edges["store"].iter().any(|t| t == "planning" || t == "service"), "{:?}", edges["store"]);
+    assert!(!edges["planning"].contains("service"), "{:?}", edges["planning"]);
+}
+
+#[test]
+fn sibling_modules_have_no_cycles() {
+    for depth in [2, 3] {
+        let edges = graph(depth);
+        assert_eq!(cycle(&edges), None, "depth {depth}: {edges:#?}");
+    }
+    // The handlers are one file per resource, and they reach the store only through the planner.
+    let handlers = graph(3);
+    let of_handlers: Vec<&String> = handlers.keys().filter(|k| k.starts_with("service::handlers::")).collect();
+    assert!(of_handlers.len() >= 5, "{of_handlers:?}");
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("src/service/handlers");
+    let mut files = Vec::new();
+    rust_files(&dir, &mut files);
+    for f in files {
+        let text = std::fs::read_to_string(&f).unwrap();
+        assert!(!text.contains("store()") && !text.contains("Store"), "{} reads the store itself", f.display());
+    }
+}
+
+#[test]
+fn the_checker_finds_a_cycle() {
+    let mut edges = BTreeMap::new();
+    edges.insert("a".to_string(), BTreeSet::from(["b".to_string()]));
+    edges.insert("b".to_string(), BTreeSet::from(["a".to_string()]));
+    assert_eq!(cycle(&edges), Some(vec!["a".into(), "b".into(), "a".into()]));
+    let refs = references(&["flight".into(), "fly".into()], "use crate::rocket::Rocket; use super::model::G6dof;");
+    assert!(refs.contains(&vec!["rocket".to_string()]) && refs.contains(&vec!["flight".to_string(), "model".to_string()]), "{refs:?}");
+}
