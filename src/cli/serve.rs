@@ -3,7 +3,7 @@
 use std::net::SocketAddr;
 use std::path::PathBuf;
 
-use tolplan::service::{ServeConfig, serve};
+use tolplan::service::{ServeConfig, listener, serve};
 
 use super::CliError;
 
@@ -15,8 +15,8 @@ pub struct Args {
     /// The SQLite database file; created, with its directory, when missing.
     #[arg(long, default_value = "./data/tolplan.db")]
     db: PathBuf,
-    /// Job workers (each runs its batches on the shared rayon pool).
-    #[arg(long, default_value_t = 1)]
+    /// Job workers (each runs its batches on the shared rayon pool), 1 to 32.
+    #[arg(long, default_value_t = 1, allow_negative_numbers = true)]
     workers: usize,
     /// Require `Authorization: Bearer <token>` on every /api route but health.
     #[arg(long, env = "TOLPLAN_API_TOKEN", hide_env_values = true)]
@@ -27,22 +27,31 @@ pub struct Args {
     /// Directory of the planning page.
     #[arg(long, default_value = "static")]
     static_dir: PathBuf,
-    /// Most jobs waiting or running before new ones get 429.
-    #[arg(long, default_value_t = 100)]
+    /// Most jobs waiting or running before new ones get 429 (at least 1).
+    #[arg(long, default_value_t = 100, allow_negative_numbers = true)]
     max_queue: usize,
-    /// How long a job stays claimed without progress before another worker may take it over, s.
-    #[arg(long, default_value_t = tolplan::service::worker::DEFAULT_LEASE_S)]
+    /// How long a job stays claimed without progress before another worker may take it over, s
+    /// (1 to 3600).
+    #[arg(long, default_value_t = tolplan::service::worker::DEFAULT_LEASE_S, allow_negative_numbers = true)]
     lease_s: f64,
     /// Re-solve every goal whose inputs changed, daily at this UTC time (HH:MM).
     #[arg(long, value_name = "HH:MM")]
     nightly_at: Option<String>,
+    /// Most connections open at once; further ones wait in the kernel's backlog [default: half of
+    /// the open-file limit left after 64 kept for the database and the runtime, at most 8192].
+    #[arg(long, value_name = "N", allow_negative_numbers = true)]
+    max_connections: Option<usize>,
+    /// Longest wait for a request's head, and longest idle time of a kept-alive connection, s
+    /// (0.5 to 300).
+    #[arg(long, value_name = "S", default_value_t = listener::DEFAULT_HEADER_TIMEOUT_S, allow_negative_numbers = true)]
+    header_timeout_s: f64,
+    /// Longest wait at shutdown for open connections (event streams never end by themselves), s
+    /// (0 to 300).
+    #[arg(long, value_name = "S", default_value_t = listener::DEFAULT_SHUTDOWN_GRACE_S, allow_negative_numbers = true)]
+    shutdown_grace_s: f64,
 }
 
 pub fn run(args: &Args) -> Result<(), CliError> {
-    tracing_subscriber::fmt()
-        .with_env_filter(tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "info,sqlx=warn".into()))
-        .with_writer(std::io::stderr)
-        .init();
     let token = args.api_token.clone().filter(|t| !t.is_empty());
     let nightly_at = args.nightly_at.as_deref().map(str::parse).transpose()?;
     let config = ServeConfig {
@@ -55,7 +64,16 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         max_queue: args.max_queue,
         lease_s: args.lease_s,
         nightly_at,
+        max_connections: args.max_connections,
+        header_timeout_s: args.header_timeout_s,
+        shutdown_grace_s: args.shutdown_grace_s,
     };
+    // Refused here, before the log starts, so that a bad flag is one line on stderr.
+    config.validate()?;
+    tracing_subscriber::fmt()
+        .with_env_filter(tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "info,sqlx=warn".into()))
+        .with_writer(std::io::stderr)
+        .init();
     let runtime = tokio::runtime::Runtime::new().map_err(|e| CliError::Failed(format!("cannot start the runtime: {e}")))?;
     runtime
         .block_on(serve(config, |addr| {

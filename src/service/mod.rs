@@ -2,9 +2,11 @@
 //! the server's life cycle. Handlers only validate, read and write the store; the flights run in the
 //! workers.
 
+pub mod config;
 pub mod error;
 pub mod evaluation_request;
 mod json;
+pub mod listener;
 pub mod nightly;
 pub mod optimisations;
 mod routes;
@@ -31,6 +33,7 @@ use tower_http::services::ServeDir;
 use tower_http::timeout::TimeoutLayer;
 use tower_http::trace::TraceLayer;
 
+use crate::error::ValidationError;
 use crate::store::Store;
 use error::ApiError;
 
@@ -148,11 +151,21 @@ pub struct ServeConfig {
     pub lease_s: f64,
     /// When to re-solve changed goals every day (UTC); none for no nightly run.
     pub nightly_at: Option<nightly::DayTime>,
+    /// Most connections open at once; none for [`listener::default_max_connections`], derived from
+    /// the open-file limit.
+    pub max_connections: Option<usize>,
+    /// Longest wait for a request's head, and longest idle time of a kept-alive connection, s
+    /// ([`listener::DEFAULT_HEADER_TIMEOUT_S`]).
+    pub header_timeout_s: f64,
+    /// Longest wait for open connections at shutdown, s ([`listener::DEFAULT_SHUTDOWN_GRACE_S`]).
+    pub shutdown_grace_s: f64,
 }
 
 /// Why the service would not start.
 #[derive(Debug, thiserror::Error)]
 pub enum ServeError {
+    #[error("{0}")]
+    Invalid(#[from] ValidationError),
     #[error(
         "refusing to bind {0} without an API token: anyone on the network could use the service; set --api-token (or TOLPLAN_API_TOKEN), or bind to 127.0.0.1"
     )]
@@ -165,16 +178,41 @@ pub enum ServeError {
     Server(std::io::Error),
 }
 
-/// Runs the service until SIGTERM or Ctrl-C: then it stops accepting, lets the running batches
-/// commit or releases their jobs, and returns. `on_listening` gets the bound address (port 0 picks one).
+/// Runs the service until SIGTERM or Ctrl-C: then it stops accepting, lets open connections finish
+/// for up to the shutdown grace, lets the running batches commit or releases their jobs, and
+/// returns. `on_listening` gets the bound address (port 0 picks one).
 pub async fn serve(config: ServeConfig, on_listening: impl FnOnce(SocketAddr)) -> Result<(), ServeError> {
+    config.validate()?;
     if !config.bind.ip().is_loopback() && config.token.is_none() {
         return Err(ServeError::OpenBind(config.bind));
     }
+    if !config.static_dir.is_dir() {
+        tracing::warn!(static_dir = %config.static_dir.display(), "the static directory is missing: / will answer 404");
+    }
+    let limits = listener::Limits {
+        max_connections: config.max_connections.unwrap_or_else(listener::default_max_connections),
+        header_timeout: Duration::from_secs_f64(config.header_timeout_s),
+        shutdown_grace: Duration::from_secs_f64(config.shutdown_grace_s),
+    };
+    let budget = listener::default_max_connections();
+    if limits.max_connections > budget {
+        tracing::warn!(
+            max_connections = limits.max_connections,
+            budget,
+            open_file_limit = listener::open_file_limit(),
+            "more connections allowed than file descriptors for them: expect accept errors (retried) under load"
+        );
+    }
+    tracing::info!(
+        max_connections = limits.max_connections,
+        open_file_limit = listener::open_file_limit(),
+        header_timeout_s = config.header_timeout_s,
+        "connection limits"
+    );
     let store = Store::open(&config.db).await.map_err(|source| ServeError::Database { path: config.db.clone(), source })?;
     let wake = Arc::new(Notify::new());
     let shutdown = CancellationToken::new();
-    let workers: Vec<_> = (0..config.workers.max(1))
+    let workers: Vec<_> = (0..config.workers)
         .map(|k| {
             tokio::spawn(worker::worker(
                 store.clone(),
@@ -193,13 +231,12 @@ pub async fn serve(config: ServeConfig, on_listening: impl FnOnce(SocketAddr)) -
     let addr = listener.local_addr().map_err(ServeError::Server)?;
     on_listening(addr);
     let stop = shutdown.clone();
-    axum::serve(listener, router)
-        .with_graceful_shutdown(async move {
-            shutdown_signal().await;
-            stop.cancel();
-        })
-        .await
-        .map_err(ServeError::Server)?;
+    listener::run(listener, router, limits, async move {
+        shutdown_signal().await;
+        // The workers stop at their next batch while the connections drain.
+        stop.cancel();
+    })
+    .await;
     for w in workers.into_iter().chain(nightly) {
         let _ = w.await;
     }

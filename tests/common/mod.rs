@@ -26,6 +26,9 @@ pub fn config(suite: &str, name: &str, token: Option<&str>) -> ServeConfig {
         max_queue: 100,
         lease_s: 30.0,
         nightly_at: None,
+        max_connections: None,
+        header_timeout_s: tolplan::service::listener::DEFAULT_HEADER_TIMEOUT_S,
+        shutdown_grace_s: tolplan::service::listener::DEFAULT_SHUTDOWN_GRACE_S,
     }
 }
 

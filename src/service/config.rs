@@ -1,0 +1,73 @@
+//! The rules of [`ServeConfig`]: every `serve` setting is checked where it enters, by the CLI before
+//! anything starts and by [`super::serve`] for configurations built in code.
+
+use super::{ServeConfig, listener};
+use crate::error::{ValidationError, invalid};
+
+/// Most job workers. Their flights share one rayon pool, so more workers than jobs in flight buy
+/// nothing, and each idle one polls the database with a write twice a second.
+pub const MAX_WORKERS: usize = 32;
+/// Shortest job lease, s. A live worker renews its lease with every batch (50 rockets, tens of
+/// milliseconds); a lease shorter than a batch lets the other workers take the job over and over
+/// (zero or a negative lease: one job claimed 53–61 times by two workers). 1 s leaves a wide
+/// margin for a loaded machine.
+pub const MIN_LEASE_S: f64 = 1.0;
+/// Longest job lease, s: a killed worker's job waits this long before it resumes, and a live worker
+/// needs no more than the shortest, so an hour is already generous (NaN or infinity: for ever).
+pub const MAX_LEASE_S: f64 = 3600.0;
+/// Header timeout bounds, s: under half a second a client on a slow link could not send its
+/// headers; over five minutes an idle client keeps its connection longer than any browser does.
+pub const HEADER_TIMEOUT_RANGE_S: (f64, f64) = (0.5, 300.0);
+/// Longest shutdown grace, s (0 closes open connections at once).
+pub const MAX_SHUTDOWN_GRACE_S: f64 = 300.0;
+
+fn check_seconds(flag: &str, v: f64, (lo, hi): (f64, f64)) -> Result<(), ValidationError> {
+    if v.is_finite() && (lo..=hi).contains(&v) {
+        Ok(())
+    } else {
+        invalid(flag, format!("must be a finite number of seconds from {lo} to {hi} (got {v})"))
+    }
+}
+
+fn check_count(flag: &str, v: usize, (lo, hi): (usize, usize)) -> Result<(), ValidationError> {
+    match (lo..=hi).contains(&v) {
+        true => Ok(()),
+        false if hi == usize::MAX => invalid(flag, format!("must be an integer >= {lo} (got {v})")),
+        false => invalid(flag, format!("must be an integer from {lo} to {hi} (got {v})")),
+    }
+}
+
+/// An origin as browsers send it: `http` or `https`, a host, an optional port, nothing more.
+fn is_origin(o: &str) -> bool {
+    o.parse::<axum::http::Uri>().ok().is_some_and(|u| {
+        matches!(u.scheme_str(), Some("http" | "https"))
+            && u.authority().is_some_and(|a| !a.as_str().contains('@'))
+            && o == format!("{}://{}", u.scheme_str().unwrap_or_default(), u.authority().map(|a| a.as_str()).unwrap_or_default())
+    })
+}
+
+impl ServeConfig {
+    /// Checks every setting against its rule; the field is named by its `serve` flag.
+    pub fn validate(&self) -> Result<(), ValidationError> {
+        check_count("--workers", self.workers, (1, MAX_WORKERS))?;
+        check_count("--max-queue", self.max_queue, (1, usize::MAX))?;
+        check_seconds("--lease-s", self.lease_s, (MIN_LEASE_S, MAX_LEASE_S))?;
+        if let Some(n) = self.max_connections {
+            check_count("--max-connections", n, (1, listener::MAX_CONNECTIONS_CEILING))?;
+        }
+        check_seconds("--header-timeout-s", self.header_timeout_s, HEADER_TIMEOUT_RANGE_S)?;
+        check_seconds("--shutdown-grace-s", self.shutdown_grace_s, (0.0, MAX_SHUTDOWN_GRACE_S))?;
+        if let Some(token) = &self.token
+            && (token.is_empty() || !token.bytes().all(|b| b.is_ascii_graphic()))
+        {
+            return invalid("--api-token", "must be printable ASCII without spaces (it is sent in the Authorization header)");
+        }
+        if let Some(bad) = self.cors_origins.iter().find(|o| !is_origin(o)) {
+            return invalid(
+                "--cors-origin",
+                format!("must be an origin such as https://example.com: scheme, host and port, no path (got {bad:?})"),
+            );
+        }
+        Ok(())
+    }
+}
