@@ -140,6 +140,7 @@ fn silent_stalled_and_idle_kept_alive_connections_are_closed_after_the_header_ti
     kept.write_all(b"GET /api/health HTTP/1.1\r\nHost: test\r\n\r\n").unwrap();
     assert_eq!(read_response(&mut kept), 200);
     let idle = closed_within(&mut kept, timeout + SLACK).expect("an idle kept-alive connection stays open");
+    eprintln!("kept-alive connection closed after {idle:?} idle (header timeout {timeout:?})");
     assert!(idle >= timeout / 2, "closed after {idle:?} idle, before the {timeout:?} timeout");
 
     for (what, s) in [("silent", &mut silent), ("stalled mid-head", &mut stalled)] {

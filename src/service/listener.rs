@@ -10,6 +10,7 @@
 
 use std::future::Future;
 use std::io;
+use std::net::SocketAddr;
 use std::pin::pin;
 use std::sync::Arc;
 use std::time::Duration;
@@ -18,7 +19,7 @@ use axum::Router;
 use hyper::server::conn::http1;
 use hyper_util::rt::{TokioIo, TokioTimer};
 use hyper_util::service::TowerToHyperService;
-use tokio::net::{TcpListener, TcpStream};
+use tokio::net::{TcpListener, TcpSocket, TcpStream};
 use tokio::sync::{OwnedSemaphorePermit, Semaphore};
 use tokio_util::sync::CancellationToken;
 use tokio_util::task::TaskTracker;
@@ -44,6 +45,11 @@ pub const DEFAULT_MAX_CONNECTIONS_CAP: usize = 8192;
 /// Largest `--max-connections` accepted: Linux's default ceiling on one process's open files
 /// (`fs.nr_open`, 2^20), so no larger limit could ever be reached.
 pub const MAX_CONNECTIONS_CEILING: usize = 1 << 20;
+/// Length of the listening socket's queue of connections not yet accepted (the kernel caps it at
+/// `net.core.somaxconn`, 4096 on Linux since 5.4). Connections over the limit wait there; at the 128
+/// of `TcpListener::bind` (std's and mio's) a burst overflows it, and the overflow waits on SYN-ACK
+/// retransmissions (1, 2, 4 … s) instead.
+pub const LISTEN_BACKLOG: u32 = 1024;
 /// Pause after an accept error that is not the client's (out of file descriptors, say) before the
 /// next accept: the condition lasts until a connection closes, so retrying at once would only spin.
 const ACCEPT_ERROR_PAUSE: Duration = Duration::from_millis(250);
@@ -54,6 +60,16 @@ pub struct Limits {
     pub max_connections: usize,
     pub header_timeout: Duration,
     pub shutdown_grace: Duration,
+}
+
+/// A listening socket on `addr` with [`LISTEN_BACKLOG`] (and `SO_REUSEADDR` on Unix, as
+/// `TcpListener::bind` sets it, so that a restart can bind at once).
+pub fn bind(addr: SocketAddr) -> io::Result<TcpListener> {
+    let socket = if addr.is_ipv4() { TcpSocket::new_v4()? } else { TcpSocket::new_v6()? };
+    #[cfg(unix)]
+    socket.set_reuseaddr(true)?;
+    socket.bind(addr)?;
+    socket.listen(LISTEN_BACKLOG)
 }
 
 /// The process's soft limit on open files (RLIMIT_NOFILE), none when unlimited or unknown.

@@ -227,7 +227,7 @@ pub async fn serve(config: ServeConfig, on_listening: impl FnOnce(SocketAddr)) -
     let nightly =
         config.nightly_at.map(|at| tokio::spawn(nightly::run(state.clone(), at, Arc::new(nightly::SystemClock), shutdown.clone())));
     let router = app(state, config.static_dir.clone(), &config.cors_origins);
-    let listener = tokio::net::TcpListener::bind(config.bind).await.map_err(|source| ServeError::Listen { addr: config.bind, source })?;
+    let listener = listener::bind(config.bind).map_err(|source| ServeError::Listen { addr: config.bind, source })?;
     let addr = listener.local_addr().map_err(ServeError::Server)?;
     on_listening(addr);
     let stop = shutdown.clone();
