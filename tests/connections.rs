@@ -1,7 +1,8 @@
 //! The server's connections as an outside tester sees them, against the built binary: idle and
 //! stalled sockets are closed after the header timeout, idle sockets cannot starve the server of
 //! file descriptors, accept errors do not end it, shutdown does not wait for ever on an event
-//! stream, and bad `serve` flags are refused with one line.
+//! stream, static paths that cannot be files get 404 (never 5xx), and bad `serve` flags are refused
+//! with one line.
 #![cfg(unix)]
 
 use std::io::{BufRead, BufReader, ErrorKind, Read, Write};
@@ -228,6 +229,46 @@ fn shutdown_does_not_wait_for_ever_on_an_event_stream() {
     };
     assert!(exit.success(), "exit status {exit}");
     assert!(closed_within(&mut events, SLACK).is_some(), "the event stream stayed open");
+}
+
+#[test]
+fn static_paths_that_cannot_be_files_get_404_and_never_5xx() {
+    let server = Server::start("static", &[], None, false);
+    let within = Duration::from_secs(30);
+    let long_name = format!("/{}", "a".repeat(300));
+    let long_path = format!("/{}", "abcdefghij/".repeat(450));
+    let long_name_deep = format!("/examples/{}.json", "b".repeat(300));
+    let hostile = [
+        "/%00",
+        "/app.js%00",
+        "/index.html%00.js",
+        long_name.as_str(),
+        long_name_deep.as_str(),
+        long_path.as_str(),
+        "/..%2f..%2fetc/passwd",
+        "/../../etc/passwd",
+        "/%2e%2e/%2e%2e/etc/passwd",
+        "/%2e%2e%2f%2e%2e%2fCargo.toml",
+        "/a%0ab",
+        "/%01",
+        "/%7f",
+        "/%ff%fe",
+        "/app.js/x",
+        "/nothing-here.js",
+    ];
+    for path in hostile {
+        for method in ["GET", "HEAD"] {
+            let status = status_of(server.addr, method, path, within);
+            assert!(matches!(status, 400 | 404), "{method} {}… answered {status}", &path[..path.len().min(40)]);
+        }
+    }
+    for path in ["/", "/app.js", "/style.css", "/index.html", "/api/health"] {
+        for method in ["GET", "HEAD"] {
+            assert_eq!(status_of(server.addr, method, path, within), 200, "{method} {path}");
+        }
+    }
+    // The API keeps its own 404.
+    assert_eq!(status_of(server.addr, "GET", "/api/%00", within), 404);
 }
 
 #[test]

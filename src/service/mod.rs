@@ -10,6 +10,7 @@ pub mod listener;
 pub mod nightly;
 pub mod optimisations;
 mod routes;
+mod static_files;
 pub mod surfaces;
 pub mod worker;
 
@@ -116,7 +117,10 @@ pub fn app(state: AppState, static_dir: PathBuf, cors_origins: &[String]) -> Rou
     let api = Router::new().route("/health", get(routes::health)).merge(protected).fallback(routes::not_found);
     let mut router = Router::new()
         .nest("/api", api)
-        .fallback_service(ServeDir::new(static_dir))
+        .fallback({
+            let files = ServeDir::new(static_dir);
+            move |req: Request| static_files::serve(files.clone(), req)
+        })
         // JSON bodies over the limit get the API's error shape from the extractor (axum's limit);
         // tower-http's layer is the backstop for everything else.
         .layer(axum::extract::DefaultBodyLimit::max(BODY_LIMIT_BYTES))
