@@ -8,12 +8,12 @@
 //!   below them, so at least as tight as any fitted convex curve, and tighter still on a sub-range of
 //!   levels. Branch and bound uses it.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::problem::Level;
 
 /// c(Cp) = alpha + beta·Cp^k.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct CostCurve {
     pub alpha: f64,
     pub beta: f64,

@@ -110,7 +110,7 @@ fn upper_factor(confidence: f64, n: usize) -> f64 {
 }
 
 /// A mix in the table's names.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct NamedMix {
     pub mix: BTreeMap<String, String>,
     pub cp: BTreeMap<String, f64>,
@@ -119,7 +119,7 @@ pub struct NamedMix {
 }
 
 /// The predicted areas of a mix, both kinds, with 95 % intervals.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Predicted {
     pub range_sd_m: f64,
     pub drift_sd_m: f64,
@@ -129,7 +129,7 @@ pub struct Predicted {
     pub ellipse95_area_ci95_m2: [f64; 2],
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct StepMarginal {
     pub step: String,
     pub from_level: String,
@@ -140,7 +140,7 @@ pub struct StepMarginal {
     pub cost_per_m2: Option<f64>,
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ContinuousOptimum {
     pub status: String,
     pub cp: Option<BTreeMap<String, f64>>,
@@ -150,7 +150,7 @@ pub struct ContinuousOptimum {
     pub curves: BTreeMap<String, CostCurve>,
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunnerUp {
     #[serde(flatten)]
     pub named: NamedMix,
@@ -159,7 +159,7 @@ pub struct RunnerUp {
 }
 
 /// A solved goal.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Solution {
     /// Whether some mix meets the target. When not, `mix` is the cheapest of the smallest area.
     pub feasible: bool,
@@ -176,7 +176,11 @@ pub struct Solution {
     /// The area the target was held to: the prediction, or its upper bound at `confidence`.
     pub constrained_area_m2: f64,
     pub predicted: Predicted,
+    /// +∞ (written as null) when no mix meets the target.
+    #[serde(deserialize_with = "super::json::f64_or_infinity")]
     pub lower_bound: f64,
+    /// +∞ (written as null) when no mix meets the target.
+    #[serde(deserialize_with = "super::json::f64_or_infinity")]
     pub gap: f64,
     pub proved_optimal: bool,
     pub certificate: Certificate,
@@ -289,4 +293,83 @@ pub fn solve_goal(surface: &Surface, table: &CostTable, goal: &GoalSpec) -> Resu
         smallest_area_m2: plan.smallest_area_m2,
         tradeoff: plan.tradeoff.as_ref().map(|t| t.iter().map(|pt| named(&p, &pt.mix)).collect()),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A surface of the reference rocket's magnitude (nozzle dominant), with one pair term.
+    fn surface() -> Surface {
+        Surface {
+            range_m2_per_deg2: [8_000.0, 60_000.0, 30_000.0, 5_500_000.0],
+            drift_m2_per_deg2: [2_500.0, 20_000.0, 9_000.0, 2_000_000.0],
+            baseline_range_var_m2: 0.0,
+            baseline_drift_var_m2: 0.0,
+            n: 1000,
+            pairs: vec![crate::dispersion::surface::PairTerm { steps: [2, 3], range_m2_per_deg2: 900.0, drift_m2_per_deg2: 300.0 }],
+        }
+    }
+
+    fn table(levels_per_step: usize) -> CostTable {
+        let levels = [("LQ", 0.8335, 10.0), ("SQ", 1.165, 16.0), ("HQ", 1.835, 30.0)];
+        let steps: Vec<serde_json::Value> = STEPS
+            .iter()
+            .enumerate()
+            .map(|(k, s)| {
+                let ls: Vec<serde_json::Value> = levels[..levels_per_step]
+                    .iter()
+                    .map(|(name, cp, cost)| serde_json::json!({"level": name, "cp": cp, "cost": cost * (1.0 + k as f64)}))
+                    .collect();
+                serde_json::json!({"step": s.name(), "levels": ls})
+            })
+            .collect();
+        serde_json::from_value(serde_json::json!({"currency": "EUR", "steps": steps})).unwrap()
+    }
+
+    fn round_trip(s: &Solution) -> serde_json::Value {
+        let text = serde_json::to_string(s).unwrap();
+        let back: Solution = serde_json::from_str(&text).unwrap();
+        assert_eq!(&back, s);
+        // The same JSON again: nothing is lost or renamed on the way.
+        assert_eq!(serde_json::to_string(&back).unwrap(), text);
+        serde_json::from_str(&text).unwrap()
+    }
+
+    #[test]
+    fn a_stored_solution_reads_back_equal() {
+        let goal = GoalSpec { target_area_m2: 60_000.0, area_kind: AreaKind::Paper, confidence: None };
+        let s = solve_goal(&surface(), &table(3), &goal).unwrap();
+        assert!(s.feasible && s.runner_up.is_some() && s.tradeoff.is_some() && !s.marginals.is_empty());
+        let v = round_trip(&s);
+        // The runner-up's mix is flattened into it, as before.
+        assert!(v["runner_up"]["mix"].is_object() && v["runner_up"]["margin"].is_f64(), "{}", v["runner_up"]);
+        let with_confidence = GoalSpec { confidence: Some(0.9), area_kind: AreaKind::Ellipse95, ..goal };
+        round_trip(&solve_goal(&surface(), &table(3), &with_confidence).unwrap());
+    }
+
+    #[test]
+    fn an_infeasible_solution_reads_back_with_its_infinite_bound() {
+        let goal = GoalSpec { target_area_m2: 1.0, area_kind: AreaKind::Paper, confidence: None };
+        let s = solve_goal(&surface(), &table(3), &goal).unwrap();
+        assert!(!s.feasible);
+        assert_eq!((s.lower_bound, s.gap), (f64::INFINITY, f64::INFINITY));
+        let v = round_trip(&s);
+        assert!(v["lower_bound"].is_null() && v["gap"].is_null() && v["certificate"]["lower_bound"].is_null());
+    }
+
+    #[test]
+    fn one_level_per_step_is_solved() {
+        let goal = GoalSpec { target_area_m2: 1e9, area_kind: AreaKind::Paper, confidence: None };
+        let s = solve_goal(&surface(), &table(1), &goal).unwrap();
+        assert!(s.feasible && s.proved_optimal, "{s:?}");
+        assert!(s.mix.values().all(|l| l == "LQ"));
+        assert!(s.runner_up.is_none());
+        assert!(s.marginals.iter().all(|m| m.to_level.is_none()));
+        round_trip(&s);
+        // Out of reach with the only mix there is: its cost and area, not a panic.
+        let s = solve_goal(&surface(), &table(1), &GoalSpec { target_area_m2: 1.0, ..goal }).unwrap();
+        assert!(!s.feasible && s.mix.values().all(|l| l == "LQ"));
+        round_trip(&s);
+    }
 }

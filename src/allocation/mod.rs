@@ -5,6 +5,7 @@ pub mod conic;
 pub mod curve;
 pub mod exhaustive;
 pub mod goal;
+mod json;
 pub mod plan;
 pub mod problem;
 pub mod search;

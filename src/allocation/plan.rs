@@ -184,4 +184,39 @@ mod tests {
             }
         }
     }
+
+    #[test]
+    fn a_single_step_with_a_single_level_is_solved() {
+        use crate::allocation::problem::{Choice, Level, Term};
+        let problem = |target_area_m2| Problem {
+            steps: vec![Choice { name: "nozzle".into(), levels: vec![Level { name: "LQ".into(), cp: 0.8335, cost: 40.0 }] }],
+            range_terms: vec![Term::inverse_square(0, 500.0)],
+            drift_terms: vec![Term::inverse_square(0, 200.0)],
+            area_factor: 3.85,
+            required_factor: 1.0,
+            target_area_m2,
+        };
+        let met = solve(&problem(1e6), Options::default());
+        assert!(met.feasible && met.certificate.proved_optimal);
+        assert_eq!(met.best.as_ref().map(|b| (b.mix.clone(), b.cost)), Some((vec![0], 40.0)));
+        assert!(met.runner_up.is_none() && met.marginals[0].to_level.is_none());
+        assert_eq!(met.continuous.status, "solved");
+        let missed = solve(&problem(1.0), Options::default());
+        assert!(!missed.feasible);
+        assert_eq!(missed.best.map(|b| b.mix), Some(vec![0]));
+    }
+
+    #[test]
+    fn one_step_with_one_level_among_others_is_solved() {
+        for seed in 0..20 {
+            let mut p = random_problem(seed, 4, 4);
+            p.steps[2].levels.truncate(1);
+            let plan = solve(&p, Options::default());
+            let top = crate::allocation::exhaustive::best_two(&p);
+            assert_eq!(plan.feasible, !top.is_empty(), "seed {seed}");
+            if plan.feasible {
+                assert_eq!(plan.best.map(|b| b.mix), top.first().map(|t| t.0.clone()), "seed {seed}");
+            }
+        }
+    }
 }

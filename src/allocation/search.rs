@@ -11,7 +11,7 @@
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::conic::{Relaxation, StepCost, StepSpec, relax};
 use super::curve::lower_hull;
@@ -26,12 +26,14 @@ pub struct Found {
 }
 
 /// What the search proved.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Certificate {
-    pub method: &'static str,
-    /// No mix that meets the target costs less than this.
+    pub method: String,
+    /// No mix that meets the target costs less than this; +∞ (written as null) when no mix meets it.
+    #[serde(deserialize_with = "super::json::f64_or_infinity")]
     pub lower_bound: f64,
-    /// (cost − lower_bound)/cost of the best mix; 0 when proved.
+    /// (cost − lower_bound)/cost of the best mix; 0 when proved; +∞ (written as null) with no mix.
+    #[serde(deserialize_with = "super::json::f64_or_infinity")]
     pub gap: f64,
     pub proved_optimal: bool,
     /// The relaxation's bound at the root.
@@ -281,7 +283,7 @@ pub fn branch_and_bound(problem: &Problem, options: Options) -> Outcome {
     Outcome {
         runner_up: s.top.get(1).cloned(),
         certificate: Certificate {
-            method: METHOD,
+            method: METHOD.to_string(),
             lower_bound,
             gap,
             proved_optimal: open_bound.is_infinite(),

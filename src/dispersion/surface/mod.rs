@@ -21,7 +21,7 @@ pub use role::{RunRole, plan, single_error_mix};
 
 use std::sync::atomic::AtomicBool;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::stats::prediction_factor;
 use super::{EvaluationError, EvaluationRequest, EvaluationResult, evaluate};
@@ -31,7 +31,7 @@ use crate::rocket::Rocket;
 use nnls::nonnegative_least_squares;
 
 /// One Monte Carlo run's variances.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct RunVariance {
     pub mix: QualityMix,
     pub n: usize,
@@ -44,7 +44,7 @@ pub struct RunVariance {
 pub const ADDITIVE_TOLERANCE: f64 = 0.05;
 
 /// An interaction of two steps: coef·σ_i·σ_j in each variance, m² per deg².
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct PairTerm {
     /// Indices into `quality::STEPS`.
     pub steps: [usize; 2],
@@ -53,7 +53,7 @@ pub struct PairTerm {
 }
 
 /// The fitted surface: variance per squared degree of σ, per step in `quality::STEPS` order.
-#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Surface {
     pub range_m2_per_deg2: [f64; 4],
     pub drift_m2_per_deg2: [f64; 4],
@@ -68,7 +68,7 @@ pub struct Surface {
 }
 
 /// A mixed plan: the direct run's area against the surface's prediction.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SurfaceCheck {
     pub mix: QualityMix,
     pub direct_area_m2: f64,
@@ -204,7 +204,7 @@ impl RunVariance {
 }
 
 /// A fitted surface and its check against the mixed plans it was given.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CheckedSurface {
     pub surface: Surface,
     pub checks: Vec<SurfaceCheck>,
@@ -357,5 +357,21 @@ mod tests {
         let singles: Vec<(RunRole, RunVariance)> = planned_runs().into_iter().take(4).collect();
         let fitted = fit_from_runs(&singles).unwrap();
         assert!(fitted.checks.is_empty() && !fitted.pairs_fitted);
+    }
+
+    #[test]
+    fn a_stored_surface_reads_back_equal() {
+        let fitted = fit_from_runs(&planned_runs()).unwrap();
+        assert!(fitted.pairs_fitted && fitted.checks.len() == 10);
+        let text = serde_json::to_string(&fitted).unwrap();
+        let back: CheckedSurface = serde_json::from_str(&text).unwrap();
+        assert_eq!(back, fitted);
+        assert_eq!(serde_json::to_string(&back).unwrap(), text);
+        // What the service stores of it reads back alone too.
+        let surface: Surface =
+            serde_json::from_value(serde_json::from_str::<serde_json::Value>(&text).unwrap()["surface"].clone()).unwrap();
+        assert_eq!(surface, fitted.surface);
+        let run = planned_runs()[4].1;
+        assert_eq!(serde_json::from_str::<RunVariance>(&serde_json::to_string(&run).unwrap()).unwrap(), run);
     }
 }
