@@ -137,3 +137,30 @@ fn optimize_refuses_bad_goals_and_tables() {
     assert_refused(&["reoptimize", "--db", "/nonexistent/tolplan.db"], "no database at /nonexistent/tolplan.db");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn a_mix_with_every_error_perfect_is_evaluated() {
+    // Every rocket flies the ideal trajectory: no spread, no correlation (statrs's t distribution
+    // used to be asked for the p of a 0/0 correlation, and panicked).
+    let mix = "warhead=none,warhead_chamber=none,propellant=none,nozzle=none";
+    let out = tolplan(&["evaluate", "--mix", mix]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    for samples in ["4", "5"] {
+        let out = tolplan(&["evaluate", "--mix", mix, "--samples", samples, "--json"]);
+        assert!(out.status.success(), "{samples}: {}", String::from_utf8_lossy(&out.stderr));
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        let d = &v["dispersion"];
+        assert_eq!((d["range"]["sd_m"].as_f64(), d["drift"]["sd_m"].as_f64()), (Some(0.0), Some(0.0)), "{d}");
+        assert_eq!((d["correlation"].as_f64(), d["correlation_p"].as_f64(), d["area_m2"].as_f64()), (Some(0.0), Some(1.0), Some(0.0)));
+        assert_eq!(d["range"]["mean_m"], v["ideal"]["range_m"]);
+    }
+}
+
+#[test]
+fn a_target_out_of_reach_names_the_range_flag() {
+    let mix = "warhead=LQ,warhead_chamber=LQ,propellant=LQ,nozzle=LQ";
+    assert_refused(
+        &["evaluate", "--mix", mix, "--samples", "4", "--range-m", "30000"],
+        "--range-m: must be at most the rocket's maximum range",
+    );
+}

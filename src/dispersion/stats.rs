@@ -2,6 +2,14 @@
 //! interval of a single impact, the paper's dispersion area and the probability-calibrated ellipse,
 //! the range–drift correlation with its test, skewness, kurtosis and the Shapiro–Wilk test, and
 //! confidence intervals for the standard deviations and the area.
+//!
+//! A coordinate with no spread (every impact equal, as with every error perfect in a scenario
+//! without other dispersion) is valid input with a defined answer: its standard deviation and the
+//! widths of its intervals are 0; its skewness and excess kurtosis, undefined for a point mass
+//! (0/0), are reported as 0, the normal distribution's values, so that nothing non-normal is
+//! flagged; it has no Shapiro–Wilk test; and its correlation with the other coordinate is 0 with
+//! p = 1, since Pearson's r is undefined when a variance is zero and there is no evidence of any
+//! correlation. The areas are then 0.
 
 use serde::{Deserialize, Serialize};
 use statrs::distribution::{ChiSquared, ContinuousCDF, Normal, StudentsT};
@@ -72,15 +80,17 @@ pub fn t_975(dof: f64) -> f64 {
         + (3.0 * z7 + 19.0 * z5 + 17.0 * z3 - 15.0 * z) / (384.0 * dof.powi(3))
 }
 
-/// The prediction-interval factor t(0.975, n−1)·√(1 + 1/n): 1.9633 at n = 1000.
+/// The prediction-interval factor t(0.975, n−1)·√(1 + 1/n): 1.9633 at n = 1000 (NaN below two
+/// samples, where there is no interval).
 pub fn prediction_factor(n: usize) -> f64 {
-    t_975((n - 1) as f64) * (1.0 + 1.0 / n as f64).sqrt()
+    t_975(n.saturating_sub(1) as f64) * (1.0 + 1.0 / n as f64).sqrt()
 }
 
 fn mean(x: &[f64]) -> f64 {
     x.iter().sum::<f64>() / x.len() as f64
 }
 
+/// Statistics of one coordinate; `x` has at least four finite values.
 fn axis(x: &[f64]) -> AxisStats {
     let n = x.len() as f64;
     let m = mean(x);
@@ -88,6 +98,19 @@ fn axis(x: &[f64]) -> AxisStats {
         let d = v - m;
         (a + d * d, b + d * d * d, c + d * d * d * d)
     });
+    // Equal values leave only the mean's rounding in the deviations: no spread (see the module doc).
+    if m2 == 0.0 || x.iter().all(|&v| v == x[0]) {
+        return AxisStats {
+            mean_m: x[0],
+            sd_m: 0.0,
+            sd_ci95_m: [0.0, 0.0],
+            pi95_m: [x[0], x[0]],
+            skewness: 0.0,
+            excess_kurtosis: 0.0,
+            shapiro_w: None,
+            shapiro_p: None,
+        };
+    }
     let var = m2 / (n - 1.0);
     let sd = var.sqrt();
     let (pm2, pm3, pm4) = (m2 / n, m3 / n, m4 / n);
@@ -144,12 +167,17 @@ pub fn dispersion(range_m: &[f64], drift_m: &[f64]) -> Result<Dispersion, StatsE
     let (r, d) = (axis(range_m), axis(drift_m));
     let (mr, md) = (r.mean_m, d.mean_m);
     let cov = range_m.iter().zip(drift_m).map(|(a, b)| (a - mr) * (b - md)).sum::<f64>() / (n - 1) as f64;
-    let rho = (cov / (r.sd_m * d.sd_m)).clamp(-1.0, 1.0);
-    let t = rho * ((n - 2) as f64 / (1.0 - rho * rho).max(f64::MIN_POSITIVE)).sqrt();
-    let correlation_p = StudentsT::new(0.0, 1.0, (n - 2) as f64).map_or(f64::NAN, |dist| 2.0 * (1.0 - dist.cdf(t.abs())));
+    // No spread on an axis: no correlation, and no evidence of one (see the module doc).
+    let (rho, correlation_p) = if r.sd_m > 0.0 && d.sd_m > 0.0 {
+        let rho = (cov / (r.sd_m * d.sd_m)).clamp(-1.0, 1.0);
+        let t = rho * ((n - 2) as f64 / (1.0 - rho * rho).max(f64::MIN_POSITIVE)).sqrt();
+        (rho, StudentsT::new(0.0, 1.0, (n - 2) as f64).map_or(f64::NAN, |dist| 2.0 * (1.0 - dist.cdf(t.abs()))))
+    } else {
+        (0.0, 1.0)
+    };
     let area_m2 = std::f64::consts::FRAC_PI_4 * (r.pi95_m[1] - r.pi95_m[0]) * (d.pi95_m[1] - d.pi95_m[0]);
     let spread = Z_975 * log_area_sd(n, rho);
-    let det = (r.sd_m * d.sd_m).powi(2) - cov * cov;
+    let det = if r.sd_m > 0.0 && d.sd_m > 0.0 { (r.sd_m * d.sd_m).powi(2) - cov * cov } else { 0.0 };
     Ok(Dispersion {
         n,
         range: r,
@@ -179,5 +207,41 @@ mod tests {
     fn refuses_too_few_or_bad_samples() {
         assert_eq!(dispersion(&[1.0, 2.0], &[1.0, 2.0]).unwrap_err(), StatsError::TooFew(2));
         assert_eq!(dispersion(&[1.0, 2.0, 3.0, f64::NAN], &[1.0, 2.0, 3.0, 4.0]).unwrap_err(), StatsError::NonFinite);
+    }
+
+    #[test]
+    fn equal_impacts_have_no_spread_and_no_correlation() {
+        for n in [4, 5, 12, 1000] {
+            let (range, drift) = (vec![13_700.04; n], vec![15.1; n]);
+            let d = dispersion(&range, &drift).unwrap();
+            assert_eq!((d.range.mean_m, d.range.sd_m, d.range.pi95_m), (13_700.04, 0.0, [13_700.04; 2]), "n = {n}");
+            assert_eq!((d.correlation, d.correlation_p), (0.0, 1.0), "n = {n}");
+            assert_eq!((d.area_m2, d.area_ci95_m2, d.ellipse95_area_m2), (0.0, [0.0; 2], 0.0), "n = {n}");
+            assert_eq!((d.drift.skewness, d.drift.excess_kurtosis, d.drift.shapiro_p), (0.0, 0.0, None));
+            // Every number is finite, so the summary stores and reads back as JSON.
+            let back: Dispersion = serde_json::from_str(&serde_json::to_string(&d).unwrap()).unwrap();
+            assert_eq!(back, d);
+        }
+        // One axis constant, the other spread: still no correlation.
+        let d = dispersion(&[5.0, 5.0, 5.0, 5.0], &[1.0, 2.0, 4.0, 3.0]).unwrap();
+        assert_eq!((d.correlation, d.correlation_p, d.area_m2), (0.0, 1.0, 0.0));
+        assert!(d.drift.sd_m > 0.0 && d.drift.shapiro_p.is_some());
+    }
+
+    #[test]
+    fn four_impacts_are_enough() {
+        let d = dispersion(&[1.0, 2.0, 4.0, 3.5], &[0.5, -1.0, 0.25, 2.0]).unwrap();
+        assert_eq!(d.n, 4);
+        for v in [d.range.sd_m, d.range.skewness, d.range.excess_kurtosis, d.correlation, d.correlation_p, d.area_m2, d.area_ci95_m2[1]] {
+            assert!(v.is_finite(), "{d:?}");
+        }
+        // A perfect correlation is finite too (t is large, p is 0).
+        let d = dispersion(&[1.0, 2.0, 3.0, 4.0], &[2.0, 4.0, 6.0, 8.0]).unwrap();
+        assert!((d.correlation - 1.0).abs() < 1e-12 && d.correlation_p < 1e-12, "{d:?}");
+    }
+
+    #[test]
+    fn the_prediction_factor_has_no_panic_below_two_samples() {
+        assert!(prediction_factor(0).is_nan() && prediction_factor(1).is_nan());
     }
 }

@@ -46,10 +46,21 @@ pub const ADDITIVE_TOLERANCE: f64 = 0.05;
 /// An interaction of two steps: coef·σ_i·σ_j in each variance, m² per deg².
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct PairTerm {
-    /// Indices into `quality::STEPS`.
+    /// Indices into `quality::STEPS`, two different steps (checked when read back, since they
+    /// index arrays).
+    #[serde(deserialize_with = "step_pair")]
     pub steps: [usize; 2],
     pub range_m2_per_deg2: f64,
     pub drift_m2_per_deg2: f64,
+}
+
+fn step_pair<'de, D: serde::Deserializer<'de>>(d: D) -> Result<[usize; 2], D::Error> {
+    let [i, j] = <[usize; 2]>::deserialize(d)?;
+    if i < STEPS.len() && j < STEPS.len() && i != j {
+        Ok([i, j])
+    } else {
+        Err(serde::de::Error::custom(format!("steps must be two different step indices below {} (got [{i}, {j}])", STEPS.len())))
+    }
 }
 
 /// The fitted surface: variance per squared degree of σ, per step in `quality::STEPS` order.
@@ -373,5 +384,14 @@ mod tests {
         assert_eq!(surface, fitted.surface);
         let run = planned_runs()[4].1;
         assert_eq!(serde_json::from_str::<RunVariance>(&serde_json::to_string(&run).unwrap()).unwrap(), run);
+    }
+
+    #[test]
+    fn a_pair_term_of_no_step_is_refused_when_read() {
+        let term = |steps: &str| format!(r#"{{"steps": {steps}, "range_m2_per_deg2": 1.0, "drift_m2_per_deg2": 2.0}}"#);
+        assert!(serde_json::from_str::<PairTerm>(&term("[2, 3]")).is_ok());
+        for bad in ["[2, 4]", "[7, 1]", "[1, 1]"] {
+            assert!(serde_json::from_str::<PairTerm>(&term(bad)).is_err(), "{bad}");
+        }
     }
 }
