@@ -32,7 +32,7 @@ pub struct Args {
     max_queue: usize,
     /// How long a job stays claimed without progress before another worker may take it over, s
     /// (1 to 3600).
-    #[arg(long, default_value_t = tolplan::service::worker::DEFAULT_LEASE_S, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = tolplan::planning::worker::DEFAULT_LEASE_S, allow_negative_numbers = true)]
     lease_s: f64,
     /// Re-solve every goal whose inputs changed, daily at this UTC time (HH:MM).
     #[arg(long, value_name = "HH:MM")]
