@@ -1,9 +1,10 @@
 //! The import graph, read from the source: the layers import one way (core ← store ← planning ←
-//! service, and the command line on top), no two modules import each other round a cycle, and no
-//! core module imports a service, store or planning module.
+//! service, and the command line on top), the service reaches the store only through the planner,
+//! no two modules import each other round a cycle, and no core module imports a service, store or
+//! planning module.
 //!
-//! Read with a pattern over `crate::a::b`, `super::b` and (in the binary) `tolplan::a::b` paths, so
-//! a path in a comment counts too: comments name modules only where they depend on them.
+//! Read with a pattern over the `crate::a::b`, `super::b` and (in the binary) `tolplan::a::b` paths
+//! of the code, comments and `#[cfg(test)]` modules left out (a test may fly what it checks).
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -35,6 +36,13 @@ fn module_of(src: &Path, file: &Path) -> Vec<String> {
         Some("lib") => vec![],
         _ => parts,
     }
+}
+
+/// The code of a file: without comments, and without its `#[cfg(test)]` module (at the end of a
+/// file, by this project's habit).
+fn code(text: &str) -> String {
+    let text = text.split("#[cfg(test)]").next().unwrap_or_default();
+    text.lines().map(|l| l.split("//").next().unwrap_or_default()).collect::<Vec<_>>().join("\n")
 }
 
 /// Every module path `file` names: `crate::x::y`, `tolplan::x::y`, `super::y` (resolved against its
@@ -78,7 +86,7 @@ fn graph(depth: usize) -> BTreeMap<String, BTreeSet<String>> {
             continue;
         }
         let from = module[..depth].join("::");
-        let text = std::fs::read_to_string(&file).unwrap();
+        let text = code(&std::fs::read_to_string(&file).unwrap());
         for r in references(&module, &text) {
             if r.len() < depth || r[..depth - 1] != module[..depth - 1] {
                 continue;
@@ -136,8 +144,10 @@ fn top_level_modules_import_one_way() {
         }
     }
     // The layers among themselves: the store sees only the core, the planner not the service.
-    assert!(!edges["store"].iter().any(|t| t == "planning" || t == "service"), "{:?}", edges["store"]);
-    assert!(!edges["planning"].contains("service"), "{:?}", edges["planning"]);
+    let of = |m: &str| edges.get(m).cloned().unwrap_or_default();
+    assert!(!of("store").iter().any(|t| t == "planning" || t == "service"), "{:?}", of("store"));
+    assert!(!of("planning").contains("service"), "{:?}", of("planning"));
+    assert!(!of("service").contains("store"), "the service reaches the store only through the planner: {:?}", of("service"));
 }
 
 #[test]
@@ -147,12 +157,10 @@ fn sibling_modules_have_no_cycles() {
         assert_eq!(cycle(&edges), None, "depth {depth}: {edges:#?}");
     }
     // The handlers are one file per resource, and they reach the store only through the planner.
-    let handlers = graph(3);
-    let of_handlers: Vec<&String> = handlers.keys().filter(|k| k.starts_with("service::handlers::")).collect();
-    assert!(of_handlers.len() >= 5, "{of_handlers:?}");
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("src/service/handlers");
     let mut files = Vec::new();
     rust_files(&dir, &mut files);
+    assert!(files.len() >= 6, "{files:?}");
     for f in files {
         let text = std::fs::read_to_string(&f).unwrap();
         assert!(!text.contains("store()") && !text.contains("Store"), "{} reads the store itself", f.display());

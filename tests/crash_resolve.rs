@@ -72,7 +72,8 @@ fn a_kill_between_a_table_version_and_its_re_solve_is_repaired_on_restart() {
     let (mut server, base) = spawn_server(&db, "");
     let t = send(reqwest::Method::POST, &base, "/api/cost-tables", &json!({"name": "plant", "table": table(95.0)}));
     let tid = t["id"].as_i64().unwrap();
-    let g = send(reqwest::Method::POST, &base, "/api/optimisations", &json!({"cost_table_id": tid, "target_area_m2": 60000.0, "samples": 12}));
+    let g =
+        send(reqwest::Method::POST, &base, "/api/optimisations", &json!({"cost_table_id": tid, "target_area_m2": 60000.0, "samples": 12}));
     let goal = g["id"].as_i64().unwrap();
     wait("the goal is solved", Duration::from_secs(120), || get(&base, &format!("/api/optimisations/{goal}"))["state"] == "solved");
     server.kill().unwrap();
@@ -90,7 +91,9 @@ fn a_kill_between_a_table_version_and_its_re_solve_is_repaired_on_restart() {
                 })
             })
         };
-        wait("the new version is committed", Duration::from_secs(30), || get(&base, &format!("/api/cost-tables/{tid}"))["version"] == version);
+        wait("the new version is committed", Duration::from_secs(30), || {
+            get(&base, &format!("/api/cost-tables/{tid}"))["version"] == version
+        });
         assert_eq!(history(&base, goal).len() as i64, version - 1, "trial {trial}: not solved again before the kill");
         server.kill().unwrap(); // SIGKILL
         server.wait().unwrap();

@@ -38,7 +38,8 @@ async fn store_large_evaluation(db: &Path) -> i64 {
     let request = StoredRequest::new(&body, tolplan::rocket::reference_design()).unwrap();
     let text = serde_json::to_string(&request).unwrap();
     let key = request.key();
-    let submitted = store.submit_evaluation(NewEvaluation { key: &key, request_json: &text, samples: SAMPLES as i64 }, 10).await.unwrap().unwrap();
+    let submitted =
+        store.submit_evaluation(NewEvaluation { key: &key, request_json: &text, samples: SAMPLES as i64 }, 10).await.unwrap().unwrap();
     let evaluation = submitted.evaluation_id();
     let job = store.claim_job("fixture", 0.0, f64::MAX).await.unwrap().unwrap();
     // Impacts spread like a Monte Carlo's (a fixed-increment sequence, no random numbers needed).

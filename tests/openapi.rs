@@ -23,7 +23,10 @@ fn router_routes() -> BTreeSet<(String, String)> {
         let (path, rest) = chunk.split_once('"').unwrap();
         let call = rest.split(")\n").next().unwrap();
         for method in ["get", "post", "put", "delete", "patch"] {
-            if ["health", "rockets", "cost_tables", "evaluations", "surfaces", "optimisations", "jobs"].iter().any(|m| call.contains(&format!("{method}({m}::"))) {
+            if ["health", "rockets", "cost_tables", "evaluations", "surfaces", "optimisations", "jobs"]
+                .iter()
+                .any(|m| call.contains(&format!("{method}({m}::")))
+            {
                 routes.insert((method.to_string(), format!("/api{path}")));
             }
         }

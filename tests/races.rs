@@ -28,7 +28,9 @@ async fn json_of(res: reqwest::Response) -> (StatusCode, Value) {
 }
 
 async fn create_table(c: &Client, base: &str) -> i64 {
-    let (status, t) = json_of(c.post(format!("{base}/api/cost-tables")).json(&json!({"name": "plant", "table": table(95.0)})).send().await.unwrap()).await;
+    let (status, t) =
+        json_of(c.post(format!("{base}/api/cost-tables")).json(&json!({"name": "plant", "table": table(95.0)})).send().await.unwrap())
+            .await;
     assert_eq!(status, StatusCode::CREATED);
     t["id"].as_i64().unwrap()
 }
@@ -114,7 +116,11 @@ async fn readers_racing_a_surfaces_last_run_never_make_versions() {
     let c = Client::new();
     let tid = create_table(&c, &base).await;
     let (status, g) = json_of(
-        c.post(format!("{base}/api/optimisations")).json(&json!({"cost_table_id": tid, "target_area_m2": 60000.0, "samples": 40, "seed": 8})).send().await.unwrap(),
+        c.post(format!("{base}/api/optimisations"))
+            .json(&json!({"cost_table_id": tid, "target_area_m2": 60000.0, "samples": 40, "seed": 8}))
+            .send()
+            .await
+            .unwrap(),
     )
     .await;
     assert_eq!(status, StatusCode::ACCEPTED);
@@ -181,7 +187,11 @@ async fn a_burst_of_updates_ends_with_the_goal_on_the_last_version_and_no_duplic
     let c = Client::new();
     let tid = create_table(&c, &base).await;
     let (_, g) = json_of(
-        c.post(format!("{base}/api/optimisations")).json(&json!({"cost_table_id": tid, "target_area_m2": 60000.0, "samples": 12, "seed": 9})).send().await.unwrap(),
+        c.post(format!("{base}/api/optimisations"))
+            .json(&json!({"cost_table_id": tid, "target_area_m2": 60000.0, "samples": 12, "seed": 9}))
+            .send()
+            .await
+            .unwrap(),
     )
     .await;
     let id = g["id"].as_i64().unwrap();
@@ -207,7 +217,8 @@ async fn a_burst_of_updates_ends_with_the_goal_on_the_last_version_and_no_duplic
     let numbers: Vec<i64> = h.iter().map(|v| v["version"].as_i64().unwrap()).collect();
     assert_eq!(numbers, (1..=h.len() as i64).collect::<Vec<_>>());
     // Re-solving the unchanged goal (`tolplan reoptimize` on the same database) adds nothing.
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_tolplan")).args(["reoptimize", "--db", db.to_str().unwrap()]).output().unwrap();
+    let out =
+        std::process::Command::new(env!("CARGO_BIN_EXE_tolplan")).args(["reoptimize", "--db", db.to_str().unwrap()]).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     assert_eq!(String::from_utf8_lossy(&out.stdout).trim(), "no goal has changed inputs");
     assert_eq!(history(&c, &base, id).await.len(), h.len());

@@ -142,14 +142,24 @@ async fn goals_are_solved_again_when_their_cost_table_changes_and_nightly() {
 async fn the_confirming_run_uses_the_goals_confirm_seed() {
     let base = common::start(common::config("reopt", "confirm-seed", None)).await;
     let c = Client::new();
-    let t: Value = c.post(format!("{base}/api/cost-tables")).json(&json!({"name": "plant", "table": table(95.0)})).send().await.unwrap().json().await.unwrap();
+    let t: Value = c
+        .post(format!("{base}/api/cost-tables"))
+        .json(&json!({"name": "plant", "table": table(95.0)}))
+        .send()
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap();
     let mut seeds = Vec::new();
     for confirm_seed in [None, Some(77)] {
         let mut goal = json!({"cost_table_id": t["id"], "target_area_m2": 60000.0, "samples": 12, "seed": 5});
         if let Some(s) = confirm_seed {
             goal["confirm_seed"] = json!(s);
         }
-        let id = c.post(format!("{base}/api/optimisations")).json(&goal).send().await.unwrap().json::<Value>().await.unwrap()["id"].as_i64().unwrap();
+        let id = c.post(format!("{base}/api/optimisations")).json(&goal).send().await.unwrap().json::<Value>().await.unwrap()["id"]
+            .as_i64()
+            .unwrap();
         let g = solved(&c, &base, id).await;
         let e = g["solution"]["confirmation"]["evaluation_id"].as_i64().unwrap();
         let eval: Value = c.get(format!("{base}/api/evaluations/{e}")).send().await.unwrap().json().await.unwrap();

@@ -97,7 +97,10 @@ async fn numbers_the_flight_cannot_use_are_refused_at_submission() {
         (json!({"mix": {"warhead": "SQ", "warhead_chamber": "HQ", "propellant": 5e-324, "nozzle": "LQ"}}), "mix.propellant"),
         (json!({"mix": {"warhead": "SQ", "warhead_chamber": "HQ", "propellant": 1e300, "nozzle": "LQ"}}), "mix.propellant"),
         (json!({"mix": serde_json::from_str::<Value>(MIX).unwrap(), "scenario": {"site_altitude_m": 1e9}}), "scenario.site_altitude_m"),
-        (json!({"mix": serde_json::from_str::<Value>(MIX).unwrap(), "scenario": {"wind": {"speed_m_s": 1e9, "from_deg": 0}}}), "scenario.wind.speed_m_s"),
+        (
+            json!({"mix": serde_json::from_str::<Value>(MIX).unwrap(), "scenario": {"wind": {"speed_m_s": 1e9, "from_deg": 0}}}),
+            "scenario.wind.speed_m_s",
+        ),
     ];
     for (body, field) in cases {
         let res = c.post(&url).json(&body).send().await.unwrap();
@@ -116,7 +119,8 @@ async fn numbers_the_flight_cannot_use_are_refused_at_submission() {
         {"step": "propellant", "levels": [{"level": "SQ", "cp": 1.165, "cost": 5.0}]},
         {"step": "nozzle", "levels": [{"level": "LQ", "cp": 0.8335, "cost": 40.0}]}
     ]});
-    let t: Value = c.post(format!("{base}/api/cost-tables")).json(&json!({"name": "t", "table": table})).send().await.unwrap().json().await.unwrap();
+    let t: Value =
+        c.post(format!("{base}/api/cost-tables")).json(&json!({"name": "t", "table": table})).send().await.unwrap().json().await.unwrap();
     let goal = json!({"cost_table_id": t["id"], "target_area_m2": 6e4, "scenario": {"aim": {"range_m": 1e308}}});
     let res = c.post(format!("{base}/api/optimisations")).json(&goal).send().await.unwrap();
     assert_eq!(res.status(), StatusCode::UNPROCESSABLE_ENTITY);
@@ -131,7 +135,8 @@ async fn numbers_the_flight_cannot_use_are_refused_at_submission() {
 async fn degenerate_but_valid_requests_are_answered() {
     let base = common::start(common::config("strict", "degenerate", None)).await;
     let c = Client::new();
-    let body = json!({"mix": {"warhead": "none", "warhead_chamber": "none", "propellant": "none", "nozzle": "none"}, "samples": 4, "seed": 1});
+    let body =
+        json!({"mix": {"warhead": "none", "warhead_chamber": "none", "propellant": "none", "nozzle": "none"}, "samples": 4, "seed": 1});
     let posted: Value = c.post(format!("{base}/api/evaluations")).json(&body).send().await.unwrap().json().await.unwrap();
     let (eval, job) = (posted["evaluation_id"].as_i64().unwrap(), posted["job"]["id"].as_i64().unwrap());
     let mut j = Value::Null;
@@ -155,7 +160,8 @@ async fn degenerate_but_valid_requests_are_answered() {
         {"step": "warhead", "levels": one(1.0, 10.0)}, {"step": "warhead_chamber", "levels": one(1.2, 5.0)},
         {"step": "propellant", "levels": one(1.1, 5.0)}, {"step": "nozzle", "levels": one(1.4, 40.0)}
     ]});
-    let t: Value = c.post(format!("{base}/api/cost-tables")).json(&json!({"name": "t", "table": table})).send().await.unwrap().json().await.unwrap();
+    let t: Value =
+        c.post(format!("{base}/api/cost-tables")).json(&json!({"name": "t", "table": table})).send().await.unwrap().json().await.unwrap();
     let res = c
         .post(format!("{base}/api/optimisations"))
         .json(&json!({"cost_table_id": t["id"], "target_area_m2": 1e6, "samples": 8, "seed": 2}))

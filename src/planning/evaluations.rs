@@ -64,7 +64,8 @@ impl Planner {
     /// the version this call wrote, with what the re-solve did.
     pub async fn update_cost_table(&self, id: i64, table: &CostTable) -> PlanningResult<(CostTableRecord, Vec<Resolved>)> {
         let text = check_table(table)?;
-        let row = self.store.add_cost_table_version(id, &text).await?.ok_or_else(|| PlanningError::NotFound(format!("no cost table {id}")))?;
+        let row =
+            self.store.add_cost_table_version(id, &text).await?.ok_or_else(|| PlanningError::NotFound(format!("no cost table {id}")))?;
         // Tests stop the process here (kill -9) to show that the duty committed with the version is
         // carried out after a restart.
         fail::fail_point!("after-cost-table-version");

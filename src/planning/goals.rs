@@ -154,8 +154,10 @@ impl Planner {
         if self.store.surface(surface_id).await?.is_none() {
             return Err(ValidationError::new("surface_id", format!("no surface {surface_id}")).into());
         }
-        let surface =
-            self.fitted(surface_id).await?.ok_or_else(|| PlanningError::Conflict(format!("surface {surface_id} is still being computed")))?;
+        let surface = self
+            .fitted(surface_id)
+            .await?
+            .ok_or_else(|| PlanningError::Conflict(format!("surface {surface_id} is still being computed")))?;
         let table = cost_table.table.clone();
         let points = tokio::task::spawn_blocking(move || tradeoff(&surface, &table, area_kind)).await??;
         Ok(Tradeoff { cost_table, surface_id, area_kind, points })

@@ -24,6 +24,11 @@ use tokio::sync::Notify;
 use crate::store::Store;
 
 pub use error::{PlanningError, PlanningResult};
+// The store's row types the planner hands out as they are (a job, an impact, a submission).
+pub use crate::store::evaluations::{ImpactRow, Submitted};
+pub use crate::store::goals::Reason;
+pub use crate::store::jobs::{JobRow, JobState};
+pub use crate::store::now_s;
 pub use goals::{Confirmation, ConfirmationState, GoalStatus, Outcome, Resolved, SolutionStatus, Tradeoff};
 pub use surfaces::check_plans;
 
@@ -42,6 +47,11 @@ pub struct Planner {
 impl Planner {
     pub fn new(store: Store, max_queue: usize) -> Self {
         Self { store, jobs_queued: Arc::default(), duties_added: Arc::default(), max_queue }
+    }
+
+    /// A planner on the database at `path` (created, with its directory, and migrated if needed).
+    pub async fn open(path: &std::path::Path, max_queue: usize) -> Result<Self, sqlx::Error> {
+        Ok(Self::new(Store::open(path).await?, max_queue))
     }
 
     pub fn store(&self) -> &Store {

@@ -53,7 +53,13 @@ pub struct CostTableRecord {
 
 impl CostTableRecord {
     pub(crate) fn decode(row: CostTableRow) -> Result<Self, PlanningError> {
-        Ok(Self { id: row.id, name: row.name, version: row.version, created_at: row.created_at, table: decode(&row.table_json, "cost table")? })
+        Ok(Self {
+            id: row.id,
+            name: row.name,
+            version: row.version,
+            created_at: row.created_at,
+            table: decode(&row.table_json, "cost table")?,
+        })
     }
 }
 

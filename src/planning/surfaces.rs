@@ -34,7 +34,10 @@ impl Planner {
         if let Some((_, first)) = runs.first() {
             self.check_flies(first).await?;
         }
-        let encoded = runs.iter().map(|(role, r)| Ok((role.to_string(), r.key(), encode(r)?, r.samples as i64))).collect::<PlanningResult<Vec<_>>>()?;
+        let encoded = runs
+            .iter()
+            .map(|(role, r)| Ok((role.to_string(), r.key(), encode(r)?, r.samples as i64)))
+            .collect::<PlanningResult<Vec<_>>>()?;
         let new: Vec<(String, NewEvaluation)> = encoded
             .iter()
             .map(|(role, key, text, samples)| (role.clone(), NewEvaluation { key, request_json: text, samples: *samples }))

@@ -95,7 +95,11 @@ async fn process(planner: &Planner, owner: &str, lease_s: f64, job: &JobRow, shu
     let range: Vec<f64> = impacts.iter().map(|i| i.range_m).collect();
     let drift: Vec<f64> = impacts.iter().map(|i| i.drift_m).collect();
     let result = prepared.result(&range, &drift).map_err(|e| e.to_string())?;
-    if store.finish_evaluation(job.id, owner, evaluation_id, &encode(&result).map_err(|e| e.to_string())?).await.map_err(|e| e.to_string())? {
+    if store
+        .finish_evaluation(job.id, owner, evaluation_id, &encode(&result).map_err(|e| e.to_string())?)
+        .await
+        .map_err(|e| e.to_string())?
+    {
         // Goals whose surface this finished may be solvable now.
         planner.duties_added().notify_one();
     }

@@ -14,9 +14,9 @@ pub struct ApiJson<T>(pub T);
 
 /// Whether a Content-Type names JSON.
 fn is_json(content_type: &str) -> bool {
-    content_type.parse::<mime::Mime>().is_ok_and(|m| {
-        m.type_() == mime::APPLICATION && (m.subtype() == mime::JSON || m.suffix().is_some_and(|s| s == mime::JSON))
-    })
+    content_type
+        .parse::<mime::Mime>()
+        .is_ok_and(|m| m.type_() == mime::APPLICATION && (m.subtype() == mime::JSON || m.suffix().is_some_and(|s| s == mime::JSON)))
 }
 
 impl<S: Send + Sync, T: DeserializeOwned> FromRequest<S> for ApiJson<T> {
@@ -57,10 +57,18 @@ mod tests {
 
     #[test]
     fn content_types_are_parsed_as_media_types() {
-        for ok in ["application/json", "APPLICATION/JSON", "application/json; charset=utf-8", "Application/Json;charset=UTF-8", "application/problem+json"] {
+        for ok in [
+            "application/json",
+            "APPLICATION/JSON",
+            "application/json; charset=utf-8",
+            "Application/Json;charset=UTF-8",
+            "application/problem+json",
+        ] {
             assert!(is_json(ok), "{ok}");
         }
-        for bad in ["application/jsonx", "text/json", "application/x-www-form-urlencoded", "json", "", "application/", "application/json-seq"] {
+        for bad in
+            ["application/jsonx", "text/json", "application/x-www-form-urlencoded", "json", "", "application/", "application/json-seq"]
+        {
             assert!(!is_json(bad), "{bad}");
         }
     }

@@ -30,7 +30,6 @@ use tower_http::trace::TraceLayer;
 
 use crate::error::ValidationError;
 use crate::planning::{Planner, duties, nightly, worker};
-use crate::store::Store;
 use answer_cache::AnswerCache;
 use handlers::{cost_tables, evaluations, health, jobs, optimisations, rockets, surfaces};
 
@@ -169,20 +168,19 @@ pub async fn serve(config: ServeConfig, on_listening: impl FnOnce(SocketAddr)) -
         header_timeout_s = config.header_timeout_s,
         "connection limits"
     );
-    let store = Store::open(&config.db).await.map_err(|source| ServeError::Database { path: config.db.clone(), source })?;
-    let planner = Planner::new(store, config.max_queue);
+    let planner =
+        Planner::open(&config.db, config.max_queue).await.map_err(|source| ServeError::Database { path: config.db.clone(), source })?;
     let shutdown = CancellationToken::new();
     let workers: Vec<_> = (0..config.workers)
         .map(|k| {
-            let name = format!("{}-{}-{k}", std::process::id(), crate::store::now_s());
+            let name = format!("{}-{}-{k}", std::process::id(), crate::planning::now_s());
             tokio::spawn(worker::worker(planner.clone(), name, config.lease_s, shutdown.clone()))
         })
         .collect();
     // Whatever a crash left undone is carried out first, then every duty as it comes.
     let duty_pass = tokio::spawn(duties::run(planner.clone(), shutdown.clone()));
-    let nightly = config
-        .nightly_at
-        .map(|at| tokio::spawn(nightly::run(planner.clone(), at, Arc::new(nightly::SystemClock), shutdown.clone())));
+    let nightly =
+        config.nightly_at.map(|at| tokio::spawn(nightly::run(planner.clone(), at, Arc::new(nightly::SystemClock), shutdown.clone())));
     let state = AppState { planner, answers: Arc::default(), token: config.token.map(Arc::new) };
     let router = app(state, config.static_dir.clone(), &config.cors_origins);
     let listener = listener::bind(config.bind).map_err(|source| ServeError::Listen { addr: config.bind, source })?;

@@ -239,7 +239,12 @@ impl Store {
         .await?
         .into_iter()
         .map(|r| {
-            Ok(ImpactRow { sample: r.try_get("sample")?, range_m: r.try_get("range_m")?, drift_m: r.try_get("drift_m")?, time_s: r.try_get("time_s")? })
+            Ok(ImpactRow {
+                sample: r.try_get("sample")?,
+                range_m: r.try_get("range_m")?,
+                drift_m: r.try_get("drift_m")?,
+                time_s: r.try_get("time_s")?,
+            })
         })
         .collect()
     }
@@ -261,7 +266,11 @@ impl Store {
         .rows_affected()
             == 1;
         if held {
-            sqlx::query("UPDATE evaluations SET result_json = $1 WHERE id = $2").bind(result_json).bind(evaluation).execute(&mut *tx).await?;
+            sqlx::query("UPDATE evaluations SET result_json = $1 WHERE id = $2")
+                .bind(result_json)
+                .bind(evaluation)
+                .execute(&mut *tx)
+                .await?;
             sqlx::query(
                 "INSERT INTO goal_duties (goal_id, reason)
                  SELECT g.id, 'created' FROM goals g JOIN surface_runs r ON r.surface_id = g.surface_id

@@ -191,12 +191,22 @@ impl Store {
 
     /// The pending duty of a goal.
     pub async fn duty(&self, goal_id: i64) -> Result<Option<Duty>, sqlx::Error> {
-        sqlx::query("SELECT goal_id, reason, seq FROM goal_duties WHERE goal_id = $1").bind(goal_id).fetch_optional(&self.pool).await?.map(duty).transpose()
+        sqlx::query("SELECT goal_id, reason, seq FROM goal_duties WHERE goal_id = $1")
+            .bind(goal_id)
+            .fetch_optional(&self.pool)
+            .await?
+            .map(duty)
+            .transpose()
     }
 
     /// Every pending duty, oldest goal first.
     pub async fn duties(&self) -> Result<Vec<Duty>, sqlx::Error> {
-        sqlx::query("SELECT goal_id, reason, seq FROM goal_duties ORDER BY goal_id").fetch_all(&self.pool).await?.into_iter().map(duty).collect()
+        sqlx::query("SELECT goal_id, reason, seq FROM goal_duties ORDER BY goal_id")
+            .fetch_all(&self.pool)
+            .await?
+            .into_iter()
+            .map(duty)
+            .collect()
     }
 
     /// Deletes a duty that needs no solve (its goal is current, or waits for its surface), if no
@@ -280,7 +290,13 @@ impl Store {
     /// Submits the confirming evaluation of a solution that has none (its first submission found
     /// the queue full) and links it, in one transaction; the linked id (an earlier reader's, if one
     /// won), or `None` while the queue is still full.
-    pub async fn confirm_solution(&self, goal_id: i64, version: i64, confirm: NewEvaluation<'_>, max_queue: i64) -> Result<Option<i64>, sqlx::Error> {
+    pub async fn confirm_solution(
+        &self,
+        goal_id: i64,
+        version: i64,
+        confirm: NewEvaluation<'_>,
+        max_queue: i64,
+    ) -> Result<Option<i64>, sqlx::Error> {
         let mut tx = self.begin_write().await?;
         let linked: Option<i64> = sqlx::query("SELECT confirm_evaluation_id FROM solutions WHERE goal_id = $1 AND version = $2")
             .bind(goal_id)
@@ -339,19 +355,27 @@ mod tests {
         assert!(v1.confirm_evaluation_id.is_some());
         assert_eq!(store.duty(g.id).await.unwrap(), None, "the duty is discharged with the version");
         // The same inputs again (a second reader, a re-solve of an unchanged goal): nothing.
-        assert!(matches!(store.commit_solution(g.id, &new(Reason::Nightly, 1), confirm("a"), None, 10).await.unwrap(), Committed::Unchanged));
+        assert!(matches!(
+            store.commit_solution(g.id, &new(Reason::Nightly, 1), confirm("a"), None, 10).await.unwrap(),
+            Committed::Unchanged
+        ));
         // A new table version: the duty is recorded with it; a solver on the old version is stale.
         let v2 = store.add_cost_table_version(table.id, "{\"v\":2}").await.unwrap().unwrap();
         assert_eq!(v2.version, 2);
         let d = store.duty(g.id).await.unwrap().unwrap();
         assert_eq!(d.reason, Reason::CostTableChanged);
-        assert!(matches!(store.commit_solution(g.id, &new(Reason::CostTableChanged, 1), confirm("a"), Some(d), 10).await.unwrap(), Committed::Stale));
+        assert!(matches!(
+            store.commit_solution(g.id, &new(Reason::CostTableChanged, 1), confirm("a"), Some(d), 10).await.unwrap(),
+            Committed::Stale
+        ));
         // A change after the duty was read bumps it: discharging the old reading leaves it.
         store.add_duty(g.id, Reason::Nightly).await.unwrap();
         store.discharge_duty(d).await.unwrap();
         let bumped = store.duty(g.id).await.unwrap().unwrap();
         assert_eq!(bumped.seq, d.seq + 1);
-        let Committed::Added(v) = store.commit_solution(g.id, &new(Reason::CostTableChanged, 2), confirm("b"), Some(bumped), 10).await.unwrap() else {
+        let Committed::Added(v) =
+            store.commit_solution(g.id, &new(Reason::CostTableChanged, 2), confirm("b"), Some(bumped), 10).await.unwrap()
+        else {
             panic!("the new version is solved")
         };
         assert_eq!((v.version, v.cost_table_version), (2, 2));

@@ -75,7 +75,8 @@ pub struct JobRow {
     pub started_at_s: Option<f64>,
 }
 
-const COLUMNS: &str = "id, evaluation_id, state, samples_total, samples_done, attempts, error, created_at, started_at, finished_at, started_at_s";
+const COLUMNS: &str =
+    "id, evaluation_id, state, samples_total, samples_done, attempts, error, created_at, started_at, finished_at, started_at_s";
 
 fn row(r: sqlx::sqlite::SqliteRow) -> Result<JobRow, sqlx::Error> {
     let state: String = r.try_get("state")?;

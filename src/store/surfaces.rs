@@ -71,7 +71,8 @@ impl Store {
         .map(|r| r.try_get("id"))
         .transpose()?;
         let Some(id) = inserted else {
-            let id: i64 = sqlx::query("SELECT id FROM surfaces WHERE request_key = $1").bind(key).fetch_one(&mut *tx).await?.try_get("id")?;
+            let id: i64 =
+                sqlx::query("SELECT id FROM surfaces WHERE request_key = $1").bind(key).fetch_one(&mut *tx).await?.try_get("id")?;
             tx.commit().await?;
             return Ok(Some(id));
         };
@@ -101,7 +102,13 @@ impl Store {
         .fetch_all(&self.pool)
         .await?
         .into_iter()
-        .map(|r| Ok(SurfaceRunRow { role: r.try_get("role")?, evaluation_id: r.try_get("evaluation_id")?, result_json: r.try_get("result_json")? }))
+        .map(|r| {
+            Ok(SurfaceRunRow {
+                role: r.try_get("role")?,
+                evaluation_id: r.try_get("evaluation_id")?,
+                result_json: r.try_get("result_json")?,
+            })
+        })
         .collect()
     }
 

@@ -18,11 +18,11 @@ use super::jobs::job_view;
 use crate::planning::Planner;
 use crate::planning::records::EvaluationRecord;
 use crate::planning::requests::EvaluationBody;
+use crate::planning::{ImpactRow, Submitted};
 use crate::service::AppState;
 use crate::service::answer_cache::MAX_ENTRY_BYTES;
 use crate::service::error::ApiError;
 use crate::service::json::ApiJson;
-use crate::store::evaluations::{ImpactRow, Submitted};
 
 /// Impacts read from the store and written out at a time.
 pub const IMPACTS_PAGE: i64 = 2000;

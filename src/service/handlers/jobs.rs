@@ -10,8 +10,8 @@ use serde_json::{Value, json};
 
 use super::ApiResult;
 use crate::planning::Planner;
+use crate::planning::{JobRow, JobState, now_s};
 use crate::service::AppState;
-use crate::store::jobs::{JobRow, JobState};
 
 /// How often a progress stream looks at its job.
 const EVENTS_POLL: Duration = Duration::from_millis(250);
@@ -30,7 +30,7 @@ pub fn job_view(job: JobRow) -> JobView {
     // The rate so far since the job started; none until a batch has committed.
     let seconds_left = match (job.started_at_s, job.state) {
         (Some(start), JobState::Running) if job.samples_done > 0 => {
-            Some((crate::store::now_s() - start).max(0.0) / job.samples_done as f64 * (job.samples_total - job.samples_done) as f64)
+            Some((now_s() - start).max(0.0) / job.samples_done as f64 * (job.samples_total - job.samples_done) as f64)
         }
         (_, JobState::Done) => Some(0.0),
         _ => None,
