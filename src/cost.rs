@@ -3,7 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{ValidationError, invalid};
-use crate::quality::{STEPS, Step};
+use crate::quality::{STEPS, Step, cp_rule};
 
 /// One quality level of a step and what it costs per rocket.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -33,7 +33,7 @@ pub struct CostTable {
 
 impl CostTable {
     /// Every step of the rocket once, each with at least one level; level names unique within a
-    /// step; Cp finite and > 0; cost finite and ≥ 0.
+    /// step; Cp in [[`crate::quality::MIN_CP`], [`crate::quality::MAX_CP`]] (what the flight can use); cost finite and ≥ 0.
     pub fn validate(&self) -> Result<(), ValidationError> {
         let c = self.currency.trim();
         if c.is_empty() || c.len() > 12 {
@@ -54,8 +54,8 @@ impl CostTable {
                 if s.levels[..j].iter().any(|o| o.level == l.level) {
                     return invalid(at("level"), format!("{:?} is listed twice", l.level));
                 }
-                if !(l.cp.is_finite() && l.cp > 0.0) {
-                    return invalid(at("cp"), format!("must be a finite number > 0 (got {})", l.cp));
+                if let Err(rule) = cp_rule(l.cp) {
+                    return invalid(at("cp"), rule);
                 }
                 if !(l.cost.is_finite() && l.cost >= 0.0) {
                     return invalid(at("cost"), format!("must be a finite number >= 0 (got {})", l.cost));
@@ -105,5 +105,22 @@ mod tests {
         assert_eq!(field(|t| t.steps[1].step = Step::Warhead), "steps[1].step");
         assert_eq!(field(|t| t.currency = String::new()), "currency");
         assert!(serde_json::from_str::<CostTable>(r#"{"currency": "EUR", "steps": [{"step": "fins", "levels": []}]}"#).is_err());
+    }
+
+    #[test]
+    fn a_cp_the_flight_cannot_use_is_refused_with_the_field() {
+        let refused = |cp: f64| {
+            let mut t = table();
+            t.steps[2].levels[0].cp = cp;
+            t.validate().unwrap_err()
+        };
+        for cp in [5e-324, 0.05, 10.01] {
+            let e = refused(cp);
+            assert_eq!(e.field, "steps[2].levels[0].cp", "{cp}");
+            assert!(e.rule.starts_with("must be between 0.1 and 10"), "{}", e.rule);
+        }
+        let mut t = table();
+        t.steps[2].levels[0].cp = 10.0;
+        t.validate().unwrap();
     }
 }

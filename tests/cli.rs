@@ -164,3 +164,12 @@ fn a_target_out_of_reach_names_the_range_flag() {
         "--range-m: must be at most the rocket's maximum range",
     );
 }
+
+#[test]
+fn numbers_the_flight_cannot_use_are_refused_with_the_flag() {
+    let mix = |cp: &str| format!("warhead=SQ,warhead_chamber=HQ,propellant={cp},nozzle=LQ");
+    assert_refused(&["evaluate", "--mix", &mix("5e-324"), "--samples", "4"], "propellant: Cp must be between 0.1 and 10");
+    assert_refused(&["evaluate", "--mix", &mix("20"), "--samples", "4"], "propellant: Cp must be between 0.1 and 10");
+    assert_refused(&["trajectory", "--qe-deg", "5e-324"], "--qe-deg: must be a finite number in (0, 85] and at least 0.5");
+    assert_refused(&["trajectory", "--qe-deg", "0.3"], "--qe-deg");
+}

@@ -91,3 +91,41 @@ fn bad_evaluate_input_names_the_field() {
         assert!(stderr.contains(expected), "{mix} {samples}: expected {expected:?} in {stderr}");
     }
 }
+
+#[test]
+fn at_the_validation_limits_every_rocket_flies() {
+    // The limits are where the flight still flies every rocket (see quality::MIN_CP and
+    // flight::scenario::MIN_QE_DEG for the measurements); a change to the model that breaks this
+    // needs the limits measured again.
+    use tolplan::dispersion::{EvaluationRequest, Prepared};
+    use tolplan::flight::Aim;
+    use tolplan::flight::scenario::MIN_QE_DEG;
+    use tolplan::quality::{MAX_MEAN_SHIFT_DEG, MIN_CP, STEPS};
+    let rocket = std::sync::Arc::new(Rocket::reference());
+    let lowest = Quality::Cp(MIN_CP);
+    let mut mixes: Vec<QualityMix> = STEPS
+        .iter()
+        .map(|&s| {
+            let mut m = QualityMix::uniform(Quality::Perfect);
+            m.set(s, lowest);
+            m
+        })
+        .collect();
+    mixes.push(QualityMix::uniform(lowest));
+    let shifted = MeanShifts {
+        warhead_deg: MAX_MEAN_SHIFT_DEG,
+        warhead_chamber_deg: MAX_MEAN_SHIFT_DEG,
+        propellant_deg: MAX_MEAN_SHIFT_DEG,
+        nozzle_deg: MAX_MEAN_SHIFT_DEG,
+    };
+    let runs = mixes.into_iter().map(|mix| (Scenario::default(), mix, MeanShifts::default())).chain([
+        (Scenario { aim: Aim::QeDeg(MIN_QE_DEG), ..Scenario::default() }, QualityMix::uniform(lowest), shifted),
+        (Scenario::default(), QualityMix::uniform(lowest), shifted),
+    ]);
+    for (scenario, mix, mean_shifts) in runs {
+        let req = EvaluationRequest { scenario, mix, mean_shifts, samples: 1000, seed: 1 };
+        let p = Prepared::new(rocket.clone(), req, FlightOptions::default()).unwrap();
+        let flown = p.run(0..1000, &|_| {}, &AtomicBool::new(false));
+        assert!(flown.is_ok(), "{mix}: {:?}", flown.err());
+    }
+}

@@ -3,7 +3,7 @@
 use super::runner::McError;
 use super::stats::StatsError;
 use crate::error::ValidationError;
-use crate::flight::aim::MIN_QE_DEG;
+use crate::flight::scenario::MIN_QE_DEG;
 use crate::flight::{AimError, FlightError};
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

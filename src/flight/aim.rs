@@ -4,14 +4,12 @@
 use thiserror::Error;
 
 use super::fly::{Flight, FlightError, FlightOptions, fly};
-use super::scenario::Environment;
+use super::scenario::{Environment, MIN_QE_DEG};
 use crate::math::solve1d::{Solve1dError, maximize, root};
 use crate::rocket::{Imperfections, Rocket};
 
 /// Elevation bracket searched for the maximum range, degrees.
 const MAX_RANGE_BRACKET_DEG: (f64, f64) = (25.0, 70.0);
-/// Lowest elevation considered when aiming, degrees.
-pub const MIN_QE_DEG: f64 = 0.5;
 
 #[derive(Debug, Clone, Copy, PartialEq, Error)]
 pub enum AimError {

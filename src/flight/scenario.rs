@@ -72,6 +72,15 @@ impl Default for Scenario {
 /// Largest quadrant elevation accepted, degrees (the Euler angles are singular at 90°).
 pub const MAX_QE_DEG: f64 = 85.0;
 
+/// Smallest quadrant elevation accepted, degrees, and the lowest the aiming searches from, so that
+/// a given elevation and a solved one have one lower limit. Below it there is no trajectory to aim:
+/// the ideal reference rocket lands 15 m from the launcher at 0.5° (63 m at 1°), dropping off the
+/// tube. The flight itself fails only far lower, where the tube exit's height above the ground is
+/// below the resolution of the altitude and the ground is never crossed ("no ground impact"):
+/// measured, below 1e-155° at sea level, 5e-13° at −500 m and 9e-12° at 5000 m (5e-324° fails
+/// everywhere). From 0.2° up, 1000 rockets at low quality and at Cp 0.1 all flew.
+pub const MIN_QE_DEG: f64 = 0.5;
+
 impl Scenario {
     pub fn validate(&self) -> Result<(), ValidationError> {
         let finite_in = |field: &str, v: f64, lo: f64, hi: f64| {
@@ -89,9 +98,12 @@ impl Scenario {
         finite_in("wind.from_deg", self.wind.from_deg, -360.0, 360.0)?;
         match self.aim {
             Aim::RangeM(r) if !(r.is_finite() && r > 0.0) => invalid("aim.range_m", format!("must be a finite number > 0 (got {r})")),
-            Aim::QeDeg(q) if !(q.is_finite() && q > 0.0 && q <= MAX_QE_DEG) => {
-                invalid("aim.qe_deg", format!("must be a finite number in (0, {MAX_QE_DEG}] (got {q})"))
-            }
+            Aim::QeDeg(q) if !(q.is_finite() && (MIN_QE_DEG..=MAX_QE_DEG).contains(&q)) => invalid(
+                "aim.qe_deg",
+                format!(
+                    "must be a finite number in (0, {MAX_QE_DEG}] and at least {MIN_QE_DEG}, the lowest elevation the launcher is laid at (got {q})"
+                ),
+            ),
             _ => Ok(()),
         }
     }
@@ -149,5 +161,28 @@ mod tests {
     fn a_west_wind_blows_east() {
         let env = Environment::new(&Scenario { wind: Wind { speed_m_s: 5.0, from_deg: 270.0 }, ..Default::default() }).unwrap();
         assert!((env.wind_ned_m_s - Vector3::new(0.0, 5.0, 0.0)).norm() < 1e-12);
+    }
+
+    #[test]
+    fn an_elevation_below_the_lowest_laid_is_refused() {
+        for q in [5e-324, 1e-6, 0.49, 0.0, -1.0, 85.01] {
+            let s = Scenario { aim: Aim::QeDeg(q), ..Default::default() };
+            let e = s.validate().unwrap_err();
+            assert_eq!(e.field, "aim.qe_deg", "{q}");
+            assert!(e.rule.contains("at least 0.5"), "{}", e.rule);
+        }
+        for q in [MIN_QE_DEG, 20.0, MAX_QE_DEG] {
+            Scenario { aim: Aim::QeDeg(q), ..Default::default() }.validate().unwrap();
+        }
+    }
+
+    #[test]
+    fn the_site_and_wind_limits_are_refused_just_beyond() {
+        let field = |s: Scenario| s.validate().unwrap_err().field;
+        assert_eq!(field(Scenario { latitude_deg: 89.5, ..Default::default() }), "latitude_deg");
+        assert_eq!(field(Scenario { site_altitude_m: 5000.5, ..Default::default() }), "site_altitude_m");
+        assert_eq!(field(Scenario { site_altitude_m: -501.0, ..Default::default() }), "site_altitude_m");
+        assert_eq!(field(Scenario { wind: Wind { speed_m_s: 60.5, from_deg: 0.0 }, ..Default::default() }), "wind.speed_m_s");
+        assert_eq!(field(Scenario { aim: Aim::RangeM(0.0), ..Default::default() }), "aim.range_m");
     }
 }

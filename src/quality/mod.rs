@@ -69,7 +69,34 @@ pub const LQ_CP: f64 = 0.8335;
 pub const SQ_CP: f64 = 1.165;
 pub const HQ_CP: f64 = 1.835;
 
-/// The quality of one step: a named level, any Cp > 0, or no error at all (the paper's Cases 6–9).
+/// Smallest Cp accepted: below it some rockets cannot be flown. Measured with the reference rocket,
+/// 1000 rockets (seed 1) per run: with each step alone at Cp 0.05, and with all four at 0.05, every
+/// rocket flew in each of five scenarios (13.7 km, 20.3 km, QE 0.5°, QE 85°, a 5000 m site with a
+/// 60 m/s cross wind); at Cp 0.02 one to five rockets in 1000 with all four steps at that Cp failed
+/// (the integrator's step fell below its minimum). 0.1 keeps a factor of 2 in σ from the last value
+/// at which all flew; at Cp 0.1 with ±[`MAX_MEAN_SHIFT_DEG`] on every step, 32 000 rockets in eight
+/// corner scenarios (both QE limits, 20.3 km, the site-altitude and wind limits, 89° N, the flat
+/// Earth) all flew. Cp 0.1 is a process whose σ is 1.7 times the width of its specification.
+pub const MIN_CP: f64 = 0.1;
+/// Largest Cp accepted: a step of Cp 10 is as good as perfect. Its σ is a tenth of Cp 1's, and the
+/// paper's area with every step at Cp 10 is 720 m², 1.0 % of the 71 950 m² at Cp 1 (σ_range 10 m at
+/// 13.7 km; measured, 1000 rockets). The limit is not the flight's: σ·Cp stays within 0.3 % of its
+/// Cp 1 value up to Cp 10⁵. A step with no error at all is `none`.
+pub const MAX_CP: f64 = 10.0;
+
+/// The rule a Cp breaks, if any: finite, > 0, and within [[`MIN_CP`], [`MAX_CP`]].
+pub fn cp_rule(cp: f64) -> Result<f64, String> {
+    if !(cp.is_finite() && cp > 0.0) {
+        Err(format!("must be a finite number > 0 (got {cp})"))
+    } else if !(MIN_CP..=MAX_CP).contains(&cp) {
+        Err(format!("must be between {MIN_CP} and {MAX_CP} (got {cp}); a step with no error at all is none"))
+    } else {
+        Ok(cp)
+    }
+}
+
+/// The quality of one step: a named level, a Cp in [[`MIN_CP`], [`MAX_CP`]], or no error at all (the
+/// paper's Cases 6–9).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Quality {
     Low,
@@ -98,7 +125,7 @@ impl Quality {
 
     fn validate(self, field: &str) -> Result<Self, ValidationError> {
         match self {
-            Quality::Cp(cp) if !(cp.is_finite() && cp > 0.0) => invalid(field, format!("Cp must be a finite number > 0 (got {cp})")),
+            Quality::Cp(cp) => cp_rule(cp).map(Quality::Cp).or_else(|rule| invalid(field, format!("Cp {rule}"))),
             q => Ok(q),
         }
     }
@@ -125,8 +152,7 @@ impl FromStr for Quality {
             "HQ" | "hq" | "high" => Ok(Quality::High),
             "none" | "perfect" => Ok(Quality::Perfect),
             _ => match s.parse::<f64>() {
-                Ok(cp) if cp.is_finite() && cp > 0.0 => Ok(Quality::Cp(cp)),
-                Ok(cp) => Err(format!("Cp must be a finite number > 0 (got {cp})")),
+                Ok(cp) => cp_rule(cp).map(Quality::Cp).map_err(|rule| format!("Cp {rule}")),
                 Err(_) => Err(format!("{s:?} is neither a level (LQ, SQ, HQ, none) nor a Cp")),
             },
         }
@@ -236,6 +262,14 @@ impl FromStr for QualityMix {
     }
 }
 
+/// Largest mean shift of δ accepted, degrees. A shift of the process mean beyond its specification
+/// limits (half-widths 0.1146° to 0.5°, Table 2) makes every part out of specification; beyond 1°
+/// some rockets cannot be flown. Measured with the reference rocket, 1000 rockets per run: with a
+/// shift of 3° on every step at low quality, 5 to 17 rockets in 1000 failed (13.7 km, 20.3 km,
+/// QE 85°), and with 2° at Cp 0.1 one did at QE 85°; with ±1° on every step at Cp [`MIN_CP`] all
+/// 32 000 rockets of eight corner scenarios flew.
+pub const MAX_MEAN_SHIFT_DEG: f64 = 1.0;
+
 /// The error model: a mean shift of δ per step (paper §3.1), zero by default.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -296,5 +330,24 @@ mod tests {
         assert_eq!(err("warhead=SQ,warhead=HQ,warhead_chamber=HQ,propellant=1,nozzle=LQ").field, "warhead");
         assert!(serde_json::from_str::<QualityMix>(r#"{"warhead":"SQ","warhead_chamber":-1,"propellant":"HQ","nozzle":"LQ"}"#).is_err());
         assert!(serde_json::from_str::<QualityMix>(r#"{"warhead":"SQ","warhead_chamber":"XQ","propellant":"HQ","nozzle":"LQ"}"#).is_err());
+    }
+
+    #[test]
+    fn a_cp_the_flight_cannot_use_is_refused_with_the_step() {
+        let mix = |cp: &str| format!("warhead=SQ,warhead_chamber=HQ,propellant={cp},nozzle=LQ").parse::<QualityMix>();
+        for cp in ["5e-324", "0.09", "10.5", "1e300"] {
+            let e = mix(cp).unwrap_err();
+            assert_eq!(e.field, "propellant", "{cp}");
+            assert!(e.rule.starts_with("Cp must be between 0.1 and 10"), "{cp}: {}", e.rule);
+        }
+        assert_eq!(mix("0.1").unwrap().propellant, Quality::Cp(MIN_CP));
+        assert_eq!(mix("10").unwrap().propellant, Quality::Cp(MAX_CP));
+        let built = QualityMix { nozzle: Quality::Cp(5e-324), ..QualityMix::uniform(Quality::Standard) };
+        assert_eq!(built.validate().unwrap_err().field, "nozzle");
+        assert_eq!(QualityMix { nozzle: Quality::Cp(20.0), ..built }.validate().unwrap_err().field, "nozzle");
+        for json in [r#"5e-324"#, "0.05", "11"] {
+            let text = format!(r#"{{"warhead":"SQ","warhead_chamber":{json},"propellant":"HQ","nozzle":"LQ"}}"#);
+            assert!(serde_json::from_str::<QualityMix>(&text).is_err(), "{json}");
+        }
     }
 }
