@@ -7,7 +7,7 @@
 //! It is hand-written rather than taken from a crate because the crates checked (`ode_solvers` 0.6,
 //! `diffsol`, `russell_ode`) either lack event root-finding on the dense output, which the ground
 //! impact needs to better than 1 cm, or are aimed at stiff problems and bring a second nalgebra type
-//! family (see `../shared/docs/stack.md`). The flight right-hand side runs millions of times per Monte
+//! family (stack.md). The flight right-hand side runs millions of times per Monte
 //! Carlo batch, so the stepper works on stack-allocated `SVector`s with no heap traffic per step.
 
 mod adaptive;
