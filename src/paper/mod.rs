@@ -1,4 +1,4 @@
-//! The paper's nine Monte Carlo cases (Table 4) and its DOE (Tables 5–6, [`doe`]), run with our
+//! The paper's nine Monte Carlo cases (Table 4) and its DOE (Tables 5–6, [`doe`](mod@doe)), run with our
 //! model and set beside the published figures; the calibration searches against the paper's and the
 //! firing tables' figures ([`calibration`]).
 //!
