@@ -605,7 +605,7 @@ components:
                   additionalProperties: false
                   properties:
                     level: { type: string }
-                    cp: { type: number, exclusiveMinimum: 0 }
+                    cp: { type: number, minimum: 0.1, maximum: 10 }
                     cost: { type: number, minimum: 0 }
     CostTableVersion:
       type: object
@@ -620,10 +620,10 @@ components:
       type: string
       enum: [warhead, warhead_chamber, propellant, nozzle]
     Quality:
-      description: "A level (LQ, SQ, HQ, with Cp 0.8335, 1.165, 1.835), none (no error), or any Cp > 0."
+      description: "A level (LQ, SQ, HQ, with Cp 0.8335, 1.165, 1.835), none (no error), or a Cp from 0.1 to 10 (the range in which every rocket flies)."
       oneOf:
         - { type: string, enum: [LQ, SQ, HQ, none, lq, sq, hq, low, standard, high, perfect] }
-        - { type: number, exclusiveMinimum: 0 }
+        - { type: number, minimum: 0.1, maximum: 10 }
     QualityMix:
       type: object
       required: [warhead, warhead_chamber, propellant, nozzle]
@@ -638,19 +638,20 @@ components:
       additionalProperties: false
       properties:
         latitude_deg: { type: number, minimum: -89, maximum: 89, default: 45 }
-        longitude_deg: { type: number, default: 0 }
-        azimuth_deg: { type: number, default: 0 }
-        site_altitude_m: { type: number, default: 0 }
+        longitude_deg: { type: number, minimum: -180, maximum: 180, default: 0 }
+        azimuth_deg: { type: number, minimum: -360, maximum: 360, default: 0 }
+        site_altitude_m: { type: number, minimum: -500, maximum: 5000, default: 0 }
         aim:
+          description: "A target range (at most the rocket's maximum range in the scenario, checked by flying it at submission) or a quadrant elevation."
           oneOf:
             - { type: object, required: [range_m], additionalProperties: false, properties: { range_m: { type: number, exclusiveMinimum: 0 } } }
-            - { type: object, required: [qe_deg], additionalProperties: false, properties: { qe_deg: { type: number, exclusiveMinimum: 0, maximum: 85 } } }
+            - { type: object, required: [qe_deg], additionalProperties: false, properties: { qe_deg: { type: number, minimum: 0.5, maximum: 85 } } }
         wind:
           type: object
           additionalProperties: false
           properties:
             speed_m_s: { type: number, minimum: 0, maximum: 60 }
-            from_deg: { type: number }
+            from_deg: { type: number, minimum: -360, maximum: 360 }
         earth: { type: string, enum: [rotating_sphere, flat_non_rotating] }
     EvaluationRequest:
       type: object
@@ -664,10 +665,10 @@ components:
           type: object
           additionalProperties: false
           properties:
-            warhead_deg: { type: number }
-            warhead_chamber_deg: { type: number }
-            propellant_deg: { type: number }
-            nozzle_deg: { type: number }
+            warhead_deg: { type: number, minimum: -1, maximum: 1 }
+            warhead_chamber_deg: { type: number, minimum: -1, maximum: 1 }
+            propellant_deg: { type: number, minimum: -1, maximum: 1 }
+            nozzle_deg: { type: number, minimum: -1, maximum: 1 }
         samples: { type: integer, minimum: 4, maximum: 100000, default: 1000 }
         seed: { type: integer, minimum: 0, default: 1 }
     SurfaceRequest:

@@ -58,7 +58,7 @@ impl CostTable {
                     return invalid(at("cp"), rule);
                 }
                 if !(l.cost.is_finite() && l.cost >= 0.0) {
-                    return invalid(at("cost"), format!("must be a finite number >= 0 (got {})", l.cost));
+                    return invalid(at("cost"), format!("must be a finite number >= 0 (got {})", crate::error::Shown(l.cost)));
                 }
             }
         }

@@ -20,3 +20,31 @@ impl ValidationError {
 pub fn invalid<T>(field: impl Into<String>, rule: impl Into<String>) -> Result<T, ValidationError> {
     Err(ValidationError::new(field, rule))
 }
+
+/// A number as a message shows it: as written for everyday magnitudes, in scientific notation for
+/// the extreme ones (`1e308`, `5e-324`), which Rust's plain `{}` would spell out in hundreds of digits.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Shown(pub f64);
+
+impl std::fmt::Display for Shown {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let v = self.0;
+        if v.is_finite() && v != 0.0 && !(1e-4..1e9).contains(&v.abs()) { write!(f, "{v:e}") } else { write!(f, "{v}") }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Shown;
+
+    #[test]
+    fn extreme_numbers_are_shown_short() {
+        assert_eq!(Shown(1e308).to_string(), "1e308");
+        assert_eq!(Shown(5e-324).to_string(), "5e-324");
+        assert_eq!(Shown(13_700.5).to_string(), "13700.5");
+        assert_eq!(Shown(-1.0).to_string(), "-1");
+        assert_eq!(Shown(0.0).to_string(), "0");
+        assert_eq!(Shown(f64::NAN).to_string(), "NaN");
+        assert_eq!(Shown(f64::INFINITY).to_string(), "inf");
+    }
+}

@@ -53,12 +53,12 @@ pub struct GoalSpec {
 impl GoalSpec {
     pub fn validate(&self) -> Result<(), ValidationError> {
         if !(self.target_area_m2.is_finite() && self.target_area_m2 > 0.0) {
-            return invalid("target_area_m2", format!("must be a finite number > 0 (got {})", self.target_area_m2));
+            return invalid("target_area_m2", format!("must be a finite number > 0 (got {})", crate::error::Shown(self.target_area_m2)));
         }
         if let Some(c) = self.confidence
             && !(0.5..1.0).contains(&c)
         {
-            return invalid("confidence", format!("must be at least 0.5 and below 1 (got {c})"));
+            return invalid("confidence", format!("must be at least 0.5 and below 1 (got {})", crate::error::Shown(c)));
         }
         Ok(())
     }

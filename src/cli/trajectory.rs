@@ -80,7 +80,7 @@ fn check_tolerance(flag: &str, v: f64) -> Result<(), ValidationError> {
     if v.is_finite() && v > 0.0 && v < 1.0 {
         Ok(())
     } else {
-        Err(ValidationError::new(flag, format!("must be a number in (0, 1) (got {v})")))
+        Err(ValidationError::new(flag, format!("must be a number in (0, 1) (got {})", tolplan::error::Shown(v))))
     }
 }
 
@@ -116,7 +116,11 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     check_tolerance("--rtol", args.rtol)?;
     check_tolerance("--atol", args.atol)?;
     if !(args.csv_interval_s.is_finite() && args.csv_interval_s >= 0.0) {
-        return Err(ValidationError::new("--csv-interval-s", format!("must be a finite number >= 0 (got {})", args.csv_interval_s)).into());
+        return Err(ValidationError::new(
+            "--csv-interval-s",
+            format!("must be a finite number >= 0 (got {})", tolplan::error::Shown(args.csv_interval_s)),
+        )
+        .into());
     }
     let design: RocketDesign = match &args.design {
         Some(path) => read_json(path)?,

@@ -39,7 +39,10 @@ impl EvaluationError {
             EvaluationError::Invalid(e) => Some(e.clone()),
             EvaluationError::Aim(AimError::BeyondMaxRange { target_m, max_range_m }) => Some(ValidationError::new(
                 "aim.range_m",
-                format!("must be at most the rocket's maximum range in this scenario, {max_range_m:.0} m (got {target_m:.0} m)"),
+                format!(
+                    "must be at most the rocket's maximum range in this scenario, {max_range_m:.0} m (got {} m)",
+                    crate::error::Shown(target_m.round())
+                ),
             )),
             EvaluationError::Aim(AimError::BelowMinRange { target_m, min_range_m }) => Some(ValidationError::new(
                 "aim.range_m",

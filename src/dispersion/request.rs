@@ -34,7 +34,7 @@ impl EvaluationRequest {
             ("mean_shifts.nozzle_deg", self.mean_shifts.nozzle_deg),
         ] {
             if !(v.is_finite() && v.abs() <= MAX_MEAN_SHIFT_DEG) {
-                return invalid(field, format!("must be a finite angle within ±{MAX_MEAN_SHIFT_DEG}° (got {v})"));
+                return invalid(field, format!("must be a finite angle within ±{MAX_MEAN_SHIFT_DEG}° (got {})", crate::error::Shown(v)));
             }
         }
         Ok(())

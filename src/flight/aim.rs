@@ -15,7 +15,7 @@ const MAX_RANGE_BRACKET_DEG: (f64, f64) = (25.0, 70.0);
 pub enum AimError {
     #[error(transparent)]
     Flight(#[from] FlightError),
-    #[error("the target range {target_m:.0} m is beyond the maximum range {max_range_m:.0} m")]
+    #[error("the target range {} m is beyond the maximum range {max_range_m:.0} m", crate::error::Shown(target_m.round()))]
     BeyondMaxRange { target_m: f64, max_range_m: f64 },
     #[error("the target range {target_m:.0} m is shorter than the range at {MIN_QE_DEG}° elevation ({min_range_m:.0} m)")]
     BelowMinRange { target_m: f64, min_range_m: f64 },

@@ -87,7 +87,7 @@ impl Scenario {
             if v.is_finite() && (lo..=hi).contains(&v) {
                 Ok(())
             } else {
-                invalid(field, format!("must be a finite number in [{lo}, {hi}] (got {v})"))
+                invalid(field, format!("must be a finite number in [{lo}, {hi}] (got {})", crate::error::Shown(v)))
             }
         };
         finite_in("latitude_deg", self.latitude_deg, -89.0, 89.0)?;
@@ -97,11 +97,14 @@ impl Scenario {
         finite_in("wind.speed_m_s", self.wind.speed_m_s, 0.0, 60.0)?;
         finite_in("wind.from_deg", self.wind.from_deg, -360.0, 360.0)?;
         match self.aim {
-            Aim::RangeM(r) if !(r.is_finite() && r > 0.0) => invalid("aim.range_m", format!("must be a finite number > 0 (got {r})")),
+            Aim::RangeM(r) if !(r.is_finite() && r > 0.0) => {
+                invalid("aim.range_m", format!("must be a finite number > 0 (got {})", crate::error::Shown(r)))
+            }
             Aim::QeDeg(q) if !(q.is_finite() && (MIN_QE_DEG..=MAX_QE_DEG).contains(&q)) => invalid(
                 "aim.qe_deg",
                 format!(
-                    "must be a finite number in (0, {MAX_QE_DEG}] and at least {MIN_QE_DEG}, the lowest elevation the launcher is laid at (got {q})"
+                    "must be a finite number in (0, {MAX_QE_DEG}] and at least {MIN_QE_DEG}, the lowest elevation the launcher is laid at (got {})",
+                    crate::error::Shown(q)
                 ),
             ),
             _ => Ok(()),

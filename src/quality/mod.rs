@@ -87,9 +87,9 @@ pub const MAX_CP: f64 = 10.0;
 /// The rule a Cp breaks, if any: finite, > 0, and within [[`MIN_CP`], [`MAX_CP`]].
 pub fn cp_rule(cp: f64) -> Result<f64, String> {
     if !(cp.is_finite() && cp > 0.0) {
-        Err(format!("must be a finite number > 0 (got {cp})"))
+        Err(format!("must be a finite number > 0 (got {})", crate::error::Shown(cp)))
     } else if !(MIN_CP..=MAX_CP).contains(&cp) {
-        Err(format!("must be between {MIN_CP} and {MAX_CP} (got {cp}); a step with no error at all is none"))
+        Err(format!("must be between {MIN_CP} and {MAX_CP} (got {}); a step with no error at all is none", crate::error::Shown(cp)))
     } else {
         Ok(cp)
     }

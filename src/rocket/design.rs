@@ -140,14 +140,14 @@ pub struct RocketDesign {
 }
 
 fn check_positive(field: &str, v: f64) -> Result<(), ValidationError> {
-    if v.is_finite() && v > 0.0 { Ok(()) } else { fail(field, format!("must be a finite number > 0 (got {v})")) }
+    if v.is_finite() && v > 0.0 { Ok(()) } else { fail(field, format!("must be a finite number > 0 (got {})", crate::error::Shown(v))) }
 }
 
 fn check_station(field: &str, v: f64, length_m: f64) -> Result<(), ValidationError> {
     if v.is_finite() && (0.0..=length_m).contains(&v) {
         Ok(())
     } else {
-        fail(field, format!("must lie on the body, between 0 and length_m = {length_m} (got {v})"))
+        fail(field, format!("must lie on the body, between 0 and length_m = {length_m} (got {})", crate::error::Shown(v)))
     }
 }
 
@@ -187,7 +187,10 @@ impl RocketDesign {
         check_positive("launcher.tube_travel_m", self.launcher.tube_travel_m)?;
         let lead = self.launcher.groove_lead_m;
         if !lead.is_finite() || lead == 0.0 {
-            return fail("launcher.groove_lead_m", format!("must be a finite, non-zero length per turn (got {lead})"));
+            return fail(
+                "launcher.groove_lead_m",
+                format!("must be a finite, non-zero length per turn (got {})", crate::error::Shown(lead)),
+            );
         }
         Ok(())
     }

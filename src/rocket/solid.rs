@@ -121,10 +121,18 @@ impl Solid {
     /// Checks the dimensions; the message names the rule that failed.
     pub fn validate(&self) -> Result<(), String> {
         let positive = |name: &str, v: f64| {
-            if v.is_finite() && v > 0.0 { Ok(()) } else { Err(format!("{name} must be a finite number > 0 (got {v})")) }
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(format!("{name} must be a finite number > 0 (got {})", crate::error::Shown(v)))
+            }
         };
         let non_negative = |name: &str, v: f64| {
-            if v.is_finite() && v >= 0.0 { Ok(()) } else { Err(format!("{name} must be a finite number >= 0 (got {v})")) }
+            if v.is_finite() && v >= 0.0 {
+                Ok(())
+            } else {
+                Err(format!("{name} must be a finite number >= 0 (got {})", crate::error::Shown(v)))
+            }
         };
         match *self {
             Solid::Cylinder { length_m, outer_radius_m, inner_radius_m } => {

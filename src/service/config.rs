@@ -25,15 +25,15 @@ fn check_seconds(flag: &str, v: f64, (lo, hi): (f64, f64)) -> Result<(), Validat
     if v.is_finite() && (lo..=hi).contains(&v) {
         Ok(())
     } else {
-        invalid(flag, format!("must be a finite number of seconds from {lo} to {hi} (got {v})"))
+        invalid(flag, format!("must be a finite number of seconds from {lo} to {hi} (got {})", crate::error::Shown(v)))
     }
 }
 
 fn check_count(flag: &str, v: usize, (lo, hi): (usize, usize)) -> Result<(), ValidationError> {
     match (lo..=hi).contains(&v) {
         true => Ok(()),
-        false if hi == usize::MAX => invalid(flag, format!("must be an integer >= {lo} (got {v})")),
-        false => invalid(flag, format!("must be an integer from {lo} to {hi} (got {v})")),
+        false if hi == usize::MAX => invalid(flag, format!("must be an integer >= {lo} (got {})", v)),
+        false => invalid(flag, format!("must be an integer from {lo} to {hi} (got {})", v)),
     }
 }
 
