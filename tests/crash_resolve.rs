@@ -5,28 +5,11 @@
 //! nothing repaired it but another PUT or the nightly run. The gap is held open here by a fail point
 //! (`FAILPOINTS=after-cost-table-version=sleep(..)`) so that the kill lands in it every time.
 
-use std::io::{BufRead, BufReader};
-use std::path::Path;
-use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
 use serde_json::{Value, json};
 
-/// Starts `tolplan serve` on port 0 with the given fail points; the child and its base URL.
-fn spawn_server(db: &Path, failpoints: &str) -> (Child, String) {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_tolplan"))
-        .args(["serve", "--bind", "127.0.0.1:0", "--db", db.to_str().unwrap()])
-        .env("RUST_LOG", "warn")
-        .env("FAILPOINTS", failpoints)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    let mut line = String::new();
-    BufReader::new(child.stdout.take().unwrap()).read_line(&mut line).unwrap();
-    let base = line.trim().strip_prefix("listening on ").expect("the first line names the address").to_string();
-    (child, base)
-}
+mod common;
 
 fn runtime() -> tokio::runtime::Runtime {
     tokio::runtime::Builder::new_current_thread().enable_all().build().unwrap()
@@ -50,16 +33,6 @@ fn wait(what: &str, timeout: Duration, mut done: impl FnMut() -> bool) {
     }
 }
 
-fn table(nozzle_sq: f64) -> Value {
-    let levels = |c: [f64; 3]| json!([{"level": "LQ", "cp": 0.8335, "cost": c[0]}, {"level": "SQ", "cp": 1.165, "cost": c[1]}, {"level": "HQ", "cp": 1.835, "cost": c[2]}]);
-    json!({"currency": "EUR", "steps": [
-        {"step": "warhead", "levels": levels([12.0, 18.0, 30.0])},
-        {"step": "warhead_chamber", "levels": levels([8.0, 14.0, 26.0])},
-        {"step": "propellant", "levels": levels([20.0, 32.0, 55.0])},
-        {"step": "nozzle", "levels": levels([40.0, nozzle_sq, 260.0])},
-    ]})
-}
-
 fn history(base: &str, goal: i64) -> Vec<Value> {
     get(base, &format!("/api/optimisations/{goal}/history"))["versions"].as_array().unwrap().clone()
 }
@@ -69,8 +42,8 @@ fn a_kill_between_a_table_version_and_its_re_solve_is_repaired_on_restart() {
     let dir = std::env::temp_dir().join(format!("tolplan-crash-resolve-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let db = dir.join("t.db");
-    let (mut server, base) = spawn_server(&db, "");
-    let t = send(reqwest::Method::POST, &base, "/api/cost-tables", &json!({"name": "plant", "table": table(95.0)}));
+    let (mut server, base) = common::spawn_server(&db, &[], &[]);
+    let t = send(reqwest::Method::POST, &base, "/api/cost-tables", &json!({"name": "plant", "table": common::table(95.0)}));
     let tid = t["id"].as_i64().unwrap();
     let g =
         send(reqwest::Method::POST, &base, "/api/optimisations", &json!({"cost_table_id": tid, "target_area_m2": 60000.0, "samples": 12}));
@@ -82,9 +55,9 @@ fn a_kill_between_a_table_version_and_its_re_solve_is_repaired_on_restart() {
     for trial in 1..=3 {
         let version = trial + 1;
         // The PUT commits its version, then sleeps at the fail point, where it is killed.
-        let (mut server, base) = spawn_server(&db, "after-cost-table-version=sleep(20000)");
+        let (mut server, base) = common::spawn_server(&db, &[], &[("FAILPOINTS", "after-cost-table-version=sleep(20000)")]);
         let put = {
-            let (base, body) = (base.clone(), json!({"table": table(95.0 - 10.0 * trial as f64)}));
+            let (base, body) = (base.clone(), json!({"table": common::table(95.0 - 10.0 * trial as f64)}));
             std::thread::spawn(move || {
                 runtime().block_on(async {
                     let _ = reqwest::Client::new().put(format!("{base}/api/cost-tables/{tid}")).json(&body).send().await;
@@ -100,7 +73,7 @@ fn a_kill_between_a_table_version_and_its_re_solve_is_repaired_on_restart() {
         let _ = put.join();
 
         // Restarted without the fail point: the duty that committed with the version is carried out.
-        let (mut server, base) = spawn_server(&db, "");
+        let (mut server, base) = common::spawn_server(&db, &[], &[]);
         let mut h = Vec::new();
         wait("the goal is solved on the new version", Duration::from_secs(30), || {
             h = history(&base, goal);

@@ -8,9 +8,7 @@
 //! (its impacts are made up, its statistics computed from them): flying 100 000 rockets would take
 //! a minute here and has nothing to do with how the answer is served.
 
-use std::io::{BufRead, BufReader};
 use std::path::Path;
-use std::process::{Child, Command, Stdio};
 
 use futures_util::future::join_all;
 use serde_json::Value;
@@ -19,6 +17,8 @@ use tolplan::planning::requests::{EvaluationBody, StoredRequest};
 use tolplan::quality::{Quality, QualityMix};
 use tolplan::store::Store;
 use tolplan::store::evaluations::{ImpactRow, NewEvaluation};
+
+mod common;
 
 const SAMPLES: usize = 100_000;
 /// The bound of the issue: resident set of the server, bytes.
@@ -67,19 +67,6 @@ async fn store_large_evaluation(db: &Path) -> i64 {
     evaluation
 }
 
-fn spawn_server(db: &Path) -> (Child, String) {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_tolplan"))
-        .args(["serve", "--bind", "127.0.0.1:0", "--db", db.to_str().unwrap()])
-        .env("RUST_LOG", "warn")
-        .stdout(Stdio::piped())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    let mut line = String::new();
-    BufReader::new(child.stdout.take().unwrap()).read_line(&mut line).unwrap();
-    (child, line.trim().strip_prefix("listening on ").unwrap().to_string())
-}
-
 /// A field of /proc/PID/status in bytes (VmHWM: the peak resident set; VmRSS: now).
 fn status_bytes(pid: u32, field: &str) -> u64 {
     let status = std::fs::read_to_string(format!("/proc/{pid}/status")).unwrap();
@@ -93,7 +80,7 @@ async fn twenty_concurrent_reads_of_a_100_000_rocket_result_stay_under_150_mb() 
     let _ = std::fs::remove_dir_all(&dir);
     let db = dir.join("t.db");
     let id = store_large_evaluation(&db).await;
-    let (mut server, base) = spawn_server(&db);
+    let (mut server, base) = common::spawn_server(&db, &[], &[]);
     let pid = server.id();
     let c = reqwest::Client::new();
     let before = status_bytes(pid, "VmRSS");

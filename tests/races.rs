@@ -12,25 +12,16 @@ mod common;
 
 const MIX: &str = r#"{"warhead": "SQ", "warhead_chamber": "HQ", "propellant": 1.4, "nozzle": "LQ"}"#;
 
-fn table(nozzle_sq: f64) -> Value {
-    let levels = |c: [f64; 3]| json!([{"level": "LQ", "cp": 0.8335, "cost": c[0]}, {"level": "SQ", "cp": 1.165, "cost": c[1]}, {"level": "HQ", "cp": 1.835, "cost": c[2]}]);
-    json!({"currency": "EUR", "steps": [
-        {"step": "warhead", "levels": levels([12.0, 18.0, 30.0])},
-        {"step": "warhead_chamber", "levels": levels([8.0, 14.0, 26.0])},
-        {"step": "propellant", "levels": levels([20.0, 32.0, 55.0])},
-        {"step": "nozzle", "levels": levels([40.0, nozzle_sq, 260.0])},
-    ]})
-}
-
 async fn json_of(res: reqwest::Response) -> (StatusCode, Value) {
     let status = res.status();
     (status, res.json().await.unwrap_or(Value::Null))
 }
 
 async fn create_table(c: &Client, base: &str) -> i64 {
-    let (status, t) =
-        json_of(c.post(format!("{base}/api/cost-tables")).json(&json!({"name": "plant", "table": table(95.0)})).send().await.unwrap())
-            .await;
+    let (status, t) = json_of(
+        c.post(format!("{base}/api/cost-tables")).json(&json!({"name": "plant", "table": common::table(95.0)})).send().await.unwrap(),
+    )
+    .await;
     assert_eq!(status, StatusCode::CREATED);
     t["id"].as_i64().unwrap()
 }
@@ -159,7 +150,7 @@ async fn every_put_answers_with_the_version_it_wrote() {
     let tid = create_table(&c, &base).await;
     let answers = join_all((0..30).map(|k| {
         let (c, url) = (c.clone(), format!("{base}/api/cost-tables/{tid}"));
-        async move { (k, json_of(c.put(url).json(&json!({"table": table(100.0 + k as f64)})).send().await.unwrap()).await) }
+        async move { (k, json_of(c.put(url).json(&json!({"table": common::table(100.0 + k as f64)})).send().await.unwrap()).await) }
     }))
     .await;
     let mut versions = std::collections::BTreeSet::new();
@@ -198,7 +189,7 @@ async fn a_burst_of_updates_ends_with_the_goal_on_the_last_version_and_no_duplic
     solved(&c, &base, id).await;
     let statuses = join_all((0..120).map(|k| {
         let (c, url) = (c.clone(), format!("{base}/api/cost-tables/{tid}"));
-        async move { c.put(url).json(&json!({"table": table(60.0 + (k % 7) as f64 * 20.0)})).send().await.unwrap().status() }
+        async move { c.put(url).json(&json!({"table": common::table(60.0 + (k % 7) as f64 * 20.0)})).send().await.unwrap().status() }
     }))
     .await;
     assert!(statuses.iter().all(|s| *s == StatusCode::OK), "{statuses:?}");

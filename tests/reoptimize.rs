@@ -13,16 +13,6 @@ use tolplan::store::Store;
 
 mod common;
 
-fn table(nozzle_sq: f64) -> Value {
-    let levels = |c: [f64; 3]| json!([{"level": "LQ", "cp": 0.8335, "cost": c[0]}, {"level": "SQ", "cp": 1.165, "cost": c[1]}, {"level": "HQ", "cp": 1.835, "cost": c[2]}]);
-    json!({"currency": "EUR", "steps": [
-        {"step": "warhead", "levels": levels([12.0, 18.0, 30.0])},
-        {"step": "warhead_chamber", "levels": levels([8.0, 14.0, 26.0])},
-        {"step": "propellant", "levels": levels([20.0, 32.0, 55.0])},
-        {"step": "nozzle", "levels": levels([40.0, nozzle_sq, 260.0])},
-    ]})
-}
-
 /// Reads the goal until it is solved (the surface's fourteen small runs take a few seconds).
 async fn solved(c: &Client, base: &str, id: i64) -> Value {
     for _ in 0..1200 {
@@ -47,10 +37,18 @@ async fn goals_are_solved_again_when_their_cost_table_changes_and_nightly() {
     let base = common::start(config).await;
     let c = Client::new();
     let post = |url: String, body: Value| c.post(url).json(&body).send();
-    let t: Value =
-        post(format!("{base}/api/cost-tables"), json!({"name": "plant A", "table": table(95.0)})).await.unwrap().json().await.unwrap();
-    let other: Value =
-        post(format!("{base}/api/cost-tables"), json!({"name": "plant B", "table": table(95.0)})).await.unwrap().json().await.unwrap();
+    let t: Value = post(format!("{base}/api/cost-tables"), json!({"name": "plant A", "table": common::table(95.0)}))
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap();
+    let other: Value = post(format!("{base}/api/cost-tables"), json!({"name": "plant B", "table": common::table(95.0)}))
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap();
     let (tid, oid) = (t["id"].as_i64().unwrap(), other["id"].as_i64().unwrap());
 
     // Bad goals are refused with the field.
@@ -77,7 +75,7 @@ async fn goals_are_solved_again_when_their_cost_table_changes_and_nightly() {
     let other_goal = r.json::<Value>().await.unwrap()["id"].as_i64().unwrap();
 
     // A new version of the table: its goal is solved again, the other table's goal is not.
-    let r = c.put(format!("{base}/api/cost-tables/{tid}")).json(&json!({"table": table(45.0)})).send().await.unwrap();
+    let r = c.put(format!("{base}/api/cost-tables/{tid}")).json(&json!({"table": common::table(45.0)})).send().await.unwrap();
     assert_eq!(r.status(), StatusCode::OK);
     let put: Value = r.json().await.unwrap();
     assert_eq!(put["version"], 2);
@@ -105,7 +103,7 @@ async fn goals_are_solved_again_when_their_cost_table_changes_and_nightly() {
     // duties were kept would hold). Only the nightly pass can find it.
     sqlx::query("INSERT INTO cost_table_versions (cost_table_id, version, table_json) VALUES ($1, 3, $2)")
         .bind(tid)
-        .bind(table(50.0).to_string())
+        .bind(common::table(50.0).to_string())
         .execute(&store.pool)
         .await
         .unwrap();
@@ -144,7 +142,7 @@ async fn the_confirming_run_uses_the_goals_confirm_seed() {
     let c = Client::new();
     let t: Value = c
         .post(format!("{base}/api/cost-tables"))
-        .json(&json!({"name": "plant", "table": table(95.0)}))
+        .json(&json!({"name": "plant", "table": common::table(95.0)}))
         .send()
         .await
         .unwrap()

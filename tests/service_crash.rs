@@ -1,27 +1,12 @@
 //! Durability: a server killed with SIGKILL in the middle of a job, restarted on the same database,
 //! finishes the job with results identical to an uninterrupted run.
 
-use std::io::{BufRead, BufReader};
-use std::path::Path;
-use std::process::{Child, Command, Stdio};
+use std::process::Command;
 use std::time::{Duration, Instant};
 
 use serde_json::{Value, json};
 
-/// Starts `tolplan serve` on port 0; returns the child and its base URL (from its first line).
-fn spawn_server(db: &Path) -> (Child, String) {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_tolplan"))
-        .args(["serve", "--bind", "127.0.0.1:0", "--db", db.to_str().unwrap(), "--lease-s", "2"])
-        .env("RUST_LOG", "warn")
-        .stdout(Stdio::piped())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    let mut line = String::new();
-    BufReader::new(child.stdout.take().unwrap()).read_line(&mut line).unwrap();
-    let base = line.trim().strip_prefix("listening on ").expect("the first line names the address").to_string();
-    (child, base)
-}
+mod common;
 
 fn get(base: &str, path: &str) -> Value {
     // A blocking client keeps this test free of an async runtime.
@@ -55,7 +40,7 @@ fn a_killed_job_resumes_and_ends_as_an_uninterrupted_run() {
 
     // Interrupted: kill the server once some batches have committed, but not all.
     let db = dir.join("killed.db");
-    let (mut server, base) = spawn_server(&db);
+    let (mut server, base) = common::spawn_server(&db, &["--lease-s", "2"], &[]);
     let posted = post(&base, "/api/evaluations", &body);
     let (eval, job) = (posted["evaluation_id"].as_i64().unwrap(), posted["job"]["id"].as_i64().unwrap());
     let mid = wait_for(&base, job, |j| j["samples_done"].as_i64().unwrap() >= 200, Duration::from_secs(60));
@@ -67,7 +52,7 @@ fn a_killed_job_resumes_and_ends_as_an_uninterrupted_run() {
     assert!(done_at_kill < 4000, "the job finished before the kill; make it longer");
 
     // Restart on the same database: the lease runs out and the job resumes from its batches.
-    let (mut server, base) = spawn_server(&db);
+    let (mut server, base) = common::spawn_server(&db, &["--lease-s", "2"], &[]);
     let finished = wait_for(&base, job, |j| j["state"] == "done", Duration::from_secs(120));
     assert!(finished["attempts"].as_i64().unwrap() >= 2, "{finished}");
     let resumed = get(&base, &format!("/api/evaluations/{eval}"));
@@ -75,7 +60,7 @@ fn a_killed_job_resumes_and_ends_as_an_uninterrupted_run() {
     server.wait().unwrap();
 
     // Uninterrupted, on a fresh database.
-    let (mut server, base) = spawn_server(&dir.join("clean.db"));
+    let (mut server, base) = common::spawn_server(&dir.join("clean.db"), &["--lease-s", "2"], &[]);
     let posted = post(&base, "/api/evaluations", &body);
     wait_for(&base, posted["job"]["id"].as_i64().unwrap(), |j| j["state"] == "done", Duration::from_secs(120));
     let clean = get(&base, &format!("/api/evaluations/{}", posted["evaluation_id"]));
@@ -93,7 +78,7 @@ fn sigterm_stops_cleanly_and_gives_the_running_job_back() {
     let dir = std::env::temp_dir().join(format!("tolplan-term-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let db = dir.join("term.db");
-    let (mut server, base) = spawn_server(&db);
+    let (mut server, base) = common::spawn_server(&db, &["--lease-s", "2"], &[]);
     let body =
         json!({ "mix": { "warhead": "LQ", "warhead_chamber": "LQ", "propellant": "LQ", "nozzle": "LQ" }, "samples": 20000, "seed": 5 });
     let job = post(&base, "/api/evaluations", &body)["job"]["id"].as_i64().unwrap();
@@ -110,7 +95,7 @@ fn sigterm_stops_cleanly_and_gives_the_running_job_back() {
     };
     assert!(exit.success(), "exit status {exit}");
     // On the next start the job is queued again (released, not left to its lease) with its batches.
-    let (mut server, base) = spawn_server(&db);
+    let (mut server, base) = common::spawn_server(&db, &["--lease-s", "2"], &[]);
     let j = get(&base, &format!("/api/jobs/{job}"));
     assert!(j["samples_done"].as_i64().unwrap() >= 100, "{j}");
     assert_ne!(j["state"], "failed");

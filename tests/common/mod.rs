@@ -46,3 +46,34 @@ pub async fn start(config: ServeConfig) -> String {
     });
     format!("http://{}", rx.await.unwrap())
 }
+
+/// Starts the built `tolplan serve` on port 0 on `db`, with `args` added and `envs` set; returns
+/// the child and its base URL (from its first line).
+pub fn spawn_server(db: &std::path::Path, args: &[&str], envs: &[(&str, &str)]) -> (std::process::Child, String) {
+    use std::io::{BufRead, BufReader};
+    use std::process::{Command, Stdio};
+    let mut child = Command::new(env!("CARGO_BIN_EXE_tolplan"))
+        .args(["serve", "--bind", "127.0.0.1:0", "--db", db.to_str().unwrap()])
+        .args(args)
+        .env("RUST_LOG", "warn")
+        .envs(envs.iter().copied())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let mut line = String::new();
+    BufReader::new(child.stdout.take().unwrap()).read_line(&mut line).unwrap();
+    let base = line.trim().strip_prefix("listening on ").expect("the first line names the address").to_string();
+    (child, base)
+}
+
+/// A cost table of the four steps at LQ, SQ and HQ, with the nozzle's SQ at `nozzle_sq` EUR.
+pub fn table(nozzle_sq: f64) -> serde_json::Value {
+    let levels = |c: [f64; 3]| serde_json::json!([{"level": "LQ", "cp": 0.8335, "cost": c[0]}, {"level": "SQ", "cp": 1.165, "cost": c[1]}, {"level": "HQ", "cp": 1.835, "cost": c[2]}]);
+    serde_json::json!({"currency": "EUR", "steps": [
+        {"step": "warhead", "levels": levels([12.0, 18.0, 30.0])},
+        {"step": "warhead_chamber", "levels": levels([8.0, 14.0, 26.0])},
+        {"step": "propellant", "levels": levels([20.0, 32.0, 55.0])},
+        {"step": "nozzle", "levels": levels([40.0, nozzle_sq, 260.0])},
+    ]})
+}
