@@ -400,7 +400,7 @@ paths:
       summary: A goal with its latest solution
       responses:
         "200":
-          description: The goal (state solved or waiting_for_surface).
+          description: The goal (state solved, solving, or waiting_for_surface). Reading a goal never solves it.
           content:
             application/json:
               schema: { $ref: "#/components/schemas/Goal" }
@@ -605,7 +605,7 @@ components:
                   additionalProperties: false
                   properties:
                     level: { type: string }
-                    cp: { type: number, exclusiveMinimum: 0 }
+                    cp: { type: number, minimum: 0.1, maximum: 10 }
                     cost: { type: number, minimum: 0 }
     CostTableVersion:
       type: object
@@ -620,10 +620,10 @@ components:
       type: string
       enum: [warhead, warhead_chamber, propellant, nozzle]
     Quality:
-      description: "A level (LQ, SQ, HQ, with Cp 0.8335, 1.165, 1.835), none (no error), or any Cp > 0."
+      description: "A level (LQ, SQ, HQ, with Cp 0.8335, 1.165, 1.835), none (no error), or a Cp from 0.1 to 10 (the range in which every rocket flies)."
       oneOf:
         - { type: string, enum: [LQ, SQ, HQ, none, lq, sq, hq, low, standard, high, perfect] }
-        - { type: number, exclusiveMinimum: 0 }
+        - { type: number, minimum: 0.1, maximum: 10 }
     QualityMix:
       type: object
       required: [warhead, warhead_chamber, propellant, nozzle]
@@ -638,19 +638,20 @@ components:
       additionalProperties: false
       properties:
         latitude_deg: { type: number, minimum: -89, maximum: 89, default: 45 }
-        longitude_deg: { type: number, default: 0 }
-        azimuth_deg: { type: number, default: 0 }
-        site_altitude_m: { type: number, default: 0 }
+        longitude_deg: { type: number, minimum: -180, maximum: 180, default: 0 }
+        azimuth_deg: { type: number, minimum: -360, maximum: 360, default: 0 }
+        site_altitude_m: { type: number, minimum: -500, maximum: 5000, default: 0 }
         aim:
+          description: "A target range (at most the rocket's maximum range in the scenario, checked by flying it at submission) or a quadrant elevation."
           oneOf:
             - { type: object, required: [range_m], additionalProperties: false, properties: { range_m: { type: number, exclusiveMinimum: 0 } } }
-            - { type: object, required: [qe_deg], additionalProperties: false, properties: { qe_deg: { type: number, exclusiveMinimum: 0, maximum: 85 } } }
+            - { type: object, required: [qe_deg], additionalProperties: false, properties: { qe_deg: { type: number, minimum: 0.5, maximum: 85 } } }
         wind:
           type: object
           additionalProperties: false
           properties:
             speed_m_s: { type: number, minimum: 0, maximum: 60 }
-            from_deg: { type: number }
+            from_deg: { type: number, minimum: -360, maximum: 360 }
         earth: { type: string, enum: [rotating_sphere, flat_non_rotating] }
     EvaluationRequest:
       type: object
@@ -664,10 +665,10 @@ components:
           type: object
           additionalProperties: false
           properties:
-            warhead_deg: { type: number }
-            warhead_chamber_deg: { type: number }
-            propellant_deg: { type: number }
-            nozzle_deg: { type: number }
+            warhead_deg: { type: number, minimum: -1, maximum: 1 }
+            warhead_chamber_deg: { type: number, minimum: -1, maximum: 1 }
+            propellant_deg: { type: number, minimum: -1, maximum: 1 }
+            nozzle_deg: { type: number, minimum: -1, maximum: 1 }
         samples: { type: integer, minimum: 4, maximum: 100000, default: 1000 }
         seed: { type: integer, minimum: 0, default: 1 }
     SurfaceRequest:
@@ -761,7 +762,10 @@ components:
       properties:
         goal_id: { type: integer }
         version: { type: [integer, "null"] }
-        outcome: { type: string, enum: [solved, waiting_for_surface] }
+        outcome:
+          type: string
+          enum: [solved, waiting_for_surface, pending]
+          description: "solved: its latest version is on the table's latest version; waiting_for_surface: solved when its surface's last run finishes; pending: the table kept changing while it was solved, the server's duty pass solves it on the last version."
     GoalRequest:
       type: object
       required: [cost_table_id, target_area_m2]
@@ -791,7 +795,10 @@ components:
         id: { type: integer }
         name: { type: string }
         created_at: { type: string }
-        state: { type: string, enum: [solved, waiting_for_surface] }
+        state:
+          type: string
+          enum: [solved, solving, waiting_for_surface]
+          description: "solving: the surface is done and the first solution is being written (by the server's duty pass, within moments)."
         request: { type: object }
         cost_table_id: { type: integer }
         surface:
@@ -843,7 +850,7 @@ components:
           required: [state, evaluation_id, area_m2, confirmed]
           description: The confirming Monte Carlo run of the chosen mix (the surface's samples; its seed, or confirm_seed).
           properties:
-            state: { type: string, enum: [done, queued, running, failed, cancelled, not_submitted, unknown] }
+            state: { type: string, enum: [done, queued, running, failed, cancelled, not_submitted] }
             evaluation_id: { type: [integer, "null"] }
             area_m2: { type: [number, "null"] }
             confirmed: { type: [boolean, "null"], description: "Whether the run's area (of the goal's kind) meets the target." }

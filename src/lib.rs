@@ -6,15 +6,15 @@
 //! over many rockets gives the dispersion.
 
 pub mod allocation;
-pub mod calibration;
 pub mod cost;
 pub mod dispersion;
 pub mod error;
 pub mod flight;
 pub mod integrate;
+pub mod math;
 pub mod paper;
+pub mod planning;
 pub mod quality;
 pub mod rocket;
 pub mod service;
-pub mod solve1d;
 pub mod store;

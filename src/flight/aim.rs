@@ -4,20 +4,18 @@
 use thiserror::Error;
 
 use super::fly::{Flight, FlightError, FlightOptions, fly};
-use super::scenario::Environment;
+use super::scenario::{Environment, MIN_QE_DEG};
+use crate::math::solve1d::{Solve1dError, maximize, root};
 use crate::rocket::{Imperfections, Rocket};
-use crate::solve1d::{Solve1dError, maximize, root};
 
 /// Elevation bracket searched for the maximum range, degrees.
 const MAX_RANGE_BRACKET_DEG: (f64, f64) = (25.0, 70.0);
-/// Lowest elevation considered when aiming, degrees.
-const MIN_QE_DEG: f64 = 0.5;
 
 #[derive(Debug, Clone, Copy, PartialEq, Error)]
 pub enum AimError {
     #[error(transparent)]
     Flight(#[from] FlightError),
-    #[error("the target range {target_m:.0} m is beyond the maximum range {max_range_m:.0} m")]
+    #[error("the target range {} m is beyond the maximum range {max_range_m:.0} m", crate::error::Shown(target_m.round()))]
     BeyondMaxRange { target_m: f64, max_range_m: f64 },
     #[error("the target range {target_m:.0} m is shorter than the range at {MIN_QE_DEG}° elevation ({min_range_m:.0} m)")]
     BelowMinRange { target_m: f64, min_range_m: f64 },

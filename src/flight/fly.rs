@@ -8,7 +8,7 @@
 //! non-rolling coordinates of [`super::nonrolling`]; what the flight reports is in G-CS.
 
 use nalgebra::{SVector, Vector3};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use super::model::{FlightState, G6dof, Outputs, STATE_LEN, TubeState};
@@ -62,7 +62,7 @@ pub enum FlightError {
 }
 
 /// The ground impact.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Impact {
     /// Time from ignition, s.
     pub time_s: f64,
@@ -351,7 +351,7 @@ fn lift_off_s(model: &G6dof) -> Option<f64> {
     let mut lo = 0.0;
     for hi in model.rocket.thrust.breakpoints_s().iter().copied().filter(|&b| b > 0.0) {
         if accel(hi) > 0.0 {
-            return crate::solve1d::root(|t| Ok::<_, ()>(accel(t)), lo, hi, 1e-12).ok();
+            return crate::math::solve1d::root(|t| Ok::<_, ()>(accel(t)), lo, hi, 1e-12).ok();
         }
         lo = hi;
     }
