@@ -25,7 +25,7 @@ fn benches(c: &mut Criterion) {
     let rocket = Rocket::reference();
     let surface = build(&rocket, &Scenario::default(), 200, 1, &[], &FlightOptions::default(), &|_, _| {}).unwrap().surface;
     let table: CostTable = serde_json::from_str(include_str!("../static/examples/cost-table.json")).unwrap();
-    let goal = GoalSpec { target_area_m2: 60_000.0, area_kind: AreaKind::Paper, confidence: None };
+    let goal = GoalSpec { target_area_m2: 60_000.0, area_kind: AreaKind::Paper, confidence: None, held: Default::default() };
     g.bench_function("4x3 reference goal, cached surface", |b| b.iter(|| solve_goal(&surface, &table, &goal).unwrap()));
     g.finish();
 }

@@ -9,12 +9,12 @@ use tolplan::flight::{Environment, FlightOptions, Method, Scenario, fly, qe_for_
 use tolplan::rocket::{Imperfections, Misalignment, Rocket};
 
 fn imperfect() -> Imperfections {
-    Imperfections {
-        warhead: Misalignment::from_deg(0.2, 10.0),
-        warhead_chamber: Misalignment::from_deg(0.132, 100.0),
-        propellant: Misalignment::from_deg(0.132, 220.0),
-        nozzle: Misalignment::from_deg(0.046, 300.0),
-    }
+    Imperfections::paper([
+        Misalignment::from_deg(0.2, 10.0),
+        Misalignment::from_deg(0.132, 100.0),
+        Misalignment::from_deg(0.132, 220.0),
+        Misalignment::from_deg(0.046, 300.0),
+    ])
 }
 
 fn trajectory(c: &mut Criterion) {

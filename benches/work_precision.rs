@@ -7,7 +7,8 @@
 use std::time::Instant;
 
 use tolplan::flight::{Environment, FlightOptions, Impact, Method, Scenario, fly};
-use tolplan::quality::{Quality, QualityMix, draws, imperfections};
+use tolplan::dispersion::{ErrorDraw, imperfections};
+use tolplan::quality::{Quality, QualityMix};
 use tolplan::rocket::{Imperfections, Rocket};
 
 const ROCKETS: u64 = 40;
@@ -18,9 +19,8 @@ fn main() {
     let env = Environment::new(&Scenario::default()).unwrap();
     let base = FlightOptions::default();
     let qe = 18.452f64.to_radians();
-    let sigmas = QualityMix::uniform(Quality::Low).sigmas_rad();
-    let rockets: Vec<Imperfections> =
-        [Imperfections::none()].into_iter().chain((0..ROCKETS).map(|i| imperfections(&sigmas, &[0.0; 4], &draws(7, i)))).collect();
+    let draws = ErrorDraw::of(&rocket, &QualityMix::uniform(&rocket.characteristics, Quality::Low), 7).unwrap();
+    let rockets: Vec<Imperfections> = [Imperfections::none()].into_iter().chain((0..ROCKETS).map(|i| imperfections(&draws, i))).collect();
     let impacts = |o: &FlightOptions| -> (Vec<Impact>, usize) {
         let flights: Vec<_> = rockets.iter().map(|imp| fly(&rocket, imp, &env, qe, o).unwrap()).collect();
         let evaluations = flights.iter().map(|f| f.work.rhs_evaluations).sum::<usize>() / flights.len();

@@ -21,9 +21,9 @@ fn a_part_given_by_density_gets_its_mass_from_its_volume() {
     case.mass_kg = None;
     case.density_kg_m3 = Some(7850.0);
     let volume = std::f64::consts::PI * (0.061f64.powi(2) - 0.0575f64.powi(2)) * 1.90;
-    let mass = Rocket::new(d).unwrap().groups.body.mass_kg;
-    let reference_body = Rocket::reference().groups.body.mass_kg;
-    assert!((mass - (reference_body - 19.4 + 7850.0 * volume)).abs() < 1e-9);
+    let mass = Rocket::new(d).unwrap().ideal_at_ignition().mass_kg;
+    let reference = Rocket::reference().ideal_at_ignition().mass_kg;
+    assert!((mass - (reference - 19.4 + 7850.0 * volume)).abs() < 1e-9);
 }
 
 fn rejected(edit: impl FnOnce(&mut RocketDesign)) -> (String, String) {
@@ -68,8 +68,16 @@ fn geometry_must_fit_the_rocket() {
     let (field, rule) = rejected(|d| d.parts[8].station_m = 2.0);
     assert_eq!(field, "parts[8].solid");
     assert!(rule.contains("past the rocket's length_m"), "{rule}");
-    let (field, _) = rejected(|d| d.warhead_joint_station_m = 0.5);
+    // An older design, without a characteristics list, places the paper's four by two stations:
+    // its warhead parts must lie forward of the joint.
+    let (field, _) = rejected(|d| {
+        d.characteristics.clear();
+        d.warhead_joint_station_m = Some(0.5);
+        d.propellant_pivot_station_m = Some(1.63);
+    });
     assert_eq!(field, "parts[1].role");
+    let (field, _) = rejected(|d| d.characteristics[1].pivot_station_m = Some(3.5));
+    assert_eq!(field, "characteristics[1].pivot_station_m");
     let (field, _) = rejected(|d| d.motor.nozzle_station_m = 3.5);
     assert_eq!(field, "motor.nozzle_station_m");
 }

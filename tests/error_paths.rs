@@ -1,7 +1,7 @@
 //! Each manufacturing error, alone, makes an imperfect rocket and moves its impact (paper §2).
 
 use tolplan::flight::{Environment, FlightOptions, Impact, Scenario, fly, qe_for_range};
-use tolplan::rocket::{Imperfections, Misalignment, Rocket};
+use tolplan::rocket::{ErrorValue, Imperfections, Misalignment, Rocket};
 
 struct Setup {
     rocket: Rocket,
@@ -25,17 +25,16 @@ fn impact(s: &Setup, imp: &Imperfections) -> Impact {
 #[test]
 fn each_error_alone_makes_an_imperfect_rocket() {
     // Ideal: Iy = Iz, no products of inertia, centre of gravity on the axis. Each geometric error
-    // breaks the symmetry of the tensor; the warhead errors also move the centre of gravity off the
-    // axis, while the grain tilts about its own centre (paper §4.2: the platform's and the rocket's
-    // centres leave the axis, the propellant's does not). The nozzle error moves no mass but turns
-    // the thrust off the axis. With all errors together the centre of gravity is off the axis.
+    // breaks the symmetry of the tensor and moves the centre of gravity off the axis: the warhead
+    // errors turn parts about the warhead–chamber joint, the grain turns about its forward support
+    // (docs/propellant-error.md). The nozzle error moves no mass but turns the thrust off the axis.
     let r = Rocket::reference();
     let m = Misalignment::from_deg(0.3, 60.0);
     let cases = [
-        ("warhead", Imperfections { warhead: m, ..Default::default() }, true),
-        ("warhead_chamber", Imperfections { warhead_chamber: m, ..Default::default() }, true),
-        ("propellant", Imperfections { propellant: m, ..Default::default() }, false),
-        ("all", Imperfections { warhead: m, warhead_chamber: m, propellant: m, nozzle: m }, true),
+        ("warhead", Imperfections::none().with(0, ErrorValue::Vector(m)), true),
+        ("warhead_chamber", Imperfections::none().with(1, ErrorValue::Vector(m)), true),
+        ("propellant", Imperfections::none().with(2, ErrorValue::Vector(m)), true),
+        ("all", Imperfections::none().with(0, ErrorValue::Vector(m)).with(1, ErrorValue::Vector(m)).with(2, ErrorValue::Vector(m)).with(3, ErrorValue::Vector(m)), true),
     ];
     for (name, imp, moves_cg) in cases {
         let s = r.assemble(&imp).mass_state(0.0);
@@ -45,7 +44,7 @@ fn each_error_alone_makes_an_imperfect_rocket() {
         let off_axis = s.cg_m.y.hypot(s.cg_m.z);
         assert_eq!(off_axis > 1e-6, moves_cg, "{name}: centre of gravity {off_axis} m off the axis");
     }
-    let nozzle = r.assemble(&Imperfections { nozzle: m, ..Default::default() });
+    let nozzle = r.assemble(&Imperfections::none().with(3, ErrorValue::Vector(m)));
     assert!(nozzle.thrust_axis.y.hypot(nozzle.thrust_axis.z) > 1e-3);
 }
 
@@ -56,10 +55,10 @@ fn each_error_alone_moves_the_impact() {
     let s = setup();
     let ideal = impact(&s, &Imperfections::none());
     let cases = [
-        ("warhead", Imperfections { warhead: Misalignment::from_deg(0.2, 30.0), ..Default::default() }),
-        ("warhead_chamber", Imperfections { warhead_chamber: Misalignment::from_deg(0.132, 30.0), ..Default::default() }),
-        ("propellant", Imperfections { propellant: Misalignment::from_deg(0.132, 30.0), ..Default::default() }),
-        ("nozzle", Imperfections { nozzle: Misalignment::from_deg(0.046, 30.0), ..Default::default() }),
+        ("warhead", Imperfections::none().with(0, ErrorValue::Vector(Misalignment::from_deg(0.2, 30.0)))),
+        ("warhead_chamber", Imperfections::none().with(1, ErrorValue::Vector(Misalignment::from_deg(0.132, 30.0)))),
+        ("propellant", Imperfections::none().with(2, ErrorValue::Vector(Misalignment::from_deg(0.132, 30.0)))),
+        ("nozzle", Imperfections::none().with(3, ErrorValue::Vector(Misalignment::from_deg(0.046, 30.0)))),
     ];
     for (name, imp) in cases {
         let i = impact(&s, &imp);
@@ -76,7 +75,7 @@ fn nozzle_error_swept_in_roll_moves_the_impact_around_the_ideal_in_a_closed_loop
     let ideal = impact(&s, &Imperfections::none());
     let angles: Vec<f64> = (0..8)
         .map(|k| {
-            let imp = Imperfections { nozzle: Misalignment::from_deg(0.046, 45.0 * k as f64), ..Default::default() };
+            let imp = Imperfections::none().with(3, ErrorValue::Vector(Misalignment::from_deg(0.046, 45.0 * k as f64)));
             let i = impact(&s, &imp);
             let (dr, dd) = (i.range_m - ideal.range_m, i.drift_m - ideal.drift_m);
             assert!(dr.hypot(dd) > 5.0, "φ_N = {}°: offset only {} m", 45 * k, dr.hypot(dd));

@@ -30,8 +30,7 @@ async fn store_large_evaluation(db: &Path) -> i64 {
     let body = EvaluationBody {
         rocket_id: None,
         scenario: Default::default(),
-        mix: QualityMix::uniform(Quality::Low),
-        mean_shifts: Default::default(),
+        mix: QualityMix::uniform(&tolplan::rocket::reference_design().characteristics, Quality::Low),
         samples: SAMPLES as u64,
         seed: 1,
     };
@@ -55,12 +54,13 @@ async fn store_large_evaluation(db: &Path) -> i64 {
     let range: Vec<f64> = impacts.iter().map(|i| i.range_m).collect();
     let drift: Vec<f64> = impacts.iter().map(|i| i.drift_m).collect();
     let result = EvaluationResult {
-        mix: body.mix,
+        mix: body.mix.clone(),
         samples: SAMPLES as u64,
         seed: 1,
         qe_deg: 20.0,
         ideal: tolplan::flight::Impact { range_m: 13_700.0, drift_m: 15.0, time_s: 48.0, speed_m_s: 300.0 },
         dispersion: dispersion(&range, &drift).unwrap(),
+        characteristics: vec![],
     };
     assert!(store.finish_evaluation(job.id, "fixture", evaluation, &serde_json::to_string(&result).unwrap()).await.unwrap());
     store.pool.close().await;

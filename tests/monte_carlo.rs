@@ -4,9 +4,9 @@
 use std::process::Command;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
-use tolplan::dispersion::{EvaluationRequest, McError, MonteCarlo, evaluate, run};
+use tolplan::dispersion::{ErrorDraw, EvaluationRequest, McError, MonteCarlo, OtherDraws, evaluate, run};
 use tolplan::flight::{Environment, FlightOptions, Scenario, qe_for_range};
-use tolplan::quality::{MeanShifts, Quality, QualityMix};
+use tolplan::quality::{Quality, QualityMix};
 use tolplan::rocket::Rocket;
 
 fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
@@ -19,8 +19,10 @@ fn a_run_is_the_same_at_any_thread_count_and_batches_are_its_slices() {
     let env = Environment::new(&Scenario::default()).unwrap();
     let opts = FlightOptions::default();
     let qe_rad = qe_for_range(&rocket, &env, 13_700.0, &opts).unwrap();
-    let mix = QualityMix::uniform(Quality::Low);
-    let mc = MonteCarlo { rocket: &rocket, env: &env, qe_rad, sigmas_rad: mix.sigmas_rad(), shifts_rad: [0.0; 4], seed: 42, options: opts };
+    let mix = QualityMix::uniform(&tolplan::rocket::reference_design().characteristics, Quality::Low);
+    let (errors, errors_43) = (ErrorDraw::of(&rocket, &mix, 42).unwrap(), ErrorDraw::of(&rocket, &mix, 43).unwrap());
+    let other = OtherDraws::none(Default::default());
+    let mc = MonteCarlo { rocket: &rocket, env: &env, qe_rad, errors: &errors, other: &other, options: opts };
     let cancel = AtomicBool::new(false);
     let whole_1 = in_pool(1, || run(&mc, 0..24, &|_| {}, &cancel)).unwrap();
     let whole_2 = in_pool(2, || run(&mc, 0..24, &|_| {}, &cancel)).unwrap();
@@ -28,7 +30,7 @@ fn a_run_is_the_same_at_any_thread_count_and_batches_are_its_slices() {
     let batch = in_pool(2, || run(&mc, 10..17, &|_| {}, &cancel)).unwrap();
     assert_eq!(batch[..], whole_1[10..17]);
     // Different seeds give different rockets.
-    let other = run(&MonteCarlo { seed: 43, ..mc }, 0..4, &|_| {}, &cancel).unwrap();
+    let other = run(&MonteCarlo { errors: &errors_43, ..mc }, 0..4, &|_| {}, &cancel).unwrap();
     assert_ne!(other[0].range_m, whole_1[0].range_m);
 }
 
@@ -37,8 +39,7 @@ fn progress_counts_every_sample_and_cancel_stops_the_run() {
     let rocket = Rocket::reference();
     let req = EvaluationRequest {
         scenario: Scenario::default(),
-        mix: QualityMix::uniform(Quality::Standard),
-        mean_shifts: MeanShifts::default(),
+        mix: QualityMix::uniform(&tolplan::rocket::reference_design().characteristics, Quality::Standard),
         samples: 12,
         seed: 3,
     };
@@ -80,7 +81,8 @@ fn bad_evaluate_input_names_the_field() {
         ("warhead=SQ,warhead_chamber=HQ,propellant=0,nozzle=LQ", "10", "propellant: Cp must be a finite number > 0"),
         ("warhead=SQ,warhead_chamber=HQ,propellant=NaN,nozzle=LQ", "10", "propellant: Cp must be a finite number > 0"),
         ("warhead=SQ,warhead_chamber=HQ,propellant=-2,nozzle=LQ", "10", "propellant: Cp must be a finite number > 0"),
-        ("warhead=SQ,fins=HQ,propellant=1,nozzle=LQ", "10", "unknown step \"fins\""),
+        ("warhead=SQ,fins=HQ,warhead_chamber=SQ,propellant=1,nozzle=LQ", "10", "mix.fins: is not a characteristic of the design"),
+        ("warhead=SQ,propellant=1,nozzle=LQ", "10", "mix.warhead_chamber: is missing"),
         ("warhead=SQ,warhead_chamber=HQ,propellant=1,nozzle=LQ", "0", "--samples: must be between 4 and 100000"),
         ("warhead=SQ,warhead_chamber=HQ,propellant=1,nozzle=LQ", "100001", "--samples: must be between 4 and 100000"),
         ("warhead=SQ,warhead_chamber=HQ,propellant=1,nozzle=LQ", "-3", "--samples: must be between 4 and 100000"),
@@ -95,35 +97,29 @@ fn bad_evaluate_input_names_the_field() {
 #[test]
 fn at_the_validation_limits_every_rocket_flies() {
     // The limits are where the flight still flies every rocket (see quality::MIN_CP and
-    // flight::scenario::MIN_QE_DEG for the measurements); a change to the model that breaks this
+    // flight::scenario::MIN_QE_DEG for the measurements): each characteristic alone and all four at
+    // the lowest Cp, then all four at it with their means just inside the upper limits (the largest
+    // mean a quality may give), also at the lowest elevation. A change to the model that breaks this
     // needs the limits measured again.
     use tolplan::dispersion::{EvaluationRequest, Prepared};
     use tolplan::flight::Aim;
     use tolplan::flight::scenario::MIN_QE_DEG;
-    use tolplan::quality::{MAX_MEAN_SHIFT_DEG, MIN_CP, STEPS};
+    use tolplan::quality::{Centring, MIN_CP, QualitySpec};
     let rocket = std::sync::Arc::new(Rocket::reference());
+    let list = rocket.characteristics.clone();
     let lowest = Quality::Cp(MIN_CP);
-    let mut mixes: Vec<QualityMix> = STEPS
-        .iter()
-        .map(|&s| {
-            let mut m = QualityMix::uniform(Quality::Perfect);
-            m.set(s, lowest);
-            m
-        })
-        .collect();
-    mixes.push(QualityMix::uniform(lowest));
-    let shifted = MeanShifts {
-        warhead_deg: MAX_MEAN_SHIFT_DEG,
-        warhead_chamber_deg: MAX_MEAN_SHIFT_DEG,
-        propellant_deg: MAX_MEAN_SHIFT_DEG,
-        nozzle_deg: MAX_MEAN_SHIFT_DEG,
-    };
-    let runs = mixes.into_iter().map(|mix| (Scenario::default(), mix, MeanShifts::default())).chain([
-        (Scenario { aim: Aim::QeDeg(MIN_QE_DEG), ..Scenario::default() }, QualityMix::uniform(lowest), shifted),
-        (Scenario::default(), QualityMix::uniform(lowest), shifted),
+    let mut mixes: Vec<QualityMix> =
+        list.iter().map(|c| QualityMix::uniform(&list, Quality::Perfect).with(&c.name, lowest)).collect();
+    mixes.push(QualityMix::uniform(&list, lowest));
+    let shifted = list.iter().fold(QualityMix::new(), |m, c| {
+        m.with(&c.name, QualitySpec { quality: lowest, centring: Centring::Mean(c.lsl + 0.99 * (c.usl - c.lsl)) })
+    });
+    let runs = mixes.into_iter().map(|mix| (Scenario::default(), mix)).chain([
+        (Scenario { aim: Aim::QeDeg(MIN_QE_DEG), ..Scenario::default() }, shifted.clone()),
+        (Scenario::default(), shifted),
     ]);
-    for (scenario, mix, mean_shifts) in runs {
-        let req = EvaluationRequest { scenario, mix, mean_shifts, samples: 1000, seed: 1 };
+    for (scenario, mix) in runs {
+        let req = EvaluationRequest { scenario, mix: mix.clone(), samples: 1000, seed: 1 };
         let p = Prepared::new(rocket.clone(), req, FlightOptions::default()).unwrap();
         let flown = p.run(0..1000, &|_| {}, &AtomicBool::new(false));
         assert!(flown.is_ok(), "{mix}: {:?}", flown.err());

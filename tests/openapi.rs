@@ -194,8 +194,10 @@ async fn responses_validate_against_the_schemas() {
     c.call(M::GET, "/api/surfaces/99", None, S::NOT_FOUND).await;
     c.call(M::POST, "/api/surfaces", Some(json!({ "samples": 0 })), S::UNPROCESSABLE_ENTITY).await;
 
-    // Goals: one on the surface above (answered at once), then its history and the trade-off.
-    let goal = json!({ "cost_table_id": id, "target_area_m2": 1.0e5, "samples": 12, "seed": 4 });
+    // Goals: one on the surface above (answered at once), then its history and the trade-off. The
+    // table's only mix predicts 105 440 m² on this 12-rocket surface (model 3), so a target of
+    // 1.5e5 m² keeps the goal feasible.
+    let goal = json!({ "cost_table_id": id, "target_area_m2": 1.5e5, "samples": 12, "seed": 4 });
     let g = c.call(M::POST, "/api/optimisations", Some(goal), S::CREATED).await;
     let gid = g["id"].as_i64().unwrap();
     c.call(M::GET, &format!("/api/optimisations/{gid}"), None, S::OK).await;

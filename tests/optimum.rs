@@ -56,7 +56,7 @@ fn a_dear_nozzle_is_still_raised_first() {
     let target = 0.5 * (cases[1].area_m2 + cases[3].area_m2);
     // The nozzle's quality is dear, the others cheap.
     let t = table([40.0, 400.0, 1200.0], [1.0, 2.0, 3.0]);
-    let goal = GoalSpec { target_area_m2: target, area_kind: AreaKind::Paper, confidence: None };
+    let goal = GoalSpec { target_area_m2: target, area_kind: AreaKind::Paper, confidence: None, held: Default::default() };
     let sol = solve_goal(&surface().surface, &t, &goal).unwrap();
     assert!(sol.feasible && sol.proved_optimal);
     assert_ne!(sol.mix["nozzle"], "LQ", "{:?}", sol.mix);

@@ -7,7 +7,7 @@ use tolplan::paper::paper_cases;
 #[test]
 fn published_sigmas_follow_from_the_prediction_intervals() {
     // Figure 12 prints σ = 121.3 m and 68.4 m for Case 4; the rule PI half-width / 1.9633 gives them.
-    let case4 = paper_cases()[3];
+    let case4 = paper_cases()[3].clone();
     let (sr, sd) = case4.sigma_m();
     assert!((sr - 121.3).abs() < 0.05 && (sd - 68.4).abs() < 0.05, "{sr} {sd}");
     // The printed areas are π/4 × the interval widths.
@@ -70,8 +70,9 @@ fn the_papers_conclusions_hold() {
     // nozzle, raising every other step to high quality buys little (Cases 4–6 keep over 80 % of Case
     // 1's area; the paper: 93, 89, 87 %); without the nozzle error the area falls several-fold
     // (Cases 7–9 below 20 %; the paper: 14, 7, 3 %); the nozzle is the largest effect in the DOE for
-    // range and drift; range and drift are uncorrelated (|r| < 0.1). The area ratios within ±20 %
-    // of the paper's are in the README's table (1000 rockets; Cases 7–9 miss by 1–2 points).
+    // range and drift; range and drift are uncorrelated (|r| < 0.1). The area ratios against the
+    // paper's are in the README's table (1000 rockets; all nine within ±10 % since the grain turns
+    // about its forward support, docs/propellant-error.md).
     use tolplan::flight::FlightOptions;
     use tolplan::paper::{doe, largest_factor, run_cases};
     use tolplan::rocket::Rocket;

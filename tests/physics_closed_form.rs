@@ -9,8 +9,8 @@ use tolplan::flight::frames::l_go;
 use tolplan::flight::model::{FlightState, G6dof};
 use tolplan::flight::{EarthModel, Environment, FlightOptions, Scenario, fly};
 use tolplan::integrate::{Adaptive, AdaptiveSettings, Dop853, Stop, rk4};
-use tolplan::quality::{self, Quality, QualityMix};
-use tolplan::rocket::{Imperfections, Misalignment, Rocket, reference_design};
+use tolplan::quality::{Quality, QualityMix};
+use tolplan::rocket::{ErrorValue, Imperfections, Misalignment, Rocket, reference_design};
 
 /// The reference rocket with every aerodynamic coefficient zero: no forces but gravity and, during
 /// the burn, thrust.
@@ -102,11 +102,7 @@ fn torque_free_body_keeps_angular_momentum_and_kinetic_energy() {
     // Earth) and so is ½ Ωᵀ I Ω, also for a tensor with products of inertia.
     let rocket = vacuum_rocket();
     let env = flat_env();
-    let imp = Imperfections {
-        warhead_chamber: Misalignment::from_deg(3.0, 40.0),
-        propellant: Misalignment::from_deg(2.0, 200.0),
-        ..Default::default()
-    };
+    let imp = Imperfections::none().with(1, ErrorValue::Vector(Misalignment::from_deg(3.0, 40.0))).with(2, ErrorValue::Vector(Misalignment::from_deg(2.0, 200.0)));
     let body = rocket.assemble(&imp);
     let ms = body.mass_state(AFTER_BURNOUT_S);
     assert!(ms.inertia_kg_m2[(0, 1)].abs() > 1e-4 && ms.inertia_kg_m2[(0, 2)].abs() > 1e-4, "the test needs products of inertia");
@@ -147,11 +143,7 @@ fn rk4_converges_at_fourth_order_on_the_flight_model() {
     // (ωh ≤ 0.3 here, from n = 200 steps per second); 14–18 allows for the higher-order terms.
     let rocket = smooth_rocket();
     let env = Environment::new(&Scenario::default()).unwrap();
-    let imp = Imperfections {
-        nozzle: Misalignment::from_deg(0.05, 30.0),
-        warhead_chamber: Misalignment::from_deg(0.1, 120.0),
-        ..Default::default()
-    };
+    let imp = Imperfections::none().with(3, ErrorValue::Vector(Misalignment::from_deg(0.05, 30.0))).with(1, ErrorValue::Vector(Misalignment::from_deg(0.1, 120.0)));
     let model = G6dof::new(&rocket, rocket.assemble(&imp), &env, 0.0);
     let ms = model.body.mass_state(5.0);
     let lat = 45f64.to_radians();
@@ -178,12 +170,12 @@ fn rk4_converges_at_fourth_order_on_the_flight_model() {
 }
 
 fn imperfect() -> Imperfections {
-    Imperfections {
-        warhead: Misalignment::from_deg(0.2, 10.0),
-        warhead_chamber: Misalignment::from_deg(0.13, 100.0),
-        propellant: Misalignment::from_deg(0.13, 220.0),
-        nozzle: Misalignment::from_deg(0.046, 300.0),
-    }
+    Imperfections::paper([
+        Misalignment::from_deg(0.2, 10.0),
+        Misalignment::from_deg(0.13, 100.0),
+        Misalignment::from_deg(0.13, 220.0),
+        Misalignment::from_deg(0.046, 300.0),
+    ])
 }
 
 #[test]
@@ -211,8 +203,8 @@ fn the_default_tolerance_puts_the_impact_within_a_centimetre_of_a_converged_run(
     let env = Environment::new(&Scenario::default()).unwrap();
     let qe = 18.45f64.to_radians();
     let tight = FlightOptions { rtol: 1e-12, atol: 1e-11, ..FlightOptions::default() };
-    let sigmas = QualityMix::uniform(Quality::Low).sigmas_rad();
-    let low = (0..40).map(|i| quality::imperfections(&sigmas, &[0.0; 4], &quality::draws(7, i)));
+    let draws = tolplan::dispersion::ErrorDraw::of(&rocket, &QualityMix::uniform(&rocket.characteristics, Quality::Low), 7).unwrap();
+    let low = (0..40).map(|i| tolplan::dispersion::imperfections(&draws, i));
     for imp in [Imperfections::none()].into_iter().chain(low) {
         let a = fly(&rocket, &imp, &env, qe, &FlightOptions::default()).unwrap();
         let b = fly(&rocket, &imp, &env, qe, &tight).unwrap();
@@ -239,4 +231,45 @@ fn impact_lies_on_the_ground_to_better_than_a_centimetre() {
     let a = fly(&rocket, &Imperfections::none(), &env, qe, &fine(1e-8)).unwrap().impact;
     let b = fly(&rocket, &Imperfections::none(), &env, qe, &fine(1e-11)).unwrap().impact;
     assert!((a.range_m - b.range_m).hypot(a.drift_m - b.drift_m) < 0.01);
+}
+
+#[test]
+fn a_grain_tilted_about_a_pivot_moves_and_turns_as_a_rigid_hollow_cylinder() {
+    // Closed form for a hollow cylinder of mass m, radii R and r, length L: I_x = m(R² + r²)/2 and
+    // I_t = m(3(R² + r²) + L²)/12 about its centre. Tilted by δ towards n about a point of its axis a
+    // distance d = s_c − s_p behind the pivot's station s_p, its centre moves to the pivot plus
+    // d·(cos δ·(−x) − sin δ·n): laterally by −d·sin δ along n (ahead of the pivot: away from the tilt),
+    // and its tensor about the centre becomes I_t·E + (I_x − I_t)·a aᵀ with a = cos δ·x + sin δ·n,
+    // which has the product of inertia x·I·n = (I_x − I_t)·sin δ cos δ. The assembled rocket's centre
+    // moves by m_P/m of the grain's shift, since nothing else moves (docs/propellant-error.md).
+    let rocket = Rocket::reference();
+    let grain = rocket.groups.iter().find(|g| g.burning).unwrap().props;
+    let (m, big_r, r, length, front_m) = (20.5, 0.050, 0.010, 1.70, 0.78);
+    let (ix, it) = (m * (big_r * big_r + r * r) / 2.0, m * (3.0 * (big_r * big_r + r * r) + length * length) / 12.0);
+    let centre_m = front_m + length / 2.0;
+    assert!((grain.mass_kg - m).abs() < 1e-12 && (grain.cg_m - Vector3::new(-centre_m, 0.0, 0.0)).norm() < 1e-12);
+    assert!((grain.inertia_kg_m2[(0, 0)] - ix).abs() < 1e-9 * ix && (grain.inertia_kg_m2[(1, 1)] - it).abs() < 1e-9 * it);
+
+    let tilt = Misalignment::from_deg(0.3, 65.0);
+    let (delta, n) = (tilt.delta_rad, tilt.direction());
+    for pivot_m in [front_m, centre_m, front_m + length] {
+        let moved = grain.rotated_about(&Vector3::new(-pivot_m, 0.0, 0.0), &tilt.rotation());
+        let d = centre_m - pivot_m;
+        let expected_cg = Vector3::new(-pivot_m - d * delta.cos(), 0.0, 0.0) - n * (d * delta.sin());
+        assert!((moved.cg_m - expected_cg).norm() < 1e-14, "pivot {pivot_m}: {} vs {expected_cg}", moved.cg_m);
+        let product = Vector3::x().dot(&(moved.inertia_kg_m2 * n));
+        assert!((product - (ix - it) * delta.sin() * delta.cos()).abs() < 1e-12, "pivot {pivot_m}: {product}");
+        let axial =
+            (Vector3::x() * delta.cos() + n * delta.sin()).dot(&(moved.inertia_kg_m2 * (Vector3::x() * delta.cos() + n * delta.sin())));
+        assert!((axial - ix).abs() < 1e-12, "pivot {pivot_m}: the grain's own axis keeps I_x");
+    }
+
+    // The reference design tilts the grain about its front face: the rocket's centre moves by
+    // m_P/m · L/2 · sin δ, away from the tilt (0.26 mm per mrad).
+    let k = rocket.characteristic("propellant").unwrap();
+    assert_eq!(rocket.characteristics[k].pivot_station_m, Some(front_m));
+    let s = rocket.assemble(&Imperfections::none().with(k, ErrorValue::Vector(tilt))).mass_state(0.0);
+    let lateral = Vector3::new(0.0, s.cg_m.y, s.cg_m.z);
+    let expected = -n * (m / s.mass_kg * length / 2.0 * delta.sin());
+    assert!((lateral - expected).norm() < 1e-15, "{lateral} vs {expected}");
 }

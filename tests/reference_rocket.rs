@@ -3,7 +3,7 @@
 
 use tolplan::flight::{Environment, FlightOptions, Scenario, ideal_flight_at_range, max_range};
 use tolplan::paper::calibration;
-use tolplan::rocket::Rocket;
+use tolplan::rocket::{PartRole, Rocket};
 use tolplan::rocket::calibration::{self as values, REFERENCE};
 
 fn within(value: f64, paper: f64, rel: f64) -> bool {
@@ -16,13 +16,15 @@ fn ideal_mass_properties_match_the_paper_within_1_percent() {
     // Iy0 = Iz0 = 41.58 kg·m², L = 2.87 m.
     let r = Rocket::reference();
     let all = r.ideal_at_ignition();
-    let g = &r.groups;
+    let by_role = |roles: &[PartRole]| -> f64 {
+        r.design.parts.iter().filter(|p| roles.contains(&p.role)).map(|p| p.mass_properties().mass_kg).sum()
+    };
     let i = &all.inertia_kg_m2;
     for (name, value, paper) in [
         ("total mass", all.mass_kg, 66.6),
-        ("propellant", g.propellant.mass_kg, 20.5),
-        ("warhead", g.warhead.mass_kg + g.explosive.mass_kg, 18.4),
-        ("explosive", g.explosive.mass_kg, 6.4),
+        ("propellant", by_role(&[PartRole::Propellant]), 20.5),
+        ("warhead", by_role(&[PartRole::Warhead, PartRole::Explosive]), 18.4),
+        ("explosive", by_role(&[PartRole::Explosive]), 6.4),
         ("Ix0", i[(0, 0)], 0.1499),
         ("Iy0", i[(1, 1)], 41.58),
         ("Iz0", i[(2, 2)], 41.58),

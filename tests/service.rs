@@ -130,7 +130,6 @@ async fn an_evaluation_runs_as_a_job_and_a_repeat_is_served_from_the_store() {
     let req = tolplan::dispersion::EvaluationRequest {
         scenario: Default::default(),
         mix: serde_json::from_str(MIX).unwrap(),
-        mean_shifts: Default::default(),
         samples: 60,
         seed: 9,
     };

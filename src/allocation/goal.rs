@@ -1,5 +1,6 @@
-//! A goal for the reference product: a dispersion surface, a cost table and a target area → the
-//! allocation [`Problem`], and the plan written in the table's names (step → level).
+//! A goal for a product: a dispersion surface, a cost table and a target area → the allocation
+//! [`Problem`], and the plan written in the table's names (characteristic → level). A
+//! characteristic the table does not price is held at the quality the goal gives.
 
 use std::collections::BTreeMap;
 
@@ -11,9 +12,10 @@ use super::problem::{Choice, Level, Mix, Problem, Term};
 use super::search::{Certificate, Options};
 use crate::cost::CostTable;
 use crate::dispersion::stats::{Z_975, chi2_2_95, log_area_sd, prediction_factor};
-use crate::dispersion::surface::Surface;
+use crate::dispersion::surface::{Surface, rms_errors};
 use crate::error::{ValidationError, invalid};
-use crate::quality::{Quality, QualityMix, STEPS};
+use crate::quality::{Centring, Quality, QualityMix, QualitySpec};
+use crate::rocket::Characteristic;
 
 /// Which area the target is on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -48,6 +50,9 @@ pub struct GoalSpec {
     /// not only the prediction.
     #[serde(default)]
     pub confidence: Option<f64>,
+    /// The quality of each characteristic the cost table does not price.
+    #[serde(default, skip_serializing_if = "QualityMix::is_empty")]
+    pub held: QualityMix,
 }
 
 impl GoalSpec {
@@ -73,33 +78,93 @@ fn area_factor(kind: AreaKind, n: usize) -> f64 {
     }
 }
 
-/// The problem: σ_i = s_i/Cp_i (eq. (3)), so the surface's a_i·σ_i² is (a_i s_i²)·Cp_i⁻².
+/// The Cp at which a centred process has the mean squared error of `level` for characteristic `c`:
+/// the level's own Cp for a centred level or a scalar kind; for a vector kind with Cpk,
+/// s/√(σ² + μ²), since its variance contribution follows E[δ²] = σ² + μ² (see the surface).
+fn variance_cp(c: &Characteristic, level: &crate::cost::CostLevel) -> f64 {
+    let spec = QualitySpec { quality: Quality::Cp(level.cp), centring: level.cpk.map_or(Centring::Centred, Centring::Cpk) };
+    let rms = rms_errors(std::slice::from_ref(c), &QualityMix::new().with(&c.name, spec))[0];
+    if rms > 0.0 { c.spec_sixth() / rms } else { level.cp }
+}
+
+/// Checks that `table` and the goal's held qualities cover the characteristics of `list` exactly:
+/// every one priced or held, none both, no other. Before any flight: a goal that could only fail
+/// once its surface is fitted is refused at once.
+pub fn check_coverage(list: &[Characteristic], table: &CostTable, goal: &GoalSpec) -> Result<(), ValidationError> {
+    let names = || list.iter().map(|c| c.name.as_str()).collect::<Vec<_>>().join(", ");
+    let known = |n: &str| list.iter().any(|c| c.name == n);
+    for (i, st) in table.steps.iter().enumerate() {
+        if !known(&st.step) {
+            return invalid("cost_table_id", format!("the cost table prices {:?} (steps[{i}]), which is not a characteristic of the design ({})", st.step, names()));
+        }
+    }
+    for (name, q) in goal.held.iter() {
+        let Some(c) = list.iter().find(|c| &c.name == name) else {
+            return invalid(format!("held.{name}"), format!("is not a characteristic of the design ({})", names()));
+        };
+        if table.levels(name).is_some() {
+            return invalid(format!("held.{name}"), "is priced by the cost table: it is chosen, not held");
+        }
+        q.error_model(c, &format!("held.{name}"))?;
+    }
+    if let Some(c) = list.iter().find(|c| table.levels(&c.name).is_none() && goal.held.get(&c.name).is_none()) {
+        return invalid(format!("held.{}", c.name), format!("the cost table does not price {:?}: give the quality it is held at, or price it", c.name));
+    }
+    Ok(())
+}
+
+/// The problem: σ_i = s_i/Cp_i (eq. (3)), so the surface's a_i·σ_i² is (a_i s_i²)·Cp_i⁻²; a
+/// characteristic held at a quality adds a constant.
 pub fn problem(surface: &Surface, table: &CostTable, goal: &GoalSpec) -> Result<Problem, ValidationError> {
+    surface.validate()?;
     table.validate()?;
     goal.validate()?;
-    let steps = STEPS
-        .iter()
-        .map(|step| {
-            let entry = table
-                .steps
-                .iter()
-                .find(|s| s.step == *step)
-                .ok_or_else(|| ValidationError::new("steps", format!("{} is missing", step.name())))?;
-            Ok(Choice {
-                name: step.name().to_string(),
-                levels: entry.levels.iter().map(|l| Level { name: l.level.clone(), cp: l.cp, cost: l.cost }).collect(),
-            })
-        })
-        .collect::<Result<Vec<_>, ValidationError>>()?;
-    let s2 = |k: usize| Quality::Cp(1.0).sigma_deg(STEPS[k]).powi(2);
-    let mut range_terms: Vec<Term> = (0..STEPS.len()).map(|k| Term::inverse_square(k, surface.range_m2_per_deg2[k] * s2(k))).collect();
-    let mut drift_terms: Vec<Term> = (0..STEPS.len()).map(|k| Term::inverse_square(k, surface.drift_m2_per_deg2[k] * s2(k))).collect();
+    let list = &surface.characteristics;
+    check_coverage(list, table, goal)?;
+    let held_rms = rms_errors(list, &goal.held);
+    let mut steps = Vec::new();
+    // Per characteristic: its choice index, or none when held.
+    let mut choice_of: Vec<Option<usize>> = Vec::with_capacity(list.len());
+    for c in list {
+        match table.levels(&c.name) {
+            Some(levels) => {
+                choice_of.push(Some(steps.len()));
+                steps.push(Choice {
+                    name: c.name.clone(),
+                    levels: levels.iter().map(|l| Level { name: l.level.clone(), cp: variance_cp(c, l), cost: l.cost }).collect(),
+                });
+            }
+            // Held (check_coverage made sure it is).
+            None => choice_of.push(None),
+        }
+    }
+    // Each error's root-mean-square as a monomial: s_k·Cp_j⁻¹ when chosen, a number when held.
+    let factor = |k: usize| -> (f64, Option<usize>) {
+        match choice_of[k] {
+            Some(j) => (list[k].spec_sixth(), Some(j)),
+            None => (held_rms[k], None),
+        }
+    };
+    let term = |coef: f64, ks: &[usize]| {
+        let mut t = Term::constant(coef);
+        for &k in ks {
+            let (x, j) = factor(k);
+            t.coef_m2 *= x;
+            if let Some(j) = j {
+                match t.powers.iter_mut().find(|(i, _)| *i == j) {
+                    Some(p) => p.1 += 1.0,
+                    None => t.powers.push((j, 1.0)),
+                }
+            }
+        }
+        t
+    };
+    let mut range_terms: Vec<Term> = (0..list.len()).map(|k| term(surface.range_m2_per_unit2[k], &[k, k])).collect();
+    let mut drift_terms: Vec<Term> = (0..list.len()).map(|k| term(surface.drift_m2_per_unit2[k], &[k, k])).collect();
     for pair in &surface.pairs {
-        let [i, j] = pair.steps;
-        let sij = (s2(i) * s2(j)).sqrt();
-        let powers = vec![(i, 1.0), (j, 1.0)];
-        range_terms.push(Term { coef_m2: pair.range_m2_per_deg2 * sij, powers: powers.clone() });
-        drift_terms.push(Term { coef_m2: pair.drift_m2_per_deg2 * sij, powers });
+        let (Some(i), Some(j)) = (surface.index(&pair.names[0]), surface.index(&pair.names[1])) else { continue };
+        range_terms.push(term(pair.range_m2_per_unit2, &[i, j]));
+        drift_terms.push(term(pair.drift_m2_per_unit2, &[i, j]));
     }
     range_terms.push(Term::constant(surface.baseline_range_var_m2));
     drift_terms.push(Term::constant(surface.baseline_drift_var_m2));
@@ -176,6 +241,12 @@ pub struct Solution {
     pub feasible: bool,
     pub mix: BTreeMap<String, String>,
     pub mix_cp: BTreeMap<String, f64>,
+    /// Cpk of the chosen levels that are not centred.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub mix_cpk: BTreeMap<String, f64>,
+    /// The characteristics held at the goal's qualities (the table does not price them).
+    #[serde(default, skip_serializing_if = "QualityMix::is_empty")]
+    pub held: QualityMix,
     pub cost: f64,
     pub currency: String,
     pub area_kind: AreaKind,
@@ -204,30 +275,41 @@ pub struct Solution {
 }
 
 impl Solution {
-    /// The chosen mix as the Monte Carlo takes it (each level by its Cp).
+    /// The whole mix as the Monte Carlo takes it: each chosen level by its Cp (and Cpk), and the
+    /// held characteristics at their qualities.
     pub fn quality_mix(&self) -> QualityMix {
-        mix_of_cps(&self.mix_cp)
+        let mut m = self.held.clone();
+        for (name, cp) in &self.mix_cp {
+            let centring = self.mix_cpk.get(name).map_or(Centring::Centred, |k| Centring::Cpk(*k));
+            m.set(name, QualitySpec { quality: Quality::Cp(*cp), centring });
+        }
+        m
     }
 }
 
-/// A mix given as step name → Cp (steps not named are perfect).
-pub fn mix_of_cps(cps: &BTreeMap<String, f64>) -> QualityMix {
-    let mut m = QualityMix::uniform(Quality::Perfect);
-    for step in STEPS {
-        if let Some(cp) = cps.get(step.name()) {
-            m.set(step, Quality::Cp(*cp));
+/// A mix in the table's names, with the table's Cp of each level (and its Cpk in `cpk`).
+fn named_with_cpk(p: &Problem, table: &CostTable, mix: &Mix) -> (NamedMix, BTreeMap<String, f64>) {
+    let level = |s: &Choice, l: usize| table.levels(&s.name).and_then(|ls| ls.iter().find(|x| x.level == s.levels[l].name)).cloned();
+    let mut cpk = BTreeMap::new();
+    let mut cp = BTreeMap::new();
+    for (s, &l) in p.steps.iter().zip(mix) {
+        let t = level(s, l);
+        cp.insert(s.name.clone(), t.as_ref().map_or(s.levels[l].cp, |t| t.cp));
+        if let Some(k) = t.and_then(|t| t.cpk) {
+            cpk.insert(s.name.clone(), k);
         }
     }
-    m
-}
-
-fn named(p: &Problem, mix: &Mix) -> NamedMix {
-    NamedMix {
+    let named = NamedMix {
         mix: p.steps.iter().zip(mix).map(|(s, &l)| (s.name.clone(), s.levels[l].name.clone())).collect(),
-        cp: p.steps.iter().zip(mix).map(|(s, &l)| (s.name.clone(), s.levels[l].cp)).collect(),
+        cp,
         cost: p.cost(mix),
         area_m2: p.area(mix),
-    }
+    };
+    (named, cpk)
+}
+
+fn named(p: &Problem, table: &CostTable, mix: &Mix) -> NamedMix {
+    named_with_cpk(p, table, mix).0
 }
 
 fn predicted(surface: &Surface, mix: &QualityMix) -> Predicted {
@@ -247,9 +329,9 @@ fn predicted(surface: &Surface, mix: &QualityMix) -> Predicted {
 
 /// The trade-off curve of a cost table on a surface: every non-dominated mix, by increasing cost
 /// (`None` past [`super::exhaustive::TRADEOFF_MAX_MIXES`] mixes).
-pub fn tradeoff(surface: &Surface, table: &CostTable, kind: AreaKind) -> Result<Option<Vec<NamedMix>>, ValidationError> {
-    let p = problem(surface, table, &GoalSpec { target_area_m2: 1.0, area_kind: kind, confidence: None })?;
-    Ok(super::exhaustive::tradeoff(&p).map(|t| t.iter().map(|pt| named(&p, &pt.mix)).collect()))
+pub fn tradeoff(surface: &Surface, table: &CostTable, kind: AreaKind, held: &QualityMix) -> Result<Option<Vec<NamedMix>>, ValidationError> {
+    let p = problem(surface, table, &GoalSpec { target_area_m2: 1.0, area_kind: kind, confidence: None, held: held.clone() })?;
+    Ok(super::exhaustive::tradeoff(&p).map(|t| t.iter().map(|pt| named(&p, table, &pt.mix)).collect()))
 }
 
 /// Solves a goal on a surface with a cost table.
@@ -257,8 +339,13 @@ pub fn solve_goal(surface: &Surface, table: &CostTable, goal: &GoalSpec) -> Resu
     let p = problem(surface, table, goal)?;
     let plan: Plan = solve(&p, Options::default());
     let best = plan.best.as_ref().ok_or_else(|| ValidationError::new("steps", "no mix to choose from"))?;
-    let chosen = named(&p, &best.mix);
-    let pred = predicted(surface, &mix_of_cps(&chosen.cp));
+    let (chosen, chosen_cpk) = named_with_cpk(&p, table, &best.mix);
+    let mut whole = goal.held.clone();
+    for (name, cp) in &chosen.cp {
+        let centring = chosen_cpk.get(name).map_or(Centring::Centred, |k| Centring::Cpk(*k));
+        whole.set(name, QualitySpec { quality: Quality::Cp(*cp), centring });
+    }
+    let pred = predicted(surface, &whole);
     let (area, ci) = match goal.area_kind {
         AreaKind::Paper => (pred.paper_area_m2, pred.paper_area_ci95_m2),
         AreaKind::Ellipse95 => (pred.ellipse95_area_m2, pred.ellipse95_area_ci95_m2),
@@ -268,6 +355,8 @@ pub fn solve_goal(surface: &Surface, table: &CostTable, goal: &GoalSpec) -> Resu
         feasible: plan.feasible,
         mix: chosen.mix,
         mix_cp: chosen.cp,
+        mix_cpk: chosen_cpk,
+        held: goal.held.clone(),
         cost: best.cost,
         currency: table.currency.clone(),
         area_kind: goal.area_kind,
@@ -281,7 +370,7 @@ pub fn solve_goal(surface: &Surface, table: &CostTable, goal: &GoalSpec) -> Resu
         gap: plan.certificate.gap,
         proved_optimal: plan.certificate.proved_optimal && plan.feasible,
         certificate: plan.certificate.clone(),
-        runner_up: plan.runner_up.as_ref().map(|r| RunnerUp { named: named(&p, &r.mix), margin: r.cost - best.cost }),
+        runner_up: plan.runner_up.as_ref().map(|r| RunnerUp { named: named(&p, table, &r.mix), margin: r.cost - best.cost }),
         marginals: plan
             .marginals
             .iter()
@@ -302,7 +391,7 @@ pub fn solve_goal(surface: &Surface, table: &CostTable, goal: &GoalSpec) -> Resu
             curves: plan.continuous.curves.iter().enumerate().map(|(i, c)| (step_name(i), *c)).collect(),
         },
         smallest_area_m2: plan.smallest_area_m2,
-        tradeoff: plan.tradeoff.as_ref().map(|t| t.iter().map(|pt| named(&p, &pt.mix)).collect()),
+        tradeoff: plan.tradeoff.as_ref().map(|t| t.iter().map(|pt| named(&p, table, &pt.mix)).collect()),
     })
 }
 
@@ -313,29 +402,83 @@ mod tests {
     /// A surface of the reference rocket's magnitude (nozzle dominant), with one pair term.
     fn surface() -> Surface {
         Surface {
-            range_m2_per_deg2: [8_000.0, 60_000.0, 30_000.0, 5_500_000.0],
-            drift_m2_per_deg2: [2_500.0, 20_000.0, 9_000.0, 2_000_000.0],
+            characteristics: crate::rocket::reference_design().characteristics,
+            range_m2_per_unit2: vec![8_000.0, 60_000.0, 30_000.0, 5_500_000.0],
+            drift_m2_per_unit2: vec![2_500.0, 20_000.0, 9_000.0, 2_000_000.0],
             baseline_range_var_m2: 0.0,
             baseline_drift_var_m2: 0.0,
             n: 1000,
-            pairs: vec![crate::dispersion::surface::PairTerm { steps: [2, 3], range_m2_per_deg2: 900.0, drift_m2_per_deg2: 300.0 }],
+            pairs: vec![crate::dispersion::surface::PairTerm {
+                names: ["propellant".into(), "nozzle".into()],
+                range_m2_per_unit2: 900.0,
+                drift_m2_per_unit2: 300.0,
+            }],
         }
     }
 
     fn table(levels_per_step: usize) -> CostTable {
         let levels = [("LQ", 0.8335, 10.0), ("SQ", 1.165, 16.0), ("HQ", 1.835, 30.0)];
-        let steps: Vec<serde_json::Value> = STEPS
+        let steps: Vec<serde_json::Value> = surface()
+            .characteristics
             .iter()
             .enumerate()
-            .map(|(k, s)| {
+            .map(|(k, c)| {
                 let ls: Vec<serde_json::Value> = levels[..levels_per_step]
                     .iter()
                     .map(|(name, cp, cost)| serde_json::json!({"level": name, "cp": cp, "cost": cost * (1.0 + k as f64)}))
                     .collect();
-                serde_json::json!({"step": s.name(), "levels": ls})
+                serde_json::json!({"step": c.name, "levels": ls})
             })
             .collect();
         serde_json::from_value(serde_json::json!({"currency": "EUR", "steps": steps})).unwrap()
+    }
+
+    fn goal(target_area_m2: f64) -> GoalSpec {
+        GoalSpec { target_area_m2, area_kind: AreaKind::Paper, confidence: None, held: QualityMix::new() }
+    }
+
+    #[test]
+    fn a_characteristic_the_table_leaves_out_is_held_or_refused() {
+        let mut t = table(3);
+        t.steps.retain(|s| s.step != "warhead");
+        assert_eq!(solve_goal(&surface(), &t, &goal(60_000.0)).unwrap_err().field, "held.warhead");
+        let held = GoalSpec { held: QualityMix::new().with("warhead", Quality::Standard), ..goal(60_000.0) };
+        let s = solve_goal(&surface(), &t, &held).unwrap();
+        assert!(!s.mix.contains_key("warhead") && s.quality_mix().get("warhead").unwrap().quality == Quality::Standard);
+        assert_eq!(s.quality_mix().len(), 4);
+        // Held at the quality the full table chose gives the same area for that mix.
+        let full = solve_goal(&surface(), &table(3), &goal(60_000.0)).unwrap();
+        let (_, _, a_full) = surface().predict(&full.quality_mix());
+        assert!((a_full - full.predicted.paper_area_m2).abs() < 1e-9 * a_full);
+        // A name the design does not have, or held and priced at once, is refused with its field.
+        let stranger = GoalSpec { held: QualityMix::new().with("fin_cant", Quality::Low), ..goal(60_000.0) };
+        assert_eq!(solve_goal(&surface(), &table(3), &stranger).unwrap_err().field, "held.fin_cant");
+        let both = GoalSpec { held: QualityMix::new().with("nozzle", Quality::Low), ..goal(60_000.0) };
+        assert_eq!(solve_goal(&surface(), &table(3), &both).unwrap_err().field, "held.nozzle");
+        let mut odd = table(3);
+        odd.steps[0].step = "fin_alignment".into();
+        assert_eq!(solve_goal(&surface(), &odd, &goal(60_000.0)).unwrap_err().field, "cost_table_id");
+    }
+
+    #[test]
+    fn an_off_centre_level_costs_area_as_its_mean_squared_error_says() {
+        // The nozzle's SQ level off centre (Cpk 0.6 at Cp 1.165: the mean 0.49 of the half-width off
+        // the middle) is worse than centred SQ: its variance Cp is lower.
+        let mut t = table(3);
+        let nozzle = t.steps.iter_mut().find(|s| s.step == "nozzle").unwrap();
+        nozzle.levels[1].cpk = Some(0.6);
+        let p = problem(&surface(), &t, &goal(60_000.0)).unwrap();
+        let cp_var = p.steps[3].levels[1].cp;
+        let c = &surface().characteristics[3];
+        let (sigma, mean) = (c.spec_sixth() / 1.165, (1.0 - 0.6 / 1.165) * 0.5 * (c.usl - c.lsl));
+        assert!((cp_var - c.spec_sixth() / (sigma * sigma + mean * mean).sqrt()).abs() < 1e-12);
+        assert!(cp_var < 1.165 && cp_var > 0.0, "{cp_var}");
+        let s = solve_goal(&surface(), &t, &goal(60_000.0)).unwrap();
+        if s.mix["nozzle"] == "SQ" {
+            assert_eq!(s.mix_cpk.get("nozzle"), Some(&0.6));
+            assert_eq!(s.mix_cp["nozzle"], 1.165, "the table's Cp is reported");
+        }
+        round_trip(&s);
     }
 
     fn round_trip(s: &Solution) -> serde_json::Value {
@@ -349,7 +492,7 @@ mod tests {
 
     #[test]
     fn a_stored_solution_reads_back_equal() {
-        let goal = GoalSpec { target_area_m2: 60_000.0, area_kind: AreaKind::Paper, confidence: None };
+        let goal = goal(60_000.0);
         let s = solve_goal(&surface(), &table(3), &goal).unwrap();
         assert!(s.feasible && s.runner_up.is_some() && s.tradeoff.is_some() && !s.marginals.is_empty());
         let v = round_trip(&s);
@@ -361,8 +504,7 @@ mod tests {
 
     #[test]
     fn an_infeasible_solution_reads_back_with_its_infinite_bound() {
-        let goal = GoalSpec { target_area_m2: 1.0, area_kind: AreaKind::Paper, confidence: None };
-        let s = solve_goal(&surface(), &table(3), &goal).unwrap();
+        let s = solve_goal(&surface(), &table(3), &goal(1.0)).unwrap();
         assert!(!s.feasible);
         assert_eq!((s.lower_bound, s.gap), (f64::INFINITY, f64::INFINITY));
         let v = round_trip(&s);
@@ -371,7 +513,7 @@ mod tests {
 
     #[test]
     fn one_level_per_step_is_solved() {
-        let goal = GoalSpec { target_area_m2: 1e9, area_kind: AreaKind::Paper, confidence: None };
+        let goal = goal(1e9);
         let s = solve_goal(&surface(), &table(1), &goal).unwrap();
         assert!(s.feasible && s.proved_optimal, "{s:?}");
         assert!(s.mix.values().all(|l| l == "LQ"));

@@ -7,7 +7,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use tolplan::dispersion::{self, EvaluationRequest, MAX_SAMPLES, MIN_SAMPLES};
 use tolplan::error::ValidationError;
 use tolplan::flight::{Aim, FlightOptions, Scenario};
-use tolplan::quality::{MeanShifts, QualityMix};
+use tolplan::quality::QualityMix;
 use tolplan::rocket::{Rocket, RocketDesign};
 
 use super::{CliError, read_json};
@@ -57,7 +57,6 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let req = EvaluationRequest {
         scenario: Scenario { aim: Aim::RangeM(args.range_m), ..Default::default() },
         mix,
-        mean_shifts: MeanShifts::default(),
         samples,
         seed: args.seed,
     };

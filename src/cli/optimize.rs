@@ -13,7 +13,7 @@ use tolplan::dispersion::surface::build;
 use tolplan::dispersion::{self, EvaluationRequest, MAX_SAMPLES, MIN_SAMPLES};
 use tolplan::error::ValidationError;
 use tolplan::flight::{Aim, FlightOptions, Scenario};
-use tolplan::quality::MeanShifts;
+use tolplan::quality::QualityMix;
 use tolplan::rocket::{Rocket, RocketDesign};
 
 use super::{CliError, read_json};
@@ -46,6 +46,9 @@ pub struct Args {
     /// A rocket design (JSON) instead of the reference rocket.
     #[arg(long, value_name = "FILE")]
     design: Option<PathBuf>,
+    /// Qualities of the characteristics the cost table does not price, e.g. fin_cant=SQ,impulse=1.2.
+    #[arg(long, value_name = "NAME=QUALITY,...", default_value = "")]
+    held: String,
     /// Skip the confirming Monte Carlo run of the chosen mix.
     #[arg(long)]
     no_confirm: bool,
@@ -80,6 +83,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
             Kind::Ellipse95 => AreaKind::Ellipse95,
         },
         confidence: args.confidence,
+        held: args.held.parse::<QualityMix>().map_err(|e| ValidationError::new(e.field.replacen("mix", "--held", 1), e.rule))?,
     };
     goal.validate().map_err(flag)?;
     if !(MIN_SAMPLES..=MAX_SAMPLES).contains(&args.samples) {
@@ -92,6 +96,8 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         None => tolplan::rocket::reference_design(),
     };
     let rocket = Rocket::new(design)?;
+    // Before any flight: the table and the held qualities must cover the design.
+    tolplan::allocation::goal::check_coverage(&rocket.characteristics, &table, &goal).map_err(|e| cli_field(e, args))?;
     let scenario = Scenario { aim: Aim::RangeM(args.range_m), ..Default::default() };
     scenario.validate().map_err(flag)?;
     let opts = FlightOptions::default();
@@ -101,23 +107,14 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         }
     })
     .map_err(|e| CliError::Failed(e.to_string()))?;
-    let solution = solve_goal(&fitted.surface, &table, &goal)?;
+    let solution = solve_goal(&fitted.surface, &table, &goal).map_err(|e| cli_field(e, args))?;
     let confirmation = if args.no_confirm {
         None
     } else {
-        let req = EvaluationRequest {
-            scenario,
-            mix: solution.quality_mix(),
-            mean_shifts: MeanShifts::default(),
-            samples: args.samples,
-            seed: args.seed,
-        };
+        let req = EvaluationRequest { scenario, mix: solution.quality_mix(), samples: args.samples, seed: args.seed };
         let e =
             dispersion::evaluate(&rocket, &req, &opts, &|_| {}, &AtomicBool::new(false)).map_err(|e| CliError::Failed(e.to_string()))?;
-        let area = match goal.area_kind {
-            AreaKind::Paper => e.dispersion.area_m2,
-            AreaKind::Ellipse95 => e.dispersion.ellipse95_area_m2,
-        };
+        let area = goal.area_kind.of(&e.dispersion);
         Some((area, area <= goal.target_area_m2))
     };
     if args.json {
@@ -130,14 +127,23 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         println!("{}", serde_json::to_string_pretty(&v).map_err(|e| CliError::Failed(e.to_string()))?);
         return Ok(());
     }
-    print_summary(&solution, confirmation);
+    print_summary(&rocket, &solution, confirmation);
     Ok(())
 }
 
-fn print_summary(s: &Solution, confirmation: Option<(f64, bool)>) {
-    // In the paper's order of the steps.
+/// A goal's field as the command line names it.
+fn cli_field(e: ValidationError, args: &Args) -> ValidationError {
+    match e.field.strip_prefix("held.") {
+        Some(name) => ValidationError::new(format!("--held {name}"), e.rule),
+        None if e.field == "cost_table_id" => ValidationError::new(args.cost_table.display().to_string(), e.rule),
+        None => e,
+    }
+}
+
+fn print_summary(rocket: &Rocket, s: &Solution, confirmation: Option<(f64, bool)>) {
+    // In the design's order of its characteristics.
     let mix = |m: &std::collections::BTreeMap<String, String>| {
-        tolplan::quality::STEPS.iter().filter_map(|st| m.get(st.name()).map(|l| format!("{}={l}", st.name()))).collect::<Vec<_>>().join(",")
+        rocket.characteristics.iter().filter_map(|c| m.get(&c.name).map(|l| format!("{}={l}", c.name))).collect::<Vec<_>>().join(",")
     };
     let kind = match s.area_kind {
         AreaKind::Paper => "the paper's area",

@@ -49,14 +49,13 @@ pub fn evaluate(
 mod tests {
     use super::*;
     use crate::flight::Scenario;
-    use crate::quality::{MeanShifts, Quality, QualityMix};
+    use crate::quality::{Quality, QualityMix};
 
     #[test]
     fn an_evaluation_prints_as_one_flat_object() {
         let req = EvaluationRequest {
             scenario: Scenario::default(),
-            mix: QualityMix::uniform(Quality::Low),
-            mean_shifts: MeanShifts::default(),
+            mix: QualityMix::uniform(&crate::rocket::reference_design().characteristics, Quality::Low),
             samples: 6,
             seed: 2,
         };
@@ -64,7 +63,7 @@ mod tests {
         let text = serde_json::to_string(&e).unwrap();
         let keys: Vec<String> =
             serde_json::from_str::<serde_json::Map<String, serde_json::Value>>(&text).unwrap().keys().cloned().collect();
-        let mut expected = ["dispersion", "ideal", "impacts", "mix", "qe_deg", "samples", "seed"];
+        let mut expected = ["characteristics", "dispersion", "ideal", "impacts", "mix", "qe_deg", "samples", "seed"];
         expected.sort();
         assert_eq!(keys, expected);
         // The order is the summary's fields, then the impacts.

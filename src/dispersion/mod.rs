@@ -16,5 +16,5 @@ pub use error::EvaluationError;
 pub use evaluate::{Evaluation, evaluate};
 pub use pipeline::{EvaluationResult, Prepared, lay};
 pub use request::{EvaluationRequest, MAX_SAMPLES, MIN_SAMPLES};
-pub use runner::{ImpactSample, McError, MonteCarlo, run};
+pub use runner::{ErrorDraw, ImpactSample, McError, MonteCarlo, OtherDraws, imperfections, run};
 pub use stats::{AxisStats, Dispersion, StatsError, dispersion};

@@ -10,10 +10,10 @@ use serde::{Deserialize, Serialize};
 
 use super::error::EvaluationError;
 use super::request::EvaluationRequest;
-use super::runner::{ImpactSample, MonteCarlo, run};
+use super::runner::{ErrorDraw, ImpactSample, MonteCarlo, OtherDraws, run};
 use super::stats::{Dispersion, dispersion};
-use crate::flight::{Aim, AimError, Environment, FlightOptions, Impact, fly, qe_for_range};
-use crate::quality::QualityMix;
+use crate::flight::{Aim, AimError, Environment, FlightOptions, Impact, OTHER_DISPERSIONS, fly, qe_for_range};
+use crate::quality::{CharacteristicReport, QualityMix, draw_key};
 use crate::rocket::{Imperfections, Rocket};
 
 /// The elevation that lays the launcher for the scenario's aim, rad.
@@ -35,6 +35,9 @@ pub struct Prepared {
     qe_rad: f64,
     ideal: Impact,
     options: FlightOptions,
+    errors: Vec<ErrorDraw>,
+    other: OtherDraws,
+    report: Vec<CharacteristicReport>,
 }
 
 /// The stored summary of an evaluation: what was run and the statistics of its impacts, without
@@ -48,6 +51,9 @@ pub struct EvaluationResult {
     /// Where the ideal rocket lands at that elevation.
     pub ideal: Impact,
     pub dispersion: Dispersion,
+    /// What the mix made of each characteristic: σ, Cp, Cpk, mean and parts out of specification.
+    #[serde(default)]
+    pub characteristics: Vec<CharacteristicReport>,
 }
 
 impl Prepared {
@@ -55,6 +61,15 @@ impl Prepared {
     /// the given one) and flies the ideal rocket there.
     pub fn new(rocket: Arc<Rocket>, request: EvaluationRequest, options: FlightOptions) -> Result<Self, EvaluationError> {
         request.validate()?;
+        let errors = ErrorDraw::of(&rocket, &request.mix, request.seed)?;
+        let report = request.mix.report(&rocket.characteristics)?;
+        let d = &request.scenario.dispersions;
+        let si = [1e-3, 1e-3, 1.0, std::f64::consts::PI / 180.0, 0.01];
+        let sigmas = d.sigmas();
+        let other = OtherDraws {
+            draws: std::array::from_fn(|k| (draw_key(request.seed, OTHER_DISPERSIONS[k].0), sigmas[k] * si[k])),
+            wind: request.scenario.wind,
+        };
         let env = Environment::new(&request.scenario)?;
         let aim = request.scenario.aim;
         let qe_rad = lay(&rocket, &env, aim, &options)?;
@@ -66,7 +81,7 @@ impl Prepared {
                 Aim::RangeM(_) => EvaluationError::Aim(AimError::Flight(e)),
             })?
             .impact;
-        Ok(Self { rocket, env, request, qe_rad, ideal, options })
+        Ok(Self { rocket, env, request, qe_rad, ideal, options, errors, other, report })
     }
 
     /// The launcher's elevation, rad.
@@ -85,15 +100,11 @@ impl Prepared {
 
     /// The run's fixed inputs, for [`super::runner`].
     pub fn monte_carlo(&self) -> MonteCarlo<'_> {
-        MonteCarlo {
-            rocket: &self.rocket,
-            env: &self.env,
-            qe_rad: self.qe_rad,
-            sigmas_rad: self.request.mix.sigmas_rad(),
-            shifts_rad: self.request.mean_shifts.radians(),
-            seed: self.request.seed,
-            options: self.options,
-        }
+        MonteCarlo { rocket: &self.rocket, env: &self.env, qe_rad: self.qe_rad, errors: &self.errors, other: &self.other, options: self.options }
+    }
+
+    pub fn rocket(&self) -> &Rocket {
+        &self.rocket
     }
 
     /// Flies samples `samples` of the run, in sample order (see [`super::runner::run`]): any batch
@@ -120,12 +131,13 @@ impl Prepared {
             return Err(EvaluationError::SampleCount { expected, got: range_m.len() });
         }
         Ok(EvaluationResult {
-            mix: self.request.mix,
+            mix: self.request.mix.clone(),
             samples: expected,
             seed: self.request.seed,
             qe_deg: self.qe_rad.to_degrees(),
             ideal: self.ideal,
             dispersion: dispersion(range_m, drift_m)?,
+            characteristics: self.report.clone(),
         })
     }
 }
@@ -135,14 +147,13 @@ mod tests {
     use super::*;
     use crate::dispersion::evaluate;
     use crate::flight::{FlightError, Scenario};
-    use crate::quality::{MeanShifts, Quality};
+    use crate::quality::{Quality};
     use crate::rocket::reference_design;
 
     fn request(aim: Aim, samples: u64) -> EvaluationRequest {
         EvaluationRequest {
             scenario: Scenario { aim, ..Scenario::default() },
-            mix: QualityMix::uniform(Quality::Standard),
-            mean_shifts: MeanShifts::default(),
+            mix: QualityMix::uniform(&crate::rocket::reference_design().characteristics, Quality::Standard),
             samples,
             seed: 5,
         }

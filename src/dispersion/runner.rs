@@ -1,8 +1,9 @@
 //! The Monte Carlo runner: fly the imperfect rockets of samples `[start, end)` of a run on rayon,
 //! with progress and cancellation. A run is a pure function of (rocket, scenario, elevation, error
-//! spreads, seed, sample range, flight options): each sample has its own random stream
-//! ([`crate::quality::draws`]) and results are returned in sample order, so the output is the same
-//! at any thread count and a batch equals its slice of the whole run.
+//! models, seed, sample range, flight options): each sample draws from its own random streams, one
+//! per characteristic and other dispersion ([`crate::quality::draws`]), and results are returned in
+//! sample order, so the output is the same at any thread count and a batch equals its slice of the
+//! whole run.
 
 use std::ops::Range;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -10,9 +11,67 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::flight::{Environment, FlightError, FlightOptions, fly};
-use crate::quality::{draws, imperfections};
-use crate::rocket::{Imperfections, Rocket};
+use crate::flight::{Environment, FlightError, FlightOptions, Wind, fly};
+use crate::quality::{DrawKey, draws};
+use crate::rocket::{ErrorValue, Imperfections, Misalignment, Rocket};
+
+/// How one characteristic's error is drawn in a run, in SI units.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ErrorDraw {
+    pub key: DrawKey,
+    pub sigma_si: f64,
+    pub mean_si: f64,
+    /// A magnitude at a uniform roll angle (else a signed scalar).
+    pub vector: bool,
+}
+
+impl ErrorDraw {
+    /// How each characteristic of `rocket` is drawn at the qualities of `mix` in run `seed`.
+    pub fn of(rocket: &Rocket, mix: &crate::quality::QualityMix, seed: u64) -> Result<Vec<ErrorDraw>, crate::error::ValidationError> {
+        let list = &rocket.characteristics;
+        Ok(list
+            .iter()
+            .zip(mix.error_models(list)?)
+            .map(|(c, m)| ErrorDraw { key: crate::quality::draw_key(seed, &c.name), sigma_si: m.sigma_si, mean_si: m.error_mean_si, vector: c.kind.is_vector() })
+            .collect())
+    }
+
+    /// Sample `i`'s error: δ = μ + σ·z at φ = 2π·u (eq. (4)–(5)), or x = μ + σ·z. A perfect
+    /// characteristic draws nothing and is no error.
+    pub fn value(&self, sample: u64) -> ErrorValue {
+        if self.sigma_si == 0.0 && self.mean_si == 0.0 {
+            return if self.vector { ErrorValue::Vector(Misalignment::default()) } else { ErrorValue::Scalar(0.0) };
+        }
+        let d = draws(&self.key, sample);
+        let x = self.mean_si + self.sigma_si * d.z;
+        if self.vector {
+            ErrorValue::Vector(Misalignment { delta_rad: x, phi_rad: std::f64::consts::TAU * d.u })
+        } else {
+            ErrorValue::Scalar(x)
+        }
+    }
+}
+
+/// The scenario's other dispersions as a run draws them (σ in SI: rad, m/s, rad, fraction; a zero σ
+/// draws nothing), with the scenario's wind they spread about.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OtherDraws {
+    /// (key, σ) of elevation, azimuth, wind speed, wind direction and impulse, in that order.
+    pub draws: [(DrawKey, f64); 5],
+    pub wind: Wind,
+}
+
+impl OtherDraws {
+    /// No other dispersion, about the scenario's `wind`.
+    pub fn none(wind: Wind) -> Self {
+        Self { draws: [([0; 32], 0.0); 5], wind }
+    }
+
+    fn z(&self, k: usize, sample: u64) -> f64 {
+        let (key, sigma) = &self.draws[k];
+        if *sigma == 0.0 { 0.0 } else { sigma * draws(key, sample).z }
+    }
+}
 
 /// One Monte Carlo run's fixed inputs.
 #[derive(Debug, Clone, Copy)]
@@ -21,16 +80,14 @@ pub struct MonteCarlo<'a> {
     pub env: &'a Environment,
     /// Launcher elevation, rad (laid for the ideal rocket).
     pub qe_rad: f64,
-    /// σ of δ per step in `quality::STEPS` order, rad.
-    pub sigmas_rad: [f64; 4],
-    /// Mean shift of δ per step, rad.
-    pub shifts_rad: [f64; 4],
-    pub seed: u64,
+    /// One per characteristic of the rocket, in its order.
+    pub errors: &'a [ErrorDraw],
+    pub other: &'a OtherDraws,
     pub options: FlightOptions,
 }
 
 /// One sample's rocket and impact.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ImpactSample {
     pub sample: u64,
     pub range_m: f64,
@@ -48,17 +105,35 @@ pub enum McError {
     Cancelled,
 }
 
+/// The manufacturing errors of sample `i` (no other dispersion).
+pub fn imperfections(errors: &[ErrorDraw], sample: u64) -> Imperfections {
+    Imperfections { errors: errors.iter().map(|e| e.value(sample)).collect(), impulse_fraction: 0.0 }
+}
+
 impl MonteCarlo<'_> {
     /// The imperfections of sample `i`.
     pub fn imperfections(&self, sample: u64) -> Imperfections {
-        imperfections(&self.sigmas_rad, &self.shifts_rad, &draws(self.seed, sample))
+        Imperfections { impulse_fraction: self.other.z(4, sample), ..imperfections(self.errors, sample) }
     }
 
-    /// Flies sample `i`.
+    /// Flies sample `i`: its rocket, and its launcher and wind when the scenario spreads them. The
+    /// impact is given in the frame of the firing azimuth, whatever azimuth the launcher had.
     pub fn sample(&self, sample: u64) -> Result<ImpactSample, McError> {
         let imp = self.imperfections(sample);
-        let f = fly(self.rocket, &imp, self.env, self.qe_rad, &self.options).map_err(|error| McError::Flight { sample, error })?;
-        Ok(ImpactSample { sample, range_m: f.impact.range_m, drift_m: f.impact.drift_m, time_s: f.impact.time_s, imperfections: imp })
+        let (d_qe, d_az) = (self.other.z(0, sample), self.other.z(1, sample));
+        let (d_speed, d_from) = (self.other.z(2, sample), self.other.z(3, sample));
+        let env = if d_az == 0.0 && d_speed == 0.0 && d_from == 0.0 {
+            *self.env
+        } else {
+            let w = self.other.wind;
+            let wind = Wind { speed_m_s: (w.speed_m_s + d_speed).max(0.0), from_deg: w.from_deg + d_from.to_degrees() };
+            Environment { azimuth_rad: self.env.azimuth_rad + d_az, ..self.env.with_wind(wind) }
+        };
+        let f = fly(self.rocket, &imp, &env, self.qe_rad + d_qe, &self.options).map_err(|error| McError::Flight { sample, error })?;
+        // Turned back from the launcher's azimuth to the firing azimuth (clockwise positive).
+        let (s, c) = d_az.sin_cos();
+        let (range_m, drift_m) = (f.impact.range_m * c - f.impact.drift_m * s, f.impact.range_m * s + f.impact.drift_m * c);
+        Ok(ImpactSample { sample, range_m, drift_m, time_s: f.impact.time_s, imperfections: imp })
     }
 }
 

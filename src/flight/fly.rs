@@ -386,7 +386,7 @@ fn tube_point(model: &G6dof, t: f64, y: &TubeState) -> TrajectoryPoint {
         q_rad_s: 0.0,
         r_rad_s: 0.0,
         mass_kg: model.body.mass_kg(t),
-        thrust_n: model.rocket.thrust.thrust_n(t),
+        thrust_n: model.rocket.thrust.thrust_n(t) * model.body.impulse_factor,
         mach: speed_m_s / air.speed_of_sound_m_s,
     }
 }
@@ -418,7 +418,7 @@ fn point(model: &G6dof, t: f64, x: &FlightState, out: &Outputs) -> TrajectoryPoi
 mod tests {
     use super::*;
     use crate::flight::Scenario;
-    use crate::rocket::Misalignment;
+    use crate::rocket::{ErrorValue, Misalignment};
 
     #[test]
     fn mach_cells_step_between_neighbouring_kinks() {
@@ -453,7 +453,7 @@ mod tests {
     fn no_step_straddles_a_kink_of_the_mach_tables() {
         let rocket = Rocket::reference();
         let env = Environment::new(&Scenario::default()).unwrap();
-        let imperfect = Imperfections { nozzle: Misalignment::from_deg(0.046, 300.0), ..Imperfections::none() };
+        let imperfect = Imperfections::none().with(3, ErrorValue::Vector(Misalignment::from_deg(0.046, 300.0)));
         let opts = FlightOptions { record_history: true, history_interval_s: None, ..FlightOptions::default() };
         let f = fly(&rocket, &imperfect, &env, 18.45f64.to_radians(), &opts).unwrap();
         let kinks = rocket.aero.kinks_mach();
@@ -478,7 +478,7 @@ mod tests {
     fn the_history_has_every_grid_time_and_does_not_change_the_flight() {
         let rocket = Rocket::reference();
         let env = Environment::new(&Scenario::default()).unwrap();
-        let imperfect = Imperfections { warhead: Misalignment::from_deg(0.2, 10.0), ..Imperfections::none() };
+        let imperfect = Imperfections::none().with(0, ErrorValue::Vector(Misalignment::from_deg(0.2, 10.0)));
         let qe = 18.45f64.to_radians();
         let plain = fly(&rocket, &imperfect, &env, qe, &FlightOptions::default()).unwrap();
         let steps_only = FlightOptions { record_history: true, history_interval_s: None, ..FlightOptions::default() };

@@ -15,4 +15,4 @@ pub mod trig;
 pub use aim::{AimError, ideal_flight_at_range, max_range, qe_for_range};
 pub use earth::EarthModel;
 pub use fly::{Flight, FlightError, FlightOptions, Impact, Method, TrajectoryPoint, fly};
-pub use scenario::{Aim, Environment, Scenario, Wind};
+pub use scenario::{Aim, Environment, OTHER_DISPERSIONS, OtherDispersions, Scenario, Wind};

@@ -143,13 +143,16 @@ impl<'a> G6dof<'a> {
         // Eq. (22): the warhead's extra normal force N_H = q S C_Nδ δ_HC in its disturbance plane.
         let f_warhead = body.warhead_force_direction * (qs * c.cn_delta_warhead_per_rad * body.warhead_chamber_delta_rad);
 
-        let thrust_n = self.rocket.thrust.thrust_n(t_s);
+        let thrust_n = self.rocket.thrust.thrust_n(t_s) * body.impulse_factor;
         let f_thrust = body.thrust_axis * thrust_n; // eq. (1)
+        // Misaligned fins: a force fixed in the body, proportional to q S C_lδ (see ImperfectRocket).
+        let qs_cl = qs * c.cl_delta_per_rad;
+        let f_fins = body.fin_force_per_qs_cl * qs_cl;
 
         // Eq. (7), with Ω_G inertial: the Coriolis term a_c = Ω_E × V_K completes 2 Ω_E × V_K.
         let gravity_g = l.column(2) * ek.gravity_m_s2;
         let omega_e_g = l * ek.earth_rate_ned;
-        let v_dot = (f_aero + f_warhead + f_thrust) / ms.mass_kg + gravity_g - omega_g.cross(&v_k) - omega_e_g.cross(&v_k);
+        let v_dot = (f_aero + f_warhead + f_thrust + f_fins) / ms.mass_kg + gravity_g - omega_g.cross(&v_k) - omega_e_g.cross(&v_k);
 
         // Eq. (19)/(21) about RP, with rates relative to O-CS made non-dimensional by d/(2V).
         let k = if speed > 0.0 { self.d_ref_m / (2.0 * speed) } else { 0.0 };
@@ -157,13 +160,17 @@ impl<'a> G6dof<'a> {
             if c.cm_alpha_dot != 0.0 { incidence_rates(&v_air, &(v_dot + omega_rel.cross(&wind_g))) } else { (0.0, 0.0) };
         let qsd = qs * self.d_ref_m;
         let m_rp = Vector3::new(
-            c.cl0 + c.clp * omega_rel.x * k,
+            c.cl0 + c.cl_delta_per_rad * body.extra_fin_cant_rad + c.clp * omega_rel.x * k,
             c.cm_alpha_per_rad * alpha + c.cm_alpha_dot * alpha_dot * k + c.cmq * omega_rel.y * k,
             // Yaw: C_nβ = −C_mα, C_nr = C_mq; β̇ ≈ −r, so C_nβ̇ = −C_mα̇ damps like C_nr.
             -c.cm_alpha_per_rad * beta - c.cm_alpha_dot * beta_dot * k + c.cmq * omega_rel.z * k,
         ) * qsd;
         // Moved to the actual centre of gravity (§4.3), and eq. (23) as a cross product.
-        let m_aero = m_rp + (body.moment_reference_m - ms.cg_m).cross(&f_aero) + (body.warhead_force_point_m - ms.cg_m).cross(&f_warhead);
+        let m_fins = (body.fin_moment_nose_per_qs_cl - ms.cg_m.cross(&body.fin_force_per_qs_cl)) * qs_cl;
+        let m_aero = m_rp
+            + (body.moment_reference_m - ms.cg_m).cross(&f_aero)
+            + (body.warhead_force_point_m - ms.cg_m).cross(&f_warhead)
+            + m_fins;
         let r_nozzle = body.nozzle_point_m - ms.cg_m;
         let m_thrust = r_nozzle.cross(&f_thrust);
         let burn_rate = -ms.mass_rate_kg_s;
@@ -216,7 +223,7 @@ impl<'a> G6dof<'a> {
         let air = isa(self.env.site_altitude_m + travel * sin_qe);
         let c = self.rocket.aero.at(speed / air.speed_of_sound_m_s);
         let drag = 0.5 * air.density_kg_m3 * speed * speed * self.s_ref_m2 * c.cx0;
-        let axial_thrust = self.rocket.thrust.thrust_n(t_s) * self.body.thrust_axis.x;
+        let axial_thrust = self.rocket.thrust.thrust_n(t_s) * self.body.impulse_factor * self.body.thrust_axis.x;
         (axial_thrust - drag) / mass - self.env.earth.gravity_m_s2(self.env.site_altitude_m) * sin_qe
     }
 }

@@ -83,7 +83,7 @@ pub fn derivatives(model: &G6dof, t_s: f64, n: &FlightState) -> FlightState {
 mod tests {
     use super::*;
     use crate::flight::{Environment, Scenario};
-    use crate::rocket::{Imperfections, Misalignment, Rocket};
+    use crate::rocket::{ErrorValue, Imperfections, Misalignment, Rocket};
 
     fn state() -> FlightState {
         FlightState::from_column_slice(&[0.786, 0.3, 900.0, 600.0, 0.5, -0.3, 12.0, 0.4, -0.7, 41.3, 0.3, 0.01])
@@ -106,7 +106,7 @@ mod tests {
         // (exact to second order in h), against the closed form.
         let rocket = Rocket::reference();
         let env = Environment::new(&Scenario::default()).unwrap();
-        let imperfect = Imperfections { nozzle: Misalignment::from_deg(0.3, 40.0), ..Imperfections::none() };
+        let imperfect = Imperfections::none().with(3, ErrorValue::Vector(Misalignment::from_deg(0.3, 40.0)));
         let model = G6dof::new(&rocket, rocket.assemble(&imperfect), &env, 0.3);
         let x = state();
         let dx = model.derivatives(1.0, &x);
@@ -137,11 +137,7 @@ mod tests {
         use crate::integrate::{Adaptive, AdaptiveSettings, Dop853};
         let rocket = Rocket::reference();
         let env = Environment::new(&Scenario::default()).unwrap();
-        let imperfect = Imperfections {
-            warhead: Misalignment::from_deg(0.2, 10.0),
-            nozzle: Misalignment::from_deg(0.3, 40.0),
-            ..Imperfections::none()
-        };
+        let imperfect = Imperfections::none().with(0, ErrorValue::Vector(Misalignment::from_deg(0.2, 10.0))).with(3, ErrorValue::Vector(Misalignment::from_deg(0.3, 40.0)));
         let model = G6dof::new(&rocket, rocket.assemble(&imperfect), &env, 0.3);
         let mut scale = FlightState::repeat(1.0);
         scale.fixed_rows_mut::<3>(0).copy_from(&env.earth.position_to_metres().map(|m| 1.0 / m));

@@ -24,6 +24,64 @@ pub struct Wind {
     pub from_deg: f64,
 }
 
+/// Dispersions no manufacturing step controls, drawn in every run and priced by nothing (zero by
+/// default). They enter a dispersion surface as its baseline, so that a target can be the rocket's
+/// whole dispersion.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OtherDispersions {
+    /// σ of the launcher's elevation about the laid one, mrad.
+    #[serde(default)]
+    pub aim_elevation_sd_mrad: f64,
+    /// σ of the launcher's azimuth about the firing azimuth, mrad.
+    #[serde(default)]
+    pub aim_azimuth_sd_mrad: f64,
+    /// σ of the wind speed about the scenario's, m/s (a drawn speed below zero is zero).
+    #[serde(default)]
+    pub wind_speed_sd_m_s: f64,
+    /// σ of the direction the wind blows from, about the scenario's, degrees.
+    #[serde(default)]
+    pub wind_direction_sd_deg: f64,
+    /// σ of the motor's total impulse (lot to lot, propellant temperature), percent.
+    #[serde(default)]
+    pub impulse_sd_percent: f64,
+}
+
+/// The names the other dispersions draw their random numbers under (keyed like characteristics,
+/// with a `.` no characteristic name may hold), with the field each σ comes from.
+pub const OTHER_DISPERSIONS: [(&str, &str); 5] = [
+    ("scenario.aim_elevation", "dispersions.aim_elevation_sd_mrad"),
+    ("scenario.aim_azimuth", "dispersions.aim_azimuth_sd_mrad"),
+    ("scenario.wind_speed", "dispersions.wind_speed_sd_m_s"),
+    ("scenario.wind_direction", "dispersions.wind_direction_sd_deg"),
+    ("scenario.impulse", "dispersions.impulse_sd_percent"),
+];
+
+impl OtherDispersions {
+    pub fn is_none(&self) -> bool {
+        *self == Self::default()
+    }
+
+    /// The σ of each, in [`OTHER_DISPERSIONS`] order.
+    pub fn sigmas(&self) -> [f64; 5] {
+        [self.aim_elevation_sd_mrad, self.aim_azimuth_sd_mrad, self.wind_speed_sd_m_s, self.wind_direction_sd_deg, self.impulse_sd_percent]
+    }
+
+    /// Largest σ accepted, in [`OTHER_DISPERSIONS`] order: 20 mrad of aim (over a degree), 20 m/s of
+    /// wind, 180° of direction, 10 % of impulse; beyond them the linear error budget this is for
+    /// has no meaning, and the flight's limits (60 m/s of wind) would be met.
+    pub const MAX: [f64; 5] = [20.0, 20.0, 20.0, 180.0, 10.0];
+
+    fn validate(&self) -> Result<(), ValidationError> {
+        for ((_, field), (v, max)) in OTHER_DISPERSIONS.iter().zip(self.sigmas().into_iter().zip(Self::MAX)) {
+            if !(v.is_finite() && (0.0..=max).contains(&v)) {
+                return invalid(*field, format!("must be a finite number in [0, {max}] (got {})", crate::error::Shown(v)));
+            }
+        }
+        Ok(())
+    }
+}
+
 fn default_latitude() -> f64 {
     45.0
 }
@@ -53,6 +111,9 @@ pub struct Scenario {
     pub wind: Wind,
     #[serde(default)]
     pub earth: EarthModel,
+    /// Dispersions besides the manufacturing errors (none by default).
+    #[serde(default, skip_serializing_if = "OtherDispersions::is_none")]
+    pub dispersions: OtherDispersions,
 }
 
 impl Default for Scenario {
@@ -65,6 +126,7 @@ impl Default for Scenario {
             aim: default_aim(),
             wind: Wind::default(),
             earth: EarthModel::default(),
+            dispersions: OtherDispersions::default(),
         }
     }
 }
@@ -96,6 +158,7 @@ impl Scenario {
         finite_in("site_altitude_m", self.site_altitude_m, -500.0, 5000.0)?;
         finite_in("wind.speed_m_s", self.wind.speed_m_s, 0.0, 60.0)?;
         finite_in("wind.from_deg", self.wind.from_deg, -360.0, 360.0)?;
+        self.dispersions.validate()?;
         match self.aim {
             Aim::RangeM(r) if !(r.is_finite() && r > 0.0) => {
                 invalid("aim.range_m", format!("must be a finite number > 0 (got {})", crate::error::Shown(r)))
@@ -127,15 +190,25 @@ pub struct Environment {
 impl Environment {
     pub fn new(s: &Scenario) -> Result<Self, ValidationError> {
         s.validate()?;
-        let (sin_from, cos_from) = s.wind.from_deg.to_radians().sin_cos();
         Ok(Self {
             earth: s.earth,
             launch_position: s.earth.site(s.latitude_deg, s.longitude_deg, s.site_altitude_m),
             azimuth_rad: s.azimuth_deg.to_radians(),
             site_altitude_m: s.site_altitude_m,
-            wind_ned_m_s: Vector3::new(-s.wind.speed_m_s * cos_from, -s.wind.speed_m_s * sin_from, 0.0),
+            wind_ned_m_s: wind_ned(s.wind),
         })
     }
+
+    /// The same environment with another wind.
+    pub fn with_wind(&self, wind: Wind) -> Self {
+        Self { wind_ned_m_s: wind_ned(wind), ..*self }
+    }
+}
+
+/// The velocity of a wind in O-CS: it blows towards the opposite of where it comes from.
+fn wind_ned(w: Wind) -> Vector3<f64> {
+    let (sin_from, cos_from) = w.from_deg.to_radians().sin_cos();
+    Vector3::new(-w.speed_m_s * cos_from, -w.speed_m_s * sin_from, 0.0)
 }
 
 #[cfg(test)]

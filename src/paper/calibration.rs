@@ -12,7 +12,7 @@ use crate::dispersion::{EvaluationError, EvaluationRequest, evaluate};
 use crate::error::ValidationError;
 use crate::flight::{AimError, Environment, FlightOptions, Scenario, ideal_flight_at_range, max_range};
 use crate::math::solve1d::{Solve1dError, maximize, root};
-use crate::quality::{MeanShifts, Quality, QualityMix};
+use crate::quality::{Quality, QualityMix};
 use crate::rocket::calibration::{
     CASE6_SIGMA_DRIFT_M, CASE6_SIGMA_RANGE_M, Calibration, MAX_RANGE_TARGET_M, MAX_SPEED_TARGET_M_S, REFERENCE_RANGE_M,
 };
@@ -128,8 +128,7 @@ pub fn check_spin(c: &Calibration, opts: &FlightOptions) -> Result<SpinCheck, Ca
     let rocket = Rocket::new(reference_design_with(c))?;
     let req = EvaluationRequest {
         scenario: calibration_scenario(),
-        mix: QualityMix { nozzle: Quality::Low, ..QualityMix::uniform(Quality::Perfect) },
-        mean_shifts: MeanShifts::default(),
+        mix: QualityMix::uniform(&rocket.characteristics, Quality::Perfect).with("nozzle", Quality::Low),
         samples: SPIN_CALIBRATION_SAMPLES,
         seed: SPIN_CALIBRATION_SEED,
     };

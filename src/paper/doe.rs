@@ -8,9 +8,9 @@ use serde::Serialize;
 use crate::dispersion::doe::{Effect, full_factorial, main_effects};
 use crate::dispersion::{EvaluationError, EvaluationRequest, Prepared};
 use crate::flight::{Aim, FlightOptions, Scenario};
-use crate::quality::{MeanShifts, Quality, QualityMix, STEPS};
+use crate::quality::{Quality, QualityMix};
 use crate::rocket::calibration::REFERENCE_RANGE_M;
-use crate::rocket::{Imperfections, Misalignment, Rocket};
+use crate::rocket::{ErrorValue, Imperfections, Misalignment, Rocket};
 
 /// The DOE factors of Tables 5–6 (the paper has no φ_H factor).
 pub const DOE_FACTORS: [&str; 7] = ["A: delta_H", "B: delta_HC", "C: delta_P", "D: delta_N", "F: phi_HC", "G: phi_P", "H: phi_N"];
@@ -36,25 +36,30 @@ pub fn doe(rocket: &Rocket, opts: &FlightOptions) -> Result<Doe, EvaluationError
     // each flight its errors itself.
     let request = EvaluationRequest {
         scenario: Scenario { aim: Aim::RangeM(REFERENCE_RANGE_M), ..Scenario::default() },
-        mix: QualityMix::uniform(Quality::Low),
-        mean_shifts: MeanShifts::default(),
+        mix: QualityMix::uniform(&rocket.characteristics, Quality::Low),
         samples: DOE_RUNS,
         seed: 0,
     };
     let prepared = Prepared::new(Arc::new(rocket.clone()), request, *opts)?;
-    let sigma = |k: usize| Quality::Low.sigma_deg(STEPS[k]);
+    // The paper's four, by name, in its order.
+    let index = |name: &str| {
+        rocket.characteristic(name).ok_or_else(|| EvaluationError::Invalid(crate::error::ValidationError::new("design", format!("the DOE needs the paper's characteristic {name:?}"))))
+    };
+    let ks = [index("warhead")?, index("warhead_chamber")?, index("propellant")?, index("nozzle")?];
+    let sigma = |k: usize| Quality::Low.sigma(&rocket.characteristics[ks[k]]);
     let design = full_factorial(DOE_FACTORS.len());
     let flights: Vec<(f64, f64)> = design
         .par_iter()
         .map(|l| {
             let delta = |k: usize, level: f64| sigma(k) * if level > 0.0 { 2.0 } else { 1.0 };
             let phi = |level: f64| if level > 0.0 { 90.0 } else { 0.0 };
-            let imp = Imperfections {
-                warhead: Misalignment::from_deg(delta(0, l[0]), 0.0),
-                warhead_chamber: Misalignment::from_deg(delta(1, l[1]), phi(l[4])),
-                propellant: Misalignment::from_deg(delta(2, l[2]), phi(l[5])),
-                nozzle: Misalignment::from_deg(delta(3, l[3]), phi(l[6])),
-            };
+            let m = [
+                Misalignment::from_deg(delta(0, l[0]), 0.0),
+                Misalignment::from_deg(delta(1, l[1]), phi(l[4])),
+                Misalignment::from_deg(delta(2, l[2]), phi(l[5])),
+                Misalignment::from_deg(delta(3, l[3]), phi(l[6])),
+            ];
+            let imp = ks.iter().zip(m).fold(Imperfections::none(), |imp, (&k, m)| imp.with(k, ErrorValue::Vector(m)));
             prepared.fly(&imp).map(|impact| (impact.range_m, impact.drift_m))
         })
         .collect::<Result<_, _>>()?;

@@ -17,11 +17,11 @@ use serde::Serialize;
 use crate::dispersion::stats::prediction_factor;
 use crate::dispersion::{Dispersion, EvaluationError, EvaluationRequest, ImpactSample, evaluate};
 use crate::flight::{FlightOptions, Scenario};
-use crate::quality::{MeanShifts, Quality, QualityMix};
+use crate::quality::{Quality, QualityMix};
 use crate::rocket::Rocket;
 
 /// A case of Table 4 with its published prediction intervals and area.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PaperCase {
     pub case: u32,
     pub label: &'static str,
@@ -40,8 +40,17 @@ impl PaperCase {
     }
 }
 
+/// The paper's four characteristics' names, in its order (the reference design's).
+pub const PAPER_CHARACTERISTICS: [&str; 4] = ["warhead", "warhead_chamber", "propellant", "nozzle"];
+
 fn mix(others: Quality, nozzle: Quality) -> QualityMix {
-    QualityMix { nozzle, ..QualityMix::uniform(others) }
+    let m = PAPER_CHARACTERISTICS[..3].iter().fold(QualityMix::new(), |m, n| m.with(n, others));
+    m.with("nozzle", nozzle)
+}
+
+/// A mix of custom Cp for the four, in the paper's order.
+fn cps(cp: [f64; 4]) -> QualityMix {
+    PAPER_CHARACTERISTICS.iter().zip(cp).fold(QualityMix::new(), |m, (n, c)| m.with(n, Quality::Cp(c)))
 }
 
 /// Table 4 of the paper.
@@ -65,19 +74,9 @@ pub fn paper_cases() -> [PaperCase; 9] {
 /// (Case 6 has the nozzle error alone, which a single-error run already covers), then two plans
 /// with custom Cp, so that the check is not only on the three levels.
 pub fn surface_check_plans() -> Vec<QualityMix> {
-    let mut checks: Vec<QualityMix> = paper_cases().iter().filter(|c| c.case != 6).map(|c| c.mix).collect();
-    checks.push(QualityMix {
-        warhead: Quality::Cp(1.0),
-        warhead_chamber: Quality::Cp(1.4),
-        propellant: Quality::Cp(0.9),
-        nozzle: Quality::Cp(1.6),
-    });
-    checks.push(QualityMix {
-        warhead: Quality::Cp(1.5),
-        warhead_chamber: Quality::Cp(0.9),
-        propellant: Quality::Cp(1.2),
-        nozzle: Quality::Cp(1.0),
-    });
+    let mut checks: Vec<QualityMix> = paper_cases().iter().filter(|c| c.case != 6).map(|c| c.mix.clone()).collect();
+    checks.push(cps([1.0, 1.4, 0.9, 1.6]));
+    checks.push(cps([1.5, 0.9, 1.2, 1.0]));
     checks
 }
 
@@ -102,8 +101,7 @@ pub fn run_cases(
     paper_cases()
         .into_iter()
         .map(|paper| {
-            let req =
-                EvaluationRequest { scenario: Scenario::default(), mix: paper.mix, mean_shifts: MeanShifts::default(), samples, seed };
+            let req = EvaluationRequest { scenario: Scenario::default(), mix: paper.mix.clone(), samples, seed };
             let e = evaluate(rocket, &req, opts, &|done| progress(paper.case, done), &cancel)?;
             Ok(CaseResult { paper, dispersion: e.dispersion, impacts: e.impacts })
         })
@@ -117,26 +115,27 @@ mod tests {
 
     #[test]
     fn the_surface_is_checked_against_the_same_ten_plans_as_before() {
-        let text: Vec<String> = plan(&surface_check_plans()).iter().map(|(role, mix)| format!("{role} {mix}")).collect();
+        let list = crate::rocket::reference_design().characteristics;
+        let text: Vec<String> = plan(&list, false, &surface_check_plans()).iter().map(|(role, mix)| format!("{role} {mix}")).collect();
         assert_eq!(
             text,
             [
-                "single:warhead warhead=LQ,warhead_chamber=none,propellant=none,nozzle=none",
-                "single:warhead_chamber warhead=none,warhead_chamber=LQ,propellant=none,nozzle=none",
-                "single:propellant warhead=none,warhead_chamber=none,propellant=LQ,nozzle=none",
-                "single:nozzle warhead=none,warhead_chamber=none,propellant=none,nozzle=LQ",
-                "check:01 warhead=LQ,warhead_chamber=LQ,propellant=LQ,nozzle=LQ",
-                "check:02 warhead=SQ,warhead_chamber=SQ,propellant=SQ,nozzle=SQ",
-                "check:03 warhead=HQ,warhead_chamber=HQ,propellant=HQ,nozzle=HQ",
-                "check:04 warhead=SQ,warhead_chamber=SQ,propellant=SQ,nozzle=LQ",
-                "check:05 warhead=HQ,warhead_chamber=HQ,propellant=HQ,nozzle=LQ",
-                "check:06 warhead=LQ,warhead_chamber=LQ,propellant=LQ,nozzle=none",
-                "check:07 warhead=SQ,warhead_chamber=SQ,propellant=SQ,nozzle=none",
-                "check:08 warhead=HQ,warhead_chamber=HQ,propellant=HQ,nozzle=none",
-                "check:09 warhead=1,warhead_chamber=1.4,propellant=0.9,nozzle=1.6",
-                "check:10 warhead=1.5,warhead_chamber=0.9,propellant=1.2,nozzle=1",
+                "single:warhead nozzle=none,propellant=none,warhead=LQ,warhead_chamber=none",
+                "single:warhead_chamber nozzle=none,propellant=none,warhead=none,warhead_chamber=LQ",
+                "single:propellant nozzle=none,propellant=LQ,warhead=none,warhead_chamber=none",
+                "single:nozzle nozzle=LQ,propellant=none,warhead=none,warhead_chamber=none",
+                "check:01 nozzle=LQ,propellant=LQ,warhead=LQ,warhead_chamber=LQ",
+                "check:02 nozzle=SQ,propellant=SQ,warhead=SQ,warhead_chamber=SQ",
+                "check:03 nozzle=HQ,propellant=HQ,warhead=HQ,warhead_chamber=HQ",
+                "check:04 nozzle=LQ,propellant=SQ,warhead=SQ,warhead_chamber=SQ",
+                "check:05 nozzle=LQ,propellant=HQ,warhead=HQ,warhead_chamber=HQ",
+                "check:06 nozzle=none,propellant=LQ,warhead=LQ,warhead_chamber=LQ",
+                "check:07 nozzle=none,propellant=SQ,warhead=SQ,warhead_chamber=SQ",
+                "check:08 nozzle=none,propellant=HQ,warhead=HQ,warhead_chamber=HQ",
+                "check:09 nozzle=1.6,propellant=0.9,warhead=1,warhead_chamber=1.4",
+                "check:10 nozzle=1,propellant=1.2,warhead=1.5,warhead_chamber=0.9",
             ]
         );
-        assert_eq!(plan(&surface_check_plans())[13].0, RunRole::Check(10));
+        assert_eq!(plan(&list, false, &surface_check_plans())[13].0, RunRole::Check(10));
     }
 }

@@ -13,7 +13,7 @@ use super::Planner;
 use super::error::{PlanningError, PlanningResult};
 use super::records::{Changes, CostTableRecord, GoalRecord, SolutionRecord, SurfaceState, encode};
 use super::requests::{GoalBody, StoredRequest};
-use crate::allocation::goal::{AreaKind, NamedMix, Solution, mix_of_cps, solve_goal, tradeoff};
+use crate::allocation::goal::{AreaKind, NamedMix, Solution, check_coverage, solve_goal, tradeoff};
 use crate::error::ValidationError;
 use crate::store::evaluations::NewEvaluation;
 use crate::store::goals::{Committed, NewSolution, Reason};
@@ -99,9 +99,13 @@ impl Planner {
     pub async fn create_goal(&self, body: &GoalBody) -> PlanningResult<GoalStatus> {
         body.validate()?;
         let name = body.name()?;
-        if self.store.cost_table(body.cost_table_id).await?.is_none() {
-            return Err(ValidationError::new("cost_table_id", format!("no cost table {}", body.cost_table_id)).into());
-        }
+        let table = match self.store.cost_table(body.cost_table_id).await? {
+            Some(row) => CostTableRecord::decode(row)?,
+            None => return Err(ValidationError::new("cost_table_id", format!("no cost table {}", body.cost_table_id)).into()),
+        };
+        // Before any flight: the table and the held qualities must cover the design.
+        let design = self.design_of(body.rocket_id).await?;
+        check_coverage(&design.characteristics(), &table.table, &body.spec())?;
         let surface_id = self.ensure_surface(&body.surface()).await?;
         let goal = self.store.create_goal(name, body.cost_table_id, surface_id, &encode(body)?).await?;
         self.resolve(goal.id).await?;
@@ -159,13 +163,13 @@ impl Planner {
             .await?
             .ok_or_else(|| PlanningError::Conflict(format!("surface {surface_id} is still being computed")))?;
         let table = cost_table.table.clone();
-        let points = tokio::task::spawn_blocking(move || tradeoff(&surface, &table, area_kind)).await??;
+        let points = tokio::task::spawn_blocking(move || tradeoff(&surface, &table, area_kind, &crate::quality::QualityMix::new())).await??;
         Ok(Tradeoff { cost_table, surface_id, area_kind, points })
     }
 
     /// The canonical confirming evaluation of a mix for a goal.
     async fn confirmation_request(&self, goal: &GoalBody, solution: &Solution) -> PlanningResult<StoredRequest> {
-        Ok(StoredRequest::new(&goal.confirmation(mix_of_cps(&solution.mix_cp)), self.design_of(goal.rocket_id).await?)?)
+        Ok(StoredRequest::new(&goal.confirmation(solution.quality_mix()), self.design_of(goal.rocket_id).await?)?)
     }
 
     /// A solution with its confirmation; submits the confirming run again when the queue was full.

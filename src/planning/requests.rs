@@ -9,12 +9,12 @@ use crate::allocation::goal::{AreaKind, GoalSpec};
 use crate::dispersion::EvaluationRequest;
 use crate::error::ValidationError;
 use crate::flight::Scenario;
-use crate::quality::{MeanShifts, Quality, QualityMix};
+use crate::quality::QualityMix;
 use crate::rocket::RocketDesign;
 
 /// The model version in every cache key: bump it when a change to the physics or the statistics
 /// changes results, so that stored answers are not served for a different model.
-pub const MODEL_VERSION: &str = "tolplan-model-2";
+pub const MODEL_VERSION: &str = "tolplan-model-3";
 
 pub(crate) fn default_samples() -> u64 {
     1000
@@ -49,8 +49,6 @@ pub struct EvaluationBody {
     #[serde(default)]
     pub scenario: Scenario,
     pub mix: QualityMix,
-    #[serde(default)]
-    pub mean_shifts: MeanShifts,
     #[serde(default = "default_samples")]
     pub samples: u64,
     #[serde(default = "default_seed")]
@@ -65,7 +63,6 @@ pub struct StoredRequest {
     pub design: RocketDesign,
     pub scenario: Scenario,
     pub mix: QualityMix,
-    pub mean_shifts: MeanShifts,
     pub samples: u64,
     pub seed: u64,
 }
@@ -79,8 +76,7 @@ impl StoredRequest {
             rocket_id: body.rocket_id,
             design,
             scenario: body.scenario.clone(),
-            mix: body.mix,
-            mean_shifts: body.mean_shifts,
+            mix: body.mix.clone(),
             samples: body.samples,
             seed: body.seed,
         };
@@ -91,8 +87,7 @@ impl StoredRequest {
     pub fn engine_request(&self) -> EvaluationRequest {
         EvaluationRequest {
             scenario: self.scenario.clone(),
-            mix: self.mix,
-            mean_shifts: self.mean_shifts,
+            mix: self.mix.clone(),
             samples: self.samples,
             seed: self.seed,
         }
@@ -106,7 +101,6 @@ impl StoredRequest {
             "design": self.design,
             "scenario": self.scenario,
             "mix": self.mix,
-            "mean_shifts": self.mean_shifts,
             "samples": self.samples,
             "seed": self.seed,
         });
@@ -140,26 +134,13 @@ impl SurfaceBody {
 
     /// The evaluation of one of the surface's runs.
     pub fn run(&self, mix: QualityMix) -> EvaluationBody {
-        EvaluationBody {
-            rocket_id: self.rocket_id,
-            scenario: self.scenario.clone(),
-            mix,
-            mean_shifts: MeanShifts::default(),
-            samples: self.samples,
-            seed: self.seed,
-        }
+        EvaluationBody { rocket_id: self.rocket_id, scenario: self.scenario.clone(), mix, samples: self.samples, seed: self.seed }
     }
 
     /// The scenario and sample count as an evaluation checks them.
     pub fn validate(&self) -> Result<(), ValidationError> {
-        EvaluationRequest {
-            scenario: self.scenario.clone(),
-            mix: QualityMix::uniform(Quality::Low),
-            mean_shifts: MeanShifts::default(),
-            samples: self.samples,
-            seed: self.seed,
-        }
-        .validate()
+        // The mix is the design's to check; an empty one checks the rest.
+        EvaluationRequest { scenario: self.scenario.clone(), mix: QualityMix::new(), samples: self.samples, seed: self.seed }.validate()
         .map_err(in_scenario)
     }
 }
@@ -189,6 +170,9 @@ pub struct GoalBody {
     /// surface's model). Another seed is an independent run, which checks the sampling error too.
     #[serde(default)]
     pub confirm_seed: Option<u64>,
+    /// The quality of each characteristic the cost table does not price.
+    #[serde(default, skip_serializing_if = "QualityMix::is_empty")]
+    pub held: QualityMix,
 }
 
 /// Longest goal name, characters.
@@ -196,7 +180,7 @@ pub const GOAL_NAME_MAX_CHARS: usize = 200;
 
 impl GoalBody {
     pub fn spec(&self) -> GoalSpec {
-        GoalSpec { target_area_m2: self.target_area_m2, area_kind: self.area_kind, confidence: self.confidence }
+        GoalSpec { target_area_m2: self.target_area_m2, area_kind: self.area_kind, confidence: self.confidence, held: self.held.clone() }
     }
 
     pub fn surface(&self) -> SurfaceBody {
@@ -214,6 +198,7 @@ impl GoalBody {
 
     pub fn validate(&self) -> Result<(), ValidationError> {
         self.spec().validate()?;
+        self.held.validate().map_err(|e| ValidationError::new(e.field.replacen("mix.", "held.", 1), e.rule))?;
         self.name()?;
         self.surface().validate()
     }

@@ -7,13 +7,16 @@ use super::error::{PlanningError, PlanningResult};
 use super::records::{RunLink, SurfaceRecord, SurfaceResult, SurfaceState, decode, encode};
 use super::requests::{StoredRequest, SurfaceBody};
 use crate::dispersion::EvaluationResult;
-use crate::dispersion::surface::{ADDITIVE_TOLERANCE, RunRole, RunVariance, Surface, fit_from_runs, plan};
+use crate::dispersion::surface::{ADDITIVE_TOLERANCE, RunRole, RunVariance, Surface, fit_from_runs, generic_checks, plan};
 use crate::quality::QualityMix;
+use crate::rocket::Characteristic;
 use crate::store::evaluations::NewEvaluation;
 
-/// The mixed plans every surface is checked against (the paper's cases and two custom mixes).
-pub fn check_plans() -> Vec<QualityMix> {
-    crate::paper::surface_check_plans()
+/// The mixed plans a surface of these characteristics is checked against: the paper's cases and two
+/// custom mixes for the paper's four, [`generic_checks`] for any other product.
+pub fn check_plans(list: &[Characteristic]) -> Vec<QualityMix> {
+    let names: Vec<&str> = list.iter().map(|c| c.name.as_str()).collect();
+    if names == crate::paper::PAPER_CHARACTERISTICS { crate::paper::surface_check_plans() } else { generic_checks(list) }
 }
 
 impl Planner {
@@ -26,7 +29,8 @@ impl Planner {
         if let Some(existing) = self.store.surface_by_key(&key).await? {
             return Ok(existing.id);
         }
-        let runs = plan(&check_plans())
+        let list = design.characteristics().into_owned();
+        let runs = plan(&list, !body.scenario.dispersions.is_none(), &check_plans(&list))
             .into_iter()
             .map(|(role, mix)| Ok((role, StoredRequest::new(&body.run(mix), design.clone())?)))
             .collect::<PlanningResult<Vec<_>>>()?;
@@ -81,8 +85,10 @@ impl Planner {
         if done.len() < runs_total {
             return Ok(SurfaceState::Computing { runs_done: done.len(), runs_total });
         }
-        let variances: Vec<(RunRole, RunVariance)> = done.iter().map(|(role, _, v)| (*role, *v)).collect();
-        let fit = tokio::task::spawn_blocking(move || fit_from_runs(&variances))
+        let variances: Vec<(RunRole, RunVariance)> = done.iter().map(|(role, _, v)| (role.clone(), v.clone())).collect();
+        let request = SurfaceRecord::decode_request(&self.store.surface(id).await?.ok_or_else(|| PlanningError::NotFound(format!("no surface {id}")))?)?;
+        let list = self.design_of(request.rocket_id).await?.characteristics().into_owned();
+        let fit = tokio::task::spawn_blocking(move || fit_from_runs(&list, &variances))
             .await?
             .map_err(|e| PlanningError::Internal(format!("surface {id}: {e}")))?;
         let result = SurfaceResult {

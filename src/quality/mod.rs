@@ -1,10 +1,13 @@
-//! Manufacturing quality (paper §3): quality levels and process capability Cp, the specification
-//! limits of the four steps (Table 2), the spread of each error (eq. (3)), and the sampling of the
-//! errors (eq. (4)–(5)).
+//! Manufacturing quality (paper §3): quality levels and process capability Cp, the spread of each
+//! characteristic's error at a quality (eq. (3)), its centring (a mean, or Cpk), and the sampling of
+//! the errors (eq. (4)–(5)). Everything is keyed by the characteristic's name, as the design lists it
+//! (see [`crate::rocket::characteristic`]).
 
+mod mix;
 mod sampling;
 
-pub use sampling::{StandardDraws, draws, imperfections};
+pub use mix::{Centring, CharacteristicReport, ErrorModel, QualityMix, QualitySpec};
+pub use sampling::{DrawKey, StandardDraws, draw_key, draws};
 
 use std::fmt;
 use std::str::FromStr;
@@ -12,56 +15,7 @@ use std::str::FromStr;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{ValidationError, invalid};
-
-/// A manufacturing step, with the error it makes (paper §2).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Step {
-    /// δ_H: the explosive's axis against the warhead's outer surface.
-    Warhead,
-    /// δ_HC: the warhead against the engine chamber.
-    WarheadChamber,
-    /// δ_P: the propellant grain in the chamber.
-    Propellant,
-    /// δ_N: the nozzle axis.
-    Nozzle,
-}
-
-/// The four steps, in the order their random numbers are drawn.
-pub const STEPS: [Step; 4] = [Step::Warhead, Step::WarheadChamber, Step::Propellant, Step::Nozzle];
-
-impl Step {
-    pub fn name(self) -> &'static str {
-        match self {
-            Step::Warhead => "warhead",
-            Step::WarheadChamber => "warhead_chamber",
-            Step::Propellant => "propellant",
-            Step::Nozzle => "nozzle",
-        }
-    }
-
-    /// Half the specification width, (USL − LSL)/2, degrees (paper Table 2).
-    pub fn spec_half_width_deg(self) -> f64 {
-        match self {
-            Step::Warhead => 0.5,
-            Step::WarheadChamber | Step::Propellant => 0.33,
-            Step::Nozzle => 0.1146,
-        }
-    }
-
-    fn index(self) -> usize {
-        STEPS.iter().position(|&s| s == self).unwrap_or(0)
-    }
-}
-
-impl FromStr for Step {
-    type Err = ValidationError;
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        STEPS.into_iter().find(|step| step.name() == s).ok_or_else(|| {
-            ValidationError::new("step", format!("unknown step {s:?}; the steps are warhead, warhead_chamber, propellant, nozzle"))
-        })
-    }
-}
+use crate::rocket::Characteristic;
 
 /// The three quality levels of paper Table 1, with Cp = Z/3: 0.8335, 1.165, 1.835. These Cp give
 /// Table 2's σ to its printed digits (Table 1's own Cp column does not).
@@ -118,12 +72,13 @@ impl Quality {
         }
     }
 
-    /// σ of δ for `step`, degrees: (USL − LSL)/(6 Cp), paper eq. (3); zero for a perfect step.
-    pub fn sigma_deg(self, step: Step) -> f64 {
-        self.cp().map_or(0.0, |cp| 2.0 * step.spec_half_width_deg() / (6.0 * cp))
+    /// σ of a characteristic at this quality, in its unit: (USL − LSL)/(6 Cp), paper eq. (3); zero
+    /// for a perfect step.
+    pub fn sigma(self, c: &Characteristic) -> f64 {
+        self.cp().map_or(0.0, |cp| c.spec_sixth() / cp)
     }
 
-    fn validate(self, field: &str) -> Result<Self, ValidationError> {
+    pub(crate) fn validate(self, field: &str) -> Result<Self, ValidationError> {
         match self {
             Quality::Cp(cp) => cp_rule(cp).map(Quality::Cp).or_else(|rule| invalid(field, format!("Cp {rule}"))),
             q => Ok(q),
@@ -183,116 +138,14 @@ impl<'de> Deserialize<'de> for Quality {
     }
 }
 
-/// A quality for each step.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct QualityMix {
-    pub warhead: Quality,
-    pub warhead_chamber: Quality,
-    pub propellant: Quality,
-    pub nozzle: Quality,
-}
-
-impl QualityMix {
-    pub fn uniform(q: Quality) -> Self {
-        Self { warhead: q, warhead_chamber: q, propellant: q, nozzle: q }
-    }
-
-    pub fn get(&self, step: Step) -> Quality {
-        match step {
-            Step::Warhead => self.warhead,
-            Step::WarheadChamber => self.warhead_chamber,
-            Step::Propellant => self.propellant,
-            Step::Nozzle => self.nozzle,
-        }
-    }
-
-    pub fn set(&mut self, step: Step, q: Quality) {
-        match step {
-            Step::Warhead => self.warhead = q,
-            Step::WarheadChamber => self.warhead_chamber = q,
-            Step::Propellant => self.propellant = q,
-            Step::Nozzle => self.nozzle = q,
-        }
-    }
-
-    /// σ of each step's δ in [`STEPS`] order, radians.
-    pub fn sigmas_rad(&self) -> [f64; 4] {
-        STEPS.map(|s| self.get(s).sigma_deg(s).to_radians())
-    }
-
-    /// Checks every Cp; the field is the step's name.
-    pub fn validate(&self) -> Result<(), ValidationError> {
-        for s in STEPS {
-            self.get(s).validate(s.name())?;
-        }
-        Ok(())
-    }
-}
-
-impl fmt::Display for QualityMix {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let parts: Vec<String> = STEPS.iter().map(|&s| format!("{}={}", s.name(), self.get(s))).collect();
-        write!(f, "{}", parts.join(","))
-    }
-}
-
-/// Parses `warhead=SQ,warhead_chamber=HQ,propellant=1.4,nozzle=LQ`; every step must be given once.
-impl FromStr for QualityMix {
-    type Err = ValidationError;
-    fn from_str(text: &str) -> Result<Self, ValidationError> {
-        let mut given: [Option<Quality>; 4] = [None; 4];
-        for item in text.split(',').map(str::trim).filter(|i| !i.is_empty()) {
-            let (name, value) =
-                item.split_once('=').ok_or_else(|| ValidationError::new("mix", format!("{item:?} is not of the form step=quality")))?;
-            let step: Step = name.trim().parse()?;
-            let q: Quality = value.trim().parse().map_err(|rule| ValidationError::new(step.name(), rule))?;
-            if given[step.index()].replace(q).is_some() {
-                return invalid(step.name(), "is given twice");
-            }
-        }
-        let mut mix = QualityMix::uniform(Quality::Perfect);
-        for s in STEPS {
-            match given[s.index()] {
-                Some(q) => mix.set(s, q),
-                None => return invalid(s.name(), "is missing: give every step (warhead, warhead_chamber, propellant, nozzle)"),
-            }
-        }
-        Ok(mix)
-    }
-}
-
-/// Largest mean shift of δ accepted, degrees. A shift of the process mean beyond its specification
-/// limits (half-widths 0.1146° to 0.5°, Table 2) makes every part out of specification; beyond 1°
-/// some rockets cannot be flown. Measured with the reference rocket, 1000 rockets per run: with a
-/// shift of 3° on every step at low quality, 5 to 17 rockets in 1000 failed (13.7 km, 20.3 km,
-/// QE 85°), and with 2° at Cp 0.1 one did at QE 85°; with ±1° on every step at Cp [`MIN_CP`] all
-/// 32 000 rockets of eight corner scenarios flew.
-pub const MAX_MEAN_SHIFT_DEG: f64 = 1.0;
-
-/// The error model: a mean shift of δ per step (paper §3.1), zero by default.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct MeanShifts {
-    #[serde(default)]
-    pub warhead_deg: f64,
-    #[serde(default)]
-    pub warhead_chamber_deg: f64,
-    #[serde(default)]
-    pub propellant_deg: f64,
-    #[serde(default)]
-    pub nozzle_deg: f64,
-}
-
-impl MeanShifts {
-    pub fn radians(&self) -> [f64; 4] {
-        [self.warhead_deg, self.warhead_chamber_deg, self.propellant_deg, self.nozzle_deg].map(f64::to_radians)
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::rocket::reference_design;
+
+    fn list() -> Vec<Characteristic> {
+        reference_design().characteristics
+    }
 
     #[test]
     fn levels_give_table_2_sigmas() {
@@ -300,54 +153,91 @@ mod tests {
         // entries (0.142, 0.090) are one unit of the last digit below (USL − LSL)/(6 Cp) = 0.1431,
         // 0.0908, hence the tolerance of 1.2 units.
         let table = [
-            (Step::Warhead, [0.200, 0.142, 0.090]),
-            (Step::WarheadChamber, [0.132, 0.094, 0.060]),
-            (Step::Propellant, [0.132, 0.094, 0.060]),
-            (Step::Nozzle, [0.046, 0.033, 0.021]),
+            ("warhead", [0.200, 0.142, 0.090]),
+            ("warhead_chamber", [0.132, 0.094, 0.060]),
+            ("propellant", [0.132, 0.094, 0.060]),
+            ("nozzle", [0.046, 0.033, 0.021]),
         ];
-        for (step, sigmas) in table {
+        let l = list();
+        for (name, sigmas) in table {
+            let c = l.iter().find(|c| c.name == name).unwrap();
             for (q, printed) in [Quality::Low, Quality::Standard, Quality::High].into_iter().zip(sigmas) {
-                assert!((q.sigma_deg(step) - printed).abs() < 0.0012, "{step:?} {q}: {}", q.sigma_deg(step));
+                assert!((q.sigma(c) - printed).abs() < 0.0012, "{name} {q}: {}", q.sigma(c));
             }
         }
-        assert_eq!(Quality::Perfect.sigma_deg(Step::Nozzle), 0.0);
+        assert_eq!(Quality::Perfect.sigma(&l[3]), 0.0);
     }
 
     #[test]
-    fn mix_parses_levels_and_custom_cp() {
-        let mix: QualityMix = "warhead=SQ,warhead_chamber=HQ,propellant=1.4,nozzle=LQ".parse().unwrap();
-        assert_eq!(mix.propellant, Quality::Cp(1.4));
+    fn mix_parses_levels_custom_cp_and_centring() {
+        let mix: QualityMix = "warhead=SQ,warhead_chamber=HQ,propellant=1.4,nozzle=LQ/cpk=0.6".parse().unwrap();
+        assert_eq!(mix.get("propellant").unwrap().quality, Quality::Cp(1.4));
+        assert_eq!(mix.get("nozzle").unwrap().centring, Centring::Cpk(0.6));
         assert_eq!(mix.to_string().parse::<QualityMix>().unwrap(), mix);
+        let json = serde_json::to_string(&mix).unwrap();
+        assert_eq!(serde_json::from_str::<QualityMix>(&json).unwrap(), mix);
+        assert!(json.contains(r#""nozzle":{"level":"LQ","cpk":0.6}"#), "{json}");
+        let with_mean: QualityMix = serde_json::from_str(r#"{"nozzle": {"cp": 1.2, "mean": 0.02}}"#).unwrap();
+        assert_eq!(with_mean.get("nozzle").unwrap().centring, Centring::Mean(0.02));
     }
 
     #[test]
     fn bad_mixes_name_the_field() {
-        let err = |s: &str| s.parse::<QualityMix>().unwrap_err();
-        assert_eq!(err("warhead=SQ,warhead_chamber=HQ,propellant=0,nozzle=LQ").field, "propellant");
-        assert_eq!(err("warhead=SQ,warhead_chamber=HQ,propellant=NaN,nozzle=LQ").field, "propellant");
-        assert_eq!(err("warhead=SQ,fins=HQ,propellant=1,nozzle=LQ").field, "step");
-        assert_eq!(err("warhead=SQ,warhead_chamber=HQ,propellant=1").field, "nozzle");
-        assert_eq!(err("warhead=SQ,warhead=HQ,warhead_chamber=HQ,propellant=1,nozzle=LQ").field, "warhead");
-        assert!(serde_json::from_str::<QualityMix>(r#"{"warhead":"SQ","warhead_chamber":-1,"propellant":"HQ","nozzle":"LQ"}"#).is_err());
-        assert!(serde_json::from_str::<QualityMix>(r#"{"warhead":"SQ","warhead_chamber":"XQ","propellant":"HQ","nozzle":"LQ"}"#).is_err());
+        let l = list();
+        let err = |s: &str| s.parse::<QualityMix>().and_then(|m| m.error_models(&l).map(|_| ())).unwrap_err();
+        assert_eq!(err("warhead=SQ,warhead_chamber=HQ,propellant=0,nozzle=LQ").field, "mix.propellant");
+        assert_eq!(err("warhead=SQ,warhead_chamber=HQ,propellant=NaN,nozzle=LQ").field, "mix.propellant");
+        assert_eq!(err("warhead=SQ,fins=HQ,warhead_chamber=HQ,propellant=1,nozzle=LQ").field, "mix.fins");
+        assert_eq!(err("warhead=SQ,warhead_chamber=HQ,propellant=1").field, "mix.nozzle");
+        assert_eq!(err("warhead=SQ,warhead=HQ,warhead_chamber=HQ,propellant=1,nozzle=LQ").field, "mix.warhead");
+        assert_eq!(err("warhead=SQ,warhead_chamber=HQ,propellant=1,nozzle=LQ/cpk=2").field, "mix.nozzle");
+        assert_eq!(err("warhead=SQ,warhead_chamber=HQ,propellant=1,nozzle=none/cpk=1").field, "mix.nozzle");
+        assert_eq!(err("warhead=SQ,warhead_chamber=HQ,propellant=1,nozzle=LQ/mean=0.5").field, "mix.nozzle");
+        // JSON: a name given twice is refused, not kept last.
+        assert!(serde_json::from_str::<QualityMix>(r#"{"warhead":"SQ","warhead":"HQ"}"#).unwrap_err().to_string().contains("twice"));
+        assert!(serde_json::from_str::<QualityMix>(r#"{"warhead":"SQ","warhead_chamber":-1}"#).is_err());
+        assert!(serde_json::from_str::<QualityMix>(r#"{"warhead":"XQ"}"#).is_err());
+        assert!(serde_json::from_str::<QualityMix>(r#"{"warhead":{"cp":1,"level":"LQ"}}"#).is_err());
+        assert!(serde_json::from_str::<QualityMix>(r#"{"warhead":{"cp":1,"mean":0,"cpk":1}}"#).is_err());
     }
 
     #[test]
-    fn a_cp_the_flight_cannot_use_is_refused_with_the_step() {
+    fn a_cp_the_flight_cannot_use_is_refused_with_the_characteristic() {
         let mix = |cp: &str| format!("warhead=SQ,warhead_chamber=HQ,propellant={cp},nozzle=LQ").parse::<QualityMix>();
         for cp in ["5e-324", "0.09", "10.5", "1e300"] {
             let e = mix(cp).unwrap_err();
-            assert_eq!(e.field, "propellant", "{cp}");
+            assert_eq!(e.field, "mix.propellant", "{cp}");
             assert!(e.rule.starts_with("Cp must be between 0.1 and 10"), "{cp}: {}", e.rule);
         }
-        assert_eq!(mix("0.1").unwrap().propellant, Quality::Cp(MIN_CP));
-        assert_eq!(mix("10").unwrap().propellant, Quality::Cp(MAX_CP));
-        let built = QualityMix { nozzle: Quality::Cp(5e-324), ..QualityMix::uniform(Quality::Standard) };
-        assert_eq!(built.validate().unwrap_err().field, "nozzle");
-        assert_eq!(QualityMix { nozzle: Quality::Cp(20.0), ..built }.validate().unwrap_err().field, "nozzle");
+        assert_eq!(mix("0.1").unwrap().get("propellant").unwrap().quality, Quality::Cp(MIN_CP));
+        assert_eq!(mix("10").unwrap().get("propellant").unwrap().quality, Quality::Cp(MAX_CP));
+        let built = QualityMix::uniform(&list(), Quality::Standard).with("nozzle", Quality::Cp(5e-324));
+        assert_eq!(built.validate().unwrap_err().field, "mix.nozzle");
         for json in [r#"5e-324"#, "0.05", "11"] {
             let text = format!(r#"{{"warhead":"SQ","warhead_chamber":{json},"propellant":"HQ","nozzle":"LQ"}}"#);
             assert!(serde_json::from_str::<QualityMix>(&text).is_err(), "{json}");
         }
+    }
+
+    #[test]
+    fn cpk_places_the_mean_and_the_report_counts_parts_out_of_specification() {
+        let l = list();
+        let nozzle = &l[3];
+        // Cp 1 centred: ±3σ at the limits, 2700 ppm out (2·Φ(−3) = 0.0027).
+        let centred = QualityMix::new().with("nozzle", Quality::Cp(1.0));
+        let r = CharacteristicReport::new(nozzle, *centred.get("nozzle").unwrap(), centred.get("nozzle").unwrap().error_model(nozzle, "mix.nozzle").unwrap());
+        assert!((r.ppm_out_of_spec - 2699.8).abs() < 0.1, "{}", r.ppm_out_of_spec);
+        assert!((r.cpk.unwrap() - 1.0).abs() < 1e-12 && r.mean == 0.0);
+        // Cp 1.33, Cpk 1: the mean 1σ off the middle, towards USL; 3σ to USL, 5σ to LSL.
+        let q = QualitySpec { quality: Quality::Cp(4.0 / 3.0), centring: Centring::Cpk(1.0) };
+        let m = q.error_model(nozzle, "mix.nozzle").unwrap();
+        assert!((m.mean - m.sigma).abs() < 1e-15 && (m.cpk.unwrap() - 1.0).abs() < 1e-12);
+        assert!((m.error_mean_si - m.mean.to_radians()).abs() < 1e-18);
+        let r = CharacteristicReport::new(nozzle, q, m);
+        let expected = 1e6 * (0.001_349_898 + 2.866_5e-7);
+        assert!((r.ppm_out_of_spec - expected).abs() < 0.01, "{}", r.ppm_out_of_spec);
+        // A perfect step has none out.
+        let none = QualitySpec::from(Quality::Perfect);
+        assert_eq!(CharacteristicReport::new(nozzle, none, none.error_model(nozzle, "x").unwrap()).ppm_out_of_spec, 0.0);
     }
 }

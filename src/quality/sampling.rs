@@ -1,43 +1,44 @@
-//! Sampling the four errors with common random numbers (paper eq. (4)–(5)).
+//! Sampling the errors with common random numbers (paper eq. (4)–(5)), one stream per sample and
+//! characteristic.
 //!
-//! Sample `i` of seed `s` has its own ChaCha8 stream (seed `s`, stream `i`), so a sample never
-//! depends on which thread draws it or on the samples before it: a run is the same at any thread
-//! count, and a batch `[a, b)` is that slice of the whole run. Each sample draws, for the steps in
-//! [`STEPS`](super::STEPS) order, one standard normal z and one uniform u; a mix turns them into
-//! δ = μ + σ·z and φ = 2π·u. Every mix sees the same z and u (common random numbers), so mixes are
-//! compared on the same dice; a perfect step still consumes its draws.
+//! The key of characteristic `name` in run `seed` is SHA-256("tolplan draws 1", seed, name); sample
+//! `i` draws from ChaCha8 with that key on stream `i`. So a draw depends only on (seed, name, sample):
+//! the same at any thread count, a batch `[a, b)` is that slice of the whole run, and adding or
+//! removing a characteristic leaves every other's draws as they were. Each draw is one standard
+//! normal z and one uniform u; a mix turns them into δ = μ + σ·z and φ = 2π·u (a vector kind) or
+//! x = μ + σ·z (a scalar kind). Every mix sees the same z and u (common random numbers), so mixes and
+//! designs are compared on the same dice.
 
 use rand::RngExt;
 use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
 use rand_distr::StandardNormal;
+use sha2::{Digest, Sha256};
 
-use crate::rocket::{Imperfections, Misalignment};
+/// The key of one characteristic's draws in one run.
+pub type DrawKey = [u8; 32];
 
-/// The standard draws of one sample.
+/// The draws of one sample for one characteristic.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StandardDraws {
-    pub z: [f64; 4],
-    pub u: [f64; 4],
+    pub z: f64,
+    pub u: f64,
 }
 
-/// The draws of sample `sample` of run `seed`.
-pub fn draws(seed: u64, sample: u64) -> StandardDraws {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+/// The key of `name`'s draws in run `seed` (computed once per run, not per sample).
+pub fn draw_key(seed: u64, name: &str) -> DrawKey {
+    let mut h = Sha256::new();
+    h.update(b"tolplan draws 1");
+    h.update(seed.to_le_bytes());
+    h.update(name.as_bytes());
+    h.finalize().into()
+}
+
+/// The draws of sample `sample` under `key`.
+pub fn draws(key: &DrawKey, sample: u64) -> StandardDraws {
+    let mut rng = ChaCha8Rng::from_seed(*key);
     rng.set_stream(sample);
-    let mut z = [0.0; 4];
-    let mut u = [0.0; 4];
-    for k in 0..4 {
-        z[k] = rng.sample(StandardNormal);
-        u[k] = rng.random::<f64>();
-    }
-    StandardDraws { z, u }
-}
-
-/// The errors of one rocket: δ_k = μ_k + σ_k·z_k (eq. (5)), φ_k = 2π·u_k (eq. (4)), radians.
-pub fn imperfections(sigmas_rad: &[f64; 4], shifts_rad: &[f64; 4], d: &StandardDraws) -> Imperfections {
-    let m = |k: usize| Misalignment { delta_rad: shifts_rad[k] + sigmas_rad[k] * d.z[k], phi_rad: std::f64::consts::TAU * d.u[k] };
-    Imperfections { warhead: m(0), warhead_chamber: m(1), propellant: m(2), nozzle: m(3) }
+    StandardDraws { z: rng.sample(StandardNormal), u: rng.random::<f64>() }
 }
 
 #[cfg(test)]
@@ -45,26 +46,32 @@ mod tests {
     use super::*;
 
     #[test]
-    fn each_sample_has_its_own_reproducible_stream() {
-        assert_eq!(draws(7, 12), draws(7, 12));
-        assert_ne!(draws(7, 12), draws(7, 13));
-        assert_ne!(draws(7, 12), draws(8, 12));
+    fn each_sample_and_name_has_its_own_reproducible_stream() {
+        let k = draw_key(7, "nozzle");
+        assert_eq!(draws(&k, 12), draws(&k, 12));
+        assert_ne!(draws(&k, 12), draws(&k, 13));
+        assert_ne!(draws(&draw_key(8, "nozzle"), 12), draws(&k, 12));
+        assert_ne!(draws(&draw_key(7, "fin_cant"), 12), draws(&k, 12));
+        // The key is of (seed, name) alone.
+        assert_eq!(draw_key(7, "nozzle"), k);
     }
 
     #[test]
     fn draws_have_the_right_moments() {
         // 20 000 samples: the mean of z within 4 standard errors (4/√20000 ≈ 0.028) of 0, its variance
-        // within 0.04 of 1; u within [0, 1) with mean ½ ± 0.008.
+        // within 0.04 of 1; u within [0, 1) with mean ½ ± 0.008; two names' z uncorrelated (|r| < 0.028).
         let n = 20_000;
-        let all: Vec<StandardDraws> = (0..n).map(|i| draws(1, i)).collect();
-        for k in 0..4 {
-            let z: Vec<f64> = all.iter().map(|d| d.z[k]).collect();
-            let mean = z.iter().sum::<f64>() / n as f64;
-            let var = z.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
-            assert!(mean.abs() < 0.028 && (var - 1.0).abs() < 0.04, "z[{k}]: {mean} {var}");
-            let u_mean = all.iter().map(|d| d.u[k]).sum::<f64>() / n as f64;
-            assert!((u_mean - 0.5).abs() < 0.008 && all.iter().all(|d| (0.0..1.0).contains(&d.u[k])));
-        }
+        let (ka, kb) = (draw_key(1, "warhead"), draw_key(1, "nozzle"));
+        let a: Vec<StandardDraws> = (0..n).map(|i| draws(&ka, i)).collect();
+        let b: Vec<StandardDraws> = (0..n).map(|i| draws(&kb, i)).collect();
+        let z: Vec<f64> = a.iter().map(|d| d.z).collect();
+        let mean = z.iter().sum::<f64>() / n as f64;
+        let var = z.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
+        assert!(mean.abs() < 0.028 && (var - 1.0).abs() < 0.04, "{mean} {var}");
+        let u_mean = a.iter().map(|d| d.u).sum::<f64>() / n as f64;
+        assert!((u_mean - 0.5).abs() < 0.008 && a.iter().all(|d| (0.0..1.0).contains(&d.u)));
+        let r = a.iter().zip(&b).map(|(x, y)| x.z * y.z).sum::<f64>() / n as f64;
+        assert!(r.abs() < 0.028, "{r}");
     }
 
     #[test]
@@ -73,26 +80,16 @@ mod tests {
         // components have excess kurtosis E[z⁴]E[cos⁴φ]/(E[z²]E[cos²φ])² − 3 = 3·(3/8)/(1/4) − 3 = 1.5.
         // An impact dominated by one error inherits it, which is why our cases are not Gaussian.
         let n = 200_000;
+        let k = draw_key(11, "nozzle");
         let x: Vec<f64> = (0..n)
             .map(|i| {
-                let d = draws(11, i);
-                d.z[3] * (std::f64::consts::TAU * d.u[3]).cos()
+                let d = draws(&k, i);
+                d.z * (std::f64::consts::TAU * d.u).cos()
             })
             .collect();
         let m2 = x.iter().map(|v| v * v).sum::<f64>() / n as f64;
         let m4 = x.iter().map(|v| v.powi(4)).sum::<f64>() / n as f64;
         // Standard error of the excess kurtosis here is about 0.03; allow 0.1.
         assert!((m4 / (m2 * m2) - 3.0 - 1.5).abs() < 0.1, "{}", m4 / (m2 * m2) - 3.0);
-    }
-
-    #[test]
-    fn common_random_numbers_scale_with_sigma() {
-        let d = draws(3, 5);
-        let a = imperfections(&[0.1, 0.2, 0.3, 0.4], &[0.0; 4], &d);
-        let b = imperfections(&[0.2, 0.4, 0.6, 0.8], &[0.0; 4], &d);
-        assert!((b.nozzle.delta_rad - 2.0 * a.nozzle.delta_rad).abs() < 1e-15);
-        assert_eq!(a.nozzle.phi_rad, b.nozzle.phi_rad);
-        let perfect = imperfections(&[0.0; 4], &[0.0; 4], &d);
-        assert_eq!(perfect.warhead.delta_rad, 0.0);
     }
 }

@@ -21,9 +21,11 @@ pub struct AeroCoefficients {
     /// Fin-cant roll moment C_l0 = C_lδ · cant.
     pub cl0: f64,
     pub cn_delta_warhead_per_rad: f64,
+    /// Roll moment per radian of fin cant, C_lδ (for a rocket whose cant is off the design's).
+    pub cl_delta_per_rad: f64,
 }
 
-const COLUMNS: usize = 8;
+const COLUMNS: usize = 9;
 
 /// The merged table.
 #[derive(Debug, Clone, PartialEq)]
@@ -87,6 +89,7 @@ impl AeroTable {
                     at(&a.clp),
                     at(&a.cl_delta_per_rad) * cant_rad,
                     at(&a.cn_delta_warhead_per_rad),
+                    at(&a.cl_delta_per_rad),
                 ]
             })
             .collect();
@@ -124,6 +127,7 @@ impl AeroTable {
             clp: row[5],
             cl0: row[6],
             cn_delta_warhead_per_rad: row[7],
+            cl_delta_per_rad: row[8],
         }
     }
 }

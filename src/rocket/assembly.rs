@@ -1,9 +1,11 @@
-//! An imperfect rocket: the design's parts moved by the four manufacturing errors, and its mass
-//! properties through the burn (paper §2.2–2.4, §4.2, eq. (16)–(17)).
+//! An imperfect rocket: the design's parts moved, and its thrust, fins and motor changed, by the
+//! errors of its characteristics, and its mass properties through the burn (paper §2.2–2.4, §4.2,
+//! eq. (16)–(17)).
 
 use nalgebra::{Matrix3, Vector3};
 
 use super::Rocket;
+use super::effect::Effect;
 use super::imperfection::Imperfections;
 use super::inertia::MassProperties;
 
@@ -36,12 +38,23 @@ pub struct ImperfectRocket {
     /// The warhead's outer axis in G-CS (x_G turned by δ_HC).
     pub warhead_axis: Vector3<f64>,
     /// Unit direction of the warhead's extra normal force N_H, eq. (22): normal to the warhead axis,
-    /// in the disturbance plane, towards the tilt.
+    /// in the disturbance plane, towards the tilt (of the tilt that carries the nose).
     pub warhead_force_direction: Vector3<f64>,
     /// Where N_H acts: the station x_Hn on the turned warhead axis, m from the nose tip.
     pub warhead_force_point_m: Vector3<f64>,
-    /// δ_HC, rad.
+    /// δ_HC, rad: the tilt of the group that carries the nose.
     pub warhead_chamber_delta_rad: f64,
+    /// The fins' cant off the design's, rad: adds C_lδ·Δcant to C_l0.
+    pub extra_fin_cant_rad: f64,
+    /// The side force of misaligned fins per unit q·S·C_lδ, N (G-CS, fixed in the body): a fin k at
+    /// incidence ε pushes along its normal n_k = x_G × r_k with C_N = C_lδ·d/(n·r_cp)·ε, which makes its
+    /// roll moment 1/n of what a cant ε of all n fins makes (the roll moment of cant is C_lδ·cant).
+    pub fin_force_per_qs_cl: Vector3<f64>,
+    /// Σ p_k × (that force of fin k), about the nose tip, per unit q·S·C_lδ: the moment about the
+    /// centre of gravity is this less cg × `fin_force_per_qs_cl`.
+    pub fin_moment_nose_per_qs_cl: Vector3<f64>,
+    /// The thrust curve's scale: (1 + the impulse characteristics' deviations)(1 + the scenario's).
+    pub impulse_factor: f64,
     /// The aerodynamic reference point RP, m from the nose tip.
     pub moment_reference_m: Vector3<f64>,
     // Precomputed about the nose tip, so that the burn needs no per-part work: the propellant's
@@ -56,36 +69,92 @@ fn station(s_m: f64) -> Vector3<f64> {
 }
 
 impl ImperfectRocket {
-    /// Assembles the parts of `rocket` with the errors of `imp` (paper §2.3): the warhead group turns
-    /// about the joint by δ_HC; the explosive turns first inside the warhead by δ_H about the same
-    /// point; the grain turns about its pivot by δ_P; the nozzle axis tilts by δ_N.
+    /// Assembles the parts of `rocket` with the errors of `imp` (paper §2.3): each group of parts is
+    /// moved by its tilts (about their pivots) and offsets in the design's order, so an inner tilt
+    /// (the explosive's inside the warhead) comes before the outer one (the warhead's on the chamber);
+    /// a part's mass deviation scales its density; the thrust axis tilts (eq. (1)); the fins' cant and
+    /// incidence and the motor's impulse change as their characteristics say. A characteristic with
+    /// no error leaves everything exactly as the ideal rocket has it.
     pub fn new(rocket: &Rocket, imp: &Imperfections) -> Self {
         let d = &rocket.design;
-        let joint = station(d.warhead_joint_station_m);
-        let r_hc = imp.warhead_chamber.rotation();
-        let r_h = imp.warhead.rotation();
-        let g = &rocket.groups;
-        let warhead = g.warhead.rotated_about(&joint, &r_hc);
-        let explosive = g.explosive.rotated_about(&joint, &(r_hc * r_h));
-        let platform = MassProperties::combine([&g.body, &warhead, &explosive]);
-        let propellant = g.propellant.rotated_about(&station(d.propellant_pivot_station_m), &imp.propellant.rotation());
+        let mut platform_parts = Vec::with_capacity(rocket.groups.len());
+        let mut propellant_parts = Vec::with_capacity(1);
+        for g in &rocket.groups {
+            let mut props = g.props;
+            if let (Some(k), Some(e)) = (g.mass_by, g.mass_by.and_then(|k| imp.error(k))) {
+                let x = e.scalar();
+                let factor = match rocket.effects[k] {
+                    Effect::PartMass { percent: true, .. } => 1.0 + x,
+                    _ => 1.0 + x / props.mass_kg,
+                };
+                props = props.scaled(factor);
+            }
+            for &k in &g.moved_by {
+                let Some(e) = imp.error(k) else { continue };
+                let m = e.vector();
+                props = match &rocket.effects[k] {
+                    Effect::PartTilt { pivot_station_m, .. } => props.rotated_about(&station(*pivot_station_m), &m.rotation()),
+                    Effect::PartOffset { .. } => props.translated(&(m.direction() * m.delta_rad)),
+                    _ => props,
+                };
+            }
+            if g.burning { propellant_parts.push(props) } else { platform_parts.push(props) }
+        }
+        let platform = MassProperties::combine(&platform_parts);
+        let propellant = MassProperties::combine(&propellant_parts);
 
-        let warhead_axis = imp.warhead_chamber.axis();
-        let (s, c) = imp.warhead_chamber.delta_rad.sin_cos();
-        let warhead_force_direction = imp.warhead_chamber.direction() * c - Vector3::x() * s;
-        let warhead_force_point_m = joint + r_hc * (station(d.aerodynamics.warhead_force_station_m) - joint);
+        let mut thrust_axis = Vector3::x();
+        let (mut warhead_axis, mut warhead_force_direction) = (Vector3::x(), Vector3::zeros());
+        let mut warhead_force_point_m = station(d.aerodynamics.warhead_force_station_m);
+        let mut warhead_chamber_delta_rad = 0.0;
+        let (mut extra_fin_cant_rad, mut fin_force, mut fin_moment) = (0.0, Vector3::zeros(), Vector3::zeros());
+        let mut impulse_factor = 1.0 + imp.impulse_fraction;
+        for (k, effect) in rocket.effects.iter().enumerate() {
+            let Some(e) = imp.error(k) else { continue };
+            match effect {
+                Effect::ThrustTilt => thrust_axis = e.vector().axis(),
+                Effect::PartTilt { pivot_station_m, nose_force: true, .. } => {
+                    let m = e.vector();
+                    let joint = station(*pivot_station_m);
+                    let (s, c) = m.delta_rad.sin_cos();
+                    warhead_axis = m.axis();
+                    warhead_force_direction = m.direction() * c - Vector3::x() * s;
+                    warhead_force_point_m = joint + m.rotation() * (station(d.aerodynamics.warhead_force_station_m) - joint);
+                    warhead_chamber_delta_rad = m.delta_rad;
+                }
+                Effect::FinCant => extra_fin_cant_rad += e.scalar(),
+                Effect::FinTilt { fin } => {
+                    if let Some(f) = rocket.fins {
+                        let roll = std::f64::consts::TAU * f64::from(*fin) / f64::from(f.count);
+                        let (s, c) = roll.sin_cos();
+                        let (radial, normal) = (Vector3::new(0.0, c, s), Vector3::new(0.0, -s, c));
+                        let r_cp = f.root_radius_m + 0.5 * f.span_m;
+                        let force = normal * (d.reference_diameter_m / (f64::from(f.count) * r_cp) * e.scalar());
+                        let point = station(f.mid_chord_station_m) + radial * r_cp;
+                        fin_force += force;
+                        fin_moment += point.cross(&force);
+                    }
+                }
+                Effect::Impulse => impulse_factor *= 1.0 + e.scalar(),
+                Effect::PartTilt { .. } | Effect::PartOffset { .. } | Effect::PartMass { .. } => {}
+            }
+        }
 
         let origin = Vector3::zeros();
         let mut rocket = Self {
             platform,
             propellant,
             burn_time_s: d.motor.burn_time_s,
-            thrust_axis: imp.nozzle.axis(),
+            thrust_axis,
             nozzle_point_m: station(d.motor.nozzle_station_m),
             warhead_axis,
             warhead_force_direction,
             warhead_force_point_m,
-            warhead_chamber_delta_rad: imp.warhead_chamber.delta_rad,
+            warhead_chamber_delta_rad,
+            extra_fin_cant_rad,
+            fin_force_per_qs_cl: fin_force,
+            fin_moment_nose_per_qs_cl: fin_moment,
+            impulse_factor,
             moment_reference_m: station(d.aerodynamics.moment_reference_station_m),
             platform_inertia_nose_kg_m2: platform.inertia_about_kg_m2(&origin),
             propellant_inertia_nose_kg_m2: propellant.inertia_about_kg_m2(&origin),

@@ -7,6 +7,7 @@
 //! are distances aft of the nose tip, in metres. Validation runs once, where a design enters; every
 //! message names the field and the rule.
 
+use super::characteristic::Characteristic;
 use super::solid::Solid;
 use crate::error::{ValidationError, invalid as fail};
 use serde::{Deserialize, Serialize};
@@ -129,11 +130,20 @@ pub struct RocketDesign {
     pub length_m: f64,
     /// Reference diameter d, m; reference area S = πd²/4.
     pub reference_diameter_m: f64,
-    /// Station of the warhead–chamber joint, the pivot of δ_HC and δ_H, m aft of the nose.
-    pub warhead_joint_station_m: f64,
-    /// Station about which the propellant grain tilts by δ_P, m aft of the nose.
-    pub propellant_pivot_station_m: f64,
+    /// Designs written before characteristics were data: the station of the warhead–chamber joint,
+    /// the pivot of δ_HC and δ_H, m aft of the nose. Only read when `characteristics` is empty.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub warhead_joint_station_m: Option<f64>,
+    /// Likewise: the station about which the propellant grain tilts by δ_P (the support that
+    /// locates the askew grain; the reference design's is its front face, docs/propellant-error.md).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub propellant_pivot_station_m: Option<f64>,
     pub parts: Vec<Part>,
+    /// The controlled characteristics, each with its specification limits (see
+    /// [`super::characteristic`]). A design that lists none gets the paper's four, placed by the
+    /// two legacy stations above.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub characteristics: Vec<Characteristic>,
     pub motor: Motor,
     pub aerodynamics: Aerodynamics,
     pub launcher: Launcher,
@@ -175,12 +185,20 @@ fn check_column(field: &str, ys: &[f64], n: usize) -> Result<(), ValidationError
 }
 
 impl RocketDesign {
-    /// Checks every field once; the error names the first field that breaks a rule.
+    /// Checks every field once; the error names the first field that breaks a rule. The
+    /// characteristics are checked against the design when a [`super::Rocket`] is made of it.
     pub fn validate(&self) -> Result<(), ValidationError> {
         check_positive("length_m", self.length_m)?;
         check_positive("reference_diameter_m", self.reference_diameter_m)?;
-        check_station("warhead_joint_station_m", self.warhead_joint_station_m, self.length_m)?;
-        check_station("propellant_pivot_station_m", self.propellant_pivot_station_m, self.length_m)?;
+        if self.characteristics.is_empty() {
+            match (self.warhead_joint_station_m, self.propellant_pivot_station_m) {
+                (Some(joint), Some(pivot)) => {
+                    check_station("warhead_joint_station_m", joint, self.length_m)?;
+                    check_station("propellant_pivot_station_m", pivot, self.length_m)?;
+                }
+                _ => return fail("characteristics", "list the product's characteristics (or, as older designs did, give warhead_joint_station_m and propellant_pivot_station_m for the paper's four)"),
+            }
+        }
         self.validate_parts()?;
         self.validate_motor()?;
         self.validate_aerodynamics()?;
@@ -217,13 +235,13 @@ impl RocketDesign {
             if aft_m > self.length_m * (1.0 + 1e-9) {
                 return fail(at("solid"), format!("ends at {aft_m} m, past the rocket's length_m = {}", self.length_m));
             }
-            if matches!(part.role, PartRole::Warhead | PartRole::Explosive) && aft_m > self.warhead_joint_station_m * (1.0 + 1e-9) {
+            if let (true, Some(joint)) = (self.characteristics.is_empty(), self.warhead_joint_station_m)
+                && matches!(part.role, PartRole::Warhead | PartRole::Explosive)
+                && aft_m > joint * (1.0 + 1e-9)
+            {
                 return fail(
                     at("role"),
-                    format!(
-                        "a warhead or explosive part must lie forward of warhead_joint_station_m = {} (it ends at {aft_m} m)",
-                        self.warhead_joint_station_m
-                    ),
+                    format!("a warhead or explosive part must lie forward of warhead_joint_station_m = {joint} (it ends at {aft_m} m)"),
                 );
             }
             match (part.mass_kg, part.density_kg_m3) {

@@ -1,4 +1,5 @@
-//! The four manufacturing errors as (δ, φ) pairs in G-CS (paper §2.2–2.4).
+//! The errors of one rocket: a value per characteristic of its design, a vector kind's as a (δ, φ)
+//! pair in G-CS (paper §2.2–2.4), a scalar kind's as one number, all in SI units.
 //!
 //! Convention, taken from the nozzle's eq. (1) and used for all four errors: a misalignment tilts a
 //! part's axis from x_G by δ towards the disturbance direction `n(φ) = (0, −cos φ, sin φ)`, so the
@@ -41,28 +42,78 @@ impl Misalignment {
     }
 }
 
-/// The four manufacturing errors of one rocket.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+/// One characteristic's error, in SI units (rad, m, kg or a fraction).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ErrorValue {
+    /// A tilt or an offset: its size at a roll angle (δ_rad or metres in `delta_rad`).
+    Vector(Misalignment),
+    /// A signed deviation.
+    Scalar(f64),
+}
+
+impl ErrorValue {
+    /// No error at all.
+    pub fn is_zero(&self) -> bool {
+        match self {
+            ErrorValue::Vector(m) => m.delta_rad == 0.0,
+            ErrorValue::Scalar(x) => *x == 0.0,
+        }
+    }
+
+    /// The vector error, or none (a scalar's, or a kind mismatch, counts as no tilt).
+    pub fn vector(&self) -> Misalignment {
+        match self {
+            ErrorValue::Vector(m) => *m,
+            ErrorValue::Scalar(_) => Misalignment::default(),
+        }
+    }
+
+    pub fn scalar(&self) -> f64 {
+        match self {
+            ErrorValue::Scalar(x) => *x,
+            ErrorValue::Vector(_) => 0.0,
+        }
+    }
+}
+
+/// The errors of one rocket.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Imperfections {
-    /// δ_H, φ_H: the explosive's axis against the warhead's outer surface.
+    /// One per characteristic of the design, in its order; missing ones are no error.
     #[serde(default)]
-    pub warhead: Misalignment,
-    /// δ_HC, φ_HC: the warhead against the engine chamber.
+    pub errors: Vec<ErrorValue>,
+    /// The motor's total impulse off nominal from a spread no step controls (the scenario's),
+    /// as a fraction.
     #[serde(default)]
-    pub warhead_chamber: Misalignment,
-    /// δ_P, φ_P: the propellant grain in the chamber.
-    #[serde(default)]
-    pub propellant: Misalignment,
-    /// δ_N, φ_N: the nozzle (thrust) axis.
-    #[serde(default)]
-    pub nozzle: Misalignment,
+    pub impulse_fraction: f64,
 }
 
 impl Imperfections {
     /// The ideal rocket.
     pub fn none() -> Self {
         Self::default()
+    }
+
+    /// The paper's four errors in its order (warhead, warhead-to-chamber, propellant, nozzle), which
+    /// is the order the reference design, and any design without its own list, gives them.
+    pub fn paper(errors: [Misalignment; 4]) -> Self {
+        Self { errors: errors.into_iter().map(ErrorValue::Vector).collect(), impulse_fraction: 0.0 }
+    }
+
+    /// These errors with characteristic `k`'s set to `e`.
+    pub fn with(mut self, k: usize, e: ErrorValue) -> Self {
+        if self.errors.len() <= k {
+            self.errors.resize(k + 1, ErrorValue::Scalar(0.0));
+        }
+        self.errors[k] = e;
+        self
+    }
+
+    /// The error of characteristic `k` (none when not given).
+    pub fn error(&self, k: usize) -> Option<&ErrorValue> {
+        self.errors.get(k).filter(|e| !e.is_zero())
     }
 }
 

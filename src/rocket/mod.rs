@@ -1,10 +1,12 @@
-//! The rocket: its design as data, parametric solids and mass properties, the four manufacturing
-//! errors, and the imperfect rocket they make (paper §2, §4.2).
+//! The rocket: its design as data, parametric solids and mass properties, its characteristics and
+//! their errors, and the imperfect rocket they make (paper §2, §4.2).
 
 mod aero_table;
 mod assembly;
 pub mod calibration;
+pub mod characteristic;
 mod design;
+pub mod effect;
 mod imperfection;
 mod inertia;
 mod reference;
@@ -13,8 +15,10 @@ mod thrust_curve;
 
 pub use aero_table::{AeroCoefficients, AeroTable};
 pub use assembly::{ImperfectRocket, MassState};
+pub use characteristic::{Characteristic, Kind, Unit};
+pub use effect::{Effect, FinGeometry};
 pub use design::{Aerodynamics, DragLaw, Launcher, Motor, Part, PartRole, RocketDesign, ThrustProfile};
-pub use imperfection::{Imperfections, Misalignment};
+pub use imperfection::{ErrorValue, Imperfections, Misalignment};
 pub use inertia::{MassProperties, parallel_axis_kg_m2};
 pub use reference::{reference_design, reference_design_with};
 pub use solid::Solid;
@@ -22,22 +26,31 @@ pub use thrust_curve::ThrustCurve;
 
 use crate::error::ValidationError;
 
-/// The parts of a design summed by what moves them.
-#[derive(Debug, Clone, Copy)]
-pub struct PartGroups {
-    pub warhead: MassProperties,
-    pub explosive: MassProperties,
-    pub body: MassProperties,
-    pub propellant: MassProperties,
+/// Parts moved by the same characteristics, summed once: an imperfect rocket moves each group
+/// rather than each part.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PartGroup {
+    pub props: MassProperties,
+    /// Whether it is the propellant, which burns.
+    pub burning: bool,
+    /// The tilts and offsets that move it, by characteristic index, in the design's order (the order
+    /// they are applied in: an inner tilt, such as the explosive's inside the warhead, comes first).
+    pub moved_by: Vec<usize>,
+    /// The characteristic that deviates its mass, if any (its own part only).
+    pub mass_by: Option<usize>,
 }
 
-/// A validated design with everything derived from it once: the mass properties of each group of
-/// parts, the aerodynamic table on one Mach grid, and the thrust curve. Cheap to share across
-/// threads; an imperfect rocket is assembled from it per sample.
+/// A validated design with everything derived from it once: its characteristics compiled, its parts
+/// summed in groups by what moves them, the aerodynamic table on one Mach grid, and the thrust curve.
+/// Cheap to share across threads; an imperfect rocket is assembled from it per sample.
 #[derive(Debug, Clone)]
 pub struct Rocket {
     pub design: RocketDesign,
-    pub groups: PartGroups,
+    /// The characteristics in force (the design's, or the paper's four for an older design).
+    pub characteristics: Vec<Characteristic>,
+    pub effects: Vec<Effect>,
+    pub groups: Vec<PartGroup>,
+    pub fins: Option<FinGeometry>,
     pub aero: AeroTable,
     pub thrust: ThrustCurve,
 }
@@ -55,23 +68,48 @@ impl Part {
     }
 }
 
+/// The parts grouped by what moves them: parts moved by the same tilts and offsets, burning alike
+/// and with no mass characteristic of their own, are summed once, in the order they first appear.
+fn group_parts(design: &RocketDesign, effects: &[Effect]) -> Vec<PartGroup> {
+    let mut groups: Vec<(PartGroup, Vec<MassProperties>)> = Vec::new();
+    for (i, part) in design.parts.iter().enumerate() {
+        let moved_by: Vec<usize> = effects
+            .iter()
+            .enumerate()
+            .filter(|(_, e)| match e {
+                Effect::PartTilt { parts, .. } | Effect::PartOffset { parts } => parts.contains(&i),
+                _ => false,
+            })
+            .map(|(k, _)| k)
+            .collect();
+        let mass_by = effects.iter().position(|e| matches!(e, Effect::PartMass { part, .. } if *part == i));
+        let burning = part.role == PartRole::Propellant;
+        let props = part.mass_properties();
+        match groups.iter_mut().find(|(g, _)| mass_by.is_none() && g.mass_by.is_none() && g.burning == burning && g.moved_by == moved_by) {
+            Some((_, members)) => members.push(props),
+            None => groups.push((PartGroup { props, burning, moved_by, mass_by }, vec![props])),
+        }
+    }
+    groups.into_iter().map(|(g, members)| PartGroup { props: MassProperties::combine(&members), ..g }).collect()
+}
+
 impl Rocket {
     /// Validates the design and derives its tables.
     pub fn new(design: RocketDesign) -> Result<Self, ValidationError> {
         design.validate()?;
-        let group = |role: PartRole| {
-            let parts: Vec<MassProperties> = design.parts.iter().filter(|p| p.role == role).map(Part::mass_properties).collect();
-            MassProperties::combine(&parts)
-        };
-        let groups = PartGroups {
-            warhead: group(PartRole::Warhead),
-            explosive: group(PartRole::Explosive),
-            body: group(PartRole::Body),
-            propellant: group(PartRole::Propellant),
-        };
+        let characteristics = design.characteristics().into_owned();
+        let effects = effect::compile(&design, &characteristics)?;
+        let groups = group_parts(&design, &effects);
+        let propellant = MassProperties::combine(groups.iter().filter(|g| g.burning).map(|g| &g.props));
         let aero = AeroTable::new(&design.aerodynamics);
-        let thrust = ThrustCurve::new(&design.motor, groups.propellant.mass_kg);
-        Ok(Self { design, groups, aero, thrust })
+        let thrust = ThrustCurve::new(&design.motor, propellant.mass_kg);
+        let fins = effect::fins(&design);
+        Ok(Self { design, characteristics, effects, groups, fins, aero, thrust })
+    }
+
+    /// The index of characteristic `name`.
+    pub fn characteristic(&self, name: &str) -> Option<usize> {
+        self.characteristics.iter().position(|c| c.name == name)
     }
 
     /// The paper's 122 mm reference rocket, with the calibrated values of [`calibration::REFERENCE`].
@@ -86,8 +124,7 @@ impl Rocket {
 
     /// Mass properties of the whole ideal rocket at ignition.
     pub fn ideal_at_ignition(&self) -> MassProperties {
-        let g = &self.groups;
-        MassProperties::combine([&g.warhead, &g.explosive, &g.body, &g.propellant])
+        MassProperties::combine(self.groups.iter().map(|g| &g.props))
     }
 
     /// Reference area S = πd²/4, m².

@@ -85,6 +85,7 @@ pub fn reference_design() -> RocketDesign {
 pub fn reference_design_with(c: &Calibration) -> RocketDesign {
     use PartRole::*;
     let r = 0.061; // body radius, m
+    let grain_front_m = 0.78; // the grain's front face, on its forward support
     let parts = vec![
         part(
             "nose_and_fuze",
@@ -118,17 +119,32 @@ pub fn reference_design_with(c: &Calibration) -> RocketDesign {
         ),
         part("tail_housing", Body, 2.60, Solid::Shell { length_m: 0.27, front_radius_m: r, aft_radius_m: r, wall_thickness_m: 0.002 }, 1.7),
         part("fins", Body, 2.72, Solid::Fins { count: 4, span_m: 0.08, chord_m: 0.15, thickness_m: 0.003, root_radius_m: r }, 0.3),
-        part("propellant_grain", Propellant, 0.78, Solid::Cylinder { length_m: 1.70, outer_radius_m: 0.050, inner_radius_m: 0.010 }, 20.5),
+        part(
+            "propellant_grain",
+            Propellant,
+            grain_front_m,
+            Solid::Cylinder { length_m: 1.70, outer_radius_m: 0.050, inner_radius_m: 0.010 },
+            20.5,
+        ),
     ];
-    RocketDesign {
+    let mut design = RocketDesign {
         name: "122 mm reference rocket (Trzun, Vrdoljak & Cajner)".into(),
         length_m: 2.87,
         reference_diameter_m: 0.122,
-        warhead_joint_station_m: 0.70,
-        // The grain tilts about its own centre of gravity: paper §4.2 puts the platform's and the
-        // whole rocket's centres of gravity off the axis, not the propellant's (CP).
-        propellant_pivot_station_m: 0.78 + 1.70 / 2.0,
+        // The paper's four characteristics, placed by these two stations (then listed, below).
+        warhead_joint_station_m: Some(0.70),
+        // The grain tilts about its front face, where it rests on its forward support. A grain
+        // that burns on its inner and outer surfaces (paper §4.2) is free-standing, held between a
+        // forward and an aft support with clearance to the case, so an askew grain turns about the
+        // support that stayed on the axis, and its centre of gravity leaves the axis by L/2·sin δ_P
+        // (a tilt about its own centre needs equal and opposite errors of both supports). The paper
+        // turns its other two mass errors about a mating point too, the warhead–chamber joint
+        // (§2.3). Of the two supports, the aft one is ruled out by the paper's Table 4: with it δ_P
+        // alone would scatter more (σ 53.9 m in range) than Case 7's three errors together (44.9 m).
+        // Measurements and reasoning: docs/propellant-error.md.
+        propellant_pivot_station_m: Some(grain_front_m),
         parts,
+        characteristics: Vec::new(),
         motor: Motor {
             burn_time_s: 1.88,
             specific_impulse_m_s: c.specific_impulse_m_s,
@@ -142,5 +158,11 @@ pub fn reference_design_with(c: &Calibration) -> RocketDesign {
         },
         aerodynamics: aerodynamics(c),
         launcher: Launcher { tube_travel_m: 3.0, groove_lead_m: c.groove_lead_m },
-    }
+    };
+    // Listed in the design, so that it reads as any product's does: the paper's four with Table 2's
+    // specification limits.
+    design.characteristics = super::effect::paper_characteristics(&design);
+    design.warhead_joint_station_m = None;
+    design.propellant_pivot_station_m = None;
+    design
 }

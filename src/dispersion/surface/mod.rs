@@ -1,23 +1,27 @@
-//! The dispersion surface (design.md): each error's contribution to the range and drift variances,
-//! from Monte Carlo runs with one error active at a time (common random numbers), and its check
-//! against direct runs of mixed plans.
+//! The dispersion surface (design notes): each characteristic's contribution to the range and drift
+//! variances, from Monte Carlo runs with one error active at a time (common random numbers), and
+//! its check against direct runs of mixed plans.
 //!
-//! For small errors the impact deviation is close to linear in each error vector, and with
-//! independent errors and uniform φ the variances add: Var(σ) ≈ v0 + Σ_i a_i σ_i². The paper's area
-//! then follows as π k² √(Var_range · Var_drift) with k = t(0.975, n−1)·√(1 + 1/n).
+//! For small errors the impact deviation is close to linear in each error, and with independent
+//! errors the variances add: Var ≈ v0 + Σ_i a_i·s_i², where s_i² is the characteristic's mean squared
+//! error: σ_i² + μ_i² for a vector kind (δ ~ N(μ, σ²) at a uniform φ, so E[δ²] = σ² + μ²), σ_i² for a
+//! scalar one (its mean moves the mean impact, not the spread about it). v0 is the variance of the
+//! scenario's other dispersions, from a run with every characteristic perfect. The paper's area then
+//! follows as π k² √(Var_range · Var_drift) with k = t(0.975, n−1)·√(1 + 1/n).
 //!
 //! Where that additive model misses a mixed run by more than [`ADDITIVE_TOLERANCE`] of area, the
-//! missing terms are fitted from the mixed runs: a c_ij·σ_i·σ_j term per pair of steps in each
-//! variance, with c_ij ≥ 0 so that the variances stay posynomials in Cp (which the allocation's
+//! missing terms are fitted from the mixed runs: a c_ij·s_i·s_j term per pair of characteristics in
+//! each variance, with c_ij ≥ 0 so that the variances stay posynomials in Cp (which the allocation's
 //! geometric programme needs).
 //!
 //! Which mixed plans check a surface is the caller's choice ([`plan`] takes them; the paper's ten
-//! are `paper::surface_check_plans`), so this module knows nothing of the paper.
+//! are `paper::surface_check_plans`, any product's [`generic_checks`]), so this module knows nothing
+//! of the paper.
 
 mod nnls;
 mod role;
 
-pub use role::{RunRole, plan, single_error_mix};
+pub use role::{RunRole, generic_checks, plan, single_error_mix};
 
 use std::sync::atomic::AtomicBool;
 
@@ -25,13 +29,14 @@ use serde::{Deserialize, Serialize};
 
 use super::stats::prediction_factor;
 use super::{EvaluationError, EvaluationRequest, EvaluationResult, evaluate};
+use crate::error::ValidationError;
 use crate::flight::{FlightOptions, Scenario};
-use crate::quality::{MeanShifts, QualityMix, STEPS, Step};
-use crate::rocket::Rocket;
+use crate::quality::QualityMix;
+use crate::rocket::{Characteristic, Rocket};
 use nnls::nonnegative_least_squares;
 
 /// One Monte Carlo run's variances.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunVariance {
     pub mix: QualityMix,
     pub n: usize,
@@ -40,35 +45,27 @@ pub struct RunVariance {
     pub area_m2: f64,
 }
 
-/// Largest relative residual of the area for the additive surface to be accepted (design.md).
+/// Largest relative residual of the area for the additive surface to be accepted (design notes).
 pub const ADDITIVE_TOLERANCE: f64 = 0.05;
 
-/// An interaction of two steps: coef·σ_i·σ_j in each variance, m² per deg².
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+/// An interaction of two characteristics: coef·s_i·s_j in each variance, m² per unit_i·unit_j.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PairTerm {
-    /// Indices into `quality::STEPS`, two different steps (checked when read back, since they
-    /// index arrays).
-    #[serde(deserialize_with = "step_pair")]
-    pub steps: [usize; 2],
-    pub range_m2_per_deg2: f64,
-    pub drift_m2_per_deg2: f64,
+    pub names: [String; 2],
+    pub range_m2_per_unit2: f64,
+    pub drift_m2_per_unit2: f64,
 }
 
-fn step_pair<'de, D: serde::Deserializer<'de>>(d: D) -> Result<[usize; 2], D::Error> {
-    let [i, j] = <[usize; 2]>::deserialize(d)?;
-    if i < STEPS.len() && j < STEPS.len() && i != j {
-        Ok([i, j])
-    } else {
-        Err(serde::de::Error::custom(format!("steps must be two different step indices below {} (got [{i}, {j}])", STEPS.len())))
-    }
-}
-
-/// The fitted surface: variance per squared degree of σ, per step in `quality::STEPS` order.
+/// The fitted surface: variance per squared unit of each characteristic's root-mean-square error,
+/// in the order of `characteristics`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Surface {
-    pub range_m2_per_deg2: [f64; 4],
-    pub drift_m2_per_deg2: [f64; 4],
-    /// The variances with every error perfect (zero for a scenario with no other dispersions).
+    /// The characteristics it is fitted for, with their limits (what a mix's errors follow from).
+    pub characteristics: Vec<Characteristic>,
+    pub range_m2_per_unit2: Vec<f64>,
+    pub drift_m2_per_unit2: Vec<f64>,
+    /// The variances with every characteristic perfect (zero for a scenario with no other
+    /// dispersions).
     pub baseline_range_var_m2: f64,
     pub baseline_drift_var_m2: f64,
     /// Samples per run, for the prediction-interval factor.
@@ -88,32 +85,50 @@ pub struct SurfaceCheck {
     pub residual: f64,
 }
 
+/// The root-mean-square error of each characteristic of `list` in `mix`, in its unit (see the
+/// module doc); a characteristic the mix leaves out, or gives a quality it cannot have, is perfect.
+pub fn rms_errors(list: &[Characteristic], mix: &QualityMix) -> Vec<f64> {
+    list.iter()
+        .map(|c| {
+            let Some(m) = mix.get(&c.name).and_then(|q| q.error_model(c, "mix").ok()) else { return 0.0 };
+            let mean = m.mean - c.nominal();
+            if c.kind.is_vector() { (m.sigma * m.sigma + mean * mean).sqrt() } else { m.sigma }
+        })
+        .collect()
+}
+
 impl Surface {
-    /// Fits the coefficients from one run per step in which only that step's error is active
-    /// (`singles[k]` for `STEPS[k]`), less the baseline.
-    pub fn fit(singles: &[RunVariance; 4], baseline: (f64, f64)) -> Self {
+    /// Fits the coefficients from one run per characteristic in which only its error is active
+    /// (`singles[k]` for `list[k]`), less the baseline.
+    pub fn fit(list: &[Characteristic], singles: &[RunVariance], baseline: (f64, f64)) -> Self {
         let coefficient = |k: usize, var: f64, base: f64| {
-            let s = singles[k].mix.get(STEPS[k]).sigma_deg(STEPS[k]);
+            let s = rms_errors(list, &singles[k].mix)[k];
             if s > 0.0 { (var - base).max(0.0) / (s * s) } else { 0.0 }
         };
         Surface {
-            range_m2_per_deg2: std::array::from_fn(|k| coefficient(k, singles[k].range_var_m2, baseline.0)),
-            drift_m2_per_deg2: std::array::from_fn(|k| coefficient(k, singles[k].drift_var_m2, baseline.1)),
+            characteristics: list.to_vec(),
+            range_m2_per_unit2: (0..list.len()).map(|k| coefficient(k, singles[k].range_var_m2, baseline.0)).collect(),
+            drift_m2_per_unit2: (0..list.len()).map(|k| coefficient(k, singles[k].drift_var_m2, baseline.1)).collect(),
             baseline_range_var_m2: baseline.0,
             baseline_drift_var_m2: baseline.1,
-            n: singles[0].n,
+            n: singles.first().map_or(0, |r| r.n),
             pairs: Vec::new(),
         }
     }
 
-    /// The surface with a pair term for every two steps, fitted to the mixed `runs` by nonnegative
-    /// least squares on what the current surface leaves of each variance.
+    /// The surface with a pair term for every two characteristics, fitted to the mixed `runs` by
+    /// nonnegative least squares on what the current surface leaves of each variance.
     pub fn with_pairs(&self, runs: &[RunVariance]) -> Surface {
         let base = Surface { pairs: Vec::new(), ..self.clone() };
-        let pairs: Vec<[usize; 2]> = (0..4).flat_map(|i| (i + 1..4).map(move |j| [i, j])).collect();
-        let sigma = |m: &QualityMix, k: usize| m.get(STEPS[k]).sigma_deg(STEPS[k]);
-        let design: Vec<Vec<f64>> =
-            runs.iter().map(|r| pairs.iter().map(|&[i, j]| sigma(&r.mix, i) * sigma(&r.mix, j)).collect()).collect();
+        let n = self.characteristics.len();
+        let pairs: Vec<[usize; 2]> = (0..n).flat_map(|i| (i + 1..n).map(move |j| [i, j])).collect();
+        let design: Vec<Vec<f64>> = runs
+            .iter()
+            .map(|r| {
+                let s = rms_errors(&self.characteristics, &r.mix);
+                pairs.iter().map(|&[i, j]| s[i] * s[j]).collect()
+            })
+            .collect();
         let (range_left, drift_left): (Vec<f64>, Vec<f64>) = runs
             .iter()
             .map(|r| {
@@ -122,30 +137,43 @@ impl Surface {
             })
             .unzip();
         let (cr, cd) = (nonnegative_least_squares(&design, &range_left), nonnegative_least_squares(&design, &drift_left));
+        let name = |k: usize| self.characteristics[k].name.clone();
         Surface {
             pairs: pairs
                 .iter()
                 .enumerate()
-                .map(|(k, &steps)| PairTerm { steps, range_m2_per_deg2: cr[k], drift_m2_per_deg2: cd[k] })
-                .filter(|p| p.range_m2_per_deg2 > 0.0 || p.drift_m2_per_deg2 > 0.0)
+                .map(|(k, &[i, j])| PairTerm { names: [name(i), name(j)], range_m2_per_unit2: cr[k], drift_m2_per_unit2: cd[k] })
+                .filter(|p| p.range_m2_per_unit2 > 0.0 || p.drift_m2_per_unit2 > 0.0)
                 .collect(),
             ..base
         }
     }
 
-    /// Predicted (Var_range, Var_drift, paper's area) for a mix.
-    pub fn predict(&self, mix: &QualityMix) -> (f64, f64, f64) {
+    /// The index of characteristic `name`.
+    pub fn index(&self, name: &str) -> Option<usize> {
+        self.characteristics.iter().position(|c| c.name == name)
+    }
+
+    /// Predicted (Var_range, Var_drift) from each characteristic's root-mean-square error, in the
+    /// order of `characteristics`.
+    pub fn variances(&self, s: &[f64]) -> (f64, f64) {
         let (mut vr, mut vd) = (self.baseline_range_var_m2, self.baseline_drift_var_m2);
-        for (k, step) in STEPS.iter().enumerate() {
-            let s = mix.get(*step).sigma_deg(*step);
-            vr += self.range_m2_per_deg2[k] * s * s;
-            vd += self.drift_m2_per_deg2[k] * s * s;
+        for (k, sk) in s.iter().enumerate() {
+            vr += self.range_m2_per_unit2[k] * sk * sk;
+            vd += self.drift_m2_per_unit2[k] * sk * sk;
         }
         for p in &self.pairs {
-            let ss = mix.get(STEPS[p.steps[0]]).sigma_deg(STEPS[p.steps[0]]) * mix.get(STEPS[p.steps[1]]).sigma_deg(STEPS[p.steps[1]]);
-            vr += p.range_m2_per_deg2 * ss;
-            vd += p.drift_m2_per_deg2 * ss;
+            if let (Some(i), Some(j)) = (self.index(&p.names[0]), self.index(&p.names[1])) {
+                vr += p.range_m2_per_unit2 * s[i] * s[j];
+                vd += p.drift_m2_per_unit2 * s[i] * s[j];
+            }
         }
+        (vr, vd)
+    }
+
+    /// Predicted (Var_range, Var_drift, paper's area) for a mix.
+    pub fn predict(&self, mix: &QualityMix) -> (f64, f64, f64) {
+        let (vr, vd) = self.variances(&rms_errors(&self.characteristics, mix));
         let k = prediction_factor(self.n);
         (vr, vd, std::f64::consts::PI * k * k * (vr * vd).sqrt())
     }
@@ -155,16 +183,31 @@ impl Surface {
         runs.iter()
             .map(|r| {
                 let (_, _, predicted) = self.predict(&r.mix);
-                SurfaceCheck { mix: r.mix, direct_area_m2: r.area_m2, predicted_area_m2: predicted, residual: predicted / r.area_m2 - 1.0 }
+                SurfaceCheck { mix: r.mix.clone(), direct_area_m2: r.area_m2, predicted_area_m2: predicted, residual: predicted / r.area_m2 - 1.0 }
             })
             .collect()
+    }
+
+    /// Checks that a stored surface is whole: one coefficient per characteristic, pair terms of two
+    /// of them.
+    pub fn validate(&self) -> Result<(), ValidationError> {
+        let n = self.characteristics.len();
+        if self.range_m2_per_unit2.len() != n || self.drift_m2_per_unit2.len() != n {
+            return Err(ValidationError::new("surface", format!("needs one coefficient per characteristic ({n})")));
+        }
+        for p in &self.pairs {
+            if self.index(&p.names[0]).is_none() || self.index(&p.names[1]).is_none() || p.names[0] == p.names[1] {
+                return Err(ValidationError::new("surface.pairs", format!("{:?} is not a pair of its characteristics", p.names)));
+            }
+        }
+        Ok(())
     }
 }
 
 /// Fits the additive surface and checks it; where it misses by more than [`ADDITIVE_TOLERANCE`],
 /// fits the pair terms from the same mixed runs and checks again (that second check is in-sample).
-pub fn fit_checked(singles: &[RunVariance; 4], baseline: (f64, f64), mixed: &[RunVariance]) -> CheckedSurface {
-    let additive = Surface::fit(singles, baseline);
+pub fn fit_checked(list: &[Characteristic], singles: &[RunVariance], baseline: (f64, f64), mixed: &[RunVariance]) -> CheckedSurface {
+    let additive = Surface::fit(list, singles, baseline);
     let worst = |s: &Surface| s.check(mixed).iter().map(|c| c.residual.abs()).fold(0.0, f64::max);
     let additive_max_abs_residual = worst(&additive);
     let surface = if additive_max_abs_residual > ADDITIVE_TOLERANCE { additive.with_pairs(mixed) } else { additive };
@@ -181,36 +224,40 @@ pub fn fit_checked(singles: &[RunVariance; 4], baseline: (f64, f64), mixed: &[Ru
 /// Why runs cannot be fitted.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum SurfaceError {
-    #[error("the single-error run {} is missing", RunRole::Single(*.0))]
-    MissingSingle(Step),
+    #[error("the single-error run {} is missing", RunRole::Single(.0.clone()))]
+    MissingSingle(String),
     #[error("the run {0} is given twice")]
     Duplicate(RunRole),
 }
 
-/// Fits and checks the surface from its runs, given in any order: one single-error run per step
-/// (the baseline is zero: the scenario has no dispersion besides the manufacturing errors) and any
-/// number of checks, taken in the order of their numbers.
-pub fn fit_from_runs(runs: &[(RunRole, RunVariance)]) -> Result<CheckedSurface, SurfaceError> {
+/// Fits and checks the surface of `list` from its runs, given in any order: one single-error run
+/// per characteristic, the baseline if there is one (else the baseline is zero: a scenario with no
+/// dispersion besides the manufacturing errors), and any number of checks, taken in the order of
+/// their numbers.
+pub fn fit_from_runs(list: &[Characteristic], runs: &[(RunRole, RunVariance)]) -> Result<CheckedSurface, SurfaceError> {
     for (k, (role, _)) in runs.iter().enumerate() {
         if runs[..k].iter().any(|(r, _)| r == role) {
-            return Err(SurfaceError::Duplicate(*role));
+            return Err(SurfaceError::Duplicate(role.clone()));
         }
     }
-    let single =
-        |step: Step| runs.iter().find(|(role, _)| *role == RunRole::Single(step)).map(|(_, v)| *v).ok_or(SurfaceError::MissingSingle(step));
-    let singles = [single(STEPS[0])?, single(STEPS[1])?, single(STEPS[2])?, single(STEPS[3])?];
+    let find = |role: &RunRole| runs.iter().find(|(r, _)| r == role).map(|(_, v)| v.clone());
+    let singles = list
+        .iter()
+        .map(|c| find(&RunRole::Single(c.name.clone())).ok_or_else(|| SurfaceError::MissingSingle(c.name.clone())))
+        .collect::<Result<Vec<_>, _>>()?;
+    let baseline = find(&RunRole::Baseline).map_or((0.0, 0.0), |b| (b.range_var_m2, b.drift_var_m2));
     let mut checks: Vec<(usize, RunVariance)> =
-        runs.iter().filter_map(|(role, v)| if let RunRole::Check(n) = role { Some((*n, *v)) } else { None }).collect();
+        runs.iter().filter_map(|(role, v)| if let RunRole::Check(n) = role { Some((*n, v.clone())) } else { None }).collect();
     checks.sort_by_key(|(n, _)| *n);
     let mixed: Vec<RunVariance> = checks.into_iter().map(|(_, v)| v).collect();
-    Ok(fit_checked(&singles, (0.0, 0.0), &mixed))
+    Ok(fit_checked(list, &singles, baseline, &mixed))
 }
 
 impl RunVariance {
     /// The variances of an evaluation's summary.
     pub fn of(e: &EvaluationResult) -> Self {
         let d = &e.dispersion;
-        RunVariance { mix: e.mix, n: d.n, range_var_m2: d.range.sd_m.powi(2), drift_var_m2: d.drift.sd_m.powi(2), area_m2: d.area_m2 }
+        RunVariance { mix: e.mix.clone(), n: d.n, range_var_m2: d.range.sd_m.powi(2), drift_var_m2: d.drift.sd_m.powi(2), area_m2: d.area_m2 }
     }
 }
 
@@ -226,9 +273,10 @@ pub struct CheckedSurface {
     pub pairs_fitted: bool,
 }
 
-/// Flies the runs of [`plan`]`(checks)` (the four single-error ones, then the checks; none to fit
-/// without checking) for `rocket` in `scenario`, `samples` rockets each with one seed (common
-/// random numbers), and fits the surface. `progress(runs done, runs total)`.
+/// Flies the runs of [`plan`] (the baseline when the scenario has other dispersions, the
+/// single-error ones, then the checks; none to fit without checking) for `rocket` in `scenario`,
+/// `samples` rockets each with one seed (common random numbers), and fits the surface.
+/// `progress(runs done, runs total)`.
 pub fn build(
     rocket: &Rocket,
     scenario: &Scenario,
@@ -238,32 +286,36 @@ pub fn build(
     opts: &FlightOptions,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<CheckedSurface, EvaluationError> {
-    let plan = plan(checks);
+    let list = &rocket.characteristics;
+    let plan = plan(list, !scenario.dispersions.is_none(), checks);
     let cancel = AtomicBool::new(false);
-    let mut out = Vec::with_capacity(plan.len());
-    for (k, (_, mix)) in plan.iter().enumerate() {
-        let req = EvaluationRequest { scenario: scenario.clone(), mix: *mix, mean_shifts: MeanShifts::default(), samples, seed };
-        out.push(RunVariance::of(&evaluate(rocket, &req, opts, &|_| {}, &cancel)?.result));
+    let mut runs = Vec::with_capacity(plan.len());
+    for (k, (role, mix)) in plan.iter().enumerate() {
+        let req = EvaluationRequest { scenario: scenario.clone(), mix: mix.clone(), samples, seed };
+        runs.push((role.clone(), RunVariance::of(&evaluate(rocket, &req, opts, &|_| {}, &cancel)?.result)));
         progress(k + 1, plan.len());
     }
-    // The plan starts with the four single-error runs in STEPS order.
-    let singles: [RunVariance; 4] = std::array::from_fn(|k| out[k]);
-    // The scenario has no dispersion besides the manufacturing errors: the baseline is zero.
-    Ok(fit_checked(&singles, (0.0, 0.0), &out[4..]))
+    fit_from_runs(list, &runs).map_err(|e| EvaluationError::Invalid(ValidationError::new("surface", e.to_string())))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::quality::Quality;
+    use crate::rocket::reference_design;
 
-    /// The paper's ten check plans (Cases 1–5 and 7–9, then two with custom Cp), as
-    /// `paper::surface_check_plans` gives them; written out because dispersion does not import
-    /// the paper.
+    fn list() -> Vec<Characteristic> {
+        reference_design().characteristics
+    }
+
+    /// Mixed plans over the four characteristics (the shape of the paper's ten).
     fn check_plans() -> Vec<QualityMix> {
         use Quality::*;
-        let mix = |others, nozzle| QualityMix { nozzle, ..QualityMix::uniform(others) };
-        let cp = |w, wc, p, n| QualityMix { warhead: Cp(w), warhead_chamber: Cp(wc), propellant: Cp(p), nozzle: Cp(n) };
+        let l = list();
+        let mix = |others, nozzle| QualityMix::uniform(&l, others).with("nozzle", nozzle);
+        let cp = |w, wc, p, n| {
+            QualityMix::new().with("warhead", Cp(w)).with("warhead_chamber", Cp(wc)).with("propellant", Cp(p)).with("nozzle", Cp(n))
+        };
         vec![
             mix(Low, Low),
             mix(Standard, Standard),
@@ -281,117 +333,126 @@ mod tests {
     const A: [f64; 4] = [10.0, 200.0, 50.0, 9000.0];
     const B: [f64; 4] = [5.0, 80.0, 20.0, 3000.0];
 
-    /// The run a mix would give if Var_range = Σ A_k σ_k² + c_r σ_P σ_N and Var_drift likewise with
+    /// The run a mix would give if Var_range = Σ A_k s_k² + c_r s_P s_N and Var_drift likewise with
     /// B and c_d, at 1000 samples.
     fn synthetic(mix: QualityMix, (c_r, c_d): (f64, f64)) -> RunVariance {
-        let sg = |k: usize| mix.get(STEPS[k]).sigma_deg(STEPS[k]);
-        let vr = (0..4).map(|k| A[k] * sg(k) * sg(k)).sum::<f64>() + c_r * sg(2) * sg(3);
-        let vd = (0..4).map(|k| B[k] * sg(k) * sg(k)).sum::<f64>() + c_d * sg(2) * sg(3);
+        let s = rms_errors(&list(), &mix);
+        let vr = (0..4).map(|k| A[k] * s[k] * s[k]).sum::<f64>() + c_r * s[2] * s[3];
+        let vd = (0..4).map(|k| B[k] * s[k] * s[k]).sum::<f64>() + c_d * s[2] * s[3];
         let k = prediction_factor(1000);
         RunVariance { mix, n: 1000, range_var_m2: vr, drift_var_m2: vd, area_m2: std::f64::consts::PI * k * k * (vr * vd).sqrt() }
     }
 
-    /// The four single-error runs (each step at low quality, the others perfect).
-    fn singles(pair: (f64, f64)) -> [RunVariance; 4] {
-        std::array::from_fn(|k| {
-            let mut m = QualityMix::uniform(Quality::Perfect);
-            m.set(STEPS[k], Quality::Low);
-            synthetic(m, pair)
-        })
+    fn singles(pair: (f64, f64)) -> Vec<RunVariance> {
+        list().iter().map(|c| synthetic(single_error_mix(&list(), &c.name), pair)).collect()
     }
 
     #[test]
     fn an_additive_response_is_reproduced_exactly() {
-        // Synthetic variances that add exactly: Var = Σ a_k σ_k².
-        let surface = Surface::fit(&singles((0.0, 0.0)), (0.0, 0.0));
-        for (k, (fa, fb)) in surface.range_m2_per_deg2.iter().zip(&surface.drift_m2_per_deg2).enumerate() {
+        let surface = Surface::fit(&list(), &singles((0.0, 0.0)), (0.0, 0.0));
+        for k in 0..4 {
+            let (fa, fb) = (surface.range_m2_per_unit2[k], surface.drift_m2_per_unit2[k]);
             assert!((fa - A[k]).abs() < 1e-9 * A[k] && (fb - B[k]).abs() < 1e-9 * B[k]);
         }
         let checks = surface.check(&[
-            synthetic(QualityMix::uniform(Quality::Standard), (0.0, 0.0)),
-            synthetic(QualityMix { nozzle: Quality::Cp(1.4), ..QualityMix::uniform(Quality::High) }, (0.0, 0.0)),
+            synthetic(QualityMix::uniform(&list(), Quality::Standard), (0.0, 0.0)),
+            synthetic(QualityMix::uniform(&list(), Quality::High).with("nozzle", Quality::Cp(1.4)), (0.0, 0.0)),
         ]);
         assert!(checks.iter().all(|c| c.residual.abs() < 1e-12));
+    }
+
+    #[test]
+    fn a_vector_errors_mean_adds_to_its_variance_and_a_scalars_does_not() {
+        use crate::quality::QualitySpec;
+        let l = list();
+        let centred = rms_errors(&l, &QualityMix::uniform(&l, Quality::Low));
+        let shifted = QualityMix::uniform(&l, Quality::Low)
+            .with("nozzle", QualitySpec { quality: Quality::Low, centring: crate::quality::Centring::Cpk(0.5) });
+        let s = rms_errors(&l, &shifted);
+        let c = &l[3];
+        let sigma = c.spec_sixth() / crate::quality::LQ_CP;
+        let mean = (1.0 - 0.5 / crate::quality::LQ_CP) * 0.5 * (c.usl - c.lsl);
+        assert!((s[3] - (sigma * sigma + mean * mean).sqrt()).abs() < 1e-15);
+        assert_eq!(s[..3], centred[..3]);
     }
 
     #[test]
     fn a_missing_interaction_is_fitted_from_the_mixed_runs() {
         // Variances with a strong nozzle × propellant term the single-error runs cannot see.
         let c = (4000.0, 1500.0);
-        let singles = singles(c);
         let mixed: Vec<RunVariance> = check_plans().into_iter().map(|m| synthetic(m, c)).collect();
-        let fitted = fit_checked(&singles, (0.0, 0.0), &mixed);
+        let fitted = fit_checked(&list(), &singles(c), (0.0, 0.0), &mixed);
         assert!(fitted.additive_max_abs_residual > ADDITIVE_TOLERANCE, "{}", fitted.additive_max_abs_residual);
         assert!(fitted.pairs_fitted);
         // Not to rounding: the pair columns of the check plans are nearly collinear (five of them
         // hold the three other steps at one level), and the interior-point solve stops at 1e-8.
         assert!(fitted.max_abs_residual < 1e-3, "{}", fitted.max_abs_residual);
-        let p = fitted.surface.pairs.iter().find(|p| p.steps == [2, 3]).unwrap();
-        assert!((p.range_m2_per_deg2 - c.0).abs() < 1e-2 * c.0 && (p.drift_m2_per_deg2 - c.1).abs() < 1e-2 * c.1, "{p:?}");
-        // With no mixed run to miss, no pair terms are fitted.
-        let plain = fit_checked(&singles, (0.0, 0.0), &[]);
-        assert!(!plain.pairs_fitted);
+        let p = fitted.surface.pairs.iter().find(|p| p.names == ["propellant".to_string(), "nozzle".to_string()]).unwrap();
+        assert!((p.range_m2_per_unit2 - c.0).abs() < 1e-2 * c.0 && (p.drift_m2_per_unit2 - c.1).abs() < 1e-2 * c.1, "{p:?}");
+        assert!(!fit_checked(&list(), &singles(c), (0.0, 0.0), &[]).pairs_fitted);
     }
 
     /// The runs of the plan as (role, synthetic variances), with a pair term.
     fn planned_runs() -> Vec<(RunRole, RunVariance)> {
-        plan(&check_plans()).into_iter().map(|(role, m)| (role, synthetic(m, (4000.0, 1500.0)))).collect()
+        plan(&list(), false, &check_plans()).into_iter().map(|(role, m)| (role, synthetic(m, (4000.0, 1500.0)))).collect()
     }
 
     #[test]
     fn runs_in_any_order_give_the_same_fit() {
         let runs = planned_runs();
-        let singles: [RunVariance; 4] = std::array::from_fn(|k| runs[k].1);
-        let mixed: Vec<RunVariance> = runs[4..].iter().map(|r| r.1).collect();
-        let expected = fit_checked(&singles, (0.0, 0.0), &mixed);
-        assert_eq!(fit_from_runs(&runs).unwrap(), expected);
-        // As a store lists them: by role name, so the checks first and the singles alphabetically.
+        let singles: Vec<RunVariance> = runs[..4].iter().map(|r| r.1.clone()).collect();
+        let mixed: Vec<RunVariance> = runs[4..].iter().map(|r| r.1.clone()).collect();
+        let expected = fit_checked(&list(), &singles, (0.0, 0.0), &mixed);
+        assert_eq!(fit_from_runs(&list(), &runs).unwrap(), expected);
         let mut by_name = runs.clone();
         by_name.sort_by_key(|(role, _)| role.to_string());
-        assert_eq!(fit_from_runs(&by_name).unwrap(), expected);
+        assert_eq!(fit_from_runs(&list(), &by_name).unwrap(), expected);
         let mut reversed = runs;
         reversed.reverse();
-        assert_eq!(fit_from_runs(&reversed).unwrap(), expected);
+        assert_eq!(fit_from_runs(&list(), &reversed).unwrap(), expected);
+    }
+
+    #[test]
+    fn a_baseline_run_is_the_constant_term() {
+        let mut runs = planned_runs();
+        let base = (300.0, 40.0);
+        for (_, r) in runs.iter_mut() {
+            r.range_var_m2 += base.0;
+            r.drift_var_m2 += base.1;
+        }
+        let perfect = QualityMix::uniform(&list(), Quality::Perfect);
+        runs.push((RunRole::Baseline, RunVariance { mix: perfect, n: 1000, range_var_m2: base.0, drift_var_m2: base.1, area_m2: 1.0 }));
+        let fitted = fit_from_runs(&list(), &runs).unwrap();
+        assert_eq!((fitted.surface.baseline_range_var_m2, fitted.surface.baseline_drift_var_m2), base);
+        assert!((fitted.surface.range_m2_per_unit2[3] - A[3]).abs() < 1e-9 * A[3]);
     }
 
     #[test]
     fn a_missing_or_repeated_run_is_an_error() {
         let mut runs = planned_runs();
-        runs.retain(|(role, _)| *role != RunRole::Single(Step::Propellant));
-        assert_eq!(fit_from_runs(&runs).unwrap_err(), SurfaceError::MissingSingle(Step::Propellant));
-        assert_eq!(fit_from_runs(&[]).unwrap_err(), SurfaceError::MissingSingle(Step::Warhead));
-        assert!(SurfaceError::MissingSingle(Step::Propellant).to_string().contains("single:propellant"));
+        runs.retain(|(role, _)| *role != RunRole::Single("propellant".into()));
+        assert_eq!(fit_from_runs(&list(), &runs).unwrap_err(), SurfaceError::MissingSingle("propellant".into()));
+        assert_eq!(fit_from_runs(&list(), &[]).unwrap_err(), SurfaceError::MissingSingle("warhead".into()));
+        assert!(SurfaceError::MissingSingle("propellant".into()).to_string().contains("single:propellant"));
         let mut twice = planned_runs();
-        twice.push(twice[5]);
-        assert_eq!(fit_from_runs(&twice).unwrap_err(), SurfaceError::Duplicate(RunRole::Check(2)));
-        // The singles alone fit without a check.
+        twice.push(twice[5].clone());
+        assert_eq!(fit_from_runs(&list(), &twice).unwrap_err(), SurfaceError::Duplicate(RunRole::Check(2)));
         let singles: Vec<(RunRole, RunVariance)> = planned_runs().into_iter().take(4).collect();
-        let fitted = fit_from_runs(&singles).unwrap();
+        let fitted = fit_from_runs(&list(), &singles).unwrap();
         assert!(fitted.checks.is_empty() && !fitted.pairs_fitted);
     }
 
     #[test]
     fn a_stored_surface_reads_back_equal() {
-        let fitted = fit_from_runs(&planned_runs()).unwrap();
+        let fitted = fit_from_runs(&list(), &planned_runs()).unwrap();
         assert!(fitted.pairs_fitted && fitted.checks.len() == 10);
         let text = serde_json::to_string(&fitted).unwrap();
         let back: CheckedSurface = serde_json::from_str(&text).unwrap();
         assert_eq!(back, fitted);
         assert_eq!(serde_json::to_string(&back).unwrap(), text);
-        // What the service stores of it reads back alone too.
-        let surface: Surface =
-            serde_json::from_value(serde_json::from_str::<serde_json::Value>(&text).unwrap()["surface"].clone()).unwrap();
-        assert_eq!(surface, fitted.surface);
-        let run = planned_runs()[4].1;
-        assert_eq!(serde_json::from_str::<RunVariance>(&serde_json::to_string(&run).unwrap()).unwrap(), run);
-    }
-
-    #[test]
-    fn a_pair_term_of_no_step_is_refused_when_read() {
-        let term = |steps: &str| format!(r#"{{"steps": {steps}, "range_m2_per_deg2": 1.0, "drift_m2_per_deg2": 2.0}}"#);
-        assert!(serde_json::from_str::<PairTerm>(&term("[2, 3]")).is_ok());
-        for bad in ["[2, 4]", "[7, 1]", "[1, 1]"] {
-            assert!(serde_json::from_str::<PairTerm>(&term(bad)).is_err(), "{bad}");
-        }
+        back.surface.validate().unwrap();
+        let mut broken = back.surface.clone();
+        broken.pairs[0].names[1] = "fins".into();
+        assert_eq!(broken.validate().unwrap_err().field, "surface.pairs");
     }
 }

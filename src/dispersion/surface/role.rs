@@ -1,5 +1,6 @@
-//! The runs a surface is fitted from and checked against, and the role of each: a single-error
-//! run per step, then the mixed check plans the caller gives.
+//! The runs a surface is fitted from and checked against, and the role of each: the baseline (every
+//! characteristic perfect, when the scenario has other dispersions), a single-error run per
+//! characteristic, then the mixed check plans the caller gives.
 
 use std::fmt;
 use std::str::FromStr;
@@ -7,15 +8,18 @@ use std::str::FromStr;
 use serde::{Deserialize, Serialize};
 
 use crate::error::ValidationError;
-use crate::quality::{Quality, QualityMix, STEPS, Step};
+use crate::quality::{Quality, QualityMix};
+use crate::rocket::Characteristic;
 
-/// What a run is for. Written (displayed, parsed, serialised) as `single:<step>`, e.g.
+/// What a run is for. Written (displayed, parsed, serialised) as `baseline`, `single:<name>`, e.g.
 /// `single:warhead`, or `check:NN` with the check's number from 1, at least two digits, e.g.
 /// `check:01`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[derive(Debug, Clone, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum RunRole {
-    /// Only this step's error, at low quality; the other steps perfect. Fits the step's terms.
-    Single(Step),
+    /// Every characteristic perfect: what the scenario's other dispersions alone give.
+    Baseline,
+    /// Only this characteristic's error, at low quality, the others perfect. Fits its terms.
+    Single(String),
     /// The n-th mixed plan of the checks (1-based). Checks the fit, and fits the pair terms when
     /// the additive model misses.
     Check(usize),
@@ -24,7 +28,8 @@ pub enum RunRole {
 impl fmt::Display for RunRole {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            RunRole::Single(step) => write!(f, "single:{}", step.name()),
+            RunRole::Baseline => write!(f, "baseline"),
+            RunRole::Single(name) => write!(f, "single:{name}"),
             RunRole::Check(n) => write!(f, "check:{n:02}"),
         }
     }
@@ -34,10 +39,15 @@ impl FromStr for RunRole {
     type Err = ValidationError;
     fn from_str(s: &str) -> Result<Self, ValidationError> {
         let refuse = || {
-            ValidationError::new("role", format!("{s:?} is not a run role: single:<step> or check:NN (NN from 01, two digits at least)"))
+            ValidationError::new("role", format!("{s:?} is not a run role: baseline, single:<name> or check:NN (NN from 01, two digits at least)"))
         };
         let role = match s.split_once(':') {
-            Some(("single", step)) => RunRole::Single(step.parse().map_err(|_| refuse())?),
+            None if s == "baseline" => RunRole::Baseline,
+            Some(("single", name))
+                if !name.is_empty() && name.bytes().all(|b| b.is_ascii_lowercase() || b.is_ascii_digit() || b == b'_') =>
+            {
+                RunRole::Single(name.to_string())
+            }
             Some(("check", n)) if n.bytes().all(|b| b.is_ascii_digit()) => match n.parse::<usize>() {
                 Ok(n) if n >= 1 => RunRole::Check(n),
                 _ => return Err(refuse()),
@@ -62,32 +72,49 @@ impl<'de> Deserialize<'de> for RunRole {
     }
 }
 
-/// The single-error run of `step`: that step at low quality, the others perfect.
-pub fn single_error_mix(step: Step) -> QualityMix {
-    let mut m = QualityMix::uniform(Quality::Perfect);
-    m.set(step, Quality::Low);
-    m
+/// The single-error run of `name`: that characteristic at low quality, the others perfect.
+pub fn single_error_mix(list: &[Characteristic], name: &str) -> QualityMix {
+    QualityMix::uniform(list, Quality::Perfect).with(name, Quality::Low)
 }
 
-/// The runs of a surface: the four single-error runs in [`STEPS`] order, then `checks` as
-/// `check:01`, `check:02`, … in the order given.
-pub fn plan(checks: &[QualityMix]) -> Vec<(RunRole, QualityMix)> {
-    STEPS
-        .iter()
-        .map(|&s| (RunRole::Single(s), single_error_mix(s)))
-        .chain(checks.iter().enumerate().map(|(k, &m)| (RunRole::Check(k + 1), m)))
+/// The runs of a surface: the baseline when `baseline` (a scenario with other dispersions), one
+/// single-error run per characteristic in the design's order, then `checks` as `check:01`,
+/// `check:02`, … in the order given.
+pub fn plan(list: &[Characteristic], baseline: bool, checks: &[QualityMix]) -> Vec<(RunRole, QualityMix)> {
+    baseline
+        .then(|| (RunRole::Baseline, QualityMix::uniform(list, Quality::Perfect)))
+        .into_iter()
+        .chain(list.iter().map(|c| (RunRole::Single(c.name.clone()), single_error_mix(list, &c.name))))
+        .chain(checks.iter().enumerate().map(|(k, m)| (RunRole::Check(k + 1), m.clone())))
         .collect()
+}
+
+/// Check plans for any product: every characteristic at LQ, at SQ and at HQ, then two mixes of
+/// custom Cp that cycle through the characteristics (so that no two are at the same Cp in both).
+pub fn generic_checks(list: &[Characteristic]) -> Vec<QualityMix> {
+    let cycle = |cps: &[f64]| {
+        list.iter().enumerate().fold(QualityMix::new(), |m, (k, c)| m.with(&c.name, Quality::Cp(cps[k % cps.len()])))
+    };
+    vec![
+        QualityMix::uniform(list, Quality::Low),
+        QualityMix::uniform(list, Quality::Standard),
+        QualityMix::uniform(list, Quality::High),
+        cycle(&[1.0, 1.4, 0.9, 1.6, 1.2]),
+        cycle(&[1.5, 0.9, 1.2, 1.0, 1.3, 0.85]),
+    ]
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::rocket::reference_design;
 
     #[test]
-    fn roles_read_and_write_as_todays_strings() {
+    fn roles_read_and_write_as_strings() {
         for (role, text) in [
-            (RunRole::Single(Step::Warhead), "single:warhead"),
-            (RunRole::Single(Step::WarheadChamber), "single:warhead_chamber"),
+            (RunRole::Baseline, "baseline"),
+            (RunRole::Single("warhead".into()), "single:warhead"),
+            (RunRole::Single("warhead_chamber".into()), "single:warhead_chamber"),
             (RunRole::Check(1), "check:01"),
             (RunRole::Check(10), "check:10"),
             (RunRole::Check(123), "check:123"),
@@ -101,22 +128,9 @@ mod tests {
 
     #[test]
     fn anything_else_is_refused() {
-        for text in [
-            "",
-            "single",
-            "single:",
-            "single:fins",
-            "check:",
-            "check:00",
-            "check:1",
-            "check:001",
-            "check:-1",
-            "check:+1",
-            "check:x1",
-            "Check:01",
-            "single:warhead ",
-            "mixed:01",
-        ] {
+        for text in
+            ["", "single", "single:", "single:Fins", "check:", "check:00", "check:1", "check:001", "check:-1", "check:x1", "Check:01", "single:warhead ", "mixed:01", "baseline:1"]
+        {
             let e = text.parse::<RunRole>().unwrap_err();
             assert_eq!(e.field, "role", "{text:?}");
             assert!(serde_json::from_str::<RunRole>(&format!("{text:?}")).is_err(), "{text:?}");
@@ -125,16 +139,22 @@ mod tests {
     }
 
     #[test]
-    fn the_plan_is_the_singles_then_the_checks_in_order() {
-        let checks = [QualityMix::uniform(Quality::High), QualityMix::uniform(Quality::Cp(1.4))];
-        let p = plan(&checks);
+    fn the_plan_is_the_baseline_the_singles_then_the_checks_in_order() {
+        let list = reference_design().characteristics;
+        let checks = [QualityMix::uniform(&list, Quality::High), QualityMix::uniform(&list, Quality::Cp(1.4))];
+        let p = plan(&list, false, &checks);
         assert_eq!(p.len(), 6);
-        for (k, step) in STEPS.iter().enumerate() {
-            assert_eq!(p[k], (RunRole::Single(*step), single_error_mix(*step)));
-            assert_eq!(p[k].1.get(*step), Quality::Low);
+        for (k, c) in list.iter().enumerate() {
+            assert_eq!(p[k], (RunRole::Single(c.name.clone()), single_error_mix(&list, &c.name)));
+            assert_eq!(p[k].1.get(&c.name).unwrap().quality, Quality::Low);
+            assert_eq!(p[k].1.len(), 4);
         }
-        assert_eq!(p[4], (RunRole::Check(1), checks[0]));
-        assert_eq!(p[5], (RunRole::Check(2), checks[1]));
-        assert_eq!(plan(&[]).len(), 4);
+        assert_eq!(p[4], (RunRole::Check(1), checks[0].clone()));
+        assert_eq!(p[5], (RunRole::Check(2), checks[1].clone()));
+        assert_eq!(plan(&list, false, &[]).len(), 4);
+        let with_baseline = plan(&list, true, &[]);
+        assert_eq!(with_baseline[0], (RunRole::Baseline, QualityMix::uniform(&list, Quality::Perfect)));
+        assert_eq!(with_baseline.len(), 5);
+        assert_eq!(generic_checks(&list).len(), 5);
     }
 }

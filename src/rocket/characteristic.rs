@@ -1,0 +1,133 @@
+//! The controlled characteristics of a product: what each manufacturing step makes, as data in the
+//! design (paper §2 names four; any product has its own). A characteristic has a name (the key of
+//! mixes, cost tables and results), a kind (what its error does to the rocket), what it acts on, its
+//! specification limits in its own unit, and an optional nominal.
+//!
+//! Its error is drawn per rocket from the spread its step's quality allows (σ = (USL − LSL)/(6 Cp),
+//! paper eq. (3)). Two families:
+//! - vector kinds (`part_tilt`, `thrust_tilt`, `part_offset`): a magnitude δ ~ N(μ, σ²) at a roll angle
+//!   φ uniform on [0, 2π), as the paper's eq. (4)–(5) draw its four misalignments;
+//! - scalar kinds (`part_mass`, `fin_cant`, `fin_tilt`, `impulse`): one signed deviation x ~ N(μ, σ²).
+
+use serde::{Deserialize, Serialize};
+
+/// What a characteristic's error does.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Kind {
+    /// A group of parts tilted about a pivot station by δ towards the roll angle φ (the warhead,
+    /// warhead-to-chamber and propellant errors of paper §2.2–2.3, eq. (4)–(5)).
+    PartTilt,
+    /// The thrust axis tilted by δ towards φ (the nozzle error, eq. (1)).
+    ThrustTilt,
+    /// A group of parts moved off the axis by a distance at the roll angle φ.
+    PartOffset,
+    /// A part's mass off its nominal (uniformly: its own centre and shape stay).
+    PartMass,
+    /// The fins' cant angle off its nominal: changes the roll-driving moment C_l0.
+    FinCant,
+    /// One fin's incidence off zero: a side force fixed in the body, and a roll moment.
+    FinTilt,
+    /// The motor's total impulse off its nominal (the thrust curve scaled, the burn time kept).
+    Impulse,
+}
+
+/// The unit a characteristic's limits are given in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Unit {
+    Deg,
+    Mm,
+    Kg,
+    Percent,
+}
+
+impl Unit {
+    /// The factor from this unit to the SI value the model uses (rad, m, kg, fraction).
+    pub fn to_si(self) -> f64 {
+        match self {
+            Unit::Deg => std::f64::consts::PI / 180.0,
+            Unit::Mm => 1e-3,
+            Unit::Kg => 1.0,
+            Unit::Percent => 0.01,
+        }
+    }
+
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Unit::Deg => "deg",
+            Unit::Mm => "mm",
+            Unit::Kg => "kg",
+            Unit::Percent => "percent",
+        }
+    }
+}
+
+impl Kind {
+    /// Whether the error is a magnitude at a uniform roll angle (else a signed scalar).
+    pub fn is_vector(self) -> bool {
+        matches!(self, Kind::PartTilt | Kind::ThrustTilt | Kind::PartOffset)
+    }
+
+    /// The units the kind's limits may be given in.
+    pub fn units(self) -> &'static [Unit] {
+        match self {
+            Kind::PartTilt | Kind::ThrustTilt | Kind::FinCant | Kind::FinTilt => &[Unit::Deg],
+            Kind::PartOffset => &[Unit::Mm],
+            Kind::PartMass => &[Unit::Kg, Unit::Percent],
+            Kind::Impulse => &[Unit::Percent],
+        }
+    }
+}
+
+/// One characteristic as a design lists it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Characteristic {
+    /// The key of mixes, cost tables and results: lower-case letters, digits and `_`.
+    pub name: String,
+    /// For people: what it is and where.
+    pub label: String,
+    pub kind: Kind,
+    /// `part_tilt`, `part_offset`: the parts that move together (by name).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub parts: Vec<String>,
+    /// `part_mass`: the part whose mass deviates.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub part: Option<String>,
+    /// `part_tilt`: the station the parts turn about, m aft of the nose.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pivot_station_m: Option<f64>,
+    /// `part_tilt`: the group carries the nose, so its tilt adds the warhead's normal force N_H of
+    /// paper eq. (22) at `aerodynamics.warhead_force_station_m` (at most one characteristic).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub nose_force: bool,
+    /// `fin_tilt`: which fin (0 is the one on +y_G, the others follow in roll).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fin: Option<u32>,
+    pub unit: Unit,
+    /// Lower and upper specification limits, in `unit`.
+    pub lsl: f64,
+    pub usl: f64,
+    /// The target value, in `unit`; the middle of the limits when absent. The error is the made
+    /// value less this.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub nominal: Option<f64>,
+}
+
+impl Characteristic {
+    /// (USL − LSL)/6, in `unit`: σ at Cp 1 (eq. (3)).
+    pub fn spec_sixth(&self) -> f64 {
+        (self.usl - self.lsl) / 6.0
+    }
+
+    pub fn nominal(&self) -> f64 {
+        self.nominal.unwrap_or(0.5 * (self.lsl + self.usl))
+    }
+
+    /// The middle of the specification, in `unit`.
+    pub fn centre(&self) -> f64 {
+        0.5 * (self.lsl + self.usl)
+    }
+}
+
