@@ -552,6 +552,11 @@ components:
       type: object
       description: A rocket design document; see `tolplan design` for the reference one. Validated by the server.
       required: [name, length_m, reference_diameter_m, parts, motor, aerodynamics, launcher]
+      properties:
+        characteristics:
+          type: array
+          description: "The controlled characteristics (the process steps a mix and a cost table name). Absent or empty: the paper's four."
+          items: { $ref: "#/components/schemas/Characteristic" }
     MassProperties:
       type: object
       required: [mass_kg, cg_from_nose_m, ix_kg_m2, iy_kg_m2, iz_kg_m2]
@@ -606,6 +611,7 @@ components:
                   properties:
                     level: { type: string }
                     cp: { type: number, minimum: 0.1, maximum: 10 }
+                    cpk: { type: number, exclusiveMinimum: 0, description: "The level's Cpk (0 < Cpk ≤ Cp): the process mean sits off the middle of the limits by (Cp − Cpk)·3σ." }
                     cost: { type: number, minimum: 0 }
     CostTableVersion:
       type: object
@@ -618,21 +624,60 @@ components:
         table: { $ref: "#/components/schemas/CostTable" }
     Step:
       type: string
-      enum: [warhead, warhead_chamber, propellant, nozzle]
+      description: "The name of one of the design's characteristics (the reference design has warhead, warhead_chamber, propellant and nozzle)."
+      pattern: "^[a-z0-9_]{1,64}$"
     Quality:
       description: "A level (LQ, SQ, HQ, with Cp 0.8335, 1.165, 1.835), none (no error), or a Cp from 0.1 to 10 (the range in which every rocket flies)."
       oneOf:
         - { type: string, enum: [LQ, SQ, HQ, none, lq, sq, hq, low, standard, high, perfect] }
         - { type: number, minimum: 0.1, maximum: 10 }
+    QualitySpec:
+      description: "A quality, or a quality with its centring: {level or cp, and mean (in the characteristic's unit) or cpk}."
+      oneOf:
+        - { $ref: "#/components/schemas/Quality" }
+        - type: object
+          additionalProperties: false
+          properties:
+            level: { type: string }
+            cp: { type: number, minimum: 0.1, maximum: 10 }
+            mean: { type: number, description: "The process mean, in the characteristic's unit." }
+            cpk: { type: number, exclusiveMinimum: 0, description: "0 < Cpk ≤ Cp." }
     QualityMix:
       type: object
-      required: [warhead, warhead_chamber, propellant, nozzle]
-      additionalProperties: false
+      description: "Characteristic name to its quality. An evaluation's mix names every characteristic of the design, each once."
+      propertyNames: { pattern: "^[a-z0-9_]{1,64}$" }
+      additionalProperties: { $ref: "#/components/schemas/QualitySpec" }
+    Characteristic:
+      type: object
+      required: [name, label, kind, unit, lsl, usl]
       properties:
-        warhead: { $ref: "#/components/schemas/Quality" }
-        warhead_chamber: { $ref: "#/components/schemas/Quality" }
-        propellant: { $ref: "#/components/schemas/Quality" }
-        nozzle: { $ref: "#/components/schemas/Quality" }
+        name: { type: string, pattern: "^[a-z0-9_]{1,64}$" }
+        label: { type: string }
+        kind: { type: string, enum: [part_tilt, thrust_tilt, part_offset, part_mass, fin_cant, fin_tilt, impulse] }
+        parts: { type: array, items: { type: string } }
+        part: { type: string }
+        pivot_station_m: { type: number }
+        nose_force: { type: boolean }
+        fin: { type: integer, minimum: 0 }
+        unit: { type: string, enum: [deg, mm, kg, percent] }
+        lsl: { type: number }
+        usl: { type: number }
+        nominal: { type: number }
+    CharacteristicReport:
+      type: object
+      required: [name, label, unit, lsl, usl, quality, cp, cpk, mean, sigma, ppm_out_of_spec]
+      properties:
+        name: { type: string }
+        label: { type: string }
+        unit: { type: string }
+        lsl: { type: number }
+        usl: { type: number }
+        quality: { type: string }
+        cp: { type: [number, "null"] }
+        cpk: { type: [number, "null"] }
+        mean: { type: number, description: "The process mean, in unit." }
+        sigma: { type: number, description: "σ = (USL − LSL)/(6 Cp), in unit." }
+        ppm_out_of_spec: { type: number, description: "Expected parts out of specification per million, for a normal process." }
     Scenario:
       type: object
       additionalProperties: false
@@ -653,6 +698,16 @@ components:
             speed_m_s: { type: number, minimum: 0, maximum: 60 }
             from_deg: { type: number, minimum: -360, maximum: 360 }
         earth: { type: string, enum: [rotating_sphere, flat_non_rotating] }
+        dispersions:
+          type: object
+          additionalProperties: false
+          description: "Dispersions no manufacturing step controls, sampled in every run and priced by nothing; they are a surface's baseline."
+          properties:
+            aim_elevation_sd_mrad: { type: number, minimum: 0 }
+            aim_azimuth_sd_mrad: { type: number, minimum: 0 }
+            wind_speed_sd_m_s: { type: number, minimum: 0 }
+            wind_direction_sd_deg: { type: number, minimum: 0 }
+            impulse_sd_percent: { type: number, minimum: 0 }
     EvaluationRequest:
       type: object
       required: [mix]
@@ -661,14 +716,6 @@ components:
         rocket_id: { type: [integer, "null"], description: "A stored rocket; the reference rocket when absent." }
         scenario: { $ref: "#/components/schemas/Scenario" }
         mix: { $ref: "#/components/schemas/QualityMix" }
-        mean_shifts:
-          type: object
-          additionalProperties: false
-          properties:
-            warhead_deg: { type: number, minimum: -1, maximum: 1 }
-            warhead_chamber_deg: { type: number, minimum: -1, maximum: 1 }
-            propellant_deg: { type: number, minimum: -1, maximum: 1 }
-            nozzle_deg: { type: number, minimum: -1, maximum: 1 }
         samples: { type: integer, minimum: 4, maximum: 100000, default: 1000 }
         seed: { type: integer, minimum: 0, default: 1 }
     SurfaceRequest:
@@ -697,23 +744,24 @@ components:
               properties:
                 surface:
                   type: object
-                  required: [range_m2_per_deg2, drift_m2_per_deg2, baseline_range_var_m2, baseline_drift_var_m2, n]
+                  required: [characteristics, range_m2_per_unit2, drift_m2_per_unit2, baseline_range_var_m2, baseline_drift_var_m2, n]
                   properties:
-                    range_m2_per_deg2: { type: array, items: { type: number }, minItems: 4, maxItems: 4, description: "Per step: warhead, warhead_chamber, propellant, nozzle." }
-                    drift_m2_per_deg2: { type: array, items: { type: number }, minItems: 4, maxItems: 4 }
-                    baseline_range_var_m2: { type: number }
+                    characteristics: { type: array, items: { $ref: "#/components/schemas/Characteristic" } }
+                    range_m2_per_unit2: { type: array, items: { type: number }, description: "Range variance per squared unit of each characteristic's rms error, in the order of characteristics." }
+                    drift_m2_per_unit2: { type: array, items: { type: number } }
+                    baseline_range_var_m2: { type: number, description: "With every characteristic perfect: the scenario's other dispersions alone." }
                     baseline_drift_var_m2: { type: number }
                     n: { type: integer }
                     pairs:
                       type: array
-                      description: "Interaction terms c·σ_i·σ_j, fitted from the mixed runs only when the additive model misses by more than the tolerance."
+                      description: "Interaction terms c·s_i·s_j, fitted from the mixed runs only when the additive model misses by more than the tolerance."
                       items:
                         type: object
-                        required: [steps, range_m2_per_deg2, drift_m2_per_deg2]
+                        required: [names, range_m2_per_unit2, drift_m2_per_unit2]
                         properties:
-                          steps: { type: array, items: { type: integer }, minItems: 2, maxItems: 2 }
-                          range_m2_per_deg2: { type: number }
-                          drift_m2_per_deg2: { type: number }
+                          names: { type: array, items: { type: string }, minItems: 2, maxItems: 2 }
+                          range_m2_per_unit2: { type: number }
+                          drift_m2_per_unit2: { type: number }
                 checks:
                   type: array
                   items:
@@ -735,7 +783,7 @@ components:
                     type: object
                     required: [role, evaluation_id]
                     properties:
-                      role: { type: string }
+                      role: { type: string, pattern: "^(baseline|single:[a-z0-9_]+|check:[0-9]{2,})$" }
                       evaluation_id: { type: integer }
     AreaKind:
       type: string
@@ -746,7 +794,7 @@ components:
       enum: [created, cost_table_changed, nightly, reoptimize]
     LevelMix:
       type: object
-      description: Step name to level name.
+      description: Characteristic name to level name.
       additionalProperties: { type: string }
     NamedMix:
       type: object
@@ -788,6 +836,9 @@ components:
           type: [integer, "null"]
           minimum: 0
           description: Seed of the confirming run; by default the surface's (the same random numbers). Another seed gives an independent check.
+        held:
+          $ref: "#/components/schemas/QualityMix"
+          description: "The quality of each characteristic the cost table does not price (held, not optimised). A characteristic neither priced nor held is refused."
     Goal:
       type: object
       required: [id, name, created_at, state, request, cost_table_id, surface, versions, solution]
@@ -864,6 +915,8 @@ components:
         feasible: { type: boolean, description: "Whether any mix meets the target; when not, mix is the cheapest of the smallest area." }
         mix: { $ref: "#/components/schemas/LevelMix" }
         mix_cp: { type: object, additionalProperties: { type: number } }
+        mix_cpk: { type: object, additionalProperties: { type: number }, description: "The Cpk of each chosen level that gives one." }
+        held: { $ref: "#/components/schemas/QualityMix" }
         cost: { type: number }
         currency: { type: string }
         area_kind: { $ref: "#/components/schemas/AreaKind" }
@@ -882,16 +935,16 @@ components:
             paper_area_ci95_m2: { type: array, items: { type: number }, minItems: 2, maxItems: 2 }
             ellipse95_area_m2: { type: number }
             ellipse95_area_ci95_m2: { type: array, items: { type: number }, minItems: 2, maxItems: 2 }
-        lower_bound: { type: number }
-        gap: { type: number }
+        lower_bound: { type: [number, "null"], description: "null (infinite) when no mix meets the target." }
+        gap: { type: [number, "null"], description: "null (infinite) when no mix meets the target." }
         proved_optimal: { type: boolean }
         certificate:
           type: object
           required: [method, lower_bound, gap, proved_optimal, root_bound, nodes_explored, relaxations_solved]
           properties:
             method: { type: string }
-            lower_bound: { type: number }
-            gap: { type: number }
+            lower_bound: { type: [number, "null"] }
+            gap: { type: [number, "null"] }
             proved_optimal: { type: boolean }
             root_bound: { type: [number, "null"] }
             nodes_explored: { type: integer }
@@ -1005,9 +1058,10 @@ components:
         result:
           oneOf:
             - type: object
-              required: [mix, samples, seed, qe_deg, ideal, dispersion]
+              required: [mix, samples, seed, qe_deg, ideal, dispersion, characteristics]
               properties:
                 mix: { $ref: "#/components/schemas/QualityMix" }
+                characteristics: { type: array, items: { $ref: "#/components/schemas/CharacteristicReport" } }
                 samples: { type: integer }
                 seed: { type: integer }
                 qe_deg: { type: number }

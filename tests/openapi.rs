@@ -139,7 +139,7 @@ async fn responses_validate_against_the_schemas() {
         { "step": "warhead", "levels": [{ "level": "LQ", "cp": 0.8335, "cost": 10.0 }] },
         { "step": "warhead_chamber", "levels": [{ "level": "SQ", "cp": 1.165, "cost": 5.0 }] },
         { "step": "propellant", "levels": [{ "level": "SQ", "cp": 1.165, "cost": 5.0 }] },
-        { "step": "nozzle", "levels": [{ "level": "LQ", "cp": 0.8335, "cost": 40.0 }] }
+        { "step": "nozzle", "levels": [{ "level": "LQ", "cp": 0.8335, "cost": 40.0 }, { "level": "OFF", "cp": 1.2, "cpk": 0.9, "cost": 45.0 }] }
     ]});
     let t = c.call(M::POST, "/api/cost-tables", Some(json!({ "name": "plant", "table": table })), S::CREATED).await;
     let id = t["id"].as_i64().unwrap();
@@ -165,6 +165,22 @@ async fn responses_validate_against_the_schemas() {
     }
     c.call(M::GET, &format!("/api/evaluations/{eval}"), None, S::OK).await;
     c.call(M::POST, "/api/evaluations", Some(body), S::OK).await;
+    // The shapes issue 12 added: a centred quality (Cp and Cpk), a mean, other dispersions.
+    let centred = json!({
+        "mix": { "warhead": { "level": "SQ", "mean": 0.02 }, "warhead_chamber": "HQ", "propellant": 1.4, "nozzle": { "cp": 1.2, "cpk": 1.0 } },
+        "scenario": { "dispersions": { "aim_elevation_sd_mrad": 0.5, "wind_speed_sd_m_s": 1.0 } },
+        "samples": 8, "seed": 5 });
+    let accepted = c.call(M::POST, "/api/evaluations", Some(centred), S::ACCEPTED).await;
+    let centred_job = accepted["job"]["id"].as_i64().unwrap();
+    for _ in 0..400 {
+        let j = c.call(M::GET, &format!("/api/jobs/{centred_job}"), None, S::OK).await;
+        if j["state"] == "done" {
+            break;
+        }
+        tokio::time::sleep(Duration::from_millis(25)).await;
+    }
+    let done = c.call(M::GET, &format!("/api/evaluations/{}", accepted["evaluation_id"]), None, S::OK).await;
+    assert_eq!(done["result"]["characteristics"].as_array().map(Vec::len), Some(4), "{done}");
     c.call(M::GET, "/api/jobs", None, S::OK).await;
     c.call(M::POST, &format!("/api/jobs/{job}/cancel"), None, S::CONFLICT).await;
     c.call(M::POST, "/api/jobs/77/cancel", None, S::NOT_FOUND).await;
@@ -195,9 +211,9 @@ async fn responses_validate_against_the_schemas() {
     c.call(M::POST, "/api/surfaces", Some(json!({ "samples": 0 })), S::UNPROCESSABLE_ENTITY).await;
 
     // Goals: one on the surface above (answered at once), then its history and the trade-off. The
-    // table's only mix predicts 105 440 m² on this 12-rocket surface (model 3), so a target of
-    // 1.5e5 m² keeps the goal feasible.
-    let goal = json!({ "cost_table_id": id, "target_area_m2": 1.5e5, "samples": 12, "seed": 4 });
+    // table's cheapest mix predicts 193 954 m² on this 12-rocket surface (model 3), so a target of
+    // 2.5e5 m² keeps the goal feasible.
+    let goal = json!({ "cost_table_id": id, "target_area_m2": 2.5e5, "samples": 12, "seed": 4 });
     let g = c.call(M::POST, "/api/optimisations", Some(goal), S::CREATED).await;
     let gid = g["id"].as_i64().unwrap();
     c.call(M::GET, &format!("/api/optimisations/{gid}"), None, S::OK).await;
@@ -205,6 +221,15 @@ async fn responses_validate_against_the_schemas() {
     let h = c.call(M::GET, &format!("/api/optimisations/{gid}/history"), None, S::OK).await;
     assert_eq!(h["versions"].as_array().unwrap().len(), 2);
     c.call(M::GET, "/api/optimisations", None, S::OK).await;
+    // A table that leaves a characteristic out, and a goal that holds it.
+    let mut partial = table.clone();
+    partial["steps"].as_array_mut().unwrap().remove(0);
+    let p = c.call(M::POST, "/api/cost-tables", Some(json!({ "name": "partial", "table": partial })), S::CREATED).await;
+    let held = json!({ "cost_table_id": p["id"], "target_area_m2": 2.5e5, "samples": 12, "seed": 4, "held": { "warhead": "SQ" } });
+    let g = c.call(M::POST, "/api/optimisations", Some(held), S::CREATED).await;
+    assert_eq!(g["solution"]["result"]["held"]["warhead"], "SQ", "{g}");
+    let unheld = json!({ "cost_table_id": p["id"], "target_area_m2": 2.5e5, "samples": 12, "seed": 4 });
+    c.call(M::POST, "/api/optimisations", Some(unheld), S::UNPROCESSABLE_ENTITY).await;
     c.call(M::GET, "/api/optimisations/99", None, S::NOT_FOUND).await;
     c.call(M::POST, "/api/optimisations", Some(json!({ "cost_table_id": id, "target_area_m2": 0 })), S::UNPROCESSABLE_ENTITY).await;
     c.call(M::POST, "/api/optimisations", Some(json!({ "cost_table_id": id })), S::BAD_REQUEST).await;

@@ -204,7 +204,7 @@ async fn bad_input_gets_a_4xx_with_the_field_and_the_rule() {
         ),
         (
             r#"{"mix": {"warhead": "SQ", "warhead_chamber": "HQ", "propellant": 1.4, "fins": "LQ"}}"#,
-            StatusCode::BAD_REQUEST,
+            StatusCode::UNPROCESSABLE_ENTITY,
             Some("mix.fins"),
         ),
         (
@@ -367,7 +367,7 @@ async fn a_dispersion_surface_is_fitted_from_its_jobs_and_checked() {
     }
     assert_eq!(v["state"], "done", "{v}");
     let result = &v["result"];
-    let range: Vec<f64> = result["surface"]["range_m2_per_deg2"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+    let range: Vec<f64> = result["surface"]["range_m2_per_unit2"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
     // Per squared degree of σ the nozzle is by far the most sensitive step.
     assert!(range.iter().all(|a| *a > 0.0) && range[3] > 10.0 * range[0].max(range[1]).max(range[2]), "{range:?}");
     let checks = result["checks"].as_array().unwrap();
