@@ -1,0 +1,236 @@
+//! Each kind of characteristic against physics it must obey: a lateral offset moves the centre of
+//! gravity by the closed-form amount, a mass deviation changes the mass properties as the
+//! parallel-axis theorem says, a fin-cant deviation changes the spin as the roll-damping balance
+//! says, an impulse deviation changes the burnout speed as the rocket equation says, and one tilted
+//! fin, moved round the body, moves the impact round the ideal point.
+
+use nalgebra::Vector3;
+use serde_json::json;
+use tolplan::flight::atmosphere::isa;
+use tolplan::flight::model::{FlightState, G6dof};
+use tolplan::flight::{EarthModel, Environment, FlightOptions, Scenario, fly};
+use tolplan::rocket::{ErrorValue, Imperfections, Misalignment, Rocket, RocketDesign, reference_design};
+
+/// The reference design with one more characteristic, and that characteristic's index.
+fn design_with(extra: serde_json::Value) -> (RocketDesign, usize) {
+    let mut d = reference_design();
+    d.characteristics.push(serde_json::from_value(extra).unwrap());
+    let k = d.characteristics.len() - 1;
+    (d, k)
+}
+
+fn rocket_with(extra: serde_json::Value) -> (Rocket, usize) {
+    let (d, k) = design_with(extra);
+    (Rocket::new(d).unwrap(), k)
+}
+
+fn flat_env() -> Environment {
+    Environment::new(&Scenario { earth: EarthModel::FlatNonRotating, ..Default::default() }).unwrap()
+}
+
+#[test]
+fn a_part_offset_moves_the_centre_of_gravity_by_the_parts_share_of_the_offset() {
+    // A group of mass m_g moved by e along n(φ) moves the rocket's centre by (m_g/m)·e along n(φ),
+    // at ignition and, with the propellant gone, by m_g/m_burnout at burnout.
+    let (rocket, k) =
+        rocket_with(json!({ "name": "motor_offset", "label": "motor case off the axis", "kind": "part_offset", "parts": ["motor_case"], "unit": "mm", "lsl": -1.0, "usl": 1.0 }));
+    let case_kg = rocket.design.parts.iter().find(|p| p.name == "motor_case").unwrap().mass_kg.unwrap();
+    let offset = Misalignment { delta_rad: 0.8e-3, phi_rad: 1.1 }; // 0.8 mm at 63°
+    let body = rocket.assemble(&Imperfections::none().with(k, ErrorValue::Vector(offset)));
+    let ideal = rocket.assemble(&Imperfections::none());
+    for t_s in [0.0, 100.0] {
+        let (s, s0) = (body.mass_state(t_s), ideal.mass_state(t_s));
+        let expected = offset.direction() * (case_kg / s.mass_kg * offset.delta_rad);
+        let lateral = Vector3::new(0.0, s.cg_m.y, s.cg_m.z);
+        // Both are sums of a dozen terms of about 1e-4 m: 1e-15 m is rounding.
+        assert!((lateral - expected).norm() < 1e-15, "t {t_s}: {lateral} vs {expected}");
+        assert_eq!(s.mass_kg, s0.mass_kg);
+        assert!((s.cg_m.x - s0.cg_m.x).abs() < 1e-15, "an offset does not move the centre along the axis");
+    }
+    // With the motor case of 19.4 kg in a 66 kg rocket: about 0.23 mm at ignition.
+    let cg0 = body.mass_state(0.0).cg_m;
+    assert!((cg0.y.hypot(cg0.z) - 0.8e-3 * case_kg / body.mass_state(0.0).mass_kg).abs() < 1e-15);
+}
+
+#[test]
+fn a_part_mass_deviation_changes_mass_centre_and_inertia_by_the_parallel_axis_theorem() {
+    for (unit, value, extra_of) in
+        [("kg", 0.15, Box::new(|_m: f64| 0.15) as Box<dyn Fn(f64) -> f64>), ("percent", 0.02, Box::new(|m: f64| 0.02 * m))]
+    {
+        let (rocket, k) =
+            rocket_with(json!({ "name": "case_mass", "label": "warhead case mass", "kind": "part_mass", "part": "warhead_case", "unit": unit, "lsl": -3.0, "usl": 3.0 }));
+        let group = rocket.groups.iter().find(|g| g.mass_by == Some(k)).unwrap().props;
+        let dm = extra_of(group.mass_kg);
+        let (s0, s1) =
+            (rocket.assemble(&Imperfections::none()).mass_state(0.0), rocket.assemble(&Imperfections::none().with(k, ErrorValue::Scalar(value))).mass_state(0.0));
+        // The extra mass f·m_g (f = Δm/m_g) sits where the part is, with the part's own tensor × f.
+        let f = dm / group.mass_kg;
+        assert!((s1.mass_kg - (s0.mass_kg + dm)).abs() < 1e-12, "{unit}: mass");
+        let x1 = (s0.cg_m.x * s0.mass_kg + group.cg_m.x * dm) / (s0.mass_kg + dm);
+        assert!((s1.cg_m.x - x1).abs() < 1e-13, "{unit}: centre {} vs {x1}", s1.cg_m.x);
+        // Parallel axis: I_t about the new centre = I_t,0 + m_0 (x_1 − x_0)² + f·(I_t,part + m_g (x_g − x_1)²).
+        let it = s0.inertia_kg_m2[(1, 1)]
+            + s0.mass_kg * (x1 - s0.cg_m.x).powi(2)
+            + f * (group.inertia_kg_m2[(1, 1)] + group.mass_kg * (group.cg_m.x - x1).powi(2));
+        assert!((s1.inertia_kg_m2[(1, 1)] - it).abs() < 1e-12 * it, "{unit}: transverse {} vs {it}", s1.inertia_kg_m2[(1, 1)]);
+        assert!((s1.inertia_kg_m2[(2, 2)] - it).abs() < 1e-12 * it, "{unit}: the other transverse axis");
+        let ix = s0.inertia_kg_m2[(0, 0)] + f * group.inertia_kg_m2[(0, 0)];
+        assert!((s1.inertia_kg_m2[(0, 0)] - ix).abs() < 1e-12 * ix, "{unit}: roll {} vs {ix}", s1.inertia_kg_m2[(0, 0)]);
+        // And it changes nothing lateral.
+        assert!(s1.cg_m.y.abs() < 1e-15 && s1.cg_m.z.abs() < 1e-15);
+    }
+}
+
+#[test]
+fn a_fin_cant_deviation_moves_the_roll_balance_as_the_damping_law_says() {
+    // Paper eq. (19): M_x = q S d (C_l0 + C_lδ·Δ + C_lp·p d/(2V)). In steady flight the spin settles
+    // where M_x = 0: p* = −(C_l0 + C_lδ Δ)·2V/(C_lp d), so a cant deviation Δ moves it by
+    // −C_lδ Δ · 2V/(C_lp d). Checked on the model's right-hand side, after burnout (no jet damping),
+    // spinning with no incidence on a flat Earth (no frame rates): dH_x/dt is zero at p*(Δ).
+    let (rocket, k) =
+        rocket_with(json!({ "name": "cant", "label": "fin cant", "kind": "fin_cant", "unit": "deg", "lsl": -0.3, "usl": 0.3 }));
+    let env = flat_env();
+    let delta = 0.1f64.to_radians();
+    let body = rocket.assemble(&Imperfections::none().with(k, ErrorValue::Scalar(delta)));
+    let model = G6dof::new(&rocket, body, &env, 0.0);
+    let ix = body.mass_state(100.0).inertia_kg_m2[(0, 0)];
+    let d = rocket.design.reference_diameter_m;
+    let (h, v) = (3000.0, 400.0);
+    let c = rocket.aero.at(v / isa(h).speed_of_sound_m_s);
+    let p_star = |cant: f64| -(c.cl0 + c.cl_delta_per_rad * cant) * 2.0 * v / (c.clp * d);
+    let roll_rate = |p: f64| {
+        let x = FlightState::from_column_slice(&[0.0, 0.0, h, v, 0.0, 0.0, ix * p, 0.0, 0.0, 0.0, 0.5, 0.0]);
+        model.derivatives(100.0, &x)[6]
+    };
+    let qsd = 0.5 * isa(h).density_kg_m3 * v * v * rocket.reference_area_m2() * d;
+    let cant_moment = qsd * c.cl_delta_per_rad * delta;
+    assert!(cant_moment > 0.0);
+    // At the ideal rocket's balance the cant's moment is all that is left; at p*(Δ) nothing is.
+    // Tolerance: the tabulated air against ISA at a point (1e-6 relative) and rounding.
+    assert!((roll_rate(p_star(0.0)) - cant_moment).abs() < 1e-5 * cant_moment, "{} vs {cant_moment}", roll_rate(p_star(0.0)));
+    assert!(roll_rate(p_star(delta)).abs() < 1e-5 * cant_moment, "{}", roll_rate(p_star(delta)));
+    let shift = p_star(delta) - p_star(0.0);
+    assert!((shift - (-c.cl_delta_per_rad * delta * 2.0 * v / (c.clp * d))).abs() < 1e-9 * shift.abs());
+
+    // In flight the spin lags its balance. Its change obeys the same law integrated along the ideal
+    // rocket's path: d(I_x Δp)/dt = q S d (C_lδ Δ + C_lp d/(2V) Δp) − ṁ r_e²/2 Δp, from the tube exit
+    // (where the groove sets both spins equal). Integrated by the trapezoid rule on the flight's
+    // 0.01 s history; the flights' own tolerance and the trapezoid leave well under 2 %.
+    let opts = FlightOptions { record_history: true, ..FlightOptions::default() };
+    let qe = 30f64.to_radians();
+    let ideal = fly(&rocket, &Imperfections::none(), &env, qe, &opts).unwrap();
+    let canted = fly(&rocket, &Imperfections::none().with(k, ErrorValue::Scalar(delta)), &env, qe, &opts).unwrap();
+    let ideal_body = rocket.assemble(&Imperfections::none());
+    let (s, r_e2) = (rocket.reference_area_m2(), rocket.design.motor.nozzle_exit_radius_m.powi(2) / 2.0);
+    let rate = |pt: &tolplan::flight::TrajectoryPoint, dp: f64| {
+        let ms = ideal_body.mass_state(pt.time_s);
+        let c = rocket.aero.at(pt.mach);
+        let q = 0.5 * isa(pt.altitude_m).density_kg_m3 * pt.speed_m_s * pt.speed_m_s;
+        let ix = ms.inertia_kg_m2[(0, 0)];
+        (q * s * d * (c.cl_delta_per_rad * delta + c.clp * d / (2.0 * pt.speed_m_s) * dp) + ms.mass_rate_kg_s * r_e2 * dp) / ix
+    };
+    let t_exit = ideal.tube_exit.time_s;
+    let points: Vec<_> = ideal.history.iter().filter(|p| p.time_s >= t_exit).collect();
+    let (mut dp, mut checked) = (0.0, 0);
+    for w in points.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        let h_s = b.time_s - a.time_s;
+        // Trapezoid (Heun) for this linear ODE: predictor then corrector.
+        let k1 = rate(a, dp);
+        let k2 = rate(b, dp + h_s * k1);
+        dp += 0.5 * h_s * (k1 + k2);
+        for t_check in [2.0, 10.0, 30.0] {
+            if a.time_s < t_check && b.time_s >= t_check {
+                let at = |f: &tolplan::flight::Flight| f.history.iter().find(|p| p.time_s >= b.time_s - 1e-9).unwrap().p_rad_s;
+                let flown = at(&canted) - at(&ideal);
+                assert!(flown.abs() > 1.0, "t {t_check}: the cant changed the spin by {flown} rad/s only");
+                assert!((flown - dp).abs() < 0.02 * dp.abs(), "t {t_check}: spin change {flown} rad/s flown vs {dp} from the damping law");
+                checked += 1;
+            }
+        }
+    }
+    assert_eq!(checked, 3);
+}
+
+#[test]
+fn an_impulse_deviation_changes_the_burnout_speed_as_the_rocket_equation_says() {
+    // With no aerodynamics and a constant thrust, a fixed body axis (nothing turns it) and a flat
+    // Earth, the velocity along the axis gains c·ln(m_0/m_b) − g sin(QE)·t_b by burnout, with
+    // c = I/m_P (Tsiolkovsky, the gravity term the same in both flights). An impulse deviation x
+    // scales c by (1 + x): the burnout speed along the axis rises by x·c·ln(m_0/m_b).
+    let (mut d, k) = design_with(json!({ "name": "impulse", "label": "total impulse", "kind": "impulse", "unit": "percent", "lsl": -3.0, "usl": 3.0 }));
+    let a = &mut d.aerodynamics;
+    a.drag_law.cx.iter_mut().for_each(|c| *c = 0.0);
+    for col in
+        [&mut a.cn_alpha_per_rad, &mut a.cm_alpha_per_rad, &mut a.cmq, &mut a.clp, &mut a.cl_delta_per_rad, &mut a.cn_delta_warhead_per_rad]
+    {
+        col.iter_mut().for_each(|c| *c = 0.0);
+    }
+    d.motor.thrust_profile.time_fraction = vec![0.0, 1.0];
+    d.motor.thrust_profile.relative_thrust = vec![1.0, 1.0];
+    let rocket = Rocket::new(d).unwrap();
+    let env = flat_env();
+    let qe = 45f64.to_radians();
+    let opts = FlightOptions { record_history: true, ..FlightOptions::default() };
+    let body = rocket.assemble(&Imperfections::none());
+    let (m0, mb, t_b) = (body.mass_state(0.0).mass_kg, body.mass_state(1e9).mass_kg, rocket.design.motor.burn_time_s);
+    let c = rocket.design.motor.specific_impulse_m_s;
+    let axial_at_burnout = |x: f64| {
+        let f = fly(&rocket, &Imperfections::none().with(k, ErrorValue::Scalar(x)), &env, qe, &opts).unwrap();
+        // The first history row at or after burnout; body axis components (u along x_G).
+        let p = f.history.iter().find(|p| p.time_s >= t_b).unwrap();
+        let before = f.history.iter().rev().find(|p| p.time_s < t_b).unwrap();
+        // u is linear in time just after burnout (only gravity acts): step back to t_b exactly.
+        let g_axial = -tolplan::flight::atmosphere::G0_M_S2 * qe.sin();
+        assert!(p.time_s - t_b < 0.011 && before.time_s < t_b);
+        p.u_m_s - g_axial * (p.time_s - t_b)
+    };
+    let base = axial_at_burnout(0.0);
+    for x in [0.02, -0.03] {
+        let gain = axial_at_burnout(x) - base;
+        let expected = x * c * (m0 / mb).ln();
+        // The solver's tolerance (1e-5 relative on ~500 m/s) and the burnout located by the
+        // history's grid: 0.5 % of a ~10 m/s gain.
+        assert!((gain - expected).abs() < 5e-3 * expected.abs(), "x {x}: gain {gain} m/s vs {expected}");
+    }
+    // The rocket equation itself, for the ideal motor: u(t_b) = c ln(m0/mb) − g sin(QE) t_b.
+    let expected = c * (m0 / mb).ln() - tolplan::flight::atmosphere::G0_M_S2 * qe.sin() * t_b;
+    assert!((base - expected).abs() < 5e-3 * expected, "burnout speed {base} vs {expected}");
+}
+
+#[test]
+fn one_tilted_fin_moved_round_the_body_moves_the_impact_round_the_ideal_point() {
+    // A fin k of n at incidence ε pushes sideways in the body, and adds the roll moment of a cant
+    // ε/n of all fins (see ImperfectRocket::fin_force_per_qs_cl). The body spins, so to first order
+    // the side force moves the impact by A cos ψ + B sin ψ for a fin at roll position ψ: an ellipse
+    // about the ideal point. The roll moment is the same for every fin; it changes the spin and so
+    // the spin drift, a common shift c that a cant of ε/n alone gives. So the four fins' shifts
+    // (ψ = 0°, 90°, 180°, 270°), less c, cancel in opposite pairs, and none is zero.
+    let env = Environment::new(&Scenario::default()).unwrap();
+    let qe = 18.4521f64.to_radians();
+    let opts = FlightOptions::default();
+    let ideal = fly(&Rocket::reference(), &Imperfections::none(), &env, qe, &opts).unwrap().impact;
+    let tilt = 0.1f64.to_radians();
+    let shift_of = |extra: serde_json::Value, x: f64| {
+        let (rocket, k) = rocket_with(extra);
+        let i = fly(&rocket, &Imperfections::none().with(k, ErrorValue::Scalar(x)), &env, qe, &opts).unwrap().impact;
+        (i.range_m - ideal.range_m, i.drift_m - ideal.drift_m)
+    };
+    let shifts: Vec<(f64, f64)> = (0..4)
+        .map(|fin| shift_of(json!({ "name": "fin_tilt", "label": "one fin", "kind": "fin_tilt", "fin": fin, "unit": "deg", "lsl": -0.2, "usl": 0.2 }), tilt))
+        .collect();
+    let common = shift_of(json!({ "name": "cant", "label": "fin cant", "kind": "fin_cant", "unit": "deg", "lsl": -0.3, "usl": 0.3 }), tilt / 4.0);
+    let size = |s: (f64, f64)| s.0.hypot(s.1);
+    let around: Vec<(f64, f64)> = shifts.iter().map(|s| (s.0 - common.0, s.1 - common.1)).collect();
+    let smallest = around.iter().copied().map(size).fold(f64::INFINITY, f64::min);
+    // The impact is located to under 1 cm (tests/physics_closed_form.rs); these are decimetres.
+    assert!(smallest > 0.2, "a 0.1° fin tilt should move the impact by decimetres: {shifts:?}, common {common:?}");
+    for (a, b) in [(0, 2), (1, 3)] {
+        let sum = (around[a].0 + around[b].0, around[a].1 + around[b].1);
+        // Opposite fins cancel to within 5 % of a shift (or 2 cm, twice the impact's own error).
+        assert!(size(sum) < (0.05 * size(around[a]).max(size(around[b]))).max(0.02), "fins {a} and {b}: {around:?} (sum {sum:?})");
+    }
+    // Successive fins are a quarter turn apart in the body: the four shifts are not along one line.
+    let cross = around[0].0 * around[1].1 - around[0].1 * around[1].0;
+    assert!(cross.abs() > 0.1 * size(around[0]) * size(around[1]), "{around:?}");
+}
