@@ -21,6 +21,18 @@ pub fn invalid<T>(field: impl Into<String>, rule: impl Into<String>) -> Result<T
     Err(ValidationError::new(field, rule))
 }
 
+/// The rule a name given twice in one JSON object breaks. A deserializer that refuses a repeated
+/// key says `"<name>" is given twice`, so that the API can answer it as the invalid field
+/// `<path>.<name>` (a rule of the content, 422) rather than as malformed JSON (400).
+pub const GIVEN_TWICE: &str = "is given twice";
+
+/// The name a deserializer's message says is given twice, if it says so.
+pub fn repeated_key(message: &str) -> Option<&str> {
+    let rest = message.strip_prefix('"')?;
+    let (name, after) = rest.split_once('"')?;
+    after.trim_start().starts_with(GIVEN_TWICE).then_some(name)
+}
+
 /// A number as a message shows it: as written for everyday magnitudes, in scientific notation for
 /// the extreme ones (`1e308`, `5e-324`), which Rust's plain `{}` would spell out in hundreds of digits.
 #[derive(Debug, Clone, Copy, PartialEq)]

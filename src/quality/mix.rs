@@ -282,7 +282,7 @@ impl<'de> Deserialize<'de> for QualityMix {
                 let mut out = BTreeMap::new();
                 while let Some(name) = map.next_key::<String>()? {
                     if out.contains_key(&name) {
-                        return Err(serde::de::Error::custom(format!("{name:?} is given twice")));
+                        return Err(serde::de::Error::custom(format!("{name:?} {}", crate::error::GIVEN_TWICE)));
                     }
                     let q: QualitySpec = map.next_value()?;
                     out.insert(name, q);

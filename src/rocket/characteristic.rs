@@ -64,6 +64,19 @@ impl Unit {
 }
 
 impl Kind {
+    /// The kind's name as designs write it (`part_tilt`, ...).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Kind::PartTilt => "part_tilt",
+            Kind::ThrustTilt => "thrust_tilt",
+            Kind::PartOffset => "part_offset",
+            Kind::PartMass => "part_mass",
+            Kind::FinCant => "fin_cant",
+            Kind::FinTilt => "fin_tilt",
+            Kind::Impulse => "impulse",
+        }
+    }
+
     /// Whether the error is a magnitude at a uniform roll angle (else a signed scalar).
     pub fn is_vector(self) -> bool {
         matches!(self, Kind::PartTilt | Kind::ThrustTilt | Kind::PartOffset)

@@ -105,7 +105,7 @@ pub fn compile(design: &RocketDesign, list: &[Characteristic]) -> Result<Vec<Eff
         }
         if !c.kind.units().contains(&c.unit) {
             let allowed: Vec<&str> = c.kind.units().iter().map(|u| u.as_str()).collect();
-            return invalid(at("unit"), format!("a {:?} characteristic is given in {}", c.kind, allowed.join(" or ")));
+            return invalid(at("unit"), format!("a {} characteristic's limits are in {} (got {})", c.kind.as_str(), allowed.join(" or "), c.unit.as_str()));
         }
         for (f, v) in [("lsl", c.lsl), ("usl", c.usl)] {
             if !v.is_finite() {

@@ -7,6 +7,7 @@ pub mod calibration;
 pub mod characteristic;
 mod design;
 pub mod effect;
+mod flyable;
 mod imperfection;
 mod inertia;
 mod reference;
@@ -104,7 +105,9 @@ impl Rocket {
         let aero = AeroTable::new(&design.aerodynamics);
         let thrust = ThrustCurve::new(&design.motor, propellant.mass_kg);
         let fins = effect::fins(&design);
-        Ok(Self { design, characteristics, effects, groups, fins, aero, thrust })
+        let rocket = Self { design, characteristics, effects, groups, fins, aero, thrust };
+        flyable::check(&rocket)?;
+        Ok(rocket)
     }
 
     /// The index of characteristic `name`.

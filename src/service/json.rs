@@ -42,8 +42,13 @@ impl<S: Send + Sync, T: DeserializeOwned> FromRequest<S> for ApiJson<T> {
         let mut de = serde_json::Deserializer::from_slice(&bytes);
         let value = serde_path_to_error::deserialize(&mut de).map_err(|e| {
             let path = e.path().to_string();
+            let message = e.into_inner().to_string();
+            if let Some(name) = crate::error::repeated_key(&message) {
+                let field = if path == "." { name.to_string() } else { format!("{path}.{name}") };
+                return ApiError::Invalid(crate::error::ValidationError::new(field, crate::error::GIVEN_TWICE));
+            }
             let field = if path == "." { None } else { Some(path) };
-            ApiError::BadRequest { field, message: e.into_inner().to_string() }
+            ApiError::BadRequest { field, message }
         })?;
         // One value only: `{...} trailing` or `{...}{...}` is refused, not half read.
         de.end().map_err(|e| ApiError::BadRequest { field: None, message: format!("the body must hold one JSON value: {e}") })?;

@@ -3,6 +3,10 @@
 //! do; which design it prices is the goal's (a characteristic the table leaves out is held at a
 //! quality the goal gives).
 
+mod csv;
+
+pub use self::csv::{from_csv, to_csv};
+
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Shown, ValidationError, invalid};

@@ -1,0 +1,162 @@
+//! Input that can only fail later is refused up front, with the field and the rule, at the API
+//! (422, no job queued) and at the CLI (exit 1, one line): characteristic names that are unknown,
+//! missing or given twice, a unit the kind cannot have, and designs that cannot fly (parts outside
+//! the body, a reference diameter that is not the body's, static instability, anti-damping, a tube
+//! longer than the motor can push the rocket along, a target beyond the maximum range).
+
+use std::process::Command;
+
+use reqwest::{Client, StatusCode};
+use serde_json::{Value, json};
+use tolplan::rocket::reference_design;
+
+mod common;
+
+/// The reference design as JSON, changed by `edit`.
+fn design(edit: impl Fn(&mut Value)) -> Value {
+    let mut d = serde_json::to_value(reference_design()).unwrap();
+    edit(&mut d);
+    d
+}
+
+fn part<'a>(d: &'a mut Value, name: &str) -> &'a mut Value {
+    d["parts"].as_array_mut().unwrap().iter_mut().find(|p| p["name"] == name).unwrap()
+}
+
+/// (what, design, the field the refusal names).
+fn bad_designs() -> Vec<(&'static str, Value, &'static str)> {
+    let neg = |d: &mut Value, key: &str| {
+        for x in d["aerodynamics"][key].as_array_mut().unwrap() {
+            *x = json!(x.as_f64().unwrap().abs());
+        }
+    };
+    vec![
+        ("a unit the kind cannot have", design(|d| d["characteristics"][0]["unit"] = json!("kg")), "characteristics[0].unit"),
+        ("a characteristic named twice", design(|d| d["characteristics"][1]["name"] = json!("warhead")), "characteristics[1].name"),
+        (
+            "a 0.5 m-radius motor case",
+            design(|d| {
+                let s = &mut part(d, "motor_case")["solid"];
+                s["front_radius_m"] = json!(0.5);
+                s["aft_radius_m"] = json!(0.5);
+            }),
+            "parts[4].solid.front_radius_m",
+        ),
+        ("fins 0.5 m off the axis", design(|d| part(d, "fins")["solid"]["root_radius_m"] = json!(0.5)), "parts[7].solid.root_radius_m"),
+        ("a 10 m reference diameter", design(|d| d["reference_diameter_m"] = json!(10.0)), "reference_diameter_m"),
+        ("a statically unstable rocket", design(|d| neg(d, "cm_alpha_per_rad")), "aerodynamics.cm_alpha_per_rad[0]"),
+        ("anti-damped pitch", design(|d| neg(d, "cmq")), "aerodynamics.cmq[0]"),
+        ("anti-damped roll", design(|d| neg(d, "clp")), "aerodynamics.clp[0]"),
+        ("a 1000 m tube", design(|d| d["launcher"]["tube_travel_m"] = json!(1000.0)), "launcher.tube_travel_m"),
+    ]
+}
+
+const MIX: &str = "warhead=SQ,warhead_chamber=HQ,propellant=1.4,nozzle=LQ";
+
+fn mix_json() -> Value {
+    json!({ "warhead": "SQ", "warhead_chamber": "HQ", "propellant": 1.4, "nozzle": "LQ" })
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_api_refuses_each_with_422_and_the_field_and_queues_nothing() {
+    let base = common::start(common::config("refusals", "api", None)).await;
+    let c = Client::new();
+    let post = |path: &str, body: String| {
+        let (c, url) = (c.clone(), format!("{base}{path}"));
+        async move {
+            let res = c.post(url).header("content-type", "application/json").body(body).send().await.unwrap();
+            let status = res.status();
+            (status, res.json::<Value>().await.unwrap())
+        }
+    };
+    let expect = |what: &str, (status, v): (StatusCode, Value), field: &str| {
+        assert_eq!(status, StatusCode::UNPROCESSABLE_ENTITY, "{what}: {v}");
+        assert_eq!(v["error"]["field"], field, "{what}: {v}");
+        let message = v["error"]["message"].as_str().unwrap();
+        assert!(message.len() > field.len() + 10 && !message.contains('\n'), "{what}: {message}");
+    };
+
+    // Names in a mix.
+    let ok = r#""warhead": "SQ", "warhead_chamber": "HQ", "propellant": 1.4"#;
+    for (what, body, field) in [
+        ("an unknown name", format!(r#"{{"mix": {{{ok}, "nozzle": "LQ", "fin_alignment": "SQ"}}}}"#), "mix.fin_alignment"),
+        ("a missing name", format!(r#"{{"mix": {{{ok}}}}}"#), "mix.nozzle"),
+        ("a name given twice", format!(r#"{{"mix": {{{ok}, "nozzle": "LQ", "nozzle": "HQ"}}}}"#), "mix.nozzle"),
+        ("a Cpk above its Cp", format!(r#"{{"mix": {{{ok}, "nozzle": {{"cp": 1.2, "cpk": 1.5}}}}}}"#), "mix.nozzle"),
+    ] {
+        expect(what, post("/api/evaluations", body).await, field);
+    }
+    // Names in a cost table: twice in one table; unknown to the design when a goal uses it; and a
+    // characteristic the table leaves out that the goal does not hold.
+    let mut twice = common::table(1.165);
+    let first = twice["steps"][0].clone();
+    twice["steps"].as_array_mut().unwrap().push(first);
+    expect("a step given twice", post("/api/cost-tables", json!({ "name": "t", "table": twice }).to_string()).await, "table.steps[4].step");
+    let mut unknown = common::table(1.165);
+    unknown["steps"][0]["step"] = json!("fin_alignment");
+    let (status, t) = post("/api/cost-tables", json!({ "name": "u", "table": unknown }).to_string()).await;
+    assert_eq!(status, StatusCode::CREATED, "a table is not tied to one design: {t}");
+    let goal = json!({ "cost_table_id": t["id"], "target_area_m2": 6e4, "held": { "warhead": "SQ" } }).to_string();
+    expect("a table step that is no characteristic of the design", post("/api/optimisations", goal).await, "cost_table_id");
+    let mut partial = common::table(1.165);
+    partial["steps"].as_array_mut().unwrap().remove(0);
+    let (_, p) = post("/api/cost-tables", json!({ "name": "p", "table": partial }).to_string()).await;
+    let goal = json!({ "cost_table_id": p["id"], "target_area_m2": 6e4 }).to_string();
+    let (status, v) = post("/api/optimisations", goal).await;
+    assert_eq!(status, StatusCode::UNPROCESSABLE_ENTITY, "{v}");
+    assert!(v["error"]["message"].as_str().unwrap().contains("warhead"), "{v}");
+
+    // Designs that cannot fly, as stored rockets.
+    for (what, d, field) in bad_designs() {
+        expect(what, post("/api/rockets", json!({ "design": d }).to_string()).await, &format!("design.{field}"));
+    }
+    // A target beyond the maximum range.
+    let body = json!({ "mix": mix_json(), "scenario": { "aim": { "range_m": 30000.0 } } }).to_string();
+    expect("a range beyond the maximum", post("/api/evaluations", body).await, "scenario.aim.range_m");
+
+    let jobs: Value = c.get(format!("{base}/api/jobs")).send().await.unwrap().json().await.unwrap();
+    assert_eq!(jobs["jobs"].as_array().unwrap().len(), 0, "nothing was queued: {jobs}");
+}
+
+fn tolplan(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_tolplan")).args(args).output().expect("the binary runs")
+}
+
+/// Exit 1 and one line on stderr that names `field`.
+fn refused(what: &str, out: std::process::Output, field: &str) {
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{what}: {err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "{what}: one line, got {err:?}");
+    assert!(err.contains(field), "{what}: {field} not in {err:?}");
+}
+
+#[test]
+fn the_cli_refuses_each_with_exit_1_and_one_line() {
+    let dir = common::temp_db("refusals", "cli");
+    let dir = dir.parent().unwrap();
+    std::fs::create_dir_all(dir).unwrap();
+    for (what, mix, field) in [
+        ("an unknown name", format!("{MIX},fin_alignment=SQ"), "mix.fin_alignment"),
+        ("a missing name", "warhead=SQ,warhead_chamber=HQ,propellant=1.4".to_string(), "mix.nozzle"),
+        ("a name given twice", format!("{MIX},nozzle=HQ"), "mix.nozzle"),
+    ] {
+        refused(what, tolplan(&["evaluate", "--mix", &mix, "--samples", "8"]), field);
+    }
+    for (i, (what, d, field)) in bad_designs().into_iter().enumerate() {
+        let path = dir.join(format!("design{i}.json"));
+        std::fs::write(&path, d.to_string()).unwrap();
+        refused(what, tolplan(&["evaluate", "--design", path.to_str().unwrap(), "--mix", MIX, "--samples", "8"]), field);
+    }
+    refused("a range beyond the maximum", tolplan(&["evaluate", "--mix", MIX, "--samples", "8", "--range-m", "30000"]), "range");
+    // A cost table with a step twice, and one with a step the design does not have.
+    let mut twice = common::table(1.165);
+    let first = twice["steps"][0].clone();
+    twice["steps"].as_array_mut().unwrap().push(first);
+    let mut unknown = common::table(1.165);
+    unknown["steps"][0]["step"] = json!("fin_alignment");
+    for (what, table, field) in [("a step given twice", twice, "steps[4].step"), ("an unknown step", unknown, "fin_alignment")] {
+        let path = dir.join("table.json");
+        std::fs::write(&path, table.to_string()).unwrap();
+        refused(what, tolplan(&["optimize", "--cost-table", path.to_str().unwrap(), "--target-area-m2", "60000", "--samples", "8"]), field);
+    }
+}
