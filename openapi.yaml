@@ -106,6 +106,13 @@ paths:
               properties:
                 name: { type: string, minLength: 1 }
                 table: { $ref: "#/components/schemas/CostTable" }
+          text/csv:
+            schema:
+              type: string
+              description: "One row per level: characteristic,level,cp,cost, optionally cpk (empty when centred) and currency, in any order, with a header row. A bad row is refused with its line and column as the field (e.g. \"line 3, cp\")."
+      parameters:
+        - { name: name, in: query, required: false, schema: { type: string }, description: "The table's name, for a CSV body." }
+        - { name: currency, in: query, required: false, schema: { type: string }, description: "Its currency, for a CSV body without a currency column." }
       responses:
         "201":
           description: Created.
@@ -123,10 +130,12 @@ paths:
       summary: A cost table at its latest version
       responses:
         "200":
-          description: The latest version.
+          description: The latest version; as CSV (the table alone, currency on every row) for `Accept: text/csv`.
           content:
             application/json:
               schema: { $ref: "#/components/schemas/CostTableVersion" }
+            text/csv:
+              schema: { type: string }
         "401": { $ref: "#/components/responses/Unauthorized" }
         "404": { $ref: "#/components/responses/NotFound" }
     put:
@@ -141,6 +150,12 @@ paths:
               additionalProperties: false
               properties:
                 table: { $ref: "#/components/schemas/CostTable" }
+          text/csv:
+            schema:
+              type: string
+              description: "One row per level: characteristic,level,cp,cost, optionally cpk (empty when centred) and currency, in any order, with a header row. A bad row is refused with its line and column as the field (e.g. \"line 3, cp\")."
+      parameters:
+        - { name: currency, in: query, required: false, schema: { type: string }, description: "The currency, for a CSV body without a currency column." }
       description: Every optimisation goal on the table is solved again with the new version (see its history).
       responses:
         "200":

@@ -20,10 +20,14 @@ use super::{CliError, read_json};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// The cost table (JSON): {"currency": "EUR", "steps": [{"step": "nozzle", "levels":
-    /// [{"level": "LQ", "cp": 0.8335, "cost": 40.0}, ...]}, ...]}.
+    /// The cost table: JSON, {"currency": "EUR", "steps": [{"step": "nozzle", "levels":
+    /// [{"level": "LQ", "cp": 0.8335, "cost": 40.0}, ...]}, ...]}, or a .csv file with the columns
+    /// characteristic,level,cp,cost and optionally cpk, currency.
     #[arg(long, value_name = "FILE")]
     cost_table: PathBuf,
+    /// The currency of a CSV cost table that has no currency column.
+    #[arg(long)]
+    currency: Option<String>,
     /// The dispersion area the mix must meet, m².
     #[arg(long, allow_negative_numbers = true)]
     target_area_m2: f64,
@@ -74,8 +78,7 @@ fn flag(e: ValidationError) -> ValidationError {
 }
 
 pub fn run(args: &Args) -> Result<(), CliError> {
-    let table: CostTable = read_json(&args.cost_table)?;
-    table.validate().map_err(|e| CliError::Failed(format!("{}: {e}", args.cost_table.display())))?;
+    let table = read_cost_table(&args.cost_table, args.currency.as_deref())?;
     let goal = GoalSpec {
         target_area_m2: args.target_area_m2,
         area_kind: match args.area_kind {
@@ -190,4 +193,18 @@ fn print_summary(rocket: &Rocket, s: &Solution, confirmation: Option<(f64, bool)
         }
         None => println!("  confirming Monte Carlo: skipped"),
     }
+}
+
+/// A cost table from a JSON or (by its `.csv` extension) CSV file, validated; a broken rule is
+/// reported with the file and the field (or the CSV line).
+fn read_cost_table(path: &std::path::Path, currency: Option<&str>) -> Result<CostTable, CliError> {
+    let is_csv = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("csv"));
+    let table: CostTable = if is_csv {
+        let text = std::fs::read_to_string(path).map_err(|source| CliError::Read { path: path.to_owned(), source })?;
+        tolplan::cost::from_csv(&text, currency).map_err(|e| CliError::Failed(format!("{}: {e}", path.display())))?
+    } else {
+        read_json(path)?
+    };
+    table.validate().map_err(|e| CliError::Failed(format!("{}: {e}", path.display())))?;
+    Ok(table)
 }

@@ -1,8 +1,11 @@
 //! `/api/cost-tables`: cost tables with their versions, and the trade-off curve of one on a surface.
 
 use axum::Json;
-use axum::extract::{Path, Query, State};
-use axum::http::StatusCode;
+use axum::body::Bytes;
+use axum::extract::rejection::QueryRejection;
+use axum::extract::{FromRequest, Path, Query, Request, State};
+use axum::http::{HeaderMap, StatusCode, header};
+use axum::response::{IntoResponse, Response};
 use serde::Deserialize;
 use serde_json::{Value, json};
 
@@ -27,29 +30,97 @@ pub struct CostTableUpdate {
     table: CostTable,
 }
 
+/// Where a CSV body's name and currency come from (a JSON body carries its own).
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CsvQuery {
+    name: Option<String>,
+    currency: Option<String>,
+}
+
 fn render(t: &CostTableRecord) -> Value {
     json!({ "id": t.id, "name": t.name, "version": t.version, "created_at": t.created_at, "table": t.table })
 }
 
-pub async fn create_cost_table(State(s): State<AppState>, ApiJson(body): ApiJson<CostTableBody>) -> ApiResult<(StatusCode, Json<Value>)> {
-    Ok((StatusCode::CREATED, Json(render(&s.planner.create_cost_table(&body.name, &body.table).await?))))
+fn is_csv(req: &Request) -> bool {
+    req.headers()
+        .get(header::CONTENT_TYPE)
+        .and_then(|v| v.to_str().ok())
+        .and_then(|v| v.parse::<mime::Mime>().ok())
+        .is_some_and(|m| m.type_() == mime::TEXT && m.subtype() == mime::CSV)
 }
 
-/// A new version; every goal on the table is solved again, and the answer is the version this
-/// request wrote, with what that did to each goal.
+fn wants_csv(headers: &HeaderMap) -> bool {
+    headers.get(header::ACCEPT).and_then(|v| v.to_str().ok()).is_some_and(|a| a.contains("text/csv"))
+}
+
+fn query(q: Result<Query<CsvQuery>, QueryRejection>) -> Result<CsvQuery, ApiError> {
+    q.map(|Query(q)| q).map_err(|e| ApiError::BadRequest { field: None, message: format!("query: {}", e.body_text()) })
+}
+
+/// A CSV body (`text/csv`, see [`crate::cost::from_csv`]) as a table.
+async fn csv_table(req: Request, currency: Option<&str>) -> Result<CostTable, ApiError> {
+    let bytes = Bytes::from_request(req, &()).await.map_err(|e| {
+        if e.status() == StatusCode::PAYLOAD_TOO_LARGE {
+            ApiError::PayloadTooLarge
+        } else {
+            ApiError::BadRequest { field: None, message: format!("cannot read the body: {e}") }
+        }
+    })?;
+    let text = std::str::from_utf8(&bytes).map_err(|_| ApiError::BadRequest { field: None, message: "a CSV body must be UTF-8".into() })?;
+    Ok(crate::cost::from_csv(text, currency)?)
+}
+
+/// A new table from JSON (`{"name", "table"}`) or CSV (`text/csv`, with `?name=…` and, unless the
+/// file has a currency column, `&currency=…`).
+pub async fn create_cost_table(
+    State(s): State<AppState>,
+    q: Result<Query<CsvQuery>, QueryRejection>,
+    req: Request,
+) -> ApiResult<(StatusCode, Json<Value>)> {
+    let q = query(q)?;
+    let (name, table) = if is_csv(&req) {
+        let name = q.name.clone().ok_or_else(|| ApiError::Invalid(crate::error::ValidationError::new("name", "give the table's name in the query (?name=...) with a CSV body")))?;
+        (name, csv_table(req, q.currency.as_deref()).await?)
+    } else {
+        let ApiJson(body) = ApiJson::<CostTableBody>::from_request(req, &()).await?;
+        (body.name, body.table)
+    };
+    Ok((StatusCode::CREATED, Json(render(&s.planner.create_cost_table(&name, &table).await?))))
+}
+
+/// A new version (JSON `{"table"}` or CSV); every goal on the table is solved again, and the answer
+/// is the version this request wrote, with what that did to each goal.
 pub async fn update_cost_table(
     State(s): State<AppState>,
     Path(id): Path<i64>,
-    ApiJson(body): ApiJson<CostTableUpdate>,
+    q: Result<Query<CsvQuery>, QueryRejection>,
+    req: Request,
 ) -> ApiResult<Json<Value>> {
-    let (written, resolved) = s.planner.update_cost_table(id, &body.table).await?;
+    let q = query(q)?;
+    let table = if is_csv(&req) {
+        csv_table(req, q.currency.as_deref()).await?
+    } else {
+        ApiJson::<CostTableUpdate>::from_request(req, &()).await?.0.table
+    };
+    let (written, resolved) = s.planner.update_cost_table(id, &table).await?;
     let mut v = render(&written);
     v["resolved_goals"] = json!(resolved);
     Ok(Json(v))
 }
 
-pub async fn get_cost_table(State(s): State<AppState>, Path(id): Path<i64>) -> ApiResult<Json<Value>> {
-    Ok(Json(render(&s.planner.cost_table(id).await?)))
+/// The latest version, as JSON, or as CSV for `Accept: text/csv`.
+pub async fn get_cost_table(State(s): State<AppState>, Path(id): Path<i64>, headers: HeaderMap) -> ApiResult<Response> {
+    let t = s.planner.cost_table(id).await?;
+    if wants_csv(&headers) {
+        let disposition = format!("attachment; filename=\"cost-table-{}-v{}.csv\"", t.id, t.version);
+        return Ok((
+            [(header::CONTENT_TYPE, "text/csv; charset=utf-8".to_string()), (header::CONTENT_DISPOSITION, disposition)],
+            crate::cost::to_csv(&t.table),
+        )
+            .into_response());
+    }
+    Ok(Json(render(&t)).into_response())
 }
 
 pub async fn list_cost_tables(State(s): State<AppState>) -> ApiResult<Json<Value>> {
@@ -71,7 +142,7 @@ pub struct TradeoffQuery {
 pub async fn cost_table_tradeoff(
     State(s): State<AppState>,
     Path(id): Path<i64>,
-    query: Result<Query<TradeoffQuery>, axum::extract::rejection::QueryRejection>,
+    query: Result<Query<TradeoffQuery>, QueryRejection>,
 ) -> ApiResult<Json<Value>> {
     let Query(q) = query.map_err(|e| ApiError::BadRequest { field: None, message: format!("query: {}", e.body_text()) })?;
     let t = s.planner.tradeoff(id, q.surface_id, q.area_kind).await?;
