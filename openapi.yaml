@@ -130,7 +130,7 @@ paths:
       summary: A cost table at its latest version
       responses:
         "200":
-          description: The latest version; as CSV (the table alone, currency on every row) for `Accept: text/csv`.
+          description: "The latest version; as CSV (the table alone, currency on every row) for Accept: text/csv."
           content:
             application/json:
               schema: { $ref: "#/components/schemas/CostTableVersion" }
