@@ -87,5 +87,28 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     println!("  range-drift correlation      {:>10.3}     (p = {:.3})", d.correlation, d.correlation_p);
     let sw = |a: &tolplan::dispersion::AxisStats| a.shapiro_p.map_or("n/a".to_string(), |p| format!("{p:.3}"));
     println!("  Shapiro-Wilk p  range {}  drift {}", sw(&d.range), sw(&d.drift));
+    print_characteristics(&e.characteristics);
     Ok(())
+}
+
+/// Each characteristic as its process makes it: σ and mean in its unit, Cp, Cpk, parts per million
+/// outside the specification limits.
+pub fn print_characteristics(list: &[tolplan::quality::CharacteristicReport]) {
+    println!("  characteristic        quality      unit      LSL      USL        σ     mean     Cp    Cpk  out of spec");
+    let opt = |x: Option<f64>| x.map_or("-".to_string(), |v| format!("{v:.3}"));
+    for c in list {
+        println!(
+            "  {:<20}  {:<11}  {:<7} {:>8} {:>8} {:>8.4} {:>8.4} {:>6} {:>6}  {:>8.1} ppm",
+            c.name,
+            c.quality,
+            c.unit,
+            c.lsl,
+            c.usl,
+            c.sigma,
+            c.mean,
+            opt(c.cp),
+            opt(c.cpk),
+            c.ppm_out_of_spec
+        );
+    }
 }

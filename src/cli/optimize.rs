@@ -131,6 +131,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         return Ok(());
     }
     print_summary(&rocket, &solution, confirmation);
+    print_drivers(&fitted.surface, &solution.quality_mix());
     Ok(())
 }
 
@@ -192,6 +193,17 @@ fn print_summary(rocket: &Rocket, s: &Solution, confirmation: Option<(f64, bool)
             println!("  confirming Monte Carlo: {area:.0} m², {}", if ok { "meets the target" } else { "MISSES the target" })
         }
         None => println!("  confirming Monte Carlo: skipped"),
+    }
+}
+
+/// What drives the chosen mix's dispersion: each characteristic's share of the surface's predicted
+/// range and drift variances.
+fn print_drivers(surface: &tolplan::dispersion::surface::Surface, mix: &tolplan::quality::QualityMix) {
+    let terms = surface.contributions(mix);
+    let (vr, vd) = terms.iter().fold((0.0, 0.0), |(r, d), t| (r + t.1, d + t.2));
+    println!("  what drives it (share of the predicted variance):   range    drift");
+    for (name, r, d) in &terms {
+        println!("    {name:<44} {:>6.1} % {:>6.1} %", 100.0 * r / vr, 100.0 * d / vd);
     }
 }
 

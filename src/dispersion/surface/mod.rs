@@ -171,6 +171,31 @@ impl Surface {
         (vr, vd)
     }
 
+    /// What drives the dispersion of `mix`: each term of the predicted variances, (what, range m²,
+    /// drift m²), largest range share first: one per characteristic (coefficient × its rms error²),
+    /// then `interactions` (the pair terms, when fitted) and `other dispersions` (the baseline).
+    /// The terms add up to [`Surface::variances`].
+    pub fn contributions(&self, mix: &QualityMix) -> Vec<(String, f64, f64)> {
+        let s = rms_errors(&self.characteristics, mix);
+        let mut terms: Vec<(String, f64, f64)> = self
+            .characteristics
+            .iter()
+            .enumerate()
+            .map(|(k, c)| (c.name.clone(), self.range_m2_per_unit2[k] * s[k] * s[k], self.drift_m2_per_unit2[k] * s[k] * s[k]))
+            .collect();
+        terms.sort_by(|a, b| b.1.total_cmp(&a.1));
+        let (vr, vd) = self.variances(&s);
+        let (sum_r, sum_d) = terms.iter().fold((0.0, 0.0), |(r, d), t| (r + t.1, d + t.2));
+        let (base_r, base_d) = (self.baseline_range_var_m2, self.baseline_drift_var_m2);
+        if !self.pairs.is_empty() {
+            terms.push(("interactions".into(), vr - sum_r - base_r, vd - sum_d - base_d));
+        }
+        if base_r > 0.0 || base_d > 0.0 {
+            terms.push(("other dispersions".into(), base_r, base_d));
+        }
+        terms
+    }
+
     /// Predicted (Var_range, Var_drift, paper's area) for a mix.
     pub fn predict(&self, mix: &QualityMix) -> (f64, f64, f64) {
         let (vr, vd) = self.variances(&rms_errors(&self.characteristics, mix));
