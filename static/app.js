@@ -3,8 +3,13 @@
 // optimum (edit a cost table, solve a goal, follow its re-optimisations).
 "use strict";
 
-const STEPS = ["warhead", "warhead_chamber", "propellant", "nozzle"];
-const STEP_LABEL = { warhead: "Warhead (δH)", warhead_chamber: "Warhead to chamber (δHC)", propellant: "Propellant grain (δP)", nozzle: "Nozzle (δN)" };
+// The characteristics of the design being planned, as its document lists them (name, label, kind,
+// unit, lsl, usl): every form is built from them.
+let CHARS = [];
+let STEPS = [];
+const STEP_LABEL = {};
+const EXAMPLE_DESIGN = "examples/eight-characteristics.json";
+const UNIT = { deg: "°", mm: "mm", kg: "kg", percent: "%" };
 const LEVEL_CP = { LQ: 0.8335, SQ: 1.165, HQ: 1.835 };
 const COLORS = ["#0b5cad", "#c2410c", "#15803d"];
 const MAX_PLANS = 3;
@@ -106,6 +111,17 @@ function askToken() {
   return askingToken;
 }
 
+/** A request with a text body of the given type (the CSV cost tables); answered in JSON. */
+async function apiText(method, path, text, type) {
+  const headers = { accept: "application/json", "content-type": type };
+  const token = sessionStorage.getItem("tolplan-token");
+  if (token) headers.authorization = `Bearer ${token}`;
+  const res = await fetch(path, { method, headers, body: text });
+  const data = await res.json().catch(() => null);
+  if (!res.ok) throw new ApiError(res.status, data);
+  return { status: res.status, data };
+}
+
 async function api(method, path, body) {
   for (let attempt = 0; attempt < 3; attempt++) {
     const headers = { accept: "application/json" };
@@ -135,25 +151,45 @@ $("tab-plan").onclick = () => showView("tab-plan");
 $("tab-cost").onclick = () => showView("tab-cost");
 
 // ---------------------------------------------------------------- plan a mix
+/** "±0.1146 °" or "−0.25 … 0.5 kg": a characteristic's specification limits in its unit. */
+function limits(c) {
+  const u = UNIT[c.unit] ?? c.unit;
+  return c.lsl === -c.usl ? `±${c.usl} ${u}` : `${fmt(c.lsl, 4)} … ${fmt(c.usl, 4)} ${u}`;
+}
+
+/** Sets the design being planned: its characteristics become the rows of every form. */
+function useCharacteristics(list) {
+  CHARS = list;
+  STEPS = list.map((c) => c.name);
+  for (const c of list) STEP_LABEL[c.name] = c.label;
+}
+
 function buildQualityGrid() {
   const grid = $("quality-grid");
-  for (const step of STEPS) {
-    grid.append(el("label", { for: `q-${step}`, text: STEP_LABEL[step] }));
+  grid.replaceChildren();
+  for (const c of CHARS) {
+    const step = c.name;
+    grid.append(el("label", { for: `q-${step}`, text: c.label }));
     const sel = el("select", { id: `q-${step}`, dataField: `mix.${step}` });
     for (const [v, t] of [["LQ", "LQ (Cp 0.8335)"], ["SQ", "SQ (Cp 1.165)"], ["HQ", "HQ (Cp 1.835)"], ["none", "no error"], ["custom", "custom Cp"]]) sel.append(el("option", { value: v, text: t }));
-    const cp = el("input", { id: `cp-${step}`, type: "number", step: "any", value: "1.0", "aria-label": `${STEP_LABEL[step]}: custom Cp`, dataField: `mix.${step}`, hidden: "" });
+    const cp = el("input", { id: `cp-${step}`, type: "number", step: "any", value: "1.0", "aria-label": `${c.label}: custom Cp`, dataField: `mix.${step}`, hidden: "" });
+    const cpk = el("input", { id: `cpk-${step}`, type: "number", step: "any", placeholder: "Cpk", class: "cpk", "aria-label": `${c.label}: Cpk (blank: centred)`, dataField: `mix.${step}` });
     sel.onchange = () => (cp.hidden = sel.value !== "custom");
-    const cell = el("div", { class: "row" }, sel, cp);
+    const spec = el("span", { class: "hint spec", dataTestid: "spec-limits", text: limits(c) });
+    const cell = el("div", { class: "row" }, sel, cp, cpk, spec);
     cell.style.margin = "0";
     grid.append(cell);
   }
 }
 
+/** The mix as typed: a level or a Cp per characteristic, with its Cpk when one is given. */
 function mixFromForm() {
   const mix = {};
   for (const step of STEPS) {
     const v = $(`q-${step}`).value;
-    mix[step] = v === "custom" ? Number($(`cp-${step}`).value) : v;
+    const q = v === "custom" ? Number($(`cp-${step}`).value) : v;
+    const cpk = $(`cpk-${step}`).value.trim();
+    mix[step] = cpk === "" || v === "none" ? q : { [typeof q === "number" ? "cp" : "level"]: q, cpk: Number(cpk) };
   }
   return mix;
 }
@@ -174,7 +210,7 @@ async function evaluate(ev) {
     samples: num("samples"),
     seed: num("seed"),
   };
-  if ($("rocket").value) body.rocket_id = Number($("rocket").value);
+  if (rocketId()) body.rocket_id = rocketId();
   const button = $("evaluate");
   button.disabled = true;
   try {
@@ -207,12 +243,13 @@ async function followJob(jobId) {
   }
 }
 
+const qualityText = (q) => (typeof q === "number" ? `Cp ${q}` : typeof q === "object" && q !== null ? `${q.level ?? "Cp " + q.cp}/Cpk ${q.cpk ?? q.mean}` : q);
 function mixLabel(mix) {
-  return STEPS.map((s) => `${s}=${mix[s]}`).join(", ");
+  return STEPS.map((s) => `${s}=${qualityText(mix[s])}`).join(", ");
 }
-/** The mix in short, in the order of the steps: "LQ / LQ / LQ / SQ". */
+/** The mix in short, in the order of the design's characteristics: "LQ / LQ / LQ / SQ". */
 function mixShort(mix) {
-  return STEPS.map((s) => (typeof mix[s] === "number" ? `Cp ${mix[s]}` : mix[s])).join(" / ");
+  return STEPS.map((s) => qualityText(mix[s])).join(" / ");
 }
 
 /** The cost of a mix by the cost table on the costs view, when every step's choice is one of its levels. */
@@ -221,6 +258,7 @@ function costOf(mix) {
   let total = 0;
   for (const step of STEPS) {
     const levels = currentTable.steps.find((s) => s.step === step)?.levels ?? [];
+    if (typeof mix[step] === "object") return null;
     const q = mix[step];
     const cp = typeof q === "number" ? q : LEVEL_CP[q];
     const l = levels.find((l) => l.level === q) ?? levels.find((l) => cp !== undefined && Math.abs(l.cp - cp) < 1e-9);
@@ -331,6 +369,7 @@ function levelRow(stepIdx, lvlIdx, l) {
   const row = el("div", { class: "level-row" },
     el("input", { id: id("level"), type: "text", value: l.level, dataField: field("level"), "aria-label": `${name}: name` }),
     el("input", { id: id("cp"), type: "number", step: "any", value: l.cp, dataField: field("cp"), "aria-label": `${name}: Cp` }),
+    el("input", { id: id("cpk"), type: "number", step: "any", value: l.cpk ?? "", placeholder: "centred", dataField: field("cpk"), "aria-label": `${name}: Cpk (blank: centred)` }),
     el("input", { id: id("cost"), type: "number", step: "any", value: l.cost, dataField: field("cost"), "aria-label": `${name}: cost per rocket` }));
   const remove = el("button", { type: "button", class: "plain", "aria-label": `Remove level ${l.level} of ${STEPS[stepIdx]}`, text: "✕" });
   remove.onclick = () => {
@@ -348,8 +387,9 @@ function renderLevels(table) {
   $("currency").value = table.currency;
   STEPS.forEach((step, i) => {
     const levels = table.steps.find((s) => s.step === step)?.levels ?? [];
-    const head = el("div", { class: "level-head", "aria-hidden": "true" }, el("span", { text: "Level" }), el("span", { text: "Cp" }), el("span", { text: `Cost, ${table.currency}` }));
-    const box = el("div", { class: "step-levels", dataStep: step }, el("h3", { text: STEP_LABEL[step] }), head);
+    const head = el("div", { class: "level-head", "aria-hidden": "true" }, el("span", { text: "Level" }), el("span", { text: "Cp" }), el("span", { text: "Cpk" }), el("span", { text: `Cost, ${table.currency}` }));
+    const c = CHARS[i];
+    const box = el("div", { class: "step-levels", dataStep: step }, el("h3", { text: STEP_LABEL[step] }, el("span", { class: "hint", text: ` (${limits(c)})` })), head);
     levels.forEach((l, j) => box.append(levelRow(i, j, l)));
     const add = el("button", { type: "button", class: "plain", text: "Add a level" });
     add.onclick = () => {
@@ -368,11 +408,12 @@ function tableFromForm() {
     currency: $("currency").value,
     steps: STEPS.map((step, i) => ({
       step,
-      levels: [...document.querySelectorAll(`.step-levels[data-step="${step}"] .level-row`)].map((_, j) => ({
-        level: $(`lvl-${i}-${j}-level`).value,
-        cp: Number($(`lvl-${i}-${j}-cp`).value),
-        cost: Number($(`lvl-${i}-${j}-cost`).value),
-      })),
+      levels: [...document.querySelectorAll(`.step-levels[data-step="${step}"] .level-row`)].map((_, j) => {
+        const l = { level: $(`lvl-${i}-${j}-level`).value, cp: Number($(`lvl-${i}-${j}-cp`).value), cost: Number($(`lvl-${i}-${j}-cost`).value) };
+        const cpk = $(`lvl-${i}-${j}-cpk`).value.trim();
+        if (cpk !== "") l.cpk = Number(cpk);
+        return l;
+      }),
     })),
   };
 }
@@ -390,11 +431,11 @@ async function openTable() {
   const id = $("cost-table").value;
   try {
     if (!id) {
-      const t = await (await fetch("examples/cost-table.json")).json();
+      const t = await exampleTable();
       currentTable = t;
       renderLevels(t);
       $("versions").replaceChildren();
-      $("table-status").textContent = "A new table, from the example; save it to use it.";
+      $("table-status").textContent = t.fromExample ? "A new table, from the example; save it to use it." : "A new table: give each level's Cp and cost, then save it.";
     } else {
       const { data } = await api("GET", `/api/cost-tables/${id}`);
       currentTable = data.table;
@@ -407,6 +448,64 @@ async function openTable() {
   } catch (err) {
     showError(err, "table-form");
   }
+}
+
+/** A starting table for the design: the example's for the two example designs, otherwise the three
+ * standard levels of each characteristic at no cost, to be filled in. */
+async function exampleTable() {
+  const names = [...STEPS].sort().join(",");
+  for (const file of ["examples/cost-table.json", "examples/eight-characteristics-costs.json"]) {
+    const t = await (await fetch(file)).json();
+    if (t.steps.map((s) => s.step).sort().join(",") === names) return { ...t, fromExample: true };
+  }
+  return { currency: "EUR", steps: STEPS.map((step) => ({ step, levels: Object.entries(LEVEL_CP).map(([level, cp]) => ({ level, cp, cost: 0 })) })) };
+}
+
+/** A table from a file, CSV (characteristic,level,cp,cost[,cpk][,currency]) or JSON, stored as a
+ * new table named after the file; the server checks it and names the line of a bad row. */
+async function loadTableFile() {
+  clearMessage();
+  const file = $("table-file").files[0];
+  if (!file) return;
+  try {
+    const text = await file.text();
+    const name = file.name.replace(/\.(csv|json)$/i, "");
+    let data;
+    if (/\.json$/i.test(file.name)) {
+      data = (await api("POST", "/api/cost-tables", { name, table: JSON.parse(text) })).data;
+    } else {
+      const q = new URLSearchParams({ name, currency: $("currency").value });
+      data = (await apiText("POST", `/api/cost-tables?${q}`, text, "text/csv")).data;
+    }
+    await loadTables(data.id);
+    await openTable();
+    $("table-status").textContent = `Loaded ${file.name} as version ${data.version} of “${data.name}”.`;
+  } catch (err) {
+    showError(err, "table-form");
+  } finally {
+    $("table-file").value = "";
+  }
+}
+
+/** The stored table as a CSV file. */
+async function downloadTable() {
+  clearMessage();
+  const id = $("cost-table").value;
+  if (!id) {
+    showMessage("Save the cost table first; then it can be downloaded as CSV.");
+    return;
+  }
+  const headers = { accept: "text/csv" };
+  const token = sessionStorage.getItem("tolplan-token");
+  if (token) headers.authorization = `Bearer ${token}`;
+  const res = await fetch(`/api/cost-tables/${id}`, { headers });
+  if (!res.ok) return showError(new ApiError(res.status, await res.json().catch(() => null)), "table-form");
+  const url = URL.createObjectURL(await res.blob());
+  const a = el("a", { href: url, download: `${$("table-name").value || "cost-table"}.csv` });
+  document.body.append(a);
+  a.click();
+  a.remove();
+  URL.revokeObjectURL(url);
 }
 
 async function loadVersions(id) {
@@ -463,6 +562,7 @@ async function solve(ev) {
     samples: num("goal-samples"),
     name: `${fmt(num("target-area"))} m² on ${$("table-name").value}`,
   };
+  if (rocketId()) body.rocket_id = rocketId();
   if ($("use-confidence").checked) body.confidence = num("confidence");
   if ($("confirm-seed").value.trim() !== "") body.confirm_seed = num("confirm-seed");
   const button = $("solve");
@@ -513,7 +613,7 @@ function renderSolution(g) {
   $("solution-summary").replaceChildren(el("span", { dataTestid: "solution-cost", dataValue: r.cost, text: summary }));
   const tbody = $("solution-mix").querySelector("tbody");
   tbody.replaceChildren();
-  for (const step of STEPS) {
+  for (const step of STEPS.filter((s) => r.mix[s] !== undefined)) {
     const m = r.marginals.find((x) => x.step === step) ?? {};
     tbody.append(el("tr", { dataStep: step },
       el("th", { scope: "row", text: STEP_LABEL[step] }),
@@ -529,7 +629,7 @@ function renderSolution(g) {
     ["Proof", `${r.proved_optimal ? "proved optimal" : "not proved"}: lower bound ${fmt(r.lower_bound, 2)}, gap ${fmt(100 * r.gap, 4)} %, ${c.nodes_explored} nodes, ${c.relaxations_solved} relaxations (root bound ${fmt(c.root_bound, 2)})`],
     ["Method", c.method],
     ["Runner-up", r.runner_up ? `${mixLabel(r.runner_up.mix)}: ${fmt(r.runner_up.cost, 2)} ${cur} (+${fmt(r.runner_up.margin, 2)}), area ${fmt(r.runner_up.area_m2)} m²` : "none"],
-    ["Continuous optimum", r.continuous.cost === null ? r.continuous.status : `${fmt(r.continuous.cost, 2)} ${cur} at Cp ` + STEPS.map((s) => `${s} ${fmt(r.continuous.cp[s], 3)}`).join(", ")],
+    ["Continuous optimum", r.continuous.cost === null ? r.continuous.status : `${fmt(r.continuous.cost, 2)} ${cur} at Cp ` + STEPS.filter((s) => r.continuous.cp[s] !== undefined).map((s) => `${s} ${fmt(r.continuous.cp[s], 3)}`).join(", ")],
     ["Calibrated 95 % ellipse", `${fmt(r.predicted.ellipse95_area_m2)} m²`],
     ["Confirming Monte Carlo", conf.state === "done" ? `${fmt(conf.area_m2)} m²: ${conf.confirmed ? "meets the target" : "misses the target"}` : conf.state],
   ];
@@ -564,7 +664,7 @@ function drawTradeoff(r) {
   svg.append(svgEl("line", { class: "target-line", x1: X(r.target_area_m2), x2: X(r.target_area_m2), y1: top, y2: H - bottom, stroke: "#a4161a", "stroke-dasharray": "5 4", "stroke-width": 2 }));
   svg.append(Object.assign(svgEl("text", { x: X(r.target_area_m2) + 4, y: top + 14, fill: "#a4161a" }), { textContent: "target" }));
   for (const p of pts) {
-    const chosen = STEPS.every((s) => p.mix[s] === r.mix[s]);
+    const chosen = Object.keys(r.mix).every((s) => p.mix[s] === r.mix[s]);
     const dot = svgEl("circle", { class: chosen ? "tradeoff-point chosen" : "tradeoff-point", cx: X(p.area_m2), cy: Y(p.cost), r: chosen ? 6 : 3.5, fill: chosen ? "#fff" : "#0b5cad", stroke: "#0b5cad", "stroke-width": chosen ? 3 : 1 });
     dot.append(Object.assign(svgEl("title"), { textContent: `${mixLabel(p.mix)}: ${fmt(p.cost, 2)}, ${fmt(p.area_m2)} m²` }));
     svg.append(dot);
@@ -585,20 +685,57 @@ async function renderHistory(id) {
 }
 
 // ---------------------------------------------------------------- start
+/** The stored rocket being planned, or null for the built-in reference rocket. */
+const rocketId = () => ($("rocket").value ? Number($("rocket").value) : null);
+
+async function loadRockets(select) {
+  const { data } = await api("GET", "/api/rockets");
+  const sel = $("rocket");
+  sel.replaceChildren(el("option", { value: "", text: "Reference 122 mm rocket (the paper's four characteristics)" }));
+  for (const r of data.rockets ?? []) sel.append(el("option", { value: r.id, text: r.name ?? `rocket ${r.id}` }));
+  sel.append(el("option", { value: "example", text: "Add the example with eight characteristics…" }));
+  if (select !== undefined) sel.value = String(select);
+}
+
+/** Switches the page to the chosen design: its characteristics, an example cost table, no plans. */
+async function chooseRocket() {
+  clearMessage();
+  try {
+    if ($("rocket").value === "example") {
+      const design = await (await fetch(EXAMPLE_DESIGN)).json();
+      const stored = (await api("GET", "/api/rockets")).data.rockets.find((r) => r.name === design.name);
+      const id = stored ? stored.id : (await api("POST", "/api/rockets", { design })).data.id;
+      await loadRockets(id);
+    }
+    const path = rocketId() ? `/api/rockets/${rocketId()}` : "/api/rockets/reference";
+    const rocket = (await api("GET", path)).data;
+    useCharacteristics(rocket.design.characteristics);
+    $("design-summary").textContent = `${rocket.design.name}: ${CHARS.length} characteristics.`;
+    buildQualityGrid();
+    plans.length = 0;
+    renderPlans();
+    $("cost-table").value = "";
+    await openTable();
+  } catch (err) {
+    showError(err);
+  }
+}
+
 async function start() {
-  buildQualityGrid();
   drawScatter();
   $("plan-form").onsubmit = evaluate;
   $("table-form").onsubmit = saveTable;
   $("goal-form").onsubmit = solve;
   $("cost-table").onchange = openTable;
   $("goal").onchange = () => $("goal").value && showGoal(Number($("goal").value)).catch((e) => showError(e));
+  $("rocket").onchange = chooseRocket;
+  $("table-file").onchange = loadTableFile;
+  $("download-table").onclick = downloadTable;
   try {
-    const { data } = await api("GET", "/api/rockets");
-    for (const r of data.rockets ?? []) $("rocket").append(el("option", { value: r.id, text: r.name ?? `rocket ${r.id}` }));
+    await loadRockets();
     await loadTables();
     await loadGoals();
-    await openTable();
+    await chooseRocket();
   } catch (err) {
     showError(err);
   }

@@ -238,3 +238,71 @@ async fn the_page_asks_for_the_token_once() {
     assert_eq!(unlabelled, json!([]), "controls without a label");
     c.close().await.unwrap();
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_eight_characteristic_example_is_planned_and_solved_through_the_page() {
+    let base = start_server("eight", None).await;
+    let Some((_driver, c)) = browser("eight").await else { return };
+    c.goto(&base).await.unwrap();
+    wait_for(&c, "body[data-ready='true']", 20).await;
+    // The reference design: four rows, with their limits.
+    assert_eq!(c.find_all(Locator::Css("#quality-grid select")).await.unwrap().len(), 4);
+    let nozzle_spec = c.find(Locator::Css("#q-nozzle ~ [data-testid='spec-limits']")).await.unwrap().text().await.unwrap();
+    assert_eq!(nozzle_spec, "±0.1146 °");
+
+    // Pick the example: it is stored as a rocket, and every form is rebuilt from its characteristics.
+    c.find(Locator::Css("#rocket option[value='example']")).await.unwrap().click().await.unwrap();
+    wait_for(&c, "#q-impulse", 20).await;
+    let design: Value = serde_json::from_str(&std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/static/examples/eight-characteristics.json")).unwrap()).unwrap();
+    let names: Vec<&str> = design["characteristics"].as_array().unwrap().iter().map(|c| c["name"].as_str().unwrap()).collect();
+    assert_eq!(names.len(), 8);
+    for n in &names {
+        c.find(Locator::Id(&format!("q-{n}"))).await.unwrap_or_else(|_| panic!("no quality row for {n}"));
+    }
+    let impulse_spec = c.find(Locator::Css("#q-impulse ~ [data-testid='spec-limits']")).await.unwrap().text().await.unwrap();
+    assert_eq!(impulse_spec, "±1.5 %");
+    let rockets = get(&format!("{base}/api/rockets")).await;
+    let rocket_id = rockets["rockets"][0]["id"].as_i64().unwrap();
+
+    // Evaluate a plan of 40 rockets with the impulse at its high level and a Cpk on the nozzle.
+    set_value(&c, "samples", "40").await;
+    c.find(Locator::Css("#q-impulse option[value='HQ']")).await.unwrap().click().await.unwrap();
+    set_value(&c, "cpk-nozzle", "0.7").await;
+    c.find(Locator::Id("evaluate")).await.unwrap().click().await.unwrap();
+    wait_for(&c, "tr[data-testid='plan-row']", 120).await;
+    let id: i64 = c.find(Locator::Css("tr[data-testid='plan-row']")).await.unwrap().attr("data-evaluation").await.unwrap().unwrap().parse().unwrap();
+    let e = get(&format!("{base}/api/evaluations/{id}")).await;
+    assert_eq!(e["request"]["rocket_id"], rocket_id);
+    assert_eq!(e["request"]["mix"]["impulse"], "HQ");
+    assert_eq!(e["request"]["mix"]["nozzle"], json!({ "level": "LQ", "cpk": 0.7 }));
+    assert_eq!(e["result"]["characteristics"].as_array().unwrap().len(), 8);
+
+    // Costs: the example's table (eight characteristics, 3–5 levels each) is offered; save, solve.
+    c.find(Locator::Id("tab-cost")).await.unwrap().click().await.unwrap();
+    wait_for(&c, ".step-levels[data-step='impulse'] .level-row:nth-of-type(5)", 20).await;
+    assert_eq!(c.find_all(Locator::Css(".step-levels")).await.unwrap().len(), 8);
+    set_value(&c, "table-name", "eight").await;
+    c.find(Locator::Id("save-table")).await.unwrap().click().await.unwrap();
+    c.wait()
+        .at_most(Duration::from_secs(10))
+        .for_element(Locator::XPath("//span[@id='table-status' and contains(., 'Saved as version 1')]"))
+        .await
+        .unwrap();
+    set_value(&c, "target-area", "90000").await;
+    set_value(&c, "goal-samples", "60").await;
+    c.find(Locator::Id("solve")).await.unwrap().click().await.unwrap();
+    wait_for(&c, "#solution:not([hidden]) [data-testid='solution-cost']", 240).await;
+    let goals = get(&format!("{base}/api/optimisations")).await;
+    let gid = goals["optimisations"][0]["id"].as_i64().unwrap();
+    let g = get(&format!("{base}/api/optimisations/{gid}")).await;
+    assert_eq!(g["request"]["rocket_id"], rocket_id);
+    let r = &g["solution"]["result"];
+    assert_eq!(r["proved_optimal"], true, "{r}");
+    let levels = c.find_all(Locator::Css("td[data-testid='mix-level']")).await.unwrap();
+    assert_eq!(levels.len(), 8);
+    for (cell, name) in levels.iter().zip(&names) {
+        assert_eq!(cell.text().await.unwrap(), r["mix"][name].as_str().unwrap(), "{name}");
+    }
+    screenshot(&c, "eight-characteristics.png").await;
+    c.close().await.unwrap();
+}
