@@ -23,7 +23,9 @@ fn monte_carlo(c: &mut Criterion) {
     group.throughput(Throughput::Elements(SAMPLES));
     for threads in [1, 2] {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-        group.bench_function(format!("{threads}_threads"), |b| b.iter(|| pool.install(|| prepared.run(0..SAMPLES, &|_| {}, &cancel).unwrap())));
+        group.bench_function(format!("{threads}_threads"), |b| {
+            b.iter(|| pool.install(|| prepared.run(0..SAMPLES, &|_| {}, &cancel).unwrap()))
+        });
     }
     group.finish();
 }

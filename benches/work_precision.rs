@@ -6,8 +6,8 @@
 
 use std::time::Instant;
 
-use tolplan::flight::{Environment, FlightOptions, Impact, Method, Scenario, fly};
 use tolplan::dispersion::{ErrorDraw, imperfections};
+use tolplan::flight::{Environment, FlightOptions, Impact, Method, Scenario, fly};
 use tolplan::quality::{Quality, QualityMix};
 use tolplan::rocket::{Imperfections, Rocket};
 

@@ -253,7 +253,10 @@ async fn the_eight_characteristic_example_is_planned_and_solved_through_the_page
     // Pick the example: it is stored as a rocket, and every form is rebuilt from its characteristics.
     c.find(Locator::Css("#rocket option[value='example']")).await.unwrap().click().await.unwrap();
     wait_for(&c, "#q-impulse", 20).await;
-    let design: Value = serde_json::from_str(&std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/static/examples/eight-characteristics.json")).unwrap()).unwrap();
+    let design: Value = serde_json::from_str(
+        &std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/static/examples/eight-characteristics.json")).unwrap(),
+    )
+    .unwrap();
     let names: Vec<&str> = design["characteristics"].as_array().unwrap().iter().map(|c| c["name"].as_str().unwrap()).collect();
     assert_eq!(names.len(), 8);
     for n in &names {
@@ -270,7 +273,8 @@ async fn the_eight_characteristic_example_is_planned_and_solved_through_the_page
     set_value(&c, "cpk-nozzle", "0.7").await;
     c.find(Locator::Id("evaluate")).await.unwrap().click().await.unwrap();
     wait_for(&c, "tr[data-testid='plan-row']", 120).await;
-    let id: i64 = c.find(Locator::Css("tr[data-testid='plan-row']")).await.unwrap().attr("data-evaluation").await.unwrap().unwrap().parse().unwrap();
+    let id: i64 =
+        c.find(Locator::Css("tr[data-testid='plan-row']")).await.unwrap().attr("data-evaluation").await.unwrap().unwrap().parse().unwrap();
     let e = get(&format!("{base}/api/evaluations/{id}")).await;
     assert_eq!(e["request"]["rocket_id"], rocket_id);
     assert_eq!(e["request"]["mix"]["impulse"], "HQ");

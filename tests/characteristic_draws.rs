@@ -15,7 +15,10 @@ use tolplan::rocket::{Rocket, reference_design};
 /// four's positions move too.
 fn five() -> Rocket {
     let mut d = reference_design();
-    let fin = serde_json::from_value(json!({ "name": "fin_alignment", "label": "fin cant", "kind": "fin_cant", "unit": "deg", "lsl": -0.2, "usl": 0.2 })).unwrap();
+    let fin = serde_json::from_value(
+        json!({ "name": "fin_alignment", "label": "fin cant", "kind": "fin_cant", "unit": "deg", "lsl": -0.2, "usl": 0.2 }),
+    )
+    .unwrap();
     d.characteristics.insert(0, fin);
     Rocket::new(d).unwrap()
 }

@@ -32,8 +32,9 @@ fn flat_env() -> Environment {
 fn a_part_offset_moves_the_centre_of_gravity_by_the_parts_share_of_the_offset() {
     // A group of mass m_g moved by e along n(φ) moves the rocket's centre by (m_g/m)·e along n(φ),
     // at ignition and, with the propellant gone, by m_g/m_burnout at burnout.
-    let (rocket, k) =
-        rocket_with(json!({ "name": "motor_offset", "label": "motor case off the axis", "kind": "part_offset", "parts": ["motor_case"], "unit": "mm", "lsl": -1.0, "usl": 1.0 }));
+    let (rocket, k) = rocket_with(
+        json!({ "name": "motor_offset", "label": "motor case off the axis", "kind": "part_offset", "parts": ["motor_case"], "unit": "mm", "lsl": -1.0, "usl": 1.0 }),
+    );
     let case_kg = rocket.design.parts.iter().find(|p| p.name == "motor_case").unwrap().mass_kg.unwrap();
     let offset = Misalignment { delta_rad: 0.8e-3, phi_rad: 1.1 }; // 0.8 mm at 63°
     let body = rocket.assemble(&Imperfections::none().with(k, ErrorValue::Vector(offset)));
@@ -57,12 +58,15 @@ fn a_part_mass_deviation_changes_mass_centre_and_inertia_by_the_parallel_axis_th
     for (unit, value, extra_of) in
         [("kg", 0.15, Box::new(|_m: f64| 0.15) as Box<dyn Fn(f64) -> f64>), ("percent", 0.02, Box::new(|m: f64| 0.02 * m))]
     {
-        let (rocket, k) =
-            rocket_with(json!({ "name": "case_mass", "label": "warhead case mass", "kind": "part_mass", "part": "warhead_case", "unit": unit, "lsl": -3.0, "usl": 3.0 }));
+        let (rocket, k) = rocket_with(
+            json!({ "name": "case_mass", "label": "warhead case mass", "kind": "part_mass", "part": "warhead_case", "unit": unit, "lsl": -3.0, "usl": 3.0 }),
+        );
         let group = rocket.groups.iter().find(|g| g.mass_by == Some(k)).unwrap().props;
         let dm = extra_of(group.mass_kg);
-        let (s0, s1) =
-            (rocket.assemble(&Imperfections::none()).mass_state(0.0), rocket.assemble(&Imperfections::none().with(k, ErrorValue::Scalar(value))).mass_state(0.0));
+        let (s0, s1) = (
+            rocket.assemble(&Imperfections::none()).mass_state(0.0),
+            rocket.assemble(&Imperfections::none().with(k, ErrorValue::Scalar(value))).mass_state(0.0),
+        );
         // The extra mass f·m_g (f = Δm/m_g) sits where the part is, with the part's own tensor × f.
         let f = dm / group.mass_kg;
         assert!((s1.mass_kg - (s0.mass_kg + dm)).abs() < 1e-12, "{unit}: mass");
@@ -158,7 +162,8 @@ fn an_impulse_deviation_changes_the_burnout_speed_as_the_rocket_equation_says() 
     // Earth, the velocity along the axis gains c·ln(m_0/m_b) − g sin(QE)·t_b by burnout, with
     // c = I/m_P (Tsiolkovsky, the gravity term the same in both flights). An impulse deviation x
     // scales c by (1 + x): the burnout speed along the axis rises by x·c·ln(m_0/m_b).
-    let (mut d, k) = design_with(json!({ "name": "impulse", "label": "total impulse", "kind": "impulse", "unit": "percent", "lsl": -3.0, "usl": 3.0 }));
+    let (mut d, k) =
+        design_with(json!({ "name": "impulse", "label": "total impulse", "kind": "impulse", "unit": "percent", "lsl": -3.0, "usl": 3.0 }));
     let a = &mut d.aerodynamics;
     a.drag_law.cx.iter_mut().for_each(|c| *c = 0.0);
     for col in
@@ -217,9 +222,15 @@ fn one_tilted_fin_moved_round_the_body_moves_the_impact_round_the_ideal_point() 
         (i.range_m - ideal.range_m, i.drift_m - ideal.drift_m)
     };
     let shifts: Vec<(f64, f64)> = (0..4)
-        .map(|fin| shift_of(json!({ "name": "fin_tilt", "label": "one fin", "kind": "fin_tilt", "fin": fin, "unit": "deg", "lsl": -0.2, "usl": 0.2 }), tilt))
+        .map(|fin| {
+            shift_of(
+                json!({ "name": "fin_tilt", "label": "one fin", "kind": "fin_tilt", "fin": fin, "unit": "deg", "lsl": -0.2, "usl": 0.2 }),
+                tilt,
+            )
+        })
         .collect();
-    let common = shift_of(json!({ "name": "cant", "label": "fin cant", "kind": "fin_cant", "unit": "deg", "lsl": -0.3, "usl": 0.3 }), tilt / 4.0);
+    let common =
+        shift_of(json!({ "name": "cant", "label": "fin cant", "kind": "fin_cant", "unit": "deg", "lsl": -0.3, "usl": 0.3 }), tilt / 4.0);
     let size = |s: (f64, f64)| s.0.hypot(s.1);
     let around: Vec<(f64, f64)> = shifts.iter().map(|s| (s.0 - common.0, s.1 - common.1)).collect();
     let smallest = around.iter().copied().map(size).fold(f64::INFINITY, f64::min);

@@ -133,7 +133,10 @@ fn optimize_refuses_bad_goals_and_tables() {
     v["steps"][3]["levels"][1]["cost"] = serde_json::json!(95.0);
     v["steps"].as_array_mut().unwrap().remove(0);
     std::fs::write(&path, v.to_string()).unwrap();
-    assert_refused(&["optimize", "--cost-table", path.to_str().unwrap(), "--target-area-m2", "6e4"], "--held warhead: the cost table does not price \"warhead\"");
+    assert_refused(
+        &["optimize", "--cost-table", path.to_str().unwrap(), "--target-area-m2", "6e4"],
+        "--held warhead: the cost table does not price \"warhead\"",
+    );
     assert_refused(&["reoptimize", "--db", "/nonexistent/tolplan.db"], "no database at /nonexistent/tolplan.db");
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -42,7 +42,18 @@ async fn a_csv_table_round_trips_through_the_api() {
             rows.push(format!("{},{},{},{},{cpk}", s["step"].as_str().unwrap(), l["level"].as_str().unwrap(), l["cp"], l["cost"]));
         }
     }
-    let expected: Vec<String> = CSV.lines().skip(1).map(|l| l.replace(",10,", ",10.0,").replace(",30,", ",30.0,").replace(",5,", ",5.0,").replace(",40,", ",40.0,").replace(",95,", ",95.0,").replace(",200,", ",200.0,")).collect();
+    let expected: Vec<String> = CSV
+        .lines()
+        .skip(1)
+        .map(|l| {
+            l.replace(",10,", ",10.0,")
+                .replace(",30,", ",30.0,")
+                .replace(",5,", ",5.0,")
+                .replace(",40,", ",40.0,")
+                .replace(",95,", ",95.0,")
+                .replace(",200,", ",200.0,")
+        })
+        .collect();
     assert_eq!(rows, expected);
 
     // As CSV: the same table, parsed back.
@@ -56,7 +67,8 @@ async fn a_csv_table_round_trips_through_the_api() {
 
     // A new version as CSV, with the currency as a column.
     let v2 = "characteristic,level,cp,cost,currency\nwarhead,LQ,0.8335,11,EUR\nwarhead_chamber,SQ,1.165,5,EUR\npropellant,SQ,1.165,5,EUR\nnozzle,LQ,0.8335,40,EUR\n";
-    let res = c.put(format!("{base}/api/cost-tables/{id}")).header("content-type", "text/csv; charset=utf-8").body(v2).send().await.unwrap();
+    let res =
+        c.put(format!("{base}/api/cost-tables/{id}")).header("content-type", "text/csv; charset=utf-8").body(v2).send().await.unwrap();
     assert_eq!(res.status(), StatusCode::OK);
     let put: Value = res.json().await.unwrap();
     assert_eq!((put["version"].as_i64(), put["table"]["steps"][0]["levels"][0]["cost"].as_f64()), (Some(2), Some(11.0)));
@@ -86,7 +98,8 @@ fn the_cli_reads_a_csv_table() {
     let path = dir.join("costs.csv");
     std::fs::write(&path, CSV).unwrap();
     let run = |extra: &[&str]| {
-        let mut args = vec!["optimize", "--cost-table", path.to_str().unwrap(), "--target-area-m2", "80000", "--samples", "40", "--no-confirm"];
+        let mut args =
+            vec!["optimize", "--cost-table", path.to_str().unwrap(), "--target-area-m2", "80000", "--samples", "40", "--no-confirm"];
         args.extend_from_slice(extra);
         std::process::Command::new(env!("CARGO_BIN_EXE_tolplan")).args(&args).output().unwrap()
     };

@@ -16,7 +16,13 @@ fn example(file: &str) -> String {
 #[test]
 fn the_cli_proves_the_cheapest_mix() {
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_tolplan"))
-        .args(["optimize", "--design", &example("eight-characteristics.json"), "--cost-table", &example("eight-characteristics-costs.json")])
+        .args([
+            "optimize",
+            "--design",
+            &example("eight-characteristics.json"),
+            "--cost-table",
+            &example("eight-characteristics-costs.json"),
+        ])
         .args(["--target-area-m2", "90000", "--samples", "100", "--json"])
         .output()
         .unwrap();

@@ -34,7 +34,15 @@ fn each_error_alone_makes_an_imperfect_rocket() {
         ("warhead", Imperfections::none().with(0, ErrorValue::Vector(m)), true),
         ("warhead_chamber", Imperfections::none().with(1, ErrorValue::Vector(m)), true),
         ("propellant", Imperfections::none().with(2, ErrorValue::Vector(m)), true),
-        ("all", Imperfections::none().with(0, ErrorValue::Vector(m)).with(1, ErrorValue::Vector(m)).with(2, ErrorValue::Vector(m)).with(3, ErrorValue::Vector(m)), true),
+        (
+            "all",
+            Imperfections::none()
+                .with(0, ErrorValue::Vector(m))
+                .with(1, ErrorValue::Vector(m))
+                .with(2, ErrorValue::Vector(m))
+                .with(3, ErrorValue::Vector(m)),
+            true,
+        ),
     ];
     for (name, imp, moves_cg) in cases {
         let s = r.assemble(&imp).mass_state(0.0);

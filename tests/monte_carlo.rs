@@ -108,16 +108,15 @@ fn at_the_validation_limits_every_rocket_flies() {
     let rocket = std::sync::Arc::new(Rocket::reference());
     let list = rocket.characteristics.clone();
     let lowest = Quality::Cp(MIN_CP);
-    let mut mixes: Vec<QualityMix> =
-        list.iter().map(|c| QualityMix::uniform(&list, Quality::Perfect).with(&c.name, lowest)).collect();
+    let mut mixes: Vec<QualityMix> = list.iter().map(|c| QualityMix::uniform(&list, Quality::Perfect).with(&c.name, lowest)).collect();
     mixes.push(QualityMix::uniform(&list, lowest));
     let shifted = list.iter().fold(QualityMix::new(), |m, c| {
         m.with(&c.name, QualitySpec { quality: lowest, centring: Centring::Mean(c.lsl + 0.99 * (c.usl - c.lsl)) })
     });
-    let runs = mixes.into_iter().map(|mix| (Scenario::default(), mix)).chain([
-        (Scenario { aim: Aim::QeDeg(MIN_QE_DEG), ..Scenario::default() }, shifted.clone()),
-        (Scenario::default(), shifted),
-    ]);
+    let runs = mixes
+        .into_iter()
+        .map(|mix| (Scenario::default(), mix))
+        .chain([(Scenario { aim: Aim::QeDeg(MIN_QE_DEG), ..Scenario::default() }, shifted.clone()), (Scenario::default(), shifted)]);
     for (scenario, mix) in runs {
         let req = EvaluationRequest { scenario, mix: mix.clone(), samples: 1000, seed: 1 };
         let p = Prepared::new(rocket.clone(), req, FlightOptions::default()).unwrap();

@@ -33,9 +33,10 @@ fn sigma_se(sigma: f64, kurtosis: f64, n: f64) -> f64 {
 
 #[test]
 fn the_nine_cases_at_5000_rockets_agree_with_model_2_after_the_change_of_draws() {
-    let recorded: Value =
-        serde_json::from_str(&std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/paper_cases_model2_5000.json")).unwrap())
-            .unwrap();
+    let recorded: Value = serde_json::from_str(
+        &std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/paper_cases_model2_5000.json")).unwrap(),
+    )
+    .unwrap();
     let n = recorded["samples"].as_u64().unwrap();
     assert_eq!(n, 5000);
 

@@ -102,7 +102,9 @@ fn torque_free_body_keeps_angular_momentum_and_kinetic_energy() {
     // Earth) and so is ½ Ωᵀ I Ω, also for a tensor with products of inertia.
     let rocket = vacuum_rocket();
     let env = flat_env();
-    let imp = Imperfections::none().with(1, ErrorValue::Vector(Misalignment::from_deg(3.0, 40.0))).with(2, ErrorValue::Vector(Misalignment::from_deg(2.0, 200.0)));
+    let imp = Imperfections::none()
+        .with(1, ErrorValue::Vector(Misalignment::from_deg(3.0, 40.0)))
+        .with(2, ErrorValue::Vector(Misalignment::from_deg(2.0, 200.0)));
     let body = rocket.assemble(&imp);
     let ms = body.mass_state(AFTER_BURNOUT_S);
     assert!(ms.inertia_kg_m2[(0, 1)].abs() > 1e-4 && ms.inertia_kg_m2[(0, 2)].abs() > 1e-4, "the test needs products of inertia");
@@ -143,7 +145,9 @@ fn rk4_converges_at_fourth_order_on_the_flight_model() {
     // (ωh ≤ 0.3 here, from n = 200 steps per second); 14–18 allows for the higher-order terms.
     let rocket = smooth_rocket();
     let env = Environment::new(&Scenario::default()).unwrap();
-    let imp = Imperfections::none().with(3, ErrorValue::Vector(Misalignment::from_deg(0.05, 30.0))).with(1, ErrorValue::Vector(Misalignment::from_deg(0.1, 120.0)));
+    let imp = Imperfections::none()
+        .with(3, ErrorValue::Vector(Misalignment::from_deg(0.05, 30.0)))
+        .with(1, ErrorValue::Vector(Misalignment::from_deg(0.1, 120.0)));
     let model = G6dof::new(&rocket, rocket.assemble(&imp), &env, 0.0);
     let ms = model.body.mass_state(5.0);
     let lat = 45f64.to_radians();

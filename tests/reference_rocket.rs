@@ -3,8 +3,8 @@
 
 use tolplan::flight::{Environment, FlightOptions, Scenario, ideal_flight_at_range, max_range};
 use tolplan::paper::calibration;
-use tolplan::rocket::{PartRole, Rocket};
 use tolplan::rocket::calibration::{self as values, REFERENCE};
+use tolplan::rocket::{PartRole, Rocket};
 
 fn within(value: f64, paper: f64, rel: f64) -> bool {
     (value / paper - 1.0).abs() <= rel

@@ -95,7 +95,10 @@ pub fn check_coverage(list: &[Characteristic], table: &CostTable, goal: &GoalSpe
     let known = |n: &str| list.iter().any(|c| c.name == n);
     for (i, st) in table.steps.iter().enumerate() {
         if !known(&st.step) {
-            return invalid("cost_table_id", format!("the cost table prices {:?} (steps[{i}]), which is not a characteristic of the design ({})", st.step, names()));
+            return invalid(
+                "cost_table_id",
+                format!("the cost table prices {:?} (steps[{i}]), which is not a characteristic of the design ({})", st.step, names()),
+            );
         }
     }
     for (name, q) in goal.held.iter() {
@@ -108,7 +111,10 @@ pub fn check_coverage(list: &[Characteristic], table: &CostTable, goal: &GoalSpe
         q.error_model(c, &format!("held.{name}"))?;
     }
     if let Some(c) = list.iter().find(|c| table.levels(&c.name).is_none() && goal.held.get(&c.name).is_none()) {
-        return invalid(format!("held.{}", c.name), format!("the cost table does not price {:?}: give the quality it is held at, or price it", c.name));
+        return invalid(
+            format!("held.{}", c.name),
+            format!("the cost table does not price {:?}: give the quality it is held at, or price it", c.name),
+        );
     }
     Ok(())
 }

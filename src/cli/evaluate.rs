@@ -54,12 +54,8 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         None => tolplan::rocket::reference_design(),
     };
     let rocket = Rocket::new(design)?;
-    let req = EvaluationRequest {
-        scenario: Scenario { aim: Aim::RangeM(args.range_m), ..Default::default() },
-        mix,
-        samples,
-        seed: args.seed,
-    };
+    let req =
+        EvaluationRequest { scenario: Scenario { aim: Aim::RangeM(args.range_m), ..Default::default() }, mix, samples, seed: args.seed };
     req.validate().map_err(flag)?;
     // A bar on the terminal for long runs; hidden when stderr is not a terminal.
     let bar = ProgressBar::new(samples);

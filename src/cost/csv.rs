@@ -21,7 +21,10 @@ pub fn from_csv(text: &str, currency: Option<&str>) -> Result<CostTable, Validat
     let column = |name: &str| header.iter().position(|h| h == name);
     for (i, h) in header.iter().enumerate() {
         if !REQUIRED.contains(&h.as_str()) && !OPTIONAL.contains(&h.as_str()) {
-            return invalid(format!("line 1, column {}", i + 1), format!("{h:?} is not a column of a cost table (characteristic, level, cp, cost, and optionally cpk, currency)"));
+            return invalid(
+                format!("line 1, column {}", i + 1),
+                format!("{h:?} is not a column of a cost table (characteristic, level, cp, cost, and optionally cpk, currency)"),
+            );
         }
         if header[..i].contains(h) {
             return invalid(format!("line 1, column {}", i + 1), format!("{h:?} is given twice"));
@@ -29,7 +32,12 @@ pub fn from_csv(text: &str, currency: Option<&str>) -> Result<CostTable, Validat
     }
     let mut at = [0usize; 4];
     for (slot, name) in at.iter_mut().zip(REQUIRED) {
-        *slot = column(name).ok_or_else(|| ValidationError::new("line 1", format!("has no {name:?} column (a cost table has characteristic, level, cp, cost, and optionally cpk, currency)")))?;
+        *slot = column(name).ok_or_else(|| {
+            ValidationError::new(
+                "line 1",
+                format!("has no {name:?} column (a cost table has characteristic, level, cp, cost, and optionally cpk, currency)"),
+            )
+        })?;
     }
     let (cpk_at, currency_at) = (column("cpk"), column("currency"));
 

@@ -55,7 +55,9 @@ impl CostTable {
             return invalid("steps", "must price at least one characteristic");
         }
         for (i, s) in self.steps.iter().enumerate() {
-            let name_ok = !s.step.is_empty() && s.step.len() <= 64 && s.step.bytes().all(|b| b.is_ascii_lowercase() || b.is_ascii_digit() || b == b'_');
+            let name_ok = !s.step.is_empty()
+                && s.step.len() <= 64
+                && s.step.bytes().all(|b| b.is_ascii_lowercase() || b.is_ascii_digit() || b == b'_');
             if !name_ok {
                 return invalid(format!("steps[{i}].step"), "must be a characteristic's name: 1 to 64 characters of a-z, 0-9 and _");
             }

@@ -100,7 +100,14 @@ impl Prepared {
 
     /// The run's fixed inputs, for [`super::runner`].
     pub fn monte_carlo(&self) -> MonteCarlo<'_> {
-        MonteCarlo { rocket: &self.rocket, env: &self.env, qe_rad: self.qe_rad, errors: &self.errors, other: &self.other, options: self.options }
+        MonteCarlo {
+            rocket: &self.rocket,
+            env: &self.env,
+            qe_rad: self.qe_rad,
+            errors: &self.errors,
+            other: &self.other,
+            options: self.options,
+        }
     }
 
     pub fn rocket(&self) -> &Rocket {
@@ -147,7 +154,7 @@ mod tests {
     use super::*;
     use crate::dispersion::evaluate;
     use crate::flight::{FlightError, Scenario};
-    use crate::quality::{Quality};
+    use crate::quality::Quality;
     use crate::rocket::reference_design;
 
     fn request(aim: Aim, samples: u64) -> EvaluationRequest {

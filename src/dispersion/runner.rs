@@ -32,7 +32,12 @@ impl ErrorDraw {
         Ok(list
             .iter()
             .zip(mix.error_models(list)?)
-            .map(|(c, m)| ErrorDraw { key: crate::quality::draw_key(seed, &c.name), sigma_si: m.sigma_si, mean_si: m.error_mean_si, vector: c.kind.is_vector() })
+            .map(|(c, m)| ErrorDraw {
+                key: crate::quality::draw_key(seed, &c.name),
+                sigma_si: m.sigma_si,
+                mean_si: m.error_mean_si,
+                vector: c.kind.is_vector(),
+            })
             .collect())
     }
 

@@ -167,10 +167,8 @@ impl<'a> G6dof<'a> {
         ) * qsd;
         // Moved to the actual centre of gravity (§4.3), and eq. (23) as a cross product.
         let m_fins = (body.fin_moment_nose_per_qs_cl - ms.cg_m.cross(&body.fin_force_per_qs_cl)) * qs_cl;
-        let m_aero = m_rp
-            + (body.moment_reference_m - ms.cg_m).cross(&f_aero)
-            + (body.warhead_force_point_m - ms.cg_m).cross(&f_warhead)
-            + m_fins;
+        let m_aero =
+            m_rp + (body.moment_reference_m - ms.cg_m).cross(&f_aero) + (body.warhead_force_point_m - ms.cg_m).cross(&f_warhead) + m_fins;
         let r_nozzle = body.nozzle_point_m - ms.cg_m;
         let m_thrust = r_nozzle.cross(&f_thrust);
         let burn_rate = -ms.mass_rate_kg_s;

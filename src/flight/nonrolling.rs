@@ -137,7 +137,9 @@ mod tests {
         use crate::integrate::{Adaptive, AdaptiveSettings, Dop853};
         let rocket = Rocket::reference();
         let env = Environment::new(&Scenario::default()).unwrap();
-        let imperfect = Imperfections::none().with(0, ErrorValue::Vector(Misalignment::from_deg(0.2, 10.0))).with(3, ErrorValue::Vector(Misalignment::from_deg(0.3, 40.0)));
+        let imperfect = Imperfections::none()
+            .with(0, ErrorValue::Vector(Misalignment::from_deg(0.2, 10.0)))
+            .with(3, ErrorValue::Vector(Misalignment::from_deg(0.3, 40.0)));
         let model = G6dof::new(&rocket, rocket.assemble(&imperfect), &env, 0.3);
         let mut scale = FlightState::repeat(1.0);
         scale.fixed_rows_mut::<3>(0).copy_from(&env.earth.position_to_metres().map(|m| 1.0 / m));

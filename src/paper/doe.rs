@@ -43,7 +43,12 @@ pub fn doe(rocket: &Rocket, opts: &FlightOptions) -> Result<Doe, EvaluationError
     let prepared = Prepared::new(Arc::new(rocket.clone()), request, *opts)?;
     // The paper's four, by name, in its order.
     let index = |name: &str| {
-        rocket.characteristic(name).ok_or_else(|| EvaluationError::Invalid(crate::error::ValidationError::new("design", format!("the DOE needs the paper's characteristic {name:?}"))))
+        rocket.characteristic(name).ok_or_else(|| {
+            EvaluationError::Invalid(crate::error::ValidationError::new(
+                "design",
+                format!("the DOE needs the paper's characteristic {name:?}"),
+            ))
+        })
     };
     let ks = [index("warhead")?, index("warhead_chamber")?, index("propellant")?, index("nozzle")?];
     let sigma = |k: usize| Quality::Low.sigma(&rocket.characteristics[ks[k]]);

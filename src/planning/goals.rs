@@ -163,7 +163,8 @@ impl Planner {
             .await?
             .ok_or_else(|| PlanningError::Conflict(format!("surface {surface_id} is still being computed")))?;
         let table = cost_table.table.clone();
-        let points = tokio::task::spawn_blocking(move || tradeoff(&surface, &table, area_kind, &crate::quality::QualityMix::new())).await??;
+        let points =
+            tokio::task::spawn_blocking(move || tradeoff(&surface, &table, area_kind, &crate::quality::QualityMix::new())).await??;
         Ok(Tradeoff { cost_table, surface_id, area_kind, points })
     }
 

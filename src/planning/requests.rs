@@ -85,12 +85,7 @@ impl StoredRequest {
     }
 
     pub fn engine_request(&self) -> EvaluationRequest {
-        EvaluationRequest {
-            scenario: self.scenario.clone(),
-            mix: self.mix.clone(),
-            samples: self.samples,
-            seed: self.seed,
-        }
+        EvaluationRequest { scenario: self.scenario.clone(), mix: self.mix.clone(), samples: self.samples, seed: self.seed }
     }
 
     /// SHA-256 of the canonical JSON (serde writes fields in declaration order, floats shortest
@@ -140,8 +135,9 @@ impl SurfaceBody {
     /// The scenario and sample count as an evaluation checks them.
     pub fn validate(&self) -> Result<(), ValidationError> {
         // The mix is the design's to check; an empty one checks the rest.
-        EvaluationRequest { scenario: self.scenario.clone(), mix: QualityMix::new(), samples: self.samples, seed: self.seed }.validate()
-        .map_err(in_scenario)
+        EvaluationRequest { scenario: self.scenario.clone(), mix: QualityMix::new(), samples: self.samples, seed: self.seed }
+            .validate()
+            .map_err(in_scenario)
     }
 }
 

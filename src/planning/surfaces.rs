@@ -86,7 +86,9 @@ impl Planner {
             return Ok(SurfaceState::Computing { runs_done: done.len(), runs_total });
         }
         let variances: Vec<(RunRole, RunVariance)> = done.iter().map(|(role, _, v)| (role.clone(), v.clone())).collect();
-        let request = SurfaceRecord::decode_request(&self.store.surface(id).await?.ok_or_else(|| PlanningError::NotFound(format!("no surface {id}")))?)?;
+        let request = SurfaceRecord::decode_request(
+            &self.store.surface(id).await?.ok_or_else(|| PlanningError::NotFound(format!("no surface {id}")))?,
+        )?;
         let list = self.design_of(request.rocket_id).await?.characteristics().into_owned();
         let fit = tokio::task::spawn_blocking(move || fit_from_runs(&list, &variances))
             .await?

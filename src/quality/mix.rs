@@ -121,7 +121,11 @@ impl<'de> Deserialize<'de> for QualitySpec {
         fn bad<E: serde::de::Error>(msg: impl fmt::Display) -> E {
             E::custom(msg)
         }
-        match Raw::deserialize(d).map_err(|_: D::Error| bad::<D::Error>("a quality is a level (LQ, SQ, HQ, none), a Cp from 0.1 to 10, or an object {\"level\" or \"cp\", and \"mean\" or \"cpk\"}"))? {
+        match Raw::deserialize(d).map_err(|_: D::Error| {
+            bad::<D::Error>(
+                "a quality is a level (LQ, SQ, HQ, none), a Cp from 0.1 to 10, or an object {\"level\" or \"cp\", and \"mean\" or \"cpk\"}",
+            )
+        })? {
             Raw::Plain(quality) => Ok(quality.into()),
             Raw::Full(f) => {
                 let quality = match (f.level, f.cp) {
@@ -175,7 +179,16 @@ impl QualitySpec {
             Centring::Centred => c.centre(),
             Centring::Mean(m) => {
                 if !(m.is_finite() && m > c.lsl && m < c.usl) {
-                    return invalid(field, format!("the mean must lie within the limits ({}, {}) {} (got {})", Shown(c.lsl), Shown(c.usl), c.unit.as_str(), Shown(m)));
+                    return invalid(
+                        field,
+                        format!(
+                            "the mean must lie within the limits ({}, {}) {} (got {})",
+                            Shown(c.lsl),
+                            Shown(c.usl),
+                            c.unit.as_str(),
+                            Shown(m)
+                        ),
+                    );
                 }
                 m
             }
@@ -250,7 +263,13 @@ impl QualityMix {
             .map(|c| {
                 let field = format!("mix.{}", c.name);
                 let q = self.0.get(&c.name).ok_or_else(|| {
-                    ValidationError::new(&field, format!("is missing: give a quality for every characteristic ({})", list.iter().map(|c| c.name.as_str()).collect::<Vec<_>>().join(", ")))
+                    ValidationError::new(
+                        &field,
+                        format!(
+                            "is missing: give a quality for every characteristic ({})",
+                            list.iter().map(|c| c.name.as_str()).collect::<Vec<_>>().join(", ")
+                        ),
+                    )
                 })?;
                 q.error_model(c, &field)
             })

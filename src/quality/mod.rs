@@ -225,7 +225,11 @@ mod tests {
         let nozzle = &l[3];
         // Cp 1 centred: ±3σ at the limits, 2700 ppm out (2·Φ(−3) = 0.0027).
         let centred = QualityMix::new().with("nozzle", Quality::Cp(1.0));
-        let r = CharacteristicReport::new(nozzle, *centred.get("nozzle").unwrap(), centred.get("nozzle").unwrap().error_model(nozzle, "mix.nozzle").unwrap());
+        let r = CharacteristicReport::new(
+            nozzle,
+            *centred.get("nozzle").unwrap(),
+            centred.get("nozzle").unwrap().error_model(nozzle, "mix.nozzle").unwrap(),
+        );
         assert!((r.ppm_out_of_spec - 2699.8).abs() < 0.1, "{}", r.ppm_out_of_spec);
         assert!((r.cpk.unwrap() - 1.0).abs() < 1e-12 && r.mean == 0.0);
         // Cp 1.33, Cpk 1: the mean 1σ off the middle, towards USL; 3σ to USL, 5σ to LSL.

@@ -143,4 +143,3 @@ impl Characteristic {
         0.5 * (self.lsl + self.usl)
     }
 }
-

@@ -196,7 +196,12 @@ impl RocketDesign {
                     check_station("warhead_joint_station_m", joint, self.length_m)?;
                     check_station("propellant_pivot_station_m", pivot, self.length_m)?;
                 }
-                _ => return fail("characteristics", "list the product's characteristics (or, as older designs did, give warhead_joint_station_m and propellant_pivot_station_m for the paper's four)"),
+                _ => {
+                    return fail(
+                        "characteristics",
+                        "list the product's characteristics (or, as older designs did, give warhead_joint_station_m and propellant_pivot_station_m for the paper's four)",
+                    );
+                }
             }
         }
         self.validate_parts()?;

@@ -36,9 +36,8 @@ fn valid_name(name: &str) -> bool {
 /// warhead group (with the explosive) about the joint, the propellant error tilts the grain about
 /// `propellant_pivot_station_m`, the nozzle error tilts the thrust.
 pub fn paper_characteristics(design: &RocketDesign) -> Vec<Characteristic> {
-    let names = |roles: &[PartRole]| -> Vec<String> {
-        design.parts.iter().filter(|p| roles.contains(&p.role)).map(|p| p.name.clone()).collect()
-    };
+    let names =
+        |roles: &[PartRole]| -> Vec<String> { design.parts.iter().filter(|p| roles.contains(&p.role)).map(|p| p.name.clone()).collect() };
     let tilt = |name: &str, label: &str, parts: Vec<String>, pivot: f64, nose_force: bool, half_width_deg: f64| Characteristic {
         name: name.into(),
         label: label.into(),
@@ -105,7 +104,10 @@ pub fn compile(design: &RocketDesign, list: &[Characteristic]) -> Result<Vec<Eff
         }
         if !c.kind.units().contains(&c.unit) {
             let allowed: Vec<&str> = c.kind.units().iter().map(|u| u.as_str()).collect();
-            return invalid(at("unit"), format!("a {} characteristic's limits are in {} (got {})", c.kind.as_str(), allowed.join(" or "), c.unit.as_str()));
+            return invalid(
+                at("unit"),
+                format!("a {} characteristic's limits are in {} (got {})", c.kind.as_str(), allowed.join(" or "), c.unit.as_str()),
+            );
         }
         for (f, v) in [("lsl", c.lsl), ("usl", c.usl)] {
             if !v.is_finite() {
@@ -158,7 +160,10 @@ pub fn compile(design: &RocketDesign, list: &[Characteristic]) -> Result<Vec<Eff
                 expect(true, false, true, false)?;
                 let pivot = c.pivot_station_m.unwrap_or_default();
                 if !(pivot.is_finite() && (0.0..=design.length_m).contains(&pivot)) {
-                    return invalid(at("pivot_station_m"), format!("must lie on the body, 0 to {} m (got {})", design.length_m, Shown(pivot)));
+                    return invalid(
+                        at("pivot_station_m"),
+                        format!("must lie on the body, 0 to {} m (got {})", design.length_m, Shown(pivot)),
+                    );
                 }
                 nose_forces += usize::from(c.nose_force);
                 Effect::PartTilt { parts: parts(&at("parts"))?, pivot_station_m: pivot, nose_force: c.nose_force }

@@ -115,7 +115,11 @@ fn stability_and_damping(rocket: &Rocket) -> Result<(), ValidationError> {
         if pitch_damping > 0.0 {
             return invalid(
                 format!("aerodynamics.cmq[{i}]"),
-                format!("C_mq + C_mα̇ is +{} at Mach {}: the pitch motion would grow, not damp; it must be at most 0", Shown(pitch_damping), Shown(mach)),
+                format!(
+                    "C_mq + C_mα̇ is +{} at Mach {}: the pitch motion would grow, not damp; it must be at most 0",
+                    Shown(pitch_damping),
+                    Shown(mach)
+                ),
             );
         }
         if a.clp[i] > 0.0 {

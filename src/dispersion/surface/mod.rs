@@ -208,7 +208,12 @@ impl Surface {
         runs.iter()
             .map(|r| {
                 let (_, _, predicted) = self.predict(&r.mix);
-                SurfaceCheck { mix: r.mix.clone(), direct_area_m2: r.area_m2, predicted_area_m2: predicted, residual: predicted / r.area_m2 - 1.0 }
+                SurfaceCheck {
+                    mix: r.mix.clone(),
+                    direct_area_m2: r.area_m2,
+                    predicted_area_m2: predicted,
+                    residual: predicted / r.area_m2 - 1.0,
+                }
             })
             .collect()
     }
@@ -282,7 +287,13 @@ impl RunVariance {
     /// The variances of an evaluation's summary.
     pub fn of(e: &EvaluationResult) -> Self {
         let d = &e.dispersion;
-        RunVariance { mix: e.mix.clone(), n: d.n, range_var_m2: d.range.sd_m.powi(2), drift_var_m2: d.drift.sd_m.powi(2), area_m2: d.area_m2 }
+        RunVariance {
+            mix: e.mix.clone(),
+            n: d.n,
+            range_var_m2: d.range.sd_m.powi(2),
+            drift_var_m2: d.drift.sd_m.powi(2),
+            area_m2: d.area_m2,
+        }
     }
 }
 

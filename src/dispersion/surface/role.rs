@@ -39,7 +39,10 @@ impl FromStr for RunRole {
     type Err = ValidationError;
     fn from_str(s: &str) -> Result<Self, ValidationError> {
         let refuse = || {
-            ValidationError::new("role", format!("{s:?} is not a run role: baseline, single:<name> or check:NN (NN from 01, two digits at least)"))
+            ValidationError::new(
+                "role",
+                format!("{s:?} is not a run role: baseline, single:<name> or check:NN (NN from 01, two digits at least)"),
+            )
         };
         let role = match s.split_once(':') {
             None if s == "baseline" => RunRole::Baseline,
@@ -92,9 +95,7 @@ pub fn plan(list: &[Characteristic], baseline: bool, checks: &[QualityMix]) -> V
 /// Check plans for any product: every characteristic at LQ, at SQ and at HQ, then two mixes of
 /// custom Cp that cycle through the characteristics (so that no two are at the same Cp in both).
 pub fn generic_checks(list: &[Characteristic]) -> Vec<QualityMix> {
-    let cycle = |cps: &[f64]| {
-        list.iter().enumerate().fold(QualityMix::new(), |m, (k, c)| m.with(&c.name, Quality::Cp(cps[k % cps.len()])))
-    };
+    let cycle = |cps: &[f64]| list.iter().enumerate().fold(QualityMix::new(), |m, (k, c)| m.with(&c.name, Quality::Cp(cps[k % cps.len()])));
     vec![
         QualityMix::uniform(list, Quality::Low),
         QualityMix::uniform(list, Quality::Standard),
@@ -128,9 +129,22 @@ mod tests {
 
     #[test]
     fn anything_else_is_refused() {
-        for text in
-            ["", "single", "single:", "single:Fins", "check:", "check:00", "check:1", "check:001", "check:-1", "check:x1", "Check:01", "single:warhead ", "mixed:01", "baseline:1"]
-        {
+        for text in [
+            "",
+            "single",
+            "single:",
+            "single:Fins",
+            "check:",
+            "check:00",
+            "check:1",
+            "check:001",
+            "check:-1",
+            "check:x1",
+            "Check:01",
+            "single:warhead ",
+            "mixed:01",
+            "baseline:1",
+        ] {
             let e = text.parse::<RunRole>().unwrap_err();
             assert_eq!(e.field, "role", "{text:?}");
             assert!(serde_json::from_str::<RunRole>(&format!("{text:?}")).is_err(), "{text:?}");

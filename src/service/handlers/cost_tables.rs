@@ -80,7 +80,9 @@ pub async fn create_cost_table(
 ) -> ApiResult<(StatusCode, Json<Value>)> {
     let q = query(q)?;
     let (name, table) = if is_csv(&req) {
-        let name = q.name.clone().ok_or_else(|| ApiError::Invalid(crate::error::ValidationError::new("name", "give the table's name in the query (?name=...) with a CSV body")))?;
+        let name = q.name.clone().ok_or_else(|| {
+            ApiError::Invalid(crate::error::ValidationError::new("name", "give the table's name in the query (?name=...) with a CSV body"))
+        })?;
         (name, csv_table(req, q.currency.as_deref()).await?)
     } else {
         let ApiJson(body) = ApiJson::<CostTableBody>::from_request(req, &()).await?;
