@@ -7,7 +7,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use tolplan::dispersion::{self, EvaluationRequest, MAX_SAMPLES, MIN_SAMPLES};
 use tolplan::error::ValidationError;
 use tolplan::flight::{Aim, FlightOptions, Scenario};
-use tolplan::quality::{MeanShifts, QualityMix};
+use tolplan::quality::QualityMix;
 use tolplan::rocket::{Rocket, RocketDesign};
 
 use super::{CliError, read_json};
@@ -54,13 +54,8 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         None => tolplan::rocket::reference_design(),
     };
     let rocket = Rocket::new(design)?;
-    let req = EvaluationRequest {
-        scenario: Scenario { aim: Aim::RangeM(args.range_m), ..Default::default() },
-        mix,
-        mean_shifts: MeanShifts::default(),
-        samples,
-        seed: args.seed,
-    };
+    let req =
+        EvaluationRequest { scenario: Scenario { aim: Aim::RangeM(args.range_m), ..Default::default() }, mix, samples, seed: args.seed };
     req.validate().map_err(flag)?;
     // A bar on the terminal for long runs; hidden when stderr is not a terminal.
     let bar = ProgressBar::new(samples);
@@ -88,5 +83,28 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     println!("  range-drift correlation      {:>10.3}     (p = {:.3})", d.correlation, d.correlation_p);
     let sw = |a: &tolplan::dispersion::AxisStats| a.shapiro_p.map_or("n/a".to_string(), |p| format!("{p:.3}"));
     println!("  Shapiro-Wilk p  range {}  drift {}", sw(&d.range), sw(&d.drift));
+    print_characteristics(&e.characteristics);
     Ok(())
+}
+
+/// Each characteristic as its process makes it: σ and mean in its unit, Cp, Cpk, parts per million
+/// outside the specification limits.
+pub fn print_characteristics(list: &[tolplan::quality::CharacteristicReport]) {
+    println!("  characteristic        quality      unit      LSL      USL        σ     mean     Cp    Cpk  out of spec");
+    let opt = |x: Option<f64>| x.map_or("-".to_string(), |v| format!("{v:.3}"));
+    for c in list {
+        println!(
+            "  {:<20}  {:<11}  {:<7} {:>8} {:>8} {:>8.4} {:>8.4} {:>6} {:>6}  {:>8.1} ppm",
+            c.name,
+            c.quality,
+            c.unit,
+            c.lsl,
+            c.usl,
+            c.sigma,
+            c.mean,
+            opt(c.cp),
+            opt(c.cpk),
+            c.ppm_out_of_spec
+        );
+    }
 }

@@ -13,17 +13,21 @@ use tolplan::dispersion::surface::build;
 use tolplan::dispersion::{self, EvaluationRequest, MAX_SAMPLES, MIN_SAMPLES};
 use tolplan::error::ValidationError;
 use tolplan::flight::{Aim, FlightOptions, Scenario};
-use tolplan::quality::MeanShifts;
+use tolplan::quality::QualityMix;
 use tolplan::rocket::{Rocket, RocketDesign};
 
 use super::{CliError, read_json};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// The cost table (JSON): {"currency": "EUR", "steps": [{"step": "nozzle", "levels":
-    /// [{"level": "LQ", "cp": 0.8335, "cost": 40.0}, ...]}, ...]}.
+    /// The cost table: JSON, {"currency": "EUR", "steps": [{"step": "nozzle", "levels":
+    /// [{"level": "LQ", "cp": 0.8335, "cost": 40.0}, ...]}, ...]}, or a .csv file with the columns
+    /// characteristic,level,cp,cost and optionally cpk, currency.
     #[arg(long, value_name = "FILE")]
     cost_table: PathBuf,
+    /// The currency of a CSV cost table that has no currency column.
+    #[arg(long)]
+    currency: Option<String>,
     /// The dispersion area the mix must meet, m².
     #[arg(long, allow_negative_numbers = true)]
     target_area_m2: f64,
@@ -46,6 +50,9 @@ pub struct Args {
     /// A rocket design (JSON) instead of the reference rocket.
     #[arg(long, value_name = "FILE")]
     design: Option<PathBuf>,
+    /// Qualities of the characteristics the cost table does not price, e.g. fin_cant=SQ,impulse=1.2.
+    #[arg(long, value_name = "NAME=QUALITY,...", default_value = "")]
+    held: String,
     /// Skip the confirming Monte Carlo run of the chosen mix.
     #[arg(long)]
     no_confirm: bool,
@@ -71,8 +78,7 @@ fn flag(e: ValidationError) -> ValidationError {
 }
 
 pub fn run(args: &Args) -> Result<(), CliError> {
-    let table: CostTable = read_json(&args.cost_table)?;
-    table.validate().map_err(|e| CliError::Failed(format!("{}: {e}", args.cost_table.display())))?;
+    let table = read_cost_table(&args.cost_table, args.currency.as_deref())?;
     let goal = GoalSpec {
         target_area_m2: args.target_area_m2,
         area_kind: match args.area_kind {
@@ -80,6 +86,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
             Kind::Ellipse95 => AreaKind::Ellipse95,
         },
         confidence: args.confidence,
+        held: args.held.parse::<QualityMix>().map_err(|e| ValidationError::new(e.field.replacen("mix", "--held", 1), e.rule))?,
     };
     goal.validate().map_err(flag)?;
     if !(MIN_SAMPLES..=MAX_SAMPLES).contains(&args.samples) {
@@ -92,6 +99,8 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         None => tolplan::rocket::reference_design(),
     };
     let rocket = Rocket::new(design)?;
+    // Before any flight: the table and the held qualities must cover the design.
+    tolplan::allocation::goal::check_coverage(&rocket.characteristics, &table, &goal).map_err(|e| cli_field(e, args))?;
     let scenario = Scenario { aim: Aim::RangeM(args.range_m), ..Default::default() };
     scenario.validate().map_err(flag)?;
     let opts = FlightOptions::default();
@@ -101,23 +110,14 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         }
     })
     .map_err(|e| CliError::Failed(e.to_string()))?;
-    let solution = solve_goal(&fitted.surface, &table, &goal)?;
+    let solution = solve_goal(&fitted.surface, &table, &goal).map_err(|e| cli_field(e, args))?;
     let confirmation = if args.no_confirm {
         None
     } else {
-        let req = EvaluationRequest {
-            scenario,
-            mix: solution.quality_mix(),
-            mean_shifts: MeanShifts::default(),
-            samples: args.samples,
-            seed: args.seed,
-        };
+        let req = EvaluationRequest { scenario, mix: solution.quality_mix(), samples: args.samples, seed: args.seed };
         let e =
             dispersion::evaluate(&rocket, &req, &opts, &|_| {}, &AtomicBool::new(false)).map_err(|e| CliError::Failed(e.to_string()))?;
-        let area = match goal.area_kind {
-            AreaKind::Paper => e.dispersion.area_m2,
-            AreaKind::Ellipse95 => e.dispersion.ellipse95_area_m2,
-        };
+        let area = goal.area_kind.of(&e.dispersion);
         Some((area, area <= goal.target_area_m2))
     };
     if args.json {
@@ -130,14 +130,24 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         println!("{}", serde_json::to_string_pretty(&v).map_err(|e| CliError::Failed(e.to_string()))?);
         return Ok(());
     }
-    print_summary(&solution, confirmation);
+    print_summary(&rocket, &solution, confirmation);
+    print_drivers(&fitted.surface, &solution.quality_mix());
     Ok(())
 }
 
-fn print_summary(s: &Solution, confirmation: Option<(f64, bool)>) {
-    // In the paper's order of the steps.
+/// A goal's field as the command line names it.
+fn cli_field(e: ValidationError, args: &Args) -> ValidationError {
+    match e.field.strip_prefix("held.") {
+        Some(name) => ValidationError::new(format!("--held {name}"), e.rule),
+        None if e.field == "cost_table_id" => ValidationError::new(args.cost_table.display().to_string(), e.rule),
+        None => e,
+    }
+}
+
+fn print_summary(rocket: &Rocket, s: &Solution, confirmation: Option<(f64, bool)>) {
+    // In the design's order of its characteristics.
     let mix = |m: &std::collections::BTreeMap<String, String>| {
-        tolplan::quality::STEPS.iter().filter_map(|st| m.get(st.name()).map(|l| format!("{}={l}", st.name()))).collect::<Vec<_>>().join(",")
+        rocket.characteristics.iter().filter_map(|c| m.get(&c.name).map(|l| format!("{}={l}", c.name))).collect::<Vec<_>>().join(",")
     };
     let kind = match s.area_kind {
         AreaKind::Paper => "the paper's area",
@@ -184,4 +194,29 @@ fn print_summary(s: &Solution, confirmation: Option<(f64, bool)>) {
         }
         None => println!("  confirming Monte Carlo: skipped"),
     }
+}
+
+/// What drives the chosen mix's dispersion: each characteristic's share of the surface's predicted
+/// range and drift variances.
+fn print_drivers(surface: &tolplan::dispersion::surface::Surface, mix: &tolplan::quality::QualityMix) {
+    let terms = surface.contributions(mix);
+    let (vr, vd) = terms.iter().fold((0.0, 0.0), |(r, d), t| (r + t.1, d + t.2));
+    println!("  what drives it (share of the predicted variance):   range    drift");
+    for (name, r, d) in &terms {
+        println!("    {name:<44} {:>6.1} % {:>6.1} %", 100.0 * r / vr, 100.0 * d / vd);
+    }
+}
+
+/// A cost table from a JSON or (by its `.csv` extension) CSV file, validated; a broken rule is
+/// reported with the file and the field (or the CSV line).
+fn read_cost_table(path: &std::path::Path, currency: Option<&str>) -> Result<CostTable, CliError> {
+    let is_csv = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("csv"));
+    let table: CostTable = if is_csv {
+        let text = std::fs::read_to_string(path).map_err(|source| CliError::Read { path: path.to_owned(), source })?;
+        tolplan::cost::from_csv(&text, currency).map_err(|e| CliError::Failed(format!("{}: {e}", path.display())))?
+    } else {
+        read_json(path)?
+    };
+    table.validate().map_err(|e| CliError::Failed(format!("{}: {e}", path.display())))?;
+    Ok(table)
 }
