@@ -70,7 +70,9 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         return Ok(());
     }
     let d = &e.dispersion;
-    println!("mix {}  ({} rockets, seed {}, QE {:.4} deg)", e.mix, e.samples, e.seed, e.qe_deg);
+    // In the design's order of its characteristics, as the user thinks of them.
+    let mix: Vec<String> = rocket.characteristics.iter().filter_map(|c| e.mix.get(&c.name).map(|q| format!("{}={q}", c.name))).collect();
+    println!("mix {}  ({} rockets, seed {}, QE {:.4} deg)", mix.join(","), e.samples, e.seed, e.qe_deg);
     println!("                 mean        sd [95 % CI]                 95 % PI of one impact");
     for (name, a) in [("range", &d.range), ("drift", &d.drift)] {
         println!(

@@ -50,10 +50,6 @@ fn is_csv(req: &Request) -> bool {
         .is_some_and(|m| m.type_() == mime::TEXT && m.subtype() == mime::CSV)
 }
 
-fn wants_csv(headers: &HeaderMap) -> bool {
-    headers.get(header::ACCEPT).and_then(|v| v.to_str().ok()).is_some_and(|a| a.contains("text/csv"))
-}
-
 fn query(q: Result<Query<CsvQuery>, QueryRejection>) -> Result<CsvQuery, ApiError> {
     q.map(|Query(q)| q).map_err(|e| ApiError::BadRequest { field: None, message: format!("query: {}", e.body_text()) })
 }
@@ -114,7 +110,7 @@ pub async fn update_cost_table(
 /// The latest version, as JSON, or as CSV for `Accept: text/csv`.
 pub async fn get_cost_table(State(s): State<AppState>, Path(id): Path<i64>, headers: HeaderMap) -> ApiResult<Response> {
     let t = s.planner.cost_table(id).await?;
-    if wants_csv(&headers) {
+    if super::accepts_csv(&headers) {
         let disposition = format!("attachment; filename=\"cost-table-{}-v{}.csv\"", t.id, t.version);
         return Ok((
             [(header::CONTENT_TYPE, "text/csv; charset=utf-8".to_string()), (header::CONTENT_DISPOSITION, disposition)],

@@ -159,8 +159,7 @@ async fn json_answer(s: &AppState, id: i64) -> ApiResult<Response> {
 }
 
 pub async fn get_evaluation(State(s): State<AppState>, Path(id): Path<i64>, headers: HeaderMap) -> ApiResult<Response> {
-    let wants_csv = headers.get(header::ACCEPT).and_then(|v| v.to_str().ok()).is_some_and(|a| a.contains("text/csv"));
-    if !wants_csv {
+    if !super::accepts_csv(&headers) {
         return json_answer(&s, id).await;
     }
     s.planner.evaluation(id).await?;

@@ -17,3 +17,8 @@ pub(crate) type ApiResult<T> = Result<T, ApiError>;
 pub async fn not_found() -> ApiError {
     ApiError::NotFound("no such route".into())
 }
+
+/// Whether the client asks for CSV (`Accept: text/csv`) rather than JSON, the default.
+fn accepts_csv(headers: &axum::http::HeaderMap) -> bool {
+    headers.get(axum::http::header::ACCEPT).and_then(|v| v.to_str().ok()).is_some_and(|a| a.contains("text/csv"))
+}
