@@ -71,7 +71,7 @@ fn the_papers_conclusions_hold() {
     // 1's area; the paper: 93, 89, 87 %); without the nozzle error the area falls several-fold
     // (Cases 7–9 below 20 %; the paper: 14, 7, 3 %); the nozzle is the largest effect in the DOE for
     // range and drift; range and drift are uncorrelated (|r| < 0.1). The area ratios against the
-    // paper's are in the README's table (1000 rockets; all nine within ±10 % since the grain turns
+    // paper's are in the README's table (1000 rockets; all nine within 11 % since the grain turns
     // about its forward support, docs/propellant-error.md).
     use tolplan::flight::FlightOptions;
     use tolplan::paper::{doe, largest_factor, run_cases};
