@@ -88,6 +88,16 @@ async fn screenshot(c: &Client, name: &str) -> PathBuf {
     path
 }
 
+/// Saves the cost table on the page as a new table and waits until the page says so.
+async fn save_new_table(c: &Client) {
+    c.find(Locator::Id("save-table")).await.unwrap().click().await.unwrap();
+    c.wait()
+        .at_most(Duration::from_secs(10))
+        .for_element(Locator::XPath("//span[@id='table-status' and contains(., 'Saved as version 1')]"))
+        .await
+        .unwrap();
+}
+
 async fn attr_f64(e: &fantoccini::elements::Element, name: &str) -> f64 {
     e.attr(name).await.unwrap().unwrap().parse().unwrap()
 }
@@ -144,12 +154,7 @@ async fn plan_and_optimise_through_the_page() {
     // Costs and the optimum: save the example table, solve for 60 000 m² at 60 rockets a run.
     c.find(Locator::Id("tab-cost")).await.unwrap().click().await.unwrap();
     wait_for(&c, "#lvl-3-2-cost", 10).await;
-    c.find(Locator::Id("save-table")).await.unwrap().click().await.unwrap();
-    c.wait()
-        .at_most(Duration::from_secs(10))
-        .for_element(Locator::XPath("//span[@id='table-status' and contains(., 'Saved as version 1')]"))
-        .await
-        .unwrap();
+    save_new_table(&c).await;
     set_value(&c, "target-area", "-5").await;
     c.find(Locator::Id("solve")).await.unwrap().click().await.unwrap();
     let msg = c
@@ -286,12 +291,7 @@ async fn the_eight_characteristic_example_is_planned_and_solved_through_the_page
     wait_for(&c, ".step-levels[data-step='impulse'] .level-row:nth-of-type(5)", 20).await;
     assert_eq!(c.find_all(Locator::Css(".step-levels")).await.unwrap().len(), 8);
     set_value(&c, "table-name", "eight").await;
-    c.find(Locator::Id("save-table")).await.unwrap().click().await.unwrap();
-    c.wait()
-        .at_most(Duration::from_secs(10))
-        .for_element(Locator::XPath("//span[@id='table-status' and contains(., 'Saved as version 1')]"))
-        .await
-        .unwrap();
+    save_new_table(&c).await;
     set_value(&c, "target-area", "90000").await;
     set_value(&c, "goal-samples", "60").await;
     c.find(Locator::Id("solve")).await.unwrap().click().await.unwrap();
