@@ -291,9 +291,13 @@ paths:
     post:
       summary: Compute a dispersion surface
       description: >
-        Four evaluations with one error active at low quality fit each step's contribution to the
-        range and drift variances; ten mixed plans check it. All fourteen run as evaluation jobs
-        (and share the evaluations' cache); the fit and its check are stored once they are done.
+        method linear (the default): the impact's derivatives from at most 4N + 1 perturbed flights,
+        and a linearity check at ±3σ, in the request (done at once, 200); a characteristic whose
+        check fails gets its terms from a Monte Carlo run (then 202 while it runs).
+        method monte_carlo: one evaluation per characteristic with only its error active at low
+        quality fits its contribution to the range and drift variances; mixed plans check it. They
+        run as evaluation jobs (and share the evaluations' cache); the fit and its check are stored
+        once they are done.
       requestBody:
         required: true
         content:
@@ -336,6 +340,46 @@ paths:
               schema: { $ref: "#/components/schemas/Surface" }
         "401": { $ref: "#/components/responses/Unauthorized" }
         "404": { $ref: "#/components/responses/NotFound" }
+  /api/surfaces/{id}/contributions:
+    parameters:
+      - $ref: "#/components/parameters/Id"
+    post:
+      summary: What drives the dispersion of any mix on a fitted surface (a Pareto table)
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              type: object
+              required: [mix]
+              additionalProperties: false
+              properties:
+                mix: { $ref: "#/components/schemas/QualityMix" }
+      responses:
+        "200":
+          description: Each term's share of the predicted range and drift variances and of the area, largest area share first.
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [surface_id, method, mix, range_sd_m, drift_sd_m, paper_area_m2, contributions]
+                properties:
+                  surface_id: { type: integer }
+                  method: { $ref: "#/components/schemas/SurfaceMethod" }
+                  mix: { $ref: "#/components/schemas/QualityMix" }
+                  range_sd_m: { type: number }
+                  drift_sd_m: { type: number }
+                  paper_area_m2: { type: number }
+                  contributions: { type: array, items: { $ref: "#/components/schemas/Contribution" } }
+        "400": { $ref: "#/components/responses/BadRequest" }
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "404": { $ref: "#/components/responses/NotFound" }
+        "409":
+          description: The surface is still being computed.
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/Error" }
+        "422": { $ref: "#/components/responses/Invalid" }
   /api/optimisations:
     get:
       summary: Every optimisation goal with its latest solution in brief
@@ -733,10 +777,53 @@ components:
         mix: { $ref: "#/components/schemas/QualityMix" }
         samples: { type: integer, minimum: 4, maximum: 100000, default: 1000 }
         seed: { type: integer, minimum: 0, default: 1 }
+    SurfaceMethod:
+      type: string
+      enum: [linear, monte_carlo]
+      description: "linear: impact derivatives (linear covariance analysis), no sampling error; monte_carlo: one run per characteristic, the paper's method."
+    Contribution:
+      type: object
+      required: [name, range_var_m2, drift_var_m2, range_share, drift_share, area_share]
+      properties:
+        name: { type: string, description: "A characteristic, interactions or other dispersions." }
+        range_var_m2: { type: number }
+        drift_var_m2: { type: number }
+        range_share: { type: number }
+        drift_share: { type: number }
+        area_share: { type: number, description: "Half the sum of the two variance shares: its part of d ln(area)." }
+    Sensitivity:
+      type: object
+      required: [name, unit, vector, step, c_m_per_unit]
+      properties:
+        name: { type: string }
+        unit: { type: string }
+        vector: { type: boolean }
+        step: { type: number, description: "Central-difference step, in unit: σ at low quality, or the scenario's σ." }
+        c_m_per_unit: { type: array, items: { type: number }, minItems: 2, maxItems: 2, description: "(range, drift) derivative at φ = 0° (vector) or of the scalar, m per unit." }
+        s_m_per_unit: { type: array, items: { type: number }, minItems: 2, maxItems: 2, description: "At φ = 90° (vector kinds only)." }
+    LinearityCheck:
+      type: object
+      required: [name, shift_deviation, levels, share_at_worst, falls_back]
+      properties:
+        name: { type: string }
+        shift_deviation: { type: array, items: { type: number }, minItems: 2, maxItems: 2, description: "rms |shift − linear| / rms |linear| at σ and at 3σ." }
+        levels:
+          type: array
+          items:
+            type: object
+            required: [level, cp, range_variance_error, drift_variance_error]
+            properties:
+              level: { type: string }
+              cp: { type: number }
+              range_variance_error: { type: number, description: "Linear over the fourth-order model, less 1." }
+              drift_variance_error: { type: number }
+        share_at_worst: { type: array, items: { type: number }, minItems: 2, maxItems: 2 }
+        falls_back: { type: boolean }
     SurfaceRequest:
       type: object
       additionalProperties: false
       properties:
+        method: { $ref: "#/components/schemas/SurfaceMethod" }
         rocket_id: { type: [integer, "null"] }
         scenario: { $ref: "#/components/schemas/Scenario" }
         samples: { type: integer, minimum: 4, maximum: 100000, default: 1000 }
@@ -766,7 +853,11 @@ components:
                     drift_m2_per_unit2: { type: array, items: { type: number } }
                     baseline_range_var_m2: { type: number, description: "With every characteristic perfect: the scenario's other dispersions alone." }
                     baseline_drift_var_m2: { type: number }
-                    n: { type: integer }
+                    n: { type: integer, description: "Rockets per run (Monte Carlo); a linear surface's paper area uses the k of 1000." }
+                    method: { $ref: "#/components/schemas/SurfaceMethod" }
+                    covariance_m2_per_unit2: { type: array, items: { type: number }, description: "Range–drift covariance per squared unit (linear surfaces)." }
+                    baseline_covariance_m2: { type: number }
+                    model_area_error: { type: number, description: "A linear surface's largest area error by its check (a fraction)." }
                     pairs:
                       type: array
                       description: "Interaction terms c·s_i·s_j, fitted from the mixed runs only when the additive model misses by more than the tolerance."
@@ -792,6 +883,17 @@ components:
                 pairs_fitted: { type: boolean }
                 additive_within_tolerance: { type: boolean }
                 tolerance: { type: number }
+                linear:
+                  type: object
+                  description: A linear surface's derivatives, its check, and the characteristics whose terms came from Monte Carlo runs.
+                  required: [sensitivities, checks, fallback, baseline_fallback, flights_sensitivities, flights_check]
+                  properties:
+                    sensitivities: { type: array, items: { $ref: "#/components/schemas/Sensitivity" } }
+                    checks: { type: array, items: { $ref: "#/components/schemas/LinearityCheck" } }
+                    fallback: { type: array, items: { type: string } }
+                    baseline_fallback: { type: boolean }
+                    flights_sensitivities: { type: integer }
+                    flights_check: { type: integer }
                 evaluations:
                   type: array
                   items:
@@ -806,7 +908,7 @@ components:
       description: "paper: the ellipse on the half-widths of the two 95 % prediction intervals; ellipse95: the probability-calibrated 95 % ellipse."
     SolveReason:
       type: string
-      enum: [created, cost_table_changed, nightly, reoptimize]
+      enum: [created, cost_table_changed, nightly, reoptimize, confirmation_missed]
     LevelMix:
       type: object
       description: Characteristic name to level name.
@@ -851,6 +953,7 @@ components:
           type: [integer, "null"]
           minimum: 0
           description: Seed of the confirming run; by default the surface's (the same random numbers). Another seed gives an independent check.
+        method: { $ref: "#/components/schemas/SurfaceMethod" }
         held:
           $ref: "#/components/schemas/QualityMix"
           description: "The quality of each characteristic the cost table does not price (held, not optimised). A characteristic neither priced nor held is refused."
@@ -888,6 +991,7 @@ components:
         reason: { $ref: "#/components/schemas/SolveReason" }
         created_at: { type: string }
         cost_table_version: { type: integer }
+        round: { type: integer, minimum: 0, maximum: 3, description: "0 on new inputs; 1 to 3 for each correction by a confirming run that showed the target missed." }
         changes:
           type: object
           required: [previous_version]
@@ -920,6 +1024,22 @@ components:
             evaluation_id: { type: [integer, "null"] }
             area_m2: { type: [number, "null"] }
             confirmed: { type: [boolean, "null"], description: "Whether the run's area (of the goal's kind) meets the target." }
+            verdict:
+              oneOf:
+                - { type: "null" }
+                - type: object
+                  required: [area_m2, area_ci95_m2, lower95_m2, upper95_m2, meets_target, holds_at_95, missed_at_95, range_sd_m, drift_sd_m, samples]
+                  properties:
+                    area_m2: { type: number }
+                    area_ci95_m2: { type: array, items: { type: number }, minItems: 2, maxItems: 2 }
+                    lower95_m2: { type: number, description: "One-sided 95 % lower bound." }
+                    upper95_m2: { type: number, description: "One-sided 95 % upper bound." }
+                    meets_target: { type: boolean }
+                    holds_at_95: { type: boolean, description: "The upper bound meets the target." }
+                    missed_at_95: { type: boolean, description: "Even the lower bound is above the target: the goal is corrected and solved again (at most three rounds)." }
+                    range_sd_m: { type: number }
+                    drift_sd_m: { type: number }
+                    samples: { type: integer }
             job: { $ref: "#/components/schemas/Job" }
     Solution:
       type: object
@@ -946,6 +1066,7 @@ components:
           properties:
             range_sd_m: { type: number }
             drift_sd_m: { type: number }
+            correlation: { type: number, description: "Predicted range–drift correlation (0 on a Monte Carlo surface, which assumes it)." }
             paper_area_m2: { type: number }
             paper_area_ci95_m2: { type: array, items: { type: number }, minItems: 2, maxItems: 2 }
             ellipse95_area_m2: { type: number }
@@ -1004,6 +1125,24 @@ components:
           oneOf:
             - { type: "null" }
             - { type: array, items: { $ref: "#/components/schemas/NamedMix" } }
+        surface_method: { $ref: "#/components/schemas/SurfaceMethod" }
+        correction:
+          type: object
+          description: The surface's correction by confirming runs (absent on a first solve).
+          required: [round, range_variance_scale, drift_variance_scale]
+          properties:
+            round: { type: integer }
+            range_variance_scale: { type: number }
+            drift_variance_scale: { type: number }
+        contributions: { type: array, items: { $ref: "#/components/schemas/Contribution" } }
+        sampling:
+          type: object
+          description: A Monte Carlo surface only - whether its sampling error could change the choice.
+          required: [chosen_upper95_m2, runner_up_could_overtake, cheaper_could_qualify]
+          properties:
+            chosen_upper95_m2: { type: number }
+            runner_up_could_overtake: { type: boolean }
+            cheaper_could_qualify: { type: boolean }
     Job:
       type: object
       required: [id, evaluation_id, state, samples_total, samples_done, attempts, created_at, progress]

@@ -220,6 +220,7 @@ async function evaluate(ev) {
     const e = (await api("GET", `/api/evaluations/${id}`)).data;
     plans.push({ id, evaluation: e, mix: body.mix, color: COLORS.find((c) => !plans.some((p) => p.color === c)) });
     renderPlans();
+    await showDrivers(body);
   } catch (err) {
     showError(err, "plan-form");
   } finally {
@@ -293,6 +294,36 @@ function renderPlans() {
         el("td", {}, remove)));
   });
   drawScatter();
+}
+
+/** What drives a plan's dispersion: its contributions on the linear surface of its rocket and scenario. */
+async function showDrivers(body) {
+  const surface = { scenario: body.scenario, method: "linear" };
+  if (body.rocket_id) surface.rocket_id = body.rocket_id;
+  const s = (await api("POST", "/api/surfaces", surface)).data;
+  if (s.state !== "done") return;
+  const t = (await api("POST", `/api/surfaces/${s.id}/contributions`, { mix: body.mix })).data;
+  drawDrivers($("drivers"), t.contributions);
+}
+
+/** A Pareto chart of contributions: one bar per term, its area share, largest first, with the range and drift shares. */
+function drawDrivers(svg, contributions) {
+  svg.replaceChildren();
+  const rows = contributions.slice(0, 8);
+  const left = 170, right = 420, top = 12, rowH = Math.min(24, (210 - top) / Math.max(rows.length, 1));
+  svg.setAttribute("viewBox", `0 0 640 ${top + rows.length * rowH + 8}`);
+  rows.forEach((c, k) => {
+    const y = top + k * rowH;
+    const w = Math.max(0, c.area_share) * (right - left);
+    const name = svgEl("text", { x: left - 6, y: y + rowH * 0.65, "text-anchor": "end", "font-size": 12 });
+    name.textContent = c.name;
+    if (STEP_LABEL[c.name]) name.append(Object.assign(svgEl("title", {}), { textContent: STEP_LABEL[c.name] }));
+    svg.append(name);
+    svg.append(svgEl("rect", { x: left, y: y + 2, width: w, height: rowH - 6, fill: "#1f6fb2", "data-testid": "driver-bar", "data-name": c.name, "data-share": c.area_share }));
+    const t = svgEl("text", { x: left + w + 4, y: y + rowH * 0.65, "font-size": 12 });
+    t.textContent = `${fmt(100 * c.area_share, 1)} % (range ${fmt(100 * c.range_share, 1)} %, drift ${fmt(100 * c.drift_share, 1)} %)`;
+    svg.append(t);
+  });
 }
 
 /** Semi-axes and angle of the calibrated 95 % ellipse from σ and ρ (x = drift, y = range). */
@@ -559,6 +590,7 @@ async function solve(ev) {
     cost_table_id: Number(tableId),
     target_area_m2: num("target-area"),
     area_kind: $("area-kind").value,
+    method: $("surface-method").value,
     samples: num("goal-samples"),
     name: `${fmt(num("target-area"))} m² on ${$("table-name").value}`,
   };
@@ -596,8 +628,10 @@ async function showGoal(id) {
     box.hidden = true;
     renderSolution(g);
     await renderHistory(id);
-    const c = g.solution.confirmation.state;
-    if (c === "done" || c === "failed" || c === "cancelled" || c === "not_submitted") return;
+    const conf = g.solution.confirmation, c = conf.state;
+    // A run that shows the target missed makes the next round's version: follow it.
+    const roundDue = c === "done" && conf.verdict?.missed_at_95 && g.solution.round < 3;
+    if (!roundDue && (c === "done" || c === "failed" || c === "cancelled" || c === "not_submitted")) return;
     await sleep(500);
   }
 }
@@ -631,10 +665,23 @@ function renderSolution(g) {
     ["Runner-up", r.runner_up ? `${mixLabel(r.runner_up.mix)}: ${fmt(r.runner_up.cost, 2)} ${cur} (+${fmt(r.runner_up.margin, 2)}), area ${fmt(r.runner_up.area_m2)} m²` : "none"],
     ["Continuous optimum", r.continuous.cost === null ? r.continuous.status : `${fmt(r.continuous.cost, 2)} ${cur} at Cp ` + STEPS.filter((s) => r.continuous.cp[s] !== undefined).map((s) => `${s} ${fmt(r.continuous.cp[s], 3)}`).join(", ")],
     ["Calibrated 95 % ellipse", `${fmt(r.predicted.ellipse95_area_m2)} m²`],
-    ["Confirming Monte Carlo", conf.state === "done" ? `${fmt(conf.area_m2)} m²: ${conf.confirmed ? "meets the target" : "misses the target"}` : conf.state],
+    ["Surface", `${r.surface_method === "linear" ? "linear (impact derivatives)" : "Monte Carlo"}: the mix is optimal for this surface; the confirming run judges it on the rockets`
+      + (r.correction ? `; corrected by confirming runs (round ${r.correction.round}: range variance ×${fmt(r.correction.range_variance_scale, 3)}, drift ×${fmt(r.correction.drift_variance_scale, 3)})` : "")
+      + (r.sampling ? (r.sampling.runner_up_could_overtake ? "; within its sampling error the chosen mix may miss the target (the runner-up could overtake)" : "; its sampling error cannot change the choice") : "")],
+    ["Confirming Monte Carlo", confirmationText(conf, r)],
   ];
+  drawDrivers($("solution-drivers"), r.contributions ?? []);
   $("solution-facts").replaceChildren(...facts.flatMap(([k, val]) => [el("dt", { text: k }), el("dd", { dataTestid: `fact-${k.toLowerCase().replace(/[^a-z]+/g, "-")}`, text: val })]));
   drawTradeoff(r);
+}
+
+/** The confirming run: its area with the one-sided 95 % bounds, and what that says of the target. */
+function confirmationText(conf, r) {
+  if (conf.state !== "done") return conf.state.replace(/_/g, " ");
+  const v = conf.verdict;
+  if (!v) return `${fmt(conf.area_m2)} m²: ${conf.confirmed ? "meets the target" : "misses the target"}`;
+  const word = v.holds_at_95 ? "the target holds at 95 %" : v.missed_at_95 ? "the target is missed at 95 %: the surface is corrected and the goal solved again" : "the target holds within the run's sampling error";
+  return `${fmt(v.area_m2)} m² from ${v.samples} rockets (one-sided 95 %: ${fmt(v.lower95_m2)} … ${fmt(v.upper95_m2)} m²): ${word}`;
 }
 
 function drawTradeoff(r) {

@@ -106,6 +106,37 @@ async fn get(url: &str) -> Value {
     reqwest::get(url).await.unwrap().json().await.unwrap()
 }
 
+/// The goal once its latest confirming run is done and calls for no correction round, with the
+/// page showing that version (a round makes a new version after the run: the page follows it).
+async fn settled(c: &Client, base: &str, gid: i64) -> Value {
+    for _ in 0..2400 {
+        let g = get(&format!("{base}/api/optimisations/{gid}")).await;
+        let s = &g["solution"];
+        let v = &s["confirmation"]["verdict"];
+        if s["confirmation"]["state"] == "done" && (v["missed_at_95"] == false || s["round"] == 3) {
+            let version = format!("version {} ", s["version"]);
+            // Read in one script: the page may redraw between a find and a read.
+            let texts = c
+                .execute(
+                    "const f = document.querySelector(\"[data-testid='fact-confirming-monte-carlo']\");
+                     return [document.getElementById('solution-version').textContent, f ? f.textContent : ''];",
+                    vec![],
+                )
+                .await
+                .unwrap();
+            let (shown, run) = (texts[0].as_str().unwrap_or(""), texts[1].as_str().unwrap_or(""));
+            // The page stops redrawing once it has shown the run done (its text names the rockets).
+            if shown.starts_with(&version) && run.contains(" rockets") {
+                // Its last poll may still be drawing: give it one interval.
+                tokio::time::sleep(Duration::from_millis(600)).await;
+                return g;
+            }
+        }
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    }
+    panic!("goal {gid} did not settle on the page");
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn plan_and_optimise_through_the_page() {
     let base = start_server("page", None).await;
@@ -139,6 +170,9 @@ async fn plan_and_optimise_through_the_page() {
     c.find(Locator::Css("#q-nozzle option[value='HQ']")).await.unwrap().click().await.unwrap();
     c.find(Locator::Id("seed")).await.unwrap().send_keys(&char::from(fantoccini::key::Key::Enter).to_string()).await.unwrap();
     c.wait().at_most(Duration::from_secs(120)).for_element(Locator::Css("tr[data-testid='plan-row']:nth-child(2)")).await.unwrap();
+    // Beside the scatter, what drives the latest plan (from the design's linear surface).
+    wait_for(&c, "#drivers rect[data-testid='driver-bar']", 30).await;
+    assert_eq!(c.find_all(Locator::Css("#drivers rect[data-testid='driver-bar']")).await.unwrap().len(), 4);
     assert_eq!(c.find_all(Locator::Css("#scatter circle.impact")).await.unwrap().len(), 120);
     screenshot(&c, "plan.png").await;
 
@@ -179,9 +213,13 @@ async fn plan_and_optimise_through_the_page() {
         .unwrap();
     let goals = get(&format!("{base}/api/optimisations")).await;
     let gid = goals["optimisations"][0]["id"].as_i64().unwrap();
-    let g = get(&format!("{base}/api/optimisations/{gid}")).await;
+    let g = settled(&c, &base, gid).await;
     let r = &g["solution"]["result"];
     assert_eq!(r["proved_optimal"], true);
+    // What drives the chosen mix: one bar per characteristic, the nozzle first.
+    let bars = c.find_all(Locator::Css("#solution-drivers rect[data-testid='driver-bar']")).await.unwrap();
+    assert_eq!(bars.len(), 4);
+    assert_eq!(bars[0].attr("data-name").await.unwrap().as_deref(), Some("nozzle"));
     // The solution is drawn again while its confirming run goes on: read it once that is done.
     let shown_cost = attr_f64(&c.find(Locator::Css("[data-testid='solution-cost']")).await.unwrap(), "data-value").await;
     assert_eq!(shown_cost, r["cost"].as_f64().unwrap());
@@ -298,7 +336,7 @@ async fn the_eight_characteristic_example_is_planned_and_solved_through_the_page
     wait_for(&c, "#solution:not([hidden]) [data-testid='solution-cost']", 240).await;
     let goals = get(&format!("{base}/api/optimisations")).await;
     let gid = goals["optimisations"][0]["id"].as_i64().unwrap();
-    let g = get(&format!("{base}/api/optimisations/{gid}")).await;
+    let g = settled(&c, &base, gid).await;
     assert_eq!(g["request"]["rocket_id"], rocket_id);
     let r = &g["solution"]["result"];
     assert_eq!(r["proved_optimal"], true, "{r}");

@@ -197,7 +197,8 @@ async fn responses_validate_against_the_schemas() {
         json!({ "mix": { "warhead": "SQ", "warhead_chamber": "HQ", "propellant": 1.4, "nozzle": "LQ" }, "samples": 50000, "seed": 8 });
     let running = c.call(M::POST, "/api/evaluations", Some(big), S::ACCEPTED).await;
     c.call(M::POST, &format!("/api/jobs/{}/cancel", running["job"]["id"]), None, S::OK).await;
-    let surface = c.call(M::POST, "/api/surfaces", Some(json!({ "samples": 12, "seed": 4 })), S::ACCEPTED).await;
+    let mc = json!({ "method": "monte_carlo", "samples": 12, "seed": 4 });
+    let surface = c.call(M::POST, "/api/surfaces", Some(mc.clone()), S::ACCEPTED).await;
     let sid = surface["id"].as_i64().unwrap();
     for _ in 0..1200 {
         let v = c.call(M::GET, &format!("/api/surfaces/{sid}"), None, S::OK).await;
@@ -206,15 +207,27 @@ async fn responses_validate_against_the_schemas() {
         }
         tokio::time::sleep(Duration::from_millis(25)).await;
     }
-    c.call(M::POST, "/api/surfaces", Some(json!({ "samples": 12, "seed": 4 })), S::OK).await;
+    c.call(M::POST, "/api/surfaces", Some(mc), S::OK).await;
+    // A linear surface (the default) is built in the request; its derivatives and check with it.
+    let linear = c.call(M::POST, "/api/surfaces", Some(json!({ "samples": 12, "seed": 4 })), S::OK).await;
+    assert_eq!(linear["result"]["surface"]["method"], "linear");
+    let lid = linear["id"].as_i64().unwrap();
+    c.call(M::GET, &format!("/api/surfaces/{lid}"), None, S::OK).await;
+    let case4 = json!({ "mix": { "warhead": "SQ", "warhead_chamber": "SQ", "propellant": "SQ", "nozzle": "LQ" } });
+    c.call(M::POST, &format!("/api/surfaces/{lid}/contributions"), Some(case4.clone()), S::OK).await;
+    c.call(M::POST, &format!("/api/surfaces/{sid}/contributions"), Some(case4), S::OK).await;
+    c.call(M::POST, &format!("/api/surfaces/{lid}/contributions"), Some(json!({ "mix": { "fins": "LQ" } })), S::UNPROCESSABLE_ENTITY).await;
     c.call(M::GET, "/api/surfaces/99", None, S::NOT_FOUND).await;
     c.call(M::POST, "/api/surfaces", Some(json!({ "samples": 0 })), S::UNPROCESSABLE_ENTITY).await;
 
     // Goals: one on the surface above (answered at once), then its history and the trade-off. The
     // table's cheapest mix predicts 193 954 m² on this 12-rocket surface (model 3), so a target of
     // 2.5e5 m² keeps the goal feasible.
-    let goal = json!({ "cost_table_id": id, "target_area_m2": 2.5e5, "samples": 12, "seed": 4 });
+    let goal = json!({ "cost_table_id": id, "target_area_m2": 2.5e5, "samples": 12, "seed": 4, "method": "monte_carlo" });
     let g = c.call(M::POST, "/api/optimisations", Some(goal), S::CREATED).await;
+    assert!(g["solution"]["result"]["sampling"].is_object(), "a Monte Carlo surface's answer says what its sampling error could do");
+    let on_linear = json!({ "cost_table_id": id, "target_area_m2": 2.5e5, "samples": 12, "seed": 4 });
+    c.call(M::POST, "/api/optimisations", Some(on_linear), S::CREATED).await;
     let gid = g["id"].as_i64().unwrap();
     c.call(M::GET, &format!("/api/optimisations/{gid}"), None, S::OK).await;
     c.call(M::PUT, &format!("/api/cost-tables/{id}"), Some(json!({ "table": table })), S::OK).await;

@@ -67,5 +67,5 @@ fn a_surface_takes_the_other_dispersions_as_its_baseline() {
     // And every mix's prediction includes it.
     let perfect = QualityMix::uniform(&rocket.characteristics, Quality::Perfect);
     assert_eq!(s.predict(&perfect).1, s.baseline_drift_var_m2);
-    assert!(s.contributions(&perfect).iter().any(|(name, _, d)| name == "other dispersions" && *d > 0.0));
+    assert!(s.contributions(&perfect).iter().any(|c| c.name == "other dispersions" && c.drift_var_m2 > 0.0));
 }

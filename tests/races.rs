@@ -75,7 +75,7 @@ async fn concurrent_goals_on_a_new_surface_share_one_surface() {
     let base = common::start(common::config("races", "goals", None)).await;
     let c = Client::new();
     let tid = create_table(&c, &base).await;
-    let goal = json!({"cost_table_id": tid, "target_area_m2": 60000.0, "samples": 12, "seed": 7});
+    let goal = json!({"cost_table_id": tid, "target_area_m2": 60000.0, "samples": 12, "seed": 7, "method": "monte_carlo"});
     let answers = join_all((0..8).map(|_| {
         let (c, url, goal) = (c.clone(), format!("{base}/api/optimisations"), goal.clone());
         async move { json_of(c.post(url).json(&goal).send().await.unwrap()).await }
@@ -108,7 +108,7 @@ async fn readers_racing_a_surfaces_last_run_never_make_versions() {
     let tid = create_table(&c, &base).await;
     let (status, g) = json_of(
         c.post(format!("{base}/api/optimisations"))
-            .json(&json!({"cost_table_id": tid, "target_area_m2": 60000.0, "samples": 40, "seed": 8}))
+            .json(&json!({"cost_table_id": tid, "target_area_m2": 60000.0, "samples": 40, "seed": 8, "method": "monte_carlo"}))
             .send()
             .await
             .unwrap(),

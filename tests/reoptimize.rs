@@ -58,7 +58,7 @@ async fn goals_are_solved_again_when_their_cost_table_changes_and_nightly() {
     let bad = post(format!("{base}/api/optimisations"), json!({"cost_table_id": 999, "target_area_m2": 6e4})).await.unwrap();
     assert_eq!(bad.json::<Value>().await.unwrap()["error"]["field"], "cost_table_id");
 
-    let goal = json!({"cost_table_id": tid, "target_area_m2": 60000.0, "samples": 12, "name": "A at 60k"});
+    let goal = json!({"cost_table_id": tid, "target_area_m2": 60000.0, "samples": 12, "name": "A at 60k", "method": "monte_carlo"});
     let r = post(format!("{base}/api/optimisations"), goal).await.unwrap();
     assert_eq!(r.status(), StatusCode::ACCEPTED, "the surface is not fitted yet");
     let id = r.json::<Value>().await.unwrap()["id"].as_i64().unwrap();
@@ -69,8 +69,12 @@ async fn goals_are_solved_again_when_their_cost_table_changes_and_nightly() {
     assert_eq!(v1["result"]["proved_optimal"], true);
     assert!(v1["confirmation"]["evaluation_id"].is_i64());
     // A goal on the same surface is answered at once.
-    let r =
-        post(format!("{base}/api/optimisations"), json!({"cost_table_id": oid, "target_area_m2": 60000.0, "samples": 12})).await.unwrap();
+    let r = post(
+        format!("{base}/api/optimisations"),
+        json!({"cost_table_id": oid, "target_area_m2": 60000.0, "samples": 12, "method": "monte_carlo"}),
+    )
+    .await
+    .unwrap();
     assert_eq!(r.status(), StatusCode::CREATED);
     let other_goal = r.json::<Value>().await.unwrap()["id"].as_i64().unwrap();
 

@@ -354,7 +354,8 @@ async fn a_full_queue_answers_429_with_retry_after() {
 async fn a_dispersion_surface_is_fitted_from_its_jobs_and_checked() {
     let base = start(config("surface", None)).await;
     let c = Client::new();
-    let res = c.post(format!("{base}/api/surfaces")).json(&json!({ "samples": 100, "seed": 2 })).send().await.unwrap();
+    let res =
+        c.post(format!("{base}/api/surfaces")).json(&json!({ "method": "monte_carlo", "samples": 100, "seed": 2 })).send().await.unwrap();
     assert_eq!(res.status(), StatusCode::ACCEPTED);
     let id = res.json::<Value>().await.unwrap()["id"].as_i64().unwrap();
     let mut v = Value::Null;
@@ -378,7 +379,8 @@ async fn a_dispersion_surface_is_fitted_from_its_jobs_and_checked() {
         assert!(ch["residual"].as_f64().unwrap().abs() < 0.25, "{ch}");
     }
     // Asked again, it is answered from the store; its evaluations were ordinary, cached ones.
-    let again = c.post(format!("{base}/api/surfaces")).json(&json!({ "samples": 100, "seed": 2 })).send().await.unwrap();
+    let again =
+        c.post(format!("{base}/api/surfaces")).json(&json!({ "method": "monte_carlo", "samples": 100, "seed": 2 })).send().await.unwrap();
     assert_eq!(again.status(), StatusCode::OK);
     let nozzle_run =
         result["evaluations"].as_array().unwrap().iter().find(|e| e["role"] == "single:nozzle").unwrap()["evaluation_id"].clone();

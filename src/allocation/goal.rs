@@ -11,8 +11,8 @@ use super::plan::{Plan, solve};
 use super::problem::{Choice, Level, Mix, Problem, Term};
 use super::search::{Certificate, Options};
 use crate::cost::CostTable;
-use crate::dispersion::stats::{Z_975, chi2_2_95, log_area_sd, prediction_factor};
-use crate::dispersion::surface::{Surface, rms_errors};
+use crate::dispersion::stats::{Z_975, chi2_2_95, prediction_factor};
+use crate::dispersion::surface::{Contribution, Method, Surface, rms_errors};
 use crate::error::{ValidationError, invalid};
 use crate::quality::{Centring, Quality, QualityMix, QualitySpec};
 use crate::rocket::Characteristic;
@@ -174,7 +174,7 @@ pub fn problem(surface: &Surface, table: &CostTable, goal: &GoalSpec) -> Result<
     }
     range_terms.push(Term::constant(surface.baseline_range_var_m2));
     drift_terms.push(Term::constant(surface.baseline_drift_var_m2));
-    let required_factor = goal.confidence.map_or(1.0, |c| upper_factor(c, surface.n));
+    let required_factor = goal.confidence.map_or(1.0, |c| upper_factor(c, surface.log_area_sd()));
     Ok(Problem {
         steps,
         range_terms,
@@ -186,9 +186,9 @@ pub fn problem(surface: &Surface, table: &CostTable, goal: &GoalSpec) -> Result<
 }
 
 /// One-sided upper confidence bound of an area over its estimate, exp(z_c·sd(ln area)).
-fn upper_factor(confidence: f64, n: usize) -> f64 {
+fn upper_factor(confidence: f64, log_sd: f64) -> f64 {
     use statrs::distribution::{ContinuousCDF, Normal};
-    (Normal::standard().inverse_cdf(confidence) * log_area_sd(n, 0.0)).exp()
+    (Normal::standard().inverse_cdf(confidence) * log_sd).exp()
 }
 
 /// A mix in the table's names.
@@ -205,6 +205,9 @@ pub struct NamedMix {
 pub struct Predicted {
     pub range_sd_m: f64,
     pub drift_sd_m: f64,
+    /// The range–drift correlation (0 for a Monte Carlo surface, which assumes it).
+    #[serde(default)]
+    pub correlation: f64,
     pub paper_area_m2: f64,
     pub paper_area_ci95_m2: [f64; 2],
     pub ellipse95_area_m2: f64,
@@ -238,6 +241,93 @@ pub struct RunnerUp {
     pub named: NamedMix,
     /// Its cost less the chosen mix's.
     pub margin: f64,
+}
+
+/// The standard normal's 0.95 quantile: one-sided 95 % bounds.
+pub const Z_95: f64 = 1.644_853_626_951_472_2;
+
+/// Most correction rounds a goal makes after its first solve on given inputs.
+pub const MAX_ROUNDS: i64 = 3;
+
+/// The surface correction a solve was made on: each variance scaled by the confirming runs so far.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Correction {
+    /// 1, 2 or 3: the round of correction.
+    pub round: i64,
+    pub range_variance_scale: f64,
+    pub drift_variance_scale: f64,
+}
+
+/// What a confirming Monte Carlo run says of a solution: the solution is optimal for its surface;
+/// the run says whether the rockets meet the target.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Verdict {
+    /// The run's area of the goal's kind and its 95 % interval.
+    pub area_m2: f64,
+    pub area_ci95_m2: [f64; 2],
+    /// One-sided 95 % bounds of the area.
+    pub lower95_m2: f64,
+    pub upper95_m2: f64,
+    /// The run's area is at most the target.
+    pub meets_target: bool,
+    /// The target holds at one-sided 95 %: the upper bound is at most the target.
+    pub holds_at_95: bool,
+    /// The run shows the target missed at one-sided 95 %: even the lower bound is above it. Only
+    /// then is the surface corrected and the goal solved again (a miss within the run's sampling
+    /// error is no evidence against the surface).
+    pub missed_at_95: bool,
+    pub range_sd_m: f64,
+    pub drift_sd_m: f64,
+    pub samples: usize,
+}
+
+impl Verdict {
+    /// The verdict of run `d` on a target of `target_m2` on area `kind`.
+    pub fn of(d: &crate::dispersion::Dispersion, kind: AreaKind, target_m2: f64) -> Self {
+        let area = kind.of(d);
+        let sd = crate::dispersion::stats::log_area_sd(d.n, d.correlation);
+        let (lower, upper) = (area * (-Z_95 * sd).exp(), area * (Z_95 * sd).exp());
+        Verdict {
+            area_m2: area,
+            area_ci95_m2: match kind {
+                AreaKind::Paper => d.area_ci95_m2,
+                AreaKind::Ellipse95 => [area * (-Z_975 * sd).exp(), area * (Z_975 * sd).exp()],
+            },
+            lower95_m2: lower,
+            upper95_m2: upper,
+            meets_target: area <= target_m2,
+            holds_at_95: upper <= target_m2,
+            missed_at_95: lower > target_m2,
+            range_sd_m: d.range.sd_m,
+            drift_sd_m: d.drift.sd_m,
+            samples: d.n,
+        }
+    }
+
+    /// The correction after `solution` (solved on `prior`, if corrected already): each variance
+    /// scaled by the run's over the prediction.
+    pub fn correction(&self, solution: &Solution) -> Correction {
+        let prior = solution.correction.unwrap_or(Correction { round: 0, range_variance_scale: 1.0, drift_variance_scale: 1.0 });
+        let ratio = |run: f64, predicted: f64| if predicted > 0.0 { (run / predicted).powi(2) } else { 1.0 };
+        Correction {
+            round: prior.round + 1,
+            range_variance_scale: prior.range_variance_scale * ratio(self.range_sd_m, solution.predicted.range_sd_m),
+            drift_variance_scale: prior.drift_variance_scale * ratio(self.drift_sd_m, solution.predicted.drift_sd_m),
+        }
+    }
+}
+
+/// Whether the sampling error of a Monte Carlo surface could change the choice.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SamplingRisk {
+    /// The chosen mix's predicted area at the upper end of its one-sided 95 % interval.
+    pub chosen_upper95_m2: f64,
+    /// The chosen mix may miss the target within the surface's sampling error (its upper bound is
+    /// above the target), and then the runner-up (or a dearer mix) would take its place.
+    pub runner_up_could_overtake: bool,
+    /// The cheaper mix closest to the target meets it within the sampling error (its lower bound
+    /// is at most the target), and so could take the chosen mix's place.
+    pub cheaper_could_qualify: bool,
 }
 
 /// A solved goal.
@@ -278,6 +368,19 @@ pub struct Solution {
     pub smallest_area_m2: f64,
     /// Every non-dominated mix, by increasing cost.
     pub tradeoff: Option<Vec<NamedMix>>,
+    /// The surface it is optimal for (`proved_optimal` is a proof for that surface, not for the
+    /// rockets: the confirming run is the judge).
+    #[serde(default)]
+    pub surface_method: Method,
+    /// The surface's correction by confirming runs, from round 1 (none on a first solve).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub correction: Option<Correction>,
+    /// What drives the chosen mix's predicted dispersion, largest area share first.
+    #[serde(default)]
+    pub contributions: Vec<Contribution>,
+    /// A Monte Carlo surface: whether its sampling error could change the choice.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sampling: Option<SamplingRisk>,
 }
 
 impl Solution {
@@ -318,14 +421,20 @@ fn named(p: &Problem, table: &CostTable, mix: &Mix) -> NamedMix {
     named_with_cpk(p, table, mix).0
 }
 
+/// The predicted areas of `mix`. The calibrated ellipse takes the surface's range–drift covariance
+/// (√det Σ); the optimiser holds it to √(Var_r·Var_d), the bound at zero correlation, which keeps
+/// the constraint a posynomial and costs at most the factor 1/√(1 − ρ²) of area (1.0004 at the
+/// reference rocket's largest predicted |ρ| of 0.03).
 fn predicted(surface: &Surface, mix: &QualityMix) -> Predicted {
     let (vr, vd, _) = surface.predict(mix);
-    let spread = (Z_975 * log_area_sd(surface.n, 0.0)).exp();
+    let cov = surface.covariance(&rms_errors(&surface.characteristics, mix));
+    let spread = (Z_975 * surface.log_area_sd()).exp();
     let paper = area_factor(AreaKind::Paper, surface.n) * (vr * vd).sqrt();
-    let ellipse = area_factor(AreaKind::Ellipse95, surface.n) * (vr * vd).sqrt();
+    let ellipse = area_factor(AreaKind::Ellipse95, surface.n) * (vr * vd - cov * cov).max(0.0).sqrt();
     Predicted {
         range_sd_m: vr.sqrt(),
         drift_sd_m: vd.sqrt(),
+        correlation: if vr > 0.0 && vd > 0.0 { cov / (vr * vd).sqrt() } else { 0.0 },
         paper_area_m2: paper,
         paper_area_ci95_m2: [paper / spread, paper * spread],
         ellipse95_area_m2: ellipse,
@@ -357,7 +466,24 @@ pub fn solve_goal(surface: &Surface, table: &CostTable, goal: &GoalSpec) -> Resu
         AreaKind::Ellipse95 => (pred.ellipse95_area_m2, pred.ellipse95_area_ci95_m2),
     };
     let step_name = |i: usize| p.steps[i].name.clone();
+    let log_sd = surface.log_area_sd();
+    let sampling = (surface.method == Method::MonteCarlo && plan.feasible).then(|| {
+        let chosen_upper95_m2 = area * (Z_95 * log_sd).exp();
+        // The cheaper mixes all miss the target; the one that misses least could qualify.
+        let cheaper_least_area =
+            plan.tradeoff.as_ref().and_then(|t| t.iter().filter(|pt| pt.cost < best.cost).map(|pt| pt.area_m2).reduce(f64::min));
+        SamplingRisk {
+            chosen_upper95_m2,
+            runner_up_could_overtake: chosen_upper95_m2 * p.required_factor > goal.target_area_m2,
+            cheaper_could_qualify: cheaper_least_area
+                .is_some_and(|a| a * p.required_factor * (-Z_95 * log_sd).exp() <= goal.target_area_m2),
+        }
+    });
     Ok(Solution {
+        surface_method: surface.method,
+        correction: None,
+        contributions: surface.contributions(&whole),
+        sampling,
         feasible: plan.feasible,
         mix: chosen.mix,
         mix_cp: chosen.cp,
@@ -419,6 +545,10 @@ mod tests {
                 range_m2_per_unit2: 900.0,
                 drift_m2_per_unit2: 300.0,
             }],
+            method: crate::dispersion::surface::Method::MonteCarlo,
+            covariance_m2_per_unit2: Vec::new(),
+            baseline_covariance_m2: 0.0,
+            model_area_error: 0.0,
         }
     }
 
@@ -515,6 +645,46 @@ mod tests {
         assert_eq!((s.lower_bound, s.gap), (f64::INFINITY, f64::INFINITY));
         let v = round_trip(&s);
         assert!(v["lower_bound"].is_null() && v["gap"].is_null() && v["certificate"]["lower_bound"].is_null());
+    }
+
+    /// A run's dispersion with these σ, n and no correlation (the paper's area from them).
+    fn run(range_sd: f64, drift_sd: f64, n: usize) -> crate::dispersion::Dispersion {
+        let mut d = crate::dispersion::dispersion(&[0.0, 1.0, 2.0, 3.0, 4.0], &[1.0, 0.0, 2.0, 4.0, 3.0]).unwrap();
+        d.n = n;
+        d.correlation = 0.0;
+        d.range.sd_m = range_sd;
+        d.drift.sd_m = drift_sd;
+        let k = prediction_factor(n);
+        d.area_m2 = std::f64::consts::PI * k * k * range_sd * drift_sd;
+        d
+    }
+
+    #[test]
+    fn a_verdict_corrects_only_a_miss_beyond_the_runs_sampling_error() {
+        let s = solve_goal(&surface(), &table(3), &goal(60_000.0)).unwrap();
+        let sd = crate::dispersion::stats::log_area_sd(1000, 0.0);
+        let at = |area_over_target: f64| {
+            // Both σ scaled alike: the area by their product.
+            let f = (area_over_target * 60_000.0 / s.predicted.paper_area_m2).sqrt();
+            Verdict::of(&run(s.predicted.range_sd_m * f, s.predicted.drift_sd_m * f, 1000), AreaKind::Paper, 60_000.0)
+        };
+        let just_over = at((Z_95 * sd).exp() * 0.999);
+        assert!(!just_over.meets_target && !just_over.missed_at_95 && !just_over.holds_at_95);
+        let beyond = at((Z_95 * sd).exp() * 1.001);
+        assert!(beyond.missed_at_95);
+        let under = at((-Z_95 * sd).exp() * 0.999);
+        assert!(under.holds_at_95 && under.meets_target);
+        // The correction is the run's variance over the prediction, compounded over rounds.
+        let c = beyond.correction(&s);
+        let expected = (beyond.range_sd_m / s.predicted.range_sd_m).powi(2);
+        assert!((c.range_variance_scale - expected).abs() < 1e-12 && c.round == 1);
+        let second = Solution { correction: Some(c), ..s.clone() };
+        let c2 = beyond.correction(&second);
+        assert!((c2.range_variance_scale - expected * expected).abs() < 1e-12 && c2.round == 2);
+        // The scaled surface predicts the run's variances for that mix.
+        let scaled = surface().scaled(c.range_variance_scale, c.drift_variance_scale);
+        let (vr, vd, _) = scaled.predict(&s.quality_mix());
+        assert!((vr.sqrt() / beyond.range_sd_m - 1.0).abs() < 1e-9 && (vd.sqrt() / beyond.drift_sd_m - 1.0).abs() < 1e-9);
     }
 
     #[test]

@@ -86,6 +86,17 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let sw = |a: &tolplan::dispersion::AxisStats| a.shapiro_p.map_or("n/a".to_string(), |p| format!("{p:.3}"));
     println!("  Shapiro-Wilk p  range {}  drift {}", sw(&d.range), sw(&d.drift));
     print_characteristics(&e.characteristics);
+    // What drives it, from the linear surface of the same rocket and scenario (some 33 flights).
+    let lin = tolplan::dispersion::linear::build_linear(
+        std::sync::Arc::new(rocket.clone()),
+        &req.scenario,
+        &FlightOptions::default(),
+        tolplan::dispersion::linear::LinearOptions::default(),
+    )
+    .map_err(|e| CliError::Failed(e.to_string()))?;
+    let (vr, vd, _) = lin.surface.predict(&e.mix);
+    println!("  linear surface predicts σ range {:.1} m, σ drift {:.1} m", vr.sqrt(), vd.sqrt());
+    super::optimize::print_drivers(&lin.surface, &e.mix);
     Ok(())
 }
 

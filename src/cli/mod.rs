@@ -5,6 +5,7 @@ mod evaluate;
 mod optimize;
 mod paper;
 mod reoptimize;
+mod sensitivities;
 mod serve;
 mod trajectory;
 
@@ -50,6 +51,9 @@ enum Command {
     Evaluate(evaluate::Args),
     /// The cheapest quality mix that meets a target dispersion area, proved optimal.
     Optimize(optimize::Args),
+    /// The impact's derivatives with respect to each characteristic, and the linear surface's
+    /// linearity check.
+    Sensitivities(sensitivities::Args),
     /// Re-solve every stored goal whose inputs changed since its last solution (for cron).
     Reoptimize(reoptimize::Args),
     /// The paper's nine cases and DOE with our model, beside the published figures.
@@ -75,6 +79,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Paper(args) => paper::run(&args),
         Command::Optimize(args) => optimize::run(&args),
         Command::Reoptimize(args) => reoptimize::run(&args),
+        Command::Sensitivities(args) => sensitivities::run(&args),
         Command::Design => {
             let json = serde_json::to_string_pretty(&tolplan::rocket::reference_design()).map_err(|e| CliError::Failed(e.to_string()))?;
             println!("{json}");

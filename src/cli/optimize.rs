@@ -7,8 +7,9 @@ use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
 
 use serde_json::json;
-use tolplan::allocation::goal::{AreaKind, GoalSpec, Solution, solve_goal};
+use tolplan::allocation::goal::{AreaKind, GoalSpec, MAX_ROUNDS, Solution, Verdict, solve_goal};
 use tolplan::cost::CostTable;
+use tolplan::dispersion::linear::build_linear_complete;
 use tolplan::dispersion::surface::build;
 use tolplan::dispersion::{self, EvaluationRequest, MAX_SAMPLES, MIN_SAMPLES};
 use tolplan::error::ValidationError;
@@ -53,12 +54,23 @@ pub struct Args {
     /// Qualities of the characteristics the cost table does not price, e.g. fin_cant=SQ,impulse=1.2.
     #[arg(long, value_name = "NAME=QUALITY,...", default_value = "")]
     held: String,
+    /// How the dispersion surface is found: from the impact's derivatives (milliseconds, no sampling
+    /// error; Monte Carlo runs only for a characteristic whose linearity check fails), or from one
+    /// Monte Carlo run per characteristic (the paper's method).
+    #[arg(long, value_enum, default_value = "linear")]
+    method: MethodArg,
     /// Skip the confirming Monte Carlo run of the chosen mix.
     #[arg(long)]
     no_confirm: bool,
     /// Print one JSON object instead of the summary.
     #[arg(long)]
     json: bool,
+}
+
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+enum MethodArg {
+    Linear,
+    MonteCarlo,
 }
 
 #[derive(Debug, Clone, Copy, clap::ValueEnum)]
@@ -104,34 +116,80 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let scenario = Scenario { aim: Aim::RangeM(args.range_m), ..Default::default() };
     scenario.validate().map_err(flag)?;
     let opts = FlightOptions::default();
-    let fitted = build(&rocket, &scenario, args.samples, args.seed, &[], &opts, &|done, total| {
-        if !args.json {
-            eprintln!("surface: run {done} of {total} done");
+    let surface = match args.method {
+        MethodArg::Linear => {
+            let (lin, surface) = build_linear_complete(std::sync::Arc::new(rocket.clone()), &scenario, args.samples, args.seed, &opts)
+                .map_err(|e| CliError::Failed(e.to_string()))?;
+            if !args.json && !lin.fallback.is_empty() {
+                eprintln!("surface: Monte Carlo terms for {} (linearity check > 5 %)", lin.fallback.join(", "));
+            }
+            surface
         }
-    })
-    .map_err(|e| CliError::Failed(e.to_string()))?;
-    let solution = solve_goal(&fitted.surface, &table, &goal).map_err(|e| cli_field(e, args))?;
+        MethodArg::MonteCarlo => {
+            build(&rocket, &scenario, args.samples, args.seed, &[], &opts, &|done, total| {
+                if !args.json {
+                    eprintln!("surface: run {done} of {total} done");
+                }
+            })
+            .map_err(|e| CliError::Failed(e.to_string()))?
+            .surface
+        }
+    };
+    let mut solution = solve_goal(&surface, &table, &goal).map_err(|e| cli_field(e, args))?;
+    // The confirming run judges the plan on the rockets; a run that shows the target missed at
+    // one-sided 95 % corrects the surface (a scale per variance) for another solve, at most
+    // MAX_ROUNDS times.
+    let mut rounds: Vec<(Solution, Verdict)> = Vec::new();
     let confirmation = if args.no_confirm {
         None
     } else {
-        let req = EvaluationRequest { scenario, mix: solution.quality_mix(), samples: args.samples, seed: args.seed };
-        let e =
-            dispersion::evaluate(&rocket, &req, &opts, &|_| {}, &AtomicBool::new(false)).map_err(|e| CliError::Failed(e.to_string()))?;
-        let area = goal.area_kind.of(&e.dispersion);
-        Some((area, area <= goal.target_area_m2))
+        loop {
+            let req = EvaluationRequest { scenario: scenario.clone(), mix: solution.quality_mix(), samples: args.samples, seed: args.seed };
+            let e = dispersion::evaluate(&rocket, &req, &opts, &|_| {}, &AtomicBool::new(false))
+                .map_err(|e| CliError::Failed(e.to_string()))?;
+            let v = Verdict::of(&e.dispersion, goal.area_kind, goal.target_area_m2);
+            let round = solution.correction.map_or(0, |c| c.round);
+            if !v.missed_at_95 || round >= MAX_ROUNDS {
+                break Some(v);
+            }
+            let c = v.correction(&solution);
+            rounds.push((solution, v));
+            solution = solve_goal(&surface.scaled(c.range_variance_scale, c.drift_variance_scale), &table, &goal)
+                .map_err(|e| cli_field(e, args))?;
+            solution.correction = Some(c);
+        }
     };
     if args.json {
         let mut v = serde_json::to_value(&solution).map_err(|e| CliError::Failed(e.to_string()))?;
         v["confirmation"] = match confirmation {
-            Some((area, ok)) => json!({ "state": "done", "area_m2": area, "confirmed": ok, "samples": args.samples, "seed": args.seed }),
+            Some(verdict) => {
+                json!({ "state": "done", "area_m2": verdict.area_m2, "confirmed": verdict.meets_target, "samples": args.samples, "seed": args.seed, "verdict": verdict })
+            }
             None => json!({ "state": "skipped" }),
         };
-        v["surface"] = serde_json::to_value(&fitted.surface).map_err(|e| CliError::Failed(e.to_string()))?;
+        v["rounds"] = json!(
+            rounds
+                .iter()
+                .map(|(s, v)| json!({"mix": s.mix, "cost": s.cost, "predicted_area_m2": s.area_m2, "verdict": v}))
+                .collect::<Vec<_>>()
+        );
+        v["surface"] = serde_json::to_value(&surface).map_err(|e| CliError::Failed(e.to_string()))?;
         println!("{}", serde_json::to_string_pretty(&v).map_err(|e| CliError::Failed(e.to_string()))?);
         return Ok(());
     }
+    for (k, (s, v)) in rounds.iter().enumerate() {
+        println!(
+            "round {k}: {} at {:.2} {} predicted {:.0} m², but the confirming run gives {:.0} m² (one-sided 95 % from {:.0}): the surface is corrected",
+            mix_text(&rocket, &s.mix),
+            s.cost,
+            s.currency,
+            s.area_m2,
+            v.area_m2,
+            v.lower95_m2
+        );
+    }
     print_summary(&rocket, &solution, confirmation);
-    print_drivers(&fitted.surface, &solution.quality_mix());
+    print_drivers(&surface, &solution.quality_mix());
     Ok(())
 }
 
@@ -144,11 +202,13 @@ fn cli_field(e: ValidationError, args: &Args) -> ValidationError {
     }
 }
 
-fn print_summary(rocket: &Rocket, s: &Solution, confirmation: Option<(f64, bool)>) {
-    // In the design's order of its characteristics.
-    let mix = |m: &std::collections::BTreeMap<String, String>| {
-        rocket.characteristics.iter().filter_map(|c| m.get(&c.name).map(|l| format!("{}={l}", c.name))).collect::<Vec<_>>().join(",")
-    };
+/// A mix in the design's order of its characteristics: `warhead=SQ,nozzle=HQ`.
+fn mix_text(rocket: &Rocket, m: &std::collections::BTreeMap<String, String>) -> String {
+    rocket.characteristics.iter().filter_map(|c| m.get(&c.name).map(|l| format!("{}={l}", c.name))).collect::<Vec<_>>().join(",")
+}
+
+fn print_summary(rocket: &Rocket, s: &Solution, confirmation: Option<Verdict>) {
+    let mix = |m: &std::collections::BTreeMap<String, String>| mix_text(rocket, m);
     let kind = match s.area_kind {
         AreaKind::Paper => "the paper's area",
         AreaKind::Ellipse95 => "the calibrated 95 % ellipse",
@@ -188,22 +248,47 @@ fn print_summary(rocket: &Rocket, s: &Solution, confirmation: Option<(f64, bool)
     if let (Some(c), Some(a)) = (s.continuous.cost, s.continuous.area_m2) {
         println!("  continuous optimum (fitted cost curves): cost {c:.2}, area {a:.0} m²");
     }
+    println!(
+        "  optimal for its {} surface; the confirming run judges it on the rockets",
+        if s.surface_method == tolplan::dispersion::surface::Method::Linear { "linear" } else { "Monte Carlo" }
+    );
+    if let Some(r) = &s.sampling {
+        println!(
+            "  sampling error of the surface: {}",
+            if r.runner_up_could_overtake {
+                "the chosen mix may miss the target (the runner-up could overtake)"
+            } else {
+                "cannot change the choice"
+            }
+        );
+    }
     match confirmation {
-        Some((area, ok)) => {
-            println!("  confirming Monte Carlo: {area:.0} m², {}", if ok { "meets the target" } else { "MISSES the target" })
-        }
+        Some(v) => println!(
+            "  confirming Monte Carlo: {:.0} m² from {} rockets (one-sided 95 %: {:.0} … {:.0}): {}",
+            v.area_m2,
+            v.samples,
+            v.lower95_m2,
+            v.upper95_m2,
+            if v.holds_at_95 {
+                "the target holds at 95 %"
+            } else if v.missed_at_95 {
+                "MISSES the target at 95 % (no correction rounds left)"
+            } else if v.meets_target {
+                "meets the target (within the run's sampling error)"
+            } else {
+                "above the target, but within the run's sampling error"
+            }
+        ),
         None => println!("  confirming Monte Carlo: skipped"),
     }
 }
 
-/// What drives the chosen mix's dispersion: each characteristic's share of the surface's predicted
-/// range and drift variances.
-fn print_drivers(surface: &tolplan::dispersion::surface::Surface, mix: &tolplan::quality::QualityMix) {
-    let terms = surface.contributions(mix);
-    let (vr, vd) = terms.iter().fold((0.0, 0.0), |(r, d), t| (r + t.1, d + t.2));
-    println!("  what drives it (share of the predicted variance):   range    drift");
-    for (name, r, d) in &terms {
-        println!("    {name:<44} {:>6.1} % {:>6.1} %", 100.0 * r / vr, 100.0 * d / vd);
+/// What drives a mix's dispersion: each term's share of the surface's predicted range and drift
+/// variances and of the area, largest area share first.
+pub(super) fn print_drivers(surface: &tolplan::dispersion::surface::Surface, mix: &tolplan::quality::QualityMix) {
+    println!("  what drives it (share of the predicted):             range    drift     area");
+    for c in surface.contributions(mix) {
+        println!("    {:<44} {:>6.1} % {:>6.1} % {:>6.1} %", c.name, 100.0 * c.range_share, 100.0 * c.drift_share, 100.0 * c.area_share);
     }
 }
 

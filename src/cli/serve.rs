@@ -67,6 +67,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         max_connections: args.max_connections,
         header_timeout_s: args.header_timeout_s,
         shutdown_grace_s: args.shutdown_grace_s,
+        surface_scale: 1.0,
     };
     // Refused here, before the log starts, so that a bad flag is one line on stderr.
     config.validate()?;

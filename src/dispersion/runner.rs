@@ -121,12 +121,20 @@ impl MonteCarlo<'_> {
         Imperfections { impulse_fraction: self.other.z(4, sample), ..imperfections(self.errors, sample) }
     }
 
-    /// Flies sample `i`: its rocket, and its launcher and wind when the scenario spreads them. The
-    /// impact is given in the frame of the firing azimuth, whatever azimuth the launcher had.
+    /// Flies sample `i`: its rocket, and its launcher and wind when the scenario spreads them.
     pub fn sample(&self, sample: u64) -> Result<ImpactSample, McError> {
         let imp = self.imperfections(sample);
-        let (d_qe, d_az) = (self.other.z(0, sample), self.other.z(1, sample));
-        let (d_speed, d_from) = (self.other.z(2, sample), self.other.z(3, sample));
+        let launch = std::array::from_fn(|k| self.other.z(k, sample));
+        let (range_m, drift_m, time_s) = self.fly_perturbed(&imp, launch).map_err(|error| McError::Flight { sample, error })?;
+        Ok(ImpactSample { sample, range_m, drift_m, time_s, imperfections: imp })
+    }
+
+    /// Flies `imp` with the launcher and wind moved by `launch` = (elevation rad, azimuth rad, wind
+    /// speed m/s, wind direction rad) from the scenario's: (range m, drift m, time s) in the frame of
+    /// the firing azimuth, whatever azimuth the launcher had. One sample of a run, or one
+    /// perturbed flight of the linear surface ([`super::linear`]).
+    pub fn fly_perturbed(&self, imp: &Imperfections, launch: [f64; 4]) -> Result<(f64, f64, f64), FlightError> {
+        let [d_qe, d_az, d_speed, d_from] = launch;
         let env = if d_az == 0.0 && d_speed == 0.0 && d_from == 0.0 {
             *self.env
         } else {
@@ -134,11 +142,10 @@ impl MonteCarlo<'_> {
             let wind = Wind { speed_m_s: (w.speed_m_s + d_speed).max(0.0), from_deg: w.from_deg + d_from.to_degrees() };
             Environment { azimuth_rad: self.env.azimuth_rad + d_az, ..self.env.with_wind(wind) }
         };
-        let f = fly(self.rocket, &imp, &env, self.qe_rad + d_qe, &self.options).map_err(|error| McError::Flight { sample, error })?;
+        let f = fly(self.rocket, imp, &env, self.qe_rad + d_qe, &self.options)?;
         // Turned back from the launcher's azimuth to the firing azimuth (clockwise positive).
         let (s, c) = d_az.sin_cos();
-        let (range_m, drift_m) = (f.impact.range_m * c - f.impact.drift_m * s, f.impact.range_m * s + f.impact.drift_m * c);
-        Ok(ImpactSample { sample, range_m, drift_m, time_s: f.impact.time_s, imperfections: imp })
+        Ok((f.impact.range_m * c - f.impact.drift_m * s, f.impact.range_m * s + f.impact.drift_m * c, f.impact.time_s))
     }
 }
 

@@ -13,7 +13,7 @@ use super::Planner;
 use super::error::{PlanningError, PlanningResult};
 use super::records::{Changes, CostTableRecord, GoalRecord, SolutionRecord, SurfaceState, encode};
 use super::requests::{GoalBody, StoredRequest};
-use crate::allocation::goal::{AreaKind, NamedMix, Solution, check_coverage, solve_goal, tradeoff};
+use crate::allocation::goal::{AreaKind, Correction, MAX_ROUNDS, NamedMix, Solution, Verdict, check_coverage, solve_goal, tradeoff};
 use crate::error::ValidationError;
 use crate::store::evaluations::NewEvaluation;
 use crate::store::goals::{Committed, NewSolution, Reason};
@@ -60,6 +60,8 @@ pub struct Confirmation {
     pub area_m2: Option<f64>,
     /// Whether that area meets the target.
     pub confirmed: Option<bool>,
+    /// The run's verdict with its interval, once done.
+    pub verdict: Option<Verdict>,
     pub job: Option<JobRow>,
 }
 
@@ -186,17 +188,25 @@ impl Planner {
             }
         }
         let confirmation = match evaluation_id {
-            None => Confirmation { state: ConfirmationState::NotSubmitted, evaluation_id: None, area_m2: None, confirmed: None, job: None },
+            None => Confirmation {
+                state: ConfirmationState::NotSubmitted,
+                evaluation_id: None,
+                area_m2: None,
+                confirmed: None,
+                verdict: None,
+                job: None,
+            },
             Some(e) => {
                 let eval = self.evaluation(e).await?;
                 match &eval.result {
                     Some(result) => {
-                        let area = goal.request.area_kind.of(&result.dispersion);
+                        let v = Verdict::of(&result.dispersion, goal.request.area_kind, goal.request.target_area_m2);
                         Confirmation {
                             state: ConfirmationState::Done,
                             evaluation_id: Some(e),
-                            area_m2: Some(area),
-                            confirmed: Some(area <= goal.request.target_area_m2),
+                            area_m2: Some(v.area_m2),
+                            confirmed: Some(v.meets_target),
+                            verdict: Some(v),
                             job: None,
                         }
                     }
@@ -209,7 +219,7 @@ impl Planner {
                             // A job marked done always has its result stored with it.
                             Some(JobState::Queued | JobState::Done) | None => ConfirmationState::Queued,
                         };
-                        Confirmation { state, evaluation_id: Some(e), area_m2: None, confirmed: None, job: eval.job }
+                        Confirmation { state, evaluation_id: Some(e), area_m2: None, confirmed: None, verdict: None, job: eval.job }
                     }
                 }
             }
@@ -232,36 +242,66 @@ impl Planner {
             };
             let table = self.cost_table(goal.cost_table_id).await?;
             let latest = self.store.latest_solution(goal_id).await?.map(SolutionRecord::decode).transpose()?;
+            // Solved on the current inputs: a correction round is due only when its confirming run
+            // shows the target missed (and rounds are left).
+            let mut correction = None;
             if let Some(l) = latest.as_ref().filter(|l| l.cost_table_version >= table.version) {
-                if let Some(d) = duty {
-                    self.store.discharge_duty(d).await?;
+                correction = self.correction_due(&goal, l).await?;
+                if correction.is_none() {
+                    if let Some(d) = duty {
+                        self.store.discharge_duty(d).await?;
+                    }
+                    return Ok(Resolved { goal_id, version: Some(l.version), outcome: Outcome::Solved });
                 }
-                return Ok(Resolved { goal_id, version: Some(l.version), outcome: Outcome::Solved });
             }
-            let reason = match (&latest, duty) {
-                (None, _) => Reason::Created,
-                (Some(_), Some(d)) => d.reason,
-                (Some(_), None) => Reason::CostTableChanged,
+            let reason = match (&latest, duty, correction) {
+                (_, _, Some(_)) => Reason::ConfirmationMissed,
+                (None, _, None) => Reason::Created,
+                (Some(_), Some(d), None) if d.reason != Reason::Confirmation => d.reason,
+                (Some(_), _, None) => Reason::CostTableChanged,
             };
             let (spec, cost_table) = (goal.request.spec(), table.table.clone());
+            let surface = match correction {
+                Some(c) => surface.scaled(c.range_variance_scale, c.drift_variance_scale),
+                None => surface,
+            };
             // Milliseconds for a rocket's tables, but CPU work: off the async threads.
-            let solution = tokio::task::spawn_blocking(move || solve_goal(&surface, &cost_table, &spec)).await??;
+            let mut solution = tokio::task::spawn_blocking(move || solve_goal(&surface, &cost_table, &spec)).await??;
+            solution.correction = correction;
             let changes = Changes::between(latest.as_ref(), &solution, table.version);
             let confirm = self.confirmation_request(&goal.request, &solution).await?;
             let (confirm_key, confirm_text) = (confirm.key(), encode(&confirm)?);
             let (solution_json, changes_json) = (encode(&solution)?, encode(&changes)?);
-            let new = NewSolution { reason, cost_table_version: table.version, solution_json: &solution_json, changes_json: &changes_json };
+            let new = NewSolution {
+                reason,
+                cost_table_version: table.version,
+                solution_json: &solution_json,
+                changes_json: &changes_json,
+                round: correction.map_or(0, |c| c.round),
+            };
             let confirm = NewEvaluation { key: &confirm_key, request_json: &confirm_text, samples: confirm.samples as i64 };
             match self.store.commit_solution(goal_id, &new, confirm, duty, self.max_queue()).await? {
-                Committed::Added(row) => {
+                Committed::Added(_) => {
                     self.jobs_queued.notify_waiters();
-                    return Ok(Resolved { goal_id, version: Some(row.version), outcome: Outcome::Solved });
+                    // Look again: a confirming run already done (an identical one was cached) may
+                    // call for the next round at once.
+                    continue;
                 }
                 // Solved on these inputs by another solver, or the table changed since: look again.
                 Committed::Unchanged | Committed::Stale => continue,
             }
         }
         Ok(Resolved { goal_id, version: None, outcome: Outcome::Pending })
+    }
+
+    /// The correction the latest version `l` calls for: its confirming run is done and shows the
+    /// target missed, and fewer than [`MAX_ROUNDS`] corrections were made on these inputs.
+    async fn correction_due(&self, goal: &GoalRecord, l: &SolutionRecord) -> PlanningResult<Option<Correction>> {
+        if l.round >= MAX_ROUNDS {
+            return Ok(None);
+        }
+        let status = self.solution_status(goal, l.clone()).await?;
+        Ok(status.confirmation.verdict.filter(|v| v.missed_at_95).map(|v| v.correction(&l.result)))
     }
 
     /// Carries out every pending duty (at start, and whenever duties were added): a goal that fails

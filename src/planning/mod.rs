@@ -42,11 +42,20 @@ pub struct Planner {
     duties_added: Arc<Notify>,
     /// Most jobs waiting or running before new work is refused.
     max_queue: usize,
+    /// A test hook: every fitted surface's variances are multiplied by it (1 in service).
+    surface_scale: f64,
 }
 
 impl Planner {
     pub fn new(store: Store, max_queue: usize) -> Self {
-        Self { store, jobs_queued: Arc::default(), duties_added: Arc::default(), max_queue }
+        Self { store, jobs_queued: Arc::default(), duties_added: Arc::default(), max_queue, surface_scale: 1.0 }
+    }
+
+    /// A test hook: a planner whose surfaces are all wrong by `factor` in both variances (say 0.9,
+    /// a surface 10 % optimistic), to show that confirming runs correct them.
+    pub fn with_surface_scale(mut self, factor: f64) -> Self {
+        self.surface_scale = factor;
+        self
     }
 
     /// A planner on the database at `path` (created, with its directory, and migrated if needed).

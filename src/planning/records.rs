@@ -10,6 +10,7 @@ use super::requests::{GoalBody, StoredRequest, SurfaceBody};
 use crate::allocation::goal::Solution;
 use crate::cost::CostTable;
 use crate::dispersion::EvaluationResult;
+use crate::dispersion::linear::LinearSurface;
 use crate::dispersion::surface::{CheckedSurface, RunRole};
 use crate::rocket::RocketDesign;
 use crate::store::cost_tables::CostTableRow;
@@ -102,6 +103,9 @@ pub struct SurfaceResult {
     pub additive_within_tolerance: bool,
     pub tolerance: f64,
     pub evaluations: Vec<RunLink>,
+    /// A linear surface's derivatives and linearity check (what it was built from).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub linear: Option<LinearSurface>,
 }
 
 /// Where a surface stands.
@@ -222,6 +226,8 @@ pub struct SolutionRecord {
     pub changes: Changes,
     pub result: Solution,
     pub confirm_evaluation_id: Option<i64>,
+    /// 0 on new inputs, then each correction round.
+    pub round: i64,
 }
 
 impl SolutionRecord {
@@ -235,6 +241,7 @@ impl SolutionRecord {
             changes: decode(&row.changes_json, "solution changes")?,
             result: decode(&row.solution_json, "solution")?,
             confirm_evaluation_id: row.confirm_evaluation_id,
+            round: row.round,
         })
     }
 }

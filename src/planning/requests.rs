@@ -7,6 +7,7 @@ use sha2::{Digest, Sha256};
 
 use crate::allocation::goal::{AreaKind, GoalSpec};
 use crate::dispersion::EvaluationRequest;
+use crate::dispersion::surface::Method;
 use crate::error::ValidationError;
 use crate::flight::Scenario;
 use crate::quality::QualityMix;
@@ -103,12 +104,21 @@ impl StoredRequest {
     }
 }
 
+fn default_method() -> Method {
+    Method::Linear
+}
+
 /// A dispersion surface as a client posts it.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SurfaceBody {
     #[serde(default)]
     pub rocket_id: Option<i64>,
+    /// `linear` (the default: impact derivatives, milliseconds) or `monte_carlo` (one run per
+    /// characteristic, the paper's method). Surfaces stored before there were two are Monte Carlo
+    /// ones (migration 0005 writes it into their requests).
+    #[serde(default = "default_method")]
+    pub method: Method,
     #[serde(default)]
     pub scenario: Scenario,
     #[serde(default = "default_samples")]
@@ -123,7 +133,11 @@ impl SurfaceBody {
     /// check plans are fixed by the code, so `MODEL_VERSION` covers them: a change to them is a new
     /// model version.
     pub fn key(&self, design: &RocketDesign) -> String {
-        let canonical = serde_json::json!({ "kind": "surface-1", "model_version": MODEL_VERSION, "design": design, "scenario": self.scenario, "samples": self.samples, "seed": self.seed });
+        let mut canonical = serde_json::json!({ "kind": "surface-1", "model_version": MODEL_VERSION, "design": design, "scenario": self.scenario, "samples": self.samples, "seed": self.seed });
+        // A Monte Carlo surface keeps the key it had before there were two methods.
+        if self.method == Method::Linear {
+            canonical["method"] = serde_json::json!(self.method);
+        }
         sha256_hex(&canonical.to_string())
     }
 
@@ -169,6 +183,9 @@ pub struct GoalBody {
     /// The quality of each characteristic the cost table does not price.
     #[serde(default, skip_serializing_if = "QualityMix::is_empty")]
     pub held: QualityMix,
+    /// How its surface is found: `linear` (the default) or `monte_carlo`.
+    #[serde(default = "default_method")]
+    pub method: Method,
 }
 
 /// Longest goal name, characters.
@@ -180,7 +197,13 @@ impl GoalBody {
     }
 
     pub fn surface(&self) -> SurfaceBody {
-        SurfaceBody { rocket_id: self.rocket_id, scenario: self.scenario.clone(), samples: self.samples, seed: self.seed }
+        SurfaceBody {
+            rocket_id: self.rocket_id,
+            method: self.method,
+            scenario: self.scenario.clone(),
+            samples: self.samples,
+            seed: self.seed,
+        }
     }
 
     /// The name to store: trimmed, "goal" when absent.

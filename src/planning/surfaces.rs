@@ -7,7 +7,10 @@ use super::error::{PlanningError, PlanningResult};
 use super::records::{RunLink, SurfaceRecord, SurfaceResult, SurfaceState, decode, encode};
 use super::requests::{StoredRequest, SurfaceBody};
 use crate::dispersion::EvaluationResult;
-use crate::dispersion::surface::{ADDITIVE_TOLERANCE, RunRole, RunVariance, Surface, fit_from_runs, generic_checks, plan};
+use crate::dispersion::linear::{LinearOptions, LinearSurface, build_linear};
+use crate::dispersion::surface::{
+    ADDITIVE_TOLERANCE, CheckedSurface, Method, RunRole, RunVariance, Surface, fit_from_runs, generic_checks, plan,
+};
 use crate::quality::QualityMix;
 use crate::rocket::Characteristic;
 use crate::store::evaluations::NewEvaluation;
@@ -30,12 +33,30 @@ impl Planner {
             return Ok(existing.id);
         }
         let list = design.characteristics().into_owned();
-        let runs = plan(&list, !body.scenario.dispersions.is_none(), &check_plans(&list))
+        let spreads = !body.scenario.dispersions.is_none();
+        let (linear, planned) = match body.method {
+            Method::MonteCarlo => (None, plan(&list, spreads, &check_plans(&list))),
+            Method::Linear => {
+                // Some 33 flights for the reference rocket: tens of milliseconds, off the async threads.
+                let rocket = std::sync::Arc::new(crate::rocket::Rocket::new(design.clone())?);
+                let (scenario, opts) = (body.scenario.clone(), crate::flight::FlightOptions::default());
+                let lin = tokio::task::spawn_blocking(move || build_linear(rocket, &scenario, &opts, LinearOptions::default()))
+                    .await?
+                    .map_err(|e| match e.as_validation() {
+                        Some(v) => PlanningError::Invalid(crate::planning::requests::in_scenario(v)),
+                        None => PlanningError::Internal(format!("linear surface: {e}")),
+                    })?;
+                let runs = lin.fallback_plan(spreads);
+                (Some(lin), runs)
+            }
+        };
+        let runs = planned
             .into_iter()
             .map(|(role, mix)| Ok((role, StoredRequest::new(&body.run(mix), design.clone())?)))
             .collect::<PlanningResult<Vec<_>>>()?;
-        // The runs share the design and the scenario: one ideal flight checks them all.
-        if let Some((_, first)) = runs.first() {
+        // The runs share the design and the scenario: one ideal flight checks them all (a linear
+        // surface has flown it already).
+        if let (None, Some((_, first))) = (&linear, runs.first()) {
             self.check_flies(first).await?;
         }
         let encoded = runs
@@ -46,7 +67,12 @@ impl Planner {
             .iter()
             .map(|(role, key, text, samples)| (role.clone(), NewEvaluation { key, request_json: text, samples: *samples }))
             .collect();
-        let id = self.store.ensure_surface(&key, &encode(body)?, &new, self.max_queue()).await?.ok_or(PlanningError::QueueFull)?;
+        let linear_json = linear.as_ref().map(encode).transpose()?;
+        let id = self
+            .store
+            .ensure_surface(&key, &encode(body)?, linear_json.as_deref(), &new, self.max_queue())
+            .await?
+            .ok_or(PlanningError::QueueFull)?;
         self.jobs_queued.notify_waiters();
         Ok(id)
     }
@@ -62,10 +88,11 @@ impl Planner {
         Ok(SurfaceRecord { id, created_at: row.created_at, request, state })
     }
 
-    /// The fitted surface, once its runs are done.
+    /// The fitted surface, once its runs are done (its variances scaled by the planner's test hook,
+    /// [`Planner::with_surface_scale`], 1 unless a test sets it).
     pub async fn fitted(&self, id: i64) -> PlanningResult<Option<Surface>> {
         Ok(match self.surface(id).await?.state {
-            SurfaceState::Done(result) => Some(result.fit.surface),
+            SurfaceState::Done(result) => Some(result.fit.surface.scaled(self.surface_scale, self.surface_scale)),
             SurfaceState::Computing { .. } => None,
         })
     }
@@ -89,11 +116,24 @@ impl Planner {
         let request = SurfaceRecord::decode_request(
             &self.store.surface(id).await?.ok_or_else(|| PlanningError::NotFound(format!("no surface {id}")))?,
         )?;
+        let row = self.store.surface(id).await?.ok_or_else(|| PlanningError::NotFound(format!("no surface {id}")))?;
+        let linear: Option<LinearSurface> = row.linear_json.as_deref().map(|t| decode(t, "linear surface")).transpose()?;
         let list = self.design_of(request.rocket_id).await?.characteristics().into_owned();
-        let fit = tokio::task::spawn_blocking(move || fit_from_runs(&list, &variances))
-            .await?
-            .map_err(|e| PlanningError::Internal(format!("surface {id}: {e}")))?;
+        let lin = linear.clone();
+        let fit = tokio::task::spawn_blocking(move || match &lin {
+            None => fit_from_runs(&list, &variances),
+            Some(lin) => lin.with_monte_carlo(&variances).map(|surface| CheckedSurface {
+                surface,
+                checks: Vec::new(),
+                max_abs_residual: 0.0,
+                additive_max_abs_residual: 0.0,
+                pairs_fitted: false,
+            }),
+        })
+        .await?
+        .map_err(|e| PlanningError::Internal(format!("surface {id}: {e}")))?;
         let result = SurfaceResult {
+            linear,
             additive_within_tolerance: fit.additive_max_abs_residual <= ADDITIVE_TOLERANCE,
             tolerance: ADDITIVE_TOLERANCE,
             fit,

@@ -61,6 +61,7 @@ pub fn app(state: AppState, static_dir: PathBuf, cors_origins: &[String]) -> Rou
         .route("/evaluations/{id}", get(evaluations::get_evaluation))
         .route("/surfaces", post(surfaces::create_surface))
         .route("/surfaces/{id}", get(surfaces::get_surface))
+        .route("/surfaces/{id}/contributions", post(surfaces::contributions))
         .route("/optimisations", get(optimisations::list_goals).post(optimisations::create_goal))
         .route("/optimisations/{id}", get(optimisations::get_goal))
         .route("/optimisations/{id}/history", get(optimisations::goal_history))
@@ -118,6 +119,9 @@ pub struct ServeConfig {
     pub header_timeout_s: f64,
     /// Longest wait for open connections at shutdown, s ([`listener::DEFAULT_SHUTDOWN_GRACE_S`]).
     pub shutdown_grace_s: f64,
+    /// A test hook, 1 in service: every surface's variances are multiplied by it
+    /// ([`Planner::with_surface_scale`]).
+    pub surface_scale: f64,
 }
 
 /// Why the service would not start.
@@ -168,8 +172,10 @@ pub async fn serve(config: ServeConfig, on_listening: impl FnOnce(SocketAddr)) -
         header_timeout_s = config.header_timeout_s,
         "connection limits"
     );
-    let planner =
-        Planner::open(&config.db, config.max_queue).await.map_err(|source| ServeError::Database { path: config.db.clone(), source })?;
+    let planner = Planner::open(&config.db, config.max_queue)
+        .await
+        .map_err(|source| ServeError::Database { path: config.db.clone(), source })?
+        .with_surface_scale(config.surface_scale);
     let shutdown = CancellationToken::new();
     let workers: Vec<_> = (0..config.workers)
         .map(|k| {

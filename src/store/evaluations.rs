@@ -252,7 +252,8 @@ impl Store {
     /// Stores the result and marks the job done, if it still holds its lease; in the same
     /// transaction, every goal whose surface this evaluation is a run of, and that has no solution
     /// yet, gets the duty to be solved (see `goal_duties`), so that the last run of a surface is
-    /// followed by its goals' first solutions even across a crash.
+    /// followed by its goals' first solutions even across a crash; and every goal whose latest
+    /// version this evaluation confirms gets the duty to read its verdict (a correction round).
     pub async fn finish_evaluation(&self, job: i64, owner: &str, evaluation: i64, result_json: &str) -> Result<bool, sqlx::Error> {
         let mut tx = self.begin_write().await?;
         let held = sqlx::query(
@@ -275,6 +276,16 @@ impl Store {
                 "INSERT INTO goal_duties (goal_id, reason)
                  SELECT g.id, 'created' FROM goals g JOIN surface_runs r ON r.surface_id = g.surface_id
                  WHERE r.evaluation_id = $1 AND NOT EXISTS (SELECT 1 FROM solutions s WHERE s.goal_id = g.id)
+                 ON CONFLICT (goal_id) DO UPDATE SET seq = goal_duties.seq + 1",
+            )
+            .bind(evaluation)
+            .execute(&mut *tx)
+            .await?;
+            // A goal whose latest version this run confirms gets the duty to look at its verdict.
+            sqlx::query(
+                "INSERT INTO goal_duties (goal_id, reason)
+                 SELECT s.goal_id, 'confirmation' FROM solutions s
+                 WHERE s.confirm_evaluation_id = $1 AND s.version = (SELECT MAX(version) FROM solutions WHERE goal_id = s.goal_id)
                  ON CONFLICT (goal_id) DO UPDATE SET seq = goal_duties.seq + 1",
             )
             .bind(evaluation)

@@ -23,6 +23,10 @@ pub enum Reason {
     CostTableChanged,
     Nightly,
     Reoptimize,
+    /// A version: the confirming run of the version before showed the target missed.
+    ConfirmationMissed,
+    /// A duty: a confirming run finished (whether it calls for a round is decided on solving).
+    Confirmation,
 }
 
 impl Reason {
@@ -32,6 +36,8 @@ impl Reason {
             Reason::CostTableChanged => "cost_table_changed",
             Reason::Nightly => "nightly",
             Reason::Reoptimize => "reoptimize",
+            Reason::ConfirmationMissed => "confirmation_missed",
+            Reason::Confirmation => "confirmation",
         }
     }
 }
@@ -45,7 +51,7 @@ impl fmt::Display for Reason {
 impl FromStr for Reason {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, String> {
-        [Reason::Created, Reason::CostTableChanged, Reason::Nightly, Reason::Reoptimize]
+        [Reason::Created, Reason::CostTableChanged, Reason::Nightly, Reason::Reoptimize, Reason::ConfirmationMissed, Reason::Confirmation]
             .into_iter()
             .find(|r| r.as_str() == s)
             .ok_or_else(|| format!("unknown solve reason {s:?}"))
@@ -72,6 +78,8 @@ pub struct SolutionRow {
     pub changes_json: String,
     pub confirm_evaluation_id: Option<i64>,
     pub created_at: String,
+    /// 0 for a solve on new inputs, then 1, 2, … for each correction by a confirming run.
+    pub round: i64,
 }
 
 /// A pending duty to solve a goal; `seq` counts the changes it stands for.
@@ -88,6 +96,8 @@ pub struct NewSolution<'a> {
     pub cost_table_version: i64,
     pub solution_json: &'a str,
     pub changes_json: &'a str,
+    /// See [`SolutionRow::round`].
+    pub round: i64,
 }
 
 /// What [`Store::commit_solution`] did.
@@ -126,6 +136,7 @@ fn solution(r: sqlx::sqlite::SqliteRow) -> Result<SolutionRow, sqlx::Error> {
         changes_json: r.try_get("changes_json")?,
         confirm_evaluation_id: r.try_get("confirm_evaluation_id")?,
         created_at: r.try_get("created_at")?,
+        round: r.try_get("round")?,
     })
 }
 
@@ -135,7 +146,7 @@ fn duty(r: sqlx::sqlite::SqliteRow) -> Result<Duty, sqlx::Error> {
 
 const GOAL_COLUMNS: &str = "id, name, cost_table_id, surface_id, request_json, created_at";
 const SOLUTION_COLUMNS: &str =
-    "goal_id, version, reason, cost_table_version, solution_json, changes_json, confirm_evaluation_id, created_at";
+    "goal_id, version, reason, cost_table_version, solution_json, changes_json, confirm_evaluation_id, created_at, round";
 
 /// Records the duty to solve `goal_id` on `conn`, or bumps the pending one (which keeps its first
 /// reason: the change that made the goal stale first).
@@ -239,12 +250,18 @@ impl Store {
         if current != Some(new.cost_table_version) {
             return Ok(Committed::Stale);
         }
-        let solved_on: Option<i64> = sqlx::query("SELECT MAX(cost_table_version) AS v FROM solutions WHERE goal_id = $1")
-            .bind(goal_id)
-            .fetch_one(&mut *tx)
-            .await?
-            .try_get("v")?;
-        if solved_on.is_some_and(|v| v >= new.cost_table_version) {
+        // Solved already on these inputs: a later table version, or this one at this round or later.
+        let solved: bool = sqlx::query(
+            "SELECT EXISTS (SELECT 1 FROM solutions WHERE goal_id = $1
+             AND (cost_table_version > $2 OR (cost_table_version = $2 AND round >= $3))) AS e",
+        )
+        .bind(goal_id)
+        .bind(new.cost_table_version)
+        .bind(new.round)
+        .fetch_one(&mut *tx)
+        .await?
+        .try_get("e")?;
+        if solved {
             if let Some(d) = duty {
                 discharge_on(&mut tx, d.goal_id, d.seq).await?;
             }
@@ -254,8 +271,8 @@ impl Store {
         let mut budget = QueueBudget::load(&mut tx, max_queue).await?;
         let confirm_id = submit_if_room(&mut tx, confirm, &mut budget).await?;
         let sql = sqlx::AssertSqlSafe(format!(
-            "INSERT INTO solutions (goal_id, version, reason, cost_table_version, solution_json, changes_json, confirm_evaluation_id)
-             SELECT $1, COALESCE(MAX(version), 0) + 1, $2, $3, $4, $5, $6 FROM solutions WHERE goal_id = $1
+            "INSERT INTO solutions (goal_id, version, reason, cost_table_version, solution_json, changes_json, confirm_evaluation_id, round)
+             SELECT $1, COALESCE(MAX(version), 0) + 1, $2, $3, $4, $5, $6, $7 FROM solutions WHERE goal_id = $1
              RETURNING {SOLUTION_COLUMNS}"
         ));
         let added = solution(
@@ -266,6 +283,7 @@ impl Store {
                 .bind(new.solution_json)
                 .bind(new.changes_json)
                 .bind(confirm_id)
+                .bind(new.round)
                 .fetch_one(&mut *tx)
                 .await?,
         )?;
@@ -337,14 +355,14 @@ mod tests {
     }
 
     fn new(reason: Reason, cost_table_version: i64) -> NewSolution<'static> {
-        NewSolution { reason, cost_table_version, solution_json: "{}", changes_json: "{}" }
+        NewSolution { reason, cost_table_version, solution_json: "{}", changes_json: "{}", round: 0 }
     }
 
     #[tokio::test]
     async fn one_version_per_change_of_inputs_and_never_an_older_one() {
         let store = store("versions").await;
         let table = store.create_cost_table("t", "{}").await.unwrap();
-        let surface = store.ensure_surface("k", "{}", &[], 10).await.unwrap().unwrap();
+        let surface = store.ensure_surface("k", "{}", None, &[], 10).await.unwrap().unwrap();
         let g = store.create_goal("g", table.id, surface, "{}").await.unwrap();
         let d = store.duty(g.id).await.unwrap().unwrap();
         assert_eq!(d.reason, Reason::Created);
@@ -387,7 +405,7 @@ mod tests {
     async fn a_full_queue_leaves_the_confirmation_to_a_later_read() {
         let store = store("confirm").await;
         let table = store.create_cost_table("t", "{}").await.unwrap();
-        let surface = store.ensure_surface("k", "{}", &[], 10).await.unwrap().unwrap();
+        let surface = store.ensure_surface("k", "{}", None, &[], 10).await.unwrap().unwrap();
         let g = store.create_goal("g", table.id, surface, "{}").await.unwrap();
         let Committed::Added(v1) = store.commit_solution(g.id, &new(Reason::Created, 1), confirm("a"), None, 0).await.unwrap() else {
             panic!("a solution is stored even when its confirmation cannot be queued")

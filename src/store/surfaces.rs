@@ -10,6 +10,8 @@ pub struct SurfaceRow {
     pub id: i64,
     pub request_json: String,
     pub result_json: Option<String>,
+    /// A linear surface's derivatives and check, until it is fitted.
+    pub linear_json: Option<String>,
     pub created_at: String,
 }
 
@@ -26,13 +28,14 @@ fn row(r: sqlx::sqlite::SqliteRow) -> Result<SurfaceRow, sqlx::Error> {
         id: r.try_get("id")?,
         request_json: r.try_get("request_json")?,
         result_json: r.try_get("result_json")?,
+        linear_json: r.try_get("linear_json")?,
         created_at: r.try_get("created_at")?,
     })
 }
 
 impl Store {
     pub async fn surface_by_key(&self, key: &str) -> Result<Option<SurfaceRow>, sqlx::Error> {
-        sqlx::query("SELECT id, request_json, result_json, created_at FROM surfaces WHERE request_key = $1")
+        sqlx::query("SELECT id, request_json, result_json, linear_json, created_at FROM surfaces WHERE request_key = $1")
             .bind(key)
             .fetch_optional(&self.pool)
             .await?
@@ -41,7 +44,7 @@ impl Store {
     }
 
     pub async fn surface(&self, id: i64) -> Result<Option<SurfaceRow>, sqlx::Error> {
-        sqlx::query("SELECT id, request_json, result_json, created_at FROM surfaces WHERE id = $1")
+        sqlx::query("SELECT id, request_json, result_json, linear_json, created_at FROM surfaces WHERE id = $1")
             .bind(id)
             .fetch_optional(&self.pool)
             .await?
@@ -57,15 +60,17 @@ impl Store {
         &self,
         key: &str,
         request_json: &str,
+        linear_json: Option<&str>,
         runs: &[(String, NewEvaluation<'_>)],
         max_queue: i64,
     ) -> Result<Option<i64>, sqlx::Error> {
         let mut tx = self.begin_write().await?;
         let inserted: Option<i64> = sqlx::query(
-            "INSERT INTO surfaces (request_key, request_json) VALUES ($1, $2) ON CONFLICT (request_key) DO NOTHING RETURNING id",
+            "INSERT INTO surfaces (request_key, request_json, linear_json) VALUES ($1, $2, $3) ON CONFLICT (request_key) DO NOTHING RETURNING id",
         )
         .bind(key)
         .bind(request_json)
+        .bind(linear_json)
         .fetch_optional(&mut *tx)
         .await?
         .map(|r| r.try_get("id"))

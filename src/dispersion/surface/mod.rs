@@ -73,6 +73,53 @@ pub struct Surface {
     /// Interaction terms, fitted only when the additive model misses (empty otherwise).
     #[serde(default)]
     pub pairs: Vec<PairTerm>,
+    /// How the coefficients were found.
+    #[serde(default)]
+    pub method: Method,
+    /// The range–drift covariance per squared unit, like the variances (a linear surface; a Monte
+    /// Carlo surface takes it as zero, none given).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub covariance_m2_per_unit2: Vec<f64>,
+    #[serde(default)]
+    pub baseline_covariance_m2: f64,
+    /// A linear surface's largest area error by its linearity check, as a fraction: the half-width
+    /// of its prediction's interval (it has no sampling error). 0 for a Monte Carlo surface.
+    #[serde(default)]
+    pub model_area_error: f64,
+}
+
+/// How a surface's coefficients are found.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Method {
+    /// One Monte Carlo run per characteristic with only its error active (the paper's method).
+    #[default]
+    MonteCarlo,
+    /// Impact derivatives from perturbed flights (linear covariance analysis, [`crate::dispersion::linear`]).
+    Linear,
+}
+
+impl Method {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Method::MonteCarlo => "monte_carlo",
+            Method::Linear => "linear",
+        }
+    }
+}
+
+/// One term of the predicted dispersion and its shares of it (fractions).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Contribution {
+    /// A characteristic, `interactions` or `other dispersions`.
+    pub name: String,
+    pub range_var_m2: f64,
+    pub drift_var_m2: f64,
+    pub range_share: f64,
+    pub drift_share: f64,
+    /// Its share of the area: the area is π k²·√(Var_r·Var_d), so a term's part of d ln(area) is
+    /// half the sum of its two variance shares.
+    pub area_share: f64,
 }
 
 /// A mixed plan: the direct run's area against the surface's prediction.
@@ -113,6 +160,10 @@ impl Surface {
             baseline_drift_var_m2: baseline.1,
             n: singles.first().map_or(0, |r| r.n),
             pairs: Vec::new(),
+            method: Method::MonteCarlo,
+            covariance_m2_per_unit2: Vec::new(),
+            baseline_covariance_m2: 0.0,
+            model_area_error: 0.0,
         }
     }
 
@@ -149,6 +200,33 @@ impl Surface {
         }
     }
 
+    /// The surface with every range term multiplied by `range` and every drift term by `drift` (the
+    /// covariance by √(range·drift)): the correction a confirming run's variances make.
+    pub fn scaled(&self, range: f64, drift: f64) -> Surface {
+        if range == 1.0 && drift == 1.0 {
+            return self.clone();
+        }
+        let cross = (range * drift).sqrt();
+        Surface {
+            range_m2_per_unit2: self.range_m2_per_unit2.iter().map(|c| c * range).collect(),
+            drift_m2_per_unit2: self.drift_m2_per_unit2.iter().map(|c| c * drift).collect(),
+            covariance_m2_per_unit2: self.covariance_m2_per_unit2.iter().map(|c| c * cross).collect(),
+            baseline_range_var_m2: self.baseline_range_var_m2 * range,
+            baseline_drift_var_m2: self.baseline_drift_var_m2 * drift,
+            baseline_covariance_m2: self.baseline_covariance_m2 * cross,
+            pairs: self
+                .pairs
+                .iter()
+                .map(|p| PairTerm {
+                    range_m2_per_unit2: p.range_m2_per_unit2 * range,
+                    drift_m2_per_unit2: p.drift_m2_per_unit2 * drift,
+                    ..p.clone()
+                })
+                .collect(),
+            ..self.clone()
+        }
+    }
+
     /// The index of characteristic `name`.
     pub fn index(&self, name: &str) -> Option<usize> {
         self.characteristics.iter().position(|c| c.name == name)
@@ -171,11 +249,28 @@ impl Surface {
         (vr, vd)
     }
 
-    /// What drives the dispersion of `mix`: each term of the predicted variances, (what, range m²,
-    /// drift m²), largest range share first: one per characteristic (coefficient × its rms error²),
-    /// then `interactions` (the pair terms, when fitted) and `other dispersions` (the baseline).
-    /// The terms add up to [`Surface::variances`].
-    pub fn contributions(&self, mix: &QualityMix) -> Vec<(String, f64, f64)> {
+    /// Predicted range–drift covariance from the root-mean-square errors, m² (zero where the surface
+    /// has no covariance terms).
+    pub fn covariance(&self, s: &[f64]) -> f64 {
+        self.baseline_covariance_m2 + self.covariance_m2_per_unit2.iter().zip(s).map(|(c, sk)| c * sk * sk).sum::<f64>()
+    }
+
+    /// The standard deviation of the log of a predicted area: a Monte Carlo surface's sampling error
+    /// (delta method, [`super::stats::log_area_sd`]); a linear surface's model error, its check's
+    /// largest area error taken as a 95 % bound.
+    pub fn log_area_sd(&self) -> f64 {
+        match self.method {
+            Method::MonteCarlo => super::stats::log_area_sd(self.n, 0.0),
+            Method::Linear => (1.0 + self.model_area_error).ln() / super::stats::Z_975,
+        }
+    }
+
+    /// What drives the dispersion of `mix` (the "contributors" of tolerance analysis): each term of
+    /// the predicted variances, one per characteristic (coefficient × its rms error²), then
+    /// `interactions` (the pair terms, when fitted) and `other dispersions` (the baseline), with its
+    /// shares, largest area share first (a Pareto table). The terms add up to
+    /// [`Surface::variances`] and each kind of share to 1.
+    pub fn contributions(&self, mix: &QualityMix) -> Vec<Contribution> {
         let s = rms_errors(&self.characteristics, mix);
         let mut terms: Vec<(String, f64, f64)> = self
             .characteristics
@@ -183,7 +278,6 @@ impl Surface {
             .enumerate()
             .map(|(k, c)| (c.name.clone(), self.range_m2_per_unit2[k] * s[k] * s[k], self.drift_m2_per_unit2[k] * s[k] * s[k]))
             .collect();
-        terms.sort_by(|a, b| b.1.total_cmp(&a.1));
         let (vr, vd) = self.variances(&s);
         let (sum_r, sum_d) = terms.iter().fold((0.0, 0.0), |(r, d), t| (r + t.1, d + t.2));
         let (base_r, base_d) = (self.baseline_range_var_m2, self.baseline_drift_var_m2);
@@ -193,7 +287,23 @@ impl Surface {
         if base_r > 0.0 || base_d > 0.0 {
             terms.push(("other dispersions".into(), base_r, base_d));
         }
-        terms
+        let share = |x: f64, total: f64| if total > 0.0 { x / total } else { 0.0 };
+        let mut out: Vec<Contribution> = terms
+            .into_iter()
+            .map(|(name, r, d)| {
+                let (range_share, drift_share) = (share(r, vr), share(d, vd));
+                Contribution {
+                    name,
+                    range_var_m2: r,
+                    drift_var_m2: d,
+                    range_share,
+                    drift_share,
+                    area_share: 0.5 * (range_share + drift_share),
+                }
+            })
+            .collect();
+        out.sort_by(|a, b| b.area_share.total_cmp(&a.area_share));
+        out
     }
 
     /// Predicted (Var_range, Var_drift, paper's area) for a mix.
@@ -222,7 +332,8 @@ impl Surface {
     /// of them.
     pub fn validate(&self) -> Result<(), ValidationError> {
         let n = self.characteristics.len();
-        if self.range_m2_per_unit2.len() != n || self.drift_m2_per_unit2.len() != n {
+        let cov = self.covariance_m2_per_unit2.len();
+        if self.range_m2_per_unit2.len() != n || self.drift_m2_per_unit2.len() != n || (cov != 0 && cov != n) {
             return Err(ValidationError::new("surface", format!("needs one coefficient per characteristic ({n})")));
         }
         for p in &self.pairs {
@@ -258,6 +369,8 @@ pub enum SurfaceError {
     MissingSingle(String),
     #[error("the run {0} is given twice")]
     Duplicate(RunRole),
+    #[error("the baseline run is missing")]
+    MissingBaseline,
 }
 
 /// Fits and checks the surface of `list` from its runs, given in any order: one single-error run

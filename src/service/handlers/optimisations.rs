@@ -17,7 +17,8 @@ use crate::service::json::ApiJson;
 fn render_solution(s: SolutionStatus) -> Value {
     let r = s.record;
     let c = s.confirmation;
-    let mut confirmation = json!({ "state": c.state, "evaluation_id": c.evaluation_id, "area_m2": c.area_m2, "confirmed": c.confirmed });
+    let mut confirmation =
+        json!({ "state": c.state, "evaluation_id": c.evaluation_id, "area_m2": c.area_m2, "confirmed": c.confirmed, "verdict": c.verdict });
     if let Some(job) = c.job {
         confirmation["job"] = json!(job_view(job));
     }
@@ -26,6 +27,7 @@ fn render_solution(s: SolutionStatus) -> Value {
         "reason": r.reason,
         "created_at": r.created_at,
         "cost_table_version": r.cost_table_version,
+        "round": r.round,
         "changes": r.changes,
         "result": r.result,
         "confirmation": confirmation,

@@ -30,3 +30,37 @@ pub async fn create_surface(State(s): State<AppState>, ApiJson(body): ApiJson<Su
 pub async fn get_surface(State(s): State<AppState>, Path(id): Path<i64>) -> ApiResult<Json<Value>> {
     Ok(Json(render(&s.planner.surface(id).await?)))
 }
+
+/// A mix to break down.
+#[derive(Debug, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ContributionsBody {
+    pub mix: crate::quality::QualityMix,
+}
+
+/// `POST /api/surfaces/{id}/contributions`: what drives the dispersion of any mix on a fitted
+/// surface, each term's share of the range and drift variances and of the area, largest first.
+pub async fn contributions(
+    State(s): State<AppState>,
+    Path(id): Path<i64>,
+    ApiJson(body): ApiJson<ContributionsBody>,
+) -> ApiResult<Json<Value>> {
+    let surface = s
+        .planner
+        .fitted(id)
+        .await?
+        .ok_or_else(|| crate::planning::PlanningError::Conflict(format!("surface {id} is still being computed")))?;
+    body.mix.validate()?;
+    // Every name one of the design's, every quality one it can have.
+    body.mix.error_models(&surface.characteristics)?;
+    let (vr, vd, area) = surface.predict(&body.mix);
+    Ok(Json(json!({
+        "surface_id": id,
+        "method": surface.method,
+        "mix": body.mix,
+        "range_sd_m": vr.sqrt(),
+        "drift_sd_m": vd.sqrt(),
+        "paper_area_m2": area,
+        "contributions": surface.contributions(&body.mix),
+    })))
+}

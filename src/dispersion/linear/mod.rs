@@ -1,0 +1,474 @@
+//! The linear dispersion surface: linear covariance analysis (first-order second-moment
+//! propagation) from a handful of perturbed flights, with no sampling error.
+//!
+//! Each input (a characteristic of the design, or one of the scenario's other dispersions) moves
+//! the impact by Δ. For small errors Δ is linear in the error:
+//! - a vector kind (a tilt or offset δ at a roll angle φ, paper eq. (4)–(5)):
+//!   Δ = δ·(cos φ·c + sin φ·s), with c and s the impact's derivatives (range, drift) at φ = 0° and
+//!   φ = 90°;
+//! - a scalar kind (a mass, impulse, cant, aim or wind error x): Δ = x·g.
+//!
+//! With δ ~ N(μ, σ²) and φ uniform and independent, E[Δ] = 0 and
+//! Cov Δ = E[δ²]·E[cos²φ]·ccᵀ + E[δ²]·E[sin²φ]·ssᵀ = (σ² + μ²)/2 · (ccᵀ + ssᵀ)
+//! (the cross term has E[cos φ sin φ] = 0); a scalar with x ~ N(μ, σ²) gives σ²·ggᵀ (its mean moves
+//! the mean impact, not the spread). Independent inputs' covariances add. Per unit² of the input's
+//! root-mean-square error these are exactly the coefficients of [`Surface`], so the optimiser takes
+//! a linear surface unchanged; the range–drift covariance comes with them.
+//!
+//! The derivatives are central differences with the step h = σ at low quality (a characteristic)
+//! or the scenario's σ (another dispersion): the secant over the span the errors actually take,
+//! which is what their variance needs, while the integrator's impact error (under 1 cm at the
+//! default tolerance) is 10⁻⁴ of the shifts a σ gives the inputs that matter (tens of metres).
+//! [`check`] then flies each input at 3σ as well and says how far the response is from linear.
+
+mod check;
+
+pub use check::{LevelError, LinearityCheck};
+
+use std::sync::Arc;
+
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use super::pipeline::Prepared;
+use super::{EvaluationError, EvaluationRequest, MIN_SAMPLES};
+use crate::flight::{FlightOptions, OTHER_DISPERSIONS, Scenario};
+use crate::quality::{HQ_CP, LQ_CP, QualityMix, SQ_CP};
+use crate::rocket::{ErrorValue, Imperfections, Misalignment, Rocket};
+
+use super::surface::{Method, RunRole, RunVariance, Surface, SurfaceError, single_error_mix};
+
+/// The sample count whose prediction factor k a linear surface's paper area uses: the paper's
+/// 1000-rocket runs (k = 1.9633; 1.9600 for an infinite run, 0.34 % less area). Fixed, so that the
+/// plan does not move with the confirming run's size.
+pub const AREA_SAMPLES: usize = 1000;
+
+/// Largest variance error (either variance, at low quality) for an input's linear terms to stand;
+/// beyond it the input's terms come from a Monte Carlo run.
+pub const FALLBACK_TOLERANCE: f64 = 0.05;
+
+/// An input's share of the all-low-quality variance below which its variance error cannot move
+/// the surface by more than a tenth of [`FALLBACK_TOLERANCE`], and so never asks for a fallback.
+pub const NEGLIGIBLE_SHARE: f64 = 0.01;
+
+/// One input's impact derivatives.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Sensitivity {
+    /// The characteristic's name, or the other dispersion's (`scenario.wind_speed`, ...).
+    pub name: String,
+    /// The unit the derivatives are per.
+    pub unit: String,
+    /// A magnitude at a uniform roll angle (c and s), else a scalar (g in `c_m_per_unit`).
+    pub vector: bool,
+    /// The central-difference step, in `unit`.
+    pub step: f64,
+    /// ∂(range, drift)/∂δ at φ = 0° (vector), or ∂(range, drift)/∂x (scalar), m per unit.
+    pub c_m_per_unit: [f64; 2],
+    /// ∂(range, drift)/∂δ at φ = 90° (vector kinds only), m per unit.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub s_m_per_unit: Option<[f64; 2]>,
+}
+
+impl Sensitivity {
+    /// (Var_range, Var_drift, Cov) per unit² of the input's root-mean-square error (see the module
+    /// doc): E[δ²]/2·(ccᵀ + ssᵀ) for a vector kind, ggᵀ for a scalar one.
+    pub fn covariance_per_unit2(&self) -> [f64; 3] {
+        let [cr, cd] = self.c_m_per_unit;
+        match self.s_m_per_unit {
+            Some([sr, sd]) => [0.5 * (cr * cr + sr * sr), 0.5 * (cd * cd + sd * sd), 0.5 * (cr * cd + sr * sd)],
+            None => [cr * cr, cd * cd, cr * cd],
+        }
+    }
+}
+
+/// A linear surface with what it was built from and its honesty check.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LinearSurface {
+    pub surface: Surface,
+    /// The design's characteristics, then the scenario's other dispersions that are spread.
+    pub sensitivities: Vec<Sensitivity>,
+    pub checks: Vec<LinearityCheck>,
+    /// The characteristics whose terms must come from Monte Carlo runs (their check failed), and
+    /// whether the baseline must (an other dispersion failed).
+    pub fallback: Vec<String>,
+    pub baseline_fallback: bool,
+    /// Flights for the derivatives (at most 4N + 1) and for the check.
+    pub flights_sensitivities: usize,
+    pub flights_check: usize,
+}
+
+/// What an input is, for the flights that perturb it.
+#[derive(Debug, Clone)]
+struct Input {
+    name: String,
+    unit: &'static str,
+    vector: bool,
+    /// σ at low quality (characteristics) or the scenario's σ, in `unit`.
+    sigma: f64,
+    /// SI per unit.
+    to_si: f64,
+    /// Characteristics: the Cp of LQ, SQ, HQ; an other dispersion: its one σ.
+    levels: Vec<(String, f64)>,
+    target: Target,
+}
+
+#[derive(Debug, Clone, Copy)]
+enum Target {
+    /// The k-th characteristic's error.
+    Characteristic(usize),
+    /// The k-th other dispersion (OTHER_DISPERSIONS order): 0–3 move the launch, 4 the impulse.
+    Other(usize),
+}
+
+fn inputs(rocket: &Rocket, scenario: &Scenario) -> Vec<Input> {
+    let mut out: Vec<Input> = rocket
+        .characteristics
+        .iter()
+        .enumerate()
+        .map(|(k, c)| Input {
+            name: c.name.clone(),
+            unit: c.unit.as_str(),
+            vector: c.kind.is_vector(),
+            sigma: c.spec_sixth() / LQ_CP,
+            to_si: c.unit.to_si(),
+            levels: vec![("LQ".into(), LQ_CP), ("SQ".into(), SQ_CP), ("HQ".into(), HQ_CP)],
+            target: Target::Characteristic(k),
+        })
+        .collect();
+    let units = ["mrad", "mrad", "m/s", "deg", "percent"];
+    let to_si = [1e-3, 1e-3, 1.0, std::f64::consts::PI / 180.0, 0.01];
+    for (k, sigma) in scenario.dispersions.sigmas().into_iter().enumerate() {
+        if sigma > 0.0 {
+            out.push(Input {
+                name: OTHER_DISPERSIONS[k].0.into(),
+                unit: units[k],
+                vector: false,
+                sigma,
+                to_si: to_si[k],
+                levels: vec![("scenario".into(), 1.0)],
+                target: Target::Other(k),
+            });
+        }
+    }
+    out
+}
+
+/// One perturbed flight: input `at` moved by `x` (in its unit) at roll angle `phi_rad`.
+#[derive(Debug, Clone, Copy)]
+struct Point {
+    input: usize,
+    x: f64,
+    phi_rad: f64,
+}
+
+fn fly_point(p: &Prepared, list: &[Input], pt: Point) -> Result<[f64; 2], EvaluationError> {
+    let input = &list[pt.input];
+    let n = p.rocket().characteristics.len();
+    let mut imp = Imperfections { errors: vec![ErrorValue::Scalar(0.0); n], impulse_fraction: 0.0 };
+    for (k, c) in p.rocket().characteristics.iter().enumerate() {
+        if c.kind.is_vector() {
+            imp.errors[k] = ErrorValue::Vector(Misalignment::default());
+        }
+    }
+    let mut launch = [0.0; 4];
+    let x_si = pt.x * input.to_si;
+    match input.target {
+        Target::Characteristic(k) if input.vector => {
+            imp.errors[k] = ErrorValue::Vector(Misalignment { delta_rad: x_si, phi_rad: pt.phi_rad })
+        }
+        Target::Characteristic(k) => imp.errors[k] = ErrorValue::Scalar(x_si),
+        Target::Other(4) => imp.impulse_fraction = x_si,
+        Target::Other(k) => launch[k] = x_si,
+    }
+    let (range_m, drift_m, _) = p.monte_carlo().fly_perturbed(&imp, launch).map_err(EvaluationError::Flight)?;
+    Ok([range_m, drift_m])
+}
+
+/// The points of an input at amplitude `a` (in its unit): ±a along φ = 0° then along φ = 90°
+/// (vector), or ±a (scalar).
+fn points(input: usize, vector: bool, a: f64) -> Vec<Point> {
+    let half_pi = std::f64::consts::FRAC_PI_2;
+    let mut v = vec![Point { input, x: a, phi_rad: 0.0 }, Point { input, x: -a, phi_rad: 0.0 }];
+    if vector {
+        v.push(Point { input, x: a, phi_rad: half_pi });
+        v.push(Point { input, x: -a, phi_rad: half_pi });
+    }
+    v
+}
+
+/// How a linear surface is built.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LinearOptions {
+    /// See [`FALLBACK_TOLERANCE`].
+    pub fallback_tolerance: f64,
+    /// Fly the 3σ check (else the surface has no check and asks for no fallback).
+    pub check: bool,
+}
+
+impl Default for LinearOptions {
+    fn default() -> Self {
+        Self { fallback_tolerance: FALLBACK_TOLERANCE, check: true }
+    }
+}
+
+/// Builds the linear surface of `rocket` in `scenario`: the ideal flight (which lays the launcher
+/// for a target range), ±σ flights per input (at φ = 0° and 90° for a vector kind: 4N + 1 flights at
+/// most), and the ±3σ flights of the check. The flights run on rayon's pool.
+pub fn build_linear(
+    rocket: Arc<Rocket>,
+    scenario: &Scenario,
+    opts: &FlightOptions,
+    lin: LinearOptions,
+) -> Result<LinearSurface, EvaluationError> {
+    let perfect = QualityMix::uniform(&rocket.characteristics, crate::quality::Quality::Perfect);
+    let request = EvaluationRequest { scenario: scenario.clone(), mix: perfect, samples: MIN_SAMPLES, seed: 1 };
+    let prepared = Prepared::new(rocket.clone(), request, *opts)?;
+    let ideal = prepared.ideal();
+    let f0 = [ideal.range_m, ideal.drift_m];
+    let list = inputs(&rocket, scenario);
+    let near: Vec<Point> = list.iter().enumerate().flat_map(|(i, inp)| points(i, inp.vector, inp.sigma)).collect();
+    let far: Vec<Point> =
+        if lin.check { list.iter().enumerate().flat_map(|(i, inp)| points(i, inp.vector, 3.0 * inp.sigma)).collect() } else { vec![] };
+    let fly_all =
+        |pts: &[Point]| -> Result<Vec<[f64; 2]>, EvaluationError> { pts.par_iter().map(|&pt| fly_point(&prepared, &list, pt)).collect() };
+    let near_f = fly_all(&near)?;
+    let far_f = fly_all(&far)?;
+    // Each input's flights, in the order `points` gives them.
+    let mut offsets = Vec::with_capacity(list.len());
+    let mut at = 0;
+    for inp in &list {
+        offsets.push(at);
+        at += if inp.vector { 4 } else { 2 };
+    }
+    let axis = |flights: &[[f64; 2]], i: usize, ax: usize| -> ([f64; 2], [f64; 2]) {
+        let (plus, minus) = (flights[offsets[i] + 2 * ax], flights[offsets[i] + 2 * ax + 1]);
+        // (odd, even) parts of the response at the amplitude: (f(a) − f(−a))/2, (f(a) + f(−a))/2 − f0.
+        (std::array::from_fn(|c| 0.5 * (plus[c] - minus[c])), std::array::from_fn(|c| 0.5 * (plus[c] + minus[c]) - f0[c]))
+    };
+    let sensitivities: Vec<Sensitivity> = list
+        .iter()
+        .enumerate()
+        .map(|(i, inp)| {
+            let per_unit = |odd: [f64; 2]| odd.map(|o| o / inp.sigma);
+            Sensitivity {
+                name: inp.name.clone(),
+                unit: inp.unit.into(),
+                vector: inp.vector,
+                step: inp.sigma,
+                c_m_per_unit: per_unit(axis(&near_f, i, 0).0),
+                s_m_per_unit: inp.vector.then(|| per_unit(axis(&near_f, i, 1).0)),
+            }
+        })
+        .collect();
+    let surface = assemble(&rocket, &sensitivities, 0.0);
+    let (checks, model_area_error) = if lin.check {
+        let responses: Vec<check::Response> = list
+            .iter()
+            .enumerate()
+            .map(|(i, inp)| {
+                let axes = if inp.vector { 2 } else { 1 };
+                check::Response {
+                    name: inp.name.clone(),
+                    vector: inp.vector,
+                    axes: (0..axes).map(|ax| (axis(&near_f, i, ax), axis(&far_f, i, ax))).collect(),
+                    levels: inp
+                        .levels
+                        .iter()
+                        .map(|(name, cp)| (name.clone(), *cp, if inp.levels.len() == 1 { 1.0 } else { LQ_CP / cp }))
+                        .collect(),
+                }
+            })
+            .collect();
+        check::check(&responses, lin.fallback_tolerance)
+    } else {
+        (Vec::new(), 0.0)
+    };
+    let n_chars = rocket.characteristics.len();
+    let fallback: Vec<String> = checks.iter().take(n_chars).filter(|c| c.falls_back).map(|c| c.name.clone()).collect();
+    let baseline_fallback = checks.iter().skip(n_chars).any(|c| c.falls_back);
+    Ok(LinearSurface {
+        surface: Surface { model_area_error, ..surface },
+        sensitivities,
+        checks,
+        fallback,
+        baseline_fallback,
+        flights_sensitivities: 1 + near.len(),
+        flights_check: far.len(),
+    })
+}
+
+impl LinearSurface {
+    /// The Monte Carlo runs its fallback needs: the single-error run of each characteristic whose
+    /// check failed, and the baseline when an other dispersion failed or when a single-error run
+    /// carries the scenario's other dispersions (its variance less the baseline's is the term). No
+    /// runs when every check holds.
+    pub fn fallback_plan(&self, scenario_spreads: bool) -> Vec<(RunRole, QualityMix)> {
+        let list = &self.surface.characteristics;
+        let baseline = self.baseline_fallback || (scenario_spreads && !self.fallback.is_empty());
+        baseline
+            .then(|| (RunRole::Baseline, QualityMix::uniform(list, crate::quality::Quality::Perfect)))
+            .into_iter()
+            .chain(self.fallback.iter().map(|name| (RunRole::Single(name.clone()), single_error_mix(list, name))))
+            .collect()
+    }
+
+    /// The surface, with the terms of [`Self::fallback_plan`] taken from its runs (given in any
+    /// order): a fallen-back characteristic's variances from its single-error run less the
+    /// baseline, and no covariance term (a Monte Carlo term assumes none), as a Monte Carlo surface
+    /// fits them.
+    pub fn with_monte_carlo(&self, runs: &[(RunRole, RunVariance)]) -> Result<Surface, SurfaceError> {
+        let find = |role: &RunRole| runs.iter().find(|(r, _)| r == role).map(|(_, v)| v);
+        let mut surface = self.surface.clone();
+        let base = match find(&RunRole::Baseline) {
+            Some(b) => (b.range_var_m2, b.drift_var_m2),
+            None => (0.0, 0.0),
+        };
+        if self.baseline_fallback {
+            if find(&RunRole::Baseline).is_none() {
+                return Err(SurfaceError::MissingBaseline);
+            }
+            (surface.baseline_range_var_m2, surface.baseline_drift_var_m2, surface.baseline_covariance_m2) = (base.0, base.1, 0.0);
+        }
+        for name in &self.fallback {
+            let k = surface.index(name).ok_or_else(|| SurfaceError::MissingSingle(name.clone()))?;
+            let run = find(&RunRole::Single(name.clone())).ok_or_else(|| SurfaceError::MissingSingle(name.clone()))?;
+            let one = Surface::fit(std::slice::from_ref(&surface.characteristics[k]), std::slice::from_ref(run), base);
+            surface.range_m2_per_unit2[k] = one.range_m2_per_unit2[0];
+            surface.drift_m2_per_unit2[k] = one.drift_m2_per_unit2[0];
+            surface.covariance_m2_per_unit2[k] = 0.0;
+        }
+        Ok(surface)
+    }
+}
+
+/// Builds the linear surface and, where its check asks, flies the Monte Carlo runs of its fallback
+/// (`samples` rockets, `seed`) and takes those terms from them: the whole surface in one call, for
+/// the command line.
+pub fn build_linear_complete(
+    rocket: Arc<Rocket>,
+    scenario: &Scenario,
+    samples: u64,
+    seed: u64,
+    opts: &FlightOptions,
+) -> Result<(LinearSurface, Surface), EvaluationError> {
+    let lin = build_linear(rocket.clone(), scenario, opts, LinearOptions::default())?;
+    let plan = lin.fallback_plan(!scenario.dispersions.is_none());
+    let cancel = std::sync::atomic::AtomicBool::new(false);
+    let mut runs = Vec::with_capacity(plan.len());
+    for (role, mix) in plan {
+        let req = EvaluationRequest { scenario: scenario.clone(), mix, samples, seed };
+        runs.push((role, RunVariance::of(&super::evaluate(&rocket, &req, opts, &|_| {}, &cancel)?.result)));
+    }
+    let surface =
+        lin.with_monte_carlo(&runs).map_err(|e| EvaluationError::Invalid(crate::error::ValidationError::new("surface", e.to_string())))?;
+    Ok((lin, surface))
+}
+
+/// The surface of `sensitivities` (the characteristics of `rocket` in its order, then the other
+/// dispersions): each characteristic's covariance per unit², and the other dispersions' covariance
+/// at their σ as the baseline.
+fn assemble(rocket: &Rocket, sensitivities: &[Sensitivity], model_area_error: f64) -> Surface {
+    let n = rocket.characteristics.len();
+    let cov: Vec<[f64; 3]> = sensitivities.iter().map(Sensitivity::covariance_per_unit2).collect();
+    let mut baseline = [0.0; 3];
+    for (s, c) in sensitivities[n..].iter().zip(&cov[n..]) {
+        for k in 0..3 {
+            baseline[k] += s.step * s.step * c[k];
+        }
+    }
+    Surface {
+        characteristics: rocket.characteristics.clone(),
+        range_m2_per_unit2: cov[..n].iter().map(|c| c[0]).collect(),
+        drift_m2_per_unit2: cov[..n].iter().map(|c| c[1]).collect(),
+        baseline_range_var_m2: baseline[0],
+        baseline_drift_var_m2: baseline[1],
+        n: AREA_SAMPLES,
+        pairs: Vec::new(),
+        method: Method::Linear,
+        covariance_m2_per_unit2: cov[..n].iter().map(|c| c[2]).collect(),
+        baseline_covariance_m2: baseline[2],
+        model_area_error,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The covariance of eq. (4)–(5)'s draws (the runner's own, [`crate::dispersion::ErrorDraw`],
+    /// seed 1) through a linear response, by Monte Carlo, against (σ² + μ²)/2·(ccᵀ + ssᵀ). With
+    /// 200 000 draws the sample variance's relative standard error is √((E[r⁴]/E[r²]² − 1)/n) =
+    /// √(3.5/n) = 0.42 % (δ normal, r ∝ δ·cos(φ − θ): E[r⁴]/E[r²]² = 3·(3/8)/(1/2)² = 4.5), so the
+    /// 1 % asked for is 2.4 standard errors; over 21 seeds tried while writing this the largest
+    /// miss was 0.79 %.
+    #[test]
+    fn the_vector_covariance_formula_is_e_delta_delta_t_of_eq_4_5() {
+        let s = Sensitivity {
+            name: "x".into(),
+            unit: "deg".into(),
+            vector: true,
+            step: 0.05,
+            c_m_per_unit: [-2400.0, 700.0],
+            s_m_per_unit: Some([900.0, 1800.0]),
+        };
+        let [sr_, sd_] = s.s_m_per_unit.unwrap();
+        for (mu, sigma) in [(0.0, 0.05), (0.03, 0.04)] {
+            let draw = crate::dispersion::ErrorDraw { key: crate::quality::draw_key(1, "x"), sigma_si: sigma, mean_si: mu, vector: true };
+            let n = 200_000u64;
+            let (mut sr, mut sd, mut srr, mut sdd, mut srd) = (0.0, 0.0, 0.0, 0.0, 0.0);
+            for i in 0..n {
+                let ErrorValue::Vector(m) = draw.value(i) else { unreachable!() };
+                let (sn, cs) = m.phi_rad.sin_cos();
+                let r = m.delta_rad * (cs * s.c_m_per_unit[0] + sn * sr_);
+                let d = m.delta_rad * (cs * s.c_m_per_unit[1] + sn * sd_);
+                (sr, sd, srr, sdd, srd) = (sr + r, sd + d, srr + r * r, sdd + d * d, srd + r * d);
+            }
+            let nf = n as f64;
+            let mc = [srr / nf - (sr / nf).powi(2), sdd / nf - (sd / nf).powi(2), srd / nf - (sr / nf) * (sd / nf)];
+            let e2 = sigma * sigma + mu * mu;
+            let formula = s.covariance_per_unit2().map(|c| c * e2);
+            for k in 0..2 {
+                assert!((mc[k] / formula[k] - 1.0).abs() < 0.01, "μ {mu}: {k}: {} vs {}", mc[k], formula[k]);
+            }
+            // The covariance against the geometric mean of the variances (it may be near zero).
+            let scale = (formula[0] * formula[1]).sqrt();
+            assert!((mc[2] - formula[2]).abs() < 0.01 * scale, "μ {mu}: cov {} vs {}", mc[2], formula[2]);
+        }
+    }
+
+    /// With a tolerance of zero every input that holds a share falls back; its terms then come from
+    /// the single-error runs given (here synthetic), as a Monte Carlo surface fits them.
+    #[test]
+    fn a_failed_check_takes_its_terms_from_monte_carlo_runs() {
+        let rocket = Arc::new(Rocket::reference());
+        let strict = LinearOptions { fallback_tolerance: 0.0, check: true };
+        let lin = build_linear(rocket.clone(), &Scenario::default(), &FlightOptions::default(), strict).unwrap();
+        assert!(lin.fallback.contains(&"nozzle".to_string()), "{:?}", lin.checks);
+        assert!(lin.flights_sensitivities <= 4 * 4 + 1 && lin.flights_check == 16);
+        let plan = lin.fallback_plan(false);
+        assert_eq!(plan.len(), lin.fallback.len(), "no baseline without other dispersions");
+        let runs: Vec<(RunRole, RunVariance)> = plan
+            .iter()
+            .map(|(role, mix)| {
+                (role.clone(), RunVariance { mix: mix.clone(), n: 1000, range_var_m2: 5000.0, drift_var_m2: 2000.0, area_m2: 1.0 })
+            })
+            .collect();
+        let surface = lin.with_monte_carlo(&runs).unwrap();
+        let k = surface.index("nozzle").unwrap();
+        let s = crate::dispersion::surface::rms_errors(&surface.characteristics, &single_error_mix(&surface.characteristics, "nozzle"))[k];
+        assert!((surface.range_m2_per_unit2[k] - 5000.0 / (s * s)).abs() < 1e-9 * surface.range_m2_per_unit2[k]);
+        assert_eq!(surface.covariance_m2_per_unit2[k], 0.0);
+        assert_eq!(lin.with_monte_carlo(&[]).unwrap_err(), SurfaceError::MissingSingle(lin.fallback[0].clone()));
+        // With the default tolerance none falls back, and the terms are the derivatives'.
+        let lin = build_linear(rocket, &Scenario::default(), &FlightOptions::default(), LinearOptions::default()).unwrap();
+        assert!(lin.fallback.is_empty() && !lin.baseline_fallback);
+        assert_eq!(lin.with_monte_carlo(&[]).unwrap(), lin.surface);
+    }
+
+    #[test]
+    fn a_scalars_covariance_is_its_variance_times_g_g_t() {
+        let s =
+            Sensitivity { name: "m".into(), unit: "kg".into(), vector: false, step: 0.1, c_m_per_unit: [30.0, -4.0], s_m_per_unit: None };
+        assert_eq!(s.covariance_per_unit2(), [900.0, 16.0, -120.0]);
+    }
+}
