@@ -11,6 +11,7 @@ use crate::dispersion::linear::{LinearOptions, LinearSurface, build_linear};
 use crate::dispersion::surface::{
     ADDITIVE_TOLERANCE, CheckedSurface, Method, RunRole, RunVariance, Surface, fit_from_runs, generic_checks, plan,
 };
+use crate::error::ValidationError;
 use crate::quality::QualityMix;
 use crate::rocket::Characteristic;
 use crate::store::evaluations::NewEvaluation;
@@ -42,9 +43,16 @@ impl Planner {
                 let (scenario, opts) = (body.scenario.clone(), crate::flight::FlightOptions::default());
                 let lin = tokio::task::spawn_blocking(move || build_linear(rocket, &scenario, &opts, LinearOptions::default()))
                     .await?
-                    .map_err(|e| match e.as_validation() {
-                        Some(v) => PlanningError::Invalid(crate::planning::requests::in_scenario(v)),
-                        None => PlanningError::Internal(format!("linear surface: {e}")),
+                    .map_err(|e| {
+                        PlanningError::Invalid(match e.as_validation() {
+                            Some(v) => crate::planning::requests::in_scenario(v),
+                            // A perturbed flight failed (a design that tumbles at 3σ, say): the
+                            // request cannot be served this way, and says which way can.
+                            None => ValidationError::new(
+                                "method",
+                                format!("the linear surface cannot be built for this design ({e}); use \"monte_carlo\""),
+                            ),
+                        })
                     })?;
                 let runs = lin.fallback_plan(spreads);
                 (Some(lin), runs)
@@ -113,10 +121,8 @@ impl Planner {
             return Ok(SurfaceState::Computing { runs_done: done.len(), runs_total });
         }
         let variances: Vec<(RunRole, RunVariance)> = done.iter().map(|(role, _, v)| (role.clone(), v.clone())).collect();
-        let request = SurfaceRecord::decode_request(
-            &self.store.surface(id).await?.ok_or_else(|| PlanningError::NotFound(format!("no surface {id}")))?,
-        )?;
         let row = self.store.surface(id).await?.ok_or_else(|| PlanningError::NotFound(format!("no surface {id}")))?;
+        let request = SurfaceRecord::decode_request(&row)?;
         let linear: Option<LinearSurface> = row.linear_json.as_deref().map(|t| decode(t, "linear surface")).transpose()?;
         let list = self.design_of(request.rocket_id).await?.characteristics().into_owned();
         let lin = linear.clone();

@@ -260,7 +260,7 @@ pub fn build_linear(
             }
         })
         .collect();
-    let surface = assemble(&rocket, &sensitivities, 0.0);
+    let surface = assemble(&rocket, &sensitivities);
     let (checks, model_area_error) = if lin.check {
         let responses: Vec<check::Response> = list
             .iter()
@@ -367,7 +367,7 @@ pub fn build_linear_complete(
 /// The surface of `sensitivities` (the characteristics of `rocket` in its order, then the other
 /// dispersions): each characteristic's covariance per unit², and the other dispersions' covariance
 /// at their σ as the baseline.
-fn assemble(rocket: &Rocket, sensitivities: &[Sensitivity], model_area_error: f64) -> Surface {
+fn assemble(rocket: &Rocket, sensitivities: &[Sensitivity]) -> Surface {
     let n = rocket.characteristics.len();
     let cov: Vec<[f64; 3]> = sensitivities.iter().map(Sensitivity::covariance_per_unit2).collect();
     let mut baseline = [0.0; 3];
@@ -387,7 +387,8 @@ fn assemble(rocket: &Rocket, sensitivities: &[Sensitivity], model_area_error: f6
         method: Method::Linear,
         covariance_m2_per_unit2: cov[..n].iter().map(|c| c[2]).collect(),
         baseline_covariance_m2: baseline[2],
-        model_area_error,
+        // Set from the check, when there is one.
+        model_area_error: 0.0,
     }
 }
 
