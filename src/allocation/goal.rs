@@ -423,8 +423,8 @@ fn named(p: &Problem, table: &CostTable, mix: &Mix) -> NamedMix {
 
 /// The predicted areas of `mix`. The calibrated ellipse takes the surface's range–drift covariance
 /// (√det Σ); the optimiser holds it to √(Var_r·Var_d), the bound at zero correlation, which keeps
-/// the constraint a posynomial and costs at most the factor 1/√(1 − ρ²) of area (1.0004 at the
-/// reference rocket's largest predicted |ρ| of 0.03).
+/// the constraint a posynomial and costs at most the factor 1/√(1 − ρ²) of area (1.00001 at the
+/// reference rocket's predicted ρ of 0.0052).
 fn predicted(surface: &Surface, mix: &QualityMix) -> Predicted {
     let (vr, vd, _) = surface.predict(mix);
     let cov = surface.covariance(&rms_errors(&surface.characteristics, mix));

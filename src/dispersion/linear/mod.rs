@@ -400,8 +400,8 @@ mod tests {
     /// seed 1) through a linear response, by Monte Carlo, against (σ² + μ²)/2·(ccᵀ + ssᵀ). With
     /// 200 000 draws the sample variance's relative standard error is √((E[r⁴]/E[r²]² − 1)/n) =
     /// √(3.5/n) = 0.42 % (δ normal, r ∝ δ·cos(φ − θ): E[r⁴]/E[r²]² = 3·(3/8)/(1/2)² = 4.5), so the
-    /// 1 % asked for is 2.4 standard errors; over 21 seeds tried while writing this the largest
-    /// miss was 0.79 %.
+    /// 1 % asked for is 2.4 standard errors. (Over 21 seeds of an independent sampler, rand's
+    /// ChaCha8 with `rand_distr::Normal`, tried while writing this, the largest miss was 0.79 %.)
     #[test]
     fn the_vector_covariance_formula_is_e_delta_delta_t_of_eq_4_5() {
         let s = Sensitivity {
