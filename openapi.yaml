@@ -6,7 +6,16 @@ info:
     Tolerance-allocation service for rocket manufacturing. A quality mix (a Cp per manufacturing step)
     is evaluated by a Monte Carlo of imperfect rockets flown by the G6DOF model; the work runs as
     durable jobs and the results are stored in SQLite. With an API token configured, every route but
-    /api/health needs `Authorization: Bearer <token>`. Every error has the body `Error`.
+    /api/health needs `Authorization: Bearer <token>`. Every error is an RFC 9457 problem (`application/problem+json`, schema `Problem`), axum's own
+    refusals (a bad path id, a method a route does not take, an unknown route) included.
+tags:
+  - { name: service, description: "Health and this document." }
+  - { name: rockets, description: "Rocket designs: the reference and your own, with their characteristics." }
+  - { name: cost tables, description: "What each quality level of each characteristic costs, in versions." }
+  - { name: evaluations, description: "A Monte Carlo run of one quality mix: statistics and impacts." }
+  - { name: surfaces, description: "Dispersion surfaces: each characteristic's share of the variances." }
+  - { name: optimisations, description: "Goals: the cheapest mix for a target area, proved, confirmed, re-solved." }
+  - { name: jobs, description: "The background runs behind evaluations and surfaces." }
 servers:
   - url: http://127.0.0.1:8080
 security:
@@ -14,6 +23,8 @@ security:
 paths:
   /api/health:
     get:
+      operationId: health
+      tags: [service]
       summary: Liveness, database and queue depth
       security: []
       responses:
@@ -21,23 +32,47 @@ paths:
           description: The service answers.
           content:
             application/json:
+              example: {"database": true, "queue_depth": 0, "status": "ok"}
               schema: { $ref: "#/components/schemas/Health" }
+  /api/openapi.yaml:
+    get:
+      operationId: getOpenApi
+      tags: [service]
+      summary: This document, as built into the server
+      security: []
+      responses:
+        "200":
+          description: The OpenAPI document.
+          content:
+            application/yaml:
+              example: "openapi: 3.1.0\ninfo:\n  title: tolplan\n..."
+              schema: { type: string }
   /api/rockets:
     get:
-      summary: Stored rocket designs
+      operationId: listRockets
+      tags: [rockets]
+      summary: Stored rocket designs, oldest first, a page at a time
+      parameters:
+        - $ref: "#/components/parameters/Limit"
+        - $ref: "#/components/parameters/Cursor"
       responses:
         "200":
           description: Every stored design (id, name, time).
           content:
             application/json:
+              example: {"next": null, "rockets": [{"created_at": "2026-12-18T11:21:25.974Z", "id": 1, "name": "my 122 mm rocket"}]}
               schema: { $ref: "#/components/schemas/RocketList" }
+        "400": { $ref: "#/components/responses/BadRequest" }
         "401": { $ref: "#/components/responses/Unauthorized" }
     post:
+      operationId: createRocket
+      tags: [rockets]
       summary: Validate and store a rocket design
       requestBody:
         required: true
         content:
           application/json:
+            example: {"design": {"aerodynamics": {"cl_delta_per_rad": [5.0, 5.0, 5.8, 6.5, 7.2, 8.0, 8.0], "clp": [-9.0, -9.0, -10.0, -11.0, -12.0, -13.0, -13.0], "cm_alpha_dot": [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0], "cm_alpha_per_rad": [-30.0, -30.0, -36.0, -42.0, -46.0, -50.0, -50.0], "cmq": [-1100.0, -1100.0, -1200.0, -1300.0, -1400.0, -1500.0, -1500.0], "cn_alpha_per_rad": [6.0, 6.0, 6.6, 7.2, 7.6, 8.0, 8.0], "cn_delta_warhead_per_rad": [2.0, 2.0, 2.0, 2.0, 2.0, 2.0, 2.0], "drag_form_factor": 1.444077, "drag_law": {"cx": [0.157, 0.157, 0.158, 0.158, 0.16, 0.19, 0.325, 0.378, 0.385, 0.381, 0.371, 0.361, 0.351, 0.342, 0.332, 0.324, 0.316, 0.309, 0.303, 0.297, 0.292, 0.287, 0.283, 0.279, 0.277, 0.273, 0.27, 0.265, 0.26], "mach": [0.0, 0.4, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3, 1.4, 1.5, 1.6, 1.7, 1.8, 1.9, 2.0, 2.1, 2.2, 2.3, 2.4, 2.5, 2.6, 2.7, 2.8, 2.9, 3.0, 3.2, 3.6], "name": "1943 law (cx43)"}, "fin_cant_deg": 1.0, "mach": [0.0, 0.8, 1.0, 1.2, 1.5, 2.0, 3.0], "moment_reference_station_m": 1.34, "warhead_force_station_m": 0.17}, "characteristics": [{"kind": "part_tilt", "label": "Warhead: explosive against the warhead's outer surface (δ_H)", "lsl": -0.5, "name": "warhead", "parts": ["explosive"], "pivot_station_m": 0.7, "unit": "deg", "usl": 0.5}, {"kind": "part_tilt", "label": "Warhead against the engine chamber (δ_HC)", "lsl": -0.33, "name": "warhead_chamber", "nose_force": true, "parts": ["nose_and_fuze", "warhead_case", "explosive"], "pivot_station_m": 0.7, "unit": "deg", "usl": 0.33}, {"kind": "part_tilt", "label": "Propellant grain in the chamber (δ_P)", "lsl": -0.33, "name": "propellant", "parts": ["propellant_grain"], "pivot_station_m": 0.78, "unit": "deg", "usl": 0.33}, {"kind": "thrust_tilt", "label": "Nozzle: thrust axis (δ_N)", "lsl": -0.1146, "name": "nozzle", "unit": "deg", "usl": 0.1146}], "launcher": {"groove_lead_m": 16.56, "tube_travel_m": 3.0}, "length_m": 2.87, "motor": {"burn_time_s": 1.88, "nozzle_exit_radius_m": 0.04, "nozzle_station_m": 2.78, "specific_impulse_m_s": 1982.828, "thrust_profile": {"relative_thrust": [0.0, 1.0, 1.0, 0.0], "time_fraction": [0.0, 0.026595744680851068, 0.946808510638298, 1.0]}}, "name": "my 122 mm rocket", "parts": [{"mass_kg": 3.0, "name": "nose_and_fuze", "role": "warhead", "solid": {"aft_inner_radius_m": 0.045, "aft_radius_m": 0.061, "front_inner_radius_m": 0.0, "front_radius_m": 0.008, "kind": "cone", "length_m": 0.25}, "station_m": 0.0}, {"mass_kg": 9.0, "name": "warhead_case", "role": "warhead", "solid": {"inner_radius_m": 0.042, "kind": "cylinder", "length_m": 0.45, "outer_radius_m": 0.061}, "station_m": 0.25}, {"mass_kg": 6.4, "name": "explosive", "role": "explosive", "solid": {"inner_radius_m": 0.0, "kind": "cylinder", "length_m": 0.43, "outer_radius_m": 0.042}, "station_m": 0.25}, {"mass_kg": 2.9, "name": "forward_closure_and_igniter", "role": "body", "solid": {"inner_radius_m": 0.0, "kind": "cylinder", "length_m": 0.06, "outer_radius_m": 0.0575}, "station_m": 0.7}, {"mass_kg": 19.4, "name": "motor_case", "role": "body", "solid": {"aft_radius_m": 0.061, "front_radius_m": 0.061, "kind": "shell", "length_m": 1.9, "wall_thickness_m": 0.0035}, "station_m": 0.7}, {"mass_kg": 3.4, "name": "nozzle", "role": "body", "solid": {"aft_inner_radius_m": 0.04, "aft_radius_m": 0.045, "front_inner_radius_m": 0.02, "front_radius_m": 0.058, "kind": "cone", "length_m": 0.2}, "station_m": 2.6}, {"mass_kg": 1.7, "name": "tail_housing", "role": "body", "solid": {"aft_radius_m": 0.061, "front_radius_m": 0.061, "kind": "shell", "length_m": 0.27, "wall_thickness_m": 0.002}, "station_m": 2.6}, {"mass_kg": 0.3, "name": "fins", "role": "body", "solid": {"chord_m": 0.15, "count": 4, "kind": "fins", "root_radius_m": 0.061, "span_m": 0.08, "thickness_m": 0.003}, "station_m": 2.72}, {"mass_kg": 20.5, "name": "propellant_grain", "role": "propellant", "solid": {"inner_radius_m": 0.01, "kind": "cylinder", "length_m": 1.7, "outer_radius_m": 0.05}, "station_m": 0.78}], "reference_diameter_m": 0.122}}
             schema:
               type: object
               required: [design]
@@ -47,6 +82,8 @@ paths:
       responses:
         "201":
           description: Stored (or found stored before), with its mass properties.
+          headers:
+            Location: { $ref: "#/components/headers/Location" }
           content:
             application/json:
               schema: { $ref: "#/components/schemas/Rocket" }
@@ -56,49 +93,67 @@ paths:
         "422": { $ref: "#/components/responses/Invalid" }
   /api/rockets/reference:
     get:
+      operationId: getReferenceRocket
+      tags: [rockets]
       summary: The built-in 122 mm reference rocket
       responses:
         "200":
           description: The reference design (id null) and its mass properties.
           content:
             application/json:
+              example: {"design": {"aerodynamics": {"cl_delta_per_rad": [5.0, 5.0], "clp": [-9.0, -9.0], "cm_alpha_dot": [0.0, 0.0], "cm_alpha_per_rad": [-30.0, -30.0], "cmq": [-1100.0, -1100.0], "cn_alpha_per_rad": [6.0, 6.0], "cn_delta_warhead_per_rad": [2.0, 2.0], "drag_form_factor": 1.444077, "drag_law": {"cx": [0.157, 0.157], "mach": [0.0, 0.4], "name": "1943 law (cx43)"}, "fin_cant_deg": 1.0, "mach": [0.0, 0.8], "moment_reference_station_m": 1.34, "warhead_force_station_m": 0.17}, "characteristics": [{"kind": "part_tilt", "label": "Warhead: explosive against the warhead's outer surface (δ_H)", "lsl": -0.5, "name": "warhead", "parts": ["explosive"], "pivot_station_m": 0.7, "unit": "deg", "usl": 0.5}, {"kind": "part_tilt", "label": "Warhead against the engine chamber (δ_HC)", "lsl": -0.33, "name": "warhead_chamber", "nose_force": true, "parts": ["nose_and_fuze", "warhead_case"], "pivot_station_m": 0.7, "unit": "deg", "usl": 0.33}], "launcher": {"groove_lead_m": 16.56, "tube_travel_m": 3.0}, "length_m": 2.87, "motor": {"burn_time_s": 1.88, "nozzle_exit_radius_m": 0.04, "nozzle_station_m": 2.78, "specific_impulse_m_s": 1982.828, "thrust_profile": {"relative_thrust": [0.0, 1.0], "time_fraction": [0.0, 0.026595744680851068]}}, "name": "122 mm reference rocket (Trzun, Vrdoljak & Cajner)", "parts": [{"mass_kg": 3.0, "name": "nose_and_fuze", "role": "warhead", "solid": {"aft_inner_radius_m": 0.045, "aft_radius_m": 0.061, "front_inner_radius_m": 0.0, "front_radius_m": 0.008, "kind": "cone", "length_m": 0.25}, "station_m": 0.0}, {"mass_kg": 9.0, "name": "warhead_case", "role": "warhead", "solid": {"inner_radius_m": 0.042, "kind": "cylinder", "length_m": 0.45, "outer_radius_m": 0.061}, "station_m": 0.25}], "reference_diameter_m": 0.122}, "id": null, "mass_properties": {"cg_from_nose_m": 1.3496861750974813, "ix_kg_m2": 0.15016350555308505, "iy_kg_m2": 41.5378558806034, "iz_kg_m2": 41.5378558806034, "mass_kg": 66.6}, "name": "122 mm reference rocket (Trzun, Vrdoljak & Cajner)"}
               schema: { $ref: "#/components/schemas/Rocket" }
         "401": { $ref: "#/components/responses/Unauthorized" }
   /api/rockets/{id}:
     parameters:
       - $ref: "#/components/parameters/Id"
     get:
+      operationId: getRocket
+      tags: [rockets]
       summary: A stored rocket design
       responses:
         "200":
           description: The design and its mass properties.
           content:
             application/json:
+              example: {"created_at": "2026-12-18T11:21:25.974Z", "design": {"aerodynamics": {"cl_delta_per_rad": [5.0, 5.0], "clp": [-9.0, -9.0], "cm_alpha_dot": [0.0, 0.0], "cm_alpha_per_rad": [-30.0, -30.0], "cmq": [-1100.0, -1100.0], "cn_alpha_per_rad": [6.0, 6.0], "cn_delta_warhead_per_rad": [2.0, 2.0], "drag_form_factor": 1.444077, "drag_law": {"cx": [0.157, 0.157], "mach": [0.0, 0.4], "name": "1943 law (cx43)"}, "fin_cant_deg": 1.0, "mach": [0.0, 0.8], "moment_reference_station_m": 1.34, "warhead_force_station_m": 0.17}, "characteristics": [{"kind": "part_tilt", "label": "Warhead: explosive against the warhead's outer surface (δ_H)", "lsl": -0.5, "name": "warhead", "parts": ["explosive"], "pivot_station_m": 0.7, "unit": "deg", "usl": 0.5}, {"kind": "part_tilt", "label": "Warhead against the engine chamber (δ_HC)", "lsl": -0.33, "name": "warhead_chamber", "nose_force": true, "parts": ["nose_and_fuze", "warhead_case"], "pivot_station_m": 0.7, "unit": "deg", "usl": 0.33}], "launcher": {"groove_lead_m": 16.56, "tube_travel_m": 3.0}, "length_m": 2.87, "motor": {"burn_time_s": 1.88, "nozzle_exit_radius_m": 0.04, "nozzle_station_m": 2.78, "specific_impulse_m_s": 1982.828, "thrust_profile": {"relative_thrust": [0.0, 1.0], "time_fraction": [0.0, 0.026595744680851068]}}, "name": "my 122 mm rocket", "parts": [{"mass_kg": 3.0, "name": "nose_and_fuze", "role": "warhead", "solid": {"aft_inner_radius_m": 0.045, "aft_radius_m": 0.061, "front_inner_radius_m": 0.0, "front_radius_m": 0.008, "kind": "cone", "length_m": 0.25}, "station_m": 0.0}, {"mass_kg": 9.0, "name": "warhead_case", "role": "warhead", "solid": {"inner_radius_m": 0.042, "kind": "cylinder", "length_m": 0.45, "outer_radius_m": 0.061}, "station_m": 0.25}], "reference_diameter_m": 0.122}, "id": 1, "mass_properties": {"cg_from_nose_m": 1.3496861750974813, "ix_kg_m2": 0.15016350555308505, "iy_kg_m2": 41.5378558806034, "iz_kg_m2": 41.5378558806034, "mass_kg": 66.6}, "name": "my 122 mm rocket"}
               schema: { $ref: "#/components/schemas/Rocket" }
+        "400": { $ref: "#/components/responses/BadRequest" }
         "401": { $ref: "#/components/responses/Unauthorized" }
         "404": { $ref: "#/components/responses/NotFound" }
   /api/cost-tables:
     get:
-      summary: Every cost table at its latest version
+      operationId: listCostTables
+      tags: [cost tables]
+      summary: The cost tables at their latest versions, oldest first, a page at a time
+      parameters:
+        - $ref: "#/components/parameters/Limit"
+        - $ref: "#/components/parameters/Cursor"
       responses:
         "200":
           description: The tables.
           content:
             application/json:
+              example: {"cost_tables": [{"created_at": "2026-12-18T11:21:25.982Z", "id": 1, "name": "plant A", "table": {"currency": "EUR", "steps": [{"levels": [{"cost": 12.0, "cp": 0.8335, "level": "LQ"}, {"cost": 18.0, "cp": 1.165, "level": "SQ"}, {"cost": 30.0, "cp": 1.835, "level": "HQ"}], "step": "warhead"}, {"levels": [{"cost": 8.0, "cp": 0.8335, "level": "LQ"}, {"cost": 14.0, "cp": 1.165, "level": "SQ"}, {"cost": 26.0, "cp": 1.835, "level": "HQ"}], "step": "warhead_chamber"}, {"levels": [{"cost": 20.0, "cp": 0.8335, "level": "LQ"}, {"cost": 32.0, "cp": 1.165, "level": "SQ"}, {"cost": 55.0, "cp": 1.835, "level": "HQ"}], "step": "propellant"}]}, "version": 2}], "next": null}
               schema:
                 type: object
-                required: [cost_tables]
+                required: [cost_tables, next]
                 properties:
+                  next: { $ref: "#/components/schemas/Next" }
                   cost_tables:
                     type: array
                     items: { $ref: "#/components/schemas/CostTableVersion" }
+        "400": { $ref: "#/components/responses/BadRequest" }
         "401": { $ref: "#/components/responses/Unauthorized" }
     post:
+      operationId: createCostTable
+      tags: [cost tables]
       summary: Create a cost table (version 1)
       requestBody:
         required: true
         content:
           application/json:
+            example: {"name": "plant A", "table": {"currency": "EUR", "steps": [{"step": "warhead", "levels": [{"level": "LQ", "cp": 0.8335, "cost": 12.0}, {"level": "SQ", "cp": 1.165, "cost": 18.0}, {"level": "HQ", "cp": 1.835, "cost": 30.0}]}, {"step": "warhead_chamber", "levels": [{"level": "LQ", "cp": 0.8335, "cost": 8.0}, {"level": "SQ", "cp": 1.165, "cost": 14.0}, {"level": "HQ", "cp": 1.835, "cost": 26.0}]}, {"step": "propellant", "levels": [{"level": "LQ", "cp": 0.8335, "cost": 20.0}, {"level": "SQ", "cp": 1.165, "cost": 32.0}, {"level": "HQ", "cp": 1.835, "cost": 55.0}]}, {"step": "nozzle", "levels": [{"level": "LQ", "cp": 0.8335, "cost": 40.0}, {"level": "SQ", "cp": 1.165, "cost": 95.0}, {"level": "HQ", "cp": 1.835, "cost": 260.0}]}]}}
             schema:
               type: object
               required: [name, table]
@@ -116,6 +171,8 @@ paths:
       responses:
         "201":
           description: Created.
+          headers:
+            Location: { $ref: "#/components/headers/Location" }
           content:
             application/json:
               schema: { $ref: "#/components/schemas/CostTableVersion" }
@@ -127,23 +184,32 @@ paths:
     parameters:
       - $ref: "#/components/parameters/Id"
     get:
+      operationId: getCostTable
+      tags: [cost tables]
       summary: A cost table at its latest version
       responses:
         "200":
           description: "The latest version; as CSV (the table alone, currency on every row) for Accept: text/csv."
+          headers:
+            ETag: { $ref: "#/components/headers/VersionTag" }
           content:
             application/json:
+              example: {"created_at": "2026-12-18T11:21:25.979Z", "id": 1, "name": "plant A", "table": {"currency": "EUR", "steps": [{"levels": [{"cost": 12.0, "cp": 0.8335, "level": "LQ"}, {"cost": 18.0, "cp": 1.165, "level": "SQ"}, {"cost": 30.0, "cp": 1.835, "level": "HQ"}], "step": "warhead"}, {"levels": [{"cost": 8.0, "cp": 0.8335, "level": "LQ"}, {"cost": 14.0, "cp": 1.165, "level": "SQ"}, {"cost": 26.0, "cp": 1.835, "level": "HQ"}], "step": "warhead_chamber"}, {"levels": [{"cost": 20.0, "cp": 0.8335, "level": "LQ"}, {"cost": 32.0, "cp": 1.165, "level": "SQ"}, {"cost": 55.0, "cp": 1.835, "level": "HQ"}], "step": "propellant"}]}, "version": 1}
               schema: { $ref: "#/components/schemas/CostTableVersion" }
             text/csv:
               schema: { type: string }
+        "400": { $ref: "#/components/responses/BadRequest" }
         "401": { $ref: "#/components/responses/Unauthorized" }
         "404": { $ref: "#/components/responses/NotFound" }
     put:
+      operationId: updateCostTable
+      tags: [cost tables]
       summary: Update a cost table; the update is a new version and the old ones are kept
       requestBody:
         required: true
         content:
           application/json:
+            example: {"table": {"currency": "EUR", "steps": [{"step": "warhead", "levels": [{"level": "LQ", "cp": 0.8335, "cost": 12.0}, {"level": "SQ", "cp": 1.165, "cost": 18.0}, {"level": "HQ", "cp": 1.835, "cost": 30.0}]}, {"step": "warhead_chamber", "levels": [{"level": "LQ", "cp": 0.8335, "cost": 8.0}, {"level": "SQ", "cp": 1.165, "cost": 14.0}, {"level": "HQ", "cp": 1.835, "cost": 26.0}]}, {"step": "propellant", "levels": [{"level": "LQ", "cp": 0.8335, "cost": 20.0}, {"level": "SQ", "cp": 1.165, "cost": 32.0}, {"level": "HQ", "cp": 1.835, "cost": 55.0}]}, {"step": "nozzle", "levels": [{"level": "LQ", "cp": 0.8335, "cost": 40.0}, {"level": "SQ", "cp": 1.165, "cost": 105.0}, {"level": "HQ", "cp": 1.835, "cost": 260.0}]}]}}
             schema:
               type: object
               required: [table]
@@ -156,10 +222,15 @@ paths:
               description: "One row per level: characteristic,level,cp,cost, optionally cpk (empty when centred) and currency, in any order, with a header row. A bad row is refused with its line and column as the field (e.g. \"line 3, cp\")."
       parameters:
         - { name: currency, in: query, required: false, schema: { type: string }, description: "The currency, for a CSV body without a currency column." }
-      description: Every optimisation goal on the table is solved again with the new version (see its history).
+        - { name: If-Match, in: header, required: false, schema: { type: string }, description: "The ETag of the version the change was made to (\"v3\"); a stale one answers 412." }
+      description: >
+        Every optimisation goal on the table is solved again with the new version (see its history).
+        The same table as the latest version writes nothing and solves nothing (resolved_goals is empty).
       responses:
         "200":
-          description: The new version, and the goals solved again.
+          description: The new version (or the latest, unchanged), and the goals solved again.
+          headers:
+            ETag: { $ref: "#/components/headers/VersionTag" }
           content:
             application/json:
               schema:
@@ -174,18 +245,26 @@ paths:
         "400": { $ref: "#/components/responses/BadRequest" }
         "401": { $ref: "#/components/responses/Unauthorized" }
         "404": { $ref: "#/components/responses/NotFound" }
+        "412":
+          description: If-Match names a version that is no longer the latest; nothing was written.
+          content:
+            application/problem+json:
+              schema: { $ref: "#/components/schemas/Problem" }
         "413": { $ref: "#/components/responses/PayloadTooLarge" }
         "422": { $ref: "#/components/responses/Invalid" }
   /api/cost-tables/{id}/versions:
     parameters:
       - $ref: "#/components/parameters/Id"
     get:
+      operationId: listCostTableVersions
+      tags: [cost tables]
       summary: Every version of a cost table, oldest first
       responses:
         "200":
           description: The versions.
           content:
             application/json:
+              example: {"versions": [{"created_at": "2026-12-18T11:21:25.979Z", "id": 1, "name": "plant A", "table": {"currency": "EUR", "steps": [{"levels": [{"cost": 12.0, "cp": 0.8335, "level": "LQ"}, {"cost": 18.0, "cp": 1.165, "level": "SQ"}, {"cost": 30.0, "cp": 1.835, "level": "HQ"}], "step": "warhead"}, {"levels": [{"cost": 8.0, "cp": 0.8335, "level": "LQ"}, {"cost": 14.0, "cp": 1.165, "level": "SQ"}, {"cost": 26.0, "cp": 1.835, "level": "HQ"}], "step": "warhead_chamber"}, {"levels": [{"cost": 20.0, "cp": 0.8335, "level": "LQ"}, {"cost": 32.0, "cp": 1.165, "level": "SQ"}, {"cost": 55.0, "cp": 1.835, "level": "HQ"}], "step": "propellant"}]}, "version": 1}, {"created_at": "2026-12-18T11:21:25.982Z", "id": 1, "name": "plant A", "table": {"currency": "EUR", "steps": [{"levels": [{"cost": 12.0, "cp": 0.8335, "level": "LQ"}, {"cost": 18.0, "cp": 1.165, "level": "SQ"}, {"cost": 30.0, "cp": 1.835, "level": "HQ"}], "step": "warhead"}, {"levels": [{"cost": 8.0, "cp": 0.8335, "level": "LQ"}, {"cost": 14.0, "cp": 1.165, "level": "SQ"}, {"cost": 26.0, "cp": 1.835, "level": "HQ"}], "step": "warhead_chamber"}, {"levels": [{"cost": 20.0, "cp": 0.8335, "level": "LQ"}, {"cost": 32.0, "cp": 1.165, "level": "SQ"}, {"cost": 55.0, "cp": 1.835, "level": "HQ"}], "step": "propellant"}]}, "version": 2}]}
               schema:
                 type: object
                 required: [versions]
@@ -193,6 +272,7 @@ paths:
                   versions:
                     type: array
                     items: { $ref: "#/components/schemas/CostTableVersion" }
+        "400": { $ref: "#/components/responses/BadRequest" }
         "401": { $ref: "#/components/responses/Unauthorized" }
         "404": { $ref: "#/components/responses/NotFound" }
   /api/cost-tables/{id}/tradeoff:
@@ -208,6 +288,8 @@ paths:
         required: false
         schema: { $ref: "#/components/schemas/AreaKind" }
     get:
+      operationId: getTradeoff
+      tags: [optimisations]
       summary: The trade-off curve of a cost table on a surface
       description: Every non-dominated mix (none is as cheap and smaller), by increasing cost and decreasing area.
       responses:
@@ -215,6 +297,7 @@ paths:
           description: The curve (`points` is null past 2^20 mixes).
           content:
             application/json:
+              example: {"area_kind": "paper", "cost_table_id": 1, "cost_table_version": 2, "currency": "EUR", "points": [{"area_m2": 104338.60803476526, "cost": 80.0, "cp": {"nozzle": 0.8335, "propellant": 0.8335, "warhead": 0.8335, "warhead_chamber": 0.8335}, "mix": {"nozzle": "LQ", "propellant": "LQ", "warhead": "LQ", "warhead_chamber": "LQ"}}, {"area_m2": 100439.66702812248, "cost": 86.0, "cp": {"nozzle": 0.8335, "propellant": 0.8335, "warhead": 0.8335, "warhead_chamber": 1.165}, "mix": {"nozzle": "LQ", "propellant": "LQ", "warhead": "LQ", "warhead_chamber": "SQ"}}, {"area_m2": 99728.2337527453, "cost": 92.0, "cp": {"nozzle": 0.8335, "propellant": 0.8335, "warhead": 1.165, "warhead_chamber": 1.165}, "mix": {"nozzle": "LQ", "propellant": "LQ", "warhead": "SQ", "warhead_chamber": "SQ"}}], "surface_id": 1}
               schema:
                 type: object
                 required: [cost_table_id, cost_table_version, surface_id, area_kind, currency, points]
@@ -234,11 +317,36 @@ paths:
         "409":
           description: The surface is still being computed.
           content:
-            application/json:
-              schema: { $ref: "#/components/schemas/Error" }
+            application/problem+json:
+              schema: { $ref: "#/components/schemas/Problem" }
         "422": { $ref: "#/components/responses/Invalid" }
   /api/evaluations:
+    get:
+      operationId: listEvaluations
+      tags: [evaluations]
+      summary: The evaluations without their impacts, oldest first, a page at a time
+      parameters:
+        - $ref: "#/components/parameters/Limit"
+        - $ref: "#/components/parameters/Cursor"
+      responses:
+        "200":
+          description: The evaluations (impacts null; read one for them).
+          content:
+            application/json:
+              example: {"evaluations": [{"created_at": "2026-12-18T11:21:25.999Z", "id": 1, "impacts": null, "job": {"attempts": 1, "created_at": "2026-12-18T11:21:25.999Z", "error": null, "evaluation_id": 1, "finished_at": "2026-12-18T11:21:26.334Z", "id": 1, "progress": 1.0, "samples_done": 200, "samples_total": 200, "seconds_left": 0.0, "started_at": "2026-12-18T11:21:25.999Z", "state": "done"}, "request": {"mix": {"nozzle": "LQ", "propellant": "SQ", "warhead": "SQ", "warhead_chamber": "SQ"}, "model_version": "tolplan-model-3", "rocket_id": null, "samples": 200, "scenario": {"aim": {"range_m": 13700.0}, "azimuth_deg": 0.0, "earth": "rotating_sphere", "latitude_deg": 45.0, "longitude_deg": 0.0, "site_altitude_m": 0.0, "wind": {"from_deg": 0.0, "speed_m_s": 0.0}}, "seed": 1}, "result": {"characteristics": [{"cp": 1.165, "cpk": 1.165, "label": "Warhead: explosive against the warhead's outer surface (δ_H)", "lsl": -0.5, "mean": 0.0, "name": "warhead", "ppm_out_of_spec": 474.06175534111344, "quality": "SQ", "sigma": 0.14306151645207438, "unit": "deg", "usl": 0.5}, {"cp": 1.165, "cpk": 1.1650000000000003, "label": "Warhead against the engine chamber (δ_HC)", "lsl": -0.33, "mean": 0.0, "name": "warhead_chamber", "ppm_out_of_spec": 474.06175534111344, "quality": "SQ", "sigma": 0.09442060085836909, "unit": "deg", "usl": 0.33}], "dispersion": {"area_ci95_m2": [92527.79909378069, 112621.74048926233], "area_m2": 102081.54474527886, "correlation": 0.01951454642702196, "correlation_p": 0.7838743364783476, "drift": {"excess_kurtosis": 0.5797714693389842, "mean_m": 12.199641060902868, "pi95_m": [-126.44618587210469, 150.84546799391043], "sd_ci95_m": [63.86807561407942, 77.77295046250583], "sd_m": 70.13364832060611, "shapiro_p": 0.006029328025123217, "shapiro_w": 0.9800416481434787, "skewness": -0.16321158746180967}, "ellipse95_area_m2": 156472.0512007356, "n": 200, "range": {"excess_kurtosis": 0.7286952462350075, "mean_m": 13700.330092533008, "pi95_m": [13465.966277854071, 13934.693907211944], "sd_ci95_m": [107.96117105169702, 131.4656614802841], "sd_m": 118.55235546115892, "shapiro_p": 0.21917812998768277, "shapiro_w": 0.9906124624914849, "skewness": 0.1751417877863548}}, "ideal": {"drift_m": 15.076000038493753, "range_m": 13700.000003144572, "speed_m_s": 312.77843937820825, "time_s": 33.988001097801}, "mix": {"nozzle": "LQ", "propellant": "SQ", "warhead": "SQ", "warhead_chamber": "SQ"}, "qe_deg": 18.45208758397186, "samples": 200, "seed": 1}, "state": "done"}], "next": null}
+              schema:
+                type: object
+                required: [evaluations, next]
+                properties:
+                  next: { $ref: "#/components/schemas/Next" }
+                  evaluations:
+                    type: array
+                    items: { $ref: "#/components/schemas/Evaluation" }
+        "400": { $ref: "#/components/responses/BadRequest" }
+        "401": { $ref: "#/components/responses/Unauthorized" }
     post:
+      operationId: createEvaluation
+      tags: [evaluations]
       summary: Evaluate a quality mix
       description: >
         Answers 202 with a job, or 200 at once with the stored evaluation when the same request
@@ -247,6 +355,7 @@ paths:
         required: true
         content:
           application/json:
+            example: {"mix": {"warhead": "SQ", "warhead_chamber": "SQ", "propellant": "SQ", "nozzle": "LQ"}, "samples": 200, "seed": 1}
             schema: { $ref: "#/components/schemas/EvaluationRequest" }
       responses:
         "200":
@@ -256,6 +365,8 @@ paths:
               schema: { $ref: "#/components/schemas/Evaluation" }
         "202":
           description: Queued (or already running) as a job.
+          headers:
+            Location: { $ref: "#/components/headers/Location" }
           content:
             application/json:
               schema: { $ref: "#/components/schemas/Accepted" }
@@ -270,25 +381,65 @@ paths:
               description: Seconds to wait.
               schema: { type: integer }
           content:
-            application/json:
-              schema: { $ref: "#/components/schemas/Error" }
+            application/problem+json:
+              schema: { $ref: "#/components/schemas/Problem" }
   /api/evaluations/{id}:
     parameters:
       - $ref: "#/components/parameters/Id"
     get:
+      operationId: getEvaluation
+      tags: [evaluations]
       summary: An evaluation, its statistics and its impacts
+      parameters:
+        - { name: If-None-Match, in: header, required: false, schema: { type: string }, description: "The ETag of a finished answer held already: 304 without a body." }
       responses:
         "200":
-          description: "The evaluation as JSON, or its impacts as CSV with the header Accept: text/csv."
+          description: >
+            The evaluation as JSON, or its impacts as CSV with the header Accept: text/csv. A finished
+            one never changes: it carries a strong ETag and Cache-Control: public, max-age=31536000, immutable.
+          headers:
+            ETag: { description: "Strong; JSON and CSV have their own. Only on a finished evaluation.", schema: { type: string } }
+            Cache-Control: { description: "immutable when finished, no-cache before.", schema: { type: string } }
           content:
             application/json:
+              example: {"created_at": "2026-12-18T11:21:25.999Z", "id": 1, "job": {"attempts": 1, "created_at": "2026-12-18T11:21:25.999Z", "error": null, "evaluation_id": 1, "finished_at": "2026-12-18T11:21:26.334Z", "id": 1, "progress": 1.0, "samples_done": 200, "samples_total": 200, "seconds_left": 0.0, "started_at": "2026-12-18T11:21:25.999Z", "state": "done"}, "request": {"mix": {"nozzle": "LQ", "propellant": "SQ", "warhead": "SQ", "warhead_chamber": "SQ"}, "model_version": "tolplan-model-3", "rocket_id": null, "samples": 200, "scenario": {"aim": {"range_m": 13700.0}, "azimuth_deg": 0.0, "earth": "rotating_sphere", "latitude_deg": 45.0, "longitude_deg": 0.0, "site_altitude_m": 0.0, "wind": {"from_deg": 0.0, "speed_m_s": 0.0}}, "seed": 1}, "result": {"characteristics": [{"cp": 1.165, "cpk": 1.165, "label": "Warhead: explosive against the warhead's outer surface (δ_H)", "lsl": -0.5, "mean": 0.0, "name": "warhead", "ppm_out_of_spec": 474.06175534111344, "quality": "SQ", "sigma": 0.14306151645207438, "unit": "deg", "usl": 0.5}, {"cp": 1.165, "cpk": 1.1650000000000003, "label": "Warhead against the engine chamber (δ_HC)", "lsl": -0.33, "mean": 0.0, "name": "warhead_chamber", "ppm_out_of_spec": 474.06175534111344, "quality": "SQ", "sigma": 0.09442060085836909, "unit": "deg", "usl": 0.33}], "dispersion": {"area_ci95_m2": [92527.79909378069, 112621.74048926233], "area_m2": 102081.54474527886, "correlation": 0.01951454642702196, "correlation_p": 0.7838743364783476, "drift": {"excess_kurtosis": 0.5797714693389842, "mean_m": 12.199641060902868, "pi95_m": [-126.44618587210469, 150.84546799391043], "sd_ci95_m": [63.86807561407942, 77.77295046250583], "sd_m": 70.13364832060611, "shapiro_p": 0.006029328025123217, "shapiro_w": 0.9800416481434787, "skewness": -0.16321158746180967}, "ellipse95_area_m2": 156472.0512007356, "n": 200, "range": {"excess_kurtosis": 0.7286952462350075, "mean_m": 13700.330092533008, "pi95_m": [13465.966277854071, 13934.693907211944], "sd_ci95_m": [107.96117105169702, 131.4656614802841], "sd_m": 118.55235546115892, "shapiro_p": 0.21917812998768277, "shapiro_w": 0.9906124624914849, "skewness": 0.1751417877863548}}, "ideal": {"drift_m": 15.076000038493753, "range_m": 13700.000003144572, "speed_m_s": 312.77843937820825, "time_s": 33.988001097801}, "mix": {"nozzle": "LQ", "propellant": "SQ", "warhead": "SQ", "warhead_chamber": "SQ"}, "qe_deg": 18.45208758397186, "samples": 200, "seed": 1}, "state": "done", "impacts": [{"sample": 0, "range_m": 13673.51700780495, "drift_m": 35.56697712607775, "time_s": 33.888933299805856}, {"sample": 1, "range_m": 13855.104119876662, "drift_m": 32.30366643973889, "time_s": 34.577950098635725}]}
               schema: { $ref: "#/components/schemas/Evaluation" }
             text/csv:
               schema: { type: string, description: "sample,range_m,drift_m,time_s, one row per impact" }
+        "304":
+          description: The finished answer named by If-None-Match; no body.
+          headers:
+            ETag: { description: "The answer's tag.", schema: { type: string } }
+        "400": { $ref: "#/components/responses/BadRequest" }
         "401": { $ref: "#/components/responses/Unauthorized" }
         "404": { $ref: "#/components/responses/NotFound" }
   /api/surfaces:
+    get:
+      operationId: listSurfaces
+      tags: [surfaces]
+      summary: The dispersion surfaces, oldest first, a page at a time
+      parameters:
+        - $ref: "#/components/parameters/Limit"
+        - $ref: "#/components/parameters/Cursor"
+      responses:
+        "200":
+          description: The surfaces.
+          content:
+            application/json:
+              example: {"next": null, "surfaces": [{"created_at": "2026-12-18T11:21:26.478Z", "id": 1, "request": {"method": "linear", "rocket_id": null, "samples": 1000, "scenario": {"aim": {"range_m": 13700.0}, "azimuth_deg": 0.0, "earth": "rotating_sphere", "latitude_deg": 45.0, "longitude_deg": 0.0, "site_altitude_m": 0.0, "wind": {"from_deg": 0.0, "speed_m_s": 0.0}}, "seed": 1}, "result": {"additive_max_abs_residual": 0.0, "additive_within_tolerance": true, "checks": [], "evaluations": [], "linear": {"baseline_fallback": false, "checks": [{"falls_back": false, "levels": [{"cp": 0.8335, "drift_variance_error": 1.0787402516809763e-05, "level": "LQ", "range_variance_error": 3.5554200976672945e-06}, {"cp": 1.165, "drift_variance_error": 2.382466180561593e-06, "level": "SQ", "range_variance_error": -1.0672972206027254e-07}], "name": "warhead", "share_at_worst": [0.013963468077414021, 0.013969506472982545], "shift_deviation": [0.0013977603290245666, 0.004040224489072288]}, {"falls_back": false, "levels": [{"cp": 0.8335, "drift_variance_error": 0.00015399112259495418, "level": "LQ", "range_variance_error": -0.0004290625559080219}, {"cp": 1.165, "drift_variance_error": 3.850510901259874e-05, "level": "SQ", "range_variance_error": -0.00026392064901337164}], "name": "warhead_chamber", "share_at_worst": [0.07655878931588389, 0.07654732501672538], "shift_deviation": [0.015142303216276621, 0.045304026343132964]}], "fallback": [], "flights_check": 16, "flights_sensitivities": 17, "sensitivities": [{"c_m_per_unit": [58.657903907374376, 48.587898763034744], "name": "warhead", "s_m_per_unit": [82.80165886331505, -34.04371688040243], "step": 0.1999600079984003, "unit": "deg", "vector": true}, {"c_m_per_unit": [204.9560145748685, 173.6032976674047], "name": "warhead_chamber", "s_m_per_unit": [295.8734623243302, -118.93193188472036], "step": 0.13197360527894422, "unit": "deg", "vector": true}], "surface": {"baseline_covariance_m2": 0.0, "baseline_drift_var_m2": 0.0, "baseline_range_var_m2": 0.0, "characteristics": [{"kind": "part_tilt", "label": "Warhead: explosive against the warhead's outer surface (δ_H)", "lsl": -0.5, "name": "warhead", "parts": ["explosive"], "pivot_station_m": 0.7, "unit": "deg", "usl": 0.5}, {"kind": "part_tilt", "label": "Warhead against the engine chamber (δ_HC)", "lsl": -0.33, "name": "warhead_chamber", "nose_force": true, "parts": ["nose_and_fuze", "warhead_case"], "pivot_station_m": 0.7, "unit": "deg", "usl": 0.33}], "covariance_m2_per_unit2": [15.594032566482156, 196.11876965610645], "drift_m2_per_unit2": [1759.8792826199551, 22141.45469141464], "method": "linear", "model_area_error": 0.00014505128817395748, "n": 1000, "pairs": [], "range_m2_per_unit2": [5148.432200661783, 64774.036809100275]}}, "max_abs_residual": 0.0, "pairs_fitted": false, "surface": {"baseline_covariance_m2": 0.0, "baseline_drift_var_m2": 0.0, "baseline_range_var_m2": 0.0, "characteristics": [{"kind": "part_tilt", "label": "Warhead: explosive against the warhead's outer surface (δ_H)", "lsl": -0.5, "name": "warhead", "parts": ["explosive"], "pivot_station_m": 0.7, "unit": "deg", "usl": 0.5}, {"kind": "part_tilt", "label": "Warhead against the engine chamber (δ_HC)", "lsl": -0.33, "name": "warhead_chamber", "nose_force": true, "parts": ["nose_and_fuze", "warhead_case"], "pivot_station_m": 0.7, "unit": "deg", "usl": 0.33}], "covariance_m2_per_unit2": [15.594032566482156, 196.11876965610645], "drift_m2_per_unit2": [1759.8792826199551, 22141.45469141464], "method": "linear", "model_area_error": 0.00014505128817395748, "n": 1000, "pairs": [], "range_m2_per_unit2": [5148.432200661783, 64774.036809100275]}, "tolerance": 0.05}, "runs_done": 0, "runs_total": 0, "state": "done"}]}
+              schema:
+                type: object
+                required: [surfaces, next]
+                properties:
+                  next: { $ref: "#/components/schemas/Next" }
+                  surfaces:
+                    type: array
+                    items: { $ref: "#/components/schemas/Surface" }
+        "400": { $ref: "#/components/responses/BadRequest" }
+        "401": { $ref: "#/components/responses/Unauthorized" }
     post:
+      operationId: createSurface
+      tags: [surfaces]
       summary: Compute a dispersion surface
       description: >
         method linear (the default): the impact's derivatives from at most 4N + 1 perturbed flights,
@@ -302,6 +453,7 @@ paths:
         required: true
         content:
           application/json:
+            example: {"method": "linear"}
             schema: { $ref: "#/components/schemas/SurfaceRequest" }
       responses:
         "200":
@@ -311,6 +463,8 @@ paths:
               schema: { $ref: "#/components/schemas/Surface" }
         "202":
           description: Its evaluations are queued or running.
+          headers:
+            Location: { $ref: "#/components/headers/Location" }
           content:
             application/json:
               schema: { $ref: "#/components/schemas/Surface" }
@@ -325,30 +479,37 @@ paths:
               description: Seconds to wait.
               schema: { type: integer }
           content:
-            application/json:
-              schema: { $ref: "#/components/schemas/Error" }
+            application/problem+json:
+              schema: { $ref: "#/components/schemas/Problem" }
   /api/surfaces/{id}:
     parameters:
       - $ref: "#/components/parameters/Id"
     get:
+      operationId: getSurface
+      tags: [surfaces]
       summary: A dispersion surface, with its check against mixed plans when done
       responses:
         "200":
           description: The surface (state computing or done).
           content:
             application/json:
+              example: {"created_at": "2026-12-18T11:21:26.478Z", "id": 1, "request": {"method": "linear", "rocket_id": null, "samples": 1000, "scenario": {"aim": {"range_m": 13700.0}, "azimuth_deg": 0.0, "earth": "rotating_sphere", "latitude_deg": 45.0, "longitude_deg": 0.0, "site_altitude_m": 0.0, "wind": {"from_deg": 0.0, "speed_m_s": 0.0}}, "seed": 1}, "result": {"additive_max_abs_residual": 0.0, "additive_within_tolerance": true, "checks": [], "evaluations": [], "linear": {"baseline_fallback": false, "checks": [{"falls_back": false, "levels": [{"cp": 0.8335, "drift_variance_error": 1.0787402516809763e-05, "level": "LQ", "range_variance_error": 3.5554200976672945e-06}, {"cp": 1.165, "drift_variance_error": 2.382466180561593e-06, "level": "SQ", "range_variance_error": -1.0672972206027254e-07}], "name": "warhead", "share_at_worst": [0.013963468077414021, 0.013969506472982545], "shift_deviation": [0.0013977603290245666, 0.004040224489072288]}, {"falls_back": false, "levels": [{"cp": 0.8335, "drift_variance_error": 0.00015399112259495418, "level": "LQ", "range_variance_error": -0.0004290625559080219}, {"cp": 1.165, "drift_variance_error": 3.850510901259874e-05, "level": "SQ", "range_variance_error": -0.00026392064901337164}], "name": "warhead_chamber", "share_at_worst": [0.07655878931588389, 0.07654732501672538], "shift_deviation": [0.015142303216276621, 0.045304026343132964]}], "fallback": [], "flights_check": 16, "flights_sensitivities": 17, "sensitivities": [{"c_m_per_unit": [58.657903907374376, 48.587898763034744], "name": "warhead", "s_m_per_unit": [82.80165886331505, -34.04371688040243], "step": 0.1999600079984003, "unit": "deg", "vector": true}, {"c_m_per_unit": [204.9560145748685, 173.6032976674047], "name": "warhead_chamber", "s_m_per_unit": [295.8734623243302, -118.93193188472036], "step": 0.13197360527894422, "unit": "deg", "vector": true}], "surface": {"baseline_covariance_m2": 0.0, "baseline_drift_var_m2": 0.0, "baseline_range_var_m2": 0.0, "characteristics": [{"kind": "part_tilt", "label": "Warhead: explosive against the warhead's outer surface (δ_H)", "lsl": -0.5, "name": "warhead", "parts": ["explosive"], "pivot_station_m": 0.7, "unit": "deg", "usl": 0.5}, {"kind": "part_tilt", "label": "Warhead against the engine chamber (δ_HC)", "lsl": -0.33, "name": "warhead_chamber", "nose_force": true, "parts": ["nose_and_fuze", "warhead_case"], "pivot_station_m": 0.7, "unit": "deg", "usl": 0.33}], "covariance_m2_per_unit2": [15.594032566482156, 196.11876965610645], "drift_m2_per_unit2": [1759.8792826199551, 22141.45469141464], "method": "linear", "model_area_error": 0.00014505128817395748, "n": 1000, "pairs": [], "range_m2_per_unit2": [5148.432200661783, 64774.036809100275]}}, "max_abs_residual": 0.0, "pairs_fitted": false, "surface": {"baseline_covariance_m2": 0.0, "baseline_drift_var_m2": 0.0, "baseline_range_var_m2": 0.0, "characteristics": [{"kind": "part_tilt", "label": "Warhead: explosive against the warhead's outer surface (δ_H)", "lsl": -0.5, "name": "warhead", "parts": ["explosive"], "pivot_station_m": 0.7, "unit": "deg", "usl": 0.5}, {"kind": "part_tilt", "label": "Warhead against the engine chamber (δ_HC)", "lsl": -0.33, "name": "warhead_chamber", "nose_force": true, "parts": ["nose_and_fuze", "warhead_case"], "pivot_station_m": 0.7, "unit": "deg", "usl": 0.33}], "covariance_m2_per_unit2": [15.594032566482156, 196.11876965610645], "drift_m2_per_unit2": [1759.8792826199551, 22141.45469141464], "method": "linear", "model_area_error": 0.00014505128817395748, "n": 1000, "pairs": [], "range_m2_per_unit2": [5148.432200661783, 64774.036809100275]}, "tolerance": 0.05}, "runs_done": 0, "runs_total": 0, "state": "done"}
               schema: { $ref: "#/components/schemas/Surface" }
+        "400": { $ref: "#/components/responses/BadRequest" }
         "401": { $ref: "#/components/responses/Unauthorized" }
         "404": { $ref: "#/components/responses/NotFound" }
   /api/surfaces/{id}/contributions:
     parameters:
       - $ref: "#/components/parameters/Id"
     post:
+      operationId: getContributions
+      tags: [surfaces]
       summary: What drives the dispersion of any mix on a fitted surface (a Pareto table)
       requestBody:
         required: true
         content:
           application/json:
+            example: {"mix": {"warhead": "SQ", "warhead_chamber": "SQ", "propellant": "SQ", "nozzle": "LQ"}}
             schema:
               type: object
               required: [mix]
@@ -377,21 +538,29 @@ paths:
         "409":
           description: The surface is still being computed.
           content:
-            application/json:
-              schema: { $ref: "#/components/schemas/Error" }
+            application/problem+json:
+              schema: { $ref: "#/components/schemas/Problem" }
         "422": { $ref: "#/components/responses/Invalid" }
   /api/optimisations:
     get:
-      summary: Every optimisation goal with its latest solution in brief
+      operationId: listOptimisations
+      tags: [optimisations]
+      summary: The optimisation goals with their latest solutions in brief, oldest first, a page at a time
+      parameters:
+        - $ref: "#/components/parameters/Limit"
+        - $ref: "#/components/parameters/Cursor"
+        - { name: cost_table_id, in: query, required: false, schema: { type: integer }, description: "Only the goals on this cost table." }
       responses:
         "200":
           description: The goals.
           content:
             application/json:
+              example: {"next": null, "optimisations": [{"cost_table_id": 1, "created_at": "2026-12-18T11:21:26.535Z", "id": 1, "latest": {"area_m2": 57073.562612652655, "cost": 151.0, "created_at": "2026-12-18T11:21:26.543Z", "feasible": true, "mix": {"nozzle": "SQ", "propellant": "LQ", "warhead": "LQ", "warhead_chamber": "SQ"}, "reason": "created", "version": 1}, "name": "precision plan", "surface_id": 2}]}
               schema:
                 type: object
-                required: [optimisations]
+                required: [optimisations, next]
                 properties:
+                  next: { $ref: "#/components/schemas/Next" }
                   optimisations:
                     type: array
                     items:
@@ -402,7 +571,7 @@ paths:
                         name: { type: string }
                         cost_table_id: { type: integer }
                         surface_id: { type: integer }
-                        created_at: { type: string }
+                        created_at: { type: string, format: date-time }
                         latest:
                           oneOf:
                             - { type: "null" }
@@ -411,14 +580,25 @@ paths:
                               properties:
                                 version: { type: integer }
                                 reason: { $ref: "#/components/schemas/SolveReason" }
-                                created_at: { type: string }
+                                created_at: { type: string, format: date-time }
                                 cost: { type: number }
                                 mix: { $ref: "#/components/schemas/LevelMix" }
                                 feasible: { type: boolean }
                                 area_m2: { type: number }
+        "400": { $ref: "#/components/responses/BadRequest" }
         "401": { $ref: "#/components/responses/Unauthorized" }
     post:
+      operationId: createOptimisation
+      tags: [optimisations]
       summary: Post a goal; its cheapest mix, proved
+      parameters:
+        - name: Idempotency-Key
+          in: header
+          required: false
+          schema: { type: string, minLength: 1, maxLength: 255, pattern: "^[!-~]+$" }
+          description: >
+            Makes the POST safe to retry: the same key with the same body answers the goal the first
+            request made (with Idempotent-Replayed: true); with another body, 422.
       description: >
         Stores the goal and fits (or finds) its dispersion surface. With the surface cached the goal is
         solved at once (201); otherwise the surface's runs are jobs (202) and the goal is solved on the
@@ -427,15 +607,22 @@ paths:
         required: true
         content:
           application/json:
+            example: {"name": "precision plan", "cost_table_id": 1, "target_area_m2": 60000.0, "samples": 200}
             schema: { $ref: "#/components/schemas/GoalRequest" }
       responses:
         "201":
           description: Solved.
+          headers:
+            Location: { $ref: "#/components/headers/Location" }
+            Idempotent-Replayed: { description: "true when an Idempotency-Key seen before answered the goal it made.", schema: { type: string, enum: ["true"] } }
           content:
             application/json:
               schema: { $ref: "#/components/schemas/Goal" }
         "202":
           description: Stored; waiting for its surface.
+          headers:
+            Location: { $ref: "#/components/headers/Location" }
+            Idempotent-Replayed: { description: "true when an Idempotency-Key seen before answered the goal it made.", schema: { type: string, enum: ["true"] } }
           content:
             application/json:
               schema: { $ref: "#/components/schemas/Goal" }
@@ -450,31 +637,38 @@ paths:
               description: Seconds to wait.
               schema: { type: integer }
           content:
-            application/json:
-              schema: { $ref: "#/components/schemas/Error" }
+            application/problem+json:
+              schema: { $ref: "#/components/schemas/Problem" }
   /api/optimisations/{id}:
     parameters:
       - $ref: "#/components/parameters/Id"
     get:
+      operationId: getOptimisation
+      tags: [optimisations]
       summary: A goal with its latest solution
       responses:
         "200":
           description: The goal (state solved, solving, or waiting_for_surface). Reading a goal never solves it.
           content:
             application/json:
+              example: {"cost_table_id": 1, "created_at": "2026-12-18T11:21:26.535Z", "id": 1, "name": "precision plan", "request": {"area_kind": "paper", "confidence": null, "confirm_seed": null, "cost_table_id": 1, "method": "linear", "name": "precision plan", "rocket_id": null, "samples": 200, "scenario": {"aim": {"range_m": 13700.0}, "azimuth_deg": 0.0, "earth": "rotating_sphere", "latitude_deg": 45.0, "longitude_deg": 0.0, "site_altitude_m": 0.0, "wind": {"from_deg": 0.0, "speed_m_s": 0.0}}, "seed": 1, "target_area_m2": 60000.0}, "solution": {"changes": {"previous_version": null}, "confirmation": {"area_m2": null, "confirmed": null, "evaluation_id": 2, "job": {"attempts": 1, "created_at": "2026-12-18T11:21:26.543Z", "error": null, "evaluation_id": 2, "finished_at": null, "id": 2, "progress": 0.0, "samples_done": 0, "samples_total": 200, "seconds_left": null, "started_at": "2026-12-18T11:21:26.545Z", "state": "running"}, "state": "running", "verdict": null}, "cost_table_version": 2, "created_at": "2026-12-18T11:21:26.543Z", "reason": "created", "result": {"area_ci95_m2": [57065.285219521546, 57081.8412064303], "area_kind": "paper", "area_m2": 57073.562612652655, "certificate": {"gap": 0.0, "lower_bound": 151.0, "method": "best-first branch and bound; bounds from the clarabel exponential-cone relaxation with costs under the lower convex hull of each step's levels in ln Cp", "nodes_explored": 21, "proved_optimal": true, "relaxations_solved": 7, "root_bound": 144.91515030374103}, "confidence": null, "constrained_area_m2": 57073.562612652655, "continuous": {"area_m2": 60000.00174887842, "cost": 143.5170683902025, "cp": {"nozzle": 1.1310533119387696, "propellant": 0.833500232090922, "warhead": 0.8335000220981581, "warhead_chamber": 1.143423662111792}, "curves": {"nozzle": {"alpha": -67.77975242455156, "beta": 139.31984007879248, "k": 1.4094018227047267}, "propellant": {"alpha": -15.579483751655886, "beta": 41.672637795265494, "k": 0.8679672980275129}, "warhead": {"alpha": -2.980529206190713, "beta": 17.973040439340988, "k": 1.0}, "warhead_chamber": {"alpha": -6.980529206190711, "beta": 17.973040439340988, "k": 1.0}}, "status": "solved"}, "contributions": [{"area_share": 0.7967809671750863, "drift_share": 0.7967727001286589, "drift_var_m2": 2195.445313520115, "name": "nozzle", "range_share": 0.7967892342215137, "range_var_m2": 6423.31210475264}, {"area_share": 0.10604577674536017, "drift_share": 0.10605032018938078, "drift_var_m2": 292.21342350144255, "name": "propellant", "range_share": 0.10604123330133955, "range_var_m2": 854.8508290688475}], "cost": 151.0, "currency": "EUR", "feasible": true, "gap": 0.0, "lower_bound": 151.0, "marginals": [{"area_saved_m2": 711.4332752428891, "cost_per_m2": 0.008433679178067054, "extra_cost": 6.0, "from_level": "LQ", "step": "warhead", "to_level": "SQ"}, {"area_saved_m2": 2440.5859527707216, "cost_per_m2": 0.004916852031528237, "extra_cost": 12.0, "from_level": "SQ", "step": "warhead_chamber", "to_level": "HQ"}], "mix": {"nozzle": "SQ", "propellant": "LQ", "warhead": "LQ", "warhead_chamber": "SQ"}, "mix_cp": {"nozzle": 1.165, "propellant": 0.8335, "warhead": 0.8335, "warhead_chamber": 1.165}, "predicted": {"correlation": 0.005177186842466512, "drift_sd_m": 52.49211711946629, "ellipse95_area_ci95_m2": [88698.42914216327, 88724.1626511794], "ellipse95_area_m2": 88711.29496356935, "paper_area_ci95_m2": [57065.285219521546, 57081.8412064303], "paper_area_m2": 57073.562612652655, "range_sd_m": 89.78582624585434}, "proved_optimal": true, "runner_up": {"area_m2": 56362.129337409766, "cost": 157.0, "cp": {"nozzle": 1.165, "propellant": 0.8335, "warhead": 1.165, "warhead_chamber": 1.165}, "margin": 6.0, "mix": {"nozzle": "SQ", "propellant": "LQ", "warhead": "SQ", "warhead_chamber": "SQ"}}, "smallest_area_m2": 21527.02968639762, "surface_method": "linear", "target_area_m2": 60000.0, "tradeoff": [{"area_m2": 104338.60803476526, "cost": 80.0, "cp": {"nozzle": 0.8335, "propellant": 0.8335, "warhead": 0.8335, "warhead_chamber": 0.8335}, "mix": {"nozzle": "LQ", "propellant": "LQ", "warhead": "LQ", "warhead_chamber": "LQ"}}, {"area_m2": 100439.66702812248, "cost": 86.0, "cp": {"nozzle": 0.8335, "propellant": 0.8335, "warhead": 0.8335, "warhead_chamber": 1.165}, "mix": {"nozzle": "LQ", "propellant": "LQ", "warhead": "LQ", "warhead_chamber": "SQ"}}]}, "round": 0, "version": 1}, "state": "solved", "surface": {"id": 2, "runs_done": 0, "runs_total": 0, "state": "done"}, "versions": 1}
               schema: { $ref: "#/components/schemas/Goal" }
+        "400": { $ref: "#/components/responses/BadRequest" }
         "401": { $ref: "#/components/responses/Unauthorized" }
         "404": { $ref: "#/components/responses/NotFound" }
   /api/optimisations/{id}/history:
     parameters:
       - $ref: "#/components/parameters/Id"
     get:
+      operationId: getOptimisationHistory
+      tags: [optimisations]
       summary: Every version of a goal's solution, oldest first, each with what changed
       responses:
         "200":
           description: The versions.
           content:
             application/json:
+              example: {"id": 1, "versions": [{"changes": {"previous_version": null}, "confirmation": {"area_m2": null, "confirmed": null, "evaluation_id": 2, "job": {"attempts": 1, "created_at": "2026-12-18T11:21:26.543Z", "error": null, "evaluation_id": 2, "finished_at": null, "id": 2, "progress": 0.0, "samples_done": 0, "samples_total": 200, "seconds_left": null, "started_at": "2026-12-18T11:21:26.545Z", "state": "running"}, "state": "running", "verdict": null}, "cost_table_version": 2, "created_at": "2026-12-18T11:21:26.543Z", "reason": "created", "result": {"area_ci95_m2": [57065.285219521546, 57081.8412064303], "area_kind": "paper", "area_m2": 57073.562612652655, "certificate": {"gap": 0.0, "lower_bound": 151.0, "method": "best-first branch and bound; bounds from the clarabel exponential-cone relaxation with costs under the lower convex hull of each step's levels in ln Cp", "nodes_explored": 21, "proved_optimal": true, "relaxations_solved": 7, "root_bound": 144.91515030374103}, "confidence": null, "constrained_area_m2": 57073.562612652655, "continuous": {"area_m2": 60000.00174887842, "cost": 143.5170683902025, "cp": {"nozzle": 1.1310533119387696, "propellant": 0.833500232090922, "warhead": 0.8335000220981581, "warhead_chamber": 1.143423662111792}, "curves": {"nozzle": {"alpha": -67.77975242455156, "beta": 139.31984007879248, "k": 1.4094018227047267}, "propellant": {"alpha": -15.579483751655886, "beta": 41.672637795265494, "k": 0.8679672980275129}, "warhead": {"alpha": -2.980529206190713, "beta": 17.973040439340988, "k": 1.0}, "warhead_chamber": {"alpha": -6.980529206190711, "beta": 17.973040439340988, "k": 1.0}}, "status": "solved"}, "contributions": [{"area_share": 0.7967809671750863, "drift_share": 0.7967727001286589, "drift_var_m2": 2195.445313520115, "name": "nozzle", "range_share": 0.7967892342215137, "range_var_m2": 6423.31210475264}, {"area_share": 0.10604577674536017, "drift_share": 0.10605032018938078, "drift_var_m2": 292.21342350144255, "name": "propellant", "range_share": 0.10604123330133955, "range_var_m2": 854.8508290688475}], "cost": 151.0, "currency": "EUR", "feasible": true, "gap": 0.0, "lower_bound": 151.0, "marginals": [{"area_saved_m2": 711.4332752428891, "cost_per_m2": 0.008433679178067054, "extra_cost": 6.0, "from_level": "LQ", "step": "warhead", "to_level": "SQ"}, {"area_saved_m2": 2440.5859527707216, "cost_per_m2": 0.004916852031528237, "extra_cost": 12.0, "from_level": "SQ", "step": "warhead_chamber", "to_level": "HQ"}], "mix": {"nozzle": "SQ", "propellant": "LQ", "warhead": "LQ", "warhead_chamber": "SQ"}, "mix_cp": {"nozzle": 1.165, "propellant": 0.8335, "warhead": 0.8335, "warhead_chamber": 1.165}, "predicted": {"correlation": 0.005177186842466512, "drift_sd_m": 52.49211711946629, "ellipse95_area_ci95_m2": [88698.42914216327, 88724.1626511794], "ellipse95_area_m2": 88711.29496356935, "paper_area_ci95_m2": [57065.285219521546, 57081.8412064303], "paper_area_m2": 57073.562612652655, "range_sd_m": 89.78582624585434}, "proved_optimal": true, "runner_up": {"area_m2": 56362.129337409766, "cost": 157.0, "cp": {"nozzle": 1.165, "propellant": 0.8335, "warhead": 1.165, "warhead_chamber": 1.165}, "margin": 6.0, "mix": {"nozzle": "SQ", "propellant": "LQ", "warhead": "SQ", "warhead_chamber": "SQ"}}, "smallest_area_m2": 21527.02968639762, "surface_method": "linear", "target_area_m2": 60000.0, "tradeoff": [{"area_m2": 104338.60803476526, "cost": 80.0, "cp": {"nozzle": 0.8335, "propellant": 0.8335, "warhead": 0.8335, "warhead_chamber": 0.8335}, "mix": {"nozzle": "LQ", "propellant": "LQ", "warhead": "LQ", "warhead_chamber": "LQ"}}, {"area_m2": 100439.66702812248, "cost": 86.0, "cp": {"nozzle": 0.8335, "propellant": 0.8335, "warhead": 0.8335, "warhead_chamber": 1.165}, "mix": {"nozzle": "LQ", "propellant": "LQ", "warhead": "LQ", "warhead_chamber": "SQ"}}]}, "round": 0, "version": 1}]}
               schema:
                 type: object
                 required: [id, versions]
@@ -483,59 +677,79 @@ paths:
                   versions:
                     type: array
                     items: { $ref: "#/components/schemas/SolutionVersion" }
+        "400": { $ref: "#/components/responses/BadRequest" }
         "401": { $ref: "#/components/responses/Unauthorized" }
         "404": { $ref: "#/components/responses/NotFound" }
   /api/jobs:
     get:
-      summary: The newest 100 jobs
+      operationId: listJobs
+      tags: [jobs]
+      summary: The jobs, newest first, a page at a time
+      parameters:
+        - $ref: "#/components/parameters/Limit"
+        - $ref: "#/components/parameters/Cursor"
+        - { name: state, in: query, required: false, schema: { type: string, enum: [queued, running, done, failed, cancelled] }, description: "Only the jobs in this state." }
       responses:
         "200":
           description: The jobs, newest first.
           content:
             application/json:
+              example: {"jobs": [{"attempts": 1, "created_at": "2026-12-18T11:21:25.999Z", "error": null, "evaluation_id": 1, "finished_at": "2026-12-18T11:21:26.334Z", "id": 1, "progress": 1.0, "samples_done": 200, "samples_total": 200, "seconds_left": 0.0, "started_at": "2026-12-18T11:21:25.999Z", "state": "done"}], "next": null}
               schema:
                 type: object
-                required: [jobs]
+                required: [jobs, next]
                 properties:
+                  next: { $ref: "#/components/schemas/Next" }
                   jobs:
                     type: array
                     items: { $ref: "#/components/schemas/Job" }
+        "400": { $ref: "#/components/responses/BadRequest" }
         "401": { $ref: "#/components/responses/Unauthorized" }
   /api/jobs/{id}:
     parameters:
       - $ref: "#/components/parameters/Id"
     get:
+      operationId: getJob
+      tags: [jobs]
       summary: A job's state, progress and time left
       responses:
         "200":
           description: The job.
           content:
             application/json:
+              example: {"id": 1, "evaluation_id": 1, "state": "done", "samples_total": 200, "samples_done": 200, "attempts": 1, "error": null, "created_at": "2026-12-18T11:21:25.999Z", "started_at": "2026-12-18T11:21:25.999Z", "finished_at": "2026-12-18T11:21:26.334Z", "progress": 1.0, "seconds_left": 0.0}
               schema: { $ref: "#/components/schemas/Job" }
+        "400": { $ref: "#/components/responses/BadRequest" }
         "401": { $ref: "#/components/responses/Unauthorized" }
         "404": { $ref: "#/components/responses/NotFound" }
   /api/jobs/{id}/cancel:
     parameters:
       - $ref: "#/components/parameters/Id"
     post:
+      operationId: cancelJob
+      tags: [jobs]
       summary: Cancel a queued or running job
       responses:
         "200":
           description: Cancelled.
           content:
             application/json:
+              example: {"id": 3, "evaluation_id": 3, "state": "cancelled", "samples_total": 100000, "samples_done": 0, "attempts": 0, "error": null, "created_at": "2026-12-18T11:21:26.593Z", "started_at": null, "finished_at": "2026-12-18T11:21:26.595Z", "progress": 0.0, "seconds_left": null}
               schema: { $ref: "#/components/schemas/Job" }
+        "400": { $ref: "#/components/responses/BadRequest" }
         "401": { $ref: "#/components/responses/Unauthorized" }
         "404": { $ref: "#/components/responses/NotFound" }
         "409":
           description: The job has already ended.
           content:
-            application/json:
-              schema: { $ref: "#/components/schemas/Error" }
+            application/problem+json:
+              schema: { $ref: "#/components/schemas/Problem" }
   /api/jobs/{id}/events:
     parameters:
       - $ref: "#/components/parameters/Id"
     get:
+      operationId: streamJobEvents
+      tags: [jobs]
       summary: Live progress as server-sent events
       description: One `progress` event, whose data is a `Job`, each time the job's state or samples done change; the stream ends after a finished job's event.
       responses:
@@ -543,7 +757,18 @@ paths:
           description: The event stream.
           content:
             text/event-stream:
-              schema: { type: string }
+              example: {"event": "progress", "data": "{\"id\": 1, \"evaluation_id\": 1, \"state\": \"done\", \"samples_total\": 200, \"samples_done\": 200, \"attempts\": 1, \"error\": null, \"created_at\": \"2026-12-18T11:21:25.999Z\", \"started_at\": \"2026-12-18T11:21:25.999Z\", \"finished_at\": \"2026-12-18T11:21:26.334Z\", \"progress\": 1.0, \"seconds_left\": 0.0}"}
+              schema:
+                description: "Each event is `event: progress` with the job as JSON in `data`."
+                type: object
+                required: [event, data]
+                properties:
+                  event: { type: string, const: progress }
+                  data:
+                    type: string
+                    contentMediaType: application/json
+                    contentSchema: { $ref: "#/components/schemas/Job" }
+        "400": { $ref: "#/components/responses/BadRequest" }
         "401": { $ref: "#/components/responses/Unauthorized" }
         "404": { $ref: "#/components/responses/NotFound" }
 components:
@@ -552,54 +777,76 @@ components:
       type: http
       scheme: bearer
   parameters:
+    Limit:
+      name: limit
+      in: query
+      required: false
+      schema: { type: integer, minimum: 1, maximum: 100, default: 50 }
+      description: Items on a page.
+    Cursor:
+      name: cursor
+      in: query
+      required: false
+      schema: { type: string }
+      description: The `next` of the page before (opaque). Unknown parameters answer 400.
     Id:
       name: id
       in: path
       required: true
       schema: { type: integer, format: int64 }
+  headers:
+    Location:
+      description: The path of the created or accepted resource.
+      schema: { type: string }
+    VersionTag:
+      description: The cost table version's strong tag, "v3" for version 3; send it back in If-Match.
+      schema: { type: string }
   responses:
     BadRequest:
       description: The body is not JSON of the right shape; `field` is the JSON path.
       content:
-        application/json:
-          schema: { $ref: "#/components/schemas/Error" }
+        application/problem+json:
+          schema: { $ref: "#/components/schemas/Problem" }
     Invalid:
       description: The input is well-formed but breaks a rule; `field` names it.
       content:
-        application/json:
-          schema: { $ref: "#/components/schemas/Error" }
+        application/problem+json:
+          schema: { $ref: "#/components/schemas/Problem" }
     Unauthorized:
       description: A token is required (Authorization Bearer) and was missing or wrong.
       content:
-        application/json:
-          schema: { $ref: "#/components/schemas/Error" }
+        application/problem+json:
+          schema: { $ref: "#/components/schemas/Problem" }
     NotFound:
       description: No such resource.
       content:
-        application/json:
-          schema: { $ref: "#/components/schemas/Error" }
+        application/problem+json:
+          schema: { $ref: "#/components/schemas/Problem" }
     PayloadTooLarge:
       description: The body is over 1 MiB.
       content:
-        application/json:
-          schema: { $ref: "#/components/schemas/Error" }
+        application/problem+json:
+          schema: { $ref: "#/components/schemas/Problem" }
   schemas:
-    Error:
+    Next:
+      type: [string, "null"]
+      description: The cursor of the next page, null on the last.
+    Problem:
       type: object
-      required: [error]
+      description: >
+        An RFC 9457 problem. `type` is always about:blank, so `title` is the status's reason phrase;
+        `detail` says what was wrong; `code` and `field` are extension members.
+      required: [type, title, status, detail, code]
       additionalProperties: false
       properties:
-        error:
-          type: object
-          required: [status, code, message]
-          additionalProperties: false
-          properties:
-            status: { type: integer }
-            code:
-              type: string
-              enum: [bad_request, invalid, unauthorized, not_found, conflict, payload_too_large, queue_full, internal]
-            message: { type: string }
-            field: { type: string, description: "The field (JSON path) that broke a rule." }
+        type: { type: string, const: "about:blank" }
+        title: { type: string }
+        status: { type: integer, minimum: 400, maximum: 599 }
+        detail: { type: string, minLength: 1 }
+        code:
+          type: string
+          enum: [bad_request, invalid, unauthorized, not_found, method_not_allowed, not_acceptable, request_timeout, conflict, precondition_failed, payload_too_large, unsupported_media_type, queue_full, unavailable, internal, error]
+        field: { type: string, description: "The field (JSON path), parameter or header at fault." }
     Health:
       type: object
       required: [status, database, queue_depth]
@@ -631,13 +878,14 @@ components:
       properties:
         id: { type: [integer, "null"] }
         name: { type: string }
-        created_at: { type: string }
+        created_at: { type: string, format: date-time }
         design: { $ref: "#/components/schemas/RocketDesign" }
         mass_properties: { $ref: "#/components/schemas/MassProperties" }
     RocketList:
       type: object
-      required: [rockets]
+      required: [rockets, next]
       properties:
+        next: { $ref: "#/components/schemas/Next" }
         rockets:
           type: array
           items:
@@ -646,13 +894,13 @@ components:
             properties:
               id: { type: integer }
               name: { type: string }
-              created_at: { type: string }
+              created_at: { type: string, format: date-time }
     CostTable:
       type: object
       required: [currency, steps]
       additionalProperties: false
       properties:
-        currency: { type: string }
+        currency: { type: string, minLength: 1, maxLength: 12, pattern: "\\S", description: "A currency code: 1 to 12 characters once white space at either end is trimmed." }
         steps:
           type: array
           items:
@@ -679,7 +927,7 @@ components:
         id: { type: integer }
         name: { type: string }
         version: { type: integer, minimum: 1 }
-        created_at: { type: string }
+        created_at: { type: string, format: date-time }
         table: { $ref: "#/components/schemas/CostTable" }
     Step:
       type: string
@@ -752,6 +1000,7 @@ components:
             - { type: object, required: [qe_deg], additionalProperties: false, properties: { qe_deg: { type: number, minimum: 0.5, maximum: 85 } } }
         wind:
           type: object
+          required: [speed_m_s, from_deg]
           additionalProperties: false
           properties:
             speed_m_s: { type: number, minimum: 0, maximum: 60 }
@@ -834,7 +1083,7 @@ components:
       properties:
         id: { type: integer }
         state: { type: string, enum: [computing, done] }
-        created_at: { type: string }
+        created_at: { type: string, format: date-time }
         request: { type: object }
         runs_done: { type: integer }
         runs_total: { type: integer }
@@ -963,7 +1212,7 @@ components:
       properties:
         id: { type: integer }
         name: { type: string }
-        created_at: { type: string }
+        created_at: { type: string, format: date-time }
         state:
           type: string
           enum: [solved, solving, waiting_for_surface]
@@ -989,7 +1238,7 @@ components:
       properties:
         version: { type: integer, minimum: 1 }
         reason: { $ref: "#/components/schemas/SolveReason" }
-        created_at: { type: string }
+        created_at: { type: string, format: date-time }
         cost_table_version: { type: integer }
         round: { type: integer, minimum: 0, maximum: 3, description: "0 on new inputs; 1 to 3 for each correction by a confirming run that showed the target missed." }
         changes:
@@ -1154,9 +1403,9 @@ components:
         samples_done: { type: integer }
         attempts: { type: integer }
         error: { type: [string, "null"] }
-        created_at: { type: string }
-        started_at: { type: [string, "null"] }
-        finished_at: { type: [string, "null"] }
+        created_at: { type: string, format: date-time }
+        started_at: { type: [string, "null"], format: date-time }
+        finished_at: { type: [string, "null"], format: date-time }
         progress: { type: number, minimum: 0, maximum: 1 }
         seconds_left: { type: [number, "null"] }
     Accepted:
@@ -1203,7 +1452,7 @@ components:
       properties:
         id: { type: integer }
         state: { type: string, enum: [queued, running, done, failed, cancelled, unknown] }
-        created_at: { type: string }
+        created_at: { type: string, format: date-time }
         request: { type: object }
         job:
           oneOf:

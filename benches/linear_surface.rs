@@ -50,7 +50,7 @@ fn post_to_confirmed(c: &mut Criterion) {
             workers: 1,
             token: None,
             cors_origins: vec![],
-            static_dir: "static".into(),
+            static_dir: None,
             max_queue: 1000,
             lease_s: tolplan::planning::worker::DEFAULT_LEASE_S,
             nightly_at: None,

@@ -80,12 +80,13 @@ function showError(err, formId) {
 }
 
 // ---------------------------------------------------------------- the API
+// Errors are RFC 9457 problems: {type, title, status, detail, code, field}.
 class ApiError extends Error {
   constructor(status, body) {
-    super(body?.error?.message ?? `HTTP ${status}`);
+    super(body?.detail ?? `HTTP ${status}`);
     this.status = status;
-    this.code = body?.error?.code;
-    this.field = body?.error?.field;
+    this.code = body?.code;
+    this.field = body?.field;
   }
 }
 
@@ -238,8 +239,8 @@ async function followJob(jobId) {
     const left = j.seconds_left === null || j.seconds_left === undefined ? "" : `, about ${Math.ceil(j.seconds_left)} s left`;
     $("plan-progress-text").textContent = `${j.samples_done} of ${j.samples_total} rockets${left}`;
     if (j.state === "done") return;
-    if (j.state === "failed") throw new ApiError(422, { error: { message: `the Monte Carlo run failed: ${j.error}` } });
-    if (j.state === "cancelled") throw new ApiError(409, { error: { message: "the run was cancelled" } });
+    if (j.state === "failed") throw new ApiError(422, { detail: `the Monte Carlo run failed: ${j.error}` });
+    if (j.state === "cancelled") throw new ApiError(409, { detail: "the run was cancelled" });
     await sleep(250);
   }
 }

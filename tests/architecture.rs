@@ -176,3 +176,45 @@ fn the_checker_finds_a_cycle() {
     let refs = references(&["flight".into(), "fly".into()], "use crate::rocket::Rocket; use super::model::G6dof;");
     assert!(refs.contains(&vec!["rocket".to_string()]) && refs.contains(&vec!["flight".to_string(), "model".to_string()]), "{refs:?}");
 }
+
+/// The repository stands alone: no source, document, page or script names a file outside it
+/// (the design notes and the rocket data it was started from are restated under `docs/`).
+#[test]
+fn nothing_points_outside_the_repository() {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let mut files = vec![root.join("README.md"), root.join("openapi.yaml"), root.join("Cargo.toml"), root.join(".ci/run")];
+    fn walk(dir: &std::path::Path, out: &mut Vec<PathBuf>) {
+        for entry in std::fs::read_dir(dir).unwrap().flatten() {
+            let path = entry.path();
+            if path.is_dir() {
+                walk(&path, out);
+            } else if path
+                .extension()
+                .is_some_and(|e| ["rs", "md", "js", "html", "css", "yaml", "sql", "toml"].contains(&e.to_str().unwrap()))
+            {
+                out.push(path);
+            }
+        }
+    }
+    for dir in ["src", "docs", "static", "tests", "benches", "migrations"] {
+        walk(&root.join(dir), &mut files);
+    }
+    let outside = ["../shared", "shared/paper", "shared/docs", "/work/"];
+    let mut found = Vec::new();
+    for f in &files {
+        let text = std::fs::read_to_string(f).unwrap_or_default();
+        for (n, line) in text.lines().enumerate() {
+            // This test's own list is the one place the strings may stand.
+            if f.ends_with("tests/architecture.rs") && line.contains("let outside") {
+                continue;
+            }
+            if outside.iter().any(|o| line.contains(o)) {
+                found.push(format!("{}:{}: {line}", f.strip_prefix(&root).unwrap().display(), n + 1));
+            }
+        }
+    }
+    assert!(found.is_empty(), "files point outside the repository:\n{}", found.join("\n"));
+    for cited in ["docs/rocket-data.md", "docs/design.md"] {
+        assert!(root.join(cited).is_file(), "{cited} is cited and must be here");
+    }
+}

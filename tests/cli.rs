@@ -176,3 +176,58 @@ fn numbers_the_flight_cannot_use_are_refused_with_the_flag() {
     assert_refused(&["trajectory", "--qe-deg", "5e-324"], "--qe-deg: must be a finite number in (0, 85] and at least 0.5");
     assert_refused(&["trajectory", "--qe-deg", "0.3"], "--qe-deg");
 }
+
+#[test]
+fn optimize_exits_3_when_no_mix_meets_the_target_and_says_so() {
+    // 1000 m² is far below the smallest area any mix of the table reaches.
+    for json in [false, true] {
+        let mut args = vec!["optimize", "--cost-table", COST_TABLE, "--target-area-m2", "1000", "--samples", "40", "--no-confirm"];
+        if json {
+            args.push("--json");
+        }
+        let out = tolplan(&args);
+        assert_eq!(out.status.code(), Some(3), "json {json}: {}", String::from_utf8_lossy(&out.stderr));
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(stderr.contains("no mix meets the target of 1000 m²"), "{stderr}");
+        if json {
+            let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+            assert_eq!(v["feasible"], false, "the answer is printed before the exit");
+        } else {
+            assert!(String::from_utf8_lossy(&out.stdout).contains("no mix meets 1000 m²"));
+        }
+    }
+    // A target that is met exits 0.
+    let out = tolplan(&["optimize", "--cost-table", COST_TABLE, "--target-area-m2", "60000", "--samples", "40", "--no-confirm"]);
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+}
+
+#[test]
+fn evaluate_writes_its_impacts_as_csv() {
+    let dir = std::env::temp_dir().join(format!("tolplan-cli-csv-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("impacts.csv");
+    let mix = "warhead=SQ,warhead_chamber=SQ,propellant=SQ,nozzle=LQ";
+    let out = tolplan(&["evaluate", "--mix", mix, "--samples", "12", "--seed", "4", "--json", "--csv", csv.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("sample,range_m,drift_m,time_s"));
+    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|x| x.parse().unwrap()).collect()).collect();
+    assert_eq!(rows.len(), 12);
+    for (row, impact) in rows.iter().zip(v["impacts"].as_array().unwrap()) {
+        assert_eq!(row[0], impact["sample"].as_f64().unwrap());
+        // Written with Rust's shortest round-trip formatting: the same numbers as the JSON.
+        assert_eq!(row[1], impact["range_m"].as_f64().unwrap());
+        assert_eq!(row[2], impact["drift_m"].as_f64().unwrap());
+    }
+    assert_refused(&["evaluate", "--mix", mix, "--samples", "4", "--csv", "/nonexistent/dir/x.csv"], "cannot write /nonexistent/dir/x.csv");
+}
+
+#[test]
+fn the_version_names_the_model_version() {
+    let out = tolplan(&["--version"]);
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(text.trim(), format!("tolplan {} (model {})", env!("CARGO_PKG_VERSION"), tolplan::planning::requests::MODEL_VERSION));
+}

@@ -84,7 +84,7 @@ async fn a_csv_table_round_trips_through_the_api() {
         let res = c.post(format!("{base}{url}")).header("content-type", "text/csv").body(body).send().await.unwrap();
         assert_eq!(res.status(), StatusCode::UNPROCESSABLE_ENTITY, "{body}");
         let v: Value = res.json().await.unwrap();
-        assert_eq!(v["error"]["field"], field, "{v}");
+        assert_eq!(v["field"], field, "{v}");
     }
     let list: Value = c.get(format!("{base}/api/cost-tables")).send().await.unwrap().json().await.unwrap();
     assert_eq!(list["cost_tables"].as_array().unwrap().len(), 1);

@@ -108,6 +108,14 @@ async fn twenty_concurrent_reads_of_a_100_000_rocket_result_stay_under_150_mb() 
         assert_eq!(v["result"]["dispersion"]["n"], SAMPLES);
     }
     assert!(jsons[0].len() > 8 << 20, "a large answer: {} bytes", jsons[0].len());
+    // Compressed, the streamed answer ends whole: the gzip encoder polls the body once more after
+    // its end, which panicked the unfused stream and cut the answer off (found by schemathesis).
+    let gz = c.get(format!("{base}/api/evaluations/{id}")).header("accept-encoding", "gzip").send().await.unwrap();
+    assert_eq!(gz.headers()["content-encoding"], "gzip");
+    let gz = gz.bytes().await.unwrap();
+    let mut text = Vec::new();
+    std::io::Read::read_to_end(&mut flate2::read::GzDecoder::new(&gz[..]), &mut text).unwrap();
+    assert_eq!(text, jsons[0], "the gzip answer is the same bytes");
 
     let (peak, after) = (status_bytes(pid, "VmHWM"), status_bytes(pid, "VmRSS"));
     eprintln!("server resident: {} MB before, {} MB peak, {} MB after", before >> 20, peak >> 20, after >> 20);

@@ -54,6 +54,17 @@ fn the_document_is_openapi_3_and_matches_the_router() {
     let (router, documented) = (router_routes(), spec_routes(&spec));
     assert!(router.len() >= 13, "{router:?}");
     assert_eq!(router, documented, "router routes vs documented paths");
+    // Every operation has a unique operationId and declared tags.
+    let declared: BTreeSet<String> = spec["tags"].as_array().unwrap().iter().map(|t| t["name"].as_str().unwrap().to_string()).collect();
+    let mut ids = BTreeSet::new();
+    for (path, item) in spec["paths"].as_object().unwrap() {
+        for (method, op) in item.as_object().unwrap().iter().filter(|(m, _)| ["get", "post", "put"].contains(&m.as_str())) {
+            let id = op["operationId"].as_str().unwrap_or_else(|| panic!("{method} {path} has no operationId"));
+            assert!(ids.insert(id.to_string()), "operationId {id} twice");
+            let tags = op["tags"].as_array().unwrap_or_else(|| panic!("{method} {path} has no tags"));
+            assert!(!tags.is_empty() && tags.iter().all(|t| declared.contains(t.as_str().unwrap())), "{method} {path}: {tags:?}");
+        }
+    }
     // Every response has a description (strict parsers require it).
     for (path, item) in spec["paths"].as_object().unwrap() {
         for (method, op) in item.as_object().unwrap().iter().filter(|(k, _)| *k != "parameters") {
@@ -88,8 +99,9 @@ fn response_schema(spec: &Value, path: &str, method: &str, status: u16) -> Value
         let name = r.rsplit('/').next().unwrap();
         response = spec["components"]["responses"][name].clone();
     }
-    let mut schema = response["content"]["application/json"]["schema"].clone();
-    assert!(!schema.is_null(), "{method} {path} {status}: no JSON schema");
+    let content = if status >= 400 { "application/problem+json" } else { "application/json" };
+    let mut schema = response["content"][content]["schema"].clone();
+    assert!(!schema.is_null(), "{method} {path} {status}: no {content} schema");
     schema.as_object_mut().unwrap().insert("components".into(), spec["components"].clone());
     schema
 }
@@ -109,6 +121,9 @@ impl Checker {
         }
         let res = req.send().await.unwrap();
         assert_eq!(res.status(), expect, "{method} {path}");
+        let media = res.headers()[reqwest::header::CONTENT_TYPE].to_str().unwrap().to_string();
+        let documented = if expect.as_u16() >= 400 { "application/problem+json" } else { "application/json" };
+        assert!(media.starts_with(documented), "{method} {path} {expect}: Content-Type {media}, documented {documented}");
         let v: Value = res.json().await.unwrap();
         let schema = response_schema(&self.spec, path, &method.as_str().to_lowercase(), expect.as_u16());
         let validator = jsonschema::options().with_draft(jsonschema::Draft::Draft202012).build(&schema).unwrap();
@@ -230,7 +245,9 @@ async fn responses_validate_against_the_schemas() {
     c.call(M::POST, "/api/optimisations", Some(on_linear), S::CREATED).await;
     let gid = g["id"].as_i64().unwrap();
     c.call(M::GET, &format!("/api/optimisations/{gid}"), None, S::OK).await;
-    c.call(M::PUT, &format!("/api/cost-tables/{id}"), Some(json!({ "table": table })), S::OK).await;
+    let mut dearer = table.clone();
+    dearer["steps"][0]["levels"][0]["cost"] = json!(11.0);
+    c.call(M::PUT, &format!("/api/cost-tables/{id}"), Some(json!({ "table": dearer })), S::OK).await;
     let h = c.call(M::GET, &format!("/api/optimisations/{gid}/history"), None, S::OK).await;
     assert_eq!(h["versions"].as_array().unwrap().len(), 2);
     c.call(M::GET, "/api/optimisations", None, S::OK).await;
@@ -258,4 +275,56 @@ async fn responses_validate_against_the_schemas() {
     let err_schema = response_schema(&c.spec, "/api/jobs/1", "get", 404);
     let v = jsonschema::options().with_draft(jsonschema::Draft::Draft202012).build(&err_schema).unwrap();
     assert!(!v.is_valid(&json!({ "error": { "status": 404, "message": "x" } })));
+    assert!(!v.is_valid(&json!({ "type": "about:blank", "title": "Not Found", "status": 404, "detail": "x" })));
+    assert!(v.is_valid(&json!({ "type": "about:blank", "title": "Not Found", "status": 404, "detail": "x", "code": "not_found" })));
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_server_serves_this_document_without_a_token() {
+    let base = common::start(common::config("openapi", "served", Some("secret"))).await;
+    let res = Client::new().get(format!("{base}/api/openapi.yaml")).send().await.unwrap();
+    assert_eq!(res.status(), StatusCode::OK);
+    assert!(res.headers()[reqwest::header::CONTENT_TYPE].to_str().unwrap().starts_with("application/yaml"));
+    let served: Value = yaml_serde::from_str(&res.text().await.unwrap()).unwrap();
+    assert_eq!(served, spec(), "the served document is the repository's");
+}
+
+/// Every operation has an example (of its request body, or else of its answer), and each example
+/// validates against the schema beside it: the examples were captured from a real server and
+/// cannot drift from the schemas unnoticed.
+#[test]
+fn every_operation_has_an_example_that_fits_its_schema() {
+    let spec = spec();
+    let with_components = |schema: &Value| {
+        let mut s = schema.clone();
+        s.as_object_mut().unwrap().insert("components".into(), spec["components"].clone());
+        jsonschema::options().with_draft(jsonschema::Draft::Draft202012).build(&s).unwrap()
+    };
+    let mut checked = 0;
+    for (path, item) in spec["paths"].as_object().unwrap() {
+        for (method, op) in item.as_object().unwrap().iter().filter(|(m, _)| ["get", "post", "put"].contains(&m.as_str())) {
+            let mut examples = Vec::new();
+            if let Some(media) = op["requestBody"]["content"]["application/json"].as_object() {
+                examples.extend(media.get("example").map(|e| (e.clone(), media["schema"].clone())));
+            }
+            for response in op["responses"].as_object().unwrap().values() {
+                if let Some(media) = response["content"]["application/json"].as_object() {
+                    examples.extend(media.get("example").map(|e| (e.clone(), media["schema"].clone())));
+                }
+                for other in ["text/event-stream", "application/yaml"] {
+                    if response["content"][other]["example"].is_string() || response["content"][other]["example"].is_object() {
+                        examples.push((Value::Null, Value::Null));
+                    }
+                }
+            }
+            assert!(!examples.is_empty(), "{method} {path} has no example");
+            for (example, schema) in examples.iter().filter(|(e, _)| !e.is_null()) {
+                if let Err(e) = with_components(schema).validate(example) {
+                    panic!("{method} {path}: its example does not fit its schema: {e}");
+                }
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked >= 25, "{checked} examples checked");
 }

@@ -189,7 +189,7 @@ async fn a_burst_of_updates_ends_with_the_goal_on_the_last_version_and_no_duplic
     solved(&c, &base, id).await;
     let statuses = join_all((0..120).map(|k| {
         let (c, url) = (c.clone(), format!("{base}/api/cost-tables/{tid}"));
-        async move { c.put(url).json(&json!({"table": common::table(60.0 + (k % 7) as f64 * 20.0)})).send().await.unwrap().status() }
+        async move { c.put(url).json(&json!({"table": common::table(60.0 + k as f64)})).send().await.unwrap().status() }
     }))
     .await;
     assert!(statuses.iter().all(|s| *s == StatusCode::OK), "{statuses:?}");

@@ -71,8 +71,8 @@ async fn the_api_refuses_each_with_422_and_the_field_and_queues_nothing() {
     };
     let expect = |what: &str, (status, v): (StatusCode, Value), field: &str| {
         assert_eq!(status, StatusCode::UNPROCESSABLE_ENTITY, "{what}: {v}");
-        assert_eq!(v["error"]["field"], field, "{what}: {v}");
-        let message = v["error"]["message"].as_str().unwrap();
+        assert_eq!(v["field"], field, "{what}: {v}");
+        let message = v["detail"].as_str().unwrap();
         assert!(message.len() > field.len() + 10 && !message.contains('\n'), "{what}: {message}");
     };
 
@@ -104,7 +104,7 @@ async fn the_api_refuses_each_with_422_and_the_field_and_queues_nothing() {
     let goal = json!({ "cost_table_id": p["id"], "target_area_m2": 6e4 }).to_string();
     let (status, v) = post("/api/optimisations", goal).await;
     assert_eq!(status, StatusCode::UNPROCESSABLE_ENTITY, "{v}");
-    assert!(v["error"]["message"].as_str().unwrap().contains("warhead"), "{v}");
+    assert!(v["detail"].as_str().unwrap().contains("warhead"), "{v}");
 
     // Designs that cannot fly, as stored rockets.
     for (what, d, field) in bad_designs() {

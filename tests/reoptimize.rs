@@ -54,9 +54,9 @@ async fn goals_are_solved_again_when_their_cost_table_changes_and_nightly() {
     // Bad goals are refused with the field.
     let bad = post(format!("{base}/api/optimisations"), json!({"cost_table_id": tid, "target_area_m2": -1.0})).await.unwrap();
     assert_eq!(bad.status(), StatusCode::UNPROCESSABLE_ENTITY);
-    assert_eq!(bad.json::<Value>().await.unwrap()["error"]["field"], "target_area_m2");
+    assert_eq!(bad.json::<Value>().await.unwrap()["field"], "target_area_m2");
     let bad = post(format!("{base}/api/optimisations"), json!({"cost_table_id": 999, "target_area_m2": 6e4})).await.unwrap();
-    assert_eq!(bad.json::<Value>().await.unwrap()["error"]["field"], "cost_table_id");
+    assert_eq!(bad.json::<Value>().await.unwrap()["field"], "cost_table_id");
 
     let goal = json!({"cost_table_id": tid, "target_area_m2": 60000.0, "samples": 12, "name": "A at 60k", "method": "monte_carlo"});
     let r = post(format!("{base}/api/optimisations"), goal).await.unwrap();

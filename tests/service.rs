@@ -17,7 +17,7 @@ use common::start;
 const MIX: &str = r#"{"warhead": "SQ", "warhead_chamber": "HQ", "propellant": 1.4, "nozzle": "LQ"}"#;
 
 fn error_field(v: &Value) -> Option<&str> {
-    v["error"]["field"].as_str()
+    v["field"].as_str()
 }
 
 async fn wait_done(c: &Client, base: &str, job: i64) -> Value {
@@ -105,7 +105,7 @@ async fn health_rockets_and_cost_tables() {
     assert!(page.contains("tolplan"));
     let res = c.get(format!("{base}/api/nowhere")).send().await.unwrap();
     assert_eq!(res.status(), StatusCode::NOT_FOUND);
-    assert_eq!(res.json::<Value>().await.unwrap()["error"]["code"], "not_found");
+    assert_eq!(res.json::<Value>().await.unwrap()["code"], "not_found");
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
@@ -251,8 +251,8 @@ async fn bad_input_gets_a_4xx_with_the_field_and_the_rule() {
     for (body, status, field) in cases {
         let (got, v) = post(body.to_string()).await;
         assert_eq!(got, status, "{body}: {v}");
-        assert_eq!(v["error"]["status"], status.as_u16(), "{body}");
-        assert!(!v["error"]["message"].as_str().unwrap().is_empty());
+        assert_eq!(v["status"], status.as_u16(), "{body}");
+        assert!(!v["detail"].as_str().unwrap().is_empty());
         if let Some(f) = field {
             assert_eq!(error_field(&v), Some(f), "{body}: {v}");
         }
@@ -297,7 +297,7 @@ async fn a_token_guards_every_route_but_health() {
         let res = req.send().await.unwrap();
         assert_eq!(res.status(), expected, "{auth:?}");
         if expected == StatusCode::UNAUTHORIZED {
-            assert_eq!(res.json::<Value>().await.unwrap()["error"]["code"], "unauthorized");
+            assert_eq!(res.json::<Value>().await.unwrap()["code"], "unauthorized");
         }
     }
     let res = c.post(format!("{base}/api/evaluations")).json(&json!({})).send().await.unwrap();
@@ -345,7 +345,7 @@ async fn a_full_queue_answers_429_with_retry_after() {
     let second = c.post(format!("{base}/api/evaluations")).json(&body(2)).send().await.unwrap();
     assert_eq!(second.status(), StatusCode::TOO_MANY_REQUESTS);
     assert_eq!(second.headers()["retry-after"], "5");
-    assert_eq!(second.json::<Value>().await.unwrap()["error"]["code"], "queue_full");
+    assert_eq!(second.json::<Value>().await.unwrap()["code"], "queue_full");
     let job = first.json::<Value>().await.unwrap()["job"]["id"].as_i64().unwrap();
     c.post(format!("{base}/api/jobs/{job}/cancel")).send().await.unwrap();
 }
@@ -445,8 +445,10 @@ async fn concurrent_writes_wait_for_each_other_instead_of_failing() {
     let body: Value = serde_json::from_str(&format!(r#"{{"mix": {MIX}, "samples": 2000, "seed": 9}}"#)).unwrap();
     let res = c.post(format!("{base}/api/evaluations")).json(&body).send().await.unwrap();
     assert_eq!(res.status(), StatusCode::ACCEPTED);
-    let puts = (0..40).map(|_| {
-        let (c, url, table) = (c.clone(), format!("{base}/api/cost-tables/{id}"), table.clone());
+    // Forty different tables (an identical one would write no version).
+    let puts = (0..40).map(|k| {
+        let (c, url, mut table) = (c.clone(), format!("{base}/api/cost-tables/{id}"), table.clone());
+        table["steps"][0]["levels"][0]["cost"] = json!(100.0 + k as f64);
         tokio::spawn(async move { c.put(url).json(&json!({ "table": table })).send().await.unwrap().status() })
     });
     for put in puts.collect::<Vec<_>>() {

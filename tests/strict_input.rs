@@ -34,7 +34,7 @@ async fn a_body_is_one_json_value_of_a_json_media_type() {
     for trailing in [" trailing", "{}", r#"{"evil":1}"#, "]", "\u{0}"] {
         let (status, v) = post_raw(&c, &evaluations, "application/json", format!("{valid}{trailing}")).await;
         assert_eq!(status, StatusCode::BAD_REQUEST, "{trailing:?}: {v}");
-        assert_eq!(v["error"]["code"], "bad_request");
+        assert_eq!(v["code"], "bad_request");
     }
     let table = json!({"currency": "EUR", "steps": [
         {"step": "warhead", "levels": [{"level": "LQ", "cp": 0.8335, "cost": 10.0}]},
@@ -107,8 +107,8 @@ async fn numbers_the_flight_cannot_use_are_refused_at_submission() {
         let status = res.status();
         let v: Value = res.json().await.unwrap();
         assert!(status == StatusCode::UNPROCESSABLE_ENTITY || status == StatusCode::BAD_REQUEST, "{body}: {status} {v}");
-        assert_eq!(v["error"]["field"], field, "{body}: {v}");
-        let message = v["error"]["message"].as_str().unwrap();
+        assert_eq!(v["field"], field, "{body}: {v}");
+        let message = v["detail"].as_str().unwrap();
         assert!(!message.is_empty());
     }
     assert_eq!(queue_depth(&c, &base).await, 0, "none of it was queued");
@@ -124,7 +124,7 @@ async fn numbers_the_flight_cannot_use_are_refused_at_submission() {
     let goal = json!({"cost_table_id": t["id"], "target_area_m2": 6e4, "scenario": {"aim": {"range_m": 1e308}}});
     let res = c.post(format!("{base}/api/optimisations")).json(&goal).send().await.unwrap();
     assert_eq!(res.status(), StatusCode::UNPROCESSABLE_ENTITY);
-    assert_eq!(res.json::<Value>().await.unwrap()["error"]["field"], "scenario.aim.range_m");
+    assert_eq!(res.json::<Value>().await.unwrap()["field"], "scenario.aim.range_m");
     assert_eq!(queue_depth(&c, &base).await, 0);
 }
 

@@ -1,5 +1,5 @@
 //! The continuous relaxation as a conic programme for clarabel: the geometric programme in
-//! y = ln Cp (design.md, "Allocation"), with exponential cones.
+//! y = ln Cp (docs/design.md, "Allocation"), with exponential cones.
 //!
 //! With R ≥ Var_range and D ≥ Var_drift (ln R = z_r, ln D = z_d), the area constraint
 //! `f·area_factor·√(R·D) ≤ A*` is linear, z_r + z_d ≤ 2 ln(A*/(f·area_factor)), and each variance

@@ -1,5 +1,5 @@
 //! Tolerance allocation: the cheapest quality mix that meets a target dispersion area, with proof
-//! (design.md, "Allocation").
+//! (docs/design.md, "Allocation").
 
 pub mod conic;
 pub mod curve;

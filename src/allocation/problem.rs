@@ -1,5 +1,5 @@
 //! The discrete allocation problem: steps with priced quality levels, and the dispersion area as a
-//! function of the Cp chosen per step (design.md, "Allocation").
+//! function of the Cp chosen per step (docs/design.md, "Allocation").
 //!
 //! Var_range and Var_drift are posynomials in Cp (paper eq. (3): σ_i = s_i/Cp_i, and the surface's
 //! variances are sums of c·σ_i² terms), and the area is `area_factor·√(Var_range·Var_drift)`.

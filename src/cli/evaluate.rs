@@ -33,6 +33,21 @@ pub struct Args {
     /// Print one JSON object (with every impact) instead of the summary.
     #[arg(long)]
     json: bool,
+    /// Also write every impact to this CSV file (sample,range_m,drift_m,time_s: the API's CSV).
+    #[arg(long, value_name = "FILE")]
+    csv: Option<PathBuf>,
+}
+
+/// Writes the impacts as the API's CSV answer does.
+fn write_csv(path: &std::path::Path, impacts: &[tolplan::dispersion::ImpactSample]) -> Result<(), CliError> {
+    use std::io::Write;
+    let failed = |e: std::io::Error| CliError::Write { path: path.to_path_buf(), message: e.to_string() };
+    let mut out = std::io::BufWriter::new(std::fs::File::create(path).map_err(failed)?);
+    writeln!(out, "sample,range_m,drift_m,time_s").map_err(failed)?;
+    for i in impacts {
+        writeln!(out, "{},{},{},{}", i.sample, i.range_m, i.drift_m, i.time_s).map_err(failed)?;
+    }
+    out.flush().map_err(failed)
 }
 
 /// The request's field as the flag that set it.
@@ -65,6 +80,9 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     bar.finish_and_clear();
     // A target out of the rocket's reach is the caller's mistake: name the flag.
     let e = result.map_err(|e| e.as_validation().map_or_else(|| CliError::Failed(e.to_string()), |v| CliError::Invalid(flag(v))))?;
+    if let Some(path) = &args.csv {
+        write_csv(path, &e.impacts)?;
+    }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&e).map_err(|e| CliError::Failed(e.to_string()))?);
         return Ok(());

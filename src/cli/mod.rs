@@ -28,12 +28,34 @@ pub enum CliError {
     Parse { path: PathBuf, source: serde_json::Error },
     #[error("{0}")]
     Failed(String),
+    /// `optimize` found no mix that meets the target (its answer, the smallest area, is printed).
+    #[error("no mix meets the target of {target_area_m2:.0} m² (the smallest area is {smallest_area_m2:.0} m²)")]
+    NoMixMeetsTarget { target_area_m2: f64, smallest_area_m2: f64 },
 }
+
+/// The exit status of each outcome: 0 done, 1 an error (bad input, a file, a failed run), 2 a
+/// command line clap cannot parse (clap's own), 3 `optimize` with no mix meeting the target.
+impl CliError {
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            CliError::NoMixMeetsTarget { .. } => EXIT_NO_MIX,
+            _ => 1,
+        }
+    }
+}
+
+/// The exit status of `optimize` when no mix meets the target.
+pub const EXIT_NO_MIX: u8 = 3;
+
+/// `--version`: the program's version and the model version its results are stored under (a
+/// result of another model version is not reused).
+static VERSION: std::sync::LazyLock<String> =
+    std::sync::LazyLock::new(|| format!("{} (model {})", env!("CARGO_PKG_VERSION"), tolplan::planning::requests::MODEL_VERSION));
 
 #[derive(Debug, Parser)]
 #[command(
     name = "tolplan",
-    version,
+    version = VERSION.as_str(),
     about = "Tolerance allocation for rocket manufacturing: quality mix -> impact dispersion -> cheapest mix"
 )]
 pub struct Cli {

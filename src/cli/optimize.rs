@@ -175,7 +175,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         );
         v["surface"] = serde_json::to_value(&surface).map_err(|e| CliError::Failed(e.to_string()))?;
         println!("{}", serde_json::to_string_pretty(&v).map_err(|e| CliError::Failed(e.to_string()))?);
-        return Ok(());
+        return infeasible(&solution);
     }
     for (k, (s, v)) in rounds.iter().enumerate() {
         println!(
@@ -190,7 +190,16 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     }
     print_summary(&rocket, &solution, confirmation);
     print_drivers(&surface, &solution.quality_mix());
-    Ok(())
+    infeasible(&solution)
+}
+
+/// The exit of a solved goal: an error (exit status 3) when no mix meets the target, after the
+/// answer is printed.
+fn infeasible(s: &Solution) -> Result<(), CliError> {
+    if s.feasible {
+        return Ok(());
+    }
+    Err(CliError::NoMixMeetsTarget { target_area_m2: s.target_area_m2, smallest_area_m2: s.smallest_area_m2 })
 }
 
 /// A goal's field as the command line names it.

@@ -24,9 +24,10 @@ pub struct Args {
     /// Allow cross-origin requests from this origin (repeatable); none by default.
     #[arg(long = "cors-origin", value_name = "ORIGIN")]
     cors_origins: Vec<String>,
-    /// Directory of the planning page.
-    #[arg(long, default_value = "static")]
-    static_dir: PathBuf,
+    /// Serve the planning page from this directory, read at each request (for page development),
+    /// instead of the page built into the binary.
+    #[arg(long, value_name = "DIR")]
+    static_dir: Option<PathBuf>,
     /// Most jobs waiting or running before new ones get 429 (at least 1).
     #[arg(long, default_value_t = 100, allow_negative_numbers = true)]
     max_queue: usize,
@@ -74,6 +75,8 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     tracing_subscriber::fmt()
         .with_env_filter(tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "info,sqlx=warn".into()))
         .with_writer(std::io::stderr)
+        // Colour only on a terminal: a log file or a pipe gets plain text.
+        .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
         .init();
     let runtime = tokio::runtime::Runtime::new().map_err(|e| CliError::Failed(format!("cannot start the runtime: {e}")))?;
     runtime

@@ -48,7 +48,7 @@ impl CostTable {
     /// [`crate::quality::MAX_CP`]] (what the flight can use), Cpk in (0, Cp]; cost finite and ≥ 0.
     pub fn validate(&self) -> Result<(), ValidationError> {
         let c = self.currency.trim();
-        if c.is_empty() || c.len() > 12 {
+        if c.is_empty() || c.chars().count() > 12 {
             return invalid("currency", "must be a currency code of 1 to 12 characters");
         }
         if self.steps.is_empty() {

@@ -1,4 +1,4 @@
-//! The ICAO / ISA standard atmosphere (ICAO Doc 7488/3; `rocket-data.md` §7), to 32 km.
+//! The ICAO / ISA standard atmosphere (ICAO Doc 7488/3; `docs/rocket-data.md` §7), to 32 km.
 //!
 //! Geometric altitude is converted to geopotential with R_e = 6 356 766 m, as the standard does.
 
@@ -173,7 +173,7 @@ mod tests {
 
     #[test]
     fn matches_icao_table() {
-        // ICAO Doc 7488/3 values at geopotential heights (rocket-data.md §7, checked against
+        // ICAO Doc 7488/3 values at geopotential heights (docs/rocket-data.md §7, checked against
         // MathWorks atmosisa there): (H km, T K, p Pa, ρ kg/m³, a m/s). Tolerances are the table's
         // printed precision.
         let table = [

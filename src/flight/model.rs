@@ -11,7 +11,7 @@
 //! Variable mass. The propellant burns at a constant rate (§4.2) and the rocket's momentum and
 //! angular momentum include the unburnt grain. The exhaust carries away angular momentum, which gives
 //! the jet-damping moment `−|ṁ| [r_e × (Ω × r_e) + k_e² p x_G]` with r_e from the centre of gravity to
-//! the nozzle and k_e² = r_exit²/2 for the roll of the gas in the exit plane (`rocket-data.md` §1:
+//! the nozzle and k_e² = r_exit²/2 for the roll of the gas in the exit plane (`docs/rocket-data.md` §1:
 //! ≈40 % of the aerodynamic pitch damping during the burn). Left out, and small here: the motion of
 //! the centre of gravity inside the body during the burn (≈0.1 m/s along the axis) and the Coriolis
 //! force of the gas flowing down the chamber.

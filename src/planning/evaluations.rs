@@ -15,6 +15,7 @@ use crate::dispersion::Prepared;
 use crate::error::ValidationError;
 use crate::flight::FlightOptions;
 use crate::rocket::{Rocket, RocketDesign, reference_design};
+use crate::store::cost_tables::VersionWrite;
 use crate::store::evaluations::{ImpactRow, NewEvaluation, Submitted};
 
 /// Prefixes a design's validation error with its place in a request body.
@@ -34,10 +35,6 @@ impl Planner {
     pub async fn rocket(&self, id: i64) -> PlanningResult<RocketRecord> {
         let row = self.store.rocket(id).await?.ok_or_else(|| PlanningError::NotFound(format!("no rocket {id}")))?;
         RocketRecord::decode(row)
-    }
-
-    pub async fn rockets(&self) -> PlanningResult<Vec<RocketRecord>> {
-        self.store.rockets().await?.into_iter().map(RocketRecord::decode).collect()
     }
 
     /// The design of a stored rocket, or the reference design when `rocket_id` is absent.
@@ -62,10 +59,20 @@ impl Planner {
 
     /// A new version of a cost table, and every goal on it solved again (see [`Planner::resolve`]):
     /// the version this call wrote, with what the re-solve did.
-    pub async fn update_cost_table(&self, id: i64, table: &CostTable) -> PlanningResult<(CostTableRecord, Vec<Resolved>)> {
+    pub async fn update_cost_table(
+        &self,
+        id: i64,
+        table: &CostTable,
+        if_match: Option<&[i64]>,
+    ) -> PlanningResult<(CostTableRecord, Vec<Resolved>)> {
         let text = check_table(table)?;
-        let row =
-            self.store.add_cost_table_version(id, &text).await?.ok_or_else(|| PlanningError::NotFound(format!("no cost table {id}")))?;
+        let row = match self.store.add_cost_table_version(id, &text, if_match).await? {
+            VersionWrite::NoTable => return Err(PlanningError::NotFound(format!("no cost table {id}"))),
+            VersionWrite::Stale(latest) => return Err(PlanningError::Stale { current_version: latest.version }),
+            // The same table again: no version, no re-solve (a retried PUT is harmless).
+            VersionWrite::Unchanged(latest) => return Ok((CostTableRecord::decode(latest)?, Vec::new())),
+            VersionWrite::Written(row) => row,
+        };
         // Tests stop the process here (kill -9) to show that the duty committed with the version is
         // carried out after a restart.
         fail::fail_point!("after-cost-table-version");
@@ -80,10 +87,6 @@ impl Planner {
     pub async fn cost_table(&self, id: i64) -> PlanningResult<CostTableRecord> {
         let row = self.store.cost_table(id).await?.ok_or_else(|| PlanningError::NotFound(format!("no cost table {id}")))?;
         CostTableRecord::decode(row)
-    }
-
-    pub async fn cost_tables(&self) -> PlanningResult<Vec<CostTableRecord>> {
-        self.store.cost_tables().await?.into_iter().map(CostTableRecord::decode).collect()
     }
 
     /// Every version of a cost table, oldest first.

@@ -12,11 +12,11 @@ use serde::Serialize;
 use super::Planner;
 use super::error::{PlanningError, PlanningResult};
 use super::records::{Changes, CostTableRecord, GoalRecord, SolutionRecord, SurfaceState, encode};
-use super::requests::{GoalBody, StoredRequest};
+use super::requests::{GoalBody, StoredRequest, sha256_hex};
 use crate::allocation::goal::{AreaKind, Correction, MAX_ROUNDS, NamedMix, Solution, Verdict, check_coverage, solve_goal, tradeoff};
 use crate::error::ValidationError;
 use crate::store::evaluations::NewEvaluation;
-use crate::store::goals::{Committed, NewSolution, Reason};
+use crate::store::goals::{Committed, GoalCreated, NewSolution, Reason};
 use crate::store::jobs::JobRow;
 
 /// What solving a goal (again) came to.
@@ -95,10 +95,17 @@ pub struct Tradeoff {
 /// Attempts to solve a goal while its cost table keeps changing, before leaving it to the duty pass.
 const RESOLVE_ATTEMPTS: usize = 8;
 
+/// The header that makes a goal's POST safe to retry (the field its errors name).
+pub const IDEMPOTENCY_KEY: &str = "Idempotency-Key";
+/// Longest idempotency key, characters (a UUID is 36).
+pub const MAX_IDEMPOTENCY_KEY_LEN: usize = 255;
+
 impl Planner {
     /// Stores a goal (with its surface, submitted if new) and solves it at once when its surface is
     /// fitted.
-    pub async fn create_goal(&self, body: &GoalBody) -> PlanningResult<GoalStatus> {
+    /// Stores a goal and solves it. With an `idempotency_key`, a second call with the key and the
+    /// same body answers the goal the first made (`replayed`), and one with another body is refused.
+    pub async fn create_goal(&self, body: &GoalBody, idempotency_key: Option<&str>) -> PlanningResult<(GoalStatus, bool)> {
         body.validate()?;
         let name = body.name()?;
         let table = match self.store.cost_table(body.cost_table_id).await? {
@@ -109,9 +116,20 @@ impl Planner {
         let design = self.design_of(body.rocket_id).await?;
         check_coverage(&design.characteristics(), &table.table, &body.spec())?;
         let surface_id = self.ensure_surface(&body.surface()).await?;
-        let goal = self.store.create_goal(name, body.cost_table_id, surface_id, &encode(body)?).await?;
+        let request = encode(body)?;
+        let hash = sha256_hex(&request);
+        let idempotency = idempotency_key.map(|k| (k, hash.as_str()));
+        let goal = match self.store.create_goal(name, body.cost_table_id, surface_id, &request, idempotency).await? {
+            GoalCreated::New(goal) => goal,
+            GoalCreated::Replayed(goal) => return Ok((self.goal(goal.id).await?, true)),
+            GoalCreated::KeyReused => {
+                return Err(
+                    ValidationError::new(IDEMPOTENCY_KEY, "was sent before with another request; use a new key for a new goal").into()
+                );
+            }
+        };
         self.resolve(goal.id).await?;
-        self.goal(goal.id).await
+        Ok((self.goal(goal.id).await?, false))
     }
 
     async fn goal_record(&self, id: i64) -> PlanningResult<GoalRecord> {
@@ -133,15 +151,11 @@ impl Planner {
         Ok(GoalStatus { goal, surface_done, surface_runs_done, surface_runs_total, latest })
     }
 
-    /// Every goal with its latest solution.
-    pub async fn goals(&self) -> PlanningResult<Vec<(GoalRecord, Option<SolutionRecord>)>> {
-        let mut out = Vec::new();
-        for row in self.store.goals().await? {
-            let goal = GoalRecord::decode(row)?;
-            let latest = self.store.latest_solution(goal.id).await?.map(SolutionRecord::decode).transpose()?;
-            out.push((goal, latest));
-        }
-        Ok(out)
+    /// A goal with its latest solution, as stored (for lists: no surface is read).
+    pub async fn goal_summary(&self, id: i64) -> PlanningResult<(GoalRecord, Option<SolutionRecord>)> {
+        let goal = self.goal_record(id).await?;
+        let latest = self.store.latest_solution(goal.id).await?.map(SolutionRecord::decode).transpose()?;
+        Ok((goal, latest))
     }
 
     /// Every version of a goal's solution, oldest first.
@@ -322,7 +336,8 @@ impl Planner {
     /// way leaves the rest to the next pass.
     pub async fn reoptimize_changed(&self, reason: Reason) -> PlanningResult<Vec<Resolved>> {
         let mut out = Vec::new();
-        for (goal, latest) in self.goals().await? {
+        for row in self.store.goals().await? {
+            let (goal, latest) = self.goal_summary(row.id).await?;
             let table = self.cost_table(goal.cost_table_id).await?;
             if latest.is_some_and(|l| l.cost_table_version >= table.version) {
                 continue;

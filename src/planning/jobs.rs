@@ -4,17 +4,9 @@ use super::Planner;
 use super::error::{PlanningError, PlanningResult};
 use crate::store::jobs::JobRow;
 
-/// Most jobs a list returns.
-pub const JOBS_LIST_MAX: i64 = 100;
-
 impl Planner {
     pub async fn job(&self, id: i64) -> PlanningResult<JobRow> {
         self.store.job(id).await?.ok_or_else(|| PlanningError::NotFound(format!("no job {id}")))
-    }
-
-    /// The newest jobs.
-    pub async fn jobs(&self) -> PlanningResult<Vec<JobRow>> {
-        Ok(self.store.jobs(JOBS_LIST_MAX).await?)
     }
 
     /// Cancels a queued or running job (checked and done in one statement); a finished one is a

@@ -9,8 +9,9 @@
 pub mod duties;
 mod error;
 mod evaluations;
-mod goals;
+pub mod goals;
 mod jobs;
+pub mod listing;
 pub mod nightly;
 pub mod records;
 pub mod requests;

@@ -2,7 +2,7 @@
 //!
 //! The paper calibrated the drag law's form factor to the firing tables' maximum range; public data
 //! leave the motor's effective specific impulse and the spin (groove lead, fin cant) unknown too
-//! (`rocket-data.md`). Only these are tuned. Everything else the paper reports about the ideal flight
+//! (`docs/rocket-data.md`). Only these are tuned. Everything else the paper reports about the ideal flight
 //! (flight time, apex, impact speed at 13.7 km) is a prediction that the tests compare against.
 //!
 //! The numbers live with the rocket because the reference design is built from them; the searches
@@ -20,7 +20,7 @@ pub struct Calibration {
     /// Groove lead, m per turn. Target: the paper's Case 6 ([`CASE6_SIGMA_RANGE_M`],
     /// [`CASE6_SIGMA_DRIFT_M`]), with the fin cant kept as given.
     pub groove_lead_m: f64,
-    /// Fin cant, degrees. Placeholder (`rocket-data.md` §2.1): Case 6 cannot identify it.
+    /// Fin cant, degrees. Placeholder (`docs/rocket-data.md` §2.1): Case 6 cannot identify it.
     pub fin_cant_deg: f64,
 }
 
@@ -28,7 +28,7 @@ pub struct Calibration {
 pub const REFERENCE: Calibration =
     Calibration { drag_form_factor: 1.444077, specific_impulse_m_s: 1982.828, groove_lead_m: 16.56, fin_cant_deg: 1.0 };
 
-/// Maximum range of the ideal rocket, m (firing tables, `rocket-data.md` §6.1).
+/// Maximum range of the ideal rocket, m (firing tables, `docs/rocket-data.md` §6.1).
 pub const MAX_RANGE_TARGET_M: f64 = 20_400.0;
 /// Range of the paper's reference trajectory, m (paper §5).
 pub const REFERENCE_RANGE_M: f64 = 13_700.0;

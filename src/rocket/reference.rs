@@ -1,9 +1,9 @@
 //! The built-in reference design: the paper's 122 mm rocket (9M22U class, paper §5).
 //!
-//! Published values ([B] in `rocket-data.md`): length 2.87 m, launch mass 66.6 kg, propellant 20.5 kg,
+//! Published values ([B] in `docs/rocket-data.md`): length 2.87 m, launch mass 66.6 kg, propellant 20.5 kg,
 //! warhead 18.4 kg (taken to include the fuze) of which 6.4 kg explosive, Ix0 = 0.1499 kg·m²,
 //! Iy0 = Iz0 = 41.58 kg·m², burn time 1.88 s. The layout of the parts, their dimensions and the
-//! aerodynamic coefficients are estimates ([E], `rocket-data.md` §2 and §4); the part masses were
+//! aerodynamic coefficients are estimates ([E], `docs/rocket-data.md` §2 and §4); the part masses were
 //! chosen so the assembled ideal rocket has the published mass properties (a test checks all of them
 //! within 1 %). The calibrated values come from [`super::calibration`].
 
@@ -11,7 +11,7 @@ use super::calibration::{Calibration, REFERENCE};
 use super::design::{Aerodynamics, DragLaw, Launcher, Motor, Part, PartRole, RocketDesign, ThrustProfile};
 use super::solid::Solid;
 
-/// The 1943 drag law cx43(M), `rocket-data.md` §5.2 (standard table; the paper's 1958 law was not found).
+/// The 1943 drag law cx43(M), `docs/rocket-data.md` §5.2 (standard table; the paper's 1958 law was not found).
 /// M = 0 repeats the subsonic plateau.
 fn drag_law_1943() -> DragLaw {
     let table = [
@@ -48,7 +48,7 @@ fn drag_law_1943() -> DragLaw {
     DragLaw { name: "1943 law (cx43)".into(), mach: table.iter().map(|r| r.0).collect(), cx: table.iter().map(|r| r.1).collect() }
 }
 
-/// Estimated coefficients, `rocket-data.md` §4 ([E]: slender body + four fins), joined smoothly
+/// Estimated coefficients, `docs/rocket-data.md` §4 ([E]: slender body + four fins), joined smoothly
 /// between the subsonic (M ≤ 0.8) and supersonic (M ≈ 2) columns given there.
 fn aerodynamics(c: &Calibration) -> Aerodynamics {
     let mach = vec![0.0, 0.8, 1.0, 1.2, 1.5, 2.0, 3.0];
@@ -150,7 +150,7 @@ pub fn reference_design_with(c: &Calibration) -> RocketDesign {
             specific_impulse_m_s: c.specific_impulse_m_s,
             nozzle_station_m: 2.78,
             nozzle_exit_radius_m: 0.04,
-            // Neutral grain: 0.05 s rise, 0.10 s tail-off (rocket-data.md §1, [E]).
+            // Neutral grain: 0.05 s rise, 0.10 s tail-off (docs/rocket-data.md §1, [E]).
             thrust_profile: ThrustProfile {
                 time_fraction: vec![0.0, 0.05 / 1.88, 1.78 / 1.88, 1.0],
                 relative_thrust: vec![0.0, 1.0, 1.0, 0.0],

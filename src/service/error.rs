@@ -1,7 +1,9 @@
-//! The one error type of the API and its JSON body, `{"error": {"status", "code", "message", "field"}}`.
-//! Internal details are logged, never sent.
+//! The one error type of the API and its body, an RFC 9457 problem (`application/problem+json`):
+//! `{"type": "about:blank", "title", "status", "detail", "code", "field"}`, where `title` is the
+//! status's reason phrase (RFC 9457 §4.2.1 for `about:blank`), `detail` says what was wrong in the
+//! user's words, and `code` (a stable machine name) and `field` (the JSON path or parameter at
+//! fault) are our extension members. Internal details are logged, never sent.
 
-use axum::Json;
 use axum::http::{HeaderValue, StatusCode, header};
 use axum::response::{IntoResponse, Response};
 use serde::Serialize;
@@ -21,6 +23,8 @@ pub enum ApiError {
     NotFound(String),
     /// 409: the resource is not in a state that allows it.
     Conflict(String),
+    /// 412: an `If-Match` names a version that is no longer the current one.
+    PreconditionFailed(String),
     /// 413: the body is over the size limit.
     PayloadTooLarge,
     /// 429: the job queue is full; retry after this many seconds.
@@ -29,18 +33,55 @@ pub enum ApiError {
     Internal(String),
 }
 
-#[derive(Serialize)]
-struct Body<'a> {
-    error: Detail<'a>,
-}
+/// The media type of every error body.
+pub const PROBLEM_JSON: &str = "application/problem+json";
 
+/// An RFC 9457 problem document.
 #[derive(Serialize)]
-struct Detail<'a> {
+pub struct Problem<'a> {
+    #[serde(rename = "type")]
+    kind: &'static str,
+    title: &'static str,
     status: u16,
+    detail: String,
     code: &'a str,
-    message: String,
     #[serde(skip_serializing_if = "Option::is_none")]
     field: Option<String>,
+}
+
+impl<'a> Problem<'a> {
+    pub fn new(status: StatusCode, code: &'a str, detail: String, field: Option<String>) -> Self {
+        Problem { kind: "about:blank", title: status.canonical_reason().unwrap_or("Error"), status: status.as_u16(), detail, code, field }
+    }
+
+    /// The problem as a response with its status and media type.
+    pub fn into_response(self) -> Response {
+        let status = StatusCode::from_u16(self.status).unwrap_or(StatusCode::INTERNAL_SERVER_ERROR);
+        let body = serde_json::to_vec(&self).unwrap_or_default();
+        (status, [(header::CONTENT_TYPE, HeaderValue::from_static(PROBLEM_JSON))], body).into_response()
+    }
+}
+
+/// Our `code` for a status that reaches the client without an [`ApiError`] (axum's and
+/// tower-http's own answers, see [`super::problems`]).
+pub fn code_of(status: StatusCode) -> &'static str {
+    match status {
+        StatusCode::BAD_REQUEST => "bad_request",
+        StatusCode::UNAUTHORIZED => "unauthorized",
+        StatusCode::NOT_FOUND => "not_found",
+        StatusCode::METHOD_NOT_ALLOWED => "method_not_allowed",
+        StatusCode::NOT_ACCEPTABLE => "not_acceptable",
+        StatusCode::REQUEST_TIMEOUT => "request_timeout",
+        StatusCode::CONFLICT => "conflict",
+        StatusCode::PRECONDITION_FAILED => "precondition_failed",
+        StatusCode::PAYLOAD_TOO_LARGE => "payload_too_large",
+        StatusCode::UNSUPPORTED_MEDIA_TYPE => "unsupported_media_type",
+        StatusCode::UNPROCESSABLE_ENTITY => "invalid",
+        StatusCode::TOO_MANY_REQUESTS => "queue_full",
+        StatusCode::SERVICE_UNAVAILABLE => "unavailable",
+        s if s.is_server_error() => "internal",
+        _ => "error",
+    }
 }
 
 impl From<ValidationError> for ApiError {
@@ -55,6 +96,7 @@ impl From<PlanningError> for ApiError {
             PlanningError::Invalid(v) => ApiError::Invalid(v),
             PlanningError::NotFound(what) => ApiError::NotFound(what),
             PlanningError::Conflict(why) => ApiError::Conflict(why),
+            e @ PlanningError::Stale { .. } => ApiError::PreconditionFailed(e.to_string()),
             PlanningError::QueueFull => ApiError::QueueFull { retry_after_s: QUEUE_RETRY_AFTER_S },
             PlanningError::Internal(detail) => ApiError::Internal(detail),
         }
@@ -79,6 +121,7 @@ impl IntoResponse for ApiError {
             }
             ApiError::NotFound(what) => (StatusCode::NOT_FOUND, "not_found", what, None),
             ApiError::Conflict(why) => (StatusCode::CONFLICT, "conflict", why, None),
+            ApiError::PreconditionFailed(why) => (StatusCode::PRECONDITION_FAILED, "precondition_failed", why, Some("If-Match".into())),
             ApiError::PayloadTooLarge => {
                 (StatusCode::PAYLOAD_TOO_LARGE, "payload_too_large", "the request body is over the limit".into(), None)
             }
@@ -88,7 +131,7 @@ impl IntoResponse for ApiError {
                 (StatusCode::INTERNAL_SERVER_ERROR, "internal", "internal error".into(), None)
             }
         };
-        let mut response = (status, Json(Body { error: Detail { status: status.as_u16(), code, message, field } })).into_response();
+        let mut response = Problem::new(status, code, message, field).into_response();
         if let Some(v) = retry_after {
             response.headers_mut().insert(header::RETRY_AFTER, v);
         }

@@ -4,11 +4,14 @@
 
 pub mod answer_cache;
 mod auth;
+mod conditional;
 pub mod config;
 pub mod error;
 mod handlers;
 mod json;
 pub mod listener;
+mod pages;
+mod problems;
 mod static_files;
 
 use std::net::SocketAddr;
@@ -31,9 +34,11 @@ use tower_http::trace::TraceLayer;
 use crate::error::ValidationError;
 use crate::planning::{Planner, duties, nightly, worker};
 use answer_cache::AnswerCache;
+pub use handlers::health::OPENAPI_YAML;
 use handlers::{cost_tables, evaluations, health, jobs, optimisations, rockets, surfaces};
 
-/// Largest request body, bytes.
+/// Largest request body, bytes
+/// (JSON bodies; other bodies may be four times this, tower-http's backstop.)
 pub const BODY_LIMIT_BYTES: usize = 1 << 20;
 /// Longest a request may take, s (the flights run in the workers, not in requests).
 pub const REQUEST_TIMEOUT_S: u64 = 30;
@@ -48,7 +53,7 @@ pub struct AppState {
 
 /// The application: `/api` (every route but health behind the token, when one is set) and the
 /// static page. `cors_origins` empty means no CORS headers.
-pub fn app(state: AppState, static_dir: PathBuf, cors_origins: &[String]) -> Router {
+pub fn app(state: AppState, static_dir: Option<PathBuf>, cors_origins: &[String]) -> Router {
     let protected = Router::new()
         .route("/rockets", get(rockets::list_rockets).post(rockets::create_rocket))
         .route("/rockets/reference", get(rockets::reference_rocket))
@@ -57,9 +62,9 @@ pub fn app(state: AppState, static_dir: PathBuf, cors_origins: &[String]) -> Rou
         .route("/cost-tables/{id}", get(cost_tables::get_cost_table).put(cost_tables::update_cost_table))
         .route("/cost-tables/{id}/versions", get(cost_tables::cost_table_versions))
         .route("/cost-tables/{id}/tradeoff", get(cost_tables::cost_table_tradeoff))
-        .route("/evaluations", post(evaluations::create_evaluation))
+        .route("/evaluations", get(evaluations::list_evaluations).post(evaluations::create_evaluation))
         .route("/evaluations/{id}", get(evaluations::get_evaluation))
-        .route("/surfaces", post(surfaces::create_surface))
+        .route("/surfaces", get(surfaces::list_surfaces).post(surfaces::create_surface))
         .route("/surfaces/{id}", get(surfaces::get_surface))
         .route("/surfaces/{id}/contributions", post(surfaces::contributions))
         .route("/optimisations", get(optimisations::list_goals).post(optimisations::create_goal))
@@ -70,11 +75,15 @@ pub fn app(state: AppState, static_dir: PathBuf, cors_origins: &[String]) -> Rou
         .route("/jobs/{id}/cancel", post(jobs::cancel_job))
         .route("/jobs/{id}/events", get(jobs::job_events))
         .route_layer(middleware::from_fn_with_state(state.clone(), auth::require_token));
-    let api = Router::new().route("/health", get(health::health)).merge(protected).fallback(handlers::not_found);
+    let api = Router::new()
+        .route("/health", get(health::health))
+        .route("/openapi.yaml", get(health::openapi))
+        .merge(protected)
+        .fallback(handlers::not_found);
     let mut router = Router::new()
         .nest("/api", api)
         .fallback({
-            let files = ServeDir::new(static_dir);
+            let files = static_dir.map_or(static_files::Files::Embedded, |dir| static_files::Files::Directory(ServeDir::new(dir)));
             move |req: Request| static_files::serve(files.clone(), req)
         })
         // JSON bodies over the limit get the API's error shape from the extractor (axum's limit);
@@ -82,6 +91,7 @@ pub fn app(state: AppState, static_dir: PathBuf, cors_origins: &[String]) -> Rou
         .layer(axum::extract::DefaultBodyLimit::max(BODY_LIMIT_BYTES))
         .layer(RequestBodyLimitLayer::new(4 * BODY_LIMIT_BYTES))
         .layer(TimeoutLayer::with_status_code(StatusCode::REQUEST_TIMEOUT, Duration::from_secs(REQUEST_TIMEOUT_S)))
+        .layer(middleware::from_fn(problems::as_problem))
         .layer(tower_http::compression::CompressionLayer::new())
         .layer(TraceLayer::new_for_http())
         .with_state(state);
@@ -105,7 +115,9 @@ pub struct ServeConfig {
     pub workers: usize,
     pub token: Option<String>,
     pub cors_origins: Vec<String>,
-    pub static_dir: PathBuf,
+    /// The page's directory, read at each request (for page development); none for the page
+    /// built into the binary.
+    pub static_dir: Option<PathBuf>,
     pub max_queue: usize,
     /// Job lease, s (see [`worker::DEFAULT_LEASE_S`]).
     pub lease_s: f64,
@@ -149,8 +161,8 @@ pub async fn serve(config: ServeConfig, on_listening: impl FnOnce(SocketAddr)) -
     if !config.bind.ip().is_loopback() && config.token.is_none() {
         return Err(ServeError::OpenBind(config.bind));
     }
-    if !config.static_dir.is_dir() {
-        tracing::warn!(static_dir = %config.static_dir.display(), "the static directory is missing: / will answer 404");
+    if let Some(dir) = config.static_dir.as_ref().filter(|d| !d.is_dir()) {
+        tracing::warn!(static_dir = %dir.display(), "the static directory is missing: / will answer 404");
     }
     let limits = listener::Limits {
         max_connections: config.max_connections.unwrap_or_else(listener::default_max_connections),

@@ -1,12 +1,17 @@
-//! The planning page's files (`ServeDir` on the static directory), behind a guard: a path that
-//! cannot name a file gets 404 before it reaches the file system, and no I/O error of `ServeDir`
-//! becomes a 500. Without it a NUL byte (`HEAD /%00`) or a 300-byte file name (ENAMETOOLONG)
-//! answered 500.
+//! The planning page's files: embedded in the binary (rust-embed, from `static/` at build time),
+//! so an installed tolplan serves its page from any directory; or, for page development, read
+//! from a directory (`--static-dir`, `ServeDir`) at each request. Embedded files carry a strong
+//! ETag (their SHA-256) and answer `If-None-Match` with 304.
+//!
+//! Both sit behind a guard: a path that cannot name a file gets 404 before it reaches the file
+//! system, and no I/O error of `ServeDir` becomes a 500. Without it a NUL byte (`HEAD /%00`) or a
+//! 300-byte file name (ENAMETOOLONG) answered 500.
 
 use axum::body::Body;
 use axum::extract::Request;
-use axum::http::{HeaderValue, StatusCode, header};
+use axum::http::{HeaderValue, Method, StatusCode, header};
 use axum::response::Response;
+use rust_embed::Embed;
 use tower_http::services::ServeDir;
 
 use super::listener::is_out_of_descriptors;
@@ -17,8 +22,60 @@ pub const MAX_PATH_BYTES: usize = 1024;
 /// Longest path segment, bytes (after decoding): NAME_MAX of Linux's file systems.
 pub const MAX_SEGMENT_BYTES: usize = 255;
 
-/// Answers a request for a static file.
-pub async fn serve(mut files: ServeDir, req: Request) -> Response {
+/// The page as built into the binary.
+#[derive(Embed)]
+#[folder = "static/"]
+struct Page;
+
+/// Where the page comes from.
+#[derive(Clone)]
+pub enum Files {
+    Embedded,
+    Directory(ServeDir),
+}
+
+/// Answers a request for a page file.
+pub async fn serve(files: Files, req: Request) -> Response {
+    match files {
+        Files::Embedded => embedded(req),
+        Files::Directory(dir) => from_directory(dir, req).await,
+    }
+}
+
+/// A file of the embedded page (`/` is `index.html`), for GET and HEAD.
+fn embedded(req: Request) -> Response {
+    if req.method() != Method::GET && req.method() != Method::HEAD {
+        let mut res = status(StatusCode::METHOD_NOT_ALLOWED);
+        res.headers_mut().insert(header::ALLOW, HeaderValue::from_static("GET, HEAD"));
+        return res;
+    }
+    let path = req.uri().path();
+    if !can_name_a_file(path) {
+        return status(StatusCode::NOT_FOUND);
+    }
+    let decoded = percent_decode(path.as_bytes());
+    let Ok(name) = std::str::from_utf8(&decoded) else { return status(StatusCode::NOT_FOUND) };
+    let name = name.trim_start_matches('/');
+    let name = if name.is_empty() || name.ends_with('/') { format!("{name}index.html") } else { name.to_string() };
+    let Some(file) = Page::get(&name) else { return status(StatusCode::NOT_FOUND) };
+    let hash: String = file.metadata.sha256_hash().iter().take(16).map(|b| format!("{b:02x}")).collect();
+    let etag = format!("\"{hash}\"");
+    let matches = super::conditional::none_match_hits(req.headers(), &etag);
+    let mut res = if matches { status(StatusCode::NOT_MODIFIED) } else { Response::new(Body::from(file.data.into_owned())) };
+    let h = res.headers_mut();
+    if let Ok(v) = HeaderValue::from_str(&etag) {
+        h.insert(header::ETAG, v);
+    }
+    // The page changes with the binary: revalidate (a 304 is cheap) rather than keep a stale one.
+    h.insert(header::CACHE_CONTROL, HeaderValue::from_static("no-cache"));
+    if !matches && let Ok(v) = HeaderValue::from_str(file.metadata.mimetype()) {
+        h.insert(header::CONTENT_TYPE, v);
+    }
+    res
+}
+
+/// A file of the page directory.
+async fn from_directory(mut files: ServeDir, req: Request) -> Response {
     if !can_name_a_file(req.uri().path()) {
         tracing::debug!(path = %req.uri().path(), "not a file name");
         return status(StatusCode::NOT_FOUND);

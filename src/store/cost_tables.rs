@@ -24,6 +24,19 @@ fn row(r: sqlx::sqlite::SqliteRow) -> CostTableRow {
     }
 }
 
+/// What [`Store::add_cost_table_version`] did.
+#[derive(Debug)]
+pub enum VersionWrite {
+    /// There is no such table.
+    NoTable,
+    /// `If-Match` named other versions than the latest, which is this.
+    Stale(CostTableRow),
+    /// The table is the latest version's already: nothing was written.
+    Unchanged(CostTableRow),
+    /// The new version, with the duties to solve the table's goals again.
+    Written(CostTableRow),
+}
+
 impl Store {
     /// A new table with its first version.
     pub async fn create_cost_table(&self, name: &str, table_json: &str) -> Result<CostTableRow, sqlx::Error> {
@@ -45,12 +58,27 @@ impl Store {
     /// may already have passed), or `None` when there is no such table. In the same transaction every
     /// goal on the table gets the duty to be solved again (see `goal_duties`): the version and the
     /// duty commit together, so a crash after the commit is repaired by the next start.
-    pub async fn add_cost_table_version(&self, id: i64, table_json: &str) -> Result<Option<CostTableRow>, sqlx::Error> {
+    pub async fn add_cost_table_version(&self, id: i64, table_json: &str, if_match: Option<&[i64]>) -> Result<VersionWrite, sqlx::Error> {
         let mut tx = self.begin_write().await?;
-        let Some(name) = sqlx::query("SELECT name FROM cost_tables WHERE id = $1").bind(id).fetch_optional(&mut *tx).await? else {
-            return Ok(None);
-        };
-        let name: String = name.try_get("name")?;
+        // The check and the write are one write transaction: two editors holding the same version
+        // cannot both pass it.
+        let latest = sqlx::query(
+            "SELECT t.id, t.name, v.version, v.table_json, v.created_at FROM cost_tables t
+             JOIN cost_table_versions v ON v.cost_table_id = t.id
+             WHERE t.id = $1 ORDER BY v.version DESC LIMIT 1",
+        )
+        .bind(id)
+        .fetch_optional(&mut *tx)
+        .await?
+        .map(row);
+        let Some(latest) = latest else { return Ok(VersionWrite::NoTable) };
+        if if_match.is_some_and(|versions| !versions.contains(&latest.version)) {
+            return Ok(VersionWrite::Stale(latest));
+        }
+        if latest.table_json == table_json {
+            return Ok(VersionWrite::Unchanged(latest));
+        }
+        let name = latest.name;
         let written = sqlx::query(
             "INSERT INTO cost_table_versions (cost_table_id, version, table_json)
              SELECT $1, COALESCE(MAX(version), 0) + 1, $2 FROM cost_table_versions WHERE cost_table_id = $1
@@ -68,7 +96,7 @@ impl Store {
         .execute(&mut *tx)
         .await?;
         tx.commit().await?;
-        Ok(Some(CostTableRow {
+        Ok(VersionWrite::Written(CostTableRow {
             id,
             name,
             version: written.try_get("version")?,
@@ -88,20 +116,6 @@ impl Store {
         .fetch_optional(&self.pool)
         .await?
         .map(row))
-    }
-
-    /// Every table at its latest version.
-    pub async fn cost_tables(&self) -> Result<Vec<CostTableRow>, sqlx::Error> {
-        Ok(sqlx::query(
-            "SELECT t.id, t.name, v.version, v.table_json, v.created_at FROM cost_tables t
-             JOIN cost_table_versions v ON v.cost_table_id = t.id
-             WHERE v.version = (SELECT MAX(version) FROM cost_table_versions WHERE cost_table_id = t.id) ORDER BY t.id",
-        )
-        .fetch_all(&self.pool)
-        .await?
-        .into_iter()
-        .map(row)
-        .collect())
     }
 
     /// Every version of table `id`, oldest first (empty when there is no such table).

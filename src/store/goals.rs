@@ -165,17 +165,56 @@ async fn discharge_on(conn: &mut SqliteConnection, goal_id: i64, seq: i64) -> Re
     Ok(())
 }
 
+/// What [`Store::create_goal`] did.
+#[derive(Debug)]
+pub enum GoalCreated {
+    New(GoalRow),
+    /// The idempotency key came with the same request before: the goal it made.
+    Replayed(GoalRow),
+    /// The idempotency key came with another request before: nothing was written.
+    KeyReused,
+}
+
 impl Store {
     /// A new goal and its duty to be solved, in one transaction.
-    pub async fn create_goal(&self, name: &str, cost_table_id: i64, surface_id: i64, request_json: &str) -> Result<GoalRow, sqlx::Error> {
+    /// Creates a goal with the duty to solve it; with an idempotency key (the key, the request's
+    /// hash), the key is looked up and written in the same write transaction, so two POSTs with
+    /// one key make one goal whatever their timing.
+    pub async fn create_goal(
+        &self,
+        name: &str,
+        cost_table_id: i64,
+        surface_id: i64,
+        request_json: &str,
+        idempotency: Option<(&str, &str)>,
+    ) -> Result<GoalCreated, sqlx::Error> {
         let mut tx = self.begin_write().await?;
+        if let Some((key, hash)) = idempotency
+            && let Some(found) =
+                sqlx::query("SELECT request_hash, goal_id FROM idempotency_keys WHERE key = $1").bind(key).fetch_optional(&mut *tx).await?
+        {
+            if found.try_get::<String, _>("request_hash")? != hash {
+                return Ok(GoalCreated::KeyReused);
+            }
+            let sql = sqlx::AssertSqlSafe(format!("SELECT {GOAL_COLUMNS} FROM goals WHERE id = $1"));
+            let id: i64 = found.try_get("goal_id")?;
+            return Ok(GoalCreated::Replayed(goal(sqlx::query(sql).bind(id).fetch_one(&mut *tx).await?)?));
+        }
         let sql = sqlx::AssertSqlSafe(format!(
             "INSERT INTO goals (name, cost_table_id, surface_id, request_json) VALUES ($1, $2, $3, $4) RETURNING {GOAL_COLUMNS}"
         ));
         let row = goal(sqlx::query(sql).bind(name).bind(cost_table_id).bind(surface_id).bind(request_json).fetch_one(&mut *tx).await?)?;
         add_duty_on(&mut tx, row.id, Reason::Created).await?;
+        if let Some((key, hash)) = idempotency {
+            sqlx::query("INSERT INTO idempotency_keys (key, request_hash, goal_id) VALUES ($1, $2, $3)")
+                .bind(key)
+                .bind(hash)
+                .bind(row.id)
+                .execute(&mut *tx)
+                .await?;
+        }
         tx.commit().await?;
-        Ok(row)
+        Ok(GoalCreated::New(row))
     }
 
     pub async fn goal(&self, id: i64) -> Result<Option<GoalRow>, sqlx::Error> {
@@ -358,12 +397,40 @@ mod tests {
         NewSolution { reason, cost_table_version, solution_json: "{}", changes_json: "{}", round: 0 }
     }
 
+    fn created(c: GoalCreated) -> GoalRow {
+        match c {
+            GoalCreated::New(g) => g,
+            other => panic!("a new goal, not {other:?}"),
+        }
+    }
+
+    #[tokio::test]
+    async fn an_idempotency_key_makes_one_goal_and_refuses_another_request() {
+        let store = store("idempotency").await;
+        let table = store.create_cost_table("t", "{}").await.unwrap();
+        let surface = store.ensure_surface("k", "{}", None, &[], 10).await.unwrap().unwrap();
+        let first = created(store.create_goal("g", table.id, surface, "{}", Some(("key-1", "hash-a"))).await.unwrap());
+        let GoalCreated::Replayed(again) = store.create_goal("g", table.id, surface, "{}", Some(("key-1", "hash-a"))).await.unwrap() else {
+            panic!("the same key and request find the goal")
+        };
+        assert_eq!(again.id, first.id);
+        assert!(matches!(
+            store.create_goal("g", table.id, surface, "{}", Some(("key-1", "hash-b"))).await.unwrap(),
+            GoalCreated::KeyReused
+        ));
+        // Another key, or none, is another goal.
+        let other = created(store.create_goal("g", table.id, surface, "{}", Some(("key-2", "hash-a"))).await.unwrap());
+        let plain = created(store.create_goal("g", table.id, surface, "{}", None).await.unwrap());
+        assert!(other.id != first.id && plain.id != other.id);
+        assert_eq!(store.goals().await.unwrap().len(), 3);
+    }
+
     #[tokio::test]
     async fn one_version_per_change_of_inputs_and_never_an_older_one() {
         let store = store("versions").await;
         let table = store.create_cost_table("t", "{}").await.unwrap();
         let surface = store.ensure_surface("k", "{}", None, &[], 10).await.unwrap().unwrap();
-        let g = store.create_goal("g", table.id, surface, "{}").await.unwrap();
+        let g = created(store.create_goal("g", table.id, surface, "{}", None).await.unwrap());
         let d = store.duty(g.id).await.unwrap().unwrap();
         assert_eq!(d.reason, Reason::Created);
         let Committed::Added(v1) = store.commit_solution(g.id, &new(Reason::Created, 1), confirm("a"), Some(d), 10).await.unwrap() else {
@@ -378,7 +445,10 @@ mod tests {
             Committed::Unchanged
         ));
         // A new table version: the duty is recorded with it; a solver on the old version is stale.
-        let v2 = store.add_cost_table_version(table.id, "{\"v\":2}").await.unwrap().unwrap();
+        let crate::store::cost_tables::VersionWrite::Written(v2) = store.add_cost_table_version(table.id, "{\"v\":2}", None).await.unwrap()
+        else {
+            panic!("a new table is a new version")
+        };
         assert_eq!(v2.version, 2);
         let d = store.duty(g.id).await.unwrap().unwrap();
         assert_eq!(d.reason, Reason::CostTableChanged);
@@ -406,7 +476,7 @@ mod tests {
         let store = store("confirm").await;
         let table = store.create_cost_table("t", "{}").await.unwrap();
         let surface = store.ensure_surface("k", "{}", None, &[], 10).await.unwrap().unwrap();
-        let g = store.create_goal("g", table.id, surface, "{}").await.unwrap();
+        let g = created(store.create_goal("g", table.id, surface, "{}", None).await.unwrap());
         let Committed::Added(v1) = store.commit_solution(g.id, &new(Reason::Created, 1), confirm("a"), None, 0).await.unwrap() else {
             panic!("a solution is stored even when its confirmation cannot be queued")
         };

@@ -174,11 +174,6 @@ impl Store {
         job_of_evaluation_on(&mut conn, evaluation).await
     }
 
-    pub async fn jobs(&self, limit: i64) -> Result<Vec<JobRow>, sqlx::Error> {
-        let sql = sqlx::AssertSqlSafe(format!("SELECT {COLUMNS} FROM jobs ORDER BY id DESC LIMIT $1"));
-        sqlx::query(sql).bind(limit).fetch_all(&self.pool).await?.into_iter().map(row).collect()
-    }
-
     /// Jobs waiting or running.
     pub async fn queue_depth(&self) -> Result<i64, sqlx::Error> {
         let mut conn = self.pool.acquire().await?;

@@ -8,6 +8,7 @@ pub mod cost_tables;
 pub mod evaluations;
 pub mod goals;
 pub mod jobs;
+pub mod listing;
 pub mod rockets;
 pub mod surfaces;
 

@@ -39,13 +39,4 @@ impl Store {
             .await?
             .map(row))
     }
-
-    pub async fn rockets(&self) -> Result<Vec<RocketRow>, sqlx::Error> {
-        Ok(sqlx::query("SELECT id, name, design_json, created_at FROM rockets ORDER BY id")
-            .fetch_all(&self.pool)
-            .await?
-            .into_iter()
-            .map(row)
-            .collect())
-    }
 }

@@ -14,7 +14,7 @@ pub fn temp_db(suite: &str, name: &str) -> PathBuf {
     dir.join("test.db")
 }
 
-/// Port 0 on loopback, one worker, a fresh database, the repository's `static/`.
+/// Port 0 on loopback, one worker, a fresh database, the page built into the binary.
 pub fn config(suite: &str, name: &str, token: Option<&str>) -> ServeConfig {
     ServeConfig {
         bind: "127.0.0.1:0".parse().unwrap(),
@@ -22,7 +22,7 @@ pub fn config(suite: &str, name: &str, token: Option<&str>) -> ServeConfig {
         workers: 1,
         token: token.map(str::to_string),
         cors_origins: vec![],
-        static_dir: PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("static"),
+        static_dir: None,
         max_queue: 100,
         lease_s: 30.0,
         nightly_at: None,

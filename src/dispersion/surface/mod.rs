@@ -1,4 +1,4 @@
-//! The dispersion surface (design notes): each characteristic's contribution to the range and drift
+//! The dispersion surface (docs/design.md, "Dispersion surface"): each characteristic's contribution to the range and drift
 //! variances, from Monte Carlo runs with one error active at a time (common random numbers), and
 //! its check against direct runs of mixed plans.
 //!
@@ -45,7 +45,8 @@ pub struct RunVariance {
     pub area_m2: f64,
 }
 
-/// Largest relative residual of the area for the additive surface to be accepted (design notes).
+/// Largest relative residual of the area for the additive surface to be accepted: our choice (the
+/// design notes, docs/design.md, ask only that the fit be accurate enough).
 pub const ADDITIVE_TOLERANCE: f64 = 0.05;
 
 /// An interaction of two characteristics: coef·s_i·s_j in each variance, m² per unit_i·unit_j.

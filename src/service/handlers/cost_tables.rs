@@ -3,7 +3,7 @@
 use axum::Json;
 use axum::body::Bytes;
 use axum::extract::rejection::QueryRejection;
-use axum::extract::{FromRequest, Path, Query, Request, State};
+use axum::extract::{FromRequest, Query, Request, State};
 use axum::http::{HeaderMap, StatusCode, header};
 use axum::response::{IntoResponse, Response};
 use serde::Deserialize;
@@ -42,6 +42,27 @@ fn render(t: &CostTableRecord) -> Value {
     json!({ "id": t.id, "name": t.name, "version": t.version, "created_at": t.created_at, "table": t.table })
 }
 
+/// A version's entity tag: `"v3"` for version 3 (strong: a version's table never changes).
+fn etag(t: &CostTableRecord) -> (header::HeaderName, String) {
+    (header::ETAG, format!("\"v{}\"", t.version))
+}
+
+/// The versions an `If-Match` header accepts (`"v3"`, a list, or `*` for any), RFC 9110 §13.1.1.
+/// None without the header; a tag that is not one of ours matches no version.
+fn if_match(headers: &HeaderMap) -> Result<Option<Vec<i64>>, ApiError> {
+    let Some(v) = headers.get(header::IF_MATCH) else { return Ok(None) };
+    let v = v.to_str().map_err(|_| ApiError::BadRequest { field: Some("If-Match".into()), message: "If-Match must be ASCII".into() })?;
+    if v.trim() == "*" {
+        return Ok(None);
+    }
+    let versions = v
+        .split(',')
+        .map(str::trim)
+        .map(|tag| tag.strip_prefix('"').and_then(|t| t.strip_suffix('"')).and_then(|t| t.strip_prefix('v')).and_then(|n| n.parse().ok()));
+    // A weak tag (W/"v3") never matches under If-Match's strong comparison; nor does a foreign one.
+    Ok(Some(versions.map(|n| n.unwrap_or(-1)).collect()))
+}
+
 fn is_csv(req: &Request) -> bool {
     req.headers()
         .get(header::CONTENT_TYPE)
@@ -69,11 +90,7 @@ async fn csv_table(req: Request, currency: Option<&str>) -> Result<CostTable, Ap
 
 /// A new table from JSON (`{"name", "table"}`) or CSV (`text/csv`, with `?name=…` and, unless the
 /// file has a currency column, `&currency=…`).
-pub async fn create_cost_table(
-    State(s): State<AppState>,
-    q: Result<Query<CsvQuery>, QueryRejection>,
-    req: Request,
-) -> ApiResult<(StatusCode, Json<Value>)> {
+pub async fn create_cost_table(State(s): State<AppState>, q: Result<Query<CsvQuery>, QueryRejection>, req: Request) -> ApiResult<Response> {
     let q = query(q)?;
     let (name, table) = if is_csv(&req) {
         let name = q.name.clone().ok_or_else(|| {
@@ -84,31 +101,36 @@ pub async fn create_cost_table(
         let ApiJson(body) = ApiJson::<CostTableBody>::from_request(req, &()).await?;
         (body.name, body.table)
     };
-    Ok((StatusCode::CREATED, Json(render(&s.planner.create_cost_table(&name, &table).await?))))
+    let t = s.planner.create_cost_table(&name, &table).await?;
+    let mut response = super::created(StatusCode::CREATED, format!("/api/cost-tables/{}", t.id), render(&t)).into_response();
+    let (name, value) = etag(&t);
+    response.headers_mut().insert(name, value.parse().map_err(|_| ApiError::Internal("an ETag".into()))?);
+    Ok(response)
 }
 
 /// A new version (JSON `{"table"}` or CSV); every goal on the table is solved again, and the answer
 /// is the version this request wrote, with what that did to each goal.
 pub async fn update_cost_table(
     State(s): State<AppState>,
-    Path(id): Path<i64>,
+    super::Id(id): super::Id,
     q: Result<Query<CsvQuery>, QueryRejection>,
     req: Request,
-) -> ApiResult<Json<Value>> {
+) -> ApiResult<Response> {
     let q = query(q)?;
+    let if_match = if_match(req.headers())?;
     let table = if is_csv(&req) {
         csv_table(req, q.currency.as_deref()).await?
     } else {
         ApiJson::<CostTableUpdate>::from_request(req, &()).await?.0.table
     };
-    let (written, resolved) = s.planner.update_cost_table(id, &table).await?;
+    let (written, resolved) = s.planner.update_cost_table(id, &table, if_match.as_deref()).await?;
     let mut v = render(&written);
     v["resolved_goals"] = json!(resolved);
-    Ok(Json(v))
+    Ok(([etag(&written)], Json(v)).into_response())
 }
 
 /// The latest version, as JSON, or as CSV for `Accept: text/csv`.
-pub async fn get_cost_table(State(s): State<AppState>, Path(id): Path<i64>, headers: HeaderMap) -> ApiResult<Response> {
+pub async fn get_cost_table(State(s): State<AppState>, super::Id(id): super::Id, headers: HeaderMap) -> ApiResult<Response> {
     let t = s.planner.cost_table(id).await?;
     if super::accepts_csv(&headers) {
         let disposition = format!("attachment; filename=\"cost-table-{}-v{}.csv\"", t.id, t.version);
@@ -118,14 +140,21 @@ pub async fn get_cost_table(State(s): State<AppState>, Path(id): Path<i64>, head
         )
             .into_response());
     }
-    Ok(Json(render(&t)).into_response())
+    Ok(([etag(&t)], Json(render(&t))).into_response())
 }
 
-pub async fn list_cost_tables(State(s): State<AppState>) -> ApiResult<Json<Value>> {
-    Ok(Json(json!({ "cost_tables": s.planner.cost_tables().await?.iter().map(render).collect::<Vec<_>>() })))
+pub async fn list_cost_tables(State(s): State<AppState>, q: super::ListQuery) -> ApiResult<Json<Value>> {
+    super::list(
+        &s,
+        q,
+        crate::planning::listing::Listing::CostTables,
+        "cost_tables",
+        |p, id| async move { Ok(render(&p.cost_table(id).await?)) },
+    )
+    .await
 }
 
-pub async fn cost_table_versions(State(s): State<AppState>, Path(id): Path<i64>) -> ApiResult<Json<Value>> {
+pub async fn cost_table_versions(State(s): State<AppState>, super::Id(id): super::Id) -> ApiResult<Json<Value>> {
     Ok(Json(json!({ "versions": s.planner.cost_table_versions(id).await?.iter().map(render).collect::<Vec<_>>() })))
 }
 
@@ -139,7 +168,7 @@ pub struct TradeoffQuery {
 
 pub async fn cost_table_tradeoff(
     State(s): State<AppState>,
-    Path(id): Path<i64>,
+    super::Id(id): super::Id,
     query: Result<Query<TradeoffQuery>, QueryRejection>,
 ) -> ApiResult<Json<Value>> {
     let Query(q) = query.map_err(|e| ApiError::BadRequest { field: None, message: format!("query: {}", e.body_text()) })?;

@@ -5,12 +5,18 @@
 //! (a keyset scan, each page its own short query, so a slow reader holds no connection), and each
 //! page is written out before the next is read. Many readers of one 100 000-rocket result then hold
 //! a page each, not a copy of it. Small finished answers are kept whole in the answer cache.
+//!
+//! A finished evaluation never changes, so its answers carry a strong `ETag` and
+//! `Cache-Control: immutable`, and `If-None-Match` with that tag answers 304 without a body. The
+//! tag is a hash of the answer's head (id, time, request, result statistics), which fixes the
+//! impacts too: they are the seeded run of that request. JSON and CSV have their own tags.
 
 use axum::Json;
 use axum::body::{Body, Bytes};
-use axum::extract::{Path, State};
+use axum::extract::State;
 use axum::http::{HeaderMap, StatusCode, header};
 use axum::response::{IntoResponse, Response};
+use futures_util::StreamExt;
 use serde_json::{Value, json};
 
 use super::ApiResult;
@@ -21,6 +27,7 @@ use crate::planning::requests::EvaluationBody;
 use crate::planning::{ImpactRow, Submitted};
 use crate::service::AppState;
 use crate::service::answer_cache::MAX_ENTRY_BYTES;
+use crate::service::conditional::none_match_hits;
 use crate::service::error::ApiError;
 use crate::service::json::ApiJson;
 
@@ -29,11 +36,62 @@ pub const IMPACTS_PAGE: i64 = 2000;
 
 pub async fn create_evaluation(State(s): State<AppState>, ApiJson(body): ApiJson<EvaluationBody>) -> ApiResult<Response> {
     Ok(match s.planner.submit_evaluation(&body).await? {
-        Submitted::Done { evaluation_id } => json_answer(&s, evaluation_id).await?,
-        Submitted::Pending { evaluation_id, job } => {
-            (StatusCode::ACCEPTED, Json(json!({ "evaluation_id": evaluation_id, "job": job_view(job) }))).into_response()
-        }
+        Submitted::Done { evaluation_id } => json_answer(&s, evaluation_id, &HeaderMap::new()).await?,
+        Submitted::Pending { evaluation_id, job } => (
+            StatusCode::ACCEPTED,
+            [(header::LOCATION, format!("/api/evaluations/{evaluation_id}"))],
+            Json(json!({ "evaluation_id": evaluation_id, "job": job_view(job) })),
+        )
+            .into_response(),
     })
+}
+
+/// A finished answer may be kept a year (the practical "forever" of RFC 9111) and never revalidated.
+const IMMUTABLE_CACHE_CONTROL: &str = "public, max-age=31536000, immutable";
+
+/// The strong entity tag of a finished answer in `format` (`json` or `csv`), from its head.
+fn etag_of(head: &[u8], format: &str) -> String {
+    use sha2::Digest;
+    let digest = sha2::Sha256::digest(head);
+    let hex: String = digest[..12].iter().map(|b| format!("{b:02x}")).collect();
+    format!("\"{format}-{hex}\"")
+}
+
+/// The headers of a finished answer, on its 200 and on a 304.
+fn immutable_headers(response: &mut Response, etag: &str) {
+    let h = response.headers_mut();
+    if let Ok(v) = header::HeaderValue::from_str(etag) {
+        h.insert(header::ETAG, v);
+    }
+    h.insert(header::CACHE_CONTROL, header::HeaderValue::from_static(IMMUTABLE_CACHE_CONTROL));
+    h.insert(header::VARY, header::HeaderValue::from_static("accept"));
+}
+
+/// A finished answer, or 304 when the client holds it already.
+fn finished(headers: &HeaderMap, etag: &str, body: impl FnOnce() -> Response) -> Response {
+    if none_match_hits(headers, etag) {
+        return unchanged(etag);
+    }
+    let mut response = body();
+    immutable_headers(&mut response, etag);
+    response
+}
+
+/// 304 Not Modified for a finished answer (RFC 9110 §15.4.5: with its ETag and caching headers).
+fn unchanged(etag: &str) -> Response {
+    let mut response = StatusCode::NOT_MODIFIED.into_response();
+    immutable_headers(&mut response, etag);
+    response
+}
+
+/// The evaluations, oldest first, a page at a time, each without its impacts.
+pub async fn list_evaluations(State(s): State<AppState>, q: super::ListQuery) -> ApiResult<Json<Value>> {
+    super::list(&s, q, crate::planning::listing::Listing::Evaluations, "evaluations", |p, id| async move {
+        let (mut head, _) = head(p.evaluation(id).await?);
+        head["impacts"] = Value::Null;
+        Ok(head)
+    })
+    .await
 }
 
 /// The answer without its impacts, and whether it is finished.
@@ -76,7 +134,9 @@ fn csv_impact(out: &mut Vec<u8>, i: &ImpactRow, _first: bool) {
 }
 
 /// The answer's bytes as a stream: `prefix`, every impact written by `row`, then `suffix`, read
-/// from the store page by page.
+/// from the store page by page. Fused: the gzip encoder of the compression layer polls a body once
+/// more after its end, and an unfused `unfold` panics there (a streamed answer read with
+/// `Accept-Encoding: gzip` was cut off at its end; found by schemathesis).
 fn impacts_body(
     planner: Planner,
     id: i64,
@@ -115,11 +175,11 @@ fn impacts_body(
         }
         Some((Ok(Bytes::from(out)), p))
     })
+    .fuse()
 }
 
 /// Collects a body stream (for a small answer).
 async fn collect(stream: impl futures_util::Stream<Item = Result<Bytes, std::io::Error>>) -> ApiResult<Bytes> {
-    use futures_util::StreamExt;
     let mut out = Vec::new();
     let mut stream = std::pin::pin!(stream);
     while let Some(chunk) = stream.next().await {
@@ -133,18 +193,24 @@ fn json_response(body: Body) -> Response {
 }
 
 /// The JSON answer: whole (and cached) when finished and small, streamed when large.
-async fn json_answer(s: &AppState, id: i64) -> ApiResult<Response> {
-    if let Some(body) = s.answers.get(id) {
-        return Ok(json_response(Body::from(body)));
+async fn json_answer(s: &AppState, id: i64, headers: &HeaderMap) -> ApiResult<Response> {
+    if let Some(cached) = s.answers.get(id) {
+        return Ok(finished(headers, &cached.etag, || json_response(Body::from(cached.body))));
     }
     let e = s.planner.evaluation(id).await?;
     let samples = e.request.samples;
     let (mut head, done) = head(e);
     if !done {
         head["impacts"] = Value::Null;
-        return Ok(json_response(Body::from(encode(&head)?)));
+        let mut response = json_response(Body::from(encode(&head)?));
+        response.headers_mut().insert(header::CACHE_CONTROL, header::HeaderValue::from_static("no-cache"));
+        return Ok(response);
     }
     let mut prefix = encode(&head)?;
+    let etag = etag_of(&prefix, "json");
+    if none_match_hits(headers, &etag) {
+        return Ok(unchanged(&etag));
+    }
     // `{..."result":{...}}` → `{..."result":{...},"impacts":[`
     prefix.pop();
     prefix.extend_from_slice(br#","impacts":["#);
@@ -152,17 +218,21 @@ async fn json_answer(s: &AppState, id: i64) -> ApiResult<Response> {
     // About 90 bytes an impact: answers that fit the cache are built whole and kept.
     if samples.saturating_mul(100) <= MAX_ENTRY_BYTES as u64 {
         let bytes = collect(body).await?;
-        s.answers.put(id, bytes.clone());
-        return Ok(json_response(Body::from(bytes)));
+        s.answers.put(id, bytes.clone(), etag.clone());
+        return Ok(finished(headers, &etag, || json_response(Body::from(bytes))));
     }
-    Ok(json_response(Body::from_stream(body)))
+    Ok(finished(headers, &etag, || json_response(Body::from_stream(body))))
 }
 
-pub async fn get_evaluation(State(s): State<AppState>, Path(id): Path<i64>, headers: HeaderMap) -> ApiResult<Response> {
+pub async fn get_evaluation(State(s): State<AppState>, super::Id(id): super::Id, headers: HeaderMap) -> ApiResult<Response> {
     if !super::accepts_csv(&headers) {
-        return json_answer(&s, id).await;
+        return json_answer(&s, id, &headers).await;
     }
-    s.planner.evaluation(id).await?;
+    let (head, done) = head(s.planner.evaluation(id).await?);
     let body = impacts_body(s.planner.clone(), id, b"sample,range_m,drift_m,time_s\n".to_vec(), b"", csv_impact);
-    Ok(([(header::CONTENT_TYPE, "text/csv; charset=utf-8")], Body::from_stream(body)).into_response())
+    let csv = || ([(header::CONTENT_TYPE, "text/csv; charset=utf-8")], Body::from_stream(body)).into_response();
+    if !done {
+        return Ok(csv());
+    }
+    Ok(finished(&headers, &etag_of(&encode(&head)?, "csv"), csv))
 }

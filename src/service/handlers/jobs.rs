@@ -3,13 +3,15 @@
 use std::time::Duration;
 
 use axum::Json;
-use axum::extract::{Path, State};
+use axum::extract::State;
 use axum::response::sse::{Event, KeepAlive, Sse};
+use futures_util::StreamExt;
 use serde::Serialize;
 use serde_json::{Value, json};
 
 use super::ApiResult;
 use crate::planning::Planner;
+use crate::planning::listing::Listing;
 use crate::planning::{JobRow, JobState, now_s};
 use crate::service::AppState;
 
@@ -38,16 +40,16 @@ pub fn job_view(job: JobRow) -> JobView {
     JobView { job, progress, seconds_left }
 }
 
-pub async fn list_jobs(State(s): State<AppState>) -> ApiResult<Json<Value>> {
-    let jobs: Vec<JobView> = s.planner.jobs().await?.into_iter().map(job_view).collect();
-    Ok(Json(json!({ "jobs": jobs })))
+/// The jobs, newest first, a page at a time, optionally of one state.
+pub async fn list_jobs(State(s): State<AppState>, q: super::ListQuery) -> ApiResult<Json<Value>> {
+    super::list(&s, q, Listing::Jobs { state: None }, "jobs", |p, id| async move { Ok(json!(job_view(p.job(id).await?))) }).await
 }
 
-pub async fn get_job(State(s): State<AppState>, Path(id): Path<i64>) -> ApiResult<Json<JobView>> {
+pub async fn get_job(State(s): State<AppState>, super::Id(id): super::Id) -> ApiResult<Json<JobView>> {
     Ok(Json(job_view(s.planner.job(id).await?)))
 }
 
-pub async fn cancel_job(State(s): State<AppState>, Path(id): Path<i64>) -> ApiResult<Json<JobView>> {
+pub async fn cancel_job(State(s): State<AppState>, super::Id(id): super::Id) -> ApiResult<Json<JobView>> {
     Ok(Json(job_view(s.planner.cancel_job(id).await?)))
 }
 
@@ -64,7 +66,7 @@ struct Watch {
 /// finished, failed or cancelled job.
 pub async fn job_events(
     State(s): State<AppState>,
-    Path(id): Path<i64>,
+    super::Id(id): super::Id,
 ) -> ApiResult<Sse<impl futures_util::Stream<Item = Result<Event, std::convert::Infallible>>>> {
     s.planner.job(id).await?;
     let watch = Watch { planner: s.planner.clone(), id, last: None, finished: false };
@@ -83,6 +85,8 @@ pub async fn job_events(
             }
             tokio::time::sleep(EVENTS_POLL).await;
         }
-    });
+    })
+    // Ended for good after its last event, however often a layer polls it (see impacts_body).
+    .fuse();
     Ok(Sse::new(stream).keep_alive(KeepAlive::default()))
 }

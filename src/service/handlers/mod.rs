@@ -13,6 +13,13 @@ use super::error::ApiError;
 
 pub(crate) type ApiResult<T> = Result<T, ApiError>;
 
+/// A created (201) or accepted (202) resource: its status, its `Location` and its body.
+pub(crate) type Created = (axum::http::StatusCode, [(axum::http::HeaderName, String); 1], axum::Json<serde_json::Value>);
+
+pub(crate) fn created(status: axum::http::StatusCode, location: String, body: serde_json::Value) -> Created {
+    (status, [(axum::http::header::LOCATION, location)], axum::Json(body))
+}
+
 /// The API's answer to a route it does not have.
 pub async fn not_found() -> ApiError {
     ApiError::NotFound("no such route".into())
@@ -22,3 +29,45 @@ pub async fn not_found() -> ApiError {
 fn accepts_csv(headers: &axum::http::HeaderMap) -> bool {
     headers.get(axum::http::header::ACCEPT).and_then(|v| v.to_str().ok()).is_some_and(|a| a.contains("text/csv"))
 }
+
+/// The id in a resource's path (`/api/jobs/{id}`), refused with a problem naming `id` when it is
+/// not a whole number (axum's own rejection is plain text and names no field).
+pub struct Id(pub i64);
+
+impl<S: Send + Sync> axum::extract::FromRequestParts<S> for Id {
+    type Rejection = ApiError;
+
+    async fn from_request_parts(parts: &mut axum::http::request::Parts, state: &S) -> Result<Self, ApiError> {
+        let axum::extract::Path(raw) = axum::extract::Path::<String>::from_request_parts(parts, state)
+            .await
+            .map_err(|e| ApiError::BadRequest { field: Some("id".into()), message: format!("id: {}", e.body_text()) })?;
+        raw.parse::<i64>().map(Id).map_err(|_| ApiError::BadRequest {
+            field: Some("id".into()),
+            message: format!("id: a resource id is a whole number, not `{}`", raw.chars().take(40).collect::<String>()),
+        })
+    }
+}
+
+/// A list route's answer: `{"<key>": [item of each id on the page], "next": cursor or null}`.
+async fn list<F, Fut>(
+    s: &super::AppState,
+    query: ListQuery,
+    listing: crate::planning::listing::Listing,
+    key: &str,
+    item: F,
+) -> ApiResult<axum::Json<serde_json::Value>>
+where
+    F: Fn(crate::planning::Planner, i64) -> Fut,
+    Fut: std::future::Future<Output = ApiResult<serde_json::Value>>,
+{
+    let request = super::pages::page_request(query, listing)?;
+    let page = s.planner.list(request.listing, request.after, request.limit).await?;
+    let mut items = Vec::with_capacity(page.ids.len());
+    for &id in &page.ids {
+        items.push(item(s.planner.clone(), id).await?);
+    }
+    Ok(axum::Json(serde_json::json!({ key: items, "next": super::pages::next(request.listing, &page) })))
+}
+
+/// A list route's query, or why it could not be read (refused by [`super::pages::page_request`]).
+type ListQuery = Result<axum::extract::Query<super::pages::ListQuery>, axum::extract::rejection::QueryRejection>;

@@ -1,7 +1,7 @@
 //! `/api/rockets`: stored designs, with the mass properties of the ideal rocket.
 
 use axum::Json;
-use axum::extract::{Path, State};
+use axum::extract::State;
 use axum::http::StatusCode;
 use serde::Deserialize;
 use serde_json::{Value, json};
@@ -39,17 +39,19 @@ pub struct RocketBody {
     design: RocketDesign,
 }
 
-pub async fn create_rocket(State(s): State<AppState>, ApiJson(body): ApiJson<RocketBody>) -> ApiResult<(StatusCode, Json<Value>)> {
+pub async fn create_rocket(State(s): State<AppState>, ApiJson(body): ApiJson<RocketBody>) -> ApiResult<super::Created> {
     let r = s.planner.create_rocket(body.design).await?;
-    Ok((StatusCode::CREATED, Json(render(&r))))
+    Ok(super::created(StatusCode::CREATED, format!("/api/rockets/{}", r.id), render(&r)))
 }
 
-pub async fn get_rocket(State(s): State<AppState>, Path(id): Path<i64>) -> ApiResult<Json<Value>> {
+pub async fn get_rocket(State(s): State<AppState>, super::Id(id): super::Id) -> ApiResult<Json<Value>> {
     Ok(Json(render(&s.planner.rocket(id).await?)))
 }
 
-pub async fn list_rockets(State(s): State<AppState>) -> ApiResult<Json<Value>> {
-    let items: Vec<Value> =
-        s.planner.rockets().await?.iter().map(|r| json!({ "id": r.id, "name": r.design.name, "created_at": r.created_at })).collect();
-    Ok(Json(json!({ "rockets": items })))
+pub async fn list_rockets(State(s): State<AppState>, q: super::ListQuery) -> ApiResult<Json<Value>> {
+    super::list(&s, q, crate::planning::listing::Listing::Rockets, "rockets", |p, id| async move {
+        let r = p.rocket(id).await?;
+        Ok(json!({ "id": r.id, "name": r.design.name, "created_at": r.created_at }))
+    })
+    .await
 }

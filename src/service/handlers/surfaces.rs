@@ -2,7 +2,7 @@
 //! mixed plans; the runs are ordinary evaluation jobs (and share their cache).
 
 use axum::Json;
-use axum::extract::{Path, State};
+use axum::extract::State;
 use axum::http::StatusCode;
 use serde_json::{Value, json};
 
@@ -20,14 +20,20 @@ pub fn render(s: &SurfaceRecord) -> Value {
     json!({ "id": s.id, "state": state, "created_at": s.created_at, "request": s.request, "runs_done": done, "runs_total": total, "result": result })
 }
 
-pub async fn create_surface(State(s): State<AppState>, ApiJson(body): ApiJson<SurfaceBody>) -> ApiResult<(StatusCode, Json<Value>)> {
+pub async fn create_surface(State(s): State<AppState>, ApiJson(body): ApiJson<SurfaceBody>) -> ApiResult<super::Created> {
     let id = s.planner.ensure_surface(&body).await?;
     let surface = s.planner.surface(id).await?;
     let status = if matches!(surface.state, SurfaceState::Done(_)) { StatusCode::OK } else { StatusCode::ACCEPTED };
-    Ok((status, Json(render(&surface))))
+    Ok(super::created(status, format!("/api/surfaces/{}", surface.id), render(&surface)))
 }
 
-pub async fn get_surface(State(s): State<AppState>, Path(id): Path<i64>) -> ApiResult<Json<Value>> {
+/// The surfaces, oldest first, a page at a time.
+pub async fn list_surfaces(State(s): State<AppState>, q: super::ListQuery) -> ApiResult<Json<Value>> {
+    super::list(&s, q, crate::planning::listing::Listing::Surfaces, "surfaces", |p, id| async move { Ok(render(&p.surface(id).await?)) })
+        .await
+}
+
+pub async fn get_surface(State(s): State<AppState>, super::Id(id): super::Id) -> ApiResult<Json<Value>> {
     Ok(Json(render(&s.planner.surface(id).await?)))
 }
 
@@ -42,7 +48,7 @@ pub struct ContributionsBody {
 /// surface, each term's share of the range and drift variances and of the area, largest first.
 pub async fn contributions(
     State(s): State<AppState>,
-    Path(id): Path<i64>,
+    super::Id(id): super::Id,
     ApiJson(body): ApiJson<ContributionsBody>,
 ) -> ApiResult<Json<Value>> {
     let surface = s

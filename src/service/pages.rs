@@ -1,0 +1,127 @@
+//! The list routes' paging: `?limit=` (1 to 100, default 50) and an opaque `?cursor=` taken from
+//! the previous page's `next`, which is null on the last page. Unknown parameters are refused
+//! with 400, naming the parameter.
+//!
+//! A cursor is the list's name and the last id seen, base64url-encoded: opaque to clients, so the
+//! order or key behind it can change; a cursor of one list is refused by another.
+
+use axum::extract::Query;
+use axum::extract::rejection::QueryRejection;
+use base64::Engine;
+use base64::engine::general_purpose::URL_SAFE_NO_PAD;
+use serde::Deserialize;
+
+use super::error::ApiError;
+use crate::planning::JobState;
+use crate::planning::listing::{DEFAULT_PAGE, IdPage, Listing, MAX_PAGE};
+
+/// The query of a list route: paging, and the filters some lists have.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ListQuery {
+    limit: Option<String>,
+    cursor: Option<String>,
+    state: Option<String>,
+    cost_table_id: Option<String>,
+}
+
+/// A list request, checked.
+pub struct PageRequest {
+    pub listing: Listing,
+    pub after: Option<i64>,
+    pub limit: usize,
+}
+
+fn bad(field: &str, message: String) -> ApiError {
+    ApiError::BadRequest { field: Some(field.into()), message: format!("{field}: {message}") }
+}
+
+fn name(listing: Listing) -> &'static str {
+    match listing {
+        Listing::Rockets => "rockets",
+        Listing::CostTables => "cost_tables",
+        Listing::Evaluations => "evaluations",
+        Listing::Surfaces => "surfaces",
+        Listing::Goals { .. } => "optimisations",
+        Listing::Jobs { .. } => "jobs",
+    }
+}
+
+pub fn cursor(listing: Listing, after: i64) -> String {
+    URL_SAFE_NO_PAD.encode(format!("{}:{after}", name(listing)))
+}
+
+fn decode_cursor(listing: Listing, text: &str) -> Result<i64, ApiError> {
+    let refused = || bad("cursor", "not a cursor of this list; pass the `next` of the page before".into());
+    let raw = URL_SAFE_NO_PAD.decode(text).map_err(|_| refused())?;
+    let raw = String::from_utf8(raw).map_err(|_| refused())?;
+    let (list, id) = raw.split_once(':').ok_or_else(refused)?;
+    if list != name(listing) {
+        return Err(refused());
+    }
+    id.parse().map_err(|_| refused())
+}
+
+/// Parses a list query for `listing` (whose filters are those of its kind; a filter another list
+/// has is refused here too).
+pub fn page_request(query: Result<Query<ListQuery>, QueryRejection>, listing: Listing) -> Result<PageRequest, ApiError> {
+    let Query(q) = query.map_err(|e| {
+        let text = e.body_text();
+        // serde's words: "unknown field `x`, expected one of ..."
+        let field = text.split('`').nth(1).unwrap_or("query").to_string();
+        ApiError::BadRequest { field: Some(field.clone()), message: format!("{field}: not a parameter of this list ({text})") }
+    })?;
+    let limit = match q.limit.as_deref() {
+        None => DEFAULT_PAGE,
+        Some(l) => match l.parse::<usize>() {
+            Ok(n) if (1..=MAX_PAGE).contains(&n) => n,
+            _ => return Err(bad("limit", format!("must be a whole number from 1 to {MAX_PAGE}, not `{l}`"))),
+        },
+    };
+    let listing = match listing {
+        Listing::Jobs { .. } => Listing::Jobs {
+            state: q
+                .state
+                .as_deref()
+                .map(|s| s.parse::<JobState>().map_err(|_| bad("state", "must be queued, running, done, failed or cancelled".into())))
+                .transpose()?,
+        },
+        Listing::Goals { .. } => Listing::Goals {
+            cost_table_id: q
+                .cost_table_id
+                .as_deref()
+                .map(|s| s.parse::<i64>().map_err(|_| bad("cost_table_id", "must be a cost table's id (a whole number)".into())))
+                .transpose()?,
+        },
+        other => other,
+    };
+    if q.state.is_some() && !matches!(listing, Listing::Jobs { .. }) {
+        return Err(bad("state", "only the job list filters by state".into()));
+    }
+    if q.cost_table_id.is_some() && !matches!(listing, Listing::Goals { .. }) {
+        return Err(bad("cost_table_id", "only the optimisation list filters by cost table".into()));
+    }
+    let after = q.cursor.as_deref().map(|c| decode_cursor(listing, c)).transpose()?;
+    Ok(PageRequest { listing, after, limit })
+}
+
+/// The `next` member of a page: the cursor of the following page, or null on the last.
+pub fn next(listing: Listing, page: &IdPage) -> serde_json::Value {
+    page.next_after.map_or(serde_json::Value::Null, |after| serde_json::Value::String(cursor(listing, after)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_cursor_comes_back_to_its_id_on_its_own_list_only() {
+        let jobs = Listing::Jobs { state: None };
+        let c = cursor(jobs, 150);
+        assert_eq!(decode_cursor(jobs, &c).unwrap(), 150);
+        assert!(decode_cursor(Listing::Rockets, &c).is_err());
+        for bad in ["", "!!", "am9iczp4", &URL_SAFE_NO_PAD.encode("jobs")] {
+            assert!(decode_cursor(jobs, bad).is_err(), "{bad}");
+        }
+    }
+}

@@ -1,0 +1,68 @@
+//! Property checks of the served spec: schemathesis (from PyPI) reads `/api/openapi.yaml` from a
+//! running server, generates requests from it (valid and invalid, and stateful sequences that
+//! follow the ids one answer gives to the next request), and checks every response against the
+//! spec: no 5xx, only documented statuses, the documented media types and headers, bodies that
+//! validate against their schemas. Fixed seed, bounded time.
+//!
+//! What is not checked, and why: whether every request the schemas allow is accepted
+//! (`positive_data_acceptance`) and every one they refuse is refused (`negative_data_rejection`).
+//! Some of our rules depend on stored data a static schema cannot hold: a mix must name every
+//! characteristic of *its rocket's* design, a target range must lie within *that rocket's* reach,
+//! a `cost_table_id` must exist (422 with the field). The static limits (ranges, lengths, required
+//! members) are in the spec and `tests/openapi.rs` holds the server to them.
+//!
+//! Needs `schemathesis` on the PATH (`pip install schemathesis`; `.ci/run` installs it). Without
+//! it the test says so and passes, unless `TOLPLAN_REQUIRE_SCHEMATHESIS` is set (as in CI), when it
+//! fails.
+
+use std::process::Command;
+
+mod common;
+
+/// The checks that judge responses (schemathesis' names).
+const CHECKS: &str =
+    "not_a_server_error,status_code_conformance,content_type_conformance,response_headers_conformance,response_schema_conformance";
+/// Seconds schemathesis may run, and examples per operation: about 1.5 min on this 2-core machine.
+const MAX_TIME_S: u32 = 90;
+const MAX_EXAMPLES: u32 = 25;
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn generated_requests_get_responses_that_keep_to_the_served_spec() {
+    if Command::new("schemathesis").arg("--version").output().is_err() {
+        assert!(std::env::var_os("TOLPLAN_REQUIRE_SCHEMATHESIS").is_none(), "schemathesis is not on the PATH (pip install schemathesis)");
+        eprintln!("SKIPPED: schemathesis is not on the PATH; `pip install schemathesis` to run the property checks of the spec");
+        return;
+    }
+    let mut config = common::config("schemathesis", "run", Some("st-token"));
+    // Generated evaluations may ask for 100 000 rockets each: a small queue answers 429 (documented)
+    // instead of running them all.
+    config.max_queue = 20;
+    let base = common::start(config).await;
+    let report = std::env::temp_dir().join(format!("tolplan-schemathesis-{}", std::process::id()));
+    std::fs::create_dir_all(&report).unwrap();
+    let out = tokio::task::spawn_blocking(move || {
+        Command::new("schemathesis")
+            // Its cache (`.schemathesis/`) goes there too, not into the checkout.
+            .current_dir(&report)
+            .args(["run", &format!("{base}/api/openapi.yaml"), "--url", &base])
+            .args(["-H", "Authorization: Bearer st-token"])
+            .args(["--checks", CHECKS, "--seed", "1", "--workers", "1", "--no-color"])
+            .args(["--max-time", &MAX_TIME_S.to_string(), "--max-examples", &MAX_EXAMPLES.to_string()])
+            .args(["--generation-database", "none", "--report-dir", report.to_str().unwrap()])
+            .output()
+            .unwrap()
+    })
+    .await
+    .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let summary: Vec<&str> = stdout.lines().skip_while(|l| !l.contains("SUMMARY")).collect();
+    eprintln!("{}", summary.join("\n"));
+    assert!(out.status.success(), "schemathesis found responses that break the spec:\n{stdout}\n{}", String::from_utf8_lossy(&out.stderr));
+    // It read the whole spec (it counts 26 operations of its 27 as of schemathesis 4.32: the floor
+    // catches a spec it could not read), and both generating phases passed on every one.
+    let line = stdout.lines().find_map(|l| l.trim().strip_prefix("Operations:")).unwrap_or_default().to_string();
+    let counts: Vec<usize> = line.split(|c: char| !c.is_ascii_digit()).filter_map(|n| n.parse().ok()).collect();
+    assert!(counts.len() == 2 && counts[0] == counts[1] && counts[0] >= 26, "operations: {line}\n{stdout}");
+    let passed = format!("{} passed", counts[0]);
+    assert!(stdout.matches(&passed).count() >= 2, "coverage and fuzzing did not pass on all {} operations:\n{stdout}", counts[0]);
+}
