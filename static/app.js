@@ -140,6 +140,19 @@ async function api(method, path, body) {
 }
 const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
 
+/** Every item of a paged list (`{key: [...], next}`), following `next` 100 at a time. */
+async function listAll(path, key) {
+  const items = [];
+  let cursor = null;
+  do {
+    const query = `?limit=100${cursor ? `&cursor=${encodeURIComponent(cursor)}` : ""}`;
+    const { data } = await api("GET", path + query);
+    items.push(...(data[key] ?? []));
+    cursor = data.next;
+  } while (cursor);
+  return { data: { [key]: items } };
+}
+
 // ---------------------------------------------------------------- view switching
 function showView(which) {
   for (const [tab, view] of [["tab-plan", "plan-view"], ["tab-cost", "cost-view"]]) {
@@ -451,7 +464,7 @@ function tableFromForm() {
 }
 
 async function loadTables(select) {
-  const { data } = await api("GET", "/api/cost-tables");
+  const { data } = await listAll("/api/cost-tables", "cost_tables");
   const sel = $("cost-table");
   sel.replaceChildren(el("option", { value: "", text: "(a new table)" }));
   for (const t of data.cost_tables) sel.append(el("option", { value: t.id, text: `${t.name} (version ${t.version})` }));
@@ -571,7 +584,7 @@ async function saveTable(ev) {
 let currentGoal = null;
 
 async function loadGoals(select) {
-  const { data } = await api("GET", "/api/optimisations");
+  const { data } = await listAll("/api/optimisations", "optimisations");
   const sel = $("goal");
   sel.replaceChildren(el("option", { value: "", text: "(a new goal)" }));
   for (const g of data.optimisations) sel.append(el("option", { value: g.id, text: `${g.name} (table ${g.cost_table_id})` }));
@@ -737,7 +750,7 @@ async function renderHistory(id) {
 const rocketId = () => ($("rocket").value ? Number($("rocket").value) : null);
 
 async function loadRockets(select) {
-  const { data } = await api("GET", "/api/rockets");
+  const { data } = await listAll("/api/rockets", "rockets");
   const sel = $("rocket");
   sel.replaceChildren(el("option", { value: "", text: "Reference 122 mm rocket (the paper's four characteristics)" }));
   for (const r of data.rockets ?? []) sel.append(el("option", { value: r.id, text: r.name ?? `rocket ${r.id}` }));
@@ -751,7 +764,7 @@ async function chooseRocket() {
   try {
     if ($("rocket").value === "example") {
       const design = await (await fetch(EXAMPLE_DESIGN)).json();
-      const stored = (await api("GET", "/api/rockets")).data.rockets.find((r) => r.name === design.name);
+      const stored = (await listAll("/api/rockets", "rockets")).data.rockets.find((r) => r.name === design.name);
       const id = stored ? stored.id : (await api("POST", "/api/rockets", { design })).data.id;
       await loadRockets(id);
     }
