@@ -199,16 +199,14 @@ fn nothing_points_outside_the_repository() {
     for dir in ["src", "docs", "static", "tests", "benches", "migrations"] {
         walk(&root.join(dir), &mut files);
     }
-    let outside = ["../shared", "shared/paper", "shared/docs", "/work/"];
+    // Built from parts, so that this list is not itself a path to somewhere else.
+    let (parent, shared) = ("..", "shared");
+    let outside = [format!("{parent}/{shared}"), format!("{shared}/paper"), format!("{shared}/docs"), format!("/{}/", "work")];
     let mut found = Vec::new();
     for f in &files {
         let text = std::fs::read_to_string(f).unwrap_or_default();
         for (n, line) in text.lines().enumerate() {
-            // This test's own list is the one place the strings may stand.
-            if f.ends_with("tests/architecture.rs") && line.contains("let outside") {
-                continue;
-            }
-            if outside.iter().any(|o| line.contains(o)) {
+            if outside.iter().any(|o| line.contains(o.as_str())) {
                 found.push(format!("{}:{}: {line}", f.strip_prefix(&root).unwrap().display(), n + 1));
             }
         }

@@ -133,7 +133,7 @@ async fn a_hundred_and_fifty_jobs_are_listed_in_pages_of_fifty_with_none_missing
     let mut url = format!("{base}/api/jobs?limit=50");
     let mut pages = 0;
     loop {
-        let page: Value = c.get(&url).send().await.unwrap().json().await.unwrap();
+        let page = common::get_json(&c, &url).await;
         let jobs = page["jobs"].as_array().unwrap();
         assert!(jobs.len() <= 50);
         seen.extend(jobs.iter().map(|j| j["id"].as_i64().unwrap()));
@@ -156,23 +156,16 @@ async fn a_hundred_and_fifty_jobs_are_listed_in_pages_of_fifty_with_none_missing
     assert!(seen.windows(2).all(|w| w[0] > w[1]), "newest first");
 
     // The default page is 50; the other lists page the same way.
-    let page: Value = c.get(format!("{base}/api/jobs")).send().await.unwrap().json().await.unwrap();
+    let page = common::get_json(&c, &format!("{base}/api/jobs")).await;
     assert_eq!(page["jobs"].as_array().unwrap().len(), 50);
-    let page: Value = c.get(format!("{base}/api/evaluations?limit=100")).send().await.unwrap().json().await.unwrap();
+    let page = common::get_json(&c, &format!("{base}/api/evaluations?limit=100")).await;
     assert_eq!(page["evaluations"].as_array().unwrap().len(), 100);
     assert!(page["evaluations"][0]["impacts"].is_null());
-    let rest: Value = c
-        .get(format!("{base}/api/evaluations?limit=100&cursor={}", page["next"].as_str().unwrap()))
-        .send()
-        .await
-        .unwrap()
-        .json()
-        .await
-        .unwrap();
+    let rest = common::get_json(&c, &format!("{base}/api/evaluations?limit=100&cursor={}", page["next"].as_str().unwrap())).await;
     assert_eq!(rest["evaluations"].as_array().unwrap().len(), 55);
     assert!(rest["next"].is_null());
     // A filter: every job is queued or done by now, none failed.
-    let failed: Value = c.get(format!("{base}/api/jobs?state=failed")).send().await.unwrap().json().await.unwrap();
+    let failed = common::get_json(&c, &format!("{base}/api/jobs?state=failed")).await;
     assert_eq!(failed["jobs"].as_array().unwrap().len(), 0);
 
     // Unknown parameters, limits out of range, a cursor of another list and a foreign filter: 400.
@@ -300,23 +293,13 @@ async fn a_stale_if_match_gets_412_and_an_identical_put_writes_nothing() {
 
 #[test]
 fn the_built_binary_serves_its_page_from_any_directory() {
-    use std::io::{BufRead, BufReader, Read, Write};
-    use std::process::{Command, Stdio};
+    use std::io::{Read, Write};
     let dir = std::env::temp_dir().join(format!("tolplan-conventions-{}-elsewhere", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     // No static/ here, and the database in this directory: nothing of the checkout is at hand.
-    let mut child = Command::new(env!("CARGO_BIN_EXE_tolplan"))
-        .args(["serve", "--bind", "127.0.0.1:0", "--db", "here.db"])
-        .current_dir(&dir)
-        .env("RUST_LOG", "warn")
-        .stdout(Stdio::piped())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    let mut line = String::new();
-    BufReader::new(child.stdout.take().unwrap()).read_line(&mut line).unwrap();
-    let addr = line.trim().strip_prefix("listening on http://").expect("the first line names the address").to_string();
+    let (mut child, base) = common::spawn_server_in(Some(&dir), std::path::Path::new("here.db"), &[], &[]);
+    let addr = base.strip_prefix("http://").unwrap().to_string();
     let get = |path: &str| {
         let mut s = std::net::TcpStream::connect(&addr).unwrap();
         write!(s, "GET {path} HTTP/1.1\r\nhost: x\r\nconnection: close\r\n\r\n").unwrap();
@@ -350,15 +333,7 @@ fn the_built_binary_serves_its_page_from_any_directory() {
 async fn a_goal_posted_again_with_its_idempotency_key_is_the_same_goal() {
     let base = common::start(common::config("conventions", "idempotency", None)).await;
     let c = Client::new();
-    let t: Value = c
-        .post(format!("{base}/api/cost-tables"))
-        .json(&json!({"name": "t", "table": common::table(95.0)}))
-        .send()
-        .await
-        .unwrap()
-        .json()
-        .await
-        .unwrap();
+    let t = common::post_table(&c, &base, "t").await;
     let goal = json!({"cost_table_id": t["id"], "target_area_m2": 60000.0, "samples": 8});
     let post = |key: &'static str, body: Value| {
         let (c, url) = (c.clone(), format!("{base}/api/optimisations"));
@@ -375,7 +350,7 @@ async fn a_goal_posted_again_with_its_idempotency_key_is_the_same_goal() {
     }
     assert_eq!(ids.len(), 1, "one goal: {ids:?}");
     assert_eq!(replayed, 4, "the four after the first are replays");
-    let listed: Value = c.get(format!("{base}/api/optimisations")).send().await.unwrap().json().await.unwrap();
+    let listed = common::get_json(&c, &format!("{base}/api/optimisations")).await;
     assert_eq!(listed["optimisations"].as_array().unwrap().len(), 1);
     // The key with another body is refused; a new key is a new goal.
     let mut other = goal.clone();

@@ -2,7 +2,7 @@
 //! the previous page's `next`, which is null on the last page. Unknown parameters are refused
 //! with 400, naming the parameter.
 //!
-//! A cursor is the list's name and the last id seen, base64url-encoded: opaque to clients, so the
+//! A cursor is the list's table and the last id seen, base64url-encoded: opaque to clients, so the
 //! order or key behind it can change; a cursor of one list is refused by another.
 
 use axum::extract::Query;
@@ -36,19 +36,8 @@ fn bad(field: &str, message: String) -> ApiError {
     ApiError::BadRequest { field: Some(field.into()), message: format!("{field}: {message}") }
 }
 
-fn name(listing: Listing) -> &'static str {
-    match listing {
-        Listing::Rockets => "rockets",
-        Listing::CostTables => "cost_tables",
-        Listing::Evaluations => "evaluations",
-        Listing::Surfaces => "surfaces",
-        Listing::Goals { .. } => "optimisations",
-        Listing::Jobs { .. } => "jobs",
-    }
-}
-
 pub fn cursor(listing: Listing, after: i64) -> String {
-    URL_SAFE_NO_PAD.encode(format!("{}:{after}", name(listing)))
+    URL_SAFE_NO_PAD.encode(format!("{}:{after}", listing.table()))
 }
 
 fn decode_cursor(listing: Listing, text: &str) -> Result<i64, ApiError> {
@@ -56,7 +45,7 @@ fn decode_cursor(listing: Listing, text: &str) -> Result<i64, ApiError> {
     let raw = URL_SAFE_NO_PAD.decode(text).map_err(|_| refused())?;
     let raw = String::from_utf8(raw).map_err(|_| refused())?;
     let (list, id) = raw.split_once(':').ok_or_else(refused)?;
-    if list != name(listing) {
+    if list != listing.table() {
         return Err(refused());
     }
     id.parse().map_err(|_| refused())

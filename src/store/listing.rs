@@ -23,7 +23,8 @@ pub enum Listing {
 }
 
 impl Listing {
-    fn table(self) -> &'static str {
+    /// The table listed (also what a page cursor names, see `service::pages`).
+    pub fn table(self) -> &'static str {
         match self {
             Listing::Rockets => "rockets",
             Listing::CostTables => "cost_tables",

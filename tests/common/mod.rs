@@ -51,9 +51,23 @@ pub async fn start(config: ServeConfig) -> String {
 /// Starts the built `tolplan serve` on port 0 on `db`, with `args` added and `envs` set; returns
 /// the child and its base URL (from its first line).
 pub fn spawn_server(db: &std::path::Path, args: &[&str], envs: &[(&str, &str)]) -> (std::process::Child, String) {
+    spawn_server_in(None, db, args, envs)
+}
+
+/// As [`spawn_server`], started in the directory `dir` when given (`db` then may be relative to it).
+pub fn spawn_server_in(
+    dir: Option<&std::path::Path>,
+    db: &std::path::Path,
+    args: &[&str],
+    envs: &[(&str, &str)],
+) -> (std::process::Child, String) {
     use std::io::{BufRead, BufReader};
     use std::process::{Command, Stdio};
-    let mut child = Command::new(env!("CARGO_BIN_EXE_tolplan"))
+    let mut command = Command::new(env!("CARGO_BIN_EXE_tolplan"));
+    if let Some(dir) = dir {
+        command.current_dir(dir);
+    }
+    let mut child = command
         .args(["serve", "--bind", "127.0.0.1:0", "--db", db.to_str().unwrap()])
         .args(args)
         .env("RUST_LOG", "warn")
@@ -77,4 +91,15 @@ pub fn table(nozzle_sq: f64) -> serde_json::Value {
         {"step": "propellant", "levels": levels([20.0, 32.0, 55.0])},
         {"step": "nozzle", "levels": levels([40.0, nozzle_sq, 260.0])},
     ]})
+}
+
+/// GET `url`, its body as JSON.
+pub async fn get_json(c: &reqwest::Client, url: &str) -> serde_json::Value {
+    c.get(url).send().await.unwrap().json().await.unwrap()
+}
+
+/// Stores [`table`]`(95.0)` under `name`; its record.
+pub async fn post_table(c: &reqwest::Client, base: &str, name: &str) -> serde_json::Value {
+    let body = serde_json::json!({"name": name, "table": table(95.0)});
+    c.post(format!("{base}/api/cost-tables")).json(&body).send().await.unwrap().json().await.unwrap()
 }
