@@ -1,6 +1,7 @@
-// tolplan's planning page: plain JavaScript and SVG, no libraries, nothing from the network but
-// this server's /api. Two views: plan a mix (evaluate, compare up to three), and costs and the
-// optimum (edit a cost table, solve a goal, follow its re-optimisations).
+// tolplan's planning page: plain JavaScript and SVG (common.js, charts.js), nothing from the network
+// but this server. Two views as ARIA tabs: plan a mix (evaluate, compare up to three, kept over a
+// reload), and costs and the optimum (edit a cost table, solve a goal, follow its re-optimisations,
+// print its report). News of an action appears under the button that started it, and is announced.
 "use strict";
 
 // The characteristics of the design being planned, as its document lists them (name, label, kind,
@@ -13,156 +14,133 @@ const UNIT = { deg: "°", mm: "mm", kg: "kg", percent: "%" };
 const LEVEL_CP = { LQ: 0.8335, SQ: 1.165, HQ: 1.835 };
 const COLORS = ["#0b5cad", "#c2410c", "#15803d"];
 const MAX_PLANS = 3;
-const $ = (id) => document.getElementById(id);
+const PLANS_KEY = "tolplan-plans";
+const ROCKET_KEY = "tolplan-rocket";
 
-// ---------------------------------------------------------------- formatting
-function fmt(x, digits = 0) {
-  if (x === null || x === undefined || !Number.isFinite(x)) return "—";
-  const s = Math.abs(x).toFixed(digits);
-  const [int, frac] = s.split(".");
-  const grouped = int.replace(/\B(?=(\d{3})+(?!\d))/g, "\u202f");
-  return (x < 0 ? "−" : "") + grouped + (frac ? "." + frac : "");
-}
-function el(tag, attrs = {}, ...children) {
-  const e = document.createElement(tag);
-  for (const [k, v] of Object.entries(attrs)) {
-    if (k === "text") e.textContent = v;
-    else if (k.startsWith("data")) e.setAttribute(k.replace(/[A-Z]/g, (c) => "-" + c.toLowerCase()), v);
-    else e.setAttribute(k, v);
-  }
-  for (const c of children) e.append(c);
-  return e;
-}
-function svgEl(tag, attrs = {}) {
-  const e = document.createElementNS("http://www.w3.org/2000/svg", tag);
-  for (const [k, v] of Object.entries(attrs)) e.setAttribute(k, v);
-  return e;
+// ---------------------------------------------------------------- messages and field errors
+/** Only for what belongs to no form (the lists failing to load); a form's news goes under its button. */
+function showMessage(text) {
+  $("message").textContent = text;
+  $("message").hidden = false;
 }
 
-// ---------------------------------------------------------------- messages
-function showMessage(text, kind = "error") {
-  const m = $("message");
-  m.textContent = text;
-  m.className = kind === "info" ? "info" : "";
-  m.hidden = false;
-}
-function clearMessage() {
+function clearErrors(scope) {
   $("message").hidden = true;
-  document.querySelectorAll('[aria-invalid="true"]').forEach((e) => e.removeAttribute("aria-invalid"));
+  for (const e of scope.querySelectorAll(".field-error[data-for]")) e.remove();
+  for (const e of scope.querySelectorAll('[aria-invalid="true"]')) {
+    e.removeAttribute("aria-invalid");
+    e.removeAttribute("aria-describedby");
+  }
 }
 
-/** Shows an API error as something to act on, and marks the input it names. Nothing typed is cleared. */
-function showError(err, formId) {
+/** Puts `text` beside `input` (under it, in its field) and marks the input; focus goes to the first. */
+function fieldError(input, text, focus = true) {
+  const host = input.closest(".field, .level-row, .quality") ?? input.parentElement;
+  const id = `${input.id}-error`;
+  $(id)?.remove();
+  const note = el("p", { id, class: "field-error", dataFor: input.id, dataTestid: "field-error", text });
+  if (host.classList.contains("level-row")) host.after(note);
+  else host.append(note);
+  input.setAttribute("aria-invalid", "true");
+  input.setAttribute("aria-describedby", id);
+  if (focus) input.focus();
+}
+
+const sentence = (s) => (s ? s[0].toUpperCase() + s.slice(1) + (/[.!?]$/.test(s) ? "" : ".") : s);
+
+/**
+ * The server's detail in the user's words: its rules ("must be between 4 and 100000") read as they
+ * are; a parser's text (a value of the wrong type) becomes what to type.
+ */
+function plainWords(detail, input, field) {
+  // "target_area_m2: must be …" beside the Target area field reads as "Must be …".
+  const name = field?.split(".").pop();
+  for (const prefix of [field, name]) if (prefix && detail.startsWith(prefix + ": ")) detail = detail.slice(prefix.length + 2);
+  if (/invalid type|expected (f64|u64|i64|u32|a number|an integer)|at line \d+ column \d+|invalid value/.test(detail)) {
+    return input?.dataset.words ? `Enter ${input.dataset.words}.` : "Enter a number here.";
+  }
+  return sentence(detail.replace(/\b(\d{5,})\b/g, (n) => fmt(Number(n))));
+}
+
+/** Checks a form's fields by their data-rule before anything is sent: a blank or a word where a number goes. */
+function checkFields(form) {
+  let first = null;
+  for (const input of form.querySelectorAll("[data-rule]")) {
+    if (input.hidden || input.closest("[hidden]")) continue;
+    const v = input.value.trim(), rule = input.dataset.rule;
+    if (rule === "integer-or-blank" && v === "") continue;
+    const n = Number(v);
+    const bad = v === "" || !Number.isFinite(n) || (rule.startsWith("integer") && !Number.isInteger(n));
+    if (bad) {
+      fieldError(input, `Enter ${input.dataset.words ?? "a number"}.`, false);
+      first ??= input;
+    }
+  }
+  return first === null;
+}
+
+/** Whether the form has fields to correct before it is sent: they are marked, the first focused. */
+function refused(form, news) {
+  if (checkFields(form)) return false;
+  warn(news, "Some values need correcting; they are marked.");
+  form.querySelector('[aria-invalid="true"]').focus();
+  return true;
+}
+
+/** Shows an API error beside the input it names, or under the form's button; nothing typed is cleared. */
+function showError(err, form, news) {
   if (!(err instanceof ApiError)) {
-    showMessage(`Could not reach the server (${err.message}). Check that tolplan serve is running, then try again.`);
+    warn(news, `Could not reach the server (${err.message}). Check that tolplan serve is running, then try again.`);
     return;
   }
-  let input = null;
-  if (err.field) {
-    const scope = formId ? $(formId) : document;
-    input = [...scope.querySelectorAll("[data-field]")].find((i) => err.field === i.dataset.field || err.field.endsWith("." + i.dataset.field) || err.field.endsWith(i.dataset.field));
-    if (input) {
-      input.setAttribute("aria-invalid", "true");
-      input.focus();
-    }
+  const input = err.field ? [...form.querySelectorAll("[data-field]")].find((i) => !i.hidden && (err.field === i.dataset.field || err.field.endsWith("." + i.dataset.field))) : null;
+  if (input) {
+    warn(news, "One value needs correcting; it is marked.");
+    fieldError(input, plainWords(err.message, input, err.field));
+    return;
   }
-  const what = input ? (document.querySelector(`label[for="${input.id}"]`)?.textContent ?? input.getAttribute("aria-label") ?? err.field) : err.field;
   const advice = {
-    400: "Correct the value and submit again.",
     401: "Give the server's API token.",
-    404: "It may have been removed; reload the lists.",
+    404: "It may have been removed; reload the page.",
     409: "Wait until it is ready, then try again.",
     413: "The request is too large.",
-    422: "Correct the value and submit again.",
     429: "The server is busy; try again in a few seconds.",
-  }[err.status] ?? "Try again; if it persists, see the server's log.";
-  showMessage(`${what ? what + ": " : ""}${err.message}. ${advice}`);
+  }[err.status] ?? (err.status >= 500 ? "Try again; if it persists, see the server's log." : "");
+  warn(news, `${sentence(plainWords(err.message))} ${advice}`.trim());
 }
 
-// ---------------------------------------------------------------- the API
-// Errors are RFC 9457 problems: {type, title, status, detail, code, field}.
-class ApiError extends Error {
-  constructor(status, body) {
-    super(body?.detail ?? `HTTP ${status}`);
-    this.status = status;
-    this.code = body?.code;
-    this.field = body?.field;
-  }
+function warn(news, text) {
+  say(news, text);
+  news.className = "bad";
 }
 
-let askingToken = null;
-function askToken() {
-  if (askingToken) return askingToken;
-  askingToken = new Promise((resolve) => {
-    const d = $("token-dialog");
-    const done = (ok) => {
-      d.close();
-      askingToken = null;
-      resolve(ok);
-    };
-    $("token-form").onsubmit = (ev) => {
-      ev.preventDefault();
-      sessionStorage.setItem("tolplan-token", $("token-input").value);
-      done(true);
-    };
-    $("token-cancel").onclick = () => done(false);
-    d.showModal();
-    $("token-input").focus();
-  });
-  return askingToken;
+function say(news, text) {
+  news.textContent = text;
+  news.className = "";
+  // The news of an action is shown where the user acted: brought into view if it is below the fold.
+  news.closest(".status")?.scrollIntoView({ block: "nearest" });
 }
 
-/** A request with a text body of the given type (the CSV cost tables); answered in JSON. */
-async function apiText(method, path, text, type) {
-  const headers = { accept: "application/json", "content-type": type };
-  const token = sessionStorage.getItem("tolplan-token");
-  if (token) headers.authorization = `Bearer ${token}`;
-  const res = await fetch(path, { method, headers, body: text });
-  const data = await res.json().catch(() => null);
-  if (!res.ok) throw new ApiError(res.status, data);
-  return { status: res.status, data };
-}
-
-async function api(method, path, body) {
-  for (let attempt = 0; attempt < 3; attempt++) {
-    const headers = { accept: "application/json" };
-    const token = sessionStorage.getItem("tolplan-token");
-    if (token) headers.authorization = `Bearer ${token}`;
-    if (body !== undefined) headers["content-type"] = "application/json";
-    const res = await fetch(path, { method, headers, body: body === undefined ? undefined : JSON.stringify(body) });
-    const data = await res.json().catch(() => null);
-    if (res.status === 401 && attempt < 2) {
-      if (await askToken()) continue;
-    }
-    if (!res.ok) throw new ApiError(res.status, data);
-    return { status: res.status, data };
-  }
-}
-const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
-
-/** Every item of a paged list (`{key: [...], next}`), following `next` 100 at a time. */
-async function listAll(path, key) {
-  const items = [];
-  let cursor = null;
-  do {
-    const query = `?limit=100${cursor ? `&cursor=${encodeURIComponent(cursor)}` : ""}`;
-    const { data } = await api("GET", path + query);
-    items.push(...(data[key] ?? []));
-    cursor = data.next;
-  } while (cursor);
-  return { data: { [key]: items } };
-}
-
-// ---------------------------------------------------------------- view switching
-function showView(which) {
-  for (const [tab, view] of [["tab-plan", "plan-view"], ["tab-cost", "cost-view"]]) {
+// ---------------------------------------------------------------- views, as ARIA tabs
+const TABS = ["tab-plan", "tab-cost"];
+function showView(which, focus = false) {
+  for (const tab of TABS) {
     const on = tab === which;
     $(tab).setAttribute("aria-selected", String(on));
-    $(view).hidden = !on;
+    $(tab).tabIndex = on ? 0 : -1;
+    $($(tab).getAttribute("aria-controls")).hidden = !on;
   }
+  if (focus) $(which).focus();
 }
-$("tab-plan").onclick = () => showView("tab-plan");
-$("tab-cost").onclick = () => showView("tab-cost");
+for (const tab of TABS) $(tab).onclick = () => showView(tab);
+$("tabs").onkeydown = (ev) => {
+  const k = TABS.indexOf(document.activeElement?.id);
+  if (k < 0) return;
+  const next = { ArrowRight: (k + 1) % TABS.length, ArrowLeft: (k + TABS.length - 1) % TABS.length, Home: 0, End: TABS.length - 1 }[ev.key];
+  if (next === undefined) return;
+  ev.preventDefault();
+  showView(TABS[next], true);
+};
 
 // ---------------------------------------------------------------- plan a mix
 /** "±0.1146 °" or "−0.25 … 0.5 kg": a characteristic's specification limits in its unit. */
@@ -183,16 +161,13 @@ function buildQualityGrid() {
   grid.replaceChildren();
   for (const c of CHARS) {
     const step = c.name;
-    grid.append(el("label", { for: `q-${step}`, text: c.label }));
     const sel = el("select", { id: `q-${step}`, dataField: `mix.${step}` });
     for (const [v, t] of [["LQ", "LQ (Cp 0.8335)"], ["SQ", "SQ (Cp 1.165)"], ["HQ", "HQ (Cp 1.835)"], ["none", "no error"], ["custom", "custom Cp"]]) sel.append(el("option", { value: v, text: t }));
-    const cp = el("input", { id: `cp-${step}`, type: "number", step: "any", value: "1.0", "aria-label": `${c.label}: custom Cp`, dataField: `mix.${step}`, hidden: "" });
+    const cp = el("input", { id: `cp-${step}`, type: "number", step: "any", value: "1.0", class: "cp", "aria-label": `${c.label}: custom Cp`, dataField: `mix.${step}`, dataRule: "number", dataWords: "a Cp greater than 0, such as 1.33", hidden: "" });
     const cpk = el("input", { id: `cpk-${step}`, type: "number", step: "any", placeholder: "Cpk", class: "cpk", "aria-label": `${c.label}: Cpk (blank: centred)`, dataField: `mix.${step}` });
     sel.onchange = () => (cp.hidden = sel.value !== "custom");
     const spec = el("span", { class: "hint spec", dataTestid: "spec-limits", text: limits(c) });
-    const cell = el("div", { class: "row" }, sel, cp, cpk, spec);
-    cell.style.margin = "0";
-    grid.append(cell);
+    grid.append(el("div", { class: "field quality" }, el("label", { for: `q-${step}`, text: c.label }), el("div", { class: "row tight" }, sel, cp, cpk, spec)));
   }
 }
 
@@ -209,15 +184,36 @@ function mixFromForm() {
 }
 const num = (id) => ($(id).value.trim() === "" ? NaN : Number($(id).value));
 
+/** The plans on screen: [{id, color, evaluation}], kept (ids and colours) in localStorage. */
 const plans = [];
+function keepPlans() {
+  localStorage.setItem(PLANS_KEY, JSON.stringify({ rocket: rocketId(), plans: plans.map((p) => ({ id: p.id, color: p.color })) }));
+}
+
+/** The plans kept from an earlier visit, read again from the server (a removed one is skipped). */
+async function restorePlans() {
+  let kept;
+  try { kept = JSON.parse(localStorage.getItem(PLANS_KEY) ?? "null"); } catch { kept = null; }
+  if (!kept || kept.rocket !== rocketId()) return 0;
+  for (const k of kept.plans.slice(0, MAX_PLANS)) {
+    try {
+      plans.push({ id: k.id, color: k.color, evaluation: (await api("GET", `/api/evaluations/${k.id}`)).data });
+    } catch (err) {
+      if (!(err instanceof ApiError) || err.status !== 404) throw err;
+    }
+  }
+  return plans.length;
+}
 
 async function evaluate(ev) {
   ev.preventDefault();
-  clearMessage();
+  const form = $("plan-form"), news = $("plan-news");
+  clearErrors(form);
   if (plans.length >= MAX_PLANS) {
-    showMessage(`Up to ${MAX_PLANS} plans are compared at once: remove one from the table (its ✕ button) to add another.`);
+    warn(news, `Up to ${MAX_PLANS} plans are compared at once: remove one from the table (its ✕ button) to add another.`);
     return;
   }
+  if (refused(form, news)) return;
   const body = {
     scenario: { aim: { range_m: num("range-m") }, wind: { speed_m_s: num("wind-speed"), from_deg: num("wind-from") } },
     mix: mixFromForm(),
@@ -227,16 +223,20 @@ async function evaluate(ev) {
   if (rocketId()) body.rocket_id = rocketId();
   const button = $("evaluate");
   button.disabled = true;
+  say(news, `Submitting a plan of ${fmt(body.samples)} rockets…`);
   try {
-    let { status, data } = await api("POST", "/api/evaluations", body);
-    let id = status === 200 ? data.id : data.evaluation_id;
+    const { status, data } = await api("POST", "/api/evaluations", body);
+    const id = status === 200 ? data.id : data.evaluation_id;
     if (status === 202) await followJob(data.job.id);
     const e = (await api("GET", `/api/evaluations/${id}`)).data;
-    plans.push({ id, evaluation: e, mix: body.mix, color: COLORS.find((c) => !plans.some((p) => p.color === c)) });
+    plans.push({ id, evaluation: e, color: COLORS.find((c) => !plans.some((p) => p.color === c)) });
+    keepPlans();
     renderPlans();
+    const d = e.result.dispersion;
+    say(news, `Plan ${plans.length} is in the chart and the table: paper's area ${fmt(d.area_m2)} m², 95 % ellipse ${fmt(d.ellipse95_area_m2)} m².`);
     await showDrivers(body);
   } catch (err) {
-    showError(err, "plan-form");
+    showError(err, form, news);
   } finally {
     button.disabled = false;
     $("plan-progress").hidden = true;
@@ -244,13 +244,12 @@ async function evaluate(ev) {
 }
 
 async function followJob(jobId) {
-  const box = $("plan-progress");
-  box.hidden = false;
+  $("plan-progress").hidden = false;
   for (;;) {
     const j = (await api("GET", `/api/jobs/${jobId}`)).data;
     $("plan-progress-bar").value = j.progress;
     const left = j.seconds_left === null || j.seconds_left === undefined ? "" : `, about ${Math.ceil(j.seconds_left)} s left`;
-    $("plan-progress-text").textContent = `${j.samples_done} of ${j.samples_total} rockets${left}`;
+    $("plan-progress-text").textContent = `${fmt(j.samples_done)} of ${fmt(j.samples_total)} rockets${left}`;
     if (j.state === "done") return;
     if (j.state === "failed") throw new ApiError(422, { detail: `the Monte Carlo run failed: ${j.error}` });
     if (j.state === "cancelled") throw new ApiError(409, { detail: "the run was cancelled" });
@@ -258,21 +257,23 @@ async function followJob(jobId) {
   }
 }
 
-const qualityText = (q) => (typeof q === "number" ? `Cp ${q}` : typeof q === "object" && q !== null ? `${q.level ?? "Cp " + q.cp}/Cpk ${q.cpk ?? q.mean}` : q);
 function mixLabel(mix) {
-  return STEPS.map((s) => `${s}=${qualityText(mix[s])}`).join(", ");
+  return STEPS.filter((s) => mix[s] !== undefined).map((s) => `${s}=${qualityText(mix[s])}`).join(", ");
 }
 /** The mix in short, in the order of the design's characteristics: "LQ / LQ / LQ / SQ". */
 function mixShort(mix) {
   return STEPS.map((s) => qualityText(mix[s])).join(" / ");
 }
 
-/** The cost of a mix by the cost table on the costs view, when every step's choice is one of its levels. */
+// The saved cost table that prices plans: {id, name, version, table}; null until one is saved or opened.
+let pricing = null;
+
+/** The cost of a mix by the saved table, when every step's choice is one of its levels. */
 function costOf(mix) {
-  if (!currentTable) return null;
+  if (!pricing) return null;
   let total = 0;
   for (const step of STEPS) {
-    const levels = currentTable.steps.find((s) => s.step === step)?.levels ?? [];
+    const levels = pricing.table.steps.find((s) => s.step === step)?.levels ?? [];
     if (typeof mix[step] === "object") return null;
     const q = mix[step];
     const cp = typeof q === "number" ? q : LEVEL_CP[q];
@@ -284,30 +285,39 @@ function costOf(mix) {
 }
 
 function renderPlans() {
+  $("plans-pricing").textContent = pricing
+    ? `Costs by the saved cost table “${pricing.name}”, version ${pricing.version} (on Costs and the optimum).`
+    : "No cost table is saved yet: save one on Costs and the optimum to price the plans.";
+  $("cost-head").textContent = pricing ? `Cost, ${pricing.table.currency} (v${pricing.version})` : "Cost";
   const tbody = $("plans").querySelector("tbody");
   tbody.replaceChildren();
   plans.forEach((p, k) => {
+    p.label = `Plan ${k + 1}`;
     const d = p.evaluation.result.dispersion;
-    const cost = costOf(p.mix);
+    const cost = costOf(p.evaluation.request.mix);
     const remove = el("button", { type: "button", class: "plain", "aria-label": `Remove plan ${k + 1}`, text: "✕" });
     remove.onclick = () => {
       plans.splice(plans.indexOf(p), 1);
+      keepPlans();
       renderPlans();
     };
+    const csv = el("button", { type: "button", class: "plain small", dataTestid: "impacts-csv", "aria-label": `Download the impacts of plan ${k + 1} as CSV`, text: "CSV" });
+    csv.onclick = () => apiBlob(`/api/evaluations/${p.id}`, "text/csv").then((b) => saveBlob(b, `impacts-evaluation-${p.id}.csv`)).catch((err) => showError(err, $("plan-form"), $("plan-news")));
     tbody.append(
       el("tr", { dataTestid: "plan-row", dataEvaluation: p.id },
-        el("td", {}, el("span", { class: "swatch", style: `background:${p.color}` }), `Plan ${k + 1}`),
-        el("td", { title: mixLabel(p.mix), text: mixShort(p.mix) }),
+        el("td", {}, el("span", { class: "swatch", style: `background:${p.color}` }), p.label),
+        el("td", { title: mixLabel(p.evaluation.request.mix), text: mixShort(p.evaluation.request.mix) }),
         el("td", { class: "num", text: fmt(d.range.sd_m, 1) }),
         el("td", { class: "num", text: fmt(d.drift.sd_m, 1) }),
         el("td", { class: "num", text: `${fmt(d.range.pi95_m[0])} … ${fmt(d.range.pi95_m[1])}` }),
         el("td", { class: "num", text: `${fmt(d.drift.pi95_m[0], 1)} … ${fmt(d.drift.pi95_m[1], 1)}` }),
         el("td", { class: "num", dataTestid: "plan-area", dataValue: d.area_m2, text: `${fmt(d.area_m2)} [${fmt(d.area_ci95_m2[0])}, ${fmt(d.area_ci95_m2[1])}]` }),
         el("td", { class: "num", dataTestid: "plan-ellipse", dataValue: d.ellipse95_area_m2, text: fmt(d.ellipse95_area_m2) }),
-        el("td", { class: "num", text: cost === null ? "—" : `${fmt(cost, 2)} ${currentTable.currency}` }),
+        el("td", { class: "num", dataTestid: "plan-cost", dataValue: cost ?? "", dataTableVersion: pricing?.version ?? "", text: cost === null ? "—" : `${fmt(cost, 2)} ${pricing.table.currency}` }),
+        el("td", {}, csv),
         el("td", {}, remove)));
   });
-  drawScatter();
+  drawScatter($("scatter"), plans);
 }
 
 /** What drives a plan's dispersion: its contributions on the linear surface of its rocket and scenario. */
@@ -317,105 +327,19 @@ async function showDrivers(body) {
   const s = (await api("POST", "/api/surfaces", surface)).data;
   if (s.state !== "done") return;
   const t = (await api("POST", `/api/surfaces/${s.id}/contributions`, { mix: body.mix })).data;
-  drawDrivers($("drivers"), t.contributions);
-}
-
-/** A Pareto chart of contributions: one bar per term, its area share, largest first, with the range and drift shares. */
-function drawDrivers(svg, contributions) {
-  svg.replaceChildren();
-  const rows = contributions.slice(0, 8);
-  const left = 170, right = 420, top = 12, rowH = Math.min(24, (210 - top) / Math.max(rows.length, 1));
-  svg.setAttribute("viewBox", `0 0 640 ${top + rows.length * rowH + 8}`);
-  rows.forEach((c, k) => {
-    const y = top + k * rowH;
-    const w = Math.max(0, c.area_share) * (right - left);
-    const name = svgEl("text", { x: left - 6, y: y + rowH * 0.65, "text-anchor": "end", "font-size": 12 });
-    name.textContent = c.name;
-    if (STEP_LABEL[c.name]) name.append(Object.assign(svgEl("title", {}), { textContent: STEP_LABEL[c.name] }));
-    svg.append(name);
-    svg.append(svgEl("rect", { x: left, y: y + 2, width: w, height: rowH - 6, fill: "#1f6fb2", "data-testid": "driver-bar", "data-name": c.name, "data-share": c.area_share }));
-    const t = svgEl("text", { x: left + w + 4, y: y + rowH * 0.65, "font-size": 12 });
-    t.textContent = `${fmt(100 * c.area_share, 1)} % (range ${fmt(100 * c.range_share, 1)} %, drift ${fmt(100 * c.drift_share, 1)} %)`;
-    svg.append(t);
-  });
-}
-
-/** Semi-axes and angle of the calibrated 95 % ellipse from σ and ρ (x = drift, y = range). */
-function ellipse95(d) {
-  const sx = d.drift.sd_m, sy = d.range.sd_m, c = d.correlation * sx * sy;
-  const tr = sx * sx + sy * sy, det = sx * sx * sy * sy - c * c;
-  const l1 = tr / 2 + Math.sqrt(Math.max(0, (tr * tr) / 4 - det)), l2 = tr / 2 - Math.sqrt(Math.max(0, (tr * tr) / 4 - det));
-  const k = -2 * Math.log(0.05);
-  const angle = Math.abs(c) < 1e-12 ? (sx >= sy ? 0 : Math.PI / 2) : Math.atan2(l1 - sx * sx, c);
-  return { a: Math.sqrt(k * l1), b: Math.sqrt(k * Math.max(l2, 0)), angle };
-}
-
-function drawScatter() {
-  const svg = $("scatter");
-  svg.replaceChildren();
-  const W = 640, H = 480, pad = 48;
-  if (plans.length === 0) {
-    svg.append(Object.assign(svgEl("text", { x: W / 2, y: H / 2, "text-anchor": "middle" }), { textContent: "Evaluate a plan to see its impact points." }));
-    return;
-  }
-  let xs = [], ys = [];
-  for (const p of plans) {
-    const d = p.evaluation.result.dispersion;
-    for (const i of p.evaluation.impacts) { xs.push(i.drift_m); ys.push(i.range_m); }
-    xs.push(d.drift.pi95_m[0], d.drift.pi95_m[1]);
-    ys.push(d.range.pi95_m[0], d.range.pi95_m[1]);
-    const e = ellipse95(d);
-    xs.push(d.drift.mean_m - e.a, d.drift.mean_m + e.a);
-    ys.push(d.range.mean_m - e.a, d.range.mean_m + e.a);
-  }
-  let [x0, x1, y0, y1] = [Math.min(...xs), Math.max(...xs), Math.min(...ys), Math.max(...ys)];
-  // Equal scales in both directions, centred.
-  const scale = Math.min((W - 2 * pad) / (x1 - x0 || 1), (H - 2 * pad) / (y1 - y0 || 1));
-  const cx = (x0 + x1) / 2, cy = (y0 + y1) / 2;
-  const X = (x) => W / 2 + (x - cx) * scale, Y = (y) => H / 2 - (y - cy) * scale;
-  // Grid and axes with round ticks.
-  const step = niceStep(Math.max(W, H) / scale / 8);
-  const gx0 = Math.ceil((cx - W / 2 / scale) / step) * step, gy0 = Math.ceil((cy - H / 2 / scale) / step) * step;
-  for (let x = gx0; X(x) < W; x += step) {
-    svg.append(svgEl("line", { class: "grid-line", x1: X(x), x2: X(x), y1: 0, y2: H - 20 }));
-    svg.append(Object.assign(svgEl("text", { x: X(x), y: H - 6, "text-anchor": "middle" }), { textContent: fmt(x) }));
-  }
-  for (let y = gy0; Y(y) > 0; y += step) {
-    svg.append(svgEl("line", { class: "grid-line", x1: 40, x2: W, y1: Y(y), y2: Y(y) }));
-    svg.append(Object.assign(svgEl("text", { x: 4, y: Y(y) + 4 }), { textContent: fmt(y) }));
-  }
-  svg.append(Object.assign(svgEl("text", { x: W - 4, y: H - 24, "text-anchor": "end" }), { textContent: "drift, m →" }));
-  svg.append(Object.assign(svgEl("text", { x: 44, y: 14 }), { textContent: "↑ range, m" }));
-  plans.forEach((p) => {
-    const d = p.evaluation.result.dispersion;
-    const g = svgEl("g", { "data-evaluation": p.id, fill: p.color, "fill-opacity": "0.45" });
-    for (const i of p.evaluation.impacts) g.append(svgEl("circle", { class: "impact", cx: X(i.drift_m), cy: Y(i.range_m), r: 1.8 }));
-    svg.append(g);
-    const mx = d.drift.mean_m, my = d.range.mean_m;
-    svg.append(svgEl("ellipse", { class: "paper-ellipse", cx: X(mx), cy: Y(my), rx: ((d.drift.pi95_m[1] - d.drift.pi95_m[0]) / 2) * scale, ry: ((d.range.pi95_m[1] - d.range.pi95_m[0]) / 2) * scale, fill: "none", stroke: p.color, "stroke-width": 2 }));
-    const e = ellipse95(d);
-    svg.append(svgEl("ellipse", { class: "calibrated-ellipse", cx: X(mx), cy: Y(my), rx: e.a * scale, ry: e.b * scale, fill: "none", stroke: p.color, "stroke-width": 2, "stroke-dasharray": "6 4", transform: `rotate(${(-e.angle * 180) / Math.PI} ${X(mx)} ${Y(my)})` }));
-  });
-}
-
-function niceStep(raw) {
-  const p = Math.pow(10, Math.floor(Math.log10(raw)));
-  for (const m of [1, 2, 5, 10]) if (m * p >= raw) return m * p;
-  return 10 * p;
+  drawDrivers($("drivers"), t.contributions, STEP_LABEL);
 }
 
 // ---------------------------------------------------------------- costs and the optimum
-let currentTable = null; // the table as the costs view shows it (for plan costs too)
-
 function levelRow(stepIdx, lvlIdx, l) {
   const id = (f) => `lvl-${stepIdx}-${lvlIdx}-${f}`;
   const field = (f) => `table.steps[${stepIdx}].levels[${lvlIdx}].${f}`;
   const name = `${STEP_LABEL[STEPS[stepIdx]]}, level ${lvlIdx + 1}`;
   const row = el("div", { class: "level-row" },
     el("input", { id: id("level"), type: "text", value: l.level, dataField: field("level"), "aria-label": `${name}: name` }),
-    el("input", { id: id("cp"), type: "number", step: "any", value: l.cp, dataField: field("cp"), "aria-label": `${name}: Cp` }),
+    el("input", { id: id("cp"), type: "number", step: "any", value: l.cp, dataField: field("cp"), dataRule: "number", dataWords: "a Cp greater than 0, such as 1.33", "aria-label": `${name}: Cp` }),
     el("input", { id: id("cpk"), type: "number", step: "any", value: l.cpk ?? "", placeholder: "centred", dataField: field("cpk"), "aria-label": `${name}: Cpk (blank: centred)` }),
-    el("input", { id: id("cost"), type: "number", step: "any", value: l.cost, dataField: field("cost"), "aria-label": `${name}: cost per rocket` }));
+    el("input", { id: id("cost"), type: "number", step: "any", value: l.cost, dataField: field("cost"), dataRule: "number", dataWords: "a cost per rocket, 0 or more", "aria-label": `${name}: cost per rocket` }));
   const remove = el("button", { type: "button", class: "plain", "aria-label": `Remove level ${l.level} of ${STEPS[stepIdx]}`, text: "✕" });
   remove.onclick = () => {
     const t = tableFromForm();
@@ -433,8 +357,7 @@ function renderLevels(table) {
   STEPS.forEach((step, i) => {
     const levels = table.steps.find((s) => s.step === step)?.levels ?? [];
     const head = el("div", { class: "level-head", "aria-hidden": "true" }, el("span", { text: "Level" }), el("span", { text: "Cp" }), el("span", { text: "Cpk" }), el("span", { text: `Cost, ${table.currency}` }));
-    const c = CHARS[i];
-    const box = el("div", { class: "step-levels", dataStep: step }, el("h3", { text: STEP_LABEL[step] }, el("span", { class: "hint", text: ` (${limits(c)})` })), head);
+    const box = el("div", { class: "step-levels", dataStep: step }, el("h3", { text: STEP_LABEL[step] }, el("span", { class: "hint", text: ` (${limits(CHARS[i])})` })), head);
     levels.forEach((l, j) => box.append(levelRow(i, j, l)));
     const add = el("button", { type: "button", class: "plain", text: "Add a level" });
     add.onclick = () => {
@@ -463,45 +386,50 @@ function tableFromForm() {
   };
 }
 
+/** Whether a stored table prices exactly the design's characteristics. */
+const fitsDesign = (table) => table.steps.map((s) => s.step).sort().join(",") === [...STEPS].sort().join(",");
+
 async function loadTables(select) {
-  const { data } = await listAll("/api/cost-tables", "cost_tables");
+  const tables = await listAll("/api/cost-tables", "cost_tables");
   const sel = $("cost-table");
   sel.replaceChildren(el("option", { value: "", text: "(a new table)" }));
-  for (const t of data.cost_tables) sel.append(el("option", { value: t.id, text: `${t.name} (version ${t.version})` }));
+  for (const t of tables) sel.append(el("option", { value: t.id, text: `${t.name} (version ${t.version})` }));
   if (select !== undefined) sel.value = String(select);
+  return tables;
 }
 
+/** Opens the table chosen in the list (a new one from the example when none is). */
 async function openTable() {
-  clearMessage();
+  const form = $("table-form"), status = $("table-status");
+  clearErrors(form);
   const id = $("cost-table").value;
   try {
     if (!id) {
       const t = await exampleTable();
-      currentTable = t;
       renderLevels(t);
       $("versions").replaceChildren();
-      $("table-status").textContent = t.fromExample ? "A new table, from the example; save it to use it." : "A new table: give each level's Cp and cost, then save it.";
+      say(status, t.fromExample ? "A new table, from the example: save it to price plans and solve goals." : "A new table: give each level's Cp and cost, then save it.");
+      pricing = null;
     } else {
       const { data } = await api("GET", `/api/cost-tables/${id}`);
-      currentTable = data.table;
+      pricing = { id: data.id, name: data.name, version: data.version, table: data.table };
       $("table-name").value = data.name;
       renderLevels(data.table);
-      $("table-status").textContent = `Version ${data.version} of ${data.created_at}.`;
+      say(status, `Version ${data.version} of ${data.created_at}.`);
       await loadVersions(id);
     }
     renderPlans();
   } catch (err) {
-    showError(err, "table-form");
+    showError(err, form, status);
   }
 }
 
 /** A starting table for the design: the example's for the two example designs, otherwise the three
  * standard levels of each characteristic at no cost, to be filled in. */
 async function exampleTable() {
-  const names = [...STEPS].sort().join(",");
   for (const file of ["examples/cost-table.json", "examples/eight-characteristics-costs.json"]) {
     const t = await (await fetch(file)).json();
-    if (t.steps.map((s) => s.step).sort().join(",") === names) return { ...t, fromExample: true };
+    if (fitsDesign(t)) return { ...t, fromExample: true };
   }
   return { currency: "EUR", steps: STEPS.map((step) => ({ step, levels: Object.entries(LEVEL_CP).map(([level, cp]) => ({ level, cp, cost: 0 })) })) };
 }
@@ -509,7 +437,8 @@ async function exampleTable() {
 /** A table from a file, CSV (characteristic,level,cp,cost[,cpk][,currency]) or JSON, stored as a
  * new table named after the file; the server checks it and names the line of a bad row. */
 async function loadTableFile() {
-  clearMessage();
+  const form = $("table-form"), status = $("table-status");
+  clearErrors(form);
   const file = $("table-file").files[0];
   if (!file) return;
   try {
@@ -524,9 +453,9 @@ async function loadTableFile() {
     }
     await loadTables(data.id);
     await openTable();
-    $("table-status").textContent = `Loaded ${file.name} as version ${data.version} of “${data.name}”.`;
+    say(status, `Loaded ${file.name} as version ${data.version} of “${data.name}”.`);
   } catch (err) {
-    showError(err, "table-form");
+    showError(err, form, status);
   } finally {
     $("table-file").value = "";
   }
@@ -534,23 +463,18 @@ async function loadTableFile() {
 
 /** The stored table as a CSV file. */
 async function downloadTable() {
-  clearMessage();
+  const form = $("table-form"), status = $("table-status");
+  clearErrors(form);
   const id = $("cost-table").value;
   if (!id) {
-    showMessage("Save the cost table first; then it can be downloaded as CSV.");
+    warn(status, "Save the cost table first; then it can be downloaded as CSV.");
     return;
   }
-  const headers = { accept: "text/csv" };
-  const token = sessionStorage.getItem("tolplan-token");
-  if (token) headers.authorization = `Bearer ${token}`;
-  const res = await fetch(`/api/cost-tables/${id}`, { headers });
-  if (!res.ok) return showError(new ApiError(res.status, await res.json().catch(() => null)), "table-form");
-  const url = URL.createObjectURL(await res.blob());
-  const a = el("a", { href: url, download: `${$("table-name").value || "cost-table"}.csv` });
-  document.body.append(a);
-  a.click();
-  a.remove();
-  URL.revokeObjectURL(url);
+  try {
+    saveBlob(await apiBlob(`/api/cost-tables/${id}`, "text/csv"), `${$("table-name").value || "cost-table"}.csv`);
+  } catch (err) {
+    showError(err, form, status);
+  }
 }
 
 async function loadVersions(id) {
@@ -560,22 +484,24 @@ async function loadVersions(id) {
 
 async function saveTable(ev) {
   ev.preventDefault();
-  clearMessage();
+  const form = $("table-form"), status = $("table-status");
+  clearErrors(form);
+  if (refused(form, status)) return;
   const table = tableFromForm();
   const id = $("cost-table").value;
   const button = $("save-table");
   button.disabled = true;
   try {
     const { data } = id ? await api("PUT", `/api/cost-tables/${id}`, { table }) : await api("POST", "/api/cost-tables", { name: $("table-name").value, table });
-    currentTable = data.table;
+    pricing = { id: data.id, name: data.name, version: data.version, table: data.table };
     await loadTables(data.id);
     await loadVersions(data.id);
     const resolved = data.resolved_goals ?? [];
-    $("table-status").textContent = `Saved as version ${data.version}.` + (resolved.length ? ` ${resolved.length} goal(s) on it solved again.` : "");
+    say(status, `Saved as version ${data.version}.` + (resolved.length ? ` ${resolved.length} goal(s) on it solved again.` : ""));
     renderPlans();
     if (currentGoal && resolved.some((r) => r.goal_id === currentGoal)) await showGoal(currentGoal);
   } catch (err) {
-    showError(err, "table-form");
+    showError(err, form, status);
   } finally {
     button.disabled = false;
   }
@@ -584,22 +510,30 @@ async function saveTable(ev) {
 let currentGoal = null;
 
 async function loadGoals(select) {
-  const { data } = await listAll("/api/optimisations", "optimisations");
+  const goals = await listAll("/api/optimisations", "optimisations");
   const sel = $("goal");
   sel.replaceChildren(el("option", { value: "", text: "(a new goal)" }));
-  for (const g of data.optimisations) sel.append(el("option", { value: g.id, text: `${g.name} (table ${g.cost_table_id})` }));
+  for (const g of goals) sel.append(el("option", { value: g.id, text: `${g.name} (table ${g.cost_table_id})` }));
   if (select !== undefined) sel.value = String(select);
 }
 
+const AREA_SAYS = {
+  paper: "The paper's area: the 95 % interval of range times the 95 % interval of drift, the rectangle the paper compares plans by.",
+  ellipse95: "The 95 % ellipse: the smallest area where about 95 % of the rockets land.",
+};
+const explainAreaKind = () => ($("area-kind-says").textContent = AREA_SAYS[$("area-kind").value]);
+
 async function solve(ev) {
   ev.preventDefault();
-  clearMessage();
+  const form = $("goal-form"), news = $("solve-news");
+  clearErrors(form);
   const tableId = $("cost-table").value;
   if (!tableId) {
-    showMessage("Save the cost table first: a goal is solved on a stored table (and again on each new version).");
+    warn(news, "Save the cost table first (above): a goal is solved on a stored table, and again on each new version.");
     $("save-table").focus();
     return;
   }
+  if (refused(form, news)) return;
   const body = {
     cost_table_id: Number(tableId),
     target_area_m2: num("target-area"),
@@ -613,29 +547,31 @@ async function solve(ev) {
   if ($("confirm-seed").value.trim() !== "") body.confirm_seed = num("confirm-seed");
   const button = $("solve");
   button.disabled = true;
+  say(news, "Submitting the goal…");
   try {
     const { data } = await api("POST", "/api/optimisations", body);
     currentGoal = data.id;
     await loadGoals(data.id);
     await showGoal(data.id);
   } catch (err) {
-    showError(err, "goal-form");
+    showError(err, form, news);
   } finally {
     button.disabled = false;
   }
 }
 
-/** Reads a goal until it is solved and its confirming run is done, showing each state. */
+/** Reads a goal until it is solved and its confirming run is done, telling each state under Solve. */
 async function showGoal(id) {
   currentGoal = id;
-  const box = $("goal-progress");
+  const box = $("goal-progress"), news = $("solve-news");
   for (;;) {
     const g = (await api("GET", `/api/optimisations/${id}`)).data;
     if (g.state !== "solved") {
       box.hidden = false;
-      $("goal-progress-bar").max = g.surface.runs_total;
+      $("goal-progress-bar").max = Math.max(g.surface.runs_total, 1);
       $("goal-progress-bar").value = g.surface.runs_done;
-      $("goal-progress-text").textContent = `${g.surface.runs_done} of ${g.surface.runs_total} Monte Carlo runs of the dispersion surface`;
+      $("goal-progress-text").textContent = `${g.surface.runs_done} of ${g.surface.runs_total} runs`;
+      if (!news.textContent.startsWith("Building")) say(news, "Building the dispersion surface: one Monte Carlo run per characteristic and level.");
       await sleep(400);
       continue;
     }
@@ -643,11 +579,32 @@ async function showGoal(id) {
     renderSolution(g);
     await renderHistory(id);
     const conf = g.solution.confirmation, c = conf.state;
+    say(news, solvedNews(g));
     // A run that shows the target missed makes the next round's version: follow it.
     const roundDue = c === "done" && conf.verdict?.missed_at_95 && g.solution.round < 3;
     if (!roundDue && (c === "done" || c === "failed" || c === "cancelled" || c === "not_submitted")) return;
     await sleep(500);
   }
+}
+
+/** One line under Solve: what was found, and where the confirming run stands. */
+function solvedNews(g) {
+  const v = g.solution, r = v.result, c = v.confirmation;
+  const found = r.feasible
+    ? `Solved (version ${v.version}): ${fmt(r.cost, 2)} ${r.currency} per rocket, predicted area ${fmt(r.area_m2)} m² against ${fmt(r.target_area_m2)} m².`
+    : `No mix meets ${fmt(r.target_area_m2)} m²; the smallest reachable is ${fmt(r.smallest_area_m2)} m².`;
+  const run = c.state === "done" ? ` Confirming run: ${fmt(c.verdict?.area_m2 ?? c.area_m2)} m².` : c.state === "not_submitted" ? "" : " The confirming Monte Carlo run is under way.";
+  return found + run + " The details are in the solution.";
+}
+
+/** "Proved optimal" in one line: what the proof covers. */
+function optimalSentence(r, v, tableId) {
+  const table = pricing && pricing.id === tableId ? `“${pricing.name}” ` : "";
+  const area = r.area_kind === "ellipse95" ? "95 % ellipse" : "paper's area";
+  if (!r.feasible) return `No mix from cost table ${table}version ${v.cost_table_version} meets the target on this dispersion surface; shown is the cheapest of those with the smallest area.`;
+  return r.proved_optimal
+    ? `Proved optimal: no other mix of the levels in cost table ${table}version ${v.cost_table_version} costs less and keeps the predicted ${area} within the target, on this dispersion surface.`
+    : `Not proved optimal: the best mix found is within ${fmt(100 * r.gap, 2)} % of the proved lower bound.`;
 }
 
 function renderSolution(g) {
@@ -659,6 +616,15 @@ function renderSolution(g) {
     ? `Cost ${fmt(r.cost, 2)} ${cur} per rocket; predicted area ${fmt(r.area_m2)} m² [95 % CI ${fmt(r.area_ci95_m2[0])}, ${fmt(r.area_ci95_m2[1])}] against the target ${fmt(r.target_area_m2)} m².`
     : `No mix meets ${fmt(r.target_area_m2)} m²: the smallest area any mix reaches is ${fmt(r.smallest_area_m2)} m², and the cheapest mix that reaches it costs ${fmt(r.cost, 2)} ${cur}. Raise the target, or offer better levels.`;
   $("solution-summary").replaceChildren(el("span", { dataTestid: "solution-cost", dataValue: r.cost, text: summary }));
+  $("solution-optimal").textContent = optimalSentence(r, v, g.cost_table_id);
+  const c = r.certificate;
+  const proof = [
+    ["Lower bound", `${fmt(r.lower_bound, 2)} ${cur} (gap ${fmt(100 * r.gap, 4)} %)`],
+    ["Search", `${c.nodes_explored} nodes, ${c.relaxations_solved} relaxations solved, root bound ${fmt(c.root_bound, 2)} ${cur}`],
+    ["Method", c.method],
+    ["Surface", r.surface_method === "linear" ? "linear (impact derivatives): the mix is optimal for this surface; the confirming run judges it on the rockets" : "Monte Carlo: the mix is optimal for this surface; the confirming run judges it on the rockets"],
+  ];
+  $("proof-facts").replaceChildren(...proof.flatMap(([k, val]) => [el("dt", { text: k }), el("dd", { dataTestid: `proof-${k.toLowerCase().replace(/[^a-z]+/g, "-")}`, text: val })]));
   const tbody = $("solution-mix").querySelector("tbody");
   tbody.replaceChildren();
   for (const step of STEPS.filter((s) => r.mix[s] !== undefined)) {
@@ -672,64 +638,27 @@ function renderSolution(g) {
       el("td", { class: "num", text: fmt(m.area_saved_m2) }),
       el("td", { class: "num", text: m.cost_per_m2 === null || m.cost_per_m2 === undefined ? "—" : `${fmt(m.cost_per_m2, 4)} ${cur}/m²` })));
   }
-  const c = r.certificate, conf = v.confirmation;
   const facts = [
-    ["Proof", `${r.proved_optimal ? "proved optimal" : "not proved"}: lower bound ${fmt(r.lower_bound, 2)}, gap ${fmt(100 * r.gap, 4)} %, ${c.nodes_explored} nodes, ${c.relaxations_solved} relaxations (root bound ${fmt(c.root_bound, 2)})`],
-    ["Method", c.method],
     ["Runner-up", r.runner_up ? `${mixLabel(r.runner_up.mix)}: ${fmt(r.runner_up.cost, 2)} ${cur} (+${fmt(r.runner_up.margin, 2)}), area ${fmt(r.runner_up.area_m2)} m²` : "none"],
     ["Continuous optimum", r.continuous.cost === null ? r.continuous.status : `${fmt(r.continuous.cost, 2)} ${cur} at Cp ` + STEPS.filter((s) => r.continuous.cp[s] !== undefined).map((s) => `${s} ${fmt(r.continuous.cp[s], 3)}`).join(", ")],
-    ["Calibrated 95 % ellipse", `${fmt(r.predicted.ellipse95_area_m2)} m²`],
-    ["Surface", `${r.surface_method === "linear" ? "linear (impact derivatives)" : "Monte Carlo"}: the mix is optimal for this surface; the confirming run judges it on the rockets`
-      + (r.correction ? `; corrected by confirming runs (round ${r.correction.round}: range variance ×${fmt(r.correction.range_variance_scale, 3)}, drift ×${fmt(r.correction.drift_variance_scale, 3)})` : "")
+    ["95 % ellipse", `${fmt(r.predicted.ellipse95_area_m2)} m² [95 % CI ${fmt(r.predicted.ellipse95_area_ci95_m2[0])}, ${fmt(r.predicted.ellipse95_area_ci95_m2[1])}]`],
+    ["Corrections", (r.correction ? `corrected by confirming runs (round ${r.correction.round}: range variance ×${fmt(r.correction.range_variance_scale, 3)}, drift ×${fmt(r.correction.drift_variance_scale, 3)})` : "none")
       + (r.sampling ? (r.sampling.runner_up_could_overtake ? "; within its sampling error the chosen mix may miss the target (the runner-up could overtake)" : "; its sampling error cannot change the choice") : "")],
-    ["Confirming Monte Carlo", confirmationText(conf, r)],
+    ["Confirming Monte Carlo", confirmationText(v.confirmation)],
   ];
-  drawDrivers($("solution-drivers"), r.contributions ?? []);
-  $("solution-facts").replaceChildren(...facts.flatMap(([k, val]) => [el("dt", { text: k }), el("dd", { dataTestid: `fact-${k.toLowerCase().replace(/[^a-z]+/g, "-")}`, text: val })]));
-  drawTradeoff(r);
+  drawDrivers($("solution-drivers"), r.contributions ?? [], STEP_LABEL);
+  $("solution-facts").replaceChildren(...facts.flatMap(([k, val]) => [el("dt", { text: k }), el("dd", { dataTestid: `fact-${k.toLowerCase().replace(/[^a-z0-9]+/g, "-")}`, text: val })]));
+  drawTradeoff($("tradeoff"), r, mixLabel);
+  $("open-report").onclick = () => window.open(`report.html?goal=${g.id}&version=${v.version}`, "_blank");
 }
 
 /** The confirming run: its area with the one-sided 95 % bounds, and what that says of the target. */
-function confirmationText(conf, r) {
+function confirmationText(conf) {
   if (conf.state !== "done") return conf.state.replace(/_/g, " ");
   const v = conf.verdict;
   if (!v) return `${fmt(conf.area_m2)} m²: ${conf.confirmed ? "meets the target" : "misses the target"}`;
   const word = v.holds_at_95 ? "the target holds at 95 %" : v.missed_at_95 ? "the target is missed at 95 %: the surface is corrected and the goal solved again" : "the target holds within the run's sampling error";
-  return `${fmt(v.area_m2)} m² from ${v.samples} rockets (one-sided 95 %: ${fmt(v.lower95_m2)} … ${fmt(v.upper95_m2)} m²): ${word}`;
-}
-
-function drawTradeoff(r) {
-  const svg = $("tradeoff");
-  svg.replaceChildren();
-  const pts = r.tradeoff ?? [];
-  const W = 640, H = 360, left = 64, bottom = 40, top = 12, right = 16;
-  if (pts.length === 0) {
-    svg.append(Object.assign(svgEl("text", { x: W / 2, y: H / 2, "text-anchor": "middle" }), { textContent: "Too many mixes to draw the curve." }));
-    return;
-  }
-  const areas = pts.map((p) => p.area_m2).concat([r.target_area_m2]), costs = pts.map((p) => p.cost);
-  const [a0, a1, c0, c1] = [0, Math.max(...areas) * 1.05, Math.min(...costs) * 0.95, Math.max(...costs) * 1.05];
-  const X = (a) => left + ((a - a0) / (a1 - a0)) * (W - left - right), Y = (c) => H - bottom - ((c - c0) / (c1 - c0 || 1)) * (H - bottom - top);
-  const sa = niceStep((a1 - a0) / 6), sc = niceStep((c1 - c0) / 5);
-  for (let a = 0; a <= a1; a += sa) {
-    svg.append(svgEl("line", { class: "grid-line", x1: X(a), x2: X(a), y1: top, y2: H - bottom }));
-    svg.append(Object.assign(svgEl("text", { x: X(a), y: H - bottom + 16, "text-anchor": "middle" }), { textContent: fmt(a) }));
-  }
-  for (let c = Math.ceil(c0 / sc) * sc; c <= c1; c += sc) {
-    svg.append(svgEl("line", { class: "grid-line", x1: left, x2: W - right, y1: Y(c), y2: Y(c) }));
-    svg.append(Object.assign(svgEl("text", { x: left - 6, y: Y(c) + 4, "text-anchor": "end" }), { textContent: fmt(c) }));
-  }
-  svg.append(Object.assign(svgEl("text", { x: W - right, y: H - 4, "text-anchor": "end" }), { textContent: "predicted area, m² →" }));
-  svg.append(Object.assign(svgEl("text", { x: 4, y: top + 2 }), { textContent: `↑ cost, ${r.currency}` }));
-  svg.append(svgEl("polyline", { points: pts.map((p) => `${X(p.area_m2)},${Y(p.cost)}`).join(" "), fill: "none", stroke: "#8a939d", "stroke-width": 1.5 }));
-  svg.append(svgEl("line", { class: "target-line", x1: X(r.target_area_m2), x2: X(r.target_area_m2), y1: top, y2: H - bottom, stroke: "#a4161a", "stroke-dasharray": "5 4", "stroke-width": 2 }));
-  svg.append(Object.assign(svgEl("text", { x: X(r.target_area_m2) + 4, y: top + 14, fill: "#a4161a" }), { textContent: "target" }));
-  for (const p of pts) {
-    const chosen = Object.keys(r.mix).every((s) => p.mix[s] === r.mix[s]);
-    const dot = svgEl("circle", { class: chosen ? "tradeoff-point chosen" : "tradeoff-point", cx: X(p.area_m2), cy: Y(p.cost), r: chosen ? 6 : 3.5, fill: chosen ? "#fff" : "#0b5cad", stroke: "#0b5cad", "stroke-width": chosen ? 3 : 1 });
-    dot.append(Object.assign(svgEl("title"), { textContent: `${mixLabel(p.mix)}: ${fmt(p.cost, 2)}, ${fmt(p.area_m2)} m²` }));
-    svg.append(dot);
-  }
+  return `${fmt(v.area_m2)} m² from ${fmt(v.samples)} rockets (one-sided 95 %: ${fmt(v.lower95_m2)} … ${fmt(v.upper95_m2)} m²): ${word}`;
 }
 
 async function renderHistory(id) {
@@ -747,58 +676,72 @@ async function renderHistory(id) {
 
 // ---------------------------------------------------------------- start
 /** The stored rocket being planned, or null for the built-in reference rocket. */
-const rocketId = () => ($("rocket").value ? Number($("rocket").value) : null);
+const rocketId = () => ($("rocket").value && $("rocket").value !== "example" ? Number($("rocket").value) : null);
 
 async function loadRockets(select) {
-  const { data } = await listAll("/api/rockets", "rockets");
+  const rockets = await listAll("/api/rockets", "rockets");
   const sel = $("rocket");
   sel.replaceChildren(el("option", { value: "", text: "Reference 122 mm rocket (the paper's four characteristics)" }));
-  for (const r of data.rockets ?? []) sel.append(el("option", { value: r.id, text: r.name ?? `rocket ${r.id}` }));
+  for (const r of rockets) sel.append(el("option", { value: r.id, text: r.name ?? `rocket ${r.id}` }));
   sel.append(el("option", { value: "example", text: "Add the example with eight characteristics…" }));
-  if (select !== undefined) sel.value = String(select);
+  if (select !== undefined && [...sel.options].some((o) => o.value === String(select ?? ""))) sel.value = String(select ?? "");
 }
 
-/** Switches the page to the chosen design: its characteristics, an example cost table, no plans. */
+/** Switches the page to the chosen design: its characteristics, its latest saved cost table (or the example), its kept plans. */
+async function useDesign({ keepPlans: restoring = false } = {}) {
+  if ($("rocket").value === "example") {
+    const design = await (await fetch(EXAMPLE_DESIGN)).json();
+    const stored = (await listAll("/api/rockets", "rockets")).find((r) => r.name === design.name);
+    const id = stored ? stored.id : (await api("POST", "/api/rockets", { design })).data.id;
+    await loadRockets(id);
+  }
+  localStorage.setItem(ROCKET_KEY, JSON.stringify(rocketId()));
+  const path = rocketId() ? `/api/rockets/${rocketId()}` : "/api/rockets/reference";
+  const rocket = (await api("GET", path)).data;
+  useCharacteristics(rocket.design.characteristics);
+  $("design-summary").textContent = `${rocket.design.name}: ${CHARS.length} characteristics.`;
+  buildQualityGrid();
+  plans.length = 0;
+  if (restoring && (await restorePlans())) say($("plan-news"), `${plans.length} plan(s) kept from your last visit.`);
+  else keepPlans();
+  // The newest saved table that prices this design's characteristics, if any.
+  const tables = await loadTables();
+  const fitting = tables.filter((t) => fitsDesign(t.table));
+  $("cost-table").value = fitting.length ? String(fitting.reduce((a, b) => (b.id > a.id ? b : a)).id) : "";
+  await openTable();
+}
+
 async function chooseRocket() {
-  clearMessage();
+  $("message").hidden = true;
   try {
-    if ($("rocket").value === "example") {
-      const design = await (await fetch(EXAMPLE_DESIGN)).json();
-      const stored = (await listAll("/api/rockets", "rockets")).data.rockets.find((r) => r.name === design.name);
-      const id = stored ? stored.id : (await api("POST", "/api/rockets", { design })).data.id;
-      await loadRockets(id);
-    }
-    const path = rocketId() ? `/api/rockets/${rocketId()}` : "/api/rockets/reference";
-    const rocket = (await api("GET", path)).data;
-    useCharacteristics(rocket.design.characteristics);
-    $("design-summary").textContent = `${rocket.design.name}: ${CHARS.length} characteristics.`;
-    buildQualityGrid();
-    plans.length = 0;
-    renderPlans();
-    $("cost-table").value = "";
-    await openTable();
+    await useDesign();
   } catch (err) {
-    showError(err);
+    showError(err, $("plan-form"), $("plan-news"));
   }
 }
 
 async function start() {
-  drawScatter();
+  drawScatter($("scatter"), []);
   $("plan-form").onsubmit = evaluate;
   $("table-form").onsubmit = saveTable;
   $("goal-form").onsubmit = solve;
   $("cost-table").onchange = openTable;
-  $("goal").onchange = () => $("goal").value && showGoal(Number($("goal").value)).catch((e) => showError(e));
+  $("goal").onchange = () => $("goal").value && showGoal(Number($("goal").value)).catch((e) => showError(e, $("goal-form"), $("solve-news")));
   $("rocket").onchange = chooseRocket;
+  $("area-kind").onchange = explainAreaKind;
   $("table-file").onchange = loadTableFile;
   $("download-table").onclick = downloadTable;
+  wireExports(() => "tolplan");
+  explainAreaKind();
   try {
-    await loadRockets();
-    await loadTables();
+    let kept = null;
+    try { kept = JSON.parse(localStorage.getItem(ROCKET_KEY) ?? "null"); } catch { kept = null; }
+    await loadRockets(kept ?? "");
     await loadGoals();
-    await chooseRocket();
+    await useDesign({ keepPlans: true });
   } catch (err) {
-    showError(err);
+    if (err instanceof ApiError) showMessage(`${sentence(err.message)} Reload the page to try again.`);
+    else showMessage(`Could not reach the server (${err.message}). Check that tolplan serve is running, then reload.`);
   }
   document.body.dataset.ready = "true";
 }

@@ -1,0 +1,141 @@
+// What the planning page and the printable report share: number formatting, element builders, and
+// the API client (RFC 9457 problems as ApiError, the bearer token asked for once per session).
+// Classic scripts sharing globals: nothing here is fetched from anywhere but this server.
+"use strict";
+
+const $ = (id) => document.getElementById(id);
+const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
+
+/** A number with thin-space thousands and a true minus: "−12 345.6"; "—" when there is none. */
+function fmt(x, digits = 0) {
+  if (x === null || x === undefined || !Number.isFinite(x)) return "—";
+  const s = Math.abs(x).toFixed(digits);
+  const [int, frac] = s.split(".");
+  const grouped = int.replace(/\B(?=(\d{3})+(?!\d))/g, "\u202f");
+  return (x < 0 && Number(s) !== 0 ? "−" : "") + grouped + (frac ? "." + frac : "");
+}
+
+function el(tag, attrs = {}, ...children) {
+  const e = document.createElement(tag);
+  for (const [k, v] of Object.entries(attrs)) {
+    if (v === undefined || v === null) continue;
+    if (k === "text") e.textContent = v;
+    else if (k.startsWith("data")) e.setAttribute(k.replace(/[A-Z]/g, (c) => "-" + c.toLowerCase()), v);
+    else e.setAttribute(k, v);
+  }
+  for (const c of children) e.append(c);
+  return e;
+}
+
+function svgEl(tag, attrs = {}, text) {
+  const e = document.createElementNS("http://www.w3.org/2000/svg", tag);
+  for (const [k, v] of Object.entries(attrs)) e.setAttribute(k, v);
+  if (text !== undefined) e.textContent = text;
+  return e;
+}
+
+/** "LQ", "Cp 1.2", "LQ/Cpk 0.7": one characteristic's quality as a request gives it. */
+const qualityText = (q) => (typeof q === "number" ? `Cp ${q}` : typeof q === "object" && q !== null ? `${q.level ?? "Cp " + q.cp}/Cpk ${q.cpk ?? q.mean}` : q);
+
+// ---------------------------------------------------------------- the API
+/** An answer that is not 2xx: the problem's detail, code and the field it names. */
+class ApiError extends Error {
+  constructor(status, body) {
+    super(body?.detail ?? `HTTP ${status}`);
+    this.status = status;
+    this.code = body?.code;
+    this.field = body?.field;
+  }
+}
+
+const TOKEN_KEY = "tolplan-token";
+
+let askingToken = null;
+/** Asks for the token (once for any number of requests waiting on it); `refused` says the last one was wrong. */
+function askToken(refused) {
+  if (askingToken) return askingToken;
+  askingToken = new Promise((resolve) => {
+    const d = $("token-dialog");
+    const error = $("token-error");
+    error.hidden = !refused;
+    error.textContent = refused ? "The server refused that token. Check it (tokens are case-sensitive) and try again." : "";
+    $("token-input").setAttribute("aria-invalid", String(Boolean(refused)));
+    const done = (ok) => {
+      d.close();
+      askingToken = null;
+      resolve(ok);
+    };
+    $("token-form").onsubmit = (ev) => {
+      ev.preventDefault();
+      sessionStorage.setItem(TOKEN_KEY, $("token-input").value);
+      done(true);
+    };
+    $("token-cancel").onclick = () => done(false);
+    if (!d.open) d.showModal();
+    $("token-input").select();
+  });
+  return askingToken;
+}
+
+function authHeaders(headers) {
+  const token = sessionStorage.getItem(TOKEN_KEY);
+  if (token) headers.authorization = `Bearer ${token}`;
+  return headers;
+}
+
+/** A request; a 401 asks for the token and tries again, for as long as the user gives one. */
+async function request(method, path, { body, type = "application/json", accept = "application/json" } = {}) {
+  for (;;) {
+    const headers = authHeaders({ accept });
+    if (body !== undefined) headers["content-type"] = type;
+    const hadToken = Boolean(sessionStorage.getItem(TOKEN_KEY));
+    const res = await fetch(path, { method, headers, body });
+    if (res.status === 401 && $("token-dialog") && (await askToken(hadToken))) continue;
+    return res;
+  }
+}
+
+async function api(method, path, body) {
+  const res = await request(method, path, { body: body === undefined ? undefined : JSON.stringify(body) });
+  const data = await res.json().catch(() => null);
+  if (!res.ok) throw new ApiError(res.status, data);
+  return { status: res.status, data };
+}
+
+/** A request with a text body of the given type (the CSV cost tables); answered in JSON. */
+async function apiText(method, path, text, type) {
+  const res = await request(method, path, { body: text, type });
+  const data = await res.json().catch(() => null);
+  if (!res.ok) throw new ApiError(res.status, data);
+  return { status: res.status, data };
+}
+
+/** A GET answered as a Blob of the given type (CSV impacts, a cost table as CSV). */
+async function apiBlob(path, accept) {
+  const res = await request("GET", path, { accept });
+  if (!res.ok) throw new ApiError(res.status, await res.json().catch(() => null));
+  return res.blob();
+}
+
+/** Every item of a paged list (`{key: [...], next}`), following `next` 100 at a time. */
+async function listAll(path, key) {
+  const items = [];
+  let cursor = null;
+  do {
+    const query = `?limit=100${cursor ? `&cursor=${encodeURIComponent(cursor)}` : ""}`;
+    const { data } = await api("GET", path + query);
+    items.push(...(data[key] ?? []));
+    cursor = data.next;
+  } while (cursor);
+  return items;
+}
+
+/** Offers a Blob as a download named `name`. */
+function saveBlob(blob, name) {
+  const url = URL.createObjectURL(blob);
+  const a = el("a", { href: url, download: name });
+  document.body.append(a);
+  a.click();
+  a.remove();
+  setTimeout(() => URL.revokeObjectURL(url), 10_000);
+}

@@ -1,0 +1,101 @@
+// The printable plan report of one solution of a goal (report.html?goal=ID[&version=V]): everything
+// needed to reproduce and judge it — the inputs, the design, the cost-table version, the model
+// version and seeds, the mix and its cost, both areas with their intervals, the confirming run, the
+// runner-up and the trade-off chart. Read from the API only; prints cleanly (report.css).
+"use strict";
+
+const dl = (id, rows) =>
+  $(id).replaceChildren(...rows.flatMap(([k, v]) => [el("dt", { text: k }), el("dd", { dataTestid: `${id}-${k.toLowerCase().replace(/[^a-z0-9]+/g, "-")}`, text: v })]));
+const interval = (ci) => (ci ? `[95 % CI ${fmt(ci[0])}, ${fmt(ci[1])}]` : "");
+const limitsText = (c) => (c.lsl === -c.usl ? `±${c.usl} ${c.unit}` : `${c.lsl} … ${c.usl} ${c.unit}`);
+
+async function report() {
+  const q = new URLSearchParams(location.search);
+  const goalId = Number(q.get("goal"));
+  if (!Number.isInteger(goalId) || goalId < 1) throw new Error("this page needs ?goal=ID, the goal to report on (open it from the planning page's Printable report button)");
+  const goal = (await api("GET", `/api/optimisations/${goalId}`)).data;
+  if (goal.state !== "solved") throw new Error(`goal ${goalId} is not solved yet (${goal.state}); open the report once it is`);
+  const history = (await api("GET", `/api/optimisations/${goalId}/history`)).data.versions;
+  const wanted = q.get("version") ? Number(q.get("version")) : goal.solution.version;
+  const v = history.find((h) => h.version === wanted);
+  if (!v) throw new Error(`goal ${goalId} has no version ${wanted} (it has 1 to ${history.length})`);
+  const r = v.result, cur = r.currency, req = goal.request;
+  const rocket = (await api("GET", req.rocket_id ? `/api/rockets/${req.rocket_id}` : "/api/rockets/reference")).data;
+  const chars = rocket.design.characteristics;
+  const table = (await api("GET", `/api/cost-tables/${goal.cost_table_id}/versions`)).data.versions.find((t) => t.version === v.cost_table_version);
+  const conf = v.confirmation;
+  const run = conf.evaluation_id ? (await api("GET", `/api/evaluations/${conf.evaluation_id}`)).data : null;
+  const short = (mix) => chars.filter((c) => mix[c.name] !== undefined).map((c) => `${c.name}=${mix[c.name]}`).join(", ");
+  const levelOf = (name, level) => table?.table.steps.find((s) => s.step === name)?.levels.find((l) => l.level === level);
+
+  document.title = `tolplan · ${goal.name} · version ${v.version}`;
+  $("report-title").textContent = `Plan report: ${goal.name}`;
+  $("report-lead").textContent = r.feasible
+    ? `The cheapest mix costs ${fmt(r.cost, 2)} ${cur} per rocket and keeps the predicted ${r.area_kind === "ellipse95" ? "95 % ellipse" : "paper's area"} at ${fmt(r.area_m2)} m², within the target of ${fmt(r.target_area_m2)} m². Solution version ${v.version} (${v.reason.replace(/_/g, " ")}), ${v.created_at}.`
+    : `No mix meets the target of ${fmt(r.target_area_m2)} m²: the smallest area any mix reaches is ${fmt(r.smallest_area_m2)} m², at ${fmt(r.cost, 2)} ${cur} per rocket. Solution version ${v.version}, ${v.created_at}.`;
+  $("report-optimal").textContent = r.proved_optimal
+    ? `Proved optimal: no other mix of the levels in cost table “${table?.name ?? goal.cost_table_id}” version ${v.cost_table_version} costs less and keeps the predicted area within the target, on this dispersion surface (lower bound ${fmt(r.lower_bound, 2)} ${cur}, gap ${fmt(100 * r.gap, 4)} %).`
+    : `Not proved optimal: within ${fmt(100 * r.gap, 2)} % of the lower bound ${fmt(r.lower_bound, 2)} ${cur}.`;
+  $("report-mix").querySelector("tbody").replaceChildren(...chars.filter((c) => r.mix[c.name] !== undefined).map((c) =>
+    el("tr", { dataTestid: "report-mix-row", dataStep: c.name },
+      el("th", { scope: "row", text: c.label }),
+      el("td", { text: limitsText(c) }),
+      el("td", { dataTestid: "report-level", text: r.mix[c.name] }),
+      el("td", { class: "num", text: fmt(r.mix_cp[c.name], 4) }),
+      el("td", { class: "num", text: levelOf(c.name, r.mix[c.name]) ? `${fmt(levelOf(c.name, r.mix[c.name]).cost, 2)} ${cur}` : "—" }))));
+  dl("report-areas", [
+    ["Cost per rocket", `${fmt(r.cost, 2)} ${cur}`],
+    ["Predicted paper's area", `${fmt(r.predicted.paper_area_m2)} m² ${interval(r.predicted.paper_area_ci95_m2)}: the 95 % interval of range times that of drift`],
+    ["Predicted 95 % ellipse", `${fmt(r.predicted.ellipse95_area_m2)} m² ${interval(r.predicted.ellipse95_area_ci95_m2)}: where about 95 % of the rockets land`],
+    ["Predicted σ range, σ drift", `${fmt(r.predicted.range_sd_m, 1)} m, ${fmt(r.predicted.drift_sd_m, 1)} m`],
+    ["Target", `${fmt(r.target_area_m2)} m² on the ${r.area_kind === "ellipse95" ? "95 % ellipse" : "paper's area"}${r.confidence ? `, its ${fmt(100 * r.confidence)} % upper confidence bound` : ""}`],
+  ]);
+  const d = run?.result?.dispersion;
+  const verdict = conf.verdict;
+  dl("report-confirmation", run && d ? [
+    ["Rockets, seed", `${fmt(run.request.samples)} rockets, seed ${run.request.seed} (evaluation ${run.id})`],
+    ["Paper's area", `${fmt(d.area_m2)} m² ${interval(d.area_ci95_m2)}`],
+    ["95 % ellipse", `${fmt(d.ellipse95_area_m2)} m²`],
+    ["σ range, σ drift", `${fmt(d.range.sd_m, 1)} m, ${fmt(d.drift.sd_m, 1)} m`],
+    ["Verdict", verdict ? `${fmt(verdict.area_m2)} m² (one-sided 95 %: ${fmt(verdict.lower95_m2)} … ${fmt(verdict.upper95_m2)} m²): ${verdict.holds_at_95 ? "the target holds at 95 %" : verdict.missed_at_95 ? "the target is missed at 95 %" : "the target holds within the run's sampling error"}` : conf.confirmed ? "meets the target" : "misses the target"],
+  ] : [["State", conf.state.replace(/_/g, " ")]]);
+  $("report-runner-up").textContent = r.runner_up
+    ? `${short(r.runner_up.mix)}: ${fmt(r.runner_up.cost, 2)} ${cur} per rocket (${fmt(r.runner_up.margin, 2)} ${cur} more), predicted area ${fmt(r.runner_up.area_m2)} m².`
+    : "None: no other mix meets the target.";
+  drawTradeoff($("tradeoff"), r, short);
+  const sc = req.scenario;
+  dl("report-inputs", [
+    ["Target area", `${fmt(req.target_area_m2)} m² (${req.area_kind === "ellipse95" ? "95 % ellipse" : "paper's area"})`],
+    ["Confidence", req.confidence === null || req.confidence === undefined ? "none (the predicted area itself must meet the target)" : String(req.confidence)],
+    ["Dispersion surface", `${req.method === "linear" ? "linear (impact derivatives)" : "Monte Carlo, one run per characteristic"}, ${fmt(req.samples)} rockets per run`],
+    ["Seed", `${req.seed} (surface); confirming run ${req.confirm_seed ?? "the surface's"}`],
+    ["Aim", `range ${fmt(sc.aim.range_m)} m, azimuth ${sc.azimuth_deg}°`],
+    ["Wind", `${sc.wind.speed_m_s} m/s from ${sc.wind.from_deg}°`],
+    ["Site", `latitude ${sc.latitude_deg}°, longitude ${sc.longitude_deg}°, altitude ${fmt(sc.site_altitude_m)} m; earth ${sc.earth.replace(/_/g, " ")}`],
+    ["Model version", run?.request?.model_version ?? "— (no confirming run)"],
+  ]);
+  $("report-design").textContent = `${rocket.design.name}${req.rocket_id ? ` (stored rocket ${req.rocket_id})` : " (the built-in reference rocket)"}: ${chars.length} characteristics.`;
+  $("report-characteristics").querySelector("tbody").replaceChildren(...chars.map((c) =>
+    el("tr", {}, el("td", { text: c.name }), el("td", { text: c.label }), el("td", { text: c.kind }), el("td", { text: limitsText(c) }))));
+  $("report-table").textContent = table ? `“${table.name}”, version ${table.version} of ${table.created_at} (cost table ${goal.cost_table_id}), in ${table.table.currency}.` : `cost table ${goal.cost_table_id}, version ${v.cost_table_version}`;
+  $("report-levels").querySelector("tbody").replaceChildren(...(table?.table.steps ?? []).map((s) =>
+    el("tr", {}, el("th", { scope: "row", text: s.step }), el("td", { text: s.levels.map((l) => `${l.level}: Cp ${l.cp}${l.cpk === undefined || l.cpk === null ? "" : ` (Cpk ${l.cpk})`} ${fmt(l.cost, 2)}`).join("; ") }))));
+  const c = r.certificate;
+  dl("report-proof", [
+    ["Proved optimal", r.proved_optimal ? "yes" : "no"],
+    ["Lower bound, gap", `${fmt(r.lower_bound, 2)} ${cur}, ${fmt(100 * r.gap, 4)} %`],
+    ["Search", `${c.nodes_explored} nodes, ${c.relaxations_solved} relaxations, root bound ${fmt(c.root_bound, 2)} ${cur}`],
+    ["Method", c.method],
+  ]);
+  $("report-footer").textContent = `Goal ${goal.id}, solution version ${v.version} of ${history.length}; report made ${new Date().toISOString()} from ${location.origin}.`;
+  $("report").hidden = false;
+  $("report-status").textContent = "";
+}
+
+$("print").onclick = () => window.print();
+report()
+  .catch((err) => {
+    $("report-status").textContent = `The report cannot be made: ${err.message}.`;
+    $("report-status").className = "bad";
+  })
+  .finally(() => (document.body.dataset.ready = "true"));
