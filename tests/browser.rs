@@ -613,8 +613,9 @@ async fn a_monte_carlo_goal_shows_its_progress_under_solve_fits_a_phone_and_prin
     let width = js(&c, "return window.innerWidth;").await;
     assert_eq!(width, json!(360), "the window is not 360 px wide");
     fits_width(&c, "360 px").await;
-    click(&c, "#tab-cost").await;
+    js(&c, "document.getElementById('scatter-figure').scrollIntoView(); return null;").await;
     screenshot(&c, "phone.png").await;
+    click(&c, "#tab-cost").await;
     c.set_window_size(1280, 1700).await.unwrap();
 
     // The printable report opens in a new window from the solution.
