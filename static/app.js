@@ -702,8 +702,10 @@ async function useDesign({ keepPlans: restoring = false } = {}) {
   $("design-summary").textContent = `${rocket.design.name}: ${CHARS.length} characteristics.`;
   buildQualityGrid();
   plans.length = 0;
-  if (restoring && (await restorePlans())) say($("plan-news"), `${plans.length} plan(s) kept from your last visit.`);
-  else keepPlans();
+  if (restoring && (await restorePlans())) {
+    say($("plan-news"), `${plans.length} plan(s) kept from your last visit.`);
+    await showDrivers(plans[plans.length - 1].evaluation.request).catch((err) => warn($("plan-news"), `What drives the latest plan could not be worked out: ${err.message}.`));
+  } else keepPlans();
   // The newest saved table that prices this design's characteristics, if any.
   const tables = await loadTables();
   const fitting = tables.filter((t) => fitsDesign(t.table));

@@ -368,6 +368,7 @@ async fn plan_and_optimise_through_the_page() {
         .collect();
     assert_eq!(after, ids);
     assert_eq!(c.find_all(Locator::Css("#scatter circle.impact")).await.unwrap().len(), 120);
+    wait_for(&c, "#drivers rect[data-testid='driver-bar']", 30).await;
 
     // Bad values: the note sits under the field, in plain words, and what was typed stays.
     set_value(&c, "samples", "").await;
