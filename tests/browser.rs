@@ -12,6 +12,7 @@
 //! Needs `/usr/bin/chromium` and `/usr/bin/chromedriver` (`.ci/run` installs them). Without them
 //! the tests say so and pass, unless `TOLPLAN_REQUIRE_BROWSER` is set (as in CI), when they fail.
 
+use std::os::unix::process::CommandExt;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
@@ -22,9 +23,12 @@ use serde_json::{Value, json};
 const CHROMIUM: &str = "/usr/bin/chromium";
 const CHROMEDRIVER: &str = "/usr/bin/chromedriver";
 
+/// chromedriver in a process group of its own, with the chromium it starts: a test that fails
+/// before it closes its session still leaves no browser behind (the whole group is killed).
 struct Driver(Child);
 impl Drop for Driver {
     fn drop(&mut self) {
+        let _ = Command::new("kill").args(["-KILL", "--", &format!("-{}", self.0.id())]).status();
         let _ = self.0.kill();
         let _ = self.0.wait();
     }
@@ -62,8 +66,15 @@ async fn browser(name: &str) -> Option<Browser> {
         return None;
     }
     let port = free_port();
-    let driver =
-        Driver(Command::new(CHROMEDRIVER).arg(format!("--port={port}")).stdout(Stdio::null()).stderr(Stdio::null()).spawn().unwrap());
+    let driver = Driver(
+        Command::new(CHROMEDRIVER)
+            .arg(format!("--port={port}"))
+            .process_group(0)
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap(),
+    );
     let profile = std::env::temp_dir().join(format!("tolplan-chromium-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&profile);
     let downloads = profile.join("downloads");
