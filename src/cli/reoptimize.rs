@@ -12,7 +12,7 @@ use super::CliError;
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// The service's SQLite database file.
+    /// The service's database: its SQLite file, or its PostgreSQL URL.
     #[arg(long, default_value = "./data/tolplan.db")]
     db: PathBuf,
     /// Print one JSON object instead of a line per goal.
@@ -21,12 +21,12 @@ pub struct Args {
 }
 
 pub fn run(args: &Args) -> Result<(), CliError> {
-    if !args.db.exists() {
+    if !tolplan::store::is_postgres_url(&args.db.to_string_lossy()) && !args.db.exists() {
         return Err(CliError::Failed(format!("no database at {} (give --db, the file `serve` uses)", args.db.display())));
     }
     let runtime = tokio::runtime::Runtime::new().map_err(|e| CliError::Failed(format!("cannot start the runtime: {e}")))?;
     let resolved = runtime.block_on(async {
-        let store = Store::open(&args.db).await.map_err(|e| CliError::Failed(format!("cannot open {}: {e}", args.db.display())))?;
+        let store = Store::open(&args.db).await.map_err(|e| CliError::Failed(format!("cannot open {}: {e}", tolplan::store::describe(&args.db))))?;
         // The service's queue limit is its own: confirming runs from here are queued regardless.
         let planner = Planner::new(store, usize::MAX);
         let mut resolved = planner.discharge_duties().await.map_err(|e| CliError::Failed(e.to_string()))?;

@@ -12,7 +12,8 @@ pub struct Args {
     /// Address to listen on (port 0 picks a free port). A non-loopback address needs a token.
     #[arg(long, default_value = "127.0.0.1:8080")]
     bind: SocketAddr,
-    /// The SQLite database file; created, with its directory, when missing.
+    /// The database: a SQLite file (created, with its directory, when missing), or a PostgreSQL
+    /// URL, `postgres://user:password@host:5432/name` (the database is created when missing).
     #[arg(long, default_value = "./data/tolplan.db")]
     db: PathBuf,
     /// Job workers (each runs its batches on the shared rayon pool), 1 to 32.

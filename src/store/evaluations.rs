@@ -7,7 +7,7 @@
 //! the same row, and none sees a unique-constraint error.
 
 use serde::Serialize;
-use sqlx::{Row, SqliteConnection};
+use sqlx::{Row, AnyConnection};
 
 use super::Store;
 use super::jobs::{JobRow, insert_job, job_of_evaluation_on, queue_depth};
@@ -63,7 +63,7 @@ pub(crate) struct QueueBudget {
 }
 
 impl QueueBudget {
-    pub(crate) async fn load(conn: &mut SqliteConnection, max_queue: i64) -> Result<Self, sqlx::Error> {
+    pub(crate) async fn load(conn: &mut AnyConnection, max_queue: i64) -> Result<Self, sqlx::Error> {
         Ok(Self { free: max_queue - queue_depth(conn).await? })
     }
 
@@ -73,7 +73,7 @@ impl QueueBudget {
     }
 }
 
-fn row(r: sqlx::sqlite::SqliteRow) -> Result<EvaluationRow, sqlx::Error> {
+fn row(r: sqlx::any::AnyRow) -> Result<EvaluationRow, sqlx::Error> {
     Ok(EvaluationRow {
         id: r.try_get("id")?,
         request_key: r.try_get("request_key")?,
@@ -87,7 +87,7 @@ fn row(r: sqlx::sqlite::SqliteRow) -> Result<EvaluationRow, sqlx::Error> {
 /// Insert-or-get of one evaluation on `conn` (inside a write transaction); `None` when it needs a
 /// job and the budget has no slot left (the caller rolls back).
 pub(crate) async fn submit_on(
-    conn: &mut SqliteConnection,
+    conn: &mut AnyConnection,
     new: NewEvaluation<'_>,
     budget: &mut QueueBudget,
 ) -> Result<Option<Submitted>, sqlx::Error> {
@@ -105,12 +105,12 @@ pub(crate) async fn submit_on(
     let evaluation_id = match inserted {
         Some(id) => id,
         None => {
-            let existing = sqlx::query("SELECT id, result_json IS NOT NULL AS done FROM evaluations WHERE request_key = $1")
+            let existing = sqlx::query("SELECT id, CASE WHEN result_json IS NULL THEN 0 ELSE 1 END AS done FROM evaluations WHERE request_key = $1")
                 .bind(new.key)
                 .fetch_one(&mut *conn)
                 .await?;
             let id: i64 = existing.try_get("id")?;
-            if existing.try_get::<bool, _>("done")? {
+            if existing.try_get::<i64, _>("done")? == 1 {
                 return Ok(Some(Submitted::Done { evaluation_id: id }));
             }
             if let Some(job) = job_of_evaluation_on(conn, id).await?.filter(|j| j.state.is_active()) {
@@ -131,7 +131,7 @@ pub(crate) async fn submit_on(
 /// with nothing of it written, when it needs a job the queue has no room for. For a submission
 /// that may be refused without failing the rest of the transaction (a solution's confirmation).
 pub(crate) async fn submit_if_room(
-    conn: &mut SqliteConnection,
+    conn: &mut AnyConnection,
     new: NewEvaluation<'_>,
     budget: &mut QueueBudget,
 ) -> Result<Option<i64>, sqlx::Error> {
@@ -258,10 +258,11 @@ impl Store {
         let mut tx = self.begin_write().await?;
         let held = sqlx::query(
             "UPDATE jobs SET state = 'done', lease_owner = NULL, lease_expires_at = NULL,
-             finished_at = strftime('%Y-%m-%dT%H:%M:%fZ', 'now') WHERE id = $1 AND state = 'running' AND lease_owner = $2",
+             finished_at = $3 WHERE id = $1 AND state = 'running' AND lease_owner = $2",
         )
         .bind(job)
         .bind(owner)
+        .bind(super::now_iso())
         .execute(&mut *tx)
         .await?
         .rows_affected()

@@ -10,7 +10,7 @@ use std::fmt;
 use std::str::FromStr;
 
 use serde::Serialize;
-use sqlx::{Row, SqliteConnection};
+use sqlx::{Row, AnyConnection};
 
 use super::Store;
 use super::evaluations::{NewEvaluation, QueueBudget, submit_if_room, submit_on};
@@ -115,7 +115,7 @@ fn parse<T: FromStr<Err = String>>(text: String) -> Result<T, sqlx::Error> {
     text.parse().map_err(|e: String| sqlx::Error::Decode(e.into()))
 }
 
-fn goal(r: sqlx::sqlite::SqliteRow) -> Result<GoalRow, sqlx::Error> {
+fn goal(r: sqlx::any::AnyRow) -> Result<GoalRow, sqlx::Error> {
     Ok(GoalRow {
         id: r.try_get("id")?,
         name: r.try_get("name")?,
@@ -126,7 +126,7 @@ fn goal(r: sqlx::sqlite::SqliteRow) -> Result<GoalRow, sqlx::Error> {
     })
 }
 
-fn solution(r: sqlx::sqlite::SqliteRow) -> Result<SolutionRow, sqlx::Error> {
+fn solution(r: sqlx::any::AnyRow) -> Result<SolutionRow, sqlx::Error> {
     Ok(SolutionRow {
         goal_id: r.try_get("goal_id")?,
         version: r.try_get("version")?,
@@ -140,7 +140,7 @@ fn solution(r: sqlx::sqlite::SqliteRow) -> Result<SolutionRow, sqlx::Error> {
     })
 }
 
-fn duty(r: sqlx::sqlite::SqliteRow) -> Result<Duty, sqlx::Error> {
+fn duty(r: sqlx::any::AnyRow) -> Result<Duty, sqlx::Error> {
     Ok(Duty { goal_id: r.try_get("goal_id")?, reason: parse(r.try_get("reason")?)?, seq: r.try_get("seq")? })
 }
 
@@ -150,7 +150,7 @@ const SOLUTION_COLUMNS: &str =
 
 /// Records the duty to solve `goal_id` on `conn`, or bumps the pending one (which keeps its first
 /// reason: the change that made the goal stale first).
-async fn add_duty_on(conn: &mut SqliteConnection, goal_id: i64, reason: Reason) -> Result<(), sqlx::Error> {
+async fn add_duty_on(conn: &mut AnyConnection, goal_id: i64, reason: Reason) -> Result<(), sqlx::Error> {
     sqlx::query("INSERT INTO goal_duties (goal_id, reason) VALUES ($1, $2) ON CONFLICT (goal_id) DO UPDATE SET seq = goal_duties.seq + 1")
         .bind(goal_id)
         .bind(reason.as_str())
@@ -160,7 +160,7 @@ async fn add_duty_on(conn: &mut SqliteConnection, goal_id: i64, reason: Reason) 
 }
 
 /// Deletes the duty of `goal_id` if it still stands for the changes counted by `seq`.
-async fn discharge_on(conn: &mut SqliteConnection, goal_id: i64, seq: i64) -> Result<(), sqlx::Error> {
+async fn discharge_on(conn: &mut AnyConnection, goal_id: i64, seq: i64) -> Result<(), sqlx::Error> {
     sqlx::query("DELETE FROM goal_duties WHERE goal_id = $1 AND seq = $2").bind(goal_id).bind(seq).execute(conn).await?;
     Ok(())
 }
@@ -290,9 +290,10 @@ impl Store {
             return Ok(Committed::Stale);
         }
         // Solved already on these inputs: a later table version, or this one at this round or later.
-        let solved: bool = sqlx::query(
-            "SELECT EXISTS (SELECT 1 FROM solutions WHERE goal_id = $1
-             AND (cost_table_version > $2 OR (cost_table_version = $2 AND round >= $3))) AS e",
+        // (A count, not EXISTS: a boolean column reads as an integer on SQLite and a bool on PostgreSQL.)
+        let solved: i64 = sqlx::query(
+            "SELECT COUNT(*) AS e FROM solutions WHERE goal_id = $1
+             AND (cost_table_version > $2 OR (cost_table_version = $2 AND round >= $3))",
         )
         .bind(goal_id)
         .bind(new.cost_table_version)
@@ -300,7 +301,7 @@ impl Store {
         .fetch_one(&mut *tx)
         .await?
         .try_get("e")?;
-        if solved {
+        if solved > 0 {
             if let Some(d) = duty {
                 discharge_on(&mut tx, d.goal_id, d.seq).await?;
             }
@@ -384,9 +385,7 @@ mod tests {
     use super::*;
 
     async fn store(name: &str) -> Store {
-        let dir = std::env::temp_dir().join(format!("tolplan-goals-{}-{name}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        Store::open(&dir.join("t.db")).await.unwrap()
+        crate::store::test_store("goals", name).await
     }
 
     fn confirm(key: &str) -> NewEvaluation<'_> {

@@ -10,7 +10,7 @@ use std::fmt;
 use std::str::FromStr;
 
 use serde::Serialize;
-use sqlx::{Row, SqliteConnection};
+use sqlx::{Row, AnyConnection};
 
 use super::Store;
 
@@ -78,7 +78,7 @@ pub struct JobRow {
 const COLUMNS: &str =
     "id, evaluation_id, state, samples_total, samples_done, attempts, error, created_at, started_at, finished_at, started_at_s";
 
-fn row(r: sqlx::sqlite::SqliteRow) -> Result<JobRow, sqlx::Error> {
+fn row(r: sqlx::any::AnyRow) -> Result<JobRow, sqlx::Error> {
     let state: String = r.try_get("state")?;
     Ok(JobRow {
         id: r.try_get("id")?,
@@ -96,12 +96,12 @@ fn row(r: sqlx::sqlite::SqliteRow) -> Result<JobRow, sqlx::Error> {
 }
 
 /// Jobs waiting or running, read on `conn` (inside a submission's transaction).
-pub(crate) async fn queue_depth(conn: &mut SqliteConnection) -> Result<i64, sqlx::Error> {
+pub(crate) async fn queue_depth(conn: &mut AnyConnection) -> Result<i64, sqlx::Error> {
     sqlx::query("SELECT COUNT(*) AS n FROM jobs WHERE state IN ('queued', 'running')").fetch_one(conn).await?.try_get("n")
 }
 
 /// A queued job for `evaluation` that starts from the impacts already stored (none for a new one).
-pub(crate) async fn insert_job(conn: &mut SqliteConnection, evaluation: i64, samples: i64) -> Result<JobRow, sqlx::Error> {
+pub(crate) async fn insert_job(conn: &mut AnyConnection, evaluation: i64, samples: i64) -> Result<JobRow, sqlx::Error> {
     let sql = sqlx::AssertSqlSafe(format!(
         "INSERT INTO jobs (evaluation_id, state, samples_total, samples_done)
          VALUES ($1, 'queued', $2, (SELECT COUNT(*) FROM impacts WHERE evaluation_id = $1)) RETURNING {COLUMNS}"
@@ -110,7 +110,7 @@ pub(crate) async fn insert_job(conn: &mut SqliteConnection, evaluation: i64, sam
 }
 
 /// The newest job of an evaluation, read on `conn`.
-pub(crate) async fn job_of_evaluation_on(conn: &mut SqliteConnection, evaluation: i64) -> Result<Option<JobRow>, sqlx::Error> {
+pub(crate) async fn job_of_evaluation_on(conn: &mut AnyConnection, evaluation: i64) -> Result<Option<JobRow>, sqlx::Error> {
     let sql = sqlx::AssertSqlSafe(format!("SELECT {COLUMNS} FROM jobs WHERE evaluation_id = $1 ORDER BY id DESC LIMIT 1"));
     sqlx::query(sql).bind(evaluation).fetch_optional(conn).await?.map(row).transpose()
 }
@@ -118,14 +118,28 @@ pub(crate) async fn job_of_evaluation_on(conn: &mut SqliteConnection, evaluation
 impl Store {
     /// Claims the oldest claimable job for `owner` until `lease_until_s`: a queued one, or a running
     /// one whose lease expired before `now_s`. One statement, so two workers never claim the same job.
+    ///
+    /// On PostgreSQL the inner select takes the row's lock (`FOR UPDATE SKIP LOCKED`): under READ
+    /// COMMITTED two concurrent claims could otherwise both pick the same id, and the second
+    /// update, re-checking only `id = …`, would take the job from the first. SQLite runs one
+    /// writer at a time, so the plain statement is atomic there.
     pub async fn claim_job(&self, owner: &str, now_s: f64, lease_until_s: f64) -> Result<Option<JobRow>, sqlx::Error> {
+        let lock = if self.backend == super::Backend::Postgres { "FOR UPDATE SKIP LOCKED" } else { "" };
         let sql = sqlx::AssertSqlSafe(format!(
             "UPDATE jobs SET state = 'running', attempts = attempts + 1, lease_owner = $1, lease_expires_at = $2,
-             started_at = COALESCE(started_at, strftime('%Y-%m-%dT%H:%M:%fZ', 'now')), started_at_s = COALESCE(started_at_s, $3)
-             WHERE id = (SELECT id FROM jobs WHERE state = 'queued' OR (state = 'running' AND lease_expires_at < $3) ORDER BY id LIMIT 1)
+             started_at = COALESCE(started_at, $4), started_at_s = COALESCE(started_at_s, $3)
+             WHERE id = (SELECT id FROM jobs WHERE state = 'queued' OR (state = 'running' AND lease_expires_at < $3) ORDER BY id LIMIT 1 {lock})
              RETURNING {COLUMNS}"
         ));
-        sqlx::query(sql).bind(owner).bind(lease_until_s).bind(now_s).fetch_optional(&self.pool).await?.map(row).transpose()
+        sqlx::query(sql)
+            .bind(owner)
+            .bind(lease_until_s)
+            .bind(now_s)
+            .bind(super::now_iso())
+            .fetch_optional(&self.pool)
+            .await?
+            .map(row)
+            .transpose()
     }
 
     /// Gives a job back to the queue (a worker shutting down), keeping its committed batches.
@@ -141,10 +155,11 @@ impl Store {
     pub async fn fail_job(&self, id: i64, error: &str) -> Result<(), sqlx::Error> {
         sqlx::query(
             "UPDATE jobs SET state = 'failed', error = $1, lease_owner = NULL, lease_expires_at = NULL,
-             finished_at = strftime('%Y-%m-%dT%H:%M:%fZ', 'now') WHERE id = $2 AND state IN ('queued', 'running')",
+             finished_at = $3 WHERE id = $2 AND state IN ('queued', 'running')",
         )
         .bind(error)
         .bind(id)
+        .bind(super::now_iso())
         .execute(&self.pool)
         .await?;
         Ok(())
@@ -155,9 +170,9 @@ impl Store {
     pub async fn cancel_job(&self, id: i64) -> Result<Option<(JobRow, bool)>, sqlx::Error> {
         let sql = sqlx::AssertSqlSafe(format!(
             "UPDATE jobs SET state = 'cancelled', lease_owner = NULL, lease_expires_at = NULL,
-             finished_at = strftime('%Y-%m-%dT%H:%M:%fZ', 'now') WHERE id = $1 AND state IN ('queued', 'running') RETURNING {COLUMNS}"
+             finished_at = $2 WHERE id = $1 AND state IN ('queued', 'running') RETURNING {COLUMNS}"
         ));
-        if let Some(cancelled) = sqlx::query(sql).bind(id).fetch_optional(&self.pool).await?.map(row).transpose()? {
+        if let Some(cancelled) = sqlx::query(sql).bind(id).bind(super::now_iso()).fetch_optional(&self.pool).await?.map(row).transpose()? {
             return Ok(Some((cancelled, true)));
         }
         Ok(self.job(id).await?.map(|j| (j, false)))

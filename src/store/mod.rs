@@ -1,8 +1,16 @@
-//! The SQLite store (sqlx): the pool, the migrations, and one module of queries per table.
+//! The store (sqlx): the pool, the migrations, and one module of queries per table, on SQLite (the
+//! embedded default: one file, nothing to start) or PostgreSQL (past one machine).
 //!
-//! SQLite in WAL mode with foreign keys on; the file is created when missing. SQL is parameterised
-//! everywhere and kept portable ($1 placeholders, no SQLite-only types) so that the same queries can
-//! move to PostgreSQL.
+//! One set of queries serves both, through `sqlx::Any`: the SQL is parameterised everywhere and kept
+//! portable (`$1` placeholders, which SQLite accepts too; integers, reals and text only; times
+//! bound from Rust rather than taken from a dialect's clock function), and the schema is the same on
+//! both (`migrations/sqlite`, `migrations/postgres`). Any over a trait with two implementations:
+//! the queries are the bulk of the store and would be written twice, while the differences between
+//! the two backends are a handful of statements — how a write transaction begins (below) and a
+//! claim's row lock (`jobs::claim_job`) — each behind a `Backend` match with its reason beside it.
+//! What Any gives up is compile-time-checked queries, which this store never used.
+//!
+//! SQLite in WAL mode with foreign keys on; the file is created when missing.
 
 pub mod cost_tables;
 pub mod evaluations;
@@ -16,18 +24,46 @@ use std::path::Path;
 use std::str::FromStr;
 use std::time::Duration;
 
-use sqlx::sqlite::{SqliteConnectOptions, SqliteJournalMode, SqlitePool, SqlitePoolOptions, SqliteSynchronous};
-use sqlx::{Sqlite, Transaction};
+use sqlx::any::{AnyConnectOptions, AnyPoolOptions};
+use sqlx::sqlite::{SqliteConnectOptions, SqliteJournalMode, SqliteSynchronous};
+use sqlx::{Any, AnyPool, ConnectOptions, Transaction};
+
+/// Which database a store is on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Backend {
+    Sqlite,
+    Postgres,
+}
+
+/// Whether `db` (the `--db` argument) names a PostgreSQL database (`postgres://` or
+/// `postgresql://`) rather than a SQLite file.
+pub fn is_postgres_url(db: &str) -> bool {
+    db.starts_with("postgres://") || db.starts_with("postgresql://")
+}
 
 /// The database.
 #[derive(Debug, Clone)]
 pub struct Store {
-    pub pool: SqlitePool,
+    pub pool: AnyPool,
+    pub backend: Backend,
 }
 
+/// A key for PostgreSQL's transaction-scoped advisory lock that serialises the store's writes
+/// ("tolp" in ASCII).
+const WRITE_LOCK_KEY: i64 = 0x746f_6c70;
+
 impl Store {
-    /// Opens (creating if needed) the database file at `path` and applies the migrations.
-    pub async fn open(path: &Path) -> Result<Self, sqlx::Error> {
+    /// Opens the database `db` names and applies its backend's migrations: a `postgres://` URL, or
+    /// else a SQLite file (created, with its directory, when missing).
+    pub async fn open(db: &Path) -> Result<Self, sqlx::Error> {
+        sqlx::any::install_default_drivers();
+        match db.to_str().filter(|s| is_postgres_url(s)) {
+            Some(url) => Self::open_postgres(url).await,
+            None => Self::open_sqlite(db).await,
+        }
+    }
+
+    async fn open_sqlite(path: &Path) -> Result<Self, sqlx::Error> {
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir).map_err(sqlx::Error::Io)?;
         }
@@ -38,19 +74,53 @@ impl Store {
             .synchronous(SqliteSynchronous::Normal)
             .foreign_keys(true)
             .busy_timeout(Duration::from_secs(5));
-        let pool = SqlitePoolOptions::new().max_connections(8).connect_with(options).await?;
-        sqlx::migrate!("./migrations").run(&pool).await?;
-        Ok(Self { pool })
+        // Any connects from a URL: the typed options, turned into one, keep every setting above.
+        let any = AnyConnectOptions::from_str(options.to_url_lossy().as_str())?;
+        let pool = AnyPoolOptions::new().max_connections(8).connect_with(any).await?;
+        sqlx::migrate!("./migrations/sqlite").run(&pool).await?;
+        Ok(Self { pool, backend: Backend::Sqlite })
     }
 
-    /// Begins a write transaction with `BEGIN IMMEDIATE`, which takes the write lock at once and
-    /// waits for it up to the busy timeout. A plain (deferred) `BEGIN` that reads first and writes
-    /// later cannot wait when another connection writes in between: SQLite fails it at once with
-    /// SQLITE_BUSY ("database is locked") to avoid a deadlock, which the service would answer with a
-    /// 500. Seen in `tests/openapi.rs` (5 runs in 40); the service test
-    /// `concurrent_writes_wait_for_each_other_instead_of_failing` failed 10 runs in 10 without this.
-    pub(crate) async fn begin_write(&self) -> Result<Transaction<'static, Sqlite>, sqlx::Error> {
-        self.pool.begin_with("BEGIN IMMEDIATE").await
+    /// A PostgreSQL database, created when missing (as a SQLite file is), on the server the URL names.
+    async fn open_postgres(url: &str) -> Result<Self, sqlx::Error> {
+        use sqlx::migrate::MigrateDatabase;
+        if !Any::database_exists(url).await? {
+            // Two processes starting at once may both find it missing: the loser's "already exists"
+            // is no error, as long as the database is there afterwards.
+            if let Err(e) = Any::create_database(url).await
+                && !Any::database_exists(url).await?
+            {
+                return Err(e);
+            }
+        }
+        let pool = AnyPoolOptions::new().max_connections(16).acquire_timeout(Duration::from_secs(10)).connect(url).await?;
+        sqlx::migrate!("./migrations/postgres").run(&pool).await?;
+        Ok(Self { pool, backend: Backend::Postgres })
+    }
+
+    /// Begins a write transaction that holds the store's one write lock until it ends, as SQLite's
+    /// single writer does, so that every read-then-write in a transaction sees no other writer in
+    /// between (a version number read and incremented, a queue slot counted and taken).
+    ///
+    /// SQLite: `BEGIN IMMEDIATE`, which takes the write lock at once and waits for it up to the busy
+    /// timeout. A plain (deferred) `BEGIN` that reads first and writes later cannot wait when another
+    /// connection writes in between: SQLite fails it at once with SQLITE_BUSY ("database is locked")
+    /// to avoid a deadlock, which the service would answer with a 500. Seen in `tests/openapi.rs` (5
+    /// runs in 40); the service test `concurrent_writes_wait_for_each_other_instead_of_failing`
+    /// failed 10 runs in 10 without this.
+    ///
+    /// PostgreSQL: `BEGIN` and a transaction-scoped advisory lock on one key, released at commit or
+    /// rollback. Readers are not blocked. The queries were written for one writer at a time; finer
+    /// locks (per row) are for when the write rate needs them.
+    pub(crate) async fn begin_write(&self) -> Result<Transaction<'static, Any>, sqlx::Error> {
+        match self.backend {
+            Backend::Sqlite => self.pool.begin_with("BEGIN IMMEDIATE").await,
+            Backend::Postgres => {
+                let mut tx = self.pool.begin().await?;
+                sqlx::query("SELECT pg_advisory_xact_lock($1)").bind(WRITE_LOCK_KEY).execute(&mut *tx).await?;
+                Ok(tx)
+            }
+        }
     }
 
     /// Whether the database answers.
@@ -59,7 +129,79 @@ impl Store {
     }
 }
 
+/// `db` as it may be shown in a log or an error: a PostgreSQL URL without its password.
+pub fn describe(db: &Path) -> String {
+    let text = db.display().to_string();
+    if !is_postgres_url(&text) {
+        return text;
+    }
+    match url::Url::parse(&text) {
+        Ok(mut u) if u.password().is_some() => {
+            let _ = u.set_password(Some("***"));
+            u.to_string()
+        }
+        Ok(u) => u.to_string(),
+        Err(_) => "a postgres:// URL that does not parse".into(),
+    }
+}
+
+/// A store for a test named `name`: a fresh SQLite file, or, when `TOLPLAN_TEST_POSTGRES_URL` is set
+/// and `TOLPLAN_TEST_BACKEND=postgres`, a fresh database on that server.
+#[cfg(test)]
+pub(crate) async fn test_store(suite: &str, name: &str) -> Store {
+    let dir = std::env::temp_dir().join(format!("tolplan-{suite}-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let db = match test_postgres_base() {
+        Some(base) => std::path::PathBuf::from(fresh_database_url(&base, &format!("{suite}_{name}"))),
+        None => dir.join("t.db"),
+    };
+    Store::open(&db).await.unwrap_or_else(|e| panic!("cannot open the test store {}: {e}", describe(&db)))
+}
+
+/// The PostgreSQL server the tests run against, when they are asked to (`TOLPLAN_TEST_BACKEND=postgres`
+/// and `TOLPLAN_TEST_POSTGRES_URL`); `None` for SQLite.
+pub fn test_postgres_base() -> Option<String> {
+    if std::env::var("TOLPLAN_TEST_BACKEND").ok().as_deref() != Some("postgres") {
+        return None;
+    }
+    Some(std::env::var("TOLPLAN_TEST_POSTGRES_URL").expect("TOLPLAN_TEST_BACKEND=postgres needs TOLPLAN_TEST_POSTGRES_URL"))
+}
+
+/// The URL of a database named after `name` and this process on the server of `base` (a URL of any
+/// database there); it does not exist yet, and [`Store::open`] creates it.
+pub fn fresh_database_url(base: &str, name: &str) -> String {
+    let clean: String = name.chars().map(|c| if c.is_ascii_alphanumeric() { c.to_ascii_lowercase() } else { '_' }).collect();
+    // PostgreSQL names are at most 63 bytes: a long name is cut, and a hash of it keeps it unique.
+    let hash = {
+        use std::hash::{Hash, Hasher};
+        let mut h = std::collections::hash_map::DefaultHasher::new();
+        name.hash(&mut h);
+        h.finish() as u32
+    };
+    let db = format!("t{}_{:.40}_{hash:08x}", std::process::id(), clean);
+    let mut u = url::Url::parse(base).expect("TOLPLAN_TEST_POSTGRES_URL is a URL");
+    u.set_path(&format!("/{db}"));
+    u.to_string()
+}
+
+/// Now as the store writes times: ISO-8601 UTC with milliseconds, `2026-12-18T14:05:09.123Z` (the
+/// format of the schema's column defaults), bound into the statements that stamp a time so that
+/// both backends write the same text.
+pub fn now_iso() -> String {
+    humantime::format_rfc3339_millis(std::time::SystemTime::now()).to_string()
+}
+
 /// Seconds since the Unix epoch, for leases.
 pub fn now_s() -> f64 {
     std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0.0, |d| d.as_secs_f64())
+}
+
+#[cfg(test)]
+mod time_tests {
+    #[test]
+    fn now_has_the_schema_format() {
+        let now = super::now_iso();
+        assert_eq!(now.len(), 24, "{now}");
+        assert!(now.ends_with('Z') && &now[4..5] == "-" && &now[10..11] == "T" && &now[19..20] == ".", "{now}");
+    }
 }

@@ -7,8 +7,13 @@ use std::path::PathBuf;
 
 use tolplan::service::{ServeConfig, serve};
 
-/// A database path in a fresh directory, unique to this test binary's process and `name`.
+/// A fresh database for the test `name` of `suite`: a file in a fresh directory, unique to this
+/// test binary's process; or, when `.ci/run` asks for PostgreSQL (`TOLPLAN_TEST_BACKEND=postgres`
+/// with `TOLPLAN_TEST_POSTGRES_URL`), the URL of a database of that name, which the store creates.
 pub fn temp_db(suite: &str, name: &str) -> PathBuf {
+    if let Some(base) = tolplan::store::test_postgres_base() {
+        return PathBuf::from(tolplan::store::fresh_database_url(&base, &format!("{suite}_{name}")));
+    }
     let dir = std::env::temp_dir().join(format!("tolplan-{suite}-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     dir.join("test.db")
