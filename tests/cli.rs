@@ -231,3 +231,43 @@ fn the_version_names_the_model_version() {
     let text = String::from_utf8_lossy(&out.stdout);
     assert_eq!(text.trim(), format!("tolplan {} (model {})", env!("CARGO_PKG_VERSION"), tolplan::planning::requests::MODEL_VERSION));
 }
+
+#[test]
+fn paper_writes_an_index_of_the_nine_scatters_on_one_scale() {
+    let dir = std::env::temp_dir().join(format!("tolplan-cli-paper-{}", std::process::id()));
+    let out = tolplan(&["paper", "--samples", "8", "--seed", "3", "--out", dir.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let index = std::fs::read_to_string(dir.join("index.html")).unwrap();
+    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    // Self-contained: nothing fetched from elsewhere.
+    assert!(!index.contains("http://") && !index.contains("https://") && !index.contains("//cdn"), "{index}");
+    assert!(index.contains("<table") && index.contains("grid-template-columns"));
+    // The grid and the scales' shared frame, from the SVGs themselves.
+    let frame = |svg: &str| {
+        let head = svg.lines().next().unwrap().to_string();
+        let ticks = &svg[svg.find(r#"<g class="ticks""#).unwrap()..];
+        (head, ticks[..ticks.find("</g>").unwrap()].to_string())
+    };
+    let first = frame(&std::fs::read_to_string(dir.join("case_1.svg")).unwrap());
+    for c in summary["cases"].as_array().unwrap() {
+        let k = c["case"].as_u64().unwrap();
+        assert!(index.contains(&format!(r#"<img src="case_{k}.svg""#)), "case {k}");
+        let svg = std::fs::read_to_string(dir.join(format!("case_{k}.svg"))).unwrap();
+        assert_eq!(frame(&svg), first, "case {k} on the same scale as case 1");
+        // The table row: our figures beside the paper's.
+        let f1 = |key: &str| format!("<td>{:.1}</td>", c[key].as_f64().unwrap());
+        let row = index.lines().find(|l| l.starts_with(&format!("<tr><td>{k}</td>"))).unwrap_or_else(|| panic!("row {k}"));
+        for want in [
+            f1("sigma_range_m"),
+            f1("sigma_drift_m"),
+            format!(r#"<td class="paper">{:.1}</td>"#, c["paper_sigma_range_m"].as_f64().unwrap()),
+            format!("<td>{:.0}</td>", c["area_m2"].as_f64().unwrap()),
+            format!(r#"<td class="paper">{:.0}</td>"#, c["paper_area_m2"].as_f64().unwrap()),
+            format!("<td>{:.3}</td>", c["area_ratio_to_case_1"].as_f64().unwrap()),
+            c["label"].as_str().unwrap().to_string(),
+        ] {
+            assert!(row.contains(&want), "case {k}: {want} in {row}");
+        }
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -46,7 +46,7 @@ fn paper_writes_the_summary_impacts_and_scatters() {
         let svg = std::fs::read_to_string(dir.join(format!("case_{}.svg", k + 1))).unwrap();
         assert!(
             svg.starts_with("<svg")
-                && svg.matches("<circle").count() == 12
+                && svg.matches(r#"<circle class="impact""#).count() == 12
                 && svg.matches("<ellipse").count() == 1
                 && svg.matches("<polygon").count() == 1
         );

@@ -21,7 +21,8 @@ pub struct Args {
     /// Seed of the random errors.
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// Write summary.json, each case's impacts (CSV) and scatter (SVG) into this directory.
+    /// Write summary.json, each case's impacts (CSV) and scatter (SVG, all nine on one scale) and
+    /// index.html (the nine side by side with the summary table) into this directory.
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
 }
@@ -165,7 +166,11 @@ fn write_out(dir: &Path, cases: &[CaseResult], summary: &Summary) -> Result<(), 
     let path = dir.join("summary.json");
     let json = serde_json::to_string_pretty(summary).map_err(|e| fail(&path, &e))?;
     std::fs::write(&path, json + "\n").map_err(|e| fail(&path, &e))?;
-    for c in cases {
+    let points: Vec<Vec<(f64, f64)>> = cases.iter().map(|c| c.impacts.iter().map(|s| (s.range_m, s.drift_m)).collect()).collect();
+    // One scale for all nine, so that the scatters compare by eye.
+    let extents: Vec<svg::Extent> = cases.iter().zip(&points).map(|(c, p)| svg::Extent::of(p, &c.dispersion)).collect();
+    let scale = svg::Scale::shared(&extents);
+    for (c, points) in cases.iter().zip(&points) {
         let path = dir.join(format!("case_{}.csv", c.paper.case));
         let mut w = csv::Writer::from_path(&path).map_err(|e| fail(&path, &e))?;
         for s in &c.impacts {
@@ -173,11 +178,109 @@ fn write_out(dir: &Path, cases: &[CaseResult], summary: &Summary) -> Result<(), 
         }
         w.flush().map_err(|e| fail(&path, &e))?;
         let path = dir.join(format!("case_{}.svg", c.paper.case));
-        let points: Vec<(f64, f64)> = c.impacts.iter().map(|s| (s.range_m, s.drift_m)).collect();
         let title = format!("Case {}: {}", c.paper.case, c.paper.label);
-        std::fs::write(&path, svg::scatter(&title, &points, &c.dispersion)).map_err(|e| fail(&path, &e))?;
+        std::fs::write(&path, svg::scatter(&title, points, &c.dispersion, &scale)).map_err(|e| fail(&path, &e))?;
     }
+    let path = dir.join("index.html");
+    std::fs::write(&path, index_html(summary, &scale)).map_err(|e| fail(&path, &e))?;
     Ok(())
+}
+
+/// `index.html`: the nine scatters side by side (all on `scale`) and the summary beside the
+/// paper's figures. Self-contained: the style is inline and the images are the files beside it.
+fn index_html(summary: &Summary, scale: &svg::Scale) -> String {
+    use std::fmt::Write;
+    let e = svg::escape;
+    let mut h = String::new();
+    let _ = write!(
+        h,
+        r#"<!doctype html>
+<html lang="en">
+<head>
+<meta charset="utf-8">
+<meta name="viewport" content="width=device-width, initial-scale=1">
+<title>tolplan paper: the nine cases</title>
+<style>
+body {{ font-family: sans-serif; margin: 1.5rem; color: #222; }}
+.cases {{ display: grid; grid-template-columns: repeat(auto-fill, minmax(300px, 1fr)); gap: 1rem; }}
+figure {{ margin: 0; }}
+figure img {{ width: 100%; height: auto; border: 1px solid #ddd; }}
+figcaption {{ font-size: 0.9rem; margin-top: 0.25rem; overflow-wrap: anywhere; }}
+.table {{ overflow-x: auto; }}
+table {{ border-collapse: collapse; margin-top: 1rem; font-size: 0.9rem; }}
+th, td {{ border: 1px solid #ccc; padding: 0.25rem 0.5rem; }}
+td {{ white-space: nowrap; }}
+td {{ text-align: right; font-variant-numeric: tabular-nums; }}
+td.text {{ text-align: left; }}
+.paper {{ color: #666; }}
+</style>
+</head>
+<body>
+<h1>The paper's nine cases</h1>
+<p>{} rockets per case, seed {}. Every scatter is drawn on one scale ({:.3} m per pixel, range {} to {} m,
+drift {} to {} m, grid every {} m), so their sizes compare directly.</p>
+<div class="cases">
+"#,
+        summary.samples,
+        summary.seed,
+        1.0 / scale.px_per_m,
+        scale.range.label(scale.range.lo),
+        scale.range.label(scale.range.hi),
+        scale.drift.label(scale.drift.lo),
+        scale.drift.label(scale.drift.hi),
+        scale.range.label(scale.range.step),
+    );
+    for c in &summary.cases {
+        let _ = writeln!(
+            h,
+            r#"<figure><img src="case_{0}.svg" alt="Case {0}: impacts and ellipses"><figcaption>Case {0}: {1} ({2})</figcaption></figure>"#,
+            c.case,
+            e(c.label),
+            e(&c.mix.replace(',', ", "))
+        );
+    }
+    h.push_str(
+        r#"</div>
+<h2>Ours beside the paper's</h2>
+<div class="table">
+<table>
+<thead>
+<tr><th rowspan="2">case</th><th rowspan="2">label</th><th colspan="2">σ range, m</th><th colspan="2">σ drift, m</th><th colspan="2">95 % PI range, m</th><th colspan="2">95 % PI drift, m</th><th colspan="2">area, m²</th><th colspan="2">area / case 1</th><th rowspan="2">area 95 % CI, m²</th><th rowspan="2">calibrated 95 % ellipse, m²</th><th rowspan="2">correlation (p)</th></tr>
+<tr><th>ours</th><th class="paper">paper</th><th>ours</th><th class="paper">paper</th><th>ours</th><th class="paper">paper</th><th>ours</th><th class="paper">paper</th><th>ours</th><th class="paper">paper</th><th>ours</th><th class="paper">paper</th></tr>
+</thead>
+<tbody>
+"#,
+    );
+    let pi = |v: [f64; 2]| format!("{:.1} – {:.1}", v[0], v[1]);
+    for c in &summary.cases {
+        let _ = writeln!(
+            h,
+            r#"<tr><td>{}</td><td class="text">{}</td><td>{:.1}</td><td class="paper">{:.1}</td><td>{:.1}</td><td class="paper">{:.1}</td><td>{}</td><td class="paper">{}</td><td>{}</td><td class="paper">{}</td><td>{:.0}</td><td class="paper">{:.0}</td><td>{:.3}</td><td class="paper">{:.3}</td><td>{:.0} – {:.0}</td><td>{:.0}</td><td>{:.3} ({:.3})</td></tr>"#,
+            c.case,
+            e(c.label),
+            c.sigma_range_m,
+            c.paper_sigma_range_m,
+            c.sigma_drift_m,
+            c.paper_sigma_drift_m,
+            pi(c.pi_range_m),
+            pi(c.paper_pi_range_m),
+            pi(c.pi_drift_m),
+            pi(c.paper_pi_drift_m),
+            c.area_m2,
+            c.paper_area_m2,
+            c.area_ratio_to_case_1,
+            c.paper_area_ratio_to_case_1,
+            c.area_ci95_m2[0],
+            c.area_ci95_m2[1],
+            c.ellipse95_area_m2,
+            c.correlation,
+            c.correlation_p,
+        );
+    }
+    h.push_str(
+        "</tbody>\n</table>\n</div>\n<p>The paper's area is the ellipse on the two 95 % prediction intervals, π/4 × the two widths; the calibrated ellipse holds 95 % of impacts of a normal cloud. The paper's σ are its prediction-interval half-widths / 1.9633. The full figures, with the DOE, are in summary.json.</p>\n</body>\n</html>\n",
+    );
+    h
 }
 
 pub fn run(args: &Args) -> Result<(), CliError> {
