@@ -6,10 +6,10 @@ info:
     Tolerance-allocation service for rocket manufacturing. A quality mix (a Cp per manufacturing step)
     is evaluated by a Monte Carlo of imperfect rockets flown by the G6DOF model; the work runs as
     durable jobs and the results are stored in SQLite. With an API token configured, every route but
-    /api/health needs `Authorization: Bearer <token>`. Every error is an RFC 9457 problem (`application/problem+json`, schema `Problem`), axum's own
+    /api/health, /api/openapi.yaml and /api/docs needs `Authorization: Bearer <token>`. Every error is an RFC 9457 problem (`application/problem+json`, schema `Problem`), axum's own
     refusals (a bad path id, a method a route does not take, an unknown route) included.
 tags:
-  - { name: service, description: "Health and this document." }
+  - { name: service, description: "Health, this document and its page." }
   - { name: rockets, description: "Rocket designs: the reference and your own, with their characteristics." }
   - { name: cost tables, description: "What each quality level of each characteristic costs, in versions." }
   - { name: evaluations, description: "A Monte Carlo run of one quality mix: statistics and impacts." }
@@ -47,6 +47,31 @@ paths:
             application/yaml:
               example: "openapi: 3.1.0\ninfo:\n  title: tolplan\n..."
               schema: { type: string }
+  /api/docs:
+    get:
+      operationId: getApiDocs
+      tags: [service]
+      summary: This document in a browser (Swagger UI, built into the server)
+      description: >
+        An HTML page rendering /api/openapi.yaml with the Swagger UI built into the server (its
+        files under /vendor/swagger-ui/); it loads nothing from elsewhere. "Try it out" sends its
+        requests to the server that served the page.
+      security: []
+      parameters:
+        - { name: If-None-Match, in: header, required: false, schema: { type: string }, description: "The page's ETag held already: 304 without a body." }
+      responses:
+        "200":
+          description: "The page (Cache-Control: no-cache, since it changes with the server)."
+          headers:
+            ETag: { description: "Strong; the page's content hash.", schema: { type: string } }
+          content:
+            text/html:
+              example: "<!doctype html>\n<html lang=\"en\">\n..."
+              schema: { type: string }
+        "304":
+          description: The page named by If-None-Match; no body.
+          headers:
+            ETag: { description: "The page's tag.", schema: { type: string } }
   /api/rockets:
     get:
       operationId: listRockets

@@ -51,8 +51,8 @@ pub struct AppState {
     pub token: Option<Arc<String>>,
 }
 
-/// The application: `/api` (every route but health behind the token, when one is set) and the
-/// static page. `cors_origins` empty means no CORS headers.
+/// The application: `/api` (every route but health, the spec and its page behind the token, when one
+/// is set) and the static page. `cors_origins` empty means no CORS headers.
 pub fn app(state: AppState, static_dir: Option<PathBuf>, cors_origins: &[String]) -> Router {
     let protected = Router::new()
         .route("/rockets", get(rockets::list_rockets).post(rockets::create_rocket))
@@ -75,17 +75,16 @@ pub fn app(state: AppState, static_dir: Option<PathBuf>, cors_origins: &[String]
         .route("/jobs/{id}/cancel", post(jobs::cancel_job))
         .route("/jobs/{id}/events", get(jobs::job_events))
         .route_layer(middleware::from_fn_with_state(state.clone(), auth::require_token));
+    let files = static_dir.map_or(static_files::Files::Embedded, |dir| static_files::Files::Directory(ServeDir::new(dir)));
     let api = Router::new()
         .route("/health", get(health::health))
         .route("/openapi.yaml", get(health::openapi))
+        .route("/docs", get(health::docs).layer(axum::Extension(files.clone())))
         .merge(protected)
         .fallback(handlers::not_found);
     let mut router = Router::new()
         .nest("/api", api)
-        .fallback({
-            let files = static_dir.map_or(static_files::Files::Embedded, |dir| static_files::Files::Directory(ServeDir::new(dir)));
-            move |req: Request| static_files::serve(files.clone(), req)
-        })
+        .fallback(move |req: Request| static_files::serve(files.clone(), req))
         // JSON bodies over the limit get the API's error shape from the extractor (axum's limit);
         // tower-http's layer is the backstop for everything else.
         .layer(axum::extract::DefaultBodyLimit::max(BODY_LIMIT_BYTES))

@@ -1,4 +1,5 @@
-//! `GET /api/health`: whether the database answers, and the queue depth; `GET /api/openapi.yaml`: the spec.
+//! `GET /api/health`: whether the database answers, and the queue depth; `GET /api/openapi.yaml`: the spec;
+//! `GET /api/docs`: the spec in a vendored viewer.
 
 use axum::Json;
 use axum::extract::State;
@@ -17,4 +18,16 @@ pub const OPENAPI_YAML: &str = include_str!("../../../openapi.yaml");
 
 pub async fn openapi() -> impl axum::response::IntoResponse {
     ([(axum::http::header::CONTENT_TYPE, "application/yaml; charset=utf-8")], OPENAPI_YAML)
+}
+
+/// The spec in a browser: the page `docs.html` of the static files (Swagger UI, vendored under
+/// `static/vendor/swagger-ui`, loading `/api/openapi.yaml`), with the static files' ETag and
+/// `--static-dir` as for any page file. No token needed, like the spec itself.
+pub async fn docs(
+    axum::Extension(files): axum::Extension<crate::service::static_files::Files>,
+    req: axum::extract::Request,
+) -> axum::response::Response {
+    let (mut parts, body) = req.into_parts();
+    parts.uri = axum::http::Uri::from_static("/docs.html");
+    crate::service::static_files::serve(files, axum::extract::Request::from_parts(parts, body)).await
 }
