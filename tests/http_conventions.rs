@@ -367,3 +367,54 @@ async fn a_goal_posted_again_with_its_idempotency_key_is_the_same_goal() {
         assert_eq!(v["field"], "Idempotency-Key", "{bad:?}");
     }
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_gzip_answer_has_its_own_strong_etag_and_each_form_revalidates() {
+    let base = common::start(common::config("conventions", "coding", None)).await;
+    // reqwest here decodes nothing and sends no Accept-Encoding of its own: the gzip bytes arrive as sent.
+    let c = Client::new();
+    let get = |url: String, gzip: bool, tag: Option<String>| {
+        let mut req = c.get(url);
+        if gzip {
+            req = req.header("accept-encoding", "gzip");
+        }
+        if let Some(tag) = tag {
+            req = req.header(IF_NONE_MATCH, tag);
+        }
+        req.send()
+    };
+    // A page file, and a cost table (whose tag If-Match takes back).
+    let t = common::post_table(&c, &base, "coded").await;
+    for url in [format!("{base}/docs.html"), format!("{base}/api/cost-tables/{}", t["id"])] {
+        let plain = get(url.clone(), false, None).await.unwrap();
+        assert!(plain.headers().get("content-encoding").is_none(), "{url}");
+        let plain_tag = plain.headers()[ETAG].to_str().unwrap().to_string();
+        let plain_body = plain.bytes().await.unwrap();
+        let gz = get(url.clone(), true, None).await.unwrap();
+        assert_eq!(gz.headers()["content-encoding"], "gzip", "{url}");
+        let gz_tag = gz.headers()[ETAG].to_str().unwrap().to_string();
+        let mut decoded = Vec::new();
+        std::io::Read::read_to_end(&mut flate2::read::GzDecoder::new(&gz.bytes().await.unwrap()[..]), &mut decoded).unwrap();
+        assert_eq!(decoded, plain_body, "{url}: the same content");
+        // Different bytes, different strong tags (RFC 9110 §8.8.3).
+        assert_ne!(gz_tag, plain_tag, "{url}");
+        assert!(!gz_tag.starts_with("W/") && gz_tag == format!("{}-gzip\"", plain_tag.trim_end_matches('"')), "{url}: {gz_tag}");
+        if url.contains("cost-tables") {
+            continue; // a cost table answers If-Match, not If-None-Match: below
+        }
+        // Each form revalidates, and the 304 names the form the client holds.
+        for (gzip, tag) in [(false, &plain_tag), (true, &gz_tag), (true, &plain_tag)] {
+            let res = get(url.clone(), gzip, Some(tag.clone())).await.unwrap();
+            assert_eq!(res.status(), StatusCode::NOT_MODIFIED, "{url} gzip {gzip} {tag}");
+            assert_eq!(res.headers()[ETAG].to_str().unwrap(), tag, "{url}");
+        }
+        let res = get(url.clone(), true, Some("\"other-gzip\"".into())).await.unwrap();
+        assert_eq!(res.status(), StatusCode::OK);
+    }
+    // The gzip form of a cost table's tag is its version still, for If-Match.
+    let url = format!("{base}/api/cost-tables/{}", t["id"]);
+    let res = c.put(&url).header(IF_MATCH, "\"v1-gzip\"").json(&json!({"table": common::table(80.0)})).send().await.unwrap();
+    assert_eq!(res.status(), StatusCode::OK);
+    let res = c.put(&url).header(IF_MATCH, "\"v1-gzip\"").json(&json!({"table": common::table(70.0)})).send().await.unwrap();
+    assert_eq!(res.status(), StatusCode::PRECONDITION_FAILED);
+}

@@ -92,6 +92,8 @@ pub fn app(state: AppState, static_dir: Option<PathBuf>, cors_origins: &[String]
         .layer(TimeoutLayer::with_status_code(StatusCode::REQUEST_TIMEOUT, Duration::from_secs(REQUEST_TIMEOUT_S)))
         .layer(middleware::from_fn(problems::as_problem))
         .layer(tower_http::compression::CompressionLayer::new())
+        // Outside compression: a gzip answer gets its own strong ETag ("abc-gzip").
+        .layer(middleware::from_fn(conditional::tag_per_coding))
         .layer(TraceLayer::new_for_http())
         .with_state(state);
     if !cors_origins.is_empty() {
