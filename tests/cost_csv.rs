@@ -92,8 +92,8 @@ async fn a_csv_table_round_trips_through_the_api() {
 
 #[test]
 fn the_cli_reads_a_csv_table() {
-    let dir = common::temp_db("cost_csv", "cli");
-    let dir = dir.parent().unwrap();
+    // A directory of its own for the file (not a database: the CLI reads only the CSV).
+    let dir = &std::env::temp_dir().join(format!("tolplan-cost_csv-{}-cli", std::process::id()));
     std::fs::create_dir_all(dir).unwrap();
     let path = dir.join("costs.csv");
     std::fs::write(&path, CSV).unwrap();

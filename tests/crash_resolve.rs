@@ -39,9 +39,7 @@ fn history(base: &str, goal: i64) -> Vec<Value> {
 
 #[test]
 fn a_kill_between_a_table_version_and_its_re_solve_is_repaired_on_restart() {
-    let dir = std::env::temp_dir().join(format!("tolplan-crash-resolve-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    let db = dir.join("t.db");
+    let db = common::temp_db("crash-resolve", "t");
     let (mut server, base) = common::spawn_server(&db, &[], &[]);
     let t = send(reqwest::Method::POST, &base, "/api/cost-tables", &json!({"name": "plant", "table": common::table(95.0)}));
     let tid = t["id"].as_i64().unwrap();
@@ -64,7 +62,9 @@ fn a_kill_between_a_table_version_and_its_re_solve_is_repaired_on_restart() {
                 })
             })
         };
-        wait("the new version is committed", Duration::from_secs(30), || {
+        // (Up to 60 s: the fail point's sleep blocks one of the server's runtime threads, and on
+        // PostgreSQL a read may wait on that thread until the sleep ends, 20 s.)
+        wait("the new version is committed", Duration::from_secs(60), || {
             get(&base, &format!("/api/cost-tables/{tid}"))["version"] == version
         });
         assert_eq!(history(&base, goal).len() as i64, version - 1, "trial {trial}: not solved again before the kill");

@@ -90,7 +90,10 @@ async fn the_service_answers_the_same_on_both_backends() {
         let table = common::post_table(&http, &url, "plant A").await;
         let tid = table["id"].as_i64().unwrap();
         let put = |nozzle: f64, if_match: &str| {
-            http.put(format!("{url}/api/cost-tables/{tid}")).header("if-match", if_match).json(&json!({"table": common::table(nozzle)})).send()
+            http.put(format!("{url}/api/cost-tables/{tid}"))
+                .header("if-match", if_match)
+                .json(&json!({"table": common::table(nozzle)}))
+                .send()
         };
         assert_eq!(put(99.0, "\"v1\"").await.unwrap().status(), 200);
         assert_eq!(put(98.0, "\"v1\"").await.unwrap().status(), 412, "a stale If-Match");

@@ -132,8 +132,8 @@ fn refused(what: &str, out: std::process::Output, field: &str) {
 
 #[test]
 fn the_cli_refuses_each_with_exit_1_and_one_line() {
-    let dir = common::temp_db("refusals", "cli");
-    let dir = dir.parent().unwrap();
+    // A directory of its own for the files (not a database: the CLI reads only them).
+    let dir = &std::env::temp_dir().join(format!("tolplan-refusals-{}-cli", std::process::id()));
     std::fs::create_dir_all(dir).unwrap();
     for (what, mix, field) in [
         ("an unknown name", format!("{MIX},fin_alignment=SQ"), "mix.fin_alignment"),

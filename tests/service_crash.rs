@@ -33,13 +33,11 @@ fn wait_for(base: &str, job: i64, until: impl Fn(&Value) -> bool, timeout: Durat
 
 #[test]
 fn a_killed_job_resumes_and_ends_as_an_uninterrupted_run() {
-    let dir = std::env::temp_dir().join(format!("tolplan-crash-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
     let body =
         json!({ "mix": { "warhead": "LQ", "warhead_chamber": "SQ", "propellant": "HQ", "nozzle": "LQ" }, "samples": 4000, "seed": 77 });
 
     // Interrupted: kill the server once some batches have committed, but not all.
-    let db = dir.join("killed.db");
+    let db = common::temp_db("crash", "killed");
     let (mut server, base) = common::spawn_server(&db, &["--lease-s", "2"], &[]);
     let posted = post(&base, "/api/evaluations", &body);
     let (eval, job) = (posted["evaluation_id"].as_i64().unwrap(), posted["job"]["id"].as_i64().unwrap());
@@ -60,7 +58,7 @@ fn a_killed_job_resumes_and_ends_as_an_uninterrupted_run() {
     server.wait().unwrap();
 
     // Uninterrupted, on a fresh database.
-    let (mut server, base) = common::spawn_server(&dir.join("clean.db"), &["--lease-s", "2"], &[]);
+    let (mut server, base) = common::spawn_server(&common::temp_db("crash", "clean"), &["--lease-s", "2"], &[]);
     let posted = post(&base, "/api/evaluations", &body);
     wait_for(&base, posted["job"]["id"].as_i64().unwrap(), |j| j["state"] == "done", Duration::from_secs(120));
     let clean = get(&base, &format!("/api/evaluations/{}", posted["evaluation_id"]));
@@ -70,14 +68,11 @@ fn a_killed_job_resumes_and_ends_as_an_uninterrupted_run() {
     assert_eq!(resumed["impacts"], clean["impacts"]);
     assert_eq!(resumed["result"], clean["result"]);
     assert_eq!(resumed["impacts"].as_array().unwrap().len(), 4000);
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]
 fn sigterm_stops_cleanly_and_gives_the_running_job_back() {
-    let dir = std::env::temp_dir().join(format!("tolplan-term-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    let db = dir.join("term.db");
+    let db = common::temp_db("crash", "term");
     let (mut server, base) = common::spawn_server(&db, &["--lease-s", "2"], &[]);
     let body =
         json!({ "mix": { "warhead": "LQ", "warhead_chamber": "LQ", "propellant": "LQ", "nozzle": "LQ" }, "samples": 20000, "seed": 5 });
@@ -102,5 +97,4 @@ fn sigterm_stops_cleanly_and_gives_the_running_job_back() {
     post(&base, &format!("/api/jobs/{job}/cancel"), &json!({}));
     server.kill().unwrap();
     server.wait().unwrap();
-    std::fs::remove_dir_all(&dir).ok();
 }

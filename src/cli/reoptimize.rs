@@ -26,7 +26,9 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     }
     let runtime = tokio::runtime::Runtime::new().map_err(|e| CliError::Failed(format!("cannot start the runtime: {e}")))?;
     let resolved = runtime.block_on(async {
-        let store = Store::open(&args.db).await.map_err(|e| CliError::Failed(format!("cannot open {}: {e}", tolplan::store::describe(&args.db))))?;
+        let store = Store::open(&args.db)
+            .await
+            .map_err(|e| CliError::Failed(format!("cannot open {}: {e}", tolplan::store::describe(&args.db))))?;
         // The service's queue limit is its own: confirming runs from here are queued regardless.
         let planner = Planner::new(store, usize::MAX);
         let mut resolved = planner.discharge_duties().await.map_err(|e| CliError::Failed(e.to_string()))?;

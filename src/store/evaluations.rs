@@ -7,7 +7,7 @@
 //! the same row, and none sees a unique-constraint error.
 
 use serde::Serialize;
-use sqlx::{Row, AnyConnection};
+use sqlx::{AnyConnection, Row};
 
 use super::Store;
 use super::jobs::{JobRow, insert_job, job_of_evaluation_on, queue_depth};
@@ -105,10 +105,11 @@ pub(crate) async fn submit_on(
     let evaluation_id = match inserted {
         Some(id) => id,
         None => {
-            let existing = sqlx::query("SELECT id, CASE WHEN result_json IS NULL THEN 0 ELSE 1 END AS done FROM evaluations WHERE request_key = $1")
-                .bind(new.key)
-                .fetch_one(&mut *conn)
-                .await?;
+            let existing =
+                sqlx::query("SELECT id, CASE WHEN result_json IS NULL THEN 0 ELSE 1 END AS done FROM evaluations WHERE request_key = $1")
+                    .bind(new.key)
+                    .fetch_one(&mut *conn)
+                    .await?;
             let id: i64 = existing.try_get("id")?;
             if existing.try_get::<i64, _>("done")? == 1 {
                 return Ok(Some(Submitted::Done { evaluation_id: id }));

@@ -10,7 +10,7 @@ use std::fmt;
 use std::str::FromStr;
 
 use serde::Serialize;
-use sqlx::{Row, AnyConnection};
+use sqlx::{AnyConnection, Row};
 
 use super::Store;
 use super::evaluations::{NewEvaluation, QueueBudget, submit_if_room, submit_on};
