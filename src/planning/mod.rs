@@ -59,9 +59,15 @@ impl Planner {
         self
     }
 
-    /// A planner on the database at `path` (created, with its directory, and migrated if needed).
-    pub async fn open(path: &std::path::Path, max_queue: usize) -> Result<Self, sqlx::Error> {
-        Ok(Self::new(Store::open(path).await?, max_queue))
+    /// A planner on the database `db` names: a SQLite file (created, with its directory, when
+    /// missing) or a `postgres://` URL; migrated if needed.
+    pub async fn open(db: &std::path::Path, max_queue: usize) -> Result<Self, sqlx::Error> {
+        Ok(Self::new(Store::open(db).await?, max_queue))
+    }
+
+    /// `db` as a log or an error may show it: a PostgreSQL URL without its password.
+    pub fn describe_db(db: &std::path::Path) -> String {
+        crate::store::describe(db)
     }
 
     pub fn store(&self) -> &Store {

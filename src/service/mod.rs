@@ -146,7 +146,7 @@ pub enum ServeError {
         "refusing to bind {0} without an API token: anyone on the network could use the service; set --api-token (or TOLPLAN_API_TOKEN), or bind to 127.0.0.1"
     )]
     OpenBind(SocketAddr),
-    /// `db` as [`crate::store::describe`] shows it (a PostgreSQL URL without its password).
+    /// `db` as [`Planner::describe_db`] shows it (a PostgreSQL URL without its password).
     #[error("cannot open the database {db}: {source}")]
     Database { db: String, source: sqlx::Error },
     #[error("cannot listen on {addr}: {source}")]
@@ -188,7 +188,7 @@ pub async fn serve(config: ServeConfig, on_listening: impl FnOnce(SocketAddr)) -
     );
     let planner = Planner::open(&config.db, config.max_queue)
         .await
-        .map_err(|source| ServeError::Database { db: crate::store::describe(&config.db), source })?
+        .map_err(|source| ServeError::Database { db: Planner::describe_db(&config.db), source })?
         .with_surface_scale(config.surface_scale);
     let shutdown = CancellationToken::new();
     let workers: Vec<_> = (0..config.workers)
