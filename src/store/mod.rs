@@ -10,7 +10,8 @@
 //! claim's row lock (`jobs::claim_job`) — each behind a `Backend` match with its reason beside it.
 //! What Any gives up is compile-time-checked queries, which this store never used.
 //!
-//! SQLite in WAL mode with foreign keys on; the file is created when missing.
+//! SQLite in WAL mode with foreign keys on (set on each connection: see `open_sqlite`); the file is
+//! created when missing.
 
 pub mod cost_tables;
 pub mod evaluations;
@@ -25,7 +26,7 @@ use std::str::FromStr;
 use std::time::Duration;
 
 use sqlx::any::{AnyConnectOptions, AnyPoolOptions};
-use sqlx::sqlite::{SqliteConnectOptions, SqliteJournalMode, SqliteSynchronous};
+use sqlx::sqlite::SqliteConnectOptions;
 use sqlx::{Any, AnyPool, ConnectOptions, Transaction};
 
 /// Which database a store is on.
@@ -67,16 +68,29 @@ impl Store {
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir).map_err(sqlx::Error::Io)?;
         }
-        let options = SqliteConnectOptions::from_str("sqlite://")?
-            .filename(path)
-            .create_if_missing(true)
-            .journal_mode(SqliteJournalMode::Wal)
-            .synchronous(SqliteSynchronous::Normal)
-            .foreign_keys(true)
-            .busy_timeout(Duration::from_secs(5));
-        // Any connects from a URL: the typed options, turned into one, keep every setting above.
+        let options = SqliteConnectOptions::from_str("sqlite://")?.filename(path).create_if_missing(true);
+        // Any connects from a URL, and a SQLite URL carries only the file and its open mode: the
+        // driver's defaults give foreign keys on and a 5 s busy timeout, and each connection sets
+        // WAL and NORMAL itself (WAL is kept by the file; NORMAL is per connection). Without this a
+        // new database was in rollback-journal mode, where a writer blocks every reader.
         let any = AnyConnectOptions::from_str(options.to_url_lossy().as_str())?;
-        let pool = AnyPoolOptions::new().max_connections(8).connect_with(any).await?;
+        let pool = AnyPoolOptions::new()
+            .max_connections(8)
+            .after_connect(|conn, _meta| {
+                Box::pin(async move {
+                    for pragma in [
+                        "PRAGMA journal_mode = WAL",
+                        "PRAGMA synchronous = NORMAL",
+                        "PRAGMA foreign_keys = ON",
+                        "PRAGMA busy_timeout = 5000",
+                    ] {
+                        sqlx::query(pragma).execute(&mut *conn).await?;
+                    }
+                    Ok(())
+                })
+            })
+            .connect_with(any)
+            .await?;
         sqlx::migrate!("./migrations/sqlite").run(&pool).await?;
         Ok(Self { pool, backend: Backend::Sqlite })
     }
@@ -203,5 +217,31 @@ mod time_tests {
         let now = super::now_iso();
         assert_eq!(now.len(), 24, "{now}");
         assert!(now.ends_with('Z') && &now[4..5] == "-" && &now[10..11] == "T" && &now[19..20] == ".", "{now}");
+    }
+}
+
+#[cfg(test)]
+mod sqlite_tests {
+    use std::path::PathBuf;
+
+    /// The settings the service relies on hold on every connection of a SQLite store (they are set
+    /// by hand, as sqlx's Any connects from a URL that cannot carry them).
+    #[tokio::test]
+    async fn every_sqlite_connection_is_in_wal_mode_with_foreign_keys() {
+        let dir = std::env::temp_dir().join(format!("tolplan-store-pragmas-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let store = super::Store::open(&PathBuf::from(&dir).join("t.db")).await.unwrap();
+        let mut conns = Vec::new();
+        for _ in 0..3 {
+            conns.push(store.pool.acquire().await.unwrap());
+        }
+        for conn in &mut conns {
+            let one = |sql: &'static str| sqlx::query_scalar::<_, String>(sql);
+            assert_eq!(one("PRAGMA journal_mode").fetch_one(&mut **conn).await.unwrap(), "wal");
+            let int = |sql: &'static str| sqlx::query_scalar::<_, i64>(sql);
+            assert_eq!(int("PRAGMA synchronous").fetch_one(&mut **conn).await.unwrap(), 1, "NORMAL");
+            assert_eq!(int("PRAGMA foreign_keys").fetch_one(&mut **conn).await.unwrap(), 1);
+            assert_eq!(int("PRAGMA busy_timeout").fetch_one(&mut **conn).await.unwrap(), 5000);
+        }
     }
 }
