@@ -271,3 +271,18 @@ fn paper_writes_an_index_of_the_nine_scatters_on_one_scale() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn worker_refuses_a_bad_flag_with_one_line_naming_it() {
+    for (args, flag) in [(["--workers", "0"], "--workers"), (["--threads", "0"], "--threads"), (["--lease-s", "0.5"], "--lease-s")] {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_tolplan"))
+            .arg("worker")
+            .args(["--db", "/nonexistent-dir-for-a-worker-test/t.db"])
+            .args(args)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {err}");
+        assert!(err.contains(flag) && err.trim_end().lines().count() == 1, "{args:?}: {err}");
+    }
+}

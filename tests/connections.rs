@@ -283,7 +283,6 @@ fn bad_serve_flags_exit_1_with_one_line_naming_the_flag() {
         (&["--lease-s", "0.5"], "--lease-s"),
         (&["--lease-s", "1e9"], "--lease-s"),
         (&["--max-queue", "0"], "--max-queue"),
-        (&["--workers", "0"], "--workers"),
         (&["--workers", "33"], "--workers"),
         (&["--max-connections", "0"], "--max-connections"),
         (&["--max-connections", "2000000"], "--max-connections"),
@@ -332,11 +331,12 @@ fn bad_serve_flags_exit_1_with_one_line_naming_the_flag() {
 async fn serve_refuses_a_bad_config_built_in_code() {
     type Edit = fn(&mut ServeConfig);
     let bad: [(&str, Edit); 8] = [
+        // (`--workers 0` is allowed: HTTP only, the jobs run in `tolplan worker` processes.)
         ("--lease-s", |c| c.lease_s = f64::NAN),
         ("--lease-s", |c| c.lease_s = 0.0),
         ("--lease-s", |c| c.lease_s = f64::INFINITY),
         ("--max-queue", |c| c.max_queue = 0),
-        ("--workers", |c| c.workers = 0),
+        ("--workers", |c| c.workers = 33),
         ("--max-connections", |c| c.max_connections = Some(0)),
         ("--header-timeout-s", |c| c.header_timeout_s = f64::NAN),
         ("--shutdown-grace-s", |c| c.shutdown_grace_s = -1.0),

@@ -80,13 +80,12 @@ async fn the_service_answers_the_same_on_both_backends() {
         let body = json!({"mix": {"warhead": "SQ", "warhead_chamber": "SQ", "propellant": "SQ", "nozzle": "LQ"}, "samples": 64, "seed": 7});
         let posted: Value = http.post(format!("{url}/api/evaluations")).json(&body).send().await.unwrap().json().await.unwrap();
         let id = posted["evaluation_id"].as_i64().or(posted["id"].as_i64()).unwrap();
-        let csv = loop {
-            let r = http.get(format!("{url}/api/evaluations/{id}")).header("accept", "text/csv").send().await.unwrap();
-            if r.status() == 200 {
-                break r.bytes().await.unwrap();
-            }
+        // (A running evaluation answers 200 too, with the impacts so far: wait for its state.)
+        while common::get_json(&http, &format!("{url}/api/evaluations/{id}")).await["state"] != "done" {
             tokio::time::sleep(std::time::Duration::from_millis(100)).await;
-        };
+        }
+        let csv = http.get(format!("{url}/api/evaluations/{id}")).header("accept", "text/csv").send().await.unwrap().bytes().await.unwrap();
+        assert_eq!(String::from_utf8_lossy(&csv).lines().count(), 65, "a header and 64 rockets");
         let table = common::post_table(&http, &url, "plant A").await;
         let tid = table["id"].as_i64().unwrap();
         let put = |nozzle: f64, if_match: &str| {
@@ -110,4 +109,78 @@ async fn a_password_in_the_url_is_not_shown() {
     let shown = tolplan::store::describe(std::path::Path::new("postgres://planner:s3cret@db.example:5432/tolplan"));
     assert_eq!(shown, "postgres://planner:***@db.example:5432/tolplan");
     assert_eq!(tolplan::store::describe(std::path::Path::new("./data/tolplan.db")), "./data/tolplan.db");
+}
+
+/// `tolplan worker` processes on the database run the jobs a `serve --workers 0` takes: one killed
+/// with SIGKILL in the middle of a job loses it to the other after the lease, and the impacts are
+/// byte for byte those of a single-process SQLite run of the same request.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn worker_processes_run_the_jobs_of_an_http_only_server_and_survive_a_kill() {
+    use std::io::{BufRead, BufReader};
+    use std::process::{Command, Stdio};
+    use std::time::{Duration, Instant};
+    let Some(base) = server() else { return };
+    let db = fresh(&base, "workers");
+    let (http, url) = common::spawn_server(&db, &["--workers", "0", "--lease-s", "2"], &[]);
+    let spawn_worker = || {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_tolplan"))
+            .args(["worker", "--db", db.to_str().unwrap(), "--lease-s", "2", "--threads", "1"])
+            .env("RUST_LOG", "warn")
+            .stdout(Stdio::piped())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        let mut line = String::new();
+        BufReader::new(child.stdout.take().unwrap()).read_line(&mut line).unwrap();
+        assert!(line.starts_with("working on postgres://"), "{line}");
+        child
+    };
+    let mut workers = vec![spawn_worker(), spawn_worker()];
+    let client = reqwest::Client::new();
+    let body = json!({"mix": {"warhead": "LQ", "warhead_chamber": "SQ", "propellant": "HQ", "nozzle": "LQ"}, "samples": 3000, "seed": 11});
+    let posted: Value = client.post(format!("{url}/api/evaluations")).json(&body).send().await.unwrap().json().await.unwrap();
+    let (eval, job) = (posted["evaluation_id"].as_i64().unwrap(), posted["job"]["id"].as_i64().unwrap());
+    // Once some batches are in, kill the process that holds the job (its pid leads its lease name).
+    let store = Store::open(&db).await.unwrap();
+    let deadline = Instant::now() + Duration::from_secs(120);
+    let owner_pid: u32 = loop {
+        assert!(Instant::now() < deadline, "no worker took the job");
+        let row = sqlx::query("SELECT lease_owner, samples_done FROM jobs WHERE id = $1").bind(job).fetch_one(&store.pool).await.unwrap();
+        use sqlx::Row;
+        let (owner, done): (Option<String>, i64) = (row.try_get("lease_owner").unwrap(), row.try_get("samples_done").unwrap());
+        if let Some(owner) = owner.filter(|_| done > 0) {
+            break owner.split('-').next().unwrap().parse().unwrap();
+        }
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    };
+    let killed = workers.iter().position(|w| w.id() == owner_pid).expect("the owner is one of the workers");
+    workers[killed].kill().unwrap(); // SIGKILL
+    workers[killed].wait().unwrap();
+    let csv = |url: String, eval: i64| {
+        let client = client.clone();
+        async move {
+            let deadline = Instant::now() + Duration::from_secs(300);
+            // (A running evaluation answers 200 too, with the impacts so far: wait for its state.)
+            while common::get_json(&client, &format!("{url}/api/evaluations/{eval}")).await["state"] != "done" {
+                assert!(Instant::now() < deadline, "evaluation {eval} never finished");
+                tokio::time::sleep(Duration::from_millis(100)).await;
+            }
+            client.get(format!("{url}/api/evaluations/{eval}")).header("accept", "text/csv").send().await.unwrap().bytes().await.unwrap()
+        }
+    };
+    let shared = csv(url.clone(), eval).await;
+    let after = common::get_json(&client, &format!("{url}/api/jobs/{job}")).await;
+    assert_eq!(after["state"], "done");
+    assert!(after["attempts"].as_i64().unwrap() >= 2, "the job was not taken over: {after}");
+    assert_eq!(after["samples_done"], 3000);
+    // The same request on SQLite, in one process.
+    let (single, single_url) = common::spawn_server(&common::temp_db("postgres-workers", "single"), &[], &[]);
+    let posted: Value = client.post(format!("{single_url}/api/evaluations")).json(&body).send().await.unwrap().json().await.unwrap();
+    let alone = csv(single_url, posted["evaluation_id"].as_i64().unwrap()).await;
+    assert_eq!(shared, alone, "the impacts differ from a single-process run");
+    assert_eq!(String::from_utf8_lossy(&shared).lines().count(), 3001);
+    for mut p in workers.into_iter().chain([http, single]) {
+        let _ = p.kill();
+        let _ = p.wait();
+    }
 }

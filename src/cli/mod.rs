@@ -8,6 +8,7 @@ mod reoptimize;
 mod sensitivities;
 mod serve;
 mod trajectory;
+mod worker;
 
 use std::path::{Path, PathBuf};
 
@@ -67,6 +68,8 @@ pub struct Cli {
 enum Command {
     /// Run the planning service: the HTTP API under /api and the page at /.
     Serve(serve::Args),
+    /// Run jobs only, for a `serve --workers 0` on the same database (PostgreSQL past one machine).
+    Worker(worker::Args),
     /// Fly the ideal rocket and report its trajectory (flight time, apex, speeds, impact).
     Trajectory(trajectory::Args),
     /// Monte Carlo dispersion of one quality mix.
@@ -96,6 +99,7 @@ enum Command {
 pub fn run(cli: Cli) -> Result<(), CliError> {
     match cli.command {
         Command::Serve(args) => serve::run(&args),
+        Command::Worker(args) => worker::run(&args),
         Command::Trajectory(args) => trajectory::run(&args),
         Command::Evaluate(args) => evaluate::run(&args),
         Command::Paper(args) => paper::run(&args),

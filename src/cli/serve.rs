@@ -16,7 +16,8 @@ pub struct Args {
     /// URL, `postgres://user:password@host:5432/name` (the database is created when missing).
     #[arg(long, default_value = "./data/tolplan.db")]
     db: PathBuf,
-    /// Job workers (each runs its batches on the shared rayon pool), 1 to 32.
+    /// Job workers (each runs its batches on the shared rayon pool), 0 to 32; 0 serves HTTP only,
+    /// for jobs run by `tolplan worker` processes on the same database.
     #[arg(long, default_value_t = 1, allow_negative_numbers = true)]
     workers: usize,
     /// Require `Authorization: Bearer <token>` on every /api route but health.

@@ -27,6 +27,12 @@ pub const DEFAULT_LEASE_S: f64 = 30.0;
 /// How often an idle worker looks for jobs it was not told about.
 const IDLE_POLL: Duration = Duration::from_millis(500);
 
+/// The name worker `k` of this process holds its leases under: the process id first (so that an
+/// operator, or a test, can tell which process holds a job), then the start time.
+pub fn worker_name(k: usize) -> String {
+    format!("{}-{}-{k}", std::process::id(), now_s())
+}
+
 /// Runs one worker until `shutdown`; woken by the planner when jobs are queued.
 pub async fn worker(planner: Planner, name: String, lease_s: f64, shutdown: CancellationToken) {
     let store = planner.store().clone();

@@ -49,7 +49,8 @@ fn is_origin(o: &str) -> bool {
 impl ServeConfig {
     /// Checks every setting against its rule; the field is named by its `serve` flag.
     pub fn validate(&self) -> Result<(), ValidationError> {
-        check_count("--workers", self.workers, (1, MAX_WORKERS))?;
+        // 0: HTTP only; the jobs run in `tolplan worker` processes on the same database.
+        check_count("--workers", self.workers, (0, MAX_WORKERS))?;
         check_count("--max-queue", self.max_queue, (1, usize::MAX))?;
         check_seconds("--lease-s", self.lease_s, (MIN_LEASE_S, MAX_LEASE_S))?;
         if let Some(n) = self.max_connections {

@@ -192,10 +192,7 @@ pub async fn serve(config: ServeConfig, on_listening: impl FnOnce(SocketAddr)) -
         .with_surface_scale(config.surface_scale);
     let shutdown = CancellationToken::new();
     let workers: Vec<_> = (0..config.workers)
-        .map(|k| {
-            let name = format!("{}-{}-{k}", std::process::id(), crate::planning::now_s());
-            tokio::spawn(worker::worker(planner.clone(), name, config.lease_s, shutdown.clone()))
-        })
+        .map(|k| tokio::spawn(worker::worker(planner.clone(), worker::worker_name(k), config.lease_s, shutdown.clone())))
         .collect();
     // Whatever a crash left undone is carried out first, then every duty as it comes.
     let duty_pass = tokio::spawn(duties::run(planner.clone(), shutdown.clone()));
@@ -219,7 +216,8 @@ pub async fn serve(config: ServeConfig, on_listening: impl FnOnce(SocketAddr)) -
     Ok(())
 }
 
-async fn shutdown_signal() {
+/// Resolves at Ctrl-C or SIGTERM: how `serve` and `worker` know to stop.
+pub async fn shutdown_signal() {
     let ctrl_c = async {
         let _ = tokio::signal::ctrl_c().await;
     };

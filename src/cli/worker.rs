@@ -1,0 +1,72 @@
+//! `tolplan worker`: runs jobs and nothing else, on any machine that reaches the database, beside
+//! a `tolplan serve --workers 0` that answers HTTP. Each worker claims a whole job (on PostgreSQL
+//! with `FOR UPDATE SKIP LOCKED`, so two processes never take the same one), commits its batches
+//! with their progress, and gives the job back at SIGTERM; a worker killed outright loses its job to
+//! another after the lease. The server's job views and event streams read the progress from the
+//! rows, and its duty pass (every 2 s at the latest) solves the goals whose runs a worker finished.
+
+use std::path::PathBuf;
+
+use tokio_util::sync::CancellationToken;
+use tolplan::planning::{Planner, worker};
+
+use super::CliError;
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The service's database: a PostgreSQL URL (`postgres://…`), or the SQLite file of a server on
+    /// this machine.
+    #[arg(long, default_value = "./data/tolplan.db")]
+    db: PathBuf,
+    /// Jobs run at once by this process, 1 to 32.
+    #[arg(long, default_value_t = 1, allow_negative_numbers = true)]
+    workers: usize,
+    /// Threads that fly the rockets [default: one per core].
+    #[arg(long, value_name = "N", allow_negative_numbers = true)]
+    threads: Option<usize>,
+    /// How long a job stays claimed without progress before another worker may take it over, s
+    /// (1 to 3600); as the server's `--lease-s`.
+    #[arg(long, default_value_t = worker::DEFAULT_LEASE_S, allow_negative_numbers = true)]
+    lease_s: f64,
+}
+
+pub fn run(args: &Args) -> Result<(), CliError> {
+    let bad = |flag: &str, rule: &str| Err(CliError::Failed(format!("{flag}: {rule}")));
+    if !(1..=tolplan::service::config::MAX_WORKERS).contains(&args.workers) {
+        return bad("--workers", &format!("must be an integer from 1 to {} (got {})", tolplan::service::config::MAX_WORKERS, args.workers));
+    }
+    if args.threads.is_some_and(|n| !(1..=1024).contains(&n)) {
+        return bad("--threads", "must be an integer from 1 to 1024");
+    }
+    if !(1.0..=3600.0).contains(&args.lease_s) {
+        return bad("--lease-s", &format!("must be a number of seconds from 1 to 3600 (got {})", args.lease_s));
+    }
+    tracing_subscriber::fmt()
+        .with_env_filter(tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "info,sqlx=warn".into()))
+        .with_writer(std::io::stderr)
+        .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
+        .init();
+    if let Some(n) = args.threads {
+        rayon::ThreadPoolBuilder::new().num_threads(n).build_global().map_err(|e| CliError::Failed(format!("--threads: {e}")))?;
+    }
+    let runtime = tokio::runtime::Runtime::new().map_err(|e| CliError::Failed(format!("cannot start the runtime: {e}")))?;
+    runtime.block_on(async {
+        // (The queue limit is the server's business: a worker submits nothing.)
+        let planner = Planner::open(&args.db, 100)
+            .await
+            .map_err(|e| CliError::Failed(format!("cannot open the database {}: {e}", Planner::describe_db(&args.db))))?;
+        let shutdown = CancellationToken::new();
+        let workers: Vec<_> = (0..args.workers)
+            .map(|k| tokio::spawn(worker::worker(planner.clone(), worker::worker_name(k), args.lease_s, shutdown.clone())))
+            .collect();
+        // The first line on stdout, for scripts and tests: the process is claiming jobs.
+        println!("working on {} with {} worker(s)", Planner::describe_db(&args.db), args.workers);
+        tolplan::service::shutdown_signal().await;
+        // Each worker gives its job back at its next batch (the committed batches stay).
+        shutdown.cancel();
+        for w in workers {
+            let _ = w.await;
+        }
+        Ok(())
+    })
+}
