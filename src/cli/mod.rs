@@ -95,6 +95,16 @@ enum Command {
     },
 }
 
+/// The log of the long-running commands (`serve`, `worker`): to stderr, `RUST_LOG` or info, with
+/// colour only on a terminal (a log file or a pipe gets plain text).
+fn init_log() {
+    tracing_subscriber::fmt()
+        .with_env_filter(tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "info,sqlx=warn".into()))
+        .with_writer(std::io::stderr)
+        .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
+        .init();
+}
+
 /// Runs a parsed command line.
 pub fn run(cli: Cli) -> Result<(), CliError> {
     match cli.command {

@@ -74,12 +74,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     };
     // Refused here, before the log starts, so that a bad flag is one line on stderr.
     config.validate()?;
-    tracing_subscriber::fmt()
-        .with_env_filter(tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "info,sqlx=warn".into()))
-        .with_writer(std::io::stderr)
-        // Colour only on a terminal: a log file or a pipe gets plain text.
-        .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
-        .init();
+    super::init_log();
     let runtime = tokio::runtime::Runtime::new().map_err(|e| CliError::Failed(format!("cannot start the runtime: {e}")))?;
     runtime
         .block_on(serve(config, |addr| {

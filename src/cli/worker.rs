@@ -31,21 +31,13 @@ pub struct Args {
 }
 
 pub fn run(args: &Args) -> Result<(), CliError> {
-    let bad = |flag: &str, rule: &str| Err(CliError::Failed(format!("{flag}: {rule}")));
-    if !(1..=tolplan::service::config::MAX_WORKERS).contains(&args.workers) {
-        return bad("--workers", &format!("must be an integer from 1 to {} (got {})", tolplan::service::config::MAX_WORKERS, args.workers));
+    use tolplan::service::config::{MAX_LEASE_S, MAX_WORKERS, MIN_LEASE_S, check_count, check_seconds};
+    check_count("--workers", args.workers, (1, MAX_WORKERS))?;
+    if let Some(n) = args.threads {
+        check_count("--threads", n, (1, 1024))?;
     }
-    if args.threads.is_some_and(|n| !(1..=1024).contains(&n)) {
-        return bad("--threads", "must be an integer from 1 to 1024");
-    }
-    if !(1.0..=3600.0).contains(&args.lease_s) {
-        return bad("--lease-s", &format!("must be a number of seconds from 1 to 3600 (got {})", args.lease_s));
-    }
-    tracing_subscriber::fmt()
-        .with_env_filter(tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "info,sqlx=warn".into()))
-        .with_writer(std::io::stderr)
-        .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
-        .init();
+    check_seconds("--lease-s", args.lease_s, (MIN_LEASE_S, MAX_LEASE_S))?;
+    super::init_log();
     if let Some(n) = args.threads {
         rayon::ThreadPoolBuilder::new().num_threads(n).build_global().map_err(|e| CliError::Failed(format!("--threads: {e}")))?;
     }

@@ -21,7 +21,8 @@ pub const HEADER_TIMEOUT_RANGE_S: (f64, f64) = (0.5, 300.0);
 /// Longest shutdown grace, s (0 closes open connections at once).
 pub const MAX_SHUTDOWN_GRACE_S: f64 = 300.0;
 
-fn check_seconds(flag: &str, v: f64, (lo, hi): (f64, f64)) -> Result<(), ValidationError> {
+/// A flag's number of seconds within `[lo, hi]` (the rules `serve` and `worker` share).
+pub fn check_seconds(flag: &str, v: f64, (lo, hi): (f64, f64)) -> Result<(), ValidationError> {
     if v.is_finite() && (lo..=hi).contains(&v) {
         Ok(())
     } else {
@@ -29,7 +30,8 @@ fn check_seconds(flag: &str, v: f64, (lo, hi): (f64, f64)) -> Result<(), Validat
     }
 }
 
-fn check_count(flag: &str, v: usize, (lo, hi): (usize, usize)) -> Result<(), ValidationError> {
+/// A flag's count within `[lo, hi]`.
+pub fn check_count(flag: &str, v: usize, (lo, hi): (usize, usize)) -> Result<(), ValidationError> {
     match (lo..=hi).contains(&v) {
         true => Ok(()),
         false if hi == usize::MAX => invalid(flag, format!("must be an integer >= {lo} (got {})", v)),
