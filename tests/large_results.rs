@@ -16,6 +16,7 @@ use tolplan::dispersion::{EvaluationResult, dispersion};
 use tolplan::planning::requests::{EvaluationBody, StoredRequest};
 use tolplan::quality::{Quality, QualityMix};
 use tolplan::store::Store;
+use tolplan::store::batches::Committed;
 use tolplan::store::evaluations::{ImpactRow, NewEvaluation};
 
 mod common;
@@ -26,7 +27,8 @@ const RESIDENT_BOUND_BYTES: u64 = 150 << 20;
 
 /// A 100 000-impact evaluation, done; its id.
 async fn store_large_evaluation(db: &Path) -> i64 {
-    let store = Store::open(db).await.unwrap();
+    // Batches of 5000: the fixture commits 20 of them instead of 2000.
+    let store = Store::open(db).await.unwrap().with_batch_samples(5000);
     let body = EvaluationBody {
         rocket_id: None,
         scenario: Default::default(),
@@ -40,7 +42,6 @@ async fn store_large_evaluation(db: &Path) -> i64 {
     let submitted =
         store.submit_evaluation(NewEvaluation { key: &key, request_json: &text, samples: SAMPLES as i64 }, 10).await.unwrap().unwrap();
     let evaluation = submitted.evaluation_id();
-    let job = store.claim_job("fixture", 0.0, f64::MAX).await.unwrap().unwrap();
     // Impacts spread like a Monte Carlo's (a fixed-increment sequence, no random numbers needed).
     let impacts: Vec<ImpactRow> = (0..SAMPLES)
         .map(|i| {
@@ -48,21 +49,27 @@ async fn store_large_evaluation(db: &Path) -> i64 {
             ImpactRow { sample: i as i64, range_m: 13_700.0 + 240.0 * (a - 0.5), drift_m: 15.0 + 130.0 * (b - 0.5), time_s: 48.0 + a }
         })
         .collect();
-    for chunk in impacts.chunks(5000) {
-        assert!(store.commit_batch(job.id, "fixture", evaluation, chunk, f64::MAX).await.unwrap());
-    }
-    let range: Vec<f64> = impacts.iter().map(|i| i.range_m).collect();
-    let drift: Vec<f64> = impacts.iter().map(|i| i.drift_m).collect();
-    let result = EvaluationResult {
-        mix: body.mix.clone(),
-        samples: SAMPLES as u64,
-        seed: 1,
-        qe_deg: 20.0,
-        ideal: tolplan::flight::Impact { range_m: 13_700.0, drift_m: 15.0, time_s: 48.0, speed_m_s: 300.0 },
-        dispersion: dispersion(&range, &drift).unwrap(),
-        characteristics: vec![],
+    let mix = body.mix.clone();
+    let finish = move |all: Vec<ImpactRow>| {
+        let range: Vec<f64> = all.iter().map(|i| i.range_m).collect();
+        let drift: Vec<f64> = all.iter().map(|i| i.drift_m).collect();
+        let result = EvaluationResult {
+            mix,
+            samples: SAMPLES as u64,
+            seed: 1,
+            qe_deg: 20.0,
+            ideal: tolplan::flight::Impact { range_m: 13_700.0, drift_m: 15.0, time_s: 48.0, speed_m_s: 300.0 },
+            dispersion: dispersion(&range, &drift).unwrap(),
+            characteristics: vec![],
+        };
+        Ok(serde_json::to_string(&result).unwrap())
     };
-    assert!(store.finish_evaluation(job.id, "fixture", evaluation, &serde_json::to_string(&result).unwrap()).await.unwrap());
+    let mut last = None;
+    while let Some(batch) = store.claim_batch("fixture", 0.0, f64::MAX).await.unwrap() {
+        let chunk = &impacts[batch.first_sample as usize..batch.end_sample as usize];
+        last = Some(store.commit_batch(&batch, "fixture", chunk, finish.clone()).await.unwrap());
+    }
+    assert_eq!(last, Some(Committed::Finished));
     store.pool.close().await;
     evaluation
 }

@@ -28,13 +28,15 @@ fn fresh(base: &str, name: &str) -> PathBuf {
     PathBuf::from(tolplan::store::fresh_database_url(base, &format!("pg_{name}")))
 }
 
-/// Without the claim's row lock (`FOR UPDATE SKIP LOCKED`, `store::jobs::claim_job`) this failed 3
-/// runs in 3 ("a job was claimed twice").
+/// Without the claim's row lock (`FOR UPDATE SKIP LOCKED`, `Store::claim_batch`) this failed 3
+/// runs in 3 ("a batch was claimed twice"; measured when the claim took whole jobs, and again with
+/// batches).
 #[tokio::test(flavor = "multi_thread", worker_threads = 4)]
-async fn two_stores_on_one_database_never_claim_the_same_job() {
+async fn two_stores_on_one_database_never_claim_the_same_batch() {
     let Some(base) = server() else { return };
     let db = fresh(&base, "claims");
-    let a = Store::open(&db).await.expect("the test server answers");
+    // 40 jobs of 10 samples in batches of 2: 200 batches.
+    let a = Store::open(&db).await.expect("the test server answers").with_batch_samples(2);
     let b = Store::open(&db).await.unwrap();
     let jobs = 40;
     for k in 0..jobs {
@@ -48,8 +50,8 @@ async fn two_stores_on_one_database_never_claim_the_same_job() {
             let store = if k % 2 == 0 { a.clone() } else { b.clone() };
             tokio::spawn(async move {
                 let mut got = Vec::new();
-                while let Some(job) = store.claim_job(&format!("w{k}"), 0.0, 1e12).await.unwrap() {
-                    got.push(job.id);
+                while let Some(batch) = store.claim_batch(&format!("w{k}"), 0.0, 1e12).await.unwrap() {
+                    got.push(batch.id);
                 }
                 got
             })
@@ -62,8 +64,8 @@ async fn two_stores_on_one_database_never_claim_the_same_job() {
     claimed.sort_unstable();
     let n = claimed.len();
     claimed.dedup();
-    assert_eq!(claimed.len(), n, "a job was claimed twice");
-    assert_eq!(n, jobs, "every job was claimed once");
+    assert_eq!(claimed.len(), n, "a batch was claimed twice");
+    assert_eq!(n, jobs * 5, "every batch was claimed once");
 }
 
 /// The same request answered on SQLite and on PostgreSQL: the same impacts, byte for byte (the CSV),
@@ -111,75 +113,156 @@ async fn a_password_in_the_url_is_not_shown() {
     assert_eq!(tolplan::store::describe(std::path::Path::new("./data/tolplan.db")), "./data/tolplan.db");
 }
 
-/// `tolplan worker` processes on the database run the jobs a `serve --workers 0` takes: one killed
-/// with SIGKILL in the middle of a job loses it to the other after the lease, and the impacts are
-/// byte for byte those of a single-process SQLite run of the same request.
-#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn worker_processes_run_the_jobs_of_an_http_only_server_and_survive_a_kill() {
-    use std::io::{BufRead, BufReader};
-    use std::process::{Command, Stdio};
+/// `tolplan worker` on `db` with one thread and a 2 s lease; the child, once it says it works.
+fn spawn_worker(db: &std::path::Path) -> std::process::Child {
+    let (child, line) = common::spawn_tolplan(None, &["worker", "--db", db.to_str().unwrap(), "--lease-s", "2", "--threads", "1"], &[]);
+    assert!(line.starts_with("working on postgres://"), "{line}");
+    child
+}
+
+/// Waits for evaluation `eval` to be done on the server at `url`; its impacts as CSV.
+async fn csv_when_done(client: &reqwest::Client, url: &str, eval: i64) -> Vec<u8> {
     use std::time::{Duration, Instant};
+    let deadline = Instant::now() + Duration::from_secs(600);
+    // (A running evaluation answers 200 too, with the impacts so far: wait for its state.)
+    loop {
+        let state = common::get_json(client, &format!("{url}/api/evaluations/{eval}")).await["state"].clone();
+        if state == "done" {
+            break;
+        }
+        assert!(state == "queued" || state == "running", "evaluation {eval} ended {state}");
+        assert!(Instant::now() < deadline, "evaluation {eval} never finished");
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    }
+    client.get(format!("{url}/api/evaluations/{eval}")).header("accept", "text/csv").send().await.unwrap().bytes().await.unwrap().to_vec()
+}
+
+/// The process id that leads a lease owner's name (`worker_name`).
+fn pid_of(owner: &str) -> u32 {
+    owner.split('-').next().unwrap().parse().unwrap()
+}
+
+/// Three `tolplan worker` processes share one 20 000-rocket job that a `serve --workers 0` took:
+/// one, frozen while it holds a batch, is killed with SIGKILL; its batch is flown again by another
+/// after the lease; the impacts are byte for byte those of a single-process SQLite run of the same
+/// request; every batch was committed once, by one of the workers.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn three_worker_processes_share_a_job_and_survive_a_kill() {
+    use std::collections::BTreeSet;
     let Some(base) = server() else { return };
     let db = fresh(&base, "workers");
     let (http, url) = common::spawn_server(&db, &["--workers", "0", "--lease-s", "2"], &[]);
-    let spawn_worker = || {
-        let mut child = Command::new(env!("CARGO_BIN_EXE_tolplan"))
-            .args(["worker", "--db", db.to_str().unwrap(), "--lease-s", "2", "--threads", "1"])
-            .env("RUST_LOG", "warn")
-            .stdout(Stdio::piped())
-            .stderr(Stdio::null())
-            .spawn()
-            .unwrap();
-        let mut line = String::new();
-        BufReader::new(child.stdout.take().unwrap()).read_line(&mut line).unwrap();
-        assert!(line.starts_with("working on postgres://"), "{line}");
-        child
-    };
-    let mut workers = vec![spawn_worker(), spawn_worker()];
+    let mut workers = vec![spawn_worker(&db), spawn_worker(&db), spawn_worker(&db)];
+    let pids: Vec<u32> = workers.iter().map(|w| w.id()).collect();
     let client = reqwest::Client::new();
-    let body = json!({"mix": {"warhead": "LQ", "warhead_chamber": "SQ", "propellant": "HQ", "nozzle": "LQ"}, "samples": 3000, "seed": 11});
+    let samples = 20_000;
+    let body =
+        json!({"mix": {"warhead": "LQ", "warhead_chamber": "SQ", "propellant": "HQ", "nozzle": "LQ"}, "samples": samples, "seed": 11});
     let posted: Value = client.post(format!("{url}/api/evaluations")).json(&body).send().await.unwrap().json().await.unwrap();
     let (eval, job) = (posted["evaluation_id"].as_i64().unwrap(), posted["job"]["id"].as_i64().unwrap());
-    // Once some batches are in, kill the process that holds the job (its pid leads its lease name).
+    // Once a fifth of the batches are in, freeze one worker while it holds a batch, and kill it.
     let store = Store::open(&db).await.unwrap();
-    let deadline = Instant::now() + Duration::from_secs(120);
-    let owner_pid: u32 = loop {
-        assert!(Instant::now() < deadline, "no worker took the job");
-        let row = sqlx::query("SELECT lease_owner, samples_done FROM jobs WHERE id = $1").bind(job).fetch_one(&store.pool).await.unwrap();
-        use sqlx::Row;
-        let (owner, done): (Option<String>, i64) = (row.try_get("lease_owner").unwrap(), row.try_get("samples_done").unwrap());
-        if let Some(owner) = owner.filter(|_| done > 0) {
-            break owner.split('-').next().unwrap().parse().unwrap();
-        }
-        tokio::time::sleep(Duration::from_millis(20)).await;
-    };
-    let killed = workers.iter().position(|w| w.id() == owner_pid).expect("the owner is one of the workers");
-    workers[killed].kill().unwrap(); // SIGKILL
-    workers[killed].wait().unwrap();
-    let csv = |url: String, eval: i64| {
-        let client = client.clone();
-        async move {
-            let deadline = Instant::now() + Duration::from_secs(300);
-            // (A running evaluation answers 200 too, with the impacts so far: wait for its state.)
-            while common::get_json(&client, &format!("{url}/api/evaluations/{eval}")).await["state"] != "done" {
-                assert!(Instant::now() < deadline, "evaluation {eval} never finished");
-                tokio::time::sleep(Duration::from_millis(100)).await;
-            }
-            client.get(format!("{url}/api/evaluations/{eval}")).header("accept", "text/csv").send().await.unwrap().bytes().await.unwrap()
-        }
-    };
-    let shared = csv(url.clone(), eval).await;
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(300);
+    while store.job(job).await.unwrap().unwrap().samples_done < samples / 5 {
+        assert!(std::time::Instant::now() < deadline, "the workers made no progress");
+        tokio::time::sleep(std::time::Duration::from_millis(50)).await;
+    }
+    let victim = 1;
+    let held = common::freeze_holding_a_batch(&store, job, pids[victim]).await;
+    workers[victim].kill().unwrap(); // SIGKILL
+    workers[victim].wait().unwrap();
+
+    let shared = csv_when_done(&client, &url, eval).await;
     let after = common::get_json(&client, &format!("{url}/api/jobs/{job}")).await;
     assert_eq!(after["state"], "done");
-    assert!(after["attempts"].as_i64().unwrap() >= 2, "the job was not taken over: {after}");
-    assert_eq!(after["samples_done"], 3000);
+    assert_eq!(after["samples_done"], samples, "progress counts each sample once: {after}");
+    assert!(after["attempts"].as_i64().unwrap() >= 2, "no batch was taken over: {after}");
+    let batches = store.batches_of_job(job).await.unwrap();
+    assert_eq!(batches.len() as i64, samples / 50);
+    // Every batch is committed, once (a commit checks its lease and marks the batch, so a second
+    // commit of it is refused), by one of the three; together they tile [0, samples).
+    let mut next = 0;
+    let mut committers = BTreeSet::new();
+    for b in &batches {
+        assert_eq!(b.first_sample, next, "batches tile the samples");
+        next = b.end_sample;
+        let by = b.committed_by.as_deref().unwrap_or_else(|| panic!("batch {b:?} never committed"));
+        assert!(pids.contains(&pid_of(by)), "{b:?} committed by a stranger");
+        committers.insert(pid_of(by));
+    }
+    assert_eq!(next, samples);
+    let retried = batches.iter().find(|b| b.first_sample == held.first_sample).unwrap();
+    assert!(retried.attempts >= 2, "the batch in flight at the kill was claimed once only: {retried:?}");
+    assert_ne!(pid_of(retried.committed_by.as_deref().unwrap()), pids[victim], "a dead worker committed");
+    assert!(committers.len() >= 2, "one process did all the work: {committers:?}");
+    // Before the kill all three took part.
+    assert!(committers.contains(&pids[victim]), "the killed worker had committed nothing: {committers:?}");
+
     // The same request on SQLite, in one process.
     let (single, single_url) = common::spawn_server(&common::temp_db("postgres-workers", "single"), &[], &[]);
     let posted: Value = client.post(format!("{single_url}/api/evaluations")).json(&body).send().await.unwrap().json().await.unwrap();
-    let alone = csv(single_url, posted["evaluation_id"].as_i64().unwrap()).await;
-    assert_eq!(shared, alone, "the impacts differ from a single-process run");
-    assert_eq!(String::from_utf8_lossy(&shared).lines().count(), 3001);
+    let alone = csv_when_done(&client, &single_url, posted["evaluation_id"].as_i64().unwrap()).await;
+    assert_eq!(String::from_utf8_lossy(&shared).lines().count(), samples as usize + 1);
+    assert!(shared == alone, "the impacts differ from a single-process run");
     for mut p in workers.into_iter().chain([http, single]) {
+        let _ = p.kill();
+        let _ = p.wait();
+    }
+}
+
+/// A goal posted to an HTTP-only server is solved from a Monte Carlo surface whose runs the worker
+/// processes flew, once: one solution version, whichever worker finished the last run.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_goal_is_solved_once_from_runs_the_workers_flew() {
+    use std::time::{Duration, Instant};
+    let Some(base) = server() else { return };
+    let db = fresh(&base, "goal");
+    let (http, url) = common::spawn_server(&db, &["--workers", "0", "--lease-s", "2", "--batch-samples", "10"], &[]);
+    let workers = vec![spawn_worker(&db), spawn_worker(&db)];
+    let pids: Vec<u32> = workers.iter().map(|w| w.id()).collect();
+    let client = reqwest::Client::new();
+    let table = common::post_table(&client, &url, "workers' table").await;
+    let goal = json!({"cost_table_id": table["id"], "target_area_m2": 60000.0, "samples": 40, "seed": 9, "method": "monte_carlo"});
+    let posted = client.post(format!("{url}/api/optimisations")).json(&goal).send().await.unwrap();
+    assert_eq!(posted.status(), 202);
+    let posted: Value = posted.json().await.unwrap();
+    let id = posted["id"].as_i64().unwrap();
+    let deadline = Instant::now() + Duration::from_secs(300);
+    let solved = loop {
+        let g = common::get_json(&client, &format!("{url}/api/optimisations/{id}")).await;
+        if g["state"] == "solved" {
+            break g;
+        }
+        assert!(Instant::now() < deadline, "never solved: {g}");
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    };
+    let runs = solved["surface"]["runs_total"].as_i64().unwrap();
+    assert!(runs > 1, "{solved}");
+    assert_eq!(solved["surface"]["runs_done"], runs);
+    // Every run's every batch was flown by one of the worker processes (the server has none).
+    let store = Store::open(&db).await.unwrap();
+    let jobs = common::get_json(&client, &format!("{url}/api/jobs?limit=100")).await;
+    // (The solution's confirming run may still be in flight: the finished jobs are the runs, and it
+    // when it is done.)
+    let done: Vec<&Value> = jobs["jobs"].as_array().unwrap().iter().filter(|j| j["state"] == "done").collect();
+    assert!(done.len() as i64 >= runs, "{} jobs done for {runs} runs", done.len());
+    let mut committers = std::collections::BTreeSet::new();
+    for j in done {
+        for b in store.batches_of_job(j["id"].as_i64().unwrap()).await.unwrap() {
+            let by = b.committed_by.unwrap_or_else(|| panic!("job {j}: an open batch"));
+            committers.insert(pid_of(&by));
+        }
+    }
+    assert!(committers.iter().all(|p| pids.contains(p)), "{committers:?} are not the workers {pids:?}");
+    assert_eq!(committers.len(), 2, "both workers flew runs: {committers:?}");
+    // Solved once: the duty pass polls while the workers finish runs, and a second pass must not
+    // make a second version.
+    tokio::time::sleep(Duration::from_secs(5)).await;
+    let history = common::get_json(&client, &format!("{url}/api/optimisations/{id}/history")).await;
+    let versions = history["versions"].as_array().unwrap();
+    assert_eq!(versions.len(), 1, "{history}");
+    assert_eq!(versions[0]["reason"], "created");
+    for mut p in workers.into_iter().chain([http]) {
         let _ = p.kill();
         let _ = p.wait();
     }

@@ -41,10 +41,14 @@ fn a_killed_job_resumes_and_ends_as_an_uninterrupted_run() {
     let (mut server, base) = common::spawn_server(&db, &["--lease-s", "2"], &[]);
     let posted = post(&base, "/api/evaluations", &body);
     let (eval, job) = (posted["evaluation_id"].as_i64().unwrap(), posted["job"]["id"].as_i64().unwrap());
-    let mid = wait_for(&base, job, |j| j["samples_done"].as_i64().unwrap() >= 200, Duration::from_secs(60));
+    wait_for(&base, job, |j| j["samples_done"].as_i64().unwrap() >= 200, Duration::from_secs(60));
+    // Frozen while it holds a batch, then killed: that batch was in flight and must be flown again.
+    let rt = tokio::runtime::Builder::new_current_thread().enable_all().build().unwrap();
+    let store = rt.block_on(tolplan::store::Store::open(&db)).unwrap();
+    let held = rt.block_on(common::freeze_holding_a_batch(&store, job, server.id()));
     server.kill().unwrap(); // SIGKILL
     server.wait().unwrap();
-    let done_at_kill = mid["samples_done"].as_i64().unwrap();
+    let done_at_kill = rt.block_on(store.job(job)).unwrap().unwrap().samples_done;
     // 4000 rockets are about 2.6 s of work at the benchmarked 1 525 rockets/s on two threads, so the
     // kill lands mid-job even on a busy machine.
     assert!(done_at_kill < 4000, "the job finished before the kill; make it longer");
@@ -53,6 +57,8 @@ fn a_killed_job_resumes_and_ends_as_an_uninterrupted_run() {
     let (mut server, base) = common::spawn_server(&db, &["--lease-s", "2"], &[]);
     let finished = wait_for(&base, job, |j| j["state"] == "done", Duration::from_secs(120));
     assert!(finished["attempts"].as_i64().unwrap() >= 2, "{finished}");
+    let again = rt.block_on(store.batches_of_job(job)).unwrap().into_iter().find(|b| b.first_sample == held.first_sample).unwrap();
+    assert!(again.attempts >= 2 && again.committed_by.is_some(), "the batch in flight at the kill: {again:?}");
     let resumed = get(&base, &format!("/api/evaluations/{eval}"));
     server.kill().unwrap();
     server.wait().unwrap();

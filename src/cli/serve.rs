@@ -33,10 +33,14 @@ pub struct Args {
     /// Most jobs waiting or running before new ones get 429 (at least 1).
     #[arg(long, default_value_t = 100, allow_negative_numbers = true)]
     max_queue: usize,
-    /// How long a job stays claimed without progress before another worker may take it over, s
+    /// How long a batch stays claimed without renewal before another worker may take it over, s
     /// (1 to 3600).
     #[arg(long, default_value_t = tolplan::planning::worker::DEFAULT_LEASE_S, allow_negative_numbers = true)]
     lease_s: f64,
+    /// Samples per batch of the jobs this server submits (1 to 100000): the unit a worker claims,
+    /// flies and commits. Larger batches mean fewer commits; see the README's sizing.
+    #[arg(long, value_name = "N", default_value_t = tolplan::store::batches::DEFAULT_BATCH_SAMPLES as u64)]
+    batch_samples: u64,
     /// Re-solve every goal whose inputs changed, daily at this UTC time (HH:MM).
     #[arg(long, value_name = "HH:MM")]
     nightly_at: Option<String>,
@@ -66,6 +70,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         static_dir: args.static_dir.clone(),
         max_queue: args.max_queue,
         lease_s: args.lease_s,
+        batch_samples: args.batch_samples,
         nightly_at,
         max_connections: args.max_connections,
         header_timeout_s: args.header_timeout_s,

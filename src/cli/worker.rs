@@ -1,9 +1,11 @@
 //! `tolplan worker`: runs jobs and nothing else, on any machine that reaches the database, beside
-//! a `tolplan serve --workers 0` that answers HTTP. Each worker claims a whole job (on PostgreSQL
-//! with `FOR UPDATE SKIP LOCKED`, so two processes never take the same one), commits its batches
-//! with their progress, and gives the job back at SIGTERM; a worker killed outright loses its job to
-//! another after the lease. The server's job views and event streams read the progress from the
-//! rows, and its duty pass (every 2 s at the latest) solves the goals whose runs a worker finished.
+//! a `tolplan serve --workers 0` that answers HTTP. Each worker claims one batch of a job at a time
+//! (on PostgreSQL with `FOR UPDATE SKIP LOCKED`, so two processes never take the same one), so
+//! every worker joins the oldest job; it commits the batch with the job's progress, and gives the
+//! batch back at SIGTERM; a worker killed outright loses that batch to another after the lease.
+//! Whichever worker commits a job's last batch stores its result. The server's job views and event
+//! streams read the progress from the rows, and its duty pass (every 2 s at the latest) solves the
+//! goals whose runs a worker finished. A worker that has nothing to do looks for work every 0.5 s.
 
 use std::path::PathBuf;
 
@@ -18,13 +20,13 @@ pub struct Args {
     /// this machine.
     #[arg(long, default_value = "./data/tolplan.db")]
     db: PathBuf,
-    /// Jobs run at once by this process, 1 to 32.
+    /// Batches flown at once by this process, 1 to 32.
     #[arg(long, default_value_t = 1, allow_negative_numbers = true)]
     workers: usize,
     /// Threads that fly the rockets [default: one per core].
     #[arg(long, value_name = "N", allow_negative_numbers = true)]
     threads: Option<usize>,
-    /// How long a job stays claimed without progress before another worker may take it over, s
+    /// How long a batch stays claimed without renewal before another worker may take it over, s
     /// (1 to 3600); as the server's `--lease-s`.
     #[arg(long, default_value_t = worker::DEFAULT_LEASE_S, allow_negative_numbers = true)]
     lease_s: f64,
@@ -54,7 +56,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         // The first line on stdout, for scripts and tests: the process is claiming jobs.
         println!("working on {} with {} worker(s)", Planner::describe_db(&args.db), args.workers);
         tolplan::service::shutdown_signal().await;
-        // Each worker gives its job back at its next batch (the committed batches stay).
+        // Each worker stops its flight and gives its batch back (the committed batches stay).
         shutdown.cancel();
         for w in workers {
             let _ = w.await;

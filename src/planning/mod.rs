@@ -59,6 +59,12 @@ impl Planner {
         self
     }
 
+    /// The same planner, cutting the jobs it submits from now on into batches of `samples`.
+    pub fn with_batch_samples(mut self, samples: u64) -> Self {
+        self.store = self.store.with_batch_samples(samples);
+        self
+    }
+
     /// A planner on the database `db` names: a SQLite file (created, with its directory, when
     /// missing) or a `postgres://` URL; migrated if needed.
     pub async fn open(db: &std::path::Path, max_queue: usize) -> Result<Self, sqlx::Error> {

@@ -7,10 +7,13 @@ use crate::error::{ValidationError, invalid};
 /// Most job workers. Their flights share one rayon pool, so more workers than jobs in flight buy
 /// nothing, and each idle one polls the database with a write twice a second.
 pub const MAX_WORKERS: usize = 32;
-/// Shortest job lease, s. A live worker renews its lease with every batch (50 rockets, tens of
-/// milliseconds); a lease shorter than a batch lets the other workers take the job over and over
-/// (zero or a negative lease: one job claimed 53–61 times by two workers). 1 s leaves a wide
-/// margin for a loaded machine.
+/// Most samples per batch: a batch is one transaction of its impacts, and one lost batch is that
+/// much work again (100 000 rockets are some 2 minutes of one core).
+pub const MAX_BATCH_SAMPLES: usize = 100_000;
+/// Shortest batch lease, s. A live worker renews the lease of the batch it flies every third of
+/// the lease (at most every 2 s); a lease shorter than the time between two renewals lets the other
+/// workers take batches over and over (zero or a negative lease, when a lease was the job's: one
+/// job claimed 53–61 times by two workers). 1 s leaves a wide margin for a loaded machine.
 pub const MIN_LEASE_S: f64 = 1.0;
 /// Longest job lease, s: a killed worker's job waits this long before it resumes, and a live worker
 /// needs no more than the shortest, so an hour is already generous (NaN or infinity: for ever).
@@ -55,6 +58,7 @@ impl ServeConfig {
         check_count("--workers", self.workers, (0, MAX_WORKERS))?;
         check_count("--max-queue", self.max_queue, (1, usize::MAX))?;
         check_seconds("--lease-s", self.lease_s, (MIN_LEASE_S, MAX_LEASE_S))?;
+        check_count("--batch-samples", self.batch_samples as usize, (1, MAX_BATCH_SAMPLES))?;
         if let Some(n) = self.max_connections {
             check_count("--max-connections", n, (1, listener::MAX_CONNECTIONS_CEILING))?;
         }

@@ -122,6 +122,9 @@ pub struct ServeConfig {
     pub max_queue: usize,
     /// Job lease, s (see [`worker::DEFAULT_LEASE_S`]).
     pub lease_s: f64,
+    /// Samples per batch of the jobs this server submits, claimed and committed as one
+    /// ([`crate::store::batches::DEFAULT_BATCH_SAMPLES`] by default).
+    pub batch_samples: u64,
     /// When to re-solve changed goals every day (UTC); none for no nightly run.
     pub nightly_at: Option<nightly::DayTime>,
     /// Most connections open at once; none for [`listener::default_max_connections`], derived from
@@ -189,7 +192,8 @@ pub async fn serve(config: ServeConfig, on_listening: impl FnOnce(SocketAddr)) -
     let planner = Planner::open(&config.db, config.max_queue)
         .await
         .map_err(|source| ServeError::Database { db: Planner::describe_db(&config.db), source })?
-        .with_surface_scale(config.surface_scale);
+        .with_surface_scale(config.surface_scale)
+        .with_batch_samples(config.batch_samples);
     let shutdown = CancellationToken::new();
     let workers: Vec<_> = (0..config.workers)
         .map(|k| tokio::spawn(worker::worker(planner.clone(), worker::worker_name(k), config.lease_s, shutdown.clone())))

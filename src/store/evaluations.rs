@@ -57,14 +57,16 @@ impl Submitted {
     }
 }
 
-/// The queue's free slots, read once per transaction and spent as jobs are inserted in it.
+/// The queue's free slots, read once per transaction and spent as jobs are inserted in it, and the
+/// size of the batches those jobs are cut into.
 pub(crate) struct QueueBudget {
     free: i64,
+    batch_samples: i64,
 }
 
 impl QueueBudget {
-    pub(crate) async fn load(conn: &mut AnyConnection, max_queue: i64) -> Result<Self, sqlx::Error> {
-        Ok(Self { free: max_queue - queue_depth(conn).await? })
+    pub(crate) async fn load(store: &Store, conn: &mut AnyConnection, max_queue: i64) -> Result<Self, sqlx::Error> {
+        Ok(Self { free: max_queue - queue_depth(conn).await?, batch_samples: store.batch_samples })
     }
 
     fn take(&mut self) -> bool {
@@ -124,7 +126,7 @@ pub(crate) async fn submit_on(
     if !budget.take() {
         return Ok(None);
     }
-    let job = insert_job(conn, evaluation_id, new.samples).await?;
+    let job = insert_job(conn, evaluation_id, new.samples, budget.batch_samples).await?;
     Ok(Some(Submitted::Pending { evaluation_id, job }))
 }
 
@@ -173,52 +175,12 @@ impl Store {
     /// the queue already holds `max_queue` (nothing is written then).
     pub async fn submit_evaluation(&self, new: NewEvaluation<'_>, max_queue: i64) -> Result<Option<Submitted>, sqlx::Error> {
         let mut tx = self.begin_write().await?;
-        let mut budget = QueueBudget::load(&mut tx, max_queue).await?;
+        let mut budget = QueueBudget::load(self, &mut tx, max_queue).await?;
         let Some(submitted) = submit_on(&mut tx, new, &mut budget).await? else {
             return Ok(None); // dropped: rolled back
         };
         tx.commit().await?;
         Ok(Some(submitted))
-    }
-
-    /// Commits a batch of impacts and the job's progress together, if the job still holds its lease
-    /// under `owner` and is running; returns whether it did.
-    pub async fn commit_batch(
-        &self,
-        job: i64,
-        owner: &str,
-        evaluation: i64,
-        impacts: &[ImpactRow],
-        lease_until_s: f64,
-    ) -> Result<bool, sqlx::Error> {
-        let mut tx = self.begin_write().await?;
-        let held = sqlx::query(
-            "UPDATE jobs SET samples_done = samples_done + $1, lease_expires_at = $2
-             WHERE id = $3 AND state = 'running' AND lease_owner = $4",
-        )
-        .bind(impacts.len() as i64)
-        .bind(lease_until_s)
-        .bind(job)
-        .bind(owner)
-        .execute(&mut *tx)
-        .await?
-        .rows_affected()
-            == 1;
-        if !held {
-            return Ok(false);
-        }
-        for i in impacts {
-            sqlx::query("INSERT INTO impacts (evaluation_id, sample, range_m, drift_m, time_s) VALUES ($1, $2, $3, $4, $5)")
-                .bind(evaluation)
-                .bind(i.sample)
-                .bind(i.range_m)
-                .bind(i.drift_m)
-                .bind(i.time_s)
-                .execute(&mut *tx)
-                .await?;
-        }
-        tx.commit().await?;
-        Ok(true)
     }
 
     /// Every stored impact of an evaluation, in sample order.
@@ -239,62 +201,79 @@ impl Store {
         .fetch_all(&self.pool)
         .await?
         .into_iter()
-        .map(|r| {
-            Ok(ImpactRow {
-                sample: r.try_get("sample")?,
-                range_m: r.try_get("range_m")?,
-                drift_m: r.try_get("drift_m")?,
-                time_s: r.try_get("time_s")?,
-            })
-        })
+        .map(impact_row)
         .collect()
     }
+}
 
-    /// Stores the result and marks the job done, if it still holds its lease; in the same
-    /// transaction, every goal whose surface this evaluation is a run of, and that has no solution
-    /// yet, gets the duty to be solved (see `goal_duties`), so that the last run of a surface is
-    /// followed by its goals' first solutions even across a crash; and every goal whose latest
-    /// version this evaluation confirms gets the duty to read its verdict (a correction round).
-    pub async fn finish_evaluation(&self, job: i64, owner: &str, evaluation: i64, result_json: &str) -> Result<bool, sqlx::Error> {
-        let mut tx = self.begin_write().await?;
-        let held = sqlx::query(
-            "UPDATE jobs SET state = 'done', lease_owner = NULL, lease_expires_at = NULL,
-             finished_at = $3 WHERE id = $1 AND state = 'running' AND lease_owner = $2",
-        )
-        .bind(job)
-        .bind(owner)
-        .bind(super::now_iso())
-        .execute(&mut *tx)
-        .await?
-        .rows_affected()
-            == 1;
-        if held {
-            sqlx::query("UPDATE evaluations SET result_json = $1 WHERE id = $2")
-                .bind(result_json)
-                .bind(evaluation)
-                .execute(&mut *tx)
-                .await?;
-            sqlx::query(
-                "INSERT INTO goal_duties (goal_id, reason)
-                 SELECT g.id, 'created' FROM goals g JOIN surface_runs r ON r.surface_id = g.surface_id
-                 WHERE r.evaluation_id = $1 AND NOT EXISTS (SELECT 1 FROM solutions s WHERE s.goal_id = g.id)
-                 ON CONFLICT (goal_id) DO UPDATE SET seq = goal_duties.seq + 1",
-            )
-            .bind(evaluation)
-            .execute(&mut *tx)
-            .await?;
-            // A goal whose latest version this run confirms gets the duty to look at its verdict.
-            sqlx::query(
-                "INSERT INTO goal_duties (goal_id, reason)
-                 SELECT s.goal_id, 'confirmation' FROM solutions s
-                 WHERE s.confirm_evaluation_id = $1 AND s.version = (SELECT MAX(version) FROM solutions WHERE goal_id = s.goal_id)
-                 ON CONFLICT (goal_id) DO UPDATE SET seq = goal_duties.seq + 1",
-            )
-            .bind(evaluation)
-            .execute(&mut *tx)
-            .await?;
+pub(crate) fn impact_row(r: sqlx::any::AnyRow) -> Result<ImpactRow, sqlx::Error> {
+    Ok(ImpactRow {
+        sample: r.try_get("sample")?,
+        range_m: r.try_get("range_m")?,
+        drift_m: r.try_get("drift_m")?,
+        time_s: r.try_get("time_s")?,
+    })
+}
+
+/// Rows per INSERT statement of [`insert_impacts`]: 5 parameters each, well under the parameter
+/// limits of SQLite (32 766) and PostgreSQL (65 535).
+const IMPACT_ROWS_PER_STATEMENT: usize = 1000;
+
+/// Stores a batch's impacts on `conn` (inside its commit), many rows per statement: one statement
+/// per row was a round trip per impact, 72 µs each on PostgreSQL here (a 5000-sample batch took
+/// 360 ms to commit), which would have made the database the limit long before the workers
+/// (`benches/worker_processes.rs`).
+pub(crate) async fn insert_impacts(conn: &mut AnyConnection, evaluation: i64, impacts: &[ImpactRow]) -> Result<(), sqlx::Error> {
+    for chunk in impacts.chunks(IMPACT_ROWS_PER_STATEMENT) {
+        let rows: Vec<String> = (0..chunk.len())
+            .map(|k| {
+                let p = 5 * k;
+                format!("(${}, ${}, ${}, ${}, ${})", p + 1, p + 2, p + 3, p + 4, p + 5)
+            })
+            .collect();
+        let sql = sqlx::AssertSqlSafe(format!(
+            "INSERT INTO impacts (evaluation_id, sample, range_m, drift_m, time_s) VALUES {}",
+            rows.join(", ")
+        ));
+        let mut query = sqlx::query(sql);
+        for i in chunk {
+            query = query.bind(evaluation).bind(i.sample).bind(i.range_m).bind(i.drift_m).bind(i.time_s);
         }
-        tx.commit().await?;
-        Ok(held)
+        query.execute(&mut *conn).await?;
     }
+    Ok(())
+}
+
+/// Stores the result and marks the job done, on `conn` (inside the commit of the job's last batch);
+/// in the same transaction, every goal whose surface this evaluation is a run of, and that has no
+/// solution yet, gets the duty to be solved (see `goal_duties`), so that the last run of a surface
+/// is followed by its goals' first solutions even across a crash; and every goal whose latest
+/// version this evaluation confirms gets the duty to read its verdict (a correction round).
+pub(crate) async fn finish_on(conn: &mut AnyConnection, job: i64, evaluation: i64, result_json: &str) -> Result<(), sqlx::Error> {
+    sqlx::query("UPDATE jobs SET state = 'done', lease_owner = NULL, lease_expires_at = NULL, finished_at = $2 WHERE id = $1")
+        .bind(job)
+        .bind(super::now_iso())
+        .execute(&mut *conn)
+        .await?;
+    sqlx::query("UPDATE evaluations SET result_json = $1 WHERE id = $2").bind(result_json).bind(evaluation).execute(&mut *conn).await?;
+    sqlx::query(
+        "INSERT INTO goal_duties (goal_id, reason)
+             SELECT g.id, 'created' FROM goals g JOIN surface_runs r ON r.surface_id = g.surface_id
+             WHERE r.evaluation_id = $1 AND NOT EXISTS (SELECT 1 FROM solutions s WHERE s.goal_id = g.id)
+             ON CONFLICT (goal_id) DO UPDATE SET seq = goal_duties.seq + 1",
+    )
+    .bind(evaluation)
+    .execute(&mut *conn)
+    .await?;
+    // A goal whose latest version this run confirms gets the duty to look at its verdict.
+    sqlx::query(
+        "INSERT INTO goal_duties (goal_id, reason)
+             SELECT s.goal_id, 'confirmation' FROM solutions s
+             WHERE s.confirm_evaluation_id = $1 AND s.version = (SELECT MAX(version) FROM solutions WHERE goal_id = s.goal_id)
+             ON CONFLICT (goal_id) DO UPDATE SET seq = goal_duties.seq + 1",
+    )
+    .bind(evaluation)
+    .execute(&mut *conn)
+    .await?;
+    Ok(())
 }

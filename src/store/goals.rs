@@ -308,7 +308,7 @@ impl Store {
             tx.commit().await?;
             return Ok(Committed::Unchanged);
         }
-        let mut budget = QueueBudget::load(&mut tx, max_queue).await?;
+        let mut budget = QueueBudget::load(self, &mut tx, max_queue).await?;
         let confirm_id = submit_if_room(&mut tx, confirm, &mut budget).await?;
         let sql = sqlx::AssertSqlSafe(format!(
             "INSERT INTO solutions (goal_id, version, reason, cost_table_version, solution_json, changes_json, confirm_evaluation_id, round)
@@ -365,7 +365,7 @@ impl Store {
         if linked.is_some() {
             return Ok(linked);
         }
-        let mut budget = QueueBudget::load(&mut tx, max_queue).await?;
+        let mut budget = QueueBudget::load(self, &mut tx, max_queue).await?;
         let Some(submitted) = submit_on(&mut tx, confirm, &mut budget).await? else {
             return Ok(None);
         };

@@ -1,6 +1,6 @@
 //! The durable job queue: a job is a row (queued → running → done / failed / cancelled) with its
-//! progress, attempts and a lease. Workers claim atomically; a lease that expires (a killed process)
-//! makes the job claimable again, and it resumes from the batches already committed.
+//! progress and attempts, and its work is a set of batches (`batches`) that workers claim, each under
+//! its own lease; a lease that expires (a killed process) makes that batch claimable again.
 //!
 //! Jobs are created only inside a submission's transaction ([`insert_job`]), after the queue limit
 //! was checked in that same transaction ([`queue_depth`]), so the limit holds under any number of
@@ -100,13 +100,30 @@ pub(crate) async fn queue_depth(conn: &mut AnyConnection) -> Result<i64, sqlx::E
     sqlx::query("SELECT COUNT(*) AS n FROM jobs WHERE state IN ('queued', 'running')").fetch_one(conn).await?.try_get("n")
 }
 
-/// A queued job for `evaluation` that starts from the impacts already stored (none for a new one).
-pub(crate) async fn insert_job(conn: &mut AnyConnection, evaluation: i64, samples: i64) -> Result<JobRow, sqlx::Error> {
+/// A queued job for `evaluation` that starts from the impacts already stored (none for a new one),
+/// with its batches of `batch_samples` (see `batches::insert_batches`).
+pub(crate) async fn insert_job(conn: &mut AnyConnection, evaluation: i64, samples: i64, batch_samples: i64) -> Result<JobRow, sqlx::Error> {
     let sql = sqlx::AssertSqlSafe(format!(
         "INSERT INTO jobs (evaluation_id, state, samples_total, samples_done)
          VALUES ($1, 'queued', $2, (SELECT COUNT(*) FROM impacts WHERE evaluation_id = $1)) RETURNING {COLUMNS}"
     ));
-    row(sqlx::query(sql).bind(evaluation).bind(samples).fetch_one(conn).await?)
+    let job = row(sqlx::query(sql).bind(evaluation).bind(samples).fetch_one(&mut *conn).await?)?;
+    super::batches::insert_batches(conn, job.id, evaluation, samples, batch_samples).await?;
+    Ok(job)
+}
+
+/// [`Store::fail_job`] on `conn`.
+pub(crate) async fn fail_on(conn: &mut AnyConnection, id: i64, error: &str) -> Result<(), sqlx::Error> {
+    sqlx::query(
+        "UPDATE jobs SET state = 'failed', error = $1, lease_owner = NULL, lease_expires_at = NULL,
+         finished_at = $3 WHERE id = $2 AND state IN ('queued', 'running')",
+    )
+    .bind(error)
+    .bind(id)
+    .bind(super::now_iso())
+    .execute(conn)
+    .await?;
+    Ok(())
 }
 
 /// The newest job of an evaluation, read on `conn`.
@@ -116,53 +133,10 @@ pub(crate) async fn job_of_evaluation_on(conn: &mut AnyConnection, evaluation: i
 }
 
 impl Store {
-    /// Claims the oldest claimable job for `owner` until `lease_until_s`: a queued one, or a running
-    /// one whose lease expired before `now_s`. One statement, so two workers never claim the same job.
-    ///
-    /// On PostgreSQL the inner select takes the row's lock (`FOR UPDATE SKIP LOCKED`): under READ
-    /// COMMITTED two concurrent claims could otherwise both pick the same id, and the second
-    /// update, re-checking only `id = …`, would take the job from the first. SQLite runs one
-    /// writer at a time, so the plain statement is atomic there.
-    pub async fn claim_job(&self, owner: &str, now_s: f64, lease_until_s: f64) -> Result<Option<JobRow>, sqlx::Error> {
-        let lock = if self.backend == super::Backend::Postgres { "FOR UPDATE SKIP LOCKED" } else { "" };
-        let sql = sqlx::AssertSqlSafe(format!(
-            "UPDATE jobs SET state = 'running', attempts = attempts + 1, lease_owner = $1, lease_expires_at = $2,
-             started_at = COALESCE(started_at, $4), started_at_s = COALESCE(started_at_s, $3)
-             WHERE id = (SELECT id FROM jobs WHERE state = 'queued' OR (state = 'running' AND lease_expires_at < $3) ORDER BY id LIMIT 1 {lock})
-             RETURNING {COLUMNS}"
-        ));
-        sqlx::query(sql)
-            .bind(owner)
-            .bind(lease_until_s)
-            .bind(now_s)
-            .bind(super::now_iso())
-            .fetch_optional(&self.pool)
-            .await?
-            .map(row)
-            .transpose()
-    }
-
-    /// Gives a job back to the queue (a worker shutting down), keeping its committed batches.
-    pub async fn release_job(&self, id: i64, owner: &str) -> Result<(), sqlx::Error> {
-        sqlx::query("UPDATE jobs SET state = 'queued', lease_owner = NULL, lease_expires_at = NULL WHERE id = $1 AND lease_owner = $2 AND state = 'running'")
-            .bind(id)
-            .bind(owner)
-            .execute(&self.pool)
-            .await?;
-        Ok(())
-    }
-
+    /// Marks a queued or running job failed with `error`: its open batches are claimable no more.
     pub async fn fail_job(&self, id: i64, error: &str) -> Result<(), sqlx::Error> {
-        sqlx::query(
-            "UPDATE jobs SET state = 'failed', error = $1, lease_owner = NULL, lease_expires_at = NULL,
-             finished_at = $3 WHERE id = $2 AND state IN ('queued', 'running')",
-        )
-        .bind(error)
-        .bind(id)
-        .bind(super::now_iso())
-        .execute(&self.pool)
-        .await?;
-        Ok(())
+        let mut conn = self.pool.acquire().await?;
+        fail_on(&mut conn, id, error).await
     }
 
     /// Cancels a queued or running job: the job as it is afterwards and whether this call cancelled

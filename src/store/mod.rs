@@ -7,12 +7,13 @@
 //! both (`migrations/sqlite`, `migrations/postgres`). Any over a trait with two implementations:
 //! the queries are the bulk of the store and would be written twice, while the differences between
 //! the two backends are a handful of statements — how a write transaction begins (below) and a
-//! claim's row lock (`jobs::claim_job`) — each behind a `Backend` match with its reason beside it.
+//! claim's row lock (`batches::Store::claim_batch`) — each behind a `Backend` match with its reason beside it.
 //! What Any gives up is compile-time-checked queries, which this store never used.
 //!
 //! SQLite in WAL mode with foreign keys on (set on each connection: see `open_sqlite`); the file is
 //! created when missing.
 
+pub mod batches;
 pub mod cost_tables;
 pub mod evaluations;
 pub mod goals;
@@ -47,6 +48,9 @@ pub fn is_postgres_url(db: &str) -> bool {
 pub struct Store {
     pub pool: AnyPool,
     pub backend: Backend,
+    /// Samples per batch of the jobs this store writes (`batches::DEFAULT_BATCH_SAMPLES` unless
+    /// set with [`Store::with_batch_samples`]).
+    batch_samples: i64,
 }
 
 /// A key for PostgreSQL's transaction-scoped advisory lock that serialises the store's writes
@@ -92,7 +96,7 @@ impl Store {
             .connect_with(any)
             .await?;
         sqlx::migrate!("./migrations/sqlite").run(&pool).await?;
-        Ok(Self { pool, backend: Backend::Sqlite })
+        Ok(Self { pool, backend: Backend::Sqlite, batch_samples: batches::DEFAULT_BATCH_SAMPLES })
     }
 
     /// A PostgreSQL database, created when missing (as a SQLite file is), on the server the URL names.
@@ -109,7 +113,7 @@ impl Store {
         }
         let pool = AnyPoolOptions::new().max_connections(16).acquire_timeout(Duration::from_secs(10)).connect(url).await?;
         sqlx::migrate!("./migrations/postgres").run(&pool).await?;
-        Ok(Self { pool, backend: Backend::Postgres })
+        Ok(Self { pool, backend: Backend::Postgres, batch_samples: batches::DEFAULT_BATCH_SAMPLES })
     }
 
     /// Begins a write transaction that holds the store's one write lock until it ends, as SQLite's
@@ -135,6 +139,12 @@ impl Store {
                 Ok(tx)
             }
         }
+    }
+
+    /// The same store, cutting the jobs it writes from now on into batches of `samples` (at least 1).
+    pub fn with_batch_samples(mut self, samples: u64) -> Self {
+        self.batch_samples = i64::try_from(samples.max(1)).unwrap_or(i64::MAX);
+        self
     }
 
     /// Whether the database answers.

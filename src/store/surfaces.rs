@@ -81,7 +81,7 @@ impl Store {
             tx.commit().await?;
             return Ok(Some(id));
         };
-        let mut budget = QueueBudget::load(&mut tx, max_queue).await?;
+        let mut budget = QueueBudget::load(self, &mut tx, max_queue).await?;
         for (role, new) in runs {
             let Some(submitted) = submit_on(&mut tx, *new, &mut budget).await? else {
                 return Ok(None); // dropped: rolled back

@@ -30,6 +30,7 @@ pub fn config(suite: &str, name: &str, token: Option<&str>) -> ServeConfig {
         static_dir: None,
         max_queue: 100,
         lease_s: 30.0,
+        batch_samples: tolplan::store::batches::DEFAULT_BATCH_SAMPLES as u64,
         nightly_at: None,
         max_connections: None,
         header_timeout_s: tolplan::service::listener::DEFAULT_HEADER_TIMEOUT_S,
@@ -66,25 +67,55 @@ pub fn spawn_server_in(
     args: &[&str],
     envs: &[(&str, &str)],
 ) -> (std::process::Child, String) {
+    let serve = ["serve", "--bind", "127.0.0.1:0", "--db", db.to_str().unwrap()];
+    let (child, line) = spawn_tolplan(dir, &[&serve[..], args].concat(), envs);
+    let base = line.trim().strip_prefix("listening on ").expect("the first line names the address").to_string();
+    (child, base)
+}
+
+/// Starts the built `tolplan` with `args` (in `dir` when given, `RUST_LOG=warn`, `envs` set, stderr
+/// dropped); returns the child and the first line it printed on stdout.
+pub fn spawn_tolplan(dir: Option<&std::path::Path>, args: &[&str], envs: &[(&str, &str)]) -> (std::process::Child, String) {
     use std::io::{BufRead, BufReader};
     use std::process::{Command, Stdio};
     let mut command = Command::new(env!("CARGO_BIN_EXE_tolplan"));
     if let Some(dir) = dir {
         command.current_dir(dir);
     }
-    let mut child = command
-        .args(["serve", "--bind", "127.0.0.1:0", "--db", db.to_str().unwrap()])
-        .args(args)
-        .env("RUST_LOG", "warn")
-        .envs(envs.iter().copied())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
+    let mut child =
+        command.args(args).env("RUST_LOG", "warn").envs(envs.iter().copied()).stdout(Stdio::piped()).stderr(Stdio::null()).spawn().unwrap();
     let mut line = String::new();
     BufReader::new(child.stdout.take().unwrap()).read_line(&mut line).unwrap();
-    let base = line.trim().strip_prefix("listening on ").expect("the first line names the address").to_string();
-    (child, base)
+    (child, line)
+}
+
+/// Sends `signal` (`STOP`, `CONT`, `TERM`, …) to process `pid`.
+pub fn signal(pid: u32, signal: &str) {
+    let status = std::process::Command::new("kill").args([format!("-{signal}"), pid.to_string()]).status().unwrap();
+    assert!(status.success(), "kill -{signal} {pid}");
+}
+
+/// Freezes process `pid` (SIGSTOP) at a moment when it holds an open batch of `job`, and returns
+/// that batch: the caller can then kill it knowing the batch was in flight (a kill between a
+/// commit and the next claim would interrupt nothing). `store` must be open before the freeze.
+pub async fn freeze_holding_a_batch(store: &tolplan::store::Store, job: i64, pid: u32) -> tolplan::store::batches::BatchState {
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(120);
+    let mine = format!("{pid}-");
+    loop {
+        assert!(std::time::Instant::now() < deadline, "process {pid} never held a batch of job {job}");
+        signal(pid, "STOP");
+        let held = store
+            .batches_of_job(job)
+            .await
+            .unwrap()
+            .into_iter()
+            .find(|b| b.committed_by.is_none() && b.lease_owner.as_deref().is_some_and(|o| o.starts_with(&mine)));
+        if let Some(batch) = held {
+            return batch;
+        }
+        signal(pid, "CONT");
+        tokio::time::sleep(std::time::Duration::from_millis(15)).await;
+    }
 }
 
 /// A cost table of the four steps at LQ, SQ and HQ, with the nozzle's SQ at `nozzle_sq` EUR.
