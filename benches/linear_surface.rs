@@ -53,6 +53,7 @@ fn post_to_confirmed(c: &mut Criterion) {
             static_dir: None,
             max_queue: 1000,
             lease_s: tolplan::planning::worker::DEFAULT_LEASE_S,
+            batch_samples: tolplan::store::batches::DEFAULT_BATCH_SAMPLES as u64,
             nightly_at: None,
             max_connections: None,
             header_timeout_s: tolplan::service::listener::DEFAULT_HEADER_TIMEOUT_S,

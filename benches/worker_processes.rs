@@ -8,7 +8,8 @@
 //! the job's time from its first claim to its result, as the job row records them, so process start
 //! and the HTTP round trips are left out. The trials alternate one and two workers, so that a change
 //! of load on the machine falls on both; the medians and their ratio are printed. Then the store's
-//! own cost of a batch (claim and commit, no flights) at 50, 500 and 5000 samples. (Not criterion:
+//! own cost of a batch (claim and commit, no flights) at 50, 500 and 5000 samples, by one and by
+//! four committers at once. (Not criterion:
 //! one trial is tens of seconds and several processes; criterion's sampling is for short calls.)
 
 use std::io::{BufRead, BufReader};
@@ -59,24 +60,39 @@ async fn trial(base: &str, workers: usize, seed: usize) -> f64 {
     SAMPLES as f64 / seconds
 }
 
-/// The store's side of a batch, without flights: claims and commits per second, one after another on
-/// one connection, for batches of `batch` synthetic impacts (200 batches, the last one computing a
-/// stand-in result). Commits hold the store's write lock, so this is also about the most batches
-/// per second the database takes from all workers together.
-async fn batch_rate(base: &str, batch: u64) -> f64 {
+/// The store's side of a batch, without flights: claims and commits per second by `committers`
+/// tasks at once on one store, for batches of `batch` synthetic impacts (400 batches of one job, the
+/// last commit computing a stand-in result from them all). One committer gives the time a commit
+/// takes; several show how far commits overlap (they lock rows, not the store).
+async fn batch_rate(base: &str, batch: u64, committers: usize) -> f64 {
     use tolplan::store::evaluations::{ImpactRow, NewEvaluation};
-    let db = tolplan::store::fresh_database_url(base, &format!("bench_commits_{batch}"));
+    let db = tolplan::store::fresh_database_url(base, &format!("bench_commits_{batch}_{committers}"));
     let store = tolplan::store::Store::open(std::path::Path::new(&db)).await.unwrap().with_batch_samples(batch);
-    let samples = (batch * 200) as i64;
+    let samples = (batch * 400) as i64;
     let new = NewEvaluation { key: "bench", request_json: "{}", samples };
     store.submit_evaluation(new, 10).await.unwrap().unwrap();
-    let impacts: Vec<ImpactRow> =
-        (0..samples).map(|i| ImpactRow { sample: i, range_m: 13_700.0 + i as f64 * 1e-3, drift_m: 15.0, time_s: 48.0 }).collect();
+    let impacts: std::sync::Arc<Vec<ImpactRow>> = std::sync::Arc::new(
+        (0..samples).map(|i| ImpactRow { sample: i, range_m: 13_700.0 + i as f64 * 1e-3, drift_m: 15.0, time_s: 48.0 }).collect(),
+    );
     let start = Instant::now();
+    let tasks: Vec<_> = (0..committers)
+        .map(|k| {
+            let (store, impacts) = (store.clone(), impacts.clone());
+            tokio::spawn(async move {
+                let owner = format!("bench-{k}");
+                let mut n = 0;
+                while let Some(b) = store.claim_batch(&owner, 0.0, f64::MAX).await.unwrap() {
+                    let rows = &impacts[b.first_sample as usize..b.end_sample as usize];
+                    store.commit_batch(&b, &owner, rows, |_| Ok("{}".into())).await.unwrap();
+                    n += 1;
+                }
+                n
+            })
+        })
+        .collect();
     let mut n = 0;
-    while let Some(b) = store.claim_batch("bench", 0.0, f64::MAX).await.unwrap() {
-        store.commit_batch(&b, "bench", &impacts[b.first_sample as usize..b.end_sample as usize], |_| Ok("{}".into())).await.unwrap();
-        n += 1;
+    for t in tasks {
+        n += t.await.unwrap();
     }
     n as f64 / start.elapsed().as_secs_f64()
 }
@@ -109,7 +125,12 @@ fn main() {
     let (m1, m2) = (median(one), median(two));
     println!("{SAMPLES} rockets, median of {TRIALS}: 1 worker {m1:.0} rockets/s, 2 workers {m2:.0} rockets/s, ratio {:.2}", m2 / m1);
     for batch in [50, 500, 5000] {
-        let rate = runtime.block_on(batch_rate(&base, batch));
-        println!("store: batches of {batch}: {rate:.0} claim+commit pairs/s on one connection ({:.1} ms each)", 1000.0 / rate);
+        for committers in [1, 4] {
+            let rate = runtime.block_on(batch_rate(&base, batch, committers));
+            println!(
+                "store: batches of {batch}, {committers} committer(s): {rate:.0} claim+commit pairs/s ({:.0} impacts/s)",
+                rate * batch as f64
+            );
+        }
     }
 }

@@ -283,6 +283,8 @@ fn bad_serve_flags_exit_1_with_one_line_naming_the_flag() {
         (&["--lease-s", "0.5"], "--lease-s"),
         (&["--lease-s", "1e9"], "--lease-s"),
         (&["--max-queue", "0"], "--max-queue"),
+        (&["--batch-samples", "0"], "--batch-samples"),
+        (&["--batch-samples", "100001"], "--batch-samples"),
         (&["--workers", "33"], "--workers"),
         (&["--max-connections", "0"], "--max-connections"),
         (&["--max-connections", "2000000"], "--max-connections"),

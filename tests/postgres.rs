@@ -68,6 +68,61 @@ async fn two_stores_on_one_database_never_claim_the_same_batch() {
     assert_eq!(n, jobs * 5, "every batch was claimed once");
 }
 
+/// Eight workers on two stores commit the batches of one job at once (commits lock rows, not the
+/// store): each batch is stored once, the progress adds up, and the result is computed exactly
+/// once, by whichever commit was the last. (With the count of open batches moved before the job's
+/// row is locked, no commit finished the job: 3 runs in 3.)
+#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
+async fn concurrent_commits_of_one_job_finish_it_exactly_once() {
+    use std::sync::Arc;
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    use tolplan::store::batches::Committed;
+    use tolplan::store::evaluations::ImpactRow;
+    let Some(base) = server() else { return };
+    let db = fresh(&base, "commits");
+    let a = Store::open(&db).await.expect("the test server answers").with_batch_samples(3);
+    let b = Store::open(&db).await.unwrap();
+    let samples = 600;
+    let new = NewEvaluation { key: "k", request_json: "{}", samples };
+    let job = match a.submit_evaluation(new, 10).await.unwrap().unwrap() {
+        tolplan::planning::Submitted::Pending { job, .. } => job.id,
+        other => panic!("{other:?}"),
+    };
+    let finishes = Arc::new(AtomicUsize::new(0));
+    let workers: Vec<_> = (0..8)
+        .map(|k| {
+            let (store, finishes) = (if k % 2 == 0 { a.clone() } else { b.clone() }, finishes.clone());
+            tokio::spawn(async move {
+                let mut outcomes = Vec::new();
+                while let Some(batch) = store.claim_batch(&format!("w{k}"), 0.0, 1e12).await.unwrap() {
+                    let rows: Vec<ImpactRow> = (batch.first_sample..batch.end_sample)
+                        .map(|i| ImpactRow { sample: i, range_m: i as f64, drift_m: 0.0, time_s: 1.0 })
+                        .collect();
+                    let finishes = finishes.clone();
+                    let finish = move |all: Vec<ImpactRow>| {
+                        finishes.fetch_add(1, Ordering::SeqCst);
+                        assert_eq!(all.len(), 600, "the last commit sees every impact");
+                        assert!(all.windows(2).all(|w| w[0].sample + 1 == w[1].sample), "in sample order");
+                        Ok("{}".to_string())
+                    };
+                    outcomes.push(store.commit_batch(&batch, &format!("w{k}"), &rows, finish).await.unwrap());
+                }
+                outcomes
+            })
+        })
+        .collect();
+    let mut outcomes = Vec::new();
+    for w in workers {
+        outcomes.extend(w.await.unwrap());
+    }
+    assert_eq!(outcomes.len(), 200, "200 batches, each claimed and committed once");
+    assert_eq!(outcomes.iter().filter(|o| **o == Committed::Finished).count(), 1, "{outcomes:?}");
+    assert!(outcomes.iter().all(|o| *o == Committed::Stored || *o == Committed::Finished), "{outcomes:?}");
+    assert_eq!(finishes.load(Ordering::SeqCst), 1);
+    let row = a.job(job).await.unwrap().unwrap();
+    assert_eq!((row.state.as_str(), row.samples_done), ("done", samples));
+}
+
 /// The same request answered on SQLite and on PostgreSQL: the same impacts, byte for byte (the CSV),
 /// and the same cost-table versioning, 412 and all.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]

@@ -10,10 +10,14 @@
 //! the next claim takes it (its `attempts` counts the claims). A cancelled or failed job's open
 //! batches are no longer claimable, and a commit into one is refused.
 //!
-//! Lock order on PostgreSQL, to rule out deadlocks: every transaction here that touches both takes the
-//! batch row before the job row (a claim locks its batch, then updates the job; a commit updates its
-//! batch, then the job). Commits also hold the store's write lock (see `Store::begin_write`), claims
-//! do not, so that idle workers polling for work never wait on it.
+//! Locks on PostgreSQL. Claims, commits and releases lock rows, not the store (`Store::begin_rows`),
+//! so that workers committing batches — the bulk of the writes — do not queue behind one lock: two
+//! commits of one job meet only at the job's row, which each updates last before counting the
+//! job's open batches, so exactly one of them sees none left. Only that last commit takes the
+//! store's write lock (`Store::take_write_lock`), for the result and the goals' duties, which other
+//! write transactions read. Deadlocks are ruled out by order: a batch's row before its job's row,
+//! the job's row before the write lock; and no transaction that holds the write lock from its start
+//! (`Store::begin_write`) waits on a job or batch row (none updates one).
 
 use serde::Serialize;
 use sqlx::{AnyConnection, Row};
@@ -110,12 +114,12 @@ impl Store {
     /// (`FOR UPDATE … SKIP LOCKED`): under READ COMMITTED two concurrent claims could otherwise pick
     /// the same batch, and the second update, re-checking only the id, would take it from the first.
     pub async fn claim_batch(&self, owner: &str, now_s: f64, lease_until_s: f64) -> Result<Option<BatchRow>, sqlx::Error> {
-        let (begin, lock) = match self.backend {
+        let lock = match self.backend {
             // One writer at a time: the claim's select and update cannot interleave with another's.
-            Backend::Sqlite => ("BEGIN IMMEDIATE", ""),
-            Backend::Postgres => ("BEGIN", "FOR UPDATE OF b SKIP LOCKED"),
+            Backend::Sqlite => "",
+            Backend::Postgres => "FOR UPDATE OF b SKIP LOCKED",
         };
-        let mut tx = self.pool.begin_with(begin).await?;
+        let mut tx = self.begin_rows().await?;
         let sql = sqlx::AssertSqlSafe(format!(
             "UPDATE job_batches SET lease_owner = $1, lease_expires_at = $2, attempts = attempts + 1
              WHERE id = (
@@ -178,7 +182,7 @@ impl Store {
     /// Gives a batch back (a worker shutting down), claimable at once; the job is queued again when
     /// no other worker holds one of its batches.
     pub async fn release_batch(&self, batch: &BatchRow, owner: &str) -> Result<(), sqlx::Error> {
-        let mut tx = self.begin_write().await?;
+        let mut tx = self.begin_rows().await?;
         sqlx::query("UPDATE job_batches SET lease_owner = NULL, lease_expires_at = NULL WHERE id = $1 AND lease_owner = $2 AND committed_at IS NULL")
             .bind(batch.id)
             .bind(owner)
@@ -204,7 +208,7 @@ impl Store {
     where
         F: FnOnce(Vec<ImpactRow>) -> Result<String, String> + Send + 'static,
     {
-        let mut tx = self.begin_write().await?;
+        let mut tx = self.begin_rows().await?;
         let held = sqlx::query(
             "UPDATE job_batches SET committed_at = $1, committed_by = $2, lease_owner = NULL, lease_expires_at = NULL
              WHERE id = $3 AND lease_owner = $2 AND committed_at IS NULL
@@ -221,11 +225,18 @@ impl Store {
             return Ok(Committed::Refused);
         }
         super::evaluations::insert_impacts(&mut tx, batch.evaluation_id, impacts).await?;
-        sqlx::query("UPDATE jobs SET samples_done = samples_done + $1 WHERE id = $2")
+        // The job's row, checked again now that it is locked: a cancel that committed since the
+        // first statement is seen here, and one that comes later waits for this transaction.
+        let running = sqlx::query("UPDATE jobs SET samples_done = samples_done + $1 WHERE id = $2 AND state = 'running'")
             .bind(impacts.len() as i64)
             .bind(batch.job_id)
             .execute(&mut *tx)
-            .await?;
+            .await?
+            .rows_affected()
+            == 1;
+        if !running {
+            return Ok(Committed::Refused); // dropped: rolled back
+        }
         let open: i64 = sqlx::query("SELECT COUNT(*) AS n FROM job_batches WHERE job_id = $1 AND committed_at IS NULL")
             .bind(batch.job_id)
             .fetch_one(&mut *tx)
@@ -235,6 +246,9 @@ impl Store {
             tx.commit().await?;
             return Ok(Committed::Stored);
         }
+        // The last: every other batch's commit is in (each waited for the job's row, above, and
+        // this count ran after; READ COMMITTED reads what committed before each statement).
+        self.take_write_lock(&mut tx).await?;
         let all = impacts_on(&mut tx, batch.evaluation_id).await?;
         let computed = tokio::task::spawn_blocking(move || finish(all))
             .await
@@ -285,4 +299,111 @@ pub struct BatchState {
     pub lease_owner: Option<String>,
     /// The worker whose commit stored it; `None` while open.
     pub committed_by: Option<String>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::store::evaluations::{NewEvaluation, Submitted};
+
+    fn impacts(b: &BatchRow) -> Vec<ImpactRow> {
+        (b.first_sample..b.end_sample).map(|i| ImpactRow { sample: i, range_m: i as f64, drift_m: -(i as f64), time_s: 1.0 }).collect()
+    }
+
+    async fn submit(store: &Store, samples: i64) -> (i64, i64) {
+        match store.submit_evaluation(NewEvaluation { key: "k", request_json: "{}", samples }, 10).await.unwrap().unwrap() {
+            Submitted::Pending { evaluation_id, job } => (evaluation_id, job.id),
+            other => panic!("{other:?}"),
+        }
+    }
+
+    fn count(all: Vec<ImpactRow>) -> Result<String, String> {
+        Ok(format!("{{\"n\": {}}}", all.len()))
+    }
+
+    /// A job cut into batches of 4 (the last one short), committed out of order: the result is
+    /// computed once, from every impact, by the last commit.
+    #[tokio::test]
+    async fn the_last_commit_in_any_order_finishes_the_job() {
+        let store = crate::store::test_store("batches", "order").await.with_batch_samples(4);
+        let (evaluation, job) = submit(&store, 10).await;
+        let mut claimed = Vec::new();
+        while let Some(b) = store.claim_batch("w", 0.0, 1e12).await.unwrap() {
+            claimed.push(b);
+        }
+        let spans: Vec<(i64, i64)> = claimed.iter().map(|b| (b.first_sample, b.end_sample)).collect();
+        assert_eq!(spans, [(0, 4), (4, 8), (8, 10)]);
+        assert_eq!(store.job(job).await.unwrap().unwrap().state.as_str(), "running");
+        let outcomes = [
+            store.commit_batch(&claimed[2], "w", &impacts(&claimed[2]), count).await.unwrap(),
+            store.commit_batch(&claimed[0], "w", &impacts(&claimed[0]), count).await.unwrap(),
+            store.commit_batch(&claimed[1], "w", &impacts(&claimed[1]), count).await.unwrap(),
+        ];
+        assert_eq!(outcomes, [Committed::Stored, Committed::Stored, Committed::Finished]);
+        let row = store.evaluation(evaluation).await.unwrap().unwrap();
+        assert_eq!(row.result_json.as_deref(), Some("{\"n\": 10}"));
+        assert_eq!(store.impacts(evaluation).await.unwrap().len(), 10);
+        // A second commit of a batch is refused: it is no longer open under that lease.
+        assert_eq!(store.commit_batch(&claimed[1], "w", &impacts(&claimed[1]), count).await.unwrap(), Committed::Refused);
+    }
+
+    /// A lease that ran out moves the batch to the next claimer, and the first holder's commit is
+    /// refused; a renewal by the loser fails too.
+    #[tokio::test]
+    async fn an_expired_lease_moves_the_batch_and_refuses_the_old_holder() {
+        let store = crate::store::test_store("batches", "lease").await.with_batch_samples(5);
+        let (_, job) = submit(&store, 5).await;
+        let first = store.claim_batch("a", 100.0, 110.0).await.unwrap().unwrap();
+        assert!(store.claim_batch("b", 105.0, 115.0).await.unwrap().is_none(), "held until 110");
+        let second = store.claim_batch("b", 111.0, 121.0).await.unwrap().unwrap();
+        assert_eq!((second.id, second.attempts), (first.id, 2));
+        assert_eq!(store.job(job).await.unwrap().unwrap().attempts, 2);
+        assert!(!store.renew_batch(first.id, "a", 130.0).await.unwrap());
+        assert_eq!(store.commit_batch(&first, "a", &impacts(&first), count).await.unwrap(), Committed::Refused);
+        assert_eq!(store.commit_batch(&second, "b", &impacts(&second), count).await.unwrap(), Committed::Finished);
+    }
+
+    /// A cancelled job's batches are claimable no more, and a commit into one is refused; submitted
+    /// again, the evaluation gets a job with only the batches whose impacts are missing, and one
+    /// whose impacts are all stored gets the one empty batch that computes the result.
+    #[tokio::test]
+    async fn a_resubmitted_evaluation_flies_only_what_is_missing() {
+        let store = crate::store::test_store("batches", "resubmit").await.with_batch_samples(3);
+        let (evaluation, job) = submit(&store, 6).await;
+        let a = store.claim_batch("w", 0.0, 1e12).await.unwrap().unwrap();
+        let b = store.claim_batch("w", 0.0, 1e12).await.unwrap().unwrap();
+        assert_eq!(store.commit_batch(&a, "w", &impacts(&a), count).await.unwrap(), Committed::Stored);
+        store.cancel_job(job).await.unwrap();
+        assert_eq!(store.commit_batch(&b, "w", &impacts(&b), count).await.unwrap(), Committed::Refused);
+        assert!(store.claim_batch("w", 0.0, 1e12).await.unwrap().is_none());
+        // Again: only [3, 6) is left to fly.
+        let (_, again) = submit(&store, 6).await;
+        assert_ne!(again, job);
+        let left = store.claim_batch("w", 0.0, 1e12).await.unwrap().unwrap();
+        assert_eq!((left.job_id, left.first_sample, left.end_sample), (again, 3, 6));
+        assert!(store.claim_batch("w", 0.0, 1e12).await.unwrap().is_none());
+        // Its result fails to compute: the job fails, and a third submission has nothing to fly
+        // but the empty batch, whose commit computes the result.
+        let failing = |_: Vec<ImpactRow>| Err("no result".to_string());
+        assert_eq!(store.commit_batch(&left, "w", &impacts(&left), failing).await.unwrap(), Committed::Failed("no result".into()));
+        assert_eq!(store.job(again).await.unwrap().unwrap().error.as_deref(), Some("no result"));
+        let (_, third) = submit(&store, 6).await;
+        let empty = store.claim_batch("w", 0.0, 1e12).await.unwrap().unwrap();
+        assert_eq!((empty.job_id, empty.first_sample, empty.end_sample), (third, 6, 6));
+        assert_eq!(store.commit_batch(&empty, "w", &[], count).await.unwrap(), Committed::Finished);
+        assert_eq!(store.evaluation(evaluation).await.unwrap().unwrap().result_json.as_deref(), Some("{\"n\": 6}"));
+    }
+
+    /// A worker that gives its batch back at shutdown leaves it claimable at once, and the job
+    /// queued again when nobody else holds one of its batches.
+    #[tokio::test]
+    async fn a_released_batch_is_claimable_at_once_and_the_job_queued() {
+        let store = crate::store::test_store("batches", "release").await.with_batch_samples(2);
+        let (_, job) = submit(&store, 4).await;
+        let a = store.claim_batch("w", crate::store::now_s(), crate::store::now_s() + 60.0).await.unwrap().unwrap();
+        store.release_batch(&a, "w").await.unwrap();
+        assert_eq!(store.job(job).await.unwrap().unwrap().state.as_str(), "queued");
+        let again = store.claim_batch("v", crate::store::now_s(), crate::store::now_s() + 60.0).await.unwrap().unwrap();
+        assert_eq!((again.id, again.attempts), (a.id, 2));
+    }
 }

@@ -135,7 +135,7 @@ impl Store {
             Backend::Sqlite => self.pool.begin_with("BEGIN IMMEDIATE").await,
             Backend::Postgres => {
                 let mut tx = self.pool.begin().await?;
-                sqlx::query("SELECT pg_advisory_xact_lock($1)").bind(WRITE_LOCK_KEY).execute(&mut *tx).await?;
+                self.take_write_lock(&mut tx).await?;
                 Ok(tx)
             }
         }
@@ -145,6 +145,27 @@ impl Store {
     pub fn with_batch_samples(mut self, samples: u64) -> Self {
         self.batch_samples = i64::try_from(samples.max(1)).unwrap_or(i64::MAX);
         self
+    }
+
+    /// Begins a transaction that locks only the rows it writes (a batch's claim, commit or release):
+    /// on PostgreSQL a plain `BEGIN`, so that workers committing batches of different jobs, or
+    /// different batches of one job up to the job's row, do not wait for each other; on SQLite
+    /// `BEGIN IMMEDIATE`, as for every write (its one writer; see [`Store::begin_write`]).
+    pub(crate) async fn begin_rows(&self) -> Result<Transaction<'static, Any>, sqlx::Error> {
+        match self.backend {
+            Backend::Sqlite => self.pool.begin_with("BEGIN IMMEDIATE").await,
+            Backend::Postgres => self.pool.begin().await,
+        }
+    }
+
+    /// Takes the store's write lock inside a [`Store::begin_rows`] transaction, for a part that reads
+    /// and writes what other write transactions do (a job's result and its goals' duties). SQLite's
+    /// transaction holds it already.
+    pub(crate) async fn take_write_lock(&self, tx: &mut Transaction<'static, Any>) -> Result<(), sqlx::Error> {
+        if self.backend == Backend::Postgres {
+            sqlx::query("SELECT pg_advisory_xact_lock($1)").bind(WRITE_LOCK_KEY).execute(&mut **tx).await?;
+        }
+        Ok(())
     }
 
     /// Whether the database answers.
