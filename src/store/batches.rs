@@ -22,7 +22,7 @@
 use serde::Serialize;
 use sqlx::{AnyConnection, Row};
 
-use super::evaluations::ImpactRow;
+use super::impacts::ImpactRow;
 use super::{Backend, Store};
 
 /// Samples per batch unless the store was told otherwise ([`Store::with_batch_samples`]): 50 rockets
@@ -91,17 +91,6 @@ pub(crate) async fn insert_batches(
             .await?;
     }
     Ok(())
-}
-
-/// Impacts of an evaluation, in sample order, read on `conn`.
-async fn impacts_on(conn: &mut AnyConnection, evaluation: i64) -> Result<Vec<ImpactRow>, sqlx::Error> {
-    sqlx::query("SELECT sample, range_m, drift_m, time_s FROM impacts WHERE evaluation_id = $1 ORDER BY sample")
-        .bind(evaluation)
-        .fetch_all(conn)
-        .await?
-        .into_iter()
-        .map(super::evaluations::impact_row)
-        .collect()
 }
 
 impl Store {
@@ -224,7 +213,7 @@ impl Store {
         if !held {
             return Ok(Committed::Refused);
         }
-        super::evaluations::insert_impacts(&mut tx, batch.evaluation_id, impacts).await?;
+        super::impacts::insert_impacts(&mut tx, batch.evaluation_id, impacts).await?;
         // The job's row, checked again now that it is locked: a cancel that committed since the
         // first statement is seen here, and one that comes later waits for this transaction.
         let running = sqlx::query("UPDATE jobs SET samples_done = samples_done + $1 WHERE id = $2 AND state = 'running'")
@@ -249,13 +238,13 @@ impl Store {
         // The last: every other batch's commit is in (each waited for the job's row, above, and
         // this count ran after; READ COMMITTED reads what committed before each statement).
         self.take_write_lock(&mut tx).await?;
-        let all = impacts_on(&mut tx, batch.evaluation_id).await?;
+        let all = super::impacts::impacts_on(&mut tx, batch.evaluation_id).await?;
         let computed = tokio::task::spawn_blocking(move || finish(all))
             .await
             .unwrap_or_else(|e| Err(format!("the result's computation panicked: {e}")));
         let outcome = match computed {
             Ok(result_json) => {
-                super::evaluations::finish_on(&mut tx, batch.job_id, batch.evaluation_id, &result_json).await?;
+                finish_on(&mut tx, batch.job_id, batch.evaluation_id, &result_json).await?;
                 Committed::Finished
             }
             Err(e) => {
@@ -288,6 +277,42 @@ impl Store {
         })
         .collect()
     }
+}
+
+/// Stores the result and marks the job done, on `conn` (inside the commit of the job's last batch);
+/// in the same transaction, every goal whose surface this evaluation is a run of, and that has no
+/// solution yet, gets the duty to be solved (see `goal_duties`), so that the last run of a surface
+/// is followed by its goals' first solutions even across a crash; and every goal whose latest
+/// version this evaluation confirms gets the duty to read its verdict (a correction round).
+async fn finish_on(conn: &mut AnyConnection, job: i64, evaluation: i64, result_json: &str) -> Result<(), sqlx::Error> {
+    sqlx::query(
+        "UPDATE jobs SET state = 'done', lease_owner = NULL, lease_expires_at = NULL, finished_at = $2 WHERE id = $1 AND state = 'running'",
+    )
+    .bind(job)
+    .bind(super::now_iso())
+    .execute(&mut *conn)
+    .await?;
+    sqlx::query("UPDATE evaluations SET result_json = $1 WHERE id = $2").bind(result_json).bind(evaluation).execute(&mut *conn).await?;
+    sqlx::query(
+        "INSERT INTO goal_duties (goal_id, reason)
+             SELECT g.id, 'created' FROM goals g JOIN surface_runs r ON r.surface_id = g.surface_id
+             WHERE r.evaluation_id = $1 AND NOT EXISTS (SELECT 1 FROM solutions s WHERE s.goal_id = g.id)
+             ON CONFLICT (goal_id) DO UPDATE SET seq = goal_duties.seq + 1",
+    )
+    .bind(evaluation)
+    .execute(&mut *conn)
+    .await?;
+    // A goal whose latest version this run confirms gets the duty to look at its verdict.
+    sqlx::query(
+        "INSERT INTO goal_duties (goal_id, reason)
+             SELECT s.goal_id, 'confirmation' FROM solutions s
+             WHERE s.confirm_evaluation_id = $1 AND s.version = (SELECT MAX(version) FROM solutions WHERE goal_id = s.goal_id)
+             ON CONFLICT (goal_id) DO UPDATE SET seq = goal_duties.seq + 1",
+    )
+    .bind(evaluation)
+    .execute(&mut *conn)
+    .await?;
+    Ok(())
 }
 
 /// A batch as [`Store::batches_of_job`] reads it.

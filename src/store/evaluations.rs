@@ -10,6 +10,7 @@ use serde::Serialize;
 use sqlx::{AnyConnection, Row};
 
 use super::Store;
+pub use super::impacts::ImpactRow;
 use super::jobs::{JobRow, insert_job, job_of_evaluation_on, queue_depth};
 
 #[derive(Debug, Clone, Serialize)]
@@ -20,15 +21,6 @@ pub struct EvaluationRow {
     pub samples: i64,
     pub result_json: Option<String>,
     pub created_at: String,
-}
-
-/// One stored impact.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct ImpactRow {
-    pub sample: i64,
-    pub range_m: f64,
-    pub drift_m: f64,
-    pub time_s: f64,
 }
 
 /// An evaluation to submit: its key, its canonical request and its size.
@@ -126,7 +118,8 @@ pub(crate) async fn submit_on(
     if !budget.take() {
         return Ok(None);
     }
-    let job = insert_job(conn, evaluation_id, new.samples, budget.batch_samples).await?;
+    let job = insert_job(conn, evaluation_id, new.samples).await?;
+    super::batches::insert_batches(conn, job.id, evaluation_id, new.samples, budget.batch_samples).await?;
     Ok(Some(Submitted::Pending { evaluation_id, job }))
 }
 
@@ -182,100 +175,4 @@ impl Store {
         tx.commit().await?;
         Ok(Some(submitted))
     }
-
-    /// Every stored impact of an evaluation, in sample order.
-    pub async fn impacts(&self, evaluation: i64) -> Result<Vec<ImpactRow>, sqlx::Error> {
-        self.impacts_after(evaluation, -1, i64::MAX).await
-    }
-
-    /// At most `limit` impacts of an evaluation with a sample index above `after`, in sample order:
-    /// a page of a keyset scan, so that a large result can be streamed without holding a
-    /// connection (or the whole result) for the length of the response.
-    pub async fn impacts_after(&self, evaluation: i64, after: i64, limit: i64) -> Result<Vec<ImpactRow>, sqlx::Error> {
-        sqlx::query(
-            "SELECT sample, range_m, drift_m, time_s FROM impacts WHERE evaluation_id = $1 AND sample > $2 ORDER BY sample LIMIT $3",
-        )
-        .bind(evaluation)
-        .bind(after)
-        .bind(limit)
-        .fetch_all(&self.pool)
-        .await?
-        .into_iter()
-        .map(impact_row)
-        .collect()
-    }
-}
-
-pub(crate) fn impact_row(r: sqlx::any::AnyRow) -> Result<ImpactRow, sqlx::Error> {
-    Ok(ImpactRow {
-        sample: r.try_get("sample")?,
-        range_m: r.try_get("range_m")?,
-        drift_m: r.try_get("drift_m")?,
-        time_s: r.try_get("time_s")?,
-    })
-}
-
-/// Rows per INSERT statement of [`insert_impacts`]: 5 parameters each, well under the parameter
-/// limits of SQLite (32 766) and PostgreSQL (65 535).
-const IMPACT_ROWS_PER_STATEMENT: usize = 1000;
-
-/// Stores a batch's impacts on `conn` (inside its commit), many rows per statement: one statement
-/// per row was a round trip per impact, 72 µs each on PostgreSQL here (a 5000-sample batch took
-/// 360 ms to commit), which would have made the database the limit long before the workers
-/// (`benches/worker_processes.rs`).
-pub(crate) async fn insert_impacts(conn: &mut AnyConnection, evaluation: i64, impacts: &[ImpactRow]) -> Result<(), sqlx::Error> {
-    for chunk in impacts.chunks(IMPACT_ROWS_PER_STATEMENT) {
-        let rows: Vec<String> = (0..chunk.len())
-            .map(|k| {
-                let p = 5 * k;
-                format!("(${}, ${}, ${}, ${}, ${})", p + 1, p + 2, p + 3, p + 4, p + 5)
-            })
-            .collect();
-        let sql = sqlx::AssertSqlSafe(format!(
-            "INSERT INTO impacts (evaluation_id, sample, range_m, drift_m, time_s) VALUES {}",
-            rows.join(", ")
-        ));
-        let mut query = sqlx::query(sql);
-        for i in chunk {
-            query = query.bind(evaluation).bind(i.sample).bind(i.range_m).bind(i.drift_m).bind(i.time_s);
-        }
-        query.execute(&mut *conn).await?;
-    }
-    Ok(())
-}
-
-/// Stores the result and marks the job done, on `conn` (inside the commit of the job's last batch);
-/// in the same transaction, every goal whose surface this evaluation is a run of, and that has no
-/// solution yet, gets the duty to be solved (see `goal_duties`), so that the last run of a surface
-/// is followed by its goals' first solutions even across a crash; and every goal whose latest
-/// version this evaluation confirms gets the duty to read its verdict (a correction round).
-pub(crate) async fn finish_on(conn: &mut AnyConnection, job: i64, evaluation: i64, result_json: &str) -> Result<(), sqlx::Error> {
-    sqlx::query(
-        "UPDATE jobs SET state = 'done', lease_owner = NULL, lease_expires_at = NULL, finished_at = $2 WHERE id = $1 AND state = 'running'",
-    )
-    .bind(job)
-    .bind(super::now_iso())
-    .execute(&mut *conn)
-    .await?;
-    sqlx::query("UPDATE evaluations SET result_json = $1 WHERE id = $2").bind(result_json).bind(evaluation).execute(&mut *conn).await?;
-    sqlx::query(
-        "INSERT INTO goal_duties (goal_id, reason)
-             SELECT g.id, 'created' FROM goals g JOIN surface_runs r ON r.surface_id = g.surface_id
-             WHERE r.evaluation_id = $1 AND NOT EXISTS (SELECT 1 FROM solutions s WHERE s.goal_id = g.id)
-             ON CONFLICT (goal_id) DO UPDATE SET seq = goal_duties.seq + 1",
-    )
-    .bind(evaluation)
-    .execute(&mut *conn)
-    .await?;
-    // A goal whose latest version this run confirms gets the duty to look at its verdict.
-    sqlx::query(
-        "INSERT INTO goal_duties (goal_id, reason)
-             SELECT s.goal_id, 'confirmation' FROM solutions s
-             WHERE s.confirm_evaluation_id = $1 AND s.version = (SELECT MAX(version) FROM solutions WHERE goal_id = s.goal_id)
-             ON CONFLICT (goal_id) DO UPDATE SET seq = goal_duties.seq + 1",
-    )
-    .bind(evaluation)
-    .execute(&mut *conn)
-    .await?;
-    Ok(())
 }

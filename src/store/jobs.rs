@@ -100,16 +100,14 @@ pub(crate) async fn queue_depth(conn: &mut AnyConnection) -> Result<i64, sqlx::E
     sqlx::query("SELECT COUNT(*) AS n FROM jobs WHERE state IN ('queued', 'running')").fetch_one(conn).await?.try_get("n")
 }
 
-/// A queued job for `evaluation` that starts from the impacts already stored (none for a new one),
-/// with its batches of `batch_samples` (see `batches::insert_batches`).
-pub(crate) async fn insert_job(conn: &mut AnyConnection, evaluation: i64, samples: i64, batch_samples: i64) -> Result<JobRow, sqlx::Error> {
+/// A queued job for `evaluation` that starts from the impacts already stored (none for a new one);
+/// its batches are the caller's to write (`batches::insert_batches`), in the same transaction.
+pub(crate) async fn insert_job(conn: &mut AnyConnection, evaluation: i64, samples: i64) -> Result<JobRow, sqlx::Error> {
     let sql = sqlx::AssertSqlSafe(format!(
         "INSERT INTO jobs (evaluation_id, state, samples_total, samples_done)
          VALUES ($1, 'queued', $2, (SELECT COUNT(*) FROM impacts WHERE evaluation_id = $1)) RETURNING {COLUMNS}"
     ));
-    let job = row(sqlx::query(sql).bind(evaluation).bind(samples).fetch_one(&mut *conn).await?)?;
-    super::batches::insert_batches(conn, job.id, evaluation, samples, batch_samples).await?;
-    Ok(job)
+    row(sqlx::query(sql).bind(evaluation).bind(samples).fetch_one(conn).await?)
 }
 
 /// [`Store::fail_job`] on `conn`.

@@ -17,6 +17,7 @@ pub mod batches;
 pub mod cost_tables;
 pub mod evaluations;
 pub mod goals;
+pub mod impacts;
 pub mod jobs;
 pub mod listing;
 pub mod rockets;
