@@ -26,8 +26,8 @@ use super::impacts::ImpactRow;
 use super::{Backend, Store};
 
 /// Samples per batch unless the store was told otherwise ([`Store::with_batch_samples`]): 50 rockets
-/// are some 70 ms of one core's time here, so progress moves several times a second and a lost
-/// batch costs little; see the README's sizing for when to raise it.
+/// are some 90 ms of one core's time here (540 rockets/s), so progress moves several times a second
+/// and a lost batch costs little; see the README's sizing for when to raise it.
 pub const DEFAULT_BATCH_SAMPLES: i64 = 50;
 
 /// A claimed batch: samples [first_sample, end_sample) of a job's evaluation.
