@@ -1179,7 +1179,7 @@ components:
     AreaKind:
       type: string
       enum: [paper, ellipse95]
-      description: "paper: the ellipse on the half-widths of the two 95 % prediction intervals; ellipse95: the probability-calibrated 95 % ellipse."
+      description: "paper: the ellipse on the half-widths of the two 95 % prediction intervals (pi·a·b; it holds fewer than 95 % of the rockets); ellipse95: the ellipse of the covariance's shape that holds 95 % of the rockets."
     SolveReason:
       type: string
       enum: [created, cost_table_changed, nightly, reoptimize, confirmation_missed]
@@ -1343,8 +1343,11 @@ components:
             correlation: { type: number, description: "Predicted range–drift correlation (0 on a Monte Carlo surface, which assumes it)." }
             paper_area_m2: { type: number }
             paper_area_ci95_m2: { type: array, items: { type: number }, minItems: 2, maxItems: 2 }
-            ellipse95_area_m2: { type: number }
+            ellipse95_area_m2: { type: number, description: "The predicted 95 % ellipse: the ellipse of the predicted covariance that holds 95 % of the rockets the surface's model draws, pi·q·sqrt(det Sigma)." }
             ellipse95_area_ci95_m2: { type: array, items: { type: number }, minItems: 2, maxItems: 2 }
+            ellipse95_radius2: { type: number, description: "Its squared Mahalanobis radius q by the surface's model of the impacts (5.99 were they normal)." }
+            paper_area_share: { type: number, minimum: 0, maximum: 1, description: "The share of the rockets inside the paper's ellipse, by the same model." }
+            ellipse95_share_ci95: { description: "The share the predicted 95 % ellipse holds were its area at either end of its interval.", type: array, items: { type: number }, minItems: 2, maxItems: 2 }
         lower_bound: { type: [number, "null"], description: "null (infinite) when no mix meets the target." }
         gap: { type: [number, "null"], description: "null (infinite) when no mix meets the target." }
         proved_optimal: { type: boolean }
@@ -1460,9 +1463,17 @@ components:
         drift: { $ref: "#/components/schemas/AxisStats" }
         correlation: { type: number }
         correlation_p: { type: number }
-        area_m2: { type: number, description: "The paper's area: pi/4 times the two prediction-interval widths." }
-        area_ci95_m2: { type: array, items: { type: number }, minItems: 2, maxItems: 2 }
-        ellipse95_area_m2: { type: number, description: "The probability-calibrated 95 % ellipse." }
+        area_m2: { type: number, description: "The paper's area: the ellipse on the two 95 % prediction intervals, pi·a·b with a and b their half-widths (pi/4 of the product of their widths). It holds fewer than 95 % of the rockets (area_share)." }
+        area_ci95_m2: { description: "95 % confidence interval of area_m2 (delta method with the sample's fourth moments).", type: array, items: { type: number }, minItems: 2, maxItems: 2 }
+        area_log_sd: { type: number, description: "Standard deviation of ln(area_m2): one-sided bounds are area·exp(±z·this)." }
+        area_share: { type: number, minimum: 0, maximum: 1, description: "The share of this run's rockets inside the paper's ellipse." }
+        area_share_ci95: { description: "Its 95 % (Wilson) interval.", type: array, items: { type: number }, minItems: 2, maxItems: 2 }
+        ellipse95_area_m2: { type: number, description: "The 95 % ellipse: the ellipse of the impacts' covariance shape that holds 95 % of the rockets, pi·q·sqrt(det S), q the empirical 0.95 quantile of the leave-one-out squared Mahalanobis distances." }
+        ellipse95_area_ci95_m2: { description: "95 % interval of ellipse95_area_m2 (bootstrap).", type: array, items: { type: number }, minItems: 2, maxItems: 2 }
+        ellipse95_log_sd: { type: number, description: "Standard deviation of ln(ellipse95_area_m2)." }
+        ellipse95_radius2: { type: number, description: "q, the ellipse's squared Mahalanobis radius (5.99 for normal impacts)." }
+        ellipse95_share_ci95: { description: "95 % interval of the share of further rockets inside the 95 % ellipse.", type: array, items: { type: number }, minItems: 2, maxItems: 2 }
+        statistics_version: { type: string, enum: [tolplan-stats-1, tolplan-stats-2], description: "The statistics that made these numbers; tolplan-stats-1 (normal theory) for results stored before tolplan-stats-2." }
     Impact:
       type: object
       required: [sample, range_m, drift_m, time_s]

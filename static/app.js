@@ -284,6 +284,20 @@ function costOf(mix) {
   return total;
 }
 
+/** The two areas of the latest plan in one sentence each: what the number is, and the share of its rockets inside. */
+function explainAreas() {
+  const latest = plans[plans.length - 1];
+  if (!latest) return;
+  const d = latest.evaluation.result.dispersion;
+  const label = `${latest.label ?? `Plan ${plans.length}`}`;
+  $("paper-area-says").replaceChildren(el("b", { text: "The paper's area" }),
+    ` is the ellipse on the 95 % interval of range and the 95 % interval of drift (π·a·b, their half-widths as semi-axes), the measure the paper compares plans by (solid in the chart). For ${label} it is ${fmt(d.area_m2)} m²`
+    + (d.area_share_ci95 ? ` and holds ${pct(d.area_share)} of its rockets [95 % CI ${pct(d.area_share_ci95[0])}, ${pct(d.area_share_ci95[1])}]: fewer than 95 %.` : "."));
+  $("ellipse95-says").replaceChildren(el("b", { text: "The 95 % ellipse" }),
+    ` is the ellipse of the impacts' spread that holds 95 % of the rockets (dashed). For ${label} it is ${fmt(d.ellipse95_area_m2)} m²`
+    + (d.ellipse95_share_ci95 ? ` and holds 95 % of its rockets; of further rockets it would hold ${pct(d.ellipse95_share_ci95[0])} to ${pct(d.ellipse95_share_ci95[1])} (95 % interval).` : "."));
+}
+
 function renderPlans() {
   $("plans-pricing").textContent = pricing
     ? `Costs by the saved cost table “${pricing.name}”, version ${pricing.version} (on Costs and the optimum).`
@@ -291,6 +305,8 @@ function renderPlans() {
   $("cost-head").textContent = pricing ? `Cost, ${pricing.table.currency} (v${pricing.version})` : "Cost";
   const tbody = $("plans").querySelector("tbody");
   tbody.replaceChildren();
+  plans.forEach((p, k) => { p.label = `Plan ${k + 1}`; });
+  explainAreas();
   plans.forEach((p, k) => {
     p.label = `Plan ${k + 1}`;
     const d = p.evaluation.result.dispersion;
@@ -518,8 +534,8 @@ async function loadGoals(select) {
 }
 
 const AREA_SAYS = {
-  paper: "The paper's area: the 95 % interval of range times the 95 % interval of drift, the rectangle the paper compares plans by.",
-  ellipse95: "The 95 % ellipse: the smallest area where about 95 % of the rockets land.",
+  paper: "The paper's area: the ellipse on the 95 % interval of range and the 95 % interval of drift (π·a·b), the measure the paper compares plans by; it holds fewer than 95 % of the rockets.",
+  ellipse95: "The 95 % ellipse: the ellipse of the impacts' spread that holds 95 % of the rockets.",
 };
 const explainAreaKind = () => ($("area-kind-says").textContent = AREA_SAYS[$("area-kind").value]);
 
@@ -641,7 +657,8 @@ function renderSolution(g) {
   const facts = [
     ["Runner-up", r.runner_up ? `${mixLabel(r.runner_up.mix)}: ${fmt(r.runner_up.cost, 2)} ${cur} (+${fmt(r.runner_up.margin, 2)}), area ${fmt(r.runner_up.area_m2)} m²` : "none"],
     ["Continuous optimum", r.continuous.cost === null ? r.continuous.status : `${fmt(r.continuous.cost, 2)} ${cur} at Cp ` + STEPS.filter((s) => r.continuous.cp[s] !== undefined).map((s) => `${s} ${fmt(r.continuous.cp[s], 3)}`).join(", ")],
-    ["95 % ellipse", `${fmt(r.predicted.ellipse95_area_m2)} m² [95 % CI ${fmt(r.predicted.ellipse95_area_ci95_m2[0])}, ${fmt(r.predicted.ellipse95_area_ci95_m2[1])}]`],
+    ["95 % ellipse", `${fmt(r.predicted.ellipse95_area_m2)} m² [95 % CI ${fmt(r.predicted.ellipse95_area_ci95_m2[0])}, ${fmt(r.predicted.ellipse95_area_ci95_m2[1])}]: the predicted ellipse that holds 95 % of the rockets`
+      + (r.predicted.paper_area_share ? `; the paper's area holds ${pct(r.predicted.paper_area_share)} of them` : "")],
     ["Corrections", (r.correction ? `corrected by confirming runs (round ${r.correction.round}: range variance ×${fmt(r.correction.range_variance_scale, 3)}, drift ×${fmt(r.correction.drift_variance_scale, 3)})` : "none")
       + (r.sampling ? (r.sampling.runner_up_could_overtake ? "; within its sampling error the chosen mix may miss the target (the runner-up could overtake)" : "; its sampling error cannot change the choice") : "")],
     ["Confirming Monte Carlo", confirmationText(v.confirmation)],

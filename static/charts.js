@@ -10,13 +10,17 @@ function niceStep(raw) {
   return 10 * p;
 }
 
-/** Semi-axes and angle of the calibrated 95 % ellipse from σ and ρ (x = drift, y = range). */
+/**
+ * Semi-axes and angle of the 95 % ellipse from σ, ρ and its squared Mahalanobis radius q (x = drift,
+ * y = range): the ellipse of the impacts' shape that holds 95 % of the rockets. A result stored before
+ * q was kept (statistics version 1) has none, and is drawn at the normal theory's q = 5.99.
+ */
 function ellipse95(d) {
   const sx = d.drift.sd_m, sy = d.range.sd_m, c = d.correlation * sx * sy;
   const tr = sx * sx + sy * sy, det = sx * sx * sy * sy - c * c;
   const root = Math.sqrt(Math.max(0, (tr * tr) / 4 - det));
   const l1 = tr / 2 + root, l2 = tr / 2 - root;
-  const k = -2 * Math.log(0.05);
+  const k = d.ellipse95_radius2 > 0 ? d.ellipse95_radius2 : -2 * Math.log(0.05);
   const angle = Math.abs(c) < 1e-12 ? (sx >= sy ? 0 : Math.PI / 2) : Math.atan2(l1 - sx * sx, c);
   return { a: Math.sqrt(k * l1), b: Math.sqrt(k * Math.max(l2, 0)), angle };
 }
@@ -51,8 +55,8 @@ function diamondPath(x, y, r, color) {
 }
 
 /**
- * The impact points of up to three plans, each with the paper's rectangle-area ellipse (solid, on the
- * two 95 % prediction intervals) and the calibrated 95 % ellipse (dashed), and the aim point(s), on
+ * The impact points of up to three plans, each with the paper's ellipse (solid, on the two 95 %
+ * prediction intervals) and the 95 % ellipse (dashed, holding 95 % of the rockets), and the aim point(s), on
  * equal scales. `plans`: [{id, color, label, evaluation}] as the API answers an evaluation.
  */
 function drawScatter(svg, plans) {
@@ -98,7 +102,7 @@ function drawScatter(svg, plans) {
     const mx = d.drift.mean_m, my = d.range.mean_m;
     svg.append(svgEl("ellipse", { class: "paper-ellipse", cx: X(mx), cy: Y(my), rx: ((d.drift.pi95_m[1] - d.drift.pi95_m[0]) / 2) * scale, ry: ((d.range.pi95_m[1] - d.range.pi95_m[0]) / 2) * scale, fill: "none", stroke: p.color, "stroke-width": 2 }));
     const e = ellipse95(d);
-    svg.append(svgEl("ellipse", { class: "calibrated-ellipse", cx: X(mx), cy: Y(my), rx: e.a * scale, ry: e.b * scale, fill: "none", stroke: p.color, "stroke-width": 2, "stroke-dasharray": "6 4", transform: `rotate(${(-e.angle * 180) / Math.PI} ${X(mx)} ${Y(my)})` }));
+    svg.append(svgEl("ellipse", { class: "ellipse95", cx: X(mx), cy: Y(my), rx: e.a * scale, ry: e.b * scale, fill: "none", stroke: p.color, "stroke-width": 2, "stroke-dasharray": "6 4", transform: `rotate(${(-e.angle * 180) / Math.PI} ${X(mx)} ${Y(my)})` }));
   }
   for (const range of aims) {
     const mark = crossPath(X(0), Y(range), 8, "#a4161a");
@@ -109,8 +113,8 @@ function drawScatter(svg, plans) {
   }
   legend(svg, W, [
     ...plans.map((p) => [symbols.dot(p.color), p.label]),
-    [symbols.line("#5b6470"), "paper's area (95 % intervals)"],
-    [symbols.line("#5b6470", "6 4"), "95 % ellipse"],
+    [symbols.line("#5b6470"), "paper's ellipse (on the 95 % intervals)"],
+    [symbols.line("#5b6470", "6 4"), "95 % ellipse (holds 95 %)"],
     [symbols.cross("#a4161a"), "aim point"],
   ]);
 }

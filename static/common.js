@@ -15,6 +15,11 @@ function fmt(x, digits = 0) {
   return (x < 0 && Number(s) !== 0 ? "−" : "") + grouped + (frac ? "." + frac : "");
 }
 
+/** A share as a percentage: "94.8 %"; "—" when there is none. */
+function pct(x, digits = 1) {
+  return x === null || x === undefined || !Number.isFinite(x) ? "—" : `${fmt(100 * x, digits)} %`;
+}
+
 function el(tag, attrs = {}, ...children) {
   const e = document.createElement(tag);
   for (const [k, v] of Object.entries(attrs)) {

@@ -45,8 +45,8 @@ async function report() {
       el("td", { class: "num", text: levelOf(c.name, r.mix[c.name]) ? `${fmt(levelOf(c.name, r.mix[c.name]).cost, 2)} ${cur}` : "—" }))));
   dl("report-areas", [
     ["Cost per rocket", `${fmt(r.cost, 2)} ${cur}`],
-    ["Predicted paper's area", `${fmt(r.predicted.paper_area_m2)} m² ${interval(r.predicted.paper_area_ci95_m2)}: the 95 % interval of range times that of drift`],
-    ["Predicted 95 % ellipse", `${fmt(r.predicted.ellipse95_area_m2)} m² ${interval(r.predicted.ellipse95_area_ci95_m2)}: where about 95 % of the rockets land`],
+    ["Predicted paper's area", `${fmt(r.predicted.paper_area_m2)} m² ${interval(r.predicted.paper_area_ci95_m2)}: the ellipse on the 95 % intervals of range and drift (π·a·b)${r.predicted.paper_area_share ? `, holding ${pct(r.predicted.paper_area_share)} of the rockets` : ""}`],
+    ["Predicted 95 % ellipse", `${fmt(r.predicted.ellipse95_area_m2)} m² ${interval(r.predicted.ellipse95_area_ci95_m2)}: the ellipse that holds 95 % of the rockets`],
     ["Predicted σ range, σ drift", `${fmt(r.predicted.range_sd_m, 1)} m, ${fmt(r.predicted.drift_sd_m, 1)} m`],
     ["Target", `${fmt(r.target_area_m2)} m² on the ${r.area_kind === "ellipse95" ? "95 % ellipse" : "paper's area"}${r.confidence ? `, its ${fmt(100 * r.confidence)} % upper confidence bound` : ""}`],
   ]);
@@ -54,8 +54,8 @@ async function report() {
   const verdict = conf.verdict;
   dl("report-confirmation", run && d ? [
     ["Rockets, seed", `${fmt(run.request.samples)} rockets, seed ${run.request.seed} (evaluation ${run.id})`],
-    ["Paper's area", `${fmt(d.area_m2)} m² ${interval(d.area_ci95_m2)}`],
-    ["95 % ellipse", `${fmt(d.ellipse95_area_m2)} m²`],
+    ["Paper's area", `${fmt(d.area_m2)} m² ${interval(d.area_ci95_m2)}${d.area_share_ci95 ? `, holding ${pct(d.area_share)} of the run's rockets [95 % CI ${pct(d.area_share_ci95[0])}, ${pct(d.area_share_ci95[1])}]` : ""}`],
+    ["95 % ellipse", `${fmt(d.ellipse95_area_m2)} m²${d.ellipse95_area_ci95_m2 ? ` ${interval(d.ellipse95_area_ci95_m2)}, holding 95 % of the rockets` : ""}`],
     ["σ range, σ drift", `${fmt(d.range.sd_m, 1)} m, ${fmt(d.drift.sd_m, 1)} m`],
     ["Verdict", verdict ? `${fmt(verdict.area_m2)} m² (one-sided 95 %: ${fmt(verdict.lower95_m2)} … ${fmt(verdict.upper95_m2)} m²): ${verdict.holds_at_95 ? "the target holds at 95 %" : verdict.missed_at_95 ? "the target is missed at 95 %" : "the target holds within the run's sampling error"}` : conf.confirmed ? "meets the target" : "misses the target"],
   ] : [["State", conf.state.replace(/_/g, " ")]]);

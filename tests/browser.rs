@@ -282,10 +282,13 @@ async fn plan_and_optimise_through_the_page() {
     let Some(Browser { c, downloads, _driver }) = browser("page").await else { return };
     c.goto(&base).await.unwrap();
     wait_for(&c, "body[data-ready='true']", 20).await;
-    // Each area in one plain sentence, beside the chart; no table saved yet, so no prices.
+    // Each area in one plain sentence, beside the chart: what it is, and whether it holds 95 %; no
+    // table saved yet, so no prices.
     let areas = c.find(Locator::Css("[data-testid='areas-explained']")).await.unwrap().text().await.unwrap();
-    assert!(areas.contains("95 % interval of range times the 95 % interval of drift"), "{areas}");
-    assert!(areas.contains("where about 95 % of the rockets land"), "{areas}");
+    assert!(areas.contains("the ellipse on the 95 % interval of range and the 95 % interval of drift"), "{areas}");
+    assert!(areas.contains("holds fewer than 95 % of the rockets"), "{areas}");
+    assert!(areas.contains("the ellipse of the impacts' spread that holds 95 % of the rockets"), "{areas}");
+    assert!(!areas.contains("rectangle") && !areas.contains("times the 95 %"), "{areas}");
     let pricing = c.find(Locator::Id("plans-pricing")).await.unwrap().text().await.unwrap();
     assert!(pricing.contains("No cost table is saved"), "{pricing}");
 
@@ -314,12 +317,35 @@ async fn plan_and_optimise_through_the_page() {
     assert_eq!(cost, "—", "priced without a saved table");
     assert_eq!(c.find_all(Locator::Css("#scatter circle.impact")).await.unwrap().len(), 60, "one point per rocket");
     assert_eq!(c.find_all(Locator::Css("#scatter ellipse.paper-ellipse")).await.unwrap().len(), 1);
-    assert_eq!(c.find_all(Locator::Css("#scatter ellipse.calibrated-ellipse")).await.unwrap().len(), 1);
+    assert_eq!(c.find_all(Locator::Css("#scatter ellipse.ellipse95")).await.unwrap().len(), 1);
+    // The sentences on the two areas now give this plan's numbers: each area and the share of its
+    // rockets inside (the paper's area fewer than 95 %, with its interval; the 95 % ellipse 95 %).
+    let pct = |x: f64| format!("{} %", fmt(100.0 * x, 1));
+    let paper_says = c.find(Locator::Css("[data-testid='paper-area-says']")).await.unwrap().text().await.unwrap();
+    let share = d["area_share"].as_f64().unwrap();
+    let [lo, hi] = [0, 1].map(|k| d["area_share_ci95"][k].as_f64().unwrap());
+    assert!(share < 0.95 && lo < share && share < hi, "{d}");
+    for want in [
+        "the ellipse on the 95 % interval of range and the 95 % interval of drift".to_string(),
+        format!("it is {} m²", fmt(d["area_m2"].as_f64().unwrap(), 0)),
+        format!("holds {} of its rockets [95 % CI {}, {}]", pct(share), pct(lo), pct(hi)),
+    ] {
+        assert!(paper_says.contains(&want), "{paper_says:?} lacks {want:?}");
+    }
+    let ellipse_says = c.find(Locator::Css("[data-testid='ellipse95-says']")).await.unwrap().text().await.unwrap();
+    let [lo, hi] = [0, 1].map(|k| d["ellipse95_share_ci95"][k].as_f64().unwrap());
+    for want in [
+        "the ellipse of the impacts' spread that holds 95 % of the rockets".to_string(),
+        format!("it is {} m²", fmt(d["ellipse95_area_m2"].as_f64().unwrap(), 0)),
+        format!("of further rockets it would hold {} to {}", pct(lo), pct(hi)),
+    ] {
+        assert!(ellipse_says.contains(&want), "{ellipse_says:?} lacks {want:?}");
+    }
     // The aim point, at the requested range on the line of fire, and a legend inside the chart.
     let aim = c.find(Locator::Css("#scatter path.aim-point")).await.unwrap();
     assert_eq!(aim.attr("data-range-m").await.unwrap().as_deref(), Some("13700"));
     let entries = js(&c, "return [...document.querySelectorAll('#scatter .legend .legend-entry text')].map(t => t.textContent);").await;
-    assert_eq!(entries, json!(["Plan 1", "paper's area (95 % intervals)", "95 % ellipse", "aim point"]));
+    assert_eq!(entries, json!(["Plan 1", "paper's ellipse (on the 95 % intervals)", "95 % ellipse (holds 95 %)", "aim point"]));
 
     // A second plan overlays the first, submitted from the keyboard (Enter in a field).
     click(&c, "#q-nozzle option[value='HQ']").await;
@@ -429,10 +455,11 @@ async fn plan_and_optimise_through_the_page() {
     assert_eq!(c.find(Locator::Id("target-area")).await.unwrap().prop("value").await.unwrap().as_deref(), Some("-5"));
     // The area select says which area a target is on.
     let says = c.find(Locator::Id("area-kind-says")).await.unwrap().text().await.unwrap();
-    assert!(says.starts_with("The paper's area: the 95 % interval of range times"), "{says}");
+    assert!(says.starts_with("The paper's area: the ellipse on the 95 % interval of range and"), "{says}");
+    assert!(says.contains("it holds fewer than 95 % of the rockets"), "{says}");
     click(&c, "#area-kind option[value='ellipse95']").await;
     let says = c.find(Locator::Id("area-kind-says")).await.unwrap().text().await.unwrap();
-    assert!(says.contains("where about 95 % of the rockets land"), "{says}");
+    assert!(says.contains("the ellipse of the impacts' spread that holds 95 % of the rockets"), "{says}");
     click(&c, "#area-kind option[value='paper']").await;
 
     set_value(&c, "target-area", "60000").await;

@@ -56,16 +56,19 @@ fn correlation_and_its_test_match_scipy() {
 }
 
 #[test]
-fn standard_deviation_interval_uses_chi_square_quantiles() {
-    // s·√((n−1)/χ²) with SciPy's χ² quantiles for n − 1 = 999.
+fn standard_deviation_interval_is_bonetts() {
+    // Bonett's (2006) interval, written again in Python from the paper's formula with SciPy's
+    // trimmed mean (tests/data/make_reference_stats.py): to 1e-9 relative, rounding only.
     let r = reference();
-    let q = r["quantiles"].as_array().unwrap().iter().find(|q| q["dof"] == 999).unwrap().clone();
-    let x: Vec<f64> = r["normality"].as_array().unwrap().iter().find(|c| c["name"] == "mild_1000").map(data).unwrap();
-    let d = dispersion(&x, &x).unwrap();
-    let s = d.range.sd_m;
-    let lo = s * (999.0 / q["chi2_0975"].as_f64().unwrap()).sqrt();
-    let hi = s * (999.0 / q["chi2_0025"].as_f64().unwrap()).sqrt();
-    assert!((d.range.sd_ci95_m[0] / lo - 1.0).abs() < 1e-9 && (d.range.sd_ci95_m[1] / hi - 1.0).abs() < 1e-9);
-    // Calibrated ellipse: χ²₂(0.95) in closed form against SciPy.
+    for (case, want) in r["normality"].as_array().unwrap().iter().zip(r["sd_intervals"].as_array().unwrap()) {
+        assert_eq!(case["name"], want["name"]);
+        let x = data(case);
+        let d = dispersion(&x, &x).unwrap();
+        for k in 0..2 {
+            let w = want["bonett_sd_ci95"][k].as_f64().unwrap();
+            assert!((d.range.sd_ci95_m[k] / w - 1.0).abs() < 1e-9, "{}: {:?} vs {w}", case["name"], d.range.sd_ci95_m);
+        }
+    }
+    // The 95 % ellipse of normal impacts would have χ²₂(0.95) as its radius: in closed form against SciPy.
     assert!((-2.0 * 0.05f64.ln() - r["chi2_2_095"].as_f64().unwrap()).abs() < 1e-12);
 }

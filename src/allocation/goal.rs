@@ -24,7 +24,8 @@ pub enum AreaKind {
     /// The paper's: the ellipse on the half-widths of the two 95 % prediction intervals.
     #[default]
     Paper,
-    /// The probability-calibrated 95 % ellipse, π·χ²₂(0.95)·√det Σ.
+    /// The 95 % ellipse: the ellipse of the covariance's shape that holds 95 % of the rockets,
+    /// π·q·√det Σ with q the quantile the impacts' distribution gives (not χ²₂(0.95)).
     Ellipse95,
 }
 
@@ -36,6 +37,27 @@ impl AreaKind {
             AreaKind::Paper => d.area_m2,
             AreaKind::Ellipse95 => d.ellipse95_area_m2,
         }
+    }
+
+    /// The standard deviation of the log of this kind of area of run `d`: the run's own (fourth
+    /// moments, or the 95 % ellipse's bootstrap); normal theory for a result stored before the run
+    /// kept it ([`crate::dispersion::stats::intervals::log_area_sd_normal`]).
+    pub fn log_sd_of(self, d: &crate::dispersion::Dispersion) -> f64 {
+        let own = match self {
+            AreaKind::Paper => d.area_log_sd,
+            AreaKind::Ellipse95 => d.ellipse95_log_sd,
+        };
+        if own > 0.0 { own } else { crate::dispersion::stats::intervals::log_area_sd_normal(d.n, d.correlation) }
+    }
+
+    /// Bounds of this kind of area of run `d` at the normal quantile `z` (1.96 two-sided 95 %, 1.645
+    /// one-sided): the paper's area's about its log's bias correction (sd², see
+    /// [`crate::dispersion::stats::intervals::log_area_sd`]), the 95 % ellipse's about itself (its
+    /// bootstrap showed no such bias to correct).
+    pub fn bounds_of(self, d: &crate::dispersion::Dispersion, z: f64) -> [f64; 2] {
+        let sd = self.log_sd_of(d);
+        let shift = if self == AreaKind::Paper && d.area_log_sd > 0.0 { sd * sd } else { 0.0 };
+        crate::dispersion::stats::intervals::log_interval(self.of(d), sd, shift, z)
     }
 }
 
@@ -69,12 +91,13 @@ impl GoalSpec {
     }
 }
 
-/// area / √(Var_range·Var_drift) for each kind (the surface's covariance is taken as zero: the
-/// measured correlations are |r| ≤ 0.023, so √(1 − ρ²) ≥ 0.9997).
-fn area_factor(kind: AreaKind, n: usize) -> f64 {
+/// area / √(Var_range·Var_drift) for each kind, the 95 % ellipse's at squared radius `radius2`
+/// (the surface's covariance is taken as zero: the measured correlations are |r| ≤ 0.023, so
+/// √(1 − ρ²) ≥ 0.9997).
+fn area_factor(kind: AreaKind, n: usize, radius2: f64) -> f64 {
     match kind {
         AreaKind::Paper => std::f64::consts::PI * prediction_factor(n).powi(2),
-        AreaKind::Ellipse95 => std::f64::consts::PI * chi2_2_95(),
+        AreaKind::Ellipse95 => std::f64::consts::PI * radius2,
     }
 }
 
@@ -120,8 +143,9 @@ pub fn check_coverage(list: &[Characteristic], table: &CostTable, goal: &GoalSpe
 }
 
 /// The problem: σ_i = s_i/Cp_i (eq. (3)), so the surface's a_i·σ_i² is (a_i s_i²)·Cp_i⁻²; a
-/// characteristic held at a quality adds a constant.
-pub fn problem(surface: &Surface, table: &CostTable, goal: &GoalSpec) -> Result<Problem, ValidationError> {
+/// characteristic held at a quality adds a constant. A target on the 95 % ellipse takes its area at
+/// squared radius `radius2` for every mix.
+pub fn problem(surface: &Surface, table: &CostTable, goal: &GoalSpec, radius2: f64) -> Result<Problem, ValidationError> {
     surface.validate()?;
     table.validate()?;
     goal.validate()?;
@@ -179,7 +203,7 @@ pub fn problem(surface: &Surface, table: &CostTable, goal: &GoalSpec) -> Result<
         steps,
         range_terms,
         drift_terms,
-        area_factor: area_factor(goal.area_kind, surface.n),
+        area_factor: area_factor(goal.area_kind, surface.n, radius2),
         required_factor,
         target_area_m2: goal.target_area_m2,
     })
@@ -212,6 +236,16 @@ pub struct Predicted {
     pub paper_area_ci95_m2: [f64; 2],
     pub ellipse95_area_m2: f64,
     pub ellipse95_area_ci95_m2: [f64; 2],
+    /// The 95 % ellipse's squared radius q by the surface's model of the impacts (χ²₂(0.95) = 5.99
+    /// were they normal; solutions stored before it was kept read 0).
+    #[serde(default)]
+    pub ellipse95_radius2: f64,
+    /// The share of the rockets inside the paper's ellipse, by the same model.
+    #[serde(default)]
+    pub paper_area_share: f64,
+    /// The share the predicted 95 % ellipse holds at either end of its area's interval.
+    #[serde(default)]
+    pub ellipse95_share_ci95: [f64; 2],
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -285,14 +319,10 @@ impl Verdict {
     /// The verdict of run `d` on a target of `target_m2` on area `kind`.
     pub fn of(d: &crate::dispersion::Dispersion, kind: AreaKind, target_m2: f64) -> Self {
         let area = kind.of(d);
-        let sd = crate::dispersion::stats::log_area_sd(d.n, d.correlation);
-        let (lower, upper) = (area * (-Z_95 * sd).exp(), area * (Z_95 * sd).exp());
+        let [lower, upper] = kind.bounds_of(d, Z_95);
         Verdict {
             area_m2: area,
-            area_ci95_m2: match kind {
-                AreaKind::Paper => d.area_ci95_m2,
-                AreaKind::Ellipse95 => [area * (-Z_975 * sd).exp(), area * (Z_975 * sd).exp()],
-            },
+            area_ci95_m2: kind.bounds_of(d, Z_975),
             lower95_m2: lower,
             upper95_m2: upper,
             meets_target: area <= target_m2,
@@ -421,16 +451,18 @@ fn named(p: &Problem, table: &CostTable, mix: &Mix) -> NamedMix {
     named_with_cpk(p, table, mix).0
 }
 
-/// The predicted areas of `mix`. The calibrated ellipse takes the surface's range–drift covariance
-/// (√det Σ); the optimiser holds it to √(Var_r·Var_d), the bound at zero correlation, which keeps
-/// the constraint a posynomial and costs at most the factor 1/√(1 − ρ²) of area (1.00001 at the
+/// The predicted areas of `mix`. The 95 % ellipse takes the surface's range–drift covariance
+/// (√det Σ) and the squared radius its model of the impacts gives the mix ([`Surface::contours`]);
+/// the optimiser holds it to √(Var_r·Var_d), the bound at zero correlation, which keeps the
+/// constraint a posynomial and costs at most the factor 1/√(1 − ρ²) of area (1.00001 at the
 /// reference rocket's predicted ρ of 0.0052).
 fn predicted(surface: &Surface, mix: &QualityMix) -> Predicted {
     let (vr, vd, _) = surface.predict(mix);
     let cov = surface.covariance(&rms_errors(&surface.characteristics, mix));
+    let contours = surface.contours(mix);
     let spread = (Z_975 * surface.log_area_sd()).exp();
-    let paper = area_factor(AreaKind::Paper, surface.n) * (vr * vd).sqrt();
-    let ellipse = area_factor(AreaKind::Ellipse95, surface.n) * (vr * vd - cov * cov).max(0.0).sqrt();
+    let paper = area_factor(AreaKind::Paper, surface.n, contours.radius2) * (vr * vd).sqrt();
+    let ellipse = area_factor(AreaKind::Ellipse95, surface.n, contours.radius2) * (vr * vd - cov * cov).max(0.0).sqrt();
     Predicted {
         range_sd_m: vr.sqrt(),
         drift_sd_m: vd.sqrt(),
@@ -439,28 +471,88 @@ fn predicted(surface: &Surface, mix: &QualityMix) -> Predicted {
         paper_area_ci95_m2: [paper / spread, paper * spread],
         ellipse95_area_m2: ellipse,
         ellipse95_area_ci95_m2: [ellipse / spread, ellipse * spread],
+        ellipse95_radius2: contours.radius2,
+        paper_area_share: contours.paper_share,
+        ellipse95_share_ci95: contours.share_ci95,
     }
 }
 
 /// The trade-off curve of a cost table on a surface: every non-dominated mix, by increasing cost
-/// (`None` past [`super::exhaustive::TRADEOFF_MAX_MIXES`] mixes).
+/// (`None` past [`super::exhaustive::TRADEOFF_MAX_MIXES`] mixes). On the 95 % ellipse every mix's
+/// area takes the squared radius of the cheapest mix's (each mix's own would need a sampling of the
+/// model per mix; the radius moves by a few percent between mixes).
 pub fn tradeoff(surface: &Surface, table: &CostTable, kind: AreaKind, held: &QualityMix) -> Result<Option<Vec<NamedMix>>, ValidationError> {
-    let p = problem(surface, table, &GoalSpec { target_area_m2: 1.0, area_kind: kind, confidence: None, held: held.clone() })?;
+    let goal = GoalSpec { target_area_m2: 1.0, area_kind: kind, confidence: None, held: held.clone() };
+    let first = problem(surface, table, &goal, chi2_2_95())?;
+    let radius2 = match kind {
+        AreaKind::Paper => chi2_2_95(),
+        AreaKind::Ellipse95 => {
+            let cheapest: Mix = first
+                .steps
+                .iter()
+                .map(|s| (0..s.levels.len()).min_by(|&a, &b| s.levels[a].cost.total_cmp(&s.levels[b].cost)).unwrap_or(0))
+                .collect();
+            surface.contours(&whole_mix(&first, table, &cheapest, held)).radius2
+        }
+    };
+    let p = problem(surface, table, &goal, radius2)?;
     Ok(super::exhaustive::tradeoff(&p).map(|t| t.iter().map(|pt| named(&p, table, &pt.mix)).collect()))
+}
+
+/// The whole mix of `mix` (the table's levels by their Cp and Cpk) with the held qualities.
+fn whole_mix(p: &Problem, table: &CostTable, mix: &Mix, held: &QualityMix) -> QualityMix {
+    let (named, cpk) = named_with_cpk(p, table, mix);
+    let mut whole = held.clone();
+    for (name, cp) in &named.cp {
+        let centring = cpk.get(name).map_or(Centring::Centred, |k| Centring::Cpk(*k));
+        whole.set(name, QualitySpec { quality: Quality::Cp(*cp), centring });
+    }
+    whole
+}
+
+/// Most solves of a goal on the 95 % ellipse while its squared radius settles.
+const RADIUS_ROUNDS: usize = 4;
+
+/// The problem and its plan. On the 95 % ellipse the area's squared radius q depends on the mix
+/// (how heavy its impacts' tails are), which a geometric programme cannot carry: the goal is solved
+/// at q of the last chosen mix until the choice keeps its own q; if it has not settled in [`RADIUS_ROUNDS`], at the largest q met, which no mix met has exceeded. The
+/// proof is then a proof at that q.
+fn settled(surface: &Surface, table: &CostTable, goal: &GoalSpec) -> Result<(Problem, Plan, f64), ValidationError> {
+    let mut radius2 = chi2_2_95();
+    let mut largest = radius2;
+    for _ in 0..RADIUS_ROUNDS {
+        let p = problem(surface, table, goal, radius2)?;
+        let plan = solve(&p, Options::default());
+        if goal.area_kind != AreaKind::Ellipse95 {
+            return Ok((p, plan, radius2));
+        }
+        let Some(best) = plan.best.as_ref() else { return Ok((p, plan, radius2)) };
+        let own = surface.contours(&whole_mix(&p, table, &best.mix, &goal.held)).radius2;
+        if (own - radius2).abs() <= 1e-12 * own {
+            return Ok((p, plan, radius2));
+        }
+        largest = largest.max(own);
+        radius2 = own;
+    }
+    let p = problem(surface, table, goal, largest)?;
+    let plan = solve(&p, Options::default());
+    Ok((p, plan, largest))
 }
 
 /// Solves a goal on a surface with a cost table.
 pub fn solve_goal(surface: &Surface, table: &CostTable, goal: &GoalSpec) -> Result<Solution, ValidationError> {
-    let p = problem(surface, table, goal)?;
-    let plan: Plan = solve(&p, Options::default());
+    let (p, plan, radius2) = settled(surface, table, goal)?;
     let best = plan.best.as_ref().ok_or_else(|| ValidationError::new("steps", "no mix to choose from"))?;
     let (chosen, chosen_cpk) = named_with_cpk(&p, table, &best.mix);
-    let mut whole = goal.held.clone();
-    for (name, cp) in &chosen.cp {
-        let centring = chosen_cpk.get(name).map_or(Centring::Centred, |k| Centring::Cpk(*k));
-        whole.set(name, QualitySpec { quality: Quality::Cp(*cp), centring });
+    let whole = whole_mix(&p, table, &best.mix, &goal.held);
+    let mut pred = predicted(surface, &whole);
+    if goal.area_kind == AreaKind::Ellipse95 && pred.ellipse95_radius2 < radius2 {
+        // Not settled: the area the target was held to is at the larger radius.
+        let scale = radius2 / pred.ellipse95_radius2;
+        pred.ellipse95_area_m2 *= scale;
+        pred.ellipse95_area_ci95_m2 = pred.ellipse95_area_ci95_m2.map(|a| a * scale);
+        pred.ellipse95_radius2 = radius2;
     }
-    let pred = predicted(surface, &whole);
     let (area, ci) = match goal.area_kind {
         AreaKind::Paper => (pred.paper_area_m2, pred.paper_area_ci95_m2),
         AreaKind::Ellipse95 => (pred.ellipse95_area_m2, pred.ellipse95_area_ci95_m2),
@@ -549,6 +641,7 @@ mod tests {
             covariance_m2_per_unit2: Vec::new(),
             baseline_covariance_m2: 0.0,
             model_area_error: 0.0,
+            sampling_log_area_sd: 0.0,
         }
     }
 
@@ -603,7 +696,7 @@ mod tests {
         let mut t = table(3);
         let nozzle = t.steps.iter_mut().find(|s| s.step == "nozzle").unwrap();
         nozzle.levels[1].cpk = Some(0.6);
-        let p = problem(&surface(), &t, &goal(60_000.0)).unwrap();
+        let p = problem(&surface(), &t, &goal(60_000.0), chi2_2_95()).unwrap();
         let cp_var = p.steps[3].levels[1].cp;
         let c = &surface().characteristics[3];
         let (sigma, mean) = (c.spec_sixth() / 1.165, (1.0 - 0.6 / 1.165) * 0.5 * (c.usl - c.lsl));
@@ -656,24 +749,29 @@ mod tests {
         d.drift.sd_m = drift_sd;
         let k = prediction_factor(n);
         d.area_m2 = std::f64::consts::PI * k * k * range_sd * drift_sd;
+        d.area_log_sd = crate::dispersion::stats::intervals::log_area_sd_normal(n, 0.0);
         d
     }
 
     #[test]
     fn a_verdict_corrects_only_a_miss_beyond_the_runs_sampling_error() {
         let s = solve_goal(&surface(), &table(3), &goal(60_000.0)).unwrap();
-        let sd = crate::dispersion::stats::log_area_sd(1000, 0.0);
+        let sd = crate::dispersion::stats::intervals::log_area_sd_normal(1000, 0.0);
         let at = |area_over_target: f64| {
             // Both σ scaled alike: the area by their product.
             let f = (area_over_target * 60_000.0 / s.predicted.paper_area_m2).sqrt();
             Verdict::of(&run(s.predicted.range_sd_m * f, s.predicted.drift_sd_m * f, 1000), AreaKind::Paper, 60_000.0)
         };
-        let just_over = at((Z_95 * sd).exp() * 0.999);
+        // The paper's area's bounds are area·exp(sd² ± z·sd): missed when area/target > exp(z·sd − sd²),
+        // held when area/target ≤ exp(−z·sd − sd²).
+        let just_over = at((Z_95 * sd - sd * sd).exp() * 0.999);
         assert!(!just_over.meets_target && !just_over.missed_at_95 && !just_over.holds_at_95);
-        let beyond = at((Z_95 * sd).exp() * 1.001);
+        let beyond = at((Z_95 * sd - sd * sd).exp() * 1.001);
         assert!(beyond.missed_at_95);
-        let under = at((-Z_95 * sd).exp() * 0.999);
+        let under = at((-Z_95 * sd - sd * sd).exp() * 0.999);
         assert!(under.holds_at_95 && under.meets_target);
+        let not_quite = at((-Z_95 * sd - sd * sd).exp() * 1.001);
+        assert!(!not_quite.holds_at_95 && not_quite.meets_target);
         // The correction is the run's variance over the prediction, compounded over rounds.
         let c = beyond.correction(&s);
         let expected = (beyond.range_sd_m / s.predicted.range_sd_m).powi(2);

@@ -98,8 +98,25 @@ pub fn run(args: &Args) -> Result<(), CliError> {
             a.mean_m, a.sd_m, a.sd_ci95_m[0], a.sd_ci95_m[1], a.pi95_m[0], a.pi95_m[1]
         );
     }
-    println!("  dispersion area (paper)      {:>10.0} m²  [95 % CI {:.0}, {:.0}]", d.area_m2, d.area_ci95_m2[0], d.area_ci95_m2[1]);
-    println!("  calibrated 95 % ellipse      {:>10.0} m²", d.ellipse95_area_m2);
+    let pct = |x: f64| 100.0 * x;
+    println!(
+        "  paper's area (π·a·b on the two 95 % PIs) {:>8.0} m²  [95 % CI {:.0}, {:.0}]  holds {:.1} % of these rockets [{:.1}, {:.1}]",
+        d.area_m2,
+        d.area_ci95_m2[0],
+        d.area_ci95_m2[1],
+        pct(d.area_share),
+        pct(d.area_share_ci95[0]),
+        pct(d.area_share_ci95[1])
+    );
+    println!(
+        "  95 % ellipse (holds 95 % of rockets)     {:>8.0} m²  [95 % CI {:.0}, {:.0}]  share of further rockets inside [{:.1}, {:.1}] %, q = {:.2}",
+        d.ellipse95_area_m2,
+        d.ellipse95_area_ci95_m2[0],
+        d.ellipse95_area_ci95_m2[1],
+        pct(d.ellipse95_share_ci95[0]),
+        pct(d.ellipse95_share_ci95[1]),
+        d.ellipse95_radius2
+    );
     println!("  range-drift correlation      {:>10.3}     (p = {:.3})", d.correlation, d.correlation_p);
     let sw = |a: &tolplan::dispersion::AxisStats| a.shapiro_p.map_or("n/a".to_string(), |p| format!("{p:.3}"));
     println!("  Shapiro-Wilk p  range {}  drift {}", sw(&d.range), sw(&d.drift));

@@ -32,7 +32,7 @@ pub struct Args {
     /// The dispersion area the mix must meet, m².
     #[arg(long, allow_negative_numbers = true)]
     target_area_m2: f64,
-    /// Which area the target is on: the paper's, or the calibrated 95 % ellipse.
+    /// Which area the target is on: the paper's (the ellipse on the two 95 % intervals), or the 95 % ellipse (that holds 95 % of the rockets).
     #[arg(long, value_enum, default_value = "paper")]
     area_kind: Kind,
     /// Require the upper end of the area's one-sided interval at this confidence (0.5 to < 1) to
@@ -220,7 +220,7 @@ fn print_summary(rocket: &Rocket, s: &Solution, confirmation: Option<Verdict>) {
     let mix = |m: &std::collections::BTreeMap<String, String>| mix_text(rocket, m);
     let kind = match s.area_kind {
         AreaKind::Paper => "the paper's area",
-        AreaKind::Ellipse95 => "the calibrated 95 % ellipse",
+        AreaKind::Ellipse95 => "the 95 % ellipse (holds 95 % of the rockets)",
     };
     if s.feasible {
         println!("cheapest mix meeting {:.0} m² ({kind}): {}", s.target_area_m2, mix(&s.mix));

@@ -245,7 +245,7 @@ drift {} to {} m, grid every {} m), so their sizes compare directly.</p>
 <div class="table">
 <table>
 <thead>
-<tr><th rowspan="2">case</th><th rowspan="2">label</th><th colspan="2">σ range, m</th><th colspan="2">σ drift, m</th><th colspan="2">95 % PI range, m</th><th colspan="2">95 % PI drift, m</th><th colspan="2">area, m²</th><th colspan="2">area / case 1</th><th rowspan="2">area 95 % CI, m²</th><th rowspan="2">calibrated 95 % ellipse, m²</th><th rowspan="2">correlation (p)</th></tr>
+<tr><th rowspan="2">case</th><th rowspan="2">label</th><th colspan="2">σ range, m</th><th colspan="2">σ drift, m</th><th colspan="2">95 % PI range, m</th><th colspan="2">95 % PI drift, m</th><th colspan="2">area, m²</th><th colspan="2">area / case 1</th><th rowspan="2">area 95 % CI, m²</th><th rowspan="2">95 % ellipse, m²</th><th rowspan="2">correlation (p)</th></tr>
 <tr><th>ours</th><th class="paper">paper</th><th>ours</th><th class="paper">paper</th><th>ours</th><th class="paper">paper</th><th>ours</th><th class="paper">paper</th><th>ours</th><th class="paper">paper</th><th>ours</th><th class="paper">paper</th></tr>
 </thead>
 <tbody>

@@ -1,6 +1,6 @@
 //! An SVG scatter of impact points with both dispersion ellipses (the paper's Figures 10 and 12):
 //! the impacts, their mean, the paper's ellipse (axis-aligned, the prediction-interval half-widths
-//! as semi-axes) and the calibrated 95 % ellipse of the range–drift covariance, with round ticks,
+//! as semi-axes) and the 95 % ellipse of the range–drift covariance (the one that holds 95 % of the rockets), with round ticks,
 //! grid lines, axis titles and a legend. Plain SVG, no dependencies, readable offline.
 //!
 //! Every chart of a set is drawn on one [`Scale`]: the same axis ranges and the same metres per
@@ -25,9 +25,10 @@ const RIGHT: f64 = 16.0;
 const BOTTOM: f64 = 48.0;
 /// About how many ticks an axis gets.
 const TARGET_TICKS: f64 = 8.0;
-/// χ²₂(0.95): the calibrated ellipse's squared Mahalanobis radius.
-fn chi2_95() -> f64 {
-    -2.0 * 0.05f64.ln()
+/// The 95 % ellipse's squared Mahalanobis radius q (normal theory's χ²₂(0.95) for a result of
+/// statistics version 1, which kept none).
+fn radius2(d: &Dispersion) -> f64 {
+    if d.ellipse95_radius2 > 0.0 { d.ellipse95_radius2 } else { crate::dispersion::stats::chi2_2_95() }
 }
 
 /// What one chart must show, m: the bounding box of its impacts and both ellipses.
@@ -42,8 +43,8 @@ impl Extent {
     /// not finite are left out.
     pub fn of(points: &[(f64, f64)], d: &Dispersion) -> Extent {
         let (mr, md) = (d.range.mean_m, d.drift.mean_m);
-        let chi2 = chi2_95();
-        // The calibrated ellipse reaches √(χ² σ²) from the mean along each axis; the paper's, the
+        let chi2 = radius2(d);
+        // The 95 % ellipse reaches √(q σ²) from the mean along each axis; the paper's, the
         // prediction interval.
         let (er, ed) = ((chi2 * d.range.sd_m.powi(2)).sqrt(), (chi2 * d.drift.sd_m.powi(2)).sqrt());
         let mut e = Extent {
@@ -202,7 +203,7 @@ pub fn scatter(title: &str, points: &[(f64, f64)], d: &Dispersion, scale: &Scale
     let angle = 0.5 * (2.0 * b).atan2(a - c);
     // Drawn as a polygon of 96 points rather than a rotated <ellipse>: renderers disagree on
     // transformed ellipses, and the points are plain coordinates.
-    let chi2 = chi2_95();
+    let chi2 = radius2(d);
     let (u, v) = ((chi2 * l1).sqrt(), (chi2 * l2).sqrt());
     let (sa, ca) = angle.sin_cos();
     let outline: Vec<String> = (0..96)
@@ -257,7 +258,7 @@ fn legend(s: &mut String, points: &[(f64, f64)], d: &Dispersion, scale: &Scale) 
         ),
         (
             r##"<line x1="4" y1="60" x2="24" y2="60" stroke="#2e7d32" stroke-width="1.5" stroke-dasharray="5 3"/>"##.to_string(),
-            format!("calibrated 95 % ellipse {:.0} m²", d.ellipse95_area_m2),
+            format!("95 % ellipse {:.0} m² (holds 95 %)", d.ellipse95_area_m2),
         ),
     ];
     for (k, (key, text)) in rows.iter().enumerate() {
@@ -372,7 +373,7 @@ mod tests {
             assert_eq!(doc.descendants().filter(|n| n.has_tag_name("ellipse")).count(), 1);
             assert_eq!(doc.descendants().filter(|n| n.has_tag_name("polygon")).count(), 1);
             let all_text: String = doc.descendants().filter_map(|n| n.text()).collect();
-            for want in ["drift, m", "range, m", "impacts (n = ", "paper's ellipse", "calibrated 95 % ellipse", "<A & B>"] {
+            for want in ["drift, m", "range, m", "impacts (n = ", "paper's ellipse", "95 % ellipse", "<A & B>"] {
                 assert!(all_text.contains(want), "{want}");
             }
             // The tick labels are the scale's ticks, on both axes.

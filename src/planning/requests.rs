@@ -13,9 +13,12 @@ use crate::flight::Scenario;
 use crate::quality::QualityMix;
 use crate::rocket::RocketDesign;
 
-/// The model version in every cache key: bump it when a change to the physics or the statistics
-/// changes results, so that stored answers are not served for a different model.
+/// The model version in every cache key: bump it when a change to the physics changes the impacts,
+/// so that stored answers are not served for a different model. A change to the statistics alone
+/// is a new [`STATISTICS_VERSION`], also in every key.
 pub const MODEL_VERSION: &str = "tolplan-model-3";
+
+pub use crate::dispersion::stats::{STATISTICS_VERSION, StatisticsVersion};
 
 pub(crate) fn default_samples() -> u64 {
     1000
@@ -60,6 +63,10 @@ pub struct EvaluationBody {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct StoredRequest {
     pub model_version: String,
+    /// The statistics its result is computed with (requests stored before there was one read as
+    /// `tolplan-stats-1`).
+    #[serde(default)]
+    pub statistics_version: StatisticsVersion,
     pub rocket_id: Option<i64>,
     pub design: RocketDesign,
     pub scenario: Scenario,
@@ -74,6 +81,7 @@ impl StoredRequest {
     pub fn new(body: &EvaluationBody, design: RocketDesign) -> Result<Self, ValidationError> {
         let req = Self {
             model_version: MODEL_VERSION.into(),
+            statistics_version: STATISTICS_VERSION,
             rocket_id: body.rocket_id,
             design,
             scenario: body.scenario.clone(),
@@ -94,6 +102,7 @@ impl StoredRequest {
     pub fn key(&self) -> String {
         let canonical = serde_json::json!({
             "model_version": self.model_version,
+            "statistics_version": self.statistics_version,
             "design": self.design,
             "scenario": self.scenario,
             "mix": self.mix,
@@ -133,7 +142,7 @@ impl SurfaceBody {
     /// check plans are fixed by the code, so `MODEL_VERSION` covers them: a change to them is a new
     /// model version.
     pub fn key(&self, design: &RocketDesign) -> String {
-        let mut canonical = serde_json::json!({ "kind": "surface-1", "model_version": MODEL_VERSION, "design": design, "scenario": self.scenario, "samples": self.samples, "seed": self.seed });
+        let mut canonical = serde_json::json!({ "kind": "surface-1", "model_version": MODEL_VERSION, "statistics_version": STATISTICS_VERSION, "design": design, "scenario": self.scenario, "samples": self.samples, "seed": self.seed });
         // A Monte Carlo surface keeps the key it had before there were two methods.
         if self.method == Method::Linear {
             canonical["method"] = serde_json::json!(self.method);

@@ -48,10 +48,27 @@ for dof in [2, 10, 30, 999, 9999, 99999, 999999]:
     quantiles.append({"dof": dof, "t_0975": float(stats.t.ppf(0.975, dof)),
                       "chi2_0025": float(stats.chi2.ppf(0.025, dof)), "chi2_0975": float(stats.chi2.ppf(0.975, dof))})
 
+
+
+def bonett(x, z=stats.norm.ppf(0.975)):
+    """Bonett (2006): the interval of a standard deviation, written here from the paper's formula
+    with SciPy's trimmed mean, independently of tolplan's code."""
+    n = len(x)
+    m = stats.trim_mean(x, 1.0 / (2.0 * math.sqrt(n - 4)))
+    g4 = n * np.sum((x - m) ** 4) / np.sum((x - np.mean(x)) ** 2) ** 2
+    c = n / (n - z)
+    se = c * math.sqrt((g4 - (n - 3) / n) / (n - 1))
+    s2 = np.var(x, ddof=1)
+    return [math.sqrt(math.exp(math.log(c * s2) - z * se)), math.sqrt(math.exp(math.log(c * s2) + z * se))]
+
+
+sd_intervals = [{"name": c["name"], "bonett_sd_ci95": bonett(np.array(c["data"]))} for c in cases]
+
 print(json.dumps({
     "provenance": f"scipy {scipy.__version__}, numpy {np.__version__}: tests/data/make_reference_stats.py",
     "normality": cases,
     "pearson": {"x": "near_normal_1000", "y": "drift_1000", "r": float(r), "p": float(rp)},
     "quantiles": quantiles,
     "chi2_2_095": float(stats.chi2.ppf(0.95, 2)),
+    "sd_intervals": sd_intervals,
 }, indent=1))

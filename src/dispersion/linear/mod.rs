@@ -389,6 +389,7 @@ fn assemble(rocket: &Rocket, sensitivities: &[Sensitivity]) -> Surface {
         baseline_covariance_m2: baseline[2],
         // Set from the check, when there is one.
         model_area_error: 0.0,
+        sampling_log_area_sd: 0.0,
     }
 }
 
@@ -451,7 +452,10 @@ mod tests {
         let runs: Vec<(RunRole, RunVariance)> = plan
             .iter()
             .map(|(role, mix)| {
-                (role.clone(), RunVariance { mix: mix.clone(), n: 1000, range_var_m2: 5000.0, drift_var_m2: 2000.0, area_m2: 1.0 })
+                (
+                    role.clone(),
+                    RunVariance { mix: mix.clone(), n: 1000, range_var_m2: 5000.0, drift_var_m2: 2000.0, area_m2: 1.0, log_area_sd: 0.0 },
+                )
             })
             .collect();
         let surface = lin.with_monte_carlo(&runs).unwrap();

@@ -18,9 +18,11 @@
 //! are `paper::surface_check_plans`, any product's [`generic_checks`]), so this module knows nothing
 //! of the paper.
 
+mod contour;
 mod nnls;
 mod role;
 
+pub use contour::{MODEL_DRAWS, ModelContours};
 pub use role::{RunRole, generic_checks, plan, single_error_mix};
 
 use std::sync::atomic::AtomicBool;
@@ -43,6 +45,10 @@ pub struct RunVariance {
     pub range_var_m2: f64,
     pub drift_var_m2: f64,
     pub area_m2: f64,
+    /// The standard deviation of ln(area) of this run ([`crate::dispersion::Dispersion::area_log_sd`]);
+    /// 0 for a run stored before it was kept.
+    #[serde(default)]
+    pub log_area_sd: f64,
 }
 
 /// Largest relative residual of the area for the additive surface to be accepted: our choice (the
@@ -87,6 +93,12 @@ pub struct Surface {
     /// of its prediction's interval (it has no sampling error). 0 for a Monte Carlo surface.
     #[serde(default)]
     pub model_area_error: f64,
+    /// A Monte Carlo surface's sampling error: the largest standard deviation of ln(area) among its
+    /// single-error runs (a bound for any mix: a prediction's relative error is a share-weighted sum
+    /// of the runs', whose standard deviation is at most the largest of theirs whatever their
+    /// correlation). 0 when its runs did not keep it (then normal theory stands in).
+    #[serde(default)]
+    pub sampling_log_area_sd: f64,
 }
 
 /// How a surface's coefficients are found.
@@ -165,6 +177,7 @@ impl Surface {
             covariance_m2_per_unit2: Vec::new(),
             baseline_covariance_m2: 0.0,
             model_area_error: 0.0,
+            sampling_log_area_sd: singles.iter().map(|r| r.log_area_sd).fold(0.0, f64::max),
         }
     }
 
@@ -257,11 +270,13 @@ impl Surface {
     }
 
     /// The standard deviation of the log of a predicted area: a Monte Carlo surface's sampling error
-    /// (delta method, [`super::stats::log_area_sd`]); a linear surface's model error, its check's
-    /// largest area error taken as a 95 % bound.
+    /// (its runs' own, from their fourth moments; normal theory for a surface whose runs did not keep
+    /// it, [`super::stats::intervals::log_area_sd_normal`]); a linear surface's model error, its
+    /// check's largest area error taken as a 95 % bound.
     pub fn log_area_sd(&self) -> f64 {
         match self.method {
-            Method::MonteCarlo => super::stats::log_area_sd(self.n, 0.0),
+            Method::MonteCarlo if self.sampling_log_area_sd > 0.0 => self.sampling_log_area_sd,
+            Method::MonteCarlo => super::stats::intervals::log_area_sd_normal(self.n, 0.0),
             Method::Linear => (1.0 + self.model_area_error).ln() / super::stats::Z_975,
         }
     }
@@ -407,6 +422,7 @@ impl RunVariance {
             range_var_m2: d.range.sd_m.powi(2),
             drift_var_m2: d.drift.sd_m.powi(2),
             area_m2: d.area_m2,
+            log_area_sd: d.area_log_sd,
         }
     }
 }
@@ -490,7 +506,14 @@ mod tests {
         let vr = (0..4).map(|k| A[k] * s[k] * s[k]).sum::<f64>() + c_r * s[2] * s[3];
         let vd = (0..4).map(|k| B[k] * s[k] * s[k]).sum::<f64>() + c_d * s[2] * s[3];
         let k = prediction_factor(1000);
-        RunVariance { mix, n: 1000, range_var_m2: vr, drift_var_m2: vd, area_m2: std::f64::consts::PI * k * k * (vr * vd).sqrt() }
+        RunVariance {
+            mix,
+            n: 1000,
+            range_var_m2: vr,
+            drift_var_m2: vd,
+            area_m2: std::f64::consts::PI * k * k * (vr * vd).sqrt(),
+            log_area_sd: 0.0,
+        }
     }
 
     fn singles(pair: (f64, f64)) -> Vec<RunVariance> {
@@ -571,7 +594,10 @@ mod tests {
             r.drift_var_m2 += base.1;
         }
         let perfect = QualityMix::uniform(&list(), Quality::Perfect);
-        runs.push((RunRole::Baseline, RunVariance { mix: perfect, n: 1000, range_var_m2: base.0, drift_var_m2: base.1, area_m2: 1.0 }));
+        runs.push((
+            RunRole::Baseline,
+            RunVariance { mix: perfect, n: 1000, range_var_m2: base.0, drift_var_m2: base.1, area_m2: 1.0, log_area_sd: 0.0 },
+        ));
         let fitted = fit_from_runs(&list(), &runs).unwrap();
         assert_eq!((fitted.surface.baseline_range_var_m2, fitted.surface.baseline_drift_var_m2), base);
         assert!((fitted.surface.range_m2_per_unit2[3] - A[3]).abs() < 1e-9 * A[3]);

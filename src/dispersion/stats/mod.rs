@@ -1,7 +1,13 @@
 //! Dispersion statistics of the impact points (paper §5): location and spread, the 95 % prediction
-//! interval of a single impact, the paper's dispersion area and the probability-calibrated ellipse,
-//! the range–drift correlation with its test, skewness, kurtosis and the Shapiro–Wilk test, and
-//! confidence intervals for the standard deviations and the area.
+//! interval of a single impact, the paper's dispersion area and the 95 % ellipse, the share of the
+//! rockets inside each, the range–drift correlation with its test, skewness, kurtosis and the
+//! Shapiro–Wilk test, and confidence intervals for the standard deviations and the areas.
+//!
+//! The impacts are not normal (excess kurtosis 0.3–1.7: a tilt at a uniform roll angle is a
+//! heavy-tailed error), so no interval here is normal theory: the standard deviations take
+//! Bonett's interval, the paper's area the delta method with the sample's fourth moments
+//! ([`intervals`]), and the 95 % ellipse is the empirical one with a bootstrap interval
+//! ([`contour`]). Their coverage is measured against 100 000-rocket runs (docs/statistics.md).
 //!
 //! A coordinate with no spread (every impact equal, as with every error perfect in a scenario
 //! without other dispersion) is valid input with a defined answer: its standard deviation and the
@@ -11,8 +17,40 @@
 //! p = 1, since Pearson's r is undefined when a variance is zero and there is no evidence of any
 //! correlation. The areas are then 0.
 
+pub mod contour;
+pub mod intervals;
+
 use serde::{Deserialize, Serialize};
-use statrs::distribution::{ChiSquared, ContinuousCDF, Normal, StudentsT};
+use statrs::distribution::{ContinuousCDF, Normal, StudentsT};
+
+pub use contour::Ellipse95;
+use intervals::PairMoments;
+
+/// The version of the statistics that made a result, in every result and cache key beside the
+/// model version: a change to an interval or a contour (not to the impacts) is a new one.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum StatisticsVersion {
+    /// Normal theory (χ² intervals, the ellipse at χ²₂(0.95)): results stored before there was a
+    /// version read as this one.
+    #[default]
+    #[serde(rename = "tolplan-stats-1")]
+    V1,
+    /// The sample's fourth moments, the empirical 95 % ellipse and the shares inside the contours.
+    #[serde(rename = "tolplan-stats-2")]
+    V2,
+}
+
+/// The statistics this build computes.
+pub const STATISTICS_VERSION: StatisticsVersion = StatisticsVersion::V2;
+
+impl StatisticsVersion {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            StatisticsVersion::V1 => "tolplan-stats-1",
+            StatisticsVersion::V2 => "tolplan-stats-2",
+        }
+    }
+}
 
 /// Largest sample for which the Shapiro–Wilk test (Royston's approximation) is computed.
 pub const SHAPIRO_WILK_MAX_N: usize = 5000;
@@ -23,7 +61,7 @@ pub struct AxisStats {
     pub mean_m: f64,
     /// Sample standard deviation (n − 1), m.
     pub sd_m: f64,
-    /// 95 % confidence interval of the standard deviation (χ² interval), m.
+    /// 95 % confidence interval of the standard deviation (Bonett's, [`intervals::sd_interval`]), m.
     pub sd_ci95_m: [f64; 2],
     /// 95 % prediction interval of a single impact, x̄ ± t(0.975, n−1)·s·√(1 + 1/n), m.
     pub pi95_m: [f64; 2],
@@ -49,10 +87,34 @@ pub struct Dispersion {
     /// The paper's dispersion area: the ellipse whose semi-axes are the half-widths of the two
     /// prediction intervals, π/4 · (PI width range) · (PI width drift), m².
     pub area_m2: f64,
-    /// 95 % confidence interval of `area_m2` (delta method on ln(s_r s_d), see [`dispersion`]).
+    /// 95 % confidence interval of `area_m2` (delta method on ln(s_r s_d) with the sample's fourth
+    /// moments, centred for the log's bias, [`intervals::log_area_sd`]).
     pub area_ci95_m2: [f64; 2],
-    /// The probability-calibrated 95 % ellipse: π · χ²₂(0.95) · √det Σ, m².
+    /// The standard deviation of ln(`area_m2`) that interval is made from (one-sided bounds use it).
+    #[serde(default)]
+    pub area_log_sd: f64,
+    /// The share of this run's impacts inside the paper's ellipse, and its 95 % (bootstrap) interval.
+    #[serde(default)]
+    pub area_share: f64,
+    #[serde(default)]
+    pub area_share_ci95: [f64; 2],
+    /// The 95 % ellipse: the ellipse of the impacts' covariance shape that holds 95 % of the
+    /// rockets, π·q·√det S with q the empirical quantile ([`contour`]), m².
     pub ellipse95_area_m2: f64,
+    #[serde(default)]
+    pub ellipse95_area_ci95_m2: [f64; 2],
+    #[serde(default)]
+    pub ellipse95_log_sd: f64,
+    /// Its squared Mahalanobis radius q (5.99 for normal impacts).
+    #[serde(default)]
+    pub ellipse95_radius2: f64,
+    /// 95 % interval of the share of further rockets inside the 95 % ellipse.
+    #[serde(default)]
+    pub ellipse95_share_ci95: [f64; 2],
+    /// Which statistics made these numbers ([`STATISTICS_VERSION`]; results stored before there was
+    /// one read as `tolplan-stats-1`).
+    #[serde(default)]
+    pub statistics_version: StatisticsVersion,
 }
 
 /// Why statistics cannot be computed.
@@ -116,9 +178,7 @@ fn axis(x: &[f64]) -> AxisStats {
     let (pm2, pm3, pm4) = (m2 / n, m3 / n, m4 / n);
     let g1 = pm3 / pm2.powf(1.5);
     let g2 = pm4 / (pm2 * pm2) - 3.0;
-    let chi2 = ChiSquared::new(n - 1.0).ok();
-    let sd_ci95_m =
-        chi2.map_or([f64::NAN; 2], |c| [((n - 1.0) * var / c.inverse_cdf(0.975)).sqrt(), ((n - 1.0) * var / c.inverse_cdf(0.025)).sqrt()]);
+    let sd_ci95_m = intervals::sd_interval(x, m, var, Z_975);
     let half = prediction_factor(x.len()) * sd;
     let sw = if x.len() <= SHAPIRO_WILK_MAX_N { normality::shapiro_wilk(x.iter().copied()).ok() } else { None };
     AxisStats {
@@ -136,23 +196,17 @@ fn axis(x: &[f64]) -> AxisStats {
 /// The standard normal's 0.975 quantile.
 pub const Z_975: f64 = 1.959_963_984_540_054;
 
-/// The χ²₂ distribution's 0.95 quantile, in closed form −2 ln 0.05 = 5.9915: the calibrated
-/// ellipse's area is π·χ²₂(0.95)·√det Σ.
+/// The χ²₂ distribution's 0.95 quantile, in closed form −2 ln 0.05 = 5.9915: the radius² of the
+/// 95 % ellipse of normal impacts (ours need 6.5–7.5, [`contour`]).
 pub fn chi2_2_95() -> f64 {
     -2.0 * 0.05f64.ln()
 }
 
-/// Standard deviation of ln(s_r·s_d), hence of the log of either area, for n bivariate normal
-/// samples of correlation ρ: √((1 + ρ²)/(2(n−1))) (see [`dispersion`]).
-pub fn log_area_sd(n: usize, rho: f64) -> f64 {
-    ((1.0 + rho * rho) / (2.0 * (n.max(2) - 1) as f64)).sqrt()
-}
-
 /// Statistics of impacts given as ranges and drifts (m).
 ///
-/// The area's confidence interval: the paper's area is proportional to s_r·s_d. For a bivariate
-/// normal sample, var(ln s) ≈ 1/(2(n−1)) for each standard deviation and corr(s_r², s_d²) = ρ², so
-/// var(ln(s_r s_d)) ≈ (1 + ρ²)/(2(n−1)); the interval is area·exp(∓1.96·√that).
+/// The area's confidence interval: the paper's area is proportional to s_r·s_d, so its interval is
+/// area·exp(∓1.96·sd(ln(s_r s_d))) with that standard deviation from the sample's fourth moments
+/// ([`intervals::log_area_sd`]).
 pub fn dispersion(range_m: &[f64], drift_m: &[f64]) -> Result<Dispersion, StatsError> {
     let n = range_m.len();
     if n != drift_m.len() {
@@ -175,9 +229,11 @@ pub fn dispersion(range_m: &[f64], drift_m: &[f64]) -> Result<Dispersion, StatsE
     } else {
         (0.0, 1.0)
     };
-    let area_m2 = std::f64::consts::FRAC_PI_4 * (r.pi95_m[1] - r.pi95_m[0]) * (d.pi95_m[1] - d.pi95_m[0]);
-    let spread = Z_975 * log_area_sd(n, rho);
-    let det = if r.sd_m > 0.0 && d.sd_m > 0.0 { (r.sd_m * d.sd_m).powi(2) - cov * cov } else { 0.0 };
+    let (half_r, half_d) = (0.5 * (r.pi95_m[1] - r.pi95_m[0]), 0.5 * (d.pi95_m[1] - d.pi95_m[0]));
+    let area_m2 = std::f64::consts::PI * half_r * half_d;
+    let spread = r.sd_m > 0.0 && d.sd_m > 0.0;
+    let area_log_sd = if spread { intervals::log_area_sd(&PairMoments::of(range_m, drift_m, mr, md)) } else { 0.0 };
+    let e = contour::ellipse95(range_m, drift_m, prediction_factor(n), Z_975);
     Ok(Dispersion {
         n,
         range: r,
@@ -185,8 +241,16 @@ pub fn dispersion(range_m: &[f64], drift_m: &[f64]) -> Result<Dispersion, StatsE
         correlation: rho,
         correlation_p,
         area_m2,
-        area_ci95_m2: [area_m2 * (-spread).exp(), area_m2 * spread.exp()],
-        ellipse95_area_m2: std::f64::consts::PI * chi2_2_95() * det.max(0.0).sqrt(),
+        area_ci95_m2: intervals::log_interval(area_m2, area_log_sd, area_log_sd * area_log_sd, Z_975),
+        area_log_sd,
+        area_share: e.paper_share,
+        area_share_ci95: e.paper_share_ci95,
+        ellipse95_area_m2: e.area_m2,
+        ellipse95_area_ci95_m2: e.area_ci95_m2,
+        ellipse95_log_sd: e.log_sd,
+        ellipse95_radius2: e.radius2,
+        ellipse95_share_ci95: e.share_ci95,
+        statistics_version: STATISTICS_VERSION,
     })
 }
 
@@ -234,6 +298,20 @@ mod tests {
         assert_eq!(d.n, 4);
         for v in [d.range.sd_m, d.range.skewness, d.range.excess_kurtosis, d.correlation, d.correlation_p, d.area_m2, d.area_ci95_m2[1]] {
             assert!(v.is_finite(), "{d:?}");
+        }
+        // The bootstrap of a handful of impacts meets resamples with no area: still finite numbers,
+        // so the summary stores as JSON (a NaN would not read back). Six impacts of a real run
+        // gave NaN before resamples without an area were left out.
+        for n in 4..12 {
+            let x: Vec<f64> = (0..n).map(|i| (i as f64 * 2.3).sin() * 100.0).collect();
+            let y: Vec<f64> = (0..n).map(|i| (i as f64 * 1.1).cos() * 60.0).collect();
+            let d = dispersion(&x, &y).unwrap();
+            let all = [d.ellipse95_area_m2, d.ellipse95_log_sd, d.ellipse95_radius2, d.area_share, d.area_log_sd];
+            for v in all.iter().chain(&d.ellipse95_area_ci95_m2).chain(&d.ellipse95_share_ci95).chain(&d.area_share_ci95) {
+                assert!(v.is_finite(), "n = {n}: {d:?}");
+            }
+            let back: Dispersion = serde_json::from_str(&serde_json::to_string(&d).unwrap()).unwrap();
+            assert_eq!(back, d);
         }
         // A perfect correlation is finite too (t is large, p is 0).
         let d = dispersion(&[1.0, 2.0, 3.0, 4.0], &[2.0, 4.0, 6.0, 8.0]).unwrap();
