@@ -1,8 +1,9 @@
 //! Each kind of characteristic against physics it must obey: a lateral offset moves the centre of
 //! gravity by the closed-form amount, a mass deviation changes the mass properties as the
 //! parallel-axis theorem says, a fin-cant deviation changes the spin as the roll-damping balance
-//! says, an impulse deviation changes the burnout speed as the rocket equation says, and one tilted
-//! fin, moved round the body, moves the impact round the ideal point.
+//! says, an impulse deviation changes the burnout speed as the rocket equation says, one tilted
+//! fin, moved round the body, moves the impact round the ideal point, and a thrust line off the axis
+//! by e adds the moment e × F and moves the impact as a thrust tilt of e/l does.
 
 use nalgebra::Vector3;
 use serde_json::json;
@@ -244,4 +245,95 @@ fn one_tilted_fin_moved_round_the_body_moves_the_impact_round_the_ideal_point() 
     // Successive fins are a quarter turn apart in the body: the four shifts are not along one line.
     let cross = around[0].0 * around[1].1 - around[0].1 * around[1].0;
     assert!(cross.abs() > 0.1 * size(around[0]) * size(around[1]), "{around:?}");
+}
+
+/// A `thrust_offset` characteristic of 1 mm limits either side, added to the reference design.
+fn thrust_offset() -> serde_json::Value {
+    json!({ "name": "thrust_line", "label": "thrust line off the axis", "kind": "thrust_offset", "unit": "mm", "lsl": -1.0, "usl": 1.0 })
+}
+
+#[test]
+fn a_thrust_offset_adds_the_moment_e_cross_f_and_nothing_else() {
+    // Eq. (2) with the thrust line moved off the axis by e·n(φ): the moment about the centre of
+    // gravity gains (e·n) × F_T, of size F·e, normal to both the axis and n(φ); the force, and so
+    // the acceleration, is that of the aligned thrust. Checked on the right-hand side mid-burn, in
+    // flight at 300 m/s with a spin and a pitch rate, against the ideal rocket in the same state.
+    let (rocket, k) = rocket_with(thrust_offset());
+    let env = flat_env();
+    let offset = Misalignment { delta_rad: 0.7e-3, phi_rad: 2.2 }; // 0.7 mm at 126°
+    let ideal = G6dof::new(&rocket, rocket.assemble(&Imperfections::none()), &env, 0.5);
+    let body = rocket.assemble(&Imperfections::none().with(k, ErrorValue::Vector(offset)));
+    let model = G6dof::new(&rocket, body, &env, 0.5);
+    let t_s = 1.0;
+    let x = FlightState::from_column_slice(&[0.0, 0.0, 500.0, 300.0, 1.0, -2.0, 8.0, 3.0, -1.5, 0.4, 0.5, 0.1]);
+    let (d0, out) = ideal.evaluate(t_s, &x);
+    let d1 = model.derivatives(t_s, &x);
+    let thrust = out.thrust_n;
+    assert!(thrust > 1e4, "mid-burn: {thrust} N");
+    let dh = Vector3::new(d1[6] - d0[6], d1[7] - d0[7], d1[8] - d0[8]);
+    let expected = (offset.direction() * offset.delta_rad).cross(&(Vector3::x() * thrust));
+    // Against F·e ≈ 15 N·m, the other moments (hundreds of N·m) cancel to rounding: 1e-9 relative.
+    assert!((dh - expected).norm() < 1e-9 * expected.norm(), "{dh} vs {expected}");
+    assert!((dh.norm() - thrust * offset.delta_rad).abs() < 1e-9 * dh.norm(), "|M| = F·e");
+    assert!(
+        dh.dot(&Vector3::x()).abs() < 1e-9 * dh.norm() && dh.dot(&offset.direction()).abs() < 1e-9 * dh.norm(),
+        "normal to x_G and n(φ)"
+    );
+    // Nothing else changes: the position, velocity and attitude rates are the ideal rocket's.
+    for i in (0..6).chain(9..12) {
+        assert_eq!(d1[i], d0[i], "component {i}");
+    }
+    // The same moment as a thrust tilt of e/l about the centre of gravity (eq. (2), l its arm).
+    let l = rocket.design.motor.nozzle_station_m + body.mass_state(t_s).cg_m.x;
+    let tilt = Misalignment { delta_rad: (offset.delta_rad / l).asin(), phi_rad: offset.phi_rad };
+    let tilted = G6dof::new(
+        &rocket,
+        rocket.assemble(&Imperfections::none().with(rocket.characteristic("nozzle").unwrap(), ErrorValue::Vector(tilt))),
+        &env,
+        0.5,
+    );
+    let d2 = tilted.derivatives(t_s, &x);
+    let dh_tilt = Vector3::new(d2[6] - d0[6], d2[7] - d0[7], d2[8] - d0[8]);
+    assert!((dh_tilt - expected).norm() < 1e-9 * expected.norm(), "tilt e/l: {dh_tilt} vs {expected}");
+}
+
+#[test]
+fn a_thrust_offset_moves_the_impact_as_a_thrust_tilt_of_e_over_l() {
+    // To first order the thrust line off the axis by e towards φ is the nozzle's tilt by e/l towards
+    // the same φ (eq. (2): the moment F·e = F·l·sin δ), l the arm from the centre of gravity to the
+    // nozzle exit, taken at the tube exit (before it the tube holds the rocket). Two things part
+    // them, both of a few per cent: l grows as the grain burns (1.44 m at the tube exit, 1.56 m at
+    // burnout), so the tilt's moment is up to 8 % larger late in the burn, when the speed is high and
+    // a moment turns the path less; and the tilt also pushes sideways with F·δ, which the offset
+    // does not (against the moment's effect, of the order of I_t/(m·l·V·τ) ≈ 4 %, with V ≈ 44 m/s
+    // at the tube exit and τ ≈ 0.25 s in which the path is set). The two partly cancel (measured:
+    // 1.6–1.7 % apart). Asserted: within 5 % of the tilt's shift, at three roll angles. It fails for
+    // the arm at burnout (the tilt e/l_burnout is 10 % short), a moment of F·e·s_cg/s_nozzle (half),
+    // the wrong sign (200 %, checked by flipping it) or a moment normal to the right one (≈140 %).
+    let env = Environment::new(&Scenario::default()).unwrap();
+    let qe = 18.4521f64.to_radians();
+    let opts = FlightOptions::default();
+    let (rocket, k) = rocket_with(thrust_offset());
+    let nozzle = rocket.characteristic("nozzle").unwrap();
+    let ideal_flight = fly(&rocket, &Imperfections::none(), &env, qe, &opts).unwrap();
+    let ideal = ideal_flight.impact;
+    let body = rocket.assemble(&Imperfections::none());
+    let l = rocket.design.motor.nozzle_station_m + body.mass_state(ideal_flight.tube_exit.time_s).cg_m.x;
+    assert!((1.40..1.48).contains(&l), "the arm at the tube exit, {l} m");
+    let e = 1e-3;
+    let shift = |k: usize, m: Misalignment| {
+        let i = fly(&rocket, &Imperfections::none().with(k, ErrorValue::Vector(m)), &env, qe, &opts).unwrap().impact;
+        (i.range_m - ideal.range_m, i.drift_m - ideal.drift_m)
+    };
+    let size = |s: (f64, f64)| s.0.hypot(s.1);
+    for phi_deg in [0.0, 90.0, 225.0] {
+        let phi_rad = f64::to_radians(phi_deg);
+        let offset = shift(k, Misalignment { delta_rad: e, phi_rad });
+        let tilt = shift(nozzle, Misalignment { delta_rad: (e / l).asin(), phi_rad });
+        let miss = size((offset.0 - tilt.0, offset.1 - tilt.1)) / size(tilt);
+        println!("φ {phi_deg}°: offset 1 mm {offset:?} m, tilt {:.3} mrad {tilt:?} m: apart by {:.1} %", 1e3 * e / l, 100.0 * miss);
+        // Of the order of a hundred metres (the impact is located to under 1 cm).
+        assert!(size(tilt) > 50.0, "φ {phi_deg}°: {tilt:?}");
+        assert!(miss < 0.05, "φ {phi_deg}°: offset {offset:?} vs tilt {tilt:?}: apart by {:.1} % of the tilt's shift", 100.0 * miss);
+    }
 }

@@ -170,7 +170,9 @@ impl<'a> G6dof<'a> {
         let m_aero =
             m_rp + (body.moment_reference_m - ms.cg_m).cross(&f_aero) + (body.warhead_force_point_m - ms.cg_m).cross(&f_warhead) + m_fins;
         let r_nozzle = body.nozzle_point_m - ms.cg_m;
-        let m_thrust = r_nozzle.cross(&f_thrust);
+        // Eq. (2) as a cross product, about the actual centre of gravity, with the thrust line off
+        // the axis by a thrust offset: (r_nozzle + e) × F_T. The jet damping keeps the arm r_nozzle.
+        let m_thrust = (r_nozzle + body.thrust_offset_m).cross(&f_thrust);
         let burn_rate = -ms.mass_rate_kg_s;
         let m_jet = -(r_nozzle.cross(&omega_g.cross(&r_nozzle)) + Vector3::x() * (self.exit_gyration_m2 * omega_g.x)) * burn_rate;
         let h_dot = m_aero + m_thrust + m_jet - omega_g.cross(&h_g); // eq. (8)

@@ -33,8 +33,13 @@ pub struct ImperfectRocket {
     pub burn_time_s: f64,
     /// Unit thrust direction in G-CS, eq. (1).
     pub thrust_axis: Vector3<f64>,
-    /// Where the thrust acts, m from the nose tip.
+    /// The nozzle exit on the axis, m from the nose tip: where the thrust acts (but for
+    /// `thrust_offset_m`) and the gas leaves (the jet damping's arm).
     pub nozzle_point_m: Vector3<f64>,
+    /// The thrust line's displacement off the axis, parallel to it, m (G-CS, normal to x_G): the
+    /// sum of the `thrust_offset` errors, each e·n(φ). The thrust acts at `nozzle_point_m` plus this,
+    /// so eq. (2)'s moment gains this × F_T.
+    pub thrust_offset_m: Vector3<f64>,
     /// The warhead's outer axis in G-CS (x_G turned by δ_HC).
     pub warhead_axis: Vector3<f64>,
     /// Unit direction of the warhead's extra normal force N_H, eq. (22): normal to the warhead axis,
@@ -72,9 +77,10 @@ impl ImperfectRocket {
     /// Assembles the parts of `rocket` with the errors of `imp` (paper §2.3): each group of parts is
     /// moved by its tilts (about their pivots) and offsets in the design's order, so an inner tilt
     /// (the explosive's inside the warhead) comes before the outer one (the warhead's on the chamber);
-    /// a part's mass deviation scales its density; the thrust axis tilts (eq. (1)); the fins' cant and
-    /// incidence and the motor's impulse change as their characteristics say. A characteristic with
-    /// no error leaves everything exactly as the ideal rocket has it.
+    /// a part's mass deviation scales its density; the thrust axis tilts (eq. (1)) and its line moves
+    /// off the axis; the fins' cant and incidence and the motor's impulse change as their
+    /// characteristics say. A characteristic with no error leaves everything exactly as the ideal
+    /// rocket has it.
     pub fn new(rocket: &Rocket, imp: &Imperfections) -> Self {
         let d = &rocket.design;
         let mut platform_parts = Vec::with_capacity(rocket.groups.len());
@@ -103,7 +109,7 @@ impl ImperfectRocket {
         let platform = MassProperties::combine(&platform_parts);
         let propellant = MassProperties::combine(&propellant_parts);
 
-        let mut thrust_axis = Vector3::x();
+        let (mut thrust_axis, mut thrust_offset_m) = (Vector3::x(), Vector3::zeros());
         let (mut warhead_axis, mut warhead_force_direction) = (Vector3::x(), Vector3::zeros());
         let mut warhead_force_point_m = station(d.aerodynamics.warhead_force_station_m);
         let mut warhead_chamber_delta_rad = 0.0;
@@ -113,6 +119,10 @@ impl ImperfectRocket {
             let Some(e) = imp.error(k) else { continue };
             match effect {
                 Effect::ThrustTilt => thrust_axis = e.vector().axis(),
+                Effect::ThrustOffset => {
+                    let m = e.vector();
+                    thrust_offset_m += m.direction() * m.delta_rad;
+                }
                 Effect::PartTilt { pivot_station_m, nose_force: true, .. } => {
                     let m = e.vector();
                     let joint = station(*pivot_station_m);
@@ -147,6 +157,7 @@ impl ImperfectRocket {
             burn_time_s: d.motor.burn_time_s,
             thrust_axis,
             nozzle_point_m: station(d.motor.nozzle_station_m),
+            thrust_offset_m,
             warhead_axis,
             warhead_force_direction,
             warhead_force_point_m,

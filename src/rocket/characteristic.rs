@@ -5,8 +5,8 @@
 //!
 //! Its error is drawn per rocket from the spread its step's quality allows (σ = (USL − LSL)/(6 Cp),
 //! paper eq. (3)). Two families:
-//! - vector kinds (`part_tilt`, `thrust_tilt`, `part_offset`): a magnitude δ ~ N(μ, σ²) at a roll angle
-//!   φ uniform on [0, 2π), as the paper's eq. (4)–(5) draw its four misalignments;
+//! - vector kinds (`part_tilt`, `thrust_tilt`, `part_offset`, `thrust_offset`): a magnitude δ ~ N(μ, σ²)
+//!   at a roll angle φ uniform on [0, 2π), as the paper's eq. (4)–(5) draw its four misalignments;
 //! - scalar kinds (`part_mass`, `fin_cant`, `fin_tilt`, `impulse`): one signed deviation x ~ N(μ, σ²).
 
 use serde::{Deserialize, Serialize};
@@ -20,8 +20,16 @@ pub enum Kind {
     PartTilt,
     /// The thrust axis tilted by δ towards φ (the nozzle error, eq. (1)).
     ThrustTilt,
-    /// A group of parts moved off the axis by a distance at the roll angle φ.
+    /// A group of parts moved off the axis by a distance at the roll angle φ: their mass only (a
+    /// nozzle's offset is a [`Kind::ThrustOffset`], refused here).
     PartOffset,
+    /// The thrust line moved off the axis, parallel to it, by a distance e towards φ: eq. (1)'s
+    /// force unchanged, eq. (2)'s moment gains F × e (the thrust acts at the nozzle exit station,
+    /// e off the axis). To first order a thrust tilt of e/l about the centre of gravity, l the
+    /// distance from it to the nozzle exit. A sensible bound on its limits is ±5 mm: with the
+    /// reference rocket's lever of about 1.44 m that is a 0.2° tilt, nearly twice Table 2's nozzle
+    /// limit.
+    ThrustOffset,
     /// A part's mass off its nominal (uniformly: its own centre and shape stay).
     PartMass,
     /// The fins' cant angle off its nominal: changes the roll-driving moment C_l0.
@@ -70,6 +78,7 @@ impl Kind {
             Kind::PartTilt => "part_tilt",
             Kind::ThrustTilt => "thrust_tilt",
             Kind::PartOffset => "part_offset",
+            Kind::ThrustOffset => "thrust_offset",
             Kind::PartMass => "part_mass",
             Kind::FinCant => "fin_cant",
             Kind::FinTilt => "fin_tilt",
@@ -79,14 +88,14 @@ impl Kind {
 
     /// Whether the error is a magnitude at a uniform roll angle (else a signed scalar).
     pub fn is_vector(self) -> bool {
-        matches!(self, Kind::PartTilt | Kind::ThrustTilt | Kind::PartOffset)
+        matches!(self, Kind::PartTilt | Kind::ThrustTilt | Kind::PartOffset | Kind::ThrustOffset)
     }
 
     /// The units the kind's limits may be given in.
     pub fn units(self) -> &'static [Unit] {
         match self {
             Kind::PartTilt | Kind::ThrustTilt | Kind::FinCant | Kind::FinTilt => &[Unit::Deg],
-            Kind::PartOffset => &[Unit::Mm],
+            Kind::PartOffset | Kind::ThrustOffset => &[Unit::Mm],
             Kind::PartMass => &[Unit::Kg, Unit::Percent],
             Kind::Impulse => &[Unit::Percent],
         }

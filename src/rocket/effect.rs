@@ -21,6 +21,7 @@ pub enum Effect {
     PartTilt { parts: Vec<usize>, pivot_station_m: f64, nose_force: bool },
     ThrustTilt,
     PartOffset { parts: Vec<usize> },
+    ThrustOffset,
     PartMass { part: usize, percent: bool },
     FinCant,
     FinTilt { fin: u32 },
@@ -176,6 +177,10 @@ pub fn compile(design: &RocketDesign, list: &[Characteristic]) -> Result<Vec<Eff
             Kind::PartOffset => {
                 expect(true, false, false, false)?;
                 Effect::PartOffset { parts: parts(&at("parts"))? }
+            }
+            Kind::ThrustOffset => {
+                expect(false, false, false, false)?;
+                Effect::ThrustOffset
             }
             Kind::PartMass => {
                 expect(false, true, false, false)?;
