@@ -2,7 +2,8 @@
 //! (422, no job queued) and at the CLI (exit 1, one line): characteristic names that are unknown,
 //! missing or given twice, a unit the kind cannot have, and designs that cannot fly (parts outside
 //! the body, a reference diameter that is not the body's, static instability, anti-damping, a tube
-//! longer than the motor can push the rocket along, a target beyond the maximum range).
+//! longer than the motor can push the rocket along, a target beyond the maximum range), and a
+//! `part_offset` of the nozzle, which would move its mass and not the thrust line (`thrust_offset`).
 
 use std::process::Command;
 
@@ -48,6 +49,14 @@ fn bad_designs() -> Vec<(&'static str, Value, &'static str)> {
         ("anti-damped pitch", design(|d| neg(d, "cmq")), "aerodynamics.cmq[0]"),
         ("anti-damped roll", design(|d| neg(d, "clp")), "aerodynamics.clp[0]"),
         ("a 1000 m tube", design(|d| d["launcher"]["tube_travel_m"] = json!(1000.0)), "launcher.tube_travel_m"),
+        (
+            "a part_offset of the nozzle (it moves the mass, not the thrust line: thrust_offset does)",
+            design(|d| {
+                let offset = json!({ "name": "nozzle_offset", "label": "nozzle off the axis", "kind": "part_offset", "parts": ["tail_housing", "nozzle"], "unit": "mm", "lsl": -0.5, "usl": 0.5 });
+                d["characteristics"].as_array_mut().unwrap().push(offset);
+            }),
+            "characteristics[4].kind",
+        ),
     ]
 }
 
@@ -110,6 +119,9 @@ async fn the_api_refuses_each_with_422_and_the_field_and_queues_nothing() {
     for (what, d, field) in bad_designs() {
         expect(what, post("/api/rockets", json!({ "design": d }).to_string()).await, &format!("design.{field}"));
     }
+    let nozzle_offset = bad_designs().pop().unwrap().1;
+    let (_, v) = post("/api/rockets", json!({ "design": nozzle_offset }).to_string()).await;
+    assert!(v["detail"].as_str().unwrap().contains("thrust_offset"), "the refusal points to the kind to use: {v}");
     // A target beyond the maximum range.
     let body = json!({ "mix": mix_json(), "scenario": { "aim": { "range_m": 30000.0 } } }).to_string();
     expect("a range beyond the maximum", post("/api/evaluations", body).await, "scenario.aim.range_m");
@@ -145,7 +157,11 @@ fn the_cli_refuses_each_with_exit_1_and_one_line() {
     for (i, (what, d, field)) in bad_designs().into_iter().enumerate() {
         let path = dir.join(format!("design{i}.json"));
         std::fs::write(&path, d.to_string()).unwrap();
-        refused(what, tolplan(&["evaluate", "--design", path.to_str().unwrap(), "--mix", MIX, "--samples", "8"]), field);
+        let out = tolplan(&["evaluate", "--design", path.to_str().unwrap(), "--mix", MIX, "--samples", "8"]);
+        if field == "characteristics[4].kind" {
+            assert!(String::from_utf8_lossy(&out.stderr).contains("thrust_offset"), "{what}: {}", String::from_utf8_lossy(&out.stderr));
+        }
+        refused(what, out, field);
     }
     refused("a range beyond the maximum", tolplan(&["evaluate", "--mix", MIX, "--samples", "8", "--range-m", "30000"]), "range");
     // A cost table with a step twice, and one with a step the design does not have.

@@ -3,9 +3,9 @@
 //! A design lists the parts as parametric solids placed along the body axis, each with a role that
 //! says which manufacturing error moves it (paper §2): the warhead group (`warhead`, `explosive`)
 //! turns about the warhead–chamber joint, the `explosive` also turns inside the warhead, the single
-//! `propellant` grain tilts in the chamber, and `body` parts (chamber, nozzle, fins) stay put. Stations
-//! are distances aft of the nose tip, in metres. Validation runs once, where a design enters; every
-//! message names the field and the rule.
+//! `propellant` grain tilts in the chamber, and `body` parts (chamber, fins) and the `nozzle` stay
+//! put. Stations are distances aft of the nose tip, in metres. Validation runs once, where a design
+//! enters; every message names the field and the rule.
 
 use super::characteristic::Characteristic;
 use super::solid::Solid;
@@ -20,8 +20,12 @@ pub enum PartRole {
     Warhead,
     /// The explosive fill: turns with the warhead by δ_HC and inside it by δ_H.
     Explosive,
-    /// Chamber, nozzle, fins and the rest of the platform: the reference (G-CS) geometry.
+    /// Chamber, fins and the rest of the platform: the reference (G-CS) geometry.
     Body,
+    /// The nozzle: a platform part like `body`, the one the thrust leaves through (at
+    /// `motor.nozzle_station_m`). Its offset off the axis is a `thrust_offset` characteristic, not
+    /// a `part_offset`, which would move its mass only.
+    Nozzle,
     /// The propellant grain: tilts in the chamber by δ_P; burns away during the motor's burn.
     Propellant,
 }

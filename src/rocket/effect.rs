@@ -1,6 +1,6 @@
 //! A design's characteristics compiled against it: parts by index, the paper's four for a design
 //! that lists none, and the checks that need the design (the parts named, a pivot on the body, the
-//! fins there are).
+//! fins there are, no `part_offset` of the nozzle).
 
 use std::borrow::Cow;
 
@@ -176,7 +176,18 @@ pub fn compile(design: &RocketDesign, list: &[Characteristic]) -> Result<Vec<Eff
             }
             Kind::PartOffset => {
                 expect(true, false, false, false)?;
-                Effect::PartOffset { parts: parts(&at("parts"))? }
+                let parts = parts(&at("parts"))?;
+                if let Some(&n) = parts.iter().find(|&&k| design.parts[k].role == PartRole::Nozzle) {
+                    return invalid(
+                        at("kind"),
+                        format!(
+                            "a part_offset of the nozzle ({:?}) would move its mass only, not the thrust line, which moves the impact \
+                             over a hundred times as much: give the nozzle's offset as a thrust_offset characteristic",
+                            design.parts[n].name
+                        ),
+                    );
+                }
+                Effect::PartOffset { parts }
             }
             Kind::ThrustOffset => {
                 expect(false, false, false, false)?;

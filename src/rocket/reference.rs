@@ -106,7 +106,7 @@ pub fn reference_design_with(c: &Calibration) -> RocketDesign {
         part("motor_case", Body, 0.70, Solid::Shell { length_m: 1.90, front_radius_m: r, aft_radius_m: r, wall_thickness_m: 0.0035 }, 19.4),
         part(
             "nozzle",
-            Body,
+            Nozzle,
             2.60,
             Solid::Cone {
                 length_m: 0.20,
