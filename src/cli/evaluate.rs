@@ -121,17 +121,32 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let sw = |a: &tolplan::dispersion::AxisStats| a.shapiro_p.map_or("n/a".to_string(), |p| format!("{p:.3}"));
     println!("  Shapiro-Wilk p  range {}  drift {}", sw(&d.range), sw(&d.drift));
     print_characteristics(&e.characteristics);
-    // What drives it, from the linear surface of the same rocket and scenario (some 33 flights).
-    let lin = tolplan::dispersion::linear::build_linear(
+    // What drives it, from the linear surface of the same rocket and scenario (some 33 flights), with
+    // the terms its check refuses taken from Monte Carlo runs (the surface a goal would use).
+    let (lin, surface) = tolplan::dispersion::linear::build_linear_complete(
         std::sync::Arc::new(rocket.clone()),
         &req.scenario,
+        1000,
+        req.seed,
         &FlightOptions::default(),
-        tolplan::dispersion::linear::LinearOptions::default(),
     )
     .map_err(|e| CliError::Failed(e.to_string()))?;
-    let (vr, vd, _) = lin.surface.predict(&e.mix);
-    println!("  linear surface predicts σ range {:.1} m, σ drift {:.1} m", vr.sqrt(), vd.sqrt());
-    super::optimize::print_drivers(&lin.surface, &e.mix);
+    let (vr, vd, _) = surface.predict(&e.mix);
+    let mut fell_back = lin.fallback.clone();
+    if lin.baseline_fallback {
+        fell_back.push("other dispersions".into());
+    }
+    if fell_back.is_empty() {
+        println!("  linear surface predicts σ range {:.1} m, σ drift {:.1} m", vr.sqrt(), vd.sqrt());
+    } else {
+        println!(
+            "  surface predicts σ range {:.1} m, σ drift {:.1} m (linear, but {} from 1000-rocket Monte Carlo runs: the linear check found them not linear)",
+            vr.sqrt(),
+            vd.sqrt(),
+            fell_back.join(", ")
+        );
+    }
+    super::optimize::print_drivers(&surface, &e.mix);
     Ok(())
 }
 

@@ -45,8 +45,9 @@ pub struct LinearityCheck {
     pub levels: Vec<LevelError>,
     /// Its share of the range and drift variances with every input at its worst level.
     pub share_at_worst: [f64; 2],
-    /// Whether its terms must come from a Monte Carlo run: a variance error at the worst level
-    /// beyond the tolerance in a variance it holds a share of at least [`super::NEGLIGIBLE_SHARE`] of.
+    /// Whether its terms must come from a Monte Carlo run: in a variance it holds a share of at least
+    /// [`super::NEGLIGIBLE_SHARE`] of, a variance error at the worst level beyond the tolerance, or a
+    /// shift deviation beyond [`super::SHIFT_DEVIATION_BOUND`].
     pub falls_back: bool,
 }
 
@@ -161,8 +162,10 @@ pub(super) fn check(responses: &[Response], tolerance: f64) -> (Vec<LinearityChe
                 .collect();
             let share: [f64; 2] = std::array::from_fn(|c| if total[c] > 0.0 { model[c] / total[c] } else { 0.0 });
             let at_worst = [levels[0].range_variance_error, levels[0].drift_variance_error];
-            let falls_back = (0..2).any(|c| share[c] >= super::NEGLIGIBLE_SHARE && at_worst[c].abs() > tolerance);
-            LinearityCheck { name: r.name.clone(), shift_deviation: r.shift_deviation(), levels, share_at_worst: share, falls_back }
+            let shift_deviation = r.shift_deviation();
+            let curved = (0..2).any(|k| shift_deviation[k] > super::SHIFT_DEVIATION_BOUND[k]);
+            let falls_back = (0..2).any(|c| share[c] >= super::NEGLIGIBLE_SHARE && (at_worst[c].abs() > tolerance || curved));
+            LinearityCheck { name: r.name.clone(), shift_deviation, levels, share_at_worst: share, falls_back }
         })
         .collect();
     let mut delta = [0.0; 2];
@@ -218,6 +221,15 @@ mod tests {
         assert!(checks[0].falls_back);
         // Its own variance, however small the input's share, is what `levels` states.
         assert_eq!(checks[0].levels[0].drift_variance_error, 0.0);
+    }
+
+    #[test]
+    fn a_curved_response_falls_back_even_when_its_variance_error_is_nil() {
+        // f = 35u − 10u³: the secant 25 gives Var 625, and so does the cubic (35² − 6·35·10 + 15·10²),
+        // so the variance error is 0; but at 3σ the shift is −165 against the linear 75.
+        let (checks, _) = check(&[scalar(|x| [35.0 * x - 10.0 * x.powi(3), 0.0])], 0.05);
+        assert!(checks[0].levels[0].range_variance_error.abs() < 1e-12, "{:?}", checks[0].levels);
+        assert!(checks[0].shift_deviation[1] > 3.0 && checks[0].falls_back, "{:?}", checks[0]);
     }
 
     #[test]
