@@ -91,6 +91,38 @@ impl Kind {
             Kind::Impulse => &[Unit::Percent],
         }
     }
+
+    /// The largest error at a specification limit, |limit − nominal|, that the kind accepts, in its
+    /// first unit (`part_mass`: in percent of the part's own mass, whichever unit its limits are
+    /// in). No real process comes near these, so a limit beyond one is a slip (a unit mistaken, a
+    /// digit too many) and is refused where the design enters, with the bound; since the nominal
+    /// lies within the limits, the limits' width is then at most twice the bound. Each is ten times
+    /// or more the widest limit of the reference design and of `static/examples/eight-characteristics.json`:
+    /// - `part_tilt` 5°: the reference's widest is 0.5° (the warhead, Table 2); 5° across the 122 mm
+    ///   joint is an 11 mm gap on one side, a part that does not assemble;
+    /// - `thrust_tilt` 2°: the reference's nozzle is 0.1146° (2 mrad, Table 2); 2° turns 3.5 % of the
+    ///   thrust sideways, a nozzle no inspection would pass;
+    /// - `part_offset` 20 mm: fits between a part and its case are tenths of a millimetre; 20 mm is a
+    ///   third of the reference body's radius (the physics tests use 1 mm);
+    /// - `part_mass` 50 % of the part: castings and fills vary by a few percent (the example's
+    ///   warhead case ±0.25 kg of 9 kg, 2.8 %; the physics tests ±3 kg, 33 %); half a part more or
+    ///   less is another part;
+    /// - `fin_cant`, `fin_tilt` 3°: set by a jig or a weld; the example's are 0.15° and 0.3°, and 3°
+    ///   is three times the reference's whole cant (1°);
+    /// - `impulse` 20 %: lot-to-lot spreads are 1–3 % (the example's ±1.5 %); a motor 20 % off its
+    ///   impulse fails its acceptance firing.
+    ///
+    /// A new kind adds its line here (the match is exhaustive, so it cannot be forgotten).
+    pub fn max_abs_limit(self) -> f64 {
+        match self {
+            Kind::PartTilt => 5.0,
+            Kind::ThrustTilt => 2.0,
+            Kind::PartOffset => 20.0,
+            Kind::PartMass => 50.0,
+            Kind::FinCant | Kind::FinTilt => 3.0,
+            Kind::Impulse => 20.0,
+        }
+    }
 }
 
 /// One characteristic as a design lists it.

@@ -212,6 +212,7 @@ pub fn compile(design: &RocketDesign, list: &[Characteristic]) -> Result<Vec<Eff
                 Effect::Impulse
             }
         };
+        check_bound(design, i, c, &effect)?;
         effects.push(effect);
     }
     if thrust_tilts > 1 {
@@ -221,6 +222,37 @@ pub fn compile(design: &RocketDesign, list: &[Characteristic]) -> Result<Vec<Eff
         return invalid("characteristics", "at most one part_tilt may carry the nose (nose_force)");
     }
     Ok(effects)
+}
+
+/// Each limit within [`Kind::max_abs_limit`] of the nominal (a `part_mass` in kg within that share
+/// of its part's mass). The upper limit is checked first, so that limits ± the same name `usl`.
+fn check_bound(design: &RocketDesign, i: usize, c: &Characteristic, effect: &Effect) -> Result<(), ValidationError> {
+    let max = c.kind.max_abs_limit();
+    let unit = c.unit.as_str();
+    let (bound, of_part) = match (effect, c.unit) {
+        (Effect::PartMass { part, .. }, Unit::Kg) => {
+            let p = &design.parts[*part];
+            let mass_kg = p.mass_properties().mass_kg;
+            (max / 100.0 * mass_kg, format!(" ({max} % of {:?}'s {} kg)", p.name, Shown(mass_kg)))
+        }
+        _ => (max, String::new()),
+    };
+    let nominal = c.nominal();
+    for (f, v) in [("usl", c.usl), ("lsl", c.lsl)] {
+        if (v - nominal).abs() > bound {
+            return invalid(
+                format!("characteristics[{i}].{f}"),
+                format!(
+                    "must lie within ±{} {unit}{of_part} of the nominal ({} {unit}), the bound of a {}: no real process makes an error that large (got {} {unit})",
+                    Shown(bound),
+                    Shown(nominal),
+                    c.kind.as_str(),
+                    Shown(v)
+                ),
+            );
+        }
+    }
+    Ok(())
 }
 
 fn part_names(design: &RocketDesign) -> String {
@@ -245,4 +277,78 @@ pub fn fins(design: &RocketDesign) -> Option<FinGeometry> {
         }
         _ => None,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rocket::reference_design;
+
+    fn eight() -> RocketDesign {
+        let text = include_str!("../../static/examples/eight-characteristics.json");
+        serde_json::from_str(text).unwrap()
+    }
+
+    /// `c`'s bound in its unit (a mass in kg: the share of its part's mass).
+    fn bound(design: &RocketDesign, c: &Characteristic) -> f64 {
+        match (c.kind, c.unit, &c.part) {
+            (Kind::PartMass, Unit::Kg, Some(part)) => {
+                let p = design.parts.iter().find(|p| &p.name == part).unwrap();
+                c.kind.max_abs_limit() / 100.0 * p.mass_properties().mass_kg
+            }
+            _ => c.kind.max_abs_limit(),
+        }
+    }
+
+    /// The widest error at a limit of `c`, as a share of its kind's bound.
+    fn share_of_bound(design: &RocketDesign, c: &Characteristic) -> f64 {
+        let widest = (c.usl - c.nominal()).abs().max((c.lsl - c.nominal()).abs());
+        widest / bound(design, c)
+    }
+
+    #[test]
+    fn the_reference_and_the_example_are_a_tenth_of_the_bounds_or_less() {
+        for design in [reference_design(), eight()] {
+            assert!(compile(&design, &design.characteristics).is_ok());
+            for c in &design.characteristics {
+                let share = share_of_bound(&design, c);
+                assert!(share <= 0.1 + 1e-12, "{}: {share}", c.name);
+            }
+        }
+    }
+
+    /// Each kind at its bound is accepted, and just past it refused with the field and the bound,
+    /// on either side and about an off-centre nominal.
+    #[test]
+    fn a_limit_past_its_kinds_bound_is_refused_with_the_bound() {
+        let base = eight();
+        for (k, c) in base.characteristics.iter().enumerate() {
+            let bound = bound(&base, c);
+            let with = |lsl: f64, usl: f64| {
+                let mut d = base.clone();
+                let c = &mut d.characteristics[k];
+                (c.lsl, c.usl, c.nominal) = (lsl, usl, Some(0.0));
+                compile(&d, &d.characteristics)
+            };
+            assert!(with(-bound, bound).is_ok(), "{} at its bound", c.name);
+            let past = bound * (1.0 + 1e-9);
+            let e = with(-bound, past).unwrap_err();
+            assert_eq!(e.field, format!("characteristics[{k}].usl"), "{e}");
+            assert!(e.rule.contains(&format!("±{}", Shown(bound))) && e.rule.contains(c.kind.as_str()), "{e}");
+            assert_eq!(with(-past, bound).unwrap_err().field, format!("characteristics[{k}].lsl"));
+            // ± the same: the upper limit is named.
+            assert_eq!(with(-1.5 * bound, 1.5 * bound).unwrap_err().field, format!("characteristics[{k}].usl"));
+        }
+        // The bound is on the error, the limit less the nominal: a cant of 40° ± 0.15° is within it,
+        // and limits -0.1° to 2.95° (each under 3°) about a nominal of -0.1° are not.
+        let mut d = base.clone();
+        let cant = d.characteristics.iter().position(|c| c.kind == Kind::FinCant).unwrap();
+        let mut set = |lsl: f64, usl: f64, nominal: f64| {
+            let c = &mut d.characteristics[cant];
+            (c.lsl, c.usl, c.nominal) = (lsl, usl, Some(nominal));
+            compile(&d, &d.characteristics)
+        };
+        assert!(set(39.85, 40.15, 40.0).is_ok());
+        assert_eq!(set(-0.1, 2.95, -0.1).unwrap_err().field, format!("characteristics[{cant}].usl"));
+    }
 }
