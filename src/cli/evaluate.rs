@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
 
 use indicatif::{ProgressBar, ProgressStyle};
-use tolplan::dispersion::{self, EvaluationRequest, MAX_SAMPLES, MIN_SAMPLES};
+use tolplan::dispersion::{Evaluation, EvaluationError, EvaluationRequest, MAX_SAMPLES, MIN_SAMPLES, Prepared};
 use tolplan::error::ValidationError;
 use tolplan::flight::{Aim, FlightOptions, Scenario};
 use tolplan::quality::QualityMix;
@@ -76,9 +76,17 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let bar = ProgressBar::new(samples);
     bar.set_style(ProgressStyle::with_template("{bar:40} {pos}/{len} rockets, {eta} left").map_err(|e| CliError::Failed(e.to_string()))?);
     let cancel = AtomicBool::new(false);
-    let result = dispersion::evaluate(&rocket, &req, &FlightOptions::default(), &|done| bar.set_position(done), &cancel);
+    let result = (|| {
+        let prepared = Prepared::new(std::sync::Arc::new(rocket.clone()), req.clone(), FlightOptions::default())?;
+        // Before the run: a limit the rocket cannot fly at is the design's to fix.
+        prepared.fly_limits()?;
+        let impacts = prepared.run(0..samples, &|done| bar.set_position(done), &cancel)?;
+        let (range, drift): (Vec<f64>, Vec<f64>) = impacts.iter().map(|s| (s.range_m, s.drift_m)).unzip();
+        Ok::<_, EvaluationError>(Evaluation { result: prepared.result(&range, &drift)?, impacts })
+    })();
     bar.finish_and_clear();
-    // A target out of the rocket's reach is the caller's mistake: name the flag.
+    // A target out of the rocket's reach, or a limit it cannot fly at, is the caller's mistake:
+    // name the flag or the field.
     let e = result.map_err(|e| e.as_validation().map_or_else(|| CliError::Failed(e.to_string()), |v| CliError::Invalid(flag(v))))?;
     if let Some(path) = &args.csv {
         write_csv(path, &e.impacts)?;

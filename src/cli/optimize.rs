@@ -79,6 +79,12 @@ enum Kind {
     Ellipse95,
 }
 
+/// A surface's failure as the user sees it: the flag or the field of what is theirs to change (a
+/// target out of reach, a limit the rocket cannot fly at), else the failure.
+fn refusal(e: tolplan::dispersion::EvaluationError) -> CliError {
+    e.as_validation().map_or_else(|| CliError::Failed(e.to_string()), |v| CliError::Invalid(flag(v)))
+}
+
 fn flag(e: ValidationError) -> ValidationError {
     match e.field.as_str() {
         "target_area_m2" => ValidationError::new("--target-area-m2", e.rule),
@@ -118,8 +124,8 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let opts = FlightOptions::default();
     let surface = match args.method {
         MethodArg::Linear => {
-            let (lin, surface) = build_linear_complete(std::sync::Arc::new(rocket.clone()), &scenario, args.samples, args.seed, &opts)
-                .map_err(|e| CliError::Failed(e.to_string()))?;
+            let (lin, surface) =
+                build_linear_complete(std::sync::Arc::new(rocket.clone()), &scenario, args.samples, args.seed, &opts).map_err(refusal)?;
             if !args.json && !lin.fallback.is_empty() {
                 eprintln!("surface: Monte Carlo terms for {} (linearity check > 5 %)", lin.fallback.join(", "));
             }
@@ -131,7 +137,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
                     eprintln!("surface: run {done} of {total} done");
                 }
             })
-            .map_err(|e| CliError::Failed(e.to_string()))?
+            .map_err(refusal)?
             .surface
         }
     };

@@ -53,8 +53,16 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let scenario = Scenario { aim: Aim::RangeM(args.range_m), ..Default::default() };
     scenario.validate().map_err(|e| tolplan::error::ValidationError::new("--range-m", e.rule))?;
     let started = std::time::Instant::now();
-    let lin = build_linear(rocket.clone(), &scenario, &FlightOptions::default(), LinearOptions::default())
-        .map_err(|e| CliError::Failed(e.to_string()))?;
+    // A target out of reach, or a limit the rocket cannot fly at, names its flag or field.
+    let lin = build_linear(rocket.clone(), &scenario, &FlightOptions::default(), LinearOptions::default()).map_err(|e| {
+        e.as_validation().map_or_else(
+            || CliError::Failed(e.to_string()),
+            |v| match v.field.as_str() {
+                "aim.range_m" => CliError::Invalid(tolplan::error::ValidationError::new("--range-m", v.rule)),
+                _ => CliError::Invalid(v),
+            },
+        )
+    })?;
     let elapsed = started.elapsed();
     if let Some(samples) = args.judge {
         return judge(&rocket, &scenario, &lin.surface, samples, args.judge_seed);

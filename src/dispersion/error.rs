@@ -1,5 +1,6 @@
 //! Why an evaluation failed, and which of those failures are the caller's.
 
+use super::limits::LimitFailure;
 use super::runner::McError;
 use super::stats::StatsError;
 use crate::error::ValidationError;
@@ -20,6 +21,15 @@ pub enum EvaluationError {
     /// failures belong to the aiming: [`EvaluationError::Aim`].)
     #[error("the flight at the laid elevation failed: {0}")]
     Flight(FlightError),
+    /// The ideal rocket flies but not with a characteristic's error at one of its limits
+    /// ([`super::limits`]).
+    #[error(transparent)]
+    AtLimit(Box<LimitFailure>),
+    /// The flight of a rocket given its errors failed: one of the linear surface's perturbed
+    /// flights (at 3σ of low quality, beyond the limits), or [`super::Prepared::fly`]'s. Not the
+    /// ideal rocket's, nor its elevation's.
+    #[error("the flight of a perturbed rocket failed: {0}")]
+    Perturbed(FlightError),
     /// A sample's flight failed, or the run was cancelled.
     #[error(transparent)]
     MonteCarlo(#[from] McError),
@@ -32,8 +42,10 @@ pub enum EvaluationError {
 
 impl EvaluationError {
     /// What is the caller's fault, as the field and the rule it broke: an invalid request, a target
-    /// range out of the rocket's reach in the scenario (`aim.range_m`), or an elevation at which the
-    /// ideal rocket cannot fly (`aim.qe_deg`). `None` for a failure of the model or of the run.
+    /// range out of the rocket's reach in the scenario (`aim.range_m`), an elevation at which the
+    /// ideal rocket cannot fly (`aim.qe_deg`), or a limit the rocket cannot fly at
+    /// (`characteristics[i].usl`, a field of the design). `None` for a failure of the model or of
+    /// the run.
     pub fn as_validation(&self) -> Option<ValidationError> {
         match self {
             EvaluationError::Invalid(e) => Some(e.clone()),
@@ -53,9 +65,12 @@ impl EvaluationError {
             EvaluationError::Flight(e) => {
                 Some(ValidationError::new("aim.qe_deg", format!("the ideal rocket cannot fly at this elevation: {e}")))
             }
-            EvaluationError::Aim(_) | EvaluationError::MonteCarlo(_) | EvaluationError::Stats(_) | EvaluationError::SampleCount { .. } => {
-                None
-            }
+            EvaluationError::AtLimit(f) => Some(f.as_validation()),
+            EvaluationError::Aim(_)
+            | EvaluationError::Perturbed(_)
+            | EvaluationError::MonteCarlo(_)
+            | EvaluationError::Stats(_)
+            | EvaluationError::SampleCount { .. } => None,
         }
     }
 }
@@ -84,6 +99,7 @@ mod tests {
         for e in [
             EvaluationError::Aim(AimError::NoConvergence),
             EvaluationError::Aim(AimError::Flight(FlightError::StuckInTube)),
+            EvaluationError::Perturbed(FlightError::StuckInTube),
             EvaluationError::MonteCarlo(McError::Cancelled),
             EvaluationError::MonteCarlo(McError::Flight { sample: 3, error: FlightError::NoImpact(300.0) }),
             EvaluationError::Stats(StatsError::NonFinite),

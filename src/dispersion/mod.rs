@@ -5,6 +5,7 @@
 pub mod doe;
 mod error;
 mod evaluate;
+pub mod limits;
 pub mod linear;
 pub mod pipeline;
 mod request;

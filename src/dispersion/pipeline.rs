@@ -127,7 +127,7 @@ impl Prepared {
 
     /// One flight with the given errors at the laid elevation (the paper's DOE).
     pub fn fly(&self, imperfections: &Imperfections) -> Result<Impact, EvaluationError> {
-        Ok(fly(&self.rocket, imperfections, &self.env, self.qe_rad, &self.options).map_err(EvaluationError::Flight)?.impact)
+        Ok(fly(&self.rocket, imperfections, &self.env, self.qe_rad, &self.options).map_err(EvaluationError::Perturbed)?.impact)
     }
 
     /// The summary of the whole run from its impacts' ranges and drifts, m (e.g. read back from a

@@ -8,7 +8,7 @@ use std::sync::Arc;
 
 use super::error::{PlanningError, PlanningResult};
 use super::records::{CostTableRecord, EvaluationRecord, RocketRecord, encode};
-use super::requests::{EvaluationBody, StoredRequest, in_scenario, sha256_hex};
+use super::requests::{EvaluationBody, StoredRequest, in_design, in_request, sha256_hex};
 use super::{Planner, goals::Resolved};
 use crate::cost::CostTable;
 use crate::dispersion::Prepared;
@@ -17,11 +17,6 @@ use crate::flight::FlightOptions;
 use crate::rocket::{Rocket, RocketDesign, reference_design};
 use crate::store::cost_tables::VersionWrite;
 use crate::store::evaluations::{ImpactRow, NewEvaluation, Submitted};
-
-/// Prefixes a design's validation error with its place in a request body.
-fn in_design(e: ValidationError) -> ValidationError {
-    ValidationError::new(format!("design.{}", e.field), e.rule)
-}
 
 impl Planner {
     /// Validates a design and stores it (or finds the same one stored before).
@@ -121,14 +116,17 @@ impl Planner {
         Ok(submitted)
     }
 
-    /// Lays the launcher and flies the ideal rocket of `request` (off the async threads): what would
-    /// otherwise fail inside the job is refused here, with the field.
+    /// Lays the launcher, flies the ideal rocket of `request` and the rocket at each of its
+    /// characteristics' limits (off the async threads; the limits' flights, some 16 for the
+    /// reference rocket, cost tens of milliseconds, [`crate::dispersion::limits`]): what would
+    /// otherwise fail inside the job is refused here, with the field (`design.characteristics[i].usl`
+    /// for a limit the rocket cannot fly at).
     pub(crate) async fn check_flies(&self, request: &StoredRequest) -> PlanningResult<()> {
         let rocket = Arc::new(Rocket::new(request.design.clone()).map_err(in_design)?);
         let engine = request.engine_request();
-        let prepared = tokio::task::spawn_blocking(move || Prepared::new(rocket, engine, FlightOptions::default())).await?;
-        prepared.map(|_| ()).map_err(|e| match e.as_validation() {
-            Some(v) => PlanningError::Invalid(in_scenario(v)),
+        let checked = tokio::task::spawn_blocking(move || Prepared::new(rocket, engine, FlightOptions::default())?.fly_limits()).await?;
+        checked.map(|_| ()).map_err(|e| match e.as_validation() {
+            Some(v) => PlanningError::Invalid(in_request(v)),
             None => ValidationError::new("scenario", format!("the ideal rocket cannot fly this scenario: {e}")).into(),
         })
     }

@@ -40,6 +40,18 @@ pub(crate) fn in_scenario(e: ValidationError) -> ValidationError {
     }
 }
 
+/// Prefixes a design's validation error with its place in a request body.
+pub(crate) fn in_design(e: ValidationError) -> ValidationError {
+    ValidationError::new(format!("design.{}", e.field), e.rule)
+}
+
+/// Prefixes the field of a flight check's validation error with its place in a request body: a
+/// scenario's under `scenario.`, a characteristic's limit the rocket cannot fly at
+/// ([`crate::dispersion::limits`]) under `design.`, since that is where the design enters.
+pub(crate) fn in_request(e: ValidationError) -> ValidationError {
+    if e.field.starts_with("characteristics") { in_design(e) } else { in_scenario(e) }
+}
+
 /// An evaluation as a client posts it.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -38,14 +38,16 @@ impl Planner {
         let (linear, planned) = match body.method {
             Method::MonteCarlo => (None, plan(&list, spreads, &check_plans(&list))),
             Method::Linear => {
-                // Some 33 flights for the reference rocket: tens of milliseconds, off the async threads.
-                let rocket = std::sync::Arc::new(crate::rocket::Rocket::new(design.clone())?);
+                // Some 49 flights for the reference rocket (16 of them at the limits): tens of
+                // milliseconds, off the async threads.
+                let rocket = std::sync::Arc::new(crate::rocket::Rocket::new(design.clone()).map_err(super::requests::in_design)?);
                 let (scenario, opts) = (body.scenario.clone(), crate::flight::FlightOptions::default());
                 let lin = tokio::task::spawn_blocking(move || build_linear(rocket, &scenario, &opts, LinearOptions::default()))
                     .await?
                     .map_err(|e| {
                         PlanningError::Invalid(match e.as_validation() {
-                            Some(v) => crate::planning::requests::in_scenario(v),
+                            // A scenario's field, or a limit the rocket cannot fly at.
+                            Some(v) => crate::planning::requests::in_request(v),
                             // A perturbed flight failed (a design that tumbles at 3σ, say): the
                             // request cannot be served this way, and says which way can.
                             None => ValidationError::new(

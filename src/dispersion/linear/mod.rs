@@ -180,7 +180,7 @@ fn fly_point(p: &Prepared, list: &[Input], pt: Point) -> Result<[f64; 2], Evalua
         Target::Other(4) => imp.impulse_fraction = x_si,
         Target::Other(k) => launch[k] = x_si,
     }
-    let (range_m, drift_m, _) = p.monte_carlo().fly_perturbed(&imp, launch).map_err(EvaluationError::Flight)?;
+    let (range_m, drift_m, _) = p.monte_carlo().fly_perturbed(&imp, launch).map_err(EvaluationError::Perturbed)?;
     Ok([range_m, drift_m])
 }
 
@@ -212,8 +212,10 @@ impl Default for LinearOptions {
 }
 
 /// Builds the linear surface of `rocket` in `scenario`: the ideal flight (which lays the launcher
-/// for a target range), ±σ flights per input (at φ = 0° and 90° for a vector kind: 4N + 1 flights at
-/// most), and the ±3σ flights of the check. The flights run on rayon's pool.
+/// for a target range), the flights at each characteristic's limits ([`super::limits`]: a design
+/// the rocket cannot fly at is refused, naming the limit), ±σ flights per input (at φ = 0° and 90°
+/// for a vector kind: 4N + 1 flights at most), and the ±3σ flights of the check. The flights run on
+/// rayon's pool.
 pub fn build_linear(
     rocket: Arc<Rocket>,
     scenario: &Scenario,
@@ -223,6 +225,9 @@ pub fn build_linear(
     let perfect = QualityMix::uniform(&rocket.characteristics, crate::quality::Quality::Perfect);
     let request = EvaluationRequest { scenario: scenario.clone(), mix: perfect, samples: MIN_SAMPLES, seed: 1 };
     let prepared = Prepared::new(rocket.clone(), request, *opts)?;
+    // Limits the rocket cannot fly at are the design's to fix, and named; the ±3σ flights below
+    // reach beyond them.
+    prepared.fly_limits()?;
     let ideal = prepared.ideal();
     let f0 = [ideal.range_m, ideal.drift_m];
     let list = inputs(&rocket, scenario);

@@ -425,7 +425,8 @@ pub struct CheckedSurface {
 
 /// Flies the runs of [`plan`] (the baseline when the scenario has other dispersions, the
 /// single-error ones, then the checks; none to fit without checking) for `rocket` in `scenario`,
-/// `samples` rockets each with one seed (common random numbers), and fits the surface.
+/// `samples` rockets each with one seed (common random numbers), and fits the surface, once the
+/// rocket has flown at each characteristic's limits ([`super::limits`]).
 /// `progress(runs done, runs total)`.
 pub fn build(
     rocket: &Rocket,
@@ -437,6 +438,8 @@ pub fn build(
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<CheckedSurface, EvaluationError> {
     let list = &rocket.characteristics;
+    // Before the runs: a limit the rocket cannot fly at is named, not met in a sample.
+    super::limits::fly_limits(std::sync::Arc::new(rocket.clone()), scenario, opts)?;
     let plan = plan(list, !scenario.dispersions.is_none(), checks);
     let cancel = AtomicBool::new(false);
     let mut runs = Vec::with_capacity(plan.len());
