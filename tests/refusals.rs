@@ -2,7 +2,9 @@
 //! (422, no job queued) and at the CLI (exit 1, one line): characteristic names that are unknown,
 //! missing or given twice, a unit the kind cannot have, and designs that cannot fly (parts outside
 //! the body, a reference diameter that is not the body's, static instability, anti-damping, a tube
-//! longer than the motor can push the rocket along, a target beyond the maximum range).
+//! longer than the motor can push the rocket along, a target beyond the maximum range), limits past
+//! their kind's bound (a ±1e6° thrust tilt, a ±99 % impulse, a ±10 000 mm offset), and a limit
+//! within its bound that the rocket cannot fly at.
 
 use std::process::Command;
 
@@ -23,6 +25,54 @@ fn part<'a>(d: &'a mut Value, name: &str) -> &'a mut Value {
     d["parts"].as_array_mut().unwrap().iter_mut().find(|p| p["name"] == name).unwrap()
 }
 
+/// The reference design with `c` as a fifth characteristic.
+fn with_fifth(c: Value) -> Value {
+    design(|d| d["characteristics"].as_array_mut().unwrap().push(c.clone()))
+}
+
+fn impulse(half_width_percent: f64) -> Value {
+    json!({ "name": "impulse", "label": "total impulse", "kind": "impulse", "unit": "percent", "lsl": -half_width_percent, "usl": half_width_percent })
+}
+
+/// Limits past their kind's bound: (what, design, the field, the bound as the refusal states it).
+fn past_bounds() -> Vec<(&'static str, Value, &'static str, &'static str)> {
+    vec![
+        (
+            "a thrust tilt of ±1e6°",
+            design(|d| {
+                d["characteristics"][3]["lsl"] = json!(-1e6);
+                d["characteristics"][3]["usl"] = json!(1e6);
+            }),
+            "characteristics[3].usl",
+            "±2 deg",
+        ),
+        ("an impulse of ±99 %", with_fifth(impulse(99.0)), "characteristics[4].usl", "±20 percent"),
+        (
+            "a part offset of ±10 000 mm",
+            with_fifth(
+                json!({ "name": "motor_offset", "label": "motor case off the axis", "kind": "part_offset", "parts": ["motor_case"], "unit": "mm", "lsl": -10000.0, "usl": 10000.0 }),
+            ),
+            "characteristics[4].usl",
+            "±20 mm",
+        ),
+    ]
+}
+
+/// A limit within its bound that the rocket cannot fly at: a motor that lifts the rocket out of its
+/// tube laid at 32° (its thrust is 0.8 of its weight at ignition), and not with 15 % less impulse
+/// (the bound is 20 %). No such case was found for the CLI, which lays the launcher for a range:
+/// the aiming flies the ideal rocket at 40°, and a motor that lifts it there lifts it with 20 % less
+/// at any elevation below 31° (0.8·sin 40° = sin 31°), while a weak motor's range peaks near 22°, so
+/// a range is laid low. The library test of the same rocket stands for it there
+/// (`dispersion::limits`).
+fn weak_motor() -> Value {
+    let mut d = with_fifth(impulse(15.0));
+    d["motor"]["specific_impulse_m_s"] = json!(40.0);
+    d
+}
+
+const AT_32_DEG: &str = r#"{"aim": {"qe_deg": 32.0}}"#;
+
 /// (what, design, the field the refusal names).
 fn bad_designs() -> Vec<(&'static str, Value, &'static str)> {
     let neg = |d: &mut Value, key: &str| {
@@ -30,7 +80,7 @@ fn bad_designs() -> Vec<(&'static str, Value, &'static str)> {
             *x = json!(x.as_f64().unwrap().abs());
         }
     };
-    vec![
+    let mut bad = vec![
         ("a unit the kind cannot have", design(|d| d["characteristics"][0]["unit"] = json!("kg")), "characteristics[0].unit"),
         ("a characteristic named twice", design(|d| d["characteristics"][1]["name"] = json!("warhead")), "characteristics[1].name"),
         (
@@ -48,7 +98,9 @@ fn bad_designs() -> Vec<(&'static str, Value, &'static str)> {
         ("anti-damped pitch", design(|d| neg(d, "cmq")), "aerodynamics.cmq[0]"),
         ("anti-damped roll", design(|d| neg(d, "clp")), "aerodynamics.clp[0]"),
         ("a 1000 m tube", design(|d| d["launcher"]["tube_travel_m"] = json!(1000.0)), "launcher.tube_travel_m"),
-    ]
+    ];
+    bad.extend(past_bounds().into_iter().map(|(what, d, field, _)| (what, d, field)));
+    bad
 }
 
 const MIX: &str = "warhead=SQ,warhead_chamber=HQ,propellant=1.4,nozzle=LQ";
@@ -110,12 +162,75 @@ async fn the_api_refuses_each_with_422_and_the_field_and_queues_nothing() {
     for (what, d, field) in bad_designs() {
         expect(what, post("/api/rockets", json!({ "design": d }).to_string()).await, &format!("design.{field}"));
     }
+    // A limit past its bound says the bound.
+    for (what, d, field, bound) in past_bounds() {
+        let (_, v) = post("/api/rockets", json!({ "design": d }).to_string()).await;
+        assert_eq!(v["field"], format!("design.{field}"), "{what}: {v}");
+        assert!(v["detail"].as_str().unwrap().contains(bound), "{what}: {v}");
+    }
     // A target beyond the maximum range.
     let body = json!({ "mix": mix_json(), "scenario": { "aim": { "range_m": 30000.0 } } }).to_string();
     expect("a range beyond the maximum", post("/api/evaluations", body).await, "scenario.aim.range_m");
 
     let jobs: Value = c.get(format!("{base}/api/jobs")).send().await.unwrap().json().await.unwrap();
     assert_eq!(jobs["jobs"].as_array().unwrap().len(), 0, "nothing was queued: {jobs}");
+    let rockets = common::get_json(&c, &format!("{base}/api/rockets")).await;
+    assert_eq!(rockets["rockets"].as_array().unwrap().len(), 0, "no design was stored: {rockets}");
+}
+
+/// The rocket of [`weak_motor`] is a valid design (stored, 201), but an evaluation, a surface of
+/// either method and a goal on it at 32° are refused naming the impulse's lower limit, and nothing
+/// is queued or stored.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_api_refuses_a_limit_the_rocket_cannot_fly_at_and_stores_nothing() {
+    let base = common::start(common::config("refusals", "limits", None)).await;
+    let c = Client::new();
+    let post = |path: &str, body: Value| {
+        let (c, url) = (c.clone(), format!("{base}{path}"));
+        async move {
+            let res = c.post(url).json(&body).send().await.unwrap();
+            let status = res.status();
+            (status, res.json::<Value>().await.unwrap())
+        }
+    };
+    let (status, rocket) = post("/api/rockets", json!({ "design": weak_motor() })).await;
+    assert_eq!(status, StatusCode::CREATED, "the design itself is valid: {rocket}");
+    let (_, table) = post("/api/cost-tables", json!({ "name": "t", "table": common::table(1.165) })).await;
+    let scenario: Value = serde_json::from_str(AT_32_DEG).unwrap();
+    let mut mix = mix_json();
+    mix["impulse"] = json!("SQ");
+    let id = rocket["id"].clone();
+    for (what, path, body) in [
+        ("an evaluation", "/api/evaluations", json!({ "rocket_id": id, "scenario": scenario, "mix": mix })),
+        ("a linear surface", "/api/surfaces", json!({ "rocket_id": id, "scenario": scenario })),
+        ("a Monte Carlo surface", "/api/surfaces", json!({ "rocket_id": id, "scenario": scenario, "method": "monte_carlo" })),
+        (
+            "a goal",
+            "/api/optimisations",
+            json!({ "rocket_id": id, "scenario": scenario, "cost_table_id": table["id"], "target_area_m2": 6e4, "held": { "impulse": "SQ" } }),
+        ),
+    ] {
+        let (status, v) = post(path, body).await;
+        assert_eq!(status, StatusCode::UNPROCESSABLE_ENTITY, "{what}: {v}");
+        assert_eq!(v["field"], "design.characteristics[4].lsl", "{what}: {v}");
+        let detail = v["detail"].as_str().unwrap();
+        assert!(
+            detail.contains("lower limit (-15 percent)") && detail.contains("launch tube") && !detail.contains('\n'),
+            "{what}: {detail}"
+        );
+    }
+    // The same rocket at 20°, where it flies at both limits, is taken: the refusal was the limit's.
+    let (status, v) =
+        post("/api/evaluations", json!({ "rocket_id": id, "scenario": { "aim": { "qe_deg": 20.0 } }, "mix": mix, "samples": 8 })).await;
+    assert!(status.is_success(), "{v}");
+    let jobs = common::get_json(&c, &format!("{base}/api/jobs")).await;
+    assert_eq!(jobs["jobs"].as_array().unwrap().len(), 1, "only the taken evaluation's job: {jobs}");
+    for (path, key, n) in
+        [("/api/evaluations", "evaluations", 1), ("/api/surfaces", "surfaces", 0), ("/api/optimisations", "optimisations", 0)]
+    {
+        let list = common::get_json(&c, &format!("{base}{path}")).await;
+        assert_eq!(list[key].as_array().map(Vec::len), Some(n), "{path}: {list}");
+    }
 }
 
 fn tolplan(args: &[&str]) -> std::process::Output {
@@ -146,6 +261,23 @@ fn the_cli_refuses_each_with_exit_1_and_one_line() {
         let path = dir.join(format!("design{i}.json"));
         std::fs::write(&path, d.to_string()).unwrap();
         refused(what, tolplan(&["evaluate", "--design", path.to_str().unwrap(), "--mix", MIX, "--samples", "8"]), field);
+    }
+    // A limit past its bound, from each command that takes a design, says the bound.
+    for (i, (what, d, field, bound)) in past_bounds().into_iter().enumerate() {
+        let path = dir.join(format!("bound{i}.json"));
+        std::fs::write(&path, d.to_string()).unwrap();
+        let design = path.to_str().unwrap();
+        let table = dir.join("four.json");
+        std::fs::write(&table, common::table(1.165).to_string()).unwrap();
+        for args in [
+            vec!["sensitivities", "--design", design],
+            vec!["trajectory", "--design", design],
+            vec!["optimize", "--design", design, "--cost-table", table.to_str().unwrap(), "--target-area-m2", "60000", "--samples", "8"],
+        ] {
+            let out = tolplan(&args);
+            assert!(String::from_utf8_lossy(&out.stderr).contains(bound), "{what}: {} {:?}", args[0], out);
+            refused(what, out, field);
+        }
     }
     refused("a range beyond the maximum", tolplan(&["evaluate", "--mix", MIX, "--samples", "8", "--range-m", "30000"]), "range");
     // A cost table with a step twice, and one with a step the design does not have.
