@@ -833,7 +833,11 @@ components:
         application/problem+json:
           schema: { $ref: "#/components/schemas/Problem" }
     Invalid:
-      description: The input is well-formed but breaks a rule; `field` names it.
+      description: >
+        The input is well-formed but breaks a rule; `field` names it. Submissions that fly
+        (evaluations, surfaces, goals) are refused this way, with nothing queued or stored, when the
+        ideal rocket cannot fly the scenario or the rocket cannot fly with a characteristic's error
+        at one of its limits (`design.characteristics[i].usl` or `.lsl`).
       content:
         application/problem+json:
           schema: { $ref: "#/components/schemas/Problem" }
@@ -992,8 +996,12 @@ components:
         nose_force: { type: boolean }
         fin: { type: integer, minimum: 0 }
         unit: { type: string, enum: [deg, mm, kg, percent] }
-        lsl: { type: number }
-        usl: { type: number }
+        lsl:
+          type: number
+          description: "Lower specification limit, in unit. Each limit lies within its kind's bound of the nominal (part_tilt 5 deg, thrust_tilt 2 deg, part_offset 20 mm, part_mass 50 % of the part's mass, fin_cant and fin_tilt 3 deg, impulse 20 %), else the design is refused (422, field design.characteristics[i].lsl or .usl); and when an evaluation, surface or goal is submitted the rocket must fly with this error alone at each limit in its scenario, else it is refused the same way, with the flight's reason."
+        usl:
+          type: number
+          description: "Upper specification limit, in unit; the same rules as lsl."
         nominal: { type: number }
     CharacteristicReport:
       type: object
