@@ -1,11 +1,11 @@
 //! Why an evaluation failed, and which of those failures are the caller's.
 
-use super::limits::LimitFailure;
 use super::runner::McError;
 use super::stats::StatsError;
-use crate::error::ValidationError;
+use crate::error::{Shown, ValidationError};
 use crate::flight::scenario::MIN_QE_DEG;
 use crate::flight::{AimError, FlightError};
+use crate::rocket::Unit;
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum EvaluationError {
@@ -72,6 +72,84 @@ impl EvaluationError {
             | EvaluationError::Stats(_)
             | EvaluationError::SampleCount { .. } => None,
         }
+    }
+}
+
+// The failure of a flight at a limit ([`super::limits`]), kept here so that the error does not
+// import the module that flies.
+
+/// Which specification limit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Side {
+    Upper,
+    Lower,
+}
+
+impl Side {
+    /// The limit's field in a characteristic.
+    pub fn field(self) -> &'static str {
+        match self {
+            Side::Upper => "usl",
+            Side::Lower => "lsl",
+        }
+    }
+
+    fn words(self) -> &'static str {
+        match self {
+            Side::Upper => "upper",
+            Side::Lower => "lower",
+        }
+    }
+}
+
+/// Why the rocket at a limit cannot fly.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum Failure {
+    /// The flight model's own failure (stuck in the tube, no impact, the integration).
+    #[error("{0}")]
+    Flight(FlightError),
+    /// The flight ended with an impact that is not a point on the ground.
+    #[error("its impact is not a finite point (range {range_m} m, drift {drift_m} m)")]
+    NonFinite { range_m: f64, drift_m: f64 },
+}
+
+/// The rocket with one characteristic's error at a limit, which cannot fly.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{}: {}", self.field(), self.rule())]
+pub struct LimitFailure {
+    /// The characteristic's index in the design.
+    pub characteristic: usize,
+    pub name: String,
+    pub side: Side,
+    /// The limit, in `unit`.
+    pub limit: f64,
+    pub unit: Unit,
+    /// A vector kind's roll angle φ, degrees.
+    pub phi_deg: Option<f64>,
+    pub failure: Failure,
+}
+
+impl LimitFailure {
+    /// The field of the design it names: `characteristics[i].usl` or `.lsl`.
+    pub fn field(&self) -> String {
+        format!("characteristics[{}].{}", self.characteristic, self.side.field())
+    }
+
+    /// The rule, in words.
+    pub fn rule(&self) -> String {
+        let roll = self.phi_deg.map_or(String::new(), |phi| format!(" at roll angle {phi}°"));
+        format!(
+            "the ideal rocket flies, but not with {:?}'s error at its {} limit ({} {}{roll}): {}; narrow the limits or change the design",
+            self.name,
+            self.side.words(),
+            Shown(self.limit),
+            self.unit.as_str(),
+            self.failure
+        )
+    }
+
+    pub fn as_validation(&self) -> ValidationError {
+        ValidationError::new(self.field(), self.rule())
     }
 }
 

@@ -17,99 +17,25 @@
 //! Cost, measured in release on a 2-core machine shared with other builds (load 8): the reference
 //! rocket's 16 flights take 29–34 ms, the eight-characteristic example's 24 flights 41–50 ms (the
 //! launcher is laid anyway, 6 ms for the reference at 13.7 km). A 1000-rocket evaluation flies
-//! 1000 such flights; the linear surface 33 for the reference.
+//! 1000 such flights, the linear surface's derivatives and check 32 more for the reference.
 //!
 //! What it does not promise: a run draws errors beyond the limits too (a step at low quality, Cp
 //! 0.8335, makes 1.2 % of its parts outside them), and all the errors at once, so a rocket that
-//! flies at each limit may still fail in a run; it catches limits no rocket of the design can fly
-//! at, which [`crate::rocket::Kind::max_abs_limit`] bounds from the other side.
+//! flies at each limit may still fail in a run; it catches the limits the rocket cannot fly at even
+//! with that error alone, while [`crate::rocket::Kind::max_abs_limit`] bounds every limit from above
+//! whatever the rocket.
 
 use std::sync::Arc;
 
 use rayon::prelude::*;
 
 use super::error::EvaluationError;
+pub use super::error::{Failure, LimitFailure, Side};
 use super::pipeline::Prepared;
 use super::request::{EvaluationRequest, MIN_SAMPLES};
-use crate::error::{Shown, ValidationError};
-use crate::flight::{FlightError, FlightOptions, Scenario};
+use crate::flight::{FlightOptions, Scenario};
 use crate::quality::{Quality, QualityMix};
-use crate::rocket::{ErrorValue, Imperfections, Misalignment, Rocket, Unit};
-
-/// Which specification limit.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Side {
-    Upper,
-    Lower,
-}
-
-impl Side {
-    /// The limit's field in a characteristic.
-    pub fn field(self) -> &'static str {
-        match self {
-            Side::Upper => "usl",
-            Side::Lower => "lsl",
-        }
-    }
-
-    fn words(self) -> &'static str {
-        match self {
-            Side::Upper => "upper",
-            Side::Lower => "lower",
-        }
-    }
-}
-
-/// Why the rocket at a limit cannot fly.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum Failure {
-    /// The flight model's own failure (stuck in the tube, no impact, the integration).
-    #[error("{0}")]
-    Flight(FlightError),
-    /// The flight ended with an impact that is not a point on the ground.
-    #[error("its impact is not a finite point (range {range_m} m, drift {drift_m} m)")]
-    NonFinite { range_m: f64, drift_m: f64 },
-}
-
-/// The rocket with one characteristic's error at a limit, which cannot fly.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{}: {}", self.field(), self.rule())]
-pub struct LimitFailure {
-    /// The characteristic's index in the design.
-    pub characteristic: usize,
-    pub name: String,
-    pub side: Side,
-    /// The limit, in `unit`.
-    pub limit: f64,
-    pub unit: Unit,
-    /// A vector kind's roll angle φ, degrees.
-    pub phi_deg: Option<f64>,
-    pub failure: Failure,
-}
-
-impl LimitFailure {
-    /// The field of the design it names: `characteristics[i].usl` or `.lsl`.
-    pub fn field(&self) -> String {
-        format!("characteristics[{}].{}", self.characteristic, self.side.field())
-    }
-
-    /// The rule, in words.
-    pub fn rule(&self) -> String {
-        let roll = self.phi_deg.map_or(String::new(), |phi| format!(" at roll angle {phi}°"));
-        format!(
-            "the ideal rocket flies, but not with {:?}'s error at its {} limit ({} {}{roll}): {}; narrow the limits or change the design",
-            self.name,
-            self.side.words(),
-            Shown(self.limit),
-            self.unit.as_str(),
-            self.failure
-        )
-    }
-
-    pub fn as_validation(&self) -> ValidationError {
-        ValidationError::new(self.field(), self.rule())
-    }
-}
+use crate::rocket::{ErrorValue, Imperfections, Misalignment, Rocket};
 
 /// One flight at a limit: characteristic `k` at `side`, at `phi_deg` for a vector kind.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -195,6 +121,7 @@ pub fn fly_limits(rocket: Arc<Rocket>, scenario: &Scenario, opts: &FlightOptions
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::rocket::Unit;
 
     #[test]
     fn vector_kinds_fly_four_points_and_scalars_two_in_the_reported_order() {
