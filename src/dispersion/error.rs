@@ -2,9 +2,10 @@
 
 use super::runner::McError;
 use super::stats::StatsError;
-use crate::error::ValidationError;
+use crate::error::{Shown, ValidationError};
 use crate::flight::scenario::MIN_QE_DEG;
 use crate::flight::{AimError, FlightError};
+use crate::rocket::Unit;
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum EvaluationError {
@@ -20,6 +21,15 @@ pub enum EvaluationError {
     /// failures belong to the aiming: [`EvaluationError::Aim`].)
     #[error("the flight at the laid elevation failed: {0}")]
     Flight(FlightError),
+    /// The ideal rocket flies but not with a characteristic's error at one of its limits
+    /// ([`super::limits`]).
+    #[error(transparent)]
+    AtLimit(Box<LimitFailure>),
+    /// The flight of a rocket given its errors failed: one of the linear surface's perturbed
+    /// flights (at 3σ of low quality, beyond the limits), or [`super::Prepared::fly`]'s. Not the
+    /// ideal rocket's, nor its elevation's.
+    #[error("the flight of a perturbed rocket failed: {0}")]
+    Perturbed(FlightError),
     /// A sample's flight failed, or the run was cancelled.
     #[error(transparent)]
     MonteCarlo(#[from] McError),
@@ -32,8 +42,10 @@ pub enum EvaluationError {
 
 impl EvaluationError {
     /// What is the caller's fault, as the field and the rule it broke: an invalid request, a target
-    /// range out of the rocket's reach in the scenario (`aim.range_m`), or an elevation at which the
-    /// ideal rocket cannot fly (`aim.qe_deg`). `None` for a failure of the model or of the run.
+    /// range out of the rocket's reach in the scenario (`aim.range_m`), an elevation at which the
+    /// ideal rocket cannot fly (`aim.qe_deg`), or a limit the rocket cannot fly at
+    /// (`characteristics[i].usl`, a field of the design). `None` for a failure of the model or of
+    /// the run.
     pub fn as_validation(&self) -> Option<ValidationError> {
         match self {
             EvaluationError::Invalid(e) => Some(e.clone()),
@@ -53,10 +65,91 @@ impl EvaluationError {
             EvaluationError::Flight(e) => {
                 Some(ValidationError::new("aim.qe_deg", format!("the ideal rocket cannot fly at this elevation: {e}")))
             }
-            EvaluationError::Aim(_) | EvaluationError::MonteCarlo(_) | EvaluationError::Stats(_) | EvaluationError::SampleCount { .. } => {
-                None
-            }
+            EvaluationError::AtLimit(f) => Some(f.as_validation()),
+            EvaluationError::Aim(_)
+            | EvaluationError::Perturbed(_)
+            | EvaluationError::MonteCarlo(_)
+            | EvaluationError::Stats(_)
+            | EvaluationError::SampleCount { .. } => None,
         }
+    }
+}
+
+// The failure of a flight at a limit ([`super::limits`]), kept here so that the error does not
+// import the module that flies.
+
+/// Which specification limit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Side {
+    Upper,
+    Lower,
+}
+
+impl Side {
+    /// The limit's field in a characteristic.
+    pub fn field(self) -> &'static str {
+        match self {
+            Side::Upper => "usl",
+            Side::Lower => "lsl",
+        }
+    }
+
+    fn words(self) -> &'static str {
+        match self {
+            Side::Upper => "upper",
+            Side::Lower => "lower",
+        }
+    }
+}
+
+/// Why the rocket at a limit cannot fly.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum Failure {
+    /// The flight model's own failure (stuck in the tube, no impact, the integration).
+    #[error("{0}")]
+    Flight(FlightError),
+    /// The flight ended with an impact that is not a point on the ground.
+    #[error("its impact is not a finite point (range {range_m} m, drift {drift_m} m)")]
+    NonFinite { range_m: f64, drift_m: f64 },
+}
+
+/// The rocket with one characteristic's error at a limit, which cannot fly.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{}: {}", self.field(), self.rule())]
+pub struct LimitFailure {
+    /// The characteristic's index in the design.
+    pub characteristic: usize,
+    pub name: String,
+    pub side: Side,
+    /// The limit, in `unit`.
+    pub limit: f64,
+    pub unit: Unit,
+    /// A vector kind's roll angle φ, degrees.
+    pub phi_deg: Option<f64>,
+    pub failure: Failure,
+}
+
+impl LimitFailure {
+    /// The field of the design it names: `characteristics[i].usl` or `.lsl`.
+    pub fn field(&self) -> String {
+        format!("characteristics[{}].{}", self.characteristic, self.side.field())
+    }
+
+    /// The rule, in words.
+    pub fn rule(&self) -> String {
+        let roll = self.phi_deg.map_or(String::new(), |phi| format!(" at roll angle {phi}°"));
+        format!(
+            "the ideal rocket flies, but not with {:?}'s error at its {} limit ({} {}{roll}): {}; narrow the limits or change the design",
+            self.name,
+            self.side.words(),
+            Shown(self.limit),
+            self.unit.as_str(),
+            self.failure
+        )
+    }
+
+    pub fn as_validation(&self) -> ValidationError {
+        ValidationError::new(self.field(), self.rule())
     }
 }
 
@@ -84,6 +177,7 @@ mod tests {
         for e in [
             EvaluationError::Aim(AimError::NoConvergence),
             EvaluationError::Aim(AimError::Flight(FlightError::StuckInTube)),
+            EvaluationError::Perturbed(FlightError::StuckInTube),
             EvaluationError::MonteCarlo(McError::Cancelled),
             EvaluationError::MonteCarlo(McError::Flight { sample: 3, error: FlightError::NoImpact(300.0) }),
             EvaluationError::Stats(StatsError::NonFinite),
