@@ -1001,7 +1001,7 @@ components:
         unit: { type: string, enum: [deg, mm, kg, percent] }
         lsl:
           type: number
-          description: "Lower specification limit, in unit. Each limit lies within its kind's bound of the nominal (part_tilt 5 deg, thrust_tilt 2 deg, part_offset 20 mm, part_mass 50 % of the part's mass, fin_cant and fin_tilt 3 deg, impulse 20 %), else the design is refused (422, field design.characteristics[i].lsl or .usl); and when an evaluation, surface or goal is submitted the rocket must fly with this error alone at each limit in its scenario, else it is refused the same way, with the flight's reason."
+          description: "Lower specification limit, in unit. Each limit lies within its kind's bound of the nominal (part_tilt 5 deg, thrust_tilt 5 deg, thrust_offset 5 mm, part_offset 20 mm, part_mass 50 % of the part's mass, fin_cant and fin_tilt 3 deg, impulse 20 %), else the design is refused (422, field design.characteristics[i].lsl or .usl); and when an evaluation, surface or goal is submitted the rocket must fly with this error alone at each limit in its scenario, else it is refused the same way, with the flight's reason."
         usl:
           type: number
           description: "Upper specification limit, in unit; the same rules as lsl."

@@ -45,7 +45,7 @@ fn past_bounds() -> Vec<(&'static str, Value, &'static str, &'static str)> {
                 d["characteristics"][3]["usl"] = json!(1e6);
             }),
             "characteristics[3].usl",
-            "±2 deg",
+            "±5 deg",
         ),
         ("an impulse of ±99 %", with_fifth(impulse(99.0)), "characteristics[4].usl", "±20 percent"),
         (
