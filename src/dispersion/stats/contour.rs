@@ -112,7 +112,7 @@ pub fn quantile(v: &mut [f64], p: f64) -> f64 {
 fn area_of(n: usize, at: impl Fn(usize) -> (f64, f64) + Copy) -> Option<(f64, f64)> {
     let shape = Shape::of((0..n).map(at));
     let det = shape.det();
-    if !(det > 0.0) {
+    if det.is_nan() || det <= 0.0 {
         return None;
     }
     let nf = n as f64;

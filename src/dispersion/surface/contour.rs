@@ -89,7 +89,7 @@ impl Surface {
         let (vr, vd) = self.variances(&s);
         let sigma = [vr, vd, self.covariance(&s)];
         let det = sigma[0] * sigma[1] - sigma[2] * sigma[2];
-        if !(det > 0.0) {
+        if det.is_nan() || det <= 0.0 {
             return ModelContours { radius2: crate::dispersion::stats::chi2_2_95(), paper_share: 1.0, share_ci95: [ELLIPSE_SHARE; 2] };
         }
         let root_g = sqrt_psd(g);
