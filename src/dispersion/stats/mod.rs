@@ -43,15 +43,6 @@ pub enum StatisticsVersion {
 /// The statistics this build computes.
 pub const STATISTICS_VERSION: StatisticsVersion = StatisticsVersion::V2;
 
-impl StatisticsVersion {
-    pub fn as_str(self) -> &'static str {
-        match self {
-            StatisticsVersion::V1 => "tolplan-stats-1",
-            StatisticsVersion::V2 => "tolplan-stats-2",
-        }
-    }
-}
-
 /// Largest sample for which the Shapiro–Wilk test (Royston's approximation) is computed.
 pub const SHAPIRO_WILK_MAX_N: usize = 5000;
 

@@ -22,7 +22,7 @@ mod contour;
 mod nnls;
 mod role;
 
-pub use contour::{MODEL_DRAWS, ModelContours};
+pub use contour::ModelContours;
 pub use role::{RunRole, generic_checks, plan, single_error_mix};
 
 use std::sync::atomic::AtomicBool;
