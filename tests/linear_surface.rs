@@ -112,8 +112,12 @@ async fn a_surface_wrong_by_ten_percent_is_corrected_by_its_confirming_runs() {
     let base = common::start(config).await;
     let c = Client::new();
     let tid = new_table(&c, &base).await;
-    let post =
-        |target: f64| c.post(format!("{base}/api/optimisations")).json(&json!({"cost_table_id": tid, "target_area_m2": target})).send();
+    // 4000 confirming rockets: the area's one-sided 95 % bounds are about ±3.6 % there (from the
+    // impacts' own kurtosis), so a miss of some 11 % is shown beyond the run's sampling error; at
+    // 1000 rockets (±7 %) it may not be, and then rightly nothing is corrected.
+    let post = |target: f64| {
+        c.post(format!("{base}/api/optimisations")).json(&json!({"cost_table_id": tid, "target_area_m2": target, "samples": 4000})).send()
+    };
     // A target just above a mix on the trade-off curve, so that the optimistic surface chooses a mix
     // whose true area is about 11 % over the target (a target far from any mix would hide the error).
     let probe: Value = post(60000.0).await.unwrap().json().await.unwrap();

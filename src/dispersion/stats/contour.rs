@@ -126,7 +126,7 @@ fn area_of(n: usize, at: impl Fn(usize) -> (f64, f64) + Copy) -> Option<(f64, f6
     // A resample of a handful of impacts can leave a point that the others cannot place (its
     // leave-one-out distance is infinite): no area then.
     let area = std::f64::consts::PI * q * det.sqrt();
-    area.is_finite().then_some((area, q))
+    (area.is_finite() && area > 0.0).then_some((area, q))
 }
 
 /// The share of the points `at(i)`, i < n, inside their own paper's ellipse: semi-axes `k` times
@@ -188,7 +188,7 @@ pub fn ellipse95(x: &[f64], y: &[f64], k: f64, z: f64) -> Ellipse95 {
             paper_share_ci95,
         };
     };
-    let logs: Vec<f64> = replicates.iter().filter_map(|r| r.0).collect();
+    let logs: Vec<f64> = replicates.iter().filter_map(|r| r.0).filter(|l| l.is_finite()).collect();
     let log_sd = sd_of(&logs);
     // The k-th order statistic that the 0.95 quantile is (rounded to the nearer).
     let order = ((n - 1) as f64 * ELLIPSE_SHARE).round() as usize + 1;

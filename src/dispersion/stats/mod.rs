@@ -291,11 +291,14 @@ mod tests {
             assert!(v.is_finite(), "{d:?}");
         }
         // The bootstrap of a handful of impacts meets resamples with no area: still finite numbers,
-        // so the summary stores as JSON (a NaN would not read back). Six impacts of a real run
-        // gave NaN before resamples without an area were left out.
-        for n in 4..12 {
-            let x: Vec<f64> = (0..n).map(|i| (i as f64 * 2.3).sin() * 100.0).collect();
-            let y: Vec<f64> = (0..n).map(|i| (i as f64 * 1.1).cos() * 60.0).collect();
+        // so the summary stores as JSON (a NaN is written as null and would not read back: a 500
+        // on every list that holds it). Four and six impacts of real runs gave NaN before resamples
+        // without an area were left out; here 300 random sets of each size from 4 to 11.
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(9);
+        for (n, _) in (4..12).flat_map(|n| (0..300).map(move |k| (n, k))) {
+            let x: Vec<f64> = (0..n).map(|_| 13_700.0 + 100.0 * rng.random::<f64>()).collect();
+            let y: Vec<f64> = (0..n).map(|_| 60.0 * rng.random::<f64>()).collect();
             let d = dispersion(&x, &y).unwrap();
             let all = [d.ellipse95_area_m2, d.ellipse95_log_sd, d.ellipse95_radius2, d.area_share, d.area_log_sd];
             for v in all.iter().chain(&d.ellipse95_area_ci95_m2).chain(&d.ellipse95_share_ci95).chain(&d.area_share_ci95) {
