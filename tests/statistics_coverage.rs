@@ -277,6 +277,17 @@ fn the_95_ellipse_holds_95_percent_of_a_20000_rocket_run() {
     let slack = 1.96 * (0.95f64 * 0.05 / 20_000.0).sqrt();
     let mut failures = Vec::new();
     for name in FIXTURES {
+        // The share held must lie in the stated interval, widened by the 20 000's own half-width.
+        let judge = |what: &str, held: f64, [lo, hi]: [f64; 2], failures: &mut Vec<String>| {
+            if !(lo - slack <= held && held <= hi + slack) {
+                failures.push(format!(
+                    "{name}: {what} 95 % ellipse holds {:.2} %, outside [{:.2}, {:.2}] %",
+                    100.0 * held,
+                    100.0 * (lo - slack),
+                    100.0 * (hi + slack)
+                ));
+            }
+        };
         let f = fixture(name);
         let (test_r, test_d) = (&f.range_m[1000..21_000], &f.drift_m[1000..21_000]);
         let d = dispersion(&f.range_m[..1000], &f.drift_m[..1000]).unwrap();
@@ -291,19 +302,16 @@ fn the_95_ellipse_holds_95_percent_of_a_20000_rocket_run() {
             100.0 * hi,
             100.0 * normal
         );
-        if !(lo - slack <= mc && mc <= hi + slack) {
-            failures.push(format!(
-                "{name}: the Monte Carlo 95 % ellipse holds {:.2} %, outside [{:.2}, {:.2}] %",
-                100.0 * mc,
-                100.0 * (lo - slack),
-                100.0 * (hi + slack)
-            ));
-        }
+        judge("the Monte Carlo", mc, d.ellipse95_share_ci95, &mut failures);
 
         let p = f.prepared();
-        let rocket = Arc::new(Rocket::new(f.design.clone()).unwrap());
-        let lin = tolplan::dispersion::linear::build_linear(rocket, &p.request().scenario, &FlightOptions::default(), Default::default())
-            .unwrap();
+        let lin = tolplan::dispersion::linear::build_linear(
+            Arc::new(p.rocket().clone()),
+            &p.request().scenario,
+            &FlightOptions::default(),
+            Default::default(),
+        )
+        .unwrap();
         let s = &lin.surface;
         let c = s.contours(&f.mix);
         let rms = tolplan::dispersion::surface::rms_errors(&s.characteristics, &f.mix);
@@ -321,14 +329,7 @@ fn the_95_ellipse_holds_95_percent_of_a_20000_rocket_run() {
             100.0 * lo,
             100.0 * hi
         );
-        if !(lo - slack <= held && held <= hi + slack) {
-            failures.push(format!(
-                "{name}: the linear prediction's 95 % ellipse holds {:.2} %, outside [{:.2}, {:.2}] %",
-                100.0 * held,
-                100.0 * (lo - slack),
-                100.0 * (hi + slack)
-            ));
-        }
+        judge("the linear prediction's", held, c.share_ci95, &mut failures);
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }

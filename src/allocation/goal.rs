@@ -12,7 +12,7 @@ use super::problem::{Choice, Level, Mix, Problem, Term};
 use super::search::{Certificate, Options};
 use crate::cost::CostTable;
 use crate::dispersion::stats::{Z_975, chi2_2_95, prediction_factor};
-use crate::dispersion::surface::{Contribution, Method, Surface, rms_errors};
+use crate::dispersion::surface::{Contribution, Method, ModelContours, Surface, rms_errors};
 use crate::error::{ValidationError, invalid};
 use crate::quality::{Centring, Quality, QualityMix, QualitySpec};
 use crate::rocket::Characteristic;
@@ -456,10 +456,9 @@ fn named(p: &Problem, table: &CostTable, mix: &Mix) -> NamedMix {
 /// the optimiser holds it to √(Var_r·Var_d), the bound at zero correlation, which keeps the
 /// constraint a posynomial and costs at most the factor 1/√(1 − ρ²) of area (1.00001 at the
 /// reference rocket's predicted ρ of 0.0052).
-fn predicted(surface: &Surface, mix: &QualityMix) -> Predicted {
+fn predicted(surface: &Surface, mix: &QualityMix, contours: ModelContours) -> Predicted {
     let (vr, vd, _) = surface.predict(mix);
     let cov = surface.covariance(&rms_errors(&surface.characteristics, mix));
-    let contours = surface.contours(mix);
     let spread = (Z_975 * surface.log_area_sd()).exp();
     let paper = area_factor(AreaKind::Paper, surface.n, contours.radius2) * (vr * vd).sqrt();
     let ellipse = area_factor(AreaKind::Ellipse95, surface.n, contours.radius2) * (vr * vd - cov * cov).max(0.0).sqrt();
@@ -492,16 +491,17 @@ pub fn tradeoff(surface: &Surface, table: &CostTable, kind: AreaKind, held: &Qua
                 .iter()
                 .map(|s| (0..s.levels.len()).min_by(|&a, &b| s.levels[a].cost.total_cmp(&s.levels[b].cost)).unwrap_or(0))
                 .collect();
-            surface.contours(&whole_mix(&first, table, &cheapest, held)).radius2
+            let (named, cpk) = named_with_cpk(&first, table, &cheapest);
+            surface.contours(&whole_mix(&named, &cpk, held)).radius2
         }
     };
     let p = problem(surface, table, &goal, radius2)?;
     Ok(super::exhaustive::tradeoff(&p).map(|t| t.iter().map(|pt| named(&p, table, &pt.mix)).collect()))
 }
 
-/// The whole mix of `mix` (the table's levels by their Cp and Cpk) with the held qualities.
-fn whole_mix(p: &Problem, table: &CostTable, mix: &Mix, held: &QualityMix) -> QualityMix {
-    let (named, cpk) = named_with_cpk(p, table, mix);
+/// The whole mix of a named mix (the table's levels by their Cp, and the Cpk of those off centre)
+/// with the held qualities.
+fn whole_mix(named: &NamedMix, cpk: &BTreeMap<String, f64>, held: &QualityMix) -> QualityMix {
     let mut whole = held.clone();
     for (name, cp) in &named.cp {
         let centring = cpk.get(name).map_or(Centring::Centred, |k| Centring::Cpk(*k));
@@ -513,39 +513,45 @@ fn whole_mix(p: &Problem, table: &CostTable, mix: &Mix, held: &QualityMix) -> Qu
 /// Most solves of a goal on the 95 % ellipse while its squared radius settles.
 const RADIUS_ROUNDS: usize = 4;
 
+/// What [`settled`] gives: the problem, its plan, the q it was solved at, and the chosen mix's
+/// contours when they were sampled.
+type Settled = (Problem, Plan, f64, Option<ModelContours>);
+
 /// The problem and its plan. On the 95 % ellipse the area's squared radius q depends on the mix
 /// (how heavy its impacts' tails are), which a geometric programme cannot carry: the goal is solved
-/// at q of the last chosen mix until the choice keeps its own q; if it has not settled in [`RADIUS_ROUNDS`], at the largest q met, which no mix met has exceeded. The
-/// proof is then a proof at that q.
-fn settled(surface: &Surface, table: &CostTable, goal: &GoalSpec) -> Result<(Problem, Plan, f64), ValidationError> {
+/// at q of the last chosen mix until the choice keeps its own q; if it has not settled in
+/// [`RADIUS_ROUNDS`], at the largest q met, which no mix met has exceeded. The proof is then a proof
+/// at that q.
+fn settled(surface: &Surface, table: &CostTable, goal: &GoalSpec) -> Result<Settled, ValidationError> {
     let mut radius2 = chi2_2_95();
     let mut largest = radius2;
     for _ in 0..RADIUS_ROUNDS {
         let p = problem(surface, table, goal, radius2)?;
         let plan = solve(&p, Options::default());
         if goal.area_kind != AreaKind::Ellipse95 {
-            return Ok((p, plan, radius2));
+            return Ok((p, plan, radius2, None));
         }
-        let Some(best) = plan.best.as_ref() else { return Ok((p, plan, radius2)) };
-        let own = surface.contours(&whole_mix(&p, table, &best.mix, &goal.held)).radius2;
-        if (own - radius2).abs() <= 1e-12 * own {
-            return Ok((p, plan, radius2));
+        let Some(best) = plan.best.as_ref() else { return Ok((p, plan, radius2, None)) };
+        let (named, cpk) = named_with_cpk(&p, table, &best.mix);
+        let own = surface.contours(&whole_mix(&named, &cpk, &goal.held));
+        if (own.radius2 - radius2).abs() <= 1e-12 * own.radius2 {
+            return Ok((p, plan, radius2, Some(own)));
         }
-        largest = largest.max(own);
-        radius2 = own;
+        largest = largest.max(own.radius2);
+        radius2 = own.radius2;
     }
     let p = problem(surface, table, goal, largest)?;
     let plan = solve(&p, Options::default());
-    Ok((p, plan, largest))
+    Ok((p, plan, largest, None))
 }
 
 /// Solves a goal on a surface with a cost table.
 pub fn solve_goal(surface: &Surface, table: &CostTable, goal: &GoalSpec) -> Result<Solution, ValidationError> {
-    let (p, plan, radius2) = settled(surface, table, goal)?;
+    let (p, plan, radius2, contours) = settled(surface, table, goal)?;
     let best = plan.best.as_ref().ok_or_else(|| ValidationError::new("steps", "no mix to choose from"))?;
     let (chosen, chosen_cpk) = named_with_cpk(&p, table, &best.mix);
-    let whole = whole_mix(&p, table, &best.mix, &goal.held);
-    let mut pred = predicted(surface, &whole);
+    let whole = whole_mix(&chosen, &chosen_cpk, &goal.held);
+    let mut pred = predicted(surface, &whole, contours.unwrap_or_else(|| surface.contours(&whole)));
     if goal.area_kind == AreaKind::Ellipse95 && pred.ellipse95_radius2 < radius2 {
         // Not settled: the area the target was held to is at the larger radius.
         let scale = radius2 / pred.ellipse95_radius2;

@@ -4,9 +4,10 @@
 //!   rockets: {x : (x − x̄)ᵀ S⁻¹ (x − x̄) ≤ q}, area π·q·√det S, with q the empirical 0.95 quantile of
 //!   the leave-one-out squared Mahalanobis distances (each impact's distance from the mean and
 //!   covariance of the others), so that q is the radius for rockets not in the run: the in-sample
-//!   distances are shorter, and their quantile would leave the ellipse 3.5 % small at n = 250. Normal
-//!   theory takes q = χ²₂(0.95) = 5.99; the impacts' q is 6.5–7.5, because a tilt at a uniform roll
-//!   angle is a heavy-tailed error, and the normal ellipse holds 92–94 % of them.
+//!   distances are shorter, and their quantile left the ellipse 3.5 % small at n = 250 in a synthetic
+//!   sample of the paper's error model. Normal theory takes q = χ²₂(0.95) = 5.99; the impacts' q is
+//!   6.6–7.8, because a tilt at a uniform roll angle is a heavy-tailed error, and the normal ellipse
+//!   holds 91–94 % of them (tests/statistics_coverage.rs).
 //! - Its area's interval comes from a bootstrap of that construction (B = [`BOOTSTRAP_REPLICATES`]
 //!   resamples, ChaCha8 on fixed streams, so it is deterministic given the impacts), as
 //!   area·exp(±z·sd) of the replicates' ln(area). The share of further rockets inside it has the
@@ -80,9 +81,13 @@ impl Shape {
 
     /// (x − x̄)ᵀ S⁻¹ (x − x̄).
     fn distance2(&self, x: f64, y: f64, det: f64) -> f64 {
-        let (dx, dy) = (x - self.mean[0], y - self.mean[1]);
-        (self.cov[1] * dx * dx - 2.0 * self.cov[2] * dx * dy + self.cov[0] * dy * dy) / det
+        mahalanobis2(self.cov, det, x - self.mean[0], y - self.mean[1])
     }
+}
+
+/// dᵀ Σ⁻¹ d for Σ = [a, c; c, b] given as [a, b, c] with its determinant `det`.
+pub fn mahalanobis2(cov: [f64; 3], det: f64, dx: f64, dy: f64) -> f64 {
+    (cov[1] * dx * dx - 2.0 * cov[2] * dx * dy + cov[0] * dy * dy) / det
 }
 
 /// The leave-one-out squared distance from the in-sample one d² (S with the n − 1 divisor): the
@@ -108,9 +113,21 @@ pub fn quantile(v: &mut [f64], p: f64) -> f64 {
     }
 }
 
-/// (area, q) of the 95 % ellipse of the points `at(i)`, i < n; None when they have no area.
-fn area_of(n: usize, at: impl Fn(usize) -> (f64, f64) + Copy) -> Option<(f64, f64)> {
+/// What one set of points gives: (area, q) of its 95 % ellipse (None when it has no area), and
+/// the share of the points inside their own paper's ellipse.
+struct PointSet {
+    ellipse: Option<(f64, f64)>,
+    paper_share: f64,
+}
+
+/// The statistics of the points `at(i)`, i < n, with the paper's ellipse at prediction factor `k`.
+fn point_set(n: usize, k: f64, at: impl Fn(usize) -> (f64, f64) + Copy) -> PointSet {
     let shape = Shape::of((0..n).map(at));
+    PointSet { ellipse: area_of(&shape, n, at), paper_share: paper_share_of(&shape, n, k, at) }
+}
+
+/// (area, q) of the 95 % ellipse of the points `at(i)`, i < n, of shape `shape`.
+fn area_of(shape: &Shape, n: usize, at: impl Fn(usize) -> (f64, f64) + Copy) -> Option<(f64, f64)> {
     let det = shape.det();
     if det.is_nan() || det <= 0.0 {
         return None;
@@ -132,8 +149,7 @@ fn area_of(n: usize, at: impl Fn(usize) -> (f64, f64) + Copy) -> Option<(f64, f6
 /// The share of the points `at(i)`, i < n, inside their own paper's ellipse: semi-axes `k` times
 /// each coordinate's standard deviation (k the prediction factor), about their mean. A point on the
 /// boundary is inside; with no spread every point is at the centre, inside.
-fn paper_share_of(n: usize, k: f64, at: impl Fn(usize) -> (f64, f64) + Copy) -> f64 {
-    let shape = Shape::of((0..n).map(at));
+fn paper_share_of(shape: &Shape, n: usize, k: f64, at: impl Fn(usize) -> (f64, f64) + Copy) -> f64 {
     let (a2, b2) = (k * k * shape.cov[0], k * k * shape.cov[1]);
     if !(a2 > 0.0 && b2 > 0.0) {
         return 1.0;
@@ -161,23 +177,23 @@ fn sd_of(v: &[f64]) -> f64 {
 /// quantile `z`, and the share inside the paper's ellipse of prediction factor `k`.
 pub fn ellipse95(x: &[f64], y: &[f64], k: f64, z: f64) -> Ellipse95 {
     let n = x.len();
-    let paper_share = paper_share_of(n, k, |i| (x[i], y[i]));
+    let whole = point_set(n, k, |i| (x[i], y[i]));
+    let paper_share = whole.paper_share;
     // Each replicate draws its n indices from its own stream, so the result is the same at any
     // thread count.
-    let replicates: Vec<(Option<f64>, f64)> = (0..BOOTSTRAP_REPLICATES)
+    let replicates: Vec<PointSet> = (0..BOOTSTRAP_REPLICATES)
         .into_par_iter()
         .map(|b| {
             let mut rng = ChaCha8Rng::seed_from_u64(0x746f_6c70_6c61_6e42);
             rng.set_stream(b);
             let idx: Vec<usize> = (0..n).map(|_| rng.random_range(0..n)).collect();
-            let at = |i: usize| (x[idx[i]], y[idx[i]]);
-            (area_of(n, at).map(|(a, _)| a.ln()), paper_share_of(n, k, at))
+            point_set(n, k, |i| (x[idx[i]], y[idx[i]]))
         })
         .collect();
-    let shares: Vec<f64> = replicates.iter().map(|r| r.1).collect();
+    let shares: Vec<f64> = replicates.iter().map(|r| r.paper_share).collect();
     let share_sd = sd_of(&shares);
     let paper_share_ci95 = [(paper_share - z * share_sd).max(0.0), (paper_share + z * share_sd).min(1.0)];
-    let Some((area, q)) = area_of(n, |i| (x[i], y[i])) else {
+    let Some((area, q)) = whole.ellipse else {
         return Ellipse95 {
             area_m2: 0.0,
             area_ci95_m2: [0.0; 2],
@@ -188,7 +204,7 @@ pub fn ellipse95(x: &[f64], y: &[f64], k: f64, z: f64) -> Ellipse95 {
             paper_share_ci95,
         };
     };
-    let logs: Vec<f64> = replicates.iter().filter_map(|r| r.0).filter(|l| l.is_finite()).collect();
+    let logs: Vec<f64> = replicates.iter().filter_map(|r| r.ellipse).map(|(a, _)| a.ln()).collect();
     let log_sd = sd_of(&logs);
     // The k-th order statistic that the 0.95 quantile is (rounded to the nearer).
     let order = ((n - 1) as f64 * ELLIPSE_SHARE).round() as usize + 1;
@@ -270,9 +286,11 @@ mod tests {
     fn the_paper_share_counts_the_boundary() {
         // Four points about the mean (0.5, 0.25): sd 0.5774 and 0.5; at k = 1 two of them lie inside.
         let (x, y) = ([0.0, 1.0, 1.0, 0.0], [0.0, 0.0, 1.0, 0.0]);
-        let share = paper_share_of(4, 1.0, |i| (x[i], y[i]));
+        let at = |i: usize| (x[i], y[i]);
+        let share = paper_share_of(&Shape::of((0..4).map(at)), 4, 1.0, at);
         let inside = (0..4).filter(|&i| (x[i] - 0.5f64).powi(2) / (1.0 / 3.0) + (y[i] - 0.25f64).powi(2) / 0.25 <= 1.0).count();
         assert_eq!(share, inside as f64 / 4.0);
-        assert_eq!(paper_share_of(4, 1.0, |_| (2.0, 3.0)), 1.0);
+        let still = |_| (2.0, 3.0);
+        assert_eq!(paper_share_of(&Shape::of((0..4).map(still)), 4, 1.0, still), 1.0);
     }
 }

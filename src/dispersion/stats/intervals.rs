@@ -1,6 +1,6 @@
 //! Confidence intervals for the spread of the impacts that hold for the impacts we fly, which are
 //! not normal: a tilt of normal size at a uniform roll angle gives a component δ·cos φ with an
-//! excess kurtosis of 1.5, and the impacts' is 0.3–1.7. Normal theory (χ² intervals, the delta
+//! excess kurtosis of 1.5, and the impacts' is 0.4–1.3 in the four 100 000-rocket runs of the tests. Normal theory (χ² intervals, the delta
 //! method with normal fourth moments) is then too narrow by a factor of about √((2 + κ)/2); each
 //! interval here takes the sample's own fourth moments instead. Their coverage against 100 000-rocket
 //! runs is measured in `tests/numerics_coverage.rs` (see docs/statistics.md).
@@ -43,9 +43,7 @@ fn trimmed_mean(x: &[f64]) -> Option<f64> {
 #[derive(Debug, Clone, Copy)]
 pub struct PairMoments {
     pub n: usize,
-    /// Sample variances (n − 1) and correlation.
-    pub var_x: f64,
-    pub var_y: f64,
+    /// The correlation.
     pub rho: f64,
     /// n·Σdx⁴/(Σdx²)², n·Σdy⁴/(Σdy²)², n·Σdx²dy²/(Σdx²·Σdy²).
     pub gamma4_x: f64,
@@ -70,8 +68,6 @@ impl PairMoments {
         }
         PairMoments {
             n: x.len(),
-            var_x: s2x / (n - 1.0),
-            var_y: s2y / (n - 1.0),
             rho: (sxy / (s2x * s2y).sqrt()).clamp(-1.0, 1.0),
             gamma4_x: n * s4x / (s2x * s2x),
             gamma4_y: n * s4y / (s2y * s2y),
@@ -88,13 +84,13 @@ impl PairMoments {
 /// (the exact moments of sample variances), and ln(s_x s_y) is half of it. For a bivariate normal
 /// sample (γ₄ = 3, γ₂₂ = 1 + 2ρ²) this is √((1 + ρ²)/(n − 1)) to O(1/n²), which is
 /// [`log_area_sd_normal`]; the impacts' kurtosis and the dependence of range and drift beyond
-/// their correlation (uncorrelated is not independent: corr(ln s_r, ln s_d) is about 0.2 under the
-/// paper's errors) enter through γ₄ and γ₂₂.
+/// their correlation (uncorrelated is not independent: corr(ln s_r, ln s_d) is 0.07–0.12 over
+/// 250-rocket samples of the test runs, where ρ is under 0.02) enter through γ₄ and γ₂₂.
 ///
 /// ln(s_r s_d) is biased low by about half of Var(ln s_r² + ln s_d²)/4 = this sd² (E ln X ≈ ln EX −
 /// Var X/(2(EX)²) for each sample variance), so the interval is centred there:
 /// area·exp(sd² ± z·sd) ([`log_interval`]). Without the shift the one-sided upper bound covered
-/// 93.1–94.4 % at n = 250 and the lower one 95–96 % (docs/statistics.md).
+/// 93.1–94.4 % and the lower one 94.9–95.9 % at n = 250 and 1000 (docs/statistics.md).
 pub fn log_area_sd(m: &PairMoments) -> f64 {
     let n = m.n as f64;
     let own = |g4: f64| (g4 - (n - 3.0) / (n - 1.0)) / n;
@@ -135,7 +131,7 @@ mod tests {
     fn the_normal_limit_of_the_log_area_sd_is_the_closed_form() {
         // Normal fourth moments: γ₄ = 3, γ₂₂ = 1 + 2ρ².
         for (n, rho) in [(250usize, 0.0), (1000, 0.3), (5000, -0.6)] {
-            let m = PairMoments { n, var_x: 1.0, var_y: 1.0, rho, gamma4_x: 3.0, gamma4_y: 3.0, gamma22: 1.0 + 2.0 * rho * rho };
+            let m = PairMoments { n, rho, gamma4_x: 3.0, gamma4_y: 3.0, gamma22: 1.0 + 2.0 * rho * rho };
             let (got, want) = (log_area_sd(&m), log_area_sd_normal(n, rho));
             // Equal to O(1/n²): the two differ by the (n − 3)/(n − 1) and 2ρ²/(n(n − 1)) terms.
             assert!((got / want - 1.0).abs() < 3.0 / n as f64, "n {n} ρ {rho}: {got} vs {want}");
@@ -144,7 +140,7 @@ mod tests {
 
     #[test]
     fn heavier_tails_widen_the_area_interval() {
-        let normal = PairMoments { n: 1000, var_x: 1.0, var_y: 1.0, rho: 0.0, gamma4_x: 3.0, gamma4_y: 3.0, gamma22: 1.0 };
+        let normal = PairMoments { n: 1000, rho: 0.0, gamma4_x: 3.0, gamma4_y: 3.0, gamma22: 1.0 };
         // A tilt at a uniform roll angle: kurtosis 4.5 on each axis.
         let tilted = PairMoments { gamma4_x: 4.5, gamma4_y: 4.5, ..normal };
         let ratio = log_area_sd(&tilted) / log_area_sd(&normal);

@@ -3,8 +3,8 @@
 //! rockets inside each, the range–drift correlation with its test, skewness, kurtosis and the
 //! Shapiro–Wilk test, and confidence intervals for the standard deviations and the areas.
 //!
-//! The impacts are not normal (excess kurtosis 0.3–1.7: a tilt at a uniform roll angle is a
-//! heavy-tailed error), so no interval here is normal theory: the standard deviations take
+//! The impacts are not normal (excess kurtosis 0.4–1.3 in the tests' 100 000-rocket runs: a tilt
+//! at a uniform roll angle is a heavy-tailed error), so no interval here is normal theory: the standard deviations take
 //! Bonett's interval, the paper's area the delta method with the sample's fourth moments
 //! ([`intervals`]), and the 95 % ellipse is the empirical one with a bootstrap interval
 //! ([`contour`]). Their coverage is measured against 100 000-rocket runs (docs/statistics.md).

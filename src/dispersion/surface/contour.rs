@@ -1,5 +1,5 @@
 //! The contours of a predicted dispersion: what the surface's own model of the impacts gives for a
-//! mix, sampled (no flights; about 10 ms for 40 000 draws).
+//! mix, sampled (no flights).
 //!
 //! The surface says each input's covariance contribution M_k per unit² of its root-mean-square
 //! error. A vector input (a tilt or offset δ ~ N(μ, σ²) at a uniform roll angle φ, paper
@@ -9,7 +9,8 @@
 //! sum is one normal of covariance G. The predicted covariance is Σ = G + Σ_k (σ_k² + μ_k²)·M_k, the
 //! surface's own. Of draws from that model this gives:
 //! - the squared Mahalanobis radius q that holds 95 % of them, so the predicted 95 % ellipse is
-//!   π·q·√det Σ (normal theory's q, χ²₂(0.95) = 5.99, would leave it 5–20 % small);
+//!   π·q·√det Σ (normal theory's q, χ²₂(0.95) = 5.99, would leave it 11–20 % small at the q of
+//!   6.7–7.5 that the four test mixes of tests/statistics_coverage.rs give);
 //! - the share of them inside the paper's ellipse (semi-axes k·σ_r and k·σ_d).
 //!
 //! The draws are from fixed streams, so a prediction is a function of the surface and the mix.
@@ -22,11 +23,12 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::Surface;
-use crate::dispersion::stats::contour::{ELLIPSE_SHARE, quantile};
+use crate::dispersion::stats::contour::{ELLIPSE_SHARE, mahalanobis2, quantile};
 use crate::dispersion::stats::prediction_factor;
 use crate::quality::QualityMix;
 
-/// Draws of the surface's model per prediction: q's standard error is then about 0.5 %.
+/// Draws of the surface's model per prediction: q's standard error is then about 0.7 % (for a
+/// distance distributed as χ²₂, √(0.95·0.05/40 000)/(f(q)·q) with f the density at q).
 pub const MODEL_DRAWS: u64 = 40_000;
 const CHUNK: u64 = 4_000;
 
@@ -112,7 +114,7 @@ impl Surface {
                         x += delta * dx;
                         y += delta * dy;
                     }
-                    d2.push((sigma[1] * x * x - 2.0 * sigma[2] * x * y + sigma[0] * y * y) / det);
+                    d2.push(mahalanobis2(sigma, det, x, y));
                     if x * x / a2 + y * y / b2 <= 1.0 {
                         inside += 1;
                     }
