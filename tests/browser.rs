@@ -720,7 +720,7 @@ async fn a_monte_carlo_goal_shows_its_progress_under_solve_fits_a_phone_and_prin
     }
     let model = c.find(Locator::Css("[data-testid='report-inputs-model-version']")).await.unwrap().text().await.unwrap();
     assert_eq!(model, run["request"]["model_version"].as_str().unwrap());
-    assert_eq!(model, "tolplan-model-3");
+    assert_eq!(model, "tolplan-model-4");
     let seed = c.find(Locator::Css("[data-testid='report-inputs-seed']")).await.unwrap().text().await.unwrap();
     assert_eq!(seed, format!("{} (surface); confirming run the surface's", g["request"]["seed"]));
     let inputs = text("report-inputs").await;

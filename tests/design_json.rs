@@ -15,12 +15,12 @@ fn reference_design_round_trips_through_json() {
 
 #[test]
 fn a_part_given_by_density_gets_its_mass_from_its_volume() {
-    // A steel tube, 1.9 m × (61 mm − 57.5 mm): volume π(r_o² − r_i²)L, mass ρV.
+    // A steel tube, 1.9 m × (61 mm − 59 mm): volume π(r_o² − r_i²)L, mass ρV.
     let mut d = reference_design();
     let case = d.parts.iter_mut().find(|p| p.name == "motor_case").unwrap();
     case.mass_kg = None;
     case.density_kg_m3 = Some(7850.0);
-    let volume = std::f64::consts::PI * (0.061f64.powi(2) - 0.0575f64.powi(2)) * 1.90;
+    let volume = std::f64::consts::PI * (0.061f64.powi(2) - 0.059f64.powi(2)) * 1.90;
     let mass = Rocket::new(d).unwrap().ideal_at_ignition().mass_kg;
     let reference = Rocket::reference().ideal_at_ignition().mass_kg;
     assert!((mass - (reference - 19.4 + 7850.0 * volume)).abs() < 1e-9);

@@ -107,6 +107,25 @@ fn bad_designs() -> Vec<(&'static str, Value, &'static str)> {
             }),
             "characteristics[4].kind",
         ),
+        // Parts that fit (issue 23, item 4): the grain fits its case up to ±0.353°, the explosive
+        // sits in the warhead case's bore, whose nose end is 0.25 m ahead of the pivot.
+        (
+            "a grain tilted through its case at ±0.4°",
+            design(|d| {
+                d["characteristics"][2]["lsl"] = json!(-0.4);
+                d["characteristics"][2]["usl"] = json!(0.4);
+            }),
+            "characteristics[2].usl",
+        ),
+        (
+            "a warhead tilted through the case at ±3°",
+            design(|d| {
+                d["characteristics"][0]["lsl"] = json!(-3.0);
+                d["characteristics"][0]["usl"] = json!(3.0);
+            }),
+            "characteristics[0].usl",
+        ),
+        ("an explosive no bore holds", design(|d| part(d, "explosive")["solid"]["outer_radius_m"] = json!(0.03)), "parts[2].role"),
     ];
     bad.extend(past_bounds().into_iter().map(|(what, d, field, _)| (what, d, field)));
     bad

@@ -25,6 +25,11 @@ pub struct Args {
     /// index.html (the nine side by side with the summary table) into this directory.
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
+    /// A rocket design (JSON) instead of the reference rocket: one with the paper's four
+    /// characteristics by name (`warhead`, `warhead_chamber`, `propellant`, `nozzle`), as
+    /// `tolplan design` prints them, to fly the nine cases on a variant of it.
+    #[arg(long, value_name = "FILE")]
+    design: Option<PathBuf>,
 }
 
 /// One case in `summary.json`.
@@ -287,7 +292,10 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let samples = u64::try_from(args.samples).ok().filter(|n| (MIN_SAMPLES..=MAX_SAMPLES).contains(n)).ok_or_else(|| {
         ValidationError::new("--samples", format!("must be between {MIN_SAMPLES} and {MAX_SAMPLES} (got {})", args.samples))
     })?;
-    let rocket = Rocket::reference();
+    let rocket = match &args.design {
+        Some(path) => Rocket::new(super::read_json(path)?)?,
+        None => Rocket::reference(),
+    };
     let opts = FlightOptions::default();
     let bar = ProgressBar::new(9 * samples);
     bar.set_style(

@@ -16,7 +16,7 @@ use crate::rocket::RocketDesign;
 /// The model version in every cache key: bump it when a change to the physics changes the impacts,
 /// so that stored answers are not served for a different model. A change to the statistics alone
 /// is a new [`STATISTICS_VERSION`], also in every key.
-pub const MODEL_VERSION: &str = "tolplan-model-3";
+pub const MODEL_VERSION: &str = "tolplan-model-4";
 
 pub use crate::dispersion::stats::{STATISTICS_VERSION, StatisticsVersion};
 

@@ -83,7 +83,7 @@ impl ImperfectRocket {
     /// rocket has it.
     pub fn new(rocket: &Rocket, imp: &Imperfections) -> Self {
         let d = &rocket.design;
-        let mut platform_parts = Vec::with_capacity(rocket.groups.len());
+        let mut platform_parts = Vec::with_capacity(rocket.groups.len() + 2);
         let mut propellant_parts = Vec::with_capacity(1);
         for g in &rocket.groups {
             let mut props = g.props;
@@ -95,16 +95,22 @@ impl ImperfectRocket {
                 };
                 props = props.scaled(factor);
             }
+            // A fill's bore moves with it (see `super::fill`): the same moves, applied to both.
+            let mut bodies = [props, g.bores];
+            let n = if g.bores.mass_kg == 0.0 { 1 } else { 2 };
             for &k in &g.moved_by {
                 let Some(e) = imp.error(k) else { continue };
                 let m = e.vector();
-                props = match &rocket.effects[k] {
-                    Effect::PartTilt { pivot_station_m, .. } => props.rotated_about(&station(*pivot_station_m), &m.rotation()),
-                    Effect::PartOffset { .. } => props.translated(&(m.direction() * m.delta_rad)),
-                    _ => props,
-                };
+                for body in &mut bodies[..n] {
+                    *body = match &rocket.effects[k] {
+                        Effect::PartTilt { pivot_station_m, .. } => body.rotated_about(&station(*pivot_station_m), &m.rotation()),
+                        Effect::PartOffset { .. } => body.translated(&(m.direction() * m.delta_rad)),
+                        _ => *body,
+                    };
+                }
             }
-            if g.burning { propellant_parts.push(props) } else { platform_parts.push(props) }
+            let list = if g.burning { &mut propellant_parts } else { &mut platform_parts };
+            list.extend_from_slice(&bodies[..n]);
         }
         let platform = MassProperties::combine(&platform_parts);
         let propellant = MassProperties::combine(&propellant_parts);

@@ -56,10 +56,12 @@ impl MassProperties {
     }
 
     /// Several bodies as one: total mass, mass-weighted centre, and each tensor moved to the common
-    /// centre by the parallel-axis theorem.
+    /// centre by the parallel-axis theorem. A body may have a negative mass (material taken away,
+    /// as a bore's, see `super::fill`); the sum must not be zero unless every body is, or it has
+    /// no centre (then the result is [`Self::zero`]).
     pub fn combine<'a>(parts: impl IntoIterator<Item = &'a MassProperties> + Clone) -> Self {
         let mass_kg: f64 = parts.clone().into_iter().map(|p| p.mass_kg).sum();
-        if mass_kg <= 0.0 {
+        if mass_kg == 0.0 {
             return Self::zero();
         }
         let cg_m = parts.clone().into_iter().map(|p| p.cg_m * p.mass_kg).sum::<Vector3<f64>>() / mass_kg;

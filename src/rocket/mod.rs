@@ -7,6 +7,8 @@ pub mod calibration;
 pub mod characteristic;
 mod design;
 pub mod effect;
+pub mod fill;
+pub mod fit;
 mod flyable;
 mod imperfection;
 mod inertia;
@@ -31,7 +33,12 @@ use crate::error::ValidationError;
 /// rather than each part.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PartGroup {
+    /// Its parts' mass properties, in place.
     pub props: MassProperties,
+    /// The case material of the fills' bores it carries (see [`fill`]): plus the bore in a case's
+    /// group, minus it in the fill's, so that a bore moves with its fill. Added after a mass
+    /// deviation scales `props`, so a case heavier by x kg is heavier by x kg. Zero for most groups.
+    pub bores: MassProperties,
     /// Whether it is the propellant, which burns.
     pub burning: bool,
     /// The tilts and offsets that move it, by characteristic index, in the design's order (the order
@@ -51,6 +58,8 @@ pub struct Rocket {
     pub characteristics: Vec<Characteristic>,
     pub effects: Vec<Effect>,
     pub groups: Vec<PartGroup>,
+    /// The parts cast into another's bore (see [`fill`]).
+    pub fills: Vec<fill::Fill>,
     pub fins: Option<FinGeometry>,
     pub aero: AeroTable,
     pub thrust: ThrustCurve,
@@ -71,8 +80,8 @@ impl Part {
 
 /// The parts grouped by what moves them: parts moved by the same tilts and offsets, burning alike
 /// and with no mass characteristic of their own, are summed once, in the order they first appear.
-fn group_parts(design: &RocketDesign, effects: &[Effect]) -> Vec<PartGroup> {
-    let mut groups: Vec<(PartGroup, Vec<MassProperties>)> = Vec::new();
+fn group_parts(design: &RocketDesign, effects: &[Effect], fills: &[fill::Fill]) -> Vec<PartGroup> {
+    let mut groups: Vec<(PartGroup, Vec<MassProperties>, Vec<MassProperties>)> = Vec::new();
     for (i, part) in design.parts.iter().enumerate() {
         let moved_by: Vec<usize> = effects
             .iter()
@@ -86,12 +95,35 @@ fn group_parts(design: &RocketDesign, effects: &[Effect]) -> Vec<PartGroup> {
         let mass_by = effects.iter().position(|e| matches!(e, Effect::PartMass { part, .. } if *part == i));
         let burning = part.role == PartRole::Propellant;
         let props = part.mass_properties();
-        match groups.iter_mut().find(|(g, _)| mass_by.is_none() && g.mass_by.is_none() && g.burning == burning && g.moved_by == moved_by) {
-            Some((_, members)) => members.push(props),
-            None => groups.push((PartGroup { props, burning, moved_by, mass_by }, vec![props])),
+        let bores = fills.iter().filter_map(|f| {
+            if f.container == i {
+                Some(f.bore)
+            } else if f.fill == i {
+                Some(f.bore.scaled(-1.0))
+            } else {
+                None
+            }
+        });
+        match groups.iter_mut().find(|(g, ..)| mass_by.is_none() && g.mass_by.is_none() && g.burning == burning && g.moved_by == moved_by) {
+            Some((_, members, group_bores)) => {
+                members.push(props);
+                group_bores.extend(bores);
+            }
+            None => groups.push((PartGroup { props, bores: MassProperties::zero(), burning, moved_by, mass_by }, vec![props], bores.collect())),
         }
     }
-    groups.into_iter().map(|(g, members)| PartGroup { props: MassProperties::combine(&members), ..g }).collect()
+    groups
+        .into_iter()
+        .map(|(g, members, bores)| PartGroup { props: MassProperties::combine(&members), bores: MassProperties::combine(&bores), ..g })
+        .collect()
+}
+
+impl PartGroup {
+    /// The bodies the group adds to the rocket as built with no error: its parts, and the bores it
+    /// carries if any.
+    pub fn bodies(&self) -> impl Iterator<Item = &MassProperties> {
+        std::iter::once(&self.props).chain((self.bores.mass_kg != 0.0).then_some(&self.bores))
+    }
 }
 
 impl Rocket {
@@ -100,12 +132,15 @@ impl Rocket {
         design.validate()?;
         let characteristics = design.characteristics().into_owned();
         let effects = effect::compile(&design, &characteristics)?;
-        let groups = group_parts(&design, &effects);
+        let fills = fill::fills(&design)?;
+        fill::check_moved_together(&fills, &design, &effects)?;
+        let groups = group_parts(&design, &effects, &fills);
         let propellant = MassProperties::combine(groups.iter().filter(|g| g.burning).map(|g| &g.props));
         let aero = AeroTable::new(&design.aerodynamics);
         let thrust = ThrustCurve::new(&design.motor, propellant.mass_kg);
         let fins = effect::fins(&design);
-        let rocket = Self { design, characteristics, effects, groups, fins, aero, thrust };
+        let rocket = Self { design, characteristics, effects, groups, fills, fins, aero, thrust };
+        fit::check(&rocket)?;
         flyable::check(&rocket)?;
         Ok(rocket)
     }
@@ -127,7 +162,8 @@ impl Rocket {
 
     /// Mass properties of the whole ideal rocket at ignition.
     pub fn ideal_at_ignition(&self) -> MassProperties {
-        MassProperties::combine(self.groups.iter().map(|g| &g.props))
+        let bodies: Vec<MassProperties> = self.groups.iter().flat_map(PartGroup::bodies).copied().collect();
+        MassProperties::combine(&bodies)
     }
 
     /// Reference area S = πd²/4, m².

@@ -86,6 +86,14 @@ pub fn reference_design_with(c: &Calibration) -> RocketDesign {
     use PartRole::*;
     let r = 0.061; // body radius, m
     let grain_front_m = 0.78; // the grain's front face, on its forward support
+    // The motor case's wall and the grain's outer radius (both estimates) leave the grain a radial
+    // gap of 10.5 mm: tilted about its front face to Table 2's limit of 0.33°, its 1.70 m reaches
+    // 9.8 mm aft, so it fits (`super::fit`; up to 0.353°) with 0.7 mm to spare. Model 3's 3.5 mm
+    // wall and 100 mm grain left 7.5 mm, and the limit put the grain 2.3 mm into the case. The
+    // grain's 20.5 kg then needs a density of 1704 kg/m³ (double-base propellants are 1.55–1.66);
+    // a 2 mm steel wall carries 10 MPa at 300 MPa of hoop stress. docs/model.md lists the choice
+    // beside its alternatives.
+    let case_wall_m = 0.0020;
     let parts = vec![
         part(
             "nose_and_fuze",
@@ -100,10 +108,10 @@ pub fn reference_design_with(c: &Calibration) -> RocketDesign {
             "forward_closure_and_igniter",
             Body,
             0.70,
-            Solid::Cylinder { length_m: 0.06, outer_radius_m: 0.0575, inner_radius_m: 0.0 },
+            Solid::Cylinder { length_m: 0.06, outer_radius_m: r - case_wall_m, inner_radius_m: 0.0 },
             2.9,
         ),
-        part("motor_case", Body, 0.70, Solid::Shell { length_m: 1.90, front_radius_m: r, aft_radius_m: r, wall_thickness_m: 0.0035 }, 19.4),
+        part("motor_case", Body, 0.70, Solid::Shell { length_m: 1.90, front_radius_m: r, aft_radius_m: r, wall_thickness_m: case_wall_m }, 19.4),
         part(
             "nozzle",
             Nozzle,
@@ -123,7 +131,7 @@ pub fn reference_design_with(c: &Calibration) -> RocketDesign {
             "propellant_grain",
             Propellant,
             grain_front_m,
-            Solid::Cylinder { length_m: 1.70, outer_radius_m: 0.050, inner_radius_m: 0.010 },
+            Solid::Cylinder { length_m: 1.70, outer_radius_m: 0.0485, inner_radius_m: 0.010 },
             20.5,
         ),
     ];

@@ -40,17 +40,27 @@ pub enum Solid {
 }
 
 /// Radii of a hollow frustum: outer and inner at the front and aft faces.
-#[derive(Debug, Clone, Copy)]
-struct Frustum {
-    length_m: f64,
-    outer: (f64, f64),
-    inner: (f64, f64),
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Frustum {
+    pub length_m: f64,
+    pub outer: (f64, f64),
+    pub inner: (f64, f64),
 }
 
 /// Gauss–Legendre nodes and weights on [0, 1], exact for polynomials of degree ≤ 5.
 const GAUSS3: [(f64, f64); 3] = [(0.112_701_665_379_258_31, 5.0 / 18.0), (0.5, 8.0 / 18.0), (0.887_298_334_620_741_7, 5.0 / 18.0)];
 
 impl Frustum {
+    /// The outer radius at `t` of the length aft of the front face (0 front, 1 aft), m.
+    pub fn outer_at(&self, t: f64) -> f64 {
+        self.outer.0 + (self.outer.1 - self.outer.0) * t
+    }
+
+    /// The inner radius at `t` of the length aft of the front face, m.
+    pub fn inner_at(&self, t: f64) -> f64 {
+        self.inner.0 + (self.inner.1 - self.inner.0) * t
+    }
+
     fn unit_density(&self) -> MassProperties {
         use std::f64::consts::PI;
         let l = self.length_m;
@@ -101,7 +111,8 @@ impl Solid {
         }
     }
 
-    fn frustum(&self) -> Option<Frustum> {
+    /// The solid as a hollow frustum; `None` for fins, the one solid not of revolution.
+    pub(super) fn frustum(&self) -> Option<Frustum> {
         match *self {
             Solid::Cylinder { length_m, outer_radius_m, inner_radius_m } => {
                 Some(Frustum { length_m, outer: (outer_radius_m, outer_radius_m), inner: (inner_radius_m, inner_radius_m) })

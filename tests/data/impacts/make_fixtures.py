@@ -28,7 +28,7 @@ meta = {
     "seed": int(seed),
     "samples": len(pairs),
     "design": design,
-    "model_version": "tolplan-model-3",
+    "model_version": "tolplan-model-4",
     "command": f"tolplan evaluate --mix {mix} --samples {len(pairs)} --seed {seed}" + (f" --design {design}" if design else "") + f" --csv {name}.csv",
 }
 with open(f"{name}.json", "w") as out:
