@@ -32,11 +32,14 @@ fn flat_env() -> Environment {
 #[test]
 fn a_part_offset_moves_the_centre_of_gravity_by_the_parts_share_of_the_offset() {
     // A group of mass m_g moved by e along n(φ) moves the rocket's centre by (m_g/m)·e along n(φ),
-    // at ignition and, with the propellant gone, by m_g/m_burnout at burnout.
+    // at ignition and, with the propellant gone, by m_g/m_burnout at burnout. The motor case moves
+    // with its forward closure, which it holds with no clearance (alone, it is refused: a part
+    // through its neighbour, `rocket::fit`).
     let (rocket, k) = rocket_with(
-        json!({ "name": "motor_offset", "label": "motor case off the axis", "kind": "part_offset", "parts": ["motor_case"], "unit": "mm", "lsl": -1.0, "usl": 1.0 }),
+        json!({ "name": "motor_offset", "label": "motor case off the axis", "kind": "part_offset", "parts": ["forward_closure_and_igniter", "motor_case"], "unit": "mm", "lsl": -1.0, "usl": 1.0 }),
     );
-    let case_kg = rocket.design.parts.iter().find(|p| p.name == "motor_case").unwrap().mass_kg.unwrap();
+    let mass = |name: &str| rocket.design.parts.iter().find(|p| p.name == name).unwrap().mass_kg.unwrap();
+    let case_kg = mass("motor_case") + mass("forward_closure_and_igniter");
     let offset = Misalignment { delta_rad: 0.8e-3, phi_rad: 1.1 }; // 0.8 mm at 63°
     let body = rocket.assemble(&Imperfections::none().with(k, ErrorValue::Vector(offset)));
     let ideal = rocket.assemble(&Imperfections::none());
@@ -49,7 +52,7 @@ fn a_part_offset_moves_the_centre_of_gravity_by_the_parts_share_of_the_offset() 
         assert_eq!(s.mass_kg, s0.mass_kg);
         assert!((s.cg_m.x - s0.cg_m.x).abs() < 1e-15, "an offset does not move the centre along the axis");
     }
-    // With the motor case of 19.4 kg in a 66 kg rocket: about 0.23 mm at ignition.
+    // With the motor case and closure of 22.3 kg in a 66 kg rocket: about 0.27 mm at ignition.
     let cg0 = body.mass_state(0.0).cg_m;
     assert!((cg0.y.hypot(cg0.z) - 0.8e-3 * case_kg / body.mass_state(0.0).mass_kg).abs() < 1e-15);
 }

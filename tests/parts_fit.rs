@@ -148,6 +148,15 @@ fn a_part_that_would_pass_through_its_neighbour_is_refused_naming_it() {
     });
     assert_eq!(field, format!("characteristics[{w}].usl"));
     assert!(rule.contains("the bore that \"explosive\" fills") && rule.contains("wall of \"warhead_case\"") && rule.contains("0.25 m"), "{rule}");
+    // The motor case offset without the closure it holds with no clearance: the two touch.
+    let (field, rule) = refusal(|d| {
+        d.characteristics.push(serde_json::from_value(serde_json::json!({
+            "name": "case_offset", "label": "motor case off the axis", "kind": "part_offset", "parts": ["motor_case"],
+            "unit": "mm", "lsl": -1.0, "usl": 1.0
+        })).unwrap());
+    });
+    assert_eq!(field, "characteristics[4].usl");
+    assert!(rule.contains("\"forward_closure_and_igniter\"") && rule.contains("touch with no error") && !rule.contains("e-"), "{rule}");
 }
 
 #[test]

@@ -248,7 +248,7 @@ fn a_grain_tilted_about_a_pivot_moves_and_turns_as_a_rigid_hollow_cylinder() {
     // moves by m_P/m of the grain's shift, since nothing else moves (docs/propellant-error.md).
     let rocket = Rocket::reference();
     let grain = rocket.groups.iter().find(|g| g.burning).unwrap().props;
-    let (m, big_r, r, length, front_m) = (20.5, 0.050, 0.010, 1.70, 0.78);
+    let (m, big_r, r, length, front_m) = (20.5, 0.0485, 0.010, 1.70, 0.78);
     let (ix, it) = (m * (big_r * big_r + r * r) / 2.0, m * (3.0 * (big_r * big_r + r * r) + length * length) / 12.0);
     let centre_m = front_m + length / 2.0;
     assert!((grain.mass_kg - m).abs() < 1e-12 && (grain.cg_m - Vector3::new(-centre_m, 0.0, 0.0)).norm() < 1e-12);

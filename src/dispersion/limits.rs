@@ -149,7 +149,9 @@ mod tests {
     }
 
     /// The bounds leave room: the reference rocket with every limit at its kind's bound (and an
-    /// impulse at ±20 %) flies at each, low, middle and high.
+    /// impulse at ±20 %) flies at each, low, middle and high. Its parts do not fit there (the
+    /// grain would pass through the case: `rocket::fit`), so the fit check is left out: this is
+    /// the flight's test.
     #[test]
     fn the_reference_rocket_flies_at_every_kinds_bound() {
         let mut d = crate::rocket::reference_design();
@@ -157,7 +159,7 @@ mod tests {
             (c.lsl, c.usl) = (-c.kind.max_abs_limit(), c.kind.max_abs_limit());
         }
         d.characteristics.push(impulse(-20.0, 20.0));
-        let rocket = Arc::new(Rocket::new(d).unwrap());
+        let rocket = Arc::new(Rocket::without_fit_check(d).unwrap());
         for qe in [5.0, 45.0, 70.0] {
             assert_eq!(fly_limits(rocket.clone(), &at_qe(qe), &FlightOptions::default()), Ok(18), "QE {qe}°");
         }

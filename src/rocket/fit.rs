@@ -285,18 +285,28 @@ pub(super) fn check(rocket: &Rocket) -> Result<(), ValidationError> {
             -worst.at_limit_m * 1e3
         ),
     };
+    let field = format!("characteristics[{}].{field}", worst.characteristic);
+    let at = format!("at its limit of {} {unit}, {what} at {} m aft of the nose", Shown(limit), short(worst.station_m));
+    if worst.ideal_m < TOUCHING_M {
+        return Err(ValidationError::new(
+            field,
+            format!("{at}: the two touch with no error, so any error moves one into the other; move them together (list both in its parts) or give the part room"),
+        ));
+    }
     Err(ValidationError::new(
-        format!("characteristics[{}].{field}", worst.characteristic),
+        field,
         format!(
-            "at its limit of {} {unit}, {what} at {} m aft of the nose: the clearance there is {:.2} mm with no error, and the parts fit up to \
-             ±{} {unit}; tighten the limits, move the pivot, or give the part room",
-            Shown(limit),
-            short(worst.station_m),
+            "{at}: the clearance there is {:.2} mm with no error, and the parts fit up to ±{} {unit}; tighten the limits, move the pivot, or give \
+             the part room",
             worst.ideal_m * 1e3,
             Shown(round_down(worst.fits_up_to))
         ),
     ))
 }
+
+/// A clearance with no error below this is contact (the design's radii equal to rounding): 1 µm,
+/// far below any machined gap.
+const TOUCHING_M: f64 = 1e-6;
 
 /// Three significant figures, rounded towards zero (a limit quoted as fitting must fit; the
 /// bisection's last bit is not a reason to quote 10.4 for 10.5).

@@ -129,6 +129,23 @@ impl PartGroup {
 impl Rocket {
     /// Validates the design and derives its tables.
     pub fn new(design: RocketDesign) -> Result<Self, ValidationError> {
+        let rocket = Self::compile(design)?;
+        fit::check(&rocket)?;
+        flyable::check(&rocket)?;
+        Ok(rocket)
+    }
+
+    /// The rocket without the check that its parts fit at their limits: for tests of flight at
+    /// limits no real part could have room for (a 1.7 m grain tilted 5°).
+    #[cfg(test)]
+    pub(crate) fn without_fit_check(design: RocketDesign) -> Result<Self, ValidationError> {
+        let rocket = Self::compile(design)?;
+        flyable::check(&rocket)?;
+        Ok(rocket)
+    }
+
+    /// The design validated and compiled into its groups, tables and effects.
+    fn compile(design: RocketDesign) -> Result<Self, ValidationError> {
         design.validate()?;
         let characteristics = design.characteristics().into_owned();
         let effects = effect::compile(&design, &characteristics)?;
@@ -139,10 +156,7 @@ impl Rocket {
         let aero = AeroTable::new(&design.aerodynamics);
         let thrust = ThrustCurve::new(&design.motor, propellant.mass_kg);
         let fins = effect::fins(&design);
-        let rocket = Self { design, characteristics, effects, groups, fills, fins, aero, thrust };
-        fit::check(&rocket)?;
-        flyable::check(&rocket)?;
-        Ok(rocket)
+        Ok(Self { design, characteristics, effects, groups, fills, fins, aero, thrust })
     }
 
     /// The index of characteristic `name`.
