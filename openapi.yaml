@@ -1102,8 +1102,22 @@ components:
               cp: { type: number }
               range_variance_error: { type: number, description: "Linear over the fourth-order model, less 1." }
               drift_variance_error: { type: number }
+              error_of_total: { type: array, items: { type: number }, minItems: 2, maxItems: 2, description: "The same error (range, drift) as a share of the total variance with every input at its worst level: (linear − model)/total. How a term under 1 % of the variance is shown (its own relative error can be −96 % of almost nothing); 0 in checks stored before it was kept." }
         share_at_worst: { type: array, items: { type: number }, minItems: 2, maxItems: 2 }
+        model_kurtosis: { type: array, items: { type: number }, minItems: 2, maxItems: 2, description: "Kurtosis E[(x − Ex)⁴]/Var² (3 for normal) of range and drift of the fourth-order model at the worst level: what sizes a fallback run. 0 in checks stored before it was kept." }
         falls_back: { type: boolean }
+    FallbackTerm:
+      type: object
+      description: "A linear surface's Monte Carlo run for a term its check refused: sized up front to a stated precision from the check's kurtosis, and extended (same seed, more rockets) until the run's own 95 % intervals of its variances are that narrow."
+      required: [role, model_kurtosis, stated_precision, planned_samples]
+      properties:
+        role: { type: string, pattern: "^(baseline|single:[a-z0-9_]+)$" }
+        model_kurtosis: { type: array, items: { type: number }, minItems: 2, maxItems: 2, description: "The check's kurtosis of the run's range and drift." }
+        stated_precision: { type: number, description: "The 95 % interval of each of the run's variances lies within ± this (relative): 0.05." }
+        planned_samples: { type: integer, description: "Rockets the run was sized to up front: 1.1·z²(κ − 1)/ln(1 + p)², rounded up to a thousand, from 1000 (or the request's samples) to 100 000." }
+        samples: { type: integer, description: "Rockets the term was taken from, once the surface is fitted." }
+        achieved_precision: { type: array, items: { type: number }, minItems: 2, maxItems: 2, description: "The relative half-width the run's 95 % intervals of range and drift variance reached (the farther end of the squared Bonett interval)." }
+        precision_met: { type: boolean, description: "Both within stated_precision; false only for a run at 100 000 rockets." }
     SurfaceRequest:
       type: object
       additionalProperties: false
@@ -1143,6 +1157,7 @@ components:
                     covariance_m2_per_unit2: { type: array, items: { type: number }, description: "Range–drift covariance per squared unit (linear surfaces)." }
                     baseline_covariance_m2: { type: number }
                     model_area_error: { type: number, description: "A linear surface's largest area error by its check (a fraction)." }
+                    monte_carlo_terms: { type: array, items: { type: string }, description: "A linear surface's terms taken from Monte Carlo runs (its check found them not linear): characteristic names, and \"other dispersions\" for the baseline. Absent when none." }
                     pairs:
                       type: array
                       description: "Interaction terms c·s_i·s_j, fitted from the mixed runs only when the additive model misses by more than the tolerance."
@@ -1177,6 +1192,7 @@ components:
                     checks: { type: array, items: { $ref: "#/components/schemas/LinearityCheck" } }
                     fallback: { type: array, items: { type: string } }
                     baseline_fallback: { type: boolean }
+                    fallback_terms: { type: array, items: { $ref: "#/components/schemas/FallbackTerm" }, description: "Each fallback run's stated and achieved precision, in the order of the runs (empty for surfaces stored before runs were sized)." }
                     flights_sensitivities: { type: integer }
                     flights_check: { type: integer }
                 evaluations:
@@ -1414,6 +1430,7 @@ components:
             - { type: "null" }
             - { type: array, items: { $ref: "#/components/schemas/NamedMix" } }
         surface_method: { $ref: "#/components/schemas/SurfaceMethod" }
+        monte_carlo_terms: { type: array, items: { type: string }, description: "The terms of a linear surface that came from Monte Carlo runs (its check found them not linear); predicted and area_m2 are made with them. Absent when none." }
         correction:
           type: object
           description: The surface's correction by confirming runs (absent on a first solve).

@@ -152,3 +152,70 @@ async fn a_surface_wrong_by_ten_percent_is_corrected_by_its_confirming_runs() {
         "a corrected (less optimistic) surface cannot make the plan cheaper"
     );
 }
+
+/// Issue 23, item 3, the service's path: a linear surface whose check refuses the nozzle's terms
+/// (its limits 30 times the reference's) sizes the nozzle's single-error run to the stated
+/// precision up front (more than the request's 200 rockets), is not finished before that run is
+/// done and has met it, and states the precision it was held to and reached. A goal on it says
+/// which terms came from Monte Carlo runs.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_fallback_term_is_run_to_its_stated_precision() {
+    let base = common::start(common::config("linear", "fallback", None)).await;
+    let c = Client::new();
+    let mut design = serde_json::to_value(tolplan::rocket::reference_design()).unwrap();
+    for c in design["characteristics"].as_array_mut().unwrap() {
+        if c["name"] == "nozzle" {
+            for key in ["lsl", "usl"] {
+                c[key] = json!(c[key].as_f64().unwrap() * 30.0);
+            }
+        }
+    }
+    let r: Value = c.post(format!("{base}/api/rockets")).json(&json!({ "design": design })).send().await.unwrap().json().await.unwrap();
+    let rocket_id = r["id"].as_i64().unwrap();
+    let body = json!({ "rocket_id": rocket_id, "samples": 200 });
+    let s: Value = c.post(format!("{base}/api/surfaces")).json(&body).send().await.unwrap().json().await.unwrap();
+    let sid = s["id"].as_i64().unwrap();
+    assert_eq!(s["runs_total"], 1, "one fallback run, the nozzle's: {s}");
+    let s = loop {
+        let s = common::get_json(&c, &format!("{base}/api/surfaces/{sid}")).await;
+        if s["state"] == "done" {
+            break s;
+        }
+        tokio::time::sleep(Duration::from_millis(200)).await;
+    };
+    let lin = &s["result"]["linear"];
+    assert_eq!(lin["fallback"], json!(["nozzle"]), "{lin}");
+    let term = &lin["fallback_terms"][0];
+    assert_eq!(term["role"], "single:nozzle", "{term}");
+    assert_eq!(term["stated_precision"], 0.05);
+    let (planned, samples) = (term["planned_samples"].as_u64().unwrap(), term["samples"].as_u64().unwrap());
+    assert!(planned > 1000 && samples >= planned, "sized from the check's kurtosis: {term}");
+    assert_eq!(term["precision_met"], true, "{term}");
+    for w in term["achieved_precision"].as_array().unwrap() {
+        assert!(w.as_f64().unwrap() <= 0.05, "{term}");
+    }
+    // The term is that run's: its evaluation has the rockets the term states.
+    let runs = s["result"]["evaluations"].as_array().unwrap();
+    assert_eq!(runs.len(), 1);
+    let e = common::get_json(&c, &format!("{base}/api/evaluations/{}", runs[0]["evaluation_id"])).await;
+    assert_eq!(e["result"]["samples"].as_u64(), Some(samples), "{}", e["result"]["samples"]);
+    assert_eq!(s["result"]["surface"]["monte_carlo_terms"], json!(["nozzle"]));
+    eprintln!("the nozzle at ×30 through the service: {term}");
+    // Asked again, the same surface: nothing more is queued.
+    let again: Value = c.post(format!("{base}/api/surfaces")).json(&body).send().await.unwrap().json().await.unwrap();
+    assert_eq!(again["id"], sid);
+    // A goal on it names the terms its prediction took from Monte Carlo runs.
+    let tid = new_table(&c, &base).await;
+    let goal = json!({ "rocket_id": rocket_id, "samples": 200, "cost_table_id": tid, "target_area_m2": 1e12 });
+    let r = c.post(format!("{base}/api/optimisations")).json(&goal).send().await.unwrap();
+    let g: Value = r.json().await.unwrap();
+    let id = g["id"].as_i64().unwrap();
+    let g = loop {
+        let g = common::get_json(&c, &format!("{base}/api/optimisations/{id}")).await;
+        if !g["solution"]["result"].is_null() {
+            break g;
+        }
+        tokio::time::sleep(Duration::from_millis(200)).await;
+    };
+    assert_eq!(g["solution"]["result"]["monte_carlo_terms"], json!(["nozzle"]), "{}", g["solution"]["result"]);
+}

@@ -5,7 +5,8 @@
 //! longer than the motor can push the rocket along, a target beyond the maximum range), a
 //! `part_offset` of the nozzle, which would move its mass and not the thrust line (`thrust_offset`),
 //! limits past their kind's bound (a ±1e6° thrust tilt, a ±99 % impulse, a ±10 000 mm offset), and a
-//! limit within its bound that the rocket cannot fly at.
+//! limit within its bound that the rocket cannot fly at (issue 23, item 6: both at the API and the
+//! CLI, and nothing queued or flown).
 
 use std::process::Command;
 
@@ -61,11 +62,10 @@ fn past_bounds() -> Vec<(&'static str, Value, &'static str, &'static str)> {
 
 /// A limit within its bound that the rocket cannot fly at: a motor that lifts the rocket out of its
 /// tube laid at 32° (its thrust is 0.8 of its weight at ignition), and not with 15 % less impulse
-/// (the bound is 20 %). No such case was found for the CLI, which lays the launcher for a range:
-/// the aiming flies the ideal rocket at 40°, and a motor that lifts it there lifts it with 20 % less
-/// at any elevation below 31° (0.8·sin 40° = sin 31°), while a weak motor's range peaks near 22°, so
-/// a range is laid low. The library test of the same rocket stands for it there
-/// (`dispersion::limits`).
+/// (the bound is 20 %). No such case was found for a launcher laid for a range: the aiming flies
+/// the ideal rocket at 40°, and a motor that lifts it there lifts it with 20 % less at any elevation
+/// below 31° (0.8·sin 40° = sin 31°), while a weak motor's range peaks near 22°, so a range is laid
+/// low. The CLI's `evaluate --qe-deg 32` lays it as the API's `aim.qe_deg` does.
 fn weak_motor() -> Value {
     let mut d = with_fifth(impulse(15.0));
     d["motor"]["specific_impulse_m_s"] = json!(40.0);
@@ -326,4 +326,39 @@ fn the_cli_refuses_each_with_exit_1_and_one_line() {
         std::fs::write(&path, table.to_string()).unwrap();
         refused(what, tolplan(&["optimize", "--cost-table", path.to_str().unwrap(), "--target-area-m2", "60000", "--samples", "8"]), field);
     }
+}
+
+/// Issue 23, item 6 at the CLI: a limit past its kind's bound (each of [`past_bounds`], from
+/// `evaluate` too) and a limit within its bound at which the rocket cannot fly ([`weak_motor`] laid
+/// at 32°) are refused with exit 1, one line naming `characteristics[i].usl` or `lsl` and the
+/// reason, and nothing on stdout (no rocket was flown: the refusal comes before the run). The same
+/// rocket at 20°, where it flies at both limits, is evaluated: the refusal was the limit's.
+#[test]
+fn the_cli_refuses_absurd_limits_before_any_run() {
+    let dir = &std::env::temp_dir().join(format!("tolplan-refusals-{}-limits", std::process::id()));
+    std::fs::create_dir_all(dir).unwrap();
+    let nothing_flown = |what: &str, out: &std::process::Output| {
+        assert!(out.stdout.is_empty(), "{what}: nothing is printed, nothing flown: {}", String::from_utf8_lossy(&out.stdout));
+    };
+    let mix4 = format!("{MIX},impulse=SQ");
+    for (i, (what, d, field, bound)) in past_bounds().into_iter().enumerate() {
+        let path = dir.join(format!("bound{i}.json"));
+        std::fs::write(&path, d.to_string()).unwrap();
+        let mix = if i == 0 { MIX.to_string() } else { format!("{MIX},{}=SQ", d["characteristics"][4]["name"].as_str().unwrap()) };
+        let out = tolplan(&["evaluate", "--design", path.to_str().unwrap(), "--mix", &mix, "--samples", "8"]);
+        let err = String::from_utf8_lossy(&out.stderr).to_string();
+        assert!(err.contains(bound) && err.contains("no real process"), "{what}: the bound and the reason: {err}");
+        nothing_flown(what, &out);
+        refused(what, out, field);
+    }
+    let path = dir.join("weak.json");
+    std::fs::write(&path, weak_motor().to_string()).unwrap();
+    let design = path.to_str().unwrap();
+    let out = tolplan(&["evaluate", "--design", design, "--qe-deg", "32", "--mix", &mix4, "--samples", "8"]);
+    let err = String::from_utf8_lossy(&out.stderr).to_string();
+    assert!(err.contains("lower limit (-15 percent)") && err.contains("launch tube"), "the limit and the reason: {err}");
+    nothing_flown("a limit the rocket cannot fly at", &out);
+    refused("a limit the rocket cannot fly at", out, "characteristics[4].lsl");
+    let out = tolplan(&["evaluate", "--design", design, "--qe-deg", "20", "--mix", &mix4, "--samples", "8"]);
+    assert!(out.status.success(), "at 20° it flies at both limits: {}", String::from_utf8_lossy(&out.stderr));
 }

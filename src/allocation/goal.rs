@@ -402,6 +402,10 @@ pub struct Solution {
     /// rockets: the confirming run is the judge).
     #[serde(default)]
     pub surface_method: Method,
+    /// The terms of a linear surface that came from Monte Carlo runs (its check found them not
+    /// linear): the prediction above is made with them. Absent when there are none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub monte_carlo_terms: Vec<String>,
     /// The surface's correction by confirming runs, from round 1 (none on a first solve).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub correction: Option<Correction>,
@@ -579,6 +583,7 @@ pub fn solve_goal(surface: &Surface, table: &CostTable, goal: &GoalSpec) -> Resu
     });
     Ok(Solution {
         surface_method: surface.method,
+        monte_carlo_terms: surface.monte_carlo_terms.clone(),
         correction: None,
         contributions: surface.contributions(&whole),
         sampling,
@@ -648,6 +653,7 @@ mod tests {
             baseline_covariance_m2: 0.0,
             model_area_error: 0.0,
             sampling_log_area_sd: 0.0,
+            monte_carlo_terms: Vec::new(),
         }
     }
 

@@ -27,6 +27,10 @@ pub struct Args {
     /// Target range, m, for which the launcher is laid (ideal rocket).
     #[arg(long, default_value_t = 13_700.0, allow_negative_numbers = true)]
     range_m: f64,
+    /// Quadrant elevation of the launcher, degrees, instead of a target range (as a scenario's
+    /// `aim.qe_deg`).
+    #[arg(long, conflicts_with = "range_m", allow_negative_numbers = true)]
+    qe_deg: Option<f64>,
     /// A rocket design (JSON) instead of the reference rocket.
     #[arg(long, value_name = "FILE")]
     design: Option<PathBuf>,
@@ -55,6 +59,7 @@ fn flag(e: ValidationError) -> ValidationError {
     match e.field.as_str() {
         "samples" => ValidationError::new("--samples", e.rule),
         "aim.range_m" => ValidationError::new("--range-m", e.rule),
+        "aim.qe_deg" => ValidationError::new("--qe-deg", e.rule),
         _ => e,
     }
 }
@@ -69,8 +74,8 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         None => tolplan::rocket::reference_design(),
     };
     let rocket = Rocket::new(design)?;
-    let req =
-        EvaluationRequest { scenario: Scenario { aim: Aim::RangeM(args.range_m), ..Default::default() }, mix, samples, seed: args.seed };
+    let aim = args.qe_deg.map_or(Aim::RangeM(args.range_m), Aim::QeDeg);
+    let req = EvaluationRequest { scenario: Scenario { aim, ..Default::default() }, mix, samples, seed: args.seed };
     req.validate().map_err(flag)?;
     // A bar on the terminal for long runs; hidden when stderr is not a terminal.
     let bar = ProgressBar::new(samples);
@@ -140,22 +145,41 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     )
     .map_err(|e| CliError::Failed(e.to_string()))?;
     let (vr, vd, _) = surface.predict(&e.mix);
-    let mut fell_back = lin.fallback.clone();
-    if lin.baseline_fallback {
-        fell_back.push("other dispersions".into());
-    }
-    if fell_back.is_empty() {
+    if surface.monte_carlo_terms.is_empty() {
         println!("  linear surface predicts σ range {:.1} m, σ drift {:.1} m", vr.sqrt(), vd.sqrt());
     } else {
         println!(
-            "  surface predicts σ range {:.1} m, σ drift {:.1} m (linear, but {} from 1000-rocket Monte Carlo runs: the linear check found them not linear)",
+            "  surface predicts σ range {:.1} m, σ drift {:.1} m (linear, but {} from Monte Carlo runs: the linear check found them not linear)",
             vr.sqrt(),
             vd.sqrt(),
-            fell_back.join(", ")
+            surface.monte_carlo_terms.join(", ")
         );
+        print_fallback_terms(&lin);
     }
     super::optimize::print_drivers(&surface, &e.mix);
     Ok(())
+}
+
+/// Each fallback run: its rockets, the stated precision of its variances and what it reached.
+pub fn print_fallback_terms(lin: &tolplan::dispersion::linear::LinearSurface) {
+    for t in &lin.fallback_terms {
+        let pct = |x: f64| 100.0 * x;
+        match (t.samples, t.achieved_precision) {
+            (Some(n), Some([r, d])) => println!(
+                "    {}: {} rockets (sized {} up front from the check's kurtosis {:.1}/{:.1}); 95 % interval of its variances ±{:.1} % range, ±{:.1} % drift, stated ±{:.1} %{}",
+                t.role,
+                n,
+                t.planned_samples,
+                t.model_kurtosis[0],
+                t.model_kurtosis[1],
+                pct(r),
+                pct(d),
+                pct(t.stated_precision),
+                if t.precision_met == Some(false) { " (NOT met: at the most rockets a run may have)" } else { "" }
+            ),
+            _ => println!("    {}: {} rockets planned, stated ±{:.1} %", t.role, t.planned_samples, pct(t.stated_precision)),
+        }
+    }
 }
 
 /// Each characteristic as its process makes it: σ and mean in its unit, Cp, Cpk, parts per million

@@ -124,10 +124,10 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let opts = FlightOptions::default();
     let surface = match args.method {
         MethodArg::Linear => {
-            let (lin, surface) =
+            let (_, surface) =
                 build_linear_complete(std::sync::Arc::new(rocket.clone()), &scenario, args.samples, args.seed, &opts).map_err(refusal)?;
-            if !args.json && !lin.fallback.is_empty() {
-                eprintln!("surface: Monte Carlo terms for {} (linearity check > 5 %)", lin.fallback.join(", "));
+            if !args.json && !surface.monte_carlo_terms.is_empty() {
+                eprintln!("surface: Monte Carlo terms for {} (linearity check > 5 %)", surface.monte_carlo_terms.join(", "));
             }
             surface
         }
@@ -264,8 +264,13 @@ fn print_summary(rocket: &Rocket, s: &Solution, confirmation: Option<Verdict>) {
         println!("  continuous optimum (fitted cost curves): cost {c:.2}, area {a:.0} m²");
     }
     println!(
-        "  optimal for its {} surface; the confirming run judges it on the rockets",
-        if s.surface_method == tolplan::dispersion::surface::Method::Linear { "linear" } else { "Monte Carlo" }
+        "  optimal for its {} surface{}; the confirming run judges it on the rockets",
+        if s.surface_method == tolplan::dispersion::surface::Method::Linear { "linear" } else { "Monte Carlo" },
+        if s.monte_carlo_terms.is_empty() {
+            String::new()
+        } else {
+            format!(" (the prediction with the terms of {} from Monte Carlo runs)", s.monte_carlo_terms.join(", "))
+        }
     );
     if let Some(r) = &s.sampling {
         println!(

@@ -88,11 +88,28 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         "  {:<24} {:>7} {:>7}   {:>15} {:>15} {:>15}  terms from",
         "input", "at σ", "at 3σ", "LQ range/drift", "SQ range/drift", "HQ range/drift"
     );
+    let mut negligible = false;
     for c in &lin.checks {
+        // A term under NEGLIGIBLE_SHARE of a variance shows its error as a share of the total
+        // variance (marked T): its own relative error can be −96 % of almost nothing.
+        let cell = |own: f64, of_total: f64, share: f64| {
+            if share < tolplan::dispersion::linear::NEGLIGIBLE_SHARE {
+                format!("{:>+5.2}T", 100.0 * of_total)
+            } else {
+                format!("{:>+6.1}", 100.0 * own)
+            }
+        };
+        negligible |= c.share_at_worst.iter().any(|s| *s < tolplan::dispersion::linear::NEGLIGIBLE_SHARE);
         let levels: Vec<String> = c
             .levels
             .iter()
-            .map(|l| format!("{:>+6.1}/{:>+6.1} %", 100.0 * l.range_variance_error, 100.0 * l.drift_variance_error))
+            .map(|l| {
+                format!(
+                    "{}/{} %",
+                    cell(l.range_variance_error, l.error_of_total[0], c.share_at_worst[0]),
+                    cell(l.drift_variance_error, l.error_of_total[1], c.share_at_worst[1])
+                )
+            })
             .collect();
         println!(
             "  {:<24} {:>5.1} % {:>5.1} %   {:>15}  {}",
@@ -100,7 +117,24 @@ pub fn run(args: &Args) -> Result<(), CliError> {
             100.0 * c.shift_deviation[0],
             100.0 * c.shift_deviation[1],
             levels.join(" "),
-            if c.falls_back { "Monte Carlo (error > 5 %)" } else { "linear" }
+            if c.falls_back {
+                match lin.fallback_terms.iter().find(|t| t.role == tolplan::dispersion::surface::RunRole::Single(c.name.clone())) {
+                    Some(t) => format!(
+                        "Monte Carlo (not linear; {} rockets for its variances to ±{:.0} % at 95 %)",
+                        t.planned_samples,
+                        100.0 * t.stated_precision
+                    ),
+                    None => "Monte Carlo (not linear)".to_string(),
+                }
+            } else {
+                "linear".to_string()
+            }
+        );
+    }
+    if negligible {
+        println!(
+            "  T: a term under {:.0} % of that variance (every input at its worst level): its error as a share of the total variance, not of its own",
+            100.0 * tolplan::dispersion::linear::NEGLIGIBLE_SHARE
         );
     }
     println!("  largest area error with every characteristic at LQ: {:.2} %", 100.0 * lin.surface.model_area_error);

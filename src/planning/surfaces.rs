@@ -5,9 +5,9 @@
 use super::Planner;
 use super::error::{PlanningError, PlanningResult};
 use super::records::{RunLink, SurfaceRecord, SurfaceResult, SurfaceState, decode, encode};
-use super::requests::{StoredRequest, SurfaceBody};
+use super::requests::{EvaluationBody, StoredRequest, SurfaceBody};
 use crate::dispersion::EvaluationResult;
-use crate::dispersion::linear::{LinearOptions, LinearSurface, build_linear};
+use crate::dispersion::linear::{LinearOptions, LinearSurface, achieved_precision, build_linear};
 use crate::dispersion::surface::{
     ADDITIVE_TOLERANCE, CheckedSurface, Method, RunRole, RunVariance, Surface, fit_from_runs, generic_checks, plan,
 };
@@ -60,9 +60,17 @@ impl Planner {
                 (Some(lin), runs)
             }
         };
+        // A linear surface's fallback runs are sized to their stated precision (at least the
+        // request's rockets); a Monte Carlo surface's have the request's.
         let runs = planned
             .into_iter()
-            .map(|(role, mix)| Ok((role, StoredRequest::new(&body.run(mix), design.clone())?)))
+            .map(|(role, mix)| {
+                let mut run = body.run(mix);
+                if let Some(lin) = &linear {
+                    run.samples = lin.fallback_samples(&role, body.samples);
+                }
+                Ok((role, StoredRequest::new(&run, design.clone())?))
+            })
             .collect::<PlanningResult<Vec<_>>>()?;
         // The runs share the design and the scenario: one ideal flight checks them all (a linear
         // surface has flown it already).
@@ -107,8 +115,26 @@ impl Planner {
         })
     }
 
-    /// Fits the surface if every run is done, and stores the fit (once, see the store).
+    /// Fits the surface if every run is done, and stores the fit (once, see the store). A linear
+    /// surface's fallback run whose 95 % intervals are still wider than its stated precision is
+    /// first extended: a run of the same request with more rockets (the same seed, so the old
+    /// run's impacts are its first ones) is submitted and takes the role's place in one
+    /// transaction, and the surface stays computing until that run is done. The extension is a
+    /// pure function of the finished run, and its evaluation is insert-or-get by its key, so two
+    /// readers fitting at once submit one run, and a crash before the commit leaves the old run in
+    /// place to be extended at the next read; the finished extension gives the surface's goals their
+    /// duty to be solved as any last run does.
     async fn fit(&self, id: i64) -> PlanningResult<SurfaceState> {
+        loop {
+            if let Some(state) = self.try_fit(id).await? {
+                return Ok(state);
+            }
+        }
+    }
+
+    /// One attempt of [`Self::fit`]: `None` when an extension was submitted and found already done
+    /// (a cached run), so that the fit is tried again at once.
+    async fn try_fit(&self, id: i64) -> PlanningResult<Option<SurfaceState>> {
         let rows = self.store.surface_runs(id).await?;
         let runs_total = rows.len();
         let mut done = Vec::with_capacity(runs_total);
@@ -116,17 +142,49 @@ impl Planner {
             let role: RunRole = r.role.parse().map_err(|e| PlanningError::Internal(format!("surface {id}: {e}")))?;
             if let Some(text) = &r.result_json {
                 let result: EvaluationResult = decode(text, "evaluation result")?;
-                done.push((role, r.evaluation_id, RunVariance::of(&result)));
+                done.push((role, r.evaluation_id, result));
             }
         }
         if done.len() < runs_total {
-            return Ok(SurfaceState::Computing { runs_done: done.len(), runs_total });
+            return Ok(Some(SurfaceState::Computing { runs_done: done.len(), runs_total }));
         }
-        let variances: Vec<(RunRole, RunVariance)> = done.iter().map(|(role, _, v)| (role.clone(), v.clone())).collect();
         let row = self.store.surface(id).await?.ok_or_else(|| PlanningError::NotFound(format!("no surface {id}")))?;
         let request = SurfaceRecord::decode_request(&row)?;
-        let linear: Option<LinearSurface> = row.linear_json.as_deref().map(|t| decode(t, "linear surface")).transpose()?;
-        let list = self.design_of(request.rocket_id).await?.characteristics().into_owned();
+        let mut linear: Option<LinearSurface> = row.linear_json.as_deref().map(|t| decode(t, "linear surface")).transpose()?;
+        let design = self.design_of(request.rocket_id).await?;
+        if let Some(lin) = linear.as_mut() {
+            // Each fallback run against its stated precision: extended where it is not met yet.
+            let mut extensions = Vec::new();
+            for term in lin.fallback_terms.iter_mut() {
+                let Some((_, evaluation_id, result)) = done.iter().find(|(role, _, _)| role == &term.role) else { continue };
+                let achieved = achieved_precision(result);
+                match term.extension(result.samples, achieved) {
+                    Some(samples) => {
+                        let run = EvaluationBody { samples, ..request.run(result.mix.clone()) };
+                        let stored = StoredRequest::new(&run, design.clone())?;
+                        extensions.push((term.role.to_string(), *evaluation_id, stored));
+                    }
+                    None => *term = term.done(result.samples, achieved),
+                }
+            }
+            if !extensions.is_empty() {
+                let mut pending = 0;
+                for (role, old, stored) in &extensions {
+                    let text = encode(stored)?;
+                    let new = NewEvaluation { key: &stored.key(), request_json: &text, samples: stored.samples as i64 };
+                    if self.store.extend_surface_run(id, role, *old, new).await? {
+                        pending += 1;
+                    }
+                }
+                self.jobs_queued.notify_waiters();
+                if pending == 0 {
+                    return Ok(None);
+                }
+                return Ok(Some(SurfaceState::Computing { runs_done: runs_total - pending, runs_total }));
+            }
+        }
+        let variances: Vec<(RunRole, RunVariance)> = done.iter().map(|(role, _, r)| (role.clone(), RunVariance::of(r))).collect();
+        let list = design.characteristics().into_owned();
         let lin = linear.clone();
         let fit = tokio::task::spawn_blocking(move || match &lin {
             None => fit_from_runs(&list, &variances),
@@ -148,6 +206,6 @@ impl Planner {
             evaluations: done.into_iter().map(|(role, evaluation_id, _)| RunLink { role, evaluation_id }).collect(),
         };
         self.store.set_surface_result(id, &encode(&result)?).await?;
-        Ok(SurfaceState::Done(Box::new(result)))
+        Ok(Some(SurfaceState::Done(Box::new(result))))
     }
 }

@@ -117,6 +117,28 @@ impl Store {
         .collect()
     }
 
+    /// Extends a surface's run: submits `new` (insert-or-get, a run of the same request with more
+    /// rockets) and puts it in the place of evaluation `old` under `role`, in one transaction. The
+    /// swap is conditional on `old` still being the role's run, so a second reader doing the same
+    /// changes nothing. The queue limit does not apply: the surface was admitted with its runs,
+    /// and this is one of them continued (refusing it would leave the surface unfinishable).
+    /// Whether the new run still has to be flown (false when it is done already, a cached run).
+    pub async fn extend_surface_run(&self, id: i64, role: &str, old: i64, new: NewEvaluation<'_>) -> Result<bool, sqlx::Error> {
+        let mut tx = self.begin_write().await?;
+        let mut budget = QueueBudget::load(self, &mut tx, i64::MAX).await?;
+        let submitted = submit_on(&mut tx, new, &mut budget).await?.expect("an unlimited budget admits every job");
+        let pending = !matches!(submitted, Submitted::Done { .. });
+        sqlx::query("UPDATE surface_runs SET evaluation_id = $1 WHERE surface_id = $2 AND role = $3 AND evaluation_id = $4")
+            .bind(Submitted::evaluation_id(&submitted))
+            .bind(id)
+            .bind(role)
+            .bind(old)
+            .execute(&mut *tx)
+            .await?;
+        tx.commit().await?;
+        Ok(pending)
+    }
+
     /// Stores a surface's fit, once: a fit is a pure function of the runs, so when two readers fit
     /// the same surface at once the first write stands and the second changes nothing.
     pub async fn set_surface_result(&self, id: i64, result_json: &str) -> Result<(), sqlx::Error> {

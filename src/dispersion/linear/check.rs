@@ -34,6 +34,12 @@ pub struct LevelError {
     /// Linear over the fourth-order model, less 1.
     pub range_variance_error: f64,
     pub drift_variance_error: f64,
+    /// The same error as a share of the total variance (range, drift) with every input at its
+    /// worst level: (linear − model) of this input at this level over that total. What a term too
+    /// small to matter is shown by (its own relative error can be −96 % of nothing); 0 in checks
+    /// stored before it was kept.
+    #[serde(default)]
+    pub error_of_total: [f64; 2],
 }
 
 /// One input's check.
@@ -45,6 +51,12 @@ pub struct LinearityCheck {
     pub levels: Vec<LevelError>,
     /// Its share of the range and drift variances with every input at its worst level.
     pub share_at_worst: [f64; 2],
+    /// The kurtosis E[(x − E x)⁴]/Var² (3 for a normal response) of range and drift of the
+    /// fourth-order model at the worst level: what a Monte Carlo run of this input alone needs to
+    /// reach a stated precision in its variances (Var(s²)/σ⁴ ≈ (κ − 1)/n), see
+    /// [`super::FALLBACK_PRECISION`]. 0 in checks stored before it was kept.
+    #[serde(default)]
+    pub model_kurtosis: [f64; 2],
     /// Whether its terms must come from a Monte Carlo run: in a variance it holds a share of at least
     /// [`super::NEGLIGIBLE_SHARE`] of, a variance error at the worst level beyond the tolerance, or a
     /// shift deviation beyond [`super::SHIFT_DEVIATION_BOUND`].
@@ -56,13 +68,37 @@ type Poly = [f64; 5];
 
 /// E[uᵏ], k = 0 … 8, for u ~ N(m, s²): E[uᵏ] = m·E[uᵏ⁻¹] + (k − 1)·s²·E[uᵏ⁻²].
 fn moments(m: f64, s: f64) -> [f64; 9] {
-    let mut e = [0.0; 9];
+    let all = moments_to(m, s, 8);
+    std::array::from_fn(|k| all[k])
+}
+
+/// E[uᵏ], k = 0 … `top`, for u ~ N(m, s²).
+fn moments_to(m: f64, s: f64, top: usize) -> Vec<f64> {
+    let mut e = vec![0.0; top + 1];
     e[0] = 1.0;
-    e[1] = m;
-    for k in 2..9 {
+    if top >= 1 {
+        e[1] = m;
+    }
+    for k in 2..=top {
         e[k] = m * e[k - 1] + (k - 1) as f64 * s * s * e[k - 2];
     }
     e
+}
+
+/// The product of two polynomials in u (coefficients from u⁰).
+fn multiply(p: &[f64], q: &[f64]) -> Vec<f64> {
+    let mut out = vec![0.0; p.len() + q.len() - 1];
+    for (i, a) in p.iter().enumerate() {
+        for (j, b) in q.iter().enumerate() {
+            out[i + j] += a * b;
+        }
+    }
+    out
+}
+
+/// E[p(u)] from the moments `e` (at least as many as p has coefficients).
+fn expect(p: &[f64], e: &[f64]) -> f64 {
+    p.iter().zip(e).map(|(c, m)| c * m).sum()
 }
 
 fn mean(p: &Poly, e: &[f64; 9]) -> f64 {
@@ -121,6 +157,46 @@ impl Response {
         (model, linear)
     }
 
+    /// (Var, kurtosis E[(x − E x)⁴]/Var²) of range and drift of the fourth-order model at
+    /// u ~ N(0, s²). A vector kind's response at roll angle φ is a polynomial of degree 4 in u whose
+    /// coefficients are trigonometric polynomials of degree 2 in φ; its fourth power has degree 8
+    /// in φ, so the mean over 32 equally spaced angles is the exact mean over φ uniform, and the
+    /// mean over u is exact from the normal moments up to u¹⁶.
+    fn fourth_moments(&self, s: f64) -> [(f64, f64); 2] {
+        let e = moments_to(0.0, s, 16);
+        let p = self.polys();
+        std::array::from_fn(|c| {
+            let curves: Vec<Vec<f64>> = if self.vector {
+                let (oc, ec) = &p[0][c];
+                let (os, es) = &p[1][c];
+                let e0 = add(ec, es, 1.0).map(|x| 0.5 * x);
+                let e2 = add(ec, es, -1.0).map(|x| 0.5 * x);
+                (0..32)
+                    .map(|j| {
+                        let phi = std::f64::consts::TAU * j as f64 / 32.0;
+                        let (sn, cs) = phi.sin_cos();
+                        let c2 = (2.0 * phi).cos();
+                        (0..5).map(|k| cs * oc[k] + sn * os[k] + e0[k] + c2 * e2[k]).collect()
+                    })
+                    .collect()
+            } else {
+                let (o, ev) = &p[0][c];
+                vec![add(o, ev, 1.0).to_vec()]
+            };
+            let w = 1.0 / curves.len() as f64;
+            let mean: f64 = curves.iter().map(|f| w * expect(f, &e)).sum();
+            let (mut m2, mut m4) = (0.0, 0.0);
+            for f in &curves {
+                let mut d = f.clone();
+                d[0] -= mean;
+                let d2 = multiply(&d, &d);
+                m2 += w * expect(&d2, &e);
+                m4 += w * expect(&multiply(&d2, &d2), &e);
+            }
+            (m2, if m2 > 0.0 { m4 / (m2 * m2) } else { 3.0 })
+        })
+    }
+
     fn shift_deviation(&self) -> [f64; 2] {
         // At u = ±1 the linear prediction is ±o1 and the shift ±o1 + e1; at ±3, ±3·o1 and ±o3 + e3.
         let (mut d1, mut p1, mut d3, mut p3) = (0.0, 0.0, 0.0, 0.0);
@@ -157,6 +233,7 @@ pub(super) fn check(responses: &[Response], tolerance: f64) -> (Vec<LinearityChe
                         cp: *cp,
                         range_variance_error: relative(l[0], m[0]),
                         drift_variance_error: relative(l[1], m[1]),
+                        error_of_total: std::array::from_fn(|c| if total[c] > 0.0 { (l[c] - m[c]) / total[c] } else { 0.0 }),
                     }
                 })
                 .collect();
@@ -165,7 +242,15 @@ pub(super) fn check(responses: &[Response], tolerance: f64) -> (Vec<LinearityChe
             let shift_deviation = r.shift_deviation();
             let curved = (0..2).any(|k| shift_deviation[k] > super::SHIFT_DEVIATION_BOUND[k]);
             let falls_back = (0..2).any(|c| share[c] >= super::NEGLIGIBLE_SHARE && (at_worst[c].abs() > tolerance || curved));
-            LinearityCheck { name: r.name.clone(), shift_deviation, levels, share_at_worst: share, falls_back }
+            let fourth = r.fourth_moments(r.levels[0].2);
+            LinearityCheck {
+                name: r.name.clone(),
+                shift_deviation,
+                levels,
+                share_at_worst: share,
+                model_kurtosis: fourth.map(|(_, k)| k),
+                falls_back,
+            }
         })
         .collect();
     let mut delta = [0.0; 2];
@@ -239,6 +324,44 @@ mod tests {
         let (checks, _) = check(&[big, small], 0.05);
         assert!(checks[1].levels[0].range_variance_error.abs() > 0.05);
         assert!(checks[1].share_at_worst[0] < NEGLIGIBLE && !checks[1].falls_back);
+    }
+
+    /// The fourth-order model's kurtosis against closed forms: a linear scalar is normal (3); a
+    /// linear vector kind, δ·cos(φ − θ)·g with δ normal and φ uniform, has
+    /// E[r⁴]/E[r²]² = 3·(3/8)/(1/2)² = 4.5; a quadratic scalar u + a·u² has Var = 1 + 2a² and
+    /// fourth central moment 3 + 60a² + 60a⁴ (u ~ N(0, 1)). The variance is the model's.
+    #[test]
+    fn the_models_kurtosis_is_the_closed_forms() {
+        let (checks, _) = check(&[scalar(|x| [40.0 * x, -3.0 * x])], 0.05);
+        assert!((checks[0].model_kurtosis[0] - 3.0).abs() < 1e-12, "{:?}", checks[0].model_kurtosis);
+        let a: f64 = 0.3;
+        let r = scalar(|x| [x + a * x * x, 0.0]);
+        let [(v, k), _] = r.fourth_moments(1.0);
+        assert!((v - (1.0 + 2.0 * a * a)).abs() < 1e-12 && (v - r.variances(1.0).0[0]).abs() < 1e-12);
+        let m4 = 3.0 + 60.0 * a * a + 60.0 * a.powi(4);
+        assert!((k - m4 / (v * v)).abs() < 1e-12, "{k}");
+        let parts = |g: [f64; 2], a: f64| -> Parts { ([g[0] * a, g[1] * a], [0.0, 0.0]) };
+        let vector = Response {
+            name: "v".into(),
+            vector: true,
+            axes: vec![(parts([30.0, 10.0], 1.0), parts([30.0, 10.0], 3.0)), (parts([-8.0, 25.0], 1.0), parts([-8.0, 25.0], 3.0))],
+            levels: vec![("LQ".into(), 1.0, 1.0)],
+        };
+        for (var, kurt) in vector.fourth_moments(1.0) {
+            assert!(var > 0.0 && (kurt - 4.5).abs() < 1e-9, "{kurt}");
+        }
+    }
+
+    #[test]
+    fn a_small_inputs_error_is_stated_against_the_total() {
+        let big = scalar(|x| [400.0 * x, 100.0 * x]);
+        let small = scalar(|x| [1.0 * x + 0.5 * x * x, 0.0]);
+        let (checks, _) = check(&[big, small], 0.05);
+        let l = &checks[1].levels[0];
+        // Its own error is large, its error of the total tiny: linear 1 against 1 + 2·0.25 = 1.5.
+        let total = 160_000.0 + 1.5;
+        assert!((l.error_of_total[0] - (1.0 - 1.5) / total).abs() < 1e-12, "{l:?}");
+        assert!((l.range_variance_error - (1.0 / 1.5 - 1.0)).abs() < 1e-12);
     }
 
     const NEGLIGIBLE: f64 = super::super::NEGLIGIBLE_SHARE;

@@ -61,6 +61,110 @@ pub const NEGLIGIBLE_SHARE: f64 = 0.01;
 /// reference rocket's and the eight-characteristic example's inputs stay under 0.015 and 0.045.
 pub const SHIFT_DEVIATION_BOUND: [f64; 2] = [0.065, 0.206];
 
+/// How a surface names its baseline when it came from a Monte Carlo run
+/// ([`Surface::monte_carlo_terms`]).
+pub const OTHER_DISPERSIONS_TERM: &str = "other dispersions";
+
+/// The stated precision of a fallback term: the 95 % interval (Bonett's, the one a result states
+/// as `sd_ci95_m`, squared) of each variance, range and drift, of the term's Monte Carlo run lies
+/// within ±5 % of the run's variance. 5 % is [`FALLBACK_TOLERANCE`]: a linear term is let stand
+/// with a variance error up to it, so a term that fell back is held to the same standard, and its
+/// error cannot move the surface by more than that (it moves a variance by its share of the
+/// variance times its own error, at most the error). A run of the single-error run's variances
+/// only: where a baseline is subtracted (a scenario with other dispersions), the term's relative
+/// error is the run's times Var_run/Var_term.
+pub const FALLBACK_PRECISION: f64 = 0.05;
+
+/// Fewest rockets of a fallback run: the Monte Carlo surface's (the paper's) 1000, which a
+/// near-normal response (κ ≈ 3 needs 3200) never goes below anyway.
+pub const FALLBACK_MIN_SAMPLES: u64 = 1000;
+
+/// Most rockets of a fallback run: the most an evaluation may have ([`super::MAX_SAMPLES`],
+/// 100 000; some 4–7 minutes of both cores here). It reaches ±5 % up to a kurtosis of about 64; a
+/// response with heavier tails than that ends at 100 000 with the precision it reached, stated as
+/// not met.
+pub const FALLBACK_MAX_SAMPLES: u64 = super::MAX_SAMPLES;
+
+/// The normal quantile of the two-sided 95 % interval the precision is stated at.
+const Z95: f64 = 1.959_963_984_540_054;
+
+/// Headroom of a run's size over the formula: the run's own kurtosis scatters about the model's
+/// (and the model is only fourth order), and an extension in the service flies the whole run
+/// again, so the first run aims 10 % above the size the model says.
+const SIZE_MARGIN: f64 = 1.1;
+
+/// Rockets for a variance of kurtosis `kurtosis` to reach a 95 % interval within ±`precision`:
+/// Bonett's interval is ln s² ± z·√((κ − 1)/n) (to O(1/n)), and its upper end is the farther one
+/// in relative terms, so n = z²(κ − 1)/ln(1 + p)², times [`SIZE_MARGIN`], rounded up to a
+/// thousand and clamped to [[`FALLBACK_MIN_SAMPLES`], [`FALLBACK_MAX_SAMPLES`]].
+pub fn samples_for_precision(kurtosis: f64, precision: f64) -> u64 {
+    // A kurtosis below 1 is impossible; 0 is a check stored before it was kept: take a normal one.
+    let k = if kurtosis >= 1.0 { kurtosis } else { 3.0 };
+    let n = SIZE_MARGIN * Z95 * Z95 * (k - 1.0) / (1.0 + precision).ln().powi(2);
+    let n = ((n / 1000.0).ceil() * 1000.0).min(FALLBACK_MAX_SAMPLES as f64) as u64;
+    n.clamp(FALLBACK_MIN_SAMPLES, FALLBACK_MAX_SAMPLES)
+}
+
+/// The relative half-width a run's 95 % intervals of its variances reached, range and drift: the
+/// farther end of the squared `sd_ci95_m` from s², over s².
+pub fn achieved_precision(result: &super::EvaluationResult) -> [f64; 2] {
+    let d = &result.dispersion;
+    [&d.range, &d.drift].map(|a| {
+        let v = a.sd_m * a.sd_m;
+        if v > 0.0 { (a.sd_ci95_m[1].powi(2) / v - 1.0).max(1.0 - a.sd_ci95_m[0].powi(2) / v) } else { 0.0 }
+    })
+}
+
+/// How one fallback term's run is sized and what it reached: stated with the surface so that a
+/// user sees how sure the term is.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FallbackTerm {
+    /// The run: `single:<name>` (the characteristic's terms) or `baseline`.
+    pub role: RunRole,
+    /// The fourth-order model's kurtosis of the run's range and drift (the larger sizes the run).
+    pub model_kurtosis: [f64; 2],
+    /// The precision stated: each variance's 95 % interval within ± this, relative
+    /// ([`FALLBACK_PRECISION`]).
+    pub stated_precision: f64,
+    /// Rockets the run was sized to up front ([`samples_for_precision`], at least the request's).
+    pub planned_samples: u64,
+    /// Rockets the term was taken from, once its run is done: the planned ones, or more when the
+    /// run's own interval was still wider than stated and it was extended.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub samples: Option<u64>,
+    /// The 95 % intervals' relative half-width the run reached, range and drift.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub achieved_precision: Option<[f64; 2]>,
+    /// Whether both are within the stated precision (false only at [`FALLBACK_MAX_SAMPLES`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub precision_met: Option<bool>,
+}
+
+impl FallbackTerm {
+    /// The rockets a run of `n` that reached `achieved` must be extended to, if any: n·(ln(1 + w)/
+    /// ln(1 + p))² with w the wider of the two, with the same headroom and rounding as the first
+    /// size, and more than n; `None` when it met the precision or is at the most.
+    pub fn extension(&self, n: u64, achieved: [f64; 2]) -> Option<u64> {
+        let w = achieved[0].max(achieved[1]);
+        if w <= self.stated_precision || n >= FALLBACK_MAX_SAMPLES {
+            return None;
+        }
+        let ratio = ((1.0 + w).ln() / (1.0 + self.stated_precision).ln()).powi(2);
+        let next = ((SIZE_MARGIN * ratio * n as f64 / 1000.0).ceil() * 1000.0) as u64;
+        Some(next.max(n + 1000).min(FALLBACK_MAX_SAMPLES))
+    }
+
+    /// This term with its run's outcome.
+    pub fn done(&self, n: u64, achieved: [f64; 2]) -> FallbackTerm {
+        FallbackTerm {
+            samples: Some(n),
+            achieved_precision: Some(achieved),
+            precision_met: Some(achieved.iter().all(|w| *w <= self.stated_precision)),
+            ..self.clone()
+        }
+    }
+}
+
 /// One input's impact derivatives.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Sensitivity {
@@ -102,6 +206,11 @@ pub struct LinearSurface {
     /// whether the baseline must (an other dispersion failed).
     pub fallback: Vec<String>,
     pub baseline_fallback: bool,
+    /// Each fallback run's stated precision, its size, and (once fitted) what it reached; in the
+    /// order of [`Self::fallback_plan`]. Empty for a surface stored before it was kept (its runs
+    /// had the request's sample count).
+    #[serde(default)]
+    pub fallback_terms: Vec<FallbackTerm>,
     /// Flights for the derivatives (at most 4N + 1) and for the check.
     pub flights_sensitivities: usize,
     pub flights_check: usize,
@@ -301,15 +410,18 @@ pub fn build_linear(
     let n_chars = rocket.characteristics.len();
     let fallback: Vec<String> = checks.iter().take(n_chars).filter(|c| c.falls_back).map(|c| c.name.clone()).collect();
     let baseline_fallback = checks.iter().skip(n_chars).any(|c| c.falls_back);
-    Ok(LinearSurface {
+    let mut lin = LinearSurface {
         surface: Surface { model_area_error, ..surface },
         sensitivities,
         checks,
         fallback,
         baseline_fallback,
+        fallback_terms: Vec::new(),
         flights_sensitivities: 1 + near.len(),
         flights_check: far.len(),
-    })
+    };
+    lin.fallback_terms = lin.size_fallback(!scenario.dispersions.is_none());
+    Ok(lin)
 }
 
 impl LinearSurface {
@@ -325,6 +437,55 @@ impl LinearSurface {
             .into_iter()
             .chain(self.fallback.iter().map(|name| (RunRole::Single(name.clone()), single_error_mix(list, name))))
             .collect()
+    }
+
+    /// The fallback runs' sizes from the check's model of each response: a single-error run's
+    /// range and drift are its characteristic's response (plus the other dispersions' when the
+    /// scenario spreads them: their fourth cumulants and variances add), the baseline's the other
+    /// dispersions' together.
+    fn size_fallback(&self, scenario_spreads: bool) -> Vec<FallbackTerm> {
+        let n = self.surface.characteristics.len();
+        // (variance, fourth cumulant) of each input's range and drift at its worst level.
+        let cumulants = |c: &LinearityCheck| -> [(f64, f64); 2] {
+            let [vr, vd] = c.share_at_worst;
+            // Shares are of the totals; the kurtosis and cumulant only need relative variances
+            // within one component, so the shares serve as variances.
+            [(vr, c.model_kurtosis[0]), (vd, c.model_kurtosis[1])].map(|(v, k)| (v, (if k >= 1.0 { k } else { 3.0 } - 3.0) * v * v))
+        };
+        let others: [(f64, f64); 2] = std::array::from_fn(|c| {
+            self.checks.iter().skip(n).map(|ch| cumulants(ch)[c]).fold((0.0, 0.0), |a, b| (a.0 + b.0, a.1 + b.1))
+        });
+        let kurtosis = |parts: [(f64, f64); 2]| parts.map(|(v, c4)| if v > 0.0 { 3.0 + c4 / (v * v) } else { 3.0 });
+        self.fallback_plan(scenario_spreads)
+            .into_iter()
+            .map(|(role, _)| {
+                let parts = match &role {
+                    RunRole::Single(name) => {
+                        let own = self.checks.iter().find(|c| &c.name == name).map(cumulants).unwrap_or([(0.0, 0.0); 2]);
+                        let with = if scenario_spreads { others } else { [(0.0, 0.0); 2] };
+                        std::array::from_fn(|c| (own[c].0 + with[c].0, own[c].1 + with[c].1))
+                    }
+                    _ => others,
+                };
+                let model_kurtosis = kurtosis(parts);
+                let planned_samples = samples_for_precision(model_kurtosis[0].max(model_kurtosis[1]), FALLBACK_PRECISION);
+                FallbackTerm {
+                    role,
+                    model_kurtosis,
+                    stated_precision: FALLBACK_PRECISION,
+                    planned_samples,
+                    samples: None,
+                    achieved_precision: None,
+                    precision_met: None,
+                }
+            })
+            .collect()
+    }
+
+    /// The rockets of the fallback run `role`: its planned size, and never fewer than `requested`
+    /// (the request's sample count; all of it for a surface stored before runs were sized).
+    pub fn fallback_samples(&self, role: &RunRole, requested: u64) -> u64 {
+        self.fallback_terms.iter().find(|t| &t.role == role).map_or(requested, |t| t.planned_samples.max(requested))
     }
 
     /// The surface, with the terms of [`Self::fallback_plan`] taken from its runs (given in any
@@ -352,13 +513,20 @@ impl LinearSurface {
             surface.drift_m2_per_unit2[k] = one.drift_m2_per_unit2[0];
             surface.covariance_m2_per_unit2[k] = 0.0;
         }
+        surface.monte_carlo_terms = self.fallback.clone();
+        if self.baseline_fallback {
+            surface.monte_carlo_terms.push(OTHER_DISPERSIONS_TERM.into());
+        }
         Ok(surface)
     }
 }
 
 /// Builds the linear surface and, where its check asks, flies the Monte Carlo runs of its fallback
-/// (`samples` rockets, `seed`) and takes those terms from them: the whole surface in one call, for
-/// the command line.
+/// (seed `seed`, each sized to its stated precision and at least `samples` rockets, extended with
+/// the same seed until its own interval is as narrow as stated: a run's impacts are a prefix of a
+/// longer run's, [`super::runner`], so only the added rockets fly) and takes those terms from
+/// them: the whole surface in one call, for the command line. The returned linear surface's
+/// `fallback_terms` say what each run reached.
 pub fn build_linear_complete(
     rocket: Arc<Rocket>,
     scenario: &Scenario,
@@ -366,13 +534,30 @@ pub fn build_linear_complete(
     seed: u64,
     opts: &FlightOptions,
 ) -> Result<(LinearSurface, Surface), EvaluationError> {
-    let lin = build_linear(rocket.clone(), scenario, opts, LinearOptions::default())?;
+    let mut lin = build_linear(rocket.clone(), scenario, opts, LinearOptions::default())?;
     let plan = lin.fallback_plan(!scenario.dispersions.is_none());
     let cancel = std::sync::atomic::AtomicBool::new(false);
     let mut runs = Vec::with_capacity(plan.len());
-    for (role, mix) in plan {
-        let req = EvaluationRequest { scenario: scenario.clone(), mix, samples, seed };
-        runs.push((role, RunVariance::of(&super::evaluate(&rocket, &req, opts, &|_| {}, &cancel)?.result)));
+    for ((role, mix), term) in plan.into_iter().zip(lin.fallback_terms.clone()) {
+        let mut n = lin.fallback_samples(&role, samples);
+        let mut impacts: Vec<(f64, f64)> = Vec::new();
+        let result = loop {
+            let req = EvaluationRequest { scenario: scenario.clone(), mix: mix.clone(), samples: n, seed };
+            let prepared = Prepared::new(rocket.clone(), req, *opts)?;
+            let more = prepared.run(impacts.len() as u64..n, &|_| {}, &cancel)?;
+            impacts.extend(more.iter().map(|s| (s.range_m, s.drift_m)));
+            let (range, drift): (Vec<f64>, Vec<f64>) = impacts.iter().copied().unzip();
+            let result = prepared.result(&range, &drift)?;
+            match term.extension(n, achieved_precision(&result)) {
+                Some(next) => n = next,
+                None => break result,
+            }
+        };
+        let done = term.done(n, achieved_precision(&result));
+        if let Some(t) = lin.fallback_terms.iter_mut().find(|t| t.role == role) {
+            *t = done;
+        }
+        runs.push((role, RunVariance::of(&result)));
     }
     let surface =
         lin.with_monte_carlo(&runs).map_err(|e| EvaluationError::Invalid(crate::error::ValidationError::new("surface", e.to_string())))?;
@@ -405,6 +590,7 @@ fn assemble(rocket: &Rocket, sensitivities: &[Sensitivity]) -> Surface {
         // Set from the check, when there is one.
         model_area_error: 0.0,
         sampling_log_area_sd: 0.0,
+        monte_carlo_terms: Vec::new(),
     }
 }
 

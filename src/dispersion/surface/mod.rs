@@ -99,6 +99,11 @@ pub struct Surface {
     /// correlation). 0 when its runs did not keep it (then normal theory stands in).
     #[serde(default)]
     pub sampling_log_area_sd: f64,
+    /// A linear surface's terms taken from Monte Carlo runs because its check found them not
+    /// linear: the characteristics' names, and `other dispersions` for the baseline. Empty for a
+    /// surface all of whose terms are its own method's.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub monte_carlo_terms: Vec<String>,
 }
 
 /// How a surface's coefficients are found.
@@ -178,6 +183,7 @@ impl Surface {
             baseline_covariance_m2: 0.0,
             model_area_error: 0.0,
             sampling_log_area_sd: singles.iter().map(|r| r.log_area_sd).fold(0.0, f64::max),
+            monte_carlo_terms: Vec::new(),
         }
     }
 
