@@ -1495,13 +1495,14 @@ components:
         area_ci95_m2: { description: "95 % confidence interval of area_m2 (delta method with the sample's fourth moments).", type: array, items: { type: number }, minItems: 2, maxItems: 2 }
         area_log_sd: { type: number, description: "Standard deviation of ln(area_m2): one-sided bounds are area·exp(±z·this)." }
         area_share: { type: number, minimum: 0, maximum: 1, description: "The share of this run's rockets inside the paper's ellipse." }
-        area_share_ci95: { description: "Its 95 % (Wilson) interval.", type: array, items: { type: number }, minItems: 2, maxItems: 2 }
+        area_share_ci95: { description: "Its 95 % (bootstrap) interval.", type: array, items: { type: number }, minItems: 2, maxItems: 2 }
         ellipse95_area_m2: { type: number, description: "The 95 % ellipse: the ellipse of the impacts' covariance shape that holds 95 % of the rockets, pi·q·sqrt(det S), q the empirical 0.95 quantile of the leave-one-out squared Mahalanobis distances." }
-        ellipse95_area_ci95_m2: { description: "95 % interval of ellipse95_area_m2 (bootstrap).", type: array, items: { type: number }, minItems: 2, maxItems: 2 }
-        ellipse95_log_sd: { type: number, description: "Standard deviation of ln(ellipse95_area_m2)." }
+        ellipse95_area_ci95_m2: { description: "95 % interval of ellipse95_area_m2 (order statistics, Student's t).", type: array, items: { type: number }, minItems: 2, maxItems: 2 }
+        ellipse95_log_sd: { type: number, description: "Standard deviation of ln(ellipse95_area_m2), from the spacing of the order statistics about its q." }
+        ellipse95_log_sd_df: { type: number, description: "Its degrees of freedom: the area's bounds take Student's t with these (0, the normal quantile, before tolplan-stats-3)." }
         ellipse95_radius2: { type: number, description: "q, the ellipse's squared Mahalanobis radius (5.99 for normal impacts)." }
         ellipse95_share_ci95: { description: "95 % interval of the share of further rockets inside the 95 % ellipse.", type: array, items: { type: number }, minItems: 2, maxItems: 2 }
-        statistics_version: { type: string, enum: [tolplan-stats-1, tolplan-stats-2], description: "The statistics that made these numbers; tolplan-stats-1 (normal theory) for results stored before tolplan-stats-2." }
+        statistics_version: { type: string, enum: [tolplan-stats-1, tolplan-stats-2, tolplan-stats-3], description: "The statistics that made these numbers; tolplan-stats-1 (normal theory) for results stored before tolplan-stats-2; tolplan-stats-3 takes the 95 % ellipse's area interval from its order statistics." }
     Impact:
       type: object
       required: [sample, range_m, drift_m, time_s]

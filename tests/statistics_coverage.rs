@@ -241,10 +241,10 @@ fn check_coverage(name: &'static str) {
         band("σ_drift's 95 % interval", c.sd_drift, &mut failures);
         band("the confirming run's one-sided 95 % upper bound", c.upper95, &mut failures);
         band("the confirming run's one-sided 95 % lower bound", c.lower95, &mut failures);
-        // A known miss, stated in docs/statistics.md: the bootstrap interval of the 95 % ellipse's
-        // area (an order statistic's, whose bootstrap is discrete and noisy) covers 93.4–94.8 % at
-        // n = 1000, up to 1.6 points short. Held to that: not below 93.0 %.
-        let ellipse_band = |what: &str, hits: usize, failures: &mut Vec<String>| within_band(what, hits, [0.930, 0.965], failures);
+        // The 95 % ellipse's area interval (the order statistics' spacing with Student's t) is
+        // conservative at n = 250, 95.3–96.6 %, where the spacing overstates the sd a little
+        // (docs/statistics.md): held to 93.5–97.0 %.
+        let ellipse_band = |what: &str, hits: usize, failures: &mut Vec<String>| within_band(what, hits, [0.935, 0.970], failures);
         ellipse_band("the 95 % ellipse's area interval", c.ellipse_area, &mut failures);
         ellipse_band("the 95 % ellipse's one-sided upper bound", c.ellipse_upper95, &mut failures);
         // The share's bootstrap interval is conservative: it covered 96.1–97.6 % (a share is a count

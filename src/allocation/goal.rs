@@ -40,7 +40,7 @@ impl AreaKind {
     }
 
     /// The standard deviation of the log of this kind of area of run `d`: the run's own (fourth
-    /// moments, or the 95 % ellipse's bootstrap); normal theory for a result stored before the run
+    /// moments, or the 95 % ellipse's order statistics); normal theory for a result stored before the run
     /// kept it ([`crate::dispersion::stats::intervals::log_area_sd_normal`]).
     pub fn log_sd_of(self, d: &crate::dispersion::Dispersion) -> f64 {
         let own = match self {
@@ -50,13 +50,17 @@ impl AreaKind {
         if own > 0.0 { own } else { crate::dispersion::stats::intervals::log_area_sd_normal(d.n, d.correlation) }
     }
 
-    /// Bounds of this kind of area of run `d` at the normal quantile `z` (1.96 two-sided 95 %, 1.645
-    /// one-sided): the paper's area's about its log's bias correction (sd², see
-    /// [`crate::dispersion::stats::intervals::log_area_sd`]), the 95 % ellipse's about itself (its
-    /// bootstrap showed no such bias to correct).
+    /// Bounds of this kind of area of run `d` at the level of the normal quantile `z` (1.96
+    /// two-sided 95 %, 1.645 one-sided): the paper's area's about its log's bias correction (sd², see
+    /// [`crate::dispersion::stats::intervals::log_area_sd`]), the 95 % ellipse's about itself (no
+    /// such bias was measured: −0.3 to +0.1 % at n = 1000), with Student's t at the same level.
     pub fn bounds_of(self, d: &crate::dispersion::Dispersion, z: f64) -> [f64; 2] {
         let sd = self.log_sd_of(d);
-        let shift = if self == AreaKind::Paper && d.area_log_sd > 0.0 { sd * sd } else { 0.0 };
+        let (shift, z) = match self {
+            AreaKind::Paper => (if d.area_log_sd > 0.0 { sd * sd } else { 0.0 }, z),
+            // Its sd is estimated from few order statistics: Student's t at the same level.
+            AreaKind::Ellipse95 => (0.0, crate::dispersion::stats::contour::t_quantile(z, d.ellipse95_log_sd_df)),
+        };
         crate::dispersion::stats::intervals::log_interval(self.of(d), sd, shift, z)
     }
 }

@@ -8,10 +8,15 @@
 //!   sample of the paper's error model. Normal theory takes q = χ²₂(0.95) = 5.99; the impacts' q is
 //!   6.6–7.8, because a tilt at a uniform roll angle is a heavy-tailed error, and the normal ellipse
 //!   holds 91–94 % of them (tests/statistics_coverage.rs).
-//! - Its area's interval comes from a bootstrap of that construction (B = [`BOOTSTRAP_REPLICATES`]
-//!   resamples, ChaCha8 on fixed streams, so it is deterministic given the impacts), as
-//!   area·exp(±z·sd) of the replicates' ln(area). The share of further rockets inside it has the
-//!   Beta interval of an order statistic's content ([`super::intervals::content_interval`]).
+//! - Its area's interval is that of q: ln(area) = ln q + ½ ln det S, and for an elliptical
+//!   distribution an error in S moves q by the opposite of what it moves ½ ln det S, so to first
+//!   order the area's relative error is q's. q's standard deviation comes from the spacing of the
+//!   order statistics about it ([`log_sd_of_quantile`]), and since that spacing spans few order
+//!   statistics (27 at n = 1000) the interval takes Student's t with that many degrees of freedom,
+//!   not the normal quantile: with the normal one, the spread of the estimated sd alone (18 % at
+//!   n = 1000) cost 0.6–1.8 points of coverage, as it did with a bootstrap's sd
+//!   (tests/statistics_coverage.rs, docs/statistics.md). The share of further rockets inside it has
+//!   the Beta interval of an order statistic's content ([`super::intervals::content_interval`]).
 //! - **The paper's ellipse** (semi-axes the half-widths of the two 95 % prediction intervals, paper
 //!   §5) holds the share of this run's impacts that it holds, with an interval from the same
 //!   bootstrap (each replicate's share inside its own paper's ellipse): the ellipse is fitted to the
@@ -29,8 +34,9 @@ use super::intervals::content_interval;
 /// The share of the rockets the 95 % ellipse holds.
 pub const ELLIPSE_SHARE: f64 = 0.95;
 
-/// Bootstrap resamples for the 95 % ellipse's area interval: the standard error of a bootstrap
-/// standard deviation is about 1/√(2B), 5 % of the interval's half-width at 200.
+/// Bootstrap resamples for the interval of the share inside the paper's ellipse: the standard
+/// error of a bootstrap standard deviation is about 1/√(2B), 5 % of the interval's half-width at
+/// 200.
 pub const BOOTSTRAP_REPLICATES: u64 = 200;
 
 /// The 95 % ellipse of a run (see the module doc).
@@ -38,8 +44,10 @@ pub const BOOTSTRAP_REPLICATES: u64 = 200;
 pub struct Ellipse95 {
     pub area_m2: f64,
     pub area_ci95_m2: [f64; 2],
-    /// The standard deviation of ln(area) (the bootstrap's).
+    /// The standard deviation of ln(area) ([`log_sd_of_quantile`]).
     pub log_sd: f64,
+    /// Its degrees of freedom: intervals take Student's t with these ([`t_quantile`]).
+    pub log_sd_df: f64,
     /// q, the squared Mahalanobis radius that holds 95 % (χ²₂(0.95) = 5.99 for normal impacts).
     pub radius2: f64,
     /// 95 % interval of the share of further rockets inside this ellipse.
@@ -113,21 +121,17 @@ pub fn quantile(v: &mut [f64], p: f64) -> f64 {
     }
 }
 
-/// What one set of points gives: (area, q) of its 95 % ellipse (None when it has no area), and
-/// the share of the points inside their own paper's ellipse.
-struct PointSet {
-    ellipse: Option<(f64, f64)>,
-    paper_share: f64,
+/// The 95 % ellipse of points of shape `shape`: its area, q, and ln q's standard deviation with
+/// its degrees of freedom.
+struct Fitted {
+    area: f64,
+    q: f64,
+    log_sd: f64,
+    df: f64,
 }
 
-/// The statistics of the points `at(i)`, i < n, with the paper's ellipse at prediction factor `k`.
-fn point_set(n: usize, k: f64, at: impl Fn(usize) -> (f64, f64) + Copy) -> PointSet {
-    let shape = Shape::of((0..n).map(at));
-    PointSet { ellipse: area_of(&shape, n, at), paper_share: paper_share_of(&shape, n, k, at) }
-}
-
-/// (area, q) of the 95 % ellipse of the points `at(i)`, i < n, of shape `shape`.
-fn area_of(shape: &Shape, n: usize, at: impl Fn(usize) -> (f64, f64) + Copy) -> Option<(f64, f64)> {
+/// The 95 % ellipse of the points `at(i)`, i < n, of shape `shape`; None when it has no area.
+fn fit(shape: &Shape, n: usize, at: impl Fn(usize) -> (f64, f64) + Copy) -> Option<Fitted> {
     let det = shape.det();
     if det.is_nan() || det <= 0.0 {
         return None;
@@ -139,11 +143,56 @@ fn area_of(shape: &Shape, n: usize, at: impl Fn(usize) -> (f64, f64) + Copy) -> 
             leave_one_out(shape.distance2(x, y, det), nf)
         })
         .collect();
-    let q = quantile(&mut d2, ELLIPSE_SHARE);
-    // A resample of a handful of impacts can leave a point that the others cannot place (its
-    // leave-one-out distance is infinite): no area then.
+    d2.sort_unstable_by(f64::total_cmp);
+    let q = sorted_quantile(&d2, ELLIPSE_SHARE);
+    // A handful of impacts can leave a point that the others cannot place (its leave-one-out
+    // distance is infinite): no area then.
     let area = std::f64::consts::PI * q * det.sqrt();
-    (area.is_finite() && area > 0.0).then_some((area, q))
+    if !(area.is_finite() && area > 0.0) {
+        return None;
+    }
+    let (log_sd, df) = log_sd_of_quantile(&d2, ELLIPSE_SHARE);
+    Some(Fitted { area, q, log_sd, df })
+}
+
+/// The `p` quantile of sorted `v` (type 7, as [`quantile`]).
+fn sorted_quantile(v: &[f64], p: f64) -> f64 {
+    let top = v.len() - 1;
+    let h = (top as f64 * p.clamp(0.0, 1.0)).min(top as f64);
+    let lo = h.floor() as usize;
+    let hi = (lo + 1).min(top);
+    v[lo] + (h - lo as f64) * (v[hi] - v[lo])
+}
+
+/// The standard deviation of ln q̂ for the `p` quantile of sorted `v`, and its degrees of freedom.
+/// Var(q̂) = p(1 − p)/(n·f(q)²), with 1/f(q) from the spacing of the quantiles at p ± w, w =
+/// z·√(p(1 − p)/n) (z = 1.96: the ranks that bound the quantile's distribution-free 95 % interval),
+/// so sd(ln q̂) = (ln q_{p+w} − ln q_{p−w})/(2z). That spacing is a sum of m = 2wn spacings of
+/// adjacent order statistics, nearly independent with a common scale near q, so it has a relative
+/// standard deviation of about 1/√m (measured over 2000 resamples at n = 1000: 0.18 against
+/// 1/√27 = 0.19), that of a sample standard deviation with m/2 degrees of freedom. The degrees of
+/// freedom returned are m, not m/2: a choice measured on the coverage fixtures, where m/2
+/// over-covered at n = 250 (96.8–97.7 %; the spacing there reaches into the tail's curvature and
+/// overstates the sd by 5–8 %) and m gave 94.0–96.6 % at n = 250 and 1000 (docs/statistics.md).
+pub fn log_sd_of_quantile(sorted: &[f64], p: f64) -> (f64, f64) {
+    let n = sorted.len() as f64;
+    let w = super::Z_975 * (p * (1.0 - p) / n).sqrt();
+    let (lo, hi) = (sorted_quantile(sorted, p - w), sorted_quantile(sorted, p + w));
+    if !(lo > 0.0 && hi.is_finite()) {
+        return (0.0, 0.0);
+    }
+    ((hi.ln() - lo.ln()) / (2.0 * super::Z_975), (2.0 * w * n).max(1.0))
+}
+
+/// The quantile of Student's t with `df` degrees of freedom at the level the normal quantile `z`
+/// has (Φ(z)): the same interval's width with an estimated sd. The normal quantile when `df` is 0
+/// (a result stored before the degrees of freedom were kept).
+pub fn t_quantile(z: f64, df: f64) -> f64 {
+    use statrs::distribution::{ContinuousCDF, StudentsT};
+    if df <= 0.0 {
+        return z;
+    }
+    StudentsT::new(0.0, 1.0, df).map_or(z, |t| t.inverse_cdf(normal_cdf(z)))
 }
 
 /// The share of the points `at(i)`, i < n, inside their own paper's ellipse: semi-axes `k` times
@@ -177,41 +226,42 @@ fn sd_of(v: &[f64]) -> f64 {
 /// quantile `z`, and the share inside the paper's ellipse of prediction factor `k`.
 pub fn ellipse95(x: &[f64], y: &[f64], k: f64, z: f64) -> Ellipse95 {
     let n = x.len();
-    let whole = point_set(n, k, |i| (x[i], y[i]));
-    let paper_share = whole.paper_share;
+    let shape = Shape::of(x.iter().copied().zip(y.iter().copied()));
+    let paper_share = paper_share_of(&shape, n, k, |i| (x[i], y[i]));
     // Each replicate draws its n indices from its own stream, so the result is the same at any
     // thread count.
-    let replicates: Vec<PointSet> = (0..BOOTSTRAP_REPLICATES)
+    let shares: Vec<f64> = (0..BOOTSTRAP_REPLICATES)
         .into_par_iter()
         .map(|b| {
             let mut rng = ChaCha8Rng::seed_from_u64(0x746f_6c70_6c61_6e42);
             rng.set_stream(b);
             let idx: Vec<usize> = (0..n).map(|_| rng.random_range(0..n)).collect();
-            point_set(n, k, |i| (x[idx[i]], y[idx[i]]))
+            let at = |i: usize| (x[idx[i]], y[idx[i]]);
+            paper_share_of(&Shape::of((0..n).map(at)), n, k, at)
         })
         .collect();
-    let shares: Vec<f64> = replicates.iter().map(|r| r.paper_share).collect();
     let share_sd = sd_of(&shares);
     let paper_share_ci95 = [(paper_share - z * share_sd).max(0.0), (paper_share + z * share_sd).min(1.0)];
-    let Some((area, q)) = whole.ellipse else {
+    let Some(Fitted { area, q, log_sd, df }) = fit(&shape, n, |i| (x[i], y[i])) else {
         return Ellipse95 {
             area_m2: 0.0,
             area_ci95_m2: [0.0; 2],
             log_sd: 0.0,
+            log_sd_df: 0.0,
             radius2: 0.0,
             share_ci95: [1.0; 2],
             paper_share,
             paper_share_ci95,
         };
     };
-    let logs: Vec<f64> = replicates.iter().filter_map(|r| r.ellipse).map(|(a, _)| a.ln()).collect();
-    let log_sd = sd_of(&logs);
+    let t = t_quantile(z, df);
     // The k-th order statistic that the 0.95 quantile is (rounded to the nearer).
     let order = ((n - 1) as f64 * ELLIPSE_SHARE).round() as usize + 1;
     Ellipse95 {
         area_m2: area,
-        area_ci95_m2: [area * (-z * log_sd).exp(), area * (z * log_sd).exp()],
+        area_ci95_m2: [area * (-t * log_sd).exp(), area * (t * log_sd).exp()],
         log_sd,
+        log_sd_df: df,
         radius2: q,
         share_ci95: content_interval(order, n, 1.0 - 2.0 * (1.0 - normal_cdf(z))),
         paper_share,
@@ -228,6 +278,31 @@ fn normal_cdf(z: f64) -> f64 {
 mod tests {
     use super::*;
     use rand_distr::{Distribution, StandardNormal};
+
+    /// On an evenly spaced sample of U(0, 1) (v_i = (i + ½)/n) the quantile function is the
+    /// identity, so the spacing estimate is the delta method's closed form sd(ln q̂) =
+    /// √(p(1 − p)/n)/p to O(w²), with m = 2wn degrees of freedom.
+    #[test]
+    fn the_quantiles_log_sd_is_the_closed_form_on_a_uniform_sample() {
+        let n = 4000;
+        let v: Vec<f64> = (0..n).map(|i| (i as f64 + 0.5) / n as f64).collect();
+        let (sd, df) = log_sd_of_quantile(&v, 0.95);
+        let want = (0.95f64 * 0.05 / n as f64).sqrt() / 0.95;
+        assert!((sd / want - 1.0).abs() < 2e-3, "{sd} vs {want}");
+        assert!((df - 2.0 * 1.959_963_984_540_054 * (0.95f64 * 0.05 * n as f64).sqrt()).abs() < 1e-9, "{df}");
+    }
+
+    /// Student's t at the normal quantile's level: t(0.95; 10) = 1.812461 and t(0.975; 27) =
+    /// 2.051831 (tables); the normal quantile itself with no degrees of freedom, nearly it with many.
+    #[test]
+    fn t_quantiles_are_the_tables() {
+        assert!((t_quantile(1.644_853_626_951_472, 10.0) - 1.812_461).abs() < 1e-5);
+        assert!((t_quantile(1.959_963_984_540_054, 27.0) - 2.051_831).abs() < 1e-5);
+        assert_eq!(t_quantile(1.96, 0.0), 1.96);
+        // Many degrees of freedom: z·(1 + (z² + 1)/(4ν)) to O(1/ν²), 1.96 + 2.37e-4 at ν = 10⁴.
+        let t = t_quantile(1.96, 1e4);
+        assert!((t - 1.96 * (1.0 + (1.96f64.powi(2) + 1.0) / 4e4)).abs() < 1e-5, "{t}");
+    }
 
     #[test]
     fn the_leave_one_out_distance_is_the_distance_from_the_others() {

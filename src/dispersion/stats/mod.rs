@@ -38,10 +38,14 @@ pub enum StatisticsVersion {
     /// The sample's fourth moments, the empirical 95 % ellipse and the shares inside the contours.
     #[serde(rename = "tolplan-stats-2")]
     V2,
+    /// The 95 % ellipse's area interval from the spacing of the order statistics about its q, with
+    /// Student's t (it was a bootstrap's, with the normal quantile, which covered 93.4–95.4 %).
+    #[serde(rename = "tolplan-stats-3")]
+    V3,
 }
 
 /// The statistics this build computes.
-pub const STATISTICS_VERSION: StatisticsVersion = StatisticsVersion::V2;
+pub const STATISTICS_VERSION: StatisticsVersion = StatisticsVersion::V3;
 
 /// Largest sample for which the Shapiro–Wilk test (Royston's approximation) is computed.
 pub const SHAPIRO_WILK_MAX_N: usize = 5000;
@@ -94,8 +98,13 @@ pub struct Dispersion {
     pub ellipse95_area_m2: f64,
     #[serde(default)]
     pub ellipse95_area_ci95_m2: [f64; 2],
+    /// The standard deviation of ln(`ellipse95_area_m2`), and its degrees of freedom: its bounds
+    /// take Student's t with these ([`contour::t_quantile`]; 0, the normal quantile, in results
+    /// stored before statistics version 3).
     #[serde(default)]
     pub ellipse95_log_sd: f64,
+    #[serde(default)]
+    pub ellipse95_log_sd_df: f64,
     /// Its squared Mahalanobis radius q (5.99 for normal impacts).
     #[serde(default)]
     pub ellipse95_radius2: f64,
@@ -239,6 +248,7 @@ pub fn dispersion(range_m: &[f64], drift_m: &[f64]) -> Result<Dispersion, StatsE
         ellipse95_area_m2: e.area_m2,
         ellipse95_area_ci95_m2: e.area_ci95_m2,
         ellipse95_log_sd: e.log_sd,
+        ellipse95_log_sd_df: e.log_sd_df,
         ellipse95_radius2: e.radius2,
         ellipse95_share_ci95: e.share_ci95,
         statistics_version: STATISTICS_VERSION,
