@@ -168,7 +168,8 @@ fn the_cli_shows_a_negligible_terms_error_against_the_total() {
                 let own = [l.range_variance_error, l.drift_variance_error][k];
                 let negligible = c.share_at_worst[k] < tolplan::dispersion::linear::NEGLIGIBLE_SHARE;
                 if negligible {
-                    let v: f64 = shown.strip_suffix('T').unwrap_or_else(|| panic!("{}: {shown} is not marked: {row}", c.name)).parse().unwrap();
+                    let v: f64 =
+                        shown.strip_suffix('T').unwrap_or_else(|| panic!("{}: {shown} is not marked: {row}", c.name)).parse().unwrap();
                     assert!((v - 100.0 * l.error_of_total[k]).abs() <= 0.005 + 1e-9, "{}: {shown} against {:?}: {row}", c.name, l);
                     assert!(v.abs() < 100.0 * tolplan::dispersion::linear::NEGLIGIBLE_SHARE, "{}: {row}", c.name);
                     marked += 1;

@@ -133,10 +133,13 @@ fn a_part_that_would_pass_through_its_neighbour_is_refused_naming_it() {
     assert!(rule.contains("2.29 mm into \"motor_case\"") && rule.contains("7.50 mm") && rule.contains("±0.252 deg"), "{rule}");
     // An offset of the grain wider than its gap.
     let (field, rule) = refusal(|d| {
-        d.characteristics.push(serde_json::from_value(serde_json::json!({
-            "name": "grain_offset", "label": "grain off the axis", "kind": "part_offset", "parts": ["propellant_grain"],
-            "unit": "mm", "lsl": -11.0, "usl": 11.0
-        })).unwrap());
+        d.characteristics.push(
+            serde_json::from_value(serde_json::json!({
+                "name": "grain_offset", "label": "grain off the axis", "kind": "part_offset", "parts": ["propellant_grain"],
+                "unit": "mm", "lsl": -11.0, "usl": 11.0
+            }))
+            .unwrap(),
+        );
     });
     assert_eq!(field, "characteristics[4].usl");
     assert!(rule.contains("offset") && rule.contains("0.50 mm into \"motor_case\"") && rule.contains("±10.5 mm"), "{rule}");
@@ -147,13 +150,19 @@ fn a_part_that_would_pass_through_its_neighbour_is_refused_naming_it() {
         (c.lsl, c.usl) = (-3.0, 3.0);
     });
     assert_eq!(field, format!("characteristics[{w}].usl"));
-    assert!(rule.contains("the bore that \"explosive\" fills") && rule.contains("wall of \"warhead_case\"") && rule.contains("0.25 m"), "{rule}");
+    assert!(
+        rule.contains("the bore that \"explosive\" fills") && rule.contains("wall of \"warhead_case\"") && rule.contains("0.25 m"),
+        "{rule}"
+    );
     // The motor case offset without the closure it holds with no clearance: the two touch.
     let (field, rule) = refusal(|d| {
-        d.characteristics.push(serde_json::from_value(serde_json::json!({
-            "name": "case_offset", "label": "motor case off the axis", "kind": "part_offset", "parts": ["motor_case"],
-            "unit": "mm", "lsl": -1.0, "usl": 1.0
-        })).unwrap());
+        d.characteristics.push(
+            serde_json::from_value(serde_json::json!({
+                "name": "case_offset", "label": "motor case off the axis", "kind": "part_offset", "parts": ["motor_case"],
+                "unit": "mm", "lsl": -1.0, "usl": 1.0
+            }))
+            .unwrap(),
+        );
     });
     assert_eq!(field, "characteristics[4].usl");
     assert!(rule.contains("\"forward_closure_and_igniter\"") && rule.contains("touch with no error") && !rule.contains("e-"), "{rule}");
@@ -191,7 +200,8 @@ fn the_warhead_error_moves_the_bore_with_the_explosive() {
     let turned = |c: Vector3<f64>| joint + m.rotation() * (c - joint) - c;
     let case_density = 9.0 / (PI * (0.061f64.powi(2) - 0.042f64.powi(2)) * 0.45);
     let bore_kg = case_density * PI * 0.042f64.powi(2) * 0.45;
-    let expected = turned(Vector3::new(-(0.25 + 0.43 / 2.0), 0.0, 0.0)) * 6.4 - turned(Vector3::new(-(0.25 + 0.45 / 2.0), 0.0, 0.0)) * bore_kg;
+    let expected =
+        turned(Vector3::new(-(0.25 + 0.43 / 2.0), 0.0, 0.0)) * 6.4 - turned(Vector3::new(-(0.25 + 0.45 / 2.0), 0.0, 0.0)) * bore_kg;
     let moved = built.cg_m * built.mass_kg - ideal.cg_m * ideal.mass_kg;
     assert!((built.mass_kg - ideal.mass_kg).abs() < 1e-12);
     assert!((moved - expected).norm() < 1e-12, "moved {moved:?}, expected {expected:?}");

@@ -337,7 +337,13 @@ fn the_95_ellipse_holds_95_percent_of_further_rockets() {
         let centre = [ideal.range_m, ideal.drift_m];
         let held = test_r.iter().zip(test_d).filter(|&(&x, &y)| distance2(centre, cov, det, x, y) <= c.radius2).count() as f64 / tested;
         let [lo, hi] = c.share_ci95;
-        eprintln!("{name}: linear q {:.3}: holds {:.2} % of {tested} (its interval [{:.2}, {:.2}] %)", c.radius2, 100.0 * held, 100.0 * lo, 100.0 * hi);
+        eprintln!(
+            "{name}: linear q {:.3}: holds {:.2} % of {tested} (its interval [{:.2}, {:.2}] %)",
+            c.radius2,
+            100.0 * held,
+            100.0 * lo,
+            100.0 * hi
+        );
         if inside(held, c.share_ci95) {
             continue;
         }
@@ -354,7 +360,10 @@ fn the_95_ellipse_holds_95_percent_of_further_rockets() {
                 100.0 * (hi + slack)
             ));
         } else {
-            eprintln!("{name}: the linear prediction's ellipse misses its interval by {:.2} points (a known miss)", 100.0 * (lo - slack - held));
+            eprintln!(
+                "{name}: the linear prediction's ellipse misses its interval by {:.2} points (a known miss)",
+                100.0 * (lo - slack - held)
+            );
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));

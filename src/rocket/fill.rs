@@ -52,7 +52,10 @@ pub fn fills(design: &RocketDesign) -> Result<Vec<Fill>, ValidationError> {
         }
         let at = format!("parts[{i}].role");
         let Some(shape) = part.solid.frustum() else {
-            return invalid(at, "an explosive is a fill, cast into the bore of the part around it: it must be a solid of revolution, not fins");
+            return invalid(
+                at,
+                "an explosive is a fill, cast into the bore of the part around it: it must be a solid of revolution, not fins",
+            );
         };
         let (front_m, aft_m) = (part.station_m, part.station_m + shape.length_m);
         let holds = |j: usize| -> Option<f64> {
@@ -84,8 +87,13 @@ pub fn fills(design: &RocketDesign) -> Result<Vec<Fill>, ValidationError> {
         };
         let c = &design.parts[container];
         let case = c.solid.frustum().expect("a container is a solid of revolution");
-        let bore_solid =
-            Solid::Cone { length_m: case.length_m, front_radius_m: case.inner.0, aft_radius_m: case.inner.1, front_inner_radius_m: 0.0, aft_inner_radius_m: 0.0 };
+        let bore_solid = Solid::Cone {
+            length_m: case.length_m,
+            front_radius_m: case.inner.0,
+            aft_radius_m: case.inner.1,
+            front_inner_radius_m: 0.0,
+            aft_inner_radius_m: 0.0,
+        };
         let own = c.mass_properties();
         let density_kg_m3 = own.mass_kg / c.solid.volume_m3();
         let bore = bore_solid.unit_density().scaled(density_kg_m3).translated(&nalgebra::Vector3::new(-c.station_m, 0.0, 0.0));

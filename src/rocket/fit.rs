@@ -165,12 +165,16 @@ fn relations(part: &Shape, other: &Shape, is_fill_of: bool) -> Vec<(Relation, Ga
         if inside {
             out.push((
                 Relation::Bore,
-                Box::new(move |m: Move| ends.iter().map(|&s| (q.inner(s) - m.reach_out(s, p.outer(s)), s)).fold((f64::INFINITY, 0.0), min_gap)),
+                Box::new(move |m: Move| {
+                    ends.iter().map(|&s| (q.inner(s) - m.reach_out(s, p.outer(s)), s)).fold((f64::INFINITY, 0.0), min_gap)
+                }),
             ));
         } else if around {
             out.push((
                 Relation::Bore,
-                Box::new(move |m: Move| ends.iter().map(|&s| (m.reach_in(s, p.inner(s)) - q.outer(s), s)).fold((f64::INFINITY, 0.0), min_gap)),
+                Box::new(move |m: Move| {
+                    ends.iter().map(|&s| (m.reach_in(s, p.inner(s)) - q.outer(s), s)).fold((f64::INFINITY, 0.0), min_gap)
+                }),
             ));
         }
         // Otherwise their material overlaps with no error: lumped parts, not a question of fit.
@@ -280,17 +284,18 @@ pub(super) fn check(rocket: &Rocket) -> Result<(), ValidationError> {
     let what = match worst.relation {
         Relation::Bore => format!("{part:?} ({how}) would pass {:.2} mm into {other:?}", -worst.at_limit_m * 1e3),
         Relation::Face => format!("the face of {part:?} ({how}) would pass {:.2} mm into {other:?}", -worst.at_limit_m * 1e3),
-        Relation::Wall => format!(
-            "the bore that {part:?} fills ({how}) would cut {:.2} mm through the wall of {other:?}",
-            -worst.at_limit_m * 1e3
-        ),
+        Relation::Wall => {
+            format!("the bore that {part:?} fills ({how}) would cut {:.2} mm through the wall of {other:?}", -worst.at_limit_m * 1e3)
+        }
     };
     let field = format!("characteristics[{}].{field}", worst.characteristic);
     let at = format!("at its limit of {} {unit}, {what} at {} m aft of the nose", Shown(limit), short(worst.station_m));
     if worst.ideal_m < TOUCHING_M {
         return Err(ValidationError::new(
             field,
-            format!("{at}: the two touch with no error, so any error moves one into the other; move them together (list both in its parts) or give the part room"),
+            format!(
+                "{at}: the two touch with no error, so any error moves one into the other; move them together (list both in its parts) or give the part room"
+            ),
         ));
     }
     Err(ValidationError::new(

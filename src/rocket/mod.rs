@@ -109,7 +109,9 @@ fn group_parts(design: &RocketDesign, effects: &[Effect], fills: &[fill::Fill]) 
                 members.push(props);
                 group_bores.extend(bores);
             }
-            None => groups.push((PartGroup { props, bores: MassProperties::zero(), burning, moved_by, mass_by }, vec![props], bores.collect())),
+            None => {
+                groups.push((PartGroup { props, bores: MassProperties::zero(), burning, moved_by, mass_by }, vec![props], bores.collect()))
+            }
         }
     }
     groups

@@ -111,7 +111,13 @@ pub fn reference_design_with(c: &Calibration) -> RocketDesign {
             Solid::Cylinder { length_m: 0.06, outer_radius_m: r - case_wall_m, inner_radius_m: 0.0 },
             2.9,
         ),
-        part("motor_case", Body, 0.70, Solid::Shell { length_m: 1.90, front_radius_m: r, aft_radius_m: r, wall_thickness_m: case_wall_m }, 19.4),
+        part(
+            "motor_case",
+            Body,
+            0.70,
+            Solid::Shell { length_m: 1.90, front_radius_m: r, aft_radius_m: r, wall_thickness_m: case_wall_m },
+            19.4,
+        ),
         part(
             "nozzle",
             Nozzle,

@@ -452,9 +452,8 @@ impl LinearSurface {
             // within one component, so the shares serve as variances.
             [(vr, c.model_kurtosis[0]), (vd, c.model_kurtosis[1])].map(|(v, k)| (v, (if k >= 1.0 { k } else { 3.0 } - 3.0) * v * v))
         };
-        let others: [(f64, f64); 2] = std::array::from_fn(|c| {
-            self.checks.iter().skip(n).map(|ch| cumulants(ch)[c]).fold((0.0, 0.0), |a, b| (a.0 + b.0, a.1 + b.1))
-        });
+        let others: [(f64, f64); 2] =
+            std::array::from_fn(|c| self.checks.iter().skip(n).map(|ch| cumulants(ch)[c]).fold((0.0, 0.0), |a, b| (a.0 + b.0, a.1 + b.1)));
         let kurtosis = |parts: [(f64, f64); 2]| parts.map(|(v, c4)| if v > 0.0 { 3.0 + c4 / (v * v) } else { 3.0 });
         self.fallback_plan(scenario_spreads)
             .into_iter()
