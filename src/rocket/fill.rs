@@ -12,7 +12,7 @@
 //! joins the case's group with a plus sign and the fill's group with a minus sign: every tilt or
 //! offset of the fill moves the bore with it, and with no error the two cancel. A fill heavier
 //! than the case's material it displaces moves the centre of gravity towards its tilt; a lighter
-//! one (the reference design's explosive, 6.4 kg against 7.8 kg of case material in its bore)
+//! one (the reference design's explosive, 6.4 kg against 8.1 kg of case material in its bore)
 //! away from it.
 //!
 //! A part with role `explosive` is a fill. Its container is the part whose bore holds it: a solid of
