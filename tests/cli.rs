@@ -286,3 +286,42 @@ fn worker_refuses_a_bad_flag_with_one_line_naming_it() {
         assert!(err.contains(flag) && err.trim_end().lines().count() == 1, "{args:?}: {err}");
     }
 }
+
+/// `paper --design` flies the nine cases on a design file (the calibration table's alternatives
+/// were flown so): the reference design as `tolplan design` prints it gives the same summary, bit
+/// for bit, as the built-in rocket; a design whose changed grain moves the cases gives another;
+/// and one without the paper's four characteristics is refused naming `--design`.
+#[test]
+fn paper_flies_the_nine_cases_on_a_design_file() {
+    let dir = std::env::temp_dir().join(format!("tolplan-cli-paper-design-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let design = tolplan(&["design"]);
+    assert!(design.status.success());
+    let reference = dir.join("reference.json");
+    std::fs::write(&reference, &design.stdout).unwrap();
+    let summary = |args: &[&str], out: &str| -> String {
+        let out_dir = dir.join(out);
+        let mut all = vec!["paper", "--samples", "8", "--seed", "3", "--out", out_dir.to_str().unwrap()];
+        all.extend_from_slice(args);
+        let run = tolplan(&all);
+        assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+        std::fs::read_to_string(out_dir.join("summary.json")).unwrap()
+    };
+    let built_in = summary(&[], "built-in");
+    assert_eq!(summary(&["--design", reference.to_str().unwrap()], "from-file"), built_in);
+    // The grain turning about its centre (the calibration table's C) changes the cases.
+    let mut d: serde_json::Value = serde_json::from_slice(&design.stdout).unwrap();
+    let propellant = d["characteristics"].as_array_mut().unwrap().iter_mut().find(|c| c["name"] == "propellant").unwrap();
+    propellant["pivot_station_m"] = serde_json::json!(1.63);
+    let centre = dir.join("centre.json");
+    std::fs::write(&centre, d.to_string()).unwrap();
+    assert_ne!(summary(&["--design", centre.to_str().unwrap()], "centre"), built_in);
+    // Without the nozzle's characteristic there are no paper's cases to fly.
+    d["characteristics"].as_array_mut().unwrap().retain(|c| c["name"] != "nozzle");
+    let short = dir.join("short.json");
+    std::fs::write(&short, d.to_string()).unwrap();
+    let out = tolplan(&["paper", "--samples", "8", "--design", short.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("--design") && err.contains("warhead, warhead_chamber, propellant, nozzle") && err.lines().count() == 1, "{err}");
+}

@@ -293,7 +293,25 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         ValidationError::new("--samples", format!("must be between {MIN_SAMPLES} and {MAX_SAMPLES} (got {})", args.samples))
     })?;
     let rocket = match &args.design {
-        Some(path) => Rocket::new(super::read_json(path)?)?,
+        Some(path) => {
+            let rocket = Rocket::new(super::read_json(path)?)?;
+            let names: Vec<&str> = rocket.characteristics.iter().map(|c| c.name.as_str()).collect();
+            let (mut have, mut want) = (names.clone(), tolplan::paper::PAPER_CHARACTERISTICS.to_vec());
+            have.sort_unstable();
+            want.sort_unstable();
+            if have != want {
+                return Err(ValidationError::new(
+                    "--design",
+                    format!(
+                        "the paper's nine cases set the paper's four characteristics, so the design must list exactly {} (it lists {})",
+                        tolplan::paper::PAPER_CHARACTERISTICS.join(", "),
+                        names.join(", ")
+                    ),
+                )
+                .into());
+            }
+            rocket
+        }
         None => Rocket::reference(),
     };
     let opts = FlightOptions::default();
