@@ -46,31 +46,64 @@ fn code(text: &str) -> String {
 }
 
 /// Every module path `file` names: `crate::x::y`, `tolplan::x::y`, `super::y` (resolved against its
-/// own module).
+/// own module), and each member of a group (`use super::{a, b::C}` names `a` and `b`; `crate::{x::y,
+/// z}` names `x::y` and `z`).
 fn references(module: &[String], text: &str) -> BTreeSet<Vec<String>> {
     let mut out = BTreeSet::new();
-    let ident = |s: &str| s.chars().take_while(|c| c.is_ascii_alphanumeric() || *c == '_').collect::<String>();
     for (prefix, base) in [("crate::", vec![]), ("tolplan::", vec![]), ("super::", module[..module.len().saturating_sub(1)].to_vec())] {
         for piece in text.split(prefix).skip(1) {
-            let mut path = base.clone();
-            let mut rest = piece;
-            for _ in 0..2 {
-                let name = ident(rest);
-                if name.is_empty() || name.chars().next().is_some_and(|c| c.is_ascii_uppercase()) {
-                    break;
-                }
-                path.push(name.clone());
-                match rest[name.len()..].strip_prefix("::") {
-                    Some(r) => rest = r,
-                    None => break,
-                }
-            }
-            if !path.is_empty() {
-                out.insert(path);
-            }
+            paths_of(base.clone(), piece, 2, &mut out);
         }
     }
     out
+}
+
+/// The module paths (at most `depth` more names below `base`) that `rest`, the text after a path
+/// prefix, names: one path, or each member of a `{…}` group, nested groups included.
+fn paths_of(mut path: Vec<String>, mut rest: &str, depth: usize, out: &mut BTreeSet<Vec<String>>) {
+    let ident = |s: &str| s.chars().take_while(|c| c.is_ascii_alphanumeric() || *c == '_').collect::<String>();
+    for level in 0..depth {
+        let trimmed = rest.trim_start();
+        if let Some(group) = trimmed.strip_prefix('{') {
+            for member in group_members(group) {
+                paths_of(path.clone(), member, depth - level, out);
+            }
+            return;
+        }
+        let name = ident(trimmed);
+        if name.is_empty() || name == "self" || name.chars().next().is_some_and(|c| c.is_ascii_uppercase()) {
+            break;
+        }
+        path.push(name.clone());
+        match trimmed[name.len()..].strip_prefix("::") {
+            Some(r) => rest = r,
+            None => break,
+        }
+    }
+    if !path.is_empty() {
+        out.insert(path);
+    }
+}
+
+/// The top-level members of a group, from just after its `{` to its matching `}`.
+fn group_members(group: &str) -> Vec<&str> {
+    let (mut members, mut depth, mut start) = (Vec::new(), 0usize, 0);
+    for (i, c) in group.char_indices() {
+        match c {
+            '{' => depth += 1,
+            '}' if depth == 0 => {
+                members.push(&group[start..i]);
+                break;
+            }
+            '}' => depth -= 1,
+            ',' if depth == 0 => {
+                members.push(&group[start..i]);
+                start = i + 1;
+            }
+            _ => {}
+        }
+    }
+    members.into_iter().filter(|m| !m.trim().is_empty()).collect()
 }
 
 /// The edges between the nodes of one level: `depth` 1 for top-level modules, 2 for their children
@@ -215,4 +248,26 @@ fn nothing_points_outside_the_repository() {
     for cited in ["docs/rocket-data.md", "docs/design.md"] {
         assert!(root.join(cited).is_file(), "{cited} is cited and must be here");
     }
+}
+
+/// The reader sees grouped imports: each member of `use super::{a, b::C}` and of a nested group is
+/// a path, as a plain `super::a` is.
+#[test]
+fn grouped_imports_are_read() {
+    let module: Vec<String> = ["planning", "goals"].iter().map(|s| s.to_string()).collect();
+    let text =
+        "use super::{records, requests::Body};\nuse crate::{dispersion::{linear, stats::Dispersion}, store};\nuse crate::flight::Aim;";
+    let got = references(&module, text);
+    let want: BTreeSet<Vec<String>> = [
+        ["planning", "records"].as_slice(),
+        &["planning", "requests"],
+        &["dispersion", "linear"],
+        &["dispersion", "stats"],
+        &["store"],
+        &["flight"],
+    ]
+    .iter()
+    .map(|p| p.iter().map(|s| s.to_string()).collect())
+    .collect();
+    assert_eq!(got, want);
 }

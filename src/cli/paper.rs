@@ -4,10 +4,10 @@ use std::path::{Path, PathBuf};
 
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
-use tolplan::dispersion::svg;
 use tolplan::dispersion::{MAX_SAMPLES, MIN_SAMPLES};
 use tolplan::error::ValidationError;
 use tolplan::flight::FlightOptions;
+use tolplan::paper::svg;
 use tolplan::paper::{CaseResult, Doe, doe, largest_factor, run_cases};
 use tolplan::rocket::Rocket;
 

@@ -12,7 +12,6 @@ mod request;
 pub mod runner;
 pub mod stats;
 pub mod surface;
-pub mod svg;
 
 pub use error::EvaluationError;
 pub use evaluate::{Evaluation, evaluate};

@@ -1,12 +1,13 @@
 //! The paper's nine Monte Carlo cases (Table 4) and its DOE (Tables 5–6, [`doe`](mod@doe)), run with our
 //! model and set beside the published figures; the calibration searches against the paper's and the
-//! firing tables' figures ([`calibration`]).
+//! firing tables' figures ([`calibration`]); the cases' scatters as SVG ([`svg`]).
 //!
 //! This module sits on top of the core: it imports the rocket, the flight and the dispersion, and
 //! none of them imports it.
 
 pub mod calibration;
 pub mod doe;
+pub mod svg;
 
 pub use doe::{DOE_FACTORS, DOE_LEVELS, Doe, doe, largest_factor};
 

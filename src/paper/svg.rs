@@ -11,7 +11,7 @@
 
 use std::fmt::Write;
 
-use super::stats::Dispersion;
+use crate::dispersion::Dispersion;
 
 /// Side of the (square) plot area, px.
 pub const PLOT_PX: f64 = 400.0;
