@@ -99,6 +99,15 @@ fn refusal(edit: impl FnOnce(&mut RocketDesign)) -> (String, String) {
     (e.field, e.rule)
 }
 
+/// A `part_offset` of one part, ±`limit_mm`.
+fn offset_of(part: &str, limit_mm: f64) -> tolplan::rocket::Characteristic {
+    serde_json::from_value(serde_json::json!({
+        "name": format!("{part}_offset"), "label": format!("{part} off the axis"), "kind": "part_offset", "parts": [part],
+        "unit": "mm", "lsl": -limit_mm, "usl": limit_mm
+    }))
+    .unwrap()
+}
+
 #[test]
 fn a_part_that_would_pass_through_its_neighbour_is_refused_naming_it() {
     let d = reference_design();
@@ -132,15 +141,7 @@ fn a_part_that_would_pass_through_its_neighbour_is_refused_naming_it() {
     assert_eq!(field, format!("characteristics[{k}].usl"));
     assert!(rule.contains("2.29 mm into \"motor_case\"") && rule.contains("7.50 mm") && rule.contains("±0.252 deg"), "{rule}");
     // An offset of the grain wider than its gap.
-    let (field, rule) = refusal(|d| {
-        d.characteristics.push(
-            serde_json::from_value(serde_json::json!({
-                "name": "grain_offset", "label": "grain off the axis", "kind": "part_offset", "parts": ["propellant_grain"],
-                "unit": "mm", "lsl": -11.0, "usl": 11.0
-            }))
-            .unwrap(),
-        );
-    });
+    let (field, rule) = refusal(|d| d.characteristics.push(offset_of("propellant_grain", 11.0)));
     assert_eq!(field, "characteristics[4].usl");
     assert!(rule.contains("offset") && rule.contains("0.50 mm into \"motor_case\"") && rule.contains("±10.5 mm"), "{rule}");
     // The warhead's bore turned 3° about the joint cuts through its 19 mm wall at the front.
@@ -155,15 +156,7 @@ fn a_part_that_would_pass_through_its_neighbour_is_refused_naming_it() {
         "{rule}"
     );
     // The motor case offset without the closure it holds with no clearance: the two touch.
-    let (field, rule) = refusal(|d| {
-        d.characteristics.push(
-            serde_json::from_value(serde_json::json!({
-                "name": "case_offset", "label": "motor case off the axis", "kind": "part_offset", "parts": ["motor_case"],
-                "unit": "mm", "lsl": -1.0, "usl": 1.0
-            }))
-            .unwrap(),
-        );
-    });
+    let (field, rule) = refusal(|d| d.characteristics.push(offset_of("motor_case", 1.0)));
     assert_eq!(field, "characteristics[4].usl");
     assert!(rule.contains("\"forward_closure_and_igniter\"") && rule.contains("touch with no error") && !rule.contains("e-"), "{rule}");
 }

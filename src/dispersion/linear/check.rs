@@ -66,14 +66,9 @@ pub struct LinearityCheck {
 /// Coefficients of u⁰ … u⁴.
 type Poly = [f64; 5];
 
-/// E[uᵏ], k = 0 … 8, for u ~ N(m, s²): E[uᵏ] = m·E[uᵏ⁻¹] + (k − 1)·s²·E[uᵏ⁻²].
-fn moments(m: f64, s: f64) -> [f64; 9] {
-    let all = moments_to(m, s, 8);
-    std::array::from_fn(|k| all[k])
-}
-
-/// E[uᵏ], k = 0 … `top`, for u ~ N(m, s²).
-fn moments_to(m: f64, s: f64, top: usize) -> Vec<f64> {
+/// E[uᵏ], k = 0 … `top`, for u ~ N(m, s²): E[uᵏ] = m·E[uᵏ⁻¹] + (k − 1)·s²·E[uᵏ⁻²] (up to 8 for
+/// a variance of a degree-4 polynomial, 16 for its fourth moment).
+fn moments(m: f64, s: f64, top: usize) -> Vec<f64> {
     let mut e = vec![0.0; top + 1];
     e[0] = 1.0;
     if top >= 1 {
@@ -101,11 +96,7 @@ fn expect(p: &[f64], e: &[f64]) -> f64 {
     p.iter().zip(e).map(|(c, m)| c * m).sum()
 }
 
-fn mean(p: &Poly, e: &[f64; 9]) -> f64 {
-    p.iter().zip(e).map(|(c, m)| c * m).sum()
-}
-
-fn mean_product(p: &Poly, q: &Poly, e: &[f64; 9]) -> f64 {
+fn mean_product(p: &Poly, q: &Poly, e: &[f64]) -> f64 {
     (0..5).flat_map(|i| (0..5).map(move |j| (i, j))).map(|(i, j)| p[i] * q[j] * e[i + j]).sum()
 }
 
@@ -129,7 +120,7 @@ impl Response {
 
     /// (Var_range, Var_drift) of the fourth-order model and of the linear terms at u ~ N(0, s²).
     fn variances(&self, s: f64) -> ([f64; 2], [f64; 2]) {
-        let e = moments(0.0, s);
+        let e = moments(0.0, s, 8);
         let p = self.polys();
         let mut model = [0.0; 2];
         let mut linear = [0.0; 2];
@@ -143,13 +134,13 @@ impl Response {
                     + 0.5 * mean_product(os, os, &e)
                     + mean_product(&e0, &e0, &e)
                     + 0.5 * mean_product(&e2, &e2, &e)
-                    - mean(&e0, &e).powi(2);
+                    - expect(&e0, &e).powi(2);
                 let (gc, gs) = (self.axes[0].0.0[c], self.axes[1].0.0[c]);
                 linear[c] = 0.5 * e[2] * (gc * gc + gs * gs);
             } else {
                 let (o, ev) = &p[0][c];
                 let f = add(o, ev, 1.0);
-                model[c] = mean_product(&f, &f, &e) - mean(&f, &e).powi(2);
+                model[c] = mean_product(&f, &f, &e) - expect(&f, &e).powi(2);
                 let g = self.axes[0].0.0[c];
                 linear[c] = e[2] * g * g;
             }
@@ -163,7 +154,7 @@ impl Response {
     /// in φ, so the mean over 32 equally spaced angles is the exact mean over φ uniform, and the
     /// mean over u is exact from the normal moments up to u¹⁶.
     fn fourth_moments(&self, s: f64) -> [(f64, f64); 2] {
-        let e = moments_to(0.0, s, 16);
+        let e = moments(0.0, s, 16);
         let p = self.polys();
         std::array::from_fn(|c| {
             let curves: Vec<Vec<f64>> = if self.vector {
@@ -271,9 +262,9 @@ mod tests {
 
     #[test]
     fn normal_moments_are_the_closed_forms() {
-        let e = moments(0.0, 2.0);
+        let e = moments(0.0, 2.0, 8);
         assert_eq!(e, [1.0, 0.0, 4.0, 0.0, 48.0, 0.0, 960.0, 0.0, 26880.0]);
-        let e = moments(1.5, 0.5);
+        let e = moments(1.5, 0.5, 8);
         // E[u²] = μ² + σ², E[u³] = μ³ + 3μσ², E[u⁴] = μ⁴ + 6μ²σ² + 3σ⁴.
         assert!((e[2] - 2.5).abs() < 1e-14 && (e[3] - (3.375 + 1.125)).abs() < 1e-14);
         assert!((e[4] - (5.0625 + 3.375 + 0.1875)).abs() < 1e-13);

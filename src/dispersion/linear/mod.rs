@@ -100,9 +100,14 @@ const SIZE_MARGIN: f64 = 1.1;
 pub fn samples_for_precision(kurtosis: f64, precision: f64) -> u64 {
     // A kurtosis below 1 is impossible; 0 is a check stored before it was kept: take a normal one.
     let k = if kurtosis >= 1.0 { kurtosis } else { 3.0 };
-    let n = SIZE_MARGIN * Z95 * Z95 * (k - 1.0) / (1.0 + precision).ln().powi(2);
-    let n = ((n / 1000.0).ceil() * 1000.0).min(FALLBACK_MAX_SAMPLES as f64) as u64;
-    n.clamp(FALLBACK_MIN_SAMPLES, FALLBACK_MAX_SAMPLES)
+    let n = Z95 * Z95 * (k - 1.0) / (1.0 + precision).ln().powi(2);
+    with_margin(n).clamp(FALLBACK_MIN_SAMPLES, FALLBACK_MAX_SAMPLES)
+}
+
+/// `n` rockets with [`SIZE_MARGIN`], rounded up to a thousand (and at most
+/// [`FALLBACK_MAX_SAMPLES`], so that a huge kurtosis cannot overflow the cast).
+fn with_margin(n: f64) -> u64 {
+    ((SIZE_MARGIN * n / 1000.0).ceil() * 1000.0).min(FALLBACK_MAX_SAMPLES as f64) as u64
 }
 
 /// The relative half-width a run's 95 % intervals of its variances reached, range and drift: the
@@ -150,8 +155,7 @@ impl FallbackTerm {
             return None;
         }
         let ratio = ((1.0 + w).ln() / (1.0 + self.stated_precision).ln()).powi(2);
-        let next = ((SIZE_MARGIN * ratio * n as f64 / 1000.0).ceil() * 1000.0) as u64;
-        Some(next.max(n + 1000).min(FALLBACK_MAX_SAMPLES))
+        Some(with_margin(ratio * n as f64).max(n + 1000).min(FALLBACK_MAX_SAMPLES))
     }
 
     /// This term with its run's outcome.

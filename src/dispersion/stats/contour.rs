@@ -109,16 +109,11 @@ fn leave_one_out(d2: f64, n: f64) -> f64 {
     (n / (n - 1.0)).powi(2) * (n - 2.0) / (n - 1.0) * d2 / denominator
 }
 
-/// The `p` quantile of `v` (the linear interpolation of numpy's default, type 7); reorders `v`.
+/// The `p` quantile of `v` (the linear interpolation of numpy's default, type 7); sorts `v`, which
+/// its callers go on to use sorted ([`sorted_quantile`] on it).
 pub fn quantile(v: &mut [f64], p: f64) -> f64 {
-    let h = (v.len() - 1) as f64 * p;
-    let lo = h.floor() as usize;
-    let (_, at, above) = v.select_nth_unstable_by(lo, f64::total_cmp);
-    let a = *at;
-    match above.iter().copied().min_by(f64::total_cmp) {
-        Some(b) => a + (h - lo as f64) * (b - a),
-        None => a,
-    }
+    v.sort_unstable_by(f64::total_cmp);
+    sorted_quantile(v, p)
 }
 
 /// The 95 % ellipse of points of shape `shape`: its area, q, and ln q's standard deviation with
@@ -143,8 +138,7 @@ fn fit(shape: &Shape, n: usize, at: impl Fn(usize) -> (f64, f64) + Copy) -> Opti
             leave_one_out(shape.distance2(x, y, det), nf)
         })
         .collect();
-    d2.sort_unstable_by(f64::total_cmp);
-    let q = sorted_quantile(&d2, ELLIPSE_SHARE);
+    let q = quantile(&mut d2, ELLIPSE_SHARE);
     // A handful of impacts can leave a point that the others cannot place (its leave-one-out
     // distance is infinite): no area then.
     let area = std::f64::consts::PI * q * det.sqrt();
@@ -155,7 +149,7 @@ fn fit(shape: &Shape, n: usize, at: impl Fn(usize) -> (f64, f64) + Copy) -> Opti
     Some(Fitted { area, q, log_sd, df })
 }
 
-/// The `p` quantile of sorted `v` (type 7, as [`quantile`]).
+/// The `p` quantile of sorted `v` (type 7).
 fn sorted_quantile(v: &[f64], p: f64) -> f64 {
     let top = v.len() - 1;
     let h = (top as f64 * p.clamp(0.0, 1.0)).min(top as f64);

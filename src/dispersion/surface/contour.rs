@@ -125,7 +125,6 @@ impl Surface {
         let inside: u64 = chunks.iter().map(|c| c.1).sum();
         let mut d2: Vec<f64> = chunks.into_iter().flat_map(|c| c.0).collect();
         let radius2 = quantile(&mut d2, ELLIPSE_SHARE);
-        d2.sort_by(f64::total_cmp);
         let share = |r: f64| d2.partition_point(|&x| x <= r) as f64 / d2.len() as f64;
         let spread = (crate::dispersion::stats::Z_975 * self.log_area_sd()).exp();
         ModelContours {
