@@ -279,8 +279,9 @@ fn intervals_cover_on_the_eight_characteristic_example() {
 /// rockets, each against rockets 20 000–99 999 (80 000, half-width 0.15 %): at least 17 of 20 must
 /// hold, which a well-calibrated interval fails with probability 1.6 % (binomial, p = 0.95) and
 /// one that holds 85 % of the time passes with probability 0.35. The linear surface's predicted
-/// ellipse has no sampling (centred on the ideal rocket's impact, as the prediction is) and is held
-/// to its interval on the same 80 000 (one known miss, below). The ellipse at normal theory's q = χ²₂(0.95) is printed
+/// ellipse is centred on the ideal rocket's impact, as the prediction is, and held to its interval
+/// on the same 80 000; that interval carries the model's own 40 000 draws, without which the
+/// eight-characteristic example missed (issue 23). The ellipse at normal theory's q = χ²₂(0.95) is printed
 /// beside it: it held 91–94 % of these rockets.
 #[test]
 fn the_95_ellipse_holds_95_percent_of_further_rockets() {
@@ -344,26 +345,13 @@ fn the_95_ellipse_holds_95_percent_of_further_rockets() {
             100.0 * lo,
             100.0 * hi
         );
-        if inside(held, c.share_ci95) {
-            continue;
-        }
-        // A known miss, stated in docs/statistics.md: on the eight-characteristic example the
-        // linear model's tails are lighter than the flights' (its q 6.74), and the share's interval
-        // carries only the surface's stated area error, so the predicted ellipse holds 94.77 % of
-        // these 80 000 rockets against 95.00 % stated. Held to that: no more than 0.5 points short.
-        let known_short = if name == "eight_sq" { 0.005 } else { 0.0 };
-        if held < lo - slack - known_short || held > hi + slack {
+        if !inside(held, c.share_ci95) {
             failures.push(format!(
-                "{name}: the linear prediction's 95 % ellipse holds {:.2} %, outside [{:.2}, {:.2}] %",
+                "{name}: the linear prediction's 95 % ellipse holds {:.2} %, outside [{:.2}, {:.2}] % (its interval and the test rockets' half-width)",
                 100.0 * held,
-                100.0 * (lo - slack - known_short),
+                100.0 * (lo - slack),
                 100.0 * (hi + slack)
             ));
-        } else {
-            eprintln!(
-                "{name}: the linear prediction's ellipse misses its interval by {:.2} points (a known miss)",
-                100.0 * (lo - slack - held)
-            );
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));

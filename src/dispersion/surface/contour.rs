@@ -24,11 +24,14 @@ use serde::{Deserialize, Serialize};
 
 use super::Surface;
 use crate::dispersion::stats::contour::{ELLIPSE_SHARE, mahalanobis2, quantile};
+use crate::dispersion::stats::intervals::content_interval;
 use crate::dispersion::stats::prediction_factor;
 use crate::quality::QualityMix;
 
 /// Draws of the surface's model per prediction: q's standard error is then about 0.7 % (for a
-/// distance distributed as χ²₂, √(0.95·0.05/40 000)/(f(q)·q) with f the density at q).
+/// distance distributed as χ²₂, √(0.95·0.05/40 000)/(f(q)·q) with f the density at q), and the
+/// share of the model's rockets inside the ellipse of that q is uncertain by ±0.21 points (95 %),
+/// which [`ModelContours::share_ci95`] carries.
 pub const MODEL_DRAWS: u64 = 40_000;
 const CHUNK: u64 = 4_000;
 
@@ -39,9 +42,15 @@ pub struct ModelContours {
     pub radius2: f64,
     /// The share of the rockets inside the paper's ellipse.
     pub paper_share: f64,
-    /// The share of the rockets inside the predicted 95 % ellipse were its area at either end of the
-    /// prediction's interval (q/s and q·s, s = exp(1.96·[`Surface::log_area_sd`])): the 95 % the
-    /// ellipse holds, as uncertain as the prediction is.
+    /// The share of the rockets inside the predicted 95 % ellipse, as uncertain as the prediction is:
+    /// two independent errors added in quadrature, each as a 95 % half-width. The area's: the share
+    /// were the area at either end of the prediction's interval (q/s and q·s, s = exp(1.96·
+    /// [`Surface::log_area_sd`])). The draws': q is a quantile of [`MODEL_DRAWS`] draws, so the share
+    /// of the model's rockets inside its ellipse is Beta(k, N + 1 − k), k = 0.95·N
+    /// ([`content_interval`]). The second is the whole interval of a linear surface, whose area
+    /// error is small (issue 23: without it, the eight-characteristic example's ellipse at 40 000
+    /// draws, q 6.74, held 94.77 % of 80 000 flown rockets against [95.00, 95.00] % stated; at
+    /// 400 000 draws q is 6.82 against the flights' 6.86).
     pub share_ci95: [f64; 2],
 }
 
@@ -127,10 +136,16 @@ impl Surface {
         let radius2 = quantile(&mut d2, ELLIPSE_SHARE);
         let share = |r: f64| d2.partition_point(|&x| x <= r) as f64 / d2.len() as f64;
         let spread = (crate::dispersion::stats::Z_975 * self.log_area_sd()).exp();
+        let held = share(radius2);
+        let [draws_lo, draws_hi] = content_interval((ELLIPSE_SHARE * d2.len() as f64).round() as usize, d2.len(), 0.95);
+        let (area_lo, area_hi) = (held - share(radius2 / spread), share(radius2 * spread) - held);
         ModelContours {
             radius2,
             paper_share: inside as f64 / MODEL_DRAWS as f64,
-            share_ci95: [share(radius2 / spread), share(radius2 * spread)],
+            share_ci95: [
+                (held - area_lo.hypot(ELLIPSE_SHARE - draws_lo)).max(0.0),
+                (held + area_hi.hypot(draws_hi - ELLIPSE_SHARE)).min(1.0),
+            ],
         }
     }
 }
