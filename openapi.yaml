@@ -249,11 +249,15 @@ paths:
         - { name: currency, in: query, required: false, schema: { type: string }, description: "The currency, for a CSV body without a currency column." }
         - { name: If-Match, in: header, required: false, schema: { type: string }, description: "The ETag of the version the change was made to (\"v3\"); a stale one answers 412." }
       description: >
-        Every optimisation goal on the table is solved again with the new version (see its history).
-        The same table as the latest version writes nothing and solves nothing (resolved_goals is empty).
+        The new version is committed together with every optimisation goal on the table's duty to be
+        solved again, and the answer comes at once: the server's duty pass solves those goals after
+        it (within seconds; see a goal's history). To wait for a goal's new answer, poll
+        `GET /api/optimisations/{id}` until `solution.cost_table_version` is this version, as the
+        page does. The same table as the latest version writes nothing and solves nothing
+        (goals_to_solve is empty).
       responses:
         "200":
-          description: The new version (or the latest, unchanged), and the goals solved again.
+          description: The new version (or the latest, unchanged), and the goals to be solved again on it.
           headers:
             ETag: { $ref: "#/components/headers/VersionTag" }
           content:
@@ -262,11 +266,12 @@ paths:
                 allOf:
                   - { $ref: "#/components/schemas/CostTableVersion" }
                   - type: object
-                    required: [resolved_goals]
+                    required: [goals_to_solve]
                     properties:
-                      resolved_goals:
+                      goals_to_solve:
                         type: array
-                        items: { $ref: "#/components/schemas/Resolved" }
+                        description: The ids of the goals the duty pass solves again on this version.
+                        items: { type: integer, format: int64 }
         "400": { $ref: "#/components/responses/BadRequest" }
         "401": { $ref: "#/components/responses/Unauthorized" }
         "404": { $ref: "#/components/responses/NotFound" }
@@ -1222,16 +1227,6 @@ components:
         cp: { type: object, additionalProperties: { type: number } }
         cost: { type: number }
         area_m2: { type: number }
-    Resolved:
-      type: object
-      required: [goal_id, version, outcome]
-      properties:
-        goal_id: { type: integer }
-        version: { type: [integer, "null"] }
-        outcome:
-          type: string
-          enum: [solved, waiting_for_surface, pending]
-          description: "solved: its latest version is on the table's latest version; waiting_for_surface: solved when its surface's last run finishes; pending: the table kept changing while it was solved, the server's duty pass solves it on the last version."
     GoalRequest:
       type: object
       required: [cost_table_id, target_area_m2]

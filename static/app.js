@@ -512,10 +512,15 @@ async function saveTable(ev) {
     pricing = { id: data.id, name: data.name, version: data.version, table: data.table };
     await loadTables(data.id);
     await loadVersions(data.id);
-    const resolved = data.resolved_goals ?? [];
-    say(status, `Saved as version ${data.version}.` + (resolved.length ? ` ${resolved.length} goal(s) on it solved again.` : ""));
+    // The goals on the table are solved again by the server's duty pass, after this answer.
+    const toSolve = data.goals_to_solve ?? [];
+    say(status, `Saved as version ${data.version}.` + (toSolve.length ? ` ${toSolve.length} goal(s) on it are being solved again.` : ""));
     renderPlans();
-    if (currentGoal && resolved.some((r) => r.goal_id === currentGoal)) await showGoal(currentGoal);
+    if (currentGoal && toSolve.includes(currentGoal)) {
+      await solvedOn(currentGoal, data.version);
+      say(status, `Saved as version ${data.version}. ${toSolve.length} goal(s) on it solved again.`);
+      await showGoal(currentGoal);
+    }
   } catch (err) {
     showError(err, form, status);
   } finally {
@@ -573,6 +578,15 @@ async function solve(ev) {
     showError(err, form, news);
   } finally {
     button.disabled = false;
+  }
+}
+
+/** Waits (up to a minute) until goal `id`'s solution is one on cost table version `version`. */
+async function solvedOn(id, version) {
+  for (let i = 0; i < 240; i++) {
+    const g = (await api("GET", `/api/optimisations/${id}`)).data;
+    if ((g.solution?.cost_table_version ?? 0) >= version) return;
+    await sleep(250);
   }
 }
 

@@ -140,7 +140,7 @@ const sameMix = (a, b) => Object.keys(a).every((s) => a[s] === b[s]);
 
 /**
  * Cost against predicted area of every non-dominated mix, the target as a dashed line, the chosen mix
- * ringed and the runner-up as a diamond, each labelled with its cost; the cheapest and the smallest
+ * (for a goal no mix meets, the smallest reachable) ringed and the runner-up as a diamond, each labelled with its cost; the cheapest and the smallest
  * area are labelled too. `short(mix)` names a mix in a tooltip. `r` is a solution's result.
  */
 function drawTradeoff(svg, r, short) {
@@ -186,7 +186,8 @@ function drawTradeoff(svg, r, short) {
     else mark = svgEl("circle", { class: "tradeoff-point", cx: x, cy: y, r: 3.5, fill: "#0b5cad", stroke: "#0b5cad", "stroke-width": 1 });
     mark.append(tip);
     svg.append(mark);
-    const word = chosen ? "chosen" : runnerUp ? "runner-up" : p === cheapest ? "cheapest" : p === smallest ? "smallest area" : null;
+    // A goal no mix meets has no chosen mix: its answer is the smallest area reachable.
+    const word = chosen ? (r.feasible ? "chosen" : "smallest reachable") : runnerUp ? "runner-up" : p === cheapest ? "cheapest" : p === smallest ? "smallest area" : null;
     if (word) labels.push({ x, y, text: `${word}: ${fmt(p.cost, 2)}`, kind: word });
   }
   // Labels to the right of their point (left when near the edge), nudged apart vertically.
@@ -200,7 +201,7 @@ function drawTradeoff(svg, r, short) {
   }
   legend(svg, W, [
     [symbols.dot("#0b5cad"), "a non-dominated mix"],
-    [symbols.ring("#0b5cad"), "the chosen mix"],
+    [symbols.ring("#0b5cad"), r.feasible ? "the chosen mix" : "the smallest reachable (no mix meets the target)"],
     ...(r.runner_up ? [[symbols.diamond("#c2410c"), "the runner-up"]] : []),
     [symbols.line("#a4161a", "5 4"), "the target"],
   ]);

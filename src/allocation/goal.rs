@@ -265,7 +265,7 @@ pub struct StepMarginal {
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ContinuousOptimum {
-    pub status: String,
+    pub status: super::plan::ContinuousStatus,
     pub cp: Option<BTreeMap<String, f64>>,
     pub cost: Option<f64>,
     pub area_m2: Option<f64>,
@@ -336,6 +336,16 @@ impl Verdict {
             drift_sd_m: d.drift.sd_m,
             samples: d.n,
         }
+    }
+
+    /// The correction this confirming run of `solution` calls for, if any: the run shows the target
+    /// missed at one-sided 95 %, the goal is feasible, and fewer than [`MAX_ROUNDS`] corrections
+    /// were made. An infeasible goal gets none: no mix meets its target, so there is nothing to
+    /// correct toward, and its one answer is the smallest area reachable (a round would only store
+    /// the same mix again). The CLI and the service both decide by this.
+    pub fn correction_due(&self, solution: &Solution) -> Option<Correction> {
+        let round = solution.correction.map_or(0, |c| c.round);
+        (self.missed_at_95 && solution.feasible && round < MAX_ROUNDS).then(|| self.correction(solution))
     }
 
     /// The correction after `solution` (solved on `prior`, if corrected already): each variance

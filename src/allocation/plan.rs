@@ -2,7 +2,7 @@
 //! up is worth per step, the continuous optimum, the answer for a target no mix meets, and the
 //! trade-off curve.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::conic::{Relaxation, StepCost, StepSpec, relax};
 use super::curve::CostCurve;
@@ -22,6 +22,38 @@ pub struct Marginal {
     pub cost_per_m2: Option<f64>,
 }
 
+/// How the continuous relaxation ended. On the wire and in stored solutions it is the string it
+/// always was: `solved`, `infeasible` or `solver stopped: <the solver's status>`.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(into = "String", from = "String")]
+pub enum ContinuousStatus {
+    Solved,
+    Infeasible,
+    /// The solver stopped short of an answer, with its own status.
+    SolverStopped(String),
+}
+
+impl From<ContinuousStatus> for String {
+    fn from(s: ContinuousStatus) -> String {
+        match s {
+            ContinuousStatus::Solved => "solved".into(),
+            ContinuousStatus::Infeasible => "infeasible".into(),
+            ContinuousStatus::SolverStopped(why) => format!("solver stopped: {why}"),
+        }
+    }
+}
+
+impl From<String> for ContinuousStatus {
+    /// Any other string read back is a solver's stop (tolerant: a stored solution always reads).
+    fn from(s: String) -> ContinuousStatus {
+        match s.as_str() {
+            "solved" => ContinuousStatus::Solved,
+            "infeasible" => ContinuousStatus::Infeasible,
+            _ => ContinuousStatus::SolverStopped(s.strip_prefix("solver stopped: ").unwrap_or(&s).to_string()),
+        }
+    }
+}
+
 /// The continuous optimum: Cp free within each step's range, cost on the fitted curve.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Continuous {
@@ -31,7 +63,7 @@ pub struct Continuous {
     /// A lower bound on the cost of every mix that meets the target.
     pub cost: Option<f64>,
     pub area_m2: Option<f64>,
-    pub status: String,
+    pub status: ContinuousStatus,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -71,10 +103,12 @@ pub fn continuous(problem: &Problem) -> Continuous {
     match relax(problem, &specs) {
         Relaxation::Bound { cost, cp } => {
             let area = problem.area_at(&cp);
-            Continuous { curves, cp: Some(cp), cost: Some(cost), area_m2: Some(area), status: "solved".into() }
+            Continuous { curves, cp: Some(cp), cost: Some(cost), area_m2: Some(area), status: ContinuousStatus::Solved }
         }
-        Relaxation::Infeasible => Continuous { curves, cp: None, cost: None, area_m2: None, status: "infeasible".into() },
-        Relaxation::Failed(s) => Continuous { curves, cp: None, cost: None, area_m2: None, status: format!("solver stopped: {s:?}") },
+        Relaxation::Infeasible => Continuous { curves, cp: None, cost: None, area_m2: None, status: ContinuousStatus::Infeasible },
+        Relaxation::Failed(s) => {
+            Continuous { curves, cp: None, cost: None, area_m2: None, status: ContinuousStatus::SolverStopped(format!("{s:?}")) }
+        }
     }
 }
 
@@ -154,6 +188,17 @@ mod tests {
     use crate::allocation::synthetic::random_problem;
 
     #[test]
+    fn the_continuous_status_keeps_its_strings_on_the_wire() {
+        use ContinuousStatus::*;
+        for (status, text) in
+            [(Solved, "solved"), (Infeasible, "infeasible"), (SolverStopped("MaxIterations".into()), "solver stopped: MaxIterations")]
+        {
+            assert_eq!(serde_json::to_value(&status).unwrap(), text);
+            assert_eq!(serde_json::from_value::<ContinuousStatus>(text.into()).unwrap(), status);
+        }
+    }
+
+    #[test]
     fn an_unreachable_target_gets_the_smallest_area_and_its_cost() {
         let mut p = random_problem(11, 4, 3);
         let smallest = p.area(&best_quality(&p));
@@ -168,7 +213,7 @@ mod tests {
                 assert!(p.cost(m) >= b.cost - 1e-9);
             }
         });
-        assert_eq!(plan.continuous.status, "infeasible");
+        assert_eq!(plan.continuous.status, ContinuousStatus::Infeasible);
     }
 
     #[test]
@@ -200,7 +245,7 @@ mod tests {
         assert!(met.feasible && met.certificate.proved_optimal);
         assert_eq!(met.best.as_ref().map(|b| (b.mix.clone(), b.cost)), Some((vec![0], 40.0)));
         assert!(met.runner_up.is_none() && met.marginals[0].to_level.is_none());
-        assert_eq!(met.continuous.status, "solved");
+        assert_eq!(met.continuous.status, ContinuousStatus::Solved);
         let missed = solve(&problem(1.0), Options::default());
         assert!(!missed.feasible);
         assert_eq!(missed.best.map(|b| b.mix), Some(vec![0]));

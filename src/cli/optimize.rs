@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
 
 use serde_json::json;
-use tolplan::allocation::goal::{AreaKind, GoalSpec, MAX_ROUNDS, Solution, Verdict, solve_goal};
+use tolplan::allocation::goal::{AreaKind, GoalSpec, Solution, Verdict, solve_goal};
 use tolplan::cost::CostTable;
 use tolplan::dispersion::linear::build_linear_complete;
 use tolplan::dispersion::surface::build;
@@ -144,7 +144,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let mut solution = solve_goal(&surface, &table, &goal).map_err(|e| cli_field(e, args))?;
     // The confirming run judges the plan on the rockets; a run that shows the target missed at
     // one-sided 95 % corrects the surface (a scale per variance) for another solve, at most
-    // MAX_ROUNDS times.
+    // MAX_ROUNDS times, and never for a goal no mix meets (Verdict::correction_due).
     let mut rounds: Vec<(Solution, Verdict)> = Vec::new();
     let confirmation = if args.no_confirm {
         None
@@ -154,11 +154,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
             let e = dispersion::evaluate(&rocket, &req, &opts, &|_| {}, &AtomicBool::new(false))
                 .map_err(|e| CliError::Failed(e.to_string()))?;
             let v = Verdict::of(&e.dispersion, goal.area_kind, goal.target_area_m2);
-            let round = solution.correction.map_or(0, |c| c.round);
-            if !v.missed_at_95 || round >= MAX_ROUNDS {
-                break Some(v);
-            }
-            let c = v.correction(&solution);
+            let Some(c) = v.correction_due(&solution) else { break Some(v) };
             rounds.push((solution, v));
             solution = solve_goal(&surface.scaled(c.range_variance_scale, c.drift_variance_scale), &table, &goal)
                 .map_err(|e| cli_field(e, args))?;
@@ -291,6 +287,8 @@ fn print_summary(rocket: &Rocket, s: &Solution, confirmation: Option<Verdict>) {
             v.upper95_m2,
             if v.holds_at_95 {
                 "the target holds at 95 %"
+            } else if v.missed_at_95 && !s.feasible {
+                "MISSES the target at 95 %, as the surface said: no mix meets it"
             } else if v.missed_at_95 {
                 "MISSES the target at 95 % (no correction rounds left)"
             } else if v.meets_target {

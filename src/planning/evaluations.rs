@@ -1,4 +1,4 @@
-//! Rocket designs, cost tables and evaluations: store, find, submit.
+//! Rocket designs and evaluations: store, find, submit.
 //!
 //! An evaluation is checked in full at submission, flight included: a request whose ideal rocket
 //! cannot be laid or flown (a range beyond the design's reach, an elevation it cannot fly at) is
@@ -6,16 +6,14 @@
 
 use std::sync::Arc;
 
+use super::Planner;
 use super::error::{PlanningError, PlanningResult};
-use super::records::{CostTableRecord, EvaluationRecord, RocketRecord, encode};
+use super::records::{EvaluationRecord, RocketRecord, encode};
 use super::requests::{EvaluationBody, StoredRequest, in_design, in_request, sha256_hex};
-use super::{Planner, goals::Resolved};
-use crate::cost::CostTable;
 use crate::dispersion::Prepared;
 use crate::error::ValidationError;
 use crate::flight::FlightOptions;
 use crate::rocket::{Rocket, RocketDesign, reference_design};
-use crate::store::cost_tables::VersionWrite;
 use crate::store::evaluations::{ImpactRow, NewEvaluation, Submitted};
 
 impl Planner {
@@ -41,56 +39,6 @@ impl Planner {
                 None => Err(ValidationError::new("rocket_id", format!("no rocket {id}")).into()),
             },
         }
-    }
-
-    pub async fn create_cost_table(&self, name: &str, table: &CostTable) -> PlanningResult<CostTableRecord> {
-        let name = name.trim();
-        if name.is_empty() {
-            return Err(ValidationError::new("name", "must not be empty").into());
-        }
-        let text = check_table(table)?;
-        CostTableRecord::decode(self.store.create_cost_table(name, &text).await?)
-    }
-
-    /// A new version of a cost table, and every goal on it solved again (see [`Planner::resolve`]):
-    /// the version this call wrote, with what the re-solve did.
-    pub async fn update_cost_table(
-        &self,
-        id: i64,
-        table: &CostTable,
-        if_match: Option<&[i64]>,
-    ) -> PlanningResult<(CostTableRecord, Vec<Resolved>)> {
-        let text = check_table(table)?;
-        let row = match self.store.add_cost_table_version(id, &text, if_match).await? {
-            VersionWrite::NoTable => return Err(PlanningError::NotFound(format!("no cost table {id}"))),
-            VersionWrite::Stale(latest) => return Err(PlanningError::Stale { current_version: latest.version }),
-            // The same table again: no version, no re-solve (a retried PUT is harmless).
-            VersionWrite::Unchanged(latest) => return Ok((CostTableRecord::decode(latest)?, Vec::new())),
-            VersionWrite::Written(row) => row,
-        };
-        // Tests stop the process here (kill -9) to show that the duty committed with the version is
-        // carried out after a restart.
-        fail::fail_point!("after-cost-table-version");
-        let written = CostTableRecord::decode(row)?;
-        let mut resolved = Vec::new();
-        for goal in self.store.goals_of_cost_table(id).await? {
-            resolved.push(self.resolve(goal.id).await?);
-        }
-        Ok((written, resolved))
-    }
-
-    pub async fn cost_table(&self, id: i64) -> PlanningResult<CostTableRecord> {
-        let row = self.store.cost_table(id).await?.ok_or_else(|| PlanningError::NotFound(format!("no cost table {id}")))?;
-        CostTableRecord::decode(row)
-    }
-
-    /// Every version of a cost table, oldest first.
-    pub async fn cost_table_versions(&self, id: i64) -> PlanningResult<Vec<CostTableRecord>> {
-        let rows = self.store.cost_table_versions(id).await?;
-        if rows.is_empty() {
-            return Err(PlanningError::NotFound(format!("no cost table {id}")));
-        }
-        rows.into_iter().map(CostTableRecord::decode).collect()
     }
 
     /// Submits an evaluation: the stored one with the same canonical inputs, requeued when its last
@@ -141,10 +89,4 @@ impl Planner {
     pub async fn impacts_after(&self, id: i64, after: i64, limit: i64) -> PlanningResult<Vec<ImpactRow>> {
         Ok(self.store.impacts_after(id, after, limit).await?)
     }
-}
-
-/// A valid table as the store keeps it; its fields named as in a request body (`table.…`).
-fn check_table(t: &CostTable) -> PlanningResult<String> {
-    t.validate().map_err(|e| ValidationError::new(format!("table.{}", e.field), e.rule))?;
-    encode(t)
 }

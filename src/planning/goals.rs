@@ -43,7 +43,7 @@ pub struct Resolved {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ConfirmationState {
-    /// The queue was full when it was solved, and is still: submitted on a later read.
+    /// The queue was full when it was solved: the duty pass submits it once there is room.
     NotSubmitted,
     Queued,
     Running,
@@ -190,18 +190,41 @@ impl Planner {
     }
 
     /// A solution with its confirmation; submits the confirming run again when the queue was full.
-    async fn solution_status(&self, goal: &GoalRecord, record: SolutionRecord) -> PlanningResult<SolutionStatus> {
-        let mut evaluation_id = record.confirm_evaluation_id;
-        if evaluation_id.is_none() {
-            let request = self.confirmation_request(&goal.request, &record.result).await?;
-            let (key, text) = (request.key(), encode(&request)?);
-            let new = NewEvaluation { key: &key, request_json: &text, samples: request.samples as i64 };
-            evaluation_id = self.store.confirm_solution(goal.id, record.version, new, self.max_queue()).await?;
-            if evaluation_id.is_some() {
-                self.jobs_queued.notify_waiters();
+    /// Submits the confirming run of `record` if it has none yet (the queue was full when it was
+    /// solved); the linked run's id, or `None` while the queue is still full. Not for reads: the
+    /// duty pass and the solver call it.
+    async fn submit_confirmation(&self, goal: &GoalRecord, record: &SolutionRecord) -> PlanningResult<Option<i64>> {
+        if record.confirm_evaluation_id.is_some() {
+            return Ok(record.confirm_evaluation_id);
+        }
+        let request = self.confirmation_request(&goal.request, &record.result).await?;
+        let (key, text) = (request.key(), encode(&request)?);
+        let new = NewEvaluation { key: &key, request_json: &text, samples: request.samples as i64 };
+        let evaluation_id = self.store.confirm_solution(goal.id, record.version, new, self.max_queue()).await?;
+        if evaluation_id.is_some() {
+            self.jobs_queued.notify_waiters();
+        }
+        Ok(evaluation_id)
+    }
+
+    /// Submits the confirming run of every latest solution that has none (the duty pass): those the
+    /// full queue refused when they were solved; how many it submitted.
+    pub async fn submit_missing_confirmations(&self) -> PlanningResult<usize> {
+        let mut submitted = 0;
+        for goal_id in self.store.goals_awaiting_confirmation().await? {
+            let goal = self.goal_record(goal_id).await?;
+            let Some(latest) = self.store.latest_solution(goal_id).await?.map(SolutionRecord::decode).transpose()? else { continue };
+            if latest.confirm_evaluation_id.is_none() && self.submit_confirmation(&goal, &latest).await?.is_some() {
+                submitted += 1;
             }
         }
-        let confirmation = match evaluation_id {
+        Ok(submitted)
+    }
+
+    /// Where a solution's confirming run stands, as stored. A read: a run the full queue refused
+    /// shows as not submitted until the duty pass submits it.
+    async fn solution_status(&self, goal: &GoalRecord, record: SolutionRecord) -> PlanningResult<SolutionStatus> {
+        let confirmation = match record.confirm_evaluation_id {
             None => Confirmation {
                 state: ConfirmationState::NotSubmitted,
                 evaluation_id: None,
@@ -247,7 +270,7 @@ impl Planner {
         for _ in 0..RESOLVE_ATTEMPTS {
             let duty = self.store.duty(goal_id).await?;
             let goal = self.goal_record(goal_id).await?;
-            let Some(surface) = self.fitted(goal.surface_id).await? else {
+            let Some(surface) = self.fitted_now(goal.surface_id).await? else {
                 // Its surface's last run records the duty again when it finishes.
                 if let Some(d) = duty {
                     self.store.discharge_duty(d).await?;
@@ -308,21 +331,30 @@ impl Planner {
         Ok(Resolved { goal_id, version: None, outcome: Outcome::Pending })
     }
 
-    /// The correction the latest version `l` calls for: its confirming run is done and shows the
-    /// target missed, and fewer than [`MAX_ROUNDS`] corrections were made on these inputs.
+    /// The correction the latest version `l` calls for ([`Verdict::correction_due`]): its confirming
+    /// run is done and shows a feasible target missed, with rounds left on these inputs.
     async fn correction_due(&self, goal: &GoalRecord, l: &SolutionRecord) -> PlanningResult<Option<Correction>> {
-        if l.round >= MAX_ROUNDS {
+        if l.round >= MAX_ROUNDS || !l.result.feasible {
             return Ok(None);
         }
+        let l = SolutionRecord { confirm_evaluation_id: self.submit_confirmation(goal, l).await?, ..l.clone() };
         let status = self.solution_status(goal, l.clone()).await?;
-        Ok(status.confirmation.verdict.filter(|v| v.missed_at_95).map(|v| v.correction(&l.result)))
+        Ok(status.confirmation.verdict.and_then(|v| v.correction_due(&l.result)))
     }
 
     /// Carries out every pending duty (at start, and whenever duties were added): a goal that fails
     /// is logged and left for the next pass, the others go on.
     pub async fn discharge_duties(&self) -> PlanningResult<Vec<Resolved>> {
+        // The work a read leaves to this pass: surfaces whose runs are done are fitted (a goal's
+        // duty solves on the fit; a surface without goals is fitted here too), and confirming runs
+        // the full queue refused are submitted again.
+        self.fit_finished_surfaces().await?;
+        self.submit_missing_confirmations().await?;
         let mut out = Vec::new();
         for d in self.store.duties().await? {
+            // Tests stop the process here (kill -9) to show that a duty committed with its cause
+            // (a cost table's version, say) is carried out after a restart.
+            fail::fail_point!("before-duty");
             match self.resolve(d.goal_id).await {
                 Ok(r) => out.push(r),
                 Err(e) => tracing::warn!(goal = d.goal_id, error = %e, "cannot solve the goal; left for the next pass"),

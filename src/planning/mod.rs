@@ -6,6 +6,7 @@
 //! It knows nothing of HTTP: it takes typed requests and returns typed records
 //! ([`records`]) or a [`PlanningError`]. The numerical core knows nothing of it.
 
+mod cost_tables;
 pub mod duties;
 mod error;
 mod evaluations;

@@ -77,11 +77,9 @@ impl Planner {
         if let (None, Some((_, first))) = (&linear, runs.first()) {
             self.check_flies(first).await?;
         }
-        let encoded = runs
-            .iter()
-            .map(|(role, r)| Ok((role.to_string(), r.key(), encode(r)?, r.samples as i64)))
-            .collect::<PlanningResult<Vec<_>>>()?;
-        let new: Vec<(String, NewEvaluation)> = encoded
+        let encoded =
+            runs.iter().map(|(role, r)| Ok((role.clone(), r.key(), encode(r)?, r.samples as i64))).collect::<PlanningResult<Vec<_>>>()?;
+        let new: Vec<(RunRole, NewEvaluation)> = encoded
             .iter()
             .map(|(role, key, text, samples)| (role.clone(), NewEvaluation { key, request_json: text, samples: *samples }))
             .collect();
@@ -95,24 +93,60 @@ impl Planner {
         Ok(id)
     }
 
-    /// The surface; fitted and stored the first time it is read with every run done.
+    /// The surface as stored: its fit, or how many of its runs are done. A read: it writes nothing
+    /// (the fit is stored by [`Self::fit_surface`], in the duty pass or the request that made it).
     pub async fn surface(&self, id: i64) -> PlanningResult<SurfaceRecord> {
         let row = self.store.surface(id).await?.ok_or_else(|| PlanningError::NotFound(format!("no surface {id}")))?;
         let request = SurfaceRecord::decode_request(&row)?;
         let state = match SurfaceRecord::decode_result(&row)? {
             Some(result) => SurfaceState::Done(Box::new(result)),
-            None => self.fit(id).await?,
+            None => {
+                let runs = self.store.surface_runs(id).await?;
+                SurfaceState::Computing { runs_done: runs.iter().filter(|r| r.result_json.is_some()).count(), runs_total: runs.len() }
+            }
         };
         Ok(SurfaceRecord { id, created_at: row.created_at, request, state })
     }
 
-    /// The fitted surface, once its runs are done (its variances scaled by the planner's test hook,
-    /// [`Planner::with_surface_scale`], 1 unless a test sets it).
+    /// The surface, fitted and stored first if every run is done and it has no fit yet.
+    pub async fn fit_surface(&self, id: i64) -> PlanningResult<SurfaceRecord> {
+        let record = self.surface(id).await?;
+        if matches!(record.state, SurfaceState::Done(_)) {
+            return Ok(record);
+        }
+        Ok(SurfaceRecord { state: self.fit(id).await?, ..record })
+    }
+
+    /// Fits every stored surface that has no fit yet and whose runs are all done (the duty pass,
+    /// after a job finished); how many it fitted. One that fails is logged and tried again next time.
+    pub async fn fit_finished_surfaces(&self) -> PlanningResult<usize> {
+        let mut fitted = 0;
+        for id in self.store.unfitted_surfaces().await? {
+            match self.fit(id).await {
+                Ok(SurfaceState::Done(_)) => fitted += 1,
+                Ok(SurfaceState::Computing { .. }) => {}
+                Err(e) => tracing::warn!(surface = id, error = %e, "cannot fit the surface; left for the next pass"),
+            }
+        }
+        Ok(fitted)
+    }
+
+    /// The fitted surface as stored, `None` until it is fitted (its variances scaled by the
+    /// planner's test hook, [`Planner::with_surface_scale`], 1 unless a test sets it). A read.
     pub async fn fitted(&self, id: i64) -> PlanningResult<Option<Surface>> {
-        Ok(match self.surface(id).await?.state {
+        Ok(self.scaled_fit(self.surface(id).await?.state))
+    }
+
+    /// As [`Self::fitted`], fitting the surface first if its runs are all done (for the solver).
+    pub(crate) async fn fitted_now(&self, id: i64) -> PlanningResult<Option<Surface>> {
+        Ok(self.scaled_fit(self.fit_surface(id).await?.state))
+    }
+
+    fn scaled_fit(&self, state: SurfaceState) -> Option<Surface> {
+        match state {
             SurfaceState::Done(result) => Some(result.fit.surface.scaled(self.surface_scale, self.surface_scale)),
             SurfaceState::Computing { .. } => None,
-        })
+        }
     }
 
     /// Fits the surface if every run is done, and stores the fit (once, see the store). A linear
@@ -139,10 +173,9 @@ impl Planner {
         let runs_total = rows.len();
         let mut done = Vec::with_capacity(runs_total);
         for r in &rows {
-            let role: RunRole = r.role.parse().map_err(|e| PlanningError::Internal(format!("surface {id}: {e}")))?;
             if let Some(text) = &r.result_json {
                 let result: EvaluationResult = decode(text, "evaluation result")?;
-                done.push((role, r.evaluation_id, result));
+                done.push((r.role.clone(), r.evaluation_id, result));
             }
         }
         if done.len() < runs_total {
@@ -162,7 +195,7 @@ impl Planner {
                     Some(samples) => {
                         let run = EvaluationBody { samples, ..request.run(result.mix.clone()) };
                         let stored = StoredRequest::new(&run, design.clone())?;
-                        extensions.push((term.role.to_string(), *evaluation_id, stored));
+                        extensions.push((term.role.clone(), *evaluation_id, stored));
                     }
                     None => *term = term.done(result.samples, achieved),
                 }

@@ -111,7 +111,7 @@ impl Kind {
     ///   joint is an 11 mm gap on one side, a part that does not assemble;
     /// - `thrust_tilt` 5°: the reference's nozzle is 0.1146° (2 mrad, Table 2); 2° already turns 3.5 %
     ///   of the thrust sideways, a nozzle no inspection would pass, but the linear check's test flies
-    ///   the nozzle at 30 times its limits (3.4°, `tests/linear_check.rs`), so the bound is 5°;
+    ///   the nozzle at 30 times its limits (3.4°, `tests/numerics/linear_check.rs`), so the bound is 5°;
     /// - `thrust_offset` 5 mm: about 0.2° of equivalent tilt at the reference's lever (1.44 m), nearly
     ///   twice the paper's nozzle limit; machined nozzles sit within tenths of a millimetre;
     /// - `part_offset` 20 mm: fits between a part and its case are tenths of a millimetre; 20 mm is a

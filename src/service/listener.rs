@@ -5,7 +5,7 @@
 //!
 //! The header-read timeout also bounds an idle keep-alive connection: hyper 1.13 starts that timer
 //! whenever it waits for a request head, the first one or the next on a kept-alive connection
-//! (`tests/connections.rs` holds it to that). It does not run while a response streams, so an
+//! (`tests/process/connections.rs` holds it to that). It does not run while a response streams, so an
 //! event stream lives as long as its job.
 
 use std::future::Future;

@@ -3,6 +3,7 @@
 //! [`Planner`](crate::planning::Planner) and render; the flights run in the workers.
 
 pub mod answer_cache;
+pub mod api;
 mod auth;
 mod conditional;
 pub mod config;

@@ -95,8 +95,8 @@ pub fn page_request(query: Result<Query<ListQuery>, QueryRejection>, listing: Li
 }
 
 /// The `next` member of a page: the cursor of the following page, or null on the last.
-pub fn next(listing: Listing, page: &IdPage) -> serde_json::Value {
-    page.next_after.map_or(serde_json::Value::Null, |after| serde_json::Value::String(cursor(listing, after)))
+pub fn next(listing: Listing, page: &IdPage) -> Option<String> {
+    page.next_after.map(|after| cursor(listing, after))
 }
 
 #[cfg(test)]

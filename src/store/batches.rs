@@ -285,13 +285,11 @@ impl Store {
 /// is followed by its goals' first solutions even across a crash; and every goal whose latest
 /// version this evaluation confirms gets the duty to read its verdict (a correction round).
 async fn finish_on(conn: &mut AnyConnection, job: i64, evaluation: i64, result_json: &str) -> Result<(), sqlx::Error> {
-    sqlx::query(
-        "UPDATE jobs SET state = 'done', lease_owner = NULL, lease_expires_at = NULL, finished_at = $2 WHERE id = $1 AND state = 'running'",
-    )
-    .bind(job)
-    .bind(super::now_iso())
-    .execute(&mut *conn)
-    .await?;
+    sqlx::query("UPDATE jobs SET state = 'done', finished_at = $2 WHERE id = $1 AND state = 'running'")
+        .bind(job)
+        .bind(super::now_iso())
+        .execute(&mut *conn)
+        .await?;
     sqlx::query("UPDATE evaluations SET result_json = $1 WHERE id = $2").bind(result_json).bind(evaluation).execute(&mut *conn).await?;
     sqlx::query(
         "INSERT INTO goal_duties (goal_id, reason)

@@ -345,6 +345,19 @@ impl Store {
         sqlx::query(sql).bind(goal_id).fetch_all(&self.pool).await?.into_iter().map(solution).collect()
     }
 
+    /// The goals whose latest solution has no confirming run linked (the queue was full).
+    pub async fn goals_awaiting_confirmation(&self) -> Result<Vec<i64>, sqlx::Error> {
+        sqlx::query(
+            "SELECT s.goal_id FROM solutions s WHERE s.confirm_evaluation_id IS NULL
+               AND s.version = (SELECT MAX(version) FROM solutions WHERE goal_id = s.goal_id) ORDER BY s.goal_id",
+        )
+        .fetch_all(&self.pool)
+        .await?
+        .into_iter()
+        .map(|r| r.try_get("goal_id"))
+        .collect()
+    }
+
     /// Submits the confirming evaluation of a solution that has none (its first submission found
     /// the queue full) and links it, in one transaction; the linked id (an earlier reader's, if one
     /// won), or `None` while the queue is still full.

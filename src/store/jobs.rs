@@ -112,15 +112,12 @@ pub(crate) async fn insert_job(conn: &mut AnyConnection, evaluation: i64, sample
 
 /// [`Store::fail_job`] on `conn`.
 pub(crate) async fn fail_on(conn: &mut AnyConnection, id: i64, error: &str) -> Result<(), sqlx::Error> {
-    sqlx::query(
-        "UPDATE jobs SET state = 'failed', error = $1, lease_owner = NULL, lease_expires_at = NULL,
-         finished_at = $3 WHERE id = $2 AND state IN ('queued', 'running')",
-    )
-    .bind(error)
-    .bind(id)
-    .bind(super::now_iso())
-    .execute(conn)
-    .await?;
+    sqlx::query("UPDATE jobs SET state = 'failed', error = $1, finished_at = $3 WHERE id = $2 AND state IN ('queued', 'running')")
+        .bind(error)
+        .bind(id)
+        .bind(super::now_iso())
+        .execute(conn)
+        .await?;
     Ok(())
 }
 
@@ -141,8 +138,7 @@ impl Store {
     /// it; `None` if unknown.
     pub async fn cancel_job(&self, id: i64) -> Result<Option<(JobRow, bool)>, sqlx::Error> {
         let sql = sqlx::AssertSqlSafe(format!(
-            "UPDATE jobs SET state = 'cancelled', lease_owner = NULL, lease_expires_at = NULL,
-             finished_at = $2 WHERE id = $1 AND state IN ('queued', 'running') RETURNING {COLUMNS}"
+            "UPDATE jobs SET state = 'cancelled', finished_at = $2 WHERE id = $1 AND state IN ('queued', 'running') RETURNING {COLUMNS}"
         ));
         if let Some(cancelled) = sqlx::query(sql).bind(id).bind(super::now_iso()).fetch_optional(&self.pool).await?.map(row).transpose()? {
             return Ok(Some((cancelled, true)));

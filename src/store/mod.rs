@@ -124,7 +124,7 @@ impl Store {
     /// SQLite: `BEGIN IMMEDIATE`, which takes the write lock at once and waits for it up to the busy
     /// timeout. A plain (deferred) `BEGIN` that reads first and writes later cannot wait when another
     /// connection writes in between: SQLite fails it at once with SQLITE_BUSY ("database is locked")
-    /// to avoid a deadlock, which the service would answer with a 500. Seen in `tests/openapi.rs` (5
+    /// to avoid a deadlock, which the service would answer with a 500. Seen in `tests/api/openapi.rs` (5
     /// runs in 40); the service test `concurrent_writes_wait_for_each_other_instead_of_failing`
     /// failed 10 runs in 10 without this.
     ///

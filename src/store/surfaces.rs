@@ -2,6 +2,9 @@
 
 use sqlx::Row;
 
+use crate::dispersion::surface::RunRole;
+use crate::error::ValidationError;
+
 use super::Store;
 use super::evaluations::{NewEvaluation, QueueBudget, Submitted, submit_on};
 
@@ -18,7 +21,7 @@ pub struct SurfaceRow {
 /// One run of a surface with its evaluation's result, when there is one.
 #[derive(Debug, Clone)]
 pub struct SurfaceRunRow {
-    pub role: String,
+    pub role: RunRole,
     pub evaluation_id: i64,
     pub result_json: Option<String>,
 }
@@ -52,6 +55,16 @@ impl Store {
             .transpose()
     }
 
+    /// The surfaces that have no fit stored yet, oldest first.
+    pub async fn unfitted_surfaces(&self) -> Result<Vec<i64>, sqlx::Error> {
+        sqlx::query("SELECT id FROM surfaces WHERE result_json IS NULL ORDER BY id")
+            .fetch_all(&self.pool)
+            .await?
+            .into_iter()
+            .map(|r| r.try_get("id"))
+            .collect()
+    }
+
     /// Insert-or-get of a surface with its runs `(role, evaluation)`, in one transaction: the surface
     /// row is inserted with `ON CONFLICT DO NOTHING` (an existing one is returned as it is), each
     /// run's evaluation is submitted (insert-or-get), and the queue limit is checked for all the jobs
@@ -61,7 +74,7 @@ impl Store {
         key: &str,
         request_json: &str,
         linear_json: Option<&str>,
-        runs: &[(String, NewEvaluation<'_>)],
+        runs: &[(RunRole, NewEvaluation<'_>)],
         max_queue: i64,
     ) -> Result<Option<i64>, sqlx::Error> {
         let mut tx = self.begin_write().await?;
@@ -88,7 +101,7 @@ impl Store {
             };
             sqlx::query("INSERT INTO surface_runs (surface_id, role, evaluation_id) VALUES ($1, $2, $3)")
                 .bind(id)
-                .bind(role)
+                .bind(role.to_string())
                 .bind(Submitted::evaluation_id(&submitted))
                 .execute(&mut *tx)
                 .await?;
@@ -109,7 +122,7 @@ impl Store {
         .into_iter()
         .map(|r| {
             Ok(SurfaceRunRow {
-                role: r.try_get("role")?,
+                role: r.try_get::<String, _>("role")?.parse().map_err(|e: ValidationError| sqlx::Error::Decode(e.to_string().into()))?,
                 evaluation_id: r.try_get("evaluation_id")?,
                 result_json: r.try_get("result_json")?,
             })
@@ -123,7 +136,7 @@ impl Store {
     /// changes nothing. The queue limit does not apply: the surface was admitted with its runs,
     /// and this is one of them continued (refusing it would leave the surface unfinishable).
     /// Whether the new run still has to be flown (false when it is done already, a cached run).
-    pub async fn extend_surface_run(&self, id: i64, role: &str, old: i64, new: NewEvaluation<'_>) -> Result<bool, sqlx::Error> {
+    pub async fn extend_surface_run(&self, id: i64, role: &RunRole, old: i64, new: NewEvaluation<'_>) -> Result<bool, sqlx::Error> {
         let mut tx = self.begin_write().await?;
         let mut budget = QueueBudget::load(self, &mut tx, i64::MAX).await?;
         let submitted = submit_on(&mut tx, new, &mut budget).await?.expect("an unlimited budget admits every job");
@@ -131,7 +144,7 @@ impl Store {
         sqlx::query("UPDATE surface_runs SET evaluation_id = $1 WHERE surface_id = $2 AND role = $3 AND evaluation_id = $4")
             .bind(Submitted::evaluation_id(&submitted))
             .bind(id)
-            .bind(role)
+            .bind(role.to_string())
             .bind(old)
             .execute(&mut *tx)
             .await?;

@@ -139,3 +139,52 @@ pub async fn post_table(c: &reqwest::Client, base: &str, name: &str) -> serde_js
     let body = serde_json::json!({"name": name, "table": table(95.0)});
     c.post(format!("{base}/api/cost-tables")).json(&body).send().await.unwrap().json().await.unwrap()
 }
+
+/// A server started in this process and a client for it: the HTTP helpers the API tests share
+/// (the polling of a goal, its history, a stored cost table), written once.
+#[derive(Clone)]
+pub struct TestApp {
+    pub base: String,
+    pub client: reqwest::Client,
+}
+
+impl TestApp {
+    /// Starts a server on `config` ([`start`]).
+    pub async fn start(config: ServeConfig) -> TestApp {
+        TestApp { base: start(config).await, client: reqwest::Client::new() }
+    }
+
+    /// GET `path` (from `/api/…`), its body as JSON.
+    pub async fn get(&self, path: &str) -> serde_json::Value {
+        get_json(&self.client, &format!("{}{path}", self.base)).await
+    }
+
+    /// Stores [`table`]`(95.0)` as "plant"; its id.
+    pub async fn create_table(&self) -> i64 {
+        let t = post_table(&self.client, &self.base, "plant").await;
+        t["id"].as_i64().unwrap_or_else(|| panic!("a stored cost table: {t}"))
+    }
+
+    /// Goal `id` once `done` holds of it, polled every 25 ms for at most 120 s.
+    pub async fn goal_when(&self, id: i64, what: &str, done: impl Fn(&serde_json::Value) -> bool) -> serde_json::Value {
+        for _ in 0..4800 {
+            let g = self.get(&format!("/api/optimisations/{id}")).await;
+            if done(&g) {
+                return g;
+            }
+            tokio::time::sleep(std::time::Duration::from_millis(25)).await;
+        }
+        panic!("goal {id} was not {what} within 120 s");
+    }
+
+    /// Goal `id` once it is solved.
+    pub async fn solved(&self, id: i64) -> serde_json::Value {
+        self.goal_when(id, "solved", |g| g["state"] == "solved").await
+    }
+
+    /// Goal `id`'s solution versions, oldest first.
+    pub async fn history(&self, id: i64) -> Vec<serde_json::Value> {
+        let h = self.get(&format!("/api/optimisations/{id}/history")).await;
+        h["versions"].as_array().unwrap_or_else(|| panic!("a history: {h}")).clone()
+    }
+}

@@ -55,7 +55,7 @@ pub const NEGLIGIBLE_SHARE: f64 = 0.01;
 /// at 3σ for an input's linear terms to stand, whatever its variance error says: the fourth-order
 /// model's variance error can pass a response that is far from linear (the nozzle at 30 times its
 /// limits: +2.0 % by the model, −13.5 % against 10 000 rockets). Fitted on the nozzle with its
-/// limits scaled (`tests/linear_check.rs`): at ×5 the deviations are 0.046 and 0.140 and the terms
+/// limits scaled (`tests/numerics/linear_check.rs`): at ×5 the deviations are 0.046 and 0.140 and the terms
 /// are within 5 % of a 10 000-rocket run (−1.4 % range, −3.7 % drift); at ×10 they are 0.092 and
 /// 0.302 and the range term is 5.3 % low. The bounds are the geometric means of those pairs. The
 /// reference rocket's and the eight-characteristic example's inputs stay under 0.015 and 0.045.

@@ -7,7 +7,7 @@
 //!   distances are shorter, and their quantile left the ellipse 3.5 % small at n = 250 in a synthetic
 //!   sample of the paper's error model. Normal theory takes q = χ²₂(0.95) = 5.99; the impacts' q is
 //!   6.6–7.8, because a tilt at a uniform roll angle is a heavy-tailed error, and the normal ellipse
-//!   holds 91–94 % of them (tests/statistics_coverage.rs).
+//!   holds 91–94 % of them (tests/numerics/statistics_coverage.rs).
 //! - Its area's interval is that of q: ln(area) = ln q + ½ ln det S, and for an elliptical
 //!   distribution an error in S moves q by the opposite of what it moves ½ ln det S, so to first
 //!   order the area's relative error is q's. q's standard deviation comes from the spacing of the
@@ -15,7 +15,7 @@
 //!   statistics (27 at n = 1000) the interval takes Student's t with that many degrees of freedom,
 //!   not the normal quantile: with the normal one, the spread of the estimated sd alone (18 % at
 //!   n = 1000) cost 0.6–1.8 points of coverage, as it did with a bootstrap's sd
-//!   (tests/statistics_coverage.rs, docs/statistics.md). The share of further rockets inside it has
+//!   (tests/numerics/statistics_coverage.rs, docs/statistics.md). The share of further rockets inside it has
 //!   the Beta interval of an order statistic's content ([`super::intervals::content_interval`]).
 //! - **The paper's ellipse** (semi-axes the half-widths of the two 95 % prediction intervals, paper
 //!   §5) holds the share of this run's impacts that it holds, with an interval from the same

@@ -10,7 +10,7 @@
 //! surface's own. Of draws from that model this gives:
 //! - the squared Mahalanobis radius q that holds 95 % of them, so the predicted 95 % ellipse is
 //!   π·q·√det Σ (normal theory's q, χ²₂(0.95) = 5.99, would leave it 11–20 % small at the q of
-//!   6.7–7.5 that the four test mixes of tests/statistics_coverage.rs give);
+//!   6.7–7.5 that the four test mixes of tests/numerics/statistics_coverage.rs give);
 //! - the share of them inside the paper's ellipse (semi-axes k·σ_r and k·σ_d).
 //!
 //! The draws are from fixed streams, so a prediction is a function of the surface and the mix.

@@ -7,13 +7,13 @@ use axum::extract::{FromRequest, Query, Request, State};
 use axum::http::{HeaderMap, StatusCode, header};
 use axum::response::{IntoResponse, Response};
 use serde::Deserialize;
-use serde_json::{Value, json};
 
 use super::ApiResult;
 use crate::allocation::goal::AreaKind;
 use crate::cost::CostTable;
 use crate::planning::records::CostTableRecord;
 use crate::service::AppState;
+use crate::service::api::views::{CostTableVersionsView, CostTableView, Page, TradeoffView};
 use crate::service::error::ApiError;
 use crate::service::json::ApiJson;
 
@@ -36,10 +36,6 @@ pub struct CostTableUpdate {
 pub struct CsvQuery {
     name: Option<String>,
     currency: Option<String>,
-}
-
-fn render(t: &CostTableRecord) -> Value {
-    json!({ "id": t.id, "name": t.name, "version": t.version, "created_at": t.created_at, "table": t.table })
 }
 
 /// A version's entity tag: `"v3"` for version 3 (strong: a version's table never changes).
@@ -102,14 +98,16 @@ pub async fn create_cost_table(State(s): State<AppState>, q: Result<Query<CsvQue
         (body.name, body.table)
     };
     let t = s.planner.create_cost_table(&name, &table).await?;
-    let mut response = super::created(StatusCode::CREATED, format!("/api/cost-tables/{}", t.id), render(&t)).into_response();
+    let mut response =
+        super::created(StatusCode::CREATED, format!("/api/cost-tables/{}", t.id), CostTableView::from(t.clone())).into_response();
     let (name, value) = etag(&t);
     response.headers_mut().insert(name, value.parse().map_err(|_| ApiError::Internal("an ETag".into()))?);
     Ok(response)
 }
 
-/// A new version (JSON `{"table"}` or CSV); every goal on the table is solved again, and the answer
-/// is the version this request wrote, with what that did to each goal.
+/// A new version (JSON `{"table"}` or CSV), committed with every goal on the table given the duty
+/// to be solved again; the answer is the version this request wrote and those goals, which the duty
+/// pass re-solves (a client waits for a goal's solution to carry the version).
 pub async fn update_cost_table(
     State(s): State<AppState>,
     super::Id(id): super::Id,
@@ -123,10 +121,9 @@ pub async fn update_cost_table(
     } else {
         ApiJson::<CostTableUpdate>::from_request(req, &()).await?.0.table
     };
-    let (written, resolved) = s.planner.update_cost_table(id, &table, if_match.as_deref()).await?;
-    let mut v = render(&written);
-    v["resolved_goals"] = json!(resolved);
-    Ok(([etag(&written)], Json(v)).into_response())
+    let (written, goals) = s.planner.update_cost_table(id, &table, if_match.as_deref()).await?;
+    let tag = etag(&written);
+    Ok(([tag], Json(CostTableView { goals_to_solve: Some(goals), ..written.into() })).into_response())
 }
 
 /// The latest version, as JSON, or as CSV for `Accept: text/csv`.
@@ -140,22 +137,18 @@ pub async fn get_cost_table(State(s): State<AppState>, super::Id(id): super::Id,
         )
             .into_response());
     }
-    Ok(([etag(&t)], Json(render(&t))).into_response())
+    Ok(([etag(&t)], Json(CostTableView::from(t))).into_response())
 }
 
-pub async fn list_cost_tables(State(s): State<AppState>, q: super::ListQuery) -> ApiResult<Json<Value>> {
-    super::list(
-        &s,
-        q,
-        crate::planning::listing::Listing::CostTables,
-        "cost_tables",
-        |p, id| async move { Ok(render(&p.cost_table(id).await?)) },
-    )
+pub async fn list_cost_tables(State(s): State<AppState>, q: super::ListQuery) -> ApiResult<Json<Page<CostTableView>>> {
+    super::list(&s, q, crate::planning::listing::Listing::CostTables, "cost_tables", |p, id| async move {
+        Ok(CostTableView::from(p.cost_table(id).await?))
+    })
     .await
 }
 
-pub async fn cost_table_versions(State(s): State<AppState>, super::Id(id): super::Id) -> ApiResult<Json<Value>> {
-    Ok(Json(json!({ "versions": s.planner.cost_table_versions(id).await?.iter().map(render).collect::<Vec<_>>() })))
+pub async fn cost_table_versions(State(s): State<AppState>, super::Id(id): super::Id) -> ApiResult<Json<CostTableVersionsView>> {
+    Ok(Json(CostTableVersionsView { versions: s.planner.cost_table_versions(id).await?.into_iter().map(CostTableView::from).collect() }))
 }
 
 #[derive(Debug, Deserialize)]
@@ -170,11 +163,7 @@ pub async fn cost_table_tradeoff(
     State(s): State<AppState>,
     super::Id(id): super::Id,
     query: Result<Query<TradeoffQuery>, QueryRejection>,
-) -> ApiResult<Json<Value>> {
+) -> ApiResult<Json<TradeoffView>> {
     let Query(q) = query.map_err(|e| ApiError::BadRequest { field: None, message: format!("query: {}", e.body_text()) })?;
-    let t = s.planner.tradeoff(id, q.surface_id, q.area_kind).await?;
-    Ok(Json(json!({
-        "cost_table_id": t.cost_table.id, "cost_table_version": t.cost_table.version, "surface_id": t.surface_id,
-        "area_kind": t.area_kind, "currency": t.cost_table.table.currency, "points": t.points,
-    })))
+    Ok(Json(s.planner.tradeoff(id, q.surface_id, q.area_kind).await?.into()))
 }

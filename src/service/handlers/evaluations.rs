@@ -17,16 +17,14 @@ use axum::extract::State;
 use axum::http::{HeaderMap, StatusCode, header};
 use axum::response::{IntoResponse, Response};
 use futures_util::StreamExt;
-use serde_json::{Value, json};
 
 use super::ApiResult;
-use super::jobs::job_view;
 use crate::planning::Planner;
-use crate::planning::records::EvaluationRecord;
 use crate::planning::requests::EvaluationBody;
 use crate::planning::{ImpactRow, Submitted};
 use crate::service::AppState;
 use crate::service::answer_cache::MAX_ENTRY_BYTES;
+use crate::service::api::views::{EvaluationSubmittedView, EvaluationView, Impacts, Page};
 use crate::service::conditional::none_match_hits;
 use crate::service::error::ApiError;
 use crate::service::json::ApiJson;
@@ -40,7 +38,7 @@ pub async fn create_evaluation(State(s): State<AppState>, ApiJson(body): ApiJson
         Submitted::Pending { evaluation_id, job } => (
             StatusCode::ACCEPTED,
             [(header::LOCATION, format!("/api/evaluations/{evaluation_id}"))],
-            Json(json!({ "evaluation_id": evaluation_id, "job": job_view(job) })),
+            Json(EvaluationSubmittedView { evaluation_id, job: job.into() }),
         )
             .into_response(),
     })
@@ -85,35 +83,11 @@ fn unchanged(etag: &str) -> Response {
 }
 
 /// The evaluations, oldest first, a page at a time, each without its impacts.
-pub async fn list_evaluations(State(s): State<AppState>, q: super::ListQuery) -> ApiResult<Json<Value>> {
+pub async fn list_evaluations(State(s): State<AppState>, q: super::ListQuery) -> ApiResult<Json<Page<EvaluationView>>> {
     super::list(&s, q, crate::planning::listing::Listing::Evaluations, "evaluations", |p, id| async move {
-        let (mut head, _) = head(p.evaluation(id).await?);
-        head["impacts"] = Value::Null;
-        Ok(head)
+        Ok(EvaluationView::new(p.evaluation(id).await?, Impacts::Null))
     })
     .await
-}
-
-/// The answer without its impacts, and whether it is finished.
-fn head(e: EvaluationRecord) -> (Value, bool) {
-    let r = &e.request;
-    let state = match (&e.result, &e.job) {
-        (Some(_), _) => "done".to_string(),
-        (None, Some(j)) => j.state.to_string(),
-        (None, None) => "unknown".to_string(),
-    };
-    let done = e.result.is_some();
-    (
-        json!({
-            "id": e.id,
-            "state": state,
-            "created_at": e.created_at,
-            "request": { "mix": r.mix, "scenario": r.scenario, "samples": r.samples, "seed": r.seed, "rocket_id": r.rocket_id, "model_version": r.model_version },
-            "job": e.job.map(job_view),
-            "result": e.result,
-        }),
-        done,
-    )
 }
 
 fn encode(v: &impl serde::Serialize) -> ApiResult<Vec<u8>> {
@@ -199,14 +173,12 @@ async fn json_answer(s: &AppState, id: i64, headers: &HeaderMap) -> ApiResult<Re
     }
     let e = s.planner.evaluation(id).await?;
     let samples = e.request.samples;
-    let (mut head, done) = head(e);
-    if !done {
-        head["impacts"] = Value::Null;
-        let mut response = json_response(Body::from(encode(&head)?));
+    if e.result.is_none() {
+        let mut response = json_response(Body::from(encode(&EvaluationView::new(e, Impacts::Null))?));
         response.headers_mut().insert(header::CACHE_CONTROL, header::HeaderValue::from_static("no-cache"));
         return Ok(response);
     }
-    let mut prefix = encode(&head)?;
+    let mut prefix = encode(&EvaluationView::new(e, Impacts::Streamed))?;
     let etag = etag_of(&prefix, "json");
     if none_match_hits(headers, &etag) {
         return Ok(unchanged(&etag));
@@ -228,7 +200,8 @@ pub async fn get_evaluation(State(s): State<AppState>, super::Id(id): super::Id,
     if !super::accepts_csv(&headers) {
         return json_answer(&s, id, &headers).await;
     }
-    let (head, done) = head(s.planner.evaluation(id).await?);
+    let head = EvaluationView::new(s.planner.evaluation(id).await?, Impacts::Streamed);
+    let done = head.done();
     let body = impacts_body(s.planner.clone(), id, b"sample,range_m,drift_m,time_s\n".to_vec(), b"", csv_impact);
     let csv = || ([(header::CONTENT_TYPE, "text/csv; charset=utf-8")], Body::from_stream(body)).into_response();
     if !done {

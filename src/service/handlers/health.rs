@@ -3,13 +3,13 @@
 
 use axum::Json;
 use axum::extract::State;
-use serde_json::{Value, json};
 
 use crate::service::AppState;
+use crate::service::api::views::{HealthStatus, HealthView};
 
-pub async fn health(State(s): State<AppState>) -> Json<Value> {
+pub async fn health(State(s): State<AppState>) -> Json<HealthView> {
     let (database, queue_depth) = s.planner.health().await;
-    Json(json!({ "status": if database { "ok" } else { "degraded" }, "database": database, "queue_depth": queue_depth }))
+    Json(HealthView { status: if database { HealthStatus::Ok } else { HealthStatus::Degraded }, database, queue_depth })
 }
 
 /// The API's contract as built into this binary, so a client can fetch the spec of the server it

@@ -6,51 +6,27 @@ use axum::Json;
 use axum::extract::State;
 use axum::response::sse::{Event, KeepAlive, Sse};
 use futures_util::StreamExt;
-use serde::Serialize;
-use serde_json::{Value, json};
 
 use super::ApiResult;
-use crate::planning::Planner;
 use crate::planning::listing::Listing;
-use crate::planning::{JobRow, JobState, now_s};
+use crate::planning::{JobState, Planner};
 use crate::service::AppState;
+use crate::service::api::views::{JobView, Page};
 
 /// How often a progress stream looks at its job.
 const EVENTS_POLL: Duration = Duration::from_millis(250);
 
-/// A job as the API shows it, with an estimate of the time left.
-#[derive(Serialize)]
-pub struct JobView {
-    #[serde(flatten)]
-    job: JobRow,
-    progress: f64,
-    seconds_left: Option<f64>,
-}
-
-pub fn job_view(job: JobRow) -> JobView {
-    let progress = if job.samples_total > 0 { job.samples_done as f64 / job.samples_total as f64 } else { 0.0 };
-    // The rate so far since the job started; none until a batch has committed.
-    let seconds_left = match (job.started_at_s, job.state) {
-        (Some(start), JobState::Running) if job.samples_done > 0 => {
-            Some((now_s() - start).max(0.0) / job.samples_done as f64 * (job.samples_total - job.samples_done) as f64)
-        }
-        (_, JobState::Done) => Some(0.0),
-        _ => None,
-    };
-    JobView { job, progress, seconds_left }
-}
-
 /// The jobs, newest first, a page at a time, optionally of one state.
-pub async fn list_jobs(State(s): State<AppState>, q: super::ListQuery) -> ApiResult<Json<Value>> {
-    super::list(&s, q, Listing::Jobs { state: None }, "jobs", |p, id| async move { Ok(json!(job_view(p.job(id).await?))) }).await
+pub async fn list_jobs(State(s): State<AppState>, q: super::ListQuery) -> ApiResult<Json<Page<JobView>>> {
+    super::list(&s, q, Listing::Jobs { state: None }, "jobs", |p, id| async move { Ok(JobView::from(p.job(id).await?)) }).await
 }
 
 pub async fn get_job(State(s): State<AppState>, super::Id(id): super::Id) -> ApiResult<Json<JobView>> {
-    Ok(Json(job_view(s.planner.job(id).await?)))
+    Ok(Json(s.planner.job(id).await?.into()))
 }
 
 pub async fn cancel_job(State(s): State<AppState>, super::Id(id): super::Id) -> ApiResult<Json<JobView>> {
-    Ok(Json(job_view(s.planner.cancel_job(id).await?)))
+    Ok(Json(s.planner.cancel_job(id).await?.into()))
 }
 
 /// What a progress stream has sent so far.
@@ -80,7 +56,7 @@ pub async fn job_events(
             if w.last != Some(key) {
                 w.finished = !job.state.is_active();
                 w.last = Some(key);
-                let event = Event::default().event("progress").json_data(job_view(job)).unwrap_or_default();
+                let event = Event::default().event("progress").json_data(JobView::from(job)).unwrap_or_default();
                 return Some((Ok(event), w));
             }
             tokio::time::sleep(EVENTS_POLL).await;

@@ -9,14 +9,15 @@ pub mod optimisations;
 pub mod rockets;
 pub mod surfaces;
 
+use super::api::views::Page;
 use super::error::ApiError;
 
 pub(crate) type ApiResult<T> = Result<T, ApiError>;
 
 /// A created (201) or accepted (202) resource: its status, its `Location` and its body.
-pub(crate) type Created = (axum::http::StatusCode, [(axum::http::HeaderName, String); 1], axum::Json<serde_json::Value>);
+pub(crate) type Created<T> = (axum::http::StatusCode, [(axum::http::HeaderName, String); 1], axum::Json<T>);
 
-pub(crate) fn created(status: axum::http::StatusCode, location: String, body: serde_json::Value) -> Created {
+pub(crate) fn created<T>(status: axum::http::StatusCode, location: String, body: T) -> Created<T> {
     (status, [(axum::http::header::LOCATION, location)], axum::Json(body))
 }
 
@@ -49,16 +50,16 @@ impl<S: Send + Sync> axum::extract::FromRequestParts<S> for Id {
 }
 
 /// A list route's answer: `{"<key>": [item of each id on the page], "next": cursor or null}`.
-async fn list<F, Fut>(
+async fn list<T, F, Fut>(
     s: &super::AppState,
     query: ListQuery,
     listing: crate::planning::listing::Listing,
-    key: &str,
+    key: &'static str,
     item: F,
-) -> ApiResult<axum::Json<serde_json::Value>>
+) -> ApiResult<axum::Json<Page<T>>>
 where
     F: Fn(crate::planning::Planner, i64) -> Fut,
-    Fut: std::future::Future<Output = ApiResult<serde_json::Value>>,
+    Fut: std::future::Future<Output = ApiResult<T>>,
 {
     let request = super::pages::page_request(query, listing)?;
     let page = s.planner.list(request.listing, request.after, request.limit).await?;
@@ -66,7 +67,7 @@ where
     for &id in &page.ids {
         items.push(item(s.planner.clone(), id).await?);
     }
-    Ok(axum::Json(serde_json::json!({ key: items, "next": super::pages::next(request.listing, &page) })))
+    Ok(axum::Json(Page { key, items, next: super::pages::next(request.listing, &page) }))
 }
 
 /// A list route's query, or why it could not be read (refused by [`super::pages::page_request`]).

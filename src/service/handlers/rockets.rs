@@ -4,33 +4,15 @@ use axum::Json;
 use axum::extract::State;
 use axum::http::StatusCode;
 use serde::Deserialize;
-use serde_json::{Value, json};
 
 use super::ApiResult;
-use crate::planning::records::RocketRecord;
-use crate::rocket::{Rocket, RocketDesign, reference_design};
+use crate::rocket::{RocketDesign, reference_design};
 use crate::service::AppState;
+use crate::service::api::views::{Page, RocketSummaryView, RocketView};
 use crate::service::json::ApiJson;
 
-fn mass_summary(design: &RocketDesign) -> Value {
-    let Ok(rocket) = Rocket::new(design.clone()) else { return Value::Null };
-    let m = rocket.ideal_at_ignition();
-    json!({
-        "mass_kg": m.mass_kg,
-        "cg_from_nose_m": -m.cg_m.x,
-        "ix_kg_m2": m.inertia_kg_m2[(0, 0)],
-        "iy_kg_m2": m.inertia_kg_m2[(1, 1)],
-        "iz_kg_m2": m.inertia_kg_m2[(2, 2)],
-    })
-}
-
-fn render(r: &RocketRecord) -> Value {
-    json!({ "id": r.id, "name": r.design.name, "created_at": r.created_at, "design": r.design, "mass_properties": mass_summary(&r.design) })
-}
-
-pub async fn reference_rocket() -> Json<Value> {
-    let d = reference_design();
-    Json(json!({ "id": null, "name": d.name, "design": d, "mass_properties": mass_summary(&d) }))
+pub async fn reference_rocket() -> Json<RocketView> {
+    Json(RocketView::reference(reference_design()))
 }
 
 #[derive(Deserialize)]
@@ -39,19 +21,18 @@ pub struct RocketBody {
     design: RocketDesign,
 }
 
-pub async fn create_rocket(State(s): State<AppState>, ApiJson(body): ApiJson<RocketBody>) -> ApiResult<super::Created> {
+pub async fn create_rocket(State(s): State<AppState>, ApiJson(body): ApiJson<RocketBody>) -> ApiResult<super::Created<RocketView>> {
     let r = s.planner.create_rocket(body.design).await?;
-    Ok(super::created(StatusCode::CREATED, format!("/api/rockets/{}", r.id), render(&r)))
+    Ok(super::created(StatusCode::CREATED, format!("/api/rockets/{}", r.id), r.into()))
 }
 
-pub async fn get_rocket(State(s): State<AppState>, super::Id(id): super::Id) -> ApiResult<Json<Value>> {
-    Ok(Json(render(&s.planner.rocket(id).await?)))
+pub async fn get_rocket(State(s): State<AppState>, super::Id(id): super::Id) -> ApiResult<Json<RocketView>> {
+    Ok(Json(s.planner.rocket(id).await?.into()))
 }
 
-pub async fn list_rockets(State(s): State<AppState>, q: super::ListQuery) -> ApiResult<Json<Value>> {
+pub async fn list_rockets(State(s): State<AppState>, q: super::ListQuery) -> ApiResult<Json<Page<RocketSummaryView>>> {
     super::list(&s, q, crate::planning::listing::Listing::Rockets, "rockets", |p, id| async move {
-        let r = p.rocket(id).await?;
-        Ok(json!({ "id": r.id, "name": r.design.name, "created_at": r.created_at }))
+        Ok(RocketSummaryView::from(p.rocket(id).await?))
     })
     .await
 }

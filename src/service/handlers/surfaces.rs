@@ -4,37 +4,32 @@
 use axum::Json;
 use axum::extract::State;
 use axum::http::StatusCode;
-use serde_json::{Value, json};
 
 use super::ApiResult;
-use crate::planning::records::{SurfaceRecord, SurfaceState};
+use crate::planning::records::SurfaceState;
 use crate::planning::requests::SurfaceBody;
 use crate::service::AppState;
+use crate::service::api::views::{ContributionsView, Page, SurfaceView};
 use crate::service::json::ApiJson;
 
-pub fn render(s: &SurfaceRecord) -> Value {
-    let (state, done, total, result) = match &s.state {
-        SurfaceState::Done(r) => ("done", r.evaluations.len(), r.evaluations.len(), json!(r)),
-        SurfaceState::Computing { runs_done, runs_total } => ("computing", *runs_done, *runs_total, Value::Null),
-    };
-    json!({ "id": s.id, "state": state, "created_at": s.created_at, "request": s.request, "runs_done": done, "runs_total": total, "result": result })
-}
-
-pub async fn create_surface(State(s): State<AppState>, ApiJson(body): ApiJson<SurfaceBody>) -> ApiResult<super::Created> {
+pub async fn create_surface(State(s): State<AppState>, ApiJson(body): ApiJson<SurfaceBody>) -> ApiResult<super::Created<SurfaceView>> {
     let id = s.planner.ensure_surface(&body).await?;
-    let surface = s.planner.surface(id).await?;
+    // A POST may write: a surface whose runs were all cached is fitted here and answered done.
+    let surface = s.planner.fit_surface(id).await?;
     let status = if matches!(surface.state, SurfaceState::Done(_)) { StatusCode::OK } else { StatusCode::ACCEPTED };
-    Ok(super::created(status, format!("/api/surfaces/{}", surface.id), render(&surface)))
+    Ok(super::created(status, format!("/api/surfaces/{}", surface.id), surface.into()))
 }
 
 /// The surfaces, oldest first, a page at a time.
-pub async fn list_surfaces(State(s): State<AppState>, q: super::ListQuery) -> ApiResult<Json<Value>> {
-    super::list(&s, q, crate::planning::listing::Listing::Surfaces, "surfaces", |p, id| async move { Ok(render(&p.surface(id).await?)) })
-        .await
+pub async fn list_surfaces(State(s): State<AppState>, q: super::ListQuery) -> ApiResult<Json<Page<SurfaceView>>> {
+    super::list(&s, q, crate::planning::listing::Listing::Surfaces, "surfaces", |p, id| async move {
+        Ok(SurfaceView::from(p.surface(id).await?))
+    })
+    .await
 }
 
-pub async fn get_surface(State(s): State<AppState>, super::Id(id): super::Id) -> ApiResult<Json<Value>> {
-    Ok(Json(render(&s.planner.surface(id).await?)))
+pub async fn get_surface(State(s): State<AppState>, super::Id(id): super::Id) -> ApiResult<Json<SurfaceView>> {
+    Ok(Json(s.planner.surface(id).await?.into()))
 }
 
 /// A mix to break down.
@@ -50,7 +45,7 @@ pub async fn contributions(
     State(s): State<AppState>,
     super::Id(id): super::Id,
     ApiJson(body): ApiJson<ContributionsBody>,
-) -> ApiResult<Json<Value>> {
+) -> ApiResult<Json<ContributionsView>> {
     let surface = s
         .planner
         .fitted(id)
@@ -60,13 +55,13 @@ pub async fn contributions(
     // Every name one of the design's, every quality one it can have.
     body.mix.error_models(&surface.characteristics)?;
     let (vr, vd, area) = surface.predict(&body.mix);
-    Ok(Json(json!({
-        "surface_id": id,
-        "method": surface.method,
-        "mix": body.mix,
-        "range_sd_m": vr.sqrt(),
-        "drift_sd_m": vd.sqrt(),
-        "paper_area_m2": area,
-        "contributions": surface.contributions(&body.mix),
-    })))
+    Ok(Json(ContributionsView {
+        surface_id: id,
+        method: surface.method,
+        contributions: surface.contributions(&body.mix),
+        mix: body.mix,
+        range_sd_m: vr.sqrt(),
+        drift_sd_m: vd.sqrt(),
+        paper_area_m2: area,
+    }))
 }

@@ -1,5 +1,5 @@
 """Turns the impacts CSV of a 100 000-rocket `tolplan evaluate` run into a fixture of
-tests/statistics_coverage.rs: NAME.bin, the (range_m, drift_m) of each sample in order as
+tests/numerics/statistics_coverage.rs: NAME.bin, the (range_m, drift_m) of each sample in order as
 little-endian f64 pairs, and NAME.json, what was flown.
 
     tolplan evaluate --mix MIX --samples 100000 --seed SEED [--design FILE] --csv NAME.csv

@@ -4,7 +4,7 @@
 use reqwest::header::{CONTENT_TYPE, ETAG, IF_NONE_MATCH};
 use reqwest::{Client, StatusCode};
 
-mod common;
+use crate::common;
 
 /// The values of every `src="…"` and `href="…"` in `html`.
 fn references(html: &str) -> Vec<String> {

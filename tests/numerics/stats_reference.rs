@@ -5,7 +5,7 @@ use serde_json::Value;
 use tolplan::dispersion::stats::{SHAPIRO_WILK_MAX_N, dispersion, t_975};
 
 fn reference() -> Value {
-    serde_json::from_str(include_str!("data/reference_stats.json")).unwrap()
+    serde_json::from_str(include_str!("../data/reference_stats.json")).unwrap()
 }
 
 fn data(case: &Value) -> Vec<f64> {

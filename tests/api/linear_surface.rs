@@ -3,48 +3,26 @@
 
 use std::time::Duration;
 
-use reqwest::{Client, StatusCode};
+use reqwest::StatusCode;
 use serde_json::{Value, json};
 
-mod common;
+use crate::common;
 
-/// Reads the goal until its latest version's confirming run is done and calls for no further
-/// round (the target is not shown missed, or three rounds are spent).
-async fn settled(c: &Client, base: &str, id: i64) -> Value {
-    for _ in 0..2400 {
-        let g: Value = c.get(format!("{base}/api/optimisations/{id}")).send().await.unwrap().json().await.unwrap();
+/// The goal once its latest version's confirming run is done and calls for no further round (the
+/// target is not shown missed, or three rounds are spent).
+async fn settled(app: &common::TestApp, id: i64) -> Value {
+    app.goal_when(id, "settled", |g| {
         let s = &g["solution"];
-        if s["confirmation"]["state"] == "done" && (s["confirmation"]["verdict"]["missed_at_95"] == false || s["round"] == 3) {
-            return g;
-        }
-        tokio::time::sleep(Duration::from_millis(50)).await;
-    }
-    panic!("goal {id} did not settle");
-}
-
-async fn history(c: &Client, base: &str, id: i64) -> Vec<Value> {
-    let h: Value = c.get(format!("{base}/api/optimisations/{id}/history")).send().await.unwrap().json().await.unwrap();
-    h["versions"].as_array().unwrap().clone()
-}
-
-async fn new_table(c: &Client, base: &str) -> i64 {
-    let t: Value = c
-        .post(format!("{base}/api/cost-tables"))
-        .json(&json!({"name": "plant", "table": common::table(95.0)}))
-        .send()
-        .await
-        .unwrap()
-        .json()
-        .await
-        .unwrap();
-    t["id"].as_i64().unwrap()
+        s["confirmation"]["state"] == "done" && (s["confirmation"]["verdict"]["missed_at_95"] == false || s["round"] == 3)
+    })
+    .await
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_linear_goal_is_solved_at_once_and_its_plan_does_not_move_with_the_confirming_run() {
-    let base = common::start(common::config("linear", "sizes", None)).await;
-    let c = Client::new();
-    let tid = new_table(&c, &base).await;
+    let app = common::TestApp::start(common::config("linear", "sizes", None)).await;
+    let (c, base) = (app.client.clone(), app.base.clone());
+    let tid = app.create_table().await;
     let mut mixes = Vec::new();
     for samples in [200, 1000, 5000] {
         let r = c
@@ -57,14 +35,14 @@ async fn a_linear_goal_is_solved_at_once_and_its_plan_does_not_move_with_the_con
         let g: Value = r.json().await.unwrap();
         assert_eq!(g["solution"]["result"]["surface_method"], "linear");
         let id = g["id"].as_i64().unwrap();
-        let g = settled(&c, &base, id).await;
+        let g = settled(&app, id).await;
         let s = &g["solution"];
         let v = &s["confirmation"]["verdict"];
         assert_eq!(v["samples"], samples);
         assert_eq!(v["missed_at_95"], false, "{samples} rockets: {v}");
         let (lo, hi, area) = (v["lower95_m2"].as_f64().unwrap(), v["upper95_m2"].as_f64().unwrap(), v["area_m2"].as_f64().unwrap());
         assert!(lo < area && area < hi);
-        assert_eq!(history(&c, &base, id).await.len(), 1, "{samples} rockets: no correction round");
+        assert_eq!(app.history(id).await.len(), 1, "{samples} rockets: no correction round");
         mixes.push(s["result"]["mix"].clone());
         // The contributions of the chosen mix add to 1 in each share.
         let shares = s["result"]["contributions"].as_array().unwrap();
@@ -109,9 +87,9 @@ async fn a_surface_wrong_by_ten_percent_is_corrected_by_its_confirming_runs() {
     let mut config = common::config("linear", "wrong", None);
     // The test hook: every surface 10 % optimistic in both variances.
     config.surface_scale = 0.9;
-    let base = common::start(config).await;
-    let c = Client::new();
-    let tid = new_table(&c, &base).await;
+    let app = common::TestApp::start(config).await;
+    let (c, base) = (app.client.clone(), app.base.clone());
+    let tid = app.create_table().await;
     // 4000 confirming rockets: the area's one-sided 95 % bounds are about ±3.6 % there (from the
     // impacts' own kurtosis), so a miss of some 11 % is shown beyond the run's sampling error; at
     // 1000 rockets (±7 %) it may not be, and then rightly nothing is corrected.
@@ -127,8 +105,8 @@ async fn a_surface_wrong_by_ten_percent_is_corrected_by_its_confirming_runs() {
     let g: Value = post(target).await.unwrap().json().await.unwrap();
     assert_eq!(g["solution"]["result"]["mix"], point["mix"]);
     let id = g["id"].as_i64().unwrap();
-    let g = settled(&c, &base, id).await;
-    let h = history(&c, &base, id).await;
+    let g = settled(&app, id).await;
+    let h = app.history(id).await;
     assert!(h.len() >= 2 && h.len() <= 4, "one to three rounds: {}", h.len());
     let first = &h[0];
     assert_eq!((first["round"].as_i64(), first["reason"].as_str()), (Some(0), Some("created")));
@@ -160,8 +138,8 @@ async fn a_surface_wrong_by_ten_percent_is_corrected_by_its_confirming_runs() {
 /// which terms came from Monte Carlo runs.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_fallback_term_is_run_to_its_stated_precision() {
-    let base = common::start(common::config("linear", "fallback", None)).await;
-    let c = Client::new();
+    let app = common::TestApp::start(common::config("linear", "fallback", None)).await;
+    let (c, base) = (app.client.clone(), app.base.clone());
     let mut design = serde_json::to_value(tolplan::rocket::reference_design()).unwrap();
     for c in design["characteristics"].as_array_mut().unwrap() {
         if c["name"] == "nozzle" {
@@ -205,7 +183,7 @@ async fn a_fallback_term_is_run_to_its_stated_precision() {
     let again: Value = c.post(format!("{base}/api/surfaces")).json(&body).send().await.unwrap().json().await.unwrap();
     assert_eq!(again["id"], sid);
     // A goal on it names the terms its prediction took from Monte Carlo runs.
-    let tid = new_table(&c, &base).await;
+    let tid = app.create_table().await;
     let goal = json!({ "rocket_id": rocket_id, "samples": 200, "cost_table_id": tid, "target_area_m2": 1e12 });
     let r = c.post(format!("{base}/api/optimisations")).json(&goal).send().await.unwrap();
     let g: Value = r.json().await.unwrap();

@@ -196,6 +196,16 @@ fn optimize_exits_3_when_no_mix_meets_the_target_and_says_so() {
             assert!(String::from_utf8_lossy(&out.stdout).contains("no mix meets 1000 m²"));
         }
     }
+    // Confirmed, it is one answer: the run shows the target missed, and there is nothing to correct
+    // toward (before, three rounds printed "the surface is corrected" for the same mix).
+    let out = tolplan(&["optimize", "--cost-table", COST_TABLE, "--target-area-m2", "1000", "--samples", "40", "--json"]);
+    assert_eq!(out.status.code(), Some(3));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["rounds"], serde_json::json!([]), "no correction rounds: {}", v["rounds"]);
+    assert_eq!(v["confirmation"]["verdict"]["missed_at_95"], true);
+    let out = tolplan(&["optimize", "--cost-table", COST_TABLE, "--target-area-m2", "1000", "--samples", "40"]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(!text.contains("corrected") && text.contains("no mix meets it"), "{text}");
     // A target that is met exits 0.
     let out = tolplan(&["optimize", "--cost-table", COST_TABLE, "--target-area-m2", "60000", "--samples", "40", "--no-confirm"]);
     assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));

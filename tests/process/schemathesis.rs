@@ -9,15 +9,15 @@
 //! Some of our rules depend on stored data a static schema cannot hold: a mix must name every
 //! characteristic of *its rocket's* design, a target range must lie within *that rocket's* reach,
 //! a `cost_table_id` must exist (422 with the field). The static limits (ranges, lengths, required
-//! members) are in the spec and `tests/openapi.rs` holds the server to them.
+//! members) are in the spec and `tests/api/openapi.rs` holds the server to them.
 //!
-//! Needs `schemathesis` on the PATH (`pip install schemathesis`; `.ci/run` installs it). Without
-//! it the test says so and passes, unless `TOLPLAN_REQUIRE_SCHEMATHESIS` is set (as in CI), when it
-//! fails.
+//! Needs `schemathesis` on the PATH (`pip install schemathesis`), so the test is `#[ignore]`d and a
+//! plain `cargo test` lists it as ignored; `.ci/run` installs it and runs it with `-- --ignored`,
+//! when a missing schemathesis fails it.
 
 use std::process::Command;
 
-mod common;
+use crate::common;
 
 /// The checks that judge responses (schemathesis' names).
 const CHECKS: &str =
@@ -27,12 +27,9 @@ const MAX_TIME_S: u32 = 90;
 const MAX_EXAMPLES: u32 = 25;
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+#[ignore = "needs schemathesis on the PATH (pip install schemathesis; .ci/run installs it and runs this with --ignored)"]
 async fn generated_requests_get_responses_that_keep_to_the_served_spec() {
-    if Command::new("schemathesis").arg("--version").output().is_err() {
-        assert!(std::env::var_os("TOLPLAN_REQUIRE_SCHEMATHESIS").is_none(), "schemathesis is not on the PATH (pip install schemathesis)");
-        eprintln!("SKIPPED: schemathesis is not on the PATH; `pip install schemathesis` to run the property checks of the spec");
-        return;
-    }
+    assert!(Command::new("schemathesis").arg("--version").output().is_ok(), "schemathesis is not on the PATH (pip install schemathesis)");
     let mut config = common::config("schemathesis", "run", Some("st-token"));
     // Generated evaluations may ask for 100 000 rockets each: a small queue answers 429 (documented)
     // instead of running them all.

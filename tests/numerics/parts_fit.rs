@@ -14,7 +14,7 @@ use tolplan::rocket::fit::Relation;
 use tolplan::rocket::{ErrorValue, Imperfections, Misalignment, Rocket, RocketDesign, Solid, reference_design};
 
 fn eight() -> RocketDesign {
-    serde_json::from_str(include_str!("../static/examples/eight-characteristics.json")).unwrap()
+    serde_json::from_str(include_str!("../../static/examples/eight-characteristics.json")).unwrap()
 }
 
 fn part_index(d: &RocketDesign, name: &str) -> usize {

@@ -238,7 +238,7 @@ fn one_tilted_fin_moved_round_the_body_moves_the_impact_round_the_ideal_point() 
     let size = |s: (f64, f64)| s.0.hypot(s.1);
     let around: Vec<(f64, f64)> = shifts.iter().map(|s| (s.0 - common.0, s.1 - common.1)).collect();
     let smallest = around.iter().copied().map(size).fold(f64::INFINITY, f64::min);
-    // The impact is located to under 1 cm (tests/physics_closed_form.rs); these are decimetres.
+    // The impact is located to under 1 cm (tests/numerics/physics_closed_form.rs); these are decimetres.
     assert!(smallest > 0.2, "a 0.1° fin tilt should move the impact by decimetres: {shifts:?}, common {common:?}");
     for (a, b) in [(0, 2), (1, 3)] {
         let sum = (around[a].0 + around[b].0, around[a].1 + around[b].1);

@@ -19,7 +19,7 @@ use tolplan::store::Store;
 use tolplan::store::batches::Committed;
 use tolplan::store::evaluations::{ImpactRow, NewEvaluation};
 
-mod common;
+use crate::common;
 
 const SAMPLES: usize = 100_000;
 /// The bound of the issue: resident set of the server, bytes.

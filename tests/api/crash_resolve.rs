@@ -3,13 +3,14 @@
 //!
 //! Measured before: a kill -9 in that gap left the goal on the old version in 12 of 12 trials, and
 //! nothing repaired it but another PUT or the nightly run. The gap is held open here by a fail point
-//! (`FAILPOINTS=after-cost-table-version=sleep(..)`) so that the kill lands in it every time.
+//! (`FAILPOINTS=before-duty=sleep(..)`, in the duty pass that re-solves after the `PUT` has answered)
+//! so that the kill lands in it every time.
 
 use std::time::{Duration, Instant};
 
 use serde_json::{Value, json};
 
-mod common;
+use crate::common;
 
 fn runtime() -> tokio::runtime::Runtime {
     tokio::runtime::Builder::new_current_thread().enable_all().build().unwrap()
@@ -52,8 +53,9 @@ fn a_kill_between_a_table_version_and_its_re_solve_is_repaired_on_restart() {
 
     for trial in 1..=3 {
         let version = trial + 1;
-        // The PUT commits its version, then sleeps at the fail point, where it is killed.
-        let (mut server, base) = common::spawn_server(&db, &[], &[("FAILPOINTS", "after-cost-table-version=sleep(20000)")]);
+        // The PUT commits its version and its goal's duty; the duty pass sleeps at the fail point
+        // before the re-solve, and is killed there.
+        let (mut server, base) = common::spawn_server(&db, &[], &[("FAILPOINTS", "before-duty=sleep(20000)")]);
         let put = {
             let (base, body) = (base.clone(), json!({"table": common::table(95.0 - 10.0 * trial as f64)}));
             std::thread::spawn(move || {

@@ -8,7 +8,7 @@ use reqwest::Client;
 use serde_json::{Value, json};
 use tolplan::rocket::reference_design;
 
-mod common;
+use crate::common;
 
 /// The reference design with the thrust line's offset as a fifth characteristic.
 fn design() -> Value {
@@ -50,7 +50,7 @@ fn files(name: &str) -> (String, String) {
 fn its_sensitivity_is_a_thrust_tilts_of_e_over_l_per_mm() {
     // The linear surface takes the new kind as a vector one (c and s, at φ = 0° and 90°). Its
     // derivative per mm is the nozzle tilt's per radian times 1e-3/l, l the arm at the tube exit
-    // (tests/characteristic_physics.rs: the two errors' impacts agree to within 5 % at the same roll
+    // (tests/numerics/characteristic_physics.rs: the two errors' impacts agree to within 5 % at the same roll
     // angle, measured 1.7 %); per degree of tilt that is 1e-3/l·180/π. Asserted within 5 % too: the
     // derivatives are secants over ±σ of LQ, over different spans for the two, but both are linear
     // there to 1 % (the surface's own linearity check).

@@ -8,7 +8,7 @@ use std::time::Duration;
 use reqwest::{Client, Method, StatusCode};
 use serde_json::{Value, json};
 
-mod common;
+use crate::common;
 
 fn spec() -> Value {
     let text = std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("openapi.yaml")).unwrap();
@@ -247,7 +247,16 @@ async fn responses_validate_against_the_schemas() {
     c.call(M::GET, &format!("/api/optimisations/{gid}"), None, S::OK).await;
     let mut dearer = table.clone();
     dearer["steps"][0]["levels"][0]["cost"] = json!(11.0);
-    c.call(M::PUT, &format!("/api/cost-tables/{id}"), Some(json!({ "table": dearer })), S::OK).await;
+    let put = c.call(M::PUT, &format!("/api/cost-tables/{id}"), Some(json!({ "table": dearer })), S::OK).await;
+    assert!(put["goals_to_solve"].as_array().unwrap().contains(&json!(gid)), "{put}");
+    // The duty pass solves the goal again on the new version.
+    for _ in 0..2400 {
+        let g = c.call(M::GET, &format!("/api/optimisations/{gid}"), None, S::OK).await;
+        if g["solution"]["cost_table_version"] == put["version"] {
+            break;
+        }
+        tokio::time::sleep(std::time::Duration::from_millis(25)).await;
+    }
     let h = c.call(M::GET, &format!("/api/optimisations/{gid}/history"), None, S::OK).await;
     assert_eq!(h["versions"].as_array().unwrap().len(), 2);
     c.call(M::GET, "/api/optimisations", None, S::OK).await;

@@ -6,7 +6,7 @@ use reqwest::{Client, StatusCode};
 use serde_json::{Value, json};
 use tolplan::service::{ServeConfig, ServeError, serve};
 
-mod common;
+use crate::common;
 
 fn config(name: &str, token: Option<&str>) -> ServeConfig {
     common::config("service", name, token)

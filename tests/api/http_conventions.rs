@@ -9,7 +9,7 @@ use reqwest::header::{ALLOW, CACHE_CONTROL, CONTENT_TYPE, ETAG, IF_MATCH, IF_NON
 use reqwest::{Client, StatusCode};
 use serde_json::{Value, json};
 
-mod common;
+use crate::common;
 
 const MIX: &str = r#"{"warhead": "SQ", "warhead_chamber": "HQ", "propellant": 1.4, "nozzle": "LQ"}"#;
 
@@ -271,6 +271,15 @@ async fn a_stale_if_match_gets_412_and_an_identical_put_writes_nothing() {
         let res = c.put(&url).header(IF_MATCH, tag).json(&json!({"table": common::table(70.0)})).send().await.unwrap();
         assert_eq!(res.status(), StatusCode::PRECONDITION_FAILED, "{tag}");
     }
+    // The duty pass solves the goal again on v2.
+    let goal_url = format!("{base}/api/optimisations/{}", g["id"]);
+    for _ in 0..2400 {
+        let now: Value = c.get(&goal_url).send().await.unwrap().json().await.unwrap();
+        if now["solution"]["cost_table_version"] == 2 {
+            break;
+        }
+        tokio::time::sleep(std::time::Duration::from_millis(25)).await;
+    }
     let after_v2 = versions_of_goal().await;
     assert!(after_v2 > solved, "v2 solved the goal again");
 
@@ -285,7 +294,7 @@ async fn a_stale_if_match_gets_412_and_an_identical_put_writes_nothing() {
         assert_eq!(res.headers()[ETAG], "\"v2\"");
         let v: Value = res.json().await.unwrap();
         assert_eq!(v["version"], 2);
-        assert_eq!(v["resolved_goals"], json!([]));
+        assert_eq!(v["goals_to_solve"], json!([]));
     }
     assert_eq!(versions_of_table().await, 2);
     assert_eq!(versions_of_goal().await, after_v2, "an identical PUT solves nothing");

@@ -1,11 +1,11 @@
 //! The store on PostgreSQL: what only a second process or a second backend can show.
 //!
-//! Runs when `TOLPLAN_TEST_POSTGRES_URL` names a server (`.ci/run` starts one and sets it); then a
-//! server that cannot be reached fails these tests. Without it they say so and pass: a plain
-//! `cargo test` needs no PostgreSQL. (`.ci/run` also runs the store's and the service's own tests
-//! on PostgreSQL, with `TOLPLAN_TEST_BACKEND=postgres`.)
+//! The tests that need a server are `#[ignore]`d, so a plain `cargo test` needs no PostgreSQL and
+//! lists them as ignored. `.ci/run` starts one, sets `TOLPLAN_TEST_POSTGRES_URL` and runs them with
+//! `-- --ignored`; then a server that cannot be reached fails them. (`.ci/run` also runs the
+//! store's and the service's own tests on PostgreSQL, with `TOLPLAN_TEST_BACKEND=postgres`.)
 
-mod common;
+use crate::common;
 
 use std::path::PathBuf;
 
@@ -13,14 +13,11 @@ use serde_json::{Value, json};
 use tolplan::store::Store;
 use tolplan::store::evaluations::NewEvaluation;
 
-fn server() -> Option<String> {
-    match std::env::var("TOLPLAN_TEST_POSTGRES_URL") {
-        Ok(url) => Some(url),
-        Err(_) => {
-            eprintln!("SKIPPED: TOLPLAN_TEST_POSTGRES_URL is not set; .ci/run starts a PostgreSQL server and sets it");
-            None
-        }
-    }
+/// The test server's URL. These tests are `#[ignore]`d, so they run only when asked for
+/// (`cargo test --release -- --ignored`, as `.ci/run` does); asked for without a server, they fail.
+fn server() -> String {
+    std::env::var("TOLPLAN_TEST_POSTGRES_URL")
+        .expect("TOLPLAN_TEST_POSTGRES_URL names the PostgreSQL server these tests need (.ci/postgres starts one)")
 }
 
 /// A fresh database on the test server, as `--db` takes it.
@@ -32,8 +29,9 @@ fn fresh(base: &str, name: &str) -> PathBuf {
 /// runs in 3 ("a batch was claimed twice"; measured when the claim took whole jobs, and again with
 /// batches).
 #[tokio::test(flavor = "multi_thread", worker_threads = 4)]
+#[ignore = "needs PostgreSQL: TOLPLAN_TEST_POSTGRES_URL (.ci/run starts one and runs these with --ignored)"]
 async fn two_stores_on_one_database_never_claim_the_same_batch() {
-    let Some(base) = server() else { return };
+    let base = server();
     let db = fresh(&base, "claims");
     // 40 jobs of 10 samples in batches of 2: 200 batches.
     let a = Store::open(&db).await.expect("the test server answers").with_batch_samples(2);
@@ -73,12 +71,13 @@ async fn two_stores_on_one_database_never_claim_the_same_batch() {
 /// once, by whichever commit was the last. (With the count of open batches moved before the job's
 /// row is locked, no commit finished the job: 3 runs in 3.)
 #[tokio::test(flavor = "multi_thread", worker_threads = 4)]
+#[ignore = "needs PostgreSQL: TOLPLAN_TEST_POSTGRES_URL (.ci/run starts one and runs these with --ignored)"]
 async fn concurrent_commits_of_one_job_finish_it_exactly_once() {
     use std::sync::Arc;
     use std::sync::atomic::{AtomicUsize, Ordering};
     use tolplan::store::batches::Committed;
     use tolplan::store::evaluations::ImpactRow;
-    let Some(base) = server() else { return };
+    let base = server();
     let db = fresh(&base, "commits");
     let a = Store::open(&db).await.expect("the test server answers").with_batch_samples(3);
     let b = Store::open(&db).await.unwrap();
@@ -126,8 +125,9 @@ async fn concurrent_commits_of_one_job_finish_it_exactly_once() {
 /// The same request answered on SQLite and on PostgreSQL: the same impacts, byte for byte (the CSV),
 /// and the same cost-table versioning, 412 and all.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+#[ignore = "needs PostgreSQL: TOLPLAN_TEST_POSTGRES_URL (.ci/run starts one and runs these with --ignored)"]
 async fn the_service_answers_the_same_on_both_backends() {
-    let Some(base) = server() else { return };
+    let base = server();
     let http = reqwest::Client::new();
     let mut answers = Vec::new();
     for db in [common::temp_db("postgres-same", "sqlite"), fresh(&base, "same")] {
@@ -202,9 +202,10 @@ fn pid_of(owner: &str) -> u32 {
 /// after the lease; the impacts are byte for byte those of a single-process SQLite run of the same
 /// request; every batch was committed once, by one of the workers.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+#[ignore = "needs PostgreSQL: TOLPLAN_TEST_POSTGRES_URL (.ci/run starts one and runs these with --ignored)"]
 async fn three_worker_processes_share_a_job_and_survive_a_kill() {
     use std::collections::BTreeSet;
-    let Some(base) = server() else { return };
+    let base = server();
     let db = fresh(&base, "workers");
     let (http, url) = common::spawn_server(&db, &["--workers", "0", "--lease-s", "2"], &[]);
     let mut workers = vec![spawn_worker(&db), spawn_worker(&db), spawn_worker(&db)];
@@ -268,9 +269,10 @@ async fn three_worker_processes_share_a_job_and_survive_a_kill() {
 /// A goal posted to an HTTP-only server is solved from a Monte Carlo surface whose runs the worker
 /// processes flew, once: one solution version, whichever worker finished the last run.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+#[ignore = "needs PostgreSQL: TOLPLAN_TEST_POSTGRES_URL (.ci/run starts one and runs these with --ignored)"]
 async fn a_goal_is_solved_once_from_runs_the_workers_flew() {
     use std::time::{Duration, Instant};
-    let Some(base) = server() else { return };
+    let base = server();
     let db = fresh(&base, "goal");
     let (http, url) = common::spawn_server(&db, &["--workers", "0", "--lease-s", "2", "--batch-samples", "10"], &[]);
     let workers = vec![spawn_worker(&db), spawn_worker(&db)];

@@ -4,38 +4,21 @@
 use std::sync::Arc;
 use std::time::Duration;
 
-use reqwest::{Client, StatusCode};
+use reqwest::StatusCode;
 use serde_json::{Value, json};
 use tokio_util::sync::CancellationToken;
 use tolplan::planning::Planner;
 use tolplan::planning::nightly::{DayTime, ManualClock, run as nightly};
 use tolplan::store::Store;
 
-mod common;
-
-/// Reads the goal until it is solved (the surface's fourteen small runs take a few seconds).
-async fn solved(c: &Client, base: &str, id: i64) -> Value {
-    for _ in 0..1200 {
-        let g: Value = c.get(format!("{base}/api/optimisations/{id}")).send().await.unwrap().json().await.unwrap();
-        if g["state"] == "solved" {
-            return g;
-        }
-        tokio::time::sleep(Duration::from_millis(50)).await;
-    }
-    panic!("goal {id} was not solved");
-}
-
-async fn history(c: &Client, base: &str, id: i64) -> Vec<Value> {
-    let h: Value = c.get(format!("{base}/api/optimisations/{id}/history")).send().await.unwrap().json().await.unwrap();
-    h["versions"].as_array().unwrap().clone()
-}
+use crate::common;
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn goals_are_solved_again_when_their_cost_table_changes_and_nightly() {
     let config = common::config("reopt", "flow", None);
     let db = config.db.clone();
-    let base = common::start(config).await;
-    let c = Client::new();
+    let app = common::TestApp::start(config).await;
+    let (c, base) = (app.client.clone(), app.base.clone());
     let post = |url: String, body: Value| c.post(url).json(&body).send();
     let t: Value = post(format!("{base}/api/cost-tables"), json!({"name": "plant A", "table": common::table(95.0)}))
         .await
@@ -62,7 +45,7 @@ async fn goals_are_solved_again_when_their_cost_table_changes_and_nightly() {
     let r = post(format!("{base}/api/optimisations"), goal).await.unwrap();
     assert_eq!(r.status(), StatusCode::ACCEPTED, "the surface is not fitted yet");
     let id = r.json::<Value>().await.unwrap()["id"].as_i64().unwrap();
-    let g = solved(&c, &base, id).await;
+    let g = app.solved(id).await;
     let v1 = &g["solution"];
     assert_eq!(v1["version"], 1);
     assert_eq!(v1["reason"], "created");
@@ -83,8 +66,10 @@ async fn goals_are_solved_again_when_their_cost_table_changes_and_nightly() {
     assert_eq!(r.status(), StatusCode::OK);
     let put: Value = r.json().await.unwrap();
     assert_eq!(put["version"], 2);
-    assert_eq!(put["resolved_goals"][0]["goal_id"], id);
-    let h = history(&c, &base, id).await;
+    // The PUT answers with the goal to solve again; the duty pass solves it.
+    assert_eq!(put["goals_to_solve"], json!([id]));
+    app.goal_when(id, "solved on version 2", |g| g["solution"]["cost_table_version"] == 2).await;
+    let h = app.history(id).await;
     assert_eq!(h.len(), 2);
     assert_eq!((h[0]["cost_table_version"].as_i64(), h[1]["cost_table_version"].as_i64()), (Some(1), Some(2)));
     assert_eq!(h[1]["reason"], "cost_table_changed");
@@ -93,7 +78,7 @@ async fn goals_are_solved_again_when_their_cost_table_changes_and_nightly() {
     let (before, after) = (h[0]["result"]["cost"].as_f64().unwrap(), h[1]["result"]["cost"].as_f64().unwrap());
     assert!((ch["cost_change"].as_f64().unwrap() - (after - before)).abs() < 1e-9);
     assert!(after <= before, "a cheaper nozzle level cannot make the optimum dearer");
-    assert_eq!(history(&c, &base, other_goal).await.len(), 1);
+    assert_eq!(app.history(other_goal).await.len(), 1);
 
     // The nightly run, on a second connection to the same database with a clock set by hand.
     let store = Store::open(&db).await.unwrap();
@@ -112,11 +97,11 @@ async fn goals_are_solved_again_when_their_cost_table_changes_and_nightly() {
         .await
         .unwrap();
     tokio::time::sleep(Duration::from_millis(300)).await;
-    assert_eq!(history(&c, &base, id).await.len(), 2, "nothing runs before 02:00");
+    assert_eq!(app.history(id).await.len(), 2, "nothing runs before 02:00");
     clock.set(day + 2 * 3600);
     let mut h = Vec::new();
     for _ in 0..200 {
-        h = history(&c, &base, id).await;
+        h = app.history(id).await;
         if h.len() == 3 {
             break;
         }
@@ -126,7 +111,7 @@ async fn goals_are_solved_again_when_their_cost_table_changes_and_nightly() {
     assert_eq!(h[2]["reason"], "nightly");
     assert_eq!(h[2]["cost_table_version"], 3);
     // The goal whose inputs did not change is left alone.
-    assert_eq!(history(&c, &base, other_goal).await.len(), 1);
+    assert_eq!(app.history(other_goal).await.len(), 1);
     stop.cancel();
     task.await.unwrap();
 
@@ -142,8 +127,8 @@ async fn goals_are_solved_again_when_their_cost_table_changes_and_nightly() {
 /// accepted and stored, but the confirming run used the surface's seed all the same.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn the_confirming_run_uses_the_goals_confirm_seed() {
-    let base = common::start(common::config("reopt", "confirm-seed", None)).await;
-    let c = Client::new();
+    let app = common::TestApp::start(common::config("reopt", "confirm-seed", None)).await;
+    let (c, base) = (app.client.clone(), app.base.clone());
     let t: Value = c
         .post(format!("{base}/api/cost-tables"))
         .json(&json!({"name": "plant", "table": common::table(95.0)}))
@@ -162,10 +147,39 @@ async fn the_confirming_run_uses_the_goals_confirm_seed() {
         let id = c.post(format!("{base}/api/optimisations")).json(&goal).send().await.unwrap().json::<Value>().await.unwrap()["id"]
             .as_i64()
             .unwrap();
-        let g = solved(&c, &base, id).await;
+        let g = app.solved(id).await;
         let e = g["solution"]["confirmation"]["evaluation_id"].as_i64().unwrap();
         let eval: Value = c.get(format!("{base}/api/evaluations/{e}")).send().await.unwrap().json().await.unwrap();
         seeds.push(eval["request"]["seed"].as_u64().unwrap());
     }
     assert_eq!(seeds, vec![5, 77], "the surface's seed by default, the goal's confirm_seed when given");
+}
+
+/// A goal no mix meets gets one answer per change of its inputs: its confirming run shows the
+/// target missed, as the surface said, and no correction round follows (before, a 1000 m² target
+/// stored versions 2–4 as `confirmation_missed`, with the same mix, area and evaluation).
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn an_infeasible_goal_stores_one_version_per_input_change() {
+    let app = common::TestApp::start(common::config("reopt", "infeasible", None)).await;
+    let tid = app.create_table().await;
+    let body = json!({"cost_table_id": tid, "target_area_m2": 1000.0, "samples": 40});
+    let g: Value = app.client.post(format!("{}/api/optimisations", app.base)).json(&body).send().await.unwrap().json().await.unwrap();
+    let id = g["id"].as_i64().unwrap();
+    assert_eq!(g["solution"]["result"]["feasible"], false, "{g}");
+    let confirmed = |g: &Value| g["solution"]["confirmation"]["state"] == "done";
+    let g = app.goal_when(id, "confirmed", confirmed).await;
+    assert_eq!(g["solution"]["confirmation"]["verdict"]["missed_at_95"], true);
+    // Past the duty pass's poll (2 s) and the duties of the finished run: still one version.
+    tokio::time::sleep(Duration::from_millis(2500)).await;
+    assert_eq!(app.history(id).await.len(), 1, "no correction round for a goal no mix meets");
+
+    // A new version of its table: one more answer, and again no rounds.
+    let put =
+        app.client.put(format!("{}/api/cost-tables/{tid}", app.base)).json(&json!({"table": common::table(80.0)})).send().await.unwrap();
+    assert_eq!(put.status(), StatusCode::OK);
+    app.goal_when(id, "solved on version 2", |g| g["solution"]["cost_table_version"] == 2 && confirmed(g)).await;
+    tokio::time::sleep(Duration::from_millis(2500)).await;
+    let h = app.history(id).await;
+    assert_eq!(h.len(), 2, "{h:?}");
+    assert_eq!((h[0]["round"].as_i64(), h[1]["round"].as_i64(), h[1]["reason"].as_str()), (Some(0), Some(0), Some("cost_table_changed")));
 }

@@ -6,11 +6,12 @@
 //! `target/screenshots/` (the README's are copies of them).
 //!
 //! The server serves the page from the checkout's `static/` (`--static-dir`), the same files the
-//! binary embeds (tests/http_conventions.rs starts the built binary and gets its embedded page), so
+//! binary embeds (tests/api/http_conventions.rs starts the built binary and gets its embedded page), so
 //! a page edit is tested without rebuilding the library.
 //!
-//! Needs `/usr/bin/chromium` and `/usr/bin/chromedriver` (`.ci/run` installs them). Without them
-//! the tests say so and pass, unless `TOLPLAN_REQUIRE_BROWSER` is set (as in CI), when they fail.
+//! Needs `/usr/bin/chromium` and `/usr/bin/chromedriver`, so the tests are `#[ignore]`d and a plain
+//! `cargo test` lists them as ignored; `.ci/run` installs both and runs them with `-- --ignored`,
+//! when a missing browser fails them.
 
 use std::os::unix::process::CommandExt;
 use std::path::{Path, PathBuf};
@@ -38,7 +39,7 @@ fn free_port() -> u16 {
     std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port()
 }
 
-mod common;
+use crate::common;
 
 async fn start_server(name: &str, token: Option<&str>) -> String {
     let mut config = common::config("browser", name, token);
@@ -54,17 +55,11 @@ struct Browser {
     downloads: PathBuf,
 }
 
-async fn browser(name: &str) -> Option<Browser> {
-    if !Path::new(CHROMIUM).exists() || !Path::new(CHROMEDRIVER).exists() {
-        assert!(
-            std::env::var_os("TOLPLAN_REQUIRE_BROWSER").is_none(),
-            "{CHROMIUM} or {CHROMEDRIVER} is missing (apt-get install chromium chromium-driver)"
-        );
-        eprintln!(
-            "SKIPPED: {CHROMIUM} or {CHROMEDRIVER} is missing; install Debian's chromium and chromium-driver to run the page's end-to-end test"
-        );
-        return None;
-    }
+async fn browser(name: &str) -> Browser {
+    assert!(
+        Path::new(CHROMIUM).exists() && Path::new(CHROMEDRIVER).exists(),
+        "{CHROMIUM} or {CHROMEDRIVER} is missing (apt-get install chromium chromium-driver)"
+    );
     let port = free_port();
     let driver = Driver(
         Command::new(CHROMEDRIVER)
@@ -100,7 +95,7 @@ async fn browser(name: &str) -> Option<Browser> {
             .connect(&format!("http://127.0.0.1:{port}"))
             .await;
         match builder {
-            Ok(c) => return Some(Browser { _driver: driver, c, downloads }),
+            Ok(c) => return Browser { _driver: driver, c, downloads },
             Err(e) if Instant::now() > deadline => panic!("chromedriver did not answer: {e}"),
             Err(_) => tokio::time::sleep(Duration::from_millis(200)).await,
         }
@@ -277,9 +272,10 @@ async fn fits_width(c: &Client, what: &str) {
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+#[ignore = "needs /usr/bin/chromium and /usr/bin/chromedriver (Debian's chromium, chromium-driver; .ci/run installs them and runs this with --ignored)"]
 async fn plan_and_optimise_through_the_page() {
     let base = start_server("page", None).await;
-    let Some(Browser { c, downloads, _driver }) = browser("page").await else { return };
+    let Browser { c, downloads, _driver } = browser("page").await;
     c.goto(&base).await.unwrap();
     wait_for(&c, "body[data-ready='true']", 20).await;
     // Each area in one plain sentence, beside the chart: what it is, and whether it holds 95 %; no
@@ -540,9 +536,10 @@ async fn plan_and_optimise_through_the_page() {
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+#[ignore = "needs /usr/bin/chromium and /usr/bin/chromedriver (Debian's chromium, chromium-driver; .ci/run installs them and runs this with --ignored)"]
 async fn the_page_asks_for_the_token_says_when_it_is_wrong_and_follows_the_tabs_pattern() {
     let base = start_server("token", Some("s3cret")).await;
-    let Some(Browser { c, _driver, .. }) = browser("token").await else { return };
+    let Browser { c, _driver, .. } = browser("token").await;
     c.goto(&base).await.unwrap();
     // A wrong token: the dialog stays, and says so.
     let input = wait_for(&c, "dialog[open] #token-input", 20).await;
@@ -599,9 +596,10 @@ async fn the_page_asks_for_the_token_says_when_it_is_wrong_and_follows_the_tabs_
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+#[ignore = "needs /usr/bin/chromium and /usr/bin/chromedriver (Debian's chromium, chromium-driver; .ci/run installs them and runs this with --ignored)"]
 async fn a_monte_carlo_goal_shows_its_progress_under_solve_fits_a_phone_and_prints_its_report() {
     let base = start_server("report", None).await;
-    let Some(Browser { c, _driver, .. }) = browser("report").await else { return };
+    let Browser { c, _driver, .. } = browser("report").await;
     c.goto(&base).await.unwrap();
     wait_for(&c, "body[data-ready='true']", 20).await;
     // A plan, so that the phone layout is checked with its table and chart.
@@ -750,9 +748,10 @@ async fn a_monte_carlo_goal_shows_its_progress_under_solve_fits_a_phone_and_prin
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+#[ignore = "needs /usr/bin/chromium and /usr/bin/chromedriver (Debian's chromium, chromium-driver; .ci/run installs them and runs this with --ignored)"]
 async fn the_eight_characteristic_example_is_planned_and_solved_through_the_page() {
     let base = start_server("eight", None).await;
-    let Some(Browser { c, _driver, .. }) = browser("eight").await else { return };
+    let Browser { c, _driver, .. } = browser("eight").await;
     c.goto(&base).await.unwrap();
     wait_for(&c, "body[data-ready='true']", 20).await;
     // The reference design: four rows, with their limits.

@@ -4,7 +4,7 @@
 use reqwest::{Client, StatusCode};
 use serde_json::Value;
 
-mod common;
+use crate::common;
 
 const CSV: &str = "characteristic,level,cp,cost,cpk\n\
     warhead,LQ,0.8335,10,\n\

@@ -8,7 +8,7 @@ use futures_util::future::join_all;
 use reqwest::{Client, StatusCode};
 use serde_json::{Value, json};
 
-mod common;
+use crate::common;
 
 const MIX: &str = r#"{"warhead": "SQ", "warhead_chamber": "HQ", "propellant": 1.4, "nozzle": "LQ"}"#;
 
@@ -17,41 +17,16 @@ async fn json_of(res: reqwest::Response) -> (StatusCode, Value) {
     (status, res.json().await.unwrap_or(Value::Null))
 }
 
-async fn create_table(c: &Client, base: &str) -> i64 {
-    let (status, t) = json_of(
-        c.post(format!("{base}/api/cost-tables")).json(&json!({"name": "plant", "table": common::table(95.0)})).send().await.unwrap(),
-    )
-    .await;
-    assert_eq!(status, StatusCode::CREATED);
-    t["id"].as_i64().unwrap()
-}
-
 async fn get(c: &Client, url: String) -> Value {
     c.get(url).send().await.unwrap().json().await.unwrap()
-}
-
-/// Reads the goal until it is solved.
-async fn solved(c: &Client, base: &str, id: i64) -> Value {
-    for _ in 0..2400 {
-        let g = get(c, format!("{base}/api/optimisations/{id}")).await;
-        if g["state"] == "solved" {
-            return g;
-        }
-        tokio::time::sleep(Duration::from_millis(25)).await;
-    }
-    panic!("goal {id} was not solved");
-}
-
-async fn history(c: &Client, base: &str, id: i64) -> Vec<Value> {
-    get(c, format!("{base}/api/optimisations/{id}/history")).await["versions"].as_array().unwrap().clone()
 }
 
 /// Measured before: 24 of 100 identical concurrent POSTs answered 500 (UNIQUE constraint failed:
 /// evaluations.request_key), because the handler looked for the evaluation and then inserted it.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn identical_concurrent_submissions_get_one_evaluation_and_no_5xx() {
-    let base = common::start(common::config("races", "identical", None)).await;
-    let c = Client::new();
+    let app = common::TestApp::start(common::config("races", "identical", None)).await;
+    let (c, base) = (app.client.clone(), app.base.clone());
     let body: Value = serde_json::from_str(&format!(r#"{{"mix": {MIX}, "samples": 400, "seed": 31}}"#)).unwrap();
     let answers = join_all((0..100).map(|_| {
         let (c, url, body) = (c.clone(), format!("{base}/api/evaluations"), body.clone());
@@ -72,9 +47,9 @@ async fn identical_concurrent_submissions_get_one_evaluation_and_no_5xx() {
 /// looked for, then inserted).
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn concurrent_goals_on_a_new_surface_share_one_surface() {
-    let base = common::start(common::config("races", "goals", None)).await;
-    let c = Client::new();
-    let tid = create_table(&c, &base).await;
+    let app = common::TestApp::start(common::config("races", "goals", None)).await;
+    let (c, base) = (app.client.clone(), app.base.clone());
+    let tid = app.create_table().await;
     let goal = json!({"cost_table_id": tid, "target_area_m2": 60000.0, "samples": 12, "seed": 7, "method": "monte_carlo"});
     let answers = join_all((0..8).map(|_| {
         let (c, url, goal) = (c.clone(), format!("{base}/api/optimisations"), goal.clone());
@@ -92,8 +67,8 @@ async fn concurrent_goals_on_a_new_surface_share_one_surface() {
     // Every goal is solved once, on version 1 of its table.
     for (_, v) in &answers {
         let id = v["id"].as_i64().unwrap();
-        solved(&c, &base, id).await;
-        let h = history(&c, &base, id).await;
+        app.solved(id).await;
+        let h = app.history(id).await;
         assert_eq!(h.len(), 1, "goal {id}: {h:?}");
         assert_eq!(h[0]["reason"], "created");
     }
@@ -103,9 +78,9 @@ async fn concurrent_goals_on_a_new_surface_share_one_surface() {
 /// versions instead of 1, and 4 of 1 280 goal reads answered 500.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn readers_racing_a_surfaces_last_run_never_make_versions() {
-    let base = common::start(common::config("races", "readers", None)).await;
-    let c = Client::new();
-    let tid = create_table(&c, &base).await;
+    let app = common::TestApp::start(common::config("races", "readers", None)).await;
+    let (c, base) = (app.client.clone(), app.base.clone());
+    let tid = app.create_table().await;
     let (status, g) = json_of(
         c.post(format!("{base}/api/optimisations"))
             .json(&json!({"cost_table_id": tid, "target_area_m2": 60000.0, "samples": 40, "seed": 8, "method": "monte_carlo"}))
@@ -134,20 +109,20 @@ async fn readers_racing_a_surfaces_last_run_never_make_versions() {
     }))
     .await;
     assert!(readers.iter().sum::<usize>() >= 12);
-    let h = history(&c, &base, id).await;
+    let h = app.history(id).await;
     assert_eq!(h.len(), 1, "one created version: {h:?}");
     // More reads of the solved goal change nothing.
     join_all((0..50).map(|_| c.get(format!("{base}/api/optimisations/{id}")).send())).await;
-    assert_eq!(history(&c, &base, id).await.len(), 1);
+    assert_eq!(app.history(id).await.len(), 1);
 }
 
 /// Measured before: in a 30-way burst of PUTs, 22 of 30 answers carried another request's table
 /// (the handler re-read "the latest" after committing).
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn every_put_answers_with_the_version_it_wrote() {
-    let base = common::start(common::config("races", "puts", None)).await;
-    let c = Client::new();
-    let tid = create_table(&c, &base).await;
+    let app = common::TestApp::start(common::config("races", "puts", None)).await;
+    let (c, base) = (app.client.clone(), app.base.clone());
+    let tid = app.create_table().await;
     let answers = join_all((0..30).map(|k| {
         let (c, url) = (c.clone(), format!("{base}/api/cost-tables/{tid}"));
         async move { (k, json_of(c.put(url).json(&json!({"table": common::table(100.0 + k as f64)})).send().await.unwrap()).await) }
@@ -174,9 +149,9 @@ async fn every_put_answers_with_the_version_it_wrote() {
 async fn a_burst_of_updates_ends_with_the_goal_on_the_last_version_and_no_duplicates() {
     let cfg = common::config("races", "burst", None);
     let db = cfg.db.clone();
-    let base = common::start(cfg).await;
-    let c = Client::new();
-    let tid = create_table(&c, &base).await;
+    let app = common::TestApp::start(cfg).await;
+    let (c, base) = (app.client.clone(), app.base.clone());
+    let tid = app.create_table().await;
     let (_, g) = json_of(
         c.post(format!("{base}/api/optimisations"))
             .json(&json!({"cost_table_id": tid, "target_area_m2": 60000.0, "samples": 12, "seed": 9}))
@@ -186,7 +161,7 @@ async fn a_burst_of_updates_ends_with_the_goal_on_the_last_version_and_no_duplic
     )
     .await;
     let id = g["id"].as_i64().unwrap();
-    solved(&c, &base, id).await;
+    app.solved(id).await;
     let statuses = join_all((0..120).map(|k| {
         let (c, url) = (c.clone(), format!("{base}/api/cost-tables/{tid}"));
         async move { c.put(url).json(&json!({"table": common::table(60.0 + k as f64)})).send().await.unwrap().status() }
@@ -196,7 +171,7 @@ async fn a_burst_of_updates_ends_with_the_goal_on_the_last_version_and_no_duplic
     // The duty pass finishes whatever the burst left: the goal ends on the last version.
     let mut h = Vec::new();
     for _ in 0..400 {
-        h = history(&c, &base, id).await;
+        h = app.history(id).await;
         if h.last().unwrap()["cost_table_version"] == 121 {
             break;
         }
@@ -212,7 +187,7 @@ async fn a_burst_of_updates_ends_with_the_goal_on_the_last_version_and_no_duplic
         std::process::Command::new(env!("CARGO_BIN_EXE_tolplan")).args(["reoptimize", "--db", db.to_str().unwrap()]).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     assert_eq!(String::from_utf8_lossy(&out.stdout).trim(), "no goal has changed inputs");
-    assert_eq!(history(&c, &base, id).await.len(), h.len());
+    assert_eq!(app.history(id).await.len(), h.len());
 }
 
 /// Measured before: 60 concurrent POSTs with 10 free slots were all accepted (depth 114), and
@@ -221,8 +196,8 @@ async fn a_burst_of_updates_ends_with_the_goal_on_the_last_version_and_no_duplic
 async fn the_queue_holds_at_its_limit_under_concurrent_submissions() {
     let mut cfg = common::config("races", "queue", None);
     cfg.max_queue = 10;
-    let base = common::start(cfg).await;
-    let c = Client::new();
+    let app = common::TestApp::start(cfg).await;
+    let (c, base) = (app.client.clone(), app.base.clone());
     let body = |seed: u64| serde_json::from_str::<Value>(&format!(r#"{{"mix": {MIX}, "samples": 50000, "seed": {seed}}}"#)).unwrap();
     let answers = join_all((0..60).map(|k| {
         let (c, url, body) = (c.clone(), format!("{base}/api/evaluations"), body(100 + k));

@@ -7,7 +7,7 @@ use std::time::Duration;
 use reqwest::Client;
 use serde_json::{Value, json};
 
-mod common;
+use crate::common;
 
 fn example(file: &str) -> String {
     format!("{}/static/examples/{file}", env!("CARGO_MANIFEST_DIR"))

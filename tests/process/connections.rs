@@ -14,7 +14,7 @@ use std::time::{Duration, Instant};
 
 use tolplan::service::{ServeConfig, ServeError, serve};
 
-mod common;
+use crate::common;
 
 /// A `tolplan serve` on port 0 with a fresh database, killed when dropped.
 struct Server {

@@ -6,7 +6,7 @@ use std::time::{Duration, Instant};
 
 use serde_json::{Value, json};
 
-mod common;
+use crate::common;
 
 fn get(base: &str, path: &str) -> Value {
     // A blocking client keeps this test free of an async runtime.

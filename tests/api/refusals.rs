@@ -14,7 +14,7 @@ use reqwest::{Client, StatusCode};
 use serde_json::{Value, json};
 use tolplan::rocket::reference_design;
 
-mod common;
+use crate::common;
 
 /// The reference design as JSON, changed by `edit`.
 fn design(edit: impl Fn(&mut Value)) -> Value {

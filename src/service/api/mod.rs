@@ -1,0 +1,3 @@
+//! The wire: what the API answers ([`views`]).
+
+pub mod views;

@@ -1,0 +1,25 @@
+//! The service through its HTTP API (and the store under it): submissions, goals, cost tables,
+//! races, crashes of the server between any two commits, conventions, refusals, the served spec.
+//! Every test here runs on SQLite and, in `.ci/run`'s second pass, on PostgreSQL
+//! (`TOLPLAN_TEST_BACKEND=postgres cargo test --release --test api`). One test binary (see
+//! docs/testing.md).
+
+#[path = "../common/mod.rs"]
+mod common;
+
+mod api_docs;
+mod cost_csv;
+mod crash_resolve;
+mod eight_characteristics;
+mod http_conventions;
+mod large_results;
+mod linear_surface;
+mod openapi;
+mod postgres;
+mod pure_reads;
+mod races;
+mod refusals;
+mod reoptimize;
+mod service;
+mod service_crash;
+mod strict_input;

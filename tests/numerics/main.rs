@@ -1,0 +1,25 @@
+//! The numerics: the flight model against closed forms and the paper, the manufacturing errors,
+//! the characteristics' physics, the Monte Carlo engine and its statistics against long runs, the
+//! dispersion surfaces and their checks, and the allocation's optimum. One test binary (see
+//! docs/testing.md): `cargo test --release --test numerics`.
+
+#[path = "../common/mod.rs"]
+mod common;
+
+mod allocation_property;
+mod characteristic_draws;
+mod characteristic_physics;
+mod design_json;
+mod earth_and_wind;
+mod error_paths;
+mod linear_check;
+mod monte_carlo;
+mod optimum;
+mod other_dispersions;
+mod paper_cases;
+mod parts_fit;
+mod physics_closed_form;
+mod reference_rocket;
+mod statistics_coverage;
+mod stats_reference;
+mod thrust_offset;

@@ -1,0 +1,12 @@
+//! tolplan as a program: the command line, the server's sockets and flags against the built
+//! binary, the page in a real browser, schemathesis against the served spec, and the source's
+//! layering. One test binary (see docs/testing.md): `cargo test --release --test process`.
+
+#[path = "../common/mod.rs"]
+mod common;
+
+mod architecture;
+mod browser;
+mod cli;
+mod connections;
+mod schemathesis;
