@@ -52,7 +52,7 @@ fn post_to_confirmed(c: &mut Criterion) {
             cors_origins: vec![],
             static_dir: None,
             max_queue: 1000,
-            lease_s: tolplan::planning::worker::DEFAULT_LEASE_S,
+            lease_s: tolplan::runtime::worker::DEFAULT_LEASE_S,
             batch_samples: tolplan::store::batches::DEFAULT_BATCH_SAMPLES as u64,
             nightly_at: None,
             max_connections: None,

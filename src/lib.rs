@@ -16,5 +16,6 @@ pub mod paper;
 pub mod planning;
 pub mod quality;
 pub mod rocket;
+pub mod runtime;
 pub mod service;
 pub mod store;

@@ -35,7 +35,7 @@ pub struct Args {
     max_queue: usize,
     /// How long a batch stays claimed without renewal before another worker may take it over, s
     /// (1 to 3600).
-    #[arg(long, default_value_t = tolplan::planning::worker::DEFAULT_LEASE_S, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = tolplan::runtime::worker::DEFAULT_LEASE_S, allow_negative_numbers = true)]
     lease_s: f64,
     /// Samples per batch of the jobs this server submits (1 to 100000): the unit a worker claims,
     /// flies and commits. Larger batches mean fewer commits; see the README's sizing.

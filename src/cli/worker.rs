@@ -10,7 +10,8 @@
 use std::path::PathBuf;
 
 use tokio_util::sync::CancellationToken;
-use tolplan::planning::{Planner, worker};
+use tolplan::planning::Planner;
+use tolplan::runtime::worker;
 
 use super::CliError;
 

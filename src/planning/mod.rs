@@ -1,23 +1,21 @@
 //! The planning workflow, between the HTTP API (and the CLI) and the store: submit evaluations,
 //! ensure and fit dispersion surfaces, solve goals and store each change's solution exactly once,
-//! solve them again when their inputs change (durably, through the goal duties of the store), the
-//! nightly pass, and the job workers that fly the Monte Carlo batches.
+//! and solve them again when their inputs change (durably, through the goal duties of the store).
+//! Request in, answer out: the loops that run beside the requests (the job workers, the duty pass,
+//! the nightly pass, with their leases and clocks) are [`crate::runtime`]'s.
 //!
 //! It knows nothing of HTTP: it takes typed requests and returns typed records
 //! ([`records`]) or a [`PlanningError`]. The numerical core knows nothing of it.
 
 mod cost_tables;
-pub mod duties;
 mod error;
 mod evaluations;
 pub mod goals;
 mod jobs;
 pub mod listing;
-pub mod nightly;
 pub mod records;
 pub mod requests;
 mod surfaces;
-pub mod worker;
 
 use std::sync::Arc;
 

@@ -33,7 +33,8 @@ use tower_http::timeout::TimeoutLayer;
 use tower_http::trace::TraceLayer;
 
 use crate::error::ValidationError;
-use crate::planning::{Planner, duties, nightly, worker};
+use crate::planning::Planner;
+use crate::runtime::{duties, nightly, worker};
 use answer_cache::AnswerCache;
 pub use handlers::health::OPENAPI_YAML;
 use handlers::{cost_tables, evaluations, health, jobs, optimisations, rockets, surfaces};

@@ -8,7 +8,7 @@ use reqwest::StatusCode;
 use serde_json::{Value, json};
 use tokio_util::sync::CancellationToken;
 use tolplan::planning::Planner;
-use tolplan::planning::nightly::{DayTime, ManualClock, run as nightly};
+use tolplan::runtime::nightly::{DayTime, ManualClock, run as nightly};
 use tolplan::store::Store;
 
 use crate::common;

@@ -1,5 +1,5 @@
 //! The import graph, read from the source: the layers import one way (core ← store ← planning ←
-//! service, and the command line on top), the service reaches the store only through the planner,
+//! runtime ← service, and the command line on top), the service reaches the store only through the planner,
 //! no two modules import each other round a cycle, and no core module imports a service, store or
 //! planning module.
 //!
@@ -10,7 +10,7 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
 /// The layers outside the numerical core.
-const OUTER: [&str; 3] = ["store", "planning", "service"];
+const OUTER: [&str; 4] = ["store", "planning", "runtime", "service"];
 
 fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
     for entry in std::fs::read_dir(dir).unwrap() {
@@ -176,10 +176,13 @@ fn top_level_modules_import_one_way() {
             assert!(!OUTER.contains(&to.as_str()) && to != "cli", "the core module {from} imports {to}");
         }
     }
-    // The layers among themselves: the store sees only the core, the planner not the service.
+    // The layers among themselves: the store sees only the core, the planner neither the loops
+    // that drive it nor the service, the runtime not the service.
     let of = |m: &str| edges.get(m).cloned().unwrap_or_default();
-    assert!(!of("store").iter().any(|t| t == "planning" || t == "service"), "{:?}", of("store"));
-    assert!(!of("planning").contains("service"), "{:?}", of("planning"));
+    assert!(edges.contains_key("runtime"), "{edges:?}");
+    assert!(!of("store").iter().any(|t| t == "planning" || t == "runtime" || t == "service"), "{:?}", of("store"));
+    assert!(!of("planning").iter().any(|t| t == "runtime" || t == "service"), "{:?}", of("planning"));
+    assert!(!of("runtime").contains("service"), "{:?}", of("runtime"));
     assert!(!of("service").contains("store"), "the service reaches the store only through the planner: {:?}", of("service"));
 }
 

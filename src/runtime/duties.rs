@@ -6,7 +6,7 @@ use std::time::Duration;
 
 use tokio_util::sync::CancellationToken;
 
-use super::Planner;
+use crate::planning::Planner;
 
 /// How often the pass looks for duties it was not told about.
 pub const DUTY_POLL: Duration = Duration::from_secs(2);

@@ -10,10 +10,10 @@ use std::time::Duration;
 
 use tokio_util::sync::CancellationToken;
 
-use super::Planner;
-use super::records::{EvaluationRecord, encode};
 use crate::dispersion::Prepared;
 use crate::flight::FlightOptions;
+use crate::planning::Planner;
+use crate::planning::records::{EvaluationRecord, encode};
 use crate::rocket::Rocket;
 use crate::store::batches::{BatchRow, Committed};
 use crate::store::evaluations::ImpactRow;

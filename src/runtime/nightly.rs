@@ -10,8 +10,8 @@ use std::time::Duration;
 
 use tokio_util::sync::CancellationToken;
 
-use super::Planner;
 use crate::error::ValidationError;
+use crate::planning::Planner;
 use crate::store::goals::Reason;
 
 /// A time of day, UTC.
