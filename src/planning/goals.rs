@@ -318,13 +318,14 @@ impl Planner {
             };
             let confirm = NewEvaluation { key: &confirm_key, request_json: &confirm_text, samples: confirm.samples as i64 };
             match self.store.commit_solution(goal_id, &new, confirm, duty, self.max_queue()).await? {
-                Committed::Added(_) => {
+                // Decided on what was read: done. A confirming run that was done already (an
+                // identical one was cached) left a duty with the version, for the next round.
+                Committed::Added(added) => {
                     self.jobs_queued.notify_waiters();
-                    // Look again: a confirming run already done (an identical one was cached) may
-                    // call for the next round at once.
-                    continue;
+                    self.duties_added.notify_one();
+                    return Ok(Resolved { goal_id, version: Some(added.version), outcome: Outcome::Solved });
                 }
-                // Solved on these inputs by another solver, or the table changed since: look again.
+                // Solved on these inputs by another solver, or the table changed since: read again.
                 Committed::Unchanged | Committed::Stale => continue,
             }
         }

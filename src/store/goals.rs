@@ -330,6 +330,18 @@ impl Store {
         if let Some(d) = duty {
             discharge_on(&mut tx, d.goal_id, d.seq).await?;
         }
+        // A confirming run that was done already (an identical one was cached) gets the duty its
+        // finish would have written: to read its verdict (the next round, if it calls for one).
+        if let Some(e) = confirm_id {
+            let done: i64 = sqlx::query("SELECT COUNT(*) AS d FROM evaluations WHERE id = $1 AND result_json IS NOT NULL")
+                .bind(e)
+                .fetch_one(&mut *tx)
+                .await?
+                .try_get("d")?;
+            if done > 0 {
+                add_duty_on(&mut tx, goal_id, Reason::Confirmation).await?;
+            }
+        }
         tx.commit().await?;
         Ok(Committed::Added(added))
     }
@@ -484,7 +496,32 @@ mod tests {
     }
 
     #[tokio::test]
-    async fn a_full_queue_leaves_the_confirmation_to_a_later_read() {
+    async fn a_confirming_run_done_already_leaves_the_duty_to_read_its_verdict() {
+        let store = store("cached-confirm").await;
+        let table = store.create_cost_table("t", "{}").await.unwrap();
+        let surface = store.ensure_surface("k", "{}", None, &[], 10).await.unwrap().unwrap();
+        let g = created(store.create_goal("g", table.id, surface, "{}", None).await.unwrap());
+        let d = store.duty(g.id).await.unwrap();
+        let Committed::Added(v1) = store.commit_solution(g.id, &new(Reason::Created, 1), confirm("a"), d, 10).await.unwrap() else {
+            panic!("the first solve adds a version")
+        };
+        assert_eq!(store.duty(g.id).await.unwrap(), None, "a run still to fly writes its duty when it finishes");
+        // The run finishes; the next round's solve links the same run, done already.
+        sqlx::query("UPDATE evaluations SET result_json = '{}' WHERE id = $1")
+            .bind(v1.confirm_evaluation_id)
+            .execute(&store.pool)
+            .await
+            .unwrap();
+        let round = NewSolution { round: 1, ..new(Reason::ConfirmationMissed, 1) };
+        let Committed::Added(v2) = store.commit_solution(g.id, &round, confirm("a"), None, 10).await.unwrap() else {
+            panic!("a correction round adds a version")
+        };
+        assert_eq!(v2.confirm_evaluation_id, v1.confirm_evaluation_id);
+        assert_eq!(store.duty(g.id).await.unwrap().map(|d| d.reason), Some(Reason::Confirmation), "its verdict is read by the duty pass");
+    }
+
+    #[tokio::test]
+    async fn a_full_queue_leaves_the_confirmation_to_the_duty_pass() {
         let store = store("confirm").await;
         let table = store.create_cost_table("t", "{}").await.unwrap();
         let surface = store.ensure_surface("k", "{}", None, &[], 10).await.unwrap().unwrap();
