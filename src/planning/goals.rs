@@ -189,7 +189,6 @@ impl Planner {
         Ok(StoredRequest::new(&goal.confirmation(solution.quality_mix()), self.design_of(goal.rocket_id).await?)?)
     }
 
-    /// A solution with its confirmation; submits the confirming run again when the queue was full.
     /// Submits the confirming run of `record` if it has none yet (the queue was full when it was
     /// solved); the linked run's id, or `None` while the queue is still full. Not for reads: the
     /// duty pass and the solver call it.
@@ -335,6 +334,7 @@ impl Planner {
     /// The correction the latest version `l` calls for ([`Verdict::correction_due`]): its confirming
     /// run is done and shows a feasible target missed, with rounds left on these inputs.
     async fn correction_due(&self, goal: &GoalRecord, l: &SolutionRecord) -> PlanningResult<Option<Correction>> {
+        // No round can be due (the verdict checks the same): nothing to read or submit.
         if l.round >= MAX_ROUNDS || !l.result.feasible {
             return Ok(None);
         }

@@ -171,15 +171,15 @@ impl Planner {
     async fn try_fit(&self, id: i64) -> PlanningResult<Option<SurfaceState>> {
         let rows = self.store.surface_runs(id).await?;
         let runs_total = rows.len();
+        // Counted before anything is decoded: the duty pass asks this of every unfitted surface.
+        let runs_done = rows.iter().filter(|r| r.result_json.is_some()).count();
+        if runs_done < runs_total {
+            return Ok(Some(SurfaceState::Computing { runs_done, runs_total }));
+        }
         let mut done = Vec::with_capacity(runs_total);
         for r in &rows {
-            if let Some(text) = &r.result_json {
-                let result: EvaluationResult = decode(text, "evaluation result")?;
-                done.push((r.role.clone(), r.evaluation_id, result));
-            }
-        }
-        if done.len() < runs_total {
-            return Ok(Some(SurfaceState::Computing { runs_done: done.len(), runs_total }));
+            let result: EvaluationResult = decode(r.result_json.as_deref().unwrap_or_default(), "evaluation result")?;
+            done.push((r.role.clone(), r.evaluation_id, result));
         }
         let row = self.store.surface(id).await?.ok_or_else(|| PlanningError::NotFound(format!("no surface {id}")))?;
         let request = SurfaceRecord::decode_request(&row)?;
