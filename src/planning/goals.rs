@@ -213,7 +213,7 @@ impl Planner {
         for goal_id in self.store.goals_awaiting_confirmation().await? {
             let goal = self.goal_record(goal_id).await?;
             let Some(latest) = self.store.latest_solution(goal_id).await?.map(SolutionRecord::decode).transpose()? else { continue };
-            if latest.confirm_evaluation_id.is_none() && self.submit_confirmation(&goal, &latest).await?.is_some() {
+            if self.submit_confirmation(&goal, &latest).await?.is_some() {
                 submitted += 1;
             }
         }

@@ -272,14 +272,8 @@ async fn a_stale_if_match_gets_412_and_an_identical_put_writes_nothing() {
         assert_eq!(res.status(), StatusCode::PRECONDITION_FAILED, "{tag}");
     }
     // The duty pass solves the goal again on v2.
-    let goal_url = format!("{base}/api/optimisations/{}", g["id"]);
-    for _ in 0..2400 {
-        let now: Value = c.get(&goal_url).send().await.unwrap().json().await.unwrap();
-        if now["solution"]["cost_table_version"] == 2 {
-            break;
-        }
-        tokio::time::sleep(std::time::Duration::from_millis(25)).await;
-    }
+    let app = common::TestApp { base: base.clone(), client: c.clone() };
+    app.goal_when(g["id"].as_i64().unwrap(), "solved on v2", |g| g["solution"]["cost_table_version"] == 2).await;
     let after_v2 = versions_of_goal().await;
     assert!(after_v2 > solved, "v2 solved the goal again");
 

@@ -129,18 +129,10 @@ async fn goals_are_solved_again_when_their_cost_table_changes_and_nightly() {
 async fn the_confirming_run_uses_the_goals_confirm_seed() {
     let app = common::TestApp::start(common::config("reopt", "confirm-seed", None)).await;
     let (c, base) = (app.client.clone(), app.base.clone());
-    let t: Value = c
-        .post(format!("{base}/api/cost-tables"))
-        .json(&json!({"name": "plant", "table": common::table(95.0)}))
-        .send()
-        .await
-        .unwrap()
-        .json()
-        .await
-        .unwrap();
+    let tid = app.create_table().await;
     let mut seeds = Vec::new();
     for confirm_seed in [None, Some(77)] {
-        let mut goal = json!({"cost_table_id": t["id"], "target_area_m2": 60000.0, "samples": 12, "seed": 5});
+        let mut goal = json!({"cost_table_id": tid, "target_area_m2": 60000.0, "samples": 12, "seed": 5});
         if let Some(s) = confirm_seed {
             goal["confirm_seed"] = json!(s);
         }
