@@ -51,7 +51,7 @@ pub const EXIT_NO_MIX: u8 = 3;
 /// `--version`: the program's version and the model version its results are stored under (a
 /// result of another model version is not reused).
 static VERSION: std::sync::LazyLock<String> =
-    std::sync::LazyLock::new(|| format!("{} (model {})", env!("CARGO_PKG_VERSION"), tolplan::planning::requests::MODEL_VERSION));
+    std::sync::LazyLock::new(|| format!("{} (model {})", env!("CARGO_PKG_VERSION"), tolplan::planning::MODEL_VERSION));
 
 #[derive(Debug, Parser)]
 #[command(

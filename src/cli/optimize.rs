@@ -1,19 +1,22 @@
 //! `tolplan optimize`: the cheapest tolerance mix for a target area, from the command line.
 //!
-//! The dispersion surface is fitted from four single-error Monte Carlo runs of the reference (or a
-//! given) rocket; the goal is then solved exactly, and the chosen mix is flown once more to confirm.
+//! The goal is the service's: the planner's own procedure (surface, solve, confirm, correct) runs
+//! on a temporary store with its own job worker and duty pass, so that the command line and the
+//! service give the same answer to the same goal. The store is removed when the command ends.
 
 use std::path::PathBuf;
-use std::sync::atomic::AtomicBool;
+use std::time::Duration;
 
 use serde_json::json;
-use tolplan::allocation::goal::{AreaKind, GoalSpec, Solution, Verdict, solve_goal};
+use tokio_util::sync::CancellationToken;
+use tolplan::allocation::goal::{AreaKind, GoalSpec, Solution, Verdict};
 use tolplan::cost::CostTable;
-use tolplan::dispersion::linear::build_linear_complete;
-use tolplan::dispersion::surface::build;
-use tolplan::dispersion::{self, EvaluationRequest, MAX_SAMPLES, MIN_SAMPLES};
+use tolplan::dispersion::surface::Surface;
+use tolplan::dispersion::{MAX_SAMPLES, MIN_SAMPLES};
 use tolplan::error::ValidationError;
-use tolplan::flight::{Aim, FlightOptions, Scenario};
+use tolplan::flight::{Aim, Scenario};
+use tolplan::planning::commands::{FitSurface, SetGoal};
+use tolplan::planning::{ConfirmationState, GoalStatus, Planner, PlanningError, SolutionStatus};
 use tolplan::quality::QualityMix;
 use tolplan::rocket::{Rocket, RocketDesign};
 
@@ -79,25 +82,23 @@ enum Kind {
     Ellipse95,
 }
 
-/// A surface's failure as the user sees it: the flag or the field of what is theirs to change (a
-/// target out of reach, a limit the rocket cannot fly at), else the failure.
-fn refusal(e: tolplan::dispersion::EvaluationError) -> CliError {
-    e.as_validation().map_or_else(|| CliError::Failed(e.to_string()), |v| CliError::Invalid(flag(v)))
-}
-
 fn flag(e: ValidationError) -> ValidationError {
-    match e.field.as_str() {
+    let field = e.field.strip_prefix("scenario.").or_else(|| e.field.strip_prefix("design.")).unwrap_or(&e.field);
+    match field {
         "target_area_m2" => ValidationError::new("--target-area-m2", e.rule),
         "confidence" => ValidationError::new("--confidence", e.rule),
         "samples" => ValidationError::new("--samples", e.rule),
         "aim.range_m" => ValidationError::new("--range-m", e.rule),
-        _ => e,
+        _ => ValidationError::new(field, e.rule),
     }
 }
 
+/// How long the driver waits for the worker between two looks at the goal.
+const POLL: Duration = Duration::from_millis(20);
+
 pub fn run(args: &Args) -> Result<(), CliError> {
     let table = read_cost_table(&args.cost_table, args.currency.as_deref())?;
-    let goal = GoalSpec {
+    let spec = GoalSpec {
         target_area_m2: args.target_area_m2,
         area_kind: match args.area_kind {
             Kind::Paper => AreaKind::Paper,
@@ -106,63 +107,38 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         confidence: args.confidence,
         held: args.held.parse::<QualityMix>().map_err(|e| ValidationError::new(e.field.replacen("mix", "--held", 1), e.rule))?,
     };
-    goal.validate().map_err(flag)?;
+    spec.validate().map_err(flag)?;
     if !(MIN_SAMPLES..=MAX_SAMPLES).contains(&args.samples) {
         return Err(
             ValidationError::new("--samples", format!("must be between {MIN_SAMPLES} and {MAX_SAMPLES} (got {})", args.samples)).into()
         );
     }
-    let design: RocketDesign = match &args.design {
-        Some(path) => read_json(path)?,
-        None => tolplan::rocket::reference_design(),
-    };
-    let rocket = Rocket::new(design)?;
+    let design: Option<RocketDesign> = args.design.as_deref().map(read_json).transpose()?;
+    let rocket = Rocket::new(design.clone().unwrap_or_else(tolplan::rocket::reference_design))?;
     // Before any flight: the table and the held qualities must cover the design.
-    tolplan::allocation::goal::check_coverage(&rocket.characteristics, &table, &goal).map_err(|e| cli_field(e, args))?;
+    tolplan::allocation::goal::check_coverage(&rocket.characteristics, &table, &spec).map_err(|e| cli_field(e, args))?;
     let scenario = Scenario { aim: Aim::RangeM(args.range_m), ..Default::default() };
     scenario.validate().map_err(flag)?;
-    let opts = FlightOptions::default();
-    let surface = match args.method {
-        MethodArg::Linear => {
-            let (_, surface) =
-                build_linear_complete(std::sync::Arc::new(rocket.clone()), &scenario, args.samples, args.seed, &opts).map_err(refusal)?;
-            if !args.json && !surface.monte_carlo_terms.is_empty() {
-                eprintln!("surface: Monte Carlo terms for {} (linearity check > 5 %)", surface.monte_carlo_terms.join(", "));
-            }
-            surface
-        }
-        MethodArg::MonteCarlo => {
-            build(&rocket, &scenario, args.samples, args.seed, &[], &opts, &|done, total| {
-                if !args.json {
-                    eprintln!("surface: run {done} of {total} done");
-                }
-            })
-            .map_err(refusal)?
-            .surface
-        }
+    let method = match args.method {
+        MethodArg::Linear => tolplan::dispersion::surface::Method::Linear,
+        MethodArg::MonteCarlo => tolplan::dispersion::surface::Method::MonteCarlo,
     };
-    let mut solution = solve_goal(&surface, &table, &goal).map_err(|e| cli_field(e, args))?;
-    // The confirming run judges the plan on the rockets; a run that shows the target missed at
-    // one-sided 95 % corrects the surface (a scale per variance) for another solve, at most
-    // MAX_ROUNDS times, and never for a goal no mix meets (Verdict::correction_due).
-    let mut rounds: Vec<(Solution, Verdict)> = Vec::new();
-    let confirmation = if args.no_confirm {
-        None
+    let surface = FitSurface { rocket_id: None, method, scenario, samples: args.samples, seed: args.seed };
+    let goal = SetGoal { name: "optimize".into(), cost_table_id: 0, spec, surface, confirm_seed: None };
+
+    let runtime = tokio::runtime::Runtime::new().map_err(|e| CliError::Failed(format!("cannot start the runtime: {e}")))?;
+    let answer = runtime.block_on(solve(goal, design, table, args))?;
+    let Answer { surface, versions } = answer;
+    let (last, earlier) = versions.split_last().ok_or_else(|| CliError::Failed("the goal has no solution".into()))?;
+    let solution = &last.record.result;
+    let confirmation = if args.no_confirm { None } else { last.confirmation.verdict };
+    let rounds: Vec<(&Solution, Verdict)> = if args.no_confirm {
+        Vec::new()
     } else {
-        loop {
-            let req = EvaluationRequest { scenario: scenario.clone(), mix: solution.quality_mix(), samples: args.samples, seed: args.seed };
-            let e = dispersion::evaluate(&rocket, &req, &opts, &|_| {}, &AtomicBool::new(false))
-                .map_err(|e| CliError::Failed(e.to_string()))?;
-            let v = Verdict::of(&e.dispersion, goal.area_kind, goal.target_area_m2);
-            let Some(c) = v.correction_due(&solution) else { break Some(v) };
-            rounds.push((solution, v));
-            solution = solve_goal(&surface.scaled(c.range_variance_scale, c.drift_variance_scale), &table, &goal)
-                .map_err(|e| cli_field(e, args))?;
-            solution.correction = Some(c);
-        }
+        earlier.iter().filter_map(|v| v.confirmation.verdict.map(|verdict| (&v.record.result, verdict))).collect()
     };
     if args.json {
-        let mut v = serde_json::to_value(&solution).map_err(|e| CliError::Failed(e.to_string()))?;
+        let mut v = serde_json::to_value(solution).map_err(|e| CliError::Failed(e.to_string()))?;
         v["confirmation"] = match confirmation {
             Some(verdict) => {
                 json!({ "state": "done", "area_m2": verdict.area_m2, "confirmed": verdict.meets_target, "samples": args.samples, "seed": args.seed, "verdict": verdict })
@@ -177,7 +153,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         );
         v["surface"] = serde_json::to_value(&surface).map_err(|e| CliError::Failed(e.to_string()))?;
         println!("{}", serde_json::to_string_pretty(&v).map_err(|e| CliError::Failed(e.to_string()))?);
-        return infeasible(&solution);
+        return infeasible(solution);
     }
     for (k, (s, v)) in rounds.iter().enumerate() {
         println!(
@@ -190,9 +166,109 @@ pub fn run(args: &Args) -> Result<(), CliError> {
             v.lower95_m2
         );
     }
-    print_summary(&rocket, &solution, confirmation);
+    print_summary(&rocket, solution, confirmation);
     print_drivers(&surface, &solution.quality_mix());
-    infeasible(&solution)
+    infeasible(solution)
+}
+
+/// What the planner answered: the fitted surface and every version of the goal's solution,
+/// oldest first (each a correction round's but the last).
+struct Answer {
+    surface: Surface,
+    versions: Vec<SolutionStatus>,
+}
+
+/// A planner's refusal as the command line names it, or its failure.
+fn planning_error(e: PlanningError, args: &Args) -> CliError {
+    match e {
+        PlanningError::Invalid(v) => CliError::Invalid(cli_field(flag(v), args)),
+        other => CliError::Failed(other.to_string()),
+    }
+}
+
+/// Refuses to wait on a surface one of whose runs failed (a rocket that cannot fly, say): its goal
+/// is never solved.
+async fn failed_run(planner: &Planner, surface_id: i64) -> Result<(), PlanningError> {
+    for run in planner.store().surface_runs(surface_id).await?.iter().filter(|r| r.result_json.is_none()) {
+        if let Some(job) = planner.evaluation(run.evaluation_id).await?.job.filter(|j| j.state == tolplan::planning::JobState::Failed) {
+            return Err(PlanningError::Internal(format!("a run of the surface failed: {}", job.error.unwrap_or_default())));
+        }
+    }
+    Ok(())
+}
+
+/// Stores the design and the table in a temporary store, sets the goal, and runs one job worker
+/// beside the duty pass until the goal is settled: solved, and (unless `--no-confirm`) its latest
+/// version's confirming run done with no correction round due.
+async fn solve(mut goal: SetGoal, design: Option<RocketDesign>, table: CostTable, args: &Args) -> Result<Answer, CliError> {
+    let dir = tempfile::Builder::new()
+        .prefix("tolplan-optimize-")
+        .tempdir()
+        .map_err(|e| CliError::Failed(format!("cannot make a temporary store: {e}")))?;
+    let planner = Planner::open(&dir.path().join("goal.db"), usize::MAX)
+        .await
+        .map_err(|e| CliError::Failed(format!("cannot open the temporary store: {e}")))?;
+    let fail = |e| planning_error(e, args);
+    if let Some(d) = design {
+        goal.surface.rocket_id = Some(planner.create_rocket(d).await.map_err(fail)?.id);
+    }
+    goal.cost_table_id = planner.create_cost_table("optimize", &table).await.map_err(fail)?.id;
+    let shutdown = CancellationToken::new();
+    let worker = tokio::spawn(tolplan::runtime::worker::worker(
+        planner.clone(),
+        tolplan::runtime::worker::worker_name(0),
+        tolplan::runtime::worker::DEFAULT_LEASE_S,
+        shutdown.clone(),
+    ));
+    let settled = settle(&planner, goal, args).await;
+    shutdown.cancel();
+    let _ = worker.await;
+    settled
+}
+
+/// Sets the goal and carries out its duties until it is settled (see [`solve`]); on stderr, the
+/// surface's runs as they finish.
+async fn settle(planner: &Planner, goal: SetGoal, args: &Args) -> Result<Answer, CliError> {
+    let fail = |e| planning_error(e, args);
+    let (created, _) = planner.create_goal(&goal, None).await.map_err(fail)?;
+    let id = created.goal.id;
+    let duties = planner.duties_added();
+    let mut runs_shown = 0;
+    loop {
+        planner.discharge_duties().await.map_err(fail)?;
+        let GoalStatus { goal: record, surface_runs_done, surface_runs_total, latest, .. } = planner.goal(id).await.map_err(fail)?;
+        if !args.json && surface_runs_done > runs_shown {
+            runs_shown = surface_runs_done;
+            eprintln!("surface: run {surface_runs_done} of {surface_runs_total} done");
+        }
+        if latest.is_none() {
+            failed_run(planner, record.surface_id).await.map_err(fail)?;
+        }
+        let settled = match latest.as_ref().map(|l| l.confirmation.state) {
+            None | Some(ConfirmationState::NotSubmitted | ConfirmationState::Queued | ConfirmationState::Running) => {
+                args.no_confirm && latest.is_some()
+            }
+            Some(ConfirmationState::Done) => {
+                args.no_confirm || planner.store().duty(id).await.map_err(|e| CliError::Failed(e.to_string()))?.is_none()
+            }
+            Some(state @ (ConfirmationState::Failed | ConfirmationState::Cancelled)) => {
+                let why = latest.and_then(|l| l.confirmation.job).and_then(|j| j.error).unwrap_or_default();
+                return Err(CliError::Failed(format!("the confirming run {state:?}: {why}")));
+            }
+        };
+        if settled {
+            let surface = planner
+                .fitted(record.surface_id)
+                .await
+                .map_err(fail)?
+                .ok_or_else(|| CliError::Failed("the surface is not fitted".into()))?;
+            return Ok(Answer { surface, versions: planner.history(id).await.map_err(fail)? });
+        }
+        tokio::select! {
+            _ = duties.notified() => {}
+            _ = tokio::time::sleep(POLL) => {}
+        }
+    }
 }
 
 /// The exit of a solved goal: an error (exit status 3) when no mix meets the target, after the

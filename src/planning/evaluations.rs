@@ -7,9 +7,10 @@
 use std::sync::Arc;
 
 use super::Planner;
+use super::commands::{Evaluate, in_design, in_request};
 use super::error::{PlanningError, PlanningResult};
 use super::records::{EvaluationRecord, RocketRecord, encode};
-use super::requests::{EvaluationBody, StoredRequest, in_design, in_request, sha256_hex};
+use super::records::{StoredRequest, sha256_hex};
 use crate::dispersion::Prepared;
 use crate::error::ValidationError;
 use crate::flight::FlightOptions;
@@ -43,7 +44,7 @@ impl Planner {
 
     /// Submits an evaluation: the stored one with the same canonical inputs, requeued when its last
     /// job failed or was cancelled, or a new one with its job.
-    pub async fn submit_evaluation(&self, body: &EvaluationBody) -> PlanningResult<Submitted> {
+    pub async fn submit_evaluation(&self, body: &Evaluate) -> PlanningResult<Submitted> {
         let request = StoredRequest::new(body, self.design_of(body.rocket_id).await?)?;
         self.submit_request(&request, true).await
     }

@@ -10,9 +10,10 @@
 use serde::Serialize;
 
 use super::Planner;
+use super::commands::SetGoal;
 use super::error::{PlanningError, PlanningResult};
 use super::records::{Changes, CostTableRecord, GoalRecord, SolutionRecord, SurfaceState, encode};
-use super::requests::{GoalBody, StoredRequest, sha256_hex};
+use super::records::{GoalDoc, StoredRequest, sha256_hex};
 use crate::allocation::goal::{AreaKind, Correction, MAX_ROUNDS, NamedMix, Solution, Verdict, check_coverage, solve_goal, tradeoff};
 use crate::error::ValidationError;
 use crate::store::evaluations::NewEvaluation;
@@ -105,21 +106,20 @@ impl Planner {
     /// fitted.
     /// Stores a goal and solves it. With an `idempotency_key`, a second call with the key and the
     /// same body answers the goal the first made (`replayed`), and one with another body is refused.
-    pub async fn create_goal(&self, body: &GoalBody, idempotency_key: Option<&str>) -> PlanningResult<(GoalStatus, bool)> {
+    pub async fn create_goal(&self, body: &SetGoal, idempotency_key: Option<&str>) -> PlanningResult<(GoalStatus, bool)> {
         body.validate()?;
-        let name = body.name()?;
         let table = match self.store.cost_table(body.cost_table_id).await? {
             Some(row) => CostTableRecord::decode(row)?,
             None => return Err(ValidationError::new("cost_table_id", format!("no cost table {}", body.cost_table_id)).into()),
         };
         // Before any flight: the table and the held qualities must cover the design.
-        let design = self.design_of(body.rocket_id).await?;
-        check_coverage(&design.characteristics(), &table.table, &body.spec())?;
-        let surface_id = self.ensure_surface(&body.surface()).await?;
-        let request = encode(body)?;
+        let design = self.design_of(body.surface.rocket_id).await?;
+        check_coverage(&design.characteristics(), &table.table, &body.spec)?;
+        let surface_id = self.ensure_surface(&body.surface).await?;
+        let request = encode(&GoalDoc::from(body))?;
         let hash = sha256_hex(&request);
         let idempotency = idempotency_key.map(|k| (k, hash.as_str()));
-        let goal = match self.store.create_goal(name, body.cost_table_id, surface_id, &request, idempotency).await? {
+        let goal = match self.store.create_goal(&body.name, body.cost_table_id, surface_id, &request, idempotency).await? {
             GoalCreated::New(goal) => goal,
             GoalCreated::Replayed(goal) => return Ok((self.goal(goal.id).await?, true)),
             GoalCreated::KeyReused => {
@@ -185,8 +185,8 @@ impl Planner {
     }
 
     /// The canonical confirming evaluation of a mix for a goal.
-    async fn confirmation_request(&self, goal: &GoalBody, solution: &Solution) -> PlanningResult<StoredRequest> {
-        Ok(StoredRequest::new(&goal.confirmation(solution.quality_mix()), self.design_of(goal.rocket_id).await?)?)
+    async fn confirmation_request(&self, goal: &SetGoal, solution: &Solution) -> PlanningResult<StoredRequest> {
+        Ok(StoredRequest::new(&goal.confirmation(solution.quality_mix()), self.design_of(goal.surface.rocket_id).await?)?)
     }
 
     /// Submits the confirming run of `record` if it has none yet (the queue was full when it was
@@ -236,7 +236,7 @@ impl Planner {
                 let eval = self.evaluation(e).await?;
                 match &eval.result {
                     Some(result) => {
-                        let v = Verdict::of(&result.dispersion, goal.request.area_kind, goal.request.target_area_m2);
+                        let v = Verdict::of(&result.dispersion, goal.request.spec.area_kind, goal.request.spec.target_area_m2);
                         Confirmation {
                             state: ConfirmationState::Done,
                             evaluation_id: Some(e),
@@ -296,7 +296,7 @@ impl Planner {
                 (Some(_), Some(d), None) if d.reason != Reason::Confirmation => d.reason,
                 (Some(_), _, None) => Reason::CostTableChanged,
             };
-            let (spec, cost_table) = (goal.request.spec(), table.table.clone());
+            let (spec, cost_table) = (goal.request.spec.clone(), table.table.clone());
             let surface = match correction {
                 Some(c) => surface.scaled(c.range_variance_scale, c.drift_variance_scale),
                 None => surface,

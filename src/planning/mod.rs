@@ -4,9 +4,10 @@
 //! Request in, answer out: the loops that run beside the requests (the job workers, the duty pass,
 //! the nightly pass, with their leases and clocks) are [`crate::runtime`]'s.
 //!
-//! It knows nothing of HTTP: it takes typed requests and returns typed records
+//! It knows nothing of HTTP: it takes plain commands ([`commands`]) and returns typed records
 //! ([`records`]) or a [`PlanningError`]. The numerical core knows nothing of it.
 
+pub mod commands;
 mod cost_tables;
 mod error;
 mod evaluations;
@@ -14,7 +15,6 @@ pub mod goals;
 mod jobs;
 pub mod listing;
 pub mod records;
-pub mod requests;
 mod surfaces;
 
 use std::sync::Arc;
@@ -24,6 +24,7 @@ use tokio::sync::Notify;
 use crate::store::Store;
 
 pub use error::{PlanningError, PlanningResult};
+pub use records::MODEL_VERSION;
 // The store's row types the planner hands out as they are (a job, an impact, a submission).
 pub use crate::store::evaluations::{ImpactRow, Submitted};
 pub use crate::store::goals::Reason;

@@ -1,17 +1,29 @@
 //! The stored documents, typed. The store keeps them as JSON text; this module is the one place
 //! each is encoded and decoded, so that a renamed field fails to compile (or fails here, loudly),
 //! never silently in a handler that reads it by a string key.
+//!
+//! The documents a request leaves (a goal, a surface, an evaluation's canonical inputs) are this
+//! module's own types, not the wire's bodies: tolerant (an unknown field, one a later version
+//! removed, is ignored; a field added since is `#[serde(default)]` with the meaning the rows
+//! written before it had) and versioned (`"v"`, 1 for rows written before there was one). So a
+//! change to the API never needs a migration of stored JSON. The core types inside them (the
+//! scenario, the design, a mix) keep their own strictness: their fields are only ever added with
+//! a default, never removed (docs/service.md, "Stored documents").
 
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
 
+use super::commands::{Evaluate, FitSurface, SetGoal};
 use super::error::PlanningError;
-use super::requests::{GoalBody, StoredRequest, SurfaceBody};
-use crate::allocation::goal::Solution;
+use crate::allocation::goal::{AreaKind, GoalSpec, Solution};
 use crate::cost::CostTable;
-use crate::dispersion::EvaluationResult;
 use crate::dispersion::linear::LinearSurface;
-use crate::dispersion::surface::{CheckedSurface, RunRole};
+use crate::dispersion::surface::{CheckedSurface, Method, RunRole};
+use crate::dispersion::{EvaluationRequest, EvaluationResult};
+use crate::error::ValidationError;
+use crate::flight::Scenario;
+use crate::quality::QualityMix;
 use crate::rocket::RocketDesign;
 use crate::store::cost_tables::CostTableRow;
 use crate::store::evaluations::EvaluationRow;
@@ -19,6 +31,196 @@ use crate::store::goals::{GoalRow, Reason, SolutionRow};
 use crate::store::jobs::JobRow;
 use crate::store::rockets::RocketRow;
 use crate::store::surfaces::SurfaceRow;
+
+/// The model version in every cache key: bump it when a change to the physics changes the impacts,
+/// so that stored answers are not served for a different model. A change to the statistics alone
+/// is a new [`STATISTICS_VERSION`], also in every key.
+pub const MODEL_VERSION: &str = "tolplan-model-4";
+
+pub use crate::dispersion::stats::{STATISTICS_VERSION, StatisticsVersion};
+
+/// The version of the documents this code writes.
+pub const RECORD_VERSION: u32 = 1;
+
+/// The version of a row written before documents carried one.
+fn first_version() -> u32 {
+    1
+}
+
+/// SHA-256 of `text`, in hex: the key of stored requests and designs.
+pub fn sha256_hex(text: &str) -> String {
+    Sha256::digest(text.as_bytes()).iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// The canonical inputs of an evaluation: everything its result depends on (stored as its request).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct StoredRequest {
+    #[serde(default = "first_version")]
+    pub v: u32,
+    pub model_version: String,
+    /// The statistics its result is computed with (requests stored before there was one read as
+    /// `tolplan-stats-1`).
+    #[serde(default)]
+    pub statistics_version: StatisticsVersion,
+    #[serde(default)]
+    pub rocket_id: Option<i64>,
+    pub design: RocketDesign,
+    pub scenario: Scenario,
+    pub mix: QualityMix,
+    pub samples: u64,
+    pub seed: u64,
+}
+
+impl StoredRequest {
+    /// The canonical request of `command` for `design`; the request's own rules are checked
+    /// (fields as JSON paths of the API's body).
+    pub fn new(command: &Evaluate, design: RocketDesign) -> Result<Self, ValidationError> {
+        command.validate()?;
+        Ok(Self {
+            v: RECORD_VERSION,
+            model_version: MODEL_VERSION.into(),
+            statistics_version: STATISTICS_VERSION,
+            rocket_id: command.rocket_id,
+            design,
+            scenario: command.scenario.clone(),
+            mix: command.mix.clone(),
+            samples: command.samples,
+            seed: command.seed,
+        })
+    }
+
+    pub fn engine_request(&self) -> EvaluationRequest {
+        EvaluationRequest { scenario: self.scenario.clone(), mix: self.mix.clone(), samples: self.samples, seed: self.seed }
+    }
+
+    /// SHA-256 of the canonical JSON (serde writes fields in declaration order, floats shortest
+    /// round-trip), with the rocket as its full design so that equal designs share results. The
+    /// document's version is not in it: it says how the inputs are written, not what they are.
+    pub fn key(&self) -> String {
+        let canonical = serde_json::json!({
+            "model_version": self.model_version,
+            "statistics_version": self.statistics_version,
+            "design": self.design,
+            "scenario": self.scenario,
+            "mix": self.mix,
+            "samples": self.samples,
+            "seed": self.seed,
+        });
+        sha256_hex(&canonical.to_string())
+    }
+}
+
+/// The method of a surface stored before there were two: the paper's.
+fn method_before_linear() -> Method {
+    Method::MonteCarlo
+}
+
+/// A surface's request as stored.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SurfaceDoc {
+    #[serde(default = "first_version")]
+    pub v: u32,
+    #[serde(default)]
+    pub rocket_id: Option<i64>,
+    #[serde(default = "method_before_linear")]
+    pub method: Method,
+    #[serde(default)]
+    pub scenario: Scenario,
+    pub samples: u64,
+    pub seed: u64,
+}
+
+impl From<&FitSurface> for SurfaceDoc {
+    fn from(c: &FitSurface) -> Self {
+        Self { v: RECORD_VERSION, rocket_id: c.rocket_id, method: c.method, scenario: c.scenario.clone(), samples: c.samples, seed: c.seed }
+    }
+}
+
+impl From<SurfaceDoc> for FitSurface {
+    fn from(d: SurfaceDoc) -> Self {
+        Self { rocket_id: d.rocket_id, method: d.method, scenario: d.scenario, samples: d.samples, seed: d.seed }
+    }
+}
+
+/// The cache key of a surface: the rocket (as its full design), the scenario, samples, seed and
+/// model version. The error models (the spec limits, δ normal and φ uniform, no mean shift) and
+/// the check plans are fixed by the code, so `MODEL_VERSION` covers them: a change to them is a
+/// new model version.
+pub fn surface_key(surface: &FitSurface, design: &RocketDesign) -> String {
+    let mut canonical = serde_json::json!({ "kind": "surface-1", "model_version": MODEL_VERSION, "statistics_version": STATISTICS_VERSION, "design": design, "scenario": surface.scenario, "samples": surface.samples, "seed": surface.seed });
+    // A Monte Carlo surface keeps the key it had before there were two methods.
+    if surface.method == Method::Linear {
+        canonical["method"] = serde_json::json!(surface.method);
+    }
+    sha256_hex(&canonical.to_string())
+}
+
+/// A goal's request as stored (the field names are those of the API's body, which rows written
+/// before there were records of their own hold).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GoalDoc {
+    #[serde(default = "first_version")]
+    pub v: u32,
+    #[serde(default)]
+    pub name: Option<String>,
+    pub cost_table_id: i64,
+    pub target_area_m2: f64,
+    #[serde(default)]
+    pub area_kind: AreaKind,
+    #[serde(default)]
+    pub confidence: Option<f64>,
+    #[serde(default)]
+    pub rocket_id: Option<i64>,
+    #[serde(default)]
+    pub scenario: Scenario,
+    pub samples: u64,
+    pub seed: u64,
+    #[serde(default)]
+    pub confirm_seed: Option<u64>,
+    #[serde(default, skip_serializing_if = "QualityMix::is_empty")]
+    pub held: QualityMix,
+    #[serde(default = "method_before_linear")]
+    pub method: Method,
+}
+
+impl From<&SetGoal> for GoalDoc {
+    fn from(g: &SetGoal) -> Self {
+        Self {
+            v: RECORD_VERSION,
+            name: Some(g.name.clone()),
+            cost_table_id: g.cost_table_id,
+            target_area_m2: g.spec.target_area_m2,
+            area_kind: g.spec.area_kind,
+            confidence: g.spec.confidence,
+            rocket_id: g.surface.rocket_id,
+            scenario: g.surface.scenario.clone(),
+            samples: g.surface.samples,
+            seed: g.surface.seed,
+            confirm_seed: g.confirm_seed,
+            held: g.spec.held.clone(),
+            method: g.surface.method,
+        }
+    }
+}
+
+impl GoalDoc {
+    /// The goal it records; `name` is the stored goal's (its own column).
+    fn command(self, name: String) -> SetGoal {
+        SetGoal {
+            name,
+            cost_table_id: self.cost_table_id,
+            spec: GoalSpec { target_area_m2: self.target_area_m2, area_kind: self.area_kind, confidence: self.confidence, held: self.held },
+            surface: FitSurface {
+                rocket_id: self.rocket_id,
+                method: self.method,
+                scenario: self.scenario,
+                samples: self.samples,
+                seed: self.seed,
+            },
+            confirm_seed: self.confirm_seed,
+        }
+    }
+}
 
 /// Decodes one stored document; `what` names it in the error.
 pub(crate) fn decode<T: DeserializeOwned>(text: &str, what: &str) -> Result<T, PlanningError> {
@@ -119,13 +321,13 @@ pub enum SurfaceState {
 pub struct SurfaceRecord {
     pub id: i64,
     pub created_at: String,
-    pub request: SurfaceBody,
+    pub request: FitSurface,
     pub state: SurfaceState,
 }
 
 impl SurfaceRecord {
-    pub(crate) fn decode_request(row: &SurfaceRow) -> Result<SurfaceBody, PlanningError> {
-        decode(&row.request_json, "surface request")
+    pub(crate) fn decode_request(row: &SurfaceRow) -> Result<FitSurface, PlanningError> {
+        decode::<SurfaceDoc>(&row.request_json, "surface request").map(FitSurface::from)
     }
 
     pub(crate) fn decode_result(row: &SurfaceRow) -> Result<Option<SurfaceResult>, PlanningError> {
@@ -140,18 +342,18 @@ pub struct GoalRecord {
     pub created_at: String,
     pub cost_table_id: i64,
     pub surface_id: i64,
-    pub request: GoalBody,
+    pub request: SetGoal,
 }
 
 impl GoalRecord {
     pub(crate) fn decode(row: GoalRow) -> Result<Self, PlanningError> {
         Ok(Self {
             id: row.id,
-            name: row.name,
             created_at: row.created_at,
             cost_table_id: row.cost_table_id,
             surface_id: row.surface_id,
-            request: decode(&row.request_json, "goal")?,
+            request: decode::<GoalDoc>(&row.request_json, "goal")?.command(row.name.clone()),
+            name: row.name,
         })
     }
 }

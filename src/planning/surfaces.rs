@@ -3,9 +3,10 @@
 //! once every run is done.
 
 use super::Planner;
+use super::commands::{Evaluate, FitSurface, in_design, in_request};
 use super::error::{PlanningError, PlanningResult};
 use super::records::{RunLink, SurfaceRecord, SurfaceResult, SurfaceState, decode, encode};
-use super::requests::{EvaluationBody, StoredRequest, SurfaceBody};
+use super::records::{StoredRequest, SurfaceDoc, surface_key};
 use crate::dispersion::EvaluationResult;
 use crate::dispersion::linear::{LinearOptions, LinearSurface, achieved_precision, build_linear};
 use crate::dispersion::surface::{
@@ -26,10 +27,10 @@ pub fn check_plans(list: &[Characteristic]) -> Vec<QualityMix> {
 impl Planner {
     /// Finds the surface for `body`, or stores it with its runs submitted as evaluations, in one
     /// transaction (insert-or-get: identical concurrent requests get the one surface).
-    pub async fn ensure_surface(&self, body: &SurfaceBody) -> PlanningResult<i64> {
+    pub async fn ensure_surface(&self, body: &FitSurface) -> PlanningResult<i64> {
         body.validate()?;
         let design = self.design_of(body.rocket_id).await?;
-        let key = body.key(&design);
+        let key = surface_key(body, &design);
         if let Some(existing) = self.store.surface_by_key(&key).await? {
             return Ok(existing.id);
         }
@@ -40,14 +41,14 @@ impl Planner {
             Method::Linear => {
                 // Some 49 flights for the reference rocket (16 of them at the limits): tens of
                 // milliseconds, off the async threads.
-                let rocket = std::sync::Arc::new(crate::rocket::Rocket::new(design.clone()).map_err(super::requests::in_design)?);
+                let rocket = std::sync::Arc::new(crate::rocket::Rocket::new(design.clone()).map_err(in_design)?);
                 let (scenario, opts) = (body.scenario.clone(), crate::flight::FlightOptions::default());
                 let lin = tokio::task::spawn_blocking(move || build_linear(rocket, &scenario, &opts, LinearOptions::default()))
                     .await?
                     .map_err(|e| {
                         PlanningError::Invalid(match e.as_validation() {
                             // A scenario's field, or a limit the rocket cannot fly at.
-                            Some(v) => crate::planning::requests::in_request(v),
+                            Some(v) => in_request(v),
                             // A perturbed flight failed (a design that tumbles at 3σ, say): the
                             // request cannot be served this way, and says which way can.
                             None => ValidationError::new(
@@ -86,7 +87,7 @@ impl Planner {
         let linear_json = linear.as_ref().map(encode).transpose()?;
         let id = self
             .store
-            .ensure_surface(&key, &encode(body)?, linear_json.as_deref(), &new, self.max_queue())
+            .ensure_surface(&key, &encode(&SurfaceDoc::from(body))?, linear_json.as_deref(), &new, self.max_queue())
             .await?
             .ok_or(PlanningError::QueueFull)?;
         self.jobs_queued.notify_waiters();
@@ -193,7 +194,7 @@ impl Planner {
                 let achieved = achieved_precision(result);
                 match term.extension(result.samples, achieved) {
                     Some(samples) => {
-                        let run = EvaluationBody { samples, ..request.run(result.mix.clone()) };
+                        let run = Evaluate { samples, ..request.run(result.mix.clone()) };
                         let stored = StoredRequest::new(&run, design.clone())?;
                         extensions.push((term.role.clone(), *evaluation_id, stored));
                     }

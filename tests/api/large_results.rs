@@ -13,7 +13,8 @@ use std::path::Path;
 use futures_util::future::join_all;
 use serde_json::Value;
 use tolplan::dispersion::{EvaluationResult, dispersion};
-use tolplan::planning::requests::{EvaluationBody, StoredRequest};
+use tolplan::planning::commands::Evaluate;
+use tolplan::planning::records::StoredRequest;
 use tolplan::quality::{Quality, QualityMix};
 use tolplan::store::Store;
 use tolplan::store::batches::Committed;
@@ -29,7 +30,7 @@ const RESIDENT_BOUND_BYTES: u64 = 150 << 20;
 async fn store_large_evaluation(db: &Path) -> i64 {
     // Batches of 5000: the fixture commits 20 of them instead of 2000.
     let store = Store::open(db).await.unwrap().with_batch_samples(5000);
-    let body = EvaluationBody {
+    let body = Evaluate {
         rocket_id: None,
         scenario: Default::default(),
         mix: QualityMix::uniform(&tolplan::rocket::reference_design().characteristics, Quality::Low),

@@ -47,7 +47,7 @@ fn fixture(name: &'static str) -> Fixture {
         Some(path) => serde_json::from_str(&std::fs::read_to_string(format!("{}/{path}", env!("CARGO_MANIFEST_DIR"))).unwrap()).unwrap(),
         None => reference_design(),
     };
-    assert_eq!(meta["model_version"], tolplan::planning::requests::MODEL_VERSION, "{name}: re-make the fixture for this model");
+    assert_eq!(meta["model_version"], tolplan::planning::MODEL_VERSION, "{name}: re-make the fixture for this model");
     assert_eq!(values.len() as u64, 2 * meta["samples"].as_u64().unwrap());
     Fixture {
         design,

@@ -239,7 +239,7 @@ fn the_version_names_the_model_version() {
     let out = tolplan(&["--version"]);
     assert!(out.status.success());
     let text = String::from_utf8_lossy(&out.stdout);
-    assert_eq!(text.trim(), format!("tolplan {} (model {})", env!("CARGO_PKG_VERSION"), tolplan::planning::requests::MODEL_VERSION));
+    assert_eq!(text.trim(), format!("tolplan {} (model {})", env!("CARGO_PKG_VERSION"), tolplan::planning::MODEL_VERSION));
 }
 
 #[test]

@@ -16,10 +16,10 @@ use crate::flight::Scenario;
 use crate::planning::records::{
     Changes, CostTableRecord, EvaluationRecord, GoalRecord, RocketRecord, SolutionRecord, SurfaceRecord, SurfaceResult, SurfaceState,
 };
-use crate::planning::requests::{GoalBody, SurfaceBody};
 use crate::planning::{ConfirmationState, GoalStatus, JobRow, JobState, Reason, SolutionStatus, Tradeoff, now_s};
 use crate::quality::QualityMix;
 use crate::rocket::{Rocket, RocketDesign};
+use crate::service::api::requests::{GoalBody, SurfaceBody};
 
 /// A job, with its progress and an estimate of the time left.
 #[derive(Debug, Clone, Serialize)]
@@ -200,7 +200,7 @@ impl From<SurfaceRecord> for SurfaceView {
             SurfaceState::Done(r) => (SurfaceStateName::Done, r.evaluations.len(), r.evaluations.len(), Some(r)),
             SurfaceState::Computing { runs_done, runs_total } => (SurfaceStateName::Computing, runs_done, runs_total, None),
         };
-        SurfaceView { id: s.id, state, created_at: s.created_at, request: s.request, runs_done, runs_total, result }
+        SurfaceView { id: s.id, state, created_at: s.created_at, request: s.request.into(), runs_done, runs_total, result }
     }
 }
 
@@ -311,7 +311,7 @@ impl From<GoalStatus> for GoalView {
             name: g.goal.name,
             created_at: g.goal.created_at,
             state,
-            request: g.goal.request,
+            request: g.goal.request.into(),
             cost_table_id: g.goal.cost_table_id,
             surface: GoalSurfaceView {
                 id: g.goal.surface_id,

@@ -6,37 +6,15 @@ use axum::extract::rejection::QueryRejection;
 use axum::extract::{FromRequest, Query, Request, State};
 use axum::http::{HeaderMap, StatusCode, header};
 use axum::response::{IntoResponse, Response};
-use serde::Deserialize;
 
 use super::ApiResult;
-use crate::allocation::goal::AreaKind;
 use crate::cost::CostTable;
 use crate::planning::records::CostTableRecord;
 use crate::service::AppState;
+use crate::service::api::requests::{CostTableBody, CostTableUpdate, CsvQuery, TradeoffQuery};
 use crate::service::api::views::{CostTableVersionsView, CostTableView, Page, TradeoffView};
 use crate::service::error::ApiError;
 use crate::service::json::ApiJson;
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct CostTableBody {
-    name: String,
-    table: CostTable,
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct CostTableUpdate {
-    table: CostTable,
-}
-
-/// Where a CSV body's name and currency come from (a JSON body carries its own).
-#[derive(Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct CsvQuery {
-    name: Option<String>,
-    currency: Option<String>,
-}
 
 /// A version's entity tag: `"v3"` for version 3 (strong: a version's table never changes).
 fn etag(t: &CostTableRecord) -> (header::HeaderName, String) {
@@ -149,14 +127,6 @@ pub async fn list_cost_tables(State(s): State<AppState>, q: super::ListQuery) ->
 
 pub async fn cost_table_versions(State(s): State<AppState>, super::Id(id): super::Id) -> ApiResult<Json<CostTableVersionsView>> {
     Ok(Json(CostTableVersionsView { versions: s.planner.cost_table_versions(id).await?.into_iter().map(CostTableView::from).collect() }))
-}
-
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct TradeoffQuery {
-    surface_id: i64,
-    #[serde(default)]
-    area_kind: AreaKind,
 }
 
 pub async fn cost_table_tradeoff(

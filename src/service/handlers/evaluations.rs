@@ -20,10 +20,10 @@ use futures_util::StreamExt;
 
 use super::ApiResult;
 use crate::planning::Planner;
-use crate::planning::requests::EvaluationBody;
 use crate::planning::{ImpactRow, Submitted};
 use crate::service::AppState;
 use crate::service::answer_cache::MAX_ENTRY_BYTES;
+use crate::service::api::requests::EvaluationBody;
 use crate::service::api::views::{EvaluationSubmittedView, EvaluationView, Impacts, Page};
 use crate::service::conditional::none_match_hits;
 use crate::service::error::ApiError;
@@ -33,7 +33,7 @@ use crate::service::json::ApiJson;
 pub const IMPACTS_PAGE: i64 = 2000;
 
 pub async fn create_evaluation(State(s): State<AppState>, ApiJson(body): ApiJson<EvaluationBody>) -> ApiResult<Response> {
-    Ok(match s.planner.submit_evaluation(&body).await? {
+    Ok(match s.planner.submit_evaluation(&body.try_into()?).await? {
         Submitted::Done { evaluation_id } => json_answer(&s, evaluation_id, &HeaderMap::new()).await?,
         Submitted::Pending { evaluation_id, job } => (
             StatusCode::ACCEPTED,

@@ -8,8 +8,8 @@ use axum::response::{IntoResponse, Response};
 
 use super::ApiResult;
 use crate::planning::goals::{IDEMPOTENCY_KEY, MAX_IDEMPOTENCY_KEY_LEN};
-use crate::planning::requests::GoalBody;
 use crate::service::AppState;
+use crate::service::api::requests::GoalBody;
 use crate::service::api::views::{GoalSummaryView, GoalView, HistoryView, Page, SolutionView};
 use crate::service::error::ApiError;
 use crate::service::json::ApiJson;
@@ -29,7 +29,7 @@ fn idempotency_key(headers: &HeaderMap) -> ApiResult<Option<String>> {
 /// `Idempotent-Replayed: true`; with another body: 422.
 pub async fn create_goal(State(s): State<AppState>, headers: HeaderMap, ApiJson(body): ApiJson<GoalBody>) -> ApiResult<Response> {
     let key = idempotency_key(&headers)?;
-    let (g, replayed) = s.planner.create_goal(&body, key.as_deref()).await?;
+    let (g, replayed) = s.planner.create_goal(&body.try_into()?, key.as_deref()).await?;
     let status = if g.latest.is_some() { StatusCode::CREATED } else { StatusCode::ACCEPTED };
     let location = format!("/api/optimisations/{}", g.goal.id);
     let mut response = super::created(status, location, GoalView::from(g)).into_response();

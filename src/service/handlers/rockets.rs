@@ -3,22 +3,16 @@
 use axum::Json;
 use axum::extract::State;
 use axum::http::StatusCode;
-use serde::Deserialize;
 
 use super::ApiResult;
-use crate::rocket::{RocketDesign, reference_design};
+use crate::rocket::reference_design;
 use crate::service::AppState;
+use crate::service::api::requests::RocketBody;
 use crate::service::api::views::{Page, RocketSummaryView, RocketView};
 use crate::service::json::ApiJson;
 
 pub async fn reference_rocket() -> Json<RocketView> {
     Json(RocketView::reference(reference_design()))
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RocketBody {
-    design: RocketDesign,
 }
 
 pub async fn create_rocket(State(s): State<AppState>, ApiJson(body): ApiJson<RocketBody>) -> ApiResult<super::Created<RocketView>> {

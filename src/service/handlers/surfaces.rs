@@ -7,13 +7,13 @@ use axum::http::StatusCode;
 
 use super::ApiResult;
 use crate::planning::records::SurfaceState;
-use crate::planning::requests::SurfaceBody;
 use crate::service::AppState;
+use crate::service::api::requests::{ContributionsBody, SurfaceBody};
 use crate::service::api::views::{ContributionsView, Page, SurfaceView};
 use crate::service::json::ApiJson;
 
 pub async fn create_surface(State(s): State<AppState>, ApiJson(body): ApiJson<SurfaceBody>) -> ApiResult<super::Created<SurfaceView>> {
-    let id = s.planner.ensure_surface(&body).await?;
+    let id = s.planner.ensure_surface(&body.try_into()?).await?;
     // A POST may write: a surface whose runs were all cached is fitted here and answered done.
     let surface = s.planner.fit_surface(id).await?;
     let status = if matches!(surface.state, SurfaceState::Done(_)) { StatusCode::OK } else { StatusCode::ACCEPTED };
@@ -30,13 +30,6 @@ pub async fn list_surfaces(State(s): State<AppState>, q: super::ListQuery) -> Ap
 
 pub async fn get_surface(State(s): State<AppState>, super::Id(id): super::Id) -> ApiResult<Json<SurfaceView>> {
     Ok(Json(s.planner.surface(id).await?.into()))
-}
-
-/// A mix to break down.
-#[derive(Debug, serde::Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ContributionsBody {
-    pub mix: crate::quality::QualityMix,
 }
 
 /// `POST /api/surfaces/{id}/contributions`: what drives the dispersion of any mix on a fitted
