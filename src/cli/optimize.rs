@@ -93,6 +93,9 @@ fn flag(e: ValidationError) -> ValidationError {
     }
 }
 
+/// Rockets per batch of the temporary store's jobs.
+const CLI_BATCH_SAMPLES: u64 = 500;
+
 /// How long the driver waits for the worker between two looks at the goal.
 const POLL: Duration = Duration::from_millis(20);
 
@@ -207,7 +210,10 @@ async fn solve(mut goal: SetGoal, design: Option<RocketDesign>, table: CostTable
         .map_err(|e| CliError::Failed(format!("cannot make a temporary store: {e}")))?;
     let planner = Planner::open(&dir.path().join("goal.db"), usize::MAX)
         .await
-        .map_err(|e| CliError::Failed(format!("cannot open the temporary store: {e}")))?;
+        .map_err(|e| CliError::Failed(format!("cannot open the temporary store: {e}")))?
+        // One worker, nobody to share with: batches of 500 rockets (the service's 50 spread a run
+        // over its workers) cost 20 fewer commits a run. The impacts do not depend on it.
+        .with_batch_samples(CLI_BATCH_SAMPLES);
     let fail = |e| planning_error(e, args);
     if let Some(d) = design {
         goal.surface.rocket_id = Some(planner.create_rocket(d).await.map_err(fail)?.id);
