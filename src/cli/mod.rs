@@ -2,6 +2,7 @@
 
 mod calibrate;
 mod evaluate;
+mod migrate;
 mod optimize;
 mod paper;
 mod reoptimize;
@@ -81,6 +82,9 @@ enum Command {
     Sensitivities(sensitivities::Args),
     /// Re-solve every stored goal whose inputs changed since its last solution (for cron).
     Reoptimize(reoptimize::Args),
+    /// Create the database if missing and apply this version's migrations (as `serve` does at
+    /// start), for workers and cron jobs, which never do.
+    Migrate(migrate::Args),
     /// The paper's nine cases and DOE with our model, beside the published figures.
     Paper(paper::Args),
     /// Print the built-in reference rocket design as JSON (a starting point for your own design).
@@ -115,6 +119,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Paper(args) => paper::run(&args),
         Command::Optimize(args) => optimize::run(&args),
         Command::Reoptimize(args) => reoptimize::run(&args),
+        Command::Migrate(args) => migrate::run(&args),
         Command::Sensitivities(args) => sensitivities::run(&args),
         Command::Design => {
             let json = serde_json::to_string_pretty(&tolplan::rocket::reference_design()).map_err(|e| CliError::Failed(e.to_string()))?;

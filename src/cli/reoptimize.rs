@@ -21,14 +21,13 @@ pub struct Args {
 }
 
 pub fn run(args: &Args) -> Result<(), CliError> {
-    if !tolplan::store::is_postgres_url(&args.db.to_string_lossy()) && !args.db.exists() {
-        return Err(CliError::Failed(format!("no database at {} (give --db, the file `serve` uses)", args.db.display())));
-    }
     let runtime = tokio::runtime::Runtime::new().map_err(|e| CliError::Failed(format!("cannot start the runtime: {e}")))?;
     let resolved = runtime.block_on(async {
-        let store = Store::open(&args.db)
-            .await
-            .map_err(|e| CliError::Failed(format!("cannot open {}: {e}", tolplan::store::describe(&args.db))))?;
+        // The server's database as it is: nothing is created or migrated here.
+        let store = Store::open_existing(&args.db).await.map_err(|e| match e {
+            tolplan::store::OpenError::Database(e) => CliError::Failed(format!("cannot open {}: {e}", tolplan::store::describe(&args.db))),
+            refused => CliError::Failed(format!("{refused} (give --db, the database `serve` uses)")),
+        })?;
         // The service's queue limit is its own: confirming runs from here are queued regardless.
         let planner = Planner::new(store, usize::MAX);
         let mut resolved = planner.discharge_duties().await.map_err(|e| CliError::Failed(e.to_string()))?;

@@ -47,9 +47,13 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let runtime = tokio::runtime::Runtime::new().map_err(|e| CliError::Failed(format!("cannot start the runtime: {e}")))?;
     runtime.block_on(async {
         // (The queue limit is the server's business: a worker submits nothing.)
-        let planner = Planner::open(&args.db, 100)
-            .await
-            .map_err(|e| CliError::Failed(format!("cannot open the database {}: {e}", Planner::describe_db(&args.db))))?;
+        // It neither creates nor migrates: a mistyped --db is an error, not a new empty database.
+        let planner = Planner::open_existing(&args.db, 100).await.map_err(|e| match e {
+            tolplan::store::OpenError::Database(e) => {
+                CliError::Failed(format!("cannot open the database {}: {e}", Planner::describe_db(&args.db)))
+            }
+            refused => CliError::Failed(refused.to_string()),
+        })?;
         let shutdown = CancellationToken::new();
         let workers: Vec<_> = (0..args.workers)
             .map(|k| tokio::spawn(worker::worker(planner.clone(), worker::worker_name(k), args.lease_s, shutdown.clone())))

@@ -20,14 +20,23 @@ pub enum PlanningError {
     /// The job queue has no room for the jobs this needs.
     #[error("the job queue is full; retry later")]
     QueueFull,
-    /// Something on our side (the database, a stored document that does not decode).
+    /// The database is out of reach for now (its connection broke, it is restarting, it has no
+    /// connection to spare): the same call may succeed later ([`crate::store::is_unavailable`]).
+    #[error("the database is unavailable: {0}")]
+    Unavailable(String),
+    /// Something on our side (a database error that will not pass, a stored document that does not
+    /// decode).
     #[error("{0}")]
     Internal(String),
 }
 
 impl From<sqlx::Error> for PlanningError {
     fn from(e: sqlx::Error) -> Self {
-        PlanningError::Internal(format!("database: {e}"))
+        if crate::store::is_unavailable(&e) {
+            PlanningError::Unavailable(e.to_string())
+        } else {
+            PlanningError::Internal(format!("database: {e}"))
+        }
     }
 }
 

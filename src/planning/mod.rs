@@ -71,6 +71,12 @@ impl Planner {
         Ok(Self::new(Store::open(db).await?, max_queue))
     }
 
+    /// A planner on a database `serve` or `tolplan migrate` made: nothing is created or migrated
+    /// (see [`Store::open_existing`]).
+    pub async fn open_existing(db: &std::path::Path, max_queue: usize) -> Result<Self, crate::store::OpenError> {
+        Ok(Self::new(Store::open_existing(db).await?, max_queue))
+    }
+
     /// `db` as a log or an error may show it: a PostgreSQL URL without its password.
     pub fn describe_db(db: &std::path::Path) -> String {
         crate::store::describe(db)

@@ -12,8 +12,8 @@ use tokio_util::sync::CancellationToken;
 
 use crate::dispersion::Prepared;
 use crate::flight::FlightOptions;
-use crate::planning::Planner;
 use crate::planning::records::{EvaluationRecord, encode};
+use crate::planning::{Planner, PlanningError};
 use crate::rocket::Rocket;
 use crate::store::batches::{BatchRow, Committed};
 use crate::store::evaluations::ImpactRow;
@@ -39,23 +39,105 @@ pub fn worker_name(k: usize) -> String {
 /// job, and its set-up (the rocket, the aim) is worth keeping.
 type Cached = Option<(i64, Arc<Prepared>)>;
 
-/// Runs one worker until `shutdown`; woken by the planner when jobs are queued.
+/// Why a batch was not committed.
+#[derive(Debug)]
+enum BatchError {
+    /// The computation: the rocket cannot be set up or flown, or the result cannot be formed. The
+    /// job fails with it.
+    Job(String),
+    /// The database is out of reach ([`crate::store::is_unavailable`]): the batch is left to its
+    /// lease (this worker's commit retries first), and the job goes on when the database is back.
+    Unavailable(String),
+}
+
+impl BatchError {
+    /// A planner's error while setting a batch up: the database's for now, or the job's.
+    fn of(e: PlanningError) -> Self {
+        match e {
+            PlanningError::Unavailable(why) => BatchError::Unavailable(why),
+            other => BatchError::Job(other.to_string()),
+        }
+    }
+}
+
+/// The first wait after a database error, and the longest.
+const BACKOFF_FIRST: Duration = Duration::from_millis(100);
+const BACKOFF_MAX: Duration = Duration::from_secs(5);
+
+/// A worker's view of a database outage: logged once when it starts and once when it ends, with
+/// a wait that doubles from [`BACKOFF_FIRST`] to [`BACKOFF_MAX`] between tries.
+#[derive(Debug)]
+struct Outage {
+    since: Option<std::time::Instant>,
+    wait: Duration,
+}
+
+impl Outage {
+    fn new() -> Self {
+        Self { since: None, wait: BACKOFF_FIRST }
+    }
+
+    /// An error: logged if it starts an outage; the time to wait before the next try.
+    fn seen(&mut self, name: &str, error: &str) -> Duration {
+        if self.since.is_none() {
+            tracing::warn!(worker = name, %error, "the database is unavailable; retrying until it is back");
+            self.since = Some(std::time::Instant::now());
+            self.wait = BACKOFF_FIRST;
+        }
+        let wait = self.wait;
+        self.wait = (self.wait * 2).min(BACKOFF_MAX);
+        wait
+    }
+
+    /// A success: ends the outage, if there was one.
+    fn over(&mut self, name: &str) {
+        if let Some(since) = self.since.take() {
+            tracing::info!(worker = name, after_s = since.elapsed().as_secs_f64(), "the database is back");
+        }
+        self.wait = BACKOFF_FIRST;
+    }
+}
+
+/// Waits `wait`, or until `shutdown`; whether to go on.
+async fn pause(wait: Duration, shutdown: &CancellationToken) -> bool {
+    tokio::select! {
+        _ = tokio::time::sleep(wait) => true,
+        _ = shutdown.cancelled() => false,
+    }
+}
+
+/// Runs one worker until `shutdown`; woken by the planner when jobs are queued. A job fails only
+/// for its own reasons (its computation); a database error in a claim, a renewal or a commit is
+/// waited out, and the batch it was about is left to its lease.
 pub async fn worker(planner: Planner, name: String, lease_s: f64, shutdown: CancellationToken) {
     let store = planner.store().clone();
     let queued = planner.jobs_queued();
     let mut cached: Cached = None;
+    let mut outage = Outage::new();
     loop {
         if shutdown.is_cancelled() {
             return;
         }
         match store.claim_batch(&name, now_s(), now_s() + lease_s).await {
             Ok(Some(batch)) => {
-                if let Err(e) = process(&planner, &name, lease_s, &batch, &mut cached, &shutdown).await {
-                    tracing::warn!(job = batch.job_id, error = %e, "job failed");
-                    let _ = store.fail_job(batch.job_id, &e).await;
+                outage.over(&name);
+                match process(&planner, &name, lease_s, &batch, &mut cached, &mut outage, &shutdown).await {
+                    Ok(()) => {}
+                    Err(BatchError::Job(e)) => {
+                        tracing::warn!(job = batch.job_id, error = %e, "job failed");
+                        // Unrecorded (the database went away meanwhile), the batch's lease runs out
+                        // and the next claim of it fails the job again.
+                        let _ = store.fail_job(batch.job_id, &e).await;
+                    }
+                    Err(BatchError::Unavailable(e)) => {
+                        if !pause(outage.seen(&name, &e), &shutdown).await {
+                            return;
+                        }
+                    }
                 }
             }
             Ok(None) => {
+                outage.over(&name);
                 tokio::select! {
                     _ = queued.notified() => {}
                     _ = tokio::time::sleep(IDLE_POLL) => {}
@@ -63,42 +145,48 @@ pub async fn worker(planner: Planner, name: String, lease_s: f64, shutdown: Canc
                 }
             }
             Err(e) => {
-                tracing::error!(error = %e, "cannot claim a batch");
-                tokio::time::sleep(Duration::from_secs(1)).await;
+                let e = e.to_string();
+                if !pause(outage.seen(&name, &e), &shutdown).await {
+                    return;
+                }
             }
         }
     }
 }
 
 /// The flight set-up of `evaluation`, from the cache or built.
-async fn prepared(planner: &Planner, evaluation: i64, cached: &mut Cached) -> Result<Arc<Prepared>, String> {
+async fn prepared(planner: &Planner, evaluation: i64, cached: &mut Cached) -> Result<Arc<Prepared>, BatchError> {
     if let Some((id, p)) = cached.as_ref()
         && *id == evaluation
     {
         return Ok(p.clone());
     }
-    let EvaluationRecord { request, .. } = planner.evaluation(evaluation).await.map_err(|e| e.to_string())?;
-    let rocket = Arc::new(Rocket::new(request.design.clone()).map_err(|e| e.to_string())?);
+    let EvaluationRecord { request, .. } = planner.evaluation(evaluation).await.map_err(BatchError::of)?;
+    let job = |e: String| BatchError::Job(e);
+    let rocket = Arc::new(Rocket::new(request.design.clone()).map_err(|e| job(e.to_string()))?);
     let engine = request.engine_request();
     let p = Arc::new(
         tokio::task::spawn_blocking(move || Prepared::new(rocket, engine, FlightOptions::default()))
             .await
-            .map_err(|e| e.to_string())?
-            .map_err(|e| e.to_string())?,
+            .map_err(|e| job(e.to_string()))?
+            .map_err(|e| job(e.to_string()))?,
     );
     *cached = Some((evaluation, p.clone()));
     Ok(p)
 }
 
-/// Flies one batch and commits it; `Err` is a failure to record in the job.
+/// Flies one batch and commits it. A commit the database refuses for now is tried again, with the
+/// outage's backoff, until it goes through or `shutdown`: the commit checks that this worker still
+/// holds the batch (another may have taken it once the lease ran out), so a retry is never doubled.
 async fn process(
     planner: &Planner,
     owner: &str,
     lease_s: f64,
     batch: &BatchRow,
     cached: &mut Cached,
+    outage: &mut Outage,
     shutdown: &CancellationToken,
-) -> Result<(), String> {
+) -> Result<(), BatchError> {
     let store = planner.store();
     let prepared = prepared(planner, batch.evaluation_id, cached).await?;
     let stop = Arc::new(AtomicBool::new(false));
@@ -112,17 +200,19 @@ async fn process(
     let mut renew = tokio::time::interval_at(tokio::time::Instant::now() + renew_every, renew_every);
     let flown = loop {
         tokio::select! {
-            flown = &mut flight => break flown.map_err(|e| e.to_string())?,
+            flown = &mut flight => break flown.map_err(|e| BatchError::Job(e.to_string()))?,
             _ = renew.tick() => {
                 // Lost (another worker took it after the lease ran out) or the job was cancelled or
-                // failed elsewhere: stop flying; the commit below would be refused anyway.
+                // failed elsewhere: stop flying; the commit below would be refused anyway. A renewal
+                // the database cannot take keeps flying: the commit decides.
                 if !store.renew_batch(batch.id, owner, now_s() + lease_s).await.unwrap_or(true) {
                     stop.store(true, Ordering::Relaxed);
                 }
             }
             _ = shutdown.cancelled(), if !stop.load(Ordering::Relaxed) => {
                 stop.store(true, Ordering::Relaxed);
-                store.release_batch(batch, owner).await.map_err(|e| e.to_string())?;
+                // Not given back (the database is away): the lease runs out instead.
+                let _ = store.release_batch(batch, owner).await;
             }
         }
     };
@@ -130,16 +220,36 @@ async fn process(
         return Ok(()); // given back, lost or cancelled: nothing to commit
     }
     let rows: Vec<ImpactRow> = flown
-        .map_err(|e| e.to_string())?
+        .map_err(|e| BatchError::Job(e.to_string()))?
         .iter()
         .map(|s| ImpactRow { sample: s.sample as i64, range_m: s.range_m, drift_m: s.drift_m, time_s: s.time_s })
         .collect();
-    let finish = move |all: Vec<ImpactRow>| {
-        let range: Vec<f64> = all.iter().map(|i| i.range_m).collect();
-        let drift: Vec<f64> = all.iter().map(|i| i.drift_m).collect();
-        encode(&prepared.result(&range, &drift).map_err(|e| e.to_string())?).map_err(|e| e.to_string())
+    let finish = || {
+        let prepared = prepared.clone();
+        move |all: Vec<ImpactRow>| {
+            let range: Vec<f64> = all.iter().map(|i| i.range_m).collect();
+            let drift: Vec<f64> = all.iter().map(|i| i.drift_m).collect();
+            encode(&prepared.result(&range, &drift).map_err(|e| e.to_string())?).map_err(|e| e.to_string())
+        }
     };
-    match store.commit_batch(batch, owner, &rows, finish).await.map_err(|e| e.to_string())? {
+    let committed = loop {
+        match store.commit_batch(batch, owner, &rows, finish()).await {
+            Ok(c) => break c,
+            Err(e) if crate::store::is_unavailable(&e) => {
+                if !pause(outage.seen(owner, &e.to_string()), shutdown).await {
+                    return Ok(()); // shutting down: the lease runs out
+                }
+            }
+            Err(e) => {
+                // Not a passing outage, yet not the job's fault: logged as ours, and the batch is
+                // left to its lease.
+                tracing::error!(job = batch.job_id, error = %e, "cannot commit the batch");
+                return Err(BatchError::Unavailable(e.to_string()));
+            }
+        }
+    };
+    outage.over(owner);
+    match committed {
         // Goals whose surface this finished may be solvable now.
         Committed::Finished => planner.duties_added().notify_one(),
         Committed::Failed(e) => tracing::warn!(job = batch.job_id, error = %e, "job failed"),

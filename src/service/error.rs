@@ -29,6 +29,9 @@ pub enum ApiError {
     PayloadTooLarge,
     /// 429: the job queue is full; retry after this many seconds.
     QueueFull { retry_after_s: u64 },
+    /// 503: the database is out of reach for now; retry after [`UNAVAILABLE_RETRY_AFTER_S`]. The
+    /// detail is logged only.
+    Unavailable(String),
     /// 500: something on our side; the message is logged only.
     Internal(String),
 }
@@ -98,6 +101,7 @@ impl From<PlanningError> for ApiError {
             PlanningError::Conflict(why) => ApiError::Conflict(why),
             e @ PlanningError::Stale { .. } => ApiError::PreconditionFailed(e.to_string()),
             PlanningError::QueueFull => ApiError::QueueFull { retry_after_s: QUEUE_RETRY_AFTER_S },
+            PlanningError::Unavailable(detail) => ApiError::Unavailable(detail),
             PlanningError::Internal(detail) => ApiError::Internal(detail),
         }
     }
@@ -106,11 +110,14 @@ impl From<PlanningError> for ApiError {
 /// Seconds a client is told to wait before retrying a refused submission (a batch of 50 rockets
 /// takes well under a second, so a slot is likely free by then).
 pub const QUEUE_RETRY_AFTER_S: u64 = 5;
+/// `Retry-After` of a 503 while the database is out of reach, s.
+pub const UNAVAILABLE_RETRY_AFTER_S: u64 = 2;
 
 impl IntoResponse for ApiError {
     fn into_response(self) -> Response {
         let retry_after = match &self {
             ApiError::QueueFull { retry_after_s } => Some(HeaderValue::from(*retry_after_s)),
+            ApiError::Unavailable(_) => Some(HeaderValue::from(UNAVAILABLE_RETRY_AFTER_S)),
             _ => None,
         };
         let (status, code, message, field) = match self {
@@ -126,6 +133,10 @@ impl IntoResponse for ApiError {
                 (StatusCode::PAYLOAD_TOO_LARGE, "payload_too_large", "the request body is over the limit".into(), None)
             }
             ApiError::QueueFull { .. } => (StatusCode::TOO_MANY_REQUESTS, "queue_full", "the job queue is full; retry later".into(), None),
+            ApiError::Unavailable(detail) => {
+                tracing::warn!(%detail, "the database is unavailable");
+                (StatusCode::SERVICE_UNAVAILABLE, "unavailable", "the database is unavailable; retry later".into(), None)
+            }
             ApiError::Internal(detail) => {
                 tracing::error!(%detail, "internal error");
                 (StatusCode::INTERNAL_SERVER_ERROR, "internal", "internal error".into(), None)

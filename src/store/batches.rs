@@ -56,9 +56,11 @@ pub enum Committed {
     Refused,
 }
 
-/// Writes the batches of a new job on `conn`: `batch`-sample slices of [0, samples) on a fixed grid,
-/// except those whose impacts are stored already (a job that resumes an evaluation whose last job
-/// failed or was cancelled); the one empty batch when every impact is stored.
+/// Writes the batches of a new job on `conn`: the samples of [0, samples) whose impacts are not
+/// stored yet (all of them for a new evaluation; the rest of one whose last job failed or was
+/// cancelled), each gap cut into `batch`-sample slices from its own start, so that what is missing
+/// is covered exactly whatever the batch size was when the stored impacts were flown; the one empty
+/// batch when every impact is stored.
 pub(crate) async fn insert_batches(
     conn: &mut AnyConnection,
     job: i64,
@@ -66,31 +68,61 @@ pub(crate) async fn insert_batches(
     samples: i64,
     batch: i64,
 ) -> Result<(), sqlx::Error> {
-    let inserted = sqlx::query(
-        "WITH RECURSIVE grid (first_sample) AS (
-             SELECT CAST(0 AS BIGINT) UNION ALL SELECT first_sample + $3 FROM grid WHERE first_sample + $3 < $2
-         )
-         INSERT INTO job_batches (job_id, first_sample, end_sample)
-         SELECT $1, first_sample, CASE WHEN first_sample + $3 < $2 THEN first_sample + $3 ELSE $2 END FROM grid g
-         WHERE NOT EXISTS (
-             SELECT 1 FROM impacts i WHERE i.evaluation_id = $4 AND i.sample >= g.first_sample AND i.sample < g.first_sample + $3
-         )",
+    // The stored impacts as islands of consecutive samples (gaps and islands: within an island,
+    // sample − its rank is constant).
+    let islands = sqlx::query(
+        "SELECT MIN(sample) AS first_sample, MAX(sample) AS last_sample FROM (
+             SELECT sample, sample - ROW_NUMBER() OVER (ORDER BY sample) AS island FROM impacts WHERE evaluation_id = $1
+         ) s GROUP BY island ORDER BY first_sample",
     )
-    .bind(job)
-    .bind(samples)
-    .bind(batch)
     .bind(evaluation)
-    .execute(&mut *conn)
+    .fetch_all(&mut *conn)
     .await?
-    .rows_affected();
-    if inserted == 0 {
+    .iter()
+    .map(|r| Ok((r.try_get::<i64, _>("first_sample")?, r.try_get::<i64, _>("last_sample")? + 1)))
+    .collect::<Result<Vec<(i64, i64)>, sqlx::Error>>()?;
+    let gaps = missing(samples, &islands);
+    if gaps.is_empty() {
         sqlx::query("INSERT INTO job_batches (job_id, first_sample, end_sample) VALUES ($1, $2, $2)")
             .bind(job)
             .bind(samples)
             .execute(&mut *conn)
             .await?;
     }
+    for (start, end) in gaps {
+        sqlx::query(
+            "WITH RECURSIVE grid (first_sample) AS (
+                 SELECT CAST($2 AS BIGINT) UNION ALL SELECT first_sample + $4 FROM grid WHERE first_sample + $4 < $3
+             )
+             INSERT INTO job_batches (job_id, first_sample, end_sample)
+             SELECT $1, first_sample, CASE WHEN first_sample + $4 < $3 THEN first_sample + $4 ELSE $3 END FROM grid",
+        )
+        .bind(job)
+        .bind(start)
+        .bind(end)
+        .bind(batch)
+        .execute(&mut *conn)
+        .await?;
+    }
     Ok(())
+}
+
+/// The ranges [start, end) of [0, samples) that `stored` (sorted, disjoint [start, end) ranges)
+/// leaves uncovered.
+fn missing(samples: i64, stored: &[(i64, i64)]) -> Vec<(i64, i64)> {
+    let mut gaps = Vec::new();
+    let mut next = 0;
+    for &(start, end) in stored {
+        if start > next {
+            gaps.push((next, start.min(samples)));
+        }
+        next = next.max(end);
+    }
+    if next < samples {
+        gaps.push((next, samples));
+    }
+    gaps.retain(|(a, b)| a < b);
+    gaps
 }
 
 impl Store {
@@ -415,6 +447,93 @@ mod tests {
         assert_eq!((empty.job_id, empty.first_sample, empty.end_sample), (third, 6, 6));
         assert_eq!(store.commit_batch(&empty, "w", &[], count).await.unwrap(), Committed::Finished);
         assert_eq!(store.evaluation(evaluation).await.unwrap().unwrap().result_json.as_deref(), Some("{\"n\": 6}"));
+    }
+
+    #[test]
+    fn the_gaps_are_what_the_stored_ranges_leave() {
+        assert_eq!(missing(10, &[]), [(0, 10)]);
+        assert_eq!(missing(10, &[(0, 10)]), []);
+        assert_eq!(missing(10, &[(0, 3), (5, 7)]), [(3, 5), (7, 10)]);
+        assert_eq!(missing(10, &[(2, 4), (9, 10)]), [(0, 2), (4, 9)]);
+    }
+
+    /// Resubmission covers exactly what is missing whatever the batch sizes: an evaluation of 1000
+    /// samples flown in part at one batch size, cancelled, and resubmitted at another, over and
+    /// over (sizes that do not divide each other, so that the old cells overlap the new grid's),
+    /// ends with every sample stored once and the result computed from all 1000.
+    #[tokio::test]
+    async fn a_resubmission_at_any_batch_size_flies_exactly_the_gaps() {
+        let store = crate::store::test_store("batches", "regrid").await;
+        let samples = 1000;
+        let mut evaluation = None;
+        // (batch size, batches committed before the cancel); the last round finishes.
+        let rounds = [(50, 7), (64, 3), (7, 11), (333, 1), (1000, usize::MAX)];
+        for (k, &(size, commits)) in rounds.iter().enumerate() {
+            let store = store.clone().with_batch_samples(size);
+            let (e, job) = submit(&store, samples).await;
+            assert_eq!(*evaluation.get_or_insert(e), e, "the one evaluation");
+            let stored: std::collections::BTreeSet<i64> = store.impacts(e).await.unwrap().iter().map(|i| i.sample).collect();
+            let mut claimed = Vec::new();
+            while let Some(b) = store.claim_batch("w", 0.0, 1e12).await.unwrap() {
+                claimed.push(b);
+            }
+            // The new batches are exactly the missing samples, none twice, none stored.
+            let mut covered: Vec<i64> = claimed.iter().flat_map(|b| b.first_sample..b.end_sample).collect();
+            covered.sort_unstable();
+            let missing: Vec<i64> = (0..samples).filter(|i| !stored.contains(i)).collect();
+            assert_eq!(covered, missing, "round {k}, batches of {size}");
+            assert!(claimed.iter().all(|b| b.end_sample - b.first_sample <= size as i64));
+            // Commit some, out of order, then cancel (or, the last round, all of them).
+            claimed.reverse();
+            for b in claimed.iter().take(commits) {
+                let outcome = store.commit_batch(b, "w", &impacts(b), count).await.unwrap();
+                assert_ne!(outcome, Committed::Refused);
+            }
+            if commits < claimed.len() {
+                store.cancel_job(job).await.unwrap();
+            } else {
+                assert_eq!(store.job(job).await.unwrap().unwrap().state.as_str(), "done", "round {k}");
+            }
+        }
+        let e = evaluation.unwrap();
+        assert_eq!(store.evaluation(e).await.unwrap().unwrap().result_json.as_deref(), Some("{\"n\": 1000}"));
+        let all: Vec<i64> = store.impacts(e).await.unwrap().iter().map(|i| i.sample).collect();
+        assert_eq!(all, (0..samples).collect::<Vec<_>>());
+    }
+
+    /// A cancelled or failed job takes its open batches with it: after 20 cancelled jobs of 10 000
+    /// samples (200 batches each, some claimed, one committed) and a failed one, no open batch row
+    /// is left for a claim to scan, and the next job's first batch is the next claim. (Before, the
+    /// 4000 dead rows stayed, and a claim went from 0.1 ms to 10–20 ms after 20 such jobs.)
+    #[tokio::test]
+    async fn an_ended_job_leaves_no_open_batches() {
+        let store = crate::store::test_store("batches", "ended").await;
+        let open = || async {
+            sqlx::query_scalar::<_, i64>("SELECT COUNT(*) FROM job_batches WHERE committed_at IS NULL")
+                .fetch_one(&store.pool)
+                .await
+                .unwrap()
+        };
+        for k in 0..21 {
+            let key = format!("k{k}");
+            let job = match store.submit_evaluation(NewEvaluation { key: &key, request_json: "{}", samples: 10_000 }, 100).await.unwrap() {
+                Some(Submitted::Pending { job, .. }) => job.id,
+                other => panic!("{other:?}"),
+            };
+            let a = store.claim_batch("w", 0.0, 1e12).await.unwrap().unwrap();
+            let _b = store.claim_batch("w", 0.0, 1e12).await.unwrap().unwrap();
+            assert_eq!(store.commit_batch(&a, "w", &impacts(&a), count).await.unwrap(), Committed::Stored);
+            assert_eq!(open().await, 199, "job {k}: its own open batches, and none of the ended ones'");
+            if k < 20 {
+                store.cancel_job(job).await.unwrap();
+            } else {
+                store.fail_job(job, "a rocket that cannot fly").await.unwrap();
+            }
+            assert_eq!(open().await, 0, "job {k}");
+        }
+        let (_, next) = submit(&store, 100).await;
+        let claimed = store.claim_batch("w", 0.0, 1e12).await.unwrap().unwrap();
+        assert_eq!((claimed.job_id, claimed.first_sample), (next, 0));
     }
 
     /// A worker that gives its batch back at shutdown leaves it claimable at once, and the job

@@ -112,12 +112,29 @@ pub(crate) async fn insert_job(conn: &mut AnyConnection, evaluation: i64, sample
 
 /// [`Store::fail_job`] on `conn`.
 pub(crate) async fn fail_on(conn: &mut AnyConnection, id: i64, error: &str) -> Result<(), sqlx::Error> {
+    drop_open_batches(conn, id).await?;
     sqlx::query("UPDATE jobs SET state = 'failed', error = $1, finished_at = $3 WHERE id = $2 AND state IN ('queued', 'running')")
         .bind(error)
         .bind(id)
         .bind(super::now_iso())
-        .execute(conn)
+        .execute(&mut *conn)
         .await?;
+    Ok(())
+}
+
+/// Deletes the open batches of a job that is ending without them (failed, cancelled: the caller
+/// ends it next, in the same transaction): nobody will fly them, and every claim would scan them. A
+/// resubmission lays new ones over what is missing. Run before the job's row is updated, so that
+/// it locks the batch rows before the job's, in the order a batch's commit does: the other order
+/// deadlocked against a commit on PostgreSQL (40P01, seen in `tests/api/openapi.rs`'s cancel).
+async fn drop_open_batches(conn: &mut AnyConnection, job: i64) -> Result<(), sqlx::Error> {
+    sqlx::query(
+        "DELETE FROM job_batches WHERE job_id = $1 AND committed_at IS NULL
+           AND EXISTS (SELECT 1 FROM jobs WHERE id = $1 AND state IN ('queued', 'running'))",
+    )
+    .bind(job)
+    .execute(conn)
+    .await?;
     Ok(())
 }
 
@@ -128,10 +145,11 @@ pub(crate) async fn job_of_evaluation_on(conn: &mut AnyConnection, evaluation: i
 }
 
 impl Store {
-    /// Marks a queued or running job failed with `error`: its open batches are claimable no more.
+    /// Marks a queued or running job failed with `error`, its open batches deleted with it.
     pub async fn fail_job(&self, id: i64, error: &str) -> Result<(), sqlx::Error> {
-        let mut conn = self.pool.acquire().await?;
-        fail_on(&mut conn, id, error).await
+        let mut tx = self.begin_rows().await?;
+        fail_on(&mut tx, id, error).await?;
+        tx.commit().await
     }
 
     /// Cancels a queued or running job: the job as it is afterwards and whether this call cancelled
@@ -140,10 +158,14 @@ impl Store {
         let sql = sqlx::AssertSqlSafe(format!(
             "UPDATE jobs SET state = 'cancelled', finished_at = $2 WHERE id = $1 AND state IN ('queued', 'running') RETURNING {COLUMNS}"
         ));
-        if let Some(cancelled) = sqlx::query(sql).bind(id).bind(super::now_iso()).fetch_optional(&self.pool).await?.map(row).transpose()? {
-            return Ok(Some((cancelled, true)));
+        let mut tx = self.begin_rows().await?;
+        drop_open_batches(&mut tx, id).await?;
+        let cancelled = sqlx::query(sql).bind(id).bind(super::now_iso()).fetch_optional(&mut *tx).await?.map(row).transpose()?;
+        tx.commit().await?;
+        match cancelled {
+            Some(c) => Ok(Some((c, true))),
+            None => Ok(self.job(id).await?.map(|j| (j, false))),
         }
-        Ok(self.job(id).await?.map(|j| (j, false)))
     }
 
     pub async fn job(&self, id: i64) -> Result<Option<JobRow>, sqlx::Error> {

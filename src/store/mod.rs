@@ -40,8 +40,50 @@ pub enum Backend {
 
 /// Whether `db` (the `--db` argument) names a PostgreSQL database (`postgres://` or
 /// `postgresql://`) rather than a SQLite file.
+/// Whether `e` says the database is out of reach for now rather than that the statement is wrong:
+/// the connection broke or could not be had (I/O, TLS, the pool's acquire timeout, PostgreSQL's
+/// connection-exception class 08, an administrator's or a crash's shutdown 57P01–57P03, too many
+/// connections 53300), or a transaction lost a race it may retry (serialization failure 40001,
+/// deadlock 40P01; SQLite's busy and locked, 5 and 6, past the busy timeout). The same statement may
+/// succeed later; any other error will not.
+pub fn is_unavailable(e: &sqlx::Error) -> bool {
+    match e {
+        sqlx::Error::Io(_) | sqlx::Error::Tls(_) | sqlx::Error::PoolTimedOut | sqlx::Error::PoolClosed | sqlx::Error::WorkerCrashed => true,
+        sqlx::Error::Protocol(_) | sqlx::Error::BeginFailed => true,
+        sqlx::Error::Database(d) => d
+            .code()
+            .is_some_and(|c| c.starts_with("08") || ["57P01", "57P02", "57P03", "53300", "40001", "40P01", "5", "6"].contains(&c.as_ref())),
+        _ => false,
+    }
+}
+
 pub fn is_postgres_url(db: &str) -> bool {
     db.starts_with("postgres://") || db.starts_with("postgresql://")
+}
+
+/// The first of `migrator`'s migrations the database on `pool` has not applied (its version and
+/// description); all of them for a database no `serve` migrated, which has no table of migrations.
+async fn missing_migration(pool: &AnyPool, migrator: &sqlx::migrate::Migrator) -> Result<Option<(i64, String)>, sqlx::Error> {
+    let applied: Vec<i64> = match sqlx::query_scalar("SELECT version FROM _sqlx_migrations WHERE success").fetch_all(pool).await {
+        Ok(v) => v,
+        // PostgreSQL's undefined_table; SQLite says it in words.
+        Err(sqlx::Error::Database(d)) if d.code().as_deref() == Some("42P01") || d.message().contains("no such table") => Vec::new(),
+        Err(e) => return Err(e),
+    };
+    Ok(migrator.iter().find(|m| !applied.contains(&m.version)).map(|m| (m.version, m.description.to_string())))
+}
+
+/// Why [`Store::open_existing`] refused a database.
+#[derive(Debug, thiserror::Error)]
+pub enum OpenError {
+    #[error("no database at {0}: start `tolplan serve` on it, or run `tolplan migrate --db` on it, first")]
+    Missing(String),
+    #[error(
+        "the database at {db} lacks migration {version} ({description}): start this version's `tolplan serve` on it, or run `tolplan migrate --db` on it, first"
+    )]
+    NotMigrated { db: String, version: i64, description: String },
+    #[error(transparent)]
+    Database(#[from] sqlx::Error),
 }
 
 /// The database.
@@ -60,20 +102,65 @@ const WRITE_LOCK_KEY: i64 = 0x746f_6c70;
 
 impl Store {
     /// Opens the database `db` names and applies its backend's migrations: a `postgres://` URL, or
-    /// else a SQLite file (created, with its directory, when missing).
+    /// else a SQLite file (created, with its directory, when missing). For `serve` and
+    /// `tolplan migrate`, which own the schema.
     pub async fn open(db: &Path) -> Result<Self, sqlx::Error> {
         sqlx::any::install_default_drivers();
+        let store = match db.to_str().filter(|s| is_postgres_url(s)) {
+            Some(url) => Self::open_postgres(url, true).await?,
+            None => Self::open_sqlite(db, true).await?,
+        };
+        store.migrator().run(&store.pool).await?;
+        Ok(store)
+    }
+
+    /// Opens a database that `serve` or `tolplan migrate` made, creating and migrating nothing
+    /// (a worker's, so that a mistyped `--db` is an error, not a new empty database): refused when
+    /// it is missing or lacks one of this version's migrations.
+    pub async fn open_existing(db: &Path) -> Result<Self, OpenError> {
+        sqlx::any::install_default_drivers();
+        let shown = describe(db);
+        let not_migrated = |(version, description)| OpenError::NotMigrated { db: shown.clone(), version, description };
         match db.to_str().filter(|s| is_postgres_url(s)) {
-            Some(url) => Self::open_postgres(url).await,
-            None => Self::open_sqlite(db).await,
+            Some(url) => {
+                use sqlx::migrate::MigrateDatabase;
+                if !Any::database_exists(url).await? {
+                    return Err(OpenError::Missing(shown));
+                }
+                let store = Self::open_postgres(url, false).await?;
+                match missing_migration(&store.pool, &sqlx::migrate!("./migrations/postgres")).await? {
+                    Some(m) => Err(not_migrated(m)),
+                    None => Ok(store),
+                }
+            }
+            None if !db.is_file() => Err(OpenError::Missing(shown)),
+            None => {
+                // Checked read-only first: opening it as the store does sets WAL, which writes.
+                let options = SqliteConnectOptions::from_str("sqlite://")?.filename(db).read_only(true);
+                let reader = AnyPoolOptions::new().max_connections(1).connect(options.to_url_lossy().as_str()).await?;
+                let missing = missing_migration(&reader, &sqlx::migrate!("./migrations/sqlite")).await;
+                reader.close().await;
+                match missing? {
+                    Some(m) => Err(not_migrated(m)),
+                    None => Ok(Self::open_sqlite(db, false).await?),
+                }
+            }
         }
     }
 
-    async fn open_sqlite(path: &Path) -> Result<Self, sqlx::Error> {
-        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+    /// The migrations of this store's backend (applied by [`Store::open`]).
+    fn migrator(&self) -> sqlx::migrate::Migrator {
+        match self.backend {
+            Backend::Sqlite => sqlx::migrate!("./migrations/sqlite"),
+            Backend::Postgres => sqlx::migrate!("./migrations/postgres"),
+        }
+    }
+
+    async fn open_sqlite(path: &Path, create: bool) -> Result<Self, sqlx::Error> {
+        if let Some(dir) = path.parent().filter(|d| create && !d.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir).map_err(sqlx::Error::Io)?;
         }
-        let options = SqliteConnectOptions::from_str("sqlite://")?.filename(path).create_if_missing(true);
+        let options = SqliteConnectOptions::from_str("sqlite://")?.filename(path).create_if_missing(create);
         // Any connects from a URL, and a SQLite URL carries only the file and its open mode: the
         // driver's defaults give foreign keys on and a 5 s busy timeout, and each connection sets
         // WAL and NORMAL itself (WAL is kept by the file; NORMAL is per connection). Without this a
@@ -96,14 +183,14 @@ impl Store {
             })
             .connect_with(any)
             .await?;
-        sqlx::migrate!("./migrations/sqlite").run(&pool).await?;
         Ok(Self { pool, backend: Backend::Sqlite, batch_samples: batches::DEFAULT_BATCH_SAMPLES })
     }
 
-    /// A PostgreSQL database, created when missing (as a SQLite file is), on the server the URL names.
-    async fn open_postgres(url: &str) -> Result<Self, sqlx::Error> {
+    /// A PostgreSQL database on the server the URL names, created when missing if `create` (as a
+    /// SQLite file is).
+    async fn open_postgres(url: &str, create: bool) -> Result<Self, sqlx::Error> {
         use sqlx::migrate::MigrateDatabase;
-        if !Any::database_exists(url).await? {
+        if create && !Any::database_exists(url).await? {
             // Two processes starting at once may both find it missing: the loser's "already exists"
             // is no error, as long as the database is there afterwards.
             if let Err(e) = Any::create_database(url).await
@@ -113,7 +200,6 @@ impl Store {
             }
         }
         let pool = AnyPoolOptions::new().max_connections(16).acquire_timeout(Duration::from_secs(10)).connect(url).await?;
-        sqlx::migrate!("./migrations/postgres").run(&pool).await?;
         Ok(Self { pool, backend: Backend::Postgres, batch_samples: batches::DEFAULT_BATCH_SAMPLES })
     }
 

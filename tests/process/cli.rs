@@ -297,6 +297,53 @@ fn worker_refuses_a_bad_flag_with_one_line_naming_it() {
     }
 }
 
+/// A worker creates and migrates nothing: pointed at a missing database (a mistyped `--db`) or at
+/// one no `serve` migrated, it exits 1 with one line saying so, and leaves no file behind; after
+/// `tolplan migrate`, it starts.
+#[test]
+fn worker_refuses_a_missing_or_unmigrated_database() {
+    let dir = std::env::temp_dir().join(format!("tolplan-cli-worker-db-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let worker = |db: &std::path::Path| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_tolplan")).args(["worker", "--db", db.to_str().unwrap()]).output().unwrap()
+    };
+    let missing = dir.join("typo.db");
+    let empty = dir.join("empty.db");
+    std::fs::write(&empty, b"").unwrap();
+    for (db, says) in [(&missing, "no database at"), (&empty, "lacks migration 1")] {
+        let out = worker(db);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{}: {err}", db.display());
+        assert_eq!(err.trim_end().lines().count(), 1, "one line: {err:?}");
+        assert!(err.contains(says) && err.contains("tolplan migrate"), "{err}");
+    }
+    assert!(!missing.exists(), "the worker made the database it was pointed at");
+    assert_eq!(std::fs::metadata(&empty).unwrap().len(), 0, "the worker wrote to the empty file");
+    // Migrated, the same database is taken: the worker says it works (and is stopped).
+    let out = tolplan(&["migrate", "--db", missing.to_str().unwrap()]);
+    assert!(out.status.success() && String::from_utf8_lossy(&out.stdout).contains("is migrated"), "{out:?}");
+    let (mut child, line) = spawn_worker_line(&missing);
+    assert!(line.starts_with("working on"), "{line}");
+    child.kill().unwrap();
+    let _ = child.wait();
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// `tolplan worker --db db`, and the first line it prints.
+fn spawn_worker_line(db: &std::path::Path) -> (std::process::Child, String) {
+    use std::io::BufRead;
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_tolplan"))
+        .args(["worker", "--db", db.to_str().unwrap()])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let mut line = String::new();
+    std::io::BufReader::new(child.stdout.take().unwrap()).read_line(&mut line).unwrap();
+    (child, line)
+}
+
 /// `paper --design` flies the nine cases on a design file (the calibration table's alternatives
 /// were flown so): the reference design as `tolplan design` prints it gives the same summary, bit
 /// for bit, as the built-in rocket; a design whose changed grain moves the cases gives another;
