@@ -89,6 +89,7 @@ paths:
               schema: { $ref: "#/components/schemas/RocketList" }
         "400": { $ref: "#/components/responses/BadRequest" }
         "401": { $ref: "#/components/responses/Unauthorized" }
+        "503": { $ref: "#/components/responses/Unavailable" }
     post:
       operationId: createRocket
       tags: [rockets]
@@ -114,6 +115,7 @@ paths:
               schema: { $ref: "#/components/schemas/Rocket" }
         "400": { $ref: "#/components/responses/BadRequest" }
         "401": { $ref: "#/components/responses/Unauthorized" }
+        "503": { $ref: "#/components/responses/Unavailable" }
         "413": { $ref: "#/components/responses/PayloadTooLarge" }
         "422": { $ref: "#/components/responses/Invalid" }
   /api/rockets/reference:
@@ -129,6 +131,7 @@ paths:
               example: {"design": {"aerodynamics": {"cl_delta_per_rad": [5.0, 5.0], "clp": [-9.0, -9.0], "cm_alpha_dot": [0.0, 0.0], "cm_alpha_per_rad": [-30.0, -30.0], "cmq": [-1100.0, -1100.0], "cn_alpha_per_rad": [6.0, 6.0], "cn_delta_warhead_per_rad": [2.0, 2.0], "drag_form_factor": 1.444077, "drag_law": {"cx": [0.157, 0.157], "mach": [0.0, 0.4], "name": "1943 law (cx43)"}, "fin_cant_deg": 1.0, "mach": [0.0, 0.8], "moment_reference_station_m": 1.34, "warhead_force_station_m": 0.17}, "characteristics": [{"kind": "part_tilt", "label": "Warhead: explosive against the warhead's outer surface (δ_H)", "lsl": -0.5, "name": "warhead", "parts": ["explosive"], "pivot_station_m": 0.7, "unit": "deg", "usl": 0.5}, {"kind": "part_tilt", "label": "Warhead against the engine chamber (δ_HC)", "lsl": -0.33, "name": "warhead_chamber", "nose_force": true, "parts": ["nose_and_fuze", "warhead_case"], "pivot_station_m": 0.7, "unit": "deg", "usl": 0.33}], "launcher": {"groove_lead_m": 16.56, "tube_travel_m": 3.0}, "length_m": 2.87, "motor": {"burn_time_s": 1.88, "nozzle_exit_radius_m": 0.04, "nozzle_station_m": 2.78, "specific_impulse_m_s": 1982.828, "thrust_profile": {"relative_thrust": [0.0, 1.0], "time_fraction": [0.0, 0.026595744680851068]}}, "name": "122 mm reference rocket (Trzun, Vrdoljak & Cajner)", "parts": [{"mass_kg": 3.0, "name": "nose_and_fuze", "role": "warhead", "solid": {"aft_inner_radius_m": 0.045, "aft_radius_m": 0.061, "front_inner_radius_m": 0.0, "front_radius_m": 0.008, "kind": "cone", "length_m": 0.25}, "station_m": 0.0}, {"mass_kg": 9.0, "name": "warhead_case", "role": "warhead", "solid": {"inner_radius_m": 0.042, "kind": "cylinder", "length_m": 0.45, "outer_radius_m": 0.061}, "station_m": 0.25}], "reference_diameter_m": 0.122}, "id": null, "mass_properties": {"cg_from_nose_m": 1.3496861750974813, "ix_kg_m2": 0.15016350555308505, "iy_kg_m2": 41.5378558806034, "iz_kg_m2": 41.5378558806034, "mass_kg": 66.6}, "name": "122 mm reference rocket (Trzun, Vrdoljak & Cajner)"}
               schema: { $ref: "#/components/schemas/Rocket" }
         "401": { $ref: "#/components/responses/Unauthorized" }
+        "503": { $ref: "#/components/responses/Unavailable" }
   /api/rockets/{id}:
     parameters:
       - $ref: "#/components/parameters/Id"
@@ -145,6 +148,7 @@ paths:
               schema: { $ref: "#/components/schemas/Rocket" }
         "400": { $ref: "#/components/responses/BadRequest" }
         "401": { $ref: "#/components/responses/Unauthorized" }
+        "503": { $ref: "#/components/responses/Unavailable" }
         "404": { $ref: "#/components/responses/NotFound" }
   /api/cost-tables:
     get:
@@ -170,6 +174,7 @@ paths:
                     items: { $ref: "#/components/schemas/CostTableVersion" }
         "400": { $ref: "#/components/responses/BadRequest" }
         "401": { $ref: "#/components/responses/Unauthorized" }
+        "503": { $ref: "#/components/responses/Unavailable" }
     post:
       operationId: createCostTable
       tags: [cost tables]
@@ -203,6 +208,7 @@ paths:
               schema: { $ref: "#/components/schemas/CostTableVersion" }
         "400": { $ref: "#/components/responses/BadRequest" }
         "401": { $ref: "#/components/responses/Unauthorized" }
+        "503": { $ref: "#/components/responses/Unavailable" }
         "413": { $ref: "#/components/responses/PayloadTooLarge" }
         "422": { $ref: "#/components/responses/Invalid" }
   /api/cost-tables/{id}:
@@ -225,6 +231,7 @@ paths:
               schema: { type: string }
         "400": { $ref: "#/components/responses/BadRequest" }
         "401": { $ref: "#/components/responses/Unauthorized" }
+        "503": { $ref: "#/components/responses/Unavailable" }
         "404": { $ref: "#/components/responses/NotFound" }
     put:
       operationId: updateCostTable
@@ -274,6 +281,7 @@ paths:
                         items: { type: integer, format: int64 }
         "400": { $ref: "#/components/responses/BadRequest" }
         "401": { $ref: "#/components/responses/Unauthorized" }
+        "503": { $ref: "#/components/responses/Unavailable" }
         "404": { $ref: "#/components/responses/NotFound" }
         "412":
           description: If-Match names a version that is no longer the latest; nothing was written.
@@ -304,6 +312,7 @@ paths:
                     items: { $ref: "#/components/schemas/CostTableVersion" }
         "400": { $ref: "#/components/responses/BadRequest" }
         "401": { $ref: "#/components/responses/Unauthorized" }
+        "503": { $ref: "#/components/responses/Unavailable" }
         "404": { $ref: "#/components/responses/NotFound" }
   /api/cost-tables/{id}/tradeoff:
     parameters:
@@ -343,6 +352,7 @@ paths:
                       - { type: array, items: { $ref: "#/components/schemas/NamedMix" } }
         "400": { $ref: "#/components/responses/BadRequest" }
         "401": { $ref: "#/components/responses/Unauthorized" }
+        "503": { $ref: "#/components/responses/Unavailable" }
         "404": { $ref: "#/components/responses/NotFound" }
         "409":
           description: The surface is still being computed.
@@ -374,6 +384,7 @@ paths:
                     items: { $ref: "#/components/schemas/Evaluation" }
         "400": { $ref: "#/components/responses/BadRequest" }
         "401": { $ref: "#/components/responses/Unauthorized" }
+        "503": { $ref: "#/components/responses/Unavailable" }
     post:
       operationId: createEvaluation
       tags: [evaluations]
@@ -402,6 +413,7 @@ paths:
               schema: { $ref: "#/components/schemas/Accepted" }
         "400": { $ref: "#/components/responses/BadRequest" }
         "401": { $ref: "#/components/responses/Unauthorized" }
+        "503": { $ref: "#/components/responses/Unavailable" }
         "413": { $ref: "#/components/responses/PayloadTooLarge" }
         "422": { $ref: "#/components/responses/Invalid" }
         "429":
@@ -442,6 +454,7 @@ paths:
             ETag: { description: "The answer's tag.", schema: { type: string } }
         "400": { $ref: "#/components/responses/BadRequest" }
         "401": { $ref: "#/components/responses/Unauthorized" }
+        "503": { $ref: "#/components/responses/Unavailable" }
         "404": { $ref: "#/components/responses/NotFound" }
   /api/surfaces:
     get:
@@ -467,6 +480,7 @@ paths:
                     items: { $ref: "#/components/schemas/Surface" }
         "400": { $ref: "#/components/responses/BadRequest" }
         "401": { $ref: "#/components/responses/Unauthorized" }
+        "503": { $ref: "#/components/responses/Unavailable" }
     post:
       operationId: createSurface
       tags: [surfaces]
@@ -500,6 +514,7 @@ paths:
               schema: { $ref: "#/components/schemas/Surface" }
         "400": { $ref: "#/components/responses/BadRequest" }
         "401": { $ref: "#/components/responses/Unauthorized" }
+        "503": { $ref: "#/components/responses/Unavailable" }
         "413": { $ref: "#/components/responses/PayloadTooLarge" }
         "422": { $ref: "#/components/responses/Invalid" }
         "429":
@@ -527,6 +542,7 @@ paths:
               schema: { $ref: "#/components/schemas/Surface" }
         "400": { $ref: "#/components/responses/BadRequest" }
         "401": { $ref: "#/components/responses/Unauthorized" }
+        "503": { $ref: "#/components/responses/Unavailable" }
         "404": { $ref: "#/components/responses/NotFound" }
   /api/surfaces/{id}/contributions:
     parameters:
@@ -564,6 +580,7 @@ paths:
                   contributions: { type: array, items: { $ref: "#/components/schemas/Contribution" } }
         "400": { $ref: "#/components/responses/BadRequest" }
         "401": { $ref: "#/components/responses/Unauthorized" }
+        "503": { $ref: "#/components/responses/Unavailable" }
         "404": { $ref: "#/components/responses/NotFound" }
         "409":
           description: The surface is still being computed.
@@ -617,6 +634,7 @@ paths:
                                 area_m2: { type: number }
         "400": { $ref: "#/components/responses/BadRequest" }
         "401": { $ref: "#/components/responses/Unauthorized" }
+        "503": { $ref: "#/components/responses/Unavailable" }
     post:
       operationId: createOptimisation
       tags: [optimisations]
@@ -658,6 +676,7 @@ paths:
               schema: { $ref: "#/components/schemas/Goal" }
         "400": { $ref: "#/components/responses/BadRequest" }
         "401": { $ref: "#/components/responses/Unauthorized" }
+        "503": { $ref: "#/components/responses/Unavailable" }
         "413": { $ref: "#/components/responses/PayloadTooLarge" }
         "422": { $ref: "#/components/responses/Invalid" }
         "429":
@@ -685,6 +704,7 @@ paths:
               schema: { $ref: "#/components/schemas/Goal" }
         "400": { $ref: "#/components/responses/BadRequest" }
         "401": { $ref: "#/components/responses/Unauthorized" }
+        "503": { $ref: "#/components/responses/Unavailable" }
         "404": { $ref: "#/components/responses/NotFound" }
   /api/optimisations/{id}/history:
     parameters:
@@ -709,6 +729,7 @@ paths:
                     items: { $ref: "#/components/schemas/SolutionVersion" }
         "400": { $ref: "#/components/responses/BadRequest" }
         "401": { $ref: "#/components/responses/Unauthorized" }
+        "503": { $ref: "#/components/responses/Unavailable" }
         "404": { $ref: "#/components/responses/NotFound" }
   /api/jobs:
     get:
@@ -735,6 +756,7 @@ paths:
                     items: { $ref: "#/components/schemas/Job" }
         "400": { $ref: "#/components/responses/BadRequest" }
         "401": { $ref: "#/components/responses/Unauthorized" }
+        "503": { $ref: "#/components/responses/Unavailable" }
   /api/jobs/{id}:
     parameters:
       - $ref: "#/components/parameters/Id"
@@ -751,6 +773,7 @@ paths:
               schema: { $ref: "#/components/schemas/Job" }
         "400": { $ref: "#/components/responses/BadRequest" }
         "401": { $ref: "#/components/responses/Unauthorized" }
+        "503": { $ref: "#/components/responses/Unavailable" }
         "404": { $ref: "#/components/responses/NotFound" }
   /api/jobs/{id}/cancel:
     parameters:
@@ -768,6 +791,7 @@ paths:
               schema: { $ref: "#/components/schemas/Job" }
         "400": { $ref: "#/components/responses/BadRequest" }
         "401": { $ref: "#/components/responses/Unauthorized" }
+        "503": { $ref: "#/components/responses/Unavailable" }
         "404": { $ref: "#/components/responses/NotFound" }
         "409":
           description: The job has already ended.
@@ -800,6 +824,7 @@ paths:
                     contentSchema: { $ref: "#/components/schemas/Job" }
         "400": { $ref: "#/components/responses/BadRequest" }
         "401": { $ref: "#/components/responses/Unauthorized" }
+        "503": { $ref: "#/components/responses/Unavailable" }
         "404": { $ref: "#/components/responses/NotFound" }
 components:
   securitySchemes:
@@ -858,6 +883,18 @@ components:
           schema: { $ref: "#/components/schemas/Problem" }
     PayloadTooLarge:
       description: The body is over 1 MiB.
+      content:
+        application/problem+json:
+          schema: { $ref: "#/components/schemas/Problem" }
+    Unavailable:
+      description: >
+        The database is out of reach for now (stopped, restarting, or with no connection to spare):
+        answered within the server's `--db-timeout-s` (2 s by default), code `unavailable`. Nothing
+        was stored; retry after the given seconds.
+      headers:
+        Retry-After:
+          description: Seconds to wait.
+          schema: { type: integer }
       content:
         application/problem+json:
           schema: { $ref: "#/components/schemas/Problem" }

@@ -24,7 +24,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let runtime = tokio::runtime::Runtime::new().map_err(|e| CliError::Failed(format!("cannot start the runtime: {e}")))?;
     let resolved = runtime.block_on(async {
         // The server's database as it is: nothing is created or migrated here.
-        let store = Store::open_existing(&args.db).await.map_err(|e| match e {
+        let store = Store::open_existing(&args.db, tolplan::store::DEFAULT_DB_TIMEOUT).await.map_err(|e| match e {
             tolplan::store::OpenError::Database(e) => CliError::Failed(format!("cannot open {}: {e}", tolplan::store::describe(&args.db))),
             refused => CliError::Failed(format!("{refused} (give --db, the database `serve` uses)")),
         })?;

@@ -56,6 +56,10 @@ pub struct Args {
     /// (0 to 300).
     #[arg(long, value_name = "S", default_value_t = listener::DEFAULT_SHUTDOWN_GRACE_S, allow_negative_numbers = true)]
     shutdown_grace_s: f64,
+    /// Longest wait for a database connection, s (0.1 to 60): past it, a request that needs the
+    /// database answers 503 with Retry-After, and a worker waits and retries.
+    #[arg(long, value_name = "S", default_value_t = tolplan::store::DEFAULT_DB_TIMEOUT.as_secs_f64(), allow_negative_numbers = true)]
+    db_timeout_s: f64,
 }
 
 pub fn run(args: &Args) -> Result<(), CliError> {
@@ -75,6 +79,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         max_connections: args.max_connections,
         header_timeout_s: args.header_timeout_s,
         shutdown_grace_s: args.shutdown_grace_s,
+        db_timeout_s: args.db_timeout_s,
         surface_scale: 1.0,
     };
     // Refused here, before the log starts, so that a bad flag is one line on stderr.

@@ -1,7 +1,7 @@
 //! `tolplan worker`: runs jobs and nothing else, on any machine that reaches the database, beside
 //! a `tolplan serve --workers 0` that answers HTTP. Each worker claims one batch of a job at a time
-//! (on PostgreSQL with `FOR UPDATE SKIP LOCKED`, so two processes never take the same one), so
-//! every worker joins the oldest job; it commits the batch with the job's progress, and gives the
+//! (on PostgreSQL with `FOR UPDATE SKIP LOCKED`, so two processes never take the same one), from
+//! the running jobs in turns; it commits the batch with the job's progress, and gives the
 //! batch back at SIGTERM; a worker killed outright loses that batch to another after the lease.
 //! Whichever worker commits a job's last batch stores its result. The server's job views and event
 //! streams read the progress from the rows, and its duty pass (every 2 s at the latest) solves the
@@ -31,15 +31,20 @@ pub struct Args {
     /// (1 to 3600); as the server's `--lease-s`.
     #[arg(long, default_value_t = worker::DEFAULT_LEASE_S, allow_negative_numbers = true)]
     lease_s: f64,
+    /// Longest wait for a database connection, s (0.1 to 60), as the server's `--db-timeout-s`:
+    /// past it the worker waits and retries (a job never fails for it).
+    #[arg(long, value_name = "S", default_value_t = tolplan::store::DEFAULT_DB_TIMEOUT.as_secs_f64(), allow_negative_numbers = true)]
+    db_timeout_s: f64,
 }
 
 pub fn run(args: &Args) -> Result<(), CliError> {
-    use tolplan::service::config::{MAX_LEASE_S, MAX_WORKERS, MIN_LEASE_S, check_count, check_seconds};
+    use tolplan::service::config::{DB_TIMEOUT_RANGE_S, MAX_LEASE_S, MAX_WORKERS, MIN_LEASE_S, check_count, check_seconds};
     check_count("--workers", args.workers, (1, MAX_WORKERS))?;
     if let Some(n) = args.threads {
         check_count("--threads", n, (1, 1024))?;
     }
     check_seconds("--lease-s", args.lease_s, (MIN_LEASE_S, MAX_LEASE_S))?;
+    check_seconds("--db-timeout-s", args.db_timeout_s, DB_TIMEOUT_RANGE_S)?;
     super::init_log();
     if let Some(n) = args.threads {
         rayon::ThreadPoolBuilder::new().num_threads(n).build_global().map_err(|e| CliError::Failed(format!("--threads: {e}")))?;
@@ -48,12 +53,13 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     runtime.block_on(async {
         // (The queue limit is the server's business: a worker submits nothing.)
         // It neither creates nor migrates: a mistyped --db is an error, not a new empty database.
-        let planner = Planner::open_existing(&args.db, 100).await.map_err(|e| match e {
-            tolplan::store::OpenError::Database(e) => {
-                CliError::Failed(format!("cannot open the database {}: {e}", Planner::describe_db(&args.db)))
-            }
-            refused => CliError::Failed(refused.to_string()),
-        })?;
+        let planner =
+            Planner::open_existing(&args.db, 100, std::time::Duration::from_secs_f64(args.db_timeout_s)).await.map_err(|e| match e {
+                tolplan::store::OpenError::Database(e) => {
+                    CliError::Failed(format!("cannot open the database {}: {e}", Planner::describe_db(&args.db)))
+                }
+                refused => CliError::Failed(refused.to_string()),
+            })?;
         let shutdown = CancellationToken::new();
         let workers: Vec<_> = (0..args.workers)
             .map(|k| tokio::spawn(worker::worker(planner.clone(), worker::worker_name(k), args.lease_s, shutdown.clone())))

@@ -53,6 +53,12 @@ pub fn from_csv(text: &str, currency: Option<&str>) -> Result<CostTable, Validat
         if row.iter().all(str::is_empty) {
             continue;
         }
+        // A NUL or another control character is no part of a name, a level or a number: it would be
+        // stored and shown as it is.
+        if let Some(col) = row.iter().position(|cell| cell.chars().any(char::is_control)) {
+            let name = header.get(col).map_or("a cell", String::as_str);
+            return invalid(format!("line {line}, {name}"), "must not hold control characters (NUL, tabs, line breaks inside a cell)");
+        }
         let field = |col: usize| row.get(col).unwrap_or("");
         let number = |col: usize, name: &str| -> Result<f64, ValidationError> {
             let s = field(col);
@@ -144,6 +150,19 @@ mod tests {
         nozzle,LQ,0.8335,40,\n\
         warhead,LQ,0.8335,10,\n\
         nozzle,SQ,1.165,95,1.0\n";
+
+    #[test]
+    fn a_control_character_in_a_cell_is_refused_with_its_line_and_column() {
+        for (text, field) in [
+            ("characteristic,level,cp,cost\nnoz\0zle,LQ,0.8335,40\n", "line 2, characteristic"),
+            ("characteristic,level,cp,cost\nnozzle,L\u{7}Q,0.8335,40\n", "line 2, level"),
+            ("characteristic,level,cp,cost\nnozzle,LQ,0.8335,40\nnozzle,\"S\nQ\",1.165,95\n", "line 3, level"),
+        ] {
+            let e = from_csv(text, Some("EUR")).unwrap_err();
+            assert_eq!(e.field, field, "{text:?}: {e}");
+            assert!(e.rule.contains("control characters"), "{e}");
+        }
+    }
 
     #[test]
     fn round_trips_through_csv() {

@@ -71,10 +71,19 @@ impl Planner {
         Ok(Self::new(Store::open(db).await?, max_queue))
     }
 
+    /// As [`Planner::open`], waiting at most `timeout` for a database connection.
+    pub async fn open_with(db: &std::path::Path, max_queue: usize, timeout: std::time::Duration) -> Result<Self, sqlx::Error> {
+        Ok(Self::new(Store::open_with(db, timeout).await?, max_queue))
+    }
+
     /// A planner on a database `serve` or `tolplan migrate` made: nothing is created or migrated
     /// (see [`Store::open_existing`]).
-    pub async fn open_existing(db: &std::path::Path, max_queue: usize) -> Result<Self, crate::store::OpenError> {
-        Ok(Self::new(Store::open_existing(db).await?, max_queue))
+    pub async fn open_existing(
+        db: &std::path::Path,
+        max_queue: usize,
+        timeout: std::time::Duration,
+    ) -> Result<Self, crate::store::OpenError> {
+        Ok(Self::new(Store::open_existing(db, timeout).await?, max_queue))
     }
 
     /// `db` as a log or an error may show it: a PostgreSQL URL without its password.

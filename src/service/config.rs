@@ -14,6 +14,12 @@ pub const MAX_BATCH_SAMPLES: usize = 100_000;
 /// the lease (at most every 2 s); a lease shorter than the time between two renewals lets the other
 /// workers take batches over and over (zero or a negative lease, when a lease was the job's: one
 /// job claimed 53–61 times by two workers). 1 s leaves a wide margin for a loaded machine.
+/// The shortest token a service bound beyond loopback takes (a one-character token was accepted).
+pub const MIN_OPEN_TOKEN_CHARS: usize = 16;
+
+/// What `--db-timeout-s` may be, s: long enough for a connection to be made, short enough that a
+/// client is answered before it gives up.
+pub const DB_TIMEOUT_RANGE_S: (f64, f64) = (0.1, 60.0);
 pub const MIN_LEASE_S: f64 = 1.0;
 /// Longest job lease, s: a killed worker's job waits this long before it resumes, and a live worker
 /// needs no more than the shortest, so an hour is already generous (NaN or infinity: for ever).
@@ -64,10 +70,20 @@ impl ServeConfig {
         }
         check_seconds("--header-timeout-s", self.header_timeout_s, HEADER_TIMEOUT_RANGE_S)?;
         check_seconds("--shutdown-grace-s", self.shutdown_grace_s, (0.0, MAX_SHUTDOWN_GRACE_S))?;
+        check_seconds("--db-timeout-s", self.db_timeout_s, DB_TIMEOUT_RANGE_S)?;
         if let Some(token) = &self.token
             && (token.is_empty() || !token.bytes().all(|b| b.is_ascii_graphic()))
         {
             return invalid("--api-token", "must be printable ASCII without spaces (it is sent in the Authorization header)");
+        }
+        if let Some(token) = self.token.as_ref().filter(|t| !self.bind.ip().is_loopback() && t.len() < MIN_OPEN_TOKEN_CHARS) {
+            return invalid(
+                "--api-token",
+                format!(
+                    "must be at least {MIN_OPEN_TOKEN_CHARS} characters when the service listens beyond loopback (got {}): a short one is guessed",
+                    token.len()
+                ),
+            );
         }
         if let Some(bad) = self.cors_origins.iter().find(|o| !is_origin(o)) {
             return invalid(

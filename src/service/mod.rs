@@ -137,6 +137,9 @@ pub struct ServeConfig {
     pub header_timeout_s: f64,
     /// Longest wait for open connections at shutdown, s ([`listener::DEFAULT_SHUTDOWN_GRACE_S`]).
     pub shutdown_grace_s: f64,
+    /// Longest wait for a database connection, s: past it a request answers 503 with
+    /// `Retry-After` ([`crate::store::DEFAULT_DB_TIMEOUT`]).
+    pub db_timeout_s: f64,
     /// A test hook, 1 in service: every surface's variances are multiplied by it
     /// ([`Planner::with_surface_scale`]).
     pub surface_scale: f64,
@@ -168,6 +171,14 @@ pub async fn serve(config: ServeConfig, on_listening: impl FnOnce(SocketAddr)) -
     if !config.bind.ip().is_loopback() && config.token.is_none() {
         return Err(ServeError::OpenBind(config.bind));
     }
+    // The database and the address first: a start that fails prints its one error line and nothing
+    // before it.
+    let planner = Planner::open_with(&config.db, config.max_queue, Duration::from_secs_f64(config.db_timeout_s))
+        .await
+        .map_err(|source| ServeError::Database { db: Planner::describe_db(&config.db), source })?
+        .with_surface_scale(config.surface_scale)
+        .with_batch_samples(config.batch_samples);
+    let listener = listener::bind(config.bind).map_err(|source| ServeError::Listen { addr: config.bind, source })?;
     if let Some(dir) = config.static_dir.as_ref().filter(|d| !d.is_dir()) {
         tracing::warn!(static_dir = %dir.display(), "the static directory is missing: / will answer 404");
     }
@@ -191,11 +202,6 @@ pub async fn serve(config: ServeConfig, on_listening: impl FnOnce(SocketAddr)) -
         header_timeout_s = config.header_timeout_s,
         "connection limits"
     );
-    let planner = Planner::open(&config.db, config.max_queue)
-        .await
-        .map_err(|source| ServeError::Database { db: Planner::describe_db(&config.db), source })?
-        .with_surface_scale(config.surface_scale)
-        .with_batch_samples(config.batch_samples);
     let shutdown = CancellationToken::new();
     let workers: Vec<_> = (0..config.workers)
         .map(|k| tokio::spawn(worker::worker(planner.clone(), worker::worker_name(k), config.lease_s, shutdown.clone())))
@@ -206,7 +212,6 @@ pub async fn serve(config: ServeConfig, on_listening: impl FnOnce(SocketAddr)) -
         config.nightly_at.map(|at| tokio::spawn(nightly::run(planner.clone(), at, Arc::new(nightly::SystemClock), shutdown.clone())));
     let state = AppState { planner, answers: Arc::default(), token: config.token.map(Arc::new) };
     let router = app(state, config.static_dir.clone(), &config.cors_origins);
-    let listener = listener::bind(config.bind).map_err(|source| ServeError::Listen { addr: config.bind, source })?;
     let addr = listener.local_addr().map_err(ServeError::Server)?;
     on_listening(addr);
     let stop = shutdown.clone();

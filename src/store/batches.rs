@@ -126,14 +126,22 @@ fn missing(samples: i64, stored: &[(i64, i64)]) -> Vec<(i64, i64)> {
 }
 
 impl Store {
-    /// Claims the first claimable batch for `owner` until `lease_until_s`: an open batch of a queued or
-    /// running job, unleased or with a lease that ran out before `now_s`, oldest job first (so that
-    /// every worker joins the oldest job). The job becomes running; its `attempts` is the most claims
-    /// of any of its batches.
+    /// Claims a claimable batch for `owner` until `lease_until_s`: an open batch of a queued or
+    /// running job, unleased or with a lease that ran out before `now_s`, the first one of the job
+    /// whose last claim is oldest (a job never claimed first, then the oldest job), so that the
+    /// running jobs take the workers in turn and a short job is not stuck behind a long one. The job
+    /// becomes running, its last claim is `now_s`, and its `attempts` is the most claims of any of its
+    /// batches.
+    ///
+    /// The job is chosen first, among the few queued or running ones, and then its first claimable
+    /// batch through the index of open batches (`job_batches_open`): no claim sorts every open batch.
     ///
     /// On PostgreSQL the select takes the batch row's lock and skips rows other claims hold
     /// (`FOR UPDATE … SKIP LOCKED`): under READ COMMITTED two concurrent claims could otherwise pick
     /// the same batch, and the second update, re-checking only the id, would take it from the first.
+    /// Two claims at once choose the same job and get two of its batches; when the other holds its
+    /// last claimable one, the claim takes any other claimable batch instead (oldest job first), so
+    /// that no claim comes back empty while a batch is left.
     pub async fn claim_batch(&self, owner: &str, now_s: f64, lease_until_s: f64) -> Result<Option<BatchRow>, sqlx::Error> {
         let lock = match self.backend {
             // One writer at a time: the claim's select and update cannot interleave with another's.
@@ -141,17 +149,40 @@ impl Store {
             Backend::Postgres => "FOR UPDATE OF b SKIP LOCKED",
         };
         let mut tx = self.begin_rows().await?;
-        let sql = sqlx::AssertSqlSafe(format!(
-            "UPDATE job_batches SET lease_owner = $1, lease_expires_at = $2, attempts = attempts + 1
-             WHERE id = (
-                 SELECT b.id FROM job_batches b JOIN jobs j ON j.id = b.job_id
-                 WHERE b.committed_at IS NULL AND j.state IN ('queued', 'running')
-                   AND (b.lease_owner IS NULL OR b.lease_expires_at < $3)
-                 ORDER BY b.job_id, b.first_sample LIMIT 1 {lock}
+        // The job whose last claim is oldest, then its first claimable batch.
+        let fair = format!(
+            "SELECT b.id FROM job_batches b
+             WHERE b.job_id = (
+                 SELECT j.id FROM jobs j
+                 WHERE j.state IN ('queued', 'running') AND EXISTS (
+                     SELECT 1 FROM job_batches c
+                     WHERE c.job_id = j.id AND c.committed_at IS NULL AND (c.lease_owner IS NULL OR c.lease_expires_at < $3)
+                 )
+                 ORDER BY COALESCE(j.last_claim_s, -1), j.id LIMIT 1
              )
-             RETURNING id, job_id, first_sample, end_sample, attempts"
-        ));
-        let Some(claimed) = sqlx::query(sql).bind(owner).bind(lease_until_s).bind(now_s).fetch_optional(&mut *tx).await? else {
+               AND b.committed_at IS NULL AND (b.lease_owner IS NULL OR b.lease_expires_at < $3)
+             ORDER BY b.first_sample LIMIT 1 {lock}"
+        );
+        // Any claimable batch: on PostgreSQL, when a concurrent claim holds the fair job's last one.
+        let any = format!(
+            "SELECT b.id FROM job_batches b JOIN jobs j ON j.id = b.job_id
+             WHERE b.committed_at IS NULL AND j.state IN ('queued', 'running')
+               AND (b.lease_owner IS NULL OR b.lease_expires_at < $3)
+             ORDER BY b.job_id, b.first_sample LIMIT 1 {lock}"
+        );
+        let mut claimed = None;
+        for choice in [fair, any].iter().take(if lock.is_empty() { 1 } else { 2 }) {
+            let sql = sqlx::AssertSqlSafe(format!(
+                "UPDATE job_batches SET lease_owner = $1, lease_expires_at = $2, attempts = attempts + 1
+                 WHERE id = ({choice})
+                 RETURNING id, job_id, first_sample, end_sample, attempts"
+            ));
+            claimed = sqlx::query(sql).bind(owner).bind(lease_until_s).bind(now_s).fetch_optional(&mut *tx).await?;
+            if claimed.is_some() {
+                break;
+            }
+        }
+        let Some(claimed) = claimed else {
             return Ok(None);
         };
         let attempts: i64 = claimed.try_get("attempts")?;
@@ -159,7 +190,7 @@ impl Store {
         // (A cancel that committed since the select leaves no job row to update: no claim.)
         let Some(evaluation) = sqlx::query(
             "UPDATE jobs SET state = 'running', attempts = CASE WHEN attempts < $2 THEN $2 ELSE attempts END,
-             started_at = COALESCE(started_at, $3), started_at_s = COALESCE(started_at_s, $4)
+             started_at = COALESCE(started_at, $3), started_at_s = COALESCE(started_at_s, $4), last_claim_s = $4
              WHERE id = $1 AND state IN ('queued', 'running') RETURNING evaluation_id",
         )
         .bind(job)
@@ -534,6 +565,35 @@ mod tests {
         let (_, next) = submit(&store, 100).await;
         let claimed = store.claim_batch("w", 0.0, 1e12).await.unwrap().unwrap();
         assert_eq!((claimed.job_id, claimed.first_sample), (next, 0));
+    }
+
+    /// Claims share the workers out across the running jobs: a 1000-sample job (20 batches) posted
+    /// behind a 100 000-sample one (2000 batches) is done after 39 claims, in turns with the long
+    /// one, where oldest-job-first gave it none until the long job's 2000 were all taken (measured
+    /// from outside: it waited 340 s). One claimer, each claim at a later clock.
+    #[tokio::test]
+    async fn a_short_job_behind_a_long_one_takes_turns_with_it() {
+        let store = crate::store::test_store("batches", "fair").await;
+        let long = match store.submit_evaluation(NewEvaluation { key: "long", request_json: "{}", samples: 100_000 }, 10).await.unwrap() {
+            Some(Submitted::Pending { job, .. }) => job.id,
+            other => panic!("{other:?}"),
+        };
+        // The long job is under way when the short one arrives.
+        let first = store.claim_batch("w", 1.0, 1e12).await.unwrap().unwrap();
+        assert_eq!(first.job_id, long);
+        store.commit_batch(&first, "w", &impacts(&first), count).await.unwrap();
+        let (_, short) = submit(&store, 1000).await;
+        let mut claims = 0;
+        let mut clock = 2.0;
+        while store.job(short).await.unwrap().unwrap().state.as_str() != "done" {
+            let b = store.claim_batch("w", clock, 1e12).await.unwrap().unwrap();
+            store.commit_batch(&b, "w", &impacts(&b), count).await.unwrap();
+            claims += 1;
+            clock += 1.0;
+            assert!(claims <= 60, "the short job waits behind the long one: {claims} claims and not done");
+        }
+        // A job never claimed goes first, then the two alternate: short, long, short, …, short.
+        assert_eq!(claims, 39, "its 20 batches, in turns with 19 of the long job's");
     }
 
     /// A worker that gives its batch back at shutdown leaves it claimable at once, and the job

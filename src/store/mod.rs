@@ -73,6 +73,11 @@ async fn missing_migration(pool: &AnyPool, migrator: &sqlx::migrate::Migrator) -
     Ok(migrator.iter().find(|m| !applied.contains(&m.version)).map(|m| (m.version, m.description.to_string())))
 }
 
+/// The longest wait for a database connection by default: past it, a request that needs the
+/// database answers 503 and a worker backs off (`--db-timeout-s`). Before, 10 s (PostgreSQL) and
+/// 30 s (SQLite, sqlx's default), which a client saw as a hang and then a 500.
+pub const DEFAULT_DB_TIMEOUT: Duration = Duration::from_secs(2);
+
 /// Why [`Store::open_existing`] refused a database.
 #[derive(Debug, thiserror::Error)]
 pub enum OpenError {
@@ -100,15 +105,24 @@ pub struct Store {
 /// ("tolp" in ASCII).
 const WRITE_LOCK_KEY: i64 = 0x746f_6c70;
 
+/// The longest a health check waits for the database.
+const PING_TIMEOUT: Duration = Duration::from_secs(1);
+
 impl Store {
     /// Opens the database `db` names and applies its backend's migrations: a `postgres://` URL, or
     /// else a SQLite file (created, with its directory, when missing). For `serve` and
     /// `tolplan migrate`, which own the schema.
     pub async fn open(db: &Path) -> Result<Self, sqlx::Error> {
+        Self::open_with(db, DEFAULT_DB_TIMEOUT).await
+    }
+
+    /// As [`Store::open`], with `timeout` as the longest wait for a connection: a database that is
+    /// out of reach is an error ([`is_unavailable`]) after that long, not a hang.
+    pub async fn open_with(db: &Path, timeout: Duration) -> Result<Self, sqlx::Error> {
         sqlx::any::install_default_drivers();
         let store = match db.to_str().filter(|s| is_postgres_url(s)) {
-            Some(url) => Self::open_postgres(url, true).await?,
-            None => Self::open_sqlite(db, true).await?,
+            Some(url) => Self::open_postgres(url, true, timeout).await?,
+            None => Self::open_sqlite(db, true, timeout).await?,
         };
         store.migrator().run(&store.pool).await?;
         Ok(store)
@@ -117,7 +131,7 @@ impl Store {
     /// Opens a database that `serve` or `tolplan migrate` made, creating and migrating nothing
     /// (a worker's, so that a mistyped `--db` is an error, not a new empty database): refused when
     /// it is missing or lacks one of this version's migrations.
-    pub async fn open_existing(db: &Path) -> Result<Self, OpenError> {
+    pub async fn open_existing(db: &Path, timeout: Duration) -> Result<Self, OpenError> {
         sqlx::any::install_default_drivers();
         let shown = describe(db);
         let not_migrated = |(version, description)| OpenError::NotMigrated { db: shown.clone(), version, description };
@@ -127,7 +141,7 @@ impl Store {
                 if !Any::database_exists(url).await? {
                     return Err(OpenError::Missing(shown));
                 }
-                let store = Self::open_postgres(url, false).await?;
+                let store = Self::open_postgres(url, false, timeout).await?;
                 match missing_migration(&store.pool, &sqlx::migrate!("./migrations/postgres")).await? {
                     Some(m) => Err(not_migrated(m)),
                     None => Ok(store),
@@ -142,7 +156,7 @@ impl Store {
                 reader.close().await;
                 match missing? {
                     Some(m) => Err(not_migrated(m)),
-                    None => Ok(Self::open_sqlite(db, false).await?),
+                    None => Ok(Self::open_sqlite(db, false, timeout).await?),
                 }
             }
         }
@@ -156,7 +170,7 @@ impl Store {
         }
     }
 
-    async fn open_sqlite(path: &Path, create: bool) -> Result<Self, sqlx::Error> {
+    async fn open_sqlite(path: &Path, create: bool, timeout: Duration) -> Result<Self, sqlx::Error> {
         if let Some(dir) = path.parent().filter(|d| create && !d.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir).map_err(sqlx::Error::Io)?;
         }
@@ -168,6 +182,7 @@ impl Store {
         let any = AnyConnectOptions::from_str(options.to_url_lossy().as_str())?;
         let pool = AnyPoolOptions::new()
             .max_connections(8)
+            .acquire_timeout(timeout)
             .after_connect(|conn, _meta| {
                 Box::pin(async move {
                     for pragma in [
@@ -188,7 +203,7 @@ impl Store {
 
     /// A PostgreSQL database on the server the URL names, created when missing if `create` (as a
     /// SQLite file is).
-    async fn open_postgres(url: &str, create: bool) -> Result<Self, sqlx::Error> {
+    async fn open_postgres(url: &str, create: bool, timeout: Duration) -> Result<Self, sqlx::Error> {
         use sqlx::migrate::MigrateDatabase;
         if create && !Any::database_exists(url).await? {
             // Two processes starting at once may both find it missing: the loser's "already exists"
@@ -199,7 +214,7 @@ impl Store {
                 return Err(e);
             }
         }
-        let pool = AnyPoolOptions::new().max_connections(16).acquire_timeout(Duration::from_secs(10)).connect(url).await?;
+        let pool = AnyPoolOptions::new().max_connections(16).acquire_timeout(timeout).connect(url).await?;
         Ok(Self { pool, backend: Backend::Postgres, batch_samples: batches::DEFAULT_BATCH_SAMPLES })
     }
 
@@ -256,8 +271,9 @@ impl Store {
     }
 
     /// Whether the database answers.
+    /// Whether the database answers within [`PING_TIMEOUT`] (health says so at once).
     pub async fn ping(&self) -> bool {
-        sqlx::query("SELECT 1").execute(&self.pool).await.is_ok()
+        matches!(tokio::time::timeout(PING_TIMEOUT, sqlx::query("SELECT 1").execute(&self.pool)).await, Ok(Ok(_)))
     }
 }
 

@@ -155,4 +155,60 @@ async fn a_job_survives_each_database_fault_with_the_same_impacts() {
         let csv = run(&url, Some((fault, &admin, &name))).await;
         assert!(csv == reference, "{fault:?}: the impacts differ from the run without a fault");
     }
+    routes_answer_503_while_the_database_is_down(&admin).await;
+}
+
+/// With the database stopped, every route that needs it answers 503 problem+json with
+/// `Retry-After` within 3 s (the pool's 2 s timeout; before, a 10 s hang and a 500), and health says
+/// "degraded" as soon; started again, the same routes answer.
+async fn routes_answer_503_while_the_database_is_down(admin: &str) {
+    use reqwest::Method;
+    let mut config = common::config("faults", "down", None);
+    config.db = tolplan::store::fresh_database_url(admin, "faults_down").into();
+    let url = common::start(config).await;
+    let client = reqwest::Client::new();
+    let tid = common::post_table(&client, &url, "plant").await["id"].as_i64().unwrap();
+    tokio::task::spawn_blocking(|| cluster("stop")).await.unwrap();
+    let mix = json!({"warhead": "SQ", "warhead_chamber": "SQ", "propellant": "SQ", "nozzle": "LQ"});
+    let routes: Vec<(Method, String, Option<Value>)> = vec![
+        (Method::GET, "/api/evaluations/999".into(), None),
+        (Method::GET, "/api/jobs".into(), None),
+        (Method::GET, "/api/optimisations".into(), None),
+        (Method::GET, "/api/cost-tables".into(), None),
+        (Method::GET, format!("/api/cost-tables/{tid}"), None),
+        (Method::GET, "/api/surfaces".into(), None),
+        (Method::GET, "/api/rockets".into(), None),
+        (Method::POST, "/api/evaluations".into(), Some(json!({"mix": mix, "samples": 100}))),
+        (Method::POST, "/api/cost-tables".into(), Some(json!({"name": "other", "table": common::table(90.0)}))),
+        (Method::PUT, format!("/api/cost-tables/{tid}"), Some(json!({"table": common::table(90.0)}))),
+        (Method::POST, "/api/optimisations".into(), Some(json!({"cost_table_id": tid, "target_area_m2": 60000.0}))),
+    ];
+    for (method, path, body) in &routes {
+        let started = Instant::now();
+        let mut req = client.request(method.clone(), format!("{url}{path}")).timeout(Duration::from_secs(20));
+        if let Some(b) = body {
+            req = req.json(b);
+        }
+        let r = req.send().await.unwrap();
+        let took = started.elapsed();
+        assert_eq!(r.status(), 503, "{method} {path}");
+        assert!(took < Duration::from_secs(3), "{method} {path}: answered after {took:?}");
+        assert!(r.headers().contains_key("retry-after"), "{method} {path}: no Retry-After");
+        assert_eq!(r.headers()["content-type"], "application/problem+json", "{method} {path}");
+        let problem: Value = r.json().await.unwrap();
+        assert_eq!(problem["code"], "unavailable", "{method} {path}: {problem}");
+    }
+    let started = Instant::now();
+    let health = common::get_json(&client, &format!("{url}/api/health")).await;
+    assert!(started.elapsed() < Duration::from_secs(3) && health["status"] == "degraded", "{health} after {:?}", started.elapsed());
+    tokio::task::spawn_blocking(|| cluster("start")).await.unwrap();
+    let deadline = Instant::now() + Duration::from_secs(20);
+    loop {
+        let r = client.get(format!("{url}/api/cost-tables/{tid}")).send().await.unwrap();
+        if r.status() == 200 {
+            break;
+        }
+        assert!(Instant::now() < deadline, "the service never came back: {}", r.status());
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    }
 }

@@ -311,6 +311,11 @@ async fn an_open_address_without_a_token_is_refused() {
     let err = serve(c, |_| {}).await.unwrap_err();
     assert!(matches!(err, ServeError::OpenBind(_)));
     assert!(err.to_string().contains("--api-token"), "{err}");
+    // A token a guess finds is no better: under 16 characters, refused beyond loopback.
+    let mut c = config("open-short", Some("x"));
+    c.bind = "0.0.0.0:0".parse().unwrap();
+    let err = serve(c, |_| {}).await.unwrap_err();
+    assert!(err.to_string().contains("--api-token: must be at least 16 characters"), "{err}");
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]

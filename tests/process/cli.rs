@@ -330,6 +330,27 @@ fn worker_refuses_a_missing_or_unmigrated_database() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// `serve` that cannot start says so in one line, with nothing logged before it: a database it
+/// cannot make, an address another process holds.
+#[test]
+fn serve_that_cannot_start_says_so_in_one_line() {
+    let held = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    let addr = held.local_addr().unwrap().to_string();
+    let dir = std::env::temp_dir().join(format!("tolplan-cli-serve-start-{}", std::process::id()));
+    let db = dir.join("t.db");
+    for (args, says) in [
+        (vec!["serve", "--db", "/dev/null/sub/t.db"], "cannot open the database /dev/null/sub/t.db"),
+        (vec!["serve", "--db", db.to_str().unwrap(), "--bind", &addr], "cannot listen on"),
+    ] {
+        let out = tolplan(&args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: one line, got {err:?}");
+        assert!(err.contains(says), "{args:?}: {err}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 /// `tolplan worker --db db`, and the first line it prints.
 fn spawn_worker_line(db: &std::path::Path) -> (std::process::Child, String) {
     use std::io::BufRead;
