@@ -25,7 +25,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let resolved = runtime.block_on(async {
         // The server's database as it is: nothing is created or migrated here.
         let store = Store::open_existing(&args.db, tolplan::store::DEFAULT_DB_TIMEOUT).await.map_err(|e| match e {
-            tolplan::store::OpenError::Database(e) => CliError::Failed(format!("cannot open {}: {e}", tolplan::store::describe(&args.db))),
+            e @ tolplan::store::OpenError::Database { .. } => CliError::Failed(e.to_string()),
             refused => CliError::Failed(format!("{refused} (give --db, the database `serve` uses)")),
         })?;
         // The service's queue limit is its own: confirming runs from here are queued regardless.

@@ -53,13 +53,9 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     runtime.block_on(async {
         // (The queue limit is the server's business: a worker submits nothing.)
         // It neither creates nor migrates: a mistyped --db is an error, not a new empty database.
-        let planner =
-            Planner::open_existing(&args.db, 100, std::time::Duration::from_secs_f64(args.db_timeout_s)).await.map_err(|e| match e {
-                tolplan::store::OpenError::Database(e) => {
-                    CliError::Failed(format!("cannot open the database {}: {e}", Planner::describe_db(&args.db)))
-                }
-                refused => CliError::Failed(refused.to_string()),
-            })?;
+        let planner = Planner::open_existing(&args.db, 100, std::time::Duration::from_secs_f64(args.db_timeout_s))
+            .await
+            .map_err(|e| CliError::Failed(e.to_string()))?;
         let shutdown = CancellationToken::new();
         let workers: Vec<_> = (0..args.workers)
             .map(|k| tokio::spawn(worker::worker(planner.clone(), worker::worker_name(k), args.lease_s, shutdown.clone())))

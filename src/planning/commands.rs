@@ -88,7 +88,7 @@ pub const GOAL_NAME_MAX_CHARS: usize = 200;
 /// the table changes, each solution confirmed by a Monte Carlo run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SetGoal {
-    /// Trimmed, 1 to [`GOAL_NAME_MAX_CHARS`] characters.
+    /// 1 to [`GOAL_NAME_MAX_CHARS`] characters, not all white space.
     pub name: String,
     pub cost_table_id: i64,
     pub spec: GoalSpec,

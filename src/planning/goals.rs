@@ -12,8 +12,7 @@ use serde::Serialize;
 use super::Planner;
 use super::commands::SetGoal;
 use super::error::{PlanningError, PlanningResult};
-use super::records::{Changes, CostTableRecord, GoalRecord, SolutionRecord, SurfaceState, encode};
-use super::records::{GoalDoc, StoredRequest, sha256_hex};
+use super::records::{Changes, CostTableRecord, GoalDoc, GoalRecord, SolutionRecord, StoredRequest, SurfaceState, encode, sha256_hex};
 use crate::allocation::goal::{AreaKind, Correction, MAX_ROUNDS, NamedMix, Solution, Verdict, check_coverage, solve_goal, tradeoff};
 use crate::error::ValidationError;
 use crate::store::evaluations::NewEvaluation;
@@ -103,8 +102,7 @@ pub const MAX_IDEMPOTENCY_KEY_LEN: usize = 255;
 
 impl Planner {
     /// Stores a goal (with its surface, submitted if new) and solves it at once when its surface is
-    /// fitted.
-    /// Stores a goal and solves it. With an `idempotency_key`, a second call with the key and the
+    /// fitted. With an `idempotency_key`, a second call with the key and the
     /// same body answers the goal the first made (`replayed`), and one with another body is refused.
     pub async fn create_goal(&self, body: &SetGoal, idempotency_key: Option<&str>) -> PlanningResult<(GoalStatus, bool)> {
         body.validate()?;

@@ -5,8 +5,7 @@
 use super::Planner;
 use super::commands::{Evaluate, FitSurface, in_design, in_request};
 use super::error::{PlanningError, PlanningResult};
-use super::records::{RunLink, SurfaceRecord, SurfaceResult, SurfaceState, decode, encode};
-use super::records::{StoredRequest, SurfaceDoc, surface_key};
+use super::records::{RunLink, StoredRequest, SurfaceDoc, SurfaceRecord, SurfaceResult, SurfaceState, decode, encode, surface_key};
 use crate::dispersion::EvaluationResult;
 use crate::dispersion::linear::{LinearOptions, LinearSurface, achieved_precision, build_linear};
 use crate::dispersion::surface::{

@@ -45,16 +45,17 @@ enum BatchError {
     /// The computation: the rocket cannot be set up or flown, or the result cannot be formed. The
     /// job fails with it.
     Job(String),
-    /// The database is out of reach ([`crate::store::is_unavailable`]): the batch is left to its
-    /// lease (this worker's commit retries first), and the job goes on when the database is back.
-    Unavailable(String),
+    /// The database's: out of reach ([`crate::store::is_unavailable`]; this worker's commit retries
+    /// first), or refusing a statement. The batch is left to its lease, and the job goes on when
+    /// the database is back.
+    Database(String),
 }
 
 impl BatchError {
     /// A planner's error while setting a batch up: the database's for now, or the job's.
     fn of(e: PlanningError) -> Self {
         match e {
-            PlanningError::Unavailable(why) => BatchError::Unavailable(why),
+            PlanningError::Unavailable(why) => BatchError::Database(why),
             other => BatchError::Job(other.to_string()),
         }
     }
@@ -129,7 +130,7 @@ pub async fn worker(planner: Planner, name: String, lease_s: f64, shutdown: Canc
                         // and the next claim of it fails the job again.
                         let _ = store.fail_job(batch.job_id, &e).await;
                     }
-                    Err(BatchError::Unavailable(e)) => {
+                    Err(BatchError::Database(e)) => {
                         if !pause(outage.seen(&name, &e), &shutdown).await {
                             return;
                         }
@@ -244,7 +245,7 @@ async fn process(
                 // Not a passing outage, yet not the job's fault: logged as ours, and the batch is
                 // left to its lease.
                 tracing::error!(job = batch.job_id, error = %e, "cannot commit the batch");
-                return Err(BatchError::Unavailable(e.to_string()));
+                return Err(BatchError::Database(e.to_string()));
             }
         }
     };

@@ -535,7 +535,8 @@ mod tests {
     /// A cancelled or failed job takes its open batches with it: after 20 cancelled jobs of 10 000
     /// samples (200 batches each, some claimed, one committed) and a failed one, no open batch row
     /// is left for a claim to scan, and the next job's first batch is the next claim. (Before, the
-    /// 4000 dead rows stayed, and a claim went from 0.1 ms to 10–20 ms after 20 such jobs.)
+    /// 4000 dead rows stayed; issue 25 measured a claim going from 0.1 ms to 10–20 ms after 20 such
+    /// jobs.)
     #[tokio::test]
     async fn an_ended_job_leaves_no_open_batches() {
         let store = crate::store::test_store("batches", "ended").await;
@@ -569,8 +570,8 @@ mod tests {
 
     /// Claims share the workers out across the running jobs: a 1000-sample job (20 batches) posted
     /// behind a 100 000-sample one (2000 batches) is done after 39 claims, in turns with the long
-    /// one, where oldest-job-first gave it none until the long job's 2000 were all taken (measured
-    /// from outside: it waited 340 s). One claimer, each claim at a later clock.
+    /// one, where oldest-job-first gave it none until the long job's 2000 were all taken (issue 25
+    /// measured a wait of 340 s). One claimer, each claim at a later clock.
     #[tokio::test]
     async fn a_short_job_behind_a_long_one_takes_turns_with_it() {
         let store = crate::store::test_store("batches", "fair").await;

@@ -61,6 +61,14 @@ pub fn is_postgres_url(db: &str) -> bool {
     db.starts_with("postgres://") || db.starts_with("postgresql://")
 }
 
+/// The migrations of a backend (applied by [`Store::open`], checked by [`Store::open_existing`]).
+fn migrator(backend: Backend) -> sqlx::migrate::Migrator {
+    match backend {
+        Backend::Sqlite => sqlx::migrate!("./migrations/sqlite"),
+        Backend::Postgres => sqlx::migrate!("./migrations/postgres"),
+    }
+}
+
 /// The first of `migrator`'s migrations the database on `pool` has not applied (its version and
 /// description); all of them for a database no `serve` migrated, which has no table of migrations.
 async fn missing_migration(pool: &AnyPool, migrator: &sqlx::migrate::Migrator) -> Result<Option<(i64, String)>, sqlx::Error> {
@@ -87,8 +95,9 @@ pub enum OpenError {
         "the database at {db} lacks migration {version} ({description}): start this version's `tolplan serve` on it, or run `tolplan migrate --db` on it, first"
     )]
     NotMigrated { db: String, version: i64, description: String },
-    #[error(transparent)]
-    Database(#[from] sqlx::Error),
+    /// `db` as [`describe`] shows it.
+    #[error("cannot open the database {db}: {source}")]
+    Database { db: String, source: sqlx::Error },
 }
 
 /// The database.
@@ -124,7 +133,7 @@ impl Store {
             Some(url) => Self::open_postgres(url, true, timeout).await?,
             None => Self::open_sqlite(db, true, timeout).await?,
         };
-        store.migrator().run(&store.pool).await?;
+        migrator(store.backend).run(&store.pool).await?;
         Ok(store)
     }
 
@@ -135,38 +144,31 @@ impl Store {
         sqlx::any::install_default_drivers();
         let shown = describe(db);
         let not_migrated = |(version, description)| OpenError::NotMigrated { db: shown.clone(), version, description };
+        let failed = |source| OpenError::Database { db: shown.clone(), source };
         match db.to_str().filter(|s| is_postgres_url(s)) {
             Some(url) => {
                 use sqlx::migrate::MigrateDatabase;
-                if !Any::database_exists(url).await? {
-                    return Err(OpenError::Missing(shown));
+                if !Any::database_exists(url).await.map_err(failed)? {
+                    return Err(OpenError::Missing(shown.clone()));
                 }
-                let store = Self::open_postgres(url, false, timeout).await?;
-                match missing_migration(&store.pool, &sqlx::migrate!("./migrations/postgres")).await? {
+                let store = Self::open_postgres(url, false, timeout).await.map_err(failed)?;
+                match missing_migration(&store.pool, &migrator(Backend::Postgres)).await.map_err(failed)? {
                     Some(m) => Err(not_migrated(m)),
                     None => Ok(store),
                 }
             }
-            None if !db.is_file() => Err(OpenError::Missing(shown)),
+            None if !db.is_file() => Err(OpenError::Missing(shown.clone())),
             None => {
                 // Checked read-only first: opening it as the store does sets WAL, which writes.
-                let options = SqliteConnectOptions::from_str("sqlite://")?.filename(db).read_only(true);
-                let reader = AnyPoolOptions::new().max_connections(1).connect(options.to_url_lossy().as_str()).await?;
-                let missing = missing_migration(&reader, &sqlx::migrate!("./migrations/sqlite")).await;
+                let options = SqliteConnectOptions::from_str("sqlite://").map_err(failed)?.filename(db).read_only(true);
+                let reader = AnyPoolOptions::new().max_connections(1).connect(options.to_url_lossy().as_str()).await.map_err(failed)?;
+                let missing = missing_migration(&reader, &migrator(Backend::Sqlite)).await;
                 reader.close().await;
-                match missing? {
+                match missing.map_err(failed)? {
                     Some(m) => Err(not_migrated(m)),
-                    None => Ok(Self::open_sqlite(db, false, timeout).await?),
+                    None => Self::open_sqlite(db, false, timeout).await.map_err(failed),
                 }
             }
-        }
-    }
-
-    /// The migrations of this store's backend (applied by [`Store::open`]).
-    fn migrator(&self) -> sqlx::migrate::Migrator {
-        match self.backend {
-            Backend::Sqlite => sqlx::migrate!("./migrations/sqlite"),
-            Backend::Postgres => sqlx::migrate!("./migrations/postgres"),
         }
     }
 

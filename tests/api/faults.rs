@@ -4,9 +4,9 @@
 //! `max_connections` reached while the service's connections are cut. Each job finishes, and its
 //! CSV is byte-identical to the same evaluation's on SQLite with no fault.
 //!
-//! Measured before (the worker failed a job on any error of its batch): a restart during a commit
-//! failed the job, a 15 s stop failed it with "pool timed out", and at `max_connections` it failed
-//! after 10 s.
+//! Measured when issue 25 was filed (the worker failed a job on any error of its batch): a restart
+//! during a commit failed the job, a 15 s stop failed it with "pool timed out", and at
+//! `max_connections` it failed after 10 s.
 //!
 //! The faults need a cluster of their own, which this test starts, stops and restarts with
 //! `.ci/postgres` (port 54339, 30 connections): the other tests' cluster is never touched.

@@ -323,7 +323,7 @@ fn worker_refuses_a_missing_or_unmigrated_database() {
     // Migrated, the same database is taken: the worker says it works (and is stopped).
     let out = tolplan(&["migrate", "--db", missing.to_str().unwrap()]);
     assert!(out.status.success() && String::from_utf8_lossy(&out.stdout).contains("is migrated"), "{out:?}");
-    let (mut child, line) = spawn_worker_line(&missing);
+    let (mut child, line) = crate::common::spawn_tolplan(None, &["worker", "--db", missing.to_str().unwrap()], &[]);
     assert!(line.starts_with("working on"), "{line}");
     child.kill().unwrap();
     let _ = child.wait();
@@ -349,20 +349,6 @@ fn serve_that_cannot_start_says_so_in_one_line() {
         assert!(err.contains(says), "{args:?}: {err}");
     }
     std::fs::remove_dir_all(&dir).ok();
-}
-
-/// `tolplan worker --db db`, and the first line it prints.
-fn spawn_worker_line(db: &std::path::Path) -> (std::process::Child, String) {
-    use std::io::BufRead;
-    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_tolplan"))
-        .args(["worker", "--db", db.to_str().unwrap()])
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::null())
-        .spawn()
-        .unwrap();
-    let mut line = String::new();
-    std::io::BufReader::new(child.stdout.take().unwrap()).read_line(&mut line).unwrap();
-    (child, line)
 }
 
 /// `paper --design` flies the nine cases on a design file (the calibration table's alternatives

@@ -12,7 +12,7 @@ use crate::cost::CostTable;
 use crate::dispersion::surface::Method;
 use crate::error::ValidationError;
 use crate::flight::Scenario;
-use crate::planning::commands::{Evaluate, FitSurface, GOAL_NAME_MAX_CHARS, SetGoal};
+use crate::planning::commands::{Evaluate, FitSurface, SetGoal};
 use crate::quality::QualityMix;
 use crate::rocket::RocketDesign;
 
@@ -125,12 +125,8 @@ impl TryFrom<GoalBody> for SetGoal {
     type Error = ValidationError;
 
     fn try_from(b: GoalBody) -> Result<Self, ValidationError> {
-        let name = b.name.as_deref().map(str::trim).unwrap_or("goal");
-        if name.is_empty() || name.chars().count() > GOAL_NAME_MAX_CHARS {
-            return Err(ValidationError::new("name", format!("must be 1 to {GOAL_NAME_MAX_CHARS} characters")));
-        }
         let command = SetGoal {
-            name: name.to_string(),
+            name: b.name.as_deref().map(str::trim).unwrap_or("goal").to_string(),
             cost_table_id: b.cost_table_id,
             spec: GoalSpec { target_area_m2: b.target_area_m2, area_kind: b.area_kind, confidence: b.confidence, held: b.held },
             surface: FitSurface { rocket_id: b.rocket_id, method: b.method, scenario: b.scenario, samples: b.samples, seed: b.seed },
