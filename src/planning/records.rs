@@ -29,6 +29,7 @@ use crate::store::cost_tables::CostTableRow;
 use crate::store::evaluations::EvaluationRow;
 use crate::store::goals::{GoalRow, Reason, SolutionRow};
 use crate::store::jobs::JobRow;
+use crate::store::listing::RunCounts;
 use crate::store::rockets::RocketRow;
 use crate::store::surfaces::SurfaceRow;
 
@@ -332,6 +333,15 @@ impl SurfaceRecord {
 
     pub(crate) fn decode_result(row: &SurfaceRow) -> Result<Option<SurfaceResult>, PlanningError> {
         row.result_json.as_deref().map(|r| decode(r, "surface result")).transpose()
+    }
+
+    /// The surface of `row`; `runs` says how far its runs are, if it has no fit yet.
+    pub(crate) fn decode(row: &SurfaceRow, runs: RunCounts) -> Result<Self, PlanningError> {
+        let state = match Self::decode_result(row)? {
+            Some(result) => SurfaceState::Done(Box::new(result)),
+            None => SurfaceState::Computing { runs_done: runs.done as usize, runs_total: runs.total as usize },
+        };
+        Ok(SurfaceRecord { id: row.id, created_at: row.created_at.clone(), request: Self::decode_request(row)?, state })
     }
 }
 

@@ -15,6 +15,7 @@ use crate::error::ValidationError;
 use crate::quality::QualityMix;
 use crate::rocket::Characteristic;
 use crate::store::evaluations::NewEvaluation;
+use crate::store::listing::RunCounts;
 
 /// The mixed plans a surface of these characteristics is checked against: the paper's cases and two
 /// custom mixes for the paper's four, [`generic_checks`] for any other product.
@@ -97,15 +98,14 @@ impl Planner {
     /// (the fit is stored by [`Self::fit_surface`], in the duty pass or the request that made it).
     pub async fn surface(&self, id: i64) -> PlanningResult<SurfaceRecord> {
         let row = self.store.surface(id).await?.ok_or_else(|| PlanningError::NotFound(format!("no surface {id}")))?;
-        let request = SurfaceRecord::decode_request(&row)?;
-        let state = match SurfaceRecord::decode_result(&row)? {
-            Some(result) => SurfaceState::Done(Box::new(result)),
+        let runs = match row.result_json {
+            Some(_) => RunCounts { done: 0, total: 0 },
             None => {
                 let runs = self.store.surface_runs(id).await?;
-                SurfaceState::Computing { runs_done: runs.iter().filter(|r| r.result_json.is_some()).count(), runs_total: runs.len() }
+                RunCounts { done: runs.iter().filter(|r| r.result_json.is_some()).count() as i64, total: runs.len() as i64 }
             }
         };
-        Ok(SurfaceRecord { id, created_at: row.created_at, request, state })
+        SurfaceRecord::decode(&row, runs)
     }
 
     /// The surface, fitted and stored first if every run is done and it has no fit yet.

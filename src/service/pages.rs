@@ -13,7 +13,7 @@ use serde::Deserialize;
 
 use super::error::ApiError;
 use crate::planning::JobState;
-use crate::planning::listing::{DEFAULT_PAGE, IdPage, Listing, MAX_PAGE};
+use crate::planning::listing::{DEFAULT_PAGE, Listing, MAX_PAGE};
 
 /// The query of a list route: paging, and the filters some lists have.
 #[derive(Debug, Default, Deserialize)]
@@ -26,10 +26,29 @@ pub struct ListQuery {
 }
 
 /// A list request, checked.
+#[derive(Debug, Clone, Copy)]
 pub struct PageRequest {
     pub listing: Listing,
     pub after: Option<i64>,
     pub limit: usize,
+}
+
+impl PageRequest {
+    /// The job list's state filter (none on other lists).
+    pub fn state(&self) -> Option<JobState> {
+        match self.listing {
+            Listing::Jobs { state } => state,
+            _ => None,
+        }
+    }
+
+    /// The optimisation list's cost-table filter (none on other lists).
+    pub fn cost_table_id(&self) -> Option<i64> {
+        match self.listing {
+            Listing::Goals { cost_table_id } => cost_table_id,
+            _ => None,
+        }
+    }
 }
 
 fn bad(field: &str, message: String) -> ApiError {
@@ -95,8 +114,8 @@ pub fn page_request(query: Result<Query<ListQuery>, QueryRejection>, listing: Li
 }
 
 /// The `next` member of a page: the cursor of the following page, or null on the last.
-pub fn next(listing: Listing, page: &IdPage) -> Option<String> {
-    page.next_after.map(|after| cursor(listing, after))
+pub fn next(listing: Listing, next_after: Option<i64>) -> Option<String> {
+    next_after.map(|after| cursor(listing, after))
 }
 
 #[cfg(test)]

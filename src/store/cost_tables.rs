@@ -14,7 +14,7 @@ pub struct CostTableRow {
     pub created_at: String,
 }
 
-fn row(r: sqlx::any::AnyRow) -> CostTableRow {
+pub(super) fn row(r: sqlx::any::AnyRow) -> CostTableRow {
     CostTableRow {
         id: r.get("id"),
         name: r.get("name"),

@@ -67,7 +67,7 @@ impl QueueBudget {
     }
 }
 
-fn row(r: sqlx::any::AnyRow) -> Result<EvaluationRow, sqlx::Error> {
+pub(super) fn row(r: sqlx::any::AnyRow) -> Result<EvaluationRow, sqlx::Error> {
     Ok(EvaluationRow {
         id: r.try_get("id")?,
         request_key: r.try_get("request_key")?,

@@ -115,7 +115,7 @@ fn parse<T: FromStr<Err = String>>(text: String) -> Result<T, sqlx::Error> {
     text.parse().map_err(|e: String| sqlx::Error::Decode(e.into()))
 }
 
-fn goal(r: sqlx::any::AnyRow) -> Result<GoalRow, sqlx::Error> {
+pub(super) fn goal(r: sqlx::any::AnyRow) -> Result<GoalRow, sqlx::Error> {
     Ok(GoalRow {
         id: r.try_get("id")?,
         name: r.try_get("name")?,
@@ -127,16 +127,28 @@ fn goal(r: sqlx::any::AnyRow) -> Result<GoalRow, sqlx::Error> {
 }
 
 fn solution(r: sqlx::any::AnyRow) -> Result<SolutionRow, sqlx::Error> {
+    solution_prefixed(&r, "")
+}
+
+/// [`SOLUTION_COLUMNS`] of table alias `alias`, each named with `prefix` (read back with
+/// [`solution_prefixed`]).
+pub(super) fn solution_columns_prefixed(alias: &str, prefix: &str) -> String {
+    SOLUTION_COLUMNS.split(", ").map(|c| format!("{alias}.{c} AS {prefix}{c}")).collect::<Vec<_>>().join(", ")
+}
+
+/// A solution from columns named `prefix` + its column names.
+pub(super) fn solution_prefixed(r: &sqlx::any::AnyRow, prefix: &str) -> Result<SolutionRow, sqlx::Error> {
+    let c = |name: &str| format!("{prefix}{name}");
     Ok(SolutionRow {
-        goal_id: r.try_get("goal_id")?,
-        version: r.try_get("version")?,
-        reason: parse(r.try_get("reason")?)?,
-        cost_table_version: r.try_get("cost_table_version")?,
-        solution_json: r.try_get("solution_json")?,
-        changes_json: r.try_get("changes_json")?,
-        confirm_evaluation_id: r.try_get("confirm_evaluation_id")?,
-        created_at: r.try_get("created_at")?,
-        round: r.try_get("round")?,
+        goal_id: r.try_get(c("goal_id").as_str())?,
+        version: r.try_get(c("version").as_str())?,
+        reason: parse(r.try_get(c("reason").as_str())?)?,
+        cost_table_version: r.try_get(c("cost_table_version").as_str())?,
+        solution_json: r.try_get(c("solution_json").as_str())?,
+        changes_json: r.try_get(c("changes_json").as_str())?,
+        confirm_evaluation_id: r.try_get(c("confirm_evaluation_id").as_str())?,
+        created_at: r.try_get(c("created_at").as_str())?,
+        round: r.try_get(c("round").as_str())?,
     })
 }
 
@@ -144,7 +156,7 @@ fn duty(r: sqlx::any::AnyRow) -> Result<Duty, sqlx::Error> {
     Ok(Duty { goal_id: r.try_get("goal_id")?, reason: parse(r.try_get("reason")?)?, seq: r.try_get("seq")? })
 }
 
-const GOAL_COLUMNS: &str = "id, name, cost_table_id, surface_id, request_json, created_at";
+pub(super) const GOAL_COLUMNS: &str = "id, name, cost_table_id, surface_id, request_json, created_at";
 const SOLUTION_COLUMNS: &str =
     "goal_id, version, reason, cost_table_version, solution_json, changes_json, confirm_evaluation_id, created_at, round";
 

@@ -75,23 +75,35 @@ pub struct JobRow {
     pub started_at_s: Option<f64>,
 }
 
-const COLUMNS: &str =
+pub(super) const COLUMNS: &str =
     "id, evaluation_id, state, samples_total, samples_done, attempts, error, created_at, started_at, finished_at, started_at_s";
 
-fn row(r: sqlx::any::AnyRow) -> Result<JobRow, sqlx::Error> {
-    let state: String = r.try_get("state")?;
+pub(super) fn row(r: sqlx::any::AnyRow) -> Result<JobRow, sqlx::Error> {
+    row_prefixed(&r, "")
+}
+
+/// [`COLUMNS`] of table alias `alias`, each named with `prefix` (for a join whose other table has
+/// columns of the same names; read back with [`row_prefixed`]).
+pub(super) fn columns_prefixed(alias: &str, prefix: &str) -> String {
+    COLUMNS.split(", ").map(|c| format!("{alias}.{c} AS {prefix}{c}")).collect::<Vec<_>>().join(", ")
+}
+
+/// A job from columns named `prefix` + its column names.
+pub(super) fn row_prefixed(r: &sqlx::any::AnyRow, prefix: &str) -> Result<JobRow, sqlx::Error> {
+    let c = |name: &str| format!("{prefix}{name}");
+    let state: String = r.try_get(c("state").as_str())?;
     Ok(JobRow {
-        id: r.try_get("id")?,
-        evaluation_id: r.try_get("evaluation_id")?,
+        id: r.try_get(c("id").as_str())?,
+        evaluation_id: r.try_get(c("evaluation_id").as_str())?,
         state: state.parse().map_err(|e: String| sqlx::Error::Decode(e.into()))?,
-        samples_total: r.try_get("samples_total")?,
-        samples_done: r.try_get("samples_done")?,
-        attempts: r.try_get("attempts")?,
-        error: r.try_get("error")?,
-        created_at: r.try_get("created_at")?,
-        started_at: r.try_get("started_at")?,
-        finished_at: r.try_get("finished_at")?,
-        started_at_s: r.try_get("started_at_s")?,
+        samples_total: r.try_get(c("samples_total").as_str())?,
+        samples_done: r.try_get(c("samples_done").as_str())?,
+        attempts: r.try_get(c("attempts").as_str())?,
+        error: r.try_get(c("error").as_str())?,
+        created_at: r.try_get(c("created_at").as_str())?,
+        started_at: r.try_get(c("started_at").as_str())?,
+        finished_at: r.try_get(c("finished_at").as_str())?,
+        started_at_s: r.try_get(c("started_at_s").as_str())?,
     })
 }
 

@@ -13,7 +13,7 @@ pub struct RocketRow {
     pub created_at: String,
 }
 
-fn row(r: sqlx::any::AnyRow) -> RocketRow {
+pub(super) fn row(r: sqlx::any::AnyRow) -> RocketRow {
     RocketRow { id: r.get("id"), name: r.get("name"), design_json: r.get("design_json"), created_at: r.get("created_at") }
 }
 

@@ -26,7 +26,7 @@ pub struct SurfaceRunRow {
     pub result_json: Option<String>,
 }
 
-fn row(r: sqlx::any::AnyRow) -> Result<SurfaceRow, sqlx::Error> {
+pub(super) fn row(r: sqlx::any::AnyRow) -> Result<SurfaceRow, sqlx::Error> {
     Ok(SurfaceRow {
         id: r.try_get("id")?,
         request_json: r.try_get("request_json")?,

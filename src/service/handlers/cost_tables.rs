@@ -119,8 +119,8 @@ pub async fn get_cost_table(State(s): State<AppState>, super::Id(id): super::Id,
 }
 
 pub async fn list_cost_tables(State(s): State<AppState>, q: super::ListQuery) -> ApiResult<Json<Page<CostTableView>>> {
-    super::list(&s, q, crate::planning::listing::Listing::CostTables, "cost_tables", |p, id| async move {
-        Ok(CostTableView::from(p.cost_table(id).await?))
+    super::list(&s, q, crate::planning::listing::Listing::CostTables, "cost_tables", |p, r| async move {
+        Ok(p.list_cost_tables(r.after, r.limit).await?.map(CostTableView::from))
     })
     .await
 }

@@ -84,8 +84,8 @@ fn unchanged(etag: &str) -> Response {
 
 /// The evaluations, oldest first, a page at a time, each without its impacts.
 pub async fn list_evaluations(State(s): State<AppState>, q: super::ListQuery) -> ApiResult<Json<Page<EvaluationView>>> {
-    super::list(&s, q, crate::planning::listing::Listing::Evaluations, "evaluations", |p, id| async move {
-        Ok(EvaluationView::new(p.evaluation(id).await?, Impacts::Null))
+    super::list(&s, q, crate::planning::listing::Listing::Evaluations, "evaluations", |p, r| async move {
+        Ok(p.list_evaluations(r.after, r.limit).await?.map(|e| EvaluationView::new(e, Impacts::Null)))
     })
     .await
 }

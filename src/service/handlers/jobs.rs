@@ -18,7 +18,10 @@ const EVENTS_POLL: Duration = Duration::from_millis(250);
 
 /// The jobs, newest first, a page at a time, optionally of one state.
 pub async fn list_jobs(State(s): State<AppState>, q: super::ListQuery) -> ApiResult<Json<Page<JobView>>> {
-    super::list(&s, q, Listing::Jobs { state: None }, "jobs", |p, id| async move { Ok(JobView::from(p.job(id).await?)) }).await
+    super::list(&s, q, Listing::Jobs { state: None }, "jobs", |p, r| async move {
+        Ok(p.list_jobs(r.state(), r.after, r.limit).await?.map(JobView::from))
+    })
+    .await
 }
 
 pub async fn get_job(State(s): State<AppState>, super::Id(id): super::Id) -> ApiResult<Json<JobView>> {

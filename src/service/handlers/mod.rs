@@ -49,25 +49,22 @@ impl<S: Send + Sync> axum::extract::FromRequestParts<S> for Id {
     }
 }
 
-/// A list route's answer: `{"<key>": [item of each id on the page], "next": cursor or null}`.
+/// A list route's answer: `{"<key>": [the page's items], "next": cursor or null}`, the page read in
+/// one query by `fetch`.
 async fn list<T, F, Fut>(
     s: &super::AppState,
     query: ListQuery,
     listing: crate::planning::listing::Listing,
     key: &'static str,
-    item: F,
+    fetch: F,
 ) -> ApiResult<axum::Json<Page<T>>>
 where
-    F: Fn(crate::planning::Planner, i64) -> Fut,
-    Fut: std::future::Future<Output = ApiResult<T>>,
+    F: FnOnce(crate::planning::Planner, super::pages::PageRequest) -> Fut,
+    Fut: std::future::Future<Output = ApiResult<crate::planning::listing::ItemPage<T>>>,
 {
     let request = super::pages::page_request(query, listing)?;
-    let page = s.planner.list(request.listing, request.after, request.limit).await?;
-    let mut items = Vec::with_capacity(page.ids.len());
-    for &id in &page.ids {
-        items.push(item(s.planner.clone(), id).await?);
-    }
-    Ok(axum::Json(Page { key, items, next: super::pages::next(request.listing, &page) }))
+    let page = fetch(s.planner.clone(), request).await?;
+    Ok(axum::Json(Page { key, items: page.items, next: super::pages::next(request.listing, page.next_after) }))
 }
 
 /// A list route's query, or why it could not be read (refused by [`super::pages::page_request`]).

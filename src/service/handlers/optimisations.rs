@@ -44,9 +44,8 @@ pub async fn get_goal(State(s): State<AppState>, super::Id(id): super::Id) -> Ap
 }
 
 pub async fn list_goals(State(s): State<AppState>, q: super::ListQuery) -> ApiResult<Json<Page<GoalSummaryView>>> {
-    super::list(&s, q, crate::planning::listing::Listing::Goals { cost_table_id: None }, "optimisations", |p, id| async move {
-        let (g, latest) = p.goal_summary(id).await?;
-        Ok(GoalSummaryView::new(g, latest.as_ref()))
+    super::list(&s, q, crate::planning::listing::Listing::Goals { cost_table_id: None }, "optimisations", |p, r| async move {
+        Ok(p.list_goals(r.cost_table_id(), r.after, r.limit).await?.map(|(g, latest)| GoalSummaryView::new(g, latest.as_ref())))
     })
     .await
 }

@@ -25,8 +25,8 @@ pub async fn get_rocket(State(s): State<AppState>, super::Id(id): super::Id) -> 
 }
 
 pub async fn list_rockets(State(s): State<AppState>, q: super::ListQuery) -> ApiResult<Json<Page<RocketSummaryView>>> {
-    super::list(&s, q, crate::planning::listing::Listing::Rockets, "rockets", |p, id| async move {
-        Ok(RocketSummaryView::from(p.rocket(id).await?))
+    super::list(&s, q, crate::planning::listing::Listing::Rockets, "rockets", |p, r| async move {
+        Ok(p.list_rockets(r.after, r.limit).await?.map(RocketSummaryView::from))
     })
     .await
 }

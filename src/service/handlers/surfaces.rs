@@ -22,8 +22,8 @@ pub async fn create_surface(State(s): State<AppState>, ApiJson(body): ApiJson<Su
 
 /// The surfaces, oldest first, a page at a time.
 pub async fn list_surfaces(State(s): State<AppState>, q: super::ListQuery) -> ApiResult<Json<Page<SurfaceView>>> {
-    super::list(&s, q, crate::planning::listing::Listing::Surfaces, "surfaces", |p, id| async move {
-        Ok(SurfaceView::from(p.surface(id).await?))
+    super::list(&s, q, crate::planning::listing::Listing::Surfaces, "surfaces", |p, r| async move {
+        Ok(p.list_surfaces(r.after, r.limit).await?.map(SurfaceView::from))
     })
     .await
 }
