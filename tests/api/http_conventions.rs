@@ -371,6 +371,42 @@ async fn a_goal_posted_again_with_its_idempotency_key_is_the_same_goal() {
     }
 }
 
+/// A replay answers what the goal is now, never less than the original answered: as measured when
+/// issue 25 was filed, 6 of 80 replays sent while the first request was solving answered 202 with
+/// no solution, for a goal whose first request answered 201 solved.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn replays_in_flight_with_the_first_request_answer_its_solution() {
+    let app = common::TestApp::start(common::config("conventions", "replay-in-flight", None)).await;
+    let (c, base) = (app.client.clone(), app.base.clone());
+    let table = app.create_table().await;
+    let goal = |target: f64| json!({"cost_table_id": table, "target_area_m2": target, "samples": 8});
+    // A first goal fits the surface, so the goals below are solved within their requests (201).
+    let first = c.post(format!("{base}/api/optimisations")).json(&goal(90000.0)).send().await.unwrap();
+    assert!(first.status().is_success());
+    app.solved(first.json::<Value>().await.unwrap()["id"].as_i64().unwrap()).await;
+    for round in 0..4 {
+        let key = format!("replay-round-{round}");
+        let body = goal(60000.0 + 1000.0 * round as f64);
+        let answers = futures_util::future::join_all((0..20).map(|_| {
+            let (c, url, key, body) = (c.clone(), format!("{base}/api/optimisations"), key.clone(), body.clone());
+            async move { c.post(url).header("idempotency-key", key).json(&body).send().await.unwrap() }
+        }))
+        .await;
+        let mut ids = BTreeSet::new();
+        for res in answers {
+            let (status, replayed) = (res.status(), res.headers().contains_key("idempotent-replayed"));
+            let v: Value = res.json().await.unwrap();
+            assert_eq!(status, StatusCode::CREATED, "round {round}, replayed {replayed}: {v}");
+            assert_eq!(v["state"], "solved", "round {round}, replayed {replayed}: {v}");
+            assert!(v["solution"]["version"].as_i64().is_some(), "{v}");
+            ids.insert(v["id"].as_i64().unwrap());
+        }
+        assert_eq!(ids.len(), 1, "one goal a key: {ids:?}");
+        let id = ids.into_iter().next().unwrap();
+        assert_eq!(app.history(id).await.len(), 1, "the replays that solved too added no version");
+    }
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_gzip_answer_has_its_own_strong_etag_and_each_form_revalidates() {
     let base = common::start(common::config("conventions", "coding", None)).await;
