@@ -79,7 +79,7 @@ paths:
       summary: Stored rocket designs, oldest first, a page at a time
       parameters:
         - $ref: "#/components/parameters/Limit"
-        - $ref: "#/components/parameters/Cursor"
+        - $ref: "#/components/parameters/CursorRockets"
       responses:
         "200":
           description: Every stored design (id, name, time).
@@ -129,7 +129,7 @@ paths:
           content:
             application/json:
               example: {"design": {"aerodynamics": {"cl_delta_per_rad": [5.0, 5.0], "clp": [-9.0, -9.0], "cm_alpha_dot": [0.0, 0.0], "cm_alpha_per_rad": [-30.0, -30.0], "cmq": [-1100.0, -1100.0], "cn_alpha_per_rad": [6.0, 6.0], "cn_delta_warhead_per_rad": [2.0, 2.0], "drag_form_factor": 1.444077, "drag_law": {"cx": [0.157, 0.157], "mach": [0.0, 0.4], "name": "1943 law (cx43)"}, "fin_cant_deg": 1.0, "mach": [0.0, 0.8], "moment_reference_station_m": 1.34, "warhead_force_station_m": 0.17}, "characteristics": [{"kind": "part_tilt", "label": "Warhead: explosive against the warhead's outer surface (δ_H)", "lsl": -0.5, "name": "warhead", "parts": ["explosive"], "pivot_station_m": 0.7, "unit": "deg", "usl": 0.5}, {"kind": "part_tilt", "label": "Warhead against the engine chamber (δ_HC)", "lsl": -0.33, "name": "warhead_chamber", "nose_force": true, "parts": ["nose_and_fuze", "warhead_case"], "pivot_station_m": 0.7, "unit": "deg", "usl": 0.33}], "launcher": {"groove_lead_m": 16.56, "tube_travel_m": 3.0}, "length_m": 2.87, "motor": {"burn_time_s": 1.88, "nozzle_exit_radius_m": 0.04, "nozzle_station_m": 2.78, "specific_impulse_m_s": 1982.828, "thrust_profile": {"relative_thrust": [0.0, 1.0], "time_fraction": [0.0, 0.026595744680851068]}}, "name": "122 mm reference rocket (Trzun, Vrdoljak & Cajner)", "parts": [{"mass_kg": 3.0, "name": "nose_and_fuze", "role": "warhead", "solid": {"aft_inner_radius_m": 0.045, "aft_radius_m": 0.061, "front_inner_radius_m": 0.0, "front_radius_m": 0.008, "kind": "cone", "length_m": 0.25}, "station_m": 0.0}, {"mass_kg": 9.0, "name": "warhead_case", "role": "warhead", "solid": {"inner_radius_m": 0.042, "kind": "cylinder", "length_m": 0.45, "outer_radius_m": 0.061}, "station_m": 0.25}], "reference_diameter_m": 0.122}, "id": null, "mass_properties": {"cg_from_nose_m": 1.3496861750974813, "ix_kg_m2": 0.15016350555308505, "iy_kg_m2": 41.5378558806034, "iz_kg_m2": 41.5378558806034, "mass_kg": 66.6}, "name": "122 mm reference rocket (Trzun, Vrdoljak & Cajner)"}
-              schema: { $ref: "#/components/schemas/Rocket" }
+              schema: { $ref: "#/components/schemas/ReferenceRocket" }
         "401": { $ref: "#/components/responses/Unauthorized" }
         "503": { $ref: "#/components/responses/Unavailable" }
   /api/rockets/{id}:
@@ -157,7 +157,7 @@ paths:
       summary: The cost tables at their latest versions, oldest first, a page at a time
       parameters:
         - $ref: "#/components/parameters/Limit"
-        - $ref: "#/components/parameters/Cursor"
+        - $ref: "#/components/parameters/CursorCostTables"
       responses:
         "200":
           description: The tables.
@@ -189,7 +189,7 @@ paths:
               required: [name, table]
               additionalProperties: false
               properties:
-                name: { type: string, minLength: 1 }
+                name: { type: string, minLength: 1, pattern: "\\S", description: "Not blank." }
                 table: { $ref: "#/components/schemas/CostTable" }
           text/csv:
             schema:
@@ -367,7 +367,7 @@ paths:
       summary: The evaluations without their impacts, oldest first, a page at a time
       parameters:
         - $ref: "#/components/parameters/Limit"
-        - $ref: "#/components/parameters/Cursor"
+        - $ref: "#/components/parameters/CursorEvaluations"
       responses:
         "200":
           description: The evaluations (impacts null; read one for them).
@@ -463,7 +463,7 @@ paths:
       summary: The dispersion surfaces, oldest first, a page at a time
       parameters:
         - $ref: "#/components/parameters/Limit"
-        - $ref: "#/components/parameters/Cursor"
+        - $ref: "#/components/parameters/CursorSurfaces"
       responses:
         "200":
           description: The surfaces.
@@ -595,8 +595,8 @@ paths:
       summary: The optimisation goals with their latest solutions in brief, oldest first, a page at a time
       parameters:
         - $ref: "#/components/parameters/Limit"
-        - $ref: "#/components/parameters/Cursor"
-        - { name: cost_table_id, in: query, required: false, schema: { type: integer }, description: "Only the goals on this cost table." }
+        - $ref: "#/components/parameters/CursorGoals"
+        - { name: cost_table_id, in: query, required: false, schema: { type: integer, format: int64 }, description: "Only the goals on this cost table." }
       responses:
         "200":
           description: The goals.
@@ -738,7 +738,7 @@ paths:
       summary: The jobs, newest first, a page at a time
       parameters:
         - $ref: "#/components/parameters/Limit"
-        - $ref: "#/components/parameters/Cursor"
+        - $ref: "#/components/parameters/CursorJobs"
         - { name: state, in: query, required: false, schema: { type: string, enum: [queued, running, done, failed, cancelled] }, description: "Only the jobs in this state." }
       responses:
         "200":
@@ -838,12 +838,42 @@ components:
       required: false
       schema: { type: integer, minimum: 1, maximum: 100, default: 50 }
       description: Items on a page.
-    Cursor:
+    CursorRockets:
       name: cursor
       in: query
       required: false
-      schema: { type: string }
-      description: The `next` of the page before (opaque). Unknown parameters answer 400.
+      schema: { type: string, pattern: "^(rockets\\.[0-9]{1,18})?$" }
+      description: "The `next` of the page before: `rockets.` and the last id it showed (empty: the first page). A cursor of another list answers 400. Unknown parameters answer 400."
+    CursorCostTables:
+      name: cursor
+      in: query
+      required: false
+      schema: { type: string, pattern: "^(cost_tables\\.[0-9]{1,18})?$" }
+      description: "The `next` of the page before: `cost_tables.` and the last id it showed (empty: the first page). A cursor of another list answers 400. Unknown parameters answer 400."
+    CursorEvaluations:
+      name: cursor
+      in: query
+      required: false
+      schema: { type: string, pattern: "^(evaluations\\.[0-9]{1,18})?$" }
+      description: "The `next` of the page before: `evaluations.` and the last id it showed (empty: the first page). A cursor of another list answers 400. Unknown parameters answer 400."
+    CursorSurfaces:
+      name: cursor
+      in: query
+      required: false
+      schema: { type: string, pattern: "^(surfaces\\.[0-9]{1,18})?$" }
+      description: "The `next` of the page before: `surfaces.` and the last id it showed (empty: the first page). A cursor of another list answers 400. Unknown parameters answer 400."
+    CursorGoals:
+      name: cursor
+      in: query
+      required: false
+      schema: { type: string, pattern: "^(goals\\.[0-9]{1,18})?$" }
+      description: "The `next` of the page before: `goals.` and the last id it showed (empty: the first page). A cursor of another list answers 400. Unknown parameters answer 400."
+    CursorJobs:
+      name: cursor
+      in: query
+      required: false
+      schema: { type: string, pattern: "^(jobs\\.[0-9]{1,18})?$" }
+      description: "The `next` of the page before: `jobs.` and the last id it showed (empty: the first page). A cursor of another list answers 400. Unknown parameters answer 400."
     Id:
       name: id
       in: path
@@ -932,7 +962,8 @@ components:
       properties:
         characteristics:
           type: array
-          description: "The controlled characteristics (the process steps a mix and a cost table name). Absent or empty: the paper's four."
+          minItems: 1
+          description: "The controlled characteristics (the process steps a mix and a cost table name). Required: a design that lists none is refused (422, design.characteristics), unless, as designs stored before characteristics were data did, it gives warhead_joint_station_m and propellant_pivot_station_m, which stand for the paper's four."
           items: { $ref: "#/components/schemas/Characteristic" }
     MassProperties:
       type: object
@@ -947,11 +978,16 @@ components:
       type: object
       required: [id, name, design, mass_properties]
       properties:
-        id: { type: [integer, "null"] }
+        id: { type: [integer, "null"], description: "The stored rocket's id; null for the reference design." }
         name: { type: string }
         created_at: { type: string, format: date-time }
         design: { $ref: "#/components/schemas/RocketDesign" }
         mass_properties: { $ref: "#/components/schemas/MassProperties" }
+    ReferenceRocket:
+      description: "The reference design: a rocket that is not stored, so its id is null and no route reads it by id."
+      allOf:
+        - { $ref: "#/components/schemas/Rocket" }
+        - { type: object, properties: { id: { type: "null" } } }
     RocketList:
       type: object
       required: [rockets, next]
@@ -974,6 +1010,7 @@ components:
         currency: { type: string, minLength: 1, maxLength: 12, pattern: "\\S", description: "A currency code: 1 to 12 characters once white space at either end is trimmed." }
         steps:
           type: array
+          minItems: 1
           items:
             type: object
             required: [step, levels]
@@ -982,12 +1019,13 @@ components:
               step: { $ref: "#/components/schemas/Step" }
               levels:
                 type: array
+                minItems: 1
                 items:
                   type: object
                   required: [level, cp, cost]
                   additionalProperties: false
                   properties:
-                    level: { type: string }
+                    level: { type: string, minLength: 1, pattern: "\\S", description: "Not blank; each level once in its step." }
                     cp: { type: number, minimum: 0.1, maximum: 10 }
                     cpk: { type: number, exclusiveMinimum: 0, description: "The level's Cpk (0 < Cpk ≤ Cp): the process mean sits off the middle of the limits by (Cp − Cpk)·3σ." }
                     cost: { type: number, minimum: 0 }
@@ -1015,11 +1053,16 @@ components:
         - { $ref: "#/components/schemas/Quality" }
         - type: object
           additionalProperties: false
+          description: "Exactly one of level and cp; at most one of mean and cpk."
           properties:
-            level: { type: string }
+            level: { type: string, enum: [LQ, SQ, HQ, lq, sq, hq, low, standard, high] }
             cp: { type: number, minimum: 0.1, maximum: 10 }
             mean: { type: number, description: "The process mean, in the characteristic's unit." }
             cpk: { type: number, exclusiveMinimum: 0, description: "0 < Cpk ≤ Cp." }
+          oneOf:
+            - { required: [level], not: { required: [cp] } }
+            - { required: [cp], not: { required: [level] } }
+          not: { required: [mean, cpk] }
     QualityMix:
       type: object
       description: "Characteristic name to its quality. An evaluation's mix names every characteristic of the design, each once."
@@ -1030,7 +1073,7 @@ components:
       required: [name, label, kind, unit, lsl, usl]
       properties:
         name: { type: string, pattern: "^[a-z0-9_]{1,64}$" }
-        label: { type: string }
+        label: { type: string, minLength: 1, pattern: "\\S", description: "Not blank." }
         kind:
           type: string
           enum: [part_tilt, thrust_tilt, part_offset, thrust_offset, part_mass, fin_cant, fin_tilt, impulse]

@@ -2,13 +2,13 @@
 //! the previous page's `next`, which is null on the last page. Unknown parameters are refused
 //! with 400, naming the parameter.
 //!
-//! A cursor is the list's table and the last id seen, base64url-encoded: opaque to clients, so the
-//! order or key behind it can change; a cursor of one list is refused by another.
+//! A cursor is the list's table and the last id seen (`jobs.154`), which the spec states as a
+//! pattern per list so that every cursor it allows is one the server takes (before, it was the same
+//! text base64url-encoded, and any other string the spec allowed was refused); a cursor of one
+//! list is refused by another. Clients pass `next` back as it is.
 
 use axum::extract::Query;
 use axum::extract::rejection::QueryRejection;
-use base64::Engine;
-use base64::engine::general_purpose::URL_SAFE_NO_PAD;
 use serde::Deserialize;
 
 use super::error::ApiError;
@@ -56,15 +56,13 @@ fn bad(field: &str, message: String) -> ApiError {
 }
 
 pub fn cursor(listing: Listing, after: i64) -> String {
-    URL_SAFE_NO_PAD.encode(format!("{}:{after}", listing.table()))
+    format!("{}.{after}", listing.table())
 }
 
 fn decode_cursor(listing: Listing, text: &str) -> Result<i64, ApiError> {
     let refused = || bad("cursor", "not a cursor of this list; pass the `next` of the page before".into());
-    let raw = URL_SAFE_NO_PAD.decode(text).map_err(|_| refused())?;
-    let raw = String::from_utf8(raw).map_err(|_| refused())?;
-    let (list, id) = raw.split_once(':').ok_or_else(refused)?;
-    if list != listing.table() {
+    let (list, id) = text.split_once('.').ok_or_else(refused)?;
+    if list != listing.table() || id.is_empty() || !id.bytes().all(|b| b.is_ascii_digit()) {
         return Err(refused());
     }
     id.parse().map_err(|_| refused())
@@ -109,7 +107,9 @@ pub fn page_request(query: Result<Query<ListQuery>, QueryRejection>, listing: Li
     if q.cost_table_id.is_some() && !matches!(listing, Listing::Goals { .. }) {
         return Err(bad("cost_table_id", "only the optimisation list filters by cost table".into()));
     }
-    let after = q.cursor.as_deref().map(|c| decode_cursor(listing, c)).transpose()?;
+    // An empty cursor is the first page, as an absent one is: a client that sends back the
+    // `next` of the page before as `cursor=${next ?? ""}` starts over rather than failing.
+    let after = q.cursor.as_deref().filter(|c| !c.is_empty()).map(|c| decode_cursor(listing, c)).transpose()?;
     Ok(PageRequest { listing, after, limit })
 }
 
@@ -128,7 +128,7 @@ mod tests {
         let c = cursor(jobs, 150);
         assert_eq!(decode_cursor(jobs, &c).unwrap(), 150);
         assert!(decode_cursor(Listing::Rockets, &c).is_err());
-        for bad in ["", "!!", "am9iczp4", &URL_SAFE_NO_PAD.encode("jobs")] {
+        for bad in ["", "!!", "jobs", "jobs.", "jobs.x", "jobs.-1", "jobs.+1", "am9iczoxNTQ", "jobs.99999999999999999999"] {
             assert!(decode_cursor(jobs, bad).is_err(), "{bad}");
         }
     }

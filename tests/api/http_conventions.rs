@@ -184,6 +184,12 @@ async fn a_hundred_and_fifty_jobs_are_listed_in_pages_of_fifty_with_none_missing
         let v = problem(c.get(format!("{base}{query}")).send().await.unwrap(), StatusCode::BAD_REQUEST).await;
         assert_eq!(v["field"], field, "{query}: {v}");
     }
+    // An empty cursor is the first page (the spec's string allows it; it was a 400 before).
+    let ids = |page: Value| {
+        (page["jobs"].as_array().unwrap().iter().map(|j| j["id"].as_i64().unwrap()).collect::<Vec<_>>(), page["next"].clone())
+    };
+    let first = ids(common::get_json(&c, &format!("{base}/api/jobs?limit=2")).await);
+    assert_eq!(ids(common::get_json(&c, &format!("{base}/api/jobs?limit=2&cursor=")).await), first);
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]

@@ -126,6 +126,24 @@ async fn numbers_the_flight_cannot_use_are_refused_at_submission() {
     assert_eq!(res.status(), StatusCode::UNPROCESSABLE_ENTITY);
     assert_eq!(res.json::<Value>().await.unwrap()["field"], "scenario.aim.range_m");
     assert_eq!(queue_depth(&c, &base).await, 0);
+    // A whole number written with a fraction of zero is the spec's integer (JSON Schema's): the
+    // same evaluation as without it. One with a fraction is refused, naming the field.
+    let mix = serde_json::from_str::<Value>(MIX).unwrap();
+    let plain: Value = c.post(&url).json(&json!({"mix": mix, "samples": 8, "seed": 7})).send().await.unwrap().json().await.unwrap();
+    let res = c.post(&url).json(&json!({"mix": mix, "samples": 8.0, "seed": 7.0})).send().await.unwrap();
+    assert!(res.status().is_success(), "{}", res.status());
+    let floats: Value = res.json().await.unwrap();
+    assert_eq!(floats["evaluation_id"], plain["evaluation_id"], "the same request: {floats} {plain}");
+    for (body, field) in [
+        (json!({"mix": mix, "seed": 7.5}), "seed"),
+        (json!({"mix": mix, "samples": 8.25}), "samples"),
+        (json!({"mix": mix, "seed": -1}), "seed"),
+    ] {
+        let res = c.post(&url).json(&body).send().await.unwrap();
+        assert_eq!(res.status(), StatusCode::BAD_REQUEST, "{body}");
+        let v: Value = res.json().await.unwrap();
+        assert_eq!(v["field"], field, "{body}: {v}");
+    }
 }
 
 /// Degenerate but valid input gets an answer: a mix with no error at all (zero variance) on four

@@ -28,19 +28,48 @@ fn default_method() -> Method {
     Method::Linear
 }
 
+/// Whole numbers as JSON Schema counts them: `42` and `42.0` alike. The spec's `integer` is any
+/// number without a fractional part (JSON Schema 2020-12, which OpenAPI 3.1 uses), while serde's
+/// integers refuse `42.0`: without this, a body the spec allows was refused with 400.
+mod whole {
+    use serde::{Deserialize, Deserializer, de::Error};
+
+    fn of<'de, D: Deserializer<'de>, T: TryFrom<i128>>(n: serde_json::Number) -> Result<T, D::Error> {
+        let whole = n.as_i128().or_else(|| n.as_f64().filter(|f| f.fract() == 0.0 && f.abs() < 2f64.powi(64)).map(|f| f as i128));
+        let value = whole.ok_or_else(|| D::Error::custom(format!("must be a whole number, not {n}")))?;
+        T::try_from(value).map_err(|_| D::Error::custom(format!("{n} is out of range")))
+    }
+
+    pub fn u64<'de, D: Deserializer<'de>>(d: D) -> Result<u64, D::Error> {
+        of::<D, u64>(serde_json::Number::deserialize(d)?)
+    }
+
+    pub fn i64<'de, D: Deserializer<'de>>(d: D) -> Result<i64, D::Error> {
+        of::<D, i64>(serde_json::Number::deserialize(d)?)
+    }
+
+    pub fn opt_u64<'de, D: Deserializer<'de>>(d: D) -> Result<Option<u64>, D::Error> {
+        Option::<serde_json::Number>::deserialize(d)?.map(of::<D, u64>).transpose()
+    }
+
+    pub fn opt_i64<'de, D: Deserializer<'de>>(d: D) -> Result<Option<i64>, D::Error> {
+        Option::<serde_json::Number>::deserialize(d)?.map(of::<D, i64>).transpose()
+    }
+}
+
 /// `POST /api/evaluations`.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct EvaluationBody {
     /// A stored rocket; the reference rocket when absent.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "whole::opt_i64")]
     pub rocket_id: Option<i64>,
     #[serde(default)]
     pub scenario: Scenario,
     pub mix: QualityMix,
-    #[serde(default = "default_samples")]
+    #[serde(default = "default_samples", deserialize_with = "whole::u64")]
     pub samples: u64,
-    #[serde(default = "default_seed")]
+    #[serde(default = "default_seed", deserialize_with = "whole::u64")]
     pub seed: u64,
 }
 
@@ -58,7 +87,7 @@ impl TryFrom<EvaluationBody> for Evaluate {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SurfaceBody {
-    #[serde(default)]
+    #[serde(default, deserialize_with = "whole::opt_i64")]
     pub rocket_id: Option<i64>,
     /// `linear` (the default: impact derivatives, milliseconds) or `monte_carlo` (one run per
     /// characteristic, the paper's method).
@@ -66,9 +95,9 @@ pub struct SurfaceBody {
     pub method: Method,
     #[serde(default)]
     pub scenario: Scenario,
-    #[serde(default = "default_samples")]
+    #[serde(default = "default_samples", deserialize_with = "whole::u64")]
     pub samples: u64,
-    #[serde(default = "default_seed")]
+    #[serde(default = "default_seed", deserialize_with = "whole::u64")]
     pub seed: u64,
 }
 
@@ -95,23 +124,24 @@ pub struct GoalBody {
     /// Trimmed; "goal" when absent.
     #[serde(default)]
     pub name: Option<String>,
+    #[serde(deserialize_with = "whole::i64")]
     pub cost_table_id: i64,
     pub target_area_m2: f64,
     #[serde(default)]
     pub area_kind: AreaKind,
     #[serde(default)]
     pub confidence: Option<f64>,
-    #[serde(default)]
+    #[serde(default, deserialize_with = "whole::opt_i64")]
     pub rocket_id: Option<i64>,
     #[serde(default)]
     pub scenario: Scenario,
     /// Rockets per Monte Carlo run of the surface and of the confirmation.
-    #[serde(default = "default_samples")]
+    #[serde(default = "default_samples", deserialize_with = "whole::u64")]
     pub samples: u64,
-    #[serde(default = "default_seed")]
+    #[serde(default = "default_seed", deserialize_with = "whole::u64")]
     pub seed: u64,
     /// Seed of the confirming run; by default the surface's.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "whole::opt_u64")]
     pub confirm_seed: Option<u64>,
     /// The quality of each characteristic the cost table does not price.
     #[serde(default, skip_serializing_if = "QualityMix::is_empty")]
