@@ -60,9 +60,7 @@ impl Prepared {
     /// Validates `request`, lays the launcher (solving the elevation for a target range, or taking
     /// the given one) and flies the ideal rocket there.
     pub fn new(rocket: Arc<Rocket>, request: EvaluationRequest, options: FlightOptions) -> Result<Self, EvaluationError> {
-        request.validate()?;
-        let errors = ErrorDraw::of(&rocket, &request.mix, request.seed)?;
-        let report = request.mix.report(&rocket.characteristics)?;
+        let (errors, report) = Self::draws(&rocket, &request)?;
         let d = &request.scenario.dispersions;
         let si = [1e-3, 1e-3, 1.0, std::f64::consts::PI / 180.0, 0.01];
         let sigmas = d.sigmas();
@@ -82,6 +80,21 @@ impl Prepared {
             })?
             .impact;
         Ok(Self { rocket, env, request, qe_rad, ideal, options, errors, other, report })
+    }
+
+    /// What [`Self::new`] checks of `request` beyond its design and scenario, without a flight: the
+    /// request's own rules, and its mix against the design's characteristics (each named once,
+    /// each quality and centring possible). A request that passes this, on a design and scenario
+    /// that [`Self::new`] and [`Self::fly_limits`] passed before, passes them too.
+    pub fn check_mix(rocket: &Rocket, request: &EvaluationRequest) -> Result<(), EvaluationError> {
+        Self::draws(rocket, request).map(|_| ())
+    }
+
+    fn draws(rocket: &Rocket, request: &EvaluationRequest) -> Result<(Vec<ErrorDraw>, Vec<CharacteristicReport>), EvaluationError> {
+        request.validate()?;
+        let errors = ErrorDraw::of(rocket, &request.mix, request.seed)?;
+        let report = request.mix.report(&rocket.characteristics)?;
+        Ok((errors, report))
     }
 
     /// The launcher's elevation, rad.

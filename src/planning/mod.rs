@@ -45,11 +45,21 @@ pub struct Planner {
     max_queue: usize,
     /// A test hook: every fitted surface's variances are multiplied by it (1 in service).
     surface_scale: f64,
+    /// The designs and scenarios whose submission flights passed (see
+    /// [`evaluations::FlightChecks`]).
+    flight_checks: Arc<evaluations::FlightChecks>,
 }
 
 impl Planner {
     pub fn new(store: Store, max_queue: usize) -> Self {
-        Self { store, jobs_queued: Arc::default(), duties_added: Arc::default(), max_queue, surface_scale: 1.0 }
+        Self {
+            store,
+            jobs_queued: Arc::default(),
+            duties_added: Arc::default(),
+            max_queue,
+            surface_scale: 1.0,
+            flight_checks: Arc::default(),
+        }
     }
 
     /// A test hook: a planner whose surfaces are all wrong by `factor` in both variances (say 0.9,
