@@ -7,6 +7,8 @@ use std::path::PathBuf;
 
 use tolplan::service::{ServeConfig, serve};
 
+pub mod large_evaluation;
+
 /// A fresh database for the test `name` of `suite`: a file in a fresh directory, unique to this
 /// test binary's process; or, when `.ci/run` asks for PostgreSQL (`TOLPLAN_TEST_BACKEND=postgres`
 /// with `TOLPLAN_TEST_POSTGRES_URL`), the URL of a database of that name, which the store creates.
