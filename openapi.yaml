@@ -906,7 +906,9 @@ components:
       type: object
       description: >
         An RFC 9457 problem. `type` is always about:blank, so `title` is the status's reason phrase;
-        `detail` says what was wrong; `code` and `field` are extension members.
+        `detail` says what was wrong; `code` and `field` are extension members. Any route may answer
+        a request head the server cannot parse with 400 (`bad_request`) and one over 64 KiB or 100
+        fields with 431 (`header_too_large`), each with Connection: close.
       required: [type, title, status, detail, code]
       additionalProperties: false
       properties:
@@ -916,7 +918,7 @@ components:
         detail: { type: string, minLength: 1 }
         code:
           type: string
-          enum: [bad_request, invalid, unauthorized, not_found, method_not_allowed, not_acceptable, request_timeout, conflict, precondition_failed, payload_too_large, unsupported_media_type, queue_full, unavailable, internal, error]
+          enum: [bad_request, invalid, unauthorized, not_found, method_not_allowed, not_acceptable, request_timeout, conflict, precondition_failed, payload_too_large, uri_too_long, unsupported_media_type, header_too_large, queue_full, unavailable, internal, error]
         field: { type: string, description: "The field (JSON path), parameter or header at fault." }
     Health:
       type: object

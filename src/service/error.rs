@@ -66,7 +66,7 @@ impl<'a> Problem<'a> {
 }
 
 /// Our `code` for a status that reaches the client without an [`ApiError`] (axum's and
-/// tower-http's own answers, see [`super::problems`]).
+/// tower-http's own answers, see [`super::problems`]; hyper's, see `super::socket`).
 pub fn code_of(status: StatusCode) -> &'static str {
     match status {
         StatusCode::BAD_REQUEST => "bad_request",
@@ -78,9 +78,11 @@ pub fn code_of(status: StatusCode) -> &'static str {
         StatusCode::CONFLICT => "conflict",
         StatusCode::PRECONDITION_FAILED => "precondition_failed",
         StatusCode::PAYLOAD_TOO_LARGE => "payload_too_large",
+        StatusCode::URI_TOO_LONG => "uri_too_long",
         StatusCode::UNSUPPORTED_MEDIA_TYPE => "unsupported_media_type",
         StatusCode::UNPROCESSABLE_ENTITY => "invalid",
         StatusCode::TOO_MANY_REQUESTS => "queue_full",
+        StatusCode::REQUEST_HEADER_FIELDS_TOO_LARGE => "header_too_large",
         StatusCode::SERVICE_UNAVAILABLE => "unavailable",
         s if s.is_server_error() => "internal",
         _ => "error",

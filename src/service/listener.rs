@@ -3,10 +3,19 @@
 //! timeout, at most `max_connections` are open at once, accept errors are retried, and shutdown
 //! drains the open connections for a bounded time.
 //!
+//! At the limit, a new connection is accepted and the one idle longest (waiting for a request
+//! head) is closed to make room for it (`service::shedding`); only when every connection is busy
+//! does the new one wait for one to end. An accept that fails for want of file descriptors closes
+//! the one idle longest too.
+//!
 //! The header-read timeout also bounds an idle keep-alive connection: hyper 1.13 starts that timer
 //! whenever it waits for a request head, the first one or the next on a kept-alive connection
 //! (`tests/process/connections.rs` holds it to that). It does not run while a response streams, so an
 //! event stream lives as long as its job.
+//!
+//! Hyper is run without closing the socket itself, so that each connection's socket comes back at
+//! its end: a request hyper could not parse is then answered with a problem document in place of
+//! hyper's bodiless 400 or 431 (`service::socket`).
 
 use std::future::Future;
 use std::io;
@@ -18,11 +27,13 @@ use std::time::Duration;
 use axum::Router;
 use hyper::server::conn::http1;
 use hyper_util::rt::{TokioIo, TokioTimer};
-use hyper_util::service::TowerToHyperService;
 use tokio::net::{TcpListener, TcpSocket, TcpStream};
 use tokio::sync::{OwnedSemaphorePermit, Semaphore};
 use tokio_util::sync::CancellationToken;
 use tokio_util::task::TaskTracker;
+
+use super::shedding::{Connections, Registration, Tracked};
+use super::socket::{MAX_HEAD_BYTES, Socket};
 
 /// How long a client may take to send a request's head, and how long a kept-alive connection may
 /// sit idle before the next one, s, by default. Longer than any real client needs on a slow link;
@@ -53,6 +64,10 @@ pub const LISTEN_BACKLOG: u32 = 1024;
 /// Pause after an accept error that is not the client's (out of file descriptors, say) before the
 /// next accept: the condition lasts until a connection closes, so retrying at once would only spin.
 const ACCEPT_ERROR_PAUSE: Duration = Duration::from_millis(250);
+/// Longest wait, after shedding an idle connection, for its slot before shedding another: the
+/// connection closes at once, unless a request reached it as it was chosen (it then finishes that
+/// request first).
+const SHED_WAIT: Duration = Duration::from_millis(50);
 
 /// The limits of [`run`].
 #[derive(Debug, Clone, Copy)]
@@ -127,31 +142,16 @@ fn is_connection_error(e: &io::Error) -> bool {
 /// closes those still open and returns.
 pub async fn run(listener: TcpListener, router: Router, limits: Limits, shutdown: impl Future<Output = ()>) {
     let mut http = http1::Builder::new();
-    http.timer(TokioTimer::new()).header_read_timeout(limits.header_timeout).keep_alive(true);
+    http.timer(TokioTimer::new()).header_read_timeout(limits.header_timeout).keep_alive(true).max_header_size(MAX_HEAD_BYTES);
     let http = Arc::new(http);
     let permits = Arc::new(Semaphore::new(limits.max_connections));
-    let connections = TaskTracker::new();
+    let open = Connections::new();
+    let tasks = TaskTracker::new();
     let draining = CancellationToken::new();
     let closing = CancellationToken::new();
     let mut shutdown = pin!(shutdown);
     let mut at_limit = false;
-    loop {
-        // At the limit, stop accepting: new connections wait in the kernel's backlog until one
-        // closes (the header timeout sees to it that idle ones do).
-        let permit = match permits.clone().try_acquire_owned() {
-            Ok(p) => p,
-            Err(_) => {
-                if !at_limit {
-                    tracing::warn!(max_connections = limits.max_connections, "connection limit reached; new connections wait");
-                    at_limit = true;
-                }
-                tokio::select! {
-                    biased;
-                    () = &mut shutdown => break,
-                    p = permits.clone().acquire_owned() => p.expect("the semaphore is never closed"),
-                }
-            }
-        };
+    'accepting: loop {
         let stream = tokio::select! {
             biased;
             () = &mut shutdown => break,
@@ -159,64 +159,117 @@ pub async fn run(listener: TcpListener, router: Router, limits: Limits, shutdown
                 Ok((stream, _peer)) => stream,
                 Err(e) if is_connection_error(&e) => continue,
                 Err(e) => {
-                    if is_out_of_descriptors(&e) {
-                        tracing::error!(error = %e, "accept failed: out of file descriptors (lower --max-connections or raise the open-file limit); retrying");
+                    let out_of_descriptors = is_out_of_descriptors(&e);
+                    if out_of_descriptors {
+                        tracing::error!(error = %e, "accept failed: out of file descriptors (lower --max-connections or raise the open-file limit); closing the connection idle longest and retrying");
                     } else {
                         tracing::error!(error = %e, "accept failed; retrying");
                     }
+                    let pause = if out_of_descriptors && open.shed_oldest_idle() { SHED_WAIT } else { ACCEPT_ERROR_PAUSE };
                     tokio::select! {
                         biased;
                         () = &mut shutdown => break,
-                        () = tokio::time::sleep(ACCEPT_ERROR_PAUSE) => continue,
+                        () = tokio::time::sleep(pause) => continue,
                     }
                 }
             },
         };
+        // At the limit, the connection idle longest makes room; when none is idle, the new one
+        // waits for a connection to end or to become idle.
+        let permit = loop {
+            if let Ok(p) = permits.clone().try_acquire_owned() {
+                break p;
+            }
+            if !at_limit {
+                tracing::warn!(max_connections = limits.max_connections, "connection limit reached; closing the connections idle longest to make room");
+                at_limit = true;
+            }
+            let shed = open.shed_oldest_idle();
+            tokio::select! {
+                biased;
+                () = &mut shutdown => break 'accepting,
+                p = permits.clone().acquire_owned() => break p.expect("the semaphore is never closed"),
+                () = tokio::time::sleep(SHED_WAIT), if shed => {}
+                () = open.became_idle(), if !shed => {}
+            }
+        };
         if at_limit && permits.available_permits() > limits.max_connections / 2 {
             at_limit = false;
         }
-        connections.spawn(serve_connection(http.clone(), stream, router.clone(), permit, draining.clone(), closing.clone()));
+        // Registered here, not in its task: a connection accepted is one the next accept may shed,
+        // even before its task first runs (registered there, a burst of new connections left none
+        // to shed, and the loop waited for the header timeout).
+        let registration = open.register();
+        let shared = Shared { http: http.clone(), router: router.clone(), draining: draining.clone(), closing: closing.clone() };
+        tasks.spawn(shared.serve(stream, permit, registration));
     }
     drop(listener);
     draining.cancel();
-    connections.close();
-    if tokio::time::timeout(limits.shutdown_grace, connections.wait()).await.is_err() {
+    tasks.close();
+    if tokio::time::timeout(limits.shutdown_grace, tasks.wait()).await.is_err() {
         tracing::warn!(
-            open = connections.len(),
+            open = tasks.len(),
             grace_s = limits.shutdown_grace.as_secs_f64(),
             "closing connections still open after the grace period"
         );
         closing.cancel();
-        connections.wait().await;
+        tasks.wait().await;
     }
 }
 
-/// One connection, to its end or to `closing`; on `draining` it finishes the request in progress
-/// and closes (an idle one closes at once).
-async fn serve_connection(
+/// What every connection of one accept loop shares.
+struct Shared {
     http: Arc<http1::Builder>,
-    stream: TcpStream,
     router: Router,
-    permit: OwnedSemaphorePermit,
+    /// Finish the request in progress and close (an idle connection closes at once).
     draining: CancellationToken,
+    /// Close now.
     closing: CancellationToken,
-) {
-    let mut conn = pin!(http.serve_connection(TokioIo::new(stream), TowerToHyperService::new(router)));
-    let result = tokio::select! {
-        r = conn.as_mut() => r,
-        () = draining.cancelled() => {
-            conn.as_mut().graceful_shutdown();
+}
+
+impl Shared {
+    /// Serves one connection to its end, to `closing`, or until it is shed while idle; then gives
+    /// back its place and its `permit`.
+    async fn serve(self, stream: TcpStream, permit: OwnedSemaphorePermit, registration: Registration) {
+        let activity = registration.activity.clone();
+        let socket = TokioIo::new(Socket::new(stream, activity.clone()));
+        let mut conn = self.http.serve_connection(socket, Tracked::new(self.router, activity.clone()));
+        let mut graceful = false;
+        let ended = loop {
             tokio::select! {
-                r = conn.as_mut() => r,
-                () = closing.cancelled() => Ok(()),
+                biased;
+                ended = std::future::poll_fn(|cx| conn.poll_without_shutdown(cx)) => break Some(ended),
+                () = self.closing.cancelled() => break None,
+                () = self.draining.cancelled(), if !graceful => {
+                    std::pin::Pin::new(&mut conn).graceful_shutdown();
+                    graceful = true;
+                }
+                () = activity.shed() => {
+                    if activity.is_shed() {
+                        break None;
+                    }
+                    // A request came in as the connection was chosen: it is served, then the
+                    // connection closes.
+                    std::pin::Pin::new(&mut conn).graceful_shutdown();
+                    graceful = true;
+                }
+            }
+        };
+        if let Some(ended) = ended {
+            if let Err(e) = &ended {
+                // Header timeouts, clients that hang up mid-request, malformed requests.
+                tracing::debug!(error = %e, "connection ended with an error");
+            }
+            let socket = conn.into_parts().io.into_inner();
+            tokio::select! {
+                () = socket.finish(&ended) => {}
+                () = self.closing.cancelled() => {}
+                () = activity.shed() => {}
             }
         }
-    };
-    if let Err(e) = result {
-        // Header timeouts, clients that hang up mid-request, malformed requests.
-        tracing::debug!(error = %e, "connection ended with an error");
+        drop(registration);
+        drop(permit);
     }
-    drop(permit);
 }
 
 #[cfg(test)]

@@ -13,6 +13,8 @@ mod json;
 pub mod listener;
 mod pages;
 mod problems;
+mod shedding;
+mod socket;
 mod static_files;
 
 use std::net::SocketAddr;

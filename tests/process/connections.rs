@@ -1,8 +1,9 @@
 //! The server's connections as an outside tester sees them, against the built binary: idle and
-//! stalled sockets are closed after the header timeout, idle sockets cannot starve the server of
-//! file descriptors, accept errors do not end it, shutdown does not wait for ever on an event
-//! stream, static paths that cannot be files get 404 (never 5xx), and bad `serve` flags are refused
-//! with one line.
+//! stalled sockets are closed after the header timeout, idle sockets (held, or re-opened as fast as
+//! the server closes them) cannot keep health from answering within a second, accept errors do not
+//! end the server, shutdown does not wait for ever on an event stream, requests hyper cannot parse
+//! get problem documents, static paths that cannot be files get 404 (never 5xx), and bad `serve`
+//! flags are refused with one line.
 #![cfg(unix)]
 
 use std::io::{BufRead, BufReader, ErrorKind, Read, Write};
@@ -74,17 +75,30 @@ impl Server {
     }
 }
 
+/// Sends `request` as it is on a new connection and reads until the server closes it or `within`
+/// passes; what came back.
+fn exchange(addr: SocketAddr, request: &[u8], within: Duration) -> String {
+    let mut s = TcpStream::connect(addr).unwrap();
+    s.set_read_timeout(Some(within)).unwrap();
+    s.write_all(request).unwrap();
+    let mut answer = Vec::new();
+    let _ = s.read_to_end(&mut answer);
+    String::from_utf8_lossy(&answer).into_owned()
+}
+
 /// The status of one request sent byte for byte (no client library normalises the path), read
 /// within `within`.
 fn status_of(addr: SocketAddr, method: &str, path: &str, within: Duration) -> u16 {
-    let mut s = TcpStream::connect(addr).unwrap();
-    s.set_read_timeout(Some(within)).unwrap();
-    write!(s, "{method} {path} HTTP/1.1\r\nHost: test\r\nConnection: close\r\n\r\n").unwrap();
-    let mut answer = Vec::new();
-    let _ = s.read_to_end(&mut answer);
-    let text = String::from_utf8_lossy(&answer);
+    let text = exchange(addr, format!("{method} {path} HTTP/1.1\r\nHost: test\r\nConnection: close\r\n\r\n").as_bytes(), within);
     let status = text.split(' ').nth(1).and_then(|c| c.parse().ok());
     status.unwrap_or_else(|| panic!("{method} {}: no status line within {within:?}: {text:?}", &path[..path.len().min(60)]))
+}
+
+/// How long `GET /api/health` takes to answer 200, at most `within`.
+fn health_time(addr: SocketAddr, within: Duration) -> Duration {
+    let start = Instant::now();
+    assert_eq!(status_of(addr, "GET", "/api/health", within), 200);
+    start.elapsed()
 }
 
 /// Reads one response with a `content-length` from a kept-alive connection; returns its status.
@@ -151,26 +165,97 @@ fn silent_stalled_and_idle_kept_alive_connections_are_closed_after_the_header_ti
     }
 }
 
-#[test]
-fn three_hundred_idle_sockets_do_not_starve_a_server_of_256_descriptors() {
-    let mut server = Server::start("nofile", &["--header-timeout-s", "1"], Some(256), false);
+/// The bound of issue 25 on health behind a flood of idle sockets.
+const HEALTH_BOUND: Duration = Duration::from_secs(1);
+
+/// Starts a server of 256 descriptors at the default header timeout (20 s: idle sockets are not
+/// closed for being idle within these tests), without workers.
+fn server_of_256_descriptors(name: &str) -> Server {
+    let server = Server::start(name, &["--workers", "0"], Some(256), false);
     let limits = std::fs::read_to_string(format!("/proc/{}/limits", server.child.id())).unwrap_or_default();
     if !limits.is_empty() {
         assert!(limits.lines().any(|l| l.starts_with("Max open files") && l.split_whitespace().nth(3) == Some("256")), "{limits}");
     }
+    server
+}
+
+#[test]
+fn health_and_a_post_answer_within_a_second_behind_300_idle_sockets_at_256_descriptors() {
+    let mut server = server_of_256_descriptors("nofile");
+    // At 256 descriptors the server holds (256 - 64) / 2 = 96 connections. Before shedding, the
+    // other 204 and health waited in the backlog until the header timeout closed a generation of
+    // idle ones: 10 s and more. Now each new connection closes the one idle longest.
     let idle: Vec<TcpStream> = (0..300).map(|_| TcpStream::connect(server.addr).unwrap()).collect();
-    // At 256 descriptors the server holds (256 - 64) / 2 = 96 connections; the rest wait in the
-    // backlog. Each generation of 96 idle sockets is closed after the 1 s header timeout, so the
-    // health request, 301st in line, is accepted after 3 generations, about 3 s. 30 s is ten times
-    // that; before the limits it never answered.
+    let took = health_time(server.addr, Duration::from_secs(30));
+    eprintln!("health answered in {took:?} behind 300 idle sockets");
+    assert!(took < HEALTH_BOUND, "health took {took:?}");
+    let body = r#"{"name": "flood", "table": {"currency": "EUR", "steps": []}}"#;
+    let post = format!(
+        "POST /api/cost-tables HTTP/1.1\r\nHost: test\r\nContent-Type: application/json\r\nContent-Length: {}\r\nConnection: close\r\n\r\n{body}",
+        body.len()
+    );
     let start = Instant::now();
-    assert_eq!(status_of(server.addr, "GET", "/api/health", Duration::from_secs(30)), 200);
+    let answer = exchange(server.addr, post.as_bytes(), Duration::from_secs(30));
     let took = start.elapsed();
-    assert!(took < Duration::from_secs(30), "health took {took:?}");
-    assert!(server.alive(), "the server died");
-    assert_eq!(status_of(server.addr, "GET", "/api/health", Duration::from_secs(30)), 200);
+    assert!(answer.starts_with("HTTP/1.1 4") || answer.starts_with("HTTP/1.1 2"), "{answer}");
+    assert!(took < HEALTH_BOUND, "a POST took {took:?}");
     assert_eq!(status_of(server.addr, "GET", "/", Duration::from_secs(30)), 200);
-    drop(idle);
+    // The oldest idle sockets were the ones closed.
+    let closed = idle
+        .iter()
+        .filter(|s| {
+            s.set_nonblocking(true).unwrap();
+            let mut b = [0u8; 1];
+            matches!((&**s).read(&mut b), Ok(0))
+        })
+        .count();
+    assert!(closed >= 300 - 96, "only {closed} idle sockets were closed");
+    assert!(server.alive(), "the server died");
+}
+
+#[test]
+fn health_answers_every_probe_while_a_client_reopens_every_socket_the_server_closes() {
+    use std::sync::Arc;
+    use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+    let mut server = server_of_256_descriptors("reopen");
+    let addr = server.addr;
+    let stop = Arc::new(AtomicBool::new(false));
+    let reopened = Arc::new(AtomicUsize::new(0));
+    // 300 idle sockets, each opened again as soon as the server closes it.
+    let flood = {
+        let (stop, reopened) = (stop.clone(), reopened.clone());
+        std::thread::spawn(move || {
+            let open = || {
+                let s = TcpStream::connect(addr).unwrap();
+                s.set_nonblocking(true).unwrap();
+                s
+            };
+            let mut sockets: Vec<TcpStream> = (0..300).map(|_| open()).collect();
+            let mut b = [0u8; 1];
+            while !stop.load(Ordering::Relaxed) {
+                for s in sockets.iter_mut() {
+                    if !matches!(s.read(&mut b), Err(ref e) if e.kind() == ErrorKind::WouldBlock) {
+                        *s = open();
+                        reopened.fetch_add(1, Ordering::Relaxed);
+                    }
+                }
+                std::thread::sleep(Duration::from_millis(5));
+            }
+        })
+    };
+    std::thread::sleep(Duration::from_millis(500));
+    // Issue 25: 0 of 7 probes over 45 s answered.
+    let mut times = Vec::new();
+    for _ in 0..7 {
+        times.push(health_time(addr, Duration::from_secs(30)));
+        std::thread::sleep(Duration::from_millis(500));
+    }
+    stop.store(true, Ordering::Relaxed);
+    flood.join().unwrap();
+    let reopened = reopened.load(Ordering::Relaxed);
+    eprintln!("health probes answered in {times:?}; the flood re-opened {reopened} sockets");
+    assert!(times.iter().all(|t| *t < HEALTH_BOUND), "{times:?}");
+    assert!(reopened >= 7, "the server closed only {reopened} sockets of the flood");
     assert!(server.alive(), "the server died");
 }
 
@@ -229,6 +314,50 @@ fn shutdown_does_not_wait_for_ever_on_an_event_stream() {
     };
     assert!(exit.success(), "exit status {exit}");
     assert!(closed_within(&mut events, SLACK).is_some(), "the event stream stayed open");
+}
+
+/// The status, the media type and the problem body of an answer read off the socket.
+fn problem_of(answer: &str) -> (u16, String, serde_json::Value) {
+    let (head, body) = answer.split_once("\r\n\r\n").unwrap_or_else(|| panic!("no head: {answer:?}"));
+    let status = head.split(' ').nth(1).and_then(|c| c.parse().ok()).unwrap_or_else(|| panic!("{head}"));
+    let field = |name: &str| {
+        head.lines().find_map(|l| l.to_ascii_lowercase().strip_prefix(&format!("{name}:")).map(|v| v.trim().to_string()))
+    };
+    assert_eq!(field("content-length"), Some(body.len().to_string()), "{head}");
+    let problem = serde_json::from_str(body).unwrap_or_else(|e| panic!("{e}: {body:?}"));
+    (status, field("content-type").unwrap_or_default(), problem)
+}
+
+#[test]
+fn requests_hyper_cannot_parse_get_problem_documents() {
+    let server = Server::start("unparsed", &[], None, false);
+    let within = Duration::from_secs(30);
+    let many_fields: String = (0..120).map(|i| format!("X-Field-{i}: v\r\n")).collect();
+    let cases: [(&str, String, u16, &str, &str); 4] = [
+        ("a bad Content-Length", "POST /api/evaluations HTTP/1.1\r\nHost: test\r\nContent-Length: abc\r\n\r\n".into(), 400, "bad_request", "content-length"),
+        ("a control byte in a header", "GET /api/health HTTP/1.1\r\nHost: test\r\nX-Note: a\x01b\r\n\r\n".into(), 400, "bad_request", "header"),
+        ("a head over 64 KiB", format!("GET /api/health HTTP/1.1\r\nHost: test\r\nX-Big: {}\r\n\r\n", "a".repeat(100_000)), 431, "header_too_large", "65536 bytes"),
+        ("120 header fields", format!("GET /api/health HTTP/1.1\r\nHost: test\r\n{many_fields}\r\n"), 431, "header_too_large", "100 header fields"),
+    ];
+    for (what, request, status, code, said) in cases {
+        let answer = exchange(server.addr, request.as_bytes(), within);
+        let (got, media, problem) = problem_of(&answer);
+        assert_eq!(got, status, "{what}: {answer}");
+        assert_eq!(media, "application/problem+json", "{what}: {answer}");
+        assert_eq!(problem["code"], code, "{what}: {problem}");
+        assert_eq!(problem["status"], status, "{what}: {problem}");
+        assert!(problem["detail"].as_str().unwrap().contains(said), "{what}: {problem}");
+        assert!(answer.to_ascii_lowercase().contains("\r\nconnection: close\r\n"), "{what}: {answer}");
+    }
+    // A good request and a bad one in one packet: the first is answered as ever, then the problem.
+    let pipelined = "GET /api/health HTTP/1.1\r\nHost: test\r\n\r\nGET /api/health HTTP/1.1\r\nContent-Length: x\r\n\r\n";
+    let answer = exchange(server.addr, pipelined.as_bytes(), within);
+    let second = answer.find("HTTP/1.1 400").unwrap_or_else(|| panic!("{answer}"));
+    assert!(answer.starts_with("HTTP/1.1 200 OK\r\n") && answer[..second].contains(r#""status":"ok""#), "{answer}");
+    assert_eq!(problem_of(&answer[second..]).2["code"], "bad_request", "{answer}");
+    // An HTTP/2 preface: hyper answers nothing, and nothing is made up for it.
+    assert_eq!(exchange(server.addr, b"PRI * HTTP/2.0\r\n\r\nSM\r\n\r\n", within), "");
+    assert_eq!(status_of(server.addr, "GET", "/api/health", within), 200);
 }
 
 #[test]
