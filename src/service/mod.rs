@@ -5,6 +5,7 @@
 pub mod answer_cache;
 pub mod api;
 mod auth;
+mod coding;
 mod conditional;
 pub mod config;
 pub mod error;

@@ -57,8 +57,9 @@ async fn twenty_concurrent_reads_of_a_100_000_rocket_result_stay_under_150_mb() 
         assert_eq!(v["result"]["dispersion"]["n"], SAMPLES);
     }
     assert!(jsons[0].len() > 8 << 20, "a large answer: {} bytes", jsons[0].len());
-    // Compressed, the streamed answer ends whole: the gzip encoder polls the body once more after
-    // its end, which panicked the unfused stream and cut the answer off (found by schemathesis).
+    // Gzipped, the answer ends whole (before the gzip was kept, the compression layer's encoder
+    // polled the streamed body once more after its end, which panicked the unfused stream and cut
+    // the answer off; found by schemathesis).
     let gz = c.get(format!("{base}/api/evaluations/{id}")).header("accept-encoding", "gzip").send().await.unwrap();
     assert_eq!(gz.headers()["content-encoding"], "gzip");
     let gz = gz.bytes().await.unwrap();
@@ -72,4 +73,71 @@ async fn twenty_concurrent_reads_of_a_100_000_rocket_result_stay_under_150_mb() 
     assert!(after < RESIDENT_BOUND_BYTES, "resident after {} MB", after >> 20);
     server.kill().unwrap();
     server.wait().unwrap();
+}
+
+/// `gz` decompressed.
+fn gunzip(gz: &[u8]) -> Vec<u8> {
+    let mut plain = Vec::new();
+    std::io::Read::read_to_end(&mut flate2::read::GzDecoder::new(gz), &mut plain).unwrap();
+    plain
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_finished_answer_is_gzipped_once_to_its_exact_plain_bytes_and_its_gzip_tag_revalidates() {
+    let dir = std::env::temp_dir().join(format!("tolplan-large-gzip-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let db = dir.join("t.db");
+    let id = common::large_evaluation::store(&db, SAMPLES).await;
+    let (mut server, base) = common::spawn_server(&db, &[], &[]);
+    let c = reqwest::Client::new();
+    let url = format!("{base}/api/evaluations/{id}");
+    for accept in ["application/json", "text/csv"] {
+        let get = |encoding: Option<&'static str>, held: Option<String>| {
+            let mut request = c.get(&url).header("accept", accept);
+            if let Some(e) = encoding {
+                request = request.header("accept-encoding", e);
+            }
+            if let Some(tag) = held {
+                request = request.header("if-none-match", tag);
+            }
+            request.send()
+        };
+        let plain = get(None, None).await.unwrap();
+        assert!(plain.headers().get("content-encoding").is_none(), "{accept}");
+        let tag = plain.headers()["etag"].to_str().unwrap().to_string();
+        let plain = plain.bytes().await.unwrap();
+        assert!(plain.len() > 5 << 20, "{accept}: a large answer, {} bytes", plain.len());
+
+        // Twice gzipped: the same bytes, whole (with their length), which are the plain answer.
+        let mut coded = Vec::new();
+        for _ in 0..2 {
+            let r = get(Some("gzip"), None).await.unwrap();
+            assert_eq!(r.status(), 200);
+            assert_eq!(r.headers()["content-encoding"], "gzip", "{accept}");
+            assert_eq!(r.headers()["vary"], "accept, accept-encoding", "{accept}");
+            assert_eq!(r.headers().get_all("vary").iter().count(), 1, "{accept}: Vary once");
+            assert_eq!(r.headers()["etag"].to_str().unwrap(), format!("{}-gzip\"", tag.trim_end_matches('"')), "{accept}");
+            let length: usize = r.headers()["content-length"].to_str().unwrap().parse().unwrap();
+            let body = r.bytes().await.unwrap();
+            assert_eq!(body.len(), length, "{accept}");
+            coded.push(body);
+        }
+        assert_eq!(coded[0], coded[1], "{accept}: one strong tag, one byte sequence");
+        assert!(coded[0].len() < plain.len() / 2, "{accept}: {} gzipped bytes", coded[0].len());
+        assert_eq!(gunzip(&coded[0]), plain, "{accept}: the gzip is the plain answer");
+
+        // The gzip tag revalidates gzipped, and the plain tag plainly.
+        let gzip_tag = format!("{}-gzip\"", tag.trim_end_matches('"'));
+        let r = get(Some("gzip"), Some(gzip_tag.clone())).await.unwrap();
+        assert_eq!(r.status(), 304, "{accept}");
+        assert_eq!(r.headers()["etag"].to_str().unwrap(), gzip_tag, "{accept}");
+        assert!(r.bytes().await.unwrap().is_empty());
+        let r = get(None, Some(tag.clone())).await.unwrap();
+        assert_eq!((r.status().as_u16(), r.headers()["etag"].to_str().unwrap()), (304, tag.as_str()), "{accept}");
+        // Another tag is a full answer.
+        assert_eq!(get(Some("gzip"), Some("\"json-0-gzip\"".into())).await.unwrap().status(), 200, "{accept}");
+    }
+    server.kill().unwrap();
+    server.wait().unwrap();
+    let _ = std::fs::remove_dir_all(&dir);
 }

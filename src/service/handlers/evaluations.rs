@@ -10,6 +10,13 @@
 //! `Cache-Control: immutable`, and `If-None-Match` with that tag answers 304 without a body. The
 //! tag is a hash of the answer's head (id, time, request, result statistics), which fixes the
 //! impacts too: they are the seeded run of that request. JSON and CSV have their own tags.
+//!
+//! To a request that takes gzip, a finished answer (JSON or CSV, of any size) is sent gzipped from
+//! the answer cache, with `Content-Encoding: gzip`, so that the compression layer leaves it alone:
+//! the gzip is made once, by the first reader, while the others wait for it, where the layer
+//! compressed every read again (and made different bytes each time under one strong tag). Its tag
+//! is the plain one with the coding added on the way out (`service::conditional`). An answer still
+//! being computed is compressed by the layer as before.
 
 use axum::Json;
 use axum::body::{Body, Bytes};
@@ -22,9 +29,10 @@ use super::ApiResult;
 use crate::planning::Planner;
 use crate::planning::{ImpactRow, Submitted};
 use crate::service::AppState;
-use crate::service::answer_cache::MAX_ENTRY_BYTES;
+use crate::service::answer_cache::{Cached, Form, MAX_ENTRY_BYTES};
 use crate::service::api::requests::EvaluationBody;
 use crate::service::api::views::{EvaluationSubmittedView, EvaluationView, Impacts, Page};
+use crate::service::coding::{gzip, takes_gzip};
 use crate::service::conditional::none_match_hits;
 use crate::service::error::ApiError;
 use crate::service::json::ApiJson;
@@ -34,7 +42,7 @@ pub const IMPACTS_PAGE: i64 = 2000;
 
 pub async fn create_evaluation(State(s): State<AppState>, ApiJson(body): ApiJson<EvaluationBody>) -> ApiResult<Response> {
     Ok(match s.planner.submit_evaluation(&body.try_into()?).await? {
-        Submitted::Done { evaluation_id } => json_answer(&s, evaluation_id, &HeaderMap::new()).await?,
+        Submitted::Done { evaluation_id } => answer(&s, evaluation_id, Format::Json, &HeaderMap::new()).await?,
         Submitted::Pending { evaluation_id, job } => (
             StatusCode::ACCEPTED,
             [(header::LOCATION, format!("/api/evaluations/{evaluation_id}"))],
@@ -55,14 +63,15 @@ fn etag_of(head: &[u8], format: &str) -> String {
     format!("\"{format}-{hex}\"")
 }
 
-/// The headers of a finished answer, on its 200 and on a 304.
+/// The headers of a finished answer, on its 200 and on a 304. It varies with `Accept` (JSON or
+/// CSV) and `Accept-Encoding` (gzip or not), whoever codes it.
 fn immutable_headers(response: &mut Response, etag: &str) {
     let h = response.headers_mut();
     if let Ok(v) = header::HeaderValue::from_str(etag) {
         h.insert(header::ETAG, v);
     }
     h.insert(header::CACHE_CONTROL, header::HeaderValue::from_static(IMMUTABLE_CACHE_CONTROL));
-    h.insert(header::VARY, header::HeaderValue::from_static("accept"));
+    h.insert(header::VARY, header::HeaderValue::from_static("accept, accept-encoding"));
 }
 
 /// A finished answer, or 304 when the client holds it already.
@@ -162,50 +171,98 @@ async fn collect(stream: impl futures_util::Stream<Item = Result<Bytes, std::io:
     Ok(Bytes::from(out))
 }
 
-fn json_response(body: Body) -> Response {
-    ([(header::CONTENT_TYPE, "application/json")], body).into_response()
+/// The two media types of an answer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Format {
+    Json,
+    Csv,
 }
 
-/// The JSON answer: whole (and cached) when finished and small, streamed when large.
-async fn json_answer(s: &AppState, id: i64, headers: &HeaderMap) -> ApiResult<Response> {
-    if let Some(cached) = s.answers.get(id) {
-        return Ok(finished(headers, &cached.etag, || json_response(Body::from(cached.body))));
+impl Format {
+    fn name(self) -> &'static str {
+        match self {
+            Format::Json => "json",
+            Format::Csv => "csv",
+        }
+    }
+
+    fn gzip_form(self) -> Form {
+        match self {
+            Format::Json => Form::JsonGzip,
+            Format::Csv => Form::CsvGzip,
+        }
+    }
+
+    /// An answer's response in this format, `Content-Encoding: gzip` when `gzipped`.
+    fn response(self, body: Body, gzipped: bool) -> Response {
+        let media = match self {
+            Format::Json => "application/json",
+            Format::Csv => "text/csv; charset=utf-8",
+        };
+        let mut response = ([(header::CONTENT_TYPE, media)], body).into_response();
+        if gzipped {
+            response.headers_mut().insert(header::CONTENT_ENCODING, header::HeaderValue::from_static("gzip"));
+        }
+        response
+    }
+
+    /// The whole answer of evaluation `id`, read from the store page by page; `head` is the JSON
+    /// view without its impacts (the CSV has a fixed head of its own).
+    fn body(self, planner: &Planner, id: i64, mut head: Vec<u8>) -> impl futures_util::Stream<Item = Result<Bytes, std::io::Error>> + use<> {
+        match self {
+            Format::Json => {
+                // `{..."result":{...}}` → `{..."result":{...},"impacts":[`
+                head.pop();
+                head.extend_from_slice(br#","impacts":["#);
+                impacts_body(planner.clone(), id, head, b"]}", json_impact)
+            }
+            Format::Csv => impacts_body(planner.clone(), id, b"sample,range_m,drift_m,time_s\n".to_vec(), b"", csv_impact),
+        }
+    }
+}
+
+/// The answer of evaluation `id` in `format`. A finished one: gzipped from the cache when the
+/// request takes gzip; else, as JSON, whole (and cached) when small and streamed when large, and as
+/// CSV streamed. One not finished: its JSON without impacts, or the CSV of the impacts so far.
+async fn answer(s: &AppState, id: i64, format: Format, headers: &HeaderMap) -> ApiResult<Response> {
+    let gzipped = takes_gzip(headers);
+    let form = if gzipped { Some(format.gzip_form()) } else { (format == Format::Json).then_some(Form::Json) };
+    if let Some(kept) = form.and_then(|f| s.answers.get(id, f)) {
+        return Ok(finished(headers, &kept.etag, || format.response(Body::from(kept.body), gzipped)));
     }
     let e = s.planner.evaluation(id).await?;
     let samples = e.request.samples;
     if e.result.is_none() {
-        let mut response = json_response(Body::from(encode(&EvaluationView::new(e, Impacts::Null))?));
-        response.headers_mut().insert(header::CACHE_CONTROL, header::HeaderValue::from_static("no-cache"));
-        return Ok(response);
+        return Ok(match format {
+            Format::Json => {
+                let mut response = format.response(Body::from(encode(&EvaluationView::new(e, Impacts::Null))?), false);
+                response.headers_mut().insert(header::CACHE_CONTROL, header::HeaderValue::from_static("no-cache"));
+                response
+            }
+            Format::Csv => format.response(Body::from_stream(format.body(&s.planner, id, Vec::new())), false),
+        });
     }
-    let mut prefix = encode(&EvaluationView::new(e, Impacts::Streamed))?;
-    let etag = etag_of(&prefix, "json");
+    let head = encode(&EvaluationView::new(e, Impacts::Streamed))?;
+    let etag = etag_of(&head, format.name());
     if none_match_hits(headers, &etag) {
         return Ok(unchanged(&etag));
     }
-    // `{..."result":{...}}` → `{..."result":{...},"impacts":[`
-    prefix.pop();
-    prefix.extend_from_slice(br#","impacts":["#);
-    let body = impacts_body(s.planner.clone(), id, prefix, b"]}", json_impact);
-    // About 90 bytes an impact: answers that fit the cache are built whole and kept.
-    if samples.saturating_mul(100) <= MAX_ENTRY_BYTES as u64 {
-        let bytes = collect(body).await?;
-        s.answers.put(id, bytes.clone(), etag.clone());
-        return Ok(finished(headers, &etag, || json_response(Body::from(bytes))));
+    let body = format.body(&s.planner, id, head);
+    if gzipped {
+        let make = async { gzip(body).await.map(|body| Cached { body, etag: etag.clone() }).map_err(|e| ApiError::Internal(e.to_string())) };
+        let kept = s.answers.get_or_make(id, format.gzip_form(), make).await?;
+        return Ok(finished(headers, &etag, || format.response(Body::from(kept.body), true)));
     }
-    Ok(finished(headers, &etag, || json_response(Body::from_stream(body))))
+    // About 90 bytes an impact: JSON answers that fit the cache are built whole and kept.
+    if format == Format::Json && samples.saturating_mul(100) <= MAX_ENTRY_BYTES as u64 {
+        let bytes = collect(body).await?;
+        s.answers.put(id, Form::Json, bytes.clone(), etag.clone());
+        return Ok(finished(headers, &etag, || format.response(Body::from(bytes), false)));
+    }
+    Ok(finished(headers, &etag, || format.response(Body::from_stream(body), false)))
 }
 
 pub async fn get_evaluation(State(s): State<AppState>, super::Id(id): super::Id, headers: HeaderMap) -> ApiResult<Response> {
-    if !super::accepts_csv(&headers) {
-        return json_answer(&s, id, &headers).await;
-    }
-    let head = EvaluationView::new(s.planner.evaluation(id).await?, Impacts::Streamed);
-    let done = head.done();
-    let body = impacts_body(s.planner.clone(), id, b"sample,range_m,drift_m,time_s\n".to_vec(), b"", csv_impact);
-    let csv = || ([(header::CONTENT_TYPE, "text/csv; charset=utf-8")], Body::from_stream(body)).into_response();
-    if !done {
-        return Ok(csv());
-    }
-    Ok(finished(&headers, &etag_of(&encode(&head)?, "csv"), csv))
+    let format = if super::accepts_csv(&headers) { Format::Csv } else { Format::Json };
+    answer(&s, id, format, &headers).await
 }
