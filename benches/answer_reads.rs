@@ -89,10 +89,10 @@ fn main() {
             let (mut server, base) = serve(binary, &db);
             let url = format!("{base}/api/evaluations/{id}");
             for (k, &(name, csv, gzip)) in kinds.iter().enumerate() {
-                for r in 0..READS {
+                for (r, reads) in times[b][k].iter_mut().enumerate() {
                     let (took, size) = runtime.block_on(read(&client, &url, csv, gzip));
                     println!("trial {trial}, {label}: {name} read {}: {:.3} s, {size} bytes", r + 1, took.as_secs_f64());
-                    times[b][k][r].push(took.as_secs_f64());
+                    reads.push(took.as_secs_f64());
                     sizes[b][k] = size;
                 }
             }
@@ -119,7 +119,9 @@ fn main() {
             println!("  {label}: {name} ({} bytes): first {}, second {}, third {}", sizes[b][k], m[0], m[1], m[2]);
         }
         let (wall, slowest) = concurrent[b];
-        println!("  {label}: {CONCURRENT_READERS} concurrent CSV gzip reads on a fresh server: all done in {wall:.2} s (slowest {slowest:.2} s)");
+        println!(
+            "  {label}: {CONCURRENT_READERS} concurrent CSV gzip reads on a fresh server: all done in {wall:.2} s (slowest {slowest:.2} s)"
+        );
     }
     let _ = std::fs::remove_dir_all(&dir);
 }

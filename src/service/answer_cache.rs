@@ -217,7 +217,8 @@ mod tests {
         // A make that fails is not kept, and the next reader makes it again.
         assert!(cache.get_or_make(8, Form::JsonGzip, async { Err::<Cached, _>("store down") }).await.is_err());
         assert!(cache.get(8, Form::JsonGzip).is_none() && cache.making.lock().unwrap().is_empty());
-        let made = cache.get_or_make(8, Form::JsonGzip, async { Ok::<_, ()>(Cached { body: Bytes::from_static(b"ok"), etag: String::new() }) });
+        let made =
+            cache.get_or_make(8, Form::JsonGzip, async { Ok::<_, ()>(Cached { body: Bytes::from_static(b"ok"), etag: String::new() }) });
         assert_eq!(made.await.unwrap().body, Bytes::from_static(b"ok"));
     }
 }

@@ -52,18 +52,32 @@ pub fn takes_gzip(headers: &HeaderMap) -> bool {
     gzip > 0 && gzip >= identity.or(any).unwrap_or(0)
 }
 
-/// `body` gzipped whole, at flate2's default level (6, the compression layer's default too). Each
-/// chunk is compressed on the blocking pool: a page of 2000 impacts (about 200 kB) is milliseconds
-/// of a core, too long for an async thread.
+/// Chunks read ahead of the compressor, at most: the store's next page is read while the last one
+/// is compressed, and no more is held than that.
+const CHUNKS_AHEAD: usize = 2;
+
+/// `body` gzipped whole, at flate2's default level (6, the compression layer's default too). The
+/// compression runs on the blocking pool (a page of 2000 impacts, about 200 kB, is milliseconds of
+/// a core, too long for an async thread) while the body's next chunks are read, so that the
+/// store's pages and their serialisation overlap it rather than wait for it.
 pub async fn gzip(body: impl Stream<Item = io::Result<Bytes>>) -> io::Result<Bytes> {
+    let (chunks, mut to_compress) = tokio::sync::mpsc::channel::<Bytes>(CHUNKS_AHEAD);
+    let compressor = tokio::task::spawn_blocking(move || {
+        let mut encoder = GzEncoder::new(Vec::new(), Compression::default());
+        while let Some(chunk) = to_compress.blocking_recv() {
+            encoder.write_all(&chunk)?;
+        }
+        encoder.finish()
+    });
     let mut body = pin!(body);
-    let mut encoder = GzEncoder::new(Vec::new(), Compression::default());
     while let Some(chunk) = body.next().await {
-        let chunk = chunk?;
-        encoder = tokio::task::spawn_blocking(move || encoder.write_all(&chunk).map(|()| encoder)).await.map_err(io::Error::other)??;
+        // A send fails only when the compressor has stopped on an error, which it returns below.
+        if chunks.send(chunk?).await.is_err() {
+            break;
+        }
     }
-    let bytes = tokio::task::spawn_blocking(move || encoder.finish()).await.map_err(io::Error::other)??;
-    Ok(Bytes::from(bytes))
+    drop(chunks);
+    Ok(Bytes::from(compressor.await.map_err(io::Error::other)??))
 }
 
 #[cfg(test)]

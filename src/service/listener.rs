@@ -181,7 +181,10 @@ pub async fn run(listener: TcpListener, router: Router, limits: Limits, shutdown
                 break p;
             }
             if !at_limit {
-                tracing::warn!(max_connections = limits.max_connections, "connection limit reached; closing the connections idle longest to make room");
+                tracing::warn!(
+                    max_connections = limits.max_connections,
+                    "connection limit reached; closing the connections idle longest to make room"
+                );
                 at_limit = true;
             }
             let shed = open.shed_oldest_idle();

@@ -125,10 +125,8 @@ impl Connections {
     /// Marks the connection idle longest to be closed and wakes it; false when none is idle.
     pub fn shed_oldest_idle(&self) -> bool {
         let Ok(open) = self.open.lock() else { return false };
-        let oldest = open
-            .values()
-            .filter(|a| a.state.load(Ordering::Acquire) == IDLE)
-            .min_by_key(|a| a.idle_since_us.load(Ordering::Acquire));
+        let oldest =
+            open.values().filter(|a| a.state.load(Ordering::Acquire) == IDLE).min_by_key(|a| a.idle_since_us.load(Ordering::Acquire));
         match oldest {
             Some(a) if a.state.compare_exchange(IDLE, SHED, Ordering::AcqRel, Ordering::Acquire).is_ok() => {
                 a.shed.notify_one();

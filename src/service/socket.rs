@@ -113,6 +113,10 @@ impl Socket {
 /// not parse: a whole response head (and nothing after it) with one of [`HYPER_OWN_STATUSES`],
 /// `content-length: 0` and no `content-type`.
 fn is_hypers_own_answer(bytes: &[u8]) -> bool {
+    // Every write passes here: the cheap test first, which rules out all but 4xx heads.
+    if !bytes.starts_with(b"HTTP/1.1 4") {
+        return false;
+    }
     let Some(head) = bytes.strip_suffix(b"\r\n\r\n") else { return false };
     let Ok(head) = std::str::from_utf8(head) else { return false };
     if head.contains("\r\n\r\n") {
@@ -218,7 +222,8 @@ impl AsyncWrite for Socket {
 mod tests {
     use super::*;
 
-    const HYPER_400: &[u8] = b"HTTP/1.1 400 Bad Request\r\nconnection: close\r\ncontent-length: 0\r\ndate: Thu, 24 Dec 2026 18:11:05 GMT\r\n\r\n";
+    const HYPER_400: &[u8] =
+        b"HTTP/1.1 400 Bad Request\r\nconnection: close\r\ncontent-length: 0\r\ndate: Thu, 24 Dec 2026 18:11:05 GMT\r\n\r\n";
 
     #[test]
     fn only_hypers_own_bodiless_answers_are_held() {
@@ -227,9 +232,7 @@ mod tests {
             b"HTTP/1.1 431 Request Header Fields Too Large\r\nconnection: close\r\ncontent-length: 0\r\ndate: x\r\n\r\n"
         ));
         // The router's errors are problems with a type and a body.
-        assert!(!is_hypers_own_answer(
-            b"HTTP/1.1 400 Bad Request\r\ncontent-type: application/problem+json\r\ncontent-length: 0\r\n\r\n"
-        ));
+        assert!(!is_hypers_own_answer(b"HTTP/1.1 400 Bad Request\r\ncontent-type: application/problem+json\r\ncontent-length: 0\r\n\r\n"));
         assert!(!is_hypers_own_answer(b"HTTP/1.1 400 Bad Request\r\ncontent-length: 12\r\n\r\n"));
         assert!(!is_hypers_own_answer(b"HTTP/1.1 404 Not Found\r\ncontent-length: 0\r\n\r\n"));
         assert!(!is_hypers_own_answer(b"HTTP/1.1 200 OK\r\ncontent-length: 0\r\n\r\n"));

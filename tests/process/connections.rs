@@ -320,9 +320,8 @@ fn shutdown_does_not_wait_for_ever_on_an_event_stream() {
 fn problem_of(answer: &str) -> (u16, String, serde_json::Value) {
     let (head, body) = answer.split_once("\r\n\r\n").unwrap_or_else(|| panic!("no head: {answer:?}"));
     let status = head.split(' ').nth(1).and_then(|c| c.parse().ok()).unwrap_or_else(|| panic!("{head}"));
-    let field = |name: &str| {
-        head.lines().find_map(|l| l.to_ascii_lowercase().strip_prefix(&format!("{name}:")).map(|v| v.trim().to_string()))
-    };
+    let field =
+        |name: &str| head.lines().find_map(|l| l.to_ascii_lowercase().strip_prefix(&format!("{name}:")).map(|v| v.trim().to_string()));
     assert_eq!(field("content-length"), Some(body.len().to_string()), "{head}");
     let problem = serde_json::from_str(body).unwrap_or_else(|e| panic!("{e}: {body:?}"));
     (status, field("content-type").unwrap_or_default(), problem)
@@ -334,10 +333,34 @@ fn requests_hyper_cannot_parse_get_problem_documents() {
     let within = Duration::from_secs(30);
     let many_fields: String = (0..120).map(|i| format!("X-Field-{i}: v\r\n")).collect();
     let cases: [(&str, String, u16, &str, &str); 4] = [
-        ("a bad Content-Length", "POST /api/evaluations HTTP/1.1\r\nHost: test\r\nContent-Length: abc\r\n\r\n".into(), 400, "bad_request", "content-length"),
-        ("a control byte in a header", "GET /api/health HTTP/1.1\r\nHost: test\r\nX-Note: a\x01b\r\n\r\n".into(), 400, "bad_request", "header"),
-        ("a head over 64 KiB", format!("GET /api/health HTTP/1.1\r\nHost: test\r\nX-Big: {}\r\n\r\n", "a".repeat(100_000)), 431, "header_too_large", "65536 bytes"),
-        ("120 header fields", format!("GET /api/health HTTP/1.1\r\nHost: test\r\n{many_fields}\r\n"), 431, "header_too_large", "100 header fields"),
+        (
+            "a bad Content-Length",
+            "POST /api/evaluations HTTP/1.1\r\nHost: test\r\nContent-Length: abc\r\n\r\n".into(),
+            400,
+            "bad_request",
+            "content-length",
+        ),
+        (
+            "a control byte in a header",
+            "GET /api/health HTTP/1.1\r\nHost: test\r\nX-Note: a\x01b\r\n\r\n".into(),
+            400,
+            "bad_request",
+            "header",
+        ),
+        (
+            "a head over 64 KiB",
+            format!("GET /api/health HTTP/1.1\r\nHost: test\r\nX-Big: {}\r\n\r\n", "a".repeat(100_000)),
+            431,
+            "header_too_large",
+            "65536 bytes",
+        ),
+        (
+            "120 header fields",
+            format!("GET /api/health HTTP/1.1\r\nHost: test\r\n{many_fields}\r\n"),
+            431,
+            "header_too_large",
+            "100 header fields",
+        ),
     ];
     for (what, request, status, code, said) in cases {
         let answer = exchange(server.addr, request.as_bytes(), within);

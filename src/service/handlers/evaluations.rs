@@ -208,7 +208,12 @@ impl Format {
 
     /// The whole answer of evaluation `id`, read from the store page by page; `head` is the JSON
     /// view without its impacts (the CSV has a fixed head of its own).
-    fn body(self, planner: &Planner, id: i64, mut head: Vec<u8>) -> impl futures_util::Stream<Item = Result<Bytes, std::io::Error>> + use<> {
+    fn body(
+        self,
+        planner: &Planner,
+        id: i64,
+        mut head: Vec<u8>,
+    ) -> impl futures_util::Stream<Item = Result<Bytes, std::io::Error>> + use<> {
         match self {
             Format::Json => {
                 // `{..."result":{...}}` → `{..."result":{...},"impacts":[`
@@ -249,7 +254,8 @@ async fn answer(s: &AppState, id: i64, format: Format, headers: &HeaderMap) -> A
     }
     let body = format.body(&s.planner, id, head);
     if gzipped {
-        let make = async { gzip(body).await.map(|body| Cached { body, etag: etag.clone() }).map_err(|e| ApiError::Internal(e.to_string())) };
+        let make =
+            async { gzip(body).await.map(|body| Cached { body, etag: etag.clone() }).map_err(|e| ApiError::Internal(e.to_string())) };
         let kept = s.answers.get_or_make(id, format.gzip_form(), make).await?;
         return Ok(finished(headers, &etag, || format.response(Body::from(kept.body), true)));
     }
