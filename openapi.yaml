@@ -440,8 +440,10 @@ paths:
             The evaluation as JSON, or its impacts as CSV with the header Accept: text/csv. A finished
             one never changes: it carries a strong ETag and Cache-Control: public, max-age=31536000, immutable.
           headers:
-            ETag: { description: "Strong; JSON and CSV have their own. Only on a finished evaluation.", schema: { type: string } }
+            ETag: { description: "Strong; JSON and CSV have their own, and each its gzip form (\"…-gzip\"). Only on a finished evaluation.", schema: { type: string } }
             Cache-Control: { description: "immutable when finished, no-cache before.", schema: { type: string } }
+            Content-Encoding: { description: "gzip when Accept-Encoding takes it; a finished answer's gzip is made once and kept.", schema: { type: string } }
+            Vary: { description: "accept, accept-encoding on a finished answer.", schema: { type: string } }
           content:
             application/json:
               example: {"created_at": "2026-12-18T11:21:25.999Z", "id": 1, "job": {"attempts": 1, "created_at": "2026-12-18T11:21:25.999Z", "error": null, "evaluation_id": 1, "finished_at": "2026-12-18T11:21:26.334Z", "id": 1, "progress": 1.0, "samples_done": 200, "samples_total": 200, "seconds_left": 0.0, "started_at": "2026-12-18T11:21:25.999Z", "state": "done"}, "request": {"mix": {"nozzle": "LQ", "propellant": "SQ", "warhead": "SQ", "warhead_chamber": "SQ"}, "model_version": "tolplan-model-4", "rocket_id": null, "samples": 200, "scenario": {"aim": {"range_m": 13700.0}, "azimuth_deg": 0.0, "earth": "rotating_sphere", "latitude_deg": 45.0, "longitude_deg": 0.0, "site_altitude_m": 0.0, "wind": {"from_deg": 0.0, "speed_m_s": 0.0}}, "seed": 1}, "result": {"characteristics": [{"cp": 1.165, "cpk": 1.165, "label": "Warhead: explosive against the warhead's outer surface (δ_H)", "lsl": -0.5, "mean": 0.0, "name": "warhead", "ppm_out_of_spec": 474.06175534111344, "quality": "SQ", "sigma": 0.14306151645207438, "unit": "deg", "usl": 0.5}, {"cp": 1.165, "cpk": 1.1650000000000003, "label": "Warhead against the engine chamber (δ_HC)", "lsl": -0.33, "mean": 0.0, "name": "warhead_chamber", "ppm_out_of_spec": 474.06175534111344, "quality": "SQ", "sigma": 0.09442060085836909, "unit": "deg", "usl": 0.33}], "dispersion": {"area_ci95_m2": [92527.79909378069, 112621.74048926233], "area_m2": 102081.54474527886, "correlation": 0.01951454642702196, "correlation_p": 0.7838743364783476, "drift": {"excess_kurtosis": 0.5797714693389842, "mean_m": 12.199641060902868, "pi95_m": [-126.44618587210469, 150.84546799391043], "sd_ci95_m": [63.86807561407942, 77.77295046250583], "sd_m": 70.13364832060611, "shapiro_p": 0.006029328025123217, "shapiro_w": 0.9800416481434787, "skewness": -0.16321158746180967}, "ellipse95_area_m2": 156472.0512007356, "n": 200, "range": {"excess_kurtosis": 0.7286952462350075, "mean_m": 13700.330092533008, "pi95_m": [13465.966277854071, 13934.693907211944], "sd_ci95_m": [107.96117105169702, 131.4656614802841], "sd_m": 118.55235546115892, "shapiro_p": 0.21917812998768277, "shapiro_w": 0.9906124624914849, "skewness": 0.1751417877863548}}, "ideal": {"drift_m": 15.076000038493753, "range_m": 13700.000003144572, "speed_m_s": 312.77843937820825, "time_s": 33.988001097801}, "mix": {"nozzle": "LQ", "propellant": "SQ", "warhead": "SQ", "warhead_chamber": "SQ"}, "qe_deg": 18.45208758397186, "samples": 200, "seed": 1}, "state": "done", "impacts": [{"sample": 0, "range_m": 13673.51700780495, "drift_m": 35.56697712607775, "time_s": 33.888933299805856}, {"sample": 1, "range_m": 13855.104119876662, "drift_m": 32.30366643973889, "time_s": 34.577950098635725}]}
@@ -936,7 +938,9 @@ components:
       type: object
       description: >
         An RFC 9457 problem. `type` is always about:blank, so `title` is the status's reason phrase;
-        `detail` says what was wrong; `code` and `field` are extension members.
+        `detail` says what was wrong; `code` and `field` are extension members. Any route may answer
+        a request head the server cannot parse with 400 (`bad_request`) and one over 64 KiB or 100
+        fields with 431 (`header_too_large`), each with Connection: close.
       required: [type, title, status, detail, code]
       additionalProperties: false
       properties:
@@ -946,7 +950,7 @@ components:
         detail: { type: string, minLength: 1 }
         code:
           type: string
-          enum: [bad_request, invalid, unauthorized, not_found, method_not_allowed, not_acceptable, request_timeout, conflict, precondition_failed, payload_too_large, unsupported_media_type, queue_full, unavailable, internal, error]
+          enum: [bad_request, invalid, unauthorized, not_found, method_not_allowed, not_acceptable, request_timeout, conflict, precondition_failed, payload_too_large, uri_too_long, unsupported_media_type, header_too_large, queue_full, unavailable, internal, error]
         field: { type: string, description: "The field (JSON path), parameter or header at fault." }
     Health:
       type: object

@@ -5,6 +5,7 @@
 pub mod answer_cache;
 pub mod api;
 mod auth;
+mod coding;
 mod conditional;
 pub mod config;
 pub mod error;
@@ -13,6 +14,8 @@ mod json;
 pub mod listener;
 mod pages;
 mod problems;
+mod shedding;
+mod socket;
 mod static_files;
 
 use std::net::SocketAddr;
