@@ -59,6 +59,8 @@ fn post_to_confirmed(c: &mut Criterion) {
             header_timeout_s: tolplan::service::listener::DEFAULT_HEADER_TIMEOUT_S,
             shutdown_grace_s: tolplan::service::listener::DEFAULT_SHUTDOWN_GRACE_S,
             db_timeout_s: tolplan::store::DEFAULT_DB_TIMEOUT.as_secs_f64(),
+            db_pool: None,
+            db_password: None,
             surface_scale: 1.0,
         };
         let (tx, rx) = tokio::sync::oneshot::channel();

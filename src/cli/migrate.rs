@@ -13,12 +13,16 @@ pub struct Args {
     /// The database: a SQLite file (created, with its directory, when missing), or a PostgreSQL URL.
     #[arg(long, default_value = "./data/tolplan.db")]
     db: PathBuf,
+    #[command(flatten)]
+    db_flags: super::db_flags::DbFlags,
 }
 
 pub fn run(args: &Args) -> Result<(), CliError> {
+    // sqlx's migrator runs on one connection.
+    let options = args.db_flags.options(&args.db, "migrate", 1, "the migrations run on one")?;
     let runtime = tokio::runtime::Runtime::new().map_err(|e| CliError::Failed(format!("cannot start the runtime: {e}")))?;
     let shown = tolplan::store::describe(&args.db);
-    runtime.block_on(Store::open(&args.db)).map_err(|e| CliError::Failed(format!("cannot migrate {shown}: {e}")))?;
+    runtime.block_on(Store::open_with(&args.db, &options)).map_err(|e| CliError::Failed(format!("cannot migrate {shown}: {e}")))?;
     println!("{shown} is migrated");
     Ok(())
 }

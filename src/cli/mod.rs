@@ -1,6 +1,7 @@
 //! The command line: argument parsing (clap) and the commands. `main.rs` only calls [`run`].
 
 mod calibrate;
+mod db_flags;
 mod evaluate;
 mod migrate;
 mod optimize;

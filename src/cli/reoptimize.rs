@@ -18,13 +18,17 @@ pub struct Args {
     /// Print one JSON object instead of a line per goal.
     #[arg(long)]
     json: bool,
+    #[command(flatten)]
+    db_flags: super::db_flags::DbFlags,
 }
 
 pub fn run(args: &Args) -> Result<(), CliError> {
+    // One goal at a time, each store call on one connection.
+    let options = args.db_flags.options(&args.db, "reoptimize", 1, "it solves one goal at a time")?;
     let runtime = tokio::runtime::Runtime::new().map_err(|e| CliError::Failed(format!("cannot start the runtime: {e}")))?;
     let resolved = runtime.block_on(async {
         // The server's database as it is: nothing is created or migrated here.
-        let store = Store::open_existing(&args.db, tolplan::store::DEFAULT_DB_TIMEOUT).await.map_err(|e| match e {
+        let store = Store::open_existing(&args.db, &options).await.map_err(|e| match e {
             e @ tolplan::store::OpenError::Database { .. } => CliError::Failed(e.to_string()),
             refused => CliError::Failed(format!("{refused} (give --db, the database `serve` uses)")),
         })?;

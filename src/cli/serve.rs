@@ -13,7 +13,8 @@ pub struct Args {
     #[arg(long, default_value = "127.0.0.1:8080")]
     bind: SocketAddr,
     /// The database: a SQLite file (created, with its directory, when missing), or a PostgreSQL
-    /// URL, `postgres://user:password@host:5432/name` (the database is created when missing).
+    /// URL, `postgres://user@host:5432/name` (the database is created when missing); a password
+    /// in it is percent-encoded (`p@ss` as `p%40ss`), or kept out with --db-password-file.
     #[arg(long, default_value = "./data/tolplan.db")]
     db: PathBuf,
     /// Job workers (each runs its batches on the shared rayon pool), 0 to 32; 0 serves HTTP only,
@@ -56,10 +57,8 @@ pub struct Args {
     /// (0 to 300).
     #[arg(long, value_name = "S", default_value_t = listener::DEFAULT_SHUTDOWN_GRACE_S, allow_negative_numbers = true)]
     shutdown_grace_s: f64,
-    /// Longest wait for a database connection, s (0.1 to 60): past it, a request that needs the
-    /// database answers 503 with Retry-After, and a worker waits and retries.
-    #[arg(long, value_name = "S", default_value_t = tolplan::store::DEFAULT_DB_TIMEOUT.as_secs_f64(), allow_negative_numbers = true)]
-    db_timeout_s: f64,
+    #[command(flatten)]
+    db_flags: super::db_flags::DbFlags,
 }
 
 pub fn run(args: &Args) -> Result<(), CliError> {
@@ -79,11 +78,14 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         max_connections: args.max_connections,
         header_timeout_s: args.header_timeout_s,
         shutdown_grace_s: args.shutdown_grace_s,
-        db_timeout_s: args.db_timeout_s,
+        db_timeout_s: args.db_flags.db_timeout_s,
+        db_pool: args.db_flags.db_pool,
+        db_password: None,
         surface_scale: 1.0,
     };
     // Refused here, before the log starts, so that a bad flag is one line on stderr.
     config.validate()?;
+    let config = ServeConfig { db_password: args.db_flags.password(&args.db)?, ..config };
     super::init_log();
     let runtime = tokio::runtime::Runtime::new().map_err(|e| CliError::Failed(format!("cannot start the runtime: {e}")))?;
     runtime

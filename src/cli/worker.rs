@@ -31,20 +31,20 @@ pub struct Args {
     /// (1 to 3600); as the server's `--lease-s`.
     #[arg(long, default_value_t = worker::DEFAULT_LEASE_S, allow_negative_numbers = true)]
     lease_s: f64,
-    /// Longest wait for a database connection, s (0.1 to 60), as the server's `--db-timeout-s`:
-    /// past it the worker waits and retries (a job never fails for it).
-    #[arg(long, value_name = "S", default_value_t = tolplan::store::DEFAULT_DB_TIMEOUT.as_secs_f64(), allow_negative_numbers = true)]
-    db_timeout_s: f64,
+    #[command(flatten)]
+    db_flags: super::db_flags::DbFlags,
 }
 
 pub fn run(args: &Args) -> Result<(), CliError> {
-    use tolplan::service::config::{DB_TIMEOUT_RANGE_S, MAX_LEASE_S, MAX_WORKERS, MIN_LEASE_S, check_count, check_seconds};
+    use tolplan::service::config::{MAX_LEASE_S, MAX_WORKERS, MIN_LEASE_S, check_count, check_seconds};
     check_count("--workers", args.workers, (1, MAX_WORKERS))?;
     if let Some(n) = args.threads {
         check_count("--threads", n, (1, 1024))?;
     }
     check_seconds("--lease-s", args.lease_s, (MIN_LEASE_S, MAX_LEASE_S))?;
-    check_seconds("--db-timeout-s", args.db_timeout_s, DB_TIMEOUT_RANGE_S)?;
+    // Each worker holds one connection at a time (a claim, a renewal, a commit), and nothing else
+    // in the process uses one.
+    let options = args.db_flags.options(&args.db, "worker", args.workers, "one connection per worker: --workers")?;
     super::init_log();
     if let Some(n) = args.threads {
         rayon::ThreadPoolBuilder::new().num_threads(n).build_global().map_err(|e| CliError::Failed(format!("--threads: {e}")))?;
@@ -53,7 +53,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     runtime.block_on(async {
         // (The queue limit is the server's business: a worker submits nothing.)
         // It neither creates nor migrates: a mistyped --db is an error, not a new empty database.
-        let planner = Planner::open_existing(&args.db, 100, std::time::Duration::from_secs_f64(args.db_timeout_s))
+        let planner = Planner::open_existing(&args.db, 100, &options)
             .await
             .map_err(|e| CliError::Failed(e.to_string()))?;
         let shutdown = CancellationToken::new();

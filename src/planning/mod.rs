@@ -81,9 +81,9 @@ impl Planner {
         Ok(Self::new(Store::open(db).await?, max_queue))
     }
 
-    /// As [`Planner::open`], waiting at most `timeout` for a database connection.
-    pub async fn open_with(db: &std::path::Path, max_queue: usize, timeout: std::time::Duration) -> Result<Self, sqlx::Error> {
-        Ok(Self::new(Store::open_with(db, timeout).await?, max_queue))
+    /// As [`Planner::open`], connecting as `options` says (pool, timeout, password).
+    pub async fn open_with(db: &std::path::Path, max_queue: usize, options: &crate::store::DbOptions) -> Result<Self, sqlx::Error> {
+        Ok(Self::new(Store::open_with(db, options).await?, max_queue))
     }
 
     /// A planner on a database `serve` or `tolplan migrate` made: nothing is created or migrated
@@ -91,9 +91,9 @@ impl Planner {
     pub async fn open_existing(
         db: &std::path::Path,
         max_queue: usize,
-        timeout: std::time::Duration,
+        options: &crate::store::DbOptions,
     ) -> Result<Self, crate::store::OpenError> {
-        Ok(Self::new(Store::open_existing(db, timeout).await?, max_queue))
+        Ok(Self::new(Store::open_existing(db, options).await?, max_queue))
     }
 
     /// `db` as a log or an error may show it: a PostgreSQL URL without its password.

@@ -39,6 +39,28 @@ pub fn check_seconds(flag: &str, v: f64, (lo, hi): (f64, f64)) -> Result<(), Val
     }
 }
 
+/// The connections `serve` needs at least: one for each worker (a worker holds one at a time, for a
+/// claim, a renewal or a commit), one for the duty pass, and one for requests (the nightly and
+/// retention passes, rare, take turns with the requests).
+pub fn serve_db_pool_needed(workers: usize) -> usize {
+    workers + 2
+}
+
+/// `serve`'s pool unless `--db-pool` says otherwise: its need and six more, so that requests at
+/// once need not wait for each other's connection.
+pub fn serve_db_pool_default(workers: usize) -> usize {
+    serve_db_pool_needed(workers) + 6
+}
+
+/// `--db-pool` of a process that needs `needed` connections at once (`why` says for what).
+pub fn check_db_pool(pool: usize, needed: usize, why: &str) -> Result<(), ValidationError> {
+    let max = crate::store::connect::MAX_DB_POOL as usize;
+    if (needed..=max).contains(&pool) {
+        return Ok(());
+    }
+    invalid("--db-pool", format!("must be at least {needed} ({why}) and at most {max} (got {pool})"))
+}
+
 /// A flag's count within `[lo, hi]`.
 pub fn check_count(flag: &str, v: usize, (lo, hi): (usize, usize)) -> Result<(), ValidationError> {
     match (lo..=hi).contains(&v) {
@@ -71,6 +93,9 @@ impl ServeConfig {
         check_seconds("--header-timeout-s", self.header_timeout_s, HEADER_TIMEOUT_RANGE_S)?;
         check_seconds("--shutdown-grace-s", self.shutdown_grace_s, (0.0, MAX_SHUTDOWN_GRACE_S))?;
         check_seconds("--db-timeout-s", self.db_timeout_s, DB_TIMEOUT_RANGE_S)?;
+        if let Some(pool) = self.db_pool {
+            check_db_pool(pool, serve_db_pool_needed(self.workers), "one connection per worker, one for the duty pass, one for requests: --workers + 2")?;
+        }
         if let Some(token) = &self.token
             && (token.is_empty() || !token.bytes().all(|b| b.is_ascii_graphic()))
         {

@@ -143,6 +143,10 @@ pub struct ServeConfig {
     /// Longest wait for a database connection, s: past it a request answers 503 with
     /// `Retry-After` ([`crate::store::DEFAULT_DB_TIMEOUT`]).
     pub db_timeout_s: f64,
+    /// Most database connections of the process; none for [`config::serve_db_pool_default`].
+    pub db_pool: Option<usize>,
+    /// The database password, from `--db-password-file` (PostgreSQL).
+    pub db_password: Option<crate::store::Password>,
     /// A test hook, 1 in service: every surface's variances are multiplied by it
     /// ([`Planner::with_surface_scale`]).
     pub surface_scale: f64,
@@ -176,7 +180,14 @@ pub async fn serve(config: ServeConfig, on_listening: impl FnOnce(SocketAddr)) -
     }
     // The database and the address first: a start that fails prints its one error line and nothing
     // before it.
-    let planner = Planner::open_with(&config.db, config.max_queue, Duration::from_secs_f64(config.db_timeout_s))
+    let options = crate::store::DbOptions {
+        timeout: Duration::from_secs_f64(config.db_timeout_s),
+        pool: Some(config.db_pool.unwrap_or_else(|| config::serve_db_pool_default(config.workers)) as u32),
+        password: config.db_password.clone(),
+        application_name: None,
+    }
+    .named("serve");
+    let planner = Planner::open_with(&config.db, config.max_queue, &options)
         .await
         .map_err(|source| ServeError::Database { db: Planner::describe_db(&config.db), source })?
         .with_surface_scale(config.surface_scale)

@@ -14,6 +14,7 @@
 //! created when missing.
 
 pub mod batches;
+pub mod connect;
 pub mod cost_tables;
 pub mod evaluations;
 pub mod goals;
@@ -31,6 +32,8 @@ use sqlx::any::{AnyConnectOptions, AnyPoolOptions};
 use sqlx::sqlite::SqliteConnectOptions;
 use sqlx::{Any, AnyPool, ConnectOptions, Transaction};
 
+pub use connect::{DbOptions, Password};
+
 /// Which database a store is on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Backend {
@@ -38,8 +41,6 @@ pub enum Backend {
     Postgres,
 }
 
-/// Whether `db` (the `--db` argument) names a PostgreSQL database (`postgres://` or
-/// `postgresql://`) rather than a SQLite file.
 /// Whether `e` says the database is out of reach for now rather than that the statement is wrong:
 /// the connection broke or could not be had (I/O, TLS, the pool's acquire timeout, PostgreSQL's
 /// connection-exception class 08, an administrator's or a crash's shutdown 57P01–57P03, too many
@@ -57,6 +58,8 @@ pub fn is_unavailable(e: &sqlx::Error) -> bool {
     }
 }
 
+/// Whether `db` (the `--db` argument) names a PostgreSQL database (`postgres://` or
+/// `postgresql://`) rather than a SQLite file.
 pub fn is_postgres_url(db: &str) -> bool {
     db.starts_with("postgres://") || db.starts_with("postgresql://")
 }
@@ -69,16 +72,36 @@ fn migrator(backend: Backend) -> sqlx::migrate::Migrator {
     }
 }
 
-/// The first of `migrator`'s migrations the database on `pool` has not applied (its version and
-/// description); all of them for a database no `serve` migrated, which has no table of migrations.
-async fn missing_migration(pool: &AnyPool, migrator: &sqlx::migrate::Migrator) -> Result<Option<(i64, String)>, sqlx::Error> {
-    let applied: Vec<i64> = match sqlx::query_scalar("SELECT version FROM _sqlx_migrations WHERE success").fetch_all(pool).await {
-        Ok(v) => v,
+/// The migrations the database on `pool` has applied, with their checksums; none for a database
+/// no `serve` migrated, which has no table of migrations.
+async fn applied_migrations(pool: &AnyPool) -> Result<Vec<(i64, Vec<u8>)>, sqlx::Error> {
+    match sqlx::query_as("SELECT version, checksum FROM _sqlx_migrations WHERE success").fetch_all(pool).await {
+        Ok(v) => Ok(v),
         // PostgreSQL's undefined_table; SQLite says it in words.
-        Err(sqlx::Error::Database(d)) if d.code().as_deref() == Some("42P01") || d.message().contains("no such table") => Vec::new(),
-        Err(e) => return Err(e),
-    };
-    Ok(migrator.iter().find(|m| !applied.contains(&m.version)).map(|m| (m.version, m.description.to_string())))
+        Err(sqlx::Error::Database(d)) if d.code().as_deref() == Some("42P01") || d.message().contains("no such table") => Ok(Vec::new()),
+        Err(e) => Err(e),
+    }
+}
+
+/// The first of `migrator`'s migrations the database on `pool` has not applied (its version and
+/// description); all of them for a database no `serve` migrated.
+async fn missing_migration(pool: &AnyPool, migrator: &sqlx::migrate::Migrator) -> Result<Option<(i64, String)>, sqlx::Error> {
+    let applied = applied_migrations(pool).await?;
+    Ok(migrator.iter().find(|m| !applied.iter().any(|(v, _)| *v == m.version)).map(|m| (m.version, m.description.to_string())))
+}
+
+/// Applies `migrator`'s migrations that the database lacks, and only then runs sqlx's migrator:
+/// it takes a session-level advisory lock on PostgreSQL (`pg_advisory_lock`), which every start
+/// of every `serve` would otherwise take and wait for, and which a transaction-pooling proxy cannot
+/// keep (the unlock may reach another server session). A migration whose checksum changed runs
+/// the migrator too, which refuses it.
+async fn migrate(pool: &AnyPool, migrator: &sqlx::migrate::Migrator) -> Result<(), sqlx::Error> {
+    let applied = applied_migrations(pool).await?;
+    let current = migrator.iter().all(|m| applied.iter().any(|(v, sum)| *v == m.version && sum.as_slice() == &*m.checksum));
+    if !current {
+        migrator.run(pool).await?;
+    }
+    Ok(())
 }
 
 /// The longest wait for a database connection by default: past it, a request that needs the
@@ -122,25 +145,25 @@ impl Store {
     /// else a SQLite file (created, with its directory, when missing). For `serve` and
     /// `tolplan migrate`, which own the schema.
     pub async fn open(db: &Path) -> Result<Self, sqlx::Error> {
-        Self::open_with(db, DEFAULT_DB_TIMEOUT).await
+        Self::open_with(db, &DbOptions::default()).await
     }
 
-    /// As [`Store::open`], with `timeout` as the longest wait for a connection: a database that is
-    /// out of reach is an error ([`is_unavailable`]) after that long, not a hang.
-    pub async fn open_with(db: &Path, timeout: Duration) -> Result<Self, sqlx::Error> {
+    /// As [`Store::open`], connecting as `options` says: a database that is out of reach is an
+    /// error ([`is_unavailable`]) after its timeout, not a hang.
+    pub async fn open_with(db: &Path, options: &DbOptions) -> Result<Self, sqlx::Error> {
         sqlx::any::install_default_drivers();
         let store = match db.to_str().filter(|s| is_postgres_url(s)) {
-            Some(url) => Self::open_postgres(url, true, timeout).await?,
-            None => Self::open_sqlite(db, true, timeout).await?,
+            Some(url) => Self::open_postgres(&connect::connect_url(url, options)?, true, options).await?,
+            None => Self::open_sqlite(db, true, options).await?,
         };
-        migrator(store.backend).run(&store.pool).await?;
+        migrate(&store.pool, &migrator(store.backend)).await?;
         Ok(store)
     }
 
     /// Opens a database that `serve` or `tolplan migrate` made, creating and migrating nothing
     /// (a worker's, so that a mistyped `--db` is an error, not a new empty database): refused when
     /// it is missing or lacks one of this version's migrations.
-    pub async fn open_existing(db: &Path, timeout: Duration) -> Result<Self, OpenError> {
+    pub async fn open_existing(db: &Path, options: &DbOptions) -> Result<Self, OpenError> {
         sqlx::any::install_default_drivers();
         let shown = describe(db);
         let not_migrated = |(version, description)| OpenError::NotMigrated { db: shown.clone(), version, description };
@@ -148,10 +171,11 @@ impl Store {
         match db.to_str().filter(|s| is_postgres_url(s)) {
             Some(url) => {
                 use sqlx::migrate::MigrateDatabase;
-                if !Any::database_exists(url).await.map_err(failed)? {
+                let url = connect::connect_url(url, options).map_err(failed)?;
+                if !Any::database_exists(&url).await.map_err(failed)? {
                     return Err(OpenError::Missing(shown.clone()));
                 }
-                let store = Self::open_postgres(url, false, timeout).await.map_err(failed)?;
+                let store = Self::open_postgres(&url, false, options).await.map_err(failed)?;
                 match missing_migration(&store.pool, &migrator(Backend::Postgres)).await.map_err(failed)? {
                     Some(m) => Err(not_migrated(m)),
                     None => Ok(store),
@@ -160,31 +184,31 @@ impl Store {
             None if !db.is_file() => Err(OpenError::Missing(shown.clone())),
             None => {
                 // Checked read-only first: opening it as the store does sets WAL, which writes.
-                let options = SqliteConnectOptions::from_str("sqlite://").map_err(failed)?.filename(db).read_only(true);
-                let reader = AnyPoolOptions::new().max_connections(1).connect(options.to_url_lossy().as_str()).await.map_err(failed)?;
+                let options_ro = SqliteConnectOptions::from_str("sqlite://").map_err(failed)?.filename(db).read_only(true);
+                let reader = AnyPoolOptions::new().max_connections(1).connect(options_ro.to_url_lossy().as_str()).await.map_err(failed)?;
                 let missing = missing_migration(&reader, &migrator(Backend::Sqlite)).await;
                 reader.close().await;
                 match missing.map_err(failed)? {
                     Some(m) => Err(not_migrated(m)),
-                    None => Self::open_sqlite(db, false, timeout).await.map_err(failed),
+                    None => Self::open_sqlite(db, false, options).await.map_err(failed),
                 }
             }
         }
     }
 
-    async fn open_sqlite(path: &Path, create: bool, timeout: Duration) -> Result<Self, sqlx::Error> {
+    async fn open_sqlite(path: &Path, create: bool, options: &DbOptions) -> Result<Self, sqlx::Error> {
         if let Some(dir) = path.parent().filter(|d| create && !d.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir).map_err(sqlx::Error::Io)?;
         }
-        let options = SqliteConnectOptions::from_str("sqlite://")?.filename(path).create_if_missing(create);
+        let file = SqliteConnectOptions::from_str("sqlite://")?.filename(path).create_if_missing(create);
         // Any connects from a URL, and a SQLite URL carries only the file and its open mode: the
         // driver's defaults give foreign keys on and a 5 s busy timeout, and each connection sets
         // WAL and NORMAL itself (WAL is kept by the file; NORMAL is per connection). Without this a
         // new database was in rollback-journal mode, where a writer blocks every reader.
-        let any = AnyConnectOptions::from_str(options.to_url_lossy().as_str())?;
+        let any = AnyConnectOptions::from_str(file.to_url_lossy().as_str())?;
         let pool = AnyPoolOptions::new()
-            .max_connections(8)
-            .acquire_timeout(timeout)
+            .max_connections(options.pool_on(Backend::Sqlite))
+            .acquire_timeout(options.timeout)
             .after_connect(|conn, _meta| {
                 Box::pin(async move {
                     for pragma in [
@@ -203,9 +227,9 @@ impl Store {
         Ok(Self { pool, backend: Backend::Sqlite, batch_samples: batches::DEFAULT_BATCH_SAMPLES })
     }
 
-    /// A PostgreSQL database on the server the URL names, created when missing if `create` (as a
-    /// SQLite file is).
-    async fn open_postgres(url: &str, create: bool, timeout: Duration) -> Result<Self, sqlx::Error> {
+    /// A PostgreSQL database on the server the URL (with its password, see
+    /// [`connect::connect_url`]) names, created when missing if `create` (as a SQLite file is).
+    async fn open_postgres(url: &str, create: bool, options: &DbOptions) -> Result<Self, sqlx::Error> {
         use sqlx::migrate::MigrateDatabase;
         if create && !Any::database_exists(url).await? {
             // Two processes starting at once may both find it missing: the loser's "already exists"
@@ -216,7 +240,8 @@ impl Store {
                 return Err(e);
             }
         }
-        let pool = AnyPoolOptions::new().max_connections(16).acquire_timeout(timeout).connect(url).await?;
+        let pool =
+            AnyPoolOptions::new().max_connections(options.pool_on(Backend::Postgres)).acquire_timeout(options.timeout).connect(url).await?;
         Ok(Self { pool, backend: Backend::Postgres, batch_samples: batches::DEFAULT_BATCH_SAMPLES })
     }
 
@@ -272,7 +297,6 @@ impl Store {
         Ok(())
     }
 
-    /// Whether the database answers.
     /// Whether the database answers within [`PING_TIMEOUT`] (health says so at once).
     pub async fn ping(&self) -> bool {
         matches!(tokio::time::timeout(PING_TIMEOUT, sqlx::query("SELECT 1").execute(&self.pool)).await, Ok(Ok(_)))

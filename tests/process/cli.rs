@@ -389,3 +389,40 @@ fn paper_flies_the_nine_cases_on_a_design_file() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("--design") && err.contains("warhead, warhead_chamber, propellant, nozzle") && err.lines().count() == 1, "{err}");
 }
+
+/// `--db-pool` below what a process needs, and a `--db-password-file` that cannot be used, are
+/// one line naming the flag and the rule, before anything starts; the password is never printed.
+#[test]
+fn db_pool_and_password_file_are_refused_with_their_rule() {
+    let dir = std::env::temp_dir().join(format!("tolplan-cli-db-flags-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let secret = dir.join("password");
+    std::fs::write(&secret, "hunter2-secret\n").unwrap();
+    let empty = dir.join("empty");
+    std::fs::write(&empty, "\n").unwrap();
+    let url = "postgres://planner@127.0.0.1:1/tolplan";
+    let (s, e) = (secret.to_str().unwrap(), empty.to_str().unwrap());
+    for (args, says) in [
+        (vec!["serve", "--db-pool", "2"], "--db-pool: must be at least 3 (one connection per worker, one for the duty pass, one for requests: --workers + 2)"),
+        (vec!["serve", "--workers", "4", "--db-pool", "201"], "--db-pool: must be at least 6"),
+        (vec!["worker", "--workers", "3", "--db-pool", "2"], "--db-pool: must be at least 3 (one connection per worker: --workers)"),
+        (vec!["migrate", "--db-pool", "0"], "--db-pool: must be at least 1"),
+        (vec!["reoptimize", "--db-pool", "500"], "and at most 200 (got 500)"),
+        (vec!["serve", "--db-password-file", s], "--db-password-file: only a PostgreSQL --db"),
+        (vec!["worker", "--db", url, "--db-password-file", "/nonexistent/pw"], "--db-password-file: cannot read /nonexistent/pw"),
+        (vec!["migrate", "--db", url, "--db-password-file", e], "holds no password"),
+        (vec!["serve", "--db", "postgres://planner:x@127.0.0.1:1/t", "--db-password-file", s], "the --db URL has a password already"),
+    ] {
+        let out = tolplan(&args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {err}");
+        assert!(err.contains(says) && err.trim_end().lines().count() == 1, "{args:?}: {err}");
+        assert!(!err.contains("hunter2"), "{args:?} printed the password: {err}");
+    }
+    // Read and used: the connection to a port nothing listens on fails, naming the URL without it.
+    let out = tolplan(&["migrate", "--db", url, "--db-password-file", s, "--db-timeout-s", "0.5"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("cannot migrate postgres://planner@127.0.0.1:1/tolplan") && !err.contains("hunter2"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}
