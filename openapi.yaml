@@ -458,6 +458,16 @@ paths:
         "401": { $ref: "#/components/responses/Unauthorized" }
         "503": { $ref: "#/components/responses/Unavailable" }
         "404": { $ref: "#/components/responses/NotFound" }
+        "410":
+          description: >
+            The CSV of an evaluation whose impacts the retention policy dropped (serve --keep-days,
+            tolplan prune), code `gone`: its JSON still answers the statistics, with `impacts` null
+            and `impacts_pruned_at`. POST the same request to /api/evaluations to fly them again (a
+            job; the same impacts, byte for byte, since each sample depends only on the seed and its
+            index).
+          content:
+            application/problem+json:
+              schema: { $ref: "#/components/schemas/Problem" }
   /api/surfaces:
     get:
       operationId: listSurfaces
@@ -950,7 +960,7 @@ components:
         detail: { type: string, minLength: 1 }
         code:
           type: string
-          enum: [bad_request, invalid, unauthorized, not_found, method_not_allowed, not_acceptable, request_timeout, conflict, precondition_failed, payload_too_large, uri_too_long, unsupported_media_type, header_too_large, queue_full, unavailable, internal, error]
+          enum: [bad_request, invalid, unauthorized, not_found, method_not_allowed, not_acceptable, request_timeout, conflict, gone, precondition_failed, payload_too_large, uri_too_long, unsupported_media_type, header_too_large, queue_full, unavailable, internal, error]
         field: { type: string, description: "The field (JSON path), parameter or header at fault." }
     Health:
       type: object
@@ -1619,3 +1629,10 @@ components:
           oneOf:
             - { type: array, items: { $ref: "#/components/schemas/Impact" } }
             - { type: "null" }
+        impacts_pruned_at:
+          type: string
+          format: date-time
+          description: >
+            When the retention policy dropped the impacts (then `impacts` is null, the answer is not
+            final, and the CSV answers 410); absent while they are stored. A resubmission of the
+            same request flies them again and removes it.

@@ -61,6 +61,7 @@ fn post_to_confirmed(c: &mut Criterion) {
             db_timeout_s: tolplan::store::DEFAULT_DB_TIMEOUT.as_secs_f64(),
             db_pool: None,
             db_password: None,
+            keep_days: tolplan::store::retention::DEFAULT_KEEP_DAYS,
             surface_scale: 1.0,
         };
         let (tx, rx) = tokio::sync::oneshot::channel();

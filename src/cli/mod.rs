@@ -6,6 +6,7 @@ mod evaluate;
 mod migrate;
 mod optimize;
 mod paper;
+mod prune;
 mod reoptimize;
 mod sensitivities;
 mod serve;
@@ -86,6 +87,9 @@ enum Command {
     /// Create the database if missing and apply this version's migrations (as `serve` does at
     /// start), for workers and cron jobs, which never do.
     Migrate(migrate::Args),
+    /// Drop the impacts of evaluations no goal refers to and nobody used for --keep-days, their
+    /// statistics kept (as `serve` does hourly); report what was dropped.
+    Prune(prune::Args),
     /// The paper's nine cases and DOE with our model, beside the published figures.
     Paper(paper::Args),
     /// Print the built-in reference rocket design as JSON (a starting point for your own design).
@@ -121,6 +125,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Optimize(args) => optimize::run(&args),
         Command::Reoptimize(args) => reoptimize::run(&args),
         Command::Migrate(args) => migrate::run(&args),
+        Command::Prune(args) => prune::run(&args),
         Command::Sensitivities(args) => sensitivities::run(&args),
         Command::Design => {
             let json = serde_json::to_string_pretty(&tolplan::rocket::reference_design()).map_err(|e| CliError::Failed(e.to_string()))?;

@@ -59,6 +59,11 @@ pub struct Args {
     shutdown_grace_s: f64,
     #[command(flatten)]
     db_flags: super::db_flags::DbFlags,
+    /// Days to keep the impacts of an evaluation no goal refers to after its last submission or
+    /// run (0 to 36500): older ones are dropped, hourly, their statistics kept; a new submission
+    /// flies them again. See `tolplan prune`.
+    #[arg(long, value_name = "N", default_value_t = tolplan::store::retention::DEFAULT_KEEP_DAYS, allow_negative_numbers = true)]
+    keep_days: u32,
 }
 
 pub fn run(args: &Args) -> Result<(), CliError> {
@@ -81,6 +86,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         db_timeout_s: args.db_flags.db_timeout_s,
         db_pool: args.db_flags.db_pool,
         db_password: None,
+        keep_days: args.keep_days,
         surface_scale: 1.0,
     };
     // Refused here, before the log starts, so that a bad flag is one line on stderr.

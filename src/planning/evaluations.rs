@@ -15,6 +15,7 @@ use crate::error::ValidationError;
 use crate::flight::FlightOptions;
 use crate::rocket::{Rocket, RocketDesign, reference_design};
 use crate::store::evaluations::{ImpactRow, NewEvaluation, Submitted};
+use crate::store::retention::PruneReport;
 
 impl Planner {
     /// Validates a design and stores it (or finds the same one stored before).
@@ -91,6 +92,16 @@ impl Planner {
         let row = self.store.evaluation(id).await?.ok_or_else(|| PlanningError::NotFound(format!("no evaluation {id}")))?;
         let job = self.store.job_of_evaluation(id).await?;
         EvaluationRecord::decode(row, job)
+    }
+
+    /// Drops the impacts of the evaluations no goal refers to and unused for `keep_days` (see
+    /// [`crate::store::retention`]), or only counts them (`dry_run`).
+    pub async fn prune_impacts(&self, keep_days: u32, dry_run: bool) -> PlanningResult<PruneReport> {
+        use std::time::{Duration, SystemTime, UNIX_EPOCH};
+        // (Not before 1970: nothing was stored then, and the format has no earlier times.)
+        let since = SystemTime::now().checked_sub(Duration::from_secs(u64::from(keep_days) * 86_400)).filter(|t| *t >= UNIX_EPOCH);
+        let since = humantime::format_rfc3339_millis(since.unwrap_or(UNIX_EPOCH)).to_string();
+        Ok(self.store.prune_impacts(&since, dry_run).await?)
     }
 
     /// A page of an evaluation's impacts: at most `limit` after sample `after`, in sample order.

@@ -276,6 +276,9 @@ pub struct EvaluationRecord {
     /// The summary, once every batch is done.
     pub result: Option<EvaluationResult>,
     pub job: Option<JobRow>,
+    /// When its impacts were dropped by the retention policy, until a resubmission has flown them
+    /// again (the result stays).
+    pub impacts_pruned_at: Option<String>,
 }
 
 impl EvaluationRecord {
@@ -286,6 +289,7 @@ impl EvaluationRecord {
             request: decode(&row.request_json, "evaluation request")?,
             result: row.result_json.as_deref().map(|r| decode(r, "evaluation result")).transpose()?,
             job,
+            impacts_pruned_at: row.impacts_pruned_at,
         })
     }
 }

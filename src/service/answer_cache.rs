@@ -117,6 +117,16 @@ impl AnswerCache {
         Ok(made)
     }
 
+    /// Forgets every form of an answer that is no longer final (its impacts were dropped).
+    pub fn remove(&self, id: i64) {
+        let Ok(mut inner) = self.inner.lock() else { return };
+        for form in [Form::Json, Form::JsonGzip, Form::CsvGzip] {
+            if let Some(old) = inner.entries.pop(&(id, form)) {
+                inner.bytes -= old.body.len();
+            }
+        }
+    }
+
     /// Bytes held now.
     pub fn bytes(&self) -> usize {
         self.inner.lock().map_or(0, |i| i.bytes)

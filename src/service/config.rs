@@ -96,6 +96,7 @@ impl ServeConfig {
         if let Some(pool) = self.db_pool {
             check_db_pool(pool, serve_db_pool_needed(self.workers), "one connection per worker, one for the duty pass, one for requests: --workers + 2")?;
         }
+        check_count("--keep-days", self.keep_days as usize, (0, crate::store::retention::MAX_KEEP_DAYS as usize))?;
         if let Some(token) = &self.token
             && (token.is_empty() || !token.bytes().all(|b| b.is_ascii_graphic()))
         {

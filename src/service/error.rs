@@ -23,6 +23,9 @@ pub enum ApiError {
     NotFound(String),
     /// 409: the resource is not in a state that allows it.
     Conflict(String),
+    /// 410: the resource was there and is gone for good in this form (an evaluation's dropped
+    /// impacts; the detail says how to have them again).
+    Gone(String),
     /// 412: an `If-Match` names a version that is no longer the current one.
     PreconditionFailed(String),
     /// 413: the body is over the size limit.
@@ -76,6 +79,7 @@ pub fn code_of(status: StatusCode) -> &'static str {
         StatusCode::NOT_ACCEPTABLE => "not_acceptable",
         StatusCode::REQUEST_TIMEOUT => "request_timeout",
         StatusCode::CONFLICT => "conflict",
+        StatusCode::GONE => "gone",
         StatusCode::PRECONDITION_FAILED => "precondition_failed",
         StatusCode::PAYLOAD_TOO_LARGE => "payload_too_large",
         StatusCode::URI_TOO_LONG => "uri_too_long",
@@ -130,6 +134,7 @@ impl IntoResponse for ApiError {
             }
             ApiError::NotFound(what) => (StatusCode::NOT_FOUND, "not_found", what, None),
             ApiError::Conflict(why) => (StatusCode::CONFLICT, "conflict", why, None),
+            ApiError::Gone(why) => (StatusCode::GONE, "gone", why, None),
             ApiError::PreconditionFailed(why) => (StatusCode::PRECONDITION_FAILED, "precondition_failed", why, Some("If-Match".into())),
             ApiError::PayloadTooLarge => {
                 (StatusCode::PAYLOAD_TOO_LARGE, "payload_too_large", "the request body is over the limit".into(), None)

@@ -37,7 +37,7 @@ use tower_http::trace::TraceLayer;
 
 use crate::error::ValidationError;
 use crate::planning::Planner;
-use crate::runtime::{duties, nightly, worker};
+use crate::runtime::{duties, nightly, retention, worker};
 use answer_cache::AnswerCache;
 pub use handlers::health::OPENAPI_YAML;
 use handlers::{cost_tables, evaluations, health, jobs, optimisations, rockets, surfaces};
@@ -147,6 +147,9 @@ pub struct ServeConfig {
     pub db_pool: Option<usize>,
     /// The database password, from `--db-password-file` (PostgreSQL).
     pub db_password: Option<crate::store::Password>,
+    /// Days the impacts of an evaluation no goal refers to are kept after its last use
+    /// ([`crate::store::retention`]); the server's retention pass drops older ones.
+    pub keep_days: u32,
     /// A test hook, 1 in service: every surface's variances are multiplied by it
     /// ([`Planner::with_surface_scale`]).
     pub surface_scale: f64,
@@ -224,7 +227,10 @@ pub async fn serve(config: ServeConfig, on_listening: impl FnOnce(SocketAddr)) -
     let duty_pass = tokio::spawn(duties::run(planner.clone(), shutdown.clone()));
     let nightly =
         config.nightly_at.map(|at| tokio::spawn(nightly::run(planner.clone(), at, Arc::new(nightly::SystemClock), shutdown.clone())));
-    let state = AppState { planner, answers: Arc::default(), token: config.token.map(Arc::new) };
+    let answers: Arc<AnswerCache> = Arc::default();
+    let cache = answers.clone();
+    let retention = tokio::spawn(retention::run(planner.clone(), config.keep_days, move |id| cache.remove(id), shutdown.clone()));
+    let state = AppState { planner, answers, token: config.token.map(Arc::new) };
     let router = app(state, config.static_dir.clone(), &config.cors_origins);
     let addr = listener.local_addr().map_err(ServeError::Server)?;
     on_listening(addr);
@@ -235,7 +241,7 @@ pub async fn serve(config: ServeConfig, on_listening: impl FnOnce(SocketAddr)) -
         stop.cancel();
     })
     .await;
-    for w in workers.into_iter().chain([duty_pass]).chain(nightly) {
+    for w in workers.into_iter().chain([duty_pass, retention]).chain(nightly) {
         let _ = w.await;
     }
     Ok(())

@@ -353,7 +353,14 @@ async fn finish_on(conn: &mut AnyConnection, job: i64, evaluation: i64, result_j
         .bind(super::now_iso())
         .execute(&mut *conn)
         .await?;
-    sqlx::query("UPDATE evaluations SET result_json = $1 WHERE id = $2").bind(result_json).bind(evaluation).execute(&mut *conn).await?;
+    // Its impacts are all there again, if they had been dropped (`store::retention`); and a finish
+    // is a use, from which the days to keep them are counted.
+    sqlx::query("UPDATE evaluations SET result_json = $1, impacts_pruned_at = NULL, used_at = $3 WHERE id = $2")
+        .bind(result_json)
+        .bind(evaluation)
+        .bind(super::now_iso())
+        .execute(&mut *conn)
+        .await?;
     sqlx::query(
         "INSERT INTO goal_duties (goal_id, reason)
              SELECT g.id, 'created' FROM goals g JOIN surface_runs r ON r.surface_id = g.surface_id

@@ -21,6 +21,9 @@ pub struct EvaluationRow {
     pub samples: i64,
     pub result_json: Option<String>,
     pub created_at: String,
+    /// When its impacts were dropped by the retention policy (`store::retention`), until a
+    /// resubmission has flown them again; its result stays.
+    pub impacts_pruned_at: Option<String>,
 }
 
 /// An evaluation to submit: its key, its canonical request and its size.
@@ -75,8 +78,11 @@ pub(super) fn row(r: sqlx::any::AnyRow) -> Result<EvaluationRow, sqlx::Error> {
         samples: r.try_get("samples")?,
         result_json: r.try_get("result_json")?,
         created_at: r.try_get("created_at")?,
+        impacts_pruned_at: r.try_get("impacts_pruned_at")?,
     })
 }
+
+const COLUMNS: &str = "id, request_key, request_json, samples, result_json, created_at, impacts_pruned_at";
 
 /// Insert-or-get of one evaluation on `conn` (inside a write transaction); `None` when it needs a
 /// job and the budget has no slot left (the caller rolls back).
@@ -85,13 +91,15 @@ pub(crate) async fn submit_on(
     new: NewEvaluation<'_>,
     budget: &mut QueueBudget,
 ) -> Result<Option<Submitted>, sqlx::Error> {
+    let now = super::now_iso();
     let inserted: Option<i64> = sqlx::query(
-        "INSERT INTO evaluations (request_key, request_json, samples) VALUES ($1, $2, $3)
+        "INSERT INTO evaluations (request_key, request_json, samples, used_at) VALUES ($1, $2, $3, $4)
          ON CONFLICT (request_key) DO NOTHING RETURNING id",
     )
     .bind(new.key)
     .bind(new.request_json)
     .bind(new.samples)
+    .bind(&now)
     .fetch_optional(&mut *conn)
     .await?
     .map(|r| r.try_get("id"))
@@ -99,11 +107,16 @@ pub(crate) async fn submit_on(
     let evaluation_id = match inserted {
         Some(id) => id,
         None => {
-            let existing =
-                sqlx::query("SELECT id, CASE WHEN result_json IS NULL THEN 0 ELSE 1 END AS done FROM evaluations WHERE request_key = $1")
-                    .bind(new.key)
-                    .fetch_one(&mut *conn)
-                    .await?;
+            // A submission is a use: the retention policy counts its days from the last one. Done
+            // means with its impacts: one whose impacts were dropped is flown again.
+            let existing = sqlx::query(
+                "UPDATE evaluations SET used_at = $2 WHERE request_key = $1
+                 RETURNING id, CASE WHEN result_json IS NULL OR impacts_pruned_at IS NOT NULL THEN 0 ELSE 1 END AS done",
+            )
+            .bind(new.key)
+            .bind(&now)
+            .fetch_one(&mut *conn)
+            .await?;
             let id: i64 = existing.try_get("id")?;
             if existing.try_get::<i64, _>("done")? == 1 {
                 return Ok(Some(Submitted::Done { evaluation_id: id }));
@@ -111,7 +124,8 @@ pub(crate) async fn submit_on(
             if let Some(job) = job_of_evaluation_on(conn, id).await?.filter(|j| j.state.is_active()) {
                 return Ok(Some(Submitted::Pending { evaluation_id: id, job }));
             }
-            // Its last job failed or was cancelled: a new one, which needs a slot like any other.
+            // Its last job failed or was cancelled, or its impacts were dropped: a new job, which
+            // needs a slot like any other.
             id
         }
     };
@@ -147,7 +161,7 @@ pub(crate) async fn submit_if_room(
 
 impl Store {
     pub async fn evaluation(&self, id: i64) -> Result<Option<EvaluationRow>, sqlx::Error> {
-        sqlx::query("SELECT id, request_key, request_json, samples, result_json, created_at FROM evaluations WHERE id = $1")
+        sqlx::query(sqlx::AssertSqlSafe(format!("SELECT {COLUMNS} FROM evaluations WHERE id = $1")))
             .bind(id)
             .fetch_optional(&self.pool)
             .await?
@@ -156,7 +170,7 @@ impl Store {
     }
 
     pub async fn evaluation_by_key(&self, key: &str) -> Result<Option<EvaluationRow>, sqlx::Error> {
-        sqlx::query("SELECT id, request_key, request_json, samples, result_json, created_at FROM evaluations WHERE request_key = $1")
+        sqlx::query(sqlx::AssertSqlSafe(format!("SELECT {COLUMNS} FROM evaluations WHERE request_key = $1")))
             .bind(key)
             .fetch_optional(&self.pool)
             .await?

@@ -21,6 +21,7 @@ pub mod goals;
 pub mod impacts;
 pub mod jobs;
 pub mod listing;
+pub mod retention;
 pub mod rockets;
 pub mod surfaces;
 

@@ -22,6 +22,7 @@ mod pure_reads;
 mod races;
 mod refusals;
 mod reoptimize;
+mod retention;
 mod service;
 mod service_crash;
 mod stored_records;

@@ -40,6 +40,7 @@ pub fn config(suite: &str, name: &str, token: Option<&str>) -> ServeConfig {
         db_timeout_s: tolplan::store::DEFAULT_DB_TIMEOUT.as_secs_f64(),
         db_pool: None,
         db_password: None,
+        keep_days: tolplan::store::retention::DEFAULT_KEEP_DAYS,
         surface_scale: 1.0,
     }
 }

@@ -390,6 +390,65 @@ fn paper_flies_the_nine_cases_on_a_design_file() {
     assert!(err.contains("--design") && err.contains("warhead, warhead_chamber, propellant, nozzle") && err.lines().count() == 1, "{err}");
 }
 
+/// `tolplan prune` on a database `serve` made: `--dry-run` reports what would go and drops
+/// nothing; then it drops the impacts of the evaluation unused for longer than `--keep-days`,
+/// keeps its statistics and the impacts of the recent one, and says so; `--json` reports the
+/// same as one object. Bad flags are one line naming the flag.
+#[test]
+fn prune_reports_and_drops_the_impacts_unused_for_its_days() {
+    use tolplan::store::Store;
+    use tolplan::store::evaluations::{ImpactRow, NewEvaluation};
+    let dir = std::env::temp_dir().join(format!("tolplan-cli-prune-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let db = dir.join("t.db");
+    let rt = tokio::runtime::Runtime::new().unwrap();
+    let (old, recent) = rt.block_on(async {
+        let store = Store::open(&db).await.unwrap();
+        let mut ids = Vec::new();
+        for (key, samples) in [("old", 30), ("recent", 20)] {
+            let id = store.submit_evaluation(NewEvaluation { key, request_json: "{}", samples }, 10).await.unwrap().unwrap().evaluation_id();
+            let b = store.claim_batch("w", 0.0, 1e12).await.unwrap().unwrap();
+            let rows: Vec<ImpactRow> = (0..samples).map(|i| ImpactRow { sample: i, range_m: 1.0, drift_m: 2.0, time_s: 3.0 }).collect();
+            store.commit_batch(&b, "w", &rows, |_| Ok("{}".into())).await.unwrap();
+            ids.push(id);
+        }
+        // Last used 40 days ago.
+        let long_ago = humantime::format_rfc3339_millis(std::time::SystemTime::now() - std::time::Duration::from_secs(40 * 86_400));
+        sqlx::query("UPDATE evaluations SET used_at = $1 WHERE id = $2").bind(long_ago.to_string()).bind(ids[0]).execute(&store.pool).await.unwrap();
+        store.pool.close().await;
+        (ids[0], ids[1])
+    });
+    let d = db.to_str().unwrap();
+    let out = tolplan(&["prune", "--db", d, "--dry-run"]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(text.starts_with("would drop the impacts of 1 evaluation(s) unused since ") && text.contains(": 30 impacts"), "{text}");
+    assert!(text.contains("kept the impacts of 0 evaluation(s) a goal refers to and 1 used since then"), "{text}");
+    let out = tolplan(&["prune", "--db", d, "--keep-days", "30", "--json"]);
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap_or_else(|_| panic!("{out:?}"));
+    assert_eq!((report["dry_run"].as_bool(), report["evaluations"].clone(), report["impacts"].as_i64()), (Some(false), serde_json::json!([old]), Some(30)));
+    let left = rt.block_on(async {
+        let store = Store::open(&db).await.unwrap();
+        let left = (store.impacts(old).await.unwrap().len(), store.impacts(recent).await.unwrap().len());
+        assert_eq!(store.evaluation(old).await.unwrap().unwrap().result_json.as_deref(), Some("{}"), "the statistics stay");
+        left
+    });
+    assert_eq!(left, (0, 20));
+    let out = tolplan(&["prune", "--db", d]);
+    assert!(String::from_utf8_lossy(&out.stdout).starts_with("dropped the impacts of 0 evaluation(s)"), "{out:?}");
+    for (args, says) in [
+        (vec!["prune", "--db", d, "--keep-days", "40000"], "--keep-days: must be an integer from 0 to 36500"),
+        (vec!["prune", "--db", d, "--db-pool", "0"], "--db-pool: must be at least 1"),
+        (vec!["prune", "--db", "/nonexistent/t.db"], "no database at /nonexistent/t.db"),
+    ] {
+        let out = tolplan(&args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {err}");
+        assert!(err.contains(says) && err.trim_end().lines().count() == 1, "{args:?}: {err}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 /// `--db-pool` below what a process needs, and a `--db-password-file` that cannot be used, are
 /// one line naming the flag and the rule, before anything starts; the password is never printed.
 #[test]

@@ -134,6 +134,10 @@ pub struct EvaluationView {
     pub result: Option<EvaluationResult>,
     #[serde(skip_serializing_if = "Impacts::streamed")]
     pub impacts: Impacts,
+    /// When the retention policy dropped its impacts (`impacts` is null then, and the CSV 410),
+    /// until a resubmission has flown them again; absent while they are stored.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub impacts_pruned_at: Option<String>,
 }
 
 impl EvaluationView {
@@ -159,11 +163,13 @@ impl EvaluationView {
             job: e.job.map(JobView::from),
             result: e.result,
             impacts,
+            impacts_pruned_at: e.impacts_pruned_at,
         }
     }
 
+    /// Whether the answer is final: the result, with every impact stored.
     pub fn done(&self) -> bool {
-        self.result.is_some()
+        self.result.is_some() && self.impacts_pruned_at.is_none()
     }
 }
 

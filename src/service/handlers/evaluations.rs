@@ -161,6 +161,20 @@ fn impacts_body(
     .fuse()
 }
 
+/// Why the CSV of evaluation `id`, whose impacts were dropped at `when`, is gone, and how to have
+/// it again.
+fn pruned(id: i64, when: &str, job: Option<&crate::service::api::views::JobView>) -> String {
+    let flying = match job.filter(|j| j.state.is_active()) {
+        Some(j) => format!("; job {} is flying them now", j.id),
+        None => String::new(),
+    };
+    format!(
+        "the impacts of evaluation {id} were dropped at {when} by the retention policy (serve --keep-days, tolplan prune); \
+         its statistics are kept (the JSON answer); POST its request to /api/evaluations again to fly them: the same impacts, \
+         byte for byte{flying}"
+    )
+}
+
 /// Collects a body stream (for a small answer).
 async fn collect(stream: impl futures_util::Stream<Item = Result<Bytes, std::io::Error>>) -> ApiResult<Bytes> {
     let mut out = Vec::new();
@@ -228,7 +242,8 @@ impl Format {
 
 /// The answer of evaluation `id` in `format`. A finished one: gzipped from the cache when the
 /// request takes gzip; else, as JSON, whole (and cached) when small and streamed when large, and as
-/// CSV streamed. One not finished: its JSON without impacts, or the CSV of the impacts so far.
+/// CSV streamed. One not finished: its JSON without impacts, or the CSV of the impacts so far. One
+/// whose impacts the retention policy dropped: its JSON without them, and its CSV 410.
 async fn answer(s: &AppState, id: i64, format: Format, headers: &HeaderMap) -> ApiResult<Response> {
     let gzipped = takes_gzip(headers);
     let form = if gzipped { Some(format.gzip_form()) } else { (format == Format::Json).then_some(Form::Json) };
@@ -237,17 +252,24 @@ async fn answer(s: &AppState, id: i64, format: Format, headers: &HeaderMap) -> A
     }
     let e = s.planner.evaluation(id).await?;
     let samples = e.request.samples;
-    if e.result.is_none() {
+    let mut view = EvaluationView::new(e, Impacts::Streamed);
+    if let (Format::Csv, Some(when)) = (format, &view.impacts_pruned_at) {
+        return Err(ApiError::Gone(pruned(id, when, view.job.as_ref())));
+    }
+    if !view.done() {
+        // Running, or (as JSON) its impacts dropped, to be flown again by a resubmission: no
+        // impacts yet, and an answer that may change.
         return Ok(match format {
             Format::Json => {
-                let mut response = format.response(Body::from(encode(&EvaluationView::new(e, Impacts::Null))?), false);
+                view.impacts = Impacts::Null;
+                let mut response = format.response(Body::from(encode(&view)?), false);
                 response.headers_mut().insert(header::CACHE_CONTROL, header::HeaderValue::from_static("no-cache"));
                 response
             }
             Format::Csv => format.response(Body::from_stream(format.body(&s.planner, id, Vec::new())), false),
         });
     }
-    let head = encode(&EvaluationView::new(e, Impacts::Streamed))?;
+    let head = encode(&view)?;
     let etag = etag_of(&head, format.name());
     if none_match_hits(headers, &etag) {
         return Ok(unchanged(&etag));
