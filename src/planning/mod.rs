@@ -30,6 +30,10 @@ pub use crate::store::evaluations::{ImpactRow, Submitted};
 pub use crate::store::goals::Reason;
 pub use crate::store::jobs::{JobRow, JobState};
 pub use crate::store::now_s;
+// How a process connects, and the limits of its flags (the service reaches the store through here).
+pub use crate::store::connect::MAX_DB_POOL;
+pub use crate::store::retention::{DEFAULT_KEEP_DAYS, MAX_KEEP_DAYS, PruneReport};
+pub use crate::store::{DbOptions, Password};
 pub use goals::{Confirmation, ConfirmationState, GoalStatus, Outcome, Resolved, SolutionStatus, Tradeoff};
 pub use surfaces::check_plans;
 

@@ -54,7 +54,7 @@ pub fn serve_db_pool_default(workers: usize) -> usize {
 
 /// `--db-pool` of a process that needs `needed` connections at once (`why` says for what).
 pub fn check_db_pool(pool: usize, needed: usize, why: &str) -> Result<(), ValidationError> {
-    let max = crate::store::connect::MAX_DB_POOL as usize;
+    let max = crate::planning::MAX_DB_POOL as usize;
     if (needed..=max).contains(&pool) {
         return Ok(());
     }
@@ -96,7 +96,7 @@ impl ServeConfig {
         if let Some(pool) = self.db_pool {
             check_db_pool(pool, serve_db_pool_needed(self.workers), "one connection per worker, one for the duty pass, one for requests: --workers + 2")?;
         }
-        check_count("--keep-days", self.keep_days as usize, (0, crate::store::retention::MAX_KEEP_DAYS as usize))?;
+        check_count("--keep-days", self.keep_days as usize, (0, crate::planning::MAX_KEEP_DAYS as usize))?;
         if let Some(token) = &self.token
             && (token.is_empty() || !token.bytes().all(|b| b.is_ascii_graphic()))
         {

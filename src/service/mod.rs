@@ -146,9 +146,9 @@ pub struct ServeConfig {
     /// Most database connections of the process; none for [`config::serve_db_pool_default`].
     pub db_pool: Option<usize>,
     /// The database password, from `--db-password-file` (PostgreSQL).
-    pub db_password: Option<crate::store::Password>,
+    pub db_password: Option<crate::planning::Password>,
     /// Days the impacts of an evaluation no goal refers to are kept after its last use
-    /// ([`crate::store::retention`]); the server's retention pass drops older ones.
+    /// ([`crate::runtime::retention`]); the server's retention pass drops older ones.
     pub keep_days: u32,
     /// A test hook, 1 in service: every surface's variances are multiplied by it
     /// ([`Planner::with_surface_scale`]).
@@ -183,7 +183,7 @@ pub async fn serve(config: ServeConfig, on_listening: impl FnOnce(SocketAddr)) -
     }
     // The database and the address first: a start that fails prints its one error line and nothing
     // before it.
-    let options = crate::store::DbOptions {
+    let options = crate::planning::DbOptions {
         timeout: Duration::from_secs_f64(config.db_timeout_s),
         pool: Some(config.db_pool.unwrap_or_else(|| config::serve_db_pool_default(config.workers)) as u32),
         password: config.db_password.clone(),
