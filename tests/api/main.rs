@@ -17,6 +17,7 @@ mod large_results;
 mod linear_surface;
 mod one_workflow;
 mod openapi;
+mod passwords;
 mod postgres;
 mod pure_reads;
 mod races;
