@@ -9,7 +9,9 @@
 //! and the HTTP round trips are left out. The trials alternate one and two workers, so that a change
 //! of load on the machine falls on both; the medians and their ratio are printed. Then the store's
 //! own cost of a batch (claim and commit, no flights) at 50, 500 and 5000 samples, by one and by
-//! four committers at once. (Not criterion:
+//! four committers at once, the four on one job (whose row each commit locks) and on a job each.
+//! During each trial the connections of each process are counted in `pg_stat_activity` (by the
+//! `application_name` each process gives its sessions), the most seen at once. (Not criterion:
 //! one trial is tens of seconds and several processes; criterion's sampling is for short calls.)
 
 use std::io::{BufRead, BufReader};
@@ -32,8 +34,28 @@ fn spawn(args: &[&str]) -> (Child, String) {
     (child, line.trim().to_string())
 }
 
-/// One trial: rockets per second with `workers` worker processes.
-async fn trial(base: &str, workers: usize, seed: usize) -> f64 {
+/// The connections to `db` of each process, by its sessions' `application_name` without the pid
+/// ("tolplan serve", "tolplan worker"): the most any one process of that kind holds.
+async fn connections(admin: &sqlx::AnyPool, db: &str) -> std::collections::BTreeMap<String, i64> {
+    let rows: Vec<(String, i64)> = sqlx::query_as(
+        "SELECT application_name, COUNT(*)::BIGINT FROM pg_stat_activity WHERE datname = $1 AND application_name LIKE 'tolplan %' GROUP BY 1",
+    )
+    .bind(db)
+    .fetch_all(admin)
+    .await
+    .unwrap_or_default();
+    let mut most = std::collections::BTreeMap::new();
+    for (name, n) in rows {
+        let kind = name.rsplit_once(' ').map_or(name.clone(), |(k, _)| k.to_string());
+        let m = most.entry(kind).or_insert(0);
+        *m = n.max(*m);
+    }
+    most
+}
+
+/// One trial: rockets per second with `workers` worker processes, and the most connections a
+/// process of each kind held during it.
+async fn trial(base: &str, workers: usize, seed: usize) -> (f64, std::collections::BTreeMap<String, i64>) {
     let db = tolplan::store::fresh_database_url(base, &format!("bench_workers_{workers}_{seed}"));
     let (server, line) = spawn(&["serve", "--bind", "127.0.0.1:0", "--db", &db, "--workers", "0"]);
     let url = line.strip_prefix("listening on ").expect("the server's first line").to_string();
@@ -44,10 +66,19 @@ async fn trial(base: &str, workers: usize, seed: usize) -> f64 {
     let posted: serde_json::Value = client.post(format!("{url}/api/evaluations")).json(&body).send().await.unwrap().json().await.unwrap();
     let job = posted["job"]["id"].as_i64().unwrap();
     let deadline = Instant::now() + Duration::from_secs(600);
+    sqlx::any::install_default_drivers();
+    let admin = sqlx::any::AnyPoolOptions::new().max_connections(1).connect(base).await.unwrap();
+    let name = url::Url::parse(&db).unwrap().path().trim_start_matches('/').to_string();
+    let mut held = std::collections::BTreeMap::new();
     while client.get(format!("{url}/api/jobs/{job}")).send().await.unwrap().json::<serde_json::Value>().await.unwrap()["state"] != "done" {
         assert!(Instant::now() < deadline, "the job never finished");
+        for (kind, n) in connections(&admin, &name).await {
+            let m = held.entry(kind).or_insert(0);
+            *m = n.max(*m);
+        }
         tokio::time::sleep(Duration::from_millis(50)).await;
     }
+    admin.close().await;
     let store = tolplan::store::Store::open(std::path::Path::new(&db)).await.unwrap();
     let row = store.job(job).await.unwrap().unwrap();
     let finished = humantime::parse_rfc3339(row.finished_at.as_deref().unwrap()).unwrap();
@@ -57,20 +88,23 @@ async fn trial(base: &str, workers: usize, seed: usize) -> f64 {
         let _ = c.kill();
         let _ = c.wait();
     }
-    SAMPLES as f64 / seconds
+    (SAMPLES as f64 / seconds, held)
 }
 
 /// The store's side of a batch, without flights: claims and commits per second by `committers`
-/// tasks at once on one store, for batches of `batch` synthetic impacts (400 batches of one job, the
-/// last commit computing a stand-in result from them all). One committer gives the time a commit
-/// takes; several show how far commits overlap (they lock rows, not the store).
-async fn batch_rate(base: &str, batch: u64, committers: usize) -> f64 {
+/// tasks at once on one store, for batches of `batch` synthetic impacts (400 batches in all, of one
+/// job or of `jobs` jobs, each job's last commit computing a stand-in result from its impacts). One
+/// committer gives the time a commit takes; several show how far commits overlap (they lock rows,
+/// not the store), and a job each how much the one job's row costs them.
+async fn batch_rate(base: &str, batch: u64, committers: usize, jobs: usize) -> f64 {
     use tolplan::store::evaluations::{ImpactRow, NewEvaluation};
-    let db = tolplan::store::fresh_database_url(base, &format!("bench_commits_{batch}_{committers}"));
+    let db = tolplan::store::fresh_database_url(base, &format!("bench_commits_{batch}_{committers}_{jobs}"));
     let store = tolplan::store::Store::open(std::path::Path::new(&db)).await.unwrap().with_batch_samples(batch);
-    let samples = (batch * 400) as i64;
-    let new = NewEvaluation { key: "bench", request_json: "{}", samples };
-    store.submit_evaluation(new, 10).await.unwrap().unwrap();
+    let samples = (batch * 400 / jobs as u64) as i64;
+    for k in 0..jobs {
+        let key = format!("bench-{k}");
+        store.submit_evaluation(NewEvaluation { key: &key, request_json: "{}", samples }, 10).await.unwrap().unwrap();
+    }
     let impacts: std::sync::Arc<Vec<ImpactRow>> = std::sync::Arc::new(
         (0..samples).map(|i| ImpactRow { sample: i, range_m: 13_700.0 + i as f64 * 1e-3, drift_m: 15.0, time_s: 48.0 }).collect(),
     );
@@ -117,18 +151,18 @@ fn main() {
     let (mut one, mut two) = (Vec::new(), Vec::new());
     for t in 0..TRIALS {
         for workers in [1, 2] {
-            let rate = runtime.block_on(trial(&base, workers, 1000 * t + workers));
-            println!("trial {t}: {workers} worker process(es), 1 thread each: {rate:.0} rockets/s");
+            let (rate, held) = runtime.block_on(trial(&base, workers, 1000 * t + workers));
+            println!("trial {t}: {workers} worker process(es), 1 thread each: {rate:.0} rockets/s; most connections per process {held:?}");
             if workers == 1 { one.push(rate) } else { two.push(rate) }
         }
     }
     let (m1, m2) = (median(one), median(two));
     println!("{SAMPLES} rockets, median of {TRIALS}: 1 worker {m1:.0} rockets/s, 2 workers {m2:.0} rockets/s, ratio {:.2}", m2 / m1);
     for batch in [50, 500, 5000] {
-        for committers in [1, 4] {
-            let rate = runtime.block_on(batch_rate(&base, batch, committers));
+        for (committers, jobs) in [(1, 1), (4, 1), (4, 4)] {
+            let rate = runtime.block_on(batch_rate(&base, batch, committers, jobs));
             println!(
-                "store: batches of {batch}, {committers} committer(s): {rate:.0} claim+commit pairs/s ({:.0} impacts/s)",
+                "store: batches of {batch}, {committers} committer(s) on {jobs} job(s): {rate:.0} claim+commit pairs/s ({:.0} impacts/s)",
                 rate * batch as f64
             );
         }
