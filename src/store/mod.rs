@@ -324,13 +324,19 @@ pub fn describe(db: &Path) -> String {
 /// and `TOLPLAN_TEST_BACKEND=postgres`, a fresh database on that server.
 #[cfg(test)]
 pub(crate) async fn test_store(suite: &str, name: &str) -> Store {
+    let db = test_db(suite, name);
+    Store::open(&db).await.unwrap_or_else(|e| panic!("cannot open the test store {}: {e}", describe(&db)))
+}
+
+/// Where [`test_store`] puts the store of test `name` (nothing is made yet).
+#[cfg(test)]
+fn test_db(suite: &str, name: &str) -> std::path::PathBuf {
     let dir = std::env::temp_dir().join(format!("tolplan-{suite}-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    let db = match test_postgres_base() {
+    match test_postgres_base() {
         Some(base) => std::path::PathBuf::from(fresh_database_url(&base, &format!("{suite}_{name}"))),
         None => dir.join("t.db"),
-    };
-    Store::open(&db).await.unwrap_or_else(|e| panic!("cannot open the test store {}: {e}", describe(&db)))
+    }
 }
 
 /// The PostgreSQL server the tests run against, when they are asked to (`TOLPLAN_TEST_BACKEND=postgres`
@@ -378,6 +384,33 @@ mod time_tests {
         let now = super::now_iso();
         assert_eq!(now.len(), 24, "{now}");
         assert!(now.ends_with('Z') && &now[4..5] == "-" && &now[10..11] == "T" && &now[19..20] == ".", "{now}");
+    }
+}
+
+#[cfg(test)]
+mod pool_tests {
+    use std::time::Duration;
+
+    use super::*;
+
+    /// A pool at its `--db-pool` limit makes a call wait `--db-timeout-s` and then fail as an outage
+    /// (the pool's timeout, [`is_unavailable`]), which a worker waits out and a request answers
+    /// with 503, never a failed job or a 500; a connection given back ends it. (The database's own
+    /// limit, PostgreSQL's "too many clients" at `max_connections`, sqlx's pool retries until the
+    /// same timeout: `tests/api/faults.rs`.)
+    #[tokio::test]
+    async fn a_pool_at_its_limit_is_an_outage() {
+        let db = test_db("store", "pool_limit");
+        Store::open(&db).await.unwrap();
+        let options = DbOptions { pool: Some(1), timeout: Duration::from_millis(200), ..DbOptions::default() };
+        let small = Store::open_existing(&db, &options).await.unwrap();
+        let held = small.pool.acquire().await.unwrap();
+        let started = std::time::Instant::now();
+        let e = small.claim_batch("w", 0.0, 1.0).await.unwrap_err();
+        assert!(matches!(e, sqlx::Error::PoolTimedOut) && is_unavailable(&e), "{e:?}");
+        assert!(started.elapsed() >= Duration::from_millis(200), "{:?}", started.elapsed());
+        drop(held);
+        assert_eq!(small.claim_batch("w", 0.0, 1.0).await.unwrap(), None);
     }
 }
 
