@@ -84,6 +84,8 @@ fn main() {
     runtime.block_on(sqlite());
     match std::env::var("TOLPLAN_BENCH_POSTGRES_URL") {
         Ok(base) => runtime.block_on(postgres(&base)),
-        Err(_) => eprintln!("impact_storage: TOLPLAN_BENCH_POSTGRES_URL is not set (.ci/postgres starts a server and prints one); PostgreSQL not measured"),
+        Err(_) => eprintln!(
+            "impact_storage: TOLPLAN_BENCH_POSTGRES_URL is not set (.ci/postgres starts a server and prints one); PostgreSQL not measured"
+        ),
     }
 }

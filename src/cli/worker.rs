@@ -53,9 +53,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     runtime.block_on(async {
         // (The queue limit is the server's business: a worker submits nothing.)
         // It neither creates nor migrates: a mistyped --db is an error, not a new empty database.
-        let planner = Planner::open_existing(&args.db, 100, &options)
-            .await
-            .map_err(|e| CliError::Failed(e.to_string()))?;
+        let planner = Planner::open_existing(&args.db, 100, &options).await.map_err(|e| CliError::Failed(e.to_string()))?;
         let shutdown = CancellationToken::new();
         let workers: Vec<_> = (0..args.workers)
             .map(|k| tokio::spawn(worker::worker(planner.clone(), worker::worker_name(k), args.lease_s, shutdown.clone())))

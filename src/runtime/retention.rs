@@ -18,7 +18,12 @@ pub async fn run_every(planner: Planner, keep_days: u32, every: Duration, forget
         match planner.prune_impacts(keep_days, false).await {
             Ok(r) if !r.evaluations.is_empty() => {
                 r.evaluations.iter().for_each(|&id| forget(id));
-                tracing::info!(evaluations = r.evaluations.len(), impacts = r.impacts, keep_days, "dropped the impacts of unused evaluations");
+                tracing::info!(
+                    evaluations = r.evaluations.len(),
+                    impacts = r.impacts,
+                    keep_days,
+                    "dropped the impacts of unused evaluations"
+                );
             }
             Ok(_) => {}
             Err(e) => tracing::warn!(error = %e, "the retention pass failed; it runs again in an hour"),
@@ -52,8 +57,14 @@ mod tests {
         let forgotten = Arc::new(Mutex::new(Vec::new()));
         let shutdown = CancellationToken::new();
         let seen = forgotten.clone();
-        let pass = tokio::spawn(run_every(planner, 0, Duration::from_millis(50), move |id| seen.lock().unwrap().push(id), shutdown.clone()));
-        let id = store.submit_evaluation(NewEvaluation { key: "k", request_json: "{}", samples: 20 }, 10).await.unwrap().unwrap().evaluation_id();
+        let pass =
+            tokio::spawn(run_every(planner, 0, Duration::from_millis(50), move |id| seen.lock().unwrap().push(id), shutdown.clone()));
+        let id = store
+            .submit_evaluation(NewEvaluation { key: "k", request_json: "{}", samples: 20 }, 10)
+            .await
+            .unwrap()
+            .unwrap()
+            .evaluation_id();
         let b = store.claim_batch("w", 0.0, 1e12).await.unwrap().unwrap();
         let rows: Vec<ImpactRow> = (0..20).map(|i| ImpactRow { sample: i, range_m: 1.0, drift_m: 2.0, time_s: 3.0 }).collect();
         store.commit_batch(&b, "w", &rows, |_| Ok("{}".into())).await.unwrap();

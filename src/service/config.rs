@@ -94,7 +94,11 @@ impl ServeConfig {
         check_seconds("--shutdown-grace-s", self.shutdown_grace_s, (0.0, MAX_SHUTDOWN_GRACE_S))?;
         check_seconds("--db-timeout-s", self.db_timeout_s, DB_TIMEOUT_RANGE_S)?;
         if let Some(pool) = self.db_pool {
-            check_db_pool(pool, serve_db_pool_needed(self.workers), "one connection per worker, one for the duty pass, one for requests: --workers + 2")?;
+            check_db_pool(
+                pool,
+                serve_db_pool_needed(self.workers),
+                "one connection per worker, one for the duty pass, one for requests: --workers + 2",
+            )?;
         }
         check_count("--keep-days", self.keep_days as usize, (0, crate::planning::MAX_KEEP_DAYS as usize))?;
         if let Some(token) = &self.token

@@ -406,7 +406,8 @@ fn prune_reports_and_drops_the_impacts_unused_for_its_days() {
         let store = Store::open(&db).await.unwrap();
         let mut ids = Vec::new();
         for (key, samples) in [("old", 30), ("recent", 20)] {
-            let id = store.submit_evaluation(NewEvaluation { key, request_json: "{}", samples }, 10).await.unwrap().unwrap().evaluation_id();
+            let id =
+                store.submit_evaluation(NewEvaluation { key, request_json: "{}", samples }, 10).await.unwrap().unwrap().evaluation_id();
             let b = store.claim_batch("w", 0.0, 1e12).await.unwrap().unwrap();
             let rows: Vec<ImpactRow> = (0..samples).map(|i| ImpactRow { sample: i, range_m: 1.0, drift_m: 2.0, time_s: 3.0 }).collect();
             store.commit_batch(&b, "w", &rows, |_| Ok("{}".into())).await.unwrap();
@@ -414,7 +415,12 @@ fn prune_reports_and_drops_the_impacts_unused_for_its_days() {
         }
         // Last used 40 days ago.
         let long_ago = humantime::format_rfc3339_millis(std::time::SystemTime::now() - std::time::Duration::from_secs(40 * 86_400));
-        sqlx::query("UPDATE evaluations SET used_at = $1 WHERE id = $2").bind(long_ago.to_string()).bind(ids[0]).execute(&store.pool).await.unwrap();
+        sqlx::query("UPDATE evaluations SET used_at = $1 WHERE id = $2")
+            .bind(long_ago.to_string())
+            .bind(ids[0])
+            .execute(&store.pool)
+            .await
+            .unwrap();
         store.pool.close().await;
         (ids[0], ids[1])
     });
@@ -426,7 +432,10 @@ fn prune_reports_and_drops_the_impacts_unused_for_its_days() {
     assert!(text.contains("kept the impacts of 0 evaluation(s) a goal refers to and 1 used since then"), "{text}");
     let out = tolplan(&["prune", "--db", d, "--keep-days", "30", "--json"]);
     let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap_or_else(|_| panic!("{out:?}"));
-    assert_eq!((report["dry_run"].as_bool(), report["evaluations"].clone(), report["impacts"].as_i64()), (Some(false), serde_json::json!([old]), Some(30)));
+    assert_eq!(
+        (report["dry_run"].as_bool(), report["evaluations"].clone(), report["impacts"].as_i64()),
+        (Some(false), serde_json::json!([old]), Some(30))
+    );
     let left = rt.block_on(async {
         let store = Store::open(&db).await.unwrap();
         let left = (store.impacts(old).await.unwrap().len(), store.impacts(recent).await.unwrap().len());
@@ -462,7 +471,10 @@ fn db_pool_and_password_file_are_refused_with_their_rule() {
     let url = "postgres://planner@127.0.0.1:1/tolplan";
     let (s, e) = (secret.to_str().unwrap(), empty.to_str().unwrap());
     for (args, says) in [
-        (vec!["serve", "--db-pool", "2"], "--db-pool: must be at least 3 (one connection per worker, one for the duty pass, one for requests: --workers + 2)"),
+        (
+            vec!["serve", "--db-pool", "2"],
+            "--db-pool: must be at least 3 (one connection per worker, one for the duty pass, one for requests: --workers + 2)",
+        ),
         (vec!["serve", "--workers", "4", "--db-pool", "201"], "--db-pool: must be at least 6"),
         (vec!["worker", "--workers", "3", "--db-pool", "2"], "--db-pool: must be at least 3 (one connection per worker: --workers)"),
         (vec!["migrate", "--db-pool", "0"], "--db-pool: must be at least 1"),
