@@ -82,7 +82,12 @@ pub(super) fn row(r: sqlx::any::AnyRow) -> Result<EvaluationRow, sqlx::Error> {
     })
 }
 
-const COLUMNS: &str = "id, request_key, request_json, samples, result_json, created_at, impacts_pruned_at";
+/// The columns [`row`] reads, of the table as `alias` (each query and the list name them alike).
+pub(super) fn columns(alias: &str) -> String {
+    ["id", "request_key", "request_json", "samples", "result_json", "created_at", "impacts_pruned_at"]
+        .map(|c| format!("{alias}.{c}"))
+        .join(", ")
+}
 
 /// Insert-or-get of one evaluation on `conn` (inside a write transaction); `None` when it needs a
 /// job and the budget has no slot left (the caller rolls back).
@@ -161,7 +166,7 @@ pub(crate) async fn submit_if_room(
 
 impl Store {
     pub async fn evaluation(&self, id: i64) -> Result<Option<EvaluationRow>, sqlx::Error> {
-        sqlx::query(sqlx::AssertSqlSafe(format!("SELECT {COLUMNS} FROM evaluations WHERE id = $1")))
+        sqlx::query(sqlx::AssertSqlSafe(format!("SELECT {} FROM evaluations e WHERE e.id = $1", columns("e"))))
             .bind(id)
             .fetch_optional(&self.pool)
             .await?
@@ -170,7 +175,7 @@ impl Store {
     }
 
     pub async fn evaluation_by_key(&self, key: &str) -> Result<Option<EvaluationRow>, sqlx::Error> {
-        sqlx::query(sqlx::AssertSqlSafe(format!("SELECT {COLUMNS} FROM evaluations WHERE request_key = $1")))
+        sqlx::query(sqlx::AssertSqlSafe(format!("SELECT {} FROM evaluations e WHERE e.request_key = $1", columns("e"))))
             .bind(key)
             .fetch_optional(&self.pool)
             .await?

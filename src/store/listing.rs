@@ -115,8 +115,9 @@ impl Store {
     /// Each evaluation with its newest job.
     pub async fn list_evaluations(&self, at: PageAt) -> Result<Vec<(EvaluationRow, Option<JobRow>)>, sqlx::Error> {
         let select = format!(
-            "SELECT e.id, e.request_key, e.request_json, e.samples, e.result_json, e.created_at, {} FROM evaluations e
+            "SELECT {}, {} FROM evaluations e
              LEFT JOIN jobs j ON j.id = (SELECT MAX(k.id) FROM jobs k WHERE k.evaluation_id = e.id)",
+            super::evaluations::columns("e"),
             super::jobs::columns_prefixed("j", "j_")
         );
         let rows = self.page(&select, "e", Listing::Evaluations, None, at).await?;
