@@ -1,7 +1,8 @@
 //! Bytes a stored impact takes, on SQLite and on PostgreSQL: the database before and after the
 //! commits of 200 000 synthetic impacts in batches of 50 (the default), as a job's batches commit
 //! them. Reported per impact for the `impacts` table with its primary-key index, and for the whole
-//! database (with the batch rows, one per 50 impacts, and the rest).
+//! database (with the batch rows, one per 50 impacts, and the rest); then the time a transaction of
+//! the retention policy's deletion takes.
 //!
 //! `cargo bench --bench impact_storage` measures SQLite;
 //! `TOLPLAN_BENCH_POSTGRES_URL=$(.ci/postgres) cargo bench --bench impact_storage` both.
@@ -34,6 +35,22 @@ async fn scalar(store: &Store, sql: &'static str) -> Result<i64, sqlx::Error> {
     sqlx::query_scalar::<_, i64>(sql).fetch_one(&store.pool).await
 }
 
+/// Drops the impacts again (as `tolplan prune --keep-days 0` would) and prints the time each part
+/// of [`tolplan::store::retention::PRUNE_ROWS_PER_TX`] took, which is how long it holds the store's
+/// write lock.
+async fn prune(store: &Store, backend: &str) {
+    sqlx::query("UPDATE evaluations SET used_at = '2000-01-01T00:00:00.000Z'").execute(&store.pool).await.unwrap();
+    let started = std::time::Instant::now();
+    let report = store.prune_impacts(&tolplan::store::now_iso(), false).await.unwrap();
+    assert_eq!(report.impacts, IMPACTS);
+    let per_part = tolplan::store::retention::PRUNE_ROWS_PER_TX;
+    let parts = (IMPACTS + per_part - 1) / per_part;
+    println!(
+        "{backend}: pruned {IMPACTS} impacts in {parts} transactions, {:.1} ms each",
+        started.elapsed().as_secs_f64() * 1e3 / parts as f64
+    );
+}
+
 fn per_impact(before: i64, after: i64) -> f64 {
     (after - before) as f64 / IMPACTS as f64
 }
@@ -58,6 +75,7 @@ async fn sqlite() {
         _ => println!("sqlite: no dbstat table in this build; the whole database only"),
     }
     println!("sqlite: whole database {:.1} bytes/impact ({IMPACTS} impacts in batches of 50)", per_impact(before, after));
+    prune(&store, "sqlite").await;
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -73,6 +91,7 @@ async fn postgres(base: &str) {
     let (t1, d1) = (scalar(&store, table).await.unwrap(), scalar(&store, whole).await.unwrap());
     println!("postgres: impacts table and index {:.1} bytes/impact", per_impact(t0, t1));
     println!("postgres: whole database {:.1} bytes/impact ({IMPACTS} impacts in batches of 50)", per_impact(d0, d1));
+    prune(&store, "postgres").await;
 }
 
 fn main() {

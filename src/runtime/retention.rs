@@ -26,7 +26,7 @@ pub async fn run_every(planner: Planner, keep_days: u32, every: Duration, forget
                 );
             }
             Ok(_) => {}
-            Err(e) => tracing::warn!(error = %e, "the retention pass failed; it runs again in an hour"),
+            Err(e) => tracing::warn!(error = %e, "the retention pass failed; the next one tries again"),
         }
         tokio::select! {
             _ = shutdown.cancelled() => return,

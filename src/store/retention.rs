@@ -25,7 +25,8 @@ use super::Store;
 pub const DEFAULT_KEEP_DAYS: u32 = 30;
 /// Most days `--keep-days` takes (a hundred years: keep everything).
 pub const MAX_KEEP_DAYS: u32 = 36_500;
-/// Impacts deleted per transaction.
+/// Impacts deleted per transaction, which holds the store's write lock meanwhile: 14 ms on SQLite
+/// and 30 ms on PostgreSQL here (`benches/impact_storage.rs`), so no write waits long for it.
 pub const PRUNE_ROWS_PER_TX: i64 = 5000;
 
 /// Whether evaluation `e` is one a goal refers to: a run of a goal's surface, or the confirming run
@@ -67,26 +68,12 @@ impl Store {
         .bind(unused_since)
         .fetch_all(&self.pool)
         .await?;
-        // (The used-since bound is bound only where the condition reads it: PostgreSQL refuses a
-        // parameter a statement has no place for.)
-        let count = |kept: String, since: Option<&str>| {
-            let sql = sqlx::AssertSqlSafe(format!(
-                "SELECT COUNT(*) AS n FROM evaluations e WHERE e.impacts_pruned_at IS NULL AND {kept}
-                 AND EXISTS (SELECT 1 FROM impacts i WHERE i.evaluation_id = e.id)"
-            ));
-            let query = sqlx::query(sql);
-            let query = match since {
-                Some(s) => query.bind(s.to_string()),
-                None => query,
-            };
-            async move { query.fetch_one(&self.pool).await?.try_get::<i64, _>("n") }
-        };
         let recent = format!("NOT {GOAL_REFERS_TO_E} AND (COALESCE(e.used_at, e.created_at) >= $1 OR {E_HAS_OPEN_JOB})");
         let mut report = PruneReport {
             unused_since: unused_since.to_string(),
             dry_run,
-            kept_for_goals: count(GOAL_REFERS_TO_E.to_string(), None).await?,
-            kept_recent: count(recent, Some(unused_since)).await?,
+            kept_for_goals: self.count_kept(GOAL_REFERS_TO_E, None).await?,
+            kept_recent: self.count_kept(&recent, Some(unused_since)).await?,
             ..PruneReport::default()
         };
         for c in candidates {
@@ -98,6 +85,20 @@ impl Store {
             }
         }
         Ok(report)
+    }
+
+    /// The unmarked evaluations with impacts that `kept` (a condition on `e`) holds of; `since` is
+    /// bound as `$1` when the condition reads it (PostgreSQL refuses a parameter with no place).
+    async fn count_kept(&self, kept: &str, since: Option<&str>) -> Result<i64, sqlx::Error> {
+        let sql = sqlx::AssertSqlSafe(format!(
+            "SELECT COUNT(*) AS n FROM evaluations e WHERE e.impacts_pruned_at IS NULL AND {kept}
+             AND EXISTS (SELECT 1 FROM impacts i WHERE i.evaluation_id = e.id)"
+        ));
+        let query = match since {
+            Some(s) => sqlx::query(sql).bind(s.to_string()),
+            None => sqlx::query(sql),
+        };
+        query.fetch_one(&self.pool).await?.try_get("n")
     }
 
     /// Marks evaluation `id` pruned, if it is still past its days, and deletes its impacts a part
