@@ -91,11 +91,11 @@ async fn missing_migration(pool: &AnyPool, migrator: &sqlx::migrate::Migrator) -
     Ok(migrator.iter().find(|m| !applied.iter().any(|(v, _)| *v == m.version)).map(|m| (m.version, m.description.to_string())))
 }
 
-/// Applies `migrator`'s migrations that the database lacks, and only then runs sqlx's migrator:
-/// it takes a session-level advisory lock on PostgreSQL (`pg_advisory_lock`), which every start
-/// of every `serve` would otherwise take and wait for, and which a transaction-pooling proxy cannot
-/// keep (the unlock may reach another server session). A migration whose checksum changed runs
-/// the migrator too, which refuses it.
+/// Runs sqlx's migrator on the database only when it lacks one of `migrator`'s migrations or holds
+/// one with another checksum (which the migrator then refuses): the migrator takes a session-level
+/// advisory lock on PostgreSQL (`pg_advisory_lock`), which every start of every `serve` would
+/// otherwise take and wait for, and which a transaction-pooling proxy cannot keep (the unlock may
+/// reach another server session).
 async fn migrate(pool: &AnyPool, migrator: &sqlx::migrate::Migrator) -> Result<(), sqlx::Error> {
     let applied = applied_migrations(pool).await?;
     let current = migrator.iter().all(|m| applied.iter().any(|(v, sum)| *v == m.version && sum.as_slice() == &*m.checksum));
