@@ -30,6 +30,10 @@ pub use crate::store::evaluations::{ImpactRow, Submitted};
 pub use crate::store::goals::Reason;
 pub use crate::store::jobs::{JobRow, JobState};
 pub use crate::store::now_s;
+// How a process connects, and the limits of its flags (the service reaches the store through here).
+pub use crate::store::connect::MAX_DB_POOL;
+pub use crate::store::retention::{DEFAULT_KEEP_DAYS, MAX_KEEP_DAYS, PruneReport};
+pub use crate::store::{DbOptions, Password};
 pub use goals::{Confirmation, ConfirmationState, GoalStatus, Outcome, Resolved, SolutionStatus, Tradeoff};
 pub use surfaces::check_plans;
 
@@ -81,9 +85,9 @@ impl Planner {
         Ok(Self::new(Store::open(db).await?, max_queue))
     }
 
-    /// As [`Planner::open`], waiting at most `timeout` for a database connection.
-    pub async fn open_with(db: &std::path::Path, max_queue: usize, timeout: std::time::Duration) -> Result<Self, sqlx::Error> {
-        Ok(Self::new(Store::open_with(db, timeout).await?, max_queue))
+    /// As [`Planner::open`], connecting as `options` says (pool, timeout, password).
+    pub async fn open_with(db: &std::path::Path, max_queue: usize, options: &crate::store::DbOptions) -> Result<Self, sqlx::Error> {
+        Ok(Self::new(Store::open_with(db, options).await?, max_queue))
     }
 
     /// A planner on a database `serve` or `tolplan migrate` made: nothing is created or migrated
@@ -91,9 +95,9 @@ impl Planner {
     pub async fn open_existing(
         db: &std::path::Path,
         max_queue: usize,
-        timeout: std::time::Duration,
+        options: &crate::store::DbOptions,
     ) -> Result<Self, crate::store::OpenError> {
-        Ok(Self::new(Store::open_existing(db, timeout).await?, max_queue))
+        Ok(Self::new(Store::open_existing(db, options).await?, max_queue))
     }
 
     /// `db` as a log or an error may show it: a PostgreSQL URL without its password.

@@ -37,7 +37,7 @@ use tower_http::trace::TraceLayer;
 
 use crate::error::ValidationError;
 use crate::planning::Planner;
-use crate::runtime::{duties, nightly, worker};
+use crate::runtime::{duties, nightly, retention, worker};
 use answer_cache::AnswerCache;
 pub use handlers::health::OPENAPI_YAML;
 use handlers::{cost_tables, evaluations, health, jobs, optimisations, rockets, surfaces};
@@ -143,6 +143,13 @@ pub struct ServeConfig {
     /// Longest wait for a database connection, s: past it a request answers 503 with
     /// `Retry-After` ([`crate::store::DEFAULT_DB_TIMEOUT`]).
     pub db_timeout_s: f64,
+    /// Most database connections of the process; none for [`config::serve_db_pool_default`].
+    pub db_pool: Option<usize>,
+    /// The database password, from `--db-password-file` (PostgreSQL).
+    pub db_password: Option<crate::planning::Password>,
+    /// Days the impacts of an evaluation no goal refers to are kept after its last use
+    /// ([`crate::runtime::retention`]); the server's retention pass drops older ones.
+    pub keep_days: u32,
     /// A test hook, 1 in service: every surface's variances are multiplied by it
     /// ([`Planner::with_surface_scale`]).
     pub surface_scale: f64,
@@ -176,7 +183,14 @@ pub async fn serve(config: ServeConfig, on_listening: impl FnOnce(SocketAddr)) -
     }
     // The database and the address first: a start that fails prints its one error line and nothing
     // before it.
-    let planner = Planner::open_with(&config.db, config.max_queue, Duration::from_secs_f64(config.db_timeout_s))
+    let options = crate::planning::DbOptions {
+        timeout: Duration::from_secs_f64(config.db_timeout_s),
+        pool: Some(config.db_pool.unwrap_or_else(|| config::serve_db_pool_default(config.workers)) as u32),
+        password: config.db_password.clone(),
+        application_name: None,
+    }
+    .named("serve");
+    let planner = Planner::open_with(&config.db, config.max_queue, &options)
         .await
         .map_err(|source| ServeError::Database { db: Planner::describe_db(&config.db), source })?
         .with_surface_scale(config.surface_scale)
@@ -213,7 +227,10 @@ pub async fn serve(config: ServeConfig, on_listening: impl FnOnce(SocketAddr)) -
     let duty_pass = tokio::spawn(duties::run(planner.clone(), shutdown.clone()));
     let nightly =
         config.nightly_at.map(|at| tokio::spawn(nightly::run(planner.clone(), at, Arc::new(nightly::SystemClock), shutdown.clone())));
-    let state = AppState { planner, answers: Arc::default(), token: config.token.map(Arc::new) };
+    let answers: Arc<AnswerCache> = Arc::default();
+    let cache = answers.clone();
+    let retention = tokio::spawn(retention::run(planner.clone(), config.keep_days, move |id| cache.remove(id), shutdown.clone()));
+    let state = AppState { planner, answers, token: config.token.map(Arc::new) };
     let router = app(state, config.static_dir.clone(), &config.cors_origins);
     let addr = listener.local_addr().map_err(ServeError::Server)?;
     on_listening(addr);
@@ -224,7 +241,7 @@ pub async fn serve(config: ServeConfig, on_listening: impl FnOnce(SocketAddr)) -
         stop.cancel();
     })
     .await;
-    for w in workers.into_iter().chain([duty_pass]).chain(nightly) {
+    for w in workers.into_iter().chain([duty_pass, retention]).chain(nightly) {
         let _ = w.await;
     }
     Ok(())

@@ -38,6 +38,9 @@ pub fn config(suite: &str, name: &str, token: Option<&str>) -> ServeConfig {
         header_timeout_s: tolplan::service::listener::DEFAULT_HEADER_TIMEOUT_S,
         shutdown_grace_s: tolplan::service::listener::DEFAULT_SHUTDOWN_GRACE_S,
         db_timeout_s: tolplan::store::DEFAULT_DB_TIMEOUT.as_secs_f64(),
+        db_pool: None,
+        db_password: None,
+        keep_days: tolplan::store::retention::DEFAULT_KEEP_DAYS,
         surface_scale: 1.0,
     }
 }

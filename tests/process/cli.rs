@@ -389,3 +389,111 @@ fn paper_flies_the_nine_cases_on_a_design_file() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("--design") && err.contains("warhead, warhead_chamber, propellant, nozzle") && err.lines().count() == 1, "{err}");
 }
+
+/// `tolplan prune` on a database `serve` made: `--dry-run` reports what would go and drops
+/// nothing; then it drops the impacts of the evaluation unused for longer than `--keep-days`,
+/// keeps its statistics and the impacts of the recent one, and says so; `--json` reports the
+/// same as one object. Bad flags are one line naming the flag.
+#[test]
+fn prune_reports_and_drops_the_impacts_unused_for_its_days() {
+    use tolplan::store::Store;
+    use tolplan::store::evaluations::{ImpactRow, NewEvaluation};
+    let dir = std::env::temp_dir().join(format!("tolplan-cli-prune-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let db = dir.join("t.db");
+    let rt = tokio::runtime::Runtime::new().unwrap();
+    let (old, recent) = rt.block_on(async {
+        let store = Store::open(&db).await.unwrap();
+        let mut ids = Vec::new();
+        for (key, samples) in [("old", 30), ("recent", 20)] {
+            let id =
+                store.submit_evaluation(NewEvaluation { key, request_json: "{}", samples }, 10).await.unwrap().unwrap().evaluation_id();
+            let b = store.claim_batch("w", 0.0, 1e12).await.unwrap().unwrap();
+            let rows: Vec<ImpactRow> = (0..samples).map(|i| ImpactRow { sample: i, range_m: 1.0, drift_m: 2.0, time_s: 3.0 }).collect();
+            store.commit_batch(&b, "w", &rows, |_| Ok("{}".into())).await.unwrap();
+            ids.push(id);
+        }
+        // Last used 40 days ago.
+        let long_ago = humantime::format_rfc3339_millis(std::time::SystemTime::now() - std::time::Duration::from_secs(40 * 86_400));
+        sqlx::query("UPDATE evaluations SET used_at = $1 WHERE id = $2")
+            .bind(long_ago.to_string())
+            .bind(ids[0])
+            .execute(&store.pool)
+            .await
+            .unwrap();
+        store.pool.close().await;
+        (ids[0], ids[1])
+    });
+    let d = db.to_str().unwrap();
+    let out = tolplan(&["prune", "--db", d, "--dry-run"]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(text.starts_with("would drop the impacts of 1 evaluation(s) unused since ") && text.contains(": 30 impacts"), "{text}");
+    assert!(text.contains("kept the impacts of 0 evaluation(s) a goal refers to and 1 used since then"), "{text}");
+    let out = tolplan(&["prune", "--db", d, "--keep-days", "30", "--json"]);
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap_or_else(|_| panic!("{out:?}"));
+    assert_eq!(
+        (report["dry_run"].as_bool(), report["evaluations"].clone(), report["impacts"].as_i64()),
+        (Some(false), serde_json::json!([old]), Some(30))
+    );
+    let left = rt.block_on(async {
+        let store = Store::open(&db).await.unwrap();
+        let left = (store.impacts(old).await.unwrap().len(), store.impacts(recent).await.unwrap().len());
+        assert_eq!(store.evaluation(old).await.unwrap().unwrap().result_json.as_deref(), Some("{}"), "the statistics stay");
+        left
+    });
+    assert_eq!(left, (0, 20));
+    let out = tolplan(&["prune", "--db", d]);
+    assert!(String::from_utf8_lossy(&out.stdout).starts_with("dropped the impacts of 0 evaluation(s)"), "{out:?}");
+    for (args, says) in [
+        (vec!["prune", "--db", d, "--keep-days", "40000"], "--keep-days: must be an integer from 0 to 36500"),
+        (vec!["prune", "--db", d, "--db-pool", "0"], "--db-pool: must be at least 1"),
+        (vec!["prune", "--db", "/nonexistent/t.db"], "no database at /nonexistent/t.db"),
+    ] {
+        let out = tolplan(&args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {err}");
+        assert!(err.contains(says) && err.trim_end().lines().count() == 1, "{args:?}: {err}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// `--db-pool` below what a process needs, and a `--db-password-file` that cannot be used, are
+/// one line naming the flag and the rule, before anything starts; the password is never printed.
+#[test]
+fn db_pool_and_password_file_are_refused_with_their_rule() {
+    let dir = std::env::temp_dir().join(format!("tolplan-cli-db-flags-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let secret = dir.join("password");
+    std::fs::write(&secret, "hunter2-secret\n").unwrap();
+    let empty = dir.join("empty");
+    std::fs::write(&empty, "\n").unwrap();
+    let url = "postgres://planner@127.0.0.1:1/tolplan";
+    let (s, e) = (secret.to_str().unwrap(), empty.to_str().unwrap());
+    for (args, says) in [
+        (
+            vec!["serve", "--db-pool", "2"],
+            "--db-pool: must be at least 3 (one connection per worker, one for the duty pass, one for requests: --workers + 2)",
+        ),
+        (vec!["serve", "--workers", "4", "--db-pool", "201"], "--db-pool: must be at least 6"),
+        (vec!["worker", "--workers", "3", "--db-pool", "2"], "--db-pool: must be at least 3 (one connection per worker: --workers)"),
+        (vec!["migrate", "--db-pool", "0"], "--db-pool: must be at least 1"),
+        (vec!["reoptimize", "--db-pool", "500"], "and at most 200 (got 500)"),
+        (vec!["serve", "--db-password-file", s], "--db-password-file: only a PostgreSQL --db"),
+        (vec!["worker", "--db", url, "--db-password-file", "/nonexistent/pw"], "--db-password-file: cannot read /nonexistent/pw"),
+        (vec!["migrate", "--db", url, "--db-password-file", e], "holds no password"),
+        (vec!["serve", "--db", "postgres://planner:x@127.0.0.1:1/t", "--db-password-file", s], "the --db URL has a password already"),
+    ] {
+        let out = tolplan(&args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {err}");
+        assert!(err.contains(says) && err.trim_end().lines().count() == 1, "{args:?}: {err}");
+        assert!(!err.contains("hunter2"), "{args:?} printed the password: {err}");
+    }
+    // Read and used: the connection to a port nothing listens on fails, naming the URL without it.
+    let out = tolplan(&["migrate", "--db", url, "--db-password-file", s, "--db-timeout-s", "0.5"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("cannot migrate postgres://planner@127.0.0.1:1/tolplan") && !err.contains("hunter2"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}
