@@ -191,6 +191,20 @@ mod tests {
         assert_eq!((cache.len(), cache.bytes()), (3, 600));
     }
 
+    /// An answer whose impacts the retention pass dropped is forgotten in every form, so that no
+    /// read is answered with the impacts from memory; others stay.
+    #[test]
+    fn a_removed_answer_goes_in_every_form() {
+        let cache = AnswerCache::default();
+        for (id, form) in [(1, Form::Json), (1, Form::JsonGzip), (1, Form::CsvGzip), (2, Form::Json)] {
+            cache.put(id, form, Bytes::from(vec![0u8; 10]), "t".into());
+        }
+        cache.remove(1);
+        assert!([Form::Json, Form::JsonGzip, Form::CsvGzip].iter().all(|&f| cache.get(1, f).is_none()));
+        assert_eq!((cache.len(), cache.bytes()), (1, 10));
+        assert!(cache.get(2, Form::Json).is_some());
+    }
+
     #[test]
     fn each_form_has_its_own_entry_limit() {
         let cache = AnswerCache::default();
