@@ -130,12 +130,6 @@ fn solution(r: sqlx::any::AnyRow) -> Result<SolutionRow, sqlx::Error> {
     solution_prefixed(&r, "")
 }
 
-/// [`SOLUTION_COLUMNS`] of table alias `alias`, each named with `prefix` (read back with
-/// [`solution_prefixed`]).
-pub(super) fn solution_columns_prefixed(alias: &str, prefix: &str) -> String {
-    SOLUTION_COLUMNS.split(", ").map(|c| format!("{alias}.{c} AS {prefix}{c}")).collect::<Vec<_>>().join(", ")
-}
-
 /// A solution from columns named `prefix` + its column names.
 pub(super) fn solution_prefixed(r: &sqlx::any::AnyRow, prefix: &str) -> Result<SolutionRow, sqlx::Error> {
     let c = |name: &str| format!("{prefix}{name}");
@@ -157,7 +151,7 @@ fn duty(r: sqlx::any::AnyRow) -> Result<Duty, sqlx::Error> {
 }
 
 pub(super) const GOAL_COLUMNS: &str = "id, name, cost_table_id, surface_id, request_json, created_at";
-const SOLUTION_COLUMNS: &str =
+pub(super) const SOLUTION_COLUMNS: &str =
     "goal_id, version, reason, cost_table_version, solution_json, changes_json, confirm_evaluation_id, created_at, round";
 
 /// Records the duty to solve `goal_id` on `conn`, or bumps the pending one (which keeps its first

@@ -82,12 +82,6 @@ pub(super) fn row(r: sqlx::any::AnyRow) -> Result<JobRow, sqlx::Error> {
     row_prefixed(&r, "")
 }
 
-/// [`COLUMNS`] of table alias `alias`, each named with `prefix` (for a join whose other table has
-/// columns of the same names; read back with [`row_prefixed`]).
-pub(super) fn columns_prefixed(alias: &str, prefix: &str) -> String {
-    COLUMNS.split(", ").map(|c| format!("{alias}.{c} AS {prefix}{c}")).collect::<Vec<_>>().join(", ")
-}
-
 /// A job from columns named `prefix` + its column names.
 pub(super) fn row_prefixed(r: &sqlx::any::AnyRow, prefix: &str) -> Result<JobRow, sqlx::Error> {
     let c = |name: &str| format!("{prefix}{name}");

@@ -67,9 +67,11 @@ pub struct RunCounts {
     pub total: i64,
 }
 
-/// `columns` ("a, b") qualified with `alias` ("x.a, x.b").
-fn qualified(columns: &str, alias: &str) -> String {
-    columns.split(", ").map(|c| format!("{alias}.{c}")).collect::<Vec<_>>().join(", ")
+/// `columns` ("a, b") of table alias `alias`, each named with `prefix` ("x.a AS p_a, x.b AS p_b"),
+/// for a join whose tables have columns of the same names; the rows' `*_prefixed` readers take
+/// them back. With no prefix, the columns keep their names.
+fn columns_as(columns: &str, alias: &str, prefix: &str) -> String {
+    columns.split(", ").map(|c| format!("{alias}.{c} AS {prefix}{c}")).collect::<Vec<_>>().join(", ")
 }
 
 impl Store {
@@ -118,7 +120,7 @@ impl Store {
             "SELECT {}, {} FROM evaluations e
              LEFT JOIN jobs j ON j.id = (SELECT MAX(k.id) FROM jobs k WHERE k.evaluation_id = e.id)",
             super::evaluations::columns("e"),
-            super::jobs::columns_prefixed("j", "j_")
+            columns_as(super::jobs::COLUMNS, "j", "j_")
         );
         let rows = self.page(&select, "e", Listing::Evaluations, None, at).await?;
         rows.into_iter()
@@ -153,8 +155,8 @@ impl Store {
         let select = format!(
             "SELECT {}, {} FROM goals g
              LEFT JOIN solutions s ON s.goal_id = g.id AND s.version = (SELECT MAX(v.version) FROM solutions v WHERE v.goal_id = g.id)",
-            qualified(super::goals::GOAL_COLUMNS, "g"),
-            super::goals::solution_columns_prefixed("s", "s_")
+            columns_as(super::goals::GOAL_COLUMNS, "g", ""),
+            columns_as(super::goals::SOLUTION_COLUMNS, "s", "s_")
         );
         let filter = ("AND ($3 IS NULL OR g.cost_table_id = $3)", Filter::Id(cost_table_id));
         let rows = self.page(&select, "g", Listing::Goals { cost_table_id }, Some(filter), at).await?;
@@ -171,7 +173,7 @@ impl Store {
 
     /// The jobs (of one state, when given), newest first.
     pub async fn list_jobs(&self, state: Option<JobState>, at: PageAt) -> Result<Vec<JobRow>, sqlx::Error> {
-        let select = format!("SELECT {} FROM jobs j", qualified(super::jobs::COLUMNS, "j"));
+        let select = format!("SELECT {} FROM jobs j", columns_as(super::jobs::COLUMNS, "j", ""));
         let filter = ("AND ($3 IS NULL OR j.state = $3)", Filter::Text(state.map(JobState::as_str)));
         let rows = self.page(&select, "j", Listing::Jobs { state }, Some(filter), at).await?;
         rows.into_iter().map(super::jobs::row).collect()
