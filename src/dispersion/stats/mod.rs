@@ -19,6 +19,7 @@
 
 pub mod contour;
 pub mod intervals;
+pub mod normal2d;
 
 use serde::{Deserialize, Serialize};
 use statrs::distribution::{ContinuousCDF, Normal, StudentsT};
