@@ -1,18 +1,19 @@
 //! The continuous relaxation as a conic programme for clarabel: the geometric programme in
 //! y = ln Cp (docs/design.md, "Allocation"), with exponential cones.
 //!
-//! With R ≥ Var_range and D ≥ Var_drift (ln R = z_r, ln D = z_d), the area constraint
-//! `f·area_factor·√(R·D) ≤ A*` is linear, z_r + z_d ≤ 2 ln(A*/(f·area_factor)), and each variance
-//! bound is a posynomial one, Σ_k exp(ln c_k − Σ_j p_kj y_j − z_r) ≤ 1: one exponential cone per
-//! monomial, (ln c_k − Σ p y − z_r, 1, t_k) ∈ K_exp, with Σ t_k ≤ 1. Two short posynomials instead
-//! of the (n+1)² terms of the expanded product (stack.md). The cost of a free step is an epigraph:
+//! With R ≥ Var_range and D ≥ Var_drift of each condition (ln R = z_r, ln D = z_d), every limit's
+//! necessary conditions are half-planes in (z_r, z_d) ([`super::problem::Measure::cuts`]): the area
+//! `f·√(R·D) ≤ A*` is exactly z_r + z_d ≤ 2 ln(A*/f). Each variance bound is a posynomial one,
+//! Σ_k exp(ln c_k − Σ_j p_kj y_j − z_r) ≤ 1: one exponential cone per monomial,
+//! (ln c_k − Σ p y − z_r, 1, t_k) ∈ K_exp, with Σ t_k ≤ 1. Two short posynomials per condition
+//! instead of the (n+1)² terms of the expanded product (docs/stack.md). The cost of a free step is an epigraph:
 //! c ≥ each line of its lower hull, or τ ≥ exp(k y) for a [`CostCurve`].
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 
 use super::curve::{CostCurve, Piece};
-use super::problem::{Problem, Term};
+use super::problem::{Cut, Problem, Term};
 
 /// How a free step's cost is bounded from below.
 #[derive(Debug, Clone)]
@@ -118,11 +119,42 @@ pub fn relax(problem: &Problem, steps: &[StepSpec]) -> Relaxation {
         }
         out
     };
-    let (range, drift) = (side(&problem.range_terms), side(&problem.drift_terms));
-    let area_constrained = !range.is_empty() && !drift.is_empty();
-    let (zr, zd) = if area_constrained { (bld.var(), bld.var()) } else { (0, 0) };
-    let t_range: Vec<usize> = if area_constrained { range.iter().map(|_| bld.var()).collect() } else { vec![] };
-    let t_drift: Vec<usize> = if area_constrained { drift.iter().map(|_| bld.var()).collect() } else { vec![] };
+    // Per condition the limits' cuts; a cut on a variance with no terms is dropped (that
+    // variance is 0, and ln 0 = −∞ meets it). Each variance a cut needs gets z ≥ ln(variance) as
+    // its epigraph: Σ_k t_k ≤ 1 over its monomials, one exponential cone each.
+    let mut cuts: Vec<Vec<Cut>> = vec![Vec::new(); problem.conditions.len()];
+    for l in &problem.limits {
+        match l.measure.cuts(l.max) {
+            Some(cs) => cuts[l.condition].extend(cs),
+            None => return Relaxation::Infeasible,
+        }
+    }
+    struct Epigraph {
+        z: usize,
+        monomials: Vec<(f64, Vec<(usize, f64)>)>,
+        t: Vec<usize>,
+    }
+    let mut epigraphs: Vec<Epigraph> = Vec::new();
+    let mut cut_rows: Vec<(Vec<(usize, f64)>, f64)> = Vec::new();
+    for (condition, cuts) in problem.conditions.iter().zip(cuts) {
+        let sides = [side(&condition.range_terms), side(&condition.drift_terms)];
+        let kept: Vec<Cut> =
+            cuts.into_iter().filter(|c| !((c.range > 0.0 && sides[0].is_empty()) || (c.drift > 0.0 && sides[1].is_empty()))).collect();
+        let mut z = [None, None];
+        for (k, monomials) in sides.into_iter().enumerate() {
+            if kept.iter().any(|c| [c.range, c.drift][k] > 0.0) {
+                let zk = bld.var();
+                let t = monomials.iter().map(|_| bld.var()).collect();
+                z[k] = Some(zk);
+                epigraphs.push(Epigraph { z: zk, monomials, t });
+            }
+        }
+        for c in kept {
+            let coefs: Vec<(usize, f64)> =
+                [(z[0], c.range), (z[1], c.drift)].into_iter().filter_map(|(v, a)| v.filter(|_| a != 0.0).map(|v| (v, a))).collect();
+            cut_rows.push((coefs, c.rhs));
+        }
+    }
     q.resize(bld.n_vars, 0.0);
 
     // Linear rows (nonnegative cone): Σ coef·x ≤ rhs.
@@ -137,25 +169,19 @@ pub fn relax(problem: &Problem, steps: &[StepSpec]) -> Relaxation {
             }
         }
     }
-    if area_constrained {
-        bld.row(&t_range.iter().map(|&t| (t, 1.0)).collect::<Vec<_>>(), 1.0);
-        bld.row(&t_drift.iter().map(|&t| (t, 1.0)).collect::<Vec<_>>(), 1.0);
-        let limit = problem.target_area_m2 / (problem.required_factor * problem.area_factor);
-        if limit <= 0.0 {
-            return Relaxation::Infeasible;
-        }
-        bld.row(&[(zr, 1.0), (zd, 1.0)], 2.0 * limit.ln());
+    for e in &epigraphs {
+        bld.row(&e.t.iter().map(|&t| (t, 1.0)).collect::<Vec<_>>(), 1.0);
+    }
+    for (coefs, rhs) in &cut_rows {
+        bld.row(coefs, *rhs);
     }
     let n_linear = bld.b.len();
     // Exponential cones: slack (rhs − A x) = (x, y, z) with y·exp(x/y) ≤ z.
     let mut n_exp = 0;
-    for (terms, z, ts) in [(&range, zr, &t_range), (&drift, zd, &t_drift)] {
-        if !area_constrained {
-            break;
-        }
-        for ((g, free), &t) in terms.iter().zip(ts.iter()) {
+    for e in &epigraphs {
+        for ((g, free), &t) in e.monomials.iter().zip(&e.t) {
             let mut a: Vec<(usize, f64)> = free.clone();
-            a.push((z, 1.0));
+            a.push((e.z, 1.0));
             bld.row(&a, *g);
             bld.row(&[], 1.0);
             bld.row(&[(t, -1.0)], 0.0);
@@ -213,7 +239,7 @@ fn cp_of(steps: &[StepSpec], x: &[f64]) -> Vec<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::allocation::problem::{Choice, Level};
+    use crate::allocation::problem::{Choice, Level, Variances};
 
     /// Two steps with Var_r = a/Cp1² + b/Cp2², Var_d = same, cost = Cp1 + Cp2 (linear in Cp:
     /// a curve with α = 0, β = 1, k = 1). With a = b and symmetric bounds the optimum is
@@ -222,17 +248,19 @@ mod tests {
     fn a_symmetric_gp_has_its_closed_form_optimum() {
         let a = 100.0;
         let level = |cp: f64| Level { name: String::new(), cp, cost: cp };
-        let problem = Problem {
-            steps: vec![
+        let problem = Problem::single_area(
+            vec![
                 Choice { name: "a".into(), levels: vec![level(0.5), level(3.0)] },
                 Choice { name: "b".into(), levels: vec![level(0.5), level(3.0)] },
             ],
-            range_terms: vec![Term::inverse_square(0, a), Term::inverse_square(1, a)],
-            drift_terms: vec![Term::inverse_square(0, a), Term::inverse_square(1, a)],
-            area_factor: 3.0,
-            required_factor: 1.0,
-            target_area_m2: 300.0,
-        };
+            Variances {
+                range_terms: vec![Term::inverse_square(0, a), Term::inverse_square(1, a)],
+                drift_terms: vec![Term::inverse_square(0, a), Term::inverse_square(1, a)],
+            },
+            3.0,
+            1.0,
+            300.0,
+        );
         let curve = CostCurve { alpha: 0.0, beta: 1.0, k: 1.0 };
         let spec = StepSpec::Free { cp_lo: 0.5, cp_hi: 3.0, cost: StepCost::Curve(curve) };
         let Relaxation::Bound { cost, cp } = relax(&problem, &[spec.clone(), spec.clone()]) else { panic!("not solved") };
@@ -250,7 +278,7 @@ mod tests {
         let Relaxation::Bound { cost: hull_cost, .. } = relax(&problem, &[hull.clone(), hull]) else { panic!() };
         assert!(hull_cost > cost);
         // A target below the best area is infeasible.
-        let tight = problem.with_target(0.5 * problem.area_at(&[3.0, 3.0]));
+        let tight = problem.scaled(0.5 * problem.ratio_at(&[3.0, 3.0]));
         assert!(matches!(relax(&tight, &[spec.clone(), spec]), Relaxation::Infeasible));
     }
 }

@@ -5,19 +5,19 @@ use serde::Serialize;
 
 use super::problem::{Mix, Problem, better};
 
-/// The two best feasible mixes with their costs (cheapest first; fewer when fewer meet the target),
-/// by full enumeration.
+/// The two best feasible mixes with their costs (cheapest first; fewer when fewer meet every
+/// limit), by full enumeration.
 pub fn best_two(problem: &Problem) -> Vec<(Mix, f64)> {
     let mut top: Vec<(Mix, f64, f64)> = Vec::with_capacity(3);
     for_each_mix(problem, |mix| {
-        let area = problem.area(mix);
-        if !problem.meets(area) {
+        let ratio = problem.ratio(mix);
+        if !Problem::meets_ratio(ratio) {
             return;
         }
         let cost = problem.cost(mix);
-        let pos = top.iter().position(|(m, c, a)| better((cost, area, mix), (*c, *a, m))).unwrap_or(top.len());
+        let pos = top.iter().position(|(m, c, a)| better((cost, ratio, mix), (*c, *a, m))).unwrap_or(top.len());
         if pos < 2 {
-            top.insert(pos, (mix.to_vec(), cost, area));
+            top.insert(pos, (mix.to_vec(), cost, ratio));
             top.truncate(2);
         }
     });
@@ -53,24 +53,26 @@ pub fn for_each_mix(problem: &Problem, mut f: impl FnMut(&[usize])) {
 pub struct TradeoffPoint {
     pub mix: Mix,
     pub cost: f64,
-    pub area_m2: f64,
+    /// The worst limit's measure over its maximum ([`Problem::ratio`]).
+    pub ratio: f64,
 }
 
 /// Largest number of mixes the trade-off curve is enumerated for.
 pub const TRADEOFF_MAX_MIXES: u64 = 1 << 20;
 
-/// Every non-dominated mix (no other mix is as cheap and smaller, or cheaper and as small), by
-/// increasing cost and decreasing area; `None` past [`TRADEOFF_MAX_MIXES`].
+/// Every non-dominated mix (no other mix is as cheap and of smaller worst ratio, or cheaper and as
+/// small), by increasing cost and decreasing worst ratio; `None` past [`TRADEOFF_MAX_MIXES`]. With
+/// one limit the ratio is that measure over a constant, so this is the front of cost and measure.
 pub fn tradeoff(problem: &Problem) -> Option<Vec<TradeoffPoint>> {
     if problem.mix_count() > TRADEOFF_MAX_MIXES {
         return None;
     }
     let mut all = Vec::new();
-    for_each_mix(problem, |mix| all.push(TradeoffPoint { mix: mix.to_vec(), cost: problem.cost(mix), area_m2: problem.area(mix) }));
-    all.sort_by(|a, b| a.cost.total_cmp(&b.cost).then(a.area_m2.total_cmp(&b.area_m2)).then(a.mix.cmp(&b.mix)));
+    for_each_mix(problem, |mix| all.push(TradeoffPoint { mix: mix.to_vec(), cost: problem.cost(mix), ratio: problem.ratio(mix) }));
+    all.sort_by(|a, b| a.cost.total_cmp(&b.cost).then(a.ratio.total_cmp(&b.ratio)).then(a.mix.cmp(&b.mix)));
     let mut front: Vec<TradeoffPoint> = Vec::new();
     for p in all {
-        if front.last().is_none_or(|last| p.area_m2 < last.area_m2) {
+        if front.last().is_none_or(|last| p.ratio < last.ratio) {
             front.push(p);
         }
     }
@@ -94,11 +96,11 @@ mod tests {
     fn the_tradeoff_curve_is_non_dominated() {
         let p = random_problem(5, 4, 4);
         let front = tradeoff(&p).unwrap();
-        assert!(front.windows(2).all(|w| w[0].cost <= w[1].cost && w[0].area_m2 > w[1].area_m2));
+        assert!(front.windows(2).all(|w| w[0].cost <= w[1].cost && w[0].ratio > w[1].ratio));
         for_each_mix(&p, |m| {
-            let (c, a) = (p.cost(m), p.area(m));
+            let (c, a) = (p.cost(m), p.ratio(m));
             // Every mix is matched or beaten by a point of the front.
-            assert!(front.iter().any(|f| f.cost <= c && f.area_m2 <= a));
+            assert!(front.iter().any(|f| f.cost <= c && f.ratio <= a));
         });
     }
 }

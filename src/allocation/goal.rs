@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use super::curve::CostCurve;
 use super::plan::{Plan, solve};
-use super::problem::{Choice, Level, Mix, Problem, Term};
+use super::problem::{Choice, Level, Mix, Problem, Term, Variances};
 use super::search::{Certificate, Options};
 use crate::cost::CostTable;
 use crate::dispersion::stats::{Z_975, chi2_2_95, prediction_factor};
@@ -98,7 +98,7 @@ impl GoalSpec {
 /// area / √(Var_range·Var_drift) for each kind, the 95 % ellipse's at squared radius `radius2`
 /// (the surface's covariance is taken as zero: the measured correlations are |r| ≤ 0.023, so
 /// √(1 − ρ²) ≥ 0.9997).
-fn area_factor(kind: AreaKind, n: usize, radius2: f64) -> f64 {
+pub(super) fn area_factor(kind: AreaKind, n: usize, radius2: f64) -> f64 {
     match kind {
         AreaKind::Paper => std::f64::consts::PI * prediction_factor(n).powi(2),
         AreaKind::Ellipse95 => std::f64::consts::PI * radius2,
@@ -146,16 +146,52 @@ pub fn check_coverage(list: &[Characteristic], table: &CostTable, goal: &GoalSpe
     Ok(())
 }
 
+/// A goal's allocation problem, and how its one limit reads as an area.
+pub struct AreaProblem {
+    pub problem: Problem,
+    /// The area is area_factor·√(Var_range·Var_drift).
+    pub area_factor: f64,
+    /// The limit is on required_factor·area.
+    pub required_factor: f64,
+}
+
+impl AreaProblem {
+    /// The predicted area of a mix (without the required factor), m².
+    pub fn area(&self, mix: &[usize]) -> f64 {
+        self.area_at(&self.problem.cps(mix))
+    }
+
+    /// The predicted area at a Cp per step, m².
+    pub fn area_at(&self, cp: &[f64]) -> f64 {
+        let (r, d) = self.problem.conditions[0].at(cp);
+        self.area_factor * (r * d).sqrt()
+    }
+}
+
 /// The problem: σ_i = s_i/Cp_i (eq. (3)), so the surface's a_i·σ_i² is (a_i s_i²)·Cp_i⁻²; a
 /// characteristic held at a quality adds a constant. A target on the 95 % ellipse takes its area at
 /// squared radius `radius2` for every mix.
-pub fn problem(surface: &Surface, table: &CostTable, goal: &GoalSpec, radius2: f64) -> Result<Problem, ValidationError> {
+pub fn problem(surface: &Surface, table: &CostTable, goal: &GoalSpec, radius2: f64) -> Result<AreaProblem, ValidationError> {
+    goal.validate()?;
     surface.validate()?;
     table.validate()?;
-    goal.validate()?;
+    check_coverage(&surface.characteristics, table, goal)?;
+    let (steps, variances) = variances(surface, table, &goal.held);
+    let required_factor = goal.confidence.map_or(1.0, |c| upper_factor(c, surface.log_area_sd()));
+    let area_factor = area_factor(goal.area_kind, surface.n, radius2);
+    Ok(AreaProblem {
+        problem: Problem::single_area(steps, variances, area_factor, required_factor, goal.target_area_m2),
+        area_factor,
+        required_factor,
+    })
+}
+
+/// The steps a table prices, and a surface's variances as posynomials in their Cp, the held
+/// characteristics at their qualities. The surface, the table and their coverage are checked
+/// already ([`check_coverage`]).
+pub fn variances(surface: &Surface, table: &CostTable, held: &QualityMix) -> (Vec<Choice>, Variances) {
     let list = &surface.characteristics;
-    check_coverage(list, table, goal)?;
-    let held_rms = rms_errors(list, &goal.held);
+    let held_rms = rms_errors(list, held);
     let mut steps = Vec::new();
     // Per characteristic: its choice index, or none when held.
     let mut choice_of: Vec<Option<usize>> = Vec::with_capacity(list.len());
@@ -202,15 +238,7 @@ pub fn problem(surface: &Surface, table: &CostTable, goal: &GoalSpec, radius2: f
     }
     range_terms.push(Term::constant(surface.baseline_range_var_m2));
     drift_terms.push(Term::constant(surface.baseline_drift_var_m2));
-    let required_factor = goal.confidence.map_or(1.0, |c| upper_factor(c, surface.log_area_sd()));
-    Ok(Problem {
-        steps,
-        range_terms,
-        drift_terms,
-        area_factor: area_factor(goal.area_kind, surface.n, radius2),
-        required_factor,
-        target_area_m2: goal.target_area_m2,
-    })
+    (steps, Variances { range_terms, drift_terms })
 }
 
 /// One-sided upper confidence bound of an area over its estimate, exp(z_c·sd(ln area)).
@@ -445,7 +473,12 @@ impl Solution {
 }
 
 /// A mix in the table's names, with the table's Cp of each level (and its Cpk in `cpk`).
-fn named_with_cpk(p: &Problem, table: &CostTable, mix: &Mix) -> (NamedMix, BTreeMap<String, f64>) {
+fn named_with_cpk(ap: &AreaProblem, table: &CostTable, mix: &Mix) -> (NamedMix, BTreeMap<String, f64>) {
+    named_at(&ap.problem, table, mix, ap.area(mix))
+}
+
+/// A mix of `p` in the table's names, of area `area_m2`, and the Cpk of its levels off centre.
+pub(super) fn named_at(p: &Problem, table: &CostTable, mix: &Mix, area_m2: f64) -> (NamedMix, BTreeMap<String, f64>) {
     let level = |s: &Choice, l: usize| table.levels(&s.name).and_then(|ls| ls.iter().find(|x| x.level == s.levels[l].name)).cloned();
     let mut cpk = BTreeMap::new();
     let mut cp = BTreeMap::new();
@@ -460,12 +493,12 @@ fn named_with_cpk(p: &Problem, table: &CostTable, mix: &Mix) -> (NamedMix, BTree
         mix: p.steps.iter().zip(mix).map(|(s, &l)| (s.name.clone(), s.levels[l].name.clone())).collect(),
         cp,
         cost: p.cost(mix),
-        area_m2: p.area(mix),
+        area_m2,
     };
     (named, cpk)
 }
 
-fn named(p: &Problem, table: &CostTable, mix: &Mix) -> NamedMix {
+fn named(p: &AreaProblem, table: &CostTable, mix: &Mix) -> NamedMix {
     named_with_cpk(p, table, mix).0
 }
 
@@ -505,6 +538,7 @@ pub fn tradeoff(surface: &Surface, table: &CostTable, kind: AreaKind, held: &Qua
         AreaKind::Paper => chi2_2_95(),
         AreaKind::Ellipse95 => {
             let cheapest: Mix = first
+                .problem
                 .steps
                 .iter()
                 .map(|s| (0..s.levels.len()).min_by(|&a, &b| s.levels[a].cost.total_cmp(&s.levels[b].cost)).unwrap_or(0))
@@ -514,12 +548,12 @@ pub fn tradeoff(surface: &Surface, table: &CostTable, kind: AreaKind, held: &Qua
         }
     };
     let p = problem(surface, table, &goal, radius2)?;
-    Ok(super::exhaustive::tradeoff(&p).map(|t| t.iter().map(|pt| named(&p, table, &pt.mix)).collect()))
+    Ok(super::exhaustive::tradeoff(&p.problem).map(|t| t.iter().map(|pt| named(&p, table, &pt.mix)).collect()))
 }
 
 /// The whole mix of a named mix (the table's levels by their Cp, and the Cpk of those off centre)
 /// with the held qualities.
-fn whole_mix(named: &NamedMix, cpk: &BTreeMap<String, f64>, held: &QualityMix) -> QualityMix {
+pub(super) fn whole_mix(named: &NamedMix, cpk: &BTreeMap<String, f64>, held: &QualityMix) -> QualityMix {
     let mut whole = held.clone();
     for (name, cp) in &named.cp {
         let centring = cpk.get(name).map_or(Centring::Centred, |k| Centring::Cpk(*k));
@@ -529,11 +563,11 @@ fn whole_mix(named: &NamedMix, cpk: &BTreeMap<String, f64>, held: &QualityMix) -
 }
 
 /// Most solves of a goal on the 95 % ellipse while its squared radius settles.
-const RADIUS_ROUNDS: usize = 4;
+pub(super) const RADIUS_ROUNDS: usize = 4;
 
 /// What [`settled`] gives: the problem, its plan, the q it was solved at, and the chosen mix's
 /// contours when they were sampled.
-type Settled = (Problem, Plan, f64, Option<ModelContours>);
+type Settled = (AreaProblem, Plan, f64, Option<ModelContours>);
 
 /// The problem and its plan. On the 95 % ellipse the area's squared radius q depends on the mix
 /// (how heavy its impacts' tails are), which a geometric programme cannot carry: the goal is solved
@@ -545,7 +579,7 @@ fn settled(surface: &Surface, table: &CostTable, goal: &GoalSpec) -> Result<Sett
     let mut largest = radius2;
     for _ in 0..RADIUS_ROUNDS {
         let p = problem(surface, table, goal, radius2)?;
-        let plan = solve(&p, Options::default());
+        let plan = solve(&p.problem, Options::default());
         if goal.area_kind != AreaKind::Ellipse95 {
             return Ok((p, plan, radius2, None));
         }
@@ -559,8 +593,32 @@ fn settled(surface: &Surface, table: &CostTable, goal: &GoalSpec) -> Result<Sett
         radius2 = own.radius2;
     }
     let p = problem(surface, table, goal, largest)?;
-    let plan = solve(&p, Options::default());
+    let plan = solve(&p.problem, Options::default());
     Ok((p, plan, largest, None))
+}
+
+/// What one level up on each step costs and saves in area, from `mix`.
+fn marginals(p: &AreaProblem, plan: &Plan, mix: &Mix) -> Vec<StepMarginal> {
+    let steps = &p.problem.steps;
+    let area = p.area(mix);
+    plan.marginals
+        .iter()
+        .map(|m| {
+            let saved = m.to_level.map(|l| {
+                let mut up = mix.clone();
+                up[m.step] = l;
+                area - p.area(&up)
+            });
+            StepMarginal {
+                step: steps[m.step].name.clone(),
+                from_level: steps[m.step].levels[mix[m.step]].name.clone(),
+                to_level: m.to_level.map(|l| steps[m.step].levels[l].name.clone()),
+                extra_cost: m.extra_cost,
+                area_saved_m2: saved,
+                cost_per_m2: m.extra_cost.zip(saved).and_then(|(extra, saved)| (saved > 0.0).then(|| extra / saved)),
+            }
+        })
+        .collect()
 }
 
 /// Solves a goal on a surface with a cost table.
@@ -581,13 +639,13 @@ pub fn solve_goal(surface: &Surface, table: &CostTable, goal: &GoalSpec) -> Resu
         AreaKind::Paper => (pred.paper_area_m2, pred.paper_area_ci95_m2),
         AreaKind::Ellipse95 => (pred.ellipse95_area_m2, pred.ellipse95_area_ci95_m2),
     };
-    let step_name = |i: usize| p.steps[i].name.clone();
+    let step_name = |i: usize| p.problem.steps[i].name.clone();
     let log_sd = surface.log_area_sd();
     let sampling = (surface.method == Method::MonteCarlo && plan.feasible).then(|| {
         let chosen_upper95_m2 = area * (Z_95 * log_sd).exp();
         // The cheaper mixes all miss the target; the one that misses least could qualify.
         let cheaper_least_area =
-            plan.tradeoff.as_ref().and_then(|t| t.iter().filter(|pt| pt.cost < best.cost).map(|pt| pt.area_m2).reduce(f64::min));
+            plan.tradeoff.as_ref().and_then(|t| t.iter().filter(|pt| pt.cost < best.cost).map(|pt| p.area(&pt.mix)).reduce(f64::min));
         SamplingRisk {
             chosen_upper95_m2,
             runner_up_could_overtake: chosen_upper95_m2 * p.required_factor > goal.target_area_m2,
@@ -620,26 +678,15 @@ pub fn solve_goal(surface: &Surface, table: &CostTable, goal: &GoalSpec) -> Resu
         proved_optimal: plan.certificate.proved_optimal && plan.feasible,
         certificate: plan.certificate.clone(),
         runner_up: plan.runner_up.as_ref().map(|r| RunnerUp { named: named(&p, table, &r.mix), margin: r.cost - best.cost }),
-        marginals: plan
-            .marginals
-            .iter()
-            .map(|m| StepMarginal {
-                step: step_name(m.step),
-                from_level: p.steps[m.step].levels[best.mix[m.step]].name.clone(),
-                to_level: m.to_level.map(|l| p.steps[m.step].levels[l].name.clone()),
-                extra_cost: m.extra_cost,
-                area_saved_m2: m.area_saved_m2,
-                cost_per_m2: m.cost_per_m2,
-            })
-            .collect(),
+        marginals: marginals(&p, &plan, &best.mix),
         continuous: ContinuousOptimum {
             status: plan.continuous.status.clone(),
             cp: plan.continuous.cp.as_ref().map(|cp| cp.iter().enumerate().map(|(i, c)| (step_name(i), *c)).collect()),
             cost: plan.continuous.cost,
-            area_m2: plan.continuous.area_m2,
+            area_m2: plan.continuous.cp.as_ref().map(|cp| p.area_at(cp)),
             curves: plan.continuous.curves.iter().enumerate().map(|(i, c)| (step_name(i), *c)).collect(),
         },
-        smallest_area_m2: plan.smallest_area_m2,
+        smallest_area_m2: p.area(&super::plan::best_quality(&p.problem)),
         tradeoff: plan.tradeoff.as_ref().map(|t| t.iter().map(|pt| named(&p, table, &pt.mix)).collect()),
     })
 }
@@ -723,7 +770,7 @@ mod tests {
         let nozzle = t.steps.iter_mut().find(|s| s.step == "nozzle").unwrap();
         nozzle.levels[1].cpk = Some(0.6);
         let p = problem(&surface(), &t, &goal(60_000.0), chi2_2_95()).unwrap();
-        let cp_var = p.steps[3].levels[1].cp;
+        let cp_var = p.problem.steps[3].levels[1].cp;
         let c = &surface().characteristics[3];
         let (sigma, mean) = (c.spec_sixth() / 1.165, (1.0 - 0.6 / 1.165) * 0.5 * (c.usl - c.lsl));
         assert!((cp_var - c.spec_sixth() / (sigma * sigma + mean * mean).sqrt()).abs() < 1e-12);

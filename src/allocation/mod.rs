@@ -1,6 +1,7 @@
 //! Tolerance allocation: the cheapest quality mix that meets a target dispersion area, with proof
 //! (docs/design.md, "Allocation").
 
+pub mod budget;
 pub mod conic;
 pub mod curve;
 pub mod exhaustive;
@@ -11,4 +12,4 @@ pub mod problem;
 pub mod search;
 pub mod synthetic;
 
-pub use problem::{Choice, Level, Mix, Problem, Term};
+pub use problem::{Choice, Level, Limit, Measure, Mix, Problem, Term, Variances};

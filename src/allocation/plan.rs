@@ -17,9 +17,6 @@ pub struct Marginal {
     /// The next level by Cp, or `None` at the top.
     pub to_level: Option<usize>,
     pub extra_cost: Option<f64>,
-    pub area_saved_m2: Option<f64>,
-    /// extra_cost / area_saved_m2 (currency per m²); `None` at the top or when nothing is saved.
-    pub cost_per_m2: Option<f64>,
 }
 
 /// How the continuous relaxation ended. On the wire and in stored solutions it is the string it
@@ -60,17 +57,16 @@ pub struct Continuous {
     pub curves: Vec<CostCurve>,
     /// `None` when the relaxation is infeasible or the solver failed (then `status` says which).
     pub cp: Option<Vec<f64>>,
-    /// A lower bound on the cost of every mix that meets the target.
+    /// A lower bound on the cost of every mix that meets the limits.
     pub cost: Option<f64>,
-    pub area_m2: Option<f64>,
     pub status: ContinuousStatus,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Plan {
     pub feasible: bool,
-    /// The cheapest mix that meets the target; for a target no mix meets, the cheapest mix of the
-    /// smallest area (and `feasible` is false).
+    /// The cheapest mix that meets every limit; for limits no mix meets, the cheapest mix of the
+    /// smallest worst ratio (and `feasible` is false).
     pub best: Option<Found>,
     pub runner_up: Option<Found>,
     /// runner-up cost − best cost.
@@ -78,8 +74,8 @@ pub struct Plan {
     pub certificate: Certificate,
     pub marginals: Vec<Marginal>,
     pub continuous: Continuous,
-    /// Smallest area any mix reaches.
-    pub smallest_area_m2: f64,
+    /// The smallest worst ratio any mix reaches (every step at its best Cp).
+    pub smallest_ratio: f64,
     pub tradeoff: Option<Vec<TradeoffPoint>>,
 }
 
@@ -101,19 +97,15 @@ pub fn continuous(problem: &Problem) -> Continuous {
         })
         .collect();
     match relax(problem, &specs) {
-        Relaxation::Bound { cost, cp } => {
-            let area = problem.area_at(&cp);
-            Continuous { curves, cp: Some(cp), cost: Some(cost), area_m2: Some(area), status: ContinuousStatus::Solved }
-        }
-        Relaxation::Infeasible => Continuous { curves, cp: None, cost: None, area_m2: None, status: ContinuousStatus::Infeasible },
-        Relaxation::Failed(s) => {
-            Continuous { curves, cp: None, cost: None, area_m2: None, status: ContinuousStatus::SolverStopped(format!("{s:?}")) }
-        }
+        Relaxation::Bound { cost, cp } => Continuous { curves, cp: Some(cp), cost: Some(cost), status: ContinuousStatus::Solved },
+        Relaxation::Infeasible => Continuous { curves, cp: None, cost: None, status: ContinuousStatus::Infeasible },
+        Relaxation::Failed(s) => Continuous { curves, cp: None, cost: None, status: ContinuousStatus::SolverStopped(format!("{s:?}")) },
     }
 }
 
-/// The mix of every step at its highest Cp (the cheapest such level on a tie): the smallest area.
-fn best_quality(problem: &Problem) -> Mix {
+/// The mix of every step at its highest Cp (the cheapest such level on a tie): the smallest
+/// measures.
+pub fn best_quality(problem: &Problem) -> Mix {
     problem
         .steps
         .iter()
@@ -126,7 +118,6 @@ fn best_quality(problem: &Problem) -> Mix {
 }
 
 fn marginals(problem: &Problem, mix: &[usize]) -> Vec<Marginal> {
-    let area = problem.area(mix);
     let cost = problem.cost(mix);
     (0..mix.len())
         .map(|i| {
@@ -135,33 +126,25 @@ fn marginals(problem: &Problem, mix: &[usize]) -> Vec<Marginal> {
             let up = (0..levels.len())
                 .filter(|&l| levels[l].cp > here)
                 .min_by(|&a, &b| levels[a].cp.total_cmp(&levels[b].cp).then(levels[a].cost.total_cmp(&levels[b].cost)));
-            let Some(up) = up else {
-                return Marginal { step: i, to_level: None, extra_cost: None, area_saved_m2: None, cost_per_m2: None };
-            };
+            let Some(up) = up else { return Marginal { step: i, to_level: None, extra_cost: None } };
             let mut m = mix.to_vec();
             m[i] = up;
-            let (extra, saved) = (problem.cost(&m) - cost, area - problem.area(&m));
-            Marginal {
-                step: i,
-                to_level: Some(up),
-                extra_cost: Some(extra),
-                area_saved_m2: Some(saved),
-                cost_per_m2: (saved > 0.0).then(|| extra / saved),
-            }
+            Marginal { step: i, to_level: Some(up), extra_cost: Some(problem.cost(&m) - cost) }
         })
         .collect()
 }
 
 /// Solves a problem and writes its plan.
 pub fn solve(problem: &Problem, options: Options) -> Plan {
-    let smallest = problem.area(&best_quality(problem));
+    let smallest = problem.ratio(&best_quality(problem));
     let mut outcome = branch_and_bound(problem, options);
     let feasible = outcome.best.is_some();
     if !feasible {
-        // The cheapest mix of the smallest area: the same search with the target at that area.
-        let floor = problem.with_target(problem.required_factor * smallest * (1.0 + 1e-12));
+        // The cheapest mix of the smallest worst ratio: the same search with every limit there.
+        let floor = problem.scaled(smallest * (1.0 + 1e-12));
         let fallback = branch_and_bound(&floor, options);
-        outcome.best = fallback.best;
+        // Its ratio on this problem's limits, not the floor's.
+        outcome.best = fallback.best.map(|f| Found { ratio: problem.ratio(&f.mix), ..f });
         outcome.runner_up = None;
     }
     let marginals = outcome.best.as_ref().map(|b| marginals(problem, &b.mix)).unwrap_or_default();
@@ -177,7 +160,7 @@ pub fn solve(problem: &Problem, options: Options) -> Plan {
         certificate: outcome.certificate,
         marginals,
         continuous: continuous(problem),
-        smallest_area_m2: smallest,
+        smallest_ratio: smallest,
         tradeoff: tradeoff(problem),
     }
 }
@@ -200,16 +183,16 @@ mod tests {
 
     #[test]
     fn an_unreachable_target_gets_the_smallest_area_and_its_cost() {
-        let mut p = random_problem(11, 4, 3);
-        let smallest = p.area(&best_quality(&p));
-        p.target_area_m2 = 0.5 * smallest;
+        let p = random_problem(11, 4, 3);
+        let p = p.scaled(0.5 * p.ratio(&best_quality(&p)));
+        let smallest = p.ratio(&best_quality(&p));
         let plan = solve(&p, Options::default());
         assert!(!plan.feasible);
         let b = plan.best.unwrap();
-        assert!((b.area_m2 - smallest).abs() <= 1e-9 * smallest);
-        // No mix of that area is cheaper.
+        assert!((b.ratio - smallest).abs() <= 1e-9 * smallest);
+        // No mix of that ratio is cheaper.
         crate::allocation::exhaustive::for_each_mix(&p, |m| {
-            if p.area(m) <= smallest * (1.0 + 1e-12) {
+            if p.ratio(m) <= smallest * (1.0 + 1e-12) {
                 assert!(p.cost(m) >= b.cost - 1e-9);
             }
         });
@@ -232,14 +215,15 @@ mod tests {
 
     #[test]
     fn a_single_step_with_a_single_level_is_solved() {
-        use crate::allocation::problem::{Choice, Level, Term};
-        let problem = |target_area_m2| Problem {
-            steps: vec![Choice { name: "nozzle".into(), levels: vec![Level { name: "LQ".into(), cp: 0.8335, cost: 40.0 }] }],
-            range_terms: vec![Term::inverse_square(0, 500.0)],
-            drift_terms: vec![Term::inverse_square(0, 200.0)],
-            area_factor: 3.85,
-            required_factor: 1.0,
-            target_area_m2,
+        use crate::allocation::problem::{Choice, Level, Term, Variances};
+        let problem = |target_area_m2| {
+            Problem::single_area(
+                vec![Choice { name: "nozzle".into(), levels: vec![Level { name: "LQ".into(), cp: 0.8335, cost: 40.0 }] }],
+                Variances { range_terms: vec![Term::inverse_square(0, 500.0)], drift_terms: vec![Term::inverse_square(0, 200.0)] },
+                3.85,
+                1.0,
+                target_area_m2,
+            )
         };
         let met = solve(&problem(1e6), Options::default());
         assert!(met.feasible && met.certificate.proved_optimal);

@@ -2,9 +2,12 @@
 //!
 //! A node is a box: for each step an interval of its levels sorted by Cp. Its bound is the
 //! relaxation over the box with each free step's cost under the lower convex hull of the box's
-//! levels (tighter as the intervals shrink), or, when the box's cheapest mix already meets the
-//! target, that mix's cost exactly. Rounding the relaxed Cp up to the next level gives a mix that
-//! meets the target (the area falls as any Cp rises), which supplies incumbents early. The search
+//! levels (tighter as the intervals shrink), or, when the box's cheapest mix already meets every
+//! limit, that mix's cost exactly. The relaxation holds each limit by necessary conditions only
+//! (exact for areas and σ, enclosures for the CEP and the probabilities): a mix is kept only when
+//! it meets the limits themselves, and a box of one mix is settled by them, so the proof is exact
+//! for every kind. Rounding the relaxed Cp up to the next level gives a mix that meets the cuts
+//! (every measure falls as any Cp rises), which supplies incumbents early. The search
 //! keeps the two best mixes, so that the runner-up is proved as well as the optimum: a node is
 //! dropped only when its bound is no better than the second-best cost found.
 
@@ -17,12 +20,13 @@ use super::conic::{Relaxation, StepCost, StepSpec, relax};
 use super::curve::lower_hull;
 use super::problem::{Mix, Problem, better};
 
-/// A mix that meets the target.
+/// A mix that meets every limit.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Found {
     pub mix: Mix,
     pub cost: f64,
-    pub area_m2: f64,
+    /// Its worst limit's measure over its maximum ([`Problem::ratio`]).
+    pub ratio: f64,
 }
 
 /// What the search proved.
@@ -125,14 +129,14 @@ impl Search<'_> {
     }
 
     fn offer(&mut self, mix: Mix) {
-        let area = self.problem.area(&mix);
-        if !self.problem.meets(area) || self.top.iter().any(|f| f.mix == mix) {
+        let ratio = self.problem.ratio(&mix);
+        if !Problem::meets_ratio(ratio) || self.top.iter().any(|f| f.mix == mix) {
             return;
         }
         let cost = self.problem.cost(&mix);
-        let pos = self.top.iter().position(|f| better((cost, area, &mix), (f.cost, f.area_m2, &f.mix))).unwrap_or(self.top.len());
+        let pos = self.top.iter().position(|f| better((cost, ratio, &mix), (f.cost, f.ratio, &f.mix))).unwrap_or(self.top.len());
         if pos < 2 {
-            self.top.insert(pos, Found { mix, cost, area_m2: area });
+            self.top.insert(pos, Found { mix, cost, ratio });
             self.top.truncate(2);
         }
     }
@@ -152,7 +156,7 @@ impl Search<'_> {
         if cheapest_cost >= self.threshold() {
             return;
         }
-        if p.meets(p.area(&cheapest)) {
+        if Problem::meets_ratio(p.ratio(&cheapest)) {
             self.offer(cheapest.clone());
             // The rest of the box, as disjoint boxes without that mix.
             let pos: Vec<usize> =
@@ -170,13 +174,13 @@ impl Search<'_> {
             }
             return;
         }
-        // The smallest area in the box is at the top of every interval.
+        // Every measure is smallest at the top of every interval.
         let best_quality = self.mix_at(&intervals, |_, (_, hi)| hi);
-        if !p.meets(p.area(&best_quality)) {
+        if !Problem::meets_ratio(p.ratio(&best_quality)) {
             return;
         }
         if intervals.iter().all(|(lo, hi)| lo == hi) {
-            return; // a single mix that does not meet the target
+            return; // a single mix that does not meet the limits
         }
         let specs: Vec<StepSpec> = intervals
             .iter()
@@ -194,16 +198,16 @@ impl Search<'_> {
         self.relaxations += 1;
         let (bound, relaxed_cp) = match relax(p, &specs) {
             Relaxation::Bound { cost, cp } => {
-                // Round every Cp up to a level: the area can only fall, so the mix meets the target
-                // unless rounding in the last digit intervenes (`offer` checks).
+                // Round every Cp up to a level: every measure can only fall, so the mix meets the
+                // relaxation's cuts; `offer` checks it against the limits themselves.
                 let rounded = self.mix_at(&intervals, |i, (lo, hi)| {
                     (lo..=hi).find(|&k| p.steps[i].levels[self.sorted[i][k]].cp >= cp[i] * (1.0 - 1e-9)).unwrap_or(hi)
                 });
                 self.offer(rounded);
                 (cost.max(cheapest_cost), Some(cp))
             }
-            // Infeasible cannot be right here (the best-quality mix meets the target); like a
-            // failure, it leaves the trivial bound.
+            // Infeasible cannot be right here (the best-quality mix meets the limits, so their
+            // necessary cuts); like a failure, it leaves the trivial bound.
             Relaxation::Infeasible | Relaxation::Failed(_) => (cheapest_cost, None),
         };
         if bound < self.threshold() {

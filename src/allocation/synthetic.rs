@@ -4,7 +4,7 @@
 
 use rand::{Rng, RngExt, SeedableRng};
 
-use super::problem::{Choice, Level, Problem, Term};
+use super::problem::{Choice, Level, Problem, Term, Variances};
 
 /// A random problem: `n` steps with 1..=`max_levels` levels of random Cp and cost, a variance
 /// term per step (and sometimes a pair term and a constant), and a target between the best and
@@ -20,15 +20,15 @@ pub fn fixed_size(seed: u64, n: usize, levels: usize) -> Problem {
     let p = generate(&mut rng, n, |_| levels);
     // A target in the middle of the range (geometric mean of the best and worst areas), where
     // neither the cheapest nor the dearest mix is the answer.
-    let (lo, hi) = extreme_areas(&p);
-    p.with_target((lo * hi).sqrt())
+    let (lo, hi) = extreme_ratios(&p);
+    p.scaled((lo * hi).sqrt())
 }
 
-/// The smallest and largest area any mix gives (all steps at their best / worst Cp).
-pub fn extreme_areas(p: &Problem) -> (f64, f64) {
+/// The smallest and largest worst ratio any mix gives (all steps at their best / worst Cp).
+pub fn extreme_ratios(p: &Problem) -> (f64, f64) {
     let best: Vec<f64> = p.steps.iter().map(|s| s.levels.iter().map(|l| l.cp).fold(0.0, f64::max)).collect();
     let worst: Vec<f64> = p.steps.iter().map(|s| s.levels.iter().map(|l| l.cp).fold(f64::INFINITY, f64::min)).collect();
-    (p.area_at(&best), p.area_at(&worst))
+    (p.ratio_at(&best), p.ratio_at(&worst))
 }
 
 fn generate<R: Rng>(rng: &mut R, n: usize, count: impl Fn(&mut R) -> usize) -> Problem {
@@ -56,9 +56,8 @@ fn generate<R: Rng>(rng: &mut R, n: usize, count: impl Fn(&mut R) -> usize) -> P
     if n >= 2 && rng.random_bool(0.3) {
         drift_terms.push(Term { coef_m2: rng.random_range(0.0..100.0), powers: vec![(0, 1.0), (1, 1.0)] });
     }
-    let mut p = Problem { steps, range_terms, drift_terms, area_factor: 3.85, required_factor: 1.0, target_area_m2: 0.0 };
-    let (lo, hi) = extreme_areas(&p);
+    let p = Problem::single_area(steps, Variances { range_terms, drift_terms }, 3.85, 1.0, 1.0);
+    let (lo, hi) = extreme_ratios(&p);
     // Now and then a target no mix meets.
-    p.target_area_m2 = lo * rng.random_range(0.9..1.0) + (hi - lo) * rng.random_range(0.0..1.0);
-    p
+    p.scaled(lo * rng.random_range(0.9..1.0) + (hi - lo) * rng.random_range(0.0..1.0))
 }

@@ -5,8 +5,8 @@
 use proptest::prelude::*;
 use tolplan::allocation::plan::{continuous, solve};
 use tolplan::allocation::search::{Options, branch_and_bound};
-use tolplan::allocation::synthetic::{extreme_areas, fixed_size};
-use tolplan::allocation::{Choice, Level, Problem, Term, exhaustive};
+use tolplan::allocation::synthetic::{extreme_ratios, fixed_size};
+use tolplan::allocation::{Choice, Level, Problem, Term, Variances, exhaustive};
 
 fn level() -> impl Strategy<Value = (f64, f64)> {
     (0.4f64..2.5, 0.0f64..500.0)
@@ -35,10 +35,10 @@ fn problem() -> impl Strategy<Value = Problem> {
             let mut range_terms: Vec<Term> = a.iter().enumerate().map(|(i, &c)| Term::inverse_square(i, c)).collect();
             range_terms.push(Term::constant(base));
             let drift_terms = b.iter().enumerate().map(|(i, &c)| Term::inverse_square(i, c)).collect();
-            let p = Problem { steps, range_terms, drift_terms, area_factor: 3.855, required_factor: 1.0, target_area_m2: 1.0 };
+            let p = Problem::single_area(steps, Variances { range_terms, drift_terms }, 3.855, 1.0, 1.0);
             // Targets from a little below the smallest area (infeasible) to above the largest.
-            let (lo, hi) = extreme_areas(&p);
-            p.with_target(lo * 0.95 + (hi - lo) * where_)
+            let (lo, hi) = extreme_ratios(&p);
+            p.scaled(lo * 0.95 + (hi - lo) * where_)
         })
 }
 
@@ -64,8 +64,8 @@ proptest! {
                 // The same mix, unless the optimum is tied in cost.
                 let tied = second.as_ref().is_some_and(|s| (s.1 - cost).abs() <= 1e-9 * cost.abs().max(1.0));
                 prop_assert!(tied || &f.mix == mix, "mix {:?} vs {:?}", f.mix, mix);
-                prop_assert!(p.meets(p.area(&f.mix)));
-                prop_assert!((f.area_m2 - p.area(&f.mix)).abs() <= 1e-12 * f.area_m2);
+                prop_assert!(Problem::meets_ratio(p.ratio(&f.mix)));
+                prop_assert!((f.ratio - p.ratio(&f.mix)).abs() <= 1e-12 * f.ratio);
                 if let Some(c) = continuous(&p).cost {
                     prop_assert!(f.cost >= c - 1e-9 * c.abs().max(1.0), "cost {} below the continuous bound {}", f.cost, c);
                 }
@@ -83,9 +83,9 @@ proptest! {
     #[test]
     fn a_plan_for_an_unreachable_target_says_so(p in problem()) {
         let plan = solve(&p, Options::default());
-        let (lo, _) = extreme_areas(&p);
-        prop_assert_eq!(plan.feasible, p.meets(lo));
-        prop_assert!((plan.smallest_area_m2 - lo).abs() <= 1e-12 * lo.max(1.0));
+        let (lo, _) = extreme_ratios(&p);
+        prop_assert_eq!(plan.feasible, Problem::meets_ratio(lo));
+        prop_assert!((plan.smallest_ratio - lo).abs() <= 1e-12 * lo.max(1.0));
     }
 }
 
@@ -109,7 +109,7 @@ fn twelve_steps_of_five_levels_are_proved_optimal() {
     let out = branch_and_bound(&p, Options::default());
     assert!(out.certificate.proved_optimal && out.certificate.gap == 0.0);
     let f = out.best.unwrap();
-    assert!(p.meets(f.area_m2));
+    assert!(Problem::meets_ratio(f.ratio));
     let c = continuous(&p).cost.unwrap();
     assert!(f.cost >= c);
 }

@@ -77,6 +77,11 @@ fn phi(x: f64) -> f64 {
     0.5 * libm::erfc(-x * std::f64::consts::FRAC_1_SQRT_2)
 }
 
+/// The standard normal's quantile.
+pub fn normal_quantile(p: f64) -> f64 {
+    std_normal().inverse_cdf(p)
+}
+
 /// P(|X| ≤ t) for a standard normal X.
 fn central(t: f64) -> f64 {
     if t.is_infinite() { 1.0 } else { libm::erf(t * std::f64::consts::FRAC_1_SQRT_2) }
@@ -151,7 +156,7 @@ pub fn axis_sd_for(half: f64, bias: f64, p: f64) -> f64 {
     }
     if bias == 0.0 {
         // Closed form: 2Φ(half/σ) − 1 = p.
-        return half / std_normal().inverse_cdf(0.5 + 0.5 * p);
+        return half / normal_quantile(0.5 + 0.5 * p);
     }
     let f = |ln_sd: f64| Ok::<_, ()>(axis_probability(half, bias, ln_sd.exp()) - p);
     let (lo, hi) = ((half * 1e-6).ln(), (half * 1e6).ln());

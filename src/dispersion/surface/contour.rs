@@ -72,8 +72,9 @@ impl Surface {
         [self.range_m2_per_unit2[k], self.drift_m2_per_unit2[k], self.covariance_m2_per_unit2.get(k).copied().unwrap_or(0.0)]
     }
 
-    /// The contours the surface's model gives `mix` (see the module doc).
-    pub fn contours(&self, mix: &QualityMix) -> ModelContours {
+    /// [`MODEL_DRAWS`] impacts of the surface's model for `mix` about the mean point (see the
+    /// module doc), from fixed streams; `None` when the predicted covariance is singular.
+    pub fn model_draws(&self, mix: &QualityMix) -> Option<ModelDraws> {
         // The vector inputs: (σ, μ) of δ and A_k; the normal part's covariance G.
         let mut vectors: Vec<(f64, f64, [f64; 3])> = Vec::new();
         let s = super::rms_errors(&self.characteristics, mix);
@@ -101,21 +102,18 @@ impl Surface {
         let sigma = [vr, vd, self.covariance(&s)];
         let det = sigma[0] * sigma[1] - sigma[2] * sigma[2];
         if det.is_nan() || det <= 0.0 {
-            return ModelContours { radius2: crate::dispersion::stats::chi2_2_95(), paper_share: 1.0, share_ci95: [ELLIPSE_SHARE; 2] };
+            return None;
         }
         let root_g = sqrt_psd(g);
-        let k = prediction_factor(self.n);
-        let (a2, b2) = (k * k * sigma[0], k * k * sigma[1]);
-        let chunks: Vec<(Vec<f64>, u64)> = (0..MODEL_DRAWS / CHUNK)
+        let points: Vec<[f64; 2]> = (0..MODEL_DRAWS / CHUNK)
             .into_par_iter()
-            .map(|chunk| {
+            .flat_map_iter(|chunk| {
                 let mut rng = ChaCha8Rng::seed_from_u64(0x746f_6c70_6c61_6e4d);
                 rng.set_stream(chunk);
-                let mut d2 = Vec::with_capacity(CHUNK as usize);
-                let mut inside = 0;
-                for _ in 0..CHUNK {
+                let vectors = &vectors;
+                (0..CHUNK).map(move |_| {
                     let (mut x, mut y) = apply(root_g, rng.sample(StandardNormal), rng.sample(StandardNormal));
-                    for &(sd, mean, a) in &vectors {
+                    for &(sd, mean, a) in vectors {
                         let z: f64 = rng.sample(StandardNormal);
                         let (sin, cos) = (std::f64::consts::TAU * rng.random::<f64>()).sin_cos();
                         let (dx, dy) = apply(a, cos, sin);
@@ -123,16 +121,24 @@ impl Surface {
                         x += delta * dx;
                         y += delta * dy;
                     }
-                    d2.push(mahalanobis2(sigma, det, x, y));
-                    if x * x / a2 + y * y / b2 <= 1.0 {
-                        inside += 1;
-                    }
-                }
-                (d2, inside)
+                    [x, y]
+                })
             })
             .collect();
-        let inside: u64 = chunks.iter().map(|c| c.1).sum();
-        let mut d2: Vec<f64> = chunks.into_iter().flat_map(|c| c.0).collect();
+        Some(ModelDraws { points, sigma })
+    }
+
+    /// The contours the surface's model gives `mix` (see the module doc).
+    pub fn contours(&self, mix: &QualityMix) -> ModelContours {
+        let Some(draws) = self.model_draws(mix) else {
+            return ModelContours { radius2: crate::dispersion::stats::chi2_2_95(), paper_share: 1.0, share_ci95: [ELLIPSE_SHARE; 2] };
+        };
+        let sigma = draws.sigma;
+        let det = sigma[0] * sigma[1] - sigma[2] * sigma[2];
+        let k = prediction_factor(self.n);
+        let (a2, b2) = (k * k * sigma[0], k * k * sigma[1]);
+        let inside = draws.points.iter().filter(|[x, y]| x * x / a2 + y * y / b2 <= 1.0).count();
+        let mut d2: Vec<f64> = draws.points.iter().map(|&[x, y]| mahalanobis2(sigma, det, x, y)).collect();
         let radius2 = quantile(&mut d2, ELLIPSE_SHARE);
         let share = |r: f64| d2.partition_point(|&x| x <= r) as f64 / d2.len() as f64;
         let spread = (crate::dispersion::stats::Z_975 * self.log_area_sd()).exp();
@@ -148,6 +154,14 @@ impl Surface {
             ],
         }
     }
+}
+
+/// Impacts of a surface's model, about the mean point, and their covariance as [Var_r, Var_d,
+/// Cov] (the surface's prediction, which the draws have in expectation).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModelDraws {
+    pub points: Vec<[f64; 2]>,
+    pub sigma: [f64; 3],
 }
 
 #[cfg(test)]

@@ -22,7 +22,7 @@ mod contour;
 mod nnls;
 mod role;
 
-pub use contour::ModelContours;
+pub use contour::{ModelContours, ModelDraws};
 pub use role::{RunRole, generic_checks, plan, single_error_mix};
 
 use std::sync::atomic::AtomicBool;
