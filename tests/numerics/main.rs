@@ -20,6 +20,7 @@ mod paper_cases;
 mod parts_fit;
 mod physics_closed_form;
 mod reference_rocket;
+mod requirement_property;
 mod statistics_coverage;
 mod stats_reference;
 mod thrust_offset;
