@@ -9,6 +9,7 @@ pub mod goal;
 mod json;
 pub mod plan;
 pub mod problem;
+pub mod requirements;
 pub mod search;
 pub mod synthetic;
 

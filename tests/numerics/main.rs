@@ -21,6 +21,7 @@ mod parts_fit;
 mod physics_closed_form;
 mod reference_rocket;
 mod requirement_property;
+mod requirement_sheet;
 mod statistics_coverage;
 mod stats_reference;
 mod thrust_offset;
