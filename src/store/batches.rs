@@ -125,6 +125,55 @@ fn missing(samples: i64, stored: &[(i64, i64)]) -> Vec<(i64, i64)> {
     gaps
 }
 
+/// The statements a claim tries, in order, on `backend` (the first that takes a batch wins), with
+/// `$1` the owner, `$2` the lease's end and `$3` now: each updates the lease of the batch its select
+/// chooses and returns it. First the fair choice: the job whose last claim is oldest, then its first
+/// claimable batch. On PostgreSQL, second, any claimable batch, for when a concurrent claim holds
+/// the fair job's last one (see [`Store::claim_batch`]).
+fn claim_statements(backend: Backend) -> Vec<String> {
+    let lock = match backend {
+        // One writer at a time: the claim's select and update cannot interleave with another's.
+        Backend::Sqlite => "",
+        Backend::Postgres => "FOR UPDATE OF b SKIP LOCKED",
+    };
+    let fair = format!(
+        "SELECT b.id FROM job_batches b
+         WHERE b.job_id = (
+             SELECT j.id FROM jobs j
+             WHERE j.state IN ('queued', 'running') AND EXISTS (
+                 SELECT 1 FROM job_batches c
+                 WHERE c.job_id = j.id AND c.committed_at IS NULL AND (c.lease_owner IS NULL OR c.lease_expires_at < $3)
+             )
+             ORDER BY COALESCE(j.last_claim_s, -1), j.id LIMIT 1
+         )
+           AND b.committed_at IS NULL AND (b.lease_owner IS NULL OR b.lease_expires_at < $3)
+         ORDER BY b.first_sample LIMIT 1 {lock}"
+    );
+    // It reads, and sorts, every claimable batch of the queued and running jobs (1001 rows in
+    // `a_claim_searches_one_jobs_open_batches_whatever_the_history`): the cost of a race, not of
+    // every claim.
+    let any = format!(
+        "SELECT b.id FROM job_batches b JOIN jobs j ON j.id = b.job_id
+         WHERE b.committed_at IS NULL AND j.state IN ('queued', 'running')
+           AND (b.lease_owner IS NULL OR b.lease_expires_at < $3)
+         ORDER BY b.job_id, b.first_sample LIMIT 1 {lock}"
+    );
+    let choices = match backend {
+        Backend::Sqlite => vec![fair],
+        Backend::Postgres => vec![fair, any],
+    };
+    choices
+        .into_iter()
+        .map(|choice| {
+            format!(
+                "UPDATE job_batches SET lease_owner = $1, lease_expires_at = $2, attempts = attempts + 1
+                 WHERE id = ({choice})
+                 RETURNING id, job_id, first_sample, end_sample, attempts"
+            )
+        })
+        .collect()
+}
+
 impl Store {
     /// Claims a claimable batch for `owner` until `lease_until_s`: an open batch of a queued or
     /// running job, unleased or with a lease that ran out before `now_s`, the first one of the job
@@ -143,41 +192,10 @@ impl Store {
     /// last claimable one, the claim takes any other claimable batch instead (oldest job first), so
     /// that no claim comes back empty while a batch is left.
     pub async fn claim_batch(&self, owner: &str, now_s: f64, lease_until_s: f64) -> Result<Option<BatchRow>, sqlx::Error> {
-        let lock = match self.backend {
-            // One writer at a time: the claim's select and update cannot interleave with another's.
-            Backend::Sqlite => "",
-            Backend::Postgres => "FOR UPDATE OF b SKIP LOCKED",
-        };
         let mut tx = self.begin_rows().await?;
-        // The job whose last claim is oldest, then its first claimable batch.
-        let fair = format!(
-            "SELECT b.id FROM job_batches b
-             WHERE b.job_id = (
-                 SELECT j.id FROM jobs j
-                 WHERE j.state IN ('queued', 'running') AND EXISTS (
-                     SELECT 1 FROM job_batches c
-                     WHERE c.job_id = j.id AND c.committed_at IS NULL AND (c.lease_owner IS NULL OR c.lease_expires_at < $3)
-                 )
-                 ORDER BY COALESCE(j.last_claim_s, -1), j.id LIMIT 1
-             )
-               AND b.committed_at IS NULL AND (b.lease_owner IS NULL OR b.lease_expires_at < $3)
-             ORDER BY b.first_sample LIMIT 1 {lock}"
-        );
-        // Any claimable batch: on PostgreSQL, when a concurrent claim holds the fair job's last one.
-        let any = format!(
-            "SELECT b.id FROM job_batches b JOIN jobs j ON j.id = b.job_id
-             WHERE b.committed_at IS NULL AND j.state IN ('queued', 'running')
-               AND (b.lease_owner IS NULL OR b.lease_expires_at < $3)
-             ORDER BY b.job_id, b.first_sample LIMIT 1 {lock}"
-        );
         let mut claimed = None;
-        for choice in [fair, any].iter().take(if lock.is_empty() { 1 } else { 2 }) {
-            let sql = sqlx::AssertSqlSafe(format!(
-                "UPDATE job_batches SET lease_owner = $1, lease_expires_at = $2, attempts = attempts + 1
-                 WHERE id = ({choice})
-                 RETURNING id, job_id, first_sample, end_sample, attempts"
-            ));
-            claimed = sqlx::query(sql).bind(owner).bind(lease_until_s).bind(now_s).fetch_optional(&mut *tx).await?;
+        for sql in claim_statements(self.backend) {
+            claimed = sqlx::query(sqlx::AssertSqlSafe(sql)).bind(owner).bind(lease_until_s).bind(now_s).fetch_optional(&mut *tx).await?;
             if claimed.is_some() {
                 break;
             }
@@ -573,6 +591,138 @@ mod tests {
         let (_, next) = submit(&store, 100).await;
         let claimed = store.claim_batch("w", 0.0, 1e12).await.unwrap().unwrap();
         assert_eq!((claimed.job_id, claimed.first_sample), (next, 0));
+    }
+
+    /// The plan of `sql` (a claim statement, bound as a claim binds it): SQLite's `EXPLAIN QUERY
+    /// PLAN` rows as (parent, detail), or PostgreSQL's `EXPLAIN ANALYZE` lines as (0, line), run in
+    /// a transaction that is rolled back.
+    async fn plan(store: &Store, sql: &str) -> Vec<(i64, String)> {
+        let mut tx = store.pool.begin().await.unwrap();
+        let explain = match store.backend {
+            Backend::Sqlite => format!("EXPLAIN QUERY PLAN {sql}"),
+            Backend::Postgres => format!("EXPLAIN (ANALYZE) {sql}"),
+        };
+        let rows = sqlx::query(sqlx::AssertSqlSafe(explain)).bind("plan").bind(1e12).bind(5.0).fetch_all(&mut *tx).await.unwrap();
+        tx.rollback().await.unwrap();
+        rows.iter()
+            .map(|r| match store.backend {
+                Backend::Sqlite => (r.try_get("parent").unwrap(), r.try_get("detail").unwrap()),
+                Backend::Postgres => (0, r.try_get("QUERY PLAN").unwrap()),
+            })
+            .collect()
+    }
+
+    /// The `job_batches` rows a PostgreSQL `EXPLAIN ANALYZE` says its scans read: each scan node's
+    /// rows and the rows its filters removed, times its loops (the text gives both per loop).
+    fn batch_rows_read(plan: &[(i64, String)]) -> f64 {
+        let mut read = 0.0;
+        let mut loops = 0.0;
+        let number = |line: &str, key: &str| -> Option<f64> {
+            let rest = &line[line.find(key)? + key.len()..];
+            rest.split(|c: char| !(c.is_ascii_digit() || c == '.')).next()?.parse().ok()
+        };
+        for (_, line) in plan {
+            let on_batches = line.split(" on job_batches").skip(1).any(|after| after.starts_with(' '));
+            if line.contains("->") || line.trim_start().starts_with("Update") {
+                // A new node: count it if it scans job_batches (its rows are those past its filters).
+                loops = 0.0;
+                if on_batches && line.contains("Scan") {
+                    let actual = &line[line.find("(actual").expect("EXPLAIN ANALYZE")..];
+                    loops = number(actual, "loops=").unwrap();
+                    read += number(actual, "rows=").unwrap() * loops;
+                }
+            } else if line.contains("Rows Removed by") {
+                read += number(line, ": ").unwrap() * loops;
+            }
+        }
+        read
+    }
+
+    /// A claim's cost does not grow with the store's history (issue 25: a claim went from 0.1 ms to
+    /// 10–20 ms after 20 cancelled 100 000-rocket jobs; `benches/claims.rs` times it). On a store
+    /// holding a done job, 20 cancelled 100 000-sample jobs (2000 batches each, one held when
+    /// cancelled) and a running 100 000-sample job with half its 2000 batches committed and three
+    /// held, each claim statement reaches `job_batches` only by searching one job's open batches
+    /// through `job_batches_open` (and the update's row by its key): SQLite's plan has no SCAN and
+    /// no sort of the batches read, PostgreSQL's no Seq Scan of `job_batches`, and its fair
+    /// statement (the one a claim runs, bar a race) reads at most 12 batch rows (9: the three held
+    /// and the one claimed, in the EXISTS and again in the choice, and the updated row). Not timed,
+    /// so it holds under any load. With the
+    /// claim of before issue 25's fair claims (any claimable batch, oldest job first, which is
+    /// still PostgreSQL's fallback for a race) as the fair statement, it fails on both: SQLite
+    /// sorts every claimable batch in a temporary B-tree, and PostgreSQL reads 1001 batch rows.
+    #[tokio::test]
+    async fn a_claim_searches_one_jobs_open_batches_whatever_the_history() {
+        let store = crate::store::test_store("batches", "plan").await;
+        let pending = |key: &'static str, samples: i64| {
+            let store = store.clone();
+            async move {
+                match store.submit_evaluation(NewEvaluation { key, request_json: "{}", samples }, 100).await.unwrap() {
+                    Some(Submitted::Pending { job, .. }) => job.id,
+                    other => panic!("{other:?}"),
+                }
+            }
+        };
+        let done = pending("done", 200).await;
+        while let Some(b) = store.claim_batch("w", 0.0, 1e12).await.unwrap() {
+            store.commit_batch(&b, "w", &impacts(&b), count).await.unwrap();
+        }
+        assert_eq!(store.job(done).await.unwrap().unwrap().state.as_str(), "done");
+        const CANCELLED: [&str; 20] = [
+            "c0", "c1", "c2", "c3", "c4", "c5", "c6", "c7", "c8", "c9", "c10", "c11", "c12", "c13", "c14", "c15", "c16", "c17", "c18",
+            "c19",
+        ];
+        for key in CANCELLED {
+            let job = pending(key, 100_000).await;
+            store.claim_batch("w", 0.0, 1e12).await.unwrap().unwrap();
+            store.cancel_job(job).await.unwrap();
+        }
+        let running = pending("running", 100_000).await;
+        sqlx::query("UPDATE job_batches SET committed_at = 'then', committed_by = 'w' WHERE job_id = $1 AND first_sample < 50000")
+            .bind(running)
+            .execute(&store.pool)
+            .await
+            .unwrap();
+        for _ in 0..3 {
+            assert_eq!(store.claim_batch("w", 0.0, 1e12).await.unwrap().unwrap().job_id, running);
+        }
+        for (k, sql) in claim_statements(store.backend).iter().enumerate() {
+            let plan = plan(&store, sql).await;
+            let shown = plan.iter().map(|(_, d)| d.as_str()).collect::<Vec<_>>().join("\n");
+            match store.backend {
+                Backend::Sqlite => {
+                    assert!(plan.iter().all(|(_, d)| !d.starts_with("SCAN")), "statement {k} scans:\n{shown}");
+                    // The batch chosen is read in the index's order, and the first claimable one
+                    // ends the search: no sort of the batches it passed (a temporary B-tree beside
+                    // it); the EXISTS of a job's claimable batch stops at the first too.
+                    let chosen = plan.iter().filter(|(_, d)| d.starts_with("SEARCH b ")).collect::<Vec<_>>();
+                    assert!(
+                        chosen.len() == 1 && chosen[0].1 == "SEARCH b USING INDEX job_batches_open (job_id=?)",
+                        "statement {k}:\n{shown}"
+                    );
+                    let sorted = |parent: i64| plan.iter().any(|(p, d)| *p == parent && d.starts_with("USE TEMP B-TREE"));
+                    assert!(!sorted(chosen[0].0), "statement {k} sorts the batches it reads:\n{shown}");
+                    let others = plan.iter().filter(|(_, d)| d.contains(" c ") || d.contains("job_batches ")).map(|(_, d)| d.as_str());
+                    for d in others {
+                        assert!(
+                            [
+                                "SEARCH c EXISTS USING INDEX job_batches_open (job_id=?)",
+                                "SEARCH job_batches USING INTEGER PRIMARY KEY (rowid=?)"
+                            ]
+                            .contains(&d),
+                            "statement {k}: {d}\n{shown}"
+                        );
+                    }
+                }
+                Backend::Postgres => {
+                    assert!(!shown.contains("Seq Scan on job_batches "), "statement {k} scans job_batches:\n{shown}");
+                    if k == 0 {
+                        let read = batch_rows_read(&plan);
+                        assert!(read <= 12.0, "the fair claim read {read} batch rows:\n{shown}");
+                    }
+                }
+            }
+        }
     }
 
     /// Claims share the workers out across the running jobs: a 1000-sample job (20 batches) posted
