@@ -646,11 +646,11 @@ mod tests {
     /// through `job_batches_open` (and the update's row by its key): SQLite's plan has no SCAN and
     /// no sort of the batches read, PostgreSQL's no Seq Scan of `job_batches`, and its fair
     /// statement (the one a claim runs, bar a race) reads at most 12 batch rows (9: the three held
-    /// and the one claimed, in the EXISTS and again in the choice, and the updated row). Not timed,
-    /// so it holds under any load. With the
-    /// claim of before issue 25's fair claims (any claimable batch, oldest job first, which is
-    /// still PostgreSQL's fallback for a race) as the fair statement, it fails on both: SQLite
-    /// sorts every claimable batch in a temporary B-tree, and PostgreSQL reads 1001 batch rows.
+    /// and the one claimed, in the EXISTS and again in the choice, and the updated row); so before
+    /// and after `ANALYZE`. Not timed, so it holds under any load. With the claim of before issue
+    /// 25's fair claims (any claimable batch, oldest job first, which is still PostgreSQL's
+    /// fallback for a race) as the fair statement, it fails on both: SQLite sorts every claimable
+    /// batch in a temporary B-tree, and PostgreSQL reads 1001 batch rows.
     #[tokio::test]
     async fn a_claim_searches_one_jobs_open_batches_whatever_the_history() {
         let store = crate::store::test_store("batches", "plan").await;
@@ -686,39 +686,44 @@ mod tests {
         for _ in 0..3 {
             assert_eq!(store.claim_batch("w", 0.0, 1e12).await.unwrap().unwrap().job_id, running);
         }
+        // As the store is, and again with the planner's statistics (PostgreSQL's autovacuum gathers
+        // them some time after this many rows changed; nothing runs SQLite's `ANALYZE` in service,
+        // but a plan that held only without it would be one change of the planner from scanning).
+        assert_claims_search_open_batches(&store, "as written").await;
+        sqlx::query("ANALYZE").execute(&store.pool).await.unwrap();
+        assert_claims_search_open_batches(&store, "analysed").await;
+    }
+
+    /// Asserts what [`a_claim_searches_one_jobs_open_batches_whatever_the_history`] says of the
+    /// plan of each claim statement on `store` (`when` names the store's state in a failure).
+    async fn assert_claims_search_open_batches(store: &Store, when: &str) {
         for (k, sql) in claim_statements(store.backend).iter().enumerate() {
-            let plan = plan(&store, sql).await;
+            let plan = plan(store, sql).await;
             let shown = plan.iter().map(|(_, d)| d.as_str()).collect::<Vec<_>>().join("\n");
+            let what = format!("{when}, statement {k}");
             match store.backend {
                 Backend::Sqlite => {
-                    assert!(plan.iter().all(|(_, d)| !d.starts_with("SCAN")), "statement {k} scans:\n{shown}");
+                    assert!(plan.iter().all(|(_, d)| !d.starts_with("SCAN")), "{what} scans:\n{shown}");
                     // The batch chosen is read in the index's order, and the first claimable one
                     // ends the search: no sort of the batches it passed (a temporary B-tree beside
                     // it); the EXISTS of a job's claimable batch stops at the first too.
                     let chosen = plan.iter().filter(|(_, d)| d.starts_with("SEARCH b ")).collect::<Vec<_>>();
-                    assert!(
-                        chosen.len() == 1 && chosen[0].1 == "SEARCH b USING INDEX job_batches_open (job_id=?)",
-                        "statement {k}:\n{shown}"
-                    );
+                    assert!(chosen.len() == 1 && chosen[0].1 == "SEARCH b USING INDEX job_batches_open (job_id=?)", "{what}:\n{shown}");
                     let sorted = |parent: i64| plan.iter().any(|(p, d)| *p == parent && d.starts_with("USE TEMP B-TREE"));
-                    assert!(!sorted(chosen[0].0), "statement {k} sorts the batches it reads:\n{shown}");
-                    let others = plan.iter().filter(|(_, d)| d.contains(" c ") || d.contains("job_batches ")).map(|(_, d)| d.as_str());
-                    for d in others {
-                        assert!(
-                            [
-                                "SEARCH c EXISTS USING INDEX job_batches_open (job_id=?)",
-                                "SEARCH job_batches USING INTEGER PRIMARY KEY (rowid=?)"
-                            ]
-                            .contains(&d),
-                            "statement {k}: {d}\n{shown}"
-                        );
+                    assert!(!sorted(chosen[0].0), "{what} sorts the batches it reads:\n{shown}");
+                    let allowed = [
+                        "SEARCH c EXISTS USING INDEX job_batches_open (job_id=?)",
+                        "SEARCH job_batches USING INTEGER PRIMARY KEY (rowid=?)",
+                    ];
+                    for (_, d) in plan.iter().filter(|(_, d)| d.contains(" c ") || d.contains("job_batches ")) {
+                        assert!(allowed.contains(&d.as_str()), "{what}: {d}\n{shown}");
                     }
                 }
                 Backend::Postgres => {
-                    assert!(!shown.contains("Seq Scan on job_batches "), "statement {k} scans job_batches:\n{shown}");
+                    assert!(!shown.contains("Seq Scan on job_batches "), "{what} scans job_batches:\n{shown}");
                     if k == 0 {
                         let read = batch_rows_read(&plan);
-                        assert!(read <= 12.0, "the fair claim read {read} batch rows:\n{shown}");
+                        assert!(read <= 12.0, "{what}: the fair claim read {read} batch rows:\n{shown}");
                     }
                 }
             }
