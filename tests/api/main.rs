@@ -11,6 +11,7 @@ mod api_docs;
 mod cost_csv;
 mod crash_resolve;
 mod eight_characteristics;
+mod fair_claims;
 mod faults;
 mod http_conventions;
 mod large_results;
