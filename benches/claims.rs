@@ -17,7 +17,7 @@
 //! Each claim is followed by the release of its batch (a worker's shutdown), so that every claim
 //! takes the same first batch of the same job; only the claim is timed, and the claim and release
 //! pair is printed too. PostgreSQL's tables are analysed first (as its autovacuum would soon do);
-//! SQLite's are not (nothing runs `ANALYZE` on them in service). The stores take turns, 200 claims
+//! SQLite's are not (nothing runs `ANALYZE` on them in service). The stores take turns, 10 claims
 //! at a time, 2000 claims each, so that a change of the machine's load falls on all three; the
 //! medians, the p99s and the ratios to "before" are printed, with the load average before and
 //! after. (Not criterion: three stores measured in turns, and a p99.)
@@ -30,8 +30,8 @@ use tolplan::store::evaluations::{ImpactRow, NewEvaluation, Submitted};
 
 const SAMPLES: i64 = 100_000;
 const CANCELLED: usize = 20;
-const ROUNDS: usize = 10;
-const PER_ROUND: usize = 200;
+const ROUNDS: usize = 200;
+const PER_ROUND: usize = 10;
 const WARM_UP: usize = 50;
 
 /// A pending job for a new evaluation of `samples` under `key`.
