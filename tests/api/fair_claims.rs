@@ -47,8 +47,8 @@ async fn run(app: &TestApp, mix: &Value, samples: u64, seed: u64) -> Duration {
 /// job and one after it is cancelled, so that a change of the machine's load during the test falls
 /// on both sides; each run is a new evaluation (another seed of the same mix), timed from its POST
 /// to its job reading done. The long job is a different mix, and it is cancelled once the short one
-/// is done. Ratios of 1.7–2.6 in eight runs here (both backends, under other builds' load of 3.5–4),
-/// 5–10 s a run: 1000 rockets alone took 1.1–2.5 s.
+/// is done. Ratios of 1.7–2.7 in fourteen runs here (both backends, `uptime`'s load 2.3–4.2 from
+/// other builds), 4–10 s a run: 1000 rockets alone took 0.8–2.5 s (docs/speed.md).
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_short_job_behind_a_long_one_finishes_within_a_few_multiples_of_its_time_alone() {
     let app = TestApp::start(common::config("fair", "flights", None)).await;
