@@ -30,15 +30,15 @@ use tolplan::rocket::{Rocket, RocketDesign, reference_design};
 
 const SEEDS: u64 = 2000;
 
-struct Fixture {
+pub(crate) struct Fixture {
     design: RocketDesign,
-    mix: QualityMix,
+    pub(crate) mix: QualityMix,
     seed: u64,
-    range_m: Vec<f64>,
-    drift_m: Vec<f64>,
+    pub(crate) range_m: Vec<f64>,
+    pub(crate) drift_m: Vec<f64>,
 }
 
-fn fixture(name: &'static str) -> Fixture {
+pub(crate) fn fixture(name: &'static str) -> Fixture {
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/impacts/");
     let meta: Value = serde_json::from_str(&std::fs::read_to_string(format!("{dir}{name}.json")).unwrap()).unwrap();
     let bytes = std::fs::read(format!("{dir}{name}.bin")).unwrap();
@@ -60,10 +60,10 @@ fn fixture(name: &'static str) -> Fixture {
 
 /// The reference rocket's all-LQ mix (the paper's Case 1), its SQ/SQ/SQ/LQ (Case 4), Case 9 (no
 /// nozzle error, the others HQ) and the eight-characteristic example at SQ.
-const FIXTURES: [&str; 4] = ["all_lq", "sq_sq_sq_lq", "case9", "eight_sq"];
+pub(crate) const FIXTURES: [&str; 4] = ["all_lq", "sq_sq_sq_lq", "case9", "eight_sq"];
 
 impl Fixture {
-    fn prepared(&self) -> Prepared {
+    pub(crate) fn prepared(&self) -> Prepared {
         let request = EvaluationRequest {
             scenario: Scenario { aim: Aim::RangeM(13_700.0), ..Default::default() },
             mix: self.mix.clone(),
