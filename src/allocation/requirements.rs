@@ -348,8 +348,9 @@ pub struct Cell {
     pub kind: RequirementKind,
     pub condition: String,
     pub unit: String,
-    /// The limit as written: the most m² or m, or the least probability.
-    pub limit: f64,
+    /// The limit as written: the most m² or m, or the least probability (none in a budget plan,
+    /// which minimises the value).
+    pub limit: Option<f64>,
     /// The chosen mix's value by the surface's model of the impacts (its draws), with its 95 %
     /// interval; σ and the paper's area are the predicted variances' own.
     pub predicted: f64,
@@ -358,8 +359,8 @@ pub struct Cell {
     pub optimised_value: f64,
     pub shape_factor: f64,
     /// How far inside the limit: limit − value (value − limit for a probability); negative when it
-    /// is not met.
-    pub margin: f64,
+    /// is not met (none without a limit).
+    pub margin: Option<f64>,
     /// The optimiser's value over its limit (the probabilities' miss over the allowed miss).
     pub ratio: f64,
     /// The cell of the largest ratio: the one that binds.
@@ -568,12 +569,12 @@ fn answer(
                 kind: r.kind,
                 condition: cond.name.to_string(),
                 unit: r.kind.unit().to_string(),
-                limit,
+                limit: Some(limit),
                 predicted: predicted.value,
                 predicted_ci95: predicted.ci95,
                 optimised_value: optimised,
                 shape_factor: s.shapes[i],
-                margin: if r.kind.is_probability() { predicted.value - limit } else { limit - predicted.value },
+                margin: Some(if r.kind.is_probability() { predicted.value - limit } else { limit - predicted.value }),
                 ratio: ratios[i],
                 binds: Some(i) == binding,
             }
@@ -698,8 +699,13 @@ pub fn best_precision(
             MoreBudget { budget: b, worst_value: more.as_ref().map(worst_value), best: more.as_ref().map(|f| point(&s.problem, table, f)) }
         })
         .collect();
+    // The unit limit is the optimiser's device, not the engineer's: the cells have none.
     let cells = match &out.best {
-        Some(f) => answer(&s, table, held, conditions, &requirements, &cellrefs, &f.mix).0,
+        Some(f) => answer(&s, table, held, conditions, &requirements, &cellrefs, &f.mix)
+            .0
+            .into_iter()
+            .map(|c| Cell { limit: None, margin: None, ..c })
+            .collect(),
         None => Vec::new(),
     };
     Ok(BudgetSolution {

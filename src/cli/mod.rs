@@ -10,6 +10,7 @@ mod prune;
 mod reoptimize;
 mod sensitivities;
 mod serve;
+mod sheet;
 mod trajectory;
 mod worker;
 
@@ -35,6 +36,9 @@ pub enum CliError {
     /// `optimize` found no mix that meets the target (its answer, the smallest area, is printed).
     #[error("no mix meets the target of {target_area_m2:.0} m² (the smallest area is {smallest_area_m2:.0} m²)")]
     NoMixMeetsTarget { target_area_m2: f64, smallest_area_m2: f64 },
+    /// `optimize --require` found no mix that meets every requirement (its answer is printed).
+    #[error("no mix meets every requirement (the best reaches {worst_ratio:.3} of its worst limit)")]
+    NoMixMeetsSheet { worst_ratio: f64 },
 }
 
 /// The exit status of each outcome: 0 done, 1 an error (bad input, a file, a failed run), 2 a
@@ -42,7 +46,7 @@ pub enum CliError {
 impl CliError {
     pub fn exit_code(&self) -> u8 {
         match self {
-            CliError::NoMixMeetsTarget { .. } => EXIT_NO_MIX,
+            CliError::NoMixMeetsTarget { .. } | CliError::NoMixMeetsSheet { .. } => EXIT_NO_MIX,
             _ => 1,
         }
     }

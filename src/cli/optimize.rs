@@ -32,9 +32,26 @@ pub struct Args {
     /// The currency of a CSV cost table that has no currency column.
     #[arg(long)]
     currency: Option<String>,
-    /// The dispersion area the mix must meet, m².
-    #[arg(long, allow_negative_numbers = true)]
-    target_area_m2: f64,
+    /// The dispersion area the mix must meet, m² (or give --require).
+    #[arg(long, allow_negative_numbers = true, required_unless_present_any = ["require", "minimize"])]
+    target_area_m2: Option<f64>,
+    /// A requirement of a sheet, repeatable: KIND<=LIMIT for paper_area, ellipse95_area (m²),
+    /// sd_range, sd_deflection, pe_range, pe_deflection, cep (m; a trailing R makes σ or PE a
+    /// fraction of the range, as pe_range<=0.005R); box:LENGTHxWIDTH>=P or circle:RADIUS>=P about
+    /// the aim point; @NAME+NAME to hold in those conditions only.
+    #[arg(long, value_name = "REQUIREMENT", conflicts_with_all = ["target_area_m2", "minimize"])]
+    require: Vec<String>,
+    /// A condition of a sheet, repeatable: range=METRES[,name=NAME][,altitude=M][,latitude=DEG].
+    /// Without one, the sheet holds at --range-m.
+    #[arg(long, value_name = "CONDITION")]
+    condition: Vec<String>,
+    /// The best precision within this budget per rocket, of the measure --minimize names.
+    #[arg(long, allow_negative_numbers = true, requires = "minimize")]
+    budget: Option<f64>,
+    /// With --budget: the measure whose worst condition to minimise (a requirement kind, or
+    /// box:LxW / circle:R whose probability to maximise).
+    #[arg(long, value_name = "MEASURE", requires = "budget", conflicts_with = "target_area_m2")]
+    minimize: Option<String>,
     /// Which area the target is on: the paper's (the ellipse on the two 95 % intervals), or the 95 % ellipse (that holds 95 % of the rockets).
     #[arg(long, value_enum, default_value = "paper")]
     area_kind: Kind,
@@ -99,10 +116,53 @@ const CLI_BATCH_SAMPLES: u64 = 500;
 /// How long the driver waits for the worker between two looks at the goal.
 const POLL: Duration = Duration::from_millis(20);
 
+/// A requirement sheet or a budget plan (`--require`, `--minimize`): see [`super::sheet`].
+fn run_sheet(args: &Args, table: &CostTable) -> Result<(), CliError> {
+    use super::sheet::{Ask, parse_condition, parse_measure, parse_requirement};
+    let held = args.held.parse::<QualityMix>().map_err(|e| ValidationError::new(e.field.replacen("mix", "--held", 1), e.rule))?;
+    let mut conditions = args.condition.iter().map(|c| parse_condition(c)).collect::<Result<Vec<_>, _>>()?;
+    if conditions.is_empty() {
+        conditions.push(parse_condition(&format!("range={}", args.range_m)).map_err(|e| ValidationError::new("--range-m", e.rule))?);
+    }
+    let ask = match (&args.minimize, args.budget) {
+        (Some(m), Some(budget)) => Ask::Budget { measure: parse_measure(m)?, budget },
+        _ => Ask::Sheet(args.require.iter().map(|r| parse_requirement(r)).collect::<Result<Vec<_>, _>>()?),
+    };
+    let design: Option<RocketDesign> = args.design.as_deref().map(read_json).transpose()?;
+    let method = match args.method {
+        MethodArg::Linear => tolplan::dispersion::surface::Method::Linear,
+        MethodArg::MonteCarlo => tolplan::dispersion::surface::Method::MonteCarlo,
+    };
+    super::sheet::run(&conditions, ask, table, &held, design, method, args.samples, args.seed, args.json).map_err(|e| match e {
+        CliError::Invalid(v) => CliError::Invalid(sheet_field(cli_field(v, args), args)),
+        other => other,
+    })
+}
+
+/// A sheet's field as the command line gave it: `requirements[1].max` is the second --require,
+/// `conditions[0]` the first --condition (or --range-m without one).
+fn sheet_field(e: ValidationError, args: &Args) -> ValidationError {
+    let indexed =
+        |prefix: &str| e.field.strip_prefix(prefix).and_then(|rest| rest.split_once(']')).and_then(|(i, _)| i.parse::<usize>().ok());
+    let given = if let Some(i) = indexed("requirements[") {
+        args.require.get(i).map(|r| format!("--require {r}"))
+    } else {
+        indexed("conditions[").map(|i| args.condition.get(i).map_or_else(|| "--range-m".to_string(), |c| format!("--condition {c}")))
+    };
+    match given {
+        Some(flag) => ValidationError::new(flag, e.rule),
+        None => e,
+    }
+}
+
 pub fn run(args: &Args) -> Result<(), CliError> {
     let table = read_cost_table(&args.cost_table, args.currency.as_deref())?;
+    let Some(target_area_m2) = args.target_area_m2 else { return run_sheet(args, &table) };
+    if !args.condition.is_empty() {
+        return Err(ValidationError::new("--condition", "is for a sheet (--require or --budget); a target area holds at --range-m").into());
+    }
     let spec = GoalSpec {
-        target_area_m2: args.target_area_m2,
+        target_area_m2,
         area_kind: match args.area_kind {
             Kind::Paper => AreaKind::Paper,
             Kind::Ellipse95 => AreaKind::Ellipse95,
@@ -191,7 +251,7 @@ fn planning_error(e: PlanningError, args: &Args) -> CliError {
 
 /// Refuses to wait on a surface one of whose runs failed (a rocket that cannot fly, say): its goal
 /// is never solved.
-async fn failed_run(planner: &Planner, surface_id: i64) -> Result<(), PlanningError> {
+pub(super) async fn failed_run(planner: &Planner, surface_id: i64) -> Result<(), PlanningError> {
     for run in planner.store().surface_runs(surface_id).await?.iter().filter(|r| r.result_json.is_none()) {
         if let Some(job) = planner.evaluation(run.evaluation_id).await?.job.filter(|j| j.state == tolplan::planning::JobState::Failed) {
             return Err(PlanningError::Internal(format!("a run of the surface failed: {}", job.error.unwrap_or_default())));
@@ -204,32 +264,53 @@ async fn failed_run(planner: &Planner, surface_id: i64) -> Result<(), PlanningEr
 /// beside the duty pass until the goal is settled: solved, and (unless `--no-confirm`) its latest
 /// version's confirming run done with no correction round due.
 async fn solve(mut goal: SetGoal, design: Option<RocketDesign>, table: CostTable, args: &Args) -> Result<Answer, CliError> {
-    let dir = tempfile::Builder::new()
-        .prefix("tolplan-optimize-")
-        .tempdir()
-        .map_err(|e| CliError::Failed(format!("cannot make a temporary store: {e}")))?;
-    let planner = Planner::open(&dir.path().join("goal.db"), usize::MAX)
-        .await
-        .map_err(|e| CliError::Failed(format!("cannot open the temporary store: {e}")))?
-        // One worker, nobody to share with: batches of 500 rockets (the service's 50 spread a run
-        // over its workers) cost 20 fewer commits a run. The impacts do not depend on it.
-        .with_batch_samples(CLI_BATCH_SAMPLES);
+    let scratch = Scratch::open().await?;
+    let planner = &scratch.planner;
     let fail = |e| planning_error(e, args);
     if let Some(d) = design {
         goal.surface.rocket_id = Some(planner.create_rocket(d).await.map_err(fail)?.id);
     }
     goal.cost_table_id = planner.create_cost_table("optimize", &table).await.map_err(fail)?.id;
-    let shutdown = CancellationToken::new();
-    let worker = tokio::spawn(tolplan::runtime::worker::worker(
-        planner.clone(),
-        tolplan::runtime::worker::worker_name(0),
-        tolplan::runtime::worker::DEFAULT_LEASE_S,
-        shutdown.clone(),
-    ));
-    let settled = settle(&planner, goal, args).await;
-    shutdown.cancel();
-    let _ = worker.await;
+    let settled = settle(planner, goal, args).await;
+    scratch.close().await;
     settled
+}
+
+/// A temporary store with its planner and one job worker, removed when dropped.
+pub(super) struct Scratch {
+    _dir: tempfile::TempDir,
+    pub planner: Planner,
+    shutdown: CancellationToken,
+    worker: tokio::task::JoinHandle<()>,
+}
+
+impl Scratch {
+    pub async fn open() -> Result<Scratch, CliError> {
+        let dir = tempfile::Builder::new()
+            .prefix("tolplan-optimize-")
+            .tempdir()
+            .map_err(|e| CliError::Failed(format!("cannot make a temporary store: {e}")))?;
+        let planner = Planner::open(&dir.path().join("goal.db"), usize::MAX)
+            .await
+            .map_err(|e| CliError::Failed(format!("cannot open the temporary store: {e}")))?
+            // One worker, nobody to share with: batches of 500 rockets (the service's 50 spread a
+            // run over its workers) cost 20 fewer commits a run. The impacts do not depend on it.
+            .with_batch_samples(CLI_BATCH_SAMPLES);
+        let shutdown = CancellationToken::new();
+        let worker = tokio::spawn(tolplan::runtime::worker::worker(
+            planner.clone(),
+            tolplan::runtime::worker::worker_name(0),
+            tolplan::runtime::worker::DEFAULT_LEASE_S,
+            shutdown.clone(),
+        ));
+        Ok(Scratch { _dir: dir, planner, shutdown, worker })
+    }
+
+    /// Stops the worker (the store goes with the value).
+    pub async fn close(self) {
+        self.shutdown.cancel();
+        let _ = self.worker.await;
+    }
 }
 
 /// Sets the goal and carries out its duties until it is settled (see [`solve`]); on stderr, the

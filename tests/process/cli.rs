@@ -497,3 +497,48 @@ fn db_pool_and_password_file_are_refused_with_their_rule() {
     assert!(err.contains("cannot migrate postgres://planner@127.0.0.1:1/tolplan") && !err.contains("hunter2"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// Issue 26: a requirement sheet from the command line (the README's example): the two-range
+/// sheet of the eight-characteristic example is solved, proved, and its binding cell marked; one
+/// no mix meets exits 3 with its answer; a requirement almost right is refused naming its flag.
+#[test]
+fn optimize_solves_a_requirement_sheet_across_conditions() {
+    let sheet = [
+        "optimize",
+        "--design",
+        "static/examples/eight-characteristics.json",
+        "--cost-table",
+        "static/examples/eight-characteristics-costs.json",
+        "--require",
+        "pe_range<=0.0055R",
+        "--require",
+        "pe_deflection<=0.003R",
+        "--condition",
+        "range=13700,name=13.7km",
+        "--condition",
+        "range=20000,name=20km",
+    ];
+    let out = tolplan(&sheet);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{text}{}", String::from_utf8_lossy(&out.stderr));
+    assert!(text.contains("proof: optimal") && text.contains("157.00 EUR"), "{text}");
+    let binding: Vec<&str> = text.lines().filter(|l| l.ends_with("binds")).collect();
+    assert_eq!(binding.len(), 1, "{text}");
+    assert!(binding[0].contains("pe_deflection") && binding[0].contains("20km"), "{text}");
+    let json = tolplan(&[&sheet[..], &["--json"]].concat());
+    let v: serde_json::Value = serde_json::from_slice(&json.stdout).unwrap();
+    assert_eq!(v["cells"].as_array().unwrap().len(), 4);
+    assert_eq!(v["proved_optimal"], true);
+
+    let out = tolplan(&["optimize", "--cost-table", "static/examples/cost-table.json", "--require", "cep<=5"]);
+    assert_eq!(out.status.code(), Some(3), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("no mix meets every requirement"));
+    assert_refused(
+        &["optimize", "--cost-table", "static/examples/cost-table.json", "--require", "cep>=5"],
+        "--require cep>=5: an area, σ, PE or CEP is at most",
+    );
+    assert_refused(
+        &["optimize", "--cost-table", "static/examples/cost-table.json", "--require", "box:400x200>=0.9@far"],
+        "--require box:400x200>=0.9@far: is not a condition of the goal",
+    );
+}

@@ -1,0 +1,366 @@
+//! `tolplan optimize --require … --condition … [--budget B --minimize M]`: a requirement sheet
+//! from the command line (docs/requirements.md). Each condition's surface is the planner's, fitted
+//! on the temporary store as `optimize`'s goal surface is; the sheet is then solved on them with
+//! proof. Sheets have no confirming run yet (the planner's goals do not carry sheets): the answer
+//! says so.
+//!
+//! The grammar:
+//! - `--require KIND<=LIMIT[R]` for `paper_area`, `ellipse95_area` (m²), `sd_range`,
+//!   `sd_deflection`, `pe_range`, `pe_deflection`, `cep` (m); a trailing `R` makes it a fraction of
+//!   the condition's range (`pe_range<=0.005R`, σ and PE only);
+//! - `--require box:LENGTHxWIDTH>=P` (a box about the aim point, m), `--require circle:RADIUS>=P`;
+//! - any of them with `@NAME+NAME` to hold in the named conditions only;
+//! - `--condition range=20000[,name=far][,altitude=500][,latitude=45]`;
+//! - `--minimize KIND` or `--minimize box:LxW` with `--budget B`: the best precision within B.
+
+use std::time::Duration;
+
+use tolplan::allocation::requirements::{
+    BudgetSolution, Cell, Condition, Requirement, RequirementKind, SheetSolution, best_precision, solve_sheet,
+};
+use tolplan::cost::CostTable;
+use tolplan::dispersion::surface::{Method, Surface};
+use tolplan::error::ValidationError;
+use tolplan::flight::{Aim, Scenario};
+use tolplan::planning::commands::FitSurface;
+use tolplan::quality::QualityMix;
+use tolplan::rocket::{Rocket, RocketDesign};
+
+use super::CliError;
+
+/// A condition as given: its name and scenario.
+#[derive(Debug, Clone)]
+pub struct ConditionArg {
+    pub name: String,
+    pub range_m: f64,
+    pub scenario: Scenario,
+}
+
+fn kind_named(name: &str, flag: &str) -> Result<RequirementKind, ValidationError> {
+    serde_json::from_value(serde_json::Value::String(name.to_string())).map_err(|_| {
+        ValidationError::new(
+            flag,
+            format!(
+                "{name:?} is not a requirement kind (paper_area, ellipse95_area, sd_range, sd_deflection, pe_range, pe_deflection, cep, box, circle)"
+            ),
+        )
+    })
+}
+
+fn number(text: &str, flag: &str, what: &str) -> Result<f64, ValidationError> {
+    text.trim().parse::<f64>().map_err(|_| ValidationError::new(flag, format!("{what} {text:?} is not a number")))
+}
+
+/// The shape of a box (`box:400x200`) or a disk (`circle:300`) into `r`.
+fn shape(r: &mut Requirement, spec: &str, flag: &str) -> Result<(), ValidationError> {
+    match r.kind {
+        RequirementKind::Box => {
+            let (l, w) =
+                spec.split_once('x').ok_or_else(|| ValidationError::new(flag, format!("a box is box:LENGTHxWIDTH in m (got {spec:?})")))?;
+            r.length_m = Some(number(l, flag, "the box's length")?);
+            r.width_m = Some(number(w, flag, "the box's width")?);
+        }
+        RequirementKind::Circle => r.radius_m = Some(number(spec, flag, "the circle's radius")?),
+        _ => return Err(ValidationError::new(flag, "only box and circle take a shape after ':'")),
+    }
+    Ok(())
+}
+
+/// Parses one `--require`.
+pub fn parse_requirement(text: &str) -> Result<Requirement, ValidationError> {
+    let flag = format!("--require {text}");
+    let (body, conditions) = match text.split_once('@') {
+        Some((b, c)) => (b, c.split('+').map(|s| s.trim().to_string()).filter(|s| !s.is_empty()).collect()),
+        None => (text, Vec::new()),
+    };
+    let (head, limit, at_least) = if let Some((h, l)) = body.split_once(">=") {
+        (h, l, true)
+    } else if let Some((h, l)) = body.split_once("<=") {
+        (h, l, false)
+    } else {
+        return Err(ValidationError::new(flag, "write KIND<=LIMIT, or box:LxW>=P / circle:R>=P"));
+    };
+    let (name, shape_spec) = match head.split_once(':') {
+        Some((n, s)) => (n.trim(), Some(s)),
+        None => (head.trim(), None),
+    };
+    let mut r = Requirement::of(kind_named(name, &flag)?);
+    r.conditions = conditions;
+    if let Some(s) = shape_spec {
+        shape(&mut r, s, &flag)?;
+    }
+    match (r.kind.is_probability(), at_least) {
+        (true, true) => r.min_probability = Some(number(limit, &flag, "the probability")?),
+        (false, false) => match limit.trim().strip_suffix(['R', 'r']) {
+            Some(f) => r.max_fraction_of_range = Some(number(f, &flag, "the fraction of range")?),
+            None => r.max = Some(number(limit, &flag, "the limit")?),
+        },
+        (true, false) => return Err(ValidationError::new(flag, "a probability is at least: write >=")),
+        (false, true) => return Err(ValidationError::new(flag, "an area, σ, PE or CEP is at most: write <=")),
+    }
+    Ok(r)
+}
+
+/// Parses one `--minimize` (a kind, or a box's or a circle's shape).
+pub fn parse_measure(text: &str) -> Result<Requirement, ValidationError> {
+    let flag = format!("--minimize {text}");
+    let (name, shape_spec) = match text.split_once(':') {
+        Some((n, s)) => (n.trim(), Some(s)),
+        None => (text.trim(), None),
+    };
+    let mut r = Requirement::of(kind_named(name, &flag)?);
+    if let Some(s) = shape_spec {
+        shape(&mut r, s, &flag)?;
+    }
+    Ok(r)
+}
+
+/// Parses one `--condition`.
+pub fn parse_condition(text: &str) -> Result<ConditionArg, ValidationError> {
+    let flag = format!("--condition {text}");
+    let mut scenario = Scenario::default();
+    let (mut name, mut range) = (None, None);
+    for part in text.split(',').map(str::trim).filter(|p| !p.is_empty()) {
+        let (key, value) = part.split_once('=').ok_or_else(|| ValidationError::new(&flag, format!("{part:?} is not KEY=VALUE")))?;
+        match key.trim() {
+            "name" => name = Some(value.trim().to_string()),
+            "range" | "range_m" => range = Some(number(value, &flag, "the range")?),
+            "altitude" | "site_altitude_m" => scenario.site_altitude_m = number(value, &flag, "the altitude")?,
+            "latitude" | "latitude_deg" => scenario.latitude_deg = number(value, &flag, "the latitude")?,
+            "propellant_temp" | "propellant_temp_c" => {
+                return Err(ValidationError::new(
+                    &flag,
+                    "propellant_temp needs the design's temperature coefficients of impulse and burn time, which tolplan does not have yet",
+                ));
+            }
+            other => {
+                return Err(ValidationError::new(&flag, format!("{other:?} is not a condition key (name, range, altitude, latitude)")));
+            }
+        }
+    }
+    let range_m = range.ok_or_else(|| ValidationError::new(&flag, "needs range=METRES"))?;
+    scenario.aim = Aim::RangeM(range_m);
+    scenario.validate().map_err(|e| ValidationError::new(&flag, format!("{}: {}", e.field, e.rule)))?;
+    Ok(ConditionArg { name: name.unwrap_or_else(|| format!("{} km", range_m / 1000.0)), range_m, scenario })
+}
+
+/// What to solve: a sheet, or the best precision within a budget.
+pub enum Ask {
+    Sheet(Vec<Requirement>),
+    Budget { measure: Requirement, budget: f64 },
+}
+
+/// Fits each condition's surface on a temporary store (the planner's, as `optimize`'s goals are)
+/// and solves; prints the answer. Exit status 3 when no mix meets the sheet.
+#[allow(clippy::too_many_arguments)]
+pub fn run(
+    conditions: &[ConditionArg],
+    ask: Ask,
+    table: &CostTable,
+    held: &QualityMix,
+    design: Option<RocketDesign>,
+    method: Method,
+    samples: u64,
+    seed: u64,
+    json: bool,
+) -> Result<(), CliError> {
+    let rocket = Rocket::new(design.clone().unwrap_or_else(tolplan::rocket::reference_design))?;
+    let runtime = tokio::runtime::Runtime::new().map_err(|e| CliError::Failed(format!("cannot start the runtime: {e}")))?;
+    let surfaces = runtime.block_on(fit_surfaces(conditions, design, method, samples, seed, json))?;
+    let conds: Vec<Condition> =
+        conditions.iter().zip(&surfaces).map(|(c, s)| Condition { name: &c.name, range_m: c.range_m, surface: s }).collect();
+    match ask {
+        Ask::Sheet(requirements) => {
+            let s = solve_sheet(&conds, table, held, &requirements)?;
+            if json {
+                println!("{}", serde_json::to_string_pretty(&s).map_err(|e| CliError::Failed(e.to_string()))?);
+            } else {
+                print_sheet(&rocket, &s);
+            }
+            if !s.feasible {
+                let worst = s.cells.iter().map(|c| c.ratio).fold(0.0, f64::max);
+                return Err(CliError::NoMixMeetsSheet { worst_ratio: worst });
+            }
+            Ok(())
+        }
+        Ask::Budget { measure, budget } => {
+            let b = best_precision(&conds, table, held, &measure, budget)?;
+            if json {
+                println!("{}", serde_json::to_string_pretty(&b).map_err(|e| CliError::Failed(e.to_string()))?);
+            } else {
+                print_budget(&rocket, &b);
+            }
+            match b.best {
+                Some(_) => Ok(()),
+                None => Err(CliError::Failed(format!("no mix costs at most {budget} {}", b.currency))),
+            }
+        }
+    }
+}
+
+/// Each condition's surface, fitted by a job worker on a temporary store.
+async fn fit_surfaces(
+    conditions: &[ConditionArg],
+    design: Option<RocketDesign>,
+    method: Method,
+    samples: u64,
+    seed: u64,
+    quiet: bool,
+) -> Result<Vec<Surface>, CliError> {
+    let scratch = super::optimize::Scratch::open().await?;
+    let planner = &scratch.planner;
+    let fail = |e: tolplan::planning::PlanningError| CliError::Failed(e.to_string());
+    let rocket_id = match design {
+        Some(d) => Some(planner.create_rocket(d).await.map_err(fail)?.id),
+        None => None,
+    };
+    let mut ids = Vec::new();
+    for c in conditions {
+        let body = FitSurface { rocket_id, method, scenario: c.scenario.clone(), samples, seed };
+        let id = planner.ensure_surface(&body).await.map_err(|e| match e {
+            tolplan::planning::PlanningError::Invalid(v) => {
+                CliError::Invalid(ValidationError::new(format!("--condition {}", c.name), format!("{}: {}", v.field, v.rule)))
+            }
+            other => fail(other),
+        })?;
+        ids.push(id);
+    }
+    let mut surfaces = Vec::new();
+    for (c, id) in conditions.iter().zip(ids) {
+        loop {
+            planner.fit_surface(id).await.map_err(fail)?;
+            if let Some(s) = planner.fitted(id).await.map_err(fail)? {
+                if !quiet {
+                    eprintln!("surface of {}: fitted", c.name);
+                }
+                surfaces.push(s);
+                break;
+            }
+            super::optimize::failed_run(planner, id).await.map_err(fail)?;
+            tokio::time::sleep(Duration::from_millis(20)).await;
+        }
+    }
+    scratch.close().await;
+    Ok(surfaces)
+}
+
+fn mix_text(rocket: &Rocket, m: &std::collections::BTreeMap<String, String>) -> String {
+    rocket.characteristics.iter().filter_map(|c| m.get(&c.name).map(|l| format!("{}={l}", c.name))).collect::<Vec<_>>().join(",")
+}
+
+fn kind_text(c: &Cell) -> String {
+    serde_json::to_value(c.kind).ok().and_then(|v| v.as_str().map(str::to_string)).unwrap_or_default()
+}
+
+fn print_cells(cells: &[Cell]) {
+    println!("  {:<15} {:<10} {:>12} {:>28} {:>10}", "requirement", "condition", "limit", "predicted [95 %]", "margin");
+    for c in cells {
+        let probability = c.unit == "probability";
+        let limit = match c.limit {
+            Some(l) if probability => format!("≥ {l:.3}"),
+            Some(l) => format!("≤ {l:.1} {}", c.unit),
+            None => "-".into(),
+        };
+        let pred = if probability {
+            format!("{:.3} [{:.3}, {:.3}]", c.predicted, c.predicted_ci95[0], c.predicted_ci95[1])
+        } else {
+            format!("{:.1} [{:.1}, {:.1}] {}", c.predicted, c.predicted_ci95[0], c.predicted_ci95[1], c.unit)
+        };
+        let margin = c.margin.map_or("-".into(), |m| format!("{m:.3}"));
+        let mark = match (c.binds, c.limit) {
+            (true, Some(_)) => "  binds",
+            (true, None) => "  worst",
+            _ => "",
+        };
+        println!("  {:<15} {:<10} {limit:>12} {pred:>28} {margin:>10}{mark}", kind_text(c), c.condition);
+    }
+}
+
+fn print_sheet(rocket: &Rocket, s: &SheetSolution) {
+    if s.feasible {
+        println!("cheapest mix meeting every requirement: {}", mix_text(rocket, &s.mix));
+    } else {
+        println!("no mix meets every requirement; the cheapest of the smallest worst ratio: {}", mix_text(rocket, &s.mix));
+    }
+    println!(
+        "  cost {:.2} {}   proof: {}, lower bound {:.2}, {} nodes{}",
+        s.cost,
+        s.currency,
+        if s.proved_optimal { "optimal" } else { "not proved" },
+        s.certificate.lower_bound,
+        s.certificate.nodes_explored,
+        if s.settled { "" } else { " (the shape factors did not settle: solved at the largest met)" }
+    );
+    print_cells(&s.cells);
+    if let Some(r) = &s.runner_up {
+        println!("  runner-up {} at {:.2} (worst ratio {:.3})", mix_text(rocket, &r.mix), r.cost, r.worst_ratio);
+    }
+    println!("  {}; no confirming run for sheets yet", s.proof);
+}
+
+fn print_budget(rocket: &Rocket, b: &BudgetSolution) {
+    let Some(best) = &b.best else {
+        println!("no mix costs at most {:.2} {}", b.budget, b.currency);
+        return;
+    };
+    println!(
+        "best precision within {:.2} {}: {} at {:.2} ({})",
+        b.budget,
+        b.currency,
+        mix_text(rocket, &best.mix),
+        best.cost,
+        if b.proved_optimal { "proved" } else { "not proved" }
+    );
+    print_cells(&b.cells);
+    if let Some(r) = &b.runner_up {
+        println!("  runner-up {} at {:.2} (worst {:.4})", mix_text(rocket, &r.mix), r.cost, r.worst_ratio);
+    }
+    for m in &b.more_budget {
+        match (&m.best, m.worst_value) {
+            (Some(p), Some(v)) => println!("  at {:.2}: {} at {:.2}, worst {:.4}", m.budget, mix_text(rocket, &p.mix), p.cost, v),
+            _ => println!("  at {:.2}: nothing better", m.budget),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn requirements_parse_as_written() {
+        let r = parse_requirement("pe_range<=0.005R").unwrap();
+        assert_eq!((r.kind, r.max_fraction_of_range, r.max), (RequirementKind::PeRange, Some(0.005), None));
+        let r = parse_requirement("cep<=150@far+near").unwrap();
+        assert_eq!((r.kind, r.max, r.conditions.clone()), (RequirementKind::Cep, Some(150.0), vec!["far".to_string(), "near".into()]));
+        let r = parse_requirement("box:400x200>=0.9").unwrap();
+        assert_eq!((r.length_m, r.width_m, r.min_probability), (Some(400.0), Some(200.0), Some(0.9)));
+        let r = parse_requirement("circle:300>=0.5").unwrap();
+        assert_eq!((r.radius_m, r.min_probability), (Some(300.0), Some(0.5)));
+        // Almost right: each refused with the flag and the rule.
+        for (text, rule) in [
+            ("cep>=150", "at most"),
+            ("box:400x200<=0.9", "at least"),
+            ("box:400>=0.9", "LENGTHxWIDTH"),
+            ("pe_rnage<=0.005R", "not a requirement kind"),
+            ("cep=150", "KIND<=LIMIT"),
+            ("cep<=abc", "not a number"),
+        ] {
+            let e = parse_requirement(text).unwrap_err();
+            assert!(e.field.contains(text) && e.rule.contains(rule), "{text}: {e:?}");
+        }
+    }
+
+    #[test]
+    fn conditions_parse_and_refuse_what_cannot_be_flown() {
+        let c = parse_condition("range=20000,name=far,altitude=500").unwrap();
+        assert_eq!((c.name.as_str(), c.range_m, c.scenario.site_altitude_m), ("far", 20_000.0, 500.0));
+        assert_eq!(parse_condition("range=6000").unwrap().name, "6 km");
+        for (text, rule) in
+            [("altitude=5", "needs range"), ("range=9000,propellant_temp=-30", "temperature"), ("range=9000,wind=3", "not a condition key")]
+        {
+            let e = parse_condition(text).unwrap_err();
+            assert!(e.rule.contains(rule), "{text}: {e:?}");
+        }
+    }
+}
