@@ -63,6 +63,21 @@ impl RequirementKind {
         matches!(self, RequirementKind::SdRange | RequirementKind::SdDeflection | RequirementKind::PeRange | RequirementKind::PeDeflection)
     }
 
+    /// Its name on the wire (`pe_range`).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            RequirementKind::PaperArea => "paper_area",
+            RequirementKind::Ellipse95Area => "ellipse95_area",
+            RequirementKind::SdRange => "sd_range",
+            RequirementKind::SdDeflection => "sd_deflection",
+            RequirementKind::PeRange => "pe_range",
+            RequirementKind::PeDeflection => "pe_deflection",
+            RequirementKind::Cep => "cep",
+            RequirementKind::Box => "box",
+            RequirementKind::Circle => "circle",
+        }
+    }
+
     /// The unit of its limit and value.
     pub fn unit(self) -> &'static str {
         match self {
@@ -127,11 +142,11 @@ impl Requirement {
             match v {
                 Some(x) if x.is_finite() && x > 0.0 => Ok(x),
                 Some(x) => invalid(format!("{at}.{name}"), format!("must be a finite number > 0 (got {})", Shown(x))),
-                None => invalid(format!("{at}.{name}"), format!("is required for kind {}", self.kind_name())),
+                None => invalid(format!("{at}.{name}"), format!("is required for kind {}", self.kind.as_str())),
             }
         };
         let absent = |name: &str, given: bool| -> Result<(), ValidationError> {
-            if given { invalid(format!("{at}.{name}"), format!("does not apply to kind {}", self.kind_name())) } else { Ok(()) }
+            if given { invalid(format!("{at}.{name}"), format!("does not apply to kind {}", self.kind.as_str())) } else { Ok(()) }
         };
         let k = self.kind;
         if k.is_spread() {
@@ -153,7 +168,7 @@ impl Requirement {
             match p {
                 Some(p) if p > 0.5 && p < 1.0 => {}
                 Some(p) => return invalid(format!("{at}.min_probability"), format!("must be above 0.5 and below 1 (got {})", Shown(p))),
-                None => return invalid(format!("{at}.min_probability"), format!("is required for kind {}", self.kind_name())),
+                None => return invalid(format!("{at}.min_probability"), format!("is required for kind {}", self.kind.as_str())),
             }
         } else {
             positive("max", self.max)?;
@@ -186,10 +201,6 @@ impl Requirement {
             }
         }
         Ok(())
-    }
-
-    fn kind_name(&self) -> String {
-        serde_json::to_value(self.kind).ok().and_then(|v| v.as_str().map(str::to_string)).unwrap_or_default()
     }
 
     /// Whether it holds in the condition named `name`.
@@ -719,4 +730,57 @@ pub fn best_precision(
         more_budget,
         settled: s.settled,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn each_kind_is_named_as_on_the_wire() {
+        use RequirementKind::*;
+        for k in [PaperArea, Ellipse95Area, SdRange, SdDeflection, PeRange, PeDeflection, Cep, Box, Circle] {
+            assert_eq!(serde_json::to_value(k).unwrap(), k.as_str());
+        }
+    }
+
+    /// Almost right: each refused naming the field and the rule.
+    #[test]
+    fn a_requirement_without_its_fields_is_refused_with_them() {
+        let conds = ["near"];
+        let with = |f: &dyn Fn(&mut Requirement), kind| {
+            let mut r = Requirement::of(kind);
+            f(&mut r);
+            r.validate("requirements[0]", &conds)
+        };
+        let e = with(&|_| {}, RequirementKind::Cep).unwrap_err();
+        assert_eq!((e.field.as_str(), e.rule.contains("required")), ("requirements[0].max", true));
+        let e = with(&|r| r.max = Some(10.0), RequirementKind::Box).unwrap_err();
+        assert_eq!(e.field, "requirements[0].max");
+        let e = with(&|r| r.min_probability = Some(0.4), RequirementKind::Circle).unwrap_err();
+        assert_eq!(e.field, "requirements[0].min_probability");
+        let e = with(
+            &|r| {
+                r.min_probability = Some(0.9);
+                r.length_m = Some(100.0);
+                r.width_m = Some(50.0);
+                r.bias_m = Some([60.0, 0.0]);
+            },
+            RequirementKind::Box,
+        )
+        .unwrap_err();
+        assert_eq!(e.field, "requirements[0].bias_m");
+        let e = with(&|r| r.max = Some(0.0), RequirementKind::PeRange).unwrap_err();
+        assert!(e.rule.contains("> 0"), "{e:?}");
+        let e = with(
+            &|r| {
+                r.max = Some(30.0);
+                r.conditions = vec!["far".into()];
+            },
+            RequirementKind::SdRange,
+        )
+        .unwrap_err();
+        assert_eq!(e.field, "requirements[0].conditions[0]");
+        assert!(with(&|r| r.max_fraction_of_range = Some(0.005), RequirementKind::PeDeflection).is_ok());
+    }
 }

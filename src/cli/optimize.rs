@@ -377,7 +377,7 @@ fn cli_field(e: ValidationError, args: &Args) -> ValidationError {
 }
 
 /// A mix in the design's order of its characteristics: `warhead=SQ,nozzle=HQ`.
-fn mix_text(rocket: &Rocket, m: &std::collections::BTreeMap<String, String>) -> String {
+pub(super) fn mix_text(rocket: &Rocket, m: &std::collections::BTreeMap<String, String>) -> String {
     rocket.characteristics.iter().filter_map(|c| m.get(&c.name).map(|l| format!("{}={l}", c.name))).collect::<Vec<_>>().join(",")
 }
 

@@ -244,13 +244,7 @@ async fn fit_surfaces(
     Ok(surfaces)
 }
 
-fn mix_text(rocket: &Rocket, m: &std::collections::BTreeMap<String, String>) -> String {
-    rocket.characteristics.iter().filter_map(|c| m.get(&c.name).map(|l| format!("{}={l}", c.name))).collect::<Vec<_>>().join(",")
-}
-
-fn kind_text(c: &Cell) -> String {
-    serde_json::to_value(c.kind).ok().and_then(|v| v.as_str().map(str::to_string)).unwrap_or_default()
-}
+use super::optimize::mix_text;
 
 fn print_cells(cells: &[Cell]) {
     println!("  {:<15} {:<10} {:>12} {:>28} {:>10}", "requirement", "condition", "limit", "predicted [95 %]", "margin");
@@ -272,7 +266,7 @@ fn print_cells(cells: &[Cell]) {
             (true, None) => "  worst",
             _ => "",
         };
-        println!("  {:<15} {:<10} {limit:>12} {pred:>28} {margin:>10}{mark}", kind_text(c), c.condition);
+        println!("  {:<15} {:<10} {limit:>12} {pred:>28} {margin:>10}{mark}", c.kind.as_str(), c.condition);
     }
 }
 
