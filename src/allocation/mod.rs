@@ -5,6 +5,7 @@ pub mod budget;
 pub mod conic;
 pub mod curve;
 pub mod exhaustive;
+pub mod flown;
 pub mod goal;
 mod json;
 pub mod plan;

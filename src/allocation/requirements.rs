@@ -677,6 +677,22 @@ fn unit_requirement(r: &Requirement) -> Requirement {
     u
 }
 
+/// The unit form of a budget plan's measure as validation takes it: a probability above 0.5 (the
+/// unit form's 0 is the miss limit 1).
+fn checked_unit(measure: &Requirement) -> Requirement {
+    let mut checked = unit_requirement(measure);
+    if checked.kind.is_probability() {
+        checked.min_probability = Some(0.9);
+    }
+    checked
+}
+
+/// Checks a budget plan's measure on its own (its kind's shape fields), naming fields under `at`:
+/// what a goal's submission can refuse before any surface is built.
+pub fn validate_measure(measure: &Requirement, at: &str, conditions: &[&str]) -> Result<(), ValidationError> {
+    checked_unit(measure).validate(at, conditions)
+}
+
 /// The best precision within `budget` per rocket: the mix minimising the worst condition's value
 /// of `measure` (an area, σ, PE or CEP; for a box or a disk, maximising the worst probability),
 /// with proof, the runner-up, and what 5 % and 10 % more would buy. `measure`'s limit fields are
@@ -691,12 +707,7 @@ pub fn best_precision(
     if !(budget.is_finite() && budget > 0.0) {
         return invalid("budget", format!("must be a finite number > 0 (got {})", Shown(budget)));
     }
-    let mut checked = unit_requirement(measure);
-    if checked.kind.is_probability() {
-        // Validation wants a probability above 0.5; the unit form's 0 is the miss limit 1.
-        checked.min_probability = Some(0.9);
-    }
-    validate(conditions, table, held, std::slice::from_ref(&checked))?;
+    validate(conditions, table, held, std::slice::from_ref(&checked_unit(measure)))?;
     let requirements = [unit_requirement(measure)];
     let cellrefs = cells(&requirements, conditions);
     let s = settle(conditions, table, held, &requirements, &cellrefs, |p| best_within(p, budget, Options::default()).best);

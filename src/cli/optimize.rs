@@ -187,18 +187,19 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         MethodArg::MonteCarlo => tolplan::dispersion::surface::Method::MonteCarlo,
     };
     let surface = FitSurface { rocket_id: None, method, scenario, samples: args.samples, seed: args.seed };
-    let goal = SetGoal { name: "optimize".into(), cost_table_id: 0, spec, surface, confirm_seed: None };
+    let goal = SetGoal { name: "optimize".into(), cost_table_id: 0, spec, surface, confirm_seed: None, sheet: None };
 
     let runtime = tokio::runtime::Runtime::new().map_err(|e| CliError::Failed(format!("cannot start the runtime: {e}")))?;
     let answer = runtime.block_on(solve(goal, design, table, args))?;
     let Answer { surface, versions } = answer;
     let (last, earlier) = versions.split_last().ok_or_else(|| CliError::Failed("the goal has no solution".into()))?;
-    let solution = &last.record.result;
+    // An area goal's versions are all area answers.
+    let solution = last.record.result.as_area().ok_or_else(|| CliError::Failed("the goal's answer is not an area's".into()))?;
     let confirmation = if args.no_confirm { None } else { last.confirmation.verdict };
     let rounds: Vec<(&Solution, Verdict)> = if args.no_confirm {
         Vec::new()
     } else {
-        earlier.iter().filter_map(|v| v.confirmation.verdict.map(|verdict| (&v.record.result, verdict))).collect()
+        earlier.iter().filter_map(|v| Some((v.record.result.as_area()?, v.confirmation.verdict?))).collect()
     };
     if args.json {
         let mut v = serde_json::to_value(solution).map_err(|e| CliError::Failed(e.to_string()))?;

@@ -5,7 +5,10 @@
 //! side reads the same. What depends on a stored design (the mix's names, a limit the rocket cannot
 //! fly at) is the planner's to check, with the design in hand.
 
+use serde::{Deserialize, Serialize};
+
 use crate::allocation::goal::GoalSpec;
+use crate::allocation::requirements::{Requirement, validate_measure};
 use crate::dispersion::EvaluationRequest;
 use crate::dispersion::surface::Method;
 use crate::error::ValidationError;
@@ -91,17 +94,98 @@ pub struct SetGoal {
     /// 1 to [`GOAL_NAME_MAX_CHARS`] characters, not all white space.
     pub name: String,
     pub cost_table_id: i64,
+    /// The target on one area and the held qualities. A sheet goal's target is its `sheet`: only
+    /// `held` is read then.
     pub spec: GoalSpec,
-    /// The surface it is solved on; its `samples` are the confirming run's too.
+    /// The surface it is solved on (a sheet's first condition's); its `samples` are the confirming
+    /// run's too.
     pub surface: FitSurface,
     /// Seed of the confirming run; `None` for the surface's (the same dice, which checks the
     /// surface's model). Another seed is an independent run, which checks the sampling error too.
     pub confirm_seed: Option<u64>,
+    /// Requirements across conditions, or the best precision for a budget, instead of the target.
+    pub sheet: Option<SheetSpec>,
+}
+
+/// Most conditions of a sheet: each is a surface of its own.
+pub const MAX_CONDITIONS: usize = 12;
+
+/// One scenario of a sheet goal: its name, the range it aims at, and its scenario (the goal's,
+/// aimed at that range, with the condition's own site).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ConditionSpec {
+    pub name: String,
+    pub range_m: f64,
+    pub scenario: Scenario,
+}
+
+/// What a sheet goal asks.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SheetAsk {
+    /// The cheapest mix meeting every requirement in every condition it names.
+    Requirements(Vec<Requirement>),
+    /// The mix of the best worst-condition `minimize` costing at most `per_rocket`.
+    Budget { per_rocket: f64, minimize: Requirement },
+}
+
+/// A sheet goal's conditions and ask (docs/requirements.md).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SheetSpec {
+    pub conditions: Vec<ConditionSpec>,
+    pub ask: SheetAsk,
+}
+
+impl SheetSpec {
+    /// The rules that need no surface: at least one and at most [`MAX_CONDITIONS`] conditions,
+    /// named once each, at a finite range > 0; each requirement's fields and names; a budget
+    /// finite and > 0 with a measure of its kind's fields.
+    pub fn validate(&self) -> Result<(), ValidationError> {
+        if self.conditions.is_empty() || self.conditions.len() > MAX_CONDITIONS {
+            return Err(ValidationError::new("conditions", format!("must list 1 to {MAX_CONDITIONS} conditions")));
+        }
+        let names: Vec<&str> = self.conditions.iter().map(|c| c.name.as_str()).collect();
+        for (i, c) in self.conditions.iter().enumerate() {
+            if c.name.trim().is_empty() || c.name.chars().count() > 60 {
+                return Err(ValidationError::new(format!("conditions[{i}].name"), "must be 1 to 60 characters"));
+            }
+            if names[..i].contains(&c.name.as_str()) {
+                return Err(ValidationError::new(format!("conditions[{i}].name"), format!("{:?} is given twice", c.name)));
+            }
+            if !(c.range_m.is_finite() && c.range_m > 0.0) {
+                return Err(ValidationError::new(format!("conditions[{i}].range_m"), "must be a finite number > 0"));
+            }
+            c.scenario.validate().map_err(|e| ValidationError::new(format!("conditions[{i}].{}", e.field), e.rule))?;
+        }
+        match &self.ask {
+            SheetAsk::Requirements(list) => {
+                if list.is_empty() {
+                    return Err(ValidationError::new("requirements", "must list at least one requirement"));
+                }
+                for (i, r) in list.iter().enumerate() {
+                    r.validate(&format!("requirements[{i}]"), &names)?;
+                }
+                if !self.conditions.iter().any(|c| list.iter().any(|r| r.applies_to(&c.name))) {
+                    return Err(ValidationError::new("requirements", "no requirement applies to any condition"));
+                }
+                Ok(())
+            }
+            SheetAsk::Budget { per_rocket, minimize } => {
+                if !(per_rocket.is_finite() && *per_rocket > 0.0) {
+                    return Err(ValidationError::new("budget.per_rocket", "must be a finite number > 0"));
+                }
+                validate_measure(minimize, "budget.minimize", &names)
+            }
+        }
+    }
 }
 
 impl SetGoal {
     pub fn validate(&self) -> Result<(), ValidationError> {
-        self.spec.validate()?;
+        match &self.sheet {
+            None => self.spec.validate()?,
+            Some(sheet) => sheet.validate()?,
+        }
         self.spec.held.validate().map_err(|e| ValidationError::new(e.field.replacen("mix.", "held.", 1), e.rule))?;
         if self.name.trim().is_empty() || self.name.chars().count() > GOAL_NAME_MAX_CHARS {
             return Err(ValidationError::new("name", format!("must be 1 to {GOAL_NAME_MAX_CHARS} characters")));
@@ -109,8 +193,22 @@ impl SetGoal {
         self.surface.validate()
     }
 
-    /// The confirming evaluation of a mix.
+    /// The surface of each condition, in order: a sheet's conditions' scenarios on the goal's
+    /// rocket, method, samples and seed; the goal's one surface otherwise.
+    pub fn surfaces(&self) -> Vec<FitSurface> {
+        match &self.sheet {
+            None => vec![self.surface.clone()],
+            Some(sheet) => sheet.conditions.iter().map(|c| FitSurface { scenario: c.scenario.clone(), ..self.surface.clone() }).collect(),
+        }
+    }
+
+    /// The confirming evaluation of a mix on `surface` (one of [`Self::surfaces`]).
+    pub fn confirmation_on(&self, surface: &FitSurface, mix: QualityMix) -> Evaluate {
+        Evaluate { seed: self.confirm_seed.unwrap_or(self.surface.seed), ..surface.run(mix) }
+    }
+
+    /// The confirming evaluation of a mix on the goal's surface.
     pub fn confirmation(&self, mix: QualityMix) -> Evaluate {
-        Evaluate { seed: self.confirm_seed.unwrap_or(self.surface.seed), ..self.surface.run(mix) }
+        self.confirmation_on(&self.surface, mix)
     }
 }

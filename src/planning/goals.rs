@@ -13,7 +13,9 @@ use super::Planner;
 use super::commands::SetGoal;
 use super::error::{PlanningError, PlanningResult};
 use super::records::{Changes, CostTableRecord, GoalDoc, GoalRecord, SolutionRecord, StoredRequest, SurfaceState, encode, sha256_hex};
-use crate::allocation::goal::{AreaKind, Correction, MAX_ROUNDS, NamedMix, Solution, Verdict, check_coverage, solve_goal, tradeoff};
+use super::sheets::{GoalAnswer, SheetVerdict};
+use crate::allocation::goal::{AreaKind, Correction, MAX_ROUNDS, NamedMix, Verdict, check_coverage, solve_goal, tradeoff};
+use crate::dispersion::surface::Surface;
 use crate::error::ValidationError;
 use crate::store::evaluations::NewEvaluation;
 use crate::store::goals::{Committed, GoalCreated, NewSolution, Reason};
@@ -60,8 +62,10 @@ pub struct Confirmation {
     pub area_m2: Option<f64>,
     /// Whether that area meets the target.
     pub confirmed: Option<bool>,
-    /// The run's verdict with its interval, once done.
+    /// The run's verdict with its interval, once done (an area goal's).
     pub verdict: Option<Verdict>,
+    /// A sheet goal's: its binding condition's requirements read off the flown rockets.
+    pub sheet_verdict: Option<SheetVerdict>,
     pub job: Option<JobRow>,
 }
 
@@ -114,11 +118,23 @@ impl Planner {
         // Before any flight: the table and the held qualities must cover the design.
         let design = self.design_of(body.surface.rocket_id).await?;
         check_coverage(&design.characteristics(), &table.table, &body.spec)?;
-        let surface_id = self.ensure_surface(&body.surface).await?;
+        // Every condition's surface (one for an area goal), the first the goal's own.
+        let mut surface_ids = Vec::new();
+        for (i, fit) in body.surfaces().iter().enumerate() {
+            let id = self.ensure_surface(fit).await.map_err(|e| match (e, &body.sheet) {
+                (PlanningError::Invalid(v), Some(_)) => {
+                    // The condition's range is its scenario's aim.
+                    let field = v.field.trim_start_matches("scenario.").replace("aim.range_m", "range_m");
+                    PlanningError::Invalid(ValidationError::new(format!("conditions[{i}].{field}"), v.rule))
+                }
+                (e, _) => e,
+            })?;
+            surface_ids.push(id);
+        }
         let request = encode(&GoalDoc::from(body))?;
         let hash = sha256_hex(&request);
         let idempotency = idempotency_key.map(|k| (k, hash.as_str()));
-        let goal = match self.store.create_goal(&body.name, body.cost_table_id, surface_id, &request, idempotency).await? {
+        let goal = match self.store.create_goal(&body.name, body.cost_table_id, &surface_ids, &request, idempotency).await? {
             GoalCreated::New(goal) => goal,
             // A replay answers the goal as it is now, and never less than the first request did:
             // sent while the first is still solving (the goal stored, its first version not yet),
@@ -195,9 +211,42 @@ impl Planner {
         Ok(Tradeoff { cost_table, surface_id, area_kind, points })
     }
 
-    /// The canonical confirming evaluation of a mix for a goal.
-    async fn confirmation_request(&self, goal: &SetGoal, solution: &Solution) -> PlanningResult<StoredRequest> {
-        Ok(StoredRequest::new(&goal.confirmation(solution.quality_mix()), self.design_of(goal.surface.rocket_id).await?)?)
+    /// The canonical confirming evaluation of an answer's mix for a goal: on the goal's surface, or
+    /// a sheet's binding condition's.
+    async fn confirmation_request(&self, goal: &SetGoal, answer: &GoalAnswer) -> PlanningResult<StoredRequest> {
+        let evaluate = match (answer, &goal.sheet) {
+            (GoalAnswer::Sheet(s), Some(sheet)) => {
+                let at = sheet.conditions.iter().position(|c| c.name == s.confirm_condition).unwrap_or(0);
+                goal.confirmation_on(&goal.surfaces()[at], answer.quality_mix())
+            }
+            _ => goal.confirmation(answer.quality_mix()),
+        };
+        Ok(StoredRequest::new(&evaluate, self.design_of(goal.surface.rocket_id).await?)?)
+    }
+
+    /// The fitted surface of each of a goal's conditions, in order (fitting those whose runs are
+    /// done); `None` while any is still being computed.
+    async fn condition_surfaces(&self, goal: &GoalRecord) -> PlanningResult<Option<Vec<Surface>>> {
+        let design = self.design_of(goal.request.surface.rocket_id).await?;
+        let mut out = Vec::new();
+        for fit in goal.request.surfaces() {
+            let id = match &goal.request.sheet {
+                None => goal.surface_id,
+                Some(_) => {
+                    let key = super::records::surface_key(&fit, &design);
+                    self.store
+                        .surface_by_key(&key)
+                        .await?
+                        .map(|row| row.id)
+                        .ok_or_else(|| PlanningError::Internal(format!("goal {}: a condition's surface is not stored", goal.id)))?
+                }
+            };
+            match self.fitted_now(id).await? {
+                Some(surface) => out.push(surface),
+                None => return Ok(None),
+            }
+        }
+        Ok(Some(out))
     }
 
     /// Submits the confirming run of `record` if it has none yet (the queue was full when it was
@@ -241,12 +290,30 @@ impl Planner {
                 area_m2: None,
                 confirmed: None,
                 verdict: None,
+                sheet_verdict: None,
                 job: None,
             },
             Some(e) => {
                 let eval = self.evaluation(e).await?;
-                match &eval.result {
-                    Some(result) => {
+                match (&eval.result, &record.result, &goal.request.sheet) {
+                    (Some(result), GoalAnswer::Sheet(answer), Some(sheet)) => {
+                        let impacts: Vec<[f64; 2]> = if eval.impacts_pruned_at.is_some() {
+                            Vec::new()
+                        } else {
+                            self.store.impacts(e).await?.iter().map(|i| [i.range_m, i.drift_m]).collect()
+                        };
+                        let v = super::sheets::verdict(sheet, answer, &result.dispersion, &impacts);
+                        Confirmation {
+                            state: ConfirmationState::Done,
+                            evaluation_id: Some(e),
+                            area_m2: None,
+                            confirmed: Some(v.meets),
+                            verdict: None,
+                            sheet_verdict: Some(v),
+                            job: None,
+                        }
+                    }
+                    (Some(result), ..) => {
                         let v = Verdict::of(&result.dispersion, goal.request.spec.area_kind, goal.request.spec.target_area_m2);
                         Confirmation {
                             state: ConfirmationState::Done,
@@ -254,10 +321,11 @@ impl Planner {
                             area_m2: Some(v.area_m2),
                             confirmed: Some(v.meets_target),
                             verdict: Some(v),
+                            sheet_verdict: None,
                             job: None,
                         }
                     }
-                    None => {
+                    (None, ..) => {
                         use crate::store::jobs::JobState;
                         let state = match eval.job.as_ref().map(|j| j.state) {
                             Some(JobState::Running) => ConfirmationState::Running,
@@ -266,7 +334,15 @@ impl Planner {
                             // A job marked done always has its result stored with it.
                             Some(JobState::Queued | JobState::Done) | None => ConfirmationState::Queued,
                         };
-                        Confirmation { state, evaluation_id: Some(e), area_m2: None, confirmed: None, verdict: None, job: eval.job }
+                        Confirmation {
+                            state,
+                            evaluation_id: Some(e),
+                            area_m2: None,
+                            confirmed: None,
+                            verdict: None,
+                            sheet_verdict: None,
+                            job: eval.job,
+                        }
                     }
                 }
             }
@@ -280,7 +356,7 @@ impl Planner {
         for _ in 0..RESOLVE_ATTEMPTS {
             let duty = self.store.duty(goal_id).await?;
             let goal = self.goal_record(goal_id).await?;
-            let Some(surface) = self.fitted_now(goal.surface_id).await? else {
+            let Some(mut surfaces) = self.condition_surfaces(&goal).await? else {
                 // Its surface's last run records the duty again when it finishes.
                 if let Some(d) = duty {
                     self.store.discharge_duty(d).await?;
@@ -307,14 +383,24 @@ impl Planner {
                 (Some(_), Some(d), None) if d.reason != Reason::Confirmation => d.reason,
                 (Some(_), _, None) => Reason::CostTableChanged,
             };
-            let (spec, cost_table) = (goal.request.spec.clone(), table.table.clone());
-            let surface = match correction {
-                Some(c) => surface.scaled(c.range_variance_scale, c.drift_variance_scale),
-                None => surface,
-            };
+            let (spec, sheet, cost_table) = (goal.request.spec.clone(), goal.request.sheet.clone(), table.table.clone());
             // Milliseconds for a rocket's tables, but CPU work: off the async threads.
-            let mut solution = tokio::task::spawn_blocking(move || solve_goal(&surface, &cost_table, &spec)).await??;
-            solution.correction = correction;
+            let solution = tokio::task::spawn_blocking(move || -> Result<GoalAnswer, ValidationError> {
+                Ok(match sheet {
+                    Some(sheet) => GoalAnswer::Sheet(Box::new(super::sheets::solve(&sheet, &surfaces, &cost_table, &spec.held)?)),
+                    None => {
+                        let surface = surfaces.swap_remove(0);
+                        let surface = match correction {
+                            Some(c) => surface.scaled(c.range_variance_scale, c.drift_variance_scale),
+                            None => surface,
+                        };
+                        let mut solution = solve_goal(&surface, &cost_table, &spec)?;
+                        solution.correction = correction;
+                        GoalAnswer::Area(Box::new(solution))
+                    }
+                })
+            })
+            .await??;
             let changes = Changes::between(latest.as_ref(), &solution, table.version);
             let confirm = self.confirmation_request(&goal.request, &solution).await?;
             let (confirm_key, confirm_text) = (confirm.key(), encode(&confirm)?);
@@ -346,12 +432,13 @@ impl Planner {
     /// run is done and shows a feasible target missed, with rounds left on these inputs.
     async fn correction_due(&self, goal: &GoalRecord, l: &SolutionRecord) -> PlanningResult<Option<Correction>> {
         // No round can be due (the verdict checks the same): nothing to read or submit.
-        if l.round >= MAX_ROUNDS || !l.result.feasible {
+        // A sheet's answer is judged by its run, not corrected (docs/requirements.md).
+        let Some(area) = l.result.as_area().filter(|a| l.round < MAX_ROUNDS && a.feasible) else {
             return Ok(None);
-        }
+        };
         let l = SolutionRecord { confirm_evaluation_id: self.submit_confirmation(goal, l).await?, ..l.clone() };
         let status = self.solution_status(goal, l.clone()).await?;
-        Ok(status.confirmation.verdict.and_then(|v| v.correction_due(&l.result)))
+        Ok(status.confirmation.verdict.and_then(|v| v.correction_due(area)))
     }
 
     /// Carries out every pending duty (at start, and whenever duties were added): a goal that fails

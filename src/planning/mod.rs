@@ -15,6 +15,7 @@ pub mod goals;
 mod jobs;
 pub mod listing;
 pub mod records;
+pub mod sheets;
 mod surfaces;
 
 use std::sync::Arc;

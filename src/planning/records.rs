@@ -14,9 +14,10 @@ use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
-use super::commands::{Evaluate, FitSurface, SetGoal};
+use super::commands::{Evaluate, FitSurface, SetGoal, SheetSpec};
 use super::error::PlanningError;
-use crate::allocation::goal::{AreaKind, GoalSpec, Solution};
+use super::sheets::GoalAnswer;
+use crate::allocation::goal::{AreaKind, GoalSpec};
 use crate::cost::CostTable;
 use crate::dispersion::linear::LinearSurface;
 use crate::dispersion::surface::{CheckedSurface, Method, RunRole};
@@ -165,7 +166,9 @@ pub struct GoalDoc {
     #[serde(default)]
     pub name: Option<String>,
     pub cost_table_id: i64,
-    pub target_area_m2: f64,
+    /// Absent for a sheet goal.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub target_area_m2: Option<f64>,
     #[serde(default)]
     pub area_kind: AreaKind,
     #[serde(default)]
@@ -182,6 +185,9 @@ pub struct GoalDoc {
     pub held: QualityMix,
     #[serde(default = "method_before_linear")]
     pub method: Method,
+    /// A sheet goal's conditions and requirements or budget (none before there were sheets).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sheet: Option<SheetSpec>,
 }
 
 impl From<&SetGoal> for GoalDoc {
@@ -190,7 +196,7 @@ impl From<&SetGoal> for GoalDoc {
             v: RECORD_VERSION,
             name: Some(g.name.clone()),
             cost_table_id: g.cost_table_id,
-            target_area_m2: g.spec.target_area_m2,
+            target_area_m2: g.sheet.is_none().then_some(g.spec.target_area_m2),
             area_kind: g.spec.area_kind,
             confidence: g.spec.confidence,
             rocket_id: g.surface.rocket_id,
@@ -200,6 +206,7 @@ impl From<&SetGoal> for GoalDoc {
             confirm_seed: g.confirm_seed,
             held: g.spec.held.clone(),
             method: g.surface.method,
+            sheet: g.sheet.clone(),
         }
     }
 }
@@ -210,7 +217,13 @@ impl GoalDoc {
         SetGoal {
             name,
             cost_table_id: self.cost_table_id,
-            spec: GoalSpec { target_area_m2: self.target_area_m2, area_kind: self.area_kind, confidence: self.confidence, held: self.held },
+            // A sheet goal has no target area; its spec carries the held qualities only.
+            spec: GoalSpec {
+                target_area_m2: self.target_area_m2.unwrap_or(0.0),
+                area_kind: self.area_kind,
+                confidence: self.confidence,
+                held: self.held,
+            },
             surface: FitSurface {
                 rocket_id: self.rocket_id,
                 method: self.method,
@@ -219,6 +232,7 @@ impl GoalDoc {
                 seed: self.seed,
             },
             confirm_seed: self.confirm_seed,
+            sheet: self.sheet,
         }
     }
 }
@@ -405,15 +419,15 @@ pub struct Changes {
 
 impl Changes {
     /// From `before` (its version, the table version it was solved on, and its solution) to `now`.
-    pub fn between(before: Option<&SolutionRecord>, now: &Solution, table_version: i64) -> Self {
+    pub fn between(before: Option<&SolutionRecord>, now: &GoalAnswer, table_version: i64) -> Self {
         let Some(b) = before else {
             return Changes::default();
         };
         let mix_changes = now
-            .mix
+            .mix()
             .iter()
             .filter_map(|(step, level)| {
-                let from = b.result.mix.get(step).cloned().unwrap_or_default();
+                let from = b.result.mix().get(step).cloned().unwrap_or_default();
                 (&from != level).then(|| MixChange { step: step.clone(), from, to: level.clone() })
             })
             .collect();
@@ -421,11 +435,11 @@ impl Changes {
             previous_version: Some(b.version),
             cost_table_version_before: Some(b.cost_table_version),
             cost_table_version_after: Some(table_version),
-            cost_before: Some(b.result.cost),
-            cost_after: Some(now.cost),
-            cost_change: Some(now.cost - b.result.cost),
-            feasible_before: Some(b.result.feasible),
-            feasible_after: Some(now.feasible),
+            cost_before: Some(b.result.cost()),
+            cost_after: Some(now.cost()),
+            cost_change: Some(now.cost() - b.result.cost()),
+            feasible_before: Some(b.result.feasible()),
+            feasible_after: Some(now.feasible()),
             mix_changes: Some(mix_changes),
         }
     }
@@ -440,7 +454,7 @@ pub struct SolutionRecord {
     pub created_at: String,
     pub cost_table_version: i64,
     pub changes: Changes,
-    pub result: Solution,
+    pub result: GoalAnswer,
     pub confirm_evaluation_id: Option<i64>,
     /// 0 on new inputs, then each correction round.
     pub round: i64,

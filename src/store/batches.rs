@@ -381,8 +381,8 @@ async fn finish_on(conn: &mut AnyConnection, job: i64, evaluation: i64, result_j
         .await?;
     sqlx::query(
         "INSERT INTO goal_duties (goal_id, reason)
-             SELECT g.id, 'created' FROM goals g JOIN surface_runs r ON r.surface_id = g.surface_id
-             WHERE r.evaluation_id = $1 AND NOT EXISTS (SELECT 1 FROM solutions s WHERE s.goal_id = g.id)
+             SELECT DISTINCT gs.goal_id, 'created' FROM goal_surfaces gs JOIN surface_runs r ON r.surface_id = gs.surface_id
+             WHERE r.evaluation_id = $1 AND NOT EXISTS (SELECT 1 FROM solutions s WHERE s.goal_id = gs.goal_id)
              ON CONFLICT (goal_id) DO UPDATE SET seq = goal_duties.seq + 1",
     )
     .bind(evaluation)

@@ -183,17 +183,18 @@ pub enum GoalCreated {
 
 impl Store {
     /// A new goal and its duty to be solved, in one transaction.
-    /// Creates a goal with the duty to solve it; with an idempotency key (the key, the request's
+    /// Creates a goal on its surfaces (`surface_ids`, the first its own) with the duty to solve it; with an idempotency key (the key, the request's
     /// hash), the key is looked up and written in the same write transaction, so two POSTs with
     /// one key make one goal whatever their timing.
     pub async fn create_goal(
         &self,
         name: &str,
         cost_table_id: i64,
-        surface_id: i64,
+        surface_ids: &[i64],
         request_json: &str,
         idempotency: Option<(&str, &str)>,
     ) -> Result<GoalCreated, sqlx::Error> {
+        let surface_id = *surface_ids.first().ok_or_else(|| sqlx::Error::Protocol("a goal needs a surface".into()))?;
         let mut tx = self.begin_write().await?;
         if let Some((key, hash)) = idempotency
             && let Some(found) =
@@ -210,6 +211,15 @@ impl Store {
             "INSERT INTO goals (name, cost_table_id, surface_id, request_json) VALUES ($1, $2, $3, $4) RETURNING {GOAL_COLUMNS}"
         ));
         let row = goal(sqlx::query(sql).bind(name).bind(cost_table_id).bind(surface_id).bind(request_json).fetch_one(&mut *tx).await?)?;
+        // Every surface it is solved on (a sheet's conditions'), so that the last run of any of
+        // them gives it the duty to be solved, and retention keeps their runs.
+        for s in surface_ids {
+            sqlx::query("INSERT INTO goal_surfaces (goal_id, surface_id) VALUES ($1, $2) ON CONFLICT DO NOTHING")
+                .bind(row.id)
+                .bind(s)
+                .execute(&mut *tx)
+                .await?;
+        }
         add_duty_on(&mut tx, row.id, Reason::Created).await?;
         if let Some((key, hash)) = idempotency {
             sqlx::query("INSERT INTO idempotency_keys (key, request_hash, goal_id) VALUES ($1, $2, $3)")
@@ -439,18 +449,19 @@ mod tests {
         let store = store("idempotency").await;
         let table = store.create_cost_table("t", "{}").await.unwrap();
         let surface = store.ensure_surface("k", "{}", None, &[], 10).await.unwrap().unwrap();
-        let first = created(store.create_goal("g", table.id, surface, "{}", Some(("key-1", "hash-a"))).await.unwrap());
-        let GoalCreated::Replayed(again) = store.create_goal("g", table.id, surface, "{}", Some(("key-1", "hash-a"))).await.unwrap() else {
+        let first = created(store.create_goal("g", table.id, &[surface], "{}", Some(("key-1", "hash-a"))).await.unwrap());
+        let GoalCreated::Replayed(again) = store.create_goal("g", table.id, &[surface], "{}", Some(("key-1", "hash-a"))).await.unwrap()
+        else {
             panic!("the same key and request find the goal")
         };
         assert_eq!(again.id, first.id);
         assert!(matches!(
-            store.create_goal("g", table.id, surface, "{}", Some(("key-1", "hash-b"))).await.unwrap(),
+            store.create_goal("g", table.id, &[surface], "{}", Some(("key-1", "hash-b"))).await.unwrap(),
             GoalCreated::KeyReused
         ));
         // Another key, or none, is another goal.
-        let other = created(store.create_goal("g", table.id, surface, "{}", Some(("key-2", "hash-a"))).await.unwrap());
-        let plain = created(store.create_goal("g", table.id, surface, "{}", None).await.unwrap());
+        let other = created(store.create_goal("g", table.id, &[surface], "{}", Some(("key-2", "hash-a"))).await.unwrap());
+        let plain = created(store.create_goal("g", table.id, &[surface], "{}", None).await.unwrap());
         assert!(other.id != first.id && plain.id != other.id);
         assert_eq!(store.goals().await.unwrap().len(), 3);
     }
@@ -460,7 +471,7 @@ mod tests {
         let store = store("versions").await;
         let table = store.create_cost_table("t", "{}").await.unwrap();
         let surface = store.ensure_surface("k", "{}", None, &[], 10).await.unwrap().unwrap();
-        let g = created(store.create_goal("g", table.id, surface, "{}", None).await.unwrap());
+        let g = created(store.create_goal("g", table.id, &[surface], "{}", None).await.unwrap());
         let d = store.duty(g.id).await.unwrap().unwrap();
         assert_eq!(d.reason, Reason::Created);
         let Committed::Added(v1) = store.commit_solution(g.id, &new(Reason::Created, 1), confirm("a"), Some(d), 10).await.unwrap() else {
@@ -506,7 +517,7 @@ mod tests {
         let store = store("cached-confirm").await;
         let table = store.create_cost_table("t", "{}").await.unwrap();
         let surface = store.ensure_surface("k", "{}", None, &[], 10).await.unwrap().unwrap();
-        let g = created(store.create_goal("g", table.id, surface, "{}", None).await.unwrap());
+        let g = created(store.create_goal("g", table.id, &[surface], "{}", None).await.unwrap());
         let d = store.duty(g.id).await.unwrap();
         let Committed::Added(v1) = store.commit_solution(g.id, &new(Reason::Created, 1), confirm("a"), d, 10).await.unwrap() else {
             panic!("the first solve adds a version")
@@ -531,7 +542,7 @@ mod tests {
         let store = store("confirm").await;
         let table = store.create_cost_table("t", "{}").await.unwrap();
         let surface = store.ensure_surface("k", "{}", None, &[], 10).await.unwrap().unwrap();
-        let g = created(store.create_goal("g", table.id, surface, "{}", None).await.unwrap());
+        let g = created(store.create_goal("g", table.id, &[surface], "{}", None).await.unwrap());
         let Committed::Added(v1) = store.commit_solution(g.id, &new(Reason::Created, 1), confirm("a"), None, 0).await.unwrap() else {
             panic!("a solution is stored even when its confirmation cannot be queued")
         };

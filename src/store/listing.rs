@@ -247,7 +247,7 @@ mod tests {
         let goal = |name: &'static str, table: i64, surface: i64| {
             let store = &store;
             async move {
-                match store.create_goal(name, table, surface, "{}", None).await.unwrap() {
+                match store.create_goal(name, table, &[surface], "{}", None).await.unwrap() {
                     GoalCreated::New(g) => g,
                     other => panic!("a new goal, not {other:?}"),
                 }

@@ -32,7 +32,7 @@ pub const PRUNE_ROWS_PER_TX: i64 = 5000;
 /// Whether evaluation `e` is one a goal refers to: a run of a goal's surface, or the confirming run
 /// of a goal's latest solution version.
 const GOAL_REFERS_TO_E: &str =
-    "(EXISTS (SELECT 1 FROM surface_runs r JOIN goals g ON g.surface_id = r.surface_id WHERE r.evaluation_id = e.id)
+    "(EXISTS (SELECT 1 FROM surface_runs r JOIN goal_surfaces gs ON gs.surface_id = r.surface_id WHERE r.evaluation_id = e.id)
      OR EXISTS (SELECT 1 FROM solutions s WHERE s.confirm_evaluation_id = e.id
                 AND s.version = (SELECT MAX(version) FROM solutions WHERE goal_id = s.goal_id)))";
 
@@ -230,7 +230,7 @@ mod tests {
         let surface = store.ensure_surface("s", "{}", None, &[(RunRole::Baseline, new("run", 100))], 100).await.unwrap().unwrap();
         let run = store.evaluation_by_key("run").await.unwrap().unwrap().id;
         fly(&store, usize::MAX).await;
-        let GoalCreated::New(goal) = store.create_goal("g", table.id, surface, "{}", None).await.unwrap() else { panic!("a goal") };
+        let GoalCreated::New(goal) = store.create_goal("g", table.id, &[surface], "{}", None).await.unwrap() else { panic!("a goal") };
         let solution =
             |v| NewSolution { reason: Reason::Created, cost_table_version: v, solution_json: "{}", changes_json: "{}", round: 0 };
         store.commit_solution(goal.id, &solution(1), new("old-confirm", 80), None, 100).await.unwrap();

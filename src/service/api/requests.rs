@@ -8,11 +8,13 @@
 use serde::{Deserialize, Serialize};
 
 use crate::allocation::goal::{AreaKind, GoalSpec};
+use crate::allocation::requirements::Requirement;
 use crate::cost::CostTable;
 use crate::dispersion::surface::Method;
 use crate::error::ValidationError;
+use crate::flight::Aim;
 use crate::flight::Scenario;
-use crate::planning::commands::{Evaluate, FitSurface, SetGoal};
+use crate::planning::commands::{ConditionSpec, Evaluate, FitSurface, SetGoal, SheetAsk, SheetSpec};
 use crate::quality::QualityMix;
 use crate::rocket::RocketDesign;
 
@@ -126,7 +128,9 @@ pub struct GoalBody {
     pub name: Option<String>,
     #[serde(deserialize_with = "whole::i64")]
     pub cost_table_id: i64,
-    pub target_area_m2: f64,
+    /// The target on one area; or instead `requirements`, or `budget`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub target_area_m2: Option<f64>,
     #[serde(default)]
     pub area_kind: AreaKind,
     #[serde(default)]
@@ -149,18 +153,130 @@ pub struct GoalBody {
     /// How its surface is found: `linear` (the default) or `monte_carlo`.
     #[serde(default = "default_method")]
     pub method: Method,
+    /// Requirements that must all hold, each in every condition or in those it names.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub requirements: Vec<Requirement>,
+    /// The scenarios a sheet must hold in; by default the goal's own scenario, if it aims at a range.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub conditions: Vec<ConditionBody>,
+    /// The best precision for a budget per rocket, instead of a target.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub budget: Option<BudgetBody>,
+}
+
+/// One condition of a goal: the goal's scenario aimed at `range_m`, with its own site.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ConditionBody {
+    /// Unique within the goal; by default the range in km ("20 km").
+    #[serde(default)]
+    pub name: Option<String>,
+    pub range_m: f64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub site_altitude_m: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub latitude_deg: Option<f64>,
+    /// Refused for now: the designs carry no temperature coefficients of impulse and burn time.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub propellant_temp_c: Option<f64>,
+}
+
+/// A goal's budget: the measure to make best (its worst condition's) within `per_rocket`.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BudgetBody {
+    pub per_rocket: f64,
+    /// A requirement's kind and shape (a box's length and width, a disk's radius); its limits are
+    /// not read, except `max_fraction_of_range`, whose presence measures σ or PE per range.
+    pub minimize: Requirement,
+}
+
+/// A condition's name when none is given: its range in km.
+fn range_name(range_m: f64) -> String {
+    format!("{} km", range_m / 1000.0)
+}
+
+/// The sheet of a goal body, if it asks for one; the body's rules that mix the two kinds of goal.
+fn sheet_of(b: &GoalBody) -> Result<Option<SheetSpec>, ValidationError> {
+    let ask = match (b.target_area_m2, b.requirements.is_empty(), &b.budget) {
+        (Some(_), true, None) => {
+            if !b.conditions.is_empty() {
+                return Err(ValidationError::new("conditions", "apply to requirements or a budget, not to target_area_m2"));
+            }
+            return Ok(None);
+        }
+        (None, false, None) => SheetAsk::Requirements(b.requirements.clone()),
+        (None, true, Some(budget)) => SheetAsk::Budget { per_rocket: budget.per_rocket, minimize: budget.minimize.clone() },
+        (None, true, None) => {
+            return Err(ValidationError::new("target_area_m2", "is required, unless the goal gives requirements or a budget"));
+        }
+        (Some(_), false, _) => {
+            return Err(ValidationError::new("requirements", "cannot be given with target_area_m2: give one or the other"));
+        }
+        (Some(_), true, Some(_)) => {
+            return Err(ValidationError::new("budget", "cannot be given with target_area_m2: give one or the other"));
+        }
+        (None, false, Some(_)) => return Err(ValidationError::new("budget", "cannot be given with requirements: give one or the other")),
+    };
+    if b.confidence.is_some() {
+        return Err(ValidationError::new("confidence", "applies to target_area_m2 only"));
+    }
+    let conditions = if b.conditions.is_empty() {
+        match b.scenario.aim {
+            Aim::RangeM(r) => vec![ConditionSpec { name: range_name(r), range_m: r, scenario: b.scenario.clone() }],
+            _ => {
+                return Err(ValidationError::new(
+                    "conditions",
+                    "are required when the scenario aims by elevation: a requirement per range needs the range",
+                ));
+            }
+        }
+    } else {
+        b.conditions
+            .iter()
+            .enumerate()
+            .map(|(i, c)| {
+                if c.propellant_temp_c.is_some() {
+                    return Err(ValidationError::new(
+                        format!("conditions[{i}].propellant_temp_c"),
+                        "needs the design's temperature coefficients of impulse and burn time, which tolplan does not have yet",
+                    ));
+                }
+                let mut scenario = b.scenario.clone();
+                scenario.aim = Aim::RangeM(c.range_m);
+                if let Some(h) = c.site_altitude_m {
+                    scenario.site_altitude_m = h;
+                }
+                if let Some(l) = c.latitude_deg {
+                    scenario.latitude_deg = l;
+                }
+                let name = c.name.as_deref().map(str::trim).map_or_else(|| range_name(c.range_m), str::to_string);
+                Ok(ConditionSpec { name, range_m: c.range_m, scenario })
+            })
+            .collect::<Result<_, _>>()?
+    };
+    Ok(Some(SheetSpec { conditions, ask }))
 }
 
 impl TryFrom<GoalBody> for SetGoal {
     type Error = ValidationError;
 
     fn try_from(b: GoalBody) -> Result<Self, ValidationError> {
+        let sheet = sheet_of(&b)?;
+        // A sheet's goal surface is its first condition's.
+        let scenario = sheet.as_ref().map_or(b.scenario, |s| s.conditions[0].scenario.clone());
         let command = SetGoal {
             name: b.name.as_deref().map(str::trim).unwrap_or("goal").to_string(),
             cost_table_id: b.cost_table_id,
-            spec: GoalSpec { target_area_m2: b.target_area_m2, area_kind: b.area_kind, confidence: b.confidence, held: b.held },
-            surface: FitSurface { rocket_id: b.rocket_id, method: b.method, scenario: b.scenario, samples: b.samples, seed: b.seed },
+            spec: GoalSpec {
+                target_area_m2: b.target_area_m2.unwrap_or(0.0),
+                area_kind: b.area_kind,
+                confidence: b.confidence,
+                held: b.held,
+            },
+            surface: FitSurface { rocket_id: b.rocket_id, method: b.method, scenario, samples: b.samples, seed: b.seed },
             confirm_seed: b.confirm_seed,
+            sheet,
         };
         command.validate()?;
         Ok(command)
@@ -169,10 +285,32 @@ impl TryFrom<GoalBody> for SetGoal {
 
 impl From<SetGoal> for GoalBody {
     fn from(g: SetGoal) -> Self {
+        let (requirements, budget, conditions) = match &g.sheet {
+            None => (Vec::new(), None, Vec::new()),
+            Some(s) => {
+                let conditions = s
+                    .conditions
+                    .iter()
+                    .map(|c| ConditionBody {
+                        name: Some(c.name.clone()),
+                        range_m: c.range_m,
+                        site_altitude_m: Some(c.scenario.site_altitude_m),
+                        latitude_deg: Some(c.scenario.latitude_deg),
+                        propellant_temp_c: None,
+                    })
+                    .collect();
+                match &s.ask {
+                    SheetAsk::Requirements(r) => (r.clone(), None, conditions),
+                    SheetAsk::Budget { per_rocket, minimize } => {
+                        (Vec::new(), Some(BudgetBody { per_rocket: *per_rocket, minimize: minimize.clone() }), conditions)
+                    }
+                }
+            }
+        };
         Self {
             name: Some(g.name),
             cost_table_id: g.cost_table_id,
-            target_area_m2: g.spec.target_area_m2,
+            target_area_m2: g.sheet.is_none().then_some(g.spec.target_area_m2),
             area_kind: g.spec.area_kind,
             confidence: g.spec.confidence,
             rocket_id: g.surface.rocket_id,
@@ -182,6 +320,9 @@ impl From<SetGoal> for GoalBody {
             confirm_seed: g.confirm_seed,
             held: g.spec.held,
             method: g.surface.method,
+            requirements,
+            conditions,
+            budget,
         }
     }
 }

@@ -8,7 +8,7 @@ use std::collections::BTreeMap;
 use serde::ser::SerializeMap;
 use serde::{Serialize, Serializer};
 
-use crate::allocation::goal::{AreaKind, NamedMix, Solution, Verdict};
+use crate::allocation::goal::{AreaKind, NamedMix, Verdict};
 use crate::cost::CostTable;
 use crate::dispersion::EvaluationResult;
 use crate::dispersion::surface::{Contribution, Method};
@@ -16,6 +16,7 @@ use crate::flight::Scenario;
 use crate::planning::records::{
     Changes, CostTableRecord, EvaluationRecord, GoalRecord, RocketRecord, SolutionRecord, SurfaceRecord, SurfaceResult, SurfaceState,
 };
+use crate::planning::sheets::{GoalAnswer, SheetVerdict};
 use crate::planning::{ConfirmationState, GoalStatus, JobRow, JobState, Reason, SolutionStatus, Tradeoff, now_s};
 use crate::quality::QualityMix;
 use crate::rocket::{Rocket, RocketDesign};
@@ -250,6 +251,9 @@ pub struct ConfirmationView {
     pub area_m2: Option<f64>,
     pub confirmed: Option<bool>,
     pub verdict: Option<Verdict>,
+    /// A sheet goal's: its binding condition's requirements read off the flown rockets.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sheet_verdict: Option<SheetVerdict>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub job: Option<JobView>,
 }
@@ -263,7 +267,7 @@ pub struct SolutionView {
     pub cost_table_version: i64,
     pub round: i64,
     pub changes: Changes,
-    pub result: Solution,
+    pub result: GoalAnswer,
     pub confirmation: ConfirmationView,
 }
 
@@ -284,6 +288,7 @@ impl From<SolutionStatus> for SolutionView {
                 area_m2: c.area_m2,
                 confirmed: c.confirmed,
                 verdict: c.verdict,
+                sheet_verdict: c.sheet_verdict,
                 job: c.job.map(JobView::from),
             },
         }
@@ -340,7 +345,8 @@ pub struct SolutionSummaryView {
     pub cost: f64,
     pub mix: BTreeMap<String, String>,
     pub feasible: bool,
-    pub area_m2: f64,
+    /// The predicted area of an area goal (none for a sheet).
+    pub area_m2: Option<f64>,
 }
 
 impl From<&SolutionRecord> for SolutionSummaryView {
@@ -349,10 +355,10 @@ impl From<&SolutionRecord> for SolutionSummaryView {
             version: l.version,
             reason: l.reason,
             created_at: l.created_at.clone(),
-            cost: l.result.cost,
-            mix: l.result.mix.clone(),
-            feasible: l.result.feasible,
-            area_m2: l.result.area_m2,
+            cost: l.result.cost(),
+            mix: l.result.mix().clone(),
+            feasible: l.result.feasible(),
+            area_m2: l.result.as_area().map(|a| a.area_m2),
         }
     }
 }
