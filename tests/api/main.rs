@@ -27,5 +27,6 @@ mod reoptimize;
 mod retention;
 mod service;
 mod service_crash;
+mod sheet_goals;
 mod stored_records;
 mod strict_input;

@@ -1,0 +1,156 @@
+//! Sheet goals over HTTP (issue 26): a requirement sheet across conditions and the best precision
+//! for a budget, posted as goals; solved on one surface per condition, confirmed on the binding
+//! condition with the requirements read off the flown rockets, and solved again exactly once when
+//! their cost table changes.
+
+use std::time::Duration;
+
+use reqwest::StatusCode;
+use serde_json::{Value, json};
+
+use crate::common;
+
+fn two_ranges(table: i64) -> Value {
+    let mut body: Value = serde_json::from_str(include_str!("../../static/examples/two-ranges-sheet.json")).unwrap();
+    body["cost_table_id"] = json!(table);
+    body["name"] = json!("two ranges");
+    body
+}
+
+fn confirmed(g: &Value) -> bool {
+    g["solution"]["confirmation"]["state"] == "done"
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_requirement_sheet_is_solved_across_its_conditions_and_confirmed_where_it_binds() {
+    let app = common::TestApp::start(common::config("sheets", "sheet", None)).await;
+    let tid = app.create_table().await;
+    let r = app.client.post(format!("{}/api/optimisations", app.base)).json(&two_ranges(tid)).send().await.unwrap();
+    // Linear surfaces of the reference rocket: fitted at once, so the goal is answered solved.
+    assert_eq!(r.status(), StatusCode::CREATED);
+    let g: Value = r.json().await.unwrap();
+    let result = &g["solution"]["result"];
+    assert_eq!((result["plan"].as_str(), result["feasible"].as_bool(), result["proved_optimal"].as_bool()), (Some("requirements"), Some(true), Some(true)), "{result}");
+    let cells = result["sheet"]["cells"].as_array().unwrap();
+    assert_eq!(cells.len(), 4, "two requirements in two conditions");
+    let binding: Vec<&Value> = cells.iter().filter(|c| c["binds"] == true).collect();
+    assert_eq!(binding.len(), 1);
+    assert_eq!(result["confirm_condition"], binding[0]["condition"]);
+    for c in cells {
+        // Each limit is the fraction of its condition's range; every cell met.
+        assert!(c["margin"].as_f64().unwrap() >= 0.0 || c["binds"] == false, "{c}");
+        assert!(c["ratio"].as_f64().unwrap() <= 1.0 + 1e-9, "{c}");
+    }
+    // The request reads back with its conditions and requirements as posted.
+    assert_eq!(g["request"]["conditions"].as_array().unwrap().len(), 2);
+    assert_eq!(g["request"]["requirements"], two_ranges(tid)["requirements"]);
+    assert!(g["request"].get("target_area_m2").is_none(), "{}", g["request"]);
+
+    // The confirming run flies the binding condition and reads its requirements off the rockets.
+    let id = g["id"].as_i64().unwrap();
+    let g = app.goal_when(id, "confirmed", confirmed).await;
+    let v = &g["solution"]["confirmation"]["sheet_verdict"];
+    assert_eq!(v["condition"], binding[0]["condition"]);
+    let flown = v["cells"].as_array().unwrap();
+    assert_eq!(flown.len(), 2, "both requirements in the binding condition: {v}");
+    for f in flown {
+        let [lo, hi] = [f["flown_ci95"][0].as_f64().unwrap(), f["flown_ci95"][1].as_f64().unwrap()];
+        assert!(lo <= f["flown"].as_f64().unwrap() && f["flown"].as_f64().unwrap() <= hi, "{f}");
+        assert_eq!(f["model_differs"], !(lo <= f["model"].as_f64().unwrap() && f["model"].as_f64().unwrap() <= hi), "{f}");
+    }
+    assert_eq!(g["solution"]["confirmation"]["confirmed"], v["meets"]);
+    let run = app.get(&format!("/api/evaluations/{}", g["solution"]["confirmation"]["evaluation_id"])).await;
+    let range = run["request"]["scenario"]["aim"]["range_m"].as_f64().unwrap();
+    let wanted = g["request"]["conditions"].as_array().unwrap().iter().find(|c| c["name"] == v["condition"]).unwrap()["range_m"].as_f64();
+    assert_eq!(Some(range), wanted, "the run flew the binding condition's range");
+    // The list of goals shows it without an area.
+    let list = app.get("/api/optimisations").await;
+    let item = list["optimisations"].as_array().unwrap().iter().find(|i| i["id"] == id).unwrap().clone();
+    assert_eq!(item["latest"]["area_m2"], Value::Null);
+}
+
+/// The dual goal's re-solve after a cost-table PUT happens exactly once, as an area goal's does.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_budget_goal_is_solved_again_exactly_once_when_its_cost_table_changes() {
+    let app = common::TestApp::start(common::config("sheets", "budget", None)).await;
+    let tid = app.create_table().await;
+    let body = json!({"cost_table_id": tid, "name": "best CEP for 150",
+        "conditions": [{"range_m": 13700}, {"range_m": 20000}],
+        "budget": {"per_rocket": 150.0, "minimize": {"kind": "cep"}}, "samples": 200});
+    let g: Value = app.client.post(format!("{}/api/optimisations", app.base)).json(&body).send().await.unwrap().json().await.unwrap();
+    let id = g["id"].as_i64().unwrap();
+    let b = &g["solution"]["result"]["budget"];
+    assert_eq!(g["solution"]["result"]["plan"], "budget", "{g}");
+    assert!(b["best"]["cost"].as_f64().unwrap() <= 150.0);
+    assert_eq!(b["more_budget"].as_array().unwrap().len(), 2);
+    assert_eq!(g["request"]["conditions"][0]["name"], "13.7 km", "a condition is named by its range by default");
+    let before = b["best"]["worst_ratio"].as_f64().unwrap();
+    app.goal_when(id, "confirmed", confirmed).await;
+
+    // A cheaper nozzle SQ: one new version, on version 2 of the table.
+    let put = app.client.put(format!("{}/api/cost-tables/{tid}", app.base)).json(&json!({"table": common::table(45.0)})).send().await.unwrap();
+    assert_eq!(put.status(), StatusCode::OK);
+    assert_eq!(put.json::<Value>().await.unwrap()["goals_to_solve"], json!([id]));
+    app.goal_when(id, "solved on version 2", |g| g["solution"]["cost_table_version"] == 2 && confirmed(g)).await;
+    // Past the duty pass's poll (2 s) and the duties of the finished run: still two.
+    tokio::time::sleep(Duration::from_millis(2500)).await;
+    let h = app.history(id).await;
+    assert_eq!(h.len(), 2, "{h:?}");
+    assert_eq!((h[1]["reason"].as_str(), h[1]["round"].as_i64()), (Some("cost_table_changed"), Some(0)));
+    let after = h[1]["result"]["budget"]["best"]["worst_ratio"].as_f64().unwrap();
+    assert!(after <= before + 1e-9, "a cheaper level cannot make the best within the budget worse ({before} → {after})");
+    assert_eq!(h[1]["changes"]["previous_version"], 1);
+}
+
+/// A sheet on Monte Carlo surfaces waits for every condition's surface: the last run of any of
+/// them gives the goal its duty, so it is solved once both are fitted.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_sheet_waits_for_every_conditions_surface() {
+    let app = common::TestApp::start(common::config("sheets", "monte-carlo", None)).await;
+    let tid = app.create_table().await;
+    let body = json!({"cost_table_id": tid, "method": "monte_carlo", "samples": 12,
+        "conditions": [{"name": "near", "range_m": 9000}, {"name": "far", "range_m": 18000}],
+        "requirements": [{"kind": "cep", "max": 400.0}, {"kind": "sd_range", "max": 300.0, "conditions": ["far"]}]});
+    let r = app.client.post(format!("{}/api/optimisations", app.base)).json(&body).send().await.unwrap();
+    assert_eq!(r.status(), StatusCode::ACCEPTED);
+    let id = r.json::<Value>().await.unwrap()["id"].as_i64().unwrap();
+    let g = app.solved(id).await;
+    let cells = g["solution"]["result"]["sheet"]["cells"].as_array().unwrap().clone();
+    assert_eq!(cells.len(), 3, "CEP in both, σ in range at far only");
+    assert_eq!(cells.iter().filter(|c| c["condition"] == "far").count(), 2);
+    assert_eq!(app.history(id).await.len(), 1);
+}
+
+/// Almost right: each refused with the field and the rule, and nothing stored.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn sheet_bodies_that_are_almost_right_are_refused_with_their_field() {
+    let app = common::TestApp::start(common::config("sheets", "refusals", None)).await;
+    let tid = app.create_table().await;
+    let cep = json!({"kind": "cep", "max": 100.0});
+    let cases = [
+        (json!({"requirements": [cep], "target_area_m2": 6e4}), "requirements"),
+        (json!({}), "target_area_m2"),
+        (json!({"requirements": [{"kind": "cep"}]}), "requirements[0].max"),
+        (json!({"requirements": [{"kind": "cep", "max": 100.0, "conditions": ["x"]}]}), "requirements[0].conditions[0]"),
+        (json!({"requirements": [{"kind": "cep", "maximum": 100.0}]}), "requirements[0]"),
+        (json!({"requirements": [cep], "conditions": [{"range_m": 99000}]}), "conditions[0].range_m"),
+        (json!({"requirements": [cep], "conditions": [{"range_m": 9000, "propellant_temp_c": -30}]}), "conditions[0].propellant_temp_c"),
+        (json!({"requirements": [cep], "conditions": [{"range_m": 9000}, {"range_m": 9000}]}), "conditions[1].name"),
+        (json!({"requirements": [cep], "confidence": 0.9}), "confidence"),
+        (json!({"budget": {"per_rocket": -1, "minimize": {"kind": "cep"}}}), "budget.per_rocket"),
+        (json!({"budget": {"per_rocket": 100, "minimize": {"kind": "box"}}}), "budget.minimize.length_m"),
+        (json!({"budget": {"per_rocket": 100, "minimize": {"kind": "cep"}}, "requirements": [cep]}), "budget"),
+        (json!({"target_area_m2": 6e4, "conditions": [{"range_m": 9000}]}), "conditions"),
+        (json!({"requirements": [cep], "scenario": {"aim": {"qe_deg": 40}}}), "conditions"),
+    ];
+    for (extra, field) in cases {
+        let mut body = json!({"cost_table_id": tid});
+        body.as_object_mut().unwrap().extend(extra.as_object().unwrap().clone());
+        let r = app.client.post(format!("{}/api/optimisations", app.base)).json(&body).send().await.unwrap();
+        let status = r.status();
+        let v: Value = r.json().await.unwrap();
+        assert!(status == StatusCode::UNPROCESSABLE_ENTITY || status == StatusCode::BAD_REQUEST, "{body}: {status} {v}");
+        assert!(v["field"].as_str().unwrap_or_default().starts_with(field), "{body}: wanted {field}, got {v}");
+    }
+    assert_eq!(app.get("/api/optimisations").await["optimisations"], json!([]));
+}
