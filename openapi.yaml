@@ -643,7 +643,7 @@ paths:
                                 cost: { type: number }
                                 mix: { $ref: "#/components/schemas/LevelMix" }
                                 feasible: { type: boolean }
-                                area_m2: { type: number }
+                                area_m2: { type: [number, "null"], description: "An area goal's predicted area; null for a sheet goal." }
         "400": { $ref: "#/components/responses/BadRequest" }
         "401": { $ref: "#/components/responses/Unauthorized" }
         "503": { $ref: "#/components/responses/Unavailable" }
@@ -660,14 +660,31 @@ paths:
             Makes the POST safe to retry: the same key with the same body answers the goal the first
             request made (with Idempotent-Replayed: true); with another body, 422.
       description: >
-        Stores the goal and fits (or finds) its dispersion surface. With the surface cached the goal is
-        solved at once (201); otherwise the surface's runs are jobs (202) and the goal is solved on the
-        first read after they finish. Each solution submits a confirming Monte Carlo run of its mix.
+        Stores the goal and fits (or finds) its dispersion surface, one per condition for a
+        requirement sheet. With the surfaces cached the goal is solved at once (201); otherwise the
+        surfaces' runs are jobs (202) and the goal is solved once the last of them finishes. Each
+        solution submits a confirming Monte Carlo run of its mix (a sheet's on its binding condition).
+        A goal gives one of target_area_m2 (the cheapest mix meeting one area), requirements (the
+        cheapest meeting every requirement in every condition it names), or budget (the best
+        worst-condition precision within a cost per rocket).
       requestBody:
         required: true
         content:
           application/json:
             example: {"name": "precision plan", "cost_table_id": 1, "target_area_m2": 60000.0, "samples": 200}
+            examples:
+              area:
+                summary: The cheapest mix meeting the paper's area at 13.7 km.
+                value: {"name": "precision plan", "cost_table_id": 1, "target_area_m2": 60000.0, "samples": 200}
+              sheet:
+                summary: Range PE at most 1/182 of the range and deflection PE at most 1/333, at 13.7 and 20 km.
+                value: {"name": "two ranges", "cost_table_id": 1, "conditions": [{"name": "13.7 km", "range_m": 13700}, {"name": "20 km", "range_m": 20000}], "requirements": [{"kind": "pe_range", "max_fraction_of_range": 0.0055}, {"kind": "pe_deflection", "max_fraction_of_range": 0.003}]}
+              box_and_cep:
+                summary: A CEP everywhere and 90 % inside a 400 m by 200 m box at the far range only.
+                value: {"cost_table_id": 1, "conditions": [{"name": "near", "range_m": 9000}, {"name": "far", "range_m": 20000, "site_altitude_m": 500}], "requirements": [{"kind": "cep", "max": 150}, {"kind": "box", "length_m": 400, "width_m": 200, "min_probability": 0.9, "conditions": ["far"]}]}
+              budget:
+                summary: The best worst-range CEP for 150 EUR a rocket.
+                value: {"name": "best CEP for 150", "cost_table_id": 1, "conditions": [{"range_m": 13700}, {"range_m": 20000}], "budget": {"per_rocket": 150, "minimize": {"kind": "cep"}}}
             schema: { $ref: "#/components/schemas/GoalRequest" }
       responses:
         "201":
@@ -1323,12 +1340,34 @@ components:
         area_m2: { type: number }
     GoalRequest:
       type: object
-      required: [cost_table_id, target_area_m2]
+      required: [cost_table_id]
       additionalProperties: false
+      description: >
+        Exactly one of target_area_m2, requirements and budget; conditions go with requirements or a
+        budget (by default the goal's scenario, when it aims at a range), and confidence with
+        target_area_m2 only.
       properties:
         name: { type: [string, "null"] }
         cost_table_id: { type: integer }
-        target_area_m2: { type: number, exclusiveMinimum: 0 }
+        target_area_m2: { type: number, exclusiveMinimum: 0, description: "The target on area_kind, m²." }
+        requirements:
+          type: array
+          items: { $ref: "#/components/schemas/Requirement" }
+          description: All must hold, each in every condition or in those it names.
+        conditions:
+          type: array
+          maxItems: 12
+          items: { $ref: "#/components/schemas/GoalCondition" }
+          description: The scenarios of a sheet or a budget, each the goal's scenario aimed at its range; names unique.
+        budget:
+          type: object
+          required: [per_rocket, minimize]
+          additionalProperties: false
+          properties:
+            per_rocket: { type: number, exclusiveMinimum: 0, description: "Cost per rocket, in the cost table's currency." }
+            minimize:
+              $ref: "#/components/schemas/Requirement"
+              description: "The measure whose worst condition is made best (a box's or a disk's probability is made largest). Only the kind and its shape are read, and max_fraction_of_range's presence, which measures sigma or PE per range."
         area_kind: { $ref: "#/components/schemas/AreaKind" }
         confidence:
           type: [number, "null"]
@@ -1347,6 +1386,151 @@ components:
         held:
           $ref: "#/components/schemas/QualityMix"
           description: "The quality of each characteristic the cost table does not price (held, not optimised). A characteristic neither priced nor held is refused."
+    Requirement:
+      type: object
+      required: [kind]
+      additionalProperties: false
+      description: >
+        One requirement as written. Areas (paper_area, ellipse95_area) take max in m²; sd_range,
+        sd_deflection, pe_range and pe_deflection take max in m or max_fraction_of_range; cep takes
+        max in m (about the mean point of impact); box takes length_m, width_m (whole, about the aim
+        point), min_probability and an optional bias_m of the mean point; circle takes radius_m and
+        min_probability. A field another kind needs is refused.
+      properties:
+        kind: { type: string, enum: [paper_area, ellipse95_area, sd_range, sd_deflection, pe_range, pe_deflection, cep, box, circle] }
+        max: { type: number, exclusiveMinimum: 0 }
+        max_fraction_of_range: { type: number, exclusiveMinimum: 0, description: "sigma or PE as a fraction of the condition's range (1/200 = 0.005)." }
+        length_m: { type: number, exclusiveMinimum: 0 }
+        width_m: { type: number, exclusiveMinimum: 0 }
+        radius_m: { type: number, exclusiveMinimum: 0 }
+        min_probability: { type: number, exclusiveMinimum: 0.5, exclusiveMaximum: 1 }
+        bias_m: { type: array, items: { type: number }, minItems: 2, maxItems: 2, description: "The mean point off the aim point (range, deflection), m; inside the box." }
+        conditions: { type: array, items: { type: string }, description: "The conditions it holds in; all when absent." }
+    GoalCondition:
+      type: object
+      required: [range_m]
+      additionalProperties: false
+      properties:
+        name: { type: [string, "null"], minLength: 1, maxLength: 60, description: "By default the range in km (\"20 km\")." }
+        range_m: { type: number, exclusiveMinimum: 0, description: "Within the rocket's reach in this scenario." }
+        site_altitude_m: { type: [number, "null"], description: "Instead of the scenario's." }
+        latitude_deg: { type: [number, "null"], minimum: -90, maximum: 90, description: "Instead of the scenario's." }
+        propellant_temp_c: { type: [number, "null"], description: "Refused (422) for now: the designs carry no temperature coefficients of impulse and burn time." }
+    SheetCell:
+      type: object
+      required: [requirement, kind, condition, unit, limit, predicted, predicted_ci95, optimised_value, shape_factor, margin, ratio, binds]
+      description: One requirement in one condition, by the surface's model of the impacts at the chosen mix.
+      properties:
+        requirement: { type: integer, description: "Its index in requirements." }
+        kind: { type: string }
+        condition: { type: string }
+        unit: { type: string, enum: ["m", "m²", probability] }
+        limit: { type: [number, "null"], description: "As written (m², m, or the least probability); null for a budget's measure." }
+        predicted: { type: number, description: "The model's value (the probability inside, for a box or a disk)." }
+        predicted_ci95: { type: array, items: { type: number }, minItems: 2, maxItems: 2 }
+        optimised_value: { type: number, description: "The value the optimiser held to the limit: the normal formula at shape_factor." }
+        shape_factor: { type: number }
+        margin: { type: [number, "null"], description: "How far the predicted value is inside its limit (negative when past it)." }
+        ratio: { type: number, description: "The optimised value over the limit (misses for probabilities); the largest binds." }
+        binds: { type: boolean }
+    SheetPoint:
+      type: object
+      required: [mix, cost, worst_ratio]
+      properties:
+        mix: { $ref: "#/components/schemas/LevelMix" }
+        cost: { type: number }
+        worst_ratio: { type: number }
+    SheetAnswer:
+      type: object
+      required: [plan, feasible, mix, mix_cp, cost, currency, proved_optimal, confirm_condition]
+      description: A sheet or a budget goal's answer.
+      properties:
+        plan: { type: string, enum: [requirements, budget] }
+        feasible: { type: boolean, description: "Some mix meets the sheet (fits the budget); when not, mix is the nearest miss (the cheapest mix)." }
+        mix: { $ref: "#/components/schemas/LevelMix" }
+        mix_cp: { type: object, additionalProperties: { type: number } }
+        mix_cpk: { type: object, additionalProperties: { type: number } }
+        held: { $ref: "#/components/schemas/QualityMix" }
+        cost: { type: number }
+        currency: { type: string }
+        proved_optimal: { type: boolean }
+        confirm_condition: { type: string, description: "The condition the confirming run flies: the binding cell's." }
+        sheet:
+          type: object
+          required: [feasible, mix, cost, cells, conditions, runner_up, proved_optimal, certificate, proof, settled]
+          properties:
+            feasible: { type: boolean }
+            mix: { $ref: "#/components/schemas/LevelMix" }
+            cost: { type: number }
+            cells: { type: array, items: { $ref: "#/components/schemas/SheetCell" } }
+            conditions:
+              type: array
+              items:
+                type: object
+                required: [name, range_m, range_sd_m, deflection_sd_m, paper_area_m2, ellipse95_area_m2]
+                properties:
+                  name: { type: string }
+                  range_m: { type: number }
+                  range_sd_m: { type: number }
+                  deflection_sd_m: { type: number }
+                  paper_area_m2: { type: number }
+                  ellipse95_area_m2: { type: number }
+            runner_up: { oneOf: [{ type: "null" }, { $ref: "#/components/schemas/SheetPoint" }] }
+            proved_optimal: { type: boolean }
+            certificate: { type: object }
+            proof: { type: string, description: "What the proof covers." }
+            settled: { type: boolean, description: "The shape factors settled at the chosen mix (else the problem was solved at the largest met)." }
+            tradeoff:
+              oneOf:
+                - { type: "null" }
+                - { type: array, items: { $ref: "#/components/schemas/SheetPoint" } }
+        budget:
+          type: object
+          required: [budget, currency, best, cells, runner_up, proved_optimal, proof, more_budget, settled]
+          properties:
+            budget: { type: number }
+            currency: { type: string }
+            best: { oneOf: [{ type: "null" }, { $ref: "#/components/schemas/SheetPoint" }], description: "null when even the cheapest mix costs more." }
+            cells: { type: array, items: { $ref: "#/components/schemas/SheetCell" } }
+            runner_up: { oneOf: [{ type: "null" }, { $ref: "#/components/schemas/SheetPoint" }] }
+            proved_optimal: { type: boolean }
+            proof: { type: string }
+            more_budget:
+              type: array
+              description: The best at 5 % and 10 % more budget.
+              items:
+                type: object
+                required: [budget, best, worst_value]
+                properties:
+                  budget: { type: number }
+                  best: { oneOf: [{ type: "null" }, { $ref: "#/components/schemas/SheetPoint" }] }
+                  worst_value: { type: [number, "null"] }
+            settled: { type: boolean }
+    SheetVerdict:
+      type: object
+      required: [condition, cells, meets, model_differs, impacts_pruned]
+      description: The binding condition's requirements read off the confirming run's rockets.
+      properties:
+        condition: { type: string }
+        cells:
+          type: array
+          items:
+            type: object
+            required: [requirement, kind, condition, unit, limit, flown, flown_ci95, meets, model, model_differs]
+            properties:
+              requirement: { type: integer }
+              kind: { type: string }
+              condition: { type: string }
+              unit: { type: string }
+              limit: { type: [number, "null"] }
+              flown: { type: number, description: "sigma and areas from the run's summary; PE the median of |x - mean|; CEP the median distance from the mean point; a box's or a disk's share inside." }
+              flown_ci95: { type: array, items: { type: number }, minItems: 2, maxItems: 2 }
+              meets: { type: [boolean, "null"] }
+              model: { type: number }
+              model_differs: { type: boolean, description: "The model's value lies outside the run's interval." }
+        meets: { type: boolean }
+        model_differs: { type: boolean }
+        impacts_pruned: { type: boolean, description: "The retention policy dropped the impacts: only sigma and the areas are read." }
     Goal:
       type: object
       required: [id, name, created_at, state, request, cost_table_id, surface, versions, solution]
@@ -1404,7 +1588,10 @@ components:
                   step: { type: string }
                   from: { type: string }
                   to: { type: string }
-        result: { $ref: "#/components/schemas/Solution" }
+        result:
+          oneOf:
+            - { $ref: "#/components/schemas/Solution" }
+            - { $ref: "#/components/schemas/SheetAnswer" }
         confirmation:
           type: object
           required: [state, evaluation_id, area_m2, confirmed]
@@ -1413,7 +1600,8 @@ components:
             state: { type: string, enum: [done, queued, running, failed, cancelled, not_submitted] }
             evaluation_id: { type: [integer, "null"] }
             area_m2: { type: [number, "null"] }
-            confirmed: { type: [boolean, "null"], description: "Whether the run's area (of the goal's kind) meets the target." }
+            confirmed: { type: [boolean, "null"], description: "Whether the run's area (of the goal's kind) meets the target; for a sheet, whether its binding condition's requirements all hold on the flown rockets." }
+            sheet_verdict: { $ref: "#/components/schemas/SheetVerdict" }
             verdict:
               oneOf:
                 - { type: "null" }

@@ -271,7 +271,26 @@ async fn responses_validate_against_the_schemas() {
     c.call(M::POST, "/api/optimisations", Some(unheld), S::UNPROCESSABLE_ENTITY).await;
     c.call(M::GET, "/api/optimisations/99", None, S::NOT_FOUND).await;
     c.call(M::POST, "/api/optimisations", Some(json!({ "cost_table_id": id, "target_area_m2": 0 })), S::UNPROCESSABLE_ENTITY).await;
-    c.call(M::POST, "/api/optimisations", Some(json!({ "cost_table_id": id })), S::BAD_REQUEST).await;
+    c.call(M::POST, "/api/optimisations", Some(json!({ "cost_table_id": id })), S::UNPROCESSABLE_ENTITY).await;
+    c.call(M::POST, "/api/optimisations", Some(json!({ "target_area_m2": 6e4 })), S::BAD_REQUEST).await;
+    // Sheet goals: requirements across two ranges, and a budget; the sheet's confirmation once done.
+    let sheet = json!({ "cost_table_id": id, "samples": 40, "conditions": [{ "name": "near", "range_m": 13700 }, { "range_m": 18000 }],
+        "requirements": [{ "kind": "cep", "max": 400 }, { "kind": "box", "length_m": 800, "width_m": 400, "min_probability": 0.6, "conditions": ["near"] }] });
+    let sg = c.call(M::POST, "/api/optimisations", Some(sheet), S::CREATED).await;
+    assert_eq!(sg["solution"]["result"]["sheet"]["cells"].as_array().map(Vec::len), Some(3), "{sg}");
+    let budget = json!({ "cost_table_id": id, "samples": 40, "conditions": [{ "range_m": 13700 }],
+        "budget": { "per_rocket": 100, "minimize": { "kind": "pe_range", "max_fraction_of_range": 1 } } });
+    c.call(M::POST, "/api/optimisations", Some(budget), S::CREATED).await;
+    for _ in 0..2400 {
+        let g = c.call(M::GET, &format!("/api/optimisations/{}", sg["id"]), None, S::OK).await;
+        if g["solution"]["confirmation"]["state"] == "done" {
+            assert!(g["solution"]["confirmation"]["sheet_verdict"]["cells"].is_array(), "{g}");
+            break;
+        }
+        tokio::time::sleep(std::time::Duration::from_millis(25)).await;
+    }
+    c.call(M::GET, &format!("/api/optimisations/{}/history", sg["id"]), None, S::OK).await;
+    c.call(M::GET, "/api/optimisations", None, S::OK).await;
     c.call(M::GET, &format!("/api/cost-tables/{id}/tradeoff?surface_id={sid}"), None, S::OK).await;
     c.call(M::GET, &format!("/api/cost-tables/{id}/tradeoff?surface_id=99"), None, S::UNPROCESSABLE_ENTITY).await;
     c.call(M::GET, &format!("/api/cost-tables/{id}/tradeoff?surface=1"), None, S::BAD_REQUEST).await;
@@ -315,6 +334,9 @@ fn every_operation_has_an_example_that_fits_its_schema() {
             let mut examples = Vec::new();
             if let Some(media) = op["requestBody"]["content"]["application/json"].as_object() {
                 examples.extend(media.get("example").map(|e| (e.clone(), media["schema"].clone())));
+                for named in media.get("examples").and_then(Value::as_object).into_iter().flat_map(|m| m.values()) {
+                    examples.push((named["value"].clone(), media["schema"].clone()));
+                }
             }
             for response in op["responses"].as_object().unwrap().values() {
                 if let Some(media) = response["content"]["application/json"].as_object() {
