@@ -3,6 +3,7 @@
 mod calibrate;
 mod db_flags;
 mod evaluate;
+mod goal_run;
 mod migrate;
 mod optimize;
 mod paper;
@@ -144,4 +145,9 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
 pub fn read_json<T: DeserializeOwned>(path: &Path) -> Result<T, CliError> {
     let text = std::fs::read_to_string(path).map_err(|source| CliError::Read { path: path.to_owned(), source })?;
     serde_json::from_str(&text).map_err(|source| CliError::Parse { path: path.to_owned(), source })
+}
+
+/// A mix in the design's order of its characteristics: `warhead=SQ,nozzle=HQ`.
+pub(crate) fn mix_text(rocket: &tolplan::rocket::Rocket, m: &std::collections::BTreeMap<String, String>) -> String {
+    rocket.characteristics.iter().filter_map(|c| m.get(&c.name).map(|l| format!("{}={l}", c.name))).collect::<Vec<_>>().join(",")
 }

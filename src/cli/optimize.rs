@@ -5,22 +5,20 @@
 //! service give the same answer to the same goal. The store is removed when the command ends.
 
 use std::path::PathBuf;
-use std::time::Duration;
 
 use serde_json::json;
-use tokio_util::sync::CancellationToken;
 use tolplan::allocation::goal::{AreaKind, GoalSpec, Solution, Verdict};
 use tolplan::cost::CostTable;
-use tolplan::dispersion::surface::Surface;
 use tolplan::dispersion::{MAX_SAMPLES, MIN_SAMPLES};
 use tolplan::error::ValidationError;
 use tolplan::flight::{Aim, Scenario};
+use tolplan::planning::PlanningError;
 use tolplan::planning::commands::{FitSurface, SetGoal};
-use tolplan::planning::{ConfirmationState, GoalStatus, Planner, PlanningError, SolutionStatus};
 use tolplan::quality::QualityMix;
 use tolplan::rocket::{Rocket, RocketDesign};
 
-use super::{CliError, read_json};
+use super::goal_run::{self, Answer, How};
+use super::{CliError, mix_text, read_json};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -110,12 +108,6 @@ fn flag(e: ValidationError) -> ValidationError {
     }
 }
 
-/// Rockets per batch of the temporary store's jobs.
-const CLI_BATCH_SAMPLES: u64 = 500;
-
-/// How long the driver waits for the worker between two looks at the goal.
-const POLL: Duration = Duration::from_millis(20);
-
 /// A requirement sheet or a budget plan (`--require`, `--minimize`): see [`super::sheet`].
 fn run_sheet(args: &Args, table: &CostTable) -> Result<(), CliError> {
     use super::sheet::{Ask, parse_condition, parse_measure, parse_requirement};
@@ -133,10 +125,13 @@ fn run_sheet(args: &Args, table: &CostTable) -> Result<(), CliError> {
         MethodArg::Linear => tolplan::dispersion::surface::Method::Linear,
         MethodArg::MonteCarlo => tolplan::dispersion::surface::Method::MonteCarlo,
     };
-    super::sheet::run(&conditions, ask, table, &held, design, method, args.samples, args.seed, args.json).map_err(|e| match e {
-        CliError::Invalid(v) => CliError::Invalid(sheet_field(cli_field(v, args), args)),
-        other => other,
-    })
+    let fail = |e: PlanningError| match e {
+        PlanningError::Invalid(v) => CliError::Invalid(sheet_field(cli_field(v, args), args)),
+        other => CliError::Failed(other.to_string()),
+    };
+    let how = How { quiet: args.json, no_confirm: args.no_confirm, fail: &fail };
+    let sheet = super::sheet::Sheet { conditions, ask, held, design, method, samples: args.samples, seed: args.seed };
+    super::sheet::run(sheet, table, how, args.json)
 }
 
 /// A sheet's field as the command line gave it: `requirements[1].max` is the second --require,
@@ -149,9 +144,19 @@ fn sheet_field(e: ValidationError, args: &Args) -> ValidationError {
     } else {
         indexed("conditions[").map(|i| args.condition.get(i).map_or_else(|| "--range-m".to_string(), |c| format!("--condition {c}")))
     };
-    match given {
-        Some(flag) => ValidationError::new(flag, e.rule),
-        None => e,
+    let given = given.or_else(|| {
+        if e.field == "budget.per_rocket" {
+            Some("--budget".to_string())
+        } else {
+            e.field.strip_prefix("budget.minimize").map(|_| format!("--minimize {}", args.minimize.as_deref().unwrap_or_default()))
+        }
+    });
+    // The part of the flag's text a field inside it names (`length_m` of a box).
+    let inner = e.field.rsplit_once('.').map(|(_, f)| f).filter(|f| !f.ends_with(']') && e.field.starts_with("budget.minimize."));
+    match (given, inner) {
+        (Some(flag), Some(f)) => ValidationError::new(flag, format!("{f} {}", e.rule)),
+        (Some(flag), None) => ValidationError::new(flag, e.rule),
+        (None, _) => e,
     }
 }
 
@@ -190,8 +195,8 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let goal = SetGoal { name: "optimize".into(), cost_table_id: 0, spec, surface, confirm_seed: None, sheet: None };
 
     let runtime = tokio::runtime::Runtime::new().map_err(|e| CliError::Failed(format!("cannot start the runtime: {e}")))?;
-    let answer = runtime.block_on(solve(goal, design, table, args))?;
-    let Answer { surface, versions } = answer;
+    let how = How { quiet: args.json, no_confirm: args.no_confirm, fail: &|e| planning_error(e, args) };
+    let Answer { surface, versions } = runtime.block_on(goal_run::solve(goal, design, table, how))?;
     let (last, earlier) = versions.split_last().ok_or_else(|| CliError::Failed("the goal has no solution".into()))?;
     // An area goal's versions are all area answers.
     let solution = last.record.result.as_area().ok_or_else(|| CliError::Failed("the goal's answer is not an area's".into()))?;
@@ -235,127 +240,11 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     infeasible(solution)
 }
 
-/// What the planner answered: the fitted surface and every version of the goal's solution,
-/// oldest first (each a correction round's but the last).
-struct Answer {
-    surface: Surface,
-    versions: Vec<SolutionStatus>,
-}
-
 /// A planner's refusal as the command line names it, or its failure.
 fn planning_error(e: PlanningError, args: &Args) -> CliError {
     match e {
         PlanningError::Invalid(v) => CliError::Invalid(cli_field(flag(v), args)),
         other => CliError::Failed(other.to_string()),
-    }
-}
-
-/// Refuses to wait on a surface one of whose runs failed (a rocket that cannot fly, say): its goal
-/// is never solved.
-pub(super) async fn failed_run(planner: &Planner, surface_id: i64) -> Result<(), PlanningError> {
-    for run in planner.store().surface_runs(surface_id).await?.iter().filter(|r| r.result_json.is_none()) {
-        if let Some(job) = planner.evaluation(run.evaluation_id).await?.job.filter(|j| j.state == tolplan::planning::JobState::Failed) {
-            return Err(PlanningError::Internal(format!("a run of the surface failed: {}", job.error.unwrap_or_default())));
-        }
-    }
-    Ok(())
-}
-
-/// Stores the design and the table in a temporary store, sets the goal, and runs one job worker
-/// beside the duty pass until the goal is settled: solved, and (unless `--no-confirm`) its latest
-/// version's confirming run done with no correction round due.
-async fn solve(mut goal: SetGoal, design: Option<RocketDesign>, table: CostTable, args: &Args) -> Result<Answer, CliError> {
-    let scratch = Scratch::open().await?;
-    let planner = &scratch.planner;
-    let fail = |e| planning_error(e, args);
-    if let Some(d) = design {
-        goal.surface.rocket_id = Some(planner.create_rocket(d).await.map_err(fail)?.id);
-    }
-    goal.cost_table_id = planner.create_cost_table("optimize", &table).await.map_err(fail)?.id;
-    let settled = settle(planner, goal, args).await;
-    scratch.close().await;
-    settled
-}
-
-/// A temporary store with its planner and one job worker, removed when dropped.
-pub(super) struct Scratch {
-    _dir: tempfile::TempDir,
-    pub planner: Planner,
-    shutdown: CancellationToken,
-    worker: tokio::task::JoinHandle<()>,
-}
-
-impl Scratch {
-    pub async fn open() -> Result<Scratch, CliError> {
-        let dir = tempfile::Builder::new()
-            .prefix("tolplan-optimize-")
-            .tempdir()
-            .map_err(|e| CliError::Failed(format!("cannot make a temporary store: {e}")))?;
-        let planner = Planner::open(&dir.path().join("goal.db"), usize::MAX)
-            .await
-            .map_err(|e| CliError::Failed(format!("cannot open the temporary store: {e}")))?
-            // One worker, nobody to share with: batches of 500 rockets (the service's 50 spread a
-            // run over its workers) cost 20 fewer commits a run. The impacts do not depend on it.
-            .with_batch_samples(CLI_BATCH_SAMPLES);
-        let shutdown = CancellationToken::new();
-        let worker = tokio::spawn(tolplan::runtime::worker::worker(
-            planner.clone(),
-            tolplan::runtime::worker::worker_name(0),
-            tolplan::runtime::worker::DEFAULT_LEASE_S,
-            shutdown.clone(),
-        ));
-        Ok(Scratch { _dir: dir, planner, shutdown, worker })
-    }
-
-    /// Stops the worker (the store goes with the value).
-    pub async fn close(self) {
-        self.shutdown.cancel();
-        let _ = self.worker.await;
-    }
-}
-
-/// Sets the goal and carries out its duties until it is settled (see [`solve`]); on stderr, the
-/// surface's runs as they finish.
-async fn settle(planner: &Planner, goal: SetGoal, args: &Args) -> Result<Answer, CliError> {
-    let fail = |e| planning_error(e, args);
-    let (created, _) = planner.create_goal(&goal, None).await.map_err(fail)?;
-    let id = created.goal.id;
-    let duties = planner.duties_added();
-    let mut runs_shown = 0;
-    loop {
-        planner.discharge_duties().await.map_err(fail)?;
-        let GoalStatus { goal: record, surface_runs_done, surface_runs_total, latest, .. } = planner.goal(id).await.map_err(fail)?;
-        if !args.json && surface_runs_done > runs_shown {
-            runs_shown = surface_runs_done;
-            eprintln!("surface: run {surface_runs_done} of {surface_runs_total} done");
-        }
-        if latest.is_none() {
-            failed_run(planner, record.surface_id).await.map_err(fail)?;
-        }
-        let settled = match latest.as_ref().map(|l| l.confirmation.state) {
-            None | Some(ConfirmationState::NotSubmitted | ConfirmationState::Queued | ConfirmationState::Running) => {
-                args.no_confirm && latest.is_some()
-            }
-            Some(ConfirmationState::Done) => {
-                args.no_confirm || planner.store().duty(id).await.map_err(|e| CliError::Failed(e.to_string()))?.is_none()
-            }
-            Some(state @ (ConfirmationState::Failed | ConfirmationState::Cancelled)) => {
-                let why = latest.and_then(|l| l.confirmation.job).and_then(|j| j.error).unwrap_or_default();
-                return Err(CliError::Failed(format!("the confirming run {state:?}: {why}")));
-            }
-        };
-        if settled {
-            let surface = planner
-                .fitted(record.surface_id)
-                .await
-                .map_err(fail)?
-                .ok_or_else(|| CliError::Failed("the surface is not fitted".into()))?;
-            return Ok(Answer { surface, versions: planner.history(id).await.map_err(fail)? });
-        }
-        tokio::select! {
-            _ = duties.notified() => {}
-            _ = tokio::time::sleep(POLL) => {}
-        }
     }
 }
 
@@ -375,11 +264,6 @@ fn cli_field(e: ValidationError, args: &Args) -> ValidationError {
         None if e.field == "cost_table_id" => ValidationError::new(args.cost_table.display().to_string(), e.rule),
         None => e,
     }
-}
-
-/// A mix in the design's order of its characteristics: `warhead=SQ,nozzle=HQ`.
-pub(super) fn mix_text(rocket: &Rocket, m: &std::collections::BTreeMap<String, String>) -> String {
-    rocket.characteristics.iter().filter_map(|c| m.get(&c.name).map(|l| format!("{}={l}", c.name))).collect::<Vec<_>>().join(",")
 }
 
 fn print_summary(rocket: &Rocket, s: &Solution, confirmation: Option<Verdict>) {

@@ -1,8 +1,7 @@
 //! `tolplan optimize --require … --condition … [--budget B --minimize M]`: a requirement sheet
-//! from the command line (docs/requirements.md). Each condition's surface is the planner's, fitted
-//! on the temporary store as `optimize`'s goal surface is; the sheet is then solved on them with
-//! proof. Sheets have no confirming run yet (the planner's goals do not carry sheets): the answer
-//! says so.
+//! from the command line (docs/requirements.md), set as a goal of the planner on a temporary store
+//! ([`super::goal_run`]), as the service sets it: a surface per condition, the sheet solved on them
+//! with proof, and the confirming run on the binding condition, its cells read off the rockets.
 //!
 //! The grammar:
 //! - `--require KIND<=LIMIT[R]` for `paper_area`, `ellipse95_area` (m²), `sd_range`,
@@ -13,20 +12,19 @@
 //! - `--condition range=20000[,name=far][,altitude=500][,latitude=45]`;
 //! - `--minimize KIND` or `--minimize box:LxW` with `--budget B`: the best precision within B.
 
-use std::time::Duration;
-
-use tolplan::allocation::requirements::{
-    BudgetSolution, Cell, Condition, Requirement, RequirementKind, SheetSolution, best_precision, solve_sheet,
-};
+use tolplan::allocation::goal::{AreaKind, GoalSpec};
+use tolplan::allocation::requirements::{BudgetSolution, Cell, Requirement, RequirementKind, SheetSolution};
 use tolplan::cost::CostTable;
-use tolplan::dispersion::surface::{Method, Surface};
+use tolplan::dispersion::surface::Method;
 use tolplan::error::ValidationError;
 use tolplan::flight::{Aim, Scenario};
-use tolplan::planning::commands::FitSurface;
+use tolplan::planning::commands::{ConditionSpec, FitSurface, SetGoal, SheetAsk, SheetSpec};
+use tolplan::planning::sheets::{GoalAnswer, SheetVerdict};
 use tolplan::quality::QualityMix;
 use tolplan::rocket::{Rocket, RocketDesign};
 
-use super::CliError;
+use super::goal_run::How;
+use super::{CliError, mix_text};
 
 /// A condition as given: its name and scenario.
 #[derive(Debug, Clone)]
@@ -150,101 +148,108 @@ pub enum Ask {
     Budget { measure: Requirement, budget: f64 },
 }
 
-/// Fits each condition's surface on a temporary store (the planner's, as `optimize`'s goals are)
-/// and solves; prints the answer. Exit status 3 when no mix meets the sheet.
-#[allow(clippy::too_many_arguments)]
-pub fn run(
-    conditions: &[ConditionArg],
-    ask: Ask,
-    table: &CostTable,
-    held: &QualityMix,
-    design: Option<RocketDesign>,
-    method: Method,
-    samples: u64,
-    seed: u64,
-    json: bool,
-) -> Result<(), CliError> {
-    let rocket = Rocket::new(design.clone().unwrap_or_else(tolplan::rocket::reference_design))?;
+/// A sheet from the command line: its conditions, what it asks, and the goal's other inputs.
+pub struct Sheet {
+    pub conditions: Vec<ConditionArg>,
+    pub ask: Ask,
+    pub held: QualityMix,
+    pub design: Option<RocketDesign>,
+    pub method: Method,
+    pub samples: u64,
+    pub seed: u64,
+}
+
+impl Sheet {
+    /// The planner's goal of it.
+    fn goal(self) -> (SetGoal, Option<RocketDesign>) {
+        let conditions: Vec<ConditionSpec> =
+            self.conditions.into_iter().map(|c| ConditionSpec { name: c.name, range_m: c.range_m, scenario: c.scenario }).collect();
+        let ask = match self.ask {
+            Ask::Sheet(requirements) => SheetAsk::Requirements(requirements),
+            Ask::Budget { measure, budget } => SheetAsk::Budget { per_rocket: budget, minimize: measure },
+        };
+        let surface = FitSurface {
+            rocket_id: None,
+            method: self.method,
+            scenario: conditions.first().map(|c| c.scenario.clone()).unwrap_or_default(),
+            samples: self.samples,
+            seed: self.seed,
+        };
+        // A sheet goal's target is its sheet: the spec carries the held qualities only.
+        let spec = GoalSpec { target_area_m2: 0.0, area_kind: AreaKind::Paper, confidence: None, held: self.held };
+        let goal = SetGoal {
+            name: "optimize".into(),
+            cost_table_id: 0,
+            spec,
+            surface,
+            confirm_seed: None,
+            sheet: Some(SheetSpec { conditions, ask }),
+        };
+        (goal, self.design)
+    }
+}
+
+/// Sets the sheet as a goal of the planner on a temporary store (the goal workflow the service
+/// runs: a surface per condition, the solve, the confirming run on the binding condition) and
+/// prints the answer. Exit status 3 when no mix meets the sheet.
+pub fn run(sheet: Sheet, table: &CostTable, how: How<'_>, json: bool) -> Result<(), CliError> {
+    let rocket = Rocket::new(sheet.design.clone().unwrap_or_else(tolplan::rocket::reference_design))?;
+    let (goal, design) = sheet.goal();
     let runtime = tokio::runtime::Runtime::new().map_err(|e| CliError::Failed(format!("cannot start the runtime: {e}")))?;
-    let surfaces = runtime.block_on(fit_surfaces(conditions, design, method, samples, seed, json))?;
-    let conds: Vec<Condition> =
-        conditions.iter().zip(&surfaces).map(|(c, s)| Condition { name: &c.name, range_m: c.range_m, surface: s }).collect();
-    match ask {
-        Ask::Sheet(requirements) => {
-            let s = solve_sheet(&conds, table, held, &requirements)?;
-            if json {
-                println!("{}", serde_json::to_string_pretty(&s).map_err(|e| CliError::Failed(e.to_string()))?);
-            } else {
-                print_sheet(&rocket, &s);
-            }
-            if !s.feasible {
-                let worst = s.cells.iter().map(|c| c.ratio).fold(0.0, f64::max);
-                return Err(CliError::NoMixMeetsSheet { worst_ratio: worst });
-            }
-            Ok(())
+    let answer = runtime.block_on(super::goal_run::solve(goal, design, table.clone(), how))?;
+    let last = answer.versions.last().ok_or_else(|| CliError::Failed("the goal has no solution".into()))?;
+    let GoalAnswer::Sheet(a) = &last.record.result else { return Err(CliError::Failed("the goal's answer is not a sheet's".into())) };
+    let verdict = last.confirmation.sheet_verdict.as_ref();
+    if json {
+        let mut v = match (&a.sheet, &a.budget) {
+            (Some(s), _) => serde_json::to_value(s),
+            (None, Some(b)) => serde_json::to_value(b),
+            (None, None) => Ok(serde_json::Value::Null),
         }
-        Ask::Budget { measure, budget } => {
-            let b = best_precision(&conds, table, held, &measure, budget)?;
-            if json {
-                println!("{}", serde_json::to_string_pretty(&b).map_err(|e| CliError::Failed(e.to_string()))?);
-            } else {
-                print_budget(&rocket, &b);
-            }
-            match b.best {
-                Some(_) => Ok(()),
-                None => Err(CliError::Failed(format!("no mix costs at most {budget} {}", b.currency))),
-            }
+        .map_err(|e| CliError::Failed(e.to_string()))?;
+        v["confirmation"] = match verdict {
+            Some(verdict) => serde_json::json!({ "state": "done", "condition": verdict.condition, "verdict": verdict }),
+            None => serde_json::json!({ "state": "skipped" }),
+        };
+        println!("{}", serde_json::to_string_pretty(&v).map_err(|e| CliError::Failed(e.to_string()))?);
+    } else {
+        match (&a.sheet, &a.budget) {
+            (Some(s), _) => print_sheet(&rocket, s),
+            (None, Some(b)) => print_budget(&rocket, b),
+            (None, None) => {}
         }
+        print_verdict(verdict);
+    }
+    match (&a.sheet, &a.budget) {
+        (Some(s), _) if !s.feasible => Err(CliError::NoMixMeetsSheet { worst_ratio: s.cells.iter().map(|c| c.ratio).fold(0.0, f64::max) }),
+        (None, Some(b)) if b.best.is_none() => Err(CliError::Failed(format!("no mix costs at most {} {}", b.budget, b.currency))),
+        _ => Ok(()),
     }
 }
 
-/// Each condition's surface, fitted by a job worker on a temporary store.
-async fn fit_surfaces(
-    conditions: &[ConditionArg],
-    design: Option<RocketDesign>,
-    method: Method,
-    samples: u64,
-    seed: u64,
-    quiet: bool,
-) -> Result<Vec<Surface>, CliError> {
-    let scratch = super::optimize::Scratch::open().await?;
-    let planner = &scratch.planner;
-    let fail = |e: tolplan::planning::PlanningError| CliError::Failed(e.to_string());
-    let rocket_id = match design {
-        Some(d) => Some(planner.create_rocket(d).await.map_err(fail)?.id),
-        None => None,
+/// The confirming run's reading of the binding condition, cell by cell.
+fn print_verdict(verdict: Option<&SheetVerdict>) {
+    let Some(v) = verdict else {
+        println!("  no confirming run (--no-confirm)");
+        return;
     };
-    let mut ids = Vec::new();
-    for c in conditions {
-        let body = FitSurface { rocket_id, method, scenario: c.scenario.clone(), samples, seed };
-        let id = planner.ensure_surface(&body).await.map_err(|e| match e {
-            tolplan::planning::PlanningError::Invalid(v) => {
-                CliError::Invalid(ValidationError::new(format!("--condition {}", c.name), format!("{}: {}", v.field, v.rule)))
-            }
-            other => fail(other),
-        })?;
-        ids.push(id);
+    println!(
+        "confirming run in {}: {}{}",
+        v.condition,
+        if v.meets { "every requirement holds on the flown rockets" } else { "a requirement is missed on the flown rockets" },
+        if v.model_differs { "; the model and the rockets differ beyond the run's interval" } else { "" }
+    );
+    for c in &v.cells {
+        let (value, ci) = if c.unit == "probability" {
+            (format!("{:.3}", c.flown), format!("[{:.3}, {:.3}]", c.flown_ci95[0], c.flown_ci95[1]))
+        } else {
+            (format!("{:.1} {}", c.flown, c.unit), format!("[{:.1}, {:.1}]", c.flown_ci95[0], c.flown_ci95[1]))
+        };
+        let model = if c.unit == "probability" { format!("{:.3}", c.model) } else { format!("{:.1}", c.model) };
+        let flag = if c.model_differs { "  differs" } else { "" };
+        println!("  {:<15} flown {value} {ci}, model {model}{flag}", c.kind.as_str());
     }
-    let mut surfaces = Vec::new();
-    for (c, id) in conditions.iter().zip(ids) {
-        loop {
-            planner.fit_surface(id).await.map_err(fail)?;
-            if let Some(s) = planner.fitted(id).await.map_err(fail)? {
-                if !quiet {
-                    eprintln!("surface of {}: fitted", c.name);
-                }
-                surfaces.push(s);
-                break;
-            }
-            super::optimize::failed_run(planner, id).await.map_err(fail)?;
-            tokio::time::sleep(Duration::from_millis(20)).await;
-        }
-    }
-    scratch.close().await;
-    Ok(surfaces)
 }
-
-use super::optimize::mix_text;
 
 fn print_cells(cells: &[Cell]) {
     println!("  {:<15} {:<10} {:>12} {:>28} {:>10}", "requirement", "condition", "limit", "predicted [95 %]", "margin");
@@ -289,7 +294,7 @@ fn print_sheet(rocket: &Rocket, s: &SheetSolution) {
     if let Some(r) = &s.runner_up {
         println!("  runner-up {} at {:.2} (worst ratio {:.3})", mix_text(rocket, &r.mix), r.cost, r.worst_ratio);
     }
-    println!("  {}; no confirming run for sheets yet", s.proof);
+    println!("  {}", s.proof);
 }
 
 fn print_budget(rocket: &Rocket, b: &BudgetSolution) {
