@@ -30,7 +30,11 @@ async fn a_requirement_sheet_is_solved_across_its_conditions_and_confirmed_where
     assert_eq!(r.status(), StatusCode::CREATED);
     let g: Value = r.json().await.unwrap();
     let result = &g["solution"]["result"];
-    assert_eq!((result["plan"].as_str(), result["feasible"].as_bool(), result["proved_optimal"].as_bool()), (Some("requirements"), Some(true), Some(true)), "{result}");
+    assert_eq!(
+        (result["plan"].as_str(), result["feasible"].as_bool(), result["proved_optimal"].as_bool()),
+        (Some("requirements"), Some(true), Some(true)),
+        "{result}"
+    );
     let cells = result["sheet"]["cells"].as_array().unwrap();
     assert_eq!(cells.len(), 4, "two requirements in two conditions");
     let binding: Vec<&Value> = cells.iter().filter(|c| c["binds"] == true).collect();
@@ -88,7 +92,8 @@ async fn a_budget_goal_is_solved_again_exactly_once_when_its_cost_table_changes(
     app.goal_when(id, "confirmed", confirmed).await;
 
     // A cheaper nozzle SQ: one new version, on version 2 of the table.
-    let put = app.client.put(format!("{}/api/cost-tables/{tid}", app.base)).json(&json!({"table": common::table(45.0)})).send().await.unwrap();
+    let put =
+        app.client.put(format!("{}/api/cost-tables/{tid}", app.base)).json(&json!({"table": common::table(45.0)})).send().await.unwrap();
     assert_eq!(put.status(), StatusCode::OK);
     assert_eq!(put.json::<Value>().await.unwrap()["goals_to_solve"], json!([id]));
     app.goal_when(id, "solved on version 2", |g| g["solution"]["cost_table_version"] == 2 && confirmed(g)).await;
