@@ -40,6 +40,7 @@ function fieldError(input, text, focus = true) {
   $(id)?.remove();
   const note = el("p", { id, class: "field-error", dataFor: input.id, dataTestid: "field-error", text });
   if (host.classList.contains("level-row")) host.after(note);
+  else if (host.classList.contains("sheet-row")) input.closest(".row").after(note);
   else host.append(note);
   input.setAttribute("aria-invalid", "true");
   input.setAttribute("aria-describedby", id);
@@ -68,7 +69,7 @@ function checkFields(form) {
   for (const input of form.querySelectorAll("[data-rule]")) {
     if (input.hidden || input.closest("[hidden]")) continue;
     const v = input.value.trim(), rule = input.dataset.rule;
-    if (rule === "integer-or-blank" && v === "") continue;
+    if (rule.endsWith("-or-blank") && v === "") continue;
     const n = Number(v);
     const bad = v === "" || !Number.isFinite(n) || (rule.startsWith("integer") && !Number.isInteger(n));
     if (bad) {
@@ -93,7 +94,10 @@ function showError(err, form, news) {
     warn(news, `Could not reach the server (${err.message}). Check that tolplan serve is running, then try again.`);
     return;
   }
-  const input = err.field ? [...form.querySelectorAll("[data-field]")].find((i) => !i.hidden && (err.field === i.dataset.field || err.field.endsWith("." + i.dataset.field))) : null;
+  // The input the field names: itself, its last part ("…samples"), or the list it is an item of
+  // ("requirements[0].conditions[1]" is in the requirement's conditions field).
+  const names = (f) => err.field === f || err.field.endsWith("." + f) || err.field.startsWith(f + "[");
+  const input = err.field ? [...form.querySelectorAll("[data-field]")].find((i) => !form.contains(i.closest("[hidden]")) && names(i.dataset.field)) : null;
   if (input) {
     warn(news, "One value needs correcting; it is marked.");
     fieldError(input, plainWords(err.message, input, err.field));
@@ -544,6 +548,143 @@ const AREA_SAYS = {
 };
 const explainAreaKind = () => ($("area-kind-says").textContent = AREA_SAYS[$("area-kind").value]);
 
+// ---------------------------------------------------------------- the requirement sheet editor
+// A sheet goal: requirements (a kind and its limit, in every condition or in those named) and the
+// conditions (a range, a site altitude) they must hold in. The rows are rebuilt from what is typed
+// (sheetFromForm) whenever one is added or removed or a kind changes, as the cost table's are.
+const REQ_KINDS = {
+  pe_range: "PE in range", pe_deflection: "PE in deflection", sd_range: "σ in range", sd_deflection: "σ in deflection",
+  cep: "CEP", paper_area: "paper's area", ellipse95_area: "95 % ellipse", box: "probability in a box", circle: "probability in a disk",
+};
+const SPREAD = ["sd_range", "sd_deflection", "pe_range", "pe_deflection"];
+const PROBABILITY = ["box", "circle"];
+const kindUnit = (kind) => (PROBABILITY.includes(kind) ? "probability" : kind.endsWith("_area") ? "m²" : "m");
+/** A new requirement of `kind` with a limit to start from. */
+function newRequirement(kind, conds = "") {
+  const limit = { pe_range: "0.0055", pe_deflection: "0.003", sd_range: "0.008", sd_deflection: "0.0045", cep: "60", paper_area: "60000", ellipse95_area: "100000", box: "0.9", circle: "0.9" }[kind];
+  return { kind, limit, per: SPREAD.includes(kind) ? "range" : "m", length: "400", width: "200", biasR: "", biasD: "", radius: "150", conds };
+}
+const GOAL_KIND_SAYS = {
+  area: "The cheapest mix whose predicted area at the scenario's range stays within the target.",
+  sheet: "The cheapest mix that meets every requirement in every condition it holds in; the confirming run flies the condition that binds.",
+};
+function showGoalKind() {
+  const sheet = $("goal-kind").value === "sheet";
+  $("area-fields").hidden = sheet;
+  $("sheet-fields").hidden = !sheet;
+  $("goal-kind-says").textContent = GOAL_KIND_SAYS[$("goal-kind").value];
+}
+
+/** The sheet as typed: every field's text as it stands. */
+function sheetFromForm() {
+  const v = (id) => $(id)?.value ?? "";
+  const conditions = [...$("conditions-list").children].map((_, i) => ({ name: v(`cond-${i}-name`), range: v(`cond-${i}-range`), alt: v(`cond-${i}-alt`) }));
+  const requirements = [...$("requirements-list").children].map((_, i) => {
+    const f = (name) => v(`req-${i}-${name}`);
+    return { kind: f("kind"), limit: f("limit"), per: f("per") || "m", length: f("length"), width: f("width"), biasR: f("bias-r"), biasD: f("bias-d"), radius: f("radius"), conds: f("conds") };
+  });
+  return { conditions, requirements };
+}
+
+function renderSheet(sheet) {
+  $("conditions-list").replaceChildren(...sheet.conditions.map(conditionRow));
+  $("requirements-list").replaceChildren(...sheet.requirements.map(requirementRow));
+}
+
+/** Changes the sheet as typed and rebuilds its rows, keeping the focus where it was. */
+function editSheet(change) {
+  const focused = document.activeElement?.id;
+  const sheet = sheetFromForm();
+  change(sheet);
+  renderSheet(sheet);
+  if (focused && $(focused)) $(focused).focus();
+}
+
+function removeButton(label, remove) {
+  const b = el("button", { type: "button", class: "plain", "aria-label": label, text: "✕" });
+  b.onclick = () => editSheet(remove);
+  return b;
+}
+
+function conditionRow(c, i) {
+  const id = (f) => `cond-${i}-${f}`, at = `conditions[${i}]`, n = `Condition ${i + 1}`;
+  return el("div", { class: "field sheet-row", dataTestid: "condition-row" },
+    el("label", { for: id("name"), text: n }),
+    el("div", { class: "row tight" },
+      el("input", { id: id("name"), type: "text", value: c.name, placeholder: "its range in km", dataField: `${at}.name`, "aria-label": `${n}: name (blank: its range in km)` }),
+      el("input", { id: id("range"), type: "number", step: "any", value: c.range, dataField: `${at}.range_m`, dataRule: "number", dataWords: "the condition's range in metres", "aria-label": `${n}: range, m` }),
+      el("span", { class: "hint", text: "m, altitude" }),
+      el("input", { id: id("alt"), type: "number", step: "any", value: c.alt, placeholder: "0", dataField: `${at}.site_altitude_m`, dataRule: "number-or-blank", dataWords: "the site's altitude in metres, or blank for the scenario's", "aria-label": `${n}: site altitude, m (blank: the scenario's)` }),
+      el("span", { class: "hint", text: "m" }),
+      removeButton(`Remove condition ${i + 1}`, (s) => s.conditions.splice(i, 1))));
+}
+
+function requirementRow(q, i) {
+  const id = (f) => `req-${i}-${f}`, at = `requirements[${i}]`, n = `Requirement ${i + 1}`;
+  const prob = PROBABILITY.includes(q.kind), spread = SPREAD.includes(q.kind);
+  const number = (f, value, field, words, label, rule = "number") =>
+    el("input", { id: id(f), type: "number", step: "any", value, dataField: `${at}.${field}`, dataRule: rule, dataWords: words, "aria-label": `${n}: ${label}` });
+  const kind = el("select", { id: id("kind"), dataField: `${at}.kind`, "aria-label": `${n}: kind` });
+  for (const [k, t] of Object.entries(REQ_KINDS)) kind.append(el("option", { value: k, text: t }));
+  kind.value = q.kind;
+  kind.onchange = () => editSheet((s) => (s.requirements[i] = newRequirement(kind.value, s.requirements[i].conds)));
+  const limitField = prob ? "min_probability" : spread && q.per === "range" ? "max_fraction_of_range" : "max";
+  const limit = number("limit", q.limit, limitField, prob ? "the least probability, above 0.5 and below 1" : "the largest value allowed",
+    prob ? "least probability" : "largest value allowed");
+  let unit = el("span", { class: "hint", text: kindUnit(q.kind) === "probability" ? "" : kindUnit(q.kind) });
+  if (spread) {
+    unit = el("select", { id: id("per"), "aria-label": `${n}: unit of the limit` }, el("option", { value: "m", text: "m" }), el("option", { value: "range", text: "× range" }));
+    unit.value = q.per;
+    // In metres the limit is `max`; per range, `max_fraction_of_range`.
+    unit.onchange = () => (limit.dataset.field = `${at}.${unit.value === "range" ? "max_fraction_of_range" : "max"}`);
+  }
+  const lines = [el("div", { class: "row tight" }, kind, el("span", { text: prob ? "≥" : "≤" }), limit, unit, removeButton(`Remove requirement ${i + 1}`, (s) => s.requirements.splice(i, 1)))];
+  if (q.kind === "box") {
+    lines.push(el("div", { class: "row tight" },
+      el("span", { class: "hint", text: "box" }),
+      number("length", q.length, "length_m", "the box's length in range, m", "box length in range, m"),
+      el("span", { class: "hint", text: "×" }),
+      number("width", q.width, "width_m", "the box's width in deflection, m", "box width in deflection, m"),
+      el("span", { class: "hint", text: "m, mean point off by" }),
+      number("bias-r", q.biasR, "bias_m", "the mean point's offset in range, m (blank: none)", "mean point's offset in range, m (blank: none)", "number-or-blank"),
+      number("bias-d", q.biasD, "bias_m", "the mean point's offset in deflection, m (blank: none)", "mean point's offset in deflection, m (blank: none)", "number-or-blank"),
+      el("span", { class: "hint", text: "m" })));
+  }
+  if (q.kind === "circle") {
+    lines.push(el("div", { class: "row tight" }, el("span", { class: "hint", text: "disk of radius" }), number("radius", q.radius, "radius_m", "the disk's radius, m", "disk radius, m"), el("span", { class: "hint", text: "m" })));
+  }
+  lines.push(el("div", { class: "row tight" }, el("span", { class: "hint", text: "holds in" }),
+    el("input", { id: id("conds"), type: "text", value: q.conds, placeholder: "all conditions", dataField: `${at}.conditions`, "aria-label": `${n}: the conditions it holds in, by name, separated by commas (blank: all)` })));
+  return el("div", { class: "field sheet-row", dataTestid: "requirement-row" }, el("label", { for: id("kind"), text: n }), ...lines);
+}
+
+/** The sheet's part of a goal's body: its conditions and requirements, numbers as typed. */
+function sheetBody(sheet) {
+  const given = (s) => s.trim() !== "";
+  const conditions = sheet.conditions.map((c) => {
+    const out = { range_m: Number(c.range) };
+    if (given(c.name)) out.name = c.name.trim();
+    if (given(c.alt)) out.site_altitude_m = Number(c.alt);
+    return out;
+  });
+  const requirements = sheet.requirements.map((q) => {
+    const out = { kind: q.kind };
+    if (PROBABILITY.includes(q.kind)) out.min_probability = Number(q.limit);
+    else if (SPREAD.includes(q.kind) && q.per === "range") out.max_fraction_of_range = Number(q.limit);
+    else out.max = Number(q.limit);
+    if (q.kind === "box") {
+      out.length_m = Number(q.length);
+      out.width_m = Number(q.width);
+      if (given(q.biasR) || given(q.biasD)) out.bias_m = [Number(q.biasR || 0), Number(q.biasD || 0)];
+    }
+    if (q.kind === "circle") out.radius_m = Number(q.radius);
+    const names = q.conds.split(",").map((x) => x.trim()).filter(given);
+    if (names.length) out.conditions = names;
+    return out;
+  });
+  return { conditions, requirements };
+}
+
 async function solve(ev) {
   ev.preventDefault();
   const form = $("goal-form"), news = $("solve-news");
@@ -554,8 +695,13 @@ async function solve(ev) {
     $("save-table").focus();
     return;
   }
+  const sheet = $("goal-kind").value === "sheet" ? sheetFromForm() : null;
+  if (sheet && (!sheet.conditions.length || !sheet.requirements.length)) {
+    warn(news, "A sheet needs at least one condition and one requirement: add them above.");
+    return;
+  }
   if (refused(form, news)) return;
-  const body = {
+  const body = sheet ? sheetGoalBody(Number(tableId), sheet) : {
     cost_table_id: Number(tableId),
     target_area_m2: num("target-area"),
     area_kind: $("area-kind").value,
@@ -564,7 +710,7 @@ async function solve(ev) {
     name: `${fmt(num("target-area"))} m² on ${$("table-name").value}`,
   };
   if (rocketId()) body.rocket_id = rocketId();
-  if ($("use-confidence").checked) body.confidence = num("confidence");
+  if ($("use-confidence").checked && !sheet) body.confidence = num("confidence");
   if ($("confirm-seed").value.trim() !== "") body.confirm_seed = num("confirm-seed");
   const button = $("solve");
   button.disabled = true;
@@ -579,6 +725,21 @@ async function solve(ev) {
   } finally {
     button.disabled = false;
   }
+}
+
+/** A sheet goal's body: its conditions and requirements, on the surface chosen below them. */
+function sheetGoalBody(tableId, sheet) {
+  const { conditions, requirements } = sheetBody(sheet);
+  const where = conditions.map((c) => c.name ?? `${c.range_m / 1000} km`).join(", ");
+  const name = `${requirements.map((q) => REQ_KINDS[q.kind]).join(", ")} at ${where} on ${$("table-name").value}`;
+  return {
+    cost_table_id: tableId,
+    conditions,
+    requirements,
+    method: $("surface-method").value,
+    samples: num("goal-samples"),
+    name: name.length > 200 ? name.slice(0, 199) + "…" : name,
+  };
 }
 
 /** Waits (up to a minute) until goal `id`'s solution is one on cost table version `version`. */
@@ -620,6 +781,7 @@ async function showGoal(id) {
 /** One line under Solve: what was found, and where the confirming run stands. */
 function solvedNews(g) {
   const v = g.solution, r = v.result, c = v.confirmation;
+  if (r.plan) return sheetNews(g);
   const found = r.feasible
     ? `Solved (version ${v.version}): ${fmt(r.cost, 2)} ${r.currency} per rocket, predicted area ${fmt(r.area_m2)} m² against ${fmt(r.target_area_m2)} m².`
     : `No mix meets ${fmt(r.target_area_m2)} m²; the smallest reachable is ${fmt(r.smallest_area_m2)} m².`;
@@ -640,6 +802,9 @@ function optimalSentence(r, v, tableId) {
 function renderSolution(g) {
   const v = g.solution, r = v.result;
   $("solution").hidden = false;
+  showSheetParts(Boolean(r.plan));
+  if (r.plan) return renderSheetSolution(g);
+  $("solution-title").textContent = "The cheapest mix";
   $("solution-version").textContent = `version ${v.version} (${v.reason.replace(/_/g, " ")}, cost table version ${v.cost_table_version})`;
   const cur = r.currency;
   const summary = r.feasible
@@ -680,6 +845,165 @@ function renderSolution(g) {
   drawDrivers($("solution-drivers"), r.contributions ?? [], STEP_LABEL);
   $("solution-facts").replaceChildren(...facts.flatMap(([k, val]) => [el("dt", { text: k }), el("dd", { dataTestid: `fact-${k.toLowerCase().replace(/[^a-z0-9]+/g, "-")}`, text: val })]));
   drawTradeoff($("tradeoff"), r, mixLabel);
+  $("open-report").onclick = () => window.open(`report.html?goal=${g.id}&version=${v.version}`, "_blank");
+}
+
+// ---------------------------------------------------------------- a sheet goal's answer
+/** Shows the parts of the solution for a sheet goal (its table) or for an area goal (the area's marginals and charts). */
+function showSheetParts(sheet) {
+  $("sheet-answer").hidden = !sheet;
+  for (const part of [$("solution-mix").closest(".table-wrap"), $("solution-drivers-figure"), $("tradeoff-figure")]) part.hidden = sheet;
+}
+
+/** A cell's value in its unit: metres to 0.1 m, m² whole, a probability as a percentage. */
+const cellValue = (x, unit) => (unit === "probability" ? pct(x, 2) : unit === "m²" ? `${fmt(x)} m²` : `${fmt(x, 1)} ${unit}`);
+/** A margin: a probability's in percentage points. */
+const cellMargin = (x, unit) => (unit === "probability" ? `${fmt(100 * x, 2)} pp` : cellValue(x, unit));
+/** A number as it was written: as many decimals as it has. */
+const written = (x) => (/e/.test(String(x)) ? String(x) : fmt(x, (String(x).split(".")[1] ?? "").length));
+
+/** A requirement as written: "PE in range ≤ 0.0055 × range", "probability in a box 400 × 200 m ≥ 0.9 (20 km only)". */
+function requirementText(q, budget) {
+  const prob = PROBABILITY.includes(q.kind);
+  const shape = q.kind === "box" ? ` ${written(q.length_m)} × ${written(q.width_m)} m${q.bias_m ? ` (mean point off by ${written(q.bias_m[0])}, ${written(q.bias_m[1])} m)` : ""}`
+    : q.kind === "circle" ? ` of radius ${written(q.radius_m)} m` : "";
+  let limit;
+  if (budget) limit = `: ${prob ? "the largest" : "the smallest"} a budget of ${fmt(budget.per_rocket, 2)} per rocket buys${q.max_fraction_of_range !== undefined ? ", per range" : ""}`;
+  else if (prob) limit = ` ≥ ${written(q.min_probability)}`;
+  else if (q.max_fraction_of_range !== undefined) limit = ` ≤ ${written(q.max_fraction_of_range)} × range`;
+  else limit = ` ≤ ${written(q.max)} ${kindUnit(q.kind)}`;
+  return REQ_KINDS[q.kind] + shape + limit + (q.conditions?.length ? ` (${q.conditions.join(", ")} only)` : "");
+}
+
+/** The sheet goal's rows (its requirements, or a budget's one measure), its cells and its conditions. */
+function sheetParts(g) {
+  const r = g.solution.result, req = g.request, budget = r.plan === "budget";
+  const cells = (budget ? r.budget : r.sheet).cells;
+  const conditions = req.conditions?.length ? req.conditions : [...new Set(cells.map((c) => c.condition))].map((name) => ({ name }));
+  return { budget, cells, conditions, rows: budget ? [req.budget.minimize] : req.requirements, binding: cells.find((c) => c.binds) };
+}
+
+/** One cell of the table: the predicted value with its interval, the limit and the margin, and whether it binds. */
+function sheetCell(c) {
+  const lines = [
+    // (σ and the paper's area are the predicted variances' own: no interval of their own.)
+    el("div", {}, el("b", { text: cellValue(c.predicted, c.unit) }), c.predicted_ci95[0] === c.predicted_ci95[1] ? "" : el("span", { class: "ci", text: ` [95 % CI ${cellValue(c.predicted_ci95[0], c.unit)}, ${cellValue(c.predicted_ci95[1], c.unit)}]` })),
+    c.limit === null
+      ? el("div", { class: "limit", text: c.unit === "probability" ? "no limit: made as large as the budget allows" : "no limit: made as small as the budget allows" })
+      : el("div", { class: "limit" }, `limit ${cellValue(c.limit, c.unit)}, margin `, el("span", { class: c.margin < 0 ? "unmet" : "", text: cellMargin(c.margin, c.unit) + (c.margin < 0 ? " (not met)" : "") })),
+  ];
+  if (c.binds) lines.push(el("div", { class: "binds-mark", text: "binds" }));
+  return el("td", { class: c.binds ? "sheet-cell binding" : "sheet-cell", dataTestid: "sheet-cell", dataRequirement: c.requirement, dataCondition: c.condition, dataBinds: String(c.binds) }, ...lines);
+}
+
+/** The table of requirements (rows) by conditions (columns). */
+function renderSheetTable(g) {
+  const { budget, cells, conditions, rows } = sheetParts(g);
+  const table = $("sheet-table");
+  table.querySelector("thead").replaceChildren(el("tr", {}, el("th", { scope: "col", text: "Requirement" }),
+    ...conditions.map((c) => el("th", { scope: "col", dataTestid: "sheet-condition" }, c.name,
+      c.range_m === undefined ? "" : el("div", { class: "hint", text: `${fmt(c.range_m)} m, altitude ${fmt(c.site_altitude_m ?? 0)} m` })))));
+  table.querySelector("tbody").replaceChildren(...rows.map((q, k) => el("tr", { dataTestid: "sheet-row" },
+    el("th", { scope: "row", text: requirementText(q, budget && g.request.budget) }),
+    ...conditions.map((c) => {
+      const cell = cells.find((x) => x.requirement === k && x.condition === c.name);
+      return cell ? sheetCell(cell) : el("td", { class: "hint", text: "does not apply" });
+    }))));
+}
+
+/** The confirming run's reading of the flown condition, cell by cell, beside the model's. */
+function renderSheetVerdict(g) {
+  const sv = g.solution.confirmation.sheet_verdict;
+  $("sheet-verdict-box").hidden = !sv;
+  if (!sv) return;
+  const { budget, rows } = sheetParts(g);
+  $("sheet-verdict-caption").textContent = `The confirming Monte Carlo run at ${sv.condition}: the flown rockets against the model`;
+  $("sheet-verdict").querySelector("tbody").replaceChildren(...sv.cells.map((c) => el("tr", { dataTestid: "verdict-row", dataRequirement: c.requirement, class: c.model_differs ? "differs" : null },
+    el("th", { scope: "row", text: requirementText(rows[c.requirement], budget && g.request.budget) }),
+    el("td", { class: "num", text: c.limit === null ? "—" : cellValue(c.limit, c.unit) }),
+    el("td", { class: "num", text: `${cellValue(c.flown, c.unit)} [${cellValue(c.flown_ci95[0], c.unit)}, ${cellValue(c.flown_ci95[1], c.unit)}]` }),
+    el("td", { class: "num" }, cellValue(c.model, c.unit), c.model_differs ? el("div", { dataTestid: "model-differs", text: "model differs: outside the flown interval" }) : ""),
+    el("td", { text: c.meets === null ? "—" : c.meets ? "yes" : "no" }))));
+  const said = budget ? `The budget's measure read off the rockets flown at ${sv.condition}.` : sv.meets ? `Every requirement at ${sv.condition} holds on the flown rockets.` : `A requirement at ${sv.condition} is missed on the flown rockets.`;
+  $("sheet-verdict-says").textContent = said
+    + (sv.model_differs ? " Where the model differs, the surface's model and the rockets disagree by more than the run's sampling error." : " The model's values lie within the flown intervals.")
+    + (sv.impacts_pruned ? " The run's impacts were pruned: only σ and the areas could be read again." : "");
+}
+
+/** "Proved optimal" in one line for a sheet or a budget: what the proof covers. */
+function sheetOptimalSentence(g) {
+  const v = g.solution, r = v.result;
+  const table = pricing && pricing.id === g.cost_table_id ? `“${pricing.name}” ` : "";
+  const levels = `the levels in cost table ${table}version ${v.cost_table_version}`;
+  if (r.plan === "budget") {
+    const per = `${fmt(g.request.budget.per_rocket, 2)} ${r.currency} per rocket`;
+    if (!r.feasible) return `No mix of ${levels} costs ${per} or less; shown is the cheapest mix.`;
+    return r.proved_optimal ? `Proved the best: no other mix of ${levels} within ${per} does better in its worst condition, on these dispersion surfaces.` : `Not proved the best within ${per}.`;
+  }
+  if (!r.feasible) return `No mix of ${levels} meets every requirement in every condition; shown is the nearest miss.`;
+  const gap = r.sheet.certificate?.gap;
+  return r.proved_optimal
+    ? `Proved optimal: no other mix of ${levels} costs less and meets every requirement in every condition it holds in, on these dispersion surfaces.`
+    : `Not proved optimal${gap === null || gap === undefined ? "" : `: the best mix found is within ${fmt(100 * gap, 2)} % of the proved lower bound`}.`;
+}
+
+/** The confirming run of a sheet goal: where it stands, or what it read. */
+function sheetConfirmationText(g) {
+  const conf = g.solution.confirmation, sv = conf.sheet_verdict;
+  const at = g.solution.result.confirm_condition;
+  if (conf.state !== "done") return `${conf.state.replace(/_/g, " ")} (at ${at}, the binding condition)`;
+  const budget = g.solution.result.plan === "budget";
+  if (!sv) return `${fmt(g.request.samples)} rockets at ${at}${budget ? "" : `: ${conf.confirmed ? "meets the sheet" : "misses the sheet"}`}`;
+  const said = budget ? "the measure read off the rockets" : sv.meets ? "every requirement there holds" : "a requirement there is missed";
+  return `${fmt(g.request.samples)} rockets at ${sv.condition}: ${said}${sv.model_differs ? "; the model differs from the rockets in some cell" : ""} (the table above)`;
+}
+
+function sheetNews(g) {
+  const v = g.solution, r = v.result, c = v.confirmation;
+  const { binding, rows, budget } = sheetParts(g);
+  const binds = binding ? ` The binding cell: ${REQ_KINDS[rows[binding.requirement].kind]} at ${binding.condition}, ${cellValue(binding.predicted, binding.unit)}.` : "";
+  const found = r.feasible ? `Solved (version ${v.version}): ${fmt(r.cost, 2)} ${r.currency} per rocket.` : budget ? `No mix fits the budget (version ${v.version}).` : `No mix meets the sheet (version ${v.version}): the nearest miss costs ${fmt(r.cost, 2)} ${r.currency}.`;
+  const run = c.state === "done" ? ` Confirming run: ${budget ? `flown at ${r.confirm_condition}` : c.confirmed ? "meets the sheet" : "misses the sheet"}.` : c.state === "not_submitted" ? "" : " The confirming Monte Carlo run is under way.";
+  return found + binds + run + " The details are in the solution.";
+}
+
+function renderSheetSolution(g) {
+  const v = g.solution, r = v.result, cur = r.currency;
+  const { budget, binding, rows } = sheetParts(g);
+  const answer = budget ? r.budget : r.sheet;
+  $("solution-title").textContent = budget ? "The best mix for the budget" : "The cheapest mix that meets the sheet";
+  $("solution-version").textContent = `version ${v.version} (${v.reason.replace(/_/g, " ")}, cost table version ${v.cost_table_version})`;
+  const where = binding ? `; it binds at ${binding.condition}: ${REQ_KINDS[rows[binding.requirement].kind]} ${cellValue(binding.predicted, binding.unit)}${binding.limit === null ? "" : ` against ${cellValue(binding.limit, binding.unit)}`}` : "";
+  const summary = budget
+    ? (r.feasible ? `Cost ${fmt(r.cost, 2)} ${cur} per rocket, within the budget of ${fmt(g.request.budget.per_rocket, 2)} ${cur}${where}.` : `No mix costs ${fmt(g.request.budget.per_rocket, 2)} ${cur} or less; the cheapest costs ${fmt(r.cost, 2)} ${cur}${where}.`)
+    : (r.feasible ? `Cost ${fmt(r.cost, 2)} ${cur} per rocket; every requirement is met in every condition it holds in${where}.` : `No mix meets every requirement: the nearest miss costs ${fmt(r.cost, 2)} ${cur}${where}. Loosen a requirement, or offer better levels.`);
+  $("solution-summary").replaceChildren(el("span", { dataTestid: "solution-cost", dataValue: r.cost, text: summary }));
+  $("solution-optimal").textContent = sheetOptimalSentence(g);
+  const c = answer.certificate;
+  const proof = (c ? [
+    ["Lower bound", c.lower_bound === null ? "—" : `${fmt(c.lower_bound, 2)} ${cur} (gap ${fmt(100 * c.gap, 4)} %)`],
+    ["Search", `${c.nodes_explored} nodes, ${c.relaxations_solved} relaxations solved`],
+    ["Method", c.method],
+  ] : []).concat([["Proof", answer.proof + (answer.settled === false ? "; the shape factors did not settle, so it is proved at the largest met" : "")]]);
+  $("proof-facts").replaceChildren(...proof.flatMap(([k, val]) => [el("dt", { text: k }), el("dd", { dataTestid: `proof-${k.toLowerCase().replace(/[^a-z]+/g, "-")}`, text: val })]));
+  $("sheet-mix").querySelector("tbody").replaceChildren(...STEPS.filter((s) => r.mix[s] !== undefined).map((step) => el("tr", { dataStep: step },
+    el("th", { scope: "row", text: STEP_LABEL[step] }),
+    el("td", { dataTestid: "sheet-mix-level", text: r.mix[step] }),
+    el("td", { class: "num", text: fmt(r.mix_cp[step], 4) }))));
+  renderSheetTable(g);
+  renderSheetVerdict(g);
+  const ru = answer.runner_up;
+  const facts = [
+    ["Runner-up", ru ? `${mixLabel(ru.mix)}: ${fmt(ru.cost, 2)} ${cur}${budget ? "" : `, its worst cell at ${fmt(ru.worst_ratio, 3)} of its limit`}` : "none"],
+  ];
+  if (answer.conditions) facts.push(["Conditions", answer.conditions.map((k) => `${k.name}: σ range ${fmt(k.range_sd_m, 1)} m, σ deflection ${fmt(k.deflection_sd_m, 1)} m, paper's area ${fmt(k.paper_area_m2)} m²`).join("; ")]);
+  if (answer.more_budget) {
+    // The worst value of the measure: a probability, a fraction of the range, or in its unit.
+    const q = rows[0], worst = (x) => (PROBABILITY.includes(q.kind) ? pct(x, 2) : q.max_fraction_of_range !== undefined ? `${fmt(x, 5)} × range` : cellValue(x, kindUnit(q.kind)));
+    facts.push(["More budget", answer.more_budget.map((m) => `${fmt(m.budget, 2)} ${cur}: ${m.worst_value === null ? "—" : worst(m.worst_value)}`).join("; ")]);
+  }
+  facts.push(["Confirming Monte Carlo", sheetConfirmationText(g)]);
+  $("solution-facts").replaceChildren(...facts.flatMap(([k, val]) => [el("dt", { text: k }), el("dd", { dataTestid: `fact-${k.toLowerCase().replace(/[^a-z0-9]+/g, "-")}`, text: val })]));
   $("open-report").onclick = () => window.open(`report.html?goal=${g.id}&version=${v.version}`, "_blank");
 }
 
@@ -762,6 +1086,11 @@ async function start() {
   $("goal").onchange = () => $("goal").value && showGoal(Number($("goal").value)).catch((e) => showError(e, $("goal-form"), $("solve-news")));
   $("rocket").onchange = chooseRocket;
   $("area-kind").onchange = explainAreaKind;
+  $("goal-kind").onchange = showGoalKind;
+  $("add-condition").onclick = () => editSheet((s) => s.conditions.push({ name: "", range: "", alt: "" }));
+  $("add-requirement").onclick = () => editSheet((s) => s.requirements.push(newRequirement("pe_deflection")));
+  renderSheet({ conditions: [{ name: "13.7 km", range: "13700", alt: "" }], requirements: [newRequirement("pe_range")] });
+  showGoalKind();
   $("table-file").onchange = loadTableFile;
   $("download-table").onclick = downloadTable;
   wireExports(() => "tolplan");

@@ -9,6 +9,45 @@ const dl = (id, rows) =>
 const interval = (ci) => (ci ? `[95 % CI ${fmt(ci[0])}, ${fmt(ci[1])}]` : "");
 const limitsText = (c) => (c.lsl === -c.usl ? `±${c.usl} ${c.unit}` : `${c.lsl} … ${c.usl} ${c.unit}`);
 
+// A sheet goal's requirements and cells, written as the planning page writes them (app.js).
+const REQ_KINDS = {
+  pe_range: "PE in range", pe_deflection: "PE in deflection", sd_range: "σ in range", sd_deflection: "σ in deflection",
+  cep: "CEP", paper_area: "paper's area", ellipse95_area: "95 % ellipse", box: "probability in a box", circle: "probability in a disk",
+};
+const isProbability = (kind) => kind === "box" || kind === "circle";
+const cellValue = (x, unit) => (unit === "probability" ? pct(x, 2) : unit === "m²" ? `${fmt(x)} m²` : `${fmt(x, 1)} ${unit}`);
+const written = (x) => (/e/.test(String(x)) ? String(x) : fmt(x, (String(x).split(".")[1] ?? "").length));
+function requirementText(q, budget) {
+  const shape = q.kind === "box" ? ` ${written(q.length_m)} × ${written(q.width_m)} m${q.bias_m ? ` (mean point off by ${written(q.bias_m[0])}, ${written(q.bias_m[1])} m)` : ""}`
+    : q.kind === "circle" ? ` of radius ${written(q.radius_m)} m` : "";
+  const unit = q.kind.endsWith("_area") ? "m²" : "m";
+  const limit = budget ? `: ${isProbability(q.kind) ? "the largest" : "the smallest"} a budget of ${fmt(budget.per_rocket, 2)} per rocket buys`
+    : isProbability(q.kind) ? ` ≥ ${written(q.min_probability)}`
+    : q.max_fraction_of_range !== undefined ? ` ≤ ${written(q.max_fraction_of_range)} × range` : ` ≤ ${written(q.max)} ${unit}`;
+  return REQ_KINDS[q.kind] + shape + limit + (q.conditions?.length ? ` (${q.conditions.join(", ")} only)` : "");
+}
+
+/** The table of requirements (rows) by conditions (columns), the binding cell marked. */
+function sheetTable(goal, r) {
+  const budget = r.plan === "budget", req = goal.request;
+  const cells = (budget ? r.budget : r.sheet).cells, rows = budget ? [req.budget.minimize] : req.requirements;
+  const t = $("report-sheet");
+  t.querySelector("thead").replaceChildren(el("tr", {}, el("th", { scope: "col", text: "Requirement" }),
+    ...req.conditions.map((c) => el("th", { scope: "col", text: `${c.name} (${fmt(c.range_m)} m, altitude ${fmt(c.site_altitude_m ?? 0)} m)` }))));
+  t.querySelector("tbody").replaceChildren(...rows.map((q, k) => el("tr", {}, el("th", { scope: "row", text: requirementText(q, budget && req.budget) }),
+    ...req.conditions.map((cond) => {
+      const c = cells.find((x) => x.requirement === k && x.condition === cond.name);
+      if (!c) return el("td", { text: "does not apply" });
+      const limit = c.limit === null ? "no limit (the budget's measure)" : `limit ${cellValue(c.limit, c.unit)}, margin ${c.unit === "probability" ? `${fmt(100 * c.margin, 2)} pp` : cellValue(c.margin, c.unit)}${c.margin < 0 ? " (not met)" : ""}`;
+      return el("td", { class: c.binds ? "sheet-cell binding" : "sheet-cell", dataTestid: "report-sheet-cell", dataRequirement: c.requirement, dataCondition: c.condition, dataBinds: String(c.binds) },
+        el("div", { text: cellValue(c.predicted, c.unit) + (c.predicted_ci95[0] === c.predicted_ci95[1] ? "" : ` [95 % CI ${cellValue(c.predicted_ci95[0], c.unit)}, ${cellValue(c.predicted_ci95[1], c.unit)}]`) }),
+        el("div", { class: "limit", text: limit }),
+        c.binds ? el("div", { class: "binds-mark", text: "binds" }) : "");
+    }))));
+  t.hidden = false;
+  return { budget, rows, binding: cells.find((c) => c.binds) };
+}
+
 async function report() {
   const q = new URLSearchParams(location.search);
   const goalId = Number(q.get("goal"));
@@ -26,23 +65,17 @@ async function report() {
   const conf = v.confirmation;
   const run = conf.evaluation_id ? (await api("GET", `/api/evaluations/${conf.evaluation_id}`)).data : null;
   const short = (mix) => chars.filter((c) => mix[c.name] !== undefined).map((c) => `${c.name}=${mix[c.name]}`).join(", ");
-  const levelOf = (name, level) => table?.table.steps.find((s) => s.step === name)?.levels.find((l) => l.level === level);
 
   document.title = `tolplan · ${goal.name} · version ${v.version}`;
   $("report-title").textContent = `Plan report: ${goal.name}`;
+  if (r.plan) return sheetReport(goal, v, history, rocket, table, run);
   $("report-lead").textContent = r.feasible
     ? `The cheapest mix costs ${fmt(r.cost, 2)} ${cur} per rocket and keeps the predicted ${r.area_kind === "ellipse95" ? "95 % ellipse" : "paper's area"} at ${fmt(r.area_m2)} m², within the target of ${fmt(r.target_area_m2)} m². Solution version ${v.version} (${v.reason.replace(/_/g, " ")}), ${v.created_at}.`
     : `No mix meets the target of ${fmt(r.target_area_m2)} m²: the smallest area any mix reaches is ${fmt(r.smallest_area_m2)} m², at ${fmt(r.cost, 2)} ${cur} per rocket. Solution version ${v.version}, ${v.created_at}.`;
   $("report-optimal").textContent = r.proved_optimal
     ? `Proved optimal: no other mix of the levels in cost table “${table?.name ?? goal.cost_table_id}” version ${v.cost_table_version} costs less and keeps the predicted area within the target, on this dispersion surface (lower bound ${fmt(r.lower_bound, 2)} ${cur}, gap ${fmt(100 * r.gap, 4)} %).`
     : `Not proved optimal: within ${fmt(100 * r.gap, 2)} % of the lower bound ${fmt(r.lower_bound, 2)} ${cur}.`;
-  $("report-mix").querySelector("tbody").replaceChildren(...chars.filter((c) => r.mix[c.name] !== undefined).map((c) =>
-    el("tr", { dataTestid: "report-mix-row", dataStep: c.name },
-      el("th", { scope: "row", text: c.label }),
-      el("td", { text: limitsText(c) }),
-      el("td", { dataTestid: "report-level", text: r.mix[c.name] }),
-      el("td", { class: "num", text: fmt(r.mix_cp[c.name], 4) }),
-      el("td", { class: "num", text: levelOf(c.name, r.mix[c.name]) ? `${fmt(levelOf(c.name, r.mix[c.name]).cost, 2)} ${cur}` : "—" }))));
+  mixTable(r, chars, table);
   dl("report-areas", [
     ["Cost per rocket", `${fmt(r.cost, 2)} ${cur}`],
     ["Predicted paper's area", `${fmt(r.predicted.paper_area_m2)} m² ${interval(r.predicted.paper_area_ci95_m2)}: the ellipse on the 95 % intervals of range and drift (π·a·b)${r.predicted.paper_area_share ? `, holding ${pct(r.predicted.paper_area_share)} of the rockets` : ""}`],
@@ -74,12 +107,7 @@ async function report() {
     ["Site", `latitude ${sc.latitude_deg}°, longitude ${sc.longitude_deg}°, altitude ${fmt(sc.site_altitude_m)} m; earth ${sc.earth.replace(/_/g, " ")}`],
     ["Model version", run?.request?.model_version ?? "— (no confirming run)"],
   ]);
-  $("report-design").textContent = `${rocket.design.name}${req.rocket_id ? ` (stored rocket ${req.rocket_id})` : " (the built-in reference rocket)"}: ${chars.length} characteristics.`;
-  $("report-characteristics").querySelector("tbody").replaceChildren(...chars.map((c) =>
-    el("tr", {}, el("td", { text: c.name }), el("td", { text: c.label }), el("td", { text: c.kind }), el("td", { text: limitsText(c) }))));
-  $("report-table").textContent = table ? `“${table.name}”, version ${table.version} of ${table.created_at} (cost table ${goal.cost_table_id}), in ${table.table.currency}.` : `cost table ${goal.cost_table_id}, version ${v.cost_table_version}`;
-  $("report-levels").querySelector("tbody").replaceChildren(...(table?.table.steps ?? []).map((s) =>
-    el("tr", {}, el("th", { scope: "row", text: s.step }), el("td", { text: s.levels.map((l) => `${l.level}: Cp ${l.cp}${l.cpk === undefined || l.cpk === null ? "" : ` (Cpk ${l.cpk})`} ${fmt(l.cost, 2)}`).join("; ") }))));
+  reportTail(goal, v, history, rocket, table);
   const c = r.certificate;
   dl("report-proof", [
     ["Proved optimal", r.proved_optimal ? "yes" : "no"],
@@ -87,13 +115,96 @@ async function report() {
     ["Search", `${c.nodes_explored} nodes, ${c.relaxations_solved} relaxations, root bound ${fmt(c.root_bound, 2)} ${cur}`],
     ["Method", c.method],
   ]);
+}
+
+/** The mix's table, level by level, with each level's cost. */
+function mixTable(r, chars, table) {
+  const levelOf = (name, level) => table?.table.steps.find((s) => s.step === name)?.levels.find((l) => l.level === level);
+  $("report-mix").querySelector("tbody").replaceChildren(...chars.filter((c) => r.mix[c.name] !== undefined).map((c) =>
+    el("tr", { dataTestid: "report-mix-row", dataStep: c.name },
+      el("th", { scope: "row", text: c.label }),
+      el("td", { text: limitsText(c) }),
+      el("td", { dataTestid: "report-level", text: r.mix[c.name] }),
+      el("td", { class: "num", text: fmt(r.mix_cp[c.name], 4) }),
+      el("td", { class: "num", text: levelOf(c.name, r.mix[c.name]) ? `${fmt(levelOf(c.name, r.mix[c.name]).cost, 2)} ${r.currency}` : "—" }))));
+}
+
+/** The design, the cost table and the footer: the same for every goal. */
+function reportTail(goal, v, history, rocket, table) {
+  const req = goal.request, chars = rocket.design.characteristics;
+  $("report-design").textContent = `${rocket.design.name}${req.rocket_id ? ` (stored rocket ${req.rocket_id})` : " (the built-in reference rocket)"}: ${chars.length} characteristics.`;
+  $("report-characteristics").querySelector("tbody").replaceChildren(...chars.map((c) =>
+    el("tr", {}, el("td", { text: c.name }), el("td", { text: c.label }), el("td", { text: c.kind }), el("td", { text: limitsText(c) }))));
+  $("report-table").textContent = table ? `“${table.name}”, version ${table.version} of ${table.created_at} (cost table ${goal.cost_table_id}), in ${table.table.currency}.` : `cost table ${goal.cost_table_id}, version ${v.cost_table_version}`;
+  $("report-levels").querySelector("tbody").replaceChildren(...(table?.table.steps ?? []).map((s) =>
+    el("tr", {}, el("th", { scope: "row", text: s.step }), el("td", { text: s.levels.map((l) => `${l.level}: Cp ${l.cp}${l.cpk === undefined || l.cpk === null ? "" : ` (Cpk ${l.cpk})`} ${fmt(l.cost, 2)}`).join("; ") }))));
   $("report-footer").textContent = `Goal ${goal.id}, solution version ${v.version} of ${history.length}; report made ${new Date().toISOString()} from ${location.origin}.`;
-  $("report").hidden = false;
-  $("report-status").textContent = "";
+}
+
+/** The report of a sheet goal (requirements across conditions, or the best for a budget). */
+function sheetReport(goal, v, history, rocket, table, run) {
+  const r = v.result, cur = r.currency, req = goal.request, conf = v.confirmation;
+  const answer = r.sheet ?? r.budget;
+  const per = req.budget ? `${fmt(req.budget.per_rocket, 2)} ${cur} per rocket` : "";
+  const levels = `the levels in cost table “${table?.name ?? goal.cost_table_id}” version ${v.cost_table_version}`;
+  const { budget, rows, binding } = sheetTable(goal, r);
+  const binds = binding ? ` It binds at ${binding.condition}: ${REQ_KINDS[rows[binding.requirement].kind]} ${cellValue(binding.predicted, binding.unit)}${binding.limit === null ? "" : ` against ${cellValue(binding.limit, binding.unit)}`}.` : "";
+  const when = ` Solution version ${v.version} (${v.reason.replace(/_/g, " ")}), ${v.created_at}.`;
+  $("report-lead").textContent = (budget
+    ? (r.feasible ? `The best mix within ${per} costs ${fmt(r.cost, 2)} ${cur} per rocket.` : `No mix costs ${per} or less; the cheapest costs ${fmt(r.cost, 2)} ${cur}.`)
+    : (r.feasible ? `The cheapest mix that meets every requirement in every condition costs ${fmt(r.cost, 2)} ${cur} per rocket.` : `No mix meets every requirement; the nearest miss costs ${fmt(r.cost, 2)} ${cur} per rocket.`)) + binds + when;
+  $("report-optimal").textContent = !r.feasible ? `No mix of ${levels} ${budget ? `costs ${per} or less` : "meets the sheet"}.`
+    : r.proved_optimal ? (budget ? `Proved the best: no other mix of ${levels} within ${per} does better in its worst condition, on these dispersion surfaces.` : `Proved optimal: no other mix of ${levels} costs less and meets every requirement in every condition it holds in, on these dispersion surfaces.`)
+    : "Not proved optimal.";
+  mixTable(r, rocket.design.characteristics, table);
+  dl("report-areas", [
+    ["Cost per rocket", `${fmt(r.cost, 2)} ${cur}`],
+    ...(answer.conditions ?? []).map((k) => [`Predicted at ${k.name}`, `σ range ${fmt(k.range_sd_m, 1)} m, σ deflection ${fmt(k.deflection_sd_m, 1)} m, paper's area ${fmt(k.paper_area_m2)} m², 95 % ellipse ${fmt(k.ellipse95_area_m2)} m²`]),
+  ]);
+  const d = run?.result?.dispersion, sv = conf.sheet_verdict;
+  dl("report-confirmation", run && d ? [
+    ["Rockets, seed", `${fmt(run.request.samples)} rockets, seed ${run.request.seed} (evaluation ${run.id}), at ${r.confirm_condition}, the binding condition`],
+    ["σ range, σ drift", `${fmt(d.range.sd_m, 1)} m, ${fmt(d.drift.sd_m, 1)} m`],
+    ["Verdict", sv ? `${budget ? "the budget's measure read off the flown rockets" : sv.meets ? "every requirement holds on the flown rockets" : "a requirement is missed on the flown rockets"}${sv.model_differs ? "; the model differs from the rockets where marked (outside the flown interval)" : "; the model's values lie within the flown intervals"}` : conf.confirmed ? "meets the sheet" : "misses the sheet"],
+  ] : [["State", conf.state.replace(/_/g, " ")]]);
+  if (sv) {
+    $("report-flown-caption").textContent = `At ${sv.condition}: the flown rockets against the model`;
+    $("report-flown").querySelector("tbody").replaceChildren(...sv.cells.map((c) => el("tr", { dataTestid: "report-flown-row" },
+      el("th", { scope: "row", text: requirementText(rows[c.requirement], budget && req.budget) }),
+      el("td", { class: "num", text: c.limit === null ? "—" : cellValue(c.limit, c.unit) }),
+      el("td", { class: "num", text: `${cellValue(c.flown, c.unit)} [${cellValue(c.flown_ci95[0], c.unit)}, ${cellValue(c.flown_ci95[1], c.unit)}]` }),
+      el("td", { class: "num", text: cellValue(c.model, c.unit) + (c.model_differs ? " (model differs: outside the flown interval)" : "") }),
+      el("td", { text: c.meets === null ? "—" : c.meets ? "yes" : "no" }))));
+    $("report-flown").hidden = false;
+  }
+  const ru = answer.runner_up;
+  const short = (mix) => rocket.design.characteristics.filter((c) => mix[c.name] !== undefined).map((c) => `${c.name}=${mix[c.name]}`).join(", ");
+  $("report-runner-up").textContent = ru ? `${short(ru.mix)}: ${fmt(ru.cost, 2)} ${cur} per rocket.` : "None.";
+  $("report-tradeoff").hidden = true;
+  const sc = req.scenario;
+  dl("report-inputs", [
+    [budget ? "Budget" : "Requirements", budget ? `${per}, for ${requirementText(req.budget.minimize, req.budget)}` : rows.map((q) => requirementText(q)).join("; ")],
+    ["Conditions", req.conditions.map((c) => `${c.name}: range ${fmt(c.range_m)} m, site altitude ${fmt(c.site_altitude_m ?? 0)} m, latitude ${c.latitude_deg ?? sc.latitude_deg}°`).join("; ")],
+    ["Dispersion surface", `${req.method === "linear" ? "linear (impact derivatives)" : "Monte Carlo, one run per characteristic"}, one per condition, ${fmt(req.samples)} rockets per run`],
+    ["Seed", `${req.seed} (surfaces); confirming run ${req.confirm_seed ?? "the surfaces'"}`],
+    ["Scenario", `azimuth ${sc.azimuth_deg}°, wind ${sc.wind.speed_m_s} m/s from ${sc.wind.from_deg}°, longitude ${sc.longitude_deg}°; earth ${sc.earth.replace(/_/g, " ")}`],
+    ["Model version", run?.request?.model_version ?? "— (no confirming run)"],
+  ]);
+  reportTail(goal, v, history, rocket, table);
+  const c = answer.certificate;
+  dl("report-proof", [
+    ["Proved optimal", r.proved_optimal ? "yes" : "no"],
+    ...(c ? [["Lower bound, gap", c.lower_bound === null ? "—" : `${fmt(c.lower_bound, 2)} ${cur}, ${fmt(100 * c.gap, 4)} %`], ["Search", `${c.nodes_explored} nodes, ${c.relaxations_solved} relaxations`], ["Method", c.method]] : []),
+    ["Proof", answer.proof],
+  ]);
 }
 
 $("print").onclick = () => window.print();
 report()
+  .then(() => {
+    $("report").hidden = false;
+    $("report-status").textContent = "";
+  })
   .catch((err) => {
     $("report-status").textContent = `The report cannot be made: ${err.message}.`;
     $("report-status").className = "bad";

@@ -1,8 +1,9 @@
 //! The planning page end to end in a real headless browser (Debian's chromium, driven through
 //! chromedriver with fantoccini): a fresh server and database per test; plans evaluated, priced,
 //! exported and kept over a reload; errors beside their fields; a cost table saved and goals solved
-//! with their news under Solve; the printable report; the token dialog; the ARIA tabs; the layout
-//! at 360 px. What the page shows is checked against the API's answers; screenshots go to
+//! with their news under Solve; a requirement sheet written in its editor, its table of
+//! requirements by condition with the binding cell marked, in the page and the report; the
+//! printable report; the token dialog; the ARIA tabs; the layout at 360 px. What the page shows is checked against the API's answers; screenshots go to
 //! `target/screenshots/` (the README's are copies of them).
 //!
 //! The server serves the page from the checkout's `static/` (`--static-dir`), the same files the
@@ -817,5 +818,233 @@ async fn the_eight_characteristic_example_is_planned_and_solved_through_the_page
         assert_eq!(cell.text().await.unwrap(), r["mix"][name].as_str().unwrap(), "{name}");
     }
     screenshot(&c, "eight-characteristics.png").await;
+    c.close().await.unwrap();
+}
+
+/// A sheet goal once its confirming run is done, with the page showing that version and the run's
+/// reading of the flown condition (the page stops following the goal then).
+async fn sheet_settled(c: &Client, base: &str, gid: i64) -> Value {
+    for _ in 0..2400 {
+        let g = get(&format!("{base}/api/optimisations/{gid}")).await;
+        let s = &g["solution"];
+        if s["confirmation"]["state"] == "done" && s["confirmation"]["sheet_verdict"].is_object() {
+            let version = format!("version {} ", s["version"]);
+            let texts = js(
+                c,
+                "const f = document.querySelector(\"[data-testid='fact-confirming-monte-carlo']\");
+                 return [document.getElementById('solution-version').textContent, f ? f.textContent : '', document.getElementById('sheet-verdict-box').hidden];",
+            )
+            .await;
+            let (shown, run) = (texts[0].as_str().unwrap_or(""), texts[1].as_str().unwrap_or(""));
+            if shown.starts_with(&version) && run.contains(" rockets at ") && texts[2] == false {
+                tokio::time::sleep(Duration::from_millis(600)).await;
+                return g;
+            }
+        }
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    }
+    panic!("sheet goal {gid} did not settle on the page");
+}
+
+/// What the page (or the report) shows in each cell of a requirement × condition table.
+async fn sheet_cells(c: &Client, css: &str) -> Vec<Value> {
+    js(
+        c,
+        &format!(
+            "return [...document.querySelectorAll(\"{css}\")].map(td => ({{ requirement: Number(td.dataset.requirement),
+                condition: td.dataset.condition, binding: td.classList.contains('binding'),
+                marked: td.querySelector('.binds-mark') !== null && td.textContent.includes('binds'), text: td.textContent }}));"
+        ),
+    )
+    .await
+    .as_array()
+    .unwrap()
+    .clone()
+}
+
+/// The binding cell of `cells` (the page's or the report's), which must be the only one marked.
+fn the_binding_cell<'a>(cells: &'a [Value], what: &str) -> &'a Value {
+    let binding: Vec<&Value> = cells.iter().filter(|s| s["binding"] == true).collect();
+    assert_eq!(binding.len(), 1, "{what}: not exactly one binding cell: {cells:?}");
+    assert_eq!(cells.iter().filter(|s| s["marked"] == true).count(), 1, "{what}: the word \"binds\" is not in exactly one cell: {cells:?}");
+    assert_eq!(binding[0]["marked"], true, "{what}: the binding cell does not say so in words: {:?}", binding[0]);
+    binding[0]
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+#[ignore = "needs /usr/bin/chromium and /usr/bin/chromedriver (Debian's chromium, chromium-driver; .ci/run installs them and runs this with --ignored)"]
+async fn a_requirement_sheet_is_written_in_the_editor_and_its_binding_cell_shown_on_the_page_and_in_the_report() {
+    let base = start_server("sheet", None).await;
+    let Browser { c, _driver, .. } = browser("sheet").await;
+    c.goto(&base).await.unwrap();
+    wait_for(&c, "body[data-ready='true']", 20).await;
+    click(&c, "#tab-cost").await;
+    wait_for(&c, "#lvl-3-2-cost", 10).await;
+    save_new_table(&c).await;
+
+    // A target area is the default; the sheet's editor shows once chosen, in place of the area's fields.
+    assert_eq!(c.find(Locator::Id("goal-kind")).await.unwrap().prop("value").await.unwrap().as_deref(), Some("area"));
+    assert!(c.find(Locator::Css("#sheet-fields[hidden]")).await.is_ok());
+    click(&c, "#goal-kind option[value='sheet']").await;
+    wait_for(&c, "#sheet-fields:not([hidden])", 5).await;
+    assert!(c.find(Locator::Css("#area-fields[hidden]")).await.is_ok());
+
+    // Two conditions (the row offered, and one added) and two requirements, both per range.
+    set_value(&c, "cond-0-name", "13.7 km").await;
+    set_value(&c, "cond-0-range", "13700").await;
+    click(&c, "#add-condition").await;
+    set_value(&c, "cond-1-name", "20 km").await;
+    set_value(&c, "cond-1-range", "20000").await;
+    click(&c, "#req-0-kind option[value='cep']").await;
+    wait_for(&c, "#req-0-limit", 5).await;
+    assert!(c.find(Locator::Id("req-0-per")).await.is_err(), "a CEP is in metres only");
+    click(&c, "#req-0-kind option[value='pe_range']").await;
+    click(&c, "#req-0-per option[value='range']").await;
+    set_value(&c, "req-0-limit", "0.0055").await;
+    click(&c, "#add-requirement").await;
+    click(&c, "#req-1-kind option[value='pe_deflection']").await;
+    click(&c, "#req-1-per option[value='m']").await;
+    click(&c, "#req-1-per option[value='range']").await;
+    assert_eq!(c.find_all(Locator::Css("[data-testid='condition-row']")).await.unwrap().len(), 2);
+    assert_eq!(c.find_all(Locator::Css("[data-testid='requirement-row']")).await.unwrap().len(), 2);
+    js(&c, "document.getElementById('goal-form').scrollIntoView(); return null;").await;
+    screenshot(&c, "sheet-editor.png").await;
+    // A limit the server refuses: its words under that field, nothing typed cleared.
+    set_value(&c, "req-1-limit", "-0.003").await;
+    click(&c, "#solve").await;
+    wait_for(&c, "#req-1-limit-error", 20).await;
+    let said = error_beside(&c, "req-1-limit").await;
+    assert!(said.starts_with("Must be a finite number > 0"), "{said}");
+    assert!(c.find(Locator::Css("#message[hidden]")).await.is_ok(), "the error went to the banner");
+    assert_eq!(c.find(Locator::Id("cond-1-range")).await.unwrap().prop("value").await.unwrap().as_deref(), Some("20000"));
+    set_value(&c, "req-1-limit", "0.003").await;
+    click(&c, "#solve").await;
+    wait_for(&c, "#sheet-answer:not([hidden]) td[data-testid='sheet-cell']", 120).await;
+    wait_for_text(&c, "solve-news", "Solved (version", 60).await;
+    let goals = get(&format!("{base}/api/optimisations")).await;
+    let gid = goals["optimisations"][0]["id"].as_i64().unwrap();
+    let g = sheet_settled(&c, &base, gid).await;
+
+    // The goal the page posted.
+    assert_eq!(
+        g["request"]["requirements"],
+        json!([{ "kind": "pe_range", "max_fraction_of_range": 0.0055 }, { "kind": "pe_deflection", "max_fraction_of_range": 0.003 }])
+    );
+    let conditions: Vec<(String, f64)> = g["request"]["conditions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| (c["name"].as_str().unwrap().to_string(), c["range_m"].as_f64().unwrap()))
+        .collect();
+    assert_eq!(conditions, [("13.7 km".to_string(), 13700.0), ("20 km".to_string(), 20000.0)]);
+    let r = &g["solution"]["result"];
+    assert_eq!(
+        (r["plan"].as_str(), r["feasible"].as_bool(), r["proved_optimal"].as_bool()),
+        (Some("requirements"), Some(true), Some(true)),
+        "{r}"
+    );
+
+    // The table: a row per requirement, a column per condition, every cell the API's, one binding.
+    let cells = r["sheet"]["cells"].as_array().unwrap();
+    assert_eq!(cells.len(), 4, "two requirements in two conditions");
+    assert_eq!(c.find_all(Locator::Css("#sheet-table tbody tr")).await.unwrap().len(), 2);
+    let heads: Vec<String> = js(
+        &c,
+        "return [...document.querySelectorAll(\"#sheet-table th[data-testid='sheet-condition']\")].map(th => th.firstChild.textContent);",
+    )
+    .await
+    .as_array()
+    .unwrap()
+    .iter()
+    .map(|v| v.as_str().unwrap().to_string())
+    .collect();
+    assert_eq!(heads, ["13.7 km", "20 km"]);
+    let shown = sheet_cells(&c, "#sheet-table td[data-testid='sheet-cell']").await;
+    assert_eq!(shown.len(), cells.len());
+    for cell in cells {
+        let at = |s: &&Value| s["requirement"] == cell["requirement"] && s["condition"] == cell["condition"];
+        let s = shown.iter().find(at).unwrap_or_else(|| panic!("no cell on the page for {cell}"));
+        let text = s["text"].as_str().unwrap();
+        let m = |k: &str| format!("{} m", fmt(cell[k].as_f64().unwrap(), 1));
+        for want in [m("predicted"), format!("limit {}", m("limit")), format!("margin {}", m("margin"))] {
+            assert!(text.contains(&want), "{text:?} lacks {want:?} ({cell})");
+        }
+    }
+    let api_binds: Vec<&Value> = cells.iter().filter(|c| c["binds"] == true).collect();
+    assert_eq!(api_binds.len(), 1, "{cells:?}");
+    let binding = the_binding_cell(&shown, "the page");
+    assert_eq!((&binding["requirement"], &binding["condition"]), (&api_binds[0]["requirement"], &api_binds[0]["condition"]));
+    // The mix, its cost and "proved optimal".
+    let levels = c.find_all(Locator::Css("td[data-testid='sheet-mix-level']")).await.unwrap();
+    assert_eq!(levels.len(), 4);
+    for (cell, step) in levels.iter().zip(["warhead", "warhead_chamber", "propellant", "nozzle"]) {
+        assert_eq!(cell.text().await.unwrap(), r["mix"][step].as_str().unwrap(), "{step}");
+    }
+    assert_eq!(
+        attr_f64(&c.find(Locator::Css("[data-testid='solution-cost']")).await.unwrap(), "data-value").await,
+        r["cost"].as_f64().unwrap()
+    );
+    let optimal = c.find(Locator::Id("solution-optimal")).await.unwrap().text().await.unwrap();
+    assert!(
+        optimal.starts_with(
+            "Proved optimal: no other mix of the levels in cost table “plant A” version 1 costs less and meets every requirement"
+        ),
+        "{optimal}"
+    );
+    // The confirming run flew the binding condition: each of its cells, flown against the model.
+    let sv = &g["solution"]["confirmation"]["sheet_verdict"];
+    assert_eq!(sv["condition"], api_binds[0]["condition"]);
+    assert_eq!(r["confirm_condition"], api_binds[0]["condition"]);
+    let rows = c.find_all(Locator::Css("#sheet-verdict tr[data-testid='verdict-row']")).await.unwrap();
+    assert_eq!(rows.len(), sv["cells"].as_array().unwrap().len());
+    let differs = sv["cells"].as_array().unwrap().iter().filter(|c| c["model_differs"] == true).count();
+    assert_eq!(c.find_all(Locator::Css("#sheet-verdict [data-testid='model-differs']")).await.unwrap().len(), differs);
+    let caption = c.find(Locator::Id("sheet-verdict-caption")).await.unwrap().text().await.unwrap();
+    assert!(caption.contains(sv["condition"].as_str().unwrap()), "{caption}");
+    for (row, cell) in rows.iter().zip(sv["cells"].as_array().unwrap()) {
+        let text = row.text().await.unwrap();
+        let want = format!(
+            "{} m [{} m, {} m]",
+            fmt(cell["flown"].as_f64().unwrap(), 1),
+            fmt(cell["flown_ci95"][0].as_f64().unwrap(), 1),
+            fmt(cell["flown_ci95"][1].as_f64().unwrap(), 1)
+        );
+        assert!(text.contains(&want), "{text:?} lacks {want:?}");
+    }
+    // Neither the area's marginals nor its charts are shown for a sheet.
+    assert!(c.find(Locator::Css("#tradeoff-figure[hidden]")).await.is_ok());
+    assert!(c.find(Locator::Css("#solution-drivers-figure[hidden]")).await.is_ok());
+    js(&c, "document.getElementById('solution').scrollIntoView(); return null;").await;
+    screenshot(&c, "sheet.png").await;
+
+    // On a phone, the editor and the table fit (the table scrolls in its own box).
+    c.set_window_size(360, 800).await.unwrap();
+    fits_width(&c, "360 px, a sheet").await;
+    click(&c, "#tab-cost").await;
+    c.set_window_size(1280, 1700).await.unwrap();
+
+    // The printable report carries the same table.
+    let before = c.windows().await.unwrap();
+    click(&c, "#open-report").await;
+    let mut report = None;
+    for _ in 0..100 {
+        report = c.windows().await.unwrap().into_iter().find(|w| !before.contains(w));
+        if report.is_some() {
+            break;
+        }
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    }
+    c.switch_to_window(report.expect("no report window")).await.unwrap();
+    wait_for(&c, "body[data-ready='true']", 20).await;
+    assert!(c.find(Locator::Css("#report:not([hidden])")).await.is_ok(), "the report was not made");
+    let in_report = sheet_cells(&c, "#report-sheet td[data-testid='report-sheet-cell']").await;
+    assert_eq!(in_report.len(), cells.len());
+    let binding = the_binding_cell(&in_report, "the report");
+    assert_eq!((&binding["requirement"], &binding["condition"]), (&api_binds[0]["requirement"], &api_binds[0]["condition"]));
+    assert_eq!(c.find_all(Locator::Css("#report-flown tr[data-testid='report-flown-row']")).await.unwrap().len(), rows.len());
+    let lead = c.find(Locator::Id("report-lead")).await.unwrap().text().await.unwrap();
+    assert!(lead.contains(&format!("costs {} EUR per rocket", fmt(r["cost"].as_f64().unwrap(), 2))), "{lead}");
+    assert!(c.find(Locator::Css("#report-tradeoff[hidden]")).await.is_ok(), "an area's trade-off chart in a sheet's report");
+    screenshot(&c, "sheet-report.png").await;
     c.close().await.unwrap();
 }
