@@ -552,13 +552,7 @@ const explainAreaKind = () => ($("area-kind-says").textContent = AREA_SAYS[$("ar
 // A sheet goal: requirements (a kind and its limit, in every condition or in those named) and the
 // conditions (a range, a site altitude) they must hold in. The rows are rebuilt from what is typed
 // (sheetFromForm) whenever one is added or removed or a kind changes, as the cost table's are.
-const REQ_KINDS = {
-  pe_range: "PE in range", pe_deflection: "PE in deflection", sd_range: "σ in range", sd_deflection: "σ in deflection",
-  cep: "CEP", paper_area: "paper's area", ellipse95_area: "95 % ellipse", box: "probability in a box", circle: "probability in a disk",
-};
 const SPREAD = ["sd_range", "sd_deflection", "pe_range", "pe_deflection"];
-const PROBABILITY = ["box", "circle"];
-const kindUnit = (kind) => (PROBABILITY.includes(kind) ? "probability" : kind.endsWith("_area") ? "m²" : "m");
 /** A new requirement of `kind` with a limit to start from. */
 function newRequirement(kind, conds = "") {
   const limit = { pe_range: "0.0055", pe_deflection: "0.003", sd_range: "0.008", sd_deflection: "0.0045", cep: "60", paper_area: "60000", ellipse95_area: "100000", box: "0.9", circle: "0.9" }[kind];
@@ -855,25 +849,7 @@ function showSheetParts(sheet) {
   for (const part of [$("solution-mix").closest(".table-wrap"), $("solution-drivers-figure"), $("tradeoff-figure")]) part.hidden = sheet;
 }
 
-/** A cell's value in its unit: metres to 0.1 m, m² whole, a probability as a percentage. */
-const cellValue = (x, unit) => (unit === "probability" ? pct(x, 2) : unit === "m²" ? `${fmt(x)} m²` : `${fmt(x, 1)} ${unit}`);
-/** A margin: a probability's in percentage points. */
-const cellMargin = (x, unit) => (unit === "probability" ? `${fmt(100 * x, 2)} pp` : cellValue(x, unit));
-/** A number as it was written: as many decimals as it has. */
-const written = (x) => (/e/.test(String(x)) ? String(x) : fmt(x, (String(x).split(".")[1] ?? "").length));
 
-/** A requirement as written: "PE in range ≤ 0.0055 × range", "probability in a box 400 × 200 m ≥ 0.9 (20 km only)". */
-function requirementText(q, budget) {
-  const prob = PROBABILITY.includes(q.kind);
-  const shape = q.kind === "box" ? ` ${written(q.length_m)} × ${written(q.width_m)} m${q.bias_m ? ` (mean point off by ${written(q.bias_m[0])}, ${written(q.bias_m[1])} m)` : ""}`
-    : q.kind === "circle" ? ` of radius ${written(q.radius_m)} m` : "";
-  let limit;
-  if (budget) limit = `: ${prob ? "the largest" : "the smallest"} a budget of ${fmt(budget.per_rocket, 2)} per rocket buys${q.max_fraction_of_range !== undefined ? ", per range" : ""}`;
-  else if (prob) limit = ` ≥ ${written(q.min_probability)}`;
-  else if (q.max_fraction_of_range !== undefined) limit = ` ≤ ${written(q.max_fraction_of_range)} × range`;
-  else limit = ` ≤ ${written(q.max)} ${kindUnit(q.kind)}`;
-  return REQ_KINDS[q.kind] + shape + limit + (q.conditions?.length ? ` (${q.conditions.join(", ")} only)` : "");
-}
 
 /** The sheet goal's rows (its requirements, or a budget's one measure), its cells and its conditions. */
 function sheetParts(g) {

@@ -144,3 +144,29 @@ function saveBlob(blob, name) {
   a.remove();
   setTimeout(() => URL.revokeObjectURL(url), 10_000);
 }
+
+// A sheet goal's requirements and cells, as the page and the report both write them.
+const REQ_KINDS = {
+  pe_range: "PE in range", pe_deflection: "PE in deflection", sd_range: "σ in range", sd_deflection: "σ in deflection",
+  cep: "CEP", paper_area: "paper's area", ellipse95_area: "95 % ellipse", box: "probability in a box", circle: "probability in a disk",
+};
+const PROBABILITY = ["box", "circle"];
+const kindUnit = (kind) => (PROBABILITY.includes(kind) ? "probability" : kind.endsWith("_area") ? "m²" : "m");
+/** A cell's value in its unit. */
+const cellValue = (x, unit) => (unit === "probability" ? pct(x, 2) : unit === "m²" ? `${fmt(x)} m²` : `${fmt(x, 1)} ${unit}`);
+/** A margin: a probability's in percentage points. */
+const cellMargin = (x, unit) => (unit === "probability" ? `${fmt(100 * x, 2)} pp` : cellValue(x, unit));
+/** A limit as it was typed: its own decimals, or its exponent when tiny. */
+const written = (x) => (/e/.test(String(x)) ? String(x) : fmt(x, (String(x).split(".")[1] ?? "").length));
+/** A requirement as written: "PE in range ≤ 0.0055 × range", "probability in a box 400 × 200 m ≥ 0.9 (20 km only)". */
+function requirementText(q, budget) {
+  const prob = PROBABILITY.includes(q.kind);
+  const shape = q.kind === "box" ? ` ${written(q.length_m)} × ${written(q.width_m)} m${q.bias_m ? ` (mean point off by ${written(q.bias_m[0])}, ${written(q.bias_m[1])} m)` : ""}`
+    : q.kind === "circle" ? ` of radius ${written(q.radius_m)} m` : "";
+  let limit;
+  if (budget) limit = `: ${prob ? "the largest" : "the smallest"} a budget of ${fmt(budget.per_rocket, 2)} per rocket buys${q.max_fraction_of_range !== undefined ? ", per range" : ""}`;
+  else if (prob) limit = ` ≥ ${written(q.min_probability)}`;
+  else if (q.max_fraction_of_range !== undefined) limit = ` ≤ ${written(q.max_fraction_of_range)} × range`;
+  else limit = ` ≤ ${written(q.max)} ${kindUnit(q.kind)}`;
+  return REQ_KINDS[q.kind] + shape + limit + (q.conditions?.length ? ` (${q.conditions.join(", ")} only)` : "");
+}

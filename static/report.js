@@ -9,23 +9,6 @@ const dl = (id, rows) =>
 const interval = (ci) => (ci ? `[95 % CI ${fmt(ci[0])}, ${fmt(ci[1])}]` : "");
 const limitsText = (c) => (c.lsl === -c.usl ? `±${c.usl} ${c.unit}` : `${c.lsl} … ${c.usl} ${c.unit}`);
 
-// A sheet goal's requirements and cells, written as the planning page writes them (app.js).
-const REQ_KINDS = {
-  pe_range: "PE in range", pe_deflection: "PE in deflection", sd_range: "σ in range", sd_deflection: "σ in deflection",
-  cep: "CEP", paper_area: "paper's area", ellipse95_area: "95 % ellipse", box: "probability in a box", circle: "probability in a disk",
-};
-const isProbability = (kind) => kind === "box" || kind === "circle";
-const cellValue = (x, unit) => (unit === "probability" ? pct(x, 2) : unit === "m²" ? `${fmt(x)} m²` : `${fmt(x, 1)} ${unit}`);
-const written = (x) => (/e/.test(String(x)) ? String(x) : fmt(x, (String(x).split(".")[1] ?? "").length));
-function requirementText(q, budget) {
-  const shape = q.kind === "box" ? ` ${written(q.length_m)} × ${written(q.width_m)} m${q.bias_m ? ` (mean point off by ${written(q.bias_m[0])}, ${written(q.bias_m[1])} m)` : ""}`
-    : q.kind === "circle" ? ` of radius ${written(q.radius_m)} m` : "";
-  const unit = q.kind.endsWith("_area") ? "m²" : "m";
-  const limit = budget ? `: ${isProbability(q.kind) ? "the largest" : "the smallest"} a budget of ${fmt(budget.per_rocket, 2)} per rocket buys`
-    : isProbability(q.kind) ? ` ≥ ${written(q.min_probability)}`
-    : q.max_fraction_of_range !== undefined ? ` ≤ ${written(q.max_fraction_of_range)} × range` : ` ≤ ${written(q.max)} ${unit}`;
-  return REQ_KINDS[q.kind] + shape + limit + (q.conditions?.length ? ` (${q.conditions.join(", ")} only)` : "");
-}
 
 /** The table of requirements (rows) by conditions (columns), the binding cell marked. */
 function sheetTable(goal, r) {
@@ -38,7 +21,7 @@ function sheetTable(goal, r) {
     ...req.conditions.map((cond) => {
       const c = cells.find((x) => x.requirement === k && x.condition === cond.name);
       if (!c) return el("td", { text: "does not apply" });
-      const limit = c.limit === null ? "no limit (the budget's measure)" : `limit ${cellValue(c.limit, c.unit)}, margin ${c.unit === "probability" ? `${fmt(100 * c.margin, 2)} pp` : cellValue(c.margin, c.unit)}${c.margin < 0 ? " (not met)" : ""}`;
+      const limit = c.limit === null ? "no limit (the budget's measure)" : `limit ${cellValue(c.limit, c.unit)}, margin ${cellMargin(c.margin, c.unit)}${c.margin < 0 ? " (not met)" : ""}`;
       return el("td", { class: c.binds ? "sheet-cell binding" : "sheet-cell", dataTestid: "report-sheet-cell", dataRequirement: c.requirement, dataCondition: c.condition, dataBinds: String(c.binds) },
         el("div", { text: cellValue(c.predicted, c.unit) + (c.predicted_ci95[0] === c.predicted_ci95[1] ? "" : ` [95 % CI ${cellValue(c.predicted_ci95[0], c.unit)}, ${cellValue(c.predicted_ci95[1], c.unit)}]`) }),
         el("div", { class: "limit", text: limit }),
