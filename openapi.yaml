@@ -996,6 +996,20 @@ components:
           minItems: 1
           description: "The controlled characteristics (the process steps a mix and a cost table name). Required: a design that lists none is refused (422, design.characteristics), unless, as designs stored before characteristics were data did, it gives warhead_joint_station_m and propellant_pivot_station_m, which stand for the paper's four."
           items: { $ref: "#/components/schemas/Characteristic" }
+        motor:
+          type: object
+          properties:
+            temperature:
+              type: object
+              required: [reference_c, min_c, max_c, impulse_percent_per_c, burn_time_percent_per_c]
+              additionalProperties: false
+              description: "Optional. At propellant temperature T the specific impulse is specific_impulse_m_s·(1 + a·(T − reference_c)/100) and the burn time burn_time_s·(1 + b·(T − reference_c)/100), for T from min_c to max_c. A goal's condition with propellant_temp_c needs it."
+              properties:
+                reference_c: { type: number, description: "The temperature the motor's impulse and burn time are for, °C." }
+                min_c: { type: number }
+                max_c: { type: number }
+                impulse_percent_per_c: { type: number, minimum: -2, maximum: 2, description: "a, percent per °C." }
+                burn_time_percent_per_c: { type: number, minimum: -2, maximum: 2, description: "b, percent per °C (negative: a hot grain burns faster)." }
     MassProperties:
       type: object
       required: [mass_kg, cg_from_nose_m, ix_kg_m2, iy_kg_m2, iz_kg_m2]
@@ -1415,7 +1429,7 @@ components:
         range_m: { type: number, exclusiveMinimum: 0, description: "Within the rocket's reach in this scenario." }
         site_altitude_m: { type: [number, "null"], description: "Instead of the scenario's." }
         latitude_deg: { type: [number, "null"], minimum: -90, maximum: 90, description: "Instead of the scenario's." }
-        propellant_temp_c: { type: [number, "null"], description: "Refused (422) for now: the designs carry no temperature coefficients of impulse and burn time." }
+        propellant_temp_c: { type: [number, "null"], description: "The propellant's temperature, °C: the design's motor at it, by its motor.temperature coefficients (422 when the design gives none, or outside their qualified range)." }
     SheetCell:
       type: object
       required: [requirement, kind, condition, unit, limit, predicted, predicted_ci95, optimised_value, shape_factor, margin, ratio, binds]

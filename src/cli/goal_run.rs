@@ -107,7 +107,7 @@ async fn settle(planner: &Planner, goal: SetGoal, how: How<'_>) -> Result<Answer
     // Every condition's surface (the goal's one for a target), as the goal stored them: a failed
     // run of any of them leaves the goal unsolved.
     let mut surface_ids = Vec::new();
-    for fit in goal.surfaces() {
+    for fit in created.goal.request.surfaces() {
         surface_ids.push(planner.ensure_surface(&fit).await.map_err(fail)?);
     }
     let id = created.goal.id;

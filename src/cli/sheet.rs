@@ -9,7 +9,8 @@
 //!   the condition's range (`pe_range<=0.005R`, σ and PE only);
 //! - `--require box:LENGTHxWIDTH>=P` (a box about the aim point, m), `--require circle:RADIUS>=P`;
 //! - any of them with `@NAME+NAME` to hold in the named conditions only;
-//! - `--condition range=20000[,name=far][,altitude=500][,latitude=45]`;
+//! - `--condition range=20000[,name=far][,altitude=500][,latitude=45][,propellant_temp=-30]` (the
+//!   last needs the design's `motor.temperature` coefficients);
 //! - `--minimize KIND` or `--minimize box:LxW` with `--budget B`: the best precision within B.
 
 use tolplan::allocation::goal::{AreaKind, GoalSpec};
@@ -32,6 +33,8 @@ pub struct ConditionArg {
     pub name: String,
     pub range_m: f64,
     pub scenario: Scenario,
+    /// The propellant's temperature, °C (the design's motor at it).
+    pub propellant_temp_c: Option<f64>,
 }
 
 fn kind_named(name: &str, flag: &str) -> Result<RequirementKind, ValidationError> {
@@ -117,7 +120,7 @@ pub fn parse_measure(text: &str) -> Result<Requirement, ValidationError> {
 pub fn parse_condition(text: &str) -> Result<ConditionArg, ValidationError> {
     let flag = format!("--condition {text}");
     let mut scenario = Scenario::default();
-    let (mut name, mut range) = (None, None);
+    let (mut name, mut range, mut propellant_temp_c) = (None, None, None);
     for part in text.split(',').map(str::trim).filter(|p| !p.is_empty()) {
         let (key, value) = part.split_once('=').ok_or_else(|| ValidationError::new(&flag, format!("{part:?} is not KEY=VALUE")))?;
         match key.trim() {
@@ -125,21 +128,19 @@ pub fn parse_condition(text: &str) -> Result<ConditionArg, ValidationError> {
             "range" | "range_m" => range = Some(number(value, &flag, "the range")?),
             "altitude" | "site_altitude_m" => scenario.site_altitude_m = number(value, &flag, "the altitude")?,
             "latitude" | "latitude_deg" => scenario.latitude_deg = number(value, &flag, "the latitude")?,
-            "propellant_temp" | "propellant_temp_c" => {
+            "propellant_temp" | "propellant_temp_c" => propellant_temp_c = Some(number(value, &flag, "the propellant temperature")?),
+            other => {
                 return Err(ValidationError::new(
                     &flag,
-                    "propellant_temp needs the design's temperature coefficients of impulse and burn time, which tolplan does not have yet",
+                    format!("{other:?} is not a condition key (name, range, altitude, latitude, propellant_temp)"),
                 ));
-            }
-            other => {
-                return Err(ValidationError::new(&flag, format!("{other:?} is not a condition key (name, range, altitude, latitude)")));
             }
         }
     }
     let range_m = range.ok_or_else(|| ValidationError::new(&flag, "needs range=METRES"))?;
     scenario.aim = Aim::RangeM(range_m);
     scenario.validate().map_err(|e| ValidationError::new(&flag, format!("{}: {}", e.field, e.rule)))?;
-    Ok(ConditionArg { name: name.unwrap_or_else(|| format!("{} km", range_m / 1000.0)), range_m, scenario })
+    Ok(ConditionArg { name: name.unwrap_or_else(|| format!("{} km", range_m / 1000.0)), range_m, scenario, propellant_temp_c })
 }
 
 /// What to solve: a sheet, or the best precision within a budget.
@@ -162,8 +163,17 @@ pub struct Sheet {
 impl Sheet {
     /// The planner's goal of it.
     fn goal(self) -> (SetGoal, Option<RocketDesign>) {
-        let conditions: Vec<ConditionSpec> =
-            self.conditions.into_iter().map(|c| ConditionSpec { name: c.name, range_m: c.range_m, scenario: c.scenario }).collect();
+        let conditions: Vec<ConditionSpec> = self
+            .conditions
+            .into_iter()
+            .map(|c| ConditionSpec {
+                name: c.name,
+                range_m: c.range_m,
+                scenario: c.scenario,
+                propellant_temp_c: c.propellant_temp_c,
+                rocket_id: None,
+            })
+            .collect();
         let ask = match self.ask {
             Ask::Sheet(requirements) => SheetAsk::Requirements(requirements),
             Ask::Budget { measure, budget } => SheetAsk::Budget { per_rocket: budget, minimize: measure },

@@ -117,6 +117,13 @@ pub struct ConditionSpec {
     pub name: String,
     pub range_m: f64,
     pub scenario: Scenario,
+    /// The propellant's temperature, °C, when the condition sets one: the design's motor at that
+    /// temperature ([`crate::rocket::RocketDesign::at_propellant_temp`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub propellant_temp_c: Option<f64>,
+    /// The stored rocket of that derived design, which the planner adds when it stores the goal.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rocket_id: Option<i64>,
 }
 
 /// What a sheet goal asks.
@@ -156,6 +163,9 @@ impl SheetSpec {
                 return Err(ValidationError::new(format!("conditions[{i}].range_m"), "must be a finite number > 0"));
             }
             c.scenario.validate().map_err(|e| ValidationError::new(format!("conditions[{i}].{}", e.field), e.rule))?;
+            if c.propellant_temp_c.is_some_and(|t| !t.is_finite()) {
+                return Err(ValidationError::new(format!("conditions[{i}].propellant_temp_c"), "must be a finite number"));
+            }
         }
         match &self.ask {
             SheetAsk::Requirements(list) => {
@@ -198,7 +208,15 @@ impl SetGoal {
     pub fn surfaces(&self) -> Vec<FitSurface> {
         match &self.sheet {
             None => vec![self.surface.clone()],
-            Some(sheet) => sheet.conditions.iter().map(|c| FitSurface { scenario: c.scenario.clone(), ..self.surface.clone() }).collect(),
+            Some(sheet) => sheet
+                .conditions
+                .iter()
+                .map(|c| FitSurface {
+                    scenario: c.scenario.clone(),
+                    rocket_id: c.rocket_id.or(self.surface.rocket_id),
+                    ..self.surface.clone()
+                })
+                .collect(),
         }
     }
 

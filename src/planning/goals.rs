@@ -111,6 +111,7 @@ impl Planner {
     /// refused.
     pub async fn create_goal(&self, body: &SetGoal, idempotency_key: Option<&str>) -> PlanningResult<(GoalStatus, bool)> {
         body.validate()?;
+        let mut body = body.clone();
         let table = match self.store.cost_table(body.cost_table_id).await? {
             Some(row) => CostTableRecord::decode(row)?,
             None => return Err(ValidationError::new("cost_table_id", format!("no cost table {}", body.cost_table_id)).into()),
@@ -118,6 +119,17 @@ impl Planner {
         // Before any flight: the table and the held qualities must cover the design.
         let design = self.design_of(body.surface.rocket_id).await?;
         check_coverage(&design.characteristics(), &table.table, &body.spec)?;
+        // A condition at another propellant temperature flies the design's motor at it: a rocket
+        // of its own (stored once: rockets are keyed by their design).
+        if let Some(sheet) = body.sheet.as_mut() {
+            for (i, c) in sheet.conditions.iter_mut().enumerate() {
+                if let Some(t) = c.propellant_temp_c {
+                    let derived = design.at_propellant_temp(t, &format!("conditions[{i}].propellant_temp_c"))?;
+                    c.rocket_id = Some(self.create_rocket(derived).await?.id);
+                }
+            }
+        }
+        let body = &body;
         // Every condition's surface (one for an area goal), the first the goal's own.
         let mut surface_ids = Vec::new();
         for (i, fit) in body.surfaces().iter().enumerate() {
@@ -221,19 +233,18 @@ impl Planner {
             }
             _ => goal.confirmation(answer.quality_mix()),
         };
-        Ok(StoredRequest::new(&evaluate, self.design_of(goal.surface.rocket_id).await?)?)
+        Ok(StoredRequest::new(&evaluate, self.design_of(evaluate.rocket_id).await?)?)
     }
 
     /// The fitted surface of each of a goal's conditions, in order (fitting those whose runs are
     /// done); `None` while any is still being computed.
     async fn condition_surfaces(&self, goal: &GoalRecord) -> PlanningResult<Option<Vec<Surface>>> {
-        let design = self.design_of(goal.request.surface.rocket_id).await?;
         let mut out = Vec::new();
         for fit in goal.request.surfaces() {
             let id = match &goal.request.sheet {
                 None => goal.surface_id,
                 Some(_) => {
-                    let key = super::records::surface_key(&fit, &design);
+                    let key = super::records::surface_key(&fit, &self.design_of(fit.rocket_id).await?);
                     self.store
                         .surface_by_key(&key)
                         .await?

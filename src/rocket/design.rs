@@ -62,7 +62,32 @@ pub struct Motor {
     pub nozzle_exit_radius_m: f64,
     /// Shape of the thrust curve; it is rescaled to the total impulse.
     pub thrust_profile: ThrustProfile,
+    /// How the impulse and the burn time change with the propellant's temperature; none when the
+    /// design does not say (then a condition at another temperature is refused).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub temperature: Option<MotorTemperature>,
 }
+
+/// Linear temperature coefficients of a motor about a reference temperature, within the range it
+/// is qualified for: at temperature T the specific impulse is I_sp·(1 + a·(T − T₀)/100) and the
+/// burn time t_b·(1 + b·(T − T₀)/100). A hot grain burns faster (b < 0) and gives a little more
+/// impulse (a > 0).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MotorTemperature {
+    /// The temperature the motor's `specific_impulse_m_s` and `burn_time_s` are for, °C.
+    pub reference_c: f64,
+    /// The qualified range, °C.
+    pub min_c: f64,
+    pub max_c: f64,
+    /// a: the specific impulse's change, percent per °C.
+    pub impulse_percent_per_c: f64,
+    /// b: the burn time's change, percent per °C.
+    pub burn_time_percent_per_c: f64,
+}
+
+/// Largest temperature coefficient accepted, percent per °C.
+pub const MAX_TEMPERATURE_COEFFICIENT: f64 = 2.0;
 
 /// Relative thrust against the fraction of burn time, linearly interpolated.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -264,8 +289,51 @@ impl RocketDesign {
         Ok(())
     }
 
+    /// The design with its motor at propellant temperature `t_c`, °C: the impulse and burn time
+    /// scaled by its coefficients ([`MotorTemperature`]), named for it; the coefficients are not
+    /// carried over (the derived motor is one temperature's). Refused (field `at`) when the design
+    /// gives no coefficients or `t_c` lies outside the qualified range.
+    pub fn at_propellant_temp(&self, t_c: f64, at: &str) -> Result<RocketDesign, ValidationError> {
+        let Some(k) = self.motor.temperature else {
+            return fail(at, "the design gives no motor.temperature coefficients of impulse and burn time");
+        };
+        if !(t_c.is_finite() && k.min_c <= t_c && t_c <= k.max_c) {
+            return fail(at, format!("must lie in the motor's qualified range, {} to {} °C (got {t_c})", k.min_c, k.max_c));
+        }
+        let dt = t_c - k.reference_c;
+        let mut d = self.clone();
+        d.motor.specific_impulse_m_s *= 1.0 + k.impulse_percent_per_c * dt / 100.0;
+        d.motor.burn_time_s *= 1.0 + k.burn_time_percent_per_c * dt / 100.0;
+        d.motor.temperature = None;
+        d.name = format!("{} (propellant at {t_c} °C)", self.name);
+        Ok(d)
+    }
+
     fn validate_motor(&self) -> Result<(), ValidationError> {
         let m = &self.motor;
+        if let Some(k) = m.temperature {
+            for (field, v) in [("reference_c", k.reference_c), ("min_c", k.min_c), ("max_c", k.max_c)] {
+                if !v.is_finite() {
+                    return fail(format!("motor.temperature.{field}"), "must be a finite number");
+                }
+            }
+            if !(k.min_c <= k.reference_c && k.reference_c <= k.max_c) {
+                return fail("motor.temperature.reference_c", "must lie within min_c and max_c");
+            }
+            for (field, v) in [("impulse_percent_per_c", k.impulse_percent_per_c), ("burn_time_percent_per_c", k.burn_time_percent_per_c)] {
+                if !(v.is_finite() && v.abs() <= MAX_TEMPERATURE_COEFFICIENT) {
+                    return fail(
+                        format!("motor.temperature.{field}"),
+                        format!("must be finite, at most {MAX_TEMPERATURE_COEFFICIENT} %/°C either way"),
+                    );
+                }
+            }
+            // At either end of the range the motor must still burn and push: factors above one half.
+            let worst = |c: f64| (k.min_c - k.reference_c).abs().max((k.max_c - k.reference_c).abs()) * c.abs() / 100.0;
+            if worst(k.impulse_percent_per_c).max(worst(k.burn_time_percent_per_c)) >= 0.5 {
+                return fail("motor.temperature", "changes the impulse or the burn time by half or more within the qualified range");
+            }
+        }
         check_positive("motor.burn_time_s", m.burn_time_s)?;
         check_positive("motor.specific_impulse_m_s", m.specific_impulse_m_s)?;
         check_station("motor.nozzle_station_m", m.nozzle_station_m, self.length_m)?;
@@ -317,5 +385,58 @@ impl RocketDesign {
             return fail("aerodynamics.fin_cant_deg", "must be finite and within ±45°");
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn qualified() -> RocketDesign {
+        let mut d = crate::rocket::reference_design();
+        d.motor.temperature = Some(MotorTemperature {
+            reference_c: 15.0,
+            min_c: -40.0,
+            max_c: 50.0,
+            impulse_percent_per_c: 0.05,
+            burn_time_percent_per_c: -0.3,
+        });
+        d
+    }
+
+    /// The derived motor is the linear law exactly: at +50 °C (35 °C above the reference) the
+    /// impulse is up 1.75 % and the burn time down 10.5 %; at the reference it is the design's.
+    #[test]
+    fn a_motor_at_another_temperature_follows_its_coefficients() {
+        let d = qualified();
+        let hot = d.at_propellant_temp(50.0, "t").unwrap();
+        assert!((hot.motor.specific_impulse_m_s / d.motor.specific_impulse_m_s - 1.0175).abs() < 1e-12);
+        assert!((hot.motor.burn_time_s / d.motor.burn_time_s - 0.895).abs() < 1e-12);
+        assert_eq!(hot.motor.temperature, None, "a derived motor is one temperature's");
+        assert!(hot.validate().is_ok());
+        let same = d.at_propellant_temp(15.0, "t").unwrap();
+        assert_eq!((same.motor.specific_impulse_m_s, same.motor.burn_time_s), (d.motor.specific_impulse_m_s, d.motor.burn_time_s));
+        // The hot motor pushes harder for less time: the same impulse curve, rescaled.
+        let (r_hot, r_ref) = (crate::rocket::Rocket::new(hot).unwrap(), crate::rocket::Rocket::new(d.clone()).unwrap());
+        assert!(r_hot.design.motor.burn_time_s < r_ref.design.motor.burn_time_s);
+    }
+
+    #[test]
+    fn temperatures_and_coefficients_out_of_their_rules_are_refused_with_the_field() {
+        let e = crate::rocket::reference_design().at_propellant_temp(20.0, "conditions[1].propellant_temp_c").unwrap_err();
+        assert_eq!(e.field, "conditions[1].propellant_temp_c");
+        assert!(e.rule.contains("no motor.temperature"), "{e:?}");
+        let e = qualified().at_propellant_temp(60.0, "x").unwrap_err();
+        assert!(e.rule.contains("-40 to 50"), "{e:?}");
+        let mut d = qualified();
+        d.motor.temperature.as_mut().unwrap().burn_time_percent_per_c = 2.5;
+        assert_eq!(d.validate().unwrap_err().field, "motor.temperature.burn_time_percent_per_c");
+        let mut d = qualified();
+        d.motor.temperature.as_mut().unwrap().reference_c = 80.0;
+        assert_eq!(d.validate().unwrap_err().field, "motor.temperature.reference_c");
+        let mut d = qualified();
+        let k = d.motor.temperature.as_mut().unwrap();
+        (k.min_c, k.max_c, k.burn_time_percent_per_c) = (-200.0, 200.0, -1.0);
+        assert_eq!(d.validate().unwrap_err().field, "motor.temperature");
     }
 }

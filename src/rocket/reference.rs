@@ -169,6 +169,8 @@ pub fn reference_design_with(c: &Calibration) -> RocketDesign {
                 time_fraction: vec![0.0, 0.05 / 1.88, 1.78 / 1.88, 1.0],
                 relative_thrust: vec![0.0, 1.0, 1.0, 0.0],
             },
+            // Not published ([NF] in docs/rocket-data.md): a design states its own.
+            temperature: None,
         },
         aerodynamics: aerodynamics(c),
         launcher: Launcher { tube_travel_m: 3.0, groove_lead_m: c.groove_lead_m },

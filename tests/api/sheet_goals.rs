@@ -139,6 +139,7 @@ async fn sheet_bodies_that_are_almost_right_are_refused_with_their_field() {
         (json!({"requirements": [{"kind": "cep", "max": 100.0, "conditions": ["x"]}]}), "requirements[0].conditions[0]"),
         (json!({"requirements": [{"kind": "cep", "maximum": 100.0}]}), "requirements[0]"),
         (json!({"requirements": [cep], "conditions": [{"range_m": 99000}]}), "conditions[0].range_m"),
+        // The reference design gives no temperature coefficients.
         (json!({"requirements": [cep], "conditions": [{"range_m": 9000, "propellant_temp_c": -30}]}), "conditions[0].propellant_temp_c"),
         (json!({"requirements": [cep], "conditions": [{"range_m": 9000}, {"range_m": 9000}]}), "conditions[1].name"),
         (json!({"requirements": [cep], "confidence": 0.9}), "confidence"),
@@ -158,4 +159,50 @@ async fn sheet_bodies_that_are_almost_right_are_refused_with_their_field() {
         assert!(v["field"].as_str().unwrap_or_default().starts_with(field), "{body}: wanted {field}, got {v}");
     }
     assert_eq!(app.get("/api/optimisations").await["optimisations"], json!([]));
+}
+
+/// A hot and a cold motor (the design's temperature coefficients, `static/examples/
+/// reference-hot-and-cold.json`) at one range: each its own rocket and surface, so their cells
+/// differ; a temperature outside the motor's qualified range is refused with the field.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn hot_and_cold_motors_are_conditions_of_their_own() {
+    let app = common::TestApp::start(common::config("sheets", "temperature", None)).await;
+    let tid = app.create_table().await;
+    let design: Value = serde_json::from_str(include_str!("../../static/examples/reference-hot-and-cold.json")).unwrap();
+    let rocket: Value =
+        app.client.post(format!("{}/api/rockets", app.base)).json(&json!({"design": design})).send().await.unwrap().json().await.unwrap();
+    let body = |cold: f64| {
+        json!({"cost_table_id": tid, "rocket_id": rocket["id"],
+            "conditions": [{"name": "cold", "range_m": 13700, "propellant_temp_c": cold}, {"name": "hot", "range_m": 13700, "propellant_temp_c": 50}],
+            "requirements": [{"kind": "cep", "max": 60.0}, {"kind": "pe_range", "max_fraction_of_range": 0.004}]})
+    };
+    let r = app.client.post(format!("{}/api/optimisations", app.base)).json(&body(-60.0)).send().await.unwrap();
+    assert_eq!(r.status(), StatusCode::UNPROCESSABLE_ENTITY);
+    let v: Value = r.json().await.unwrap();
+    assert_eq!(v["field"], "conditions[0].propellant_temp_c", "{v}");
+    assert!(v["detail"].as_str().unwrap().contains("-40 to 50"), "{v}");
+
+    let r = app.client.post(format!("{}/api/optimisations", app.base)).json(&body(-40.0)).send().await.unwrap();
+    assert_eq!(r.status(), StatusCode::CREATED);
+    let g: Value = r.json().await.unwrap();
+    assert_eq!(g["request"]["conditions"][0]["propellant_temp_c"], -40.0);
+    let conditions = g["solution"]["result"]["sheet"]["conditions"].as_array().unwrap();
+    let sd = |i: usize| conditions[i]["range_sd_m"].as_f64().unwrap();
+    // The same range, another motor (impulse and burn time): another spread.
+    assert!((sd(0) / sd(1) - 1.0).abs() > 0.01, "cold {} m, hot {} m", sd(0), sd(1));
+    // Each temperature's design is a rocket of its own, stored once.
+    let rockets = app.get("/api/rockets").await;
+    let names: Vec<String> = rockets["rockets"].as_array().unwrap().iter().map(|r| r["name"].as_str().unwrap().to_string()).collect();
+    assert_eq!(names.iter().filter(|n| n.contains("propellant at")).count(), 2, "{names:?}");
+    let again = app.client.post(format!("{}/api/optimisations", app.base)).json(&body(-40.0)).send().await.unwrap();
+    assert_eq!(again.status(), StatusCode::CREATED);
+    assert_eq!(app.get("/api/rockets").await["rockets"].as_array().unwrap().len(), names.len());
+    // The confirming run flies the binding condition's motor.
+    let id = g["id"].as_i64().unwrap();
+    let g = app.goal_when(id, "confirmed", confirmed).await;
+    let run = app.get(&format!("/api/evaluations/{}", g["solution"]["confirmation"]["evaluation_id"])).await;
+    let binding = g["solution"]["result"]["confirm_condition"].as_str().unwrap().to_string();
+    let temp = if binding == "hot" { "50" } else { "-40" };
+    let flown = app.get(&format!("/api/rockets/{}", run["request"]["rocket_id"])).await;
+    assert!(flown["name"].as_str().unwrap().contains(&format!("propellant at {temp} °C")), "{flown}");
 }

@@ -176,7 +176,8 @@ pub struct ConditionBody {
     pub site_altitude_m: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub latitude_deg: Option<f64>,
-    /// Refused for now: the designs carry no temperature coefficients of impulse and burn time.
+    /// The propellant's temperature, °C: the design's motor at it, by its `motor.temperature`
+    /// coefficients (refused when the design gives none, or outside their range).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub propellant_temp_c: Option<f64>,
 }
@@ -223,7 +224,15 @@ fn sheet_of(b: &GoalBody) -> Result<Option<SheetSpec>, ValidationError> {
     }
     let conditions = if b.conditions.is_empty() {
         match b.scenario.aim {
-            Aim::RangeM(r) => vec![ConditionSpec { name: range_name(r), range_m: r, scenario: b.scenario.clone() }],
+            Aim::RangeM(r) => {
+                vec![ConditionSpec {
+                    name: range_name(r),
+                    range_m: r,
+                    scenario: b.scenario.clone(),
+                    propellant_temp_c: None,
+                    rocket_id: None,
+                }]
+            }
             _ => {
                 return Err(ValidationError::new(
                     "conditions",
@@ -234,14 +243,7 @@ fn sheet_of(b: &GoalBody) -> Result<Option<SheetSpec>, ValidationError> {
     } else {
         b.conditions
             .iter()
-            .enumerate()
-            .map(|(i, c)| {
-                if c.propellant_temp_c.is_some() {
-                    return Err(ValidationError::new(
-                        format!("conditions[{i}].propellant_temp_c"),
-                        "needs the design's temperature coefficients of impulse and burn time, which tolplan does not have yet",
-                    ));
-                }
+            .map(|c| {
                 let mut scenario = b.scenario.clone();
                 scenario.aim = Aim::RangeM(c.range_m);
                 if let Some(h) = c.site_altitude_m {
@@ -251,9 +253,9 @@ fn sheet_of(b: &GoalBody) -> Result<Option<SheetSpec>, ValidationError> {
                     scenario.latitude_deg = l;
                 }
                 let name = c.name.as_deref().map(str::trim).map_or_else(|| range_name(c.range_m), str::to_string);
-                Ok(ConditionSpec { name, range_m: c.range_m, scenario })
+                ConditionSpec { name, range_m: c.range_m, scenario, propellant_temp_c: c.propellant_temp_c, rocket_id: None }
             })
-            .collect::<Result<_, _>>()?
+            .collect()
     };
     Ok(Some(SheetSpec { conditions, ask }))
 }
@@ -296,7 +298,7 @@ impl From<SetGoal> for GoalBody {
                         range_m: c.range_m,
                         site_altitude_m: Some(c.scenario.site_altitude_m),
                         latitude_deg: Some(c.scenario.latitude_deg),
-                        propellant_temp_c: None,
+                        propellant_temp_c: c.propellant_temp_c,
                     })
                     .collect();
                 match &s.ask {
