@@ -365,8 +365,9 @@ mod tests {
         let c = parse_condition("range=20000,name=far,altitude=500").unwrap();
         assert_eq!((c.name.as_str(), c.range_m, c.scenario.site_altitude_m), ("far", 20_000.0, 500.0));
         assert_eq!(parse_condition("range=6000").unwrap().name, "6 km");
+        assert_eq!(parse_condition("range=9000,propellant_temp=-30").unwrap().propellant_temp_c, Some(-30.0));
         for (text, rule) in
-            [("altitude=5", "needs range"), ("range=9000,propellant_temp=-30", "temperature"), ("range=9000,wind=3", "not a condition key")]
+            [("altitude=5", "needs range"), ("range=9000,propellant_temp=hot", "temperature"), ("range=9000,wind=3", "not a condition key")]
         {
             let e = parse_condition(text).unwrap_err();
             assert!(e.rule.contains(rule), "{text}: {e:?}");
