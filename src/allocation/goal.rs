@@ -463,12 +463,7 @@ impl Solution {
     /// The whole mix as the Monte Carlo takes it: each chosen level by its Cp (and Cpk), and the
     /// held characteristics at their qualities.
     pub fn quality_mix(&self) -> QualityMix {
-        let mut m = self.held.clone();
-        for (name, cp) in &self.mix_cp {
-            let centring = self.mix_cpk.get(name).map_or(Centring::Centred, |k| Centring::Cpk(*k));
-            m.set(name, QualitySpec { quality: Quality::Cp(*cp), centring });
-        }
-        m
+        quality_mix(&self.held, &self.mix_cp, &self.mix_cpk)
     }
 }
 
@@ -554,8 +549,13 @@ pub fn tradeoff(surface: &Surface, table: &CostTable, kind: AreaKind, held: &Qua
 /// The whole mix of a named mix (the table's levels by their Cp, and the Cpk of those off centre)
 /// with the held qualities.
 pub(super) fn whole_mix(named: &NamedMix, cpk: &BTreeMap<String, f64>, held: &QualityMix) -> QualityMix {
+    quality_mix(held, &named.cp, cpk)
+}
+
+/// The held qualities with each chosen level at its Cp (and its Cpk, where `cpk` gives one).
+pub fn quality_mix(held: &QualityMix, cp: &BTreeMap<String, f64>, cpk: &BTreeMap<String, f64>) -> QualityMix {
     let mut whole = held.clone();
-    for (name, cp) in &named.cp {
+    for (name, cp) in cp {
         let centring = cpk.get(name).map_or(Centring::Centred, |k| Centring::Cpk(*k));
         whole.set(name, QualitySpec { quality: Quality::Cp(*cp), centring });
     }

@@ -10,13 +10,13 @@ use serde::{Deserialize, Serialize};
 
 use super::commands::{SheetAsk, SheetSpec};
 use crate::allocation::flown::{FlownCell, flown_cells};
-use crate::allocation::goal::Solution;
+use crate::allocation::goal::{Solution, quality_mix};
 use crate::allocation::requirements::{BudgetSolution, Cell, Condition, SheetSolution, best_precision, solve_sheet};
 use crate::cost::CostTable;
 use crate::dispersion::Dispersion;
 use crate::dispersion::surface::Surface;
 use crate::error::ValidationError;
-use crate::quality::{Centring, Quality, QualityMix, QualitySpec};
+use crate::quality::QualityMix;
 
 /// Which question a sheet goal asks.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -104,14 +104,7 @@ impl GoalAnswer {
     pub fn quality_mix(&self) -> QualityMix {
         match self {
             GoalAnswer::Area(a) => a.quality_mix(),
-            GoalAnswer::Sheet(s) => {
-                let mut m = s.held.clone();
-                for (name, cp) in &s.mix_cp {
-                    let centring = s.mix_cpk.get(name).map_or(Centring::Centred, |k| Centring::Cpk(*k));
-                    m.set(name, QualitySpec { quality: Quality::Cp(*cp), centring });
-                }
-                m
-            }
+            GoalAnswer::Sheet(s) => quality_mix(&s.held, &s.mix_cp, &s.mix_cpk),
         }
     }
 }
