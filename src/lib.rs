@@ -6,6 +6,7 @@
 //! over many rockets gives the dispersion.
 
 pub mod allocation;
+pub mod capability;
 pub mod cost;
 pub mod dispersion;
 pub mod error;

@@ -1,6 +1,7 @@
 //! The command line: argument parsing (clap) and the commands. `main.rs` only calls [`run`].
 
 mod calibrate;
+mod capability;
 mod db_flags;
 mod evaluate;
 mod goal_run;
@@ -87,6 +88,9 @@ enum Command {
     /// The impact's derivatives with respect to each characteristic, and the linear surface's
     /// linearity check.
     Sensitivities(sensitivities::Args),
+    /// The capability of measured parts (Cp, Cpk, Pp, Ppk with intervals, normality, stability)
+    /// from a CSV or JSON file.
+    Capability(capability::Args),
     /// Re-solve every stored goal whose inputs changed since its last solution (for cron).
     Reoptimize(reoptimize::Args),
     /// Create the database if missing and apply this version's migrations (as `serve` does at
@@ -132,6 +136,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Migrate(args) => migrate::run(&args),
         Command::Prune(args) => prune::run(&args),
         Command::Sensitivities(args) => sensitivities::run(&args),
+        Command::Capability(args) => capability::run(&args),
         Command::Design => {
             let json = serde_json::to_string_pretty(&tolplan::rocket::reference_design()).map_err(|e| CliError::Failed(e.to_string()))?;
             println!("{json}");

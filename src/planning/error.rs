@@ -15,7 +15,7 @@ pub enum PlanningError {
     #[error("{0}")]
     Conflict(String),
     /// The caller's copy is out of date: the resource is at this version now.
-    #[error("the cost table is at version {current_version} now; read it and apply your change to that version")]
+    #[error("it is at version {current_version} now; read it and apply your change to that version")]
     Stale { current_version: i64 },
     /// The job queue has no room for the jobs this needs.
     #[error("the job queue is full; retry later")]

@@ -21,7 +21,7 @@ pub struct ItemPage<T> {
 impl<T> ItemPage<T> {
     /// The page of `rows`, read with one more than `limit` (which says whether there is a next
     /// page without a count).
-    fn of(mut rows: Vec<T>, limit: usize, id: impl Fn(&T) -> i64) -> Self {
+    pub(super) fn of(mut rows: Vec<T>, limit: usize, id: impl Fn(&T) -> i64) -> Self {
         let next_after = (rows.len() > limit).then(|| id(&rows[limit - 1]));
         rows.truncate(limit);
         ItemPage { items: rows, next_after }
@@ -33,7 +33,7 @@ impl<T> ItemPage<T> {
 }
 
 /// Where a page of at most `limit` (1 to [`MAX_PAGE`]) items starts: one row more is read.
-fn at(after: Option<i64>, limit: usize) -> (PageAt, usize) {
+pub(super) fn at(after: Option<i64>, limit: usize) -> (PageAt, usize) {
     let limit = limit.clamp(1, MAX_PAGE);
     (PageAt { after, limit: limit as i64 + 1 }, limit)
 }

@@ -14,6 +14,7 @@ mod evaluations;
 pub mod goals;
 mod jobs;
 pub mod listing;
+pub mod measurements;
 pub mod records;
 pub mod sheets;
 mod surfaces;

@@ -281,6 +281,32 @@ impl CostTableRecord {
     }
 }
 
+/// A measurement set's version, with the characteristics of its design (what its report reads).
+#[derive(Debug, Clone)]
+pub struct MeasurementSetRecord {
+    pub id: i64,
+    pub name: String,
+    pub rocket_id: i64,
+    pub version: i64,
+    pub created_at: String,
+    pub set: crate::capability::data::MeasurementSet,
+    pub characteristics: Vec<crate::rocket::Characteristic>,
+}
+
+impl MeasurementSetRecord {
+    pub(crate) fn decode(row: crate::store::measurements::MeasurementSetRow, characteristics: Vec<crate::rocket::Characteristic>) -> Result<Self, PlanningError> {
+        Ok(Self {
+            id: row.id,
+            name: row.name,
+            rocket_id: row.rocket_id,
+            version: row.version,
+            created_at: row.created_at,
+            set: decode(&row.data_json, "measurement set")?,
+            characteristics,
+        })
+    }
+}
+
 /// An evaluation with its newest job.
 #[derive(Debug, Clone)]
 pub struct EvaluationRecord {

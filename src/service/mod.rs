@@ -40,7 +40,7 @@ use crate::planning::Planner;
 use crate::runtime::{duties, nightly, retention, worker};
 use answer_cache::AnswerCache;
 pub use handlers::health::OPENAPI_YAML;
-use handlers::{cost_tables, evaluations, health, jobs, optimisations, rockets, surfaces};
+use handlers::{cost_tables, evaluations, health, jobs, measurement_sets, optimisations, rockets, surfaces};
 
 /// Largest request body, bytes
 /// (JSON bodies; other bodies may be four times this, tower-http's backstop.)
@@ -67,6 +67,9 @@ pub fn app(state: AppState, static_dir: Option<PathBuf>, cors_origins: &[String]
         .route("/cost-tables/{id}", get(cost_tables::get_cost_table).put(cost_tables::update_cost_table))
         .route("/cost-tables/{id}/versions", get(cost_tables::cost_table_versions))
         .route("/cost-tables/{id}/tradeoff", get(cost_tables::cost_table_tradeoff))
+        .route("/measurement-sets", get(measurement_sets::list_measurement_sets).post(measurement_sets::create_measurement_set))
+        .route("/measurement-sets/{id}", get(measurement_sets::get_measurement_set).put(measurement_sets::update_measurement_set))
+        .route("/measurement-sets/{id}/versions", get(measurement_sets::measurement_set_versions))
         .route("/evaluations", get(evaluations::list_evaluations).post(evaluations::create_evaluation))
         .route("/evaluations/{id}", get(evaluations::get_evaluation))
         .route("/surfaces", get(surfaces::list_surfaces).post(surfaces::create_surface))

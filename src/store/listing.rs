@@ -23,6 +23,7 @@ use super::surfaces::SurfaceRow;
 pub enum Listing {
     Rockets,
     CostTables,
+    MeasurementSets,
     Evaluations,
     Surfaces,
     Goals {
@@ -40,6 +41,7 @@ impl Listing {
         match self {
             Listing::Rockets => "rockets",
             Listing::CostTables => "cost_tables",
+            Listing::MeasurementSets => "measurement_sets",
             Listing::Evaluations => "evaluations",
             Listing::Surfaces => "surfaces",
             Listing::Goals { .. } => "goals",
@@ -112,6 +114,16 @@ impl Store {
               AND v.version = (SELECT MAX(w.version) FROM cost_table_versions w WHERE w.cost_table_id = t.id)";
         let rows = self.page(select, "t", Listing::CostTables, None, at).await?;
         Ok(rows.into_iter().map(super::cost_tables::row).collect())
+    }
+
+    /// Each measurement set with its latest version.
+    pub async fn list_measurement_sets(&self, at: PageAt) -> Result<Vec<super::measurements::MeasurementSetRow>, sqlx::Error> {
+        let select = format!(
+            "{} AND v.version = (SELECT MAX(w.version) FROM measurement_set_versions w WHERE w.measurement_set_id = m.id)",
+            super::measurements::SELECT
+        );
+        let rows = self.page(&select, "m", Listing::MeasurementSets, None, at).await?;
+        Ok(rows.into_iter().map(super::measurements::row).collect())
     }
 
     /// Each evaluation with its newest job.

@@ -16,6 +16,7 @@
 pub mod batches;
 pub mod connect;
 pub mod cost_tables;
+pub mod measurements;
 pub mod evaluations;
 pub mod goals;
 pub mod impacts;

@@ -7,6 +7,8 @@
 mod common;
 
 mod allocation_property;
+mod capability_coverage;
+mod capability_reference;
 mod characteristic_draws;
 mod characteristic_physics;
 mod design_json;

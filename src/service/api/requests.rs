@@ -374,3 +374,35 @@ pub struct RocketBody {
 pub struct ContributionsBody {
     pub mix: QualityMix,
 }
+
+/// `POST /api/measurement-sets` (JSON): a named set of measured parts for a stored design.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MeasurementSetBody {
+    pub name: String,
+    #[serde(deserialize_with = "whole::i64")]
+    pub rocket_id: i64,
+    pub measurements: crate::capability::data::WireSet,
+}
+
+/// `PUT /api/measurement-sets/{id}` (JSON): the set's new data.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MeasurementSetUpdate {
+    pub measurements: crate::capability::data::WireSet,
+}
+
+/// Where a CSV set's name and design come from (a JSON body carries its own).
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MeasurementCsvQuery {
+    pub name: Option<String>,
+    pub rocket_id: Option<i64>,
+}
+
+/// `GET /api/measurement-sets/{id}?version=N`: an older version.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VersionQuery {
+    pub version: Option<i64>,
+}

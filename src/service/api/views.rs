@@ -543,3 +543,62 @@ impl<T: Serialize> Serialize for Page<T> {
         map.end()
     }
 }
+
+/// A measurement set's version: its data as stored and its capability report.
+#[derive(Debug, Clone, Serialize)]
+pub struct MeasurementSetView {
+    pub id: i64,
+    pub name: String,
+    pub rocket_id: i64,
+    pub version: i64,
+    pub created_at: String,
+    pub measurements: crate::capability::data::MeasurementSet,
+    pub capability: crate::capability::report::CapabilityReport,
+}
+
+impl From<crate::planning::records::MeasurementSetRecord> for MeasurementSetView {
+    fn from(r: crate::planning::records::MeasurementSetRecord) -> Self {
+        let capability = crate::capability::report::report(&r.set, &r.characteristics);
+        MeasurementSetView {
+            id: r.id,
+            name: r.name,
+            rocket_id: r.rocket_id,
+            version: r.version,
+            created_at: r.created_at,
+            measurements: r.set,
+            capability,
+        }
+    }
+}
+
+/// A measurement set in a list: which characteristics it measures and how many parts, without the
+/// data and the report (`GET /api/measurement-sets/{id}` has them).
+#[derive(Debug, Clone, Serialize)]
+pub struct MeasurementSetSummaryView {
+    pub id: i64,
+    pub name: String,
+    pub rocket_id: i64,
+    pub version: i64,
+    pub created_at: String,
+    /// Characteristic → number of parts measured.
+    pub parts: BTreeMap<String, usize>,
+}
+
+impl From<crate::planning::records::MeasurementSetRecord> for MeasurementSetSummaryView {
+    fn from(r: crate::planning::records::MeasurementSetRecord) -> Self {
+        MeasurementSetSummaryView {
+            id: r.id,
+            name: r.name,
+            rocket_id: r.rocket_id,
+            version: r.version,
+            created_at: r.created_at,
+            parts: r.set.0.iter().map(|(k, s)| (k.clone(), s.values.len())).collect(),
+        }
+    }
+}
+
+/// Every version of a measurement set, oldest first, without their reports.
+#[derive(Debug, Clone, Serialize)]
+pub struct MeasurementSetVersionsView {
+    pub versions: Vec<MeasurementSetSummaryView>,
+}

@@ -1,7 +1,6 @@
 //! `/api/cost-tables`: cost tables with their versions, and the trade-off curve of one on a surface.
 
 use axum::Json;
-use axum::body::Bytes;
 use axum::extract::rejection::QueryRejection;
 use axum::extract::{FromRequest, Query, Request, State};
 use axum::http::{HeaderMap, StatusCode, header};
@@ -21,52 +20,21 @@ fn etag(t: &CostTableRecord) -> (header::HeaderName, String) {
     (header::ETAG, format!("\"v{}\"", t.version))
 }
 
-/// The versions an `If-Match` header accepts (`"v3"`, a list, or `*` for any), RFC 9110 §13.1.1.
-/// None without the header; a tag that is not one of ours matches no version.
-fn if_match(headers: &HeaderMap) -> Result<Option<Vec<i64>>, ApiError> {
-    let Some(v) = headers.get(header::IF_MATCH) else { return Ok(None) };
-    let v = v.to_str().map_err(|_| ApiError::BadRequest { field: Some("If-Match".into()), message: "If-Match must be ASCII".into() })?;
-    if v.trim() == "*" {
-        return Ok(None);
-    }
-    let versions = v
-        .split(',')
-        .map(str::trim)
-        .map(|tag| tag.strip_prefix('"').and_then(|t| t.strip_suffix('"')).and_then(|t| t.strip_prefix('v')).and_then(|n| n.parse().ok()));
-    // A weak tag (W/"v3") never matches under If-Match's strong comparison; nor does a foreign one.
-    Ok(Some(versions.map(|n| n.unwrap_or(-1)).collect()))
-}
-
-fn is_csv(req: &Request) -> bool {
-    req.headers()
-        .get(header::CONTENT_TYPE)
-        .and_then(|v| v.to_str().ok())
-        .and_then(|v| v.parse::<mime::Mime>().ok())
-        .is_some_and(|m| m.type_() == mime::TEXT && m.subtype() == mime::CSV)
-}
-
 fn query(q: Result<Query<CsvQuery>, QueryRejection>) -> Result<CsvQuery, ApiError> {
     q.map(|Query(q)| q).map_err(|e| ApiError::BadRequest { field: None, message: format!("query: {}", e.body_text()) })
 }
 
 /// A CSV body (`text/csv`, see [`crate::cost::from_csv`]) as a table.
 async fn csv_table(req: Request, currency: Option<&str>) -> Result<CostTable, ApiError> {
-    let bytes = Bytes::from_request(req, &()).await.map_err(|e| {
-        if e.status() == StatusCode::PAYLOAD_TOO_LARGE {
-            ApiError::PayloadTooLarge
-        } else {
-            ApiError::BadRequest { field: None, message: format!("cannot read the body: {e}") }
-        }
-    })?;
-    let text = std::str::from_utf8(&bytes).map_err(|_| ApiError::BadRequest { field: None, message: "a CSV body must be UTF-8".into() })?;
-    Ok(crate::cost::from_csv(text, currency)?)
+    let text = super::csv_text(req).await?;
+    Ok(crate::cost::from_csv(&text, currency)?)
 }
 
 /// A new table from JSON (`{"name", "table"}`) or CSV (`text/csv`, with `?name=…` and, unless the
 /// file has a currency column, `&currency=…`).
 pub async fn create_cost_table(State(s): State<AppState>, q: Result<Query<CsvQuery>, QueryRejection>, req: Request) -> ApiResult<Response> {
     let q = query(q)?;
-    let (name, table) = if is_csv(&req) {
+    let (name, table) = if super::is_csv(&req) {
         let name = q.name.clone().ok_or_else(|| {
             ApiError::Invalid(crate::error::ValidationError::new("name", "give the table's name in the query (?name=...) with a CSV body"))
         })?;
@@ -93,8 +61,8 @@ pub async fn update_cost_table(
     req: Request,
 ) -> ApiResult<Response> {
     let q = query(q)?;
-    let if_match = if_match(req.headers())?;
-    let table = if is_csv(&req) {
+    let if_match = super::if_match(req.headers())?;
+    let table = if super::is_csv(&req) {
         csv_table(req, q.currency.as_deref()).await?
     } else {
         ApiJson::<CostTableUpdate>::from_request(req, &()).await?.0.table

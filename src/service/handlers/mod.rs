@@ -5,6 +5,7 @@ pub mod cost_tables;
 pub mod evaluations;
 pub mod health;
 pub mod jobs;
+pub mod measurement_sets;
 pub mod optimisations;
 pub mod rockets;
 pub mod surfaces;
@@ -47,6 +48,43 @@ impl<S: Send + Sync> axum::extract::FromRequestParts<S> for Id {
             message: format!("id: a resource id is a whole number, not `{}`", raw.chars().take(40).collect::<String>()),
         })
     }
+}
+
+/// The versions an `If-Match` header accepts (`"v3"`, a list, or `*` for any), RFC 9110 §13.1.1.
+/// None without the header; a tag that is not one of ours matches no version.
+pub(crate) fn if_match(headers: &axum::http::HeaderMap) -> Result<Option<Vec<i64>>, ApiError> {
+    let Some(v) = headers.get(axum::http::header::IF_MATCH) else { return Ok(None) };
+    let v = v.to_str().map_err(|_| ApiError::BadRequest { field: Some("If-Match".into()), message: "If-Match must be ASCII".into() })?;
+    if v.trim() == "*" {
+        return Ok(None);
+    }
+    let versions = v
+        .split(',')
+        .map(str::trim)
+        .map(|tag| tag.strip_prefix('"').and_then(|t| t.strip_suffix('"')).and_then(|t| t.strip_prefix('v')).and_then(|n| n.parse().ok()));
+    // A weak tag (W/"v3") never matches under If-Match's strong comparison; nor does a foreign one.
+    Ok(Some(versions.map(|n| n.unwrap_or(-1)).collect()))
+}
+
+pub(crate) fn is_csv(req: &axum::extract::Request) -> bool {
+    req.headers()
+        .get(axum::http::header::CONTENT_TYPE)
+        .and_then(|v| v.to_str().ok())
+        .and_then(|v| v.parse::<mime::Mime>().ok())
+        .is_some_and(|m| m.type_() == mime::TEXT && m.subtype() == mime::CSV)
+}
+
+/// A CSV body as text: UTF-8, within the body limit (413 beyond it).
+pub(crate) async fn csv_text(req: axum::extract::Request) -> Result<String, ApiError> {
+    use axum::extract::FromRequest;
+    let bytes = axum::body::Bytes::from_request(req, &()).await.map_err(|e| {
+        if e.status() == axum::http::StatusCode::PAYLOAD_TOO_LARGE {
+            ApiError::PayloadTooLarge
+        } else {
+            ApiError::BadRequest { field: None, message: format!("cannot read the body: {e}") }
+        }
+    })?;
+    String::from_utf8(bytes.to_vec()).map_err(|_| ApiError::BadRequest { field: None, message: "a CSV body must be UTF-8".into() })
 }
 
 /// A list route's answer: `{"<key>": [the page's items], "next": cursor or null}`, the page read in

@@ -1,0 +1,98 @@
+//! Measurement sets: read and checked against their design where they enter (a bad value names its
+//! row and column, and nothing is stored), stored with versions, and read back with their
+//! capability report.
+
+use super::Planner;
+use super::error::{PlanningError, PlanningResult};
+use super::listing::ItemPage;
+use super::records::{MeasurementSetRecord, RocketRecord, encode};
+use crate::capability::data::{self, MeasurementSet, WireSet};
+use crate::error::ValidationError;
+use crate::rocket::Characteristic;
+use crate::store::measurements::SetVersionWrite;
+
+/// A set as it arrives: a JSON body's `measurements`, or a CSV file.
+#[derive(Debug)]
+pub enum MeasurementInput {
+    Json(WireSet),
+    Csv(String),
+}
+
+impl MeasurementInput {
+    /// The checked set for the design's characteristics.
+    pub fn read(self, list: &[Characteristic]) -> Result<MeasurementSet, ValidationError> {
+        match self {
+            MeasurementInput::Json(wire) => wire.into_set(list),
+            MeasurementInput::Csv(text) => data::from_csv(&text, list),
+        }
+    }
+}
+
+impl Planner {
+    async fn characteristics_of(&self, rocket_id: i64) -> PlanningResult<Vec<Characteristic>> {
+        match self.store.rocket(rocket_id).await? {
+            Some(row) => Ok(RocketRecord::decode(row)?.design.characteristics),
+            None => Err(ValidationError::new("rocket_id", format!("no rocket {rocket_id}")).into()),
+        }
+    }
+
+    pub async fn create_measurement_set(&self, name: &str, rocket_id: i64, input: MeasurementInput) -> PlanningResult<MeasurementSetRecord> {
+        let name = name.trim();
+        if name.is_empty() {
+            return Err(ValidationError::new("name", "must not be empty").into());
+        }
+        let list = self.characteristics_of(rocket_id).await?;
+        let set = input.read(&list)?;
+        let row = self.store.create_measurement_set(name, rocket_id, &encode(&set)?).await?;
+        MeasurementSetRecord::decode(row, list)
+    }
+
+    /// A new version of a set, checked against its design; the same data again write nothing.
+    pub async fn update_measurement_set(
+        &self,
+        id: i64,
+        input: MeasurementInput,
+        if_match: Option<&[i64]>,
+    ) -> PlanningResult<MeasurementSetRecord> {
+        let latest = self.measurement_set(id, None).await?;
+        let set = input.read(&latest.characteristics)?;
+        let row = match self.store.add_measurement_set_version(id, &encode(&set)?, if_match).await? {
+            SetVersionWrite::NoSet => return Err(not_found(id)),
+            SetVersionWrite::Stale(latest) => return Err(PlanningError::Stale { current_version: latest.version }),
+            SetVersionWrite::Unchanged(row) | SetVersionWrite::Written(row) => row,
+        };
+        MeasurementSetRecord::decode(row, latest.characteristics)
+    }
+
+    /// Version `version` of a set, or its latest.
+    pub async fn measurement_set(&self, id: i64, version: Option<i64>) -> PlanningResult<MeasurementSetRecord> {
+        let row = self.store.measurement_set(id, version).await?.ok_or_else(|| match version {
+            Some(v) => PlanningError::NotFound(format!("measurement set {id} has no version {v}")),
+            None => not_found(id),
+        })?;
+        let list = self.characteristics_of(row.rocket_id).await?;
+        MeasurementSetRecord::decode(row, list)
+    }
+
+    pub async fn measurement_set_versions(&self, id: i64) -> PlanningResult<Vec<MeasurementSetRecord>> {
+        let rows = self.store.measurement_set_versions(id).await?;
+        let Some(first) = rows.first() else { return Err(not_found(id)) };
+        let list = self.characteristics_of(first.rocket_id).await?;
+        rows.into_iter().map(|r| MeasurementSetRecord::decode(r, list.clone())).collect()
+    }
+
+    pub async fn list_measurement_sets(&self, after: Option<i64>, limit: usize) -> PlanningResult<ItemPage<MeasurementSetRecord>> {
+        let (page, limit) = super::listing::at(after, limit);
+        let rows = self.store.list_measurement_sets(page).await?;
+        let mut items = Vec::with_capacity(rows.len());
+        for row in rows {
+            let list = self.characteristics_of(row.rocket_id).await?;
+            items.push(MeasurementSetRecord::decode(row, list)?);
+        }
+        Ok(ItemPage::of(items, limit, |r| r.id))
+    }
+}
+
+fn not_found(id: i64) -> PlanningError {
+    PlanningError::NotFound(format!("no measurement set {id}"))
+}
