@@ -431,22 +431,38 @@ pub fn stability_check(charts: &[Chart]) -> Check {
             "The process was stable: on the {names} charts of {plotted} {unit}, no point is beyond the control limits (rule 1), in a run of 9 on one side (rule 2) or in a trend of 6 (rule 3)."
         );
         Check { kind, verdict: Verdict::Pass, sentence }
-    } else {
+    } else if shift_signal(charts) {
         let sentence = format!(
             "The process was not stable: {}; the indices describe these parts, not what the process will make.",
             join_and(&phrases)
         );
         Check { kind, verdict: Verdict::Fail, sentence }
+    } else {
+        let sentence = format!(
+            "The process may not be stable: {}; a stable process gives such a signal now and then, so look at the chart before trusting the indices for future parts.",
+            join_and(&phrases)
+        );
+        Check { kind, verdict: Verdict::Warn, sentence }
     }
 }
 
-/// The relative half-width of the Cpk interval below which the data check passes.
-pub const DATA_PASS: f64 = 0.10;
-/// The relative half-width up to which the data check warns (beyond it fails).
-pub const DATA_WARN: f64 = 0.25;
+/// Whether the location chart (I or X̄) shows a point beyond its limits (rule 1) or a run of 9 on
+/// one side (rule 2): the signals of a shifted mean, which fail the stability check. A trend of 6
+/// (rule 3) or a spread chart's point (MR, S) alone only warns: with all four tests on 50 points a
+/// stable normal process shows at least one signal about a third of the time (each test's false
+/// alarms: rule 1 on I 0.27 % a point, 13 % over 50; rule 1 on MR about 1 % a point; rules 2 and 3
+/// roughly 10–15 % each over 50), so failing on any of them would call most stable processes unstable.
+fn shift_signal(charts: &[Chart]) -> bool {
+    charts.first().is_some_and(|c| c.violations.iter().any(|v| v.rule == 1 || v.rule == 2))
+}
 
-/// The amount-of-data check: the Cpk interval's half-width relative to Cpk, pass ≤ 10 %,
-/// warn ≤ 25 %, fail beyond (or when Cpk ≤ 0, where a relative width means nothing). The width
+/// The relative half-width of the Cpk interval below which the data check passes.
+pub const DATA_PASS: f64 = 0.15;
+/// The relative half-width up to which the data check warns (beyond it fails).
+pub const DATA_WARN: f64 = 0.30;
+
+/// The amount-of-data check: the Cpk interval's half-width relative to Cpk, pass ≤ 15 % (about
+/// 150 individuals), warn ≤ 30 % (about 40: the textbook study of 50 parts warns), fail beyond (or when Cpk ≤ 0, where a relative width means nothing). The width
 /// shrinks as 1/√n, so about 4n parts halve it; the sentence says so.
 pub fn data_check(figures: &Figures) -> Check {
     let kind = "data".to_string();
@@ -488,7 +504,10 @@ pub fn trusted_for(checks: &[Check]) -> String {
     let verdict = |kind: &str| checks.iter().find(|c| c.kind == kind).map(|c| c.verdict);
     let (stability, normality, data) = (verdict("stability"), verdict("normality"), verdict("data"));
     if [stability, normality, data].iter().all(|v| *v == Some(Verdict::Pass)) {
-        return "The figures can be trusted to predict what the process will make: it was stable, the values fit the model, and the data pin Cpk down to within 10 %.".to_string();
+        return format!(
+            "The figures can be trusted to predict what the process will make: it was stable, the values fit the model, and the data pin Cpk down to within {:.0} %.",
+            100.0 * DATA_PASS
+        );
     }
     let mut sentence = match stability {
         Some(Verdict::Pass) => "The figures predict what the process will make".to_string(),
@@ -789,6 +808,22 @@ mod tests {
     }
 
     #[test]
+    fn only_a_shift_on_the_location_chart_fails_stability() {
+        let chart = |name: &str, rules: &[u8]| Chart {
+            name: name.into(),
+            points: (0..20).map(|i| ChartPoint { index: i, value: 0.0, lcl: Some(-1.0), center: 0.0, ucl: 1.0 }).collect(),
+            violations: rules.iter().map(|r| Violation { index: 5, rule: *r, text: String::new() }).collect(),
+        };
+        let verdict = |i: &[u8], mr: &[u8]| stability_check(&[chart("I", i), chart("MR", mr)]).verdict;
+        assert_eq!(verdict(&[], &[]), Verdict::Pass);
+        assert_eq!(verdict(&[1], &[]), Verdict::Fail);
+        assert_eq!(verdict(&[2], &[]), Verdict::Fail);
+        assert_eq!(verdict(&[3], &[]), Verdict::Warn);
+        assert_eq!(verdict(&[], &[1]), Verdict::Warn);
+        assert!(stability_check(&[chart("I", &[3]), chart("MR", &[1])]).sentence.starts_with("The process may not be stable"));
+    }
+
+    #[test]
     fn the_data_check_follows_the_cpk_interval() {
         let limits = || Limits { lsl: Some(6.0), usl: Some(14.0) };
         let verdict = |n: usize| {
@@ -799,13 +834,13 @@ mod tests {
             (c, rel)
         };
         let (c30, r30) = verdict(30);
-        assert!(r30 > 0.25 && c30.verdict == Verdict::Fail, "{r30}");
+        assert!(r30 > DATA_WARN && c30.verdict == Verdict::Fail, "{r30}");
         assert!(c30.sentence.contains("With 30 parts") && c30.sentence.contains("about 120 parts would halve"), "{}", c30.sentence);
         assert!(c30.sentence.contains("95 % interval"), "{}", c30.sentence);
         let (c125, r125) = verdict(125);
-        assert!(r125 > 0.10 && r125 <= 0.25 && c125.verdict == Verdict::Warn, "{r125}");
+        assert!(r125 > DATA_PASS && r125 <= DATA_WARN && c125.verdict == Verdict::Warn, "{r125}");
         let (c2000, r2000) = verdict(2000);
-        assert!(r2000 <= 0.10 && c2000.verdict == Verdict::Pass, "{r2000}");
+        assert!(r2000 <= DATA_PASS && c2000.verdict == Verdict::Pass, "{r2000}");
         // Cpk ≤ 0: fail.
         let f = normal_figures(&normal_scores(50, 14.5, 1.0), None, limits(), 0.95).unwrap();
         assert_eq!(data_check(&f).verdict, Verdict::Fail);

@@ -7,8 +7,8 @@
 //! - `off_centre`: normal with its mean a stated fraction of the half-width above the middle;
 //! - `skewed`: a lognormal (σ_log 0.6) shifted and scaled to the stated Cp's σ, so its mean is
 //!   the middle (not normal: Anderson–Darling refuses it at this n);
-//! - `shifted`: normal whose mean jumps by 1.5 σ halfway through the lot (not stable: the
-//!   I chart's run rule catches it).
+//! - `shifted`: normal whose mean jumps by 3 σ halfway through the lot (not stable: the I chart's
+//!   rules catch it).
 
 use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
@@ -30,7 +30,7 @@ pub enum Process {
 pub const EIGHT_CHARACTERISTICS: [(&str, Process); 8] = [
     ("warhead", Process::OffCentre { cp: 1.1, shift_of_half_width: 0.25 }),
     ("warhead_chamber", Process::Centred { cp: 1.33 }),
-    ("propellant", Process::Shifted { cp: 1.2, jump_sigmas: 1.5 }),
+    ("propellant", Process::Shifted { cp: 1.2, jump_sigmas: 3.0 }),
     ("nozzle", Process::Centred { cp: 1.0 }),
     ("fin_cant", Process::Skewed { cp: 1.25 }),
     ("fin_alignment", Process::Centred { cp: 1.5 }),

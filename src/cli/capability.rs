@@ -96,3 +96,28 @@ fn text_report(r: &CapabilityReport) -> String {
     }
     out
 }
+
+#[derive(Debug, clap::Args)]
+pub struct SynthesizeArgs {
+    /// The eight-characteristic example design, or another with some of its characteristic names.
+    #[arg(long, value_name = "FILE")]
+    design: PathBuf,
+    /// Parts per characteristic.
+    #[arg(long, default_value_t = 50)]
+    parts: usize,
+    /// The seed (5: the first from 1 whose stable, normal processes pass both checks, see docs/capability.md).
+    #[arg(long, default_value_t = 5)]
+    seed: u64,
+}
+
+/// Prints a synthetic wide CSV of the example's processes (see `capability::synthetic`).
+pub fn synthesize(args: &SynthesizeArgs) -> Result<(), CliError> {
+    let design: RocketDesign = read_json(&args.design)?;
+    design.validate()?;
+    if !(2..=100_000).contains(&args.parts) {
+        return Err(tolplan::error::ValidationError::new("--parts", format!("must be between 2 and 100000 (got {})", args.parts)).into());
+    }
+    let processes = tolplan::capability::synthetic::EIGHT_CHARACTERISTICS;
+    print!("{}", tolplan::capability::synthetic::wide_csv(&design.characteristics, &processes, args.parts, args.seed));
+    Ok(())
+}

@@ -91,6 +91,9 @@ enum Command {
     /// The capability of measured parts (Cp, Cpk, Pp, Ppk with intervals, normality, stability)
     /// from a CSV or JSON file.
     Capability(capability::Args),
+    /// Print a synthetic measurement set (wide CSV) for the eight-characteristic example: made-up
+    /// parts from stated processes, one off-centre, one skewed, one that shifts halfway.
+    SynthesizeMeasurements(capability::SynthesizeArgs),
     /// Re-solve every stored goal whose inputs changed since its last solution (for cron).
     Reoptimize(reoptimize::Args),
     /// Create the database if missing and apply this version's migrations (as `serve` does at
@@ -137,6 +140,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Prune(args) => prune::run(&args),
         Command::Sensitivities(args) => sensitivities::run(&args),
         Command::Capability(args) => capability::run(&args),
+        Command::SynthesizeMeasurements(args) => capability::synthesize(&args),
         Command::Design => {
             let json = serde_json::to_string_pretty(&tolplan::rocket::reference_design()).map_err(|e| CliError::Failed(e.to_string()))?;
             println!("{json}");
