@@ -6,6 +6,7 @@
 
 pub mod checks;
 pub mod data;
+pub mod mix;
 pub mod propagate;
 pub mod report;
 pub mod stats;

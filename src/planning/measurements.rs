@@ -2,11 +2,16 @@
 //! row and column, and nothing is stored), stored with versions, and read back with their
 //! capability report.
 
+use std::collections::BTreeMap;
+
 use super::Planner;
 use super::error::{PlanningError, PlanningResult};
 use super::listing::ItemPage;
 use super::records::{MeasurementSetRecord, RocketRecord, encode};
 use crate::capability::data::{self, MeasurementSet, WireSet};
+use crate::capability::mix::RequestMix;
+use crate::capability::report::MeasuredQuality;
+use crate::quality::QualityMix;
 use crate::error::ValidationError;
 use crate::rocket::Characteristic;
 use crate::store::measurements::SetVersionWrite;
@@ -95,4 +100,73 @@ impl Planner {
 
 fn not_found(id: i64) -> PlanningError {
     PlanningError::NotFound(format!("no measurement set {id}"))
+}
+
+/// Where a measured quality came from, and what the data show.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct MeasuredSource {
+    pub set_id: i64,
+    pub version: i64,
+    pub quality: MeasuredQuality,
+}
+
+/// A request's mix with its measured entries looked up.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ResolvedMix {
+    pub mix: QualityMix,
+    pub measured: BTreeMap<String, MeasuredSource>,
+}
+
+impl ResolvedMix {
+    /// The measured qualities by characteristic, as the propagation reads them.
+    pub fn qualities(&self) -> BTreeMap<String, MeasuredQuality> {
+        self.measured.iter().map(|(k, s)| (k.clone(), s.quality)).collect()
+    }
+}
+
+impl Planner {
+    /// The mix a request's entries give, each measured one as its data show; without measured
+    /// entries no design is read.
+    pub async fn plain_mix(&self, mix: &RequestMix, rocket_id: Option<i64>) -> PlanningResult<QualityMix> {
+        if mix.measured().next().is_none() {
+            return Ok(mix.resolve(&BTreeMap::new(), &[])?);
+        }
+        let design = self.design_of(rocket_id).await?;
+        Ok(self.resolve_mix(mix, rocket_id, &design.characteristics).await?.mix)
+    }
+
+    /// The mix with each `{"measured": id}` entry replaced by the quality its set shows. The set
+    /// must be of the same stored design (`rocket_id`) and measure the characteristic; each rule
+    /// broken names the entry (`mix.<name>`).
+    pub async fn resolve_mix(&self, mix: &RequestMix, rocket_id: Option<i64>, list: &[Characteristic]) -> PlanningResult<ResolvedMix> {
+        let mut measured = BTreeMap::new();
+        for (name, r) in mix.measured() {
+            let field = format!("mix.{name}");
+            let Some(c) = list.iter().find(|c| &c.name == name) else {
+                let names: Vec<&str> = list.iter().map(|c| c.name.as_str()).collect();
+                return Err(ValidationError::new(field, format!("is not a characteristic of the design (they are {})", names.join(", "))).into());
+            };
+            let set = match self.measurement_set(r.measured, r.version).await {
+                Ok(set) => set,
+                Err(PlanningError::NotFound(what)) => return Err(ValidationError::new(field, what).into()),
+                Err(e) => return Err(e),
+            };
+            if Some(set.rocket_id) != rocket_id {
+                let design = rocket_id.map_or("the reference rocket (no rocket_id)".to_string(), |id| format!("rocket {id}"));
+                return Err(ValidationError::new(
+                    field,
+                    format!("measurement set {} measures rocket {}, not {design}: give the set's rocket_id", set.id, set.rocket_id),
+                )
+                .into());
+            }
+            let Some(series) = set.set.0.get(name) else {
+                let names: Vec<&String> = set.set.0.keys().collect();
+                return Err(ValidationError::new(field, format!("measurement set {} has no {name} (it measures {names:?})", set.id)).into());
+            };
+            let report = crate::capability::report::characteristic(c, series).map_err(|reason| ValidationError::new(field.clone(), reason))?;
+            measured.insert(name.clone(), MeasuredSource { set_id: set.id, version: set.version, quality: report.model });
+        }
+        let qualities = measured.iter().map(|(k, s): (&String, &MeasuredSource)| (k.clone(), s.quality)).collect();
+        Ok(ResolvedMix { mix: mix.resolve(&qualities, list)?, measured })
+    }
 }

@@ -17,7 +17,7 @@ pub mod listing;
 pub mod measurements;
 pub mod records;
 pub mod sheets;
-mod surfaces;
+pub mod surfaces;
 
 use std::sync::Arc;
 

@@ -242,3 +242,34 @@ impl Planner {
         Ok(Some(SurfaceState::Done(Box::new(result))))
     }
 }
+
+/// A mix's prediction on a fitted surface, with its measured entries looked up and, when it has
+/// any (or a target), the area's uncertainty from the measurements and the surface, and whether
+/// the lot meets the target.
+#[derive(Debug, Clone)]
+pub struct Prediction {
+    pub surface: Surface,
+    pub mix: crate::quality::QualityMix,
+    pub measured: std::collections::BTreeMap<String, super::measurements::MeasuredSource>,
+    pub uncertainty: Option<crate::capability::propagate::AreaUncertainty>,
+}
+
+impl Planner {
+    /// The prediction of `mix` on surface `id` (which must be fitted: a conflict otherwise).
+    pub async fn predict(&self, id: i64, mix: &crate::capability::mix::RequestMix, target_area_m2: Option<f64>) -> PlanningResult<Prediction> {
+        let record = self.surface(id).await?;
+        let surface = self.fitted(id).await?.ok_or_else(|| PlanningError::Conflict(format!("surface {id} is still being computed")))?;
+        if let Some(t) = target_area_m2
+            && !(t.is_finite() && t > 0.0)
+        {
+            return Err(crate::error::ValidationError::new("target_area_m2", format!("must be a finite number > 0 (got {})", crate::error::Shown(t))).into());
+        }
+        let resolved = self.resolve_mix(mix, record.request.rocket_id, &surface.characteristics).await?;
+        resolved.mix.validate()?;
+        // Every name one of the design's, every quality one it can have.
+        resolved.mix.error_models(&surface.characteristics)?;
+        let uncertainty = (!resolved.measured.is_empty() || target_area_m2.is_some())
+            .then(|| crate::capability::propagate::propagate(&surface, &resolved.mix, &resolved.qualities(), target_area_m2));
+        Ok(Prediction { surface, mix: resolved.mix, measured: resolved.measured, uncertainty })
+    }
+}

@@ -16,6 +16,7 @@ mod faults;
 mod http_conventions;
 mod large_results;
 mod linear_surface;
+mod measurement_sets;
 mod one_workflow;
 mod openapi;
 mod passwords;

@@ -8,6 +8,7 @@ mod common;
 
 mod allocation_property;
 mod capability_coverage;
+mod capability_propagation;
 mod capability_reference;
 mod characteristic_draws;
 mod characteristic_physics;

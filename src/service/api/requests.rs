@@ -68,18 +68,19 @@ pub struct EvaluationBody {
     pub rocket_id: Option<i64>,
     #[serde(default)]
     pub scenario: Scenario,
-    pub mix: QualityMix,
+    /// Qualities, or `{"measured": set}` entries (the quality the set's data show).
+    pub mix: crate::capability::mix::RequestMix,
     #[serde(default = "default_samples", deserialize_with = "whole::u64")]
     pub samples: u64,
     #[serde(default = "default_seed", deserialize_with = "whole::u64")]
     pub seed: u64,
 }
 
-impl TryFrom<EvaluationBody> for Evaluate {
-    type Error = ValidationError;
-
-    fn try_from(b: EvaluationBody) -> Result<Self, ValidationError> {
-        let command = Evaluate { rocket_id: b.rocket_id, scenario: b.scenario, mix: b.mix, samples: b.samples, seed: b.seed };
+impl EvaluationBody {
+    /// The command, with the mix its measured entries resolved to (see
+    /// [`crate::planning::Planner::resolve_mix`]).
+    pub fn command(self, mix: QualityMix) -> Result<Evaluate, ValidationError> {
+        let command = Evaluate { rocket_id: self.rocket_id, scenario: self.scenario, mix, samples: self.samples, seed: self.seed };
         command.validate()?;
         Ok(command)
     }
@@ -372,7 +373,11 @@ pub struct RocketBody {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ContributionsBody {
-    pub mix: QualityMix,
+    /// Qualities, or `{"measured": set}` entries (the quality the set's data show).
+    pub mix: crate::capability::mix::RequestMix,
+    /// A target area, m²: the answer says how probable it is that the lot meets it.
+    #[serde(default)]
+    pub target_area_m2: Option<f64>,
 }
 
 /// `POST /api/measurement-sets` (JSON): a named set of measured parts for a stored design.

@@ -221,6 +221,30 @@ pub struct ContributionsView {
     pub drift_sd_m: f64,
     pub paper_area_m2: f64,
     pub contributions: Vec<Contribution>,
+    /// The measured entries of the mix: the set and version read, and the quality its data show.
+    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+    pub measured: BTreeMap<String, crate::planning::measurements::MeasuredSource>,
+    /// With measured entries or a target: the area's intervals with and without the
+    /// measurements' uncertainty, and whether the lot meets the target.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub uncertainty: Option<crate::capability::propagate::AreaUncertainty>,
+}
+
+impl ContributionsView {
+    pub fn new(surface_id: i64, p: crate::planning::surfaces::Prediction) -> Self {
+        let (vr, vd, area) = p.surface.predict(&p.mix);
+        ContributionsView {
+            surface_id,
+            method: p.surface.method,
+            contributions: p.surface.contributions(&p.mix),
+            mix: p.mix,
+            range_sd_m: vr.sqrt(),
+            drift_sd_m: vd.sqrt(),
+            paper_area_m2: area,
+            measured: p.measured,
+            uncertainty: p.uncertainty,
+        }
+    }
 }
 
 /// Where a goal stands.

@@ -41,7 +41,8 @@ use crate::service::json::ApiJson;
 pub const IMPACTS_PAGE: i64 = 2000;
 
 pub async fn create_evaluation(State(s): State<AppState>, ApiJson(body): ApiJson<EvaluationBody>) -> ApiResult<Response> {
-    Ok(match s.planner.submit_evaluation(&body.try_into()?).await? {
+    let mix = s.planner.plain_mix(&body.mix, body.rocket_id).await?;
+    Ok(match s.planner.submit_evaluation(&body.command(mix)?).await? {
         Submitted::Done { evaluation_id } => answer(&s, evaluation_id, Format::Json, &HeaderMap::new()).await?,
         Submitted::Pending { evaluation_id, job } => (
             StatusCode::ACCEPTED,

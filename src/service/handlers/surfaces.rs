@@ -39,22 +39,5 @@ pub async fn contributions(
     super::Id(id): super::Id,
     ApiJson(body): ApiJson<ContributionsBody>,
 ) -> ApiResult<Json<ContributionsView>> {
-    let surface = s
-        .planner
-        .fitted(id)
-        .await?
-        .ok_or_else(|| crate::planning::PlanningError::Conflict(format!("surface {id} is still being computed")))?;
-    body.mix.validate()?;
-    // Every name one of the design's, every quality one it can have.
-    body.mix.error_models(&surface.characteristics)?;
-    let (vr, vd, area) = surface.predict(&body.mix);
-    Ok(Json(ContributionsView {
-        surface_id: id,
-        method: surface.method,
-        contributions: surface.contributions(&body.mix),
-        mix: body.mix,
-        range_sd_m: vr.sqrt(),
-        drift_sd_m: vd.sqrt(),
-        paper_area_m2: area,
-    }))
+    Ok(Json(ContributionsView::new(id, s.planner.predict(id, &body.mix, body.target_area_m2).await?)))
 }

@@ -1,0 +1,203 @@
+//! `tolplan capability` on files of measured parts: the example CSV's report as JSON and as text,
+//! and every bad file refused with exit 1 and one line on stderr naming the row and column (or
+//! the JSON path), writing nothing (the command has no store: stdout stays empty, and the
+//! directory holds only the input).
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+const EIGHT: [&str; 8] = ["warhead", "warhead_chamber", "propellant", "nozzle", "fin_cant", "fin_alignment", "warhead_mass", "impulse"];
+
+fn example(file: &str) -> String {
+    format!("{}/static/examples/{file}", env!("CARGO_MANIFEST_DIR"))
+}
+
+fn capability(data: &Path, extra: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_tolplan"))
+        .args(["capability", "--design", &example("eight-characteristics.json"), "--data", data.to_str().unwrap()])
+        .args(extra)
+        .env("RUST_LOG", "warn")
+        .output()
+        .expect("the binary runs")
+}
+
+/// A fresh directory of this test's own.
+fn dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("tolplan-capability-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn listing(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    names.sort();
+    names
+}
+
+/// Writes `contents` to `file` in `dir`, runs the command on it, and checks the refusal: exit 1,
+/// nothing on stdout, one line on stderr holding each of `says`, no panic, and no file written.
+fn assert_refused(dir: &Path, what: &str, file: &str, contents: &[u8], says: &[&str]) {
+    let path = dir.join(file);
+    std::fs::write(&path, contents).unwrap();
+    let before = listing(dir);
+    for extra in [&[][..], &["--json"][..]] {
+        let out = capability(&path, extra);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{what} {extra:?}: {stderr}");
+        assert!(out.stdout.is_empty(), "{what} {extra:?}: wrote {}", String::from_utf8_lossy(&out.stdout));
+        assert!(!stderr.contains("panicked"), "{what}: {stderr}");
+        assert_eq!(stderr.trim_end().lines().count(), 1, "{what}: one line: {stderr}");
+        assert!(stderr.ends_with('\n'), "{what}: {stderr:?}");
+        for s in says {
+            assert!(stderr.contains(s), "{what}: {s:?} not in {stderr}");
+        }
+        assert_eq!(listing(dir), before, "{what}: a file was written");
+    }
+    std::fs::remove_file(&path).unwrap();
+}
+
+/// The bad CSV files of tests/api/measurement_sets.rs: (what, file, field, a piece of the rule).
+const BAD_CSV: [(&str, &str, &str, &str); 20] = [
+    ("a non-number (long)", "characteristic,value\nnozzle,0.01\nnozzle,abc\n", "row 3, value", "must be a number (got \"abc\")"),
+    ("a non-number (wide)", "part,nozzle,warhead\n1,0.01,0.2\n2,0.02,1.0.1\n", "row 3, warhead", "must be a number"),
+    ("NaN (long)", "characteristic,value\nnozzle,0.01\nnozzle,NaN\n", "row 3, value", "finite"),
+    ("inf (wide)", "nozzle\n0.01\ninf\n", "row 3, nozzle", "finite"),
+    ("-inf (long)", "characteristic,value\nnozzle,-inf\nnozzle,0.01\n", "row 2, value", "finite"),
+    (
+        "an unknown characteristic (long cell)",
+        "characteristic,value\nnozzle,0.01\nfins,0.02\n",
+        "row 3, characteristic",
+        "\"fins\" is not a characteristic",
+    ),
+    ("an unknown characteristic (wide header)", "nozzle,fins\n0.01,0.2\n0.02,0.1\n", "row 1, fins", "\"fins\" is not a characteristic"),
+    ("a missing value (empty wide cell)", "nozzle,warhead\n0.01,0.2\n0.02,\n0.03,0.1\n", "row 3, warhead", "is empty"),
+    ("fewer than 2 values (long)", "characteristic,value\nnozzle,0.01\n", "row 2, nozzle", "at least 2"),
+    ("fewer than 2 values (wide)", "nozzle\n0.01\n", "column nozzle", "at least 2"),
+    ("all values equal (long)", "characteristic,value\nnozzle,0.01\nnozzle,0.01\nnozzle,0.01\n", "row 2, nozzle", "the spread is 0"),
+    ("all values equal (wide)", "nozzle,warhead\n0.01,0.1\n0.01,0.2\n", "column nozzle", "the spread is 0"),
+    (
+        "a subgroup of 1 among larger ones (long)",
+        "characteristic,value,subgroup\nnozzle,0.01,a\nnozzle,0.02,a\nnozzle,0.03,b\n",
+        "row 4, nozzle",
+        "subgroup \"b\" of nozzle has 1 value",
+    ),
+    (
+        "a subgroup of 1 among larger ones (wide)",
+        "subgroup,nozzle\n1,0.01\n1,0.02\n2,0.03\n2,0.04\n3,0.05\n",
+        "row 6, nozzle",
+        "subgroup \"3\"",
+    ),
+    (
+        "a unit that disagrees (long unit column)",
+        "characteristic,value,unit\nnozzle,0.01,deg\nnozzle,0.02,mm\n",
+        "row 3, unit",
+        "\"mm\" is not the unit of nozzle (deg)",
+    ),
+    (
+        "a unit that disagrees (wide header)",
+        "nozzle [mm],warhead [deg]\n0.01,0.1\n0.02,0.2\n",
+        "row 1, nozzle [mm]",
+        "\"mm\" is not the unit of nozzle (deg)",
+    ),
+    (
+        "a decimal comma in a comma file (long)",
+        "characteristic,value\nnozzle,0,01\nnozzle,0.02\n",
+        "row 2",
+        "is a comma used as the decimal mark?",
+    ),
+    ("a decimal comma in a comma file (wide)", "nozzle,warhead\n0.01,0.2\n0.02,0,1\n", "row 3", "is a comma used as the decimal mark?"),
+    ("a magnitude below 0", "nozzle:magnitude\n0.01\n-0.02\n", "row 3, nozzle", "≥ 0"),
+    ("a magnitude of a scalar characteristic", "warhead_mass:magnitude\n0.1\n0.2\n", "column warhead_mass", "only tilts and offsets"),
+];
+
+/// Bad JSON files (the API's `measurements`): (what, file, pieces of the message).
+const BAD_JSON: [(&str, &str, &[&str]); 8] = [
+    (
+        "an unknown characteristic",
+        r#"{"nozzle": [0.01, 0.02], "fins": [0.01, 0.02]}"#,
+        &["measurements.fins: ", "\"fins\" is not a characteristic"],
+    ),
+    ("fewer than 2 values", r#"{"nozzle": [0.01]}"#, &["measurements.nozzle: ", "at least 2"]),
+    ("all values equal", r#"{"nozzle": {"values": [0.02, 0.02, 0.02]}}"#, &["measurements.nozzle: ", "the spread is 0"]),
+    (
+        "a subgroup of 1 among larger ones",
+        r#"{"nozzle": {"values": [0.01, 0.02, 0.03], "subgroups": [1, 1, 2]}}"#,
+        &["measurements.nozzle[2]: ", "subgroup \"2\""],
+    ),
+    (
+        "both values and magnitudes",
+        r#"{"nozzle": {"values": [0.01, 0.02], "magnitudes": [0.1, 0.2]}}"#,
+        &["measurements.nozzle: ", "exactly one of"],
+    ),
+    (
+        "a name given twice",
+        r#"{"nozzle": [0.01, 0.02], "nozzle": [0.1, 0.2]}"#,
+        &["bad.json", "\"nozzle\" is given twice", "line 1 column"],
+    ),
+    ("a non-number", r#"{"nozzle": [0.01, "abc"]}"#, &["bad.json", "line 1 column"]),
+    ("a misspelt series field", r#"{"nozzle": {"valeus": [0.01, 0.02]}}"#, &["bad.json", "line 1 column"]),
+];
+
+#[test]
+fn bad_files_are_refused_with_one_line_naming_the_place() {
+    let dir = dir("bad");
+    for (what, csv, field, says) in BAD_CSV {
+        assert_refused(&dir, what, "bad.csv", csv.as_bytes(), &[&format!("error: {field}: "), says]);
+    }
+    for (what, json, says) in BAD_JSON {
+        assert_refused(&dir, what, "bad.json", json.as_bytes(), says);
+    }
+    // A file over the API's body limit (valid but for its size), and one that is not UTF-8.
+    let limit = tolplan::service::BODY_LIMIT_BYTES;
+    let mut big = String::from("characteristic,value\n");
+    while big.len() <= limit {
+        big += "nozzle,0.012345\n";
+    }
+    assert_refused(&dir, "a file over the body limit", "big.csv", big.as_bytes(), &["big.csv", "over the limit"]);
+    assert_refused(&dir, "a file not UTF-8", "latin1.csv", b"nozzle [\xb0]\n0.01\n0.02\n", &["latin1.csv", "UTF-8"]);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn the_example_csv_gives_a_report_of_the_eight_characteristics() {
+    let data = PathBuf::from(example("eight-characteristics-measurements.csv"));
+    let out = capability(&data, &["--json"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let report = v["characteristics"].as_array().unwrap_or_else(|| panic!("{v}"));
+    assert_eq!(report.len(), 8);
+    let mut names: Vec<&str> = report.iter().map(|c| c["characteristic"].as_str().unwrap()).collect();
+    names.sort_unstable();
+    let mut expected = EIGHT.to_vec();
+    expected.sort_unstable();
+    assert_eq!(names, expected);
+    for c in report {
+        assert_eq!(c["figures"]["n"], 50, "{}", c["characteristic"]);
+        assert!(c["figures"]["cpk"]["value"].is_f64(), "{}", c["figures"]);
+    }
+
+    // As text: a paragraph per characteristic, headed by its name and 50 parts.
+    let out = capability(&data, &[]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.starts_with("capability of 8 measured characteristic(s)"), "{text}");
+    for name in EIGHT {
+        let head = text.lines().find(|l| l.starts_with(&format!("{name} ("))).unwrap_or_else(|| panic!("no {name} in {text}"));
+        assert!(head.ends_with(": n 50"), "{head}");
+    }
+    assert!(out.stderr.is_empty(), "{}", String::from_utf8_lossy(&out.stderr));
+
+    // The European export of a part of it reads too.
+    let dir = dir("good");
+    let path = dir.join("semicolons.csv");
+    std::fs::write(&path, "\u{feff}part;nozzle [deg];warhead_mass [kg]\n1;0,01;0,125\n2;-0,02;-0,5\n3;0,005;1\n").unwrap();
+    let out = capability(&path, &["--json"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let values =
+        |name: &str| v["characteristics"].as_array().unwrap().iter().find(|c| c["characteristic"] == name).map(|c| c["values"].clone());
+    assert_eq!(values("nozzle"), Some(serde_json::json!([0.01, -0.02, 0.005])), "{v}");
+    assert_eq!(values("warhead_mass"), Some(serde_json::json!([0.125, -0.5, 1.0])), "{v}");
+    std::fs::remove_dir_all(&dir).ok();
+}
