@@ -3,7 +3,15 @@
 
 use std::path::PathBuf;
 
+use std::collections::BTreeMap;
+
 use tolplan::capability::data::{self, WireSet};
+use tolplan::capability::propagate::{AreaUncertainty, propagate};
+use tolplan::dispersion::linear::{LinearOptions, build_linear};
+use tolplan::error::ValidationError;
+use tolplan::flight::{Aim, FlightOptions, Scenario};
+use tolplan::quality::{QualityMix, QualitySpec};
+use tolplan::rocket::Rocket;
 use tolplan::capability::report::{CapabilityReport, CharacteristicCapability, report};
 use tolplan::capability::stats::Estimate;
 use tolplan::rocket::RocketDesign;
@@ -21,9 +29,21 @@ pub struct Args {
     /// object).
     #[arg(long, value_name = "FILE")]
     data: PathBuf,
-    /// Print the report as one JSON object (the API's `capability`).
+    /// Print the report as one JSON object (the API's `capability`, and with --mix the
+    /// prediction as `prediction`).
     #[arg(long)]
     json: bool,
+    /// Also predict the area of a lot made with this mix, where `measured` takes a
+    /// characteristic's quality from the data: `warhead=SQ,nozzle=measured,...`. The design's
+    /// linear surface (a few dozen flights) carries the measurements' uncertainty to the area.
+    #[arg(long, value_name = "MIX")]
+    mix: Option<String>,
+    /// With --mix: the target area, m², that the lot should meet.
+    #[arg(long, value_name = "M2")]
+    target_area_m2: Option<f64>,
+    /// With --mix: the target range, m, for which the launcher is laid.
+    #[arg(long, default_value_t = 13_700.0)]
+    range_m: f64,
 }
 
 pub fn run(args: &Args) -> Result<(), CliError> {
@@ -50,12 +70,77 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         data::from_csv(&text, list)?
     };
     let r = report(&set, list);
+    let prediction = match &args.mix {
+        Some(text) => Some(predict(&design, &r, text, args.target_area_m2, args.range_m)?),
+        None if args.target_area_m2.is_some() => {
+            return Err(tolplan::error::ValidationError::new("--target-area-m2", "needs --mix: the plan whose area is judged").into());
+        }
+        None => None,
+    };
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&r).map_err(|e| CliError::Failed(e.to_string()))?);
+        let doc = serde_json::json!({ "capability": r, "prediction": prediction });
+        println!("{}", serde_json::to_string_pretty(&doc).map_err(|e| CliError::Failed(e.to_string()))?);
     } else {
         print!("{}", text_report(&r));
+        if let Some(p) = &prediction {
+            print!("{}", prediction_text(p));
+        }
     }
     Ok(())
+}
+
+/// The mix of `--mix`, its measured entries from the report, and the area's uncertainty on the
+/// design's linear surface.
+fn predict(design: &RocketDesign, r: &CapabilityReport, text: &str, target: Option<f64>, range_m: f64) -> Result<AreaUncertainty, CliError> {
+    let list = &design.characteristics;
+    let mut mix = QualityMix::new();
+    let mut measured = BTreeMap::new();
+    for part in text.split(',').map(str::trim).filter(|p| !p.is_empty()) {
+        let (name, q) = part.split_once('=').ok_or_else(|| ValidationError::new("--mix", format!("{part:?} is not name=quality")))?;
+        let (name, q) = (name.trim(), q.trim());
+        let field = format!("--mix {name}");
+        let c = list.iter().find(|c| c.name == name).ok_or_else(|| ValidationError::new(&field, "is not a characteristic of the design"))?;
+        if q == "measured" {
+            let m = r.characteristics.iter().find(|m| m.characteristic == name).ok_or_else(|| {
+                ValidationError::new(&field, "is not measured in the data: give it a level or a Cp")
+            })?;
+            mix.set(name, tolplan::capability::mix::measured_spec(&m.model, c, &field)?);
+            measured.insert(name.to_string(), m.model);
+        } else {
+            mix.set(name, q.parse::<QualitySpec>().map_err(|rule| ValidationError::new(&field, rule))?);
+        }
+    }
+    mix.error_models(list).map_err(|e| ValidationError::new(e.field.replacen("mix.", "--mix ", 1), e.rule))?;
+    if let Some(t) = target
+        && !(t.is_finite() && t > 0.0)
+    {
+        return Err(ValidationError::new("--target-area-m2", "must be a finite number > 0").into());
+    }
+    let scenario = Scenario { aim: Aim::RangeM(range_m), ..Default::default() };
+    scenario.validate().map_err(|e| ValidationError::new("--range-m", e.rule))?;
+    let rocket = std::sync::Arc::new(Rocket::new(design.clone())?);
+    let lin = build_linear(rocket, &scenario, &FlightOptions::default(), LinearOptions::default()).map_err(|e| CliError::Failed(e.to_string()))?;
+    Ok(propagate(&lin.surface, &mix, &measured, target))
+}
+
+fn prediction_text(u: &AreaUncertainty) -> String {
+    let mut out = format!("predicted paper area {:.0} m² (linear surface)\n", u.area_m2);
+    out += &format!("  95 % interval, the surface's own: {:.0} to {:.0} m²\n", u.surface_interval.low, u.surface_interval.high);
+    out += &format!("  95 % interval with the measurements' uncertainty: {:.0} to {:.0} m²\n", u.interval.low, u.interval.high);
+    for t in &u.terms {
+        out += &format!("    {:<18} {:>5.1} % of it ({} parts)\n", t.characteristic, 100.0 * t.share, t.n);
+    }
+    if let Some(t) = &u.target {
+        out += &format!("  P(the lot meets {:.0} m²) = {:.3}", t.target_area_m2, t.probability_meets);
+        out += if t.settled { " (settled at 95 %)\n" } else { " (not settled at 95 %)\n" };
+        if let Some(m) = &t.more_parts {
+            match m.parts {
+                Some(p) => out += &format!("  about {p} more {} parts would settle it\n", m.characteristic),
+                None => out += &format!("  no number of {} parts alone would settle it\n", m.characteristic),
+            }
+        }
+    }
+    out
 }
 
 fn estimate(e: &Option<Estimate>) -> String {
