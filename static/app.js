@@ -1,7 +1,9 @@
 // tolplan's planning page: plain JavaScript and SVG (common.js, charts.js), nothing from the network
 // but this server. Two views as ARIA tabs: plan a mix (evaluate, compare up to three, kept over a
-// reload), and costs and the optimum (edit a cost table, solve a goal, follow its re-optimisations,
-// print its report). News of an action appears under the button that started it, and is announced.
+// reload), costs and the optimum (edit a cost table, solve a goal, follow its re-optimisations,
+// print its report), and capability (measured parts analysed by the server: histograms, control
+// charts, indices with intervals, verdicts; a characteristic's measured quality used in a plan).
+// News of an action appears under the button that started it, and is announced.
 "use strict";
 
 // The characteristics of the design being planned, as its document lists them (name, label, kind,
@@ -126,7 +128,7 @@ function say(news, text) {
 }
 
 // ---------------------------------------------------------------- views, as ARIA tabs
-const TABS = ["tab-plan", "tab-cost"];
+const TABS = ["tab-plan", "tab-cost", "tab-capability"];
 function showView(which, focus = false) {
   for (const tab of TABS) {
     const on = tab === which;
@@ -169,17 +171,53 @@ function buildQualityGrid() {
     for (const [v, t] of [["LQ", "LQ (Cp 0.8335)"], ["SQ", "SQ (Cp 1.165)"], ["HQ", "HQ (Cp 1.835)"], ["none", "no error"], ["custom", "custom Cp"]]) sel.append(el("option", { value: v, text: t }));
     const cp = el("input", { id: `cp-${step}`, type: "number", step: "any", value: "1.0", class: "cp", "aria-label": `${c.label}: custom Cp`, dataField: `mix.${step}`, dataRule: "number", dataWords: "a Cp greater than 0, such as 1.33", hidden: "" });
     const cpk = el("input", { id: `cpk-${step}`, type: "number", step: "any", placeholder: "Cpk", class: "cpk", "aria-label": `${c.label}: Cpk (blank: centred)`, dataField: `mix.${step}` });
-    sel.onchange = () => (cp.hidden = sel.value !== "custom");
+    // A measured entry takes its mean from the data: no Cpk of its own.
+    sel.onchange = () => {
+      cp.hidden = sel.value !== "custom";
+      cpk.hidden = sel.value === "measured";
+    };
     const spec = el("span", { class: "hint spec", dataTestid: "spec-limits", text: limits(c) });
     grid.append(el("div", { class: "field quality" }, el("label", { for: `q-${step}`, text: c.label }), el("div", { class: "row tight" }, sel, cp, cpk, spec)));
   }
 }
 
-/** The mix as typed: a level or a Cp per characteristic, with its Cpk when one is given. */
+/** "measured (set 3, Cp 1.10)": a measured entry as the mix editor and the plans show it. */
+const measuredText = (m) => `measured (set ${m.set}, Cp ${fmt(m.cp, 2)})`;
+
+/** Makes characteristic `step`'s quality the one measured in set `m` ({set, version, cp, name}). */
+function setMeasured(step, m) {
+  const sel = $(`q-${step}`);
+  let opt = sel.querySelector('option[value="measured"]');
+  if (!opt) {
+    opt = el("option", { value: "measured" });
+    sel.append(opt);
+  }
+  opt.textContent = measuredText(m);
+  Object.assign(sel.dataset, { set: m.set, version: m.version, cp: m.cp, setName: m.name });
+  sel.value = "measured";
+  sel.onchange();
+}
+
+/** The measured entries chosen in the editor: {step: {set, version, cp, name}}. */
+function measuredOfForm() {
+  const out = {};
+  for (const step of STEPS) {
+    const sel = $(`q-${step}`);
+    if (sel.value === "measured") out[step] = { set: Number(sel.dataset.set), version: Number(sel.dataset.version), cp: Number(sel.dataset.cp), name: sel.dataset.setName };
+  }
+  return out;
+}
+
+/** The mix as typed: a level or a Cp per characteristic, with its Cpk when one is given, or a
+ * measured entry ({"measured": set}: the server reads the set's σ and mean). */
 function mixFromForm() {
   const mix = {};
   for (const step of STEPS) {
     const v = $(`q-${step}`).value;
+    if (v === "measured") {
+      mix[step] = { measured: Number($(`q-${step}`).dataset.set) };
+      continue;
+    }
     const q = v === "custom" ? Number($(`cp-${step}`).value) : v;
     const cpk = $(`cpk-${step}`).value.trim();
     mix[step] = cpk === "" || v === "none" ? q : { [typeof q === "number" ? "cp" : "level"]: q, cpk: Number(cpk) };
@@ -191,7 +229,7 @@ const num = (id) => ($(id).value.trim() === "" ? NaN : Number($(id).value));
 /** The plans on screen: [{id, color, evaluation}], kept (ids and colours) in localStorage. */
 const plans = [];
 function keepPlans() {
-  localStorage.setItem(PLANS_KEY, JSON.stringify({ rocket: rocketId(), plans: plans.map((p) => ({ id: p.id, color: p.color })) }));
+  localStorage.setItem(PLANS_KEY, JSON.stringify({ rocket: rocketId(), plans: plans.map((p) => ({ id: p.id, color: p.color, measured: p.measured ?? {} })) }));
 }
 
 /** The plans kept from an earlier visit, read again from the server (a removed one is skipped). */
@@ -201,7 +239,7 @@ async function restorePlans() {
   if (!kept || kept.rocket !== rocketId()) return 0;
   for (const k of kept.plans.slice(0, MAX_PLANS)) {
     try {
-      plans.push({ id: k.id, color: k.color, evaluation: (await api("GET", `/api/evaluations/${k.id}`)).data });
+      plans.push({ id: k.id, color: k.color, measured: k.measured ?? {}, evaluation: (await api("GET", `/api/evaluations/${k.id}`)).data });
     } catch (err) {
       if (!(err instanceof ApiError) || err.status !== 404) throw err;
     }
@@ -225,6 +263,7 @@ async function evaluate(ev) {
     seed: num("seed"),
   };
   if (rocketId()) body.rocket_id = rocketId();
+  const measured = measuredOfForm();
   const button = $("evaluate");
   button.disabled = true;
   say(news, `Submitting a plan of ${fmt(body.samples)} rockets…`);
@@ -233,7 +272,7 @@ async function evaluate(ev) {
     const id = status === 200 ? data.id : data.evaluation_id;
     if (status === 202) await followJob(data.job.id);
     const e = (await api("GET", `/api/evaluations/${id}`)).data;
-    plans.push({ id, evaluation: e, color: COLORS.find((c) => !plans.some((p) => p.color === c)) });
+    plans.push({ id, evaluation: e, measured, color: COLORS.find((c) => !plans.some((p) => p.color === c)) });
     keepPlans();
     renderPlans();
     const d = e.result.dispersion;
@@ -261,12 +300,14 @@ async function followJob(jobId) {
   }
 }
 
-function mixLabel(mix) {
-  return STEPS.filter((s) => mix[s] !== undefined).map((s) => `${s}=${qualityText(mix[s])}`).join(", ");
+/** One entry of a mix: its quality, or where it was measured (an evaluation keeps only the σ and mean it flew). */
+const entryText = (mix, s, measured) => (measured?.[s] ? measuredText(measured[s]) : qualityText(mix[s]));
+function mixLabel(mix, measured = {}) {
+  return STEPS.filter((s) => mix[s] !== undefined).map((s) => `${s}=${entryText(mix, s, measured)}`).join(", ");
 }
 /** The mix in short, in the order of the design's characteristics: "LQ / LQ / LQ / SQ". */
-function mixShort(mix) {
-  return STEPS.map((s) => qualityText(mix[s])).join(" / ");
+function mixShort(mix, measured = {}) {
+  return STEPS.map((s) => entryText(mix, s, measured)).join(" / ");
 }
 
 // The saved cost table that prices plans: {id, name, version, table}; null until one is saved or opened.
@@ -323,10 +364,12 @@ function renderPlans() {
     };
     const csv = el("button", { type: "button", class: "plain small", dataTestid: "impacts-csv", "aria-label": `Download the impacts of plan ${k + 1} as CSV`, text: "CSV" });
     csv.onclick = () => apiBlob(`/api/evaluations/${p.id}`, "text/csv").then((b) => saveBlob(b, `impacts-evaluation-${p.id}.csv`)).catch((err) => showError(err, $("plan-form"), $("plan-news")));
+    const report = el("button", { type: "button", class: "plain small", dataTestid: "plan-report", "aria-label": `Printable report of plan ${k + 1}`, text: "Report" });
+    report.onclick = () => window.open(planReportUrl(p), "_blank");
     tbody.append(
       el("tr", { dataTestid: "plan-row", dataEvaluation: p.id },
         el("td", {}, el("span", { class: "swatch", style: `background:${p.color}` }), p.label),
-        el("td", { title: mixLabel(p.evaluation.request.mix), text: mixShort(p.evaluation.request.mix) }),
+        el("td", { dataTestid: "plan-mix", title: mixLabel(p.evaluation.request.mix, p.measured), text: mixShort(p.evaluation.request.mix, p.measured) }),
         el("td", { class: "num", text: fmt(d.range.sd_m, 1) }),
         el("td", { class: "num", text: fmt(d.drift.sd_m, 1) }),
         el("td", { class: "num", text: `${fmt(d.range.pi95_m[0])} … ${fmt(d.range.pi95_m[1])}` }),
@@ -334,20 +377,48 @@ function renderPlans() {
         el("td", { class: "num", dataTestid: "plan-area", dataValue: d.area_m2, text: `${fmt(d.area_m2)} [${fmt(d.area_ci95_m2[0])}, ${fmt(d.area_ci95_m2[1])}]` }),
         el("td", { class: "num", dataTestid: "plan-ellipse", dataValue: d.ellipse95_area_m2, text: fmt(d.ellipse95_area_m2) }),
         el("td", { class: "num", dataTestid: "plan-cost", dataValue: cost ?? "", dataTableVersion: pricing?.version ?? "", text: cost === null ? "—" : `${fmt(cost, 2)} ${pricing.table.currency}` }),
-        el("td", {}, csv),
+        el("td", { class: "export" }, csv, " ", report),
         el("td", {}, remove)));
   });
   drawScatter($("scatter"), plans);
 }
 
-/** What drives a plan's dispersion: its contributions on the linear surface of its rocket and scenario. */
-async function showDrivers(body) {
+/** The report of a plan: the evaluation, and the sets its measured entries came from (step:set:version). */
+function planReportUrl(p) {
+  const q = new URLSearchParams({ evaluation: p.id });
+  const m = Object.entries(p.measured ?? {}).map(([step, x]) => `${step}:${x.set}:${x.version}`);
+  if (m.length) q.set("measured", m.join(","));
+  return `report.html?${q}`;
+}
+
+/**
+ * What drives a plan's dispersion: its contributions on the linear surface of its rocket and
+ * scenario. Measured entries are sent as such (`measured` {step: {set, version}}, for a plan read
+ * again, whose evaluation kept only the σ and mean it flew), so the prediction carries their
+ * uncertainty.
+ */
+async function showDrivers(body, measured = {}) {
   const surface = { scenario: body.scenario, method: "linear" };
   if (body.rocket_id) surface.rocket_id = body.rocket_id;
   const s = (await api("POST", "/api/surfaces", surface)).data;
   if (s.state !== "done") return;
-  const t = (await api("POST", `/api/surfaces/${s.id}/contributions`, { mix: body.mix })).data;
+  const mix = { ...body.mix };
+  for (const [step, m] of Object.entries(measured)) mix[step] = { measured: m.set, version: m.version };
+  const t = (await api("POST", `/api/surfaces/${s.id}/contributions`, { mix })).data;
   drawDrivers($("drivers"), t.contributions, STEP_LABEL);
+  showPrediction(t);
+}
+
+/** The prediction on the surface, with the interval the measured parts' uncertainty gives it. */
+function showPrediction(t) {
+  const box = $("prediction"), u = t.uncertainty;
+  box.hidden = !u;
+  if (!u) return box.replaceChildren();
+  const terms = u.terms.map((x) => `${STEP_LABEL[x.characteristic] ?? x.characteristic}: ${x.n} parts, ${pct(x.share, 0)} of it`).join("; ");
+  const si = u.surface_interval;
+  box.replaceChildren(el("b", { text: "The latest plan on the linear surface: " }), `paper's area ${fmt(u.area_m2)} m², `,
+    el("span", { dataTestid: "prediction-interval", dataLow: u.interval.low, dataHigh: u.interval.high, text: `95 % interval [${fmt(u.interval.low)}, ${fmt(u.interval.high)}] m²` }),
+    ` with the uncertainty of the measured parts (${terms})` + (si ? `; the surface's own error alone gives [${fmt(si.low)}, ${fmt(si.high)}] m².` : "."));
 }
 
 // ---------------------------------------------------------------- costs and the optimum
@@ -1005,6 +1076,258 @@ async function renderHistory(id) {
   }));
 }
 
+
+// ---------------------------------------------------------------- capability
+// A CSV of measured parts is stored as a measurement set of a stored design; the server answers with
+// each characteristic's capability (figures with intervals, control charts, checks in words), which
+// is drawn here. "Use in plan" puts {"measured": set} into Plan a mix for that characteristic.
+const FORM_SAYS = {
+  signed: "signed values, against both limits",
+  magnitude: "sizes only (runout), against the one-sided upper limit of the size",
+  components: "two components, judged on their size against its one-sided upper limit",
+};
+
+/** The stored designs a set can be measured on (the reference rocket is built in, not stored). */
+function fillCapabilityRockets(rockets) {
+  const sel = $("capability-rocket"), keep = sel.value;
+  sel.replaceChildren(...rockets.map((r) => el("option", { value: r.id, text: r.name ?? `rocket ${r.id}` })),
+    el("option", { value: "example", text: "Add the example with eight characteristics…" }));
+  const want = [keep, String(rocketId() ?? "")].find((v) => v !== "" && v !== "example" && [...sel.options].some((o) => o.value === v));
+  sel.value = want ?? sel.options[0].value;
+}
+
+/** The example design, stored once (by its name): its id. */
+async function storeExample() {
+  const design = await (await fetch(EXAMPLE_DESIGN)).json();
+  const stored = (await listAll("/api/rockets", "rockets")).find((r) => r.name === design.name);
+  return stored ? stored.id : (await api("POST", "/api/rockets", { design })).data.id;
+}
+
+/** The design chosen for the set: its id (the example stored first when it is chosen). */
+async function capabilityRocket() {
+  if ($("capability-rocket").value !== "example") return Number($("capability-rocket").value);
+  const id = await storeExample();
+  await loadRockets($("rocket").value);
+  $("capability-rocket").value = String(id);
+  return id;
+}
+
+async function loadCapabilitySets(select) {
+  const sets = await listAll("/api/measurement-sets", "measurement_sets");
+  const sel = $("capability-set");
+  sel.replaceChildren(el("option", { value: "", text: sets.length ? "(choose a set)" : "(none stored yet)" }));
+  for (const m of sets) {
+    const parts = Math.max(0, ...Object.values(m.parts ?? {}));
+    sel.append(el("option", { value: m.id, text: `${m.name} (set ${m.id}, version ${m.version}, ${Object.keys(m.parts ?? {}).length} characteristics, ${parts} parts)` }));
+  }
+  if (select !== undefined) sel.value = String(select);
+}
+
+/** A file chosen: its text goes into the box (where an error in it is shown), its name names the set. */
+async function loadCapabilityFile() {
+  const file = $("capability-file").files[0];
+  if (!file) return;
+  clearErrors($("capability-form"));
+  $("capability-csv").value = await file.text();
+  if (!$("capability-name").value.trim() || $("capability-name").dataset.fromFile === "true") {
+    $("capability-name").value = file.name.replace(/\.(csv|txt)$/i, "");
+    $("capability-name").dataset.fromFile = "true";
+  }
+  say($("capability-news"), `Read ${file.name}: ${$("capability-csv").value.split(/\r?\n/).filter((l) => l.trim()).length} lines. Analyse it, or correct it in the box first.`);
+}
+
+async function pasteExampleMeasurements() {
+  const form = $("capability-form"), news = $("capability-news");
+  clearErrors(form);
+  try {
+    $("capability-csv").value = await (await fetch("examples/eight-characteristics-measurements.csv")).text();
+    if (!$("capability-name").value.trim()) $("capability-name").value = "example lot";
+    const design = await (await fetch(EXAMPLE_DESIGN)).json();
+    const stored = [...$("capability-rocket").options].find((o) => o.textContent === design.name);
+    $("capability-rocket").value = stored ? stored.value : "example";
+    say(news, "The example's 50 parts, measured on the eight-characteristic design: Analyse them.");
+  } catch (err) {
+    showError(err, form, news);
+  }
+}
+
+/** Where a refused set goes wrong: its name or design, or else the CSV (the row and column named). */
+function showCapabilityError(err, form, news) {
+  if (!(err instanceof ApiError) || !err.field || err.status !== 422) return showError(err, form, news);
+  const input = { name: $("capability-name"), rocket_id: $("capability-rocket") }[err.field];
+  if (input) {
+    warn(news, "One value needs correcting; it is marked.");
+    fieldError(input, plainWords(err.message, input, err.field));
+    return;
+  }
+  const box = $("capability-csv");
+  const text = err.message.startsWith(err.field) ? err.message : `${err.field}: ${err.message}`;
+  warn(news, `The CSV was not stored: ${err.field} needs correcting (marked beside the box).`);
+  fieldError(box, sentence(text));
+  // The row named is selected in the box (row 1 is the header).
+  const row = /^row (\d+)/.exec(err.field);
+  const lines = box.value.split("\n");
+  if (row && Number(row[1]) <= lines.length) {
+    const start = lines.slice(0, Number(row[1]) - 1).reduce((n, l) => n + l.length + 1, 0);
+    box.setSelectionRange(start, start + lines[Number(row[1]) - 1].length);
+  }
+}
+
+async function analyse(ev) {
+  ev.preventDefault();
+  const form = $("capability-form"), news = $("capability-news");
+  clearErrors(form);
+  const csv = $("capability-csv").value, name = $("capability-name").value.trim();
+  if (!csv.trim()) fieldError($("capability-csv"), "Paste the CSV of the measured parts here, or choose its file above.", false);
+  if (!name) fieldError($("capability-name"), "Give the set a name, such as the lot's.", false);
+  if (!csv.trim() || !name) {
+    warn(news, "Some values need correcting; they are marked.");
+    form.querySelector('[aria-invalid="true"]').focus();
+    return;
+  }
+  const button = $("capability-analyse");
+  button.disabled = true;
+  say(news, "Analysing the measured parts…");
+  try {
+    const rocket = await capabilityRocket();
+    const q = new URLSearchParams({ name, rocket_id: rocket });
+    const { data } = await apiText("POST", `/api/measurement-sets?${q}`, csv, "text/csv");
+    await loadCapabilitySets(data.id);
+    showCapability(data);
+    say(news, `Stored as set ${data.id} (“${data.name}”, version ${data.version}): ${data.capability.characteristics.length} characteristics analysed, below.`);
+  } catch (err) {
+    showCapabilityError(err, form, news);
+  } finally {
+    button.disabled = false;
+  }
+}
+
+async function openCapabilitySet() {
+  const id = $("capability-set").value, form = $("capability-form"), news = $("capability-news");
+  if (!id) return;
+  clearErrors(form);
+  try {
+    const { data } = await api("GET", `/api/measurement-sets/${id}`);
+    showCapability(data);
+    say(news, `Set ${data.id} (“${data.name}”, version ${data.version}) is shown.`);
+  } catch (err) {
+    showError(err, form, news);
+  }
+}
+
+/** "Stability fails for propellant, warns for nozzle": one kind of check across the characteristics. */
+function checkSummary(chars, kind) {
+  const by = (v) => chars.filter((c) => c.checks.find((k) => k.kind === kind)?.verdict === v).map((c) => c.characteristic);
+  const list = (names) => (names.length === chars.length && names.length > 2 ? `all ${names.length}` : names.join(", "));
+  const [fails, warns] = [by("fail"), by("warn")];
+  const said = [fails.length ? `fails for ${list(fails)}` : "", warns.length ? `warns for ${list(warns)}` : ""].filter(Boolean).join(", ");
+  return `${CHECK_KIND[kind].toLowerCase()} ${said || "passes for every one"}`;
+}
+
+/** The set on screen, one card per characteristic. */
+function showCapability(set) {
+  const cap = set.capability, chars = cap.characteristics;
+  $("capability-empty").hidden = true;
+  $("capability-report").hidden = false;
+  $("capability-report").dataset.set = set.id;
+  $("capability-title").textContent = `“${set.name}”: set ${set.id}, version ${set.version}`;
+  const design = [...$("capability-rocket").options].find((o) => o.value === String(set.rocket_id))?.textContent ?? `rocket ${set.rocket_id}`;
+  $("capability-summary").textContent = `${chars.length} characteristic${chars.length === 1 ? "" : "s"} of ${design}, stored ${set.created_at}; intervals at ${pct(cap.confidence, 0)}. `
+    + sentence(["stability", "normality", "data"].map((k) => checkSummary(chars, k)).join("; "))
+    + (cap.not_computed?.length ? ` Not computed: ${cap.not_computed.map((n) => `${n.characteristic} (${n.reason})`).join("; ")}.` : "");
+  $("capability-list").replaceChildren(...chars.map((ch) => capabilityCard(set, ch)));
+}
+
+/** An index with its interval: "1.14 [0.86, 1.44]", or a ppm figure with its own digits. */
+const ppmText = (x) => (x === null || x === undefined ? "—" : x >= 100 ? fmt(x) : x >= 1 ? fmt(x, 1) : x <= 0 ? "0" : fmt(x, Math.min(8, 1 - Math.floor(Math.log10(x)))));
+
+function indicesTable(ch) {
+  const f = ch.figures, oneSided = ch.lsl === null || ch.lsl === undefined;
+  const rows = [["Cp", f.cp, "potential: the tolerance over 6 σ within"], ["Cpk", f.cpk, "with the mean's offset, σ within"],
+    ["Pp", f.pp, "as Cp, with σ overall"], ["Ppk", f.ppk, "as Cpk, with σ overall"]];
+  if (oneSided) rows.push(["Cpu", f.cpu, "against the upper limit only"]);
+  const body = rows.filter(([, x]) => x).map(([name, x, what]) => el("tr", { dataIndex: name.toLowerCase() },
+    el("th", { scope: "row", title: what, text: name }),
+    el("td", { class: "num", text: fmt(x.value, 2) }),
+    el("td", { class: "ci", text: `[${fmt(x.interval.low, 2)}, ${fmt(x.interval.high, 2)}]` })));
+  for (const [name, x] of [["ppm out, within", f.ppm_within], ["ppm out, overall", f.ppm_overall]]) {
+    if (!x) continue;
+    body.push(el("tr", { dataIndex: name.replace(/[^a-z]+/g, "-") }, el("th", { scope: "row", text: name }),
+      el("td", { class: "num", text: ppmText(x.value) }), el("td", { class: "ci", text: `[${ppmText(x.interval.low)}, ${ppmText(x.interval.high)}]` })));
+  }
+  return el("table", { class: "indices" }, el("caption", { text: `Indices [${pct(f.confidence ?? 0.95, 0)} interval]` }),
+    el("thead", {}, el("tr", {}, el("th", { scope: "col", text: "Index" }), el("th", { scope: "col", text: "Value" }), el("th", { scope: "col", text: "Interval" }))),
+    el("tbody", {}, ...body));
+}
+
+/** "rule 1 at 23; rule 2 at 8–14, 24, 35–42": a chart's broken rules, points in runs. */
+function violationsText(chart) {
+  const byRule = new Map();
+  for (const v of chart.violations) byRule.set(v.rule, [...(byRule.get(v.rule) ?? []), v.index]);
+  return [...byRule].sort(([a], [b]) => a - b).map(([rule, idx]) => {
+    const runs = [];
+    for (const i of [...new Set(idx)].sort((a, b) => a - b)) {
+      const last = runs[runs.length - 1];
+      if (last && i === last[1] + 1) last[1] = i;
+      else runs.push([i, i]);
+    }
+    return `rule ${rule} at ${runs.map(([a, b]) => (a === b ? a : `${a}–${b}`)).join(", ")}`;
+  }).join("; ");
+}
+
+function capabilityCard(set, ch) {
+  const name = ch.characteristic, u = UNIT[ch.unit] ?? ch.unit, f = ch.figures;
+  const half = ch.form !== "signed";
+  const spec = half ? `USL ${written(ch.usl)} ${u} on the size` : `LSL ${written(ch.lsl)}, USL ${written(ch.usl)} ${u}`;
+  const hist = svgEl("svg", { class: "histogram", role: "img", "aria-label": `${ch.label}: histogram of the ${f.n} values with the specification limits and the fitted ${half ? "half-normal" : "normal"} curve`, viewBox: "0 0 320 196" });
+  drawHistogram(hist, { ...ch, unitText: u });
+  const fit = half ? `the half-normal of scale σ overall ${fmt(f.sigma_overall, 4)} ${u}` : `the normal of mean ${fmt(f.mean, 4)} and σ overall ${fmt(f.sigma_overall, 4)} ${u} (dashed: the mean)`;
+  const charts = ch.charts.map((c) => {
+    const svg = svgEl("svg", { class: "control-chart", role: "img", "aria-label": `${ch.label}: ${CHART_NAMES[c.name] ?? c.name} chart, ${c.violations.length} point(s) breaking a rule`, viewBox: "0 0 320 150" });
+    drawControlChart(svg, c);
+    return svg;
+  });
+  const broken = ch.charts.filter((c) => c.violations.length);
+  const chartName = (c) => (c.name === "Xbar" ? "X̄" : c.name);
+  const chartSays = broken.length
+    ? [`Red points break a run rule (point at one for its rule): `, broken.map((c) => `${chartName(c)} chart ${violationsText(c)}`).join("; "), "."]
+    : ["No point breaks a run rule."];
+  const details = broken.length ? el("details", {}, el("summary", { text: "Each rule broken" }),
+    el("ul", { class: "violations-list" }, ...broken.flatMap((c) => c.violations.map((v) => el("li", { text: `${chartName(c)}, rule ${v.rule}: ${v.text}` }))))) : "";
+  const verdicts = el("ul", { class: "verdicts" }, ...ch.checks.map((k) => el("li", { class: "verdict", dataKind: k.kind, dataVerdict: k.verdict },
+    el("b", { text: `${CHECK_KIND[k.kind] ?? k.kind} ` }), el("span", { class: `badge ${k.verdict}`, text: k.verdict }), " ", k.sentence)));
+  const use = el("button", { type: "button", class: "use-in-plan", dataName: name, "aria-label": `Use the measured ${ch.label} (set ${set.id}) in Plan a mix`, text: `Use in plan (Cp ${fmt(ch.model.cp, 2)})` });
+  use.onclick = () => useInPlan(set, ch);
+  return el("article", { class: "capability-characteristic", dataName: name, "aria-labelledby": `cap-${name}-title` },
+    el("h3", { id: `cap-${name}-title`, text: ch.label }),
+    el("p", { class: "hint spec-line" }, el("b", { text: name }), ` · ${spec} · ${FORM_SAYS[ch.form] ?? ch.form}`),
+    el("div", { class: "capability-grid" },
+      el("figure", { class: "chart" }, hist, el("figcaption", { text: `The ${f.n} parts (bars), the specification limits (red) and ${fit}.` })),
+      el("figure", { class: "chart" }, ...charts, el("figcaption", {}, ...chartSays, details)),
+      el("div", {}, indicesTable(ch),
+        el("p", { class: "hint", text: `n ${f.n} · mean ${fmt(f.mean, 4)} ${u} · σ within ${fmt(f.sigma_within, 4)} ${u} (${(f.within_method ?? "").replace(/_/g, " ")}) · σ overall ${fmt(f.sigma_overall, 4)} ${u}` })),
+      el("div", {}, verdicts, el("p", { class: "trusted-for" }, el("b", { text: "Trusted for: " }), ch.trusted_for),
+        el("div", { class: "row" }, use, el("span", { class: "hint", text: "A plan flies its σ overall and its mean." })))));
+}
+
+/** Puts the measured characteristic into Plan a mix (its design chosen first) and goes there. */
+async function useInPlan(set, ch) {
+  const news = $("capability-news");
+  try {
+    if (rocketId() !== set.rocket_id) {
+      await loadRockets(set.rocket_id);
+      await useDesign();
+    }
+    if (!$(`q-${ch.characteristic}`)) throw new ApiError(422, { detail: `the design has no characteristic ${ch.characteristic}` });
+    setMeasured(ch.characteristic, { set: set.id, version: set.version, cp: ch.model.cp, name: set.name });
+    showView("tab-plan");
+    $(`q-${ch.characteristic}`).focus();
+    say($("plan-news"), `${ch.label}: measured, from set ${set.id} (“${set.name}”, version ${set.version}), Cp ${fmt(ch.model.cp, 2)} from its σ overall and its mean. Evaluate to fly it.`);
+  } catch (err) {
+    showError(err, $("capability-form"), news);
+  }
+}
+
 // ---------------------------------------------------------------- start
 /** The stored rocket being planned, or null for the built-in reference rocket. */
 const rocketId = () => ($("rocket").value && $("rocket").value !== "example" ? Number($("rocket").value) : null);
@@ -1016,26 +1339,26 @@ async function loadRockets(select) {
   for (const r of rockets) sel.append(el("option", { value: r.id, text: r.name ?? `rocket ${r.id}` }));
   sel.append(el("option", { value: "example", text: "Add the example with eight characteristics…" }));
   if (select !== undefined && [...sel.options].some((o) => o.value === String(select ?? ""))) sel.value = String(select ?? "");
+  fillCapabilityRockets(rockets);
 }
 
 /** Switches the page to the chosen design: its characteristics, its latest saved cost table (or the example), its kept plans. */
 async function useDesign({ keepPlans: restoring = false } = {}) {
-  if ($("rocket").value === "example") {
-    const design = await (await fetch(EXAMPLE_DESIGN)).json();
-    const stored = (await listAll("/api/rockets", "rockets")).find((r) => r.name === design.name);
-    const id = stored ? stored.id : (await api("POST", "/api/rockets", { design })).data.id;
-    await loadRockets(id);
-  }
+  if ($("rocket").value === "example") await loadRockets(await storeExample());
   localStorage.setItem(ROCKET_KEY, JSON.stringify(rocketId()));
   const path = rocketId() ? `/api/rockets/${rocketId()}` : "/api/rockets/reference";
   const rocket = (await api("GET", path)).data;
   useCharacteristics(rocket.design.characteristics);
+  // A stored design chosen here is the one new measurement sets are for, too.
+  if (rocketId()) $("capability-rocket").value = String(rocketId());
   $("design-summary").textContent = `${rocket.design.name}: ${CHARS.length} characteristics.`;
   buildQualityGrid();
+  showPrediction({});
   plans.length = 0;
   if (restoring && (await restorePlans())) {
     say($("plan-news"), `${plans.length} plan(s) kept from your last visit.`);
-    await showDrivers(plans[plans.length - 1].evaluation.request).catch((err) => warn($("plan-news"), `What drives the latest plan could not be worked out: ${err.message}.`));
+    const latest = plans[plans.length - 1];
+    await showDrivers(latest.evaluation.request, latest.measured).catch((err) => warn($("plan-news"), `What drives the latest plan could not be worked out: ${err.message}.`));
   } else keepPlans();
   // The newest saved table that prices this design's characteristics, if any.
   const tables = await loadTables();
@@ -1069,6 +1392,11 @@ async function start() {
   showGoalKind();
   $("table-file").onchange = loadTableFile;
   $("download-table").onclick = downloadTable;
+  $("capability-form").onsubmit = analyse;
+  $("capability-file").onchange = loadCapabilityFile;
+  $("capability-example").onclick = pasteExampleMeasurements;
+  $("capability-set").onchange = openCapabilitySet;
+  $("capability-name").oninput = () => delete $("capability-name").dataset.fromFile;
   wireExports(() => "tolplan");
   explainAreaKind();
   try {
@@ -1076,6 +1404,7 @@ async function start() {
     try { kept = JSON.parse(localStorage.getItem(ROCKET_KEY) ?? "null"); } catch { kept = null; }
     await loadRockets(kept ?? "");
     await loadGoals();
+    await loadCapabilitySets();
     await useDesign({ keepPlans: true });
   } catch (err) {
     if (err instanceof ApiError) showMessage(`${sentence(err.message)} Reload the page to try again.`);

@@ -250,3 +250,154 @@ function wireExports(prefix) {
     b.onclick = () => (b.dataset.exportSvg ? downloadSvg($(id), `${prefix()}-${id}`) : downloadPng($(id), `${prefix()}-${id}`));
   }
 }
+
+// ---------------------------------------------------------------- capability: histogram and control charts
+// Drawn in a 320-unit-wide box and shown near that width, so their 12-unit text stays legible on a
+// 360 px phone; the caption under each (HTML) says what the marks are.
+
+/** Round ticks over [lo, hi], about `count` of them, with the decimals their step needs. */
+function ticksOver(lo, hi, count) {
+  const step = niceStep((hi - lo) / count || 1);
+  const digits = Math.max(0, -Math.floor(Math.log10(step) + 1e-9));
+  const values = [];
+  for (let v = Math.ceil(lo / step - 1e-9) * step; v <= hi + step * 1e-9; v += step) values.push(Number(v.toFixed(digits + 2)));
+  return { values, digits };
+}
+const normalPdf = (x, m, s) => Math.exp(-0.5 * ((x - m) / s) ** 2) / (s * Math.sqrt(2 * Math.PI));
+
+/**
+ * The histogram of a characteristic's measured values (capability report entry `ch`) with its
+ * specification limits (both, or for a magnitude the upper only) and the fitted distribution, scaled
+ * to the counts: the normal of the mean and the overall σ, or for a magnitude (and the size of two
+ * components) the half-normal of scale σ overall.
+ */
+function drawHistogram(svg, ch) {
+  svg.replaceChildren();
+  const W = 320, H = 196, left = 30, right = 10, top = 24, bottom = 34;
+  svg.setAttribute("viewBox", `0 0 ${W} ${H}`);
+  const values = ch.values.filter(Number.isFinite);
+  const half = ch.form !== "signed";
+  const sigma = ch.figures.sigma_overall, mean = ch.figures.mean;
+  const pdf = half ? (x) => (x < 0 ? 0 : 2 * normalPdf(x, 0, sigma)) : (x) => normalPdf(x, mean, sigma);
+  if (values.length === 0) return;
+  const dmin = Math.min(...values), dmax = Math.max(...values);
+  // The x range: the data, the limits and the curve's body (±3.5 σ, or 0 to 3.5 σ).
+  let lo = Math.min(dmin, ch.lsl ?? Infinity, half ? 0 : mean - 3.5 * sigma);
+  let hi = Math.max(dmax, ch.usl ?? -Infinity, half ? 3.5 * sigma : mean + 3.5 * sigma);
+  const pad = 0.04 * (hi - lo || 1);
+  if (!half) lo -= pad;
+  hi += pad;
+  const k = Math.max(5, Math.min(16, Math.ceil(Math.sqrt(values.length))));
+  const width = (dmax - dmin || Math.abs(dmax) || 1) / k;
+  const start = dmin;
+  const counts = new Array(Math.ceil((dmax - start) / width + 1e-9) || 1).fill(0);
+  for (const v of values) counts[Math.min(counts.length - 1, Math.floor((v - start) / width))]++;
+  const curve = [];
+  for (let i = 0; i <= 120; i++) {
+    const x = lo + ((hi - lo) * i) / 120;
+    curve.push([x, values.length * width * pdf(x)]);
+  }
+  const ymax = Math.max(...counts, ...curve.map(([, y]) => y)) * 1.08;
+  const X = (x) => left + ((x - lo) / (hi - lo)) * (W - left - right);
+  const Y = (y) => H - bottom - (y / ymax) * (H - bottom - top);
+  const yt = ticksOver(0, ymax, 3);
+  for (const y of yt.values.filter((y) => Number.isInteger(y))) {
+    svg.append(svgEl("line", { class: "grid-line", x1: left, x2: W - right, y1: Y(y), y2: Y(y) }));
+    svg.append(svgEl("text", { x: left - 4, y: Y(y) + 4, "text-anchor": "end" }, fmt(y)));
+  }
+  const xt = ticksOver(lo, hi, 4);
+  for (const x of xt.values) {
+    svg.append(svgEl("line", { class: "axis", x1: X(x), x2: X(x), y1: H - bottom, y2: H - bottom + 4 }));
+    svg.append(svgEl("text", { x: X(x), y: H - bottom + 16, "text-anchor": "middle" }, fmt(x, xt.digits)));
+  }
+  svg.append(svgEl("line", { class: "axis", x1: left, x2: W - right, y1: H - bottom, y2: H - bottom }));
+  svg.append(svgEl("text", { x: W - right, y: H - 3, "text-anchor": "end" }, `${half ? "size" : "value"}, ${ch.unitText ?? ch.unit} →`));
+  svg.append(svgEl("text", { x: 2, y: 12 }, "parts"));
+  counts.forEach((n, i) => {
+    if (n === 0) return;
+    const x0 = X(start + i * width), x1 = X(start + (i + 1) * width);
+    const bar = svgEl("rect", { class: "bar", x: x0, y: Y(n), width: Math.max(0.5, x1 - x0), height: Y(0) - Y(n) });
+    bar.append(svgEl("title", {}, `${n} part${n === 1 ? "" : "s"} from ${fmt(start + i * width, xt.digits + 2)} to ${fmt(start + (i + 1) * width, xt.digits + 2)}`));
+    svg.append(bar);
+  });
+  const fit = svgEl("polyline", { class: "fit-curve", points: curve.map(([x, y]) => `${X(x).toFixed(1)},${Y(y).toFixed(1)}`).join(" ") });
+  fit.append(svgEl("title", {}, half ? `half-normal, scale σ ${fmt(sigma, 4)}` : `normal, mean ${fmt(mean, 4)}, σ overall ${fmt(sigma, 4)}`));
+  svg.append(fit);
+  if (!half) svg.append(svgEl("line", { class: "mean-line", x1: X(mean), x2: X(mean), y1: top, y2: H - bottom }));
+  // The limits, labelled inside the tolerance so that the labels stay in the box.
+  for (const [name, value, anchor] of [["LSL", ch.lsl, "start"], ["USL", ch.usl, "end"]]) {
+    if (value === null || value === undefined) continue;
+    const line = svgEl("line", { class: `spec-limit ${name.toLowerCase()}`, x1: X(value), x2: X(value), y1: top - 6, y2: H - bottom, "data-value": value });
+    line.append(svgEl("title", {}, `${name} ${value}`));
+    svg.append(line);
+    svg.append(svgEl("text", { class: "spec-label halo", x: X(value) + (anchor === "start" ? 3 : -3), y: top + 6, "text-anchor": anchor }, `${name} ${written(value)}`));
+  }
+}
+
+const CHART_NAMES = { I: "I: individual values", MR: "MR: moving ranges", Xbar: "X̄: subgroup means", S: "S: subgroup standard deviations" };
+
+/**
+ * One control chart of a capability report (`chart`: {name, points [{index, value, lcl, center,
+ * ucl}], violations [{index, rule, text}]}): the points in order, the centre line and the control
+ * limits (steps where the subgroup sizes differ), the points that break a rule marked `.violation`
+ * with their rules in a tooltip.
+ */
+function drawControlChart(svg, chart) {
+  svg.replaceChildren();
+  const W = 320, H = 150, left = 44, right = 30, top = 22, bottom = 24;
+  svg.setAttribute("viewBox", `0 0 ${W} ${H}`);
+  svg.dataset.chart = chart.name;
+  const pts = chart.points.filter((p) => Number.isFinite(p.value));
+  svg.append(svgEl("text", { x: 2, y: 13, class: "chart-name" }, CHART_NAMES[chart.name] ?? chart.name));
+  if (pts.length === 0) {
+    svg.append(svgEl("text", { x: W / 2, y: H / 2, "text-anchor": "middle" }, "no points to chart"));
+    return;
+  }
+  const ys = pts.flatMap((p) => [p.value, p.lcl, p.center, p.ucl]).filter((v) => v !== null && Number.isFinite(v));
+  let y0 = Math.min(...ys), y1 = Math.max(...ys);
+  const pad = 0.06 * (y1 - y0 || Math.abs(y1) || 1);
+  y0 -= pad;
+  y1 += pad;
+  const i0 = pts[0].index, i1 = Math.max(pts[pts.length - 1].index, i0 + 1);
+  const X = (i) => left + ((i - i0) / (i1 - i0)) * (W - left - right);
+  const Y = (v) => H - bottom - ((v - y0) / (y1 - y0)) * (H - bottom - top);
+  const yt = ticksOver(y0, y1, 4);
+  for (const v of yt.values) {
+    svg.append(svgEl("line", { class: "grid-line", x1: left, x2: W - right, y1: Y(v), y2: Y(v) }));
+    svg.append(svgEl("text", { x: left - 4, y: Y(v) + 4, "text-anchor": "end" }, fmt(v, yt.digits)));
+  }
+  const xt = ticksOver(i0, i1, 5);
+  for (const i of xt.values.filter(Number.isInteger)) {
+    svg.append(svgEl("line", { class: "axis", x1: X(i), x2: X(i), y1: H - bottom, y2: H - bottom + 4 }));
+    svg.append(svgEl("text", { x: X(i), y: H - bottom + 16, "text-anchor": "middle" }, String(i)));
+  }
+  svg.append(svgEl("line", { class: "axis", x1: left, x2: W - right, y1: H - bottom, y2: H - bottom }));
+  // A limit as steps: flat over each point's half-interval either side.
+  const half = (W - left - right) / (i1 - i0) / 2;
+  const steps = (key) => pts.filter((p) => p[key] !== null && Number.isFinite(p[key]))
+    .map((p) => `${Math.max(left, X(p.index) - half).toFixed(1)},${Y(p[key]).toFixed(1)} ${Math.min(W - right, X(p.index) + half).toFixed(1)},${Y(p[key]).toFixed(1)}`).join(" ");
+  // The lines' names in the right margin, level with each line's last value (kept 11 apart).
+  const last = pts[pts.length - 1];
+  const named = [];
+  for (const [key, cls, name] of [["ucl", "control-limit ucl", "UCL"], ["center", "center-line", "CL"], ["lcl", "control-limit lcl", "LCL"]]) {
+    const d = steps(key);
+    if (!d) continue;
+    const line = svgEl("polyline", { class: cls, points: d });
+    line.append(svgEl("title", {}, `${name} ${fmt(last[key], yt.digits + 2)}`));
+    svg.append(line);
+    const y = Math.max(Y(last[key]) + 4, (named[named.length - 1] ?? -Infinity) + 11);
+    named.push(y);
+    svg.append(svgEl("text", { class: key === "center" ? "line-name center" : "line-name limit", x: W - right + 3, y }, name));
+  }
+  svg.append(svgEl("polyline", { class: "series", points: pts.map((p) => `${X(p.index).toFixed(1)},${Y(p.value).toFixed(1)}`).join(" ") }));
+  const broken = new Map();
+  for (const v of chart.violations) broken.set(v.index, [...(broken.get(v.index) ?? []), v]);
+  for (const p of pts) {
+    const vs = broken.get(p.index);
+    const dot = svgEl("circle", { class: vs ? "point violation" : "point", cx: X(p.index), cy: Y(p.value), r: vs ? 3.6 : 2.2, "data-index": p.index });
+    const rules = vs ? [...new Set(vs.map((v) => v.rule))] : [];
+    if (vs) dot.dataset.rules = rules.join(",");
+    dot.append(svgEl("title", {}, vs ? vs.map((v) => `Rule ${v.rule}: ${v.text}`).join("\n") : `point ${p.index}: ${fmt(p.value, yt.digits + 2)}`));
+    svg.append(dot);
+  }
+}

@@ -145,6 +145,9 @@ function saveBlob(blob, name) {
   setTimeout(() => URL.revokeObjectURL(url), 10_000);
 }
 
+// The checks of a measured characteristic's capability, as the page and the report both name them.
+const CHECK_KIND = { normality: "Normality", stability: "Stability", data: "Enough data" };
+
 // A sheet goal's requirements and cells, as the page and the report both write them.
 const REQ_KINDS = {
   pe_range: "PE in range", pe_deflection: "PE in deflection", sd_range: "σ in range", sd_deflection: "σ in deflection",

@@ -1,7 +1,10 @@
 // The printable plan report of one solution of a goal (report.html?goal=ID[&version=V]): everything
 // needed to reproduce and judge it — the inputs, the design, the cost-table version, the model
 // version and seeds, the mix and its cost, both areas with their intervals, the confirming run, the
-// runner-up and the trade-off chart. Read from the API only; prints cleanly (report.css).
+// runner-up and the trade-off chart. Or of one plan of the planning page
+// (report.html?evaluation=ID[&measured=step:set:version,...]): its mix, its areas, its inputs. When
+// the mix takes qualities from measurement sets, a short section gives each one's set, parts, Cp and
+// Cpk with their intervals and the verdicts. Read from the API only; prints cleanly (report.css).
 "use strict";
 
 const dl = (id, rows) =>
@@ -31,8 +34,99 @@ function sheetTable(goal, r) {
   return { budget, rows, binding: cells.find((c) => c.binds) };
 }
 
+/** The measured characteristics of a plan ([{step, set, version}]): each one's set, parts, Cp and
+ * Cpk with their intervals and the three verdicts, in a short table. */
+async function capabilitySection(entries, chars) {
+  if (!entries.length) return {};
+  const sets = new Map();
+  for (const e of entries) {
+    const key = `${e.set}:${e.version ?? ""}`;
+    if (!sets.has(key)) sets.set(key, (await api("GET", `/api/measurement-sets/${e.set}${e.version ? `?version=${e.version}` : ""}`)).data);
+  }
+  const ci = (x) => (x ? `${fmt(x.value, 2)} [${fmt(x.interval.low, 2)}, ${fmt(x.interval.high, 2)}]` : "—");
+  const found = {};
+  // A body per characteristic: its figures in a row, its verdicts across the table under them.
+  const bodies = entries.map((e) => {
+    const set = sets.get(`${e.set}:${e.version ?? ""}`);
+    const ch = set.capability.characteristics.find((c) => c.characteristic === e.step);
+    const label = chars.find((c) => c.name === e.step)?.label ?? e.step;
+    if (!ch) return el("tbody", {}, el("tr", {}, el("th", { scope: "row", text: label }), el("td", { colspan: 4, text: `set ${set.id} has no figures for ${e.step}` })));
+    found[e.step] = { set, ch };
+    const f = ch.figures, oneSided = ch.lsl === null;
+    return el("tbody", { dataTestid: "report-capability-row", dataStep: e.step },
+      el("tr", {},
+        el("th", { scope: "row", text: label }),
+        el("td", { text: `“${set.name}” (set ${set.id}, version ${set.version})` }),
+        el("td", { class: "num", text: String(f.n) }),
+        el("td", { class: "num", dataTestid: "report-cp", text: ci(f.cp) }),
+        el("td", { class: "num", dataTestid: "report-cpk", text: oneSided && !f.cpk ? `Cpu ${ci(f.cpu)}` : ci(f.cpk) })),
+      el("tr", { class: "verdicts-row" }, el("td", { colspan: 5 },
+        el("ul", { class: "verdicts" }, ...ch.checks.map((k) => el("li", { class: "verdict", dataKind: k.kind, dataVerdict: k.verdict },
+          el("b", { text: `${CHECK_KIND[k.kind] ?? k.kind} ` }), el("span", { class: `badge ${k.verdict}`, text: k.verdict }), " ", k.sentence))),
+        el("p", { class: "trusted-for" }, el("b", { text: "Trusted for: " }), ch.trusted_for))));
+  });
+  for (const b of $("report-capability-table").querySelectorAll("tbody")) b.remove();
+  $("report-capability-table").append(...bodies);
+  $("report-capability-says").textContent = `The plan flies each measured characteristic at its set's σ overall and mean (its Cp below is the potential, from σ within); intervals at ${pct(Object.values(found)[0]?.set.capability.confidence ?? 0.95, 0)}.`;
+  $("report-capability").hidden = false;
+  return found;
+}
+
+/** The measured entries named by ?measured=step:set:version,... */
+const measuredParam = (q) => (q.get("measured") ?? "").split(",").filter(Boolean).map((x) => {
+  const [step, set, version] = x.split(":");
+  return { step, set: Number(set), version: version ? Number(version) : undefined };
+});
+
+/** The report of one plan (an evaluation) of the planning page. */
+async function planReport(q) {
+  const id = Number(q.get("evaluation"));
+  if (!Number.isInteger(id) || id < 1) throw new Error("this page needs ?evaluation=ID, the plan to report on (open it from the plans table's Report button)");
+  document.body.classList.add("plan-report");
+  const e = (await api("GET", `/api/evaluations/${id}`)).data;
+  if (e.state !== "done") throw new Error(`plan ${id} is not flown yet (${e.state}); open the report once it is`);
+  const req = e.request, d = e.result.dispersion, sc = req.scenario;
+  const rocket = (await api("GET", req.rocket_id ? `/api/rockets/${req.rocket_id}` : "/api/rockets/reference")).data;
+  const chars = rocket.design.characteristics;
+  const measured = await capabilitySection(measuredParam(q).filter((m) => chars.some((c) => c.name === m.step)), chars);
+  document.title = `tolplan · plan ${id}`;
+  $("report-title").textContent = `Plan report: evaluation ${id}`;
+  $("report-lead").textContent = `${fmt(req.samples)} rockets aimed at ${fmt(sc.aim.range_m)} m: the paper's area is ${fmt(d.area_m2)} m² ${interval(d.area_ci95_m2)}, the 95 % ellipse ${fmt(d.ellipse95_area_m2)} m²; σ range ${fmt(d.range.sd_m, 1)} m, σ drift ${fmt(d.drift.sd_m, 1)} m. Flown ${e.created_at}.`;
+  $("report-mix-title").textContent = "The mix";
+  $("report-optimal").textContent = Object.keys(measured).length
+    ? `Measured: ${Object.entries(measured).map(([step, m]) => `${step} from set ${m.set.id}`).join(", ")} (below); the other characteristics at the qualities chosen.`
+    : "Each characteristic at the quality chosen on the planning page.";
+  $("report-mix").querySelector("thead").replaceChildren(el("tr", {}, ...["Characteristic", "Specification limits", "Quality", "Cp", "σ"].map((t) => el("th", { scope: "col", text: t }))));
+  $("report-mix").querySelector("tbody").replaceChildren(...e.result.characteristics.map((c) => {
+    const m = measured[c.name];
+    return el("tr", { dataTestid: "report-mix-row", dataStep: c.name },
+      el("th", { scope: "row", text: c.label }),
+      el("td", { text: limitsText(c) }),
+      el("td", { dataTestid: "report-level", text: m ? `measured: “${m.set.name}” (set ${m.set.id}, version ${m.set.version})` : qualityText(req.mix[c.name] ?? c.quality) }),
+      el("td", { class: "num", text: fmt(c.cp, 4) }),
+      el("td", { class: "num", text: `${fmt(c.sigma, 4)} ${c.unit}` }));
+  }));
+  dl("report-areas", [
+    ["Paper's area", `${fmt(d.area_m2)} m² ${interval(d.area_ci95_m2)}: the ellipse on the 95 % intervals of range and drift (π·a·b)${d.area_share_ci95 ? `, holding ${pct(d.area_share)} of the rockets` : ""}`],
+    ["95 % ellipse", `${fmt(d.ellipse95_area_m2)} m²: the ellipse that holds 95 % of the rockets`],
+    ["σ range, σ drift", `${fmt(d.range.sd_m, 1)} m [95 % CI ${fmt(d.range.sd_ci95_m[0], 1)}, ${fmt(d.range.sd_ci95_m[1], 1)}], ${fmt(d.drift.sd_m, 1)} m [95 % CI ${fmt(d.drift.sd_ci95_m[0], 1)}, ${fmt(d.drift.sd_ci95_m[1], 1)}]`],
+  ]);
+  dl("report-inputs", [
+    ["Rockets, seed", `${fmt(req.samples)} rockets, seed ${req.seed}`],
+    ["Aim", `range ${fmt(sc.aim.range_m)} m, azimuth ${sc.azimuth_deg}°`],
+    ["Wind", `${sc.wind.speed_m_s} m/s from ${sc.wind.from_deg}°`],
+    ["Site", `latitude ${sc.latitude_deg}°, longitude ${sc.longitude_deg}°, altitude ${fmt(sc.site_altitude_m)} m; earth ${sc.earth.replace(/_/g, " ")}`],
+    ["Model version", req.model_version ?? "—"],
+  ]);
+  $("report-design").textContent = `${rocket.design.name}${req.rocket_id ? ` (stored rocket ${req.rocket_id})` : " (the built-in reference rocket)"}: ${chars.length} characteristics.`;
+  $("report-characteristics").querySelector("tbody").replaceChildren(...chars.map((c) =>
+    el("tr", {}, el("td", { text: c.name }), el("td", { text: c.label }), el("td", { text: c.kind }), el("td", { text: limitsText(c) }))));
+  $("report-footer").textContent = `Evaluation ${e.id}; report made ${new Date().toISOString()} from ${location.origin}.`;
+}
+
 async function report() {
   const q = new URLSearchParams(location.search);
+  if (q.has("evaluation")) return planReport(q);
   const goalId = Number(q.get("goal"));
   if (!Number.isInteger(goalId) || goalId < 1) throw new Error("this page needs ?goal=ID, the goal to report on (open it from the planning page's Printable report button)");
   const goal = (await api("GET", `/api/optimisations/${goalId}`)).data;
@@ -51,6 +145,8 @@ async function report() {
 
   document.title = `tolplan · ${goal.name} · version ${v.version}`;
   $("report-title").textContent = `Plan report: ${goal.name}`;
+  // A goal's measured processes ({step: {measured, version, level}}), when it has any.
+  await capabilitySection(Object.entries(req.measured ?? {}).map(([step, m]) => ({ step, set: m.measured, version: m.version })), chars);
   if (r.plan) return sheetReport(goal, v, history, rocket, table, run);
   $("report-lead").textContent = r.feasible
     ? `The cheapest mix costs ${fmt(r.cost, 2)} ${cur} per rocket and keeps the predicted ${r.area_kind === "ellipse95" ? "95 % ellipse" : "paper's area"} at ${fmt(r.area_m2)} m², within the target of ${fmt(r.target_area_m2)} m². Solution version ${v.version} (${v.reason.replace(/_/g, " ")}), ${v.created_at}.`

@@ -134,3 +134,64 @@ pub fn measured_spec(q: &MeasuredQuality, c: &Characteristic, field: &str) -> Re
     })?;
     Ok(spec)
 }
+
+/// The Cp of a measured characteristic's root-mean-square error at its one-sided upper confidence
+/// bound, at `confidence`: what a plan may count on the process to do at least as well as. σ² is
+/// bounded by the χ² pivot, νσ̂²/χ²_{1−c,ν}; for a tilt or offset with an estimated mean, its
+/// distance from the nominal by |m̂ − nominal| + t_{c,n−1}·se as well, each then at √c so that both
+/// hold together with probability at least c (x̄ and s are independent for normal data). The rms
+/// error is √(σ² + m²) for a tilt or offset, σ for a scalar (see
+/// [`crate::dispersion::surface::rms_errors`]), and the Cp is (USL − LSL)/6 over it.
+pub fn bound_cp(q: &MeasuredQuality, c: &Characteristic, confidence: f64) -> f64 {
+    use statrs::distribution::{ChiSquared, ContinuousCDF, StudentsT};
+    let with_mean = c.kind.is_vector() && q.mean_se > 0.0;
+    let each = if with_mean { confidence.sqrt() } else { confidence };
+    let chi2 = ChiSquared::new(q.sigma_df).map(|d| d.inverse_cdf(1.0 - each)).unwrap_or(f64::NAN);
+    let sigma2 = q.sigma_df * q.sigma * q.sigma / chi2;
+    let offset = if with_mean {
+        let t = StudentsT::new(0.0, 1.0, (q.n - 1) as f64).map(|d| d.inverse_cdf(each)).unwrap_or(f64::NAN);
+        (q.mean - c.nominal()).abs() + t * q.mean_se
+    } else if c.kind.is_vector() {
+        q.mean - c.nominal()
+    } else {
+        0.0
+    };
+    c.spec_sixth() / (sigma2 + offset * offset).sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rocket::reference_design;
+
+    #[test]
+    fn the_bound_holds_at_its_confidence_by_simulation() {
+        // A tilt at σ 0.03°, mean 0.01° off nominal, 40 parts: in 4000 simulated studies the true
+        // rms error's Cp must be at least the bound in about 95 % of them (sd 0.34 %).
+        use rand::SeedableRng;
+        use rand_distr::{Distribution, StandardNormal};
+        let c = reference_design().characteristics.into_iter().find(|c| c.name == "nozzle").unwrap();
+        let (sigma, mean, n) = (0.03, 0.01, 40usize);
+        let true_cp = c.spec_sixth() / (sigma * sigma + mean * mean as f64).sqrt();
+        let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(3);
+        let trials = 4000;
+        let held = (0..trials)
+            .filter(|_| {
+                let x: Vec<f64> = (0..n)
+                    .map(|_| {
+                        let z: f64 = StandardNormal.sample(&mut rng);
+                        mean + sigma * z
+                    })
+                    .collect();
+                let m = x.iter().sum::<f64>() / n as f64;
+                let s = (x.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt();
+                let q = MeasuredQuality { sigma: s, mean: m, cp: 0.0, n, sigma_df: (n - 1) as f64, mean_se: s / (n as f64).sqrt() };
+                bound_cp(&q, &c, 0.95) <= true_cp
+            })
+            .count();
+        let rate = held as f64 / trials as f64;
+        // At least 95 % less 3 sd; the joint bound is conservative (each part at √0.95), so it
+        // holds more often, but not always (under 99.5 %: it is a bound, not a guess).
+        assert!((0.94..0.995).contains(&rate), "{rate}");
+    }
+}

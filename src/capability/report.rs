@@ -6,7 +6,7 @@
 //! the one-sided upper limit of its size, the half-width (USL − LSL)/2 of the tilt's limits about
 //! its nominal.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::checks::{self, AndersonDarling, Chart, Check};
 use super::data::{Form, MeasurementSet, Series};
@@ -22,7 +22,7 @@ const BOOTSTRAP_SEED: u64 = 27;
 
 /// What a plan takes from a measured characteristic: the process as it made these parts (the
 /// overall σ, which includes any drift between them, and the mean), and how sure each is.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct MeasuredQuality {
     /// σ of the made value, in the characteristic's unit (the overall σ; for magnitudes the
     /// half-normal scale).

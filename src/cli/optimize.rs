@@ -192,7 +192,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         MethodArg::MonteCarlo => tolplan::dispersion::surface::Method::MonteCarlo,
     };
     let surface = FitSurface { rocket_id: None, method, scenario, samples: args.samples, seed: args.seed };
-    let goal = SetGoal { name: "optimize".into(), cost_table_id: 0, spec, surface, confirm_seed: None, sheet: None };
+    let goal = SetGoal { name: "optimize".into(), cost_table_id: 0, spec, surface, confirm_seed: None, sheet: None, measured: Default::default() };
 
     let runtime = tokio::runtime::Runtime::new().map_err(|e| CliError::Failed(format!("cannot start the runtime: {e}")))?;
     let how = How { quiet: args.json, no_confirm: args.no_confirm, fail: &|e| planning_error(e, args) };

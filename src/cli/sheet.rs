@@ -194,6 +194,7 @@ impl Sheet {
             surface,
             confirm_seed: None,
             sheet: Some(SheetSpec { conditions, ask }),
+            measured: Default::default(),
         };
         (goal, self.design)
     }

@@ -5,6 +5,8 @@
 //! side reads the same. What depends on a stored design (the mix's names, a limit the rocket cannot
 //! fly at) is the planner's to check, with the design in hand.
 
+use std::collections::BTreeMap;
+
 use serde::{Deserialize, Serialize};
 
 use crate::allocation::goal::GoalSpec;
@@ -105,6 +107,62 @@ pub struct SetGoal {
     pub confirm_seed: Option<u64>,
     /// Requirements across conditions, or the best precision for a budget, instead of the target.
     pub sheet: Option<SheetSpec>,
+    /// Characteristics whose current process is measured: each may stay as measured (in place of,
+    /// and priced as, the cost table's level it names) or move to another of the table's levels.
+    pub measured: BTreeMap<String, MeasuredPlan>,
+}
+
+/// A characteristic's measured process in a goal: where it was measured, and, once the planner
+/// has read the set (at the goal's creation), the quality it shows and the Cp the plan counts on.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MeasuredPlan {
+    pub source: crate::capability::mix::MeasuredRef,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub resolved: Option<MeasuredLevel>,
+}
+
+/// What a measured process offers a plan.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MeasuredLevel {
+    pub version: i64,
+    pub quality: crate::capability::report::MeasuredQuality,
+    /// The Cp of the rms error at its one-sided upper confidence bound, at `confidence`.
+    pub cp_bound: f64,
+    /// Each measured characteristic's bound's confidence: c^(1/m) for m of them and the goal's
+    /// confidence c (0.95 by default), so that all hold together with probability c.
+    pub confidence: f64,
+}
+
+/// The name a measured process's level takes in a goal's table: `SQ (measured)`.
+pub fn measured_level(level: &str) -> String {
+    format!("{level} (measured)")
+}
+
+impl SetGoal {
+    /// The cost table with each measured characteristic's current process in place of the level it
+    /// names: at its bound's Cp and that level's price, named [`measured_level`]. The other levels
+    /// stay on offer (a better one is an improvement). A name the table no longer has is refused
+    /// with its field (`measured.<name>.level`).
+    pub fn table_with_measured(&self, table: &crate::cost::CostTable) -> Result<crate::cost::CostTable, ValidationError> {
+        let mut out = table.clone();
+        for (name, plan) in &self.measured {
+            let field = format!("measured.{name}");
+            let Some(level) = &plan.source.level else {
+                return Err(ValidationError::new(format!("{field}.level"), "name the cost table's level the current process prices as"));
+            };
+            let Some(step) = out.steps.iter_mut().find(|s| &s.step == name) else {
+                return Err(ValidationError::new(field, "is not priced by the cost table: a measured process is an option among its levels"));
+            };
+            let names: Vec<String> = step.levels.iter().map(|l| l.level.clone()).collect();
+            let Some(priced) = step.levels.iter_mut().find(|l| &l.level == level) else {
+                return Err(ValidationError::new(format!("{field}.level"), format!("{level:?} is not a level of {name} in the cost table ({})", names.join(", "))));
+            };
+            let Some(r) = &plan.resolved else { return Err(ValidationError::new(field, "its measurement set was not read")) };
+            // The current process is what was measured: its level is the data's, at its price.
+            *priced = crate::cost::CostLevel { level: measured_level(level), cp: r.cp_bound, cpk: None, cost: priced.cost };
+        }
+        Ok(out)
+    }
 }
 
 /// Most conditions of a sheet: each is a surface of its own.

@@ -116,9 +116,11 @@ impl Planner {
             Some(row) => CostTableRecord::decode(row)?,
             None => return Err(ValidationError::new("cost_table_id", format!("no cost table {}", body.cost_table_id)).into()),
         };
-        // Before any flight: the table and the held qualities must cover the design.
+        // Before any flight: the table and the held qualities must cover the design, and each
+        // measured process must be read and priced.
         let design = self.design_of(body.surface.rocket_id).await?;
-        check_coverage(&design.characteristics(), &table.table, &body.spec)?;
+        self.read_measured(&mut body, &design.characteristics()).await?;
+        check_coverage(&design.characteristics(), &body.table_with_measured(&table.table)?, &body.spec)?;
         // A condition at another propellant temperature flies the design's motor at it: a rocket
         // of its own (stored once: rockets are keyed by their design).
         if let Some(sheet) = body.sheet.as_mut() {
@@ -394,7 +396,8 @@ impl Planner {
                 (Some(_), Some(d), None) if d.reason != Reason::Confirmation => d.reason,
                 (Some(_), _, None) => Reason::CostTableChanged,
             };
-            let (spec, sheet, cost_table) = (goal.request.spec.clone(), goal.request.sheet.clone(), table.table.clone());
+            let cost_table = goal.request.table_with_measured(&table.table)?;
+            let (spec, sheet) = (goal.request.spec.clone(), goal.request.sheet.clone());
             // Milliseconds for a rocket's tables, but CPU work: off the async threads.
             let solution = tokio::task::spawn_blocking(move || -> Result<GoalAnswer, ValidationError> {
                 Ok(match sheet {

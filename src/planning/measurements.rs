@@ -170,3 +170,37 @@ impl Planner {
         Ok(ResolvedMix { mix: mix.resolve(&qualities, list)?, measured })
     }
 }
+
+impl Planner {
+    /// Reads each measured process of a goal: its set (the version named, or the latest, which
+    /// the goal then keeps), the quality its data show, and the Cp the plan counts on at the goal's
+    /// confidence (see [`crate::capability::mix::bound_cp`]). Fields `measured.<name>`.
+    pub(crate) async fn read_measured(&self, goal: &mut crate::planning::commands::SetGoal, list: &[Characteristic]) -> PlanningResult<()> {
+        let m = goal.measured.len();
+        if m == 0 {
+            return Ok(());
+        }
+        let confidence = goal.spec.confidence.unwrap_or(DEFAULT_MEASURED_CONFIDENCE);
+        let each = confidence.powf(1.0 / m as f64);
+        let rocket_id = goal.surface.rocket_id;
+        for (name, plan) in goal.measured.iter_mut() {
+            let field = format!("measured.{name}");
+            let one = RequestMix(BTreeMap::from([(name.clone(), crate::capability::mix::MixEntry::Measured(plan.source.clone()))]));
+            let resolved = self.resolve_mix(&one, rocket_id, list).await.map_err(|e| match e {
+                PlanningError::Invalid(v) => PlanningError::Invalid(ValidationError::new(v.field.replacen("mix.", "measured.", 1), v.rule)),
+                e => e,
+            })?;
+            let source = &resolved.measured[name];
+            let c = list.iter().find(|c| &c.name == name).expect("resolve_mix checked the name");
+            let cp_bound = crate::capability::mix::bound_cp(&source.quality, c, each);
+            crate::quality::cp_rule(cp_bound).map_err(|rule| {
+                ValidationError::new(&field, format!("at {:.1} % confidence the measured process counts as Cp {cp_bound:.4}: Cp {rule}", 100.0 * each))
+            })?;
+            plan.resolved = Some(crate::planning::commands::MeasuredLevel { version: source.version, quality: source.quality, cp_bound, confidence: each });
+        }
+        Ok(())
+    }
+}
+
+/// The confidence a goal's target must hold at, given the measurements, unless the goal gives one.
+pub const DEFAULT_MEASURED_CONFIDENCE: f64 = 0.95;

@@ -188,6 +188,10 @@ pub struct GoalDoc {
     /// A sheet goal's conditions and requirements or budget (none before there were sheets).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sheet: Option<SheetSpec>,
+    /// The characteristics whose process was measured, with what the set showed (none before
+    /// measured processes).
+    #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]
+    pub measured: std::collections::BTreeMap<String, super::commands::MeasuredPlan>,
 }
 
 impl From<&SetGoal> for GoalDoc {
@@ -207,6 +211,7 @@ impl From<&SetGoal> for GoalDoc {
             held: g.spec.held.clone(),
             method: g.surface.method,
             sheet: g.sheet.clone(),
+            measured: g.measured.clone(),
         }
     }
 }
@@ -233,6 +238,7 @@ impl GoalDoc {
             },
             confirm_seed: self.confirm_seed,
             sheet: self.sheet,
+            measured: self.measured,
         }
     }
 }

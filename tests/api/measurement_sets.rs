@@ -311,9 +311,11 @@ async fn refused(app: &TestApp, set: i64, what: &str, send: Send, expect: Refusa
     }
     let after = (app.get("/api/measurement-sets").await, app.get(&format!("/api/measurement-sets/{set}/versions")).await);
     if after != before {
-        wrong.push(format!("something was stored: {} then {}", before.0, after.0));
+        wrong.push("something was stored".into());
     }
-    if wrong.is_empty() { Ok(()) } else { Err(format!("{what}: {}: {v}", wrong.join("; "))) }
+    // The answer, cut short: a stored set's report runs to pages.
+    let shown: String = v.to_string().chars().take(600).collect();
+    if wrong.is_empty() { Ok(()) } else { Err(format!("{what}: {}: {shown}", wrong.join("; "))) }
 }
 
 /// The head alone of a `method` to the sets (a POST) or to set `set` (a PUT) declaring `length`
@@ -352,13 +354,14 @@ fn over_the_limit() -> String {
 }
 
 /// Bad CSV files, the same as a POST and as a PUT: (what, file, field, a piece of the rule).
-const BAD_CSV: [(&str, &str, &str, &str); 22] = [
+const BAD_CSV: &[(&str, &str, &str, &str)] = &[
     ("a non-number (long)", "characteristic,value\nnozzle,0.01\nnozzle,abc\n", "row 3, value", "must be a number (got \"abc\")"),
     ("a non-number (wide)", "part,nozzle,warhead\n1,0.01,0.2\n2,0.02,1.0.1\n", "row 3, warhead", "must be a number"),
     ("NaN (long)", "characteristic,value\nnozzle,0.01\nnozzle,NaN\n", "row 3, value", "finite"),
     ("NaN (wide)", "nozzle,warhead\n0.01,0.2\nnan,0.1\n", "row 3, nozzle", "finite"),
     ("inf (wide)", "nozzle\n0.01\ninf\n", "row 3, nozzle", "finite"),
     ("-inf (long)", "characteristic,value\nnozzle,-inf\nnozzle,0.01\n", "row 2, value", "finite"),
+    ("a number out of range (wide)", "nozzle\n0.01\n1e999\n", "row 3, nozzle", "finite"),
     (
         "an unknown characteristic (long cell)",
         "characteristic,value\nnozzle,0.01\nfins,0.02\n",
@@ -414,8 +417,9 @@ const BAD_CSV: [(&str, &str, &str, &str); 22] = [
 
 /// Bad `measurements` in a JSON body, the same as a POST and as a PUT: (what, measurements,
 /// status, field, a piece of the detail).
-const BAD_JSON: [(&str, &str, u16, Option<&str>, &str); 12] = [
+const BAD_JSON: &[(&str, &str, u16, Option<&str>, &str)] = &[
     ("a non-number", r#"{"nozzle": [0.01, "abc"]}"#, 400, Some("measurements.nozzle"), "an array of numbers"),
+    ("a number out of range", r#"{"nozzle": [0.01, 1e999]}"#, 400, Some("measurements.nozzle[1]"), "out of range"),
     (
         "an unknown characteristic",
         r#"{"nozzle": [0.01, 0.02], "fins": [0.01, 0.02]}"#,
@@ -474,12 +478,12 @@ async fn every_bad_input_is_refused_naming_its_place_and_nothing_is_stored() {
     let set = set["id"].as_i64().unwrap();
     let query = format!("?name=bad&rocket_id={rocket}");
     let mut wrong = Vec::new();
-    for (what, csv, field, says) in BAD_CSV {
+    for &(what, csv, field, says) in BAD_CSV {
         let post = Send::PostCsv { query: query.clone(), csv: csv.to_string() };
         wrong.extend(refused(&app, set, &format!("POST {what}"), post, invalid(field, says)).await.err());
         wrong.extend(refused(&app, set, &format!("PUT {what}"), Send::PutCsv(csv.to_string()), invalid(field, says)).await.err());
     }
-    for (what, measurements, status, field, says) in BAD_JSON {
+    for &(what, measurements, status, field, says) in BAD_JSON {
         let refusal = || Refusal { status: StatusCode::from_u16(status).unwrap(), field: field.map(str::to_string), says };
         let post = Send::PostJson(format!(r#"{{"name": "bad", "rocket_id": {rocket}, "measurements": {measurements}}}"#));
         wrong.extend(refused(&app, set, &format!("POST JSON {what}"), post, refusal()).await.err());
@@ -605,4 +609,56 @@ async fn a_top_level_field_given_twice_is_refused_naming_it() {
     assert!(status.is_client_error(), "{status}: {v}");
     assert!(v["detail"].as_str().unwrap().contains("measurements"), "{v}");
     assert_eq!(app.get(&format!("/api/measurement-sets/{set}/versions")).await["versions"].as_array().unwrap().len(), 1);
+}
+
+/// A characteristic's column given twice in a wide file is refused, as a column name given twice
+/// is (`nozzle,nozzle` is: `row 1, column 2`), whatever units the two headers carry.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+#[ignore = "bug: `nozzle [deg],nozzle` (or `nozzle [deg],nozzle [DEG]`) is stored with both columns interleaved into one series (n doubled), not refused as given twice"]
+async fn a_characteristic_given_twice_in_a_wide_header_is_refused() {
+    let app = TestApp::start(common::config("msets", "twice_header", None)).await;
+    let rocket = eight_rocket(&app).await;
+    let set = json_of(post_csv(&app, &format!("?name=kept&rocket_id={rocket}"), "nozzle\n0.01\n0.02\n").await, StatusCode::CREATED).await;
+    let set = set["id"].as_i64().unwrap();
+    let mut wrong = Vec::new();
+    for (what, csv) in [
+        ("plain twice (refused today)", "nozzle,nozzle\n0.01,0.5\n0.02,0.6\n"),
+        ("with and without a unit", "nozzle [deg],nozzle\n0.01,0.5\n0.02,0.6\n"),
+        ("with the unit in two cases", "nozzle [deg],nozzle [DEG]\n0.01,0.5\n0.02,0.6\n"),
+        ("magnitudes with and without a unit", "nozzle:magnitude,nozzle:magnitude [deg]\n0.01,0.5\n0.02,0.6\n"),
+    ] {
+        let post = Send::PostCsv { query: format!("?name=bad&rocket_id={rocket}"), csv: csv.to_string() };
+        wrong.extend(refused(&app, set, &format!("POST {what}"), post, invalid("row 1, column 2", "given twice")).await.err());
+        wrong.extend(
+            refused(&app, set, &format!("PUT {what}"), Send::PutCsv(csv.to_string()), invalid("row 1, column 2", "given twice"))
+                .await
+                .err(),
+        );
+    }
+    assert!(wrong.is_empty(), "{}", wrong.join("\n"));
+}
+
+/// A set the capability report cannot compute is refused where it enters, as a set of equal values
+/// is (report.rs: "a stored set was checked where it entered, so [not_computed] stays empty unless
+/// the design changed under it").
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+#[ignore = "bug: sets whose capability cannot be computed (no spread within subgroups, sums that overflow, a subnormal spread) are stored (201) with an empty report and a not_computed entry"]
+async fn a_set_whose_capability_cannot_be_computed_is_refused() {
+    let app = TestApp::start(common::config("msets", "not_computed", None)).await;
+    let rocket = eight_rocket(&app).await;
+    let set = json_of(post_csv(&app, &format!("?name=kept&rocket_id={rocket}"), "nozzle\n0.01\n0.02\n").await, StatusCode::CREATED).await;
+    let set = set["id"].as_i64().unwrap();
+    let mut wrong = Vec::new();
+    for (what, csv) in [
+        ("values equal within every subgroup", "subgroup,nozzle\na,0.01\na,0.01\nb,0.02\nb,0.02\n"),
+        ("values whose sum overflows", "nozzle\n1e308\n-1e308\n"),
+        ("a spread below the smallest normal number", "nozzle\n0\n5e-324\n"),
+    ] {
+        let post = Send::PostCsv { query: format!("?name=bad&rocket_id={rocket}"), csv: csv.to_string() };
+        wrong.extend(refused(&app, set, &format!("POST {what}"), post, invalid("column nozzle", "nozzle")).await.err());
+        wrong.extend(
+            refused(&app, set, &format!("PUT {what}"), Send::PutCsv(csv.to_string()), invalid("column nozzle", "nozzle")).await.err(),
+        );
+    }
+    assert!(wrong.is_empty(), "{}", wrong.join("\n"));
 }

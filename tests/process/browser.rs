@@ -27,7 +27,7 @@ const CHROMEDRIVER: &str = "/usr/bin/chromedriver";
 
 /// chromedriver in a process group of its own, with the chromium it starts: a test that fails
 /// before it closes its session still leaves no browser behind (the whole group is killed).
-struct Driver(Child);
+pub(super) struct Driver(Child);
 impl Drop for Driver {
     fn drop(&mut self) {
         let _ = Command::new("kill").args(["-KILL", "--", &format!("-{}", self.0.id())]).status();
@@ -42,7 +42,7 @@ fn free_port() -> u16 {
 
 use crate::common;
 
-async fn start_server(name: &str, token: Option<&str>) -> String {
+pub(super) async fn start_server(name: &str, token: Option<&str>) -> String {
     let mut config = common::config("browser", name, token);
     config.static_dir = Some(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("static"));
     common::start(config).await
@@ -50,13 +50,13 @@ async fn start_server(name: &str, token: Option<&str>) -> String {
 
 /// A headless chromium with its own profile, downloading into `downloads` without asking.
 /// (Bind `_driver` by name where it is destructured: a `..` would drop, and so stop, chromedriver.)
-struct Browser {
-    _driver: Driver,
-    c: Client,
-    downloads: PathBuf,
+pub(super) struct Browser {
+    pub(super) _driver: Driver,
+    pub(super) c: Client,
+    pub(super) downloads: PathBuf,
 }
 
-async fn browser(name: &str) -> Browser {
+pub(super) async fn browser(name: &str) -> Browser {
     assert!(
         Path::new(CHROMIUM).exists() && Path::new(CHROMEDRIVER).exists(),
         "{CHROMIUM} or {CHROMEDRIVER} is missing (apt-get install chromium chromium-driver)"
@@ -104,12 +104,12 @@ async fn browser(name: &str) -> Browser {
 }
 
 /// Waits until `css` matches something, up to `secs`.
-async fn wait_for(c: &Client, css: &str, secs: u64) -> fantoccini::elements::Element {
+pub(super) async fn wait_for(c: &Client, css: &str, secs: u64) -> fantoccini::elements::Element {
     c.wait().at_most(Duration::from_secs(secs)).for_element(Locator::Css(css)).await.unwrap_or_else(|e| panic!("{css}: {e}"))
 }
 
 /// Waits until the element `id` holds `text`, up to `secs`; returns its whole text.
-async fn wait_for_text(c: &Client, id: &str, text: &str, secs: u64) -> String {
+pub(super) async fn wait_for_text(c: &Client, id: &str, text: &str, secs: u64) -> String {
     let xpath = format!("//*[@id='{id}' and contains(., \"{text}\")]");
     c.wait()
         .at_most(Duration::from_secs(secs))
@@ -121,21 +121,21 @@ async fn wait_for_text(c: &Client, id: &str, text: &str, secs: u64) -> String {
         .unwrap()
 }
 
-async fn set_value(c: &Client, id: &str, value: &str) {
+pub(super) async fn set_value(c: &Client, id: &str, value: &str) {
     let e = c.find(Locator::Id(id)).await.unwrap();
     e.clear().await.unwrap();
     e.send_keys(value).await.unwrap();
 }
 
-async fn click(c: &Client, css: &str) {
+pub(super) async fn click(c: &Client, css: &str) {
     c.find(Locator::Css(css)).await.unwrap_or_else(|e| panic!("{css}: {e}")).click().await.unwrap();
 }
 
-async fn js(c: &Client, script: &str) -> Value {
+pub(super) async fn js(c: &Client, script: &str) -> Value {
     c.execute(script, vec![]).await.unwrap_or_else(|e| panic!("{script}: {e}"))
 }
 
-async fn screenshot(c: &Client, name: &str) -> PathBuf {
+pub(super) async fn screenshot(c: &Client, name: &str) -> PathBuf {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/screenshots");
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join(name);
@@ -169,12 +169,12 @@ async fn attr_f64(e: &fantoccini::elements::Element, name: &str) -> f64 {
     e.attr(name).await.unwrap().unwrap().parse().unwrap()
 }
 
-async fn get(url: &str) -> Value {
+pub(super) async fn get(url: &str) -> Value {
     reqwest::get(url).await.unwrap().json().await.unwrap()
 }
 
 /// The page's own number format: thin-space thousands, `digits` decimals.
-fn fmt(x: f64, digits: usize) -> String {
+pub(super) fn fmt(x: f64, digits: usize) -> String {
     let s = format!("{:.*}", digits, x.abs());
     let (int, frac) = s.split_once('.').map_or((s.as_str(), None), |(i, f)| (i, Some(f)));
     let mut grouped = String::new();
@@ -226,7 +226,7 @@ async fn settled(c: &Client, base: &str, gid: i64) -> Value {
 }
 
 /// The error note beside the input `id`: in the input's own field, right under it, and what it says.
-async fn error_beside(c: &Client, id: &str) -> String {
+pub(super) async fn error_beside(c: &Client, id: &str) -> String {
     let found = js(
         c,
         &format!(

@@ -58,12 +58,13 @@ fn assert_refused(dir: &Path, what: &str, file: &str, contents: &[u8], says: &[&
 }
 
 /// The bad CSV files of tests/api/measurement_sets.rs: (what, file, field, a piece of the rule).
-const BAD_CSV: [(&str, &str, &str, &str); 20] = [
+const BAD_CSV: &[(&str, &str, &str, &str)] = &[
     ("a non-number (long)", "characteristic,value\nnozzle,0.01\nnozzle,abc\n", "row 3, value", "must be a number (got \"abc\")"),
     ("a non-number (wide)", "part,nozzle,warhead\n1,0.01,0.2\n2,0.02,1.0.1\n", "row 3, warhead", "must be a number"),
     ("NaN (long)", "characteristic,value\nnozzle,0.01\nnozzle,NaN\n", "row 3, value", "finite"),
     ("inf (wide)", "nozzle\n0.01\ninf\n", "row 3, nozzle", "finite"),
     ("-inf (long)", "characteristic,value\nnozzle,-inf\nnozzle,0.01\n", "row 2, value", "finite"),
+    ("a number out of range (wide)", "nozzle\n0.01\n1e999\n", "row 3, nozzle", "finite"),
     (
         "an unknown characteristic (long cell)",
         "characteristic,value\nnozzle,0.01\nfins,0.02\n",
@@ -112,7 +113,7 @@ const BAD_CSV: [(&str, &str, &str, &str); 20] = [
 ];
 
 /// Bad JSON files (the API's `measurements`): (what, file, pieces of the message).
-const BAD_JSON: [(&str, &str, &[&str]); 8] = [
+const BAD_JSON: &[(&str, &str, &[&str])] = &[
     (
         "an unknown characteristic",
         r#"{"nozzle": [0.01, 0.02], "fins": [0.01, 0.02]}"#,
@@ -136,16 +137,17 @@ const BAD_JSON: [(&str, &str, &[&str]); 8] = [
         &["bad.json", "\"nozzle\" is given twice", "line 1 column"],
     ),
     ("a non-number", r#"{"nozzle": [0.01, "abc"]}"#, &["bad.json", "line 1 column"]),
+    ("a number out of range", r#"{"nozzle": [0.01, 1e999]}"#, &["bad.json", "out of range", "line 1 column"]),
     ("a misspelt series field", r#"{"nozzle": {"valeus": [0.01, 0.02]}}"#, &["bad.json", "line 1 column"]),
 ];
 
 #[test]
 fn bad_files_are_refused_with_one_line_naming_the_place() {
     let dir = dir("bad");
-    for (what, csv, field, says) in BAD_CSV {
+    for &(what, csv, field, says) in BAD_CSV {
         assert_refused(&dir, what, "bad.csv", csv.as_bytes(), &[&format!("error: {field}: "), says]);
     }
-    for (what, json, says) in BAD_JSON {
+    for &(what, json, says) in BAD_JSON {
         assert_refused(&dir, what, "bad.json", json.as_bytes(), says);
     }
     // A file over the API's body limit (valid but for its size), and one that is not UTF-8.
@@ -159,13 +161,24 @@ fn bad_files_are_refused_with_one_line_naming_the_place() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// The report in `--json`'s output: the document itself, or its `capability` (when the output
+/// also carries a prediction).
+fn report_of(v: &serde_json::Value) -> &serde_json::Value {
+    v.get("capability").unwrap_or(v)
+}
+
+/// A document cut short for a message.
+fn short(v: &serde_json::Value) -> String {
+    v.to_string().chars().take(600).collect()
+}
+
 #[test]
 fn the_example_csv_gives_a_report_of_the_eight_characteristics() {
     let data = PathBuf::from(example("eight-characteristics-measurements.csv"));
     let out = capability(&data, &["--json"]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    let report = v["characteristics"].as_array().unwrap_or_else(|| panic!("{v}"));
+    let report = report_of(&v)["characteristics"].as_array().unwrap_or_else(|| panic!("no characteristics in {}", short(&v)));
     assert_eq!(report.len(), 8);
     let mut names: Vec<&str> = report.iter().map(|c| c["characteristic"].as_str().unwrap()).collect();
     names.sort_unstable();
@@ -195,9 +208,26 @@ fn the_example_csv_gives_a_report_of_the_eight_characteristics() {
     let out = capability(&path, &["--json"]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    let values =
-        |name: &str| v["characteristics"].as_array().unwrap().iter().find(|c| c["characteristic"] == name).map(|c| c["values"].clone());
-    assert_eq!(values("nozzle"), Some(serde_json::json!([0.01, -0.02, 0.005])), "{v}");
-    assert_eq!(values("warhead_mass"), Some(serde_json::json!([0.125, -0.5, 1.0])), "{v}");
+    let values = |name: &str| {
+        report_of(&v)["characteristics"].as_array().unwrap().iter().find(|c| c["characteristic"] == name).map(|c| c["values"].clone())
+    };
+    assert_eq!(values("nozzle"), Some(serde_json::json!([0.01, -0.02, 0.005])), "{}", short(&v));
+    assert_eq!(values("warhead_mass"), Some(serde_json::json!([0.125, -0.5, 1.0])), "{}", short(&v));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// A characteristic's column given twice in a wide file is refused (as `nozzle,nozzle` is), whatever
+/// units the two headers carry.
+#[test]
+#[ignore = "bug: `nozzle [deg],nozzle` is read as one series of both columns interleaved (n doubled), exit 0"]
+fn a_characteristic_given_twice_in_a_wide_header_is_refused() {
+    let dir = dir("twice");
+    for (what, csv) in [
+        ("plain twice (refused today)", "nozzle,nozzle\n0.01,0.5\n0.02,0.6\n"),
+        ("with and without a unit", "nozzle [deg],nozzle\n0.01,0.5\n0.02,0.6\n"),
+        ("with the unit in two cases", "nozzle [deg],nozzle [DEG]\n0.01,0.5\n0.02,0.6\n"),
+    ] {
+        assert_refused(&dir, what, "twice.csv", csv.as_bytes(), &["error: row 1, column 2: ", "given twice"]);
+    }
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -7,6 +7,7 @@ mod common;
 
 mod architecture;
 mod browser;
+mod browser_capability;
 mod capability_cli;
 mod cli;
 mod connections;

@@ -5,6 +5,8 @@
 //! problem's `field` is the body's JSON path. They serialize too: a stored goal or surface is shown
 //! back in the body's shape, defaults filled in.
 
+use std::collections::BTreeMap;
+
 use serde::{Deserialize, Serialize};
 
 use crate::allocation::goal::{AreaKind, GoalSpec};
@@ -163,6 +165,11 @@ pub struct GoalBody {
     /// The best precision for a budget per rocket, instead of a target.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub budget: Option<BudgetBody>,
+    /// Characteristics whose current process is measured: `{"nozzle": {"measured": set, "level":
+    /// "LQ"}}`. Each may stay as measured (priced as `level`, with the target to hold at the goal's
+    /// confidence, 95 % by default, given the data) or move to a level of the cost table.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub measured: BTreeMap<String, crate::capability::mix::MeasuredRef>,
 }
 
 /// One condition of a goal: the goal's scenario aimed at `range_m`, with its own site.
@@ -280,6 +287,11 @@ impl TryFrom<GoalBody> for SetGoal {
             surface: FitSurface { rocket_id: b.rocket_id, method: b.method, scenario, samples: b.samples, seed: b.seed },
             confirm_seed: b.confirm_seed,
             sheet,
+            measured: b
+                .measured
+                .into_iter()
+                .map(|(k, source)| (k, crate::planning::commands::MeasuredPlan { source, resolved: None }))
+                .collect(),
         };
         command.validate()?;
         Ok(command)
@@ -326,6 +338,15 @@ impl From<SetGoal> for GoalBody {
             requirements,
             conditions,
             budget,
+            // The version the goal read, which it keeps.
+            measured: g
+                .measured
+                .into_iter()
+                .map(|(k, p)| {
+                    let version = p.resolved.as_ref().map(|r| r.version).or(p.source.version);
+                    (k, crate::capability::mix::MeasuredRef { version, ..p.source })
+                })
+                .collect(),
         }
     }
 }
