@@ -5,7 +5,8 @@ use std::path::PathBuf;
 
 use std::collections::BTreeMap;
 
-use tolplan::capability::data::{self, WireSet};
+use tolplan::capability::data::WireSet;
+use tolplan::planning::measurements::MeasurementInput;
 use tolplan::capability::propagate::{AreaUncertainty, propagate};
 use tolplan::dispersion::linear::{LinearOptions, build_linear};
 use tolplan::error::ValidationError;
@@ -52,23 +53,8 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         None => tolplan::rocket::reference_design(),
     };
     design.validate()?;
-    let bytes = std::fs::read(&args.data).map_err(|source| CliError::Read { path: args.data.clone(), source })?;
-    let limit = tolplan::service::BODY_LIMIT_BYTES;
-    if bytes.len() > limit {
-        return Err(CliError::Failed(format!(
-            "{}: {} bytes is over the limit of {limit} bytes (the API's body limit)",
-            args.data.display(),
-            bytes.len()
-        )));
-    }
-    let text = String::from_utf8(bytes).map_err(|_| CliError::Failed(format!("{}: the file must be UTF-8", args.data.display())))?;
     let list = &design.characteristics;
-    let set = if args.data.extension().is_some_and(|e| e.eq_ignore_ascii_case("json")) {
-        let wire: WireSet = serde_json::from_str(&text).map_err(|source| CliError::Parse { path: args.data.clone(), source })?;
-        wire.into_set(list)?
-    } else {
-        data::from_csv(&text, list)?
-    };
+    let set = measurement_input(&args.data)?.read(list)?;
     let r = report(&set, list);
     let prediction = match &args.mix {
         Some(text) => Some(predict(&design, &r, text, args.target_area_m2, args.range_m)?),
@@ -141,6 +127,23 @@ fn prediction_text(u: &AreaUncertainty) -> String {
         }
     }
     out
+}
+
+/// A measurements file as the API would take it: JSON (a `.json` file, the API's `measurements`)
+/// or CSV, UTF-8 and within the API's body limit.
+pub fn measurement_input(path: &std::path::Path) -> Result<MeasurementInput, CliError> {
+    let bytes = std::fs::read(path).map_err(|source| CliError::Read { path: path.to_owned(), source })?;
+    let limit = tolplan::service::BODY_LIMIT_BYTES;
+    if bytes.len() > limit {
+        return Err(CliError::Failed(format!("{}: {} bytes is over the limit of {limit} bytes (the API's body limit)", path.display(), bytes.len())));
+    }
+    let text = String::from_utf8(bytes).map_err(|_| CliError::Failed(format!("{}: the file must be UTF-8", path.display())))?;
+    if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("json")) {
+        let wire: WireSet = serde_json::from_str(&text).map_err(|source| CliError::Parse { path: path.to_owned(), source })?;
+        Ok(MeasurementInput::Json(wire))
+    } else {
+        Ok(MeasurementInput::Csv(text))
+    }
 }
 
 fn estimate(e: &Option<Estimate>) -> String {

@@ -3,12 +3,15 @@
 //! goals and its requirement sheets both run it, so the command line and the service answer a
 //! goal alike.
 
+use std::collections::BTreeMap;
 use std::time::Duration;
 
 use tokio_util::sync::CancellationToken;
 use tolplan::cost::CostTable;
 use tolplan::dispersion::surface::Surface;
-use tolplan::planning::commands::SetGoal;
+use tolplan::capability::mix::MeasuredRef;
+use tolplan::planning::commands::{MeasuredPlan, SetGoal};
+use tolplan::planning::measurements::MeasurementInput;
 use tolplan::planning::{ConfirmationState, GoalStatus, Planner, PlanningError, SolutionStatus};
 use tolplan::rocket::RocketDesign;
 
@@ -41,11 +44,38 @@ async fn failed_run(planner: &Planner, surface_id: i64) -> Result<(), PlanningEr
 /// Stores the design and the table in a temporary store, sets the goal, and runs one job worker
 /// beside the duty pass until the goal is settled: solved, and (unless `--no-confirm`) its latest
 /// version's confirming run done with no correction round due.
-pub async fn solve(mut goal: SetGoal, design: Option<RocketDesign>, table: CostTable, how: How<'_>) -> Result<Answer, CliError> {
+pub async fn solve(goal: SetGoal, design: Option<RocketDesign>, table: CostTable, how: How<'_>) -> Result<Answer, CliError> {
+    solve_measured(goal, design, table, None, how).await
+}
+
+/// [`solve`], with measured processes: the measurements stored as a set of the design (the
+/// reference rocket's when none is given), and each `characteristic → level` of `measured` a
+/// measured process of the goal priced as that level.
+pub async fn solve_measured(
+    mut goal: SetGoal,
+    design: Option<RocketDesign>,
+    table: CostTable,
+    measured: Option<(MeasurementInput, BTreeMap<String, String>)>,
+    how: How<'_>,
+) -> Result<Answer, CliError> {
     let scratch = Scratch::open().await?;
     let planner = &scratch.planner;
+    let design = match (design, &measured) {
+        (None, Some(_)) => Some(tolplan::rocket::reference_design()),
+        (d, _) => d,
+    };
     if let Some(d) = design {
         goal.surface.rocket_id = Some(planner.create_rocket(d).await.map_err(how.fail)?.id);
+    }
+    if let (Some((input, levels)), Some(rocket_id)) = (measured, goal.surface.rocket_id) {
+        let set = planner.create_measurement_set("optimize", rocket_id, input).await.map_err(how.fail)?;
+        goal.measured = levels
+            .into_iter()
+            .map(|(name, level)| {
+                let source = MeasuredRef { measured: set.id, version: None, level: Some(level) };
+                (name, MeasuredPlan { source, resolved: None })
+            })
+            .collect();
     }
     goal.cost_table_id = planner.create_cost_table("optimize", &table).await.map_err(how.fail)?.id;
     let settled = settle(planner, goal, how).await;

@@ -72,6 +72,15 @@ pub struct Args {
     /// Qualities of the characteristics the cost table does not price, e.g. fin_cant=SQ,impulse=1.2.
     #[arg(long, value_name = "NAME=QUALITY,...", default_value = "")]
     held: String,
+    /// Measured parts (CSV or JSON, as `tolplan capability --data` reads them) of the current
+    /// processes that --measured names.
+    #[arg(long, value_name = "FILE", requires = "measured")]
+    measurements: Option<PathBuf>,
+    /// Characteristics whose current process is the measured one, each with the cost table's level
+    /// it prices as, e.g. nozzle=SQ,impulse=tested_lot: the plan keeps it (the target then holds at
+    /// --confidence, 0.95 by default, given the data) or moves it to another level.
+    #[arg(long, value_name = "NAME=LEVEL,...", requires = "measurements")]
+    measured: Option<String>,
     /// How the dispersion surface is found: from the impact's derivatives (milliseconds, no sampling
     /// error; Monte Carlo runs only for a characteristic whose linearity check fails), or from one
     /// Monte Carlo run per characteristic (the paper's method).
@@ -194,9 +203,13 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let surface = FitSurface { rocket_id: None, method, scenario, samples: args.samples, seed: args.seed };
     let goal = SetGoal { name: "optimize".into(), cost_table_id: 0, spec, surface, confirm_seed: None, sheet: None, measured: Default::default() };
 
+    let measured = match (&args.measurements, &args.measured) {
+        (Some(path), Some(levels)) => Some((super::capability::measurement_input(path)?, measured_levels(levels)?)),
+        _ => None,
+    };
     let runtime = tokio::runtime::Runtime::new().map_err(|e| CliError::Failed(format!("cannot start the runtime: {e}")))?;
     let how = How { quiet: args.json, no_confirm: args.no_confirm, fail: &|e| planning_error(e, args) };
-    let Answer { surface, versions } = runtime.block_on(goal_run::solve(goal, design, table, how))?;
+    let Answer { surface, versions } = runtime.block_on(goal_run::solve_measured(goal, design, table, measured, how))?;
     let (last, earlier) = versions.split_last().ok_or_else(|| CliError::Failed("the goal has no solution".into()))?;
     // An area goal's versions are all area answers.
     let solution = last.record.result.as_area().ok_or_else(|| CliError::Failed("the goal's answer is not an area's".into()))?;
@@ -238,6 +251,21 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     print_summary(&rocket, solution, confirmation);
     print_drivers(&surface, &solution.quality_mix());
     infeasible(solution)
+}
+
+/// `--measured nozzle=SQ,impulse=tested_lot`: each characteristic and the level it prices as.
+fn measured_levels(text: &str) -> Result<std::collections::BTreeMap<String, String>, CliError> {
+    let mut out = std::collections::BTreeMap::new();
+    for part in text.split(',').map(str::trim).filter(|p| !p.is_empty()) {
+        let (name, level) = part.split_once('=').ok_or_else(|| ValidationError::new("--measured", format!("{part:?} is not name=level")))?;
+        if out.insert(name.trim().to_string(), level.trim().to_string()).is_some() {
+            return Err(ValidationError::new("--measured", format!("{} is given twice", name.trim())).into());
+        }
+    }
+    if out.is_empty() {
+        return Err(ValidationError::new("--measured", "name at least one characteristic=level").into());
+    }
+    Ok(out)
 }
 
 /// A planner's refusal as the command line names it, or its failure.
