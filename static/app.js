@@ -175,6 +175,7 @@ function buildQualityGrid() {
     sel.onchange = () => {
       cp.hidden = sel.value !== "custom";
       cpk.hidden = sel.value === "measured";
+      sel.classList.toggle("measured", sel.value === "measured");
     };
     const spec = el("span", { class: "hint spec", dataTestid: "spec-limits", text: limits(c) });
     grid.append(el("div", { class: "field quality" }, el("label", { for: `q-${step}`, text: c.label }), el("div", { class: "row tight" }, sel, cp, cpk, spec)));
@@ -414,7 +415,7 @@ function showPrediction(t) {
   const box = $("prediction"), u = t.uncertainty;
   box.hidden = !u;
   if (!u) return box.replaceChildren();
-  const terms = u.terms.map((x) => `${STEP_LABEL[x.characteristic] ?? x.characteristic}: ${x.n} parts, ${pct(x.share, 0)} of it`).join("; ");
+  const terms = u.terms.map((x) => `${x.characteristic}: ${x.n} parts, ${pct(x.share, 0)} of that uncertainty`).join("; ");
   const si = u.surface_interval;
   box.replaceChildren(el("b", { text: "The latest plan on the linear surface: " }), `paper's area ${fmt(u.area_m2)} m², `,
     el("span", { dataTestid: "prediction-interval", dataLow: u.interval.low, dataHigh: u.interval.high, text: `95 % interval [${fmt(u.interval.low)}, ${fmt(u.interval.high)}] m²` }),

@@ -36,8 +36,10 @@ function sheetTable(goal, r) {
 
 /** The measured characteristics of a plan ([{step, set, version}]): each one's set, parts, Cp and
  * Cpk with their intervals and the three verdicts, in a short table. */
-async function capabilitySection(entries, chars) {
+async function capabilitySection(entries, chars, says = "") {
   if (!entries.length) return {};
+  const order = (e) => chars.findIndex((c) => c.name === e.step);
+  entries = [...entries].sort((a, b) => order(a) - order(b));
   const sets = new Map();
   for (const e of entries) {
     const key = `${e.set}:${e.version ?? ""}`;
@@ -58,7 +60,7 @@ async function capabilitySection(entries, chars) {
         el("th", { scope: "row", text: label }),
         el("td", { text: `“${set.name}” (set ${set.id}, version ${set.version})` }),
         el("td", { class: "num", text: String(f.n) }),
-        el("td", { class: "num", dataTestid: "report-cp", text: ci(f.cp) }),
+        el("td", { class: "num", dataTestid: "report-cp", text: f.cp ? ci(f.cp) : "— (one-sided)" }),
         el("td", { class: "num", dataTestid: "report-cpk", text: oneSided && !f.cpk ? `Cpu ${ci(f.cpu)}` : ci(f.cpk) })),
       el("tr", { class: "verdicts-row" }, el("td", { colspan: 5 },
         el("ul", { class: "verdicts" }, ...ch.checks.map((k) => el("li", { class: "verdict", dataKind: k.kind, dataVerdict: k.verdict },
@@ -67,7 +69,8 @@ async function capabilitySection(entries, chars) {
   });
   for (const b of $("report-capability-table").querySelectorAll("tbody")) b.remove();
   $("report-capability-table").append(...bodies);
-  $("report-capability-says").textContent = `The plan flies each measured characteristic at its set's σ overall and mean (its Cp below is the potential, from σ within); intervals at ${pct(Object.values(found)[0]?.set.capability.confidence ?? 0.95, 0)}.`;
+  $("report-capability-says").textContent = (says || "The plan flies each measured characteristic at its set's σ overall and mean.")
+    + ` Cp below is the potential, from σ within; intervals at ${pct(Object.values(found)[0]?.set.capability.confidence ?? 0.95, 0)}.`;
   $("report-capability").hidden = false;
   return found;
 }
@@ -145,8 +148,13 @@ async function report() {
 
   document.title = `tolplan · ${goal.name} · version ${v.version}`;
   $("report-title").textContent = `Plan report: ${goal.name}`;
-  // A goal's measured processes ({step: {measured, version, level}}), when it has any.
-  await capabilitySection(Object.entries(req.measured ?? {}).map(([step, m]) => ({ step, set: m.measured, version: m.version })), chars);
+  // A goal's measured processes ({step: {measured, version, level}}), when it has any: which the
+  // chosen mix keeps as measured (its level "LQ (measured)"), and which it moves to a level.
+  const started = Object.entries(req.measured ?? {});
+  const kept = started.filter(([step]) => MEASURED_LEVEL.test(r.mix[step] ?? "")).map(([step]) => step);
+  const moved = started.filter(([step]) => !kept.includes(step)).map(([step]) => `${step} to ${r.mix[step]}`);
+  await capabilitySection(started.map(([step, m]) => ({ step, set: m.measured, version: m.version })), chars,
+    `The goal starts from these measured processes, each at the Cp of its rms error's upper confidence bound; the chosen mix keeps ${kept.length ? kept.join(", ") : "none of them"} as measured${moved.length ? ` and moves ${moved.join(", ")}` : ""}.`);
   if (r.plan) return sheetReport(goal, v, history, rocket, table, run);
   $("report-lead").textContent = r.feasible
     ? `The cheapest mix costs ${fmt(r.cost, 2)} ${cur} per rocket and keeps the predicted ${r.area_kind === "ellipse95" ? "95 % ellipse" : "paper's area"} at ${fmt(r.area_m2)} m², within the target of ${fmt(r.target_area_m2)} m². Solution version ${v.version} (${v.reason.replace(/_/g, " ")}), ${v.created_at}.`
@@ -196,9 +204,15 @@ async function report() {
   ]);
 }
 
+/** A goal's level for a measured process: "LQ (measured)", priced as the level it names. */
+const MEASURED_LEVEL = /^(.*) \(measured\)$|^measured$/;
+
 /** The mix's table, level by level, with each level's cost. */
 function mixTable(r, chars, table) {
-  const levelOf = (name, level) => table?.table.steps.find((s) => s.step === name)?.levels.find((l) => l.level === level);
+  const levelOf = (name, level) => {
+    const levels = table?.table.steps.find((s) => s.step === name)?.levels ?? [];
+    return levels.find((l) => l.level === level) ?? levels.find((l) => l.level === MEASURED_LEVEL.exec(level)?.[1]);
+  };
   $("report-mix").querySelector("tbody").replaceChildren(...chars.filter((c) => r.mix[c.name] !== undefined).map((c) =>
     el("tr", { dataTestid: "report-mix-row", dataStep: c.name },
       el("th", { scope: "row", text: c.label }),

@@ -146,7 +146,10 @@ impl MeasurementSet {
             if let Some(y) = &s.y
                 && y.len() != s.values.len()
             {
-                return invalid(field, format!("{name}:x has {} values and {name}:y {}: give both components of every part", s.values.len(), y.len()));
+                return invalid(
+                    field,
+                    format!("{name}:x has {} values and {name}:y {}: give both components of every part", s.values.len(), y.len()),
+                );
             }
             for (what, len) in [("subgroups", s.subgroups.as_ref().map(Vec::len)), ("times", s.times.as_ref().map(Vec::len))] {
                 if let Some(len) = len.filter(|l| *l != s.values.len()) {
@@ -160,11 +163,14 @@ impl MeasurementSet {
             if sample.iter().all(|v| *v == sample[0]) {
                 return invalid(
                     field,
-                    format!("every {name} value is {}: the spread is 0, so no Cp can be computed (is the gauge's resolution too coarse?)", Shown(sample[0])),
+                    format!(
+                        "every {name} value is {}: the spread is 0, so no Cp can be computed (is the gauge's resolution too coarse?)",
+                        Shown(sample[0])
+                    ),
                 );
             }
             if let Some((sizes, order)) = s.subgroup_order()
-                && sizes.iter().any(|n| *n == 1)
+                && sizes.contains(&1)
                 && sizes.iter().any(|n| *n > 1)
             {
                 let mut start = 0;
@@ -174,7 +180,9 @@ impl MeasurementSet {
                         let label = &s.subgroups.as_ref().expect("subgroups")[i];
                         return invalid(
                             at(name, i),
-                            format!("subgroup {label:?} of {name} has 1 value among larger subgroups: give it its partners, or give no subgroups"),
+                            format!(
+                                "subgroup {label:?} of {name} has 1 value among larger subgroups: give it its partners, or give no subgroups"
+                            ),
                         );
                     }
                     start += n;
@@ -295,7 +303,12 @@ enum Column {
     Part,
     /// Wide layout: a characteristic's series (name, form, `:y` for the second component), with
     /// the unit given in its header, if any.
-    Series { name: String, form: Form, second: bool, unit: Option<String> },
+    Series {
+        name: String,
+        form: Form,
+        second: bool,
+        unit: Option<String>,
+    },
 }
 
 /// A characteristic cell or wide header, `nozzle`, `nozzle:magnitude`, `nozzle:x`, `nozzle:y`: the
@@ -339,8 +352,13 @@ pub fn from_csv(text: &str, list: &[Characteristic]) -> Result<MeasurementSet, V
         return invalid("row 1", "is empty: give a header (characteristic,value,... or one column per characteristic)");
     }
     let columns = header.iter().enumerate().map(|(i, h)| header_column(h, i)).collect::<Result<Vec<_>, _>>()?;
+    // The same series twice, whatever units its headers give.
+    let same = |a: &Column, b: &Column| match (a, b) {
+        (Column::Series { name: n, form: f, second: s, .. }, Column::Series { name: m, form: g, second: t, .. }) => (n, f, s) == (m, g, t),
+        _ => a == b,
+    };
     for (i, c) in columns.iter().enumerate() {
-        if columns[..i].contains(c) {
+        if columns[..i].iter().any(|o| same(o, c)) {
             return invalid(format!("row 1, column {}", i + 1), format!("{:?} is given twice", header[i]));
         }
     }
@@ -348,15 +366,24 @@ pub fn from_csv(text: &str, list: &[Characteristic]) -> Result<MeasurementSet, V
     if long {
         for (name, what) in [(Column::Characteristic, "characteristic"), (Column::Value, "value")] {
             if !columns.contains(&name) {
-                return invalid("row 1", format!("has no {what:?} column (the long layout is characteristic,value[,subgroup][,time][,unit])"));
+                return invalid(
+                    "row 1",
+                    format!("has no {what:?} column (the long layout is characteristic,value[,subgroup][,time][,unit])"),
+                );
             }
         }
         if let Some(i) = columns.iter().position(|c| matches!(c, Column::Series { .. })) {
-            return invalid(format!("row 1, {}", header[i]), "is not a column of the long layout (characteristic, value, subgroup, time, unit, part)");
+            return invalid(
+                format!("row 1, {}", header[i]),
+                "is not a column of the long layout (characteristic, value, subgroup, time, unit, part)",
+            );
         }
     } else {
         if let Some(i) = columns.iter().position(|c| *c == Column::Unit) {
-            return invalid(format!("row 1, column {}", i + 1), "a wide file gives units in its headers (nozzle [deg]), not in a unit column");
+            return invalid(
+                format!("row 1, column {}", i + 1),
+                "a wide file gives units in its headers (nozzle [deg]), not in a unit column",
+            );
         }
         if !columns.iter().any(|c| matches!(c, Column::Series { .. })) {
             return invalid("row 1", "names no characteristic (give characteristic,value,... or one column per characteristic)");
@@ -392,7 +419,10 @@ pub fn from_csv(text: &str, list: &[Characteristic]) -> Result<MeasurementSet, V
             return invalid(format!("row {line}"), format!("has {} cells where the header has {}{hint}", record.len(), header.len()));
         }
         if let Some(col) = record.iter().position(|cell| cell.chars().any(char::is_control)) {
-            return invalid(format!("row {line}, {}", header[col]), "must not hold control characters (NUL, tabs, line breaks inside a cell)");
+            return invalid(
+                format!("row {line}, {}", header[col]),
+                "must not hold control characters (NUL, tabs, line breaks inside a cell)",
+            );
         }
         let cell = |c: &Column| columns.iter().position(|x| x == c).map(|i| &record[i]);
         // An empty subgroup or time: none for this value (the long layout's other series may have
@@ -407,7 +437,8 @@ pub fn from_csv(text: &str, list: &[Characteristic]) -> Result<MeasurementSet, V
             if name_cell.is_empty() {
                 return invalid(format!("row {line}, characteristic"), "is empty: name the characteristic measured");
             }
-            let (name, form, second) = series_name(name_cell).map_err(|r| ValidationError::new(format!("row {line}, characteristic"), r))?;
+            let (name, form, second) =
+                series_name(name_cell).map_err(|r| ValidationError::new(format!("row {line}, characteristic"), r))?;
             let c = known(list, &name, &format!("row {line}, characteristic"))?;
             if let Some(unit) = cell(&Column::Unit).filter(|u| !u.is_empty()) {
                 check_unit(c, unit, &format!("row {line}, unit"))?;
@@ -529,7 +560,10 @@ fn push(
         times: time.as_ref().map(|_| Vec::new()),
     });
     if s.form != form {
-        return invalid(field, format!("{name} is given both as {} and as {}: give one form per set", s.form.suffix_name(), form.suffix_name()));
+        return invalid(
+            field,
+            format!("{name} is given both as {} and as {}: give one form per set", s.form.suffix_name(), form.suffix_name()),
+        );
     }
     if s.subgroups.is_some() != subgroup.is_some() || s.times.is_some() != time.is_some() {
         let what = if s.subgroups.is_some() != subgroup.is_some() { "subgroup" } else { "time" };
@@ -627,7 +661,10 @@ mod tests {
         assert_eq!(set.0["warhead"].form, Form::Magnitude);
         let long = from_csv(&to_csv(&set, &list()), &list()).unwrap();
         assert_eq!(long, set);
-        let json: WireSet = serde_json::from_str(r#"{"nozzle": {"components": [[0.03, 0.04], [0.06, 0.08], [0.01, 0]]}, "warhead": {"magnitudes": [0.1, 0.2, 0.05]}}"#).unwrap();
+        let json: WireSet = serde_json::from_str(
+            r#"{"nozzle": {"components": [[0.03, 0.04], [0.06, 0.08], [0.01, 0]]}, "warhead": {"magnitudes": [0.1, 0.2, 0.05]}}"#,
+        )
+        .unwrap();
         assert_eq!(json.into_set(&list()).unwrap(), set);
     }
 
@@ -668,7 +705,9 @@ mod tests {
 
     #[test]
     fn json_sets_name_the_path() {
-        let read = |s: &str| serde_json::from_str::<WireSet>(s).map_err(|e| e.to_string()).and_then(|w| w.into_set(&list()).map_err(|e| e.to_string()));
+        let read = |s: &str| {
+            serde_json::from_str::<WireSet>(s).map_err(|e| e.to_string()).and_then(|w| w.into_set(&list()).map_err(|e| e.to_string()))
+        };
         assert!(read(r#"{"nozzle": [0.01, 0.02], "nozzle": [0.1, 0.2]}"#).unwrap_err().contains("given twice"));
         assert_eq!(read(r#"{"nozzle": [0.01, 0.01]}"#).unwrap_err().split(':').next().unwrap(), "measurements.nozzle");
         assert!(read(r#"{"nozzle": {"values": [0.01, 0.02], "magnitudes": [0.1, 0.2]}}"#).unwrap_err().contains("exactly one"));

@@ -171,8 +171,8 @@ mod tests {
         use rand::SeedableRng;
         use rand_distr::{Distribution, StandardNormal};
         let c = reference_design().characteristics.into_iter().find(|c| c.name == "nozzle").unwrap();
-        let (sigma, mean, n) = (0.03, 0.01, 40usize);
-        let true_cp = c.spec_sixth() / (sigma * sigma + mean * mean as f64).sqrt();
+        let (sigma, mean, n): (f64, f64, usize) = (0.03, 0.01, 40);
+        let true_cp = c.spec_sixth() / (sigma * sigma + mean * mean).sqrt();
         let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(3);
         let trials = 4000;
         let held = (0..trials)

@@ -126,7 +126,12 @@ fn gradient(surface: &Surface, s2: &[f64], measured: &BTreeMap<String, MeasuredQ
 
 /// The area of `mix` on `surface`, its intervals, and (with a target) whether the lot meets it.
 /// `measured` gives the characteristics whose quality in `mix` came from measurements.
-pub fn propagate(surface: &Surface, mix: &QualityMix, measured: &BTreeMap<String, MeasuredQuality>, target_area_m2: Option<f64>) -> AreaUncertainty {
+pub fn propagate(
+    surface: &Surface,
+    mix: &QualityMix,
+    measured: &BTreeMap<String, MeasuredQuality>,
+    target_area_m2: Option<f64>,
+) -> AreaUncertainty {
     let s: Vec<f64> = rms_errors(&surface.characteristics, mix);
     let s2: Vec<f64> = s.iter().map(|v| v * v).collect();
     let area = area_at(surface, &s2);
@@ -148,7 +153,13 @@ pub fn propagate(surface: &Surface, mix: &QualityMix, measured: &BTreeMap<String
     terms.sort_by(|a, b| b.share.total_cmp(&a.share));
     let target = target_area_m2.map(|t| {
         let gap = t.ln() - area.ln();
-        let probability_meets = if sd > 0.0 { super::stats::normal_cdf(gap / sd) } else if gap >= 0.0 { 1.0 } else { 0.0 };
+        let probability_meets = if sd > 0.0 {
+            super::stats::normal_cdf(gap / sd)
+        } else if gap >= 0.0 {
+            1.0
+        } else {
+            0.0
+        };
         let settled = gap.abs() >= Z_975 * sd;
         let more_parts = (!settled).then(|| terms.first()).flatten().map(|widest| {
             let i = grad.iter().position(|(k, _, _)| surface.characteristics[*k].name == widest.characteristic).unwrap_or(0);
@@ -178,14 +189,18 @@ pub fn propagate(surface: &Surface, mix: &QualityMix, measured: &BTreeMap<String
 /// the capability estimates, each through the surface: σ*² = σ̂²·χ²(ν)/ν and m* = m̂ + se·Z, with
 /// the other characteristics as `mix` gives them. Seeded; the capability part only (no surface
 /// error), to compare with [`AreaUncertainty::capability_interval`].
-pub fn bootstrap(surface: &Surface, mix: &QualityMix, measured: &BTreeMap<String, MeasuredQuality>, resamples: usize, seed: u64) -> Interval {
+pub fn bootstrap(
+    surface: &Surface,
+    mix: &QualityMix,
+    measured: &BTreeMap<String, MeasuredQuality>,
+    resamples: usize,
+    seed: u64,
+) -> Interval {
     let s: Vec<f64> = rms_errors(&surface.characteristics, mix);
     let s2: Vec<f64> = s.iter().map(|v| v * v).collect();
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let chosen: Vec<(usize, MeasuredQuality, Option<ChiSquared<f64>>)> = measured
-        .iter()
-        .filter_map(|(name, q)| Some((surface.index(name)?, *q, ChiSquared::new(q.sigma_df).ok())))
-        .collect();
+    let chosen: Vec<(usize, MeasuredQuality, Option<ChiSquared<f64>>)> =
+        measured.iter().filter_map(|(name, q)| Some((surface.index(name)?, *q, ChiSquared::new(q.sigma_df).ok()))).collect();
     let mut areas: Vec<f64> = (0..resamples)
         .map(|_| {
             let mut s2 = s2.clone();

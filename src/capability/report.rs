@@ -118,7 +118,11 @@ pub fn characteristic(c: &Characteristic, series: &Series) -> Result<Characteris
         None => checks::individuals_moving_range(&values),
     };
     let charts = vec![first, second];
-    let checks = vec![checks::normality_check(&normality, if magnitudes { checks::Fitted::HalfNormal } else { checks::Fitted::Normal }), checks::stability_check(&charts), checks::data_check(&figures)];
+    let checks = vec![
+        checks::normality_check(&normality, if magnitudes { checks::Fitted::HalfNormal } else { checks::Fitted::Normal }),
+        checks::stability_check(&charts),
+        checks::data_check(&figures),
+    ];
     let trusted_for = checks::trusted_for(&checks);
     let model = if magnitudes {
         MeasuredQuality {

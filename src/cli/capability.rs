@@ -6,15 +6,15 @@ use std::path::PathBuf;
 use std::collections::BTreeMap;
 
 use tolplan::capability::data::WireSet;
-use tolplan::planning::measurements::MeasurementInput;
 use tolplan::capability::propagate::{AreaUncertainty, propagate};
+use tolplan::capability::report::{CapabilityReport, CharacteristicCapability, report};
+use tolplan::capability::stats::Estimate;
 use tolplan::dispersion::linear::{LinearOptions, build_linear};
 use tolplan::error::ValidationError;
 use tolplan::flight::{Aim, FlightOptions, Scenario};
+use tolplan::planning::measurements::MeasurementInput;
 use tolplan::quality::{QualityMix, QualitySpec};
 use tolplan::rocket::Rocket;
-use tolplan::capability::report::{CapabilityReport, CharacteristicCapability, report};
-use tolplan::capability::stats::Estimate;
 use tolplan::rocket::RocketDesign;
 
 use super::{CliError, read_json};
@@ -77,7 +77,13 @@ pub fn run(args: &Args) -> Result<(), CliError> {
 
 /// The mix of `--mix`, its measured entries from the report, and the area's uncertainty on the
 /// design's linear surface.
-fn predict(design: &RocketDesign, r: &CapabilityReport, text: &str, target: Option<f64>, range_m: f64) -> Result<AreaUncertainty, CliError> {
+fn predict(
+    design: &RocketDesign,
+    r: &CapabilityReport,
+    text: &str,
+    target: Option<f64>,
+    range_m: f64,
+) -> Result<AreaUncertainty, CliError> {
     let list = &design.characteristics;
     let mut mix = QualityMix::new();
     let mut measured = BTreeMap::new();
@@ -85,11 +91,14 @@ fn predict(design: &RocketDesign, r: &CapabilityReport, text: &str, target: Opti
         let (name, q) = part.split_once('=').ok_or_else(|| ValidationError::new("--mix", format!("{part:?} is not name=quality")))?;
         let (name, q) = (name.trim(), q.trim());
         let field = format!("--mix {name}");
-        let c = list.iter().find(|c| c.name == name).ok_or_else(|| ValidationError::new(&field, "is not a characteristic of the design"))?;
+        let c =
+            list.iter().find(|c| c.name == name).ok_or_else(|| ValidationError::new(&field, "is not a characteristic of the design"))?;
         if q == "measured" {
-            let m = r.characteristics.iter().find(|m| m.characteristic == name).ok_or_else(|| {
-                ValidationError::new(&field, "is not measured in the data: give it a level or a Cp")
-            })?;
+            let m = r
+                .characteristics
+                .iter()
+                .find(|m| m.characteristic == name)
+                .ok_or_else(|| ValidationError::new(&field, "is not measured in the data: give it a level or a Cp"))?;
             mix.set(name, tolplan::capability::mix::measured_spec(&m.model, c, &field)?);
             measured.insert(name.to_string(), m.model);
         } else {
@@ -105,7 +114,8 @@ fn predict(design: &RocketDesign, r: &CapabilityReport, text: &str, target: Opti
     let scenario = Scenario { aim: Aim::RangeM(range_m), ..Default::default() };
     scenario.validate().map_err(|e| ValidationError::new("--range-m", e.rule))?;
     let rocket = std::sync::Arc::new(Rocket::new(design.clone())?);
-    let lin = build_linear(rocket, &scenario, &FlightOptions::default(), LinearOptions::default()).map_err(|e| CliError::Failed(e.to_string()))?;
+    let lin = build_linear(rocket, &scenario, &FlightOptions::default(), LinearOptions::default())
+        .map_err(|e| CliError::Failed(e.to_string()))?;
     Ok(propagate(&lin.surface, &mix, &measured, target))
 }
 
@@ -135,7 +145,11 @@ pub fn measurement_input(path: &std::path::Path) -> Result<MeasurementInput, Cli
     let bytes = std::fs::read(path).map_err(|source| CliError::Read { path: path.to_owned(), source })?;
     let limit = tolplan::service::BODY_LIMIT_BYTES;
     if bytes.len() > limit {
-        return Err(CliError::Failed(format!("{}: {} bytes is over the limit of {limit} bytes (the API's body limit)", path.display(), bytes.len())));
+        return Err(CliError::Failed(format!(
+            "{}: {} bytes is over the limit of {limit} bytes (the API's body limit)",
+            path.display(),
+            bytes.len()
+        )));
     }
     let text = String::from_utf8(bytes).map_err(|_| CliError::Failed(format!("{}: the file must be UTF-8", path.display())))?;
     if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("json")) {
@@ -175,7 +189,8 @@ fn one(c: &CharacteristicCapability) -> String {
 }
 
 fn text_report(r: &CapabilityReport) -> String {
-    let mut out = format!("capability of {} measured characteristic(s), {:.0} % intervals\n", r.characteristics.len(), 100.0 * r.confidence);
+    let mut out =
+        format!("capability of {} measured characteristic(s), {:.0} % intervals\n", r.characteristics.len(), 100.0 * r.confidence);
     for c in &r.characteristics {
         out += &one(c);
     }

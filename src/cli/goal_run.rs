@@ -7,9 +7,9 @@ use std::collections::BTreeMap;
 use std::time::Duration;
 
 use tokio_util::sync::CancellationToken;
+use tolplan::capability::mix::MeasuredRef;
 use tolplan::cost::CostTable;
 use tolplan::dispersion::surface::Surface;
-use tolplan::capability::mix::MeasuredRef;
 use tolplan::planning::commands::{MeasuredPlan, SetGoal};
 use tolplan::planning::measurements::MeasurementInput;
 use tolplan::planning::{ConfirmationState, GoalStatus, Planner, PlanningError, SolutionStatus};

@@ -201,7 +201,8 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         MethodArg::MonteCarlo => tolplan::dispersion::surface::Method::MonteCarlo,
     };
     let surface = FitSurface { rocket_id: None, method, scenario, samples: args.samples, seed: args.seed };
-    let goal = SetGoal { name: "optimize".into(), cost_table_id: 0, spec, surface, confirm_seed: None, sheet: None, measured: Default::default() };
+    let goal =
+        SetGoal { name: "optimize".into(), cost_table_id: 0, spec, surface, confirm_seed: None, sheet: None, measured: Default::default() };
 
     let measured = match (&args.measurements, &args.measured) {
         (Some(path), Some(levels)) => Some((super::capability::measurement_input(path)?, measured_levels(levels)?)),
@@ -257,7 +258,8 @@ pub fn run(args: &Args) -> Result<(), CliError> {
 fn measured_levels(text: &str) -> Result<std::collections::BTreeMap<String, String>, CliError> {
     let mut out = std::collections::BTreeMap::new();
     for part in text.split(',').map(str::trim).filter(|p| !p.is_empty()) {
-        let (name, level) = part.split_once('=').ok_or_else(|| ValidationError::new("--measured", format!("{part:?} is not name=level")))?;
+        let (name, level) =
+            part.split_once('=').ok_or_else(|| ValidationError::new("--measured", format!("{part:?} is not name=level")))?;
         if out.insert(name.trim().to_string(), level.trim().to_string()).is_some() {
             return Err(ValidationError::new("--measured", format!("{} is given twice", name.trim())).into());
         }

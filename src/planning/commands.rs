@@ -151,11 +151,17 @@ impl SetGoal {
                 return Err(ValidationError::new(format!("{field}.level"), "name the cost table's level the current process prices as"));
             };
             let Some(step) = out.steps.iter_mut().find(|s| &s.step == name) else {
-                return Err(ValidationError::new(field, "is not priced by the cost table: a measured process is an option among its levels"));
+                return Err(ValidationError::new(
+                    field,
+                    "is not priced by the cost table: a measured process is an option among its levels",
+                ));
             };
             let names: Vec<String> = step.levels.iter().map(|l| l.level.clone()).collect();
             let Some(priced) = step.levels.iter_mut().find(|l| &l.level == level) else {
-                return Err(ValidationError::new(format!("{field}.level"), format!("{level:?} is not a level of {name} in the cost table ({})", names.join(", "))));
+                return Err(ValidationError::new(
+                    format!("{field}.level"),
+                    format!("{level:?} is not a level of {name} in the cost table ({})", names.join(", ")),
+                ));
             };
             let Some(r) = &plan.resolved else { return Err(ValidationError::new(field, "its measurement set was not read")) };
             // The current process is what was measured: its level is the data's, at its price.

@@ -11,8 +11,8 @@ use super::records::{MeasurementSetRecord, RocketRecord, encode};
 use crate::capability::data::{self, MeasurementSet, WireSet};
 use crate::capability::mix::RequestMix;
 use crate::capability::report::MeasuredQuality;
-use crate::quality::QualityMix;
 use crate::error::ValidationError;
+use crate::quality::QualityMix;
 use crate::rocket::Characteristic;
 use crate::store::measurements::SetVersionWrite;
 
@@ -24,12 +24,20 @@ pub enum MeasurementInput {
 }
 
 impl MeasurementInput {
-    /// The checked set for the design's characteristics.
+    /// The checked set for the design's characteristics. Beyond the data's own rules, each
+    /// characteristic's figures must be computable (what those rules cannot see: no spread within
+    /// any subgroup, numbers whose sums overflow), so that a stored set always has its report.
     pub fn read(self, list: &[Characteristic]) -> Result<MeasurementSet, ValidationError> {
-        match self {
-            MeasurementInput::Json(wire) => wire.into_set(list),
-            MeasurementInput::Csv(text) => data::from_csv(&text, list),
+        let (set, place): (MeasurementSet, fn(&str) -> String) = match self {
+            MeasurementInput::Json(wire) => (wire.into_set(list)?, |name| format!("measurements.{name}")),
+            MeasurementInput::Csv(text) => (data::from_csv(&text, list)?, |name| format!("column {name}")),
+        };
+        for (name, series) in &set.0 {
+            let c = list.iter().find(|c| &c.name == name).expect("the set was checked against the list");
+            crate::capability::report::characteristic(c, series)
+                .map_err(|reason| ValidationError::new(place(name), format!("{name}: {reason}")))?;
         }
+        Ok(set)
     }
 }
 
@@ -41,7 +49,12 @@ impl Planner {
         }
     }
 
-    pub async fn create_measurement_set(&self, name: &str, rocket_id: i64, input: MeasurementInput) -> PlanningResult<MeasurementSetRecord> {
+    pub async fn create_measurement_set(
+        &self,
+        name: &str,
+        rocket_id: i64,
+        input: MeasurementInput,
+    ) -> PlanningResult<MeasurementSetRecord> {
         let name = name.trim();
         if name.is_empty() {
             return Err(ValidationError::new("name", "must not be empty").into());
@@ -144,7 +157,9 @@ impl Planner {
             let field = format!("mix.{name}");
             let Some(c) = list.iter().find(|c| &c.name == name) else {
                 let names: Vec<&str> = list.iter().map(|c| c.name.as_str()).collect();
-                return Err(ValidationError::new(field, format!("is not a characteristic of the design (they are {})", names.join(", "))).into());
+                return Err(
+                    ValidationError::new(field, format!("is not a characteristic of the design (they are {})", names.join(", "))).into()
+                );
             };
             let set = match self.measurement_set(r.measured, r.version).await {
                 Ok(set) => set,
@@ -163,7 +178,8 @@ impl Planner {
                 let names: Vec<&String> = set.set.0.keys().collect();
                 return Err(ValidationError::new(field, format!("measurement set {} has no {name} (it measures {names:?})", set.id)).into());
             };
-            let report = crate::capability::report::characteristic(c, series).map_err(|reason| ValidationError::new(field.clone(), reason))?;
+            let report =
+                crate::capability::report::characteristic(c, series).map_err(|reason| ValidationError::new(field.clone(), reason))?;
             measured.insert(name.clone(), MeasuredSource { set_id: set.id, version: set.version, quality: report.model });
         }
         let qualities = measured.iter().map(|(k, s): (&String, &MeasuredSource)| (k.clone(), s.quality)).collect();
@@ -194,9 +210,17 @@ impl Planner {
             let c = list.iter().find(|c| &c.name == name).expect("resolve_mix checked the name");
             let cp_bound = crate::capability::mix::bound_cp(&source.quality, c, each);
             crate::quality::cp_rule(cp_bound).map_err(|rule| {
-                ValidationError::new(&field, format!("at {:.1} % confidence the measured process counts as Cp {cp_bound:.4}: Cp {rule}", 100.0 * each))
+                ValidationError::new(
+                    &field,
+                    format!("at {:.1} % confidence the measured process counts as Cp {cp_bound:.4}: Cp {rule}", 100.0 * each),
+                )
             })?;
-            plan.resolved = Some(crate::planning::commands::MeasuredLevel { version: source.version, quality: source.quality, cp_bound, confidence: each });
+            plan.resolved = Some(crate::planning::commands::MeasuredLevel {
+                version: source.version,
+                quality: source.quality,
+                cp_bound,
+                confidence: each,
+            });
         }
         Ok(())
     }

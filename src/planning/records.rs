@@ -300,7 +300,10 @@ pub struct MeasurementSetRecord {
 }
 
 impl MeasurementSetRecord {
-    pub(crate) fn decode(row: crate::store::measurements::MeasurementSetRow, characteristics: Vec<crate::rocket::Characteristic>) -> Result<Self, PlanningError> {
+    pub(crate) fn decode(
+        row: crate::store::measurements::MeasurementSetRow,
+        characteristics: Vec<crate::rocket::Characteristic>,
+    ) -> Result<Self, PlanningError> {
         Ok(Self {
             id: row.id,
             name: row.name,

@@ -256,13 +256,22 @@ pub struct Prediction {
 
 impl Planner {
     /// The prediction of `mix` on surface `id` (which must be fitted: a conflict otherwise).
-    pub async fn predict(&self, id: i64, mix: &crate::capability::mix::RequestMix, target_area_m2: Option<f64>) -> PlanningResult<Prediction> {
+    pub async fn predict(
+        &self,
+        id: i64,
+        mix: &crate::capability::mix::RequestMix,
+        target_area_m2: Option<f64>,
+    ) -> PlanningResult<Prediction> {
         let record = self.surface(id).await?;
         let surface = self.fitted(id).await?.ok_or_else(|| PlanningError::Conflict(format!("surface {id} is still being computed")))?;
         if let Some(t) = target_area_m2
             && !(t.is_finite() && t > 0.0)
         {
-            return Err(crate::error::ValidationError::new("target_area_m2", format!("must be a finite number > 0 (got {})", crate::error::Shown(t))).into());
+            return Err(crate::error::ValidationError::new(
+                "target_area_m2",
+                format!("must be a finite number > 0 (got {})", crate::error::Shown(t)),
+            )
+            .into());
         }
         let resolved = self.resolve_mix(mix, record.request.rocket_id, &surface.characteristics).await?;
         resolved.mix.validate()?;

@@ -16,12 +16,12 @@
 pub mod batches;
 pub mod connect;
 pub mod cost_tables;
-pub mod measurements;
 pub mod evaluations;
 pub mod goals;
 pub mod impacts;
 pub mod jobs;
 pub mod listing;
+pub mod measurements;
 pub mod retention;
 pub mod rockets;
 pub mod surfaces;

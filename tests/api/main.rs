@@ -16,6 +16,7 @@ mod faults;
 mod http_conventions;
 mod large_results;
 mod linear_surface;
+mod measured_goals;
 mod measurement_sets;
 mod one_workflow;
 mod openapi;

@@ -50,7 +50,8 @@ async fn stored(app: &common::TestApp) -> (i64, i64, i64) {
 }
 
 fn goal(rocket: i64, table: i64, set: i64, confidence: Option<f64>) -> Value {
-    let mut g = json!({ "name": "measured", "cost_table_id": table, "rocket_id": rocket, "target_area_m2": 90000.0, "measured": measured(set) });
+    let mut g =
+        json!({ "name": "measured", "cost_table_id": table, "rocket_id": rocket, "target_area_m2": 90000.0, "measured": measured(set) });
     if let Some(c) = confidence {
         g["confidence"] = json!(c);
     }
@@ -92,13 +93,18 @@ async fn a_goal_from_the_measured_process_is_solved_proved_and_confirmed() {
                 .unwrap();
             assert!(cp < data_cp, "{name}: the bound {cp} is below the data's {data_cp}");
             // The confirming run flies the process at that bound.
-            assert_eq!(run["request"]["mix"][name]["cp"].as_f64().or(run["request"]["mix"][name].as_f64()), Some(cp), "{}", run["request"]["mix"]);
+            assert_eq!(
+                run["request"]["mix"][name]["cp"].as_f64().or(run["request"]["mix"][name].as_f64()),
+                Some(cp),
+                "{}",
+                run["request"]["mix"]
+            );
         } else {
             assert_ne!(chosen, level, "{name}: the plain level is replaced by the measured process");
         }
     }
     eprintln!("measured goal: {} at {} EUR, {kept} kept as measured", result["mix"], result["cost"]);
-    assert!(kept >= 1 && kept < 4, "some kept, some improved: {}", result["mix"]);
+    assert!((1..4).contains(&kept), "some kept, some improved: {}", result["mix"]);
 
     // Asking for more confidence cannot make the plan cheaper.
     let r = app.client.post(format!("{}/api/optimisations", app.base)).json(&goal(rocket, table, set, Some(0.99))).send().await.unwrap();

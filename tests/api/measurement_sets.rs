@@ -213,13 +213,16 @@ async fn json_bodies_give_signed_values_magnitudes_and_components() {
     assert_eq!(v2["capability"]["characteristics"][0]["figures"]["n"], 4);
 }
 
+/// Characteristics and the values read for them.
+type Columns = &'static [(&'static str, &'static [f64])];
+
 /// Accepted as written by spreadsheets: a byte-order mark, the European export (`;` and decimal
 /// commas), Windows line ends, `%` for percent.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn spreadsheet_exports_are_read() {
     let app = TestApp::start(common::config("msets", "exports", None)).await;
     let rocket = eight_rocket(&app).await;
-    let cases: [(&str, &str, &[(&str, &[f64])]); 5] = [
+    let cases: [(&str, &str, Columns); 5] = [
         ("a BOM", "\u{feff}characteristic,value\nnozzle,0.01\nnozzle,-0.02\n", &[("nozzle", &[0.01, -0.02])]),
         (
             "a BOM, semicolons and decimal commas",
@@ -524,12 +527,12 @@ async fn every_bad_input_is_refused_naming_its_place_and_nothing_is_stored() {
         ("a CSV file over the body limit (PUT)", Send::PutCsv(over_the_limit()), too_large()),
         (
             "a JSON body over the body limit (POST)",
-            Send::Head { method: "POST", content_type: "application/json", length: (1 << 20) + 1 },
+            Send::Head { method: "POST", content_type: "application/json", length: tolplan::service::BODY_LIMIT_BYTES + 1 },
             too_large(),
         ),
         (
             "a JSON body over the body limit (PUT)",
-            Send::Head { method: "PUT", content_type: "application/json", length: (1 << 20) + 1 },
+            Send::Head { method: "PUT", content_type: "application/json", length: tolplan::service::BODY_LIMIT_BYTES + 1 },
             too_large(),
         ),
         (
@@ -614,7 +617,6 @@ async fn a_top_level_field_given_twice_is_refused_naming_it() {
 /// A characteristic's column given twice in a wide file is refused, as a column name given twice
 /// is (`nozzle,nozzle` is: `row 1, column 2`), whatever units the two headers carry.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-#[ignore = "bug: `nozzle [deg],nozzle` (or `nozzle [deg],nozzle [DEG]`) is stored with both columns interleaved into one series (n doubled), not refused as given twice"]
 async fn a_characteristic_given_twice_in_a_wide_header_is_refused() {
     let app = TestApp::start(common::config("msets", "twice_header", None)).await;
     let rocket = eight_rocket(&app).await;
@@ -642,7 +644,6 @@ async fn a_characteristic_given_twice_in_a_wide_header_is_refused() {
 /// is (report.rs: "a stored set was checked where it entered, so [not_computed] stays empty unless
 /// the design changed under it").
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-#[ignore = "bug: sets whose capability cannot be computed (no spread within subgroups, sums that overflow, a subnormal spread) are stored (201) with an empty report and a not_computed entry"]
 async fn a_set_whose_capability_cannot_be_computed_is_refused() {
     let app = TestApp::start(common::config("msets", "not_computed", None)).await;
     let rocket = eight_rocket(&app).await;

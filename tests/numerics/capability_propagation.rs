@@ -79,7 +79,12 @@ fn simulated(design: &RocketDesign, truth: &QualityMix, n: usize, rng: &mut ChaC
         .iter()
         .map(|c| {
             let m = truth.get(&c.name).unwrap().error_model(c, "mix").unwrap();
-            let x: Vec<f64> = (0..n).map(|_| { let z: f64 = StandardNormal.sample(rng); m.mean + m.sigma * z }).collect();
+            let x: Vec<f64> = (0..n)
+                .map(|_| {
+                    let z: f64 = StandardNormal.sample(rng);
+                    m.mean + m.sigma * z
+                })
+                .collect();
             let mean = x.iter().sum::<f64>() / n as f64;
             let sd = (x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt();
             let q = MeasuredQuality {

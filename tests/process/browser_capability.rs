@@ -30,16 +30,36 @@ async fn measured_parts_are_analysed_in_the_capability_view_and_used_in_a_plan()
     let base = start_server("capability", None).await;
     let http = reqwest::Client::new();
     let design: Value = serde_json::from_str(&std::fs::read_to_string(EXAMPLE_DESIGN).unwrap()).unwrap();
-    let rocket: Value = http.post(format!("{base}/api/rockets")).json(&json!({ "design": design })).send().await.unwrap().json().await.unwrap();
+    let rocket: Value =
+        http.post(format!("{base}/api/rockets")).json(&json!({ "design": design })).send().await.unwrap().json().await.unwrap();
     let rocket_id = rocket["id"].as_i64().unwrap();
-    let names: Vec<String> = design["characteristics"].as_array().unwrap().iter().map(|c| c["name"].as_str().unwrap().to_string()).collect();
+    let names: Vec<String> =
+        design["characteristics"].as_array().unwrap().iter().map(|c| c["name"].as_str().unwrap().to_string()).collect();
 
     let Browser { c, _driver, .. } = browser("capability").await;
     c.goto(&base).await.unwrap();
     wait_for(&c, "body[data-ready='true']", 20).await;
+    // The third of the ARIA tabs: Left from the first wraps to it, Home goes back; then a click.
+    js(&c, "document.getElementById('tab-plan').focus(); return null;").await;
+    let key = |k: fantoccini::key::Key| char::from(k).to_string();
+    c.active_element().await.unwrap().send_keys(&key(fantoccini::key::Key::Left)).await.unwrap();
+    let state = js(&c, "return [document.activeElement.id, document.getElementById('capability').hidden, document.getElementById('plan-view').hidden, document.getElementById('tab-capability').tabIndex, document.getElementById('capability').getAttribute('aria-labelledby')];").await;
+    assert_eq!(state, json!(["tab-capability", false, true, 0, "tab-capability"]));
+    c.active_element().await.unwrap().send_keys(&key(fantoccini::key::Key::Home)).await.unwrap();
+    assert_eq!(
+        js(&c, "return [document.activeElement.id, document.getElementById('capability').hidden];").await,
+        json!(["tab-plan", true])
+    );
     click(&c, "#tab-capability").await;
     wait_for(&c, "#capability:not([hidden])", 5).await;
     assert_eq!(js(&c, "return document.getElementById('tab-capability').getAttribute('aria-selected');").await, json!("true"));
+    // Every control of the view has a label.
+    let unlabelled = js(
+        &c,
+        "return [...document.querySelectorAll('#capability input, #capability select, #capability textarea')].filter(e => !e.getAttribute('aria-label') && !document.querySelector(`label[for=\"${e.id}\"]`)).map(e => e.id)",
+    )
+    .await;
+    assert_eq!(unlabelled, json!([]), "controls without a label");
     // The stored design is offered (the built-in reference rocket cannot hold a set).
     assert_eq!(c.find(Locator::Id("capability-rocket")).await.unwrap().prop("value").await.unwrap(), Some(rocket_id.to_string()));
 
@@ -64,7 +84,8 @@ async fn measured_parts_are_analysed_in_the_capability_view_and_used_in_a_plan()
     assert!(news.contains("row 14, nozzle [deg]"), "{news}");
     assert_eq!(js(&c, "return document.getElementById('capability-csv').value;").await, json!(bad), "the CSV typed was changed");
     // The row named is selected in the box.
-    let selected = js(&c, "const t = document.getElementById('capability-csv'); return t.value.slice(t.selectionStart, t.selectionEnd);").await;
+    let selected =
+        js(&c, "const t = document.getElementById('capability-csv'); return t.value.slice(t.selectionStart, t.selectionEnd);").await;
     assert_eq!(selected, json!(lines[13]));
     assert!(c.find(Locator::Css("#message[hidden]")).await.is_ok(), "the error went to the banner");
     assert_eq!(get(&format!("{base}/api/measurement-sets")).await["measurement_sets"], json!([]), "a bad set was stored");
@@ -165,12 +186,15 @@ async fn measured_parts_are_analysed_in_the_capability_view_and_used_in_a_plan()
         assert_eq!(shown["button"], true, "{name}");
     }
     // The propellant's mean shifts halfway: its I chart shows it, marked.
-    let propellant = c.find_all(Locator::Css(".capability-characteristic[data-name='propellant'] .control-chart .violation")).await.unwrap();
+    let propellant =
+        c.find_all(Locator::Css(".capability-characteristic[data-name='propellant'] .control-chart .violation")).await.unwrap();
     assert!(!propellant.is_empty(), "no violation marked on the propellant's chart");
     let p = chars.iter().find(|c| c["characteristic"] == "propellant").unwrap();
     assert_eq!(p["checks"].as_array().unwrap().iter().find(|k| k["kind"] == "stability").unwrap()["verdict"], "fail");
     assert!(
-        c.find(Locator::Css(".capability-characteristic[data-name='propellant'] .verdict[data-kind='stability'] .badge.fail")).await.is_ok(),
+        c.find(Locator::Css(".capability-characteristic[data-name='propellant'] .verdict[data-kind='stability'] .badge.fail"))
+            .await
+            .is_ok(),
         "the propellant's stability is not shown failed"
     );
     let caption = js(&c, "return document.querySelector(\".capability-characteristic[data-name='propellant'] .control-chart\").closest('figure').querySelector('figcaption').textContent;").await;
@@ -199,6 +223,50 @@ async fn measured_parts_are_analysed_in_the_capability_view_and_used_in_a_plan()
     js(&c, "document.querySelector(\".capability-characteristic[data-name='propellant']\").scrollIntoView(); return null;").await;
     screenshot(&c, "capability-phone.png").await;
     c.set_window_size(1280, 1700).await.unwrap();
+
+    // A size measured (runout, |δ|): only the upper limit, and the half-normal of scale σ overall,
+    // highest at zero; Cpu with its interval. Opened from the list of stored sets.
+    let mut runout = String::from("part,nozzle:magnitude [deg]\n");
+    for (k, line) in good.lines().skip(1).enumerate() {
+        let v: f64 = line.split(',').nth(nozzle_col).unwrap().parse().unwrap();
+        runout.push_str(&format!("{},{}\n", k + 1, v.abs()));
+    }
+    let res = http
+        .post(format!("{base}/api/measurement-sets?name=runout&rocket_id={rocket_id}"))
+        .header("content-type", "text/csv")
+        .body(runout)
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(res.status(), 201);
+    let runout: Value = res.json().await.unwrap();
+    let r = &runout["capability"]["characteristics"][0];
+    assert_eq!((r["form"].as_str(), r["lsl"].is_null()), (Some("magnitude"), true), "{r}");
+    c.refresh().await.unwrap();
+    wait_for(&c, "body[data-ready='true']", 20).await;
+    click(&c, "#tab-capability").await;
+    click(&c, &format!("#capability-set option[value='{}']", runout["id"])).await;
+    wait_for_text(&c, "capability-title", "“runout”", 10).await;
+    let shown = js(
+        &c,
+        "const k = document.querySelector(\".capability-characteristic[data-name='nozzle']\"), h = k.querySelector('svg.histogram');
+         const ys = h.querySelector('polyline.fit-curve').getAttribute('points').trim().split(/\\s+/).map(p => Number(p.split(',')[1]));
+         return { cards: document.querySelectorAll('.capability-characteristic').length, lsl: h.querySelectorAll('.lsl').length,
+                  usl: h.querySelector('line.usl').getAttribute('data-value'), highest_first: ys[0] === Math.min(...ys),
+                  cpu: k.querySelector(\"table.indices tr[data-index='cpu']\").textContent, cp: !!k.querySelector(\"table.indices tr[data-index='cp']\") };",
+    )
+    .await;
+    assert_eq!(shown["cards"], 1, "{shown}");
+    assert_eq!(shown["lsl"], 0, "a size has no lower limit: {shown}");
+    assert_eq!(shown["usl"].as_str().unwrap().parse::<f64>().unwrap(), r["usl"].as_f64().unwrap());
+    assert_eq!(shown["highest_first"], true, "not a half-normal: {shown}");
+    let cpu = &r["figures"]["cpu"];
+    assert!(shown["cpu"].as_str().unwrap().contains(&format!("{}{}", fmt(cpu["value"].as_f64().unwrap(), 2), interval(cpu))), "{shown}");
+    assert_eq!(shown["cp"], false, "a size has no Cp: {shown}");
+    // Back to the example's set.
+    click(&c, &format!("#capability-set option[value='{set_id}']")).await;
+    wait_for_text(&c, "capability-title", "“lot A”", 10).await;
+    assert_eq!(c.find_all(Locator::Css(".capability-characteristic")).await.unwrap().len(), 8);
 
     // "Use in plan" on the nozzle: Plan a mix, on the set's design, with the measured entry shown.
     let nozzle = chars.iter().find(|c| c["characteristic"] == "nozzle").unwrap();
@@ -252,11 +320,28 @@ async fn measured_parts_are_analysed_in_the_capability_view_and_used_in_a_plan()
         .await
         .unwrap();
     let u = &t["uncertainty"]["interval"];
-    assert!((low - u["low"].as_f64().unwrap()).abs() <= 1e-9 * low && (high - u["high"].as_f64().unwrap()).abs() <= 1e-9 * high, "{low} {high} vs {u}");
+    assert!(
+        (low - u["low"].as_f64().unwrap()).abs() <= 1e-9 * low && (high - u["high"].as_f64().unwrap()).abs() <= 1e-9 * high,
+        "{low} {high} vs {u}"
+    );
     assert_eq!(t["measured"]["nozzle"]["set_id"], set_id);
     let said = c.find(Locator::Id("prediction")).await.unwrap().text().await.unwrap();
     assert!(said.contains(&format!("95 % interval [{}, {}] m²", fmt(low, 0), fmt(high, 0))), "{said}");
     assert!(said.contains("50 parts"), "{said}");
+    js(&c, "window.scrollTo(0, 0); return null;").await;
+    screenshot(&c, "capability-plan.png").await;
+    // The measured entry shows whole in the editor, and the plan view still fits a phone.
+    c.set_window_size(360, 800).await.unwrap();
+    let fit = js(
+        &c,
+        "const s = document.getElementById('q-nozzle'), ctx = document.createElement('canvas').getContext('2d');
+         ctx.font = getComputedStyle(s).font;
+         const text = ctx.measureText(s.selectedOptions[0].textContent).width;
+         return [document.documentElement.scrollWidth <= document.documentElement.clientWidth, text < s.clientWidth, text, s.clientWidth];",
+    )
+    .await;
+    assert_eq!((&fit[0], &fit[1]), (&json!(true), &json!(true)), "at 360 px: {fit}");
+    c.set_window_size(1280, 1700).await.unwrap();
 
     // The plan's printable report: the measured nozzle's set, parts, Cp and Cpk with intervals, verdicts.
     let before = c.windows().await.unwrap();
@@ -272,7 +357,8 @@ async fn measured_parts_are_analysed_in_the_capability_view_and_used_in_a_plan()
     c.switch_to_window(report.expect("no report window")).await.unwrap();
     wait_for(&c, "body[data-ready='true']", 20).await;
     assert!(c.find(Locator::Css("#report:not([hidden])")).await.is_ok(), "the report was not made");
-    let row = c.find(Locator::Css("#report-capability:not([hidden]) [data-testid='report-capability-row'][data-step='nozzle']")).await.unwrap();
+    let row =
+        c.find(Locator::Css("#report-capability:not([hidden]) [data-testid='report-capability-row'][data-step='nozzle']")).await.unwrap();
     let text = row.text().await.unwrap();
     let f = &nozzle["figures"];
     for want in [

@@ -219,7 +219,6 @@ fn the_example_csv_gives_a_report_of_the_eight_characteristics() {
 /// A characteristic's column given twice in a wide file is refused (as `nozzle,nozzle` is), whatever
 /// units the two headers carry.
 #[test]
-#[ignore = "bug: `nozzle [deg],nozzle` is read as one series of both columns interleaved (n doubled), exit 0"]
 fn a_characteristic_given_twice_in_a_wide_header_is_refused() {
     let dir = dir("twice");
     for (what, csv) in [

@@ -37,8 +37,9 @@ pub async fn create_measurement_set(
     let q = query(q)?;
     let (name, rocket_id, input) = if super::is_csv(&req) {
         let name = q.name.ok_or_else(|| ValidationError::new("name", "give the set's name in the query (?name=...) with a CSV body"))?;
-        let rocket_id =
-            q.rocket_id.ok_or_else(|| ValidationError::new("rocket_id", "give the design's id in the query (&rocket_id=...) with a CSV body"))?;
+        let rocket_id = q
+            .rocket_id
+            .ok_or_else(|| ValidationError::new("rocket_id", "give the design's id in the query (&rocket_id=...) with a CSV body"))?;
         (name, rocket_id, MeasurementInput::Csv(super::csv_text(req).await?))
     } else {
         let ApiJson(body) = ApiJson::<MeasurementSetBody>::from_request(req, &()).await?;
@@ -46,7 +47,8 @@ pub async fn create_measurement_set(
     };
     let r = s.planner.create_measurement_set(&name, rocket_id, input).await?;
     let tag = etag(&r);
-    let mut response = super::created(StatusCode::CREATED, format!("/api/measurement-sets/{}", r.id), MeasurementSetView::from(r)).into_response();
+    let mut response =
+        super::created(StatusCode::CREATED, format!("/api/measurement-sets/{}", r.id), MeasurementSetView::from(r)).into_response();
     response.headers_mut().insert(tag.0, tag.1.parse().map_err(|_| ApiError::Internal("an ETag".into()))?);
     Ok(response)
 }
