@@ -161,9 +161,12 @@ fn control_charts_and_run_rules_match_the_reference() {
                 (i, mr)
             }
         };
+        // A shift (rule 1 or 2 on the location chart) fails; any other signal warns.
+        let shift = a.violations.iter().any(|v| v.rule == 1 || v.rule == 2);
         let any = !a.violations.is_empty() || !b.violations.is_empty();
         let verdict = stability_check(&[a, b]).verdict;
-        assert_eq!(verdict, if any { Verdict::Fail } else { Verdict::Pass }, "{name}");
+        let expected = if shift { Verdict::Fail } else if any { Verdict::Warn } else { Verdict::Pass };
+        assert_eq!(verdict, expected, "{name}");
     }
     // The set with the shift of the mean halfway is flagged by a run (rule 2).
     let shift = r["normal"].as_array().unwrap().iter().find(|c| c["name"] == "mean_shift_80").unwrap();
