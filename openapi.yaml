@@ -12,6 +12,7 @@ tags:
   - { name: service, description: "Health, this document and its page." }
   - { name: rockets, description: "Rocket designs: the reference and your own, with their characteristics." }
   - { name: cost tables, description: "What each quality level of each characteristic costs, in versions." }
+  - { name: measurement sets, description: "Measured parts per design, in versions, each with its capability report (Cp, Cpk with intervals, control charts, checks); a mix or a goal may take a characteristic's quality from one." }
   - { name: evaluations, description: "A Monte Carlo run of one quality mix: statistics and impacts." }
   - { name: surfaces, description: "Dispersion surfaces: each characteristic's share of the variances." }
   - { name: optimisations, description: "Goals: the cheapest mix for a target area, proved, confirmed, re-solved." }
@@ -360,6 +361,180 @@ paths:
             application/problem+json:
               schema: { $ref: "#/components/schemas/Problem" }
         "422": { $ref: "#/components/responses/Invalid" }
+  /api/measurement-sets:
+    get:
+      operationId: listMeasurementSets
+      tags: [measurement sets]
+      summary: The measurement sets at their latest versions, without their data, oldest first, a page at a time
+      parameters:
+        - $ref: "#/components/parameters/Limit"
+        - $ref: "#/components/parameters/CursorMeasurementSets"
+      responses:
+        "200":
+          description: The sets, each with the number of parts measured per characteristic (read one for its data and its capability report).
+          content:
+            application/json:
+              example: {"measurement_sets": [{"id": 1, "name": "lot 14", "rocket_id": 1, "version": 1, "created_at": "2026-12-25T03:31:15.621Z", "parts": {"fin_alignment": 50, "fin_cant": 50, "impulse": 50, "nozzle": 50, "propellant": 50, "warhead": 50, "warhead_chamber": 50, "warhead_mass": 50}}, {"id": 2, "name": "nozzle and warhead, signed", "rocket_id": 1, "version": 3, "created_at": "2026-12-25T03:31:34.023Z", "parts": {"nozzle": 3}}], "next": "measurement_sets.2"}
+              schema:
+                type: object
+                required: [measurement_sets, next]
+                properties:
+                  next: { $ref: "#/components/schemas/Next" }
+                  measurement_sets:
+                    type: array
+                    items: { $ref: "#/components/schemas/MeasurementSetSummary" }
+        "400": { $ref: "#/components/responses/BadRequest" }
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "503": { $ref: "#/components/responses/Unavailable" }
+    post:
+      operationId: createMeasurementSet
+      tags: [measurement sets]
+      summary: Store a set of measured parts for a stored design (version 1), with its capability report
+      description: >
+        The parts as measured, one series per characteristic of the design (not every characteristic
+        need be measured), as JSON (`{"name", "rocket_id", "measurements"}`) or as a CSV file
+        (`Content-Type: text/csv`, with `?name=…&rocket_id=…`). The whole set is checked against the
+        design before anything is stored: every name a characteristic of it, a magnitude or two
+        components only for a tilt or an offset, at least two values that are not all equal, a
+        subgroup label and a time for every value of a series or for none, no subgroup of one value
+        among larger ones, finite numbers (magnitudes ≥ 0), units (in a CSV) the characteristic's.
+        The first value that breaks a rule is refused with 422 naming its place: `row 3, value`
+        (the file's line, the header being row 1, and the column) for a CSV, the JSON path
+        (`measurements.nozzle[1]`) for JSON. A mix (`{"measured": id}`) or a goal (`measured`) may
+        then take a characteristic's quality from the set.
+      parameters:
+        - { name: name, in: query, required: false, schema: { type: string }, example: "lot 14", description: "The set's name, for a CSV body (required with one; not blank)." }
+        - { name: rocket_id, in: query, required: false, schema: { type: integer, format: int64 }, example: 1, description: "The stored design the parts are of, for a CSV body (required with one)." }
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: { $ref: "#/components/schemas/MeasurementSetRequest" }
+            examples:
+              signed:
+                summary: Signed values (δ in the plane of the largest reading) of two characteristics, as plain arrays.
+                value: {"name": "nozzle and warhead, signed", "rocket_id": 1, "measurements": {"nozzle": [0.012, -0.031, 0.004, 0.027, -0.018, 0.009, -0.022, 0.015, 0.001, -0.007], "warhead": [0.05, -0.12, 0.08, 0.02, -0.04, 0.11, -0.09, 0.03]}}
+              magnitudes_and_components:
+                summary: A runout (magnitudes, with times), a tilt read in two perpendicular planes (components, in subgroups of 3), and signed values in subgroups labelled by strings.
+                value: {"name": "runout and two-plane gauge, in subgroups", "rocket_id": 1, "measurements": {"nozzle": {"magnitudes": [0.021, 0.034, 0.012, 0.045, 0.028, 0.017, 0.039, 0.025], "times": ["2026-03-02T08:00", "2026-03-02T08:10", "2026-03-02T08:20", "2026-03-02T08:30", "2026-03-02T08:40", "2026-03-02T08:50", "2026-03-02T09:00", "2026-03-02T09:10"]}, "propellant": {"components": [[0.05, -0.03], [0.02, 0.04], [-0.06, 0.01], [0.03, 0.02], [-0.01, -0.05], [0.04, 0.03], [0.07, -0.02], [-0.02, 0.06], [0.01, 0.03]], "subgroups": [1, 1, 1, 2, 2, 2, 3, 3, 3]}, "fin_cant": {"values": [0.02, -0.03, 0.01, 0.04, -0.02, 0.0], "subgroups": ["A", "A", "B", "B", "C", "C"]}}}
+          text/csv:
+            schema: { $ref: "#/components/schemas/MeasurementCsv" }
+            examples:
+              wide:
+                summary: "The wide layout (static/examples/eight-characteristics-measurements.csv, cut short): a part column, one column per characteristic with its unit; POST it with ?name=lot%2014&rocket_id=1."
+                value: "part,warhead [deg],warhead_chamber [deg],propellant [deg],nozzle [deg],fin_cant [deg],fin_alignment [deg],warhead_mass [kg],impulse [percent]\n1,0.00688629,0.0152801,-0.100746,-0.0226474,0.0110243,-0.0147351,-0.105741,0.568797\n2,-0.0850175,0.0567477,-0.268448,0.00503921,0.014534,0.0676385,0.117489,-0.815071\n3,-0.135351,0.136041,-0.0863301,-0.0277496,0.00844197,0.0129351,-0.106965,0.207628\n4,0.317044,0.0357782,-0.195209,0.0103401,0.0402662,0.0349191,-0.0161492,-0.13359\n"
+              long:
+                summary: "The long layout: one row per value; nozzle:magnitude a runout, propellant:x with propellant:y the two components of each part."
+                value: "characteristic,value,subgroup,unit\nnozzle:magnitude,0.021,,deg\nnozzle:magnitude,0.034,,deg\nnozzle:magnitude,0.012,,deg\npropellant:x,0.05,1,deg\npropellant:x,0.02,1,deg\npropellant:x,-0.06,2,deg\npropellant:x,0.03,2,deg\npropellant:y,-0.03,1,deg\npropellant:y,0.04,1,deg\npropellant:y,0.01,2,deg\npropellant:y,0.02,2,deg\n"
+      responses:
+        "201":
+          description: Stored as version 1, with the report of every characteristic it measures.
+          headers:
+            Location: { $ref: "#/components/headers/Location" }
+            ETag: { $ref: "#/components/headers/SetVersionTag" }
+          content:
+            application/json:
+              example: {"id": 3, "name": "runout and two-plane gauge, in subgroups", "rocket_id": 1, "version": 1, "created_at": "2026-12-25T03:31:23.794Z", "measurements": {"propellant": {"form": "components", "values": [0.05, 0.02, -0.06, 0.03, -0.01, 0.04], "y": [-0.03, 0.04, 0.01, 0.02, -0.05, 0.03], "subgroups": ["1", "1", "1", "2", "2", "2"]}, "nozzle": {"form": "magnitude", "values": [0.021, 0.034, 0.012, 0.045, 0.028, 0.017], "times": ["2026-03-02T08:00", "2026-03-02T08:10", "2026-03-02T08:20", "2026-03-02T08:30", "2026-03-02T08:40", "2026-03-02T08:50"]}}, "capability": {"confidence": 0.95, "characteristics": [{"characteristic": "propellant", "label": "Propellant grain in the chamber (δ_P)", "unit": "deg", "form": "components", "lsl": null, "usl": 0.33, "figures": {"n": 9, "mean": 0.05206373782109503, "sigma_within": 0.05354126134736337, "within_method": "half_normal", "within_df": 9.0, "sigma_overall": 0.05354126134736337, "overall_df": 9.0, "confidence": 0.95, "cp": null, "cpk": {"value": 2.0544902610034783, "interval": {"low": 1.1253718239936759, "high": 2.9868931407478656}}, "cpu": {"value": 2.0544902610034783, "interval": {"low": 1.1253718239936759, "high": 2.9868931407478656}}, "cpl": null, "pp": null, "ppk": {"value": 2.0544902610034783, "interval": {"low": 1.1253718239936759, "high": 2.9868931407478656}}, "ppm_within": {"value": 0.0007116751475724949, "interval": {"low": 3.22683924768884e-13, "high": 735.1705729994522}}, "ppm_overall": {"value": 0.0007116751475724949, "interval": {"low": 3.22683924768884e-13, "high": 735.1705729994522}}}, "normality": {"a2": 2.3618328808756974, "a2_adjusted": 2.3618328808756974, "p_value": 0.008991008991008992}, "charts": [{"name": "Xbar", "points": [{"index": 0, "value": 0.05461950126714367, "lcl": 0.026334221103566136, "center": 0.05206373782109504, "ucl": 0.07779325453862394}, {"index": 1, "value": 0.04568190263018925, "lcl": 0.026334221103566136, "center": 0.05206373782109504, "ucl": 0.07779325453862394}], "violations": []}, {"name": "S", "points": [{"index": 0, "value": 0.008664013042045664, "lcl": null, "center": 0.013164850819801528, "ucl": 0.03380956969858835}, {"index": 1, "value": 0.008351386599174008, "lcl": null, "center": 0.013164850819801528, "ucl": 0.03380956969858835}], "violations": []}], "checks": [{"kind": "normality", "verdict": "fail", "sentence": "The values do not follow a half-normal distribution (Anderson–Darling A² = 2.36, p = 0.009): the expected ppm and the indices' meaning rest on that distribution and may be far off in the tails."}, {"kind": "stability", "verdict": "pass", "sentence": "The process was stable: on the X̄ and S charts of 3 subgroups, no point is beyond the control limits (rule 1), in a run of 9 on one side (rule 2) or in a trend of 6 (rule 3)."}, {"kind": "data", "verdict": "fail", "sentence": "With 9 parts, Cpk = 2.05 is known to ±0.93 (95 % interval 1.13 to 2.99, ±45 %): too few parts for a firm figure; about 36 parts would halve its width."}], "trusted_for": "The figures predict what the process will make; the indices still compare the spread with the tolerance, but the ppm rest on a distribution that does not fit and may be far off; with this little data only the lower end of the Cpk interval is a safe figure.", "values": [0.05830951894845301, 0.044721359549995794, 0.0608276253029822, 0.03605551275463989], "model": {"sigma": 0.05354126134736337, "mean": 0.0, "cp": 2.0544902610034783, "n": 9, "sigma_df": 9.0, "mean_se": 0.0}}, {"characteristic": "nozzle", "label": "Nozzle: thrust axis (δ_N)", "unit": "deg", "form": "magnitude", "lsl": null, "usl": 0.1146, "figures": {"n": 8, "mean": 0.027625000000000004, "sigma_within": 0.02954868863418477, "within_method": "half_normal", "within_df": 8.0, "sigma_overall": 0.02954868863418477, "overall_df": 8.0, "confidence": 0.95, "cp": null, "cpk": {"value": 1.2927815671591787, "interval": {"low": 0.6748101136046984, "high": 1.9139360482125116}}, "cpu": {"value": 1.2927815671591787, "interval": {"low": 0.6748101136046984, "high": 1.9139360482125116}}, "cpl": null, "pp": null, "ppk": {"value": 1.2927815671591787, "interval": {"low": 0.6748101136046984, "high": 1.9139360482125116}}, "ppm_within": {"value": 105.16963002062245, "interval": {"low": 0.009367091512898836, "high": 42925.89257473165}}, "ppm_overall": {"value": 105.16963002062245, "interval": {"low": 0.009367091512898836, "high": 42925.89257473165}}}, "normality": {"a2": 1.1473196506899317, "a2_adjusted": 1.1473196506899317, "p_value": 0.09090909090909091}, "charts": [{"name": "I", "points": [{"index": 0, "value": 0.021, "lcl": -0.022510123211327452, "center": 0.027625, "ucl": 0.07776012321132746}, {"index": 1, "value": 0.034, "lcl": -0.022510123211327452, "center": 0.027625, "ucl": 0.07776012321132746}], "violations": []}, {"name": "MR", "points": [{"index": 1, "value": 0.013000000000000001, "lcl": null, "center": 0.018857142857142857, "ucl": 0.061597459049442194}, {"index": 2, "value": 0.022000000000000002, "lcl": null, "center": 0.018857142857142857, "ucl": 0.061597459049442194}], "violations": []}], "checks": [{"kind": "normality", "verdict": "pass", "sentence": "The values are consistent with a half-normal distribution (Anderson–Darling A² = 1.15, p = 0.091)."}, {"kind": "stability", "verdict": "pass", "sentence": "The process was stable: on the I and MR charts of 8 parts, no point is beyond the control limits (rule 1), in a run of 9 on one side (rule 2) or in a trend of 6 (rule 3)."}, {"kind": "data", "verdict": "fail", "sentence": "With 8 parts, Cpk = 1.29 is known to ±0.62 (95 % interval 0.67 to 1.91, ±48 %): too few parts for a firm figure; about 32 parts would halve its width."}], "trusted_for": "The figures predict what the process will make; with this little data only the lower end of the Cpk interval is a safe figure.", "values": [0.021, 0.034, 0.012, 0.045], "model": {"sigma": 0.02954868863418477, "mean": 0.0, "cp": 1.2927815671591787, "n": 8, "sigma_df": 8.0, "mean_se": 0.0}}]}}
+              schema: { $ref: "#/components/schemas/MeasurementSet" }
+        "400": { $ref: "#/components/responses/BadRequest" }
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "503": { $ref: "#/components/responses/Unavailable" }
+        "413": { $ref: "#/components/responses/PayloadTooLarge" }
+        "422": { $ref: "#/components/responses/InvalidMeasurements" }
+  /api/measurement-sets/{id}:
+    parameters:
+      - $ref: "#/components/parameters/Id"
+    get:
+      operationId: getMeasurementSet
+      tags: [measurement sets]
+      summary: A measurement set at its latest version (or another), with its capability report
+      parameters:
+        - { name: version, in: query, required: false, schema: { type: integer, format: int64, minimum: 1 }, description: "An older version (404 when the set has no such version); the latest when absent." }
+      responses:
+        "200":
+          description: >
+            The version's data as stored and its capability report; as CSV (the long layout,
+            characteristic,value[,subgroup][,time],unit, which posted again gives the same set) for
+            Accept: text/csv, with Content-Disposition naming the file.
+          headers:
+            ETag: { $ref: "#/components/headers/SetVersionTag" }
+          content:
+            application/json:
+              example: {"id": 1, "name": "lot 14", "rocket_id": 1, "version": 1, "created_at": "2026-12-25T03:31:15.621Z", "measurements": {"nozzle": {"form": "signed", "values": [-0.0226474, 0.00503921, -0.0277496, 0.0103401]}}, "capability": {"confidence": 0.95, "characteristics": [{"characteristic": "nozzle", "label": "Nozzle: thrust axis (δ_N)", "unit": "deg", "form": "signed", "lsl": -0.1146, "usl": 0.1146, "figures": {"n": 50, "mean": 0.0021872618399999995, "sigma_within": 0.035806265860950294, "within_method": "moving_range", "within_df": 29.833350725185205, "sigma_overall": 0.03481422829120222, "overall_df": 49.0, "confidence": 0.95, "cp": {"value": 1.0668523813219035, "interval": {"low": 0.8041084113028661, "high": 1.3470261001530701}}, "cpk": {"value": 1.0464903786816022, "interval": {"low": 0.7653427944085365, "high": 1.327637962954668}}, "cpu": {"value": 1.0464903786816022, "interval": {"low": 0.7653427944085365, "high": 1.327637962954668}}, "cpl": {"value": 1.0872143839622046, "interval": {"low": 0.7962877514247326, "high": 1.3781410164996766}}, "pp": {"value": 1.0972525279169663, "interval": {"low": 0.8805257631713951, "high": 1.3135494477347323}}, "ppk": {"value": 1.0763103064234556, "interval": {"low": 0.8440477260863848, "high": 1.3085728867605264}}, "ppm_within": {"value": 1400.107877912342, "interval": {"low": 60.10745772746737, "high": 16502.190727137917}}, "ppm_overall": {"value": 1018.691253633423, "interval": {"low": 81.16996901242459, "high": 8240.965815329788}}}, "normality": {"a2": 0.18827509789304742, "a2_adjusted": 0.19126867194954683, "p_value": 0.8973016069747297}, "charts": [{"name": "I", "points": [{"index": 0, "value": -0.0226474, "lcl": -0.10523153574285089, "center": 0.0021872618399999995, "ucl": 0.10960605942285088}, {"index": 1, "value": 0.00503921, "lcl": -0.10523153574285089, "center": 0.0021872618399999995, "ucl": 0.10960605942285088}], "violations": []}, {"name": "MR", "points": [{"index": 1, "value": 0.02768661, "lcl": null, "center": 0.04040304444897958, "ucl": 0.13197783432902793}, {"index": 2, "value": 0.03278881, "lcl": null, "center": 0.04040304444897958, "ucl": 0.13197783432902793}], "violations": [{"index": 38, "rule": 1, "text": "point 38 (0.1564) is above the UCL 0.1320"}]}], "checks": [{"kind": "normality", "verdict": "pass", "sentence": "The values are consistent with a normal distribution (Anderson–Darling A² = 0.19, p = 0.90)."}, {"kind": "stability", "verdict": "warn", "sentence": "The process may not be stable: 1 point beyond the control limits of the MR chart (rule 1); a stable process gives such a signal now and then, so look at the chart before trusting the indices for future parts."}, {"kind": "data", "verdict": "warn", "sentence": "With 50 parts, Cpk = 1.05 is known to ±0.28 (95 % interval 0.77 to 1.33, ±27 %): a rough figure; about 200 parts would halve its width."}], "trusted_for": "The figures describe the parts measured and predict the process only if it is stable, which was not shown; with this much data, rely on the lower end of the Cpk interval rather than on Cpk itself.", "values": [-0.0226474, 0.00503921, -0.0277496, 0.0103401], "model": {"sigma": 0.03481422829120222, "mean": 0.0021872618399999995, "cp": 1.0972525279169663, "n": 50, "sigma_df": 49.0, "mean_se": 0.004923475381297128}}]}}
+              schema: { $ref: "#/components/schemas/MeasurementSet" }
+            text/csv:
+              example: "characteristic,value,subgroup,time,unit\nfin_cant,0.02,A,,deg\nfin_cant,-0.03,A,,deg\nnozzle:magnitude,0.021,,2026-03-02T08:00,deg\nnozzle:magnitude,0.034,,2026-03-02T08:10,deg\npropellant:x,0.05,1,,deg\npropellant:y,-0.03,1,,deg\n"
+              schema: { type: string, description: "The long layout, one row per value (a magnitude as name:magnitude, components as name:x and name:y rows)." }
+        "400": { $ref: "#/components/responses/BadRequest" }
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "503": { $ref: "#/components/responses/Unavailable" }
+        "404": { $ref: "#/components/responses/NotFound" }
+    put:
+      operationId: updateMeasurementSet
+      tags: [measurement sets]
+      summary: New data for a measurement set; the update is a new version and the old ones are kept
+      description: >
+        The whole set again (not a change to it), as JSON (`{"measurements"}`) or CSV, checked
+        against the set's design as a POST is (422 naming the row and column, or the JSON path).
+        The same data as the latest version write nothing and answer it. A goal keeps the version it
+        read; a mix reads the latest unless it names a version.
+      parameters:
+        - { name: If-Match, in: header, required: false, schema: { type: string }, description: "The ETag of the version the change was made to (\"v3\"), or *; a stale one answers 412 and writes nothing." }
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: { $ref: "#/components/schemas/MeasurementSetUpdate" }
+            examples:
+              signed:
+                summary: Twelve nozzle parts; the set no longer measures the warhead.
+                value: {"measurements": {"nozzle": [0.012, -0.031, 0.004, 0.027, -0.018, 0.009, -0.022, 0.015, 0.001, -0.007, 0.019, -0.011]}}
+          text/csv:
+            schema: { $ref: "#/components/schemas/MeasurementCsv" }
+            example: "characteristic,value,unit\nnozzle,0.01,deg\nnozzle,-0.02,deg\nnozzle,0.005,deg\n"
+      responses:
+        "200":
+          description: The new version (or the latest, unchanged), with its report.
+          headers:
+            ETag: { $ref: "#/components/headers/SetVersionTag" }
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/MeasurementSet" }
+        "400": { $ref: "#/components/responses/BadRequest" }
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "503": { $ref: "#/components/responses/Unavailable" }
+        "404": { $ref: "#/components/responses/NotFound" }
+        "412":
+          description: If-Match names a version that is no longer the latest (field If-Match); nothing was written.
+          content:
+            application/problem+json:
+              schema: { $ref: "#/components/schemas/Problem" }
+        "413": { $ref: "#/components/responses/PayloadTooLarge" }
+        "422": { $ref: "#/components/responses/InvalidMeasurements" }
+  /api/measurement-sets/{id}/versions:
+    parameters:
+      - $ref: "#/components/parameters/Id"
+    get:
+      operationId: listMeasurementSetVersions
+      tags: [measurement sets]
+      summary: Every version of a measurement set, oldest first, without their data
+      responses:
+        "200":
+          description: The versions (read one with ?version=N for its data and report).
+          content:
+            application/json:
+              example: {"versions": [{"id": 2, "name": "nozzle and warhead, signed", "rocket_id": 1, "version": 1, "created_at": "2026-12-25T03:31:23.762Z", "parts": {"nozzle": 10, "warhead": 8}}, {"id": 2, "name": "nozzle and warhead, signed", "rocket_id": 1, "version": 2, "created_at": "2026-12-25T03:31:33.991Z", "parts": {"nozzle": 12}}, {"id": 2, "name": "nozzle and warhead, signed", "rocket_id": 1, "version": 3, "created_at": "2026-12-25T03:31:34.023Z", "parts": {"nozzle": 3}}]}
+              schema:
+                type: object
+                required: [versions]
+                properties:
+                  versions:
+                    type: array
+                    items: { $ref: "#/components/schemas/MeasurementSetSummary" }
+        "400": { $ref: "#/components/responses/BadRequest" }
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "503": { $ref: "#/components/responses/Unavailable" }
+        "404": { $ref: "#/components/responses/NotFound" }
   /api/evaluations:
     get:
       operationId: listEvaluations
@@ -397,6 +572,13 @@ paths:
         content:
           application/json:
             example: {"mix": {"warhead": "SQ", "warhead_chamber": "SQ", "propellant": "SQ", "nozzle": "LQ"}, "samples": 200, "seed": 1}
+            examples:
+              levels:
+                summary: A level per characteristic of the reference rocket.
+                value: {"mix": {"warhead": "SQ", "warhead_chamber": "SQ", "propellant": "SQ", "nozzle": "LQ"}, "samples": 200, "seed": 1}
+              measured:
+                summary: The eight-characteristic design (stored as rocket 1), four characteristics flown at the Cp and mean their measurement set (1) shows.
+                value: {"rocket_id": 1, "mix": {"warhead": {"measured": 1}, "warhead_chamber": {"measured": 1}, "propellant": "SQ", "nozzle": {"measured": 1, "version": 1}, "fin_cant": "SQ", "fin_alignment": "SQ", "warhead_mass": "SQ", "impulse": {"measured": 1}}, "samples": 200}
             schema: { $ref: "#/components/schemas/EvaluationRequest" }
       responses:
         "200":
@@ -563,33 +745,53 @@ paths:
       operationId: getContributions
       tags: [surfaces]
       summary: What drives the dispersion of any mix on a fitted surface (a Pareto table)
+      description: >
+        A mix's entries may take their quality from a measurement set of the surface's design
+        (`{"measured": set}`). With measured entries or a target the answer carries `uncertainty`:
+        the area's 95 % intervals with and without the measurements' uncertainty, and, with
+        target_area_m2, how probable it is that a lot made by these processes meets it and which
+        characteristic's parts would settle it.
       requestBody:
         required: true
         content:
           application/json:
             example: {"mix": {"warhead": "SQ", "warhead_chamber": "SQ", "propellant": "SQ", "nozzle": "LQ"}}
+            examples:
+              levels:
+                summary: A level per characteristic of the reference rocket.
+                value: {"mix": {"warhead": "SQ", "warhead_chamber": "SQ", "propellant": "SQ", "nozzle": "LQ"}}
+              measured_with_target:
+                summary: "On a surface of the eight-characteristic design: four characteristics as measured set 1 shows them (the nozzle at its version 1), and does the lot meet 120 000 m²?"
+                value: {"mix": {"warhead": {"measured": 1}, "warhead_chamber": {"measured": 1}, "propellant": "SQ", "nozzle": {"measured": 1, "version": 1}, "fin_cant": "SQ", "fin_alignment": "SQ", "warhead_mass": "SQ", "impulse": {"measured": 1}}, "target_area_m2": 120000}
             schema:
               type: object
               required: [mix]
               additionalProperties: false
               properties:
-                mix: { $ref: "#/components/schemas/QualityMix" }
+                mix: { $ref: "#/components/schemas/RequestMix" }
+                target_area_m2: { type: number, exclusiveMinimum: 0, description: "A target paper area, m²: the answer says how probable it is that the lot meets it." }
       responses:
         "200":
           description: Each term's share of the predicted range and drift variances and of the area, largest area share first.
           content:
             application/json:
+              example: {"surface_id": 1, "method": "linear", "mix": {"fin_alignment": "SQ", "fin_cant": "SQ", "impulse": {"cp": 0.9324513645202236, "mean": -0.02285668799999996}, "nozzle": {"cp": 1.0972525279169663, "mean": 0.0021872618399999995}, "propellant": "SQ", "warhead": {"cp": 0.906691178172662, "mean": 0.12622566059999998}, "warhead_chamber": {"cp": 1.4095439880419607, "mean": 0.0003686658199999991}, "warhead_mass": "SQ"}, "range_sd_m": 130.89803876889778, "drift_sd_m": 52.66901028061754, "paper_area_m2": 83487.49049941228, "contributions": [{"name": "nozzle", "range_var_m2": 7271.925404977733, "drift_var_m2": 2485.5077945036455, "range_share": 0.4244075840670384, "drift_share": 0.8959934079654079, "area_share": 0.6602004960162231}, {"name": "impulse", "range_var_m2": 8852.4678379637, "drift_var_m2": 0.030079974117540688, "range_share": 0.5166519565189127, "drift_share": 1.0843441561795116e-05, "area_share": 0.25833139998023724}, {"name": "propellant", "range_var_m2": 437.71014495655, "drift_var_m2": 149.62227062827333, "range_share": 0.02554584856102651, "drift_share": 0.053936893082454, "area_share": 0.03974137082174026}], "measured": {"impulse": {"set_id": 1, "version": 1, "quality": {"sigma": 0.5362209966385391, "mean": -0.02285668799999996, "cp": 0.9324513645202236, "n": 50, "sigma_df": 49.0, "mean_se": 0.07583310058754397}}, "nozzle": {"set_id": 1, "version": 1, "quality": {"sigma": 0.03481422829120222, "mean": 0.0021872618399999995, "cp": 1.0972525279169663, "n": 50, "sigma_df": 49.0, "mean_se": 0.004923475381297128}}, "warhead": {"set_id": 1, "version": 1, "quality": {"sigma": 0.18381855992308793, "mean": 0.12622566059999998, "cp": 0.906691178172662, "n": 50, "sigma_df": 49.0, "mean_se": 0.02599587004591224}}, "warhead_chamber": {"set_id": 1, "version": 1, "quality": {"sigma": 0.07803942334059703, "mean": 0.0003686658199999991, "cp": 1.4095439880419607, "n": 50, "sigma_df": 49.0, "mean_se": 0.011036441088804779}}}, "uncertainty": {"area_m2": 83487.49049941228, "surface_interval": {"low": 83481.20783026484, "high": 83493.77364138386}, "capability_interval": {"low": 62883.019792049905, "high": 110843.29430964557}, "interval": {"low": 62883.01916377434, "high": 110843.29541710086}, "log_sd_surface": 3.8396446495712496e-05, "log_sd_capability": 0.14460502174543718, "terms": [{"characteristic": "nozzle", "n": 50, "share": 0.8671811677428469}, {"characteristic": "impulse", "n": 50, "share": 0.1302631455827092}, {"characteristic": "warhead_chamber", "n": 50, "share": 0.0025537283862678358}, {"characteristic": "warhead", "n": 50, "share": 1.9582881758964556e-06}], "target": {"target_area_m2": 120000.0, "probability_meets": 0.9939440646667902, "settled": true}}}
               schema:
                 type: object
                 required: [surface_id, method, mix, range_sd_m, drift_sd_m, paper_area_m2, contributions]
                 properties:
                   surface_id: { type: integer }
                   method: { $ref: "#/components/schemas/SurfaceMethod" }
-                  mix: { $ref: "#/components/schemas/QualityMix" }
+                  mix: { $ref: "#/components/schemas/QualityMix", description: "The mix, each measured entry as the quality its data show (Cp, and the mean when it is off the nominal)." }
                   range_sd_m: { type: number }
                   drift_sd_m: { type: number }
                   paper_area_m2: { type: number }
                   contributions: { type: array, items: { $ref: "#/components/schemas/Contribution" } }
+                  measured:
+                    type: object
+                    description: The mix's measured entries, by characteristic; absent without them.
+                    additionalProperties: { $ref: "#/components/schemas/MeasuredSource" }
+                  uncertainty: { $ref: "#/components/schemas/AreaUncertainty", description: "With measured entries or a target; absent otherwise." }
         "400": { $ref: "#/components/responses/BadRequest" }
         "401": { $ref: "#/components/responses/Unauthorized" }
         "503": { $ref: "#/components/responses/Unavailable" }
@@ -685,6 +887,9 @@ paths:
               budget:
                 summary: The best worst-range CEP for 150 EUR a rocket.
                 value: {"name": "best CEP for 150", "cost_table_id": 1, "conditions": [{"range_m": 13700}, {"range_m": 20000}], "budget": {"per_rocket": 150, "minimize": {"kind": "cep"}}}
+              measured:
+                summary: "From the measured line: the eight-characteristic design (rocket 1), its cost table (1) and measurement set 1. Four processes are as measured, each priced as the level named; which must improve for 90 000 m² to hold at 95 % confidence given the data? (It keeps the warhead and the propellant as measured.)"
+                value: {"name": "from the measured line", "cost_table_id": 1, "rocket_id": 1, "target_area_m2": 90000, "measured": {"nozzle": {"measured": 1, "level": "LQ"}, "impulse": {"measured": 1, "level": "any_lot"}, "warhead": {"measured": 1, "level": "LQ"}, "propellant": {"measured": 1, "level": "LQ"}}}
             schema: { $ref: "#/components/schemas/GoalRequest" }
       responses:
         "201":
@@ -879,6 +1084,12 @@ components:
       required: false
       schema: { type: string, pattern: "^(cost_tables\\.[0-9]{1,18})?$" }
       description: "The `next` of the page before: `cost_tables.` and the last id it showed (empty: the first page). A cursor of another list answers 400. Unknown parameters answer 400."
+    CursorMeasurementSets:
+      name: cursor
+      in: query
+      required: false
+      schema: { type: string, pattern: "^(measurement_sets\\.[0-9]{1,18})?$" }
+      description: "The `next` of the page before: `measurement_sets.` and the last id it showed (empty: the first page). A cursor of another list answers 400. Unknown parameters answer 400."
     CursorEvaluations:
       name: cursor
       in: query
@@ -915,6 +1126,9 @@ components:
     VersionTag:
       description: The cost table version's strong tag, "v3" for version 3; send it back in If-Match.
       schema: { type: string }
+    SetVersionTag:
+      description: The measurement set version's strong tag, "v3" for version 3 (a version's data never change); send it back in If-Match.
+      schema: { type: string }
   responses:
     BadRequest:
       description: The body is not JSON of the right shape; `field` is the JSON path.
@@ -927,6 +1141,17 @@ components:
         (evaluations, surfaces, goals) are refused this way, with nothing queued or stored, when the
         ideal rocket cannot fly the scenario or the rocket cannot fly with a characteristic's error
         at one of its limits (`design.characteristics[i].usl` or `.lsl`).
+      content:
+        application/problem+json:
+          schema: { $ref: "#/components/schemas/Problem" }
+    InvalidMeasurements:
+      description: >
+        The data break a rule, or the request around them does (a blank name, a rocket_id that names
+        no stored design, a CSV body without ?name= or &rocket_id=); `field` names the first place at
+        fault, and nothing is stored. For a CSV the row (the file's line, the header being row 1)
+        and the column: `row 3, value`, `row 14, nozzle [deg]`, `row 1, column 2`, or `column nozzle`
+        for a rule on a whole column; for JSON the path: `measurements.nozzle[1]` (a value),
+        `measurements.nozzle` (a series), `measurements`, `name`, `rocket_id`.
       content:
         application/problem+json:
           schema: { $ref: "#/components/schemas/Problem" }
@@ -1083,6 +1308,313 @@ components:
         version: { type: integer, minimum: 1 }
         created_at: { type: string, format: date-time }
         table: { $ref: "#/components/schemas/CostTable" }
+    MeasurementSetRequest:
+      type: object
+      required: [name, rocket_id, measurements]
+      additionalProperties: false
+      properties:
+        name: { type: string, minLength: 1, pattern: "\\S", description: "Not blank (trimmed)." }
+        rocket_id: { type: integer, format: int64, description: "The stored design the parts are of (422, field rocket_id, when there is none)." }
+        measurements: { $ref: "#/components/schemas/MeasurementsInput" }
+    MeasurementSetUpdate:
+      type: object
+      required: [measurements]
+      additionalProperties: false
+      properties:
+        measurements: { $ref: "#/components/schemas/MeasurementsInput" }
+    MeasurementsInput:
+      type: object
+      description: >
+        The measured series by characteristic: each name once, each a characteristic of the set's
+        design (422, field measurements.<name>, otherwise), at least one. Values in the
+        characteristic's unit, in production order (the control charts' order).
+      minProperties: 1
+      propertyNames: { pattern: "^[a-z0-9_]{1,64}$" }
+      additionalProperties: { $ref: "#/components/schemas/MeasuredSeriesInput" }
+    MeasuredSeriesInput:
+      description: >
+        One characteristic's measured parts: an array of signed values, or an object with exactly
+        one of values (signed), magnitudes (the size of a tilt or offset: a runout) and components
+        (a tilt or offset read in two perpendicular planes, [x, y] per part), and optionally a
+        subgroup label and a time per value. Magnitudes and components only for a tilt or an offset
+        (part_tilt, thrust_tilt, part_offset, thrust_offset). At least two values, not all equal
+        (otherwise no spread, and no Cp, can be computed); the field of a bad value is its path,
+        measurements.<name>[i].
+      oneOf:
+        - { type: array, minItems: 2, items: { type: number }, description: "Signed values δ, in the characteristic's unit." }
+        - type: object
+          additionalProperties: false
+          properties:
+            values: { type: array, minItems: 2, items: { type: number }, description: "Signed values δ (a tilt in the plane of its largest reading), in the characteristic's unit." }
+            magnitudes: { type: array, minItems: 2, items: { type: number, minimum: 0 }, description: "|δ| per part, ≥ 0: judged half-normal against the one-sided limit (USL − LSL)/2." }
+            components:
+              type: array
+              minItems: 2
+              items: { type: array, items: { type: number }, minItems: 2, maxItems: 2 }
+              description: "[x, y] per part, in the characteristic's unit: its magnitude is √(x² + y²)."
+            subgroups:
+              type: array
+              items: { type: [string, integer] }
+              description: "A label per value (strings or whole numbers), if the parts were measured in subgroups; values are grouped by label in the order the labels first appear. No subgroup of one value among larger ones."
+            times: { type: array, items: { type: string }, description: "A time per value, kept as written." }
+          oneOf:
+            - { required: [values], not: { anyOf: [{ required: [magnitudes] }, { required: [components] }] } }
+            - { required: [magnitudes], not: { anyOf: [{ required: [values] }, { required: [components] }] } }
+            - { required: [components], not: { anyOf: [{ required: [values] }, { required: [magnitudes] }] } }
+    MeasurementCsv:
+      type: string
+      description: >
+        UTF-8 CSV in one of two layouts, told apart by the header. Long: characteristic,value and
+        optionally subgroup, time, unit and part, in any order, one row per value. Wide: one column
+        per characteristic (its header may carry the unit in brackets, `nozzle [deg]`, which is
+        checked) and optionally subgroup, time and part, one row per part. A characteristic's name
+        says how it was measured: `nozzle` the signed value, `nozzle:magnitude` its size (runout),
+        `nozzle:x` with `nozzle:y` its two components (in the long layout the k-th :x row pairs with
+        the k-th :y). A part column (a serial) is not read; blank rows are skipped; a byte-order mark
+        is skipped; a file whose header is separated by semicolons is read as the European export
+        (`;` between cells and a decimal comma). A bad cell is refused with 422 and its row (the
+        file's line, the header being row 1) and column as the field (`row 3, value`,
+        `row 14, nozzle [deg]`).
+    MeasuredSeries:
+      type: object
+      required: [form, values]
+      description: A characteristic's series as stored (the JSON and CSV forms both come to this); components have both.
+      if: { properties: { form: { const: components } } }
+      then: { required: [y] }
+      properties:
+        form:
+          type: string
+          enum: [signed, magnitude, components]
+          description: "signed: the signed value per part; magnitude: the size of a tilt or offset; components: two perpendicular components (values the x, y the y)."
+        values: { type: array, items: { type: number }, description: "The signed values or the magnitudes; for components, the x components. In the characteristic's unit, in production order." }
+        y: { type: array, items: { type: number }, description: "components only: the y component of each part." }
+        subgroups: { type: array, items: { type: string }, description: "A subgroup label per value (whole numbers as strings); absent without subgroups." }
+        times: { type: array, items: { type: string }, description: "A time per value, as written; absent without times." }
+    MeasurementSet:
+      type: object
+      required: [id, name, rocket_id, version, created_at, measurements, capability]
+      description: One version of a measurement set, its data as stored and its capability report.
+      properties:
+        id: { type: integer }
+        name: { type: string }
+        rocket_id: { type: integer, description: "The stored design the parts are of." }
+        version: { type: integer, minimum: 1 }
+        created_at: { type: string, format: date-time, description: "When this version was stored." }
+        measurements:
+          type: object
+          description: Characteristic name to its series.
+          additionalProperties: { $ref: "#/components/schemas/MeasuredSeries" }
+        capability: { $ref: "#/components/schemas/CapabilityReport" }
+    MeasurementSetSummary:
+      type: object
+      required: [id, name, rocket_id, version, created_at, parts]
+      description: A version of a measurement set without its data and report.
+      properties:
+        id: { type: integer }
+        name: { type: string }
+        rocket_id: { type: integer }
+        version: { type: integer, minimum: 1 }
+        created_at: { type: string, format: date-time }
+        parts:
+          type: object
+          description: Characteristic name to the number of parts measured.
+          additionalProperties: { type: integer, minimum: 0 }
+    CapabilityReport:
+      type: object
+      required: [confidence, characteristics]
+      description: >
+        A set's capability report: one entry per measured characteristic, in the design's order.
+        A signed series is judged against the characteristic's two limits; a magnitude (or the size
+        of two components) against the one-sided upper limit of its size, (USL − LSL)/2.
+      properties:
+        confidence: { type: number, description: "The confidence of every interval the report states (0.95)." }
+        characteristics: { type: array, items: { $ref: "#/components/schemas/CharacteristicCapability" } }
+        not_computed:
+          type: array
+          description: "A characteristic whose figures could not be computed, with the reason (values that overflow, a spread of 0 within every subgroup; or a design changed under a stored set). Absent when empty."
+          items:
+            type: object
+            required: [characteristic, reason]
+            properties:
+              characteristic: { type: string }
+              reason: { type: string }
+    CharacteristicCapability:
+      type: object
+      required: [characteristic, label, unit, form, lsl, usl, figures, normality, charts, checks, trusted_for, values, model]
+      properties:
+        characteristic: { type: string }
+        label: { type: string }
+        unit: { type: string, enum: [deg, mm, kg, percent] }
+        form: { type: string, enum: [signed, magnitude, components] }
+        lsl: { type: [number, "null"], description: "The lower limit the figures are judged against, in unit; null for a magnitude (one-sided)." }
+        usl: { type: [number, "null"], description: "The upper limit, in unit: the characteristic's usl for signed values, the half-width (USL − LSL)/2 of its limits for a magnitude." }
+        figures: { $ref: "#/components/schemas/Figures" }
+        normality: { $ref: "#/components/schemas/AndersonDarling" }
+        charts: { type: array, items: { $ref: "#/components/schemas/Chart" }, description: "I and MR charts of individuals, or X̄ and S with subgroups." }
+        checks: { type: array, items: { $ref: "#/components/schemas/Check" }, description: "Normality, stability and amount of data, each with its verdict in a sentence." }
+        trusted_for: { type: string, description: "One sentence: what the figures can be trusted for, given the checks." }
+        values: { type: array, items: { type: number }, description: "The values the figures read (magnitudes for components), in production order (grouped by subgroup with subgroups), in unit." }
+        model: { $ref: "#/components/schemas/MeasuredQuality" }
+    Figures:
+      type: object
+      required: [n, mean, sigma_within, within_method, within_df, sigma_overall, overall_df, confidence, cp, cpk, cpu, cpl, pp, ppk, ppm_within, ppm_overall]
+      description: >
+        The capability figures of one characteristic, each index with its two-sided interval at
+        `confidence`. Cp, Cpk, Cpu and Cpl use sigma_within; Pp and Ppk sigma_overall. Cp, Cpl and Pp
+        need both limits (null for a magnitude); Cpk (Ppk) is the smaller of the Cpu and Cpl (Ppu,
+        Ppl) the limits allow.
+      properties:
+        n: { type: integer, description: "Number of values." }
+        mean: { type: number, description: "The mean of the values (of the magnitudes, for a magnitude or components), in unit." }
+        sigma_within: { type: number, description: "Short-term σ, in unit: the subgroups' pooled s_p/c4, the individuals' MR̄/d₂, or a magnitude's half-normal RMS √(Σr²/n) (then equal to sigma_overall)." }
+        within_method: { type: string, enum: [pooled, moving_range, half_normal] }
+        within_df: { type: number, description: "Degrees of freedom of sigma_within (effective, for the moving range)." }
+        sigma_overall: { type: number, description: "Long-term σ of all the values, in unit." }
+        overall_df: { type: number }
+        confidence: { type: number, description: "The confidence level of every interval, 0.95." }
+        cp: { oneOf: [{ type: "null" }, { $ref: "#/components/schemas/Estimate" }], description: "(USL − LSL)/(6 sigma_within)." }
+        cpk: { oneOf: [{ type: "null" }, { $ref: "#/components/schemas/Estimate" }], description: "min(Cpu, Cpl), Bissell's interval." }
+        cpu: { oneOf: [{ type: "null" }, { $ref: "#/components/schemas/Estimate" }], description: "(USL − mean)/(3 sigma_within); a magnitude's USL/(3 sigma_within)." }
+        cpl: { oneOf: [{ type: "null" }, { $ref: "#/components/schemas/Estimate" }], description: "(mean − LSL)/(3 sigma_within)." }
+        pp: { oneOf: [{ type: "null" }, { $ref: "#/components/schemas/Estimate" }] }
+        ppk: { oneOf: [{ type: "null" }, { $ref: "#/components/schemas/Estimate" }] }
+        ppm_within: { $ref: "#/components/schemas/Estimate", description: "Expected parts per million outside the limits under the normal model with the mean and sigma_within." }
+        ppm_overall: { $ref: "#/components/schemas/Estimate", description: "The same with sigma_overall." }
+    Estimate:
+      type: object
+      required: [value, interval]
+      description: A figure and its two-sided confidence interval (at the report's confidence).
+      properties:
+        value: { type: number }
+        interval: { $ref: "#/components/schemas/Interval" }
+    Interval:
+      type: object
+      required: [low, high]
+      description: A confidence interval, in the unit of its figure.
+      properties:
+        low: { type: number }
+        high: { type: number }
+    AndersonDarling:
+      type: object
+      required: [a2, a2_adjusted, p_value]
+      description: "The Anderson–Darling goodness-of-fit test against the normal (signed values; D'Agostino & Stephens' p) or the half-normal (magnitudes; a seeded parametric bootstrap's p)."
+      properties:
+        a2: { type: number, description: "A² with the fitted distribution." }
+        a2_adjusted: { type: number, description: "A*² = A²(1 + 0.75/n + 2.25/n²) for the normal; A² itself for the half-normal." }
+        p_value: { type: number, minimum: 0, maximum: 1, description: "The normality check fails below 0.05." }
+    Chart:
+      type: object
+      required: [name, points, violations]
+      description: A control chart.
+      properties:
+        name: { type: string, enum: [I, MR, Xbar, S] }
+        points: { type: array, items: { $ref: "#/components/schemas/ChartPoint" } }
+        violations: { type: array, items: { $ref: "#/components/schemas/Violation" } }
+    ChartPoint:
+      type: object
+      required: [index, value, lcl, center, ucl]
+      description: One plotted point (a value, a moving range, a subgroup's mean or standard deviation) and the limits at it, in unit.
+      properties:
+        index: { type: integer, minimum: 0, description: "0-based: the value's position (from 1 on the MR chart), or the subgroup's." }
+        value: { type: number }
+        lcl: { type: [number, "null"], description: "null where the lower limit is 0 or below (the MR chart; the S chart of subgroups of 5 or fewer)." }
+        center: { type: number }
+        ucl: { type: number }
+    Violation:
+      type: object
+      required: [index, rule, text]
+      description: A run-rule violation, at the index of the point that completes it.
+      properties:
+        index: { type: integer, minimum: 0 }
+        rule: { type: integer, enum: [1, 2, 3], description: "Nelson's (Minitab's) tests: 1 a point beyond the 3σ limits, 2 nine points in a row on one side of the centre line, 3 six points in a row steadily rising or falling." }
+        text: { type: string }
+    Check:
+      type: object
+      required: [kind, verdict, sentence]
+      properties:
+        kind: { type: string, enum: [normality, stability, data] }
+        verdict: { $ref: "#/components/schemas/Verdict" }
+        sentence: { type: string, description: "The verdict in words, with its figures." }
+    Verdict:
+      type: string
+      enum: [pass, warn, fail]
+    MeasuredQuality:
+      type: object
+      required: [sigma, mean, cp, n, sigma_df, mean_se]
+      description: What a plan takes from a measured characteristic, and how sure each figure is.
+      properties:
+        sigma: { type: number, description: "σ of the made value, in the characteristic's unit: the overall σ (for a magnitude the half-normal scale)." }
+        mean: { type: number, description: "The process mean, in unit (the nominal for a magnitude, whose direction is random)." }
+        cp: { type: number, description: "(USL − LSL)/(6 sigma): the quality a mix gives the characteristic." }
+        n: { type: integer, description: "Parts measured." }
+        sigma_df: { type: number, description: "Degrees of freedom of σ² (n − 1 for signed values, n for magnitudes)." }
+        mean_se: { type: number, description: "The standard error of the mean (0 when the mean is not estimated)." }
+    MeasuredRef:
+      type: object
+      required: [measured]
+      additionalProperties: false
+      description: "A characteristic's quality taken from a measurement set: the Cp of its overall σ and its mean (422, field mix.<name>, when the set is of another stored design, does not measure the characteristic, or shows a Cp outside 0.1 to 10)."
+      properties:
+        measured: { type: integer, format: int64, description: "The measurement set's id." }
+        version: { type: [integer, "null"], format: int64, description: "Its version; the latest when absent (the answer names the version read)." }
+        level: { type: [string, "null"], description: "Goals only: the cost table's level the current process is priced as (ignored in a mix)." }
+    MixEntry:
+      description: A quality as given, or one taken from a measurement set.
+      oneOf:
+        - { $ref: "#/components/schemas/QualitySpec" }
+        - { $ref: "#/components/schemas/MeasuredRef" }
+    RequestMix:
+      type: object
+      description: "Characteristic name to its quality, or to {\"measured\": set} for the quality the set's data show. An evaluation's mix names every characteristic of the design, each once; measured entries need the set's design (rocket_id)."
+      propertyNames: { pattern: "^[a-z0-9_]{1,64}$" }
+      additionalProperties: { $ref: "#/components/schemas/MixEntry" }
+    MeasuredSource:
+      type: object
+      required: [set_id, version, quality]
+      description: "A measured entry of a mix: the set and version read, and the quality its data show."
+      properties:
+        set_id: { type: integer }
+        version: { type: integer, minimum: 1 }
+        quality: { $ref: "#/components/schemas/MeasuredQuality" }
+    AreaUncertainty:
+      type: object
+      required: [area_m2, surface_interval, capability_interval, interval, log_sd_surface, log_sd_capability, terms]
+      description: >
+        The paper's area of the mix with its 95 % intervals: the surface's own, that of the capability
+        estimates of the measured characteristics (their σ and mean carried to ln A by the delta
+        method), and both together.
+      properties:
+        area_m2: { type: number, description: "The paper's area, m²." }
+        surface_interval: { $ref: "#/components/schemas/Interval", description: "m², without the measurements' uncertainty (the surface's)." }
+        capability_interval: { $ref: "#/components/schemas/Interval", description: "m², from the capability estimates alone." }
+        interval: { $ref: "#/components/schemas/Interval", description: "m², with both." }
+        log_sd_surface: { type: number, description: "Standard deviation of ln A from the surface." }
+        log_sd_capability: { type: number, description: "Standard deviation of ln A from the capability estimates." }
+        terms: { type: array, items: { $ref: "#/components/schemas/CapabilityTerm" }, description: "The measured characteristics, largest share of the uncertainty first." }
+        target: { $ref: "#/components/schemas/TargetAnswer" }
+    CapabilityTerm:
+      type: object
+      required: [characteristic, n, share]
+      properties:
+        characteristic: { type: string }
+        n: { type: integer, description: "Parts measured." }
+        share: { type: number, description: "Its share of Var(ln A) from the capability estimates (the shares add to 1)." }
+    TargetAnswer:
+      type: object
+      required: [target_area_m2, probability_meets, settled]
+      description: Whether the lot meets the target area.
+      properties:
+        target_area_m2: { type: number }
+        probability_meets: { type: number, minimum: 0, maximum: 1, description: "P(true area ≤ target | the data): Φ((ln T − ln A)/sd), with the combined sd." }
+        settled: { type: boolean, description: "Whether the 95 % interval lies on one side of the target." }
+        more_parts: { $ref: "#/components/schemas/MoreParts" }
+    MoreParts:
+      type: object
+      required: [characteristic, parts]
+      description: "When the target is not settled: the measured characteristic whose uncertainty counts most, and about how many more of its parts would settle it (the estimates held where they are)."
+      properties:
+        characteristic: { type: string }
+        parts: { type: [integer, "null"], minimum: 1, description: "Parts to measure beyond those measured; null when no number of them would settle it (the others' uncertainty, or the surface's, leaves it open)." }
     Step:
       type: string
       description: "The name of one of the design's characteristics (the reference design has warhead, warhead_chamber, propellant and nozzle)."
@@ -1187,9 +1719,11 @@ components:
       required: [mix]
       additionalProperties: false
       properties:
-        rocket_id: { type: [integer, "null"], description: "A stored rocket; the reference rocket when absent." }
+        rocket_id: { type: [integer, "null"], description: "A stored rocket; the reference rocket when absent. A mix with measured entries needs the sets' design." }
         scenario: { $ref: "#/components/schemas/Scenario" }
-        mix: { $ref: "#/components/schemas/QualityMix" }
+        mix:
+          $ref: "#/components/schemas/RequestMix"
+          description: "A quality per characteristic, or {\"measured\": set} to fly the Cp and mean the set's data show (the stored request and the result give the mix so resolved)."
         samples: { type: integer, minimum: 4, maximum: 100000, default: 1000 }
         seed: { type: integer, minimum: 0, default: 1 }
     SurfaceMethod:
@@ -1342,7 +1876,7 @@ components:
       enum: [created, cost_table_changed, nightly, reoptimize, confirmation_missed]
     LevelMix:
       type: object
-      description: Characteristic name to level name.
+      description: Characteristic name to level name ("LQ (measured)" for a goal's measured process kept as measured).
       additionalProperties: { type: string }
     NamedMix:
       type: object
@@ -1400,6 +1934,22 @@ components:
         held:
           $ref: "#/components/schemas/QualityMix"
           description: "The quality of each characteristic the cost table does not price (held, not optimised). A characteristic neither priced nor held is refused."
+        measured:
+          type: object
+          description: >
+            Characteristics whose current process is measured, each `{"measured": set, "version"?,
+            "level"}`: the process as measured takes the place of the cost table's level it names (at
+            that level's price, named "<level> (measured)" in the answer), at the Cp its rms error
+            has at its one-sided upper confidence bound (confidence c^(1/m) each, c the goal's, 0.95
+            by default, m the measured characteristics); the table's other levels stay on offer.
+            The goal keeps the version it read (the stored request names it). Fields
+            measured.<name> and measured.<name>.level (422) when the set cannot be read or used, or
+            the level is not one of the characteristic's in the table.
+          propertyNames: { pattern: "^[a-z0-9_]{1,64}$" }
+          additionalProperties:
+            allOf:
+              - { $ref: "#/components/schemas/MeasuredRef" }
+              - { type: object, required: [level], properties: { level: { type: string, minLength: 1 } } }
     Requirement:
       type: object
       required: [kind]

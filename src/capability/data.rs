@@ -143,6 +143,9 @@ impl MeasurementSet {
             {
                 return invalid(at(name, i), format!("{name}:magnitude must be ≥ 0 (got {})", Shown(s.values[i])));
             }
+            if s.form == Form::Components && s.y.is_none() {
+                return invalid(field, format!("{name}:x has no {name}:y: give both components of every part"));
+            }
             if let Some(y) = &s.y
                 && y.len() != s.values.len()
             {
@@ -157,6 +160,9 @@ impl MeasurementSet {
                 }
             }
             let sample = s.sample();
+            if sample.iter().map(|v| v * v).sum::<f64>().is_infinite() {
+                return invalid(field, format!("{name}'s values are too large to square and sum in a double: no part measures that"));
+            }
             if sample.len() < 2 {
                 return invalid(field, format!("{name} has {} value; a spread needs at least 2", sample.len()));
             }
@@ -676,7 +682,7 @@ mod tests {
 
     #[test]
     fn bad_files_name_the_row_and_the_column() {
-        let cases: [(&str, &str, &str); 12] = [
+        let cases: [(&str, &str, &str); 14] = [
             ("characteristic,value\nnozzle,0.01\nnozzle,abc\n", "row 3, value", "must be a number"),
             ("characteristic,value\nnozzle,0.01\nnozzle,NaN\n", "row 3, value", "finite"),
             ("nozzle\n0.01\ninf\n", "row 3, nozzle", "finite"),
@@ -689,6 +695,8 @@ mod tests {
             ("characteristic,value,unit\nnozzle,0.01,deg\nnozzle,0.02,mm\n", "row 3, unit", "not the unit"),
             ("characteristic,value\nnozzle,0,01\nnozzle,0.02\n", "row 2", "decimal mark"),
             ("nozzle:magnitude\n0.01\n-0.02\n", "row 3, nozzle", "≥ 0"),
+            ("characteristic,value\nnozzle:x,0.03\nnozzle:x,0.01\n", "row 2, nozzle", "has no nozzle:y"),
+            ("nozzle:magnitude\n0.01\n1e308\n", "column nozzle", "too large"),
         ];
         for (text, field, rule) in cases {
             let e = refused(text);

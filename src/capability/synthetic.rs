@@ -98,7 +98,8 @@ mod tests {
     #[test]
     fn a_regenerated_example_is_the_committed_file() {
         // `tolplan synthesize-measurements --design static/examples/eight-characteristics.json --seed 5`.
-        let design: crate::rocket::RocketDesign = serde_json::from_str(include_str!("../../static/examples/eight-characteristics.json")).unwrap();
+        let design: crate::rocket::RocketDesign =
+            serde_json::from_str(include_str!("../../static/examples/eight-characteristics.json")).unwrap();
         let made = wide_csv(&design.characteristics, &EIGHT_CHARACTERISTICS, 50, 5);
         assert_eq!(made, include_str!("../../static/examples/eight-characteristics-measurements.csv"));
     }

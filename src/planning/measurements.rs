@@ -166,7 +166,8 @@ impl Planner {
                 Err(PlanningError::NotFound(what)) => return Err(ValidationError::new(field, what).into()),
                 Err(e) => return Err(e),
             };
-            if Some(set.rocket_id) != rocket_id {
+            // The same design stored twice is the same rocket (a surface is cached by its design).
+            if Some(set.rocket_id) != rocket_id && self.design_of(Some(set.rocket_id)).await? != self.design_of(rocket_id).await? {
                 let design = rocket_id.map_or("the reference rocket (no rocket_id)".to_string(), |id| format!("rocket {id}"));
                 return Err(ValidationError::new(
                     field,

@@ -23,7 +23,7 @@ fn router_routes() -> BTreeSet<(String, String)> {
         let (path, rest) = chunk.split_once('"').unwrap();
         let call = rest.split(")\n").next().unwrap();
         for method in ["get", "post", "put", "delete", "patch"] {
-            if ["health", "rockets", "cost_tables", "evaluations", "surfaces", "optimisations", "jobs"]
+            if ["health", "rockets", "cost_tables", "measurement_sets", "evaluations", "surfaces", "optimisations", "jobs"]
                 .iter()
                 .any(|m| call.contains(&format!("{method}({m}::")))
             {
@@ -233,6 +233,35 @@ async fn responses_validate_against_the_schemas() {
     c.call(M::POST, &format!("/api/surfaces/{sid}/contributions"), Some(case4), S::OK).await;
     c.call(M::POST, &format!("/api/surfaces/{lid}/contributions"), Some(json!({ "mix": { "fins": "LQ" } })), S::UNPROCESSABLE_ENTITY).await;
     c.call(M::GET, "/api/surfaces/99", None, S::NOT_FOUND).await;
+
+    // Measurement sets of a stored rocket, in each form; a mix that takes its qualities from one,
+    // with a target, on a linear surface of that rocket (the answer's `uncertainty`). Renamed: a
+    // surface is found by its design, and the reference's own has no rocket_id to measure.
+    let mut design = reference["design"].clone();
+    design["name"] = json!("measured 122 mm rocket");
+    let rid = c.call(M::POST, "/api/rockets", Some(json!({ "design": design })), S::CREATED).await["id"].as_i64().unwrap();
+    let measurements = json!({
+        "nozzle": [0.012, -0.031, 0.004, 0.027, -0.018, 0.009, -0.022, 0.015, 0.001, -0.007],
+        "warhead": { "magnitudes": [0.05, 0.12, 0.08, 0.02, 0.04, 0.11], "times": ["08:00", "08:10", "08:20", "08:30", "08:40", "08:50"] },
+        "propellant": { "components": [[0.05, -0.03], [0.02, 0.04], [-0.06, 0.01], [0.03, 0.02], [-0.01, -0.05], [0.04, 0.03]], "subgroups": [1, 1, 1, 2, 2, 2] } });
+    let set = c
+        .call(M::POST, "/api/measurement-sets", Some(json!({ "name": "lot", "rocket_id": rid, "measurements": measurements })), S::CREATED)
+        .await;
+    let set_id = set["id"].as_i64().unwrap();
+    c.call(M::PUT, &format!("/api/measurement-sets/{set_id}"), Some(json!({ "measurements": { "nozzle": [0.01, -0.02, 0.005] } })), S::OK)
+        .await;
+    c.call(M::GET, &format!("/api/measurement-sets/{set_id}?version=1"), None, S::OK).await;
+    c.call(M::GET, &format!("/api/measurement-sets/{set_id}/versions"), None, S::OK).await;
+    c.call(M::GET, "/api/measurement-sets", None, S::OK).await;
+    c.call(M::GET, "/api/measurement-sets/99", None, S::NOT_FOUND).await;
+    let bad = json!({ "name": "bad", "rocket_id": rid, "measurements": { "nozzle": { "magnitudes": [0.01, -0.02] } } });
+    let refused = c.call(M::POST, "/api/measurement-sets", Some(bad), S::UNPROCESSABLE_ENTITY).await;
+    assert_eq!(refused["field"], "measurements.nozzle[1]", "{refused}");
+    let on_rocket = c.call(M::POST, "/api/surfaces", Some(json!({ "rocket_id": rid, "samples": 12, "seed": 4 })), S::OK).await;
+    let mix = json!({ "warhead": { "measured": set_id, "version": 1 }, "warhead_chamber": "SQ", "propellant": { "measured": set_id, "version": 1 }, "nozzle": { "measured": set_id } });
+    let measured = json!({ "mix": mix, "target_area_m2": 1.2e5 });
+    let answer = c.call(M::POST, &format!("/api/surfaces/{}/contributions", on_rocket["id"]), Some(measured), S::OK).await;
+    assert!(answer["uncertainty"]["target"]["probability_meets"].is_number() && answer["measured"]["nozzle"]["version"] == 2, "{answer}");
     c.call(M::POST, "/api/surfaces", Some(json!({ "samples": 0 })), S::UNPROCESSABLE_ENTITY).await;
 
     // Goals: one on the surface above (answered at once), then its history and the trade-off. The

@@ -165,7 +165,13 @@ fn control_charts_and_run_rules_match_the_reference() {
         let shift = a.violations.iter().any(|v| v.rule == 1 || v.rule == 2);
         let any = !a.violations.is_empty() || !b.violations.is_empty();
         let verdict = stability_check(&[a, b]).verdict;
-        let expected = if shift { Verdict::Fail } else if any { Verdict::Warn } else { Verdict::Pass };
+        let expected = if shift {
+            Verdict::Fail
+        } else if any {
+            Verdict::Warn
+        } else {
+            Verdict::Pass
+        };
         assert_eq!(verdict, expected, "{name}");
     }
     // The set with the shift of the mean halfway is flagged by a run (rule 2).
