@@ -124,6 +124,13 @@ async fn a_goal_from_the_measured_process_is_solved_proved_and_confirmed() {
     assert_eq!(cli["mix"], result["mix"]);
     assert!((cli["cost"].as_f64().unwrap() - result["cost"].as_f64().unwrap()).abs() < 1e-9);
     assert_eq!(cli["proved_optimal"], true);
+    // And confirms it with its own Monte Carlo run.
+    assert_eq!(
+        (cli["confirmation"]["state"].as_str(), cli["confirmation"]["confirmed"].as_bool()),
+        (Some("done"), Some(true)),
+        "{}",
+        cli["confirmation"]
+    );
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]

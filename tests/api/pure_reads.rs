@@ -79,6 +79,11 @@ async fn a_get_of_every_route_writes_nothing() {
     let design = get("/api/rockets/reference".into()).await["design"].clone();
     let rocket = post("/api/rockets", json!({ "design": design })).await["id"].as_i64().unwrap();
     let table = post("/api/cost-tables", json!({"name": "plant", "table": common::table(95.0)})).await["id"].as_i64().unwrap();
+    let set =
+        post("/api/measurement-sets", json!({"name": "line", "rocket_id": rocket, "measurements": {"nozzle": [0.01, -0.02, 0.03, 0.0]}}))
+            .await["id"]
+            .as_i64()
+            .unwrap();
     let evaluation = post(
         "/api/evaluations",
         json!({"mix": {"warhead": "SQ", "warhead_chamber": "SQ", "propellant": "SQ", "nozzle": "LQ"}, "samples": 20}),
@@ -130,6 +135,9 @@ async fn a_get_of_every_route_writes_nothing() {
         format!("/api/cost-tables/{table}"),
         format!("/api/cost-tables/{table}/versions"),
         format!("/api/cost-tables/{table}/tradeoff?surface_id={surface}"),
+        "/api/measurement-sets".into(),
+        format!("/api/measurement-sets/{set}"),
+        format!("/api/measurement-sets/{set}/versions"),
         "/api/evaluations".into(),
         format!("/api/evaluations/{evaluation}"),
         "/api/surfaces".into(),
