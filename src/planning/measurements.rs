@@ -183,8 +183,9 @@ impl Planner {
                 crate::capability::report::characteristic(c, series).map_err(|reason| ValidationError::new(field.clone(), reason))?;
             measured.insert(name.clone(), MeasuredSource { set_id: set.id, version: set.version, quality: report.model });
         }
-        let qualities = measured.iter().map(|(k, s): (&String, &MeasuredSource)| (k.clone(), s.quality)).collect();
-        Ok(ResolvedMix { mix: mix.resolve(&qualities, list)?, measured })
+        let mut resolved = ResolvedMix { mix: QualityMix::new(), measured };
+        resolved.mix = mix.resolve(&resolved.qualities(), list)?;
+        Ok(resolved)
     }
 }
 

@@ -7,6 +7,7 @@ use std::path::PathBuf;
 
 use tolplan::service::{ServeConfig, serve};
 
+pub mod bad_measurements;
 pub mod large_evaluation;
 
 /// A fresh database for the test `name` of `suite`: a file in a fresh directory, unique to this
