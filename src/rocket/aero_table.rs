@@ -139,7 +139,7 @@ mod tests {
 
     #[test]
     fn merged_table_equals_separate_interpolation() {
-        let a = reference_design().aerodynamics;
+        let a = reference_design().aerodynamics.tables().unwrap().clone();
         let table = AeroTable::new(&a);
         assert!(table.uniform_inv_step.is_some(), "the reference grid is uniform in steps of 0.1");
         let mut irregular = a.clone();

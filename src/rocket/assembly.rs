@@ -117,7 +117,7 @@ impl ImperfectRocket {
 
         let (mut thrust_axis, mut thrust_offset_m) = (Vector3::x(), Vector3::zeros());
         let (mut warhead_axis, mut warhead_force_direction) = (Vector3::x(), Vector3::zeros());
-        let mut warhead_force_point_m = station(d.aerodynamics.warhead_force_station_m);
+        let mut warhead_force_point_m = station(rocket.aerodynamics.warhead_force_station_m);
         let mut warhead_chamber_delta_rad = 0.0;
         let (mut extra_fin_cant_rad, mut fin_force, mut fin_moment) = (0.0, Vector3::zeros(), Vector3::zeros());
         let mut impulse_factor = 1.0 + imp.impulse_fraction;
@@ -135,7 +135,7 @@ impl ImperfectRocket {
                     let (s, c) = m.delta_rad.sin_cos();
                     warhead_axis = m.axis();
                     warhead_force_direction = m.direction() * c - Vector3::x() * s;
-                    warhead_force_point_m = joint + m.rotation() * (station(d.aerodynamics.warhead_force_station_m) - joint);
+                    warhead_force_point_m = joint + m.rotation() * (station(rocket.aerodynamics.warhead_force_station_m) - joint);
                     warhead_chamber_delta_rad = m.delta_rad;
                 }
                 Effect::FinCant => extra_fin_cant_rad += e.scalar(),
@@ -172,7 +172,7 @@ impl ImperfectRocket {
             fin_force_per_qs_cl: fin_force,
             fin_moment_nose_per_qs_cl: fin_moment,
             impulse_factor,
-            moment_reference_m: station(d.aerodynamics.moment_reference_station_m),
+            moment_reference_m: station(rocket.aerodynamics.moment_reference_station_m),
             platform_inertia_nose_kg_m2: platform.inertia_about_kg_m2(&origin),
             propellant_inertia_nose_kg_m2: propellant.inertia_about_kg_m2(&origin),
             burnout: MassState {

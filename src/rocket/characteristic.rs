@@ -9,10 +9,11 @@
 //!   at a roll angle φ uniform on [0, 2π), as the paper's eq. (4)–(5) draw its four misalignments;
 //! - scalar kinds (`part_mass`, `fin_cant`, `fin_tilt`, `impulse`): one signed deviation x ~ N(μ, σ²).
 
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 /// What a characteristic's error does.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum Kind {
     /// A group of parts tilted about a pivot station by δ towards the roll angle φ (the warhead,
@@ -41,12 +42,16 @@ pub enum Kind {
 }
 
 /// The unit a characteristic's limits are given in.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum Unit {
+    /// Degrees (tilts and cants).
     Deg,
+    /// Millimetres (offsets).
     Mm,
+    /// Kilograms (a part's mass).
     Kg,
+    /// Percent (of a part's mass, or of the total impulse).
     Percent,
 }
 
@@ -139,13 +144,14 @@ impl Kind {
 }
 
 /// One characteristic as a design lists it.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Characteristic {
     /// The key of mixes, cost tables and results: lower-case letters, digits and `_`.
     pub name: String,
     /// For people: what it is and where.
     pub label: String,
+    /// What the error does (see the kinds).
     pub kind: Kind,
     /// `part_tilt`, `part_offset`: the parts that move together (by name).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
@@ -163,9 +169,13 @@ pub struct Characteristic {
     /// `fin_tilt`: which fin (0 is the one on +y_G, the others follow in roll).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub fin: Option<u32>,
+    /// The unit of `lsl`, `usl` and `nominal`; each kind allows its own (tilts `deg`, offsets
+    /// `mm`, masses `kg` or `percent`, the impulse `percent`).
     pub unit: Unit,
-    /// Lower and upper specification limits, in `unit`.
+    /// Lower specification limit, in `unit` (a vector kind's is its magnitude's: usually 0, or
+    /// −usl).
     pub lsl: f64,
+    /// Upper specification limit, in `unit`.
     pub usl: f64,
     /// The target value, in `unit`; the middle of the limits when absent. The error is the made
     /// value less this.

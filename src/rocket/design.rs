@@ -7,13 +7,15 @@
 //! put. Stations are distances aft of the nose tip, in metres. Validation runs once, where a design
 //! enters; every message names the field and the rule.
 
+use super::aero_geometry::{AeroGeometry, AeroOverrides};
 use super::characteristic::Characteristic;
 use super::solid::Solid;
 use crate::error::{ValidationError, invalid as fail};
-use serde::{Deserialize, Serialize};
+use schemars::JsonSchema;
+use serde::{Deserialize, Deserializer, Serialize};
 
 /// Which manufacturing error moves a part (paper §2.2–2.3).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum PartRole {
     /// Fuze and warhead case: turn about the warhead–chamber joint by δ_HC.
@@ -31,10 +33,12 @@ pub enum PartRole {
 }
 
 /// One part: a solid at a station, with either its mass or its material density.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Part {
+    /// The part's name, unique in the design; characteristics name their parts by it.
     pub name: String,
+    /// Which manufacturing error moves it.
     pub role: PartRole,
     /// Station of the part's front face, m aft of the nose tip.
     pub station_m: f64,
@@ -48,7 +52,7 @@ pub struct Part {
 }
 
 /// The rocket motor: a neutral grain whose mass falls linearly with time (paper §4.2).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Motor {
     /// Burn time t_a, s.
@@ -72,13 +76,14 @@ pub struct Motor {
 /// is qualified for: at temperature T the specific impulse is I_sp·(1 + a·(T − T₀)/100) and the
 /// burn time t_b·(1 + b·(T − T₀)/100). A hot grain burns faster (b < 0) and gives a little more
 /// impulse (a > 0).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct MotorTemperature {
     /// The temperature the motor's `specific_impulse_m_s` and `burn_time_s` are for, °C.
     pub reference_c: f64,
-    /// The qualified range, °C.
+    /// The lowest temperature the motor is qualified for, °C.
     pub min_c: f64,
+    /// The highest temperature the motor is qualified for, °C.
     pub max_c: f64,
     /// a: the specific impulse's change, percent per °C.
     pub impulse_percent_per_c: f64,
@@ -90,7 +95,7 @@ pub struct MotorTemperature {
 pub const MAX_TEMPERATURE_COEFFICIENT: f64 = 2.0;
 
 /// Relative thrust against the fraction of burn time, linearly interpolated.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ThrustProfile {
     /// From 0 to 1, strictly increasing.
@@ -100,16 +105,19 @@ pub struct ThrustProfile {
 }
 
 /// A coefficient table against Mach number, linearly interpolated and held constant outside.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct DragLaw {
+    /// The law's name (for people).
     pub name: String,
+    /// Mach numbers, strictly increasing.
     pub mach: Vec<f64>,
+    /// The law's drag coefficient at each Mach number (reference area πd²/4), ≥ 0.
     pub cx: Vec<f64>,
 }
 
 /// Aerodynamic coefficients (reference area πd²/4, reference length d), as in paper eq. (18)–(24).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Aerodynamics {
     /// The drag law (an etalon such as the 1943 or 1958 law) as a table.
@@ -141,7 +149,7 @@ pub struct Aerodynamics {
 }
 
 /// The launcher tube.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Launcher {
     /// Distance the rocket travels in the tube before free flight, m.
@@ -152,10 +160,12 @@ pub struct Launcher {
 }
 
 /// A complete rocket design.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RocketDesign {
+    /// The design's name (for people; a stored design is found by its id).
     pub name: String,
+    /// Overall length from the nose tip to the tail, m. Every station lies in [0, length_m].
     pub length_m: f64,
     /// Reference diameter d, m; reference area S = πd²/4.
     pub reference_diameter_m: f64,
@@ -167,15 +177,122 @@ pub struct RocketDesign {
     /// locates the askew grain; the reference design's is its front face, docs/propellant-error.md).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub propellant_pivot_station_m: Option<f64>,
+    /// The parts, as solids placed along the body axis; exactly one is the `propellant`.
     pub parts: Vec<Part>,
     /// The controlled characteristics, each with its specification limits (see
     /// [`super::characteristic`]). A design that lists none gets the paper's four, placed by the
     /// two legacy stations above.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub characteristics: Vec<Characteristic>,
+    /// The rocket motor.
     pub motor: Motor,
-    pub aerodynamics: Aerodynamics,
+    /// The aerodynamic coefficients: tables against Mach, or `{"from_geometry": {...}}` to estimate
+    /// them from the outer shape (Barrowman's method; see [`super::aero_geometry`]).
+    pub aerodynamics: AerodynamicsSpec,
+    /// The launch tube.
     pub launcher: Launcher,
+}
+
+/// Where a design's aerodynamics come from: its own tables, or its outer geometry.
+#[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
+#[serde(untagged)]
+pub enum AerodynamicsSpec {
+    /// Estimated from the outer shape, with optional overrides.
+    FromGeometry(GeometryAerodynamics),
+    /// Tables against Mach, from wind-tunnel, CFD or an aerodynamicist's estimate.
+    Tables(Aerodynamics),
+}
+
+/// Aerodynamics estimated from the outer shape.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct GeometryAerodynamics {
+    /// The nose, transitions and fin sets the coefficients are estimated from.
+    pub from_geometry: AeroGeometry,
+    /// Coefficients that replace the estimate's (measured ones, say).
+    #[serde(default, skip_serializing_if = "is_default")]
+    pub overrides: AeroOverrides,
+}
+
+fn is_default<T: Default + PartialEq>(v: &T) -> bool {
+    *v == T::default()
+}
+
+impl AerodynamicsSpec {
+    /// The tables, when the design gives them.
+    pub fn tables(&self) -> Option<&Aerodynamics> {
+        match self {
+            Self::Tables(t) => Some(t),
+            Self::FromGeometry(_) => None,
+        }
+    }
+
+    /// The drag form factor i (Cx0 = i · cx_law), in either form.
+    pub fn drag_form_factor(&self) -> f64 {
+        match self {
+            Self::Tables(t) => t.drag_form_factor,
+            Self::FromGeometry(g) => g.from_geometry.drag_form_factor,
+        }
+    }
+
+    /// The drag form factor, to set (a calibration fits it), in either form.
+    pub fn drag_form_factor_mut(&mut self) -> &mut f64 {
+        match self {
+            Self::Tables(t) => &mut t.drag_form_factor,
+            Self::FromGeometry(g) => &mut g.from_geometry.drag_form_factor,
+        }
+    }
+
+    /// The tables, to edit, when the design gives them.
+    pub fn tables_mut(&mut self) -> Option<&mut Aerodynamics> {
+        match self {
+            Self::Tables(t) => Some(t),
+            Self::FromGeometry(_) => None,
+        }
+    }
+}
+
+/// The two forms are told apart by the key `from_geometry`, so that an error inside either names
+/// its own field (an untagged enum would only say that neither form matched). The object is read
+/// whole first, refusing a key given twice as every other object does.
+impl<'de> Deserialize<'de> for AerodynamicsSpec {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        use serde::de::Error;
+        let object = deserializer.deserialize_map(UniqueKeys)?;
+        let value = serde_json::Value::Object(object);
+        let nested = |e: serde_path_to_error::Error<serde_json::Error>| {
+            let path = e.path().to_string();
+            let inner = e.into_inner();
+            if path == "." { D::Error::custom(inner) } else { D::Error::custom(format!("{path}: {inner}")) }
+        };
+        if value.get("from_geometry").is_some() {
+            serde_path_to_error::deserialize(&value).map(Self::FromGeometry).map_err(nested)
+        } else {
+            serde_path_to_error::deserialize(&value).map(Self::Tables).map_err(nested)
+        }
+    }
+}
+
+/// Reads a JSON object into a map, refusing a repeated key.
+struct UniqueKeys;
+
+impl<'de> serde::de::Visitor<'de> for UniqueKeys {
+    type Value = serde_json::Map<String, serde_json::Value>;
+
+    fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str("an object: the coefficient tables, or {\"from_geometry\": {...}}")
+    }
+
+    fn visit_map<A: serde::de::MapAccess<'de>>(self, mut map: A) -> Result<Self::Value, A::Error> {
+        let mut out = serde_json::Map::new();
+        while let Some((key, value)) = map.next_entry::<String, serde_json::Value>()? {
+            if out.contains_key(&key) {
+                return Err(serde::de::Error::custom(format!("\"{key}\" {}", crate::error::GIVEN_TWICE)));
+            }
+            out.insert(key, value);
+        }
+        Ok(out)
+    }
 }
 
 fn check_positive(field: &str, v: f64) -> Result<(), ValidationError> {
@@ -190,7 +307,7 @@ fn check_station(field: &str, v: f64, length_m: f64) -> Result<(), ValidationErr
     }
 }
 
-fn check_grid(field: &str, xs: &[f64]) -> Result<(), ValidationError> {
+pub(super) fn check_grid(field: &str, xs: &[f64]) -> Result<(), ValidationError> {
     if xs.len() < 2 {
         return fail(field, "needs at least 2 points");
     }
@@ -209,6 +326,16 @@ fn check_column(field: &str, ys: &[f64], n: usize) -> Result<(), ValidationError
     }
     if let Some(i) = ys.iter().position(|y| !y.is_finite()) {
         return fail(format!("{field}[{i}]"), "must be finite");
+    }
+    Ok(())
+}
+
+/// Checks a drag law's table; `at` is its field.
+pub(super) fn check_drag_law(at: &str, law: &DragLaw) -> Result<(), ValidationError> {
+    check_grid(&format!("{at}.mach"), &law.mach)?;
+    check_column(&format!("{at}.cx"), &law.cx, law.mach.len())?;
+    if let Some(i) = law.cx.iter().position(|&c| c < 0.0) {
+        return fail(format!("{at}.cx[{i}]"), "drag must be >= 0");
     }
     Ok(())
 }
@@ -356,12 +483,15 @@ impl RocketDesign {
     }
 
     fn validate_aerodynamics(&self) -> Result<(), ValidationError> {
-        let a = &self.aerodynamics;
-        check_grid("aerodynamics.drag_law.mach", &a.drag_law.mach)?;
-        check_column("aerodynamics.drag_law.cx", &a.drag_law.cx, a.drag_law.mach.len())?;
-        if let Some(i) = a.drag_law.cx.iter().position(|&c| c < 0.0) {
-            return fail(format!("aerodynamics.drag_law.cx[{i}]"), "drag must be >= 0");
+        match &self.aerodynamics {
+            AerodynamicsSpec::Tables(a) => self.validate_tables(a),
+            AerodynamicsSpec::FromGeometry(g) => g.from_geometry.validate("aerodynamics.from_geometry", self.length_m),
         }
+    }
+
+    /// Checks coefficient tables: the design's own, or those estimated from its geometry.
+    pub(super) fn validate_tables(&self, a: &Aerodynamics) -> Result<(), ValidationError> {
+        check_drag_law("aerodynamics.drag_law", &a.drag_law)?;
         check_positive("aerodynamics.drag_form_factor", a.drag_form_factor)?;
         check_grid("aerodynamics.mach", &a.mach)?;
         let n = a.mach.len();

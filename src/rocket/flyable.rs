@@ -92,7 +92,7 @@ fn radial(rocket: &Rocket) -> Result<(), ValidationError> {
 
 fn stability_and_damping(rocket: &Rocket) -> Result<(), ValidationError> {
     let d = &rocket.design;
-    let a = &d.aerodynamics;
+    let a = &rocket.aerodynamics;
     let ideal = rocket.assemble(&super::Imperfections::none());
     let cg_stations = [("ignition", -ideal.mass_state(0.0).cg_m.x), ("burnout", -ideal.mass_state(f64::INFINITY).cg_m.x)];
     for (i, &mach) in a.mach.iter().enumerate() {

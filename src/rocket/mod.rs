@@ -1,6 +1,7 @@
 //! The rocket: its design as data, parametric solids and mass properties, its characteristics and
 //! their errors, and the imperfect rocket they make (paper §2, §4.2).
 
+pub mod aero_geometry;
 mod aero_table;
 mod assembly;
 pub mod calibration;
@@ -19,11 +20,11 @@ mod thrust_curve;
 pub use aero_table::{AeroCoefficients, AeroTable};
 pub use assembly::{ImperfectRocket, MassState};
 pub use characteristic::{Characteristic, Kind, Unit};
-pub use design::{Aerodynamics, DragLaw, Launcher, Motor, Part, PartRole, RocketDesign, ThrustProfile};
+pub use design::{Aerodynamics, AerodynamicsSpec, DragLaw, GeometryAerodynamics, Launcher, Motor, Part, PartRole, RocketDesign, ThrustProfile};
 pub use effect::{Effect, FinGeometry};
 pub use imperfection::{ErrorValue, Imperfections, Misalignment};
 pub use inertia::{MassProperties, parallel_axis_kg_m2};
-pub use reference::{reference_design, reference_design_with};
+pub use reference::{reference_design, reference_design_from_geometry, reference_design_with, reference_geometry};
 pub use solid::Solid;
 pub use thrust_curve::ThrustCurve;
 
@@ -61,6 +62,8 @@ pub struct Rocket {
     /// The parts cast into another's bore (see [`fill`]).
     pub fills: Vec<fill::Fill>,
     pub fins: Option<FinGeometry>,
+    /// The coefficient tables in force: the design's own, or those estimated from its geometry.
+    pub aerodynamics: Aerodynamics,
     pub aero: AeroTable,
     pub thrust: ThrustCurve,
 }
@@ -120,6 +123,25 @@ fn group_parts(design: &RocketDesign, effects: &[Effect], fills: &[fill::Fill]) 
         .collect()
 }
 
+/// The design's coefficient tables, or those its geometry gives about its centres of gravity at
+/// launch and at burn-out (the estimate is then checked as a table would be).
+fn resolve_aerodynamics(design: &RocketDesign, groups: &[PartGroup]) -> Result<Aerodynamics, ValidationError> {
+    match &design.aerodynamics {
+        AerodynamicsSpec::Tables(t) => Ok(t.clone()),
+        AerodynamicsSpec::FromGeometry(g) => {
+            let cg = |burnt: bool| {
+                let bodies: Vec<MassProperties> =
+                    groups.iter().filter(|p| !(burnt && p.burning)).flat_map(PartGroup::bodies).copied().collect();
+                -MassProperties::combine(&bodies).cg_m.x
+            };
+            let stations = aero_geometry::CgStations { launch_m: cg(false), burnout_m: cg(true) };
+            let tables = g.from_geometry.estimate(&g.overrides, design.reference_diameter_m, stations, "aerodynamics")?;
+            design.validate_tables(&tables)?;
+            Ok(tables)
+        }
+    }
+}
+
 impl PartGroup {
     /// The bodies the group adds to the rocket as built with no error: its parts, and the bores it
     /// carries if any.
@@ -155,10 +177,11 @@ impl Rocket {
         fill::check_moved_together(&fills, &design, &effects)?;
         let groups = group_parts(&design, &effects, &fills);
         let propellant = MassProperties::combine(groups.iter().filter(|g| g.burning).map(|g| &g.props));
-        let aero = AeroTable::new(&design.aerodynamics);
+        let aerodynamics = resolve_aerodynamics(&design, &groups)?;
+        let aero = AeroTable::new(&aerodynamics);
         let thrust = ThrustCurve::new(&design.motor, propellant.mass_kg);
         let fins = effect::fins(&design);
-        Ok(Self { design, characteristics, effects, groups, fills, fins, aero, thrust })
+        Ok(Self { design, characteristics, effects, groups, fills, fins, aerodynamics, aero, thrust })
     }
 
     /// The index of characteristic `name`.

@@ -8,12 +8,13 @@
 //! within 1 %). The calibrated values come from [`super::calibration`].
 
 use super::calibration::{Calibration, REFERENCE};
-use super::design::{Aerodynamics, DragLaw, Launcher, Motor, Part, PartRole, RocketDesign, ThrustProfile};
+use super::aero_geometry::{AeroGeometry, FinSet, Nose, NoseShape};
+use super::design::{Aerodynamics, AerodynamicsSpec, DragLaw, GeometryAerodynamics, Launcher, Motor, Part, PartRole, RocketDesign, ThrustProfile};
 use super::solid::Solid;
 
 /// The 1943 drag law cx43(M), `docs/rocket-data.md` §5.2 (standard table; the paper's 1958 law was not found).
 /// M = 0 repeats the subsonic plateau.
-fn drag_law_1943() -> DragLaw {
+pub(crate) fn drag_law_1943() -> DragLaw {
     let table = [
         (0.0, 0.157),
         (0.4, 0.157),
@@ -69,6 +70,42 @@ fn aerodynamics(c: &Calibration) -> Aerodynamics {
         warhead_force_station_m: 0.17,
         fin_cant_deg: c.fin_cant_deg,
     }
+}
+
+/// The reference rocket's outer shape ([E], `docs/rocket-data.md` §2.1): a 0.25 m cone (the
+/// fuze's 8 mm blunt tip is left out), a plain cylindrical body, and four fins of 0.15 m chord and
+/// 0.08 m span at 2.72 m, canted by the calibrated cant. The wrap-around fins are taken as flat.
+pub fn reference_geometry(c: &Calibration) -> AeroGeometry {
+    AeroGeometry {
+        nose: Nose { shape: NoseShape::Conical, length_m: 0.25, base_radius_m: None },
+        body_radius_m: None,
+        transitions: Vec::new(),
+        fins: vec![FinSet {
+            count: 4,
+            station_m: 2.72,
+            root_chord_m: 0.15,
+            tip_chord_m: 0.15,
+            span_m: 0.08,
+            sweep_length_m: 0.0,
+            thickness_m: 0.003,
+            cant_deg: c.fin_cant_deg,
+        }],
+        drag_law: Some(drag_law_1943()),
+        drag_form_factor: c.drag_form_factor,
+        mach: None,
+    }
+}
+
+/// The reference design with its aerodynamics estimated from [`reference_geometry`] instead of
+/// its tables (the check of the estimate against the tabled rocket's flight).
+pub fn reference_design_from_geometry() -> RocketDesign {
+    let mut d = reference_design();
+    d.aerodynamics = AerodynamicsSpec::FromGeometry(GeometryAerodynamics {
+        from_geometry: reference_geometry(&REFERENCE),
+        overrides: Default::default(),
+    });
+    d.name = format!("{} (aerodynamics from geometry)", d.name);
+    d
 }
 
 fn part(name: &str, role: PartRole, station_m: f64, solid: Solid, mass_kg: f64) -> Part {
@@ -172,7 +209,7 @@ pub fn reference_design_with(c: &Calibration) -> RocketDesign {
             // Not published ([NF] in docs/rocket-data.md): a design states its own.
             temperature: None,
         },
-        aerodynamics: aerodynamics(c),
+        aerodynamics: super::design::AerodynamicsSpec::Tables(aerodynamics(c)),
         launcher: Launcher { tube_travel_m: 3.0, groove_lead_m: c.groove_lead_m },
     };
     // Listed in the design, so that it reads as any product's does: the paper's four with Table 2's

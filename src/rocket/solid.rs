@@ -7,36 +7,66 @@
 //! in the axial coordinate and are evaluated exactly by 3-point Gauss–Legendre quadrature.
 
 use nalgebra::{Matrix3, Vector3};
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 use super::inertia::MassProperties;
 
-/// A parametric solid. Lengths in metres; radii are measured from the body axis.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// A parametric solid. Lengths in metres; radii are measured from the body axis. The solid's front
+/// face is at its part's `station_m`, and it extends aft.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Solid {
     /// A solid (`inner_radius_m = 0`) or hollow circular cylinder.
     Cylinder {
+        /// Length along the axis, m.
         length_m: f64,
+        /// Outer radius, m.
         outer_radius_m: f64,
+        /// Radius of the bore, m (0: solid).
         #[serde(default)]
         inner_radius_m: f64,
     },
     /// A solid or hollow cone or conical frustum; radii at the front and aft faces.
     Cone {
+        /// Length along the axis, m.
         length_m: f64,
+        /// Outer radius at the front face, m (0: a pointed cone).
         front_radius_m: f64,
+        /// Outer radius at the aft face, m.
         aft_radius_m: f64,
+        /// Bore radius at the front face, m (0: solid).
         #[serde(default)]
         front_inner_radius_m: f64,
+        /// Bore radius at the aft face, m (0: solid).
         #[serde(default)]
         aft_inner_radius_m: f64,
     },
     /// A thin-walled cylindrical or conical shell: outer radii at the faces, radial wall thickness.
-    Shell { length_m: f64, front_radius_m: f64, aft_radius_m: f64, wall_thickness_m: f64 },
+    Shell {
+        /// Length along the axis, m.
+        length_m: f64,
+        /// Outer radius at the front face, m.
+        front_radius_m: f64,
+        /// Outer radius at the aft face, m.
+        aft_radius_m: f64,
+        /// Radial thickness of the wall, m.
+        wall_thickness_m: f64,
+    },
     /// `count` flat rectangular fins, evenly spaced in roll from the +y_G axis, each spanning
     /// radially from `root_radius_m` to `root_radius_m + span_m`, with chord `chord_m` along the axis.
-    Fins { count: u32, span_m: f64, chord_m: f64, thickness_m: f64, root_radius_m: f64 },
+    Fins {
+        /// Number of fins.
+        count: u32,
+        /// Radial span of one fin from its root, m.
+        span_m: f64,
+        /// Chord along the axis, m.
+        chord_m: f64,
+        /// Thickness of one fin, m.
+        thickness_m: f64,
+        /// Radius at which the fins' roots sit (the body's outer radius there), m.
+        root_radius_m: f64,
+    },
 }
 
 /// Radii of a hollow frustum: outer and inner at the front and aft faces.

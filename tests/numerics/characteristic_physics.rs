@@ -168,7 +168,7 @@ fn an_impulse_deviation_changes_the_burnout_speed_as_the_rocket_equation_says() 
     // scales c by (1 + x): the burnout speed along the axis rises by x·c·ln(m_0/m_b).
     let (mut d, k) =
         design_with(json!({ "name": "impulse", "label": "total impulse", "kind": "impulse", "unit": "percent", "lsl": -3.0, "usl": 3.0 }));
-    let a = &mut d.aerodynamics;
+    let a = d.aerodynamics.tables_mut().unwrap();
     a.drag_law.cx.iter_mut().for_each(|c| *c = 0.0);
     for col in
         [&mut a.cn_alpha_per_rad, &mut a.cm_alpha_per_rad, &mut a.cmq, &mut a.clp, &mut a.cl_delta_per_rad, &mut a.cn_delta_warhead_per_rad]

@@ -42,10 +42,10 @@ fn negative_dimension_is_refused_with_the_field() {
 
 #[test]
 fn unsorted_table_is_refused() {
-    let (field, rule) = rejected(|d| d.aerodynamics.mach.swap(2, 3));
+    let (field, rule) = rejected(|d| d.aerodynamics.tables_mut().unwrap().mach.swap(2, 3));
     assert_eq!(field, "aerodynamics.mach[3]");
     assert!(rule.contains("sorted"), "{rule}");
-    let (field, _) = rejected(|d| d.aerodynamics.drag_law.mach[5] = f64::NAN);
+    let (field, _) = rejected(|d| d.aerodynamics.tables_mut().unwrap().drag_law.mach[5] = f64::NAN);
     assert_eq!(field, "aerodynamics.drag_law.mach[5]");
 }
 

@@ -6,6 +6,7 @@
 #[path = "../common/mod.rs"]
 mod common;
 
+mod aero_geometry;
 mod allocation_property;
 mod capability_coverage;
 mod capability_propagation;

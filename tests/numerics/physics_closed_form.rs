@@ -16,7 +16,7 @@ use tolplan::rocket::{ErrorValue, Imperfections, Misalignment, Rocket, reference
 /// the burn, thrust.
 fn vacuum_rocket() -> Rocket {
     let mut d = reference_design();
-    let a = &mut d.aerodynamics;
+    let a = d.aerodynamics.tables_mut().unwrap();
     a.drag_law.cx.iter_mut().for_each(|c| *c = 0.0);
     for col in
         [&mut a.cn_alpha_per_rad, &mut a.cm_alpha_per_rad, &mut a.cmq, &mut a.clp, &mut a.cl_delta_per_rad, &mut a.cn_delta_warhead_per_rad]
@@ -31,7 +31,7 @@ fn vacuum_rocket() -> Rocket {
 /// observed order at the steps that cross them).
 fn smooth_rocket() -> Rocket {
     let mut d = reference_design();
-    let a = &mut d.aerodynamics;
+    let a = d.aerodynamics.tables_mut().unwrap();
     for col in [
         &mut a.drag_law.cx,
         &mut a.cn_alpha_per_rad,
