@@ -48,6 +48,30 @@ paths:
             application/yaml:
               example: "openapi: 3.1.0\ninfo:\n  title: tolplan\n..."
               schema: { type: string }
+  /api/schemas/design.json:
+    get:
+      operationId: getDesignSchema
+      tags: [service]
+      summary: The design format as a JSON Schema
+      description: >
+        The JSON Schema (draft 2020-12) of a rocket design document, generated from the server's
+        own types: every field's description (with its unit and frame), its allowed values and
+        ranges, and the reference design as an example. The design editor of the page reads it.
+      security: []
+      responses:
+        "200":
+          description: The schema.
+          content:
+            application/schema+json:
+              schema: { type: object, required: [$schema, properties, $defs] }
+              example:
+                $schema: https://json-schema.org/draft/2020-12/schema
+                $id: /api/schemas/design.json
+                title: RocketDesign
+                type: object
+                properties:
+                  length_m: { type: number, format: double, description: "Overall length from the nose tip to the tail, m. Every station lies in [0, length_m]." }
+                $defs: {}
   /api/docs:
     get:
       operationId: getApiDocs
@@ -1213,7 +1237,16 @@ components:
         queue_depth: { type: [integer, "null"] }
     RocketDesign:
       type: object
-      description: A rocket design document; see `tolplan design` for the reference one. Validated by the server.
+      description: >
+        A rocket design document; see `tolplan design` for the reference one. Validated by the server.
+        This schema states the parts the API's rules depend on; the whole format, every field with its
+        meaning, unit, frame and range, is the JSON Schema served at /api/schemas/design.json (generated
+        from the server's own types, so it cannot drift from what the server reads), and
+        docs/design-format.md. `aerodynamics` is either the coefficient tables against Mach or
+        `{"from_geometry": {...}, "overrides": {...}}`.
+      externalDocs:
+        description: The design format's JSON Schema
+        url: /api/schemas/design.json
       required: [name, length_m, reference_diameter_m, parts, motor, aerodynamics, launcher]
       properties:
         characteristics:

@@ -105,7 +105,12 @@ enum Command {
     /// The paper's nine cases and DOE with our model, beside the published figures.
     Paper(paper::Args),
     /// Print the built-in reference rocket design as JSON (a starting point for your own design).
-    Design,
+    Design {
+        /// Print the design format's JSON Schema instead (every field's meaning, unit and range; the
+        /// service serves it at /api/schemas/design.json).
+        #[arg(long)]
+        schema: bool,
+    },
     /// Re-run the calibration of the flight core (drag form factor, specific impulse) and compare
     /// it with the values in force.
     Calibrate {
@@ -141,8 +146,13 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Sensitivities(args) => sensitivities::run(&args),
         Command::Capability(args) => capability::run(&args),
         Command::SynthesizeMeasurements(args) => capability::synthesize(&args),
-        Command::Design => {
-            let json = serde_json::to_string_pretty(&tolplan::rocket::reference_design()).map_err(|e| CliError::Failed(e.to_string()))?;
+        Command::Design { schema } => {
+            let json = if schema {
+                serde_json::to_string_pretty(&tolplan::rocket::schema::design_schema())
+            } else {
+                serde_json::to_string_pretty(&tolplan::rocket::reference_design())
+            }
+            .map_err(|e| CliError::Failed(e.to_string()))?;
             println!("{json}");
             Ok(())
         }

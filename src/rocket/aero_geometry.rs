@@ -90,6 +90,7 @@ pub enum NoseShape {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Nose {
+    /// The profile, which sets the centre of pressure.
     pub shape: NoseShape,
     /// Length from the tip to the base, m.
     #[schemars(range(min = 0.0))]
@@ -107,6 +108,7 @@ pub struct Transition {
     /// Station of its front, m aft of the nose tip.
     #[schemars(range(min = 0.0))]
     pub station_m: f64,
+    /// Length along the axis, m.
     #[schemars(range(min = 0.0))]
     pub length_m: f64,
     /// Outer radius at its front, m.

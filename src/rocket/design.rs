@@ -42,6 +42,7 @@ pub struct Part {
     pub role: PartRole,
     /// Station of the part's front face, m aft of the nose tip.
     pub station_m: f64,
+    /// Its shape and size (`kind`: cylinder, cone, shell or fins).
     pub solid: Solid,
     /// Mass, kg. Give this or `density_kg_m3`, not both.
     #[serde(default, skip_serializing_if = "Option::is_none")]

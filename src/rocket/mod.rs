@@ -14,6 +14,7 @@ mod flyable;
 mod imperfection;
 mod inertia;
 mod reference;
+pub mod schema;
 mod solid;
 mod thrust_curve;
 

@@ -87,6 +87,7 @@ pub fn app(state: AppState, static_dir: Option<PathBuf>, cors_origins: &[String]
     let api = Router::new()
         .route("/health", get(health::health))
         .route("/openapi.yaml", get(health::openapi))
+        .route("/schemas/design.json", get(health::design_schema))
         .route("/docs", get(health::docs).layer(axum::Extension(files.clone())))
         .merge(protected)
         .fallback(handlers::not_found);

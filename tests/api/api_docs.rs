@@ -56,3 +56,18 @@ async fn the_docs_page_renders_the_spec_from_this_server_only() {
     // The rest of the API still wants the token.
     assert_eq!(c.get(format!("{base}/api/rockets")).send().await.unwrap().status(), StatusCode::UNAUTHORIZED);
 }
+
+/// `GET /api/schemas/design.json`: the design format's JSON Schema, without a token (it holds no
+/// data), as the library generates it, and a design posted by the page passes it.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_design_schema_is_served_without_a_token() {
+    let base = common::start(common::config("api-docs", "schema", Some("secret"))).await;
+    let res = Client::new().get(format!("{base}/api/schemas/design.json")).send().await.unwrap();
+    assert_eq!(res.status(), StatusCode::OK);
+    assert_eq!(res.headers()[CONTENT_TYPE], "application/schema+json");
+    let served: serde_json::Value = res.json().await.unwrap();
+    assert_eq!(served, tolplan::rocket::schema::design_schema());
+    assert_eq!(served["$id"], "/api/schemas/design.json");
+    let validator = jsonschema::validator_for(&served).unwrap();
+    assert!(validator.is_valid(&served["examples"][0]), "the schema's own example validates");
+}

@@ -371,7 +371,7 @@ fn every_operation_has_an_example_that_fits_its_schema() {
                 if let Some(media) = response["content"]["application/json"].as_object() {
                     examples.extend(media.get("example").map(|e| (e.clone(), media["schema"].clone())));
                 }
-                for other in ["text/event-stream", "application/yaml", "text/html"] {
+                for other in ["text/event-stream", "application/yaml", "text/html", "application/schema+json"] {
                     if response["content"][other]["example"].is_string() || response["content"][other]["example"].is_object() {
                         examples.push((Value::Null, Value::Null));
                     }

@@ -128,6 +128,7 @@ async fn a_get_of_every_route_writes_nothing() {
         "/api/health".to_string(),
         "/api/openapi.yaml".into(),
         "/api/docs".into(),
+        "/api/schemas/design.json".into(),
         "/api/rockets".into(),
         "/api/rockets/reference".into(),
         format!("/api/rockets/{rocket}"),

@@ -92,3 +92,100 @@ fn unknown_fields_and_wrong_types_are_refused_by_the_parser() {
     v["length_m"] = serde_json::json!("long");
     assert!(serde_json::from_value::<RocketDesign>(v).is_err());
 }
+
+/// Every property of every object in the design's JSON Schema, with its path.
+fn properties(schema: &serde_json::Value) -> Vec<(String, serde_json::Value)> {
+    fn walk(node: &serde_json::Value, path: &str, out: &mut Vec<(String, serde_json::Value)>) {
+        let Some(object) = node.as_object() else { return };
+        if let Some(props) = object.get("properties").and_then(|p| p.as_object()) {
+            for (name, p) in props {
+                out.push((format!("{path}.{name}"), p.clone()));
+                walk(p, &format!("{path}.{name}"), out);
+            }
+        }
+        for key in ["oneOf", "anyOf", "allOf"] {
+            for (i, s) in object.get(key).and_then(|v| v.as_array()).into_iter().flatten().enumerate() {
+                walk(s, &format!("{path}.{key}[{i}]"), out);
+            }
+        }
+        if let Some(items) = object.get("items") {
+            walk(items, &format!("{path}[]"), out);
+        }
+    }
+    let mut out = Vec::new();
+    walk(schema, "design", &mut out);
+    for (name, def) in schema["$defs"].as_object().unwrap() {
+        walk(def, name, &mut out);
+    }
+    out
+}
+
+/// The served schema is generated from the types, and every field of every type has a
+/// description (its doc comment): a field added without one fails here, naming it.
+#[test]
+fn every_field_of_the_design_schema_has_a_description() {
+    let schema = tolplan::rocket::schema::design_schema();
+    let props = properties(&schema);
+    assert!(props.len() > 100, "the walk found only {} fields", props.len());
+    let missing: Vec<&String> = props.iter().filter(|(_, p)| p.get("description").and_then(|d| d.as_str()).is_none_or(str::is_empty)).map(|(n, _)| n).collect();
+    assert!(missing.is_empty(), "fields without a description: {missing:?}");
+    // Spot checks that the walk reaches the nested types.
+    for field in ["Motor.thrust_profile", "FinSet.sweep_length_m", "Aerodynamics.cmq", "Characteristic.pivot_station_m", "Solid.oneOf[3].count"] {
+        assert!(props.iter().any(|(n, _)| n == field), "{field} not in the schema");
+    }
+}
+
+/// The reference design, the designs of static/examples and a design from geometry validate
+/// against the schema; a design with a wrong type or an unknown field does not.
+#[test]
+fn the_reference_and_example_designs_validate_against_the_schema() {
+    let schema = tolplan::rocket::schema::design_schema();
+    let validator = jsonschema::validator_for(&schema).expect("the schema compiles");
+    let examples = format!("{}/static/examples", env!("CARGO_MANIFEST_DIR"));
+    let mut designs = vec![
+        ("reference".to_string(), serde_json::to_value(reference_design()).unwrap()),
+        ("from geometry".to_string(), serde_json::to_value(tolplan::rocket::reference_design_from_geometry()).unwrap()),
+    ];
+    for entry in std::fs::read_dir(&examples).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "json") {
+            let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+            // The examples directory also holds goals and cost tables: a design has parts.
+            if v.get("parts").is_some() {
+                designs.push((path.display().to_string(), v));
+            }
+        }
+    }
+    assert!(designs.len() >= 5, "{:?}", designs.iter().map(|d| &d.0).collect::<Vec<_>>());
+    for (name, d) in &designs {
+        let errors: Vec<String> = validator.iter_errors(d).map(|e| format!("{}: {e}", e.instance_path())).collect();
+        assert!(errors.is_empty(), "{name}: {errors:?}");
+        let parsed: RocketDesign = serde_json::from_value(d.clone()).unwrap_or_else(|e| panic!("{name}: {e}"));
+        Rocket::new(parsed).unwrap_or_else(|e| panic!("{name}: {e}"));
+    }
+    let mut bad = designs[0].1.clone();
+    bad["length_m"] = serde_json::json!("long");
+    assert!(!validator.is_valid(&bad));
+    let mut bad = designs[0].1.clone();
+    bad["motor"]["colour"] = serde_json::json!("red");
+    assert!(!validator.is_valid(&bad));
+    let mut bad = designs[1].1.clone();
+    bad["aerodynamics"]["from_geometry"]["fins"][0]["count"] = serde_json::json!(9);
+    assert!(!validator.is_valid(&bad), "a count outside 3–8 is outside the schema's range");
+}
+
+/// A design from geometry reads back as it was written, and a fault inside its geometry is named
+/// with its path.
+#[test]
+fn a_design_from_geometry_round_trips_and_names_its_faults() {
+    let d = tolplan::rocket::reference_design_from_geometry();
+    let text = serde_json::to_string(&d).unwrap();
+    assert_eq!(serde_json::from_str::<RocketDesign>(&text).unwrap(), d);
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    v["aerodynamics"]["from_geometry"]["fins"][0]["count"] = serde_json::json!("four");
+    let e = serde_json::from_value::<RocketDesign>(v.clone()).unwrap_err().to_string();
+    assert!(e.contains("from_geometry.fins[0].count"), "{e}");
+    v["aerodynamics"]["from_geometry"]["fins"][0]["count"] = serde_json::json!(2);
+    let parsed: RocketDesign = serde_json::from_value(v).unwrap();
+    assert_eq!(Rocket::new(parsed).unwrap_err().field, "aerodynamics.from_geometry.fins[0].count");
+}

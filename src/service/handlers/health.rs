@@ -20,6 +20,14 @@ pub async fn openapi() -> impl axum::response::IntoResponse {
     ([(axum::http::header::CONTENT_TYPE, "application/yaml; charset=utf-8")], OPENAPI_YAML)
 }
 
+/// The design format's JSON Schema ([`crate::rocket::schema`]), made once. No token needed: it
+/// holds no data.
+pub async fn design_schema() -> impl axum::response::IntoResponse {
+    static SCHEMA: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+    let body = SCHEMA.get_or_init(|| crate::rocket::schema::design_schema().to_string());
+    ([(axum::http::header::CONTENT_TYPE, "application/schema+json")], body.as_str())
+}
+
 /// The spec in a browser: the page `docs.html` of the static files (Swagger UI, vendored under
 /// `static/vendor/swagger-ui`, loading `/api/openapi.yaml`), with the static files' ETag and
 /// `--static-dir` as for any page file. No token needed, like the spec itself.
