@@ -10,6 +10,8 @@
 // unit, lsl, usl): every form is built from them.
 let CHARS = [];
 let STEPS = [];
+// The design's name, for the title lines and file names of exported charts.
+let DESIGN_NAME = "";
 const STEP_LABEL = {};
 const EXAMPLE_DESIGN = "examples/eight-characteristics.json";
 const UNIT = { deg: "°", mm: "mm", kg: "kg", percent: "%" };
@@ -370,14 +372,12 @@ function renderPlans() {
     tbody.append(
       el("tr", { dataTestid: "plan-row", dataEvaluation: p.id },
         el("td", {}, el("span", { class: "swatch", style: `background:${p.color}` }), p.label),
-        el("td", { dataTestid: "plan-mix", title: mixLabel(p.evaluation.request.mix, p.measured), text: mixShort(p.evaluation.request.mix, p.measured) }),
-        el("td", { class: "num", text: fmt(d.range.sd_m, 1) }),
-        el("td", { class: "num", text: fmt(d.drift.sd_m, 1) }),
-        el("td", { class: "num", text: `${fmt(d.range.pi95_m[0])} … ${fmt(d.range.pi95_m[1])}` }),
-        el("td", { class: "num", text: `${fmt(d.drift.pi95_m[0], 1)} … ${fmt(d.drift.pi95_m[1], 1)}` }),
-        el("td", { class: "num", dataTestid: "plan-area", dataValue: d.area_m2, text: `${fmt(d.area_m2)} [${fmt(d.area_ci95_m2[0])}, ${fmt(d.area_ci95_m2[1])}]` }),
+        el("td", { class: "plan-mix", dataTestid: "plan-mix", title: mixLabel(p.evaluation.request.mix, p.measured), text: mixShort(p.evaluation.request.mix, p.measured) }),
+        el("td", { class: "num", dataTestid: "plan-area", dataValue: d.area_m2 }, fmt(d.area_m2), el("div", { class: "ci", text: `[${fmt(d.area_ci95_m2[0])}, ${fmt(d.area_ci95_m2[1])}]` })),
         el("td", { class: "num", dataTestid: "plan-ellipse", dataValue: d.ellipse95_area_m2, text: fmt(d.ellipse95_area_m2) }),
         el("td", { class: "num", dataTestid: "plan-cost", dataValue: cost ?? "", dataTableVersion: pricing?.version ?? "", text: cost === null ? "—" : `${fmt(cost, 2)} ${pricing.table.currency}` }),
+        el("td", { class: "num" }, el("div", { text: `range ${fmt(d.range.sd_m, 1)}` }), el("div", { text: `drift ${fmt(d.drift.sd_m, 1)}` })),
+        el("td", { class: "num" }, el("div", { text: `range ${fmt(d.range.pi95_m[0])} … ${fmt(d.range.pi95_m[1])}` }), el("div", { text: `drift ${fmt(d.drift.pi95_m[0], 1)} … ${fmt(d.drift.pi95_m[1], 1)}` })),
         el("td", { class: "export" }, csv, " ", report),
         el("td", {}, remove)));
   });
@@ -507,7 +507,7 @@ async function openTable() {
       pricing = { id: data.id, name: data.name, version: data.version, table: data.table };
       $("table-name").value = data.name;
       renderLevels(data.table);
-      say(status, `Version ${data.version} of ${data.created_at}.`);
+      say(status, `Version ${data.version} of ${when(data.created_at)}.`);
       await loadVersions(id);
     }
     renderPlans();
@@ -571,7 +571,7 @@ async function downloadTable() {
 
 async function loadVersions(id) {
   const { data } = await api("GET", `/api/cost-tables/${id}/versions`);
-  $("versions").replaceChildren(...data.versions.map((v) => el("li", { text: `version ${v.version}, ${v.created_at}: ` + v.table.steps.map((s) => `${s.step} ` + s.levels.map((l) => `${l.level} ${fmt(l.cost, 2)}`).join("/")).join("; ") })));
+  $("versions").replaceChildren(...data.versions.map((v) => el("li", { text: `version ${v.version}, ${when(v.created_at)}: ` + v.table.steps.map((s) => `${s.step} ` + s.levels.map((l) => `${l.level} ${fmt(l.cost, 2)}`).join("/")).join("; ") })));
 }
 
 async function saveTable(ev) {
@@ -605,6 +605,8 @@ async function saveTable(ev) {
 }
 
 let currentGoal = null;
+// The goal whose solution is on screen (its charts' exports say so).
+let shownGoal = null;
 
 async function loadGoals(select) {
   const goals = await listAll("/api/optimisations", "optimisations");
@@ -866,6 +868,7 @@ function optimalSentence(r, v, tableId) {
 }
 
 function renderSolution(g) {
+  shownGoal = g;
   const v = g.solution, r = v.result;
   $("solution").hidden = false;
   showSheetParts(Boolean(r.plan));
@@ -1073,7 +1076,7 @@ async function renderHistory(id) {
       const moves = (ch.mix_changes ?? []).map((m) => `${m.step} ${m.from} → ${m.to}`).join(", ") || "same mix";
       what = `cost ${fmt(ch.cost_before, 2)} → ${fmt(ch.cost_after, 2)} (${ch.cost_change >= 0 ? "+" : ""}${fmt(ch.cost_change, 2)}); ${moves}`;
     }
-    return el("li", { dataTestid: "history-entry", text: `version ${v.version}, ${v.reason.replace(/_/g, " ")} (table version ${v.cost_table_version}), ${v.created_at}: ${what}` });
+    return el("li", { dataTestid: "history-entry", text: `version ${v.version}, ${v.reason.replace(/_/g, " ")} (table version ${v.cost_table_version}), ${when(v.created_at)}: ${what}` });
   }));
 }
 
@@ -1233,14 +1236,12 @@ function showCapability(set) {
   $("capability-report").dataset.set = set.id;
   $("capability-title").textContent = `“${set.name}”: set ${set.id}, version ${set.version}`;
   const design = [...$("capability-rocket").options].find((o) => o.value === String(set.rocket_id))?.textContent ?? `rocket ${set.rocket_id}`;
-  $("capability-summary").textContent = `${chars.length} characteristic${chars.length === 1 ? "" : "s"} of ${design}, stored ${set.created_at}; intervals at ${pct(cap.confidence, 0)}. `
+  $("capability-summary").textContent = `${chars.length} characteristic${chars.length === 1 ? "" : "s"} of ${design}, stored ${when(set.created_at)}; intervals at ${pct(cap.confidence, 0)}. `
     + sentence(["stability", "normality", "data"].map((k) => checkSummary(chars, k)).join("; "))
     + (cap.not_computed?.length ? ` Not computed: ${cap.not_computed.map((n) => `${n.characteristic} (${n.reason})`).join("; ")}.` : "");
   $("capability-list").replaceChildren(...chars.map((ch) => capabilityCard(set, ch)));
 }
 
-/** An index with its interval: "1.14 [0.86, 1.44]", or a ppm figure with its own digits. */
-const ppmText = (x) => (x === null || x === undefined ? "—" : x >= 100 ? fmt(x) : x >= 1 ? fmt(x, 1) : x <= 0 ? "0" : fmt(x, Math.min(8, 1 - Math.floor(Math.log10(x)))));
 
 function indicesTable(ch) {
   const f = ch.figures, oneSided = ch.lsl === null || ch.lsl === undefined;
@@ -1329,6 +1330,38 @@ async function useInPlan(set, ch) {
   }
 }
 
+// ---------------------------------------------------------------- exported charts
+const CHART_TITLES = { scatter: "impact points", drivers: "what drives the latest plan", "solution-drivers": "what drives the chosen mix", tradeoff: "cost against area" };
+
+/**
+ * What an exported chart is of (wireExports): its title lines — the design and the chart, then each
+ * plan shown with its mix, rockets, seed and when it was flown, or the goal's solution with its mix,
+ * cost, surface, rockets per run, seed and when it was solved — and a file name made of the design,
+ * the evaluations' or the goal's ids, the chart and the day, so that no two exports of different
+ * charts or data share one.
+ */
+function chartExport(id) {
+  const head = `tolplan · ${DESIGN_NAME} · ${CHART_TITLES[id] ?? id}`;
+  if (id === "scatter" || id === "drivers") {
+    const shown = id === "scatter" ? plans : plans.slice(-1);
+    const lines = shown.map((p) => {
+      const q = p.evaluation.request;
+      return `${p.label ?? "Plan"} (evaluation ${p.id}): ${mixShort(q.mix, p.measured)}; ${fmt(q.samples)} rockets, seed ${q.seed}; flown ${when(p.evaluation.created_at)}`;
+    });
+    const newest = shown.map((p) => p.evaluation.created_at).sort().pop();
+    const whose = shown.length ? `eval-${shown.map((p) => p.id).join("-")}` : "no-plan";
+    return { name: exportName(DESIGN_NAME, whose, id, localDay(newest)), lines: [head, ...lines] };
+  }
+  const g = shownGoal;
+  if (!g) return { name: exportName(DESIGN_NAME, "no-goal", id, localDay()), lines: [head] };
+  const v = g.solution, r = v.result, q = g.request;
+  return {
+    name: exportName(DESIGN_NAME, `goal-${g.id}-v${v.version}`, id, localDay(v.created_at)),
+    lines: [head, `Goal ${g.id} “${g.name}”, solution version ${v.version}: ${mixLabel(r.mix)}; ${fmt(r.cost, 2)} ${r.currency} per rocket`,
+      `${q.method === "monte_carlo" ? "Monte Carlo" : "linear"} surface, ${fmt(q.samples)} rockets per run, seed ${q.seed}; solved ${when(v.created_at)}`],
+  };
+}
+
 // ---------------------------------------------------------------- start
 /** The stored rocket being planned, or null for the built-in reference rocket. */
 const rocketId = () => ($("rocket").value && $("rocket").value !== "example" ? Number($("rocket").value) : null);
@@ -1350,6 +1383,7 @@ async function useDesign({ keepPlans: restoring = false } = {}) {
   const path = rocketId() ? `/api/rockets/${rocketId()}` : "/api/rockets/reference";
   const rocket = (await api("GET", path)).data;
   useCharacteristics(rocket.design.characteristics);
+  DESIGN_NAME = rocket.design.name;
   // A stored design chosen here is the one new measurement sets are for, too.
   if (rocketId()) $("capability-rocket").value = String(rocketId());
   $("design-summary").textContent = `${rocket.design.name}: ${CHARS.length} characteristics.`;
@@ -1398,7 +1432,7 @@ async function start() {
   $("capability-example").onclick = pasteExampleMeasurements;
   $("capability-set").onchange = openCapabilitySet;
   $("capability-name").oninput = () => delete $("capability-name").dataset.fromFile;
-  wireExports(() => "tolplan");
+  wireExports(chartExport);
   explainAreaKind();
   try {
     let kept = null;

@@ -1,6 +1,8 @@
 // The page's charts, drawn as SVG from the API's answers (the planning page and the report share
-// them): the impact scatter with both areas and the aim point, what drives a plan, and the trade-off
-// of cost against area. Each chart carries its own legend, so an exported SVG or PNG explains itself.
+// them): the impact scatter with both areas and the aim point, what drives a plan (a Pareto of the
+// characteristics' shares with its cumulative line), and the trade-off of cost against area. Each
+// chart carries its own legend, and an export carries a title line saying what it is of, so an
+// exported SVG or PNG explains itself.
 "use strict";
 
 /** A round tick step (1, 2 or 5 × 10^k) at least `raw`. */
@@ -8,6 +10,50 @@ function niceStep(raw) {
   const p = Math.pow(10, Math.floor(Math.log10(raw)));
   for (const m of [1, 2, 5, 10]) if (m * p >= raw) return m * p;
   return 10 * p;
+}
+
+// ---------------------------------------------------------------- layout: wide, or a phone's
+// A chart is laid out 640 units wide and shown scaled to its box. On a phone that box is some 310 px,
+// which would draw the 12-unit text at 6 px; so below PHONE_PX of rendered width a chart is laid out
+// in as many units as it has pixels (at least 280), its legend under the plot rather than beside
+// it: its text is then drawn at 12 px. It is drawn again when its width calls for the other layout
+// (or changes, in the phone's), and in the wide one for print.
+const PHONE_PX = 480;
+const laidOut = new Set();
+let printing = false;
+
+/** The width, in the chart's own units, to lay `svg` out in: `wide`, or on a phone its width in px. */
+function layoutWidth(svg, wide) {
+  if (printing) return wide;
+  const px = svg.getBoundingClientRect().width;
+  return px > 0 && px < PHONE_PX ? Math.max(280, Math.floor(px)) : wide;
+}
+
+function redraw(svg) {
+  const c = svg.chart;
+  c.width = layoutWidth(svg, c.wide);
+  svg.dataset.layout = c.width < c.wide ? "phone" : "wide";
+  c.draw(c.width);
+}
+
+const onResize = typeof ResizeObserver === "function"
+  ? new ResizeObserver((entries) => {
+    for (const { target } of entries) if (target.chart && layoutWidth(target, target.chart.wide) !== target.chart.width) redraw(target);
+  })
+  : null;
+
+/** Draws `svg` by `draw(W)` at the width its layout gives (`wide` units when wide), and again whenever that changes. */
+function layoutChart(svg, wide, draw) {
+  svg.chart = { wide, draw, width: null };
+  laidOut.add(svg);
+  onResize?.observe(svg);
+  redraw(svg);
+}
+for (const [event, on] of [["beforeprint", true], ["afterprint", false]]) {
+  addEventListener(event, () => {
+    printing = on;
+    for (const svg of laidOut) if (svg.isConnected) redraw(svg);
+  });
 }
 
 /**
@@ -20,15 +66,41 @@ function ellipse95(d) {
   const tr = sx * sx + sy * sy, det = sx * sx * sy * sy - c * c;
   const root = Math.sqrt(Math.max(0, (tr * tr) / 4 - det));
   const l1 = tr / 2 + root, l2 = tr / 2 - root;
-  const k = d.ellipse95_radius2 > 0 ? d.ellipse95_radius2 : -2 * Math.log(0.05);
+  const k = radius2(d);
   const angle = Math.abs(c) < 1e-12 ? (sx >= sy ? 0 : Math.PI / 2) : Math.atan2(l1 - sx * sx, c);
   return { a: Math.sqrt(k * l1), b: Math.sqrt(k * Math.max(l2, 0)), angle };
 }
+const radius2 = (d) => (d.ellipse95_radius2 > 0 ? d.ellipse95_radius2 : -2 * Math.log(0.05));
 
-/** A legend box in the chart's top right: rows of [a symbol drawn at (x, y), its text]. */
-function legend(svg, width, rows) {
-  const rowH = 17, w = 12 + Math.max(...rows.map(([, t]) => t.length)) * 6.4 + 30;
-  const x0 = width - w - 6, y0 = 6;
+/**
+ * The share of a run's impacts inside each contour as drawScatter draws it, counted from the
+ * impacts: the paper's ellipse (semi-axes the half-widths of the two 95 % intervals, about the mean)
+ * and the 95 % ellipse (squared Mahalanobis distance from the mean, by σ and ρ, at most q). Null when
+ * the run's impacts were pruned.
+ */
+function contourShares(evaluation) {
+  const d = evaluation.result.dispersion, points = evaluation.impacts;
+  if (!points?.length) return null;
+  const mx = d.drift.mean_m, my = d.range.mean_m;
+  const a = (d.drift.pi95_m[1] - d.drift.pi95_m[0]) / 2, b = (d.range.pi95_m[1] - d.range.pi95_m[0]) / 2;
+  const sx = d.drift.sd_m, sy = d.range.sd_m, c = d.correlation * sx * sy, det = sx * sx * sy * sy - c * c, q = radius2(d);
+  let paper = 0, inner = 0;
+  for (const i of points) {
+    const dx = i.drift_m - mx, dy = i.range_m - my;
+    if ((dx / a) ** 2 + (dy / b) ** 2 <= 1) paper++;
+    if ((sy * sy * dx * dx - 2 * c * dx * dy + sx * sx * dy * dy) / det <= q) inner++;
+  }
+  const n = points.length;
+  return { n, paper: paper / n, ellipse95: inner / n, paperCount: paper, ellipse95Count: inner };
+}
+
+/**
+ * A legend box: rows of [a symbol drawn at (x, y), its text], in the chart's top right, or at `at`
+ * ({x, y}: under a phone's plot, as wide as the chart). Returns its height.
+ */
+function legend(svg, width, rows, at) {
+  const rowH = 17, w = Math.min(12 + Math.max(...rows.map(([, t]) => t.length)) * 6.4 + 30, at ? width - 2 * at.x : Infinity);
+  const x0 = at ? at.x : width - w - 6, y0 = at ? at.y : 6;
   const g = svgEl("g", { class: "legend", "data-testid": "legend" });
   g.append(svgEl("rect", { x: x0, y: y0, width: w, height: rows.length * rowH + 8, fill: "#fff", "fill-opacity": 0.92, stroke: "#d0d5db", rx: 4 }));
   rows.forEach(([symbol, text], k) => {
@@ -39,7 +111,9 @@ function legend(svg, width, rows) {
     g.append(entry);
   });
   svg.append(g);
+  return rows.length * rowH + 8;
 }
+const legendHeight = (rows) => rows.length * 17 + 8;
 const symbols = {
   dot: (color) => (g, x, y) => g.append(svgEl("circle", { cx: x, cy: y, r: 4, fill: color, "fill-opacity": 0.6 })),
   line: (color, dash) => (g, x, y) => g.append(svgEl("line", { x1: x - 10, x2: x + 10, y1: y, y2: y, stroke: color, "stroke-width": 2, ...(dash ? { "stroke-dasharray": dash } : {}) })),
@@ -57,20 +131,35 @@ function diamondPath(x, y, r, color) {
 /**
  * The impact points of up to three plans, each with the paper's ellipse (solid, on the two 95 %
  * prediction intervals) and the 95 % ellipse (dashed, holding 95 % of the rockets), and the aim point(s), on
- * equal scales. `plans`: [{id, color, label, evaluation}] as the API answers an evaluation.
+ * equal scales. `plans`: [{id, color, label, evaluation}] as the API answers an evaluation. With
+ * `shares` (one plan), the legend gives the share of its rockets inside each contour (contourShares).
  */
-function drawScatter(svg, plans) {
+function drawScatter(svg, plans, opts = {}) {
+  layoutChart(svg, 640, (W) => scatterAt(svg, plans, opts, W));
+}
+
+function scatterAt(svg, plans, { shares = false }, W) {
   svg.replaceChildren();
-  const W = 640, H = 480, pad = 48;
+  const phone = W < 640;
+  const s = shares && plans.length === 1 ? contourShares(plans[0].evaluation) : null;
+  const rows = [
+    ...plans.map((p) => [symbols.dot(p.color), p.label]),
+    [symbols.line("#5b6470"), s ? `paper's ellipse: ${pct(s.paper)} inside` : phone ? "paper's ellipse (95 % intervals)" : "paper's ellipse (on the 95 % intervals)"],
+    [symbols.line("#5b6470", "6 4"), s ? `95 % ellipse: ${pct(s.ellipse95)} inside` : "95 % ellipse (holds 95 %)"],
+    [symbols.cross("#a4161a"), "aim point"],
+  ];
+  // The plot's height; a phone's legend goes under it.
+  const PH = phone ? Math.round(W * 0.9) : 480, pad = phone ? 30 : 48, side = phone ? 0 : 150;
+  svg.setAttribute("viewBox", `0 0 ${W} ${phone && plans.length ? PH + legendHeight(rows) + 8 : PH}`);
   if (plans.length === 0) {
-    svg.append(svgEl("text", { x: W / 2, y: H / 2, "text-anchor": "middle" }, "Evaluate a plan to see its impact points."));
+    svg.append(svgEl("text", { x: W / 2, y: PH / 2, "text-anchor": "middle" }, "Evaluate a plan to see its impact points."));
     return;
   }
   const aims = [...new Set(plans.map((p) => p.evaluation.request.scenario.aim.range_m))];
   const xs = [0], ys = [...aims];
   for (const p of plans) {
     const d = p.evaluation.result.dispersion;
-    for (const i of p.evaluation.impacts) { xs.push(i.drift_m); ys.push(i.range_m); }
+    for (const i of p.evaluation.impacts ?? []) { xs.push(i.drift_m); ys.push(i.range_m); }
     xs.push(...d.drift.pi95_m);
     ys.push(...d.range.pi95_m);
     const e = ellipse95(d);
@@ -78,26 +167,27 @@ function drawScatter(svg, plans) {
     ys.push(d.range.mean_m - e.a, d.range.mean_m + e.a);
   }
   const [x0, x1, y0, y1] = [Math.min(...xs), Math.max(...xs), Math.min(...ys), Math.max(...ys)];
-  // Equal scales in both directions, centred; room on the right for the legend.
-  const scale = Math.min((W - 2 * pad - 150) / (x1 - x0 || 1), (H - 2 * pad) / (y1 - y0 || 1));
-  const cx = (x0 + x1) / 2 + 75 / scale, cy = (y0 + y1) / 2;
-  const X = (x) => W / 2 + (x - cx) * scale, Y = (y) => H / 2 - (y - cy) * scale;
-  const step = niceStep(Math.max(W, H) / scale / 8);
-  const gx0 = Math.ceil((cx - W / 2 / scale) / step) * step, gy0 = Math.ceil((cy - H / 2 / scale) / step) * step;
+  // Equal scales in both directions, centred; room on the right for a wide chart's legend.
+  const scale = Math.min((W - 2 * pad - side) / (x1 - x0 || 1), (PH - 2 * pad) / (y1 - y0 || 1));
+  const cx = (x0 + x1) / 2 + side / 2 / scale, cy = (y0 + y1) / 2;
+  const X = (x) => W / 2 + (x - cx) * scale, Y = (y) => PH / 2 - (y - cy) * scale;
+  const step = niceStep(Math.max(W, PH) / scale / (phone ? 5 : 8));
+  const gx0 = Math.ceil((cx - W / 2 / scale) / step) * step, gy0 = Math.ceil((cy - PH / 2 / scale) / step) * step;
   for (let x = gx0; X(x) < W; x += step) {
-    svg.append(svgEl("line", { class: "grid-line", x1: X(x), x2: X(x), y1: 0, y2: H - 20 }));
-    svg.append(svgEl("text", { x: X(x), y: H - 6, "text-anchor": "middle" }, fmt(x)));
+    svg.append(svgEl("line", { class: "grid-line", x1: X(x), x2: X(x), y1: 0, y2: PH - 20 }));
+    // (A label whose middle is at the very edge would be cut in half: only its grid line is drawn.)
+    if (X(x) >= 18 && X(x) <= W - 18) svg.append(svgEl("text", { x: X(x), y: PH - 6, "text-anchor": "middle" }, fmt(x)));
   }
   for (let y = gy0; Y(y) > 0; y += step) {
     svg.append(svgEl("line", { class: "grid-line", x1: 40, x2: W, y1: Y(y), y2: Y(y) }));
     svg.append(svgEl("text", { x: 4, y: Y(y) + 4 }, fmt(y)));
   }
-  svg.append(svgEl("text", { x: W - 4, y: H - 24, "text-anchor": "end" }, "drift, m →"));
+  svg.append(svgEl("text", { x: W - 4, y: PH - 24, "text-anchor": "end" }, "drift, m →"));
   svg.append(svgEl("text", { x: 44, y: 14 }, "↑ range, m"));
   for (const p of plans) {
     const d = p.evaluation.result.dispersion;
     const g = svgEl("g", { "data-evaluation": p.id, fill: p.color, "fill-opacity": "0.45" });
-    for (const i of p.evaluation.impacts) g.append(svgEl("circle", { class: "impact", cx: X(i.drift_m), cy: Y(i.range_m), r: 1.8 }));
+    for (const i of p.evaluation.impacts ?? []) g.append(svgEl("circle", { class: "impact", cx: X(i.drift_m), cy: Y(i.range_m), r: 1.8 }));
     svg.append(g);
     const mx = d.drift.mean_m, my = d.range.mean_m;
     svg.append(svgEl("ellipse", { class: "paper-ellipse", cx: X(mx), cy: Y(my), rx: ((d.drift.pi95_m[1] - d.drift.pi95_m[0]) / 2) * scale, ry: ((d.range.pi95_m[1] - d.range.pi95_m[0]) / 2) * scale, fill: "none", stroke: p.color, "stroke-width": 2 }));
@@ -111,28 +201,60 @@ function drawScatter(svg, plans) {
     mark.append(svgEl("title", {}, `aim point: range ${fmt(range)} m on the line of fire`));
     svg.append(mark);
   }
-  legend(svg, W, [
-    ...plans.map((p) => [symbols.dot(p.color), p.label]),
-    [symbols.line("#5b6470"), "paper's ellipse (on the 95 % intervals)"],
-    [symbols.line("#5b6470", "6 4"), "95 % ellipse (holds 95 %)"],
-    [symbols.cross("#a4161a"), "aim point"],
-  ]);
+  legend(svg, W, rows, phone ? { x: 4, y: PH + 4 } : undefined);
 }
 
-/** A Pareto chart of contributions: one bar per term, its area share, largest first, with the range and drift shares. */
+/**
+ * A Pareto chart of contributions: one bar per term, its share of the area, largest first, with the
+ * cumulative share as a line over the bars (on the same 0–100 % scale) and each term's range and
+ * drift shares beside it. Wide: the names left of the bars, the figures right of them; on a phone a
+ * term's name and figures are a line, its bar under them.
+ */
 function drawDrivers(svg, contributions, labels = {}) {
+  layoutChart(svg, 640, (W) => driversAt(svg, contributions, labels, W));
+}
+
+function driversAt(svg, contributions, labels, W) {
   svg.replaceChildren();
-  const rows = contributions.slice(0, 8);
-  const left = 170, right = 420, top = 12, rowH = Math.min(24, (210 - top) / Math.max(rows.length, 1));
-  svg.setAttribute("viewBox", `0 0 640 ${top + rows.length * rowH + 8}`);
-  rows.forEach((c, k) => {
-    const y = top + k * rowH;
-    const w = Math.max(0, c.area_share) * (right - left);
-    const name = svgEl("text", { x: left - 6, y: y + rowH * 0.65, "text-anchor": "end" }, c.name);
+  const rows = contributions.slice(0, 8), phone = W < 640;
+  let sum = 0;
+  const cumulative = rows.map((c) => (sum += Math.max(0, c.area_share)));
+  const top = 40, left = phone ? 4 : 150, right = phone ? W - 12 : 380;
+  const rowH = phone ? 34 : Math.min(24, 200 / Math.max(rows.length, 1));
+  const X = (share) => left + Math.min(1, share) * (right - left);
+  const H = top + rows.length * rowH + 8;
+  svg.setAttribute("viewBox", `0 0 ${W} ${H}`);
+  // What the marks are, and the share axis over the bars.
+  svg.append(svgEl("rect", { x: left, y: 4, width: 14, height: 10, fill: "#1f6fb2" }), svgEl("text", { x: left + 19, y: 13 }, "share of the area"));
+  const key = svgEl("g", { class: "cumulative-key" });
+  symbols.line("#c2410c")(key, left + 170, 9);
+  key.append(svgEl("circle", { cx: left + 170, cy: 9, r: 3, fill: "#c2410c" }), svgEl("text", { x: left + 185, y: 13 }, "cumulative share"));
+  svg.append(key);
+  for (const share of [0, 0.5, 1]) {
+    svg.append(svgEl("line", { class: "grid-line", x1: X(share), x2: X(share), y1: top - 4, y2: H - 6 }));
+    const anchor = share === 0 ? "start" : share === 1 && phone ? "end" : "middle";
+    svg.append(svgEl("text", { x: X(share), y: top - 8, "text-anchor": anchor }, `${fmt(100 * share)} %`));
+  }
+  // The bars, then the cumulative line over them, then the words (haloed: the line may cross them).
+  const words = [];
+  const centres = rows.map((c, k) => {
+    const y = top + k * rowH, w = Math.max(0, Math.min(1, c.area_share)) * (right - left);
+    const barY = phone ? y + 17 : y + 2, barH = phone ? 11 : rowH - 6;
+    const name = svgEl("text", phone ? { x: left, y: y + 13, class: "halo" } : { x: left - 6, y: y + rowH * 0.65, "text-anchor": "end" }, c.name);
     if (labels[c.name]) name.append(svgEl("title", {}, labels[c.name]));
-    svg.append(name);
-    svg.append(svgEl("rect", { x: left, y: y + 2, width: w, height: rowH - 6, fill: "#1f6fb2", "data-testid": "driver-bar", "data-name": c.name, "data-share": c.area_share }));
-    svg.append(svgEl("text", { x: left + w + 4, y: y + rowH * 0.65 }, `${fmt(100 * c.area_share, 1)} % (range ${fmt(100 * c.range_share, 1)} %, drift ${fmt(100 * c.drift_share, 1)} %)`));
+    svg.append(svgEl("rect", { x: left, y: barY, width: w, height: barH, fill: "#1f6fb2", "data-testid": "driver-bar", "data-name": c.name, "data-share": c.area_share }));
+    const share = `${fmt(100 * c.area_share, 1)} %`;
+    words.push(name, phone
+      ? svgEl("text", { x: W - 4, y: y + 13, "text-anchor": "end", class: "halo" }, `${share}, cum. ${fmt(100 * cumulative[k], 1)} %`)
+      : svgEl("text", { x: right + 8, y: y + rowH * 0.65 }, `${share} (range ${fmt(100 * c.range_share, 1)} %, drift ${fmt(100 * c.drift_share, 1)} %)`));
+    return barY + barH / 2;
+  });
+  if (rows.length) svg.append(svgEl("polyline", { class: "cumulative-line", points: centres.map((y, k) => `${X(cumulative[k])},${y}`).join(" "), fill: "none", stroke: "#c2410c", "stroke-width": 1.5 }));
+  svg.append(...words);
+  centres.forEach((y, k) => {
+    const dot = svgEl("circle", { class: "cumulative-point", cx: X(cumulative[k]), cy: y, r: 3, fill: "#c2410c", "data-cumulative": cumulative[k] });
+    dot.append(svgEl("title", {}, `${rows.slice(0, k + 1).map((c) => c.name).join(" + ")}: ${fmt(100 * cumulative[k], 1)} % of the area`));
+    svg.append(dot);
   });
 }
 
@@ -144,34 +266,48 @@ const sameMix = (a, b) => Object.keys(a).every((s) => a[s] === b[s]);
  * area are labelled too. `short(mix)` names a mix in a tooltip. `r` is a solution's result.
  */
 function drawTradeoff(svg, r, short) {
+  layoutChart(svg, 640, (W) => tradeoffAt(svg, r, short, W));
+}
+
+function tradeoffAt(svg, r, short, W) {
   svg.replaceChildren();
   // The runner-up need not be on the curve (a dominated mix can be the second cheapest that meets
   // the target): then it is drawn beside it.
   const curve = r.tradeoff ?? [];
   const offCurve = r.runner_up && !curve.some((p) => sameMix(r.runner_up.mix, p.mix)) ? [{ ...r.runner_up, offCurve: true }] : [];
   const pts = curve.concat(offCurve);
-  const W = 640, H = 360, left = 64, bottom = 40, top = 12, right = 16;
+  const phone = W < 640;
+  const rows = [
+    [symbols.dot("#0b5cad"), "a non-dominated mix"],
+    [symbols.ring("#0b5cad"), r.feasible ? "the chosen mix" : phone ? "the smallest reachable (none meets it)" : "the smallest reachable (no mix meets the target)"],
+    ...(r.runner_up ? [[symbols.diamond("#c2410c"), "the runner-up"]] : []),
+    [symbols.line("#a4161a", "5 4"), "the target"],
+  ];
+  // The plot's height; a phone's legend goes under it.
+  const PH = phone ? Math.round(W * 0.85) : 360, left = phone ? 44 : 64, bottom = 40, top = 12, right = phone ? 10 : 16;
+  svg.setAttribute("viewBox", `0 0 ${W} ${phone && curve.length ? PH + legendHeight(rows) + 8 : PH}`);
   if (curve.length === 0) {
-    svg.append(svgEl("text", { x: W / 2, y: H / 2, "text-anchor": "middle" }, "Too many mixes to draw the curve."));
+    svg.append(svgEl("text", { x: W / 2, y: PH / 2, "text-anchor": "middle" }, "Too many mixes to draw the curve."));
     return;
   }
   const areas = pts.map((p) => p.area_m2).concat([r.target_area_m2]), costs = pts.map((p) => p.cost);
   const [a0, a1, c0, c1] = [0, Math.max(...areas) * 1.05, Math.min(...costs) * 0.95, Math.max(...costs) * 1.05];
-  const X = (a) => left + ((a - a0) / (a1 - a0)) * (W - left - right), Y = (c) => H - bottom - ((c - c0) / (c1 - c0 || 1)) * (H - bottom - top);
-  const sa = niceStep((a1 - a0) / 6), sc = niceStep((c1 - c0) / 5);
+  const X = (a) => left + ((a - a0) / (a1 - a0)) * (W - left - right), Y = (c) => PH - bottom - ((c - c0) / (c1 - c0 || 1)) * (PH - bottom - top);
+  const sa = niceStep((a1 - a0) / (phone ? 3 : 6)), sc = niceStep((c1 - c0) / (phone ? 4 : 5));
   for (let a = 0; a <= a1; a += sa) {
-    svg.append(svgEl("line", { class: "grid-line", x1: X(a), x2: X(a), y1: top, y2: H - bottom }));
-    svg.append(svgEl("text", { x: X(a), y: H - bottom + 16, "text-anchor": "middle" }, fmt(a)));
+    svg.append(svgEl("line", { class: "grid-line", x1: X(a), x2: X(a), y1: top, y2: PH - bottom }));
+    svg.append(svgEl("text", { x: X(a), y: PH - bottom + 16, "text-anchor": a === 0 && phone ? "start" : "middle" }, fmt(a)));
   }
   for (let c = Math.ceil(c0 / sc) * sc; c <= c1; c += sc) {
     svg.append(svgEl("line", { class: "grid-line", x1: left, x2: W - right, y1: Y(c), y2: Y(c) }));
     svg.append(svgEl("text", { x: left - 6, y: Y(c) + 4, "text-anchor": "end" }, fmt(c)));
   }
-  svg.append(svgEl("text", { x: W - right, y: H - 4, "text-anchor": "end" }, "predicted area, m² →"));
+  svg.append(svgEl("text", { x: W - right, y: PH - 4, "text-anchor": "end" }, "predicted area, m² →"));
   svg.append(svgEl("text", { x: 4, y: top + 2 }, `↑ cost, ${r.currency}`));
   svg.append(svgEl("polyline", { points: curve.map((p) => `${X(p.area_m2)},${Y(p.cost)}`).join(" "), fill: "none", stroke: "#8a939d", "stroke-width": 1.5 }));
-  svg.append(svgEl("line", { class: "target-line", x1: X(r.target_area_m2), x2: X(r.target_area_m2), y1: top, y2: H - bottom, stroke: "#a4161a", "stroke-dasharray": "5 4", "stroke-width": 2 }));
-  svg.append(svgEl("text", { x: X(r.target_area_m2) + 4, y: H - bottom - 6, fill: "#a4161a" }, `target ${fmt(r.target_area_m2)} m²`));
+  svg.append(svgEl("line", { class: "target-line", x1: X(r.target_area_m2), x2: X(r.target_area_m2), y1: top, y2: PH - bottom, stroke: "#a4161a", "stroke-dasharray": "5 4", "stroke-width": 2 }));
+  const targetLeft = X(r.target_area_m2) > W - 130;
+  svg.append(svgEl("text", { x: X(r.target_area_m2) + (targetLeft ? -4 : 4), y: PH - bottom - 6, fill: "#a4161a", "text-anchor": targetLeft ? "end" : "start" }, `target ${fmt(r.target_area_m2)} m²`));
   const cheapest = curve.reduce((a, b) => (b.cost < a.cost ? b : a), curve[0]);
   const smallest = curve.reduce((a, b) => (b.area_m2 < a.area_m2 ? b : a), curve[0]);
   const labels = [];
@@ -196,37 +332,55 @@ function drawTradeoff(svg, r, short) {
   for (const l of labels) {
     const y = Math.max(l.y - 8, lastY + 14);
     lastY = y;
-    const toLeft = l.x > W - 170;
+    const toLeft = l.x > W - (phone ? 140 : 170);
     svg.append(svgEl("text", { class: "point-label", "data-kind": l.kind, x: l.x + (toLeft ? -9 : 9), y, "text-anchor": toLeft ? "end" : "start" }, l.text));
   }
-  legend(svg, W, [
-    [symbols.dot("#0b5cad"), "a non-dominated mix"],
-    [symbols.ring("#0b5cad"), r.feasible ? "the chosen mix" : "the smallest reachable (no mix meets the target)"],
-    ...(r.runner_up ? [[symbols.diamond("#c2410c"), "the runner-up"]] : []),
-    [symbols.line("#a4161a", "5 4"), "the target"],
-  ]);
+  legend(svg, W, rows, phone ? { x: 4, y: PH + 4 } : undefined);
 }
 
 // ---------------------------------------------------------------- export
-/** The chart as a standalone SVG document: the page's chart styles copied in, its size fixed. */
-function svgDocument(svg) {
-  const copy = svg.cloneNode(true);
-  const [, , w, h] = (svg.getAttribute("viewBox") ?? "0 0 640 480").split(/\s+/).map(Number);
-  copy.setAttribute("xmlns", "http://www.w3.org/2000/svg");
-  copy.setAttribute("width", w);
-  copy.setAttribute("height", h);
-  const style = svgEl("style", {}, "text{font:12px system-ui,sans-serif;fill:#1b1f24}.grid-line{stroke:#e5e8eb;stroke-width:1}.axis{stroke:#8a939d}");
-  copy.prepend(style, svgEl("rect", { width: w, height: h, fill: "#fff" }));
-  return { text: '<?xml version="1.0" encoding="UTF-8"?>\n' + new XMLSerializer().serializeToString(copy), w, h };
+/** `text` in lines of at most `width` characters, broken between words. */
+function wrapWords(text, width) {
+  const lines = [];
+  let line = "";
+  // (Split at plain spaces only: a number's thin spaces and a time's narrow ones stay unbroken.)
+  for (const word of text.split(/ +/)) {
+    if (line && (line + " " + word).length > width) {
+      lines.push(line);
+      line = word;
+    } else line = line ? `${line} ${word}` : word;
+  }
+  return line ? lines.concat(line) : lines;
 }
 
-function downloadSvg(svg, name) {
-  saveBlob(new Blob([svgDocument(svg).text], { type: "image/svg+xml" }), `${name}.svg`);
+/**
+ * The chart as a standalone SVG document: its title lines above it (the first in bold: what the
+ * chart is of; then the design's plans or goal with their mix, rockets, seed and date), wrapped to
+ * its width, the page's chart styles copied in, its size fixed.
+ */
+function svgDocument(svg, lines = []) {
+  const copy = svg.cloneNode(true);
+  const [, , w, h] = (svg.getAttribute("viewBox") ?? "0 0 640 480").split(/\s+/).map(Number);
+  const lineH = 16, title = lines.flatMap((l, k) => wrapWords(l, Math.floor((w - 12) / 6.6)).map((t) => [t, k === 0]));
+  const top = title.length ? title.length * lineH + 8 : 0;
+  copy.setAttribute("xmlns", "http://www.w3.org/2000/svg");
+  copy.setAttribute("viewBox", `0 ${-top} ${w} ${h + top}`);
+  copy.setAttribute("width", w);
+  copy.setAttribute("height", h + top);
+  const style = svgEl("style", {}, "text{font:12px system-ui,sans-serif;fill:#1b1f24}.export-title .chart-title{font-weight:600}.halo{paint-order:stroke;stroke:#fff;stroke-width:3px;stroke-linejoin:round}.grid-line{stroke:#e5e8eb;stroke-width:1}.axis{stroke:#8a939d}");
+  const head = svgEl("g", { class: "export-title" });
+  title.forEach(([t, bold], i) => head.append(svgEl("text", { x: 6, y: -top + lineH * (i + 1), ...(bold ? { class: "chart-title" } : {}) }, t)));
+  copy.prepend(style, svgEl("rect", { x: 0, y: -top, width: w, height: h + top, fill: "#fff" }), head);
+  return { text: '<?xml version="1.0" encoding="UTF-8"?>\n' + new XMLSerializer().serializeToString(copy), w, h: h + top };
+}
+
+function downloadSvg(svg, name, lines) {
+  saveBlob(new Blob([svgDocument(svg, lines).text], { type: "image/svg+xml" }), `${name}.svg`);
 }
 
 /** The chart drawn onto a canvas at twice its size and saved as PNG. */
-async function downloadPng(svg, name) {
-  const { text, w, h } = svgDocument(svg);
+async function downloadPng(svg, name, lines) {
+  const { text, w, h } = svgDocument(svg, lines);
   const url = URL.createObjectURL(new Blob([text], { type: "image/svg+xml" }));
   try {
     const img = new Image();
@@ -242,12 +396,23 @@ async function downloadPng(svg, name) {
   }
 }
 
-/** Wires every `data-export-svg` / `data-export-png` button to the chart it names. */
-function wireExports(prefix) {
+/** An export's file name: tolplan-<design>-<whose: the plans' or the goal's ids>-<chart>-<day>. */
+const exportName = (design, whose, chart, day) => ["tolplan", slug(design), whose, chart, day].join("-");
+
+/**
+ * Wires every `data-export-svg` / `data-export-png` button to the chart it names. `describe(id)`
+ * says what the chart shows now: {name (without extension), lines (its title lines)}. The file's
+ * name is kept on the button (data-file) once it is made.
+ */
+function wireExports(describe) {
   for (const b of document.querySelectorAll("[data-export-svg], [data-export-png]")) {
-    const id = b.dataset.exportSvg ?? b.dataset.exportPng;
-    b.setAttribute("aria-label", `Download the ${id.replace(/-/g, " ")} chart as ${b.dataset.exportSvg ? "SVG" : "PNG"}`);
-    b.onclick = () => (b.dataset.exportSvg ? downloadSvg($(id), `${prefix()}-${id}`) : downloadPng($(id), `${prefix()}-${id}`));
+    const id = b.dataset.exportSvg ?? b.dataset.exportPng, svgFile = b.dataset.exportSvg !== undefined;
+    b.setAttribute("aria-label", `Download the ${id.replace(/-/g, " ")} chart as ${svgFile ? "SVG" : "PNG"}`);
+    b.onclick = () => {
+      const { name, lines } = describe(id);
+      b.dataset.file = `${name}.${svgFile ? "svg" : "png"}`;
+      return svgFile ? downloadSvg($(id), name, lines) : downloadPng($(id), name, lines);
+    };
   }
 }
 

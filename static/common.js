@@ -15,9 +15,36 @@ function fmt(x, digits = 0) {
   return (x < 0 && Number(s) !== 0 ? "−" : "") + grouped + (frac ? "." + frac : "");
 }
 
+/** A ppm figure with the digits it needs: "474", "2.7", "0.038", "0" (the page's capability view and the report). */
+const ppmText = (x) => (x === null || x === undefined ? "—" : x >= 100 ? fmt(x) : x >= 1 ? fmt(x, 1) : x <= 0 ? "0" : fmt(x, Math.min(8, 1 - Math.floor(Math.log10(x)))));
+
 /** A share as a percentage: "94.8 %"; "—" when there is none. */
 function pct(x, digits = 1) {
   return x === null || x === undefined || !Number.isFinite(x) ? "—" : `${fmt(100 * x, digits)} %`;
+}
+
+// The server stores and answers times in UTC (ISO 8601). People read them in their own form and
+// zone, with the zone named, so that a printed report says when in words its reader can check.
+// (dateStyle/timeStyle cannot be combined with timeZoneName, hence the fields one by one.)
+const WHEN = new Intl.DateTimeFormat(undefined, { year: "numeric", month: "short", day: "numeric", hour: "2-digit", minute: "2-digit", timeZoneName: "short" });
+/** A stored time in the reader's local form with its zone, "Dec 25, 2026, 05:24 AM UTC"; now when none is given. */
+function when(iso) {
+  const d = iso === undefined ? new Date() : new Date(iso);
+  return Number.isNaN(d.getTime()) ? String(iso ?? "—") : WHEN.format(d);
+}
+/** The reader's calendar day of a time (now when none is given), "2026-12-25": for file names. */
+function localDay(iso) {
+  const d = iso ? new Date(iso) : new Date();
+  const two = (n) => String(n).padStart(2, "0");
+  return `${d.getFullYear()}-${two(d.getMonth() + 1)}-${two(d.getDate())}`;
+}
+/** A name made safe for a file name: "Reference 122 mm rocket" → "reference-122-mm-rocket". */
+function slug(s) {
+  const all = String(s ?? "").normalize("NFKD").replace(/[\u0300-\u036f]/g, "").toLowerCase().replace(/[^a-z0-9]+/g, "-").replace(/^-+|-+$/g, "");
+  // At most 40 characters, cut between words where it can be.
+  const head = all.slice(0, 41);
+  const cut = head.length <= 40 ? head : head.includes("-") ? head.replace(/-[^-]*$/, "") : head.slice(0, 40);
+  return cut || "design";
 }
 
 function el(tag, attrs = {}, ...children) {

@@ -1,7 +1,9 @@
 // The printable plan report of one solution of a goal (report.html?goal=ID[&version=V]): everything
 // needed to reproduce and judge it — the inputs, the design, the cost-table version, the model
 // version and seeds, the mix and its cost, both areas with their intervals, the confirming run, the
-// runner-up and the trade-off chart. Or of one plan of the planning page
+// runner-up and the trade-off chart, under a summary for a reader who reads no further
+// (report-summary.js: the verdict, the Pareto, the next levels, the run's impacts, each
+// characteristic's figures) and above the lines to sign it. Or of one plan of the planning page
 // (report.html?evaluation=ID[&measured=step:set:version,...]): its mix, its areas, its inputs. When
 // the mix takes qualities from measurement sets, a short section gives each one's set, parts, Cp and
 // Cpk with their intervals and the verdicts. Read from the API only; prints cleanly (report.css).
@@ -94,7 +96,7 @@ async function planReport(q) {
   const measured = await capabilitySection(measuredParam(q).filter((m) => chars.some((c) => c.name === m.step)), chars);
   document.title = `tolplan · plan ${id}`;
   $("report-title").textContent = `Plan report: evaluation ${id}`;
-  $("report-lead").textContent = `${fmt(req.samples)} rockets aimed at ${fmt(sc.aim.range_m)} m: the paper's area is ${fmt(d.area_m2)} m² ${interval(d.area_ci95_m2)}, the 95 % ellipse ${fmt(d.ellipse95_area_m2)} m²; σ range ${fmt(d.range.sd_m, 1)} m, σ drift ${fmt(d.drift.sd_m, 1)} m. Flown ${e.created_at}.`;
+  $("report-lead").textContent = `${fmt(req.samples)} rockets aimed at ${fmt(sc.aim.range_m)} m: the paper's area is ${fmt(d.area_m2)} m² ${interval(d.area_ci95_m2)}, the 95 % ellipse ${fmt(d.ellipse95_area_m2)} m²; σ range ${fmt(d.range.sd_m, 1)} m, σ drift ${fmt(d.drift.sd_m, 1)} m. Flown ${when(e.created_at)}.`;
   $("report-mix-title").textContent = "The mix";
   $("report-optimal").textContent = Object.keys(measured).length
     ? `Measured: ${Object.entries(measured).map(([step, m]) => `${step} from set ${m.set.id}`).join(", ")} (below); the other characteristics at the qualities chosen.`
@@ -124,7 +126,7 @@ async function planReport(q) {
   $("report-design").textContent = `${rocket.design.name}${req.rocket_id ? ` (stored rocket ${req.rocket_id})` : " (the built-in reference rocket)"}: ${chars.length} characteristics.`;
   $("report-characteristics").querySelector("tbody").replaceChildren(...chars.map((c) =>
     el("tr", {}, el("td", { text: c.name }), el("td", { text: c.label }), el("td", { text: c.kind }), el("td", { text: limitsText(c) }))));
-  $("report-footer").textContent = `Evaluation ${e.id}; report made ${new Date().toISOString()} from ${location.origin}.`;
+  $("report-footer").textContent = `Evaluation ${e.id}; report made ${when()} from ${location.origin}.`;
 }
 
 async function report() {
@@ -155,10 +157,11 @@ async function report() {
   const moved = started.filter(([step]) => !kept.includes(step)).map(([step]) => `${step} to ${r.mix[step]}`);
   await capabilitySection(started.map(([step, m]) => ({ step, set: m.measured, version: m.version })), chars,
     `The goal starts from these measured processes, each at the Cp of its rms error's upper confidence bound; the chosen mix keeps ${kept.length ? kept.join(", ") : "none of them"} as measured${moved.length ? ` and moves ${moved.join(", ")}` : ""}.`);
+  reportSummary(goal, v, chars, table, run);
   if (r.plan) return sheetReport(goal, v, history, rocket, table, run);
   $("report-lead").textContent = r.feasible
-    ? `The cheapest mix costs ${fmt(r.cost, 2)} ${cur} per rocket and keeps the predicted ${r.area_kind === "ellipse95" ? "95 % ellipse" : "paper's area"} at ${fmt(r.area_m2)} m², within the target of ${fmt(r.target_area_m2)} m². Solution version ${v.version} (${v.reason.replace(/_/g, " ")}), ${v.created_at}.`
-    : `No mix meets the target of ${fmt(r.target_area_m2)} m²: the smallest area any mix reaches is ${fmt(r.smallest_area_m2)} m², at ${fmt(r.cost, 2)} ${cur} per rocket. Solution version ${v.version}, ${v.created_at}.`;
+    ? `The cheapest mix costs ${fmt(r.cost, 2)} ${cur} per rocket and keeps the predicted ${r.area_kind === "ellipse95" ? "95 % ellipse" : "paper's area"} at ${fmt(r.area_m2)} m², within the target of ${fmt(r.target_area_m2)} m². Solution version ${v.version} (${v.reason.replace(/_/g, " ")}), ${when(v.created_at)}.`
+    : `No mix meets the target of ${fmt(r.target_area_m2)} m²: the smallest area any mix reaches is ${fmt(r.smallest_area_m2)} m², at ${fmt(r.cost, 2)} ${cur} per rocket. Solution version ${v.version}, ${when(v.created_at)}.`;
   $("report-optimal").textContent = r.proved_optimal
     ? `Proved optimal: no other mix of the levels in cost table “${table?.name ?? goal.cost_table_id}” version ${v.cost_table_version} costs less and keeps the predicted area within the target, on this dispersion surface (lower bound ${fmt(r.lower_bound, 2)} ${cur}, gap ${fmt(100 * r.gap, 4)} %).`
     : `Not proved optimal: within ${fmt(100 * r.gap, 2)} % of the lower bound ${fmt(r.lower_bound, 2)} ${cur}.`;
@@ -209,17 +212,13 @@ const MEASURED_LEVEL = /^(.*) \(measured\)$|^measured$/;
 
 /** The mix's table, level by level, with each level's cost. */
 function mixTable(r, chars, table) {
-  const levelOf = (name, level) => {
-    const levels = table?.table.steps.find((s) => s.step === name)?.levels ?? [];
-    return levels.find((l) => l.level === level) ?? levels.find((l) => l.level === MEASURED_LEVEL.exec(level)?.[1]);
-  };
   $("report-mix").querySelector("tbody").replaceChildren(...chars.filter((c) => r.mix[c.name] !== undefined).map((c) =>
     el("tr", { dataTestid: "report-mix-row", dataStep: c.name },
       el("th", { scope: "row", text: c.label }),
       el("td", { text: limitsText(c) }),
       el("td", { dataTestid: "report-level", text: r.mix[c.name] }),
       el("td", { class: "num", text: fmt(r.mix_cp[c.name], 4) }),
-      el("td", { class: "num", text: levelOf(c.name, r.mix[c.name]) ? `${fmt(levelOf(c.name, r.mix[c.name]).cost, 2)} ${r.currency}` : "—" }))));
+      el("td", { class: "num", text: levelOf(table, c.name, r.mix[c.name]) ? `${fmt(levelOf(table, c.name, r.mix[c.name]).cost, 2)} ${r.currency}` : "—" }))));
 }
 
 /** The design, the cost table and the footer: the same for every goal. */
@@ -228,10 +227,10 @@ function reportTail(goal, v, history, rocket, table) {
   $("report-design").textContent = `${rocket.design.name}${req.rocket_id ? ` (stored rocket ${req.rocket_id})` : " (the built-in reference rocket)"}: ${chars.length} characteristics.`;
   $("report-characteristics").querySelector("tbody").replaceChildren(...chars.map((c) =>
     el("tr", {}, el("td", { text: c.name }), el("td", { text: c.label }), el("td", { text: c.kind }), el("td", { text: limitsText(c) }))));
-  $("report-table").textContent = table ? `“${table.name}”, version ${table.version} of ${table.created_at} (cost table ${goal.cost_table_id}), in ${table.table.currency}.` : `cost table ${goal.cost_table_id}, version ${v.cost_table_version}`;
+  $("report-table").textContent = table ? `“${table.name}”, version ${table.version} of ${when(table.created_at)} (cost table ${goal.cost_table_id}), in ${table.table.currency}.` : `cost table ${goal.cost_table_id}, version ${v.cost_table_version}`;
   $("report-levels").querySelector("tbody").replaceChildren(...(table?.table.steps ?? []).map((s) =>
     el("tr", {}, el("th", { scope: "row", text: s.step }), el("td", { text: s.levels.map((l) => `${l.level}: Cp ${l.cp}${l.cpk === undefined || l.cpk === null ? "" : ` (Cpk ${l.cpk})`} ${fmt(l.cost, 2)}`).join("; ") }))));
-  $("report-footer").textContent = `Goal ${goal.id}, solution version ${v.version} of ${history.length}; report made ${new Date().toISOString()} from ${location.origin}.`;
+  $("report-footer").textContent = `Goal ${goal.id}, solution version ${v.version} of ${history.length}; report made ${when()} from ${location.origin}.`;
 }
 
 /** The report of a sheet goal (requirements across conditions, or the best for a budget). */
@@ -242,10 +241,10 @@ function sheetReport(goal, v, history, rocket, table, run) {
   const levels = `the levels in cost table “${table?.name ?? goal.cost_table_id}” version ${v.cost_table_version}`;
   const { budget, rows, binding } = sheetTable(goal, r);
   const binds = binding ? ` It binds at ${binding.condition}: ${REQ_KINDS[rows[binding.requirement].kind]} ${cellValue(binding.predicted, binding.unit)}${binding.limit === null ? "" : ` against ${cellValue(binding.limit, binding.unit)}`}.` : "";
-  const when = ` Solution version ${v.version} (${v.reason.replace(/_/g, " ")}), ${v.created_at}.`;
+  const solved = ` Solution version ${v.version} (${v.reason.replace(/_/g, " ")}), ${when(v.created_at)}.`;
   $("report-lead").textContent = (budget
     ? (r.feasible ? `The best mix within ${per} costs ${fmt(r.cost, 2)} ${cur} per rocket.` : `No mix costs ${per} or less; the cheapest costs ${fmt(r.cost, 2)} ${cur}.`)
-    : (r.feasible ? `The cheapest mix that meets every requirement in every condition costs ${fmt(r.cost, 2)} ${cur} per rocket.` : `No mix meets every requirement; the nearest miss costs ${fmt(r.cost, 2)} ${cur} per rocket.`)) + binds + when;
+    : (r.feasible ? `The cheapest mix that meets every requirement in every condition costs ${fmt(r.cost, 2)} ${cur} per rocket.` : `No mix meets every requirement; the nearest miss costs ${fmt(r.cost, 2)} ${cur} per rocket.`)) + binds + solved;
   $("report-optimal").textContent = !r.feasible ? `No mix of ${levels} ${budget ? `costs ${per} or less` : "meets the sheet"}.`
     : r.proved_optimal ? (budget ? `Proved the best: no other mix of ${levels} within ${per} does better in its worst condition, on these dispersion surfaces.` : `Proved optimal: no other mix of ${levels} costs less and meets every requirement in every condition it holds in, on these dispersion surfaces.`)
     : "Not proved optimal.";

@@ -144,7 +144,7 @@ pub(super) async fn screenshot(c: &Client, name: &str) -> PathBuf {
 }
 
 /// The bytes of a finished download named `name` (chromium writes `name.crdownload` until done).
-async fn downloaded(dir: &Path, name: &str) -> Vec<u8> {
+pub(super) async fn downloaded(dir: &Path, name: &str) -> Vec<u8> {
     let path = dir.join(name);
     for _ in 0..200 {
         if path.exists() && !dir.join(format!("{name}.crdownload")).exists() {
@@ -377,17 +377,24 @@ async fn plan_and_optimise_through_the_page() {
         .unwrap();
     assert_eq!(csv, api_csv.to_vec(), "the downloaded CSV is not the API's");
     assert_eq!(String::from_utf8_lossy(&csv).lines().count(), 61, "a header and one line per rocket");
+    // (Each export is named by what it shows: the name is on its button once made.)
+    let file = async |button: &str| c.find(Locator::Css(button)).await.unwrap().attr("data-file").await.unwrap().expect("no file name");
     click(&c, "[data-export-svg='scatter']").await;
-    let svg = String::from_utf8(downloaded(&downloads, "tolplan-scatter.svg").await).unwrap();
+    let svg = String::from_utf8(downloaded(&downloads, &file("[data-export-svg='scatter']").await).await).unwrap();
     assert!(svg.starts_with("<?xml") && svg.contains("xmlns=\"http://www.w3.org/2000/svg\""), "{}", &svg[..200.min(svg.len())]);
     assert_eq!(svg.matches("class=\"impact\"").count(), 120);
     assert!(svg.contains("class=\"legend\"") && svg.contains("aim point") && svg.contains("<style>"));
     click(&c, "[data-export-png='scatter']").await;
-    let png = downloaded(&downloads, "tolplan-scatter.png").await;
+    let png = downloaded(&downloads, &file("[data-export-png='scatter']").await).await;
     assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "not a PNG");
-    // Twice the chart's 640 × 480: width and height in the IHDR chunk.
+    // Twice the chart's 640 × 480 and its title lines above it (the SVG document's height): width
+    // and height in the IHDR chunk.
+    let root = &svg[svg.find("<svg").unwrap()..];
+    let root = &root[..root.find('>').unwrap()];
+    let height: u32 = root.split(" height=\"").nth(1).and_then(|h| h.split('"').next()).unwrap().parse().unwrap();
+    assert!(height > 480, "no title above the chart: {root}");
     assert_eq!(u32::from_be_bytes(png[16..20].try_into().unwrap()), 1280);
-    assert_eq!(u32::from_be_bytes(png[20..24].try_into().unwrap()), 960);
+    assert_eq!(u32::from_be_bytes(png[20..24].try_into().unwrap()), 2 * height);
 
     // Compared plans survive a reload: the same evaluations, read again.
     c.refresh().await.unwrap();
@@ -510,7 +517,7 @@ async fn plan_and_optimise_through_the_page() {
     assert!(c.find(Locator::Css("#tradeoff .legend")).await.is_ok());
     // The trade-off chart as SVG.
     click(&c, "[data-export-svg='tradeoff']").await;
-    let svg = String::from_utf8(downloaded(&downloads, "tolplan-tradeoff.svg").await).unwrap();
+    let svg = String::from_utf8(downloaded(&downloads, &file("[data-export-svg='tradeoff']").await).await).unwrap();
     assert_eq!(svg.matches("tradeoff-point").count(), points.len());
 
     // A new version of the table through the page re-solves the goal; the history shows both,
