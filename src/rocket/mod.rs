@@ -12,6 +12,7 @@ pub mod fill;
 pub mod fit;
 mod flyable;
 mod imperfection;
+pub mod import;
 mod inertia;
 mod reference;
 pub mod schema;

@@ -28,4 +28,5 @@ mod requirement_property;
 mod requirement_sheet;
 mod statistics_coverage;
 mod stats_reference;
+mod thrust_import;
 mod thrust_offset;
