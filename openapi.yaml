@@ -11,6 +11,7 @@ info:
 tags:
   - { name: service, description: "Health, this document and its page." }
   - { name: rockets, description: "Rocket designs: the reference and your own, with their characteristics." }
+  - { name: imports, description: "Files in other tools' formats read into ours and answered, never stored: a motor's thrust curve (RASP .eng or CSV)." }
   - { name: cost tables, description: "What each quality level of each characteristic costs, in versions." }
   - { name: measurement sets, description: "Measured parts per design, in versions, each with its capability report (Cp, Cpk with intervals, control charts, checks); a mix or a goal may take a characteristic's quality from one." }
   - { name: evaluations, description: "A Monte Carlo run of one quality mix: statistics and impacts." }
@@ -175,6 +176,61 @@ paths:
         "401": { $ref: "#/components/responses/Unauthorized" }
         "503": { $ref: "#/components/responses/Unavailable" }
         "404": { $ref: "#/components/responses/NotFound" }
+  /api/imports/thrust-curve:
+    post:
+      operationId: importThrustCurve
+      tags: [imports]
+      summary: Read a static-firing thrust curve (RASP .eng or CSV) and, with a stored design, the motor it makes
+      description: >
+        The file is the body, as text (`Content-Type: text/plain` or `text/csv`), in the format the
+        query names. A RASP `.eng` file: `;` comment lines, one header line `name diameter_mm
+        length_mm delays propellant_mass_kg total_mass_kg manufacturer`, then one `time_s thrust_n`
+        pair a line, the times increasing and the last point at zero thrust. A CSV: two
+        comma-separated columns, time in s and thrust in N, with an optional header row; it need not
+        end at zero thrust. In both, a first point after 0 s gets the ignition point (0 s, 0 N) put
+        before it, as RocketPy and OpenRocket do (`leading_zero_added`). The answer sums the curve:
+        the burn time is the last point's time, the total impulse the trapezoid rule over the points
+        (the rocket's own curve is piecewise linear between them), and `profile` is the curve as a
+        design's `motor.thrust_profile` (time / burn time against thrust / max thrust). With
+        `rocket_id`, the stored design's motor with the curve put in (its specific impulse the
+        file's impulse over the design's propellant mass), to paste into the design, and the
+        propellant masses compared: a `.eng` file whose propellant mass is more than 2 % off the
+        design's propellant parts' is refused (422, `propellant_mass_kg`), since its impulse belongs
+        to its own grain. A file that breaks a rule is refused with 422 naming its line and column
+        (`line 7, time_s`) and the rule. Nothing is stored.
+      parameters:
+        - { name: format, in: query, required: true, schema: { type: string, enum: [eng, csv] }, description: "The body's format: eng (RASP) or csv (time_s,thrust_n). Missing or other: 422, field format." }
+        - { name: rocket_id, in: query, required: false, schema: { type: integer, format: int64 }, example: 1, description: "A stored design to check the curve against and apply it to (one that names no stored design: 422, field rocket_id)." }
+        - { name: name, in: query, required: false, schema: { type: string, minLength: 1, pattern: "\\S" }, description: "The curve's name, for a CSV (\"thrust curve\" without it); a .eng file names its motor in its header, so with format=eng this is refused (422, field name)." }
+      requestBody:
+        required: true
+        content:
+          text/plain:
+            schema: { type: string, description: "The file's text, UTF-8." }
+            example: "; a made-up motor\nTP122 122 1700 0 20.5 46.2 tolplan\n0.055 26000\n1.700 19800\n1.900 0\n"
+          text/csv:
+            schema: { type: string, description: "time_s,thrust_n rows, with an optional header row." }
+            example: "time_s,thrust_n\n0.055,26000\n1.700,19800\n1.900,0\n"
+      responses:
+        "200":
+          description: The curve, summed, and with a rocket_id the motor it makes in that design.
+          content:
+            application/json:
+              example: {"name": "TP122", "burn_time_s": 1.9, "total_impulse_n_s": 40684.00000000001, "propellant_mass_kg": 20.5, "average_thrust_n": 21412.631578947374, "max_thrust_n": 26000.0, "profile": {"time_fraction": [0.0, 0.005263157894736843, 0.013157894736842106, 0.02105263157894737, 0.02894736842105263, 0.04210526315789474, 0.06315789473684211, 0.10526315789473685, 0.15789473684210525, 0.2105263157894737, 0.2631578947368421, 0.3157894736842105, 0.3684210526315789, 0.4210526315789474, 0.4736842105263158, 0.5263157894736842, 0.5789473684210527, 0.631578947368421, 0.6842105263157895, 0.7368421052631579, 0.7894736842105263, 0.8421052631578948, 0.8947368421052632, 0.9263157894736842, 0.9526315789473685, 0.9789473684210527, 1.0], "relative_thrust": [0.0, 0.16153846153846155, 0.6076923076923076, 0.9346153846153846, 1.0, 0.9769230769230769, 0.9423076923076923, 0.9153846153846154, 0.8961538461538462, 0.8884615384615384, 0.8846153846153846, 0.8846153846153846, 0.8884615384615384, 0.8923076923076924, 0.8961538461538462, 0.8961538461538462, 0.8923076923076924, 0.8846153846153846, 0.8730769230769231, 0.8576923076923076, 0.8384615384615385, 0.8115384615384615, 0.7615384615384615, 0.6269230769230769, 0.3769230769230769, 0.13846153846153847, 0.0]}, "points": 26, "leading_zero_added": true, "rocket": {"rocket_id": 1, "motor": {"burn_time_s": 1.9, "specific_impulse_m_s": 1984.585365853659, "nozzle_station_m": 2.78, "nozzle_exit_radius_m": 0.04, "thrust_profile": {"time_fraction": [0.0, 0.005263157894736843, 0.013157894736842106, 0.02105263157894737, 0.02894736842105263, 0.04210526315789474, 0.06315789473684211, 0.10526315789473685, 0.15789473684210525, 0.2105263157894737, 0.2631578947368421, 0.3157894736842105, 0.3684210526315789, 0.4210526315789474, 0.4736842105263158, 0.5263157894736842, 0.5789473684210527, 0.631578947368421, 0.6842105263157895, 0.7368421052631579, 0.7894736842105263, 0.8421052631578948, 0.8947368421052632, 0.9263157894736842, 0.9526315789473685, 0.9789473684210527, 1.0], "relative_thrust": [0.0, 0.16153846153846155, 0.6076923076923076, 0.9346153846153846, 1.0, 0.9769230769230769, 0.9423076923076923, 0.9153846153846154, 0.8961538461538462, 0.8884615384615384, 0.8846153846153846, 0.8846153846153846, 0.8884615384615384, 0.8923076923076924, 0.8961538461538462, 0.8961538461538462, 0.8923076923076924, 0.8846153846153846, 0.8730769230769231, 0.8576923076923076, 0.8384615384615385, 0.8115384615384615, 0.7615384615384615, 0.6269230769230769, 0.3769230769230769, 0.13846153846153847, 0.0]}}, "propellant": {"file_kg": 20.5, "design_kg": 20.5, "difference_percent": 0.0, "max_difference_percent": 2.0}}}
+              schema: { $ref: "#/components/schemas/ThrustImport" }
+        "400":
+          description: "The request cannot be read: a body that is not text/plain or text/csv (field Content-Type) or not UTF-8, or a query parameter that is not one of these or not of its type."
+          content:
+            application/problem+json:
+              schema: { $ref: "#/components/schemas/Problem" }
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "413": { $ref: "#/components/responses/PayloadTooLarge" }
+        "422":
+          description: "The file breaks a rule of its format (field `line 7, time_s`, `line 1, propellant_mass_kg`, `line 4`), the query does (format, name, rocket_id), or the curve does not fit the rocket (propellant_mass_kg, or the design's own field when the rocket cannot fly with the motor)."
+          content:
+            application/problem+json:
+              schema: { $ref: "#/components/schemas/Problem" }
+        "503": { $ref: "#/components/responses/Unavailable" }
   /api/cost-tables:
     get:
       operationId: listCostTables
@@ -1291,6 +1347,59 @@ components:
       allOf:
         - { $ref: "#/components/schemas/Rocket" }
         - { type: object, properties: { id: { type: "null" } } }
+    ThrustProfile:
+      type: object
+      required: [time_fraction, relative_thrust]
+      additionalProperties: false
+      description: "Relative thrust against the fraction of burn time, linearly interpolated; a design's motor rescales it to its total impulse."
+      properties:
+        time_fraction: { type: array, minItems: 2, items: { type: number, minimum: 0, maximum: 1 }, description: "From 0 to 1, strictly increasing." }
+        relative_thrust: { type: array, minItems: 2, items: { type: number, minimum: 0 }, description: "One a point, >= 0; only the shape matters." }
+    Motor:
+      type: object
+      required: [burn_time_s, specific_impulse_m_s, nozzle_station_m, nozzle_exit_radius_m, thrust_profile]
+      description: "A design's motor block, as in RocketDesign.motor."
+      properties:
+        burn_time_s: { type: number, exclusiveMinimum: 0 }
+        specific_impulse_m_s: { type: number, exclusiveMinimum: 0, description: "Total impulse = this × the design's propellant mass." }
+        nozzle_station_m: { type: number }
+        nozzle_exit_radius_m: { type: number, minimum: 0 }
+        thrust_profile: { $ref: "#/components/schemas/ThrustProfile" }
+        temperature: { type: object, description: "The design's temperature coefficients, kept as they were." }
+    PropellantMasses:
+      type: object
+      required: [file_kg, design_kg, difference_percent, max_difference_percent]
+      additionalProperties: false
+      properties:
+        file_kg: { type: [number, "null"], description: "The file's (a .eng header's); null for a CSV." }
+        design_kg: { type: number, description: "The design's propellant parts'." }
+        difference_percent: { type: [number, "null"], description: "(file − design) / design, percent; null without the file's." }
+        max_difference_percent: { type: number, description: "How far apart they may be (2)." }
+    ThrustImport:
+      type: object
+      required: [name, burn_time_s, total_impulse_n_s, propellant_mass_kg, average_thrust_n, max_thrust_n, profile, points, leading_zero_added, rocket]
+      additionalProperties: false
+      properties:
+        name: { type: string, description: "A .eng header's motor name; for a CSV the query's name." }
+        burn_time_s: { type: number, exclusiveMinimum: 0, description: "The last point's time." }
+        total_impulse_n_s: { type: number, exclusiveMinimum: 0, description: "The trapezoid rule over the points (the ignition point included)." }
+        propellant_mass_kg: { type: [number, "null"], description: "A .eng header's; null for a CSV." }
+        average_thrust_n: { type: number, description: "total_impulse_n_s / burn_time_s." }
+        max_thrust_n: { type: number, exclusiveMinimum: 0 }
+        profile: { $ref: "#/components/schemas/ThrustProfile" }
+        points: { type: integer, minimum: 2, description: "How many points the file gives." }
+        leading_zero_added: { type: boolean, description: "Whether the ignition point (0 s, 0 N) was put before the file's first, which came after 0 s." }
+        rocket:
+          description: "With rocket_id: the curve applied to that stored design; null without."
+          oneOf:
+            - type: "null"
+            - type: object
+              required: [rocket_id, motor, propellant]
+              additionalProperties: false
+              properties:
+                rocket_id: { type: integer }
+                motor: { $ref: "#/components/schemas/Motor" }
+                propellant: { $ref: "#/components/schemas/PropellantMasses" }
     RocketList:
       type: object
       required: [rockets, next]

@@ -5,6 +5,7 @@ mod capability;
 mod db_flags;
 mod evaluate;
 mod goal_run;
+mod import_motor;
 mod migrate;
 mod optimize;
 mod paper;
@@ -91,6 +92,9 @@ enum Command {
     /// The capability of measured parts (Cp, Cpk, Pp, Ppk with intervals, normality, stability)
     /// from a CSV or JSON file.
     Capability(capability::Args),
+    /// Put a static-firing thrust curve (RASP .eng or CSV) into a design's motor: its burn time,
+    /// shape and impulse, checked against the design's propellant mass.
+    ImportMotor(import_motor::Args),
     /// Print a synthetic measurement set (wide CSV) for the eight-characteristic example: made-up
     /// parts from stated processes, one off-centre, one skewed, one that shifts halfway.
     SynthesizeMeasurements(capability::SynthesizeArgs),
@@ -146,6 +150,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Sensitivities(args) => sensitivities::run(&args),
         Command::Capability(args) => capability::run(&args),
         Command::SynthesizeMeasurements(args) => capability::synthesize(&args),
+        Command::ImportMotor(args) => import_motor::run(&args),
         Command::Design { schema } => {
             let json = if schema {
                 serde_json::to_string_pretty(&tolplan::rocket::schema::design_schema())

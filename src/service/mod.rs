@@ -40,7 +40,7 @@ use crate::planning::Planner;
 use crate::runtime::{duties, nightly, retention, worker};
 use answer_cache::AnswerCache;
 pub use handlers::health::OPENAPI_YAML;
-use handlers::{cost_tables, evaluations, health, jobs, measurement_sets, optimisations, rockets, surfaces};
+use handlers::{cost_tables, evaluations, health, imports, jobs, measurement_sets, optimisations, rockets, surfaces};
 
 /// Largest request body, bytes
 /// (JSON bodies; other bodies may be four times this, tower-http's backstop.)
@@ -82,6 +82,7 @@ pub fn app(state: AppState, static_dir: Option<PathBuf>, cors_origins: &[String]
         .route("/jobs/{id}", get(jobs::get_job))
         .route("/jobs/{id}/cancel", post(jobs::cancel_job))
         .route("/jobs/{id}/events", get(jobs::job_events))
+        .route("/imports/thrust-curve", post(imports::import_thrust_curve))
         .route_layer(middleware::from_fn_with_state(state.clone(), auth::require_token));
     let files = static_dir.map_or(static_files::Files::Embedded, |dir| static_files::Files::Directory(ServeDir::new(dir)));
     let api = Router::new()

@@ -14,6 +14,7 @@ mod eight_characteristics;
 mod fair_claims;
 mod faults;
 mod http_conventions;
+mod imports;
 mod large_results;
 mod linear_surface;
 mod measured_goals;

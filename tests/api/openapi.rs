@@ -23,7 +23,7 @@ fn router_routes() -> BTreeSet<(String, String)> {
         let (path, rest) = chunk.split_once('"').unwrap();
         let call = rest.split(")\n").next().unwrap();
         for method in ["get", "post", "put", "delete", "patch"] {
-            if ["health", "rockets", "cost_tables", "measurement_sets", "evaluations", "surfaces", "optimisations", "jobs"]
+            if ["health", "rockets", "cost_tables", "measurement_sets", "evaluations", "surfaces", "optimisations", "jobs", "imports"]
                 .iter()
                 .any(|m| call.contains(&format!("{method}({m}::")))
             {
@@ -119,6 +119,16 @@ impl Checker {
         if let Some(b) = body {
             req = req.json(&b);
         }
+        self.check(req, method, path, expect).await
+    }
+
+    /// A call whose body is a file as text (`content_type` text/plain or text/csv).
+    async fn call_text(&mut self, path: &str, content_type: &str, body: &str, expect: StatusCode) -> Value {
+        let req = self.client.post(format!("{}{path}", self.base)).header("content-type", content_type).body(body.to_string());
+        self.check(req, Method::POST, path, expect).await
+    }
+
+    async fn check(&mut self, req: reqwest::RequestBuilder, method: Method, path: &str, expect: StatusCode) -> Value {
         let res = req.send().await.unwrap();
         assert_eq!(res.status(), expect, "{method} {path}");
         let media = res.headers()[reqwest::header::CONTENT_TYPE].to_str().unwrap().to_string();
@@ -263,6 +273,17 @@ async fn responses_validate_against_the_schemas() {
     let answer = c.call(M::POST, &format!("/api/surfaces/{}/contributions", on_rocket["id"]), Some(measured), S::OK).await;
     assert!(answer["uncertainty"]["target"]["probability_meets"].is_number() && answer["measured"]["nozzle"]["version"] == 2, "{answer}");
     c.call(M::POST, "/api/surfaces", Some(json!({ "samples": 0 })), S::UNPROCESSABLE_ENTITY).await;
+
+    // A thrust curve, alone and applied to the stored rocket above; refused with its line.
+    let eng = std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/tp122.eng")).unwrap();
+    let alone = c.call_text("/api/imports/thrust-curve?format=eng", "text/plain", &eng, S::OK).await;
+    assert!(alone["rocket"].is_null(), "{alone}");
+    let applied = c.call_text(&format!("/api/imports/thrust-curve?format=eng&rocket_id={rid}"), "text/plain", &eng, S::OK).await;
+    assert_eq!(applied["rocket"]["motor"]["thrust_profile"], alone["profile"], "{applied}");
+    c.call_text("/api/imports/thrust-curve?format=csv&name=tp", "text/csv", "time_s,thrust_n\n0.1,100\n1,0\n", S::OK).await;
+    let refused = c.call_text("/api/imports/thrust-curve?format=csv", "text/csv", "0.1,100\n0.05,80\n", S::UNPROCESSABLE_ENTITY).await;
+    assert_eq!(refused["field"], "line 2, time_s", "{refused}");
+    c.call_text("/api/imports/thrust-curve?format=eng", "application/json", "{}", S::BAD_REQUEST).await;
 
     // Goals: one on the surface above (answered at once), then its history and the trade-off. The
     // table's cheapest mix predicts 193 954 m² on this 12-rocket surface (model 3), so a target of

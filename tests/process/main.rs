@@ -12,4 +12,5 @@ mod browser_report;
 mod capability_cli;
 mod cli;
 mod connections;
+mod import_motor_cli;
 mod schemathesis;

@@ -432,3 +432,15 @@ pub struct MeasurementCsvQuery {
 pub struct VersionQuery {
     pub version: Option<i64>,
 }
+
+/// `POST /api/imports/thrust-curve`'s query: the file's format, a name for a CSV's curve, and the
+/// stored design to apply it to.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ThrustImportQuery {
+    /// `eng` or `csv`; checked by the handler, so that a missing or unknown one is refused with
+    /// the field.
+    pub format: Option<String>,
+    pub name: Option<String>,
+    pub rocket_id: Option<i64>,
+}

@@ -626,3 +626,23 @@ impl From<crate::planning::records::MeasurementSetRecord> for MeasurementSetSumm
 pub struct MeasurementSetVersionsView {
     pub versions: Vec<MeasurementSetSummaryView>,
 }
+
+/// `POST /api/imports/thrust-curve`: the curve read from the file, and, with `?rocket_id=`, what
+/// it does to that design. Nothing is stored: a client posts the design with the motor block to
+/// keep it.
+#[derive(Debug, Clone, Serialize)]
+pub struct ThrustImportView {
+    #[serde(flatten)]
+    pub import: crate::rocket::import::ThrustImport,
+    /// The stored design's motor with the curve in it; null without `rocket_id`.
+    pub rocket: Option<ThrustImportRocketView>,
+}
+
+/// The curve applied to a stored design.
+#[derive(Debug, Clone, Serialize)]
+pub struct ThrustImportRocketView {
+    pub rocket_id: i64,
+    /// The design's `motor` with the curve's burn time, profile and specific impulse, to paste.
+    pub motor: crate::rocket::Motor,
+    pub propellant: crate::rocket::import::PropellantMasses,
+}

@@ -4,6 +4,7 @@
 pub mod cost_tables;
 pub mod evaluations;
 pub mod health;
+pub mod imports;
 pub mod jobs;
 pub mod measurement_sets;
 pub mod optimisations;
