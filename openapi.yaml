@@ -158,6 +158,37 @@ paths:
               schema: { $ref: "#/components/schemas/ReferenceRocket" }
         "401": { $ref: "#/components/responses/Unauthorized" }
         "503": { $ref: "#/components/responses/Unavailable" }
+  /api/rockets/preview:
+    post:
+      operationId: previewRocket
+      tags: [rockets]
+      summary: Build a design without storing it (the editor's side view)
+      description: >
+        Makes every check a POST to /api/rockets makes (the design's rules, the parts' fit, the
+        flyability checks) and answers what the flight would use: the mass and centre of gravity at
+        launch and at burn-out, the centre of pressure and static margins on the coefficients' Mach
+        grid, and the coefficient tables (the design's own, or those estimated from its geometry).
+        Nothing is stored. A design that cannot be built is a 422 naming the field, as its POST
+        would be.
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              type: object
+              required: [design]
+              additionalProperties: false
+              properties:
+                design: { $ref: "#/components/schemas/RocketDesign" }
+      responses:
+        "200":
+          description: The design as built.
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/DesignPreview" }
+              example: {"launch": {"mass_kg": 26.6, "cg_from_nose_m": 1.057386}, "burnout": {"mass_kg": 19.6, "cg_from_nose_m": 0.981452}, "mass_properties": {"mass_kg": 26.6, "cg_from_nose_m": 1.057386, "ix_kg_m2": 0.05008, "iy_kg_m2": 6.87104, "iz_kg_m2": 6.87104}, "centre_of_pressure": [{"mach": 0.0, "cn_alpha_per_rad": 11.782171, "cp_from_nose_m": 1.553904, "static_margin_launch_calibres": 4.96518, "static_margin_burnout_calibres": 5.724517}, {"mach": 0.8, "cn_alpha_per_rad": 12.590825, "cp_from_nose_m": 1.571682, "static_margin_launch_calibres": 5.142963, "static_margin_burnout_calibres": 5.9023}, {"mach": 1.3, "cn_alpha_per_rad": 16.023774, "cp_from_nose_m": 1.667811, "static_margin_launch_calibres": 6.104253, "static_margin_burnout_calibres": 6.863589}], "aerodynamics": {"drag_law": {"name": "1943 law (cx43)", "mach": [0.0, 0.4, 0.6], "cx": [0.157, 0.157, 0.158]}, "drag_form_factor": 1.4, "mach": [0.0, 0.8, 1.3], "cn_alpha_per_rad": [11.782171, 12.590825, 16.023774], "cm_alpha_per_rad": [-58.5006, -64.754149, -97.813167], "cmq": [-1655.33769, -1771.985357, -2494.414855], "cm_alpha_dot": [0.0, 0.0, 0.0], "clp": [-107.869289, -116.786419, -154.64201], "cl_delta_per_rad": [14.353702, 15.540266, 20.577547], "cn_delta_warhead_per_rad": [2.0, 2.0, 2.0], "moment_reference_station_m": 1.057386, "warhead_force_station_m": 0.2, "fin_cant_deg": 1.0}}
+        "400": { $ref: "#/components/responses/BadRequest" }
+        "422": { $ref: "#/components/responses/Invalid" }
   /api/rockets/{id}:
     parameters:
       - $ref: "#/components/parameters/Id"
@@ -1324,6 +1355,34 @@ components:
                 max_c: { type: number }
                 impulse_percent_per_c: { type: number, minimum: -2, maximum: 2, description: "a, percent per °C." }
                 burn_time_percent_per_c: { type: number, minimum: -2, maximum: 2, description: "b, percent per °C (negative: a hot grain burns faster)." }
+    DesignPreview:
+      type: object
+      required: [launch, burnout, mass_properties, centre_of_pressure, aerodynamics]
+      properties:
+        launch: { $ref: "#/components/schemas/MassPoint" }
+        burnout: { $ref: "#/components/schemas/MassPoint" }
+        mass_properties: { $ref: "#/components/schemas/MassProperties" }
+        centre_of_pressure:
+          type: array
+          items:
+            type: object
+            required: [mach, cn_alpha_per_rad, cp_from_nose_m, static_margin_launch_calibres, static_margin_burnout_calibres]
+            properties:
+              mach: { type: number }
+              cn_alpha_per_rad: { type: number }
+              cp_from_nose_m: { type: number, description: "Centre of pressure, m aft of the nose tip." }
+              static_margin_launch_calibres: { type: number, description: "(x_cp − x_cg)/d about the launch centre of gravity; > 0 is stable." }
+              static_margin_burnout_calibres: { type: number }
+        aerodynamics:
+          type: object
+          description: The coefficient tables the flight uses (the tables form of the design's aerodynamics; see /api/schemas/design.json).
+          required: [drag_law, drag_form_factor, mach, cn_alpha_per_rad, cm_alpha_per_rad, cmq, cm_alpha_dot, clp, cl_delta_per_rad, cn_delta_warhead_per_rad, moment_reference_station_m, warhead_force_station_m, fin_cant_deg]
+    MassPoint:
+      type: object
+      required: [mass_kg, cg_from_nose_m]
+      properties:
+        mass_kg: { type: number }
+        cg_from_nose_m: { type: number, description: "Centre of gravity, m aft of the nose tip." }
     MassProperties:
       type: object
       required: [mass_kg, cg_from_nose_m, ix_kg_m2, iy_kg_m2, iz_kg_m2]

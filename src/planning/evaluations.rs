@@ -26,6 +26,14 @@ impl Planner {
         self.rocket(id).await
     }
 
+    /// The rocket a design would make if stored, every check made as [`Self::create_rocket`]
+    /// makes them; nothing is stored. Built in a blocking task: an estimate from geometry and the
+    /// flyability checks are CPU work.
+    pub async fn preview_rocket(&self, design: RocketDesign) -> PlanningResult<Rocket> {
+        let built = tokio::task::spawn_blocking(move || Rocket::new(design)).await.map_err(|e| PlanningError::Internal(e.to_string()))?;
+        built.map_err(|e| PlanningError::Invalid(in_design(e)))
+    }
+
     pub async fn rocket(&self, id: i64) -> PlanningResult<RocketRecord> {
         let row = self.store.rocket(id).await?.ok_or_else(|| PlanningError::NotFound(format!("no rocket {id}")))?;
         RocketRecord::decode(row)

@@ -62,6 +62,7 @@ pub fn app(state: AppState, static_dir: Option<PathBuf>, cors_origins: &[String]
     let protected = Router::new()
         .route("/rockets", get(rockets::list_rockets).post(rockets::create_rocket))
         .route("/rockets/reference", get(rockets::reference_rocket))
+        .route("/rockets/preview", post(rockets::preview_rocket))
         .route("/rockets/{id}", get(rockets::get_rocket))
         .route("/cost-tables", get(cost_tables::list_cost_tables).post(cost_tables::create_cost_table))
         .route("/cost-tables/{id}", get(cost_tables::get_cost_table).put(cost_tables::update_cost_table))

@@ -10,6 +10,7 @@ mod common;
 mod api_docs;
 mod cost_csv;
 mod crash_resolve;
+mod design_preview;
 mod eight_characteristics;
 mod fair_claims;
 mod faults;

@@ -154,6 +154,7 @@ async fn responses_validate_against_the_schemas() {
 
     c.call(M::GET, "/api/health", None, S::OK).await;
     let reference = c.call(M::GET, "/api/rockets/reference", None, S::OK).await;
+    c.call(M::POST, "/api/rockets/preview", Some(json!({ "design": reference["design"] })), S::OK).await;
     let rocket = c.call(M::POST, "/api/rockets", Some(json!({ "design": reference["design"] })), S::CREATED).await;
     c.call(M::GET, &format!("/api/rockets/{}", rocket["id"]), None, S::OK).await;
     c.call(M::GET, "/api/rockets", None, S::OK).await;

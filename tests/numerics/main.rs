@@ -24,6 +24,7 @@ mod paper_cases;
 mod parts_fit;
 mod physics_closed_form;
 mod reference_rocket;
+mod rocketpy_import;
 mod requirement_property;
 mod requirement_sheet;
 mod statistics_coverage;

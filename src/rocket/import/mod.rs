@@ -4,6 +4,7 @@
 //! [`ThrustImport`] that [`apply_to`] puts into a design.
 
 pub mod eng;
+pub mod rocketpy;
 pub mod thrust_csv;
 mod thrust_import;
 

@@ -443,6 +443,81 @@ impl MassPropertiesView {
     }
 }
 
+/// The ideal rocket's mass and centre of gravity at one instant.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct MassPointView {
+    pub mass_kg: f64,
+    /// Centre of gravity, m aft of the nose tip.
+    pub cg_from_nose_m: f64,
+}
+
+/// The centre of pressure at one Mach number, and the static margin about both centres of gravity.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct PressureCentreView {
+    pub mach: f64,
+    pub cn_alpha_per_rad: f64,
+    /// m aft of the nose tip: moment reference − C_mα/C_Nα · d.
+    pub cp_from_nose_m: f64,
+    /// (x_cp − x_cg)/d at launch and at burn-out, calibres (> 0: stable).
+    pub static_margin_launch_calibres: f64,
+    pub static_margin_burnout_calibres: f64,
+}
+
+/// `POST /api/rockets/preview`: what a design would be if stored, for the editor's side view. A
+/// design that cannot be built is a 422 naming the field, as a POST of it would be.
+#[derive(Debug, Clone, Serialize)]
+pub struct DesignPreviewView {
+    pub launch: MassPointView,
+    pub burnout: MassPointView,
+    pub mass_properties: MassPropertiesView,
+    /// The centre of pressure on the coefficients' Mach grid.
+    pub centre_of_pressure: Vec<PressureCentreView>,
+    /// The coefficient tables the flight would use (a design's own, or those from its geometry).
+    pub aerodynamics: crate::rocket::Aerodynamics,
+}
+
+impl DesignPreviewView {
+    pub fn of(rocket: &Rocket) -> DesignPreviewView {
+        let ideal = rocket.assemble(&crate::rocket::Imperfections::none());
+        let point = |t: f64| {
+            let m = ideal.mass_state(t);
+            MassPointView { mass_kg: m.mass_kg, cg_from_nose_m: -m.cg_m.x }
+        };
+        let (launch, burnout) = (point(0.0), point(f64::INFINITY));
+        let a = &rocket.aerodynamics;
+        let d = rocket.design.reference_diameter_m;
+        let centre_of_pressure = a
+            .mach
+            .iter()
+            .enumerate()
+            .map(|(i, &mach)| {
+                let cp = a.moment_reference_station_m - a.cm_alpha_per_rad[i] / a.cn_alpha_per_rad[i] * d;
+                PressureCentreView {
+                    mach,
+                    cn_alpha_per_rad: a.cn_alpha_per_rad[i],
+                    cp_from_nose_m: cp,
+                    static_margin_launch_calibres: (cp - launch.cg_from_nose_m) / d,
+                    static_margin_burnout_calibres: (cp - burnout.cg_from_nose_m) / d,
+                }
+            })
+            .collect();
+        let m = rocket.ideal_at_ignition();
+        DesignPreviewView {
+            launch,
+            burnout,
+            mass_properties: MassPropertiesView {
+                mass_kg: m.mass_kg,
+                cg_from_nose_m: -m.cg_m.x,
+                ix_kg_m2: m.inertia_kg_m2[(0, 0)],
+                iy_kg_m2: m.inertia_kg_m2[(1, 1)],
+                iz_kg_m2: m.inertia_kg_m2[(2, 2)],
+            },
+            centre_of_pressure,
+            aerodynamics: a.clone(),
+        }
+    }
+}
+
 /// A design with its mass properties: a stored rocket, or the reference (no id, no time).
 #[derive(Debug, Clone, Serialize)]
 pub struct RocketView {
