@@ -207,6 +207,42 @@ paths:
         "401": { $ref: "#/components/responses/Unauthorized" }
         "503": { $ref: "#/components/responses/Unavailable" }
         "404": { $ref: "#/components/responses/NotFound" }
+  /api/imports/rocketpy:
+    post:
+      operationId: importRocketPy
+      tags: [rockets]
+      summary: A RocketPy-style rocket description made into a design
+      description: >
+        The JSON names RocketPy's own constructor arguments: `rocket` (radius, mass, inertia,
+        center_of_mass_without_motor, coordinate_system_orientation, power_off_drag), `motor` (a
+        solid motor's thrust_source as [[t, F], …], dry mass and inertia, grains, nozzle, its
+        orientation), `motor_position`, `nose`, `fins` (trapezoidal) and `tails`. The answer is a
+        design whose aerodynamics come from its geometry, built with every check a stored design
+        gets, so it can be posted to /api/rockets as it is; it is not stored. Parachutes, rail
+        buttons, air brakes, elliptical and free-form fins, power-series noses and non-solid motors
+        cannot be mapped and are refused (422), each named. The mapping is in docs/design-format.md.
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: { type: object, required: [rocket, motor, motor_position, nose] }
+            example: {"name": "Calisto-like rocket (RocketPy's example dimensions; the thrust points are made up)", "rocket": {"radius": 0.0635, "mass": 14.426, "inertia": [6.321, 6.321, 0.034], "center_of_mass_without_motor": 0.0, "coordinate_system_orientation": "tail_to_nose", "power_off_drag": [[0.0, 0.45], [0.5, 0.44], [0.9, 0.5], [1.2, 0.62], [2.0, 0.5]], "power_on_drag": 0.4}, "motor": {"kind": "solid", "thrust_source": [[0.0, 0.0], [0.05, 1800.0], [0.2, 2000.0], [1.0, 1900.0], [2.0, 1700.0], [3.0, 1400.0], [3.6, 600.0], [3.9, 0.0]], "burn_time": 3.9, "dry_mass": 1.815, "dry_inertia": [0.125, 0.125, 0.002], "nozzle_radius": 0.033, "grain_number": 5, "grain_separation": 0.005, "grain_density": 1815, "grain_outer_radius": 0.033, "grain_initial_inner_radius": 0.015, "grain_initial_height": 0.12, "grains_center_of_mass_position": 0.397, "center_of_dry_mass_position": 0.317, "nozzle_position": 0.0, "throat_radius": 0.011, "coordinate_system_orientation": "nozzle_to_combustion_chamber"}, "motor_position": -1.255, "nose": {"length": 0.55829, "kind": "von karman", "position": 1.278}, "fins": [{"n": 4, "root_chord": 0.12, "tip_chord": 0.06, "span": 0.11, "position": -1.04956, "cant_angle": 0.5}], "tails": [{"top_radius": 0.0635, "bottom_radius": 0.0435, "length": 0.06, "position": -1.194656}], "rail_length": 5.2}
+      responses:
+        "200":
+          description: The design, and what the import could not match exactly.
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [design, roll_inertia_given_kg_m2, roll_inertia_modelled_kg_m2, thrust, ignored]
+                properties:
+                  design: { $ref: "#/components/schemas/RocketDesign" }
+                  roll_inertia_given_kg_m2: { type: number }
+                  roll_inertia_modelled_kg_m2: { type: number, description: "The dry rocket's roll inertia as its two cylinders have it." }
+                  thrust: { type: object }
+                  ignored: { type: array, items: { type: string }, description: "Fields read but not used by the model." }
+        "400": { $ref: "#/components/responses/BadRequest" }
+        "422": { $ref: "#/components/responses/Invalid" }
   /api/imports/thrust-curve:
     post:
       operationId: importThrustCurve

@@ -84,6 +84,7 @@ pub fn app(state: AppState, static_dir: Option<PathBuf>, cors_origins: &[String]
         .route("/jobs/{id}/cancel", post(jobs::cancel_job))
         .route("/jobs/{id}/events", get(jobs::job_events))
         .route("/imports/thrust-curve", post(imports::import_thrust_curve))
+        .route("/imports/rocketpy", post(imports::import_rocketpy))
         .route_layer(middleware::from_fn_with_state(state.clone(), auth::require_token));
     let files = static_dir.map_or(static_files::Files::Embedded, |dir| static_files::Files::Directory(ServeDir::new(dir)));
     let api = Router::new()

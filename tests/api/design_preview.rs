@@ -54,3 +54,28 @@ async fn the_preview_builds_a_design_from_geometry_without_storing_it() {
     assert!(stored["design"]["aerodynamics"]["from_geometry"].is_object(), "stored as geometry, not as the tables it gives");
     assert_eq!(stored["mass_properties"], p["mass_properties"]);
 }
+
+/// `POST /api/imports/rocketpy`: a RocketPy-style description answers a design that the store
+/// then takes as it is; a parachute is refused by name and nothing is stored.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_rocketpy_description_imports_into_a_design_the_store_takes() {
+    let base = common::start(common::config("preview", "rocketpy", None)).await;
+    let c = Client::new();
+    let calisto: Value = serde_json::from_str(include_str!("../data/rocketpy-calisto.json")).unwrap();
+    let res = c.post(format!("{base}/api/imports/rocketpy")).json(&calisto).send().await.unwrap();
+    assert_eq!(res.status(), StatusCode::OK);
+    let imported: Value = res.json().await.unwrap();
+    assert_eq!(imported["design"]["aerodynamics"]["from_geometry"]["fins"][0]["count"], 4);
+    let res = c.post(format!("{base}/api/rockets")).json(&json!({ "design": imported["design"] })).send().await.unwrap();
+    assert_eq!(res.status(), StatusCode::CREATED);
+
+    let mut with_chute = calisto.clone();
+    with_chute["parachutes"] = json!([{"name": "Main"}]);
+    let res = c.post(format!("{base}/api/imports/rocketpy")).json(&with_chute).send().await.unwrap();
+    assert_eq!(res.status(), StatusCode::UNPROCESSABLE_ENTITY);
+    let e: Value = res.json().await.unwrap();
+    assert_eq!(e["field"], "parachutes[0]");
+    assert!(e["detail"].as_str().unwrap().contains("\"Main\""), "{e}");
+    let list: Value = c.get(format!("{base}/api/rockets")).send().await.unwrap().json().await.unwrap();
+    assert_eq!(list["rockets"].as_array().unwrap().len(), 1, "only the posted design is stored");
+}

@@ -155,6 +155,8 @@ async fn responses_validate_against_the_schemas() {
     c.call(M::GET, "/api/health", None, S::OK).await;
     let reference = c.call(M::GET, "/api/rockets/reference", None, S::OK).await;
     c.call(M::POST, "/api/rockets/preview", Some(json!({ "design": reference["design"] })), S::OK).await;
+    let calisto: Value = serde_json::from_str(include_str!("../data/rocketpy-calisto.json")).unwrap();
+    c.call(M::POST, "/api/imports/rocketpy", Some(calisto), S::OK).await;
     let rocket = c.call(M::POST, "/api/rockets", Some(json!({ "design": reference["design"] })), S::CREATED).await;
     c.call(M::GET, &format!("/api/rockets/{}", rocket["id"]), None, S::OK).await;
     c.call(M::GET, "/api/rockets", None, S::OK).await;

@@ -95,3 +95,15 @@ pub async fn import_thrust_curve(
     };
     Ok(Json(ThrustImportView { import: curve, rocket }))
 }
+
+/// `POST /api/imports/rocketpy`: a RocketPy-style rocket description (JSON) made into a design,
+/// built with every check a stored design gets (so the answer can be posted to /api/rockets as
+/// it is), and what the import could not match. Stores nothing.
+pub async fn import_rocketpy(
+    State(s): State<AppState>,
+    crate::service::json::ApiJson(body): crate::service::json::ApiJson<import::rocketpy::RocketPyRocket>,
+) -> ApiResult<Json<import::rocketpy::RocketPyImport>> {
+    let imported = body.to_design().map_err(ApiError::Invalid)?;
+    s.planner.preview_rocket(imported.design.clone()).await?;
+    Ok(Json(imported))
+}
