@@ -168,14 +168,15 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report).map_err(|e| fail(&e))?);
     } else {
-        print_table(&rocket, &report);
+        print_table(&rocket, &report, args.design.is_none());
     }
     Ok(())
 }
 
-fn print_table(rocket: &Rocket, r: &Report) {
-    // The paper's figures belong to its 13.7 km trajectory only.
-    let at_paper_range = r.target_range_m == Some(calibration::REFERENCE_RANGE_M);
+/// `reference`: the rocket is the built-in reference, whose published figures are shown beside ours.
+fn print_table(rocket: &Rocket, r: &Report, reference: bool) {
+    // The paper's figures belong to its rocket's 13.7 km trajectory only.
+    let at_paper_range = reference && r.target_range_m == Some(calibration::REFERENCE_RANGE_M);
     let paper = |text: &str| if at_paper_range { format!("(paper: {text})") } else { String::new() };
     println!("{}", rocket.design.name);
     println!("  quadrant elevation   {:>10.4} deg", r.qe_deg);
@@ -190,6 +191,7 @@ fn print_table(rocket: &Rocket, r: &Report) {
     println!("  range                {:>10.2} m", r.range_m);
     println!("  drift                {:>10.2} m      (positive: right of the line of fire)", r.drift_m);
     if let (Some(m), Some(q)) = (r.max_range_m, r.max_range_qe_deg) {
-        println!("  maximum range        {:>10.1} m      at {q:.2} deg (firing tables: 20 400 m)", m);
+        let published = if reference { " (firing tables: 20 400 m)" } else { "" };
+        println!("  maximum range        {:>10.1} m      at {q:.2} deg{published}", m);
     }
 }
