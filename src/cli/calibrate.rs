@@ -1,13 +1,44 @@
-//! `tolplan calibrate`: re-run the flight core's calibration and compare it with the values in force.
+//! `tolplan calibrate`: re-run the flight core's calibration and compare it with the values in
+//! force; or, with `--firing-table`, fit a design's drag form factor and specific impulse to the
+//! engineer's own firing table.
+
+use std::path::PathBuf;
 
 use tolplan::flight::FlightOptions;
 use tolplan::paper::calibration;
+use tolplan::paper::firing_table::{self, FiringTable, FiringTableFit, Residual};
+use tolplan::rocket::RocketDesign;
 use tolplan::rocket::calibration::{self as values, REFERENCE};
 
-use super::CliError;
+use super::{CliError, read_json};
 
-pub fn run(spin: bool) -> Result<(), CliError> {
-    if spin {
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Calibrate the groove lead against the paper's Case 6 instead (1000-rocket runs, about a
+    /// minute).
+    #[arg(long, conflicts_with = "firing_table")]
+    spin: bool,
+    /// Fit the design's drag form factor and specific impulse to this firing table instead (CSV
+    /// with a header: elevation_deg,range_m and optionally time_of_flight_s, burnout_speed_m_s).
+    #[arg(long, value_name = "FILE")]
+    firing_table: Option<PathBuf>,
+    /// With --firing-table: the design to calibrate (JSON, see `tolplan design`); the reference
+    /// rocket if absent.
+    #[arg(long, value_name = "FILE", requires = "firing_table")]
+    design: Option<PathBuf>,
+    /// With --firing-table: print the fit as one JSON object (the API's `fit`).
+    #[arg(long, requires = "firing_table")]
+    json: bool,
+    /// With --firing-table: write the calibrated design (JSON) to this file.
+    #[arg(long, value_name = "FILE", requires = "firing_table")]
+    out: Option<PathBuf>,
+}
+
+pub fn run(args: &Args) -> Result<(), CliError> {
+    if let Some(table) = &args.firing_table {
+        return run_table(args, table);
+    }
+    if args.spin {
         return run_spin();
     }
     let opts = FlightOptions { rtol: 1e-8, atol: 1e-7, ..Default::default() };
@@ -58,4 +89,72 @@ fn run_spin() -> Result<(), CliError> {
     );
     println!("(paste the calibrated lead into src/rocket/calibration.rs, REFERENCE, then re-run `tolplan calibrate`)");
     Ok(())
+}
+
+/// `--firing-table`: the fit of the design to the table, printed or as JSON, and the calibrated
+/// design written with `--out`.
+fn run_table(args: &Args, path: &PathBuf) -> Result<(), CliError> {
+    let design: RocketDesign = match &args.design {
+        Some(p) => read_json(p)?,
+        None => tolplan::rocket::reference_design(),
+    };
+    let text = std::fs::read_to_string(path).map_err(|source| CliError::Read { path: path.clone(), source })?;
+    let table = FiringTable::from_csv(&text)?;
+    let calibrated = firing_table::calibrate(&design, &table)?;
+    if let Some(out) = &args.out {
+        let json = serde_json::to_string_pretty(&calibrated.design).map_err(|e| CliError::Failed(e.to_string()))?;
+        std::fs::write(out, json + "\n").map_err(|e| CliError::Write { path: out.clone(), message: e.to_string() })?;
+    }
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&calibrated.fit).map_err(|e| CliError::Failed(e.to_string()))?);
+    } else {
+        print_fit(&design.name, &table, &calibrated.fit);
+        if let Some(out) = &args.out {
+            println!("calibrated design written to {} (named {:?})", out.display(), calibrated.design.name);
+        }
+    }
+    Ok(())
+}
+
+fn print_fit(name: &str, table: &FiringTable, fit: &FiringTableFit) {
+    let e = table.elevations_deg();
+    println!(
+        "{name}: {} points at {} elevations ({}–{}°), {} observations, 2 parameters ({} degrees of freedom)",
+        table.points().len(),
+        e.len(),
+        e[0],
+        e[e.len() - 1],
+        fit.observations,
+        fit.degrees_of_freedom
+    );
+    println!(
+        "converged in {} iterations ({} flights); rms relative residual {:.2e}; correlation of the two {:.3}",
+        fit.iterations, fit.flights, fit.rms.relative, fit.correlation
+    );
+    println!("{:<32} {:>12} {:>12} {:>27}", "parameter", "start", "fitted", "95 % interval");
+    for p in &fit.parameters {
+        let interval = p.interval_95.map_or("cannot be estimated".to_string(), |[lo, hi]| format!("{lo:.6} – {hi:.6}"));
+        println!("{:<32} {:>12.6} {:>12.6} {:>27}", p.name, p.start, p.value, interval);
+    }
+    if let Some(note) = &fit.interval_note {
+        println!("({note})");
+    }
+    println!("{:<9} {:>9}  {:<18} {:>12} {:>12} {:>11}", "row", "elevation", "quantity", "observed", "fitted", "difference");
+    let line = |row: &str, e: f64, what: &str, r: &Residual| {
+        println!("{row:<9} {e:>9.3}  {what:<18} {:>12.3} {:>12.3} {:>+11.3}", r.observed, r.fitted, r.difference);
+    };
+    for p in &fit.points {
+        line(&p.row, p.elevation_deg, "range_m", &p.range_m);
+        if let Some(r) = &p.time_of_flight_s {
+            line(&p.row, p.elevation_deg, "time_of_flight_s", r);
+        }
+        if let Some(r) = &p.burnout_speed_m_s {
+            line(&p.row, p.elevation_deg, "burnout_speed_m_s", r);
+        }
+    }
+    let mut rms = vec![format!("range {:.3} m", fit.rms.range_m)];
+    rms.extend(fit.rms.time_of_flight_s.map(|v| format!("time of flight {v:.3} s")));
+    rms.extend(fit.rms.burnout_speed_m_s.map(|v| format!("burn-out speed {v:.3} m/s")));
+    println!("rms residual: {}", rms.join(", "));
+    println!("spin: {}", fit.spin);
 }

@@ -4,6 +4,7 @@ mod calibrate;
 mod capability;
 mod db_flags;
 mod evaluate;
+mod firing_table;
 mod goal_run;
 mod import_motor;
 mod migrate;
@@ -58,6 +59,15 @@ impl CliError {
 /// The exit status of `optimize` when no mix meets the target.
 pub const EXIT_NO_MIX: u8 = 3;
 
+/// The exit statuses of [`CliError::exit_code`] (and clap's 2), as `tolplan --help` lists them so
+/// a script can tell "no plan" from "broken" without reading the source.
+const EXIT_CODES_HELP: &str = "Exit status:
+  0  done
+  1  an error: bad input (one line on stderr naming the flag and the rule), a file that cannot be
+     read or written, a failed run
+  2  a command line that does not parse (clap's)
+  3  optimize found no mix that meets the target or the requirement sheet (its answer is printed first)";
+
 /// `--version`: the program's version and the model version its results are stored under (a
 /// result of another model version is not reused).
 static VERSION: std::sync::LazyLock<String> =
@@ -67,7 +77,8 @@ static VERSION: std::sync::LazyLock<String> =
 #[command(
     name = "tolplan",
     version = VERSION.as_str(),
-    about = "Tolerance allocation for rocket manufacturing: quality mix -> impact dispersion -> cheapest mix"
+    about = "Tolerance allocation for rocket manufacturing: quality mix -> impact dispersion -> cheapest mix",
+    after_help = EXIT_CODES_HELP
 )]
 pub struct Cli {
     #[command(subcommand)]
@@ -116,13 +127,12 @@ enum Command {
         schema: bool,
     },
     /// Re-run the calibration of the flight core (drag form factor, specific impulse) and compare
-    /// it with the values in force.
-    Calibrate {
-        /// Calibrate the groove lead against the paper's Case 6 instead (1000-rocket runs, about a
-        /// minute).
-        #[arg(long)]
-        spin: bool,
-    },
+    /// it with the values in force; or, with --firing-table, fit a design's drag form factor and
+    /// specific impulse to your own firing table.
+    Calibrate(calibrate::Args),
+    /// Print the firing table a design flies (elevation, range, time of flight, burn-out speed) as
+    /// the CSV `calibrate --firing-table` reads.
+    FiringTable(firing_table::Args),
 }
 
 /// The log of the long-running commands (`serve`, `worker`): to stderr, `RUST_LOG` or info, with
@@ -161,7 +171,8 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             println!("{json}");
             Ok(())
         }
-        Command::Calibrate { spin } => calibrate::run(spin),
+        Command::Calibrate(args) => calibrate::run(&args),
+        Command::FiringTable(args) => firing_table::run(&args),
     }
 }
 

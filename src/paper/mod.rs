@@ -1,12 +1,14 @@
 //! The paper's nine Monte Carlo cases (Table 4) and its DOE (Tables 5–6, [`doe`](mod@doe)), run with our
 //! model and set beside the published figures; the calibration searches against the paper's and the
-//! firing tables' figures ([`calibration`]); the cases' scatters as SVG ([`svg`]).
+//! firing tables' figures ([`calibration`]), and of any design to the engineer's own firing table
+//! ([`firing_table`]); the cases' scatters as SVG ([`svg`]).
 //!
 //! This module sits on top of the core: it imports the rocket, the flight and the dispersion, and
 //! none of them imports it.
 
 pub mod calibration;
 pub mod doe;
+pub mod firing_table;
 pub mod svg;
 
 pub use doe::{DOE_FACTORS, DOE_LEVELS, Doe, doe, largest_factor};
