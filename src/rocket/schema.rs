@@ -22,7 +22,26 @@ pub fn design_schema() -> serde_json::Value {
     );
     object.insert("examples".into(), serde_json::json!([reference_design()]));
     describe_solid_kinds(&mut schema);
+    unwrap_lines(&mut schema);
     schema
+}
+
+/// Doc comments are wrapped at the source's width; a description reads as one paragraph (a blank
+/// line stays a paragraph break).
+fn unwrap_lines(node: &mut serde_json::Value) {
+    match node {
+        serde_json::Value::Object(map) => {
+            for (key, value) in map.iter_mut() {
+                if let (true, serde_json::Value::String(text)) = (key == "description", &mut *value) {
+                    *text = text.split("\n\n").map(|p| p.replace('\n', " ")).collect::<Vec<_>>().join("\n\n");
+                } else {
+                    unwrap_lines(value);
+                }
+            }
+        }
+        serde_json::Value::Array(items) => items.iter_mut().for_each(unwrap_lines),
+        _ => {}
+    }
 }
 
 /// A solid's `kind` is serde's tag, not a Rust field, so it has no doc comment of its own: it is
