@@ -130,7 +130,7 @@ function say(news, text) {
 }
 
 // ---------------------------------------------------------------- views, as ARIA tabs
-const TABS = ["tab-plan", "tab-cost", "tab-capability"];
+const TABS = ["tab-plan", "tab-cost", "tab-capability", "tab-design"];
 function showView(which, focus = false) {
   for (const tab of TABS) {
     const on = tab === which;

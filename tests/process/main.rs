@@ -8,6 +8,7 @@ mod common;
 mod architecture;
 mod browser;
 mod browser_capability;
+mod browser_editor;
 mod browser_report;
 mod capability_cli;
 mod cli;
