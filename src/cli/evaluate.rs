@@ -14,8 +14,10 @@ use super::{CliError, read_json};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Quality per step: level (LQ, SQ, HQ), a Cp > 0, or none, e.g.
-    /// warhead=SQ,warhead_chamber=HQ,propellant=1.4,nozzle=LQ
+    /// Quality per step, `name=QUALITY` joined by commas: QUALITY is a level (LQ, SQ, HQ), a Cp
+    /// from 0.1 to 10, or none; an off-centre process adds `/cpk=K` (0 < K <= Cp; the mean is
+    /// shifted towards the upper limit) or `/mean=M` (the process mean, in the characteristic's
+    /// unit), e.g. warhead=SQ,warhead_chamber=HQ,propellant=1.4/cpk=1.2,nozzle=LQ/mean=0.01
     #[arg(long)]
     mix: String,
     /// Number of rockets.

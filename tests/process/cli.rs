@@ -542,3 +542,32 @@ fn optimize_solves_a_requirement_sheet_across_conditions() {
         "--require box:400x200>=0.9@far: is not a condition of the goal",
     );
 }
+
+/// The help a user reads without the README: `evaluate --help` says how an off-centre step is
+/// written (`/cpk=K`, `/mean=M`, with an example that parses), and `tolplan --help` lists every
+/// exit status a script can see.
+#[test]
+fn help_shows_the_cpk_syntax_and_the_exit_codes() {
+    let out = tolplan(&["evaluate", "--help"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let help = String::from_utf8_lossy(&out.stdout);
+    for text in ["/cpk=K", "/mean=M", "propellant=1.4/cpk=1.2"] {
+        assert!(help.contains(text), "evaluate --help lacks {text:?}:\n{help}");
+    }
+    // The help's example is a mix the command accepts.
+    let example = help.split_whitespace().find(|w| w.contains("/cpk=1.2")).expect("the example mix");
+    let run = tolplan(&["evaluate", "--mix", example, "--samples", "20", "--json"]);
+    assert!(run.status.success(), "the help's example {example} is refused: {}", String::from_utf8_lossy(&run.stderr));
+
+    let out = tolplan(&["--help"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let help = String::from_utf8_lossy(&out.stdout);
+    assert!(help.contains("Exit status:"), "tolplan --help lacks the exit statuses:\n{help}");
+    for (code, meaning) in [("0", "done"), ("1", "an error"), ("2", "does not parse"), ("3", "no mix that meets")] {
+        let line = help
+            .lines()
+            .find(|l| l.trim_start().starts_with(&format!("{code}  ")))
+            .unwrap_or_else(|| panic!("no exit status {code}:\n{help}"));
+        assert!(line.contains(meaning), "exit status {code} says {line:?}, not {meaning:?}");
+    }
+}
