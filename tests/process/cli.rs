@@ -571,3 +571,25 @@ fn help_shows_the_cpk_syntax_and_the_exit_codes() {
         assert!(line.contains(meaning), "exit status {code} says {line:?}, not {meaning:?}");
     }
 }
+
+/// Every subcommand `tolplan --help` lists is in the README's synopsis as `tolplan <name>`, so a
+/// new command without docs fails here.
+#[test]
+fn the_readme_mentions_every_subcommand() {
+    let out = tolplan(&["--help"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let help = String::from_utf8_lossy(&out.stdout);
+    let names: Vec<&str> = help
+        .lines()
+        .skip_while(|l| !l.starts_with("Commands:"))
+        .skip(1)
+        .take_while(|l| l.starts_with("  "))
+        .filter(|l| !l.starts_with("   ")) // a wrapped description, not a command
+        .filter_map(|l| l.split_whitespace().next())
+        .filter(|&n| n != "help")
+        .collect();
+    assert!(names.len() >= 15, "too few subcommands read from --help: {names:?}");
+    let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    let missing: Vec<&&str> = names.iter().filter(|n| !readme.contains(&format!("tolplan {n}"))).collect();
+    assert!(missing.is_empty(), "the README never shows `tolplan <name>` for {missing:?}");
+}
