@@ -14,4 +14,5 @@ mod capability_cli;
 mod cli;
 mod connections;
 mod import_motor_cli;
+mod readme_examples;
 mod schemathesis;
