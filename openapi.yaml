@@ -5,7 +5,8 @@ info:
   description: >
     Tolerance-allocation service for rocket manufacturing. A quality mix (a Cp per manufacturing step)
     is evaluated by a Monte Carlo of imperfect rockets flown by the G6DOF model; the work runs as
-    durable jobs and the results are stored in SQLite. With an API token configured, every route but
+    durable jobs and the results are stored in SQLite (a file, the default) or PostgreSQL (`serve --db
+    postgres://…`, with `tolplan worker` processes on other machines sharing its job table). With an API token configured, every route but
     /api/health, /api/openapi.yaml and /api/docs needs `Authorization: Bearer <token>`. Every error is an RFC 9457 problem (`application/problem+json`, schema `Problem`), axum's own
     refusals (a bad path id, a method a route does not take, an unknown route) included.
 tags:
