@@ -299,6 +299,54 @@ paths:
             application/problem+json:
               schema: { $ref: "#/components/schemas/Problem" }
         "503": { $ref: "#/components/responses/Unavailable" }
+  /api/rockets/{id}/calibrations:
+    parameters:
+      - $ref: "#/components/parameters/Id"
+    post:
+      operationId: createCalibration
+      tags: [rockets]
+      summary: Fit a stored design's drag form factor and specific impulse to your firing table, and store the calibrated design
+      description: >
+        Each point of the table (an elevation with its range, and where measured its time of flight
+        and its speed at the end of the burn) is flown by the design's ideal rocket in the
+        calibration's scenario (45° N, firing north, sea level, no wind, rotating Earth). The drag
+        form factor (aerodynamics.drag_form_factor) and the effective specific impulse
+        (motor.specific_impulse_m_s) are fitted by least squares over every observation, each
+        residual relative to its observed value (Levenberg–Marquardt, finite-difference Jacobians),
+        with each value's 95 % interval (s²·(JᵀJ)⁻¹ on n − 2 degrees of freedom, Student's t; none
+        when n = 2) and each point's residual. The spin is not fitted: a firing table carries no
+        information on it. The calibrated design is stored as a rocket of its own, named
+        "<name> (calibrated)" (the same design stored before is found, as POST /api/rockets does);
+        `Location` is that rocket. The table is checked first (422 with the row and column, nothing
+        stored): elevations within 0.5–85° (inside (0, 90), the launcher's limits), ranges, times and
+        speeds finite and > 0, at least 2 observations and 2 distinct elevations (one elevation cannot
+        separate the drag from the impulse), ranges that rise with the elevation below 45°, at most
+        100 points. A fit that does not converge, or that leaves the sane range (form factor 0.2–5,
+        specific impulse within ±50 % of the design's), is refused with 422 and nothing stored.
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: { $ref: "#/components/schemas/FiringTableRequest" }
+            example: {"points": [{"elevation_deg": 10, "range_m": 8314, "time_of_flight_s": 18.1}, {"elevation_deg": 20, "range_m": 13210, "time_of_flight_s": 34.8}, {"elevation_deg": 30, "range_m": 16363, "time_of_flight_s": 49.3}, {"elevation_deg": 40, "range_m": 18318}, {"elevation_deg": 50, "range_m": 18722, "time_of_flight_s": 74.6}]}
+          text/csv:
+            schema: { $ref: "#/components/schemas/FiringTableCsv" }
+            example: "elevation_deg,range_m,time_of_flight_s\n10,8314,18.1\n20,13210,34.8\n30,16363,49.3\n40,18318,\n50,18722,74.6\n"
+      responses:
+        "201":
+          description: Fitted; the calibrated design stored (or found stored), with the fit.
+          headers:
+            Location: { $ref: "#/components/headers/Location" }
+          content:
+            application/json:
+              example: {"rocket_id": 2, "name": "my 122 mm rocket (calibrated)", "from_rocket_id": 1, "fit": {"parameters": [{"name": "aerodynamics.drag_form_factor", "start": 1.444077, "value": 1.5783158736216312, "standard_error": 0.015642601691209027, "interval_95": [1.541326998304592, 1.6153047489386703], "sane_range": [0.2, 5.0]}, {"name": "motor.specific_impulse_m_s", "start": 1982.828, "value": 1918.642109392834, "standard_error": 6.750853488142252, "interval_95": [1902.6788775158232, 1934.605341269845], "sane_range": [991.414, 2974.242]}], "correlation": 0.9467061364437458, "observations": 9, "degrees_of_freedom": 7, "points": [{"row": "points[0]", "elevation_deg": 10.0, "range_m": {"observed": 8314.0, "fitted": 8350.714932357314, "difference": -36.714932357313955}, "time_of_flight_s": {"observed": 18.1, "fitted": 17.991870917117573, "difference": 0.10812908288242795}}, {"row": "points[1]", "elevation_deg": 20.0, "range_m": {"observed": 13210.0, "fitted": 13219.273363986218, "difference": -9.2733639862181}, "time_of_flight_s": {"observed": 34.8, "fitted": 34.8713662072984, "difference": -0.0713662072984036}}, {"row": "points[2]", "elevation_deg": 30.0, "range_m": {"observed": 16363.0, "fitted": 16344.582158553952, "difference": 18.417841446047532}, "time_of_flight_s": {"observed": 49.3, "fitted": 49.18596314434492, "difference": 0.1140368556550797}}, {"row": "points[3]", "elevation_deg": 40.0, "range_m": {"observed": 18318.0, "fitted": 18263.744612905262, "difference": 54.25538709473767}}, {"row": "points[4]", "elevation_deg": 50.0, "range_m": {"observed": 18722.0, "fitted": 18716.121202725182, "difference": 5.878797274817771}, "time_of_flight_s": {"observed": 74.6, "fitted": 74.88802275435019, "difference": -0.28802275435019453}}], "rms": {"relative": 0.0031672530235029857, "range_m": 30.826630394361963, "time_of_flight_s": 0.16788876196780092}, "iterations": 5, "flights": 75, "converged": true, "spin": "not fitted: a firing table of ranges, times and burn-out speeds carries no information on the spin (doubling the reference rocket's groove lead or its fin cant moves its ideal range by under 1 cm at 10–50°: the spin spreads the rounds, it does not lengthen them); the design's groove lead and fin cant are kept. The reference's groove lead is fitted to the paper's dispersion instead (tolplan calibrate --spin)."}}
+              schema: { $ref: "#/components/schemas/Calibration" }
+        "400": { $ref: "#/components/responses/BadRequest" }
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "404": { $ref: "#/components/responses/NotFound" }
+        "413": { $ref: "#/components/responses/PayloadTooLarge" }
+        "422": { $ref: "#/components/responses/InvalidFiringTable" }
+        "503": { $ref: "#/components/responses/Unavailable" }
   /api/cost-tables:
     get:
       operationId: listCostTables
@@ -1303,6 +1351,19 @@ components:
       content:
         application/problem+json:
           schema: { $ref: "#/components/schemas/Problem" }
+    InvalidFiringTable:
+      description: >
+        The firing table breaks a rule, or the fit does not hold; `field` names the first place at
+        fault, and nothing is stored. For a CSV the row (the file's line, the header being row 1) and
+        the column: `row 3, range_m`, `row 1, column 3` (a column that is not one of the four);
+        `firing_table` for a rule on the whole table (one elevation, too few observations, a fit that
+        does not converge). For JSON the path: `points[2].range_m`, or `points`. A range that falls
+        as the elevation rises below 45° names the later row, and the detail both. A fit that would
+        leave the sane range names the parameter: `aerodynamics.drag_form_factor` or
+        `motor.specific_impulse_m_s`.
+      content:
+        application/problem+json:
+          schema: { $ref: "#/components/schemas/Problem" }
     Unauthorized:
       description: A token is required (Authorization Bearer) and was missing or wrong.
       content:
@@ -1510,6 +1571,106 @@ components:
               id: { type: integer }
               name: { type: string }
               created_at: { type: string, format: date-time }
+    FiringPoint:
+      type: object
+      description: One round (or the mean of rounds) at one elevation. Repeated elevations are allowed.
+      required: [elevation_deg, range_m]
+      additionalProperties: false
+      properties:
+        elevation_deg: { type: number, description: "Quadrant elevation, degrees: from 0.5 to 85 (422 outside)." }
+        range_m: { type: number, description: "Range along the line of fire, m (> 0)." }
+        time_of_flight_s: { type: [number, "null"], description: "From ignition to the impact, s (> 0), if measured." }
+        burnout_speed_m_s: { type: [number, "null"], description: "Speed at the end of the burn, m/s (> 0), if measured." }
+    FiringTableRequest:
+      type: object
+      required: [points]
+      additionalProperties: false
+      properties:
+        points:
+          type: array
+          description: "At most 100 points, at 2 distinct elevations or more (checked with 422)."
+          items: { $ref: "#/components/schemas/FiringPoint" }
+    FiringTableCsv:
+      type: string
+      description: >
+        UTF-8 CSV with a header of exactly these column names, in any order: elevation_deg and
+        range_m (required), time_of_flight_s and burnout_speed_m_s (optional: the column may be
+        absent, or a row's cell empty). Blank rows and a byte-order mark are skipped. A bad cell is
+        refused with 422 and its row (the file's line, the header being row 1) and column as the
+        field (`row 3, range_m`).
+    Calibration:
+      type: object
+      required: [rocket_id, name, from_rocket_id, fit]
+      properties:
+        rocket_id: { type: integer, description: "The calibrated design's stored rocket (GET /api/rockets/{rocket_id})." }
+        name: { type: string, description: "Its name: the design's, with \" (calibrated)\" added once." }
+        from_rocket_id: { type: integer, description: "The rocket the fit started from (unchanged)." }
+        fit: { $ref: "#/components/schemas/FiringTableFit" }
+    FiringTableFit:
+      type: object
+      required: [parameters, correlation, observations, degrees_of_freedom, points, rms, iterations, flights, converged, spin]
+      properties:
+        parameters:
+          type: array
+          description: The drag form factor, then the specific impulse.
+          minItems: 2
+          maxItems: 2
+          items: { $ref: "#/components/schemas/FittedParameter" }
+        correlation: { type: number, description: "The correlation of the two estimates: near ±1, the table tells them apart poorly." }
+        interval_note: { type: string, description: "Present when there are no intervals (n = 2): why." }
+        observations: { type: integer, description: "n: every range, time of flight and burn-out speed of the table." }
+        degrees_of_freedom: { type: integer, description: "n − 2." }
+        points:
+          type: array
+          items: { $ref: "#/components/schemas/PointResidual" }
+        rms:
+          type: object
+          required: [relative, range_m]
+          description: Root-mean-square residuals, of the relative ones the fit minimised and of each quantity in its unit.
+          properties:
+            relative: { type: number }
+            range_m: { type: number }
+            time_of_flight_s: { type: number }
+            burnout_speed_m_s: { type: number }
+        iterations: { type: integer, description: "Jacobians computed." }
+        flights: { type: integer, description: "Flights flown, the Jacobians' included." }
+        converged: { type: boolean, const: true, description: "Always true: a fit that does not converge is refused (422)." }
+        spin: { type: string, description: "Why the spin (groove lead, fin cant) is not fitted." }
+    FittedParameter:
+      type: object
+      required: [name, start, value, standard_error, interval_95, sane_range]
+      properties:
+        name: { type: string, enum: [aerodynamics.drag_form_factor, motor.specific_impulse_m_s] }
+        start: { type: number, description: "The design's value, where the fit started." }
+        value: { type: number }
+        standard_error: { type: [number, "null"], description: "Null when it cannot be estimated (n = 2)." }
+        interval_95:
+          type: [array, "null"]
+          description: "[low, high]; null when it cannot be estimated (n = 2)."
+          items: { type: number }
+          minItems: 2
+          maxItems: 2
+        sane_range:
+          type: array
+          items: { type: number }
+          minItems: 2
+          maxItems: 2
+    Residual:
+      type: object
+      required: [observed, fitted, difference]
+      properties:
+        observed: { type: number }
+        fitted: { type: number, description: "As the calibrated design flies it." }
+        difference: { type: number, description: "observed − fitted, in the quantity's unit." }
+    PointResidual:
+      type: object
+      required: [row, elevation_deg, range_m]
+      properties:
+        row: { type: string, description: "Its place in the table: `row 4` (CSV) or `points[2]` (JSON)." }
+        elevation_deg: { type: number }
+        range_m: { $ref: "#/components/schemas/Residual" }
+        time_of_flight_s: { $ref: "#/components/schemas/Residual" }
+        burnout_speed_m_s: { $ref: "#/components/schemas/Residual" }
     CostTable:
       type: object
       required: [currency, steps]

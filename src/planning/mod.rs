@@ -7,6 +7,7 @@
 //! It knows nothing of HTTP: it takes plain commands ([`commands`]) and returns typed records
 //! ([`records`]) or a [`PlanningError`]. The numerical core knows nothing of it.
 
+pub mod calibrations;
 pub mod commands;
 mod cost_tables;
 mod error;

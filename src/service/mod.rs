@@ -40,7 +40,7 @@ use crate::planning::Planner;
 use crate::runtime::{duties, nightly, retention, worker};
 use answer_cache::AnswerCache;
 pub use handlers::health::OPENAPI_YAML;
-use handlers::{cost_tables, evaluations, health, imports, jobs, measurement_sets, optimisations, rockets, surfaces};
+use handlers::{calibrations, cost_tables, evaluations, health, imports, jobs, measurement_sets, optimisations, rockets, surfaces};
 
 /// Largest request body, bytes
 /// (JSON bodies; other bodies may be four times this, tower-http's backstop.)
@@ -64,6 +64,7 @@ pub fn app(state: AppState, static_dir: Option<PathBuf>, cors_origins: &[String]
         .route("/rockets/reference", get(rockets::reference_rocket))
         .route("/rockets/preview", post(rockets::preview_rocket))
         .route("/rockets/{id}", get(rockets::get_rocket))
+        .route("/rockets/{id}/calibrations", post(calibrations::create_calibration))
         .route("/cost-tables", get(cost_tables::list_cost_tables).post(cost_tables::create_cost_table))
         .route("/cost-tables/{id}", get(cost_tables::get_cost_table).put(cost_tables::update_cost_table))
         .route("/cost-tables/{id}/versions", get(cost_tables::cost_table_versions))

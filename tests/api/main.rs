@@ -8,6 +8,7 @@
 mod common;
 
 mod api_docs;
+mod calibrations;
 mod cost_csv;
 mod crash_resolve;
 mod design_preview;

@@ -23,9 +23,20 @@ fn router_routes() -> BTreeSet<(String, String)> {
         let (path, rest) = chunk.split_once('"').unwrap();
         let call = rest.split(")\n").next().unwrap();
         for method in ["get", "post", "put", "delete", "patch"] {
-            if ["health", "rockets", "cost_tables", "measurement_sets", "evaluations", "surfaces", "optimisations", "jobs", "imports"]
-                .iter()
-                .any(|m| call.contains(&format!("{method}({m}::")))
+            if [
+                "health",
+                "rockets",
+                "calibrations",
+                "cost_tables",
+                "measurement_sets",
+                "evaluations",
+                "surfaces",
+                "optimisations",
+                "jobs",
+                "imports",
+            ]
+            .iter()
+            .any(|m| call.contains(&format!("{method}({m}::")))
             {
                 routes.insert((method.to_string(), format!("/api{path}")));
             }
@@ -276,6 +287,22 @@ async fn responses_validate_against_the_schemas() {
     let answer = c.call(M::POST, &format!("/api/surfaces/{}/contributions", on_rocket["id"]), Some(measured), S::OK).await;
     assert!(answer["uncertainty"]["target"]["probability_meets"].is_number() && answer["measured"]["nozzle"]["version"] == 2, "{answer}");
     c.call(M::POST, "/api/surfaces", Some(json!({ "samples": 0 })), S::UNPROCESSABLE_ENTITY).await;
+
+    // The stored rocket calibrated to a firing table (ranges, and times where measured): the fit
+    // and the calibrated rocket it stored; a table with one elevation, a rocket that is not there,
+    // a body of the wrong shape.
+    let firing_table = json!({ "points": [
+        { "elevation_deg": 10, "range_m": 8314, "time_of_flight_s": 18.1 }, { "elevation_deg": 20, "range_m": 13210, "time_of_flight_s": 34.8 },
+        { "elevation_deg": 30, "range_m": 16363, "time_of_flight_s": 49.3 }, { "elevation_deg": 40, "range_m": 18318, "time_of_flight_s": null },
+        { "elevation_deg": 50, "range_m": 18722, "time_of_flight_s": 74.6 } ] });
+    let calibration = c.call(M::POST, &format!("/api/rockets/{rid}/calibrations"), Some(firing_table.clone()), S::CREATED).await;
+    assert_eq!(calibration["fit"]["degrees_of_freedom"], 7, "{calibration}");
+    c.call(M::GET, &format!("/api/rockets/{}", calibration["rocket_id"]), None, S::OK).await;
+    let one = json!({ "points": [{ "elevation_deg": 30, "range_m": 16360 }, { "elevation_deg": 30, "range_m": 16420 }] });
+    let refused = c.call(M::POST, &format!("/api/rockets/{rid}/calibrations"), Some(one), S::UNPROCESSABLE_ENTITY).await;
+    assert_eq!(refused["field"], "points", "{refused}");
+    c.call(M::POST, "/api/rockets/999/calibrations", Some(firing_table), S::NOT_FOUND).await;
+    c.call(M::POST, &format!("/api/rockets/{rid}/calibrations"), Some(json!({ "points": 3 })), S::BAD_REQUEST).await;
 
     // A thrust curve, alone and applied to the stored rocket above; refused with its line.
     let eng = std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/tp122.eng")).unwrap();

@@ -16,6 +16,7 @@ mod characteristic_physics;
 mod design_json;
 mod earth_and_wind;
 mod error_paths;
+mod firing_table_fit;
 mod linear_check;
 mod monte_carlo;
 mod optimum;

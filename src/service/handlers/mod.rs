@@ -1,6 +1,7 @@
 //! The handlers of `/api`, one module per resource. A handler parses the request, calls the
 //! planner, and renders its typed answer; it neither reads the store nor branches on its own JSON.
 
+pub mod calibrations;
 pub mod cost_tables;
 pub mod evaluations;
 pub mod health;
