@@ -35,7 +35,7 @@
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
-use super::design::{Aerodynamics, DragLaw};
+use super::coefficient_tables::{Aerodynamics, DragLaw};
 use crate::error::{Shown, ValidationError, invalid as fail};
 
 /// The rocket's outer shape, for aerodynamics from geometry.
@@ -326,8 +326,7 @@ impl FinSet {
         let t = self.tau(r);
         let a = ((t * t - 1.0) / (t * t + 1.0)).asin();
         let q = (t * t + 1.0).powi(2) / (t * t * (t - 1.0).powi(2));
-        (PI * PI / 4.0 * (t + 1.0).powi(2) / (t * t) + PI * q * a - 2.0 * PI * (t + 1.0) / (t * (t - 1.0))
-            + q * a * a
+        (PI * PI / 4.0 * (t + 1.0).powi(2) / (t * t) + PI * q * a - 2.0 * PI * (t + 1.0) / (t * (t - 1.0)) + q * a * a
             - 4.0 * (t + 1.0) / (t * (t - 1.0)) * a
             + 8.0 / (t - 1.0).powi(2) * ((t * t + 1.0) / (2.0 * t)).ln())
             / (PI * PI)
@@ -390,7 +389,10 @@ impl AeroGeometry {
             if !(t.station_m.is_finite() && t.station_m >= self.nose.length_m && t.station_m + t.length_m <= length_m * (1.0 + 1e-9)) {
                 return fail(
                     g("station_m"),
-                    format!("must lie between the nose's base ({} m) and the tail, ending by length_m = {length_m}", Shown(self.nose.length_m)),
+                    format!(
+                        "must lie between the nose's base ({} m) and the tail, ending by length_m = {length_m}",
+                        Shown(self.nose.length_m)
+                    ),
                 );
             }
         }
@@ -427,11 +429,11 @@ impl AeroGeometry {
             }
         }
         if let Some(law) = &self.drag_law {
-            super::design::check_drag_law(&f("drag_law"), law)?;
+            super::coefficient_tables::check_drag_law(&f("drag_law"), law)?;
         }
         check_positive(f("drag_form_factor"), self.drag_form_factor)?;
         if let Some(m) = &self.mach {
-            super::design::check_grid(&f("mach"), m)?;
+            super::coefficient_tables::check_grid(&f("mach"), m)?;
             if m[0] < 0.0 {
                 return fail(f("mach[0]"), "must be >= 0");
             }
@@ -486,7 +488,7 @@ impl AeroGeometry {
         let r_body = self.body_radius(d);
         let mach = self.mach_grid();
         let mut est = Aerodynamics {
-            drag_law: self.drag_law.clone().unwrap_or_else(super::reference::drag_law_1943),
+            drag_law: self.drag_law.clone().unwrap_or_else(super::coefficient_tables::drag_law_1943),
             drag_form_factor: self.drag_form_factor,
             mach: mach.clone(),
             cn_alpha_per_rad: Vec::new(),
@@ -618,7 +620,13 @@ mod tests {
         let h = l / n as f64;
         let vol: f64 = (0..=n)
             .map(|i| {
-                let w = if i == 0 || i == n { 1.0 } else if i % 2 == 1 { 4.0 } else { 2.0 };
+                let w = if i == 0 || i == n {
+                    1.0
+                } else if i % 2 == 1 {
+                    4.0
+                } else {
+                    2.0
+                };
                 w * y(i as f64 * h).powi(2)
             })
             .sum::<f64>()

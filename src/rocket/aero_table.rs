@@ -5,7 +5,7 @@
 //! interpolation of each column on the union of the grids is the same piecewise-linear function, so
 //! merging them loses nothing and turns eight table searches into one.
 
-use super::design::Aerodynamics;
+use super::coefficient_tables::Aerodynamics;
 use crate::math::interpolate;
 
 /// Coefficients at one Mach number (reference area πd²/4, length d).

@@ -7,47 +7,11 @@
 //! chosen so the assembled ideal rocket has the published mass properties (a test checks all of them
 //! within 1 %). The calibrated values come from [`super::calibration`].
 
-use super::calibration::{Calibration, REFERENCE};
 use super::aero_geometry::{AeroGeometry, FinSet, Nose, NoseShape};
-use super::design::{Aerodynamics, AerodynamicsSpec, DragLaw, GeometryAerodynamics, Launcher, Motor, Part, PartRole, RocketDesign, ThrustProfile};
+use super::calibration::{Calibration, REFERENCE};
+use super::coefficient_tables::{Aerodynamics, drag_law_1943};
+use super::design::{AerodynamicsSpec, GeometryAerodynamics, Launcher, Motor, Part, PartRole, RocketDesign, ThrustProfile};
 use super::solid::Solid;
-
-/// The 1943 drag law cx43(M), `docs/rocket-data.md` §5.2 (standard table; the paper's 1958 law was not found).
-/// M = 0 repeats the subsonic plateau.
-pub(crate) fn drag_law_1943() -> DragLaw {
-    let table = [
-        (0.0, 0.157),
-        (0.4, 0.157),
-        (0.6, 0.158),
-        (0.7, 0.158),
-        (0.8, 0.160),
-        (0.9, 0.190),
-        (1.0, 0.325),
-        (1.1, 0.378),
-        (1.2, 0.385),
-        (1.3, 0.381),
-        (1.4, 0.371),
-        (1.5, 0.361),
-        (1.6, 0.351),
-        (1.7, 0.342),
-        (1.8, 0.332),
-        (1.9, 0.324),
-        (2.0, 0.316),
-        (2.1, 0.309),
-        (2.2, 0.303),
-        (2.3, 0.297),
-        (2.4, 0.292),
-        (2.5, 0.287),
-        (2.6, 0.283),
-        (2.7, 0.279),
-        (2.8, 0.277),
-        (2.9, 0.273),
-        (3.0, 0.270),
-        (3.2, 0.265),
-        (3.6, 0.260),
-    ];
-    DragLaw { name: "1943 law (cx43)".into(), mach: table.iter().map(|r| r.0).collect(), cx: table.iter().map(|r| r.1).collect() }
-}
 
 /// Estimated coefficients, `docs/rocket-data.md` §4 ([E]: slender body + four fins), joined smoothly
 /// between the subsonic (M ≤ 0.8) and supersonic (M ≈ 2) columns given there.

@@ -32,7 +32,8 @@ async fn the_preview_builds_a_design_from_geometry_without_storing_it() {
 
     let mut bigger = design.clone();
     bigger["aerodynamics"]["from_geometry"]["fins"][0]["span_m"] = json!(0.16);
-    let q: Value = c.post(format!("{base}/api/rockets/preview")).json(&json!({ "design": bigger })).send().await.unwrap().json().await.unwrap();
+    let q: Value =
+        c.post(format!("{base}/api/rockets/preview")).json(&json!({ "design": bigger })).send().await.unwrap().json().await.unwrap();
     let cp1 = q["centre_of_pressure"][0]["cp_from_nose_m"].as_f64().unwrap();
     assert!(cp1 > cp0, "longer fins move the centre of pressure aft: {cp0} -> {cp1}");
     assert!(q["centre_of_pressure"][0]["cn_alpha_per_rad"].as_f64() > p["centre_of_pressure"][0]["cn_alpha_per_rad"].as_f64());

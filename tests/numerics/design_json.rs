@@ -127,10 +127,13 @@ fn every_field_of_the_design_schema_has_a_description() {
     let schema = tolplan::rocket::schema::design_schema();
     let props = properties(&schema);
     assert!(props.len() > 100, "the walk found only {} fields", props.len());
-    let missing: Vec<&String> = props.iter().filter(|(_, p)| p.get("description").and_then(|d| d.as_str()).is_none_or(str::is_empty)).map(|(n, _)| n).collect();
+    let missing: Vec<&String> =
+        props.iter().filter(|(_, p)| p.get("description").and_then(|d| d.as_str()).is_none_or(str::is_empty)).map(|(n, _)| n).collect();
     assert!(missing.is_empty(), "fields without a description: {missing:?}");
     // Spot checks that the walk reaches the nested types.
-    for field in ["Motor.thrust_profile", "FinSet.sweep_length_m", "Aerodynamics.cmq", "Characteristic.pivot_station_m", "Solid.oneOf[3].count"] {
+    for field in
+        ["Motor.thrust_profile", "FinSet.sweep_length_m", "Aerodynamics.cmq", "Characteristic.pivot_station_m", "Solid.oneOf[3].count"]
+    {
         assert!(props.iter().any(|(n, _)| n == field), "{field} not in the schema");
     }
 }

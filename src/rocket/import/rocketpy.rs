@@ -38,7 +38,8 @@ use super::thrust_import::{Point, ThrustImport};
 use crate::error::{Shown, ValidationError, invalid as fail};
 use crate::rocket::aero_geometry::{AeroGeometry, FinSet, Nose, NoseShape, Transition};
 use crate::rocket::characteristic::{Characteristic, Kind, Unit};
-use crate::rocket::design::{AerodynamicsSpec, DragLaw, GeometryAerodynamics, Launcher, Motor, Part, PartRole, RocketDesign};
+use crate::rocket::coefficient_tables::DragLaw;
+use crate::rocket::design::{AerodynamicsSpec, GeometryAerodynamics, Launcher, Motor, Part, PartRole, RocketDesign};
 use crate::rocket::solid::Solid;
 
 /// The Mach grid of an imported design's estimate.
@@ -223,12 +224,23 @@ fn shape(kind: &str) -> Result<NoseShape, ValidationError> {
     }
 }
 
-/// Two solid cylinders of radius `r`, length `h`, each of mass m/2, at stations c ± a, with the pair's
-/// mass, centre and pitch inertia `i_kg_m2` (about c) as given.
-fn mass_pair(name: &str, role: PartRole, m: f64, c: f64, i_kg_m2: f64, r: f64, h: f64, at: &str) -> Result<[Part; 2], ValidationError> {
+/// A body as RocketPy gives it: its mass, centre of gravity (a station) and pitch inertia about it.
+struct Lump {
+    mass_kg: f64,
+    centre_m: f64,
+    pitch_inertia_kg_m2: f64,
+}
+
+/// Two solid cylinders of radius `r`, length `h`, each of half the lump's mass, at stations c ± a,
+/// with the lump's mass, centre and pitch inertia about its centre exactly.
+fn mass_pair(name: &str, role: PartRole, lump: Lump, r: f64, h: f64, at: &str) -> Result<[Part; 2], ValidationError> {
+    let Lump { mass_kg: m, centre_m: c, pitch_inertia_kg_m2: i_kg_m2 } = lump;
     let own = m * (r * r / 4.0 + h * h / 12.0);
     if i_kg_m2 <= own {
-        return fail(at, format!("the pitch inertia {} kg·m² is less than a {h} m cylinder of the body's radius would have", Shown(i_kg_m2)));
+        return fail(
+            at,
+            format!("the pitch inertia {} kg·m² is less than a {h} m cylinder of the body's radius would have", Shown(i_kg_m2)),
+        );
     }
     let a = ((i_kg_m2 - own) / m).sqrt();
     let part = |suffix: &str, centre: f64| Part {
@@ -274,7 +286,12 @@ impl RocketPyRocket {
         let mass = positive("rocket.mass", r.mass)?;
         let frames = Frames {
             nose_z: self.nose.position,
-            rocket_sign: orientation("rocket.coordinate_system_orientation", &r.coordinate_system_orientation, "nose_to_tail", "tail_to_nose")?,
+            rocket_sign: orientation(
+                "rocket.coordinate_system_orientation",
+                &r.coordinate_system_orientation,
+                "nose_to_tail",
+                "tail_to_nose",
+            )?,
             motor_z: self.motor_position,
             motor_sign: -orientation(
                 "motor.coordinate_system_orientation",
@@ -330,22 +347,23 @@ impl RocketPyRocket {
             name: "propellant_grains".into(),
             role: PartRole::Propellant,
             station_m: grain_centre - stack_m / 2.0,
-            solid: Solid::Cylinder { length_m: stack_m, outer_radius_m: m.grain_outer_radius, inner_radius_m: m.grain_initial_inner_radius },
+            solid: Solid::Cylinder {
+                length_m: stack_m,
+                outer_radius_m: m.grain_outer_radius,
+                inner_radius_m: m.grain_initial_inner_radius,
+            },
             mass_kg: Some(positive("motor grains' mass", grain_mass)?),
             density_kg_m3: None,
         };
         let lump = 0.02 * length_m;
-        let dry = mass_pair("airframe", PartRole::Body, mass, frames.station(r.center_of_mass_without_motor), r.inertia[0], radius, lump, "rocket.inertia")?;
-        let motor_dry = mass_pair(
-            "motor_dry",
-            PartRole::Body,
-            positive("motor.dry_mass", m.dry_mass)?,
-            frames.motor_station(m.center_of_dry_mass_position),
-            m.dry_inertia[0],
-            m.grain_outer_radius,
-            lump,
-            "motor.dry_inertia",
-        )?;
+        let dry = Lump { mass_kg: mass, centre_m: frames.station(r.center_of_mass_without_motor), pitch_inertia_kg_m2: r.inertia[0] };
+        let dry = mass_pair("airframe", PartRole::Body, dry, radius, lump, "rocket.inertia")?;
+        let motor_dry = Lump {
+            mass_kg: positive("motor.dry_mass", m.dry_mass)?,
+            centre_m: frames.motor_station(m.center_of_dry_mass_position),
+            pitch_inertia_kg_m2: m.dry_inertia[0],
+        };
+        let motor_dry = mass_pair("motor_dry", PartRole::Body, motor_dry, m.grain_outer_radius, lump, "motor.dry_inertia")?;
         let mut parts: Vec<Part> = dry.into_iter().chain(motor_dry).collect();
         parts.push(grain);
         let drag_law = match &r.power_off_drag {

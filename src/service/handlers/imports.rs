@@ -98,7 +98,7 @@ pub async fn import_thrust_curve(
 
 /// `POST /api/imports/rocketpy`: a RocketPy-style rocket description (JSON) made into a design,
 /// built with every check a stored design gets (so the answer can be posted to /api/rockets as
-/// it is), and what the import could not match. Stores nothing.
+/// it is), and what the import could not match. Nothing is stored.
 pub async fn import_rocketpy(
     State(s): State<AppState>,
     crate::service::json::ApiJson(body): crate::service::json::ApiJson<import::rocketpy::RocketPyRocket>,
