@@ -20,6 +20,9 @@ pub struct Args {
     /// The quadrant elevations, degrees, comma-separated.
     #[arg(long, value_name = "DEG,...", value_delimiter = ',', required = true, allow_negative_numbers = true)]
     elevations_deg: Vec<f64>,
+    /// Round as a firing table prints: ranges to the metre, times to 0.1 s, speeds to 0.1 m/s.
+    #[arg(long)]
+    rounded: bool,
 }
 
 pub fn run(args: &Args) -> Result<(), CliError> {
@@ -34,6 +37,16 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         Some(p) => read_json(p)?,
         None => tolplan::rocket::reference_design(),
     };
-    print!("{}", to_csv(&predict_table(&design, &args.elevations_deg)?));
+    let mut points = predict_table(&design, &args.elevations_deg)?;
+    if args.rounded {
+        // Divided by the power of ten, not multiplied by a step, so that 18.7 prints as 18.7.
+        let to = |v: f64, decimals: i32| (v * 10f64.powi(decimals)).round() / 10f64.powi(decimals);
+        for p in &mut points {
+            p.range_m = to(p.range_m, 0);
+            p.time_of_flight_s = p.time_of_flight_s.map(|t| to(t, 1));
+            p.burnout_speed_m_s = p.burnout_speed_m_s.map(|v| to(v, 1));
+        }
+    }
+    print!("{}", to_csv(&points));
     Ok(())
 }

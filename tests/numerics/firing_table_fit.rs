@@ -1,8 +1,9 @@
 //! The calibration to a firing table (`paper::firing_table`): a table made by tolplan from a design
 //! whose drag form factor and specific impulse are known gives them back from a design that starts
-//! elsewhere, with ranges alone, with times of flight and with burn-out speeds; its 95 % intervals cover the truth about
-//! 95 % of the time on noisy tables; and the tables that cannot be fitted are refused with their
-//! reason and rows.
+//! elsewhere, with ranges alone, with times of flight and with burn-out speeds; its 95 % intervals
+//! cover the truth about 95 % of the time on noisy tables whose relative errors have one spread
+//! (and too seldom when the errors are a constant number of metres); with two observations there is
+//! no interval; and the tables that cannot be fitted are refused with their reason and rows.
 
 use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
@@ -57,25 +58,17 @@ fn a_table_flown_by_a_known_design_gives_its_values_back() {
     }
 }
 
-/// 100 tables of the truth's ranges at 10–55° with a relative error of 0.2 % (σ), each fitted from
-/// the reference: the 95 % interval of each value holds the truth in 88–100 of them (95 ± 2.3 σ of
-/// a binomial count). Measured when written: 95 and 95.
-#[test]
-fn the_intervals_cover_the_truth_on_noisy_tables() {
+/// How often, of `trials` noisy copies of the truth's table at 10–55° (ranges only, `noisy` adding
+/// the error), each value's 95 % interval holds the truth.
+fn coverage(trials: usize, seed: u64, noisy: impl Fn(f64, &mut ChaCha8Rng) -> f64) -> [usize; 2] {
     let (design, values) = truth();
     let table = predict_table(&design, &elevations()).unwrap();
-    let mut rng = ChaCha8Rng::seed_from_u64(7);
-    let noise = Normal::new(0.0, 0.002).unwrap();
-    let (trials, mut covered) = (100, [0, 0]);
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut covered = [0, 0];
     for _ in 0..trials {
         let points: Vec<FiringPoint> = table
             .iter()
-            .map(|p| FiringPoint {
-                range_m: p.range_m * (1.0 + noise.sample(&mut rng)),
-                time_of_flight_s: None,
-                burnout_speed_m_s: None,
-                ..*p
-            })
+            .map(|p| FiringPoint { range_m: noisy(p.range_m, &mut rng), time_of_flight_s: None, burnout_speed_m_s: None, ..*p })
             .collect();
         let (fit, _) = recovered(points, values);
         for k in 0..2 {
@@ -83,8 +76,25 @@ fn the_intervals_cover_the_truth_on_noisy_tables() {
             covered[k] += usize::from(lo <= values[k] && values[k] <= hi);
         }
     }
-    println!("covered: form factor {} of {trials}, specific impulse {} of {trials}", covered[0], covered[1]);
-    assert!(covered.iter().all(|c| (88..=100).contains(c)), "{covered:?} of {trials}");
+    covered
+}
+
+/// With a relative error of one spread (0.2 % of each range, σ), as the fit assumes, each 95 %
+/// interval holds the truth in 88–100 of 100 tables (95 ± 2.3 σ of a binomial count). With a
+/// constant error in metres (30 m, σ, at every range) the short ranges' relative errors are larger
+/// than the long ones', the fit's single residual variance is wrong, and the intervals are too
+/// narrow: they hold the truth in fewer than 92 of 100 (docs/model.md gives both). Measured when
+/// written: 95 and 95; 88 and 88.
+#[test]
+fn the_intervals_cover_the_truth_when_the_relative_errors_have_one_spread() {
+    let relative = Normal::new(0.0, 0.002).unwrap();
+    let covered = coverage(100, 7, |r, rng| r * (1.0 + relative.sample(rng)));
+    println!("relative error 0.2 %: covered form factor {} of 100, specific impulse {} of 100", covered[0], covered[1]);
+    assert!(covered.iter().all(|c| (88..=100).contains(c)), "{covered:?} of 100");
+    let metres = Normal::new(0.0, 30.0).unwrap();
+    let covered = coverage(100, 8, |r, rng| r + metres.sample(rng));
+    println!("error 30 m: covered form factor {} of 100, specific impulse {} of 100", covered[0], covered[1]);
+    assert!(covered.iter().all(|c| *c < 92), "{covered:?} of 100: the intervals now hold with absolute errors; say so in docs/model.md");
 }
 
 #[test]

@@ -110,34 +110,26 @@ fn calibrate_refuses_a_table_with_one_elevation() {
 }
 
 /// The elevations of the example table.
-const EXAMPLE_ELEVATIONS: &str = "5,10,15,20,25,30,35,40,45,50,55,60";
+const EXAMPLE_ELEVATIONS: &str = "10,15,20,25,30,35,40,45,50,55,60";
 
 /// static/examples/reference-firing-table.csv is what `tolplan firing-table --elevations-deg
-/// 5,10,...,60` prints for the (calibrated) reference design: regenerated here, it agrees to 1e-9.
+/// 10,15,...,60 --rounded` prints for the (calibrated) reference design: regenerated here, the same
+/// text. The reference fitted to it stays within its intervals of its own values: the rounding
+/// (1 m, 0.1 s, 0.1 m/s) is all that moves it.
 #[test]
 fn the_example_table_is_the_references_own() {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("static/examples/reference-firing-table.csv");
     let committed = std::fs::read_to_string(&path).unwrap();
-    let out = tolplan(&["firing-table", "--elevations-deg", EXAMPLE_ELEVATIONS]);
+    let out = tolplan(&["firing-table", "--elevations-deg", EXAMPLE_ELEVATIONS, "--rounded"]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let now = String::from_utf8(out.stdout).unwrap();
-    let cells = |t: &str| -> Vec<Vec<String>> { t.lines().map(|l| l.split(',').map(str::to_string).collect()).collect() };
-    let (a, b) = (cells(&committed), cells(&now));
-    assert_eq!((a.len(), &a[0]), (b.len(), &b[0]), "regenerate it: tolplan firing-table --elevations-deg {EXAMPLE_ELEVATIONS}");
-    for (ra, rb) in a.iter().zip(&b).skip(1) {
-        for (x, y) in ra.iter().zip(rb) {
-            let (x, y): (f64, f64) = (x.parse().unwrap(), y.parse().unwrap());
-            assert!(
-                (x / y - 1.0).abs() < 1e-9,
-                "{x} against {y}: regenerate it: tolplan firing-table --elevations-deg {EXAMPLE_ELEVATIONS}"
-            );
-        }
-    }
-    // And the reference fitted to it stays the reference.
+    assert_eq!(committed, now, "regenerate it: tolplan firing-table --elevations-deg {EXAMPLE_ELEVATIONS} --rounded");
     let out = tolplan(&["calibrate", "--firing-table", path.to_str().unwrap(), "--json"]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let fit: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     for p in fit["parameters"].as_array().unwrap() {
-        assert!((p["value"].as_f64().unwrap() / p["start"].as_f64().unwrap() - 1.0).abs() < 1e-6, "{p}");
+        let (start, value) = (p["start"].as_f64().unwrap(), p["value"].as_f64().unwrap());
+        let (lo, hi) = (p["interval_95"][0].as_f64().unwrap(), p["interval_95"][1].as_f64().unwrap());
+        assert!((value / start - 1.0).abs() < 1e-3 && lo <= start && start <= hi, "{p}");
     }
 }

@@ -9,6 +9,7 @@ mod architecture;
 mod browser;
 mod browser_capability;
 mod browser_editor;
+mod calibrate_cli;
 mod browser_report;
 mod capability_cli;
 mod cli;

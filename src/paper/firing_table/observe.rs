@@ -6,7 +6,7 @@
 //!
 //! The speed at burn-out is read from the flight's step ends: the flight ends an integration
 //! segment at the burn's end ([`crate::flight::fly`]), so a step ends exactly there. It is not the
-//! flight's maximum speed, which the thrust's tail-off puts a little before it (0.8 m/s faster at
+//! flight's maximum speed, which the thrust's tail-off puts a little before it (0.14 m/s faster at
 //! 30° for the reference rocket).
 
 use rayon::prelude::*;
