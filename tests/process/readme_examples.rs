@@ -14,7 +14,8 @@ const README: &str = include_str!("../../README.md");
 
 /// The marked examples this file runs; every marker in the README must be one of them, so an
 /// example cannot be marked and silently left unchecked.
-const EXAMPLES: [&str; 4] = ["trajectory-three-fin", "optimize-cost-table", "capability-nozzle", "optimize-sheet"];
+const EXAMPLES: [&str; 5] =
+    ["trajectory-three-fin", "optimize-cost-table", "capability-nozzle", "optimize-sheet", "calibrate-firing-table"];
 
 /// One marked example: the command's arguments (after the program) and the lines shown as its output.
 struct Example {
@@ -224,4 +225,9 @@ fn capability_nozzle() {
 #[test]
 fn optimize_sheet() {
     check("optimize-sheet");
+}
+
+#[test]
+fn calibrate_firing_table() {
+    check("calibrate-firing-table");
 }
