@@ -321,8 +321,10 @@ paths:
         stored): elevations within 0.5–85° (inside (0, 90), the launcher's limits), ranges, times and
         speeds finite and > 0, at least 2 observations and 2 distinct elevations (one elevation cannot
         separate the drag from the impulse), ranges that rise with the elevation below 45°, at most
-        100 points. A fit that does not converge, or that leaves the sane range (form factor 0.2–5,
-        specific impulse within ±50 % of the design's), is refused with 422 and nothing stored.
+        100 points; then an observation more than 10 times off what the design flies there (other
+        units, another rocket). A fit that does not converge, or that leaves the sane range (form
+        factor 0.2–5, specific impulse within ±50 % of the design's), is refused with 422 and nothing
+        stored.
       requestBody:
         required: true
         content:

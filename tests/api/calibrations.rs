@@ -93,6 +93,7 @@ async fn bad_tables_are_refused_naming_the_field_and_store_nothing() {
         ("elevation_deg,range_m\n10,9000\n95,14300\n", "row 3, elevation_deg", "(0, 90)"),
         ("elevation_deg,range_m,spin_rev_s\n10,9000,3\n", "row 1, column 3", "not a column of a firing table"),
         ("elevation_deg,range_m\n10,9000\n20,-1\n", "row 3, range_m", "> 0"),
+        ("elevation_deg,range_m\n10,9.07\n30,17.69\n50,20.37\n", "row 2, range_m", "other units"),
     ] {
         let (status, _, problem) = post_csv(&app, id, text).await;
         assert_eq!(status, StatusCode::UNPROCESSABLE_ENTITY, "{text}: {problem}");

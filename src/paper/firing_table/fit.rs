@@ -295,6 +295,7 @@ pub fn fit(design: &RocketDesign, table: &FiringTable) -> Result<FiringTableFit,
         ));
     }
     let (mut r, mut flown) = problem.evaluate(&x).map_err(|e| unflyable(e, &x))?;
+    within_reach(table, &flown)?;
     let mut cost = r.norm_squared();
     let (mut lambda, mut iterations, mut converged) = (1e-3, 0, false);
     let mut left: Option<(usize, f64)> = None;
@@ -358,6 +359,35 @@ pub fn fit(design: &RocketDesign, table: &FiringTable) -> Result<FiringTableFit,
         ));
     }
     Ok(answer(&problem, &x, &r, &flown, &j, iterations))
+}
+
+/// How far apart an observation and the design's own flight may be before the fit starts. Over the
+/// sane range the reference's range at 10–50° moves from 0.26 to 4.9 times its own, its time of
+/// flight from 0.48 to 2.0 times (the corners flown with `tolplan firing-table`), so a factor of 10
+/// is another unit (kilometres, minutes) or another rocket, refused at once with its row rather than
+/// after a fit that runs to the edge.
+const MAX_START_RATIO: f64 = 10.0;
+
+fn within_reach(table: &FiringTable, flown: &[Predicted]) -> Result<(), ValidationError> {
+    for (i, (p, f)) in table.points().iter().zip(flown).enumerate() {
+        for q in Quantity::ALL {
+            let (Some(o), Some(m)) = (p.observed(q), model(f, q)) else { continue };
+            if !(m / o <= MAX_START_RATIO && o / m <= MAX_START_RATIO) {
+                return Err(ValidationError::new(
+                    table.field(i, q.column()),
+                    format!(
+                        "{} {} where the design flies {:.1} {} at {}°: more than a factor of {MAX_START_RATIO} apart, which no drag or impulse in the sane range makes up; is it in other units, or of another rocket?",
+                        Shown(o),
+                        q.unit(),
+                        m,
+                        q.unit(),
+                        Shown(p.elevation_deg)
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
 }
 
 fn not_converged(whole: &str, how: &str) -> ValidationError {

@@ -72,4 +72,14 @@ mod tests {
         assert_eq!((c.fit.observations, c.fit.degrees_of_freedom), (9, 7));
         assert_eq!(c.design.name, calibrated_name(&design.name));
     }
+
+    /// A table in kilometres is refused at once, with its row, before any fit.
+    #[test]
+    fn a_table_in_other_units_is_refused_with_its_row() {
+        let design = crate::rocket::reference_design();
+        let km = FiringTable::from_csv("elevation_deg,range_m\n10,9.073\n30,17.689\n50,20.365\n").unwrap();
+        let e = calibrate(&design, &km).unwrap_err();
+        assert_eq!(e.field, "row 2, range_m");
+        assert!(e.rule.contains("other units"), "{e}");
+    }
 }
