@@ -189,6 +189,7 @@ paths:
               schema: { $ref: "#/components/schemas/DesignPreview" }
               example: {"launch": {"mass_kg": 26.6, "cg_from_nose_m": 1.057386}, "burnout": {"mass_kg": 19.6, "cg_from_nose_m": 0.981452}, "mass_properties": {"mass_kg": 26.6, "cg_from_nose_m": 1.057386, "ix_kg_m2": 0.05008, "iy_kg_m2": 6.87104, "iz_kg_m2": 6.87104}, "centre_of_pressure": [{"mach": 0.0, "cn_alpha_per_rad": 11.782171, "cp_from_nose_m": 1.553904, "static_margin_launch_calibres": 4.96518, "static_margin_burnout_calibres": 5.724517}, {"mach": 0.8, "cn_alpha_per_rad": 12.590825, "cp_from_nose_m": 1.571682, "static_margin_launch_calibres": 5.142963, "static_margin_burnout_calibres": 5.9023}, {"mach": 1.3, "cn_alpha_per_rad": 16.023774, "cp_from_nose_m": 1.667811, "static_margin_launch_calibres": 6.104253, "static_margin_burnout_calibres": 6.863589}], "aerodynamics": {"drag_law": {"name": "1943 law (cx43)", "mach": [0.0, 0.4, 0.6], "cx": [0.157, 0.157, 0.158]}, "drag_form_factor": 1.4, "mach": [0.0, 0.8, 1.3], "cn_alpha_per_rad": [11.782171, 12.590825, 16.023774], "cm_alpha_per_rad": [-58.5006, -64.754149, -97.813167], "cmq": [-1655.33769, -1771.985357, -2494.414855], "cm_alpha_dot": [0.0, 0.0, 0.0], "clp": [-107.869289, -116.786419, -154.64201], "cl_delta_per_rad": [14.353702, 15.540266, 20.577547], "cn_delta_warhead_per_rad": [2.0, 2.0, 2.0], "moment_reference_station_m": 1.057386, "warhead_force_station_m": 0.2, "fin_cant_deg": 1.0}}
         "400": { $ref: "#/components/responses/BadRequest" }
+        "401": { $ref: "#/components/responses/Unauthorized" }
         "422": { $ref: "#/components/responses/Invalid" }
   /api/rockets/{id}:
     parameters:
@@ -243,6 +244,7 @@ paths:
                   thrust: { type: object }
                   ignored: { type: array, items: { type: string }, description: "Fields read but not used by the model." }
         "400": { $ref: "#/components/responses/BadRequest" }
+        "401": { $ref: "#/components/responses/Unauthorized" }
         "422": { $ref: "#/components/responses/Invalid" }
   /api/imports/thrust-curve:
     post:
