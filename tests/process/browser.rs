@@ -582,7 +582,8 @@ async fn the_page_asks_for_the_token_says_when_it_is_wrong_and_follows_the_tabs_
         json!([
             ["tab-plan", "true", 0, "tabpanel", "tab-plan"],
             ["tab-cost", "false", -1, "tabpanel", "tab-cost"],
-            ["tab-capability", "false", -1, "tabpanel", "tab-capability"]
+            ["tab-capability", "false", -1, "tabpanel", "tab-capability"],
+            ["tab-design", "false", -1, "tabpanel", "tab-design"]
         ])
     );
     js(&c, "document.getElementById('tab-plan').focus(); return null;").await;
@@ -594,8 +595,10 @@ async fn the_page_asks_for_the_token_says_when_it_is_wrong_and_follows_the_tabs_
     let state = js(&c, "return [document.activeElement.id, document.getElementById('plan-view').hidden];").await;
     assert_eq!(state, json!(["tab-plan", false]));
     c.active_element().await.unwrap().send_keys(&key(fantoccini::key::Key::Left)).await.unwrap();
-    let state = js(&c, "return [document.activeElement.id, document.getElementById('capability').hidden];").await;
-    assert_eq!(state, json!(["tab-capability", false]), "Left wraps from the first tab to the last");
+    let state =
+        js(&c, "return [document.activeElement.id, document.getElementById(document.activeElement.getAttribute('aria-controls')).hidden];")
+            .await;
+    assert_eq!(state, json!(["tab-design", false]), "Left wraps from the first tab to the last");
 
     // At a tablet's size the two columns stack and nothing runs off the side.
     c.set_window_size(820, 1180).await.unwrap();

@@ -39,9 +39,11 @@ async fn measured_parts_are_analysed_in_the_capability_view_and_used_in_a_plan()
     let Browser { c, _driver, .. } = browser("capability").await;
     c.goto(&base).await.unwrap();
     wait_for(&c, "body[data-ready='true']", 20).await;
-    // The third of the ARIA tabs: Left from the first wraps to it, Home goes back; then a click.
+    // The third of the four ARIA tabs: Left from the first wraps to the last (the design editor),
+    // Left again is this one, Home goes back; then a click.
     js(&c, "document.getElementById('tab-plan').focus(); return null;").await;
     let key = |k: fantoccini::key::Key| char::from(k).to_string();
+    c.active_element().await.unwrap().send_keys(&key(fantoccini::key::Key::Left)).await.unwrap();
     c.active_element().await.unwrap().send_keys(&key(fantoccini::key::Key::Left)).await.unwrap();
     let state = js(&c, "return [document.activeElement.id, document.getElementById('capability').hidden, document.getElementById('plan-view').hidden, document.getElementById('tab-capability').tabIndex, document.getElementById('capability').getAttribute('aria-labelledby')];").await;
     assert_eq!(state, json!(["tab-capability", false, true, 0, "tab-capability"]));
