@@ -4,7 +4,7 @@
 
 use axum::Json;
 use axum::extract::rejection::QueryRejection;
-use axum::extract::{FromRequest, Query, Request, State};
+use axum::extract::{Query, Request, State};
 use axum::http::header;
 
 use super::ApiResult;
@@ -30,14 +30,7 @@ fn is_text(req: &Request) -> bool {
 
 /// The body as text: UTF-8, within the body limit (413 beyond it).
 async fn text_body(req: Request) -> Result<String, ApiError> {
-    let bytes = axum::body::Bytes::from_request(req, &()).await.map_err(|e| {
-        if e.status() == axum::http::StatusCode::PAYLOAD_TOO_LARGE {
-            ApiError::PayloadTooLarge
-        } else {
-            ApiError::BadRequest { field: None, message: format!("cannot read the body: {e}") }
-        }
-    })?;
-    String::from_utf8(bytes.to_vec()).map_err(|_| ApiError::BadRequest { field: None, message: "the file must be UTF-8 text".into() })
+    super::body_text(req, "the file must be UTF-8 text").await
 }
 
 /// The curve in the body, in the query's format.

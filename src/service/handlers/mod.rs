@@ -78,6 +78,12 @@ pub(crate) fn is_csv(req: &axum::extract::Request) -> bool {
 
 /// A CSV body as text: UTF-8, within the body limit (413 beyond it).
 pub(crate) async fn csv_text(req: axum::extract::Request) -> Result<String, ApiError> {
+    body_text(req, "a CSV body must be UTF-8").await
+}
+
+/// A body as text, within the body limit (413 beyond it); `not_utf8` is the message when it is
+/// not UTF-8.
+pub(crate) async fn body_text(req: axum::extract::Request, not_utf8: &str) -> Result<String, ApiError> {
     use axum::extract::FromRequest;
     let bytes = axum::body::Bytes::from_request(req, &()).await.map_err(|e| {
         if e.status() == axum::http::StatusCode::PAYLOAD_TOO_LARGE {
@@ -86,7 +92,7 @@ pub(crate) async fn csv_text(req: axum::extract::Request) -> Result<String, ApiE
             ApiError::BadRequest { field: None, message: format!("cannot read the body: {e}") }
         }
     })?;
-    String::from_utf8(bytes.to_vec()).map_err(|_| ApiError::BadRequest { field: None, message: "a CSV body must be UTF-8".into() })
+    String::from_utf8(bytes.to_vec()).map_err(|_| ApiError::BadRequest { field: None, message: not_utf8.into() })
 }
 
 /// A list route's answer: `{"<key>": [the page's items], "next": cursor or null}`, the page read in
