@@ -72,7 +72,8 @@ impl OtherDraws {
         Self { draws: [([0; 32], 0.0); 5], wind }
     }
 
-    fn z(&self, k: usize, sample: u64) -> f64 {
+    /// Sample `sample`'s draw of the `k`-th other dispersion, in SI.
+    pub(crate) fn z(&self, k: usize, sample: u64) -> f64 {
         let (key, sigma) = &self.draws[k];
         if *sigma == 0.0 { 0.0 } else { sigma * draws(key, sample).z }
     }

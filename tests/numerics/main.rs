@@ -13,6 +13,7 @@ mod capability_propagation;
 mod capability_reference;
 mod characteristic_draws;
 mod characteristic_physics;
+mod control_variate;
 mod design_json;
 mod earth_and_wind;
 mod error_paths;

@@ -22,8 +22,10 @@
 //! [`check`] then flies each input at 3σ as well and says how far the response is from linear.
 
 mod check;
+mod predict;
 
 pub use check::{LevelError, LinearityCheck};
+pub use predict::{LinearPredictor, PredictionMoments};
 
 use std::sync::Arc;
 

@@ -18,6 +18,7 @@
 //! correlation. The areas are then 0.
 
 pub mod contour;
+pub mod control;
 pub mod empirical;
 pub mod intervals;
 pub mod normal2d;
