@@ -2747,6 +2747,31 @@ components:
         ellipse95_radius2: { type: number, description: "q, the ellipse's squared Mahalanobis radius (5.99 for normal impacts)." }
         ellipse95_share_ci95: { description: "95 % interval of the share of further rockets inside the 95 % ellipse.", type: array, items: { type: number }, minItems: 2, maxItems: 2 }
         statistics_version: { type: string, enum: [tolplan-stats-1, tolplan-stats-2, tolplan-stats-3], description: "The statistics that made these numbers; tolplan-stats-1 (normal theory) for results stored before tolplan-stats-2; tolplan-stats-3 takes the 95 % ellipse's area interval from its order statistics." }
+    ControlledDispersion:
+      type: object
+      description: >
+        The control-variate estimates of the run, beside the plain ones of `dispersion`: each
+        rocket's linear prediction from its own draws (the design's derivatives, 4N + 1 flights) is
+        the control, whose mean and covariance under the draws are known exactly, and the
+        regression estimator takes the prediction's sampling error out of the flown spread
+        (docs/statistics.md, "Control variates"). The impacts are the same rockets; only the
+        estimates and their intervals differ. Absent in results stored before, and below 20 rockets.
+      required: [n, control_used, rho, range_sd_m, range_sd_ci95_m, drift_sd_m, drift_sd_ci95_m, correlation, correlation_ci95, area_m2, area_ci95_m2, area_log_sd, area_variance_ratio, equivalent_samples]
+      properties:
+        n: { type: integer }
+        control_used: { type: boolean, description: "False where the control would have widened the area's interval; then every number here is the plain one." }
+        rho: { description: "The correlation of the flown range and drift with their linear predictions.", type: array, items: { type: number }, minItems: 2, maxItems: 2 }
+        range_sd_m: { type: number }
+        range_sd_ci95_m: { description: "95 % interval (delete-one jackknife of ln σ², Student's t with n − 6 degrees of freedom).", type: array, items: { type: number }, minItems: 2, maxItems: 2 }
+        drift_sd_m: { type: number }
+        drift_sd_ci95_m: { type: array, items: { type: number }, minItems: 2, maxItems: 2 }
+        correlation: { type: number }
+        correlation_ci95: { type: array, items: { type: number }, minItems: 2, maxItems: 2 }
+        area_m2: { type: number, description: "The paper's area at the run's own prediction factor, from the controlled standard deviations." }
+        area_ci95_m2: { type: array, items: { type: number }, minItems: 2, maxItems: 2 }
+        area_log_sd: { type: number, description: "Standard deviation of ln(area_m2)." }
+        area_variance_ratio: { type: number, description: "Var(ln area) controlled over plain: the share of the plain run's sampling variance left." }
+        equivalent_samples: { type: number, description: "The plain rockets that would give the same interval of the area: n over the ratio." }
     Impact:
       type: object
       required: [sample, range_m, drift_m, time_s]
@@ -2779,6 +2804,7 @@ components:
                 qe_deg: { type: number }
                 ideal: { type: object, required: [time_s, range_m, drift_m, speed_m_s] }
                 dispersion: { $ref: "#/components/schemas/Dispersion" }
+                controlled: { $ref: "#/components/schemas/ControlledDispersion" }
             - { type: "null" }
         impacts:
           oneOf:

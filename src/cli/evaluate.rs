@@ -4,6 +4,7 @@ use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
 
 use indicatif::{ProgressBar, ProgressStyle};
+use tolplan::dispersion::linear::LinearPredictor;
 use tolplan::dispersion::{Evaluation, EvaluationError, EvaluationRequest, MAX_SAMPLES, MIN_SAMPLES, Prepared};
 use tolplan::error::ValidationError;
 use tolplan::flight::{Aim, FlightOptions, Scenario};
@@ -89,7 +90,14 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         prepared.fly_limits()?;
         let impacts = prepared.run(0..samples, &|done| bar.set_position(done), &cancel)?;
         let (range, drift): (Vec<f64>, Vec<f64>) = impacts.iter().map(|s| (s.range_m, s.drift_m)).unzip();
-        Ok::<_, EvaluationError>(Evaluation { result: prepared.result(&range, &drift)?, impacts })
+        let plain = prepared.result(&range, &drift)?;
+        // The control-variate estimates beside the plain ones (4N + 1 more flights): a control
+        // that cannot be flown leaves the plain result alone.
+        let result = match LinearPredictor::for_run(&prepared) {
+            Ok(control) => control.control(&prepared, plain, &range, &drift),
+            Err(_) => plain,
+        };
+        Ok::<_, EvaluationError>(Evaluation { result, impacts })
     })();
     bar.finish_and_clear();
     // A target out of the rocket's reach, or a limit it cannot fly at, is the caller's mistake:
@@ -133,6 +141,9 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         d.ellipse95_radius2
     );
     println!("  range-drift correlation      {:>10.3}     (p = {:.3})", d.correlation, d.correlation_p);
+    if let Some(c) = &e.controlled {
+        print_controlled(c);
+    }
     let sw = |a: &tolplan::dispersion::AxisStats| a.shapiro_p.map_or("n/a".to_string(), |p| format!("{p:.3}"));
     println!("  Shapiro-Wilk p  range {}  drift {}", sw(&d.range), sw(&d.drift));
     print_characteristics(&e.characteristics);
@@ -204,4 +215,32 @@ pub fn print_characteristics(list: &[tolplan::quality::CharacteristicReport]) {
             c.ppm_out_of_spec
         );
     }
+}
+
+/// The control-variate estimates, beside the plain ones above.
+fn print_controlled(c: &tolplan::dispersion::stats::control::ControlledDispersion) {
+    if !c.control_used {
+        println!(
+            "  controlled by the linear prediction: not used (ρ = {:.3}, {:.3}: it would not narrow the area's interval)",
+            c.rho[0], c.rho[1]
+        );
+        return;
+    }
+    println!(
+        "  controlled by each rocket's linear prediction (ρ = {:.4} range, {:.4} drift; as precise as {:.0} plain rockets):",
+        c.rho[0], c.rho[1], c.equivalent_samples
+    );
+    println!(
+        "    sd range {:.1} [{:.1}, {:.1}] m, drift {:.1} [{:.1}, {:.1}] m, correlation {:.3} [{:.3}, {:.3}]",
+        c.range_sd_m,
+        c.range_sd_ci95_m[0],
+        c.range_sd_ci95_m[1],
+        c.drift_sd_m,
+        c.drift_sd_ci95_m[0],
+        c.drift_sd_ci95_m[1],
+        c.correlation,
+        c.correlation_ci95[0],
+        c.correlation_ci95[1]
+    );
+    println!("    paper's area {:.0} m²  [95 % CI {:.0}, {:.0}]", c.area_m2, c.area_ci95_m2[0], c.area_ci95_m2[1]);
 }

@@ -54,6 +54,11 @@ pub struct EvaluationResult {
     /// What the mix made of each characteristic: σ, Cp, Cpk, mean and parts out of specification.
     #[serde(default)]
     pub characteristics: Vec<CharacteristicReport>,
+    /// The control-variate estimates beside the plain ones in `dispersion`, with each rocket's
+    /// linear prediction as the control (`crate::dispersion::linear::LinearPredictor::control`);
+    /// absent where the run had none (results stored before, or too few rockets).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub controlled: Option<super::stats::control::ControlledDispersion>,
 }
 
 impl Prepared {
@@ -158,6 +163,7 @@ impl Prepared {
             ideal: self.ideal,
             dispersion: dispersion(range_m, drift_m)?,
             characteristics: self.report.clone(),
+            controlled: None,
         })
     }
 }

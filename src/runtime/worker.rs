@@ -10,7 +10,8 @@ use std::time::Duration;
 
 use tokio_util::sync::CancellationToken;
 
-use crate::dispersion::Prepared;
+use crate::dispersion::linear::LinearPredictor;
+use crate::dispersion::{EvaluationError, Prepared};
 use crate::flight::FlightOptions;
 use crate::planning::records::{EvaluationRecord, encode};
 use crate::planning::{Planner, PlanningError};
@@ -36,8 +37,11 @@ pub fn worker_name(k: usize) -> String {
 }
 
 /// The flight set-up of the evaluation a worker flew last: consecutive batches are mostly of one
-/// job, and its set-up (the rocket, the aim) is worth keeping.
-type Cached = Option<(i64, Arc<Prepared>)>;
+/// job, and its set-up (the rocket, the aim, and the control of its estimates) is worth keeping.
+type Cached = Option<(i64, Arc<Prepared>, Control)>;
+
+/// The control of a run's estimates: each rocket's linear prediction, none where it cannot be flown.
+type Control = Option<Arc<LinearPredictor>>;
 
 /// Why a batch was not committed.
 #[derive(Debug)]
@@ -156,24 +160,28 @@ pub async fn worker(planner: Planner, name: String, lease_s: f64, shutdown: Canc
 }
 
 /// The flight set-up of `evaluation`, from the cache or built.
-async fn prepared(planner: &Planner, evaluation: i64, cached: &mut Cached) -> Result<Arc<Prepared>, BatchError> {
-    if let Some((id, p)) = cached.as_ref()
+async fn prepared(planner: &Planner, evaluation: i64, cached: &mut Cached) -> Result<(Arc<Prepared>, Control), BatchError> {
+    if let Some((id, p, c)) = cached.as_ref()
         && *id == evaluation
     {
-        return Ok(p.clone());
+        return Ok((p.clone(), c.clone()));
     }
     let EvaluationRecord { request, .. } = planner.evaluation(evaluation).await.map_err(BatchError::of)?;
     let job = |e: String| BatchError::Job(e);
     let rocket = Arc::new(Rocket::new(request.design.clone()).map_err(|e| job(e.to_string()))?);
     let engine = request.engine_request();
-    let p = Arc::new(
-        tokio::task::spawn_blocking(move || Prepared::new(rocket, engine, FlightOptions::default()))
-            .await
-            .map_err(|e| job(e.to_string()))?
-            .map_err(|e| job(e.to_string()))?,
-    );
-    *cached = Some((evaluation, p.clone()));
-    Ok(p)
+    let (p, c) = tokio::task::spawn_blocking(move || {
+        let p = Prepared::new(rocket, engine, FlightOptions::default())?;
+        // The control's 4N + 1 flights, once per worker and evaluation, outside the last commit's
+        // lock; a run whose control cannot be flown keeps its plain estimates.
+        let c = LinearPredictor::for_run(&p).ok().map(Arc::new);
+        Ok::<_, EvaluationError>((Arc::new(p), c))
+    })
+    .await
+    .map_err(|e| job(e.to_string()))?
+    .map_err(|e| job(e.to_string()))?;
+    *cached = Some((evaluation, p.clone(), c.clone()));
+    Ok((p, c))
 }
 
 /// Flies one batch and commits it. A commit the database refuses for now is tried again, with the
@@ -189,7 +197,7 @@ async fn process(
     shutdown: &CancellationToken,
 ) -> Result<(), BatchError> {
     let store = planner.store();
-    let prepared = prepared(planner, batch.evaluation_id, cached).await?;
+    let (prepared, control) = prepared(planner, batch.evaluation_id, cached).await?;
     let stop = Arc::new(AtomicBool::new(false));
     let flight = {
         let (p, stop) = (prepared.clone(), stop.clone());
@@ -226,11 +234,16 @@ async fn process(
         .map(|s| ImpactRow { sample: s.sample as i64, range_m: s.range_m, drift_m: s.drift_m, time_s: s.time_s })
         .collect();
     let finish = || {
-        let prepared = prepared.clone();
+        let (prepared, control) = (prepared.clone(), control.clone());
         move |all: Vec<ImpactRow>| {
             let range: Vec<f64> = all.iter().map(|i| i.range_m).collect();
             let drift: Vec<f64> = all.iter().map(|i| i.drift_m).collect();
-            encode(&prepared.result(&range, &drift).map_err(|e| e.to_string())?).map_err(|e| e.to_string())
+            let plain = prepared.result(&range, &drift).map_err(|e| e.to_string())?;
+            let result = match &control {
+                Some(c) => c.control(&prepared, plain, &range, &drift),
+                None => plain,
+            };
+            encode(&result).map_err(|e| e.to_string())
         }
     };
     let committed = loop {

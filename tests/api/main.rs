@@ -9,6 +9,7 @@ mod common;
 
 mod api_docs;
 mod calibrations;
+mod controlled_estimates;
 mod cost_csv;
 mod crash_resolve;
 mod design_preview;

@@ -51,6 +51,7 @@ pub async fn store(db: &Path, samples: usize) -> i64 {
             ideal: tolplan::flight::Impact { range_m: 13_700.0, drift_m: 15.0, time_s: 48.0, speed_m_s: 300.0 },
             dispersion: dispersion(&range, &drift).unwrap(),
             characteristics: vec![],
+            controlled: None,
         };
         Ok(serde_json::to_string(&result).unwrap())
     };

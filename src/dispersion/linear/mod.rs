@@ -321,6 +321,40 @@ fn points(input: usize, vector: bool, a: f64) -> Vec<Point> {
     v
 }
 
+/// Each input's central-difference derivatives from its ±σ flights `near_f` (in the order
+/// [`points`] gives them).
+fn sensitivities_from(list: &[Input], near_f: &[[f64; 2]]) -> Vec<Sensitivity> {
+    let mut at = 0;
+    list.iter()
+        .map(|inp| {
+            let odd = |ax: usize| {
+                let (plus, minus) = (near_f[at + 2 * ax], near_f[at + 2 * ax + 1]);
+                std::array::from_fn(|c| 0.5 * (plus[c] - minus[c]) / inp.sigma)
+            };
+            let s = Sensitivity {
+                name: inp.name.clone(),
+                unit: inp.unit.into(),
+                vector: inp.vector,
+                step: inp.sigma,
+                c_m_per_unit: odd(0),
+                s_m_per_unit: inp.vector.then(|| odd(1)),
+            };
+            at += if inp.vector { 4 } else { 2 };
+            s
+        })
+        .collect()
+}
+
+/// The derivatives of `prepared`'s own run: the ±σ flights of every input (4N + 1 at most) about
+/// its laid elevation, without the check or the limits' flights. What a Monte Carlo run's control
+/// ([`LinearPredictor`]) is made of.
+pub fn run_derivatives(prepared: &Prepared) -> Result<Vec<Sensitivity>, EvaluationError> {
+    let list = inputs(prepared.rocket(), &prepared.request().scenario);
+    let near: Vec<Point> = list.iter().enumerate().flat_map(|(i, inp)| points(i, inp.vector, inp.sigma)).collect();
+    let near_f: Vec<[f64; 2]> = near.par_iter().map(|&pt| fly_point(prepared, &list, pt)).collect::<Result<_, _>>()?;
+    Ok(sensitivities_from(&list, &near_f))
+}
+
 /// How a linear surface is built.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LinearOptions {
@@ -375,21 +409,7 @@ pub fn build_linear(
         // (odd, even) parts of the response at the amplitude: (f(a) − f(−a))/2, (f(a) + f(−a))/2 − f0.
         (std::array::from_fn(|c| 0.5 * (plus[c] - minus[c])), std::array::from_fn(|c| 0.5 * (plus[c] + minus[c]) - f0[c]))
     };
-    let sensitivities: Vec<Sensitivity> = list
-        .iter()
-        .enumerate()
-        .map(|(i, inp)| {
-            let per_unit = |odd: [f64; 2]| odd.map(|o| o / inp.sigma);
-            Sensitivity {
-                name: inp.name.clone(),
-                unit: inp.unit.into(),
-                vector: inp.vector,
-                step: inp.sigma,
-                c_m_per_unit: per_unit(axis(&near_f, i, 0).0),
-                s_m_per_unit: inp.vector.then(|| per_unit(axis(&near_f, i, 1).0)),
-            }
-        })
-        .collect();
+    let sensitivities = sensitivities_from(&list, &near_f);
     let surface = assemble(&rocket, &sensitivities);
     let (checks, model_area_error) = if lin.check {
         let responses: Vec<check::Response> = list

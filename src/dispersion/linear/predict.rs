@@ -17,8 +17,10 @@
 //! which is the module doc's covariance of [`super`] without the pair terms (a pair term is no
 //! single input's shift, so the prediction leaves it out, and so do its moments).
 
-use super::{Input, Sensitivity, Target, inputs};
-use crate::dispersion::pipeline::Prepared;
+use super::{Input, Sensitivity, Target, inputs, run_derivatives};
+use crate::dispersion::EvaluationError;
+use crate::dispersion::pipeline::{EvaluationResult, Prepared};
+use crate::dispersion::stats::control::controlled;
 use crate::dispersion::runner::{ErrorDraw, OtherDraws};
 use crate::rocket::ErrorValue;
 
@@ -74,6 +76,24 @@ impl LinearPredictor {
             })
             .collect();
         Self { terms, other: *mc.other }
+    }
+
+    /// The predictor of `prepared`'s run from its own derivatives ([`run_derivatives`]: 4N + 1
+    /// flights at most).
+    pub fn for_run(prepared: &Prepared) -> Result<Self, EvaluationError> {
+        Ok(Self::new(prepared, &run_derivatives(prepared)?))
+    }
+
+    /// `result` (the plain summary of `prepared`'s rockets `range_m`, `drift_m`, samples 0, 1, …
+    /// in order) with its controlled estimates (`None` where there can be none, see
+    /// [`controlled`]).
+    pub fn control(&self, prepared: &Prepared, mut result: EvaluationResult, range_m: &[f64], drift_m: &[f64]) -> EvaluationResult {
+        let predicted = self.predict_all(0..range_m.len() as u64);
+        let m = self.moments();
+        let ideal = prepared.ideal();
+        result.controlled =
+            controlled(range_m, drift_m, &predicted, [ideal.range_m, ideal.drift_m], m.mean_m, m.covariance_m2, &result.dispersion);
+        result
     }
 
     /// Sample `sample`'s predicted shift from the ideal impact (range, drift), m.
