@@ -218,9 +218,12 @@ fn free_flight<P: EmbeddedPair<STATE_LEN>>(
 
     let mut cell = MachCell::containing(rocket.aero.kinks_mach(), model.mach(&y_body));
     let mut climbing = true;
+    // At a step's end the roll and pitch are those of the solver's last stage, whose sines and
+    // cosines the model keeps (`G6dof::roll_sin_cos`).
     let events = |cell: &MachCell, climbing: bool, n: &FlightState| {
-        let mach = model.mach(&nonrolling::to_body(n));
-        [n[2] - ground_m, if climbing { nonrolling::climb_rate_m_s(n) } else { 1.0 }, mach - cell.below, cell.above - mach]
+        let mach = model.mach(&nonrolling::to_body_with(n, model.roll_sin_cos(n[9])));
+        let climb_rate = if climbing { nonrolling::climb_rate_with(n, model.pitch_sin_cos(n[10])) } else { 1.0 };
+        [n[2] - ground_m, climb_rate, mach - cell.below, cell.above - mach]
     };
     let (mut t, mut y, mut h) = (tube_exit.time_s, nonrolling::from_body(&y_body), None);
     for t_end in segment_ends(rocket, t, rocket.thrust.burn_time_s).chain([opts.max_time_s]) {

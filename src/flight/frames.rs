@@ -32,8 +32,13 @@ impl EulerTrig {
 
     /// With the sines and cosines of φ and ψ given.
     #[inline]
-    pub fn with_roll_yaw((sf, cf): (f64, f64), theta_rad: f64, (sp, cp): (f64, f64)) -> Self {
-        let (st, ct) = theta_rad.sin_cos();
+    pub fn with_roll_yaw(roll_sin_cos: (f64, f64), theta_rad: f64, yaw_sin_cos: (f64, f64)) -> Self {
+        Self::from_sin_cos(roll_sin_cos, theta_rad.sin_cos(), yaw_sin_cos)
+    }
+
+    /// From the sines and cosines of φ, θ and ψ.
+    #[inline]
+    pub fn from_sin_cos((sf, cf): (f64, f64), (st, ct): (f64, f64), (sp, cp): (f64, f64)) -> Self {
         Self { sf, cf, st, ct, sp, cp }
     }
 

@@ -21,7 +21,7 @@ use nalgebra::{SVector, Vector3};
 use super::atmosphere::{AirTable, isa};
 use super::frames::EulerTrig;
 use super::scenario::Environment;
-use super::trig::SinCosNear;
+use super::trig::{KeptSinCos, SinCosNear};
 use crate::rocket::{ImperfectRocket, Rocket};
 
 /// Number of state components of the free flight, eq. (12).
@@ -47,7 +47,7 @@ pub struct Outputs {
 }
 
 /// The G6DOF right-hand side for one imperfect rocket in one environment.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 pub struct G6dof<'a> {
     pub rocket: &'a Rocket,
     pub body: ImperfectRocket,
@@ -59,6 +59,9 @@ pub struct G6dof<'a> {
     exit_gyration_m2: f64,
     latitude: SinCosNear,
     yaw: SinCosNear,
+    /// The roll's and the pitch's last sine and cosine (see [`KeptSinCos`]).
+    roll: KeptSinCos,
+    pitch: KeptSinCos,
     air: &'static AirTable,
 }
 
@@ -77,6 +80,8 @@ impl<'a> G6dof<'a> {
             exit_gyration_m2: rocket.design.motor.nozzle_exit_radius_m.powi(2) / 2.0,
             latitude: SinCosNear::new(env.launch_position.x),
             yaw: SinCosNear::new(env.azimuth_rad),
+            roll: KeptSinCos::default(),
+            pitch: KeptSinCos::default(),
             air: &AIR,
         }
     }
@@ -89,22 +94,37 @@ impl<'a> G6dof<'a> {
 
     /// Derivatives and the intermediate quantities, eq. (7)–(24).
     pub fn evaluate(&self, t_s: f64, x: &FlightState) -> (FlightState, Outputs) {
-        self.evaluate_with_roll(t_s, x, x[9].sin_cos())
+        self.evaluate_with_roll(t_s, x, self.roll_sin_cos(x[9]))
+    }
+
+    /// The sine and cosine of a roll angle φ_G, libm's, kept for the next call with the same angle.
+    #[inline]
+    pub fn roll_sin_cos(&self, phi_rad: f64) -> (f64, f64) {
+        self.roll.sin_cos(phi_rad)
+    }
+
+    /// The sine and cosine of a pitch angle θ_G, libm's, kept for the next call with the same angle.
+    #[inline]
+    pub fn pitch_sin_cos(&self, theta_rad: f64) -> (f64, f64) {
+        self.pitch.sin_cos(theta_rad)
     }
 
     /// [`G6dof::evaluate`] with the sine and cosine of the roll angle φ_G = x[9] given (the
     /// non-rolling integration has them already).
-    #[inline]
+    // Always inlined into its two callers, so that the state and the derivatives stay in registers
+    // (left to the compiler, it was called, and a 120-rocket evaluation ran 4 % more instructions).
+    #[inline(always)]
     pub fn evaluate_with_roll(&self, t_s: f64, x: &FlightState, roll_sin_cos: (f64, f64)) -> (FlightState, Outputs) {
         let body = &self.body;
         let earth = &self.env.earth;
-        let ms = body.mass_state(t_s);
+        let mut during_burn = None;
+        let ms = body.mass_state_in(t_s, &mut during_burn);
         let pos = Vector3::new(x[0], x[1], x[2]);
         let v_k = Vector3::new(x[3], x[4], x[5]);
         let h_g = Vector3::new(x[6], x[7], x[8]);
         let (phi, theta, psi) = (x[9], x[10], x[11]);
 
-        let trig = EulerTrig::with_roll_yaw(roll_sin_cos, theta, self.yaw.sin_cos(psi));
+        let trig = EulerTrig::from_sin_cos(roll_sin_cos, self.pitch_sin_cos(theta), self.yaw.sin_cos(psi));
         debug_assert!((roll_sin_cos.0 - phi.sin()).abs() < 1e-12, "roll sine of another angle");
         let l = trig.l_go();
         let omega_g = ms.inertia_inv * h_g;
@@ -177,7 +197,7 @@ impl<'a> G6dof<'a> {
         let m_jet = -(r_nozzle.cross(&omega_g.cross(&r_nozzle)) + Vector3::x() * (self.exit_gyration_m2 * omega_g.x)) * burn_rate;
         let h_dot = m_aero + m_thrust + m_jet - omega_g.cross(&h_g); // eq. (8)
 
-        let dx = FlightState::from_column_slice(&[
+        let dx = FlightState::from([
             pos_rate.x, pos_rate.y, pos_rate.z, v_dot.x, v_dot.y, v_dot.z, h_dot.x, h_dot.y, h_dot.z, s_dot.x, s_dot.y, s_dot.z,
         ]);
         let out = Outputs {
@@ -200,7 +220,8 @@ impl<'a> G6dof<'a> {
         let v_air = if self.env.wind_ned_m_s == Vector3::zeros() {
             v_k
         } else {
-            v_k - EulerTrig::with_yaw(x[9], x[10], self.yaw.sin_cos(x[11])).l_go() * self.env.wind_ned_m_s
+            let trig = EulerTrig::from_sin_cos(self.roll_sin_cos(x[9]), self.pitch_sin_cos(x[10]), self.yaw.sin_cos(x[11]));
+            v_k - trig.l_go() * self.env.wind_ned_m_s
         };
         v_air.norm() / self.air.at(x[2]).speed_of_sound_m_s
     }

@@ -39,8 +39,9 @@ pub fn to_body(n: &FlightState) -> FlightState {
     to_body_with(n, n[ROLL].sin_cos())
 }
 
+/// [`to_body`] with the roll's sine and cosine given.
 #[inline]
-fn to_body_with(n: &FlightState, (s, c): (f64, f64)) -> FlightState {
+pub fn to_body_with(n: &FlightState, (s, c): (f64, f64)) -> FlightState {
     let mut x = *n;
     for i in TRANSVERSE_PAIRS {
         x[i] = c * n[i] + s * n[i + 1];
@@ -52,15 +53,21 @@ fn to_body_with(n: &FlightState, (s, c): (f64, f64)) -> FlightState {
 /// The rate of climb (−v_down, m/s) from the solver's coordinates: v_down = −sin θ u + cos θ n_z,
 /// since the non-rolling frame is O-CS turned by ψ and θ alone.
 pub fn climb_rate_m_s(n: &FlightState) -> f64 {
-    let (st, ct) = n[10].sin_cos();
+    climb_rate_with(n, n[10].sin_cos())
+}
+
+/// [`climb_rate_m_s`] with the pitch's sine and cosine given.
+#[inline]
+pub fn climb_rate_with(n: &FlightState, (st, ct): (f64, f64)) -> f64 {
     st * n[3] - ct * n[5]
 }
 
 /// The derivatives of the solver's coordinates, and the model's outputs, from one evaluation of
-/// eq. (7)–(24); the roll's sine and cosine are computed once for both the model and the rotation.
+/// eq. (7)–(24); the roll's sine and cosine are computed once for both the model and the rotation
+/// (and kept by the model for the event functions at the same state).
 #[inline]
 pub fn evaluate(model: &G6dof, t_s: f64, n: &FlightState) -> (FlightState, Outputs) {
-    let roll = n[ROLL].sin_cos();
+    let roll = model.roll_sin_cos(n[ROLL]);
     let x = to_body_with(n, roll);
     let (dx, out) = model.evaluate_with_roll(t_s, &x, roll);
     let (s, c) = roll;

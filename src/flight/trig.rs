@@ -1,10 +1,46 @@
-//! Sine and cosine of an angle that stays close to a known one.
+//! Sine and cosine of an angle that stays close to a known one, and of one asked for again.
 //!
 //! The latitude and the Euler yaw ψ_G move by milliradians over a flight, yet libm's `sin_cos` was
 //! a third of the right-hand side's time. Near the reference angle x0 the angle-addition formula
 //! with Taylor series of the small offset is exact to rounding and several times cheaper; far from
 //! it the libm call is used. This is the one piece of hand-written elementary mathematics in the
 //! flight model, kept because the right-hand side runs millions of times per Monte Carlo batch.
+
+use std::cell::Cell;
+
+/// `sin_cos` that keeps the last angle it was asked for with its answer, and gives that answer
+/// again when asked for the same angle (the same bits): libm's own value, so nothing changes but
+/// the number of calls.
+///
+/// The flight asks twice for the same roll and pitch angles at every step's end: the solver's last
+/// stage is the right-hand side at the step's end state, and the event functions (the Mach number
+/// through the roll, the rate of climb through the pitch) are then evaluated at that same state.
+/// Every other call is for a new angle and costs one comparison more than libm alone.
+#[derive(Debug, Clone)]
+pub struct KeptSinCos {
+    /// (angle, sin, cos) of the last call.
+    last: Cell<(f64, f64, f64)>,
+}
+
+impl Default for KeptSinCos {
+    fn default() -> Self {
+        let (s, c) = 0f64.sin_cos();
+        Self { last: Cell::new((0.0, s, c)) }
+    }
+}
+
+impl KeptSinCos {
+    #[inline]
+    pub fn sin_cos(&self, x: f64) -> (f64, f64) {
+        let (kept, s, c) = self.last.get();
+        if kept.to_bits() == x.to_bits() {
+            return (s, c);
+        }
+        let (s, c) = x.sin_cos();
+        self.last.set((x, s, c));
+        (s, c)
+    }
+}
 
 /// `sin_cos` near `x0`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -45,6 +81,16 @@ impl SinCosNear {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_kept_pair_is_libms_for_every_angle_asked_again_or_not() {
+        let kept = KeptSinCos::default();
+        for x in [0.0, -0.0, 0.0, 1e-300, 3.7, 3.7, -3.7, 5000.123, 5000.123, f64::NAN, 0.0] {
+            let (s, c) = kept.sin_cos(x);
+            let (se, ce) = x.sin_cos();
+            assert_eq!((s.to_bits(), c.to_bits()), (se.to_bits(), ce.to_bits()), "{x}");
+        }
+    }
 
     #[test]
     fn matches_libm_near_and_far() {

@@ -203,11 +203,20 @@ impl ImperfectRocket {
     /// `I_R = I_L,O + f·I_P,O − m (|ρ_R|² E − ρ_R ρ_Rᵀ)`, with `f = m_P(t)/m_P0`; this equals the
     /// paper's sum of each part's tensor moved to CR and costs one 3×3 update per call.
     pub fn mass_state(&self, t_s: f64) -> MassState {
+        *self.mass_state_in(t_s, &mut None)
+    }
+
+    /// [`Self::mass_state`] without a copy after the burn: the burnout state itself, or the state
+    /// at `t_s` written into `during_burn`. The flight's right-hand side reads it at every
+    /// evaluation, most of them after the burn, where copying the 23 numbers cost more than
+    /// reading the few it needs.
+    #[inline]
+    pub fn mass_state_in<'a>(&'a self, t_s: f64, during_burn: &'a mut Option<MassState>) -> &'a MassState {
         if t_s >= self.burn_time_s {
-            return self.burnout;
+            return &self.burnout;
         }
         let rate = -self.propellant.mass_kg / self.burn_time_s;
-        self.mass_state_at_fraction(self.propellant_fraction(t_s), if t_s >= 0.0 { rate } else { 0.0 })
+        during_burn.insert(self.mass_state_at_fraction(self.propellant_fraction(t_s), if t_s >= 0.0 { rate } else { 0.0 }))
     }
 
     fn mass_state_at_fraction(&self, f: f64, mass_rate_kg_s: f64) -> MassState {
