@@ -99,7 +99,7 @@ impl AirTable {
     }
 
     /// Density and speed of sound at geometric altitude `altitude_m` (clamped to [−2 km, 32 km]).
-    #[inline]
+    #[inline(always)]
     pub fn at(&self, altitude_m: f64) -> AirDensitySound {
         let z = altitude_m.clamp(-2000.0, 32_000.0);
         let layer = if z < self.bounds[0] {

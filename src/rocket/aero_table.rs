@@ -27,11 +27,29 @@ pub struct AeroCoefficients {
 
 const COLUMNS: usize = 9;
 
+/// One interval of the merged table, with what its interpolation needs: the flight reads a cell a
+/// few million times per Monte Carlo batch, so the differences it would form at each lookup are
+/// formed once here. They are the same subtractions of the same numbers, so every coefficient is the
+/// same to the bit as interpolating between the two rows.
+#[derive(Debug, Clone, PartialEq)]
+struct Interval {
+    /// The Mach number at its start.
+    mach: f64,
+    /// The next Mach number less this one.
+    width: f64,
+    /// The coefficients at its start.
+    start: [f64; COLUMNS],
+    /// The coefficients at its end less those at its start.
+    rise: [f64; COLUMNS],
+}
+
 /// The merged table.
 #[derive(Debug, Clone, PartialEq)]
 pub struct AeroTable {
     mach: Vec<f64>,
     rows: Vec<[f64; COLUMNS]>,
+    /// `rows[i]` to `rows[i + 1]`.
+    intervals: Vec<Interval>,
     /// 1/spacing when `mach` is a uniform grid, so that a lookup is an index computation rather than
     /// a binary search (whose mispredicted branches made the lookup an eighth of the right-hand side).
     uniform_inv_step: Option<f64>,
@@ -92,8 +110,16 @@ impl AeroTable {
                     at(&a.cl_delta_per_rad),
                 ]
             })
+            .collect::<Vec<_>>();
+        let intervals = (0..mach.len().saturating_sub(1))
+            .map(|i| Interval {
+                mach: mach[i],
+                width: mach[i + 1] - mach[i],
+                start: rows[i],
+                rise: std::array::from_fn(|k| rows[i + 1][k] - rows[i][k]),
+            })
             .collect();
-        Self { mach, rows, uniform_inv_step, kinks_mach }
+        Self { mach, rows, intervals, uniform_inv_step, kinks_mach }
     }
 
     /// The Mach numbers where some coefficient's slope may change (every point of the design's
@@ -102,7 +128,9 @@ impl AeroTable {
         &self.kinks_mach
     }
 
-    /// All coefficients at Mach `mach`.
+    /// All coefficients at Mach `mach`. Inlined into the right-hand side, which reads it at every
+    /// evaluation, so that the coefficients are not returned through memory.
+    #[inline(always)]
     pub fn at(&self, mach: f64) -> AeroCoefficients {
         let n = self.mach.len();
         let row = if mach <= self.mach[0] {
@@ -114,9 +142,9 @@ impl AeroTable {
                 Some(inv) => (((mach - self.mach[0]) * inv) as usize).min(n - 2),
                 None => self.mach.partition_point(|&v| v <= mach) - 1,
             };
-            let w = (mach - self.mach[i]) / (self.mach[i + 1] - self.mach[i]);
-            let (lo, hi) = (&self.rows[i], &self.rows[i + 1]);
-            std::array::from_fn(|k| lo[k] + w * (hi[k] - lo[k]))
+            let cell = &self.intervals[i];
+            let w = (mach - cell.mach) / cell.width;
+            std::array::from_fn(|k| cell.start[k] + w * cell.rise[k])
         };
         AeroCoefficients {
             cx0: row[0],
@@ -157,6 +185,43 @@ mod tests {
             assert!((c.cx0 - cx).abs() < 1e-14, "cx0 at M {m}");
             assert!((c.cm_alpha_per_rad - interpolate(&a.mach, &a.cm_alpha_per_rad, m)).abs() < 1e-12);
             assert!((c.clp - interpolate(&a.mach, &a.clp, m)).abs() < 1e-13);
+        }
+    }
+
+    #[test]
+    fn an_interval_gives_the_two_rows_interpolation_to_the_bit() {
+        let a = reference_design().aerodynamics.tables().unwrap().clone();
+        let mut irregular = a.clone();
+        irregular.mach[1] = 0.83;
+        for table in [AeroTable::new(&a), AeroTable::new(&irregular)] {
+            for k in 0..4000 {
+                let m = k as f64 * 0.001 + 1e-4;
+                let got = table.at(m);
+                let n = table.mach.len();
+                let row = if m <= table.mach[0] {
+                    table.rows[0]
+                } else if m >= table.mach[n - 1] {
+                    table.rows[n - 1]
+                } else {
+                    let i = table.mach.partition_point(|&v| v <= m) - 1;
+                    let w = (m - table.mach[i]) / (table.mach[i + 1] - table.mach[i]);
+                    let (lo, hi) = (&table.rows[i], &table.rows[i + 1]);
+                    std::array::from_fn(|c| lo[c] + w * (hi[c] - lo[c]))
+                };
+                let bits = [
+                    got.cx0,
+                    got.cn_alpha_per_rad,
+                    got.cm_alpha_per_rad,
+                    got.cmq,
+                    got.cm_alpha_dot,
+                    got.clp,
+                    got.cl0,
+                    got.cn_delta_warhead_per_rad,
+                    got.cl_delta_per_rad,
+                ]
+                .map(f64::to_bits);
+                assert_eq!(bits, row.map(f64::to_bits), "M {m}");
+            }
         }
     }
 
