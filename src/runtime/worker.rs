@@ -24,8 +24,10 @@ use crate::store::now_s;
 /// it flies every third of this (and at most every [`MAX_RENEW`]); a killed one loses the batch to
 /// the next worker this long after its last renewal.
 pub const DEFAULT_LEASE_S: f64 = 30.0;
-/// How often an idle worker looks for work it was not told about (another process's submission).
-pub const IDLE_POLL: Duration = Duration::from_millis(500);
+/// How often an idle worker looks for work it was not told about, when nothing tells it (SQLite;
+/// see [`super::wake`] for PostgreSQL, where it is told, and polls every
+/// [`super::wake::LISTENING_POLL`]).
+pub use super::wake::IDLE_POLL;
 /// The longest time between two renewals of a batch in flight, which is also how soon a worker
 /// flying a batch of a cancelled job stops.
 const MAX_RENEW: Duration = Duration::from_secs(2);
@@ -111,18 +113,25 @@ async fn pause(wait: Duration, shutdown: &CancellationToken) -> bool {
     }
 }
 
-/// Runs one worker until `shutdown`; woken by the planner when jobs are queued. A job fails only
-/// for its own reasons (its computation); a database error in a claim, a renewal or a commit is
-/// waited out, and the batch it was about is left to its lease.
+/// Runs one worker until `shutdown`; woken by the planner when jobs are queued, and on PostgreSQL
+/// by any process's submission (`super::wake`: one listening connection for the workers of a
+/// planner). A job fails only for its own reasons (its computation); a database error in a claim,
+/// a renewal or a commit is waited out, and the batch it was about is left to its lease.
 pub async fn worker(planner: Planner, name: String, lease_s: f64, shutdown: CancellationToken) {
     let store = planner.store().clone();
     let queued = planner.jobs_queued();
+    let wake = super::wake::shared(&store, &queued);
     let mut cached: Cached = None;
     let mut outage = Outage::new();
     loop {
         if shutdown.is_cancelled() {
             return;
         }
+        // Waiting from before the claim: a wake that comes while the claim finds nothing is kept,
+        // not lost until the next poll.
+        let woken = queued.notified();
+        tokio::pin!(woken);
+        woken.as_mut().enable();
         match store.claim_batch(&name, now_s(), now_s() + lease_s).await {
             Ok(Some(batch)) => {
                 outage.over(&name);
@@ -144,8 +153,8 @@ pub async fn worker(planner: Planner, name: String, lease_s: f64, shutdown: Canc
             Ok(None) => {
                 outage.over(&name);
                 tokio::select! {
-                    _ = queued.notified() => {}
-                    _ = tokio::time::sleep(IDLE_POLL) => {}
+                    _ = woken => {}
+                    _ = tokio::time::sleep(wake.poll()) => {}
                     _ = shutdown.cancelled() => return,
                 }
             }

@@ -60,7 +60,7 @@ pub enum Committed {
 /// stored yet (all of them for a new evaluation; the rest of one whose last job failed or was
 /// cancelled), each gap cut into `batch`-sample slices from its own start, so that what is missing
 /// is covered exactly whatever the batch size was when the stored impacts were flown; the one empty
-/// batch when every impact is stored.
+/// batch when every impact is stored. The idle workers are told at commit (`store::notify`).
 pub(crate) async fn insert_batches(
     conn: &mut AnyConnection,
     job: i64,
@@ -68,20 +68,9 @@ pub(crate) async fn insert_batches(
     samples: i64,
     batch: i64,
 ) -> Result<(), sqlx::Error> {
-    // The stored impacts as islands of consecutive samples (gaps and islands: within an island,
-    // sample − its rank is constant).
-    let islands = sqlx::query(
-        "SELECT MIN(sample) AS first_sample, MAX(sample) AS last_sample FROM (
-             SELECT sample, sample - ROW_NUMBER() OVER (ORDER BY sample) AS island FROM impacts WHERE evaluation_id = $1
-         ) s GROUP BY island ORDER BY first_sample",
-    )
-    .bind(evaluation)
-    .fetch_all(&mut *conn)
-    .await?
-    .iter()
-    .map(|r| Ok((r.try_get::<i64, _>("first_sample")?, r.try_get::<i64, _>("last_sample")? + 1)))
-    .collect::<Result<Vec<(i64, i64)>, sqlx::Error>>()?;
-    let gaps = missing(samples, &islands);
+    // The stored impacts' rows, each [first, end): disjoint, in sample order.
+    let stored = super::impacts::stored_ranges_on(conn, evaluation).await?;
+    let gaps = missing(samples, &stored);
     if gaps.is_empty() {
         sqlx::query("INSERT INTO job_batches (job_id, first_sample, end_sample) VALUES ($1, $2, $2)")
             .bind(job)
@@ -104,7 +93,7 @@ pub(crate) async fn insert_batches(
         .execute(&mut *conn)
         .await?;
     }
-    Ok(())
+    super::notify::claimable(conn).await
 }
 
 /// The ranges [start, end) of [0, samples) that `stored` (sorted, disjoint [start, end) ranges)
@@ -266,6 +255,7 @@ impl Store {
         .bind(super::now_s())
         .execute(&mut *tx)
         .await?;
+        super::notify::claimable(&mut tx).await?;
         tx.commit().await
     }
 
@@ -294,7 +284,7 @@ impl Store {
         if !held {
             return Ok(Committed::Refused);
         }
-        super::impacts::insert_impacts(&mut tx, batch.evaluation_id, impacts).await?;
+        super::impacts::insert_impacts(&mut tx, batch.evaluation_id, (batch.first_sample, batch.end_sample), impacts).await?;
         // The job's row, checked again now that it is locked: a cancel that committed since the
         // first statement is seen here, and one that comes later waits for this transaction.
         let running = sqlx::query("UPDATE jobs SET samples_done = samples_done + $1 WHERE id = $2 AND state = 'running'")

@@ -111,7 +111,8 @@ pub(crate) async fn queue_depth(conn: &mut AnyConnection) -> Result<i64, sqlx::E
 pub(crate) async fn insert_job(conn: &mut AnyConnection, evaluation: i64, samples: i64) -> Result<JobRow, sqlx::Error> {
     let sql = sqlx::AssertSqlSafe(format!(
         "INSERT INTO jobs (evaluation_id, state, samples_total, samples_done)
-         VALUES ($1, 'queued', $2, (SELECT COUNT(*) FROM impacts WHERE evaluation_id = $1)) RETURNING {COLUMNS}"
+         VALUES ($1, 'queued', $2, {}) RETURNING {COLUMNS}",
+        super::impacts::STORED_COUNT_OF_1
     ));
     row(sqlx::query(sql).bind(evaluation).bind(samples).fetch_one(conn).await?)
 }

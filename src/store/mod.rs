@@ -6,8 +6,9 @@
 //! bound from Rust rather than taken from a dialect's clock function), and the schema is the same on
 //! both (`migrations/sqlite`, `migrations/postgres`). Any over a trait with two implementations:
 //! the queries are the bulk of the store and would be written twice, while the differences between
-//! the two backends are a handful of statements — how a write transaction begins (below) and a
-//! claim's row lock (`batches::Store::claim_batch`) — each behind a `Backend` match with its reason beside it.
+//! the two backends are a handful of statements — how a write transaction begins (below), a
+//! claim's row lock (`batches::Store::claim_batch`) and the notification that wakes idle workers
+//! (`notify`, PostgreSQL only) — each behind a `Backend` match with its reason beside it.
 //! What Any gives up is compile-time-checked queries, which this store never used.
 //!
 //! SQLite in WAL mode with foreign keys on (set on each connection: see `open_sqlite`); the file is
@@ -22,6 +23,7 @@ pub mod impacts;
 pub mod jobs;
 pub mod listing;
 pub mod measurements;
+pub mod notify;
 pub mod retention;
 pub mod rockets;
 pub mod surfaces;
@@ -133,6 +135,8 @@ pub struct Store {
     /// Samples per batch of the jobs this store writes (`batches::DEFAULT_BATCH_SAMPLES` unless
     /// set with [`Store::with_batch_samples`]).
     batch_samples: i64,
+    /// Where a listener for claimable batches connects (PostgreSQL; see [`notify`]).
+    listen_url: Option<notify::ListenUrl>,
 }
 
 /// A key for PostgreSQL's transaction-scoped advisory lock that serialises the store's writes
@@ -159,6 +163,10 @@ impl Store {
             None => Self::open_sqlite(db, true, options).await?,
         };
         migrate(&store.pool, &migrator(store.backend)).await?;
+        let moved = impacts::move_legacy_impacts(&store).await?;
+        if moved > 0 {
+            tracing::info!(impacts = moved, "moved the impacts of before migration 14 into batch rows");
+        }
         Ok(store)
     }
 
@@ -180,7 +188,7 @@ impl Store {
                 let store = Self::open_postgres(&url, false, options).await.map_err(failed)?;
                 match missing_migration(&store.pool, &migrator(Backend::Postgres)).await.map_err(failed)? {
                     Some(m) => Err(not_migrated(m)),
-                    None => Ok(store),
+                    None => store.refuse_legacy_impacts().await.map_err(failed)?.map_or(Ok(store), |m| Err(not_migrated(m))),
                 }
             }
             None if !db.is_file() => Err(OpenError::Missing(shown.clone())),
@@ -192,10 +200,23 @@ impl Store {
                 reader.close().await;
                 match missing.map_err(failed)? {
                     Some(m) => Err(not_migrated(m)),
-                    None => Self::open_sqlite(db, false, options).await.map_err(failed),
+                    None => {
+                        let store = Self::open_sqlite(db, false, options).await.map_err(failed)?;
+                        store.refuse_legacy_impacts().await.map_err(failed)?.map_or(Ok(store), |m| Err(not_migrated(m)))
+                    }
                 }
             }
         }
+    }
+
+    /// The migration a database whose migrations are all applied still lacks in effect: 14's, when
+    /// impacts of before it are left to move (a `serve` that was stopped while moving them), which
+    /// a worker would not see.
+    async fn refuse_legacy_impacts(&self) -> Result<Option<(i64, String)>, sqlx::Error> {
+        let mut conn = self.pool.acquire().await?;
+        Ok(impacts::legacy_impacts_left(&mut conn)
+            .await?
+            .then(|| (14, "impact batches: impacts of before it are left to move".to_string())))
     }
 
     async fn open_sqlite(path: &Path, create: bool, options: &DbOptions) -> Result<Self, sqlx::Error> {
@@ -226,7 +247,7 @@ impl Store {
             })
             .connect_with(any)
             .await?;
-        Ok(Self { pool, backend: Backend::Sqlite, batch_samples: batches::DEFAULT_BATCH_SAMPLES })
+        Ok(Self { pool, backend: Backend::Sqlite, batch_samples: batches::DEFAULT_BATCH_SAMPLES, listen_url: None })
     }
 
     /// A PostgreSQL database on the server the URL (with its password, see
@@ -244,7 +265,8 @@ impl Store {
         }
         let pool =
             AnyPoolOptions::new().max_connections(options.pool_on(Backend::Postgres)).acquire_timeout(options.timeout).connect(url).await?;
-        Ok(Self { pool, backend: Backend::Postgres, batch_samples: batches::DEFAULT_BATCH_SAMPLES })
+        let listen_url = Some(notify::ListenUrl(url.into()));
+        Ok(Self { pool, backend: Backend::Postgres, batch_samples: batches::DEFAULT_BATCH_SAMPLES, listen_url })
     }
 
     /// Begins a write transaction that holds the store's one write lock until it ends, as SQLite's

@@ -1,5 +1,5 @@
-//! The retention of impacts: what is dropped, and how, so that the impacts (a row per rocket, the
-//! bulk of the database) do not grow without end.
+//! The retention of impacts: what is dropped, and how, so that the impacts (a row per batch,
+//! 24 bytes a rocket: the bulk of the database) do not grow without end.
 //!
 //! Kept: the impacts of an evaluation a goal refers to — a run of its surface (`surface_runs` of
 //! the goal's surface), or the confirming run of its latest solution version — and of every
@@ -14,7 +14,8 @@
 //! Jobs are inserted only in write transactions, and a batch's commit stores impacts only for a
 //! running job, so no job flies or commits an evaluation while its impacts go, and a job submitted
 //! between two parts lays its batches over what is missing then (and the deletion stops). Each
-//! transaction deletes at most [`PRUNE_ROWS_PER_TX`] impacts, so that no write waits long for it.
+//! transaction deletes the batch rows of at most [`PRUNE_IMPACTS_PER_TX`] impacts (one row at
+//! least, in sample order), so that no write waits long for it.
 
 use serde::Serialize;
 use sqlx::{AnyConnection, Row};
@@ -25,9 +26,10 @@ use super::Store;
 pub const DEFAULT_KEEP_DAYS: u32 = 30;
 /// Most days `--keep-days` takes (a hundred years: keep everything).
 pub const MAX_KEEP_DAYS: u32 = 36_500;
-/// Impacts deleted per transaction, which holds the store's write lock meanwhile: 14 ms on SQLite
-/// and 30 ms on PostgreSQL here (`benches/impact_storage.rs`), so no write waits long for it.
-pub const PRUNE_ROWS_PER_TX: i64 = 5000;
+/// Impacts deleted per transaction at most (unless one batch row holds more: a row is deleted
+/// whole), which holds the store's write lock meanwhile: see `benches/impact_storage.rs` and the
+/// README for its time here, so no write waits long for it.
+pub const PRUNE_IMPACTS_PER_TX: i64 = 5000;
 
 /// Whether evaluation `e` is one a goal refers to: a run of a goal's surface, or the confirming run
 /// of a goal's latest solution version.
@@ -61,8 +63,9 @@ impl Store {
     /// marked already, a prune cut short), and no job open; or, with `dry_run`, counts them only.
     pub async fn prune_impacts(&self, unused_since: &str, dry_run: bool) -> Result<PruneReport, sqlx::Error> {
         let candidates = sqlx::query(sqlx::AssertSqlSafe(format!(
-            "SELECT e.id, (SELECT COUNT(*) FROM impacts i WHERE i.evaluation_id = e.id) AS n FROM evaluations e
-             WHERE {} AND EXISTS (SELECT 1 FROM impacts i WHERE i.evaluation_id = e.id) ORDER BY e.id",
+            "SELECT e.id, (SELECT CAST(COALESCE(SUM(i.end_sample - i.first_sample), 0) AS BIGINT) FROM impact_batches i WHERE i.evaluation_id = e.id) AS n
+             FROM evaluations e
+             WHERE {} AND EXISTS (SELECT 1 FROM impact_batches i WHERE i.evaluation_id = e.id) ORDER BY e.id",
             past_its_days()
         )))
         .bind(unused_since)
@@ -92,7 +95,7 @@ impl Store {
     async fn count_kept(&self, kept: &str, since: Option<&str>) -> Result<i64, sqlx::Error> {
         let sql = sqlx::AssertSqlSafe(format!(
             "SELECT COUNT(*) AS n FROM evaluations e WHERE e.impacts_pruned_at IS NULL AND {kept}
-             AND EXISTS (SELECT 1 FROM impacts i WHERE i.evaluation_id = e.id)"
+             AND EXISTS (SELECT 1 FROM impact_batches i WHERE i.evaluation_id = e.id)"
         ));
         let query = match since {
             Some(s) => sqlx::query(sql).bind(s.to_string()),
@@ -105,35 +108,52 @@ impl Store {
     /// per transaction while it has no open job; the impacts deleted.
     async fn prune_evaluation(&self, id: i64, unused_since: &str) -> Result<i64, sqlx::Error> {
         let mut deleted = 0;
-        while let Some(n) = self.prune_part(id, unused_since, deleted > 0).await? {
-            deleted += n;
-            if n < PRUNE_ROWS_PER_TX {
+        let mut marked = false;
+        while let Some(n) = self.prune_part(id, unused_since, marked).await? {
+            if n == 0 {
                 break;
             }
+            deleted += n;
+            marked = true;
         }
         Ok(deleted)
     }
 
     /// One transaction of [`Store::prune_evaluation`]: marks `id` (the first, unless `marked`) if it
     /// is past its days, or checks it is still marked with no open job, and deletes up to
-    /// [`PRUNE_ROWS_PER_TX`] of its impacts; `None`, with nothing done, when it may not.
+    /// [`PRUNE_IMPACTS_PER_TX`] of its impacts (the first rows, whole); `None`, with nothing done,
+    /// when it may not.
     async fn prune_part(&self, id: i64, unused_since: &str, marked: bool) -> Result<Option<i64>, sqlx::Error> {
         let mut tx = self.begin_write().await?;
         let go = if marked { still_pruning(&mut tx, id).await? } else { mark_pruned(&mut tx, id, unused_since).await? };
         if !go {
             return Ok(None); // dropped: rolled back
         }
-        let n = sqlx::query(
-            "DELETE FROM impacts WHERE evaluation_id = $1
-               AND sample IN (SELECT sample FROM impacts WHERE evaluation_id = $1 ORDER BY sample LIMIT $2)",
-        )
-        .bind(id)
-        .bind(PRUNE_ROWS_PER_TX)
-        .execute(&mut *tx)
-        .await?
-        .rows_affected();
+        // Each row holds one sample at least: the part is among the first PRUNE_IMPACTS_PER_TX.
+        let rows =
+            sqlx::query("SELECT first_sample, end_sample FROM impact_batches WHERE evaluation_id = $1 ORDER BY first_sample LIMIT $2")
+                .bind(id)
+                .bind(PRUNE_IMPACTS_PER_TX)
+                .fetch_all(&mut *tx)
+                .await?;
+        let (mut n, mut last) = (0, None);
+        for r in &rows {
+            let (first, end): (i64, i64) = (r.try_get("first_sample")?, r.try_get("end_sample")?);
+            if last.is_some() && n + end - first > PRUNE_IMPACTS_PER_TX {
+                break;
+            }
+            n += end - first;
+            last = Some(first);
+        }
+        if let Some(last) = last {
+            sqlx::query("DELETE FROM impact_batches WHERE evaluation_id = $1 AND first_sample <= $2")
+                .bind(id)
+                .bind(last)
+                .execute(&mut *tx)
+                .await?;
+        }
         tx.commit().await?;
-        Ok(Some(n as i64))
+        Ok(Some(n))
     }
 }
 
@@ -288,18 +308,18 @@ mod tests {
     /// candidates were read is not marked at all.
     #[tokio::test]
     async fn a_submission_between_two_parts_stops_the_prune() {
-        let store = crate::store::test_store("retention", "parts").await.with_batch_samples(3 * PRUNE_ROWS_PER_TX as u64);
-        let samples = 2 * PRUNE_ROWS_PER_TX + 2000;
+        // Batch rows of 1000: a part is the first five.
+        let store = crate::store::test_store("retention", "parts").await.with_batch_samples(1000);
+        let samples = 2 * PRUNE_IMPACTS_PER_TX + 2000;
         let id = done(&store, "big", samples).await;
         age(&store, &[id]).await;
-        assert_eq!(store.prune_part(id, SINCE, false).await.unwrap(), Some(PRUNE_ROWS_PER_TX));
-        let store = store.with_batch_samples(1000);
+        assert_eq!(store.prune_part(id, SINCE, false).await.unwrap(), Some(PRUNE_IMPACTS_PER_TX));
         let Some(Submitted::Pending { job, .. }) = store.submit_evaluation(new("big", samples), 100).await.unwrap() else {
             panic!("marked: flown again")
         };
-        assert_eq!(job.samples_done, samples - PRUNE_ROWS_PER_TX);
+        assert_eq!(job.samples_done, samples - PRUNE_IMPACTS_PER_TX);
         assert_eq!(store.prune_part(id, SINCE, true).await.unwrap(), None, "a job is open: the deletion stops");
-        assert_eq!(impacts(&store, id).await.len() as i64, samples - PRUNE_ROWS_PER_TX);
+        assert_eq!(impacts(&store, id).await.len() as i64, samples - PRUNE_IMPACTS_PER_TX);
         let flown = fly(&store, usize::MAX).await;
         assert_eq!((flown.len(), flown.last()), (5, Some(&Committed::Finished)), "the 5000 missing, in batches of 1000");
         assert_eq!(impacts(&store, id).await, (0..samples).map(impact).collect::<Vec<_>>());
