@@ -2585,6 +2585,7 @@ components:
                     range_sd_m: { type: number }
                     drift_sd_m: { type: number }
                     samples: { type: integer }
+                    controlled: { type: boolean, description: "Judged on the run's control-variate estimate of the paper's area (result.controlled), whose interval is far narrower than the plain one; false for the 95 % ellipse and for runs stored before it." }
             job: { $ref: "#/components/schemas/Job" }
     Solution:
       type: object

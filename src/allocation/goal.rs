@@ -345,9 +345,47 @@ pub struct Verdict {
     pub range_sd_m: f64,
     pub drift_sd_m: f64,
     pub samples: usize,
+    /// Judged on the run's control-variate estimates (the paper's area, with each rocket's linear
+    /// prediction as the control), not on the plain ones; false for the 95 % ellipse, which has
+    /// none, and for runs stored before them.
+    #[serde(default)]
+    pub controlled: bool,
 }
 
 impl Verdict {
+    /// The verdict of run `r` on a target of `target_m2` on area `kind`: on the run's controlled
+    /// estimates of the paper's area where it has them and they were used
+    /// ([`crate::dispersion::stats::control`]), else on its plain ones ([`Self::of`]).
+    ///
+    /// The controlled area is taken at the prediction factor k(`area_samples`) the goal's surface
+    /// predicts with (the linear surface's 1000, [`crate::dispersion::linear::AREA_SAMPLES`]), not
+    /// the run's own k(n): the estimate is of the rockets' spread, and the plan's area is that
+    /// spread at its k. (A 200-rocket run's k² is 1.4 % above k(1000)², which the plain interval,
+    /// ±20 % wide, hid; the controlled one, ±0.4 %, does not.)
+    pub fn of_run(r: &crate::dispersion::EvaluationResult, kind: AreaKind, target_m2: f64, area_samples: usize) -> Self {
+        let Some(c) = r.controlled.filter(|c| c.control_used && kind == AreaKind::Paper) else {
+            return Self::of(&r.dispersion, kind, target_m2);
+        };
+        use crate::dispersion::stats::prediction_factor;
+        let scale = (prediction_factor(area_samples) / prediction_factor(c.n)).powi(2);
+        let (area, ci95) = (c.area_m2 * scale, c.area_ci95_m2.map(|a| a * scale));
+        let sd = c.area_log_sd;
+        let [lower, upper] = crate::dispersion::stats::intervals::log_interval(area, sd, sd * sd, Z_95);
+        Verdict {
+            area_m2: area,
+            area_ci95_m2: ci95,
+            lower95_m2: lower,
+            upper95_m2: upper,
+            meets_target: area <= target_m2,
+            holds_at_95: upper <= target_m2,
+            missed_at_95: lower > target_m2,
+            range_sd_m: c.range_sd_m,
+            drift_sd_m: c.drift_sd_m,
+            samples: c.n,
+            controlled: true,
+        }
+    }
+
     /// The verdict of run `d` on a target of `target_m2` on area `kind`.
     pub fn of(d: &crate::dispersion::Dispersion, kind: AreaKind, target_m2: f64) -> Self {
         let area = kind.of(d);
@@ -363,6 +401,7 @@ impl Verdict {
             range_sd_m: d.range.sd_m,
             drift_sd_m: d.drift.sd_m,
             samples: d.n,
+            controlled: false,
         }
     }
 

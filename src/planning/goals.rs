@@ -327,7 +327,13 @@ impl Planner {
                         }
                     }
                     (Some(result), ..) => {
-                        let v = Verdict::of(&result.dispersion, goal.request.spec.area_kind, goal.request.spec.target_area_m2);
+                        // The controlled area at the factor the goal's surface predicts with (a Monte Carlo
+                        // surface's is its runs' size, the confirming run's too).
+                        let area_samples = match record.result.as_area().map(|a| a.surface_method) {
+                            Some(crate::dispersion::surface::Method::Linear) => crate::dispersion::linear::AREA_SAMPLES,
+                            _ => result.samples as usize,
+                        };
+                        let v = Verdict::of_run(result, goal.request.spec.area_kind, goal.request.spec.target_area_m2, area_samples);
                         Confirmation {
                             state: ConfirmationState::Done,
                             evaluation_id: Some(e),
