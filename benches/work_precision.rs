@@ -1,7 +1,7 @@
 //! Work against precision of the flight integration: for each method and tolerance, the impact
 //! error of the ideal rocket and of 40 Monte Carlo rockets of the worst quality (Low on every step)
 //! against runs at rtol 1e-12, with the right-hand-side evaluations and the time per flight.
-//! Run with `cargo bench --bench work_precision`; the README's Speed section quotes it, and the
+//! Run with `cargo bench --bench work_precision`; docs/speed.md (Accuracy and work) quotes it, and the
 //! default tolerance was chosen from it (worst error under 1 cm).
 
 use std::time::Instant;
