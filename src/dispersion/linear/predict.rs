@@ -20,8 +20,8 @@
 use super::{Input, Sensitivity, Target, inputs, run_derivatives};
 use crate::dispersion::EvaluationError;
 use crate::dispersion::pipeline::{EvaluationResult, Prepared};
-use crate::dispersion::stats::control::controlled;
 use crate::dispersion::runner::{ErrorDraw, OtherDraws};
+use crate::dispersion::stats::control::controlled;
 use crate::rocket::ErrorValue;
 
 /// The prediction's exact mean shift and covariance under the run's draws.
