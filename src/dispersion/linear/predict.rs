@@ -140,10 +140,6 @@ impl LinearPredictor {
                 Source::Characteristic(draw) => {
                     let (sigma, mu) = (draw.sigma_si * t.per_si, draw.mean_si * t.per_si);
                     if draw.vector {
-                        // A perfect characteristic draws nothing, whatever its mean.
-                        if draw.sigma_si == 0.0 && draw.mean_si == 0.0 {
-                            continue;
-                        }
                         let e2 = sigma * sigma + mu * mu;
                         add(0.5 * e2, t.c);
                         add(0.5 * e2, t.s.unwrap_or([0.0; 2]));

@@ -3,7 +3,7 @@
 //! under the draws are known.
 //!
 //! The flown impact is the prediction plus what the response adds beyond linear, so the two
-//! correlate as closely as the response is linear (ρ ≈ 0.99 on the reference rocket), and the
+//! correlate as closely as the response is linear (ρ = 0.9999 on the tests' four 100 000-rocket runs), and the
 //! prediction's known moments take most of the sampling error out of the flown ones: the variance
 //! of an estimate shrinks by about 1 − ρ².
 //!
@@ -32,8 +32,12 @@
 //! **The paper's area** is π·k(n)²·σ_r·σ_d at the run's own prediction factor k(n) (as the plain
 //! area of the run is), so the two stand side by side; its interval is log-normal about it,
 //! exp(sd² ± t·sd)·area, with sd the jackknife's of ½(ln σ²_r + ln σ²_d), centred for the log's
-//! bias as [`super::intervals::log_area_sd`] is. Its
-//! coverage against 100 000-rocket runs is measured in `tests/numerics/control_variate.rs`.
+//! bias as [`super::intervals::log_area_sd`] is. Its coverage against 100 000-rocket runs is
+//! measured in `tests/numerics/control_variate.rs` (docs/statistics.md, "Control variates").
+//!
+//! The jackknife costs a 5 × 5 Cholesky per rocket, once, when a run's last batch is committed
+//! (the whole coverage test, 4 × 100 000 rockets controlled whole and in 4000 runs of 100, takes
+//! 4 s on this machine).
 
 use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
