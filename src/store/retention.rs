@@ -129,13 +129,16 @@ impl Store {
         if !go {
             return Ok(None); // dropped: rolled back
         }
-        // Each row holds one sample at least: the part is among the first PRUNE_IMPACTS_PER_TX.
-        let rows =
-            sqlx::query("SELECT first_sample, end_sample FROM impact_batches WHERE evaluation_id = $1 ORDER BY first_sample LIMIT $2")
-                .bind(id)
-                .bind(PRUNE_IMPACTS_PER_TX)
-                .fetch_all(&mut *tx)
-                .await?;
+        // As many of the first rows as hold the part at the size of the first one (reading the first
+        // PRUNE_IMPACTS_PER_TX rows, as many as the part could need, read the whole table of a
+        // 200 000-impact evaluation in batches of 50 at every part: 22 ms a part on SQLite).
+        let ranges = "SELECT first_sample, end_sample FROM impact_batches WHERE evaluation_id = $1 ORDER BY first_sample LIMIT $2";
+        let first = sqlx::query(ranges).bind(id).bind(1_i64).fetch_optional(&mut *tx).await?;
+        let rows_wanted = match &first {
+            Some(r) => PRUNE_IMPACTS_PER_TX / (r.try_get::<i64, _>("end_sample")? - r.try_get::<i64, _>("first_sample")?).max(1) + 1,
+            None => 0,
+        };
+        let rows = sqlx::query(ranges).bind(id).bind(rows_wanted).fetch_all(&mut *tx).await?;
         let (mut n, mut last) = (0, None);
         for r in &rows {
             let (first, end): (i64, i64) = (r.try_get("first_sample")?, r.try_get("end_sample")?);
