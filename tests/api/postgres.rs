@@ -313,12 +313,15 @@ async fn a_goal_is_solved_once_from_runs_the_workers_flew() {
     assert!(committers.iter().all(|p| pids.contains(p)), "{committers:?} are not the workers {pids:?}");
     assert_eq!(committers.len(), 2, "both workers flew runs: {committers:?}");
     // Solved once: the duty pass polls while the workers finish runs, and a second pass must not
-    // make a second version.
+    // make a second version. The only later versions are correction rounds, each once: the
+    // confirming run is judged on its controlled estimate, precise enough at 40 rockets to show a
+    // 40-rocket Monte Carlo surface's own sampling error as a miss.
     tokio::time::sleep(Duration::from_secs(5)).await;
     let history = common::get_json(&client, &format!("{url}/api/optimisations/{id}/history")).await;
     let versions = history["versions"].as_array().unwrap();
-    assert_eq!(versions.len(), 1, "{history}");
-    assert_eq!(versions[0]["reason"], "created");
+    assert_eq!(versions[0]["reason"], "created", "{history}");
+    assert!(versions.len() <= 4, "at most three correction rounds: {history}");
+    assert!(versions[1..].iter().all(|v| v["reason"] == "confirmation_missed"), "{history}");
     for mut p in workers.into_iter().chain([http]) {
         let _ = p.kill();
         let _ = p.wait();
