@@ -60,7 +60,8 @@ async fn the_password_comes_from_a_file_the_url_or_pgpassword_and_is_never_shown
     migrated(tolplan(&["migrate", "--db", in_url.as_str()], &[]), "the URL, percent-encoded");
     migrated(tolplan(&["migrate", "--db", &db], &[("PGPASSWORD", PASSWORD)]), "PGPASSWORD");
 
-    // A worker with the file: not on its command line, and one connection, named after it.
+    // A worker with the file: not on its command line, and two connections (its batches' and its
+    // listener's), named after it.
     let (mut worker, line) = common::spawn_tolplan(None, &["worker", "--db", &db, "--db-password-file", f], &[]);
     assert!(line.starts_with("working on") && !line.contains("p@ss"), "{line}");
     let cmdline = std::fs::read(format!("/proc/{}/cmdline", worker.id())).unwrap();
@@ -79,13 +80,15 @@ async fn the_password_comes_from_a_file_the_url_or_pgpassword_and_is_never_shown
             .fetch_one(&store.pool)
             .await
             .unwrap();
-        if n > 0 || Instant::now() > deadline {
+        if n >= 2 || Instant::now() > deadline {
             break n;
         }
         tokio::time::sleep(Duration::from_millis(100)).await;
     };
     worker.kill().unwrap();
     let _ = worker.wait();
-    assert_eq!(held, 1, "a worker with one batch at a time holds one connection");
+    // One for its batches, one listening for new work (LISTEN/NOTIFY): both authenticated with the
+    // password from the file.
+    assert_eq!(held, 2, "a worker with one batch at a time holds one connection and its listener");
     std::fs::remove_dir_all(&dir).ok();
 }
