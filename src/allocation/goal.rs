@@ -370,39 +370,39 @@ impl Verdict {
         let scale = (prediction_factor(area_samples) / prediction_factor(c.n)).powi(2);
         let (area, ci95) = (c.area_m2 * scale, c.area_ci95_m2.map(|a| a * scale));
         let sd = c.area_log_sd;
-        let [lower, upper] = crate::dispersion::stats::intervals::log_interval(area, sd, sd * sd, Z_95);
+        let bounds = crate::dispersion::stats::intervals::log_interval(area, sd, sd * sd, Z_95);
+        Self::judged(area, ci95, bounds, target_m2, [c.range_sd_m, c.drift_sd_m], c.n, true)
+    }
+
+    /// The verdict of an area `area_m2` with its 95 % interval and one-sided 95 % bounds against
+    /// `target_m2`, with the run's σs and size.
+    fn judged(
+        area_m2: f64,
+        area_ci95_m2: [f64; 2],
+        [lower, upper]: [f64; 2],
+        target_m2: f64,
+        sd_m: [f64; 2],
+        samples: usize,
+        controlled: bool,
+    ) -> Self {
         Verdict {
-            area_m2: area,
-            area_ci95_m2: ci95,
+            area_m2,
+            area_ci95_m2,
             lower95_m2: lower,
             upper95_m2: upper,
-            meets_target: area <= target_m2,
+            meets_target: area_m2 <= target_m2,
             holds_at_95: upper <= target_m2,
             missed_at_95: lower > target_m2,
-            range_sd_m: c.range_sd_m,
-            drift_sd_m: c.drift_sd_m,
-            samples: c.n,
-            controlled: true,
+            range_sd_m: sd_m[0],
+            drift_sd_m: sd_m[1],
+            samples,
+            controlled,
         }
     }
 
     /// The verdict of run `d` on a target of `target_m2` on area `kind`.
     pub fn of(d: &crate::dispersion::Dispersion, kind: AreaKind, target_m2: f64) -> Self {
-        let area = kind.of(d);
-        let [lower, upper] = kind.bounds_of(d, Z_95);
-        Verdict {
-            area_m2: area,
-            area_ci95_m2: kind.bounds_of(d, Z_975),
-            lower95_m2: lower,
-            upper95_m2: upper,
-            meets_target: area <= target_m2,
-            holds_at_95: upper <= target_m2,
-            missed_at_95: lower > target_m2,
-            range_sd_m: d.range.sd_m,
-            drift_sd_m: d.drift.sd_m,
-            samples: d.n,
-            controlled: false,
-        }
+        Self::judged(kind.of(d), kind.bounds_of(d, Z_975), kind.bounds_of(d, Z_95), target_m2, [d.range.sd_m, d.drift.sd_m], d.n, false)
     }
 
     /// The correction this confirming run of `solution` calls for, if any: the run shows the target

@@ -4,7 +4,6 @@
 //! per batch. On SQLite here, and on PostgreSQL in `.ci/run`'s second pass.
 
 use std::path::Path;
-use std::time::Duration;
 
 use reqwest::StatusCode;
 use serde_json::{Value, json};
@@ -12,17 +11,6 @@ use sqlx::Row;
 use tolplan::store::Store;
 
 use crate::common::{self, TestApp};
-
-/// Waits for job `id` to be done.
-async fn finished(app: &TestApp, id: i64) {
-    for _ in 0..4800 {
-        if app.get(&format!("/api/jobs/{id}")).await["state"] == "done" {
-            return;
-        }
-        tokio::time::sleep(Duration::from_millis(25)).await;
-    }
-    panic!("job {id} did not finish within 120 s");
-}
 
 /// The bytes and the tag of evaluation `id`'s answer as `accept` asks, plain and gzipped.
 async fn answer(app: &TestApp, id: i64, accept: &str, gzip: bool) -> (Vec<u8>, String) {
@@ -118,7 +106,7 @@ async fn the_answers_are_the_same_bytes_from_rows_per_rocket_or_per_batch() {
     assert_eq!(r.status(), StatusCode::ACCEPTED);
     let v: Value = r.json().await.unwrap();
     let (id, job) = (v["evaluation_id"].as_i64().unwrap(), v["job"]["id"].as_i64().unwrap());
-    finished(&app, job).await;
+    app.job_done(job).await;
     let per_batch = answers(&app, id).await;
     let csv = String::from_utf8(per_batch[2].0.clone()).unwrap();
     assert_eq!(csv.lines().count(), 2301, "a head and 2300 impacts");

@@ -3,24 +3,11 @@
 //! CSV is 410 Gone with a problem naming why and what to do; and posting the same request again
 //! flies them again, with a CSV byte-identical to the first.
 
-use std::time::Duration;
-
 use reqwest::StatusCode;
 use serde_json::{Value, json};
 use tolplan::store::Store;
 
 use crate::common::{self, TestApp};
-
-/// Waits for job `id` to be done.
-async fn finished(app: &TestApp, id: i64) {
-    for _ in 0..4800 {
-        if app.get(&format!("/api/jobs/{id}")).await["state"] == "done" {
-            return;
-        }
-        tokio::time::sleep(Duration::from_millis(25)).await;
-    }
-    panic!("job {id} did not finish within 120 s");
-}
 
 /// POSTs the evaluation; its id and job (which must be new: flown, not answered from the store).
 async fn submit(app: &TestApp, body: &Value) -> (i64, i64) {
@@ -45,7 +32,7 @@ async fn a_pruned_evaluation_keeps_its_statistics_and_a_resubmission_flies_it_ag
     let app = TestApp::start(config).await;
     let body = json!({"mix": {"warhead": "SQ", "warhead_chamber": "SQ", "propellant": "SQ", "nozzle": "LQ"}, "samples": 300, "seed": 11});
     let (id, job) = submit(&app, &body).await;
-    finished(&app, job).await;
+    app.job_done(job).await;
     let (status, first_tag, _, first) = csv(&app, id).await;
     assert_eq!(status, StatusCode::OK);
     assert_eq!(String::from_utf8_lossy(&first).lines().count(), 301);
@@ -75,7 +62,7 @@ async fn a_pruned_evaluation_keeps_its_statistics_and_a_resubmission_flies_it_ag
     // Posted again: a job flies all 300 again, and the answers are what they were.
     let (again, job) = submit(&app, &body).await;
     assert_eq!(again, id);
-    finished(&app, job).await;
+    app.job_done(job).await;
     let (status, tag, _, refly) = csv(&app, id).await;
     assert_eq!(status, StatusCode::OK);
     assert!(refly == first, "the re-flown CSV differs from the first");

@@ -184,6 +184,17 @@ impl TestApp {
         panic!("goal {id} was not {what} within 120 s");
     }
 
+    /// Waits for job `id` to be done, polled every 25 ms for at most 120 s.
+    pub async fn job_done(&self, id: i64) {
+        for _ in 0..4800 {
+            if self.get(&format!("/api/jobs/{id}")).await["state"] == "done" {
+                return;
+            }
+            tokio::time::sleep(std::time::Duration::from_millis(25)).await;
+        }
+        panic!("job {id} did not finish within 120 s");
+    }
+
     /// Goal `id` once it is solved.
     pub async fn solved(&self, id: i64) -> serde_json::Value {
         self.goal_when(id, "solved", |g| g["state"] == "solved").await
