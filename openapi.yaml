@@ -2333,6 +2333,12 @@ components:
           type: [integer, "null"]
           minimum: 0
           description: Seed of the confirming run; by default the surface's (the same random numbers). Another seed gives an independent check.
+        confirm_precision:
+          type: [number, "null"]
+          exclusiveMinimum: 0
+          exclusiveMaximum: 1
+          default: 0.062
+          description: "An area goal's confirming run stops at the first check (100 rockets, then each a quarter more, on multiples of 50) whose 95 % interval of the paper's area has at most this half-width over the area: the control-variate interval where the run has one, else the plain one. `samples` is the most it flies; `null` flies them all. The default is the interval 1000 bivariate-normal rockets would give (exp(±1.96/√1000)). The verdict's `samples` says how many it took. A sheet goal's run always flies all its samples. Goals stored before this field fly all their samples."
         method: { $ref: "#/components/schemas/SurfaceMethod" }
         held:
           $ref: "#/components/schemas/QualityMix"
@@ -2562,7 +2568,7 @@ components:
         confirmation:
           type: object
           required: [state, evaluation_id, area_m2, confirmed]
-          description: The confirming Monte Carlo run of the chosen mix (the surface's samples; its seed, or confirm_seed).
+          description: "The confirming Monte Carlo run of the chosen mix: at most the surface's samples, stopping at the goal's confirm_precision (the verdict's samples are the rockets it took); its seed, or confirm_seed."
           properties:
             state: { type: string, enum: [done, queued, running, failed, cancelled, not_submitted] }
             evaluation_id: { type: [integer, "null"] }

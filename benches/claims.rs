@@ -36,7 +36,7 @@ const WARM_UP: usize = 50;
 
 /// A pending job for a new evaluation of `samples` under `key`.
 async fn submit(store: &Store, key: &str, samples: i64) -> i64 {
-    match store.submit_evaluation(NewEvaluation { key, request_json: "{}", samples }, 100).await.unwrap() {
+    match store.submit_evaluation(NewEvaluation { key, request_json: "{}", samples, batch_samples: None }, 100).await.unwrap() {
         Some(Submitted::Pending { job, .. }) => job.id,
         other => panic!("a new job, not {other:?}"),
     }

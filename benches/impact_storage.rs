@@ -20,7 +20,7 @@ const BATCHES: [u64; 3] = [50, 500, 5000];
 
 /// Commits `IMPACTS` impacts of one evaluation, batch by batch, as workers do.
 async fn fill(store: &Store) {
-    let new = NewEvaluation { key: "storage", request_json: "{}", samples: IMPACTS };
+    let new = NewEvaluation { key: "storage", request_json: "{}", samples: IMPACTS, batch_samples: None };
     store.submit_evaluation(new, 10).await.unwrap().unwrap();
     while let Some(b) = store.claim_batch("bench", 0.0, f64::MAX).await.unwrap() {
         // Numbers like a real run's: ranges near 13.7 km, drifts of tens of metres, times near 48 s.

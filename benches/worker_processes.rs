@@ -103,7 +103,7 @@ async fn batch_rate(base: &str, batch: u64, committers: usize, jobs: usize) -> f
     let samples = (batch * 400 / jobs as u64) as i64;
     for k in 0..jobs {
         let key = format!("bench-{k}");
-        store.submit_evaluation(NewEvaluation { key: &key, request_json: "{}", samples }, 10).await.unwrap().unwrap();
+        store.submit_evaluation(NewEvaluation { key: &key, request_json: "{}", samples, batch_samples: None }, 10).await.unwrap().unwrap();
     }
     let impacts: std::sync::Arc<Vec<ImpactRow>> = std::sync::Arc::new(
         (0..samples).map(|i| ImpactRow { sample: i, range_m: 13_700.0 + i as f64 * 1e-3, drift_m: 15.0, time_s: 48.0 }).collect(),

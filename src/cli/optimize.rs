@@ -57,9 +57,14 @@ pub struct Args {
     /// meet the target, not only the prediction.
     #[arg(long, allow_negative_numbers = true)]
     confidence: Option<f64>,
-    /// Rockets per Monte Carlo run of the surface and of the confirmation.
+    /// Rockets per Monte Carlo run of the surface, and the most the confirmation flies.
     #[arg(long, default_value_t = 1000)]
     samples: u64,
+    /// The confirming run stops once its 95 % interval of the paper's area is this narrow (the
+    /// half-width over the area), checked at 100 rockets and then every quarter more; `all` flies
+    /// every one of --samples. The default is the interval 1000 normal rockets would give.
+    #[arg(long, value_name = "FRACTION|all", default_value = "0.062")]
+    confirm_precision: String,
     /// Seed of the random errors.
     #[arg(long, default_value_t = 1)]
     seed: u64,
@@ -201,8 +206,17 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         MethodArg::MonteCarlo => tolplan::dispersion::surface::Method::MonteCarlo,
     };
     let surface = FitSurface { rocket_id: None, method, scenario, samples: args.samples, seed: args.seed };
-    let goal =
-        SetGoal { name: "optimize".into(), cost_table_id: 0, spec, surface, confirm_seed: None, sheet: None, measured: Default::default() };
+    let confirm_precision = confirm_precision(&args.confirm_precision)?;
+    let goal = SetGoal {
+        name: "optimize".into(),
+        cost_table_id: 0,
+        spec,
+        surface,
+        confirm_seed: None,
+        confirm_precision,
+        sheet: None,
+        measured: Default::default(),
+    };
 
     let measured = match (&args.measurements, &args.measured) {
         (Some(path), Some(levels)) => Some((super::capability::measurement_input(path)?, measured_levels(levels)?)),
@@ -224,7 +238,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         let mut v = serde_json::to_value(solution).map_err(|e| CliError::Failed(e.to_string()))?;
         v["confirmation"] = match confirmation {
             Some(verdict) => {
-                json!({ "state": "done", "area_m2": verdict.area_m2, "confirmed": verdict.meets_target, "samples": args.samples, "seed": args.seed, "verdict": verdict })
+                json!({ "state": "done", "area_m2": verdict.area_m2, "confirmed": verdict.meets_target, "samples": verdict.samples, "seed": args.seed, "verdict": verdict })
             }
             None => json!({ "state": "skipped" }),
         };
@@ -252,6 +266,19 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     print_summary(&rocket, solution, confirmation);
     print_drivers(&surface, &solution.quality_mix());
     infeasible(solution)
+}
+
+/// `--confirm-precision`: a fraction in (0, 1), or `all`.
+fn confirm_precision(text: &str) -> Result<Option<f64>, CliError> {
+    if text.trim() == "all" {
+        return Ok(None);
+    }
+    let p = text
+        .trim()
+        .parse::<f64>()
+        .map_err(|_| ValidationError::new("--confirm-precision", format!("{text:?} is neither a number nor `all`")))?;
+    tolplan::planning::commands::validate_precision(Some(p), "--confirm-precision")?;
+    Ok(Some(p))
 }
 
 /// `--measured nozzle=SQ,impulse=tested_lot`: each characteristic and the level it prices as.

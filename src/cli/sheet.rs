@@ -193,6 +193,7 @@ impl Sheet {
             spec,
             surface,
             confirm_seed: None,
+            confirm_precision: None,
             sheet: Some(SheetSpec { conditions, ask }),
             measured: Default::default(),
         };

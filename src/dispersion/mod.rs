@@ -10,6 +10,7 @@ pub mod linear;
 pub mod pipeline;
 mod request;
 pub mod runner;
+pub mod sequential;
 pub mod stats;
 pub mod surface;
 

@@ -155,9 +155,19 @@ impl Prepared {
         if range_m.len() as u64 != expected {
             return Err(EvaluationError::SampleCount { expected, got: range_m.len() });
         }
+        self.prefix_result(range_m, drift_m)
+    }
+
+    /// The summary of the run's first `range_m.len()` rockets (at most its samples), as the run of
+    /// that many would state it: for a run that stops early ([`super::sequential`]).
+    pub fn prefix_result(&self, range_m: &[f64], drift_m: &[f64]) -> Result<EvaluationResult, EvaluationError> {
+        let most = self.request.samples;
+        if range_m.len() as u64 > most {
+            return Err(EvaluationError::SampleCount { expected: most, got: range_m.len() });
+        }
         Ok(EvaluationResult {
             mix: self.request.mix.clone(),
-            samples: expected,
+            samples: range_m.len() as u64,
             seed: self.request.seed,
             qe_deg: self.qe_rad.to_degrees(),
             ideal: self.ideal,

@@ -48,6 +48,10 @@ pub struct Evaluate {
     pub mix: QualityMix,
     pub samples: u64,
     pub seed: u64,
+    /// Stop at the first check whose 95 % interval of the paper's area is at most this wide, as a
+    /// fraction of the area (half-width); `samples` is then the most it flies
+    /// ([`crate::dispersion::sequential`]). `None`: fly all `samples`.
+    pub precision: Option<f64>,
 }
 
 impl Evaluate {
@@ -56,7 +60,19 @@ impl Evaluate {
     }
 
     pub fn validate(&self) -> Result<(), ValidationError> {
-        self.engine_request().validate().map_err(in_scenario)
+        self.engine_request().validate().map_err(in_scenario)?;
+        validate_precision(self.precision, "precision")
+    }
+}
+
+/// A run's precision ([`Evaluate::precision`]): `None`, or a relative half-width in (0, 1).
+pub fn validate_precision(precision: Option<f64>, field: &str) -> Result<(), ValidationError> {
+    match precision {
+        Some(p) if !(p.is_finite() && p > 0.0 && p < 1.0) => Err(ValidationError::new(
+            field,
+            format!("must be a number > 0 and < 1 (the interval's half-width over the area), or null to fly every sample (got {p})"),
+        )),
+        _ => Ok(()),
     }
 }
 
@@ -76,7 +92,14 @@ pub struct FitSurface {
 impl FitSurface {
     /// The evaluation of one of the surface's runs.
     pub fn run(&self, mix: QualityMix) -> Evaluate {
-        Evaluate { rocket_id: self.rocket_id, scenario: self.scenario.clone(), mix, samples: self.samples, seed: self.seed }
+        Evaluate {
+            rocket_id: self.rocket_id,
+            scenario: self.scenario.clone(),
+            mix,
+            samples: self.samples,
+            seed: self.seed,
+            precision: None,
+        }
     }
 
     /// The scenario and sample count as an evaluation checks them (the mix is the design's to check;
@@ -105,6 +128,10 @@ pub struct SetGoal {
     /// Seed of the confirming run; `None` for the surface's (the same dice, which checks the
     /// surface's model). Another seed is an independent run, which checks the sampling error too.
     pub confirm_seed: Option<u64>,
+    /// The precision an area goal's confirming run stops at ([`Evaluate::precision`]), `samples`
+    /// being the most it flies; `None` flies them all. A sheet goal's run always flies them all:
+    /// its verdict reads the CEP and the box off the flown rockets, which have no control yet.
+    pub confirm_precision: Option<f64>,
     /// Requirements across conditions, or the best precision for a budget, instead of the target.
     pub sheet: Option<SheetSpec>,
     /// Characteristics whose current process is measured: each may stay as measured (in place of,
@@ -261,6 +288,7 @@ impl SetGoal {
             Some(sheet) => sheet.validate()?,
         }
         self.spec.held.validate().map_err(|e| ValidationError::new(e.field.replacen("mix.", "held.", 1), e.rule))?;
+        validate_precision(self.confirm_precision, "confirm_precision")?;
         if self.name.trim().is_empty() || self.name.chars().count() > GOAL_NAME_MAX_CHARS {
             return Err(ValidationError::new("name", format!("must be 1 to {GOAL_NAME_MAX_CHARS} characters")));
         }
@@ -286,7 +314,8 @@ impl SetGoal {
 
     /// The confirming evaluation of a mix on `surface` (one of [`Self::surfaces`]).
     pub fn confirmation_on(&self, surface: &FitSurface, mix: QualityMix) -> Evaluate {
-        Evaluate { seed: self.confirm_seed.unwrap_or(self.surface.seed), ..surface.run(mix) }
+        let precision = if self.sheet.is_none() { self.confirm_precision } else { None };
+        Evaluate { seed: self.confirm_seed.unwrap_or(self.surface.seed), precision, ..surface.run(mix) }
     }
 
     /// The confirming evaluation of a mix on the goal's surface.

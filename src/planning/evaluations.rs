@@ -14,7 +14,7 @@ use crate::dispersion::Prepared;
 use crate::error::ValidationError;
 use crate::flight::FlightOptions;
 use crate::rocket::{Rocket, RocketDesign, reference_design};
-use crate::store::evaluations::{ImpactRow, NewEvaluation, Submitted};
+use crate::store::evaluations::{ImpactRow, Submitted};
 use crate::store::retention::PruneReport;
 
 impl Planner {
@@ -65,7 +65,7 @@ impl Planner {
             self.check_flies(request).await?;
         }
         let text = encode(request)?;
-        let new = NewEvaluation { key: &key, request_json: &text, samples: request.samples as i64 };
+        let new = request.submission(&key, &text);
         let submitted = self.store.submit_evaluation(new, self.max_queue()).await?.ok_or(PlanningError::QueueFull)?;
         if matches!(submitted, Submitted::Pending { .. }) {
             self.jobs_queued.notify_waiters();
@@ -161,7 +161,7 @@ mod tests {
 
     fn evaluate(mix: &str, seed: u64, range_m: f64) -> Evaluate {
         let scenario = Scenario { aim: Aim::RangeM(range_m), ..Scenario::default() };
-        Evaluate { rocket_id: None, scenario, mix: serde_json::from_str::<QualityMix>(mix).unwrap(), samples: 4, seed }
+        Evaluate { rocket_id: None, scenario, mix: serde_json::from_str::<QualityMix>(mix).unwrap(), samples: 4, seed, precision: None }
     }
 
     fn checks(p: &Planner) -> usize {

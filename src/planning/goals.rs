@@ -17,7 +17,6 @@ use super::sheets::{GoalAnswer, SheetVerdict};
 use crate::allocation::goal::{AreaKind, Correction, MAX_ROUNDS, NamedMix, Verdict, check_coverage, solve_goal, tradeoff};
 use crate::dispersion::surface::Surface;
 use crate::error::ValidationError;
-use crate::store::evaluations::NewEvaluation;
 use crate::store::goals::{Committed, GoalCreated, NewSolution, Reason};
 use crate::store::jobs::JobRow;
 
@@ -271,7 +270,7 @@ impl Planner {
         }
         let request = self.confirmation_request(&goal.request, &record.result).await?;
         let (key, text) = (request.key(), encode(&request)?);
-        let new = NewEvaluation { key: &key, request_json: &text, samples: request.samples as i64 };
+        let new = request.submission(&key, &text);
         let evaluation_id = self.store.confirm_solution(goal.id, record.version, new, self.max_queue()).await?;
         if evaluation_id.is_some() {
             self.jobs_queued.notify_waiters();
@@ -327,11 +326,12 @@ impl Planner {
                         }
                     }
                     (Some(result), ..) => {
-                        // The controlled area at the factor the goal's surface predicts with (a Monte Carlo
-                        // surface's is its runs' size, the confirming run's too).
+                        // The controlled area at the factor the goal's surface predicts with: a Monte Carlo
+                        // surface's is its runs' size, which is the most the confirming run flies (it
+                        // may stop before).
                         let area_samples = match record.result.as_area().map(|a| a.surface_method) {
                             Some(crate::dispersion::surface::Method::Linear) => crate::dispersion::linear::AREA_SAMPLES,
-                            _ => result.samples as usize,
+                            _ => goal.request.surface.samples as usize,
                         };
                         let v = Verdict::of_run(result, goal.request.spec.area_kind, goal.request.spec.target_area_m2, area_samples);
                         Confirmation {
@@ -432,7 +432,7 @@ impl Planner {
                 changes_json: &changes_json,
                 round: correction.map_or(0, |c| c.round),
             };
-            let confirm = NewEvaluation { key: &confirm_key, request_json: &confirm_text, samples: confirm.samples as i64 };
+            let confirm = confirm.submission(&confirm_key, &confirm_text);
             match self.store.commit_solution(goal_id, &new, confirm, duty, self.max_queue()).await? {
                 // Decided on what was read: done. A confirming run that was done already (an
                 // identical one was cached) left a duty with the version, for the next round.

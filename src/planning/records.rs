@@ -27,7 +27,7 @@ use crate::flight::Scenario;
 use crate::quality::QualityMix;
 use crate::rocket::RocketDesign;
 use crate::store::cost_tables::CostTableRow;
-use crate::store::evaluations::EvaluationRow;
+use crate::store::evaluations::{EvaluationRow, NewEvaluation};
 use crate::store::goals::{GoalRow, Reason, SolutionRow};
 use crate::store::jobs::JobRow;
 use crate::store::listing::RunCounts;
@@ -71,6 +71,9 @@ pub struct StoredRequest {
     pub mix: QualityMix,
     pub samples: u64,
     pub seed: u64,
+    /// A run that stops at this precision ([`Evaluate::precision`]); none before there were such.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub precision: Option<f64>,
 }
 
 impl StoredRequest {
@@ -88,7 +91,19 @@ impl StoredRequest {
             mix: command.mix.clone(),
             samples: command.samples,
             seed: command.seed,
+            precision: command.precision,
         })
+    }
+
+    /// Its submission to the store under `key` ([`Self::key`]) as `request_json` (its encoding):
+    /// a run that may stop early is cut at its checks.
+    pub fn submission<'a>(&self, key: &'a str, request_json: &'a str) -> NewEvaluation<'a> {
+        NewEvaluation {
+            key,
+            request_json,
+            samples: self.samples as i64,
+            batch_samples: self.precision.map(|_| crate::dispersion::sequential::CHECK_STEP as i64),
+        }
     }
 
     pub fn engine_request(&self) -> EvaluationRequest {
@@ -99,7 +114,7 @@ impl StoredRequest {
     /// round-trip), with the rocket as its full design so that equal designs share results. The
     /// document's version is not in it: it says how the inputs are written, not what they are.
     pub fn key(&self) -> String {
-        let canonical = serde_json::json!({
+        let mut canonical = serde_json::json!({
             "model_version": self.model_version,
             "statistics_version": self.statistics_version,
             "design": self.design,
@@ -108,6 +123,10 @@ impl StoredRequest {
             "samples": self.samples,
             "seed": self.seed,
         });
+        // Only where there is one, so that the keys of runs without stay what they were.
+        if let Some(p) = self.precision {
+            canonical["precision"] = p.into();
+        }
         sha256_hex(&canonical.to_string())
     }
 }
@@ -181,6 +200,9 @@ pub struct GoalDoc {
     pub seed: u64,
     #[serde(default)]
     pub confirm_seed: Option<u64>,
+    /// None for goals stored before confirming runs could stop early: they fly all their samples.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub confirm_precision: Option<f64>,
     #[serde(default, skip_serializing_if = "QualityMix::is_empty")]
     pub held: QualityMix,
     #[serde(default = "method_before_linear")]
@@ -208,6 +230,7 @@ impl From<&SetGoal> for GoalDoc {
             samples: g.surface.samples,
             seed: g.surface.seed,
             confirm_seed: g.confirm_seed,
+            confirm_precision: g.confirm_precision,
             held: g.spec.held.clone(),
             method: g.surface.method,
             sheet: g.sheet.clone(),
@@ -237,6 +260,7 @@ impl GoalDoc {
                 seed: self.seed,
             },
             confirm_seed: self.confirm_seed,
+            confirm_precision: self.confirm_precision,
             sheet: self.sheet,
             measured: self.measured,
         }

@@ -78,12 +78,9 @@ impl Planner {
         if let (None, Some((_, first))) = (&linear, runs.first()) {
             self.check_flies(first).await?;
         }
-        let encoded =
-            runs.iter().map(|(role, r)| Ok((role.clone(), r.key(), encode(r)?, r.samples as i64))).collect::<PlanningResult<Vec<_>>>()?;
-        let new: Vec<(RunRole, NewEvaluation)> = encoded
-            .iter()
-            .map(|(role, key, text, samples)| (role.clone(), NewEvaluation { key, request_json: text, samples: *samples }))
-            .collect();
+        let encoded = runs.iter().map(|(role, r)| Ok((role.clone(), r.key(), encode(r)?))).collect::<PlanningResult<Vec<_>>>()?;
+        let new: Vec<(RunRole, NewEvaluation)> =
+            encoded.iter().zip(&runs).map(|((role, key, text), (_, r))| (role.clone(), r.submission(key, text))).collect();
         let linear_json = linear.as_ref().map(encode).transpose()?;
         let id = self
             .store
@@ -203,8 +200,8 @@ impl Planner {
             if !extensions.is_empty() {
                 let mut pending = 0;
                 for (role, old, stored) in &extensions {
-                    let text = encode(stored)?;
-                    let new = NewEvaluation { key: &stored.key(), request_json: &text, samples: stored.samples as i64 };
+                    let (key, text) = (stored.key(), encode(stored)?);
+                    let new = stored.submission(&key, &text);
                     if self.store.extend_surface_run(id, role, *old, new).await? {
                         pending += 1;
                     }

@@ -60,7 +60,7 @@ mod tests {
         let pass =
             tokio::spawn(run_every(planner, 0, Duration::from_millis(50), move |id| seen.lock().unwrap().push(id), shutdown.clone()));
         let id = store
-            .submit_evaluation(NewEvaluation { key: "k", request_json: "{}", samples: 20 }, 10)
+            .submit_evaluation(NewEvaluation { key: "k", request_json: "{}", samples: 20, batch_samples: None }, 10)
             .await
             .unwrap()
             .unwrap()

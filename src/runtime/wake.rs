@@ -200,7 +200,11 @@ mod tests {
             woken.as_mut().enable();
             let key = format!("k{k}");
             let started = Instant::now();
-            submitter.submit_evaluation(NewEvaluation { key: &key, request_json: "{}", samples: 10 }, 100).await.unwrap().unwrap();
+            submitter
+                .submit_evaluation(NewEvaluation { key: &key, request_json: "{}", samples: 10, batch_samples: None }, 100)
+                .await
+                .unwrap()
+                .unwrap();
             let committed = started.elapsed();
             tokio::time::timeout(Duration::from_secs(2), woken).await.expect("a submission wakes the waiting workers");
             let after = started.elapsed() - committed;

@@ -11,7 +11,7 @@ use std::time::Duration;
 use tokio_util::sync::CancellationToken;
 
 use crate::dispersion::linear::LinearPredictor;
-use crate::dispersion::{EvaluationError, Prepared};
+use crate::dispersion::{EvaluationError, Prepared, sequential};
 use crate::flight::FlightOptions;
 use crate::planning::records::{EvaluationRecord, encode};
 use crate::planning::{Planner, PlanningError};
@@ -40,10 +40,51 @@ pub fn worker_name(k: usize) -> String {
 
 /// The flight set-up of the evaluation a worker flew last: consecutive batches are mostly of one
 /// job, and its set-up (the rocket, the aim, and the control of its estimates) is worth keeping.
-type Cached = Option<(i64, Arc<Prepared>, Control)>;
+type Cached = Option<Setup>;
 
-/// The control of a run's estimates: each rocket's linear prediction, none where it cannot be flown.
-type Control = Option<Arc<LinearPredictor>>;
+/// An evaluation's flight set-up.
+#[derive(Clone)]
+struct Setup {
+    evaluation: i64,
+    prepared: Arc<Prepared>,
+    /// The control of its estimates: each rocket's linear prediction, none where it cannot be flown.
+    control: Option<Arc<LinearPredictor>>,
+    /// The precision it stops at, if it may stop early ([`sequential`]).
+    precision: Option<f64>,
+}
+
+impl Setup {
+    /// What the commit that ends the run computes: the stopping rule's answer on the unbroken
+    /// impacts from sample 0 (all of them when every batch is in), of which the checks up to
+    /// `before` were made; a run without a precision answers at its end only.
+    fn finish(&self) -> impl FnOnce(Vec<ImpactRow>, i64) -> Result<Option<(i64, String)>, String> + Send + 'static {
+        let this = self.clone();
+        move |impacts: Vec<ImpactRow>, before: i64| {
+            let range: Vec<f64> = impacts.iter().map(|i| i.range_m).collect();
+            let drift: Vec<f64> = impacts.iter().map(|i| i.drift_m).collect();
+            let (p, c) = (&this.prepared, this.control.as_deref());
+            let stopped = match this.precision {
+                Some(precision) => sequential::stop(p, c, precision, &range, &drift, before as u64),
+                None if range.len() as u64 == p.request().samples => {
+                    sequential::result_of(p, c, &range, &drift).map(|r| Some((r.samples, r)))
+                }
+                None => Ok(None),
+            };
+            match stopped.map_err(|e| e.to_string())? {
+                Some((n, result)) => Ok(Some((n as i64, encode(&result).map_err(|e| e.to_string())?))),
+                None => Ok(None),
+            }
+        }
+    }
+
+    /// The checks its commits make ([`sequential::check_points`]); none for a run without a precision.
+    fn checks(&self) -> Vec<i64> {
+        match self.precision {
+            Some(_) => sequential::check_points(self.prepared.request().samples).into_iter().map(|c| c as i64).collect(),
+            None => Vec::new(),
+        }
+    }
+}
 
 /// Why a batch was not committed.
 #[derive(Debug)]
@@ -169,16 +210,14 @@ pub async fn worker(planner: Planner, name: String, lease_s: f64, shutdown: Canc
 }
 
 /// The flight set-up of `evaluation`, from the cache or built.
-async fn prepared(planner: &Planner, evaluation: i64, cached: &mut Cached) -> Result<(Arc<Prepared>, Control), BatchError> {
-    if let Some((id, p, c)) = cached.as_ref()
-        && *id == evaluation
-    {
-        return Ok((p.clone(), c.clone()));
+async fn prepared(planner: &Planner, evaluation: i64, cached: &mut Cached) -> Result<Setup, BatchError> {
+    if let Some(setup) = cached.as_ref().filter(|s| s.evaluation == evaluation) {
+        return Ok(setup.clone());
     }
     let EvaluationRecord { request, .. } = planner.evaluation(evaluation).await.map_err(BatchError::of)?;
     let job = |e: String| BatchError::Job(e);
     let rocket = Arc::new(Rocket::new(request.design.clone()).map_err(|e| job(e.to_string()))?);
-    let engine = request.engine_request();
+    let (engine, precision) = (request.engine_request(), request.precision);
     let (p, c) = tokio::task::spawn_blocking(move || {
         let p = Prepared::new(rocket, engine, FlightOptions::default())?;
         // The control's 4N + 1 flights, once per worker and evaluation, outside the last commit's
@@ -189,8 +228,9 @@ async fn prepared(planner: &Planner, evaluation: i64, cached: &mut Cached) -> Re
     .await
     .map_err(|e| job(e.to_string()))?
     .map_err(|e| job(e.to_string()))?;
-    *cached = Some((evaluation, p.clone(), c.clone()));
-    Ok((p, c))
+    let setup = Setup { evaluation, prepared: p, control: c, precision };
+    *cached = Some(setup.clone());
+    Ok(setup)
 }
 
 /// Flies one batch and commits it. A commit the database refuses for now is tried again, with the
@@ -206,10 +246,10 @@ async fn process(
     shutdown: &CancellationToken,
 ) -> Result<(), BatchError> {
     let store = planner.store();
-    let (prepared, control) = prepared(planner, batch.evaluation_id, cached).await?;
+    let setup = prepared(planner, batch.evaluation_id, cached).await?;
     let stop = Arc::new(AtomicBool::new(false));
     let flight = {
-        let (p, stop) = (prepared.clone(), stop.clone());
+        let (p, stop) = (setup.prepared.clone(), stop.clone());
         let samples = batch.first_sample as u64..batch.end_sample as u64;
         tokio::task::spawn_blocking(move || p.run(samples, &|_| {}, &stop))
     };
@@ -242,21 +282,9 @@ async fn process(
         .iter()
         .map(|s| ImpactRow { sample: s.sample as i64, range_m: s.range_m, drift_m: s.drift_m, time_s: s.time_s })
         .collect();
-    let finish = || {
-        let (prepared, control) = (prepared.clone(), control.clone());
-        move |all: Vec<ImpactRow>| {
-            let range: Vec<f64> = all.iter().map(|i| i.range_m).collect();
-            let drift: Vec<f64> = all.iter().map(|i| i.drift_m).collect();
-            let plain = prepared.result(&range, &drift).map_err(|e| e.to_string())?;
-            let result = match &control {
-                Some(c) => c.control(&prepared, plain, &range, &drift),
-                None => plain,
-            };
-            encode(&result).map_err(|e| e.to_string())
-        }
-    };
+    let checks = setup.checks();
     let committed = loop {
-        match store.commit_batch(batch, owner, &rows, finish()).await {
+        match store.commit_batch_checked(batch, owner, &rows, &checks, setup.finish()).await {
             Ok(c) => break c,
             Err(e) if crate::store::is_unavailable(&e) => {
                 if !pause(outage.seen(owner, &e.to_string()), shutdown).await {

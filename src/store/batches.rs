@@ -268,6 +268,39 @@ impl Store {
     where
         F: FnOnce(Vec<ImpactRow>) -> Result<String, String> + Send + 'static,
     {
+        self.commit_batch_checked(batch, owner, impacts, &[], move |all, _| {
+            let n = all.len() as i64;
+            finish(all).map(|json| Some((n, json)))
+        })
+        .await
+    }
+
+    /// [`Self::commit_batch`] for a run that may stop early, at one of the sample counts `checks`
+    /// (increasing; its batches are cut at them, see `NewEvaluation::batch_samples`).
+    ///
+    /// A commit after which the impacts stored from sample 0 on, with none missing, reach a check
+    /// they did not reach before (`before` of them were there) calls `finish` with those impacts
+    /// and `before`, even with batches open. `finish` answers the samples the run stops at and the
+    /// result of those, or `None` to go on (it must answer when every batch is in). A run that
+    /// stops at n before its end is finished in that transaction as a last batch finishes one,
+    /// with the impacts from sample n on deleted and `samples_done` set to n; the batches still
+    /// open are deleted after the commit, in a statement of their own (see [`drop_ended_batches`]),
+    /// and a commit into one of them meanwhile is refused, its job being done.
+    ///
+    /// Where it stops depends only on the impacts, which depend only on (seed, sample), and on
+    /// `finish`, not on the order the batches come in: each check is reached by exactly one
+    /// commit (the commits of a job are serialised at its row), which sees every impact below it.
+    pub async fn commit_batch_checked<F>(
+        &self,
+        batch: &BatchRow,
+        owner: &str,
+        impacts: &[ImpactRow],
+        checks: &[i64],
+        finish: F,
+    ) -> Result<Committed, sqlx::Error>
+    where
+        F: FnOnce(Vec<ImpactRow>, i64) -> Result<Option<(i64, String)>, String> + Send + 'static,
+    {
         let mut tx = self.begin_rows().await?;
         let held = sqlx::query(
             "UPDATE job_batches SET committed_at = $1, committed_by = $2, lease_owner = NULL, lease_expires_at = NULL
@@ -302,28 +335,58 @@ impl Store {
             .fetch_one(&mut *tx)
             .await?
             .try_get("n")?;
-        if open > 0 {
+        // The unbroken run of stored impacts from sample 0, without and with this batch's (read
+        // after the job's row: every earlier commit of the job is in).
+        let (mut before, mut after) = (0, 0);
+        if !checks.is_empty() {
+            let stored = super::impacts::stored_ranges_on(&mut tx, batch.evaluation_id).await?;
+            let without: Vec<(i64, i64)> = stored.iter().copied().filter(|r| r.0 != batch.first_sample).collect();
+            (before, after) = (unbroken(&without), unbroken(&stored));
+        }
+        if open > 0 && !checks.iter().any(|&c| before < c && c <= after) {
             tx.commit().await?;
             return Ok(Committed::Stored);
         }
-        // The last: every other batch's commit is in (each waited for the job's row, above, and
-        // this count ran after; READ COMMITTED reads what committed before each statement).
-        self.take_write_lock(&mut tx).await?;
-        let all = super::impacts::impacts_on(&mut tx, batch.evaluation_id).await?;
-        let computed = tokio::task::spawn_blocking(move || finish(all))
+        // The last, or a check reached: every other batch's commit is in (each waited for the
+        // job's row, above, and this count ran after; READ COMMITTED reads what committed before
+        // each statement).
+        let mut all = super::impacts::impacts_on(&mut tx, batch.evaluation_id).await?;
+        let unbroken_len = all.iter().enumerate().take_while(|(k, i)| i.sample == *k as i64).count();
+        all.truncate(unbroken_len);
+        let computed = tokio::task::spawn_blocking(move || finish(all, before))
             .await
             .unwrap_or_else(|e| Err(format!("the result's computation panicked: {e}")));
         let outcome = match computed {
-            Ok(result_json) => {
+            Ok(None) if open > 0 => {
+                tx.commit().await?;
+                return Ok(Committed::Stored);
+            }
+            Ok(None) => {
+                self.take_write_lock(&mut tx).await?;
+                let e = "the run's result was not formed with every batch in".to_string();
+                super::jobs::fail_on(&mut tx, batch.job_id, &e).await?;
+                Committed::Failed(e)
+            }
+            Ok(Some((n, result_json))) => {
+                self.take_write_lock(&mut tx).await?;
+                // Where it stopped, even at its last batch (a check below the end may be reached
+                // only then): a no-op at the end.
+                if !checks.is_empty() {
+                    stop_at(&mut tx, batch.job_id, batch.evaluation_id, n).await?;
+                }
                 finish_on(&mut tx, batch.job_id, batch.evaluation_id, &result_json).await?;
                 Committed::Finished
             }
             Err(e) => {
+                self.take_write_lock(&mut tx).await?;
                 super::jobs::fail_on(&mut tx, batch.job_id, &e).await?;
                 Committed::Failed(e)
             }
         };
         tx.commit().await?;
+        if open > 0 && outcome == Committed::Finished {
+            drop_ended_batches(&self.pool, batch.job_id).await?;
+        }
         Ok(outcome)
     }
 
@@ -391,6 +454,58 @@ async fn finish_on(conn: &mut AnyConnection, job: i64, evaluation: i64, result_j
     Ok(())
 }
 
+/// The samples [0, n) that `stored` (sorted, disjoint [start, end) ranges) covers without a gap.
+fn unbroken(stored: &[(i64, i64)]) -> i64 {
+    let mut next = 0;
+    for &(start, end) in stored {
+        if start > next {
+            break;
+        }
+        next = next.max(end);
+    }
+    next
+}
+
+/// Ends a run at sample `n` before its last batch, on `conn` (inside the commit that reached the
+/// check): the impacts from sample n on are deleted (batches are cut at the checks, so no stored
+/// row straddles n, which is checked) and the job has done n samples.
+async fn stop_at(conn: &mut AnyConnection, job: i64, evaluation: i64, n: i64) -> Result<(), sqlx::Error> {
+    let straddling: i64 =
+        sqlx::query("SELECT COUNT(*) AS n FROM impact_batches WHERE evaluation_id = $1 AND first_sample < $2 AND end_sample > $2")
+            .bind(evaluation)
+            .bind(n)
+            .fetch_one(&mut *conn)
+            .await?
+            .try_get("n")?;
+    if straddling > 0 {
+        return Err(sqlx::Error::InvalidArgument(format!("a run may stop only where its batches end; sample {n} is inside one")));
+    }
+    sqlx::query("DELETE FROM impact_batches WHERE evaluation_id = $1 AND first_sample >= $2")
+        .bind(evaluation)
+        .bind(n)
+        .execute(&mut *conn)
+        .await?;
+    sqlx::query("UPDATE jobs SET samples_done = $2 WHERE id = $1").bind(job).bind(n).execute(&mut *conn).await?;
+    Ok(())
+}
+
+/// Deletes the open batches of a job that stopped early, after its commit and on its own: nobody
+/// will fly them. Not inside the commit, which holds the job's row: a concurrent commit of one of
+/// them holds that batch's row and waits for the job's (see the module doc's order), and deleting
+/// it there would wait on that commit in turn. Here it waits for that commit to be refused. A crash
+/// before it leaves them in place, unclaimable (their job is done) and unread by any claim, which
+/// chooses among the queued and running jobs.
+async fn drop_ended_batches(pool: &sqlx::AnyPool, job: i64) -> Result<(), sqlx::Error> {
+    sqlx::query(
+        "DELETE FROM job_batches WHERE job_id = $1 AND committed_at IS NULL
+           AND EXISTS (SELECT 1 FROM jobs WHERE id = $1 AND state = 'done')",
+    )
+    .bind(job)
+    .execute(pool)
+    .await?;
+    Ok(())
+}
+
 /// A batch as [`Store::batches_of_job`] reads it.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize)]
 pub struct BatchState {
@@ -412,7 +527,12 @@ mod tests {
     }
 
     async fn submit(store: &Store, samples: i64) -> (i64, i64) {
-        match store.submit_evaluation(NewEvaluation { key: "k", request_json: "{}", samples }, 10).await.unwrap().unwrap() {
+        match store
+            .submit_evaluation(NewEvaluation { key: "k", request_json: "{}", samples, batch_samples: None }, 10)
+            .await
+            .unwrap()
+            .unwrap()
+        {
             Submitted::Pending { evaluation_id, job } => (evaluation_id, job.id),
             other => panic!("{other:?}"),
         }
@@ -446,6 +566,58 @@ mod tests {
         assert_eq!(store.impacts(evaluation).await.unwrap().len(), 10);
         // A second commit of a batch is refused: it is no longer open under that lease.
         assert_eq!(store.commit_batch(&claimed[1], "w", &impacts(&claimed[1]), count).await.unwrap(), Committed::Refused);
+    }
+
+    /// A run that may stop early, cut at its own batch size (5, not the store's 4), committed in
+    /// several orders: it stops at the same check in each (here the first check of at least 15
+    /// rockets, as a precision met there would), keeps exactly the impacts below it, ends with no
+    /// batch open, and refuses the commits that come after. Each check is examined by one commit.
+    #[tokio::test]
+    async fn a_run_that_may_stop_early_stops_at_the_same_check_in_any_commit_order() {
+        use std::sync::{Arc, Mutex};
+        let checks = [10, 15, 25];
+        let orders: [&[usize]; 4] =
+            [&[0, 1, 2, 3, 4, 5, 6, 7], &[7, 6, 5, 4, 3, 2, 1, 0], &[1, 3, 0, 2, 5, 4, 7, 6], &[2, 1, 6, 0, 7, 3, 5, 4]];
+        for (k, order) in orders.iter().enumerate() {
+            let store = crate::store::test_store("batches", &format!("early-{k}")).await.with_batch_samples(4);
+            let new = NewEvaluation { key: "k", request_json: "{}", samples: 40, batch_samples: Some(5) };
+            let Submitted::Pending { evaluation_id, job } = store.submit_evaluation(new, 10).await.unwrap().unwrap() else { panic!() };
+            let mut claimed = Vec::new();
+            while let Some(b) = store.claim_batch("w", 0.0, 1e12).await.unwrap() {
+                claimed.push(b);
+            }
+            assert_eq!(claimed.len(), 8, "cut at 5");
+            let examined = Arc::new(Mutex::new(Vec::new()));
+            let mut outcomes = Vec::new();
+            for &i in order.iter() {
+                let seen = examined.clone();
+                let finish = move |prefix: Vec<ImpactRow>, before: i64| {
+                    let have = prefix.len() as i64;
+                    assert!(prefix.iter().enumerate().all(|(k, r)| r.sample == k as i64), "unbroken from 0");
+                    for c in checks.iter().copied().filter(|&c| before < c && c <= have) {
+                        seen.lock().unwrap().push(c);
+                        if c >= 15 {
+                            return Ok(Some((c, format!("{{\"n\": {c}}}"))));
+                        }
+                    }
+                    Ok((have == 40).then(|| (40, "{\"n\": 40}".to_string())))
+                };
+                outcomes.push(store.commit_batch_checked(&claimed[i], "w", &impacts(&claimed[i]), &checks, finish).await.unwrap());
+            }
+            let finished = outcomes.iter().position(|o| *o == Committed::Finished).expect("finished");
+            assert!(outcomes[..finished].iter().all(|o| *o == Committed::Stored), "order {order:?}: {outcomes:?}");
+            assert!(outcomes[finished + 1..].iter().all(|o| *o == Committed::Refused), "order {order:?}: {outcomes:?}");
+            let row = store.evaluation(evaluation_id).await.unwrap().unwrap();
+            assert_eq!(row.result_json.as_deref(), Some("{\"n\": 15}"), "order {order:?}");
+            let kept: Vec<i64> = store.impacts(evaluation_id).await.unwrap().iter().map(|i| i.sample).collect();
+            assert_eq!(kept, (0..15).collect::<Vec<_>>(), "order {order:?}");
+            let j = store.job(job.id).await.unwrap().unwrap();
+            assert_eq!((j.state.as_str(), j.samples_done), ("done", 15));
+            assert!(store.batches_of_job(job.id).await.unwrap().iter().all(|b| b.committed_by.is_some()), "no batch left open");
+            let mut examined = examined.lock().unwrap().clone();
+            examined.sort();
+            assert_eq!(examined, [10, 15], "order {order:?}: each check once, none after the stop");
+        }
     }
 
     /// A lease that ran out moves the batch to the next claimer, and the first holder's commit is
@@ -563,7 +735,11 @@ mod tests {
         };
         for k in 0..21 {
             let key = format!("k{k}");
-            let job = match store.submit_evaluation(NewEvaluation { key: &key, request_json: "{}", samples: 10_000 }, 100).await.unwrap() {
+            let job = match store
+                .submit_evaluation(NewEvaluation { key: &key, request_json: "{}", samples: 10_000, batch_samples: None }, 100)
+                .await
+                .unwrap()
+            {
                 Some(Submitted::Pending { job, .. }) => job.id,
                 other => panic!("{other:?}"),
             };
@@ -647,7 +823,7 @@ mod tests {
         let pending = |key: &'static str, samples: i64| {
             let store = store.clone();
             async move {
-                match store.submit_evaluation(NewEvaluation { key, request_json: "{}", samples }, 100).await.unwrap() {
+                match store.submit_evaluation(NewEvaluation { key, request_json: "{}", samples, batch_samples: None }, 100).await.unwrap() {
                     Some(Submitted::Pending { job, .. }) => job.id,
                     other => panic!("{other:?}"),
                 }
@@ -727,7 +903,11 @@ mod tests {
     #[tokio::test]
     async fn a_short_job_behind_a_long_one_takes_turns_with_it() {
         let store = crate::store::test_store("batches", "fair").await;
-        let long = match store.submit_evaluation(NewEvaluation { key: "long", request_json: "{}", samples: 100_000 }, 10).await.unwrap() {
+        let long = match store
+            .submit_evaluation(NewEvaluation { key: "long", request_json: "{}", samples: 100_000, batch_samples: None }, 10)
+            .await
+            .unwrap()
+        {
             Some(Submitted::Pending { job, .. }) => job.id,
             other => panic!("{other:?}"),
         };

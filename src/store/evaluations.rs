@@ -32,6 +32,10 @@ pub struct NewEvaluation<'a> {
     pub key: &'a str,
     pub request_json: &'a str,
     pub samples: i64,
+    /// The samples per batch its job is cut into whatever the store's size: a run that may stop
+    /// early is cut at its check points, so that where it stops depends on nothing but its
+    /// request (see [`super::batches::Store::commit_batch_checked`]). `None`: the store's.
+    pub batch_samples: Option<i64>,
 }
 
 /// Where a submitted evaluation stands.
@@ -138,7 +142,7 @@ pub(crate) async fn submit_on(
         return Ok(None);
     }
     let job = insert_job(conn, evaluation_id, new.samples).await?;
-    super::batches::insert_batches(conn, job.id, evaluation_id, new.samples, budget.batch_samples).await?;
+    super::batches::insert_batches(conn, job.id, evaluation_id, new.samples, new.batch_samples.unwrap_or(budget.batch_samples)).await?;
     Ok(Some(Submitted::Pending { evaluation_id, job }))
 }
 

@@ -430,7 +430,7 @@ mod tests {
     }
 
     fn confirm(key: &str) -> NewEvaluation<'_> {
-        NewEvaluation { key, request_json: "{}", samples: 10 }
+        NewEvaluation { key, request_json: "{}", samples: 10, batch_samples: None }
     }
 
     fn new(reason: Reason, cost_table_version: i64) -> NewSolution<'static> {

@@ -454,7 +454,7 @@ mod tests {
         Store::open_existing(&db, &options).await.expect("moved: a worker may open it");
 
         use crate::store::evaluations::{NewEvaluation, Submitted};
-        let new = |key| NewEvaluation { key, request_json: "{}", samples: 100 };
+        let new = |key| NewEvaluation { key, request_json: "{}", samples: 100, batch_samples: None };
         let Some(Submitted::Pending { job, .. }) =
             store.clone().with_batch_samples(30).submit_evaluation(new("cancelled"), 10).await.unwrap()
         else {

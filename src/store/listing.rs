@@ -242,7 +242,7 @@ mod tests {
             store.add_cost_table_version(t1.id, &format!("{{\"v\":{v}}}"), None).await.unwrap();
         }
         // An evaluation with two jobs (the first cancelled, then resubmitted) shows the newer.
-        let eval = |key: &'static str| NewEvaluation { key, request_json: "{}", samples: 10 };
+        let eval = |key: &'static str| NewEvaluation { key, request_json: "{}", samples: 10, batch_samples: None };
         let Some(Submitted::Pending { job: first, .. }) = store.submit_evaluation(eval("e1"), 100).await.unwrap() else { panic!("queued") };
         store.cancel_job(first.id).await.unwrap();
         store.submit_evaluation(eval("e1"), 100).await.unwrap();

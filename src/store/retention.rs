@@ -200,7 +200,7 @@ mod tests {
     const SINCE: &str = "2010-01-01T00:00:00.000Z";
 
     fn new(key: &str, samples: i64) -> NewEvaluation<'_> {
-        NewEvaluation { key, request_json: "{}", samples }
+        NewEvaluation { key, request_json: "{}", samples, batch_samples: None }
     }
 
     fn impact(i: i64) -> ImpactRow {

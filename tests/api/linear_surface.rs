@@ -27,7 +27,7 @@ async fn a_linear_goal_is_solved_at_once_and_its_plan_does_not_move_with_the_con
     for samples in [200, 1000, 5000] {
         let r = c
             .post(format!("{base}/api/optimisations"))
-            .json(&json!({"cost_table_id": tid, "target_area_m2": 60000.0, "samples": samples}))
+            .json(&json!({"cost_table_id": tid, "target_area_m2": 60000.0, "samples": samples, "confirm_precision": null}))
             .send()
             .await
             .unwrap();

@@ -35,6 +35,7 @@ mod retention;
 mod service;
 mod service_crash;
 mod sheet_goals;
+mod sized_confirmation;
 mod stored_records;
 mod strict_input;
 mod worker_wake;

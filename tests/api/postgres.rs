@@ -39,7 +39,7 @@ async fn two_stores_on_one_database_never_claim_the_same_batch() {
     let jobs = 40;
     for k in 0..jobs {
         let key = format!("k{k}");
-        let new = NewEvaluation { key: &key, request_json: "{}", samples: 10 };
+        let new = NewEvaluation { key: &key, request_json: "{}", samples: 10, batch_samples: None };
         a.submit_evaluation(new, 1000).await.unwrap().expect("room in the queue");
     }
     // Eight claimers, four on each store (each its own pool of connections), all at once.
@@ -82,7 +82,7 @@ async fn concurrent_commits_of_one_job_finish_it_exactly_once() {
     let a = Store::open(&db).await.expect("the test server answers").with_batch_samples(3);
     let b = Store::open(&db).await.unwrap();
     let samples = 600;
-    let new = NewEvaluation { key: "k", request_json: "{}", samples };
+    let new = NewEvaluation { key: "k", request_json: "{}", samples, batch_samples: None };
     let job = match a.submit_evaluation(new, 10).await.unwrap().unwrap() {
         tolplan::planning::Submitted::Pending { job, .. } => job.id,
         other => panic!("{other:?}"),

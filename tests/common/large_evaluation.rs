@@ -26,12 +26,16 @@ pub async fn store(db: &Path, samples: usize) -> i64 {
         mix: QualityMix::uniform(&tolplan::rocket::reference_design().characteristics, Quality::Low),
         samples: samples as u64,
         seed: 1,
+        precision: None,
     };
     let request = StoredRequest::new(&body, tolplan::rocket::reference_design()).unwrap();
     let text = serde_json::to_string(&request).unwrap();
     let key = request.key();
-    let submitted =
-        store.submit_evaluation(NewEvaluation { key: &key, request_json: &text, samples: samples as i64 }, 10).await.unwrap().unwrap();
+    let submitted = store
+        .submit_evaluation(NewEvaluation { key: &key, request_json: &text, samples: samples as i64, batch_samples: None }, 10)
+        .await
+        .unwrap()
+        .unwrap();
     let evaluation = submitted.evaluation_id();
     let impacts: Vec<ImpactRow> = (0..samples)
         .map(|i| {

@@ -406,8 +406,12 @@ fn prune_reports_and_drops_the_impacts_unused_for_its_days() {
         let store = Store::open(&db).await.unwrap();
         let mut ids = Vec::new();
         for (key, samples) in [("old", 30), ("recent", 20)] {
-            let id =
-                store.submit_evaluation(NewEvaluation { key, request_json: "{}", samples }, 10).await.unwrap().unwrap().evaluation_id();
+            let id = store
+                .submit_evaluation(NewEvaluation { key, request_json: "{}", samples, batch_samples: None }, 10)
+                .await
+                .unwrap()
+                .unwrap()
+                .evaluation_id();
             let b = store.claim_batch("w", 0.0, 1e12).await.unwrap().unwrap();
             let rows: Vec<ImpactRow> = (0..samples).map(|i| ImpactRow { sample: i, range_m: 1.0, drift_m: 2.0, time_s: 3.0 }).collect();
             store.commit_batch(&b, "w", &rows, |_| Ok("{}".into())).await.unwrap();

@@ -20,6 +20,10 @@ use crate::planning::commands::{ConditionSpec, Evaluate, FitSurface, SetGoal, Sh
 use crate::quality::QualityMix;
 use crate::rocket::RocketDesign;
 
+fn default_confirm_precision() -> Option<f64> {
+    Some(crate::dispersion::sequential::DEFAULT_PRECISION)
+}
+
 fn default_samples() -> u64 {
     1000
 }
@@ -82,7 +86,8 @@ impl EvaluationBody {
     /// The command, with the mix its measured entries resolved to (see
     /// [`crate::planning::Planner::resolve_mix`]).
     pub fn command(self, mix: QualityMix) -> Result<Evaluate, ValidationError> {
-        let command = Evaluate { rocket_id: self.rocket_id, scenario: self.scenario, mix, samples: self.samples, seed: self.seed };
+        let command =
+            Evaluate { rocket_id: self.rocket_id, scenario: self.scenario, mix, samples: self.samples, seed: self.seed, precision: None };
         command.validate()?;
         Ok(command)
     }
@@ -150,6 +155,11 @@ pub struct GoalBody {
     /// Seed of the confirming run; by default the surface's.
     #[serde(default, deserialize_with = "whole::opt_u64")]
     pub confirm_seed: Option<u64>,
+    /// An area goal's confirming run stops once its 95 % interval of the paper's area is this
+    /// narrow (the half-width over the area), `samples` being the most it flies; `null` flies them
+    /// all. By default [`crate::dispersion::sequential::DEFAULT_PRECISION`].
+    #[serde(default = "default_confirm_precision")]
+    pub confirm_precision: Option<f64>,
     /// The quality of each characteristic the cost table does not price.
     #[serde(default, skip_serializing_if = "QualityMix::is_empty")]
     pub held: QualityMix,
@@ -286,6 +296,7 @@ impl TryFrom<GoalBody> for SetGoal {
             },
             surface: FitSurface { rocket_id: b.rocket_id, method: b.method, scenario, samples: b.samples, seed: b.seed },
             confirm_seed: b.confirm_seed,
+            confirm_precision: b.confirm_precision,
             sheet,
             measured: b
                 .measured
@@ -333,6 +344,7 @@ impl From<SetGoal> for GoalBody {
             samples: g.surface.samples,
             seed: g.surface.seed,
             confirm_seed: g.confirm_seed,
+            confirm_precision: g.confirm_precision,
             held: g.spec.held,
             method: g.surface.method,
             requirements,
