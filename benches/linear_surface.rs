@@ -2,7 +2,8 @@
 //! under 150 ms for the eight-characteristic example), as the derivatives alone (at most 4N + 1
 //! flights, the ideal one laying the launcher) and with the 3σ linearity check; and the time from
 //! `POST /api/optimisations` on a design the service has never seen to its confirmed solution, the
-//! 1000-rocket confirming run included (target: under 2 s on this 2-core machine).
+//! confirming run included: sized to the goal's precision (issue 29's target: ≤ 0.4 s on this
+//! 2-core machine), and flying all its 1000 rockets, as before, for the ratio on the day's machine.
 //!
 //! The builds run in a one-thread rayon pool; the service uses rayon's global pool (both cores).
 
@@ -91,45 +92,52 @@ fn post_to_confirmed(c: &mut Criterion) {
     let mut iteration = 0u64;
     let mut g = c.benchmark_group("service");
     g.sample_size(10).measurement_time(Duration::from_secs(20));
-    g.bench_function("POST /api/optimisations on a new design to a confirmed solution", |b| {
-        b.iter_custom(|iters| {
-            let mut total = Duration::ZERO;
-            for _ in 0..iters {
-                iteration += 1;
-                let mut design = serde_json::to_value(tolplan::rocket::reference_design()).unwrap();
-                design["name"] = serde_json::json!(format!("bench {iteration}"));
-                let rocket: serde_json::Value = rt.block_on(async {
-                    client
-                        .post(format!("{base}/api/rockets"))
-                        .json(&serde_json::json!({"design": design}))
-                        .send()
-                        .await
-                        .unwrap()
-                        .json()
-                        .await
-                        .unwrap()
-                });
-                let rocket_id = rocket["id"].as_i64().expect("a stored rocket");
-                let start = Instant::now();
-                rt.block_on(async {
-                    let goal = serde_json::json!({"cost_table_id": table_id, "target_area_m2": 60000.0, "rocket_id": rocket_id});
-                    let g: serde_json::Value =
-                        client.post(format!("{base}/api/optimisations")).json(&goal).send().await.unwrap().json().await.unwrap();
-                    let id = g["id"].as_i64().unwrap();
-                    loop {
-                        let g: serde_json::Value =
-                            client.get(format!("{base}/api/optimisations/{id}")).send().await.unwrap().json().await.unwrap();
-                        if g["solution"]["confirmation"]["state"] == "done" {
-                            break;
+    // The goal as posted (its confirming run stops at the default precision), and the same goal
+    // flying every one of its 1000 rockets, as every confirming run did before issue 29.
+    for (name, precision) in [("sized to its precision", None), ("flying all 1000", Some(serde_json::Value::Null))] {
+        g.bench_function(format!("POST /api/optimisations on a new design to a confirmed solution, {name}"), |b| {
+            b.iter_custom(|iters| {
+                let mut total = Duration::ZERO;
+                for _ in 0..iters {
+                    iteration += 1;
+                    let mut design = serde_json::to_value(tolplan::rocket::reference_design()).unwrap();
+                    design["name"] = serde_json::json!(format!("bench {iteration}"));
+                    let rocket: serde_json::Value = rt.block_on(async {
+                        client
+                            .post(format!("{base}/api/rockets"))
+                            .json(&serde_json::json!({"design": design}))
+                            .send()
+                            .await
+                            .unwrap()
+                            .json()
+                            .await
+                            .unwrap()
+                    });
+                    let rocket_id = rocket["id"].as_i64().expect("a stored rocket");
+                    let start = Instant::now();
+                    rt.block_on(async {
+                        let mut goal = serde_json::json!({"cost_table_id": table_id, "target_area_m2": 60000.0, "rocket_id": rocket_id});
+                        if let Some(p) = &precision {
+                            goal["confirm_precision"] = p.clone();
                         }
-                        tokio::time::sleep(Duration::from_millis(10)).await;
-                    }
-                });
-                total += start.elapsed();
-            }
-            total
-        })
-    });
+                        let g: serde_json::Value =
+                            client.post(format!("{base}/api/optimisations")).json(&goal).send().await.unwrap().json().await.unwrap();
+                        let id = g["id"].as_i64().unwrap();
+                        loop {
+                            let g: serde_json::Value =
+                                client.get(format!("{base}/api/optimisations/{id}")).send().await.unwrap().json().await.unwrap();
+                            if g["solution"]["confirmation"]["state"] == "done" {
+                                break;
+                            }
+                            tokio::time::sleep(Duration::from_millis(10)).await;
+                        }
+                    });
+                    total += start.elapsed();
+                }
+                total
+            })
+        });
+    }
     g.finish();
 }
 
