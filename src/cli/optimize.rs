@@ -277,7 +277,8 @@ fn confirm_precision(text: &str) -> Result<Option<f64>, CliError> {
         .trim()
         .parse::<f64>()
         .map_err(|_| ValidationError::new("--confirm-precision", format!("{text:?} is neither a number nor `all`")))?;
-    tolplan::planning::commands::validate_precision(Some(p), "--confirm-precision")?;
+    tolplan::planning::commands::validate_precision(Some(p), "--confirm-precision")
+        .map_err(|e| ValidationError::new(e.field, format!("{}, or `all` to fly every sample", e.rule)))?;
     Ok(Some(p))
 }
 

@@ -75,10 +75,27 @@ pub fn result_of(
     })
 }
 
-/// Where a run of at most `samples` with `precision` stops, given its first `range_m.len()`
-/// impacts of which the checks up to `before` were already made: the first check after `before`
-/// and within the impacts whose interval is at most `precision`, or the end when every impact is
-/// in; `None` to go on. The answer is the rockets it stops at and their result.
+/// The rule: where a run of at most `samples` rockets with `precision` stops, given that its
+/// first `have` rockets are in and the checks up to `before` were made: the first check in
+/// (`before`, `have`] at which `half_width(n)` (the relative half-width of the interval the first
+/// n rockets state) is at most `precision`, or `samples` once all are in; `None` to go on.
+pub fn stopping_point<E>(
+    samples: u64,
+    precision: f64,
+    have: u64,
+    before: u64,
+    mut half_width: impl FnMut(u64) -> Result<f64, E>,
+) -> Result<Option<u64>, E> {
+    for c in check_points(samples).into_iter().filter(|&c| before < c && c <= have) {
+        if half_width(c)? <= precision {
+            return Ok(Some(c));
+        }
+    }
+    Ok((have >= samples).then_some(samples))
+}
+
+/// [`stopping_point`] for a run given its first `range_m.len()` impacts: the rockets it stops at
+/// and their result.
 pub fn stop(
     prepared: &Prepared,
     control: Option<&LinearPredictor>,
@@ -87,23 +104,45 @@ pub fn stop(
     drift_m: &[f64],
     before: u64,
 ) -> Result<Option<(u64, EvaluationResult)>, EvaluationError> {
-    let (have, samples) = (range_m.len() as u64, prepared.request().samples);
-    for c in check_points(samples).into_iter().filter(|&c| before < c && c <= have) {
-        let n = c as usize;
-        let r = result_of(prepared, control, &range_m[..n], &drift_m[..n])?;
-        if area_half_width(&r) <= precision {
-            return Ok(Some((c, r)));
-        }
+    let result = |n: u64| result_of(prepared, control, &range_m[..n as usize], &drift_m[..n as usize]);
+    let samples = prepared.request().samples;
+    // The result of the last check made, which is the answer's when the run stops there.
+    let mut last: Option<(u64, EvaluationResult)> = None;
+    let stopped = stopping_point(samples, precision, range_m.len() as u64, before, |n| {
+        let r = result(n)?;
+        let w = area_half_width(&r);
+        last = Some((n, r));
+        Ok::<_, EvaluationError>(w)
+    })?;
+    match (stopped, last) {
+        (Some(n), Some((m, r))) if n == m => Ok(Some((n, r))),
+        (Some(n), _) => Ok(Some((n, result(n)?))),
+        (None, _) => Ok(None),
     }
-    if have < samples {
-        return Ok(None);
-    }
-    Ok(Some((samples, result_of(prepared, control, range_m, drift_m)?)))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The rule stops at the first check past `before` that is narrow enough, never at one it has
+    /// not reached, and at the end once everything is in.
+    #[test]
+    fn the_rule_stops_at_the_first_narrow_enough_check_it_has_reached() {
+        // A width that halves every time the rockets quadruple: 2 % at 100.
+        let w = |n: u64| Ok::<_, ()>(0.02 * (100.0 / n as f64).sqrt());
+        assert_eq!(stopping_point(1000, 0.01, 1000, 0, w), Ok(Some(450)), "1 % needs 400: the check after");
+        assert_eq!(stopping_point(1000, 0.01, 400, 0, w), Ok(None), "not reached yet");
+        assert_eq!(stopping_point(1000, 0.01, 500, 350, w), Ok(Some(450)));
+        assert_eq!(stopping_point(1000, 0.001, 1000, 0, w), Ok(Some(1000)), "out of reach: the end");
+        assert_eq!(stopping_point(1000, 0.05, 120, 0, w), Ok(Some(100)));
+        let mut asked = Vec::new();
+        let _ = stopping_point(1000, 0.01, 1000, 200, |n| {
+            asked.push(n);
+            w(n)
+        });
+        assert_eq!(asked, [250, 350, 450], "only the checks past `before`, up to the stop");
+    }
 
     #[test]
     fn the_checks_start_at_100_and_grow_by_a_quarter_on_the_grid() {

@@ -70,7 +70,7 @@ pub fn validate_precision(precision: Option<f64>, field: &str) -> Result<(), Val
     match precision {
         Some(p) if !(p.is_finite() && p > 0.0 && p < 1.0) => Err(ValidationError::new(
             field,
-            format!("must be a number > 0 and < 1 (the interval's half-width over the area), or null to fly every sample (got {p})"),
+            format!("must be a number > 0 and < 1, the 95 % interval's half-width over the area (got {p})"),
         )),
         _ => Ok(()),
     }
@@ -288,7 +288,8 @@ impl SetGoal {
             Some(sheet) => sheet.validate()?,
         }
         self.spec.held.validate().map_err(|e| ValidationError::new(e.field.replacen("mix.", "held.", 1), e.rule))?;
-        validate_precision(self.confirm_precision, "confirm_precision")?;
+        validate_precision(self.confirm_precision, "confirm_precision")
+            .map_err(|e| ValidationError::new(e.field, format!("{}, or null to fly every sample", e.rule)))?;
         if self.name.trim().is_empty() || self.name.chars().count() > GOAL_NAME_MAX_CHARS {
             return Err(ValidationError::new("name", format!("must be 1 to {GOAL_NAME_MAX_CHARS} characters")));
         }

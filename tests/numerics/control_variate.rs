@@ -163,3 +163,54 @@ fn the_controlled_area_interval_covers_the_100_000_rocket_area() {
     }
     assert!(failures.is_empty(), "{failures:?}");
 }
+
+/// Issue 29, item 2: a run that stops at the first check narrow enough
+/// (`dispersion::sequential`) states an interval that still covers. Each fixture's 100 000 rockets
+/// are 200 disjoint runs of at most 500; the precision is 0.55 of the median half-width the first
+/// check (100 rockets) gives on that fixture, so that runs stop at different checks (about 330
+/// rockets are needed on average) and the rule's choice of a lucky prefix would show. The
+/// interval at the stopping point must cover the controlled area of all 100 000 (at that run's
+/// k(n)) in 90.5–99.5 % of the 200 runs (95 % ± 3 standard errors of a count of 200).
+#[test]
+fn a_run_stopped_at_its_precision_covers_the_100_000_rocket_area() {
+    use rayon::prelude::*;
+    use tolplan::dispersion::sequential::stopping_point;
+    let half = |c: &ControlledDispersion| (c.area_ci95_m2[1] - c.area_ci95_m2[0]) / (2.0 * c.area_m2);
+    let mut failures = Vec::new();
+    for name in FIXTURES {
+        let run = fixture_run(name);
+        let n_all = run.range_m.len();
+        let controlled_all = run.controlled(0..n_all);
+        let mut first: Vec<f64> = (0..200).into_par_iter().map(|j| half(&run.controlled(500 * j..500 * j + 100))).collect();
+        first.sort_by(f64::total_cmp);
+        let precision = 0.55 * first[100];
+        let stops: Vec<(usize, ControlledDispersion)> = (0..200)
+            .into_par_iter()
+            .map(|j| {
+                let at = |n: u64| run.controlled(500 * j..500 * j + n as usize);
+                let n = stopping_point(500, precision, 500, 0, |n| Ok::<_, ()>(half(&at(n)))).unwrap().unwrap();
+                (n as usize, at(n))
+            })
+            .collect();
+        let covered = stops
+            .iter()
+            .filter(|(n, c)| {
+                let truth = controlled_all.area_m2 * (prediction_factor(*n) / prediction_factor(n_all)).powi(2);
+                c.area_ci95_m2[0] <= truth && truth <= c.area_ci95_m2[1]
+            })
+            .count();
+        let mut at: std::collections::BTreeMap<usize, usize> = Default::default();
+        for (n, _) in &stops {
+            *at.entry(*n).or_default() += 1;
+        }
+        let share = covered as f64 / stops.len() as f64;
+        eprintln!("{name}: precision ±{:.3} %, stopped at {at:?}; covered {:.1} % of 200", 100.0 * precision, 100.0 * share);
+        if !(0.905..=0.995).contains(&share) {
+            failures.push(format!("{name}: covered {share:.3}"));
+        }
+        if at.len() < 2 || at.get(&500).is_some_and(|&k| k > 100) {
+            failures.push(format!("{name}: the rule was not exercised: {at:?}"));
+        }
+    }
+    assert!(failures.is_empty(), "{failures:?}");
+}
