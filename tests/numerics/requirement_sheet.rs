@@ -205,6 +205,70 @@ fn the_models_cep_and_box_probability_agree_with_100_000_flown_rockets() {
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
+/// Issue 26's unmet item, the way to meet it: the CEP and the box probability of a mix estimated
+/// from a 1000-rocket confirming run with each rocket's linear prediction as the control,
+/// T(flown) − T(predicted, same rockets) + T(predicted, 200 000 more draws), against the same
+/// 100 000 flown rockets as the model's test above: within 1 % (or the flown interval) on all four
+/// fixtures, all-LQ included, where the model alone misses by 1.7 %. The statistic T is the one a
+/// cell states (the median distance from the mean point; the share inside a box about the aim
+/// point); the correction needs no flights beyond the run and its 4N + 1 derivatives. Not wired
+/// into the answer yet (docs/status.md): this measures that the estimator closes the gap.
+#[test]
+fn a_confirming_runs_controlled_cep_and_box_probability_agree_with_100_000_flown_rockets() {
+    use tolplan::dispersion::linear::LinearPredictor;
+    use tolplan::dispersion::stats::empirical::{quantile_estimate, share_estimate};
+    /// The median distance of shifts `points` from their own mean.
+    fn cep(points: &[[f64; 2]]) -> f64 {
+        let n = points.len() as f64;
+        let (mr, md) = (points.iter().map(|p| p[0]).sum::<f64>() / n, points.iter().map(|p| p[1]).sum::<f64>() / n);
+        let mut d: Vec<f64> = points.iter().map(|p| (p[0] - mr).hypot(p[1] - md)).collect();
+        quantile_estimate(&mut d, 0.5).unwrap().value
+    }
+    let share = |points: &[[f64; 2]], half: [f64; 2]| {
+        points.iter().filter(|p| p[0].abs() <= half[0] && p[1].abs() <= half[1]).count() as f64 / points.len() as f64
+    };
+    const RUN: usize = 1000;
+    let mut failures = Vec::new();
+    for name in crate::statistics_coverage::FIXTURES {
+        let f = crate::statistics_coverage::fixture(name);
+        let p = f.prepared();
+        let lin = build_linear(Arc::new(p.rocket().clone()), &p.request().scenario, &FlightOptions::default(), Default::default()).unwrap();
+        let predictor = LinearPredictor::new(&p, &lin.sensitivities);
+        let ideal = p.ideal();
+        let flown: Vec<[f64; 2]> = f.range_m.iter().zip(&f.drift_m).map(|(r, d)| [r - ideal.range_m, d - ideal.drift_m]).collect();
+        let predicted = predictor.predict_all(0..RUN as u64);
+        // Draws past the fixture's rockets: the same distribution, independent of the run.
+        let many = predictor.predict_all(200_000..400_000);
+        let controlled = |t: &dyn Fn(&[[f64; 2]]) -> f64| t(&flown[..RUN]) - t(&predicted) + t(&many);
+        let mut check = |what: String, value: f64, truth: tolplan::dispersion::stats::empirical::Estimate| {
+            let allowed = (0.01 * truth.value).max(truth.value - truth.ci95[0]).max(truth.ci95[1] - truth.value);
+            eprintln!(
+                "{name} {what}: controlled from {RUN} {value:.4}, 100 000 flown {:.4} [{:.4}, {:.4}] ({:+.2} %, allowed ±{:.2} %)",
+                truth.value,
+                truth.ci95[0],
+                truth.ci95[1],
+                100.0 * (value / truth.value - 1.0),
+                100.0 * allowed / truth.value
+            );
+            if (value - truth.value).abs() > allowed {
+                failures.push(format!("{name} {what}: {value:.4} vs {:.4} (allowed ±{allowed:.4})", truth.value));
+            }
+        };
+        let n = flown.len() as f64;
+        let (mr, md) = (flown.iter().map(|p| p[0]).sum::<f64>() / n, flown.iter().map(|p| p[1]).sum::<f64>() / n);
+        let mut all: Vec<f64> = flown.iter().map(|p| (p[0] - mr).hypot(p[1] - md)).collect();
+        check("CEP (m)".into(), controlled(&cep), quantile_estimate(&mut all, 0.5).unwrap());
+        // The boxes of the model's test: ±1 and ±2 of the model's σ about the aim point.
+        let [vr, vd, _] = lin.surface.model_draws(&f.mix).unwrap().sigma;
+        for k in [1.0, 2.0] {
+            let half = [k * vr.sqrt(), k * vd.sqrt()];
+            let inside = flown.iter().filter(|p| p[0].abs() <= half[0] && p[1].abs() <= half[1]).count();
+            check(format!("box ±{k}σ probability"), controlled(&|pts| share(pts, half)), share_estimate(inside, flown.len()));
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
 /// Every mix of a table with its cost and whole quality mix (the oracle's enumeration, by the
 /// quality types rather than the allocation's problem).
 fn every_mix(t: &CostTable) -> Vec<(f64, QualityMix)> {
