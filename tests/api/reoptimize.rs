@@ -82,6 +82,17 @@ async fn goals_are_solved_again_when_their_cost_table_changes_and_nightly() {
 
     // The nightly run, on a second connection to the same database with a clock set by hand.
     let store = Store::open(&db).await.unwrap();
+    // Once the goal is at rest: version 2's confirming run done and the duty it leaves (to read
+    // its verdict) discharged. A duty still pending would re-solve on the version written below,
+    // correctly, but before the nightly run (seen on PostgreSQL under load).
+    for _ in 0..4800 {
+        let g = app.get(&format!("/api/optimisations/{id}")).await;
+        if g["solution"]["confirmation"]["state"] == "done" && store.duty(id).await.unwrap().is_none() {
+            break;
+        }
+        tokio::time::sleep(Duration::from_millis(25)).await;
+    }
+    assert!(store.duty(id).await.unwrap().is_none(), "goal {id} did not come to rest");
     let planner = Planner::new(store.clone(), 100);
     let day = 20_800 * 86_400; // a midnight, UTC
     let clock = Arc::new(ManualClock::new(day + 3600 + 59 * 60)); // 01:59
