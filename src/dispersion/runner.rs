@@ -12,7 +12,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::flight::{Environment, FlightError, FlightOptions, Wind, fly};
-use crate::quality::{DrawKey, draws};
+use crate::quality::{DrawKey, StandardDraws, draws};
 use crate::rocket::{ErrorValue, Imperfections, Misalignment, Rocket};
 
 /// How one characteristic's error is drawn in a run, in SI units.
@@ -44,10 +44,21 @@ impl ErrorDraw {
     /// Sample `i`'s error: δ = μ + σ·z at φ = 2π·u (eq. (4)–(5)), or x = μ + σ·z. A perfect
     /// characteristic draws nothing and is no error.
     pub fn value(&self, sample: u64) -> ErrorValue {
-        if self.sigma_si == 0.0 && self.mean_si == 0.0 {
+        if self.is_perfect() {
             return if self.vector { ErrorValue::Vector(Misalignment::default()) } else { ErrorValue::Scalar(0.0) };
         }
-        let d = draws(&self.key, sample);
+        self.value_of(draws(&self.key, sample))
+    }
+
+    /// Whether the characteristic has no error at this mix (σ and μ zero): it uses no random number.
+    pub fn is_perfect(&self) -> bool {
+        self.sigma_si == 0.0 && self.mean_si == 0.0
+    }
+
+    /// The error that standard draws `d` give, as [`Self::value`] makes it of a sample's own
+    /// stream: so a sampling other than the run's streams (the quasi-Monte Carlo experiment of
+    /// tests/numerics/qmc.rs) turns its numbers into errors by the same formula.
+    pub fn value_of(&self, d: StandardDraws) -> ErrorValue {
         let x = self.mean_si + self.sigma_si * d.z;
         if self.vector {
             ErrorValue::Vector(Misalignment { delta_rad: x, phi_rad: std::f64::consts::TAU * d.u })
@@ -73,7 +84,7 @@ impl OtherDraws {
     }
 
     /// Sample `sample`'s draw of the `k`-th other dispersion, in SI.
-    pub(crate) fn z(&self, k: usize, sample: u64) -> f64 {
+    pub fn z(&self, k: usize, sample: u64) -> f64 {
         let (key, sigma) = &self.draws[k];
         if *sigma == 0.0 { 0.0 } else { sigma * draws(key, sample).z }
     }

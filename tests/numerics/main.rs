@@ -25,6 +25,7 @@ mod other_dispersions;
 mod paper_cases;
 mod parts_fit;
 mod physics_closed_form;
+mod qmc;
 mod reference_rocket;
 mod requirement_property;
 mod requirement_sheet;

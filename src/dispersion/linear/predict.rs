@@ -22,7 +22,7 @@ use crate::dispersion::EvaluationError;
 use crate::dispersion::pipeline::{EvaluationResult, Prepared};
 use crate::dispersion::runner::{ErrorDraw, OtherDraws};
 use crate::dispersion::stats::control::controlled;
-use crate::rocket::ErrorValue;
+use crate::rocket::{ErrorValue, Imperfections};
 
 /// The prediction's exact mean shift and covariance under the run's draws.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -46,7 +46,8 @@ struct Term {
 
 #[derive(Debug, Clone, Copy)]
 enum Source {
-    Characteristic(ErrorDraw),
+    /// The characteristic's index in the rocket's list, and its draw.
+    Characteristic(usize, ErrorDraw),
     Other(usize),
 }
 
@@ -69,7 +70,7 @@ impl LinearPredictor {
             .filter_map(|s| {
                 let input = list.iter().find(|i| i.name == s.name)?;
                 let source = match input.target {
-                    Target::Characteristic(k) => Source::Characteristic(*mc.errors.get(k)?),
+                    Target::Characteristic(k) => Source::Characteristic(k, *mc.errors.get(k)?),
                     Target::Other(k) => Source::Other(k),
                 };
                 Some(Term { source, per_si: 1.0 / input.to_si, c: s.c_m_per_unit, s: s.s_m_per_unit.filter(|_| input.vector) })
@@ -98,10 +99,26 @@ impl LinearPredictor {
 
     /// Sample `sample`'s predicted shift from the ideal impact (range, drift), m.
     pub fn predict(&self, sample: u64) -> [f64; 2] {
+        self.predict_with(|_, draw| draw.value(sample), |k| self.other.z(k, sample))
+    }
+
+    /// The predicted shift of a rocket of the run flown with `imperfections` (one error per
+    /// characteristic, in the rocket's order, and the impulse fraction) and the launcher and wind
+    /// moved by `launch`, as [`crate::dispersion::runner::MonteCarlo::fly_perturbed`] takes them.
+    /// It is for draws made otherwise than by the run's own streams (the quasi-Monte Carlo
+    /// experiment of tests/numerics/qmc.rs); of a sample's own draws it is [`Self::predict`] bit
+    /// for bit. `imperfections` must have the run's characteristics.
+    pub fn predict_inputs(&self, imperfections: &Imperfections, launch: [f64; 4]) -> [f64; 2] {
+        self.predict_with(|k, _| imperfections.errors[k], |k| if k < launch.len() { launch[k] } else { imperfections.impulse_fraction })
+    }
+
+    /// The prediction of the errors `error` gives each characteristic term (its index and draw)
+    /// and the SI values `other` gives each other dispersion (its index).
+    fn predict_with(&self, error: impl Fn(usize, &ErrorDraw) -> ErrorValue, other: impl Fn(usize) -> f64) -> [f64; 2] {
         let mut out = [0.0; 2];
         for t in &self.terms {
             let shift = match t.source {
-                Source::Characteristic(draw) => match draw.value(sample) {
+                Source::Characteristic(k, draw) => match error(k, &draw) {
                     ErrorValue::Vector(m) => {
                         let (sin, cos) = m.phi_rad.sin_cos();
                         let d = m.delta_rad * t.per_si;
@@ -111,7 +128,7 @@ impl LinearPredictor {
                     ErrorValue::Scalar(x) => [x * t.per_si * t.c[0], x * t.per_si * t.c[1]],
                 },
                 Source::Other(k) => {
-                    let x = self.other.z(k, sample) * t.per_si;
+                    let x = other(k) * t.per_si;
                     [x * t.c[0], x * t.c[1]]
                 }
             };
@@ -137,7 +154,7 @@ impl LinearPredictor {
         };
         for t in &self.terms {
             match t.source {
-                Source::Characteristic(draw) => {
+                Source::Characteristic(_, draw) => {
                     let (sigma, mu) = (draw.sigma_si * t.per_si, draw.mean_si * t.per_si);
                     if draw.vector {
                         let e2 = sigma * sigma + mu * mu;
