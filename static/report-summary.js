@@ -52,7 +52,8 @@ function levelOf(table, name, level) {
 
 /** Where the confirming run stands, as the end of the verdict's sentence. */
 function confirmedWords(conf, run, r) {
-  const n = run ? `a ${fmt(run.request.samples)}-rocket confirming run` : "the confirming run";
+  // The rockets it flew: a run that stops at its precision flies fewer than it asked for.
+  const n = run ? `a ${fmt(run.result?.samples ?? run.request.samples)}-rocket confirming run` : "the confirming run";
   if (conf.state !== "done") return `${n} is ${conf.state.replace(/_/g, " ")}`;
   const v = conf.verdict;
   if (!v) return `${n} measured ${fmt(conf.area_m2)} m²: it ${conf.confirmed ? "meets" : "misses"} the target`;
@@ -82,7 +83,7 @@ function sheetVerdict(goal, v, run) {
     : (r.feasible ? `The plan meets every requirement in every condition at ${fmt(r.cost, 2)} ${cur} a rocket` : `No mix meets every requirement; the nearest miss costs ${fmt(r.cost, 2)} ${cur} a rocket`);
   const proof = r.feasible ? (r.proved_optimal ? (budget ? ", proved the best" : ", proved cheapest") : ", not proved optimal") : "";
   const conf = v.confirmation, sv = conf.sheet_verdict;
-  const n = run ? `a ${fmt(run.request.samples)}-rocket confirming run at ${r.confirm_condition}` : "the confirming run";
+  const n = run ? `a ${fmt(run.result?.samples ?? run.request.samples)}-rocket confirming run at ${r.confirm_condition}` : "the confirming run";
   const flown = conf.state !== "done" ? `${n} is ${conf.state.replace(/_/g, " ")}`
     : !sv ? `${n} ${conf.confirmed ? "meets" : "misses"} the sheet`
     : budget ? `${n} read the measure off the rockets` : `${n}: ${sv.meets ? "every requirement holds on the rockets" : "a requirement is missed on the rockets"}`;

@@ -96,7 +96,7 @@ async function planReport(q) {
   const measured = await capabilitySection(measuredParam(q).filter((m) => chars.some((c) => c.name === m.step)), chars);
   document.title = `tolplan · plan ${id}`;
   $("report-title").textContent = `Plan report: evaluation ${id}`;
-  $("report-lead").textContent = `${fmt(req.samples)} rockets aimed at ${fmt(sc.aim.range_m)} m: the paper's area is ${fmt(d.area_m2)} m² ${interval(d.area_ci95_m2)}, the 95 % ellipse ${fmt(d.ellipse95_area_m2)} m²; σ range ${fmt(d.range.sd_m, 1)} m, σ drift ${fmt(d.drift.sd_m, 1)} m. Flown ${when(e.created_at)}.`;
+  $("report-lead").textContent = `${fmt(e.result.samples)} rockets aimed at ${fmt(sc.aim.range_m)} m: the paper's area is ${fmt(d.area_m2)} m² ${interval(d.area_ci95_m2)}, the 95 % ellipse ${fmt(d.ellipse95_area_m2)} m²; σ range ${fmt(d.range.sd_m, 1)} m, σ drift ${fmt(d.drift.sd_m, 1)} m. Flown ${when(e.created_at)}.`;
   $("report-mix-title").textContent = "The mix";
   $("report-optimal").textContent = Object.keys(measured).length
     ? `Measured: ${Object.entries(measured).map(([step, m]) => `${step} from set ${m.set.id}`).join(", ")} (below); the other characteristics at the qualities chosen.`
@@ -117,7 +117,7 @@ async function planReport(q) {
     ["σ range, σ drift", `${fmt(d.range.sd_m, 1)} m [95 % CI ${fmt(d.range.sd_ci95_m[0], 1)}, ${fmt(d.range.sd_ci95_m[1], 1)}], ${fmt(d.drift.sd_m, 1)} m [95 % CI ${fmt(d.drift.sd_ci95_m[0], 1)}, ${fmt(d.drift.sd_ci95_m[1], 1)}]`],
   ]);
   dl("report-inputs", [
-    ["Rockets, seed", `${fmt(req.samples)} rockets, seed ${req.seed}`],
+    ["Rockets, seed", `${fmt(e.result.samples)} rockets, seed ${req.seed}`],
     ["Aim", `range ${fmt(sc.aim.range_m)} m, azimuth ${sc.azimuth_deg}°`],
     ["Wind", `${sc.wind.speed_m_s} m/s from ${sc.wind.from_deg}°`],
     ["Site", `latitude ${sc.latitude_deg}°, longitude ${sc.longitude_deg}°, altitude ${fmt(sc.site_altitude_m)} m; earth ${sc.earth.replace(/_/g, " ")}`],
@@ -176,7 +176,7 @@ async function report() {
   const d = run?.result?.dispersion;
   const verdict = conf.verdict;
   dl("report-confirmation", run && d ? [
-    ["Rockets, seed", `${fmt(run.request.samples)} rockets, seed ${run.request.seed} (evaluation ${run.id})`],
+    ["Rockets, seed", `${fmt(run.result.samples)} rockets${run.result.samples < run.request.samples ? ` (of at most ${fmt(run.request.samples)}: it stopped at its precision)` : ""}, seed ${run.request.seed} (evaluation ${run.id})`],
     ["Paper's area", `${fmt(d.area_m2)} m² ${interval(d.area_ci95_m2)}${d.area_share_ci95 ? `, holding ${pct(d.area_share)} of the run's rockets [95 % CI ${pct(d.area_share_ci95[0])}, ${pct(d.area_share_ci95[1])}]` : ""}`],
     ["95 % ellipse", `${fmt(d.ellipse95_area_m2)} m²${d.ellipse95_area_ci95_m2 ? ` ${interval(d.ellipse95_area_ci95_m2)}, holding 95 % of the rockets` : ""}`],
     ["σ range, σ drift", `${fmt(d.range.sd_m, 1)} m, ${fmt(d.drift.sd_m, 1)} m`],
@@ -255,7 +255,7 @@ function sheetReport(goal, v, history, rocket, table, run) {
   ]);
   const d = run?.result?.dispersion, sv = conf.sheet_verdict;
   dl("report-confirmation", run && d ? [
-    ["Rockets, seed", `${fmt(run.request.samples)} rockets, seed ${run.request.seed} (evaluation ${run.id}), at ${r.confirm_condition}, the binding condition`],
+    ["Rockets, seed", `${fmt(run.result.samples)} rockets, seed ${run.request.seed} (evaluation ${run.id}), at ${r.confirm_condition}, the binding condition`],
     ["σ range, σ drift", `${fmt(d.range.sd_m, 1)} m, ${fmt(d.drift.sd_m, 1)} m`],
     ["Verdict", sv ? `${budget ? "the budget's measure read off the flown rockets" : sv.meets ? "every requirement holds on the flown rockets" : "a requirement is missed on the flown rockets"}${sv.model_differs ? "; the model differs from the rockets where marked (outside the flown interval)" : "; the model's values lie within the flown intervals"}` : conf.confirmed ? "meets the sheet" : "misses the sheet"],
   ] : [["State", conf.state.replace(/_/g, " ")]]);

@@ -178,7 +178,9 @@ async fn a_goals_report_opens_with_its_verdict_pareto_next_levels_impacts_and_fi
 
     // The verdict, first, in words: the target, the cost, the proof, the confirming run.
     let verdict = text("report-verdict").await;
-    let samples = run["request"]["samples"].as_f64().unwrap();
+    // The rockets it flew: at the goal's default precision it stops at its first check.
+    let samples = run["result"]["samples"].as_f64().unwrap();
+    assert!(samples < run["request"]["samples"].as_f64().unwrap(), "{}", run["result"]["samples"]);
     for want in [
         format!("meets the {} m² target at {} EUR a rocket", whole(60000.0), super::browser::fmt(r["cost"].as_f64().unwrap(), 2)),
         format!("proved cheapest (gap {} %)", super::browser::fmt(100.0 * r["gap"].as_f64().unwrap().max(0.0), 1)),
