@@ -319,13 +319,13 @@ fn qmc_against_plain_monte_carlo_beside_the_control_variate() {
                     ));
                 }
             }
-            let diff = |controlled: bool| mean_var(&ln(&q, controlled)).0 - mean_var(&ln(&m, controlled)).0;
-            eprintln!(
-                "{label}, n = {n}: mean ln area QMC − MC: plain {:+.4}, controlled {:+.5} (MC's standard error of its mean {:.5})",
-                diff(false),
-                diff(true),
-                mean_var(&ln(&m, true)).1.sqrt() / (replicates as f64).sqrt()
-            );
+            // The difference of the means of ln area, its standard error, and the part of it the
+            // log's bias (−Var/2, larger at the larger variance) accounts for.
+            let diff = |controlled: bool| {
+                let ((mm, mv), (qm, qv)) = (mean_var(&ln(&m, controlled)), mean_var(&ln(&q, controlled)));
+                format!("{:+.5} ± {:.5} (the log's bias {:+.5})", qm - mm, ((mv + qv) / replicates as f64).sqrt(), (mv - qv) / 2.0)
+            };
+            eprintln!("{label}, n = {n}: mean ln area QMC − MC: plain {}, controlled {}", diff(false), diff(true));
         }
         // A QMC run's own interval: k scrambles of m points, pooled for the estimate.
         for (k, points) in SPLITS {
