@@ -17,9 +17,11 @@
 //! estimates of each from its first n rockets (n = 100, 128, 256, 400: a prefix of a scrambled
 //! Sobol' sequence is a QMC run of n, and 128 and 256 are the sizes at which its prefixes are
 //! nets): the plain area and the controlled one ([`controlled`], with the run's own linear
-//! predictor, [`LinearPredictor::for_run`]). The table gives the spread of ln area over the R
-//! replicates of each, and the QMC/MC variance ratio with its F interval (normal estimates
-//! assumed). docs/speed.md, "Quasi-Monte Carlo (issue 29)", has the result and the decision.
+//! predictor, [`LinearPredictor::for_run`]). The first table gives the spread of ln area over the
+//! R replicates of each and the QMC/MC variance ratio with its F interval (normal estimates
+//! assumed) and a bootstrap's; the second, the interval a QMC run could state of itself, from k
+//! independent scrambles of n / k points, beside plain MC's jackknife. docs/speed.md, "Quasi-Monte
+//! Carlo (issue 29)", has the result and the decision. `TOLPLAN_QMC_REPLICATES` sets R (10–200).
 
 use std::sync::Arc;
 
