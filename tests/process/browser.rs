@@ -717,7 +717,10 @@ async fn a_monte_carlo_goal_shows_its_progress_under_solve_fits_a_phone_and_prin
     }
     let d = &run["result"]["dispersion"];
     let confirmation = text("report-confirmation").await;
-    assert!(confirmation.contains(&format!("200 rockets, seed {}", run["request"]["seed"])), "{confirmation}");
+    // The rockets it flew: at most the goal's 200, stopping at its precision (the first check, 100).
+    let flown = run["result"]["samples"].as_u64().unwrap();
+    let said = if flown < 200 { format!("{flown} rockets (of at most 200: it stopped at its precision)") } else { "200 rockets".into() };
+    assert!(confirmation.contains(&format!("{said}, seed {}", run["request"]["seed"])), "{confirmation}");
     let ci = &d["area_ci95_m2"];
     let want = format!(
         "{} m² [95 % CI {}, {}]",
