@@ -13,6 +13,7 @@ use serde_json::Value;
 use tolplan::allocation::requirements::{Condition, Requirement, SheetSolution, solve_sheet};
 use tolplan::cost::CostTable;
 use tolplan::dispersion::linear::build_linear;
+use tolplan::dispersion::stats::empirical::{Estimate, quantile_estimate, share_estimate};
 use tolplan::dispersion::surface::Surface;
 use tolplan::flight::{Aim, FlightOptions, Scenario};
 use tolplan::quality::QualityMix;
@@ -145,6 +146,32 @@ fn each_single_condition_optimum_misses_the_other_condition() {
     );
 }
 
+/// The median distance of `points` from their own mean, with its 95 % interval: the CEP as a
+/// requirement cell states it.
+fn cep_about_mean(points: &[[f64; 2]]) -> Estimate {
+    let n = points.len() as f64;
+    let (mr, md) = (points.iter().map(|p| p[0]).sum::<f64>() / n, points.iter().map(|p| p[1]).sum::<f64>() / n);
+    let mut d: Vec<f64> = points.iter().map(|p| (p[0] - mr).hypot(p[1] - md)).collect();
+    quantile_estimate(&mut d, 0.5).unwrap()
+}
+
+/// Holds `value` (what `said` states) to the flown `truth`: within `tolerance` of it, or its own
+/// 95 % interval where that is wider. Prints both; records a failure in `failures`.
+fn check_agreement(failures: &mut Vec<String>, what: &str, said: &str, value: f64, truth: &Estimate, tolerance: f64) {
+    let allowed = (tolerance * truth.value).max(truth.value - truth.ci95[0]).max(truth.ci95[1] - truth.value);
+    eprintln!(
+        "{what}: {said} {value:.4}, flown {:.4} [{:.4}, {:.4}] ({:+.2} %, allowed ±{:.2} %)",
+        truth.value,
+        truth.ci95[0],
+        truth.ci95[1],
+        100.0 * (value / truth.value - 1.0),
+        100.0 * allowed / truth.value
+    );
+    if (value - truth.value).abs() > allowed {
+        failures.push(format!("{what}: {said} {value:.4} vs flown {:.4} (allowed ±{allowed:.4})", truth.value));
+    }
+}
+
 /// Issue 26, item 6: the CEP and the box probability the surface's model of the impacts gives a
 /// mix (40 000 draws of the linear model, the numbers a requirement cell states) against 100 000
 /// flown rockets of that mix (the fixtures of statistics_coverage.rs): within 1 % of the flown
@@ -154,7 +181,6 @@ fn each_single_condition_optimum_misses_the_other_condition() {
 /// not for all-LQ (below).
 #[test]
 fn the_models_cep_and_box_probability_agree_with_100_000_flown_rockets() {
-    use tolplan::dispersion::stats::empirical::{quantile_estimate, share_estimate};
     let mut failures = Vec::new();
     for name in crate::statistics_coverage::FIXTURES {
         let f = crate::statistics_coverage::fixture(name);
@@ -164,11 +190,9 @@ fn the_models_cep_and_box_probability_agree_with_100_000_flown_rockets() {
             .surface;
         let draws = s.model_draws(&f.mix).unwrap();
         let ideal = p.ideal();
-        let n = f.range_m.len() as f64;
-        let (mr, md) = (f.range_m.iter().sum::<f64>() / n, f.drift_m.iter().sum::<f64>() / n);
         let [vr, vd, _] = draws.sigma;
-        let mut flown_cep: Vec<f64> = f.range_m.iter().zip(&f.drift_m).map(|(x, y)| (x - mr).hypot(y - md)).collect();
-        let flown = quantile_estimate(&mut flown_cep, 0.5).unwrap();
+        let impacts: Vec<[f64; 2]> = f.range_m.iter().zip(&f.drift_m).map(|(&x, &y)| [x, y]).collect();
+        let flown = cep_about_mean(&impacts);
         let mut model_cep: Vec<f64> = draws.points.iter().map(|p| p[0].hypot(p[1])).collect();
         let model = quantile_estimate(&mut model_cep, 0.5).unwrap();
         // All-LQ is the most nonlinear mix (the impact departs from linear by some 3 % at 3σ of
@@ -177,19 +201,8 @@ fn the_models_cep_and_box_probability_agree_with_100_000_flown_rockets() {
         // is not met for it; the confirming run's correction of the variances is what would close
         // it (not built for the cells yet).
         let tolerance = if name == "all_lq" { 0.02 } else { 0.01 };
-        let mut check = |what: String, model: f64, flown: tolplan::dispersion::stats::empirical::Estimate| {
-            let allowed = (tolerance * flown.value).max(flown.value - flown.ci95[0]).max(flown.ci95[1] - flown.value);
-            eprintln!(
-                "{name} {what}: model {model:.4}, flown {:.4} [{:.4}, {:.4}] ({:+.2} %, allowed ±{:.2} %)",
-                flown.value,
-                flown.ci95[0],
-                flown.ci95[1],
-                100.0 * (model / flown.value - 1.0),
-                100.0 * allowed / flown.value
-            );
-            if (model - flown.value).abs() > allowed {
-                failures.push(format!("{name} {what}: model {model:.4} vs flown {:.4} (allowed ±{allowed:.4})", flown.value));
-            }
+        let mut check = |what: String, model: f64, flown: Estimate| {
+            check_agreement(&mut failures, &format!("{name} {what}"), "model", model, &flown, tolerance)
         };
         check("CEP (m)".into(), model.value, flown);
         // Boxes of ±1 and ±2 predicted σ about the aim point: about 47 % and 91 % inside.
@@ -216,14 +229,6 @@ fn the_models_cep_and_box_probability_agree_with_100_000_flown_rockets() {
 #[test]
 fn a_confirming_runs_controlled_cep_and_box_probability_agree_with_100_000_flown_rockets() {
     use tolplan::dispersion::linear::LinearPredictor;
-    use tolplan::dispersion::stats::empirical::{quantile_estimate, share_estimate};
-    /// The median distance of shifts `points` from their own mean.
-    fn cep(points: &[[f64; 2]]) -> f64 {
-        let n = points.len() as f64;
-        let (mr, md) = (points.iter().map(|p| p[0]).sum::<f64>() / n, points.iter().map(|p| p[1]).sum::<f64>() / n);
-        let mut d: Vec<f64> = points.iter().map(|p| (p[0] - mr).hypot(p[1] - md)).collect();
-        quantile_estimate(&mut d, 0.5).unwrap().value
-    }
     let share = |points: &[[f64; 2]], half: [f64; 2]| {
         points.iter().filter(|p| p[0].abs() <= half[0] && p[1].abs() <= half[1]).count() as f64 / points.len() as f64
     };
@@ -240,24 +245,11 @@ fn a_confirming_runs_controlled_cep_and_box_probability_agree_with_100_000_flown
         // Draws past the fixture's rockets: the same distribution, independent of the run.
         let many = predictor.predict_all(200_000..400_000);
         let controlled = |t: &dyn Fn(&[[f64; 2]]) -> f64| t(&flown[..RUN]) - t(&predicted) + t(&many);
-        let mut check = |what: String, value: f64, truth: tolplan::dispersion::stats::empirical::Estimate| {
-            let allowed = (0.01 * truth.value).max(truth.value - truth.ci95[0]).max(truth.ci95[1] - truth.value);
-            eprintln!(
-                "{name} {what}: controlled from {RUN} {value:.4}, 100 000 flown {:.4} [{:.4}, {:.4}] ({:+.2} %, allowed ±{:.2} %)",
-                truth.value,
-                truth.ci95[0],
-                truth.ci95[1],
-                100.0 * (value / truth.value - 1.0),
-                100.0 * allowed / truth.value
-            );
-            if (value - truth.value).abs() > allowed {
-                failures.push(format!("{name} {what}: {value:.4} vs {:.4} (allowed ±{allowed:.4})", truth.value));
-            }
+        let said = format!("controlled from {RUN}");
+        let mut check = |what: String, value: f64, truth: Estimate| {
+            check_agreement(&mut failures, &format!("{name} {what}"), &said, value, &truth, 0.01)
         };
-        let n = flown.len() as f64;
-        let (mr, md) = (flown.iter().map(|p| p[0]).sum::<f64>() / n, flown.iter().map(|p| p[1]).sum::<f64>() / n);
-        let mut all: Vec<f64> = flown.iter().map(|p| (p[0] - mr).hypot(p[1] - md)).collect();
-        check("CEP (m)".into(), controlled(&cep), quantile_estimate(&mut all, 0.5).unwrap());
+        check("CEP (m)".into(), controlled(&|pts| cep_about_mean(pts).value), cep_about_mean(&flown));
         // The boxes of the model's test: ±1 and ±2 of the model's σ about the aim point.
         let [vr, vd, _] = lin.surface.model_draws(&f.mix).unwrap().sigma;
         for k in [1.0, 2.0] {
