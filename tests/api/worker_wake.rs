@@ -113,8 +113,10 @@ async fn an_idle_worker_process_joins_a_queued_job_within_50_ms() {
     }
     let _ = idle.kill();
     let _ = idle.wait();
-    eprintln!("the idle worker joined after {lags:?}");
+    // A woken process waits its turn for the CPU: the load says how long that turn was.
+    let load = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
+    eprintln!("the idle worker joined after {lags:?} (load average {})", load.trim());
     for (k, lag) in lags.iter().enumerate() {
-        assert!(*lag < Duration::from_millis(50), "job {k}: joined {lag:?} after the 202 ({lags:?})");
+        assert!(*lag < Duration::from_millis(50), "job {k}: joined {lag:?} after the 202 ({lags:?}; load average {})", load.trim());
     }
 }
