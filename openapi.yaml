@@ -2498,9 +2498,21 @@ components:
               limit: { type: [number, "null"] }
               flown: { type: number, description: "sigma and areas from the run's summary; PE the median of |x - mean|; CEP the median distance from the mean point; a box's or a disk's share inside." }
               flown_ci95: { type: array, items: { type: number }, minItems: 2, maxItems: 2 }
-              meets: { type: [boolean, "null"] }
+              controlled:
+                type: object
+                required: [value, ci95]
+                description: >
+                  The run's control-variate estimate of a PE, the CEP, a disk's or a box's probability:
+                  the flown statistic less the same statistic of the same rockets' linear predictions,
+                  plus that of 200 000 predictions of draws no rocket flew, with a 95 % interval from a
+                  paired bootstrap (result.controlled_statistics). `meets` and `model_differs` are
+                  judged on it. Absent for sigma and the areas, and for runs stored before it.
+                properties:
+                  value: { type: number }
+                  ci95: { type: array, items: { type: number }, minItems: 2, maxItems: 2 }
+              meets: { type: [boolean, "null"], description: "The value meets the limit: the controlled one where there is one." }
               model: { type: number }
-              model_differs: { type: boolean, description: "The model's value lies outside the run's interval." }
+              model_differs: { type: boolean, description: "The model's value lies outside the run's interval (the controlled one where there is one)." }
         meets: { type: boolean }
         model_differs: { type: boolean }
         impacts_pruned: { type: boolean, description: "The retention policy dropped the impacts: only sigma and the areas are read." }
@@ -2779,6 +2791,26 @@ components:
         area_log_sd: { type: number, description: "Standard deviation of ln(area_m2)." }
         area_variance_ratio: { type: number, description: "Var(ln area) controlled over plain: the share of the plain run's sampling variance left." }
         equivalent_samples: { type: number, description: "The plain rockets that would give the same interval of the area: n over the ratio." }
+    ControlledStatistic:
+      type: object
+      description: >
+        One statistic of the run's impacts about their mean point, estimated with each rocket's
+        linear prediction as the control: T(flown) − T(predicted, the same rockets) + T(predicted,
+        200 000 draws no rocket flew), with a normal 95 % interval whose variance comes from 400
+        paired bootstrap resamples of the rockets (docs/statistics.md, "Controlled PE, CEP and
+        probabilities").
+      required: [statistic, n, predictions, value, ci95, plain, control_used]
+      properties:
+        statistic: { type: string, enum: [pe_range, pe_deflection, cep, circle, box] }
+        radius_m: { type: number, description: "A circle's radius." }
+        half_m: { type: array, items: { type: number }, minItems: 2, maxItems: 2, description: "A box's half-length in range and half-width in deflection." }
+        bias_m: { type: array, items: { type: number }, minItems: 2, maxItems: 2, description: "A box's stated offset of the mean point." }
+        n: { type: integer, description: "The flown rockets." }
+        predictions: { type: integer, description: "The predictions of draws no rocket flew." }
+        value: { type: number }
+        ci95: { type: array, items: { type: number }, minItems: 2, maxItems: 2 }
+        plain: { type: object, required: [value, ci95], properties: { value: { type: number }, ci95: { type: array, items: { type: number }, minItems: 2, maxItems: 2 } } }
+        control_used: { type: boolean, description: "False where the controlled interval would have been wider than the plain one; then value and ci95 are the plain ones." }
     Impact:
       type: object
       required: [sample, range_m, drift_m, time_s]
@@ -2812,6 +2844,13 @@ components:
                 ideal: { type: object, required: [time_s, range_m, drift_m, speed_m_s] }
                 dispersion: { $ref: "#/components/schemas/Dispersion" }
                 controlled: { $ref: "#/components/schemas/ControlledDispersion" }
+                controlled_statistics:
+                  type: array
+                  description: >
+                    The control-variate estimates of the impact statistics the run was asked for: a
+                    requirement sheet's confirming run states its PEs, CEP, disks and boxes so.
+                    Absent for other runs.
+                  items: { $ref: "#/components/schemas/ControlledStatistic" }
             - { type: "null" }
         impacts:
           oneOf:

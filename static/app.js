@@ -972,7 +972,7 @@ function renderSheetVerdict(g) {
   $("sheet-verdict").querySelector("tbody").replaceChildren(...sv.cells.map((c) => el("tr", { dataTestid: "verdict-row", dataRequirement: c.requirement, class: c.model_differs ? "differs" : null },
     el("th", { scope: "row", text: requirementText(rows[c.requirement], budget && g.request.budget) }),
     el("td", { class: "num", text: c.limit === null ? "—" : cellValue(c.limit, c.unit) }),
-    el("td", { class: "num", text: `${cellValue(c.flown, c.unit)} [${cellValue(c.flown_ci95[0], c.unit)}, ${cellValue(c.flown_ci95[1], c.unit)}]` }),
+    el("td", { class: "num", text: flownText(c) }),
     el("td", { class: "num" }, cellValue(c.model, c.unit), c.model_differs ? el("div", { dataTestid: "model-differs", text: "model differs: outside the flown interval" }) : ""),
     el("td", { text: c.meets === null ? "—" : c.meets ? "yes" : "no" }))));
   const said = budget ? `The budget's measure read off the rockets flown at ${sv.condition}.` : sv.meets ? `Every requirement at ${sv.condition} holds on the flown rockets.` : `A requirement at ${sv.condition} is missed on the flown rockets.`;

@@ -185,6 +185,12 @@ const kindUnit = (kind) => (PROBABILITY.includes(kind) ? "probability" : kind.en
 /** A cell's value in its unit. */
 const cellValue = (x, unit) => (unit === "probability" ? pct(x, 2) : unit === "m²" ? `${fmt(x)} m²` : `${fmt(x, 1)} ${unit}`);
 /** A margin: a probability's in percentage points. */
+/** A flown cell's value as judged: the controlled estimate where the run has one (the flown rockets
+ * corrected by their linear predictions), with the plain one beside it; else the plain one. */
+const flownText = (c) => {
+  const ci = (v, e) => `${cellValue(v, c.unit)} [${cellValue(e[0], c.unit)}, ${cellValue(e[1], c.unit)}]`;
+  return c.controlled ? `${ci(c.controlled.value, c.controlled.ci95)} controlled; plain ${ci(c.flown, c.flown_ci95)}` : ci(c.flown, c.flown_ci95);
+};
 const cellMargin = (x, unit) => (unit === "probability" ? `${fmt(100 * x, 2)} pp` : cellValue(x, unit));
 /** A limit as it was typed: its own decimals, or its exponent when tiny. */
 const written = (x) => (/e/.test(String(x)) ? String(x) : fmt(x, (String(x).split(".")[1] ?? "").length));

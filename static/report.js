@@ -264,7 +264,7 @@ function sheetReport(goal, v, history, rocket, table, run) {
     $("report-flown").querySelector("tbody").replaceChildren(...sv.cells.map((c) => el("tr", { dataTestid: "report-flown-row" },
       el("th", { scope: "row", text: requirementText(rows[c.requirement], budget && req.budget) }),
       el("td", { class: "num", text: c.limit === null ? "—" : cellValue(c.limit, c.unit) }),
-      el("td", { class: "num", text: `${cellValue(c.flown, c.unit)} [${cellValue(c.flown_ci95[0], c.unit)}, ${cellValue(c.flown_ci95[1], c.unit)}]` }),
+      el("td", { class: "num", text: flownText(c) }),
       el("td", { class: "num", text: cellValue(c.model, c.unit) + (c.model_differs ? " (model differs: outside the flown interval)" : "") }),
       el("td", { text: c.meets === null ? "—" : c.meets ? "yes" : "no" }))));
     $("report-flown").hidden = false;

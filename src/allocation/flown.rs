@@ -4,12 +4,17 @@
 //! impacts instead of the model's draws, so the two are the same statistic of two samples:
 //! - σ and both areas: the run's summary (Bonett's interval of σ; the areas' log intervals);
 //! - PE: the median of |x − x̄| in that axis (half the central 50 % for a symmetric spread, 0.6745 σ
-//!   when normal); CEP: the median distance from the mean point of impact. Each with the
-//!   distribution-free interval of a median ([`quantile_estimate`]);
-//! - a box or a disk: the share of impacts inside (about the mean point, moved by the box's
-//!   stated bias, as the model puts it), with the Clopper–Pearson interval ([`share_estimate`]).
+//!   when normal); CEP: the median distance from the mean point of impact; a box or a disk: the
+//!   share of impacts inside (about the mean point, moved by the box's stated bias, as the model
+//!   puts it). Each is an [`ImpactStatistic`](crate::dispersion::stats::impact::ImpactStatistic),
+//!   with the distribution-free interval of a median or the Clopper–Pearson interval of a share.
 //!
-//! Where the model's value lies outside the flown interval, the cell says so (`model_differs`):
+//! A run flown with these statistics named (a sheet's confirming run) also carries their
+//! control-variate estimates, the flown statistic corrected by the same rockets' linear
+//! predictions ([`crate::dispersion::stats::impact`]); the cell states it beside the plain one
+//! and is judged on it, as an area goal's verdict is on its controlled area.
+//!
+//! Where the model's value lies outside the interval judged, the cell says so (`model_differs`):
 //! the surface's model and the rockets disagree by more than the run's sampling error.
 
 use serde::{Deserialize, Serialize};
@@ -18,7 +23,8 @@ use super::goal::AreaKind;
 use super::requirements::{Cell, Requirement, RequirementKind};
 use crate::dispersion::Dispersion;
 use crate::dispersion::stats::Z_975;
-use crate::dispersion::stats::empirical::{Estimate, quantile_estimate, share_estimate};
+use crate::dispersion::stats::empirical::Estimate;
+use crate::dispersion::stats::impact::ControlledStatistic;
 
 /// One requirement in the flown condition.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -29,9 +35,14 @@ pub struct FlownCell {
     pub unit: String,
     /// The limit as written (m², m, or the least probability); none for a budget's measure.
     pub limit: Option<f64>,
-    /// The run's value and its 95 % interval.
+    /// The run's value and its 95 % interval, plain: the flown rockets' own statistic.
     pub flown: f64,
     pub flown_ci95: [f64; 2],
+    /// The run's control-variate estimate and its 95 % interval, where the run has one (a PE, the
+    /// CEP, a disk or a box: [`crate::dispersion::stats::impact`]); `meets` and `model_differs`
+    /// are then judged on it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub controlled: Option<Estimate>,
     /// Whether the run's value meets the limit (none without one).
     pub meets: Option<bool>,
     /// The model's value in this cell, as the solution predicted it.
@@ -40,47 +51,36 @@ pub struct FlownCell {
     pub model_differs: bool,
 }
 
-/// The flown values of the model's `cells` of one condition, from the run's summary `d` and its
-/// impacts `(range, drift)`, m. `None` for a cell whose estimate needs the impacts when there are
-/// none (dropped by the retention policy): σ and the areas come from the summary alone.
-pub fn flown_cells(requirements: &[Requirement], cells: &[&Cell], d: &Dispersion, impacts: &[[f64; 2]]) -> Vec<FlownCell> {
-    let n = impacts.len();
-    let mean = if n == 0 {
-        [0.0; 2]
-    } else {
-        let s = impacts.iter().fold([0.0; 2], |a, p| [a[0] + p[0], a[1] + p[1]]);
-        [s[0] / n as f64, s[1] / n as f64]
-    };
-    let centred: Vec<[f64; 2]> = impacts.iter().map(|p| [p[0] - mean[0], p[1] - mean[1]]).collect();
-    let median_of = |v: Vec<f64>| {
-        let mut v = v;
-        quantile_estimate(&mut v, 0.5)
-    };
+/// The flown values of the model's `cells` of one condition, from the run's summary `d`, its
+/// impacts `(range, drift)`, m, and the controlled estimates of its impact statistics
+/// (`controlled`, from the run's result; none for a run stored before them). `None` for a cell
+/// whose estimate needs the impacts when there are none (dropped by the retention policy): σ and
+/// the areas come from the summary alone, and so does a controlled statistic.
+pub fn flown_cells(
+    requirements: &[Requirement],
+    cells: &[&Cell],
+    d: &Dispersion,
+    impacts: &[[f64; 2]],
+    controlled: &[ControlledStatistic],
+) -> Vec<FlownCell> {
     let area = |kind: AreaKind| Estimate { value: kind.of(d), ci95: kind.bounds_of(d, Z_975) };
     cells
         .iter()
         .filter_map(|cell| {
             let r = &requirements[cell.requirement];
-            let e = match r.kind {
-                RequirementKind::PaperArea => Some(area(AreaKind::Paper)),
-                RequirementKind::Ellipse95Area => Some(area(AreaKind::Ellipse95)),
-                RequirementKind::SdRange => Some(Estimate { value: d.range.sd_m, ci95: d.range.sd_ci95_m }),
-                RequirementKind::SdDeflection => Some(Estimate { value: d.drift.sd_m, ci95: d.drift.sd_ci95_m }),
-                RequirementKind::PeRange => median_of(centred.iter().map(|p| p[0].abs()).collect()),
-                RequirementKind::PeDeflection => median_of(centred.iter().map(|p| p[1].abs()).collect()),
-                RequirementKind::Cep => median_of(centred.iter().map(|p| p[0].hypot(p[1])).collect()),
-                RequirementKind::Circle => (n > 0).then(|| {
-                    let radius = r.radius_m.unwrap_or(0.0);
-                    share_estimate(centred.iter().filter(|p| p[0].hypot(p[1]) <= radius).count(), n)
-                }),
-                RequirementKind::Box => (n > 0).then(|| {
-                    let half = [0.5 * r.length_m.unwrap_or(0.0), 0.5 * r.width_m.unwrap_or(0.0)];
-                    let bias = r.bias_m.unwrap_or([0.0; 2]);
-                    let inside = centred.iter().filter(|p| (p[0] + bias[0]).abs() <= half[0] && (p[1] + bias[1]).abs() <= half[1]).count();
-                    share_estimate(inside, n)
-                }),
+            let statistic = r.impact_statistic();
+            let control = statistic.and_then(|s| controlled.iter().find(|c| c.statistic == s));
+            let e = match (r.kind, statistic) {
+                (RequirementKind::PaperArea, _) => Some(area(AreaKind::Paper)),
+                (RequirementKind::Ellipse95Area, _) => Some(area(AreaKind::Ellipse95)),
+                (RequirementKind::SdRange, _) => Some(Estimate { value: d.range.sd_m, ci95: d.range.sd_ci95_m }),
+                (RequirementKind::SdDeflection, _) => Some(Estimate { value: d.drift.sd_m, ci95: d.drift.sd_ci95_m }),
+                (_, Some(s)) => s.estimate(impacts).or(control.map(|c| c.plain)),
+                (_, None) => None,
             }?;
-            let meets = cell.limit.map(|l| if r.kind.is_probability() { e.value >= l } else { e.value <= l });
+            // Judged on the controlled estimate where there is one, as an area goal's verdict is.
+            let judged = control.map_or(e, |c| Estimate { value: c.value, ci95: c.ci95 });
+            let meets = cell.limit.map(|l| if r.kind.is_probability() { judged.value >= l } else { judged.value <= l });
             Some(FlownCell {
                 requirement: cell.requirement,
                 kind: r.kind,
@@ -89,9 +89,10 @@ pub fn flown_cells(requirements: &[Requirement], cells: &[&Cell], d: &Dispersion
                 limit: cell.limit,
                 flown: e.value,
                 flown_ci95: e.ci95,
+                controlled: control.map(|c| Estimate { value: c.value, ci95: c.ci95 }),
                 meets,
                 model: cell.predicted,
-                model_differs: !(e.ci95[0] <= cell.predicted && cell.predicted <= e.ci95[1]),
+                model_differs: !(judged.ci95[0] <= cell.predicted && cell.predicted <= judged.ci95[1]),
             })
         })
         .collect()
@@ -103,6 +104,7 @@ mod tests {
     use rand_distr::{Distribution, StandardNormal, StudentT};
 
     use super::*;
+    use crate::dispersion::stats::empirical::quantile_estimate;
     use crate::dispersion::stats::normal2d::{PE_PER_SD, cep};
 
     fn cell(requirement: usize, kind: RequirementKind, predicted: f64, limit: Option<f64>) -> Cell {
@@ -169,7 +171,7 @@ mod tests {
             let runs = 2000;
             for _ in 0..runs {
                 let impacts: Vec<[f64; 2]> = (0..1000).map(|_| draw(&mut rng)).collect();
-                for (k, f) in flown_cells(&reqs, &refs, &d, &impacts).iter().enumerate() {
+                for (k, f) in flown_cells(&reqs, &refs, &d, &impacts, &[]).iter().enumerate() {
                     if f.flown_ci95[0] <= truth[k] && truth[k] <= f.flown_ci95[1] {
                         covered[k] += 1;
                     }
@@ -198,15 +200,15 @@ mod tests {
         // |x − x̄| is uniform on [0, 500]: its median is 250.
         let near = cell(0, RequirementKind::PeRange, 252.0, Some(300.0));
         let far = cell(0, RequirementKind::PeRange, 200.0, Some(240.0));
-        let out = flown_cells(&reqs, &[&near, &far], &d, &impacts);
+        let out = flown_cells(&reqs, &[&near, &far], &d, &impacts, &[]);
         assert!((out[0].flown - 250.0).abs() < 1.0, "{:?}", out[0]);
         assert_eq!((out[0].model_differs, out[0].meets), (false, Some(true)));
         assert_eq!((out[1].model_differs, out[1].meets), (true, Some(false)));
         // Without impacts only what the summary carries is read.
         let sd = cell(0, RequirementKind::SdRange, 5.0, None);
         let reqs = [Requirement::of(RequirementKind::SdRange)];
-        assert_eq!(flown_cells(&reqs, &[&sd], &d, &[]).len(), 1);
+        assert_eq!(flown_cells(&reqs, &[&sd], &d, &[], &[]).len(), 1);
         let reqs = [Requirement::of(RequirementKind::Cep)];
-        assert!(flown_cells(&reqs, &[&cell(0, RequirementKind::Cep, 5.0, None)], &d, &[]).is_empty());
+        assert!(flown_cells(&reqs, &[&cell(0, RequirementKind::Cep, 5.0, None)], &d, &[], &[]).is_empty());
     }
 }

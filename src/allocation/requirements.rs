@@ -26,6 +26,7 @@ use super::search::{Certificate, Found, Options};
 use crate::cost::CostTable;
 use crate::dispersion::stats::chi2_2_95;
 use crate::dispersion::stats::empirical::{Estimate, quantile_estimate, share_estimate};
+use crate::dispersion::stats::impact::ImpactStatistic;
 use crate::dispersion::stats::normal2d::{PE_PER_SD, box_probability, cep, disk_probability};
 use crate::dispersion::surface::{ModelDraws, Surface};
 use crate::error::{Shown, ValidationError, invalid};
@@ -201,6 +202,23 @@ impl Requirement {
             }
         }
         Ok(())
+    }
+
+    /// The statistic of a run's impacts it bounds, where it is one read off the impacts about their
+    /// mean point (the PEs, the CEP, the disk and the box); `None` for σ and the areas, which come
+    /// from the run's summary.
+    pub fn impact_statistic(&self) -> Option<ImpactStatistic> {
+        match self.kind {
+            RequirementKind::PeRange => Some(ImpactStatistic::PeRange),
+            RequirementKind::PeDeflection => Some(ImpactStatistic::PeDeflection),
+            RequirementKind::Cep => Some(ImpactStatistic::Cep),
+            RequirementKind::Circle => Some(ImpactStatistic::Circle { radius_m: self.radius_m.unwrap_or(0.0) }),
+            RequirementKind::Box => Some(ImpactStatistic::Box {
+                half_m: [0.5 * self.length_m.unwrap_or(0.0), 0.5 * self.width_m.unwrap_or(0.0)],
+                bias_m: self.bias_m.unwrap_or([0.0; 2]),
+            }),
+            RequirementKind::PaperArea | RequirementKind::Ellipse95Area | RequirementKind::SdRange | RequirementKind::SdDeflection => None,
+        }
     }
 
     /// Whether it holds in the condition named `name`.

@@ -252,14 +252,18 @@ fn print_verdict(verdict: Option<&SheetVerdict>) {
         if v.model_differs { "; the model and the rockets differ beyond the run's interval" } else { "" }
     );
     for c in &v.cells {
-        let (value, ci) = if c.unit == "probability" {
-            (format!("{:.3}", c.flown), format!("[{:.3}, {:.3}]", c.flown_ci95[0], c.flown_ci95[1]))
-        } else {
-            (format!("{:.1} {}", c.flown, c.unit), format!("[{:.1}, {:.1}]", c.flown_ci95[0], c.flown_ci95[1]))
+        let shown = |value: f64, ci: [f64; 2]| {
+            if c.unit == "probability" {
+                format!("{value:.3} [{:.3}, {:.3}]", ci[0], ci[1])
+            } else {
+                format!("{value:.1} {} [{:.1}, {:.1}]", c.unit, ci[0], ci[1])
+            }
         };
+        // The controlled estimate first where there is one: the verdict is judged on it.
+        let controlled = c.controlled.map_or(String::new(), |e| format!("controlled {}, ", shown(e.value, e.ci95)));
         let model = if c.unit == "probability" { format!("{:.3}", c.model) } else { format!("{:.1}", c.model) };
         let flag = if c.model_differs { "  differs" } else { "" };
-        println!("  {:<15} flown {value} {ci}, model {model}{flag}", c.kind.as_str());
+        println!("  {:<15} {controlled}flown {}, model {model}{flag}", c.kind.as_str(), shown(c.flown, c.flown_ci95));
     }
 }
 

@@ -59,6 +59,10 @@ pub struct EvaluationResult {
     /// absent where the run had none (results stored before, or too few rockets).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub controlled: Option<super::stats::control::ControlledDispersion>,
+    /// The controlled estimates of the impact statistics the run was asked for (a requirement
+    /// sheet's PE, CEP, disk and box: [`super::stats::impact`]); none where it was asked for none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub controlled_statistics: Vec<super::stats::impact::ControlledStatistic>,
 }
 
 impl Prepared {
@@ -174,6 +178,7 @@ impl Prepared {
             dispersion: dispersion(range_m, drift_m)?,
             characteristics: self.report.clone(),
             controlled: None,
+            controlled_statistics: Vec::new(),
         })
     }
 }

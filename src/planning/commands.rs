@@ -12,6 +12,7 @@ use serde::{Deserialize, Serialize};
 use crate::allocation::goal::GoalSpec;
 use crate::allocation::requirements::{Requirement, validate_measure};
 use crate::dispersion::EvaluationRequest;
+use crate::dispersion::stats::impact::ImpactStatistic;
 use crate::dispersion::surface::Method;
 use crate::error::ValidationError;
 use crate::flight::Scenario;
@@ -52,6 +53,9 @@ pub struct Evaluate {
     /// fraction of the area (half-width); `samples` is then the most it flies
     /// ([`crate::dispersion::sequential`]). `None`: fly all `samples`.
     pub precision: Option<f64>,
+    /// The impact statistics whose control-variate estimates its result carries (a requirement
+    /// sheet's confirming run: [`crate::dispersion::stats::impact`]); none for other runs.
+    pub statistics: Vec<ImpactStatistic>,
 }
 
 impl Evaluate {
@@ -99,6 +103,7 @@ impl FitSurface {
             samples: self.samples,
             seed: self.seed,
             precision: None,
+            statistics: Vec::new(),
         }
     }
 

@@ -161,7 +161,15 @@ mod tests {
 
     fn evaluate(mix: &str, seed: u64, range_m: f64) -> Evaluate {
         let scenario = Scenario { aim: Aim::RangeM(range_m), ..Scenario::default() };
-        Evaluate { rocket_id: None, scenario, mix: serde_json::from_str::<QualityMix>(mix).unwrap(), samples: 4, seed, precision: None }
+        Evaluate {
+            rocket_id: None,
+            scenario,
+            mix: serde_json::from_str::<QualityMix>(mix).unwrap(),
+            samples: 4,
+            seed,
+            precision: None,
+            statistics: Vec::new(),
+        }
     }
 
     fn checks(p: &Planner) -> usize {

@@ -10,7 +10,7 @@
 use serde::Serialize;
 
 use super::Planner;
-use super::commands::SetGoal;
+use super::commands::{Evaluate, SetGoal};
 use super::error::{PlanningError, PlanningResult};
 use super::records::{Changes, CostTableRecord, GoalDoc, GoalRecord, SolutionRecord, StoredRequest, SurfaceState, encode, sha256_hex};
 use super::sheets::{GoalAnswer, SheetVerdict};
@@ -230,7 +230,8 @@ impl Planner {
         let evaluate = match (answer, &goal.sheet) {
             (GoalAnswer::Sheet(s), Some(sheet)) => {
                 let at = sheet.conditions.iter().position(|c| c.name == s.confirm_condition).unwrap_or(0);
-                goal.confirmation_on(&goal.surfaces()[at], answer.quality_mix())
+                let statistics = super::sheets::impact_statistics(sheet, &s.confirm_condition);
+                Evaluate { statistics, ..goal.confirmation_on(&goal.surfaces()[at], answer.quality_mix()) }
             }
             _ => goal.confirmation(answer.quality_mix()),
         };
@@ -314,7 +315,7 @@ impl Planner {
                         } else {
                             self.store.impacts(e).await?.iter().map(|i| [i.range_m, i.drift_m]).collect()
                         };
-                        let v = super::sheets::verdict(sheet, answer, &result.dispersion, &impacts);
+                        let v = super::sheets::verdict(sheet, answer, result, &impacts);
                         Confirmation {
                             state: ConfirmationState::Done,
                             evaluation_id: Some(e),

@@ -20,6 +20,7 @@ use super::sheets::GoalAnswer;
 use crate::allocation::goal::{AreaKind, GoalSpec};
 use crate::cost::CostTable;
 use crate::dispersion::linear::LinearSurface;
+use crate::dispersion::stats::impact::ImpactStatistic;
 use crate::dispersion::surface::{CheckedSurface, Method, RunRole};
 use crate::dispersion::{EvaluationRequest, EvaluationResult};
 use crate::error::ValidationError;
@@ -74,6 +75,10 @@ pub struct StoredRequest {
     /// A run that stops at this precision ([`Evaluate::precision`]); none before there were such.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub precision: Option<f64>,
+    /// The impact statistics its result estimates with its control ([`Evaluate::statistics`]);
+    /// none before there were such.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub statistics: Vec<ImpactStatistic>,
 }
 
 impl StoredRequest {
@@ -92,6 +97,7 @@ impl StoredRequest {
             samples: command.samples,
             seed: command.seed,
             precision: command.precision,
+            statistics: command.statistics.clone(),
         })
     }
 
@@ -126,6 +132,9 @@ impl StoredRequest {
         // Only where there is one, so that the keys of runs without stay what they were.
         if let Some(p) = self.precision {
             canonical["precision"] = p.into();
+        }
+        if !self.statistics.is_empty() {
+            canonical["statistics"] = serde_json::to_value(&self.statistics).expect("statistics are plain data");
         }
         sha256_hex(&canonical.to_string())
     }

@@ -11,9 +11,10 @@ use serde::{Deserialize, Serialize};
 use super::commands::{SheetAsk, SheetSpec};
 use crate::allocation::flown::{FlownCell, flown_cells};
 use crate::allocation::goal::{Solution, quality_mix};
-use crate::allocation::requirements::{BudgetSolution, Cell, Condition, SheetSolution, best_precision, solve_sheet};
+use crate::allocation::requirements::{BudgetSolution, Cell, Condition, Requirement, SheetSolution, best_precision, solve_sheet};
 use crate::cost::CostTable;
-use crate::dispersion::Dispersion;
+use crate::dispersion::pipeline::EvaluationResult;
+use crate::dispersion::stats::impact::ImpactStatistic;
 use crate::dispersion::surface::Surface;
 use crate::error::ValidationError;
 use crate::quality::QualityMix;
@@ -203,14 +204,31 @@ pub struct SheetVerdict {
     pub impacts_pruned: bool,
 }
 
-/// The verdict of a confirming run (summary `d`, impacts `impacts`) on `answer`, for `sheet`.
-pub fn verdict(sheet: &SheetSpec, answer: &SheetAnswer, d: &Dispersion, impacts: &[[f64; 2]]) -> SheetVerdict {
-    let requirements = match &sheet.ask {
+/// The requirements of `sheet`: its list, or the budget's measure.
+fn requirements_of(sheet: &SheetSpec) -> Vec<Requirement> {
+    match &sheet.ask {
         SheetAsk::Requirements(list) => list.clone(),
         SheetAsk::Budget { minimize, .. } => vec![minimize.clone()],
-    };
+    }
+}
+
+/// The impact statistics of `sheet`'s requirements in the condition named `condition`, each once:
+/// those its confirming run there estimates with its control ([`crate::dispersion::stats::impact`]).
+pub fn impact_statistics(sheet: &SheetSpec, condition: &str) -> Vec<ImpactStatistic> {
+    let mut out: Vec<ImpactStatistic> = Vec::new();
+    for s in requirements_of(sheet).iter().filter(|r| r.applies_to(condition)).filter_map(Requirement::impact_statistic) {
+        if !out.contains(&s) {
+            out.push(s);
+        }
+    }
+    out
+}
+
+/// The verdict of a confirming run (`result`, and its impacts `impacts`) on `answer`, for `sheet`.
+pub fn verdict(sheet: &SheetSpec, answer: &SheetAnswer, result: &EvaluationResult, impacts: &[[f64; 2]]) -> SheetVerdict {
+    let requirements = requirements_of(sheet);
     let cells: Vec<&Cell> = answer.cells().iter().filter(|c| c.condition == answer.confirm_condition).collect();
-    let flown = flown_cells(&requirements, &cells, d, impacts);
+    let flown = flown_cells(&requirements, &cells, &result.dispersion, impacts, &result.controlled_statistics);
     SheetVerdict {
         condition: answer.confirm_condition.clone(),
         meets: flown.iter().all(|c| c.meets != Some(false)),

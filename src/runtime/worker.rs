@@ -11,6 +11,7 @@ use std::time::Duration;
 use tokio_util::sync::CancellationToken;
 
 use crate::dispersion::linear::LinearPredictor;
+use crate::dispersion::stats::impact::ImpactStatistic;
 use crate::dispersion::{EvaluationError, Prepared, sequential};
 use crate::flight::FlightOptions;
 use crate::planning::records::{EvaluationRecord, encode};
@@ -51,6 +52,8 @@ struct Setup {
     control: Option<Arc<LinearPredictor>>,
     /// The precision it stops at, if it may stop early ([`sequential`]).
     precision: Option<f64>,
+    /// The impact statistics its result estimates with the control (a sheet's confirming run).
+    statistics: Arc<[ImpactStatistic]>,
 }
 
 impl Setup {
@@ -71,7 +74,13 @@ impl Setup {
                 None => Ok(None),
             };
             match stopped.map_err(|e| e.to_string())? {
-                Some((n, result)) => Ok(Some((n as i64, encode(&result).map_err(|e| e.to_string())?))),
+                Some((n, mut result)) => {
+                    if let Some(c) = c {
+                        let k = n as usize;
+                        result = c.control_statistics(p, result, &range[..k], &drift[..k], &this.statistics);
+                    }
+                    Ok(Some((n as i64, encode(&result).map_err(|e| e.to_string())?)))
+                }
                 None => Ok(None),
             }
         }
@@ -217,7 +226,7 @@ async fn prepared(planner: &Planner, evaluation: i64, cached: &mut Cached) -> Re
     let EvaluationRecord { request, .. } = planner.evaluation(evaluation).await.map_err(BatchError::of)?;
     let job = |e: String| BatchError::Job(e);
     let rocket = Arc::new(Rocket::new(request.design.clone()).map_err(|e| job(e.to_string()))?);
-    let (engine, precision) = (request.engine_request(), request.precision);
+    let (engine, precision, statistics) = (request.engine_request(), request.precision, request.statistics.clone().into());
     let (p, c) = tokio::task::spawn_blocking(move || {
         let p = Prepared::new(rocket, engine, FlightOptions::default())?;
         // The control's 4N + 1 flights, once per worker and evaluation, outside the last commit's
@@ -228,7 +237,7 @@ async fn prepared(planner: &Planner, evaluation: i64, cached: &mut Cached) -> Re
     .await
     .map_err(|e| job(e.to_string()))?
     .map_err(|e| job(e.to_string()))?;
-    let setup = Setup { evaluation, prepared: p, control: c, precision };
+    let setup = Setup { evaluation, prepared: p, control: c, precision, statistics };
     *cached = Some(setup.clone());
     Ok(setup)
 }

@@ -353,8 +353,9 @@ async fn responses_validate_against_the_schemas() {
     c.call(M::POST, "/api/optimisations", Some(json!({ "cost_table_id": id, "target_area_m2": 0 })), S::UNPROCESSABLE_ENTITY).await;
     c.call(M::POST, "/api/optimisations", Some(json!({ "cost_table_id": id })), S::UNPROCESSABLE_ENTITY).await;
     c.call(M::POST, "/api/optimisations", Some(json!({ "target_area_m2": 6e4 })), S::BAD_REQUEST).await;
-    // Sheet goals: requirements across two ranges, and a budget; the sheet's confirmation once done.
-    let sheet = json!({ "cost_table_id": id, "samples": 40, "conditions": [{ "name": "near", "range_m": 13700 }, { "range_m": 18000 }],
+    // Sheet goals: requirements across two ranges, and a budget; the sheet's confirmation once done,
+    // with its controlled CEP and box (60 rockets: a controlled statistic needs 50), and its run.
+    let sheet = json!({ "cost_table_id": id, "samples": 60, "conditions": [{ "name": "near", "range_m": 13700 }, { "range_m": 18000 }],
         "requirements": [{ "kind": "cep", "max": 400 }, { "kind": "box", "length_m": 800, "width_m": 400, "min_probability": 0.6, "conditions": ["near"] }] });
     let sg = c.call(M::POST, "/api/optimisations", Some(sheet), S::CREATED).await;
     assert_eq!(sg["solution"]["result"]["sheet"]["cells"].as_array().map(Vec::len), Some(3), "{sg}");
@@ -364,7 +365,10 @@ async fn responses_validate_against_the_schemas() {
     for _ in 0..2400 {
         let g = c.call(M::GET, &format!("/api/optimisations/{}", sg["id"]), None, S::OK).await;
         if g["solution"]["confirmation"]["state"] == "done" {
-            assert!(g["solution"]["confirmation"]["sheet_verdict"]["cells"].is_array(), "{g}");
+            let cells = g["solution"]["confirmation"]["sheet_verdict"]["cells"].as_array().unwrap();
+            assert!(cells.iter().all(|c| c["controlled"].is_object()), "{g}");
+            let run = c.call(M::GET, &format!("/api/evaluations/{}", g["solution"]["confirmation"]["evaluation_id"]), None, S::OK).await;
+            assert!(run["result"]["controlled_statistics"].is_array(), "{run}");
             break;
         }
         tokio::time::sleep(std::time::Duration::from_millis(25)).await;

@@ -57,13 +57,22 @@ async fn a_requirement_sheet_is_solved_across_its_conditions_and_confirmed_where
     assert_eq!(v["condition"], binding[0]["condition"]);
     let flown = v["cells"].as_array().unwrap();
     assert_eq!(flown.len(), 2, "both requirements in the binding condition: {v}");
+    let interval = |e: &Value| [e[0].as_f64().unwrap(), e[1].as_f64().unwrap()];
     for f in flown {
-        let [lo, hi] = [f["flown_ci95"][0].as_f64().unwrap(), f["flown_ci95"][1].as_f64().unwrap()];
+        let [lo, hi] = interval(&f["flown_ci95"]);
         assert!(lo <= f["flown"].as_f64().unwrap() && f["flown"].as_f64().unwrap() <= hi, "{f}");
-        assert_eq!(f["model_differs"], !(lo <= f["model"].as_f64().unwrap() && f["model"].as_f64().unwrap() <= hi), "{f}");
+        // Both PEs have a controlled estimate, narrower than the plain one, and are judged on it.
+        let c = &f["controlled"];
+        let (value, [clo, chi]) = (c["value"].as_f64().unwrap(), interval(&c["ci95"]));
+        assert!(clo <= value && value <= chi && chi - clo < 0.8 * (hi - lo), "{f}");
+        let model = f["model"].as_f64().unwrap();
+        assert_eq!(f["model_differs"], !(clo <= model && model <= chi), "{f}");
+        assert_eq!(f["meets"], json!(value <= f["limit"].as_f64().unwrap()), "{f}");
     }
     assert_eq!(g["solution"]["confirmation"]["confirmed"], v["meets"]);
     let run = app.get(&format!("/api/evaluations/{}", g["solution"]["confirmation"]["evaluation_id"])).await;
+    let stated: Vec<&Value> = run["result"]["controlled_statistics"].as_array().unwrap().iter().map(|c| &c["statistic"]).collect();
+    assert_eq!(stated, [&json!("pe_range"), &json!("pe_deflection")], "{}", run["result"]);
     let range = run["request"]["scenario"]["aim"]["range_m"].as_f64().unwrap();
     let wanted = g["request"]["conditions"].as_array().unwrap().iter().find(|c| c["name"] == v["condition"]).unwrap()["range_m"].as_f64();
     assert_eq!(Some(range), wanted, "the run flew the binding condition's range");

@@ -27,6 +27,7 @@ pub async fn store(db: &Path, samples: usize) -> i64 {
         samples: samples as u64,
         seed: 1,
         precision: None,
+        statistics: Vec::new(),
     };
     let request = StoredRequest::new(&body, tolplan::rocket::reference_design()).unwrap();
     let text = serde_json::to_string(&request).unwrap();
@@ -56,6 +57,7 @@ pub async fn store(db: &Path, samples: usize) -> i64 {
             dispersion: dispersion(&range, &drift).unwrap(),
             characteristics: vec![],
             controlled: None,
+            controlled_statistics: Vec::new(),
         };
         Ok(serde_json::to_string(&result).unwrap())
     };

@@ -146,15 +146,6 @@ fn each_single_condition_optimum_misses_the_other_condition() {
     );
 }
 
-/// The median distance of `points` from their own mean, with its 95 % interval: the CEP as a
-/// requirement cell states it.
-fn cep_about_mean(points: &[[f64; 2]]) -> Estimate {
-    let n = points.len() as f64;
-    let (mr, md) = (points.iter().map(|p| p[0]).sum::<f64>() / n, points.iter().map(|p| p[1]).sum::<f64>() / n);
-    let mut d: Vec<f64> = points.iter().map(|p| (p[0] - mr).hypot(p[1] - md)).collect();
-    quantile_estimate(&mut d, 0.5).unwrap()
-}
-
 /// Holds `value` (what `said` states) to the flown `truth`: within `tolerance` of it, or its own
 /// 95 % interval where that is wider. Prints both; records a failure in `failures`.
 fn check_agreement(failures: &mut Vec<String>, what: &str, said: &str, value: f64, truth: &Estimate, tolerance: f64) {
@@ -178,7 +169,8 @@ fn check_agreement(failures: &mut Vec<String>, what: &str, said: &str, value: f6
 /// value, or the flown value's own 95 % interval where that is wider. The flown CEP is about the
 /// flown mean point; the box is about the aim point (the ideal rocket's impact), so the flown
 /// rockets' own bias is in it, and the model's (none) is not. Met for three of the four fixtures;
-/// not for all-LQ (below).
+/// not for all-LQ (below), where the answer's controlled estimate from the confirming run meets it
+/// (the next test).
 #[test]
 fn the_models_cep_and_box_probability_agree_with_100_000_flown_rockets() {
     let mut failures = Vec::new();
@@ -192,14 +184,13 @@ fn the_models_cep_and_box_probability_agree_with_100_000_flown_rockets() {
         let ideal = p.ideal();
         let [vr, vd, _] = draws.sigma;
         let impacts: Vec<[f64; 2]> = f.range_m.iter().zip(&f.drift_m).map(|(&x, &y)| [x, y]).collect();
-        let flown = cep_about_mean(&impacts);
+        let flown = tolplan::dispersion::stats::impact::ImpactStatistic::Cep.estimate(&impacts).unwrap();
         let mut model_cep: Vec<f64> = draws.points.iter().map(|p| p[0].hypot(p[1])).collect();
         let model = quantile_estimate(&mut model_cep, 0.5).unwrap();
         // All-LQ is the most nonlinear mix (the impact departs from linear by some 3 % at 3σ of
         // its nozzle): there the model misses the 1 % (CEP +1.72 %, the ±1σ box −1.25 %, measured
-        // 2026-12-24), which this holds to 2 % so that a larger drift still fails. Issue 26's item
-        // is not met for it; the confirming run's correction of the variances is what would close
-        // it (not built for the cells yet).
+        // 2026-12-24), which this holds to 2 % so that a larger drift still fails. The sheet's
+        // verdict states the confirming run's controlled estimate, which is within the 1 % there.
         let tolerance = if name == "all_lq" { 0.02 } else { 0.01 };
         let mut check = |what: String, model: f64, flown: Estimate| {
             check_agreement(&mut failures, &format!("{name} {what}"), "model", model, &flown, tolerance)
@@ -218,20 +209,18 @@ fn the_models_cep_and_box_probability_agree_with_100_000_flown_rockets() {
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
-/// Issue 26's unmet item, the way to meet it: the CEP and the box probability of a mix estimated
-/// from a 1000-rocket confirming run with each rocket's linear prediction as the control,
-/// T(flown) − T(predicted, same rockets) + T(predicted, 200 000 more draws), against the same
-/// 100 000 flown rockets as the model's test above: within 1 % (or the flown interval) on all four
-/// fixtures, all-LQ included, where the model alone misses by 1.7 %. The statistic T is the one a
-/// cell states (the median distance from the mean point; the share inside a box about the aim
-/// point); the correction needs no flights beyond the run and its 4N + 1 derivatives. Not wired
-/// into the answer yet (docs/status.md): this measures that the estimator closes the gap.
+/// Issue 26's CEP and box item: the controlled estimates a sheet's confirming run states
+/// ([`LinearPredictor::control_statistics`], tolplan::dispersion::stats::impact) from 1000 rockets,
+/// T(flown) − T(predicted, same rockets) + T(predicted, 200 000 draws no rocket flew), against the
+/// same 100 000 flown rockets as the model's test above: within 1 % (or the flown interval) on all
+/// four fixtures, all-LQ included, where the model alone misses by 1.7 %. The statistic T is the one
+/// a cell states (the median distance from the mean point; the share inside a box about the mean
+/// point). Each controlled interval also holds the 100 000 rockets' value, and is narrower than the
+/// plain one of the same 1000 rockets.
 #[test]
 fn a_confirming_runs_controlled_cep_and_box_probability_agree_with_100_000_flown_rockets() {
     use tolplan::dispersion::linear::LinearPredictor;
-    let share = |points: &[[f64; 2]], half: [f64; 2]| {
-        points.iter().filter(|p| p[0].abs() <= half[0] && p[1].abs() <= half[1]).count() as f64 / points.len() as f64
-    };
+    use tolplan::dispersion::stats::impact::ImpactStatistic;
     const RUN: usize = 1000;
     let mut failures = Vec::new();
     for name in crate::statistics_coverage::FIXTURES {
@@ -239,23 +228,24 @@ fn a_confirming_runs_controlled_cep_and_box_probability_agree_with_100_000_flown
         let p = f.prepared();
         let lin = build_linear(Arc::new(p.rocket().clone()), &p.request().scenario, &FlightOptions::default(), Default::default()).unwrap();
         let predictor = LinearPredictor::new(&p, &lin.sensitivities);
-        let ideal = p.ideal();
-        let flown: Vec<[f64; 2]> = f.range_m.iter().zip(&f.drift_m).map(|(r, d)| [r - ideal.range_m, d - ideal.drift_m]).collect();
-        let predicted = predictor.predict_all(0..RUN as u64);
-        // Draws past the fixture's rockets: the same distribution, independent of the run.
-        let many = predictor.predict_all(200_000..400_000);
-        let controlled = |t: &dyn Fn(&[[f64; 2]]) -> f64| t(&flown[..RUN]) - t(&predicted) + t(&many);
-        let said = format!("controlled from {RUN}");
-        let mut check = |what: String, value: f64, truth: Estimate| {
-            check_agreement(&mut failures, &format!("{name} {what}"), &said, value, &truth, 0.01)
-        };
-        check("CEP (m)".into(), controlled(&|pts| cep_about_mean(pts).value), cep_about_mean(&flown));
-        // The boxes of the model's test: ±1 and ±2 of the model's σ about the aim point.
+        let flown: Vec<[f64; 2]> = f.range_m.iter().zip(&f.drift_m).map(|(&r, &d)| [r, d]).collect();
+        // The boxes of the model's test: ±1 and ±2 of the model's σ about the mean point.
         let [vr, vd, _] = lin.surface.model_draws(&f.mix).unwrap().sigma;
-        for k in [1.0, 2.0] {
-            let half = [k * vr.sqrt(), k * vd.sqrt()];
-            let inside = flown.iter().filter(|p| p[0].abs() <= half[0] && p[1].abs() <= half[1]).count();
-            check(format!("box ±{k}σ probability"), controlled(&|pts| share(pts, half)), share_estimate(inside, flown.len()));
+        let mut statistics = vec![ImpactStatistic::Cep];
+        statistics.extend([1.0, 2.0].map(|k| ImpactStatistic::Box { half_m: [k * vr.sqrt(), k * vd.sqrt()], bias_m: [0.0; 2] }));
+        let (range, drift) = (&f.range_m[..RUN], &f.drift_m[..RUN]);
+        let result = predictor.control_statistics(&p, p.prefix_result(range, drift).unwrap(), range, drift, &statistics);
+        assert_eq!(result.controlled_statistics.len(), statistics.len(), "{name}");
+        let said = format!("controlled from {RUN}");
+        for c in &result.controlled_statistics {
+            let what = format!("{name} {:?}", c.statistic);
+            let truth = c.statistic.estimate(&flown).unwrap();
+            check_agreement(&mut failures, &what, &said, c.value, &truth, 0.01);
+            let (width, plain) = (c.ci95[1] - c.ci95[0], c.plain.ci95[1] - c.plain.ci95[0]);
+            eprintln!("  interval [{:.4}, {:.4}], {:.0} % of the plain one's width", c.ci95[0], c.ci95[1], 100.0 * width / plain);
+            if !(c.control_used && c.ci95[0] <= truth.value && truth.value <= c.ci95[1]) {
+                failures.push(format!("{what}: interval {:?} (control used {}) against flown {}", c.ci95, c.control_used, truth.value));
+            }
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));

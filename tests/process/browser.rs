@@ -1030,6 +1030,15 @@ async fn a_requirement_sheet_is_written_in_the_editor_and_its_binding_cell_shown
             fmt(cell["flown_ci95"][1].as_f64().unwrap(), 1)
         );
         assert!(text.contains(&want), "{text:?} lacks {want:?}");
+        // The controlled estimate the verdict is judged on, first.
+        let e = &cell["controlled"];
+        let want = format!(
+            "{} m [{} m, {} m] controlled",
+            fmt(e["value"].as_f64().unwrap(), 1),
+            fmt(e["ci95"][0].as_f64().unwrap(), 1),
+            fmt(e["ci95"][1].as_f64().unwrap(), 1)
+        );
+        assert!(text.contains(&want), "{text:?} lacks {want:?}");
     }
     // Neither the area's marginals nor its charts are shown for a sheet.
     assert!(c.find(Locator::Css("#tradeoff-figure[hidden]")).await.is_ok());

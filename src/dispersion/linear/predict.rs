@@ -21,7 +21,15 @@ use super::{Input, Sensitivity, Target, inputs, run_derivatives};
 use crate::dispersion::EvaluationError;
 use crate::dispersion::pipeline::{EvaluationResult, Prepared};
 use crate::dispersion::runner::{ErrorDraw, OtherDraws};
+use rayon::prelude::*;
+
 use crate::dispersion::stats::control::controlled;
+use crate::dispersion::stats::impact::{ImpactStatistic, controlled_statistics};
+
+/// The predictions of draws no rocket flew that a controlled impact statistic takes for the
+/// predictions' distribution ([`LinearPredictor::control_statistics`]): T(q)'s sampling variance is
+/// then a two-hundredth of T(p)'s at 1000 rockets, so it adds 0.5 % to the interval's variance.
+pub const UNFLOWN_PREDICTIONS: u64 = 200_000;
 use crate::rocket::{ErrorValue, Imperfections};
 
 /// The prediction's exact mean shift and covariance under the run's draws.
@@ -94,6 +102,29 @@ impl LinearPredictor {
         let ideal = prepared.ideal();
         result.controlled =
             controlled(range_m, drift_m, &predicted, [ideal.range_m, ideal.drift_m], m.mean_m, m.covariance_m2, &result.dispersion);
+        result
+    }
+
+    /// `result` (as [`Self::control`] takes it) with the controlled estimates of `statistics`
+    /// ([`controlled_statistics`]): the run's own predictions as the control, and the predictions
+    /// of the [`UNFLOWN_PREDICTIONS`] samples past the run's last (draws no rocket of it flew) for
+    /// the predictions' distribution. The bootstrap is seeded by the run's seed.
+    pub fn control_statistics(
+        &self,
+        prepared: &Prepared,
+        mut result: EvaluationResult,
+        range_m: &[f64],
+        drift_m: &[f64],
+        statistics: &[ImpactStatistic],
+    ) -> EvaluationResult {
+        if statistics.is_empty() {
+            return result;
+        }
+        let flown: Vec<[f64; 2]> = range_m.iter().zip(drift_m).map(|(&r, &d)| [r, d]).collect();
+        let predicted = self.predict_all(0..flown.len() as u64);
+        let past = prepared.request().samples;
+        let unflown: Vec<[f64; 2]> = (past..past + UNFLOWN_PREDICTIONS).into_par_iter().map(|i| self.predict(i)).collect();
+        result.controlled_statistics = controlled_statistics(statistics, &flown, &predicted, &unflown, prepared.request().seed);
         result
     }
 

@@ -20,6 +20,7 @@
 pub mod contour;
 pub mod control;
 pub mod empirical;
+pub mod impact;
 pub mod intervals;
 pub mod normal2d;
 

@@ -86,8 +86,15 @@ impl EvaluationBody {
     /// The command, with the mix its measured entries resolved to (see
     /// [`crate::planning::Planner::resolve_mix`]).
     pub fn command(self, mix: QualityMix) -> Result<Evaluate, ValidationError> {
-        let command =
-            Evaluate { rocket_id: self.rocket_id, scenario: self.scenario, mix, samples: self.samples, seed: self.seed, precision: None };
+        let command = Evaluate {
+            rocket_id: self.rocket_id,
+            scenario: self.scenario,
+            mix,
+            samples: self.samples,
+            seed: self.seed,
+            precision: None,
+            statistics: Vec::new(),
+        };
         command.validate()?;
         Ok(command)
     }
