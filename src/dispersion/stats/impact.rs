@@ -315,21 +315,22 @@ mod tests {
         }
     }
 
-    /// Coverage by simulation: over 400 runs of 1000 rockets with 50 000 unflown predictions each
-    /// (all independent), the controlled 95 % interval of each statistic holds its truth (the
-    /// statistic of 4 000 000 synthetic rockets' impacts, whose own error, about 0.07 % of a
-    /// median, is small beside the intervals' 1–3 %) in at least 93 % of them, at the nonlinearity
-    /// of the reference rocket's low quality (ρ about 0.99) and at a tenth of it (ρ about 0.9999,
-    /// where a share's rockets seldom change sides). The intervals are conservative: measured
-    /// 96.8–98.3 % and 97.5–99.3 % (2026-12-25), since a bootstrap's variance of a difference of two
-    /// medians of nearly the same rockets runs high (the medians move by whole order statistics),
-    /// and a share's floor of one rocket in n holds its interval open where no rocket changed
-    /// sides. So the band is 93–99.5 %: a lower coverage fails, and so does an interval so wide
-    /// that it always covers. 400 runs give a binomial sd of 1.1 % at 95 %.
+    /// Coverage by simulation: over 400 runs of 1000 rockets, and 400 of 100 (a sized run's first
+    /// check), with 50 000 unflown predictions each (all independent), the controlled 95 % interval
+    /// of each statistic holds its truth (the statistic of 4 000 000 synthetic rockets' impacts,
+    /// whose own error, about 0.07 % of a median, is small beside the intervals' 1–3 %) in at least
+    /// 93 % of them, at the nonlinearity of the reference rocket's low quality (ρ about 0.99) and at
+    /// a tenth of it (ρ about 0.9999, where a share's rockets seldom change sides). The intervals
+    /// are conservative: measured 96.8–98.3 % and 97.5–99.3 % at 1000, 98.0–98.5 % and 96.0–99.5 %
+    /// at 100 (2026-12-25), since a bootstrap's variance of a difference of two medians of nearly
+    /// the same rockets runs high (the medians move by whole order statistics), and a share's floor
+    /// of one rocket in n holds its interval open where no rocket changed sides. So the band is
+    /// 93–99.5 %: a lower coverage fails, and so does an interval so wide that it always covers.
+    /// 400 runs give a binomial sd of 1.1 % at 95 %.
     #[test]
     fn the_controlled_intervals_cover_at_95_percent() {
         let mut failures = Vec::new();
-        for nonlinear in [1.0, 0.1] {
+        for (nonlinear, n) in [(1.0, 1000), (0.1, 1000), (1.0, 100), (0.1, 100)] {
             let mut rng = ChaCha8Rng::seed_from_u64(26);
             let big: Vec<[f64; 2]> = (0..4_000_000).map(|_| rocket(&mut rng, nonlinear).0).collect();
             let truth: Vec<f64> = all().iter().map(|s| s.value(&big).unwrap()).collect();
@@ -338,7 +339,7 @@ mod tests {
             let mut covered = [0usize; 5];
             let mut used = [0usize; 5];
             for run in 0..runs {
-                let (f, p): (Vec<_>, Vec<_>) = (0..1000).map(|_| rocket(&mut rng, nonlinear)).unzip();
+                let (f, p): (Vec<_>, Vec<_>) = (0..n).map(|_| rocket(&mut rng, nonlinear)).unzip();
                 let q: Vec<[f64; 2]> = (0..50_000).map(|_| rocket(&mut rng, nonlinear).1).collect();
                 for (k, c) in controlled_statistics(&all(), &f, &p, &q, run).iter().enumerate() {
                     covered[k] += usize::from(c.ci95[0] <= truth[k] && truth[k] <= c.ci95[1]);
@@ -347,9 +348,9 @@ mod tests {
             }
             for (k, s) in all().iter().enumerate() {
                 let rate = covered[k] as f64 / runs as f64;
-                eprintln!("nonlinear {nonlinear}, {s:?}: coverage {rate:.3}, control used in {} of {runs}", used[k]);
+                eprintln!("nonlinear {nonlinear}, n {n}, {s:?}: coverage {rate:.3}, control used in {} of {runs}", used[k]);
                 if !(0.93..=0.995).contains(&rate) || (used[k] as u64) < runs * 9 / 10 {
-                    failures.push(format!("nonlinear {nonlinear}, {s:?}: coverage {rate}, control used in {} runs", used[k]));
+                    failures.push(format!("nonlinear {nonlinear}, n {n}, {s:?}: coverage {rate}, control used in {} runs", used[k]));
                 }
             }
         }
