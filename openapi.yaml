@@ -2338,7 +2338,7 @@ components:
           exclusiveMinimum: 0
           exclusiveMaximum: 1
           default: 0.062
-          description: "An area goal's confirming run stops at the first check (100 rockets, then each a quarter more, on multiples of 50) whose 95 % interval of the paper's area has at most this half-width over the area: the control-variate interval where the run has one, else the plain one. `samples` is the most it flies; `null` flies them all. The default is the interval 1000 bivariate-normal rockets would give (exp(±1.96/√1000)). The verdict's `samples` says how many it took. A sheet goal's run always flies all its samples. Goals stored before this field fly all their samples."
+          description: "An area goal's confirming run stops at the first check (100 rockets, then each a quarter more, on multiples of 50) whose 95 % interval of the paper's area has at most this half-width over the area: the control-variate interval where the run has one, else the plain one. `samples` is the most it flies; `null` flies them all. The default is the interval 1000 bivariate-normal rockets would give (exp(±1.96/√1000)). The verdict's `samples` says how many it took. For a sheet goal any number (the default) lets its run stop at the first check at which each controlled PE, CEP and probability of the condition it flies is as precise as all `samples` plain rockets would make it (its interval no wider than the plain one times the root of the share flown), where every requirement there is such a statistic; `null` flies them all. Goals stored before this field fly all their samples."
         method: { $ref: "#/components/schemas/SurfaceMethod" }
         held:
           $ref: "#/components/schemas/QualityMix"
@@ -2481,10 +2481,11 @@ components:
             settled: { type: boolean }
     SheetVerdict:
       type: object
-      required: [condition, cells, meets, model_differs, impacts_pruned]
+      required: [condition, samples, cells, meets, model_differs, impacts_pruned]
       description: The binding condition's requirements read off the confirming run's rockets.
       properties:
         condition: { type: string }
+        samples: { type: integer, description: "The rockets the run flew: fewer than the goal's samples where it stopped once its controlled statistics were as precise as all of them would make them (see confirm_precision)." }
         cells:
           type: array
           items:

@@ -968,7 +968,7 @@ function renderSheetVerdict(g) {
   $("sheet-verdict-box").hidden = !sv;
   if (!sv) return;
   const { budget, rows } = sheetParts(g);
-  $("sheet-verdict-caption").textContent = `The confirming Monte Carlo run at ${sv.condition}: the flown rockets against the model`;
+  $("sheet-verdict-caption").textContent = `The confirming Monte Carlo run at ${sv.condition}, ${fmt(sv.samples)} rockets: the flown rockets against the model`;
   $("sheet-verdict").querySelector("tbody").replaceChildren(...sv.cells.map((c) => el("tr", { dataTestid: "verdict-row", dataRequirement: c.requirement, class: c.model_differs ? "differs" : null },
     el("th", { scope: "row", text: requirementText(rows[c.requirement], budget && g.request.budget) }),
     el("td", { class: "num", text: c.limit === null ? "—" : cellValue(c.limit, c.unit) }),

@@ -62,7 +62,9 @@ pub struct Args {
     samples: u64,
     /// The confirming run stops once its 95 % interval of the paper's area is this narrow (the
     /// half-width over the area), checked at 100 rockets and then every quarter more; `all` flies
-    /// every one of --samples. The default is the interval 1000 normal rockets would give.
+    /// every one of --samples. The default is the interval 1000 normal rockets would give. With
+    /// --require or --minimize, any number lets the run stop once its controlled PEs, CEP and
+    /// probabilities are as precise as all --samples plain rockets would make them.
     #[arg(long, value_name = "FRACTION|all", default_value = "0.062")]
     confirm_precision: String,
     /// Seed of the random errors.
@@ -144,7 +146,8 @@ fn run_sheet(args: &Args, table: &CostTable) -> Result<(), CliError> {
         other => CliError::Failed(other.to_string()),
     };
     let how = How { quiet: args.json, no_confirm: args.no_confirm, fail: &fail };
-    let sheet = super::sheet::Sheet { conditions, ask, held, design, method, samples: args.samples, seed: args.seed };
+    let confirm_precision = confirm_precision(&args.confirm_precision)?;
+    let sheet = super::sheet::Sheet { conditions, ask, held, design, method, samples: args.samples, seed: args.seed, confirm_precision };
     super::sheet::run(sheet, table, how, args.json)
 }
 

@@ -158,6 +158,8 @@ pub struct Sheet {
     pub method: Method,
     pub samples: u64,
     pub seed: u64,
+    /// `--confirm-precision`: `None` (`all`) flies every sample of the confirming run.
+    pub confirm_precision: Option<f64>,
 }
 
 impl Sheet {
@@ -193,7 +195,7 @@ impl Sheet {
             spec,
             surface,
             confirm_seed: None,
-            confirm_precision: None,
+            confirm_precision: self.confirm_precision,
             sheet: Some(SheetSpec { conditions, ask }),
             measured: Default::default(),
         };
@@ -246,8 +248,9 @@ fn print_verdict(verdict: Option<&SheetVerdict>) {
         return;
     };
     println!(
-        "confirming run in {}: {}{}",
+        "confirming run in {} ({} rockets): {}{}",
         v.condition,
+        v.samples,
         if v.meets { "every requirement holds on the flown rockets" } else { "a requirement is missed on the flown rockets" },
         if v.model_differs { "; the model and the rockets differ beyond the run's interval" } else { "" }
     );

@@ -1,5 +1,7 @@
 //! Runs sized by the precision they need: a run of at most `samples` rockets that stops at the
-//! first check whose 95 % interval of the paper's area is narrow enough (issue 29, item 2).
+//! first check whose 95 % interval of the paper's area is narrow enough (issue 29, item 2), or,
+//! for a requirement sheet's confirming run, whose controlled PE, CEP and probabilities are as
+//! precise as all `samples` plain rockets would make them ([`Rule`]).
 //!
 //! **The checks** are at 100 rockets and then each about a quarter more, on multiples of
 //! [`CHECK_STEP`] ([`check_points`]): 100, 150, 200, 250, 350, 450, 600, 750, 950, … A run is
@@ -22,6 +24,7 @@
 //! coverage is the fixed-size one.
 
 use super::linear::LinearPredictor;
+use super::stats::impact::ImpactStatistic;
 use super::{EvaluationError, EvaluationResult, Prepared};
 
 /// The first check, rockets.
@@ -75,44 +78,91 @@ pub fn result_of(
     })
 }
 
-/// The rule: where a run of at most `samples` rockets with `precision` stops, given that its
-/// first `have` rockets are in and the checks up to `before` were made: the first check in
-/// (`before`, `have`] at which `half_width(n)` (the relative half-width of the interval the first
-/// n rockets state) is at most `precision`, or `samples` once all are in; `None` to go on.
+/// How narrow a check's intervals must be for a run to stop there.
+#[derive(Debug, Clone, Copy)]
+pub enum Rule<'a> {
+    /// The paper's area's 95 % interval has a relative half-width of at most this
+    /// ([`area_half_width`]): an area goal's confirming run.
+    Area(f64),
+    /// Every one of these impact statistics has a controlled interval no wider than the plain one
+    /// the run's `samples` rockets would give, so the run stops as soon as its answer is as precise
+    /// as flying them all would make it: a requirement sheet's confirming run, whose cells are all
+    /// such statistics. `unflown` are the predictions of draws no rocket flew
+    /// ([`LinearPredictor::unflown`]).
+    AsPreciseAsAll { statistics: &'a [ImpactStatistic], unflown: &'a [[f64; 2]] },
+}
+
+/// Whether the controlled estimates of `r` (a run's first `r.samples` rockets) are as precise as
+/// `samples` plain rockets would make them: each statistic's controlled interval is no wider than
+/// its plain interval from those rockets times √(n / samples) (a statistic's interval narrows as
+/// one over the root of the rockets). False for a statistic without a controlled estimate, or
+/// whose control was not used.
+pub fn as_precise_as(r: &EvaluationResult, statistics: &[ImpactStatistic], samples: u64) -> bool {
+    let shrink = (r.samples as f64 / samples as f64).sqrt();
+    statistics.iter().all(|s| {
+        r.controlled_statistics
+            .iter()
+            .find(|c| c.statistic == *s)
+            .is_some_and(|c| c.control_used && c.ci95[1] - c.ci95[0] <= (c.plain.ci95[1] - c.plain.ci95[0]) * shrink)
+    })
+}
+
+/// Where a run of at most `samples` rockets stops, given that its first `have` rockets are in and
+/// the checks up to `before` were made: the first check in (`before`, `have`] at which
+/// `narrow_enough(n)` (of the first n rockets) holds, or `samples` once all are in; `None` to go
+/// on.
 pub fn stopping_point<E>(
     samples: u64,
-    precision: f64,
     have: u64,
     before: u64,
-    mut half_width: impl FnMut(u64) -> Result<f64, E>,
+    mut narrow_enough: impl FnMut(u64) -> Result<bool, E>,
 ) -> Result<Option<u64>, E> {
     for c in check_points(samples).into_iter().filter(|&c| before < c && c <= have) {
-        if half_width(c)? <= precision {
+        if narrow_enough(c)? {
             return Ok(Some(c));
         }
     }
     Ok((have >= samples).then_some(samples))
 }
 
-/// [`stopping_point`] for a run given its first `range_m.len()` impacts: the rockets it stops at
-/// and their result.
+/// The result of the first `range_m.len()` rockets of a run, as `rule` needs it: with the
+/// controlled statistics a sheet's rule reads.
+fn result_for(
+    prepared: &Prepared,
+    control: Option<&LinearPredictor>,
+    rule: Rule,
+    range_m: &[f64],
+    drift_m: &[f64],
+) -> Result<EvaluationResult, EvaluationError> {
+    let r = result_of(prepared, control, range_m, drift_m)?;
+    Ok(match (rule, control) {
+        (Rule::AsPreciseAsAll { statistics, unflown }, Some(c)) => c.control_statistics(prepared, r, range_m, drift_m, statistics, unflown),
+        _ => r,
+    })
+}
+
+/// [`stopping_point`] by `rule` for a run given its first `range_m.len()` impacts: the rockets it
+/// stops at and their result.
 pub fn stop(
     prepared: &Prepared,
     control: Option<&LinearPredictor>,
-    precision: f64,
+    rule: Rule,
     range_m: &[f64],
     drift_m: &[f64],
     before: u64,
 ) -> Result<Option<(u64, EvaluationResult)>, EvaluationError> {
-    let result = |n: u64| result_of(prepared, control, &range_m[..n as usize], &drift_m[..n as usize]);
+    let result = |n: u64| result_for(prepared, control, rule, &range_m[..n as usize], &drift_m[..n as usize]);
     let samples = prepared.request().samples;
     // The result of the last check made, which is the answer's when the run stops there.
     let mut last: Option<(u64, EvaluationResult)> = None;
-    let stopped = stopping_point(samples, precision, range_m.len() as u64, before, |n| {
+    let stopped = stopping_point(samples, range_m.len() as u64, before, |n| {
         let r = result(n)?;
-        let w = area_half_width(&r);
+        let narrow = match rule {
+            Rule::Area(precision) => area_half_width(&r) <= precision,
+            Rule::AsPreciseAsAll { statistics, .. } => as_precise_as(&r, statistics, samples),
+        };
         last = Some((n, r));
-        Ok::<_, EvaluationError>(w)
+        Ok::<_, EvaluationError>(narrow)
     })?;
     match (stopped, last) {
         (Some(n), Some((m, r))) if n == m => Ok(Some((n, r))),
@@ -130,16 +180,17 @@ mod tests {
     #[test]
     fn the_rule_stops_at_the_first_narrow_enough_check_it_has_reached() {
         // A width that halves every time the rockets quadruple: 2 % at 100.
-        let w = |n: u64| Ok::<_, ()>(0.02 * (100.0 / n as f64).sqrt());
-        assert_eq!(stopping_point(1000, 0.01, 1000, 0, w), Ok(Some(450)), "1 % needs 400: the check after");
-        assert_eq!(stopping_point(1000, 0.01, 400, 0, w), Ok(None), "not reached yet");
-        assert_eq!(stopping_point(1000, 0.01, 500, 350, w), Ok(Some(450)));
-        assert_eq!(stopping_point(1000, 0.001, 1000, 0, w), Ok(Some(1000)), "out of reach: the end");
-        assert_eq!(stopping_point(1000, 0.05, 120, 0, w), Ok(Some(100)));
+        let w = |n: u64| 0.02 * (100.0 / n as f64).sqrt();
+        let within = |precision: f64| move |n: u64| Ok::<_, ()>(w(n) <= precision);
+        assert_eq!(stopping_point(1000, 1000, 0, within(0.01)), Ok(Some(450)), "1 % needs 400: the check after");
+        assert_eq!(stopping_point(1000, 400, 0, within(0.01)), Ok(None), "not reached yet");
+        assert_eq!(stopping_point(1000, 500, 350, within(0.01)), Ok(Some(450)));
+        assert_eq!(stopping_point(1000, 1000, 0, within(0.001)), Ok(Some(1000)), "out of reach: the end");
+        assert_eq!(stopping_point(1000, 120, 0, within(0.05)), Ok(Some(100)));
         let mut asked = Vec::new();
-        let _ = stopping_point(1000, 0.01, 1000, 200, |n| {
+        let _ = stopping_point(1000, 1000, 200, |n| {
             asked.push(n);
-            w(n)
+            within(0.01)(n)
         });
         assert_eq!(asked, [250, 350, 450], "only the checks past `before`, up to the stop");
     }

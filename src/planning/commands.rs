@@ -56,6 +56,10 @@ pub struct Evaluate {
     /// The impact statistics whose control-variate estimates its result carries (a requirement
     /// sheet's confirming run: [`crate::dispersion::stats::impact`]); none for other runs.
     pub statistics: Vec<ImpactStatistic>,
+    /// Stop at the first check at which every one of `statistics` is as precise, controlled, as
+    /// all `samples` plain rockets would make it ([`crate::dispersion::sequential::Rule`]): a sheet's
+    /// confirming run whose cells are all such statistics.
+    pub stop_when_as_precise: bool,
 }
 
 impl Evaluate {
@@ -104,6 +108,7 @@ impl FitSurface {
             seed: self.seed,
             precision: None,
             statistics: Vec::new(),
+            stop_when_as_precise: false,
         }
     }
 
@@ -134,8 +139,10 @@ pub struct SetGoal {
     /// surface's model). Another seed is an independent run, which checks the sampling error too.
     pub confirm_seed: Option<u64>,
     /// The precision an area goal's confirming run stops at ([`Evaluate::precision`]), `samples`
-    /// being the most it flies; `None` flies them all. A sheet goal's run always flies them all:
-    /// its verdict reads the CEP and the box off the flown rockets, which have no control yet.
+    /// being the most it flies; `None` flies them all. For a sheet goal any number means its run
+    /// stops once its controlled PE, CEP and probabilities are as precise as all `samples` plain
+    /// rockets would make them ([`Evaluate::stop_when_as_precise`]), where every requirement of
+    /// the condition it flies is such a statistic; `None` flies them all there too.
     pub confirm_precision: Option<f64>,
     /// Requirements across conditions, or the best precision for a budget, instead of the target.
     pub sheet: Option<SheetSpec>,

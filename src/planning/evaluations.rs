@@ -169,6 +169,7 @@ mod tests {
             seed,
             precision: None,
             statistics: Vec::new(),
+            stop_when_as_precise: false,
         }
     }
 

@@ -231,7 +231,9 @@ impl Planner {
             (GoalAnswer::Sheet(s), Some(sheet)) => {
                 let at = sheet.conditions.iter().position(|c| c.name == s.confirm_condition).unwrap_or(0);
                 let statistics = super::sheets::impact_statistics(sheet, &s.confirm_condition);
-                Evaluate { statistics, ..goal.confirmation_on(&goal.surfaces()[at], answer.quality_mix()) }
+                let stop_when_as_precise =
+                    goal.confirm_precision.is_some() && super::sheets::all_impact_statistics(sheet, &s.confirm_condition);
+                Evaluate { statistics, stop_when_as_precise, ..goal.confirmation_on(&goal.surfaces()[at], answer.quality_mix()) }
             }
             _ => goal.confirmation(answer.quality_mix()),
         };

@@ -79,6 +79,10 @@ pub struct StoredRequest {
     /// none before there were such.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub statistics: Vec<ImpactStatistic>,
+    /// It stops once its statistics are as precise as all its samples would make them
+    /// ([`Evaluate::stop_when_as_precise`]); false before there were such.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub stop_when_as_precise: bool,
 }
 
 impl StoredRequest {
@@ -98,6 +102,7 @@ impl StoredRequest {
             seed: command.seed,
             precision: command.precision,
             statistics: command.statistics.clone(),
+            stop_when_as_precise: command.stop_when_as_precise,
         })
     }
 
@@ -108,12 +113,17 @@ impl StoredRequest {
             key,
             request_json,
             samples: self.samples as i64,
-            batch_samples: self.precision.map(|_| crate::dispersion::sequential::CHECK_STEP as i64),
+            batch_samples: self.sized().then_some(crate::dispersion::sequential::CHECK_STEP as i64),
         }
     }
 
     pub fn engine_request(&self) -> EvaluationRequest {
         EvaluationRequest { scenario: self.scenario.clone(), mix: self.mix.clone(), samples: self.samples, seed: self.seed }
+    }
+
+    /// Whether it may stop before its `samples` ([`crate::dispersion::sequential`]).
+    pub fn sized(&self) -> bool {
+        self.precision.is_some() || self.stop_when_as_precise
     }
 
     /// SHA-256 of the canonical JSON (serde writes fields in declaration order, floats shortest
@@ -135,6 +145,9 @@ impl StoredRequest {
         }
         if !self.statistics.is_empty() {
             canonical["statistics"] = serde_json::to_value(&self.statistics).expect("statistics are plain data");
+        }
+        if self.stop_when_as_precise {
+            canonical["stop_when_as_precise"] = true.into();
         }
         sha256_hex(&canonical.to_string())
     }

@@ -195,6 +195,9 @@ pub fn solve(sheet: &SheetSpec, surfaces: &[Surface], table: &CostTable, held: &
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SheetVerdict {
     pub condition: String,
+    /// The rockets the run flew: fewer than its samples where it stopped once its controlled
+    /// statistics were as precise as all of them would make them.
+    pub samples: u64,
     pub cells: Vec<FlownCell>,
     /// Every flown cell with a limit meets it.
     pub meets: bool,
@@ -224,6 +227,13 @@ pub fn impact_statistics(sheet: &SheetSpec, condition: &str) -> Vec<ImpactStatis
     out
 }
 
+/// Whether every requirement of `sheet` in the condition named `condition` is an impact
+/// statistic, with a controlled estimate, so that the run there may stop once they are precise
+/// enough (σ and the areas are read plain, from the run's summary).
+pub fn all_impact_statistics(sheet: &SheetSpec, condition: &str) -> bool {
+    requirements_of(sheet).iter().filter(|r| r.applies_to(condition)).all(|r| r.impact_statistic().is_some())
+}
+
 /// The verdict of a confirming run (`result`, and its impacts `impacts`) on `answer`, for `sheet`.
 pub fn verdict(sheet: &SheetSpec, answer: &SheetAnswer, result: &EvaluationResult, impacts: &[[f64; 2]]) -> SheetVerdict {
     let requirements = requirements_of(sheet);
@@ -231,6 +241,7 @@ pub fn verdict(sheet: &SheetSpec, answer: &SheetAnswer, result: &EvaluationResul
     let flown = flown_cells(&requirements, &cells, &result.dispersion, impacts, &result.controlled_statistics);
     SheetVerdict {
         condition: answer.confirm_condition.clone(),
+        samples: result.samples,
         meets: flown.iter().all(|c| c.meets != Some(false)),
         model_differs: flown.iter().any(|c| c.model_differs),
         impacts_pruned: flown.len() < cells.len(),

@@ -11,6 +11,7 @@ use std::time::Duration;
 use tokio_util::sync::CancellationToken;
 
 use crate::dispersion::linear::LinearPredictor;
+use crate::dispersion::sequential::Rule;
 use crate::dispersion::stats::impact::ImpactStatistic;
 use crate::dispersion::{EvaluationError, Prepared, sequential};
 use crate::flight::FlightOptions;
@@ -52,22 +53,40 @@ struct Setup {
     control: Option<Arc<LinearPredictor>>,
     /// The precision it stops at, if it may stop early ([`sequential`]).
     precision: Option<f64>,
-    /// The impact statistics its result estimates with the control (a sheet's confirming run).
+    /// The impact statistics its result estimates with the control (a sheet's confirming run),
+    /// and the predictions of draws no rocket flew that they take (empty without statistics or a
+    /// control).
     statistics: Arc<[ImpactStatistic]>,
+    unflown: Arc<[[f64; 2]]>,
+    /// It stops once its statistics are as precise as all its samples would make them.
+    stop_when_as_precise: bool,
 }
 
 impl Setup {
+    /// Its stopping rule, if it may stop early: an area goal's precision, or a sheet's
+    /// statistics as precise as all its samples (which needs the control).
+    fn rule(&self) -> Option<Rule<'_>> {
+        match self.precision {
+            Some(p) => Some(Rule::Area(p)),
+            None if self.stop_when_as_precise && self.control.is_some() => {
+                Some(Rule::AsPreciseAsAll { statistics: &self.statistics, unflown: &self.unflown })
+            }
+            None => None,
+        }
+    }
+
     /// What the commit that ends the run computes: the stopping rule's answer on the unbroken
     /// impacts from sample 0 (all of them when every batch is in), of which the checks up to
-    /// `before` were made; a run without a precision answers at its end only.
+    /// `before` were made; a run without a rule answers at its end only. The answer carries the
+    /// controlled statistics the run was asked for.
     fn finish(&self) -> impl FnOnce(Vec<ImpactRow>, i64) -> Result<Option<(i64, String)>, String> + Send + 'static {
         let this = self.clone();
         move |impacts: Vec<ImpactRow>, before: i64| {
             let range: Vec<f64> = impacts.iter().map(|i| i.range_m).collect();
             let drift: Vec<f64> = impacts.iter().map(|i| i.drift_m).collect();
             let (p, c) = (&this.prepared, this.control.as_deref());
-            let stopped = match this.precision {
-                Some(precision) => sequential::stop(p, c, precision, &range, &drift, before as u64),
+            let stopped = match this.rule() {
+                Some(rule) => sequential::stop(p, c, rule, &range, &drift, before as u64),
                 None if range.len() as u64 == p.request().samples => {
                     sequential::result_of(p, c, &range, &drift).map(|r| Some((r.samples, r)))
                 }
@@ -75,9 +94,11 @@ impl Setup {
             };
             match stopped.map_err(|e| e.to_string())? {
                 Some((n, mut result)) => {
-                    if let Some(c) = c {
+                    if let Some(c) = c
+                        && result.controlled_statistics.is_empty()
+                    {
                         let k = n as usize;
-                        result = c.control_statistics(p, result, &range[..k], &drift[..k], &this.statistics);
+                        result = c.control_statistics(p, result, &range[..k], &drift[..k], &this.statistics, &this.unflown);
                     }
                     Ok(Some((n as i64, encode(&result).map_err(|e| e.to_string())?)))
                 }
@@ -86,9 +107,9 @@ impl Setup {
         }
     }
 
-    /// The checks its commits make ([`sequential::check_points`]); none for a run without a precision.
+    /// The checks its commits make ([`sequential::check_points`]); none for a run without a rule.
     fn checks(&self) -> Vec<i64> {
-        match self.precision {
+        match self.rule() {
             Some(_) => sequential::check_points(self.prepared.request().samples).into_iter().map(|c| c as i64).collect(),
             None => Vec::new(),
         }
@@ -226,18 +247,25 @@ async fn prepared(planner: &Planner, evaluation: i64, cached: &mut Cached) -> Re
     let EvaluationRecord { request, .. } = planner.evaluation(evaluation).await.map_err(BatchError::of)?;
     let job = |e: String| BatchError::Job(e);
     let rocket = Arc::new(Rocket::new(request.design.clone()).map_err(|e| job(e.to_string()))?);
-    let (engine, precision, statistics) = (request.engine_request(), request.precision, request.statistics.clone().into());
-    let (p, c) = tokio::task::spawn_blocking(move || {
+    let (engine, precision, stop_when_as_precise) = (request.engine_request(), request.precision, request.stop_when_as_precise);
+    let statistics: Arc<[ImpactStatistic]> = request.statistics.clone().into();
+    let wanted = !statistics.is_empty();
+    let (p, c, unflown) = tokio::task::spawn_blocking(move || {
         let p = Prepared::new(rocket, engine, FlightOptions::default())?;
         // The control's 4N + 1 flights, once per worker and evaluation, outside the last commit's
-        // lock; a run whose control cannot be flown keeps its plain estimates.
+        // lock; a run whose control cannot be flown keeps its plain estimates. Its predictions of
+        // the draws no rocket flies likewise, for a run that states controlled statistics.
         let c = LinearPredictor::for_run(&p).ok().map(Arc::new);
-        Ok::<_, EvaluationError>((Arc::new(p), c))
+        let unflown: Arc<[[f64; 2]]> = match &c {
+            Some(c) if wanted => c.unflown(&p).into(),
+            _ => Arc::new([]),
+        };
+        Ok::<_, EvaluationError>((Arc::new(p), c, unflown))
     })
     .await
     .map_err(|e| job(e.to_string()))?
     .map_err(|e| job(e.to_string()))?;
-    let setup = Setup { evaluation, prepared: p, control: c, precision, statistics };
+    let setup = Setup { evaluation, prepared: p, control: c, precision, statistics, unflown, stop_when_as_precise };
     *cached = Some(setup.clone());
     Ok(setup)
 }

@@ -73,6 +73,17 @@ async fn a_requirement_sheet_is_solved_across_its_conditions_and_confirmed_where
     let run = app.get(&format!("/api/evaluations/{}", g["solution"]["confirmation"]["evaluation_id"])).await;
     let stated: Vec<&Value> = run["result"]["controlled_statistics"].as_array().unwrap().iter().map(|c| &c["statistic"]).collect();
     assert_eq!(stated, [&json!("pe_range"), &json!("pe_deflection")], "{}", run["result"]);
+    // Every requirement there is a PE: the run stopped at its first check at which each
+    // controlled interval was as narrow as its 1000 plain rockets' would be (the plain interval of
+    // the rockets flown, times the root of the share flown), and the verdict says how many it took.
+    let flew = run["result"]["samples"].as_u64().unwrap();
+    assert_eq!(v["samples"], json!(flew));
+    assert!(flew < 1000, "the run flew all {flew}");
+    let shrink = (flew as f64 / 1000.0).sqrt();
+    for c in run["result"]["controlled_statistics"].as_array().unwrap() {
+        let ([lo, hi], [plo, phi]) = (interval(&c["ci95"]), interval(&c["plain"]["ci95"]));
+        assert!(c["control_used"] == true && hi - lo <= (phi - plo) * shrink, "{c}");
+    }
     let range = run["request"]["scenario"]["aim"]["range_m"].as_f64().unwrap();
     let wanted = g["request"]["conditions"].as_array().unwrap().iter().find(|c| c["name"] == v["condition"]).unwrap()["range_m"].as_f64();
     assert_eq!(Some(range), wanted, "the run flew the binding condition's range");

@@ -1,8 +1,9 @@
 //! Issue 29, item 2: a goal's confirming run stops at the precision it needs. At the default
 //! precision the reference design's run stops at its first check, 100 rockets, with an interval
 //! no wider than the plain one of today's 1000; where it stops depends on the request alone,
-//! not on the number of workers or the size of the store's batches; and a precision that is no
-//! fraction is refused with its field.
+//! not on the number of workers or the size of the store's batches, for an area goal and for a
+//! requirement sheet's (whose run stops once its controlled PEs are as precise as all its samples
+//! would make them); and a precision that is no fraction is refused with its field.
 
 use reqwest::StatusCode;
 use serde_json::{Value, json};
@@ -80,6 +81,38 @@ async fn where_a_run_stops_depends_on_its_request_alone() {
     assert!(n > 100 && n < 1000, "a later check: {va}");
     assert_eq!(va, vb, "the same stopping point and the same numbers");
     assert!(half_width(&va["area_ci95_m2"], &va["area_m2"]) <= 0.0025, "{va}");
+    let (ca, cb) = tokio::join!(csv(&one, &a), csv(&three, &b));
+    assert_eq!(ca.lines().count() as u64, 1 + n);
+    assert_eq!(ca, cb, "the same rockets, byte for byte");
+}
+
+/// A requirement sheet's confirming run stops at the same check on 1 worker with batches of 50 and
+/// on 3 with batches of 7: at most 5000 rockets, so that the PEs' controlled intervals need more
+/// than the first check to be as narrow as 5000 plain rockets' would be.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn where_a_sheets_run_stops_depends_on_its_request_alone() {
+    let one = TestApp::start(common::config("sized", "sheet_one_worker", None)).await;
+    let three = TestApp::start(tolplan::service::ServeConfig {
+        workers: 3,
+        batch_samples: 7,
+        ..common::config("sized", "sheet_three_workers", None)
+    })
+    .await;
+    let sheet = async |app: &TestApp| {
+        let mut body: Value = serde_json::from_str(include_str!("../../static/examples/two-ranges-sheet.json")).unwrap();
+        body["cost_table_id"] = json!(app.create_table().await);
+        body["samples"] = json!(5000);
+        let r = app.client.post(format!("{}/api/optimisations", app.base)).json(&body).send().await.unwrap();
+        assert_eq!(r.status(), StatusCode::CREATED, "{}", r.text().await.unwrap());
+        let id = r.json::<Value>().await.unwrap()["id"].as_i64().unwrap();
+        app.goal_when(id, "confirmed", |g| g["solution"]["confirmation"]["state"] == "done").await
+    };
+    let (a, b) = tokio::join!(sheet(&one), sheet(&three));
+    let (va, vb) = (&a["solution"]["confirmation"]["sheet_verdict"], &b["solution"]["confirmation"]["sheet_verdict"]);
+    let n = va["samples"].as_u64().unwrap();
+    eprintln!("the sheet's run stops at {n} of 5000 rockets");
+    assert!(n > 100 && n < 5000, "a later check: {va}");
+    assert_eq!(va, vb, "the same stopping point and the same numbers");
     let (ca, cb) = tokio::join!(csv(&one, &a), csv(&three, &b));
     assert_eq!(ca.lines().count() as u64, 1 + n);
     assert_eq!(ca, cb, "the same rockets, byte for byte");

@@ -28,6 +28,7 @@ pub async fn store(db: &Path, samples: usize) -> i64 {
         seed: 1,
         precision: None,
         statistics: Vec::new(),
+        stop_when_as_precise: false,
     };
     let request = StoredRequest::new(&body, tolplan::rocket::reference_design()).unwrap();
     let text = serde_json::to_string(&request).unwrap();

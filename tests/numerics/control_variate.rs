@@ -188,7 +188,7 @@ fn a_run_stopped_at_its_precision_covers_the_100_000_rocket_area() {
             .into_par_iter()
             .map(|j| {
                 let at = |n: u64| run.controlled(500 * j..500 * j + n as usize);
-                let n = stopping_point(500, precision, 500, 0, |n| Ok::<_, ()>(half(&at(n)))).unwrap().unwrap();
+                let n = stopping_point(500, 500, 0, |n| Ok::<_, ()>(half(&at(n)) <= precision)).unwrap().unwrap();
                 (n as usize, at(n))
             })
             .collect();

@@ -234,7 +234,8 @@ fn a_confirming_runs_controlled_cep_and_box_probability_agree_with_100_000_flown
         let mut statistics = vec![ImpactStatistic::Cep];
         statistics.extend([1.0, 2.0].map(|k| ImpactStatistic::Box { half_m: [k * vr.sqrt(), k * vd.sqrt()], bias_m: [0.0; 2] }));
         let (range, drift) = (&f.range_m[..RUN], &f.drift_m[..RUN]);
-        let result = predictor.control_statistics(&p, p.prefix_result(range, drift).unwrap(), range, drift, &statistics);
+        let unflown = predictor.unflown(&p);
+        let result = predictor.control_statistics(&p, p.prefix_result(range, drift).unwrap(), range, drift, &statistics, &unflown);
         assert_eq!(result.controlled_statistics.len(), statistics.len(), "{name}");
         let said = format!("controlled from {RUN}");
         for c in &result.controlled_statistics {

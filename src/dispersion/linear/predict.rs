@@ -27,7 +27,7 @@ use crate::dispersion::stats::control::controlled;
 use crate::dispersion::stats::impact::{ImpactStatistic, controlled_statistics};
 
 /// The predictions of draws no rocket flew that a controlled impact statistic takes for the
-/// predictions' distribution ([`LinearPredictor::control_statistics`]): T(q)'s sampling variance is
+/// predictions' distribution ([`LinearPredictor::unflown`]): T(q)'s sampling variance is
 /// then a two-hundredth of T(p)'s at 1000 rockets, so it adds 0.5 % to the interval's variance.
 pub const UNFLOWN_PREDICTIONS: u64 = 200_000;
 use crate::rocket::{ErrorValue, Imperfections};
@@ -105,10 +105,17 @@ impl LinearPredictor {
         result
     }
 
+    /// The predictions of the [`UNFLOWN_PREDICTIONS`] samples past `prepared`'s run's last: draws
+    /// no rocket of it flies, for the predictions' distribution in [`Self::control_statistics`].
+    pub fn unflown(&self, prepared: &Prepared) -> Vec<[f64; 2]> {
+        let past = prepared.request().samples;
+        (past..past + UNFLOWN_PREDICTIONS).into_par_iter().map(|i| self.predict(i)).collect()
+    }
+
     /// `result` (as [`Self::control`] takes it) with the controlled estimates of `statistics`
-    /// ([`controlled_statistics`]): the run's own predictions as the control, and the predictions
-    /// of the [`UNFLOWN_PREDICTIONS`] samples past the run's last (draws no rocket of it flew) for
-    /// the predictions' distribution. The bootstrap is seeded by the run's seed.
+    /// ([`controlled_statistics`]): the run's own predictions as the control, and `unflown`
+    /// ([`Self::unflown`]) for the predictions' distribution. The bootstrap is seeded by the run's
+    /// seed.
     pub fn control_statistics(
         &self,
         prepared: &Prepared,
@@ -116,15 +123,14 @@ impl LinearPredictor {
         range_m: &[f64],
         drift_m: &[f64],
         statistics: &[ImpactStatistic],
+        unflown: &[[f64; 2]],
     ) -> EvaluationResult {
         if statistics.is_empty() {
             return result;
         }
         let flown: Vec<[f64; 2]> = range_m.iter().zip(drift_m).map(|(&r, &d)| [r, d]).collect();
         let predicted = self.predict_all(0..flown.len() as u64);
-        let past = prepared.request().samples;
-        let unflown: Vec<[f64; 2]> = (past..past + UNFLOWN_PREDICTIONS).into_par_iter().map(|i| self.predict(i)).collect();
-        result.controlled_statistics = controlled_statistics(statistics, &flown, &predicted, &unflown, prepared.request().seed);
+        result.controlled_statistics = controlled_statistics(statistics, &flown, &predicted, unflown, prepared.request().seed);
         result
     }
 

@@ -94,6 +94,7 @@ impl EvaluationBody {
             seed: self.seed,
             precision: None,
             statistics: Vec::new(),
+            stop_when_as_precise: false,
         };
         command.validate()?;
         Ok(command)
