@@ -2338,7 +2338,7 @@ components:
           exclusiveMinimum: 0
           exclusiveMaximum: 1
           default: 0.062
-          description: "An area goal's confirming run stops at the first check (100 rockets, then each a quarter more, on multiples of 50) whose 95 % interval of the paper's area has at most this half-width over the area: the control-variate interval where the run has one, else the plain one. `samples` is the most it flies; `null` flies them all. The default is the interval 1000 bivariate-normal rockets would give (exp(±1.96/√1000)). The verdict's `samples` says how many it took. For a sheet goal any number (the default) lets its run stop at the first check at which each controlled PE, CEP and probability of the condition it flies is as precise as all `samples` plain rockets would make it (its interval no wider than the plain one times the root of the share flown), where every requirement there is such a statistic; `null` flies them all. Goals stored before this field fly all their samples."
+          description: "An area goal's confirming run stops at the first check (100 rockets, then each a quarter more, on multiples of 50) whose 95 % interval of the paper's area has at most this half-width over the area: the control-variate interval where the run has one, else the plain one. `samples` is the most it flies; `null` flies them all. The default is the interval 1000 bivariate-normal rockets would give (exp(±1.96/√1000)). The verdict's `samples` says how many it took. For a 95 % ellipse goal (area_kind ellipse95) any number (the default) lets its run stop at the first check at which the controlled 95 % ellipse is as precise as all `samples` plain rockets would make it, and the verdict is judged on it. For a sheet goal any number (the default) lets its run stop at the first check at which each controlled PE, CEP and probability of the condition it flies is as precise as all `samples` plain rockets would make it (its interval no wider than the plain one times the root of the share flown), where every requirement there is such a statistic; `null` flies them all. Goals stored before this field fly all their samples."
         method: { $ref: "#/components/schemas/SurfaceMethod" }
         held:
           $ref: "#/components/schemas/QualityMix"
@@ -2604,7 +2604,7 @@ components:
                     range_sd_m: { type: number }
                     drift_sd_m: { type: number }
                     samples: { type: integer }
-                    controlled: { type: boolean, description: "Judged on the run's control-variate estimate of the paper's area (result.controlled), whose interval is far narrower than the plain one; false for the 95 % ellipse and for runs stored before it." }
+                    controlled: { type: boolean, description: "Judged on the run's control-variate estimate of the paper's area (result.controlled), or of the 95 % ellipse's for an ellipse goal (result.controlled_statistics), whose interval is far narrower than the plain one; false for runs stored before them." }
             job: { $ref: "#/components/schemas/Job" }
     Solution:
       type: object
@@ -2802,7 +2802,7 @@ components:
         probabilities").
       required: [statistic, n, predictions, value, ci95, plain, control_used]
       properties:
-        statistic: { type: string, enum: [pe_range, pe_deflection, cep, circle, box] }
+        statistic: { type: string, enum: [pe_range, pe_deflection, cep, circle, box, ellipse95_area] }
         radius_m: { type: number, description: "A circle's radius." }
         half_m: { type: array, items: { type: number }, minItems: 2, maxItems: 2, description: "A box's half-length in range and half-width in deflection." }
         bias_m: { type: array, items: { type: number }, minItems: 2, maxItems: 2, description: "A box's stated offset of the mean point." }

@@ -345,9 +345,9 @@ pub struct Verdict {
     pub range_sd_m: f64,
     pub drift_sd_m: f64,
     pub samples: usize,
-    /// Judged on the run's control-variate estimates (the paper's area, with each rocket's linear
-    /// prediction as the control), not on the plain ones; false for the 95 % ellipse, which has
-    /// none, and for runs stored before them.
+    /// Judged on the run's control-variate estimates (the paper's area, or the 95 % ellipse's where
+    /// the run was asked for it, with each rocket's linear prediction as the control), not on the
+    /// plain ones; false for runs stored before them.
     #[serde(default)]
     pub controlled: bool,
 }
@@ -355,7 +355,9 @@ pub struct Verdict {
 impl Verdict {
     /// The verdict of run `r` on a target of `target_m2` on area `kind`: on the run's controlled
     /// estimates of the paper's area where it has them and they were used
-    /// ([`crate::dispersion::stats::control`]), else on its plain ones ([`Self::of`]).
+    /// ([`crate::dispersion::stats::control`]), or of the 95 % ellipse's
+    /// ([`crate::dispersion::stats::impact`], normal about it), else on its plain ones
+    /// ([`Self::of`]).
     ///
     /// The controlled area is taken at the prediction factor k(`area_samples`) the goal's surface
     /// predicts with (the linear surface's 1000, [`crate::dispersion::linear::AREA_SAMPLES`]), not
@@ -363,7 +365,22 @@ impl Verdict {
     /// spread at its k. (A 200-rocket run's k² is 1.4 % above k(1000)², which the plain interval,
     /// ±20 % wide, hid; the controlled one, ±0.4 %, does not.)
     pub fn of_run(r: &crate::dispersion::EvaluationResult, kind: AreaKind, target_m2: f64, area_samples: usize) -> Self {
-        let Some(c) = r.controlled.filter(|c| c.control_used && kind == AreaKind::Paper) else {
+        if kind == AreaKind::Ellipse95 {
+            // The controlled 95 % ellipse, where the run was asked for it (an ellipse goal's
+            // confirming run): the one-sided bounds from its interval's sd.
+            use crate::dispersion::stats::impact::ImpactStatistic;
+            let ellipse = r.controlled_statistics.iter().find(|c| c.statistic == ImpactStatistic::Ellipse95Area && c.control_used);
+            return match ellipse {
+                Some(c) => {
+                    let sd = (c.ci95[1] - c.ci95[0]) / (2.0 * Z_975);
+                    let bounds = [c.value - Z_95 * sd, c.value + Z_95 * sd];
+                    let d = &r.dispersion;
+                    Self::judged(c.value, c.ci95, bounds, target_m2, [d.range.sd_m, d.drift.sd_m], c.n, true)
+                }
+                None => Self::of(&r.dispersion, kind, target_m2),
+            };
+        }
+        let Some(c) = r.controlled.filter(|c| c.control_used) else {
             return Self::of(&r.dispersion, kind, target_m2);
         };
         use crate::dispersion::stats::prediction_factor;

@@ -205,8 +205,8 @@ impl Requirement {
     }
 
     /// The statistic of a run's impacts it bounds, where it is one read off the impacts about their
-    /// mean point (the PEs, the CEP, the disk and the box); `None` for σ and the areas, which come
-    /// from the run's summary.
+    /// mean point (the PEs, the CEP, the disk, the box and the 95 % ellipse); `None` for σ and the
+    /// paper's area, which the run's summary and its controlled block carry.
     pub fn impact_statistic(&self) -> Option<ImpactStatistic> {
         match self.kind {
             RequirementKind::PeRange => Some(ImpactStatistic::PeRange),
@@ -217,7 +217,8 @@ impl Requirement {
                 half_m: [0.5 * self.length_m.unwrap_or(0.0), 0.5 * self.width_m.unwrap_or(0.0)],
                 bias_m: self.bias_m.unwrap_or([0.0; 2]),
             }),
-            RequirementKind::PaperArea | RequirementKind::Ellipse95Area | RequirementKind::SdRange | RequirementKind::SdDeflection => None,
+            RequirementKind::Ellipse95Area => Some(ImpactStatistic::Ellipse95Area),
+            RequirementKind::PaperArea | RequirementKind::SdRange | RequirementKind::SdDeflection => None,
         }
     }
 

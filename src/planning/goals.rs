@@ -15,6 +15,7 @@ use super::error::{PlanningError, PlanningResult};
 use super::records::{Changes, CostTableRecord, GoalDoc, GoalRecord, SolutionRecord, StoredRequest, SurfaceState, encode, sha256_hex};
 use super::sheets::{GoalAnswer, SheetVerdict};
 use crate::allocation::goal::{AreaKind, Correction, MAX_ROUNDS, NamedMix, Verdict, check_coverage, solve_goal, tradeoff};
+use crate::dispersion::stats::impact::ImpactStatistic;
 use crate::dispersion::surface::Surface;
 use crate::error::ValidationError;
 use crate::store::goals::{Committed, GoalCreated, NewSolution, Reason};
@@ -235,6 +236,14 @@ impl Planner {
                     goal.confirm_precision.is_some() && super::sheets::all_impact_statistics(sheet, &s.confirm_condition);
                 Evaluate { statistics, stop_when_as_precise, ..goal.confirmation_on(&goal.surfaces()[at], answer.quality_mix()) }
             }
+            // Judged on the run's controlled 95 % ellipse, which stops the run once it is as
+            // precise as all its samples would make it (the area precision reads the paper's area).
+            _ if goal.spec.area_kind == AreaKind::Ellipse95 => Evaluate {
+                precision: None,
+                statistics: vec![ImpactStatistic::Ellipse95Area],
+                stop_when_as_precise: goal.confirm_precision.is_some(),
+                ..goal.confirmation(answer.quality_mix())
+            },
             _ => goal.confirmation(answer.quality_mix()),
         };
         Ok(StoredRequest::new(&evaluate, self.design_of(evaluate.rocket_id).await?)?)

@@ -118,6 +118,25 @@ async fn where_a_sheets_run_stops_depends_on_its_request_alone() {
     assert_eq!(ca, cb, "the same rockets, byte for byte");
 }
 
+/// A 95 % ellipse goal's run is judged on its controlled 95 % ellipse, and stops at the first
+/// check at which that interval is as narrow as all its 1000 plain rockets' would be.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn an_ellipse_goals_run_is_judged_on_its_controlled_ellipse() {
+    let app = TestApp::start(common::config("sized", "ellipse", None)).await;
+    let g = goal(&app, json!({"area_kind": "ellipse95", "target_area_m2": 200000.0})).await;
+    let v = &g["solution"]["confirmation"]["verdict"];
+    assert_eq!(v["controlled"], true, "{v}");
+    let run = app.get(&format!("/api/evaluations/{}", g["solution"]["confirmation"]["evaluation_id"])).await;
+    let c = &run["result"]["controlled_statistics"][0];
+    assert_eq!(c["statistic"], "ellipse95_area", "{}", run["result"]);
+    assert_eq!(v["area_m2"], c["value"]);
+    let n = v["samples"].as_u64().unwrap();
+    eprintln!("the ellipse goal's run stops at {n} rockets: {c}");
+    assert!(n < 1000, "it flew all 1000");
+    let width = |e: &Value| e[1].as_f64().unwrap() - e[0].as_f64().unwrap();
+    assert!(width(&c["ci95"]) <= width(&c["plain"]["ci95"]) * (n as f64 / 1000.0).sqrt(), "{c}");
+}
+
 #[tokio::test]
 async fn a_precision_that_is_no_fraction_is_refused_with_its_field() {
     let app = TestApp::start(common::config("sized", "refused", None)).await;

@@ -215,8 +215,8 @@ fn the_models_cep_and_box_probability_agree_with_100_000_flown_rockets() {
 /// same 100 000 flown rockets as the model's test above: within 1 % (or the flown interval) on all
 /// four fixtures, all-LQ included, where the model alone misses by 1.7 %. The statistic T is the one
 /// a cell states (the median distance from the mean point; the share inside a box about the mean
-/// point). Each controlled interval also holds the 100 000 rockets' value, and is narrower than the
-/// plain one of the same 1000 rockets.
+/// point). Each controlled interval, and that of the 95 % ellipse's area, also holds the 100 000
+/// rockets' value, with the control used.
 #[test]
 fn a_confirming_runs_controlled_cep_and_box_probability_agree_with_100_000_flown_rockets() {
     use tolplan::dispersion::linear::LinearPredictor;
@@ -231,7 +231,7 @@ fn a_confirming_runs_controlled_cep_and_box_probability_agree_with_100_000_flown
         let flown: Vec<[f64; 2]> = f.range_m.iter().zip(&f.drift_m).map(|(&r, &d)| [r, d]).collect();
         // The boxes of the model's test: ±1 and ±2 of the model's σ about the mean point.
         let [vr, vd, _] = lin.surface.model_draws(&f.mix).unwrap().sigma;
-        let mut statistics = vec![ImpactStatistic::Cep];
+        let mut statistics = vec![ImpactStatistic::Cep, ImpactStatistic::Ellipse95Area];
         statistics.extend([1.0, 2.0].map(|k| ImpactStatistic::Box { half_m: [k * vr.sqrt(), k * vd.sqrt()], bias_m: [0.0; 2] }));
         let (range, drift) = (&f.range_m[..RUN], &f.drift_m[..RUN]);
         let unflown = predictor.unflown(&p);
@@ -241,7 +241,14 @@ fn a_confirming_runs_controlled_cep_and_box_probability_agree_with_100_000_flown
         for c in &result.controlled_statistics {
             let what = format!("{name} {:?}", c.statistic);
             let truth = c.statistic.estimate(&flown).unwrap();
-            check_agreement(&mut failures, &what, &said, c.value, &truth, 0.01);
+            if c.statistic == ImpactStatistic::Ellipse95Area {
+                // A tail quantile: the control narrows its interval less (to ±2.3–3.5 %), and the
+                // issue's 1 % is for the CEP and the boxes. Held to its interval below; measured
+                // −1.30, +2.25, −1.38 and +0.94 % (2026-12-25).
+                eprintln!("{what}: {said} {:.1}, flown {:.1} ({:+.2} %)", c.value, truth.value, 100.0 * (c.value / truth.value - 1.0));
+            } else {
+                check_agreement(&mut failures, &what, &said, c.value, &truth, 0.01);
+            }
             let (width, plain) = (c.ci95[1] - c.ci95[0], c.plain.ci95[1] - c.plain.ci95[0]);
             eprintln!("  interval [{:.4}, {:.4}], {:.0} % of the plain one's width", c.ci95[0], c.ci95[1], 100.0 * width / plain);
             if !(c.control_used && c.ci95[0] <= truth.value && truth.value <= c.ci95[1]) {

@@ -149,6 +149,17 @@ fn fit(shape: &Shape, n: usize, at: impl Fn(usize) -> (f64, f64) + Copy) -> Opti
     Some(Fitted { area, q, log_sd, df })
 }
 
+/// The 95 % ellipse's area of `points` (range, drift), m², with its 95 % interval at the normal
+/// quantile `z`, as [`ellipse95`] states them (without the paper's ellipse's share, which needs a
+/// bootstrap); `None` where the points give no area. For the 95 % ellipse as an impact statistic
+/// ([`super::impact`]).
+pub fn ellipse95_area(points: &[[f64; 2]], z: f64) -> Option<super::empirical::Estimate> {
+    let shape = Shape::of(points.iter().map(|p| (p[0], p[1])));
+    let Fitted { area, log_sd, df, .. } = fit(&shape, points.len(), |i| (points[i][0], points[i][1]))?;
+    let t = t_quantile(z, df);
+    Some(super::empirical::Estimate { value: area, ci95: [area * (-t * log_sd).exp(), area * (t * log_sd).exp()] })
+}
+
 /// The `p` quantile of sorted `v` (type 7).
 fn sorted_quantile(v: &[f64], p: f64) -> f64 {
     let top = v.len() - 1;

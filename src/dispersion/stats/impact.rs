@@ -1,12 +1,12 @@
 //! The statistics of a run's impacts that a requirement sheet states (issue 26), each about the
 //! impacts' own mean point: the probable error in range and in deflection (the median of |x − x̄|),
-//! the CEP (the median distance from the mean point), and the share of impacts inside a circle or
-//! a box (the box moved by its stated bias). With their plain estimates, and their control-variate
+//! the CEP (the median distance from the mean point), the share of impacts inside a circle or
+//! a box (the box moved by its stated bias), and the area of the 95 % ellipse. With their plain estimates, and their control-variate
 //! estimates from the run's linear predictions.
 //!
 //! **Plain** ([`ImpactStatistic::estimate`]): the statistic of the flown impacts, with the
 //! distribution-free interval of a median ([`quantile_estimate`]) or of a share
-//! ([`share_estimate`]).
+//! ([`share_estimate`]); the 95 % ellipse's area with its interval as the run's summary states it.
 //!
 //! **Controlled** ([`controlled_statistics`]): with the flown impacts f of n rockets, the linear
 //! prediction p of each of the same rockets ([`crate::dispersion::linear::LinearPredictor`]) and
@@ -41,6 +41,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::Z_975;
+use super::contour::ellipse95_area;
 use super::empirical::{Estimate, quantile_estimate, share_estimate};
 
 /// The paired bootstrap's resamples: the interval's sd to about 1/√(2·400) ≈ 3.5 % of itself.
@@ -64,6 +65,9 @@ pub enum ImpactStatistic {
     /// The share inside the box of half-sides `half_m` (range, drift) about the mean point moved by
     /// `bias_m`.
     Box { half_m: [f64; 2], bias_m: [f64; 2] },
+    /// The area of the 95 % ellipse, m²: the ellipse of the impacts' covariance shape about their
+    /// mean that holds 95 % of the rockets ([`super::contour`]).
+    Ellipse95Area,
 }
 
 /// The mean point of `points`.
@@ -85,7 +89,8 @@ impl ImpactStatistic {
     }
 
     /// The quantity whose median (a length) or whose share of ones (an indicator) the statistic is,
-    /// for a point `d` from the mean point.
+    /// for a point `d` from the mean point (none for the ellipse, which is no statistic of one
+    /// point at a time).
     fn of_offset(&self, d: [f64; 2]) -> f64 {
         let inside = |yes: bool| if yes { 1.0 } else { 0.0 };
         match *self {
@@ -96,6 +101,7 @@ impl ImpactStatistic {
             ImpactStatistic::Box { half_m, bias_m } => {
                 inside((d[0] + bias_m[0]).abs() <= half_m[0] && (d[1] + bias_m[1]).abs() <= half_m[1])
             }
+            ImpactStatistic::Ellipse95Area => f64::NAN,
         }
     }
 
@@ -109,6 +115,9 @@ impl ImpactStatistic {
     /// The statistic of `points` (at least one), with `scratch` for its per-point values: equal to
     /// [`Self::estimate`]'s value, by selection instead of a sort.
     fn value_with(&self, points: &[[f64; 2]], scratch: &mut Vec<f64>) -> f64 {
+        if *self == ImpactStatistic::Ellipse95Area {
+            return ellipse95_area(points, Z_975).map_or(0.0, |e| e.value);
+        }
         self.offsets_into(points, scratch);
         if self.is_share() {
             scratch.iter().sum::<f64>() / scratch.len() as f64
@@ -127,6 +136,9 @@ impl ImpactStatistic {
     pub fn estimate(&self, points: &[[f64; 2]]) -> Option<Estimate> {
         if points.is_empty() {
             return None;
+        }
+        if *self == ImpactStatistic::Ellipse95Area {
+            return ellipse95_area(points, Z_975);
         }
         let mut v = Vec::with_capacity(points.len());
         self.offsets_into(points, &mut v);
@@ -236,13 +248,14 @@ mod tests {
     use super::*;
 
     /// The statistics this module states.
-    fn all() -> [ImpactStatistic; 5] {
+    fn all() -> [ImpactStatistic; 6] {
         [
             ImpactStatistic::PeRange,
             ImpactStatistic::PeDeflection,
             ImpactStatistic::Cep,
             ImpactStatistic::Circle { radius_m: 40.0 },
             ImpactStatistic::Box { half_m: [50.0, 30.0], bias_m: [5.0, -3.0] },
+            ImpactStatistic::Ellipse95Area,
         ]
     }
 
@@ -316,7 +329,7 @@ mod tests {
     }
 
     /// Coverage by simulation: over 400 runs of 1000 rockets, and 400 of 100 (a sized run's first
-    /// check), with 50 000 unflown predictions each (all independent), the controlled 95 % interval
+    /// check), with 20 000 unflown predictions each (all independent), the controlled 95 % interval
     /// of each statistic holds its truth (the statistic of 4 000 000 synthetic rockets' impacts,
     /// whose own error, about 0.07 % of a median, is small beside the intervals' 1–3 %) in at least
     /// 93 % of them, at the nonlinearity of the reference rocket's low quality (ρ about 0.99) and at
@@ -324,9 +337,12 @@ mod tests {
     /// are conservative: measured 96.8–98.3 % and 97.5–99.3 % at 1000, 98.0–98.5 % and 96.0–99.5 %
     /// at 100 (2026-12-25), since a bootstrap's variance of a difference of two medians of nearly
     /// the same rockets runs high (the medians move by whole order statistics), and a share's floor
-    /// of one rocket in n holds its interval open where no rocket changed sides. So the band is
-    /// 93–99.5 %: a lower coverage fails, and so does an interval so wide that it always covers.
-    /// 400 runs give a binomial sd of 1.1 % at 95 %.
+    /// of one rocket in n holds its interval open where no rocket changed sides. The 95 % ellipse's
+    /// area, a tail quantile, covers 98.5 % and 96.5 % at 1000, 98.0 % and 93.5 % at 100 (five
+    /// rockets beyond its radius there). So the band is 93–99.5 %: a lower coverage fails, and so
+    /// does an interval so wide that it always covers. 400 runs give a binomial sd of 1.1 % at 95 %.
+    /// The runs take 20 000 unflown predictions, not the service's 200 000, for the test's time:
+    /// the interval's second term carries their number.
     #[test]
     fn the_controlled_intervals_cover_at_95_percent() {
         let mut failures = Vec::new();
@@ -336,11 +352,11 @@ mod tests {
             let truth: Vec<f64> = all().iter().map(|s| s.value(&big).unwrap()).collect();
             drop(big);
             let runs = 400u64;
-            let mut covered = [0usize; 5];
-            let mut used = [0usize; 5];
+            let mut covered = [0usize; 6];
+            let mut used = [0usize; 6];
             for run in 0..runs {
                 let (f, p): (Vec<_>, Vec<_>) = (0..n).map(|_| rocket(&mut rng, nonlinear)).unzip();
-                let q: Vec<[f64; 2]> = (0..50_000).map(|_| rocket(&mut rng, nonlinear).1).collect();
+                let q: Vec<[f64; 2]> = (0..20_000).map(|_| rocket(&mut rng, nonlinear).1).collect();
                 for (k, c) in controlled_statistics(&all(), &f, &p, &q, run).iter().enumerate() {
                     covered[k] += usize::from(c.ci95[0] <= truth[k] && truth[k] <= c.ci95[1]);
                     used[k] += usize::from(c.control_used);
