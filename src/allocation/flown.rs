@@ -7,7 +7,8 @@
 //!   when normal); CEP: the median distance from the mean point of impact; a box or a disk: the
 //!   share of impacts inside (about the mean point, moved by the box's stated bias, as the model
 //!   puts it). Each is an [`ImpactStatistic`](crate::dispersion::stats::impact::ImpactStatistic),
-//!   with the distribution-free interval of a median or the Clopper–Pearson interval of a share.
+//!   with the distribution-free interval of a median or the Clopper–Pearson interval of a share;
+//!   so is the 95 % ellipse, whose plain value is the summary's.
 //!
 //! A run flown with these statistics named (a sheet's confirming run) also carries their
 //! control-variate estimates, the flown statistic corrected by the same rockets' linear
@@ -39,8 +40,8 @@ pub struct FlownCell {
     pub flown: f64,
     pub flown_ci95: [f64; 2],
     /// The run's control-variate estimate and its 95 % interval, where the run has one (a PE, the
-    /// CEP, a disk or a box: [`crate::dispersion::stats::impact`]); `meets` and `model_differs`
-    /// are then judged on it.
+    /// CEP, a disk, a box or the 95 % ellipse: [`crate::dispersion::stats::impact`]); `meets` and
+    /// `model_differs` are then judged on it.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub controlled: Option<Estimate>,
     /// Whether the run's value meets the limit (none without one).

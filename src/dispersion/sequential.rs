@@ -1,7 +1,8 @@
 //! Runs sized by the precision they need: a run of at most `samples` rockets that stops at the
 //! first check whose 95 % interval of the paper's area is narrow enough (issue 29, item 2), or,
-//! for a requirement sheet's confirming run, whose controlled PE, CEP and probabilities are as
-//! precise as all `samples` plain rockets would make them ([`Rule`]).
+//! for a requirement sheet's or a 95 % ellipse goal's confirming run, whose controlled PE, CEP,
+//! probabilities and ellipse are as precise as all `samples` plain rockets would make them
+//! ([`Rule`]).
 //!
 //! **The checks** are at 100 rockets and then each about a quarter more, on multiples of
 //! [`CHECK_STEP`] ([`check_points`]): 100, 150, 200, 250, 350, 450, 600, 750, 950, … A run is
@@ -87,8 +88,8 @@ pub enum Rule<'a> {
     /// Every one of these impact statistics has a controlled interval no wider than the plain one
     /// the run's `samples` rockets would give, so the run stops as soon as its answer is as precise
     /// as flying them all would make it: a requirement sheet's confirming run, whose cells are all
-    /// such statistics. `unflown` are the predictions of draws no rocket flew
-    /// ([`LinearPredictor::unflown`]).
+    /// such statistics, or a 95 % ellipse goal's. `unflown` are the predictions of draws no rocket
+    /// flew ([`LinearPredictor::unflown`]).
     AsPreciseAsAll { statistics: &'a [ImpactStatistic], unflown: &'a [[f64; 2]] },
 }
 
