@@ -63,6 +63,12 @@ pub struct Evaluate {
 }
 
 impl Evaluate {
+    /// A run of all `samples` rockets that states its plain and controlled summary only: no
+    /// precision to stop at, no impact statistics.
+    pub fn plain(rocket_id: Option<i64>, scenario: Scenario, mix: QualityMix, samples: u64, seed: u64) -> Self {
+        Evaluate { rocket_id, scenario, mix, samples, seed, precision: None, statistics: Vec::new(), stop_when_as_precise: false }
+    }
+
     pub fn engine_request(&self) -> EvaluationRequest {
         EvaluationRequest { scenario: self.scenario.clone(), mix: self.mix.clone(), samples: self.samples, seed: self.seed }
     }
@@ -100,16 +106,7 @@ pub struct FitSurface {
 impl FitSurface {
     /// The evaluation of one of the surface's runs.
     pub fn run(&self, mix: QualityMix) -> Evaluate {
-        Evaluate {
-            rocket_id: self.rocket_id,
-            scenario: self.scenario.clone(),
-            mix,
-            samples: self.samples,
-            seed: self.seed,
-            precision: None,
-            statistics: Vec::new(),
-            stop_when_as_precise: false,
-        }
+        Evaluate::plain(self.rocket_id, self.scenario.clone(), mix, self.samples, self.seed)
     }
 
     /// The scenario and sample count as an evaluation checks them (the mix is the design's to check;

@@ -161,16 +161,7 @@ mod tests {
 
     fn evaluate(mix: &str, seed: u64, range_m: f64) -> Evaluate {
         let scenario = Scenario { aim: Aim::RangeM(range_m), ..Scenario::default() };
-        Evaluate {
-            rocket_id: None,
-            scenario,
-            mix: serde_json::from_str::<QualityMix>(mix).unwrap(),
-            samples: 4,
-            seed,
-            precision: None,
-            statistics: Vec::new(),
-            stop_when_as_precise: false,
-        }
+        Evaluate::plain(None, scenario, serde_json::from_str::<QualityMix>(mix).unwrap(), 4, seed)
     }
 
     fn checks(p: &Planner) -> usize {

@@ -20,16 +20,8 @@ const FIXTURE_BATCH_SAMPLES: u64 = 5000;
 /// Stores a done evaluation of `samples` rockets in `db` (created when missing); its id.
 pub async fn store(db: &Path, samples: usize) -> i64 {
     let store = Store::open(db).await.unwrap().with_batch_samples(FIXTURE_BATCH_SAMPLES);
-    let body = Evaluate {
-        rocket_id: None,
-        scenario: Default::default(),
-        mix: QualityMix::uniform(&tolplan::rocket::reference_design().characteristics, Quality::Low),
-        samples: samples as u64,
-        seed: 1,
-        precision: None,
-        statistics: Vec::new(),
-        stop_when_as_precise: false,
-    };
+    let mix = QualityMix::uniform(&tolplan::rocket::reference_design().characteristics, Quality::Low);
+    let body = Evaluate::plain(None, Default::default(), mix, samples as u64, 1);
     let request = StoredRequest::new(&body, tolplan::rocket::reference_design()).unwrap();
     let text = serde_json::to_string(&request).unwrap();
     let key = request.key();

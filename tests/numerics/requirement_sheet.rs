@@ -242,7 +242,7 @@ fn a_confirming_runs_controlled_cep_and_box_probability_agree_with_100_000_flown
             let what = format!("{name} {:?}", c.statistic);
             let truth = c.statistic.estimate(&flown).unwrap();
             if c.statistic == ImpactStatistic::Ellipse95Area {
-                // A tail quantile: the control narrows its interval less (to ±2.3–3.5 %), and the
+                // A tail quantile: the control narrows its interval less (to ±1.8–2.7 %), and the
                 // issue's 1 % is for the CEP and the boxes. Held to its interval below; measured
                 // −1.30, +2.25, −1.38 and +0.94 % (2026-12-25).
                 eprintln!("{what}: {said} {:.1}, flown {:.1} ({:+.2} %)", c.value, truth.value, 100.0 * (c.value / truth.value - 1.0));

@@ -1023,21 +1023,14 @@ async fn a_requirement_sheet_is_written_in_the_editor_and_its_binding_cell_shown
     assert!(caption.contains(sv["condition"].as_str().unwrap()), "{caption}");
     for (row, cell) in rows.iter().zip(sv["cells"].as_array().unwrap()) {
         let text = row.text().await.unwrap();
-        let want = format!(
-            "{} m [{} m, {} m]",
-            fmt(cell["flown"].as_f64().unwrap(), 1),
-            fmt(cell["flown_ci95"][0].as_f64().unwrap(), 1),
-            fmt(cell["flown_ci95"][1].as_f64().unwrap(), 1)
-        );
+        let shown = |value: &Value, ci: &Value| {
+            let m = |v: &Value| fmt(v.as_f64().unwrap(), 1);
+            format!("{} m [{} m, {} m]", m(value), m(&ci[0]), m(&ci[1]))
+        };
+        let want = shown(&cell["flown"], &cell["flown_ci95"]);
         assert!(text.contains(&want), "{text:?} lacks {want:?}");
         // The controlled estimate the verdict is judged on, first.
-        let e = &cell["controlled"];
-        let want = format!(
-            "{} m [{} m, {} m] controlled",
-            fmt(e["value"].as_f64().unwrap(), 1),
-            fmt(e["ci95"][0].as_f64().unwrap(), 1),
-            fmt(e["ci95"][1].as_f64().unwrap(), 1)
-        );
+        let want = format!("{} controlled", shown(&cell["controlled"]["value"], &cell["controlled"]["ci95"]));
         assert!(text.contains(&want), "{text:?} lacks {want:?}");
     }
     // Neither the area's marginals nor its charts are shown for a sheet.

@@ -334,11 +334,11 @@ mod tests {
     /// whose own error, about 0.07 % of a median, is small beside the intervals' 1–3 %) in at least
     /// 93 % of them, at the nonlinearity of the reference rocket's low quality (ρ about 0.99) and at
     /// a tenth of it (ρ about 0.9999, where a share's rockets seldom change sides). The intervals
-    /// are conservative: measured 96.8–98.3 % and 97.5–99.3 % at 1000, 98.0–98.5 % and 96.0–99.5 %
-    /// at 100 (2026-12-25), since a bootstrap's variance of a difference of two medians of nearly
+    /// are conservative: measured 96.3–98.3 % at 1000 and 95.8–99.0 % at 100 (2026-12-25, this
+    /// test as it is, 20 000 unflown predictions), since a bootstrap's variance of a difference of two medians of nearly
     /// the same rockets runs high (the medians move by whole order statistics), and a share's floor
     /// of one rocket in n holds its interval open where no rocket changed sides. The 95 % ellipse's
-    /// area, a tail quantile, covers 98.5 % and 96.5 % at 1000, 98.0 % and 93.5 % at 100 (five
+    /// area, a tail quantile, covers 97.3 % and 97.0 % at 1000, 98.3 % and 95.8 % at 100 (five
     /// rockets beyond its radius there). So the band is 93–99.5 %: a lower coverage fails, and so
     /// does an interval so wide that it always covers. 400 runs give a binomial sd of 1.1 % at 95 %.
     /// The runs take 20 000 unflown predictions, not the service's 200 000, for the test's time:

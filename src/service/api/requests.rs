@@ -86,16 +86,7 @@ impl EvaluationBody {
     /// The command, with the mix its measured entries resolved to (see
     /// [`crate::planning::Planner::resolve_mix`]).
     pub fn command(self, mix: QualityMix) -> Result<Evaluate, ValidationError> {
-        let command = Evaluate {
-            rocket_id: self.rocket_id,
-            scenario: self.scenario,
-            mix,
-            samples: self.samples,
-            seed: self.seed,
-            precision: None,
-            statistics: Vec::new(),
-            stop_when_as_precise: false,
-        };
+        let command = Evaluate::plain(self.rocket_id, self.scenario, mix, self.samples, self.seed);
         command.validate()?;
         Ok(command)
     }
